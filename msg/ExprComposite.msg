@@ -1,0 +1,2 @@
+# An expression in prefix order.
+ExprBase[] tokens

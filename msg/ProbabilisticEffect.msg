@@ -1,0 +1,4 @@
+ExprComposite probability
+DomainFormula[] add_effects
+DomainFormula[] del_effects
+DomainAssignment[] assign_effects

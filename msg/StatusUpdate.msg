@@ -1,0 +1,3 @@
+# Published by the knowledge base whenever its state changes.
+string last_update_client
+time last_update_time
