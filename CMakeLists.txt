@@ -1,0 +1,49 @@
+cmake_minimum_required(VERSION 3.10)
+project(rosplan_multirobot)
+
+find_package(catkin REQUIRED COMPONENTS
+  message_generation
+  std_msgs
+  std_srvs
+  geometry_msgs
+  nav_msgs
+  sensor_msgs
+  diagnostic_msgs
+  visualization_msgs
+  roscpp
+)
+
+catkin_python_setup()
+
+# every .msg/.srv in the folders: adding a type needs no CMake edit
+add_message_files(DIRECTORY msg)
+add_service_files(DIRECTORY srv)
+generate_messages(DEPENDENCIES std_msgs geometry_msgs nav_msgs diagnostic_msgs visualization_msgs)
+
+catkin_package(CATKIN_DEPENDS message_runtime std_msgs std_srvs geometry_msgs nav_msgs
+  sensor_msgs diagnostic_msgs visualization_msgs roscpp)
+
+include_directories(${catkin_INCLUDE_DIRS})
+
+# C++ nodes (roscpp against the generated headers), one source file each in src_cpp/
+file(GLOB CPP_NODES RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}/src_cpp ${CMAKE_CURRENT_SOURCE_DIR}/src_cpp/*.cpp)
+foreach(src ${CPP_NODES})
+  get_filename_component(node ${src} NAME_WE)
+  add_executable(${node} src_cpp/${src})
+  add_dependencies(${node} ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
+  target_link_libraries(${node} ${catkin_LIBRARIES})
+  install(TARGETS ${node} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+endforeach()
+
+file(GLOB NODE_SCRIPTS ${CMAKE_CURRENT_SOURCE_DIR}/scripts/*)
+catkin_install_python(PROGRAMS ${NODE_SCRIPTS} DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+
+install(DIRECTORY launch domains worlds DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+
+if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+  file(GLOB ROSTESTS ${CMAKE_CURRENT_SOURCE_DIR}/test/rostest/*.test)
+  foreach(t ${ROSTESTS})
+    add_rostest(${t})
+  endforeach()
+endif()

@@ -1,0 +1,33 @@
+# rosplan_multirobot — set up, build, test, demo, benchmarks. Every target is idempotent.
+SHELL := /bin/bash
+.DEFAULT_GOAL := help
+.PHONY: help setup build test unit rostest demo clean
+
+help:
+	@echo "make demo    install, build, run the default scenario headless"
+	@echo "make test    install, build, run every pytest and rostest"
+	@echo "make setup | build | unit | rostest | bench-<name> | clean"
+
+setup:
+	@tools/setup.sh
+
+build: setup
+	@tools/build.sh
+
+test: build
+	@tools/run-tests.sh
+
+unit: build
+	@source tools/env.sh && python -m pytest -q test/unit
+
+rostest: build
+	@SKIP_PYTEST=1 tools/run-tests.sh
+
+demo: build
+	@tools/demo.sh
+
+bench-%: build
+	@tools/bench.sh $*
+
+clean:
+	rm -rf build

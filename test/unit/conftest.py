@@ -1,0 +1,8 @@
+"""Unit tests run on the source tree: put src/ first on sys.path (no catkin build needed)."""
+import os
+import sys
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+SRC = os.path.join(ROOT, "src")
+if SRC not in sys.path:
+    sys.path.insert(0, SRC)

@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# make build: a catkin workspace in build/ws whose src/ links to this repository, built with the
+# venv's python so catkin's node relays run in the venv.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+root=$(pwd)
+# the source space is hidden (.src): roslaunch and rostest walk the package tree following
+# symlinks and skip only dot-folders, so a visible link back to the root would loop forever
+mkdir -p build/ws/.src
+[ -L build/ws/.src/rosplan_multirobot ] || ln -sfn "$root" build/ws/.src/rosplan_multirobot
+# shellcheck disable=SC1091
+source tools/env.sh
+# one build at a time; re-run cmake when the set of messages, services or scripts changed
+exec 9>build/.build.lock
+flock 9
+listing=$( (ls msg srv scripts test/rostest launch 2>/dev/null; cat CMakeLists.txt package.xml setup.py) | sha1sum | cut -d' ' -f1)
+force=()
+if [ "$(cat build/.cmake-inputs 2>/dev/null)" != "$listing" ]; then force=(--force-cmake); fi
+cd build/ws
+catkin_make --source .src "${force[@]}" -DPYTHON_EXECUTABLE="$root/.venv/bin/python" -DCATKIN_ENABLE_TESTING=ON \
+  -DCMAKE_BUILD_TYPE=Release -j2 > "$root/build/catkin_make.log" 2>&1 || {
+  tail -40 "$root/build/catkin_make.log"; echo "build: catkin_make failed (full log: build/catkin_make.log)"; exit 1; }
+echo "$listing" > "$root/build/.cmake-inputs"
+echo "build: ok (workspace build/ws)"

@@ -1,0 +1,31 @@
+# Source me: the one environment for building, testing and running rosplan_multirobot.
+#   source tools/env.sh
+# Uses Debian's ROS 1 through the project venv, keeps ROS_HOME inside build/, and never touches
+# the default master port 11311 (ROS_PORT, default 11511, for masters started by our tools).
+case $- in *u*) _rmr_nounset=1; set +u;; *) _rmr_nounset=;; esac  # ROS setup files use unset variables
+_rmr_root="$(cd "$(dirname "${BASH_SOURCE[0]:-$0}")/.." && pwd)"
+export RMR_ROOT="$_rmr_root"
+export ROS_HOSTNAME=127.0.0.1
+export ROS_HOME="$_rmr_root/build/ros_home"
+export ROS_LOG_DIR="$ROS_HOME/log"
+export ROS_PORT="${ROS_PORT:-11511}"
+export ROS_MASTER_URI="http://127.0.0.1:${ROS_PORT}/"
+export ROS_TEST_RESULTS_DIR="$_rmr_root/build/test_results"
+export PYTHONDONTWRITEBYTECODE=1
+export MPLBACKEND=Agg
+mkdir -p "$ROS_LOG_DIR"
+if [ -f "$_rmr_root/.venv/bin/activate" ]; then
+  # shellcheck disable=SC1091
+  VIRTUAL_ENV_DISABLE_PROMPT=1 . "$_rmr_root/.venv/bin/activate"
+fi
+if [ -f "$_rmr_root/build/ws/devel/setup.bash" ]; then
+  # setup.bash resets ROS_MASTER_URI only when unset; keep ours
+  _rmr_uri="$ROS_MASTER_URI"
+  # shellcheck disable=SC1091
+  . "$_rmr_root/build/ws/devel/setup.bash"
+  export ROS_MASTER_URI="$_rmr_uri"
+  unset _rmr_uri
+fi
+unset _rmr_root
+[ -n "$_rmr_nounset" ] && set -u
+unset _rmr_nounset
