@@ -1,0 +1,85 @@
+"""Planner command templates, in the style of ROSPlan's ``planner_command`` parameter.
+
+A template is one command line; ``DOMAIN``, ``PROBLEM`` and (optionally) ``PLAN`` are replaced,
+as whole words, by the domain file, the problem file and a plan file the planner should write.
+The line is split with shlex and run without a shell, so paths with spaces are safe and nothing
+in a template is ever interpreted by a shell.
+
+Names in templates that are not paths: ``LPG`` stands for the LPG-td binary shipped in the
+``up-lpg`` wheel (found through the installed package, wherever the environment is) and
+``KAIROS`` for the ``kairos`` executable on PATH or next to the running interpreter.
+"""
+import importlib.util
+import os
+import shlex
+import shutil
+import sys
+from typing import List
+
+# -seed fixes LPG's random restarts: the same problem gives the same plan on every run.
+LPG_QUALITY = "LPG -o DOMAIN -f PROBLEM -quality -cputime 5 -seed 1 -out PLAN"
+LPG_FIRST = "LPG -o DOMAIN -f PROBLEM -n 1 -seed 1 -out PLAN"
+KAIROS = "KAIROS solve DOMAIN PROBLEM --timeout 10 --no-improvement 1 --format popf --threads 1"
+POPF = "popf DOMAIN PROBLEM"
+
+DEFAULT_COMMAND = LPG_QUALITY
+TEMPLATES = {"lpg": LPG_QUALITY, "lpg_first": LPG_FIRST, "kairos": KAIROS, "popf": POPF}
+
+
+class PlannerCommandError(ValueError):
+    """A command template that cannot be turned into a command line."""
+
+
+def lpg_binary() -> str:
+    """Path of the LPG-td binary inside the installed up_lpg package ('' when not installed)."""
+    spec = importlib.util.find_spec("up_lpg")
+    if spec is None or not spec.submodule_search_locations:
+        return ""
+    return os.path.join(list(spec.submodule_search_locations)[0], "lpg")
+
+
+def kairos_binary() -> str:
+    beside_python = os.path.join(os.path.dirname(sys.executable), "kairos")
+    if os.access(beside_python, os.X_OK):
+        return beside_python
+    return shutil.which("kairos") or "kairos"
+
+
+_PROGRAM_NAMES = {"LPG": lpg_binary, "KAIROS": kairos_binary}
+
+
+def resolve_template(template: str) -> str:
+    """A template as given, or the named template for 'lpg', 'lpg_first', 'kairos', 'popf'."""
+    template = (template or "").strip()
+    return TEMPLATES.get(template, template)
+
+
+def uses_plan_file(template: str) -> bool:
+    return "PLAN" in _split(resolve_template(template))
+
+
+def build_argv(template: str, domain_path: str, problem_path: str, plan_path: str = "") -> List[str]:
+    """The argument vector for one planner run; raises PlannerCommandError on a bad template."""
+    words = _split(resolve_template(template))
+    if not words:
+        raise PlannerCommandError("the planner command is empty")
+    for needed in ("DOMAIN", "PROBLEM"):
+        if needed not in words:
+            raise PlannerCommandError(f"the planner command {template!r} has no {needed} placeholder")
+    if "PLAN" in words and not plan_path:
+        raise PlannerCommandError(f"the planner command {template!r} writes PLAN but no plan path was given")
+    values = {"DOMAIN": domain_path, "PROBLEM": problem_path, "PLAN": plan_path}
+    argv = [values.get(word, word) for word in words]
+    if argv[0] in _PROGRAM_NAMES:
+        program = _PROGRAM_NAMES[argv[0]]()
+        if not program:
+            raise PlannerCommandError(f"{argv[0]} is not installed (the up-lpg package is missing)")
+        argv[0] = program
+    return argv
+
+
+def _split(template: str) -> List[str]:
+    try:
+        return shlex.split(template)
+    except ValueError as error:
+        raise PlannerCommandError(f"the planner command {template!r} cannot be split: {error}") from None

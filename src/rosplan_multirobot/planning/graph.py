@@ -1,0 +1,307 @@
+"""The partial order of a temporal plan (the content of ROSPlan's EsterelPlan), as plain data.
+
+Every action has a start node and an end node; node 0 is the plan start, which stands for the
+initial state.  Happenings are put in one total order (planned time; at equal times ends
+before starts, which is how PDDL 2.1 planners stack an end and a start at one instant), and
+every edge goes forward in it, so the graph is acyclic by construction.  Edges:
+
+* ``start_end``: an action's start to its end, bounds = its duration bounds;
+* ``condition``: from the latest earlier happening that achieves a condition (or changes a
+  fluent a condition, a duration or an effect reads) to the happening that needs it; the plan
+  start supports what the initial state gives;
+* ``interference``: an earlier happening whose effect negates what a later one needs, which
+  needs what a later one negates, or whose effect conflicts with a later one's, must stay
+  before it.  Over-all conditions belong to both ends of their action, so a happening that
+  destroys one is ordered after the action's end.
+
+Node ids follow ROSPlan: 0 plan start, then 2i+1 / 2i+2 for the start / end of action i.
+"""
+import math
+from dataclasses import dataclass, field
+from typing import Dict, Iterable, List, Optional, Sequence, Set, Tuple
+
+from rosplan_multirobot.pddl import ground_action
+
+PLAN_START, ACTION_START, ACTION_END = "plan_start", "action_start", "action_end"
+CONDITION, START_END, INTERFERENCE = "condition", "start_end", "interference"
+PLAN_START_ID = 0
+_TIME_DIGITS = 6   # planners print 3-4 decimals; rounding absorbs float noise of start + duration
+
+
+@dataclass(frozen=True)
+class PlanNode:
+    node_id: int
+    kind: str                 # PLAN_START, ACTION_START or ACTION_END
+    action_index: int         # index into the plan's steps, -1 for the plan start
+    time: float               # planned time of the happening
+    name: str
+
+
+@dataclass
+class PlanEdge:
+    edge_id: int
+    kind: str                 # CONDITION, START_END or INTERFERENCE
+    source: int
+    sink: int
+    lower: float = 0.0
+    upper: float = math.inf
+    reasons: List[str] = field(default_factory=list)   # the atoms / fluents behind the edge
+
+    @property
+    def name(self) -> str:
+        return "%s %d->%d %s" % (self.kind, self.source, self.sink, " ".join(self.reasons))
+
+
+def start_node_id(action_index: int) -> int:
+    return 2 * action_index + 1
+
+
+def end_node_id(action_index: int) -> int:
+    return 2 * action_index + 2
+
+
+@dataclass
+class PlanGraph:
+    steps: list
+    nodes: List[PlanNode]
+    edges: List[PlanEdge]
+
+    def edges_in(self, node_id: int) -> List[PlanEdge]:
+        return [edge for edge in self.edges if edge.sink == node_id]
+
+    def edges_out(self, node_id: int) -> List[PlanEdge]:
+        return [edge for edge in self.edges if edge.source == node_id]
+
+    def predecessors(self, node_id: int) -> Set[int]:
+        return {edge.source for edge in self.edges_in(node_id)}
+
+    def ordered_before(self, first: int, second: int) -> bool:
+        """True when a path of edges leads from node ``first`` to node ``second``."""
+        frontier, seen = [first], {first}
+        while frontier:
+            for edge in self.edges_out(frontier.pop()):
+                if edge.sink == second:
+                    return True
+                if edge.sink not in seen:
+                    seen.add(edge.sink)
+                    frontier.append(edge.sink)
+        return False
+
+    def earliest_times(self, durations: Optional[Sequence[float]] = None) -> Dict[int, float]:
+        """Earliest time of every node when each action i lasts ``durations[i]`` (default: as
+        planned) and ordering edges cost their lower bound: the longest path from the plan start."""
+        durations = [step.duration for step in self.steps] if durations is None else list(durations)
+        earliest = {node.node_id: 0.0 for node in self.nodes}
+        incoming: Dict[int, List[PlanEdge]] = {}
+        for edge in self.edges:
+            incoming.setdefault(edge.sink, []).append(edge)
+        for node in sorted(self.nodes, key=_order_key):   # edges all go forward in this order
+            for edge in incoming.get(node.node_id, []):
+                weight = durations[node.action_index] if edge.kind == START_END else edge.lower
+                earliest[node.node_id] = max(earliest[node.node_id], earliest[edge.source] + weight)
+        return earliest
+
+    def critical_path_length(self, durations: Optional[Sequence[float]] = None) -> float:
+        return max(self.earliest_times(durations).values(), default=0.0)
+
+    def to_dot(self) -> str:
+        lines = ["digraph plan {", "  rankdir=LR;", '  node [shape=box, fontname="Helvetica"];']
+        for node in self.nodes:
+            shape = ", shape=ellipse" if node.kind == PLAN_START else ""
+            lines.append('  n%d [label="%d: %s\\nt=%.3f"%s];'
+                         % (node.node_id, node.node_id, node.name, node.time, shape))
+        styles = {CONDITION: 'color="black"', START_END: 'color="blue", style="bold"',
+                  INTERFERENCE: 'color="red", style="dashed"'}
+        for edge in self.edges:
+            if edge.kind == START_END:
+                label = "[%g, %g]" % (edge.lower, edge.upper)
+            else:
+                label = " ".join(edge.reasons)
+            lines.append('  n%d -> n%d [%s, label="%s"];'
+                         % (edge.source, edge.sink, styles[edge.kind], label.replace('"', "'")))
+        lines.append("}")
+        return "\n".join(lines) + "\n"
+
+
+def _order_key(node: PlanNode):
+    kind_rank = {PLAN_START: 0, ACTION_END: 1, ACTION_START: 2}[node.kind]
+    return (round(node.time, _TIME_DIGITS), kind_rank, node.action_index)
+
+
+@dataclass
+class _Happening:
+    node: PlanNode
+    supported: Set[Tuple[bool, tuple]]      # literals that need a supporter here
+    supported_fluents: Set[tuple]           # fluents read here that need a supporter
+    needs: Set[Tuple[bool, tuple]]          # literals that must hold here (incl. over all)
+    reads: Set[tuple]                       # fluents read here (incl. over all)
+    effects: Set[Tuple[bool, tuple]]
+    changes: Set[tuple]
+
+
+def build_plan_graph(domain, problem, steps: Sequence) -> PlanGraph:
+    """The partial order of ``steps`` (PlanSteps sorted by start, as from a validated plan)."""
+    grounded = [ground_action(domain, problem, step.name, step.args) for step in steps]
+    nodes = [PlanNode(PLAN_START_ID, PLAN_START, -1, 0.0, "plan_start")]
+    happenings = []
+    for index, (step, action) in enumerate(zip(steps, grounded)):
+        label = " ".join((step.name,) + tuple(step.args))
+        start = PlanNode(start_node_id(index), ACTION_START, index, step.start, label + " [start]")
+        end = PlanNode(end_node_id(index), ACTION_END, index, step.start + step.duration, label + " [end]")
+        nodes += [start, end]
+        happenings += _happenings(action, start, end)
+    happenings.sort(key=lambda h: _order_key(h.node))
+    builder = _EdgeBuilder()
+    bounds = _duration_bounds_along(happenings, grounded, steps, problem)
+    for index in range(len(steps)):
+        lower, upper = bounds[index]
+        builder.add(START_END, start_node_id(index), end_node_id(index), "", lower, upper)
+    for position, happening in enumerate(happenings):
+        earlier = happenings[:position]
+        _add_support_edges(builder, happening, earlier)
+        _add_interference_edges(builder, happening, earlier)
+    for index in range(len(steps)):
+        if not any(edge.sink == start_node_id(index) for edge in builder.edges.values()):
+            builder.add(CONDITION, PLAN_START_ID, start_node_id(index), "plan-start")
+    return PlanGraph(list(steps), nodes, builder.finish())
+
+
+def _happenings(action, start: PlanNode, end: PlanNode) -> List[_Happening]:
+    if not action.durative:   # instantaneous: everything happens at the start node
+        literals = set(action.condition_literals("at_start"))
+        reads = set(action.condition_fluents("at_start")) | action.effect_reads("at_start")
+        return [_Happening(start, literals, reads, literals, reads,
+                           action.effect_literals("at_start"), action.effect_fluents("at_start")),
+                _Happening(end, set(), set(), set(), set(), set(), set())]
+    over_all = set(action.condition_literals("over_all"))
+    over_all_reads = set(action.condition_fluents("over_all"))
+    duration_reads = set()
+    for _, expression in action.duration_constraints:
+        duration_reads |= expression.fluents()
+    at_start = set(action.condition_literals("at_start")) | over_all
+    start_reads = (set(action.condition_fluents("at_start")) | over_all_reads | duration_reads
+                   | action.effect_reads("at_start"))
+    at_end = set(action.condition_literals("at_end"))
+    end_reads = set(action.condition_fluents("at_end")) | action.effect_reads("at_end")
+    return [
+        _Happening(start, at_start, start_reads, at_start, start_reads,
+                   action.effect_literals("at_start"), action.effect_fluents("at_start")),
+        # over-all conditions were supported at the start; at the end they are only protected
+        _Happening(end, at_end, end_reads, at_end | over_all, end_reads | over_all_reads,
+                   action.effect_literals("at_end"), action.effect_fluents("at_end")),
+    ]
+
+
+def _add_support_edges(builder, happening: _Happening, earlier: List[_Happening]) -> None:
+    own = happening.node.action_index
+    for positive, atom in happening.supported:
+        supporter = _latest(earlier, lambda h: (positive, atom) in h.effects)
+        _support(builder, supporter, happening, own, _literal_text(positive, atom))
+    for fluent in happening.supported_fluents:
+        supporter = _latest(earlier, lambda h: fluent in h.changes)
+        _support(builder, supporter, happening, own, _atom_text(fluent))
+
+
+def _support(builder, supporter: Optional[_Happening], happening: _Happening, own: int, reason: str):
+    if supporter is None:
+        builder.add(CONDITION, PLAN_START_ID, happening.node.node_id, reason)
+    elif supporter.node.action_index != own:   # an action's own start is linked by start_end
+        builder.add(CONDITION, supporter.node.node_id, happening.node.node_id, reason)
+
+
+def _add_interference_edges(builder, later: _Happening, earlier: List[_Happening]) -> None:
+    for first in earlier:
+        if first.node.action_index == later.node.action_index:
+            continue
+        for reason in sorted(_interference(first, later)):
+            builder.add(INTERFERENCE, first.node.node_id, later.node.node_id, reason)
+
+
+def _interference(first: _Happening, later: _Happening) -> Set[str]:
+    reasons = set()
+    for add, atom in first.effects:
+        if (not add, atom) in later.needs or (not add, atom) in later.effects:
+            reasons.add(_atom_text(atom))
+    for add, atom in later.effects:
+        if (not add, atom) in first.needs:
+            reasons.add(_atom_text(atom))
+    touched = (first.changes & (later.reads | later.changes)) | (first.reads & later.changes)
+    reasons |= {_atom_text(fluent) for fluent in touched}
+    return reasons
+
+
+def _latest(happenings: List[_Happening], achieves) -> Optional[_Happening]:
+    for happening in reversed(happenings):
+        if achieves(happening):
+            return happening
+    return None
+
+
+def _duration_bounds(state, action, step) -> Tuple[float, float]:
+    """[lower, upper] of the action's duration in the state its start sees; a fixed duration
+    (or one whose bound cannot be evaluated) is bounded by the planned value."""
+    if not action.durative:
+        return 0.0, 0.0
+    constraints = dict(action.duration_constraints)
+    if "=" in constraints or not constraints:
+        return step.duration, step.duration
+
+    def bound(op, missing):
+        if op not in constraints:
+            return missing
+        try:
+            return float(constraints[op].value(state))
+        except Exception:   # an undefined fluent: the validated plan's choice stands in
+            return step.duration
+
+    return bound(">=", 0.0), bound("<=", math.inf)
+
+
+def _duration_bounds_along(happenings, grounded, steps, problem) -> Dict[int, Tuple[float, float]]:
+    """Walk the happenings in order on a copy of the initial state, reading each action's
+    duration bounds at its start."""
+    state = problem.init.copy()
+    bounds = {}
+    for happening in happenings:
+        index = happening.node.action_index
+        action, step = grounded[index], steps[index]
+        when = "at_start" if happening.node.kind == ACTION_START else "at_end"
+        if when == "at_start":
+            bounds[index] = _duration_bounds(state, action, step)
+        if when == "at_end" and not action.durative:
+            continue
+        try:
+            action.apply(when, state, step.duration)
+        except ValueError:
+            pass   # bounds after an unappliable effect fall back to the planned durations
+    return bounds
+
+
+class _EdgeBuilder:
+    """One edge per (source, sink): a condition edge also carries the interference reasons."""
+
+    def __init__(self):
+        self.edges: Dict[Tuple[int, int], PlanEdge] = {}
+
+    def add(self, kind, source, sink, reason, lower=0.0, upper=math.inf):
+        edge = self.edges.get((source, sink))
+        if edge is None:
+            edge = self.edges[(source, sink)] = PlanEdge(0, kind, source, sink, lower, upper)
+        elif kind == CONDITION and edge.kind == INTERFERENCE:
+            edge.kind = CONDITION
+        if reason and reason not in edge.reasons:
+            edge.reasons.append(reason)
+
+    def finish(self) -> List[PlanEdge]:
+        edges = sorted(self.edges.values(), key=lambda e: (e.source, e.sink))
+        for edge_id, edge in enumerate(edges):
+            edge.edge_id = edge_id
+        return edges
+
+
+def _atom_text(atom: Iterable[str]) -> str:
+    return "(%s)" % " ".join(atom)
+
+
+def _literal_text(positive: bool, atom) -> str:
+    return _atom_text(atom) if positive else "(not %s)" % _atom_text(atom)

@@ -1,0 +1,106 @@
+"""Plan a problem with an external temporal planner and accept only a valid plan."""
+import os
+import time
+from dataclasses import dataclass, field
+from typing import Callable, List, Optional
+
+from rosplan_multirobot.pddl import PddlError, PlanStep, validate_plan
+
+from .commands import PlannerCommandError, build_argv, resolve_template, uses_plan_file
+from .readers import PlanReadError, detect_format, read_plan_output
+from .runner import PlannerRun, run_planner
+from .steps import makespan, to_plan_steps
+
+PLAN_FILE_NAME = "planner_plan.txt"
+# PDDL 2.1 lets each planner pick its separation of interfering happenings: LPG-td leaves
+# 0.0002 s, POPF and Kairos 0.001 s; validating LPG's plans with 0.001 would reject them all.
+VALIDATION_EPSILON = {"lpg": 0.0001}
+DEFAULT_EPSILON = 0.001
+
+
+@dataclass
+class PlanningResult:
+    ok: bool
+    reason: str = ""                       # why no plan was accepted ('' when ok)
+    steps: List[PlanStep] = field(default_factory=list)
+    output: str = ""                       # the planner text the plan was read from
+    run: Optional[PlannerRun] = None
+
+    @property
+    def makespan(self) -> float:
+        return makespan(self.steps)
+
+    @property
+    def planning_time(self) -> float:
+        return self.run.elapsed if self.run else 0.0
+
+
+def plan_problem(domain, problem, domain_path: str, problem_path: str, command: str,
+                 timeout: float, data_path: str, plan_format: str = "auto",
+                 epsilon: Optional[float] = None, clock: Callable[[], float] = time.monotonic) -> PlanningResult:
+    """Run the planner on the two files; ``domain``/``problem`` are their parsed forms."""
+    # the planner runs inside data_path, so relative paths must not reach it
+    domain_path, problem_path = os.path.abspath(domain_path), os.path.abspath(problem_path)
+    data_path = os.path.abspath(data_path or ".")
+    plan_path = os.path.join(data_path, PLAN_FILE_NAME) if uses_plan_file(command) else ""
+    try:
+        argv = build_argv(command, domain_path, problem_path, plan_path)
+    except PlannerCommandError as error:
+        return PlanningResult(False, str(error))
+    if plan_path:
+        _remove_stale(plan_path)
+    run = run_planner(argv, timeout, cwd=data_path, clock=clock)
+    if run.failure:
+        return PlanningResult(False, run.failure, run=run)
+    output = _read_text(plan_path) or run.stdout
+    plan_format = _format_for(command, plan_format, output)
+    if epsilon is None:
+        epsilon = VALIDATION_EPSILON.get(plan_format, DEFAULT_EPSILON)
+    try:
+        lines = read_plan_output(output, plan_format)
+    except PlanReadError as error:
+        return PlanningResult(False, _no_plan_reason(run, error), output=output, run=run)
+    try:
+        steps = to_plan_steps(domain, problem, lines)
+        verdict = validate_plan(domain, problem, steps, epsilon=epsilon)
+    except (PlanReadError, PddlError, ValueError) as error:   # ValueError: GroundActionError
+        return PlanningResult(False, f"the planner's plan does not fit the domain: {error}",
+                              output=output, run=run)
+    if not verdict.ok:
+        return PlanningResult(False, f"the planner's plan is invalid: {verdict.reason}",
+                              steps=steps, output=output, run=run)
+    return PlanningResult(True, steps=steps, output=output, run=run)
+
+
+def _format_for(command: str, plan_format: str, output: str) -> str:
+    if plan_format != "auto":
+        return plan_format
+    words = resolve_template(command).split()
+    program = os.path.basename(words[0]).lower() if words else ""
+    return program if program in ("lpg", "kairos") else detect_format(output)
+
+
+def _no_plan_reason(run: PlannerRun, error: Exception) -> str:
+    if run.returncode is not None and run.returncode < 0:
+        return f"planner crashed (signal {-run.returncode}): {_tail(run.stderr)}"
+    if run.returncode:
+        return f"planner exited with code {run.returncode} and no plan: {_tail(run.stderr or run.stdout)}"
+    return f"planner found no plan ({error})"
+
+
+def _tail(text: str) -> str:
+    lines = [line.strip() for line in text.strip().splitlines() if line.strip()]
+    return lines[-1] if lines else "no output"
+
+
+def _read_text(path: str) -> str:
+    if not path or not os.path.isfile(path):
+        return ""
+    with open(path, encoding="utf-8", errors="replace") as stream:
+        return stream.read()
+
+
+def _remove_stale(path: str) -> None:
+    # a plan left by an earlier run must never pass for this run's answer
+    if os.path.exists(path):
+        os.remove(path)

@@ -1,0 +1,38 @@
+"""Turn read plan lines into PlanSteps in the domain's spelling, sorted by start time."""
+from typing import List, Sequence
+
+from rosplan_multirobot.pddl import PlanStep
+
+from .readers import PlanLine, PlanReadError
+
+
+def to_plan_steps(domain, problem, lines: Sequence[PlanLine]) -> List[PlanStep]:
+    """Match each line to an operator and objects (case-insensitively); raise PlanReadError."""
+    actions = {name.lower(): action for name, action in domain.actions.items()}
+    objects = {name.lower(): name for name in problem.objects}
+    objects.update({name.lower(): name for name in getattr(domain, "constants", {}) or {}})
+    steps = []
+    for line in lines:
+        where = f"plan line {line.line_number} ({line.name} {' '.join(line.args)})"
+        action = actions.get(line.name.lower())
+        if action is None:
+            raise PlanReadError(f"{where}: the domain has no action {line.name!r}")
+        if len(line.args) != len(action.parameters):
+            raise PlanReadError(f"{where}: {action.name} takes {len(action.parameters)} parameters, "
+                                f"the plan gives {len(line.args)}")
+        unknown = [arg for arg in line.args if arg.lower() not in objects]
+        if unknown:
+            raise PlanReadError(f"{where}: unknown object(s) {', '.join(unknown)}")
+        if line.duration is None and action.durative:
+            raise PlanReadError(f"{where}: durative action {action.name} has no [duration]")
+        if line.start < 0:
+            raise PlanReadError(f"{where}: negative start time {line.start}")
+        args = tuple(objects[arg.lower()] for arg in line.args)
+        steps.append((line.start, line.line_number,
+                      PlanStep(line.start, action.name, args, line.duration or 0.0)))
+    # LPG lists a plan grouped by robot, not by time; ties keep the planner's order
+    return [step for _, _, step in sorted(steps, key=lambda item: (item[0], item[1]))]
+
+
+def makespan(steps: Sequence[PlanStep]) -> float:
+    return max((step.start + step.duration for step in steps), default=0.0)
