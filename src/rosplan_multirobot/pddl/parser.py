@@ -1,0 +1,544 @@
+"""PDDL 2.1 domain and problem parser: text -> typed model, with every name checked at load time.
+
+Supported: :strips :typing (hierarchies) constants, negative / disjunctive preconditions,
+equality, numeric fluents, durative actions (at start / over all / at end, =, <=, >= duration
+constraints, ?duration in effects), instantaneous actions, problems with goals and a metric.
+Sections may come in any order PDDL allows. Quantifiers, conditional effects, derived
+predicates and timed initial literals are rejected with a specific error.
+"""
+import re
+
+from .errors import PddlError, did_you_mean
+from .model import (ASSIGN_OPS, TRUE, Action, And, Atom, BinOp, Compare, Delete, Domain, Equals,
+                    FluentExpr, Imply, Neg, Not, Num, NumericEffect, Or, Problem, Special, Add)
+from .sexpr import SList, Sym, read_sexpr
+from .state import State
+
+REQUIREMENTS = {
+    ":strips", ":typing", ":negative-preconditions", ":disjunctive-preconditions", ":equality",
+    ":existential-preconditions", ":universal-preconditions", ":quantified-preconditions",
+    ":conditional-effects", ":fluents", ":numeric-fluents", ":durative-actions",
+    ":duration-inequalities", ":adl", ":action-costs", ":timed-initial-literals",
+    ":continuous-effects",
+}
+DOMAIN_SECTIONS = (":requirements", ":types", ":constants", ":predicates", ":functions",
+                   ":action", ":durative-action")
+PROBLEM_SECTIONS = (":domain", ":requirements", ":objects", ":init", ":goal", ":metric")
+UNSUPPORTED = {
+    "forall": "universal quantifiers (forall) are not supported",
+    "exists": "existential quantifiers (exists) are not supported",
+    "when": "conditional effects (when) are not supported",
+    ":derived": "derived predicates (:derived) are not supported",
+}
+NAME_RE = re.compile(r"^[a-z][a-z0-9_\-]*$")
+NUMBER_START_RE = re.compile(r"^[-+]?\.?[0-9]")
+COMPARISONS = ("<", "<=", ">", ">=", "=")
+
+
+class _Reader:
+    """Shared checks for domain and problem parsing; `objects` maps known object names to types."""
+
+    def __init__(self, filename, domain=None):
+        self.filename = filename
+        self.domain = domain
+        self.objects = dict(domain.constants) if domain else {}
+
+    def fail(self, node, message):
+        raise PddlError(message, self.filename, getattr(node, "line", 0), getattr(node, "column", 0))
+
+    # --- basic shapes
+    def sym(self, node, what):
+        if not isinstance(node, Sym):
+            self.fail(node, "expected %s, got a list" % what)
+        return node
+
+    def name(self, node, what):
+        s = self.sym(node, what)
+        if not NAME_RE.match(s):
+            self.fail(s, "expected %s, got '%s' (names start with a letter)" % (what, s))
+        return s
+
+    def slist(self, node, what):
+        if not isinstance(node, SList):
+            self.fail(node, "expected %s in parentheses, got '%s'" % (what, node))
+        return node
+
+    def head(self, node, what):
+        node = self.slist(node, what)
+        if not node:
+            self.fail(node, "expected %s, got '()'" % what)
+        if not isinstance(node[0], Sym):
+            self.fail(node[0], "expected %s to start with a name, got a list" % what)
+        return node[0]
+
+    def number(self, node):
+        s = self.sym(node, "a number")
+        try:
+            value = float(s)
+        except ValueError:
+            self.fail(s, "bad number '%s'" % s)
+        if value != value or value in (float("inf"), float("-inf")):
+            self.fail(s, "bad number '%s' (must be finite)" % s)
+        return value
+
+    def is_number(self, node):
+        return isinstance(node, Sym) and bool(NUMBER_START_RE.match(node))
+
+    def known_type(self, node, types):
+        if node != "object" and node not in types:
+            self.fail(node, "undefined type '%s'%s" % (node, did_you_mean(node, list(types) + ["object"])))
+        return str(node)
+
+    def typed_list(self, items, what, variables, types):
+        """[(name, type)] from 'a b - t c' ('object' when untyped)."""
+        out, pending, i = [], [], 0
+        while i < len(items):
+            item = items[i]
+            if isinstance(item, Sym) and item == "-":
+                if i + 1 >= len(items):
+                    self.fail(item, "'-' at the end of a list: expected a type after it")
+                t = items[i + 1]
+                if isinstance(t, SList):
+                    if t and t[0] == "either":
+                        self.fail(t, "'either' types are not supported")
+                    self.fail(t, "expected a type name after '-', got a list")
+                if not pending:
+                    self.fail(item, "'-' with no %s before it" % what)
+                t = self.known_type(t, types)
+                out.extend((p, t) for p in pending)
+                pending = []
+                i += 2
+                continue
+            s = self.sym(item, what)
+            if variables:
+                if not s.startswith("?") or not NAME_RE.match(s[1:]):
+                    self.fail(s, "expected a variable like '?x', got '%s'" % s)
+            else:
+                self.name(s, what)
+            pending.append(s)
+            i += 1
+        out.extend((p, "object") for p in pending)
+        return out
+
+    # --- terms and atoms
+    def term(self, node, scope, owner, param, ptype):
+        s = self.sym(node, "a variable or object name")
+        if s.startswith("?"):
+            if s not in scope:
+                self.fail(s, "unknown variable '%s'%s" % (s, did_you_mean(s, scope)))
+            t = scope[s]
+            kind = "variable"
+        else:
+            if s not in self.objects:
+                self.fail(s, "unknown object '%s'%s" % (s, did_you_mean(s, self.objects)))
+            t = self.objects[s]
+            kind = "object"
+        if not self.domain_types().is_subtype(t, ptype):
+            self.fail(s, "type mismatch: %s '%s' is a %s, but parameter ?%s of '%s' needs a %s"
+                      % (kind, s, t, param, owner, ptype))
+        return str(s)
+
+    def domain_types(self):
+        return self.domain
+
+    def args(self, node, signature, scope, owner, what):
+        actual = node[1:]
+        if len(actual) != len(signature):
+            self.fail(node[0], "%s '%s' takes %d argument%s, got %d"
+                      % (what, owner, len(signature), "" if len(signature) == 1 else "s", len(actual)))
+        return [self.term(a, scope, owner, p, t) for a, (p, t) in zip(actual, signature)]
+
+    def atom(self, node, scope):
+        head = self.head(node, "an atom")
+        preds = self.domain.predicates
+        if head not in preds:
+            self.fail(head, "unknown predicate '%s'%s" % (head, did_you_mean(head, preds)))
+        return Atom(str(head), self.args(node, preds[head], scope, head, "predicate"))
+
+    def fluent(self, node, scope):
+        head = self.head(node, "a function")
+        funcs = self.domain.functions
+        if head not in funcs:
+            self.fail(head, "unknown function '%s'%s" % (head, did_you_mean(head, funcs)))
+        return FluentExpr(str(head), self.args(node, funcs[head], scope, head, "function"))
+
+    # --- expressions, conditions, effects
+    def expr(self, node, scope, allow_duration=False, allow_total_time=False):
+        if isinstance(node, Sym):
+            if node == "?duration" and allow_duration:
+                return Special("?duration")
+            if self.is_number(node):
+                return Num(self.number(node))
+            if node == "?duration":
+                self.fail(node, "?duration is only allowed inside a durative action")
+            self.fail(node, "expected a number or a numeric expression, got '%s'" % node)
+        head = self.head(node, "a numeric expression")
+        if head in ("+", "-", "*", "/"):
+            parts = [self.expr(a, scope, allow_duration, allow_total_time) for a in node[1:]]
+            if head == "-" and len(parts) == 1:
+                return Neg(parts[0])
+            if len(parts) < 2 or (head in ("-", "/") and len(parts) != 2):
+                self.fail(head, "'%s' needs %s operands, got %d"
+                          % (head, "2" if head in ("-", "/") else "at least 2", len(parts)))
+            result = parts[0]
+            for p in parts[1:]:
+                result = BinOp(str(head), result, p)
+            return result
+        if head == "total-time":
+            if not allow_total_time:
+                self.fail(head, "total-time is only allowed in the :metric")
+            if len(node) != 1:
+                self.fail(head, "total-time takes no arguments")
+            return Special("total-time")
+        return self.fluent(node, scope)
+
+    def condition(self, node, scope, allow_duration=False):
+        if isinstance(node, Sym):
+            self.fail(node, "expected a condition in parentheses, got '%s'" % node)
+        if not node:
+            return TRUE
+        head = self.head(node, "a condition")
+        rest = node[1:]
+        if head == "and":
+            return And([self.condition(c, scope, allow_duration) for c in rest])
+        if head == "or":
+            return Or([self.condition(c, scope, allow_duration) for c in rest])
+        if head == "not":
+            if len(rest) != 1:
+                self.fail(head, "'not' takes exactly 1 condition, got %d" % len(rest))
+            return Not(self.condition(rest[0], scope, allow_duration))
+        if head == "imply":
+            if len(rest) != 2:
+                self.fail(head, "'imply' takes exactly 2 conditions, got %d" % len(rest))
+            return Imply(self.condition(rest[0], scope, allow_duration),
+                         self.condition(rest[1], scope, allow_duration))
+        if head in UNSUPPORTED:
+            self.fail(head, UNSUPPORTED[head])
+        if head in ("at", "over") and len(rest) >= 1 and isinstance(rest[0], Sym) \
+                and rest[0] in ("start", "end", "all") and head + " " + rest[0] in ("at start", "at end", "over all"):
+            self.fail(head, "'%s %s' is only allowed at the top of a durative action's condition"
+                      % (head, rest[0]))
+        if head in COMPARISONS:
+            if len(rest) != 2:
+                self.fail(head, "'%s' takes exactly 2 operands, got %d" % (head, len(rest)))
+            if head == "=" and all(isinstance(a, Sym) and not self.is_number(a) and a != "?duration"
+                                   for a in rest):
+                a, b = (self.term(x, scope, "=", "x", "object") for x in rest)
+                return Equals(a, b)
+            return Compare(str(head), self.expr(rest[0], scope, allow_duration),
+                           self.expr(rest[1], scope, allow_duration))
+        return self.atom(node, scope)
+
+    def effect(self, node, scope, allow_duration=False):
+        if isinstance(node, Sym):
+            self.fail(node, "expected an effect in parentheses, got '%s'" % node)
+        if not node:
+            return []
+        head = self.head(node, "an effect")
+        rest = node[1:]
+        if head == "and":
+            out = []
+            for e in rest:
+                out.extend(self.effect(e, scope, allow_duration))
+            return out
+        if head == "not":
+            if len(rest) != 1:
+                self.fail(head, "'not' takes exactly 1 atom, got %d" % len(rest))
+            return [Delete(self.atom(rest[0], scope))]
+        if head in ASSIGN_OPS:
+            if len(rest) != 2:
+                self.fail(head, "'%s' takes a function and a value, got %d operands" % (head, len(rest)))
+            if not isinstance(rest[0], SList):
+                self.fail(rest[0], "'%s' must change a function like '(f ?x)', got '%s'" % (head, rest[0]))
+            if rest[1] == "#t" or (isinstance(rest[1], SList) and "#t" in rest[1]):
+                self.fail(rest[1], "continuous effects (#t) are not supported")
+            return [NumericEffect(str(head), self.fluent(rest[0], scope),
+                                  self.expr(rest[1], scope, allow_duration))]
+        if head in UNSUPPORTED:
+            self.fail(head, UNSUPPORTED[head])
+        if head in COMPARISONS:
+            self.fail(head, "a comparison '%s' is not an effect (use assign/increase/decrease)" % head)
+        return [Add(self.atom(node, scope))]
+
+
+# ---------------------------------------------------------------- domain
+def load_domain(path):
+    return parse_domain(_read(path), path)
+
+
+def load_problem(path, domain):
+    return parse_problem(_read(path), domain, path)
+
+
+def _read(path):
+    try:
+        with open(path) as f:
+            return f.read()
+    except OSError as e:
+        raise PddlError("cannot read file: %s" % (e.strerror or e), path, 0, 0)
+    except UnicodeDecodeError as e:
+        raise PddlError("not a text file: %s" % e, path, 0, 0)
+
+
+def _sections(r, top, kind, allowed):
+    if not isinstance(top, SList) or not top or top[0] != "define":
+        r.fail(top, "expected '(define (%s NAME) ...)'" % kind)
+    if len(top) < 2 or not isinstance(top[1], SList) or len(top[1]) != 2 or top[1][0] != kind:
+        r.fail(top[1] if len(top) > 1 else top, "expected '(%s NAME)' after 'define'" % kind)
+    name = r.name(top[1][1], "a %s name" % kind)
+    sections = {}
+    for sec in top[2:]:
+        key = r.head(sec, "a section like '(:%s ...)'" % allowed[0][1:])
+        if key in UNSUPPORTED:
+            r.fail(key, UNSUPPORTED[key])
+        if key not in allowed:
+            r.fail(key, "unknown section '%s' in a %s%s" % (key, kind, did_you_mean(key, allowed)))
+        if key in sections and key not in (":action", ":durative-action"):
+            r.fail(key, "duplicate section '%s'" % key)
+        sections.setdefault(key, []).append(sec)
+    return str(name), sections
+
+
+def parse_domain(text, filename="<string>"):
+    r = _Reader(filename)
+    name, sections = _sections(r, read_sexpr(text, filename), "domain", DOMAIN_SECTIONS)
+    dom = Domain(name, [], {}, {}, {}, {}, {}, filename)
+    r.domain = dom
+
+    for sec in sections.get(":requirements", []):
+        for req in sec[1:]:
+            req = r.sym(req, "a requirement")
+            if req not in REQUIREMENTS:
+                r.fail(req, "unknown requirement '%s'%s" % (req, did_you_mean(req, REQUIREMENTS)))
+            dom.requirements.append(str(req))
+
+    for sec in sections.get(":types", []):
+        raw = r.typed_list(sec[1:], "a type name", False, _Anything())
+        for tname, parent in raw:
+            if tname in dom.types or tname == "object":
+                r.fail(tname, "type '%s' is declared twice" % tname)
+            dom.types[str(tname)] = parent
+        for tname, parent in raw:
+            # 'a b - thing' declares thing too (as VAL and the planners read it).
+            if parent != "object" and parent not in dom.types:
+                dom.types[parent] = "object"
+        for tname, _ in raw:
+            seen, t = set(), tname
+            while t is not None and t != "object":
+                if t in seen:
+                    r.fail(tname, "type '%s' is its own ancestor (cycle in :types)" % tname)
+                seen.add(t)
+                t = dom.types.get(t)
+        dom.types = {t: (p if p != "object" else "object") for t, p in dom.types.items()}
+
+    for sec in sections.get(":constants", []):
+        for cname, ctype in r.typed_list(sec[1:], "a constant name", False, dom.types):
+            if cname in dom.constants:
+                r.fail(cname, "constant '%s' is declared twice" % cname)
+            dom.constants[str(cname)] = ctype
+    r.objects = dict(dom.constants)
+
+    for sec in sections.get(":predicates", []):
+        for p in sec[1:]:
+            head = r.head(p, "a predicate declaration like '(name ?x - type)'")
+            r.name(head, "a predicate name")
+            if head in dom.predicates:
+                r.fail(head, "predicate '%s' is declared twice" % head)
+            dom.predicates[str(head)] = _params(r, p[1:], dom)
+
+    for sec in sections.get(":functions", []):
+        items = list(sec[1:])
+        i = 0
+        while i < len(items):
+            f = items[i]
+            if isinstance(f, Sym) and f == "-":
+                if i + 1 >= len(items) or items[i + 1] != "number":
+                    r.fail(f, "functions may only be typed '- number'")
+                i += 2
+                continue
+            head = r.head(f, "a function declaration like '(name ?x - type)'")
+            r.name(head, "a function name")
+            if head in dom.functions:
+                r.fail(head, "function '%s' is declared twice" % head)
+            if head in dom.predicates:
+                r.fail(head, "'%s' is declared both as a predicate and as a function" % head)
+            dom.functions[str(head)] = _params(r, f[1:], dom)
+            i += 1
+
+    for key in (":action", ":durative-action"):
+        for sec in sections.get(key, []):
+            action = _action(r, sec, key == ":durative-action")
+            if action.name in dom.actions:
+                r.fail(sec[1], "action '%s' is declared twice" % action.name)
+            dom.actions[action.name] = action
+    return dom
+
+
+class _Anything(dict):
+    """Type table that accepts any name, for :types itself (parents are checked afterwards)."""
+
+    def __contains__(self, key):
+        return True
+
+
+def _find(sec, name):
+    for item in sec[1:]:
+        if isinstance(item, Sym) and item == name:
+            return item
+    return sec
+
+
+def _params(r, items, dom):
+    out = []
+    seen = set()
+    for var, t in r.typed_list(items, "a parameter", True, dom.types):
+        if var in seen:
+            r.fail(var, "parameter '%s' is declared twice" % var)
+        seen.add(var)
+        out.append((str(var[1:]), t))
+    return out
+
+
+def _keywords(r, sec, allowed):
+    out = {}
+    i = 2
+    while i < len(sec):
+        key = r.sym(sec[i], "a keyword like ':parameters'")
+        if key not in allowed:
+            r.fail(key, "unknown keyword '%s' in action '%s' (expected one of %s)"
+                   % (key, sec[1], ", ".join(allowed)))
+        if key in out:
+            r.fail(key, "duplicate keyword '%s'" % key)
+        if i + 1 >= len(sec):
+            r.fail(key, "keyword '%s' has no value" % key)
+        out[str(key)] = sec[i + 1]
+        i += 2
+    return out
+
+
+def _action(r, sec, durative):
+    if len(sec) < 2:
+        r.fail(sec, "action without a name")
+    name = str(r.name(sec[1], "an action name"))
+    if durative:
+        kw = _keywords(r, sec, (":parameters", ":duration", ":condition", ":effect"))
+        if ":duration" not in kw:
+            r.fail(sec[1], "durative action '%s' has no :duration" % name)
+    else:
+        kw = _keywords(r, sec, (":parameters", ":precondition", ":effect"))
+    params_node = kw.get(":parameters", SList())
+    params = _params(r, r.slist(params_node, "a parameter list"), r.domain)
+    scope = {"?" + p: t for p, t in params}
+    action = Action(name, params, durative)
+    if not durative:
+        action.conditions = {"at_start": r.condition(kw.get(":precondition", SList()), scope)}
+        action.effects = {"at_start": r.effect(kw.get(":effect", SList()), scope)}
+        return action
+    action.duration_constraints = _duration(r, kw[":duration"], scope)
+    buckets = {"at_start": [], "over_all": [], "at_end": []}
+    for when, node in _timed(r, kw.get(":condition", SList()), "condition"):
+        buckets[when].append(r.condition(node, scope, allow_duration=True))
+    action.conditions = {w: (And(c) if len(c) != 1 else c[0]) for w, c in buckets.items()}
+    effects = {"at_start": [], "at_end": []}
+    for when, node in _timed(r, kw.get(":effect", SList()), "effect"):
+        if when == "over_all":
+            r.fail(node, "'over all' is not allowed in an effect (continuous effects are not supported)")
+        effects[when].extend(r.effect(node, scope, allow_duration=True))
+    action.effects = effects
+    return action
+
+
+def _timed(r, node, what):
+    """[(when, inner node)] from '(and (at start c) (over all c) ...)' or a single timed item."""
+    node = r.slist(node, "a durative action %s" % what)
+    if not node:
+        return []
+    items = node[1:] if node[0] == "and" else [node]
+    out = []
+    for item in items:
+        head = r.head(item, "'(at start ...)', '(over all ...)' or '(at end ...)'")
+        if len(item) != 3 or not isinstance(item[1], Sym) or \
+                (str(head), str(item[1])) not in (("at", "start"), ("at", "end"), ("over", "all")):
+            r.fail(head, "expected '(at start ...)', '(over all ...)' or '(at end ...)' in a durative "
+                         "action %s, got '(%s ...)'" % (what, head))
+        out.append(("%s_%s" % (head, item[1]), item[2]))
+    return out
+
+
+def _duration(r, node, scope):
+    node = r.slist(node, "a duration constraint like '(= ?duration 10)'")
+    items = node[1:] if node and node[0] == "and" else [node]
+    out = []
+    for item in items:
+        head = r.head(item, "a duration constraint like '(= ?duration 10)'")
+        if head not in ("=", "<=", ">=") or len(item) != 3 or item[1] != "?duration":
+            r.fail(head, "expected a duration constraint '(= ?duration EXPR)', '(<= ?duration EXPR)' "
+                         "or '(>= ?duration EXPR)'")
+        out.append((str(head), r.expr(item[2], scope)))
+    if not out:
+        r.fail(node, "empty duration constraint")
+    return out
+
+
+# ---------------------------------------------------------------- problem
+def parse_problem(text, domain, filename="<string>"):
+    r = _Reader(filename, domain)
+    name, sections = _sections(r, read_sexpr(text, filename), "problem", PROBLEM_SECTIONS)
+    top_domain = sections.get(":domain")
+    if not top_domain:
+        r.fail(read_sexpr(text, filename), "problem '%s' has no (:domain NAME)" % name)
+    dsec = top_domain[0]
+    if len(dsec) != 2:
+        r.fail(dsec, "expected '(:domain NAME)'")
+    dname = r.name(dsec[1], "a domain name")
+    if dname != domain.name:
+        r.fail(dsec[1], "problem is for domain '%s', but the loaded domain is '%s'" % (dname, domain.name))
+    for sec in sections.get(":requirements", []):
+        for req in sec[1:]:
+            if r.sym(req, "a requirement") not in REQUIREMENTS:
+                r.fail(req, "unknown requirement '%s'%s" % (req, did_you_mean(req, REQUIREMENTS)))
+
+    for sec in sections.get(":objects", []):
+        for oname, otype in r.typed_list(sec[1:], "an object name", False, domain.types):
+            if oname in r.objects:
+                if oname in domain.constants and domain.constants[oname] == otype:
+                    continue  # re-declaring a constant with its own type is harmless
+                r.fail(oname, "object '%s' is declared twice" % oname)
+            r.objects[str(oname)] = otype
+
+    state = State()
+    for sec in sections.get(":init", []):
+        for item in sec[1:]:
+            head = r.head(item, "an initial fact or '(= (f ...) value)'")
+            if head == "=":
+                if len(item) != 3:
+                    r.fail(head, "'=' in :init takes a function and a number, got %d operands" % (len(item) - 1))
+                fl = r.fluent(r.slist(item[1], "a function"), {})
+                if fl.key in state.fluents:
+                    r.fail(item[1], "function value %s is set twice" % fl.to_pddl())
+                state.fluents[fl.key] = r.number(item[2]) if not isinstance(item[2], SList) else \
+                    r.fail(item[2], "expected a number, got a list")
+            elif head == "not":
+                r.fail(head, "negative literals are not allowed in :init (facts not listed are false)")
+            elif head == "at" and len(item) == 3 and r.is_number(item[1]):
+                r.fail(head, "timed initial literals are not supported")
+            else:
+                state.facts.add(r.atom(item, {}).atom)
+
+    goals = sections.get(":goal")
+    if not goals:
+        r.fail(read_sexpr(text, filename), "problem '%s' has no :goal" % name)
+    gsec = goals[0]
+    if len(gsec) != 2:
+        r.fail(gsec, "expected '(:goal CONDITION)'")
+    goal = r.condition(gsec[1], {})
+
+    metric = None
+    for sec in sections.get(":metric", []):
+        if len(sec) != 3:
+            r.fail(sec, "expected '(:metric minimize|maximize EXPR)'")
+        direction = r.sym(sec[1], "minimize or maximize")
+        if direction not in ("minimize", "maximize"):
+            r.fail(direction, "expected 'minimize' or 'maximize', got '%s'" % direction)
+        metric = (str(direction), r.expr(sec[2], {}, allow_total_time=True).to_pddl())
+    return Problem(name, str(dname), dict(r.objects), state, goal, metric, filename)

@@ -1,0 +1,78 @@
+"""S-expression reader for PDDL text; every symbol and list remembers where it started."""
+from .errors import PddlError
+
+
+class Sym(str):
+    """A lower-cased PDDL symbol with its source position."""
+    line = 0
+    column = 0
+
+
+class SList(list):
+    """A parenthesised list with the position of its opening parenthesis."""
+    line = 0
+    column = 0
+
+
+def at(node, filename):
+    """(line, column) of a node, for error messages."""
+    return getattr(node, "line", 0), getattr(node, "column", 0)
+
+
+def read_sexpr(text, filename="<string>"):
+    """Parse text holding exactly one top-level list (comments start with ';')."""
+    stack = []
+    top = None
+    line, column = 1, 1
+    i, n = 0, len(text)
+    while i < n:
+        ch = text[i]
+        if ch == "\n":
+            line += 1
+            column = 1
+            i += 1
+            continue
+        if ch.isspace():
+            i += 1
+            column += 1
+            continue
+        if ch == ";":
+            while i < n and text[i] != "\n":
+                i += 1
+            continue
+        if ch == "(":
+            if top is not None and not stack:
+                raise PddlError("unexpected text after the end of the definition", filename, line, column)
+            node = SList()
+            node.line, node.column = line, column
+            if stack:
+                stack[-1].append(node)
+            stack.append(node)
+            i += 1
+            column += 1
+            continue
+        if ch == ")":
+            if not stack:
+                raise PddlError("unbalanced ')' with no matching '('", filename, line, column)
+            done = stack.pop()
+            if not stack:
+                top = done
+            i += 1
+            column += 1
+            continue
+        start = i
+        while i < n and not text[i].isspace() and text[i] not in "();":
+            i += 1
+        sym = Sym(text[start:i].lower())
+        sym.line, sym.column = line, column
+        column += i - start
+        if not stack:
+            raise PddlError("unexpected symbol '%s' outside any list" % sym, filename, sym.line, sym.column)
+        stack[-1].append(sym)
+    if stack:
+        opened = stack[-1]
+        raise PddlError("unexpected end of file: the '(' opened here is never closed",
+                        filename, opened.line, opened.column)
+    if top is None:
+        raise PddlError("empty input: expected '(define ...)'", filename, 1, 1)
+    return top

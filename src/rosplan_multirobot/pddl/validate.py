@@ -1,0 +1,148 @@
+"""Temporal plan validation (PDDL 2.1 semantics, VAL-compatible on the seed domains).
+
+A durative step is a start event and an end event. Events closer than epsilon / 10 form one
+happening (as VAL does with `-t epsilon`): all its conditions are read in the state before it, and
+no two of its events may interfere (one's effects touch what the other reads or writes). Over-all conditions must hold after
+every happening strictly inside a step's interval; the goal must hold at the end.
+"""
+from dataclasses import dataclass
+from typing import Tuple
+
+from .grounding import GroundActionError, ground_action
+from .state import State, atom_text, number_text
+
+SAME_TIME = 1e-9
+
+
+@dataclass(frozen=True)
+class PlanStep:
+    start: float
+    name: str
+    args: Tuple[str, ...]
+    duration: float
+
+    def text(self):
+        return "%s: %s [%s]" % (number_text(round(self.start, 6)), atom_text((self.name,) + tuple(self.args)),
+                                number_text(round(self.duration, 6)))
+
+
+@dataclass
+class ValidationResult:
+    ok: bool
+    reason: str
+    final_state: State
+
+
+class _Event:
+    __slots__ = ("time", "kind", "index", "step", "action")
+
+    def __init__(self, time, kind, index, step, action):
+        self.time, self.kind, self.index, self.step, self.action = time, kind, index, step, action
+
+    @property
+    def when(self):
+        return "at_end" if self.kind == "end" else "at_start"
+
+    def describe(self):
+        label = {"start": "start of", "end": "end of", "instant": ""}[self.kind]
+        return ("%s step %d (%s)" % (label, self.index + 1, self.step.text())).strip()
+
+    def reads(self):
+        lits = {a for _, a in self.action.condition_literals(self.when)}
+        return lits, self.action.condition_fluents(self.when) | self.action.effect_reads(self.when)
+
+    def writes(self):
+        """(atoms changed, fluents changed, fluents changed only by increase/decrease)."""
+        return ({a for _, a in self.action.effect_literals(self.when)},
+                self.action.effect_fluents(self.when), self.action.additive_fluents(self.when))
+
+    def adds(self):
+        return {a for add, a in self.action.effect_literals(self.when) if add}
+
+    def deletes(self):
+        return {a for add, a in self.action.effect_literals(self.when) if not add}
+
+
+def _interfere(e1, e2):
+    """The first atom or fluent through which two simultaneous events interfere, or ''."""
+    (r1, rf1), (w1, wf1, add1) = e1.reads(), e1.writes()
+    (r2, rf2), (w2, wf2, add2) = e2.reads(), e2.writes()
+    clash = (w1 & r2) | (w2 & r1) | (e1.adds() & e2.deletes()) | (e2.adds() & e1.deletes())
+    if clash:
+        return atom_text(sorted(clash)[0])
+    # Two increase/decrease effects on one fluent commute; anything else on a shared fluent clashes.
+    fclash = (wf1 & rf2) | (wf2 & rf1) | ((wf1 & wf2) - (add1 & add2))
+    if fclash:
+        return atom_text(sorted(fclash)[0])
+    return ""
+
+
+def validate_plan(domain, problem, steps, epsilon=0.001):
+    state = problem.init.copy()
+
+    def fail(reason):
+        return ValidationResult(False, reason, state)
+
+    events = []
+    for i, step in enumerate(steps):
+        try:
+            action = ground_action(domain, problem, step.name, step.args)
+        except GroundActionError as e:
+            return fail("step %d (%s): %s" % (i + 1, step.text(), e))
+        if step.start < -SAME_TIME:
+            return fail("step %d (%s): negative start time" % (i + 1, step.text()))
+        if action.durative:
+            if step.duration <= 0:
+                return fail("step %d (%s): a durative action needs a positive duration" % (i + 1, step.text()))
+            events.append(_Event(step.start, "start", i, step, action))
+            events.append(_Event(step.start + step.duration, "end", i, step, action))
+        else:
+            events.append(_Event(step.start, "instant", i, step, action))
+    events.sort(key=lambda e: (e.time, 0 if e.kind == "end" else 1, e.index))
+
+    active = {}
+    merge = epsilon / 10.0
+    i = 0
+    while i < len(events):
+        j = i + 1
+        while j < len(events) and events[j].time - events[j - 1].time < merge:
+            j += 1
+        group = events[i:j]
+        t = number_text(round(group[0].time, 6))
+        # Simultaneous semantics: every condition is read in the state before the happening.
+        for ev in group:
+            if ev.kind == "start":
+                why = ev.action.duration_ok(state, ev.step.duration)
+                if why:
+                    return fail("%s at t=%s: %s" % (ev.describe(), t, why))
+            false = ev.action.unsatisfied(ev.when, state, ev.step.duration)
+            if false:
+                return fail("%s at t=%s: %s condition false: %s"
+                            % (ev.describe(), t, ev.when.replace("_", " "), ", ".join(false)))
+        for a, e1 in enumerate(group):
+            for e2 in group[a + 1:]:
+                what = _interfere(e1, e2) if e1.index != e2.index else ""
+                if what:
+                    return fail("mutex at t=%s: %s and %s interfere on %s (separate them by at least "
+                                "epsilon=%s)" % (t, e1.describe(), e2.describe(), what, number_text(epsilon)))
+        # Non-interfering events commute, so applying them one by one is the simultaneous effect.
+        for ev in group:
+            try:
+                ev.action.apply(ev.when, state, ev.step.duration)
+            except GroundActionError as e:
+                return fail("%s at t=%s: %s" % (ev.describe(), t, e))
+            if ev.kind == "start":
+                active[ev.index] = ev
+            elif ev.kind == "end":
+                active.pop(ev.index, None)
+        for ev in active.values():
+            false = ev.action.unsatisfied("over_all", state, ev.step.duration)
+            if false:
+                return fail("over all condition of step %d (%s) false after t=%s: %s"
+                            % (ev.index + 1, ev.step.text(), t, ", ".join(false)))
+        i = j
+
+    missing = problem.goal.unsatisfied(state)
+    if missing:
+        return fail("goal not reached at the end of the plan: %s" % ", ".join(missing))
+    return ValidationResult(True, "plan valid (%d steps)" % len(steps), state)
