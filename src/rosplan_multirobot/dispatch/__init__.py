@@ -1,0 +1,14 @@
+"""Plan dispatch: ROSPlan's four modes, the seed's multi-robot supervisor and a plan-graph mode.
+
+Pure Python (no rospy): the ROS node (ros/dispatcher.py) and the offline simulator
+(simulation.py) drive the same PlanDispatcher.
+"""
+from .clock import ManualClock
+from .dispatcher import CANCELLED, FAILED, RUNNING, SUCCEEDED, PlanDispatcher
+from .knowledge import KnowledgeView, StateKnowledge
+from .modes import MODES, make_policy
+from .plan import PlanItem, Precedence, make_items
+
+__all__ = ["PlanDispatcher", "PlanItem", "Precedence", "make_items", "KnowledgeView",
+           "StateKnowledge", "ManualClock", "MODES", "make_policy", "RUNNING", "SUCCEEDED",
+           "FAILED", "CANCELLED"]

@@ -1,0 +1,50 @@
+"""The seed's safety check (b): does a candidate's effect negate a condition of an active action?"""
+
+WHENS = ("at_start", "over_all", "at_end")
+
+
+def protected_whens(started):
+    """Conditions of an active action that later actions must not break.
+
+    An action that has been dispatched but not yet accepted (no ACTION_ENABLED) still needs its
+    at-start conditions; once it has started they are consumed, and only over-all and at-end
+    conditions remain to protect. This is what lets sim1's robot1 open the door and leave the
+    door cell at the same time (actions 3 and 4) while action 6 must wait for action 5.
+    """
+    return ("over_all", "at_end") if started else WHENS
+
+
+def effects_of(action):
+    lits, fluents = set(), set()
+    for when in ("at_start", "at_end"):
+        lits |= action.effect_literals(when)
+        fluents |= action.effect_fluents(when)
+    return lits, fluents
+
+
+def conditions_of(action, whens):
+    lits, fluents = set(), set()
+    for when in whens:
+        lits |= action.condition_literals(when)
+        fluents |= action.condition_fluents(when)
+    return lits, fluents
+
+
+def negated_condition(candidate, active, started):
+    """Text of the first condition of `active` that an effect of `candidate` negates, or None.
+
+    A delete negates a positive condition, an add negates a negative one, and any numeric effect
+    on a fluent the condition reads counts as a possible negation (checked conservatively: the
+    value that would result depends on timing we do not know).
+    """
+    eff_lits, eff_fluents = effects_of(candidate)
+    cond_lits, cond_fluents = conditions_of(active, protected_whens(started))
+    for add, atom in sorted(eff_lits):
+        if (not add, atom) in cond_lits:
+            effect = "(%s)" % " ".join(atom)
+            return "effect %s breaks condition %s" % (
+                effect if add else "(not %s)" % effect, effect if add is False else "(not %s)" % effect)
+    shared = sorted(eff_fluents & cond_fluents)
+    if shared:
+        return "effect on (%s) may break a condition on it" % " ".join(shared[0])
+    return None

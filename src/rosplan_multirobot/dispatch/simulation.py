@@ -1,0 +1,159 @@
+"""Offline discrete-event dispatch: the real dispatcher core against simulated robots.
+
+Each action's realised duration is its planned duration times a noise factor given per plan step
+(the same factors for every mode: common random numbers make the modes comparable run by run).
+A failed plan is "replanned" by plan repair: the actions that have not succeeded are dispatched
+again as a new plan from the current state, their start times shifted so the first is at 0.
+That stands in for a planner call (no planner runs offline) and is conservative for the
+comparison: a replan costs `replan_time` seconds (0 by default), far less than problem
+generation + planning do on the robots.
+"""
+import copy
+import dataclasses
+from dataclasses import dataclass, field
+
+from .clock import ManualClock
+from .dispatcher import PlanDispatcher, SUCCEEDED
+from .executor import EventQueue, SimulatedRobots, same_instant_or_before
+from .knowledge import StateKnowledge
+from .plan import PlanItem
+
+
+@dataclass
+class RunResult:
+    mode: str
+    succeeded: bool
+    makespan: float
+    replans: int
+    violations: int
+    idle_time: float
+    goal_achieved: bool
+    failures: list = field(default_factory=list)       # failure text of every failed attempt
+    dispatch_times: dict = field(default_factory=dict)  # origin -> last dispatch time
+    enable_times: dict = field(default_factory=dict)    # origin -> start of its successful run
+    end_times: dict = field(default_factory=dict)       # origin -> time it succeeded
+
+
+def rebased(steps):
+    t0 = min(s.start for s in steps)
+    return [dataclasses.replace(s, start=s.start - t0) for s in steps]
+
+
+def idle_time(intervals, robots, makespan):
+    """Sum over robots of the time in [0, makespan] during which the robot runs no action."""
+    total = 0.0
+    for robot in robots:
+        spans = sorted((s, e) for r, s, e, _ in intervals if r == robot)
+        busy, reach = 0.0, 0.0
+        for s, e in spans:
+            s, e = max(s, reach), min(e, makespan)
+            if e > s:
+                busy += e - s
+                reach = e
+        total += makespan - busy
+    return total
+
+
+class DispatchSimulation:
+    """One simulated execution of a plan in one mode."""
+
+    def __init__(self, domain, problem, steps, mode, ground_action, factors=None,
+                 precedences_for=None, late_tolerance=1.0, action_timeout_factor=2.0,
+                 max_replans=10, replan_time=0.0, log=None):
+        """ground_action: the PDDL core's; precedences_for(problem, steps) -> [Precedence]
+        (graph mode only); factors[i]: realised / planned duration of steps[i]."""
+        self.domain, self.problem, self.steps, self.mode = domain, problem, list(steps), mode
+        self.ground_action = ground_action
+        self.factors = list(factors) if factors is not None else [1.0] * len(self.steps)
+        self.precedences_for = precedences_for
+        self.options = dict(late_tolerance=late_tolerance,
+                            action_timeout_factor=action_timeout_factor)
+        self.max_replans, self.replan_time = max_replans, replan_time
+        self.log = log
+
+    def run(self):
+        clock, events = ManualClock(0.0), EventQueue()
+        state = self.problem.init.copy()
+        current = {}
+        robots = SimulatedRobots(state, clock, events, self._realised,
+                                 lambda plan_id, action_id, status:
+                                 self._report(current, plan_id, action_id, status))
+        result = RunResult(self.mode, False, 0.0, 0, 0, 0.0, False)
+        remaining = list(range(len(self.steps)))
+        attempt = 0
+        while True:
+            dispatcher = self._dispatcher(attempt, remaining, state, clock, robots)
+            current["dispatcher"] = dispatcher
+            dispatcher.start()
+            self._run_until_finished(dispatcher, clock, events)
+            for item, rec in zip(dispatcher.items, dispatcher.records):
+                if rec.dispatch_time is not None:
+                    result.dispatch_times[item.origin] = rec.dispatch_time
+                if rec.status == "done":
+                    result.enable_times[item.origin] = rec.enable_time
+                    result.end_times[item.origin] = rec.end_time
+            if dispatcher.outcome == SUCCEEDED:
+                result.succeeded, result.goal_achieved = True, dispatcher.goal_achieved
+                break
+            result.failures.append(dispatcher.failure)
+            left = [k for k in remaining if k not in robots.completed]
+            if not left:   # the replan finds the goal already reached: an empty plan
+                attempt += 1
+                result.succeeded = result.goal_achieved = self.problem.goal.holds(state)
+                break
+            if attempt >= self.max_replans or len(left) == len(remaining):
+                break      # no progress: repairing the same plan again cannot help
+            remaining = left
+            attempt += 1
+            clock.t += self.replan_time
+        # let actions still running after a final failure finish, so the state is consistent
+        while events.next_time() is not None:
+            clock.t = max(clock.t, events.next_time())
+            events.pop()()
+        result.replans = attempt
+        result.violations = len(robots.violations)
+        result.makespan = max([e for _, _, e, _ in robots.intervals] + [0.0])
+        result.idle_time = idle_time(robots.intervals, {s.args[0] for s in self.steps if s.args},
+                                     result.makespan)
+        return result
+
+    # ------------------------------------------------------------ internals
+    def _realised(self, item):
+        return item.step.duration * self.factors[item.origin]
+
+    def _dispatcher(self, attempt, remaining, state, clock, robots):
+        steps = [self.steps[k] for k in remaining]
+        if attempt:
+            steps = rebased(steps)
+        problem = self.problem
+        if attempt:   # the repaired plan starts from the current state
+            problem = copy.copy(self.problem)
+            problem.init = state.copy()
+        items = [PlanItem(i, step, self.ground_action(self.domain, problem, step.name, step.args),
+                          origin=k) for i, (k, step) in enumerate(zip(remaining, steps))]
+        precedences = None
+        if self.mode == "graph":
+            precedences = self.precedences_for(self.domain, problem, steps)
+        return PlanDispatcher(items, self.mode, StateKnowledge(state),
+                              lambda item: robots.dispatch(item, attempt), clock,
+                              precedences=precedences, goal=self.problem.goal, plan_id=attempt,
+                              log=self.log, **self.options)
+
+    @staticmethod
+    def _report(current, plan_id, action_id, status):
+        current["dispatcher"].feedback(action_id, status, plan_id=plan_id)
+
+    @staticmethod
+    def _run_until_finished(dispatcher, clock, events):
+        while not dispatcher.finished:
+            t_event, t_wake = events.next_time(), dispatcher.next_wakeup()
+            if t_event is None and t_wake is None:
+                raise RuntimeError("dispatcher in mode %s is stuck: no event and no wakeup"
+                                   % dispatcher.mode)
+            if t_event is not None and (t_wake is None or same_instant_or_before(t_event, t_wake)):
+                clock.t = max(clock.t, t_event)
+                events.pop()()
+            else:
+                clock.t = max(clock.t, t_wake)
+                dispatcher.tick()
+
