@@ -6,7 +6,7 @@ from .errors import PddlError
 from .grounding import GroundAction, GroundActionError, ground_action
 from .model import (Action, And, Atom, Compare, Condition, Domain, Equals, Imply, Not, Or, Problem,
                     UndefinedFluent)
-from .parser import load_domain, load_problem, parse_domain, parse_problem
+from .parser import load_domain, load_problem, parse_domain, parse_expression, parse_problem
 from .state import State, atom_text, number_text
 from .validate import PlanStep, ValidationResult, validate_plan
 from .writer import goal_condition, write_problem
@@ -14,7 +14,7 @@ from .writer import goal_condition, write_problem
 __all__ = [
     "PddlError", "load_domain", "parse_domain", "load_problem", "parse_problem", "State",
     "ground_action", "GroundAction", "GroundActionError", "PlanStep", "validate_plan",
-    "ValidationResult", "write_problem", "goal_condition", "Domain", "Problem", "Action",
+    "ValidationResult", "write_problem", "parse_expression", "goal_condition", "Domain", "Problem", "Action",
     "Condition", "Atom", "Not", "And", "Or", "Imply", "Equals", "Compare", "UndefinedFluent",
     "atom_text", "number_text",
 ]

@@ -542,3 +542,15 @@ def parse_problem(text, domain, filename="<string>"):
             r.fail(direction, "expected 'minimize' or 'maximize', got '%s'" % direction)
         metric = (str(direction), r.expr(sec[2], {}, allow_total_time=True).to_pddl())
     return Problem(name, str(dname), dict(r.objects), state, goal, metric, filename)
+
+
+def parse_expression(text, domain, objects, filename="<expression>"):
+    """A ground numeric expression (total-time allowed, as in a metric) over the given objects."""
+    r = _Reader(filename, domain)
+    r.objects = dict(objects)
+    node = read_sexpr(text, filename) if text.strip().startswith("(") else None
+    if node is None:
+        tok = Sym(text.strip().lower())
+        tok.line, tok.column = 1, 1
+        return r.expr(tok, {}, allow_total_time=True)
+    return r.expr(node, {}, allow_total_time=True)
