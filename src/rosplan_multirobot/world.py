@@ -247,3 +247,16 @@ def parse_world(data, path: str = "<memory>") -> World:
                  resolution=float(resolution), origin=(float(origin[0]), float(origin[1])),
                  width=width, height=height, walls=frozenset(walls), waypoints=waypoints,
                  doors=doors, path=path)
+
+
+def open_world(width: int, height: int, resolution: float = 0.5, name: str = "open",
+               waypoints: Optional[Dict[str, Cell]] = None) -> World:
+    """A rectangular room of width x height cells with a one-cell wall all round (built in code
+    for tests and benchmarks that need more room than the seed worlds)."""
+    if width < 3 or height < 3:
+        raise WorldError("%s: an open world needs at least 3x3 cells, got %dx%d"
+                         % (name, width, height))
+    walls = frozenset((x, y) for x in range(width) for y in range(height)
+                      if x in (0, width - 1) or y in (0, height - 1))
+    return World(name=name, resolution=float(resolution), origin=(0.0, 0.0), width=width,
+                 height=height, walls=walls, waypoints=dict(waypoints or {}))

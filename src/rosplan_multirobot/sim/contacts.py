@@ -1,0 +1,87 @@
+"""Contact monitoring, the collision metric of every scenario: which bodies touched, when, how
+deep, and how close any two robots came.
+
+A contact "starts" when a pair of bodies touches after having been apart for at least
+release_time; a pair that keeps touching (a robot sliding along a wall) or flickers between
+physics steps is one contact, not one per step.
+"""
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from typing import Dict, List, Optional, Tuple
+
+
+@dataclass(frozen=True)
+class Contact:
+    stamp: float
+    body_a: str          # always a robot
+    body_b: str          # a robot, "wall" or "door_<name>"
+    position: Tuple[float, float, float]
+    penetration: float   # m, >= 0
+
+    @property
+    def robot_robot(self) -> bool:
+        return not (self.body_b == "wall" or self.body_b.startswith("door_"))
+
+
+class ContactMonitor:
+    def __init__(self, release_time: float = 0.2):
+        self.release_time = release_time
+        self._last_seen: Dict[Tuple[str, str], float] = {}
+        self._pending: List[Contact] = []
+        self.events: List[Contact] = []
+        self.worst_penetration = 0.0
+        self.min_robot_gap = math.inf           # centre distance minus both radii, m
+        self.min_robot_gap_pair: Optional[Tuple[str, str]] = None
+        self.min_robot_gap_time: Optional[float] = None
+
+    def observe(self, now: float, touching: List[Contact]) -> None:
+        """touching: every touching pair this step (one entry per pair, the deepest point)."""
+        for contact in touching:
+            key = (contact.body_a, contact.body_b)
+            last = self._last_seen.get(key)
+            if last is None or now - last > self.release_time:
+                self._pending.append(contact)
+                self.events.append(contact)
+            self._last_seen[key] = now
+            if contact.penetration > self.worst_penetration:
+                self.worst_penetration = contact.penetration
+
+    def observe_gap(self, now: float, gap: float, pair: Tuple[str, str]) -> None:
+        if gap < self.min_robot_gap:
+            self.min_robot_gap = gap
+            self.min_robot_gap_pair = pair
+            self.min_robot_gap_time = now
+
+    def drain(self) -> List[Contact]:
+        """Contacts started since the last drain (for publishing as they happen)."""
+        out, self._pending = self._pending, []
+        return out
+
+    def summary(self) -> dict:
+        robot_robot = [c for c in self.events if c.robot_robot]
+        finite = math.isfinite(self.min_robot_gap)
+        return {
+            "contacts": len(self.events),
+            "robot_robot": len(robot_robot),
+            "robot_wall": len(self.events) - len(robot_robot),
+            "worst_penetration": round(self.worst_penetration, 6),
+            "min_robot_distance": round(self.min_robot_gap, 6) if finite else None,
+            "min_robot_distance_pair": list(self.min_robot_gap_pair or []),
+            "min_robot_distance_time": self.min_robot_gap_time,
+            "first_contact": (None if not self.events else
+                              {"stamp": self.events[0].stamp, "body_a": self.events[0].body_a,
+                               "body_b": self.events[0].body_b}),
+        }
+
+    def summary_json(self) -> str:
+        return json.dumps(self.summary(), sort_keys=True)
+
+    def summary_line(self) -> str:
+        s = self.summary()
+        gap = "n/a" if s["min_robot_distance"] is None else "%.3f m" % s["min_robot_distance"]
+        return ("contacts: %d (robot-robot %d, robot-wall %d), worst penetration %.4f m, "
+                "minimum robot distance %s" % (s["contacts"], s["robot_robot"], s["robot_wall"],
+                                               s["worst_penetration"], gap))

@@ -1,0 +1,301 @@
+"""The Bullet simulator core: a world's walls and doors as static boxes, TurtleBot-sized
+differential-drive robots, a fixed physics step, odometry, and contact monitoring.
+
+Robots are free rigid cylinders without gravity whose velocity is set every step from the
+differential-drive model (velocity control). Bullet's solver then stops them at walls and closed
+doors and lets them push each other; a robot is re-levelled if a contact ever tilts it, so motion
+stays planar. Time is the step count times the physics step: the core never reads a clock, the
+caller decides how fast to call step(). Same inputs, same results (deterministic broadphase, one
+seeded generator for the odometry noise).
+"""
+from __future__ import annotations
+
+import logging
+import math
+import os
+from dataclasses import dataclass, field
+from typing import Dict, List, Optional, Sequence, Tuple
+
+import numpy as np
+import pybullet
+from pybullet_utils import bullet_client
+
+from ..world import World
+from .contacts import Contact, ContactMonitor
+from .drive import DiffDrive, DriveLimits
+from .geometry import circle_overlaps_rect, merge_cells, rect_extent, yaw_from_quaternion
+from .odometry import Odometry
+from .spawn import RobotSpec
+
+log = logging.getLogger(__name__)
+
+HIDDEN_Z = -50.0        # where an open door's body waits, far below the robots
+CONTACT_TOLERANCE = 1e-3   # m; Bullet also reports pairs that are merely within its margin
+
+
+@dataclass(frozen=True)
+class SimConfig:
+    physics_step: float = 0.01
+    limits: DriveLimits = field(default_factory=DriveLimits)
+    robot_radius: float = 0.18        # TurtleBot 2
+    robot_height: float = 0.4
+    robot_mass: float = 6.3
+    wall_height: float = 0.5
+    odom_noise: float = 0.0
+    odom_drift: float = 0.0
+    seed: int = 0
+    command_timeout: float = 0.0      # s of sim time without cmd_vel before a robot stops; 0 = off
+    solver_iterations: int = 10
+    contact_release: float = 0.2      # s apart before the same pair counts as a new contact
+
+
+@dataclass(frozen=True)
+class OdomState:
+    x: float
+    y: float
+    yaw: float
+    v: float
+    w: float
+
+
+class Simulator:
+    def __init__(self, world: World, robots: Sequence[RobotSpec], config: SimConfig = SimConfig(),
+                 gui: bool = False):
+        if config.physics_step <= 0:
+            raise ValueError("physics_step must be positive, got %r" % config.physics_step)
+        self.world = world
+        self.config = config
+        self.specs = list(robots)
+        self.names = [r.name for r in self.specs]
+        self._index = {n: i for i, n in enumerate(self.names)}
+        self.step_count = 0
+        self.gui = bool(gui and os.environ.get("DISPLAY"))
+        if gui and not self.gui:
+            log.warning("gui requested but no DISPLAY; running headless (DIRECT)")
+        self._bullet = bullet_client.BulletClient(
+            connection_mode=pybullet.GUI if self.gui else pybullet.DIRECT)
+        b = self._bullet
+        b.setGravity(0, 0, 0)
+        b.setPhysicsEngineParameter(fixedTimeStep=config.physics_step,
+                                    numSolverIterations=config.solver_iterations,
+                                    deterministicOverlappingPairs=1,
+                                    # Velocities are reset every step, so the default (0.2) lets
+                                    # two robots pushing head-on sink ~7 cm into each other.
+                                    erp=0.8, contactERP=0.8)
+        self._body_names: Dict[int, str] = {}
+        self._build_walls()
+        self._build_doors()
+        self._build_robots()
+        n = len(self.specs)
+        self.drive = DiffDrive(n, config.limits, config.command_timeout)
+        self.odometry = Odometry(n, config.odom_noise, config.odom_drift, config.seed)
+        self.contacts = ContactMonitor(config.contact_release)
+        self.x = np.array([r.x for r in self.specs], dtype=float)
+        self.y = np.array([r.y for r in self.specs], dtype=float)
+        self.yaw = np.array([r.yaw for r in self.specs], dtype=float)
+        self._pair_i, self._pair_j = np.triu_indices(n, 1)
+        self.history: Optional[List[Tuple[float, np.ndarray]]] = None
+        self._record_every = 0
+
+    # ---- construction -------------------------------------------------------------------
+    def _box(self, centre, half, z_half, name):
+        b = self._bullet
+        shape = b.createCollisionShape(b.GEOM_BOX, halfExtents=[half[0], half[1], z_half])
+        visual = b.createVisualShape(b.GEOM_BOX, halfExtents=[half[0], half[1], z_half],
+                                     rgbaColor=[0.3, 0.3, 0.3, 1]) if self.gui else -1
+        body = b.createMultiBody(0, shape, visual, [centre[0], centre[1], z_half])
+        self._body_names[body] = name
+        return body
+
+    def _build_walls(self):
+        w = self.world
+        self.wall_rects = merge_cells(w.walls) if w.walls else []
+        for rect in self.wall_rects:
+            centre, half = rect_extent(rect, w.resolution, w.origin)
+            self._box(centre, half, self.config.wall_height / 2, "wall")
+
+    def _build_doors(self):
+        w = self.world
+        self.door_open: Dict[str, bool] = {}
+        self._door_boxes: Dict[str, List[Tuple[int, tuple, tuple]]] = {}
+        for name, door in w.doors.items():
+            boxes = []
+            for rect in merge_cells(door.cells):
+                centre, half = rect_extent(rect, w.resolution, w.origin)
+                boxes.append((self._box(centre, half, self.config.wall_height / 2,
+                                        "door_" + name), centre, half))
+            self._door_boxes[name] = boxes
+            self.door_open[name] = False
+            self._place_door(name, door.initially_open)
+
+    def _place_door(self, name: str, open_: bool):
+        z = HIDDEN_Z if open_ else self.config.wall_height / 2
+        for body, centre, _ in self._door_boxes[name]:
+            self._bullet.resetBasePositionAndOrientation(body, [centre[0], centre[1], z],
+                                                         [0, 0, 0, 1])
+        self.door_open[name] = open_
+
+    def _build_robots(self):
+        b, c = self._bullet, self.config
+        shape = b.createCollisionShape(b.GEOM_CYLINDER, radius=c.robot_radius,
+                                       height=c.robot_height)
+        visual = b.createVisualShape(b.GEOM_CYLINDER, radius=c.robot_radius, length=c.robot_height,
+                                     rgbaColor=[0.1, 0.4, 0.9, 1]) if self.gui else -1
+        self._robot_z = c.robot_height / 2
+        self.bodies: List[int] = []
+        for spec in self.specs:
+            body = b.createMultiBody(c.robot_mass, shape, visual, [spec.x, spec.y, self._robot_z],
+                                     b.getQuaternionFromEuler([0, 0, spec.yaw]),
+                                     useMaximalCoordinates=True)
+            # No friction: wheels are modelled by the velocity we set, not by ground contact, and
+            # friction against walls would only add spurious torques.
+            b.changeDynamics(body, -1, linearDamping=0, angularDamping=0, lateralFriction=0,
+                             restitution=0)
+            self._body_names[body] = spec.name
+            self.bodies.append(body)
+
+    # ---- inputs -------------------------------------------------------------------------
+    @property
+    def time(self) -> float:
+        return self.step_count * self.config.physics_step
+
+    def index(self, name: str) -> int:
+        if name not in self._index:
+            raise KeyError("unknown robot '%s' (known: %s)" % (name, ", ".join(self.names)))
+        return self._index[name]
+
+    def set_command(self, name: str, linear: float, angular: float) -> None:
+        self.drive.command(self.index(name), float(linear), float(angular), self.time)
+
+    def set_door(self, name: str, open_: bool) -> Tuple[bool, str]:
+        """Open or close a door. Closing onto a robot is refused (never pushes a robot out of the
+        doorway), so the caller gets success=False naming the robot and can retry once clear."""
+        if name not in self.door_open:
+            return False, "unknown door '%s' (known: %s)" % (
+                name, ", ".join(sorted(self.door_open)) or "none")
+        if self.door_open[name] == open_:
+            return True, "door %s already %s" % (name, "open" if open_ else "closed")
+        if not open_:
+            for i, robot in enumerate(self.names):
+                for _, centre, half in self._door_boxes[name]:
+                    if circle_overlaps_rect(self.x[i], self.y[i], self.config.robot_radius,
+                                            centre, half):
+                        return False, "%s is in door %s" % (robot, name)
+        self._place_door(name, open_)
+        return True, "door %s %s" % (name, "opened" if open_ else "closed")
+
+    def door_states_text(self) -> str:
+        return ",".join("%s=%s" % (n, "open" if o else "closed")
+                        for n, o in sorted(self.door_open.items()))
+
+    def record(self, every_steps: int = 10) -> None:
+        """Keep the ground-truth poses every every_steps steps (for frames of a run)."""
+        self._record_every = max(1, int(every_steps))
+        self.history = [(self.time, self.poses())]
+
+    # ---- stepping -----------------------------------------------------------------------
+    def step(self, steps: int = 1) -> None:
+        for _ in range(steps):
+            self._step()
+
+    def _step(self):
+        b, dt = self._bullet, self.config.physics_step
+        drive = self.drive
+        drive.update(dt, self.time)
+        # Along the mid-step heading: second-order accurate on arcs, and what odometry assumes.
+        heading = self.yaw + 0.5 * drive.w * dt
+        vx = drive.v * np.cos(heading)
+        vy = drive.v * np.sin(heading)
+        w = drive.w
+        for i, body in enumerate(self.bodies):
+            b.resetBaseVelocity(body, (vx[i], vy[i], 0.0), (0.0, 0.0, w[i]))
+        b.stepSimulation()
+        self.step_count += 1
+
+        old_x, old_y, old_yaw = self.x.copy(), self.y.copy(), self.yaw.copy()
+        z = self._robot_z
+        for i, body in enumerate(self.bodies):
+            pos, q = b.getBasePositionAndOrientation(body)
+            yaw = yaw_from_quaternion(q)
+            self.x[i], self.y[i], self.yaw[i] = pos[0], pos[1], yaw
+            if abs(q[0]) > 1e-4 or abs(q[1]) > 1e-4 or abs(pos[2] - z) > 1e-4:
+                b.resetBasePositionAndOrientation(body, (pos[0], pos[1], z),
+                                                  (0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2)))
+        turn = np.arctan2(np.sin(self.yaw - old_yaw), np.cos(self.yaw - old_yaw))
+        mid = old_yaw + 0.5 * turn
+        # Wheel odometry sees only motion along the heading, not a sideways push.
+        forward = (self.x - old_x) * np.cos(mid) + (self.y - old_y) * np.sin(mid)
+        self.odometry.update(forward, turn, dt)
+
+        self._observe_contacts()
+        if self.history is not None and self.step_count % self._record_every == 0:
+            self.history.append((self.time, self.poses()))
+
+    def _observe_contacts(self):
+        now = self.time
+        deepest: Dict[Tuple[str, str], Contact] = {}
+        for point in self._bullet.getContactPoints():
+            distance = point[8]
+            if distance > CONTACT_TOLERANCE:
+                continue
+            a, b = self._body_names.get(point[1], "?"), self._body_names.get(point[2], "?")
+            a_robot, b_robot = a in self._index, b in self._index
+            if not a_robot and not b_robot:
+                continue
+            if not a_robot or (b_robot and b < a):
+                a, b = b, a
+                position = point[6]
+            else:
+                position = point[5]
+            penetration = max(0.0, -distance)
+            key = (a, b)
+            if key not in deepest or penetration > deepest[key].penetration:
+                deepest[key] = Contact(now, a, b, tuple(position), penetration)
+        if deepest:
+            self.contacts.observe(now, [deepest[k] for k in sorted(deepest)])
+        if len(self._pair_i):
+            dx = self.x[self._pair_i] - self.x[self._pair_j]
+            dy = self.y[self._pair_i] - self.y[self._pair_j]
+            d2 = dx * dx + dy * dy
+            k = int(np.argmin(d2))
+            gap = math.sqrt(d2[k]) - 2 * self.config.robot_radius
+            if gap < self.contacts.min_robot_gap:
+                self.contacts.observe_gap(now, gap, (self.names[self._pair_i[k]],
+                                                     self.names[self._pair_j[k]]))
+
+    # ---- outputs ------------------------------------------------------------------------
+    def pose(self, name: str) -> Tuple[float, float, float]:
+        i = self.index(name)
+        return float(self.x[i]), float(self.y[i]), float(self.yaw[i])
+
+    def poses(self) -> np.ndarray:
+        """(n, 3) array of ground-truth x, y, yaw."""
+        return np.stack([self.x, self.y, self.yaw], axis=1)
+
+    def velocity(self, name: str) -> Tuple[float, float]:
+        """The drive's actual (acceleration-limited) forward and turn speeds."""
+        i = self.index(name)
+        return float(self.drive.v[i]), float(self.drive.w[i])
+
+    def odom(self, name: str) -> OdomState:
+        i, o = self.index(name), self.odometry
+        return OdomState(float(o.x[i]), float(o.y[i]), float(o.yaw[i]), float(o.v[i]),
+                         float(o.w[i]))
+
+    def current_min_robot_gap(self) -> Optional[float]:
+        if not len(self._pair_i):
+            return None
+        dx = self.x[self._pair_i] - self.x[self._pair_j]
+        dy = self.y[self._pair_i] - self.y[self._pair_j]
+        return float(np.sqrt((dx * dx + dy * dy).min()) - 2 * self.config.robot_radius)
+
+    def close(self) -> None:
+        if self._bullet is not None:
+            self._bullet.disconnect()
+            self._bullet = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
