@@ -111,10 +111,9 @@ def read_kairos_output(text: str) -> List[PlanLine]:
 
 
 def detect_format(text: str) -> str:
+    """'lpg' or 'popf' (Kairos writes the POPF dialect, so the two read alike)."""
     if "LPG" in text[:2000] or "Plan computed:" in text:
         return "lpg"
-    if ";;;; Solution Found" in text:
-        return "kairos"
     return "popf"
 
 
