@@ -1,0 +1,316 @@
+"""rosplan_knowledge_base: ROSPlan's knowledge base services over the pure KnowledgeBase core.
+
+This module only translates messages; every check lives in rosplan_multirobot.knowledge.
+"""
+import rospy
+from diagnostic_msgs.msg import KeyValue
+from std_srvs.srv import Empty, EmptyResponse
+
+from rosplan_multirobot.knowledge import KnowledgeBase, KnowledgeError, Query, Update
+from rosplan_multirobot.msg import (DomainAssignment, DomainFormula, DomainInequality, DomainOperator,
+                                    ExprBase, ExprComposite, KnowledgeItem, StatusUpdate)
+from rosplan_multirobot.pddl import PddlError, load_domain, load_problem, parse_expression
+from rosplan_multirobot.pddl.model import (And, Atom, BinOp, Compare, FluentExpr, Neg, Not, Num,
+                                           NumericEffect, Special, Add, Delete)
+from rosplan_multirobot.srv import (
+    GetAttributeService, GetAttributeServiceResponse, GetDomainAttributeService,
+    GetDomainAttributeServiceResponse, GetDomainNameService, GetDomainNameServiceResponse,
+    GetDomainOperatorDetailsService, GetDomainOperatorDetailsServiceResponse, GetDomainOperatorService,
+    GetDomainOperatorServiceResponse, GetDomainPredicateDetailsService,
+    GetDomainPredicateDetailsServiceResponse, GetDomainTypeService, GetDomainTypeServiceResponse,
+    GetInstanceService, GetInstanceServiceResponse, GetMetricService, GetMetricServiceResponse,
+    KnowledgeQueryService, KnowledgeQueryServiceResponse, KnowledgeUpdateService,
+    KnowledgeUpdateServiceArray, KnowledgeUpdateServiceArrayResponse, KnowledgeUpdateServiceResponse)
+
+UPDATE_OPS = {0: "add_knowledge", 1: "add_goal", 2: "remove_knowledge", 3: "remove_goal",
+              4: "add_metric", 5: "remove_metric"}
+KINDS = {0: "instance", 1: "fact", 2: "function", 3: "expression", 4: "inequality"}
+ASSIGN_OPS = {0: "assign", 1: "increase", 2: "decrease", 3: "scale-up", 4: "scale-down", 5: "assign_cts"}
+ARITH = {"+": ExprBase.ADD, "-": ExprBase.SUB, "*": ExprBase.MUL, "/": ExprBase.DIV}
+ARITH_TEXT = {v: k for k, v in ARITH.items()}
+COMPARISON = {">": DomainInequality.GREATER, ">=": DomainInequality.GREATEREQ,
+              "<": DomainInequality.LESS, "<=": DomainInequality.LESSEQ, "=": DomainInequality.EQUALS}
+
+
+# ---------------------------------------------------------------- messages <-> plain data
+def formula(name, pairs):
+    return DomainFormula(name=name, typed_parameters=[KeyValue(key=k, value=v) for k, v in pairs])
+
+
+def expr_tokens(expr, types=None):
+    """ExprComposite in prefix order (as upstream) for a model expression."""
+    tokens = []
+
+    def walk(e):
+        if isinstance(e, Num):
+            tokens.append(ExprBase(expr_type=ExprBase.CONSTANT, constant=e.v))
+        elif isinstance(e, FluentExpr):
+            pairs = [(a.lstrip("?"), (types or {}).get(a, a)) for a in e.args]
+            tokens.append(ExprBase(expr_type=ExprBase.FUNCTION, function=formula(e.name, pairs)))
+        elif isinstance(e, Special):
+            kind = ExprBase.DURATION if e.name == "?duration" else ExprBase.TOTAL_TIME
+            tokens.append(ExprBase(expr_type=ExprBase.SPECIAL, special_type=kind))
+        elif isinstance(e, Neg):
+            tokens.append(ExprBase(expr_type=ExprBase.OPERATOR, op=ExprBase.UMINUS))
+            walk(e.a)
+        elif isinstance(e, BinOp):
+            tokens.append(ExprBase(expr_type=ExprBase.OPERATOR, op=ARITH[e.op]))
+            walk(e.a)
+            walk(e.b)
+    walk(expr)
+    return ExprComposite(tokens=tokens)
+
+
+def tokens_text(tokens):
+    """PDDL text of a ground prefix ExprComposite; ValueError if malformed."""
+    pos = [0]
+
+    def take():
+        if pos[0] >= len(tokens):
+            raise ValueError("expression ends early (an operator lacks operands)")
+        t = tokens[pos[0]]
+        pos[0] += 1
+        if t.expr_type == ExprBase.CONSTANT:
+            return repr(float(t.constant))
+        if t.expr_type == ExprBase.FUNCTION:
+            return "(%s)" % " ".join([t.function.name] + [kv.value for kv in t.function.typed_parameters])
+        if t.expr_type == ExprBase.SPECIAL:
+            if t.special_type == ExprBase.TOTAL_TIME:
+                return "(total-time)"
+            raise ValueError("special token %d is not allowed in a metric" % t.special_type)
+        if t.expr_type == ExprBase.OPERATOR:
+            if t.op == ExprBase.UMINUS:
+                return "(- %s)" % take()
+            if t.op not in ARITH_TEXT:
+                raise ValueError("unknown operator %d" % t.op)
+            a = take()
+            return "(%s %s %s)" % (ARITH_TEXT[t.op], a, take())
+        raise ValueError("unknown token type %d" % t.expr_type)
+
+    text = take()
+    if pos[0] != len(tokens):
+        raise ValueError("%d tokens left after a complete expression" % (len(tokens) - pos[0]))
+    return text
+
+
+def update_from_msg(update_type, item):
+    """Plain Update from a KnowledgeItem; KnowledgeError for out-of-range enums."""
+    if update_type not in UPDATE_OPS:
+        raise KnowledgeError("unknown update_type %d (0..5)" % update_type)
+    if item.knowledge_type not in KINDS:
+        raise KnowledgeError("unknown knowledge_type %d (0..4)" % item.knowledge_type)
+    if item.assign_op not in ASSIGN_OPS or ASSIGN_OPS[item.assign_op] == "assign_cts":
+        raise KnowledgeError("unsupported assign_op %d" % item.assign_op)
+    expression = ""
+    if UPDATE_OPS[update_type] == "add_metric":
+        try:
+            expression = tokens_text(item.expr.tokens)
+        except ValueError as e:
+            raise KnowledgeError("bad metric expression: %s" % e)
+    return Update(op=UPDATE_OPS[update_type], kind=KINDS[item.knowledge_type], name=item.attribute_name,
+                  values=[(kv.key, kv.value) for kv in item.values], instance_type=item.instance_type,
+                  instance_name=item.instance_name, is_negative=item.is_negative,
+                  function_value=item.function_value, assign_op=ASSIGN_OPS[item.assign_op],
+                  optimization=item.optimization, expression=expression)
+
+
+def fact_item(domain, atom, negative=False):
+    params = domain.predicates[atom[0]]
+    return KnowledgeItem(knowledge_type=KnowledgeItem.FACT, attribute_name=atom[0], is_negative=negative,
+                         values=[KeyValue(key=p, value=a) for (p, _), a in zip(params, atom[1:])])
+
+
+def function_item(domain, key, value):
+    params = domain.functions[key[0]]
+    return KnowledgeItem(knowledge_type=KnowledgeItem.FUNCTION, attribute_name=key[0], function_value=value,
+                         values=[KeyValue(key=p, value=a) for (p, _), a in zip(params, key[1:])])
+
+
+def operator_msg(domain, action):
+    types = {"?" + p: t for p, t in action.parameters}
+
+    def f(atom):
+        return formula(atom.pred, [(a.lstrip("?"), types.get(a, domain.constants.get(a, "object")))
+                                   for a in atom.args])
+
+    op = DomainOperator()
+    op.formula = formula(action.name, action.parameters)
+    for when, prefix in (("at_start", "at_start"), ("at_end", "at_end")):
+        effects = action.effects.get(when, [])
+        getattr(op, prefix + "_add_effects").extend(f(e.atom) for e in effects if type(e) is Add)
+        getattr(op, prefix + "_del_effects").extend(f(e.atom) for e in effects if type(e) is Delete)
+        for e in effects:
+            if isinstance(e, NumericEffect):
+                getattr(op, prefix + "_assign_effects").append(DomainAssignment(
+                    assign_type=list(ASSIGN_OPS.values()).index(e.op), LHS=formula(
+                        e.fluent.name, [(a.lstrip("?"), types.get(a, "object")) for a in e.fluent.args]),
+                    RHS=expr_tokens(e.expr, types), grounded=False))
+    for when in ("at_start", "over_all", "at_end"):
+        cond = action.conditions.get(when)
+        parts = cond.parts if isinstance(cond, And) and type(cond) is And else [cond]
+        for p in parts:
+            if isinstance(p, Atom):
+                getattr(op, when + "_simple_condition").append(f(p))
+            elif isinstance(p, Not) and isinstance(p.part, Atom):
+                getattr(op, when + "_neg_condition").append(f(p.part))
+            elif isinstance(p, Compare):
+                getattr(op, when.replace("over_all", "over_all") + "_comparison").append(DomainInequality(
+                    comparison_type=COMPARISON[p.op], LHS=expr_tokens(p.lhs, types),
+                    RHS=expr_tokens(p.rhs, types), grounded=False))
+    return op
+
+
+# ---------------------------------------------------------------- the node
+class KnowledgeBaseNode:
+    def __init__(self, kb):
+        self.kb = kb
+        self.status = rospy.Publisher("~status/update", StatusUpdate, queue_size=10, latch=True)
+        d = kb.domain
+        S = rospy.Service
+        S("~domain/name", GetDomainNameService, lambda r: GetDomainNameServiceResponse(domain_name=d.name))
+        S("~domain/types", GetDomainTypeService, self.types)
+        S("~domain/predicates", GetDomainAttributeService, lambda r: GetDomainAttributeServiceResponse(
+            items=[formula(n, ps) for n, ps in sorted(d.predicates.items())]))
+        S("~domain/functions", GetDomainAttributeService, lambda r: GetDomainAttributeServiceResponse(
+            items=[formula(n, ps) for n, ps in sorted(d.functions.items())]))
+        S("~domain/operators", GetDomainOperatorService, lambda r: GetDomainOperatorServiceResponse(
+            operators=[formula(a.name, a.parameters) for _, a in sorted(d.actions.items())]))
+        S("~domain/operator_details", GetDomainOperatorDetailsService, self.operator_details)
+        S("~domain/predicate_details", GetDomainPredicateDetailsService, self.predicate_details)
+        S("~state/instances", GetInstanceService, self.instances)
+        S("~state/propositions", GetAttributeService, self.propositions)
+        S("~state/functions", GetAttributeService, self.functions)
+        S("~state/timed_knowledge", GetAttributeService, lambda r: GetAttributeServiceResponse(attributes=[]))
+        S("~state/goals", GetAttributeService, self.goals)
+        S("~state/metric", GetMetricService, self.metric)
+        S("~query_state", KnowledgeQueryService, self.query)
+        S("~update", KnowledgeUpdateService, self.update)
+        S("~update_array", KnowledgeUpdateServiceArray, self.update_array)
+        S("~clear", Empty, self.clear)
+        self.publish_status("initial state")
+
+    def publish_status(self, client):
+        self.status.publish(StatusUpdate(last_update_client=client, last_update_time=rospy.Time.now()))
+
+    def types(self, req):
+        names = sorted(self.kb.domain.types)
+        return GetDomainTypeServiceResponse(types=names, super_types=[self.kb.domain.types[t] or "object"
+                                                                      for t in names])
+
+    def operator_details(self, req):
+        name = req.name.strip().lower()
+        if name not in self.kb.domain.actions:
+            rospy.logwarn("domain/operator_details: unknown operator '%s'", req.name)
+            return GetDomainOperatorDetailsServiceResponse()
+        return GetDomainOperatorDetailsServiceResponse(op=operator_msg(self.kb.domain, self.kb.domain.actions[name]))
+
+    def predicate_details(self, req):
+        name = req.name.strip().lower()
+        if name not in self.kb.domain.predicates:
+            rospy.logwarn("domain/predicate_details: unknown predicate '%s'", req.name)
+            return GetDomainPredicateDetailsServiceResponse()
+        return GetDomainPredicateDetailsServiceResponse(
+            predicate=formula(name, self.kb.domain.predicates[name]), is_sensed=False)
+
+    def _safe(self, what, fn, empty):
+        try:
+            return fn()
+        except KnowledgeError as e:
+            rospy.logwarn("%s: %s", what, e)
+            return empty
+
+    def instances(self, req):
+        return GetInstanceServiceResponse(instances=self._safe(
+            "state/instances", lambda: self.kb.instances_of(req.type_name.strip().lower()), []))
+
+    def propositions(self, req):
+        facts = self._safe("state/propositions", lambda: self.kb.facts(req.predicate_name.strip().lower()), [])
+        return GetAttributeServiceResponse(attributes=[fact_item(self.kb.domain, f) for f in facts])
+
+    def functions(self, req):
+        values = self._safe("state/functions",
+                            lambda: self.kb.function_values(req.predicate_name.strip().lower()), [])
+        return GetAttributeServiceResponse(attributes=[function_item(self.kb.domain, k, v) for k, v in values])
+
+    def goals(self, req):
+        name = req.predicate_name.strip().lower()
+        return GetAttributeServiceResponse(attributes=[
+            fact_item(self.kb.domain, atom, not positive) for positive, atom in self.kb.goals
+            if not name or atom[0] == name])
+
+    def metric(self, req):
+        res = GetMetricServiceResponse()
+        if self.kb.metric:
+            direction, text = self.kb.metric
+            expr = parse_expression(text, self.kb.domain, self.kb.instances)
+            res.metric = KnowledgeItem(knowledge_type=KnowledgeItem.EXPRESSION, optimization=direction,
+                                       expr=expr_tokens(expr))
+        return res
+
+    def query(self, req):
+        res = KnowledgeQueryServiceResponse(all_true=True)
+        try:
+            queries = []
+            for item in req.knowledge:
+                if item.knowledge_type not in KINDS:
+                    raise KnowledgeError("unknown knowledge_type %d" % item.knowledge_type)
+                queries.append(Query(kind=KINDS[item.knowledge_type], name=item.attribute_name,
+                                     values=[(kv.key, kv.value) for kv in item.values],
+                                     is_negative=item.is_negative, function_value=item.function_value,
+                                     instance_name=item.instance_name, instance_type=item.instance_type))
+            answers = self.kb.query(queries)
+        except KnowledgeError as e:
+            rospy.logwarn("query_state: %s", e)
+            return KnowledgeQueryServiceResponse(all_true=False, results=[False] * len(req.knowledge),
+                                                 false_knowledge=list(req.knowledge))
+        for item, (ok, _) in zip(req.knowledge, answers):
+            res.results.append(ok)
+            if not ok:
+                res.all_true = False
+                res.false_knowledge.append(item)
+        return res
+
+    def _apply(self, what, pairs):
+        try:
+            updates = [update_from_msg(t, item) for t, item in pairs]
+            self.kb.apply_all(updates)
+        except KnowledgeError as e:
+            rospy.logwarn("%s refused: %s", what, e)
+            return False
+        self.publish_status(what)
+        return True
+
+    def update(self, req):
+        return KnowledgeUpdateServiceResponse(success=self._apply("update", [(req.update_type, req.knowledge)]))
+
+    def update_array(self, req):
+        if len(req.update_type) != len(req.knowledge):
+            rospy.logwarn("update_array refused: %d update types for %d knowledge items",
+                          len(req.update_type), len(req.knowledge))
+            return KnowledgeUpdateServiceArrayResponse(success=False)
+        ok = self._apply("update_array", list(zip(req.update_type, req.knowledge)))
+        return KnowledgeUpdateServiceArrayResponse(success=ok)
+
+    def clear(self, req):
+        self.kb.clear()
+        self.publish_status("clear")
+        return EmptyResponse()
+
+
+def main():
+    rospy.init_node("rosplan_knowledge_base")
+    domain_path = rospy.get_param("~domain_path", "")
+    problem_path = rospy.get_param("~problem_path", "")
+    if not domain_path:
+        rospy.logfatal("rosplan_knowledge_base: param ~domain_path is required")
+        raise SystemExit(1)
+    try:
+        domain = load_domain(domain_path)
+        problem = load_problem(problem_path, domain) if problem_path else None
+    except PddlError as e:
+        rospy.logfatal("rosplan_knowledge_base: %s", e)
+        raise SystemExit(1)
+    KnowledgeBaseNode(KnowledgeBase(domain, problem))
+    rospy.loginfo("rosplan_knowledge_base: domain '%s' from %s%s", domain.name, domain_path,
+                  ", initial state from %s" % problem_path if problem_path else "")
+    rospy.spin()
