@@ -1,0 +1,75 @@
+"""The automatic mission loop: problem generation -> planning -> parsing -> dispatch, replanning
+from the current knowledge after a failure, up to max_replans times.
+
+Upstream ROSPlan users chain these four services by hand. The stages are injected callables
+(the ROS node wires them to service proxies), each returning (ok, detail); `report` receives
+every attempt's status.
+"""
+from dataclasses import dataclass, field
+
+STAGES = ("problem", "planning", "parsing", "dispatch")
+
+
+@dataclass
+class Attempt:
+    number: int
+    stage: str = ""          # the stage reached
+    ok: bool = False
+    goal_achieved: bool = False
+    detail: str = ""
+
+
+@dataclass
+class MissionResult:
+    succeeded: bool
+    goal_achieved: bool
+    replans: int
+    attempts: list = field(default_factory=list)
+
+    @property
+    def last(self):
+        return self.attempts[-1] if self.attempts else None
+
+
+class MissionLoop:
+    def __init__(self, generate_problem, plan, parse, dispatch, max_replans=3, report=None,
+                 cancelled=lambda: False):
+        """dispatch() -> (success, goal_achieved, detail); the others -> (ok, detail)."""
+        self.stages = [("problem", generate_problem), ("planning", plan), ("parsing", parse)]
+        self.dispatch = dispatch
+        self.max_replans = max_replans
+        self.report = report or (lambda attempt, final: None)
+        self.cancelled = cancelled
+
+    def run(self):
+        attempts = []
+        for number in range(self.max_replans + 1):
+            if self.cancelled():
+                break
+            attempt = self._attempt(number)
+            attempts.append(attempt)
+            finished = attempt.ok and attempt.goal_achieved
+            # A planner that finds no plan will not find one from the same knowledge either.
+            hopeless = attempt.stage in ("problem", "planning", "parsing") and not attempt.ok
+            final = finished or hopeless or number == self.max_replans
+            self.report(attempt, final)
+            if final:
+                break
+        done = bool(attempts) and attempts[-1].ok and attempts[-1].goal_achieved
+        return MissionResult(done, done, max(0, len(attempts) - 1), attempts)
+
+    def _attempt(self, number):
+        attempt = Attempt(number)
+        for stage, call in self.stages:
+            attempt.stage = stage
+            ok, detail = call()
+            if not ok:
+                attempt.detail = "%s failed: %s" % (stage, detail)
+                return attempt
+        attempt.stage = "dispatch"
+        success, goal, detail = self.dispatch()
+        attempt.ok, attempt.goal_achieved = bool(success), bool(goal)
+        attempt.detail = detail or ("plan executed" if success else "dispatch failed")
+        if success and not goal:
+            attempt.detail = "plan executed but the goal does not hold: replanning"
+        return attempt

@@ -1,0 +1,46 @@
+"""The mission loop's replanning logic with scripted stages."""
+from rosplan_multirobot.dispatch.mission_loop import MissionLoop
+
+
+def scripted(results):
+    results = list(results)
+    calls = []
+
+    def call():
+        calls.append(1)
+        return results.pop(0) if len(results) > 1 else results[0]
+    return call, calls
+
+
+def test_replans_after_a_dispatch_failure_and_reports_every_attempt():
+    reports = []
+    dispatch, calls = scripted([(False, False, "timeout: action 3"), (True, True, "")])
+    ok = lambda: (True, "")
+    result = MissionLoop(ok, ok, ok, dispatch, max_replans=3,
+                         report=lambda a, final: reports.append((a.number, a.ok, final))).run()
+    assert result.succeeded and result.replans == 1
+    assert reports == [(0, False, False), (1, True, True)]
+    assert "timeout" in result.attempts[0].detail
+
+
+def test_gives_up_after_max_replans():
+    dispatch, calls = scripted([(False, False, "action failed")])
+    ok = lambda: (True, "")
+    result = MissionLoop(ok, ok, ok, dispatch, max_replans=2).run()
+    assert not result.succeeded and len(calls) == 3 and result.replans == 2
+
+
+def test_no_plan_stops_the_mission_without_dispatching():
+    dispatch, calls = scripted([(True, True, "")])
+    result = MissionLoop(lambda: (True, ""), lambda: (False, "no plan found"),
+                         lambda: (True, ""), dispatch, max_replans=5).run()
+    assert not result.succeeded and not calls
+    assert result.last.stage == "planning" and "no plan found" in result.last.detail
+
+
+def test_plan_done_but_goal_false_replans():
+    dispatch, calls = scripted([(True, False, ""), (True, True, "")])
+    ok = lambda: (True, "")
+    result = MissionLoop(ok, ok, ok, dispatch, max_replans=3).run()
+    assert result.succeeded and len(calls) == 2
+    assert "goal does not hold" in result.attempts[0].detail
