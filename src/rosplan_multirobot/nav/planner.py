@@ -1,0 +1,143 @@
+"""SpaceTimeAStar: one robot's fastest path against a ReservationTable.
+
+States are (motion-model state, step). Every move costs one step, so the cost of a search
+node is its step and the first expansion of a (state, step) pair is optimal: a closed set is
+enough. The heuristic is the exact static cost-to-go (motion.distances_to), ties go to the
+deeper node. The robot may stop at the goal only after the last step anyone else passes
+there (it parks there for good), and never enters a cell after another robot parked on it.
+
+From the table's last reserved step on, nothing moves any more: only parked robots remain.
+There the exact cost-to-go with parked cells as walls is known by one breadth-first search,
+so nodes at or after that step are never expanded: the first one popped is completed along
+that distance field. This keeps the search finite and exact without a horizon guess, and
+makes an unreachable goal fail after exploring the reserved time window only.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from heapq import heappop, heappush
+from typing import List, Optional
+
+from .motion import UNREACHABLE, MotionModel
+from .reservations import ReservationTable
+
+_TIE = 1 << 22  # larger than any step: f * _TIE - step orders by f, then deepest first
+
+
+@dataclass
+class SearchResult:
+    states: Optional[List[int]]   # motion-model state per step from the start step
+    start_step: int
+    reason: str = ""
+    expansions: int = 0
+
+    @property
+    def arrival_step(self) -> int:
+        return self.start_step + len(self.states) - 1 if self.states else -1
+
+
+class SpaceTimeAStar:
+    def __init__(self, model: MotionModel):
+        self.model = model
+
+    def plan(self, table: ReservationTable, start_state: int, goal_cell: int,
+             start_step: int) -> SearchResult:
+        model = self.model
+        cell_of, succ = model.cell_of, model.succ
+        hd, _ = model.distances_to(model.grid.cell_of(goal_cell))
+        if hd[start_state] >= UNREACHABLE:
+            return SearchResult(None, start_step, "the goal cannot be reached from the start "
+                                "on the static map (walls, closed doors)")
+        if goal_cell in table.park_step:
+            return SearchResult(None, start_step, "the goal cell is held for good by parked "
+                                "robot %s" % table.park_owner[goal_cell])
+        settle = table.last_vertex_step(goal_cell) + 1
+        static_from = max(table.last_step, start_step)
+        parked_dist = None  # cost-to-go with parked cells as walls, built on first need
+
+        nc, ns = table.num_cells, model.num_states
+        vertex, moves, parked = table.vertex, table.moves, table.park_step
+        start_code = start_step * ns + start_state
+        parent = {start_code: -1}
+        closed = set()
+        if start_step >= static_from:
+            parked_dist = self._parked_distances(table, goal_cell)
+            h0 = parked_dist[start_state]
+        else:
+            h0 = hd[start_state]
+        heap = [((start_step + h0) * _TIE - start_step, start_code)] if h0 < UNREACHABLE else []
+        expansions = 0
+        while heap:
+            code = heappop(heap)[1]
+            if code in closed:
+                continue
+            closed.add(code)
+            expansions += 1
+            t, s = divmod(code, ns)
+            c = cell_of[s]
+            if (c == goal_cell and t >= settle) or t >= static_from:
+                states = []
+                while code != -1:
+                    states.append(code % ns)
+                    code = parent[code]
+                states.reverse()
+                if c != goal_cell or t < settle:
+                    states.extend(self._descend(s, parked_dist))
+                return SearchResult(states, start_step, "", expansions)
+            nt = t + 1
+            vbase = nt * nc
+            cbase = nt * ns
+            if nt >= static_from and parked_dist is None:
+                parked_dist = self._parked_distances(table, goal_cell)
+            hn = parked_dist if nt >= static_from else hd
+            for n in succ[s]:
+                ncode = cbase + n
+                if ncode in parent:
+                    continue
+                h = hn[n]
+                if h >= UNREACHABLE:
+                    continue
+                m = cell_of[n]
+                if vbase + m in vertex:
+                    continue
+                p = parked.get(m)
+                if p is not None and nt >= p:
+                    continue
+                if m != c and (vbase + m) * nc + c in moves:
+                    continue
+                parent[ncode] = code
+                heappush(heap, ((nt + h) * _TIE - nt, ncode))
+        return SearchResult(None, start_step, "no collision-free path: the reservations of "
+                            "%d robots block every way to the goal" % len(table.robots),
+                            expansions)
+
+    def _parked_distances(self, table: ReservationTable, goal_cell: int) -> List[int]:
+        model = self.model
+        cell_of = model.cell_of
+        parked = table.park_step
+        pred = model.predecessors()
+        dist = [UNREACHABLE] * model.num_states
+        frontier = list(model.goal_states(goal_cell))
+        for s in frontier:
+            dist[s] = 0
+        d = 0
+        while frontier:
+            d += 1
+            nxt = []
+            for s in frontier:
+                for p in pred[s]:
+                    if dist[p] == UNREACHABLE and cell_of[p] not in parked:
+                        dist[p] = d
+                        nxt.append(p)
+            frontier = nxt
+        return dist
+
+    def _descend(self, state: int, dist: List[int]) -> List[int]:
+        """The rest of a shortest static path from `state` (exclusive) to the goal."""
+        tail = []
+        succ = self.model.succ
+        while dist[state]:
+            want = dist[state] - 1
+            state = next(n for n in succ[state] if dist[n] == want)
+            tail.append(state)
+        return tail

@@ -1,0 +1,135 @@
+"""Timed poses: a robot's planned motion as a piecewise-linear function of time.
+
+Between two consecutive poses the robot moves at constant velocity (straight line) or turns in
+place (same position, new yaw). Before its first pose a trajectory is undefined (the robot is not
+in the table yet); after its last pose the robot stands there for good (parking), so a
+trajectory's position is defined on [start_time, +inf).
+"""
+from __future__ import annotations
+
+import bisect
+import math
+from dataclasses import dataclass
+from typing import List, Sequence, Tuple
+
+from .geometry import closest_approach
+
+
+@dataclass(frozen=True)
+class TimedPose:
+    time: float     # s from the path's time origin
+    x: float
+    y: float
+    yaw: float      # rad, heading while (or after) reaching this pose
+
+
+def wrap_angle(a: float) -> float:
+    return math.atan2(math.sin(a), math.cos(a))
+
+
+class Trajectory:
+    def __init__(self, poses: Sequence[TimedPose]):
+        if not poses:
+            raise ValueError("a trajectory needs at least one timed pose")
+        for a, b in zip(poses, poses[1:]):
+            if b.time < a.time:
+                raise ValueError("timed poses go back in time: %.3f after %.3f" % (b.time, a.time))
+        self.poses: List[TimedPose] = list(poses)
+        self.times: List[float] = [p.time for p in self.poses]
+
+    @property
+    def start_time(self) -> float:
+        return self.times[0]
+
+    @property
+    def end_time(self) -> float:
+        return self.times[-1]
+
+    @property
+    def goal(self) -> Tuple[float, float]:
+        return self.poses[-1].x, self.poses[-1].y
+
+    def length(self) -> float:
+        return sum(math.hypot(b.x - a.x, b.y - a.y) for a, b in zip(self.poses, self.poses[1:]))
+
+    def position(self, t: float) -> Tuple[float, float]:
+        """Where the robot is at time t (its first pose before start_time, parked after the end)."""
+        p = self.poses
+        if t <= self.times[0]:
+            return p[0].x, p[0].y
+        if t >= self.times[-1]:
+            return p[-1].x, p[-1].y
+        i = bisect.bisect_right(self.times, t) - 1
+        a, b = p[i], p[i + 1]
+        span = b.time - a.time
+        s = 0.0 if span <= 0 else (t - a.time) / span
+        return a.x + s * (b.x - a.x), a.y + s * (b.y - a.y)
+
+    def pose(self, t: float) -> Tuple[float, float, float]:
+        """Position and yaw at time t; yaw turns along the shorter way between two poses."""
+        p = self.poses
+        if t <= self.times[0]:
+            return p[0].x, p[0].y, p[0].yaw
+        if t >= self.times[-1]:
+            return p[-1].x, p[-1].y, p[-1].yaw
+        i = bisect.bisect_right(self.times, t) - 1
+        a, b = p[i], p[i + 1]
+        span = b.time - a.time
+        s = 0.0 if span <= 0 else (t - a.time) / span
+        return (a.x + s * (b.x - a.x), a.y + s * (b.y - a.y),
+                wrap_angle(a.yaw + s * wrap_angle(b.yaw - a.yaw)))
+
+    def trimmed_before(self, t: float) -> "Trajectory":
+        """The part of the trajectory from time t on (t clamped into [start, end])."""
+        if t <= self.start_time:
+            return self
+        if t >= self.end_time:
+            last = self.poses[-1]
+            return Trajectory([TimedPose(self.end_time, last.x, last.y, last.yaw)])
+        i = bisect.bisect_right(self.times, t)
+        x, y, yaw = self.pose(t)
+        return Trajectory([TimedPose(t, x, y, yaw)] + self.poses[i:])
+
+    def min_distance_to_motion(self, t0: float, t1: float, a: Tuple[float, float],
+                               b: Tuple[float, float]) -> float:
+        """Smallest distance between this trajectory and a robot going from a (at t0) to b (at
+        t1) at constant velocity; only times >= start_time count (before it, this robot is not
+        in the table). Closed form per pair of constant-velocity pieces."""
+        lo = max(t0, self.times[0])
+        if t1 < lo:
+            return math.inf
+        span = t1 - t0
+        vx, vy = ((b[0] - a[0]) / span, (b[1] - a[1]) / span) if span > 0 else (0.0, 0.0)
+        times, poses = self.times, self.poses
+        best = math.inf
+        i = max(0, bisect.bisect_right(times, lo) - 1)
+        n = len(times)
+        t = lo
+        while True:
+            # piece i runs from times[i] to times[i+1] (or to +inf after the last pose)
+            if i >= n - 1:
+                end = t1
+                px, py = poses[-1].x, poses[-1].y
+                wx = wy = 0.0
+                p_start = (px, py)
+            else:
+                end = min(t1, times[i + 1])
+                pa, pb = poses[i], poses[i + 1]
+                d = pb.time - pa.time
+                wx, wy = ((pb.x - pa.x) / d, (pb.y - pa.y) / d) if d > 0 else (0.0, 0.0)
+                p_start = (pa.x + wx * (t - pa.time), pa.y + wy * (t - pa.time))
+            if end >= t:
+                q_start = (a[0] + vx * (t - t0), a[1] + vy * (t - t0))
+                dist = closest_approach(q_start, (vx, vy), p_start, (wx, wy), end - t)
+                if dist < best:
+                    best = dist
+            if end >= t1 or i >= n - 1:
+                return best
+            t = end
+            i += 1
+
+    def min_distance_after(self, t0: float, point: Tuple[float, float]) -> float:
+        """Smallest distance between this trajectory and a robot standing at `point` from t0 on,
+        for good (the parking test)."""
+        horizon = max(t0, self.end_time) + 1.0
+        return self.min_distance_to_motion(t0, horizon, point, point)

@@ -1,0 +1,80 @@
+"""The seed's simulations 2 and 3 on worlds/corridors.yaml through the online planner."""
+import os
+
+import pytest
+
+from rosplan_multirobot.nav.checker import find_conflicts
+from rosplan_multirobot.nav.grid import Grid
+from rosplan_multirobot.nav.online import OnlinePlanner
+from rosplan_multirobot.world import load_world
+
+WORLD = os.path.join(os.path.dirname(__file__), "..", "..", "worlds", "corridors.yaml")
+
+SIM2 = {  # robot: (start, goal)
+    "robot1": ((1, 1), (9, 8)), "robot2": ((1, 3), (9, 6)), "robot3": ((1, 4), (9, 4)),
+    "robot4": ((1, 7), (9, 2)), "robot5": ((9, 1), (1, 6)), "robot6": ((9, 3), (1, 8)),
+    "robot7": ((9, 5), (1, 4)), "robot8": ((9, 7), (1, 2)),
+}
+SIM2_ORDER = ["robot3", "robot4", "robot1", "robot5", "robot7", "robot6", "robot2", "robot8"]
+
+
+def corridor_planner(model="heading"):
+    return OnlinePlanner(Grid.from_world(load_world(WORLD)), motion_model=model)
+
+
+def facing_inward(start):
+    return 0 if start[0] < 5 else 2
+
+
+def as_paths(outcomes):
+    return ({r: [(s.x, s.y) for s in o.steps] for r, o in outcomes.items()},
+            {r: o.steps[0].step for r, o in outcomes.items()})
+
+
+@pytest.mark.parametrize("model", ["heading", "four_connected"])
+def test_simulation2_all_eight_arrive_without_conflicts(model):
+    planner = corridor_planner(model)
+    outcomes = {}
+    for robot in SIM2_ORDER:
+        start, goal = SIM2[robot]
+        outcomes[robot] = planner.plan(robot, start, facing_inward(start), goal, 0)
+        assert outcomes[robot].success, outcomes[robot].message
+    for robot, o in outcomes.items():
+        assert (o.steps[0].x, o.steps[0].y) == SIM2[robot][0]
+        assert (o.steps[-1].x, o.steps[-1].y) == SIM2[robot][1]
+        assert [s.step for s in o.steps] == list(range(0, o.arrival_step + 1))
+    paths, starts = as_paths(outcomes)
+    grid = planner.grid
+    assert find_conflicts(paths, starts, is_free=grid.is_free) == []
+
+
+def test_simulation3_later_requests_start_at_base_time():
+    planner = corridor_planner()
+    out = {}
+    out["robot1"] = planner.plan("robot1", (1, 1), 0, (8, 3))
+    out["robot2"] = planner.plan("robot2", (8, 1), 2, (3, 5))
+    assert out["robot1"].steps[0].step == 0 and out["robot2"].steps[0].step == 0
+
+    def advance_to(step):
+        for robot, o in out.items():
+            s = o.steps[min(step - o.steps[0].step, len(o.steps) - 1)]
+            ok, msg = planner.sub_goal_achieved(robot, (s.x, s.y), s.step)
+            assert ok, msg
+
+    advance_to(5)
+    assert planner.base_time == 5
+    out["robot3"] = planner.plan("robot3", (1, 5), 0, (8, 4))
+    assert out["robot3"].success and out["robot3"].steps[0].step == 5
+    advance_to(7)
+    assert planner.base_time == 7
+    out["robot4"] = planner.plan("robot4", (5, 7), 2, (2, 1))
+    out["robot5"] = planner.plan("robot5", (9, 2), 2, (2, 2))
+    for robot in ("robot4", "robot5"):
+        assert out[robot].success, out[robot].message
+        assert out[robot].steps[0].step == 7
+    full = corridor_planner()  # re-check the whole plans, released past included
+    paths, starts = as_paths(out)
+    assert find_conflicts(paths, starts, is_free=full.grid.is_free) == []
+    for robot, goal in (("robot1", (8, 3)), ("robot2", (3, 5)), ("robot3", (8, 4)),
+                        ("robot4", (2, 1)), ("robot5", (2, 2))):
+        assert (out[robot].steps[-1].x, out[robot].steps[-1].y) == goal
