@@ -1,0 +1,161 @@
+"""Odometry-only controller for one grid path: turn to the planned heading, drive to the cell
+centre (the seed's path executor), with the synchronisation rule of sync.PlanBoard in front of
+every cell entry.
+
+Pure and clock-injected: tick(pose, now) returns the velocity command and what happened, so the
+same code runs against a kinematic model in the unit tests and against /odom in the ROS node.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable, List, Optional, Sequence, Tuple
+
+from .sync import FORWARD, PlanBoard, Step
+
+HEADING_YAW = (0.0, math.pi / 2, math.pi, -math.pi / 2)
+
+RUNNING, SUCCEEDED, FAILED = "running", "succeeded", "failed"
+
+
+def wrap(a: float) -> float:
+    return math.atan2(math.sin(a), math.cos(a))
+
+
+@dataclass(frozen=True)
+class ControllerGains:
+    max_linear: float = 0.5          # m/s
+    max_angular: float = 2.5         # rad/s
+    k_linear: float = 2.0            # 1/s, speed per metre to go
+    k_angular: float = 4.0           # 1/s, turn rate per radian of error
+    min_linear: float = 0.05         # m/s, so the last centimetres do not take forever
+    heading_tolerance: float = 0.08  # rad: turned enough
+    drive_heading_limit: float = 0.35  # rad: stop and turn in place beyond this error
+    position_tolerance: float = 0.04  # m: reached a cell centre
+    pass_tolerance: float = 0.12     # m before the centre: reached, when driving straight on
+
+
+@dataclass
+class Tick:
+    linear: float = 0.0
+    angular: float = 0.0
+    reached: List[Step] = field(default_factory=list)   # cells reached this tick (sub-goals)
+    blocked_by: List[Tuple[str, int]] = field(default_factory=list)
+    status: str = RUNNING
+    reason: str = ""
+
+
+class PathFollower:
+    """Follows one robot's planned steps. cell_center maps a cell to world (x, y)."""
+
+    def __init__(self, robot: str, steps: Sequence[Step], cell_center: Callable,
+                 board: PlanBoard, gains: ControllerGains = ControllerGains(),
+                 block_timeout: float = 30.0):
+        if not steps:
+            raise ValueError("robot %s: empty path" % robot)
+        self.robot = robot
+        self.steps = list(steps)
+        self.cell_center = cell_center
+        self.board = board
+        self.gains = gains
+        self.block_timeout = block_timeout
+        self.index = 0               # the step whose cell and heading the robot has reached
+        self.blocked_since: Optional[float] = None
+        self.total_blocked = 0.0
+        self.status = RUNNING
+        self.reason = ""
+        self._started = False
+
+    @property
+    def current(self) -> Step:
+        return self.steps[self.index]
+
+    def cancel(self, reason: str = "cancelled") -> None:
+        if self.status == RUNNING:
+            self.status, self.reason = FAILED, reason
+
+    def tick(self, pose: Tuple[float, float, float], now: float) -> Tick:
+        out = Tick(status=self.status, reason=self.reason)
+        if self.status != RUNNING:
+            return out
+        if not self._started:
+            self._started = True
+            out.reached.append(self.steps[0])
+        g = self.gains
+        x, y, yaw = pose
+        # Skip steps that need no motion: waits (the dependency rule replaces the planned
+        # waiting) and turns already done.
+        while self.index + 1 < len(self.steps):
+            nxt = self.steps[self.index + 1]
+            if nxt.cell != self.current.cell:
+                break
+            if abs(wrap(HEADING_YAW[nxt.heading % 4] - yaw)) > g.heading_tolerance:
+                break
+            self.index += 1
+        if self.index + 1 >= len(self.steps):
+            # Arrived: settle on the final heading, then done.
+            err = wrap(HEADING_YAW[self.current.heading % 4] - yaw)
+            if abs(err) > g.heading_tolerance:
+                out.angular = self._turn_rate(err)
+                return out
+            self.status = out.status = SUCCEEDED
+            return out
+        nxt = self.steps[self.index + 1]
+        if nxt.cell == self.current.cell:            # a turn in place
+            out.angular = self._turn_rate(wrap(HEADING_YAW[nxt.heading % 4] - yaw))
+            return out
+        # Entering a new cell: only once everyone planned there earlier has left it.
+        blockers = self.board.blockers(self.robot, nxt.cell, nxt.step)
+        if blockers:
+            if self.blocked_since is None:
+                self.blocked_since = now
+            out.blocked_by = blockers
+            # Hold position at the current cell centre instead of coasting.
+            if now - self.blocked_since > self.block_timeout:
+                self.status = out.status = FAILED
+                self.reason = out.reason = (
+                    "blocked for %.1f s before cell (%d, %d) step %d waiting for %s" % (
+                        now - self.blocked_since, nxt.x, nxt.y, nxt.step,
+                        ", ".join("%s to reach step %d" % b for b in blockers)))
+            return out
+        if self.blocked_since is not None:
+            self.total_blocked += now - self.blocked_since
+            self.blocked_since = None
+        tx, ty = self.cell_center(nxt.cell)
+        dx, dy = tx - x, ty - y
+        dist = math.hypot(dx, dy)
+        planned = HEADING_YAW[nxt.heading % 4]
+        along = dx * math.cos(planned) + dy * math.sin(planned)
+        # Driving straight on through the next cell too (and allowed to): no stop at the centre.
+        through = self._straight_on(self.index + 1)
+        reach = g.pass_tolerance if through else g.position_tolerance
+        if dist < g.position_tolerance or along < reach:
+            # Reached, or past the centre along the heading with only a sideways offset left.
+            self.index += 1
+            out.reached.append(nxt)
+            return out
+        if abs(wrap(planned - yaw)) > g.drive_heading_limit:
+            out.angular = self._turn_rate(wrap(planned - yaw))   # turn to the planned heading
+            return out
+        speed = g.max_linear if through else g.k_linear * along
+        out.linear = max(g.min_linear, min(g.max_linear, speed))
+        bearing = math.atan2(dy, dx) if dist > 0.1 else planned
+        out.angular = max(-g.max_angular, min(g.max_angular, g.k_angular * wrap(bearing - yaw)))
+        return out
+
+    def _straight_on(self, i: int) -> bool:
+        """Step i is followed by a forward move in the same heading that may start now."""
+        if i + 1 >= len(self.steps):
+            return False
+        a, b = self.steps[i], self.steps[i + 1]
+        if b.cell == a.cell or b.heading != a.heading:
+            return False
+        return not self.board.blockers(self.robot, b.cell, b.step)
+
+    def _turn_rate(self, err: float) -> float:
+        g = self.gains
+        rate = g.k_angular * err
+        # A floor on the rate so the last hundredths of a radian do not crawl.
+        if abs(rate) < 0.3:
+            rate = math.copysign(0.3, err)
+        return max(-g.max_angular, min(g.max_angular, rate))

@@ -1,0 +1,91 @@
+import pytest
+
+from rosplan_multirobot.actions.durations import DurationModel
+from rosplan_multirobot.actions.matching import GroundFact, ground_effects, match_dispatch
+
+GOTO = ["v", "from", "to"]
+
+
+def goto(**params):
+    return list(params.items())
+
+
+def test_accepts_own_robot_and_binds_every_parameter():
+    m = match_dispatch("goto_waypoint", [("v", "robot1"), ("from", "wp1"), ("to", "wp3")],
+                       robot_name="robot1", pddl_action_name="goto_waypoint",
+                       operator_parameters=GOTO)
+    assert m.accepted
+    assert m.bindings == {"v": "robot1", "from": "wp1", "to": "wp3"}
+
+
+def test_action_addressed_to_another_robot_is_ignored_with_reason():
+    m = match_dispatch("goto_waypoint", [("v", "robot2"), ("from", "wp0"), ("to", "wp5")],
+                       robot_name="robot1", pddl_action_name="goto_waypoint",
+                       operator_parameters=GOTO)
+    assert not m
+    assert "robot2" in m.reason and "robot1" in m.reason
+
+
+def test_other_action_name_is_ignored():
+    m = match_dispatch("open_door", [("v", "robot1")], robot_name="robot1",
+                       pddl_action_name="goto_waypoint", operator_parameters=GOTO)
+    assert not m.accepted and "open_door" in m.reason
+
+
+def test_missing_operator_parameter_is_named():
+    m = match_dispatch("goto_waypoint", [("v", "robot1"), ("from", "wp1")],
+                       robot_name="robot1", pddl_action_name="goto_waypoint",
+                       operator_parameters=GOTO)
+    assert not m.accepted and "to" in m.reason
+
+
+def test_missing_robot_key_and_custom_robot_key():
+    m = match_dispatch("stack", [("r", "r1"), ("b1", "a"), ("b2", "b")], robot_name="r1",
+                       pddl_action_name="stack", operator_parameters=["r", "b1", "b2"])
+    assert not m.accepted and "'v'" in m.reason
+    m = match_dispatch("stack", [("r", "r1"), ("b1", "a"), ("b2", "b")], robot_name="r1",
+                       pddl_action_name="stack", operator_parameters=["?r", "?b1", "?b2"],
+                       robot_param_key="r")
+    assert m.accepted
+
+
+def test_conflicting_duplicate_key_is_refused():
+    m = match_dispatch("goto_waypoint", [("v", "robot1"), ("to", "wp1"), ("to", "wp2"),
+                                         ("from", "wp0")], robot_name="robot1",
+                       pddl_action_name="goto_waypoint", operator_parameters=GOTO)
+    assert not m.accepted and "twice" in m.reason
+
+
+def test_unknown_operator_parameters_require_only_the_robot():
+    m = match_dispatch("goto_waypoint", [("v", "robot1")], robot_name="robot1",
+                       pddl_action_name="goto_waypoint", operator_parameters=None)
+    assert m.accepted
+
+
+def test_ground_effects_uses_predicate_keys_and_deletes_first():
+    facts = ground_effects(adds=[("robot_at", ["v", "to"]), ("visited", ["to"])],
+                           deletes=[("robot_at", ["v", "from"])],
+                           bindings={"v": "robot1", "from": "wp1", "to": "wp3"},
+                           predicate_parameters={"robot_at": ["v", "wp"], "visited": ["wp"]})
+    assert facts == [GroundFact(False, "robot_at", (("v", "robot1"), ("wp", "wp1"))),
+                     GroundFact(True, "robot_at", (("v", "robot1"), ("wp", "wp3"))),
+                     GroundFact(True, "visited", (("wp", "wp3"),))]
+
+
+def test_ground_effects_keeps_constants():
+    facts = ground_effects(adds=[("holding", ["r", "table"])], deletes=[],
+                           bindings={"r": "r1"})
+    assert facts[0].values == (("r", "r1"), ("table", "table"))
+
+
+def test_duration_noise_bounds_and_reproducibility():
+    a, b = DurationModel(0.3, seed=4), DurationModel(0.3, seed=4)
+    xs = [a.sample(10.0) for _ in range(200)]
+    assert xs == [b.sample(10.0) for _ in range(200)]
+    assert 7.0 <= min(xs) < 8.0 and 12.0 < max(xs) <= 13.0
+    assert DurationModel(0.0).sample(4.0) == 4.0
+
+
+def test_duration_noise_out_of_range_is_refused():
+    with pytest.raises(ValueError, match="duration_noise"):
+        DurationModel(1.5)

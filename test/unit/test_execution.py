@@ -1,0 +1,170 @@
+"""The path executor on a kinematic model: unicycles with acceleration limits whose real speed is
+the commanded one times a per-robot factor (the seed's weakness: robots are not equally fast)."""
+import math
+
+import pytest
+
+from rosplan_multirobot.execution.controller import (FAILED, HEADING_YAW, SUCCEEDED,
+                                                     PathFollower)
+from rosplan_multirobot.execution.sync import PlanBoard, Step
+
+RES = 0.5
+RADIUS = 0.18
+
+
+def centre(cell):
+    return ((cell[0] + 0.5) * RES, (cell[1] + 0.5) * RES)
+
+
+def steps_of(cells_headings, start=0):
+    return [Step(start + i, x, y, h) for i, (x, y, h) in enumerate(cells_headings)]
+
+
+class Unicycle:
+    def __init__(self, cell, heading, speed_factor=1.0):
+        self.x, self.y = centre(cell)
+        self.yaw = HEADING_YAW[heading]
+        self.v = self.w = 0.0
+        self.k = speed_factor
+
+    def step(self, v, w, dt):
+        v, w = v * self.k, w * self.k
+        self.v += max(-1.0 * dt, min(1.0 * dt, v - self.v))
+        self.w += max(-4.0 * dt, min(4.0 * dt, w - self.w))
+        self.yaw = math.atan2(math.sin(self.yaw + self.w * dt), math.cos(self.yaw + self.w * dt))
+        self.x += self.v * math.cos(self.yaw) * dt
+        self.y += self.v * math.sin(self.yaw) * dt
+
+    @property
+    def pose(self):
+        return (self.x, self.y, self.yaw)
+
+
+def run(paths, factors, until=120.0, dt=0.02, block_timeout=30.0):
+    """Every robot follows its path against one shared board; returns followers, the smallest
+    centre distance between any two robots, and the time all were done."""
+    board = PlanBoard()
+    for name, steps in paths.items():
+        board.set_path(name, steps)
+    bodies = {n: Unicycle(s[0].cell, s[0].heading, factors.get(n, 1.0)) for n, s in paths.items()}
+    followers = {n: PathFollower(n, s, centre, board, block_timeout=block_timeout)
+                 for n, s in paths.items()}
+    t, gap = 0.0, float("inf")
+    while t < until:
+        for n, f in followers.items():
+            tick = f.tick(bodies[n].pose, t)
+            for s in tick.reached:
+                board.report(n, s.step)
+            bodies[n].step(tick.linear, tick.angular, dt)
+        names = list(bodies)
+        for i, a in enumerate(names):
+            for b in names[i + 1:]:
+                gap = min(gap, math.hypot(bodies[a].x - bodies[b].x, bodies[a].y - bodies[b].y))
+        t += dt
+        if all(f.status != "running" for f in followers.values()):
+            break
+    return followers, bodies, gap, t
+
+
+def test_single_robot_turns_and_reaches_goal_centre():
+    path = steps_of([(1, 1, 0), (2, 1, 0), (2, 1, 1), (2, 2, 1), (2, 3, 1), (2, 3, 1)])
+    followers, bodies, _, _ = run({"r1": path}, {})
+    assert followers["r1"].status == SUCCEEDED
+    gx, gy = centre((2, 3))
+    assert math.hypot(bodies["r1"].x - gx, bodies["r1"].y - gy) < 0.06
+    assert abs(bodies["r1"].yaw - math.pi / 2) < 0.1
+
+
+def test_blockers_wait_for_earlier_robot_to_leave():
+    board = PlanBoard()
+    board.set_path("a", steps_of([(1, 1, 0), (2, 1, 0), (3, 1, 0)]))
+    # b plans through (2, 1) at step 3, after a was there at step 1: waits for a's step 2.
+    assert board.blockers("b", (2, 1), 3) == [("a", 2)]
+    board.report("a", 1)
+    assert board.blockers("b", (2, 1), 3) == [("a", 2)]
+    board.report("a", 2)
+    assert board.blockers("b", (2, 1), 3) == []
+    # a is planned at (2, 1) only before step 3; a cell it never visits does not block.
+    assert board.blockers("b", (5, 5), 3) == []
+
+
+def test_follower_on_same_corridor_keeps_distance_when_leader_is_slow():
+    # The leader is planned one step ahead of the follower along one row; the leader runs at 60 %
+    # speed, the follower at 130 %: without synchronisation the follower would run into it.
+    leader = steps_of([(2, 1, 0), (3, 1, 0), (4, 1, 0), (5, 1, 0), (6, 1, 0)])
+    follower = steps_of([(1, 1, 0), (2, 1, 0), (3, 1, 0), (4, 1, 0), (5, 1, 0)], start=1)
+    follower = [Step(0, 1, 1, 0)] + follower        # waits at (1, 1) during step 0 -> 1
+    followers, _, gap, _ = run({"lead": leader, "follow": follower},
+                               {"lead": 0.6, "follow": 1.3})
+    assert followers["lead"].status == followers["follow"].status == SUCCEEDED
+    assert gap > 2 * RADIUS
+
+
+def test_unsynchronised_follower_would_collide():
+    # Control for the test above: the same run with an empty board (no knowledge of the leader)
+    # comes closer than two radii, so the synchronisation is what keeps them apart.
+    leader = steps_of([(2, 1, 0), (3, 1, 0), (4, 1, 0), (5, 1, 0), (6, 1, 0)])
+    follower = [Step(0, 1, 1, 0)] + steps_of([(1, 1, 0), (2, 1, 0), (3, 1, 0), (4, 1, 0),
+                                               (5, 1, 0)], start=1)
+    board = PlanBoard()
+    lead_body, follow_body = Unicycle((2, 1), 0, 0.6), Unicycle((1, 1), 0, 1.3)
+    f_lead = PathFollower("lead", leader, centre, PlanBoard())
+    f_follow = PathFollower("follow", follower, centre, board)
+    gap, t = float("inf"), 0.0
+    while t < 30:
+        for f, body in ((f_lead, lead_body), (f_follow, follow_body)):
+            tick = f.tick(body.pose, t)
+            body.step(tick.linear, tick.angular, 0.02)
+        gap = min(gap, math.hypot(lead_body.x - follow_body.x, lead_body.y - follow_body.y))
+        t += 0.02
+    assert gap < 2 * RADIUS
+
+
+def test_blocked_robot_fails_after_timeout_with_reason():
+    # "gone" was planned through (3, 1) before r1 but never moves (a dead node).
+    board_paths = {"gone": steps_of([(3, 1, 0), (4, 1, 0)]),
+                   "r1": steps_of([(1, 1, 0), (2, 1, 0), (3, 1, 0)], start=0)}
+    board_paths["r1"] = [Step(0, 1, 1, 0), Step(1, 2, 1, 0), Step(2, 2, 1, 0), Step(3, 3, 1, 0)]
+    board = PlanBoard()
+    board.set_path("gone", board_paths["gone"])
+    body = Unicycle((1, 1), 0)
+    f = PathFollower("r1", board_paths["r1"], centre, board, block_timeout=5.0)
+    t = 0.0
+    while t < 20 and f.status == "running":
+        tick = f.tick(body.pose, t)
+        body.step(tick.linear, tick.angular, 0.02)
+        t += 0.02
+    assert f.status == FAILED
+    assert "gone" in f.reason and "(3, 1)" in f.reason
+    assert 5.0 < t < 9.0
+    assert f.current.cell == (2, 1)          # it did move as far as it was allowed
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_sim2_paths_with_speeds_perturbed_30_percent_keep_robots_apart(seed):
+    nav = pytest.importorskip("rosplan_multirobot.nav.batch")
+    from rosplan_multirobot.nav.grid import Grid
+    from rosplan_multirobot.nav.motion import HeadingModel
+    from rosplan_multirobot.world import load_world
+    import os
+    import random
+    world = load_world(os.path.join(os.path.dirname(__file__), "..", "..", "worlds",
+                                    "corridors.yaml"))
+    model = HeadingModel(Grid.from_world(world))
+    starts = [((1, 1), (9, 8)), ((1, 3), (9, 6)), ((1, 4), (9, 4)), ((1, 7), (9, 2)),
+              ((9, 1), (1, 6)), ((9, 3), (1, 8)), ((9, 5), (1, 4)), ((9, 7), (1, 2))]
+    agents = [nav.BatchAgent(s, g, 0 if s[0] == 1 else 2) for s, g in starts]
+    order = [2, 3, 0, 4, 6, 5, 1, 7]
+    result = nav.plan_batch(model, agents, order=order)
+    assert result.success
+    paths = {"robot%d" % (i + 1): [Step(t, x, y, h) for t, (x, y, h) in enumerate(p)]
+             for i, p in enumerate(result.paths)}
+    rng = random.Random(seed)
+    factors = {n: rng.uniform(0.7, 1.3) for n in paths}
+    followers, bodies, gap, t = run(paths, factors, until=200.0)
+    assert all(f.status == SUCCEEDED for f in followers.values()), \
+        {n: f.reason for n, f in followers.items()}
+    for i, (s, g) in enumerate(starts):
+        b = bodies["robot%d" % (i + 1)]
+        assert math.hypot(b.x - centre(g)[0], b.y - centre(g)[1]) < 0.12   # a quarter cell, overshoot at 130 %
+    assert gap > 2 * RADIUS
