@@ -1,0 +1,7 @@
+(define (domain turtlebot_doors)
+  (:requirements :strips :typing)
+  (:types waypoint robot)
+  (:predicates (robot_at ?v - robot ?wp - waypoint) (connected ?a ?b - waypoint))
+  (:functions (distance ?a ?b - waypoint))
+  (:action go :parameters (?v - robot ?w - waypoint)
+    :precondition (robot_at ?v) :effect (and)))

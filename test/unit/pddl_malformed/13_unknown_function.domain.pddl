@@ -1,0 +1,7 @@
+(define (domain turtlebot_doors)
+  (:requirements :strips :typing)
+  (:types waypoint robot)
+  (:predicates (robot_at ?v - robot ?wp - waypoint) (connected ?a ?b - waypoint))
+  (:functions (distance ?a ?b - waypoint))
+  (:durative-action go :parameters (?a ?b - waypoint)
+    :duration (= ?duration (distanse ?a ?b)) :condition (and) :effect (and)))

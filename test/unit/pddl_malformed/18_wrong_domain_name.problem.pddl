@@ -1,0 +1,2 @@
+(define (problem p) (:domain doors)
+  (:objects wp1 - waypoint) (:init) (:goal (and)))

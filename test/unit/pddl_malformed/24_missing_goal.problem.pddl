@@ -1,0 +1,2 @@
+(define (problem p) (:domain turtlebot_doors)
+  (:objects wp1 - waypoint) (:init))

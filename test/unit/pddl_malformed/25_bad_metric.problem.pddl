@@ -1,0 +1,3 @@
+(define (problem p) (:domain turtlebot_doors)
+  (:objects wp1 - waypoint) (:init) (:goal (and))
+  (:metric minimise (total-time)))
