@@ -45,4 +45,4 @@ def test_missing_file_is_a_pddl_error():
 def test_error_is_a_value_error_with_default_filename():
     with pytest.raises(ValueError) as info:
         parse_domain("(define (domain d) (:predicates (p ?x - thing)))")
-    assert str(info.value) == "<string>:1:40: undefined type 'thing'"
+    assert str(info.value) == "<string>:1:41: undefined type 'thing'"
