@@ -5,7 +5,7 @@ import math
 import pytest
 
 from rosplan_multirobot.sim import RobotSpec, SimConfig, Simulator
-from rosplan_multirobot.sim.contacts import Contact, ContactMonitor
+from rosplan_multirobot.sim.contacts import ContactMonitor
 from rosplan_multirobot.sim.geometry import merge_cells
 from rosplan_multirobot.world import load_world, open_world, parse_world
 
@@ -61,7 +61,7 @@ def test_wall_stops_a_robot_and_counts_one_contact():
 
 def test_contact_monitor_counts_a_new_contact_after_release():
     m = ContactMonitor(release_time=0.2)
-    touch = lambda t: [Contact(t, "robot1", "wall", (0, 0, 0), 0.001)]
+    touch = lambda t: [("robot1", "wall", (0, 0, 0), 0.001)]
     m.observe(0.0, touch(0.0))
     m.observe(0.1, touch(0.1))      # same contact continues
     m.observe(0.25, touch(0.25))    # flicker shorter than release: still the same

@@ -37,17 +37,20 @@ class ContactMonitor:
         self.min_robot_gap_pair: Optional[Tuple[str, str]] = None
         self.min_robot_gap_time: Optional[float] = None
 
-    def observe(self, now: float, touching: List[Contact]) -> None:
-        """touching: every touching pair this step (one entry per pair, the deepest point)."""
-        for contact in touching:
-            key = (contact.body_a, contact.body_b)
+    def observe(self, now: float, touching) -> None:
+        """touching: (body_a, body_b, position, penetration) for every pair touching this step,
+        one entry per pair (its deepest point). Tuples, not Contacts: most entries continue a
+        contact already reported, and this runs every physics step."""
+        for a, b, position, penetration in touching:
+            key = (a, b)
             last = self._last_seen.get(key)
             if last is None or now - last > self.release_time:
+                contact = Contact(now, a, b, tuple(position), max(0.0, penetration))
                 self._pending.append(contact)
                 self.events.append(contact)
             self._last_seen[key] = now
-            if contact.penetration > self.worst_penetration:
-                self.worst_penetration = contact.penetration
+            if penetration > self.worst_penetration:
+                self.worst_penetration = penetration
 
     def observe_gap(self, now: float, gap: float, pair: Tuple[str, str]) -> None:
         if gap < self.min_robot_gap:

@@ -35,6 +35,8 @@ class DiffDrive:
         self.v = np.zeros(count)
         self.w = np.zeros(count)
         self.last_command = np.zeros(count)
+        self._settled = True     # speeds equal their targets: update() has nothing to do
+        self._speeds = ([0.0] * count, [0.0] * count)
 
     def command(self, index: int, linear: float, angular: float, now: float) -> None:
         lim = self.limits
@@ -44,18 +46,31 @@ class DiffDrive:
         self.target_v[index] = min(max(linear, -lim.max_linear_speed), lim.max_linear_speed)
         self.target_w[index] = min(max(angular, -lim.max_angular_speed), lim.max_angular_speed)
         self.last_command[index] = now
+        self._settled = False
 
     def stop(self, index: int) -> None:
         self.target_v[index] = self.target_w[index] = 0.0
         self.v[index] = self.w[index] = 0.0
+        self._settled = False
+        self._speeds = (self.v.tolist(), self.w.tolist())
 
     def update(self, dt: float, now: float) -> None:
         """Advance the actual speeds by one step of dt seconds towards the targets."""
         if self.command_timeout > 0:
             stale = (now - self.last_command) > self.command_timeout
-            self.target_v[stale] = 0.0
-            self.target_w[stale] = 0.0
+            if stale.any():
+                self.target_v[stale] = 0.0
+                self.target_w[stale] = 0.0
+                self._settled = False
+        if self._settled:
+            return
         dv = self.limits.max_linear_accel * dt
         dw = self.limits.max_angular_accel * dt
-        self.v += np.clip(self.target_v - self.v, -dv, dv)
-        self.w += np.clip(self.target_w - self.w, -dw, dw)
+        self.v += np.minimum(np.maximum(self.target_v - self.v, -dv), dv)
+        self.w += np.minimum(np.maximum(self.target_w - self.w, -dw), dw)
+        self._settled = bool((self.v == self.target_v).all() and (self.w == self.target_w).all())
+        self._speeds = (self.v.tolist(), self.w.tolist())
+
+    def speeds(self):
+        """(v, w) as lists of floats, as of the last update()."""
+        return self._speeds

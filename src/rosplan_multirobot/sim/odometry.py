@@ -9,43 +9,52 @@ odom_drift is a systematic heading error in radians per metre travelled (a wheel
 from __future__ import annotations
 
 import math
+from typing import List
 
 import numpy as np
 
 
 class Odometry:
+    """Per-robot state in plain lists: the simulator updates a handful of robots every physics
+    step, and numpy's per-call overhead costs more than the arithmetic at that size."""
+
     def __init__(self, count: int, noise: float = 0.0, drift: float = 0.0, seed: int = 0):
         if noise < 0:
             raise ValueError("odom_noise must be >= 0, got %r" % noise)
         self.noise = noise
         self.drift = drift
         self.rng = np.random.default_rng(seed)
-        self.x = np.zeros(count)
-        self.y = np.zeros(count)
-        self.yaw = np.zeros(count)
-        self.v = np.zeros(count)     # body-frame forward speed estimate
-        self.w = np.zeros(count)
+        self.x = [0.0] * count
+        self.y = [0.0] * count
+        self.yaw = [0.0] * count
+        self.v = [0.0] * count      # body-frame forward speed estimate
+        self.w = [0.0] * count
 
-    def reset(self, index: int) -> None:
-        self.x[index] = self.y[index] = self.yaw[index] = 0.0
-        self.v[index] = self.w[index] = 0.0
-
-    def update(self, forward: np.ndarray, turn: np.ndarray, dt: float) -> None:
-        """forward: distance each robot moved along its heading this step (m); turn: its change of
-        heading (rad). Both are the true motion; the estimate gets the errors."""
-        if self.noise > 0:
-            n = len(forward)
-            forward = forward + self.rng.standard_normal(n) * self.noise * np.sqrt(np.abs(forward))
-            turn = turn + self.rng.standard_normal(n) * self.noise * np.sqrt(
-                np.abs(turn) + np.abs(forward))
-        if self.drift:
-            turn = turn + self.drift * np.abs(forward)
-        mid = self.yaw + 0.5 * turn
-        self.x += forward * np.cos(mid)
-        self.y += forward * np.sin(mid)
-        self.yaw = np.arctan2(np.sin(self.yaw + turn), np.cos(self.yaw + turn))
-        self.v = forward / dt
-        self.w = turn / dt
+    def update(self, forward: List[float], turn: List[float], dt: float) -> None:
+        """forward[i]: distance robot i moved along its heading this step (m); turn[i]: its change
+        of heading (rad). Both are the true motion; the estimate gets the errors."""
+        n = len(forward)
+        draws = self.rng.standard_normal(2 * n).tolist() if self.noise > 0 else None
+        noise, drift = self.noise, self.drift
+        for i in range(n):
+            ds, dth = forward[i], turn[i]
+            if draws is not None:
+                travelled = abs(ds)
+                ds += draws[2 * i] * noise * math.sqrt(travelled)
+                dth += draws[2 * i + 1] * noise * math.sqrt(abs(dth) + travelled)
+            if drift:
+                dth += drift * abs(ds)
+            mid = self.yaw[i] + 0.5 * dth
+            self.x[i] += ds * math.cos(mid)
+            self.y[i] += ds * math.sin(mid)
+            yaw = self.yaw[i] + dth
+            if yaw > math.pi:
+                yaw -= 2 * math.pi
+            elif yaw < -math.pi:
+                yaw += 2 * math.pi
+            self.yaw[i] = yaw
+            self.v[i] = ds / dt
+            self.w[i] = dth / dt
 
 
 def wrap_angle(a: float) -> float:

@@ -21,7 +21,7 @@ import pybullet
 from pybullet_utils import bullet_client
 
 from ..world import World
-from .contacts import Contact, ContactMonitor
+from .contacts import ContactMonitor
 from .drive import DiffDrive, DriveLimits
 from .geometry import circle_overlaps_rect, merge_cells, rect_extent, yaw_from_quaternion
 from .odometry import Odometry
@@ -31,6 +31,9 @@ log = logging.getLogger(__name__)
 
 HIDDEN_Z = -50.0        # where an open door's body waits, far below the robots
 CONTACT_TOLERANCE = 1e-3   # m; Bullet also reports pairs that are merely within its margin
+# Wall contacts tilt a robot by ~1e-4 rad a step; re-level only once the tilt reaches ~0.2 degrees
+# (quaternion x/y components), since a reset also throws away Bullet's cached contacts.
+LEVEL_TOLERANCE = 2e-3
 
 
 @dataclass(frozen=True)
@@ -75,6 +78,7 @@ class Simulator:
         self._bullet = bullet_client.BulletClient(
             connection_mode=pybullet.GUI if self.gui else pybullet.DIRECT)
         b = self._bullet
+        self._cid = b._client
         b.setGravity(0, 0, 0)
         b.setPhysicsEngineParameter(fixedTimeStep=config.physics_step,
                                     numSolverIterations=config.solver_iterations,
@@ -90,9 +94,10 @@ class Simulator:
         self.drive = DiffDrive(n, config.limits, config.command_timeout)
         self.odometry = Odometry(n, config.odom_noise, config.odom_drift, config.seed)
         self.contacts = ContactMonitor(config.contact_release)
-        self.x = np.array([r.x for r in self.specs], dtype=float)
-        self.y = np.array([r.y for r in self.specs], dtype=float)
-        self.yaw = np.array([r.yaw for r in self.specs], dtype=float)
+        # Ground truth in plain lists (see Odometry for why not numpy).
+        self._x = [r.x for r in self.specs]
+        self._y = [r.y for r in self.specs]
+        self._yaw = [r.yaw for r in self.specs]
         self._pair_i, self._pair_j = np.triu_indices(n, 1)
         self.history: Optional[List[Tuple[float, np.ndarray]]] = None
         self._record_every = 0
@@ -178,7 +183,7 @@ class Simulator:
         if not open_:
             for i, robot in enumerate(self.names):
                 for _, centre, half in self._door_boxes[name]:
-                    if circle_overlaps_rect(self.x[i], self.y[i], self.config.robot_radius,
+                    if circle_overlaps_rect(self._x[i], self._y[i], self.config.robot_radius,
                                             centre, half):
                         return False, "%s is in door %s" % (robot, name)
         self._place_door(name, open_)
@@ -199,32 +204,40 @@ class Simulator:
             self._step()
 
     def _step(self):
-        b, dt = self._bullet, self.config.physics_step
+        dt, cid = self.config.physics_step, self._cid
         drive = self.drive
         drive.update(dt, self.time)
-        # Along the mid-step heading: second-order accurate on arcs, and what odometry assumes.
-        heading = self.yaw + 0.5 * drive.w * dt
-        vx = drive.v * np.cos(heading)
-        vy = drive.v * np.sin(heading)
-        w = drive.w
+        v, w = drive.speeds()
+        xs, ys, yaws = self._x, self._y, self._yaw
+        reset_velocity = pybullet.resetBaseVelocity
         for i, body in enumerate(self.bodies):
-            b.resetBaseVelocity(body, (vx[i], vy[i], 0.0), (0.0, 0.0, w[i]))
-        b.stepSimulation()
+            # Along the mid-step heading: second-order accurate on arcs, what odometry assumes.
+            heading = yaws[i] + 0.5 * w[i] * dt
+            reset_velocity(body, (v[i] * math.cos(heading), v[i] * math.sin(heading), 0.0),
+                           (0.0, 0.0, w[i]), physicsClientId=cid)
+        pybullet.stepSimulation(physicsClientId=cid)
         self.step_count += 1
 
-        old_x, old_y, old_yaw = self.x.copy(), self.y.copy(), self.yaw.copy()
+        get_pose = pybullet.getBasePositionAndOrientation
         z = self._robot_z
+        forward, turn = [], []
         for i, body in enumerate(self.bodies):
-            pos, q = b.getBasePositionAndOrientation(body)
+            pos, q = get_pose(body, physicsClientId=cid)
             yaw = yaw_from_quaternion(q)
-            self.x[i], self.y[i], self.yaw[i] = pos[0], pos[1], yaw
-            if abs(q[0]) > 1e-4 or abs(q[1]) > 1e-4 or abs(pos[2] - z) > 1e-4:
-                b.resetBasePositionAndOrientation(body, (pos[0], pos[1], z),
-                                                  (0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2)))
-        turn = np.arctan2(np.sin(self.yaw - old_yaw), np.cos(self.yaw - old_yaw))
-        mid = old_yaw + 0.5 * turn
-        # Wheel odometry sees only motion along the heading, not a sideways push.
-        forward = (self.x - old_x) * np.cos(mid) + (self.y - old_y) * np.sin(mid)
+            if abs(q[0]) > LEVEL_TOLERANCE or abs(q[1]) > LEVEL_TOLERANCE or abs(pos[2] - z) > 1e-3:
+                pybullet.resetBasePositionAndOrientation(
+                    body, (pos[0], pos[1], z), (0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2)),
+                    physicsClientId=cid)
+            dth = yaw - yaws[i]
+            if dth > math.pi:
+                dth -= 2 * math.pi
+            elif dth < -math.pi:
+                dth += 2 * math.pi
+            mid = yaws[i] + 0.5 * dth
+            # Wheel odometry sees only motion along the heading, not a sideways push.
+            forward.append((pos[0] - xs[i]) * math.cos(mid) + (pos[1] - ys[i]) * math.sin(mid))
+            turn.append(dth)
+            xs[i], ys[i], yaws[i] = pos[0], pos[1], yaw
         self.odometry.update(forward, turn, dt)
 
         self._observe_contacts()
@@ -233,29 +246,29 @@ class Simulator:
 
     def _observe_contacts(self):
         now = self.time
-        deepest: Dict[Tuple[str, str], Contact] = {}
-        for point in self._bullet.getContactPoints():
+        names, robots = self._body_names, self._index
+        deepest: Dict[Tuple[str, str], tuple] = {}
+        for point in pybullet.getContactPoints(physicsClientId=self._cid):
             distance = point[8]
             if distance > CONTACT_TOLERANCE:
                 continue
-            a, b = self._body_names.get(point[1], "?"), self._body_names.get(point[2], "?")
-            a_robot, b_robot = a in self._index, b in self._index
+            a, b = names.get(point[1], "?"), names.get(point[2], "?")
+            a_robot, b_robot = a in robots, b in robots
             if not a_robot and not b_robot:
                 continue
             if not a_robot or (b_robot and b < a):
-                a, b = b, a
-                position = point[6]
+                a, b, position = b, a, point[6]
             else:
                 position = point[5]
-            penetration = max(0.0, -distance)
             key = (a, b)
-            if key not in deepest or penetration > deepest[key].penetration:
-                deepest[key] = Contact(now, a, b, tuple(position), penetration)
+            if key not in deepest or distance < deepest[key][0]:
+                deepest[key] = (distance, position)
         if deepest:
-            self.contacts.observe(now, [deepest[k] for k in sorted(deepest)])
+            self.contacts.observe(now, [(k[0], k[1], p, -d) for k, (d, p) in sorted(deepest.items())])
         if len(self._pair_i):
-            dx = self.x[self._pair_i] - self.x[self._pair_j]
-            dy = self.y[self._pair_i] - self.y[self._pair_j]
+            x, y = np.array(self._x), np.array(self._y)
+            dx = x[self._pair_i] - x[self._pair_j]
+            dy = y[self._pair_i] - y[self._pair_j]
             d2 = dx * dx + dy * dy
             k = int(np.argmin(d2))
             gap = math.sqrt(d2[k]) - 2 * self.config.robot_radius
@@ -266,11 +279,11 @@ class Simulator:
     # ---- outputs ------------------------------------------------------------------------
     def pose(self, name: str) -> Tuple[float, float, float]:
         i = self.index(name)
-        return float(self.x[i]), float(self.y[i]), float(self.yaw[i])
+        return self._x[i], self._y[i], self._yaw[i]
 
     def poses(self) -> np.ndarray:
         """(n, 3) array of ground-truth x, y, yaw."""
-        return np.stack([self.x, self.y, self.yaw], axis=1)
+        return np.array([self._x, self._y, self._yaw], dtype=float).T.reshape(-1, 3)
 
     def velocity(self, name: str) -> Tuple[float, float]:
         """The drive's actual (acceleration-limited) forward and turn speeds."""
@@ -285,8 +298,9 @@ class Simulator:
     def current_min_robot_gap(self) -> Optional[float]:
         if not len(self._pair_i):
             return None
-        dx = self.x[self._pair_i] - self.x[self._pair_j]
-        dy = self.y[self._pair_i] - self.y[self._pair_j]
+        x, y = np.array(self._x), np.array(self._y)
+        dx = x[self._pair_i] - x[self._pair_j]
+        dy = y[self._pair_i] - y[self._pair_j]
         return float(np.sqrt((dx * dx + dy * dy).min()) - 2 * self.config.robot_radius)
 
     def close(self) -> None:
