@@ -109,14 +109,17 @@ def test_rover_recharge_duration_depends_on_battery_and_effect_uses_duration():
 
 
 @needs_val
-def test_lpg_solves_every_seed_problem():
+def test_lpg_solves_every_seed_problem(tmp_path):
     import importlib.util
     # The binary only: importing up_lpg needs unified_planning, which the venv does not have.
     lpg = os.path.join(importlib.util.find_spec("up_lpg").submodule_search_locations[0], "lpg")
     for domain, problem in SEED_PROBLEMS:
         d, p = paths(domain, problem)
-        out = subprocess.run([lpg, "-o", d, "-f", p, "-n", "1", "-seed", "1"], capture_output=True,
-                             text=True, timeout=60).stdout
+        sol = str(tmp_path / ("%s-%s.sol" % (domain, problem)))
+        subprocess.run([lpg, "-o", d, "-f", p, "-n", "1", "-seed", "1", "-out", sol], capture_output=True,
+                       text=True, timeout=60, cwd=str(tmp_path))
+        with open(sol) as f:
+            out = f.read()
         import re
         steps = [PlanStep(float(m.group(1)), m.group(2).lower().split()[0],
                           tuple(m.group(2).lower().split()[1:]), float(m.group(3)))
