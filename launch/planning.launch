@@ -1,0 +1,23 @@
+<launch>
+  <!-- ROSPlan's planner and parsing interfaces. planner: lpg (LPG-td -quality, default),
+       lpg_first (LPG-td -n 1), kairos, popf, or a full command line with DOMAIN and PROBLEM. -->
+  <arg name="domain_path" default="$(find rosplan_multirobot)/domains/doors/domain.pddl"/>
+  <arg name="problem_path" default="$(find rosplan_multirobot)/domains/doors/sim1.pddl"/>
+  <arg name="planner" default="lpg"/>
+  <arg name="planner_timeout" default="20"/>
+  <arg name="data_path" default="$(env ROS_HOME)/rosplan_data"/>
+  <arg name="use_problem_topic" default="false"/>
+  <node pkg="rosplan_multirobot" type="rosplan_planner_interface" name="rosplan_planner_interface" output="screen">
+    <param name="domain_path" value="$(arg domain_path)"/>
+    <param name="problem_path" value="$(arg problem_path)"/>
+    <param name="data_path" value="$(arg data_path)"/>
+    <param name="planner_command" value="$(arg planner)"/>
+    <param name="planner_timeout" value="$(arg planner_timeout)"/>
+  </node>
+  <node pkg="rosplan_multirobot" type="rosplan_parsing_interface" name="rosplan_parsing_interface" output="screen">
+    <param name="domain_path" value="$(arg domain_path)"/>
+    <param name="problem_path" value="$(arg problem_path)"/>
+    <param name="use_problem_topic" value="$(arg use_problem_topic)"/>
+    <param name="planner_topic" value="/rosplan_planner_interface/planner_output"/>
+  </node>
+</launch>
