@@ -21,6 +21,7 @@ class RobotReservation:
     start_step: int
     cells: List[int]          # cell id at start_step + i
     first_kept: int = 0       # index of the first step not yet released
+    released_to: int = 0      # the robot reported this step: nothing before it is held
 
     @property
     def arrival_step(self) -> int:
@@ -28,7 +29,7 @@ class RobotReservation:
 
     @property
     def first_kept_step(self) -> int:
-        return self.start_step + self.first_kept
+        return max(self.start_step + self.first_kept, self.released_to)
 
 
 class ReservationTable:
@@ -98,6 +99,7 @@ class ReservationTable:
             self._del_vertex(res.cells[i], t)
             self.moves.pop(((t + 1) * nc + res.cells[i]) * nc + res.cells[i + 1], None)
         res.first_kept = keep_from
+        res.released_to = max(res.released_to, step)
         self._advance_base(step)
         return True
 
@@ -119,6 +121,7 @@ class ReservationTable:
         if res is None:
             return False
         self._drop(robot, res)
+        self._advance_base(self._base)
         return True
 
     # --- internals -------------------------------------------------------------------------

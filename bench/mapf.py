@@ -1,0 +1,213 @@
+"""MAPF benchmark: nav's prioritized planner (space-time A*, exact heuristic, recovery) side
+by side with pymapf 0.9.0 (pure-Python prioritized planning, fixed order) on MovingAI
+instances, four_connected; plus the heading model's time per request on the seed's 8-robot
+corridors map and the gain of recovery.
+
+  python bench/mapf.py --out build/bench/mapf.json [--mapf-dir DIR] [--budget 30] [--quick]
+
+Maps are read from ../shared/bench/mapf (relative to the repository; override with
+--mapf-dir or NAV_MAPF_DIR). N grows 10, 50, 100, 200, 300, 400, ... per instance until a
+run fails or exceeds the budget; pymapf runs in a subprocess stopped at the budget.
+Every solution (ours and pymapf's) is checked by nav.checker.
+"""
+import argparse
+import json
+import os
+import subprocess
+import sys
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(ROOT, "src"))
+
+from rosplan_multirobot.nav.checker import check_result_paths, find_conflicts  # noqa: E402
+from rosplan_multirobot.nav.cli import run_instance  # noqa: E402
+from rosplan_multirobot.nav.grid import Grid  # noqa: E402
+from rosplan_multirobot.nav.movingai import read_map, read_scen  # noqa: E402
+from rosplan_multirobot.nav.online import OnlinePlanner  # noqa: E402
+from rosplan_multirobot.world import load_world  # noqa: E402
+
+INSTANCES = [
+    ("random-32-32-10", "random-32-32-10-random-1.scen"),
+    ("empty-32-32", "empty-32-32-even-1.scen"),
+    ("room-32-32-4", "room-32-32-4-random-1.scen"),
+    ("warehouse-10-20-10-2-1", "warehouse-10-20-10-2-1-random-1.scen"),
+    ("den520d", "den520d-random-1.scen"),
+]
+SIM2 = [("robot3", (1, 4), (9, 4)), ("robot4", (1, 7), (9, 2)), ("robot1", (1, 1), (9, 8)),
+        ("robot5", (9, 1), (1, 6)), ("robot7", (9, 5), (1, 4)), ("robot6", (9, 3), (1, 8)),
+        ("robot2", (1, 3), (9, 6)), ("robot8", (9, 7), (1, 2))]
+
+
+def agent_counts(total):
+    n = [10, 50, 100, 200, 300]
+    while n[-1] + 100 <= total:
+        n.append(n[-1] + 100)
+    return [k for k in n if k <= total]
+
+
+def run_pymapf(map_path, scen_path, n, budget):
+    cmd = [sys.executable, os.path.join(ROOT, "bench", "mapf_pymapf_run.py"), map_path, scen_path, str(n)]
+    began = time.perf_counter()
+    try:
+        done = subprocess.run(cmd, capture_output=True, text=True, timeout=budget + 5)
+    except subprocess.TimeoutExpired:
+        return {"success": False, "time_s": time.perf_counter() - began, "timed_out": True}
+    if done.returncode != 0:
+        return {"success": False, "time_s": None, "error": done.stderr.strip()[-300:]}
+    out = json.loads(done.stdout.strip().splitlines()[-1])
+    if out["time_s"] > budget:
+        out["success"], out["timed_out"] = False, True
+    if out.get("paths"):
+        grid = read_map(map_path)
+        out["conflicts"] = check_result_paths(out.pop("paths"), grid.is_free)
+        out["success"] = out["success"] and not out["conflicts"]
+    return out
+
+
+def bench_instances(mapf_dir, budget, quick):
+    rows = []
+    for name, scen in INSTANCES:
+        map_path, scen_path = os.path.join(mapf_dir, name + ".map"), os.path.join(mapf_dir, scen)
+        counts = agent_counts(len(read_scen(scen_path)))
+        if quick:
+            counts = counts[:2]
+        ours_on, base_on = True, True
+        for n in counts:
+            if not (ours_on or base_on):
+                break
+            row = {"map": name, "agents": n}
+            if ours_on:
+                r = run_instance(map_path, scen_path, n, budget=budget)
+                row["ours"] = {k: r[k] for k in ("success", "time_s", "attempts", "first_attempt_success",
+                                                 "soc_ratio", "makespan", "conflicts", "reason")}
+                ours_on = r["success"] and r["time_s"] <= budget
+            if base_on:
+                row["pymapf"] = run_pymapf(map_path, scen_path, n, budget)
+                base_on = row["pymapf"]["success"]
+            rows.append(row)
+            print_row(row)
+    return rows
+
+
+def fmt(res, key, spec):
+    if not res or res.get(key) is None:
+        return "-"
+    return spec % res[key]
+
+
+def print_row(row):
+    o, p = row.get("ours"), row.get("pymapf")
+    ratio = "-"
+    if o and p and o["success"] and p["success"] and o["time_s"] > 0:
+        ratio = "%.0fx" % (p["time_s"] / o["time_s"])
+    print("%-24s %5d | %-5s %8s %3s %6s %4s | %-5s %8s | %s" % (
+        row["map"], row["agents"],
+        fmt(o, "success", "%s"), fmt(o, "time_s", "%.3f"), fmt(o, "attempts", "%d"),
+        fmt(o, "soc_ratio", "%.3f"), fmt(o, "makespan", "%d"),
+        fmt(p, "success", "%s") + ("(timeout)" if p and p.get("timed_out") else ""),
+        fmt(p, "time_s", "%.3f"), ratio), flush=True)
+
+
+def bench_heading_corridors(repeats=20, clock=time.perf_counter):
+    world = load_world(os.path.join(ROOT, "worlds", "corridors.yaml"))
+    times, cold, arrivals, problems = [], None, None, []
+    for rep in range(repeats):
+        planner = OnlinePlanner(Grid.from_world(world), motion_model="heading")
+        outcomes = {}
+        for robot, start, goal in SIM2:
+            began = clock()
+            outcomes[robot] = planner.plan(robot, start, 0 if start[0] < 5 else 2, goal, 0)
+            elapsed = clock() - began
+            if rep == 0:
+                cold = (cold or 0.0) + elapsed
+            else:
+                times.append(elapsed)
+        if rep == 0:
+            arrivals = {r: o.arrival_step for r, o in outcomes.items()}
+            problems = find_conflicts({r: [(s.x, s.y) for s in o.steps] for r, o in outcomes.items()},
+                                      is_free=planner.grid.is_free)
+            if not all(o.success for o in outcomes.values()):
+                problems.append("not all robots planned")
+    return {"requests": len(SIM2), "mean_ms_per_request": 1000 * sum(times) / len(times),
+            "max_ms_per_request": 1000 * max(times),
+            "cold_ms_per_request": 1000 * cold / len(SIM2),
+            "arrival_steps": arrivals, "makespan": max(arrivals.values()), "conflicts": problems}
+
+
+def bench_online_retry(mapf_dir, n=250):
+    """Agents of random-32-32-10 asking one by one at step 0, with and without the online
+    wait-at-start retry: how many get a path."""
+    grid = read_map(os.path.join(mapf_dir, "random-32-32-10.map"))
+    scen = read_scen(os.path.join(mapf_dir, "random-32-32-10-random-1.scen"))[:n]
+    out = {"agents": n}
+    for label, retries in (("without_retry", ()), ("with_retry", (2, 4, 8, 16, 32))):
+        planner = OnlinePlanner(grid, motion_model="four_connected", wait_retries=retries)
+        results = [planner.plan("a%d" % i, a.start, 0, a.goal, 0) for i, a in enumerate(scen)]
+        out[label] = sum(r.success for r in results)
+        out[label + "_recovered"] = sum(1 for r in results if r.success and r.waited)
+    return out
+
+
+def markdown(data):
+    lines = ["| map | N | ours ok | ours s | attempts | SoC/LB | makespan | pymapf ok | pymapf s | speed-up |",
+             "| --- | ---: | --- | ---: | ---: | ---: | ---: | --- | ---: | ---: |"]
+    for row in data["instances"]:
+        o, p = row.get("ours"), row.get("pymapf")
+        ratio = "-"
+        if o and p and o["success"] and p["success"] and o["time_s"] > 0:
+            ratio = "%.0fx" % (p["time_s"] / o["time_s"])
+        lines.append("| %s | %d | %s | %s | %s | %s | %s | %s | %s | %s |" % (
+            row["map"], row["agents"], fmt(o, "success", "%s"), fmt(o, "time_s", "%.3f"),
+            fmt(o, "attempts", "%d"), fmt(o, "soc_ratio", "%.3f"), fmt(o, "makespan", "%d"),
+            fmt(p, "success", "%s") + (" (timeout)" if p and p.get("timed_out") else ""),
+            fmt(p, "time_s", "%.3f"), ratio))
+    h = data["heading_corridors"]
+    lines += ["", "Heading model, seed simulation 2 (8 robots, corridors): %.2f ms per request "
+              "(max %.2f, first run incl. heuristics %.2f), makespan %d, conflicts %d." % (
+                  h["mean_ms_per_request"], h["max_ms_per_request"], h["cold_ms_per_request"],
+                  h["makespan"], len(h["conflicts"]))]
+    rec = data["recovery"]
+    lines += ["", "Batch recovery: %d of %d solved runs needed it (first attempt failed); "
+              "online wait-at-start retry: %d vs %d of %d agents planned." % (
+                  rec["batch_runs_rescued"], rec["batch_runs_solved"],
+                  data["online_retry"]["with_retry"], data["online_retry"]["without_retry"],
+                  data["online_retry"]["agents"])]
+    return "\n".join(lines) + "\n"
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--out", default=os.path.join(ROOT, "build", "bench", "mapf.json"))
+    ap.add_argument("--mapf-dir", default=os.environ.get("NAV_MAPF_DIR",
+                                                         os.path.join(ROOT, "..", "shared", "bench", "mapf")))
+    ap.add_argument("--budget", type=float, default=30.0)
+    ap.add_argument("--quick", action="store_true", help="two agent counts per map only")
+    args = ap.parse_args()
+    print("%-24s %5s | %-5s %8s %3s %6s %4s | %-5s %8s | %s" % (
+        "map", "N", "ours", "time s", "att", "SoC/LB", "mksp", "pymapf", "time s", "speed-up"))
+    instances = bench_instances(args.mapf_dir, args.budget, args.quick)
+    solved = [r for r in instances if r.get("ours", {}).get("success")]
+    data = {
+        "budget_s": args.budget, "instances": instances,
+        "heading_corridors": bench_heading_corridors(),
+        "online_retry": bench_online_retry(args.mapf_dir, 100 if args.quick else 250),
+        "recovery": {"batch_runs_solved": len(solved),
+                     "batch_runs_rescued": sum(1 for r in solved if not r["ours"]["first_attempt_success"])},
+    }
+    h = data["heading_corridors"]
+    print("heading model, corridors (8 robots): %.2f ms/request (max %.2f, cold %.2f), makespan %d, "
+          "conflicts %d" % (h["mean_ms_per_request"], h["max_ms_per_request"],
+                            h["cold_ms_per_request"], h["makespan"], len(h["conflicts"])))
+    print("recovery: %(batch_runs_rescued)d of %(batch_runs_solved)d solved batch runs needed it" % data["recovery"])
+    print("online retry: %s" % data["online_retry"])
+    os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
+    with open(args.out, "w") as f:
+        json.dump(data, f, indent=1)
+    with open(os.path.splitext(args.out)[0] + ".md", "w") as f:
+        f.write(markdown(data))
+    print("wrote %s and %s" % (args.out, os.path.splitext(args.out)[0] + ".md"))
+
+
+if __name__ == "__main__":
+    main()
