@@ -1,0 +1,84 @@
+"""ROS glue of the mission loop (dispatch/mission_loop.py): node `rosplan_mission`.
+
+Service ~run_mission (RunMission) chains the upstream services; every attempt is published on the
+latched topic ~status (MissionStatus).
+"""
+import threading
+
+import rospy
+
+from rosplan_multirobot.dispatch.mission_loop import MissionLoop
+from rosplan_multirobot.msg import MissionStatus
+from rosplan_multirobot.srv import (DispatchService, ParsingService, PlanningService,
+                                    ProblemService, RunMissionResponse, RunMission)
+from std_srvs.srv import Empty
+
+
+def calling(name, srv_type, make_request, judge, wait=5.0):
+    """A stage callable: call service `name`, (ok, detail) from the response; never raises."""
+    proxy = rospy.ServiceProxy(name, srv_type)
+
+    def call():
+        try:
+            proxy.wait_for_service(wait)
+            return judge(proxy(make_request()))
+        except (rospy.ROSException, rospy.ServiceException) as e:
+            return False, "%s: %s" % (name, e)
+    return call
+
+
+class MissionNode:
+    def __init__(self):
+        self.max_replans = int(rospy.get_param("~max_replans", 3))
+        problem = rospy.get_param("~problem_service", "/rosplan_problem_interface/problem_generation_server")
+        planner = rospy.get_param("~planning_service", "/rosplan_planner_interface/planning_server")
+        parser = rospy.get_param("~parsing_service", "/rosplan_parsing_interface/parse_plan")
+        dispatcher = rospy.get_param("~dispatcher", "/rosplan_plan_dispatcher")
+        self.generate = calling(problem, ProblemService, lambda: ProblemService._request_class(),
+                                lambda r: (r.problem_generated, "" if r.problem_generated else "no problem"))
+        self.plan = calling(planner, PlanningService, lambda: PlanningService._request_class(),
+                            lambda r: (r.plan_found, "" if r.plan_found else "no plan found"))
+        self.parse = calling(parser, ParsingService, lambda: ParsingService._request_class(),
+                             lambda r: (r.plan_parsed, "" if r.plan_parsed else "plan not parsed"))
+        self.dispatch_proxy = rospy.ServiceProxy(dispatcher + "/dispatch_plan", DispatchService)
+        self.cancel_proxy = rospy.ServiceProxy(dispatcher + "/cancel_dispatch", Empty)
+        self.status = rospy.Publisher("~status", MissionStatus, queue_size=10, latch=True)
+        self.busy = threading.Lock()
+        self.replans = 0
+        rospy.Service("~run_mission", RunMission, self.run_mission)
+
+    def dispatch(self):
+        try:
+            self.dispatch_proxy.wait_for_service(5.0)
+            r = self.dispatch_proxy()
+        except (rospy.ROSException, rospy.ServiceException) as e:
+            return False, False, "dispatch_plan: %s" % e
+        detail = "" if r.success else "an action failed, timed out or found a false precondition"
+        return r.success, r.goal_achieved, detail
+
+    def report(self, attempt, final):
+        self.status.publish(MissionStatus(attempt=attempt.number, stage=attempt.stage,
+                                          ok=attempt.ok, goal_achieved=attempt.goal_achieved,
+                                          final=final, replans=attempt.number,
+                                          detail=attempt.detail))
+        log = rospy.loginfo if attempt.ok else rospy.logwarn
+        log("mission attempt %d: %s (%s)", attempt.number, attempt.stage, attempt.detail)
+
+    def run_mission(self, _req):
+        if not self.busy.acquire(blocking=False):
+            return RunMissionResponse(False, False, 0, "a mission is already running")
+        try:
+            loop = MissionLoop(self.generate, self.plan, self.parse, self.dispatch,
+                               max_replans=self.max_replans, report=self.report,
+                               cancelled=rospy.is_shutdown)
+            result = loop.run()
+            detail = result.last.detail if result.last else "not started"
+            return RunMissionResponse(result.succeeded, result.goal_achieved, result.replans, detail)
+        finally:
+            self.busy.release()
+
+
+def main():
+    rospy.init_node("rosplan_mission")
+    MissionNode()
+    rospy.spin()
