@@ -1,0 +1,20 @@
+"""nav.roadmap: the continuous-world backend of nav_multirobot (pure Python, no rospy).
+
+Roadmap (roadmap.py: OMPL PRM over a disc robot's free space, waypoints linked, cached per world)
+-> TrajectoryTable (reservations.py: timed trajectories, parking, release, cancel)
+-> RoadmapPlanner (planner.py: prioritized space-time A* over the roadmap with turns and waits)
+-> RoadmapNavigator (online.py: the request core behind the plan_path service)
+-> check_trajectories (checker.py: an independent, sampled conflict checker).
+"""
+from .geometry import FreeSpace
+from .planner import MotionLimits, RoadmapPlan, RoadmapPlanner
+from .reservations import ReservationConflict, TrajectoryTable
+from .checker import CheckReport, check_trajectories
+from .online import NavAnswer, RoadmapNavigator
+from .roadmap import Roadmap, RoadmapCache, RoadmapParams, build_roadmap, default_cache_dir
+from .trajectory import TimedPose, Trajectory
+
+__all__ = ["FreeSpace", "MotionLimits", "RoadmapPlan", "RoadmapPlanner", "ReservationConflict",
+           "TrajectoryTable", "Roadmap", "RoadmapCache", "RoadmapParams", "build_roadmap",
+           "default_cache_dir", "TimedPose", "Trajectory", "CheckReport", "check_trajectories",
+           "NavAnswer", "RoadmapNavigator"]

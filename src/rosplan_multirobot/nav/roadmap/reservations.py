@@ -1,0 +1,92 @@
+"""TrajectoryTable: the continuous-time counterpart of the grid backend's ReservationTable.
+
+Each planned robot holds its whole trajectory (timed poses) and, after its last pose, its goal
+for good (parking) until it is released, replanned or cancelled. The rules are the grid
+backend's: priority is the order of reservation, a robot joins at any time (planning starts at
+the table's base time or later), a robot reaching a pose releases everything before it, and the
+base time (the earliest time still reserved) never moves backwards.
+"""
+from __future__ import annotations
+
+import math
+from typing import Dict, List, Optional, Tuple
+
+from .trajectory import Trajectory
+
+
+class ReservationConflict(ValueError):
+    """A trajectory would come closer than the safety distance to another robot's."""
+
+
+class TrajectoryTable:
+    def __init__(self, safety_distance: float):
+        if safety_distance <= 0:
+            raise ValueError("safety distance must be positive, got %r" % safety_distance)
+        self.safety_distance = safety_distance
+        self._trajectories: Dict[str, Trajectory] = {}
+        self._base = 0.0
+
+    # --- queries ---------------------------------------------------------------------------
+    @property
+    def robots(self) -> List[str]:
+        return list(self._trajectories)
+
+    @property
+    def base_time(self) -> float:
+        """The earliest time still reserved, never moving backwards (0 for a fresh table)."""
+        return self._base
+
+    @property
+    def last_time(self) -> float:
+        """No robot moves after this time (they all stand parked from then on)."""
+        return max((t.end_time for t in self._trajectories.values()), default=self._base)
+
+    def trajectory(self, robot: str) -> Optional[Trajectory]:
+        return self._trajectories.get(robot)
+
+    def others(self, robot: str) -> List[Tuple[str, Trajectory]]:
+        return [(r, t) for r, t in self._trajectories.items() if r != robot]
+
+    def first_conflict(self, robot: str, trajectory: Trajectory) -> Optional[str]:
+        """Why `trajectory` may not be reserved for `robot` (None if it may): another robot's
+        disc comes closer than the safety distance while both move or one is parked."""
+        for other, theirs in self.others(robot):
+            for a, b in zip(trajectory.poses, trajectory.poses[1:]):
+                d = theirs.min_distance_to_motion(a.time, b.time, (a.x, a.y), (b.x, b.y))
+                if d < self.safety_distance - 1e-9:
+                    return ("comes within %.3f m of %s between t=%.2f and t=%.2f s (safety "
+                            "distance %.2f m)" % (d, other, a.time, b.time, self.safety_distance))
+            d = theirs.min_distance_after(trajectory.end_time, trajectory.goal)
+            if d < self.safety_distance - 1e-9:
+                return ("parks at (%.2f, %.2f) from t=%.2f s but %s passes within %.3f m"
+                        % (trajectory.goal[0], trajectory.goal[1], trajectory.end_time, other, d))
+        return None
+
+    # --- updates ---------------------------------------------------------------------------
+    def reserve(self, robot: str, trajectory: Trajectory) -> None:
+        """Hold `trajectory` for `robot`, replacing its previous one; raises ReservationConflict
+        (table unchanged) if it conflicts with another robot's."""
+        reason = self.first_conflict(robot, trajectory)
+        if reason is not None:
+            raise ReservationConflict("robot %s: %s" % (robot, reason))
+        self._trajectories[robot] = trajectory
+
+    def release_before(self, robot: str, time: float) -> bool:
+        """`robot` has reached its pose at `time`: drop what it reserved before."""
+        traj = self._trajectories.get(robot)
+        if traj is None:
+            return False
+        self._trajectories[robot] = traj.trimmed_before(time)
+        self._advance_base(time)
+        return True
+
+    def cancel(self, robot: str) -> bool:
+        return self._trajectories.pop(robot, None) is not None
+
+    def _advance_base(self, released_time: float) -> None:
+        if self._trajectories:
+            earliest = min(t.start_time for t in self._trajectories.values())
+        else:
+            earliest = released_time
+        if earliest > self._base and math.isfinite(earliest):
+            self._base = earliest
