@@ -1,0 +1,29 @@
+<launch>
+  <!-- The whole planning system: KB + problem interface, planner + parser, dispatcher, mission loop.
+       Call /rosplan_mission/run_mission; attempts are published on /rosplan_mission/status. -->
+  <arg name="domain_path" default="$(find rosplan_multirobot)/domains/doors/domain.pddl"/>
+  <arg name="problem_path" default="$(find rosplan_multirobot)/domains/doors/sim1.pddl"/>
+  <arg name="generated_problem_path" default="$(env ROS_HOME)/problem.pddl"/>
+  <arg name="planner" default="lpg"/>
+  <arg name="dispatch_mode" default="multirobot"/>
+  <arg name="apply_effects" default="false"/>
+  <arg name="max_replans" default="3"/>
+  <include file="$(find rosplan_multirobot)/launch/knowledge_base.launch">
+    <arg name="domain_path" value="$(arg domain_path)"/>
+    <arg name="problem_path" value="$(arg problem_path)"/>
+    <arg name="generated_problem_path" value="$(arg generated_problem_path)"/>
+  </include>
+  <include file="$(find rosplan_multirobot)/launch/planning.launch">
+    <arg name="domain_path" value="$(arg domain_path)"/>
+    <arg name="problem_path" value="$(arg generated_problem_path)"/>
+    <arg name="planner" value="$(arg planner)"/>
+  </include>
+  <include file="$(find rosplan_multirobot)/launch/dispatch.launch">
+    <arg name="domain_path" value="$(arg domain_path)"/>
+    <arg name="dispatch_mode" value="$(arg dispatch_mode)"/>
+    <arg name="apply_effects" value="$(arg apply_effects)"/>
+  </include>
+  <node pkg="rosplan_multirobot" type="rosplan_mission" name="rosplan_mission" output="screen">
+    <param name="max_replans" value="$(arg max_replans)"/>
+  </node>
+</launch>
