@@ -36,6 +36,11 @@ def test_template_substitutes_whole_words_and_resolves_lpg():
     assert "-seed" in argv and argv[-2:] == ["-out", "/data/plan.txt"]
 
 
+def test_lpg_without_an_output_file_is_told_not_to_write_beside_the_problem():
+    argv = build_argv("LPG -o DOMAIN -f PROBLEM -n 1", "/d.pddl", "/p.pddl")
+    assert argv[-1] == "-noout"
+
+
 def test_template_without_problem_placeholder_is_rejected():
     with pytest.raises(PlannerCommandError, match="no PROBLEM placeholder"):
         build_argv("popf DOMAIN", "d", "p")
@@ -137,3 +142,15 @@ def test_to_plan_steps_checks_arity(sim1):
     domain, problem = sim1
     with pytest.raises(PlanReadError, match="goto_waypoint takes 3 parameters, the plan gives 2"):
         to_plan_steps(domain, problem, [PlanLine(0.0, "goto_waypoint", ("robot1", "wp1"), 10.0, 4)])
+
+
+def test_an_empty_plan_file_falls_back_to_the_plan_on_stdout(sim1, tmp_path):
+    domain, problem = sim1
+    command = fake_planner(tmp_path, """
+        import sys
+        open(sys.argv[sys.argv.index('-out') + 1], 'w').write('; Version LPG-td-1.4\\n; MetricValue -65.00\\n')
+        print(open(%r).read())
+        """ % POPF_SEED) + " -out PLAN"
+    result = plan_problem(domain, problem, DOORS, SIM1, command, 10, str(tmp_path), plan_format="popf")
+    assert result.ok, result.reason
+    assert len(result.steps) == 7

@@ -74,6 +74,9 @@ def build_argv(template: str, domain_path: str, problem_path: str, plan_path: st
         program = _PROGRAM_NAMES[argv[0]]()
         if not program:
             raise PlannerCommandError(f"{argv[0]} is not installed (the up-lpg package is missing)")
+        if argv[0] == "LPG" and "-out" not in argv and "-noout" not in argv:
+            # without -out LPG writes plan_<problem>_1.SOL beside the problem file (into domains/)
+            argv.append("-noout")
         argv[0] = program
     return argv
 

@@ -59,7 +59,14 @@ def plan_problem(domain, problem, domain_path: str, problem_path: str, command: 
     try:
         lines = read_plan_output(output, plan_format)
     except PlanReadError as error:
-        return PlanningResult(False, _no_plan_reason(run, error), output=output, run=run)
+        if output is run.stdout or not run.stdout:
+            return PlanningResult(False, _no_plan_reason(run, error), output=output, run=run)
+        # LPG sometimes writes an empty plan file (seen with maximize metrics): try its stdout
+        try:
+            output = run.stdout
+            lines = read_plan_output(output, plan_format)
+        except PlanReadError as stdout_error:
+            return PlanningResult(False, _no_plan_reason(run, stdout_error), output=output, run=run)
     try:
         steps = to_plan_steps(domain, problem, lines)
         verdict = validate_plan(domain, problem, steps, epsilon=epsilon)
