@@ -1,0 +1,379 @@
+"""Scenario files (scenarios/*.yaml): which world, which robots start where, extra waypoints,
+initial door states and goals -- everything the generators need to write a mission.
+
+    name: sim1
+    world: worlds/doors.yaml              # relative to the scenario file, then the package root
+    domain: domains/doors/domain.pddl
+    robots:
+      robot1: {start: wp1}                # a waypoint of the world or of `waypoints`
+      robot2: {pose: [0.75, 1.25, 0.0]}   # or a pose (x, y metres, yaw radians) / {cell: [x, y]}
+    waypoints:                            # extra waypoints: a cell, or a position in metres
+      wp11: {cell: [3, 3]}
+      wp12: {position: [6.25, 4.25]}
+    doors: {a: open}                      # initial states overriding the world's `initially`
+    goals:
+      robots: {robot2: wp10}              # robot end points
+      doors: {b: closed}                  # door end states
+      visit: [wp9]                        # waypoints some robot must have visited
+
+Parsing checks the structure and names (every message names the file and the key at fault);
+map checks (walls, shared cells, reachability) live in validation.py and run in load_scenario.
+"""
+from __future__ import annotations
+
+import math
+import os
+import re
+from dataclasses import dataclass, field
+from typing import Dict, List, Optional, Tuple
+
+import yaml
+
+from ..world import Cell, World, WorldError, _natural_key, load_world
+
+PACKAGE_ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(
+    os.path.abspath(__file__)))))
+
+# Actions of domain D1 a robot runs unless its `capabilities` say otherwise.
+DEFAULT_CAPABILITIES = ("goto_waypoint", "open_door", "close_door")
+HEADINGS = {"east": 0.0, "north": math.pi / 2, "west": math.pi, "south": -math.pi / 2}
+_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
+TOP_KEYS = ("name", "world", "domain", "robots", "waypoints", "doors", "goals", "launch")
+LAUNCH_KEYS = ("dispatch_mode", "real_time_factor", "duration_noise", "record")
+
+
+class ScenarioError(ValueError):
+    """A scenario is invalid; the message names the file and the key at fault."""
+
+
+@dataclass
+class Robot:
+    name: str
+    start: str                      # the waypoint it starts on (robot_at in the problem)
+    x: float                        # its initial pose in the map frame
+    y: float
+    yaw: float
+    capabilities: Tuple[str, ...] = DEFAULT_CAPABILITIES
+    type: str = "robot"
+    placed_by_pose: bool = False    # given as pose/cell rather than a start waypoint
+
+
+@dataclass
+class Goals:
+    robots: Dict[str, str] = field(default_factory=dict)    # robot -> end waypoint
+    doors: Dict[str, bool] = field(default_factory=dict)    # door -> open at the end?
+    visit: List[str] = field(default_factory=list)
+
+
+@dataclass
+class Scenario:
+    name: str
+    world: World                    # the world file's map with the extra waypoints added
+    world_path: str
+    domain_path: str
+    robots: Dict[str, Robot]
+    extra_waypoints: Dict[str, Cell]
+    doors_open: Dict[str, bool]     # every door of the world -> open initially?
+    goals: Goals
+    launch: Dict[str, object] = field(default_factory=dict)
+    path: str = "<memory>"
+
+    @property
+    def open_doors(self) -> List[str]:
+        return sorted(d for d, is_open in self.doors_open.items() if is_open)
+
+    def waypoint_names(self) -> List[str]:
+        return sorted(self.world.waypoints, key=_natural_key)
+
+
+def resolve_path(value: str, base_dir: str) -> str:
+    """A relative path is looked up next to the scenario file first, then in the package root,
+    so scenarios in scenarios/ can say `worlds/doors.yaml`."""
+    if os.path.isabs(value):
+        return value
+    for root in (base_dir, PACKAGE_ROOT):
+        candidate = os.path.normpath(os.path.join(root, value))
+        if os.path.exists(candidate):
+            return candidate
+    return os.path.normpath(os.path.join(base_dir, value))
+
+
+def load_scenario(path: str) -> Scenario:
+    """Read, parse and validate a scenario file; raises ScenarioError naming the file and key."""
+    try:
+        with open(path) as f:
+            data = yaml.safe_load(f)
+    except OSError as e:
+        raise ScenarioError("%s: cannot read scenario file: %s" % (path, e.strerror))
+    except yaml.YAMLError as e:
+        raise ScenarioError("%s: not valid YAML: %s" % (path, e))
+    return scenario_from_dict(data, path, os.path.dirname(os.path.abspath(path)))
+
+
+def scenario_from_dict(data, path: str = "<memory>", base_dir: Optional[str] = None) -> Scenario:
+    """Parse and validate a scenario given as plain data (the GUI posts JSON of this shape)."""
+    from .validation import validate  # map checks; imported here to keep the modules acyclic
+    scenario = parse_scenario(data, path, base_dir or os.getcwd())
+    validate(scenario)
+    return scenario
+
+
+def parse_scenario(data, path: str, base_dir: str) -> Scenario:
+    def fail(msg):
+        raise ScenarioError("%s: %s" % (path, msg))
+
+    if not isinstance(data, dict):
+        fail("expected a mapping with keys %s" % ", ".join(TOP_KEYS))
+    unknown = set(data) - set(TOP_KEYS)
+    if unknown:
+        fail("unknown key(s): %s (known: %s)" % (", ".join(sorted(map(str, unknown))),
+                                                 ", ".join(TOP_KEYS)))
+    for key in ("world", "robots"):
+        if key not in data:
+            fail("missing key '%s'" % key)
+    name = data.get("name", os.path.splitext(os.path.basename(path))[0])
+    if not isinstance(name, str) or not _NAME.match(name):
+        fail("key 'name': expected a PDDL-safe name like sim1, got %r" % (name,))
+
+    if not isinstance(data["world"], str):
+        fail("key 'world': expected the path of a world file, got %r" % (data["world"],))
+    world_path = resolve_path(data["world"], base_dir)
+    try:
+        base_world = load_world(world_path)
+    except WorldError as e:
+        fail("key 'world': %s" % e)
+    domain = data.get("domain", "domains/doors/domain.pddl")
+    if not isinstance(domain, str):
+        fail("key 'domain': expected the path of a PDDL domain file, got %r" % (domain,))
+    domain_path = resolve_path(domain, base_dir)
+    if not os.path.isfile(domain_path):
+        fail("key 'domain': no such file %s" % domain_path)
+
+    world = World(name=base_world.name, resolution=base_world.resolution,
+                  origin=base_world.origin, width=base_world.width, height=base_world.height,
+                  walls=base_world.walls, waypoints=dict(base_world.waypoints),
+                  doors=dict(base_world.doors), path=base_world.path)
+    extra = _parse_extra_waypoints(data.get("waypoints") or {}, world, fail)
+    world.waypoints.update(extra)
+
+    doors_open = {d.name: d.initially_open for d in world.doors.values()}
+    raw_doors = data.get("doors") or {}
+    if not isinstance(raw_doors, dict):
+        fail("key 'doors': expected a mapping door: open|closed")
+    for door, state in raw_doors.items():
+        if door not in world.doors:
+            fail("doors.%s: unknown door (world %s has %s)"
+                 % (door, world.name, ", ".join(sorted(world.doors)) or "no doors"))
+        doors_open[door] = _door_state(state, "doors.%s" % door, fail)
+
+    robots = _parse_robots(data["robots"], world, fail)
+    goals = _parse_goals(data.get("goals") or {}, world, robots, fail)
+
+    launch = data.get("launch") or {}
+    if not isinstance(launch, dict):
+        fail("key 'launch': expected a mapping of launch arguments (%s)" % ", ".join(LAUNCH_KEYS))
+    for key in launch:
+        if key not in LAUNCH_KEYS:
+            fail("launch.%s: unknown launch argument (known: %s)" % (key, ", ".join(LAUNCH_KEYS)))
+
+    return Scenario(name=name, world=world, world_path=world_path, domain_path=domain_path,
+                    robots=robots, extra_waypoints=extra, doors_open=doors_open, goals=goals,
+                    launch=dict(launch), path=path)
+
+
+def _number(value, what, fail) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        fail("%s: expected a number, got %r" % (what, value))
+    return float(value)
+
+
+def _cell(value, what, fail) -> Cell:
+    if (not isinstance(value, (list, tuple)) or len(value) != 2
+            or not all(isinstance(v, int) and not isinstance(v, bool) for v in value)):
+        fail("%s: expected a cell [x, y] of integers, got %r" % (what, value))
+    return (value[0], value[1])
+
+
+def _position(value, what, fail) -> Tuple[float, float]:
+    if not isinstance(value, (list, tuple)) or len(value) != 2:
+        fail("%s: expected a position [x, y] in metres, got %r" % (what, value))
+    return _number(value[0], what + "[0]", fail), _number(value[1], what + "[1]", fail)
+
+
+def _check_cell(world: World, cell: Cell, what, fail):
+    if not world.in_bounds(cell):
+        fail("%s: cell %s is off the %dx%d grid" % (what, list(cell), world.width, world.height))
+    if cell in world.walls:
+        fail("%s: cell %s is a wall" % (what, list(cell)))
+    if world.door_at(cell):
+        fail("%s: cell %s is a cell of door %s" % (what, list(cell), world.door_at(cell).name))
+
+
+def _parse_extra_waypoints(raw, world: World, fail) -> Dict[str, Cell]:
+    if not isinstance(raw, dict):
+        fail("key 'waypoints': expected a mapping name: {cell: [x, y]} or {position: [x, y]}")
+    extra: Dict[str, Cell] = {}
+    for name, spec in raw.items():
+        what = "waypoints.%s" % name
+        if not isinstance(name, str) or not _NAME.match(name):
+            fail("%s: expected a PDDL-safe waypoint name like wp11" % what)
+        if name in world.waypoints:
+            fail("%s: the world already has a waypoint %s" % (what, name))
+        if isinstance(spec, list):
+            spec = {"cell": spec}
+        if not isinstance(spec, dict) or len(spec) != 1 or not set(spec) <= {"cell", "position"}:
+            fail("%s: expected {cell: [x, y]} or {position: [x, y]}, got %r" % (what, spec))
+        if "cell" in spec:
+            cell = _cell(spec["cell"], what + ".cell", fail)
+        else:
+            cell = world.cell_of(*_position(spec["position"], what + ".position", fail))
+        _check_cell(world, cell, what, fail)
+        other = world.waypoint_at(cell) or next((n for n, c in extra.items() if c == cell), None)
+        if other:
+            fail("%s: cell %s already holds waypoint %s" % (what, list(cell), other))
+        extra[name] = cell
+    return extra
+
+
+def _heading(value, what, fail) -> float:
+    if isinstance(value, str):
+        if value.lower() not in HEADINGS:
+            fail("%s: unknown heading %r (radians, or east/north/west/south)" % (what, value))
+        return HEADINGS[value.lower()]
+    return _number(value, what, fail)
+
+
+def _parse_robots(raw, world: World, fail) -> Dict[str, Robot]:
+    if not isinstance(raw, dict) or not raw:
+        fail("key 'robots': expected a non-empty mapping name: {start: WAYPOINT} or {pose: [x, y, yaw]}")
+    robots: Dict[str, Robot] = {}
+    for name, spec in raw.items():
+        what = "robots.%s" % name
+        if not isinstance(name, str) or not _NAME.match(name):
+            fail("%s: expected a ROS/PDDL-safe robot name like robot1" % what)
+        if name in world.waypoints or name in world.doors:
+            fail("%s: name clashes with a waypoint or door of the world" % what)
+        if not isinstance(spec, dict):
+            fail("%s: expected a mapping with start, pose or cell" % what)
+        unknown = set(spec) - {"start", "pose", "cell", "yaw", "capabilities", "type"}
+        if unknown:
+            fail("%s: unknown key(s) %s (known: start, pose, cell, yaw, capabilities, type)"
+                 % (what, ", ".join(sorted(unknown))))
+        forms = [k for k in ("start", "pose", "cell") if k in spec]
+        if len(forms) != 1:
+            fail("%s: give exactly one of start (a waypoint), pose [x, y, yaw] or cell [x, y]" % what)
+        yaw = _heading(spec["yaw"], what + ".yaw", fail) if "yaw" in spec else 0.0
+        if "start" in spec:
+            start = spec["start"]
+            if start not in world.waypoints:
+                fail("%s.start: unknown waypoint %r (known: %s)"
+                     % (what, start, ", ".join(sorted(world.waypoints, key=_natural_key))))
+            cell = world.waypoints[start]
+            x, y = world.cell_center(cell)
+        else:
+            if "pose" in spec:
+                pose = spec["pose"]
+                if not isinstance(pose, (list, tuple)) or len(pose) not in (2, 3):
+                    fail("%s.pose: expected [x, y] or [x, y, yaw] in metres and radians, got %r"
+                         % (what, pose))
+                x, y = _position(pose[:2], what + ".pose", fail)
+                if len(pose) == 3:
+                    yaw = _heading(pose[2], what + ".pose[2]", fail)
+                cell = world.cell_of(x, y)
+            else:
+                cell = _cell(spec["cell"], what + ".cell", fail)
+                x, y = world.cell_center(cell)
+            _check_cell(world, cell, what, fail)
+            # A robot placed off the named waypoints still needs one for robot_at.
+            start = world.waypoint_at(cell) or "%s_start" % name
+            world.waypoints.setdefault(start, cell)
+        caps = spec.get("capabilities", list(DEFAULT_CAPABILITIES))
+        if not isinstance(caps, list) or not all(isinstance(c, str) for c in caps):
+            fail("%s.capabilities: expected a list of action names, got %r" % (what, caps))
+        rtype = spec.get("type", "robot")
+        if not isinstance(rtype, str) or not _NAME.match(rtype):
+            fail("%s.type: expected a PDDL type name, got %r" % (what, rtype))
+        robots[name] = Robot(name, start, x, y, yaw, tuple(caps), rtype, "start" not in spec)
+    return robots
+
+
+def _door_state(value, what, fail) -> bool:
+    if value in ("open", "closed"):
+        return value == "open"
+    fail("%s: expected 'open' or 'closed', got %r" % (what, value))
+
+
+def _parse_goals(raw, world: World, robots: Dict[str, Robot], fail) -> Goals:
+    if not isinstance(raw, dict):
+        fail("key 'goals': expected a mapping with robots, doors, visit")
+    unknown = set(raw) - {"robots", "doors", "visit"}
+    if unknown:
+        fail("goals: unknown key(s) %s (known: robots, doors, visit)" % ", ".join(sorted(unknown)))
+    goals = Goals()
+    ends = raw.get("robots") or {}
+    if not isinstance(ends, dict):
+        fail("goals.robots: expected a mapping robot: waypoint")
+    for robot, wp in ends.items():
+        if robot not in robots:
+            fail("goals.robots.%s: unknown robot (known: %s)" % (robot, ", ".join(robots)))
+        if wp not in world.waypoints:
+            fail("goals.robots.%s: unknown waypoint %r (known: %s)"
+                 % (robot, wp, ", ".join(sorted(world.waypoints, key=_natural_key))))
+        goals.robots[robot] = wp
+    doors = raw.get("doors") or {}
+    if not isinstance(doors, dict):
+        fail("goals.doors: expected a mapping door: open|closed")
+    for door, state in doors.items():
+        if door not in world.doors:
+            fail("goals.doors.%s: unknown door (world %s has %s)"
+                 % (door, world.name, ", ".join(sorted(world.doors)) or "no doors"))
+        goals.doors[door] = _door_state(state, "goals.doors.%s" % door, fail)
+    visit = raw.get("visit") or []
+    if not isinstance(visit, list):
+        fail("goals.visit: expected a list of waypoints")
+    for i, wp in enumerate(visit):
+        if wp not in world.waypoints:
+            fail("goals.visit[%d]: unknown waypoint %r" % (i, wp))
+        goals.visit.append(wp)
+    if not (goals.robots or goals.doors or goals.visit):
+        fail("goals: empty; give at least one robot end point, door state or waypoint to visit")
+    return goals
+
+
+def scenario_to_dict(scenario: Scenario) -> dict:
+    """The scenario as YAML-ready data (what the GUI saves), paths relative to the package root
+    when they are inside it."""
+    def rel(p):
+        r = os.path.relpath(p, PACKAGE_ROOT)
+        return p if r.startswith("..") else r
+    robots = {}
+    for r in scenario.robots.values():
+        entry = ({"pose": [round(r.x, 3), round(r.y, 3), round(r.yaw, 4)]} if r.placed_by_pose
+                 else {"start": r.start})
+        if r.yaw and "start" in entry:
+            entry["yaw"] = round(r.yaw, 4)
+        if tuple(r.capabilities) != DEFAULT_CAPABILITIES:
+            entry["capabilities"] = list(r.capabilities)
+        if r.type != "robot":
+            entry["type"] = r.type
+        robots[r.name] = entry
+    data = {"name": scenario.name, "world": rel(scenario.world_path),
+            "domain": rel(scenario.domain_path), "robots": robots}
+    if scenario.extra_waypoints:
+        data["waypoints"] = {n: {"cell": list(c)} for n, c in scenario.extra_waypoints.items()}
+    initial = {d.name: d.initially_open for d in scenario.world.doors.values()}
+    changed = {d: ("open" if o else "closed") for d, o in scenario.doors_open.items()
+               if initial.get(d) != o}
+    if changed:
+        data["doors"] = changed
+    goals = {}
+    if scenario.goals.robots:
+        goals["robots"] = dict(scenario.goals.robots)
+    if scenario.goals.doors:
+        goals["doors"] = {d: ("open" if o else "closed") for d, o in scenario.goals.doors.items()}
+    if scenario.goals.visit:
+        goals["visit"] = list(scenario.goals.visit)
+    data["goals"] = goals
+    if scenario.launch:
+        data["launch"] = dict(scenario.launch)
+    return data

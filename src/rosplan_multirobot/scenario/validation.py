@@ -1,0 +1,120 @@
+"""Map and domain checks of a parsed scenario: robots on distinct free cells, capabilities the
+domain knows, and every goal reachable on the map by a robot able to do it.
+
+Reachability follows the domain's door rule: a closed door opens only when a robot able to run
+open_door can reach one of its operated_from waypoints; opened doors widen every robot's region,
+so the open set grows to a fixpoint before the goals are checked.
+"""
+from __future__ import annotations
+
+from typing import Dict, Set
+
+from ..pddl import PddlError, load_domain
+from .model import Scenario, ScenarioError
+
+# What the problem generator writes: it needs these predicates and functions in the domain.
+REQUIRED_PREDICATES = ("robot_at", "connected")
+DOOR_PREDICATES = ("unlock", "lock", "open", "close")
+
+
+def validate(scenario: Scenario) -> None:
+    fail = _failer(scenario.path)
+    _check_robot_cells(scenario, fail)
+    _check_domain(scenario, fail)
+    _check_reachability(scenario, fail)
+
+
+def _failer(path):
+    def fail(msg):
+        raise ScenarioError("%s: %s" % (path, msg))
+    return fail
+
+
+def _check_robot_cells(scenario: Scenario, fail):
+    world = scenario.world
+    taken: Dict[tuple, str] = {}
+    for robot in scenario.robots.values():
+        cell = world.cell_of(robot.x, robot.y)
+        what = "robots.%s" % robot.name
+        if not world.in_bounds(cell):
+            fail("%s: start (%.2f, %.2f) is off the map" % (what, robot.x, robot.y))
+        if cell in world.walls:
+            fail("%s: start (%.2f, %.2f) is on a wall (cell %s)" % (what, robot.x, robot.y, list(cell)))
+        if cell in taken:
+            fail("%s: starts on cell %s, where %s already starts (one robot per cell)"
+                 % (what, list(cell), taken[cell]))
+        taken[cell] = robot.name
+        door = world.door_at(cell)
+        if door and not scenario.doors_open.get(door.name):
+            fail("%s: starts in closed door %s" % (what, door.name))
+
+
+def _check_domain(scenario: Scenario, fail):
+    try:
+        domain = load_domain(scenario.domain_path)
+    except PddlError as e:
+        fail("key 'domain': %s" % e)
+    needed = list(REQUIRED_PREDICATES) + (list(DOOR_PREDICATES) if scenario.world.doors else [])
+    if scenario.goals.visit:
+        needed.append("visited")
+    missing = [p for p in needed if p not in domain.predicates]
+    if missing:
+        fail("key 'domain': %s lacks predicate(s) %s that this world's problem needs"
+             % (scenario.domain_path, ", ".join(missing)))
+    for robot in scenario.robots.values():
+        for cap in robot.capabilities:
+            if cap not in domain.actions:
+                fail("robots.%s.capabilities: unknown action %r (domain %s has %s)"
+                     % (robot.name, cap, domain.name, ", ".join(sorted(domain.actions))))
+        if robot.type not in domain.types or not domain.is_subtype(robot.type, "robot"):
+            fail("robots.%s.type: %r is not a robot type of domain %s"
+                 % (robot.name, robot.type, domain.name))
+    return domain
+
+
+def reachable_waypoints(scenario: Scenario) -> Dict[str, Set[str]]:
+    """For each robot, the waypoints it can get to, opening every door the team can open."""
+    world = scenario.world
+    opened = set(scenario.open_doors)
+    while True:
+        regions = world.regions(opened)
+        reach = {}
+        for robot in scenario.robots.values():
+            if "goto_waypoint" not in robot.capabilities:
+                reach[robot.name] = {robot.start}
+                continue
+            reach[robot.name] = next(g for g in regions if robot.start in g)
+        openable = {d.name for d in world.doors.values() if d.name not in opened and any(
+            "open_door" in r.capabilities and set(d.operated_from) & reach[r.name]
+            for r in scenario.robots.values())}
+        if not openable:
+            return reach
+        opened |= openable
+
+
+def _check_reachability(scenario: Scenario, fail):
+    reach = reachable_waypoints(scenario)
+    world = scenario.world
+
+    def why():
+        closed = [d for d in sorted(world.doors) if not scenario.doors_open[d]]
+        return (" (closed doors: %s; a door opens only if a robot with open_door reaches one of "
+                "its operated_from waypoints)" % ", ".join(closed)) if closed else ""
+
+    for robot, wp in scenario.goals.robots.items():
+        if wp not in reach[robot]:
+            start = scenario.robots[robot].start
+            fail("goals.robots.%s: %s is unreachable on the map from %s's start %s%s"
+                 % (robot, wp, robot, start, why()))
+    for i, wp in enumerate(scenario.goals.visit):
+        if not any(wp in r for r in reach.values()):
+            fail("goals.visit[%d]: no robot can reach %s on the map%s" % (i, wp, why()))
+    for door_name, want_open in scenario.goals.doors.items():
+        if scenario.doors_open[door_name] == want_open:
+            continue
+        action = "open_door" if want_open else "close_door"
+        door = world.doors[door_name]
+        if not any(action in r.capabilities and set(door.operated_from) & reach[r.name]
+                   for r in scenario.robots.values()):
+            fail("goals.doors.%s: no robot able to run %s can reach its switch (%s)"
+                 % (door_name, action, ", ".join(door.operated_from)))
