@@ -1,0 +1,1 @@
+"""Run analysis without ROS: read a recorded bag (rosbags), compute metrics, draw plots."""

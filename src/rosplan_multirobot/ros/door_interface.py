@@ -1,0 +1,53 @@
+"""open_door / close_door: operate a door through the simulator's /set_door (SetDoor) and take
+the planned duration (times ~duration_noise). The door opens at the start of open_door (the
+robot pushes it open, then the action's time passes) and closes at the end of close_door, so no
+robot meets a closing door mid-way. ~nav_door_service, when set, tells nav_multirobot too."""
+import rospy
+
+from rosplan_multirobot.actions.durations import DurationModel
+from rosplan_multirobot.ros.action_interface import ActionInterface, run_interface
+from rosplan_multirobot.srv import SetDoor
+
+
+class DoorInterface(ActionInterface):
+    def __init__(self):
+        super().__init__()
+        if self.pddl_action_name not in ("open_door", "close_door"):
+            raise ValueError("~pddl_action_name must be open_door or close_door, got '%s'"
+                             % self.pddl_action_name)
+        self.opens = self.pddl_action_name == "open_door"
+        self.door_key = rospy.get_param("~door_param_key", "d")
+        self.services = [s for s in (rospy.get_param("~door_service", "/set_door"),
+                                     rospy.get_param("~nav_door_service", "")) if s]
+        self.durations = DurationModel(float(rospy.get_param("~duration_noise", 0.0)),
+                                       seed=int(rospy.get_param("~seed", 0)))
+        self.simulate_duration = bool(rospy.get_param("~simulate_duration", True))
+
+    def _set(self, door):
+        for name in self.services:
+            try:
+                rospy.wait_for_service(name, timeout=10.0)
+                res = rospy.ServiceProxy(name, SetDoor)(door=door, open=self.opens)
+            except (rospy.ROSException, rospy.ServiceException) as e:
+                return False, "%s unavailable: %s" % (name, e)
+            if not res.success:
+                return False, "%s refused door '%s': %s" % (name, door, res.message)
+        return True, ""
+
+    def execute(self, goal):
+        door = goal.bindings.get(self.door_key)
+        if not door:
+            return False, "no door parameter '%s'" % self.door_key
+        wait = self.durations.sample(goal.duration) if self.simulate_duration else 0.0
+        if self.opens:
+            ok, why = self._set(door)
+            if not ok:
+                return ok, why
+            return (True, "") if goal.wait(wait) else (False, "cancelled")
+        if not goal.wait(wait):
+            return False, "cancelled"
+        return self._set(door)
+
+
+def main():
+    run_interface(DoorInterface, "door_interface")

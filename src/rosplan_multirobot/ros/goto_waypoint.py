@@ -1,0 +1,167 @@
+"""goto_waypoint: ask nav_multirobot for a space-time path to the waypoint's cell and follow it
+with the odometry-only path follower (rosplan_multirobot.execution), in plan order with every
+other robot.
+
+Every robot's interface publishes the path it got on /robot_paths (RobotPath) and listens to
+everyone's; with /sub_goal_achieved (each robot's progress) this is the board the follower
+consults before entering a cell. Odometry starts at zero at the robot's initial pose, so the
+world pose is the initial pose composed with /<robot>/odom.
+"""
+import math
+import threading
+import time
+
+import rospy
+from geometry_msgs.msg import Twist
+from nav_msgs.msg import Odometry
+
+from rosplan_multirobot.execution.controller import (FAILED, RUNNING, SUCCEEDED, ControllerGains,
+                                                     PathFollower)
+from rosplan_multirobot.execution.sync import PlanBoard, Step
+from rosplan_multirobot.msg import RobotPath, SubGoalAchieved
+from rosplan_multirobot.ros.action_interface import ActionInterface, run_interface
+from rosplan_multirobot.srv import PlanPath, PlanPathRequest
+from rosplan_multirobot.world import WorldError, load_world
+
+
+def yaw_of(q):
+    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+
+
+def steps_from_msg(steps):
+    return [Step(s.step, s.x, s.y, s.heading, s.move, s.time) for s in steps]
+
+
+class GotoWaypoint(ActionInterface):
+    def __init__(self):
+        super().__init__("goto_waypoint")
+        world_path = rospy.get_param("~world")
+        self.world = load_world(world_path)
+        self.to_key = rospy.get_param("~to_param_key", "to")
+        wp = rospy.get_param("~initial_waypoint", "")
+        if wp:
+            ix, iy = self.world.waypoint_position(wp)
+        else:
+            ix, iy = float(rospy.get_param("~initial_x")), float(rospy.get_param("~initial_y"))
+        self.initial = (ix, iy, float(rospy.get_param("~initial_yaw", 0.0)))
+        self.plan_path_service = rospy.get_param("~plan_path_service", "/nav_multirobot/plan_path")
+        self.rate = float(rospy.get_param("~control_rate", 20.0))
+        self.block_timeout = float(rospy.get_param("~block_timeout", 30.0))
+        self.gains = ControllerGains(max_linear=float(rospy.get_param("~max_linear_speed", 0.5)),
+                                     max_angular=float(rospy.get_param("~max_angular_speed", 2.5)))
+        self.settle = float(rospy.get_param("~path_settle_wall_time", 0.2))
+        self.board = PlanBoard()
+        self.board_lock = threading.Lock()
+        self.pose = None
+        self.pose_lock = threading.Lock()
+        self.busy = threading.Lock()    # one robot drives one path at a time
+
+    def setup(self):
+        self.cmd_pub = rospy.Publisher(rospy.get_param("~cmd_vel_topic", "cmd_vel"), Twist,
+                                       queue_size=1)
+        self.path_pub = rospy.Publisher("/robot_paths", RobotPath, queue_size=20, latch=True)
+        self.subgoal_pub = rospy.Publisher("/sub_goal_achieved", SubGoalAchieved, queue_size=50)
+        rospy.Subscriber(rospy.get_param("~odom_topic", "odom"), Odometry, self._on_odom,
+                         queue_size=1)
+        rospy.Subscriber("/robot_paths", RobotPath, self._on_path, queue_size=50)
+        rospy.Subscriber("/sub_goal_achieved", SubGoalAchieved, self._on_subgoal, queue_size=200)
+
+    # ------------------------------------------------------------ inputs
+    def _on_odom(self, msg):
+        ox, oy = msg.pose.pose.position.x, msg.pose.pose.position.y
+        oyaw = yaw_of(msg.pose.pose.orientation)
+        ix, iy, iyaw = self.initial
+        c, s = math.cos(iyaw), math.sin(iyaw)
+        pose = (ix + c * ox - s * oy, iy + s * ox + c * oy,
+                math.atan2(math.sin(iyaw + oyaw), math.cos(iyaw + oyaw)))
+        with self.pose_lock:
+            self.pose = pose
+
+    def _on_path(self, msg):
+        if msg.robot_name != self.robot_name:
+            with self.board_lock:
+                self.board.set_path(msg.robot_name, steps_from_msg(msg.steps))
+
+    def _on_subgoal(self, msg):
+        with self.board_lock:
+            self.board.report(msg.robot_name, msg.step)
+
+    def current_pose(self, timeout=5.0):
+        end = rospy.get_time() + timeout
+        while not rospy.is_shutdown():
+            with self.pose_lock:
+                if self.pose is not None:
+                    return self.pose
+            if rospy.get_time() > end:
+                return None
+            rospy.sleep(0.05)
+        return None
+
+    # ------------------------------------------------------------ behaviour
+    def execute(self, goal):
+        target = goal.bindings.get(self.to_key)
+        if target not in self.world.waypoints:
+            return False, "unknown waypoint '%s' in world '%s'" % (target, self.world.name)
+        if not self.busy.acquire(timeout=1.0):
+            return False, "robot %s is already driving a path" % self.robot_name
+        try:
+            return self._drive(goal, self.world.waypoints[target])
+        finally:
+            self.cmd_pub.publish(Twist())
+            self.busy.release()
+
+    def _drive(self, goal, goal_cell):
+        pose = self.current_pose()
+        if pose is None:
+            return False, "no odometry on %s" % rospy.resolve_name("odom")
+        cell = self.world.cell_of(pose[0], pose[1])
+        heading = int(round(pose[2] / (math.pi / 2))) % 4
+        req = PlanPathRequest(robot_name=self.robot_name, start_x=cell[0], start_y=cell[1],
+                              start_heading=heading, goal_x=goal_cell[0], goal_y=goal_cell[1],
+                              earliest_start_step=-1)
+        try:
+            rospy.wait_for_service(self.plan_path_service, timeout=10.0)
+            res = rospy.ServiceProxy(self.plan_path_service, PlanPath)(req)
+        except (rospy.ROSException, rospy.ServiceException) as e:
+            return False, "path service %s unavailable: %s" % (self.plan_path_service, e)
+        if not res.success or not res.steps:
+            return False, "no path from %s to %s: %s" % (cell, goal_cell, res.message)
+        steps = steps_from_msg(res.steps)
+        self.path_pub.publish(RobotPath(stamp=rospy.Time.now(), robot_name=self.robot_name,
+                                        action_id=goal.action_id, steps=res.steps))
+        rospy.loginfo("%s: path of %d steps from %s to %s (steps %d..%d)", self.log_prefix,
+                      len(steps), cell, goal_cell, steps[0].step, steps[-1].step)
+        # Paths planned just before ours travel on another connection; give them a moment to
+        # arrive (in wall time: sim time may run many times faster) so the board is complete.
+        time.sleep(self.settle)
+        with self.board_lock:
+            follower = PathFollower(self.robot_name, steps, self.world.cell_center, self.board,
+                                    self.gains, self.block_timeout)
+        rate = rospy.Rate(self.rate)
+        last_blocked = None
+        while not rospy.is_shutdown():
+            if goal.cancelled.is_set():
+                follower.cancel("cancelled")
+            with self.pose_lock:
+                pose = self.pose
+            with self.board_lock:
+                tick = follower.tick(pose, rospy.get_time())
+            for s in tick.reached:
+                self.subgoal_pub.publish(SubGoalAchieved(robot_name=self.robot_name, x=s.x,
+                                                         y=s.y, step=s.step))
+            if tick.blocked_by != last_blocked and tick.blocked_by:
+                rospy.logdebug("%s: waiting for %s", self.log_prefix, tick.blocked_by)
+            last_blocked = tick.blocked_by
+            if tick.status != RUNNING:
+                break
+            cmd = Twist()
+            cmd.linear.x, cmd.angular.z = tick.linear, tick.angular
+            self.cmd_pub.publish(cmd)
+            rate.sleep()
+        if follower.status == SUCCEEDED:
+            return True, ""
+        return False, follower.reason or "path following stopped"
+
+
+def main():
+    run_interface(GotoWaypoint, "goto_waypoint_interface")

@@ -1,0 +1,31 @@
+"""Simulated actions (D2 manipulators, D3 rovers): succeed after the planned duration times a
+random factor (~duration_noise), in ROS time, so dispatch modes meet late and early actions.
+
+~fail_count makes the first N accepted actions fail halfway (the failure-and-replan tests)."""
+import rospy
+
+from rosplan_multirobot.actions.durations import DurationModel
+from rosplan_multirobot.ros.action_interface import ActionInterface, run_interface
+
+
+class SimulatedAction(ActionInterface):
+    def __init__(self):
+        super().__init__()
+        seed = int(rospy.get_param("~seed", 0)) + sum(map(ord, self.robot_name + self.pddl_action_name))
+        self.durations = DurationModel(float(rospy.get_param("~duration_noise", 0.0)), seed=seed)
+        self.fail_count = int(rospy.get_param("~fail_count", 0))
+
+    def execute(self, goal):
+        duration = self.durations.sample(goal.duration)
+        if self.fail_count > 0:
+            self.fail_count -= 1
+            if not goal.wait(duration / 2):
+                return False, "cancelled"
+            return False, "simulated failure (~fail_count)"
+        if not goal.wait(duration):
+            return False, "cancelled"
+        return True, ""
+
+
+def main():
+    run_interface(SimulatedAction, "simulated_action_interface")
