@@ -133,3 +133,9 @@ def test_dot_output_shows_nodes_and_interference_style(seed_sim1):
     assert dot.startswith("digraph plan {")
     assert 'n10 -> n11 [color="red", style="dashed", label="(connected wp5 wp8)"];' in dot
     assert dot.count(" -> ") == len(seed_sim1.edges)
+
+
+def test_topological_order_puts_every_source_before_its_sink(seed_sim1):
+    position = {node_id: i for i, node_id in enumerate(seed_sim1.topological_order())}
+    assert len(position) == 2 * len(seed_sim1.steps) + 1
+    assert all(position[edge.source] < position[edge.sink] for edge in seed_sim1.edges)

@@ -66,11 +66,19 @@ class PlanGraph:
     nodes: List[PlanNode]
     edges: List[PlanEdge]
 
+    def __post_init__(self):
+        # the graph is built once and then only read: index the edges by their ends
+        self._in: Dict[int, List[PlanEdge]] = {node.node_id: [] for node in self.nodes}
+        self._out: Dict[int, List[PlanEdge]] = {node.node_id: [] for node in self.nodes}
+        for edge in self.edges:
+            self._out.setdefault(edge.source, []).append(edge)
+            self._in.setdefault(edge.sink, []).append(edge)
+
     def edges_in(self, node_id: int) -> List[PlanEdge]:
-        return [edge for edge in self.edges if edge.sink == node_id]
+        return list(self._in.get(node_id, []))
 
     def edges_out(self, node_id: int) -> List[PlanEdge]:
-        return [edge for edge in self.edges if edge.source == node_id]
+        return list(self._out.get(node_id, []))
 
     def predecessors(self, node_id: int) -> Set[int]:
         return {edge.source for edge in self.edges_in(node_id)}
@@ -92,14 +100,28 @@ class PlanGraph:
         planned) and ordering edges cost their lower bound: the longest path from the plan start."""
         durations = [step.duration for step in self.steps] if durations is None else list(durations)
         earliest = {node.node_id: 0.0 for node in self.nodes}
-        incoming: Dict[int, List[PlanEdge]] = {}
-        for edge in self.edges:
-            incoming.setdefault(edge.sink, []).append(edge)
-        for node in sorted(self.nodes, key=_order_key):   # edges all go forward in this order
-            for edge in incoming.get(node.node_id, []):
-                weight = durations[node.action_index] if edge.kind == START_END else edge.lower
-                earliest[node.node_id] = max(earliest[node.node_id], earliest[edge.source] + weight)
+        action_of = {node.node_id: node.action_index for node in self.nodes}
+        for node_id in self.topological_order():
+            for edge in self._in.get(node_id, []):
+                weight = durations[action_of[node_id]] if edge.kind == START_END else edge.lower
+                earliest[node_id] = max(earliest[node_id], earliest[edge.source] + weight)
         return earliest
+
+    def topological_order(self) -> List[int]:
+        """Node ids, every edge's source before its sink (Kahn; ties by node id)."""
+        waiting = {node_id: len(edges) for node_id, edges in self._in.items()}
+        ready = sorted(node_id for node_id, count in waiting.items() if count == 0)
+        order = []
+        while ready:
+            node_id = ready.pop(0)
+            order.append(node_id)
+            for edge in self._out.get(node_id, []):
+                waiting[edge.sink] -= 1
+                if waiting[edge.sink] == 0:
+                    ready.append(edge.sink)
+        if len(order) != len(waiting):
+            raise ValueError("the plan graph has a cycle")   # impossible for build_plan_graph's graphs
+        return order
 
     def critical_path_length(self, durations: Optional[Sequence[float]] = None) -> float:
         return max(self.earliest_times(durations).values(), default=0.0)
