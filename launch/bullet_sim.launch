@@ -1,0 +1,28 @@
+<launch>
+  <!-- The Bullet simulator (stands in for Gazebo). robots: YAML text, a list of
+       {name, x, y, yaw} / {name, waypoint[, heading]} / {name, cell: [x, y][, heading]};
+       robots_file: a YAML file with the same list (used when robots is empty). -->
+  <arg name="world" default="$(find rosplan_multirobot)/worlds/doors.yaml"/>
+  <arg name="robots" default="[{name: robot1, waypoint: wp1}, {name: robot2, waypoint: wp0}]"/>
+  <arg name="robots_file" default=""/>
+  <arg name="real_time_factor" default="1.0"/>
+  <arg name="gui" default="false"/>
+  <arg name="physics_step" default="0.01"/>
+  <arg name="publish_rate" default="50"/>
+  <arg name="odom_noise" default="0.0"/>
+  <arg name="odom_drift" default="0.0"/>
+  <arg name="seed" default="0"/>
+  <param name="/use_sim_time" value="true"/>
+  <node pkg="rosplan_multirobot" type="bullet_sim" name="bullet_sim" output="screen" required="true">
+    <param name="world" value="$(arg world)"/>
+    <param name="robots" value="$(arg robots)" unless="$(eval robots_file != '')"/>
+    <rosparam command="load" file="$(arg robots_file)" param="robots" if="$(eval robots_file != '')"/>
+    <param name="real_time_factor" value="$(arg real_time_factor)"/>
+    <param name="gui" value="$(arg gui)"/>
+    <param name="physics_step" value="$(arg physics_step)"/>
+    <param name="publish_rate" value="$(arg publish_rate)"/>
+    <param name="odom_noise" value="$(arg odom_noise)"/>
+    <param name="odom_drift" value="$(arg odom_drift)"/>
+    <param name="seed" value="$(arg seed)"/>
+  </node>
+</launch>
