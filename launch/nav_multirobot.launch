@@ -1,0 +1,15 @@
+<launch>
+  <!-- Central prioritized space-time path planner (service ~plan_path). -->
+  <arg name="world" default="$(find rosplan_multirobot)/worlds/corridors.yaml"/>
+  <arg name="motion_model" default="heading"/>
+  <arg name="step_duration" default="2.0"/>
+  <arg name="doors_passable" default="true"/>
+  <node pkg="rosplan_multirobot" type="nav_multirobot" name="nav_multirobot" output="screen">
+    <param name="world" value="$(arg world)"/>
+    <param name="motion_model" value="$(arg motion_model)"/>
+    <param name="step_duration" value="$(arg step_duration)"/>
+    <param name="doors_passable" value="$(arg doors_passable)"/>
+    <param name="frame_id" value="map"/>
+    <rosparam param="robots">[]</rosparam>
+  </node>
+</launch>

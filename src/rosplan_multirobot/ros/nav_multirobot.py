@@ -1,0 +1,153 @@
+"""ROS glue of nav_multirobot: translates PlanPath / SubGoalAchieved / inspection requests to
+the pure OnlinePlanner (rosplan_multirobot.nav.online). One lock serialises every request."""
+from __future__ import annotations
+
+import colorsys
+import math
+import threading
+
+import rospy
+from geometry_msgs.msg import Point, Pose2D
+from std_msgs.msg import ColorRGBA
+from visualization_msgs.msg import Marker, MarkerArray
+
+from rosplan_multirobot.msg import PathStep, SubGoalAchieved
+from rosplan_multirobot.nav.grid import Grid
+from rosplan_multirobot.nav.online import OnlinePlanner
+from rosplan_multirobot.srv import (CancelPath, CancelPathResponse, GetReservations,
+                                    GetReservationsResponse, PlanPath, PlanPathResponse, SetDoor,
+                                    SetDoorResponse)
+from rosplan_multirobot.world import WorldError, load_world
+
+
+class NavMultirobotNode:
+    def __init__(self):
+        world_path = rospy.get_param("~world")
+        self.world = load_world(world_path)
+        self.step_duration = float(rospy.get_param("~step_duration", 2.0))
+        self.frame_id = rospy.get_param("~frame_id", "map")
+        # Doors: passable by default (the task planner only sends a robot through an open
+        # door); with ~doors_passable false, closed doors block until ~set_door opens them.
+        self.doors_passable = bool(rospy.get_param("~doors_passable", True))
+        self.open_doors = {d.name for d in self.world.doors.values() if d.initially_open}
+        model = rospy.get_param("~motion_model", "heading")
+        robots = rospy.get_param("~robots", []) or []
+        self.lock = threading.Lock()
+        self.planner = OnlinePlanner(self._grid(), motion_model=model, robots=robots)
+        self.markers = rospy.Publisher("~reserved_paths", MarkerArray, queue_size=1, latch=True)
+        self.services = [
+            rospy.Service("~plan_path", PlanPath, self.on_plan_path),
+            rospy.Service("~reservations", GetReservations, self.on_reservations),
+            rospy.Service("~cancel", CancelPath, self.on_cancel),
+            rospy.Service("~set_door", SetDoor, self.on_set_door),
+        ]
+        topic = rospy.get_param("~sub_goal_topic", "/sub_goal_achieved")
+        self.sub = rospy.Subscriber(topic, SubGoalAchieved, self.on_sub_goal, queue_size=100)
+        self._publish_markers()
+        rospy.loginfo("nav_multirobot: world %s (%dx%d), model %s, step %.2f s, robots %s",
+                      self.world.name, self.world.width, self.world.height, model,
+                      self.step_duration, ", ".join(robots) if robots else "any")
+
+    def _grid(self) -> Grid:
+        return Grid.from_world(self.world, self.open_doors, doors_passable=self.doors_passable)
+
+    # --- services --------------------------------------------------------------------------
+    def on_plan_path(self, req):
+        with self.lock:
+            try:
+                out = self.planner.plan(req.robot_name, (req.start_x, req.start_y),
+                                        req.start_heading, (req.goal_x, req.goal_y),
+                                        req.earliest_start_step)
+            except Exception as e:  # a planner bug must not take the service down
+                rospy.logerr("nav_multirobot: plan_path for %s failed: %s", req.robot_name, e)
+                return PlanPathResponse(False, "internal error: %s" % e, [], -1)
+            if not out.success:
+                rospy.logwarn("nav_multirobot: %s", out.message)
+                return PlanPathResponse(False, out.message, [], -1)
+            rospy.loginfo("nav_multirobot: %s", out.message)
+            steps = [self._path_step(s, out.steps[0].step) for s in out.steps]
+            self._publish_markers()
+            return PlanPathResponse(True, out.message, steps, out.arrival_step)
+
+    def _path_step(self, s, first_step):
+        x, y = self.world.cell_center((s.x, s.y))
+        return PathStep(move=s.move, step=s.step, x=s.x, y=s.y, heading=s.heading,
+                        pose=Pose2D(x, y, s.heading * math.pi / 2),
+                        time=(s.step - first_step) * self.step_duration)
+
+    def on_reservations(self, _req):
+        with self.lock:
+            res = GetReservationsResponse(base_time=self.planner.base_time)
+            for i, (robot, cells) in enumerate(sorted(self.planner.reservations().items())):
+                res.robots.append(robot)
+                for x, y, step in cells:
+                    res.robot_index.append(i)
+                    res.x.append(x)
+                    res.y.append(y)
+                    res.step.append(step)
+            return res
+
+    def on_cancel(self, req):
+        with self.lock:
+            if not self.planner.cancel(req.robot_name):
+                msg = "robot %s holds no reservations" % req.robot_name
+                rospy.logwarn("nav_multirobot: cancel: %s", msg)
+                return CancelPathResponse(False, msg)
+            self._publish_markers()
+            rospy.loginfo("nav_multirobot: cancelled the reservations of %s", req.robot_name)
+            return CancelPathResponse(True, "cancelled the reservations of %s" % req.robot_name)
+
+    def on_set_door(self, req):
+        with self.lock:
+            if req.door not in self.world.doors:
+                msg = "unknown door '%s' (known: %s)" % (req.door, ", ".join(sorted(self.world.doors)))
+                rospy.logwarn("nav_multirobot: set_door: %s", msg)
+                return SetDoorResponse(False, msg)
+            (self.open_doors.add if req.open else self.open_doors.discard)(req.door)
+            self.planner.set_grid(self._grid())
+            msg = "door %s %s" % (req.door, "open" if req.open else "closed")
+            rospy.loginfo("nav_multirobot: %s", msg)
+            return SetDoorResponse(True, msg)
+
+    # --- topics ----------------------------------------------------------------------------
+    def on_sub_goal(self, msg):
+        with self.lock:
+            try:
+                ok, text = self.planner.sub_goal_achieved(msg.robot_name, (msg.x, msg.y), msg.step)
+            except Exception as e:
+                ok, text = False, "bad sub_goal_achieved message: %s" % e
+            if ok:
+                rospy.logdebug("nav_multirobot: %s", text)
+                self._publish_markers()
+            else:
+                rospy.logwarn("nav_multirobot: %s", text)
+
+    def _publish_markers(self):
+        arr = MarkerArray(markers=[Marker(action=Marker.DELETEALL)])
+        reservations = sorted(self.planner.reservations().items())
+        for i, (robot, cells) in enumerate(reservations):
+            r, g, b = colorsys.hsv_to_rgb(i / max(1, len(reservations)), 0.9, 0.9)
+            m = Marker(type=Marker.LINE_STRIP, action=Marker.ADD, ns=robot, id=i)
+            m.header.frame_id = self.frame_id
+            m.header.stamp = rospy.Time.now()
+            m.pose.orientation.w = 1.0
+            m.scale.x = 0.05
+            m.color = ColorRGBA(r, g, b, 1.0)
+            for x, y, step in cells:
+                cx, cy = self.world.cell_center((x, y))
+                # height grows with the step so crossing paths show when they cross
+                m.points.append(Point(cx, cy, 0.05 * (step - self.planner.base_time)))
+            if len(m.points) == 1:
+                m.points.append(m.points[0])
+            arr.markers.append(m)
+        self.markers.publish(arr)
+
+
+def main():
+    rospy.init_node("nav_multirobot")
+    try:
+        NavMultirobotNode()
+    except (WorldError, KeyError, ValueError) as e:
+        rospy.logfatal("nav_multirobot: cannot start: %s", e)
+        raise SystemExit(1)
+    rospy.spin()
