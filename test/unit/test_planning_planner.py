@@ -154,3 +154,11 @@ def test_an_empty_plan_file_falls_back_to_the_plan_on_stdout(sim1, tmp_path):
     result = plan_problem(domain, problem, DOORS, SIM1, command, 10, str(tmp_path), plan_format="popf")
     assert result.ok, result.reason
     assert len(result.steps) == 7
+
+
+def test_kairos_plans_sim1_in_popf_format(sim1, tmp_path):
+    domain, problem = sim1
+    result = plan_problem(domain, problem, DOORS, SIM1, "kairos", 30, str(tmp_path))
+    assert result.ok, result.reason
+    assert result.output.lstrip().startswith(";;;; Solution Found")
+    assert {step.name for step in result.steps} == {"goto_waypoint", "open_door", "close_door"}
