@@ -1,0 +1,248 @@
+"""Roadmap backend core: geometry, trajectories, the OMPL roadmap and its cache, the trajectory
+table, and prioritized planning on the seed's simulations 2 and 3 (timed poses, no ROS)."""
+import math
+import os
+
+import pytest
+
+from rosplan_multirobot.nav.roadmap import (MotionLimits, ReservationConflict, RoadmapCache,
+                                            RoadmapNavigator, RoadmapParams, RoadmapPlanner,
+                                            TimedPose, Trajectory, TrajectoryTable, build_roadmap,
+                                            check_trajectories)
+from rosplan_multirobot.nav.roadmap.geometry import FreeSpace, closest_approach
+from rosplan_multirobot.world import load_world
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+CORRIDORS = os.path.join(ROOT, "worlds", "corridors.yaml")
+SAFETY = 0.46
+
+# Simulation 2 of the seed: start and goal cells, and the request order (priority).
+SIM2 = {"robot1": ((1, 1), (9, 8)), "robot2": ((1, 3), (9, 6)), "robot3": ((1, 4), (9, 4)),
+        "robot4": ((1, 7), (9, 2)), "robot5": ((9, 1), (1, 6)), "robot6": ((9, 3), (1, 8)),
+        "robot7": ((9, 5), (1, 4)), "robot8": ((9, 7), (1, 2))}
+SIM2_ORDER = ["robot3", "robot4", "robot1", "robot5", "robot7", "robot6", "robot2", "robot8"]
+
+
+@pytest.fixture(scope="module")
+def world():
+    return load_world(CORRIDORS)
+
+
+@pytest.fixture(scope="module")
+def cache(tmp_path_factory):
+    return RoadmapCache(str(tmp_path_factory.mktemp("roadmap_cache")))
+
+
+@pytest.fixture
+def navigator(world, cache):
+    return RoadmapNavigator(world, cache=cache, safety_distance=SAFETY)
+
+
+# --- geometry ------------------------------------------------------------------------------
+def test_free_space_keeps_the_clearance_from_walls(world):
+    free = FreeSpace.from_world(world, 0.21)
+    assert free.point_free(*world.cell_center((1, 1)))      # 0.25 m from the walls
+    assert not free.point_free(0.65, 0.75)                  # 0.15 m from the west wall
+    # from row 1 straight up into the wall block of row 3 at x = 4
+    assert not free.segment_free(world.cell_center((4, 2)), world.cell_center((4, 4)))
+    assert free.segment_free(world.cell_center((1, 1)), world.cell_center((9, 1)))
+
+
+def test_closest_approach_of_two_robots_passing_head_on():
+    # one along y = 0 eastwards, one along y = 0.3 westwards, 4 m apart, 1 m/s each
+    d = closest_approach((0.0, 0.0), (1.0, 0.0), (4.0, 0.3), (-1.0, 0.0), 10.0)
+    assert d == pytest.approx(0.3)
+    # within 1 s they only get to 2 m apart (in x)
+    assert closest_approach((0.0, 0.0), (1.0, 0.0), (4.0, 0.0), (-1.0, 0.0), 1.0) == pytest.approx(2.0)
+
+
+# --- trajectories ----------------------------------------------------------------------------
+def test_trajectory_interpolates_and_parks_for_good():
+    t = Trajectory([TimedPose(1.0, 0.0, 0.0, 0.0), TimedPose(3.0, 2.0, 0.0, 0.0)])
+    assert t.position(2.0) == pytest.approx((1.0, 0.0))
+    assert t.position(100.0) == pytest.approx((2.0, 0.0))
+    assert t.length() == pytest.approx(2.0)
+    # a robot standing at (2, 0.5) from t = 50 meets the parked robot at 0.5 m
+    assert t.min_distance_after(50.0, (2.0, 0.5)) == pytest.approx(0.5)
+    # a motion before the trajectory starts does not count
+    assert math.isinf(t.min_distance_to_motion(0.0, 0.5, (0.0, 0.0), (0.1, 0.0)))
+
+
+def test_closed_form_distance_matches_dense_sampling():
+    t = Trajectory([TimedPose(0.0, 0.0, 0.0, 0.0), TimedPose(2.0, 2.0, 0.0, 0.0),
+                    TimedPose(3.0, 2.0, 0.0, 1.57), TimedPose(5.0, 2.0, 2.0, 1.57)])
+    a, b = (3.0, -1.0), (0.0, 2.0)
+    closed = t.min_distance_to_motion(0.5, 4.5, a, b)
+    sampled = min(math.dist(t.position(0.5 + 4.0 * k / 4000),
+                            (a[0] + (b[0] - a[0]) * k / 4000, a[1] + (b[1] - a[1]) * k / 4000))
+                  for k in range(4001))
+    assert closed == pytest.approx(sampled, abs=1e-3)
+
+
+# --- roadmap and cache ---------------------------------------------------------------------
+def test_roadmap_links_every_waypoint_into_one_component(world, cache):
+    rm = cache.get(world)
+    labels = rm.components()
+    assert {labels[v] for v in rm.waypoints.values()} == {labels[rm.waypoints["wp1_1"]]}
+    assert set(rm.waypoints) == set(world.waypoints)
+    assert rm.num_vertices == RoadmapParams().milestones + len(world.waypoints)
+    for a, b in rm.edges():
+        assert rm.free.segment_free(rm.points[a], rm.points[b])
+
+
+def test_roadmap_is_reproducible_for_a_seed_and_differs_across_seeds(world):
+    small = RoadmapParams(milestones=60)
+    one, two = build_roadmap(world, small), build_roadmap(world, small)
+    other = build_roadmap(world, RoadmapParams(milestones=60, seed=2))
+    assert one.points == two.points and one.edges() == two.edges()
+    assert one.points != other.points
+
+
+def test_cache_reads_back_the_same_roadmap_from_file(world, tmp_path):
+    params = RoadmapParams(milestones=60)
+    first = RoadmapCache(str(tmp_path))
+    built = first.get(world, params)
+    assert first.hits == {"memory": 0, "file": 0, "built": 1}
+    assert first.get(world, params) is built and first.hits["memory"] == 1
+    second = RoadmapCache(str(tmp_path))
+    loaded = second.get(world, params)
+    assert second.hits == {"memory": 0, "file": 1, "built": 0}
+    assert loaded.points == built.points and loaded.edges() == built.edges()
+    assert loaded.waypoints == built.waypoints
+    # other parameters are another key, hence another file
+    second.get(world, RoadmapParams(milestones=61))
+    assert len(os.listdir(str(tmp_path))) == 2
+
+
+def test_corrupt_cache_file_is_rebuilt(world, tmp_path):
+    params = RoadmapParams(milestones=40)
+    built = RoadmapCache(str(tmp_path)).get(world, params)
+    (path,) = [os.path.join(str(tmp_path), f) for f in os.listdir(str(tmp_path))]
+    with open(path, "w") as f:
+        f.write("{not json")
+    again = RoadmapCache(str(tmp_path))
+    assert again.get(world, params).points == built.points
+    assert again.hits["built"] == 1
+
+
+# --- table ---------------------------------------------------------------------------------
+def test_reserving_a_conflicting_trajectory_raises_and_keeps_the_table():
+    table = TrajectoryTable(0.5)
+    table.reserve("a", Trajectory([TimedPose(0, 0, 0, 0), TimedPose(4, 4, 0, 0)]))
+    head_on = Trajectory([TimedPose(0, 4, 0.2, math.pi), TimedPose(4, 0, 0.2, math.pi)])
+    with pytest.raises(ReservationConflict, match="comes within 0.200 m of a"):
+        table.reserve("b", head_on)
+    assert table.robots == ["a"]
+    # parking on a's path after a has gone by is fine; parking before it is not
+    table.reserve("c", Trajectory([TimedPose(0, 2, 2, 0), TimedPose(3, 2, 0.3, 0)]))
+    with pytest.raises(ReservationConflict, match="passes within"):
+        table.reserve("d", Trajectory([TimedPose(0, 3, 3, 0), TimedPose(1, 3, 0.3, 0)]))
+
+
+def test_release_moves_the_base_time_and_cancel_frees_the_robot():
+    table = TrajectoryTable(0.5)
+    table.reserve("a", Trajectory([TimedPose(0, 0, 0, 0), TimedPose(4, 4, 0, 0)]))
+    table.reserve("b", Trajectory([TimedPose(0, 0, 2, 0), TimedPose(2, 2, 2, 0)]))
+    assert table.release_before("a", 3.0)
+    assert table.trajectory("a").start_time == 3.0
+    assert table.trajectory("a").position(3.0) == pytest.approx((3.0, 0.0))
+    assert table.base_time == 0.0            # b still holds t = 0
+    table.release_before("b", 2.5)           # b parked at t = 2: it holds its goal from then on
+    assert table.base_time == 2.0
+    table.release_before("b", 1.0)           # never backwards
+    assert table.base_time == 2.0
+    assert table.cancel("a") and table.robots == ["b"]
+    assert not table.cancel("a")
+
+
+# --- planning ------------------------------------------------------------------------------
+def test_single_robot_path_is_free_and_no_faster_than_the_straight_line(world, cache):
+    rm = cache.get(world)
+    limits = MotionLimits()
+    planner = RoadmapPlanner(rm, limits)
+    table = TrajectoryTable(SAFETY)
+    start, goal = world.cell_center((1, 1)), world.cell_center((9, 8))
+    plan = planner.plan(table, "robot1", start, 0.0, goal, 0.0)
+    assert plan.success, plan.reason
+    traj = plan.trajectory
+    assert traj.poses[0].time == 0.0 and (traj.poses[0].x, traj.poses[0].y) == start
+    assert traj.goal == goal
+    assert traj.end_time >= math.dist(start, goal) / limits.speed
+    for a, b in zip(traj.poses, traj.poses[1:]):
+        assert rm.free.segment_free((a.x, a.y), (b.x, b.y))
+        if (a.x, a.y) != (b.x, b.y):   # a drive never exceeds the planned speed
+            assert math.dist((a.x, a.y), (b.x, b.y)) <= limits.speed * (b.time - a.time) + 1e-9
+
+
+def plan_sim2(navigator, world):
+    answers = {}
+    for robot in SIM2_ORDER:
+        start, goal = SIM2[robot]
+        heading = 0 if start[0] == 1 else 2   # facing the far side
+        answers[robot] = navigator.plan_path(robot, start, heading, goal)
+    return answers
+
+
+def test_simulation_2_all_eight_arrive_without_conflict(navigator, world):
+    answers = plan_sim2(navigator, world)
+    for robot, answer in answers.items():
+        assert answer.success, answer.message
+        last = answer.steps[-1]
+        assert (last.x, last.y) == SIM2[robot][1]
+        assert answer.steps[0].time == 0.0
+    report = check_trajectories(navigator.trajectories(), SAFETY, free=navigator.roadmap.free)
+    assert report.conflicts == [] and report.wall_violations == []
+    assert report.min_distance >= SAFETY - 1e-6
+
+
+def test_simulation_3_later_robots_start_at_the_base_time(navigator, world):
+    nav = navigator
+    first = {"robot1": ((1, 1), (8, 3)), "robot2": ((8, 1), (3, 5))}
+    for robot, (s, g) in first.items():
+        assert nav.plan_path(robot, s, 0, g).success
+    # at t = 5 both robots report the poses they have reached by then
+    for robot in first:
+        steps = nav._answer_times[robot]
+        reached = max(i for i, t in enumerate(steps) if t <= 5.0)
+        assert nav.sub_goal_achieved(robot, reached)
+    base = nav.table.base_time
+    assert 0.0 < base <= 5.0
+    a3 = nav.plan_path("robot3", (1, 5), 0, (8, 4))
+    assert a3.success, a3.message
+    assert a3.steps[0].time == pytest.approx(base)
+    for robot in first:
+        steps = nav._answer_times[robot]
+        nav.sub_goal_achieved(robot, max(i for i, t in enumerate(steps) if t <= 7.0))
+    for robot, s, g in (("robot4", (5, 7), (2, 1)), ("robot5", (9, 2), (2, 2))):
+        answer = nav.plan_path(robot, s, 2, g, earliest_start=7)
+        assert answer.success, answer.message
+        assert answer.steps[0].time == pytest.approx(7.0)
+    report = check_trajectories(nav.trajectories(), SAFETY, free=nav.roadmap.free)
+    assert report.ok, report.conflicts
+
+
+def test_goal_next_to_a_parked_robot_is_refused(navigator):
+    assert navigator.plan_path("robot1", (1, 1), 0, (5, 1)).success
+    answer = navigator.plan_path("robot2", (1, 4), 0, (5, 1))
+    assert not answer.success
+    assert "where robot1 parks for good" in answer.message
+
+
+def test_a_robot_parked_in_a_dead_end_blocks_it_until_cancelled(world, cache):
+    nav = RoadmapNavigator(world, cache=cache, safety_distance=SAFETY)
+    nav.planner.max_expansions = 3000
+    assert nav.plan_path("robot1", (1, 7), 0, (4, 7)).success
+    blocked = nav.plan_path("robot2", (1, 5), 1, (5, 7))
+    assert not blocked.success and "robot2" in blocked.message
+    assert nav.cancel("robot1")
+    assert nav.plan_path("robot2", (1, 5), 1, (5, 7)).success
+
+
+def test_bad_requests_get_specific_messages(navigator):
+    assert "off the 11x10 map" in navigator.plan_path("r", (20, 1), 0, (1, 1)).message
+    assert "wall or a closed door" in navigator.plan_path("r", (1, 1), 0, (4, 3)).message
+    assert "start_heading 7" in navigator.plan_path("r", (1, 1), 7, (2, 1)).message
+    assert navigator.plan_path("a", (1, 1), 0, (9, 1)).success
+    clash = navigator.plan_path("b", (1, 1), 0, (9, 8))   # where a stands at t = 0
+    assert not clash.success and "the start is within" in clash.message
+    assert navigator.table.robots == ["a"]               # the failed request changed nothing
