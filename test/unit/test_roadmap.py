@@ -179,7 +179,7 @@ def plan_sim2(navigator, world):
     for robot in SIM2_ORDER:
         start, goal = SIM2[robot]
         heading = 0 if start[0] == 1 else 2   # facing the far side
-        answers[robot] = navigator.plan_path(robot, start, heading, goal)
+        answers[robot] = navigator.plan(robot, start, heading, goal)
     return answers
 
 
@@ -199,31 +199,45 @@ def test_simulation_3_later_robots_start_at_the_base_time(navigator, world):
     nav = navigator
     first = {"robot1": ((1, 1), (8, 3)), "robot2": ((8, 1), (3, 5))}
     for robot, (s, g) in first.items():
-        assert nav.plan_path(robot, s, 0, g).success
-    # at t = 5 both robots report the poses they have reached by then
-    for robot in first:
-        steps = nav._answer_times[robot]
-        reached = max(i for i, t in enumerate(steps) if t <= 5.0)
-        assert nav.sub_goal_achieved(robot, reached)
-    base = nav.table.base_time
-    assert 0.0 < base <= 5.0
-    a3 = nav.plan_path("robot3", (1, 5), 0, (8, 4))
+        assert nav.plan(robot, s, 0, g).success
+    answers = {robot: nav.plan(robot, s, 0, g) for robot, (s, g) in first.items()}
+    tick = nav.tick
+    # at t = 5 s both robots report the last pose they have reached by then
+    for robot, answer in answers.items():
+        reached = [s for s in answer.steps if s.step * tick <= 5.0][-1]
+        ok, text = nav.sub_goal_achieved(robot, (reached.x, reached.y), reached.step)
+        assert ok, text
+    base = nav.base_time
+    assert 0 < base <= 5.0 / tick
+    a3 = nav.plan("robot3", (1, 5), 0, (8, 4))
     assert a3.success, a3.message
-    assert a3.steps[0].time == pytest.approx(base)
-    for robot in first:
-        steps = nav._answer_times[robot]
-        nav.sub_goal_achieved(robot, max(i for i, t in enumerate(steps) if t <= 7.0))
+    assert a3.steps[0].step == base and a3.steps[0].time == 0.0
     for robot, s, g in (("robot4", (5, 7), (2, 1)), ("robot5", (9, 2), (2, 2))):
-        answer = nav.plan_path(robot, s, 2, g, earliest_start=7)
+        answer = nav.plan(robot, s, 2, g, earliest_start_step=int(7.0 / tick))
         assert answer.success, answer.message
-        assert answer.steps[0].time == pytest.approx(7.0)
+        assert answer.steps[0].step == 35
     report = check_trajectories(nav.trajectories(), SAFETY, free=nav.roadmap.free)
     assert report.ok, report.conflicts
 
 
+def test_sub_goal_off_the_path_is_refused_and_changes_nothing(navigator):
+    answer = navigator.plan("robot1", (1, 1), 0, (9, 1))
+    mid = answer.steps[len(answer.steps) // 2]
+    ok, text = navigator.sub_goal_achieved("robot1", (5, 5), mid.step)
+    assert not ok and "not on its reserved path" in text
+    ok, text = navigator.sub_goal_achieved("robot1", None, answer.arrival_step + 100)
+    assert not ok and "outside its reserved path" in text
+    assert not navigator.sub_goal_achieved("ghost", None, 0)[0]
+    assert navigator.base_time == 0
+    ok, _ = navigator.sub_goal_achieved("robot1", (mid.x, mid.y), mid.step)
+    assert ok and navigator.base_time == mid.step
+    held = navigator.reservations()["robot1"]
+    assert held[0][2] == mid.step and held[-1][:2] == (9, 1)
+
+
 def test_goal_next_to_a_parked_robot_is_refused(navigator):
-    assert navigator.plan_path("robot1", (1, 1), 0, (5, 1)).success
-    answer = navigator.plan_path("robot2", (1, 4), 0, (5, 1))
+    assert navigator.plan("robot1", (1, 1), 0, (5, 1)).success
+    answer = navigator.plan("robot2", (1, 4), 0, (5, 1))
     assert not answer.success
     assert "where robot1 parks for good" in answer.message
 
@@ -231,18 +245,18 @@ def test_goal_next_to_a_parked_robot_is_refused(navigator):
 def test_a_robot_parked_in_a_dead_end_blocks_it_until_cancelled(world, cache):
     nav = RoadmapNavigator(world, cache=cache, safety_distance=SAFETY)
     nav.planner.max_expansions = 3000
-    assert nav.plan_path("robot1", (1, 7), 0, (4, 7)).success
-    blocked = nav.plan_path("robot2", (1, 5), 1, (5, 7))
+    assert nav.plan("robot1", (1, 7), 0, (4, 7)).success
+    blocked = nav.plan("robot2", (1, 5), 1, (5, 7))
     assert not blocked.success and "robot2" in blocked.message
     assert nav.cancel("robot1")
-    assert nav.plan_path("robot2", (1, 5), 1, (5, 7)).success
+    assert nav.plan("robot2", (1, 5), 1, (5, 7)).success
 
 
 def test_bad_requests_get_specific_messages(navigator):
-    assert "off the 11x10 map" in navigator.plan_path("r", (20, 1), 0, (1, 1)).message
-    assert "wall or a closed door" in navigator.plan_path("r", (1, 1), 0, (4, 3)).message
-    assert "start_heading 7" in navigator.plan_path("r", (1, 1), 7, (2, 1)).message
-    assert navigator.plan_path("a", (1, 1), 0, (9, 1)).success
-    clash = navigator.plan_path("b", (1, 1), 0, (9, 8))   # where a stands at t = 0
+    assert "off the 11x10 map" in navigator.plan("r", (20, 1), 0, (1, 1)).message
+    assert "wall or a closed door" in navigator.plan("r", (1, 1), 0, (4, 3)).message
+    assert "start_heading 7" in navigator.plan("r", (1, 1), 7, (2, 1)).message
+    assert navigator.plan("a", (1, 1), 0, (9, 1)).success
+    clash = navigator.plan("b", (1, 1), 0, (9, 8))   # where a stands at t = 0
     assert not clash.success and "the start is within" in clash.message
     assert navigator.table.robots == ["a"]               # the failed request changed nothing

@@ -1,10 +1,14 @@
 """RoadmapNavigator: the request core behind nav_multirobot's plan_path service when the backend is
 `roadmap` (no rospy; the ROS glue only translates messages).
 
-Requests speak the grid's language (start and goal cells, a heading 0..3) because PlanPath does;
-the answer is timed poses. Step i of an answer is the i-th timed pose, and `step` numbers in
-sub_goal_achieved refer to those indices. earliest_start is in seconds on the same time axis
-(-1: the base time of the reservations, as for the grid backend). Priority is request order.
+Its interface mirrors the grid backend's OnlinePlanner (nav/online.py) so the node can hold
+either: plan(robot, start cell, heading, goal cell, earliest_start_step), sub_goal_achieved(robot,
+cell, step), cancel(robot), reservations(), base_time. Requests speak the grid's language (cells,
+a heading 0..3) because PlanPath does; the answer is timed poses. A `step` is a time in planner
+ticks (MotionLimits.tick, 0.2 s) on the reservations' time axis: each pose's step is its time in
+ticks, earliest_start_step is in ticks (-1: the base time of the reservations), and a
+sub_goal_achieved step releases everything before that time. A pose's `time` counts seconds from
+the path's first pose, as the grid node's PathStep.time does. Priority is request order.
 All public methods are serialised by one lock, so concurrent service calls are safe.
 """
 from __future__ import annotations
@@ -41,14 +45,16 @@ class NavAnswer:
     steps: List[PathStepData] = field(default_factory=list)
     arrival_step: int = -1
     planning_expansions: int = 0
+    trajectory: Optional[Trajectory] = None
 
 
 def heading_of(yaw: float) -> int:
     return int(round(yaw / (math.pi / 2))) % 4
 
 
-def steps_of(trajectory: Trajectory, world) -> List[PathStepData]:
+def steps_of(trajectory: Trajectory, world, tick: float) -> List[PathStepData]:
     out = []
+    origin = trajectory.start_time
     prev = None
     for i, p in enumerate(trajectory.poses):
         if prev is None:
@@ -60,7 +66,8 @@ def steps_of(trajectory: Trajectory, world) -> List[PathStepData]:
         else:
             move = WAIT
         cx, cy = world.cell_of(p.x, p.y)
-        out.append(PathStepData(move, i, cx, cy, heading_of(p.yaw), (p.x, p.y, p.yaw), p.time))
+        out.append(PathStepData(move, int(round(p.time / tick)), cx, cy, heading_of(p.yaw),
+                                (p.x, p.y, p.yaw), p.time - origin))
         prev = p
     return out
 
@@ -69,26 +76,33 @@ class RoadmapNavigator:
     def __init__(self, world, params: RoadmapParams = RoadmapParams(),
                  limits: MotionLimits = MotionLimits(), safety_distance: Optional[float] = None,
                  cache: Optional[RoadmapCache] = None, roadmap: Optional[Roadmap] = None,
-                 heading_bins: int = 1):
+                 heading_bins: int = 1, robots: Optional[List[str]] = None):
         self.world = world
+        self.robots = set(robots or [])
         self.params = params
         # Two discs plus a margin each side for tracking error.
         self.safety_distance = (2 * params.robot_radius + 0.1 if safety_distance is None
                                 else safety_distance)
         self.roadmap = roadmap if roadmap is not None else (cache or RoadmapCache()).get(world, params)
         self.planner = RoadmapPlanner(self.roadmap, limits, heading_bins=heading_bins)
+        self.tick = limits.tick
         self.table = TrajectoryTable(self.safety_distance)
-        # pose times of each robot's last answer: sub_goal_achieved's step indexes these, while
-        # the table's trajectory loses its released prefix
-        self._answer_times: Dict[str, List[float]] = {}
         self._lock = threading.Lock()
 
-    def plan_path(self, robot: str, start_cell: Tuple[int, int], start_heading: int,
-                  goal_cell: Tuple[int, int], earliest_start: float = -1) -> NavAnswer:
+    @property
+    def base_time(self) -> int:
+        """The base time of the reservations in ticks (rounded down)."""
+        return int(math.floor(self.table.base_time / self.tick + 1e-9))
+
+    def plan(self, robot: str, start_cell: Tuple[int, int], start_heading: int,
+             goal_cell: Tuple[int, int], earliest_start_step: int = -1) -> NavAnswer:
         with self._lock:
             w = self.world
             if not robot:
                 return NavAnswer(False, "empty robot_name")
+            if self.robots and robot not in self.robots:
+                return NavAnswer(False, "robot %s: unknown robot (known: %s)"
+                                 % (robot, ", ".join(sorted(self.robots))))
             if start_heading not in (0, 1, 2, 3):
                 return NavAnswer(False, "start_heading %r: expected 0 (east), 1 (north), 2 (west) "
                                  "or 3 (south)" % (start_heading,))
@@ -101,8 +115,8 @@ class RoadmapNavigator:
                                      % (what, list(cell)))
             start = w.cell_center(start_cell)
             goal = w.cell_center(goal_cell)
-            t0 = self.table.base_time if earliest_start < 0 else max(float(earliest_start),
-                                                                      self.table.base_time)
+            base = self.table.base_time
+            t0 = base if earliest_start_step < 0 else max(earliest_start_step * self.tick, base)
             # A robot that asks again gives up its previous path (as on the grid): plan
             # against the others only.
             result = self.planner.plan(self.table, robot, start, start_heading * math.pi / 2,
@@ -114,24 +128,44 @@ class RoadmapNavigator:
                 self.table.reserve(robot, result.trajectory)
             except ReservationConflict as e:   # the planner and the table disagree: a bug
                 return NavAnswer(False, str(e), planning_expansions=result.expansions)
-            steps = steps_of(result.trajectory, w)
-            self._answer_times[robot] = [s.time for s in steps]
-            return NavAnswer(True, "planned %d timed poses, arrival at t=%.2f s"
-                             % (len(steps), result.trajectory.end_time), steps, len(steps) - 1,
-                             result.expansions)
+            steps = steps_of(result.trajectory, w, self.tick)
+            return NavAnswer(True, "planned %d timed poses, arrival at t=%.2f s (step %d)"
+                             % (len(steps), result.trajectory.end_time, steps[-1].step), steps,
+                             steps[-1].step, result.expansions, result.trajectory)
 
-    def sub_goal_achieved(self, robot: str, step: int) -> bool:
-        """`robot` reached pose `step` of its current path: release what lies before it."""
+    def sub_goal_achieved(self, robot: str, cell: Optional[Tuple[int, int]],
+                          step: int) -> Tuple[bool, str]:
+        """`robot` reached `cell` at `step` (ticks) of its current path: release the time before.
+        With a cell, it must be where the trajectory is at that step."""
         with self._lock:
-            times = self._answer_times.get(robot)
-            if times is None or self.table.trajectory(robot) is None or step < 0:
-                return False
-            return self.table.release_before(robot, times[min(step, len(times) - 1)])
+            traj = self.table.trajectory(robot)
+            if traj is None:
+                return False, "robot %s holds no reservations" % robot
+            t = step * self.tick
+            if not traj.start_time - 1e-6 <= t <= traj.end_time + 1e-6:
+                return False, ("robot %s: step %d (t=%.2f s) is outside its reserved path "
+                               "(t=%.2f..%.2f s)" % (robot, step, t, traj.start_time, traj.end_time))
+            if cell is not None and self.world.cell_of(*traj.position(t)) != tuple(cell):
+                return False, ("robot %s: cell %s at step %d is not on its reserved path"
+                               % (robot, list(cell), step))
+            self.table.release_before(robot, t)
+            return True, "robot %s released the time before step %d; base time %d" % (
+                robot, step, self.base_time)
 
     def cancel(self, robot: str) -> bool:
         with self._lock:
-            self._answer_times.pop(robot, None)
             return self.table.cancel(robot)
+
+    def reservations(self) -> Dict[str, List[Tuple[int, int, int]]]:
+        """robot -> (x, y, step) of every timed pose still held, the last one its parking cell
+        (the grid backend's inspection format, for the ~reservations service and markers)."""
+        with self._lock:
+            out = {}
+            for robot in self.table.robots:
+                traj = self.table.trajectory(robot)
+                out[robot] = [self.world.cell_of(p.x, p.y) + (int(round(p.time / self.tick)),)
+                              for p in traj.poses]
+            return out
 
     def trajectories(self) -> Dict[str, Trajectory]:
         with self._lock:
