@@ -64,9 +64,12 @@ def _formulas(items):
 class ActionInterface:
     """Base class; subclasses implement execute(goal) and may override setup()."""
 
-    def __init__(self, pddl_action_name: Optional[str] = None):
+    def __init__(self, pddl_action_name: Optional[str] = None, fixed_name: bool = False):
+        """pddl_action_name: the default of ~pddl_action_name, or with fixed_name the name
+        itself (one node serving several actions builds one interface per name)."""
         self.robot_name = rospy.get_param("~robot_name", "")
-        self.pddl_action_name = rospy.get_param("~pddl_action_name", pddl_action_name or "")
+        self.pddl_action_name = (pddl_action_name if fixed_name else
+                                 rospy.get_param("~pddl_action_name", pddl_action_name or ""))
         self.robot_param_key = rospy.get_param("~robot_param_key", "v")
         self.apply_effects = bool(rospy.get_param("~apply_effects", True))
         kb = rospy.get_param("~knowledge_base", "rosplan_knowledge_base").strip("/")
@@ -86,13 +89,17 @@ class ActionInterface:
 
     def run(self):
         """Subscribe the dispatch topic and spin."""
+        self.start()
+        rospy.spin()
+
+    def start(self):
+        """Subscribe the dispatch topic (without spinning)."""
         self.setup()
         rospy.Subscriber(rospy.get_param("~action_dispatch_topic", "/kcl_rosplan/action_dispatch"),
                          ActionDispatch, self._on_dispatch, queue_size=100)
         threading.Thread(target=self._fetch_operator, daemon=True).start()
         rospy.loginfo("%s: ready (robot key '%s', knowledge base %s)", self.log_prefix,
                       self.robot_param_key, self.kb)
-        rospy.spin()
 
     # ---------------------------------------------------------------- for subclasses
     def setup(self):
@@ -209,6 +216,10 @@ class ActionInterface:
                 rospy.logwarn("%s: action %d failed: %s", self.log_prefix, goal.action_id, reason)
         except rospy.ROSException as e:
             rospy.logwarn("%s: action %d ended by shutdown: %s", self.log_prefix, goal.action_id, e)
+        except Exception as e:  # never leave the dispatcher without an answer
+            rospy.logerr("%s: action %d: %s: %s", self.log_prefix, goal.action_id,
+                         type(e).__name__, e)
+            self._feedback(goal, ActionFeedback.ACTION_FAILED, "internal error: %s" % e)
         finally:
             with self._lock:
                 self._running.pop((goal.plan_id, goal.action_id), None)
@@ -218,9 +229,9 @@ class ActionInterface:
         if not facts:
             return
         req = KnowledgeUpdateServiceArrayRequest()
-        for f in facts:
-            req.update_type.append(req.ADD_KNOWLEDGE if f.add else req.REMOVE_KNOWLEDGE)
-            req.knowledge.append(fact_item(f))
+        # uint8[] is bytes in rospy: build the list, then assign
+        req.update_type = [req.ADD_KNOWLEDGE if f.add else req.REMOVE_KNOWLEDGE for f in facts]
+        req.knowledge = [fact_item(f) for f in facts]
         try:
             if not self._update(req).success:
                 rospy.logerr("%s: knowledge base refused the %s effects of action %d",

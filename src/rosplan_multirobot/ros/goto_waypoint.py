@@ -20,7 +20,7 @@ from rosplan_multirobot.execution.controller import (FAILED, RUNNING, SUCCEEDED,
 from rosplan_multirobot.execution.sync import PlanBoard, Step
 from rosplan_multirobot.msg import RobotPath, SubGoalAchieved
 from rosplan_multirobot.ros.action_interface import ActionInterface, run_interface
-from rosplan_multirobot.srv import PlanPath, PlanPathRequest
+from rosplan_multirobot.srv import GetReservations, PlanPath, PlanPathRequest
 from rosplan_multirobot.world import WorldError, load_world
 
 
@@ -45,6 +45,8 @@ class GotoWaypoint(ActionInterface):
             ix, iy = float(rospy.get_param("~initial_x")), float(rospy.get_param("~initial_y"))
         self.initial = (ix, iy, float(rospy.get_param("~initial_yaw", 0.0)))
         self.plan_path_service = rospy.get_param("~plan_path_service", "/nav_multirobot/plan_path")
+        self.reservations_service = rospy.get_param("~reservations_service",
+                                                    "/nav_multirobot/reservations")
         self.rate = float(rospy.get_param("~control_rate", 20.0))
         self.block_timeout = float(rospy.get_param("~block_timeout", 30.0))
         self.gains = ControllerGains(max_linear=float(rospy.get_param("~max_linear_speed", 0.5)),
@@ -85,6 +87,23 @@ class GotoWaypoint(ActionInterface):
     def _on_subgoal(self, msg):
         with self.board_lock:
             self.board.report(msg.robot_name, msg.step)
+
+    def _merge_reservations(self):
+        """Fill the board with nav_multirobot's reservation table for robots whose RobotPath has
+        not arrived (robots driven by other tools, or a message still in flight)."""
+        try:
+            res = rospy.ServiceProxy(self.reservations_service, GetReservations)()
+        except (rospy.ROSException, rospy.ServiceException) as e:
+            rospy.logdebug("%s: no reservations from %s: %s", self.log_prefix,
+                           self.reservations_service, e)
+            return
+        cells = {}
+        for i, x, y, step in zip(res.robot_index, res.x, res.y, res.step):
+            cells.setdefault(res.robots[i], []).append(Step(step, x, y, 0))
+        with self.board_lock:
+            for robot, steps in cells.items():
+                if robot != self.robot_name and robot not in self.board.paths:
+                    self.board.set_path(robot, steps)
 
     def current_pose(self, timeout=5.0):
         end = rospy.get_time() + timeout
@@ -134,6 +153,7 @@ class GotoWaypoint(ActionInterface):
         # Paths planned just before ours travel on another connection; give them a moment to
         # arrive (in wall time: sim time may run many times faster) so the board is complete.
         time.sleep(self.settle)
+        self._merge_reservations()
         with self.board_lock:
             follower = PathFollower(self.robot_name, steps, self.world.cell_center, self.board,
                                     self.gains, self.block_timeout)

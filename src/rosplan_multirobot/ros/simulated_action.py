@@ -5,12 +5,12 @@ random factor (~duration_noise), in ROS time, so dispatch modes meet late and ea
 import rospy
 
 from rosplan_multirobot.actions.durations import DurationModel
-from rosplan_multirobot.ros.action_interface import ActionInterface, run_interface
+from rosplan_multirobot.ros.action_interface import ActionInterface
 
 
 class SimulatedAction(ActionInterface):
-    def __init__(self):
-        super().__init__()
+    def __init__(self, name=None):
+        super().__init__(name, fixed_name=name is not None)
         seed = int(rospy.get_param("~seed", 0)) + sum(map(ord, self.robot_name + self.pddl_action_name))
         self.durations = DurationModel(float(rospy.get_param("~duration_noise", 0.0)), seed=seed)
         self.fail_count = int(rospy.get_param("~fail_count", 0))
@@ -28,4 +28,16 @@ class SimulatedAction(ActionInterface):
 
 
 def main():
-    run_interface(SimulatedAction, "simulated_action_interface")
+    """~actions: space-separated action names served by this one node (one interface each,
+    sharing the process: a rover's five actions need not be five processes); empty = the single
+    ~pddl_action_name."""
+    rospy.init_node("simulated_action_interface")
+    names = rospy.get_param("~actions", "").split()
+    try:
+        nodes = [SimulatedAction(n) for n in names] if names else [SimulatedAction()]
+    except ValueError as e:
+        rospy.logfatal("simulated_action_interface: %s", e)
+        raise SystemExit(1)
+    for n in nodes:
+        n.start()
+    rospy.spin()

@@ -1,0 +1,70 @@
+<launch>
+  <!-- One robot's launch group: namespace <robot_name>, tf_prefix, initial pose, one node per
+       action. goto_waypoint follows nav_multirobot's paths; open_door/close_door use the
+       simulator's /set_door (door_interface_type: door_interface, or door_interface_cpp for the
+       roscpp one); simulated_actions: space-separated action names served by one
+       simulated_action_interface node (D2 manipulators, D3 rovers). -->
+  <arg name="robot_name"/>
+  <arg name="world" default="$(find rosplan_multirobot)/worlds/doors.yaml"/>
+  <arg name="initial_waypoint" default=""/>
+  <arg name="initial_yaw" default="0.0"/>
+  <arg name="goto" default="true"/>
+  <arg name="doors" default="false"/>
+  <arg name="door_interface_type" default="door_interface"/>
+  <arg name="simulated_actions" default=""/>
+  <arg name="robot_param_key" default="v"/>
+  <arg name="apply_effects" default="true"/>
+  <arg name="duration_noise" default="0.0"/>
+  <arg name="seed" default="0"/>
+  <arg name="block_timeout" default="30.0"/>
+  <arg name="max_linear_speed" default="0.5"/>
+  <arg name="fail_count" default="0"/>
+  <arg name="knowledge_base" default="rosplan_knowledge_base"/>
+  <group ns="$(arg robot_name)">
+    <param name="tf_prefix" value="$(arg robot_name)"/>
+    <node if="$(arg goto)" pkg="rosplan_multirobot" type="goto_waypoint_interface"
+          name="goto_waypoint_interface" output="log">
+      <param name="robot_name" value="$(arg robot_name)"/>
+      <param name="pddl_action_name" value="goto_waypoint"/>
+      <param name="robot_param_key" value="$(arg robot_param_key)"/>
+      <param name="knowledge_base" value="$(arg knowledge_base)"/>
+      <param name="apply_effects" value="$(arg apply_effects)"/>
+      <param name="world" value="$(arg world)"/>
+      <param name="initial_waypoint" value="$(arg initial_waypoint)"/>
+      <param name="initial_yaw" value="$(arg initial_yaw)"/>
+      <param name="block_timeout" value="$(arg block_timeout)"/>
+      <param name="max_linear_speed" value="$(arg max_linear_speed)"/>
+    </node>
+    <node if="$(arg doors)" pkg="rosplan_multirobot" type="$(arg door_interface_type)"
+          name="open_door_interface" output="log">
+      <param name="robot_name" value="$(arg robot_name)"/>
+      <param name="pddl_action_name" value="open_door"/>
+      <param name="robot_param_key" value="$(arg robot_param_key)"/>
+      <param name="knowledge_base" value="$(arg knowledge_base)"/>
+      <param name="apply_effects" value="$(arg apply_effects)"/>
+      <param name="duration_noise" value="$(arg duration_noise)"/>
+      <param name="seed" value="$(arg seed)"/>
+    </node>
+    <node if="$(arg doors)" pkg="rosplan_multirobot" type="$(arg door_interface_type)"
+          name="close_door_interface" output="log">
+      <param name="robot_name" value="$(arg robot_name)"/>
+      <param name="pddl_action_name" value="close_door"/>
+      <param name="robot_param_key" value="$(arg robot_param_key)"/>
+      <param name="knowledge_base" value="$(arg knowledge_base)"/>
+      <param name="apply_effects" value="$(arg apply_effects)"/>
+      <param name="duration_noise" value="$(arg duration_noise)"/>
+      <param name="seed" value="$(arg seed)"/>
+    </node>
+    <node if="$(eval simulated_actions != '')" pkg="rosplan_multirobot"
+          type="simulated_action_interface" name="simulated_action_interface" output="log">
+      <param name="robot_name" value="$(arg robot_name)"/>
+      <param name="actions" value="$(arg simulated_actions)"/>
+      <param name="robot_param_key" value="$(arg robot_param_key)"/>
+      <param name="knowledge_base" value="$(arg knowledge_base)"/>
+      <param name="apply_effects" value="$(arg apply_effects)"/>
+      <param name="duration_noise" value="$(arg duration_noise)"/>
+      <param name="seed" value="$(arg seed)"/>
+      <param name="fail_count" value="$(arg fail_count)"/>
+    </node>
+  </group>
+</launch>
