@@ -1,6 +1,6 @@
 """Dispatch modes compared offline: makespan, replans, violations, idle time, lower bound.
 
-Every seed plan (D1 sim1 POPF, D2 blocks POPF, D3 rover LPG) runs in every mode in the
+Every seed plan (D1 sim1 POPF, D2 blocks POPF, D3 rover LPG -n 1 and LPG -quality) runs in every mode in the
 discrete-event simulator with realised duration = planned x factor: exact (factor 1, one run,
 deterministic) and noisy (uniform [0.5, 1.5], `--runs` runs with seeds 0..runs-1; every mode sees
 the same factors in a run). The lower bound is the longest path through the plan's partial order
@@ -30,6 +30,8 @@ SCENARIOS = [
     ("D1 sim1", "doors/domain.pddl", "doors/sim1.pddl", "doors_sim1_popf.plan"),
     ("D2 blocks", "blocks2/domain.pddl", "blocks2/problem.pddl", "blocks2_popf.plan"),
     ("D3 rover", "rover/domain.pddl", "rover/problem.pddl", "rover_lpg_seed1.plan"),
+    # LPG -quality -cputime 10 -seed 1: the plan to hold against POPF's 98.916 s (seed D3)
+    ("D3 rover quality", "rover/domain.pddl", "rover/problem.pddl", "rover_lpg_quality_seed1.plan"),
 ]
 MODE_ORDER = ["concurrent_on_completion", "sequential_on_completion", "sequential_timed",
               "concurrent_timed", "multirobot", "graph"]

@@ -13,6 +13,7 @@ SEEDS = {
     "sim1": ("doors/domain.pddl", "doors/sim1.pddl", "doors_sim1_popf.plan"),
     "blocks": ("blocks2/domain.pddl", "blocks2/problem.pddl", "blocks2_popf.plan"),
     "rover": ("rover/domain.pddl", "rover/problem.pddl", "rover_lpg_seed1.plan"),
+    "rover_quality": ("rover/domain.pddl", "rover/problem.pddl", "rover_lpg_quality_seed1.plan"),
 }
 
 

@@ -90,3 +90,13 @@ def test_sequential_timed_waits_for_planned_start_after_early_finish():
     run = simulate("sim1", "sequential_timed", [0.5] * 7)
     # action 3 is planned at 10.001: 1 and 2 finished by 5 + 5 = 10, it still waits
     assert run.dispatch_times[2] == pytest.approx(10.001)
+
+
+@pytest.mark.parametrize("mode", ["multirobot", "graph", "concurrent_timed"])
+def test_lpg_quality_rover_plan_beats_popf_makespan_with_exact_durations(mode):
+    # LPG -quality -cputime 10 -seed 1: 29 actions, makespan 80.2 s against POPF's 98.916 s
+    domain, problem, steps = load_seed("rover_quality")
+    assert len(steps) == 29
+    run = simulate("rover_quality", mode)
+    assert run.succeeded and run.goal_achieved and run.violations == 0
+    assert run.makespan == pytest.approx(80.2, abs=0.02)

@@ -55,12 +55,15 @@ class PlanDispatcher:
         return rec.dispatch_time + item.step.duration + self.late_tolerance
 
     def timeout_deadline(self, item):
+        """When an active item times out; None when timeouts are off (factor None)."""
+        if self.action_timeout_factor is None:
+            return None
         rec = self.records[item.action_id]
         return rec.dispatch_time + max(item.step.duration * self.action_timeout_factor,
                                        self.min_timeout)
 
     def earliest_timeout(self):
-        times = [self.timeout_deadline(i) for i in self.active_items()]
+        times = [t for t in map(self.timeout_deadline, self.active_items()) if t is not None]
         return min(times) if times else None
 
     def waiting_items(self):
@@ -146,7 +149,8 @@ class PlanDispatcher:
         now = self.clock.now()
         for item in self.active_items():
             rec = self.records[item.action_id]
-            if self.policy.uses_timeouts and now >= self.timeout_deadline(item) - 1e-9:
+            deadline = self.timeout_deadline(item) if self.policy.uses_timeouts else None
+            if deadline is not None and now >= deadline - 1e-9:
                 rec.status, rec.end_time, rec.reason = "timed_out", now, "timeout"
                 self._fail("timeout", "action %d (%s) still running after %.1f s"
                            % (item.action_id, item.step.name, now - rec.dispatch_time))

@@ -10,15 +10,23 @@ import threading
 import rospy
 from std_srvs.srv import Empty, EmptyResponse
 
-from rosplan_multirobot.dispatch import PlanDispatcher, PlanItem, Precedence, SUCCEEDED
+from rosplan_multirobot.dispatch import PlanDispatcher, PlanItem, SUCCEEDED
 from rosplan_multirobot.dispatch import feedback as fb
+from rosplan_multirobot.dispatch.graph_order import precedences_from_plan_graph
 from rosplan_multirobot.dispatch.knowledge import KnowledgeView
+from rosplan_multirobot.dispatch.params import resolve_dispatch_params
 from rosplan_multirobot.msg import (ActionDispatch, ActionFeedback, CompletePlan, EsterelPlan,
-                                    EsterelPlanEdge, EsterelPlanNode, KnowledgeItem, StatusUpdate)
+                                    KnowledgeItem, StatusUpdate)
 from rosplan_multirobot.ros.knowledge_base import fact_item, function_item
-from rosplan_multirobot.pddl import And, Atom, Not, PlanStep, State, ground_action, load_domain
+from rosplan_multirobot.ros.plan_conversion import (PlanMessageError, action_dispatch,
+                                                    complete_plan_to_steps, graph_from_esterel)
+from rosplan_multirobot.pddl import And, Atom, Not, State, ground_action, load_domain
 from rosplan_multirobot.srv import (DispatchService, DispatchServiceResponse, GetAttributeService,
                                     KnowledgeUpdateServiceArray, KnowledgeUpdateServiceArrayRequest)
+
+# Parameters whose presence matters (aliases of upstream ROSPlan; see dispatch/params.py).
+DISPATCH_PARAMS = ("dispatch_mode", "dispatch_concurrent", "dispatch_on_completion",
+                   "action_timeout_factor", "action_timeout_fraction", "timeout_actions")
 
 
 class RosClock:
@@ -90,32 +98,6 @@ class PlanObjects:
                     self.objects[arg] = ptype
 
 
-def steps_from_plan(msg):
-    return [PlanStep(a.dispatch_time, a.name, tuple(kv.value for kv in a.parameters), a.duration)
-            for a in msg.plan]
-
-
-def precedences_from_esterel(msg):
-    """Precedences for action starts from an EsterelPlan (node ids are looked up, not assumed)."""
-    events = {}
-    for node in msg.nodes:
-        if node.node_type == EsterelPlanNode.ACTION_START:
-            events[node.node_id] = (node.action.action_id, "start")
-        elif node.node_type == EsterelPlanNode.ACTION_END:
-            events[node.node_id] = (node.action.action_id, "end")
-    kinds = {EsterelPlanEdge.CONDITION_EDGE: "condition",
-             EsterelPlanEdge.INTERFERENCE_EDGE: "interference"}
-    out = []
-    for edge in msg.edges:
-        kind = kinds.get(edge.edge_type)
-        for source in edge.source_ids if kind else ():
-            for sink in edge.sink_ids:
-                src, dst = events.get(source), events.get(sink)
-                if src and dst and dst[1] == "start" and src[0] != dst[0]:
-                    out.append(Precedence(src[0], src[1], dst[0], kind))
-    return out
-
-
 def effect_updates(domain, action, when, state, duration):
     """KB update_array request for what `action`'s `when` effects change in state."""
     after = state.copy()
@@ -136,20 +118,39 @@ def effect_updates(domain, action, when, state, duration):
     return req
 
 
+def dispatch_params_from_server():
+    """The dispatcher's ~params that are set, as resolve_dispatch_params reads them."""
+    return {name: rospy.get_param("~" + name) for name in DISPATCH_PARAMS
+            if rospy.has_param("~" + name)}
+
+
 class DispatcherNode:
     def __init__(self):
-        self.mode = rospy.get_param("~dispatch_mode", "multirobot")
+        try:
+            params = resolve_dispatch_params(dispatch_params_from_server())
+        except ValueError as e:
+            rospy.logerr("rosplan_plan_dispatcher: %s; using mode multirobot, timeout factor 2", e)
+            params = resolve_dispatch_params({})
+        for note in params.notes:
+            rospy.loginfo("rosplan_plan_dispatcher: %s", note)
+        self.mode = params.mode
+        self.timeout_factor = params.action_timeout_factor
         self.kb = rospy.get_param("~knowledge_base", "rosplan_knowledge_base").rstrip("/")
         if not self.kb.startswith("/"):
             self.kb = "/" + self.kb
         self.domain_path = rospy.get_param("~domain_path", "")
         self.late_tolerance = float(rospy.get_param("~late_tolerance", 1.0))
-        self.timeout_factor = float(rospy.get_param("~action_timeout_factor", 2.0))
         self.apply_effects = bool(rospy.get_param("~apply_effects", False))
         self.rate = float(rospy.get_param("~rate", 20.0))
-        self.domain = load_domain(self.domain_path) if self.domain_path else None
+        self.domain = None
+        if self.domain_path:
+            try:
+                self.domain = load_domain(self.domain_path)
+            except (OSError, ValueError) as e:   # dispatch_plan then answers false with the reason
+                rospy.logerr("rosplan_plan_dispatcher: cannot load ~domain_path: %s", e)
         self.lock = threading.RLock()
         self.plan, self.graph, self.core = None, None, None
+        self.last_failure = ""
         self.knowledge = KnowledgeBaseView(self.kb)
         self.update_array = rospy.ServiceProxy(self.kb + "/update_array", KnowledgeUpdateServiceArray)
         self.pub = rospy.Publisher(rospy.get_param("~action_dispatch_topic",
@@ -163,8 +164,9 @@ class DispatcherNode:
                          EsterelPlan, self.on_graph)
         rospy.Service("~dispatch_plan", DispatchService, self.dispatch_plan)
         rospy.Service("~cancel_dispatch", Empty, self.cancel_dispatch)
-        rospy.loginfo("rosplan_plan_dispatcher: mode %s, knowledge base %s, apply_effects %s",
-                      self.mode, self.kb, self.apply_effects)
+        rospy.loginfo("rosplan_plan_dispatcher: mode %s, knowledge base %s, apply_effects %s, "
+                      "action timeout %s", self.mode, self.kb, self.apply_effects,
+                      "off" if self.timeout_factor is None else "x%g" % self.timeout_factor)
 
     # ------------------------------------------------------------ callbacks
     def on_plan(self, msg):
@@ -183,28 +185,41 @@ class DispatcherNode:
                 rospy.loginfo("feedback for action %d while no plan is dispatched: ignored",
                               msg.action_id)
                 return
-            code = fb.status_code(msg.status)
-            if self.apply_effects and 0 <= msg.action_id < len(core.items) and code in (
-                    fb.ENABLED, fb.SUCCEEDED) and core.records[msg.action_id].status in (
-                    "dispatched", "executing"):
-                self.apply(core.items[msg.action_id], "at_start" if code == fb.ENABLED else "at_end")
+            if self.apply_effects:
+                self.apply_feedback_effects(core, msg)
             self.knowledge.invalidate()
             core.feedback(msg.action_id, msg.status, plan_id=msg.plan_id)
 
+    def apply_feedback_effects(self, core, msg):
+        """~apply_effects: what an action interface would write to the KB, for robots that only
+        report. Only feedback the core will accept counts (same plan, active action, no
+        duplicate), so no effect is applied twice; a success without ENABLED gets both halves."""
+        code = fb.status_code(msg.status)
+        if core.finished or msg.plan_id != core.plan_id or not 0 <= msg.action_id < len(core.items):
+            return
+        rec, item = core.records[msg.action_id], core.items[msg.action_id]
+        started = rec.enable_time is not None
+        if code == fb.ENABLED and rec.status == "dispatched" and not started:
+            self.apply(item, "at_start")
+        elif code == fb.SUCCEEDED and rec.status in ("dispatched", "executing"):
+            if not started:
+                self.apply(item, "at_start")
+            self.apply(item, "at_end")
+
     def apply(self, item, when):
         try:
+            self.knowledge.invalidate()
             req = effect_updates(self.domain, item.action, when, self.knowledge.state(), item.step.duration)
             if req.knowledge and not self.update_array(req).success:
                 rospy.logerr("knowledge base refused the %s effects of action %d", when,
                              item.action_id)
         except (rospy.ServiceException, ValueError) as e:
             rospy.logerr("cannot apply the %s effects of action %d: %s", when, item.action_id, e)
+        finally:
+            self.knowledge.invalidate()
 
     def publish(self, item, plan_id):
-        msg = ActionDispatch(action_id=item.action_id, plan_id=plan_id, name=item.step.name,
-                             duration=item.step.duration, dispatch_time=item.step.start)
-        msg.parameters = list(self.plan_parameters[item.action_id])
-        self.pub.publish(msg)
+        self.pub.publish(action_dispatch(self.domain, item.step, item.action_id, plan_id))
 
     def cancel_dispatch(self, _req):
         with self.lock:
@@ -218,25 +233,34 @@ class DispatcherNode:
         if self.plan is None or not self.plan.plan:
             return None, "no plan received on the plan topic"
         if self.domain is None:
-            return None, "param ~domain_path is not set"
-        steps = steps_from_plan(self.plan)
-        objects = PlanObjects(self.domain, steps)
+            return None, "no domain (param ~domain_path unset or unreadable)"
+        plan_id = self.plan.plan[0].plan_id
         try:
+            steps = complete_plan_to_steps(self.domain, self.plan)
+            objects = PlanObjects(self.domain, steps)
             items = [PlanItem(i, s, ground_action(self.domain, objects, s.name, s.args))
                      for i, s in enumerate(steps)]
-        except ValueError as e:
+        except (PlanMessageError, ValueError) as e:
             return None, "plan does not fit the domain: %s" % e
         precedences = None
         if self.mode == "graph":
-            if self.graph is None:
+            if self.graph is None or not self.graph.nodes:
                 return None, "mode graph needs the plan graph (no EsterelPlan received)"
-            precedences = precedences_from_esterel(self.graph)
+            graph_plan_ids = {n.action.plan_id for n in self.graph.nodes if n.node_type != n.PLAN_START}
+            if graph_plan_ids != {plan_id}:
+                return None, "the plan graph is of plan %s, the plan is %d" % (
+                    sorted(graph_plan_ids), plan_id)
+            try:
+                graph = graph_from_esterel(self.domain, self.graph)
+            except (PlanMessageError, ValueError) as e:
+                return None, "plan graph not usable: %s" % e
+            if len(graph.steps) != len(steps):
+                return None, "the plan graph has %d actions, the plan %d" % (len(graph.steps), len(steps))
+            precedences = precedences_from_plan_graph(graph)
         try:
             goal = self.knowledge.goal()
         except rospy.ServiceException as e:
             return None, "cannot read the goals: %s" % e
-        plan_id = self.plan.plan[0].plan_id
-        self.plan_parameters = [a.parameters for a in self.plan.plan]
         try:
             core = PlanDispatcher(items, self.mode, self.knowledge,
                                   lambda item: self.publish(item, plan_id), RosClock(),
@@ -249,6 +273,16 @@ class DispatcherNode:
         return core, ""
 
     def dispatch_plan(self, _req):
+        try:
+            return self._dispatch_plan()
+        except Exception as e:   # a service answers, the node stays up
+            rospy.logerr("dispatch_plan failed unexpectedly: %s", e)
+            with self.lock:
+                if self.core is not None:
+                    self.core.cancel()
+            return DispatchServiceResponse(False, False)
+
+    def _dispatch_plan(self):
         with self.lock:
             if self.core is not None and not self.core.finished:
                 rospy.logwarn("dispatch_plan: a plan is already being dispatched")
@@ -256,6 +290,7 @@ class DispatcherNode:
             core, why = self.build_core()
             if core is None:
                 rospy.logerr("dispatch_plan: %s", why)
+                self.last_failure = why
                 return DispatchServiceResponse(False, False)
             self.core = core
             try:
@@ -273,6 +308,8 @@ class DispatcherNode:
                 except rospy.ServiceException as e:
                     rospy.logerr("knowledge base unreachable: %s", e)
             rate.sleep()
+        if not core.finished:   # shutting down
+            core.cancel()
         ok = core.outcome == SUCCEEDED
         rospy.loginfo("dispatch_plan: %s%s", core.outcome, (" (%s)" % core.failure) if core.failure else "")
         self.last_failure = core.failure
