@@ -134,25 +134,40 @@ def test_reachability_opens_doors_from_their_switches():
     assert "wp10" not in reachable_waypoints(only_goto)["robot1"]
 
 
-def test_generate_writes_launch_with_one_group_per_robot(tmp_path):
+def test_generate_writes_launch_with_one_robot_group_per_robot(tmp_path):
     paths = generate(load_scenario(scenario_file("sim1")), str(tmp_path))
     assert sorted(os.path.basename(p) for p in paths.values()) == [
         "mission.launch", "problem.pddl", "scenario.yaml", "waypoints.yaml", "world.yaml"]
     root = ET.parse(paths["launch"]).getroot()
-    groups = root.findall("group")
-    assert [g.get("ns") for g in groups] == ["robot1", "robot2"]
-    robot2 = {a.get("name"): a.get("value") for a in groups[1].find("include").findall("arg")}
-    assert groups[1].find("include").get("file").endswith("/launch/robot.launch")
-    assert (robot2["robot_name"], robot2["x"], robot2["y"], robot2["yaw"]) == ("robot2", "0.75", "1.25", "0.0")
-    assert robot2["world"] == "$(arg world)"
+    includes = {}
+    for inc in root.findall("include"):
+        args = {a.get("name"): a.get("value") for a in inc.findall("arg")}
+        includes.setdefault(os.path.basename(inc.get("file")), []).append(args)
+    robots = includes["robot.launch"]   # robot.launch opens <group ns="robotN"> itself
+    assert [r["robot_name"] for r in robots] == ["robot1", "robot2"]
+    assert (robots[1]["initial_waypoint"], robots[1]["initial_yaw"], robots[1]["doors"],
+            robots[1]["goto"], robots[1]["world"]) == ("wp0", "0.0", "true", "true", "$(arg world)")
+    sim = includes["bullet_sim.launch"][0]
+    assert yaml.safe_load(sim["robots"]) == [{"name": "robot1", "x": 2.25, "y": 2.75, "yaw": 0.0},
+                                             {"name": "robot2", "x": 0.75, "y": 1.25, "yaw": 0.0}]
+    assert includes["mission.launch"][0]["problem_path"] == "$(arg problem)"
     defaults = {a.get("name"): a.get("default") for a in root.findall("arg")}
     assert defaults["world"] == str(tmp_path / "world.yaml")
-    assert defaults["problem_path"] == str(tmp_path / "problem.pddl")
+    assert defaults["problem"] == str(tmp_path / "problem.pddl")
     assert defaults["dispatch_mode"] == "multirobot" and defaults["record"] == "false"
-    core = root.find("include")
-    robots = yaml.safe_load({a.get("name"): a.get("value") for a in core.findall("arg")}["robots"])
-    assert robots == [{"name": "robot1", "x": 2.25, "y": 2.75, "yaw": 0.0},
-                      {"name": "robot2", "x": 0.75, "y": 1.25, "yaw": 0.0}]
+    runner = root.find("node")
+    assert runner.get("type") == "mission_runner" and runner.get("required") == "true"
+    waits = {p.get("name"): p.get("value") for p in runner.findall("param")}["wait_for"].split()
+    assert waits == ["/nav_multirobot/plan_path", "/robot1/goto_waypoint_interface/get_loggers",
+                     "/robot2/goto_waypoint_interface/get_loggers"]
+
+
+def test_sim2_robots_launch_goto_only():
+    from rosplan_multirobot.scenario import launch_text
+    root = ET.fromstring(launch_text(load_scenario(scenario_file("sim2")), "/tmp/sim2"))
+    robots = [{a.get("name"): a.get("value") for a in inc.findall("arg")}
+              for inc in root.findall("include") if inc.get("file").endswith("/robot.launch")]
+    assert len(robots) == 8 and {(r["goto"], r["doors"]) for r in robots} == {("true", "false")}
 
 
 def test_generated_world_and_waypoint_files_carry_extra_waypoints(tmp_path):

@@ -5,8 +5,9 @@
     python -m rosplan_multirobot.scenario run SCENARIO.yaml --out DIR [--timeout S] [-- ARG:=VALUE ...]
 
 `run` generates the files, starts the launch file with roslaunch on a private master (a free port,
-never 11311), starts the mission through /rosplan_mission/run_mission and prints progress
-(actions done / total, robots arrived) until the mission ends. Exit status 0 when the goal was
+never 11311), prints progress
+(actions done / total, robots arrived) until the mission ends (the generated launch file's
+mission_runner starts the mission; with autostart:=false pass --trigger). Exit status 0 when the goal was
 achieved, 1 when the mission failed or timed out, 2 for an invalid scenario.
 """
 import argparse
@@ -91,21 +92,17 @@ def _watch(scenario, proc, args) -> int:
     from rosplan_multirobot.srv import RunMission
     rospy.init_node("scenario_run", anonymous=True, disable_signals=True)
     monitor = MissionMonitor(list(scenario.robots), scenario.goals.robots)
-    result = {}
-
-    def trigger():
-        # The mission node may start the mission itself; then this call answers "already
-        # running" and the status topic still tells us when it ends.
-        try:
-            rospy.wait_for_service("/rosplan_mission/run_mission", args.timeout)
-            r = rospy.ServiceProxy("/rosplan_mission/run_mission", RunMission)()
-            result.update(success=r.success, goal_achieved=r.goal_achieved, detail=r.detail)
-        except (rospy.ROSException, rospy.ServiceException) as e:
-            result.update(success=False, goal_achieved=False, detail=str(e), error=True)
-
-    if not args.no_trigger:
+    if args.trigger:
+        # Only with autostart:=false: mission_runner (autostart) calls the service itself.
+        def trigger():
+            try:
+                rospy.wait_for_service("/rosplan_mission/run_mission", args.timeout)
+                rospy.ServiceProxy("/rosplan_mission/run_mission", RunMission)()
+            except (rospy.ROSException, rospy.ServiceException) as e:
+                print("error: run_mission: %s" % e)
         threading.Thread(target=trigger, daemon=True).start()
     start, last_line, last_print = time.monotonic(), None, 0.0
+    outcome = "timeout"
     while True:
         line = monitor.line()
         now = time.monotonic()
@@ -113,26 +110,42 @@ def _watch(scenario, proc, args) -> int:
             print("[%6.1fs] %s" % (now - start, line), flush=True)
             last_line, last_print = line, now
         if monitor.finished:
+            outcome = "status"
             break
-        if result and "already running" not in result.get("detail", ""):
-            time.sleep(0.5)  # the service answered at the mission's end: let the last messages in
+        if proc.poll() is not None:  # mission_runner is required: the launch ends with it
+            outcome = "launch ended"
             break
-        if proc.poll() is not None:
-            print("error: roslaunch exited with status %d; see %s/roslaunch.log"
-                  % (proc.returncode, args.out))
-            return 1
         if now - start > args.timeout:
-            print("error: the mission did not end within %.0f s" % args.timeout)
-            return 1
+            break
         time.sleep(0.25)
+    time.sleep(0.5)  # the last feedback messages
     print("[%6.1fs] %s" % (time.monotonic() - start, monitor.line()))
     snap = monitor.snapshot()
-    achieved = snap["goal_achieved"] if snap["finished"] else result.get("goal_achieved", False)
-    detail = snap["detail"] or result.get("detail", "")
-    print("mission %s: %s" % ("succeeded, goal achieved" if achieved else "failed", detail))
     monitor.close()
     rospy.signal_shutdown("mission over")
+    result = _result_file(os.path.join(args.out, "result.json"))
+    if snap["finished"]:
+        achieved, detail = snap["goal_achieved"], snap["detail"]
+    elif result:
+        achieved, detail = result.get("goal_achieved", False), result.get("detail", "")
+    elif outcome == "timeout":
+        print("error: the mission did not end within %.0f s" % args.timeout)
+        return 1
+    else:
+        print("error: roslaunch exited (status %s) before the mission ended; see %s/roslaunch.log"
+              % (proc.returncode, args.out))
+        return 1
+    print("mission %s: %s" % ("succeeded, goal achieved" if achieved else "failed", detail))
     return 0 if achieved else 1
+
+
+def _result_file(path):
+    import json
+    try:
+        with open(path) as f:
+            return json.load(f)
+    except (OSError, ValueError):
+        return None
 
 
 def main(argv=None) -> int:
@@ -151,8 +164,8 @@ def main(argv=None) -> int:
     p.add_argument("--out", required=True, help="output directory")
     p.add_argument("--port", type=int, default=0, help="master port (default: a free one)")
     p.add_argument("--timeout", type=float, default=300.0, help="seconds before giving up")
-    p.add_argument("--no-trigger", action="store_true",
-                   help="do not call /rosplan_mission/run_mission (the launch starts the mission)")
+    p.add_argument("--trigger", action="store_true",
+                   help="call /rosplan_mission/run_mission yourself (with autostart:=false)")
     p.add_argument("launch_args", nargs="*", help="roslaunch arguments such as real_time_factor:=4")
     p.set_defaults(func=cmd_run)
     args = parser.parse_args(argv)

@@ -280,6 +280,10 @@ def _parse_robots(raw, world: World, fail) -> Dict[str, Robot]:
                 if len(pose) == 3:
                     yaw = _heading(pose[2], what + ".pose[2]", fail)
                 cell = world.cell_of(x, y)
+                # Robots start on cell centres: the path planner and the executors' odometry
+                # assume the start pose is the centre of the start cell.
+                if world.in_bounds(cell):
+                    x, y = world.cell_center(cell)
             else:
                 cell = _cell(spec["cell"], what + ".cell", fail)
                 x, y = world.cell_center(cell)
