@@ -260,3 +260,29 @@ def test_bad_requests_get_specific_messages(navigator):
     clash = navigator.plan("b", (1, 1), 0, (9, 8))   # where a stands at t = 0
     assert not clash.success and "the start is within" in clash.message
     assert navigator.table.robots == ["a"]               # the failed request changed nothing
+
+
+def test_coarse_filter_never_rejects_a_close_pass():
+    """far_from is a shortcut of the planner: it may say "maybe close" too often, never
+    "far" when the closed form finds the robots within the distance."""
+    import random
+    rng = random.Random(4)
+    close_cases = 0
+    for _ in range(300):
+        poses, t = [], 0.0
+        x, y = rng.uniform(0, 5), rng.uniform(0, 5)
+        for _ in range(rng.randint(1, 6)):
+            poses.append(TimedPose(t, x, y, 0.0))
+            t += rng.uniform(0.0, 2.5)
+            x, y = x + rng.uniform(-1, 1), y + rng.uniform(-1, 1)
+        traj = Trajectory(poses)
+        t0 = rng.uniform(-1, 12)
+        t1 = t0 + rng.uniform(0, 3)
+        a = (rng.uniform(0, 5), rng.uniform(0, 5))
+        b = (a[0] + rng.uniform(-1, 1), a[1] + rng.uniform(-1, 1))
+        close = traj.min_distance_to_motion(t0, t1, a, b) < 0.5
+        box = (min(a[0], b[0]), min(a[1], b[1]), max(a[0], b[0]), max(a[1], b[1]))
+        if close:
+            close_cases += 1
+            assert not traj.far_from(t0, t1, *box, 0.5)
+    assert close_cases >= 10   # the sample does exercise close passes

@@ -103,9 +103,15 @@ class RoadmapPlanner:
         longest = max(x for x in h if not math.isinf(x))
         max_tick = self._ticks(max(table.last_time - t0, 0.0)) + 3 * longest + 20
         points, adjacency = rm.points, rm.adjacency
+        drive_ticks = {}     # (v, w) -> ticks to drive the edge, filled as edges are met
+        turn_rate = lim.turn_speed * tick
 
         def free_motion(ta: float, tb: float, a: Point, b: Point) -> bool:
+            xmin, xmax = (a[0], b[0]) if a[0] <= b[0] else (b[0], a[0])
+            ymin, ymax = (a[1], b[1]) if a[1] <= b[1] else (b[1], a[1])
             for other in others:
+                if other.far_from(ta, tb, xmin, ymin, xmax, ymax, safety):
+                    continue
                 if other.min_distance_to_motion(ta, tb, a, b) < safety - EPS:
                     return False
             return True
@@ -139,7 +145,7 @@ class RoadmapPlanner:
                 if pv == v:
                     ok = free_motion(t0 + pk * tick, t0 + k * tick, points[v], points[v])
                 else:
-                    turn_end = t0 + (k - self._ticks(rm.adjacency[pv][v] / lim.speed)) * tick
+                    turn_end = t0 + (k - drive_ticks[pv, v]) * tick
                     ok = (free_motion(t0 + pk * tick, turn_end, points[pv], points[pv])
                           and free_motion(turn_end, t0 + k * tick, points[pv], points[v]))
                 if not ok:
@@ -161,8 +167,13 @@ class RoadmapPlanner:
                     continue
                 qx, qy = points[w]
                 new_yaw = math.atan2(qy - py, qx - px)
-                turn = abs(wrap_angle(new_yaw - yaw))
-                nk = k + self._ticks(turn / lim.turn_speed) + self._ticks(length / lim.speed)
+                turn = abs(new_yaw - yaw)
+                if turn > math.pi:
+                    turn = 2 * math.pi - turn
+                d = drive_ticks.get((v, w))
+                if d is None:
+                    d = drive_ticks[v, w] = self._ticks(length / lim.speed)
+                nk = k + int(math.ceil(turn / turn_rate - 1e-6)) + d
                 if (w, sector(new_yaw), nk) in closed:
                     continue
                 nodes.append((w, v, nk, new_yaw, idx))

@@ -36,6 +36,58 @@ class Trajectory:
                 raise ValueError("timed poses go back in time: %.3f after %.3f" % (b.time, a.time))
         self.poses: List[TimedPose] = list(poses)
         self.times: List[float] = [p.time for p in self.poses]
+        self._boxes = None
+
+    BUCKET = 1.0   # s; time span of one bounding box of the coarse filter
+
+    def _bucket_boxes(self) -> List[Tuple[float, float, float, float]]:
+        """Bounding box of the positions in each BUCKET-second slice from start_time to
+        end_time (lazily; the poses never change after construction)."""
+        if self._boxes is None:
+            t0, b = self.times[0], self.BUCKET
+            n = int(math.floor((self.times[-1] - t0) / b)) + 1
+            boxes = [[math.inf, math.inf, -math.inf, -math.inf] for _ in range(n)]
+
+            def add(k, x, y):
+                box = boxes[min(max(k, 0), n - 1)]
+                box[0], box[1] = min(box[0], x), min(box[1], y)
+                box[2], box[3] = max(box[2], x), max(box[3], y)
+
+            for i, p in enumerate(self.poses):
+                add(int(math.floor((p.time - t0) / b)), p.x, p.y)
+                if i:
+                    q = self.poses[i - 1]
+                    # a piece crossing bucket borders adds its positions at those borders
+                    k = int(math.floor((q.time - t0) / b)) + 1
+                    while t0 + k * b < p.time:
+                        x, y = self.position(t0 + k * b)
+                        add(k - 1, x, y)
+                        add(k, x, y)
+                        k += 1
+            self._boxes = [tuple(box) for box in boxes]
+        return self._boxes
+
+    def far_from(self, t0: float, t1: float, xmin: float, ymin: float, xmax: float,
+                 ymax: float, distance: float) -> bool:
+        """True if, during [t0, t1], this robot stays more than `distance` outside the box
+        (a cheap test: False means "maybe close", not "close")."""
+        if t1 < self.times[0]:
+            return True
+        boxes = self._bucket_boxes()
+        start, b = self.times[0], self.BUCKET
+        if t1 >= self.times[-1]:
+            x, y = self.poses[-1].x, self.poses[-1].y
+            if not (x < xmin - distance or x > xmax + distance
+                    or y < ymin - distance or y > ymax + distance):
+                return False
+        k0 = max(0, int(math.floor((t0 - start) / b)))
+        k1 = min(len(boxes) - 1, int(math.floor((t1 - start) / b)))
+        for k in range(k0, k1 + 1):
+            bx0, by0, bx1, by1 = boxes[k]
+            if not (bx1 < xmin - distance or bx0 > xmax + distance
+                    or by1 < ymin - distance or by0 > ymax + distance):
+                return False
+        return True
 
     @property
     def start_time(self) -> float:
