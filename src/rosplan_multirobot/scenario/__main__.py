@@ -2,7 +2,7 @@
 
     python -m rosplan_multirobot.scenario validate SCENARIO.yaml
     python -m rosplan_multirobot.scenario generate SCENARIO.yaml --out DIR
-    python -m rosplan_multirobot.scenario run SCENARIO.yaml --out DIR [--timeout S] [-- ARG:=VALUE ...]
+    python -m rosplan_multirobot.scenario run SCENARIO.yaml --out DIR [--timeout S] [NAME:=VALUE ...]
 
 `run` generates the files, starts the launch file with roslaunch on a private master (a free port,
 never 11311), prints progress
@@ -166,9 +166,15 @@ def main(argv=None) -> int:
     p.add_argument("--timeout", type=float, default=300.0, help="seconds before giving up")
     p.add_argument("--trigger", action="store_true",
                    help="call /rosplan_mission/run_mission yourself (with autostart:=false)")
-    p.add_argument("launch_args", nargs="*", help="roslaunch arguments such as real_time_factor:=4")
+    p.set_defaults(launch_args=[])
     p.set_defaults(func=cmd_run)
-    args = parser.parse_args(argv)
+    # roslaunch arguments (NAME:=VALUE) may come anywhere after the scenario
+    args, extra = parser.parse_known_args(argv)
+    stray = [a for a in extra if ":=" not in a]
+    if stray or (extra and args.command != "run"):
+        parser.error("unrecognized arguments: %s" % " ".join(stray or extra))
+    if extra:
+        args.launch_args = list(args.launch_args) + extra
     try:
         return args.func(args)
     except ScenarioError as e:
