@@ -14,6 +14,7 @@
   <arg name="max_linear_speed" default="0.5"/>
   <arg name="robot2_max_linear_speed" default="$(arg max_linear_speed)"/>
   <arg name="gui" default="false"/>
+  <arg name="generated_problem_path" default="$(env ROS_HOME)/sim1_$(anon p)_problem.pddl"/>
   <arg name="world" default="$(find rosplan_multirobot)/worlds/doors.yaml"/>
   <arg name="domain" default="$(find rosplan_multirobot)/domains/doors/domain.pddl"/>
   <arg name="problem" default="$(find rosplan_multirobot)/domains/doors/sim1.pddl"/>
@@ -32,6 +33,8 @@
     <arg name="problem_path" value="$(arg problem)"/>
     <arg name="planner" value="$(arg planner)"/>
     <arg name="dispatch_mode" value="$(arg dispatch_mode)"/>
+    <!-- own file: other runs in the same ROS_HOME must not overwrite our problem -->
+    <arg name="generated_problem_path" value="$(arg generated_problem_path)"/>
   </include>
   <include file="$(find rosplan_multirobot)/launch/robot.launch">
     <arg name="robot_name" value="robot1"/>
