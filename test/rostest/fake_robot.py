@@ -1,7 +1,13 @@
 #!/usr/bin/env python3
-"""A fake robot for the dispatch rostest: executes every dispatched action like an action interface
-(at-start effects to the KB on accept + ACTION_ENABLED, at-end effects after duration x ~time_scale
-+ ACTION_SUCCEEDED_TO_GOAL_STATE), through the KB's update_array."""
+"""A fake robot for the dispatch rostests: answers every dispatched action like an action interface.
+
+On a dispatch: ACTION_ENABLED, then after duration x ~time_scale ACTION_SUCCEEDED_TO_GOAL_STATE.
+~apply_effects (default true): like ROSPlan's RPActionInterface, at-start effects go to the KB
+through update_array before ENABLED and at-end effects before SUCCEEDED; false: only feedback (the
+dispatcher's ~apply_effects must then do it). ~fail_once: "name arg..." prefix of an action to
+fail once with ACTION_FAILED (no effect applied, so the KB still says where every robot is); the
+param is cleared when used, and read at every dispatch so a test can arm it between missions.
+"""
 import threading
 
 import rospy
@@ -33,14 +39,31 @@ class FakeRobot:
     def feedback(self, msg, status):
         self.pub.publish(ActionFeedback(action_id=msg.action_id, plan_id=msg.plan_id, status=status))
 
+    def should_fail(self, text):
+        with self.lock:
+            prefix = str(rospy.get_param("~fail_once", "")).strip()
+            if prefix and text.startswith(prefix):
+                rospy.set_param("~fail_once", "")
+                return True
+        return False
+
     def on_dispatch(self, msg):
         step = PlanStep(msg.dispatch_time, msg.name, tuple(kv.value for kv in msg.parameters), msg.duration)
+        text = " ".join((step.name,) + step.args)
+        if self.should_fail(text):
+            rospy.loginfo("fake robot: failing %s (plan %d action %d) as ~fail_once asks",
+                          text, msg.plan_id, msg.action_id)
+            self.feedback(msg, ActionFeedback.ACTION_FAILED)
+            return
+        apply_effects = bool(rospy.get_param("~apply_effects", True))
         action = ground_action(self.domain, PlanObjects(self.domain, [step]), step.name, step.args)
-        self.effects(action, "at_start", step.duration)
+        if apply_effects:
+            self.effects(action, "at_start", step.duration)
         self.feedback(msg, ActionFeedback.ACTION_ENABLED)
 
         def finish(_event):
-            self.effects(action, "at_end", step.duration)
+            if apply_effects:
+                self.effects(action, "at_end", step.duration)
             self.feedback(msg, ActionFeedback.ACTION_SUCCEEDED_TO_GOAL_STATE)
         rospy.Timer(rospy.Duration(max(step.duration * self.scale, 0.01)), finish, oneshot=True)
 
