@@ -103,16 +103,18 @@ class RoadmapNavigator:
             if self.robots and robot not in self.robots:
                 return NavAnswer(False, "robot %s: unknown robot (known: %s)"
                                  % (robot, ", ".join(sorted(self.robots))))
+            def fail(why: str) -> NavAnswer:
+                return NavAnswer(False, "robot %s: %s" % (robot, why))
+
             if start_heading not in (0, 1, 2, 3):
-                return NavAnswer(False, "start_heading %r: expected 0 (east), 1 (north), 2 (west) "
-                                 "or 3 (south)" % (start_heading,))
+                return fail("start_heading %r: expected 0 (east), 1 (north), 2 (west) or 3 "
+                            "(south)" % (start_heading,))
             for what, cell in (("start", start_cell), ("goal", goal_cell)):
                 if not w.in_bounds(cell):
-                    return NavAnswer(False, "%s cell %s is off the %dx%d map"
-                                     % (what, list(cell), w.width, w.height))
+                    return fail("%s cell %s is off the %dx%d map"
+                                % (what, list(cell), w.width, w.height))
                 if cell in w.blocked():
-                    return NavAnswer(False, "%s cell %s is a wall or a closed door"
-                                     % (what, list(cell)))
+                    return fail("%s cell %s is a wall or a closed door" % (what, list(cell)))
             start = w.cell_center(start_cell)
             goal = w.cell_center(goal_cell)
             base = self.table.base_time
