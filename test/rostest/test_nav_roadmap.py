@@ -13,7 +13,7 @@ from rosplan_multirobot.nav.roadmap import TimedPose, Trajectory, check_trajecto
 from rosplan_multirobot.srv import CancelPath, GetReservations, PlanPath
 from rosplan_multirobot.world import load_world
 
-NODE = "/nav_multirobot_roadmap"
+NODE = "/nav_multirobot_roadmap"   # or the node given by ~node (nav_multirobot, ~backend roadmap)
 SAFETY = 0.46
 TICK = 0.2
 SIM2 = [("robot3", (1, 4), (9, 4)), ("robot4", (1, 7), (9, 2)), ("robot1", (1, 1), (9, 8)),
@@ -32,6 +32,8 @@ class NavRoadmapTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         rospy.init_node("test_nav_roadmap")
+        global NODE
+        NODE = rospy.get_param("~node", NODE)
         rospy.wait_for_service(NODE + "/plan_path", timeout=60)
         cls.plan = rospy.ServiceProxy(NODE + "/plan_path", PlanPath)
         cls.cancel = rospy.ServiceProxy(NODE + "/cancel", CancelPath)
