@@ -5,4 +5,5 @@ from catkin_pkg.python_setup import generate_distutils_setup
 setup(**generate_distutils_setup(
     packages=find_packages("src"),
     package_dir={"": "src"},
+    package_data={"rosplan_multirobot.gui": ["static/*"]},
 ))
