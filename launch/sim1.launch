@@ -14,6 +14,7 @@
   <arg name="max_linear_speed" default="0.5"/>
   <arg name="robot2_max_linear_speed" default="$(arg max_linear_speed)"/>
   <arg name="gui" default="false"/>
+  <arg name="action_timeout_factor" default="4.0"/>
   <arg name="generated_problem_path" default="$(env ROS_HOME)/sim1_$(anon p)_problem.pddl"/>
   <arg name="world" default="$(find rosplan_multirobot)/worlds/doors.yaml"/>
   <arg name="domain" default="$(find rosplan_multirobot)/domains/doors/domain.pddl"/>
@@ -36,6 +37,9 @@
     <!-- own file: other runs in the same ROS_HOME must not overwrite our problem -->
     <arg name="generated_problem_path" value="$(arg generated_problem_path)"/>
   </include>
+  <!-- goto_waypoint's real duration is the path's, not the PDDL's 10 s: a long path must not
+       time out (mission.launch does not pass this on) -->
+  <param name="/rosplan_plan_dispatcher/action_timeout_factor" value="$(arg action_timeout_factor)"/>
   <include file="$(find rosplan_multirobot)/launch/robot.launch">
     <arg name="robot_name" value="robot1"/>
     <arg name="world" value="$(arg world)"/>

@@ -16,7 +16,8 @@ def summary(m) -> str:
              "actions: %d succeeded, %d failed, %d plan(s), %d replan(s)" % (
                  m["actions_succeeded"], m["actions_failed"], m["plans"], m["replans"]),
              "contacts: %d (robot-robot %d)" % (m["contacts"], m["robot_robot_contacts"]),
-             "minimum robot distance: %s m" % m["min_robot_distance"]]
+             "minimum robot distance: %s m between centres, gap %s m" % (
+                 m["min_robot_distance"], m.get("min_robot_gap"))]
     for r in m["actions"]:
         lines.append("  %-8s %3d %-14s dispatch %7.2f start %7s end %7s %s" % (
             r["robot"], r["action_id"], r["name"], r["dispatch"],

@@ -126,9 +126,8 @@ def compute_metrics(run, robot_radius: float = 0.18) -> dict:
     times, pairs = robot_distances(tracks)
     pair_min = {"%s-%s" % p: min(v) for p, v in pairs.items() if v}
     min_dist = min(pair_min.values()) if pair_min else None
-    if run.min_distance:
-        reported = min(d for _, d in run.min_distance)
-        min_dist = reported if min_dist is None else min(min_dist, reported)
+    # the simulator's /min_robot_distance is the gap between the robots' surfaces
+    min_gap = min(d for _, d in run.min_distance) if run.min_distance else None
     robot_set = set(robots)
     rr = [c for _, c in run.contacts if _body_robot(c.body_a, robot_set)
           and _body_robot(c.body_b, robot_set)]
@@ -146,6 +145,7 @@ def compute_metrics(run, robot_radius: float = 0.18) -> dict:
         "contacts": len(run.contacts),
         "robot_robot_contacts": len(rr),
         "min_robot_distance": None if min_dist is None else round(min_dist, 3),
+        "min_robot_gap": None if min_gap is None else round(min_gap, 3),
         "min_robot_distance_per_pair": {k: round(v, 3) for k, v in pair_min.items()},
         "path_length_executed": {n: round(path_length(t), 3) for n, t in sorted(tracks.items())},
         "path_length_planned": {n: round(v, 3) for n, v in sorted(planned.items())},

@@ -30,7 +30,8 @@ class ControllerGains:
     k_angular: float = 4.0           # 1/s, turn rate per radian of error
     min_linear: float = 0.05         # m/s, so the last centimetres do not take forever
     heading_tolerance: float = 0.08  # rad: turned enough
-    drive_heading_limit: float = 0.35  # rad: stop and turn in place beyond this error
+    drive_heading_limit: float = 0.12  # rad: stop and turn in place beyond this error (narrow
+                                     # corridors leave 7 cm a side: no arcs at corners)
     position_tolerance: float = 0.04  # m: reached a cell centre
     pass_tolerance: float = 0.12     # m before the centre: reached, when driving straight on
 

@@ -1,0 +1,114 @@
+<launch>
+  <!-- Seed simulation 2: 8 robots cross the four-corridor map, one goto_waypoint each at t=0.
+       speed_perturbation p gives the robots maximum speeds of max_linear_speed * (1 + p * k),
+       k in [-1, 1] fixed per robot (p = 0.3: +-30 %). -->
+  <arg name="dispatch_mode" default="multirobot"/>
+  <arg name="real_time_factor" default="1.0"/>
+  <arg name="duration_noise" default="0.0"/>
+  <arg name="record" default="false"/>
+  <arg name="bag" default="$(env ROS_HOME)/sim2.bag"/>
+  <arg name="autostart" default="true"/>
+  <arg name="result_file" default=""/>
+  <arg name="planner" default="lpg"/>
+  <arg name="max_linear_speed" default="0.5"/>
+  <arg name="speed_perturbation" default="0.0"/>
+  <arg name="gui" default="false"/>
+  <arg name="action_timeout_factor" default="10.0"/>
+  <arg name="world" default="$(find rosplan_multirobot)/worlds/corridors.yaml"/>
+  <arg name="domain" default="$(find rosplan_multirobot)/domains/doors/domain.pddl"/>
+  <arg name="problem" default="$(find rosplan_multirobot)/domains/doors/sim2.pddl"/>
+  <arg name="generated_problem_path" default="$(env ROS_HOME)/sim2_$(anon p)_problem.pddl"/>
+
+  <include file="$(find rosplan_multirobot)/launch/bullet_sim.launch">
+    <arg name="world" value="$(arg world)"/>
+    <arg name="robots" value="[{name: robot1, waypoint: wp1_1, heading: east}, {name: robot2, waypoint: wp1_3, heading: east}, {name: robot3, waypoint: wp1_4, heading: east}, {name: robot4, waypoint: wp1_7, heading: east}, {name: robot5, waypoint: wp9_1, heading: west}, {name: robot6, waypoint: wp9_3, heading: west}, {name: robot7, waypoint: wp9_5, heading: west}, {name: robot8, waypoint: wp9_7, heading: west}]"/>
+    <arg name="real_time_factor" value="$(arg real_time_factor)"/>
+    <arg name="gui" value="$(arg gui)"/>
+    <arg name="publish_rate" value="20"/>
+  </include>
+  <include file="$(find rosplan_multirobot)/launch/nav_multirobot.launch">
+    <arg name="world" value="$(arg world)"/>
+  </include>
+  <include file="$(find rosplan_multirobot)/launch/mission.launch">
+    <arg name="domain_path" value="$(arg domain)"/>
+    <arg name="problem_path" value="$(arg problem)"/>
+    <arg name="planner" value="$(arg planner)"/>
+    <arg name="dispatch_mode" value="$(arg dispatch_mode)"/>
+    <arg name="generated_problem_path" value="$(arg generated_problem_path)"/>
+  </include>
+  <!-- goto_waypoint's real duration is the path's, not the PDDL's 10 s: a long path must not
+       time out (mission.launch does not pass this on) -->
+  <param name="/rosplan_plan_dispatcher/action_timeout_factor" value="$(arg action_timeout_factor)"/>
+  <include file="$(find rosplan_multirobot)/launch/robot.launch">
+    <arg name="robot_name" value="robot1"/>
+    <arg name="world" value="$(arg world)"/>
+    <arg name="initial_waypoint" value="wp1_1"/>
+    <arg name="initial_yaw" value="0"/>
+    <arg name="max_linear_speed" value="$(eval max_linear_speed * (1.0 + speed_perturbation * 1))"/>
+    <arg name="block_timeout" value="60.0"/>
+  </include>
+  <include file="$(find rosplan_multirobot)/launch/robot.launch">
+    <arg name="robot_name" value="robot2"/>
+    <arg name="world" value="$(arg world)"/>
+    <arg name="initial_waypoint" value="wp1_3"/>
+    <arg name="initial_yaw" value="0"/>
+    <arg name="max_linear_speed" value="$(eval max_linear_speed * (1.0 + speed_perturbation * -1))"/>
+    <arg name="block_timeout" value="60.0"/>
+  </include>
+  <include file="$(find rosplan_multirobot)/launch/robot.launch">
+    <arg name="robot_name" value="robot3"/>
+    <arg name="world" value="$(arg world)"/>
+    <arg name="initial_waypoint" value="wp1_4"/>
+    <arg name="initial_yaw" value="0"/>
+    <arg name="max_linear_speed" value="$(eval max_linear_speed * (1.0 + speed_perturbation * 0.5))"/>
+    <arg name="block_timeout" value="60.0"/>
+  </include>
+  <include file="$(find rosplan_multirobot)/launch/robot.launch">
+    <arg name="robot_name" value="robot4"/>
+    <arg name="world" value="$(arg world)"/>
+    <arg name="initial_waypoint" value="wp1_7"/>
+    <arg name="initial_yaw" value="0"/>
+    <arg name="max_linear_speed" value="$(eval max_linear_speed * (1.0 + speed_perturbation * -0.5))"/>
+    <arg name="block_timeout" value="60.0"/>
+  </include>
+  <include file="$(find rosplan_multirobot)/launch/robot.launch">
+    <arg name="robot_name" value="robot5"/>
+    <arg name="world" value="$(arg world)"/>
+    <arg name="initial_waypoint" value="wp9_1"/>
+    <arg name="initial_yaw" value="3.14159"/>
+    <arg name="max_linear_speed" value="$(eval max_linear_speed * (1.0 + speed_perturbation * -1))"/>
+    <arg name="block_timeout" value="60.0"/>
+  </include>
+  <include file="$(find rosplan_multirobot)/launch/robot.launch">
+    <arg name="robot_name" value="robot6"/>
+    <arg name="world" value="$(arg world)"/>
+    <arg name="initial_waypoint" value="wp9_3"/>
+    <arg name="initial_yaw" value="3.14159"/>
+    <arg name="max_linear_speed" value="$(eval max_linear_speed * (1.0 + speed_perturbation * 1))"/>
+    <arg name="block_timeout" value="60.0"/>
+  </include>
+  <include file="$(find rosplan_multirobot)/launch/robot.launch">
+    <arg name="robot_name" value="robot7"/>
+    <arg name="world" value="$(arg world)"/>
+    <arg name="initial_waypoint" value="wp9_5"/>
+    <arg name="initial_yaw" value="3.14159"/>
+    <arg name="max_linear_speed" value="$(eval max_linear_speed * (1.0 + speed_perturbation * -0.25))"/>
+    <arg name="block_timeout" value="60.0"/>
+  </include>
+  <include file="$(find rosplan_multirobot)/launch/robot.launch">
+    <arg name="robot_name" value="robot8"/>
+    <arg name="world" value="$(arg world)"/>
+    <arg name="initial_waypoint" value="wp9_7"/>
+    <arg name="initial_yaw" value="3.14159"/>
+    <arg name="max_linear_speed" value="$(eval max_linear_speed * (1.0 + speed_perturbation * 0.75))"/>
+    <arg name="block_timeout" value="60.0"/>
+  </include>
+  <include if="$(arg record)" file="$(find rosplan_multirobot)/launch/record.launch">
+    <arg name="bag" value="$(arg bag)"/>
+  </include>
+  <node if="$(arg autostart)" pkg="rosplan_multirobot" type="mission_runner" name="mission_runner"
+        output="screen" required="true">
+    <param name="wait_for" value="/nav_multirobot/plan_path /robot1/goto_waypoint_interface/get_loggers /robot2/goto_waypoint_interface/get_loggers /robot3/goto_waypoint_interface/get_loggers /robot4/goto_waypoint_interface/get_loggers /robot5/goto_waypoint_interface/get_loggers /robot6/goto_waypoint_interface/get_loggers /robot7/goto_waypoint_interface/get_loggers /robot8/goto_waypoint_interface/get_loggers"/>
+    <param name="result_file" value="$(arg result_file)"/>
+  </node>
+</launch>
