@@ -286,3 +286,16 @@ def test_coarse_filter_never_rejects_a_close_pass():
             close_cases += 1
             assert not traj.far_from(t0, t1, *box, 0.5)
     assert close_cases >= 10   # the sample does exercise close passes
+
+
+def test_doors_are_passable_only_when_opened(tmp_path):
+    doors = load_world(os.path.join(ROOT, "worlds", "doors.yaml"))
+    cache = RoadmapCache(str(tmp_path))
+    closed = RoadmapNavigator(doors, cache=cache, safety_distance=SAFETY)
+    # wp5 (8, 2) -> wp8 (10, 2) goes through door b at (9, 2), closed initially
+    answer = closed.plan("robot2", (8, 2), 0, (10, 2))
+    assert not answer.success and "cannot be reached" in answer.message
+    opened = RoadmapNavigator(doors, cache=cache, safety_distance=SAFETY, open_doors=["a", "b"])
+    answer = opened.plan("robot2", (8, 2), 0, (10, 2))
+    assert answer.success, answer.message
+    assert closed.plan("robot1", (9, 2), 0, (8, 2)).message.endswith("is a wall or a closed door")

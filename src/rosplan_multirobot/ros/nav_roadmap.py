@@ -6,7 +6,7 @@ nav_multirobot itself can hold the same navigator with ~backend roadmap: it need
 navigator_from_params() and path_step_msg() from here.
 
 Parameters (private, all optional except ~world):
-  ~world, ~robots, ~sub_goal_topic (default /sub_goal_achieved), ~frame_id,
+  ~world, ~robots, ~sub_goal_topic (default /sub_goal_achieved), ~doors_passable (default true),
   ~roadmap/milestones, ~roadmap/neighbours, ~roadmap/seed, ~roadmap/robot_radius,
   ~roadmap/margin, ~roadmap/cache_dir (default build/cache/roadmap of the source tree),
   ~roadmap/speed, ~roadmap/turn_speed, ~roadmap/tick, ~roadmap/safety_distance.
@@ -39,8 +39,12 @@ def navigator_from_params(world, robots=None, prefix="~roadmap/") -> RoadmapNavi
                           tick=float(rospy.get_param(prefix + "tick", limits.tick)))
     safety = rospy.get_param(prefix + "safety_distance", None)
     cache = RoadmapCache(rospy.get_param(prefix + "cache_dir", default_cache_dir()))
+    # as nav_multirobot's grid: doors passable by default (the task planner only sends a robot
+    # through an open door); with ~doors_passable false, doors keep their initial states
+    passable = bool(rospy.get_param("~doors_passable", True))
     return RoadmapNavigator(world, params, motion, None if safety is None else float(safety),
-                            cache=cache, robots=robots)
+                            cache=cache, robots=robots,
+                            open_doors=list(world.doors) if passable else None)
 
 
 def path_step_msg(step) -> PathStep:

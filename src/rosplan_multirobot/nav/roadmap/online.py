@@ -76,14 +76,19 @@ class RoadmapNavigator:
     def __init__(self, world, params: RoadmapParams = RoadmapParams(),
                  limits: MotionLimits = MotionLimits(), safety_distance: Optional[float] = None,
                  cache: Optional[RoadmapCache] = None, roadmap: Optional[Roadmap] = None,
-                 heading_bins: int = 1, robots: Optional[List[str]] = None):
+                 heading_bins: int = 1, robots: Optional[List[str]] = None,
+                 open_doors: Optional[List[str]] = None):
+        """open_doors: doors the roadmap may pass (None = the doors' initial states)."""
         self.world = world
         self.robots = set(robots or [])
+        self.open_doors = None if open_doors is None else list(open_doors)
+        self._blocked = world.blocked(self.open_doors)
         self.params = params
         # Two discs plus a margin each side for tracking error.
         self.safety_distance = (2 * params.robot_radius + 0.1 if safety_distance is None
                                 else safety_distance)
-        self.roadmap = roadmap if roadmap is not None else (cache or RoadmapCache()).get(world, params)
+        self.roadmap = (roadmap if roadmap is not None else
+                        (cache or RoadmapCache()).get(world, params, self.open_doors))
         self.planner = RoadmapPlanner(self.roadmap, limits, heading_bins=heading_bins)
         self.tick = limits.tick
         self.table = TrajectoryTable(self.safety_distance)
@@ -113,7 +118,7 @@ class RoadmapNavigator:
                 if not w.in_bounds(cell):
                     return fail("%s cell %s is off the %dx%d map"
                                 % (what, list(cell), w.width, w.height))
-                if cell in w.blocked():
+                if cell in self._blocked:
                     return fail("%s cell %s is a wall or a closed door" % (what, list(cell)))
             start = w.cell_center(start_cell)
             goal = w.cell_center(goal_cell)
