@@ -8,6 +8,8 @@
   <arg name="dispatch_mode" default="multirobot"/>
   <arg name="apply_effects" default="false"/>
   <arg name="max_replans" default="3"/>
+  <arg name="data_path" default="$(env ROS_HOME)/rosplan_data"/>
+  <arg name="action_timeout_factor" default="2.0"/>
   <include file="$(find rosplan_multirobot)/launch/knowledge_base.launch">
     <arg name="domain_path" value="$(arg domain_path)"/>
     <arg name="problem_path" value="$(arg problem_path)"/>
@@ -17,13 +19,16 @@
     <arg name="domain_path" value="$(arg domain_path)"/>
     <arg name="problem_path" value="$(arg generated_problem_path)"/>
     <arg name="planner" value="$(arg planner)"/>
+    <arg name="data_path" value="$(arg data_path)"/>
   </include>
   <include file="$(find rosplan_multirobot)/launch/dispatch.launch">
     <arg name="domain_path" value="$(arg domain_path)"/>
     <arg name="dispatch_mode" value="$(arg dispatch_mode)"/>
     <arg name="apply_effects" value="$(arg apply_effects)"/>
+    <arg name="action_timeout_factor" value="$(arg action_timeout_factor)"/>
   </include>
   <node pkg="rosplan_multirobot" type="rosplan_mission" name="rosplan_mission" output="screen">
     <param name="max_replans" value="$(arg max_replans)"/>
+    <param name="plan_path" value="$(arg data_path)/plan.pddl"/>
   </node>
 </launch>

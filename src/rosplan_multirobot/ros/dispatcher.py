@@ -142,6 +142,8 @@ class DispatcherNode:
         self.late_tolerance = float(rospy.get_param("~late_tolerance", 1.0))
         self.apply_effects = bool(rospy.get_param("~apply_effects", False))
         self.rate = float(rospy.get_param("~rate", 20.0))
+        self.new_plan_wait = float(rospy.get_param("~new_plan_wait", 2.0))
+        self.last_dispatched_plan_id = None
         self.domain = None
         if self.domain_path:
             try:
@@ -282,7 +284,21 @@ class DispatcherNode:
                     self.core.cancel()
             return DispatchServiceResponse(False, False)
 
+    def wait_for_new_plan(self):
+        """dispatch_plan usually follows parse_plan at once, and the new CompletePlan may still
+        be on its way: give it ~new_plan_wait seconds before dispatching the one already run."""
+        deadline = rospy.get_time() + self.new_plan_wait
+        while not rospy.is_shutdown() and rospy.get_time() < deadline:
+            with self.lock:
+                plan_id = self.plan.plan[0].plan_id if self.plan is not None and self.plan.plan else None
+            if plan_id is None or plan_id != self.last_dispatched_plan_id:
+                return
+            rospy.sleep(0.02)
+        rospy.loginfo("dispatch_plan: no plan newer than plan %s arrived: dispatching it again",
+                      self.last_dispatched_plan_id)
+
     def _dispatch_plan(self):
+        self.wait_for_new_plan()
         with self.lock:
             if self.core is not None and not self.core.finished:
                 rospy.logwarn("dispatch_plan: a plan is already being dispatched")
@@ -293,6 +309,7 @@ class DispatcherNode:
                 self.last_failure = why
                 return DispatchServiceResponse(False, False)
             self.core = core
+            self.last_dispatched_plan_id = core.plan_id
             try:
                 core.start()
             except rospy.ServiceException as e:

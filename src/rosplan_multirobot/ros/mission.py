@@ -1,7 +1,9 @@
 """ROS glue of the mission loop (dispatch/mission_loop.py): node `rosplan_mission`.
 
 Service ~run_mission (RunMission) chains the upstream services; every attempt is published on the
-latched topic ~status (MissionStatus).
+latched topic ~status (MissionStatus). Params: ~max_replans, ~plan_path (the planner's plan file,
+given to parse_plan), the services' names (~problem_service, ~planning_service, ~parsing_service,
+~dispatcher).
 """
 import threading
 
@@ -38,7 +40,11 @@ class MissionNode:
                                 lambda r: (r.problem_generated, "" if r.problem_generated else "no problem"))
         self.plan = calling(planner, PlanningService, lambda: PlanningService._request_class(),
                             lambda r: (r.plan_found, "" if r.plan_found else "no plan found"))
-        self.parse = calling(parser, ParsingService, lambda: ParsingService._request_class(),
+        # The plan file the planner writes (<data_path>/plan.pddl): parsing it, rather than the
+        # last planner_output the parser happened to receive, cannot pick up the previous plan
+        # when parse_plan is called right after planning_server returns. "" = upstream's way.
+        plan_path = rospy.get_param("~plan_path", "")
+        self.parse = calling(parser, ParsingService, lambda: ParsingService._request_class(plan_path),
                              lambda r: (r.plan_parsed, "" if r.plan_parsed else "plan not parsed"))
         self.dispatch_proxy = rospy.ServiceProxy(dispatcher + "/dispatch_plan", DispatchService)
         self.cancel_proxy = rospy.ServiceProxy(dispatcher + "/cancel_dispatch", Empty)
