@@ -248,6 +248,12 @@ def build_roadmap(world, params: RoadmapParams = RoadmapParams(),
         for j in data.getEdges(i):
             if i != j:
                 edges.add((min(i, j), max(i, j)))
+    # Break the Python <-> C++ reference cycle (OMPL holds the allocator, which holds the
+    # sampler, which holds OMPL's space information) so everything is freed now, not leaked.
+    data.clear()
+    prm.clear()
+    si.clearValidStateSamplerAllocator()
+    samplers.clear()
     # Our exact segment test has the last word over OMPL's sampled motion check.
     edges = sorted(e for e in edges if free.segment_free(points[e[0]], points[e[1]]))
 
