@@ -24,7 +24,7 @@ import numpy as np
 
 from .geometry import FreeSpace, Point
 
-CACHE_FORMAT = 1
+CACHE_FORMAT = 1   # bump when sampling or linking changes: old cache files then miss
 
 
 @dataclass(frozen=True)
