@@ -60,6 +60,21 @@ class GraphCache:
         return precedences_from_plan_graph(build_plan_graph(domain, problem, steps))
 
 
+class GroundingCache:
+    """Ground actions depend on the operator and the objects only, never on the state, and every
+    run (replans included) grounds the same steps: build each once for all 200 x 6 runs."""
+
+    def __init__(self):
+        self.actions = {}
+
+    def __call__(self, domain, problem, name, args):
+        key = (id(domain), name, tuple(args))
+        action = self.actions.get(key)
+        if action is None:
+            action = self.actions[key] = ground_action(domain, problem, name, args)
+        return action
+
+
 def noise_factors(seed, n):
     rng = random.Random(seed)
     return [rng.uniform(0.5, 1.5) for _ in range(n)]
@@ -95,6 +110,7 @@ def bench(runs, late_tolerance, timeout_factor, max_replans, replan_time):
         domain, problem, steps = load(domain_file, problem_file, plan_file)
         graph = build_plan_graph(domain, problem, steps)
         cache = GraphCache(problem, steps)
+        grounding = GroundingCache()
         for noise in ("exact", "uniform[0.5,1.5]"):
             n = 1 if noise == "exact" else runs
             factor_sets = [[1.0] * len(steps)] if noise == "exact" else [
@@ -103,7 +119,7 @@ def bench(runs, late_tolerance, timeout_factor, max_replans, replan_time):
                       for fs in factor_sets]
             for mode in MODE_ORDER:
                 t0 = time.perf_counter()
-                outs = [DispatchSimulation(domain, problem, steps, mode, ground_action, factors=fs,
+                outs = [DispatchSimulation(domain, problem, steps, mode, grounding, factors=fs,
                                            precedences_for=cache, late_tolerance=late_tolerance,
                                            action_timeout_factor=timeout_factor,
                                            max_replans=max_replans, replan_time=replan_time,
