@@ -1,0 +1,36 @@
+"""The graph mode's precedences as the ROS dispatcher gets them: from an EsterelPlan message."""
+import pytest
+
+pytest.importorskip("rosplan_multirobot.msg", reason="generated messages need `make build`")
+
+from dispatch_helpers import load_seed  # noqa: E402
+from rosplan_multirobot.dispatch.graph_order import precedences_from_plan_graph  # noqa: E402
+from rosplan_multirobot.planning.graph import build_plan_graph  # noqa: E402
+from rosplan_multirobot.ros.plan_conversion import esterel_plan, graph_from_esterel  # noqa: E402
+
+
+def as_tuples(precedences):
+    return sorted((p.source, p.source_event, p.sink, p.kind) for p in precedences)
+
+
+@pytest.mark.parametrize("seed", ["sim1", "blocks", "rover_quality"])
+def test_precedences_survive_the_message_round_trip(seed):
+    domain, problem, steps = load_seed(seed)
+    graph = build_plan_graph(domain, problem, steps)
+    back = graph_from_esterel(domain, esterel_plan(domain, graph, plan_id=4))
+    assert as_tuples(precedences_from_plan_graph(back)) == as_tuples(precedences_from_plan_graph(graph))
+
+
+def test_sim1_interference_from_a_message_with_other_node_ids():
+    # A sender numbering nodes its own way (here: ids + 100): the ids are looked up, not assumed.
+    domain, problem, steps = load_seed("sim1")
+    message = esterel_plan(domain, build_plan_graph(domain, problem, steps))
+    for node in message.nodes:
+        node.node_id += 100
+    for edge in message.edges:
+        edge.source_ids = [i + 100 for i in edge.source_ids]
+        edge.sink_ids = [i + 100 for i in edge.sink_ids]
+    got = as_tuples(precedences_from_plan_graph(graph_from_esterel(domain, message)))
+    assert (4, "end", 5, "interference") in got      # close_door waits for the crossing's end
+    assert (0, "end", 2, "condition") in got          # open_door after robot1 reached wp3
+    assert all(sink != 0 and sink != 1 for _, _, sink, _ in got)   # the first gotos wait for nothing
