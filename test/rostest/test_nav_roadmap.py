@@ -13,7 +13,7 @@ from rosplan_multirobot.nav.roadmap import TimedPose, Trajectory, check_trajecto
 from rosplan_multirobot.srv import CancelPath, GetReservations, PlanPath
 from rosplan_multirobot.world import load_world
 
-NODE = "/nav_multirobot_roadmap"   # or the node given by ~node (nav_multirobot, ~backend roadmap)
+NODE = "/nav_multirobot"   # nav_multirobot with ~backend roadmap (or the node given by ~node)
 SAFETY = 0.46
 TICK = 0.2
 SIM2 = [("robot3", (1, 4), (9, 4)), ("robot4", (1, 7), (9, 2)), ("robot1", (1, 1), (9, 8)),

@@ -33,7 +33,17 @@ class NavMultirobotNode:
         model = rospy.get_param("~motion_model", "heading")
         robots = rospy.get_param("~robots", []) or []
         self.lock = threading.Lock()
-        self.planner = OnlinePlanner(self._grid(), motion_model=model, robots=robots)
+        # ~backend: grid (cells, one step per move) or roadmap (OMPL roadmap, timed poses;
+        # its parameters under ~roadmap/, see rosplan_multirobot.ros.nav_roadmap)
+        self.backend = rospy.get_param("~backend", "grid")
+        if self.backend == "roadmap":
+            from rosplan_multirobot.ros.nav_roadmap import navigator_from_params
+            self.planner = navigator_from_params(self.world, robots)
+            model = "roadmap"
+        elif self.backend == "grid":
+            self.planner = OnlinePlanner(self._grid(), motion_model=model, robots=robots)
+        else:
+            raise ValueError("~backend %r: expected grid or roadmap" % self.backend)
         self.markers = rospy.Publisher("~reserved_paths", MarkerArray, queue_size=1, latch=True)
         self.services = [
             rospy.Service("~plan_path", PlanPath, self.on_plan_path),
@@ -65,7 +75,11 @@ class NavMultirobotNode:
                 rospy.logwarn("nav_multirobot: %s", out.message)
                 return PlanPathResponse(False, out.message, [], -1)
             rospy.loginfo("nav_multirobot: %s", out.message)
-            steps = [self._path_step(s, out.steps[0].step) for s in out.steps]
+            if self.backend == "roadmap":
+                from rosplan_multirobot.ros.nav_roadmap import path_step_msg
+                steps = [path_step_msg(s) for s in out.steps]
+            else:
+                steps = [self._path_step(s, out.steps[0].step) for s in out.steps]
             self._publish_markers()
             return PlanPathResponse(True, out.message, steps, out.arrival_step)
 
@@ -102,6 +116,11 @@ class NavMultirobotNode:
             if req.door not in self.world.doors:
                 msg = "unknown door '%s' (known: %s)" % (req.door, ", ".join(sorted(self.world.doors)))
                 rospy.logwarn("nav_multirobot: set_door: %s", msg)
+                return SetDoorResponse(False, msg)
+            if self.backend == "roadmap":
+                msg = ("set_door is not supported by the roadmap backend (its roadmap is built "
+                       "for the doors' initial states)")
+                rospy.logwarn("nav_multirobot: %s", msg)
                 return SetDoorResponse(False, msg)
             (self.open_doors.add if req.open else self.open_doors.discard)(req.door)
             self.planner.set_grid(self._grid())
