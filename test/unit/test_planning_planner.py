@@ -162,3 +162,29 @@ def test_kairos_plans_sim1_in_popf_format(sim1, tmp_path):
     assert result.ok, result.reason
     assert result.output.lstrip().startswith(";;;; Solution Found")
     assert {step.name for step in result.steps} == {"goto_waypoint", "open_door", "close_door"}
+
+
+def test_a_planner_that_gives_no_plan_gets_one_try_with_the_fallback(sim1, tmp_path):
+    domain, problem = sim1
+    empty = fake_planner(tmp_path, "print('Plan computed:')")
+    result = plan_problem(domain, problem, DOORS, SIM1, empty, 10, str(tmp_path),
+                          fallback_command="lpg_first")
+    assert result.ok, result.reason
+    assert result.run.argv[0].endswith("lpg")
+
+
+def test_the_fallback_is_not_tried_after_a_timeout(sim1, tmp_path):
+    domain, problem = sim1
+    slow = fake_planner(tmp_path, "import time; time.sleep(30)")
+    result = plan_problem(domain, problem, DOORS, SIM1, slow, 0.5, str(tmp_path),
+                          fallback_command="lpg_first")
+    assert not result.ok and "timed out" in result.reason
+
+
+def test_a_failed_fallback_reports_both_reasons(sim1, tmp_path):
+    domain, problem = sim1
+    empty = fake_planner(tmp_path, "print('no solution')")
+    result = plan_problem(domain, problem, DOORS, SIM1, empty, 10, str(tmp_path),
+                          fallback_command=empty + " --again")
+    assert not result.ok
+    assert result.reason.count("no plan found") == 2 and "fallback" in result.reason

@@ -37,8 +37,27 @@ class PlanningResult:
 
 def plan_problem(domain, problem, domain_path: str, problem_path: str, command: str,
                  timeout: float, data_path: str, plan_format: str = "auto",
-                 epsilon: Optional[float] = None, clock: Callable[[], float] = time.monotonic) -> PlanningResult:
-    """Run the planner on the two files; ``domain``/``problem`` are their parsed forms."""
+                 epsilon: Optional[float] = None, clock: Callable[[], float] = time.monotonic,
+                 fallback_command: str = "") -> PlanningResult:
+    """Run the planner on the two files; ``domain``/``problem`` are their parsed forms.
+
+    ``fallback_command`` gets one more try when the planner ran to its end but gave no valid
+    plan (LPG -quality now and then prints an empty plan for a solvable problem); it is not
+    tried after a timeout, a missing planner or a bad template."""
+    result = _plan_once(domain, problem, domain_path, problem_path, command, timeout, data_path,
+                        plan_format, epsilon, clock)
+    if (result.ok or not fallback_command or result.run is None or result.run.failure
+            or resolve_template(fallback_command) == resolve_template(command)):
+        return result
+    retry = _plan_once(domain, problem, domain_path, problem_path, fallback_command, timeout,
+                       data_path, plan_format, epsilon, clock)
+    if not retry.ok:
+        retry.reason = f"{result.reason}; fallback '{fallback_command}': {retry.reason}"
+    return retry
+
+
+def _plan_once(domain, problem, domain_path, problem_path, command, timeout, data_path,
+               plan_format, epsilon, clock) -> PlanningResult:
     # the planner runs inside data_path, so relative paths must not reach it
     domain_path, problem_path = os.path.abspath(domain_path), os.path.abspath(problem_path)
     data_path = os.path.abspath(data_path or ".")

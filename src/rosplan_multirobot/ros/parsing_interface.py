@@ -1,6 +1,8 @@
 """rosplan_parsing_interface: turns planner output into a CompletePlan and an EsterelPlan.
 
-Service ~parse_plan (ParsingService): plan_path empty -> the last text seen on ~planner_topic.
+Service ~parse_plan (ParsingService): plan_path empty -> the last text seen on ~planner_topic;
+if nothing new arrived since the previous parse it waits up to ~fresh_output_wait seconds for it,
+because planning_server returns before its latched output reaches this node.
 Publishes (latched) ~complete_plan, ~plan_graph and ~plan_graph_dot. The actions are grounded in
 ~domain_path and ~problem_path (or the last ~problem_topic text when ~use_problem_topic is set),
 read again at every request because replanning regenerates the problem.
@@ -31,6 +33,10 @@ class ParsingInterface:
             rospy.logwarn("~plan_format %r unknown (expected %s); using auto", self.plan_format, FORMATS)
             self.plan_format = "auto"
         self.last_output = ""
+        self.output_seq = 0        # planner outputs received
+        self.parsed_seq = 0        # the output the previous parse used
+        self.fresh_output_wait = float(rospy.get_param("~fresh_output_wait", 2.0))
+        self.output_arrived = threading.Condition()
         self.last_problem_text = ""
         self.plan_id = 0
         self.lock = threading.Lock()
@@ -42,7 +48,10 @@ class ParsingInterface:
         self.service = rospy.Service("~parse_plan", ParsingService, self.parse)
 
     def _on_output(self, message):
-        self.last_output = message.data
+        with self.output_arrived:
+            self.last_output = message.data
+            self.output_seq += 1
+            self.output_arrived.notify_all()
 
     def _on_problem(self, message):
         self.last_problem_text = message.data
@@ -79,11 +88,18 @@ class ParsingInterface:
 
     def _plan_text(self, plan_path: str):
         if not plan_path:
-            if not self.last_output:
-                rospy.logerr("plan not parsed: no plan_path and no planner output received yet on %s",
-                             rospy.get_param("~planner_topic", PLANNER_TOPIC))
-                return None
-            return self.last_output
+            with self.output_arrived:
+                if self.output_seq == self.parsed_seq:
+                    self.output_arrived.wait_for(lambda: self.output_seq != self.parsed_seq,
+                                                 timeout=self.fresh_output_wait)
+                if not self.last_output:
+                    rospy.logerr("plan not parsed: no plan_path and no planner output received yet on %s",
+                                 rospy.get_param("~planner_topic", PLANNER_TOPIC))
+                    return None
+                if self.output_seq == self.parsed_seq:
+                    rospy.logwarn("parse_plan: no planner output since the last parse; parsing the same plan again")
+                self.parsed_seq = self.output_seq
+                return self.last_output
         try:
             with open(plan_path, encoding="utf-8", errors="replace") as stream:
                 return stream.read()

@@ -26,6 +26,8 @@ class PlannerInterface:
         self.data_path = rospy.get_param("~data_path", os.path.join(rospkg.get_ros_home(), "rosplan_data"))
         self.planner_command = rospy.get_param("~planner_command", DEFAULT_COMMAND)
         self.timeout = float(rospy.get_param("~planner_timeout", 20.0))
+        # '' disables the second try; the default retries LPG -quality with LPG's first plan
+        self.fallback_command = rospy.get_param("~fallback_planner_command", "lpg_first")
         self.plan_format = rospy.get_param("~plan_format", "auto")
         if self.plan_format not in FORMATS:
             rospy.logwarn("~plan_format %r unknown (expected %s); using auto", self.plan_format, FORMATS)
@@ -74,7 +76,7 @@ class PlannerInterface:
             rospy.logerr("planning refused: %s", error)
             return False
         result = plan_problem(domain, problem, domain_path, problem_path, command, self.timeout,
-                              data_path, self.plan_format)
+                              data_path, self.plan_format, fallback_command=self.fallback_command)
         if not result.ok:
             rospy.logerr("no plan for %s: %s", problem_path, result.reason)
             return False
