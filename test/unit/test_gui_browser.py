@@ -23,7 +23,10 @@ from rosplan_multirobot.pddl import load_domain, load_problem
 from rosplan_multirobot.scenario.progress import ACTION_ENABLED, ACTION_SUCCEEDED, MissionProgress
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-IMAGES = os.path.join(ROOT, "docs", "images")
+# screenshots go to build/ so a test run leaves the tree clean; RMR_UPDATE_SCREENSHOTS=1 refreshes
+# the README's copies in docs/images
+IMAGES = os.path.join(ROOT, "docs", "images") if os.environ.get("RMR_UPDATE_SCREENSHOTS") \
+    else os.path.join(ROOT, "build", "screenshots")
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 
 pytestmark = pytest.mark.skipif(
@@ -269,8 +272,10 @@ def test_sim1_built_by_clicks_generates_the_seed_files_and_shows_the_live_view(b
     assert mine.objects == seed.objects
     assert mine.init == seed.init
     assert sorted(g.to_pddl() for g in mine.goal.parts) == ["(close b)", "(robot_at robot2 wp10)"]
-    groups = ET.parse(str(out / "sim1" / "mission.launch")).getroot().findall("group")
-    assert [g.get("ns") for g in groups] == ["robot1", "robot2"]
+    robot_includes = [inc for inc in ET.parse(str(out / "sim1" / "mission.launch")).getroot().findall("include")
+                      if inc.get("file").endswith("/robot.launch")]   # robot.launch opens <group ns>
+    assert [{a.get("name"): a.get("value") for a in inc.findall("arg")}["robot_name"]
+            for inc in robot_includes] == ["robot1", "robot2"]
     assert "problem.pddl" in tools.js("document.getElementById('file').textContent") or \
         "(define (problem sim1)" in tools.js("document.getElementById('file').textContent")
 
