@@ -5,7 +5,11 @@ robots need more room, so they drive in a 20 m x 20 m open world built in code. 
 a new cmd_vel every 0.1 s of sim time (as a 10 Hz controller would): full speed ahead with a
 slowly varying turn, so robots sweep the map, meet walls and each other.
 
-    python bench/sim.py --out build/bench/sim.json [--seconds 20]
+    python bench/sim.py --out build/bench/sim.json [--seconds 20] [--node-seconds 6 | --no-node]
+
+With ROS available (make bench-sim sources tools/env.sh) it also measures the bullet_sim node at
+real_time_factor 0 on a private master: the same robots, driving on one constant cmd_vel, while
+this process subscribes to every odom topic and /tf as the robots' own nodes would.
 """
 from __future__ import annotations
 
@@ -43,7 +47,7 @@ def run_case(name, world, robots, seconds, config):
     steps_per_command = max(1, int(round(0.1 / config.physics_step)))
     phases = np.arange(len(robots)) * 0.7
     steps = int(round(seconds / config.physics_step))
-    start = time.perf_counter()
+    start, cpu_start = time.perf_counter(), time.process_time()
     for k in range(0, steps, steps_per_command):
         t = sim.time
         turns = 1.2 * np.sin(0.4 * t + phases)
@@ -51,13 +55,114 @@ def run_case(name, world, robots, seconds, config):
             sim.set_command(robot, 0.5, turns[i])
         sim.step(steps_per_command)
     wall = time.perf_counter() - start
+    cpu = time.process_time() - cpu_start
     summary = sim.contacts.summary()
     sim.close()
     return {"case": name, "robots": len(robots), "world": world.name,
             "sim_seconds": round(steps * config.physics_step, 3), "wall_seconds": round(wall, 3),
             "real_time_factor": round(steps * config.physics_step / wall, 1),
+            # CPU seconds are less sensitive than wall seconds to other load on a shared machine
+            "cpu_real_time_factor": round(steps * config.physics_step / max(cpu, 1e-9), 1),
             "step_us": round(wall / steps * 1e6, 1), "contacts": summary["contacts"],
             "min_robot_distance": summary["min_robot_distance"]}
+
+
+def free_port():
+    import socket
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
+
+
+class NodeBench:
+    """A private rosmaster and one bullet_sim process per case; sim time read from /clock."""
+
+    def __init__(self, work_dir):
+        import subprocess
+        self.subprocess = subprocess
+        self.work_dir = work_dir
+        self.port = free_port()
+        os.environ["ROS_MASTER_URI"] = "http://127.0.0.1:%d/" % self.port
+        self.master = subprocess.Popen(["rosmaster", "--core", "-p", str(self.port)],
+                                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        import rosgraph
+        for _ in range(100):
+            if rosgraph.is_master_online():
+                break
+            time.sleep(0.1)
+        import rospy
+        self.rospy = rospy
+        rospy.init_node("bench_sim", anonymous=True, disable_signals=True)
+
+    def run(self, name, world, robots, seconds):
+        import yaml
+        from geometry_msgs.msg import Twist
+        from nav_msgs.msg import Odometry
+        from rosgraph_msgs.msg import Clock
+        from tf2_msgs.msg import TFMessage
+        from rosplan_multirobot.world import save_world
+        rospy = self.rospy
+        world_file = os.path.join(self.work_dir, "bench_world_%s.yaml" % world.name)
+        save_world(world, world_file)
+        robot_yaml = yaml.safe_dump([{"name": r.name, "x": r.x, "y": r.y, "yaw": r.yaw}
+                                     for r in robots], default_flow_style=True, width=1 << 20).strip()
+        node = self.subprocess.Popen(
+            ["rosrun", "rosplan_multirobot", "bullet_sim", "__name:=bullet_sim",
+             "_world:=" + world_file, "_robots:=" + robot_yaml, "_real_time_factor:=0"],
+            stdout=self.subprocess.DEVNULL, stderr=self.subprocess.DEVNULL)
+        clock = []
+        counts = {"odom": 0}
+        driving = set()
+
+        def on_odom(msg):
+            counts["odom"] += 1
+            if msg.twist.twist.linear.x > 0.4:
+                driving.add(msg.child_frame_id)
+        subs = [rospy.Subscriber("/clock", Clock, lambda m: clock.append(
+            (time.perf_counter(), m.clock.to_sec())))]
+        subs += [rospy.Subscriber("/%s/odom" % r.name, Odometry, on_odom) for r in robots]
+        subs.append(rospy.Subscriber("/tf", TFMessage, lambda _: None))
+        pubs = [rospy.Publisher("/%s/cmd_vel" % r.name, Twist, queue_size=1) for r in robots]
+        deadline = time.perf_counter() + 30
+        while not clock and time.perf_counter() < deadline:
+            time.sleep(0.05)
+        for k, pub in enumerate(pubs):      # one command each, repeated until connected
+            msg = Twist()
+            msg.linear.x, msg.angular.z = 0.5, 0.3 + 0.05 * k
+            for _ in range(40):
+                if pub.get_num_connections():
+                    break
+                time.sleep(0.05)
+            for _ in range(3):      # the first message after connecting can be lost
+                pub.publish(msg)
+                time.sleep(0.02)
+        time.sleep(1.0)
+        start = len(clock)
+        counts["odom"] = 0
+        time.sleep(seconds)
+        end = len(clock)
+        node.send_signal(2)
+        try:
+            node.wait(timeout=20)
+        except self.subprocess.TimeoutExpired:
+            node.kill()
+        for sub in subs:
+            sub.unregister()
+        for pub in pubs:
+            pub.unregister()
+        if end - start < 2:
+            return {"case": name, "robots": len(robots), "real_time_factor": None}
+        (w0, s0), (w1, s1) = clock[start], clock[end - 1]
+        return {"case": name, "robots": len(robots), "sim_seconds": round(s1 - s0, 3),
+                "wall_seconds": round(w1 - w0, 3),
+                "real_time_factor": round((s1 - s0) / (w1 - w0), 1),
+                "odom_msgs_per_wall_s": round(counts["odom"] / seconds),
+                "robots_driving": len(driving)}
+
+    def close(self):
+        self.rospy.signal_shutdown("bench done")
+        self.master.terminate()
+        self.master.wait(timeout=10)
 
 
 def main(argv=None):
@@ -65,6 +170,9 @@ def main(argv=None):
     parser.add_argument("--out", default=os.path.join(ROOT, "build", "bench", "sim.json"))
     parser.add_argument("--seconds", type=float, default=20.0, help="sim seconds per case")
     parser.add_argument("--physics-step", type=float, default=0.01)
+    parser.add_argument("--node-seconds", type=float, default=6.0,
+                        help="wall seconds per case for the node measurement")
+    parser.add_argument("--no-node", action="store_true", help="measure the core only")
     args = parser.parse_args(argv)
     config = SimConfig(physics_step=args.physics_step)
     corridors = load_world(os.path.join(ROOT, "worlds", "corridors.yaml"))
@@ -81,13 +189,32 @@ def main(argv=None):
         results.append(r)
 
     os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
+    node_results = []
+    if not args.no_node:
+        try:
+            import rospy  # noqa: F401
+        except ImportError:
+            print("rospy not importable: skipping the node measurement (source tools/env.sh)")
+        else:
+            bench = NodeBench(os.path.dirname(os.path.abspath(args.out)))
+            try:
+                for name, world, robots in cases:
+                    node_results.append(bench.run(name, world, robots, args.node_seconds))
+            finally:
+                bench.close()
+    for r in results:
+        node = next((n for n in node_results if n["robots"] == r["robots"]), None)
+        r["node_real_time_factor"] = node and node["real_time_factor"]
     report = {"benchmark": "sim", "physics_step": args.physics_step,
-              "command_rate_hz": 10, "results": results}
+              "command_rate_hz": 10, "results": results, "node": node_results}
     with open(args.out, "w") as f:
         json.dump(report, f, indent=2)
-    header = ["case", "robots", "sim s", "wall s", "RTF", "target", "us/step", "contacts"]
+    header = ["case", "robots", "sim s", "wall s", "core RTF", "core RTF (cpu)", "target",
+              "us/step", "contacts", "node RTF"]
     rows = [[r["case"], r["robots"], r["sim_seconds"], r["wall_seconds"], r["real_time_factor"],
-             "-" if r["target"] is None else ">= %g" % r["target"], r["step_us"], r["contacts"]]
+             r["cpu_real_time_factor"],
+             "-" if r["target"] is None else ">= %g" % r["target"], r["step_us"], r["contacts"],
+             "-" if r["node_real_time_factor"] is None else r["node_real_time_factor"]]
             for r in results]
     widths = [max(len(str(x)) for x in col) for col in zip(header, *rows)]
     print("Bullet simulator core, headless, physics step %g s" % args.physics_step)

@@ -260,3 +260,27 @@ def open_world(width: int, height: int, resolution: float = 0.5, name: str = "op
                       if x in (0, width - 1) or y in (0, height - 1))
     return World(name=name, resolution=float(resolution), origin=(0.0, 0.0), width=width,
                  height=height, walls=walls, waypoints=dict(waypoints or {}))
+
+
+def world_to_data(world: World) -> dict:
+    """The YAML mapping of a world (parse_world(world_to_data(w)) rebuilds w)."""
+    door_cells = {c for d in world.doors.values() for c in d.cells}
+    rows = []
+    for y in range(world.height - 1, -1, -1):
+        rows.append("".join(WALL if (x, y) in world.walls else DOOR if (x, y) in door_cells
+                            else FREE for x in range(world.width)))
+    return {
+        "name": world.name, "resolution": world.resolution, "origin": list(world.origin),
+        "grid": rows,
+        "waypoints": {n: list(c) for n, c in sorted(world.waypoints.items(),
+                                                    key=lambda kv: _natural_key(kv[0]))},
+        "doors": {d.name: {"cells": [list(c) for c in d.cells], "between": list(d.between),
+                           "operated_from": list(d.operated_from),
+                           "initially": "open" if d.initially_open else "closed"}
+                  for d in world.doors.values()},
+    }
+
+
+def save_world(world: World, path: str) -> None:
+    with open(path, "w") as f:
+        yaml.safe_dump(world_to_data(world), f, sort_keys=False, default_flow_style=None)

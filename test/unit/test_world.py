@@ -127,3 +127,23 @@ def test_unreadable_and_invalid_yaml(tmp_path):
 def test_parse_world_rejects_non_mapping():
     with pytest.raises(WorldError, match="^<memory>: expected a mapping"):
         parse_world(["not", "a", "mapping"])
+
+
+def test_save_and_load_round_trip(tmp_path):
+    from rosplan_multirobot.world import open_world, save_world
+    for world in (load_world(world_path("doors.yaml")), open_world(6, 4, waypoints={"w": (2, 2)})):
+        path = str(tmp_path / ("%s.yaml" % world.name))
+        save_world(world, path)
+        again = load_world(path)
+        assert (again.name, again.width, again.height, again.walls, again.waypoints,
+                again.doors) == (world.name, world.width, world.height, world.walls,
+                                 world.waypoints, world.doors)
+
+
+def test_open_world_is_walled_all_round():
+    from rosplan_multirobot.world import open_world
+    w = open_world(5, 4)
+    assert len(w.walls) == 2 * 5 + 2 * 2
+    assert w.is_free((1, 1)) and w.is_free((3, 2)) and not w.is_free((4, 2))
+    with pytest.raises(WorldError, match="at least 3x3 cells, got 2x9"):
+        open_world(2, 9)

@@ -12,6 +12,7 @@ Closing a door onto a robot is refused (success=false, "robot2 is in door b").
 from __future__ import annotations
 
 import math
+import queue
 import threading
 import time
 
@@ -22,6 +23,7 @@ from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64, String
 from std_srvs.srv import Trigger, TriggerResponse
+from tf2_msgs.msg import TFMessage
 
 from rosplan_multirobot.msg import ContactEvent
 from rosplan_multirobot.sim import DriveLimits, SimConfig, Simulator, SpawnError, parse_robots
@@ -59,24 +61,35 @@ class BulletSimNode:
             raise ValueError("~real_time_factor must be >= 0 and the rates > 0")
 
         self.sim = Simulator(self.world, specs, config, gui=bool(rospy.get_param("~gui", False)))
-        self.lock = threading.Lock()
+        # Only the main loop touches the simulator. Callbacks leave their requests here; a lock
+        # around the stepping instead would starve them at real_time_factor 0 (Python locks are
+        # not fair and the loop re-takes it at once).
+        self._commands = {}
+        self._commands_lock = threading.Lock()
+        self._door_requests = queue.Queue()
         dt = config.physics_step
         self.steps_per_publish = max(1, int(round(1.0 / (publish_rate * dt))))
         self.steps_per_distance = max(1, int(round(1.0 / (distance_rate * dt))))
         self.prefixes = {s.name: prefix_format.format(name=s.name) for s in specs}
 
-        self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=10)
-        self.odom_pubs = {n: rospy.Publisher("/%s/odom" % n, Odometry, queue_size=10)
+        # The per-cycle topics publish synchronously (queue_size=None): rospy's queued publishers
+        # hand every message to a writer thread, and that GIL ping-pong cost a third of the
+        # node's speed. A subscriber that cannot keep up slows the simulation instead of losing
+        # messages, which is the right trade for a paced simulator.
+        self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=None)
+        self.odom_pubs = {n: rospy.Publisher("/%s/odom" % n, Odometry, queue_size=None)
                           for n in self.sim.names}
-        self.truth_pubs = {n: rospy.Publisher("/%s/ground_truth" % n, Odometry, queue_size=10)
+        self.truth_pubs = {n: rospy.Publisher("/%s/ground_truth" % n, Odometry, queue_size=None)
                            for n in self.sim.names}
-        self.tf = tf2_ros.TransformBroadcaster()
+        self.tf_pub = rospy.Publisher("/tf", TFMessage, queue_size=None)
+        self._messages = {n: self._make_messages(n) for n in self.sim.names}
         self.static_tf = tf2_ros.StaticTransformBroadcaster()
         self.door_pub = rospy.Publisher("/door_states", String, queue_size=1, latch=True)
         self.contact_pub = rospy.Publisher("/contacts", ContactEvent, queue_size=100)
         self.distance_pub = rospy.Publisher("/min_robot_distance", Float64, queue_size=10)
         self.summary_pub = rospy.Publisher("~contact_summary", String, queue_size=1, latch=True)
         self._last_summary = None
+        self._spin_started = None
         self._publish_static_tf(specs)
         self._publish_doors()
         self._publish_summary()
@@ -87,33 +100,54 @@ class BulletSimNode:
         self.summary_service = rospy.Service("~get_contact_summary", Trigger,
                                              lambda _: TriggerResponse(True, self._summary_json()))
         rospy.on_shutdown(self._on_shutdown)
+        if not specs:
+            rospy.logwarn("bullet_sim: ~robots is empty (got %r): simulating no robots",
+                          rospy.get_param("~robots", None))
         rospy.loginfo("bullet_sim: world '%s' (%s), %d robots [%s], step %g s, real-time factor %s",
                       self.world.name, world_path, len(specs), ", ".join(self.sim.names), dt,
                       self.real_time_factor or "as fast as possible")
 
     # ---- callbacks ----------------------------------------------------------------------
     def _on_cmd_vel(self, msg: Twist, name: str):
-        with self.lock:
-            self.sim.set_command(name, msg.linear.x, msg.angular.z)
+        with self._commands_lock:
+            self._commands[name] = (msg.linear.x, msg.angular.z)
 
     def _on_set_door(self, req):
-        with self.lock:
-            ok, message = self.sim.set_door(req.door, bool(req.open))
-        (rospy.loginfo if ok else rospy.logwarn)("set_door %s %s: %s", req.door,
-                                                 "open" if req.open else "close", message)
-        if ok:
-            self._publish_doors()
-        return SetDoorResponse(ok, message)
+        done, result = threading.Event(), []
+        self._door_requests.put((req.door, bool(req.open), done, result))
+        if not done.wait(timeout=10.0):
+            return SetDoorResponse(False, "simulator did not answer within 10 s")
+        return SetDoorResponse(*result)
+
+    def _apply_requests(self):
+        with self._commands_lock:
+            commands, self._commands = self._commands, {}
+        for name, (linear, angular) in commands.items():
+            self.sim.set_command(name, linear, angular)
+        while True:
+            try:
+                door, open_, done, result = self._door_requests.get_nowait()
+            except queue.Empty:
+                break
+            ok, message = self.sim.set_door(door, open_)
+            (rospy.loginfo if ok else rospy.logwarn)("set_door %s %s: %s", door,
+                                                     "open" if open_ else "close", message)
+            if ok:
+                self._publish_doors()
+            result.extend((ok, message))
+            done.set()
 
     def _on_shutdown(self):
         self._publish_summary()
+        wall = time.monotonic() - self._spin_started if self._spin_started else 0.0
+        rospy.loginfo("bullet_sim ran %.2f s of sim time in %.2f s wall (real-time factor %.1f)",
+                      self.sim.time, wall, self.sim.time / wall if wall > 0 else 0.0)
         rospy.loginfo("bullet_sim at t=%.2f s: %s | %s", self.sim.time,
                       self.sim.contacts.summary_line(), self._summary_json())
 
     # ---- publishing ---------------------------------------------------------------------
     def _summary_json(self) -> str:
-        with self.lock:
-            return self.sim.contacts.summary_json()
+        return self.sim.contacts.summary_json()
 
     def _publish_summary(self):
         text = self._summary_json()
@@ -122,9 +156,7 @@ class BulletSimNode:
             self._last_summary = text
 
     def _publish_doors(self):
-        with self.lock:
-            text = self.sim.door_states_text()
-        self.door_pub.publish(String(text))
+        self.door_pub.publish(String(self.sim.door_states_text()))
 
     def _publish_static_tf(self, specs):
         transforms = []
@@ -139,40 +171,46 @@ class BulletSimNode:
         if transforms:
             self.static_tf.sendTransform(transforms)
 
+    def _make_messages(self, name: str):
+        """Messages reused every cycle (rospy serialises in publish(), so refilling is safe):
+        building fresh nested messages for every robot at 50 Hz x the real-time factor would
+        cost more than the physics."""
+        prefix = self.prefixes[name]
+        odom, truth, tf = Odometry(), Odometry(), TransformStamped()
+        odom.header.frame_id = tf.header.frame_id = prefix + "/odom"
+        odom.child_frame_id = truth.child_frame_id = tf.child_frame_id = prefix + "/base_footprint"
+        truth.header.frame_id = self.map_frame
+        return odom, truth, tf
+
     def _publish_state(self):
         sim = self.sim
         stamp = rospy.Time.from_sec(sim.time)
         self.clock_pub.publish(Clock(clock=stamp))
+        send_tf = self.tf_pub.get_num_connections() > 0
         transforms = []
         for name in sim.names:
-            prefix = self.prefixes[name]
-            odom = sim.odom(name)
-            msg = Odometry()
-            msg.header.stamp = stamp
-            msg.header.frame_id = prefix + "/odom"
-            msg.child_frame_id = prefix + "/base_footprint"
-            msg.pose.pose.position.x, msg.pose.pose.position.y = odom.x, odom.y
-            msg.pose.pose.orientation = _quaternion(odom.yaw)
-            msg.twist.twist.linear.x, msg.twist.twist.angular.z = odom.v, odom.w
-            self.odom_pubs[name].publish(msg)
-            t = TransformStamped()
-            t.header = msg.header
-            t.child_frame_id = msg.child_frame_id
-            t.transform.translation.x, t.transform.translation.y = odom.x, odom.y
-            t.transform.rotation = msg.pose.pose.orientation
-            transforms.append(t)
-            x, y, yaw = sim.pose(name)
-            v, w = sim.velocity(name)
-            truth = Odometry()
-            truth.header.stamp = stamp
-            truth.header.frame_id = self.map_frame
-            truth.child_frame_id = msg.child_frame_id
-            truth.pose.pose.position.x, truth.pose.pose.position.y = x, y
-            truth.pose.pose.orientation = _quaternion(yaw)
-            truth.twist.twist.linear.x, truth.twist.twist.angular.z = v, w
-            self.truth_pubs[name].publish(truth)
-        if transforms:
-            self.tf.sendTransform(transforms)
+            odom_msg, truth_msg, tf_msg = self._messages[name]
+            odom_pub, truth_pub = self.odom_pubs[name], self.truth_pubs[name]
+            if send_tf or odom_pub.get_num_connections():
+                odom = sim.odom(name)
+                q = _quaternion(odom.yaw)
+                odom_msg.header.stamp = tf_msg.header.stamp = stamp
+                odom_msg.pose.pose.position.x, odom_msg.pose.pose.position.y = odom.x, odom.y
+                odom_msg.pose.pose.orientation = tf_msg.transform.rotation = q
+                odom_msg.twist.twist.linear.x, odom_msg.twist.twist.angular.z = odom.v, odom.w
+                tf_msg.transform.translation.x, tf_msg.transform.translation.y = odom.x, odom.y
+                odom_pub.publish(odom_msg)
+                transforms.append(tf_msg)
+            if truth_pub.get_num_connections():
+                x, y, yaw = sim.pose(name)
+                v, w = sim.velocity(name)
+                truth_msg.header.stamp = stamp
+                truth_msg.pose.pose.position.x, truth_msg.pose.pose.position.y = x, y
+                truth_msg.pose.pose.orientation = _quaternion(yaw)
+                truth_msg.twist.twist.linear.x, truth_msg.twist.twist.angular.z = v, w
+                truth_pub.publish(truth_msg)
+        if send_tf and transforms:
+            self.tf_pub.publish(TFMessage(transforms))
 
     def _publish_contacts(self):
         for c in self.sim.contacts.drain():
@@ -185,30 +223,28 @@ class BulletSimNode:
     def spin(self):
         sim, rtf = self.sim, self.real_time_factor
         wall_start, sim_start = time.monotonic(), sim.time
+        self._spin_started = wall_start
         behind_warned = False
-        with self.lock:
-            self._publish_state()
+        self._publish_state()
         while not rospy.is_shutdown():
-            with self.lock:
-                sim.step(self.steps_per_publish)
-                self._publish_state()
-                self._publish_contacts()
-                due_distance = sim.step_count % self.steps_per_distance < self.steps_per_publish
-                gap = sim.current_min_robot_gap() if due_distance else None
-            if gap is not None:
-                self.distance_pub.publish(Float64(gap))
-            if due_distance:
+            self._apply_requests()
+            sim.step(self.steps_per_publish)
+            self._publish_state()
+            self._publish_contacts()
+            if sim.step_count % self.steps_per_distance < self.steps_per_publish:
+                gap = sim.current_min_robot_gap()
+                if gap is not None:
+                    self.distance_pub.publish(Float64(gap))
                 self._publish_summary()
-            if rtf > 0:
-                lag = time.monotonic() - (wall_start + (sim.time - sim_start) / rtf)
-                if lag < 0:
-                    time.sleep(-lag)
-                elif lag > 1.0:
-                    # Cannot keep up: run as fast as possible from here instead of bursting.
-                    if not behind_warned:
-                        rospy.logwarn("bullet_sim cannot reach real-time factor %g", rtf)
-                        behind_warned = True
-                    wall_start, sim_start = time.monotonic(), sim.time
+            lag = 0.0 if rtf == 0 else time.monotonic() - (wall_start + (sim.time - sim_start) / rtf)
+            # Even flat out, yield: rospy's threads (connections, callbacks) need the GIL.
+            time.sleep(max(0.0, -lag))
+            if lag > 1.0:
+                # Cannot keep up: run as fast as possible from here instead of bursting.
+                if not behind_warned:
+                    rospy.logwarn("bullet_sim cannot reach real-time factor %g", rtf)
+                    behind_warned = True
+                wall_start, sim_start = time.monotonic(), sim.time
 
     def close(self):
         self.sim.close()
