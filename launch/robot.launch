@@ -17,6 +17,11 @@
   <arg name="duration_noise" default="0.0"/>
   <arg name="seed" default="0"/>
   <arg name="block_timeout" default="30.0"/>
+  <!-- sim seconds after which a drive fails by itself (0: never); keep it below the
+       dispatcher's action timeout so the robot, not the timeout, ends a stuck drive -->
+  <arg name="path_timeout" default="0.0"/>
+  <!-- also tell nav_multirobot about doors (its ~doors_passable false) -->
+  <arg name="nav_door_service" default=""/>
   <arg name="max_linear_speed" default="0.5"/>
   <arg name="fail_count" default="0"/>
   <arg name="knowledge_base" default="rosplan_knowledge_base"/>
@@ -33,6 +38,7 @@
       <param name="initial_waypoint" value="$(arg initial_waypoint)"/>
       <param name="initial_yaw" value="$(arg initial_yaw)"/>
       <param name="block_timeout" value="$(arg block_timeout)"/>
+      <param name="path_timeout" value="$(arg path_timeout)"/>
       <param name="max_linear_speed" value="$(arg max_linear_speed)"/>
     </node>
     <node if="$(arg doors)" pkg="rosplan_multirobot" type="$(arg door_interface_type)"
@@ -44,6 +50,7 @@
       <param name="apply_effects" value="$(arg apply_effects)"/>
       <param name="duration_noise" value="$(arg duration_noise)"/>
       <param name="seed" value="$(arg seed)"/>
+      <param name="nav_door_service" value="$(arg nav_door_service)"/>
     </node>
     <node if="$(arg doors)" pkg="rosplan_multirobot" type="$(arg door_interface_type)"
           name="close_door_interface" output="log">
@@ -54,6 +61,7 @@
       <param name="apply_effects" value="$(arg apply_effects)"/>
       <param name="duration_noise" value="$(arg duration_noise)"/>
       <param name="seed" value="$(arg seed)"/>
+      <param name="nav_door_service" value="$(arg nav_door_service)"/>
     </node>
     <node if="$(eval simulated_actions != '')" pkg="rosplan_multirobot"
           type="simulated_action_interface" name="simulated_action_interface" output="log">

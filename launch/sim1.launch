@@ -16,6 +16,8 @@
   <arg name="gui" default="false"/>
   <arg name="action_timeout_factor" default="4.0"/>
   <arg name="generated_problem_path" default="$(env ROS_HOME)/sim1_$(anon p)_problem.pddl"/>
+  <arg name="data_path" default="$(env ROS_HOME)/sim1_$(anon p)_data"/>
+  <arg name="path_timeout" default="30.0"/>
   <arg name="world" default="$(find rosplan_multirobot)/worlds/doors.yaml"/>
   <arg name="domain" default="$(find rosplan_multirobot)/domains/doors/domain.pddl"/>
   <arg name="problem" default="$(find rosplan_multirobot)/domains/doors/sim1.pddl"/>
@@ -26,8 +28,11 @@
     <arg name="real_time_factor" value="$(arg real_time_factor)"/>
     <arg name="gui" value="$(arg gui)"/>
   </include>
+  <!-- closed doors block paths until a door interface opens them (nav's ~set_door): no path
+       may cut through door b while it is shut -->
   <include file="$(find rosplan_multirobot)/launch/nav_multirobot.launch">
     <arg name="world" value="$(arg world)"/>
+    <arg name="doors_passable" value="false"/>
   </include>
   <include file="$(find rosplan_multirobot)/launch/mission.launch">
     <arg name="domain_path" value="$(arg domain)"/>
@@ -36,10 +41,10 @@
     <arg name="dispatch_mode" value="$(arg dispatch_mode)"/>
     <!-- own file: other runs in the same ROS_HOME must not overwrite our problem -->
     <arg name="generated_problem_path" value="$(arg generated_problem_path)"/>
+    <arg name="data_path" value="$(arg data_path)"/>
+    <!-- goto_waypoint's real duration is the path's, not the PDDL's 10 s -->
+    <arg name="action_timeout_factor" value="$(arg action_timeout_factor)"/>
   </include>
-  <!-- goto_waypoint's real duration is the path's, not the PDDL's 10 s: a long path must not
-       time out (mission.launch does not pass this on) -->
-  <param name="/rosplan_plan_dispatcher/action_timeout_factor" value="$(arg action_timeout_factor)"/>
   <include file="$(find rosplan_multirobot)/launch/robot.launch">
     <arg name="robot_name" value="robot1"/>
     <arg name="world" value="$(arg world)"/>
@@ -48,6 +53,8 @@
     <arg name="door_interface_type" value="$(arg door_interface_type)"/>
     <arg name="duration_noise" value="$(arg duration_noise)"/>
     <arg name="max_linear_speed" value="$(arg max_linear_speed)"/>
+    <arg name="path_timeout" value="$(arg path_timeout)"/>
+    <arg name="nav_door_service" value="/nav_multirobot/set_door"/>
     <arg name="seed" value="1"/>
   </include>
   <include file="$(find rosplan_multirobot)/launch/robot.launch">
@@ -58,6 +65,8 @@
     <arg name="door_interface_type" value="$(arg door_interface_type)"/>
     <arg name="duration_noise" value="$(arg duration_noise)"/>
     <arg name="max_linear_speed" value="$(arg robot2_max_linear_speed)"/>
+    <arg name="path_timeout" value="$(arg path_timeout)"/>
+    <arg name="nav_door_service" value="/nav_multirobot/set_door"/>
     <arg name="seed" value="2"/>
   </include>
   <include if="$(arg record)" file="$(find rosplan_multirobot)/launch/record.launch">

@@ -18,6 +18,8 @@
   <arg name="domain" default="$(find rosplan_multirobot)/domains/doors/domain.pddl"/>
   <arg name="problem" default="$(find rosplan_multirobot)/domains/doors/sim2.pddl"/>
   <arg name="generated_problem_path" default="$(env ROS_HOME)/sim2_$(anon p)_problem.pddl"/>
+  <arg name="data_path" default="$(env ROS_HOME)/sim2_$(anon p)_data"/>
+  <arg name="path_timeout" default="80.0"/>
 
   <include file="$(find rosplan_multirobot)/launch/bullet_sim.launch">
     <arg name="world" value="$(arg world)"/>
@@ -35,10 +37,10 @@
     <arg name="planner" value="$(arg planner)"/>
     <arg name="dispatch_mode" value="$(arg dispatch_mode)"/>
     <arg name="generated_problem_path" value="$(arg generated_problem_path)"/>
+    <arg name="data_path" value="$(arg data_path)"/>
+    <!-- goto_waypoint's real duration is the path's, not the PDDL's 10 s -->
+    <arg name="action_timeout_factor" value="$(arg action_timeout_factor)"/>
   </include>
-  <!-- goto_waypoint's real duration is the path's, not the PDDL's 10 s: a long path must not
-       time out (mission.launch does not pass this on) -->
-  <param name="/rosplan_plan_dispatcher/action_timeout_factor" value="$(arg action_timeout_factor)"/>
   <include file="$(find rosplan_multirobot)/launch/robot.launch">
     <arg name="robot_name" value="robot1"/>
     <arg name="world" value="$(arg world)"/>
@@ -46,6 +48,7 @@
     <arg name="initial_yaw" value="0"/>
     <arg name="max_linear_speed" value="$(eval max_linear_speed * (1.0 + speed_perturbation * 1))"/>
     <arg name="block_timeout" value="60.0"/>
+    <arg name="path_timeout" value="$(arg path_timeout)"/>
   </include>
   <include file="$(find rosplan_multirobot)/launch/robot.launch">
     <arg name="robot_name" value="robot2"/>
@@ -54,6 +57,7 @@
     <arg name="initial_yaw" value="0"/>
     <arg name="max_linear_speed" value="$(eval max_linear_speed * (1.0 + speed_perturbation * -1))"/>
     <arg name="block_timeout" value="60.0"/>
+    <arg name="path_timeout" value="$(arg path_timeout)"/>
   </include>
   <include file="$(find rosplan_multirobot)/launch/robot.launch">
     <arg name="robot_name" value="robot3"/>
@@ -62,6 +66,7 @@
     <arg name="initial_yaw" value="0"/>
     <arg name="max_linear_speed" value="$(eval max_linear_speed * (1.0 + speed_perturbation * 0.5))"/>
     <arg name="block_timeout" value="60.0"/>
+    <arg name="path_timeout" value="$(arg path_timeout)"/>
   </include>
   <include file="$(find rosplan_multirobot)/launch/robot.launch">
     <arg name="robot_name" value="robot4"/>
@@ -70,6 +75,7 @@
     <arg name="initial_yaw" value="0"/>
     <arg name="max_linear_speed" value="$(eval max_linear_speed * (1.0 + speed_perturbation * -0.5))"/>
     <arg name="block_timeout" value="60.0"/>
+    <arg name="path_timeout" value="$(arg path_timeout)"/>
   </include>
   <include file="$(find rosplan_multirobot)/launch/robot.launch">
     <arg name="robot_name" value="robot5"/>
@@ -78,6 +84,7 @@
     <arg name="initial_yaw" value="3.14159"/>
     <arg name="max_linear_speed" value="$(eval max_linear_speed * (1.0 + speed_perturbation * -1))"/>
     <arg name="block_timeout" value="60.0"/>
+    <arg name="path_timeout" value="$(arg path_timeout)"/>
   </include>
   <include file="$(find rosplan_multirobot)/launch/robot.launch">
     <arg name="robot_name" value="robot6"/>
@@ -86,6 +93,7 @@
     <arg name="initial_yaw" value="3.14159"/>
     <arg name="max_linear_speed" value="$(eval max_linear_speed * (1.0 + speed_perturbation * 1))"/>
     <arg name="block_timeout" value="60.0"/>
+    <arg name="path_timeout" value="$(arg path_timeout)"/>
   </include>
   <include file="$(find rosplan_multirobot)/launch/robot.launch">
     <arg name="robot_name" value="robot7"/>
@@ -94,6 +102,7 @@
     <arg name="initial_yaw" value="3.14159"/>
     <arg name="max_linear_speed" value="$(eval max_linear_speed * (1.0 + speed_perturbation * -0.25))"/>
     <arg name="block_timeout" value="60.0"/>
+    <arg name="path_timeout" value="$(arg path_timeout)"/>
   </include>
   <include file="$(find rosplan_multirobot)/launch/robot.launch">
     <arg name="robot_name" value="robot8"/>
@@ -102,6 +111,7 @@
     <arg name="initial_yaw" value="3.14159"/>
     <arg name="max_linear_speed" value="$(eval max_linear_speed * (1.0 + speed_perturbation * 0.75))"/>
     <arg name="block_timeout" value="60.0"/>
+    <arg name="path_timeout" value="$(arg path_timeout)"/>
   </include>
   <include if="$(arg record)" file="$(find rosplan_multirobot)/launch/record.launch">
     <arg name="bag" value="$(arg bag)"/>

@@ -89,3 +89,26 @@ def test_duration_noise_bounds_and_reproducibility():
 def test_duration_noise_out_of_range_is_refused():
     with pytest.raises(ValueError, match="duration_noise"):
         DurationModel(1.5)
+
+
+# --- recovery after a failed goto ---------------------------------------------------------------
+from rosplan_multirobot.actions.recovery import location_facts, nearest_waypoint  # noqa: E402
+
+
+def _centre(cell):
+    return cell[0] + 0.5, cell[1] + 0.5
+
+
+def test_nearest_waypoint_is_the_one_whose_centre_is_closest():
+    wps = {"wp0": (1, 2), "wp1": (4, 5), "wp3": (4, 1)}
+    assert nearest_waypoint(wps, _centre, 4.4, 5.6) == "wp1"      # on wp1's cell
+    assert nearest_waypoint(wps, _centre, 4.5, 2.2) == "wp3"      # between, nearer wp3
+    assert nearest_waypoint({}, _centre, 0.0, 0.0) is None
+
+
+def test_location_facts_rebinds_the_from_waypoint_of_the_robot_at_delete():
+    deletes = [("robot_at", ["?v", "?from"]), ("other", ["?v"])]
+    facts = location_facts(deletes, {"v": "robot1", "from": "wp1", "to": "wp3"}, "from", "wp6",
+                           {"robot_at": ["v", "wp"]})
+    assert [(f.add, f.predicate, f.values) for f in facts] == [
+        (True, "robot_at", (("v", "robot1"), ("wp", "wp6")))]

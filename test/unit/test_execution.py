@@ -168,3 +168,53 @@ def test_sim2_paths_with_speeds_perturbed_30_percent_keep_robots_apart(seed):
         b = bodies["robot%d" % (i + 1)]
         assert math.hypot(b.x - centre(g)[0], b.y - centre(g)[1]) < 0.12   # a quarter cell, overshoot at 130 %
     assert gap > 2 * RADIUS
+
+
+def test_a_new_path_resets_progress_to_its_first_step():
+    # robot a finished its first path at step 10; its next path is planned from the base time
+    # 3 of the reservations: the old progress 10 must not let b into a's cells at steps 3..5
+    board = PlanBoard()
+    board.set_path("a", [Step(9, 1, 1, 0), Step(10, 2, 1, 0)])
+    board.report("a", 10, (2, 1))
+    board.set_path("a", [Step(3, 2, 1, 1), Step(4, 2, 2, 1), Step(5, 2, 3, 1)])
+    assert board.progress["a"] == 3
+    assert board.blockers("b", (2, 2), 6) == [("a", 5)]
+
+
+def test_a_report_not_on_the_current_path_is_ignored():
+    board = PlanBoard()
+    board.set_path("a", [Step(3, 2, 1, 1), Step(4, 2, 2, 1), Step(5, 2, 3, 1)])
+    assert board.report("a", 10, (2, 1)) is False        # late report of the old path
+    assert board.report("a", 4, (7, 7)) is False         # wrong cell for step 4
+    assert board.progress["a"] == 3
+    assert board.report("a", 4, (2, 2)) is True
+    assert board.blockers("b", (2, 1), 6) == []          # a left (2, 1) when it reached step 4
+
+
+def test_the_same_path_again_keeps_the_progress():
+    board = PlanBoard()
+    path = [Step(3, 2, 1, 1), Step(4, 2, 2, 1)]
+    board.set_path("a", path)
+    board.report("a", 4, (2, 2))
+    board.set_path("a", list(path))
+    assert board.progress["a"] == 4
+
+
+def test_a_slow_control_loop_still_settles_its_turns():
+    # At a high real-time factor the loop runs every 0.4 simulated seconds and sees a pose one
+    # period old: with the full turn gain (4/s) the heading oscillates around the target and
+    # never gets within tolerance. The capped gains must finish a 90-degree turn and a cell.
+    board = PlanBoard()
+    path = [Step(0, 1, 1, 0), Step(1, 1, 1, 1), Step(2, 1, 2, 1)]
+    board.set_path("r", path)
+    body = Unicycle((1, 1), 0)
+    f = PathFollower("r", path, centre, board)
+    t, period, seen = 0.0, 0.4, body.pose
+    while t < 60.0 and f.status not in (SUCCEEDED, FAILED):
+        tick = f.tick(seen, t)
+        seen = body.pose                                   # the next tick sees this (delay)
+        for _ in range(20):                                # command held for one period
+            body.step(tick.linear, tick.angular, period / 20)
+        t += period
+    assert f.status == SUCCEEDED, f.reason
+    assert math.hypot(body.x - centre((1, 2))[0], body.y - centre((1, 2))[1]) < 0.15

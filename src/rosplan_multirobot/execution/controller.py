@@ -66,6 +66,8 @@ class PathFollower:
         self.status = RUNNING
         self.reason = ""
         self._started = False
+        self._last_now: Optional[float] = None
+        self._period = 0.0           # smoothed time between ticks (the loop's delay)
 
     @property
     def current(self) -> Step:
@@ -82,6 +84,7 @@ class PathFollower:
         if not self._started:
             self._started = True
             out.reached.append(self.steps[0])
+        self._track_period(now)
         g = self.gains
         x, y, yaw = pose
         # Skip steps that need no motion: waits (the dependency rule replaces the planned
@@ -138,11 +141,35 @@ class PathFollower:
         if abs(wrap(planned - yaw)) > g.drive_heading_limit:
             out.angular = self._turn_rate(wrap(planned - yaw))   # turn to the planned heading
             return out
-        speed = g.max_linear if through else g.k_linear * along
+        k_lin, k_ang, _ = self._effective_gains()
+        speed = g.max_linear if through else k_lin * along
         out.linear = max(g.min_linear, min(g.max_linear, speed))
         bearing = math.atan2(dy, dx) if dist > 0.1 else planned
-        out.angular = max(-g.max_angular, min(g.max_angular, g.k_angular * wrap(bearing - yaw)))
+        out.angular = max(-g.max_angular, min(g.max_angular, k_ang * wrap(bearing - yaw)))
         return out
+
+    # The loop is a delay: the pose a tick sees is one period old and its command holds for a
+    # period. At a high real-time factor on a busy machine that period is tenths of a simulated
+    # second, and a proportional turn with gain k overshoots and oscillates for ever once
+    # k * period nears 1.5 (the robot never settles within heading_tolerance: the previous 8x
+    # failure). The gains are capped to keep k * period <= LOOP_MARGIN, and the floor on the
+    # turn rate to less than one tolerance per period.
+    LOOP_MARGIN = 0.5
+
+    def _track_period(self, now: float) -> None:
+        if self._last_now is not None:
+            dt = now - self._last_now
+            if 0.0 < dt < 2.0:
+                self._period = dt if self._period == 0.0 else 0.7 * self._period + 0.3 * dt
+        self._last_now = now
+
+    def _effective_gains(self):
+        g = self.gains
+        if self._period <= 0.0:
+            return g.k_linear, g.k_angular, 0.3
+        cap = self.LOOP_MARGIN / self._period
+        floor = min(0.3, 0.8 * g.heading_tolerance / self._period)
+        return min(g.k_linear, cap), min(g.k_angular, cap), floor
 
     def _straight_on(self, i: int) -> bool:
         """Step i is followed by a forward move in the same heading that may start now."""
@@ -155,8 +182,9 @@ class PathFollower:
 
     def _turn_rate(self, err: float) -> float:
         g = self.gains
-        rate = g.k_angular * err
+        _, k_ang, floor = self._effective_gains()
+        rate = k_ang * err
         # A floor on the rate so the last hundredths of a radian do not crawl.
-        if abs(rate) < 0.3:
-            rate = math.copysign(0.3, err)
+        if abs(rate) < floor:
+            rate = math.copysign(floor, err)
         return max(-g.max_angular, min(g.max_angular, rate))

@@ -34,22 +34,48 @@ FORWARD, TURN_LEFT, TURN_RIGHT, WAIT = 0, 1, 2, 3
 
 
 class PlanBoard:
-    """Every robot's latest planned path and its progress, as seen by one robot."""
+    """Every robot's latest planned path and its progress, as seen by one robot.
+
+    Progress belongs to a path, not to a robot: a robot's next path starts at the base time of
+    the reservations, which may be far below the last step it reached on its previous path, so
+    carrying the old progress over would let others into cells it has not left yet. set_path
+    therefore resets the robot's progress to the new path's first step (it is planned from where
+    the robot stands), and a report counts only when its cell is the path's cell at that step
+    (late reports of an old path travel on another connection than RobotPath). A report that
+    arrives before its path is dropped, not kept: an old path's report can name the same cell
+    and step as the new path and would move the progress too far; the robot's periodic repeat
+    of its latest report (goto_waypoint's heartbeat) brings the progress back.
+    """
 
     def __init__(self):
         self.paths: Dict[str, List[Step]] = {}
         self.progress: Dict[str, int] = {}
+        self._cells: Dict[str, Dict[int, Cell]] = {}
 
     def set_path(self, robot: str, steps: Sequence[Step]) -> None:
-        self.paths[robot] = sorted(steps, key=lambda s: s.step)
+        path = sorted(steps, key=lambda s: s.step)
+        if self.paths.get(robot) == path:
+            return              # the same path again (a latched message re-sent): keep progress
+        self.paths[robot] = path
+        self._cells[robot] = {s.step: s.cell for s in path}
+        self.progress.pop(robot, None)
+        if not path:
+            return
+        self.progress[robot] = path[0].step
 
     def clear_path(self, robot: str) -> None:
         self.paths.pop(robot, None)
+        self._cells.pop(robot, None)
 
-    def report(self, robot: str, step: int) -> None:
-        """robot reached the cell of `step` (sub_goal_achieved); progress never goes back."""
+    def report(self, robot: str, step: int, cell: Optional[Cell] = None) -> bool:
+        """robot reached `cell` at `step` (sub_goal_achieved); progress never goes back within
+        a path. False when the report is not on the robot's current path (ignored)."""
+        cells = self._cells.get(robot)
+        if cells is not None and cell is not None and cells.get(step) != tuple(cell):
+            return False        # not this path's cell at that step: an old or unknown path
         if step > self.progress.get(robot, -1):
             self.progress[robot] = step
+        return True
 
     def blockers(self, robot: str, cell: Cell, step: int) -> List[Tuple[str, int]]:
         """(other robot, step it must reach) for every robot planned in `cell` before `step`

@@ -149,6 +149,7 @@ class ActionInterface:
     # ---------------------------------------------------------------- dispatch handling
     def _on_dispatch(self, msg: ActionDispatch):
         try:
+            self._supersede(msg.plan_id)
             if msg.name == CANCEL_ACTION:
                 self._cancel(msg)
                 return
@@ -180,6 +181,18 @@ class ActionInterface:
         except Exception as e:  # a bad message must never kill the node
             rospy.logerr("%s: cannot handle dispatch of action %d: %s", self.log_prefix,
                          msg.action_id, e)
+
+    def _supersede(self, plan_id: int):
+        """A dispatch of a newer plan means the old plan is over (failed, timed out, replanned):
+        its actions still running here are cancelled, so a robot does not drive on for a plan
+        nobody follows any more (the dispatcher sends no cancel_action when a plan fails)."""
+        with self._lock:
+            old = [g for (plan, _), g in self._running.items()
+                   if plan < plan_id and not g.cancelled.is_set()]
+        for g in old:
+            rospy.logwarn("%s: action %d of plan %d cancelled: plan %d is being dispatched",
+                          self.log_prefix, g.action_id, g.plan_id, plan_id)
+            g.cancelled.set()
 
     def _cancel(self, msg: ActionDispatch):
         with self._lock:
@@ -225,9 +238,21 @@ class ActionInterface:
                 self._running.pop((goal.plan_id, goal.action_id), None)
 
     def _apply(self, goal, adds, dels, when):
-        facts = ground_effects(adds, dels, goal.bindings, self._predicate_keys)
+        self.apply_facts(ground_effects(adds, dels, goal.bindings, self._predicate_keys), goal,
+                         when)
+
+    @property
+    def operator(self) -> Optional[OperatorEffects]:
+        return self._operator
+
+    @property
+    def predicate_keys(self) -> Dict[str, List[str]]:
+        return dict(self._predicate_keys)
+
+    def apply_facts(self, facts, goal, when) -> bool:
+        """Send ground facts to the knowledge base; False (and an error line) if refused."""
         if not facts:
-            return
+            return True
         req = KnowledgeUpdateServiceArrayRequest()
         # uint8[] is bytes in rospy: build the list, then assign
         req.update_type = [req.ADD_KNOWLEDGE if f.add else req.REMOVE_KNOWLEDGE for f in facts]
@@ -236,9 +261,12 @@ class ActionInterface:
             if not self._update(req).success:
                 rospy.logerr("%s: knowledge base refused the %s effects of action %d",
                              self.log_prefix, when, goal.action_id)
+                return False
         except rospy.ServiceException as e:
             rospy.logerr("%s: cannot apply the %s effects of action %d: %s", self.log_prefix,
                          when, goal.action_id, e)
+            return False
+        return True
 
     def _feedback(self, goal, status, reason=""):
         info = [KeyValue("action_name", goal.name), KeyValue("robot", self.robot_name)]

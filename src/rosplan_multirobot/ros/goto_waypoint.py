@@ -15,12 +15,13 @@ import rospy
 from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
 
+from rosplan_multirobot.actions.recovery import location_facts, nearest_waypoint
 from rosplan_multirobot.execution.controller import (FAILED, RUNNING, SUCCEEDED, ControllerGains,
                                                      PathFollower)
 from rosplan_multirobot.execution.sync import PlanBoard, Step
 from rosplan_multirobot.msg import RobotPath, SubGoalAchieved
 from rosplan_multirobot.ros.action_interface import ActionInterface, run_interface
-from rosplan_multirobot.srv import GetReservations, PlanPath, PlanPathRequest
+from rosplan_multirobot.srv import (CancelPath, GetReservations, PlanPath, PlanPathRequest)
 from rosplan_multirobot.world import WorldError, load_world
 
 
@@ -52,6 +53,17 @@ class GotoWaypoint(ActionInterface):
         self.gains = ControllerGains(max_linear=float(rospy.get_param("~max_linear_speed", 0.5)),
                                      max_angular=float(rospy.get_param("~max_angular_speed", 2.5)))
         self.settle = float(rospy.get_param("~path_settle_wall_time", 0.2))
+        # A drive that takes longer than this (sim seconds, 0 = no limit) fails by itself, so
+        # the robot puts its robot_at back before the dispatcher's action timeout gives up.
+        self.path_timeout = float(rospy.get_param("~path_timeout", 0.0))
+        self.from_key = rospy.get_param("~from_param_key", "from")
+        self.location_predicate = rospy.get_param("~location_predicate", "robot_at")
+        self.cancel_service = rospy.get_param("~cancel_service", "/nav_multirobot/cancel")
+        # Progress reports are not latched and a subscriber may connect late (8 robots start
+        # at once on 2 cores) or a message may be dropped: the latest report is repeated every
+        # ~heartbeat_period wall seconds, driving or idle, so nobody waits on a lost message.
+        self.heartbeat_period = float(rospy.get_param("~heartbeat_period", 0.5))
+        self.latest_report = None           # SubGoalAchieved of the current path, or None
         self.board = PlanBoard()
         self.board_lock = threading.Lock()
         self.pose = None
@@ -67,6 +79,22 @@ class GotoWaypoint(ActionInterface):
                          queue_size=1)
         rospy.Subscriber("/robot_paths", RobotPath, self._on_path, queue_size=50)
         rospy.Subscriber("/sub_goal_achieved", SubGoalAchieved, self._on_subgoal, queue_size=200)
+        threading.Thread(target=self._heartbeat, daemon=True).start()
+
+    def _heartbeat(self):
+        while not rospy.is_shutdown():
+            time.sleep(self.heartbeat_period)
+            msg = self.latest_report
+            if msg is not None:
+                try:
+                    self.subgoal_pub.publish(msg)
+                except rospy.ROSException:
+                    return
+
+    def _report(self, step):
+        msg = SubGoalAchieved(robot_name=self.robot_name, x=step.x, y=step.y, step=step.step)
+        self.latest_report = msg
+        self.subgoal_pub.publish(msg)
 
     # ------------------------------------------------------------ inputs
     def _on_odom(self, msg):
@@ -86,7 +114,7 @@ class GotoWaypoint(ActionInterface):
 
     def _on_subgoal(self, msg):
         with self.board_lock:
-            self.board.report(msg.robot_name, msg.step)
+            self.board.report(msg.robot_name, msg.step, (msg.x, msg.y))
 
     def _merge_reservations(self):
         """Fill the board with nav_multirobot's reservation table for robots whose RobotPath has
@@ -124,7 +152,11 @@ class GotoWaypoint(ActionInterface):
         if not self.busy.acquire(timeout=1.0):
             return False, "robot %s is already driving a path" % self.robot_name
         try:
-            return self._drive(goal, self.world.waypoints[target])
+            ok, reason = self._drive(goal, self.world.waypoints[target])
+            if not ok:
+                self.cmd_pub.publish(Twist())
+                self._recover(goal, reason)
+            return ok, reason
         finally:
             self.cmd_pub.publish(Twist())
             self.busy.release()
@@ -146,6 +178,7 @@ class GotoWaypoint(ActionInterface):
         if not res.success or not res.steps:
             return False, "no path from %s to %s: %s" % (cell, goal_cell, res.message)
         steps = steps_from_msg(res.steps)
+        self.latest_report = None
         self.path_pub.publish(RobotPath(stamp=rospy.Time.now(), robot_name=self.robot_name,
                                         action_id=goal.action_id, steps=res.steps))
         rospy.loginfo("%s: path of %d steps from %s to %s (steps %d..%d)", self.log_prefix,
@@ -159,18 +192,20 @@ class GotoWaypoint(ActionInterface):
                                     self.gains, self.block_timeout)
         rate = rospy.Rate(self.rate)
         last_blocked = None
+        started = rospy.get_time()
         while not rospy.is_shutdown():
             if goal.cancelled.is_set():
                 follower.cancel("cancelled")
+            if self.path_timeout > 0 and rospy.get_time() - started > self.path_timeout:
+                follower.cancel("path not done after %.1f s (~path_timeout)" % self.path_timeout)
             with self.pose_lock:
                 pose = self.pose
             with self.board_lock:
                 tick = follower.tick(pose, rospy.get_time())
             for s in tick.reached:
-                self.subgoal_pub.publish(SubGoalAchieved(robot_name=self.robot_name, x=s.x,
-                                                         y=s.y, step=s.step))
+                self._report(s)
             if tick.blocked_by != last_blocked and tick.blocked_by:
-                rospy.logdebug("%s: waiting for %s", self.log_prefix, tick.blocked_by)
+                rospy.loginfo("%s: waiting for %s", self.log_prefix, tick.blocked_by)
             last_blocked = tick.blocked_by
             if tick.status != RUNNING:
                 break
@@ -181,6 +216,51 @@ class GotoWaypoint(ActionInterface):
         if follower.status == SUCCEEDED:
             return True, ""
         return False, follower.reason or "path following stopped"
+
+
+    def _recover(self, goal, reason):
+        """After a failed drive: robot_at back for the waypoint the robot is at (or nearest),
+        and its reservations replaced by a parking on its real cell, so the replan finds a
+        plan and nobody is planned through a robot that stopped."""
+        pose = self.current_pose(timeout=1.0)
+        if pose is None:
+            rospy.logerr("%s: action %d failed (%s) and there is no odometry: robot_at not "
+                         "restored", self.log_prefix, goal.action_id, reason)
+            return
+        wp = nearest_waypoint(self.world.waypoints, self.world.cell_center, pose[0], pose[1])
+        op = self.operator
+        if wp is not None and op is not None and self.apply_effects:
+            facts = location_facts(op.start_del, goal.bindings, self.from_key, wp,
+                                   self.predicate_keys, self.location_predicate)
+            if self.apply_facts(facts, goal, "recovery"):
+                rospy.logwarn("%s: action %d failed (%s): %s(%s, %s) restored", self.log_prefix,
+                              goal.action_id, reason, self.location_predicate, self.robot_name,
+                              wp)
+        try:
+            rospy.ServiceProxy(self.cancel_service, CancelPath)(robot_name=self.robot_name)
+        except (rospy.ROSException, rospy.ServiceException) as e:
+            rospy.logwarn("%s: cannot cancel reservations at %s: %s", self.log_prefix,
+                          self.cancel_service, e)
+        cell = self.world.cell_of(pose[0], pose[1])
+        heading = int(round(pose[2] / (math.pi / 2))) % 4
+        req = PlanPathRequest(robot_name=self.robot_name, start_x=cell[0], start_y=cell[1],
+                              start_heading=heading, goal_x=cell[0], goal_y=cell[1],
+                              earliest_start_step=-1)
+        try:
+            res = rospy.ServiceProxy(self.plan_path_service, PlanPath)(req)
+        except (rospy.ROSException, rospy.ServiceException) as e:
+            res = None
+            rospy.logwarn("%s: cannot park at %s: %s", self.log_prefix, cell, e)
+        if res is not None and res.success and res.steps:
+            # the parking is this robot's path now: others' boards and nav both learn it
+            self.path_pub.publish(RobotPath(stamp=rospy.Time.now(), robot_name=self.robot_name,
+                                            action_id=goal.action_id, steps=res.steps[:1]))
+            self._report(steps_from_msg(res.steps[:1])[0])
+        else:
+            self.latest_report = None
+            if res is not None:
+                rospy.logwarn("%s: no parking reservation at %s: %s", self.log_prefix, cell,
+                              res.message)
 
 
 def main():
