@@ -76,5 +76,6 @@
         output="screen" required="true">
     <param name="wait_for" value="/nav_multirobot/plan_path /robot1/goto_waypoint_interface/get_loggers /robot2/goto_waypoint_interface/get_loggers"/>
     <param name="result_file" value="$(arg result_file)"/>
+    <param name="start_wall_delay" value="$(eval 2.0 if record else 0.0)"/>
   </node>
 </launch>

@@ -18,6 +18,10 @@ def summary(m) -> str:
              "contacts: %d (robot-robot %d)" % (m["contacts"], m["robot_robot_contacts"]),
              "minimum robot distance: %s m between centres, gap %s m" % (
                  m["min_robot_distance"], m.get("min_robot_gap"))]
+    per_robot = {}
+    for r in m["actions"]:
+        per_robot[r["robot"]] = per_robot.get(r["robot"], 0) + 1
+    lines.append("actions per robot: " + ", ".join("%s %d" % kv for kv in sorted(per_robot.items())))
     for r in m["actions"]:
         lines.append("  %-8s %3d %-14s dispatch %7.2f start %7s end %7s %s" % (
             r["robot"], r["action_id"], r["name"], r["dispatch"],

@@ -17,6 +17,9 @@ def main():
     delay = float(rospy.get_param("~start_delay", 1.0))
     settle = float(rospy.get_param("~settle", 1.0))
     result_file = rospy.get_param("~result_file", "")
+    # rosbag record finds topics by polling the master about once a wall second: at a high
+    # real-time factor the sim-time delay alone is over before the recorder subscribes
+    wall_delay = float(rospy.get_param("~start_wall_delay", 0.0))
     for name in [service] + waits:
         try:
             rospy.wait_for_service(name, timeout=60.0)
@@ -24,6 +27,9 @@ def main():
             rospy.logfatal("mission_runner: service %s did not come up in 60 s", name)
             raise SystemExit(1)
     rospy.sleep(delay)     # ROS time: lets the robots' odometry and the recorder start
+    if wall_delay > 0:
+        import time
+        time.sleep(wall_delay)
     start = rospy.get_time()
     try:
         res = rospy.ServiceProxy(service, RunMission)()
