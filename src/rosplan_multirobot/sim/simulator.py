@@ -99,6 +99,7 @@ class Simulator:
         self._y = [r.y for r in self.specs]
         self._yaw = [r.yaw for r in self.specs]
         self._pair_i, self._pair_j = np.triu_indices(n, 1)
+        self._next_gap_check = 0
         self.history: Optional[List[Tuple[float, np.ndarray]]] = None
         self._record_every = 0
 
@@ -265,7 +266,7 @@ class Simulator:
                 deepest[key] = (distance, position)
         if deepest:
             self.contacts.observe(now, [(k[0], k[1], p, -d) for k, (d, p) in sorted(deepest.items())])
-        if len(self._pair_i):
+        if len(self._pair_i) and self.step_count >= self._next_gap_check:
             x, y = np.array(self._x), np.array(self._y)
             dx = x[self._pair_i] - x[self._pair_j]
             dy = y[self._pair_i] - y[self._pair_j]
@@ -275,6 +276,12 @@ class Simulator:
             if gap < self.contacts.min_robot_gap:
                 self.contacts.observe_gap(now, gap, (self.names[self._pair_i[k]],
                                                      self.names[self._pair_j[k]]))
+            # The record can only fall once the closest pair has closed the distance to it; two
+            # robots close in at most 2 x max speed, doubled for solver pushes. Until then the
+            # O(n^2) check is skipped.
+            closing = 4.0 * self.config.limits.max_linear_speed * self.config.physics_step
+            margin = gap - self.contacts.min_robot_gap
+            self._next_gap_check = self.step_count + max(1, int(margin / closing))
 
     # ---- outputs ------------------------------------------------------------------------
     def pose(self, name: str) -> Tuple[float, float, float]:

@@ -16,6 +16,7 @@ from typing import List
 import yaml
 
 from ..world import World
+from .geometry import circle_overlaps_rect
 
 HEADINGS = {"east": 0.0, "north": math.pi / 2, "west": math.pi, "south": -math.pi / 2,
             "e": 0.0, "n": math.pi / 2, "w": math.pi, "s": -math.pi / 2}
@@ -53,6 +54,23 @@ def _heading(entry: dict, what: str) -> float:
                              % (what, keys[0], value))
         return HEADINGS[value.lower()]
     return _number(value, "%s.%s" % (what, keys[0]))
+
+
+def _check_clear(world: World, x: float, y: float, radius: float, what: str) -> None:
+    """The robot's footprint must not overlap a wall or an initially closed door: the solver
+    would fling it out on the first step."""
+    blocked = world.blocked()
+    cx, cy = world.cell_of(x, y)
+    half = world.resolution / 2
+    for cell in sorted((cx + dx, cy + dy) for dx in (-1, 0, 1) for dy in (-1, 0, 1)):
+        if cell not in blocked and world.in_bounds(cell):
+            continue
+        centre = world.cell_center(cell)
+        if circle_overlaps_rect(x, y, radius, centre, (half, half)):
+            door = world.door_at(cell)
+            thing = "closed door %s" % door.name if door else "wall cell %s" % list(cell)
+            raise SpawnError("%s: a robot of radius %g m at (%.2f, %.2f) overlaps %s"
+                             % (what, radius, x, y, thing))
 
 
 def parse_robots(world: World, robots, radius: float = 0.18) -> List[RobotSpec]:
@@ -104,6 +122,7 @@ def parse_robots(world: World, robots, radius: float = 0.18) -> List[RobotSpec]:
             raise SpawnError("%s: start (%.2f, %.2f) is in cell %s, which is %s"
                              % (what, x, y, list(cell),
                                 "off the grid" if not world.in_bounds(cell) else "a wall"))
+        _check_clear(world, x, y, radius, what)
         if any(s.name == name for s in specs):
             raise SpawnError("%s: duplicate robot name" % what)
         for other in specs:
