@@ -116,3 +116,12 @@ def test_merged_rectangles_cover_exactly_the_cells(cells):
     covered = [(x, y) for x0, y0, x1, y1 in rects
                for x in range(x0, x1 + 1) for y in range(y0, y1 + 1)]
     assert sorted(covered) == sorted(cells)         # no gaps, no overlaps
+
+
+def test_gui_without_a_display_falls_back_to_headless(monkeypatch):
+    monkeypatch.delenv("DISPLAY", raising=False)
+    s = Simulator(open_world(5, 5), [RobotSpec("robot1", 1.25, 1.25)], gui=True)
+    assert s.gui is False
+    s.step(10)
+    assert s.time == pytest.approx(0.1)
+    s.close()

@@ -23,7 +23,7 @@ from pybullet_utils import bullet_client
 from ..world import World
 from .contacts import ContactMonitor
 from .drive import DiffDrive, DriveLimits
-from .geometry import circle_overlaps_rect, merge_cells, rect_extent, yaw_from_quaternion
+from .geometry import circle_overlaps_rect, merge_cells, rect_extent
 from .odometry import Odometry
 from .spawn import RobotSpec
 
@@ -210,33 +210,37 @@ class Simulator:
         drive.update(dt, self.time)
         v, w = drive.speeds()
         xs, ys, yaws = self._x, self._y, self._yaw
-        reset_velocity = pybullet.resetBaseVelocity
+        reset_velocity, cos, sin = pybullet.resetBaseVelocity, math.cos, math.sin
+        half_dt = 0.5 * dt
         for i, body in enumerate(self.bodies):
             # Along the mid-step heading: second-order accurate on arcs, what odometry assumes.
-            heading = yaws[i] + 0.5 * w[i] * dt
-            reset_velocity(body, (v[i] * math.cos(heading), v[i] * math.sin(heading), 0.0),
+            heading = yaws[i] + half_dt * w[i]
+            reset_velocity(body, (v[i] * cos(heading), v[i] * sin(heading), 0.0),
                            (0.0, 0.0, w[i]), physicsClientId=cid)
         pybullet.stepSimulation(physicsClientId=cid)
         self.step_count += 1
 
-        get_pose = pybullet.getBasePositionAndOrientation
-        z = self._robot_z
+        get_pose, atan2, cos, sin, pi = (pybullet.getBasePositionAndOrientation, math.atan2,
+                                         math.cos, math.sin, math.pi)
+        z_low, z_high = self._robot_z - 1e-3, self._robot_z + 1e-3
+        tilt2 = LEVEL_TOLERANCE * LEVEL_TOLERANCE
         forward, turn = [], []
         for i, body in enumerate(self.bodies):
-            pos, q = get_pose(body, physicsClientId=cid)
-            yaw = yaw_from_quaternion(q)
-            if abs(q[0]) > LEVEL_TOLERANCE or abs(q[1]) > LEVEL_TOLERANCE or abs(pos[2] - z) > 1e-3:
+            pos, (qx, qy, qz, qw) = get_pose(body, physicsClientId=cid)
+            yaw = atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
+            if qx * qx + qy * qy > tilt2 or not z_low < pos[2] < z_high:
+                z = self._robot_z
                 pybullet.resetBasePositionAndOrientation(
                     body, (pos[0], pos[1], z), (0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2)),
                     physicsClientId=cid)
             dth = yaw - yaws[i]
-            if dth > math.pi:
-                dth -= 2 * math.pi
-            elif dth < -math.pi:
-                dth += 2 * math.pi
+            if dth > pi:
+                dth -= 2 * pi
+            elif dth < -pi:
+                dth += 2 * pi
             mid = yaws[i] + 0.5 * dth
             # Wheel odometry sees only motion along the heading, not a sideways push.
-            forward.append((pos[0] - xs[i]) * math.cos(mid) + (pos[1] - ys[i]) * math.sin(mid))
+            forward.append((pos[0] - xs[i]) * cos(mid) + (pos[1] - ys[i]) * sin(mid))
             turn.append(dth)
             xs[i], ys[i], yaws[i] = pos[0], pos[1], yaw
         self.odometry.update(forward, turn, dt)
