@@ -56,7 +56,3 @@ def circle_overlaps_rect(cx: float, cy: float, radius: float, centre, half) -> b
     dy = max(abs(cy - centre[1]) - half[1], 0.0)
     return math.hypot(dx, dy) < radius
 
-
-def yaw_from_quaternion(q) -> float:
-    x, y, z, w = q
-    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))

@@ -78,6 +78,8 @@ class Simulator:
         self._bullet = bullet_client.BulletClient(
             connection_mode=pybullet.GUI if self.gui else pybullet.DIRECT)
         b = self._bullet
+        # The per-step calls go to pybullet directly with this id: the client wrapper's
+        # per-call attribute lookup costs more than some of the calls themselves.
         self._cid = b._client
         b.setGravity(0, 0, 0)
         b.setPhysicsEngineParameter(fixedTimeStep=config.physics_step,
