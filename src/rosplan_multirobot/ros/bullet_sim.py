@@ -101,7 +101,7 @@ class BulletSimNode:
                                              lambda _: TriggerResponse(True, self._summary_json()))
         rospy.on_shutdown(self._on_shutdown)
         if not specs:
-            rospy.logwarn("bullet_sim: ~robots is empty (got %r): simulating no robots",
+            rospy.loginfo("bullet_sim: no robots (~robots = %r): publishing the clock only",
                           rospy.get_param("~robots", None))
         rospy.loginfo("bullet_sim: world '%s' (%s), %d robots [%s], step %g s, real-time factor %s",
                       self.world.name, world_path, len(specs), ", ".join(self.sim.names), dt,
