@@ -72,6 +72,8 @@ class ActionInterface:
                                  rospy.get_param("~pddl_action_name", pddl_action_name or ""))
         self.robot_param_key = rospy.get_param("~robot_param_key", "v")
         self.apply_effects = bool(rospy.get_param("~apply_effects", True))
+        # subclasses that know better what a failure leaves behind (goto_waypoint) turn it off
+        self.rollback_on_failure = bool(rospy.get_param("~rollback_on_failure", True))
         kb = rospy.get_param("~knowledge_base", "rosplan_knowledge_base").strip("/")
         self.kb = "/" + kb
         if not self.robot_name or not self.pddl_action_name:
@@ -225,6 +227,11 @@ class ActionInterface:
                 self._feedback(goal, ActionFeedback.ACTION_SUCCEEDED_TO_GOAL_STATE)
                 rospy.loginfo("%s: action %d succeeded", self.log_prefix, goal.action_id)
             else:
+                if self.apply_effects and self.rollback_on_failure:
+                    # the behaviour did not happen: undo its at-start effects, so the
+                    # knowledge base the replan reads is the world's (a failed unstack must
+                    # leave r1 free and the box on the stack)
+                    self._apply(goal, op.start_del, op.start_add, "rollback of the at-start")
                 self._feedback(goal, ActionFeedback.ACTION_FAILED, reason)
                 rospy.logwarn("%s: action %d failed: %s", self.log_prefix, goal.action_id, reason)
         except rospy.ROSException as e:

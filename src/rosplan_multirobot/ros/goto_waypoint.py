@@ -36,6 +36,7 @@ def steps_from_msg(steps):
 class GotoWaypoint(ActionInterface):
     def __init__(self):
         super().__init__("goto_waypoint")
+        self.rollback_on_failure = False     # _recover puts robot_at where the robot really is
         world_path = rospy.get_param("~world")
         self.world = load_world(world_path)
         self.to_key = rospy.get_param("~to_param_key", "to")

@@ -2,23 +2,39 @@
 random factor (~duration_noise), in ROS time, so dispatch modes meet late and early actions.
 
 ~fail_count makes the first N accepted actions fail halfway (the failure-and-replan tests)."""
+import threading
+
 import rospy
 
 from rosplan_multirobot.actions.durations import DurationModel
 from rosplan_multirobot.ros.action_interface import ActionInterface
 
 
+class FailureBudget:
+    """~fail_count failures shared by every action one node serves (not N per action name)."""
+
+    def __init__(self, count: int):
+        self.left = count
+        self.lock = threading.Lock()
+
+    def take(self) -> bool:
+        with self.lock:
+            if self.left > 0:
+                self.left -= 1
+                return True
+            return False
+
+
 class SimulatedAction(ActionInterface):
-    def __init__(self, name=None):
+    def __init__(self, name=None, failures=None):
         super().__init__(name, fixed_name=name is not None)
         seed = int(rospy.get_param("~seed", 0)) + sum(map(ord, self.robot_name + self.pddl_action_name))
         self.durations = DurationModel(float(rospy.get_param("~duration_noise", 0.0)), seed=seed)
-        self.fail_count = int(rospy.get_param("~fail_count", 0))
+        self.failures = failures or FailureBudget(int(rospy.get_param("~fail_count", 0)))
 
     def execute(self, goal):
         duration = self.durations.sample(goal.duration)
-        if self.fail_count > 0:
-            self.fail_count -= 1
+        if self.failures.take():
             if not goal.wait(duration / 2):
                 return False, "cancelled"
             return False, "simulated failure (~fail_count)"
@@ -34,7 +50,9 @@ def main():
     rospy.init_node("simulated_action_interface")
     names = rospy.get_param("~actions", "").split()
     try:
-        nodes = [SimulatedAction(n) for n in names] if names else [SimulatedAction()]
+        failures = FailureBudget(int(rospy.get_param("~fail_count", 0)))
+        nodes = ([SimulatedAction(n, failures) for n in names] if names
+                 else [SimulatedAction(None, failures)])
     except ValueError as e:
         rospy.logfatal("simulated_action_interface: %s", e)
         raise SystemExit(1)

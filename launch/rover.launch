@@ -1,0 +1,76 @@
+<launch>
+  <!-- D3 rovers (seed simulation 4): 3 rovers, simulated actions. The operators have numeric
+       effects (battery, samples), which only the dispatcher applies (~apply_effects): the robots
+       report feedback only.
+       No simulator bodies: bullet_sim with no robots is only the clock (real_time_factor). -->
+  <arg name="dispatch_mode" default="multirobot"/>
+  <arg name="real_time_factor" default="1.0"/>
+  <arg name="duration_noise" default="0.0"/>
+  <arg name="record" default="false"/>
+  <arg name="bag" default="$(env ROS_HOME)/rover_$(anon p).bag"/>
+  <arg name="autostart" default="true"/>
+  <arg name="result_file" default=""/>
+  <arg name="planner" default="lpg"/>
+  <arg name="fail_count" default="0"/>
+  <arg name="action_timeout_factor" default="3.0"/>
+  <arg name="max_replans" default="3"/>
+  <arg name="domain" default="$(find rosplan_multirobot)/domains/rover/domain.pddl"/>
+  <arg name="problem" default="$(find rosplan_multirobot)/domains/rover/problem.pddl"/>
+  <arg name="generated_problem_path" default="$(env ROS_HOME)/rover_$(anon p)_problem.pddl"/>
+  <arg name="data_path" default="$(env ROS_HOME)/rover_$(anon p)_data"/>
+
+  <include file="$(find rosplan_multirobot)/launch/bullet_sim.launch">
+    <arg name="robots" value="[]"/>
+    <arg name="real_time_factor" value="$(arg real_time_factor)"/>
+  </include>
+  <include file="$(find rosplan_multirobot)/launch/mission.launch">
+    <arg name="domain_path" value="$(arg domain)"/>
+    <arg name="problem_path" value="$(arg problem)"/>
+    <arg name="planner" value="$(arg planner)"/>
+    <arg name="dispatch_mode" value="$(arg dispatch_mode)"/>
+    <arg name="apply_effects" value="true"/>
+    <arg name="max_replans" value="$(arg max_replans)"/>
+    <arg name="generated_problem_path" value="$(arg generated_problem_path)"/>
+    <arg name="data_path" value="$(arg data_path)"/>
+    <arg name="action_timeout_factor" value="$(arg action_timeout_factor)"/>
+  </include>
+  <include file="$(find rosplan_multirobot)/launch/robot.launch">
+    <arg name="robot_name" value="rover1"/>
+    <arg name="goto" value="false"/>
+    <arg name="simulated_actions" value="move take-sample drop-sample take_image recharge"/>
+    <arg name="robot_param_key" value="rover"/>
+    <arg name="apply_effects" value="false"/>
+    <arg name="duration_noise" value="$(arg duration_noise)"/>
+    <arg name="seed" value="1"/>
+    <arg name="fail_count" value="$(arg fail_count)"/>
+  </include>
+  <include file="$(find rosplan_multirobot)/launch/robot.launch">
+    <arg name="robot_name" value="rover2"/>
+    <arg name="goto" value="false"/>
+    <arg name="simulated_actions" value="move take-sample drop-sample take_image recharge"/>
+    <arg name="robot_param_key" value="rover"/>
+    <arg name="apply_effects" value="false"/>
+    <arg name="duration_noise" value="$(arg duration_noise)"/>
+    <arg name="seed" value="2"/>
+    <arg name="fail_count" value="0"/>
+  </include>
+  <include file="$(find rosplan_multirobot)/launch/robot.launch">
+    <arg name="robot_name" value="rover3"/>
+    <arg name="goto" value="false"/>
+    <arg name="simulated_actions" value="move take-sample drop-sample take_image recharge"/>
+    <arg name="robot_param_key" value="rover"/>
+    <arg name="apply_effects" value="false"/>
+    <arg name="duration_noise" value="$(arg duration_noise)"/>
+    <arg name="seed" value="3"/>
+    <arg name="fail_count" value="0"/>
+  </include>
+  <include if="$(arg record)" file="$(find rosplan_multirobot)/launch/record.launch">
+    <arg name="bag" value="$(arg bag)"/>
+  </include>
+  <node if="$(arg autostart)" pkg="rosplan_multirobot" type="mission_runner" name="mission_runner"
+        output="screen" required="true">
+    <param name="wait_for" value="/rover1/simulated_action_interface/get_loggers /rover2/simulated_action_interface/get_loggers /rover3/simulated_action_interface/get_loggers"/>
+    <param name="result_file" value="$(arg result_file)"/>
+    <param name="start_wall_delay" value="$(eval 2.0 if record else 0.0)"/>
+  </node>
+</launch>

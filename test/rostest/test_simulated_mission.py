@@ -1,0 +1,108 @@
+#!/usr/bin/env python3
+"""A simulated-action mission (D2 blocks, D3 rovers) end to end, with optional trouble.
+
+Params: ~min_replans / ~max_replans (bounds on the mission's replans), ~expect_goal (false: a
+clean reported failure is the expected outcome), ~kill_node (a node killed once ~kill_after
+actions have been dispatched: the dispatcher must time out and the mission must end, not hang),
+~foreign_action / ~foreign_params / ~served_by / ~ignored_by: after the mission, an ActionDispatch
+addressed to one robot must be executed by that robot only."""
+import subprocess
+import threading
+import unittest
+
+import rospy
+import rostest
+from diagnostic_msgs.msg import KeyValue
+
+from rosplan_multirobot.msg import ActionDispatch, ActionFeedback
+from rosplan_multirobot.srv import RunMission
+
+
+class SimulatedMission(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.lock = threading.Lock()
+        cls.dispatches, cls.feedback = [], []
+        cls.killed = False
+        rospy.Subscriber("/kcl_rosplan/action_dispatch", ActionDispatch, cls.on_dispatch)
+        rospy.Subscriber("/kcl_rosplan/action_feedback", ActionFeedback, cls.on(cls.feedback))
+        cls.pub = rospy.Publisher("/kcl_rosplan/action_dispatch", ActionDispatch, queue_size=5)
+        rospy.wait_for_service("/rosplan_mission/run_mission", timeout=60)
+        for s in rospy.get_param("~wait_for", "").split():
+            rospy.wait_for_service(s, timeout=60)
+        rospy.sleep(1.0)
+        cls.result = rospy.ServiceProxy("/rosplan_mission/run_mission", RunMission)()
+
+    @classmethod
+    def on(cls, store):
+        def cb(msg):
+            with cls.lock:
+                store.append(msg)
+        return cb
+
+    @classmethod
+    def on_dispatch(cls, msg):
+        with cls.lock:
+            cls.dispatches.append(msg)
+            n = len(cls.dispatches)
+        node = rospy.get_param("~kill_node", "")
+        if node and not cls.killed and n >= rospy.get_param("~kill_after", 1):
+            cls.killed = True
+            subprocess.Popen(["rosnode", "kill", node])
+
+    def test_outcome(self):
+        expect = str(rospy.get_param("~expect_goal", "true")).lower()
+        if expect == "any":
+            # a clean outcome either way: reached after a replan, or a failure that says why
+            if self.result.goal_achieved:
+                self.assertGreaterEqual(self.result.replans, 1)
+            else:
+                self.assertTrue(self.result.detail)
+        elif expect == "true":
+            self.assertTrue(self.result.success, self.result.detail)
+            self.assertTrue(self.result.goal_achieved)
+        else:
+            self.assertFalse(self.result.goal_achieved)
+            self.assertTrue(self.result.detail, "a failed mission must say why")
+        self.assertGreaterEqual(self.result.replans, rospy.get_param("~min_replans", 0))
+        self.assertLessEqual(self.result.replans, rospy.get_param("~max_replans", 0))
+        if rospy.get_param("~kill_node", ""):
+            self.assertTrue(self.killed)
+
+    def test_every_action_of_the_final_plan_succeeded(self):
+        if str(rospy.get_param("~expect_goal", "true")).lower() != "true":
+            return
+        plan = self.dispatches[-1].plan_id
+        ids = {m.action_id for m in self.dispatches if m.plan_id == plan}
+        done = {f.action_id for f in self.feedback if f.plan_id == plan
+                and f.status == ActionFeedback.ACTION_SUCCEEDED_TO_GOAL_STATE}
+        self.assertGreaterEqual(len(ids), rospy.get_param("~min_actions", 1))
+        self.assertEqual(done, ids)
+
+    def test_zz_an_action_for_one_robot_is_ignored_by_the_others(self):
+        name = rospy.get_param("~foreign_action", "")
+        if not name:
+            return
+        params = rospy.get_param("~foreign_params")          # "key=value key=value"
+        msg = ActionDispatch(action_id=4242, plan_id=4242, name=name, duration=0.1,
+                             parameters=[KeyValue(*kv.split("=")) for kv in params.split()])
+        self.pub.publish(msg)
+        deadline = rospy.get_time() + 5.0
+        while rospy.get_time() < deadline:
+            with self.lock:
+                enabled = [f for f in self.feedback if f.plan_id == 4242
+                           and f.status == ActionFeedback.ACTION_ENABLED]
+            if enabled:
+                break
+            rospy.sleep(0.1)
+        rospy.sleep(1.0)                 # room for a wrong second taker
+        with self.lock:
+            robots = [{kv.key: kv.value for kv in f.information}.get("robot")
+                      for f in self.feedback
+                      if f.plan_id == 4242 and f.status == ActionFeedback.ACTION_ENABLED]
+        self.assertEqual(robots, [rospy.get_param("~served_by")])
+
+
+if __name__ == "__main__":
+    rospy.init_node("test_simulated_mission")
+    rostest.rosrun("rosplan_multirobot", "simulated_mission", SimulatedMission)
