@@ -101,6 +101,10 @@ class Simulator:
         self._y = [r.y for r in self.specs]
         self._yaw = [r.yaw for r in self.specs]
         self._pair_i, self._pair_j = np.triu_indices(n, 1)
+        top = max(self._body_names) + 1 if self._body_names else 0
+        self._names_by_body = [self._body_names.get(i, "?") for i in range(top)]
+        order = {name: k for k, name in enumerate(sorted(self.names))}
+        self._robot_rank_by_body = [order.get(self._body_names.get(i), -1) for i in range(top)]
         self._next_gap_check = 0
         self.history: Optional[List[Tuple[float, np.ndarray]]] = None
         self._record_every = 0
@@ -253,17 +257,16 @@ class Simulator:
 
     def _observe_contacts(self):
         now = self.time
-        names, robots = self._body_names, self._index
-        deepest: Dict[Tuple[str, str], tuple] = {}
+        # Per body id: its name, and for robots the rank of the name (so a robot-robot pair is
+        # always reported in name order), -1 for walls and doors. Lists, as this runs every step.
+        names, rank = self._names_by_body, self._robot_rank_by_body
+        deepest: Dict[Tuple[int, int], tuple] = {}
         for point in pybullet.getContactPoints(physicsClientId=self._cid):
             distance = point[8]
             if distance > CONTACT_TOLERANCE:
                 continue
-            a, b = names.get(point[1], "?"), names.get(point[2], "?")
-            a_robot, b_robot = a in robots, b in robots
-            if not a_robot and not b_robot:
-                continue
-            if not a_robot or (b_robot and b < a):
+            a, b = point[1], point[2]
+            if rank[a] < 0 or (rank[b] >= 0 and rank[b] < rank[a]):
                 a, b, position = b, a, point[6]
             else:
                 position = point[5]
@@ -271,7 +274,8 @@ class Simulator:
             if key not in deepest or distance < deepest[key][0]:
                 deepest[key] = (distance, position)
         if deepest:
-            self.contacts.observe(now, [(k[0], k[1], p, -d) for k, (d, p) in sorted(deepest.items())])
+            touching = sorted((names[a], names[b], p, -d) for (a, b), (d, p) in deepest.items())
+            self.contacts.observe(now, touching)
         if len(self._pair_i) and self.step_count >= self._next_gap_check:
             x, y = np.array(self._x), np.array(self._y)
             dx = x[self._pair_i] - x[self._pair_j]
