@@ -108,8 +108,10 @@ class TestBulletSim(unittest.TestCase):
         summary = json.loads(rospy.ServiceProxy("/bullet_sim/get_contact_summary", Trigger)().message)
         self.assertEqual(summary["robot_robot"], 1)
         self.assertLessEqual(summary["min_robot_distance"], 0.001)
-        latched = rospy.wait_for_message("/bullet_sim/contact_summary", String, timeout=10)
-        self.assertEqual(json.loads(latched.data)["robot_robot"], 1)
+        latched = []
+        rospy.Subscriber("/bullet_sim/contact_summary", String,
+                         lambda m: latched.append(json.loads(m.data)))
+        self.assertTrue(self.wait_until(lambda: latched and latched[-1]["robot_robot"] == 1))
         self.assertTrue(self.wait_until(lambda: self.distance < 0.001))
 
     def test_4_doors(self):

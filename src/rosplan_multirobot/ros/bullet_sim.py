@@ -213,11 +213,14 @@ class BulletSimNode:
             self.tf_pub.publish(TFMessage(transforms))
 
     def _publish_contacts(self):
-        for c in self.sim.contacts.drain():
+        started = self.sim.contacts.drain()
+        for c in started:
             rospy.logwarn("contact at t=%.2f s: %s - %s, penetration %.4f m", c.stamp, c.body_a,
                           c.body_b, c.penetration)
             self.contact_pub.publish(ContactEvent(rospy.Time.from_sec(c.stamp), c.body_a,
                                                   c.body_b, Point(*c.position), c.penetration))
+        if started:
+            self._publish_summary()
 
     # ---- main loop ----------------------------------------------------------------------
     def spin(self):
