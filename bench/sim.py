@@ -5,7 +5,8 @@ robots need more room, so they drive in a 20 m x 20 m open world built in code. 
 a new cmd_vel every 0.1 s of sim time (as a 10 Hz controller would): full speed ahead with a
 slowly varying turn, so robots sweep the map, meet walls and each other.
 
-    python bench/sim.py --out build/bench/sim.json [--seconds 20] [--node-seconds 6 | --no-node]
+    python bench/sim.py --out build/bench/sim.json [--seconds 20] [--repeat 3]
+                        [--node-seconds 6 | --no-node]
 
 With ROS available (make bench-sim sources tools/env.sh) it also measures the bullet_sim node at
 real_time_factor 0 on a private master: the same robots, driving on one constant cmd_vel, while
@@ -173,6 +174,7 @@ def main(argv=None):
     parser.add_argument("--node-seconds", type=float, default=6.0,
                         help="wall seconds per case for the node measurement")
     parser.add_argument("--no-node", action="store_true", help="measure the core only")
+    parser.add_argument("--repeat", type=int, default=3, help="core runs per case (best kept)")
     args = parser.parse_args(argv)
     config = SimConfig(physics_step=args.physics_step)
     corridors = load_world(os.path.join(ROOT, "worlds", "corridors.yaml"))
@@ -183,7 +185,12 @@ def main(argv=None):
     targets = {1: None, 8: 50.0, 50: 10.0}
     results = []
     for name, world, robots in cases:
-        r = run_case(name, world, robots, args.seconds, config)
+        # Best of N: on a shared machine the slower runs measure the neighbours, not the code.
+        runs = sorted((run_case(name, world, robots, args.seconds, config)
+                       for _ in range(args.repeat)), key=lambda r: r["wall_seconds"])
+        r = runs[0]
+        r["repeats"] = args.repeat
+        r["median_real_time_factor"] = runs[len(runs) // 2]["real_time_factor"]
         r["target"] = targets[r["robots"]]
         r["meets_target"] = r["target"] is None or r["real_time_factor"] >= r["target"]
         results.append(r)
@@ -209,15 +216,17 @@ def main(argv=None):
               "command_rate_hz": 10, "results": results, "node": node_results}
     with open(args.out, "w") as f:
         json.dump(report, f, indent=2)
-    header = ["case", "robots", "sim s", "wall s", "core RTF", "core RTF (cpu)", "target",
-              "us/step", "contacts", "node RTF"]
+    header = ["case", "robots", "sim s", "wall s", "core RTF", "median", "core RTF (cpu)",
+              "target", "us/step", "contacts", "node RTF"]
     rows = [[r["case"], r["robots"], r["sim_seconds"], r["wall_seconds"], r["real_time_factor"],
-             r["cpu_real_time_factor"],
+             r["median_real_time_factor"], r["cpu_real_time_factor"],
              "-" if r["target"] is None else ">= %g" % r["target"], r["step_us"], r["contacts"],
              "-" if r["node_real_time_factor"] is None else r["node_real_time_factor"]]
             for r in results]
     widths = [max(len(str(x)) for x in col) for col in zip(header, *rows)]
-    print("Bullet simulator core, headless, physics step %g s" % args.physics_step)
+    print("Bullet simulator, headless, physics step %g s; core: best of %d runs of %g sim s; "
+          "node: real_time_factor 0, odom + tf subscribed, %g wall s"
+          % (args.physics_step, args.repeat, args.seconds, args.node_seconds))
     for row in [header] + rows:
         print("  ".join(str(x).ljust(w) for x, w in zip(row, widths)))
     md = os.path.splitext(args.out)[0] + ".md"

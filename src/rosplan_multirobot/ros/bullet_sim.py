@@ -37,6 +37,8 @@ def _quaternion(yaw: float) -> Quaternion:
 
 class BulletSimNode:
     def __init__(self):
+        if not rospy.has_param("~world"):
+            raise ValueError("~world is required: the path of a world file (worlds/*.yaml)")
         world_path = rospy.get_param("~world")
         self.world = load_world(world_path)
         defaults = DriveLimits()
