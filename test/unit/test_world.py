@@ -99,6 +99,11 @@ def test_small_good_file(tmp_path):
     (("cells: [[2, 1]]", "cells: [[1, 1]]"),
      "doors.d.cells: cell [1, 1] is not marked 'D' in the grid"),
     (("name: tiny", "name: tiny\ncolour: red"), "unknown key(s): colour"),
+    (("resolution: 0.5", "resolution: 0.5\norigin: [1.0]"),
+     "key 'origin': expected [x, y] in metres, got [1.0]"),
+    (("w2: [3, 1]", "w2: [2, 1]"), "waypoints.w2: cell [2, 1] is a door cell"),
+    (("cells: [[2, 1]], ", ""), "doors.d: missing key 'cells'"),
+    (("between: [w1, w2]", "between: w1"), "doors.d.between: expected two waypoint names"),
 ])
 def test_bad_file_names_key_or_row(tmp_path, change, message):
     old, new = change
