@@ -64,17 +64,13 @@ class MotionModel:
             self._pred = pred
         return self._pred
 
-    def distances_to(self, goal: Cell) -> Tuple[List[int], int]:
-        """Exact static cost-to-go of every state to any state at `goal` (walls only), and the
-        largest finite value; UNREACHABLE where the goal cannot be reached."""
-        gid = self.grid.cell_id(goal)
-        hit = self._cache.get(gid)
-        if hit is not None:
-            self._cache.move_to_end(gid)
-            return hit
+    def backward_distances(self, goal_cell: int, blocked_cells=()) -> Tuple[List[int], int]:
+        """Breadth-first cost-to-go of every state to any state at cell id `goal_cell`, never
+        stepping through a cell id in `blocked_cells`; and the largest finite value."""
         pred = self.predecessors()
+        cell_of = self.cell_of
         dist = [UNREACHABLE] * self.num_states
-        frontier = [s for s in self.goal_states(gid)]
+        frontier = list(self.goal_states(goal_cell))
         for s in frontier:
             dist[s] = 0
         d = 0
@@ -83,11 +79,22 @@ class MotionModel:
             nxt = []
             for s in frontier:
                 for p in pred[s]:
-                    if dist[p] == UNREACHABLE:
+                    if dist[p] == UNREACHABLE and cell_of[p] not in blocked_cells:
                         dist[p] = d
                         nxt.append(p)
             frontier = nxt
-        result = (dist, d - 1 if d > 0 else 0)
+        return dist, (d - 1 if d > 0 else 0)
+
+    def distances_to(self, goal: Cell) -> Tuple[List[int], int]:
+        """Exact static cost-to-go of every state to any state at `goal` (walls only), and the
+        largest finite value; UNREACHABLE where the goal cannot be reached."""
+        gid = self.grid.cell_id(goal)
+        hit = self._cache.get(gid)
+        if hit is not None:
+            self._cache.move_to_end(gid)
+            return hit
+        dist, deepest = self.backward_distances(gid)
+        result = (dist, deepest)
         self._cache[gid] = result
         if len(self._cache) > self._cache_cap:
             self._cache.popitem(last=False)

@@ -112,25 +112,8 @@ class SpaceTimeAStar:
                             expansions)
 
     def _parked_distances(self, table: ReservationTable, goal_cell: int) -> List[int]:
-        model = self.model
-        cell_of = model.cell_of
-        parked = table.park_step
-        pred = model.predecessors()
-        dist = [UNREACHABLE] * model.num_states
-        frontier = list(model.goal_states(goal_cell))
-        for s in frontier:
-            dist[s] = 0
-        d = 0
-        while frontier:
-            d += 1
-            nxt = []
-            for s in frontier:
-                for p in pred[s]:
-                    if dist[p] == UNREACHABLE and cell_of[p] not in parked:
-                        dist[p] = d
-                        nxt.append(p)
-            frontier = nxt
-        return dist
+        # robots parked for good are walls from here on
+        return self.model.backward_distances(goal_cell, table.park_step)[0]
 
     def _descend(self, state: int, dist: List[int]) -> List[int]:
         """The rest of a shortest static path from `state` (exclusive) to the goal."""
