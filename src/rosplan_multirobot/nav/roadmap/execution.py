@@ -1,8 +1,8 @@
 """Drive timed trajectories in the Bullet simulator core and count contacts: the collision metric
 of the benchmark and the scenario tests, for any backend whose answer is timed poses.
 
-Each robot tracks its reference pose with feedforward velocities (from the trajectory's
-derivative) plus a standard unicycle tracking feedback, so small lags do not accumulate.
+Each robot tracks its reference pose with the tracking law of execution/tracking.py (the one
+the robots' path executor uses): feedforward from the trajectory's derivative plus feedback.
 Acceleration limits are raised for this ("kinematic" driving): the planners assume a robot
 starts and stops at full speed, and the metric is about the plans, not about a velocity profile.
 """
@@ -12,7 +12,8 @@ import math
 from dataclasses import dataclass
 from typing import Dict, Optional
 
-from .trajectory import Trajectory, wrap_angle
+from ...execution.tracking import TrackingGains, reference_velocity, tracking_command
+from .trajectory import Trajectory
 
 
 @dataclass
@@ -42,6 +43,7 @@ def drive_in_simulator(world, trajectories: Dict[str, Trajectory], robot_radius:
     end = max(t.end_time for t in trajectories.values()) + tail
     worst = 0.0
     h = physics_step
+    gains = TrackingGains(gain_x, gain_y, gain_yaw)
     with Simulator(world, specs, config) as sim:
         steps = int(math.ceil((end - start) / h))
         for k in range(steps):
@@ -52,17 +54,10 @@ def drive_in_simulator(world, trajectories: Dict[str, Trajectory], robot_radius:
                 if t < traj.start_time:
                     sim.set_command(n, 0.0, 0.0)
                     continue
-                xr, yr, yr_yaw = traj.pose(t + h)
-                xn, yn, yn_yaw = traj.pose(t + 2 * h)
-                vr = math.hypot(xn - xr, yn - yr) / h
-                wr = wrap_angle(yn_yaw - yr_yaw) / h
-                dx, dy = xr - x, yr - y
-                worst = max(worst, math.hypot(dx, dy))
-                ex = math.cos(yaw) * dx + math.sin(yaw) * dy
-                ey = -math.sin(yaw) * dx + math.cos(yaw) * dy
-                eyaw = wrap_angle(yr_yaw - yaw)
-                v = vr * math.cos(eyaw) + gain_x * ex
-                w = wr + gain_y * max(vr, 0.05) * ey + gain_yaw * math.sin(eyaw)
+                ref = traj.pose(t + h)
+                v_ref, w_ref = reference_velocity(ref, traj.pose(t + 2 * h), h)
+                worst = max(worst, math.hypot(ref[0] - x, ref[1] - y))
+                v, w = tracking_command((x, y, yaw), ref, v_ref, w_ref, gains)
                 sim.set_command(n, v, w)
             sim.step()
         s = sim.contacts.summary()
