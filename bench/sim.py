@@ -10,7 +10,8 @@ slowly varying turn, so robots sweep the map, meet walls and each other.
 
 With ROS available (make bench-sim sources tools/env.sh) it also measures the bullet_sim node at
 real_time_factor 0 on a private master: the same robots, driving on one constant cmd_vel, while
-this process subscribes to every odom topic and /tf as the robots' own nodes would.
+this process subscribes to every odom topic and /tf as the robots' own nodes would, once with
+the default queued publishers and once with ~synchronous_publish.
 """
 from __future__ import annotations
 
@@ -95,7 +96,7 @@ class NodeBench:
         self.rospy = rospy
         rospy.init_node("bench_sim", anonymous=True, disable_signals=True)
 
-    def run(self, name, world, robots, seconds):
+    def run(self, name, world, robots, seconds, synchronous=False):
         import yaml
         from geometry_msgs.msg import Twist
         from nav_msgs.msg import Odometry
@@ -109,7 +110,8 @@ class NodeBench:
                                      for r in robots], default_flow_style=True, width=1 << 20).strip()
         node = self.subprocess.Popen(
             ["rosrun", "rosplan_multirobot", "bullet_sim", "__name:=bullet_sim",
-             "_world:=" + world_file, "_robots:=" + robot_yaml, "_real_time_factor:=0"],
+             "_world:=" + world_file, "_robots:=" + robot_yaml, "_real_time_factor:=0",
+             "_synchronous_publish:=%s" % str(synchronous).lower()],
             stdout=self.subprocess.DEVNULL, stderr=self.subprocess.DEVNULL)
         clock = []
         counts = {"odom": 0}
@@ -171,7 +173,7 @@ def main(argv=None):
     parser.add_argument("--out", default=os.path.join(ROOT, "build", "bench", "sim.json"))
     parser.add_argument("--seconds", type=float, default=20.0, help="sim seconds per case")
     parser.add_argument("--physics-step", type=float, default=0.01)
-    parser.add_argument("--node-seconds", type=float, default=6.0,
+    parser.add_argument("--node-seconds", type=float, default=4.0,
                         help="wall seconds per case for the node measurement")
     parser.add_argument("--no-node", action="store_true", help="measure the core only")
     parser.add_argument("--repeat", type=int, default=3, help="core runs per case (best kept)")
@@ -206,22 +208,29 @@ def main(argv=None):
             bench = NodeBench(os.path.dirname(os.path.abspath(args.out)))
             try:
                 for name, world, robots in cases:
-                    node_results.append(bench.run(name, world, robots, args.node_seconds))
+                    for synchronous in (False, True):
+                        result = bench.run(name, world, robots, args.node_seconds, synchronous)
+                        result["synchronous_publish"] = synchronous
+                        node_results.append(result)
             finally:
                 bench.close()
     for r in results:
-        node = next((n for n in node_results if n["robots"] == r["robots"]), None)
-        r["node_real_time_factor"] = node and node["real_time_factor"]
+        for key, synchronous in (("node_real_time_factor", False),
+                                 ("node_sync_real_time_factor", True)):
+            node = next((n for n in node_results if n["robots"] == r["robots"]
+                         and n["synchronous_publish"] == synchronous), None)
+            r[key] = node and node["real_time_factor"]
     report = {"benchmark": "sim", "physics_step": args.physics_step,
               "command_rate_hz": 10, "results": results, "node": node_results}
     with open(args.out, "w") as f:
         json.dump(report, f, indent=2)
     header = ["case", "robots", "sim s", "wall s", "core RTF", "median", "core RTF (cpu)",
-              "target", "us/step", "contacts", "node RTF"]
+              "target", "us/step", "contacts", "node RTF", "node RTF (sync)"]
     rows = [[r["case"], r["robots"], r["sim_seconds"], r["wall_seconds"], r["real_time_factor"],
              r["median_real_time_factor"], r["cpu_real_time_factor"],
              "-" if r["target"] is None else ">= %g" % r["target"], r["step_us"], r["contacts"],
-             "-" if r["node_real_time_factor"] is None else r["node_real_time_factor"]]
+             "-" if r["node_real_time_factor"] is None else r["node_real_time_factor"],
+             "-" if r["node_sync_real_time_factor"] is None else r["node_sync_real_time_factor"]]
             for r in results]
     widths = [max(len(str(x)) for x in col) for col in zip(header, *rows)]
     print("Bullet simulator, headless, physics step %g s; core: best of %d runs of %g sim s; "

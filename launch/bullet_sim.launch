@@ -12,6 +12,8 @@
   <arg name="odom_noise" default="0.0"/>
   <arg name="odom_drift" default="0.0"/>
   <arg name="seed" default="0"/>
+  <!-- true: about twice as fast with many robots, but a subscriber that stops reading stalls it -->
+  <arg name="synchronous_publish" default="false"/>
   <param name="/use_sim_time" value="true"/>
   <node pkg="rosplan_multirobot" type="bullet_sim" name="bullet_sim" output="screen" required="true">
     <param name="world" value="$(arg world)"/>
@@ -24,5 +26,6 @@
     <param name="odom_noise" value="$(arg odom_noise)"/>
     <param name="odom_drift" value="$(arg odom_drift)"/>
     <param name="seed" value="$(arg seed)"/>
+    <param name="synchronous_publish" value="$(arg synchronous_publish)"/>
   </node>
 </launch>

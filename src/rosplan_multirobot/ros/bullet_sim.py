@@ -74,16 +74,17 @@ class BulletSimNode:
         self.steps_per_distance = max(1, int(round(1.0 / (distance_rate * dt))))
         self.prefixes = {s.name: prefix_format.format(name=s.name) for s in specs}
 
-        # The per-cycle topics publish synchronously (queue_size=None): rospy's queued publishers
-        # hand every message to a writer thread, and that GIL ping-pong cost a third of the
-        # node's speed. A subscriber that cannot keep up slows the simulation instead of losing
-        # messages, which is the right trade for a paced simulator.
-        self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=None)
-        self.odom_pubs = {n: rospy.Publisher("/%s/odom" % n, Odometry, queue_size=None)
+        # ~synchronous_publish: rospy's queued publishers hand every message to a writer thread,
+        # and that GIL ping-pong costs about a third of the node's speed. Publishing in the loop
+        # (queue_size=None) is faster, but then a subscriber that stops reading (a callback that
+        # blocks, a stopped process) stalls the simulation, so it is opt-in.
+        queue_size = None if bool(rospy.get_param("~synchronous_publish", False)) else 10
+        self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=queue_size)
+        self.odom_pubs = {n: rospy.Publisher("/%s/odom" % n, Odometry, queue_size=queue_size)
                           for n in self.sim.names}
-        self.truth_pubs = {n: rospy.Publisher("/%s/ground_truth" % n, Odometry, queue_size=None)
-                           for n in self.sim.names}
-        self.tf_pub = rospy.Publisher("/tf", TFMessage, queue_size=None)
+        self.truth_pubs = {n: rospy.Publisher("/%s/ground_truth" % n, Odometry,
+                                              queue_size=queue_size) for n in self.sim.names}
+        self.tf_pub = rospy.Publisher("/tf", TFMessage, queue_size=queue_size)
         self._messages = {n: self._make_messages(n) for n in self.sim.names}
         self.static_tf = tf2_ros.StaticTransformBroadcaster()
         self.door_pub = rospy.Publisher("/door_states", String, queue_size=1, latch=True)
