@@ -1,0 +1,93 @@
+<launch>
+  <!-- Seed simulation 3: staggered path requests, path planner only (no task planner).
+       5 robots on the four-corridor map; sim3_requests sends each robot's goto_waypoint at its
+       time (sim seconds after every node is up), so robots 3..5 join while 1 and 2 drive and
+       are planned from the base time of nav_multirobot's reservation table. The knowledge base
+       only serves the goto_waypoint operator's parameters (apply_effects false: no state). -->
+  <arg name="real_time_factor" default="1.0"/>
+  <arg name="record" default="false"/>
+  <arg name="bag" default="$(env ROS_HOME)/sim3.bag"/>
+  <arg name="autostart" default="true"/>
+  <arg name="gui" default="false"/>
+  <arg name="max_linear_speed" default="0.5"/>
+  <arg name="path_timeout" default="80.0"/>
+  <arg name="world" default="$(find rosplan_multirobot)/worlds/corridors.yaml"/>
+  <arg name="domain" default="$(find rosplan_multirobot)/domains/doors/domain.pddl"/>
+  <arg name="requests" default="[{t: 0, robot: robot1, from: wp1_1, to: wp8_3}, {t: 0, robot: robot2, from: wp8_1, to: wp3_5}, {t: 5, robot: robot3, from: wp1_5, to: wp8_4}, {t: 7, robot: robot4, from: wp5_7, to: wp2_1}, {t: 7, robot: robot5, from: wp9_2, to: wp2_2}]"/>
+
+  <include file="$(find rosplan_multirobot)/launch/bullet_sim.launch">
+    <arg name="world" value="$(arg world)"/>
+    <arg name="robots" value="[{name: robot1, waypoint: wp1_1, heading: east}, {name: robot2, waypoint: wp8_1, heading: west}, {name: robot3, waypoint: wp1_5, heading: east}, {name: robot4, waypoint: wp5_7, heading: west}, {name: robot5, waypoint: wp9_2, heading: west}]"/>
+    <arg name="real_time_factor" value="$(arg real_time_factor)"/>
+    <arg name="gui" value="$(arg gui)"/>
+    <arg name="publish_rate" value="20"/>
+  </include>
+  <include file="$(find rosplan_multirobot)/launch/nav_multirobot.launch">
+    <arg name="world" value="$(arg world)"/>
+  </include>
+  <include file="$(find rosplan_multirobot)/launch/knowledge_base.launch">
+    <arg name="domain_path" value="$(arg domain)"/>
+    <arg name="problem_path" value=""/>
+    <arg name="problem_interface" value="false"/>
+  </include>
+  <include file="$(find rosplan_multirobot)/launch/robot.launch">
+    <arg name="robot_name" value="robot1"/>
+    <arg name="world" value="$(arg world)"/>
+    <arg name="initial_waypoint" value="wp1_1"/>
+    <arg name="initial_yaw" value="0"/>
+    <arg name="apply_effects" value="false"/>
+    <arg name="max_linear_speed" value="$(arg max_linear_speed)"/>
+    <arg name="block_timeout" value="60.0"/>
+    <arg name="path_timeout" value="$(arg path_timeout)"/>
+  </include>
+  <include file="$(find rosplan_multirobot)/launch/robot.launch">
+    <arg name="robot_name" value="robot2"/>
+    <arg name="world" value="$(arg world)"/>
+    <arg name="initial_waypoint" value="wp8_1"/>
+    <arg name="initial_yaw" value="3.14159"/>
+    <arg name="apply_effects" value="false"/>
+    <arg name="max_linear_speed" value="$(arg max_linear_speed)"/>
+    <arg name="block_timeout" value="60.0"/>
+    <arg name="path_timeout" value="$(arg path_timeout)"/>
+  </include>
+  <include file="$(find rosplan_multirobot)/launch/robot.launch">
+    <arg name="robot_name" value="robot3"/>
+    <arg name="world" value="$(arg world)"/>
+    <arg name="initial_waypoint" value="wp1_5"/>
+    <arg name="initial_yaw" value="0"/>
+    <arg name="apply_effects" value="false"/>
+    <arg name="max_linear_speed" value="$(arg max_linear_speed)"/>
+    <arg name="block_timeout" value="60.0"/>
+    <arg name="path_timeout" value="$(arg path_timeout)"/>
+  </include>
+  <include file="$(find rosplan_multirobot)/launch/robot.launch">
+    <arg name="robot_name" value="robot4"/>
+    <arg name="world" value="$(arg world)"/>
+    <arg name="initial_waypoint" value="wp5_7"/>
+    <arg name="initial_yaw" value="3.14159"/>
+    <arg name="apply_effects" value="false"/>
+    <arg name="max_linear_speed" value="$(arg max_linear_speed)"/>
+    <arg name="block_timeout" value="60.0"/>
+    <arg name="path_timeout" value="$(arg path_timeout)"/>
+  </include>
+  <include file="$(find rosplan_multirobot)/launch/robot.launch">
+    <arg name="robot_name" value="robot5"/>
+    <arg name="world" value="$(arg world)"/>
+    <arg name="initial_waypoint" value="wp9_2"/>
+    <arg name="initial_yaw" value="3.14159"/>
+    <arg name="apply_effects" value="false"/>
+    <arg name="max_linear_speed" value="$(arg max_linear_speed)"/>
+    <arg name="block_timeout" value="60.0"/>
+    <arg name="path_timeout" value="$(arg path_timeout)"/>
+  </include>
+  <include if="$(arg record)" file="$(find rosplan_multirobot)/launch/record.launch">
+    <arg name="bag" value="$(arg bag)"/>
+  </include>
+  <node if="$(arg autostart)" pkg="rosplan_multirobot" type="sim3_requests" name="sim3_requests"
+        output="screen">
+    <param name="world" value="$(arg world)"/>
+    <param name="requests" value="$(arg requests)"/>
+    <param name="start_delay" value="$(eval 2.0 if record else 0.0)"/>
+    <param name="wait_for" value="/nav_multirobot/plan_path /rosplan_knowledge_base/domain/operator_details /robot1/goto_waypoint_interface/get_loggers /robot2/goto_waypoint_interface/get_loggers /robot3/goto_waypoint_interface/get_loggers /robot4/goto_waypoint_interface/get_loggers /robot5/goto_waypoint_interface/get_loggers"/>
+  </node>
+</launch>
