@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from rosplan_multirobot.sim import RobotSpec, SimConfig, Simulator
+from rosplan_multirobot.sim import RobotSpec, Simulator
 from rosplan_multirobot.sim.contacts import ContactMonitor
 from rosplan_multirobot.sim.geometry import merge_cells
 from rosplan_multirobot.world import load_world, open_world, parse_world

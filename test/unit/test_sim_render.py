@@ -1,5 +1,4 @@
 """Pictures: a world with robots renders to a PNG; a recorded run renders to frames."""
-import math
 
 import matplotlib.image as mpimg
 

@@ -7,6 +7,7 @@ optionally the trails of a run. Matplotlib with the Agg backend, so it works hea
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import sys
 from typing import Dict, Iterable, Optional, Sequence, Tuple
@@ -58,7 +59,6 @@ def draw_world(ax, world: World, open_doors: Optional[Iterable[str]] = None,
 
 def draw_robots(ax, robots: Dict[str, Pose], radius: float = 0.18,
                 trails: Optional[Dict[str, Sequence[Tuple[float, float]]]] = None) -> None:
-    import math
     for k, (name, (x, y, yaw)) in enumerate(sorted(robots.items())):
         colour = COLOURS[k % len(COLOURS)]
         if trails and name in trails and len(trails[name]) > 1:
