@@ -14,7 +14,7 @@ from xml.sax.saxutils import quoteattr
 import yaml
 
 from ..pddl import State, load_domain, parse_problem, write_problem
-from ..world import DOOR, FREE, WALL, World
+from ..world import World, world_to_data
 from .model import PACKAGE_ROOT, Scenario
 
 PROBLEM_FILE, WAYPOINT_FILE, WORLD_FILE, LAUNCH_FILE, SCENARIO_FILE = (
@@ -104,21 +104,11 @@ def waypoint_file_data(scenario: Scenario) -> Dict[str, List[float]]:
 def world_file_data(scenario: Scenario) -> dict:
     """The world file the robots, simulator and nav_multirobot read for this scenario: the
     scenario's world with the extra (and pose-start) waypoints and the initial door states."""
-    world = scenario.world
-    door_cells = {c for d in world.doors.values() for c in d.cells}
-    rows = []
-    for y in range(world.height - 1, -1, -1):
-        rows.append("".join(WALL if (x, y) in world.walls else DOOR if (x, y) in door_cells
-                            else FREE for x in range(world.width)))
-    return {
-        "name": world.name, "resolution": world.resolution, "origin": list(world.origin),
-        "grid": rows,
-        "waypoints": {n: list(world.waypoints[n]) for n in scenario.waypoint_names()},
-        "doors": {d.name: {"cells": [list(c) for c in d.cells], "between": list(d.between),
-                           "operated_from": list(d.operated_from),
-                           "initially": "open" if scenario.doors_open[d.name] else "closed"}
-                  for d in world.doors.values()},
-    }
+    data = world_to_data(scenario.world)
+    data["waypoints"] = {n: list(scenario.world.waypoints[n]) for n in scenario.waypoint_names()}
+    for name, door in data["doors"].items():
+        door["initially"] = "open" if scenario.doors_open[name] else "closed"
+    return data
 
 
 def world_file_text(scenario: Scenario) -> str:
