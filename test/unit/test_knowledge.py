@@ -108,3 +108,26 @@ def test_problem_text_round_trips(domain, problem):
     assert again.init == k.state
     assert KnowledgeBase(k.domain, again).goals == k.goals
     assert again.metric == k.metric
+
+
+def test_a_failed_array_undoes_every_kind_of_change():
+    k = kb("rover", "problem")
+    before = (dict(k.instances), k.state.copy(), list(k.goals), k.metric)
+    changes = [
+        Update(op="add_knowledge", kind="instance", instance_name="rover9", instance_type="object"),
+        Update(op="add_knowledge", kind="function", name="battery-amount", values=[("", "rover1")],
+               function_value=5.0, assign_op="decrease"),
+        Update(op="add_knowledge", kind="function", name="battery-amount", values=[("", "rover9")],
+               function_value=70.0, assign_op="assign"),
+        Update(op="remove_knowledge", kind="fact", name="can-move", values=[("", "waypoint1")]),
+        Update(op="add_knowledge", kind="fact", name="at", values=[("", "rover9"), ("", "waypoint1")]),
+        Update(op="remove_knowledge", kind="instance", instance_name="rover2"),
+        Update(op="add_goal", kind="fact", name="at", values=[("", "rover1"), ("", "waypoint2")]),
+        Update(op="remove_metric"),
+    ]
+    k.apply_all(changes)      # every one of them is valid ...
+    assert k.state.fluents[("battery-amount", "rover1")] == 45.0 and "rover2" not in k.instances
+    k = kb("rover", "problem")
+    with pytest.raises(KnowledgeError, match="update 9 of 9"):
+        k.apply_all(changes + [fact("add_knowledge", "at", nowhere="x")])   # ... but the last is not
+    assert (k.instances, k.state, k.goals, k.metric) == before

@@ -111,7 +111,9 @@ class KnowledgeBase:
 
     def apply_all(self, updates):
         """Apply every update in order, or none of them (KnowledgeError names the failing one)."""
-        saved = (dict(self.instances), self.state.copy(), list(self.goals), list(self.goal_extra), self.metric)
+        # an undo journal instead of a copy of the state: a small update to a large knowledge
+        # base must not cost a copy of every fact
+        self._journal = []
         try:
             for i, u in enumerate(updates):
                 try:
@@ -121,8 +123,37 @@ class KnowledgeBase:
                         raise KnowledgeError("update %d of %d: %s (no update applied)" % (i + 1, len(updates), e))
                     raise
         except KnowledgeError:
-            self.instances, self.state, self.goals, self.goal_extra, self.metric = saved
+            for undo in reversed(self._journal):
+                undo()
             raise
+        finally:
+            self._journal = None
+
+    # every change goes through these, so apply_all can undo it
+    def _set_attr(self, obj, attr, value):
+        old = getattr(obj, attr)
+        self._journal.append(lambda: setattr(obj, attr, old))
+        setattr(obj, attr, value)
+
+    def _add_fact(self, atom):
+        if atom not in self.state.facts:
+            facts = self.state.facts
+            facts.add(atom)
+            self._journal.append(lambda: facts.discard(atom))
+
+    def _discard_fact(self, atom):
+        if atom in self.state.facts:
+            facts = self.state.facts
+            facts.discard(atom)
+            self._journal.append(lambda: facts.add(atom))
+
+    def _set_item(self, table, key, value):
+        if key in table:
+            old = table[key]
+            self._journal.append(lambda: table.__setitem__(key, old))
+        else:
+            self._journal.append(lambda: table.pop(key, None))
+        table[key] = value
 
     def _apply(self, u):
         if u.op not in OPS:
@@ -141,7 +172,7 @@ class KnowledgeBase:
 
     def _metric(self, u):
         if u.op == "remove_metric":
-            self.metric = None
+            self._set_attr(self, "metric", None)
             return
         direction = u.optimization.strip().lower()
         if direction not in ("minimize", "maximize"):
@@ -150,7 +181,7 @@ class KnowledgeBase:
             expr = parse_expression(u.expression, self.domain, self.instances, "<metric>")
         except PddlError as e:
             raise KnowledgeError("bad metric expression %r: %s" % (u.expression, e.message))
-        self.metric = (direction, expr.to_pddl())
+        self._set_attr(self, "metric", (direction, expr.to_pddl()))
 
     def _instance(self, u):
         name, t = u.instance_name.strip().lower(), u.instance_type.strip().lower()
@@ -164,7 +195,7 @@ class KnowledgeBase:
                                      % (t, name, did_you_mean(t, self.domain.types)))
             if name in self.instances and self.instances[name] != t:
                 raise KnowledgeError("instance '%s' already exists as a %s" % (name, self.instances[name]))
-            self.instances[name] = t
+            self._set_item(self.instances, name, t)
             return
         # remove: by name, or every instance of the type; facts, values and goals naming it go too
         if name:
@@ -177,11 +208,11 @@ class KnowledgeBase:
             doomed = set(self.instances_of(t)) - set(self.domain.constants)
         else:
             raise KnowledgeError("removing an instance needs instance_name or instance_type")
-        for o in doomed:
-            del self.instances[o]
-        self.state.facts = {f for f in self.state.facts if doomed.isdisjoint(f[1:])}
-        self.state.fluents = {k: v for k, v in self.state.fluents.items() if doomed.isdisjoint(k[1:])}
-        self.goals = [(p, a) for p, a in self.goals if doomed.isdisjoint(a[1:])]
+        self._set_attr(self, "instances", {o: ty for o, ty in self.instances.items() if o not in doomed})
+        self._set_attr(self.state, "facts", {f for f in self.state.facts if doomed.isdisjoint(f[1:])})
+        self._set_attr(self.state, "fluents",
+                       {k: v for k, v in self.state.fluents.items() if doomed.isdisjoint(k[1:])})
+        self._set_attr(self, "goals", [(p, a) for p, a in self.goals if doomed.isdisjoint(a[1:])])
 
     def bind(self, name, signature, values, what, partial):
         """Ground arguments (None for a missing one when partial) from (key, value) pairs."""
@@ -232,17 +263,20 @@ class KnowledgeBase:
         pattern = self.bind(name, sig, u.values, "predicate", partial=removing)
         if u.op == "add_knowledge":
             if u.is_negative:
-                self.state.facts.discard(pattern)
+                self._discard_fact(pattern)
             else:
-                self.state.facts.add(pattern)
+                self._add_fact(pattern)
         elif u.op == "remove_knowledge":
-            self.state.facts = {f for f in self.state.facts if not _matches(pattern, f)}
+            if None in pattern:
+                self._set_attr(self.state, "facts", {f for f in self.state.facts if not _matches(pattern, f)})
+            else:
+                self._discard_fact(pattern)
         elif u.op == "add_goal":
             lit = (not u.is_negative, pattern)
             if lit not in self.goals:
-                self.goals.append(lit)
+                self._set_attr(self, "goals", self.goals + [lit])
         else:
-            self.goals = [(p, a) for p, a in self.goals if not _matches(pattern, a)]
+            self._set_attr(self, "goals", [(p, a) for p, a in self.goals if not _matches(pattern, a)])
 
     def _function(self, u):
         name, sig = self._lookup(self.domain.functions, u.name, "function")
@@ -250,7 +284,8 @@ class KnowledgeBase:
             raise KnowledgeError("function values cannot be goals here (only facts)")
         if u.op == "remove_knowledge":
             pattern = self.bind(name, sig, u.values, "function", partial=True)
-            self.state.fluents = {k: v for k, v in self.state.fluents.items() if not _matches(pattern, k)}
+            self._set_attr(self.state, "fluents",
+                           {k: v for k, v in self.state.fluents.items() if not _matches(pattern, k)})
             return
         key = self.bind(name, sig, u.values, "function", partial=False)
         try:
@@ -270,7 +305,7 @@ class KnowledgeBase:
                 raise KnowledgeError("cannot scale-down %s by 0" % atom_text(key))
             value = {"increase": old + value, "decrease": old - value, "scale-up": old * value,
                      "scale-down": old / value if value else old}[op]
-        self.state.fluents[key] = value
+        self._set_item(self.state.fluents, key, value)
 
     # ------------------------------------------------------------ queries
     def query(self, items):
