@@ -8,6 +8,8 @@
   <arg name="dispatch_mode" default="multirobot"/>
   <arg name="apply_effects" default="false"/>
   <arg name="max_replans" default="3"/>
+  <!-- wall seconds the mission waits, after a failed plan, for the cancelled actions' feedback -->
+  <arg name="cancel_wait" default="5.0"/>
   <arg name="data_path" default="$(env ROS_HOME)/rosplan_data"/>
   <arg name="action_timeout_factor" default="2.0"/>
   <include file="$(find rosplan_multirobot)/launch/knowledge_base.launch">
@@ -29,6 +31,7 @@
   </include>
   <node pkg="rosplan_multirobot" type="rosplan_mission" name="rosplan_mission" output="screen">
     <param name="max_replans" value="$(arg max_replans)"/>
+    <param name="cancel_wait" value="$(arg cancel_wait)"/>
     <param name="plan_path" value="$(arg data_path)/plan.pddl"/>
   </node>
 </launch>

@@ -5,7 +5,10 @@ Params: ~min_replans / ~max_replans (bounds on the mission's replans), ~expect_g
 clean reported failure is the expected outcome), ~kill_node (a node killed once ~kill_after
 actions have been dispatched: the dispatcher must time out and the mission must end, not hang),
 ~foreign_action / ~foreign_params / ~served_by / ~ignored_by: after the mission, an ActionDispatch
-addressed to one robot must be executed by that robot only."""
+addressed to one robot must be executed by that robot only. Always: when a plan is given up,
+every action of it still running gets a cancel_action, and every cancelled action of a live robot
+answers ACTION_FAILED (or a late success) before the next plan is dispatched; ~min_cancels: how
+many cancel_action messages at least."""
 import subprocess
 import threading
 import unittest
@@ -23,6 +26,7 @@ class SimulatedMission(unittest.TestCase):
     def setUpClass(cls):
         cls.lock = threading.Lock()
         cls.dispatches, cls.feedback = [], []
+        cls.events = []          # ("dispatch" | "feedback", msg) in order of arrival
         cls.killed = False
         rospy.Subscriber("/kcl_rosplan/action_dispatch", ActionDispatch, cls.on_dispatch)
         rospy.Subscriber("/kcl_rosplan/action_feedback", ActionFeedback, cls.on(cls.feedback))
@@ -38,12 +42,14 @@ class SimulatedMission(unittest.TestCase):
         def cb(msg):
             with cls.lock:
                 store.append(msg)
+                cls.events.append(("feedback", msg))
         return cb
 
     @classmethod
     def on_dispatch(cls, msg):
         with cls.lock:
             cls.dispatches.append(msg)
+            cls.events.append(("dispatch", msg))
             n = len(cls.dispatches)
         node = rospy.get_param("~kill_node", "")
         if node and not cls.killed and n >= rospy.get_param("~kill_after", 1):
@@ -78,6 +84,33 @@ class SimulatedMission(unittest.TestCase):
                 and f.status == ActionFeedback.ACTION_SUCCEEDED_TO_GOAL_STATE}
         self.assertGreaterEqual(len(ids), rospy.get_param("~min_actions", 1))
         self.assertEqual(done, ids)
+
+    def test_running_actions_of_a_given_up_plan_are_cancelled_and_answer_before_the_replan(self):
+        dead = rospy.get_param("~kill_node", "").strip("/").split("/")[0]
+        with self.lock:
+            events = list(self.events)
+        cancels = [m for kind, m in events if kind == "dispatch" and m.name == "cancel_action"]
+        self.assertGreaterEqual(len(cancels), rospy.get_param("~min_cancels", 0))
+        plans = []
+        for kind, m in events:
+            if kind == "dispatch" and m.plan_id not in plans and m.plan_id != 4242:
+                plans.append(m.plan_id)
+        for old, new in zip(plans, plans[1:]):
+            first_new = next(i for i, (k, m) in enumerate(events)
+                             if k == "dispatch" and m.plan_id == new)
+            before = events[:first_new]
+            robot_of = {m.action_id: m.parameters[0].value for k, m in before
+                        if k == "dispatch" and m.plan_id == old and m.name != "cancel_action"}
+            ended = {m.action_id for k, m in before if k == "feedback" and m.plan_id == old
+                     and m.status in (ActionFeedback.ACTION_FAILED,
+                                      ActionFeedback.ACTION_SUCCEEDED_TO_GOAL_STATE,
+                                      ActionFeedback.ACTION_PRECONDITION_FALSE)}
+            cancelled = {m.action_id for k, m in before if k == "dispatch" and m.plan_id == old
+                         and m.name == "cancel_action"}
+            # nothing of the old plan is left running unannounced when the new one starts
+            self.assertEqual(set(robot_of) - ended - cancelled, set(), "plan %d" % old)
+            live = {a for a in cancelled if robot_of.get(a) != dead}
+            self.assertEqual(live - ended, set(), "plan %d: cancelled, no answer" % old)
 
     def test_zz_an_action_for_one_robot_is_ignored_by_the_others(self):
         name = rospy.get_param("~foreign_action", "")

@@ -135,3 +135,51 @@ def test_cancel_ends_the_dispatch():
 def test_unknown_mode_is_a_clear_error():
     with pytest.raises(ValueError, match="unknown dispatch mode 'fastest'"):
         make("fastest")
+
+
+def make_cancelling(mode="multirobot", **options):
+    cancelled = []
+    d, sent, clock, state = make(mode, cancel_sink=cancelled.append, **options)
+    return d, sent, clock, state, cancelled
+
+
+def test_a_failed_action_cancels_the_running_ones_and_ends_the_plan_at_once():
+    d, sent, clock, state, cancelled = make_cancelling()
+    d.start()
+    assert [i.action_id for i in sent] == [0, 1]
+    run_action(d, state, sent[0], fb.FAILED)
+    assert [i.action_id for i in cancelled] == [1]
+    assert d.records[1].status == "cancelled"
+    assert d.outcome == FAILED and d.failure_kind == "action_failed"
+    assert d.feedback(1, fb.FAILED) is False     # its answer comes after the plan ended
+
+
+def test_a_timeout_cancels_the_timed_out_action_and_the_others_once():
+    d, sent, clock, state, cancelled = make_cancelling(action_timeout_factor=1.5)
+    d.start()
+    clock.t = 15.0
+    d.tick()
+    d.tick()
+    assert sorted(i.action_id for i in cancelled) == [0, 1]
+    assert d.cancelled_ids == [0, 1]
+    assert d.outcome == FAILED and d.failure_kind == "timeout"
+    assert d.records[0].status in ("timed_out", "cancelled")
+
+
+def test_cancel_dispatch_cancels_the_running_actions():
+    d, sent, clock, state, cancelled = make_cancelling()
+    d.start()
+    run_action(d, state, sent[0])
+    assert [i.action_id for i in d.active_items()] == [1, 2]
+    d.cancel()
+    assert d.outcome == CANCELLED
+    assert [i.action_id for i in cancelled] == [1, 2]
+    assert [d.records[i].status for i in (0, 1, 2)] == ["done", "cancelled", "cancelled"]
+
+
+def test_a_finished_action_is_not_cancelled():
+    d, sent, clock, state, cancelled = make_cancelling()
+    d.start()
+    run_action(d, state, sent[1])                # action 1 done before action 0 fails
+    run_action(d, state, sent[0], fb.FAILED)
+    assert 1 not in d.cancelled_ids and d.records[1].status == "done"

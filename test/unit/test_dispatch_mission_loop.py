@@ -44,3 +44,31 @@ def test_plan_done_but_goal_false_replans():
     result = MissionLoop(ok, ok, ok, dispatch, max_replans=3).run()
     assert result.succeeded and len(calls) == 2
     assert "goal does not hold" in result.attempts[0].detail
+
+
+def test_settles_between_a_failed_dispatch_and_the_next_problem():
+    events = []
+    dispatch, _ = scripted([(False, False, "action failed"), (True, True, "")])
+
+    def problem():
+        events.append("problem")
+        return True, ""
+
+    def dispatching():
+        events.append("dispatch")
+        return dispatch()
+    ok = lambda: (True, "")
+    result = MissionLoop(problem, ok, ok, dispatching, max_replans=3,
+                         settle=lambda: events.append("settle")).run()
+    assert result.succeeded
+    assert events == ["problem", "dispatch", "settle", "problem", "dispatch"]
+
+
+def test_no_settle_after_the_final_attempt_or_a_planning_failure():
+    settled = []
+    ok = lambda: (True, "")
+    MissionLoop(ok, lambda: (False, "no plan"), ok, lambda: (True, True, ""),
+                settle=lambda: settled.append(1)).run()
+    MissionLoop(ok, ok, ok, lambda: (False, False, "failed"), max_replans=0,
+                settle=lambda: settled.append(1)).run()
+    assert settled == []

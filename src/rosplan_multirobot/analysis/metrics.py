@@ -5,6 +5,8 @@ import math
 from itertools import combinations
 from typing import Dict, List, Optional, Tuple
 
+from ..dispatch.ledger import CANCEL_ACTION
+
 ENABLED, SUCCEEDED, FAILED = 1, 2, 10
 
 
@@ -21,7 +23,7 @@ def action_table(run) -> List[dict]:
     rows: Dict[Tuple[int, int], dict] = {}
     t0 = first_dispatch(run)
     for t, m in run.dispatches:
-        if m.name == "cancel_action":
+        if m.name == CANCEL_ACTION:
             continue
         params = {kv.key: kv.value for kv in m.parameters}
         rows.setdefault((m.plan_id, m.action_id), {
@@ -42,7 +44,7 @@ def action_table(run) -> List[dict]:
 
 
 def first_dispatch(run) -> float:
-    times = [t for t, m in run.dispatches if m.name != "cancel_action"]
+    times = [t for t, m in run.dispatches if m.name != CANCEL_ACTION]
     return min(times) if times else run.start
 
 

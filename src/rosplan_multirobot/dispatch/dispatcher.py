@@ -1,7 +1,10 @@
 """The plan dispatcher core: event driven, no ROS, time from an injected clock.
 
 Calls in: start(), feedback(action_id, status), tick(), cancel(). Calls out: sink(item) for each
-dispatched action. The mode's policy decides what goes when; this class keeps the books (what is
+dispatched action; with cancel_sink, cancel_sink(item) for every action still running when the
+plan fails, times out or is cancelled (upstream ROSPlan's cancel_action), after which the plan
+ends at once: the caller waits for the cancelled actions' feedback (ActionLedger) before it
+replans. Without cancel_sink a failed plan ends when its running actions have ended by themselves. The mode's policy decides what goes when; this class keeps the books (what is
 waiting, executing, done), handles feedback, timeouts and lateness, and decides the outcome.
 """
 import logging
@@ -19,12 +22,14 @@ ACTIVE = ("dispatched", "executing")
 class PlanDispatcher:
     def __init__(self, items, mode, knowledge, sink, clock, precedences=None, goal=None,
                  late_tolerance=1.0, action_timeout_factor=2.0, min_timeout=1.0, plan_id=0,
-                 log=None):
+                 log=None, cancel_sink=None):
         self.items = list(items)
         self.mode = mode
         self.policy = make_policy(mode, precedences)
         self.knowledge = knowledge
         self.sink = sink
+        self.cancel_sink = cancel_sink
+        self.cancelled_ids = []     # actions cancel_sink was called for, in order
         self.clock = clock
         self.goal = goal
         self.late_tolerance = late_tolerance
@@ -104,6 +109,7 @@ class PlanDispatcher:
         if self.outcome == RUNNING:
             self.outcome, self.failure, self.failure_kind = CANCELLED, "cancelled", "cancelled"
             self.log.info("plan %d: dispatch cancelled", self.plan_id)
+            self._cancel_running()
 
     @property
     def finished(self):
@@ -149,6 +155,8 @@ class PlanDispatcher:
         now = self.clock.now()
         for item in self.active_items():
             rec = self.records[item.action_id]
+            if rec.status not in ACTIVE:    # cancelled by a failure earlier in this loop
+                continue
             deadline = self.timeout_deadline(item) if self.policy.uses_timeouts else None
             if deadline is not None and now >= deadline - 1e-9:
                 rec.status, rec.end_time, rec.reason = "timed_out", now, "timeout"
@@ -181,6 +189,24 @@ class PlanDispatcher:
         if not self.stopping:
             self.stopping, self.failure_kind, self.failure = True, kind, "%s: %s" % (kind, why)
             self.log.warning("plan %d failed: %s", self.plan_id, self.failure)
+            self._cancel_running()
+
+    def _cancel_running(self):
+        """cancel_sink for every action still running at the robots: the active ones, and the
+        timed-out ones (the dispatcher gave up on them, a slow robot has not). Each once."""
+        if self.cancel_sink is None:
+            return
+        now = self.clock.now()
+        for item in self.items:
+            rec = self.records[item.action_id]
+            if rec.status not in ACTIVE + ("timed_out",) or item.action_id in self.cancelled_ids:
+                continue
+            if rec.status in ACTIVE:
+                rec.status, rec.end_time, rec.reason = "cancelled", now, "cancelled"
+            self.cancelled_ids.append(item.action_id)
+            self.log.info("plan %d: cancel action %d (%s %s)", self.plan_id, item.action_id,
+                          item.step.name, " ".join(item.step.args))
+            self.cancel_sink(item)
 
     def _step(self):
         if self.finished:

@@ -3,7 +3,8 @@ from the current knowledge after a failure, up to max_replans times.
 
 Upstream ROSPlan users chain these four services by hand. The stages are injected callables
 (the ROS node wires them to service proxies), each returning (ok, detail); `report` receives
-every attempt's status.
+every attempt's status; `settle` is called after a dispatched plan failed and before the next
+attempt generates its problem (the ROS node waits there for the cancelled actions' feedback).
 """
 from dataclasses import dataclass, field
 
@@ -33,13 +34,14 @@ class MissionResult:
 
 class MissionLoop:
     def __init__(self, generate_problem, plan, parse, dispatch, max_replans=3, report=None,
-                 cancelled=lambda: False):
+                 cancelled=lambda: False, settle=lambda: None):
         """dispatch() -> (success, goal_achieved, detail); the others -> (ok, detail)."""
         self.stages = [("problem", generate_problem), ("planning", plan), ("parsing", parse)]
         self.dispatch = dispatch
         self.max_replans = max_replans
         self.report = report or (lambda attempt, final: None)
         self.cancelled = cancelled
+        self.settle = settle
 
     def run(self):
         attempts = []
@@ -55,6 +57,8 @@ class MissionLoop:
             self.report(attempt, final)
             if final:
                 break
+            if attempt.stage == "dispatch":
+                self.settle()
         done = bool(attempts) and attempts[-1].ok and attempts[-1].goal_achieved
         return MissionResult(done, done, max(0, len(attempts) - 1), attempts)
 

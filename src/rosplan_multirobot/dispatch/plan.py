@@ -41,7 +41,8 @@ def make_items(domain, problem, steps, ground_action, origins=None):
 @dataclass
 class ActionRecord:
     """What happened to one dispatched action (times on the dispatcher's clock)."""
-    status: str = "waiting"   # waiting, dispatched, executing, done, failed, timed_out
+    status: str = "waiting"   # waiting, dispatched, executing, done, failed, timed_out,
+                              # cancelled
     dispatch_time: float = None
     enable_time: float = None
     end_time: float = None

@@ -18,12 +18,11 @@ import rospy
 from diagnostic_msgs.msg import KeyValue
 
 from rosplan_multirobot.actions.matching import GroundFact, ground_effects, match_dispatch
+from rosplan_multirobot.dispatch.ledger import CANCEL_ACTION
 from rosplan_multirobot.msg import ActionDispatch, ActionFeedback, KnowledgeItem
 from rosplan_multirobot.srv import (GetDomainOperatorDetailsService,
                                     GetDomainPredicateDetailsService, KnowledgeUpdateServiceArray,
                                     KnowledgeUpdateServiceArrayRequest)
-
-CANCEL_ACTION = "cancel_action"
 
 
 @dataclass
@@ -187,7 +186,7 @@ class ActionInterface:
     def _supersede(self, plan_id: int):
         """A dispatch of a newer plan means the old plan is over (failed, timed out, replanned):
         its actions still running here are cancelled, so a robot does not drive on for a plan
-        nobody follows any more (the dispatcher sends no cancel_action when a plan fails)."""
+        nobody follows any more (also when the dispatcher's cancel_action was lost)."""
         with self._lock:
             old = [g for (plan, _), g in self._running.items()
                    if plan < plan_id and not g.cancelled.is_set()]

@@ -1,7 +1,9 @@
 """ROS glue of the plan dispatcher: messages in and out, the core (dispatch/) decides.
 
 Node `rosplan_plan_dispatcher`: services ~dispatch_plan (DispatchService, returns when the plan
-has finished) and ~cancel_dispatch (std_srvs/Empty); publishes ActionDispatch, listens to
+has finished) and ~cancel_dispatch (std_srvs/Empty); publishes ActionDispatch (and, when a plan
+fails, times out or is cancelled, a "cancel_action" ActionDispatch with the plan_id and action_id
+of every action still running, as upstream ROSPlan does), listens to
 ActionFeedback, keeps the latest CompletePlan and EsterelPlan of the parsing interface, and reads
 the knowledge base through its state services.
 """
@@ -14,6 +16,7 @@ from rosplan_multirobot.dispatch import PlanDispatcher, PlanItem, SUCCEEDED
 from rosplan_multirobot.dispatch import feedback as fb
 from rosplan_multirobot.dispatch.graph_order import precedences_from_plan_graph
 from rosplan_multirobot.dispatch.knowledge import KnowledgeView
+from rosplan_multirobot.dispatch.ledger import CANCEL_ACTION
 from rosplan_multirobot.dispatch.params import resolve_dispatch_params
 from rosplan_multirobot.msg import (ActionDispatch, ActionFeedback, CompletePlan, EsterelPlan,
                                     KnowledgeItem, StatusUpdate)
@@ -223,6 +226,11 @@ class DispatcherNode:
     def publish(self, item, plan_id):
         self.pub.publish(action_dispatch(self.domain, item.step, item.action_id, plan_id))
 
+    def publish_cancel(self, item, plan_id):
+        msg = action_dispatch(self.domain, item.step, item.action_id, plan_id)
+        msg.name = CANCEL_ACTION
+        self.pub.publish(msg)
+
     def cancel_dispatch(self, _req):
         with self.lock:
             if self.core is not None:
@@ -269,7 +277,8 @@ class DispatcherNode:
                                   precedences=precedences, goal=goal,
                                   late_tolerance=self.late_tolerance,
                                   action_timeout_factor=self.timeout_factor, plan_id=plan_id,
-                                  log=RosLog())
+                                  log=RosLog(),
+                                  cancel_sink=lambda item: self.publish_cancel(item, plan_id))
         except ValueError as e:
             return None, str(e)
         return core, ""

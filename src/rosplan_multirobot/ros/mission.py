@@ -3,14 +3,17 @@
 Service ~run_mission (RunMission) chains the upstream services; every attempt is published on the
 latched topic ~status (MissionStatus). Params: ~max_replans, ~plan_path (the planner's plan file,
 given to parse_plan), the services' names (~problem_service, ~planning_service, ~parsing_service,
-~dispatcher).
+~dispatcher), ~cancel_wait: after a failed plan, wall seconds to wait for the feedback of the
+actions the dispatcher cancelled before the problem is regenerated (0: do not wait).
 """
 import threading
+import time
 
 import rospy
 
 from rosplan_multirobot.dispatch.mission_loop import MissionLoop
-from rosplan_multirobot.msg import MissionStatus
+from rosplan_multirobot.dispatch.ledger import ActionLedger
+from rosplan_multirobot.msg import ActionDispatch, ActionFeedback, MissionStatus
 from rosplan_multirobot.srv import (DispatchService, ParsingService, PlanningService,
                                     ProblemService, RunMissionResponse, RunMission)
 from std_srvs.srv import Empty
@@ -51,6 +54,15 @@ class MissionNode:
         self.status = rospy.Publisher("~status", MissionStatus, queue_size=10, latch=True)
         self.busy = threading.Lock()
         self.replans = 0
+        # wall seconds: a cancelled goto restores robot_at and its reservations through
+        # service calls, which take wall time whatever the simulator's speed
+        self.cancel_wait = float(rospy.get_param("~cancel_wait", 5.0))
+        self.ledger = ActionLedger()
+        self.ledger_lock = threading.Lock()
+        rospy.Subscriber(rospy.get_param("~action_dispatch_topic", "/kcl_rosplan/action_dispatch"),
+                         ActionDispatch, self.on_dispatch, queue_size=200)
+        rospy.Subscriber(rospy.get_param("~action_feedback_topic", "/kcl_rosplan/action_feedback"),
+                         ActionFeedback, self.on_feedback, queue_size=200)
         rospy.Service("~run_mission", RunMission, self.run_mission)
 
     def dispatch(self):
@@ -61,6 +73,29 @@ class MissionNode:
             return False, False, "dispatch_plan: %s" % e
         detail = "" if r.success else "an action failed, timed out or found a false precondition"
         return r.success, r.goal_achieved, detail
+
+    def on_dispatch(self, msg):
+        with self.ledger_lock:
+            self.ledger.on_dispatch(msg.plan_id, msg.action_id, msg.name)
+
+    def on_feedback(self, msg):
+        with self.ledger_lock:
+            self.ledger.on_feedback(msg.plan_id, msg.action_id, msg.status)
+
+    def settle(self):
+        """Before replanning: wait up to ~cancel_wait for every action of the failed (latest)
+        plan to end; older plans' leftovers (a dead robot's action) do not count."""
+        end = time.time() + self.cancel_wait
+        while not rospy.is_shutdown():
+            with self.ledger_lock:
+                left = self.ledger.unfinished(self.ledger.latest_plan)
+            if not left:
+                return
+            if time.time() >= end:
+                rospy.logwarn("mission: replanning while %s (plan, action) still run: no "
+                              "feedback within %.1f s of the cancel", left, self.cancel_wait)
+                return
+            time.sleep(0.05)
 
     def report(self, attempt, final):
         self.status.publish(MissionStatus(attempt=attempt.number, stage=attempt.stage,
@@ -76,7 +111,7 @@ class MissionNode:
         try:
             loop = MissionLoop(self.generate, self.plan, self.parse, self.dispatch,
                                max_replans=self.max_replans, report=self.report,
-                               cancelled=rospy.is_shutdown)
+                               cancelled=rospy.is_shutdown, settle=self.settle)
             result = loop.run()
             detail = result.last.detail if result.last else "not started"
             return RunMissionResponse(result.succeeded, result.goal_achieved, result.replans, detail)
