@@ -24,6 +24,8 @@ class Step:
     heading: int
     move: int = 0
     time: float = 0.0
+    # world pose (x, y, yaw) of a timed-pose path (roadmap backend); None on grid paths
+    pose: Optional[Tuple[float, float, float]] = None
 
     @property
     def cell(self) -> Cell:

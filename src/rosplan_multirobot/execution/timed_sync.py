@@ -1,0 +1,83 @@
+"""Keeping timed-pose paths (roadmap backend) in the planned order: the continuous counterpart of
+sync.PlanBoard.blockers.
+
+The roadmap plan keeps every two robots at least the safety distance apart at equal plan times;
+real robots drift from the plan's timing. The rule, checked before a robot starts the segment
+from its pose at step s0 to its next pose at step s1: every other robot that the plan puts within
+`distance` of a place this robot occupies during [s0, s1] at an earlier time t' must have passed
+t' already (reported a pose with a step above t'). Then whoever the plan sends through a place
+first goes through it first, whatever the speeds; dependencies point to strictly earlier plan
+times, so they cannot form a cycle in the plan itself (long segments make the check conservative;
+the follower's block timeout ends what is left).
+
+Times are in ticks (PathStep.step, the shared time axis), interpolated linearly between poses. A
+robot that reported its last pose is parked for good: nothing more can be asked of it.
+"""
+from __future__ import annotations
+
+import math
+from typing import List, Sequence, Tuple
+
+from .sync import PlanBoard, Step
+
+SAMPLE = 0.25    # ticks between samples of the other robot's trajectory (0.05 s at 0.2 s/tick)
+
+
+def point_segment_distance(p, a, b) -> float:
+    vx, vy = b[0] - a[0], b[1] - a[1]
+    vv = vx * vx + vy * vy
+    s = 0.0 if vv == 0.0 else max(0.0, min(1.0, ((p[0] - a[0]) * vx + (p[1] - a[1]) * vy) / vv))
+    return math.hypot(a[0] + s * vx - p[0], a[1] + s * vy - p[1])
+
+
+def _position(path: Sequence[Step], t: float) -> Tuple[float, float]:
+    """Position on a timed-pose path at tick t (first pose before it, parked after it)."""
+    if t <= path[0].step:
+        return path[0].pose[0], path[0].pose[1]
+    for a, b in zip(path, path[1:]):
+        if t <= b.step:
+            span = b.step - a.step
+            s = 0.0 if span <= 0 else (t - a.step) / span
+            return (a.pose[0] + s * (b.pose[0] - a.pose[0]),
+                    a.pose[1] + s * (b.pose[1] - a.pose[1]))
+    return path[-1].pose[0], path[-1].pose[1]
+
+
+def latest_earlier_visit(path: Sequence[Step], start: Step, end: Step, distance: float,
+                         after: float) -> float:
+    """The latest tick t' > `after` at which `path` is within `distance` of a place the segment
+    start -> end occupies at a later tick, or -inf if there is none."""
+    s0, s1 = start.step, end.step
+    a, b = start.pose[:2], end.pose[:2]
+    lo = max(after, path[0].step)
+    t = float(s1)
+    while t > lo:
+        t -= SAMPLE
+        if t < lo:
+            t = lo
+        # where this robot is at ticks after t during its segment: the sub-segment from t on
+        tau = max(t, s0)
+        f = 0.0 if s1 <= s0 else (tau - s0) / (s1 - s0)
+        here = (a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1]))
+        if point_segment_distance(_position(path, t), here, b) < distance:
+            return t
+        if t == lo:
+            break
+    return -math.inf
+
+
+def timed_blockers(board: PlanBoard, robot: str, start: Step, end: Step,
+                   distance: float) -> List[Tuple[str, float]]:
+    """(other robot, tick it must pass) for every robot that keeps `robot` from driving from
+    `start` to `end` now. Empty: go. Steps need poses (timed-pose paths)."""
+    waiting: List[Tuple[str, float]] = []
+    for other, path in board.paths.items():
+        if other == robot or not path:
+            continue
+        progress = board.progress.get(other, -math.inf)
+        if progress >= path[-1].step:
+            continue                  # parked at its goal for good
+        visit = latest_earlier_visit(path, start, end, distance, progress)
+        if visit >= progress:
+            waiting.append((other, visit))
+    return waiting

@@ -1,0 +1,146 @@
+"""Timed-pose execution (roadmap backend): the ordering rule of execution/timed_sync.py and the
+follower of execution/timed.py on the kinematic unicycles of test_execution (robots 30 % slower
+or faster than planned)."""
+import math
+import os
+
+import pytest
+
+from rosplan_multirobot.execution.controller import SUCCEEDED
+from rosplan_multirobot.execution.sync import PlanBoard, Step
+from rosplan_multirobot.execution.timed import TimedPathFollower
+from rosplan_multirobot.execution.timed_sync import timed_blockers
+
+from test_execution import RADIUS, Unicycle
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+
+def timed(poses, tick=0.2):
+    """Steps of a timed-pose path from (step, x, y, yaw); time counts from the first pose."""
+    first = poses[0][0]
+    return [Step(s, int(x // 0.5), int(y // 0.5), 0, 0, (s - first) * tick, (x, y, yaw))
+            for s, x, y, yaw in poses]
+
+
+# robot "a" drives east along y = 1 from step 10 to 50 (4 m at 0.5 m/s), at x = 2 at step 30;
+# robot "b" crosses that line going north at x = 2 at step 15 (the plans stay > 1 m apart).
+A = timed([(10, 0.0, 1.0, 0.0), (30, 2.0, 1.0, 0.0), (50, 4.0, 1.0, 0.0)])
+B_EARLY = timed([(0, 2.0, -0.5, math.pi / 2), (10, 2.0, 0.5, math.pi / 2),
+                 (20, 2.0, 1.5, math.pi / 2), (30, 2.0, 2.5, math.pi / 2)])
+
+
+D = 0.42   # the follower's default sync distance
+
+
+def board_with(**paths):
+    board = PlanBoard()
+    for name, steps in paths.items():
+        board.set_path(name, steps)
+    return board
+
+
+def test_a_robot_crossing_earlier_must_pass_first():
+    # b's plan is at the crossing (2, 1) at step 15, a's at step 30: a waits at its first pose
+    # until b is more than D past the crossing (step 15 + 4.2)
+    board = board_with(a=A, b=B_EARLY)
+    blockers = timed_blockers(board, "a", A[0], A[1], D)
+    assert [name for name, _ in blockers] == ["b"]
+    assert 18.5 < blockers[0][1] < 19.5
+    # b at its pose of step 20 (1.5 m north of a's line): past the crossing, a may go
+    board.report("b", 20)
+    assert timed_blockers(board, "a", A[0], A[1], D) == []
+
+
+def test_a_robot_crossing_later_waits_for_me_not_i_for_it():
+    board = board_with(a=A, b=B_EARLY)
+    # b's segment from step 10 to 20 crosses a's line at step 15, before a gets there at 30
+    assert timed_blockers(board, "b", B_EARLY[1], B_EARLY[2], D) == []
+
+
+def test_a_robot_parked_at_its_goal_asks_nothing():
+    parked = timed([(0, 2.0, 0.5, 0.0)])
+    board = board_with(a=A, b=parked)
+    assert timed_blockers(board, "a", A[0], A[1], D) == []
+
+
+def test_a_robot_far_away_is_no_blocker():
+    far = timed([(0, 2.0, 4.0, 0.0), (20, 4.0, 4.0, 0.0)])
+    board = board_with(a=A, c=far)
+    assert timed_blockers(board, "a", A[0], A[1], D) == []
+
+
+def run(paths, factors, until=200.0, dt=0.02, sync_distance=D, block_timeout=60.0):
+    board = board_with(**paths)
+    bodies = {}
+    for n, s in paths.items():
+        u = Unicycle((0, 0), 0, factors.get(n, 1.0))
+        u.x, u.y, u.yaw = s[0].pose
+        bodies[n] = u
+    followers = {n: TimedPathFollower(n, s, board, block_timeout=block_timeout,
+                                      sync_distance=sync_distance) for n, s in paths.items()}
+    reached = {n: [] for n in paths}
+    t, gap = 0.0, float("inf")
+    while t < until:
+        for n, f in followers.items():
+            tick = f.tick(bodies[n].pose, t)
+            for s in tick.reached:
+                board.report(n, s.step, s.cell)
+                reached[n].append((s.step, t))
+            bodies[n].step(tick.linear, tick.angular, dt)
+        names = sorted(bodies)
+        for i, a in enumerate(names):
+            for b in names[i + 1:]:
+                gap = min(gap, math.hypot(bodies[a].x - bodies[b].x, bodies[a].y - bodies[b].y))
+        t += dt
+        if all(f.status != "running" for f in followers.values()):
+            break
+    return followers, bodies, gap, reached
+
+
+def test_one_robot_follows_its_timed_poses_on_time():
+    path = timed([(0, 0.0, 1.0, 0.0), (20, 2.0, 1.0, 0.0), (30, 2.0, 1.0, math.pi / 2),
+                  (40, 2.0, 2.0, math.pi / 2)])
+    followers, bodies, _, reached = run({"a": path}, {})
+    assert followers["a"].status == SUCCEEDED
+    assert [s for s, _ in reached["a"]] == [0, 20, 30, 40]
+    assert math.hypot(bodies["a"].x - 2.0, bodies["a"].y - 2.0) < 0.08
+    # planned arrival at 8 s; the acceleration limit costs a little
+    assert 8.0 <= reached["a"][-1][1] < 9.5
+
+
+def test_a_slow_robot_is_waited_for_at_the_crossing():
+    # b is planned through the crossing first but is 40 % slower: a holds until b passed
+    followers, _, gap, _ = run({"a": A, "b": B_EARLY}, {"b": 0.6})
+    assert all(f.status == SUCCEEDED for f in followers.values())
+    assert followers["a"].total_blocked > 0.5
+    assert gap > 2 * RADIUS + 0.05
+
+
+def test_without_the_rule_the_slow_robot_is_hit():
+    """The test can fail: with the rule switched off the same plans collide."""
+    _, _, gap, _ = run({"a": A, "b": B_EARLY}, {"b": 0.6}, sync_distance=0.0)
+    assert gap < 2 * RADIUS
+
+
+def sim2_timed_paths(tmp_path):
+    pytest.importorskip("ompl")
+    from rosplan_multirobot.nav.roadmap import RoadmapCache, RoadmapNavigator
+    from rosplan_multirobot.world import load_world
+    from test_roadmap import SAFETY, plan_sim2
+    world = load_world(os.path.join(ROOT, "worlds", "corridors.yaml"))
+    nav = RoadmapNavigator(world, cache=RoadmapCache(str(tmp_path)), safety_distance=SAFETY)
+    answers = plan_sim2(nav, world)
+    assert all(a.success for a in answers.values())
+    return {r: [Step(s.step, s.x, s.y, s.heading, s.move, s.time, s.pose) for s in a.steps]
+            for r, a in answers.items()}
+
+
+FACTORS = {"robot1": 1.3, "robot2": 0.7, "robot3": 1.15, "robot4": 0.85, "robot5": 0.7,
+           "robot6": 1.3, "robot7": 0.925, "robot8": 1.225}   # sim2.launch's +-30 %
+
+
+def test_sim2_roadmap_paths_with_speeds_perturbed_keep_robots_apart(tmp_path):
+    followers, _, gap, _ = run(sim2_timed_paths(tmp_path), FACTORS)
+    assert {n: f.status for n, f in followers.items()} == {n: SUCCEEDED for n in FACTORS}
+    assert gap > 2 * RADIUS + 0.03
