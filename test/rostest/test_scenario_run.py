@@ -1,12 +1,16 @@
 #!/usr/bin/env python3
 """A scenario end to end: run the mission and check the goal, that every action of the final plan
 succeeded, and that no two robots touched (robot-wall grazing is counted separately: ~max_contacts
-bounds all contacts). Params: ~min_actions, ~max_contacts (-1 = only robot-robot must be zero)."""
+bounds all contacts), both from the /contacts events and from the simulator's contact summary,
+whose minimum gap between robots must stay above ~min_robot_gap (m). Params: ~min_actions,
+~max_contacts (-1 = only robot-robot must be zero), ~min_robot_gap (default 0: never touching)."""
+import json
 import threading
 import unittest
 
 import rospy
 import rostest
+from std_srvs.srv import Trigger
 
 from rosplan_multirobot.msg import ActionDispatch, ActionFeedback, ContactEvent
 from rosplan_multirobot.srv import RunMission
@@ -25,6 +29,10 @@ class ScenarioRun(unittest.TestCase):
             rospy.wait_for_service(s, timeout=60)
         rospy.sleep(1.0)
         cls.result = rospy.ServiceProxy("/rosplan_mission/run_mission", RunMission)()
+        rospy.sleep(0.5)
+        cls.summary = json.loads(rospy.ServiceProxy("/bullet_sim/get_contact_summary",
+                                                    Trigger)().message or "{}")
+        rospy.loginfo("test_scenario_run: contact summary %s", cls.summary)
 
     @classmethod
     def on(cls, store):
@@ -50,9 +58,15 @@ class ScenarioRun(unittest.TestCase):
         robots = [c for c in self.contacts if c.body_b not in ("wall",)
                   and not c.body_b.startswith("door")]
         self.assertEqual(robots, [])
+        self.assertEqual(self.summary.get("robot_robot"), 0, self.summary)
         limit = rospy.get_param("~max_contacts", -1)
         if limit >= 0:
             self.assertLessEqual(len(self.contacts), limit, self.contacts)
+
+    def test_robots_never_came_closer_than_the_minimum_gap(self):
+        gap = self.summary.get("min_robot_distance")
+        self.assertIsNotNone(gap, self.summary)
+        self.assertGreater(gap, rospy.get_param("~min_robot_gap", 0.0), self.summary)
 
 
 if __name__ == "__main__":

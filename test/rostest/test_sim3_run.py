@@ -2,7 +2,8 @@
 """Seed simulation 3 end to end (staggered requests by sim3_requests, no task planner): all five
 robots reach their goal cells (feedback and ground truth), each later request is planned from
 the base time of nav_multirobot's reservation table at that moment, and the simulator's contact
-summary shows no robot-robot contact."""
+summary shows no robot-robot contact. Last, a goto that is cancelled half-way (cancel_action)
+fails, the robot stops, and nav_multirobot holds only its parking on the cell it stopped in."""
 import json
 import threading
 import time
@@ -11,6 +12,7 @@ import unittest
 import rospy
 import rostest
 import yaml
+from diagnostic_msgs.msg import KeyValue
 from nav_msgs.msg import Odometry
 from std_srvs.srv import Trigger
 
@@ -69,6 +71,11 @@ class Sim3Run(unittest.TestCase):
             def cb(msg):
                 cls.truth[robot] = (msg.pose.pose.position.x, msg.pose.pose.position.y)
             return cb
+        cls.reservations = reservations
+        cls.feedback = []
+        cls.pub = rospy.Publisher("/kcl_rosplan/action_dispatch", ActionDispatch, queue_size=5)
+        rospy.Subscriber("/kcl_rosplan/action_feedback", ActionFeedback,
+                         lambda m: cls.feedback.append(m))
         rospy.Subscriber("/kcl_rosplan/action_dispatch", ActionDispatch, on_dispatch)
         rospy.Subscriber("/robot_paths", RobotPath, on_path, queue_size=50)
         rospy.Subscriber("/kcl_rosplan/action_feedback", ActionFeedback, on_feedback)
@@ -87,10 +94,16 @@ class Sim3Run(unittest.TestCase):
     def test_all_arrive(self):
         self.assertEqual(self.outcome, {i: ActionFeedback.ACTION_SUCCEEDED_TO_GOAL_STATE
                                         for i in range(len(self.requests))})
-        for r in self.requests:
-            self.assertIn(r.robot, self.truth)
-            self.assertEqual(self.world.cell_of(*self.truth[r.robot]),
-                             tuple(self.world.waypoints[r.goal]), r.robot)
+        def cells():
+            return {r.robot: self.world.cell_of(*self.truth[r.robot]) if r.robot in self.truth
+                    else None for r in self.requests}
+        goals = {r.robot: tuple(self.world.waypoints[r.goal]) for r in self.requests}
+        # ground truth arrives on its own connection: allow it a few wall seconds to catch up
+        # with the feedback on a loaded machine
+        end = time.time() + 5.0
+        while cells() != goals and time.time() < end:
+            time.sleep(0.1)
+        self.assertEqual(cells(), goals)
 
     def test_later_requests_start_at_the_base_time(self):
         first = min(r.at for r in self.requests)
@@ -111,6 +124,42 @@ class Sim3Run(unittest.TestCase):
         self.assertEqual(self.summary.get("robot_robot"), 0, self.summary)
         self.assertIsNotNone(self.summary.get("min_robot_distance"), self.summary)
         self.assertGreater(self.summary["min_robot_distance"], 0.0, self.summary)
+
+    def test_zz_a_cancelled_goto_stops_and_keeps_only_its_parking(self):
+        plan = 2     # the requests are plan 1, all ended
+        first = self.requests[0]
+        params = [KeyValue(k, v) for k, v in
+                  (("v", first.robot), ("from", first.goal), ("to", first.start))]
+        self.pub.publish(ActionDispatch(action_id=0, plan_id=plan, name="goto_waypoint",
+                                        parameters=params, duration=10.0))
+        self.assertTrue(self.wait_for_status(plan, ActionFeedback.ACTION_ENABLED, 10.0))
+        start = self.truth[first.robot]
+        rospy.sleep(6.0)     # sim seconds: on its way
+        self.pub.publish(ActionDispatch(action_id=0, plan_id=plan, name="cancel_action",
+                                        parameters=params))
+        failed = self.wait_for_status(plan, ActionFeedback.ACTION_FAILED, 10.0)
+        self.assertIsNotNone(failed)
+        self.assertIn("cancelled", {kv.key: kv.value for kv in failed.information}["reason"])
+        rospy.sleep(1.0)     # it decelerates from 0.5 m/s at 1 m/s^2
+        stopped = self.truth[first.robot]
+        self.assertNotEqual(self.world.cell_of(*stopped), self.world.cell_of(*start),
+                            "the robot should have left its cell before the cancel")
+        rospy.sleep(2.0)
+        now = self.truth[first.robot]
+        self.assertLess(abs(now[0] - stopped[0]) + abs(now[1] - stopped[1]), 0.01)
+        res = self.reservations()
+        mine = [(x, y) for i, x, y in zip(res.robot_index, res.x, res.y)
+                if res.robots[i] == first.robot]
+        self.assertEqual(mine, [self.world.cell_of(*now)])
+
+    def wait_for_status(self, plan, status, wall_seconds):
+        end = time.time() + wall_seconds
+        while time.time() < end:
+            hits = [f for f in self.feedback if f.plan_id == plan and f.status == status]
+            if hits:
+                return hits[0]
+            time.sleep(0.05)
+        return None
 
 
 if __name__ == "__main__":

@@ -145,6 +145,22 @@ class GotoWaypoint(ActionInterface):
             rospy.sleep(0.05)
         return None
 
+    def pose_at_rest(self, timeout=3.0):
+        """The pose once the robot has come to rest after the stop command (it decelerates for
+        a while: parked on the cell it was in at the stop command, it may coast into the next
+        one, where nobody expects it), or the latest pose after `timeout` sim seconds."""
+        pose = self.current_pose(timeout=1.0)
+        end = rospy.get_time() + timeout
+        while pose is not None and not rospy.is_shutdown() and rospy.get_time() < end:
+            rospy.sleep(0.1)
+            with self.pose_lock:
+                now = self.pose
+            if math.hypot(now[0] - pose[0], now[1] - pose[1]) < 1e-3 and \
+                    abs(math.remainder(now[2] - pose[2], 2 * math.pi)) < 1e-3:
+                return now
+            pose = now
+        return pose
+
     # ------------------------------------------------------------ behaviour
     def execute(self, goal):
         target = goal.bindings.get(self.to_key)
@@ -223,7 +239,7 @@ class GotoWaypoint(ActionInterface):
         """After a failed drive: robot_at back for the waypoint the robot is at (or nearest),
         and its reservations replaced by a parking on its real cell, so the replan finds a
         plan and nobody is planned through a robot that stopped."""
-        pose = self.current_pose(timeout=1.0)
+        pose = self.pose_at_rest()
         if pose is None:
             rospy.logerr("%s: action %d failed (%s) and there is no odometry: robot_at not "
                          "restored", self.log_prefix, goal.action_id, reason)
