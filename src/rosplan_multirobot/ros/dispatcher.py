@@ -13,6 +13,7 @@ import rospy
 from std_srvs.srv import Empty, EmptyResponse
 
 from rosplan_multirobot.dispatch import PlanDispatcher, PlanItem, SUCCEEDED
+from rosplan_multirobot.dispatch.dispatcher import ACTIVE
 from rosplan_multirobot.dispatch import feedback as fb
 from rosplan_multirobot.dispatch.graph_order import precedences_from_plan_graph
 from rosplan_multirobot.dispatch.knowledge import KnowledgeView
@@ -105,6 +106,11 @@ def effect_updates(domain, action, when, state, duration):
     """KB update_array request for what `action`'s `when` effects change in state."""
     after = state.copy()
     action.apply(when, after, duration)
+    return state_change_request(domain, state, after)
+
+
+def state_change_request(domain, state, after):
+    """KB update_array request that turns `state` into `after` (facts and fluents that differ)."""
     req = KnowledgeUpdateServiceArrayRequest()
     types, items = [], []   # uint8[] is bytes in rospy: build lists, assign at the end
     for atom in sorted(state.facts - after.facts):
@@ -147,6 +153,9 @@ class DispatcherNode:
         self.rate = float(rospy.get_param("~rate", 20.0))
         self.new_plan_wait = float(rospy.get_param("~new_plan_wait", 2.0))
         self.last_dispatched_plan_id = None
+        # ~apply_effects: (plan_id, action_id) -> (item, state before, state after) of the
+        # at-start effects applied and not yet followed by the action's end
+        self.started = {}
         self.domain = None
         if self.domain_path:
             try:
@@ -200,28 +209,66 @@ class DispatcherNode:
         report. Only feedback the core will accept counts (same plan, active action, no
         duplicate), so no effect is applied twice; a success without ENABLED gets both halves."""
         code = fb.status_code(msg.status)
+        key = (msg.plan_id, msg.action_id)
+        if key in self.started and code in (fb.SUCCEEDED, fb.FAILED, fb.PRECONDITION_FALSE):
+            rec = core.records[msg.action_id] if msg.plan_id == core.plan_id else None
+            if core.finished or msg.plan_id != core.plan_id or rec.status not in ACTIVE:
+                # the answer of an action the dispatcher cancelled or gave up on: what the
+                # robot did still goes to the knowledge base the replan reads
+                item, before, after = self.started.pop(key)
+                if code == fb.SUCCEEDED:
+                    self.apply(item, "at_end")
+                else:
+                    self.undo_start(item, before, after)
+                return
         if core.finished or msg.plan_id != core.plan_id or not 0 <= msg.action_id < len(core.items):
             return
         rec, item = core.records[msg.action_id], core.items[msg.action_id]
         started = rec.enable_time is not None
         if code == fb.ENABLED and rec.status == "dispatched" and not started:
-            self.apply(item, "at_start")
-        elif code == fb.SUCCEEDED and rec.status in ("dispatched", "executing"):
+            self.started[key] = (item,) + self.apply(item, "at_start")
+        elif code == fb.SUCCEEDED and rec.status in ACTIVE:
+            self.started.pop(key, None)
             if not started:
                 self.apply(item, "at_start")
             self.apply(item, "at_end")
+        elif code in (fb.FAILED, fb.PRECONDITION_FALSE) and key in self.started:
+            # the behaviour did not happen: undo its at-start effects (as the action
+            # interfaces that apply effects themselves do)
+            self.undo_start(*self.started.pop(key))
 
     def apply(self, item, when):
+        """Apply item's `when` effects to the KB; returns (state before, state after)."""
+        before = after = None
         try:
             self.knowledge.invalidate()
-            req = effect_updates(self.domain, item.action, when, self.knowledge.state(), item.step.duration)
-            if req.knowledge and not self.update_array(req).success:
-                rospy.logerr("knowledge base refused the %s effects of action %d", when,
-                             item.action_id)
+            before = self.knowledge.state()
+            after = before.copy()
+            item.action.apply(when, after, item.step.duration)
+            self.update(state_change_request(self.domain, before, after),
+                        "the %s effects of action %d" % (when, item.action_id))
         except (rospy.ServiceException, ValueError) as e:
             rospy.logerr("cannot apply the %s effects of action %d: %s", when, item.action_id, e)
         finally:
             self.knowledge.invalidate()
+        return before, after
+
+    def undo_start(self, item, before, after):
+        """Put back what item's at-start effects changed (before -> after), nothing else."""
+        if before is None or after is None:
+            return
+        try:
+            self.update(state_change_request(self.domain, after, before),
+                        "the rollback of action %d's at-start effects" % item.action_id)
+            rospy.loginfo("action %d failed: its at-start effects are rolled back", item.action_id)
+        except (rospy.ServiceException, ValueError) as e:
+            rospy.logerr("cannot roll back action %d: %s", item.action_id, e)
+        finally:
+            self.knowledge.invalidate()
+
+    def update(self, req, what):
+        if req.knowledge and not self.update_array(req).success:
+            rospy.logerr("knowledge base refused %s", what)
 
     def publish(self, item, plan_id):
         self.pub.publish(action_dispatch(self.domain, item.step, item.action_id, plan_id))
