@@ -20,6 +20,10 @@
   <arg name="generated_problem_path" default="$(env ROS_HOME)/sim2_$(anon p)_problem.pddl"/>
   <arg name="data_path" default="$(env ROS_HOME)/sim2_$(anon p)_data"/>
   <arg name="path_timeout" default="80.0"/>
+  <!-- nav_multirobot's ~backend: grid (cells) or roadmap (OMPL roadmap, timed poses; the
+       robots' goto_waypoint then follows timed poses, see its ~path_mode) -->
+  <arg name="nav_backend" default="grid"/>
+  <param name="/nav_multirobot/backend" value="$(arg nav_backend)"/>
 
   <include file="$(find rosplan_multirobot)/launch/bullet_sim.launch">
     <arg name="world" value="$(arg world)"/>

@@ -19,6 +19,7 @@ from rosplan_multirobot.actions.recovery import location_facts, nearest_waypoint
 from rosplan_multirobot.execution.controller import (FAILED, RUNNING, SUCCEEDED, ControllerGains,
                                                      PathFollower)
 from rosplan_multirobot.execution.sync import PlanBoard, Step
+from rosplan_multirobot.execution.timed import TimedPathFollower
 from rosplan_multirobot.msg import RobotPath, SubGoalAchieved
 from rosplan_multirobot.ros.action_interface import ActionInterface, run_interface
 from rosplan_multirobot.srv import (CancelPath, GetReservations, PlanPath, PlanPathRequest)
@@ -30,7 +31,11 @@ def yaw_of(q):
 
 
 def steps_from_msg(steps):
-    return [Step(s.step, s.x, s.y, s.heading, s.move, s.time) for s in steps]
+    return [Step(s.step, s.x, s.y, s.heading, s.move, s.time, (s.pose.x, s.pose.y, s.pose.theta))
+            for s in steps]
+
+
+GRID, TIMED_POSES = "grid", "timed_poses"
 
 
 class GotoWaypoint(ActionInterface):
@@ -70,6 +75,18 @@ class GotoWaypoint(ActionInterface):
         self.pose = None
         self.pose_lock = threading.Lock()
         self.busy = threading.Lock()    # one robot drives one path at a time
+        # ~path_mode: grid (cell by cell, turn then drive) or timed_poses (track the poses on
+        # their planned times: nav_multirobot's roadmap backend). Default: from the path
+        # service's node, timed_poses when its ~backend is roadmap.
+        nav_ns = rospy.names.namespace(self.plan_path_service)
+        backend = rospy.get_param(rospy.names.ns_join(nav_ns, "backend"), "grid")
+        self.path_mode = rospy.get_param("~path_mode",
+                                         TIMED_POSES if backend == "roadmap" else GRID)
+        if self.path_mode not in (GRID, TIMED_POSES):
+            raise ValueError("~path_mode %r: expected %s or %s" % (self.path_mode, GRID,
+                                                                   TIMED_POSES))
+        # closer than this (m, centre to centre) at different plan times: keep the plan's order
+        self.sync_distance = float(rospy.get_param("~sync_distance", 0.42))
 
     def setup(self):
         self.cmd_pub = rospy.Publisher(rospy.get_param("~cmd_vel_topic", "cmd_vel"), Twist,
@@ -128,7 +145,9 @@ class GotoWaypoint(ActionInterface):
             return
         cells = {}
         for i, x, y, step in zip(res.robot_index, res.x, res.y, res.step):
-            cells.setdefault(res.robots[i], []).append(Step(step, x, y, 0))
+            # the table gives cells only: their centres stand in for a timed path's poses
+            cells.setdefault(res.robots[i], []).append(
+                Step(step, x, y, 0, pose=self.world.cell_center((x, y)) + (0.0,)))
         with self.board_lock:
             for robot, steps in cells.items():
                 if robot != self.robot_name and robot not in self.board.paths:
@@ -205,8 +224,12 @@ class GotoWaypoint(ActionInterface):
         time.sleep(self.settle)
         self._merge_reservations()
         with self.board_lock:
-            follower = PathFollower(self.robot_name, steps, self.world.cell_center, self.board,
-                                    self.gains, self.block_timeout)
+            if self.path_mode == TIMED_POSES:
+                follower = TimedPathFollower(self.robot_name, steps, self.board, self.gains,
+                                             self.block_timeout, self.sync_distance)
+            else:
+                follower = PathFollower(self.robot_name, steps, self.world.cell_center,
+                                        self.board, self.gains, self.block_timeout)
         rate = rospy.Rate(self.rate)
         last_blocked = None
         started = rospy.get_time()
