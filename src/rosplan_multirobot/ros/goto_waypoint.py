@@ -18,6 +18,7 @@ from nav_msgs.msg import Odometry
 from rosplan_multirobot.actions.recovery import location_facts, nearest_waypoint
 from rosplan_multirobot.execution.controller import (FAILED, RUNNING, SUCCEEDED, ControllerGains,
                                                      PathFollower)
+from rosplan_multirobot.execution.parking import earliest_start_step
 from rosplan_multirobot.execution.sync import PlanBoard, Step
 from rosplan_multirobot.execution.timed import TimedPathFollower
 from rosplan_multirobot.msg import RobotPath, SubGoalAchieved
@@ -203,9 +204,11 @@ class GotoWaypoint(ActionInterface):
             return False, "no odometry on %s" % rospy.resolve_name("odom")
         cell = self.world.cell_of(pose[0], pose[1])
         heading = int(round(pose[2] / (math.pi / 2))) % 4
+        with self.board_lock:
+            start_step = earliest_start_step(self.board, self.robot_name)
         req = PlanPathRequest(robot_name=self.robot_name, start_x=cell[0], start_y=cell[1],
                               start_heading=heading, goal_x=goal_cell[0], goal_y=goal_cell[1],
-                              earliest_start_step=-1)
+                              earliest_start_step=-1 if start_step is None else start_step)
         try:
             rospy.wait_for_service(self.plan_path_service, timeout=10.0)
             res = rospy.ServiceProxy(self.plan_path_service, PlanPath)(req)
