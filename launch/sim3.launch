@@ -8,6 +8,8 @@
   <arg name="record" default="false"/>
   <arg name="bag" default="$(env ROS_HOME)/sim3.bag"/>
   <arg name="autostart" default="true"/>
+  <!-- end the launch once every robot has arrived or failed (a recorded run) -->
+  <arg name="exit_when_done" default="false"/>
   <arg name="gui" default="false"/>
   <arg name="max_linear_speed" default="0.5"/>
   <arg name="path_timeout" default="80.0"/>
@@ -84,10 +86,11 @@
     <arg name="bag" value="$(arg bag)"/>
   </include>
   <node if="$(arg autostart)" pkg="rosplan_multirobot" type="sim3_requests" name="sim3_requests"
-        output="screen">
+        output="screen" required="$(arg exit_when_done)">
     <param name="world" value="$(arg world)"/>
     <param name="requests" value="$(arg requests)"/>
     <param name="start_delay" value="$(eval 2.0 if record else 0.0)"/>
+    <param name="exit_when_done" value="$(arg exit_when_done)"/>
     <param name="wait_for" value="/nav_multirobot/plan_path /rosplan_knowledge_base/domain/operator_details /robot1/goto_waypoint_interface/get_loggers /robot2/goto_waypoint_interface/get_loggers /robot3/goto_waypoint_interface/get_loggers /robot4/goto_waypoint_interface/get_loggers /robot5/goto_waypoint_interface/get_loggers"/>
   </node>
 </launch>

@@ -6,7 +6,8 @@ goto_waypoint interface asks nav_multirobot for a path at that moment (from the 
 reservation table) and follows it with the shared path executor. The start is when every
 service in ~wait_for answers and every robot's ~interface_node (default
 /<robot>/goto_waypoint_interface) is connected to the dispatch topic, then ~start_delay wall
-seconds (a recorder's head start).
+seconds (a recorder's head start). With ~exit_when_done the node exits ~settle sim seconds
+after every request has ended.
 """
 import threading
 import time
@@ -35,6 +36,8 @@ class PathRequests:
         pattern = rospy.get_param("~interface_node", "/%s/goto_waypoint_interface")
         self.interfaces = sorted({pattern % r.robot for r in self.requests})
         self.start_delay = float(rospy.get_param("~start_delay", 0.0))
+        self.exit_when_done = bool(rospy.get_param("~exit_when_done", False))
+        self.settle = float(rospy.get_param("~settle", 1.0))   # sim s after the last end
         self.pub = rospy.Publisher(
             rospy.get_param("~action_dispatch_topic", "/kcl_rosplan/action_dispatch"),
             ActionDispatch, queue_size=50)
@@ -97,7 +100,20 @@ class PathRequests:
                               r.robot, r.start, r.goal, sent)
                 sent += 1
             rate.sleep()
-        rospy.spin()
+        if not self.exit_when_done:
+            rospy.spin()
+            return
+        # ~exit_when_done (a recorded run: required="true" ends the launch with this node)
+        while not rospy.is_shutdown():
+            with self.lock:
+                if len(self.outcome) == len(self.requests):
+                    break
+            rospy.sleep(0.1)
+        with self.lock:
+            failed = sorted(a for a, text in self.outcome.items() if text != "succeeded")
+        rospy.loginfo("sim3_requests: all %d requests ended, %d failed%s", len(self.requests),
+                      len(failed), (" (actions %s)" % failed) if failed else "")
+        rospy.sleep(self.settle)
 
 
 def main():
