@@ -6,6 +6,7 @@ cd "$(dirname "$0")/.."
 # shellcheck disable=SC1091
 source tools/env.sh
 mkdir -p build/test_results
+results="$PWD/build/test_results/run-$$"
 status=0
 start=$(date +%s)
 
@@ -27,7 +28,8 @@ for t in "${tests[@]}"; do
   name=$(basename "$t")
   log="build/test_results/rostest-${name%.test}.log"
   t0=$(date +%s)
-  timeout --kill-after=10 300 rostest --text "$t" > "$log" 2>&1
+  # results per run: two sessions running the same test must not overwrite each other
+  timeout --kill-after=10 300 rostest --text --results-base-dir "$results" "$t" > "$log" 2>&1
   rc=$?
   n=$(grep -a -E '^ \* TESTS: [0-9]+' "$log" | tail -1 | grep -oE '[0-9]+' || echo 0)
   if [ $rc -eq 0 ] && grep -aq 'RESULT: SUCCESS' "$log" && [ "${n:-0}" -gt 0 ]; then
