@@ -4,7 +4,7 @@
   <arg name="domain_path" default="$(find rosplan_multirobot)/domains/doors/domain.pddl"/>
   <arg name="problem_path" default="$(find rosplan_multirobot)/domains/doors/sim1.pddl"/>
   <arg name="planner" default="lpg"/>
-  <arg name="planner_timeout" default="20"/>
+  <arg name="planner_timeout" default="60"/>
   <arg name="data_path" default="$(env ROS_HOME)/rosplan_data"/>
   <arg name="use_problem_topic" default="false"/>
   <node pkg="rosplan_multirobot" type="rosplan_planner_interface" name="rosplan_planner_interface" output="screen">

@@ -173,12 +173,15 @@ def test_a_planner_that_gives_no_plan_gets_one_try_with_the_fallback(sim1, tmp_p
     assert result.run.argv[0].endswith("lpg")
 
 
-def test_the_fallback_is_not_tried_after_a_timeout(sim1, tmp_path):
+def test_the_fallback_is_tried_after_a_timeout_but_not_for_a_missing_planner(sim1, tmp_path):
     domain, problem = sim1
     slow = fake_planner(tmp_path, "import time; time.sleep(30)")
-    result = plan_problem(domain, problem, DOORS, SIM1, slow, 0.5, str(tmp_path),
+    result = plan_problem(domain, problem, DOORS, SIM1, slow, 1.0, str(tmp_path),
                           fallback_command="lpg_first")
-    assert not result.ok and "timed out" in result.reason
+    assert result.ok, result.reason
+    missing = plan_problem(domain, problem, DOORS, SIM1, "no-such-planner DOMAIN PROBLEM", 1.0,
+                           str(tmp_path), fallback_command="lpg_first")
+    assert not missing.ok and "planner not found" in missing.reason and "fallback" not in missing.reason
 
 
 def test_a_failed_fallback_reports_both_reasons(sim1, tmp_path):

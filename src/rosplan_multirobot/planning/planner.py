@@ -41,12 +41,15 @@ def plan_problem(domain, problem, domain_path: str, problem_path: str, command: 
                  fallback_command: str = "") -> PlanningResult:
     """Run the planner on the two files; ``domain``/``problem`` are their parsed forms.
 
-    ``fallback_command`` gets one more try when the planner ran to its end but gave no valid
-    plan (LPG -quality now and then prints an empty plan for a solvable problem); it is not
-    tried after a timeout, a missing planner or a bad template."""
+    ``fallback_command`` gets one more try when the planner gave no valid plan or ran out of
+    time (LPG -quality now and then prints an empty plan for a solvable problem, and its
+    improvement phase can outlast the timeout on a busy machine); it is not tried when the
+    planner is missing or the template is bad."""
     result = _plan_once(domain, problem, domain_path, problem_path, command, timeout, data_path,
                         plan_format, epsilon, clock)
-    if (result.ok or not fallback_command or result.run is None or result.run.failure
+    started = result.run is not None and (result.run.returncode is not None
+                                          or result.run.failure.startswith("planner timed out"))
+    if (result.ok or not fallback_command or not started
             or resolve_template(fallback_command) == resolve_template(command)):
         return result
     retry = _plan_once(domain, problem, domain_path, problem_path, fallback_command, timeout,

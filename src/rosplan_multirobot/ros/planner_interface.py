@@ -25,7 +25,7 @@ class PlannerInterface:
         self.problem_path = rospy.get_param("~problem_path", "")
         self.data_path = rospy.get_param("~data_path", os.path.join(rospkg.get_ros_home(), "rosplan_data"))
         self.planner_command = rospy.get_param("~planner_command", DEFAULT_COMMAND)
-        self.timeout = float(rospy.get_param("~planner_timeout", 20.0))
+        self.timeout = float(rospy.get_param("~planner_timeout", 60.0))
         # '' disables the second try; the default retries LPG -quality with LPG's first plan
         self.fallback_command = rospy.get_param("~fallback_planner_command", "lpg_first")
         self.plan_format = rospy.get_param("~plan_format", "auto")
