@@ -5,16 +5,22 @@ from the base time of the reservations (or a later requested step), and its path
 reserved, replacing the robot's previous reservations. Sub-goal reports release the past.
 Online recovery: when the reservations block every way now, the robot is planned to wait
 at its start for a few steps and the search is retried from that later step.
+
+Robots known to the planner are obstacles where they stand: park() puts a robot that has no
+path yet on its start cell from the base time on, for good, until its own first plan replaces
+that standing (from wherever the request starts). Nobody is planned through it; a robot whose
+goal is that cell may still be planned there (the standing robot asked later: it has to get
+out of the way before the arrival, which its own search then enforces).
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Dict, Iterable, List, Optional, Sequence, Tuple
+from typing import Collection, Dict, Iterable, List, Optional, Sequence, Set, Tuple
 
 from .grid import Cell, Grid
-from .motion import WAIT, make_model
-from .planner import SpaceTimeAStar
-from .reservations import ReservationTable
+from .motion import UNREACHABLE, WAIT, make_model
+from .planner import SearchResult, SpaceTimeAStar
+from .reservations import ReservationConflict, ReservationTable
 
 
 @dataclass(frozen=True)
@@ -59,6 +65,27 @@ class OnlinePlanner:
     def base_time(self) -> int:
         return self.table.base_time
 
+    def park(self, robot: str, cell: Cell, heading: int = 0) -> Tuple[bool, str]:
+        """`robot`, which has no path yet, stands on `cell` (facing `heading`): hold the cell
+        from the base time on until its first plan. A robot that holds a path is left as is."""
+        if not robot:
+            return False, "empty robot name"
+        if self.robots and robot not in self.robots:
+            return False, "robot %s: unknown robot (known: %s)" % (robot, ", ".join(sorted(self.robots)))
+        if not self.grid.in_bounds(cell) or not self.grid.is_free(cell):
+            return False, "robot %s: start cell %s is off the map, a wall or a closed door" % (
+                robot, list(cell))
+        held = self.table.reservation(robot)
+        if held is not None and not held.standing:
+            return False, "robot %s already holds a path: not parked at %s" % (robot, list(cell))
+        try:
+            self.table.stand(robot, self.grid.cell_id(cell), self.table.base_time)
+        except ReservationConflict as e:
+            return False, str(e)
+        self.headings[robot] = heading
+        return True, "robot %s stands at %s from step %d until it plans" % (
+            robot, list(cell), self.table.base_time)
+
     def plan(self, robot: str, start: Cell, heading: int, goal: Cell,
              earliest_start_step: int = -1) -> PlanOutcome:
         def fail(msg):
@@ -84,38 +111,80 @@ class OnlinePlanner:
         if holder is not None and holder != robot:
             return fail("start cell %s is reserved by %s at step %d" % (list(start), holder, start_step))
 
-        previous = self.table.take(robot)
+        previous = self.table.take(robot)      # its path or its standing
         start_state = self.model.state(start, heading)
-        found = self.search.plan(self.table, start_state, gid, start_step)
-        waited = 0
-        if found.states is None and found.reason.startswith("no collision-free path"):
-            for delay in self.wait_retries:
-                if any(self.table.owner_at(sid, start_step + k) for k in range(delay + 1)):
-                    break      # somebody comes through the start cell: waiting cannot work
-                retry = self.search.plan(self.table, start_state, gid, start_step + delay)
-                if retry.states is not None:
-                    found = retry
-                    found.states = [start_state] * delay + found.states
-                    found.start_step = start_step
-                    waited = delay
-                    break
+        # Robots standing without a path that cut the goal off (on it, or in the only way to
+        # it) yield at once: they asked later. The others yield only when the search finds no
+        # way around them.
+        overruled = self._cutting_standings(start_state, gid)
+        found, waited = self._search_with_waits(start_state, sid, gid, start_step, overruled)
+        blocked_by_standing = set(self.table.standing_robots) - overruled
+        if found.states is None and blocked_by_standing and \
+                found.reason.startswith("no collision-free path"):
+            overruled |= blocked_by_standing
+            found, waited = self._search_with_waits(start_state, sid, gid, start_step, overruled)
         if found.states is None:
             if previous is not None:
                 self.table.restore(robot, previous)
             return fail("no path from %s to %s from step %d: %s"
                         % (list(start), list(goal), start_step, found.reason))
-        self.table.reserve(robot, start_step, [self.model.cell_of[s] for s in found.states])
+        cells = [self.model.cell_of[s] for s in found.states]
+        self.table.reserve(robot, start_step, cells, overruled)
+        crossed = sorted(r for r in overruled
+                         if self.grid.cell_id(self._standing_cell(r)) in cells)
         steps = self._steps(found.states, start_step, heading)
         self.headings[robot] = steps[-1].heading
         msg = "planned %d steps, arrival at step %d" % (len(steps) - 1, steps[-1].step)
         if waited:
             msg += " (waits %d steps at the start: online recovery)" % waited
+        if crossed:
+            msg += " (through where %s stand%s without a path: they must leave first)" % (
+                ", ".join(crossed), "" if len(crossed) > 1 else "s")
         return PlanOutcome(True, msg, steps, steps[-1].step, waited)
+
+    def _search_with_waits(self, start_state: int, sid: int, gid: int, start_step: int,
+                           overruled: Collection[str]) -> Tuple[SearchResult, int]:
+        """The search from start_step; when the reservations block every way now, online
+        recovery: wait at the start for a few steps and search again from that later step."""
+        found = self.search.plan(self.table, start_state, gid, start_step, overruled)
+        if found.states is None and found.reason.startswith("no collision-free path"):
+            for delay in self.wait_retries:
+                if any(self.table.owner_at(sid, start_step + k) for k in range(delay + 1)):
+                    break      # somebody comes through the start cell: waiting cannot work
+                retry = self.search.plan(self.table, start_state, gid, start_step + delay,
+                                         overruled)
+                if retry.states is not None:
+                    retry.states = [start_state] * delay + retry.states
+                    retry.start_step = start_step
+                    return retry, delay
+        return found, 0
+
+    def _cutting_standings(self, start_state: int, gid: int) -> Set[str]:
+        """Standing robots without which the goal cannot be reached from the start on the
+        static map: one that alone cuts it off, else all of them."""
+        standing = dict(self.table.standing_owner)      # cell -> robot
+        on_goal = standing.pop(gid, None)
+        overruled = {on_goal} if on_goal else set()
+
+        def reachable(walls) -> bool:
+            return self.model.backward_distances(gid, walls)[0][start_state] < UNREACHABLE
+
+        if not standing or reachable(standing):
+            return overruled
+        for cell, robot in standing.items():
+            if reachable({c for c in standing if c != cell}):
+                return overruled | {robot}
+        return overruled | set(standing.values())
+
+    def _standing_cell(self, robot: str) -> Cell:
+        return self.grid.cell_of(self.table.reservation(robot).cells[0])
 
     def sub_goal_achieved(self, robot: str, cell: Cell, step: int) -> Tuple[bool, str]:
         res = self.table.reservation(robot)
         if res is None:
             return False, "robot %s holds no reservations" % robot
+        if res.standing:
+            return False, "robot %s has no path yet (it stands at its start)" % robot
         i = step - res.start_step
         if not 0 <= i < len(res.cells) or self.grid.cell_of(res.cells[i]) != tuple(cell):
             return False, ("robot %s: cell %s at step %d is not on its reserved path"

@@ -11,12 +11,14 @@ There the exact cost-to-go with parked cells as walls is known by one breadth-fi
 so nodes at or after that step are never expanded: the first one popped is completed along
 that distance field. This keeps the search finite and exact without a horizon guess, and
 makes an unreachable goal fail after exploring the reserved time window only.
+Robots standing where they are before they have a path (ReservationTable.stand) are walls like
+parked ones, except those the caller overrules (they must get out of the way when they plan).
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
 from heapq import heappop, heappush
-from typing import List, Optional
+from typing import Collection, List, Optional
 
 from .motion import UNREACHABLE, MotionModel
 from .reservations import ReservationTable
@@ -41,27 +43,30 @@ class SpaceTimeAStar:
         self.model = model
 
     def plan(self, table: ReservationTable, start_state: int, goal_cell: int,
-             start_step: int) -> SearchResult:
+             start_step: int, overruled: Collection[str] = ()) -> SearchResult:
         model = self.model
         cell_of, succ = model.cell_of, model.succ
         hd, _ = model.distances_to(model.grid.cell_of(goal_cell))
         if hd[start_state] >= UNREACHABLE:
             return SearchResult(None, start_step, "the goal cannot be reached from the start "
                                 "on the static map (walls, closed doors)")
-        if goal_cell in table.park_step:
-            return SearchResult(None, start_step, "the goal cell is held for good by parked "
-                                "robot %s" % table.park_owner[goal_cell])
+        parked = table.held_for_good(overruled)
+        if goal_cell in parked:
+            holder = table.park_owner.get(goal_cell)
+            return SearchResult(None, start_step, "the goal cell is held for good by %s" % (
+                "parked robot %s" % holder if holder else
+                "robot %s, standing there without a path" % table.standing_robot_at(goal_cell)))
         settle = table.last_vertex_step(goal_cell) + 1
         static_from = max(table.last_step, start_step)
         parked_dist = None  # cost-to-go with parked cells as walls, built on first need
 
         nc, ns = table.num_cells, model.num_states
-        vertex, moves, parked = table.vertex, table.moves, table.park_step
+        vertex, moves = table.vertex, table.moves
         start_code = start_step * ns + start_state
         parent = {start_code: -1}
         closed = set()
         if start_step >= static_from:
-            parked_dist = self._parked_distances(table, goal_cell)
+            parked_dist = self.model.backward_distances(goal_cell, parked)[0]
             h0 = parked_dist[start_state]
         else:
             h0 = hd[start_state]
@@ -88,7 +93,7 @@ class SpaceTimeAStar:
             vbase = nt * nc
             cbase = nt * ns
             if nt >= static_from and parked_dist is None:
-                parked_dist = self._parked_distances(table, goal_cell)
+                parked_dist = self.model.backward_distances(goal_cell, parked)[0]
             hn = parked_dist if nt >= static_from else hd
             for n in succ[s]:
                 ncode = cbase + n
@@ -110,10 +115,6 @@ class SpaceTimeAStar:
         return SearchResult(None, start_step, "no collision-free path: the reservations of "
                             "%d robots block every way to the goal" % len(table.robots),
                             expansions)
-
-    def _parked_distances(self, table: ReservationTable, goal_cell: int) -> List[int]:
-        # robots parked for good are walls from here on
-        return self.model.backward_distances(goal_cell, table.park_step)[0]
 
     def _descend(self, state: int, dist: List[int]) -> List[int]:
         """The rest of a shortest static path from `state` (exclusive) to the goal."""
