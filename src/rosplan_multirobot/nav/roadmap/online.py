@@ -10,6 +10,12 @@ ticks, earliest_start_step is in ticks (-1: the base time of the reservations), 
 sub_goal_achieved step releases everything before that time. A pose's `time` counts seconds from
 the path's first pose, as the grid node's PathStep.time does. Priority is request order.
 All public methods are serialised by one lock, so concurrent service calls are safe.
+
+Robots known to the planner are obstacles where they stand (the grid backend's rule):
+park(robot, cell, heading) puts a robot without a path at its start from the base time on,
+until its own first plan replaces that standing. Standing robots that cut a request's goal off
+(on it, or in the only way to it) yield at once, the others only when no path avoids them: a
+robot that asked later has to get out of the way.
 """
 from __future__ import annotations
 
@@ -18,6 +24,7 @@ import threading
 from dataclasses import dataclass, field
 from typing import Dict, List, Optional, Tuple
 
+from .geometry import point_segment_distance
 from .planner import MotionLimits, RoadmapPlanner
 from .reservations import ReservationConflict, TrajectoryTable
 from .roadmap import Roadmap, RoadmapCache, RoadmapParams
@@ -124,21 +131,117 @@ class RoadmapNavigator:
             goal = w.cell_center(goal_cell)
             base = self.table.base_time
             t0 = base if earliest_start_step < 0 else max(earliest_start_step * self.tick, base)
-            # A robot that asks again gives up its previous path (as on the grid): plan
-            # against the others only.
-            result = self.planner.plan(self.table, robot, start, start_heading * math.pi / 2,
-                                       goal, t0)
+            # A robot that asks again gives up its previous path or standing (as on the grid):
+            # plan against the others only.
+            yaw = start_heading * math.pi / 2
+            # standing robots yield step by step: the one on the goal at once; then, if no
+            # path avoids them, the one whose place alone cuts the goal off once everybody
+            # stands still; then those in the way of the shortest path around the parked
+            # robots; then all of them
+            overruled = {r for r, p in self._standing_points(robot).items()
+                         if math.dist(p, goal) < self.safety_distance}
+            result = self.planner.plan(self.table, robot, start, yaw, goal, t0, overruled)
+            expansions = result.expansions
+            for more in (self._cutting_standing, self._standing_in_the_way, self._all_standing):
+                if result.success or not result.reason.startswith("no collision-free path"):
+                    break
+                extra = more(robot, start, goal, overruled)
+                if not extra:
+                    continue
+                overruled |= extra
+                result = self.planner.plan(self.table, robot, start, yaw, goal, t0, overruled)
+                expansions += result.expansions
             if not result.success:
                 return NavAnswer(False, "robot %s: %s" % (robot, result.reason),
-                                 planning_expansions=result.expansions)
+                                 planning_expansions=expansions)
             try:
-                self.table.reserve(robot, result.trajectory)
+                self.table.reserve(robot, result.trajectory, overruled)
             except ReservationConflict as e:   # the planner and the table disagree: a bug
-                return NavAnswer(False, str(e), planning_expansions=result.expansions)
+                return NavAnswer(False, str(e), planning_expansions=expansions)
             steps = steps_of(result.trajectory, w, self.tick)
-            return NavAnswer(True, "planned %d timed poses, arrival at t=%.2f s (step %d)"
-                             % (len(steps), result.trajectory.end_time, steps[-1].step), steps,
-                             steps[-1].step, result.expansions, result.trajectory)
+            msg = "planned %d timed poses, arrival at t=%.2f s (step %d)" % (
+                len(steps), result.trajectory.end_time, steps[-1].step)
+            crossed = [r for r in sorted(overruled) if self._passes_near(result.trajectory, r)]
+            if crossed:
+                msg += " (through where %s stand%s without a path: they must leave first)" % (
+                    ", ".join(crossed), "" if len(crossed) > 1 else "s")
+            return NavAnswer(True, msg, steps, steps[-1].step, expansions, result.trajectory)
+
+    def park(self, robot: str, cell: Tuple[int, int], heading: int = 0) -> Tuple[bool, str]:
+        """`robot`, which has no path yet, stands on `cell` (facing `heading`): hold its place
+        from the base time on until its first plan. A robot that holds a path is left as is."""
+        with self._lock:
+            if not robot:
+                return False, "empty robot name"
+            if self.robots and robot not in self.robots:
+                return False, "robot %s: unknown robot (known: %s)" % (
+                    robot, ", ".join(sorted(self.robots)))
+            if not self.world.in_bounds(cell) or cell in self._blocked:
+                return False, "robot %s: start cell %s is off the map, a wall or a closed door" % (
+                    robot, list(cell))
+            if self.table.trajectory(robot) is not None and not self.table.is_standing(robot):
+                return False, "robot %s already holds a path: not parked at %s" % (robot, list(cell))
+            x, y = self.world.cell_center(cell)
+            try:
+                self.table.stand(robot, x, y, heading * math.pi / 2, self.table.base_time)
+            except ReservationConflict as e:
+                return False, str(e)
+            return True, "robot %s stands at %s from t=%.2f s until it plans" % (
+                robot, list(cell), self.table.base_time)
+
+    def _standing_points(self, robot: str) -> Dict[str, Tuple[float, float]]:
+        return {r: self.table.trajectory(r).goal for r in self.table.standing_robots if r != robot}
+
+    def _cutting_standing(self, robot: str, start, goal, overruled) -> set:
+        """The one robot standing without a path whose place alone cuts the goal off from the
+        start once every other robot stands still (parked or standing); empty if none."""
+        standing = {r: p for r, p in self._standing_points(robot).items() if r not in overruled}
+        parked = [t.goal for r, t in self.table.others(robot, overruled) if r not in standing]
+        try:
+            s, g = self.roadmap.attach(start), self.roadmap.attach(goal)
+        except ValueError:
+            return set()
+        clearance = self.safety_distance - 1e-9
+
+        def reachable(still) -> bool:
+            return not math.isinf(self.roadmap.distances_to(g, parked + still, clearance)[s])
+
+        if reachable(list(standing.values())):
+            return set()
+        for r in sorted(standing):
+            if reachable([p for q, p in standing.items() if q != r]):
+                return {r}
+        return set()
+
+    def _standing_in_the_way(self, robot: str, start, goal, overruled) -> set:
+        """Robots standing without a path near the shortest roadmap path that keeps clear of
+        the parked robots (where a robot that cannot avoid them all would naturally go)."""
+        standing = {r: p for r, p in self._standing_points(robot).items() if r not in overruled}
+        parked = [t.goal for r, t in self.table.others(robot, overruled) if r not in standing]
+        try:
+            v, g = self.roadmap.attach(start), self.roadmap.attach(goal)
+        except ValueError:
+            return set()
+        dist = self.roadmap.distances_to(g, parked, self.safety_distance - 1e-9)
+        if math.isinf(dist[v]):
+            return set()
+        points, near = self.roadmap.points, set()
+        while dist[v] > 0:
+            w = next(w for w, length in self.roadmap.adjacency[v].items()
+                     if abs(dist[w] + length - dist[v]) < 1e-9)
+            (ax, ay), (bx, by) = points[v], points[w]
+            near |= {r for r, (px, py) in standing.items()
+                     if point_segment_distance(px, py, ax, ay, bx, by) < self.safety_distance}
+            v = w
+        return near
+
+    def _all_standing(self, robot: str, start, goal, overruled) -> set:
+        return set(self.table.standing_robots) - overruled - {robot}
+
+    def _passes_near(self, trajectory: Trajectory, robot: str) -> bool:
+        p = self.table.trajectory(robot).goal
+        return trajectory.min_distance_to_motion(trajectory.start_time, trajectory.end_time,
+                                                 p, p) < self.safety_distance
 
     def sub_goal_achieved(self, robot: str, cell: Optional[Tuple[int, int]],
                           step: int) -> Tuple[bool, str]:
@@ -148,16 +251,30 @@ class RoadmapNavigator:
             traj = self.table.trajectory(robot)
             if traj is None:
                 return False, "robot %s holds no reservations" % robot
+            if self.table.is_standing(robot):
+                return False, "robot %s has no path yet (it stands at its start)" % robot
             t = step * self.tick
-            if not traj.start_time - 1e-6 <= t <= traj.end_time + 1e-6:
+            # a step is a pose's time rounded to ticks: allow half a tick either way
+            slack = self.tick / 2 + 1e-6
+            if not traj.start_time - slack <= t <= traj.end_time + slack:
                 return False, ("robot %s: step %d (t=%.2f s) is outside its reserved path "
                                "(t=%.2f..%.2f s)" % (robot, step, t, traj.start_time, traj.end_time))
-            if cell is not None and self.world.cell_of(*traj.position(t)) != tuple(cell):
+            if cell is not None and not self._on_path_at(traj, tuple(cell), step):
                 return False, ("robot %s: cell %s at step %d is not on its reserved path"
                                % (robot, list(cell), step))
+            t = min(max(t, traj.start_time), traj.end_time)
             self.table.release_before(robot, t)
             return True, "robot %s released the time before step %d; base time %d" % (
                 robot, step, self.base_time)
+
+    def _on_path_at(self, traj: Trajectory, cell: Tuple[int, int], step: int) -> bool:
+        """`cell` is where the trajectory is at `step`, or the cell of a planned pose whose
+        step (its time rounded to ticks, as steps_of reports it) is `step`: near a cell border
+        the position at exactly step * tick may lie in the neighbouring cell."""
+        if self.world.cell_of(*traj.position(step * self.tick)) == cell:
+            return True
+        return any(int(round(p.time / self.tick)) == step and self.world.cell_of(p.x, p.y) == cell
+                   for p in traj.poses)
 
     def cancel(self, robot: str) -> bool:
         with self._lock:

@@ -13,15 +13,21 @@ Conflicts are checked lazily, when a state is taken off the open list: most gene
 never expanded, and the closed form against every other robot's trajectory is the costly part.
 The robot may stop at the goal only when no other robot passes within the safety distance of it
 afterwards (it parks there for good), exactly like the grid backend's parking rule.
+
+After the table's last time nothing moves any more: the other robots stand where they park (or
+stand without a path). A state reached at or after that time is not expanded: it is completed
+along the roadmap distance that keeps clear of those standing robots, or dropped when they cut
+the goal off. So the search is bounded by the reserved time window, and a request without a
+collision-free path fails after exploring that window only (like the grid backend's search).
 """
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
 from heapq import heappop, heappush
-from typing import List, Optional, Tuple
+from typing import Collection, List, Optional, Tuple
 
-from .geometry import Point
+from .geometry import Point, point_segment_distance
 from .reservations import TrajectoryTable
 from .roadmap import Roadmap
 from .trajectory import TimedPose, Trajectory, wrap_angle
@@ -68,7 +74,9 @@ class RoadmapPlanner:
         return int(math.ceil(seconds / self.limits.tick - 1e-6))
 
     def plan(self, table: TrajectoryTable, robot: str, start: Point, start_yaw: float,
-             goal: Point, start_time: float) -> RoadmapPlan:
+             goal: Point, start_time: float, overruled: Collection[str] = ()) -> RoadmapPlan:
+        """overruled: robots standing without a path that this plan may ignore (they must get
+        out of the way when they plan)."""
         rm, lim = self.roadmap, self.limits
         safety = table.safety_distance
         try:
@@ -83,8 +91,8 @@ class RoadmapPlanner:
         if math.isinf(dist[s]):
             return RoadmapPlan(None, "the goal cannot be reached from the start on the roadmap "
                                "(walls, closed doors, or too narrow for the robot)")
-        others = [t for _, t in table.others(robot)]
-        names = [r for r, _ in table.others(robot)]
+        others = [t for _, t in table.others(robot, overruled)]
+        names = [r for r, _ in table.others(robot, overruled)]
         for name, other in zip(names, others):
             d = math.dist(other.goal, goal)
             if d < safety:
@@ -98,11 +106,33 @@ class RoadmapPlanner:
                                    % (d, name, t0))
 
         tick = lim.tick
-        h = [math.inf if math.isinf(d) else int(math.floor(d / lim.speed / tick + 1e-9))
-             for d in dist]
-        longest = max(x for x in h if not math.isinf(x))
-        max_tick = self._ticks(max(table.last_time - t0, 0.0)) + 3 * longest + 20
+
+        def in_ticks(lengths):
+            return [math.inf if math.isinf(d) else int(math.floor(d / lim.speed / tick + 1e-9))
+                    for d in lengths]
+
+        h = in_ticks(dist)
+        # from static_tick on, everybody stands still: the distance around where they stand
+        static_tick = self._ticks(max(max((o.end_time for o in others), default=t0) - t0, 0.0))
+        still_dist = rm.distances_to(g, [o.goal for o in others], safety - EPS)
+        h_still = in_ticks(still_dist)
         points, adjacency = rm.points, rm.adjacency
+        # Robots already standing still at t0 for good (standing without a path, or parked)
+        # are static obstacles: the edges too close to them are left out when met, instead of
+        # being pushed and refused at every tick.
+        still_points = [o.goal for o in others if o.end_time <= t0]
+        others = [o for o in others if o.end_time > t0]
+        edge_clear = {}      # (v, w) -> keeps the safety distance from the still robots
+
+        def clear_of_still(v: int, w: int) -> bool:
+            ok = edge_clear.get((v, w))
+            if ok is None:
+                (ax, ay), (bx, by) = points[v], points[w]
+                ok = edge_clear[v, w] = edge_clear[w, v] = all(
+                    point_segment_distance(px, py, ax, ay, bx, by) >= safety - EPS
+                    for px, py in still_points)
+            return ok
+
         drive_ticks = {}     # (v, w) -> ticks to drive the edge, filled as edges are met
         turn_rate = lim.turn_speed * tick
 
@@ -130,7 +160,10 @@ class RoadmapPlanner:
 
         # node: (vertex, previous vertex or -1, tick, yaw); parent links index into `nodes`
         nodes: List[Tuple[int, int, int, float, int]] = [(s, -1, 0, start_yaw, -1)]
-        heap = [(h[s], 0, 0)]   # (f, -tick for deeper-first ties, node index)
+        if static_tick == 0 and math.isinf(h_still[s]):
+            return RoadmapPlan(None, "no collision-free path: robots standing still (%s) cut "
+                               "the goal off" % ", ".join(names))
+        heap = [(h[s] if static_tick else h_still[s], 0, 0)]   # (f, -tick, node index)
         closed = set()
         expansions = 0
         while heap:
@@ -156,14 +189,17 @@ class RoadmapPlanner:
                 break
             if v == g and parks_safely(t0 + k * tick):
                 return self._result(nodes, idx, t0, expansions)
-            if k >= max_tick:
-                continue
+            if k >= static_tick:   # nobody moves any more: the rest is a static path
+                return self._result(nodes, self._still_tail(nodes, idx, still_dist), t0,
+                                    expansions)
             # wait one tick
-            nodes.append((v, prev, k + 1, yaw, idx))
-            heappush(heap, (k + 1 + h[v], -(k + 1), len(nodes) - 1))
+            hv = h[v] if k + 1 < static_tick else h_still[v]
+            if not math.isinf(hv):
+                nodes.append((v, prev, k + 1, yaw, idx))
+                heappush(heap, (k + 1 + hv, -(k + 1), len(nodes) - 1))
             px, py = points[v]
             for w, length in adjacency[v].items():
-                if math.isinf(h[w]):
+                if math.isinf(h[w]) or not clear_of_still(v, w):
                     continue
                 qx, qy = points[w]
                 new_yaw = math.atan2(qy - py, qx - px)
@@ -174,15 +210,35 @@ class RoadmapPlanner:
                 if d is None:
                     d = drive_ticks[v, w] = self._ticks(length / lim.speed)
                 nk = k + int(math.ceil(turn / turn_rate - 1e-6)) + d
-                if (w, sector(new_yaw), nk) in closed:
+                hw = h[w] if nk < static_tick else h_still[w]
+                if math.isinf(hw) or (w, sector(new_yaw), nk) in closed:
                     continue
                 nodes.append((w, v, nk, new_yaw, idx))
-                heappush(heap, (nk + h[w], -nk, len(nodes) - 1))
+                heappush(heap, (nk + hw, -nk, len(nodes) - 1))
         why = ("search limit of %d expansions reached" % self.max_expansions
                if expansions > self.max_expansions else
-               "no collision-free path within t=%.1f s (trajectories of %d robots)"
-               % (t0 + max_tick * tick, len(others)))
+               "no collision-free path: the trajectories of %d robots (%s) block every way to "
+               "the goal until t=%.1f s, and then where they stand cuts it off"
+               % (len(names), ", ".join(names), t0 + static_tick * tick))
         return RoadmapPlan(None, why, expansions)
+
+    def _still_tail(self, nodes, idx: int, still_dist: List[float]) -> int:
+        """Extend the node chain ending at `idx` along the shortest roadmap path of `still_dist`
+        (turn, then drive each edge) to the goal; the index of the last node."""
+        rm, lim = self.roadmap, self.limits
+        turn_rate = lim.turn_speed * lim.tick
+        v, _, k, yaw, _ = nodes[idx]
+        while still_dist[v] > 0:
+            w, length = min(((w, length) for w, length in rm.adjacency[v].items()
+                             if abs(still_dist[w] + length - still_dist[v]) < 1e-9),
+                            key=lambda e: still_dist[e[0]])
+            (px, py), (qx, qy) = rm.points[v], rm.points[w]
+            new_yaw = math.atan2(qy - py, qx - px)
+            turn = abs(wrap_angle(new_yaw - yaw))
+            k += int(math.ceil(turn / turn_rate - 1e-6)) + self._ticks(length / lim.speed)
+            nodes.append((w, v, k, new_yaw, idx))
+            idx, v, yaw = len(nodes) - 1, w, new_yaw
+        return idx
 
     def _result(self, nodes, idx, t0: float, expansions: int) -> RoadmapPlan:
         chain = []

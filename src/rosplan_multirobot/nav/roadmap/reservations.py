@@ -4,14 +4,16 @@ Each planned robot holds its whole trajectory (timed poses) and, after its last 
 for good (parking) until it is released, replanned or cancelled. The rules are the grid
 backend's: priority is the order of reservation, a robot joins at any time (planning starts at
 the table's base time or later), a robot reaching a pose releases everything before it, and the
-base time (the earliest time still reserved) never moves backwards.
+base time (the earliest time still reserved) never moves backwards. A robot known to stand
+somewhere before it has asked for a path (stand()) holds a one-pose trajectory there, for good,
+until its first plan replaces it; standings do not hold back the base time.
 """
 from __future__ import annotations
 
 import math
-from typing import Dict, List, Optional, Tuple
+from typing import Collection, Dict, List, Optional, Set, Tuple
 
-from .trajectory import Trajectory
+from .trajectory import TimedPose, Trajectory
 
 
 class ReservationConflict(ValueError):
@@ -24,6 +26,7 @@ class TrajectoryTable:
             raise ValueError("safety distance must be positive, got %r" % safety_distance)
         self.safety_distance = safety_distance
         self._trajectories: Dict[str, Trajectory] = {}
+        self._standing: Set[str] = set()    # robots whose trajectory is a standing
         self._base = 0.0
 
     # --- queries ---------------------------------------------------------------------------
@@ -44,13 +47,24 @@ class TrajectoryTable:
     def trajectory(self, robot: str) -> Optional[Trajectory]:
         return self._trajectories.get(robot)
 
-    def others(self, robot: str) -> List[Tuple[str, Trajectory]]:
-        return [(r, t) for r, t in self._trajectories.items() if r != robot]
+    def is_standing(self, robot: str) -> bool:
+        return robot in self._standing
 
-    def first_conflict(self, robot: str, trajectory: Trajectory) -> Optional[str]:
+    @property
+    def standing_robots(self) -> List[str]:
+        return sorted(self._standing)
+
+    def others(self, robot: str, overruled: Collection[str] = ()) -> List[Tuple[str, Trajectory]]:
+        """Every other robot's trajectory, without the standings of the `overruled` robots."""
+        return [(r, t) for r, t in self._trajectories.items()
+                if r != robot and not (r in overruled and r in self._standing)]
+
+    def first_conflict(self, robot: str, trajectory: Trajectory,
+                       overruled: Collection[str] = ()) -> Optional[str]:
         """Why `trajectory` may not be reserved for `robot` (None if it may): another robot's
-        disc comes closer than the safety distance while both move or one is parked."""
-        for other, theirs in self.others(robot):
+        disc comes closer than the safety distance while both move or one is parked. The
+        standings of the `overruled` robots do not count (they must get out of the way)."""
+        for other, theirs in self.others(robot, overruled):
             for a, b in zip(trajectory.poses, trajectory.poses[1:]):
                 d = theirs.min_distance_to_motion(a.time, b.time, (a.x, a.y), (b.x, b.y))
                 if d < self.safety_distance - 1e-9:
@@ -63,30 +77,42 @@ class TrajectoryTable:
         return None
 
     # --- updates ---------------------------------------------------------------------------
-    def reserve(self, robot: str, trajectory: Trajectory) -> None:
-        """Hold `trajectory` for `robot`, replacing its previous one; raises ReservationConflict
-        (table unchanged) if it conflicts with another robot's."""
-        reason = self.first_conflict(robot, trajectory)
+    def reserve(self, robot: str, trajectory: Trajectory, overruled: Collection[str] = ()) -> None:
+        """Hold `trajectory` for `robot`, replacing its previous one (or its standing); raises
+        ReservationConflict (table unchanged) if it conflicts with another robot's."""
+        reason = self.first_conflict(robot, trajectory, overruled)
         if reason is not None:
             raise ReservationConflict("robot %s: %s" % (robot, reason))
         self._trajectories[robot] = trajectory
+        self._standing.discard(robot)
+
+    def stand(self, robot: str, x: float, y: float, yaw: float, time: float) -> None:
+        """`robot`, which has no path yet, stands at (x, y) from `time` on, for good, until its
+        first reservation replaces the standing; raises ReservationConflict (table unchanged)
+        if another robot passes or parks within the safety distance from then on."""
+        standing = Trajectory([TimedPose(time, x, y, yaw)])
+        reason = self.first_conflict(robot, standing)
+        if reason is not None:
+            raise ReservationConflict("robot %s: %s" % (robot, reason))
+        self._trajectories[robot] = standing
+        self._standing.add(robot)
 
     def release_before(self, robot: str, time: float) -> bool:
         """`robot` has reached its pose at `time`: drop what it reserved before."""
         traj = self._trajectories.get(robot)
-        if traj is None:
+        if traj is None or robot in self._standing:
             return False
         self._trajectories[robot] = traj.trimmed_before(time)
         self._advance_base(time)
         return True
 
     def cancel(self, robot: str) -> bool:
+        self._standing.discard(robot)
         return self._trajectories.pop(robot, None) is not None
 
     def _advance_base(self, released_time: float) -> None:
-        if self._trajectories:
-            earliest = min(t.start_time for t in self._trajectories.values())
-        else:
-            earliest = released_time
+        # a standing robot reports nothing before it has a path: it must not pin the base
+        kept = [t.start_time for r, t in self._trajectories.items() if r not in self._standing]
+        earliest = min(kept) if kept else released_time
         if earliest > self._base and math.isfinite(earliest):
             self._base = earliest

@@ -22,7 +22,7 @@ from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .geometry import FreeSpace, Point
+from .geometry import FreeSpace, Point, point_segment_distance
 
 CACHE_FORMAT = 1   # bump when sampling or linking changes: old cache files then miss
 
@@ -119,16 +119,26 @@ class Roadmap:
                         stack.append(w)
         return label
 
-    def distances_to(self, goal: int) -> List[float]:
-        """Shortest roadmap length (m) from every vertex to `goal` (Dijkstra; inf if cut off)."""
+    def distances_to(self, goal: int, obstacles: Sequence[Point] = (),
+                     clearance: float = 0.0) -> List[float]:
+        """Shortest roadmap length (m) from every vertex to `goal` (Dijkstra; inf if cut off),
+        never along an edge that passes closer than `clearance` to one of the `obstacles`
+        (robots standing still)."""
         dist = [math.inf] * self.num_vertices
         dist[goal] = 0.0
         heap = [(0.0, goal)]
+        points = self.points
         while heap:
             d, u = heapq.heappop(heap)
             if d > dist[u]:
                 continue
+            ux, uy = points[u]
             for w, length in self.adjacency[u].items():
+                if obstacles:
+                    wx, wy = points[w]
+                    if any(point_segment_distance(ox, oy, ux, uy, wx, wy) < clearance
+                           for ox, oy in obstacles):
+                        continue
                 nd = d + length
                 if nd < dist[w]:
                     dist[w] = nd

@@ -1,0 +1,136 @@
+"""Roadmap backend: robots known to the navigator are obstacles where they stand
+(RoadmapNavigator.park), a request without a collision-free path fails after exploring the
+reserved time window only, and sub-goal reports near a cell border are accepted."""
+import math
+import os
+
+import pytest
+
+from rosplan_multirobot.nav.roadmap import (RoadmapCache, RoadmapNavigator, TimedPose, Trajectory,
+                                            check_trajectories)
+from rosplan_multirobot.world import load_world
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+CORRIDORS = os.path.join(ROOT, "worlds", "corridors.yaml")
+SAFETY = 0.46
+SIM2 = {"robot1": ((1, 1), (9, 8)), "robot2": ((1, 3), (9, 6)), "robot3": ((1, 4), (9, 4)),
+        "robot4": ((1, 7), (9, 2)), "robot5": ((9, 1), (1, 6)), "robot6": ((9, 3), (1, 8)),
+        "robot7": ((9, 5), (1, 4)), "robot8": ((9, 7), (1, 2))}
+ROBOT1_FIRST = ["robot1", "robot2", "robot3", "robot4", "robot5", "robot6", "robot7", "robot8"]
+
+
+@pytest.fixture(scope="module")
+def world():
+    return load_world(CORRIDORS)
+
+
+@pytest.fixture(scope="module")
+def cache(tmp_path_factory):
+    return RoadmapCache(str(tmp_path_factory.mktemp("roadmap_cache")))
+
+
+def heading(start):
+    return 0 if start[0] == 1 else 2
+
+
+def navigator(world, cache, park=True):
+    nav = RoadmapNavigator(world, cache=cache, safety_distance=SAFETY)
+    if park:
+        for robot, (start, _) in SIM2.items():
+            ok, msg = nav.park(robot, start, heading(start))
+            assert ok, msg
+    return nav
+
+
+def test_robot1_robot2_robot3_first_all_eight_arrive_without_conflict(world, cache):
+    nav = navigator(world, cache)
+    for i, robot in enumerate(ROBOT1_FIRST):
+        start, goal = SIM2[robot]
+        answer = nav.plan(robot, start, heading(start), goal)
+        assert answer.success, answer.message
+        assert (answer.steps[-1].x, answer.steps[-1].y) == goal
+        # a path near the start of a robot still waiting says so: that robot must leave first
+        for later in ROBOT1_FIRST[i + 1:]:
+            p = world.cell_center(SIM2[later][0])
+            traj = answer.trajectory
+            near = traj.min_distance_to_motion(traj.start_time, traj.end_time, p, p) < SAFETY
+            assert near == (later in answer.message), (robot, later, answer.message)
+    report = check_trajectories(nav.trajectories(), SAFETY, free=nav.roadmap.free)
+    assert report.conflicts == [] and report.wall_violations == []
+
+
+def test_without_parking_robot3_fails_fast_in_the_robot1_first_order(world, cache):
+    nav = navigator(world, cache, park=False)
+    for robot in ROBOT1_FIRST[:2]:
+        start, goal = SIM2[robot]
+        assert nav.plan(robot, start, heading(start), goal).success
+    start, goal = SIM2["robot3"]
+    answer = nav.plan("robot3", start, heading(start), goal)
+    assert not answer.success
+    assert "no collision-free path" in answer.message and "robot1, robot2" in answer.message
+    # bounded by the reserved time window, not by the 200,000 expansions limit
+    assert answer.planning_expansions < 1000
+
+
+def test_nobody_is_planned_through_a_parked_robot_that_can_be_avoided(world, cache):
+    nav = RoadmapNavigator(world, cache=cache, safety_distance=SAFETY)
+    assert nav.park("robot2", (5, 1), 0)[0]
+    answer = nav.plan("robot1", (1, 1), 0, (9, 1))       # row 1 and 2 are open side by side
+    assert answer.success, answer.message
+    p = world.cell_center((5, 1))
+    traj = answer.trajectory
+    assert traj.min_distance_to_motion(traj.start_time, traj.end_time, p, p) >= SAFETY - 1e-6
+    assert "robot2" not in answer.message
+
+
+def test_a_parked_robot_on_the_goal_yields_and_its_own_plan_replaces_the_parking(world, cache):
+    nav = RoadmapNavigator(world, cache=cache, safety_distance=SAFETY)
+    assert nav.park("robot3", (1, 4), 0)[0]
+    a7 = nav.plan("robot7", (9, 5), 2, (1, 4))
+    assert a7.success and "robot3" in a7.message
+    ok, text = nav.sub_goal_achieved("robot3", (1, 4), 0)
+    assert not ok and "no path yet" in text
+    a3 = nav.plan("robot3", (1, 5), 0, (9, 4))             # starts elsewhere: parking replaced
+    assert a3.success, a3.message
+    assert not nav.table.is_standing("robot3")
+    report = check_trajectories(nav.trajectories(), SAFETY, free=nav.roadmap.free)
+    assert report.conflicts == []
+
+
+def test_parking_does_not_hold_back_the_base_time(world, cache):
+    nav = RoadmapNavigator(world, cache=cache, safety_distance=SAFETY)
+    assert nav.park("robot2", (1, 8), 0)[0]
+    answer = nav.plan("robot1", (1, 1), 0, (9, 1))
+    mid = answer.steps[len(answer.steps) // 2]
+    assert nav.sub_goal_achieved("robot1", (mid.x, mid.y), mid.step)[0]
+    assert nav.base_time == mid.step
+
+
+def test_park_refuses_bad_places_and_robots_with_a_path(world, cache):
+    nav = RoadmapNavigator(world, cache=cache, safety_distance=SAFETY, robots=["r1", "r2"])
+    assert "unknown robot" in nav.park("ghost", (1, 1))[1]
+    assert "wall" in nav.park("r1", (4, 3))[1]
+    assert nav.park("r1", (1, 1))[0]
+    ok, text = nav.park("r2", (1, 1))
+    assert not ok and "r1" in text
+    assert nav.plan("r1", (1, 1), 0, (5, 1)).success
+    ok, text = nav.park("r1", (1, 1))
+    assert not ok and "already holds a path" in text
+
+
+def test_a_report_of_a_planned_pose_on_a_cell_border_is_accepted(world, cache):
+    nav = RoadmapNavigator(world, cache=cache, safety_distance=SAFETY)
+    # driving east, the pose on x = 1.0 (the border of cells 1 and 2) is planned at 0.62 s: its
+    # step is round(0.62 / 0.2) = 3, and at 3 ticks (0.6 s) the robot is still in cell 1
+    border_x = world.origin[0] + 2 * world.resolution
+    y = world.cell_center((2, 1))[1]
+    traj = Trajectory([TimedPose(0.0, border_x - 0.25, y, 0.0),
+                       TimedPose(0.62, border_x, y, 0.0),
+                       TimedPose(1.24, border_x + 0.25, y, 0.0)])
+    nav.table.reserve("robot1", traj)
+    reported = world.cell_of(border_x, y)            # the cell steps_of gives that pose
+    assert world.cell_of(*traj.position(3 * nav.tick)) != reported
+    ok, text = nav.sub_goal_achieved("robot1", reported, 3)
+    assert ok, text
+    ok, text = nav.sub_goal_achieved("robot1", (5, 5), 4)
+    assert not ok and "not on its reserved path" in text
