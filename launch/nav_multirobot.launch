@@ -4,11 +4,17 @@
   <arg name="motion_model" default="heading"/>
   <arg name="step_duration" default="2.0"/>
   <arg name="doors_passable" default="true"/>
+  <!-- grid (cells) or roadmap (OMPL roadmap, timed poses) -->
+  <arg name="backend" default="grid"/>
+  <!-- robot name -> start waypoint or [x, y]: parked there until their first plan -->
+  <arg name="robot_starts" default="{}"/>
   <node pkg="rosplan_multirobot" type="nav_multirobot" name="nav_multirobot" output="screen">
     <param name="world" value="$(arg world)"/>
     <param name="motion_model" value="$(arg motion_model)"/>
     <param name="step_duration" value="$(arg step_duration)"/>
     <param name="doors_passable" value="$(arg doors_passable)"/>
+    <param name="backend" value="$(arg backend)"/>
+    <rosparam param="robot_starts" subst_value="true">$(arg robot_starts)</rosparam>
     <param name="frame_id" value="map"/>
     <rosparam param="robots">[]</rosparam>
   </node>

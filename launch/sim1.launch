@@ -32,6 +32,7 @@
        may cut through door b while it is shut -->
   <include file="$(find rosplan_multirobot)/launch/nav_multirobot.launch">
     <arg name="world" value="$(arg world)"/>
+    <arg name="robot_starts" value="{robot1: wp1, robot2: wp0}"/>
     <arg name="doors_passable" value="false"/>
   </include>
   <include file="$(find rosplan_multirobot)/launch/mission.launch">

@@ -23,7 +23,6 @@
   <!-- nav_multirobot's ~backend: grid (cells) or roadmap (OMPL roadmap, timed poses; the
        robots' goto_waypoint then follows timed poses, see its ~path_mode) -->
   <arg name="nav_backend" default="grid"/>
-  <param name="/nav_multirobot/backend" value="$(arg nav_backend)"/>
 
   <include file="$(find rosplan_multirobot)/launch/bullet_sim.launch">
     <arg name="world" value="$(arg world)"/>
@@ -34,6 +33,8 @@
   </include>
   <include file="$(find rosplan_multirobot)/launch/nav_multirobot.launch">
     <arg name="world" value="$(arg world)"/>
+    <arg name="backend" value="$(arg nav_backend)"/>
+    <arg name="robot_starts" value="{robot1: wp1_1, robot2: wp1_3, robot3: wp1_4, robot4: wp1_7, robot5: wp9_1, robot6: wp9_3, robot7: wp9_5, robot8: wp9_7}"/>
   </include>
   <include file="$(find rosplan_multirobot)/launch/mission.launch">
     <arg name="domain_path" value="$(arg domain)"/>

@@ -26,6 +26,7 @@
   </include>
   <include file="$(find rosplan_multirobot)/launch/nav_multirobot.launch">
     <arg name="world" value="$(arg world)"/>
+    <arg name="robot_starts" value="{robot1: wp1_1, robot2: wp8_1, robot3: wp1_5, robot4: wp5_7, robot5: wp9_2}"/>
   </include>
   <include file="$(find rosplan_multirobot)/launch/knowledge_base.launch">
     <arg name="domain_path" value="$(arg domain)"/>

@@ -1,5 +1,18 @@
 """ROS glue of nav_multirobot: translates PlanPath / SubGoalAchieved / inspection requests to
-the pure OnlinePlanner (rosplan_multirobot.nav.online). One lock serialises every request."""
+the pure OnlinePlanner (rosplan_multirobot.nav.online) or, with ~backend roadmap, the
+RoadmapNavigator (rosplan_multirobot.nav.roadmap.online). One lock serialises every request.
+
+Parameters (private):
+  ~world (required), ~backend grid|roadmap (default grid), ~motion_model (grid: heading or
+  four_connected), ~step_duration (s per grid step, default 2.0), ~frame_id (default map),
+  ~doors_passable (default true), ~robots (names; empty: any), ~sub_goal_topic,
+  ~roadmap/... (see rosplan_multirobot.ros.nav_roadmap),
+  ~robot_starts: dict robot name -> where it stands at start-up, a waypoint name of the world
+      or an [x, y] cell (default {}). Robots known to the planner are obstacles where they
+      stand: each is parked on its start from the base time on until its own first plan
+      replaces that parking (from wherever that request starts), so earlier robots are not
+      planned through it. Empty: nobody is parked before asking (the old behaviour).
+"""
 from __future__ import annotations
 
 import colorsys
@@ -44,6 +57,7 @@ class NavMultirobotNode:
             self.planner = OnlinePlanner(self._grid(), motion_model=model, robots=robots)
         else:
             raise ValueError("~backend %r: expected grid or roadmap" % self.backend)
+        self._park_robot_starts(rospy.get_param("~robot_starts", {}) or {})
         self.markers = rospy.Publisher("~reserved_paths", MarkerArray, queue_size=1, latch=True)
         self.services = [
             rospy.Service("~plan_path", PlanPath, self.on_plan_path),
@@ -57,6 +71,32 @@ class NavMultirobotNode:
         rospy.loginfo("nav_multirobot: world %s (%dx%d), model %s, step %.2f s, robots %s",
                       self.world.name, self.world.width, self.world.height, model,
                       self.step_duration, ", ".join(robots) if robots else "any")
+
+    def _park_robot_starts(self, starts) -> None:
+        """Park every robot of ~robot_starts on its start cell; a bad entry is logged and
+        skipped (the robot is then planned as before: nobody avoids it until it asks)."""
+        if not isinstance(starts, dict):
+            rospy.logerr("nav_multirobot: ~robot_starts must be a dict robot -> waypoint or "
+                         "[x, y], got %r: nobody parked", starts)
+            return
+        for robot, where in sorted(starts.items()):
+            try:
+                cell = self._start_cell(where)
+            except (KeyError, TypeError, ValueError) as e:
+                rospy.logerr("nav_multirobot: ~robot_starts[%s] = %r: %s", robot, where, e)
+                continue
+            ok, msg = self.planner.park(str(robot), cell)
+            (rospy.loginfo if ok else rospy.logerr)("nav_multirobot: %s", msg)
+
+    def _start_cell(self, where):
+        if isinstance(where, str):
+            if where not in self.world.waypoints:
+                raise KeyError("unknown waypoint '%s' of world '%s'" % (where, self.world.name))
+            return tuple(self.world.waypoints[where])
+        if isinstance(where, (list, tuple)) and len(where) == 2 and \
+                all(isinstance(v, int) for v in where):
+            return int(where[0]), int(where[1])
+        raise ValueError("expected a waypoint name or an [x, y] cell")
 
     def _grid(self) -> Grid:
         return Grid.from_world(self.world, self.open_doors, doors_passable=self.doors_passable)
