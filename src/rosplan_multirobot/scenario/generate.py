@@ -147,12 +147,15 @@ def launch_text(scenario: Scenario, out_dir: str) -> str:
              % (scenario.name, scenario.path)]
     for key in LAUNCH_DEFAULTS:
         lines.append('  <arg name="%s" default=%s/>' % (key, q(_launch_value(args[key]))))
+    robot_starts = "{%s}" % ", ".join("%s: %s" % (r.name, r.start) for r in scenario.robots.values())
     robots_yaml = yaml.safe_dump(robots_param(scenario), default_flow_style=True, width=10 ** 6).strip()
     waits = " ".join(["/nav_multirobot/plan_path"] + ["/%s/goto_waypoint_interface/get_loggers" % r.name
                                                      for r in scenario.robots.values()
                                                      if "goto_waypoint" in r.capabilities])
     lines += [
         '  <arg name="autostart" default="true"/>',
+        '  <arg name="action_timeout_factor" default="4.0"/>',
+        '  <arg name="path_timeout" default="30.0"/>',
         '  <arg name="planner" default="lpg"/>',
         '  <arg name="gui" default="false"/>',
         '  <arg name="bag" default=%s/>' % q(os.path.join(out_dir, scenario.name + ".bag")),
@@ -167,15 +170,22 @@ def launch_text(scenario: Scenario, out_dir: str) -> str:
         '    <arg name="real_time_factor" value="$(arg real_time_factor)"/>',
         '    <arg name="gui" value="$(arg gui)"/>',
         '  </include>',
+        # as launch/sim1.launch: nav knows where every robot stands and keeps closed doors
+        # closed until a door interface opens them
         '  <include file=%s>' % q(NAV_LAUNCH),
         '    <arg name="world" value="$(arg world)"/>',
+        '    <arg name="robot_starts" value=%s/>' % q(robot_starts),
+        '    <arg name="doors_passable" value="false"/>',
         '  </include>',
         '  <include file=%s>' % q(MISSION_LAUNCH),
         '    <arg name="domain_path" value="$(arg domain)"/>',
         '    <arg name="problem_path" value="$(arg problem)"/>',
         '    <arg name="generated_problem_path" value=%s/>' % q(os.path.join(out_dir, "kb_problem.pddl")),
+        '    <arg name="data_path" value=%s/>' % q(os.path.join(out_dir, "rosplan_data")),
         '    <arg name="planner" value="$(arg planner)"/>',
         '    <arg name="dispatch_mode" value="$(arg dispatch_mode)"/>',
+        # goto_waypoint's real duration is its path's, not the PDDL's
+        '    <arg name="action_timeout_factor" value="$(arg action_timeout_factor)"/>',
         '  </include>']
     for i, robot in enumerate(scenario.robots.values()):
         caps = robot.capabilities
@@ -192,6 +202,8 @@ def launch_text(scenario: Scenario, out_dir: str) -> str:
                   '    <arg name="doors" value="%s"/>' % _launch_value(any(c in caps for c in DOOR_ACTIONS)),
                   '    <arg name="simulated_actions" value="%s"/>' % " ".join(simulated),
                   '    <arg name="duration_noise" value="$(arg duration_noise)"/>',
+                  '    <arg name="path_timeout" value="$(arg path_timeout)"/>',
+                  '    <arg name="nav_door_service" value="/nav_multirobot/set_door"/>',
                   '    <arg name="seed" value="%d"/>' % (i + 1),
                   '  </include>']
     lines += ['',
@@ -202,6 +214,8 @@ def launch_text(scenario: Scenario, out_dir: str) -> str:
               'name="mission_runner" output="screen" required="true">',
               '    <param name="wait_for" value=%s/>' % q(waits),
               '    <param name="result_file" value="$(arg result_file)"/>',
+              # rosbag subscribes about once a second: give it a head start when recording
+              '    <param name="start_wall_delay" value="$(eval 2.0 if record else 0.0)"/>',
               '  </node>',
               '</launch>']
     return "\n".join(lines) + "\n"
