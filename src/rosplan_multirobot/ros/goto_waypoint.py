@@ -284,6 +284,9 @@ class GotoWaypoint(ActionInterface):
         except (rospy.ROSException, rospy.ServiceException) as e:
             rospy.logwarn("%s: cannot cancel reservations at %s: %s", self.log_prefix,
                           self.cancel_service, e)
+        # the old path is gone at nav_multirobot: repeating its last report would be logged
+        # there as outside its reserved path every heartbeat
+        self.latest_report = None
         cell = self.world.cell_of(pose[0], pose[1])
         heading = int(round(pose[2] / (math.pi / 2))) % 4
         req = PlanPathRequest(robot_name=self.robot_name, start_x=cell[0], start_y=cell[1],
