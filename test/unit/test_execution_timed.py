@@ -9,7 +9,8 @@ import pytest
 from rosplan_multirobot.execution.controller import SUCCEEDED
 from rosplan_multirobot.execution.sync import PlanBoard, Step
 from rosplan_multirobot.execution.timed import TimedPathFollower
-from rosplan_multirobot.execution.timed_sync import timed_blockers
+from rosplan_multirobot.execution.timed_sync import (mid_segment_step, timed_blockers,
+                                                     without_mutual_waits)
 
 from test_execution import RADIUS, Unicycle
 
@@ -144,3 +145,28 @@ def test_sim2_roadmap_paths_with_speeds_perturbed_keep_robots_apart(tmp_path):
     followers, _, gap, _ = run(sim2_timed_paths(tmp_path), FACTORS)
     assert {n: f.status for n, f in followers.items()} == {n: SUCCEEDED for n in FACTORS}
     assert gap > 2 * RADIUS + 0.03
+
+
+LEADER = timed([(0, 1.0, 1.0, 0.0), (40, 5.0, 1.0, 0.0)])
+
+
+def test_mid_segment_step_interpolates_the_tick():
+    here = mid_segment_step(LEADER[0], LEADER[1], 2.0, (1.5, 1.0, 0.0))
+    assert here.step == pytest.approx(10.0) and here.pose == (1.5, 1.0, 0.0)
+
+
+def test_no_robot_waits_on_itself_or_on_a_robot_held_by_it():
+    # a's path on the board under its own name must not block a
+    board = board_with(a=A, b=B_EARLY)
+    assert all(name != "a" for name, _ in timed_blockers(board, "a", A[0], A[1], D))
+    # b (progress 0, crossing a's line at step 15) would wait for nothing; make a held by b and
+    # b held by a: b planned through the crossing later than a's path there -> mutual edge dropped
+    b_late = timed([(0, 2.0, -0.5, math.pi / 2), (40, 2.0, 1.5, math.pi / 2)])
+    board = board_with(b=b_late)
+    blockers = [("b", 31.0)]
+    assert without_mutual_waits(board, "a", A, A[0].step, blockers, D) == []
+    # b far away and not held by a: the wait stays
+    board = board_with(b=timed([(0, 2.0, 4.0, 0.0), (20, 4.0, 4.0, 0.0)]))
+    assert without_mutual_waits(board, "a", A, A[0].step, blockers, D) == blockers
+    # and a robot never keeps itself as a blocker
+    assert without_mutual_waits(board, "a", A, A[0].step, [("a", 12.0)], D) == []

@@ -14,7 +14,7 @@ from typing import Optional, Sequence, Tuple
 
 from .controller import FAILED, RUNNING, SUCCEEDED, ControllerGains, Tick
 from .sync import PlanBoard, Step
-from .timed_sync import timed_blockers
+from .timed_sync import mid_segment_step, timed_blockers, without_mutual_waits
 from .tracking import TrackingGains, reference_velocity, tracking_command, wrap_angle
 
 
@@ -25,7 +25,8 @@ class TimedPathFollower:
     def __init__(self, robot: str, steps: Sequence[Step], board: PlanBoard,
                  gains: ControllerGains = ControllerGains(), block_timeout: float = 30.0,
                  sync_distance: float = 0.42, tracking: TrackingGains = TrackingGains(),
-                 lag_limit: float = 0.12, arrive_tolerance: float = 0.08):
+                 lag_limit: float = 0.12, arrive_tolerance: float = 0.08,
+                 check_every_tick: bool = True):
         if not steps:
             raise ValueError("robot %s: empty path" % robot)
         missing = [s.step for s in steps if s.pose is None]
@@ -41,6 +42,10 @@ class TimedPathFollower:
         self.tracking = tracking
         self.lag_limit = lag_limit                # m behind the reference: plan time stops
         self.arrive_tolerance = arrive_tolerance  # m from a pose: reached (and reported)
+        # The rule again on every tick from the current plan pose: a robot released onto a
+        # segment behind a slower one must stop when that one stops mid-segment (it waits for a
+        # third robot), not drive into it. False: checked at segment starts only.
+        self.check_every_tick = check_every_tick
         self.index = 0                 # the last pose reached
         self.plan_time = self.steps[0].time
         self.moving = False            # released onto the segment index -> index + 1
@@ -96,18 +101,27 @@ class TimedPathFollower:
                         self.blocked_since = now
                     out.blocked_by = blockers
                     if now - self.blocked_since > self.block_timeout:
-                        self.status = out.status = FAILED
-                        self.reason = out.reason = (
-                            "blocked for %.1f s at pose %d (step %d) waiting for %s" % (
-                                now - self.blocked_since, self.index, cur.step,
-                                ", ".join("%s to pass step %.1f" % b for b in blockers)))
-                        return out
+                        return self._fail_blocked(out, now, cur, blockers, "at")
                     return self._settle(out, pose, cur.pose)   # hold here
                 if self.blocked_since is not None:
                     self.total_blocked += now - self.blocked_since
                     self.blocked_since = None
                 self.moving = True
                 self.plan_time = max(self.plan_time, cur.time)
+            elif self.check_every_tick:
+                blockers = self._blockers_ahead(cur, nxt)
+                if blockers:
+                    # hold plan time, stop where we are (the drive decelerates within its limits)
+                    if self.blocked_since is None:
+                        self.blocked_since = now
+                    out.blocked_by = blockers
+                    if now - self.blocked_since > self.block_timeout:
+                        return self._fail_blocked(out, now, cur, blockers, "between poses")
+                    out.linear = out.angular = 0.0
+                    return out
+                if self.blocked_since is not None:
+                    self.total_blocked += now - self.blocked_since
+                    self.blocked_since = None
             ref = self.reference(self.plan_time)
             lag = math.hypot(ref[0] - pose[0], ref[1] - pose[1])
             # plan time runs at full rate up to half the lag limit, stops at the limit
@@ -125,6 +139,24 @@ class TimedPathFollower:
             ahead = self.reference(self.plan_time + self.LOOK_AHEAD)
             v_ref, w_ref = reference_velocity(ref, ahead, self.LOOK_AHEAD)
             return self._command(out, pose, ref, rate * v_ref, rate * w_ref)
+
+    def _blockers_ahead(self, cur: Step, nxt: Step):
+        """timed_sync's rule from the current plan pose to the segment end, without robots
+        that are themselves held by this one (no waits-for cycle)."""
+        if math.hypot(nxt.pose[0] - cur.pose[0], nxt.pose[1] - cur.pose[1]) <= 1e-6:
+            return []                 # turning on the spot: occupies nothing new
+        here = mid_segment_step(cur, nxt, self.plan_time, self.reference(self.plan_time))
+        blockers = timed_blockers(self.board, self.robot, here, nxt, self.sync_distance)
+        return without_mutual_waits(self.board, self.robot, self.steps, cur.step, blockers,
+                                    self.sync_distance)
+
+    def _fail_blocked(self, out: Tick, now: float, cur: Step, blockers, where: str) -> Tick:
+        self.status = out.status = FAILED
+        self.reason = out.reason = (
+            "blocked for %.1f s %s pose %d (step %d) waiting for %s" % (
+                now - self.blocked_since, where, self.index, cur.step,
+                ", ".join("%s to pass step %.1f" % b for b in blockers)))
+        return out
 
     def _settle(self, out: Tick, pose, target) -> Tick:
         """Come to rest on a pose that does not move. The tracking law cannot: a purely

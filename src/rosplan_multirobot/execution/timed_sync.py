@@ -81,3 +81,47 @@ def timed_blockers(board: PlanBoard, robot: str, start: Step, end: Step,
         if visit >= progress:
             waiting.append((other, visit))
     return waiting
+
+
+def mid_segment_step(start: Step, end: Step, time: float,
+                     pose: Tuple[float, float, float]) -> Step:
+    """A Step for a robot between two poses of its path: its plan time `time` (seconds on the
+    path's clock, as Step.time) turned into a fractional tick on the shared axis, at `pose`. The
+    per-tick check asks timed_blockers about the part of the segment still ahead from here."""
+    span = end.time - start.time
+    f = 1.0 if span <= 0 else max(0.0, min(1.0, (time - start.time) / span))
+    return Step(start.step + f * (end.step - start.step), start.x, start.y, start.heading,
+                start.move, time, pose)
+
+
+def held_by(board: PlanBoard, robot: str, other: str, distance: float) -> bool:
+    """Whether `robot`, standing at the pose of its reported progress, is held by `other` before
+    its next segment (what its own segment-start check concludes). The board holds both robots'
+    paths and progress."""
+    path = board.paths.get(robot)
+    if not path:
+        return False
+    progress = board.progress.get(robot, path[0].step)
+    for start, end in zip(path, path[1:]):
+        if start.step >= progress:
+            return any(name == other for name, _ in
+                       timed_blockers(board, robot, start, end, distance))
+    return False                     # at its last pose: parked, it waits on nobody
+
+
+def without_mutual_waits(board: PlanBoard, robot: str, path: Sequence[Step], progress: float,
+                         blockers: List[Tuple[str, float]],
+                         distance: float) -> List[Tuple[str, float]]:
+    """The blockers `robot` (driving `path`, reported up to `progress`) may wait on mid-segment:
+    not those that are themselves held by `robot`. A waits-for edge back to `robot` would close
+    a cycle (both stand still until the block timeout); the other one holds at its pose, so
+    `robot` drives on and releases it."""
+    if not blockers:
+        return blockers
+    view = PlanBoard()
+    view.paths = dict(board.paths)
+    view.progress = dict(board.progress)
+    view.paths[robot] = list(path)
+    view.progress[robot] = progress
+    return [(other, t) for other, t in blockers
+            if other != robot and not held_by(view, other, robot, distance)]
