@@ -5,7 +5,7 @@ corridors map and the gain of recovery.
 
   python bench/mapf.py --out build/bench/mapf.json [--mapf-dir DIR] [--budget 30] [--quick]
 
-Maps are read from ../shared/bench/mapf (relative to the repository; override with
+Maps are read from bench/mapf (copied from the MAPF benchmark, see its README; override with
 --mapf-dir or NAV_MAPF_DIR). N grows 10, 50, 100, 200, 300, 400, ... per instance until a
 run fails or exceeds the budget; pymapf runs in a subprocess stopped at the budget.
 Every solution (ours and pymapf's) is checked by nav.checker.
@@ -180,7 +180,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--out", default=os.path.join(ROOT, "build", "bench", "mapf.json"))
     ap.add_argument("--mapf-dir", default=os.environ.get("NAV_MAPF_DIR",
-                                                         os.path.join(ROOT, "..", "shared", "bench", "mapf")))
+                                                         os.path.join(ROOT, "bench", "mapf")))
     ap.add_argument("--budget", type=float, default=30.0)
     ap.add_argument("--quick", action="store_true", help="two agent counts per map only")
     args = ap.parse_args()

@@ -53,7 +53,7 @@ def test_random_restarts_rescue_a_fixed_order_failure():
 
 
 def test_movingai_readers_and_a_small_benchmark_batch():
-    root = os.path.join(os.path.dirname(__file__), "..", "..", "..", "shared", "bench", "mapf")
+    root = os.path.join(os.path.dirname(__file__), "..", "..", "bench", "mapf")
     grid = read_map(os.path.join(root, "random-32-32-10.map"))
     scen = read_scen(os.path.join(root, "random-32-32-10-random-1.scen"))
     assert (grid.width, grid.height) == (32, 32) and len(scen) == 461
