@@ -46,7 +46,36 @@ class Tick:
     reason: str = ""
 
 
-class PathFollower:
+class FollowerBase:
+    """What both path followers (cells: PathFollower; timed poses: TimedPathFollower) share:
+    the status, cancel, and the estimate of the control loop's period."""
+
+    # The loop is a delay: the pose a tick sees is one period old and its command holds for a
+    # period. At a high real-time factor on a busy machine that period is tenths of a simulated
+    # second, and a proportional turn with gain k overshoots and oscillates for ever once
+    # k * period nears 1.5 (the robot never settles within heading_tolerance: the previous 8x
+    # failure). The gains are capped to keep k * period <= LOOP_MARGIN, and the floor on the
+    # turn rate to less than one tolerance per period.
+    LOOP_MARGIN = 0.5
+
+    def _track_period(self, now: float) -> float:
+        """Smooth the time between ticks (the loop's delay, which caps the gains) and return
+        this tick's step, clipped so that a long gap does not jump a plan ahead."""
+        dt = 0.0
+        if self._last_now is not None:
+            dt = now - self._last_now
+            if 0.0 < dt < 2.0:
+                self._period = dt if self._period == 0.0 else 0.7 * self._period + 0.3 * dt
+            dt = max(0.0, min(dt, 0.5))
+        self._last_now = now
+        return dt
+
+    def cancel(self, reason: str = "cancelled") -> None:
+        if self.status == RUNNING:
+            self.status, self.reason = FAILED, reason
+
+
+class PathFollower(FollowerBase):
     """Follows one robot's planned steps. cell_center maps a cell to world (x, y)."""
 
     def __init__(self, robot: str, steps: Sequence[Step], cell_center: Callable,
@@ -72,10 +101,6 @@ class PathFollower:
     @property
     def current(self) -> Step:
         return self.steps[self.index]
-
-    def cancel(self, reason: str = "cancelled") -> None:
-        if self.status == RUNNING:
-            self.status, self.reason = FAILED, reason
 
     def tick(self, pose: Tuple[float, float, float], now: float) -> Tick:
         out = Tick(status=self.status, reason=self.reason)
@@ -147,21 +172,6 @@ class PathFollower:
         bearing = math.atan2(dy, dx) if dist > 0.1 else planned
         out.angular = max(-g.max_angular, min(g.max_angular, k_ang * wrap(bearing - yaw)))
         return out
-
-    # The loop is a delay: the pose a tick sees is one period old and its command holds for a
-    # period. At a high real-time factor on a busy machine that period is tenths of a simulated
-    # second, and a proportional turn with gain k overshoots and oscillates for ever once
-    # k * period nears 1.5 (the robot never settles within heading_tolerance: the previous 8x
-    # failure). The gains are capped to keep k * period <= LOOP_MARGIN, and the floor on the
-    # turn rate to less than one tolerance per period.
-    LOOP_MARGIN = 0.5
-
-    def _track_period(self, now: float) -> None:
-        if self._last_now is not None:
-            dt = now - self._last_now
-            if 0.0 < dt < 2.0:
-                self._period = dt if self._period == 0.0 else 0.7 * self._period + 0.3 * dt
-        self._last_now = now
 
     def _effective_gains(self):
         g = self.gains

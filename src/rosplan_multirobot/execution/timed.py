@@ -12,14 +12,13 @@ from __future__ import annotations
 import math
 from typing import Optional, Sequence, Tuple
 
-from .controller import FAILED, RUNNING, SUCCEEDED, ControllerGains, Tick
+from .controller import FAILED, RUNNING, SUCCEEDED, ControllerGains, FollowerBase, Tick
 from .sync import PlanBoard, Step
 from .timed_sync import mid_segment_step, timed_blockers, without_mutual_waits
 from .tracking import TrackingGains, reference_velocity, tracking_command, wrap_angle
 
 
-class TimedPathFollower:
-    LOOP_MARGIN = 0.5      # gain * loop period kept below this (see PathFollower: loop delay)
+class TimedPathFollower(FollowerBase):
     LOOK_AHEAD = 0.05      # s of plan time for the reference's feedforward velocity
 
     def __init__(self, robot: str, steps: Sequence[Step], board: PlanBoard,
@@ -56,10 +55,6 @@ class TimedPathFollower:
         self._started = False
         self._last_now: Optional[float] = None
         self._period = 0.0
-
-    def cancel(self, reason: str = "cancelled") -> None:
-        if self.status == RUNNING:
-            self.status, self.reason = FAILED, reason
 
     def reference(self, plan_time: float) -> Tuple[float, float, float]:
         """The planned pose at plan_time on the current segment (or the last pose)."""
@@ -191,12 +186,3 @@ class TimedPathFollower:
         out.angular = max(-g.max_angular, min(g.max_angular, w))
         return out
 
-    def _track_period(self, now: float) -> float:
-        dt = 0.0
-        if self._last_now is not None:
-            dt = now - self._last_now
-            if 0.0 < dt < 2.0:
-                self._period = dt if self._period == 0.0 else 0.7 * self._period + 0.3 * dt
-            dt = max(0.0, min(dt, 0.5))    # a long gap does not jump the plan ahead
-        self._last_now = now
-        return dt
