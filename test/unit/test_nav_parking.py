@@ -10,13 +10,9 @@ from rosplan_multirobot.nav.checker import find_conflicts
 from rosplan_multirobot.nav.grid import Grid
 from rosplan_multirobot.nav.online import OnlinePlanner
 from rosplan_multirobot.world import load_world
+from seed_sims import SIM2
 
 WORLD = os.path.join(os.path.dirname(__file__), "..", "..", "worlds", "corridors.yaml")
-SIM2 = {  # robot: (start, goal) of the seed's simulation 2
-    "robot1": ((1, 1), (9, 8)), "robot2": ((1, 3), (9, 6)), "robot3": ((1, 4), (9, 4)),
-    "robot4": ((1, 7), (9, 2)), "robot5": ((9, 1), (1, 6)), "robot6": ((9, 3), (1, 8)),
-    "robot7": ((9, 5), (1, 4)), "robot8": ((9, 7), (1, 2)),
-}
 # (1, 7) is the only way into robot6's goal (1, 8); (1, 4), robot3's start, is robot7's goal
 CUTS_THE_GOAL_OFF = {("robot6", "robot4"), ("robot7", "robot3")}
 

@@ -7,15 +7,9 @@ from rosplan_multirobot.nav.checker import find_conflicts
 from rosplan_multirobot.nav.grid import Grid
 from rosplan_multirobot.nav.online import OnlinePlanner
 from rosplan_multirobot.world import load_world
+from seed_sims import SIM2, SIM2_ORDER
 
 WORLD = os.path.join(os.path.dirname(__file__), "..", "..", "worlds", "corridors.yaml")
-
-SIM2 = {  # robot: (start, goal)
-    "robot1": ((1, 1), (9, 8)), "robot2": ((1, 3), (9, 6)), "robot3": ((1, 4), (9, 4)),
-    "robot4": ((1, 7), (9, 2)), "robot5": ((9, 1), (1, 6)), "robot6": ((9, 3), (1, 8)),
-    "robot7": ((9, 5), (1, 4)), "robot8": ((9, 7), (1, 2)),
-}
-SIM2_ORDER = ["robot3", "robot4", "robot1", "robot5", "robot7", "robot6", "robot2", "robot8"]
 
 
 def corridor_planner(model="heading"):

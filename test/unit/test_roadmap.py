@@ -11,16 +11,11 @@ from rosplan_multirobot.nav.roadmap import (MotionLimits, ReservationConflict, R
                                             check_trajectories)
 from rosplan_multirobot.nav.roadmap.geometry import FreeSpace, closest_approach
 from rosplan_multirobot.world import load_world
+from seed_sims import SIM2, SIM2_ORDER
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 CORRIDORS = os.path.join(ROOT, "worlds", "corridors.yaml")
 SAFETY = 0.46
-
-# Simulation 2 of the seed: start and goal cells, and the request order (priority).
-SIM2 = {"robot1": ((1, 1), (9, 8)), "robot2": ((1, 3), (9, 6)), "robot3": ((1, 4), (9, 4)),
-        "robot4": ((1, 7), (9, 2)), "robot5": ((9, 1), (1, 6)), "robot6": ((9, 3), (1, 8)),
-        "robot7": ((9, 5), (1, 4)), "robot8": ((9, 7), (1, 2))}
-SIM2_ORDER = ["robot3", "robot4", "robot1", "robot5", "robot7", "robot6", "robot2", "robot8"]
 
 
 @pytest.fixture(scope="module")
