@@ -1,5 +1,5 @@
-"""The seed's simulations 2 and 3 on worlds/corridors.yaml (seed-scenarios.md), shared by the
-grid and roadmap tests."""
+"""The seed's simulation 2 on worlds/corridors.yaml (seed-scenarios.md), shared by the grid
+and roadmap tests."""
 
 # robot: (start cell, goal cell); the request order of the thesis is the priority order
 SIM2 = {
