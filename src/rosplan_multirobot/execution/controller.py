@@ -74,6 +74,14 @@ class FollowerBase:
         if self.status == RUNNING:
             self.status, self.reason = FAILED, reason
 
+    def _begin_tick(self) -> Tick:
+        """This tick's answer so far: the status, and the first step reported on the first tick."""
+        out = Tick(status=self.status, reason=self.reason)
+        if self.status == RUNNING and not self._started:
+            self._started = True
+            out.reached.append(self.steps[0])
+        return out
+
 
 class PathFollower(FollowerBase):
     """Follows one robot's planned steps. cell_center maps a cell to world (x, y)."""
@@ -103,12 +111,9 @@ class PathFollower(FollowerBase):
         return self.steps[self.index]
 
     def tick(self, pose: Tuple[float, float, float], now: float) -> Tick:
-        out = Tick(status=self.status, reason=self.reason)
-        if self.status != RUNNING:
+        out = self._begin_tick()
+        if out.status != RUNNING:
             return out
-        if not self._started:
-            self._started = True
-            out.reached.append(self.steps[0])
         self._track_period(now)
         g = self.gains
         x, y, yaw = pose

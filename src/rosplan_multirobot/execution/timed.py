@@ -68,12 +68,9 @@ class TimedPathFollower(FollowerBase):
                 wrap_angle(a.pose[2] + f * wrap_angle(b.pose[2] - a.pose[2])))
 
     def tick(self, pose: Tuple[float, float, float], now: float) -> Tick:
-        out = Tick(status=self.status, reason=self.reason)
-        if self.status != RUNNING:
+        out = self._begin_tick()
+        if out.status != RUNNING:
             return out
-        if not self._started:
-            self._started = True
-            out.reached.append(self.steps[0])
         dt = self._track_period(now)
         g = self.gains
         while True:
