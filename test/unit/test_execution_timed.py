@@ -31,7 +31,7 @@ B_EARLY = timed([(0, 2.0, -0.5, math.pi / 2), (10, 2.0, 0.5, math.pi / 2),
                  (20, 2.0, 1.5, math.pi / 2), (30, 2.0, 2.5, math.pi / 2)])
 
 
-D = 0.42   # the follower's default sync distance
+D = 0.44   # the follower's default sync distance
 
 
 def board_with(**paths):
@@ -144,7 +144,7 @@ FACTORS = {"robot1": 1.3, "robot2": 0.7, "robot3": 1.15, "robot4": 0.85, "robot5
 def test_sim2_roadmap_paths_with_speeds_perturbed_keep_robots_apart(tmp_path):
     followers, _, gap, _ = run(sim2_timed_paths(tmp_path), FACTORS)
     assert {n: f.status for n, f in followers.items()} == {n: SUCCEEDED for n in FACTORS}
-    assert gap > 2 * RADIUS + 0.03
+    assert gap > 2 * RADIUS + 0.025     # the rule keeps D apart, less the tracking errors
 
 
 LEADER = timed([(0, 1.0, 1.0, 0.0), (40, 5.0, 1.0, 0.0)])

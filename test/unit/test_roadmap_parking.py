@@ -132,3 +132,50 @@ def test_a_report_of_a_planned_pose_on_a_cell_border_is_accepted(world, cache):
     assert ok, text
     ok, text = nav.sub_goal_achieved("robot1", (5, 5), 4)
     assert not ok and "not on its reserved path" in text
+
+
+# One of the orders in which sim2's eight requests reach nav_multirobot (the dispatcher starts
+# all eight at once): planned one by one, robot3 finds no way past the others.
+UNLUCKY = ["robot2", "robot1", "robot5", "robot6", "robot4", "robot3", "robot8", "robot7"]
+
+
+def requests(order):
+    from rosplan_multirobot.nav.roadmap import PlanRequest
+    return [PlanRequest(r, SIM2[r][0], heading(SIM2[r][0]), SIM2[r][1]) for r in order]
+
+
+def test_planned_one_by_one_an_unlucky_order_leaves_a_robot_without_a_path(world, cache):
+    nav = navigator(world, cache)
+    answers = {r.robot: nav.plan(*nav._args(r)) for r in requests(UNLUCKY)}
+    assert [r for r, a in answers.items() if not a.success] == ["robot3"]
+    assert "no collision-free path" in answers["robot3"].message
+
+
+def test_planned_as_a_batch_the_same_order_gives_every_robot_a_path(world, cache):
+    nav = navigator(world, cache)
+    answers = nav.plan_batch(requests(UNLUCKY))
+    assert [a.success for a in answers] == [True] * 8, [a.message for a in answers]
+    # answers in request order; the table holds exactly these trajectories, conflict-free
+    assert [a.steps[0].pose[:2] == world.cell_center(SIM2[r][0]) for r, a in
+            zip(UNLUCKY, answers)] == [True] * 8
+    trajectories = {r: nav.table.trajectory(r) for r in UNLUCKY}
+    assert all(trajectories[r] is a.trajectory for r, a in zip(UNLUCKY, answers))
+    assert check_trajectories(trajectories, SAFETY).ok
+
+
+def test_a_batch_keeps_a_bad_request_failing_and_plans_the_rest(world, cache):
+    nav = navigator(world, cache)
+    batch = requests(["robot1", "robot2"])
+    from rosplan_multirobot.nav.roadmap import PlanRequest
+    batch.insert(1, PlanRequest("robot3", SIM2["robot3"][0], 0, (0, 0)))   # a wall
+    answers = nav.plan_batch(batch)
+    assert [a.success for a in answers] == [True, False, True]
+    assert "wall" in answers[1].message
+    assert nav.table.trajectory("robot3").goal == world.cell_center(SIM2["robot3"][0])
+
+
+def test_a_batch_plans_the_same_whatever_order_its_requests_arrived_in(world, cache):
+    first = navigator(world, cache).plan_batch(requests(UNLUCKY))
+    second = navigator(world, cache).plan_batch(requests(sorted(UNLUCKY)))
+    by_robot = {r: a.steps for r, a in zip(UNLUCKY, first)}
+    assert {r: a.steps for r, a in zip(sorted(UNLUCKY), second)} == by_robot

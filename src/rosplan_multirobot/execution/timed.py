@@ -20,12 +20,15 @@ from .tracking import TrackingGains, reference_velocity, tracking_command, wrap_
 
 class TimedPathFollower(FollowerBase):
     LOOK_AHEAD = 0.05      # s of plan time for the reference's feedforward velocity
+    TURN_FIRST = 0.5       # rad of heading error beyond which the robot turns on the spot
+    REVERSE_WITHIN = 0.1   # m: a pose behind the robot closer than this is reached backwards
 
     def __init__(self, robot: str, steps: Sequence[Step], board: PlanBoard,
                  gains: ControllerGains = ControllerGains(), block_timeout: float = 30.0,
-                 sync_distance: float = 0.42, tracking: TrackingGains = TrackingGains(),
+                 sync_distance: float = 0.44, tracking: TrackingGains = TrackingGains(),
                  lag_limit: float = 0.12, arrive_tolerance: float = 0.08,
-                 check_every_tick: bool = True):
+                 check_every_tick: bool = True, deceleration: float = 0.7,
+                 angular_deceleration: float = 2.8):
         if not steps:
             raise ValueError("robot %s: empty path" % robot)
         missing = [s.step for s in steps if s.pose is None]
@@ -45,6 +48,10 @@ class TimedPathFollower(FollowerBase):
         # segment behind a slower one must stop when that one stops mid-segment (it waits for a
         # third robot), not drive into it. False: checked at segment starts only.
         self.check_every_tick = check_every_tick
+        # m/s^2 the follower counts on to stop (below the drive's limit: the loop's delay and
+        # the estimate of the speed take the rest)
+        self.deceleration = deceleration
+        self.angular_deceleration = angular_deceleration   # rad/s^2, the same for turns
         self.index = 0                 # the last pose reached
         self.plan_time = self.steps[0].time
         self.moving = False            # released onto the segment index -> index + 1
@@ -55,6 +62,8 @@ class TimedPathFollower(FollowerBase):
         self._started = False
         self._last_now: Optional[float] = None
         self._period = 0.0
+        self._last_pose: Optional[Tuple[float, float]] = None
+        self._speed = 0.0              # m/s, estimated from the poses between ticks
 
     def reference(self, plan_time: float) -> Tuple[float, float, float]:
         """The planned pose at plan_time on the current segment (or the last pose)."""
@@ -72,6 +81,10 @@ class TimedPathFollower(FollowerBase):
         if out.status != RUNNING:
             return out
         dt = self._track_period(now)
+        if self._last_pose is not None and dt > 0.0:
+            moved = math.hypot(pose[0] - self._last_pose[0], pose[1] - self._last_pose[1])
+            self._speed = 0.5 * self._speed + 0.5 * moved / dt
+        self._last_pose = (pose[0], pose[1])
         g = self.gains
         while True:
             cur = self.steps[self.index]
@@ -114,23 +127,82 @@ class TimedPathFollower(FollowerBase):
                 if self.blocked_since is not None:
                     self.total_blocked += now - self.blocked_since
                     self.blocked_since = None
-            ref = self.reference(self.plan_time)
-            lag = math.hypot(ref[0] - pose[0], ref[1] - pose[1])
+            lag = self._lag(pose, cur, nxt)
             # plan time runs at full rate up to half the lag limit, stops at the limit
             rate = max(0.0, min(1.0, 2.0 * (1.0 - lag / self.lag_limit)))
             self.plan_time = min(nxt.time, self.plan_time + rate * dt)
             if self.plan_time >= nxt.time:
                 dist = math.hypot(nxt.pose[0] - pose[0], nxt.pose[1] - pose[1])
-                if dist < self.arrive_tolerance:
+                turned = (abs(wrap_angle(nxt.pose[2] - pose[2])) < g.heading_tolerance
+                          or math.hypot(nxt.pose[0] - cur.pose[0], nxt.pose[1] - cur.pose[1]) > 1e-6)
+                # a turn on the spot ends facing the next drive: starting it askew drifts sideways
+                if dist < self.arrive_tolerance and turned:
                     self.index += 1
                     self.moving = False
                     out.reached.append(nxt)
                     continue          # the next segment may start in this same tick
                 return self._settle(out, pose, nxt.pose)
             ref = self.reference(self.plan_time)
+            if math.hypot(nxt.pose[0] - cur.pose[0], nxt.pose[1] - cur.pose[1]) <= 1e-6:
+                # a turn on the spot: straight to the planned heading, braking in time (the
+                # turn rate lags the command; turning on, the robot would start its next drive
+                # askew and drift sideways)
+                out.linear = 0.0
+                out.angular = self._turn_rate(wrap_angle(nxt.pose[2] - pose[2]))
+                return out
+            if rate == 0.0:
+                # Plan time stands still: the reference is a fixed point, and the tracking law
+                # stalls on one beside the robot (its turn term balances the lateral term).
+                return self._settle(out, pose, ref)
             ahead = self.reference(self.plan_time + self.LOOK_AHEAD)
             v_ref, w_ref = reference_velocity(ref, ahead, self.LOOK_AHEAD)
-            return self._command(out, pose, ref, rate * v_ref, rate * w_ref)
+            self._command(out, pose, ref, rate * v_ref, rate * w_ref)
+            return self._brake_for_next(out, pose, nxt)
+
+    def _lag(self, pose, cur: Step, nxt: Step) -> float:
+        """How far the robot is behind its reference. Ahead of it (it coasted on after a stop)
+        counts only sideways: plan time then runs on until the reference has caught up, rather
+        than stopping and pulling the robot back."""
+        ref = self.reference(self.plan_time)
+        dx, dy = ref[0] - pose[0], ref[1] - pose[1]
+        ux, uy = nxt.pose[0] - cur.pose[0], nxt.pose[1] - cur.pose[1]
+        length = math.hypot(ux, uy)
+        if length > 1e-6:
+            along = (dx * ux + dy * uy) / length
+            if along < 0.0:
+                return abs(dx * uy - dy * ux) / length
+        return math.hypot(dx, dy)
+
+    def _brake_for_next(self, out: Tick, pose, nxt: Step) -> Tick:
+        """Cap the speed so that the robot can stop on the next pose where it has to stop:
+        where the plan stops (a turn on the spot, a wait, the goal) or where the rule will hold
+        it. The plan stops instantly and the rule is checked at the pose; arriving at full
+        speed, the robot would stop one braking distance (~0.2 m) past it, into the robot it
+        waits for or beside its path. Poses within that distance are looked at, one by one."""
+        speed = max(self._speed, abs(out.linear))
+        reach = (speed * speed / (2.0 * self.deceleration) + speed * self._period
+                 + self.arrive_tolerance)
+        to_go = math.hypot(nxt.pose[0] - pose[0], nxt.pose[1] - pose[1])
+        j = self.index + 1
+        while to_go <= reach:
+            if j + 1 >= len(self.steps):
+                break                                  # the goal
+            a, b = self.steps[j], self.steps[j + 1]
+            length = math.hypot(b.pose[0] - a.pose[0], b.pose[1] - a.pose[1])
+            if length <= 1e-6:
+                break                                  # the plan stops here
+            held = timed_blockers(self.board, self.robot, a, b, self.sync_distance)
+            if held:
+                out.blocked_by = held
+                break
+            to_go += length
+            j += 1
+        else:
+            return out                                 # nowhere to stop within reach
+        room = max(0.0, to_go - speed * self._period)
+        cap = math.sqrt(2.0 * self.deceleration * room)
+        out.linear = max(-cap, min(cap, out.linear))
+        return out
 
     def _blockers_ahead(self, cur: Step, nxt: Step):
         """timed_sync's rule from the current plan pose to the segment end, without robots
@@ -161,17 +233,35 @@ class TimedPathFollower(FollowerBase):
         err = wrap_angle(math.atan2(dy, dx) - pose[2])
         g, k = self.gains, self.tracking
         cap = self.LOOP_MARGIN / self._period if self._period > 0.0 else math.inf
-        # forwards or backwards, whichever faces the point (cos < 0: reverse)
+        # a point just behind (an overshoot) backwards; anything else facing it: driving on
+        # backwards, the tracking law would keep the robot reversed along its path
+        if dist < self.REVERSE_WITHIN and abs(math.cos(err)) > 1e-9:
+            err = math.atan(math.tan(err))
         out.linear = max(-g.max_linear, min(g.max_linear,
                                             min(k.gain_x, cap) * dist * math.cos(err)))
-        err_axis = math.atan(math.tan(err)) if abs(math.cos(err)) > 1e-9 else err
-        out.angular = max(-g.max_angular, min(g.max_angular, min(k.gain_yaw, cap) * err_axis))
-        if abs(err_axis) > 0.3:
+        out.angular = self._turn_rate(err)
+        if abs(err) > 0.3:
             out.linear = 0.0              # turn first: a wide arc could hit a wall
         return out
 
+    def _turn_rate(self, err: float) -> float:
+        """Turn rate towards a heading `err` rad away: proportional, capped by the loop delay,
+        and low enough near the end to stop there within the angular deceleration."""
+        g = self.gains
+        k = self.tracking.gain_yaw
+        if self._period > 0.0:
+            k = min(k, self.LOOP_MARGIN / self._period)
+        brake = math.sqrt(2.0 * self.angular_deceleration * abs(err))
+        return max(-g.max_angular, min(g.max_angular, max(-brake, min(brake, k * err))))
+
     def _command(self, out: Tick, pose, ref, v_ref: float, w_ref: float) -> Tick:
         g, k = self.gains, self.tracking
+        err = wrap_angle(ref[2] - pose[2])
+        if abs(err) > self.TURN_FIRST:
+            # far off the path's heading (after a hold or a push): the tracking law would
+            # drive an arc beside the path, or backwards along it
+            out.linear, out.angular = 0.0, self._turn_rate(err)
+            return out
         if self._period > 0.0:
             # The loop is a delay (PathFollower.LOOP_MARGIN): cap every feedback gain.
             cap = self.LOOP_MARGIN / self._period

@@ -30,38 +30,52 @@ def point_segment_distance(p, a, b) -> float:
     return math.hypot(a[0] + s * vx - p[0], a[1] + s * vy - p[1])
 
 
-def _position(path: Sequence[Step], t: float) -> Tuple[float, float]:
-    """Position on a timed-pose path at tick t (first pose before it, parked after it)."""
-    if t <= path[0].step:
-        return path[0].pose[0], path[0].pose[1]
-    for a, b in zip(path, path[1:]):
-        if t <= b.step:
-            span = b.step - a.step
-            s = 0.0 if span <= 0 else (t - a.step) / span
-            return (a.pose[0] + s * (b.pose[0] - a.pose[0]),
-                    a.pose[1] + s * (b.pose[1] - a.pose[1]))
-    return path[-1].pose[0], path[-1].pose[1]
+def segment_distance(p, q, a, b) -> float:
+    """Smallest distance between the segments p-q and a-b."""
+    def cross(o, u, v):
+        return (u[0] - o[0]) * (v[1] - o[1]) - (u[1] - o[1]) * (v[0] - o[0])
+    d1, d2 = cross(a, b, p), cross(a, b, q)
+    d3, d4 = cross(p, q, a), cross(p, q, b)
+    if ((d1 > 0) != (d2 > 0)) and ((d3 > 0) != (d4 > 0)) and d1 and d2 and d3 and d4:
+        return 0.0                    # they cross
+    return min(point_segment_distance(p, a, b), point_segment_distance(q, a, b),
+               point_segment_distance(a, p, q), point_segment_distance(b, p, q))
 
 
 def latest_earlier_visit(path: Sequence[Step], start: Step, end: Step, distance: float,
                          after: float) -> float:
     """The latest tick t' > `after` at which `path` is within `distance` of a place the segment
-    start -> end occupies at a later tick, or -inf if there is none."""
+    start -> end occupies at a later tick, or -inf if there is none. The other path is sampled
+    every SAMPLE ticks, only on its segments that come within `distance` of this one at all."""
     s0, s1 = start.step, end.step
     a, b = start.pose[:2], end.pose[:2]
     lo = max(after, path[0].step)
-    t = float(s1)
-    while t > lo:
-        t -= SAMPLE
-        if t < lo:
-            t = lo
-        # where this robot is at ticks after t during its segment: the sub-segment from t on
-        tau = max(t, s0)
-        f = 0.0 if s1 <= s0 else (tau - s0) / (s1 - s0)
-        here = (a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1]))
-        if point_segment_distance(_position(path, t), here, b) < distance:
-            return t
-        if t == lo:
+    last = path[-1]
+    # the other robot's segments, the latest first; after its last pose it stands there
+    pieces = [(last, last, last.step, math.inf)]
+    pieces += [(p, q, p.step, q.step) for p, q in zip(path, path[1:])][::-1]
+    for p, q, tp, tq in pieces:
+        hi = min(tq, s1)
+        if hi <= lo or tp >= s1:
+            continue
+        pp, qp = p.pose[:2], q.pose[:2]
+        if segment_distance(pp, qp, a, b) >= distance:
+            continue
+        span = tq - tp
+        t = hi
+        while True:
+            t = max(t - SAMPLE, tp, lo)
+            f = 0.0 if span <= 0 or span == math.inf else (t - tp) / span
+            where = (pp[0] + f * (qp[0] - pp[0]), pp[1] + f * (qp[1] - pp[1]))
+            # where this robot is at ticks after t during its segment: the part from t on
+            tau = max(t, s0)
+            g = 0.0 if s1 <= s0 else (tau - s0) / (s1 - s0)
+            here = (a[0] + g * (b[0] - a[0]), a[1] + g * (b[1] - a[1]))
+            if point_segment_distance(where, here, b) < distance:
+                return t
+            if t <= max(tp, lo):
+                break
+        if tp <= lo:
             break
     return -math.inf
 

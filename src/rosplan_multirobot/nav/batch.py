@@ -10,6 +10,7 @@ from typing import Callable, List, Optional, Sequence, Tuple
 from .grid import Cell
 from .motion import MotionModel
 from .planner import SpaceTimeAStar
+from .priorities import next_order
 from .reservations import ReservationTable
 
 
@@ -84,10 +85,6 @@ def plan_batch(model: MotionModel, agents: Sequence[BatchAgent], order: Optional
                              expansions=total_expansions, history=history)
         if failed is None or timed_out:
             break
-        if failed not in current[:attempt] or attempt % 4 != 3:
-            current = [failed] + [i for i in current if i != failed]
-        else:
-            current = list(current)
-            rng.shuffle(current)
+        current = next_order(current, failed, attempt, rng)
     result.planning_time = (clock() - began) if clock else 0.0
     return result

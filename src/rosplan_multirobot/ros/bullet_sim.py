@@ -218,8 +218,9 @@ class BulletSimNode:
     def _publish_contacts(self):
         started = self.sim.contacts.drain()
         for c in started:
-            rospy.logwarn("contact at t=%.2f s: %s - %s, penetration %.4f m", c.stamp, c.body_a,
-                          c.body_b, c.penetration)
+            rospy.logwarn("contact at t=%.2f s: %s - %s at (%.2f, %.2f), penetration %.4f m",
+                          c.stamp, c.body_a, c.body_b, c.position[0], c.position[1],
+                          c.penetration)
             self.contact_pub.publish(ContactEvent(rospy.Time.from_sec(c.stamp), c.body_a,
                                                   c.body_b, Point(*c.position), c.penetration))
         if started:

@@ -87,7 +87,7 @@ class GotoWaypoint(ActionInterface):
             raise ValueError("~path_mode %r: expected %s or %s" % (self.path_mode, GRID,
                                                                    TIMED_POSES))
         # closer than this (m, centre to centre) at different plan times: keep the plan's order
-        self.sync_distance = float(rospy.get_param("~sync_distance", 0.42))
+        self.sync_distance = float(rospy.get_param("~sync_distance", 0.44))
 
     def setup(self):
         self.cmd_pub = rospy.Publisher(rospy.get_param("~cmd_vel_topic", "cmd_vel"), Twist,

@@ -1,12 +1,17 @@
 """ROS glue of nav_multirobot: translates PlanPath / SubGoalAchieved / inspection requests to
 the pure OnlinePlanner (rosplan_multirobot.nav.online) or, with ~backend roadmap, the
-RoadmapNavigator (rosplan_multirobot.nav.roadmap.online). One lock serialises every request.
+RoadmapNavigator (rosplan_multirobot.nav.roadmap.online). One lock serialises every request;
+with the roadmap, requests arriving together are planned as a batch.
 
 Parameters (private):
   ~world (required), ~backend grid|roadmap (default grid), ~motion_model (grid: heading or
   four_connected), ~step_duration (s per grid step, default 2.0), ~frame_id (default map),
   ~doors_passable (default true), ~robots (names; empty: any), ~sub_goal_topic,
   ~roadmap/... (see rosplan_multirobot.ros.nav_roadmap),
+  ~batch_window (roadmap only; s of wall time, default 0.3): requests that arrive within this
+      window of the first are planned as one batch, which may change their priorities
+      (rosplan_multirobot.nav.request_batch); 0: each request on its own, in arrival order.
+  ~batch_attempts (roadmap only; default 8): priority orders a batch may try.
   ~robot_starts: dict robot name -> where it stands at start-up, a waypoint name of the world
       or an [x, y] cell (default {}). Robots known to the planner are obstacles where they
       stand: each is parked on its start from the base time on until its own first plan
@@ -18,6 +23,7 @@ from __future__ import annotations
 import colorsys
 import math
 import threading
+import time
 
 import rospy
 from geometry_msgs.msg import Point, Pose2D
@@ -27,6 +33,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 from rosplan_multirobot.msg import PathStep, SubGoalAchieved
 from rosplan_multirobot.nav.grid import Grid
 from rosplan_multirobot.nav.online import OnlinePlanner
+from rosplan_multirobot.nav.request_batch import RequestBatcher
 from rosplan_multirobot.srv import (CancelPath, CancelPathResponse, GetReservations,
                                     GetReservationsResponse, PlanPath, PlanPathResponse, SetDoor,
                                     SetDoorResponse)
@@ -49,10 +56,17 @@ class NavMultirobotNode:
         # ~backend: grid (cells, one step per move) or roadmap (OMPL roadmap, timed poses;
         # its parameters under ~roadmap/, see rosplan_multirobot.ros.nav_roadmap)
         self.backend = rospy.get_param("~backend", "grid")
+        self.batcher = None
         if self.backend == "roadmap":
             from rosplan_multirobot.ros.nav_roadmap import navigator_from_params
             self.planner = navigator_from_params(self.world, robots)
             model = "roadmap"
+            window = float(rospy.get_param("~batch_window", 0.3))
+            self.batch_attempts = int(rospy.get_param("~batch_attempts", 8))
+            if window > 0:
+                # the window is about requests sent at the same moment reaching us one after
+                # the other: message transport, hence wall time
+                self.batcher = RequestBatcher(self._plan_batch, window, time.sleep)
         elif self.backend == "grid":
             self.planner = OnlinePlanner(self._grid(), motion_model=model, robots=robots)
         else:
@@ -103,18 +117,23 @@ class NavMultirobotNode:
 
     # --- services --------------------------------------------------------------------------
     def on_plan_path(self, req):
+        args = (req.robot_name, (req.start_x, req.start_y), req.start_heading,
+                (req.goal_x, req.goal_y), req.earliest_start_step)
+        try:
+            if self.batcher is not None:
+                from rosplan_multirobot.nav.roadmap import PlanRequest
+                out = self.batcher.submit(PlanRequest(*args))
+            else:
+                with self.lock:
+                    out = self.planner.plan(*args)
+        except Exception as e:  # a planner bug must not take the service down
+            rospy.logerr("nav_multirobot: plan_path for %s failed: %s", req.robot_name, e)
+            return PlanPathResponse(False, "internal error: %s" % e, [], -1)
         with self.lock:
-            try:
-                out = self.planner.plan(req.robot_name, (req.start_x, req.start_y),
-                                        req.start_heading, (req.goal_x, req.goal_y),
-                                        req.earliest_start_step)
-            except Exception as e:  # a planner bug must not take the service down
-                rospy.logerr("nav_multirobot: plan_path for %s failed: %s", req.robot_name, e)
-                return PlanPathResponse(False, "internal error: %s" % e, [], -1)
             if not out.success:
-                rospy.logwarn("nav_multirobot: %s", out.message)
+                rospy.logwarn("nav_multirobot: %s: %s", req.robot_name, out.message)
                 return PlanPathResponse(False, out.message, [], -1)
-            rospy.loginfo("nav_multirobot: %s", out.message)
+            rospy.loginfo("nav_multirobot: %s: %s", req.robot_name, out.message)
             if self.backend == "roadmap":
                 from rosplan_multirobot.ros.nav_roadmap import path_step_msg
                 steps = [path_step_msg(s) for s in out.steps]
@@ -122,6 +141,16 @@ class NavMultirobotNode:
                 steps = [self._path_step(s, out.steps[0].step) for s in out.steps]
             self._publish_markers()
             return PlanPathResponse(True, out.message, steps, out.arrival_step)
+
+    def _plan_batch(self, requests):
+        with self.lock:
+            began = time.monotonic()
+            answers = self.planner.plan_batch(requests, self.batch_attempts)
+            if len(requests) > 1:
+                rospy.loginfo("nav_multirobot: planned %d requests together (%s) in %.2f s: "
+                              "%d paths", len(requests), ", ".join(r.robot for r in requests),
+                              time.monotonic() - began, sum(a.success for a in answers))
+            return answers
 
     def _path_step(self, s, first_step):
         x, y = self.world.cell_center((s.x, s.y))

@@ -10,11 +10,11 @@ from .geometry import FreeSpace
 from .planner import MotionLimits, RoadmapPlan, RoadmapPlanner
 from .reservations import ReservationConflict, TrajectoryTable
 from .checker import CheckReport, check_trajectories
-from .online import NavAnswer, RoadmapNavigator
+from .online import NavAnswer, PlanRequest, RoadmapNavigator
 from .roadmap import Roadmap, RoadmapCache, RoadmapParams, build_roadmap, default_cache_dir
 from .trajectory import TimedPose, Trajectory
 
 __all__ = ["FreeSpace", "MotionLimits", "RoadmapPlan", "RoadmapPlanner", "ReservationConflict",
            "TrajectoryTable", "Roadmap", "RoadmapCache", "RoadmapParams", "build_roadmap",
            "default_cache_dir", "TimedPose", "Trajectory", "CheckReport", "check_trajectories",
-           "NavAnswer", "RoadmapNavigator"]
+           "NavAnswer", "PlanRequest", "RoadmapNavigator"]

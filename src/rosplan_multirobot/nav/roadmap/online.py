@@ -19,11 +19,14 @@ robot that asked later has to get out of the way.
 """
 from __future__ import annotations
 
+import copy
 import math
+import random
 import threading
 from dataclasses import dataclass, field
 from typing import Dict, List, Optional, Tuple
 
+from ..priorities import next_order
 from .geometry import point_segment_distance
 from .planner import MotionLimits, RoadmapPlanner
 from .reservations import ReservationConflict, TrajectoryTable
@@ -55,26 +58,57 @@ class NavAnswer:
     trajectory: Optional[Trajectory] = None
 
 
+@dataclass(frozen=True)
+class PlanRequest:
+    """One plan_path request, as RoadmapNavigator.plan's arguments."""
+    robot: str
+    start_cell: Tuple[int, int]
+    start_heading: int
+    goal_cell: Tuple[int, int]
+    earliest_start_step: int = -1
+
+
+NO_PATH = "no collision-free path"   # the planner's reason when others are in the way
+
+
 def heading_of(yaw: float) -> int:
     return int(round(yaw / (math.pi / 2))) % 4
 
 
-def steps_of(trajectory: Trajectory, world, tick: float) -> List[PathStepData]:
+def steps_of(trajectory: Trajectory, world, tick: float,
+             every_tick: bool = True) -> List[PathStepData]:
+    """The trajectory's timed poses as path steps. every_tick: a drive longer than a tick also
+    gets a pose at every tick on the way. Robots report each pose they reach and wait for each
+    other pose by pose (execution/timed_sync.py); one pose per roadmap edge made that
+    coarse enough for three robots to wait on each other in a ring, each for a time the others
+    reach only at the end of their long edges."""
     out = []
     origin = trajectory.start_time
+
+    def add(move, x, y, yaw, time):
+        cx, cy = world.cell_of(x, y)
+        out.append(PathStepData(move, int(round(time / tick)), cx, cy, heading_of(yaw),
+                                (x, y, yaw), time - origin))
+
     prev = None
-    for i, p in enumerate(trajectory.poses):
+    for p in trajectory.poses:
         if prev is None:
             move = WAIT
         elif (p.x, p.y) != (prev.x, prev.y):
             move = FORWARD
+            if every_tick:
+                first = int(round(prev.time / tick)) + 1
+                last = int(round(p.time / tick)) - 1
+                span = p.time - prev.time
+                for k in range(first, last + 1):
+                    f = (k * tick - prev.time) / span
+                    add(FORWARD, prev.x + f * (p.x - prev.x), prev.y + f * (p.y - prev.y),
+                        p.yaw, k * tick)
         elif abs(wrap_angle(p.yaw - prev.yaw)) > 1e-9:
             move = TURN_LEFT if wrap_angle(p.yaw - prev.yaw) > 0 else TURN_RIGHT
         else:
             move = WAIT
-        cx, cy = world.cell_of(p.x, p.y)
-        out.append(PathStepData(move, int(round(p.time / tick)), cx, cy, heading_of(p.yaw),
-                                (p.x, p.y, p.yaw), p.time - origin))
+        add(move, p.x, p.y, p.yaw, p.time)
         prev = p
     return out
 
@@ -109,63 +143,113 @@ class RoadmapNavigator:
     def plan(self, robot: str, start_cell: Tuple[int, int], start_heading: int,
              goal_cell: Tuple[int, int], earliest_start_step: int = -1) -> NavAnswer:
         with self._lock:
-            w = self.world
-            if not robot:
-                return NavAnswer(False, "empty robot_name")
-            if self.robots and robot not in self.robots:
-                return NavAnswer(False, "robot %s: unknown robot (known: %s)"
-                                 % (robot, ", ".join(sorted(self.robots))))
-            def fail(why: str) -> NavAnswer:
-                return NavAnswer(False, "robot %s: %s" % (robot, why))
+            return self._plan(robot, start_cell, start_heading, goal_cell, earliest_start_step)
 
-            if start_heading not in (0, 1, 2, 3):
-                return fail("start_heading %r: expected 0 (east), 1 (north), 2 (west) or 3 "
-                            "(south)" % (start_heading,))
-            for what, cell in (("start", start_cell), ("goal", goal_cell)):
-                if not w.in_bounds(cell):
-                    return fail("%s cell %s is off the %dx%d map"
-                                % (what, list(cell), w.width, w.height))
-                if cell in self._blocked:
-                    return fail("%s cell %s is a wall or a closed door" % (what, list(cell)))
-            start = w.cell_center(start_cell)
-            goal = w.cell_center(goal_cell)
-            base = self.table.base_time
-            t0 = base if earliest_start_step < 0 else max(earliest_start_step * self.tick, base)
-            # A robot that asks again gives up its previous path or standing (as on the grid):
-            # plan against the others only.
-            yaw = start_heading * math.pi / 2
-            # standing robots yield step by step: the one on the goal at once; then, if no
-            # path avoids them, the one whose place alone cuts the goal off once everybody
-            # stands still; then those in the way of the shortest path around the parked
-            # robots; then all of them
-            overruled = {r for r, p in self._standing_points(robot).items()
-                         if math.dist(p, goal) < self.safety_distance}
-            result = self.planner.plan(self.table, robot, start, yaw, goal, t0, overruled)
-            expansions = result.expansions
-            for more in (self._cutting_standing, self._standing_in_the_way, self._all_standing):
-                if result.success or not result.reason.startswith("no collision-free path"):
+    def plan_batch(self, requests: List[PlanRequest], attempts: int = 8,
+                   seed: int = 1) -> List[NavAnswer]:
+        """Requests that arrived together, before any of them moves: planned as one batch.
+        Prioritized planning fails for the last robots of some orders (those planned before
+        fill every way out); in a batch nobody has moved yet and the priorities can change.
+        The first order is by shortest roadmap distance to the goal (ties by name), so the
+        same requests plan the same whatever order they arrived in: robots that are done
+        soon stand aside soon. When a robot finds no path, the batch is planned again from
+        the same reservations with that robot first (nav/priorities.py), up to `attempts`
+        orders. Answers come in request order; the reservations of the order with the most
+        paths are kept."""
+        with self._lock:
+            if len(requests) <= 1:
+                return [self._plan(*self._args(r)) for r in requests]
+            before = copy.deepcopy(self.table)
+            order = sorted(range(len(requests)),
+                           key=lambda i: (self._free_distance(requests[i]), requests[i].robot))
+            best = None
+            rng = random.Random(seed)
+            for attempt in range(max(1, attempts)):
+                self.table = copy.deepcopy(before)
+                answers = {i: self._plan(*self._args(requests[i])) for i in order}
+                solved = sum(a.success for a in answers.values())
+                if best is None or solved > best[0]:
+                    best = (solved, answers, self.table)
+                stuck = [i for i in order if NO_PATH in answers[i].message]
+                if not stuck:
                     break
-                extra = more(robot, start, goal, overruled)
-                if not extra:
-                    continue
-                overruled |= extra
-                result = self.planner.plan(self.table, robot, start, yaw, goal, t0, overruled)
-                expansions += result.expansions
-            if not result.success:
-                return NavAnswer(False, "robot %s: %s" % (robot, result.reason),
-                                 planning_expansions=expansions)
-            try:
-                self.table.reserve(robot, result.trajectory, overruled)
-            except ReservationConflict as e:   # the planner and the table disagree: a bug
-                return NavAnswer(False, str(e), planning_expansions=expansions)
-            steps = steps_of(result.trajectory, w, self.tick)
-            msg = "planned %d timed poses, arrival at t=%.2f s (step %d)" % (
-                len(steps), result.trajectory.end_time, steps[-1].step)
-            crossed = [r for r in sorted(overruled) if self._passes_near(result.trajectory, r)]
-            if crossed:
-                msg += " (through where %s stand%s without a path: they must leave first)" % (
-                    ", ".join(crossed), "" if len(crossed) > 1 else "s")
-            return NavAnswer(True, msg, steps, steps[-1].step, expansions, result.trajectory)
+                order = next_order(order, stuck[0], attempt, rng)
+            _, answers, self.table = best
+            return [answers[i] for i in range(len(requests))]
+
+    def _free_distance(self, r: PlanRequest) -> float:
+        """Roadmap distance from the request's start to its goal, nobody else around (inf when
+        either is off the roadmap: the request fails anyway)."""
+        try:
+            start = self.roadmap.attach(self.world.cell_center(r.start_cell))
+            goal = self.roadmap.attach(self.world.cell_center(r.goal_cell))
+        except ValueError:
+            return math.inf
+        return self.roadmap.distances_to(goal, [], 0.0)[start]
+
+    @staticmethod
+    def _args(r: PlanRequest):
+        return r.robot, r.start_cell, r.start_heading, r.goal_cell, r.earliest_start_step
+
+    def _plan(self, robot: str, start_cell: Tuple[int, int], start_heading: int,
+              goal_cell: Tuple[int, int], earliest_start_step: int = -1) -> NavAnswer:
+        w = self.world
+        if not robot:
+            return NavAnswer(False, "empty robot_name")
+        if self.robots and robot not in self.robots:
+            return NavAnswer(False, "robot %s: unknown robot (known: %s)"
+                             % (robot, ", ".join(sorted(self.robots))))
+        def fail(why: str) -> NavAnswer:
+            return NavAnswer(False, "robot %s: %s" % (robot, why))
+
+        if start_heading not in (0, 1, 2, 3):
+            return fail("start_heading %r: expected 0 (east), 1 (north), 2 (west) or 3 "
+                        "(south)" % (start_heading,))
+        for what, cell in (("start", start_cell), ("goal", goal_cell)):
+            if not w.in_bounds(cell):
+                return fail("%s cell %s is off the %dx%d map"
+                            % (what, list(cell), w.width, w.height))
+            if cell in self._blocked:
+                return fail("%s cell %s is a wall or a closed door" % (what, list(cell)))
+        start = w.cell_center(start_cell)
+        goal = w.cell_center(goal_cell)
+        base = self.table.base_time
+        t0 = base if earliest_start_step < 0 else max(earliest_start_step * self.tick, base)
+        # A robot that asks again gives up its previous path or standing (as on the grid):
+        # plan against the others only.
+        yaw = start_heading * math.pi / 2
+        # standing robots yield step by step: the one on the goal at once; then, if no
+        # path avoids them, the one whose place alone cuts the goal off once everybody
+        # stands still; then those in the way of the shortest path around the parked
+        # robots; then all of them
+        overruled = {r for r, p in self._standing_points(robot).items()
+                     if math.dist(p, goal) < self.safety_distance}
+        result = self.planner.plan(self.table, robot, start, yaw, goal, t0, overruled)
+        expansions = result.expansions
+        for more in (self._cutting_standing, self._standing_in_the_way, self._all_standing):
+            if result.success or not result.reason.startswith("no collision-free path"):
+                break
+            extra = more(robot, start, goal, overruled)
+            if not extra:
+                continue
+            overruled |= extra
+            result = self.planner.plan(self.table, robot, start, yaw, goal, t0, overruled)
+            expansions += result.expansions
+        if not result.success:
+            return NavAnswer(False, "robot %s: %s" % (robot, result.reason),
+                             planning_expansions=expansions)
+        try:
+            self.table.reserve(robot, result.trajectory, overruled)
+        except ReservationConflict as e:   # the planner and the table disagree: a bug
+            return NavAnswer(False, str(e), planning_expansions=expansions)
+        steps = steps_of(result.trajectory, w, self.tick)
+        msg = "planned %d timed poses, arrival at t=%.2f s (step %d)" % (
+            len(steps), result.trajectory.end_time, steps[-1].step)
+        crossed = [r for r in sorted(overruled) if self._passes_near(result.trajectory, r)]
+        if crossed:
+            msg += " (through where %s stand%s without a path: they must leave first)" % (
+                ", ".join(crossed), "" if len(crossed) > 1 else "s")
+        return NavAnswer(True, msg, steps, steps[-1].step, expansions, result.trajectory)
 
     def park(self, robot: str, cell: Tuple[int, int], heading: int = 0) -> Tuple[bool, str]:
         """`robot`, which has no path yet, stands on `cell` (facing `heading`): hold its place
