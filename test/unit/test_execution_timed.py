@@ -71,7 +71,10 @@ def test_a_robot_far_away_is_no_blocker():
     assert timed_blockers(board, "a", A[0], A[1], D) == []
 
 
-def run(paths, factors, until=200.0, dt=0.02, sync_distance=D, block_timeout=60.0):
+def run(paths, factors, until=200.0, dt=0.02, sync_distance=D, block_timeout=60.0,
+        watch=None, **follower_options):
+    """Every robot follows its path on one board; `watch(name, body, follower)` sees every
+    tick. Returns followers, bodies, the smallest centre distance and (step, t) reached."""
     board = board_with(**paths)
     bodies = {}
     for n, s in paths.items():
@@ -79,7 +82,8 @@ def run(paths, factors, until=200.0, dt=0.02, sync_distance=D, block_timeout=60.
         u.x, u.y, u.yaw = s[0].pose
         bodies[n] = u
     followers = {n: TimedPathFollower(n, s, board, block_timeout=block_timeout,
-                                      sync_distance=sync_distance) for n, s in paths.items()}
+                                      sync_distance=sync_distance, **follower_options)
+                 for n, s in paths.items()}
     reached = {n: [] for n in paths}
     t, gap = 0.0, float("inf")
     while t < until:
@@ -89,6 +93,8 @@ def run(paths, factors, until=200.0, dt=0.02, sync_distance=D, block_timeout=60.
                 board.report(n, s.step, s.cell)
                 reached[n].append((s.step, t))
             bodies[n].step(tick.linear, tick.angular, dt)
+            if watch:
+                watch(n, bodies[n], f)
         names = sorted(bodies)
         for i, a in enumerate(names):
             for b in names[i + 1:]:
@@ -170,3 +176,45 @@ def test_no_robot_waits_on_itself_or_on_a_robot_held_by_it():
     assert without_mutual_waits(board, "a", A, A[0].step, blockers, D) == blockers
     # and a robot never keeps itself as a blocker
     assert without_mutual_waits(board, "a", A, A[0].step, [("a", 12.0)], D) == []
+
+
+# a's drive along y = 1 with a pose every tick (as the roadmap backend sends it); b, planned
+# through the crossing at x = 2 long before a, never moves
+A_DENSE = timed([(10 + k, 0.1 * k, 1.0, 0.0) for k in range(41)])
+
+
+def furthest_x_while_held(deceleration):
+    furthest = {"x": 0.0, "held_at": None}
+
+    def watch(name, body, follower):
+        if name == "a" and follower.blocked_since is not None:
+            furthest["held_at"] = follower.steps[follower.index].pose[0]
+            furthest["x"] = max(furthest["x"], body.x)
+    followers, _, _, _ = run({"a": A_DENSE, "b": B_EARLY}, {"a": 1.3, "b": 0.0}, until=15.0,
+                             watch=watch, deceleration=deceleration)
+    assert followers["a"].status == "running" and furthest["held_at"] is not None
+    return furthest["x"] - furthest["held_at"]
+
+
+def test_a_fast_robot_stops_on_the_pose_where_it_is_held_not_past_it():
+    # held before the crossing (b's trajectory within D of a's next pose); at 0.65 m/s the
+    # drive needs ~0.2 m to stop: the follower brakes in time, within its arrive tolerance
+    assert furthest_x_while_held(deceleration=0.7) < 0.08
+    # the test can fail: a follower that counts on stopping at once overshoots
+    assert furthest_x_while_held(deceleration=1e6) > 0.12
+
+
+def test_a_turn_on_the_spot_ends_on_the_planned_heading_and_the_drive_after_it_stays_on_line():
+    path = timed([(0, 0.0, 1.0, 0.0), (20, 2.0, 1.0, 0.0), (24, 2.0, 1.0, math.pi / 2),
+                  (34, 2.0, 2.0, math.pi / 2)])
+    worst = {"yaw": 0.0, "off_line": 0.0}
+
+    def watch(name, body, follower):
+        if follower.index >= 1:
+            worst["yaw"] = max(worst["yaw"], body.yaw)
+        if follower.index >= 2:
+            worst["off_line"] = max(worst["off_line"], abs(body.x - 2.0))
+    followers, _, _, _ = run({"a": path}, {}, watch=watch)
+    assert followers["a"].status == SUCCEEDED
+    assert worst["yaw"] < math.pi / 2 + 0.1        # the turn does not swing past the heading
+    assert worst["off_line"] < 0.06                # so the drive north stays near its line
