@@ -4,6 +4,9 @@ heading model) on the seed's four-corridor world (simulation 2) and an open worl
 (worlds/open_plaza.yaml, 8 robots crossing). Per backend: success, planning time per request,
 total path length, makespan, the closest two robots came in the plan, and the contacts when the
 planned timed poses are driven in the Bullet simulator core (same tracking controller for both).
+Then the robots' executor (execution/): each robot's path follower, with the speeds of
+sim2.launch's +-30 % perturbation, a 20 Hz control loop and progress reports 0.1 s late, in the
+same simulator: whether all arrive, when, and the contacts.
 
   python bench/roadmap.py --out build/bench/roadmap.json
 
@@ -24,6 +27,11 @@ import time
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, "src"))
 
+from rosplan_multirobot.execution.controller import (HEADING_YAW, ControllerGains,  # noqa: E402
+                                                    PathFollower)
+from rosplan_multirobot.execution.simulated import run_followers  # noqa: E402
+from rosplan_multirobot.execution.sync import PlanBoard, Step  # noqa: E402
+from rosplan_multirobot.execution.timed import TimedPathFollower  # noqa: E402
 from rosplan_multirobot.nav.grid import Grid  # noqa: E402
 from rosplan_multirobot.nav.online import OnlinePlanner  # noqa: E402
 from rosplan_multirobot.nav.roadmap import (MotionLimits, RoadmapCache, RoadmapNavigator,  # noqa: E402
@@ -47,6 +55,38 @@ SCENARIOS = {
         ("robot5", "east_a", "west_d"), ("robot6", "east_b", "west_c"),
         ("robot7", "east_c", "west_b"), ("robot8", "east_d", "west_a")]),
 }
+
+
+# maximum speed of each robot relative to the planned 0.5 m/s (sim2.launch, +-30 %)
+SPEED_FACTORS = {"robot1": 1.3, "robot2": 0.7, "robot3": 1.15, "robot4": 0.85, "robot5": 0.7,
+                 "robot6": 1.3, "robot7": 0.925, "robot8": 1.225}
+
+
+def execute(world, paths, timed):
+    """The executor on the planned paths (robot -> execution.sync.Step list) in the simulator."""
+    board = PlanBoard()
+    for robot, steps in paths.items():
+        board.set_path(robot, steps)
+    followers, starts = {}, {}
+    for robot, steps in paths.items():
+        gains = ControllerGains(max_linear=LIMITS.speed * SPEED_FACTORS.get(robot, 1.0))
+        if timed:
+            followers[robot] = TimedPathFollower(robot, steps, board, gains, block_timeout=60.0)
+            starts[robot] = steps[0].pose
+        else:
+            followers[robot] = PathFollower(robot, steps, world.cell_center, board, gains,
+                                            block_timeout=60.0)
+            starts[robot] = world.cell_center(steps[0].cell) + (HEADING_YAW[steps[0].heading],)
+    report = run_followers(world, followers, board, starts)
+    return {
+        "exec_arrived": "%d/%d" % (sum(s == "succeeded" for s in report.statuses.values()),
+                                   len(paths)),
+        "exec_failures": {r: why for r, why in report.reasons.items() if why},
+        "exec_makespan_s": report.makespan if report.all_arrived else None,
+        "exec_contacts_robot_robot": report.robot_robot,
+        "exec_contacts_robot_wall": report.robot_wall,
+        "exec_min_gap_m": report.min_robot_gap,
+    }
 
 
 def facing(world, start, goal):
@@ -97,16 +137,20 @@ def run_roadmap(world, name, reqs, cache_dir):
     warm_cache.get(world, RoadmapParams())
     load_s = time.perf_counter() - began
     nav = RoadmapNavigator(world, RoadmapParams(), LIMITS, SAFETY, cache=warm_cache)
-    times, failures = [], []
+    times, failures, paths = [], [], {}
     for robot, s, g, heading in reqs:
         began = time.perf_counter()
         answer = nav.plan(robot, s, heading, g)
         times.append(time.perf_counter() - began)
         if not answer.success:
             failures.append(answer.message)
-    return summarise(world, name, "roadmap", times, nav.trajectories(), failures, {
-        "roadmap_build_s": build_s, "roadmap_cache_load_s": load_s,
-        "roadmap_vertices": cold.num_vertices, "roadmap_edges": cold.num_edges})
+        else:
+            paths[robot] = [Step(p.step, p.x, p.y, p.heading, p.move, p.time, p.pose)
+                            for p in answer.steps]
+    extra = {"roadmap_build_s": build_s, "roadmap_cache_load_s": load_s,
+             "roadmap_vertices": cold.num_vertices, "roadmap_edges": cold.num_edges}
+    extra.update(execute(world, paths, timed=True))
+    return summarise(world, name, "roadmap", times, nav.trajectories(), failures, extra)
 
 
 def grid_trajectory(world, steps, step_duration):
@@ -119,17 +163,19 @@ def grid_trajectory(world, steps, step_duration):
 def run_grid(world, name, reqs):
     step_duration = max(world.resolution / LIMITS.speed, (math.pi / 2) / LIMITS.turn_speed)
     planner = OnlinePlanner(Grid.from_world(world), motion_model="heading")
-    times, failures, trajectories = [], [], {}
+    times, failures, trajectories, paths = [], [], {}, {}
     for robot, s, g, heading in reqs:
         began = time.perf_counter()
         out = planner.plan(robot, s, heading, g)
         times.append(time.perf_counter() - began)
         if out.success:
             trajectories[robot] = grid_trajectory(world, out.steps, step_duration)
+            paths[robot] = [Step(p.step, p.x, p.y, p.heading, p.move) for p in out.steps]
         else:
             failures.append(out.message)
-    return summarise(world, name, "grid (heading)", times, trajectories, failures,
-                     {"grid_step_s": step_duration})
+    extra = {"grid_step_s": step_duration}
+    extra.update(execute(world, paths, timed=False))
+    return summarise(world, name, "grid (heading)", times, trajectories, failures, extra)
 
 
 COLUMNS = [("world", "world", "%s"), ("backend", "backend", "%s"), ("success", "ok", "%s"),
@@ -138,7 +184,10 @@ COLUMNS = [("world", "world", "%s"), ("backend", "backend", "%s"), ("success", "
            ("sum_of_arrivals_s", "sum arr. s", "%.1f"),
            ("min_centre_distance_m", "min dist m", "%.2f"),
            ("sim_contacts_robot_robot", "contacts r-r", "%s"),
-           ("sim_contacts_robot_wall", "r-wall", "%s")]
+           ("sim_contacts_robot_wall", "r-wall", "%s"),
+           ("exec_arrived", "executed: arrived", "%s"), ("exec_makespan_s", "makespan s", "%.1f"),
+           ("exec_contacts_robot_robot", "contacts r-r", "%s"),
+           ("exec_contacts_robot_wall", "r-wall", "%s"), ("exec_min_gap_m", "min gap m", "%.3f")]
 
 
 def fmt(row, key, f):
