@@ -3,6 +3,9 @@
        speed_perturbation p gives the robots maximum speeds of max_linear_speed * (1 + p * k),
        k in [-1, 1] fixed per robot (p = 0.3: +-30 %). -->
   <arg name="dispatch_mode" default="multirobot"/>
+  <!-- nav_multirobot's ~backend: grid (cells) or roadmap (OMPL roadmap, timed poses; the
+       robots' goto_waypoint then follows timed poses, see its ~path_mode) -->
+  <arg name="nav_backend" default="grid"/>
   <arg name="real_time_factor" default="1.0"/>
   <arg name="duration_noise" default="0.0"/>
   <arg name="record" default="false"/>
@@ -13,16 +16,16 @@
   <arg name="max_linear_speed" default="0.5"/>
   <arg name="speed_perturbation" default="0.0"/>
   <arg name="gui" default="false"/>
-  <arg name="action_timeout_factor" default="10.0"/>
+  <arg name="action_timeout_factor" default="$(eval 14.0 if arg('nav_backend') == 'roadmap' else 10.0)"/>
   <arg name="world" default="$(find rosplan_multirobot)/worlds/corridors.yaml"/>
   <arg name="domain" default="$(find rosplan_multirobot)/domains/doors/domain.pddl"/>
   <arg name="problem" default="$(find rosplan_multirobot)/domains/doors/sim2.pddl"/>
   <arg name="generated_problem_path" default="$(env ROS_HOME)/sim2_$(anon p)_problem.pddl"/>
   <arg name="data_path" default="$(env ROS_HOME)/sim2_$(anon p)_data"/>
-  <arg name="path_timeout" default="80.0"/>
-  <!-- nav_multirobot's ~backend: grid (cells) or roadmap (OMPL roadmap, timed poses; the
-       robots' goto_waypoint then follows timed poses, see its ~path_mode) -->
-  <arg name="nav_backend" default="grid"/>
+  <!-- the roadmap's eight requests are planned together (seconds of wall time, during which
+       simulated time runs on) and its robots stop at every roadmap vertex: more time, here and
+       in action_timeout_factor -->
+  <arg name="path_timeout" default="$(eval 120.0 if arg('nav_backend') == 'roadmap' else 80.0)"/>
 
   <include file="$(find rosplan_multirobot)/launch/bullet_sim.launch">
     <arg name="world" value="$(arg world)"/>
