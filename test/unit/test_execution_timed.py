@@ -72,9 +72,11 @@ def test_a_robot_far_away_is_no_blocker():
 
 
 def run(paths, factors, until=200.0, dt=0.02, sync_distance=D, block_timeout=60.0,
-        watch=None, **follower_options):
+        watch=None, period=None, delay=0.0, **follower_options):
     """Every robot follows its path on one board; `watch(name, body, follower)` sees every
-    tick. Returns followers, bodies, the smallest centre distance and (step, t) reached."""
+    tick. With `period`, the followers tick only that often (the command holds in between)
+    and what they reach reaches the board `delay` s later: the ROS loop and topic. Returns
+    followers, bodies, the smallest centre distance and (step, t) reached."""
     board = board_with(**paths)
     bodies = {}
     for n, s in paths.items():
@@ -85,14 +87,26 @@ def run(paths, factors, until=200.0, dt=0.02, sync_distance=D, block_timeout=60.
                                       sync_distance=sync_distance, **follower_options)
                  for n, s in paths.items()}
     reached = {n: [] for n in paths}
-    t, gap = 0.0, float("inf")
+    commands = {n: (0.0, 0.0) for n in paths}
+    pending = []                       # (due, robot, step, cell)
+    every = 1 if period is None else max(1, int(round(period / dt)))
+    t, gap, k = 0.0, float("inf"), 0
     while t < until:
+        for due, n, step, cell in [p for p in pending if p[0] <= t]:
+            board.report(n, step, cell)
+        pending = [p for p in pending if p[0] > t]
         for n, f in followers.items():
-            tick = f.tick(bodies[n].pose, t)
-            for s in tick.reached:
-                board.report(n, s.step, s.cell)
-                reached[n].append((s.step, t))
-            bodies[n].step(tick.linear, tick.angular, dt)
+            if k % every == 0:
+                tick = f.tick(bodies[n].pose, t)
+                for s in tick.reached:
+                    pending.append((t + delay, n, s.step, s.cell))
+                    reached[n].append((s.step, t))
+                commands[n] = (tick.linear, tick.angular)
+                if delay <= 0.0:               # reported at once, as before the loop went on
+                    for due, m, step, cell in pending:
+                        board.report(m, step, cell)
+                    pending = []
+            bodies[n].step(*commands[n], dt)
             if watch:
                 watch(n, bodies[n], f)
         names = sorted(bodies)
@@ -100,6 +114,7 @@ def run(paths, factors, until=200.0, dt=0.02, sync_distance=D, block_timeout=60.
             for b in names[i + 1:]:
                 gap = min(gap, math.hypot(bodies[a].x - bodies[b].x, bodies[a].y - bodies[b].y))
         t += dt
+        k += 1
         if all(f.status != "running" for f in followers.values()):
             break
     return followers, bodies, gap, reached
@@ -145,6 +160,28 @@ def sim2_timed_paths(tmp_path):
 
 FACTORS = {"robot1": 1.3, "robot2": 0.7, "robot3": 1.15, "robot4": 0.85, "robot5": 0.7,
            "robot6": 1.3, "robot7": 0.925, "robot8": 1.225}   # sim2.launch's +-30 %
+
+
+def test_sim2_batch_plan_with_a_slow_loop_and_late_reports_keeps_robots_apart(tmp_path):
+    """nav_multirobot's batch plan for sim2 as the ROS stack drives it: a 10 Hz loop and
+    progress 0.1 s late. Without braking before stops and clean turns, robot6 swung past its
+    heading at a turn and drove into robot5 parked at its goal (0.31 m between centres)."""
+    pytest.importorskip("ompl")
+    from rosplan_multirobot.nav.roadmap import PlanRequest, RoadmapCache, RoadmapNavigator
+    from rosplan_multirobot.world import load_world
+    from seed_sims import SIM2
+    world = load_world(os.path.join(ROOT, "worlds", "corridors.yaml"))
+    nav = RoadmapNavigator(world, cache=RoadmapCache(str(tmp_path)), safety_distance=0.46)
+    heading = {r: 0 if s[0] == 1 else 2 for r, (s, _) in SIM2.items()}
+    for r, (s, _) in SIM2.items():
+        nav.park(r, s, heading[r])
+    robots = sorted(SIM2)
+    answers = nav.plan_batch([PlanRequest(r, SIM2[r][0], heading[r], SIM2[r][1]) for r in robots])
+    paths = {r: [Step(s.step, s.x, s.y, s.heading, s.move, s.time, s.pose) for s in a.steps]
+             for r, a in zip(robots, answers)}
+    followers, _, gap, _ = run(paths, FACTORS, period=0.1, delay=0.1)
+    assert {n: f.status for n, f in followers.items()} == {n: SUCCEEDED for n in FACTORS}
+    assert gap > 2 * RADIUS + 0.02
 
 
 def test_sim2_roadmap_paths_with_speeds_perturbed_keep_robots_apart(tmp_path):
