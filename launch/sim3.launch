@@ -5,6 +5,8 @@
        are planned from the base time of nav_multirobot's reservation table. The knowledge base
        only serves the goto_waypoint operator's parameters (apply_effects false: no state). -->
   <arg name="real_time_factor" default="1.0"/>
+  <!-- nav_multirobot's ~backend: grid (cells) or roadmap (OMPL roadmap, timed poses) -->
+  <arg name="nav_backend" default="grid"/>
   <arg name="record" default="false"/>
   <arg name="bag" default="$(env ROS_HOME)/sim3.bag"/>
   <arg name="autostart" default="true"/>
@@ -26,6 +28,7 @@
   </include>
   <include file="$(find rosplan_multirobot)/launch/nav_multirobot.launch">
     <arg name="world" value="$(arg world)"/>
+    <arg name="backend" value="$(arg nav_backend)"/>
     <arg name="robot_starts" value="{robot1: wp1_1, robot2: wp8_1, robot3: wp1_5, robot4: wp5_7, robot5: wp9_2}"/>
   </include>
   <include file="$(find rosplan_multirobot)/launch/knowledge_base.launch">
