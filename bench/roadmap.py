@@ -7,6 +7,9 @@ planned timed poses are driven in the Bullet simulator core (same tracking contr
 Then the robots' executor (execution/): each robot's path follower, with the speeds of
 sim2.launch's +-30 % perturbation, a 20 Hz control loop and progress reports 0.1 s late, in the
 same simulator: whether all arrive, when, and the contacts.
+Last, nav_multirobot's case of eight requests arriving at once in a random order (seeded), on
+the corridors: planned one by one in arrival order against planned as one batch
+(RoadmapNavigator.plan_batch).
 
   python bench/roadmap.py --out build/bench/roadmap.json
 
@@ -18,6 +21,7 @@ import argparse
 import json
 import math
 import os
+import random
 import shutil
 import statistics
 import sys
@@ -34,9 +38,9 @@ from rosplan_multirobot.execution.sync import PlanBoard, Step  # noqa: E402
 from rosplan_multirobot.execution.timed import TimedPathFollower  # noqa: E402
 from rosplan_multirobot.nav.grid import Grid  # noqa: E402
 from rosplan_multirobot.nav.online import OnlinePlanner  # noqa: E402
-from rosplan_multirobot.nav.roadmap import (MotionLimits, RoadmapCache, RoadmapNavigator,  # noqa: E402
-                                            RoadmapParams, TimedPose, Trajectory,
-                                            check_trajectories)
+from rosplan_multirobot.nav.roadmap import (MotionLimits, PlanRequest, RoadmapCache,  # noqa: E402
+                                            RoadmapNavigator, RoadmapParams, TimedPose,
+                                            Trajectory, check_trajectories)
 from rosplan_multirobot.nav.roadmap.execution import drive_in_simulator  # noqa: E402
 from rosplan_multirobot.world import load_world  # noqa: E402
 
@@ -178,6 +182,36 @@ def run_grid(world, name, reqs):
     return summarise(world, name, "grid (heading)", times, trajectories, failures, extra)
 
 
+def arrival_orders(world, reqs, cache_dir, orders=20, seed=0):
+    """Requests arriving together in `orders` random orders: one by one vs as a batch."""
+    rng = random.Random(seed)
+    rows = []
+    for k in range(orders):
+        order = list(reqs)
+        rng.shuffle(order)
+        row = {"order": [r[0] for r in order]}
+        for mode in ("one by one", "batch"):
+            nav = RoadmapNavigator(world, RoadmapParams(), LIMITS, SAFETY,
+                                   cache=RoadmapCache(cache_dir))
+            for robot, s, _, heading in reqs:
+                nav.park(robot, s, heading)
+            began = time.perf_counter()
+            if mode == "batch":
+                answers = nav.plan_batch([PlanRequest(r, s, h, g) for r, s, g, h in order])
+            else:
+                answers = [nav.plan(r, s, h, g) for r, s, g, h in order]
+            row[mode] = {"planned": sum(a.success for a in answers),
+                         "seconds": time.perf_counter() - began}
+        rows.append(row)
+    summary = {}
+    for mode in ("one by one", "batch"):
+        times = [r[mode]["seconds"] for r in rows]
+        summary[mode] = {"orders_all_planned": sum(r[mode]["planned"] == len(reqs) for r in rows),
+                         "orders": len(rows), "mean_s": statistics.mean(times),
+                         "max_s": max(times)}
+    return {"summary": summary, "orders": rows}
+
+
 COLUMNS = [("world", "world", "%s"), ("backend", "backend", "%s"), ("success", "ok", "%s"),
            ("plan_ms_mean", "plan ms/req", "%.1f"), ("plan_ms_max", "max ms", "%.1f"),
            ("path_length_m", "length m", "%.1f"), ("makespan_s", "makespan s", "%.1f"),
@@ -207,6 +241,8 @@ def main():
             reqs = requests(world, scenario)
             rows.append(run_grid(world, name, reqs))
             rows.append(run_roadmap(world, name, reqs, cache_dir))
+            if name == "corridors":
+                orders = arrival_orders(world, reqs, cache_dir)
     finally:
         shutil.rmtree(cache_dir, ignore_errors=True)
     header = [c[1] for c in COLUMNS]
@@ -225,15 +261,26 @@ def main():
                             r["roadmap_build_s"], r["roadmap_cache_load_s"]))
         if "grid_step_s" in r:
             notes.append("%s grid: one step = %.3f s" % (r["world"], r["grid_step_s"]))
+    md.append("")
+    md.append("| corridors, 8 requests at once | orders with all 8 planned | mean s | max s |")
+    md.append("|---|---|---|---|")
+    for mode, v in orders["summary"].items():
+        line = "%s: %d/%d orders with all 8 planned, %.2f s mean, %.2f s max" % (
+            mode, v["orders_all_planned"], v["orders"], v["mean_s"], v["max_s"])
+        notes.append("arrival orders, " + line)
+        md.append("| %s | %d/%d | %.2f | %.2f |" % (mode, v["orders_all_planned"], v["orders"],
+                                                   v["mean_s"], v["max_s"]))
     for n in notes:
         print(n)
     os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
     with open(args.out, "w") as f:
         json.dump({"safety_distance_m": SAFETY, "speed_mps": LIMITS.speed,
-                   "turn_speed_radps": LIMITS.turn_speed, "tick_s": LIMITS.tick, "rows": rows},
+                   "turn_speed_radps": LIMITS.turn_speed, "tick_s": LIMITS.tick, "rows": rows,
+                   "arrival_orders": orders},
                   f, indent=2)
     with open(os.path.splitext(args.out)[0] + ".md", "w") as f:
-        f.write("\n".join(md + [""] + ["- " + n for n in notes]) + "\n")
+        f.write("\n".join(md + [""] + ["- " + n for n in notes if not n.startswith("arrival")])
+                + "\n")
 
 
 if __name__ == "__main__":
