@@ -87,3 +87,15 @@ def test_a_planner_that_loses_an_answer_is_an_error_not_a_wrong_answer():
 def test_negative_window_is_refused():
     with pytest.raises(ValueError, match="window"):
         RequestBatcher(Recorder(), -1.0, lambda _: None)
+
+
+def test_the_window_closes_as_soon_as_nobody_else_is_expected():
+    plan = Recorder()
+    slept = []
+    batcher = RequestBatcher(plan, 5.0, slept.append,
+                             complete=lambda requests: set(requests) >= {"r1"})
+    assert batcher.submit("r1") == "answer r1"
+    assert slept == []                        # the one robot expected asked: no wait at all
+    batcher = RequestBatcher(plan, 0.1, slept.append, complete=lambda requests: False)
+    batcher.submit("r2")
+    assert sum(slept) == pytest.approx(0.1)   # somebody else expected: the whole window

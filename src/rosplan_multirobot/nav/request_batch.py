@@ -4,9 +4,9 @@ The dispatcher starts the actions of several robots at the same moment, so their
 reach nav_multirobot within a fraction of a second, each in its own service thread. Answered one
 by one, the first robots are already driving when a later one finds no way past them; collected
 for a short window and handed to a batch planner (RoadmapNavigator.plan_batch; nav/batch.py is the offline MAPF batch), nobody has moved
-yet and the planner may change the priorities. The first request of a batch waits the window,
-plans everyone who came in the meantime and wakes them; requests during the planning start the
-next batch. Pure: the sleep is injected (wall or ROS time), no rospy.
+yet and the planner may change the priorities. The first request of a batch waits the window
+(or until `complete` says nobody else is expected), plans everyone who came in the meantime and
+wakes them; requests during the planning start the next batch. Pure: the sleep is injected (wall or ROS time), no rospy.
 """
 from __future__ import annotations
 
@@ -26,13 +26,18 @@ class _Batch:
 
 
 class RequestBatcher(Generic[Request, Answer]):
+    POLL = 0.02     # s between looks at whether everybody expected has asked
+
     def __init__(self, plan_batch: Callable[[List[Request]], Sequence[Answer]], window: float,
-                 sleep: Callable[[float], None]):
+                 sleep: Callable[[float], None],
+                 complete: Optional[Callable[[List[Request]], bool]] = None):
+        """complete(requests): whether nobody else is expected (the window closes early)."""
         if window < 0:
             raise ValueError("batch window must be >= 0 s, got %r" % (window,))
         self.plan_batch = plan_batch
         self.window = window
         self.sleep = sleep
+        self.complete = complete
         self._lock = threading.Lock()
         self._open: Optional[_Batch] = None
 
@@ -50,8 +55,11 @@ class RequestBatcher(Generic[Request, Answer]):
             batch.done.wait()
         else:
             try:
-                if self.window > 0:
-                    self.sleep(self.window)
+                waited = 0.0
+                while waited < self.window and not self._complete(batch):
+                    step = min(self.POLL, self.window - waited)
+                    self.sleep(step)
+                    waited += step
             finally:
                 with self._lock:
                     self._open = None         # later requests start the next batch
@@ -68,3 +76,10 @@ class RequestBatcher(Generic[Request, Answer]):
         if batch.error is not None:
             raise batch.error
         return batch.answers[index]
+
+    def _complete(self, batch: _Batch) -> bool:
+        if self.complete is None:
+            return False
+        with self._lock:
+            requests = list(batch.requests)
+        return self.complete(requests)

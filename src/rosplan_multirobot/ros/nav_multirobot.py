@@ -10,7 +10,8 @@ Parameters (private):
   ~roadmap/... (see rosplan_multirobot.ros.nav_roadmap),
   ~batch_window (roadmap only; s of wall time, default 0.3): requests that arrive within this
       window of the first are planned as one batch, which may change their priorities
-      (rosplan_multirobot.nav.request_batch); 0: each request on its own, in arrival order.
+      (rosplan_multirobot.nav.request_batch); 0: each request on its own, in arrival order. The
+      window closes early once every robot still standing without a path has asked.
   ~batch_attempts (roadmap only; default 8): priority orders a batch may try.
   ~robot_starts: dict robot name -> where it stands at start-up, a waypoint name of the world
       or an [x, y] cell (default {}). Robots known to the planner are obstacles where they
@@ -66,7 +67,8 @@ class NavMultirobotNode:
             if window > 0:
                 # the window is about requests sent at the same moment reaching us one after
                 # the other: message transport, hence wall time
-                self.batcher = RequestBatcher(self._plan_batch, window, time.sleep)
+                self.batcher = RequestBatcher(self._plan_batch, window, time.sleep,
+                                              self._everybody_asked)
         elif self.backend == "grid":
             self.planner = OnlinePlanner(self._grid(), motion_model=model, robots=robots)
         else:
@@ -141,6 +143,13 @@ class NavMultirobotNode:
                 steps = [self._path_step(s, out.steps[0].step) for s in out.steps]
             self._publish_markers()
             return PlanPathResponse(True, out.message, steps, out.arrival_step)
+
+    def _everybody_asked(self, requests) -> bool:
+        """No robot that stands without a path (a ~robot_starts robot that never asked) is
+        missing from the batch: nobody else is expected, the window may close."""
+        with self.lock:
+            waiting = set(self.planner.table.standing_robots)
+        return waiting <= {r.robot for r in requests}
 
     def _plan_batch(self, requests):
         with self.lock:
