@@ -18,6 +18,11 @@ from .timed_sync import mid_segment_step, timed_blockers, without_mutual_waits
 from .tracking import TrackingGains, reference_velocity, tracking_command, wrap_angle
 
 
+def drives(a: Step, b: Step) -> bool:
+    """Whether the segment from pose a to pose b moves the robot (not a turn or a wait)."""
+    return math.hypot(b.pose[0] - a.pose[0], b.pose[1] - a.pose[1]) > 1e-6
+
+
 class TimedPathFollower(FollowerBase):
     LOOK_AHEAD = 0.05      # s of plan time for the reference's feedforward velocity
     TURN_FIRST = 0.5       # rad of heading error beyond which the robot turns on the spot
@@ -98,9 +103,8 @@ class TimedPathFollower(FollowerBase):
                 return self._settle(out, pose, cur.pose)
             nxt = self.steps[self.index + 1]
             if not self.moving:
-                translates = math.hypot(nxt.pose[0] - cur.pose[0], nxt.pose[1] - cur.pose[1]) > 1e-6
                 blockers = (timed_blockers(self.board, self.robot, cur, nxt, self.sync_distance)
-                            if translates else [])
+                            if drives(cur, nxt) else [])
                 if blockers:
                     if self.blocked_since is None:
                         self.blocked_since = now
@@ -133,8 +137,8 @@ class TimedPathFollower(FollowerBase):
             self.plan_time = min(nxt.time, self.plan_time + rate * dt)
             if self.plan_time >= nxt.time:
                 dist = math.hypot(nxt.pose[0] - pose[0], nxt.pose[1] - pose[1])
-                turned = (abs(wrap_angle(nxt.pose[2] - pose[2])) < g.heading_tolerance
-                          or math.hypot(nxt.pose[0] - cur.pose[0], nxt.pose[1] - cur.pose[1]) > 1e-6)
+                turned = (drives(cur, nxt)
+                          or abs(wrap_angle(nxt.pose[2] - pose[2])) < g.heading_tolerance)
                 # a turn on the spot ends facing the next drive: starting it askew drifts sideways
                 if dist < self.arrive_tolerance and turned:
                     self.index += 1
@@ -143,7 +147,7 @@ class TimedPathFollower(FollowerBase):
                     continue          # the next segment may start in this same tick
                 return self._settle(out, pose, nxt.pose)
             ref = self.reference(self.plan_time)
-            if math.hypot(nxt.pose[0] - cur.pose[0], nxt.pose[1] - cur.pose[1]) <= 1e-6:
+            if not drives(cur, nxt):
                 # a turn on the spot: straight to the planned heading, braking in time (the
                 # turn rate lags the command; turning on, the robot would start its next drive
                 # askew and drift sideways)
@@ -188,14 +192,13 @@ class TimedPathFollower(FollowerBase):
             if j + 1 >= len(self.steps):
                 break                                  # the goal
             a, b = self.steps[j], self.steps[j + 1]
-            length = math.hypot(b.pose[0] - a.pose[0], b.pose[1] - a.pose[1])
-            if length <= 1e-6:
+            if not drives(a, b):
                 break                                  # the plan stops here
             held = timed_blockers(self.board, self.robot, a, b, self.sync_distance)
             if held:
                 out.blocked_by = held
                 break
-            to_go += length
+            to_go += math.hypot(b.pose[0] - a.pose[0], b.pose[1] - a.pose[1])
             j += 1
         else:
             return out                                 # nowhere to stop within reach
@@ -207,7 +210,7 @@ class TimedPathFollower(FollowerBase):
     def _blockers_ahead(self, cur: Step, nxt: Step):
         """timed_sync's rule from the current plan pose to the segment end, without robots
         that are themselves held by this one (no waits-for cycle)."""
-        if math.hypot(nxt.pose[0] - cur.pose[0], nxt.pose[1] - cur.pose[1]) <= 1e-6:
+        if not drives(cur, nxt):
             return []                 # turning on the spot: occupies nothing new
         here = mid_segment_step(cur, nxt, self.plan_time, self.reference(self.plan_time))
         blockers = timed_blockers(self.board, self.robot, here, nxt, self.sync_distance)

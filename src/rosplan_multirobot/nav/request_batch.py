@@ -2,11 +2,13 @@
 
 The dispatcher starts the actions of several robots at the same moment, so their plan_path calls
 reach nav_multirobot within a fraction of a second, each in its own service thread. Answered one
-by one, the first robots are already driving when a later one finds no way past them; collected
-for a short window and handed to a batch planner (RoadmapNavigator.plan_batch; nav/batch.py is the offline MAPF batch), nobody has moved
-yet and the planner may change the priorities. The first request of a batch waits the window
-(or until `complete` says nobody else is expected), plans everyone who came in the meantime and
-wakes them; requests during the planning start the next batch. Pure: the sleep is injected (wall or ROS time), no rospy.
+by one, the first robots are already driving when a later one finds no way past them. Collected
+for a short window and handed to a batch planner (RoadmapNavigator.plan_batch; nav/batch.py is
+the offline MAPF batch), nobody has moved yet and the planner may change the priorities.
+
+The first request of a batch waits the window (or until `complete` says nobody else is
+expected), plans everyone who came in the meantime and wakes them; requests during the planning
+start the next batch. Pure: the sleep is injected (wall or ROS time), no rospy.
 """
 from __future__ import annotations
 
