@@ -58,6 +58,37 @@ class FollowerBase:
     # turn rate to less than one tolerance per period.
     LOOP_MARGIN = 0.5
 
+    def __init__(self, robot: str, steps: Sequence[Step], board: PlanBoard,
+                 gains: ControllerGains, block_timeout: float):
+        if not steps:
+            raise ValueError("robot %s: empty path" % robot)
+        self.robot = robot
+        self.steps = list(steps)
+        self.board = board
+        self.gains = gains
+        self.block_timeout = block_timeout
+        self.index = 0               # the last step (pose) reached
+        self.blocked_since: Optional[float] = None
+        self.total_blocked = 0.0
+        self.status = RUNNING
+        self.reason = ""
+        self._started = False
+        self._last_now: Optional[float] = None
+        self._period = 0.0           # smoothed time between ticks (the loop's delay)
+
+    def _held(self, out: Tick, now: float, blockers) -> bool:
+        """This tick the sync rule holds the robot for `blockers`; True once that has lasted
+        longer than the block timeout (the caller fails)."""
+        if self.blocked_since is None:
+            self.blocked_since = now
+        out.blocked_by = blockers
+        return now - self.blocked_since > self.block_timeout
+
+    def _released(self, now: float) -> None:
+        if self.blocked_since is not None:
+            self.total_blocked += now - self.blocked_since
+            self.blocked_since = None
+
     def _track_period(self, now: float) -> float:
         """Smooth the time between ticks (the loop's delay, which caps the gains) and return
         this tick's step, clipped so that a long gap does not jump a plan ahead."""
@@ -89,22 +120,8 @@ class PathFollower(FollowerBase):
     def __init__(self, robot: str, steps: Sequence[Step], cell_center: Callable,
                  board: PlanBoard, gains: ControllerGains = ControllerGains(),
                  block_timeout: float = 30.0):
-        if not steps:
-            raise ValueError("robot %s: empty path" % robot)
-        self.robot = robot
-        self.steps = list(steps)
-        self.cell_center = cell_center
-        self.board = board
-        self.gains = gains
-        self.block_timeout = block_timeout
-        self.index = 0               # the step whose cell and heading the robot has reached
-        self.blocked_since: Optional[float] = None
-        self.total_blocked = 0.0
-        self.status = RUNNING
-        self.reason = ""
-        self._started = False
-        self._last_now: Optional[float] = None
-        self._period = 0.0           # smoothed time between ticks (the loop's delay)
+        super().__init__(robot, steps, board, gains, block_timeout)
+        self.cell_center = cell_center   # index: the step whose cell and heading were reached
 
     @property
     def current(self) -> Step:
@@ -141,20 +158,15 @@ class PathFollower(FollowerBase):
         # Entering a new cell: only once everyone planned there earlier has left it.
         blockers = self.board.blockers(self.robot, nxt.cell, nxt.step)
         if blockers:
-            if self.blocked_since is None:
-                self.blocked_since = now
-            out.blocked_by = blockers
             # Hold position at the current cell centre instead of coasting.
-            if now - self.blocked_since > self.block_timeout:
+            if self._held(out, now, blockers):
                 self.status = out.status = FAILED
                 self.reason = out.reason = (
                     "blocked for %.1f s before cell (%d, %d) step %d waiting for %s" % (
                         now - self.blocked_since, nxt.x, nxt.y, nxt.step,
                         ", ".join("%s to reach step %d" % b for b in blockers)))
             return out
-        if self.blocked_since is not None:
-            self.total_blocked += now - self.blocked_since
-            self.blocked_since = None
+        self._released(now)
         tx, ty = self.cell_center(nxt.cell)
         dx, dy = tx - x, ty - y
         dist = math.hypot(dx, dy)

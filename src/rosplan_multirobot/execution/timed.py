@@ -34,17 +34,11 @@ class TimedPathFollower(FollowerBase):
                  lag_limit: float = 0.12, arrive_tolerance: float = 0.08,
                  check_every_tick: bool = True, deceleration: float = 0.7,
                  angular_deceleration: float = 2.8):
-        if not steps:
-            raise ValueError("robot %s: empty path" % robot)
+        super().__init__(robot, steps, board, gains, block_timeout)
         missing = [s.step for s in steps if s.pose is None]
         if missing:
             raise ValueError("robot %s: steps %s have no pose (not a timed-pose path)"
                              % (robot, missing[:5]))
-        self.robot = robot
-        self.steps = list(steps)
-        self.board = board
-        self.gains = gains
-        self.block_timeout = block_timeout
         self.sync_distance = sync_distance
         self.tracking = tracking
         self.lag_limit = lag_limit                # m behind the reference: plan time stops
@@ -57,16 +51,8 @@ class TimedPathFollower(FollowerBase):
         # the estimate of the speed take the rest)
         self.deceleration = deceleration
         self.angular_deceleration = angular_deceleration   # rad/s^2, the same for turns
-        self.index = 0                 # the last pose reached
         self.plan_time = self.steps[0].time
         self.moving = False            # released onto the segment index -> index + 1
-        self.blocked_since: Optional[float] = None
-        self.total_blocked = 0.0
-        self.status = RUNNING
-        self.reason = ""
-        self._started = False
-        self._last_now: Optional[float] = None
-        self._period = 0.0
         self._last_pose: Optional[Tuple[float, float]] = None
         self._speed = 0.0              # m/s, estimated from the poses between ticks
 
@@ -106,31 +92,21 @@ class TimedPathFollower(FollowerBase):
                 blockers = (timed_blockers(self.board, self.robot, cur, nxt, self.sync_distance)
                             if drives(cur, nxt) else [])
                 if blockers:
-                    if self.blocked_since is None:
-                        self.blocked_since = now
-                    out.blocked_by = blockers
-                    if now - self.blocked_since > self.block_timeout:
+                    if self._held(out, now, blockers):
                         return self._fail_blocked(out, now, cur, blockers, "at")
                     return self._settle(out, pose, cur.pose)   # hold here
-                if self.blocked_since is not None:
-                    self.total_blocked += now - self.blocked_since
-                    self.blocked_since = None
+                self._released(now)
                 self.moving = True
                 self.plan_time = max(self.plan_time, cur.time)
             elif self.check_every_tick:
                 blockers = self._blockers_ahead(cur, nxt)
                 if blockers:
                     # hold plan time, stop where we are (the drive decelerates within its limits)
-                    if self.blocked_since is None:
-                        self.blocked_since = now
-                    out.blocked_by = blockers
-                    if now - self.blocked_since > self.block_timeout:
+                    if self._held(out, now, blockers):
                         return self._fail_blocked(out, now, cur, blockers, "between poses")
                     out.linear = out.angular = 0.0
                     return out
-                if self.blocked_since is not None:
-                    self.total_blocked += now - self.blocked_since
-                    self.blocked_since = None
+                self._released(now)
             lag = self._lag(pose, cur, nxt)
             # plan time runs at full rate up to half the lag limit, stops at the limit
             rate = max(0.0, min(1.0, 2.0 * (1.0 - lag / self.lag_limit)))
