@@ -1,12 +1,12 @@
 # rosplan_multirobot — set up, build, test, demo, benchmarks. Every target is idempotent.
 SHELL := /bin/bash
 .DEFAULT_GOAL := help
-.PHONY: help setup build test unit rostest demo clean
+.PHONY: help setup build test unit rostest lint demo clean
 
 help:
 	@echo "make demo    install, build, run the default scenario headless"
 	@echo "make test    install, build, run every pytest and rostest"
-	@echo "make setup | build | unit | rostest | bench-<name> | clean"
+	@echo "make setup | build | unit | rostest | lint | bench-<name> | clean"
 
 setup:
 	@tools/setup.sh
@@ -18,10 +18,13 @@ test: build
 	@tools/run-tests.sh
 
 unit: build
-	@source tools/env.sh && python -m pytest -q test/unit
+	@source tools/env.sh && python -m pytest -q -p no:cacheprovider test/unit
 
 rostest: build
-	@SKIP_PYTEST=1 tools/run-tests.sh
+	@SKIP_PYTEST=1 SKIP_LINT=1 tools/run-tests.sh
+
+lint: setup
+	@tools/lint.sh
 
 demo: build
 	@tools/demo.sh

@@ -98,7 +98,7 @@ def summarise(runs, bounds):
         "idle_mean": statistics.fmean(r.idle_time for r in runs),
         "lower_bound_mean": statistics.fmean(bounds),
         "at_lower_bound": sum(r.succeeded and abs(r.makespan - b) < 1e-6
-                              for r, b in zip(runs, bounds)) / len(runs),
+                              for r, b in zip(runs, bounds, strict=True)) / len(runs),
     }
 
 
@@ -115,7 +115,7 @@ def bench(runs, late_tolerance, timeout_factor, max_replans, replan_time):
             n = 1 if noise == "exact" else runs
             factor_sets = [[1.0] * len(steps)] if noise == "exact" else [
                 noise_factors(seed, len(steps)) for seed in range(n)]
-            bounds = [graph.critical_path_length([s.duration * f for s, f in zip(steps, fs)])
+            bounds = [graph.critical_path_length([s.duration * f for s, f in zip(steps, fs, strict=True)])
                       for fs in factor_sets]
             for mode in MODE_ORDER:
                 t0 = time.perf_counter()
@@ -152,7 +152,7 @@ def table_rows(results):
 def text_table(results):
     rows = [HEADER] + list(table_rows(results))
     widths = [max(len(row[i]) for row in rows) for i in range(len(HEADER))]
-    return "\n".join("  ".join(c.ljust(w) for c, w in zip(row, widths)) for row in rows)
+    return "\n".join("  ".join(c.ljust(w) for c, w in zip(row, widths, strict=True)) for row in rows)
 
 
 def markdown_table(results):

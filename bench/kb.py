@@ -18,8 +18,8 @@ try:  # the catkin devel space (tools/env.sh) also provides the generated messag
     import rosplan_multirobot.msg  # noqa: F401
 except ImportError:
     sys.path.insert(0, os.path.join(ROOT, "src"))
-from rosplan_multirobot.pddl import load_domain, parse_problem, ground_action  # noqa: E402
 from rosplan_multirobot.knowledge import KnowledgeBase, Query  # noqa: E402
+from rosplan_multirobot.pddl import ground_action, load_domain, parse_problem  # noqa: E402
 
 DOMAIN = os.path.join(ROOT, "domains", "doors", "domain.pddl")
 
@@ -57,6 +57,7 @@ def ros_bench(problem_path, seconds):
     try:
         import rospy
         from diagnostic_msgs.msg import KeyValue
+
         from rosplan_multirobot.msg import KnowledgeItem
         from rosplan_multirobot.srv import KnowledgeQueryService, KnowledgeUpdateServiceArray
         time.sleep(2.0)

@@ -31,16 +31,22 @@ import time
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, "src"))
 
-from rosplan_multirobot.execution.controller import (HEADING_YAW, ControllerGains,  # noqa: E402
-                                                    PathFollower)
+from rosplan_multirobot.execution.controller import HEADING_YAW, ControllerGains, PathFollower  # noqa: E402
 from rosplan_multirobot.execution.simulated import run_followers  # noqa: E402
 from rosplan_multirobot.execution.sync import PlanBoard, Step  # noqa: E402
 from rosplan_multirobot.execution.timed import TimedPathFollower  # noqa: E402
 from rosplan_multirobot.nav.grid import Grid  # noqa: E402
 from rosplan_multirobot.nav.online import OnlinePlanner  # noqa: E402
-from rosplan_multirobot.nav.roadmap import (MotionLimits, PlanRequest, RoadmapCache,  # noqa: E402
-                                            RoadmapNavigator, RoadmapParams, TimedPose,
-                                            Trajectory, check_trajectories)
+from rosplan_multirobot.nav.roadmap import (  # noqa: E402
+    MotionLimits,
+    PlanRequest,
+    RoadmapCache,
+    RoadmapNavigator,
+    RoadmapParams,
+    TimedPose,
+    Trajectory,
+    check_trajectories,
+)
 from rosplan_multirobot.nav.roadmap.execution import drive_in_simulator  # noqa: E402
 from rosplan_multirobot.world import load_world  # noqa: E402
 
@@ -186,7 +192,7 @@ def arrival_orders(world, reqs, cache_dir, orders=20, seed=0):
     """Requests arriving together in `orders` random orders: one by one vs as a batch."""
     rng = random.Random(seed)
     rows = []
-    for k in range(orders):
+    for _ in range(orders):
         order = list(reqs)
         rng.shuffle(order)
         row = {"order": [r[0] for r in order]}
@@ -248,9 +254,9 @@ def main():
     header = [c[1] for c in COLUMNS]
     table = [[fmt(r, k, f) for k, _, f in COLUMNS] for r in rows]
     widths = [max(len(h), *(len(t[i]) for t in table)) for i, h in enumerate(header)]
-    print("  ".join(h.ljust(w) for h, w in zip(header, widths)))
+    print("  ".join(h.ljust(w) for h, w in zip(header, widths, strict=True)))
     for t in table:
-        print("  ".join(c.ljust(w) for c, w in zip(t, widths)))
+        print("  ".join(c.ljust(w) for c, w in zip(t, widths, strict=True)))
     md = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     md += ["| " + " | ".join(t) + " |" for t in table]
     notes = []

@@ -50,7 +50,7 @@ def run_case(name, world, robots, seconds, config):
     phases = np.arange(len(robots)) * 0.7
     steps = int(round(seconds / config.physics_step))
     start, cpu_start = time.perf_counter(), time.process_time()
-    for k in range(0, steps, steps_per_command):
+    for _ in range(0, steps, steps_per_command):
         t = sim.time
         turns = 1.2 * np.sin(0.4 * t + phases)
         for i, robot in enumerate(sim.names):
@@ -102,6 +102,7 @@ class NodeBench:
         from nav_msgs.msg import Odometry
         from rosgraph_msgs.msg import Clock
         from tf2_msgs.msg import TFMessage
+
         from rosplan_multirobot.world import save_world
         rospy = self.rospy
         world_file = os.path.join(self.work_dir, "bench_world_%s.yaml" % world.name)
@@ -232,12 +233,12 @@ def main(argv=None):
              "-" if r["node_real_time_factor"] is None else r["node_real_time_factor"],
              "-" if r["node_sync_real_time_factor"] is None else r["node_sync_real_time_factor"]]
             for r in results]
-    widths = [max(len(str(x)) for x in col) for col in zip(header, *rows)]
+    widths = [max(len(str(x)) for x in col) for col in zip(header, *rows, strict=True)]
     print("Bullet simulator, headless, physics step %g s; core: best of %d runs of %g sim s; "
           "node: real_time_factor 0, odom + tf subscribed, %g wall s"
           % (args.physics_step, args.repeat, args.seconds, args.node_seconds))
     for row in [header] + rows:
-        print("  ".join(str(x).ljust(w) for x, w in zip(row, widths)))
+        print("  ".join(str(x).ljust(w) for x, w in zip(row, widths, strict=True)))
     md = os.path.splitext(args.out)[0] + ".md"
     with open(md, "w") as f:
         f.write("| " + " | ".join(header) + " |\n|" + "---|" * len(header) + "\n")

@@ -10,6 +10,10 @@ results="$PWD/build/test_results/run-$$"
 status=0
 start=$(date +%s)
 
+if [ -z "${SKIP_LINT:-}" ]; then
+  tools/lint.sh || status=1
+fi
+
 if [ -z "${SKIP_PYTEST:-}" ]; then
 echo "== pytest (test/unit)"
 python -m pytest -q -p no:cacheprovider --junitxml=build/test_results/pytest.xml test/unit

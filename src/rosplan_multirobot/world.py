@@ -136,9 +136,9 @@ def load_world(path: str) -> World:
         with open(path) as f:
             data = yaml.safe_load(f)
     except OSError as e:
-        raise WorldError("%s: cannot read world file: %s" % (path, e.strerror))
+        raise WorldError("%s: cannot read world file: %s" % (path, e.strerror)) from e
     except yaml.YAMLError as e:
-        raise WorldError("%s: not valid YAML: %s" % (path, e))
+        raise WorldError("%s: not valid YAML: %s" % (path, e)) from e
     return parse_world(data, path)
 
 

@@ -6,7 +6,6 @@ import threading
 import unittest
 
 import rospy
-import rostest
 import tf2_ros
 from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
@@ -14,6 +13,7 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64, String
 from std_srvs.srv import Trigger
 
+import rostest
 from rosplan_multirobot.msg import ContactEvent
 from rosplan_multirobot.srv import SetDoor
 

@@ -3,11 +3,11 @@
 import unittest
 
 import rospy
-import rostest
 from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
 from std_msgs.msg import String
 
+import rostest
 from rosplan_multirobot.srv import SetDoor
 
 

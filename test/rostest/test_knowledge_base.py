@@ -4,18 +4,28 @@ import os
 import unittest
 
 import rospy
-import rostest
 from diagnostic_msgs.msg import KeyValue
 from std_msgs.msg import String
 from std_srvs.srv import Empty
 
+import rostest
 from rosplan_multirobot.msg import ExprBase, KnowledgeItem, StatusUpdate
 from rosplan_multirobot.pddl import load_domain, parse_problem
 from rosplan_multirobot.srv import (
-    GetAttributeService, GetDomainAttributeService, GetDomainNameService, GetDomainOperatorDetailsService,
-    GetDomainOperatorService, GetDomainPredicateDetailsService, GetDomainTypeService, GetInstanceService,
-    GetMetricService, KnowledgeQueryService, KnowledgeUpdateService, KnowledgeUpdateServiceArray,
-    ProblemService)
+    GetAttributeService,
+    GetDomainAttributeService,
+    GetDomainNameService,
+    GetDomainOperatorDetailsService,
+    GetDomainOperatorService,
+    GetDomainPredicateDetailsService,
+    GetDomainTypeService,
+    GetInstanceService,
+    GetMetricService,
+    KnowledgeQueryService,
+    KnowledgeUpdateService,
+    KnowledgeUpdateServiceArray,
+    ProblemService,
+)
 
 KB = "/rosplan_knowledge_base/"
 U = KnowledgeUpdateService._request_class

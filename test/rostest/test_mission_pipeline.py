@@ -10,14 +10,21 @@ import threading
 import unittest
 
 import rospy
-import rostest
 
+import rostest
 from rosplan_multirobot.msg import ActionDispatch, ActionFeedback, CompletePlan, MissionStatus
 from rosplan_multirobot.pddl import load_domain, load_problem
 from rosplan_multirobot.ros.knowledge_base import fact_item
-from rosplan_multirobot.srv import (DispatchService, GetAttributeService,
-                                    KnowledgeUpdateServiceArray, KnowledgeUpdateServiceArrayRequest,
-                                    ParsingService, PlanningService, ProblemService, RunMission)
+from rosplan_multirobot.srv import (
+    DispatchService,
+    GetAttributeService,
+    KnowledgeUpdateServiceArray,
+    KnowledgeUpdateServiceArrayRequest,
+    ParsingService,
+    PlanningService,
+    ProblemService,
+    RunMission,
+)
 
 KB = "/rosplan_knowledge_base"
 SCALE = 0.1          # fake robot time_scale: a 10 s goto takes 1 s

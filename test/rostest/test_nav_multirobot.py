@@ -4,8 +4,8 @@ import sys
 import unittest
 
 import rospy
-import rostest
 
+import rostest
 from rosplan_multirobot.msg import SubGoalAchieved
 from rosplan_multirobot.srv import CancelPath, GetReservations, PlanPath
 

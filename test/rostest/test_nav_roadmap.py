@@ -6,8 +6,8 @@ import sys
 import unittest
 
 import rospy
-import rostest
 
+import rostest
 from rosplan_multirobot.msg import SubGoalAchieved
 from rosplan_multirobot.nav.roadmap import TimedPose, Trajectory, check_trajectories
 from rosplan_multirobot.srv import CancelPath, GetReservations, PlanPath
@@ -74,8 +74,8 @@ class NavRoadmapTest(unittest.TestCase):
     def test_3_sub_goal_releases_and_cancel_frees(self):
         held = self.reservations()
         i = held.robots.index("robot3")
-        steps = [s for k, s in zip(held.robot_index, held.step) if k == i]
-        cells = [(x, y) for k, x, y in zip(held.robot_index, held.x, held.y) if k == i]
+        steps = [s for k, s in zip(held.robot_index, held.step, strict=True) if k == i]
+        cells = [(x, y) for k, x, y in zip(held.robot_index, held.x, held.y, strict=True) if k == i]
         pub = rospy.Publisher("/sub_goal_achieved", SubGoalAchieved, queue_size=10, latch=True)
         msg = SubGoalAchieved(robot_name="robot3", x=cells[2][0], y=cells[2][1], step=steps[2])
         deadline = rospy.get_time() + 10
@@ -84,9 +84,9 @@ class NavRoadmapTest(unittest.TestCase):
             rospy.sleep(0.2)
             held = self.reservations()
             i = held.robots.index("robot3")
-            if [s for k, s in zip(held.robot_index, held.step) if k == i][0] == steps[2]:
+            if [s for k, s in zip(held.robot_index, held.step, strict=True) if k == i][0] == steps[2]:
                 break
-        self.assertEqual([s for k, s in zip(held.robot_index, held.step) if k == i][0], steps[2])
+        self.assertEqual([s for k, s in zip(held.robot_index, held.step, strict=True) if k == i][0], steps[2])
         self.assertTrue(self.cancel(robot_name="robot3").success)
         self.assertNotIn("robot3", self.reservations().robots)
         self.assertFalse(self.cancel(robot_name="robot3").success)

@@ -3,12 +3,12 @@
 import unittest
 
 import rospy
-import rostest
 from std_msgs.msg import String
 
+import rostest
+from rosplan_multirobot.msg import CompletePlan, EsterelPlan, EsterelPlanEdge, EsterelPlanNode
 from rosplan_multirobot.pddl import load_domain
 from rosplan_multirobot.ros.plan_conversion import graph_from_esterel
-from rosplan_multirobot.msg import CompletePlan, EsterelPlan, EsterelPlanEdge, EsterelPlanNode
 from rosplan_multirobot.srv import ParsingService, PlanningService
 
 PLANNER = "/rosplan_planner_interface"

@@ -8,8 +8,8 @@ import tempfile
 import unittest
 
 import rospkg
-import rostest
 
+import rostest
 from rosplan_multirobot.pddl import load_domain, load_problem
 
 ROOT = rospkg.RosPack().get_path("rosplan_multirobot")

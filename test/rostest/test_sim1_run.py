@@ -7,10 +7,10 @@ import threading
 import unittest
 
 import rospy
-import rostest
 from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
 
+import rostest
 from rosplan_multirobot.msg import ActionDispatch, ActionFeedback, ContactEvent
 from rosplan_multirobot.srv import RunMission
 

@@ -10,12 +10,12 @@ import time
 import unittest
 
 import rospy
-import rostest
 import yaml
 from diagnostic_msgs.msg import KeyValue
 from nav_msgs.msg import Odometry
 from std_srvs.srv import Trigger
 
+import rostest
 from rosplan_multirobot.dispatch.requests import parse_requests
 from rosplan_multirobot.msg import ActionDispatch, ActionFeedback, RobotPath
 from rosplan_multirobot.srv import GetReservations
@@ -148,7 +148,7 @@ class Sim3Run(unittest.TestCase):
         now = self.truth[first.robot]
         self.assertLess(abs(now[0] - stopped[0]) + abs(now[1] - stopped[1]), 0.01)
         res = self.reservations()
-        mine = [(x, y) for i, x, y in zip(res.robot_index, res.x, res.y)
+        mine = [(x, y) for i, x, y in zip(res.robot_index, res.x, res.y, strict=True)
                 if res.robots[i] == first.robot]
         self.assertEqual(mine, [self.world.cell_of(*now)])
 

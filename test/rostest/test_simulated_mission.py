@@ -12,11 +12,12 @@ many cancel_action messages at least."""
 import subprocess
 import threading
 import unittest
+from itertools import pairwise
 
 import rospy
-import rostest
 from diagnostic_msgs.msg import KeyValue
 
+import rostest
 from rosplan_multirobot.msg import ActionDispatch, ActionFeedback
 from rosplan_multirobot.srv import RunMission
 
@@ -95,7 +96,7 @@ class SimulatedMission(unittest.TestCase):
         for kind, m in events:
             if kind == "dispatch" and m.plan_id not in plans and m.plan_id != 4242:
                 plans.append(m.plan_id)
-        for old, new in zip(plans, plans[1:]):
+        for old, new in pairwise(plans):
             first_new = next(i for i, (k, m) in enumerate(events)
                              if k == "dispatch" and m.plan_id == new)
             before = events[:first_new]

@@ -2,9 +2,9 @@
 import unittest
 
 import rospy
-import rostest
 from nav_msgs.msg import OccupancyGrid
 
+import rostest
 from rosplan_multirobot.srv import GetWaypoints
 
 

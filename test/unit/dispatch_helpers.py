@@ -1,12 +1,12 @@
 """Seed problems and plans for the dispatcher tests."""
 import os
 
+from rosplan_multirobot.dispatch.graph_order import precedences_from_plan_graph
+from rosplan_multirobot.dispatch.simulation import DispatchSimulation
 from rosplan_multirobot.pddl import ground_action, load_domain, load_problem
 from rosplan_multirobot.planning.graph import build_plan_graph
 from rosplan_multirobot.planning.readers import read_plan_output
 from rosplan_multirobot.planning.steps import to_plan_steps
-from rosplan_multirobot.dispatch.graph_order import precedences_from_plan_graph
-from rosplan_multirobot.dispatch.simulation import DispatchSimulation
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 SEEDS = {

@@ -1,7 +1,5 @@
 """The analysis CLI on a synthetic bag written with rosbags (the format rosbag record writes)."""
 import json
-import math
-import os
 from pathlib import Path
 
 import numpy as np

@@ -2,10 +2,18 @@
 import logging
 
 import pytest
-
 from dispatch_helpers import load_seed, precedences_for
-from rosplan_multirobot.dispatch import (FAILED, RUNNING, SUCCEEDED, CANCELLED, ManualClock,
-                                         PlanDispatcher, StateKnowledge, make_items)
+
+from rosplan_multirobot.dispatch import (
+    CANCELLED,
+    FAILED,
+    RUNNING,
+    SUCCEEDED,
+    ManualClock,
+    PlanDispatcher,
+    StateKnowledge,
+    make_items,
+)
 from rosplan_multirobot.dispatch import feedback as fb
 from rosplan_multirobot.pddl import ground_action
 

@@ -1,9 +1,9 @@
 """Dispatcher parameters: ours, and upstream ROSPlan's names mapped onto them."""
 import pytest
+from test_dispatch_feedback import make
 
 from rosplan_multirobot.dispatch import RUNNING
 from rosplan_multirobot.dispatch.params import resolve_dispatch_params
-from test_dispatch_feedback import make
 
 
 def test_nothing_given_is_multirobot_with_factor_two():

@@ -1,9 +1,10 @@
 """The seed scenarios' expected dispatch, in the offline simulator."""
 import random
+from itertools import pairwise
 
 import pytest
-
 from dispatch_helpers import load_seed, simulate
+
 from rosplan_multirobot.dispatch import MODES
 from rosplan_multirobot.planning.graph import build_plan_graph
 
@@ -69,7 +70,7 @@ def test_with_noise_graph_reaches_the_lower_bound_and_timed_mode_replans(seed):
     domain, problem, steps = load_seed("rover")
     factors = noise(len(steps), seed)
     bound = build_plan_graph(domain, problem, steps).critical_path_length(
-        [s.duration * f for s, f in zip(steps, factors)])
+        [s.duration * f for s, f in zip(steps, factors, strict=True)])
     graph = simulate("rover", "graph", factors)
     walk = simulate("rover", "multirobot", factors)
     timed = simulate("rover", "concurrent_timed", factors)
@@ -81,7 +82,7 @@ def test_with_noise_graph_reaches_the_lower_bound_and_timed_mode_replans(seed):
 def test_sequential_on_completion_runs_one_action_at_a_time():
     run = simulate("sim1", "sequential_on_completion")
     order = sorted(run.dispatch_times, key=run.dispatch_times.get)
-    for before, after in zip(order, order[1:]):
+    for before, after in pairwise(order):
         assert run.dispatch_times[after] >= run.end_times[before]
     assert run.makespan == pytest.approx(60.0)
 

@@ -4,8 +4,7 @@ import math
 
 import pytest
 
-from rosplan_multirobot.execution.controller import (FAILED, HEADING_YAW, SUCCEEDED,
-                                                     PathFollower)
+from rosplan_multirobot.execution.controller import FAILED, HEADING_YAW, SUCCEEDED, PathFollower
 from rosplan_multirobot.execution.sync import PlanBoard, Step
 
 RES = 0.5
@@ -143,11 +142,12 @@ def test_blocked_robot_fails_after_timeout_with_reason():
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_sim2_paths_with_speeds_perturbed_30_percent_keep_robots_apart(seed):
     nav = pytest.importorskip("rosplan_multirobot.nav.batch")
+    import os
+    import random
+
     from rosplan_multirobot.nav.grid import Grid
     from rosplan_multirobot.nav.motion import HeadingModel
     from rosplan_multirobot.world import load_world
-    import os
-    import random
     world = load_world(os.path.join(os.path.dirname(__file__), "..", "..", "worlds",
                                     "corridors.yaml"))
     model = HeadingModel(Grid.from_world(world))
@@ -164,7 +164,7 @@ def test_sim2_paths_with_speeds_perturbed_30_percent_keep_robots_apart(seed):
     followers, bodies, gap, t = run(paths, factors, until=200.0)
     assert all(f.status == SUCCEEDED for f in followers.values()), \
         {n: f.reason for n, f in followers.items()}
-    for i, (s, g) in enumerate(starts):
+    for i, (_, g) in enumerate(starts):
         b = bodies["robot%d" % (i + 1)]
         assert math.hypot(b.x - centre(g)[0], b.y - centre(g)[1]) < 0.12   # a quarter cell, overshoot at 130 %
     assert gap > 2 * RADIUS

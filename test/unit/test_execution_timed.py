@@ -5,14 +5,12 @@ import math
 import os
 
 import pytest
+from test_execution import RADIUS, Unicycle
 
 from rosplan_multirobot.execution.controller import SUCCEEDED
 from rosplan_multirobot.execution.sync import PlanBoard, Step
 from rosplan_multirobot.execution.timed import TimedPathFollower
-from rosplan_multirobot.execution.timed_sync import (mid_segment_step, timed_blockers,
-                                                     without_mutual_waits)
-
-from test_execution import RADIUS, Unicycle
+from rosplan_multirobot.execution.timed_sync import mid_segment_step, timed_blockers, without_mutual_waits
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
@@ -92,7 +90,7 @@ def run(paths, factors, until=200.0, dt=0.02, sync_distance=D, block_timeout=60.
     every = 1 if period is None else max(1, int(round(period / dt)))
     t, gap, k = 0.0, float("inf"), 0
     while t < until:
-        for due, n, step, cell in [p for p in pending if p[0] <= t]:
+        for _, n, step, cell in [p for p in pending if p[0] <= t]:
             board.report(n, step, cell)
         pending = [p for p in pending if p[0] > t]
         for n, f in followers.items():
@@ -103,7 +101,7 @@ def run(paths, factors, until=200.0, dt=0.02, sync_distance=D, block_timeout=60.
                     reached[n].append((s.step, t))
                 commands[n] = (tick.linear, tick.angular)
                 if delay <= 0.0:               # reported at once, as before the loop went on
-                    for due, m, step, cell in pending:
+                    for _, m, step, cell in pending:
                         board.report(m, step, cell)
                     pending = []
             bodies[n].step(*commands[n], dt)
@@ -147,9 +145,10 @@ def test_without_the_rule_the_slow_robot_is_hit():
 
 def sim2_timed_paths(tmp_path):
     pytest.importorskip("ompl")
+    from test_roadmap import SAFETY, plan_sim2
+
     from rosplan_multirobot.nav.roadmap import RoadmapCache, RoadmapNavigator
     from rosplan_multirobot.world import load_world
-    from test_roadmap import SAFETY, plan_sim2
     world = load_world(os.path.join(ROOT, "worlds", "corridors.yaml"))
     nav = RoadmapNavigator(world, cache=RoadmapCache(str(tmp_path)), safety_distance=SAFETY)
     answers = plan_sim2(nav, world)
@@ -167,9 +166,10 @@ def test_sim2_batch_plan_with_a_slow_loop_and_late_reports_keeps_robots_apart(tm
     progress 0.1 s late. Without braking before stops and clean turns, robot6 swung past its
     heading at a turn and drove into robot5 parked at its goal (0.31 m between centres)."""
     pytest.importorskip("ompl")
+    from seed_sims import SIM2
+
     from rosplan_multirobot.nav.roadmap import PlanRequest, RoadmapCache, RoadmapNavigator
     from rosplan_multirobot.world import load_world
-    from seed_sims import SIM2
     world = load_world(os.path.join(ROOT, "worlds", "corridors.yaml"))
     nav = RoadmapNavigator(world, cache=RoadmapCache(str(tmp_path)), safety_distance=0.46)
     heading = {r: 0 if s[0] == 1 else 2 for r, (s, _) in SIM2.items()}
@@ -178,7 +178,7 @@ def test_sim2_batch_plan_with_a_slow_loop_and_late_reports_keeps_robots_apart(tm
     robots = sorted(SIM2)
     answers = nav.plan_batch([PlanRequest(r, SIM2[r][0], heading[r], SIM2[r][1]) for r in robots])
     paths = {r: [Step(s.step, s.x, s.y, s.heading, s.move, s.time, s.pose) for s in a.steps]
-             for r, a in zip(robots, answers)}
+             for r, a in zip(robots, answers, strict=True)}
     followers, _, gap, _ = run(paths, FACTORS, period=0.1, delay=0.1)
     assert {n: f.status for n, f in followers.items()} == {n: SUCCEEDED for n in FACTORS}
     assert gap > 2 * RADIUS + 0.02

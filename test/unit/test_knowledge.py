@@ -1,9 +1,9 @@
 """The knowledge base core: validated updates, all-or-nothing arrays, queries, problem round trip."""
 import pytest
+from pddl_plans import SEED_PROBLEMS, load
 
 from rosplan_multirobot.knowledge import KnowledgeBase, KnowledgeError, Query, Update
 from rosplan_multirobot.pddl import parse_problem
-from pddl_plans import SEED_PROBLEMS, load
 
 
 def kb(domain="doors", problem="sim1"):

@@ -3,8 +3,7 @@ import pytest
 
 from rosplan_multirobot.nav.checker import find_conflicts
 from rosplan_multirobot.nav.grid import Grid
-from rosplan_multirobot.nav.motion import (FORWARD, TURN_LEFT, TURN_RIGHT, UNREACHABLE, WAIT,
-                                           make_model)
+from rosplan_multirobot.nav.motion import FORWARD, TURN_LEFT, TURN_RIGHT, UNREACHABLE, WAIT, make_model
 from rosplan_multirobot.nav.planner import SpaceTimeAStar
 from rosplan_multirobot.nav.reservations import ReservationConflict, ReservationTable
 

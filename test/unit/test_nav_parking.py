@@ -5,12 +5,12 @@ import os
 import random
 
 import pytest
+from seed_sims import SIM2
 
 from rosplan_multirobot.nav.checker import find_conflicts
 from rosplan_multirobot.nav.grid import Grid
 from rosplan_multirobot.nav.online import OnlinePlanner
 from rosplan_multirobot.world import load_world
-from seed_sims import SIM2
 
 WORLD = os.path.join(os.path.dirname(__file__), "..", "..", "worlds", "corridors.yaml")
 # (1, 7) is the only way into robot6's goal (1, 8); (1, 4), robot3's start, is robot7's goal

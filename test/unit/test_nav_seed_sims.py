@@ -2,12 +2,12 @@
 import os
 
 import pytest
+from seed_sims import SIM2, SIM2_ORDER
 
 from rosplan_multirobot.nav.checker import find_conflicts
 from rosplan_multirobot.nav.grid import Grid
 from rosplan_multirobot.nav.online import OnlinePlanner
 from rosplan_multirobot.world import load_world
-from seed_sims import SIM2, SIM2_ORDER
 
 WORLD = os.path.join(os.path.dirname(__file__), "..", "..", "worlds", "corridors.yaml")
 

@@ -1,9 +1,15 @@
 """Parsing the seed domains into the model, ground actions, evaluation, and write_problem round trips."""
 import pytest
-
-from rosplan_multirobot.pddl import (PddlError, State, ground_action, parse_domain, parse_problem,
-                                     write_problem)
 from pddl_plans import SEED_PROBLEMS, load
+
+from rosplan_multirobot.pddl import (
+    PddlError,
+    State,
+    ground_action,
+    parse_domain,
+    parse_problem,
+    write_problem,
+)
 
 
 def test_doors_domain_model():

@@ -4,9 +4,16 @@ import os
 import pytest
 
 from rosplan_multirobot.pddl import load_domain, load_problem
-from rosplan_multirobot.planning import (CONDITION, INTERFERENCE, START_END, build_plan_graph,
-                                         end_node_id as end, read_plan_output,
-                                         start_node_id as start, to_plan_steps)
+from rosplan_multirobot.planning import (
+    CONDITION,
+    INTERFERENCE,
+    START_END,
+    build_plan_graph,
+    read_plan_output,
+    to_plan_steps,
+)
+from rosplan_multirobot.planning import end_node_id as end
+from rosplan_multirobot.planning import start_node_id as start
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 OUTPUTS = os.path.join(ROOT, "test", "unit", "data", "planner_outputs")

@@ -7,9 +7,13 @@ msg = pytest.importorskip("rosplan_multirobot.msg", reason="generated messages n
 
 from rosplan_multirobot.pddl import load_domain, load_problem  # noqa: E402
 from rosplan_multirobot.planning import build_plan_graph, read_plan_output, to_plan_steps  # noqa: E402
-from rosplan_multirobot.ros.plan_conversion import (PlanMessageError, complete_plan,  # noqa: E402
-                                                    dispatch_to_step, esterel_plan,
-                                                    graph_from_esterel)
+from rosplan_multirobot.ros.plan_conversion import (  # noqa: E402
+    PlanMessageError,
+    complete_plan,
+    dispatch_to_step,
+    esterel_plan,
+    graph_from_esterel,
+)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 

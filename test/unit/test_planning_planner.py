@@ -6,8 +6,15 @@ import textwrap
 import pytest
 
 from rosplan_multirobot.pddl import load_domain, load_problem
-from rosplan_multirobot.planning import (PlannerCommandError, build_argv, lpg_binary, plan_problem,
-                                         run_planner, to_plan_steps, PlanReadError)
+from rosplan_multirobot.planning import (
+    PlannerCommandError,
+    PlanReadError,
+    build_argv,
+    lpg_binary,
+    plan_problem,
+    run_planner,
+    to_plan_steps,
+)
 from rosplan_multirobot.planning.readers import PlanLine
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))

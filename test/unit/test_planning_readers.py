@@ -3,8 +3,13 @@ import os
 
 import pytest
 
-from rosplan_multirobot.planning import (PlanReadError, read_kairos_output, read_lpg_output,
-                                         read_plan_output, read_popf_output)
+from rosplan_multirobot.planning import (
+    PlanReadError,
+    read_kairos_output,
+    read_lpg_output,
+    read_plan_output,
+    read_popf_output,
+)
 from rosplan_multirobot.planning.readers import detect_format, parse_plan_line
 
 DATA = os.path.join(os.path.dirname(os.path.abspath(__file__)), "data", "planner_outputs")

@@ -2,16 +2,26 @@
 table, and prioritized planning on the seed's simulations 2 and 3 (timed poses, no ROS)."""
 import math
 import os
+from itertools import pairwise
 
 import pytest
+from seed_sims import SIM2, SIM2_ORDER
 
-from rosplan_multirobot.nav.roadmap import (MotionLimits, ReservationConflict, RoadmapCache,
-                                            RoadmapNavigator, RoadmapParams, RoadmapPlanner,
-                                            TimedPose, Trajectory, TrajectoryTable, build_roadmap,
-                                            check_trajectories)
+from rosplan_multirobot.nav.roadmap import (
+    MotionLimits,
+    ReservationConflict,
+    RoadmapCache,
+    RoadmapNavigator,
+    RoadmapParams,
+    RoadmapPlanner,
+    TimedPose,
+    Trajectory,
+    TrajectoryTable,
+    build_roadmap,
+    check_trajectories,
+)
 from rosplan_multirobot.nav.roadmap.geometry import FreeSpace, closest_approach
 from rosplan_multirobot.world import load_world
-from seed_sims import SIM2, SIM2_ORDER
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 CORRIDORS = os.path.join(ROOT, "worlds", "corridors.yaml")
@@ -163,7 +173,7 @@ def test_single_robot_path_is_free_and_no_faster_than_the_straight_line(world, c
     assert traj.poses[0].time == 0.0 and (traj.poses[0].x, traj.poses[0].y) == start
     assert traj.goal == goal
     assert traj.end_time >= math.dist(start, goal) / limits.speed
-    for a, b in zip(traj.poses, traj.poses[1:]):
+    for a, b in pairwise(traj.poses):
         assert rm.free.segment_free((a.x, a.y), (b.x, b.y))
         if (a.x, a.y) != (b.x, b.y):   # a drive never exceeds the planned speed
             assert math.dist((a.x, a.y), (b.x, b.y)) <= limits.speed * (b.time - a.time) + 1e-9

@@ -1,15 +1,19 @@
 """Roadmap backend: robots known to the navigator are obstacles where they stand
 (RoadmapNavigator.park), a request without a collision-free path fails after exploring the
 reserved time window only, and sub-goal reports near a cell border are accepted."""
-import math
 import os
 
 import pytest
-
-from rosplan_multirobot.nav.roadmap import (RoadmapCache, RoadmapNavigator, TimedPose, Trajectory,
-                                            check_trajectories)
-from rosplan_multirobot.world import load_world
 from seed_sims import SIM2
+
+from rosplan_multirobot.nav.roadmap import (
+    RoadmapCache,
+    RoadmapNavigator,
+    TimedPose,
+    Trajectory,
+    check_trajectories,
+)
+from rosplan_multirobot.world import load_world
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 CORRIDORS = os.path.join(ROOT, "worlds", "corridors.yaml")
@@ -157,9 +161,9 @@ def test_planned_as_a_batch_the_same_order_gives_every_robot_a_path(world, cache
     assert [a.success for a in answers] == [True] * 8, [a.message for a in answers]
     # answers in request order; the table holds exactly these trajectories, conflict-free
     assert [a.steps[0].pose[:2] == world.cell_center(SIM2[r][0]) for r, a in
-            zip(UNLUCKY, answers)] == [True] * 8
+            zip(UNLUCKY, answers, strict=True)] == [True] * 8
     trajectories = {r: nav.table.trajectory(r) for r in UNLUCKY}
-    assert all(trajectories[r] is a.trajectory for r, a in zip(UNLUCKY, answers))
+    assert all(trajectories[r] is a.trajectory for r, a in zip(UNLUCKY, answers, strict=True))
     assert check_trajectories(trajectories, SAFETY).ok
 
 
@@ -177,5 +181,5 @@ def test_a_batch_keeps_a_bad_request_failing_and_plans_the_rest(world, cache):
 def test_a_batch_plans_the_same_whatever_order_its_requests_arrived_in(world, cache):
     first = navigator(world, cache).plan_batch(requests(UNLUCKY))
     second = navigator(world, cache).plan_batch(requests(sorted(UNLUCKY)))
-    by_robot = {r: a.steps for r, a in zip(UNLUCKY, first)}
-    assert {r: a.steps for r, a in zip(sorted(UNLUCKY), second)} == by_robot
+    by_robot = {r: a.steps for r, a in zip(UNLUCKY, first, strict=True)}
+    assert {r: a.steps for r, a in zip(sorted(UNLUCKY), second, strict=True)} == by_robot

@@ -5,9 +5,16 @@ import xml.etree.ElementTree as ET
 import pytest
 import yaml
 
-from rosplan_multirobot.pddl import load_domain, load_problem, parse_problem
-from rosplan_multirobot.scenario import (ScenarioError, generate, load_scenario, problem_text,
-                                         reachable_waypoints, scenario_from_dict, scenario_to_dict)
+from rosplan_multirobot.pddl import PddlError, load_domain, load_problem, parse_problem
+from rosplan_multirobot.scenario import (
+    ScenarioError,
+    generate,
+    load_scenario,
+    problem_text,
+    reachable_waypoints,
+    scenario_from_dict,
+    scenario_to_dict,
+)
 from rosplan_multirobot.scenario.__main__ import main as cli
 from rosplan_multirobot.world import load_world
 
@@ -194,7 +201,7 @@ def test_scenario_dict_round_trip_gives_the_same_problem():
 def test_generate_failure_leaves_out_dir_untouched(tmp_path):
     s = load_scenario(scenario_file("sim1"))
     s.domain_path = os.path.join(ROOT, "domains", "rover", "domain.pddl")  # the wrong domain
-    with pytest.raises(Exception):
+    with pytest.raises(PddlError, match="undefined type 'door'"):
         generate(s, str(tmp_path / "out"))
     assert not (tmp_path / "out").exists()
 

@@ -1,5 +1,10 @@
 """MissionProgress: what `run` prints and the GUI's timeline shows."""
-from rosplan_multirobot.scenario.progress import ACTION_ENABLED, ACTION_FAILED, ACTION_SUCCEEDED, MissionProgress
+from rosplan_multirobot.scenario.progress import (
+    ACTION_ENABLED,
+    ACTION_FAILED,
+    ACTION_SUCCEEDED,
+    MissionProgress,
+)
 
 PLAN = [
     {"action_id": 0, "name": "goto_waypoint", "params": {"v": "robot1", "from": "wp1", "to": "wp3"}},

@@ -2,7 +2,7 @@
 from __future__ import annotations
 
 import math
-from itertools import combinations
+from itertools import combinations, pairwise
 from typing import Dict, List, Optional, Tuple
 
 from ..dispatch.ledger import CANCEL_ACTION
@@ -49,12 +49,12 @@ def first_dispatch(run) -> float:
 
 
 def path_length(track: List[Tuple[float, float, float]]) -> float:
-    return sum(math.hypot(b[1] - a[1], b[2] - a[2]) for a, b in zip(track, track[1:]))
+    return sum(math.hypot(b[1] - a[1], b[2] - a[2]) for a, b in pairwise(track))
 
 
 def planned_length(steps) -> float:
     pts = [(s.pose.x, s.pose.y) for s in steps]
-    return sum(math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(pts, pts[1:]))
+    return sum(math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in pairwise(pts))
 
 
 def interpolate(track, t) -> Optional[Tuple[float, float]]:

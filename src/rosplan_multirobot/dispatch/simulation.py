@@ -13,7 +13,7 @@ import dataclasses
 from dataclasses import dataclass, field
 
 from .clock import ManualClock
-from .dispatcher import PlanDispatcher, SUCCEEDED
+from .dispatcher import SUCCEEDED, PlanDispatcher
 from .executor import EventQueue, SimulatedRobots, same_instant_or_before
 from .knowledge import StateKnowledge
 from .plan import PlanItem
@@ -86,7 +86,7 @@ class DispatchSimulation:
             current["dispatcher"] = dispatcher
             dispatcher.start()
             self._run_until_finished(dispatcher, clock, events)
-            for item, rec in zip(dispatcher.items, dispatcher.records):
+            for item, rec in zip(dispatcher.items, dispatcher.records, strict=True):
                 if rec.dispatch_time is not None:
                     result.dispatch_times[item.origin] = rec.dispatch_time
                 if rec.status == "done":
@@ -130,7 +130,7 @@ class DispatchSimulation:
             problem = copy.copy(self.problem)
             problem.init = state.copy()
         items = [PlanItem(i, step, self.ground_action(self.domain, problem, step.name, step.args),
-                          origin=k) for i, (k, step) in enumerate(zip(remaining, steps))]
+                          origin=k) for i, (k, step) in enumerate(zip(remaining, steps, strict=True))]
         precedences = None
         if self.mode == "graph":
             precedences = self.precedences_for(self.domain, problem, steps)

@@ -11,7 +11,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Callable, List, Optional, Sequence, Tuple
 
-from .sync import FORWARD, PlanBoard, Step
+from .sync import PlanBoard, Step
 
 HEADING_YAW = (0.0, math.pi / 2, math.pi, -math.pi / 2)
 

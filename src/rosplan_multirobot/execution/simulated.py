@@ -41,7 +41,7 @@ def run_followers(world, followers: Dict[str, FollowerBase], board: PlanBoard,
                   starts: Dict[str, Tuple[float, float, float]], robot_radius: float = 0.18,
                   control_period: float = 0.05, report_delay: float = 0.1,
                   physics_step: float = 0.01, until: float = 300.0) -> ExecutionReport:
-    from ..sim import DriveLimits, RobotSpec, SimConfig, Simulator   # pybullet only when used
+    from ..sim import DriveLimits, RobotSpec, SimConfig, Simulator  # pybullet only when used
 
     names = sorted(followers)
     specs = [RobotSpec(n, *starts[n]) for n in names]

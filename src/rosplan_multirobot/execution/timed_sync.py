@@ -16,6 +16,7 @@ robot that reported its last pose is parked for good: nothing more can be asked 
 from __future__ import annotations
 
 import math
+from itertools import pairwise
 from typing import List, Sequence, Tuple
 
 from .sync import PlanBoard, Step
@@ -53,7 +54,7 @@ def latest_earlier_visit(path: Sequence[Step], start: Step, end: Step, distance:
     last = path[-1]
     # the other robot's segments, the latest first; after its last pose it stands there
     pieces = [(last, last, last.step, math.inf)]
-    pieces += [(p, q, p.step, q.step) for p, q in zip(path, path[1:])][::-1]
+    pieces += [(p, q, p.step, q.step) for p, q in pairwise(path)][::-1]
     for p, q, tp, tq in pieces:
         hi = min(tq, s1)
         if hi <= lo or tp >= s1:
@@ -116,7 +117,7 @@ def held_by(board: PlanBoard, robot: str, other: str, distance: float) -> bool:
     if not path:
         return False
     progress = board.progress.get(robot, path[0].step)
-    for start, end in zip(path, path[1:]):
+    for start, end in pairwise(path):
         if start.step >= progress:
             return any(name == other for name, _ in
                        timed_blockers(board, robot, start, end, distance))

@@ -8,7 +8,7 @@ all-empty keys mean positional. REMOVE with some parameters missing removes ever
 from dataclasses import dataclass, field
 from typing import List, Optional, Tuple
 
-from ..pddl import PddlError, State, atom_text, goal_condition, write_problem
+from ..pddl import PddlError, State, atom_text, write_problem
 from ..pddl.errors import did_you_mean
 from ..pddl.model import And, Atom, Not
 from ..pddl.parser import parse_expression
@@ -120,7 +120,7 @@ class KnowledgeBase:
                     self._apply(u)
                 except KnowledgeError as e:
                     if len(updates) > 1:
-                        raise KnowledgeError("update %d of %d: %s (no update applied)" % (i + 1, len(updates), e))
+                        raise KnowledgeError("update %d of %d: %s (no update applied)" % (i + 1, len(updates), e)) from e
                     raise
         except KnowledgeError:
             for undo in reversed(self._journal):
@@ -180,7 +180,7 @@ class KnowledgeBase:
         try:
             expr = parse_expression(u.expression, self.domain, self.instances, "<metric>")
         except PddlError as e:
-            raise KnowledgeError("bad metric expression %r: %s" % (u.expression, e.message))
+            raise KnowledgeError("bad metric expression %r: %s" % (u.expression, e.message)) from e
         self._set_attr(self, "metric", (direction, expr.to_pddl()))
 
     def _instance(self, u):
@@ -223,7 +223,7 @@ class KnowledgeBase:
                 raise KnowledgeError("%s '%s' takes %d arguments, got %d" % (what, name, len(params), len(values)))
             if len(values) > len(params):
                 raise KnowledgeError("%s '%s' takes %d arguments, got %d" % (what, name, len(params), len(values)))
-            by_key = dict(zip(params, (v for _, v in values)))
+            by_key = dict(zip(params, (v for _, v in values), strict=False))  # partial: trailing ones missing
         else:
             by_key = {}
             for k, v in values:
@@ -290,8 +290,8 @@ class KnowledgeBase:
         key = self.bind(name, sig, u.values, "function", partial=False)
         try:
             value = float(u.function_value)
-        except (TypeError, ValueError):
-            raise KnowledgeError("function_value %r is not a number" % (u.function_value,))
+        except (TypeError, ValueError) as err:
+            raise KnowledgeError("function_value %r is not a number" % (u.function_value,)) from err
         if value != value or value in (float("inf"), float("-inf")):
             raise KnowledgeError("function_value must be finite, got %r" % value)
         op = u.assign_op
@@ -345,4 +345,4 @@ class KnowledgeBase:
 def _matches(pattern, atom):
     if len(pattern) != len(atom) or pattern[0] != atom[0]:
         return False
-    return all(p is None or p == a for p, a in zip(pattern[1:], atom[1:]))
+    return all(p is None or p == a for p, a in zip(pattern[1:], atom[1:], strict=True))

@@ -6,7 +6,7 @@ Successor lists are precomputed once per grid so the search loop only indexes li
 """
 from __future__ import annotations
 
-from collections import OrderedDict, deque
+from collections import OrderedDict
 from typing import List, Optional, Tuple
 
 from .grid import Cell, Grid

@@ -39,8 +39,8 @@ def read_map(path: str) -> Grid:
         raise MovingAIError("%s: no 'map' line after the header" % path)
     try:
         height, width = int(header["height"]), int(header["width"])
-    except (KeyError, ValueError):
-        raise MovingAIError("%s: header needs integer 'height' and 'width'" % path)
+    except (KeyError, ValueError) as err:
+        raise MovingAIError("%s: header needs integer 'height' and 'width'" % path) from err
     rows = lines[i + 1:i + 1 + height]
     if len(rows) != height:
         raise MovingAIError("%s: %d map rows, header says %d" % (path, len(rows), height))
@@ -71,7 +71,7 @@ def read_scen(path: str) -> List[ScenarioAgent]:
             try:
                 sx, sy, gx, gy = (int(v) for v in parts[4:8])
                 optimal = float(parts[8])
-            except ValueError:
-                raise MovingAIError("%s line %d: start/goal must be integers" % (path, number))
+            except ValueError as err:
+                raise MovingAIError("%s line %d: start/goal must be integers" % (path, number)) from err
             agents.append(ScenarioAgent((sx, sy), (gx, gy), optimal))
     return agents

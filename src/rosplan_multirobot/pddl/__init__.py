@@ -4,8 +4,20 @@ The single implementation used by the knowledge base, the dispatcher and plan va
 """
 from .errors import PddlError
 from .grounding import GroundAction, GroundActionError, ground_action
-from .model import (Action, And, Atom, Compare, Condition, Domain, Equals, Imply, Not, Or, Problem,
-                    UndefinedFluent)
+from .model import (
+                    Action,
+                    And,
+                    Atom,
+                    Compare,
+                    Condition,
+                    Domain,
+                    Equals,
+                    Imply,
+                    Not,
+                    Or,
+                    Problem,
+                    UndefinedFluent,
+)
 from .parser import load_domain, load_problem, parse_domain, parse_expression, parse_problem
 from .state import State, atom_text, number_text
 from .validate import PlanStep, ValidationResult, validate_plan

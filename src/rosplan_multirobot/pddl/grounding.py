@@ -14,7 +14,7 @@ class GroundAction:
         self.name = action.name
         self.args = tuple(args)
         self.durative = action.durative
-        binding = {"?" + p: a for (p, _), a in zip(action.parameters, self.args)}
+        binding = {"?" + p: a for (p, _), a in zip(action.parameters, self.args, strict=True)}
         self.conditions = {w: action.conditions.get(w, TRUE).ground(binding)
                            for w in ("at_start", "over_all", "at_end")}
         self.effects = {w: [e.ground(binding) for e in action.effects.get(w, [])]
@@ -32,7 +32,7 @@ class GroundAction:
         try:
             by_op = {op: e.value(state) for op, e in self.duration_constraints}
         except UndefinedFluent as e:
-            raise GroundActionError("duration of %r reads %s, which is undefined" % (self, e))
+            raise GroundActionError("duration of %r reads %s, which is undefined" % (self, e)) from e
         for op in ("=", ">=", "<="):
             if op in by_op:
                 return float(by_op[op])
@@ -79,7 +79,7 @@ class GroundAction:
                     values.append((e.fluent.key, e.new_value(state, duration)))
                 except UndefinedFluent as u:
                     raise GroundActionError("%s of %r reads %s, which is undefined"
-                                            % (e.to_pddl(), self, u))
+                                            % (e.to_pddl(), self, u)) from u
         for e in effects:
             if type(e) is Delete:
                 state.facts.discard(e.atom.atom)
@@ -141,7 +141,7 @@ def ground_action(domain, problem, name, args):
                                    " ".join("?" + p for p, _ in action.parameters), len(args),
                                    atom_text((key,) + args)))
     objects = problem.objects
-    for (param, ptype), arg in zip(action.parameters, args):
+    for (param, ptype), arg in zip(action.parameters, args, strict=True):
         if arg not in objects:
             raise GroundActionError("%s: unknown object '%s'%s"
                                     % (atom_text((key,) + args), arg, did_you_mean(arg, objects)))

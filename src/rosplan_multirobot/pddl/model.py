@@ -4,9 +4,12 @@ Terms are strings: variables start with '?', everything else is an object name. 
 grounded with `ground(binding)`; only ground trees are evaluated against a State.
 """
 from dataclasses import dataclass, field
-from typing import Dict, List, Optional, Tuple
+from typing import TYPE_CHECKING, Dict, List, Optional, Tuple
 
 from .state import atom_text, number_text
+
+if TYPE_CHECKING:
+    from .state import State
 
 
 class UndefinedFluent(Exception):
@@ -49,8 +52,8 @@ class FluentExpr(Expr):
     def value(self, state, duration=None):
         try:
             return state.fluents[self.key]
-        except KeyError:
-            raise UndefinedFluent(self.key)
+        except KeyError as err:
+            raise UndefinedFluent(self.key) from err
 
     def ground(self, b):
         return FluentExpr(self.name, [_sub(a, b) for a in self.args])

@@ -9,8 +9,28 @@ predicates and timed initial literals are rejected with a specific error.
 import re
 
 from .errors import PddlError, did_you_mean
-from .model import (ASSIGN_OPS, TRUE, Action, And, Atom, BinOp, Compare, Delete, Domain, Equals,
-                    FluentExpr, Imply, Neg, Not, Num, NumericEffect, Or, Problem, Special, Add)
+from .model import (
+    ASSIGN_OPS,
+    TRUE,
+    Action,
+    Add,
+    And,
+    Atom,
+    BinOp,
+    Compare,
+    Delete,
+    Domain,
+    Equals,
+    FluentExpr,
+    Imply,
+    Neg,
+    Not,
+    Num,
+    NumericEffect,
+    Or,
+    Problem,
+    Special,
+)
 from .sexpr import SList, Sym, read_sexpr
 from .state import State
 
@@ -146,7 +166,7 @@ class _Reader:
         if len(actual) != len(signature):
             self.fail(node[0], "%s '%s' takes %d argument%s, got %d"
                       % (what, owner, len(signature), "" if len(signature) == 1 else "s", len(actual)))
-        return [self.term(a, scope, owner, p, t) for a, (p, t) in zip(actual, signature)]
+        return [self.term(a, scope, owner, p, t) for a, (p, t) in zip(actual, signature, strict=True)]
 
     def atom(self, node, scope):
         head = self.head(node, "an atom")
@@ -275,9 +295,9 @@ def _read(path):
         with open(path) as f:
             return f.read()
     except OSError as e:
-        raise PddlError("cannot read file: %s" % (e.strerror or e), path, 0, 0)
+        raise PddlError("cannot read file: %s" % (e.strerror or e), path, 0, 0) from e
     except UnicodeDecodeError as e:
-        raise PddlError("not a text file: %s" % e, path, 0, 0)
+        raise PddlError("not a text file: %s" % e, path, 0, 0) from e
 
 
 def _sections(r, top, kind, allowed):
@@ -318,7 +338,7 @@ def parse_domain(text, filename="<string>"):
             if tname in dom.types or tname == "object":
                 r.fail(tname, "type '%s' is declared twice" % tname)
             dom.types[str(tname)] = parent
-        for tname, parent in raw:
+        for _, parent in raw:
             # 'a b - thing' declares thing too (as VAL and the planners read it).
             if parent != "object" and parent not in dom.types:
                 dom.types[parent] = "object"

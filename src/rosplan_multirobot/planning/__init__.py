@@ -1,12 +1,37 @@
 """Task planning: run a temporal planner, read its plan, validate it, build its partial order."""
-from .commands import (DEFAULT_COMMAND, TEMPLATES, PlannerCommandError, build_argv, lpg_binary,
-                       resolve_template)
-from .graph import (ACTION_END, ACTION_START, CONDITION, INTERFERENCE, PLAN_START, PLAN_START_ID,
-                    START_END, PlanEdge, PlanGraph, PlanNode, build_plan_graph, end_node_id,
-                    start_node_id)
+from .commands import (
+                       DEFAULT_COMMAND,
+                       TEMPLATES,
+                       PlannerCommandError,
+                       build_argv,
+                       lpg_binary,
+                       resolve_template,
+)
+from .graph import (
+                       ACTION_END,
+                       ACTION_START,
+                       CONDITION,
+                       INTERFERENCE,
+                       PLAN_START,
+                       PLAN_START_ID,
+                       START_END,
+                       PlanEdge,
+                       PlanGraph,
+                       PlanNode,
+                       build_plan_graph,
+                       end_node_id,
+                       start_node_id,
+)
 from .planner import PlanningResult, plan_problem
-from .readers import (FORMATS, PlanLine, PlanReadError, read_kairos_output, read_lpg_output,
-                      read_plan_output, read_popf_output)
+from .readers import (
+                       FORMATS,
+                       PlanLine,
+                       PlanReadError,
+                       read_kairos_output,
+                       read_lpg_output,
+                       read_plan_output,
+                       read_popf_output,
+)
 from .runner import PlannerRun, run_planner
 from .steps import makespan, to_plan_steps
 

@@ -166,7 +166,7 @@ def build_plan_graph(domain, problem, steps: Sequence) -> PlanGraph:
     grounded = [ground_action(domain, problem, step.name, step.args) for step in steps]
     nodes = [PlanNode(PLAN_START_ID, PLAN_START, -1, 0.0, "plan_start")]
     happenings = []
-    for index, (step, action) in enumerate(zip(steps, grounded)):
+    for index, (step, action) in enumerate(zip(steps, grounded, strict=True)):
         label = " ".join((step.name,) + tuple(step.args))
         start = PlanNode(start_node_id(index), ACTION_START, index, step.start, label + " [start]")
         end = PlanNode(end_node_id(index), ACTION_END, index, step.start + step.duration, label + " [end]")
@@ -217,10 +217,10 @@ def _happenings(action, start: PlanNode, end: PlanNode) -> List[_Happening]:
 def _add_support_edges(builder, happening: _Happening, earlier: List[_Happening]) -> None:
     own = happening.node.action_index
     for positive, atom in happening.supported:
-        supporter = _latest(earlier, lambda h: (positive, atom) in h.effects)
+        supporter = _latest(earlier, lambda h, lit=(positive, atom): lit in h.effects)
         _support(builder, supporter, happening, own, _literal_text(positive, atom))
     for fluent in happening.supported_fluents:
-        supporter = _latest(earlier, lambda h: fluent in h.changes)
+        supporter = _latest(earlier, lambda h, fluent=fluent: fluent in h.changes)
         _support(builder, supporter, happening, own, _atom_text(fluent))
 
 

@@ -20,9 +20,12 @@ from diagnostic_msgs.msg import KeyValue
 from rosplan_multirobot.actions.matching import GroundFact, ground_effects, match_dispatch
 from rosplan_multirobot.dispatch.ledger import CANCEL_ACTION
 from rosplan_multirobot.msg import ActionDispatch, ActionFeedback, KnowledgeItem
-from rosplan_multirobot.srv import (GetDomainOperatorDetailsService,
-                                    GetDomainPredicateDetailsService, KnowledgeUpdateServiceArray,
-                                    KnowledgeUpdateServiceArrayRequest)
+from rosplan_multirobot.srv import (
+    GetDomainOperatorDetailsService,
+    GetDomainPredicateDetailsService,
+    KnowledgeUpdateServiceArray,
+    KnowledgeUpdateServiceArrayRequest,
+)
 
 
 @dataclass
@@ -295,5 +298,5 @@ def run_interface(cls, node_name: str):
         node = cls()
     except (ValueError, KeyError) as e:
         rospy.logfatal("%s: %s", node_name, e)
-        raise SystemExit(1)
+        raise SystemExit(1) from e
     node.run()

@@ -263,7 +263,7 @@ def main():
         node = BulletSimNode()
     except (WorldError, SpawnError, ValueError, KeyError) as e:
         rospy.logfatal("bullet_sim: %s", e)
-        raise SystemExit(1)
+        raise SystemExit(1) from e
     try:
         node.spin()
     except rospy.ROSInterruptException:

@@ -12,21 +12,36 @@ import threading
 import rospy
 from std_srvs.srv import Empty, EmptyResponse
 
-from rosplan_multirobot.dispatch import PlanDispatcher, PlanItem, SUCCEEDED
-from rosplan_multirobot.dispatch.dispatcher import ACTIVE
+from rosplan_multirobot.dispatch import SUCCEEDED, PlanDispatcher, PlanItem
 from rosplan_multirobot.dispatch import feedback as fb
+from rosplan_multirobot.dispatch.dispatcher import ACTIVE
 from rosplan_multirobot.dispatch.graph_order import precedences_from_plan_graph
 from rosplan_multirobot.dispatch.knowledge import KnowledgeView
 from rosplan_multirobot.dispatch.ledger import CANCEL_ACTION
 from rosplan_multirobot.dispatch.params import resolve_dispatch_params
-from rosplan_multirobot.msg import (ActionDispatch, ActionFeedback, CompletePlan, EsterelPlan,
-                                    KnowledgeItem, StatusUpdate)
-from rosplan_multirobot.ros.knowledge_base import fact_item, function_item
-from rosplan_multirobot.ros.plan_conversion import (PlanMessageError, action_dispatch,
-                                                    complete_plan_to_steps, graph_from_esterel)
+from rosplan_multirobot.msg import (
+    ActionDispatch,
+    ActionFeedback,
+    CompletePlan,
+    EsterelPlan,
+    KnowledgeItem,
+    StatusUpdate,
+)
 from rosplan_multirobot.pddl import And, Atom, Not, State, ground_action, load_domain
-from rosplan_multirobot.srv import (DispatchService, DispatchServiceResponse, GetAttributeService,
-                                    KnowledgeUpdateServiceArray, KnowledgeUpdateServiceArrayRequest)
+from rosplan_multirobot.ros.knowledge_base import fact_item, function_item
+from rosplan_multirobot.ros.plan_conversion import (
+    PlanMessageError,
+    action_dispatch,
+    complete_plan_to_steps,
+    graph_from_esterel,
+)
+from rosplan_multirobot.srv import (
+    DispatchService,
+    DispatchServiceResponse,
+    GetAttributeService,
+    KnowledgeUpdateServiceArray,
+    KnowledgeUpdateServiceArrayRequest,
+)
 
 # Parameters whose presence matters (aliases of upstream ROSPlan; see dispatch/params.py).
 DISPATCH_PARAMS = ("dispatch_mode", "dispatch_concurrent", "dispatch_on_completion",
@@ -96,7 +111,7 @@ class PlanObjects:
             action = domain.actions.get(step.name.lower())
             if action is None:
                 continue
-            for (_, ptype), arg in zip(action.parameters, step.args):
+            for (_, ptype), arg in zip(action.parameters, step.args, strict=False):
                 old = self.objects.get(arg)
                 if old is None or domain.is_subtype(ptype, old):
                     self.objects[arg] = ptype

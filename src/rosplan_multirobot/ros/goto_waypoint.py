@@ -16,15 +16,14 @@ from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
 
 from rosplan_multirobot.actions.recovery import location_facts, nearest_waypoint
-from rosplan_multirobot.execution.controller import (FAILED, RUNNING, SUCCEEDED, ControllerGains,
-                                                     PathFollower)
+from rosplan_multirobot.execution.controller import RUNNING, SUCCEEDED, ControllerGains, PathFollower
 from rosplan_multirobot.execution.parking import earliest_start_step
 from rosplan_multirobot.execution.sync import PlanBoard, Step
 from rosplan_multirobot.execution.timed import TimedPathFollower
 from rosplan_multirobot.msg import RobotPath, SubGoalAchieved
 from rosplan_multirobot.ros.action_interface import ActionInterface, run_interface
-from rosplan_multirobot.srv import (CancelPath, GetReservations, PlanPath, PlanPathRequest)
-from rosplan_multirobot.world import WorldError, load_world
+from rosplan_multirobot.srv import CancelPath, GetReservations, PlanPath, PlanPathRequest
+from rosplan_multirobot.world import load_world
 
 
 def yaw_of(q):
@@ -145,7 +144,7 @@ class GotoWaypoint(ActionInterface):
                            self.reservations_service, e)
             return
         cells = {}
-        for i, x, y, step in zip(res.robot_index, res.x, res.y, res.step):
+        for i, x, y, step in zip(res.robot_index, res.x, res.y, res.step, strict=True):
             # the table gives cells only: their centres stand in for a timed path's poses
             cells.setdefault(res.robots[i], []).append(
                 Step(step, x, y, 0, pose=self.world.cell_center((x, y)) + (0.0,)))

@@ -7,20 +7,57 @@ from diagnostic_msgs.msg import KeyValue
 from std_srvs.srv import Empty, EmptyResponse
 
 from rosplan_multirobot.knowledge import KnowledgeBase, KnowledgeError, Query, Update
-from rosplan_multirobot.msg import (DomainAssignment, DomainFormula, DomainInequality, DomainOperator,
-                                    ExprBase, ExprComposite, KnowledgeItem, StatusUpdate)
+from rosplan_multirobot.msg import (
+    DomainAssignment,
+    DomainFormula,
+    DomainInequality,
+    DomainOperator,
+    ExprBase,
+    ExprComposite,
+    KnowledgeItem,
+    StatusUpdate,
+)
 from rosplan_multirobot.pddl import PddlError, load_domain, load_problem, parse_expression
-from rosplan_multirobot.pddl.model import (And, Atom, BinOp, Compare, FluentExpr, Neg, Not, Num,
-                                           NumericEffect, Special, Add, Delete)
+from rosplan_multirobot.pddl.model import (
+    Add,
+    And,
+    Atom,
+    BinOp,
+    Compare,
+    Delete,
+    FluentExpr,
+    Neg,
+    Not,
+    Num,
+    NumericEffect,
+    Special,
+)
 from rosplan_multirobot.srv import (
-    GetAttributeService, GetAttributeServiceResponse, GetDomainAttributeService,
-    GetDomainAttributeServiceResponse, GetDomainNameService, GetDomainNameServiceResponse,
-    GetDomainOperatorDetailsService, GetDomainOperatorDetailsServiceResponse, GetDomainOperatorService,
-    GetDomainOperatorServiceResponse, GetDomainPredicateDetailsService,
-    GetDomainPredicateDetailsServiceResponse, GetDomainTypeService, GetDomainTypeServiceResponse,
-    GetInstanceService, GetInstanceServiceResponse, GetMetricService, GetMetricServiceResponse,
-    KnowledgeQueryService, KnowledgeQueryServiceResponse, KnowledgeUpdateService,
-    KnowledgeUpdateServiceArray, KnowledgeUpdateServiceArrayResponse, KnowledgeUpdateServiceResponse)
+    GetAttributeService,
+    GetAttributeServiceResponse,
+    GetDomainAttributeService,
+    GetDomainAttributeServiceResponse,
+    GetDomainNameService,
+    GetDomainNameServiceResponse,
+    GetDomainOperatorDetailsService,
+    GetDomainOperatorDetailsServiceResponse,
+    GetDomainOperatorService,
+    GetDomainOperatorServiceResponse,
+    GetDomainPredicateDetailsService,
+    GetDomainPredicateDetailsServiceResponse,
+    GetDomainTypeService,
+    GetDomainTypeServiceResponse,
+    GetInstanceService,
+    GetInstanceServiceResponse,
+    GetMetricService,
+    GetMetricServiceResponse,
+    KnowledgeQueryService,
+    KnowledgeQueryServiceResponse,
+    KnowledgeUpdateService,
+    KnowledgeUpdateServiceArray,
+    KnowledgeUpdateServiceArrayResponse,
+    KnowledgeUpdateServiceResponse,
+)
 
 UPDATE_OPS = {0: "add_knowledge", 1: "add_goal", 2: "remove_knowledge", 3: "remove_goal",
               4: "add_metric", 5: "remove_metric"}
@@ -106,7 +143,7 @@ def update_from_msg(update_type, item):
         try:
             expression = tokens_text(item.expr.tokens)
         except ValueError as e:
-            raise KnowledgeError("bad metric expression: %s" % e)
+            raise KnowledgeError("bad metric expression: %s" % e) from e
     return Update(op=UPDATE_OPS[update_type], kind=KINDS[item.knowledge_type], name=item.attribute_name,
                   values=[(kv.key, kv.value) for kv in item.values], instance_type=item.instance_type,
                   instance_name=item.instance_name, is_negative=item.is_negative,
@@ -117,13 +154,13 @@ def update_from_msg(update_type, item):
 def fact_item(domain, atom, negative=False):
     params = domain.predicates[atom[0]]
     return KnowledgeItem(knowledge_type=KnowledgeItem.FACT, attribute_name=atom[0], is_negative=negative,
-                         values=[KeyValue(key=p, value=a) for (p, _), a in zip(params, atom[1:])])
+                         values=[KeyValue(key=p, value=a) for (p, _), a in zip(params, atom[1:], strict=True)])
 
 
 def function_item(domain, key, value):
     params = domain.functions[key[0]]
     return KnowledgeItem(knowledge_type=KnowledgeItem.FUNCTION, attribute_name=key[0], function_value=value,
-                         values=[KeyValue(key=p, value=a) for (p, _), a in zip(params, key[1:])])
+                         values=[KeyValue(key=p, value=a) for (p, _), a in zip(params, key[1:], strict=True)])
 
 
 def operator_msg(domain, action):
@@ -263,7 +300,7 @@ class KnowledgeBaseNode:
             rospy.logwarn("query_state: %s", e)
             return KnowledgeQueryServiceResponse(all_true=False, results=[False] * len(req.knowledge),
                                                  false_knowledge=list(req.knowledge))
-        for item, (ok, _) in zip(req.knowledge, answers):
+        for item, (ok, _) in zip(req.knowledge, answers, strict=True):
             res.results.append(ok)
             if not ok:
                 res.all_true = False
@@ -288,7 +325,7 @@ class KnowledgeBaseNode:
             rospy.logwarn("update_array refused: %d update types for %d knowledge items",
                           len(req.update_type), len(req.knowledge))
             return KnowledgeUpdateServiceArrayResponse(success=False)
-        ok = self._apply("update_array", list(zip(req.update_type, req.knowledge)))
+        ok = self._apply("update_array", list(zip(req.update_type, req.knowledge, strict=True)))
         return KnowledgeUpdateServiceArrayResponse(success=ok)
 
     def clear(self, req):
@@ -309,7 +346,7 @@ def main():
         problem = load_problem(problem_path, domain) if problem_path else None
     except PddlError as e:
         rospy.logfatal("rosplan_knowledge_base: %s", e)
-        raise SystemExit(1)
+        raise SystemExit(1) from e
     KnowledgeBaseNode(KnowledgeBase(domain, problem))
     rospy.loginfo("rosplan_knowledge_base: domain '%s' from %s%s", domain.name, domain_path,
                   ", initial state from %s" % problem_path if problem_path else "")

@@ -10,13 +10,19 @@ import threading
 import time
 
 import rospy
-
-from rosplan_multirobot.dispatch.mission_loop import MissionLoop
-from rosplan_multirobot.dispatch.ledger import ActionLedger
-from rosplan_multirobot.msg import ActionDispatch, ActionFeedback, MissionStatus
-from rosplan_multirobot.srv import (DispatchService, ParsingService, PlanningService,
-                                    ProblemService, RunMissionResponse, RunMission)
 from std_srvs.srv import Empty
+
+from rosplan_multirobot.dispatch.ledger import ActionLedger
+from rosplan_multirobot.dispatch.mission_loop import MissionLoop
+from rosplan_multirobot.msg import ActionDispatch, ActionFeedback, MissionStatus
+from rosplan_multirobot.srv import (
+    DispatchService,
+    ParsingService,
+    PlanningService,
+    ProblemService,
+    RunMission,
+    RunMissionResponse,
+)
 
 
 def calling(name, srv_type, make_request, judge, wait=5.0):

@@ -23,9 +23,9 @@ def main():
     for name in [service] + waits:
         try:
             rospy.wait_for_service(name, timeout=60.0)
-        except rospy.ROSException:
+        except rospy.ROSException as err:
             rospy.logfatal("mission_runner: service %s did not come up in 60 s", name)
-            raise SystemExit(1)
+            raise SystemExit(1) from err
     rospy.sleep(delay)     # ROS time: lets the robots' odometry and the recorder start
     if wall_delay > 0:
         import time

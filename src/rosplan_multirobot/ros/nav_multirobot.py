@@ -35,9 +35,16 @@ from rosplan_multirobot.msg import PathStep, SubGoalAchieved
 from rosplan_multirobot.nav.grid import Grid
 from rosplan_multirobot.nav.online import OnlinePlanner
 from rosplan_multirobot.nav.request_batch import RequestBatcher
-from rosplan_multirobot.srv import (CancelPath, CancelPathResponse, GetReservations,
-                                    GetReservationsResponse, PlanPath, PlanPathResponse, SetDoor,
-                                    SetDoorResponse)
+from rosplan_multirobot.srv import (
+    CancelPath,
+    CancelPathResponse,
+    GetReservations,
+    GetReservationsResponse,
+    PlanPath,
+    PlanPathResponse,
+    SetDoor,
+    SetDoorResponse,
+)
 from rosplan_multirobot.world import WorldError, load_world
 
 
@@ -246,5 +253,5 @@ def main():
         NavMultirobotNode()
     except (WorldError, KeyError, ValueError) as e:
         rospy.logfatal("nav_multirobot: cannot start: %s", e)
-        raise SystemExit(1)
+        raise SystemExit(1) from e
     rospy.spin()

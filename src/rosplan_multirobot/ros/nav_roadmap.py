@@ -13,8 +13,13 @@ import rospy
 from geometry_msgs.msg import Pose2D
 
 from rosplan_multirobot.msg import PathStep
-from rosplan_multirobot.nav.roadmap import (MotionLimits, RoadmapCache, RoadmapNavigator,
-                                            RoadmapParams, default_cache_dir)
+from rosplan_multirobot.nav.roadmap import (
+    MotionLimits,
+    RoadmapCache,
+    RoadmapNavigator,
+    RoadmapParams,
+    default_cache_dir,
+)
 
 
 def navigator_from_params(world, robots=None, prefix="~roadmap/") -> RoadmapNavigator:

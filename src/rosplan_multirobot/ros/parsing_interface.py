@@ -14,7 +14,13 @@ from std_msgs.msg import String
 
 from rosplan_multirobot.msg import CompletePlan, EsterelPlan
 from rosplan_multirobot.pddl import PddlError, load_domain, load_problem, parse_problem
-from rosplan_multirobot.planning import FORMATS, PlanReadError, build_plan_graph, read_plan_output, to_plan_steps
+from rosplan_multirobot.planning import (
+    FORMATS,
+    PlanReadError,
+    build_plan_graph,
+    read_plan_output,
+    to_plan_steps,
+)
 from rosplan_multirobot.srv import ParsingService, ParsingServiceResponse
 
 from .plan_conversion import complete_plan, esterel_plan

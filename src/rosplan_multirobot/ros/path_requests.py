@@ -122,5 +122,5 @@ def main():
         node = PathRequests()
     except (RequestError, WorldError, KeyError, yaml.YAMLError) as e:
         rospy.logfatal("sim3_requests: %s", e)
-        raise SystemExit(1)
+        raise SystemExit(1) from e
     node.run()

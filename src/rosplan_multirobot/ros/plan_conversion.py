@@ -7,11 +7,19 @@ from typing import List, Sequence
 
 from diagnostic_msgs.msg import KeyValue
 
-from rosplan_multirobot.msg import (ActionDispatch, CompletePlan, EsterelPlan, EsterelPlanEdge,
-                                    EsterelPlanNode)
+from rosplan_multirobot.msg import ActionDispatch, CompletePlan, EsterelPlan, EsterelPlanEdge, EsterelPlanNode
 from rosplan_multirobot.pddl import PlanStep
-from rosplan_multirobot.planning import (ACTION_END, ACTION_START, CONDITION, INTERFERENCE,
-                                         PLAN_START, START_END, PlanEdge, PlanGraph, PlanNode)
+from rosplan_multirobot.planning import (
+    ACTION_END,
+    ACTION_START,
+    CONDITION,
+    INTERFERENCE,
+    PLAN_START,
+    START_END,
+    PlanEdge,
+    PlanGraph,
+    PlanNode,
+)
 
 _NODE_TYPES = {PLAN_START: EsterelPlanNode.PLAN_START, ACTION_START: EsterelPlanNode.ACTION_START,
                ACTION_END: EsterelPlanNode.ACTION_END}
@@ -32,7 +40,7 @@ def action_dispatch(domain, step: PlanStep, action_id: int, plan_id: int = 0) ->
     message.plan_id = plan_id
     message.name = step.name
     message.parameters = [KeyValue(key=name, value=value)
-                          for (name, _), value in zip(operator.parameters, step.args)]
+                          for (name, _), value in zip(operator.parameters, step.args, strict=True)]
     message.duration = step.duration
     message.dispatch_time = step.start
     return message

@@ -10,9 +10,16 @@ from std_msgs.msg import String
 
 from rosplan_multirobot.pddl import Domain, State, write_problem
 from rosplan_multirobot.ros.knowledge_base import tokens_text
-from rosplan_multirobot.srv import (GetAttributeService, GetDomainAttributeService, GetDomainNameService,
-                                    GetDomainTypeService, GetInstanceService, GetMetricService,
-                                    ProblemService, ProblemServiceResponse)
+from rosplan_multirobot.srv import (
+    GetAttributeService,
+    GetDomainAttributeService,
+    GetDomainNameService,
+    GetDomainTypeService,
+    GetInstanceService,
+    GetMetricService,
+    ProblemService,
+    ProblemServiceResponse,
+)
 
 
 class KnowledgeReader:
@@ -32,7 +39,7 @@ class KnowledgeReader:
     def snapshot(self):
         name = self.call("domain/name", GetDomainNameService).domain_name
         types = self.call("domain/types", GetDomainTypeService)
-        parents = {t: (s or "object") for t, s in zip(types.types, types.super_types)}
+        parents = {t: (s or "object") for t, s in zip(types.types, types.super_types, strict=True)}
         preds = {f.name: [(kv.key, kv.value) for kv in f.typed_parameters]
                  for f in self.call("domain/predicates", GetDomainAttributeService).items}
         funcs = {f.name: [(kv.key, kv.value) for kv in f.typed_parameters]

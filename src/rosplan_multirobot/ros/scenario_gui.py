@@ -134,6 +134,7 @@ class RosLiveSource:
 
 def main():
     import os
+
     from rosplan_multirobot.gui.server import GuiServer
     rospy.init_node("scenario_gui")
     host = rospy.get_param("~host", "127.0.0.1")

@@ -55,7 +55,7 @@ def main():
                  else [SimulatedAction(None, failures)])
     except ValueError as e:
         rospy.logfatal("simulated_action_interface: %s", e)
-        raise SystemExit(1)
+        raise SystemExit(1) from e
     for n in nodes:
         n.start()
     rospy.spin()

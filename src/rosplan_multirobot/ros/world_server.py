@@ -78,7 +78,7 @@ def main():
         world = load_world(path)
     except WorldError as e:
         rospy.logfatal(str(e))
-        raise SystemExit(1)
+        raise SystemExit(1) from e
     WorldServer(world, rospy.get_param("~frame_id", "map"))
     rospy.loginfo("world_server: world '%s' (%dx%d cells, %d waypoints, %d doors) from %s",
                   world.name, world.width, world.height, len(world.waypoints), len(world.doors), path)

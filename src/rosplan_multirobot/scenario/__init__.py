@@ -1,7 +1,15 @@
 """The scenario tool: scenario files (scenarios/*.yaml) -> PDDL problem, waypoint file, world file
 and launch file with one group per robot; `python -m rosplan_multirobot.scenario` runs them."""
-from .generate import (connected_pairs, generate, goal_atoms, initial_state, launch_text,
-                       problem_text, waypoint_file_data, world_file_data)
+from .generate import (
+                       connected_pairs,
+                       generate,
+                       goal_atoms,
+                       initial_state,
+                       launch_text,
+                       problem_text,
+                       waypoint_file_data,
+                       world_file_data,
+)
 from .model import Goals, Robot, Scenario, ScenarioError, load_scenario, scenario_from_dict, scenario_to_dict
 from .validation import reachable_waypoints
 

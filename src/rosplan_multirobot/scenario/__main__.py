@@ -88,6 +88,7 @@ def _watch(scenario, proc, args) -> int:
         print("error: the master did not come up; see %s/roslaunch.log" % args.out)
         return 1
     import rospy
+
     from rosplan_multirobot.ros.scenario_gui import MissionMonitor
     from rosplan_multirobot.srv import RunMission
     rospy.init_node("scenario_run", anonymous=True, disable_signals=True)

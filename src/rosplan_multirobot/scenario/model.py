@@ -104,9 +104,9 @@ def load_scenario(path: str) -> Scenario:
         with open(path) as f:
             data = yaml.safe_load(f)
     except OSError as e:
-        raise ScenarioError("%s: cannot read scenario file: %s" % (path, e.strerror))
+        raise ScenarioError("%s: cannot read scenario file: %s" % (path, e.strerror)) from e
     except yaml.YAMLError as e:
-        raise ScenarioError("%s: not valid YAML: %s" % (path, e))
+        raise ScenarioError("%s: not valid YAML: %s" % (path, e)) from e
     return scenario_from_dict(data, path, os.path.dirname(os.path.abspath(path)))
 
 

@@ -62,7 +62,7 @@ def draw_robots(ax, robots: Dict[str, Pose], radius: float = 0.18,
     for k, (name, (x, y, yaw)) in enumerate(sorted(robots.items())):
         colour = COLOURS[k % len(COLOURS)]
         if trails and name in trails and len(trails[name]) > 1:
-            xs, ys = zip(*trails[name])
+            xs, ys = zip(*trails[name], strict=True)
             ax.plot(xs, ys, color=colour, linewidth=1.2, alpha=0.7)
         ax.add_patch(Circle((x, y), radius, facecolor=colour, edgecolor="black", alpha=0.9))
         ax.plot([x, x + radius * math.cos(yaw)], [y, y + radius * math.sin(yaw)], color="white",
@@ -113,8 +113,8 @@ def main(argv=None) -> int:
                         help="YAML list as for bullet_sim's ~robots (pose, waypoint or cell form)")
     parser.add_argument("--open", default=None, help="comma-separated doors to draw open")
     args = parser.parse_args(argv)
-    from .spawn import SpawnError, parse_robots
     from ..world import WorldError
+    from .spawn import SpawnError, parse_robots
     try:
         world = load_world(args.world)
         specs = parse_robots(world, args.robots)

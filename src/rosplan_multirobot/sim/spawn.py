@@ -78,7 +78,7 @@ def parse_robots(world: World, robots, radius: float = 0.18) -> List[RobotSpec]:
         try:
             robots = yaml.safe_load(robots) if robots.strip() else []
         except yaml.YAMLError as e:
-            raise SpawnError("robots: not valid YAML: %s" % e)
+            raise SpawnError("robots: not valid YAML: %s" % e) from e
     if robots is None:
         robots = []
     if not isinstance(robots, list):

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from itertools import pairwise
 from typing import Dict, List, Optional, Tuple
 
 from .geometry import FreeSpace
@@ -61,7 +62,7 @@ def check_trajectories(trajectories: Dict[str, Trajectory], safety_distance: flo
     if free is not None:
         for name in names:
             poses = trajectories[name].poses
-            for k, (p, q) in enumerate(zip(poses, poses[1:])):
+            for k, (p, q) in enumerate(pairwise(poses)):
                 if not free.segment_free((p.x, p.y), (q.x, q.y)):
                     walls.append((name, k))
     return CheckReport(conflicts, best, best_pair, walls)

@@ -29,7 +29,7 @@ class DriveReport:
 def drive_in_simulator(world, trajectories: Dict[str, Trajectory], robot_radius: float = 0.18,
                        physics_step: float = 0.01, tail: float = 1.0, gain_x: float = 2.0,
                        gain_y: float = 8.0, gain_yaw: float = 3.0) -> DriveReport:
-    from ...sim import DriveLimits, RobotSpec, SimConfig, Simulator   # pybullet only when used
+    from ...sim import DriveLimits, RobotSpec, SimConfig, Simulator  # pybullet only when used
 
     names = sorted(trajectories)
     specs = []

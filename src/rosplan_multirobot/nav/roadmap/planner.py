@@ -25,6 +25,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from heapq import heappop, heappush
+from itertools import pairwise
 from typing import Collection, List, Optional, Tuple
 
 from .geometry import Point, point_segment_distance
@@ -93,13 +94,13 @@ class RoadmapPlanner:
                                "(walls, closed doors, or too narrow for the robot)")
         others = [t for _, t in table.others(robot, overruled)]
         names = [r for r, _ in table.others(robot, overruled)]
-        for name, other in zip(names, others):
+        for name, other in zip(names, others, strict=True):
             d = math.dist(other.goal, goal)
             if d < safety:
                 return RoadmapPlan(None, "the goal is within %.2f m of where %s parks for good"
                                    % (d, name))
         t0 = start_time
-        for name, other in zip(names, others):
+        for name, other in zip(names, others, strict=True):
             d = other.min_distance_to_motion(t0, t0, start, start)
             if d < safety:
                 return RoadmapPlan(None, "the start is within %.2f m of %s at t=%.2f s"
@@ -251,7 +252,7 @@ class RoadmapPlanner:
         x, y = rm.points[v0]
         poses = [TimedPose(t0 + k0 * tick, x, y, yaw0)]
         vertices = [v0]
-        for (pv, _, pk, pyaw, _), (v, _, k, yaw, _) in zip(chain, chain[1:]):
+        for (pv, _, _, pyaw, _), (v, _, k, yaw, _) in pairwise(chain):
             if pv == v:
                 # merge consecutive waits into one pose pair
                 last = poses[-1]

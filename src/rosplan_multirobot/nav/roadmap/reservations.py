@@ -11,6 +11,7 @@ until its first plan replaces it; standings do not hold back the base time.
 from __future__ import annotations
 
 import math
+from itertools import pairwise
 from typing import Collection, Dict, List, Optional, Set, Tuple
 
 from .trajectory import TimedPose, Trajectory
@@ -65,7 +66,7 @@ class TrajectoryTable:
         disc comes closer than the safety distance while both move or one is parked. The
         standings of the `overruled` robots do not count (they must get out of the way)."""
         for other, theirs in self.others(robot, overruled):
-            for a, b in zip(trajectory.poses, trajectory.poses[1:]):
+            for a, b in pairwise(trajectory.poses):
                 d = theirs.min_distance_to_motion(a.time, b.time, (a.x, a.y), (b.x, b.y))
                 if d < self.safety_distance - 1e-9:
                     return ("comes within %.3f m of %s between t=%.2f and t=%.2f s (safety "

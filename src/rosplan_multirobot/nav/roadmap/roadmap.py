@@ -183,7 +183,9 @@ def world_key(world, params: RoadmapParams, open_doors: Optional[Sequence[str]] 
 def build_roadmap(world, params: RoadmapParams = RoadmapParams(),
                   open_doors: Optional[Sequence[str]] = None) -> Roadmap:
     """Grow a PRM over the world's free space with OMPL, then link the waypoints to it."""
-    from ompl import base as ob, geometric as og, util as ou   # heavy import, only when building
+    from ompl import base as ob  # heavy import, only when building
+    from ompl import geometric as og
+    from ompl import util as ou
     ou.setLogLevel(ou.LOG_WARN)
     free = FreeSpace.from_world(world, params.clearance, open_doors)
     xmin, ymin, xmax, ymax = free.bounds

@@ -10,6 +10,7 @@ from __future__ import annotations
 import bisect
 import math
 from dataclasses import dataclass
+from itertools import pairwise
 from typing import List, Sequence, Tuple
 
 from .geometry import closest_approach
@@ -31,7 +32,7 @@ class Trajectory:
     def __init__(self, poses: Sequence[TimedPose]):
         if not poses:
             raise ValueError("a trajectory needs at least one timed pose")
-        for a, b in zip(poses, poses[1:]):
+        for a, b in pairwise(poses):
             if b.time < a.time:
                 raise ValueError("timed poses go back in time: %.3f after %.3f" % (b.time, a.time))
         self.poses: List[TimedPose] = list(poses)
@@ -102,7 +103,7 @@ class Trajectory:
         return self.poses[-1].x, self.poses[-1].y
 
     def length(self) -> float:
-        return sum(math.hypot(b.x - a.x, b.y - a.y) for a, b in zip(self.poses, self.poses[1:]))
+        return sum(math.hypot(b.x - a.x, b.y - a.y) for a, b in pairwise(self.poses))
 
     def position(self, t: float) -> Tuple[float, float]:
         """Where the robot is at time t (its first pose before start_time, parked after the end)."""
