@@ -10,18 +10,21 @@ find_package(catkin REQUIRED COMPONENTS
   sensor_msgs
   diagnostic_msgs
   visualization_msgs
+  actionlib_msgs
   roscpp
 )
 
 catkin_python_setup()
 
-# every .msg/.srv in the folders: adding a type needs no CMake edit
+# every .msg/.srv/.action in the folders: adding a type needs no CMake edit
 add_message_files(DIRECTORY msg)
 add_service_files(DIRECTORY srv)
-generate_messages(DEPENDENCIES std_msgs geometry_msgs nav_msgs diagnostic_msgs visualization_msgs)
+add_action_files(DIRECTORY action)
+generate_messages(DEPENDENCIES std_msgs geometry_msgs nav_msgs diagnostic_msgs visualization_msgs
+  actionlib_msgs)
 
 catkin_package(CATKIN_DEPENDS message_runtime std_msgs std_srvs geometry_msgs nav_msgs
-  sensor_msgs diagnostic_msgs visualization_msgs roscpp)
+  sensor_msgs diagnostic_msgs visualization_msgs actionlib_msgs roscpp)
 
 include_directories(${catkin_INCLUDE_DIRS})
 

@@ -21,11 +21,13 @@
   <depend>sensor_msgs</depend>
   <depend>diagnostic_msgs</depend>
   <depend>visualization_msgs</depend>
+  <depend>actionlib_msgs</depend>
   <depend>roscpp</depend>
   <build_export_depend>message_runtime</build_export_depend>
   <exec_depend>message_runtime</exec_depend>
 
   <exec_depend>rospy</exec_depend>
+  <exec_depend>actionlib</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>tf2_ros</exec_depend>
   <exec_depend>tf2_msgs</exec_depend>

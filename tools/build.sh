@@ -13,7 +13,7 @@ source tools/env.sh
 # one build at a time; re-run cmake when the set of messages, services or scripts changed
 exec 9>build/.build.lock
 flock 9
-listing=$( (ls msg srv scripts src_cpp test/rostest launch 2>/dev/null; cat CMakeLists.txt package.xml setup.py) | sha1sum | cut -d' ' -f1)
+listing=$( (ls msg srv action scripts src_cpp test/rostest launch 2>/dev/null; cat CMakeLists.txt package.xml setup.py) | sha1sum | cut -d' ' -f1)
 force=()
 if [ "$(cat build/.cmake-inputs 2>/dev/null)" != "$listing" ]; then force=(--force-cmake); fi
 cd build/ws

@@ -81,10 +81,15 @@ class KnowledgeBaseTest(unittest.TestCase):
         self.assertEqual([kv.value for kv in pd.typed_parameters], ["door", "waypoint", "waypoint", "waypoint"])
 
     def test_02_state_services(self):
-        inst = srv("state/instances", GetInstanceService)
+        proxy = srv("state/instances", GetInstanceService)
+
+        def inst(type_name, include_constants=False, include_subtypes=False):
+            return proxy(type_name, include_constants, include_subtypes)
         self.assertEqual(inst("robot").instances, ["robot1", "robot2"])
         self.assertEqual(len(inst("").instances), 15)
         self.assertEqual(inst("no_such_type").instances, [])
+        self.assertEqual(inst("object").instances, [])           # master: the type itself only
+        self.assertEqual(len(inst("object", include_subtypes=True).instances), 15)
         self.assertEqual(self.robot_at(), [("robot1", "wp1"), ("robot2", "wp0")])
         self.assertEqual(len(self.props("").attributes), 56)
         funcs = srv("state/functions", GetAttributeService)("distance").attributes
@@ -147,7 +152,7 @@ class KnowledgeBaseTest(unittest.TestCase):
         self.assertTrue(self.update(U.ADD_KNOWLEDGE, inst).success)
         bad = KnowledgeItem(knowledge_type=KnowledgeItem.INSTANCE, instance_type="drone", instance_name="d1")
         self.assertFalse(self.update(U.ADD_KNOWLEDGE, bad).success)
-        self.assertIn("robot3", srv("state/instances", GetInstanceService)("robot").instances)
+        self.assertIn("robot3", srv("state/instances", GetInstanceService)("robot", False, False).instances)
         dist = KnowledgeItem(knowledge_type=KnowledgeItem.FUNCTION, attribute_name="distance", function_value=9.5,
                              values=[KeyValue(key="from", value="wp0"), KeyValue(key="to", value="wp1")])
         self.assertTrue(self.update(U.ADD_KNOWLEDGE, dist).success)
@@ -161,8 +166,8 @@ class KnowledgeBaseTest(unittest.TestCase):
         self.assertTrue(self.update(U.ADD_METRIC, metric).success)
         self.assertEqual(srv("state/metric", GetMetricService)().metric.optimization, "minimize")
 
-        gen = rospy.ServiceProxy("/rosplan_problem_interface/problem_generation_server", ProblemService)
-        rospy.wait_for_service("/rosplan_problem_interface/problem_generation_server", timeout=30)
+        gen = rospy.ServiceProxy("/rosplan_problem_interface/problem_generation_server_params", ProblemService)
+        rospy.wait_for_service("/rosplan_problem_interface/problem_generation_server_params", timeout=30)
         res = gen("", True)
         self.assertTrue(res.problem_generated)
         domain = load_domain(os.path.join(os.path.dirname(__file__), "..", "..", "domains", "doors", "domain.pddl"))
@@ -184,7 +189,7 @@ class KnowledgeBaseTest(unittest.TestCase):
         self.assertNotIn("robot2", [r for r, _ in self.robot_at()])
         srv("clear", Empty)()
         self.assertEqual(self.props("").attributes, [])
-        self.assertEqual(srv("state/instances", GetInstanceService)("").instances, [])
+        self.assertEqual(srv("state/instances", GetInstanceService)("", False, False).instances, [])
 
 
 if __name__ == "__main__":

@@ -74,8 +74,9 @@ class MissionPipeline(unittest.TestCase):
         rospy.init_node("test_mission_pipeline")
         cls.domain = load_domain(rospy.get_param("/sim1_domain"))
         cls.problem = load_problem(rospy.get_param("/sim1_problem"), cls.domain)
-        for name in (KB + "/update_array", "/rosplan_problem_interface/problem_generation_server",
-                     "/rosplan_planner_interface/planning_server", "/rosplan_parsing_interface/parse_plan",
+        for name in (KB + "/update_array", "/rosplan_problem_interface/problem_generation_server_params",
+                     "/rosplan_planner_interface/planning_server_params",
+                     "/rosplan_parsing_interface/parse_plan_from_file",
                      "/rosplan_plan_dispatcher/dispatch_plan", "/rosplan_mission/run_mission"):
             rospy.wait_for_service(name, timeout=30)
         cls.update = rospy.ServiceProxy(KB + "/update_array", KnowledgeUpdateServiceArray)
@@ -135,14 +136,14 @@ class MissionPipeline(unittest.TestCase):
 
     def test_1_by_hand_problem_plan_parse_dispatch(self):
         self.reset_to_sim1()
-        problem = rospy.ServiceProxy("/rosplan_problem_interface/problem_generation_server", ProblemService)
+        problem = rospy.ServiceProxy("/rosplan_problem_interface/problem_generation_server_params", ProblemService)
         self.assertTrue(problem(problem_path="", problem_string_response=False).problem_generated)
-        plan = rospy.ServiceProxy("/rosplan_planner_interface/planning_server", PlanningService)
+        plan = rospy.ServiceProxy("/rosplan_planner_interface/planning_server_params", PlanningService)
         t0 = rospy.get_time()
         self.assertTrue(plan().plan_found)
         rospy.loginfo("LPG planned sim1 in %.2f s (service round trip)", rospy.get_time() - t0)
         rospy.sleep(0.3)   # the parser's subscription to planner_output delivers the new text
-        self.assertTrue(rospy.ServiceProxy("/rosplan_parsing_interface/parse_plan", ParsingService)("").plan_parsed)
+        self.assertTrue(rospy.ServiceProxy("/rosplan_parsing_interface/parse_plan_from_file", ParsingService)("").plan_parsed)
         rospy.sleep(0.3)   # the dispatcher's subscription to complete_plan delivers the new plan
         message = self.latest_plan()
         self.assertEqual({(a.name,) + tuple(kv.value for kv in a.parameters) for a in message.plan}, LPG_SIM1)

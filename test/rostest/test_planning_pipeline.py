@@ -3,7 +3,9 @@
 import unittest
 
 import rospy
+import rosservice
 from std_msgs.msg import String
+from std_srvs.srv import Empty
 
 import rostest
 from rosplan_multirobot.msg import CompletePlan, EsterelPlan, EsterelPlanEdge, EsterelPlanNode
@@ -19,10 +21,10 @@ class PlanningPipelineTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         rospy.init_node("test_planning_pipeline")
-        rospy.wait_for_service(PLANNER + "/planning_server", timeout=30)
-        rospy.wait_for_service(PARSER + "/parse_plan", timeout=30)
-        cls.plan = rospy.ServiceProxy(PLANNER + "/planning_server", PlanningService)
-        cls.parse = rospy.ServiceProxy(PARSER + "/parse_plan", ParsingService)
+        rospy.wait_for_service(PLANNER + "/planning_server_params", timeout=30)
+        rospy.wait_for_service(PARSER + "/parse_plan_from_file", timeout=30)
+        cls.plan = rospy.ServiceProxy(PLANNER + "/planning_server_params", PlanningService)
+        cls.parse = rospy.ServiceProxy(PARSER + "/parse_plan_from_file", ParsingService)
         cls.problem_pub = rospy.Publisher("/rosplan_problem_interface/problem_instance", String,
                                           queue_size=1, latch=True)
 
@@ -94,6 +96,28 @@ class PlanningPipelineTest(unittest.TestCase):
         self.assertTrue(self.plan(use_problem_topic=True).plan_found)
         output = rospy.wait_for_message(PLANNER + "/planner_output", String, timeout=10)
         self.assertNotIn("WP10", output.data.split("; MakeSpan")[-1])
+
+    def test_6_bare_service_names_are_empty_services_as_on_master(self):
+        names = {PLANNER + "/planning_server": "std_srvs/Empty",
+                 PLANNER + "/planning_server_params": "rosplan_multirobot/PlanningService",
+                 PARSER + "/parse_plan": "std_srvs/Empty",
+                 PARSER + "/parse_plan_from_file": "rosplan_multirobot/ParsingService"}
+        self.assertEqual({n: rosservice.get_service_type(n) for n in names}, names)
+        rospy.ServiceProxy(PLANNER + "/planning_server", Empty)()
+        output = rospy.wait_for_message(PLANNER + "/planner_output", String, timeout=10)
+        self.assertIn("LPG-td", output.data)
+        rospy.sleep(0.5)
+        rospy.ServiceProxy(PARSER + "/parse_plan", Empty)()
+        plan = rospy.wait_for_message(PARSER + "/complete_plan", CompletePlan, timeout=10)
+        self.assertGreaterEqual(len(plan.plan), 6)
+
+    def test_7_a_failure_behind_an_empty_service_is_an_error_answer(self):
+        rospy.set_param(PLANNER + "/planner_command", "/no/such/planner DOMAIN PROBLEM")
+        try:
+            with self.assertRaises(rospy.ServiceException):
+                rospy.ServiceProxy(PLANNER + "/planning_server", Empty)()
+        finally:
+            rospy.set_param(PLANNER + "/planner_command", "lpg")
 
 
 if __name__ == "__main__":

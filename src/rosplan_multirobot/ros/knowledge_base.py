@@ -257,8 +257,16 @@ class KnowledgeBaseNode:
             return empty
 
     def instances(self, req):
-        return GetInstanceServiceResponse(instances=self._safe(
-            "state/instances", lambda: self.kb.instances_of(req.type_name.strip().lower()), []))
+        """As master: the type's own instances; its subtypes' with include_subtypes, the domain's
+        constants with include_constants (every type when type_name is empty)."""
+        name = req.type_name.strip().lower()
+
+        def pick():
+            constants = self.kb.domain.constants
+            return [o for o in self.kb.instances_of(name)
+                    if (req.include_constants or o not in constants)
+                    and (not name or req.include_subtypes or self.kb.instances[o] == name)]
+        return GetInstanceServiceResponse(instances=self._safe("state/instances", pick, []))
 
     def propositions(self, req):
         facts = self._safe("state/propositions", lambda: self.kb.facts(req.predicate_name.strip().lower()), [])

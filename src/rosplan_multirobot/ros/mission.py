@@ -2,8 +2,9 @@
 
 Service ~run_mission (RunMission) chains the upstream services; every attempt is published on the
 latched topic ~status (MissionStatus). Params: ~max_replans, ~plan_path (the planner's plan file,
-given to parse_plan), the services' names (~problem_service, ~planning_service, ~parsing_service,
-~dispatcher), ~cancel_wait: after a failed plan, wall seconds to wait for the feedback of the
+given to parse_plan_from_file), the typed services' names (~problem_service,
+~planning_service, ~parsing_service: problem_generation_server_params, planning_server_params,
+parse_plan_from_file by default), ~dispatcher, ~cancel_wait: after a failed plan, wall seconds to wait for the feedback of the
 actions the dispatcher cancelled before the problem is regenerated (0: do not wait).
 """
 import threading
@@ -41,9 +42,10 @@ def calling(name, srv_type, make_request, judge, wait=5.0):
 class MissionNode:
     def __init__(self):
         self.max_replans = int(rospy.get_param("~max_replans", 3))
-        problem = rospy.get_param("~problem_service", "/rosplan_problem_interface/problem_generation_server")
-        planner = rospy.get_param("~planning_service", "/rosplan_planner_interface/planning_server")
-        parser = rospy.get_param("~parsing_service", "/rosplan_parsing_interface/parse_plan")
+        problem = rospy.get_param("~problem_service",
+                                  "/rosplan_problem_interface/problem_generation_server_params")
+        planner = rospy.get_param("~planning_service", "/rosplan_planner_interface/planning_server_params")
+        parser = rospy.get_param("~parsing_service", "/rosplan_parsing_interface/parse_plan_from_file")
         dispatcher = rospy.get_param("~dispatcher", "/rosplan_plan_dispatcher")
         self.generate = calling(problem, ProblemService, lambda: ProblemService._request_class(),
                                 lambda r: (r.problem_generated, "" if r.problem_generated else "no problem"))

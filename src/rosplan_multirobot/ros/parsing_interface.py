@@ -1,8 +1,10 @@
 """rosplan_parsing_interface: turns planner output into a CompletePlan and an EsterelPlan.
 
-Service ~parse_plan (ParsingService): plan_path empty -> the last text seen on ~planner_topic;
-if nothing new arrived since the previous parse it waits up to ~fresh_output_wait seconds for it,
-because planning_server returns before its latched output reaches this node.
+Services as ROSPlan master: ~parse_plan (std_srvs/Empty) parses the last text seen on
+~planner_topic (if nothing new arrived since the previous parse it waits up to ~fresh_output_wait
+seconds for it, because planning_server returns before its latched output reaches this node; a
+plan not parsed is an error answer); ~parse_plan_from_file (ParsingService) reads plan_path, or
+the last planner text when plan_path is empty.
 Publishes (latched) ~complete_plan, ~plan_graph and ~plan_graph_dot. The actions are grounded in
 ~domain_path and ~problem_path (or the last ~problem_topic text when ~use_problem_topic is set),
 read again at every request because replanning regenerates the problem.
@@ -11,6 +13,7 @@ import threading
 
 import rospy
 from std_msgs.msg import String
+from std_srvs.srv import Empty, EmptyResponse
 
 from rosplan_multirobot.msg import CompletePlan, EsterelPlan
 from rosplan_multirobot.pddl import PddlError, load_domain, load_problem, parse_problem
@@ -21,7 +24,7 @@ from rosplan_multirobot.planning import (
     read_plan_output,
     to_plan_steps,
 )
-from rosplan_multirobot.srv import ParsingService, ParsingServiceResponse
+from rosplan_multirobot.srv import ParsingService, ParsingServiceRequest, ParsingServiceResponse
 
 from .plan_conversion import complete_plan, esterel_plan
 
@@ -51,7 +54,8 @@ class ParsingInterface:
         self.dot_pub = rospy.Publisher("~plan_graph_dot", String, queue_size=1, latch=True)
         rospy.Subscriber(rospy.get_param("~planner_topic", PLANNER_TOPIC), String, self._on_output)
         rospy.Subscriber(rospy.get_param("~problem_topic", PROBLEM_TOPIC), String, self._on_problem)
-        self.service = rospy.Service("~parse_plan", ParsingService, self.parse)
+        rospy.Service("~parse_plan", Empty, self.parse_default)
+        rospy.Service("~parse_plan_from_file", ParsingService, self.parse)
 
     def _on_output(self, message):
         with self.output_arrived:
@@ -62,7 +66,12 @@ class ParsingInterface:
     def _on_problem(self, message):
         self.last_problem_text = message.data
 
-    def parse(self, request):
+    def parse_default(self, _request) -> EmptyResponse:
+        if not self.parse(ParsingServiceRequest(plan_path="")).plan_parsed:
+            raise rospy.ServiceException("plan not parsed (see the parsing interface's log)")
+        return EmptyResponse()
+
+    def parse(self, request) -> ParsingServiceResponse:
         with self.lock:
             try:
                 return ParsingServiceResponse(plan_parsed=self._parse(request.plan_path))

@@ -1,9 +1,10 @@
 """rosplan_planner_interface: runs a temporal planner on request and publishes its accepted plan.
 
-Service ~planning_server (PlanningService); empty request fields fall back to the parameters
-~domain_path, ~problem_path, ~data_path, ~planner_command. ~planner_output (std_msgs/String,
-latched) carries the raw planner text of the last accepted plan, which is also written to
-<data_path>/plan.pddl as ROSPlan does.
+Services as ROSPlan master: ~planning_server (std_srvs/Empty) plans with the parameters
+~domain_path, ~problem_path, ~data_path, ~planner_command, ~use_problem_topic (no plan is an error
+answer); ~planning_server_params (PlanningService) takes them from the request, empty fields
+falling back to the parameters. ~planner_output (std_msgs/String, latched) carries the raw planner
+text of the last accepted plan, which is also written to <data_path>/plan.pddl as ROSPlan does.
 """
 import os
 import threading
@@ -11,10 +12,11 @@ import threading
 import rospkg
 import rospy
 from std_msgs.msg import String
+from std_srvs.srv import Empty, EmptyResponse
 
 from rosplan_multirobot.pddl import PddlError, load_domain, load_problem
 from rosplan_multirobot.planning import DEFAULT_COMMAND, FORMATS, plan_problem
-from rosplan_multirobot.srv import PlanningService, PlanningServiceResponse
+from rosplan_multirobot.srv import PlanningService, PlanningServiceRequest, PlanningServiceResponse
 
 PROBLEM_TOPIC = "/rosplan_problem_interface/problem_instance"
 
@@ -25,6 +27,7 @@ class PlannerInterface:
         self.problem_path = rospy.get_param("~problem_path", "")
         self.data_path = rospy.get_param("~data_path", os.path.join(rospkg.get_ros_home(), "rosplan_data"))
         self.planner_command = rospy.get_param("~planner_command", DEFAULT_COMMAND)
+        self.use_problem_topic = bool(rospy.get_param("~use_problem_topic", False))
         self.timeout = float(rospy.get_param("~planner_timeout", 60.0))
         # '' disables the second try; the default retries LPG -quality with LPG's first plan
         self.fallback_command = rospy.get_param("~fallback_planner_command", "lpg_first")
@@ -36,14 +39,28 @@ class PlannerInterface:
         self.lock = threading.Lock()     # one planner run at a time: they share data_path
         self.output_pub = rospy.Publisher("~planner_output", String, queue_size=1, latch=True)
         rospy.Subscriber(rospy.get_param("~problem_topic", PROBLEM_TOPIC), String, self._on_problem)
-        self.service = rospy.Service("~planning_server", PlanningService, self.plan)
+        rospy.Service("~planning_server", Empty, self.plan_default)
+        rospy.Service("~planning_server_params", PlanningService, self.plan)
         rospy.loginfo("planner interface ready: command %r, timeout %g s, data in %s",
                       self.planner_command, self.timeout, self.data_path)
 
     def _on_problem(self, message):
         self.last_problem_text = message.data
 
-    def plan(self, request):
+    def plan_default(self, _request) -> EmptyResponse:
+        """Upstream's parameterless call: every setting from the ~parameters, read at each call
+        as upstream does."""
+        request = PlanningServiceRequest(
+            domain_path=rospy.get_param("~domain_path", self.domain_path),
+            problem_path=rospy.get_param("~problem_path", self.problem_path),
+            data_path=rospy.get_param("~data_path", self.data_path),
+            planner_command=rospy.get_param("~planner_command", self.planner_command),
+            use_problem_topic=bool(rospy.get_param("~use_problem_topic", self.use_problem_topic)))
+        if not self.plan(request).plan_found:
+            raise rospy.ServiceException("no plan found (see the planner interface's log)")
+        return EmptyResponse()
+
+    def plan(self, request) -> PlanningServiceResponse:
         with self.lock:
             try:
                 return PlanningServiceResponse(plan_found=self._plan(request))

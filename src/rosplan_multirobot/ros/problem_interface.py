@@ -1,12 +1,15 @@
 """rosplan_problem_interface: the knowledge base's current knowledge as a PDDL problem.
 
 Reads everything through the knowledge base's services (as upstream does), writes the problem with
-the one PDDL writer, and publishes it on ~problem_instance (latched).
+the one PDDL writer, and publishes it on ~problem_instance (latched). Services as ROSPlan master:
+~problem_generation_server (std_srvs/Empty: writes ~problem_path; a failure is an error answer) and
+~problem_generation_server_params (ProblemService: the request's path, or the text back).
 """
 import os
 
 import rospy
 from std_msgs.msg import String
+from std_srvs.srv import Empty, EmptyResponse
 
 from rosplan_multirobot.pddl import Domain, State, write_problem
 from rosplan_multirobot.ros.knowledge_base import tokens_text
@@ -48,7 +51,7 @@ class KnowledgeReader:
         objects = {}
         # Most specific type wins: ask from the root down, deeper types overwrite.
         for t in sorted(["object"] + list(parents), key=lambda t: _depth(parents, t)):
-            for o in self.call("state/instances", GetInstanceService, t).instances:
+            for o in self.call("state/instances", GetInstanceService, t, False, False).instances:
                 objects[o] = t
         state = State()
         for item in self.call("state/propositions", GetAttributeService, "").attributes:
@@ -84,29 +87,44 @@ class ProblemInterfaceNode:
         self.problem_path = problem_path
         self.problem_name = problem_name
         self.pub = rospy.Publisher("~problem_instance", String, queue_size=1, latch=True)
-        rospy.Service("~problem_generation_server", ProblemService, self.generate)
+        rospy.Service("~problem_generation_server", Empty, self.generate_default)
+        rospy.Service("~problem_generation_server_params", ProblemService, self.generate_params)
 
-    def generate(self, req):
+    def generate_default(self, _req) -> EmptyResponse:
+        """Upstream's parameterless call: the problem goes to ~problem_path."""
+        text, why = self.generate(self.problem_path, write=True)
+        if text is None:
+            raise rospy.ServiceException("problem not generated: %s" % why)
+        return EmptyResponse()
+
+    def generate_params(self, req) -> ProblemServiceResponse:
+        path = req.problem_path or self.problem_path
+        text, _ = self.generate(path, write=not req.problem_string_response)
+        if text is None:
+            return ProblemServiceResponse(problem_generated=False)
+        return ProblemServiceResponse(problem_generated=True,
+                                      problem_string=text if req.problem_string_response else "")
+
+    def generate(self, path: str, write: bool):
+        """(problem text, '') after publishing it (and writing it to path), or (None, why)."""
         try:
             domain, objects, state, goals, metric = self.reader.snapshot()
             text = write_problem(domain, self.problem_name, objects, state, goals, metric)
         except (rospy.ROSException, rospy.ServiceException, ValueError) as e:
-            rospy.logerr("problem_generation_server: cannot read the knowledge base: %s", e)
-            return ProblemServiceResponse(problem_generated=False)
-        if not req.problem_string_response:
-            path = req.problem_path or self.problem_path
+            rospy.logerr("problem generation: cannot read the knowledge base: %s", e)
+            return None, "cannot read the knowledge base: %s" % e
+        if write:
             try:
                 if os.path.dirname(path):
                     os.makedirs(os.path.dirname(path), exist_ok=True)
                 with open(path, "w") as f:
                     f.write(text)
             except OSError as e:
-                rospy.logerr("problem_generation_server: cannot write %s: %s", path, e.strerror or e)
-                return ProblemServiceResponse(problem_generated=False)
-            rospy.loginfo("problem_generation_server: wrote %s", path)
+                rospy.logerr("problem generation: cannot write %s: %s", path, e.strerror or e)
+                return None, "cannot write %s: %s" % (path, e.strerror or e)
+            rospy.loginfo("problem generation: wrote %s", path)
         self.pub.publish(String(data=text))
-        return ProblemServiceResponse(problem_generated=True,
-                                      problem_string=text if req.problem_string_response else "")
+        return text, ""
 
 
 def main():
