@@ -2,6 +2,11 @@
   <!-- D2 blocks world: two manipulators, simulated actions (4 s each) applied by the robots.
        The lesson of the seed: never dispatch an action before every earlier one has started.
        No simulator bodies: bullet_sim with no robots is only the clock (real_time_factor). -->
+  <!-- server: this host runs the server side (launch/server.launch, the mission runner);
+       robots: the robot groups it runs, all, none or a list ("r1").
+       Defaults: one host runs everything; docs/deployment.md splits a run across hosts. -->
+  <arg name="server" default="true"/>
+  <arg name="robots" default="all"/>
   <arg name="dispatch_mode" default="multirobot"/>
   <arg name="real_time_factor" default="1.0"/>
   <arg name="duration_noise" default="0.0"/>
@@ -18,13 +23,13 @@
   <arg name="generated_problem_path" default="$(env ROS_HOME)/blocks_$(anon p)_problem.pddl"/>
   <arg name="data_path" default="$(env ROS_HOME)/blocks_$(anon p)_data"/>
 
-  <include file="$(find rosplan_multirobot)/launch/bullet_sim.launch">
-    <arg name="robots" value="[]"/>
+  <include if="$(arg server)" file="$(find rosplan_multirobot)/launch/server.launch">
+    <arg name="domain" value="$(arg domain)"/>
+    <arg name="problem" value="$(arg problem)"/>
+    <arg name="sim_robots" value="[]"/>
     <arg name="real_time_factor" value="$(arg real_time_factor)"/>
-  </include>
-  <include file="$(find rosplan_multirobot)/launch/mission.launch">
-    <arg name="domain_path" value="$(arg domain)"/>
-    <arg name="problem_path" value="$(arg problem)"/>
+    <arg name="nav" value="false"/>
+    <arg name="world_server" value="false"/>
     <arg name="planner" value="$(arg planner)"/>
     <arg name="dispatch_mode" value="$(arg dispatch_mode)"/>
     <arg name="apply_effects" value="false"/>
@@ -32,9 +37,13 @@
     <arg name="generated_problem_path" value="$(arg generated_problem_path)"/>
     <arg name="data_path" value="$(arg data_path)"/>
     <arg name="action_timeout_factor" value="$(arg action_timeout_factor)"/>
+    <arg name="record" value="$(arg record)"/>
+    <arg name="bag" value="$(arg bag)"/>
   </include>
-  <include file="$(find rosplan_multirobot)/launch/robot.launch">
+  <include if="$(eval robots == 'all' or 'r1' in robots.split())"
+           file="$(find rosplan_multirobot)/launch/robot.launch">
     <arg name="robot_name" value="r1"/>
+    <arg name="use_sim_time" value="$(eval '' if server else 'true')"/>
     <arg name="goto" value="false"/>
     <arg name="simulated_actions" value="stack unstack putdown pickup"/>
     <arg name="robot_param_key" value="r"/>
@@ -43,8 +52,10 @@
     <arg name="seed" value="1"/>
     <arg name="fail_count" value="$(arg fail_count)"/>
   </include>
-  <include file="$(find rosplan_multirobot)/launch/robot.launch">
+  <include if="$(eval robots == 'all' or 'r2' in robots.split())"
+           file="$(find rosplan_multirobot)/launch/robot.launch">
     <arg name="robot_name" value="r2"/>
+    <arg name="use_sim_time" value="$(eval '' if server else 'true')"/>
     <arg name="goto" value="false"/>
     <arg name="simulated_actions" value="stack unstack putdown pickup"/>
     <arg name="robot_param_key" value="r"/>
@@ -53,10 +64,7 @@
     <arg name="seed" value="2"/>
     <arg name="fail_count" value="0"/>
   </include>
-  <include if="$(arg record)" file="$(find rosplan_multirobot)/launch/record.launch">
-    <arg name="bag" value="$(arg bag)"/>
-  </include>
-  <node if="$(arg autostart)" pkg="rosplan_multirobot" type="mission_runner" name="mission_runner"
+  <node if="$(eval autostart and server)" pkg="rosplan_multirobot" type="mission_runner" name="mission_runner"
         output="screen" required="true">
     <param name="wait_for" value="/r1/simulated_action_interface/get_loggers /r2/simulated_action_interface/get_loggers"/>
     <param name="result_file" value="$(arg result_file)"/>

@@ -3,8 +3,16 @@
        action. goto_waypoint follows nav_multirobot's paths; open_door/close_door use the
        simulator's /set_door (door_interface_type: door_interface, or door_interface_cpp for the
        roscpp one); simulated_actions: space-separated action names served by one
-       simulated_action_interface node (D2 manipulators, D3 rovers). -->
+       simulated_action_interface node (D2 manipulators, D3 rovers).
+       Alone on a robot's own host (docs/deployment.md): ROS_MASTER_URI names the server's
+       master, ROS_IP (or ROS_HOSTNAME) this host's address, and
+         roslaunch rosplan_multirobot robot.launch robot_name:=robot1 initial_waypoint:=wp1 use_sim_time:=true
+       with roslaunch's wait option (it waits for the server's master instead of starting one).
+       use_sim_time: true / false sets /use_sim_time before this host's nodes start (a robot
+       host started alongside the server must not read it before the server has set it);
+       empty (default) leaves it to the server's launch. -->
   <arg name="robot_name"/>
+  <arg name="use_sim_time" default=""/>
   <arg name="world" default="$(find rosplan_multirobot)/worlds/doors.yaml"/>
   <arg name="initial_waypoint" default=""/>
   <arg name="initial_yaw" default="0.0"/>
@@ -25,6 +33,7 @@
   <arg name="max_linear_speed" default="0.5"/>
   <arg name="fail_count" default="0"/>
   <arg name="knowledge_base" default="rosplan_knowledge_base"/>
+  <param if="$(eval use_sim_time != '')" name="/use_sim_time" value="$(arg use_sim_time)"/>
   <group ns="$(arg robot_name)">
     <param name="tf_prefix" value="$(arg robot_name)"/>
     <node if="$(arg goto)" pkg="rosplan_multirobot" type="goto_waypoint_interface"

@@ -3,6 +3,11 @@
        effects (battery, samples), which only the dispatcher applies (~apply_effects): the robots
        report feedback only.
        No simulator bodies: bullet_sim with no robots is only the clock (real_time_factor). -->
+  <!-- server: this host runs the server side (launch/server.launch, the mission runner);
+       robots: the robot groups it runs, all, none or a list ("rover1").
+       Defaults: one host runs everything; docs/deployment.md splits a run across hosts. -->
+  <arg name="server" default="true"/>
+  <arg name="robots" default="all"/>
   <arg name="dispatch_mode" default="multirobot"/>
   <arg name="real_time_factor" default="1.0"/>
   <arg name="duration_noise" default="0.0"/>
@@ -19,13 +24,13 @@
   <arg name="generated_problem_path" default="$(env ROS_HOME)/rover_$(anon p)_problem.pddl"/>
   <arg name="data_path" default="$(env ROS_HOME)/rover_$(anon p)_data"/>
 
-  <include file="$(find rosplan_multirobot)/launch/bullet_sim.launch">
-    <arg name="robots" value="[]"/>
+  <include if="$(arg server)" file="$(find rosplan_multirobot)/launch/server.launch">
+    <arg name="domain" value="$(arg domain)"/>
+    <arg name="problem" value="$(arg problem)"/>
+    <arg name="sim_robots" value="[]"/>
     <arg name="real_time_factor" value="$(arg real_time_factor)"/>
-  </include>
-  <include file="$(find rosplan_multirobot)/launch/mission.launch">
-    <arg name="domain_path" value="$(arg domain)"/>
-    <arg name="problem_path" value="$(arg problem)"/>
+    <arg name="nav" value="false"/>
+    <arg name="world_server" value="false"/>
     <arg name="planner" value="$(arg planner)"/>
     <arg name="dispatch_mode" value="$(arg dispatch_mode)"/>
     <arg name="apply_effects" value="true"/>
@@ -33,9 +38,13 @@
     <arg name="generated_problem_path" value="$(arg generated_problem_path)"/>
     <arg name="data_path" value="$(arg data_path)"/>
     <arg name="action_timeout_factor" value="$(arg action_timeout_factor)"/>
+    <arg name="record" value="$(arg record)"/>
+    <arg name="bag" value="$(arg bag)"/>
   </include>
-  <include file="$(find rosplan_multirobot)/launch/robot.launch">
+  <include if="$(eval robots == 'all' or 'rover1' in robots.split())"
+           file="$(find rosplan_multirobot)/launch/robot.launch">
     <arg name="robot_name" value="rover1"/>
+    <arg name="use_sim_time" value="$(eval '' if server else 'true')"/>
     <arg name="goto" value="false"/>
     <arg name="simulated_actions" value="move take-sample drop-sample take_image recharge"/>
     <arg name="robot_param_key" value="rover"/>
@@ -44,8 +53,10 @@
     <arg name="seed" value="1"/>
     <arg name="fail_count" value="$(arg fail_count)"/>
   </include>
-  <include file="$(find rosplan_multirobot)/launch/robot.launch">
+  <include if="$(eval robots == 'all' or 'rover2' in robots.split())"
+           file="$(find rosplan_multirobot)/launch/robot.launch">
     <arg name="robot_name" value="rover2"/>
+    <arg name="use_sim_time" value="$(eval '' if server else 'true')"/>
     <arg name="goto" value="false"/>
     <arg name="simulated_actions" value="move take-sample drop-sample take_image recharge"/>
     <arg name="robot_param_key" value="rover"/>
@@ -54,8 +65,10 @@
     <arg name="seed" value="2"/>
     <arg name="fail_count" value="0"/>
   </include>
-  <include file="$(find rosplan_multirobot)/launch/robot.launch">
+  <include if="$(eval robots == 'all' or 'rover3' in robots.split())"
+           file="$(find rosplan_multirobot)/launch/robot.launch">
     <arg name="robot_name" value="rover3"/>
+    <arg name="use_sim_time" value="$(eval '' if server else 'true')"/>
     <arg name="goto" value="false"/>
     <arg name="simulated_actions" value="move take-sample drop-sample take_image recharge"/>
     <arg name="robot_param_key" value="rover"/>
@@ -64,10 +77,7 @@
     <arg name="seed" value="3"/>
     <arg name="fail_count" value="0"/>
   </include>
-  <include if="$(arg record)" file="$(find rosplan_multirobot)/launch/record.launch">
-    <arg name="bag" value="$(arg bag)"/>
-  </include>
-  <node if="$(arg autostart)" pkg="rosplan_multirobot" type="mission_runner" name="mission_runner"
+  <node if="$(eval autostart and server)" pkg="rosplan_multirobot" type="mission_runner" name="mission_runner"
         output="screen" required="true">
     <param name="wait_for" value="/rover1/simulated_action_interface/get_loggers /rover2/simulated_action_interface/get_loggers /rover3/simulated_action_interface/get_loggers"/>
     <param name="result_file" value="$(arg result_file)"/>

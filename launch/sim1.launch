@@ -1,7 +1,13 @@
 <launch>
-  <!-- Seed simulation 1: two robots, two doors. KB + planning + dispatcher + mission loop,
-       nav_multirobot, the Bullet simulator and one launch group per robot. autostart runs the
-       mission at once and ends the launch when it is over (record:=true keeps a bag). -->
+  <!-- Seed simulation 1: two robots, two doors. The server side (launch/server.launch: KB,
+       planning, dispatcher, mission loop, nav_multirobot, world server, the Bullet simulator)
+       and one launch group per robot (launch/robot.launch). autostart runs the mission at once
+       and ends the launch when it is over (record:=true keeps a bag). -->
+  <!-- server: this host runs the server side (launch/server.launch, the mission runner);
+       robots: the robot groups it runs, all, none or a list ("robot1").
+       Defaults: one host runs everything; docs/deployment.md splits a run across hosts. -->
+  <arg name="server" default="true"/>
+  <arg name="robots" default="all"/>
   <arg name="dispatch_mode" default="multirobot"/>
   <arg name="real_time_factor" default="1.0"/>
   <arg name="duration_noise" default="0.0"/>
@@ -22,32 +28,30 @@
   <arg name="domain" default="$(find rosplan_multirobot)/domains/doors/domain.pddl"/>
   <arg name="problem" default="$(find rosplan_multirobot)/domains/doors/sim1.pddl"/>
 
-  <include file="$(find rosplan_multirobot)/launch/bullet_sim.launch">
+  <include if="$(arg server)" file="$(find rosplan_multirobot)/launch/server.launch">
     <arg name="world" value="$(arg world)"/>
-    <arg name="robots" value="[{name: robot1, waypoint: wp1}, {name: robot2, waypoint: wp0}]"/>
+    <arg name="domain" value="$(arg domain)"/>
+    <arg name="problem" value="$(arg problem)"/>
+    <arg name="sim_robots" value="[{name: robot1, waypoint: wp1}, {name: robot2, waypoint: wp0}]"/>
     <arg name="real_time_factor" value="$(arg real_time_factor)"/>
     <arg name="gui" value="$(arg gui)"/>
-  </include>
-  <!-- closed doors block paths until a door interface opens them (nav's ~set_door): no path
-       may cut through door b while it is shut -->
-  <include file="$(find rosplan_multirobot)/launch/nav_multirobot.launch">
-    <arg name="world" value="$(arg world)"/>
+    <!-- closed doors block paths until a door interface opens them (nav's ~set_door): no path
+         may cut through door b while it is shut -->
     <arg name="robot_starts" value="{robot1: wp1, robot2: wp0}"/>
     <arg name="doors_passable" value="false"/>
-  </include>
-  <include file="$(find rosplan_multirobot)/launch/mission.launch">
-    <arg name="domain_path" value="$(arg domain)"/>
-    <arg name="problem_path" value="$(arg problem)"/>
     <arg name="planner" value="$(arg planner)"/>
     <arg name="dispatch_mode" value="$(arg dispatch_mode)"/>
-    <!-- own file: other runs in the same ROS_HOME must not overwrite our problem -->
     <arg name="generated_problem_path" value="$(arg generated_problem_path)"/>
     <arg name="data_path" value="$(arg data_path)"/>
     <!-- goto_waypoint's real duration is the path's, not the PDDL's 10 s -->
     <arg name="action_timeout_factor" value="$(arg action_timeout_factor)"/>
+    <arg name="record" value="$(arg record)"/>
+    <arg name="bag" value="$(arg bag)"/>
   </include>
-  <include file="$(find rosplan_multirobot)/launch/robot.launch">
+  <include if="$(eval robots == 'all' or 'robot1' in robots.split())"
+           file="$(find rosplan_multirobot)/launch/robot.launch">
     <arg name="robot_name" value="robot1"/>
+    <arg name="use_sim_time" value="$(eval '' if server else 'true')"/>
     <arg name="world" value="$(arg world)"/>
     <arg name="initial_waypoint" value="wp1"/>
     <arg name="doors" value="true"/>
@@ -58,8 +62,10 @@
     <arg name="nav_door_service" value="/nav_multirobot/set_door"/>
     <arg name="seed" value="1"/>
   </include>
-  <include file="$(find rosplan_multirobot)/launch/robot.launch">
+  <include if="$(eval robots == 'all' or 'robot2' in robots.split())"
+           file="$(find rosplan_multirobot)/launch/robot.launch">
     <arg name="robot_name" value="robot2"/>
+    <arg name="use_sim_time" value="$(eval '' if server else 'true')"/>
     <arg name="world" value="$(arg world)"/>
     <arg name="initial_waypoint" value="wp0"/>
     <arg name="doors" value="true"/>
@@ -70,10 +76,7 @@
     <arg name="nav_door_service" value="/nav_multirobot/set_door"/>
     <arg name="seed" value="2"/>
   </include>
-  <include if="$(arg record)" file="$(find rosplan_multirobot)/launch/record.launch">
-    <arg name="bag" value="$(arg bag)"/>
-  </include>
-  <node if="$(arg autostart)" pkg="rosplan_multirobot" type="mission_runner" name="mission_runner"
+  <node if="$(eval autostart and server)" pkg="rosplan_multirobot" type="mission_runner" name="mission_runner"
         output="screen" required="true">
     <param name="wait_for" value="/nav_multirobot/plan_path /robot1/goto_waypoint_interface/get_loggers /robot2/goto_waypoint_interface/get_loggers"/>
     <param name="result_file" value="$(arg result_file)"/>

@@ -2,6 +2,11 @@
   <!-- Seed simulation 2: 8 robots cross the four-corridor map, one goto_waypoint each at t=0.
        speed_perturbation p gives the robots maximum speeds of max_linear_speed * (1 + p * k),
        k in [-1, 1] fixed per robot (p = 0.3: +-30 %). -->
+  <!-- server: this host runs the server side (launch/server.launch, the mission runner);
+       robots: the robot groups it runs, all, none or a list ("robot1 robot2").
+       Defaults: one host runs everything; docs/deployment.md splits a run across hosts. -->
+  <arg name="server" default="true"/>
+  <arg name="robots" default="all"/>
   <arg name="dispatch_mode" default="multirobot"/>
   <!-- nav_multirobot's ~backend: grid (cells) or roadmap (OMPL roadmap, timed poses; the
        robots' goto_waypoint then follows timed poses, see its ~path_mode) -->
@@ -27,30 +32,29 @@
        in action_timeout_factor -->
   <arg name="path_timeout" default="$(eval 120.0 if arg('nav_backend') == 'roadmap' else 80.0)"/>
 
-  <include file="$(find rosplan_multirobot)/launch/bullet_sim.launch">
+  <include if="$(arg server)" file="$(find rosplan_multirobot)/launch/server.launch">
     <arg name="world" value="$(arg world)"/>
-    <arg name="robots" value="[{name: robot1, waypoint: wp1_1, heading: east}, {name: robot2, waypoint: wp1_3, heading: east}, {name: robot3, waypoint: wp1_4, heading: east}, {name: robot4, waypoint: wp1_7, heading: east}, {name: robot5, waypoint: wp9_1, heading: west}, {name: robot6, waypoint: wp9_3, heading: west}, {name: robot7, waypoint: wp9_5, heading: west}, {name: robot8, waypoint: wp9_7, heading: west}]"/>
+    <arg name="domain" value="$(arg domain)"/>
+    <arg name="problem" value="$(arg problem)"/>
+    <arg name="sim_robots" value="[{name: robot1, waypoint: wp1_1, heading: east}, {name: robot2, waypoint: wp1_3, heading: east}, {name: robot3, waypoint: wp1_4, heading: east}, {name: robot4, waypoint: wp1_7, heading: east}, {name: robot5, waypoint: wp9_1, heading: west}, {name: robot6, waypoint: wp9_3, heading: west}, {name: robot7, waypoint: wp9_5, heading: west}, {name: robot8, waypoint: wp9_7, heading: west}]"/>
     <arg name="real_time_factor" value="$(arg real_time_factor)"/>
     <arg name="gui" value="$(arg gui)"/>
     <arg name="publish_rate" value="20"/>
-  </include>
-  <include file="$(find rosplan_multirobot)/launch/nav_multirobot.launch">
-    <arg name="world" value="$(arg world)"/>
-    <arg name="backend" value="$(arg nav_backend)"/>
+    <arg name="nav_backend" value="$(arg nav_backend)"/>
     <arg name="robot_starts" value="{robot1: wp1_1, robot2: wp1_3, robot3: wp1_4, robot4: wp1_7, robot5: wp9_1, robot6: wp9_3, robot7: wp9_5, robot8: wp9_7}"/>
-  </include>
-  <include file="$(find rosplan_multirobot)/launch/mission.launch">
-    <arg name="domain_path" value="$(arg domain)"/>
-    <arg name="problem_path" value="$(arg problem)"/>
     <arg name="planner" value="$(arg planner)"/>
     <arg name="dispatch_mode" value="$(arg dispatch_mode)"/>
     <arg name="generated_problem_path" value="$(arg generated_problem_path)"/>
     <arg name="data_path" value="$(arg data_path)"/>
     <!-- goto_waypoint's real duration is the path's, not the PDDL's 10 s -->
     <arg name="action_timeout_factor" value="$(arg action_timeout_factor)"/>
+    <arg name="record" value="$(arg record)"/>
+    <arg name="bag" value="$(arg bag)"/>
   </include>
-  <include file="$(find rosplan_multirobot)/launch/robot.launch">
+  <include if="$(eval robots == 'all' or 'robot1' in robots.split())"
+           file="$(find rosplan_multirobot)/launch/robot.launch">
     <arg name="robot_name" value="robot1"/>
+    <arg name="use_sim_time" value="$(eval '' if server else 'true')"/>
     <arg name="world" value="$(arg world)"/>
     <arg name="initial_waypoint" value="wp1_1"/>
     <arg name="initial_yaw" value="0"/>
@@ -58,8 +62,10 @@
     <arg name="block_timeout" value="60.0"/>
     <arg name="path_timeout" value="$(arg path_timeout)"/>
   </include>
-  <include file="$(find rosplan_multirobot)/launch/robot.launch">
+  <include if="$(eval robots == 'all' or 'robot2' in robots.split())"
+           file="$(find rosplan_multirobot)/launch/robot.launch">
     <arg name="robot_name" value="robot2"/>
+    <arg name="use_sim_time" value="$(eval '' if server else 'true')"/>
     <arg name="world" value="$(arg world)"/>
     <arg name="initial_waypoint" value="wp1_3"/>
     <arg name="initial_yaw" value="0"/>
@@ -67,8 +73,10 @@
     <arg name="block_timeout" value="60.0"/>
     <arg name="path_timeout" value="$(arg path_timeout)"/>
   </include>
-  <include file="$(find rosplan_multirobot)/launch/robot.launch">
+  <include if="$(eval robots == 'all' or 'robot3' in robots.split())"
+           file="$(find rosplan_multirobot)/launch/robot.launch">
     <arg name="robot_name" value="robot3"/>
+    <arg name="use_sim_time" value="$(eval '' if server else 'true')"/>
     <arg name="world" value="$(arg world)"/>
     <arg name="initial_waypoint" value="wp1_4"/>
     <arg name="initial_yaw" value="0"/>
@@ -76,8 +84,10 @@
     <arg name="block_timeout" value="60.0"/>
     <arg name="path_timeout" value="$(arg path_timeout)"/>
   </include>
-  <include file="$(find rosplan_multirobot)/launch/robot.launch">
+  <include if="$(eval robots == 'all' or 'robot4' in robots.split())"
+           file="$(find rosplan_multirobot)/launch/robot.launch">
     <arg name="robot_name" value="robot4"/>
+    <arg name="use_sim_time" value="$(eval '' if server else 'true')"/>
     <arg name="world" value="$(arg world)"/>
     <arg name="initial_waypoint" value="wp1_7"/>
     <arg name="initial_yaw" value="0"/>
@@ -85,8 +95,10 @@
     <arg name="block_timeout" value="60.0"/>
     <arg name="path_timeout" value="$(arg path_timeout)"/>
   </include>
-  <include file="$(find rosplan_multirobot)/launch/robot.launch">
+  <include if="$(eval robots == 'all' or 'robot5' in robots.split())"
+           file="$(find rosplan_multirobot)/launch/robot.launch">
     <arg name="robot_name" value="robot5"/>
+    <arg name="use_sim_time" value="$(eval '' if server else 'true')"/>
     <arg name="world" value="$(arg world)"/>
     <arg name="initial_waypoint" value="wp9_1"/>
     <arg name="initial_yaw" value="3.14159"/>
@@ -94,8 +106,10 @@
     <arg name="block_timeout" value="60.0"/>
     <arg name="path_timeout" value="$(arg path_timeout)"/>
   </include>
-  <include file="$(find rosplan_multirobot)/launch/robot.launch">
+  <include if="$(eval robots == 'all' or 'robot6' in robots.split())"
+           file="$(find rosplan_multirobot)/launch/robot.launch">
     <arg name="robot_name" value="robot6"/>
+    <arg name="use_sim_time" value="$(eval '' if server else 'true')"/>
     <arg name="world" value="$(arg world)"/>
     <arg name="initial_waypoint" value="wp9_3"/>
     <arg name="initial_yaw" value="3.14159"/>
@@ -103,8 +117,10 @@
     <arg name="block_timeout" value="60.0"/>
     <arg name="path_timeout" value="$(arg path_timeout)"/>
   </include>
-  <include file="$(find rosplan_multirobot)/launch/robot.launch">
+  <include if="$(eval robots == 'all' or 'robot7' in robots.split())"
+           file="$(find rosplan_multirobot)/launch/robot.launch">
     <arg name="robot_name" value="robot7"/>
+    <arg name="use_sim_time" value="$(eval '' if server else 'true')"/>
     <arg name="world" value="$(arg world)"/>
     <arg name="initial_waypoint" value="wp9_5"/>
     <arg name="initial_yaw" value="3.14159"/>
@@ -112,8 +128,10 @@
     <arg name="block_timeout" value="60.0"/>
     <arg name="path_timeout" value="$(arg path_timeout)"/>
   </include>
-  <include file="$(find rosplan_multirobot)/launch/robot.launch">
+  <include if="$(eval robots == 'all' or 'robot8' in robots.split())"
+           file="$(find rosplan_multirobot)/launch/robot.launch">
     <arg name="robot_name" value="robot8"/>
+    <arg name="use_sim_time" value="$(eval '' if server else 'true')"/>
     <arg name="world" value="$(arg world)"/>
     <arg name="initial_waypoint" value="wp9_7"/>
     <arg name="initial_yaw" value="3.14159"/>
@@ -121,10 +139,7 @@
     <arg name="block_timeout" value="60.0"/>
     <arg name="path_timeout" value="$(arg path_timeout)"/>
   </include>
-  <include if="$(arg record)" file="$(find rosplan_multirobot)/launch/record.launch">
-    <arg name="bag" value="$(arg bag)"/>
-  </include>
-  <node if="$(arg autostart)" pkg="rosplan_multirobot" type="mission_runner" name="mission_runner"
+  <node if="$(eval autostart and server)" pkg="rosplan_multirobot" type="mission_runner" name="mission_runner"
         output="screen" required="true">
     <param name="wait_for" value="/nav_multirobot/plan_path /robot1/goto_waypoint_interface/get_loggers /robot2/goto_waypoint_interface/get_loggers /robot3/goto_waypoint_interface/get_loggers /robot4/goto_waypoint_interface/get_loggers /robot5/goto_waypoint_interface/get_loggers /robot6/goto_waypoint_interface/get_loggers /robot7/goto_waypoint_interface/get_loggers /robot8/goto_waypoint_interface/get_loggers"/>
     <param name="result_file" value="$(arg result_file)"/>
