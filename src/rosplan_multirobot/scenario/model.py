@@ -30,6 +30,7 @@ from typing import Dict, List, Optional, Tuple
 import yaml
 
 from ..world import Cell, World, WorldError, _natural_key, load_world
+from .launch_args import LAUNCH_ARGS, LaunchArgError, check_launch_args
 
 PACKAGE_ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(
     os.path.abspath(__file__)))))
@@ -39,7 +40,7 @@ DEFAULT_CAPABILITIES = ("goto_waypoint", "open_door", "close_door")
 HEADINGS = {"east": 0.0, "north": math.pi / 2, "west": math.pi, "south": -math.pi / 2}
 _NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
 TOP_KEYS = ("name", "world", "domain", "robots", "waypoints", "doors", "goals", "launch")
-LAUNCH_KEYS = ("dispatch_mode", "real_time_factor", "duration_noise", "record")
+LAUNCH_KEYS = tuple(LAUNCH_ARGS)
 
 
 class ScenarioError(ValueError):
@@ -172,9 +173,10 @@ def parse_scenario(data, path: str, base_dir: str) -> Scenario:
     launch = data.get("launch") or {}
     if not isinstance(launch, dict):
         fail("key 'launch': expected a mapping of launch arguments (%s)" % ", ".join(LAUNCH_KEYS))
-    for key in launch:
-        if key not in LAUNCH_KEYS:
-            fail("launch.%s: unknown launch argument (known: %s)" % (key, ", ".join(LAUNCH_KEYS)))
+    try:
+        launch = check_launch_args(launch)
+    except LaunchArgError as e:
+        fail(str(e))
 
     return Scenario(name=name, world=world, world_path=world_path, domain_path=domain_path,
                     robots=robots, extra_waypoints=extra, doors_open=doors_open, goals=goals,
