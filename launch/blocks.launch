@@ -32,6 +32,7 @@
     <arg name="world_server" value="false"/>
     <arg name="planner" value="$(arg planner)"/>
     <arg name="dispatch_mode" value="$(arg dispatch_mode)"/>
+    <arg name="robot_param_key" value="r"/>
     <arg name="apply_effects" value="false"/>
     <arg name="max_replans" value="$(arg max_replans)"/>
     <arg name="generated_problem_path" value="$(arg generated_problem_path)"/>

@@ -6,6 +6,8 @@
   <arg name="apply_effects" default="false"/>
   <arg name="late_tolerance" default="1.0"/>
   <arg name="action_timeout_factor" default="2.0"/>
+  <!-- the operator parameter that names an action's robot (latched on ~robot_param_key) -->
+  <arg name="robot_param_key" default="v"/>
   <node pkg="rosplan_multirobot" type="rosplan_plan_dispatcher" name="rosplan_plan_dispatcher" output="screen">
     <param name="domain_path" value="$(arg domain_path)"/>
     <param name="dispatch_mode" value="$(arg dispatch_mode)"/>
@@ -13,5 +15,6 @@
     <param name="late_tolerance" value="$(arg late_tolerance)"/>
     <param name="action_timeout_factor" value="$(arg action_timeout_factor)"/>
     <param name="knowledge_base" value="rosplan_knowledge_base"/>
+    <param name="robot_param_key" value="$(arg robot_param_key)"/>
   </node>
 </launch>

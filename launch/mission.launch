@@ -12,6 +12,7 @@
   <arg name="cancel_wait" default="5.0"/>
   <arg name="data_path" default="$(env ROS_HOME)/rosplan_data"/>
   <arg name="action_timeout_factor" default="2.0"/>
+  <arg name="robot_param_key" default="v"/>
   <include file="$(find rosplan_multirobot)/launch/knowledge_base.launch">
     <arg name="domain_path" value="$(arg domain_path)"/>
     <arg name="problem_path" value="$(arg problem_path)"/>
@@ -28,6 +29,7 @@
     <arg name="dispatch_mode" value="$(arg dispatch_mode)"/>
     <arg name="apply_effects" value="$(arg apply_effects)"/>
     <arg name="action_timeout_factor" value="$(arg action_timeout_factor)"/>
+    <arg name="robot_param_key" value="$(arg robot_param_key)"/>
   </include>
   <node pkg="rosplan_multirobot" type="rosplan_mission" name="rosplan_mission" output="screen">
     <param name="max_replans" value="$(arg max_replans)"/>

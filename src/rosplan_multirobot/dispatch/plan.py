@@ -1,5 +1,37 @@
-"""A plan as the dispatcher sees it: numbered steps with their ground actions."""
+"""A plan as the dispatcher sees it: numbered steps with their ground actions, and the robot
+rule: the robot of an action is the value of its parameter named by the robot parameter key
+(ROSPlan's ~robot_param_key, `v` by default), never a guess from the parameter order."""
 from dataclasses import dataclass, field
+from typing import List, Mapping, Optional, Sequence, Tuple
+
+DEFAULT_ROBOT_KEY = "v"
+
+
+def robot_of(parameters: Mapping[str, str], robot_key: str = DEFAULT_ROBOT_KEY) -> Optional[str]:
+    """The robot of a dispatched action (its parameters by name, as in ActionDispatch), or None
+    when the action has no parameter named robot_key (it belongs to no robot)."""
+    return parameters.get(robot_key)
+
+
+def robot_of_args(operator_parameters: Sequence[Tuple[str, str]], args: Sequence[str],
+                  robot_key: str = DEFAULT_ROBOT_KEY) -> Optional[str]:
+    """robot_of for positional args of an operator with (name, type) parameters."""
+    for (name, _), arg in zip(operator_parameters, args, strict=False):
+        if name.lstrip("?") == robot_key:
+            return arg
+    return None
+
+
+def operators_for_robot(domain, robot_type: str, robot_key: str = DEFAULT_ROBOT_KEY) -> List[str]:
+    """Operators a robot of PDDL type robot_type can execute: those with a parameter named
+    robot_key whose type robot_type is (a subtype of), in the domain's order."""
+    names = []
+    for name, action in domain.actions.items():
+        for pname, ptype in action.parameters:
+            if pname.lstrip("?") == robot_key and domain.is_subtype(robot_type, ptype):
+                names.append(name)
+                break
+    return names
 
 
 @dataclass
@@ -13,11 +45,12 @@ class PlanItem:
     step: object            # PlanStep: start, name, args, duration
     action: object          # GroundAction
     origin: object = None
+    robot_key: str = DEFAULT_ROBOT_KEY
 
     @property
-    def robot(self):
-        """ROSPlan's convention: the first operator parameter is the executing robot (key `v`)."""
-        return self.step.args[0] if self.step.args else None
+    def robot(self) -> Optional[str]:
+        """The value of the operator parameter named robot_key; None if it has none."""
+        return robot_of_args(self.action.action.parameters, self.step.args, self.robot_key)
 
 
 @dataclass
@@ -29,12 +62,14 @@ class Precedence:
     kind: str = "condition"  # 'condition' | 'interference'
 
 
-def make_items(domain, problem, steps, ground_action, origins=None):
+def make_items(domain, problem, steps, ground_action, origins=None,
+               robot_key: str = DEFAULT_ROBOT_KEY):
     """PlanItems for steps (sorted by start), grounding each with the PDDL core's ground_action."""
     items = []
     for i, step in enumerate(steps):
         action = ground_action(domain, problem, step.name, list(step.args))
-        items.append(PlanItem(i, step, action, origins[i] if origins is not None else i))
+        items.append(PlanItem(i, step, action, origins[i] if origins is not None else i,
+                              robot_key))
     return items
 
 

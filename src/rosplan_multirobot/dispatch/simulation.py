@@ -16,7 +16,7 @@ from .clock import ManualClock
 from .dispatcher import SUCCEEDED, PlanDispatcher
 from .executor import EventQueue, SimulatedRobots, same_instant_or_before
 from .knowledge import StateKnowledge
-from .plan import PlanItem
+from .plan import DEFAULT_ROBOT_KEY, PlanItem, robot_of_args
 
 
 @dataclass
@@ -59,9 +59,10 @@ class DispatchSimulation:
 
     def __init__(self, domain, problem, steps, mode, ground_action, factors=None,
                  precedences_for=None, late_tolerance=1.0, action_timeout_factor=2.0,
-                 max_replans=10, replan_time=0.0, log=None):
+                 max_replans=10, replan_time=0.0, log=None, robot_key: str = DEFAULT_ROBOT_KEY):
         """ground_action: the PDDL core's; precedences_for(problem, steps) -> [Precedence]
-        (graph mode only); factors[i]: realised / planned duration of steps[i]."""
+        (graph mode only); factors[i]: realised / planned duration of steps[i]; robot_key: the
+        operator parameter naming the robot (the robots' idle time is counted per robot)."""
         self.domain, self.problem, self.steps, self.mode = domain, problem, list(steps), mode
         self.ground_action = ground_action
         self.factors = list(factors) if factors is not None else [1.0] * len(self.steps)
@@ -70,6 +71,7 @@ class DispatchSimulation:
                             action_timeout_factor=action_timeout_factor)
         self.max_replans, self.replan_time = max_replans, replan_time
         self.log = log
+        self.robot_key = robot_key
 
     def run(self):
         clock, events = ManualClock(0.0), EventQueue()
@@ -113,9 +115,18 @@ class DispatchSimulation:
         result.replans = attempt
         result.violations = len(robots.violations)
         result.makespan = max([e for _, _, e, _ in robots.intervals] + [0.0])
-        result.idle_time = idle_time(robots.intervals, {s.args[0] for s in self.steps if s.args},
-                                     result.makespan)
+        result.idle_time = idle_time(robots.intervals, self.robots(), result.makespan)
         return result
+
+    def robots(self) -> set:
+        """The robots of the plan's actions (by the robot rule of dispatch/plan.py)."""
+        found = set()
+        for step in self.steps:
+            action = self.domain.actions.get(step.name.lower())
+            robot = robot_of_args(action.parameters, step.args, self.robot_key) if action else None
+            if robot is not None:
+                found.add(robot)
+        return found
 
     # ------------------------------------------------------------ internals
     def _realised(self, item):
@@ -130,7 +141,8 @@ class DispatchSimulation:
             problem = copy.copy(self.problem)
             problem.init = state.copy()
         items = [PlanItem(i, step, self.ground_action(self.domain, problem, step.name, step.args),
-                          origin=k) for i, (k, step) in enumerate(zip(remaining, steps, strict=True))]
+                          origin=k, robot_key=self.robot_key)
+                 for i, (k, step) in enumerate(zip(remaining, steps, strict=True))]
         precedences = None
         if self.mode == "graph":
             precedences = self.precedences_for(self.domain, problem, steps)

@@ -10,6 +10,7 @@ the knowledge base through its state services.
 import threading
 
 import rospy
+from std_msgs.msg import String
 from std_srvs.srv import Empty, EmptyResponse
 
 from rosplan_multirobot.dispatch import SUCCEEDED, PlanDispatcher, PlanItem
@@ -19,6 +20,7 @@ from rosplan_multirobot.dispatch.graph_order import precedences_from_plan_graph
 from rosplan_multirobot.dispatch.knowledge import KnowledgeView
 from rosplan_multirobot.dispatch.ledger import CANCEL_ACTION
 from rosplan_multirobot.dispatch.params import resolve_dispatch_params
+from rosplan_multirobot.dispatch.plan import DEFAULT_ROBOT_KEY
 from rosplan_multirobot.msg import (
     ActionDispatch,
     ActionFeedback,
@@ -167,6 +169,11 @@ class DispatcherNode:
         self.apply_effects = bool(rospy.get_param("~apply_effects", False))
         self.rate = float(rospy.get_param("~rate", 20.0))
         self.new_plan_wait = float(rospy.get_param("~new_plan_wait", 2.0))
+        # the operator parameter naming an action's robot, latched so recorders and monitors
+        # (the analysis, the scenario GUI) attribute actions to robots by the same rule
+        self.robot_key = str(rospy.get_param("~robot_param_key", DEFAULT_ROBOT_KEY))
+        self.robot_key_pub = rospy.Publisher("~robot_param_key", String, queue_size=1, latch=True)
+        self.robot_key_pub.publish(String(self.robot_key))
         self.last_dispatched_plan_id = None
         # ~apply_effects: (plan_id, action_id) -> (item, state before, state after) of the
         # at-start effects applied and not yet followed by the action's end
@@ -310,7 +317,8 @@ class DispatcherNode:
         try:
             steps = complete_plan_to_steps(self.domain, self.plan)
             objects = PlanObjects(self.domain, steps)
-            items = [PlanItem(i, s, ground_action(self.domain, objects, s.name, s.args))
+            items = [PlanItem(i, s, ground_action(self.domain, objects, s.name, s.args),
+                              robot_key=self.robot_key)
                      for i, s in enumerate(steps)]
         except (PlanMessageError, ValueError) as e:
             return None, "plan does not fit the domain: %s" % e
