@@ -8,12 +8,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Dict, List, Tuple
+from typing import Dict, List, Optional, Tuple
 
 from rosbags.highlevel import AnyReader
 
 DISPATCH = "/kcl_rosplan/action_dispatch"
 FEEDBACK = "/kcl_rosplan/action_feedback"
+# latched by the plan dispatcher: the operator parameter that names the robot of an action
+ROBOT_KEY_TOPIC = "/rosplan_plan_dispatcher/robot_param_key"
 
 
 @dataclass
@@ -27,6 +29,8 @@ class Run:
     contacts: List[Tuple[float, object]] = field(default_factory=list)    # ContactEvent
     min_distance: List[Tuple[float, float]] = field(default_factory=list)
     mission: List[Tuple[float, object]] = field(default_factory=list)     # MissionStatus
+    doors: List[Tuple[float, str]] = field(default_factory=list)          # "a=closed,b=open"
+    robot_key: Optional[str] = None  # the dispatcher's robot parameter key, if it was recorded
     start: float = 0.0
     end: float = 0.0
 
@@ -72,6 +76,10 @@ def read_bag(path) -> Run:
                 run.min_distance.append((t, float(msg.data)))
             elif msgtype.endswith("/MissionStatus"):
                 run.mission.append((t, msg))
+            elif topic == ROBOT_KEY_TOPIC:
+                run.robot_key = str(msg.data)
+            elif topic.endswith("/door_states"):
+                run.doors.append((t, str(msg.data)))
     if times:
         run.start, run.end = min(times), max(times)
     return run

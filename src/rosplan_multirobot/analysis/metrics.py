@@ -1,46 +1,124 @@
-"""Metrics of one run from its records (pure: no ROS, no files)."""
+"""Metrics of one run from its records (pure: no ROS, no files).
+
+The robot of an action is its parameter named by the dispatcher's robot parameter key (recorded
+in the bag by the dispatcher, or given), by the rule of dispatch/plan.py; an action without that
+parameter belongs to no robot (NO_ROBOT).
+"""
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
+from enum import Enum
 from itertools import combinations, pairwise
-from typing import Dict, List, Optional, Tuple
+from typing import Dict, List, Optional, Set, Tuple
 
 from ..dispatch.ledger import CANCEL_ACTION
+from ..dispatch.plan import DEFAULT_ROBOT_KEY, robot_of
+from .palette import natural_sorted
 
-ENABLED, SUCCEEDED, FAILED = 1, 2, 10
-
-
-def action_robot(params: Dict[str, str], robot_keys=("v", "r", "rover", "robot")) -> str:
-    for k in robot_keys:
-        if k in params:
-            return params[k]
-    return next(iter(params.values()), "?")
+ENABLED, SUCCEEDED, FAILED, PRECONDITION_FALSE = 1, 2, 10, 0
+NO_ROBOT = "(no robot)"
+ARRIVAL_TOLERANCE = 0.25     # metres between a robot's last pose and its last goal
+TO_KEY = "to"                # the goal waypoint parameter of a navigation action
 
 
-def action_table(run) -> List[dict]:
+class Outcome(str, Enum):
+    SUCCEEDED = "succeeded"
+    FAILED = "failed"
+    CANCELLED = "cancelled"   # ended after the dispatcher cancelled it or a newer plan began
+    UNFINISHED = "unfinished"  # no end recorded
+
+
+class KeySource(str, Enum):
+    GIVEN = "given"           # --robot-key
+    RECORDED = "recorded"     # the dispatcher's latched topic in the bag
+    DEFAULT = "default"       # neither: ROSPlan's default key v
+
+
+class ContactKind(str, Enum):
+    ROBOT_ROBOT = "robot-robot"
+    ROBOT_WALL = "robot-wall"
+    ROBOT_DOOR = "robot-door"
+    OTHER = "other"
+
+
+@dataclass(frozen=True)
+class PlanSpan:
+    index: int                # 1, 2, ...: the order in which plans were dispatched
+    plan_id: int
+    first_dispatch: float     # seconds since the run's first dispatch
+
+
+def resolve_robot_key(run, robot_key: Optional[str] = None) -> Tuple[str, KeySource]:
+    if robot_key:
+        return robot_key, KeySource.GIVEN
+    if getattr(run, "robot_key", None):
+        return run.robot_key, KeySource.RECORDED
+    return DEFAULT_ROBOT_KEY, KeySource.DEFAULT
+
+
+def action_robot(params: Dict[str, str], robot_key: str = DEFAULT_ROBOT_KEY) -> str:
+    robot = robot_of(params, robot_key)
+    return NO_ROBOT if robot is None else robot
+
+
+def _params(msg) -> Dict[str, str]:
+    return {kv.key: kv.value for kv in msg.parameters}
+
+
+def action_table(run, robot_key: str = DEFAULT_ROBOT_KEY) -> List[dict]:
     """One row per dispatched action (plan_id, action_id): robot, name, parameters, dispatch,
-    start (ACTION_ENABLED), end (success or failure) and outcome, times relative to run start."""
+    start (ACTION_ENABLED), end (success or failure) and outcome, times relative to the first
+    dispatch. A failure after a cancel_action for the action, or after a newer plan's first
+    dispatch, is a cancellation."""
     rows: Dict[Tuple[int, int], dict] = {}
+    cancelled_at: Dict[Tuple[int, int], float] = {}
+    plan_first: Dict[int, float] = {}
     t0 = first_dispatch(run)
     for t, m in run.dispatches:
+        key = (m.plan_id, m.action_id)
         if m.name == CANCEL_ACTION:
+            cancelled_at.setdefault(key, t)
             continue
-        params = {kv.key: kv.value for kv in m.parameters}
-        rows.setdefault((m.plan_id, m.action_id), {
+        plan_first.setdefault(m.plan_id, t)
+        params = _params(m)
+        rows.setdefault(key, {
             "plan_id": m.plan_id, "action_id": m.action_id, "name": m.name,
-            "robot": action_robot(params), "parameters": params,
+            "robot": action_robot(params, robot_key), "parameters": params,
             "planned_duration": float(m.duration), "dispatch": t - t0, "start": None,
-            "end": None, "outcome": "running"})
+            "end": None, "outcome": Outcome.UNFINISHED.value})
+    later_plan = {}
+    for pid, t in plan_first.items():
+        later = [u for q, u in plan_first.items() if q != pid and u > t]
+        later_plan[pid] = min(later) if later else None
     for t, f in run.feedback:
-        row = rows.get((f.plan_id, f.action_id))
+        key = (f.plan_id, f.action_id)
+        row = rows.get(key)
         if row is None:
             continue
         if f.status == ENABLED and row["start"] is None:
             row["start"] = t - t0
-        elif f.status in (SUCCEEDED, FAILED) and row["end"] is None:
+        elif f.status in (SUCCEEDED, FAILED, PRECONDITION_FALSE) and row["end"] is None:
             row["end"] = t - t0
-            row["outcome"] = "succeeded" if f.status == SUCCEEDED else "failed"
+            if f.status == SUCCEEDED:
+                row["outcome"] = Outcome.SUCCEEDED.value
+            elif (key in cancelled_at and cancelled_at[key] <= t) or (
+                    later_plan[f.plan_id] is not None and later_plan[f.plan_id] <= t):
+                row["outcome"] = Outcome.CANCELLED.value
+            else:
+                row["outcome"] = Outcome.FAILED.value
     return sorted(rows.values(), key=lambda r: (r["dispatch"], r["plan_id"], r["action_id"]))
+
+
+def plan_spans(run) -> List[PlanSpan]:
+    """Every dispatched plan in order of its first dispatch (plan ids may restart)."""
+    t0 = first_dispatch(run)
+    first: Dict[int, float] = {}
+    for t, m in run.dispatches:
+        if m.name != CANCEL_ACTION:
+            first.setdefault(m.plan_id, t)
+    ordered = sorted(first.items(), key=lambda kv: kv[1])
+    return [PlanSpan(i + 1, pid, t - t0) for i, (pid, t) in enumerate(ordered)]
 
 
 def first_dispatch(run) -> float:
@@ -77,7 +155,7 @@ def interpolate(track, t) -> Optional[Tuple[float, float]]:
 
 def robot_distances(tracks: Dict[str, list], dt: float = 0.1):
     """Times and, per pair of robots, their centre distance (sampled every dt)."""
-    names = sorted(tracks)
+    names = natural_sorted(n for n in tracks if tracks[n])
     if len(names) < 2:
         return [], {}
     start = max(tracks[n][0][0] for n in names)
@@ -111,52 +189,117 @@ def idle_time(rows, robot, horizon) -> float:
     return max(0.0, horizon - busy)
 
 
-def compute_metrics(run, robot_radius: float = 0.18) -> dict:
-    rows = action_table(run)
+def contact_kind(contact, robots: Set[str]) -> ContactKind:
+    a, b = _body(contact.body_a), _body(contact.body_b)
+    if a in robots and b in robots:
+        return ContactKind.ROBOT_ROBOT
+    other = b if a in robots else a
+    if a not in robots and b not in robots:
+        return ContactKind.OTHER
+    if other == "wall":
+        return ContactKind.ROBOT_WALL
+    if other.startswith("door_"):
+        return ContactKind.ROBOT_DOOR
+    return ContactKind.OTHER
+
+
+def _body(name: str) -> str:
+    return name.split("/")[0].split(":")[0]
+
+
+def arrivals(run, rows: List[dict], tracks: Dict[str, list], world=None,
+             tolerance: float = ARRIVAL_TOLERANCE) -> Dict[str, dict]:
+    """Per robot with a recorded pose and a navigation goal: its last goal (the `to` waypoint
+    of its last action that has one, placed by the world file; else the end of its last planned
+    path), its last pose, the distance between them and whether that is within tolerance."""
+    last_path_end: Dict[str, Tuple[float, float]] = {}
+    for _, p in run.paths:
+        if p.steps:
+            last_path_end[p.robot_name] = (p.steps[-1].pose.x, p.steps[-1].pose.y)
+    out = {}
+    for robot in natural_sorted(tracks):
+        if not tracks[robot]:
+            continue
+        goal, where = None, None
+        if world is not None:
+            for r in reversed(rows):
+                to = r["parameters"].get(TO_KEY)
+                if r["robot"] == robot and to in world.waypoints:
+                    goal, where = world.waypoint_position(to), to
+                    break
+        if goal is None and robot in last_path_end:
+            goal, where = last_path_end[robot], "end of its last planned path"
+        if goal is None:
+            continue
+        _, x, y = tracks[robot][-1]
+        distance = math.hypot(x - goal[0], y - goal[1])
+        out[robot] = {"goal": where, "goal_xy": [round(goal[0], 3), round(goal[1], 3)],
+                      "final_xy": [round(x, 3), round(y, 3)], "distance": round(distance, 3),
+                      "arrived": distance <= tolerance}
+    return out
+
+
+def compute_metrics(run, robot_radius: float = 0.18, robot_key: Optional[str] = None,
+                    world=None, arrival_tolerance: float = ARRIVAL_TOLERANCE) -> dict:
+    key, source = resolve_robot_key(run, robot_key)
+    rows = action_table(run, key)
     ends = [r["end"] for r in rows if r["end"] is not None]
     makespan = max(ends) if ends else 0.0
     final = [m for _, m in run.mission if m.final]
     last = run.mission[-1][1] if run.mission else None
+    spans = plan_spans(run)
     if final:
         goal = bool(final[-1].goal_achieved)
     else:
-        goal = bool(rows) and all(r["outcome"] == "succeeded" for r in rows
-                                  if r["plan_id"] == rows[-1]["plan_id"])
-    plan_ids = sorted({r["plan_id"] for r in rows})
-    robots = sorted({r["robot"] for r in rows} | set(run.ground_truth))
+        last_plan = spans[-1].plan_id if spans else None
+        goal = bool(rows) and all(r["outcome"] == Outcome.SUCCEEDED.value for r in rows
+                                  if r["plan_id"] == last_plan)
     tracks = run.ground_truth or run.odometry
+    action_robots = {r["robot"] for r in rows} - {NO_ROBOT}
+    robots = natural_sorted(action_robots | set(run.ground_truth))
     times, pairs = robot_distances(tracks)
     pair_min = {"%s-%s" % p: min(v) for p, v in pairs.items() if v}
     min_dist = min(pair_min.values()) if pair_min else None
     # the simulator's /min_robot_distance is the gap between the robots' surfaces
     min_gap = min(d for _, d in run.min_distance) if run.min_distance else None
-    robot_set = set(robots)
-    rr = [c for _, c in run.contacts if _body_robot(c.body_a, robot_set)
-          and _body_robot(c.body_b, robot_set)]
+    body_robots = set(robots) | set(tracks) | {_body(c.body_a) for _, c in run.contacts}
+    kinds = {k: 0 for k in ContactKind}
+    for _, c in run.contacts:
+        kinds[contact_kind(c, body_robots)] += 1
     planned: Dict[str, float] = {}
     for _, p in run.paths:
         planned[p.robot_name] = planned.get(p.robot_name, 0.0) + planned_length(p.steps)
+    arrived = arrivals(run, rows, tracks, world, arrival_tolerance)
+    count = {o: sum(r["outcome"] == o.value for r in rows) for o in Outcome}
     return {
         "goal_achieved": goal,
         "makespan": round(makespan, 3),
+        "robot_key": key,
+        "robot_key_source": source.value,
+        "robots": robots,
         "actions": rows,
-        "actions_succeeded": sum(r["outcome"] == "succeeded" for r in rows),
-        "actions_failed": sum(r["outcome"] == "failed" for r in rows),
-        "replans": int(last.replans) if last is not None else max(0, len(plan_ids) - 1),
-        "plans": len(plan_ids),
+        "actions_succeeded": count[Outcome.SUCCEEDED],
+        "actions_failed": count[Outcome.FAILED],
+        "actions_cancelled": count[Outcome.CANCELLED],
+        "actions_unfinished": count[Outcome.UNFINISHED],
+        "replans": int(last.replans) if last is not None else max(0, len(spans) - 1),
+        "plans": len(spans),
+        "plan_starts": [{"plan": s.index, "plan_id": s.plan_id, "first_dispatch": round(s.first_dispatch, 3)}
+                        for s in spans],
         "contacts": len(run.contacts),
-        "robot_robot_contacts": len(rr),
+        "robot_robot_contacts": kinds[ContactKind.ROBOT_ROBOT],
+        "robot_wall_contacts": kinds[ContactKind.ROBOT_WALL],
+        "robot_door_contacts": kinds[ContactKind.ROBOT_DOOR],
+        "robots_with_poses": natural_sorted(n for n in tracks if tracks[n]),
         "min_robot_distance": None if min_dist is None else round(min_dist, 3),
         "min_robot_gap": None if min_gap is None else round(min_gap, 3),
         "min_robot_distance_per_pair": {k: round(v, 3) for k, v in pair_min.items()},
-        "path_length_executed": {n: round(path_length(t), 3) for n, t in sorted(tracks.items())},
-        "path_length_planned": {n: round(v, 3) for n, v in sorted(planned.items())},
-        "idle_time": {n: round(idle_time(rows, n, makespan), 3) for n in robots if
-                      any(r["robot"] == n for r in rows)},
+        "path_length_executed": {n: round(path_length(tracks[n]), 3) for n in natural_sorted(tracks)},
+        "path_length_planned": {n: round(planned[n], 3) for n in natural_sorted(planned)},
+        "idle_time": {n: round(idle_time(rows, n, makespan), 3) for n in robots
+                      if any(r["robot"] == n for r in rows)},
+        "arrival_tolerance": arrival_tolerance,
+        "arrivals": arrived,
+        "robots_arrived": sum(a["arrived"] for a in arrived.values()),
         "duration_recorded": round(run.end - run.start, 3),
     }
-
-
-def _body_robot(body: str, robots) -> bool:
-    name = body.split("/")[0].split(":")[0]
-    return name in robots or name.startswith("robot") or name.startswith("rover")
