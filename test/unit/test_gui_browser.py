@@ -5,6 +5,7 @@ then presses Launch and watches the live view replay the seed plan (a scripted l
 full ROS stack is exercised by the rostests, not here). Screenshots go to docs/images/gui_*.png.
 """
 import base64
+import contextlib
 import json
 import os
 import shutil
@@ -209,17 +210,15 @@ class ReplayLive:
         return snap
 
 
-@pytest.fixture
-def browser(tmp_path):
-    live, launcher = ReplayLive(), FakeLauncher()
-    server = GuiServer("127.0.0.1", 0, str(tmp_path / "out"), live=live, launcher=launcher)
-    server.start_background()
+@contextlib.contextmanager
+def chromium_page(url):
+    """Headless chromium on url, driven over DevTools; yields DevTools once the page is ready."""
     profile = tempfile.mkdtemp(prefix="gui-test-chromium-")
     proc = subprocess.Popen(
         [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
          "--disable-background-networking", "--disable-component-update", "--disable-sync",
          "--user-data-dir=" + profile, "--remote-debugging-port=0", "--remote-allow-origins=*",
-         "--window-size=1300,1000", server.url],
+         "--window-size=1300,1000", url],
         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     try:
         port_file = os.path.join(profile, "DevToolsActivePort")
@@ -240,12 +239,27 @@ def browser(tmp_path):
         tools.call("Emulation.setDeviceMetricsOverride", width=1300, height=1000,
                    deviceScaleFactor=1, mobile=False)
         tools.wait_for("document.body && document.body.dataset.ready === '1'")
-        yield tools, server, launcher, tmp_path / "out"
+        # page errors (thrown or unhandled in a promise) are collected for the tests to check
+        tools.js("window.pageErrors = []; window.addEventListener('error', (e) => "
+                 "pageErrors.push(String(e.message))); window.addEventListener("
+                 "'unhandledrejection', (e) => pageErrors.push(String(e.reason)))")
+        yield tools
     finally:
         proc.kill()
         proc.wait()
-        server.shutdown()
         shutil.rmtree(profile, ignore_errors=True)
+
+
+@pytest.fixture
+def browser(tmp_path):
+    live, launcher = ReplayLive(), FakeLauncher()
+    server = GuiServer("127.0.0.1", 0, str(tmp_path / "out"), live=live, launcher=launcher)
+    server.start_background()
+    try:
+        with chromium_page(server.url) as tools:
+            yield tools, server, launcher, tmp_path / "out"
+    finally:
+        server.shutdown()
 
 
 def test_sim1_built_by_clicks_generates_the_seed_files_and_shows_the_live_view(browser):
@@ -258,8 +272,8 @@ def test_sim1_built_by_clicks_generates_the_seed_files_and_shows_the_live_view(b
     tools.click_cell(1, 2)                      # again: one robot per cell
     assert "robot1 already starts here" not in tools.js("document.getElementById('status').textContent")
     assert "robot2 already starts here" in tools.js("document.getElementById('status').textContent")
-    assert tools.js("JSON.stringify(gui.S.robots)") == json.dumps(
-        [{"name": "robot1", "start": "wp1"}, {"name": "robot2", "start": "wp0"}], separators=(",", ":"))
+    assert tools.js("JSON.stringify(gui.scenario().robots)") == json.dumps(
+        {"robot1": {"start": "wp1"}, "robot2": {"start": "wp0"}}, separators=(",", ":"))
     tools.choose("end-robot2", "wp10")
     tools.choose("goal-b", "closed")
     tools.click_element("generate")
@@ -295,7 +309,7 @@ def test_invalid_scenario_shows_the_servers_message(browser):
     assert "goals: empty" in tools.js("document.getElementById('status').textContent")
     tools.click_element("mode-waypoint")
     tools.click_cell(3, 3)
-    assert tools.js("JSON.stringify(gui.S.extras)") == '{"wp11":[3,3]}'
+    assert tools.js("JSON.stringify(gui.scenario().waypoints)") == '{"wp11":{"cell":[3,3]}}'
     tools.click_element("visit-wp11")
     tools.click_element("generate")
     tools.wait_for("document.getElementById('status').textContent.startsWith('generated')")

@@ -4,38 +4,76 @@ No rospy here: the ROS node (ros/scenario_gui.py) passes in a live-data source a
 environment to launch with, so the server and page are tested without a master.
 
     GET  /                     the page (static/index.html, app.js, style.css)
-    GET  /api/catalog          worlds, scenarios and domains shipped in the package
-    GET  /api/world?path=P     a world as JSON: size, walls, doors, waypoints
-    GET  /api/scenario?path=P  a scenario file's data (to load it into the editor)
-    POST /api/validate         {scenario}            -> {ok, error}
-    POST /api/generate         {scenario}            -> {ok, dir, files {kind: path}, texts}
-    POST /api/launch           {scenario, args}      -> {ok, command, pid}; starts roslaunch
-    POST /api/stop                                   -> {ok}; stops what /api/launch started
-    GET  /api/live             robot poses, planned paths, action timeline, progress
+    GET  /api/catalog          worlds, scenarios, domains (package, allowed roots, uploads) and
+                               the launch arguments with their bounds
+    GET  /api/world?path=P[&base=S]     a world as JSON (P relative to S's folder, then the package)
+    GET  /api/scenario?path=P  a scenario file's data, as written, to load into the editor
+    POST /api/validate         {scenario, base?}         -> {ok, summary}
+    POST /api/generate         {scenario, base?}         -> {ok, dir, files {kind: path}, texts}
+    POST /api/launch           {scenario, base?, args?}  -> {ok, command, pid}; starts roslaunch
+    POST /api/stop                                       -> {ok}; stops what /api/launch started
+    POST /api/upload           {name, text}              -> {ok, path, kind}; into OUT/uploads/
+    GET  /api/live             robot poses, planned paths, door states, action timeline, progress
+
+Security (see docs/scenario_tool.md): files are read only under the allowed roots (the package,
+the output directory with its uploads, and the directories given with --allow / ~allowed_roots);
+every request must name one of the server's own hosts (DNS rebinding); POSTs must be JSON from
+the server's own page (Origin, Sec-Fetch-Site) and carry the per-run token of the page
+(X-GUI-Token); bodies are bounded in size and read time; every error is an HTTP status with a
+JSON body {ok: false, kind, error}.
 """
 from __future__ import annotations
 
 import glob
 import json
+import logging
 import mimetypes
 import os
+import re
 import signal
+import socket
 import subprocess
 import threading
+import time
+from http import HTTPStatus
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
+from typing import Callable, Dict, List, Optional, Sequence, Tuple
 from urllib.parse import parse_qs, urlparse
 
 import yaml
 
+from ..analysis.palette import ROBOT_COLOURS
 from ..scenario.generate import generate
-from ..scenario.model import PACKAGE_ROOT, ScenarioError, resolve_path, scenario_from_dict
+from ..scenario.launch_args import LAUNCH_ARGS, LaunchArgError, check_launch_args, launch_text
+from ..scenario.model import PACKAGE_ROOT, Scenario, ScenarioError, resolve_path, scenario_from_dict
 from ..world import WorldError, _natural_key, load_world
+from .security import AllowedRoots, ErrorKind, HttpError, RequestPolicy, host_names
 
-STATIC_DIR = os.path.join(os.path.dirname(os.path.abspath(__file__)), "static")
+STATIC_DIR = os.path.join(os.path.dirname(os.path.realpath(__file__)), "static")
+# relative paths are read from the package's real folder: '..' then means what it says on disk
+PACKAGE = os.path.realpath(PACKAGE_ROOT)
+TOKEN_PLACEHOLDER = "{{GUI_TOKEN}}"
+INITIAL_PLACEHOLDER = "{{GUI_INITIAL}}"
+DEFAULT_WORLD = "worlds/doors.yaml"
+MAX_BODY = 4 * 1024 * 1024          # bytes of a POST body (a scenario or an uploaded file)
+READ_TIMEOUT = 10.0                 # seconds to receive a request's headers or its whole body
+CATALOG_LIMIT = 300                 # YAML files listed per extra root
+_UPLOAD_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,100}\.ya?ml$")
+SECURITY_HEADERS = (
+    ("X-Content-Type-Options", "nosniff"),
+    ("X-Frame-Options", "DENY"),
+    ("Content-Security-Policy", "default-src 'self'; style-src 'self' 'unsafe-inline'; "
+                                "img-src 'self' data:; frame-ancestors 'none'"),
+    ("Cache-Control", "no-store"),
+)
+log = logging.getLogger(__name__)
 
 
-def world_json(path: str) -> dict:
-    world = load_world(resolve_path(path, PACKAGE_ROOT))
+def _bad(kind: ErrorKind, message: str, status: HTTPStatus = HTTPStatus.BAD_REQUEST) -> HttpError:
+    return HttpError(status, kind, message)
+
+
+def world_json(world, path: str) -> dict:
     return {
         "name": world.name, "path": path, "width": world.width, "height": world.height,
         "resolution": world.resolution, "origin": list(world.origin),
@@ -48,35 +86,53 @@ def world_json(path: str) -> dict:
     }
 
 
-def catalog() -> dict:
-    def rel(pattern):
-        return sorted(os.path.relpath(p, PACKAGE_ROOT)
-                      for p in glob.glob(os.path.join(PACKAGE_ROOT, pattern)))
-    return {"worlds": rel("worlds/*.yaml"), "scenarios": rel("scenarios/*.yaml"),
-            "domains": rel("domains/*/domain.pddl")}
+def yaml_kind(data: object) -> Optional[str]:
+    """'world' or 'scenario' for YAML data of that shape, else None."""
+    if isinstance(data, dict) and "grid" in data:
+        return "world"
+    if isinstance(data, dict) and "robots" in data and "world" in data:
+        return "scenario"
+    return None
+
+
+def read_yaml(path: str, what: str):
+    try:
+        with open(path) as f:
+            return yaml.safe_load(f)
+    except yaml.YAMLError as e:
+        raise _bad(ErrorKind.NOT_YAML, "%s %s is not valid YAML: %s" % (what, path, e),
+                   HTTPStatus.UNPROCESSABLE_ENTITY) from e
+    except UnicodeDecodeError as e:
+        raise _bad(ErrorKind.NOT_YAML, "%s %s is not a text file" % (what, path),
+                   HTTPStatus.UNPROCESSABLE_ENTITY) from e
+    except OSError as e:
+        raise _bad(ErrorKind.NOT_FOUND, "cannot read %s %s: %s" % (what, path, e.strerror),
+                   HTTPStatus.NOT_FOUND) from e
 
 
 class Launcher:
     """Starts the generated launch file with roslaunch (on the master of `env`) and stops it."""
 
-    def __init__(self, env=None):
+    def __init__(self, env: Optional[dict] = None):
         self.env = env
-        self.proc = None
+        self.proc: Optional[subprocess.Popen] = None
         self.lock = threading.Lock()
 
-    def start(self, launch_path: str, args, log_path: str) -> dict:
+    def start(self, launch_path: str, args: Sequence[str], log_path: str) -> dict:
+        """args: `name:=value` texts built by the server from checked launch arguments."""
         with self.lock:
             self._stop()
             command = ["roslaunch", launch_path] + list(args)
             try:
-                with open(log_path, "w") as log:
-                    self.proc = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT,
+                with open(log_path, "w") as out:
+                    self.proc = subprocess.Popen(command, stdout=out, stderr=subprocess.STDOUT,
                                                  env=self.env, start_new_session=True)
             except OSError as e:
-                return {"ok": False, "error": "cannot start roslaunch: %s (is ROS sourced?)" % e.strerror}
+                raise HttpError(HTTPStatus.INTERNAL_SERVER_ERROR, ErrorKind.LAUNCH_FAILED,
+                                "cannot start roslaunch: %s (is ROS sourced?)" % e.strerror) from e
             return {"ok": True, "command": " ".join(command), "pid": self.proc.pid, "log": log_path}
 
-    def _stop(self):
+    def _stop(self) -> None:
         if self.proc and self.proc.poll() is None:
             os.killpg(self.proc.pid, signal.SIGINT)
             try:
@@ -86,7 +142,7 @@ class Launcher:
                 self.proc.wait()
         self.proc = None
 
-    def stop(self):
+    def stop(self) -> None:
         with self.lock:
             self._stop()
 
@@ -96,13 +152,22 @@ class Launcher:
 
 class GuiServer:
     def __init__(self, host: str, port: int, out_root: str, live=None, launch_env=None,
-                 launcher=None):
-        self.out_root = out_root
+                 launcher=None, allowed_roots: Sequence[str] = (),
+                 allowed_hosts: Sequence[str] = (), max_body: int = MAX_BODY,
+                 read_timeout: float = READ_TIMEOUT):
+        self.out_root = os.path.abspath(out_root)
+        self.upload_dir = os.path.join(self.out_root, "uploads")
         self.live = live
         self.launcher = launcher or Launcher(launch_env)
+        self.extra_roots = [os.path.abspath(os.path.expanduser(r)) for r in allowed_roots]
+        self.roots = AllowedRoots([PACKAGE, self.out_root] + self.extra_roots)
+        self.max_body, self.read_timeout = int(max_body), float(read_timeout)
         app = self
 
         class Handler(BaseHTTPRequestHandler):
+            timeout = self.read_timeout          # socket timeout: headers and every body read
+            server_version = "rosplan_multirobot-gui"
+
             def log_message(self, fmt, *args):  # keep the node's console quiet
                 pass
 
@@ -114,72 +179,243 @@ class GuiServer:
 
         self.httpd = ThreadingHTTPServer((host, port), Handler)
         self.httpd.daemon_threads = True
+        self.policy = RequestPolicy(host_names(host, allowed_hosts), self.httpd.server_address[1])
+        self._thread: Optional[threading.Thread] = None
+        self._closed = False
 
     @property
     def url(self) -> str:
         host, port = self.httpd.server_address[:2]
+        if ":" in host:
+            host = "[%s]" % host
         return "http://%s:%d/" % (host, port)
 
-    def serve_forever(self):
+    @property
+    def token(self) -> str:
+        return self.policy.token
+
+    def serve_forever(self) -> None:
         self.httpd.serve_forever(poll_interval=0.2)
 
     def start_background(self) -> threading.Thread:
-        thread = threading.Thread(target=self.serve_forever, daemon=True)
-        thread.start()
-        return thread
+        self._thread = threading.Thread(target=self.serve_forever, daemon=True, name="gui-http")
+        self._thread.start()
+        return self._thread
 
-    def shutdown(self):
+    def shutdown(self) -> None:
+        """Stop what was launched and the server. Call it from any thread but the one running
+        serve_forever (httpd.shutdown waits for that loop to end)."""
+        if self._closed:
+            return
+        self._closed = True
         self.launcher.stop()
+        if threading.current_thread() is self._thread:
+            raise RuntimeError("GuiServer.shutdown called from its own serving thread")
         self.httpd.shutdown()
         self.httpd.server_close()
 
     # -- requests ---------------------------------------------------------------------------
-    def handle(self, request, method):
-        url = urlparse(request.path)
-        try:
-            if method == "GET" and not url.path.startswith("/api/"):
-                return self._static(request, url.path)
-            body = {}
-            if method == "POST":
-                length = int(request.headers.get("Content-Length") or 0)
-                raw = request.rfile.read(length) if length else b"{}"
-                body = json.loads(raw.decode("utf-8") or "{}")
-            query = {k: v[0] for k, v in parse_qs(url.query).items()}
-            route = self.routes().get((method, url.path))
-            if route is None:
-                return self._json(request, {"ok": False, "error": "no such endpoint"}, 404)
-            self._json(request, route(query, body))
-        except (ScenarioError, WorldError) as e:
-            self._json(request, {"ok": False, "error": str(e)}, 200)
-        except (ValueError, KeyError, TypeError) as e:  # malformed request: answer, never die
-            self._json(request, {"ok": False, "error": "bad request: %s" % e}, 400)
-
-    def routes(self):
-        return {("GET", "/api/catalog"): lambda q, b: catalog(),
-                ("GET", "/api/world"): lambda q, b: world_json(q["path"]),
+    def routes(self) -> Dict[Tuple[str, str], Callable[[dict, dict], dict]]:
+        return {("GET", "/api/catalog"): self.catalog,
+                ("GET", "/api/world"): self.get_world,
                 ("GET", "/api/scenario"): self.get_scenario,
+                ("GET", "/api/live"): self.live_view,
                 ("POST", "/api/validate"): self.validate,
                 ("POST", "/api/generate"): self.generate,
                 ("POST", "/api/launch"): self.launch,
                 ("POST", "/api/stop"): self.stop,
-                ("GET", "/api/live"): self.live_view}
+                ("POST", "/api/upload"): self.upload}
 
-    def _scenario(self, body):
+    def handle(self, request: BaseHTTPRequestHandler, method: str) -> None:
+        try:
+            url = urlparse(request.path)
+            self.policy.check_host(request.headers.get("Host"))
+            self.policy.check_origin(request.headers.get("Origin"),
+                                     request.headers.get("Sec-Fetch-Site"))
+            if method == "GET" and not url.path.startswith("/api/"):
+                return self._static(request, url.path, url.query)
+            routes = self.routes()
+            route = routes.get((method, url.path))
+            if route is None:
+                if any(path == url.path for _, path in routes):
+                    raise _bad(ErrorKind.METHOD, "%s is not allowed on %s" % (method, url.path),
+                               HTTPStatus.METHOD_NOT_ALLOWED)
+                raise _bad(ErrorKind.NO_ENDPOINT, "no such endpoint %s" % url.path,
+                           HTTPStatus.NOT_FOUND)
+            body: dict = {}
+            if method == "POST":
+                self.policy.check_token(request.headers.get("X-GUI-Token"))
+                body = self._body(request)
+            query = {k: v[0] for k, v in parse_qs(url.query).items()}
+            self._json(request, route(query, body))
+        except HttpError as e:
+            self._error(request, e)
+        except Exception as e:  # a defect of ours: answer 500, log the traceback, keep serving
+            log.exception("scenario GUI: %s %s failed", method, request.path)
+            self._error(request, HttpError(HTTPStatus.INTERNAL_SERVER_ERROR, ErrorKind.INTERNAL,
+                                           "internal error: %s: %s" % (type(e).__name__, e)))
+
+    def _body(self, request: BaseHTTPRequestHandler) -> dict:
+        ctype = (request.headers.get("Content-Type") or "").split(";")[0].strip().lower()
+        if ctype != "application/json":
+            raise _bad(ErrorKind.MEDIA_TYPE, "POST bodies must be application/json, got %r"
+                       % (ctype or None), HTTPStatus.UNSUPPORTED_MEDIA_TYPE)
+        if request.headers.get("Transfer-Encoding"):
+            raise _bad(ErrorKind.LENGTH_REQUIRED, "chunked bodies are not accepted: send "
+                       "Content-Length", HTTPStatus.LENGTH_REQUIRED)
+        text = request.headers.get("Content-Length")
+        if text is None:
+            raise _bad(ErrorKind.LENGTH_REQUIRED, "POST without Content-Length",
+                       HTTPStatus.LENGTH_REQUIRED)
+        if not text.strip().isdigit():
+            raise _bad(ErrorKind.BAD_FIELD, "Content-Length %r is not a byte count" % text)
+        length = int(text)
+        if length > self.max_body:
+            request.close_connection = True
+            raise _bad(ErrorKind.TOO_LARGE, "body of %d bytes exceeds the limit of %d bytes"
+                       % (length, self.max_body), HTTPStatus.REQUEST_ENTITY_TOO_LARGE)
+        raw = self._read(request, length)
+        try:
+            body = json.loads(raw.decode("utf-8")) if raw.strip() else {}
+        except (UnicodeDecodeError, ValueError) as e:
+            raise _bad(ErrorKind.BAD_JSON, "body is not JSON: %s" % e) from e
+        if not isinstance(body, dict):
+            raise _bad(ErrorKind.BODY_NOT_OBJECT, "body must be a JSON object, got a %s"
+                       % type(body).__name__)
+        return body
+
+    def _read(self, request: BaseHTTPRequestHandler, length: int) -> bytes:
+        """Exactly `length` bytes within read_timeout in all (a client that trickles its body
+        cannot hold a thread longer)."""
+        deadline = time.monotonic() + self.read_timeout
+        chunks, left = [], length
+        try:
+            while left > 0:
+                remaining = deadline - time.monotonic()
+                if remaining <= 0:
+                    raise socket.timeout()
+                request.connection.settimeout(remaining)
+                chunk = request.rfile.read1(min(left, 65536))
+                if not chunk:
+                    raise _bad(ErrorKind.BAD_FIELD, "body ended after %d of %d bytes"
+                               % (length - left, length))
+                chunks.append(chunk)
+                left -= len(chunk)
+        except (socket.timeout, TimeoutError) as e:
+            request.close_connection = True
+            raise _bad(ErrorKind.TIMEOUT, "body not received within %.1f s (%d of %d bytes)"
+                       % (self.read_timeout, length - left, length),
+                       HTTPStatus.REQUEST_TIMEOUT) from e
+        finally:
+            request.connection.settimeout(self.read_timeout)
+        return b"".join(chunks)
+
+    # -- paths ------------------------------------------------------------------------------
+    @staticmethod
+    def _field(data: dict, name: str, what: str = "query parameter") -> str:
+        value = data.get(name)
+        if value is None or value == "":
+            raise _bad(ErrorKind.MISSING_FIELD, "missing %s '%s'" % (what, name))
+        if not isinstance(value, str):
+            raise _bad(ErrorKind.BAD_FIELD, "%s '%s' must be a string, got %r"
+                       % (what, name, value))
+        return value
+
+    def _base_dir(self, base: Optional[object]) -> str:
+        """The folder relative paths of a scenario are read from: its file's, else the package."""
+        if base in (None, ""):
+            return PACKAGE
+        if not isinstance(base, str):
+            raise _bad(ErrorKind.BAD_FIELD, "'base' must be the path of the scenario file")
+        return os.path.dirname(self.roots.check(self._package_path(base), "scenario file"))
+
+    @staticmethod
+    def _package_path(path: str) -> str:
+        path = os.path.expanduser(path)
+        return path if os.path.isabs(path) else os.path.join(PACKAGE, path)
+
+    def _load_world(self, path: str, base_dir: str):
+        real = self.roots.readable_file(resolve_path(os.path.expanduser(path), base_dir), "world file")
+        try:
+            return load_world(real), real
+        except WorldError as e:
+            raise _bad(ErrorKind.INVALID_WORLD, str(e), HTTPStatus.UNPROCESSABLE_ENTITY) from e
+
+    def _scenario(self, body: dict) -> Scenario:
         data = body.get("scenario")
         if not isinstance(data, dict):
-            raise ValueError("expected {\"scenario\": {...}}")
-        return scenario_from_dict(data, "scenario '%s'" % data.get("name", "?"), PACKAGE_ROOT)
+            raise _bad(ErrorKind.MISSING_FIELD, "expected {\"scenario\": {...}}")
+        base = body.get("base")
+        base_dir = self._base_dir(base)
+        # every file the scenario names must lie under the allowed roots before it is opened
+        for key in ("world", "domain"):
+            value = data.get(key)
+            if isinstance(value, str) and value:
+                self.roots.readable_file(resolve_path(os.path.expanduser(value), base_dir),
+                                         "%s file" % key)
+        where = base if isinstance(base, str) and base else "scenario '%s'" % data.get("name", "?")
+        try:
+            return scenario_from_dict(data, where, base_dir)
+        except ScenarioError as e:
+            raise _bad(ErrorKind.INVALID_SCENARIO, str(e), HTTPStatus.UNPROCESSABLE_ENTITY) from e
+        except WorldError as e:
+            raise _bad(ErrorKind.INVALID_WORLD, str(e), HTTPStatus.UNPROCESSABLE_ENTITY) from e
 
-    def get_scenario(self, query, body):
-        with open(resolve_path(query["path"], PACKAGE_ROOT)) as f:
-            return {"ok": True, "scenario": yaml.safe_load(f)}
+    # -- endpoints --------------------------------------------------------------------------
+    def catalog(self, query: dict, body: dict) -> dict:
+        def rel(pattern):
+            return sorted(os.path.relpath(p, PACKAGE)
+                          for p in glob.glob(os.path.join(PACKAGE, pattern)))
+        worlds, scenarios = rel("worlds/*.yaml"), rel("scenarios/*.yaml")
+        for root in self.extra_roots + [self.upload_dir]:
+            for kind, path in self._yaml_files(root):
+                (worlds if kind == "world" else scenarios).append(path)
+        return {"ok": True, "worlds": worlds, "scenarios": scenarios,
+                "domains": rel("domains/*/domain.pddl"), "roots": list(self.roots.roots),
+                "launch_args": [a.spec() for a in LAUNCH_ARGS.values()],
+                "colours": list(ROBOT_COLOURS)}
 
-    def validate(self, query, body):
+    @staticmethod
+    def _yaml_files(root: str) -> List[Tuple[str, str]]:
+        found = []
+        paths = sorted(glob.glob(os.path.join(root, "**", "*.yaml"), recursive=True))[:CATALOG_LIMIT]
+        for path in paths:
+            try:
+                with open(path) as f:
+                    kind = yaml_kind(yaml.safe_load(f.read(256 * 1024)))
+            except (OSError, yaml.YAMLError, UnicodeDecodeError):
+                continue
+            if kind:
+                found.append((kind, path))
+        return found
+
+    def get_world(self, query: dict, body: dict) -> dict:
+        path = self._field(query, "path")
+        world, real = self._load_world(path, self._base_dir(query.get("base")))
+        data = world_json(world, path)
+        data.update(ok=True, real_path=real)
+        return data
+
+    def get_scenario(self, query: dict, body: dict) -> dict:
+        path = self._field(query, "path")
+        real = self.roots.readable_file(self._package_path(path), "scenario file")
+        data = read_yaml(real, "scenario file")
+        kind = yaml_kind(data)
+        if kind == "world":
+            raise HttpError(HTTPStatus.UNPROCESSABLE_ENTITY, ErrorKind.WRONG_KIND,
+                            "%s is a world file, not a scenario" % path, {"found": "world"})
+        if kind != "scenario":
+            raise _bad(ErrorKind.INVALID_SCENARIO, "%s is not a scenario file (a mapping with "
+                       "keys world and robots); got %s" % (path, type(data).__name__),
+                       HTTPStatus.UNPROCESSABLE_ENTITY)
+        return {"ok": True, "scenario": data, "path": real}
+
+    def validate(self, query: dict, body: dict) -> dict:
         s = self._scenario(body)
         return {"ok": True, "summary": "%d robots, %d waypoints, %d doors"
                 % (len(s.robots), len(s.world.waypoints), len(s.world.doors))}
 
-    def _generate(self, body):
+    def _generate(self, body: dict) -> Tuple[Scenario, dict]:
         scenario = self._scenario(body)
         out_dir = os.path.join(self.out_root, scenario.name)
         files = generate(scenario, out_dir)
@@ -189,48 +425,112 @@ class GuiServer:
                 texts[kind] = f.read()
         return scenario, {"ok": True, "dir": out_dir, "files": files, "texts": texts}
 
-    def generate(self, query, body):
+    def generate(self, query: dict, body: dict) -> dict:
         return self._generate(body)[1]
 
-    def launch(self, query, body):
+    def launch(self, query: dict, body: dict) -> dict:
+        try:
+            args = check_launch_args(body.get("args") or {}, "args")
+        except LaunchArgError as e:
+            raise _bad(ErrorKind.BAD_LAUNCH_ARG, str(e)) from e
         scenario, result = self._generate(body)
-        args = [str(a) for a in body.get("args", [])]
-        started = self.launcher.start(result["files"]["launch"], args,
+        argv = ["%s:=%s" % (name, launch_text(value)) for name, value in args.items()]
+        started = self.launcher.start(result["files"]["launch"], argv,
                                       os.path.join(result["dir"], "roslaunch.log"))
         if started.get("ok") and self.live is not None:
             self.live.start(scenario)
         started["dir"] = result["dir"]
         return started
 
-    def stop(self, query, body):
+    def stop(self, query: dict, body: dict) -> dict:
         self.launcher.stop()
         return {"ok": True}
 
-    def live_view(self, query, body):
+    def upload(self, query: dict, body: dict) -> dict:
+        name = os.path.basename(self._field(body, "name", "field"))
+        if not _UPLOAD_NAME.match(name):
+            raise _bad(ErrorKind.BAD_FIELD, "upload name %r: expected a .yaml file name of "
+                       "letters, digits, '_', '-' and '.'" % name)
+        text = body.get("text")
+        if not isinstance(text, str):
+            raise _bad(ErrorKind.MISSING_FIELD, "missing field 'text' (the file's content)")
+        try:
+            kind = yaml_kind(yaml.safe_load(text))
+        except yaml.YAMLError as e:
+            raise _bad(ErrorKind.NOT_YAML, "upload %s is not valid YAML: %s" % (name, e),
+                       HTTPStatus.UNPROCESSABLE_ENTITY) from e
+        if kind is None:
+            raise _bad(ErrorKind.INVALID_SCENARIO, "upload %s is neither a world (key grid) nor "
+                       "a scenario (keys world, robots)" % name, HTTPStatus.UNPROCESSABLE_ENTITY)
+        os.makedirs(self.upload_dir, exist_ok=True)
+        path = os.path.join(self.upload_dir, name)
+        tmp = path + ".part"
+        with open(tmp, "w") as f:
+            f.write(text)
+        os.replace(tmp, path)
+        return {"ok": True, "path": path, "kind": kind}
+
+    def live_view(self, query: dict, body: dict) -> dict:
         snap = self.live.snapshot() if self.live is not None else None
         return {"ok": True, "available": snap is not None, "running": self.launcher.running(),
                 "live": snap}
 
-    def _static(self, request, path):
+    # -- answers ----------------------------------------------------------------------------
+    def initial(self, query: dict) -> dict:
+        """What the page draws before its first paint: the catalog and the world (and scenario)
+        to open, ?scenario=P or ?world=P or the default world; a failure is reported, not
+        raised, and the default world opened instead."""
+        data: dict = {"catalog": self.catalog({}, {})}
+        try:
+            if query.get("scenario"):
+                sc = self.get_scenario({"path": query["scenario"]}, {})
+                data["scenario"], data["source"] = sc, query["scenario"]
+                data["world"] = self.get_world({"path": sc["scenario"].get("world", ""),
+                                                "base": sc["path"]}, {})
+                return data
+            if query.get("world"):
+                data["world"] = self.get_world({"path": query["world"]}, {})
+                return data
+        except HttpError as e:
+            data["error"] = e.message
+        data["world"] = self.get_world({"path": DEFAULT_WORLD}, {})
+        return data
+
+    def _static(self, request: BaseHTTPRequestHandler, path: str, query: str = "") -> None:
         name = "index.html" if path in ("", "/") else path.lstrip("/")
-        full = os.path.normpath(os.path.join(STATIC_DIR, name))
+        full = os.path.realpath(os.path.join(STATIC_DIR, name))
         if not full.startswith(STATIC_DIR + os.sep) or not os.path.isfile(full):
-            return self._json(request, {"ok": False, "error": "not found"}, 404)
+            raise _bad(ErrorKind.NOT_FOUND, "no such page %s" % path, HTTPStatus.NOT_FOUND)
         with open(full, "rb") as f:
             data = f.read()
-        request.send_response(200)
-        request.send_header("Content-Type", mimetypes.guess_type(full)[0] or "application/octet-stream")
-        request.send_header("Content-Length", str(len(data)))
-        request.send_header("Cache-Control", "no-store")
-        request.end_headers()
-        request.wfile.write(data)
+        if full.endswith(".html"):   # the page carries this run's token for its POSTs
+            data = data.replace(TOKEN_PLACEHOLDER.encode(), self.policy.token.encode())
+            initial = json.dumps(self.initial({k: v[0] for k, v in parse_qs(query).items()}))
+            data = data.replace(INITIAL_PLACEHOLDER.encode(),
+                                initial.replace("</", "<\\/").encode("utf-8"))
+        self._send(request, HTTPStatus.OK,
+                   mimetypes.guess_type(full)[0] or "application/octet-stream", data)
+
+    def _json(self, request: BaseHTTPRequestHandler, data: dict,
+              status: HTTPStatus = HTTPStatus.OK) -> None:
+        self._send(request, status, "application/json", json.dumps(data).encode("utf-8"))
+
+    def _error(self, request: BaseHTTPRequestHandler, e: HttpError) -> None:
+        try:
+            body = dict(e.extra)
+            body.update(ok=False, kind=e.kind.value, error=e.message)
+            self._json(request, body, e.status)
+        except OSError:
+            pass  # the client has gone: nothing to answer
 
     @staticmethod
-    def _json(request, data, status=200):
-        payload = json.dumps(data).encode("utf-8")
-        request.send_response(status)
-        request.send_header("Content-Type", "application/json")
-        request.send_header("Content-Length", str(len(payload)))
-        request.send_header("Cache-Control", "no-store")
+    def _send(request: BaseHTTPRequestHandler, status: HTTPStatus, ctype: str, data: bytes) -> None:
+        request.send_response(int(status))
+        request.send_header("Content-Type", ctype)
+        request.send_header("Content-Length", str(len(data)))
+        for name, value in SECURITY_HEADERS:
+            request.send_header(name, value)
+        if request.close_connection:
+            request.send_header("Connection", "close")
         request.end_headers()
-        request.wfile.write(payload)
+        request.wfile.write(data)

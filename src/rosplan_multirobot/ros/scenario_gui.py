@@ -9,6 +9,7 @@ import threading
 
 import rospy
 from roslib.message import get_message_class
+from std_msgs.msg import String
 
 from rosplan_multirobot.msg import ActionDispatch, ActionFeedback, CompletePlan, MissionStatus, RobotPath
 from rosplan_multirobot.scenario.progress import MissionProgress
@@ -18,6 +19,8 @@ FEEDBACK_TOPIC = "/kcl_rosplan/action_feedback"
 PLAN_TOPIC = "/rosplan_parsing_interface/complete_plan"
 STATUS_TOPIC = "/rosplan_mission/status"
 PATHS_TOPIC = "/robot_paths"
+DOORS_TOPIC = "/door_states"
+ROBOT_KEY_TOPIC = "/rosplan_plan_dispatcher/robot_param_key"
 
 
 def _params(msg):
@@ -50,6 +53,8 @@ class MissionMonitor:
             rospy.Subscriber(FEEDBACK_TOPIC, ActionFeedback, self._on_feedback, queue_size=100),
             rospy.Subscriber(STATUS_TOPIC, MissionStatus, self._on_status, queue_size=10),
             rospy.Subscriber(PATHS_TOPIC, RobotPath, self._on_path, queue_size=50),
+            rospy.Subscriber(DOORS_TOPIC, String, self._on_doors, queue_size=5),
+            rospy.Subscriber(ROBOT_KEY_TOPIC, String, self._on_robot_key, queue_size=1),
         ]
         for robot in robots:
             # AnyMsg: the simulator's pose type is decoded from the connection header, so
@@ -84,6 +89,14 @@ class MissionMonitor:
     def _on_status(self, msg):
         with self.lock:
             self.progress.on_status(msg.stage, msg.ok, msg.goal_achieved, msg.final, msg.detail)
+
+    def _on_doors(self, msg):
+        with self.lock:
+            self.progress.on_doors(msg.data)
+
+    def _on_robot_key(self, msg):
+        with self.lock:
+            self.progress.robot_key = msg.data
 
     def _on_path(self, msg):
         with self.lock:
@@ -132,16 +145,35 @@ class RosLiveSource:
         return self.monitor.snapshot() if self.monitor else None
 
 
-def main():
+def main() -> None:
+    """Node scenario_gui. Params: ~host, ~port (0: any free port; the URL is set as ~url),
+    ~out_dir, ~allowed_roots (a list, or directories separated by ':'), ~allowed_hosts,
+    ~max_body, ~read_timeout. The page is served from a thread; the main thread spins, so
+    rospy's SIGINT/SIGTERM handling ends the node and the server stops after spin returns."""
     import os
 
-    from rosplan_multirobot.gui.server import GuiServer
+    from rosplan_multirobot.gui.security import parse_roots
+    from rosplan_multirobot.gui.server import MAX_BODY, READ_TIMEOUT, GuiServer
     rospy.init_node("scenario_gui")
     host = rospy.get_param("~host", "127.0.0.1")
     port = int(rospy.get_param("~port", 8085))
     out_root = rospy.get_param("~out_dir", os.path.join(os.environ.get("ROS_HOME", "/tmp"), "scenarios"))
-    server = GuiServer(host, port, out_root, live=RosLiveSource(),
-                       launch_env=dict(os.environ))
-    rospy.loginfo("scenario GUI at %s", server.url)
-    rospy.on_shutdown(server.shutdown)
-    server.serve_forever()
+    roots = parse_roots(rospy.get_param("~allowed_roots", ""))
+    missing = [r for r in roots if not os.path.isdir(os.path.expanduser(r))]
+    if missing:
+        rospy.logfatal("scenario_gui: ~allowed_roots: no such directory: %s", ", ".join(missing))
+        raise SystemExit(1)
+    try:
+        server = GuiServer(host, port, out_root, live=RosLiveSource(), launch_env=dict(os.environ),
+                           allowed_roots=roots,
+                           allowed_hosts=parse_roots(rospy.get_param("~allowed_hosts", "")),
+                           max_body=int(rospy.get_param("~max_body", MAX_BODY)),
+                           read_timeout=float(rospy.get_param("~read_timeout", READ_TIMEOUT)))
+    except OSError as e:
+        rospy.logfatal("scenario_gui: cannot serve on %s:%d: %s", host, port, e.strerror)
+        raise SystemExit(1) from e
+    server.start_background()
+    rospy.set_param("~url", server.url)
+    rospy.loginfo("scenario GUI at %s (allowed roots: %s)", server.url, ", ".join(server.roots.roots))
+    rospy.spin()
+    server.shutdown()

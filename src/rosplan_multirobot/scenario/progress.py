@@ -1,16 +1,34 @@
 """Mission progress from the plan, dispatch, feedback and mission-status messages, without ROS:
 the ROS monitor (ros/scenario_gui.py) feeds plain values in, the CLI prints `line()`, the GUI
 shows `snapshot()`. Time comes in as an argument (the ROS clock), never read here.
+
+The counts are the current plan's; every plan of the mission stays in the snapshot (the GUI's
+timeline shows replans). The robot of an action is its parameter named by the dispatcher's robot
+parameter key (dispatch/plan.py's rule).
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from enum import Enum
 from typing import Dict, List, Optional
 
+from ..dispatch.ledger import CANCEL_ACTION
+from ..dispatch.plan import DEFAULT_ROBOT_KEY, robot_of
+
 # ActionFeedback status codes (msg/ActionFeedback.msg).
+ACTION_PRECONDITION_FALSE = 0
 ACTION_ENABLED = 1
 ACTION_SUCCEEDED = 2
 ACTION_FAILED = 10
+
+
+class ActionState(str, Enum):
+    PLANNED = "planned"
+    DISPATCHED = "dispatched"
+    RUNNING = "running"
+    DONE = "done"
+    FAILED = "failed"
+    CANCELLED = "cancelled"
 
 
 @dataclass
@@ -23,69 +41,104 @@ class ActionRecord:
     dispatched: Optional[float] = None
     started: Optional[float] = None
     ended: Optional[float] = None
-    state: str = "planned"           # planned, dispatched, running, done, failed
+    state: ActionState = ActionState.PLANNED
+    cancel_requested: bool = False
 
-    @property
-    def robot(self) -> str:
-        return self.params.get("v", "")
+    def robot(self, robot_key: str = DEFAULT_ROBOT_KEY) -> str:
+        return robot_of(self.params, robot_key) or ""
 
     def text(self) -> str:
         return "(%s %s)" % (self.name, " ".join(self.params.values()))
 
 
 @dataclass
+class PlanRecord:
+    plan_id: int
+    index: int                                      # 1, 2, ... in the order plans arrived
+    actions: Dict[int, ActionRecord] = field(default_factory=dict)
+    first_dispatch: Optional[float] = None
+
+
+@dataclass
 class MissionProgress:
     goal_ends: Dict[str, str]                       # robot -> end waypoint of the scenario
+    robot_key: str = DEFAULT_ROBOT_KEY
     plan_id: Optional[int] = None
-    actions: Dict[int, ActionRecord] = field(default_factory=dict)
+    history: List[PlanRecord] = field(default_factory=list)
     arrived: Dict[str, float] = field(default_factory=dict)
-    plans: int = 0
+    doors: Dict[str, bool] = field(default_factory=dict)   # door -> open, as the simulator says
     stage: str = "waiting for a plan"
     finished: bool = False
     goal_achieved: bool = False
     detail: str = ""
 
+    @property
+    def plans(self) -> int:
+        return len(self.history)
+
+    @property
+    def actions(self) -> Dict[int, ActionRecord]:
+        """The current plan's actions."""
+        return self.history[-1].actions if self.history else {}
+
     def on_plan(self, plan_id: int, actions: List[dict]) -> None:
         """A new plan (each action: action_id, name, params, dispatch_time, duration). A replan
         starts the count afresh; robots that already arrived stay arrived."""
         self.plan_id = plan_id
-        self.plans += 1
-        self.actions = {a["action_id"]: ActionRecord(
+        self.history.append(PlanRecord(plan_id, len(self.history) + 1, {a["action_id"]: ActionRecord(
             a["action_id"], a["name"], dict(a["params"]), float(a.get("dispatch_time", 0.0)),
-            float(a.get("duration", 0.0))) for a in actions}
+            float(a.get("duration", 0.0))) for a in actions}))
         self.stage = "dispatching plan %d" % plan_id
 
-    def _record(self, plan_id: int, action_id: int) -> Optional[ActionRecord]:
-        if self.plan_id is not None and plan_id != self.plan_id:
-            return None  # a message of an earlier plan
-        return self.actions.get(action_id)
+    def _plan(self, plan_id: int) -> Optional[PlanRecord]:
+        for plan in reversed(self.history):
+            if plan.plan_id == plan_id:
+                return plan
+        return None
 
     def on_dispatch(self, plan_id: int, action_id: int, name: str, params: Dict[str, str],
                     now: float) -> None:
-        rec = self._record(plan_id, action_id)
-        if rec is None and (self.plan_id is None or plan_id == self.plan_id):
-            # dispatched without a plan message seen (joined late): track it anyway
-            rec = self.actions[action_id] = ActionRecord(action_id, name, dict(params))
-            self.plan_id = plan_id
-        if rec is not None:
-            rec.dispatched, rec.state = now, "dispatched"
+        plan = self._plan(plan_id)
+        if name == CANCEL_ACTION:
+            rec = plan.actions.get(action_id) if plan else None
+            if rec is not None:
+                rec.cancel_requested = True
+            return
+        if plan is None:
+            # dispatched without a plan message seen (joined late, or the message was lost):
+            # a new plan all the same
+            self.on_plan(plan_id, [])
+            plan = self.history[-1]
+        rec = plan.actions.get(action_id)
+        if rec is None:
+            rec = plan.actions[action_id] = ActionRecord(action_id, name, dict(params))
+        if plan.first_dispatch is None:
+            plan.first_dispatch = now
+        rec.dispatched, rec.state = now, ActionState.DISPATCHED
 
     def on_feedback(self, plan_id: int, action_id: int, status: int, now: float) -> None:
-        rec = self._record(plan_id, action_id)
+        plan = self._plan(plan_id)
+        rec = plan.actions.get(action_id) if plan else None
         if rec is None:
             return
         if status == ACTION_ENABLED:
-            rec.started, rec.state = now, "running"
+            if rec.state in (ActionState.PLANNED, ActionState.DISPATCHED):
+                rec.started, rec.state = now, ActionState.RUNNING
         elif status == ACTION_SUCCEEDED:
-            rec.ended, rec.state = now, "done"
-            robot, to = rec.params.get("v"), rec.params.get("to")
+            rec.ended, rec.state = now, ActionState.DONE
+            if plan is not self.history[-1]:
+                return  # a late success of an earlier plan says nothing about the goal now
+            robot, to = rec.robot(self.robot_key), rec.params.get("to")
             if rec.name == "goto_waypoint" and robot in self.goal_ends:
                 if self.goal_ends[robot] == to:
                     self.arrived[robot] = now
                 else:
                     self.arrived.pop(robot, None)  # left its end point again
-        elif status == ACTION_FAILED:
-            rec.ended, rec.state = now, "failed"
+        elif status in (ACTION_FAILED, ACTION_PRECONDITION_FALSE):
+            superseded = plan is not self.history[-1]
+            rec.ended = now
+            rec.state = (ActionState.CANCELLED if rec.cancel_requested or superseded
+                         else ActionState.FAILED)
 
     def on_status(self, stage: str, ok: bool, goal_achieved: bool, final: bool,
                   detail: str) -> None:
@@ -94,14 +147,21 @@ class MissionProgress:
         if final:
             self.finished, self.goal_achieved = True, goal_achieved
 
+    def on_doors(self, text: str) -> None:
+        """The simulator's /door_states text, "a=closed,b=open"; malformed parts are skipped."""
+        for part in text.split(","):
+            name, _, state = part.strip().partition("=")
+            if name and state in ("open", "closed"):
+                self.doors[name] = state == "open"
+
     def counts(self) -> Dict[str, int]:
         c = {"total": len(self.actions), "done": 0, "running": 0, "failed": 0}
         for rec in self.actions.values():
-            if rec.state == "done":
+            if rec.state == ActionState.DONE:
                 c["done"] += 1
-            elif rec.state in ("dispatched", "running"):
+            elif rec.state in (ActionState.DISPATCHED, ActionState.RUNNING):
                 c["running"] += 1
-            elif rec.state == "failed":
+            elif rec.state in (ActionState.FAILED, ActionState.CANCELLED):
                 c["failed"] += 1
         return c
 
@@ -117,14 +177,22 @@ class MissionProgress:
         return text
 
     def snapshot(self) -> dict:
-        """JSON-ready state for the GUI's live view (the action timeline)."""
+        """JSON-ready state for the GUI's live view: the current plan's counts, every plan's
+        actions (the timeline), door states."""
+        actions, plans = [], []
+        for plan in self.history:
+            plans.append({"plan": plan.index, "plan_id": plan.plan_id,
+                          "first_dispatch": plan.first_dispatch})
+            for r in sorted(plan.actions.values(), key=lambda r: r.action_id):
+                actions.append({
+                    "plan": plan.index, "plan_id": plan.plan_id, "id": r.action_id,
+                    "name": r.name, "text": r.text(), "robot": r.robot(self.robot_key),
+                    "planned_start": r.planned_start, "planned_duration": r.planned_duration,
+                    "dispatched": r.dispatched, "started": r.started, "ended": r.ended,
+                    "state": r.state.value})
         return {
             "counts": self.counts(), "arrived": sorted(self.arrived), "robots": sorted(self.goal_ends),
             "stage": self.stage, "finished": self.finished, "goal_achieved": self.goal_achieved,
-            "detail": self.detail, "plans": self.plans,
-            "actions": [{"id": r.action_id, "name": r.name, "text": r.text(), "robot": r.robot,
-                         "planned_start": r.planned_start, "planned_duration": r.planned_duration,
-                         "dispatched": r.dispatched, "started": r.started, "ended": r.ended,
-                         "state": r.state}
-                        for r in sorted(self.actions.values(), key=lambda r: r.action_id)],
+            "detail": self.detail, "plans": plans, "actions": actions, "robot_key": self.robot_key,
+            "doors": {d: ("open" if o else "closed") for d, o in sorted(self.doors.items())},
         }
