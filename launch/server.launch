@@ -17,6 +17,8 @@
   <arg name="max_replans" default="3"/>
   <arg name="cancel_wait" default="5.0"/>
   <arg name="action_timeout_factor" default="2.0"/>
+  <!-- the operator parameter naming an action's robot (the dispatcher latches it for bags) -->
+  <arg name="robot_param_key" default="v"/>
   <arg name="generated_problem_path" default="$(env ROS_HOME)/problem_$(anon p).pddl"/>
   <arg name="data_path" default="$(env ROS_HOME)/rosplan_$(anon p)_data"/>
 
@@ -65,6 +67,7 @@
     <arg name="generated_problem_path" value="$(arg generated_problem_path)"/>
     <arg name="data_path" value="$(arg data_path)"/>
     <arg name="action_timeout_factor" value="$(arg action_timeout_factor)"/>
+    <arg name="robot_param_key" value="$(arg robot_param_key)"/>
   </include>
   <include unless="$(arg mission)" file="$(find rosplan_multirobot)/launch/knowledge_base.launch">
     <arg name="domain_path" value="$(arg domain)"/>
