@@ -22,6 +22,9 @@
   <arg name="simulated_actions" default=""/>
   <arg name="robot_param_key" default="v"/>
   <arg name="apply_effects" default="true"/>
+  <!-- check an action's conditions against the knowledge base before starting it and before
+       ending it (false: the knowledge base holds no state, e.g. sim3's path requests) -->
+  <arg name="check_conditions" default="true"/>
   <arg name="duration_noise" default="0.0"/>
   <arg name="seed" default="0"/>
   <arg name="block_timeout" default="30.0"/>
@@ -43,6 +46,7 @@
       <param name="robot_param_key" value="$(arg robot_param_key)"/>
       <param name="knowledge_base" value="$(arg knowledge_base)"/>
       <param name="apply_effects" value="$(arg apply_effects)"/>
+      <param name="check_conditions" value="$(arg check_conditions)"/>
       <param name="world" value="$(arg world)"/>
       <param name="initial_waypoint" value="$(arg initial_waypoint)"/>
       <param name="initial_yaw" value="$(arg initial_yaw)"/>
@@ -57,6 +61,7 @@
       <param name="robot_param_key" value="$(arg robot_param_key)"/>
       <param name="knowledge_base" value="$(arg knowledge_base)"/>
       <param name="apply_effects" value="$(arg apply_effects)"/>
+      <param name="check_conditions" value="$(arg check_conditions)"/>
       <param name="duration_noise" value="$(arg duration_noise)"/>
       <param name="seed" value="$(arg seed)"/>
       <param name="nav_door_service" value="$(arg nav_door_service)"/>
@@ -68,6 +73,7 @@
       <param name="robot_param_key" value="$(arg robot_param_key)"/>
       <param name="knowledge_base" value="$(arg knowledge_base)"/>
       <param name="apply_effects" value="$(arg apply_effects)"/>
+      <param name="check_conditions" value="$(arg check_conditions)"/>
       <param name="duration_noise" value="$(arg duration_noise)"/>
       <param name="seed" value="$(arg seed)"/>
       <param name="nav_door_service" value="$(arg nav_door_service)"/>
@@ -79,6 +85,7 @@
       <param name="robot_param_key" value="$(arg robot_param_key)"/>
       <param name="knowledge_base" value="$(arg knowledge_base)"/>
       <param name="apply_effects" value="$(arg apply_effects)"/>
+      <param name="check_conditions" value="$(arg check_conditions)"/>
       <param name="duration_noise" value="$(arg duration_noise)"/>
       <param name="seed" value="$(arg seed)"/>
       <param name="fail_count" value="$(arg fail_count)"/>

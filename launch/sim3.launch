@@ -46,6 +46,7 @@
     <arg name="initial_waypoint" value="wp1_1"/>
     <arg name="initial_yaw" value="0"/>
     <arg name="apply_effects" value="false"/>
+    <arg name="check_conditions" value="false"/>
     <arg name="max_linear_speed" value="$(arg max_linear_speed)"/>
     <arg name="block_timeout" value="60.0"/>
     <arg name="path_timeout" value="$(arg path_timeout)"/>
@@ -58,6 +59,7 @@
     <arg name="initial_waypoint" value="wp8_1"/>
     <arg name="initial_yaw" value="3.14159"/>
     <arg name="apply_effects" value="false"/>
+    <arg name="check_conditions" value="false"/>
     <arg name="max_linear_speed" value="$(arg max_linear_speed)"/>
     <arg name="block_timeout" value="60.0"/>
     <arg name="path_timeout" value="$(arg path_timeout)"/>
@@ -70,6 +72,7 @@
     <arg name="initial_waypoint" value="wp1_5"/>
     <arg name="initial_yaw" value="0"/>
     <arg name="apply_effects" value="false"/>
+    <arg name="check_conditions" value="false"/>
     <arg name="max_linear_speed" value="$(arg max_linear_speed)"/>
     <arg name="block_timeout" value="60.0"/>
     <arg name="path_timeout" value="$(arg path_timeout)"/>
@@ -82,6 +85,7 @@
     <arg name="initial_waypoint" value="wp5_7"/>
     <arg name="initial_yaw" value="3.14159"/>
     <arg name="apply_effects" value="false"/>
+    <arg name="check_conditions" value="false"/>
     <arg name="max_linear_speed" value="$(arg max_linear_speed)"/>
     <arg name="block_timeout" value="60.0"/>
     <arg name="path_timeout" value="$(arg path_timeout)"/>
@@ -94,6 +98,7 @@
     <arg name="initial_waypoint" value="wp9_2"/>
     <arg name="initial_yaw" value="3.14159"/>
     <arg name="apply_effects" value="false"/>
+    <arg name="check_conditions" value="false"/>
     <arg name="max_linear_speed" value="$(arg max_linear_speed)"/>
     <arg name="block_timeout" value="60.0"/>
     <arg name="path_timeout" value="$(arg path_timeout)"/>

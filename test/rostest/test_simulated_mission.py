@@ -124,16 +124,16 @@ class SimulatedMission(unittest.TestCase):
         deadline = rospy.get_time() + 5.0
         while rospy.get_time() < deadline:
             with self.lock:
-                enabled = [f for f in self.feedback if f.plan_id == 4242
-                           and f.status == ActionFeedback.ACTION_ENABLED]
-            if enabled:
+                answered = [f for f in self.feedback if f.plan_id == 4242]
+            if answered:
                 break
             rospy.sleep(0.1)
         rospy.sleep(1.0)                 # room for a wrong second taker
+        # the robot it is addressed to takes it (and, the mission being over, may find its
+        # preconditions false); no other robot answers at all
         with self.lock:
-            robots = [{kv.key: kv.value for kv in f.information}.get("robot")
-                      for f in self.feedback
-                      if f.plan_id == 4242 and f.status == ActionFeedback.ACTION_ENABLED]
+            robots = sorted({{kv.key: kv.value for kv in f.information}.get("robot")
+                             for f in self.feedback if f.plan_id == 4242})
         self.assertEqual(robots, [rospy.get_param("~served_by")])
 
 

@@ -1,13 +1,14 @@
-"""Simulated robots: run dispatched actions on a State, as action interfaces do on the KB.
+"""Simulated robots: run dispatched actions on a State, through the same action lifecycle as the
+live action interfaces (rosplan_multirobot.actions.lifecycle).
 
-Like ROSPlan's RPActionInterface: on accept the at-start and over-all conditions are checked
-(ACTION_PRECONDITION_FALSE if not), at-start effects are applied and ACTION_ENABLED is sent; after
-the realised duration the at-end conditions are checked, at-end effects applied and
-ACTION_SUCCEEDED_TO_GOAL_STATE sent. An effect that breaks the over-all condition of an action
-in progress makes that action fail (a robot driving through a door that is being closed).
-Every such broken condition is counted as a precondition violation. A failed action undoes its
-at-start literal effects (the robot stays where it was), so that a replan can continue from a
-state that still says where every robot is.
+On accept the at-start and over-all conditions are checked (ACTION_PRECONDITION_FALSE if not), the
+at-start effects applied and ACTION_ENABLED sent; after the realised duration the at-end and
+over-all conditions are checked, the at-end effects applied and ACTION_SUCCEEDED_TO_GOAL_STATE
+sent. An effect that breaks the over-all condition of an action in progress makes that action
+fail (a robot driving through a door that is being closed); a cancel_action ends an action at
+once. Every such broken condition is counted as a precondition violation. A failed or cancelled
+action undoes exactly what its at-start effects changed (the robot stays where it was), so that a
+replan continues from a state that still says where every robot is.
 
 Times are compared at microsecond resolution and, at one instant, ends are handled before
 starts — as PDDL 2.1 planners stack an end and a start (POPF's plans rely on it).
@@ -15,15 +16,23 @@ starts — as PDDL 2.1 planners stack an end and a start (POPF's plans rely on i
 import heapq
 import itertools
 
+from rosplan_multirobot.actions.lifecycle import (
+    ActionLifecycle,
+    Dispatch,
+    GroundActionModel,
+    StateStore,
+    Verdict,
+)
+
 from . import feedback as fb
-from .knowledge import start_conditions_unsatisfied
 
 
 class Execution:
-    __slots__ = ("item", "plan_id", "start", "end", "done")
+    __slots__ = ("item", "plan_id", "start", "end", "done", "goal", "model")
 
     def __init__(self, item, plan_id, start, end):
         self.item, self.plan_id, self.start, self.end, self.done = item, plan_id, start, end, False
+        self.goal = self.model = None
 
 
 TIME_DIGITS = 6
@@ -58,6 +67,7 @@ class SimulatedRobots:
         self.events = events
         self.realised_duration = realised_duration
         self.report = report
+        self.lifecycle = ActionLifecycle(StateStore(state))   # the whole fleet, every action
         self.running = []
         self.intervals = []          # (robot, start, end, succeeded)
         self.violations = []         # (time, text)
@@ -67,17 +77,28 @@ class SimulatedRobots:
         """The sink: the message reaches the robot 'now' but is handled as a separate event."""
         self.events.push(self.clock.now(), lambda: self._accept(item, plan_id))
 
+    def cancel(self, item, plan_id):
+        """The cancel sink: cancel_action reaches the robot 'now', as a separate event."""
+        self.events.push(self.clock.now(), lambda: self._cancel(item, plan_id))
+
     def _accept(self, item, plan_id):
         now = self.clock.now()
-        missing = start_conditions_unsatisfied(item.action, self.state)
-        if missing:
-            self._violation("action %s %s rejected: %s" % (item.step.name, " ".join(item.step.args),
-                                                           ", ".join(missing)))
-            self.report(plan_id, item.action_id, fb.PRECONDITION_FALSE)
+        dispatch = Dispatch(plan_id, item.action_id, item.step.name,
+                            tuple((str(i), a) for i, a in enumerate(item.step.args)),
+                            item.step.duration, item.step.start)
+        decision = self.lifecycle.on_dispatch(dispatch, None)
+        if decision.verdict != Verdict.ACCEPTED:
             return
-        duration = self.realised_duration(item)
-        run = Execution(item, plan_id, now, now + duration)
-        item.action.apply("at_start", self.state, item.step.duration)
+        model = GroundActionModel(item.action, item.step.duration)
+        outcome = self.lifecycle.start(decision.goal, model)
+        if outcome.status == fb.PRECONDITION_FALSE:
+            self._violation("action %s %s rejected: %s" % (item.step.name, " ".join(item.step.args),
+                                                           outcome.reason))
+        if outcome.status != fb.ENABLED:
+            self.report(plan_id, item.action_id, outcome.status)
+            return
+        run = Execution(item, plan_id, now, now + self.realised_duration(item))
+        run.goal, run.model = decision.goal, model
         self.running.append(run)
         self.report(plan_id, item.action_id, fb.ENABLED)
         self._check_over_all(run)
@@ -87,20 +108,31 @@ class SimulatedRobots:
         if run.done:
             return
         item, now = run.item, self.clock.now()
-        self.running.remove(run)
-        run.done = True
-        missing = item.action.unsatisfied("at_end", self.state)
-        if missing:
-            self._violation("action %s at end: %s" % (item.step.name, ", ".join(missing)))
-            self._undo_start(item)
+        self._end(run)
+        outcome = self.lifecycle.finish(run.goal, run.model, True)
+        if outcome.status != fb.SUCCEEDED:
+            self._violation("action %s at end: %s" % (item.step.name, outcome.reason))
             self.intervals.append((item.robot, run.start, now, False))
             self.report(run.plan_id, item.action_id, fb.FAILED)
             return
-        item.action.apply("at_end", self.state, item.step.duration)
         self.intervals.append((item.robot, run.start, now, True))
         self.completed.add(item.origin)
         self.report(run.plan_id, item.action_id, fb.SUCCEEDED)
         self._check_over_all(run)
+
+    def _cancel(self, item, plan_id):
+        for goal in self.lifecycle.on_cancel(plan_id, item.action_id):
+            run = next((r for r in self.running if r.goal is goal), None)
+            if run is None:
+                continue
+            self._end(run)
+            self.lifecycle.finish(goal, run.model, False, "cancelled")
+            self.intervals.append((run.item.robot, run.start, self.clock.now(), False))
+            self.report(run.plan_id, run.item.action_id, fb.FAILED)
+
+    def _end(self, run):
+        self.running.remove(run)
+        run.done = True
 
     def _check_over_all(self, changed_by):
         for run in list(self.running):
@@ -110,18 +142,10 @@ class SimulatedRobots:
             if missing:
                 self._violation("action %s over all broken by %s: %s" % (
                     run.item.step.name, changed_by.item.step.name, ", ".join(missing)))
-                self.running.remove(run)
-                run.done = True
-                self._undo_start(run.item)
+                self._end(run)
+                self.lifecycle.finish(run.goal, run.model, False, "over-all condition broken")
                 self.intervals.append((run.item.robot, run.start, self.clock.now(), False))
                 self.report(run.plan_id, run.item.action_id, fb.FAILED)
-
-    def _undo_start(self, item):
-        for add, atom in item.action.effect_literals("at_start"):
-            if add:
-                self.state.facts.discard(atom)
-            else:
-                self.state.facts.add(atom)
 
     def _violation(self, text):
         self.violations.append((self.clock.now(), text))

@@ -1,42 +1,65 @@
 """The per-robot action interface base class (ROSPlan's RPActionInterface, fixed for many robots).
 
-Subclass ActionInterface, implement execute(goal) -> (ok, reason), and call run(). The node
-executes a dispatched action only when the action name, the robot (key ~robot_param_key) and
-every operator parameter match (rosplan_multirobot.actions.matching); otherwise it ignores the
-message with a debug line saying why. Each accepted action runs in its own thread, so one robot
-may run several actions at once and a long action never delays the next dispatch.
+Subclass ActionInterface, implement execute(goal) -> (ok, reason), and call run(). The rules —
+which dispatches are this node's, superseding, cancelling, condition checks, effects and their
+exact rollback — are the pure ActionLifecycle's (rosplan_multirobot.actions.lifecycle), the same
+the offline executor uses; this class translates messages and knowledge-base calls.
 
-Order of messages: the at-start effects are applied to the knowledge base before ACTION_ENABLED
-is published and the at-end effects before ACTION_SUCCEEDED_TO_GOAL_STATE, so a dispatcher that
-reacts to the feedback always reads a knowledge base that already shows its effects.
+- A dispatch is this node's when the action name is ~pddl_action_name and the robot parameter
+  (key ~robot_param_key) names ~robot_name. One addressed here but missing an operator
+  parameter is answered ACTION_FAILED with the reason. For every dispatch of its action name
+  that it does not take, the node publishes an ActionRefusal (beside the dispatch topic, on
+  <namespace>/action_refusals) saying why, for the dispatcher's diagnosis.
+- Each accepted action runs in its own thread, so one robot may run several actions at once.
+- Before ACTION_ENABLED the at-start and over-all conditions are checked against the knowledge
+  base (ACTION_PRECONDITION_FALSE when one is false) and, when this node owns the effects, the
+  at-start effects are applied; before ACTION_SUCCEEDED_TO_GOAL_STATE the at-end and over-all
+  conditions are checked and the at-end effects applied, so a dispatcher reacting to the
+  feedback reads a knowledge base that already shows them. A failure undoes exactly what the
+  at-start effects changed.
+- Effects have one owner: ~apply_effects defaults to the opposite of the dispatcher's
+  (~dispatcher's apply_effects parameter); both set true is refused at start-up.
+- Topic parameters resolve as upstream: a relative name is in this node's private namespace.
 """
 import threading
 from dataclasses import dataclass, field
-from typing import Dict, List, Optional, Tuple
+from typing import Dict, List, Optional, Sequence, Tuple
 
 import rospy
 from diagnostic_msgs.msg import KeyValue
 
-from rosplan_multirobot.actions.matching import GroundFact, ground_effects, match_dispatch
-from rosplan_multirobot.dispatch.ledger import CANCEL_ACTION
-from rosplan_multirobot.msg import ActionDispatch, ActionFeedback, KnowledgeItem
+from rosplan_multirobot.actions.lifecycle import (
+    CANCEL_ACTION,
+    ActionLifecycle,
+    Applied,
+    Dispatch,
+    Goal,
+    KnowledgeStore,
+    OperatorModel,
+    StoreError,
+    Verdict,
+)
+from rosplan_multirobot.actions.matching import GroundFact
+from rosplan_multirobot.dispatch.feedback import Feedback
+from rosplan_multirobot.msg import ActionDispatch, ActionFeedback, ActionRefusal, KnowledgeItem
+from rosplan_multirobot.ros.topics import absolute_name, private_name, sibling
 from rosplan_multirobot.srv import (
     GetDomainOperatorDetailsService,
     GetDomainPredicateDetailsService,
+    KnowledgeQueryService,
     KnowledgeUpdateServiceArray,
     KnowledgeUpdateServiceArrayRequest,
 )
 
+DEFAULT_DISPATCH_TOPIC = "/kcl_rosplan/action_dispatch"
+DEFAULT_FEEDBACK_TOPIC = "/kcl_rosplan/action_feedback"
+REFUSALS = "action_refusals"
+WHENS = ("at_start", "over_all", "at_end")
+
 
 @dataclass
-class ActionGoal:
-    action_id: int
-    plan_id: int
-    name: str
-    bindings: Dict[str, str]
-    duration: float
-    dispatch_time: float
-    cancelled: threading.Event = field(default_factory=threading.Event)
+class ActionGoal(Goal):
+    """An accepted action, as execute() gets it."""
 
     def wait(self, seconds: float) -> bool:
         """Sleep `seconds` of ROS time (sim time under use_sim_time); False if cancelled."""
@@ -49,18 +72,99 @@ class ActionGoal:
         return False
 
 
+Formula = Tuple[str, List[str]]      # predicate, operator parameter names (or constants)
+
+
 @dataclass
 class OperatorEffects:
+    """An operator as the knowledge base's domain/operator_details describes it."""
     parameters: List[str]
-    start_add: List[Tuple[str, List[str]]]
-    start_del: List[Tuple[str, List[str]]]
-    end_add: List[Tuple[str, List[str]]]
-    end_del: List[Tuple[str, List[str]]]
+    start_add: List[Formula]
+    start_del: List[Formula]
+    end_add: List[Formula]
+    end_del: List[Formula]
     numeric: bool
+    # when -> [(positive, predicate, parameter names)]
+    conditions: Dict[str, List[Tuple[bool, str, List[str]]]] = field(default_factory=dict)
+
+    def model(self, bindings: Dict[str, str]) -> OperatorModel:
+        def atom(name: str, params: Sequence[str]) -> Tuple[str, ...]:
+            # an unbound name in a formula is a domain constant written in the operator
+            return (name,) + tuple(bindings.get(p.lstrip("?"), p.lstrip("?")) for p in params)
+        conditions = {w: {(pos, atom(n, ps)) for pos, n, ps in self.conditions.get(w, [])}
+                      for w in WHENS}
+        effects = {"at_start": ({atom(n, ps) for n, ps in self.start_add},
+                                {atom(n, ps) for n, ps in self.start_del}),
+                   "at_end": ({atom(n, ps) for n, ps in self.end_add},
+                              {atom(n, ps) for n, ps in self.end_del})}
+        return OperatorModel(conditions, effects)
 
 
-def _formulas(items):
+def _formulas(items) -> List[Formula]:
     return [(f.name, [kv.key for kv in f.typed_parameters]) for f in items]
+
+
+def _fact_item(predicate: str, args: Sequence[str], keys: Sequence[str],
+               negative: bool = False) -> KnowledgeItem:
+    """A FACT item keyed by the predicate's parameter names (positionally when unknown)."""
+    names = list(keys) if len(keys) == len(args) else [""] * len(args)
+    return KnowledgeItem(knowledge_type=KnowledgeItem.FACT, attribute_name=predicate,
+                         is_negative=negative,
+                         values=[KeyValue(k, v) for k, v in zip(names, args, strict=True)])
+
+
+class KnowledgeBaseStore(KnowledgeStore):
+    """The knowledge base node, through query_state and update_array."""
+
+    def __init__(self, kb: str, predicate_keys):
+        self.kb = kb
+        self.predicate_keys = predicate_keys          # () -> {predicate: [parameter names]}
+        self._query = rospy.ServiceProxy(kb + "/query_state", KnowledgeQueryService)
+        self._update = rospy.ServiceProxy(kb + "/update_array", KnowledgeUpdateServiceArray)
+
+    def _ask(self, literals):
+        keys = self.predicate_keys()
+        items = [_fact_item(atom[0], atom[1:], keys.get(atom[0], ()), negative=not positive)
+                 for positive, atom in literals]
+        try:
+            return self._query(items).results
+        except (rospy.ServiceException, rospy.ROSException) as e:
+            raise StoreError("%s/query_state: %s" % (self.kb, e)) from e
+
+    def false_literals(self, literals):
+        literals = list(literals)
+        if not literals:
+            return []
+        results = self._ask(literals)
+        return [lit for lit, ok in zip(literals, results, strict=True) if not ok]
+
+    def true_atoms(self, atoms):
+        atoms = sorted(set(atoms))
+        if not atoms:
+            return set()
+        results = self._ask([(True, a) for a in atoms])
+        return {a for a, ok in zip(atoms, results, strict=True) if ok}
+
+    def fluent_values(self, keys):
+        if list(keys):
+            raise StoreError("numeric effects are not applied by action interfaces")
+        return {}
+
+    def write(self, applied: Applied, fluents) -> None:
+        if fluents:
+            raise StoreError("numeric effects are not applied by action interfaces")
+        keys = self.predicate_keys()
+        req = KnowledgeUpdateServiceArrayRequest()
+        removed, added = sorted(applied.removed), sorted(applied.added)
+        # uint8[] is bytes in rospy: build the list, then assign
+        req.update_type = [req.REMOVE_KNOWLEDGE] * len(removed) + [req.ADD_KNOWLEDGE] * len(added)
+        req.knowledge = [_fact_item(a[0], a[1:], keys.get(a[0], ())) for a in removed + added]
+        try:
+            ok = self._update(req).success
+        except (rospy.ServiceException, rospy.ROSException) as e:
+            raise StoreError("%s/update_array: %s" % (self.kb, e)) from e
+        if not ok:
+            raise StoreError("%s refused the update (see its log)" % self.kb)
 
 
 class ActionInterface:
@@ -73,44 +177,101 @@ class ActionInterface:
         self.pddl_action_name = (pddl_action_name if fixed_name else
                                  rospy.get_param("~pddl_action_name", pddl_action_name or ""))
         self.robot_param_key = rospy.get_param("~robot_param_key", "v")
-        self.apply_effects = bool(rospy.get_param("~apply_effects", True))
-        # subclasses that know better what a failure leaves behind (goto_waypoint) turn it off
-        self.rollback_on_failure = bool(rospy.get_param("~rollback_on_failure", True))
-        kb = rospy.get_param("~knowledge_base", "rosplan_knowledge_base").strip("/")
-        self.kb = "/" + kb
         if not self.robot_name or not self.pddl_action_name:
             raise ValueError("params ~robot_name and ~pddl_action_name are required (got %r, %r)"
                              % (self.robot_name, self.pddl_action_name))
+        self.kb = absolute_name(rospy.get_param("~knowledge_base", "rosplan_knowledge_base"))
+        self.dispatcher = absolute_name(rospy.get_param("~dispatcher", "rosplan_plan_dispatcher"))
+        self.apply_effects = self._effects_owner()
+        self.log_prefix = "%s/%s" % (self.robot_name, self.pddl_action_name)
         self._lock = threading.Lock()
         self._operator: Optional[OperatorEffects] = None
         self._predicate_keys: Dict[str, List[str]] = {}
-        self._running: Dict[Tuple[int, int], ActionGoal] = {}
-        self._update = rospy.ServiceProxy(self.kb + "/update_array", KnowledgeUpdateServiceArray)
+        self.store = KnowledgeBaseStore(self.kb, lambda: self._predicate_keys)
+        self.lifecycle = ActionLifecycle(
+            self.store, robot_name=self.robot_name, action_names=[self.pddl_action_name],
+            robot_param_key=self.robot_param_key, owns_effects=self.apply_effects,
+            check_conditions=bool(rospy.get_param("~check_conditions", True)),
+            rollback_on_failure=bool(rospy.get_param("~rollback_on_failure", True)),
+            goal_factory=ActionGoal)
+        self._update = self.store._update
+        self.dispatch_topic = private_name("action_dispatch_topic", DEFAULT_DISPATCH_TOPIC)
         self.feedback_pub = rospy.Publisher(
-            rospy.get_param("~action_feedback_topic", "/kcl_rosplan/action_feedback"),
-            ActionFeedback, queue_size=50)
-        self.log_prefix = "%s/%s" % (self.robot_name, self.pddl_action_name)
+            private_name("action_feedback_topic", DEFAULT_FEEDBACK_TOPIC), ActionFeedback,
+            queue_size=50)
+        self.refusal_pub = rospy.Publisher(
+            private_name("action_refusal_topic", sibling(self.dispatch_topic, REFUSALS)),
+            ActionRefusal, queue_size=50)
 
-    def run(self):
+    def _effects_owner(self) -> bool:
+        """Whether this node writes the effects: ~apply_effects, by default the opposite of the
+        dispatcher's; ValueError when both would."""
+        dispatcher_applies = bool(rospy.get_param(self.dispatcher + "/apply_effects", False))
+        if not rospy.has_param("~apply_effects"):
+            return not dispatcher_applies
+        mine = bool(rospy.get_param("~apply_effects"))
+        if mine and dispatcher_applies:
+            raise ValueError("both this interface (~apply_effects true) and the dispatcher %s "
+                             "(apply_effects true) would write the effects: set one of them "
+                             "false" % self.dispatcher)
+        return mine
+
+    @property
+    def rollback_on_failure(self) -> bool:
+        """Undo the at-start effects of a failed action (subclasses that know better what a
+        failure leaves behind, goto_waypoint, turn it off)."""
+        return self.lifecycle.rollback_on_failure
+
+    @rollback_on_failure.setter
+    def rollback_on_failure(self, value: bool) -> None:
+        self.lifecycle.rollback_on_failure = bool(value)
+
+    def run(self) -> None:
         """Subscribe the dispatch topic and spin."""
         self.start()
         rospy.spin()
 
-    def start(self):
+    def start(self) -> None:
         """Subscribe the dispatch topic (without spinning)."""
         self.setup()
-        rospy.Subscriber(rospy.get_param("~action_dispatch_topic", "/kcl_rosplan/action_dispatch"),
-                         ActionDispatch, self._on_dispatch, queue_size=100)
+        rospy.Subscriber(self.dispatch_topic, ActionDispatch, self._on_dispatch, queue_size=100)
         threading.Thread(target=self._fetch_operator, daemon=True).start()
-        rospy.loginfo("%s: ready (robot key '%s', knowledge base %s)", self.log_prefix,
-                      self.robot_param_key, self.kb)
+        rospy.loginfo("%s: ready on %s (robot key '%s', knowledge base %s, effects %s)",
+                      self.log_prefix, self.dispatch_topic, self.robot_param_key, self.kb,
+                      "applied here" if self.apply_effects else "left to the dispatcher")
 
     # ---------------------------------------------------------------- for subclasses
-    def setup(self):
+    def setup(self) -> None:
         """Connect to whatever the behaviour needs (called once before subscribing)."""
 
     def execute(self, goal: ActionGoal) -> Tuple[bool, str]:
         raise NotImplementedError
+
+    @property
+    def operator(self) -> Optional[OperatorEffects]:
+        return self._operator
+
+    @property
+    def predicate_keys(self) -> Dict[str, List[str]]:
+        return dict(self._predicate_keys)
+
+    def apply_facts(self, facts: Sequence[GroundFact], goal: Goal, when: str) -> bool:
+        """Send ground facts to the knowledge base; False (and an error line) if refused."""
+        if not facts:
+            return True
+        req = KnowledgeUpdateServiceArrayRequest()
+        req.update_type = [req.ADD_KNOWLEDGE if f.add else req.REMOVE_KNOWLEDGE for f in facts]
+        req.knowledge = [fact_item(f) for f in facts]
+        try:
+            if not self._update(req).success:
+                rospy.logerr("%s: knowledge base refused the %s effects of action %d",
+                             self.log_prefix, when, goal.action_id)
+                return False
+        except rospy.ServiceException as e:
+            rospy.logerr("%s: cannot apply the %s effects of action %d: %s", self.log_prefix,
+                         when, goal.action_id, e)
+            return False
+        return True
 
     # ---------------------------------------------------------------- operator details
     def _fetch_operator(self) -> Optional[OperatorEffects]:
@@ -127,14 +288,22 @@ class ActionInterface:
                 return None
             details = rospy.ServiceProxy(self.kb + "/domain/predicate_details",
                                          GetDomainPredicateDetailsService)
+            conditions = {}
+            for when in WHENS:
+                conditions[when] = (
+                    [(True, f.name, [kv.key for kv in f.typed_parameters])
+                     for f in getattr(op, when + "_simple_condition")]
+                    + [(False, f.name, [kv.key for kv in f.typed_parameters])
+                       for f in getattr(op, when + "_neg_condition")])
             effects = OperatorEffects(
                 [kv.key for kv in op.formula.typed_parameters],
                 _formulas(op.at_start_add_effects), _formulas(op.at_start_del_effects),
                 _formulas(op.at_end_add_effects), _formulas(op.at_end_del_effects),
-                bool(op.at_start_assign_effects or op.at_end_assign_effects))
+                bool(op.at_start_assign_effects or op.at_end_assign_effects), conditions)
             keys = {}
-            for name, _ in (effects.start_add + effects.start_del + effects.end_add
-                            + effects.end_del):
+            names = [n for n, _ in effects.start_add + effects.start_del + effects.end_add
+                     + effects.end_del] + [n for c in conditions.values() for _, n, _ in c]
+            for name in names:
                 if name not in keys:
                     keys[name] = [kv.key for kv in details(name).predicate.typed_parameters]
         except (rospy.ROSException, rospy.ServiceException) as e:
@@ -151,138 +320,88 @@ class ActionInterface:
         return effects
 
     # ---------------------------------------------------------------- dispatch handling
-    def _on_dispatch(self, msg: ActionDispatch):
+    def _on_dispatch(self, msg: ActionDispatch) -> None:
         try:
-            self._supersede(msg.plan_id)
             if msg.name == CANCEL_ACTION:
-                self._cancel(msg)
+                for g in self.lifecycle.on_cancel(msg.plan_id, msg.action_id):
+                    rospy.loginfo("%s: action %d of plan %d cancelled", self.log_prefix,
+                                  g.action_id, g.plan_id)
                 return
             if msg.name != self.pddl_action_name:
-                rospy.logdebug("%s: ignore action %d: action '%s' is not '%s'", self.log_prefix,
-                               msg.action_id, msg.name, self.pddl_action_name)
                 return
             op = self._operator or self._fetch_operator()
-            params = [(kv.key, kv.value) for kv in msg.parameters]
-            match = match_dispatch(msg.name, params, robot_name=self.robot_name,
-                                   pddl_action_name=self.pddl_action_name,
-                                   operator_parameters=op.parameters if op else None,
-                                   robot_param_key=self.robot_param_key)
-            if not match:
-                rospy.logdebug("%s: ignore action %d: %s", self.log_prefix, msg.action_id,
-                               match.reason)
+            dispatch = Dispatch(msg.plan_id, msg.action_id, msg.name,
+                                tuple((kv.key, kv.value) for kv in msg.parameters),
+                                float(msg.duration), float(msg.dispatch_time))
+            decision = self.lifecycle.on_dispatch(dispatch, op.parameters if op else None)
+            for g in decision.superseded:
+                rospy.logwarn("%s: action %d of plan %d cancelled: plan %d is being dispatched",
+                              self.log_prefix, g.action_id, g.plan_id, msg.plan_id)
+            if decision.verdict != Verdict.ACCEPTED:
+                self._refuse(msg, decision)
                 return
-            key = (msg.plan_id, msg.action_id)
-            with self._lock:
-                if key in self._running:
-                    rospy.logwarn("%s: action %d of plan %d is already running; duplicate "
-                                  "dispatch ignored", self.log_prefix, msg.action_id, msg.plan_id)
-                    return
-                goal = ActionGoal(msg.action_id, msg.plan_id, msg.name, match.bindings,
-                                  float(msg.duration), float(msg.dispatch_time))
-                self._running[key] = goal
-            threading.Thread(target=self._run_goal, args=(goal, op), daemon=True,
+            threading.Thread(target=self._run_goal, args=(decision.goal, op), daemon=True,
                              name="%s-%d" % (self.pddl_action_name, msg.action_id)).start()
         except Exception as e:  # a bad message must never kill the node
             rospy.logerr("%s: cannot handle dispatch of action %d: %s", self.log_prefix,
                          msg.action_id, e)
 
-    def _supersede(self, plan_id: int):
-        """A dispatch of a newer plan means the old plan is over (failed, timed out, replanned):
-        its actions still running here are cancelled, so a robot does not drive on for a plan
-        nobody follows any more (also when the dispatcher's cancel_action was lost)."""
-        with self._lock:
-            old = [g for (plan, _), g in self._running.items()
-                   if plan < plan_id and not g.cancelled.is_set()]
-        for g in old:
-            rospy.logwarn("%s: action %d of plan %d cancelled: plan %d is being dispatched",
-                          self.log_prefix, g.action_id, g.plan_id, plan_id)
-            g.cancelled.set()
+    def _refuse(self, msg: ActionDispatch, decision) -> None:
+        self.refusal_pub.publish(ActionRefusal(
+            plan_id=msg.plan_id, action_id=msg.action_id, action_name=msg.name,
+            interface=rospy.get_name(), robot=self.robot_name, verdict=decision.verdict.value,
+            reason=decision.reason))
+        if decision.answer is not None:
+            rospy.logwarn("%s: action %d of plan %d refused: %s", self.log_prefix, msg.action_id,
+                          msg.plan_id, decision.reason)
+            self._feedback(msg.plan_id, msg.action_id, decision.answer, decision.reason)
+        elif decision.verdict == Verdict.DUPLICATE:
+            rospy.logwarn("%s: duplicate dispatch ignored: %s", self.log_prefix, decision.reason)
+        else:
+            rospy.logdebug("%s: ignore action %d: %s", self.log_prefix, msg.action_id,
+                           decision.reason)
 
-    def _cancel(self, msg: ActionDispatch):
-        with self._lock:
-            goals = [g for (plan, aid), g in self._running.items()
-                     if aid == msg.action_id and (msg.plan_id in (0, plan))]
-        for g in goals:
-            rospy.loginfo("%s: action %d cancelled", self.log_prefix, g.action_id)
-            g.cancelled.set()
-
-    def _run_goal(self, goal: ActionGoal, op: Optional[OperatorEffects]):
+    def _run_goal(self, goal: ActionGoal, op: Optional[OperatorEffects]) -> None:
         rospy.loginfo("%s: action %d accepted (%s)", self.log_prefix, goal.action_id,
                       " ".join("%s=%s" % kv for kv in sorted(goal.bindings.items())))
+        model = op.model(goal.bindings) if op is not None else None
         try:
-            if self.apply_effects:
-                if op is None:
-                    self._feedback(goal, ActionFeedback.ACTION_FAILED,
-                                   "operator details unavailable from %s" % self.kb)
-                    return
-                self._apply(goal, op.start_add, op.start_del, "at-start")
-            self._feedback(goal, ActionFeedback.ACTION_ENABLED)
+            outcome = self.lifecycle.start(goal, model)
+            if outcome.status != Feedback.ENABLED:
+                rospy.logwarn("%s: action %d not started: %s", self.log_prefix, goal.action_id,
+                              outcome.reason)
+                self._feedback(goal.plan_id, goal.action_id, outcome.status, outcome.reason)
+                return
+            self._feedback(goal.plan_id, goal.action_id, Feedback.ENABLED)
             try:
                 ok, reason = self.execute(goal)
             except Exception as e:
                 ok, reason = False, "behaviour raised %s: %s" % (type(e).__name__, e)
-            if ok and goal.cancelled.is_set():
-                ok, reason = False, "cancelled"
-            if ok:
-                if self.apply_effects:
-                    self._apply(goal, op.end_add, op.end_del, "at-end")
-                self._feedback(goal, ActionFeedback.ACTION_SUCCEEDED_TO_GOAL_STATE)
+            outcome = self.lifecycle.finish(goal, model, ok, reason)
+            self._feedback(goal.plan_id, goal.action_id, outcome.status, outcome.reason)
+            if outcome.status == Feedback.SUCCEEDED:
                 rospy.loginfo("%s: action %d succeeded", self.log_prefix, goal.action_id)
             else:
-                if self.apply_effects and self.rollback_on_failure:
-                    # the behaviour did not happen: undo its at-start effects, so the
-                    # knowledge base the replan reads is the world's (a failed unstack must
-                    # leave r1 free and the box on the stack)
-                    self._apply(goal, op.start_del, op.start_add, "rollback of the at-start")
-                self._feedback(goal, ActionFeedback.ACTION_FAILED, reason)
-                rospy.logwarn("%s: action %d failed: %s", self.log_prefix, goal.action_id, reason)
+                rospy.logwarn("%s: action %d failed: %s", self.log_prefix, goal.action_id,
+                              outcome.reason)
         except rospy.ROSException as e:
             rospy.logwarn("%s: action %d ended by shutdown: %s", self.log_prefix, goal.action_id, e)
         except Exception as e:  # never leave the dispatcher without an answer
             rospy.logerr("%s: action %d: %s: %s", self.log_prefix, goal.action_id,
                          type(e).__name__, e)
-            self._feedback(goal, ActionFeedback.ACTION_FAILED, "internal error: %s" % e)
+            self._feedback(goal.plan_id, goal.action_id, Feedback.FAILED, "internal error: %s" % e)
         finally:
-            with self._lock:
-                self._running.pop((goal.plan_id, goal.action_id), None)
+            self.lifecycle.forget(goal)
 
-    def _apply(self, goal, adds, dels, when):
-        self.apply_facts(ground_effects(adds, dels, goal.bindings, self._predicate_keys), goal,
-                         when)
-
-    @property
-    def operator(self) -> Optional[OperatorEffects]:
-        return self._operator
-
-    @property
-    def predicate_keys(self) -> Dict[str, List[str]]:
-        return dict(self._predicate_keys)
-
-    def apply_facts(self, facts, goal, when) -> bool:
-        """Send ground facts to the knowledge base; False (and an error line) if refused."""
-        if not facts:
-            return True
-        req = KnowledgeUpdateServiceArrayRequest()
-        # uint8[] is bytes in rospy: build the list, then assign
-        req.update_type = [req.ADD_KNOWLEDGE if f.add else req.REMOVE_KNOWLEDGE for f in facts]
-        req.knowledge = [fact_item(f) for f in facts]
-        try:
-            if not self._update(req).success:
-                rospy.logerr("%s: knowledge base refused the %s effects of action %d",
-                             self.log_prefix, when, goal.action_id)
-                return False
-        except rospy.ServiceException as e:
-            rospy.logerr("%s: cannot apply the %s effects of action %d: %s", self.log_prefix,
-                         when, goal.action_id, e)
-            return False
-        return True
-
-    def _feedback(self, goal, status, reason=""):
-        info = [KeyValue("action_name", goal.name), KeyValue("robot", self.robot_name)]
+    def _feedback(self, plan_id: int, action_id: int, status: Feedback, reason: str = "") -> None:
+        info = [KeyValue("action_name", self.pddl_action_name), KeyValue("robot", self.robot_name),
+                KeyValue("interface", rospy.get_name()),
+                KeyValue("effects", "applied by this interface" if self.apply_effects
+                         else "left to the dispatcher")]
         if reason:
             info.append(KeyValue("reason", reason))
-        self.feedback_pub.publish(ActionFeedback(action_id=goal.action_id, plan_id=goal.plan_id,
-                                                 status=status, information=info))
+        self.feedback_pub.publish(ActionFeedback(action_id=action_id, plan_id=plan_id,
+                                                 status=int(status), information=info))
 
 
 def fact_item(fact: GroundFact) -> KnowledgeItem:
@@ -290,7 +409,7 @@ def fact_item(fact: GroundFact) -> KnowledgeItem:
                          values=[KeyValue(k, v) for k, v in fact.values])
 
 
-def run_interface(cls, node_name: str):
+def run_interface(cls, node_name: str) -> None:
     """Entry point for scripts/: init the node, build the interface, spin; config errors are
     fatal with a clear message, everything later is logged and survived."""
     rospy.init_node(node_name)
