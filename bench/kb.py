@@ -1,7 +1,9 @@
 """make bench-kb: the knowledge base with 10,000 facts loaded.
 
 Measures update_array and query_state calls per second through the ROS services (a private
-roscore on a free port, the real rosplan_knowledge_base node) and core condition evaluation in µs.
+roscore on a free port, the real rosplan_knowledge_base node), core condition evaluation in µs,
+and removing 10,000 instances (each with a fact) in one update_array, in the core and through
+the node, beside a baseline that makes one pass over the facts per removed instance.
 """
 import argparse
 import json
@@ -18,7 +20,7 @@ try:  # the catkin devel space (tools/env.sh) also provides the generated messag
     import rosplan_multirobot.msg  # noqa: F401
 except ImportError:
     sys.path.insert(0, os.path.join(ROOT, "src"))
-from rosplan_multirobot.knowledge import KnowledgeBase, Query  # noqa: E402
+from rosplan_multirobot.knowledge import KnowledgeBase, Query, Update  # noqa: E402
 from rosplan_multirobot.pddl import ground_action, load_domain, parse_problem  # noqa: E402
 
 DOMAIN = os.path.join(ROOT, "domains", "doors", "domain.pddl")
@@ -81,7 +83,9 @@ def ros_bench(problem_path, seconds):
             where[0] = to
         q = [at("wp0"), KnowledgeItem(knowledge_type=KnowledgeItem.FACT, attribute_name="connected",
                                       values=[KeyValue(key="from", value="wp3"), KeyValue(key="to", value="wp4")])]
-        return {"update_array_per_s": rate(move, seconds), "query_state_per_s": rate(lambda: query(q), seconds)}
+        result = {"update_array_per_s": rate(move, seconds), "query_state_per_s": rate(lambda: query(q), seconds)}
+        result["ros_remove_10000_instances_s"] = ros_remove(update, REMOVED)
+        return result
     finally:
         for p in reversed(procs):
             p.terminate()
@@ -89,6 +93,57 @@ def ros_bench(problem_path, seconds):
                 p.wait(timeout=10)
             except subprocess.TimeoutExpired:
                 p.kill()
+
+
+REMOVED = 10000
+
+
+def removal_arrays(n):
+    names = ["x%d" % i for i in range(n)]
+    add = ([Update(op="add_knowledge", kind="instance", instance_name=x, instance_type="waypoint") for x in names]
+           + [Update(op="add_knowledge", name="visited", values=[("", x)]) for x in names])
+    remove = [Update(op="remove_knowledge", kind="instance", instance_name=x) for x in names]
+    return add, remove
+
+
+def core_remove(dom, prob, n):
+    kb = KnowledgeBase(dom, prob)
+    add, remove = removal_arrays(n)
+    kb.apply_all(add)
+    start = time.perf_counter()
+    kb.apply_all(remove)
+    return time.perf_counter() - start
+
+
+def baseline_remove(dom, prob, n):
+    """One pass over every fact, value and goal per removed instance (a copy each time)."""
+    kb = KnowledgeBase(dom, prob)
+    add, remove = removal_arrays(n)
+    kb.apply_all(add)
+    facts, fluents, instances = set(kb.state.facts), dict(kb.state.fluents), dict(kb.instances)
+    start = time.perf_counter()
+    for u in remove:
+        doomed = {u.instance_name}
+        instances = {o: t for o, t in instances.items() if o not in doomed}
+        facts = {f for f in facts if doomed.isdisjoint(f[1:])}
+        fluents = {k: v for k, v in fluents.items() if doomed.isdisjoint(k[1:])}
+    return time.perf_counter() - start
+
+
+def ros_remove(update, n):
+    from diagnostic_msgs.msg import KeyValue
+
+    from rosplan_multirobot.msg import KnowledgeItem
+    names = ["x%d" % i for i in range(n)]
+    add = ([KnowledgeItem(knowledge_type=KnowledgeItem.INSTANCE, instance_type="waypoint", instance_name=x)
+            for x in names]
+           + [KnowledgeItem(knowledge_type=KnowledgeItem.FACT, attribute_name="visited",
+                            values=[KeyValue(key="wp", value=x)]) for x in names])
+    assert update([0] * len(add), add).success
+    remove = [KnowledgeItem(knowledge_type=KnowledgeItem.INSTANCE, instance_name=x) for x in names]
+    start = time.perf_counter()
+    assert update([2] * len(remove), remove).success
+    return time.perf_counter() - start
 
 
 def main():
@@ -113,13 +168,15 @@ def main():
     finally:
         os.unlink(f.name)
     result = {"facts": len(prob.init.facts), "core_condition_eval_us": core_eval,
-              "core_query_us": core_query, **ros}
+              "core_query_us": core_query,
+              "core_remove_10000_instances_s": core_remove(dom, prob, REMOVED),
+              "baseline_pass_per_removal_10000_s": baseline_remove(dom, prob, REMOVED), **ros}
     os.makedirs(os.path.dirname(args.out), exist_ok=True)
     with open(args.out, "w") as fo:
         json.dump(result, fo, indent=2)
-    print("%-34s %12s" % ("knowledge base (10,000 facts)", "value"))
+    print("%-38s %12s" % ("knowledge base (10,000 facts)", "value"))
     for k, v in result.items():
-        print("%-34s %12.1f" % (k, v))
+        print("%-38s %12.3f" % (k, v))
 
 
 if __name__ == "__main__":

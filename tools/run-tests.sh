@@ -15,8 +15,8 @@ if [ -z "${SKIP_LINT:-}" ]; then
 fi
 
 if [ -z "${SKIP_PYTEST:-}" ]; then
-echo "== pytest (test/unit)"
-python -m pytest -q -p no:cacheprovider --junitxml=build/test_results/pytest.xml test/unit
+echo "== pytest (test/unit, test/robustness/core)"
+python -m pytest -q -p no:cacheprovider --junitxml=build/test_results/pytest.xml test/unit test/robustness/core
 rc=$?
 if [ $rc -ne 0 ]; then
   [ $rc -eq 5 ] && echo "pytest collected no tests: that is a failure"
@@ -25,7 +25,7 @@ fi
 fi
 
 shopt -s nullglob
-tests=(test/rostest/*.test)
+tests=(test/rostest/*.test test/robustness/live/*.test)
 if [ -n "${ROSTESTS:-}" ]; then tests=($ROSTESTS); fi
 passed=0; failed=0; failed_names=()
 for t in "${tests[@]}"; do

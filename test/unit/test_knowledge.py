@@ -28,7 +28,7 @@ def test_initial_state_goals_and_metric_come_from_the_problem():
     (fact("add_knowledge", "robot_at", v="robot1"), "missing parameter 'wp'"),
     (fact("add_knowledge", "robot_at", v="robot1", wp="wp33"), "unknown object 'wp33'"),
     (fact("add_knowledge", "robot_at", v="a", wp="wp3"), "object 'a' is a door, but parameter 'v'"),
-    (fact("add_knowledge", "robot_at", v="robot1", wp="wp3", x="y"), "has no parameter 'x'"),
+    (fact("add_knowledge", "robot_at", v="robot1", wp="wp3", x="y"), "takes 2 arguments, got 3 (key 'x' names no parameter"),
     (Update(op="add_knowledge", kind="instance", instance_name="d9", instance_type="drone"), "unknown type 'drone'"),
     (Update(op="add_knowledge", kind="function", name="distance", values=[("from", "wp0"), ("to", "wp1")],
             function_value=1.0, assign_op="increase_twice"), "unknown assign operation"),

@@ -1,21 +1,64 @@
 """The knowledge base: what is known now (instances, facts, function values), goals and metric.
 
 Every update is checked against the domain before anything changes: known predicate or
-function, arity, known objects of the right types. `apply_all` is all-or-nothing. Arguments come
-as (key, value) pairs keyed by the predicate's parameter names (ROSPlan's KnowledgeItem.values);
-all-empty keys mean positional. REMOVE with some parameters missing removes every match.
+function, arity, known objects of the right types, PDDL-safe instance names, finite values.
+`apply_all` is all-or-nothing: each call keeps its own undo journal and holds the knowledge
+base's lock, so concurrent callers (rospy serves each service call on its own thread) are
+serialised and a refused call leaves nothing behind.
+
+Arguments come as (key, value) pairs (ROSPlan's KnowledgeItem.values). When every key names a
+parameter of the predicate or function they bind by name, in any order; otherwise (all-empty
+keys, or keys that are not parameter names, as upstream's action interfaces write) they bind by
+position, the count and each object's type still checked. REMOVE with trailing parameters
+missing removes every match.
+
+Removing an instance removes the facts, function values and goal literals that name it; an
+instance the metric or a non-literal goal part names is refused (remove or change those first),
+so nothing left behind refers to an object that no longer exists.
 """
+import math
+import threading
 from dataclasses import dataclass, field
-from typing import List, Optional, Tuple
+from enum import Enum
+from typing import Callable, Dict, FrozenSet, Iterable, List, Optional, Set, Tuple, Type, TypeVar
 
 from ..pddl import PddlError, State, atom_text, write_problem
-from ..pddl.errors import did_you_mean
-from ..pddl.model import And, Atom, Not
-from ..pddl.parser import parse_expression
+from ..pddl.errors import clip, did_you_mean
+from ..pddl.model import And, Atom, BinOp, Compare, Equals, FluentExpr, Imply, Neg, Not
+from ..pddl.parser import NAME_RE, parse_expression
 
-OPS = ("add_knowledge", "add_goal", "remove_knowledge", "remove_goal", "add_metric", "remove_metric")
-KINDS = ("instance", "fact", "function", "expression", "inequality")
-ASSIGN = ("assign", "increase", "decrease", "scale-up", "scale-down")
+# The longest instance name accepted: longer ones are refused, not copied into problems and logs.
+MAX_NAME_LENGTH = 200
+
+
+class UpdateOp(str, Enum):
+    ADD_KNOWLEDGE = "add_knowledge"
+    ADD_GOAL = "add_goal"
+    REMOVE_KNOWLEDGE = "remove_knowledge"
+    REMOVE_GOAL = "remove_goal"
+    ADD_METRIC = "add_metric"
+    REMOVE_METRIC = "remove_metric"
+
+
+class KnowledgeKind(str, Enum):
+    INSTANCE = "instance"
+    FACT = "fact"
+    FUNCTION = "function"
+    EXPRESSION = "expression"
+    INEQUALITY = "inequality"
+
+
+class AssignOp(str, Enum):
+    ASSIGN = "assign"
+    INCREASE = "increase"
+    DECREASE = "decrease"
+    SCALE_UP = "scale-up"
+    SCALE_DOWN = "scale-down"
+
+
+OPS = tuple(o.value for o in UpdateOp)
+KINDS = tuple(k.value for k in KnowledgeKind)
+ASSIGN = tuple(a.value for a in AssignOp)
 
 
 class KnowledgeError(ValueError):
@@ -24,15 +67,15 @@ class KnowledgeError(ValueError):
 
 @dataclass
 class Update:
-    op: str                      # one of OPS
-    kind: str = "fact"           # one of KINDS
+    op: str                      # an UpdateOp value
+    kind: str = "fact"           # a KnowledgeKind value
     name: str = ""               # predicate or function (KnowledgeItem.attribute_name)
     values: List[Tuple[str, str]] = field(default_factory=list)
     instance_type: str = ""
     instance_name: str = ""
     is_negative: bool = False
     function_value: float = 0.0
-    assign_op: str = "assign"
+    assign_op: str = "assign"    # an AssignOp value
     optimization: str = ""       # metric direction
     expression: str = ""         # metric expression text
 
@@ -48,191 +91,308 @@ class Query:
     instance_type: str = ""
 
 
+E = TypeVar("E", bound=Enum)
+
+
+def _enum(kind: Type[E], value: object, what: str) -> E:
+    try:
+        return kind(value)
+    except ValueError as e:
+        raise KnowledgeError("unknown %s %s" % (what, clip(repr(value)))) from e
+
+
+class _Journal:
+    """The undo records of one apply_all call: every change goes through it, so the call can be
+    rolled back exactly. One per call, never shared between calls."""
+
+    def __init__(self) -> None:
+        self.undo: List[Callable[[], None]] = []
+
+    def set_attr(self, obj: object, attr: str, value: object) -> None:
+        old = getattr(obj, attr)
+        self.undo.append(lambda: setattr(obj, attr, old))
+        setattr(obj, attr, value)
+
+    def add(self, items: set, item: tuple) -> None:
+        if item not in items:
+            items.add(item)
+            self.undo.append(lambda: items.discard(item))
+
+    def discard(self, items: set, item: tuple) -> None:
+        if item in items:
+            items.discard(item)
+            self.undo.append(lambda: items.add(item))
+
+    def set_item(self, table: dict, key: object, value: object) -> None:
+        if key in table:
+            old = table[key]
+            self.undo.append(lambda: table.__setitem__(key, old))
+        else:
+            self.undo.append(lambda: table.pop(key, None))
+        table[key] = value
+
+    def pop_item(self, table: dict, key: object) -> None:
+        old = table.pop(key)
+        self.undo.append(lambda: table.__setitem__(key, old))
+
+    def rollback(self) -> None:
+        for undo in reversed(self.undo):
+            undo()
+        self.undo = []
+
+
+def mentioned_objects(node: object) -> Set[str]:
+    """The object names a ground condition or numeric expression mentions."""
+    out: Set[str] = set()
+    stack = [node]
+    while stack:
+        n = stack.pop()
+        if isinstance(n, Atom):
+            out.update(n.args)
+        elif isinstance(n, FluentExpr):
+            out.update(n.args)
+        elif isinstance(n, Equals):
+            out.update((n.a, n.b))
+        elif isinstance(n, Not):
+            stack.append(n.part)
+        elif isinstance(n, And):          # Or too
+            stack.extend(n.parts)
+        elif isinstance(n, (Imply, BinOp)):
+            stack.extend((n.a, n.b))
+        elif isinstance(n, Neg):
+            stack.append(n.a)
+        elif isinstance(n, Compare):
+            stack.extend((n.lhs, n.rhs))
+    return {o for o in out if not o.startswith("?")}
+
+
 class KnowledgeBase:
     def __init__(self, domain, problem=None):
         self.domain = domain
         self.problem_name = problem.name if problem else "%s_problem" % domain.name
+        # Held by every update and query; the ROS node holds it around each service call.
+        self.lock = threading.RLock()
         self.clear()
         if problem is not None:
             self.instances = dict(problem.objects)
             self.state = problem.init.copy()
             self._set_goal(problem.goal)
             self.metric = problem.metric
+            self._metric_objects = self._objects_of_metric(problem.metric)
 
-    def clear(self):
+    def clear(self) -> None:
         """Forget everything but the domain (its constants stay)."""
-        self.instances = dict(self.domain.constants)
-        self.state = State()
-        self.goals: List[Tuple[bool, tuple]] = []
-        self.goal_extra = []    # goal parts that are not literals (or, comparisons), kept as given
-        self.metric: Optional[Tuple[str, str]] = None
+        with self.lock:
+            self.instances = dict(self.domain.constants)
+            self.state = State()
+            self.goals: List[Tuple[bool, tuple]] = []
+            self.goal_extra = []    # goal parts that are not literals (or, comparisons), kept as given
+            self._goal_extra_objects: FrozenSet[str] = frozenset()
+            self.metric: Optional[Tuple[str, str]] = None
+            self._metric_objects: FrozenSet[str] = frozenset()
 
-    def _set_goal(self, goal):
-        parts = goal.parts if isinstance(goal, And) and type(goal) is And else [goal]
-        for p in parts:
-            if isinstance(p, Atom):
+    def _set_goal(self, goal) -> None:
+        parts = [goal]
+        while parts:
+            p = parts.pop(0)
+            if isinstance(p, And) and type(p) is And:
+                parts[:0] = p.parts
+            elif isinstance(p, Atom):
                 self.goals.append((True, p.atom))
             elif isinstance(p, Not) and isinstance(p.part, Atom):
                 self.goals.append((False, p.part.atom))
-            elif isinstance(p, And) and type(p) is And:
-                self._set_goal(p)
             else:
                 self.goal_extra.append(p)
+        self._goal_extra_objects = frozenset(o for p in self.goal_extra for o in mentioned_objects(p))
+
+    def _objects_of_metric(self, metric: Optional[Tuple[str, str]]) -> FrozenSet[str]:
+        if not metric:
+            return frozenset()
+        return frozenset(mentioned_objects(parse_expression(metric[1], self.domain, self.instances)))
 
     # ------------------------------------------------------------ reading
     def goal(self):
-        parts = [Atom(a[0], a[1:]) if pos else Not(Atom(a[0], a[1:])) for pos, a in self.goals]
-        return And(parts + list(self.goal_extra))
+        with self.lock:
+            parts = [Atom(a[0], a[1:]) if pos else Not(Atom(a[0], a[1:])) for pos, a in self.goals]
+            return And(parts + list(self.goal_extra))
 
-    def facts(self, predicate=""):
-        if predicate and predicate not in self.domain.predicates:
-            raise KnowledgeError("unknown predicate '%s'%s" % (predicate, did_you_mean(predicate, self.domain.predicates)))
-        return sorted(f for f in self.state.facts if not predicate or f[0] == predicate)
+    def goal_literals(self, predicate: str = "") -> List[Tuple[bool, tuple]]:
+        with self.lock:
+            return [(p, a) for p, a in self.goals if not predicate or a[0] == predicate]
 
-    def function_values(self, name=""):
-        if name and name not in self.domain.functions:
-            raise KnowledgeError("unknown function '%s'%s" % (name, did_you_mean(name, self.domain.functions)))
-        return sorted((k, v) for k, v in self.state.fluents.items() if not name or k[0] == name)
+    def facts(self, predicate: str = "") -> List[tuple]:
+        with self.lock:
+            if predicate and predicate not in self.domain.predicates:
+                raise KnowledgeError("unknown predicate '%s'%s"
+                                     % (clip(predicate), did_you_mean(predicate, self.domain.predicates)))
+            return sorted(f for f in self.state.facts if not predicate or f[0] == predicate)
 
-    def instances_of(self, type_name=""):
-        if type_name and type_name != "object" and type_name not in self.domain.types:
-            raise KnowledgeError("unknown type '%s'%s" % (type_name, did_you_mean(type_name, self.domain.types)))
-        return sorted(o for o, t in self.instances.items()
-                      if not type_name or self.domain.is_subtype(t, type_name))
+    def function_values(self, name: str = "") -> List[Tuple[tuple, float]]:
+        with self.lock:
+            if name and name not in self.domain.functions:
+                raise KnowledgeError("unknown function '%s'%s"
+                                     % (clip(name), did_you_mean(name, self.domain.functions)))
+            return sorted((k, v) for k, v in self.state.fluents.items() if not name or k[0] == name)
 
-    def problem_text(self, name=None):
-        return write_problem(self.domain, name or self.problem_name, self.instances, self.state,
-                             self.goal(), self.metric)
+    def instances_of(self, type_name: str = "") -> List[str]:
+        with self.lock:
+            if type_name and type_name != "object" and type_name not in self.domain.types:
+                raise KnowledgeError("unknown type '%s'%s"
+                                     % (clip(type_name), did_you_mean(type_name, self.domain.types)))
+            return sorted(o for o, t in self.instances.items()
+                          if not type_name or self.domain.is_subtype(t, type_name))
+
+    def metric_expression(self):
+        """(direction, parsed expression) of the metric, or None."""
+        with self.lock:
+            if not self.metric:
+                return None
+            return self.metric[0], parse_expression(self.metric[1], self.domain, self.instances)
+
+    def problem_text(self, name: Optional[str] = None) -> str:
+        with self.lock:
+            return write_problem(self.domain, name or self.problem_name, self.instances, self.state,
+                                 self.goal(), self.metric)
 
     # ------------------------------------------------------------ updates
-    def apply(self, update):
+    def apply(self, update: Update) -> None:
         """Apply one update, or raise KnowledgeError and change nothing."""
         self.apply_all([update])
 
-    def apply_all(self, updates):
+    def apply_all(self, updates: List[Update]) -> None:
         """Apply every update in order, or none of them (KnowledgeError names the failing one)."""
-        # an undo journal instead of a copy of the state: a small update to a large knowledge
-        # base must not cost a copy of every fact
-        self._journal = []
-        try:
-            for i, u in enumerate(updates):
-                try:
-                    self._apply(u)
-                except KnowledgeError as e:
-                    if len(updates) > 1:
-                        raise KnowledgeError("update %d of %d: %s (no update applied)" % (i + 1, len(updates), e)) from e
-                    raise
-        except KnowledgeError:
-            for undo in reversed(self._journal):
-                undo()
-            raise
-        finally:
-            self._journal = None
+        with self.lock:
+            # an undo journal instead of a copy of the state: a small update to a large knowledge
+            # base must not cost a copy of every fact
+            journal = _Journal()
+            # instances removed so far: the facts, values and goals naming them are dropped in
+            # one pass at the end, not one pass per removal. Until then nothing can name them
+            # (every update checks its objects exist), unless an instance of that name is added
+            # again: then the pass runs first.
+            removed: Set[str] = set()
+            try:
+                for i, u in enumerate(updates):
+                    try:
+                        if removed and _adds_instance(u, removed):
+                            self._purge(removed, journal)
+                            removed = set()
+                        self._apply(u, journal, removed)
+                    except KnowledgeError as e:
+                        if len(updates) > 1:
+                            raise KnowledgeError("update %d of %d: %s (no update applied)"
+                                                 % (i + 1, len(updates), e)) from e
+                        raise
+                if removed:
+                    self._purge(removed, journal)
+            except BaseException:
+                journal.rollback()
+                raise
 
-    # every change goes through these, so apply_all can undo it
-    def _set_attr(self, obj, attr, value):
-        old = getattr(obj, attr)
-        self._journal.append(lambda: setattr(obj, attr, old))
-        setattr(obj, attr, value)
+    def _apply(self, u: Update, journal: _Journal, removed: Set[str]) -> None:
+        op = _enum(UpdateOp, u.op, "update type")
+        kind = _enum(KnowledgeKind, u.kind, "knowledge type")
+        if op in (UpdateOp.ADD_METRIC, UpdateOp.REMOVE_METRIC):
+            return self._metric(u, op, journal)
+        if kind is KnowledgeKind.INSTANCE:
+            return self._instance(u, op, journal, removed)
+        if kind is KnowledgeKind.FACT:
+            return self._fact(u, op, journal)
+        if kind is KnowledgeKind.FUNCTION:
+            return self._function(u, op, journal)
+        raise KnowledgeError("%s updates are not supported (use FACT, FUNCTION or INSTANCE)" % kind.value)
 
-    def _add_fact(self, atom):
-        if atom not in self.state.facts:
-            facts = self.state.facts
-            facts.add(atom)
-            self._journal.append(lambda: facts.discard(atom))
-
-    def _discard_fact(self, atom):
-        if atom in self.state.facts:
-            facts = self.state.facts
-            facts.discard(atom)
-            self._journal.append(lambda: facts.add(atom))
-
-    def _set_item(self, table, key, value):
-        if key in table:
-            old = table[key]
-            self._journal.append(lambda: table.__setitem__(key, old))
-        else:
-            self._journal.append(lambda: table.pop(key, None))
-        table[key] = value
-
-    def _apply(self, u):
-        if u.op not in OPS:
-            raise KnowledgeError("unknown update type %r" % (u.op,))
-        if u.kind not in KINDS:
-            raise KnowledgeError("unknown knowledge type %r" % (u.kind,))
-        if u.op in ("add_metric", "remove_metric"):
-            return self._metric(u)
-        if u.kind == "instance":
-            return self._instance(u)
-        if u.kind == "fact":
-            return self._fact(u)
-        if u.kind == "function":
-            return self._function(u)
-        raise KnowledgeError("%s updates are not supported (use FACT, FUNCTION or INSTANCE)" % u.kind)
-
-    def _metric(self, u):
-        if u.op == "remove_metric":
-            self._set_attr(self, "metric", None)
+    def _metric(self, u: Update, op: UpdateOp, journal: _Journal) -> None:
+        if op is UpdateOp.REMOVE_METRIC:
+            journal.set_attr(self, "metric", None)
+            journal.set_attr(self, "_metric_objects", frozenset())
             return
-        direction = u.optimization.strip().lower()
+        direction = str(u.optimization).strip().lower()
         if direction not in ("minimize", "maximize"):
-            raise KnowledgeError("metric optimization must be 'minimize' or 'maximize', got %r" % u.optimization)
+            raise KnowledgeError("metric optimization must be 'minimize' or 'maximize', got %s"
+                                 % clip(repr(u.optimization)))
         try:
             expr = parse_expression(u.expression, self.domain, self.instances, "<metric>")
         except PddlError as e:
-            raise KnowledgeError("bad metric expression %r: %s" % (u.expression, e.message)) from e
-        self._set_attr(self, "metric", (direction, expr.to_pddl()))
+            raise KnowledgeError("bad metric expression %s: %s" % (clip(repr(u.expression)), e.message)) from e
+        journal.set_attr(self, "metric", (direction, expr.to_pddl()))
+        journal.set_attr(self, "_metric_objects", frozenset(mentioned_objects(expr)))
 
-    def _instance(self, u):
-        name, t = u.instance_name.strip().lower(), u.instance_type.strip().lower()
-        if u.op in ("add_goal", "remove_goal"):
+    def _instance(self, u: Update, op: UpdateOp, journal: _Journal, removed: Set[str]) -> None:
+        name, t = str(u.instance_name).strip().lower(), str(u.instance_type).strip().lower()
+        if op in (UpdateOp.ADD_GOAL, UpdateOp.REMOVE_GOAL):
             raise KnowledgeError("an instance cannot be a goal")
-        if u.op == "add_knowledge":
-            if not name:
-                raise KnowledgeError("instance_name is empty")
+        if op is UpdateOp.ADD_KNOWLEDGE:
+            check_name(name, "instance_name")
             if t != "object" and t not in self.domain.types:
                 raise KnowledgeError("unknown type '%s' for instance '%s'%s"
-                                     % (t, name, did_you_mean(t, self.domain.types)))
+                                     % (clip(t), name, did_you_mean(t, self.domain.types)))
             if name in self.instances and self.instances[name] != t:
                 raise KnowledgeError("instance '%s' already exists as a %s" % (name, self.instances[name]))
-            self._set_item(self.instances, name, t)
+            journal.set_item(self.instances, name, t)
             return
-        # remove: by name, or every instance of the type; facts, values and goals naming it go too
+        # remove: by name, or every instance of the type
         if name:
             if name not in self.instances:
-                raise KnowledgeError("unknown instance '%s'%s" % (name, did_you_mean(name, self.instances)))
+                raise KnowledgeError("unknown instance '%s'%s" % (clip(name), did_you_mean(name, self.instances)))
             if name in self.domain.constants:
                 raise KnowledgeError("'%s' is a domain constant and cannot be removed" % name)
-            doomed = {name}
+            doomed = [name]
         elif t:
-            doomed = set(self.instances_of(t)) - set(self.domain.constants)
+            doomed = [o for o in self.instances_of(t) if o not in self.domain.constants]
         else:
             raise KnowledgeError("removing an instance needs instance_name or instance_type")
-        self._set_attr(self, "instances", {o: ty for o, ty in self.instances.items() if o not in doomed})
-        self._set_attr(self.state, "facts", {f for f in self.state.facts if doomed.isdisjoint(f[1:])})
-        self._set_attr(self.state, "fluents",
-                       {k: v for k, v in self.state.fluents.items() if doomed.isdisjoint(k[1:])})
-        self._set_attr(self, "goals", [(p, a) for p, a in self.goals if doomed.isdisjoint(a[1:])])
+        for o in doomed:
+            if o in self._metric_objects:
+                raise KnowledgeError("instance '%s' is used by the metric (%s %s): remove or change the "
+                                     "metric first" % (o, self.metric[0], clip(self.metric[1])))
+            if o in self._goal_extra_objects:
+                raise KnowledgeError("instance '%s' is used by a goal condition that is not a literal: "
+                                     "it cannot be removed while that goal stands" % o)
+        for o in doomed:
+            journal.pop_item(self.instances, o)
+        removed.update(doomed)
 
-    def bind(self, name, signature, values, what, partial):
+    def _purge(self, doomed: Set[str], journal: _Journal) -> None:
+        """Drop the facts, function values and goal literals that name a removed instance."""
+        def keep(atom: tuple) -> bool:
+            return doomed.isdisjoint(atom[1:])
+        if any(not keep(f) for f in self.state.facts):
+            journal.set_attr(self.state, "facts", {f for f in self.state.facts if keep(f)})
+        if any(not keep(k) for k in self.state.fluents):
+            journal.set_attr(self.state, "fluents", {k: v for k, v in self.state.fluents.items() if keep(k)})
+        if any(not keep(a) for _, a in self.goals):
+            journal.set_attr(self, "goals", [(p, a) for p, a in self.goals if keep(a)])
+
+    def bind(self, name: str, signature: List[Tuple[str, str]], values: Iterable[Tuple[str, str]],
+             what: str, partial: bool) -> tuple:
         """Ground arguments (None for a missing one when partial) from (key, value) pairs."""
         values = [(str(k).strip().lower(), str(v).strip().lower()) for k, v in values]
         params = [p for p, _ in signature]
-        if values and all(k == "" for k, _ in values):
-            if len(values) != len(params) and not partial:
-                raise KnowledgeError("%s '%s' takes %d arguments, got %d" % (what, name, len(params), len(values)))
-            if len(values) > len(params):
-                raise KnowledgeError("%s '%s' takes %d arguments, got %d" % (what, name, len(params), len(values)))
-            by_key = dict(zip(params, (v for _, v in values), strict=False))  # partial: trailing ones missing
-        else:
-            by_key = {}
+        keys = [k for k, _ in values]
+        if values and all(k in params for k in keys):
+            by_key: Dict[str, str] = {}
             for k, v in values:
-                if k not in params:
-                    raise KnowledgeError("%s '%s' has no parameter '%s' (parameters: %s)"
-                                         % (what, name, k, ", ".join(params) or "none"))
                 if k in by_key:
                     raise KnowledgeError("parameter '%s' of %s '%s' given twice" % (k, what, name))
                 by_key[k] = v
+        elif values:
+            # by position: empty keys, or keys that are not parameter names (upstream's labels)
+            strangers = sorted({k for k in keys if k and k not in params})
+            why = (" (key%s %s name%s no parameter of it, so the values are read by position)"
+                   % ("s" if len(strangers) > 1 else "", ", ".join("'%s'" % clip(k, 40) for k in strangers[:3]),
+                      "" if len(strangers) > 1 else "s") if strangers else "")
+            if len(values) > len(params) or (len(values) < len(params) and not partial):
+                raise KnowledgeError("%s '%s' takes %d argument%s, got %d%s"
+                                     % (what, name, len(params), "" if len(params) == 1 else "s",
+                                        len(values), why))
+            for i, k in enumerate(keys):
+                if k in params and params.index(k) != i:
+                    raise KnowledgeError("value %d of %s '%s' is keyed '%s', which is parameter %d: read by "
+                                         "position (some keys are not parameter names), that is ambiguous"
+                                         % (i + 1, what, name, k, params.index(k) + 1))
+            by_key = dict(zip(params, (v for _, v in values), strict=False))  # partial: trailing ones missing
+        else:
+            by_key = {}
         args = []
         for p, t in signature:
             v = by_key.get(p)
@@ -244,105 +404,133 @@ class KnowledgeBase:
                 continue
             if v not in self.instances:
                 raise KnowledgeError("unknown object '%s' for parameter '%s' of %s '%s'%s"
-                                     % (v, p, what, name, did_you_mean(v, self.instances)))
+                                     % (clip(v), p, what, name, did_you_mean(v, self.instances)))
             if not self.domain.is_subtype(self.instances[v], t):
                 raise KnowledgeError("object '%s' is a %s, but parameter '%s' of %s '%s' needs a %s"
                                      % (v, self.instances[v], p, what, name, t))
             args.append(v)
         return (name,) + tuple(args)
 
-    def _lookup(self, table, name, what):
-        name = name.strip().lower()
+    def _lookup(self, table: dict, name: str, what: str) -> Tuple[str, list]:
+        name = str(name).strip().lower()
         if name not in table:
-            raise KnowledgeError("unknown %s '%s'%s" % (what, name, did_you_mean(name, table)))
+            raise KnowledgeError("unknown %s '%s'%s" % (what, clip(name), did_you_mean(name, table)))
         return name, table[name]
 
-    def _fact(self, u):
+    def _fact(self, u: Update, op: UpdateOp, journal: _Journal) -> None:
         name, sig = self._lookup(self.domain.predicates, u.name, "predicate")
-        removing = u.op in ("remove_knowledge", "remove_goal")
+        removing = op in (UpdateOp.REMOVE_KNOWLEDGE, UpdateOp.REMOVE_GOAL)
         pattern = self.bind(name, sig, u.values, "predicate", partial=removing)
-        if u.op == "add_knowledge":
+        if op is UpdateOp.ADD_KNOWLEDGE:
             if u.is_negative:
-                self._discard_fact(pattern)
+                journal.discard(self.state.facts, pattern)
             else:
-                self._add_fact(pattern)
-        elif u.op == "remove_knowledge":
+                journal.add(self.state.facts, pattern)
+        elif op is UpdateOp.REMOVE_KNOWLEDGE:
             if None in pattern:
-                self._set_attr(self.state, "facts", {f for f in self.state.facts if not _matches(pattern, f)})
+                journal.set_attr(self.state, "facts", {f for f in self.state.facts if not _matches(pattern, f)})
             else:
-                self._discard_fact(pattern)
-        elif u.op == "add_goal":
+                journal.discard(self.state.facts, pattern)
+        elif op is UpdateOp.ADD_GOAL:
             lit = (not u.is_negative, pattern)
             if lit not in self.goals:
-                self._set_attr(self, "goals", self.goals + [lit])
+                journal.set_attr(self, "goals", self.goals + [lit])
         else:
-            self._set_attr(self, "goals", [(p, a) for p, a in self.goals if not _matches(pattern, a)])
+            journal.set_attr(self, "goals", [(p, a) for p, a in self.goals if not _matches(pattern, a)])
 
-    def _function(self, u):
+    def _function(self, u: Update, op: UpdateOp, journal: _Journal) -> None:
         name, sig = self._lookup(self.domain.functions, u.name, "function")
-        if u.op in ("add_goal", "remove_goal"):
+        if op in (UpdateOp.ADD_GOAL, UpdateOp.REMOVE_GOAL):
             raise KnowledgeError("function values cannot be goals here (only facts)")
-        if u.op == "remove_knowledge":
+        if op is UpdateOp.REMOVE_KNOWLEDGE:
             pattern = self.bind(name, sig, u.values, "function", partial=True)
-            self._set_attr(self.state, "fluents",
-                           {k: v for k, v in self.state.fluents.items() if not _matches(pattern, k)})
+            journal.set_attr(self.state, "fluents",
+                             {k: v for k, v in self.state.fluents.items() if not _matches(pattern, k)})
             return
         key = self.bind(name, sig, u.values, "function", partial=False)
         try:
             value = float(u.function_value)
         except (TypeError, ValueError) as err:
-            raise KnowledgeError("function_value %r is not a number" % (u.function_value,)) from err
-        if value != value or value in (float("inf"), float("-inf")):
+            raise KnowledgeError("function_value %s is not a number" % clip(repr(u.function_value))) from err
+        if not math.isfinite(value):
             raise KnowledgeError("function_value must be finite, got %r" % value)
-        op = u.assign_op
-        if op not in ASSIGN:
-            raise KnowledgeError("unknown assign operation %r" % (op,))
-        if op != "assign":
+        assign = _enum(AssignOp, u.assign_op, "assign operation")
+        if assign is not AssignOp.ASSIGN:
             if key not in self.state.fluents:
-                raise KnowledgeError("cannot %s %s: it has no value yet" % (op, atom_text(key)))
+                raise KnowledgeError("cannot %s %s: it has no value yet" % (assign.value, atom_text(key)))
             old = self.state.fluents[key]
-            if op == "scale-down" and value == 0:
+            if assign is AssignOp.SCALE_DOWN and value == 0:
                 raise KnowledgeError("cannot scale-down %s by 0" % atom_text(key))
-            value = {"increase": old + value, "decrease": old - value, "scale-up": old * value,
-                     "scale-down": old / value if value else old}[op]
-        self._set_item(self.state.fluents, key, value)
+            try:
+                new = {AssignOp.INCREASE: lambda: old + value, AssignOp.DECREASE: lambda: old - value,
+                       AssignOp.SCALE_UP: lambda: old * value, AssignOp.SCALE_DOWN: lambda: old / value}[assign]()
+            except OverflowError:
+                new = math.inf
+            if not math.isfinite(new):
+                raise KnowledgeError("%s %s = %r by %r overflows (the result must be a finite number)"
+                                     % (assign.value, atom_text(key), old, value))
+            value = new
+        journal.set_item(self.state.fluents, key, value)
 
     # ------------------------------------------------------------ queries
-    def query(self, items):
+    def query(self, items: List[Query]) -> List[Tuple[bool, str]]:
         """[(true?, why-not)] per item, in order; KnowledgeError for a malformed item."""
-        out = []
-        for q in items:
-            if q.kind == "fact":
-                name, sig = self._lookup(self.domain.predicates, q.name, "predicate")
-                pattern = self.bind(name, sig, q.values, "predicate", partial=True)
-                if None in pattern:
-                    present = any(_matches(pattern, f) for f in self.state.facts if f[0] == name)
-                else:
-                    present = pattern in self.state.facts
-                ok = present != bool(q.is_negative)
-                out.append((ok, "" if ok else ("%s%s" % ("(not %s)" if q.is_negative else "%s",
-                                                          "") % atom_text(tuple(a or "?" for a in pattern)))))
-            elif q.kind == "function":
-                name, sig = self._lookup(self.domain.functions, q.name, "function")
-                key = self.bind(name, sig, q.values, "function", partial=False)
-                value = self.state.fluents.get(key)
-                ok = value is not None and abs(value - float(q.function_value)) <= 1e-9
-                out.append((ok, "" if ok else "%s = %s, not %s" % (atom_text(key), value, q.function_value)))
-            elif q.kind == "instance":
-                name = q.instance_name.strip().lower()
-                ok = name in self.instances and (not q.instance_type or
-                                                 self.domain.is_subtype(self.instances[name], q.instance_type.lower()))
-                out.append((ok, "" if ok else "no instance '%s'" % name))
+        with self.lock:
+            return [self._query_one(q) for q in items]
+
+    def _query_one(self, q: Query) -> Tuple[bool, str]:
+        kind = _enum(KnowledgeKind, q.kind, "knowledge type")
+        if kind is KnowledgeKind.FACT:
+            name, sig = self._lookup(self.domain.predicates, q.name, "predicate")
+            pattern = self.bind(name, sig, q.values, "predicate", partial=True)
+            if None in pattern:
+                present = any(_matches(pattern, f) for f in self.state.facts if f[0] == name)
             else:
-                raise KnowledgeError("%s queries are not supported (use FACT, FUNCTION or INSTANCE)" % q.kind)
-        return out
+                present = pattern in self.state.facts
+            ok = present != bool(q.is_negative)
+            text = atom_text(tuple(a or "?" for a in pattern))
+            return ok, "" if ok else ("(not %s)" % text if q.is_negative else text)
+        if kind is KnowledgeKind.FUNCTION:
+            name, sig = self._lookup(self.domain.functions, q.name, "function")
+            key = self.bind(name, sig, q.values, "function", partial=False)
+            value = self.state.fluents.get(key)
+            try:
+                wanted = float(q.function_value)
+            except (TypeError, ValueError) as err:
+                raise KnowledgeError("function_value %s is not a number" % clip(repr(q.function_value))) from err
+            ok = value is not None and abs(value - wanted) <= 1e-9
+            return ok, "" if ok else "%s = %s, not %s" % (atom_text(key), value, wanted)
+        if kind is KnowledgeKind.INSTANCE:
+            name = str(q.instance_name).strip().lower()
+            ok = name in self.instances and (not q.instance_type or
+                                             self.domain.is_subtype(self.instances[name], q.instance_type.lower()))
+            return ok, "" if ok else "no instance '%s'" % clip(name)
+        raise KnowledgeError("%s queries are not supported (use FACT, FUNCTION or INSTANCE)" % kind.value)
 
-    def holds(self, condition):
+    def holds(self, condition) -> bool:
         """Evaluate a ground pddl Condition (e.g. a GroundAction's) against the current state."""
-        return condition.holds(self.state)
+        with self.lock:
+            return condition.holds(self.state)
 
 
-def _matches(pattern, atom):
+def check_name(name: str, what: str) -> None:
+    """KnowledgeError unless name is a PDDL name (a letter, then letters, digits, '_' or '-')."""
+    if not name:
+        raise KnowledgeError("%s is empty" % what)
+    if len(name) > MAX_NAME_LENGTH:
+        raise KnowledgeError("%s is %d characters long (at most %d): %s"
+                             % (what, len(name), MAX_NAME_LENGTH, clip(name)))
+    if not NAME_RE.fullmatch(name):
+        raise KnowledgeError("%s %s is not a PDDL name (a letter, then letters, digits, '_' or '-')"
+                             % (what, clip(repr(name))))
+
+
+def _adds_instance(u: Update, names: Set[str]) -> bool:
+    return (u.kind == KnowledgeKind.INSTANCE.value and u.op == UpdateOp.ADD_KNOWLEDGE.value
+            and str(u.instance_name).strip().lower() in names)
+
+
+def _matches(pattern: tuple, atom: tuple) -> bool:
     if len(pattern) != len(atom) or pattern[0] != atom[0]:
         return False
     return all(p is None or p == a for p, a in zip(pattern[1:], atom[1:], strict=True))

@@ -10,8 +10,23 @@ class PddlError(ValueError):
         super().__init__("%s:%d:%d: %s" % (file, line, column, message))
 
 
-def did_you_mean(name, candidates):
+# How much of a name or text taken from input an error message repeats.
+CLIP_LENGTH = 80
+
+
+def clip(text: str, limit: int = CLIP_LENGTH) -> str:
+    """text, or its first `limit` characters and how long it was: input copied into an error
+    message or a log line stays short whatever its size."""
+    text = str(text)
+    if len(text) <= limit:
+        return text
+    return "%s... (%d characters)" % (text[:limit], len(text))
+
+
+def did_you_mean(name: str, candidates) -> str:
     """' (did you mean 'x'?)' for the closest known name, or '' when nothing is close."""
     import difflib
+    if len(name) > CLIP_LENGTH:
+        return ""   # no name that long is close to a known one; comparing would only cost time
     close = difflib.get_close_matches(name, list(candidates), n=1, cutoff=0.6)
     return " (did you mean '%s'?)" % close[0] if close else ""

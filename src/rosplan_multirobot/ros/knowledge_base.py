@@ -2,6 +2,8 @@
 
 This module only translates messages; every check lives in rosplan_multirobot.knowledge.
 """
+from typing import Callable, Optional
+
 import rospy
 from diagnostic_msgs.msg import KeyValue
 from std_srvs.srv import Empty, EmptyResponse
@@ -17,7 +19,7 @@ from rosplan_multirobot.msg import (
     KnowledgeItem,
     StatusUpdate,
 )
-from rosplan_multirobot.pddl import PddlError, load_domain, load_problem, parse_expression
+from rosplan_multirobot.pddl import PddlError, load_domain, load_problem
 from rosplan_multirobot.pddl.model import (
     Add,
     And,
@@ -32,6 +34,7 @@ from rosplan_multirobot.pddl.model import (
     NumericEffect,
     Special,
 )
+from rosplan_multirobot.ros.log_limit import WarningLimiter
 from rosplan_multirobot.srv import (
     GetAttributeService,
     GetAttributeServiceResponse,
@@ -98,36 +101,82 @@ def expr_tokens(expr, types=None):
     return ExprComposite(tokens=tokens)
 
 
-def tokens_text(tokens):
-    """PDDL text of a ground prefix ExprComposite; ValueError if malformed."""
-    pos = [0]
+# The longest metric accepted, in ExprComposite tokens.
+MAX_EXPR_TOKENS = 10000
+ASSOCIATIVE = ("+", "*")
 
-    def take():
-        if pos[0] >= len(tokens):
-            raise ValueError("expression ends early (an operator lacks operands)")
-        t = tokens[pos[0]]
-        pos[0] += 1
-        if t.expr_type == ExprBase.CONSTANT:
-            return repr(float(t.constant))
-        if t.expr_type == ExprBase.FUNCTION:
-            return "(%s)" % " ".join([t.function.name] + [kv.value for kv in t.function.typed_parameters])
-        if t.expr_type == ExprBase.SPECIAL:
-            if t.special_type == ExprBase.TOTAL_TIME:
-                return "(total-time)"
-            raise ValueError("special token %d is not allowed in a metric" % t.special_type)
+
+class _OpNode:
+    __slots__ = ("op", "arity", "children")
+
+    def __init__(self, op: str, arity: int) -> None:
+        self.op, self.arity, self.children = op, arity, []
+
+
+def tokens_text(tokens) -> str:
+    """PDDL text of a ground prefix ExprComposite; ValueError if malformed.
+
+    Read without recursion, so a long expression costs no stack; chains of one associative
+    operator are written flat ('(+ a b c)' for '+ + a b c'), so a long sum stays shallow."""
+    if not tokens:
+        raise ValueError("empty expression")
+    if len(tokens) > MAX_EXPR_TOKENS:
+        raise ValueError("%d tokens (at most %d)" % (len(tokens), MAX_EXPR_TOKENS))
+    root = None
+    open_ops = []
+    for i, t in enumerate(tokens):
+        if root is not None and not open_ops:
+            raise ValueError("%d tokens left after a complete expression" % (len(tokens) - i))
         if t.expr_type == ExprBase.OPERATOR:
             if t.op == ExprBase.UMINUS:
-                return "(- %s)" % take()
-            if t.op not in ARITH_TEXT:
+                node = _OpNode("-", 1)
+            elif t.op in ARITH_TEXT:
+                node = _OpNode(ARITH_TEXT[t.op], 2)
+            else:
                 raise ValueError("unknown operator %d" % t.op)
-            a = take()
-            return "(%s %s %s)" % (ARITH_TEXT[t.op], a, take())
-        raise ValueError("unknown token type %d" % t.expr_type)
+        elif t.expr_type == ExprBase.CONSTANT:
+            node = repr(float(t.constant))
+        elif t.expr_type == ExprBase.FUNCTION:
+            node = "(%s)" % " ".join([t.function.name] + [kv.value for kv in t.function.typed_parameters])
+        elif t.expr_type == ExprBase.SPECIAL:
+            if t.special_type != ExprBase.TOTAL_TIME:
+                raise ValueError("special token %d is not allowed in a metric" % t.special_type)
+            node = "(total-time)"
+        else:
+            raise ValueError("unknown token type %d" % t.expr_type)
+        if open_ops:
+            open_ops[-1].children.append(node)
+        else:
+            root = node
+        if isinstance(node, _OpNode):
+            open_ops.append(node)
+        while open_ops and len(open_ops[-1].children) == open_ops[-1].arity:
+            open_ops.pop()
+    if open_ops:
+        raise ValueError("expression ends early (an operator lacks operands)")
+    return _op_text(root)
 
-    text = take()
-    if pos[0] != len(tokens):
-        raise ValueError("%d tokens left after a complete expression" % (len(tokens) - pos[0]))
-    return text
+
+def _op_text(root) -> str:
+    """Text of a tree of _OpNode and leaf strings, post-order without recursion."""
+    done = {}
+    stack = [(root, False)]
+    while stack:
+        node, expanded = stack.pop()
+        if not isinstance(node, _OpNode):
+            continue
+        if not expanded:
+            stack.append((node, True))
+            stack.extend((c, False) for c in node.children)
+            continue
+        parts = []
+        for c in node.children:
+            if isinstance(c, _OpNode) and c.op == node.op and node.op in ASSOCIATIVE:
+                parts.extend(done.pop(id(c))[1])   # flatten the chain
+            else:
+                parts.append(done.pop(id(c))[0] if isinstance(c, _OpNode) else c)
+        done[id(node)] = ("(%s %s)" % (node.op, " ".join(parts)), parts)
+    return done[id(root)][0] if isinstance(root, _OpNode) else root
 
 
 def update_from_msg(update_type, item):
@@ -199,11 +248,18 @@ def operator_msg(domain, action):
 
 # ---------------------------------------------------------------- the node
 class KnowledgeBaseNode:
-    def __init__(self, kb):
+    """Every service call runs under the knowledge base's lock: rospy serves each call on its own
+    thread, and an update must never interleave with another update or a query."""
+
+    def __init__(self, kb: KnowledgeBase, warnings: Optional[WarningLimiter] = None) -> None:
         self.kb = kb
+        self.lock = kb.lock
+        self.warnings = warnings or WarningLimiter()
         self.status = rospy.Publisher("~status/update", StatusUpdate, queue_size=10, latch=True)
         d = kb.domain
-        S = rospy.Service
+
+        def S(name, kind, handler):
+            return rospy.Service(name, kind, self._serialised(handler))
         S("~domain/name", GetDomainNameService, lambda r: GetDomainNameServiceResponse(domain_name=d.name))
         S("~domain/types", GetDomainTypeService, self.types)
         S("~domain/predicates", GetDomainAttributeService, lambda r: GetDomainAttributeServiceResponse(
@@ -226,7 +282,13 @@ class KnowledgeBaseNode:
         S("~clear", Empty, self.clear)
         self.publish_status("initial state")
 
-    def publish_status(self, client):
+    def _serialised(self, handler: Callable) -> Callable:
+        def call(req):
+            with self.lock:
+                return handler(req)
+        return call
+
+    def publish_status(self, client: str) -> None:
         self.status.publish(StatusUpdate(last_update_client=client, last_update_time=rospy.Time.now()))
 
     def types(self, req):
@@ -237,23 +299,23 @@ class KnowledgeBaseNode:
     def operator_details(self, req):
         name = req.name.strip().lower()
         if name not in self.kb.domain.actions:
-            rospy.logwarn("domain/operator_details: unknown operator '%s'", req.name)
+            self.warnings.warn("domain/operator_details: unknown operator '%s'", req.name)
             return GetDomainOperatorDetailsServiceResponse()
         return GetDomainOperatorDetailsServiceResponse(op=operator_msg(self.kb.domain, self.kb.domain.actions[name]))
 
     def predicate_details(self, req):
         name = req.name.strip().lower()
         if name not in self.kb.domain.predicates:
-            rospy.logwarn("domain/predicate_details: unknown predicate '%s'", req.name)
+            self.warnings.warn("domain/predicate_details: unknown predicate '%s'", req.name)
             return GetDomainPredicateDetailsServiceResponse()
         return GetDomainPredicateDetailsServiceResponse(
             predicate=formula(name, self.kb.domain.predicates[name]), is_sensed=False)
 
-    def _safe(self, what, fn, empty):
+    def _safe(self, what: str, fn: Callable, empty):
         try:
             return fn()
         except KnowledgeError as e:
-            rospy.logwarn("%s: %s", what, e)
+            self.warnings.warn("%s: %s", what, str(e))
             return empty
 
     def instances(self, req):
@@ -280,14 +342,17 @@ class KnowledgeBaseNode:
     def goals(self, req):
         name = req.predicate_name.strip().lower()
         return GetAttributeServiceResponse(attributes=[
-            fact_item(self.kb.domain, atom, not positive) for positive, atom in self.kb.goals
-            if not name or atom[0] == name])
+            fact_item(self.kb.domain, atom, not positive) for positive, atom in self.kb.goal_literals(name)])
 
     def metric(self, req):
         res = GetMetricServiceResponse()
-        if self.kb.metric:
-            direction, text = self.kb.metric
-            expr = parse_expression(text, self.kb.domain, self.kb.instances)
+        try:
+            metric = self.kb.metric_expression()
+        except PddlError as e:   # the checks on every update keep this from happening
+            self.warnings.warn("state/metric: the stored metric does not parse: %s", str(e))
+            return res
+        if metric:
+            direction, expr = metric
             res.metric = KnowledgeItem(knowledge_type=KnowledgeItem.EXPRESSION, optimization=direction,
                                        expr=expr_tokens(expr))
         return res
@@ -305,7 +370,7 @@ class KnowledgeBaseNode:
                                      instance_name=item.instance_name, instance_type=item.instance_type))
             answers = self.kb.query(queries)
         except KnowledgeError as e:
-            rospy.logwarn("query_state: %s", e)
+            self.warnings.warn("query_state: %s", str(e))
             return KnowledgeQueryServiceResponse(all_true=False, results=[False] * len(req.knowledge),
                                                  false_knowledge=list(req.knowledge))
         for item, (ok, _) in zip(req.knowledge, answers, strict=True):
@@ -315,12 +380,12 @@ class KnowledgeBaseNode:
                 res.false_knowledge.append(item)
         return res
 
-    def _apply(self, what, pairs):
+    def _apply(self, what: str, pairs) -> bool:
         try:
             updates = [update_from_msg(t, item) for t, item in pairs]
             self.kb.apply_all(updates)
         except KnowledgeError as e:
-            rospy.logwarn("%s refused: %s", what, e)
+            self.warnings.warn("%s refused: %s", what, str(e))
             return False
         self.publish_status(what)
         return True
@@ -330,8 +395,8 @@ class KnowledgeBaseNode:
 
     def update_array(self, req):
         if len(req.update_type) != len(req.knowledge):
-            rospy.logwarn("update_array refused: %d update types for %d knowledge items",
-                          len(req.update_type), len(req.knowledge))
+            self.warnings.warn("update_array refused: %d update types for %d knowledge items",
+                               len(req.update_type), len(req.knowledge))
             return KnowledgeUpdateServiceArrayResponse(success=False)
         ok = self._apply("update_array", list(zip(req.update_type, req.knowledge, strict=True)))
         return KnowledgeUpdateServiceArrayResponse(success=ok)
@@ -355,7 +420,9 @@ def main():
     except PddlError as e:
         rospy.logfatal("rosplan_knowledge_base: %s", e)
         raise SystemExit(1) from e
-    KnowledgeBaseNode(KnowledgeBase(domain, problem))
+    warnings = WarningLimiter(burst=int(rospy.get_param("~warning_burst", 10)),
+                              period=float(rospy.get_param("~warning_period", 5.0)))
+    KnowledgeBaseNode(KnowledgeBase(domain, problem), warnings)
     rospy.loginfo("rosplan_knowledge_base: domain '%s' from %s%s", domain.name, domain_path,
                   ", initial state from %s" % problem_path if problem_path else "")
     rospy.spin()

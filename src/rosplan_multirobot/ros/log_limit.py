@@ -1,0 +1,43 @@
+"""Warnings a node logs about bad requests, limited so that a flood of bad requests cannot flood
+the log: at most `burst` warnings per `period` seconds, then one line per period saying how many
+were held back. Every argument is clipped, so a 1 MB name costs one short line."""
+import threading
+import time
+from typing import Callable
+
+import rospy
+
+from rosplan_multirobot.pddl.errors import clip
+
+# Arguments (a name from a request, an error message) and whole lines are clipped to these.
+ARG_LENGTH = 300
+LINE_LENGTH = 600
+
+
+class WarningLimiter:
+    def __init__(self, burst: int = 10, period: float = 5.0,
+                 clock: Callable[[], float] = time.monotonic,
+                 log: Callable[..., None] = rospy.logwarn) -> None:
+        self.burst, self.period, self.clock, self.log = burst, period, clock, log
+        self.lock = threading.Lock()
+        self.window_start = -float("inf")
+        self.logged = 0
+        self.held_back = 0
+
+    def warn(self, fmt: str, *args: object) -> bool:
+        """Log fmt % args (each argument clipped) unless the burst of this period is spent;
+        True when it was logged."""
+        text = fmt % tuple(clip(a, ARG_LENGTH) if isinstance(a, str) else a for a in args)
+        with self.lock:
+            now = self.clock()
+            if now - self.window_start >= self.period:
+                if self.held_back:
+                    self.log("%d more warning(s) like the above held back in the last %.0f s",
+                             self.held_back, self.period)
+                self.window_start, self.logged, self.held_back = now, 0, 0
+            if self.logged >= self.burst:
+                self.held_back += 1
+                return False
+            self.logged += 1
+        self.log(clip(text, LINE_LENGTH))
+        return True
