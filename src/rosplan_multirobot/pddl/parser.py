@@ -200,10 +200,9 @@ class _Reader:
             if len(parts) < 2 or (head in ("-", "/") and len(parts) != 2):
                 self.fail(head, "'%s' needs %s operands, got %d"
                           % (head, "2" if head in ("-", "/") else "at least 2", len(parts)))
-            result = parts[0]
-            for p in parts[1:]:
-                result = BinOp(str(head), result, p)
-            return result
+            if head in ("+", "*"):
+                return _balanced(str(head), parts)
+            return BinOp(str(head), parts[0], parts[1])
         if head == "total-time":
             if not allow_total_time:
                 self.fail(head, "total-time is only allowed in the :metric")
@@ -279,6 +278,18 @@ class _Reader:
         if head in COMPARISONS:
             self.fail(head, "a comparison '%s' is not an effect (use assign/increase/decrease)" % head)
         return [Add(self.atom(node, scope))]
+
+
+def _balanced(op, parts):
+    """An associative n-ary sum or product as a balanced tree of binary nodes: a long operand list
+    gives a shallow tree, which evaluates and prints without deep recursion."""
+    level = list(parts)
+    while len(level) > 1:
+        nxt = [BinOp(op, level[i], level[i + 1]) for i in range(0, len(level) - 1, 2)]
+        if len(level) % 2:
+            nxt.append(level[-1])
+        level = nxt
+    return level[0]
 
 
 # ---------------------------------------------------------------- domain

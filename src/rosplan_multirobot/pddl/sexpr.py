@@ -1,6 +1,11 @@
 """S-expression reader for PDDL text; every symbol and list remembers where it started."""
 from .errors import PddlError
 
+# The deepest nesting of parentheses accepted. Real domains and problems stay far below it; the
+# readers that walk the parsed trees recurse once or twice per level, so a bound here keeps every
+# one of them within Python's stack.
+MAX_DEPTH = 100
+
 
 class Sym(str):
     """A lower-cased PDDL symbol with its source position."""
@@ -45,6 +50,8 @@ def read_sexpr(text, filename="<string>"):
                 raise PddlError("unexpected text after the end of the definition", filename, line, column)
             node = SList()
             node.line, node.column = line, column
+            if len(stack) >= MAX_DEPTH:
+                raise PddlError("parentheses nested deeper than %d levels" % MAX_DEPTH, filename, line, column)
             if stack:
                 stack[-1].append(node)
             stack.append(node)
