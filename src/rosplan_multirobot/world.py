@@ -6,7 +6,9 @@ map_server images), named waypoints on cells, and doors that block cells while c
 """
 from __future__ import annotations
 
+import math
 import os
+import re
 from collections import deque
 from dataclasses import dataclass, field
 from typing import Dict, FrozenSet, Iterable, List, Optional, Set, Tuple
@@ -16,6 +18,15 @@ import yaml
 Cell = Tuple[int, int]
 
 WALL, FREE, DOOR = "#", ".", "D"
+
+# Limits on what a world file may ask for: a grid of at most MAX_CELLS cells, a cell size and an
+# origin within these bounds (metres), so every position computed from them is a finite number.
+MAX_CELLS = 4_194_304            # 2048 x 2048
+RESOLUTION_RANGE = (1e-3, 1e3)
+MAX_ORIGIN = 1e7
+# Waypoint and door names become PDDL objects: lower-case PDDL names.
+NAME_RE = re.compile(r"[a-z][a-z0-9_\-]*")
+MAX_NAME_LENGTH = 100
 
 
 class WorldError(ValueError):
@@ -76,8 +87,30 @@ class World:
                 self.origin[1] + (cell[1] + 0.5) * self.resolution)
 
     def cell_of(self, x: float, y: float) -> Cell:
-        return (int((x - self.origin[0]) // self.resolution),
-                int((y - self.origin[1]) // self.resolution))
+        """The cell holding position (x, y); WorldError for a position that is not finite."""
+        if not (_finite_number(x) and _finite_number(y)):
+            raise WorldError("%s: position (%r, %r) is not a pair of finite numbers" % (self.path, x, y))
+        far = 2.0 ** 53    # a position this far out is off any grid; keep it an int
+        return (int(max(-far, min(far, (x - self.origin[0]) // self.resolution))),
+                int(max(-far, min(far, (y - self.origin[1]) // self.resolution))))
+
+    def check_pose(self, pose, what: str) -> Cell:
+        """The free cell of a pose [x, y] or [x, y, yaw] (metres, radians) given under key `what`;
+        WorldError naming this world and the key when it is malformed, not finite, off the map
+        or on a wall."""
+        if not isinstance(pose, (list, tuple)) or len(pose) not in (2, 3):
+            raise WorldError("%s: %s: expected [x, y] or [x, y, yaw], got %r" % (self.path, what, pose))
+        for i, v in enumerate(pose):
+            if not _finite_number(v):
+                raise WorldError("%s: %s[%d]: expected a finite number, got %r" % (self.path, what, i, v))
+        cell = self.cell_of(pose[0], pose[1])
+        if not self.in_bounds(cell):
+            raise WorldError("%s: %s: (%g, %g) is off the %dx%d map" % (self.path, what, pose[0], pose[1],
+                                                                        self.width, self.height))
+        if cell in self.walls:
+            raise WorldError("%s: %s: (%g, %g) is on a wall (cell %s)" % (self.path, what, pose[0], pose[1],
+                                                                          list(cell)))
+        return cell
 
     def waypoint_position(self, name: str) -> Tuple[float, float]:
         if name not in self.waypoints:
@@ -125,6 +158,10 @@ class World:
         return pairs
 
 
+def _finite_number(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
 def _natural_key(name: str):
     import re
     return [int(t) if t.isdigit() else t for t in re.split(r"(\d+)", name)]
@@ -156,18 +193,25 @@ def parse_world(data, path: str = "<memory>") -> World:
         fail("unknown key(s): %s" % ", ".join(sorted(unknown)))
 
     resolution = data["resolution"]
-    if not isinstance(resolution, (int, float)) or isinstance(resolution, bool) or resolution <= 0:
-        fail("key 'resolution': expected a positive number of metres per cell, got %r" % (resolution,))
+    low, high = RESOLUTION_RANGE
+    if not _finite_number(resolution) or not low <= resolution <= high:
+        fail("key 'resolution': expected metres per cell, a number from %g to %g, got %r"
+             % (low, high, resolution))
     origin = data.get("origin", [0.0, 0.0])
     if (not isinstance(origin, (list, tuple)) or len(origin) != 2
-            or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in origin)):
-        fail("key 'origin': expected [x, y] in metres, got %r" % (origin,))
+            or not all(_finite_number(v) and abs(v) <= MAX_ORIGIN for v in origin)):
+        fail("key 'origin': expected [x, y] in metres, finite and within %g, got %r" % (MAX_ORIGIN, origin))
+    if "name" in data and not isinstance(data["name"], str):
+        fail("key 'name': expected a string, got %r" % (data["name"],))
 
     rows = data["grid"]
     if not isinstance(rows, list) or not rows or not all(isinstance(r, str) for r in rows):
         fail("key 'grid': expected a list of strings (rows from the top)")
     width = len(rows[0])
     height = len(rows)
+    if width * height > MAX_CELLS:
+        fail("key 'grid': %d x %d = %d cells, more than the %d a world may have"
+             % (width, height, width * height, MAX_CELLS))
     walls: Set[Cell] = set()
     door_cells: Set[Cell] = set()
     for i, row in enumerate(rows):
@@ -198,7 +242,8 @@ def parse_world(data, path: str = "<memory>") -> World:
     if not isinstance(wps, dict):
         fail("key 'waypoints': expected a mapping name: [x, y]")
     for name, value in wps.items():
-        what = "waypoints.%s" % name
+        what = "waypoints.%s" % _shown(name)
+        _check_name(name, what, fail)
         cell = parse_cell(value, what)
         if cell in walls:
             fail("%s: cell %s is a wall" % (what, list(cell)))
@@ -212,7 +257,10 @@ def parse_world(data, path: str = "<memory>") -> World:
         fail("key 'doors': expected a mapping name: {cells, between, operated_from, initially}")
     claimed: Set[Cell] = set()
     for name, spec in raw_doors.items():
-        what = "doors.%s" % name
+        what = "doors.%s" % _shown(name)
+        _check_name(name, what, fail)
+        if name in waypoints:
+            fail("%s: a waypoint has this name too (waypoints and doors share one namespace)" % what)
         if not isinstance(spec, dict):
             fail("%s: expected a mapping with cells, between, operated_from, initially" % what)
         for key in ("cells", "between"):
@@ -226,14 +274,14 @@ def parse_world(data, path: str = "<memory>") -> World:
                 fail("%s.cells: cell %s is not marked 'D' in the grid" % (what, list(c)))
         claimed.update(cells)
         between = spec["between"]
-        if not isinstance(between, list) or len(between) != 2:
-            fail("%s.between: expected two waypoint names" % what)
+        if not isinstance(between, list) or len(between) != 2 or between[0] == between[1]:
+            fail("%s.between: expected two different waypoint names" % what)
         operated = spec.get("operated_from", list(between))
-        if not isinstance(operated, list):
-            fail("%s.operated_from: expected a list of waypoint names" % what)
+        if not isinstance(operated, list) or not operated:
+            fail("%s.operated_from: expected a non-empty list of waypoint names" % what)
         for wp in list(between) + list(operated):
-            if wp not in waypoints:
-                fail("%s: unknown waypoint '%s'" % (what, wp))
+            if not isinstance(wp, str) or wp not in waypoints:
+                fail("%s: unknown waypoint %r" % (what, wp))
         state = spec.get("initially", "closed")
         if state not in ("open", "closed"):
             fail("%s.initially: expected 'open' or 'closed', got %r" % (what, state))
@@ -243,10 +291,68 @@ def parse_world(data, path: str = "<memory>") -> World:
     if stray:
         fail("grid: door cell(s) %s belong to no door in 'doors'" % sorted(list(c) for c in stray))
 
-    return World(name=str(data.get("name", os.path.splitext(os.path.basename(path))[0])),
-                 resolution=float(resolution), origin=(float(origin[0]), float(origin[1])),
-                 width=width, height=height, walls=frozenset(walls), waypoints=waypoints,
-                 doors=doors, path=path)
+    world = World(name=str(data.get("name", os.path.splitext(os.path.basename(path))[0])),
+                  resolution=float(resolution), origin=(float(origin[0]), float(origin[1])),
+                  width=width, height=height, walls=frozenset(walls), waypoints=waypoints,
+                  doors=doors, path=path)
+    _check_door_sides(world, fail)
+    return world
+
+
+def _check_door_sides(world: World, fail) -> None:
+    """Each waypoint a door names (between, operated_from) lies in a free region, all doors
+    closed, that borders one of the door's cells: a door cannot join or be worked from
+    waypoints that are nowhere near it."""
+    if not world.doors:
+        return
+    region_of: Dict[str, int] = {}
+    for i, group in enumerate(world.regions(open_doors=[])):
+        for name in group:
+            region_of[name] = i
+    blocked = world.blocked(open_doors=[])
+    cell_region: Dict[Cell, int] = {}
+    for name, i in region_of.items():
+        cell_region[world.waypoints[name]] = i
+    for door in world.doors.values():
+        touching = set()
+        for (x, y) in door.cells:
+            for n in ((x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)):
+                if world.in_bounds(n) and n not in blocked:
+                    touching.add(_region_at(world, n, blocked, cell_region))
+        for key, names in (("between", door.between), ("operated_from", door.operated_from)):
+            for wp in names:
+                if region_of[wp] not in touching:
+                    fail("doors.%s.%s: waypoint %s is not beside the door: no free path with the doors "
+                         "closed leads from it to a cell next to the door's cells %s"
+                         % (door.name, key, wp, [list(c) for c in door.cells]))
+
+
+def _region_at(world: World, start: Cell, blocked: Set[Cell], cell_region: Dict[Cell, int]) -> int:
+    """The region index of the waypoints reachable from start (-1 when none is)."""
+    seen = {start}
+    queue = deque([start])
+    while queue:
+        c = queue.popleft()
+        if c in cell_region:
+            return cell_region[c]
+        x, y = c
+        for n in ((x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)):
+            if n not in seen and world.in_bounds(n) and n not in blocked:
+                seen.add(n)
+                queue.append(n)
+    return -1
+
+
+def _shown(name) -> str:
+    text = str(name)
+    return text if len(text) <= 40 else "%s... (%d characters)" % (text[:40], len(text))
+
+
+def _check_name(name, what: str, fail) -> None:
+    if not isinstance(name, str) or len(name) > MAX_NAME_LENGTH or not NAME_RE.fullmatch(name):
+        fail("%s: %r is not a usable name: it becomes a PDDL object, so a lower-case letter, then "
+             "lower-case letters, digits, '_' or '-' (at most %d characters)"
+             % (what, _shown(name), MAX_NAME_LENGTH))
 
 
 def open_world(width: int, height: int, resolution: float = 0.5, name: str = "open",

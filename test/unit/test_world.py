@@ -84,7 +84,7 @@ def test_small_good_file(tmp_path):
 
 @pytest.mark.parametrize("change, message", [
     (("resolution: 0.5", "resolution: -1"),
-     "key 'resolution': expected a positive number of metres per cell, got -1"),
+     "key 'resolution': expected metres per cell, a number from 0.001 to 1000, got -1"),
     (("resolution: 0.5\n", ""), "missing key 'resolution'"),
     (('  - "#.D.#"', '  - "#.D.##"'),
      "grid row 2 (from the top): 6 cells, expected 5 like the first row"),
@@ -100,10 +100,10 @@ def test_small_good_file(tmp_path):
      "doors.d.cells: cell [1, 1] is not marked 'D' in the grid"),
     (("name: tiny", "name: tiny\ncolour: red"), "unknown key(s): colour"),
     (("resolution: 0.5", "resolution: 0.5\norigin: [1.0]"),
-     "key 'origin': expected [x, y] in metres, got [1.0]"),
+     "key 'origin': expected [x, y] in metres, finite and within 1e+07, got [1.0]"),
     (("w2: [3, 1]", "w2: [2, 1]"), "waypoints.w2: cell [2, 1] is a door cell"),
     (("cells: [[2, 1]], ", ""), "doors.d: missing key 'cells'"),
-    (("between: [w1, w2]", "between: w1"), "doors.d.between: expected two waypoint names"),
+    (("between: [w1, w2]", "between: w1"), "doors.d.between: expected two different waypoint names"),
 ])
 def test_bad_file_names_key_or_row(tmp_path, change, message):
     old, new = change
