@@ -4,7 +4,7 @@ call's journal nor leave part of a refused array applied."""
 import threading
 
 import pytest
-from kb_cases import doors_kb, fact, instance, snapshot
+from kb_fixtures import doors_kb, fact, instance, snapshot
 
 from rosplan_multirobot.knowledge import KnowledgeError
 

@@ -2,7 +2,7 @@
 upstream's action interfaces write ('TODO THE LABEL') -- by position, the count and the types
 still checked and a wrong one still refused."""
 import pytest
-from kb_cases import doors_kb, fact, snapshot
+from kb_fixtures import doors_kb, fact, snapshot
 
 from rosplan_multirobot.knowledge import KnowledgeError, Query, Update
 

@@ -2,7 +2,7 @@
 cannot be removed; increase / scale that overflow are refused; instance names must be PDDL names.
 Each refused request leaves the knowledge base byte-identical and a good request still works."""
 import pytest
-from kb_cases import doors_kb, fact, instance, snapshot
+from kb_fixtures import doors_kb, fact, instance, snapshot
 
 from rosplan_multirobot.knowledge import KnowledgeBase, KnowledgeError, Update
 from rosplan_multirobot.pddl import load_domain, parse_problem

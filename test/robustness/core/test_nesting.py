@@ -3,7 +3,7 @@ RecursionError; long flat sums (and long prefix token lists of one operator) are
 import os
 
 import pytest
-from kb_cases import DOORS, doors_kb, snapshot
+from kb_fixtures import DOORS, doors_kb, snapshot
 
 from rosplan_multirobot.knowledge import KnowledgeError, Update
 from rosplan_multirobot.pddl import PddlError, load_domain, load_problem, parse_domain, parse_problem
