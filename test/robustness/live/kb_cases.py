@@ -78,7 +78,10 @@ class KnowledgeBaseClient:
         self.metric = proxy("state/metric", GetMetricService)
 
     def snapshot(self) -> bytes:
-        return serialised(self.instances(""), self.props(""), self.funcs(""), self.goals(""), self.metric())
+        return serialised(self.all_instances(), self.props(""), self.funcs(""), self.goals(""), self.metric())
+
+    def all_instances(self, type_name: str = ""):
+        return self.instances(type_name=type_name, include_constants=True, include_subtypes=True)
 
     def alive(self) -> bool:
         return self.query([fact("robot_at", "robot2")]).results == [True]
@@ -180,9 +183,9 @@ def target(kb: KnowledgeBaseClient) -> Target:
     good("remove the metric", one(U.REMOVE_METRIC, KnowledgeItem(knowledge_type=KnowledgeItem.EXPRESSION)),
          lambda r: "" if kb.metric().metric.optimization == "" else "metric still there")
     good("add a dashed instance", one(A, instance("wp-12")),
-         lambda r: "" if "wp-12" in kb.instances("waypoint").instances else "wp-12 missing")
+         lambda r: "" if "wp-12" in kb.all_instances("waypoint").instances else "wp-12 missing")
     good("remove it again, with its facts", array([A, R], [fact("visited", "wp-12"), instance("wp-12")]),
-         lambda r: "" if "wp-12" not in kb.instances("").instances and not any(
+         lambda r: "" if "wp-12" not in kb.all_instances().instances and not any(
              a.values[0].value == "wp-12" for a in kb.props("visited").attributes) else "wp-12 left behind")
     return t
 

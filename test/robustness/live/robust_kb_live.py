@@ -151,7 +151,7 @@ class KnowledgeBaseRobustness(unittest.TestCase):
         self.assertGreater(hammer.counts["refused"], 10, hammer.counts)
         self.assertGreater(hammer.counts["queries"], 10, hammer.counts)
         self.assertGreater(hammer.counts["big"], 0, hammer.counts)
-        self.assertFalse(any(n.startswith("big") for n in self.kb.instances("").instances))
+        self.assertFalse(any(n.startswith("big") for n in self.kb.all_instances().instances))
         remove = [instance("mover%d" % i, "robot") for i in range(6)]
         self.assertTrue(self.kb.update_array([U.REMOVE_KNOWLEDGE] * 6, remove).success)
 
