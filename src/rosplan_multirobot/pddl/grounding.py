@@ -35,13 +35,18 @@ class GroundAction:
             raise GroundActionError("duration of %r reads %s, which is undefined" % (self, e)) from e
         for op in ("=", ">=", "<="):
             if op in by_op:
-                return float(by_op[op])
+                value = float(by_op[op])
+                if value < 0:
+                    raise GroundActionError("duration of %r is %g: a duration cannot be negative" % (self, value))
+                return value
         return 0.0
 
     def duration_ok(self, state, duration, tolerance=1e-4):
         """'' if duration satisfies the duration constraints in state, else why not."""
         if not self.durative:
             return ""
+        if duration < 0:
+            return "duration %g is negative" % duration
         for op, expr in self.duration_constraints:
             try:
                 bound = expr.value(state)

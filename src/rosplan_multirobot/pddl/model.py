@@ -387,6 +387,8 @@ class Domain:
     functions: Dict[str, List[Tuple[str, str]]]
     actions: Dict[str, Action]
     filename: str = "<string>"
+    # What loaded but deserves a word (e.g. a parent type never declared itself): "file:line:col: text"
+    warnings: List[str] = field(default_factory=list)
 
     def is_subtype(self, sub, sup):
         """True when type sub equals sup or descends from it ('object' is everything's root)."""

@@ -30,6 +30,7 @@ from .model import (
     Or,
     Problem,
     Special,
+    UndefinedFluent,
 )
 from .sexpr import SList, Sym, read_sexpr
 from .state import State
@@ -349,10 +350,16 @@ def parse_domain(text, filename="<string>"):
             if tname in dom.types or tname == "object":
                 r.fail(tname, "type '%s' is declared twice" % tname)
             dom.types[str(tname)] = parent
-        for _, parent in raw:
-            # 'a b - thing' declares thing too (as VAL and the planners read it).
+        for i, (_, parent) in enumerate(raw):
+            # 'a b - thing' declares thing too (as VAL and the planners read it), with a warning:
+            # a misspelt parent would otherwise make a new type silently.
             if parent != "object" and parent not in dom.types:
                 dom.types[parent] = "object"
+                node = _type_node(sec, parent)
+                dom.warnings.append("%s:%d:%d: type '%s' is used as a parent but never declared; it is "
+                                    "taken as a subtype of object%s"
+                                    % (filename, node.line, node.column, parent,
+                                       did_you_mean(parent, [t for t, _ in raw if t != parent])))
         for tname, _ in raw:
             seen, t = set(), tname
             while t is not None and t != "object":
@@ -410,6 +417,14 @@ class _Anything(dict):
 
     def __contains__(self, key):
         return True
+
+
+def _type_node(sec, name):
+    """The symbol naming type `name` after a '-' in a :types section (for its position)."""
+    for a, b in zip(sec[1:], sec[2:], strict=False):
+        if isinstance(a, Sym) and a == "-" and isinstance(b, Sym) and b == name:
+            return b
+    return sec
 
 
 def _find(sec, name):
@@ -505,7 +520,16 @@ def _duration(r, node, scope):
         if head not in ("=", "<=", ">=") or len(item) != 3 or item[1] != "?duration":
             r.fail(head, "expected a duration constraint '(= ?duration EXPR)', '(<= ?duration EXPR)' "
                          "or '(>= ?duration EXPR)'")
-        out.append((str(head), r.expr(item[2], scope)))
+        expr = r.expr(item[2], scope)
+        if str(head) in ("=", "<=") and not expr.fluents():
+            try:
+                value = expr.value(State())
+            except UndefinedFluent:
+                r.fail(item[2], "duration %s divides by zero" % expr.to_pddl())
+            if value < 0:
+                r.fail(item[2], "duration %s is negative: a durative action cannot take %g time units"
+                       % (expr.to_pddl(), value))
+        out.append((str(head), expr))
     if not out:
         r.fail(node, "empty duration constraint")
     return out

@@ -420,6 +420,8 @@ def main():
     except PddlError as e:
         rospy.logfatal("rosplan_knowledge_base: %s", e)
         raise SystemExit(1) from e
+    for warning in domain.warnings:
+        rospy.logwarn("rosplan_knowledge_base: %s", warning)
     warnings = WarningLimiter(burst=int(rospy.get_param("~warning_burst", 10)),
                               period=float(rospy.get_param("~warning_period", 5.0)))
     KnowledgeBaseNode(KnowledgeBase(domain, problem), warnings)
