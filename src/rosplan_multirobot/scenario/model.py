@@ -267,7 +267,7 @@ def _parse_robots(raw, world: World, fail) -> Dict[str, Robot]:
         yaw = _heading(spec["yaw"], what + ".yaw", fail) if "yaw" in spec else 0.0
         if "start" in spec:
             start = spec["start"]
-            if start not in world.waypoints:
+            if not isinstance(start, str) or start not in world.waypoints:
                 fail("%s.start: unknown waypoint %r (known: %s)"
                      % (what, start, ", ".join(sorted(world.waypoints, key=_natural_key))))
             cell = world.waypoints[start]
@@ -322,7 +322,7 @@ def _parse_goals(raw, world: World, robots: Dict[str, Robot], fail) -> Goals:
     for robot, wp in ends.items():
         if robot not in robots:
             fail("goals.robots.%s: unknown robot (known: %s)" % (robot, ", ".join(robots)))
-        if wp not in world.waypoints:
+        if not isinstance(wp, str) or wp not in world.waypoints:
             fail("goals.robots.%s: unknown waypoint %r (known: %s)"
                  % (robot, wp, ", ".join(sorted(world.waypoints, key=_natural_key))))
         goals.robots[robot] = wp
@@ -338,7 +338,7 @@ def _parse_goals(raw, world: World, robots: Dict[str, Robot], fail) -> Goals:
     if not isinstance(visit, list):
         fail("goals.visit: expected a list of waypoints")
     for i, wp in enumerate(visit):
-        if wp not in world.waypoints:
+        if not isinstance(wp, str) or wp not in world.waypoints:
             fail("goals.visit[%d]: unknown waypoint %r" % (i, wp))
         goals.visit.append(wp)
     if not (goals.robots or goals.doors or goals.visit):

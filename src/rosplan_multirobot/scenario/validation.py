@@ -1,5 +1,6 @@
 """Map and domain checks of a parsed scenario: robots on distinct free cells, capabilities the
-domain knows, and every goal reachable on the map by a robot able to do it.
+domain knows, names that are distinct lower-case PDDL objects, every goal reachable on the map by
+a robot able to do it, and a generated problem that loads (what validate accepts, generate writes).
 
 Reachability follows the domain's door rule: a closed door opens only when a robot able to run
 open_door can reach one of its operated_from waypoints; opened doors widen every robot's region,
@@ -10,6 +11,7 @@ from __future__ import annotations
 from typing import Dict, Set
 
 from ..pddl import PddlError, load_domain
+from ..world import NAME_RE
 from .model import Scenario, ScenarioError
 
 # What the problem generator writes: it needs these predicates and functions in the domain.
@@ -20,8 +22,10 @@ DOOR_PREDICATES = ("unlock", "lock", "open", "close")
 def validate(scenario: Scenario) -> None:
     fail = _failer(scenario.path)
     _check_robot_cells(scenario, fail)
-    _check_domain(scenario, fail)
+    domain = _check_domain(scenario, fail)
+    _check_names(scenario, domain, fail)
     _check_reachability(scenario, fail)
+    _check_problem(scenario, fail)
 
 
 def _failer(path):
@@ -70,6 +74,35 @@ def _check_domain(scenario: Scenario, fail):
             fail("robots.%s.type: %r is not a robot type of domain %s"
                  % (robot.name, robot.type, domain.name))
     return domain
+
+
+def _check_names(scenario: Scenario, domain, fail):
+    """Waypoints, robots and doors become PDDL objects of one problem: each a lower-case PDDL name
+    (the knowledge base lower-cases names, so 'Robot1' would no longer match its ROS namespace),
+    no two alike, none a constant of the domain."""
+    taken: Dict[str, str] = {}
+    groups = (("waypoints", scenario.world.waypoints), ("robots", scenario.robots),
+              ("doors", scenario.world.doors))
+    for key, names in groups:
+        for name in sorted(names):
+            what = "%s.%s" % (key, name)
+            if not NAME_RE.fullmatch(name):
+                fail("%s: %r is not a lower-case PDDL name (a letter, then letters, digits, '_' or '-')"
+                     % (what, name))
+            if name in taken:
+                fail("%s: %s has this name too (waypoints, robots and doors share one namespace)"
+                     % (what, taken[name]))
+            if name in domain.constants:
+                fail("%s: %s is a constant of domain %s" % (what, name, domain.name))
+            taken[name] = what
+
+
+def _check_problem(scenario: Scenario, fail):
+    from .generate import problem_text  # the generator imports the model; imported here to stay acyclic
+    try:
+        problem_text(scenario)
+    except PddlError as e:
+        fail("the problem this scenario generates does not load: %s" % e)
 
 
 def reachable_waypoints(scenario: Scenario) -> Dict[str, Set[str]]:
