@@ -4,6 +4,8 @@ from geometry_msgs.msg import Point
 from nav_msgs.msg import OccupancyGrid
 from visualization_msgs.msg import Marker, MarkerArray
 
+from rosplan_multirobot.pddl.errors import clip
+from rosplan_multirobot.ros.log_limit import WarningLimiter
 from rosplan_multirobot.srv import GetWaypoints, GetWaypointsResponse
 from rosplan_multirobot.world import World, WorldError, load_world
 
@@ -47,6 +49,7 @@ def waypoint_markers(world: World, frame_id: str) -> MarkerArray:
 class WorldServer:
     def __init__(self, world: World, frame_id: str):
         self.world = world
+        self.warnings = WarningLimiter()
         self.map_pub = rospy.Publisher("~map", OccupancyGrid, queue_size=1, latch=True)
         self.marker_pub = rospy.Publisher("~waypoint_markers", MarkerArray, queue_size=1, latch=True)
         self.map_pub.publish(occupancy_grid(world, frame_id))
@@ -57,9 +60,13 @@ class WorldServer:
         names = list(req.names) or sorted(self.world.waypoints)
         unknown = [n for n in names if n not in self.world.waypoints]
         if unknown:
-            message = "unknown waypoint(s): %s (world '%s' has %s)" % (
-                ", ".join(unknown), self.world.name, ", ".join(sorted(self.world.waypoints)))
-            rospy.logwarn("get_waypoints: %s", message)
+            shown = ", ".join(clip(n, 40) for n in unknown[:5])
+            if len(unknown) > 5:
+                shown += " and %d more" % (len(unknown) - 5)
+            known = sorted(self.world.waypoints)
+            message = "unknown waypoint(s): %s (world '%s' has %s%s)" % (
+                shown, self.world.name, ", ".join(known[:20]), ", ..." if len(known) > 20 else "")
+            self.warnings.warn("get_waypoints: %s", message)
             return GetWaypointsResponse(success=False, message=message)
         res = GetWaypointsResponse(success=True, message="%d waypoint(s)" % len(names), names=names)
         for n in names:
