@@ -8,9 +8,9 @@ import unittest
 import rospy
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import rostest  # noqa: E402
 from probe import Case, Outcome, RosoutWatch, Target, run_case, serialised  # noqa: E402
 
+import rostest  # noqa: E402
 from rosplan_multirobot.srv import GetWaypoints  # noqa: E402
 
 SERVICE = "/world_server/get_waypoints"
