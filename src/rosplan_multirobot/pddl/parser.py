@@ -350,7 +350,7 @@ def parse_domain(text, filename="<string>"):
             if tname in dom.types or tname == "object":
                 r.fail(tname, "type '%s' is declared twice" % tname)
             dom.types[str(tname)] = parent
-        for i, (_, parent) in enumerate(raw):
+        for _, parent in raw:
             # 'a b - thing' declares thing too (as VAL and the planners read it), with a warning:
             # a misspelt parent would otherwise make a new type silently.
             if parent != "object" and parent not in dom.types:
