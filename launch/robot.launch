@@ -10,8 +10,15 @@
        with roslaunch's wait option (it waits for the server's master instead of starting one).
        use_sim_time: true / false sets /use_sim_time before this host's nodes start (a robot
        host started alongside the server must not read it before the server has set it);
-       empty (default) leaves it to the server's launch. -->
+       empty (default) leaves it to the server's launch.
+       robot_name is the robot's PDDL object (what dispatches address, what nav plans for);
+       namespace its ROS namespace and tf_prefix (the simulator's robot name), by default the
+       same. simulated_actions:=auto serves the operators of domain whose robot parameter
+       (robot_param_key) robot_type satisfies, less those the goto and door nodes serve. -->
   <arg name="robot_name"/>
+  <arg name="namespace" default="$(arg robot_name)"/>
+  <arg name="robot_type" default="robot"/>
+  <arg name="domain" default="$(find rosplan_multirobot)/domains/doors/domain.pddl"/>
   <arg name="use_sim_time" default=""/>
   <arg name="world" default="$(find rosplan_multirobot)/worlds/doors.yaml"/>
   <arg name="initial_waypoint" default=""/>
@@ -37,8 +44,8 @@
   <arg name="fail_count" default="0"/>
   <arg name="knowledge_base" default="rosplan_knowledge_base"/>
   <param if="$(eval use_sim_time != '')" name="/use_sim_time" value="$(arg use_sim_time)"/>
-  <group ns="$(arg robot_name)">
-    <param name="tf_prefix" value="$(arg robot_name)"/>
+  <group ns="$(arg namespace)">
+    <param name="tf_prefix" value="$(arg namespace)"/>
     <node if="$(arg goto)" pkg="rosplan_multirobot" type="goto_waypoint_interface"
           name="goto_waypoint_interface" output="log">
       <param name="robot_name" value="$(arg robot_name)"/>
@@ -82,6 +89,10 @@
           type="simulated_action_interface" name="simulated_action_interface" output="log">
       <param name="robot_name" value="$(arg robot_name)"/>
       <param name="actions" value="$(arg simulated_actions)"/>
+      <param name="domain_path" value="$(arg domain)"/>
+      <param name="robot_type" value="$(arg robot_type)"/>
+      <param name="exclude_actions"
+             value="$(eval ('goto_waypoint ' if goto else '') + ('open_door close_door' if doors else ''))"/>
       <param name="robot_param_key" value="$(arg robot_param_key)"/>
       <param name="knowledge_base" value="$(arg knowledge_base)"/>
       <param name="apply_effects" value="$(arg apply_effects)"/>

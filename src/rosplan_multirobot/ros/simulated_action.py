@@ -43,19 +43,45 @@ class SimulatedAction(ActionInterface):
         return True, ""
 
 
+def actions_from_domain() -> list:
+    """~actions auto: the operators of ~domain_path whose robot parameter (~robot_param_key) a
+    robot of PDDL type ~robot_type may fill, less ~exclude_actions (served by other nodes)."""
+    from rosplan_multirobot.dispatch.plan import operators_for_robot
+    from rosplan_multirobot.pddl import PddlError, load_domain
+    path = rospy.get_param("~domain_path", "")
+    robot_type = rospy.get_param("~robot_type", "robot")
+    key = rospy.get_param("~robot_param_key", "v")
+    try:
+        domain = load_domain(path)
+    except (OSError, PddlError) as e:
+        raise ValueError("~actions auto needs a readable ~domain_path: %s" % e) from e
+    excluded = set(str(rospy.get_param("~exclude_actions", "")).split())
+    names = [n for n in operators_for_robot(domain, robot_type, key) if n not in excluded]
+    if not names:
+        raise ValueError("~actions auto: no operator of %s has a parameter ?%s a %s may fill "
+                         "(besides %s)" % (path, key, robot_type, " ".join(sorted(excluded)) or "none"))
+    return names
+
+
 def main():
     """~actions: space-separated action names served by this one node (one interface each,
-    sharing the process: a rover's five actions need not be five processes); empty = the single
-    ~pddl_action_name."""
+    sharing the process: a rover's five actions need not be five processes); `auto` = every
+    operator of the domain this robot's type can run (actions_from_domain); empty = the single
+    ~pddl_action_name. The names served are set as ~served_actions."""
     rospy.init_node("simulated_action_interface")
     names = rospy.get_param("~actions", "").split()
     try:
+        if names == ["auto"]:
+            names = actions_from_domain()
+            rospy.loginfo("simulated_action_interface: %s serves %s (from the domain)",
+                          rospy.get_param("~robot_name", ""), " ".join(names))
         failures = FailureBudget(int(rospy.get_param("~fail_count", 0)))
         nodes = ([SimulatedAction(n, failures) for n in names] if names
                  else [SimulatedAction(None, failures)])
     except ValueError as e:
         rospy.logfatal("simulated_action_interface: %s", e)
         raise SystemExit(1) from e
+    rospy.set_param("~served_actions", " ".join(n.pddl_action_name for n in nodes))
     for n in nodes:
         n.start()
     rospy.spin()
