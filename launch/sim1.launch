@@ -12,6 +12,8 @@
   <arg name="real_time_factor" default="1.0"/>
   <arg name="duration_noise" default="0.0"/>
   <arg name="record" default="false"/>
+  <!-- RViz with rviz/fleet.rviz (launch/rviz.launch) -->
+  <arg name="rviz" default="false"/>
   <arg name="bag" default="$(env ROS_HOME)/sim1.bag"/>
   <arg name="autostart" default="true"/>
   <arg name="result_file" default=""/>
@@ -82,4 +84,7 @@
     <param name="result_file" value="$(arg result_file)"/>
     <param name="start_wall_delay" value="$(eval 2.0 if record else 0.0)"/>
   </node>
+  <include if="$(arg rviz)" file="$(find rosplan_multirobot)/launch/rviz.launch">
+    <arg name="world" value="$(arg world)"/>
+  </include>
 </launch>

@@ -14,6 +14,8 @@
   <arg name="real_time_factor" default="1.0"/>
   <arg name="duration_noise" default="0.0"/>
   <arg name="record" default="false"/>
+  <!-- RViz with rviz/fleet.rviz (launch/rviz.launch) -->
+  <arg name="rviz" default="false"/>
   <arg name="bag" default="$(env ROS_HOME)/sim2.bag"/>
   <arg name="autostart" default="true"/>
   <arg name="result_file" default=""/>
@@ -144,4 +146,7 @@
     <param name="wait_for" value="/nav_multirobot/plan_path /robot1/goto_waypoint_interface/get_loggers /robot2/goto_waypoint_interface/get_loggers /robot3/goto_waypoint_interface/get_loggers /robot4/goto_waypoint_interface/get_loggers /robot5/goto_waypoint_interface/get_loggers /robot6/goto_waypoint_interface/get_loggers /robot7/goto_waypoint_interface/get_loggers /robot8/goto_waypoint_interface/get_loggers"/>
     <param name="result_file" value="$(arg result_file)"/>
   </node>
+  <include if="$(arg rviz)" file="$(find rosplan_multirobot)/launch/rviz.launch">
+    <arg name="world" value="$(arg world)"/>
+  </include>
 </launch>

@@ -13,6 +13,8 @@
   <!-- nav_multirobot's ~backend: grid (cells) or roadmap (OMPL roadmap, timed poses) -->
   <arg name="nav_backend" default="grid"/>
   <arg name="record" default="false"/>
+  <!-- RViz with rviz/fleet.rviz (launch/rviz.launch) -->
+  <arg name="rviz" default="false"/>
   <arg name="bag" default="$(env ROS_HOME)/sim3.bag"/>
   <arg name="autostart" default="true"/>
   <!-- end the launch once every robot has arrived or failed (a recorded run) -->
@@ -111,4 +113,7 @@
     <param name="exit_when_done" value="$(arg exit_when_done)"/>
     <param name="wait_for" value="/nav_multirobot/plan_path /rosplan_knowledge_base/domain/operator_details /robot1/goto_waypoint_interface/get_loggers /robot2/goto_waypoint_interface/get_loggers /robot3/goto_waypoint_interface/get_loggers /robot4/goto_waypoint_interface/get_loggers /robot5/goto_waypoint_interface/get_loggers"/>
   </node>
+  <include if="$(arg rviz)" file="$(find rosplan_multirobot)/launch/rviz.launch">
+    <arg name="world" value="$(arg world)"/>
+  </include>
 </launch>

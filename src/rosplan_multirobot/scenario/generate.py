@@ -32,6 +32,8 @@ NAV_LAUNCH = "$(find rosplan_multirobot)/launch/nav_multirobot.launch"
 MISSION_LAUNCH = "$(find rosplan_multirobot)/launch/mission.launch"
 ROBOT_LAUNCH = "$(find rosplan_multirobot)/launch/robot.launch"
 RECORD_LAUNCH = "$(find rosplan_multirobot)/launch/record.launch"
+WORLD_SERVER_LAUNCH = "$(find rosplan_multirobot)/launch/world_server.launch"
+RVIZ_LAUNCH = "$(find rosplan_multirobot)/launch/rviz.launch"
 DOOR_ACTIONS = ("open_door", "close_door")
 
 def distance(world: World, a: str, b: str) -> float:
@@ -156,6 +158,7 @@ def launch_text(scenario: Scenario, out_dir: str) -> str:
     lines += [
         '  <arg name="autostart" default="true"/>',
         '  <arg name="gui" default="false"/>',
+        '  <arg name="rviz" default="false"/>',
         '  <arg name="bag" default=%s/>' % q(os.path.join(out_dir, scenario.name + ".bag")),
         '  <arg name="result_file" default=%s/>' % q(os.path.join(out_dir, "result.json")),
         '  <arg name="world" default=%s/>' % q(os.path.join(out_dir, WORLD_FILE)),
@@ -206,6 +209,13 @@ def launch_text(scenario: Scenario, out_dir: str) -> str:
                   '    <arg name="seed" value="%d"/>' % (i + 1),
                   '  </include>']
     lines += ['',
+              # the map and waypoints for RViz (and anyone else)
+              '  <include file=%s>' % q(WORLD_SERVER_LAUNCH),
+              '    <arg name="world" value="$(arg world)"/>',
+              '  </include>',
+              '  <include if="$(arg rviz)" file=%s>' % q(RVIZ_LAUNCH),
+              '    <arg name="world" value="$(arg world)"/>',
+              '  </include>',
               '  <include if="$(arg record)" file=%s>' % q(RECORD_LAUNCH),
               '    <arg name="bag" value="$(arg bag)"/>',
               '  </include>',

@@ -22,6 +22,17 @@ ACTION_SUCCEEDED = 2
 ACTION_FAILED = 10
 
 
+def parse_door_states(text: str) -> Dict[str, bool]:
+    """The simulator's /door_states text, "a=closed,b=open", as door -> open; malformed parts
+    are skipped."""
+    states = {}
+    for part in text.split(","):
+        name, _, state = part.strip().partition("=")
+        if name and state in ("open", "closed"):
+            states[name] = state == "open"
+    return states
+
+
 class ActionState(str, Enum):
     PLANNED = "planned"
     DISPATCHED = "dispatched"
@@ -148,11 +159,8 @@ class MissionProgress:
             self.finished, self.goal_achieved = True, goal_achieved
 
     def on_doors(self, text: str) -> None:
-        """The simulator's /door_states text, "a=closed,b=open"; malformed parts are skipped."""
-        for part in text.split(","):
-            name, _, state = part.strip().partition("=")
-            if name and state in ("open", "closed"):
-                self.doors[name] = state == "open"
+        """The simulator's /door_states text (parse_door_states)."""
+        self.doors.update(parse_door_states(text))
 
     def counts(self) -> Dict[str, int]:
         c = {"total": len(self.actions), "done": 0, "running": 0, "failed": 0}
