@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# make test: every pytest unit test, then every rostest in test/rostest/. Fails on any failure,
-# on pytest collecting no test (exit 5) and on a rostest that ran no test.
+# make test: every pytest unit test, then every rostest in test/rostest/, test/robustness/live/
+# and test/multihost/.
+# Fails on any failure, on pytest collecting no test (exit 5) and on a rostest that ran no test.
 set -uo pipefail
 cd "$(dirname "$0")/.."
 # shellcheck disable=SC1091
@@ -25,7 +26,8 @@ fi
 fi
 
 shopt -s nullglob
-tests=(test/rostest/*.test test/robustness/live/*.test)
+# test/multihost: the stack across network namespaces (needs root for ip netns, as CI runs)
+tests=(test/rostest/*.test test/robustness/live/*.test test/multihost/*.test)
 if [ -n "${ROSTESTS:-}" ]; then tests=($ROSTESTS); fi
 passed=0; failed=0; failed_names=()
 for t in "${tests[@]}"; do
