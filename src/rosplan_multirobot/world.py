@@ -24,6 +24,9 @@ WALL, FREE, DOOR = "#", ".", "D"
 MAX_CELLS = 4_194_304            # 2048 x 2048
 RESOLUTION_RANGE = (1e-3, 1e3)
 MAX_ORIGIN = 1e7
+MAX_FILE_BYTES = 64 * 1024 * 1024
+# libyaml's safe loader when PyYAML has it (large grids read ten times faster), else PyYAML's
+_YAML_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 # Waypoint and door names become PDDL objects: lower-case PDDL names.
 NAME_RE = re.compile(r"[a-z][a-z0-9_\-]*")
 MAX_NAME_LENGTH = 100
@@ -170,8 +173,11 @@ def _natural_key(name: str):
 def load_world(path: str) -> World:
     """Read and check a world file; raises WorldError naming the file and the key or row."""
     try:
+        size = os.path.getsize(path)
+        if size > MAX_FILE_BYTES:
+            raise WorldError("%s: %d bytes: a world file may have at most %d" % (path, size, MAX_FILE_BYTES))
         with open(path) as f:
-            data = yaml.safe_load(f)
+            data = yaml.load(f, Loader=_YAML_LOADER)
     except OSError as e:
         raise WorldError("%s: cannot read world file: %s" % (path, e.strerror)) from e
     except yaml.YAMLError as e:

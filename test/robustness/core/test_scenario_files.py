@@ -28,7 +28,7 @@ def world_file(tmp_path, edit):
         data = yaml.safe_load(f)
     edit(data)
     path = tmp_path / "world.yaml"
-    path.write_text(yaml.safe_dump(data))
+    path.write_text(yaml.dump(data, Dumper=getattr(yaml, "CSafeDumper", yaml.SafeDumper)))
     return str(path)
 
 
