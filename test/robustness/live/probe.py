@@ -126,12 +126,16 @@ class Target:
 
 def run_case(target: Target, case: Case, watch: RosoutWatch) -> Result:
     start = time.monotonic()
-    before = target.snapshot()
-    mark = watch.mark()
-    answer, error, hung = call_with_deadline(case.send, case.timeout)
 
     def done(outcome, detail=""):
         return Result(case, outcome, detail, time.monotonic() - start)
+
+    before, error, hung = call_with_deadline(target.snapshot, 30.0)
+    if hung or error is not None:
+        return done(Outcome.DEAD if hung else Outcome.TRACEBACK,
+                    "the state could not be read before the case: %s" % (str(error)[:200] if error else "no answer"))
+    mark = watch.mark()
+    answer, error, hung = call_with_deadline(case.send, case.timeout)
 
     if hung:
         return done(Outcome.HANG, "no answer in %.0f s" % case.timeout)
@@ -144,7 +148,10 @@ def run_case(target: Target, case: Case, watch: RosoutWatch) -> Result:
         return done(Outcome.TRACEBACK, "%s: %s" % (type(error).__name__, text[:300]))
     if not _answers(target):
         return done(Outcome.DEAD, "no answer to a good request afterwards")
-    after = target.snapshot()
+    after, error, hung = call_with_deadline(target.snapshot, 30.0)
+    if hung or error is not None:
+        return done(Outcome.TRACEBACK if error else Outcome.HANG,
+                    "the state could not be read after the case: %s" % (str(error)[:200] if error else "no answer"))
     tb = [m for m in watch.since(mark) if "Traceback" in m.msg and m.name.endswith(target.node)]
     if tb:
         return done(Outcome.TRACEBACK, tb[0].msg[:300])
@@ -169,3 +176,22 @@ def run_case(target: Target, case: Case, watch: RosoutWatch) -> Result:
 def _answers(target: Target) -> bool:
     ok, error, hung = call_with_deadline(target.alive, 10.0)
     return bool(ok) and error is None and not hung
+
+
+def expected(case: Case) -> Outcome:
+    return Outcome.ACCEPTED if case.accept else Outcome.CLEAR_ERROR
+
+
+def run_target(target: Target, watch: RosoutWatch, pending=()) -> List[str]:
+    """Run every case of a target; the lines for cases that did not turn out as expected (cases
+    named in `pending` are only printed: their fix is not in yet)."""
+    wrong = []
+    for case in target.cases:
+        r = run_case(target, case, watch)
+        line = "%s: %s (%s)" % (case.name, r.outcome.value, r.detail)
+        if case.name in pending:
+            print("pending case %s" % line)
+        elif r.outcome is not expected(case):
+            wrong.append(line)
+    print("%s: %d cases, %d not as expected" % (target.node, len(target.cases), len(wrong)))
+    return wrong

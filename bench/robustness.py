@@ -1,0 +1,153 @@
+"""make bench-robustness: the live robustness campaign, the corpus of test/robustness/live run
+against a running stack and tallied by outcome (clear error, accepted, traceback, unclear error,
+wrong answer, corruption, hang, dead).
+
+By default it starts its own stack on a private master (a free port): the knowledge base on seed
+simulation 1, the world server and nav_multirobot on the doors world (campaign.launch), and the
+scenario GUI's server in-process. With --attach it runs against the master of ROS_MASTER_URI
+(the same node names must be up). Writes build/bench/robustness.json and prints the table.
+"""
+import argparse
+import json
+import os
+import socket
+import subprocess
+import sys
+import time
+from collections import Counter
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+LIVE = os.path.join(ROOT, "test", "robustness", "live")
+sys.path.insert(0, LIVE)
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def start_stack():
+    port = free_port()
+    uri = "http://127.0.0.1:%d/" % port
+    os.environ["ROS_MASTER_URI"] = uri
+    log = open(os.path.join(ROOT, "build", "bench", "robustness-stack.log"), "w")
+    proc = subprocess.Popen(["roslaunch", "-p", str(port), os.path.join(LIVE, "campaign.launch")],
+                            stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
+    return proc, log
+
+
+def stop_stack(proc) -> None:
+    import signal
+    if proc.poll() is None:
+        os.killpg(proc.pid, signal.SIGINT)
+        try:
+            proc.wait(timeout=30)
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)
+
+
+def gui_results(Outcome, Result, Case):
+    """The GUI findings against a GuiServer in this process (no roslaunch is ever started)."""
+    import http.client
+
+    from rosplan_multirobot.gui.server import GuiServer
+    sys.path.insert(0, os.path.join(ROOT, "test", "robustness", "core"))
+    import tempfile
+
+    from test_gui_cases import CASES, SIM1, NoLaunch, files_under, send
+    out = tempfile.mkdtemp(prefix="robustness-gui-")
+    launcher = NoLaunch()
+    server = GuiServer("127.0.0.1", 0, out, launcher=launcher, read_timeout=1.0)
+    server.start_background()
+    results = []
+    try:
+        for name, method, path, options, status, kind in CASES:
+            case = Case("gui: " + name, "gui", None, None)
+            start = time.monotonic()
+            before, calls = files_under(out), len(launcher.calls)
+            try:
+                got, answer = send(server, method, path, **options)
+            except (OSError, http.client.HTTPException) as e:
+                results.append(Result(case, Outcome.HANG if isinstance(e, socket.timeout) else Outcome.DEAD, str(e)))
+                continue
+            alive = send(server, "POST", "/api/validate", {"scenario": SIM1})[0] == 200
+            if not alive:
+                outcome = Outcome.DEAD
+            elif len(launcher.calls) != calls or files_under(out) != before:
+                outcome = Outcome.CORRUPTION
+            elif got >= 500:
+                outcome = Outcome.TRACEBACK
+            elif got == status and answer.get("ok") is False and (kind is None or answer.get("kind") == kind):
+                outcome = Outcome.CLEAR_ERROR
+            else:
+                outcome = Outcome.UNCLEAR
+            results.append(Result(case, outcome, "HTTP %d" % got, time.monotonic() - start))
+    finally:
+        server.shutdown()
+    return results
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--out", default=os.path.join(ROOT, "build", "bench", "robustness.json"))
+    ap.add_argument("--attach", action="store_true", help="use the running master of ROS_MASTER_URI")
+    args = ap.parse_args()
+    os.makedirs(os.path.dirname(args.out), exist_ok=True)
+    proc = None
+    if not args.attach:
+        proc, _ = start_stack()
+    try:
+        import rospy
+        from kb_cases import KnowledgeBaseClient, query_cases, target
+        from nav_cases import PENDING as NAV_PENDING
+        from nav_cases import NavClient, nav_target
+        from probe import Case, Outcome, Result, RosoutWatch, run_case
+        from robust_world_live import world_target
+
+        from rosplan_multirobot.srv import GetWaypoints
+        rospy.init_node("robustness_campaign", anonymous=True, disable_signals=True)
+        kb = KnowledgeBaseClient()
+        rospy.wait_for_service("/world_server/get_waypoints", timeout=60)
+        world = world_target(rospy.ServiceProxy("/world_server/get_waypoints", GetWaypoints))
+        nav = NavClient()
+        watch = RosoutWatch()
+        time.sleep(1.0)
+        kb_target = target(kb)
+        kb_target.cases += query_cases(kb)
+        targets = [kb_target, world, nav_target(nav)]
+        results = []
+        for t in targets:
+            results += [run_case(t, c, watch) for c in t.cases]
+        results += gui_results(Outcome, Result, Case)
+    finally:
+        if proc is not None:
+            stop_stack(proc)
+
+    def expected(r):
+        return Outcome.ACCEPTED if r.case.accept else Outcome.CLEAR_ERROR
+    tally = Counter(r.outcome.value for r in results)
+    by_group = {}
+    for r in results:
+        by_group.setdefault(r.case.group, Counter())[r.outcome.value] += 1
+    pending = sorted(r.case.name for r in results if r.case.name in NAV_PENDING)
+    unexpected = ["%s [%s]: %s (%s)" % (r.case.name, r.case.group, r.outcome.value, r.detail)
+                  for r in results if r.outcome is not expected(r)]
+    report = {"cases": len(results), "outcomes": dict(tally), "by_group": {g: dict(c) for g, c in by_group.items()},
+              "not_as_expected": unexpected, "pending_fixes": pending,
+              "seconds": sum(r.seconds for r in results)}
+    with open(args.out, "w") as f:
+        json.dump(report, f, indent=2)
+    print("%-16s %6s" % ("outcome", "cases"))
+    for outcome in Outcome:
+        print("%-16s %6d" % (outcome.value, tally.get(outcome.value, 0)))
+    print("%-16s %6d" % ("total", len(results)))
+    for g, c in sorted(by_group.items()):
+        print("  %-10s %s" % (g, ", ".join("%s %d" % kv for kv in sorted(c.items()))))
+    for line in unexpected:
+        print("not as expected: " + line)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
