@@ -41,8 +41,10 @@ class RvizFleetTest(unittest.TestCase):
             if {("robots", 0), ("robots", 1), ("planned_paths", 0), ("doors", 0), ("doors", 1)} <= kinds:
                 break
             self.assertLess(time.monotonic(), deadline, "fleet_markers drew %s" % sorted(kinds))
-        os.makedirs(OUT, exist_ok=True)
-        shot, report = os.path.join(OUT, "rviz_fleet.png"), os.path.join(OUT, "rviz_fleet.json")
+        build = os.path.join(PKG, "build", "screenshots")
+        for d in (OUT, build):
+            os.makedirs(d, exist_ok=True)
+        shot, report = os.path.join(OUT, "rviz_fleet.png"), os.path.join(build, "rviz_fleet.json")
         for f in (shot, report):
             if os.path.exists(f):
                 os.remove(f)

@@ -67,6 +67,14 @@ class Bag:
                                                        np.zeros(36)))
         self.put("/%s/ground_truth" % robot, "nav_msgs/msg/Odometry", t, msg)
 
+    def path(self, t, robot, points):
+        T = self.t
+        steps = [T[PKG + "PathStep"](move=0, step=i, x=0, y=0, heading=0,
+                                     pose=T["geometry_msgs/msg/Pose2D"](x, y, 0.0), time=float(i))
+                 for i, (x, y) in enumerate(points)]
+        self.put("/robot_paths", PKG + "RobotPath", t,
+                 T[PKG + "RobotPath"](T["builtin_interfaces/msg/Time"](int(t), 0), robot, 0, steps))
+
     def contact(self, t, a, b):
         T = self.t
         self.put("/contacts", PKG + "ContactEvent", t, T[PKG + "ContactEvent"](
@@ -162,8 +170,9 @@ def test_no_robot_poses_draws_no_empty_plots_and_says_why(tmp_path, capsys):
 
 
 def sim1_bag(path):
-    """robot1 reaches wp6, robot2 stops 1.2 m short of wp10; one robot-wall, one robot-door and
-    one robot-robot contact."""
+    """robot1 reaches wp6 and then opens door b from there (the door's `to` side is no goal of
+    it: nav planned no path for open_door), robot2 stops 1.2 m short of wp10; one robot-wall,
+    one robot-door and one robot-robot contact."""
     b = Bag(path)
     b.robot_key(99.0, "v")
     world = load_world(str(ROOT / "worlds" / "doors.yaml"))
@@ -171,6 +180,7 @@ def sim1_bag(path):
     for i, (robot, (a, z)) in enumerate(goals.items()):
         b.dispatch(100.0, 0, i, "goto_waypoint", {"v": robot, "from": a, "to": z}, 10.0)
         b.feedback(100.1, 0, i, 1)
+        b.path(100.2, robot, [world.waypoint_position(a), world.waypoint_position(z)])
     for k in range(101):
         t = 100.0 + 0.1 * k
         for robot, (a, z) in goals.items():
@@ -182,6 +192,9 @@ def sim1_bag(path):
     b.contact(104.0, "robot1", "robot2")
     b.feedback(110.0, 0, 0, 2)
     b.feedback(110.0, 0, 1, 2)
+    b.dispatch(110.1, 0, 2, "open_door", {"v": "robot1", "d": "b", "w": "wp6", "from": "wp5", "to": "wp8"})
+    b.feedback(110.2, 0, 2, 1)
+    b.feedback(110.8, 0, 2, 2)
     b.close()
     return world
 
@@ -191,7 +204,7 @@ def test_contacts_by_kind_and_arrival_by_ground_truth(tmp_path, capsys):
     world = sim1_bag(bag)
     m = compute_metrics(read_bag(bag), world=world)
     assert (m["robot_robot_contacts"], m["robot_wall_contacts"], m["robot_door_contacts"]) == (1, 1, 1)
-    assert m["arrivals"]["robot1"]["arrived"] is True
+    assert (m["arrivals"]["robot1"]["goal"], m["arrivals"]["robot1"]["arrived"]) == ("wp6", True)
     assert m["arrivals"]["robot2"]["arrived"] is False           # a succeeded goto, not there
     assert m["arrivals"]["robot2"]["distance"] == pytest.approx(0.2 * (6.0 ** 2 + 0.5 ** 2) ** 0.5, abs=0.01)
     assert m["robots_arrived"] == 1

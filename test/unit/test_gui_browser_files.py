@@ -25,33 +25,9 @@ from rosplan_multirobot.scenario.progress import (
 
 pytestmark = pytest.mark.skipif(CHROMIUM is None, reason="Debian's chromium is not installed")
 
-WAREHOUSE = """\
-# A user's own world: two shelf rows and a packing room behind door d1.
-name: my_warehouse
-resolution: 0.5
-origin: [0.0, 0.0]
-grid:
-  - "##############"   # y = 8
-  - "#.......#....#"   # y = 7
-  - "#.##.##.#....#"   # y = 6
-  - "#.##.##.#....#"   # y = 5
-  - "#.......D....#"   # y = 4   door d1 at (8, 4)
-  - "#.##.##.#....#"   # y = 3
-  - "#.##.##.#....#"   # y = 2
-  - "#.......#....#"   # y = 1
-  - "##############"   # y = 0
-waypoints:
-  dock1: [1, 1]
-  dock2: [1, 7]
-  aisle1: [4, 4]
-  gate_w: [7, 4]
-  gate_e: [9, 4]
-  switch: [7, 5]
-  pack1: [11, 6]
-  pack2: [11, 2]
-doors:
-  d1: {cells: [[8, 4]], between: [gate_w, gate_e], operated_from: [switch], initially: closed}
-"""
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+# the README's example of a user's own world (docs/examples/my_mission), copied outside the package
+WAREHOUSE = open(os.path.join(ROOT, "docs", "examples", "my_mission", "warehouse.yaml")).read()
 MISSION = """\
 name: own_mission
 world: maps/warehouse.yaml
@@ -61,7 +37,7 @@ robots:
   carrier2: {pose: [0.75, 3.75, 1.5708], capabilities: [goto_waypoint]}
   opener: {start: aisle1, type: robot}
 waypoints:
-  extra1: {cell: [12, 4]}
+  extra1: {cell: [12, 6]}
   extra2: {position: [5.25, 0.75]}
 doors: {d1: closed}
 goals:

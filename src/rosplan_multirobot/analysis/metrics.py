@@ -207,28 +207,44 @@ def _body(name: str) -> str:
     return name.split("/")[0].split(":")[0]
 
 
+def navigation_actions(run, rows: List[dict]) -> Set[str]:
+    """Names of the actions that drive a robot: those during which nav planned a path for the
+    robot executing them (a RobotPath of that robot between the action's dispatch and end)."""
+    t0 = first_dispatch(run)
+    names = set()
+    for t, p in run.paths:
+        for r in rows:
+            end = r["end"] if r["end"] is not None else float("inf")
+            if r["robot"] == p.robot_name and r["dispatch"] - 1e-6 <= t - t0 <= end + 1e-6:
+                names.add(r["name"])
+    return names
+
+
 def arrivals(run, rows: List[dict], tracks: Dict[str, list], world=None,
              tolerance: float = ARRIVAL_TOLERANCE) -> Dict[str, dict]:
-    """Per robot with a recorded pose and a navigation goal: its last goal (the `to` waypoint
-    of its last action that has one, placed by the world file; else the end of its last planned
-    path), its last pose, the distance between them and whether that is within tolerance."""
-    last_path_end: Dict[str, Tuple[float, float]] = {}
-    for _, p in run.paths:
-        if p.steps:
-            last_path_end[p.robot_name] = (p.steps[-1].pose.x, p.steps[-1].pose.y)
+    """Per robot with a recorded pose that was sent somewhere: its last goal (the `to` waypoint
+    of its last navigation action, placed by the world file; without one, the end of the last
+    path planned for it), its last pose, the distance between them and whether it is within
+    tolerance. A goto that failed before nav planned it still counts as the robot's goal."""
+    t0 = first_dispatch(run)
+    nav = navigation_actions(run, rows)
     out = {}
     for robot in natural_sorted(tracks):
         if not tracks[robot]:
             continue
+        last = next((r for r in reversed(rows) if r["robot"] == robot and r["name"] in nav), None)
+        if last is None:
+            continue
         goal, where = None, None
-        if world is not None:
-            for r in reversed(rows):
-                to = r["parameters"].get(TO_KEY)
-                if r["robot"] == robot and to in world.waypoints:
-                    goal, where = world.waypoint_position(to), to
-                    break
-        if goal is None and robot in last_path_end:
-            goal, where = last_path_end[robot], "end of its last planned path"
+        to = last["parameters"].get(TO_KEY)
+        if world is not None and to in world.waypoints:
+            goal, where = world.waypoint_position(to), to
+        else:
+            ends = [(t, p) for t, p in run.paths if p.robot_name == robot and p.steps
+                    and t - t0 >= last["dispatch"] - 1e-6]
+            if ends:
+                step = ends[-1][1].steps[-1]
+                goal, where = (step.pose.x, step.pose.y), to or "end of its last planned path"
         if goal is None:
             continue
         _, x, y = tracks[robot][-1]
