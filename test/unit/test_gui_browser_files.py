@@ -103,6 +103,7 @@ def test_a_scenario_with_a_relative_world_round_trips_every_field(gui, own):
         tools.choose("load", source)
         tools.wait_for("gui.S.world.name === 'my_warehouse' && gui.S.robots.length === 3")
         assert tools.js("gui.scenario()") == yaml.safe_load(MISSION)
+        assert tools.js("new Set(gui.S.colours).size") >= 24          # the plots' 32 colours
         assert tools.js("document.getElementById('arg-real_time_factor').value") == "4"
         assert tools.js("document.getElementById('arg-record').checked") is True
         tools.choose("arg-nav_backend", "roadmap")            # an edit reaches the file too
