@@ -146,3 +146,50 @@ def test_topological_order_puts_every_source_before_its_sink(seed_sim1):
     position = {node_id: i for i, node_id in enumerate(seed_sim1.topological_order())}
     assert len(position) == 2 * len(seed_sim1.steps) + 1
     assert all(position[edge.source] < position[edge.sink] for edge in seed_sim1.edges)
+
+
+def test_a_thousand_interfering_actions_give_a_graph_linear_in_the_plan():
+    # every move increases one shared counter: pairwise, every pair of moves is an edge
+    from rosplan_multirobot.planning.graph_bench import ring_plan
+    domain, problem, steps = ring_plan(1000)
+    graph = build_plan_graph(domain, problem, steps)
+    assert len(graph.edges) < 6 * len(steps)
+
+
+def test_the_edges_left_out_are_implied_by_the_others():
+    from rosplan_multirobot.planning.graph_bench import pairwise_pairs, ring_plan
+    domain, problem, steps = ring_plan(40)
+    graph = build_plan_graph(domain, problem, steps)
+    kept = {(e.source, e.sink) for e in graph.edges}
+    for source, sink in sorted(pairwise_pairs(domain, problem, steps) - kept):
+        assert graph.ordered_before(source, sink), (source, sink)
+
+
+@pytest.mark.parametrize("seed", ["sim1", "blocks", "rover", "rover_quality"])
+def test_a_graph_dispatcher_still_waits_for_every_interfering_happening(seed):
+    # the dispatcher holds back starts only; what it guarantees before a start S: its
+    # precedences, each precedence's own start, and transitively theirs
+    from dispatch_helpers import load_seed
+
+    from rosplan_multirobot.dispatch.graph_order import precedences_from_plan_graph
+    from rosplan_multirobot.planning.graph_bench import pairwise_pairs
+    domain, problem, steps = load_seed(seed)
+    graph = build_plan_graph(domain, problem, steps)
+    waits = {}
+    for p in precedences_from_plan_graph(graph):
+        waits.setdefault(p.sink, set()).add((p.source, p.source_event))
+    memo = {}
+
+    def guaranteed(action):
+        if action not in memo:
+            memo[action] = set()
+            found = set()
+            for source, event in waits.get(action, ()):
+                found |= {(source, event), (source, "start")} | guaranteed(source)
+            memo[action] = found
+        return memo[action]
+    kinds = {n.node_id: (n.action_index, "start" if n.kind == "action_start" else "end")
+             for n in graph.nodes if n.action_index >= 0}
+    for source, sink in pairwise_pairs(domain, problem, steps):
+        if kinds[sink][1] == "start":
+            assert kinds[source] in guaranteed(kinds[sink][0]), (kinds[source], kinds[sink])

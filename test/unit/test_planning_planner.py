@@ -1,4 +1,5 @@
 """Planner commands, the subprocess runner and plan acceptance (real LPG and fake planners)."""
+import copy
 import os
 import sys
 import textwrap
@@ -198,3 +199,47 @@ def test_a_failed_fallback_reports_both_reasons(sim1, tmp_path):
                           fallback_command=empty + " --again")
     assert not result.ok
     assert result.reason.count("no plan found") == 2 and "fallback" in result.reason
+
+
+def test_a_missing_planner_behind_timeout_is_an_error_not_a_fallback(sim1, tmp_path):
+    # ROSPlan's default form: the wrapper exists, the planner it runs does not
+    domain, problem = sim1
+    result = plan_problem(domain, problem, DOORS, SIM1, "timeout 10 /no/such/popf DOMAIN PROBLEM",
+                          10, str(tmp_path), fallback_command="lpg_first")
+    assert not result.ok and result.reason == "planner not found: /no/such/popf"
+    assert result.run is not None and result.run.returncode is None
+
+
+def test_wrapped_program_skips_the_wrappers_options():
+    from rosplan_multirobot.planning.runner import wrapped_program
+    assert wrapped_program(["timeout", "10", "/x/popf", "D", "P"]) == "/x/popf"
+    assert wrapped_program(["timeout", "-k", "5", "10s", "popf"]) == "popf"
+    assert wrapped_program(["nice", "-n", "5", "env", "A=1", "lpg", "-o"]) == "lpg"
+    assert wrapped_program(["/usr/bin/popf", "D"]) == "/usr/bin/popf"
+
+
+def test_a_plan_from_the_fallback_says_so_with_the_first_reason(sim1, tmp_path):
+    domain, problem = sim1
+    empty = fake_planner(tmp_path, "print('Plan computed:')")
+    result = plan_problem(domain, problem, DOORS, SIM1, empty, 10, str(tmp_path),
+                          fallback_command="lpg_first")
+    assert result.ok and result.command == "lpg_first"
+    assert "no plan" in result.fallback_reason and empty in result.fallback_reason
+    assert result.note.startswith("planned by the fallback 'lpg_first' after: ")
+
+
+def test_a_goal_that_holds_gets_the_empty_plan_without_running_the_planner(sim1, tmp_path):
+    from rosplan_multirobot.planning import EMPTY_PLAN_OUTPUT, read_plan_steps
+    domain, problem = sim1
+    reached = problem.init.copy()
+    for literal in problem.goal.literals():
+        positive, atom = literal
+        (reached.facts.add if positive else reached.facts.discard)(atom)
+    done = copy.copy(problem)
+    done.init = reached
+    crash = fake_planner(tmp_path, "import os, signal; os.kill(os.getpid(), signal.SIGSEGV)")
+    result = plan_problem(domain, done, DOORS, SIM1, crash, 10, str(tmp_path))
+    assert result.ok and result.steps == [] and result.run is None
+    assert read_plan_steps(domain, done, EMPTY_PLAN_OUTPUT) == []
+    with pytest.raises(PlanReadError, match="no plan found"):
+        read_plan_steps(domain, problem, EMPTY_PLAN_OUTPUT)

@@ -14,6 +14,14 @@ every edge goes forward in it, so the graph is acyclic by construction.  Edges:
   before it.  Over-all conditions belong to both ends of their action, so a happening that
   destroys one is ordered after the action's end.
 
+Interference edges implied by others are left out, so that the edges grow with the plan, not
+with its square: per atom (and per fluent) the writers and readers are kept in runs as the
+happenings are walked in order, and a happening is linked only to the latest run it conflicts
+with (writes of a fluent form a chain; a read follows the last write; a write follows the reads
+and the write since the one before). Which nodes reach which is exactly as with every pairwise
+edge; a dispatcher that cannot delay the end of an action inherits the edges into an end node
+(dispatch/graph_order.py).
+
 Node ids follow ROSPlan: 0 plan start, then 2i+1 / 2i+2 for the start / end of action i.
 """
 import math
@@ -73,6 +81,10 @@ class PlanGraph:
         for edge in self.edges:
             self._out.setdefault(edge.source, []).append(edge)
             self._in.setdefault(edge.sink, []).append(edge)
+        self._action_of = {node.node_id: node.action_index for node in self.nodes}
+        self._nodes_of: Dict[int, List[int]] = {}
+        for node in self.nodes:
+            self._nodes_of.setdefault(node.action_index, []).append(node.node_id)
 
     def edges_in(self, node_id: int) -> List[PlanEdge]:
         return list(self._in.get(node_id, []))
@@ -94,6 +106,19 @@ class PlanGraph:
                     seen.add(edge.sink)
                     frontier.append(edge.sink)
         return False
+
+    def descendant_actions(self, action_index: int) -> Set[int]:
+        """Indices of the actions that depend on action_index: those with a node reachable by
+        edges from its start or end node (itself excluded)."""
+        frontier = list(self._nodes_of.get(action_index, ()))
+        seen = set(frontier)
+        while frontier:
+            for edge in self._out.get(frontier.pop(), ()):
+                if edge.sink not in seen:
+                    seen.add(edge.sink)
+                    frontier.append(edge.sink)
+        index = self._action_of
+        return {index[n] for n in seen if index.get(n, -1) >= 0} - {action_index}
 
     def earliest_times(self, durations: Optional[Sequence[float]] = None) -> Dict[int, float]:
         """Earliest time of every node when each action i lasts ``durations[i]`` (default: as
@@ -178,14 +203,101 @@ def build_plan_graph(domain, problem, steps: Sequence) -> PlanGraph:
     for index in range(len(steps)):
         lower, upper = bounds[index]
         builder.add(START_END, start_node_id(index), end_node_id(index), "", lower, upper)
-    for position, happening in enumerate(happenings):
-        earlier = happenings[:position]
-        _add_support_edges(builder, happening, earlier)
-        _add_interference_edges(builder, happening, earlier)
+    supporters = _Supporters()
+    conflicts = _Conflicts(builder)
+    for happening in happenings:
+        supporters.link(builder, happening)
+        conflicts.link(happening)
+        supporters.record(happening)
+    reached = {edge_sink for (_, edge_sink) in builder.edges}
     for index in range(len(steps)):
-        if not any(edge.sink == start_node_id(index) for edge in builder.edges.values()):
+        if start_node_id(index) not in reached:
             builder.add(CONDITION, PLAN_START_ID, start_node_id(index), "plan-start")
     return PlanGraph(list(steps), nodes, builder.finish())
+
+
+class _Supporters:
+    """The latest happening that achieved each literal / changed each fluent so far."""
+
+    def __init__(self):
+        self.literal: Dict[Tuple[bool, tuple], _Happening] = {}
+        self.fluent: Dict[tuple, _Happening] = {}
+
+    def link(self, builder, happening: _Happening) -> None:
+        own = happening.node.action_index
+        for positive, atom in happening.supported:
+            _support(builder, self.literal.get((positive, atom)), happening, own,
+                     _literal_text(positive, atom))
+        for fluent in happening.supported_fluents:
+            _support(builder, self.fluent.get(fluent), happening, own, _atom_text(fluent))
+
+    def record(self, happening: _Happening) -> None:
+        for literal in happening.effects:
+            self.literal[literal] = happening
+        for fluent in happening.changes:
+            self.fluent[fluent] = happening
+
+
+class _AtomRuns:
+    """One atom's history: the latest run of writers of each polarity and who needed each
+    polarity since that polarity's run began."""
+    __slots__ = ("current", "writers", "readers")
+
+    def __init__(self):
+        self.current = None                       # polarity of the latest write, None: no write
+        self.writers = {True: [], False: []}
+        self.readers = {True: [], False: []}
+
+
+class _FluentRuns:
+    __slots__ = ("writer", "readers")
+
+    def __init__(self):
+        self.writer = None
+        self.readers = []
+
+
+class _Conflicts:
+    """Interference edges from the runs of every atom and fluent a happening touches."""
+
+    def __init__(self, builder):
+        self.builder = builder
+        self.atoms: Dict[tuple, _AtomRuns] = {}
+        self.fluents: Dict[tuple, _FluentRuns] = {}
+
+    def _edge(self, first: _Happening, later: _Happening, reason: str) -> None:
+        if first.node.action_index != later.node.action_index:
+            self.builder.add(INTERFERENCE, first.node.node_id, later.node.node_id, reason)
+
+    def link(self, later: _Happening) -> None:
+        for positive, atom in sorted(later.needs):
+            runs = self.atoms.setdefault(atom, _AtomRuns())
+            if runs.current is (not positive):    # its negation was written last
+                for first in runs.writers[not positive]:
+                    self._edge(first, later, _atom_text(atom))
+            runs.readers[positive].append(later)
+        for add, atom in sorted(later.effects):
+            runs = self.atoms.setdefault(atom, _AtomRuns())
+            for first in runs.writers[not add] + runs.readers[not add]:
+                self._edge(first, later, _atom_text(atom))
+        for add, atom in sorted(later.effects):
+            runs = self.atoms[atom]
+            if runs.current is add:
+                runs.writers[add].append(later)
+            else:                                 # a new run of this polarity begins
+                runs.current, runs.writers[add], runs.readers[add] = add, [later], []
+        for fluent in sorted(later.reads | later.changes):
+            runs = self.fluents.setdefault(fluent, _FluentRuns())
+            if runs.writer is not None:
+                self._edge(runs.writer, later, _atom_text(fluent))
+            if fluent in later.changes:
+                for first in runs.readers:
+                    self._edge(first, later, _atom_text(fluent))
+        for fluent in later.reads - later.changes:
+            self.fluents[fluent].readers.append(later)
+        for fluent in later.changes:
+            runs = self.fluents[fluent]
+            runs.writer, runs.readers = later, []
 
 
 def _happenings(action, start: PlanNode, end: PlanNode) -> List[_Happening]:
@@ -214,49 +326,11 @@ def _happenings(action, start: PlanNode, end: PlanNode) -> List[_Happening]:
     ]
 
 
-def _add_support_edges(builder, happening: _Happening, earlier: List[_Happening]) -> None:
-    own = happening.node.action_index
-    for positive, atom in happening.supported:
-        supporter = _latest(earlier, lambda h, lit=(positive, atom): lit in h.effects)
-        _support(builder, supporter, happening, own, _literal_text(positive, atom))
-    for fluent in happening.supported_fluents:
-        supporter = _latest(earlier, lambda h, fluent=fluent: fluent in h.changes)
-        _support(builder, supporter, happening, own, _atom_text(fluent))
-
-
 def _support(builder, supporter: Optional[_Happening], happening: _Happening, own: int, reason: str):
     if supporter is None:
         builder.add(CONDITION, PLAN_START_ID, happening.node.node_id, reason)
     elif supporter.node.action_index != own:   # an action's own start is linked by start_end
         builder.add(CONDITION, supporter.node.node_id, happening.node.node_id, reason)
-
-
-def _add_interference_edges(builder, later: _Happening, earlier: List[_Happening]) -> None:
-    for first in earlier:
-        if first.node.action_index == later.node.action_index:
-            continue
-        for reason in sorted(_interference(first, later)):
-            builder.add(INTERFERENCE, first.node.node_id, later.node.node_id, reason)
-
-
-def _interference(first: _Happening, later: _Happening) -> Set[str]:
-    reasons = set()
-    for add, atom in first.effects:
-        if (not add, atom) in later.needs or (not add, atom) in later.effects:
-            reasons.add(_atom_text(atom))
-    for add, atom in later.effects:
-        if (not add, atom) in first.needs:
-            reasons.add(_atom_text(atom))
-    touched = (first.changes & (later.reads | later.changes)) | (first.reads & later.changes)
-    reasons |= {_atom_text(fluent) for fluent in touched}
-    return reasons
-
-
-def _latest(happenings: List[_Happening], achieves) -> Optional[_Happening]:
-    for happening in reversed(happenings):
-        if achieves(happening):
-            return happening
-    return None
 
 
 def _duration_bounds(state, action, step) -> Tuple[float, float]:

@@ -18,6 +18,9 @@ VALIDATION_EPSILON = {"lpg": 0.0001}
 DEFAULT_EPSILON = 0.001
 
 
+EMPTY_PLAN_OUTPUT = "; the goal holds in the initial state: the empty plan\n"
+
+
 @dataclass
 class PlanningResult:
     ok: bool
@@ -25,6 +28,15 @@ class PlanningResult:
     steps: List[PlanStep] = field(default_factory=list)
     output: str = ""                       # the planner text the plan was read from
     run: Optional[PlannerRun] = None
+    command: str = ""                      # the command (or template) whose plan this is
+    fallback_reason: str = ""              # why the first command gave no plan, when a fallback did
+
+    @property
+    def note(self) -> str:
+        """One line on how the plan was found: '' normally, the fallback and its cause."""
+        if self.fallback_reason:
+            return "planned by the fallback %r after: %s" % (self.command, self.fallback_reason)
+        return ""
 
     @property
     def makespan(self) -> float:
@@ -44,9 +56,16 @@ def plan_problem(domain, problem, domain_path: str, problem_path: str, command: 
     ``fallback_command`` gets one more try when the planner gave no valid plan or ran out of
     time (LPG -quality now and then prints an empty plan for a solvable problem, and its
     improvement phase can outlast the timeout on a busy machine); it is not tried when the
-    planner is missing or the template is bad."""
+    planner is missing (also behind ``timeout``) or the template is bad: those are errors. A
+    plan found by the fallback says so (``fallback_reason``, ``note``).
+
+    A goal that already holds in the problem's initial state gets the empty plan without
+    running the planner (LPG crashes on such problems; an empty plan is not "no plan")."""
+    if problem.goal.holds(problem.init):
+        return PlanningResult(True, output=EMPTY_PLAN_OUTPUT, command=command)
     result = _plan_once(domain, problem, domain_path, problem_path, command, timeout, data_path,
                         plan_format, epsilon, clock)
+    result.command = command
     started = result.run is not None and (result.run.returncode is not None
                                           or result.run.failure.startswith("planner timed out"))
     if (result.ok or not fallback_command or not started
@@ -54,7 +73,10 @@ def plan_problem(domain, problem, domain_path: str, problem_path: str, command: 
         return result
     retry = _plan_once(domain, problem, domain_path, problem_path, fallback_command, timeout,
                        data_path, plan_format, epsilon, clock)
-    if not retry.ok:
+    retry.command = fallback_command
+    if retry.ok:
+        retry.fallback_reason = f"'{command}': {result.reason}"
+    else:
         retry.reason = f"{result.reason}; fallback '{fallback_command}': {retry.reason}"
     return retry
 

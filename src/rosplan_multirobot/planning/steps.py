@@ -3,7 +3,7 @@ from typing import List, Sequence
 
 from rosplan_multirobot.pddl import PlanStep
 
-from .readers import PlanLine, PlanReadError
+from .readers import PlanLine, PlanReadError, parse_plan_line, read_plan_output
 
 
 def to_plan_steps(domain, problem, lines: Sequence[PlanLine]) -> List[PlanStep]:
@@ -36,3 +36,38 @@ def to_plan_steps(domain, problem, lines: Sequence[PlanLine]) -> List[PlanStep]:
 
 def makespan(steps: Sequence[PlanStep]) -> float:
     return max((step.start + step.duration for step in steps), default=0.0)
+
+
+MAX_PLAN_BYTES = 4_000_000
+MAX_PLAN_ACTIONS = 10_000
+
+
+def read_plan_steps(domain, problem, text: str, plan_format: str = "auto",
+                    max_bytes: int = MAX_PLAN_BYTES,
+                    max_actions: int = MAX_PLAN_ACTIONS) -> List[PlanStep]:
+    """The plan in a planner's text as PlanSteps. A text without plan lines is the empty plan
+    when the problem's goal holds in its initial state (the planner had nothing to do), and
+    PlanReadError ("no plan found") otherwise. A text over max_bytes or a plan of more than
+    max_actions actions is refused before anything is built from it."""
+    size = len(text.encode("utf-8", errors="replace")) if len(text) * 4 > max_bytes else len(text)
+    if size > max_bytes:
+        raise PlanReadError(f"the plan text has {size} bytes, more than the limit of {max_bytes}")
+    try:
+        lines = read_plan_output(text, plan_format)
+    except PlanReadError:
+        if problem.goal.holds(problem.init) and not _has_plan_line(text):
+            return []
+        raise
+    if len(lines) > max_actions:
+        raise PlanReadError(f"the plan has {len(lines)} actions, more than the limit of {max_actions}")
+    return to_plan_steps(domain, problem, lines)
+
+
+def _has_plan_line(text: str) -> bool:
+    for number, line in enumerate(text.splitlines(), 1):
+        try:
+            if parse_plan_line(line, number) is not None:
+                return True
+        except PlanReadError:
+            return True
+    return False

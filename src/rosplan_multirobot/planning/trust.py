@@ -1,0 +1,37 @@
+"""What an untrusted planning request may choose: a configured planner, files under the
+configured directories (ROSPlan runs whatever command a request names and writes wherever it
+says; here that takes ~trust_requests)."""
+import os
+from typing import Iterable, Mapping
+
+from .commands import TEMPLATES
+
+
+def under(path: str, roots: Iterable[str]) -> bool:
+    """Whether path, resolved (symbolic links and '..' followed), is one of the roots or inside
+    one; empty roots are ignored."""
+    real = os.path.realpath(path)
+    for root in roots:
+        if not root:
+            continue
+        top = os.path.realpath(root)
+        if real == top or real.startswith(top.rstrip(os.sep) + os.sep):
+            return True
+    return False
+
+
+def request_refusal(planner_command: str, paths: Mapping[str, str], configured_commands: Iterable[str],
+                    roots: Mapping[str, Iterable[str]]) -> str:
+    """Why a request may not run ('' when it may): planner_command must be empty, a template
+    name or one of configured_commands; each non-empty paths[field] must lie under roots[field]."""
+    if planner_command:
+        allowed = set(TEMPLATES) | {c for c in configured_commands if c}
+        if planner_command.strip() not in allowed:
+            return ("planner_command %r is not a configured planner (%s or the node's "
+                    "~planner_command); ~trust_requests true accepts any command (unsafe)"
+                    % (planner_command[:200], ", ".join(sorted(TEMPLATES))))
+    for field, value in paths.items():
+        if value and not under(value, roots.get(field, ())):
+            return ("%s %r is outside %s; ~trust_requests true accepts any path (unsafe)"
+                    % (field, value[:200], " and ".join(r for r in roots.get(field, ()) if r)))
+    return ""
