@@ -72,3 +72,19 @@ def test_no_settle_after_the_final_attempt_or_a_planning_failure():
     MissionLoop(ok, ok, ok, lambda: (False, False, "failed"), max_replans=0,
                 settle=lambda: settled.append(1)).run()
     assert settled == []
+
+
+def test_a_goal_that_already_holds_succeeds_without_calling_the_planner():
+    never = lambda: (_ for _ in ()).throw(AssertionError("called"))   # noqa: E731
+    result = MissionLoop(never, never, never, never, max_replans=3,
+                         goal_holds=lambda: (True, "")).run()
+    assert result.succeeded and result.goal_achieved and result.replans == 0
+    assert result.last.stage == "goal" and "already holds" in result.last.detail
+
+
+def test_the_goal_is_asked_again_before_a_replan():
+    holds = iter([(False, ""), (True, "")])
+    dispatch, calls = scripted([(False, False, "action_failed: action 2")])
+    ok = lambda: (True, "")
+    result = MissionLoop(ok, ok, ok, dispatch, max_replans=3, goal_holds=lambda: next(holds)).run()
+    assert result.succeeded and len(calls) == 1 and result.replans == 1

@@ -41,9 +41,12 @@ def test_blocks_lesson_action5_never_before_action2_started(seed):
     assert run.dispatch_times[4] >= run.enable_times[1]
 
 
-def test_blocks_concurrent_on_completion_dispatches_action5_early_and_breaks():
+def test_blocks_concurrent_on_completion_finds_false_conditions_and_replans():
+    # everything goes at once, but the dispatcher checks each action's conditions first: no
+    # robot ever starts an action whose conditions are false; the plan fails and is repaired
     run = simulate("blocks", "concurrent_on_completion")
-    assert run.violations > 0 and not run.succeeded
+    assert run.violations == 0 and run.replans > 0
+    assert all(f.startswith("precondition_false") for f in run.failures)
 
 
 @pytest.mark.parametrize("mode", sorted(set(MODES) - {"concurrent_on_completion"}))
@@ -53,10 +56,12 @@ def test_every_mode_completes_the_rover_plan_with_exact_durations(mode):
     assert run.replans == 0 and run.violations == 0
 
 
-def test_concurrent_on_completion_on_the_rover_plan_fails_as_upstream_does():
-    # everything at once: most actions are rejected, plan repair cannot recover
+def test_concurrent_on_completion_on_the_rover_plan_replans_as_upstream_does():
+    # everything at once: the dispatcher refuses the actions whose conditions are false
+    # (upstream checks no interference: a move may still break a recharge's over-all condition)
     run = simulate("rover", "concurrent_on_completion")
-    assert run.violations > 0 and run.replans > 0
+    assert run.replans > 0
+    assert not [text for _, text in run.violation_log if "rejected" in text]
 
 
 def test_exact_durations_multirobot_equals_concurrent_timed():

@@ -4,11 +4,11 @@ Pure Python (no rospy): the ROS node (ros/dispatcher.py) and the offline simulat
 (simulation.py) drive the same PlanDispatcher.
 """
 from .clock import ManualClock
-from .dispatcher import CANCELLED, FAILED, RUNNING, SUCCEEDED, PlanDispatcher
+from .dispatcher import CANCELLED, FAILED, RUNNING, SUCCEEDED, FailureKind, PlanDispatcher, PlanOutcome
 from .knowledge import KnowledgeView, StateKnowledge
 from .modes import MODES, make_policy
 from .plan import PlanItem, Precedence, make_items
 
-__all__ = ["PlanDispatcher", "PlanItem", "Precedence", "make_items", "KnowledgeView",
+__all__ = ["PlanDispatcher", "PlanOutcome", "FailureKind", "PlanItem", "Precedence", "make_items", "KnowledgeView",
            "StateKnowledge", "ManualClock", "MODES", "make_policy", "RUNNING", "SUCCEEDED",
            "FAILED", "CANCELLED"]

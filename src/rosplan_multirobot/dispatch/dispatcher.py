@@ -1,28 +1,73 @@
 """The plan dispatcher core: event driven, no ROS, time from an injected clock.
 
-Calls in: start(), feedback(action_id, status), tick(), cancel(). Calls out: sink(item) for each
-dispatched action; with cancel_sink, cancel_sink(item) for every action still running when the
-plan fails, times out or is cancelled (upstream ROSPlan's cancel_action), after which the plan
-ends at once: the caller waits for the cancelled actions' feedback (ActionLedger) before it
-replans. Without cancel_sink a failed plan ends when its running actions have ended by themselves. The mode's policy decides what goes when; this class keeps the books (what is
+Calls in: start(), feedback(action_id, status), tick(), cancel(), and from the node's liveness
+watch interface_lost(action_id, why) and abort(kind, why). Calls out: sink(item) for each
+dispatched action; cancel_sink(item) for each action cancelled at the robots (upstream ROSPlan's
+cancel_action). The mode's policy decides what goes when; this class keeps the books (what is
 waiting, executing, done), handles feedback, timeouts and lateness, and decides the outcome.
+
+Every mode checks an action's at-start and over-all conditions against the knowledge before it
+dispatches it, as upstream's dispatchers do: in ROSPlan's four modes a false condition ends the
+plan (ACTION_PRECONDITION_FALSE, the mission replans); multirobot and graph wait for it.
+
+Failure policy. When an action fails (ACTION_FAILED or ACTION_PRECONDITION_FALSE from its
+interface, a timeout, its interface found dead), nothing more is dispatched, and of the actions
+still running only those that depend on the failed one are cancelled: the ones the plan graph
+reaches from it (a causal link, an interference or an ordering through other actions). Every
+other running action runs to its end, bounded by its own timeout, because stopping a robot
+mid-aisle that does not need the failed action gains nothing and leaves it in the way; the plan
+then ends FAILED and the mission replans from the state they leave. Without a plan graph every
+running action is cancelled. A cancel, a dead knowledge base or a dead required node end the
+plan at once and cancel everything still running.
+
+Liveness: knowledge that cannot be read (KnowledgeUnavailable) is retried at every call in;
+unreadable for knowledge_timeout seconds, it aborts the plan with the reason.
 """
 import logging
+from enum import Enum
+from typing import Callable, List, Optional
 
 from . import feedback as fb
 from .interference import negated_condition
-from .knowledge import start_conditions_unsatisfied
+from .knowledge import KnowledgeUnavailable, start_conditions_unsatisfied
 from .modes import make_policy
-from .plan import ActionRecord
+from .plan import ActionRecord, ActionStatus
 
-RUNNING, SUCCEEDED, FAILED, CANCELLED = "running", "succeeded", "failed", "cancelled"
-ACTIVE = ("dispatched", "executing")
+
+class PlanOutcome(str, Enum):
+    RUNNING = "running"
+    SUCCEEDED = "succeeded"
+    FAILED = "failed"
+    CANCELLED = "cancelled"
+
+
+class FailureKind(str, Enum):
+    ACTION_FAILED = "action_failed"
+    PRECONDITION_FALSE = "precondition_false"
+    TIMEOUT = "timeout"
+    LATE = "late"
+    DEAD_END = "dead_end"
+    INTERFACE_LOST = "interface_lost"
+    KNOWLEDGE_BASE = "knowledge_base"
+    NODE_LOST = "node_lost"
+    CONFIGURATION = "configuration"
+    CANCELLED = "cancelled"
+
+
+RUNNING, SUCCEEDED, FAILED, CANCELLED = (PlanOutcome.RUNNING, PlanOutcome.SUCCEEDED,
+                                         PlanOutcome.FAILED, PlanOutcome.CANCELLED)
+ACTIVE = (ActionStatus.DISPATCHED, ActionStatus.EXECUTING)
 
 
 class PlanDispatcher:
     def __init__(self, items, mode, knowledge, sink, clock, precedences=None, goal=None,
                  late_tolerance=1.0, action_timeout_factor=2.0, min_timeout=1.0, plan_id=0,
-                 log=None, cancel_sink=None):
+                 log=None, cancel_sink=None, graph=None,
+                 describe_unaccepted: Optional[Callable[[object], str]] = None,
+                 knowledge_timeout: float = 5.0):
+        """graph: the plan's PlanGraph (its dependencies decide what a failure cancels);
+        describe_unaccepted(item): why nobody has accepted a dispatched action, for the
+        failure text of one that times out without an ACTION_ENABLED."""
         self.items = list(items)
         self.mode = mode
         self.policy = make_policy(mode, precedences)
@@ -37,13 +82,18 @@ class PlanDispatcher:
         self.min_timeout = min_timeout
         self.plan_id = plan_id
         self.log = log or logging.getLogger(__name__)
+        self.graph = graph
+        self.describe_unaccepted = describe_unaccepted or (lambda item: "")
         self.records = [ActionRecord() for _ in self.items]
         self.outcome = RUNNING
         self.failure = ""           # why the plan failed: 'action_failed: ...', 'timeout: ...'
-        self.failure_kind = ""      # action_failed, precondition_false, timeout, late, dead_end
+        self.failure_kind = None    # a FailureKind once the plan fails
         self.stopping = False       # failed: dispatch nothing more, wait for active actions
         self.start_time = None
         self.goal_achieved = False
+        self.lost_interfaces = {}   # action_id -> why its interface is considered dead
+        self.knowledge_timeout = knowledge_timeout
+        self.knowledge_down_since = None
         self._state = None
 
     # ------------------------------------------------------------ queries used by the policies
@@ -72,11 +122,11 @@ class PlanDispatcher:
         return min(times) if times else None
 
     def waiting_items(self):
-        return [i for i in self.items if self.records[i.action_id].status == "waiting"]
+        return [i for i in self.items if self.records[i.action_id].status == ActionStatus.WAITING]
 
     def first_waiting(self):
         for item in self.items:
-            if self.records[item.action_id].status == "waiting":
+            if self.records[item.action_id].status == ActionStatus.WAITING:
                 return item
         return None
 
@@ -98,53 +148,92 @@ class PlanDispatcher:
             return "action %d: false condition %s" % (item.action_id, ", ".join(missing))
         return self.conflict(item)
 
+    def dependents(self, action_id: int) -> List[int]:
+        """Actions that depend on action_id: those the plan graph reaches from it (every action
+        when there is no graph)."""
+        if self.graph is None:
+            return [i.action_id for i in self.items if i.action_id != action_id]
+        return sorted(self.graph.descendant_actions(action_id))
+
+    def describe(self, item) -> str:
+        return "action %d (%s)" % (item.action_id, " ".join((item.step.name,) + tuple(item.step.args)))
+
     # ------------------------------------------------------------ calls in
     def start(self):
         self.start_time = self.clock.now()
         self.log.info("dispatching plan %d: %d actions, mode %s",
                       self.plan_id, len(self.items), self.mode)
-        self._step()
+        self._safe_step()
 
     def cancel(self):
         if self.outcome == RUNNING:
-            self.outcome, self.failure, self.failure_kind = CANCELLED, "cancelled", "cancelled"
             self.log.info("plan %d: dispatch cancelled", self.plan_id)
-            self._cancel_running()
+            self._end_now(FailureKind.CANCELLED, "cancelled", CANCELLED)
+
+    def abort(self, kind: FailureKind, why: str) -> None:
+        """End the plan now (a dead knowledge base or required node): cancel every running
+        action; the outcome is FAILED with the reason."""
+        if self.outcome == RUNNING:
+            self.log.warning("plan %d aborted: %s: %s", self.plan_id, kind.value, why)
+            self._end_now(kind, "%s: %s" % (kind.value, why), FAILED)
+
+    def interface_lost(self, action_id: int, why: str) -> bool:
+        """The interface running action_id is gone: the action counts as failed."""
+        if self.finished or not 0 <= action_id < len(self.items):
+            return False
+        rec, item = self.records[action_id], self.items[action_id]
+        if rec.status not in ACTIVE:
+            return False
+        self.lost_interfaces[action_id] = why
+        # cancel_action all the same: a node that only looks dead must not drive on
+        self._action_failed(item, FailureKind.INTERFACE_LOST, "%s: %s" % (self.describe(item), why),
+                            at_robot=True)
+        rec.status, rec.end_time, rec.reason = ActionStatus.FAILED, self.clock.now(), why
+        self._safe_step()
+        return True
 
     @property
     def finished(self):
         return self.outcome != RUNNING
 
-    def feedback(self, action_id, status, plan_id=None):
-        """Handle one ActionFeedback; returns False (and logs why) when it is ignored."""
+    def feedback(self, action_id, status, plan_id=None, reason=""):
+        """Handle one ActionFeedback; returns False (and logs why) when it is ignored.
+
+        plan_id 0 is upstream's interfaces' (they do not set it): it counts as this plan's."""
         if self.finished:
             return False
-        if plan_id is not None and plan_id != self.plan_id:
+        if plan_id is not None and plan_id not in (0, self.plan_id):
             self.log.info("ignoring feedback for plan %s (dispatching plan %d)", plan_id, self.plan_id)
             return False
         code = fb.status_code(status)
-        if not 0 <= action_id < len(self.records) or code is None:
-            self.log.warning("ignoring feedback %r for unknown action %r", status, action_id)
+        if code is None:
+            self.log.warning("ignoring feedback for action %r: %s", action_id, fb.status_text(status))
+            return False
+        if not 0 <= action_id < len(self.records):
+            self.log.warning("ignoring %s for unknown action %r (plan %d has actions 0..%d)",
+                             fb.status_text(code), action_id, self.plan_id, len(self.records) - 1)
             return False
         rec, item = self.records[action_id], self.items[action_id]
         now = self.clock.now()
         if rec.status not in ACTIVE or (code == fb.ENABLED and rec.enable_time is not None):
             self.log.warning("ignoring duplicate or late %s for action %d (%s)",
-                             fb.NAMES[code], action_id, rec.status)
+                             fb.NAMES[code], action_id, rec.status.value)
             return False
         self._state = None
         if code == fb.ENABLED:
-            rec.enable_time, rec.status = now, "executing"
+            rec.enable_time, rec.status = now, ActionStatus.EXECUTING
         elif code == fb.SUCCEEDED:
             if rec.enable_time is None:
                 rec.enable_time = now
-            rec.status, rec.end_time = "done", now
+            rec.status, rec.end_time = ActionStatus.DONE, now
         else:
-            kind = "precondition_false" if code == fb.PRECONDITION_FALSE else "action_failed"
-            rec.status, rec.end_time, rec.reason = "failed", now, fb.NAMES[code]
-            self._fail(kind, "action %d (%s %s): %s" % (action_id, item.step.name,
-                                                        " ".join(item.step.args), fb.NAMES[code]))
-        self._step()
+            kind = (FailureKind.PRECONDITION_FALSE if code == fb.PRECONDITION_FALSE
+                    else FailureKind.ACTION_FAILED)
+            rec.status, rec.end_time, rec.reason = ActionStatus.FAILED, now, reason or fb.NAMES[code]
+            self._action_failed(item, kind, "%s: %s%s" % (self.describe(item), fb.NAMES[code],
+                                                          (" (%s)" % reason) if reason else ""),
+                                at_robot=False)
+        self._safe_step()
         return True
 
     def tick(self):
@@ -159,15 +248,19 @@ class PlanDispatcher:
                 continue
             deadline = self.timeout_deadline(item) if self.policy.uses_timeouts else None
             if deadline is not None and now >= deadline - 1e-9:
-                rec.status, rec.end_time, rec.reason = "timed_out", now, "timeout"
-                self._fail("timeout", "action %d (%s) still running after %.1f s"
-                           % (item.action_id, item.step.name, now - rec.dispatch_time))
+                never = rec.enable_time is None
+                rec.status, rec.end_time, rec.reason = ActionStatus.TIMED_OUT, now, "timeout"
+                why = "%s still running after %.1f s" % (self.describe(item), now - rec.dispatch_time)
+                if never:
+                    unaccepted = self.describe_unaccepted(item)
+                    why = "%s: no interface accepted it%s" % (
+                        self.describe(item), ("; " + unaccepted) if unaccepted else "")
+                self._action_failed(item, FailureKind.TIMEOUT, why, at_robot=True)
             elif (self.policy.fails_when_late and not self.stopping
                   and now >= self.late_deadline(item) - 1e-9):
-                self._fail("late", "action %d (%s) late: planned %.3f s, running %.3f s"
-                           % (item.action_id, item.step.name, item.step.duration,
-                              now - rec.dispatch_time))
-        self._step()
+                self._fail(FailureKind.LATE, "%s late: planned %.3f s, running %.3f s"
+                           % (self.describe(item), item.step.duration, now - rec.dispatch_time))
+        self._safe_step()
 
     def next_wakeup(self):
         """When tick() should next be called if no feedback arrives (None: only on feedback)."""
@@ -182,31 +275,75 @@ class PlanDispatcher:
             t = self.policy.wakeup(self)
             if t is not None:
                 times.append(t)
+        t = self.next_knowledge_retry()
+        if t is not None:
+            times.append(t)
         return min(times) if times else None
 
     # ------------------------------------------------------------ internals
-    def _fail(self, kind, why):
+    def _fail(self, kind: FailureKind, why: str) -> None:
+        """The plan has failed: dispatch nothing more (the first failure is the plan's reason)."""
         if not self.stopping:
-            self.stopping, self.failure_kind, self.failure = True, kind, "%s: %s" % (kind, why)
+            self.stopping, self.failure_kind = True, kind
+            self.failure = "%s: %s" % (kind.value, why)
             self.log.warning("plan %d failed: %s", self.plan_id, self.failure)
-            self._cancel_running()
 
-    def _cancel_running(self):
-        """cancel_sink for every action still running at the robots: the active ones, and the
-        timed-out ones (the dispatcher gave up on them, a slow robot has not). Each once."""
-        if self.cancel_sink is None:
-            return
-        now = self.clock.now()
+    def _action_failed(self, item, kind: FailureKind, why: str, at_robot: bool) -> None:
+        """One action failed: the plan fails, and the running actions that depend on it are
+        cancelled (with the failed one itself when it may still run at the robot)."""
+        self._fail(kind, why)
+        if at_robot:
+            self._cancel(item)
+        for action_id in self.dependents(item.action_id):
+            if self.records[action_id].status in ACTIVE:
+                self._cancel(self.items[action_id])
+
+    def _end_now(self, kind: FailureKind, failure: str, outcome: PlanOutcome) -> None:
+        if not self.stopping or self.failure_kind is None:
+            self.failure_kind, self.failure = kind, failure
+        elif kind != FailureKind.CANCELLED:
+            self.failure = "%s; then %s" % (self.failure, failure)
+        self.stopping = True
         for item in self.items:
-            rec = self.records[item.action_id]
-            if rec.status not in ACTIVE + ("timed_out",) or item.action_id in self.cancelled_ids:
-                continue
-            if rec.status in ACTIVE:
-                rec.status, rec.end_time, rec.reason = "cancelled", now, "cancelled"
-            self.cancelled_ids.append(item.action_id)
-            self.log.info("plan %d: cancel action %d (%s %s)", self.plan_id, item.action_id,
-                          item.step.name, " ".join(item.step.args))
-            self.cancel_sink(item)
+            if self.records[item.action_id].status in ACTIVE + (ActionStatus.TIMED_OUT,):
+                self._cancel(item)
+        self.outcome = outcome
+
+    def _cancel(self, item) -> None:
+        """cancel_sink for an action still running at the robots (once); an active one is
+        recorded cancelled, a timed-out one keeps its status."""
+        rec = self.records[item.action_id]
+        if item.action_id in self.cancelled_ids or self.cancel_sink is None:
+            return   # without a cancel sink nothing can be cancelled: actions end by themselves
+        if rec.status in ACTIVE:
+            rec.status, rec.end_time, rec.reason = ActionStatus.CANCELLED, self.clock.now(), "cancelled"
+        elif rec.status != ActionStatus.TIMED_OUT:
+            return
+        self.cancelled_ids.append(item.action_id)
+        self.log.info("plan %d: cancel %s", self.plan_id, self.describe(item))
+        self.cancel_sink(item)
+
+    def _safe_step(self):
+        """_step, with knowledge that cannot be read retried until knowledge_timeout."""
+        try:
+            self._step()
+        except KnowledgeUnavailable as e:
+            self._state = None
+            now = self.clock.now()
+            if self.knowledge_down_since is None:
+                self.knowledge_down_since = now
+                self.log.warning("plan %d: knowledge unavailable: %s", self.plan_id, e)
+            waited = now - self.knowledge_down_since
+            if waited >= self.knowledge_timeout:
+                self.abort(FailureKind.KNOWLEDGE_BASE, "unreadable for %.1f s: %s" % (waited, e))
+            return
+        self.knowledge_down_since = None
+
+    def next_knowledge_retry(self):
+        """When to tick again while the knowledge cannot be read (None when it can)."""
+        if self.knowledge_down_since is None or self.finished:
+            return None
+        return self.clock.now() + min(0.5, self.knowledge_timeout)
 
     def _step(self):
         if self.finished:
@@ -216,6 +353,18 @@ class PlanDispatcher:
             item = self.policy.next_ready(self, now)
             if item is None:
                 break
+            if not self.policy.checks_conditions:
+                # ROSPlan's modes check the conditions at dispatch time; a false one ends the plan
+                missing = start_conditions_unsatisfied(item.action, self.state())
+                if missing:
+                    rec = self.records[item.action_id]
+                    rec.status, rec.end_time = ActionStatus.FAILED, now
+                    rec.reason = "false condition(s): %s" % ", ".join(missing)
+                    self._action_failed(item, FailureKind.PRECONDITION_FALSE, "%s not dispatched: "
+                                        "false condition(s) %s" % (self.describe(item),
+                                                                   ", ".join(missing)),
+                                        at_robot=False)
+                    break
             self._dispatch(item, now)
         active = self.active_items()
         if self.stopping:
@@ -231,12 +380,12 @@ class PlanDispatcher:
         elif not active and self.policy.checks_conditions:
             # Nothing runs, so nothing we dispatched can make the blocked conditions true:
             # waiting would be forever (upstream's graph dispatcher defect).
-            self._fail("dead_end", self.policy.blocked_reason(self) or "no action can start")
+            self._fail(FailureKind.DEAD_END, self.policy.blocked_reason(self) or "no action can start")
             self.outcome = FAILED
 
     def _dispatch(self, item, now):
         rec = self.records[item.action_id]
-        rec.status, rec.dispatch_time = "dispatched", now
+        rec.status, rec.dispatch_time = ActionStatus.DISPATCHED, now
         self.log.info("plan %d: dispatch action %d %s %s at %.3f", self.plan_id, item.action_id,
                       item.step.name, " ".join(item.step.args), now - self.start_time)
         self._state = None

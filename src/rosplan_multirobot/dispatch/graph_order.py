@@ -1,8 +1,10 @@
 """The plan graph as the graph dispatcher and the lower bound use it.
 
 The graph itself is built once, by rosplan_multirobot.planning.graph (build_plan_graph); here it
-is only read. Edges into end nodes are dropped: a dispatcher cannot make an action end later,
-the robot decides that; the plan-start node is always satisfied.
+is only read. A dispatcher cannot make an action end later (the robot decides that), so the
+edges into an end node cannot be enforced: an action that waits for that end waits for their
+sources too (the graph leaves out the edges such a path implies). The plan-start node is always
+satisfied.
 """
 from rosplan_multirobot.planning.graph import ACTION_END, ACTION_START, CONDITION, INTERFERENCE
 
@@ -16,12 +18,43 @@ def precedences_from_plan_graph(graph):
     a graph read back from an EsterelPlan message keeps the sender's ids)."""
     events = {node.node_id: (node.action_index, "start" if node.kind == ACTION_START else "end")
               for node in graph.nodes if node.kind in (ACTION_START, ACTION_END)}
-    out = []
+    into = {}
     for edge in graph.edges:
-        src, dst = events.get(edge.source), events.get(edge.sink)
-        if (edge.kind in ORDERING_KINDS and src is not None and dst is not None
-                and dst[1] == "start" and src[0] != dst[0]):
-            out.append(Precedence(src[0], src[1], dst[0], edge.kind))
+        if edge.kind in ORDERING_KINDS and edge.source in events:
+            into.setdefault(edge.sink, []).append(edge)
+    inherited = {}          # end node -> {(action, event, kind)} that must precede it
+
+    def before_end(node_id):
+        """What must have happened before the end node_id: the sources of its edges, and
+        through end nodes theirs (an end waits for nothing a dispatcher could hold back)."""
+        if node_id not in inherited:
+            inherited[node_id] = set()      # the graph is acyclic: no re-entry
+            found = set()
+            for edge in into.get(node_id, ()):
+                action, event = events[edge.source]
+                if action == events[node_id][0]:
+                    continue
+                found.add((action, event, edge.kind))
+                if event == "end":
+                    found |= before_end(edge.source)
+            inherited[node_id] = found
+        return inherited[node_id]
+
+    out, seen = [], set()
+    for sink_node, edges in into.items():
+        dst = events.get(sink_node)
+        if dst is None or dst[1] != "start":
+            continue
+        sources = set()
+        for edge in edges:
+            action, event = events[edge.source]
+            sources.add((action, event, edge.kind))
+            if event == "end":
+                sources |= before_end(edge.source)
+        for action, event, kind in sorted(sources):
+            if action != dst[0] and (action, event, dst[0]) not in seen:
+                seen.add((action, event, dst[0]))
+                out.append(Precedence(action, event, dst[0], kind))
     return out
 
 

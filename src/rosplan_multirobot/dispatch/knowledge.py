@@ -5,8 +5,13 @@ through the KB services) and against an offline State (the simulator), so both i
 """
 
 
+class KnowledgeUnavailable(RuntimeError):
+    """The knowledge cannot be read now (the knowledge base does not answer)."""
+
+
 class KnowledgeView:
-    """Interface: `state()` returns the current State; `holds(action, when)` evaluates conditions."""
+    """Interface: `state()` returns the current State (or raises KnowledgeUnavailable);
+    `holds(action, when)` evaluates conditions."""
 
     def state(self):
         raise NotImplementedError

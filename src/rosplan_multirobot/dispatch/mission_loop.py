@@ -5,10 +5,13 @@ Upstream ROSPlan users chain these four services by hand. The stages are injecte
 (the ROS node wires them to service proxies), each returning (ok, detail); `report` receives
 every attempt's status; `settle` is called after a dispatched plan failed and before the next
 attempt generates its problem (the ROS node waits there for the cancelled actions' feedback).
+`goal_holds` is asked before each attempt: a goal the knowledge already holds ends the mission
+successfully without calling the planner (an empty plan is not "no plan").
 """
 from dataclasses import dataclass, field
+from typing import Callable, Optional, Tuple
 
-STAGES = ("problem", "planning", "parsing", "dispatch")
+STAGES = ("goal", "problem", "planning", "parsing", "dispatch")
 
 
 @dataclass
@@ -34,14 +37,17 @@ class MissionResult:
 
 class MissionLoop:
     def __init__(self, generate_problem, plan, parse, dispatch, max_replans=3, report=None,
-                 cancelled=lambda: False, settle=lambda: None):
-        """dispatch() -> (success, goal_achieved, detail); the others -> (ok, detail)."""
+                 cancelled=lambda: False, settle=lambda: None,
+                 goal_holds: Callable[[], Tuple[Optional[bool], str]] = lambda: (False, "")):
+        """dispatch() -> (success, goal_achieved, detail); the others -> (ok, detail);
+        goal_holds() -> (True when the goal already holds, None when unknown, detail)."""
         self.stages = [("problem", generate_problem), ("planning", plan), ("parsing", parse)]
         self.dispatch = dispatch
         self.max_replans = max_replans
         self.report = report or (lambda attempt, final: None)
         self.cancelled = cancelled
         self.settle = settle
+        self.goal_holds = goal_holds
 
     def run(self):
         attempts = []
@@ -64,6 +70,11 @@ class MissionLoop:
 
     def _attempt(self, number):
         attempt = Attempt(number)
+        holds, detail = self.goal_holds()
+        if holds:
+            attempt.stage, attempt.ok, attempt.goal_achieved = "goal", True, True
+            attempt.detail = detail or "the goal already holds: nothing to plan"
+            return attempt
         for stage, call in self.stages:
             attempt.stage = stage
             ok, detail = call()

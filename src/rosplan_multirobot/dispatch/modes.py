@@ -4,6 +4,7 @@ Each policy answers `next_ready(d, now)` â€” one item to dispatch now, or None â
 after every dispatch; `wakeup(d)` is the next time at which time alone could change its answer.
 """
 from .knowledge import start_conditions_hold
+from .plan import ActionStatus
 
 
 class Policy:
@@ -123,7 +124,7 @@ class GraphPolicy(Policy):
     def edges_satisfied(self, d, item):
         for p in self.incoming.get(item.action_id, ()):
             rec = d.records[p.source]
-            if p.source_event == "end" and rec.status != "done":
+            if p.source_event == "end" and rec.status != ActionStatus.DONE:
                 return False
             if p.source_event == "start" and rec.enable_time is None:
                 return False

@@ -2,6 +2,7 @@
 rule: the robot of an action is the value of its parameter named by the robot parameter key
 (ROSPlan's ~robot_param_key, `v` by default), never a guess from the parameter order."""
 from dataclasses import dataclass, field
+from enum import Enum
 from typing import List, Mapping, Optional, Sequence, Tuple
 
 DEFAULT_ROBOT_KEY = "v"
@@ -73,13 +74,22 @@ def make_items(domain, problem, steps, ground_action, origins=None,
     return items
 
 
+class ActionStatus(str, Enum):
+    WAITING = "waiting"
+    DISPATCHED = "dispatched"     # sent, no ACTION_ENABLED yet
+    EXECUTING = "executing"       # ACTION_ENABLED received
+    DONE = "done"
+    FAILED = "failed"
+    TIMED_OUT = "timed_out"
+    CANCELLED = "cancelled"
+
+
 @dataclass
 class ActionRecord:
     """What happened to one dispatched action (times on the dispatcher's clock)."""
-    status: str = "waiting"   # waiting, dispatched, executing, done, failed, timed_out,
-                              # cancelled
-    dispatch_time: float = None
-    enable_time: float = None
-    end_time: float = None
+    status: ActionStatus = ActionStatus.WAITING
+    dispatch_time: Optional[float] = None
+    enable_time: Optional[float] = None
+    end_time: Optional[float] = None
     reason: str = ""
     log: list = field(default_factory=list)

@@ -2,7 +2,8 @@
 
 Each action's realised duration is its planned duration times a noise factor given per plan step
 (the same factors for every mode: common random numbers make the modes comparable run by run).
-A failed plan is "replanned" by plan repair: the actions that have not succeeded are dispatched
+A failure cancels the running actions that depend on the failed one (the dispatcher's failure
+policy) and lets the others run to their end. A failed plan is "replanned" by plan repair: the actions that have not succeeded are dispatched
 again as a new plan from the current state, their start times shifted so the first is at 0.
 That stands in for a planner call (no planner runs offline) and is conservative for the
 comparison: a replan costs `replan_time` seconds (0 by default), far less than problem
@@ -12,11 +13,14 @@ import copy
 import dataclasses
 from dataclasses import dataclass, field
 
+from rosplan_multirobot.planning.graph import build_plan_graph
+
 from .clock import ManualClock
 from .dispatcher import SUCCEEDED, PlanDispatcher
 from .executor import EventQueue, SimulatedRobots, same_instant_or_before
+from .graph_order import precedences_from_plan_graph
 from .knowledge import StateKnowledge
-from .plan import DEFAULT_ROBOT_KEY, PlanItem, robot_of_args
+from .plan import DEFAULT_ROBOT_KEY, ActionStatus, PlanItem, robot_of_args
 
 
 @dataclass
@@ -32,6 +36,7 @@ class RunResult:
     dispatch_times: dict = field(default_factory=dict)  # origin -> last dispatch time
     enable_times: dict = field(default_factory=dict)    # origin -> start of its successful run
     end_times: dict = field(default_factory=dict)       # origin -> time it succeeded
+    violation_log: list = field(default_factory=list)   # (time, text) of every violation
 
 
 def rebased(steps):
@@ -91,7 +96,7 @@ class DispatchSimulation:
             for item, rec in zip(dispatcher.items, dispatcher.records, strict=True):
                 if rec.dispatch_time is not None:
                     result.dispatch_times[item.origin] = rec.dispatch_time
-                if rec.status == "done":
+                if rec.status == ActionStatus.DONE:
                     result.enable_times[item.origin] = rec.enable_time
                     result.end_times[item.origin] = rec.end_time
             if dispatcher.outcome == SUCCEEDED:
@@ -114,6 +119,7 @@ class DispatchSimulation:
             events.pop()()
         result.replans = attempt
         result.violations = len(robots.violations)
+        result.violation_log = list(robots.violations)
         result.makespan = max([e for _, _, e, _ in robots.intervals] + [0.0])
         result.idle_time = idle_time(robots.intervals, self.robots(), result.makespan)
         return result
@@ -143,13 +149,19 @@ class DispatchSimulation:
         items = [PlanItem(i, step, self.ground_action(self.domain, problem, step.name, step.args),
                           origin=k, robot_key=self.robot_key)
                  for i, (k, step) in enumerate(zip(remaining, steps, strict=True))]
+        # the plan graph decides what a failure cancels (and orders the graph mode)
+        graph = build_plan_graph(self.domain, problem, steps)
         precedences = None
         if self.mode == "graph":
-            precedences = self.precedences_for(self.domain, problem, steps)
+            precedences = (self.precedences_for(self.domain, problem, steps)
+                           if self.precedences_for is not None
+                           else precedences_from_plan_graph(graph))
         return PlanDispatcher(items, self.mode, StateKnowledge(state),
                               lambda item: robots.dispatch(item, attempt), clock,
                               precedences=precedences, goal=self.problem.goal, plan_id=attempt,
-                              log=self.log, **self.options)
+                              log=self.log, graph=graph,
+                              cancel_sink=lambda item: robots.cancel(item, attempt),
+                              **self.options)
 
     @staticmethod
     def _report(current, plan_id, action_id, status):

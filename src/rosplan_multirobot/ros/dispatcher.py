@@ -1,43 +1,69 @@
 """ROS glue of the plan dispatcher: messages in and out, the core (dispatch/) decides.
 
-Node `rosplan_plan_dispatcher`: services ~dispatch_plan (DispatchService, returns when the plan
-has finished) and ~cancel_dispatch (std_srvs/Empty); publishes ActionDispatch (and, when a plan
-fails, times out or is cancelled, a "cancel_action" ActionDispatch with the plan_id and action_id
-of every action still running, as upstream ROSPlan does), listens to
-ActionFeedback, keeps the latest CompletePlan and EsterelPlan of the parsing interface, and reads
-the knowledge base through its state services.
+Node `rosplan_plan_dispatcher`, as ROSPlan master's: service ~dispatch_plan (DispatchService,
+returns when the plan has finished), actionlib server ~dispatch_plan_action (NonBlockingDispatch:
+its feedback relays every ActionFeedback, a cancel cancels the dispatch), ~cancel_dispatch
+(std_srvs/Empty), the DOT graph of the plan in progress on ~plan_graph (std_msgs/String, latched:
+ROSPlan's rqt plan viewer). Plus ~dispatch_report (DispatchReport): why the last plan ended.
+
+It publishes ActionDispatch (and, for every action it cancels, a "cancel_action" ActionDispatch
+with that plan_id and action_id, as upstream does), listens to ActionFeedback (plan_id 0, as
+upstream's interfaces send it, counts for the running plan) and to the interfaces'
+ActionRefusals, keeps the latest CompletePlan and EsterelPlan of the parsing interface, and reads
+the knowledge base through its state services. The domain is ~domain_path, or the knowledge
+base's own domain_path parameter when ~domain_path is not given (upstream reads the domain from
+the knowledge base). Topic parameters resolve as upstream's (a relative name is private).
+
+Liveness (every wait has a deadline): a knowledge base that does not answer for ~kb_timeout
+seconds aborts the plan; the node that accepted a running action (the publisher of its
+ACTION_ENABLED) is pinged every ~liveness_period wall seconds and, dead for ~liveness_timeout,
+its action fails (the failure policy of dispatch/dispatcher.py applies); a node of
+~required_nodes found dead aborts the plan. A dispatched action no interface has accepted
+after ~accept_warning seconds is logged with what every interface serving it said.
 """
 import threading
+import time
 
+import actionlib
 import rospy
 from std_msgs.msg import String
 from std_srvs.srv import Empty, EmptyResponse
 
-from rosplan_multirobot.dispatch import SUCCEEDED, PlanDispatcher, PlanItem
+from rosplan_multirobot.dispatch import SUCCEEDED, FailureKind, PlanDispatcher, PlanItem
 from rosplan_multirobot.dispatch import feedback as fb
 from rosplan_multirobot.dispatch.dispatcher import ACTIVE
+from rosplan_multirobot.dispatch.dot import plan_dot
 from rosplan_multirobot.dispatch.graph_order import precedences_from_plan_graph
-from rosplan_multirobot.dispatch.knowledge import KnowledgeView
+from rosplan_multirobot.dispatch.knowledge import KnowledgeUnavailable, KnowledgeView
 from rosplan_multirobot.dispatch.ledger import CANCEL_ACTION
 from rosplan_multirobot.dispatch.params import resolve_dispatch_params
-from rosplan_multirobot.dispatch.plan import DEFAULT_ROBOT_KEY
+from rosplan_multirobot.dispatch.plan import DEFAULT_ROBOT_KEY, ActionStatus
 from rosplan_multirobot.msg import (
     ActionDispatch,
     ActionFeedback,
+    ActionRefusal,
     CompletePlan,
     EsterelPlan,
     KnowledgeItem,
+    NonBlockingDispatchAction,
+    NonBlockingDispatchFeedback,
+    NonBlockingDispatchResult,
     StatusUpdate,
 )
-from rosplan_multirobot.pddl import And, Atom, Not, State, ground_action, load_domain
+from rosplan_multirobot.pddl import And, Atom, Not, PddlError, State, ground_action, load_domain
+from rosplan_multirobot.planning.graph import build_plan_graph
 from rosplan_multirobot.ros.knowledge_base import fact_item, function_item
+from rosplan_multirobot.ros.liveness import NodeWatch, bounded_call, ping
 from rosplan_multirobot.ros.plan_conversion import (
     PlanMessageError,
     action_dispatch,
     complete_plan_to_steps,
     graph_from_esterel,
 )
+from rosplan_multirobot.ros.topics import absolute_name, private_name, sibling
 from rosplan_multirobot.srv import (
+    DispatchReport,
+    DispatchReportResponse,
     DispatchService,
     DispatchServiceResponse,
     GetAttributeService,
@@ -48,6 +74,7 @@ from rosplan_multirobot.srv import (
 # Parameters whose presence matters (aliases of upstream ROSPlan; see dispatch/params.py).
 DISPATCH_PARAMS = ("dispatch_mode", "dispatch_concurrent", "dispatch_on_completion",
                    "action_timeout_factor", "action_timeout_fraction", "timeout_actions")
+EFFECTS_APPLIED_HERE = "applied by this interface"
 
 
 class RosClock:
@@ -70,10 +97,12 @@ def item_atom(item):
 
 
 class KnowledgeBaseView(KnowledgeView):
-    """The KB's state, fetched through state/propositions and state/functions when it changed."""
+    """The KB's state, fetched through state/propositions and state/functions when it changed;
+    every call answers within `timeout` wall seconds or raises rospy.ServiceException."""
 
-    def __init__(self, kb):
+    def __init__(self, kb, timeout=5.0):
         self.kb = kb
+        self.timeout = timeout
         self.propositions = rospy.ServiceProxy(kb + "/state/propositions", GetAttributeService)
         self.functions = rospy.ServiceProxy(kb + "/state/functions", GetAttributeService)
         self.goals = rospy.ServiceProxy(kb + "/state/goals", GetAttributeService)
@@ -86,16 +115,21 @@ class KnowledgeBaseView(KnowledgeView):
     def state(self):
         state = self._state
         if state is None:
-            facts = {item_atom(k) for k in self.propositions("").attributes
-                     if k.knowledge_type == KnowledgeItem.FACT and not k.is_negative}
-            fluents = {item_atom(k): k.function_value for k in self.functions("").attributes
-                       if k.knowledge_type == KnowledgeItem.FUNCTION}
+            try:
+                facts = {item_atom(k) for k in
+                         bounded_call(self.propositions, self.timeout, "").attributes
+                         if k.knowledge_type == KnowledgeItem.FACT and not k.is_negative}
+                fluents = {item_atom(k): k.function_value
+                           for k in bounded_call(self.functions, self.timeout, "").attributes
+                           if k.knowledge_type == KnowledgeItem.FUNCTION}
+            except (rospy.ServiceException, rospy.ROSException) as e:
+                raise KnowledgeUnavailable("%s: %s" % (self.kb, e)) from e
             state = self._state = State(facts, fluents)
         return state
 
     def goal(self):
         parts = []
-        for k in self.goals("").attributes:
+        for k in bounded_call(self.goals, self.timeout, "").attributes:
             if k.knowledge_type == KnowledgeItem.FACT:
                 atom = item_atom(k)
                 cond = Atom(atom[0], atom[1:])
@@ -105,10 +139,12 @@ class KnowledgeBaseView(KnowledgeView):
 
 class PlanObjects:
     """Just enough of a Problem to ground a parsed plan: each object's most specific type as the
-    operators' parameters use it (the planner and the parser have type-checked the plan)."""
+    operators' parameters use it (the planner and the parser have type-checked the plan), and
+    an initial state (the knowledge base's, for the plan graph's duration bounds)."""
 
-    def __init__(self, domain, steps):
+    def __init__(self, domain, steps, init=None):
         self.objects = {}
+        self.init = init if init is not None else State()
         for step in steps:
             action = domain.actions.get(step.name.lower())
             if action is None:
@@ -150,6 +186,13 @@ def dispatch_params_from_server():
             if rospy.has_param("~" + name)}
 
 
+def _names(value):
+    """A list parameter given as a YAML list or a space-separated string."""
+    if isinstance(value, str):
+        return value.split()
+    return [str(v) for v in value or []]
+
+
 class DispatcherNode:
     def __init__(self):
         try:
@@ -161,9 +204,7 @@ class DispatcherNode:
             rospy.loginfo("rosplan_plan_dispatcher: %s", note)
         self.mode = params.mode
         self.timeout_factor = params.action_timeout_factor
-        self.kb = rospy.get_param("~knowledge_base", "rosplan_knowledge_base").rstrip("/")
-        if not self.kb.startswith("/"):
-            self.kb = "/" + self.kb
+        self.kb = absolute_name(rospy.get_param("~knowledge_base", "rosplan_knowledge_base"))
         self.domain_path = rospy.get_param("~domain_path", "")
         self.late_tolerance = float(rospy.get_param("~late_tolerance", 1.0))
         self.apply_effects = bool(rospy.get_param("~apply_effects", False))
@@ -174,67 +215,121 @@ class DispatcherNode:
         self.robot_key = str(rospy.get_param("~robot_param_key", DEFAULT_ROBOT_KEY))
         self.robot_key_pub = rospy.Publisher("~robot_param_key", String, queue_size=1, latch=True)
         self.robot_key_pub.publish(String(self.robot_key))
-        self.last_dispatched_plan_id = None
+        self.kb_timeout = float(rospy.get_param("~kb_timeout", 5.0))
+        self.accept_warning = float(rospy.get_param("~accept_warning", 3.0))
+        self.required_nodes = [absolute_name(n) for n in _names(rospy.get_param("~required_nodes", []))]
+        self.watch = NodeWatch(float(rospy.get_param("~liveness_period", 1.0)),
+                               float(rospy.get_param("~liveness_timeout", 3.0)))
+        self.plan_seq = 0                   # CompletePlans received
+        self.last_dispatched_seq = None
         # ~apply_effects: (plan_id, action_id) -> (item, state before, state after) of the
         # at-start effects applied and not yet followed by the action's end
         self.started = {}
-        self.domain = None
-        if self.domain_path:
-            try:
-                self.domain = load_domain(self.domain_path)
-            except (OSError, ValueError) as e:   # dispatch_plan then answers false with the reason
-                rospy.logerr("rosplan_plan_dispatcher: cannot load ~domain_path: %s", e)
+        self.domain, self.domain_loaded_from = None, ""
+        self.dispatched_at = {}             # action_id -> wall time of its dispatch
         self.lock = threading.RLock()
+        self.busy = threading.Lock()        # one dispatch at a time (service or action)
         self.plan, self.graph, self.core = None, None, None
-        self.last_failure = ""
-        self.knowledge = KnowledgeBaseView(self.kb)
+        self.report = DispatchReportResponse()
+        self.enabled_by = {}                # action_id -> node that sent its ACTION_ENABLED
+        self.robot_of = {}                  # action_id -> robot named in that feedback
+        self.refusals = {}                  # (plan_id, action_id) -> [(interface, verdict, reason)]
+        self.interfaces_of = {}             # robot -> interface nodes seen for it (all plans)
+        self.warned = set()
+        self.last_dot, self.last_dot_time = None, 0.0
+        self.knowledge = KnowledgeBaseView(self.kb, timeout=min(self.kb_timeout, 5.0))
         self.update_array = rospy.ServiceProxy(self.kb + "/update_array", KnowledgeUpdateServiceArray)
-        self.pub = rospy.Publisher(rospy.get_param("~action_dispatch_topic",
-                                                   "/kcl_rosplan/action_dispatch"),
-                                   ActionDispatch, queue_size=100)
-        rospy.Subscriber(rospy.get_param("~action_feedback_topic", "/kcl_rosplan/action_feedback"),
+        self.dispatch_topic = private_name("action_dispatch_topic", "/kcl_rosplan/action_dispatch")
+        self.pub = rospy.Publisher(self.dispatch_topic, ActionDispatch, queue_size=100)
+        self.dot_pub = rospy.Publisher(private_name("plan_graph_topic", "plan_graph"), String,
+                                       queue_size=1, latch=True)
+        rospy.Subscriber(private_name("action_feedback_topic", "/kcl_rosplan/action_feedback"),
                          ActionFeedback, self.on_feedback, queue_size=100)
-        rospy.Subscriber(rospy.get_param("~plan_topic", "/rosplan_parsing_interface/complete_plan"),
+        rospy.Subscriber(private_name("action_refusal_topic", sibling(self.dispatch_topic,
+                                                                      "action_refusals")),
+                         ActionRefusal, self.on_refusal, queue_size=200)
+        rospy.Subscriber(private_name("plan_topic", "/rosplan_parsing_interface/complete_plan"),
                          CompletePlan, self.on_plan)
-        rospy.Subscriber(rospy.get_param("~plan_graph_topic", "/rosplan_parsing_interface/plan_graph"),
+        rospy.Subscriber(private_name("esterel_plan_topic", "/rosplan_parsing_interface/plan_graph"),
                          EsterelPlan, self.on_graph)
         rospy.Service("~dispatch_plan", DispatchService, self.dispatch_plan)
         rospy.Service("~cancel_dispatch", Empty, self.cancel_dispatch)
+        rospy.Service("~dispatch_report", DispatchReport, lambda _req: self.report)
+        self.action_server = actionlib.SimpleActionServer(
+            rospy.get_name() + "/dispatch_plan_action", NonBlockingDispatchAction,
+            execute_cb=self.dispatch_action, auto_start=False)
+        self.action_server.start()
         rospy.loginfo("rosplan_plan_dispatcher: mode %s, knowledge base %s, apply_effects %s, "
-                      "action timeout %s", self.mode, self.kb, self.apply_effects,
-                      "off" if self.timeout_factor is None else "x%g" % self.timeout_factor)
+                      "action timeout %s, dispatching on %s", self.mode, self.kb,
+                      self.apply_effects,
+                      "off" if self.timeout_factor is None else "x%g" % self.timeout_factor,
+                      self.dispatch_topic)
 
     # ------------------------------------------------------------ callbacks
     def on_plan(self, msg):
         with self.lock:
             self.plan = msg
+            self.plan_seq += 1
         rospy.loginfo("received a plan of %d actions", len(msg.plan))
 
     def on_graph(self, msg):
         with self.lock:
             self.graph = msg
 
+    def note_interface(self, robot, node):
+        nodes = self.interfaces_of.setdefault(robot, set())
+        if len(nodes) < 16:
+            nodes.add(node)
+
+    def on_refusal(self, msg):
+        with self.lock:
+            if msg.robot and msg.interface:
+                self.note_interface(msg.robot, msg.interface)
+            seen = self.refusals.setdefault((msg.plan_id, msg.action_id), [])
+            if len(seen) < 64:      # bounded: a fleet's interfaces, not a flood
+                seen.append((msg.interface, msg.verdict, msg.reason[:200]))
+
     def on_feedback(self, msg):
         with self.lock:
             core = self.core
             if core is None:
-                rospy.loginfo("feedback for action %d while no plan is dispatched: ignored",
-                              msg.action_id)
+                rospy.loginfo_throttle(5.0, "feedback for action %d while no plan is dispatched: "
+                                       "ignored" % msg.action_id)
                 return
+            info = {kv.key: kv.value for kv in msg.information}
+            if self.apply_effects and info.get("effects") == EFFECTS_APPLIED_HERE:
+                core.abort(FailureKind.CONFIGURATION,
+                           "both this dispatcher (~apply_effects) and the interface %s write the "
+                           "effects: set one of them false" % info.get("interface", "?"))
+                return
+            if msg.plan_id in (0, core.plan_id) and fb.status_code(msg.status) == fb.ENABLED:
+                header = getattr(msg, "_connection_header", None) or {}
+                node = info.get("interface") or header.get("callerid")
+                if node:
+                    self.enabled_by[msg.action_id] = node
+                if info.get("robot"):
+                    self.robot_of[msg.action_id] = info["robot"]
+                    if node:
+                        self.note_interface(info["robot"], node)
             if self.apply_effects:
                 self.apply_feedback_effects(core, msg)
             self.knowledge.invalidate()
-            core.feedback(msg.action_id, msg.status, plan_id=msg.plan_id)
+            core.feedback(msg.action_id, msg.status, plan_id=msg.plan_id,
+                          reason=info.get("reason", ""))
+            self.publish_dot()
+            if self.action_server.is_active():
+                self.action_server.publish_feedback(NonBlockingDispatchFeedback(feedback=msg))
 
     def apply_feedback_effects(self, core, msg):
         """~apply_effects: what an action interface would write to the KB, for robots that only
         report. Only feedback the core will accept counts (same plan, active action, no
         duplicate), so no effect is applied twice; a success without ENABLED gets both halves."""
         code = fb.status_code(msg.status)
-        key = (msg.plan_id, msg.action_id)
-        if key in self.started and code in (fb.SUCCEEDED, fb.FAILED, fb.PRECONDITION_FALSE):
-            rec = core.records[msg.action_id] if msg.plan_id == core.plan_id else None
-            if core.finished or msg.plan_id != core.plan_id or rec.status not in ACTIVE:
+        plan_id = core.plan_id if msg.plan_id == 0 else msg.plan_id
+        key = (plan_id, msg.action_id)
+        if key in self.started and code in fb.ENDS:
+            rec = core.records[msg.action_id] if plan_id == core.plan_id else None
+            if core.finished or plan_id != core.plan_id or rec.status not in ACTIVE:
                 # the answer of an action the dispatcher cancelled or gave up on: what the
                 # robot did still goes to the knowledge base the replan reads
                 item, before, after = self.started.pop(key)
@@ -243,7 +338,7 @@ class DispatcherNode:
                 else:
                     self.undo_start(item, before, after)
                 return
-        if core.finished or msg.plan_id != core.plan_id or not 0 <= msg.action_id < len(core.items):
+        if core.finished or plan_id != core.plan_id or not 0 <= msg.action_id < len(core.items):
             return
         rec, item = core.records[msg.action_id], core.items[msg.action_id]
         started = rec.enable_time is not None
@@ -289,10 +384,11 @@ class DispatcherNode:
             self.knowledge.invalidate()
 
     def update(self, req, what):
-        if req.knowledge and not self.update_array(req).success:
+        if req.knowledge and not bounded_call(self.update_array, self.kb_timeout, req).success:
             rospy.logerr("knowledge base refused %s", what)
 
     def publish(self, item, plan_id):
+        self.dispatched_at[item.action_id] = time.monotonic()
         self.pub.publish(action_dispatch(self.domain, item.step, item.action_id, plan_id))
 
     def publish_cancel(self, item, plan_id):
@@ -300,46 +396,149 @@ class DispatcherNode:
         msg.name = CANCEL_ACTION
         self.pub.publish(msg)
 
+    def publish_dot(self, force=False):
+        """The plan's DOT graph, when it changed, at most every 0.2 wall seconds (and at the end)."""
+        core = self.core
+        if core is None:
+            return
+        now = time.monotonic()
+        if not force and now - self.last_dot_time < 0.2:
+            return
+        text = plan_dot(core.items, core.records, core.graph)
+        if text != self.last_dot:
+            self.dot_pub.publish(String(data=text))
+            self.last_dot, self.last_dot_time = text, now
+
     def cancel_dispatch(self, _req):
         with self.lock:
             if self.core is not None:
                 self.core.cancel()
         return EmptyResponse()
 
+    # ------------------------------------------------------------ diagnosis
+    def unaccepted(self, item):
+        """Who saw a dispatched action that nobody accepted, and why they refused it."""
+        core = self.core
+        params = " ".join("%s=%s" % (kv.key, kv.value) for kv in
+                          action_dispatch(self.domain, item.step, item.action_id).parameters)
+        seen = self.refusals.get((core.plan_id, item.action_id), [])
+        if seen:
+            said = "; ".join("%s: %s (%s)" % (who, verdict, why) for who, verdict, why in seen)
+        else:
+            said = "no interface serving '%s' answered" % item.step.name
+        return "parameters %s; %s" % (params, said)
+
+    def warn_unaccepted(self, core):
+        """Once per action: a warning when no interface has accepted it ~accept_warning wall
+        seconds after its dispatch (acceptance takes wall time whatever the sim clock does)."""
+        now = time.monotonic()
+        for item in core.active_items():
+            rec = core.records[item.action_id]
+            sent = self.dispatched_at.get(item.action_id, now)
+            if (rec.enable_time is None and item.action_id not in self.warned
+                    and now - sent >= self.accept_warning):
+                self.warned.add(item.action_id)
+                rospy.logwarn("plan %d: %s not accepted after %.1f s: %s", core.plan_id,
+                              core.describe(item), now - sent, self.unaccepted(item))
+
+    def check_liveness(self, core):
+        """Dead interfaces fail their actions; a dead required node aborts the plan."""
+        dead = self.watch.dead()
+        for node in self.required_nodes:
+            if node in dead:
+                core.abort(FailureKind.NODE_LOST, "required node %s is dead: %s" % (node, dead[node]))
+                return
+        for action_id, node in list(self.enabled_by.items()):
+            if node in dead and core.interface_lost(
+                    action_id, "its interface %s is dead: %s" % (node, dead[node])):
+                robot = self.robot_of.get(action_id) or core.items[action_id].robot
+                if robot and robot not in self.report.lost_robots:
+                    self.report.lost_robots.append(robot)
+        running = {self.enabled_by[i.action_id] for i in core.active_items()
+                   if i.action_id in self.enabled_by}
+        self.watch.watch(running | set(self.required_nodes))
+
+    def note_lost_robots(self, core):
+        """At the end of a failed plan: the robots of actions that did not succeed whose
+        interfaces do not answer now — the node that accepted the action, or, for an action
+        nobody accepted, every interface node seen for that robot (a fast simulation times an
+        action out before the watch has seen its node die)."""
+        if core.outcome == SUCCEEDED:
+            return
+        for item in core.items:
+            rec = core.records[item.action_id]
+            if rec.status in (ActionStatus.WAITING, ActionStatus.DONE):
+                continue
+            robot = self.robot_of.get(item.action_id) or item.robot
+            if not robot or robot in self.report.lost_robots:
+                continue
+            node = self.enabled_by.get(item.action_id)
+            nodes = {node} if node else set(self.interfaces_of.get(robot, ()))
+            answers = [ping(n) for n in sorted(nodes)]
+            if answers and not any(alive for alive, _ in answers):
+                rospy.logwarn("plan %d: the interface(s) %s of %s (action %d) are gone: %s",
+                              core.plan_id, ", ".join(sorted(nodes)), robot, item.action_id,
+                              answers[0][1])
+                self.report.lost_robots.append(robot)
+
     # ------------------------------------------------------------ dispatch_plan
+    def load_domain(self):
+        """The domain: ~domain_path, or the file the knowledge base loaded (its domain_path)."""
+        path = self.domain_path or rospy.get_param(self.kb + "/domain_path", "")
+        if not path:
+            return None, ("no domain: ~domain_path is unset and the knowledge base %s has no "
+                          "domain_path parameter" % self.kb)
+        if self.domain is not None and self.domain_loaded_from == path:
+            return self.domain, ""
+        try:
+            domain = load_domain(path)
+        except (OSError, PddlError, ValueError) as e:
+            return None, "cannot load the domain %s: %s" % (path, e)
+        self.domain_loaded_from = path
+        return domain, ""
+
     def build_core(self):
         """The PlanDispatcher for the latest plan, or a reason why there is none."""
-        if self.plan is None or not self.plan.plan:
+        if self.plan is None:
             return None, "no plan received on the plan topic"
+        self.domain, why = self.load_domain()
         if self.domain is None:
-            return None, "no domain (param ~domain_path unset or unreadable)"
-        plan_id = self.plan.plan[0].plan_id
+            return None, why
+        plan_id = self.plan.plan[0].plan_id if self.plan.plan else self.plan_seq
         try:
             steps = complete_plan_to_steps(self.domain, self.plan)
-            objects = PlanObjects(self.domain, steps)
+            init = self.knowledge.state()
+            objects = PlanObjects(self.domain, steps, init)
             items = [PlanItem(i, s, ground_action(self.domain, objects, s.name, s.args),
                               robot_key=self.robot_key)
                      for i, s in enumerate(steps)]
         except (PlanMessageError, ValueError) as e:
             return None, "plan does not fit the domain: %s" % e
-        precedences = None
-        if self.mode == "graph":
-            if self.graph is None or not self.graph.nodes:
-                return None, "mode graph needs the plan graph (no EsterelPlan received)"
-            graph_plan_ids = {n.action.plan_id for n in self.graph.nodes if n.node_type != n.PLAN_START}
-            if graph_plan_ids != {plan_id}:
-                return None, "the plan graph is of plan %s, the plan is %d" % (
-                    sorted(graph_plan_ids), plan_id)
-            try:
-                graph = graph_from_esterel(self.domain, self.graph)
-            except (PlanMessageError, ValueError) as e:
-                return None, "plan graph not usable: %s" % e
-            if len(graph.steps) != len(steps):
-                return None, "the plan graph has %d actions, the plan %d" % (len(graph.steps), len(steps))
-            precedences = precedences_from_plan_graph(graph)
+        except (rospy.ServiceException, KnowledgeUnavailable) as e:
+            return None, "knowledge base unreachable: %s" % e
+        graph = None
+        if self.graph is not None and self.graph.nodes and steps:
+            graph_plan_ids = {n.action.plan_id for n in self.graph.nodes
+                              if n.node_type != n.PLAN_START}
+            if graph_plan_ids == {plan_id}:
+                try:
+                    graph = graph_from_esterel(self.domain, self.graph)
+                except (PlanMessageError, ValueError) as e:
+                    return None, "plan graph not usable: %s" % e
+                if len(graph.steps) != len(steps):
+                    return None, "the plan graph has %d actions, the plan %d" % (len(graph.steps),
+                                                                                 len(steps))
+        if self.mode == "graph" and graph is None and steps:
+            return None, "mode graph needs the plan graph of plan %d (no EsterelPlan of it)" % plan_id
+        if graph is None:
+            try:   # the failure policy needs the plan's dependencies in every mode
+                graph = build_plan_graph(self.domain, objects, steps)
+            except ValueError as e:
+                return None, "cannot build the plan graph: %s" % e
+        precedences = precedences_from_plan_graph(graph) if self.mode == "graph" else None
         try:
             goal = self.knowledge.goal()
-        except rospy.ServiceException as e:
+        except (rospy.ServiceException, rospy.ROSException) as e:
             return None, "cannot read the goals: %s" % e
         try:
             core = PlanDispatcher(items, self.mode, self.knowledge,
@@ -348,68 +547,105 @@ class DispatcherNode:
                                   late_tolerance=self.late_tolerance,
                                   action_timeout_factor=self.timeout_factor, plan_id=plan_id,
                                   log=RosLog(),
-                                  cancel_sink=lambda item: self.publish_cancel(item, plan_id))
+                                  cancel_sink=lambda item: self.publish_cancel(item, plan_id),
+                                  graph=graph, describe_unaccepted=self.unaccepted,
+                                  knowledge_timeout=self.kb_timeout)
         except ValueError as e:
             return None, str(e)
         return core, ""
 
     def dispatch_plan(self, _req):
+        success, goal = self.run_dispatch()
+        return DispatchServiceResponse(success, goal)
+
+    def dispatch_action(self, _goal):
+        success, goal = self.run_dispatch(preempted=self.action_server.is_preempt_requested)
+        self.action_server.set_succeeded(NonBlockingDispatchResult(success=success,
+                                                                   goal_achieved=goal))
+
+    def run_dispatch(self, preempted=lambda: False):
+        if not self.busy.acquire(blocking=False):
+            rospy.logwarn("dispatch_plan: a plan is already being dispatched")
+            return False, False
         try:
-            return self._dispatch_plan()
+            return self._dispatch_plan(preempted)
         except Exception as e:   # a service answers, the node stays up
             rospy.logerr("dispatch_plan failed unexpectedly: %s", e)
             with self.lock:
                 if self.core is not None:
                     self.core.cancel()
-            return DispatchServiceResponse(False, False)
+                self.report.reason = "internal error: %s" % e
+            return False, False
+        finally:
+            self.busy.release()
 
     def wait_for_new_plan(self):
         """dispatch_plan usually follows parse_plan at once, and the new CompletePlan may still
         be on its way: give it ~new_plan_wait seconds before dispatching the one already run."""
-        deadline = rospy.get_time() + self.new_plan_wait
-        while not rospy.is_shutdown() and rospy.get_time() < deadline:
+        deadline = time.monotonic() + self.new_plan_wait
+        while not rospy.is_shutdown() and time.monotonic() < deadline:
             with self.lock:
-                plan_id = self.plan.plan[0].plan_id if self.plan is not None and self.plan.plan else None
-            if plan_id is None or plan_id != self.last_dispatched_plan_id:
-                return
-            rospy.sleep(0.02)
-        rospy.loginfo("dispatch_plan: no plan newer than plan %s arrived: dispatching it again",
-                      self.last_dispatched_plan_id)
+                if self.plan is not None and self.plan_seq != self.last_dispatched_seq:
+                    return
+            time.sleep(0.02)
+        rospy.loginfo("dispatch_plan: no plan newer than the last one arrived within %.1f s: "
+                      "dispatching the latest", self.new_plan_wait)
 
-    def _dispatch_plan(self):
+    def _dispatch_plan(self, preempted):
         self.wait_for_new_plan()
         with self.lock:
-            if self.core is not None and not self.core.finished:
-                rospy.logwarn("dispatch_plan: a plan is already being dispatched")
-                return DispatchServiceResponse(False, False)
             core, why = self.build_core()
+            self.enabled_by, self.robot_of, self.refusals, self.warned = {}, {}, {}, set()
+            self.dispatched_at = {}
             if core is None:
                 rospy.logerr("dispatch_plan: %s", why)
-                self.last_failure = why
-                return DispatchServiceResponse(False, False)
+                self.report = DispatchReportResponse(outcome="failed", failure_kind="configuration",
+                                                     reason=why)
+                return False, False
             self.core = core
-            self.last_dispatched_plan_id = core.plan_id
-            try:
-                core.start()
-            except rospy.ServiceException as e:
-                rospy.logerr("dispatch_plan: knowledge base unreachable: %s", e)
-                core.cancel()
+            self.report = DispatchReportResponse(plan_id=core.plan_id, outcome="running")
+            self.last_dispatched_seq = self.plan_seq
+            self.started = {}
+            self.step(core.start)
         rate = rospy.Rate(self.rate)
         while not rospy.is_shutdown():
             with self.lock:
                 if core.finished:
                     break
-                try:
-                    core.tick()
-                except rospy.ServiceException as e:
-                    rospy.logerr("knowledge base unreachable: %s", e)
-            rate.sleep()
-        if not core.finished:   # shutting down
-            core.cancel()
-        ok = core.outcome == SUCCEEDED
-        rospy.loginfo("dispatch_plan: %s%s", core.outcome, (" (%s)" % core.failure) if core.failure else "")
-        self.last_failure = core.failure
-        return DispatchServiceResponse(ok, ok and core.goal_achieved)
+                if preempted():
+                    core.cancel()
+                    break
+                self.step(core.tick)
+                if not core.finished:
+                    self.warn_unaccepted(core)
+                    self.check_liveness(core)
+                self.publish_dot()
+            try:
+                rate.sleep()
+            except rospy.ROSInterruptException:
+                break
+        with self.lock:
+            if not core.finished:   # shutting down
+                core.cancel()
+            self.watch.watch(self.required_nodes)
+            self.note_lost_robots(core)
+            self.publish_dot(force=True)
+            ok = core.outcome == SUCCEEDED
+            rospy.loginfo("dispatch_plan: %s%s", core.outcome.value,
+                          (" (%s)" % core.failure) if core.failure else "")
+            self.report.outcome = core.outcome.value
+            self.report.goal_achieved = bool(ok and core.goal_achieved)
+            self.report.failure_kind = core.failure_kind.value if core.failure_kind else ""
+            self.report.reason = core.failure
+            return ok, ok and core.goal_achieved
+
+    def step(self, call):
+        """One core call; the core itself aborts on knowledge unreadable for ~kb_timeout, this
+        only throttles the log of the retries."""
+        call()
+        if self.core is not None and self.core.knowledge_down_since is not None:
+            rospy.logwarn_throttle(5.0, "knowledge base %s unreachable; the plan is aborted after "
+                                   "%.1f s" % (self.kb, self.kb_timeout))
 
 
 def main():

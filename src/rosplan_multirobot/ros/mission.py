@@ -1,11 +1,21 @@
 """ROS glue of the mission loop (dispatch/mission_loop.py): node `rosplan_mission`.
 
 Service ~run_mission (RunMission) chains the upstream services; every attempt is published on the
-latched topic ~status (MissionStatus). Params: ~max_replans, ~plan_path (the planner's plan file,
-given to parse_plan_from_file), the typed services' names (~problem_service,
-~planning_service, ~parsing_service: problem_generation_server_params, planning_server_params,
-parse_plan_from_file by default), ~dispatcher, ~cancel_wait: after a failed plan, wall seconds to wait for the feedback of the
-actions the dispatcher cancelled before the problem is regenerated (0: do not wait).
+latched topic ~status (MissionStatus), whose detail (and the service's) carries the reason the
+stage gave: the planner's result_status, the dispatcher's ~dispatch_report reason.
+
+- Before each attempt the goal is checked against the knowledge base (state/goals, query_state):
+  a goal that already holds ends the mission successfully without calling the planner.
+- Planning calls ~planning_service (default /rosplan_planner_interface/planning_server_params),
+  then the planner's ~planning_report, which says how the plan was found (a fallback planner,
+  and why) or why there is none.
+- A robot whose action interface the dispatcher found dead is left out of the next problems
+  (the problem interface's ~excluded_objects); a goal that needs it fails with that reason.
+
+Params: ~max_replans, ~plan_path (the planner's plan file, given to parse_plan_from_file), the
+typed services' names (~problem_service, ~planning_service, ~parsing_service), ~dispatcher, ~knowledge_base, ~cancel_wait: after a failed
+plan, wall seconds to wait for the feedback of the actions the dispatcher cancelled before the
+problem is regenerated (0: do not wait).
 """
 import threading
 import time
@@ -16,9 +26,15 @@ from std_srvs.srv import Empty
 from rosplan_multirobot.dispatch.ledger import ActionLedger
 from rosplan_multirobot.dispatch.mission_loop import MissionLoop
 from rosplan_multirobot.msg import ActionDispatch, ActionFeedback, MissionStatus
+from rosplan_multirobot.ros.liveness import bounded_call
+from rosplan_multirobot.ros.topics import absolute_name, private_name
 from rosplan_multirobot.srv import (
+    DispatchReport,
     DispatchService,
+    GetAttributeService,
+    KnowledgeQueryService,
     ParsingService,
+    PlanningReport,
     PlanningService,
     ProblemService,
     RunMission,
@@ -44,34 +60,69 @@ class MissionNode:
         self.max_replans = int(rospy.get_param("~max_replans", 3))
         problem = rospy.get_param("~problem_service",
                                   "/rosplan_problem_interface/problem_generation_server_params")
-        planner = rospy.get_param("~planning_service", "/rosplan_planner_interface/planning_server_params")
+        self.problem_node = rospy.names.namespace(problem).rstrip("/") or "/"
         parser = rospy.get_param("~parsing_service", "/rosplan_parsing_interface/parse_plan_from_file")
         dispatcher = rospy.get_param("~dispatcher", "/rosplan_plan_dispatcher")
+        self.kb = absolute_name(rospy.get_param("~knowledge_base", "rosplan_knowledge_base"))
         self.generate = calling(problem, ProblemService, lambda: ProblemService._request_class(),
-                                lambda r: (r.problem_generated, "" if r.problem_generated else "no problem"))
-        self.plan = calling(planner, PlanningService, lambda: PlanningService._request_class(),
-                            lambda r: (r.plan_found, "" if r.plan_found else "no plan found"))
+                                lambda r: (r.problem_generated, "" if r.problem_generated else
+                                           "no problem (see the problem interface's log)"))
+        planner = rospy.get_param("~planning_service", "/rosplan_planner_interface/planning_server_params")
+        self.planning_proxy = rospy.ServiceProxy(planner, PlanningService)
+        self.planning_report = rospy.ServiceProxy(
+            rospy.names.namespace(planner).rstrip("/") + "/planning_report", PlanningReport)
         # The plan file the planner writes (<data_path>/plan.pddl): parsing it, rather than the
         # last planner_output the parser happened to receive, cannot pick up the previous plan
-        # when parse_plan is called right after planning_server returns. "" = upstream's way.
+        # when parse_plan is called right after planning returns. "" = upstream's way.
         plan_path = rospy.get_param("~plan_path", "")
         self.parse = calling(parser, ParsingService, lambda: ParsingService._request_class(plan_path),
-                             lambda r: (r.plan_parsed, "" if r.plan_parsed else "plan not parsed"))
+                             lambda r: (r.plan_parsed, "" if r.plan_parsed else
+                                        "plan not parsed (see the parsing interface's log)"))
         self.dispatch_proxy = rospy.ServiceProxy(dispatcher + "/dispatch_plan", DispatchService)
+        self.report_proxy = rospy.ServiceProxy(dispatcher + "/dispatch_report", DispatchReport)
         self.cancel_proxy = rospy.ServiceProxy(dispatcher + "/cancel_dispatch", Empty)
+        self.goals_proxy = rospy.ServiceProxy(self.kb + "/state/goals", GetAttributeService)
+        self.query_proxy = rospy.ServiceProxy(self.kb + "/query_state", KnowledgeQueryService)
         self.status = rospy.Publisher("~status", MissionStatus, queue_size=10, latch=True)
         self.busy = threading.Lock()
         self.replans = 0
+        self.lost_robots = set()
         # wall seconds: a cancelled goto restores robot_at and its reservations through
         # service calls, which take wall time whatever the simulator's speed
         self.cancel_wait = float(rospy.get_param("~cancel_wait", 5.0))
         self.ledger = ActionLedger()
         self.ledger_lock = threading.Lock()
-        rospy.Subscriber(rospy.get_param("~action_dispatch_topic", "/kcl_rosplan/action_dispatch"),
+        rospy.Subscriber(private_name("action_dispatch_topic", "/kcl_rosplan/action_dispatch"),
                          ActionDispatch, self.on_dispatch, queue_size=200)
-        rospy.Subscriber(rospy.get_param("~action_feedback_topic", "/kcl_rosplan/action_feedback"),
+        rospy.Subscriber(private_name("action_feedback_topic", "/kcl_rosplan/action_feedback"),
                          ActionFeedback, self.on_feedback, queue_size=200)
         rospy.Service("~run_mission", RunMission, self.run_mission)
+
+    # ------------------------------------------------------------ stages
+    def goal_holds(self):
+        """(True, why) when every goal of the knowledge base holds now; (False, '') otherwise or
+        when the knowledge base cannot tell (the planner is asked then)."""
+        try:
+            goals = bounded_call(self.goals_proxy, 10.0, "").attributes
+            if not goals:
+                return True, "the knowledge base has no goal: nothing to plan"
+            if bounded_call(self.query_proxy, 10.0, goals).all_true:
+                return True, "the goal already holds in the knowledge base: nothing to plan"
+        except (rospy.ROSException, rospy.ServiceException) as e:
+            rospy.logwarn("mission: cannot check the goal in %s: %s", self.kb, e)
+        return False, ""
+
+    def plan(self):
+        """(found, how or why not): planning_server_params, then the planner's report."""
+        try:
+            self.planning_proxy.wait_for_service(5.0)
+            found = self.planning_proxy().plan_found
+        except (rospy.ROSException, rospy.ServiceException) as e:
+            return False, "%s: %s" % (self.planning_proxy.resolved_name, e)
+        try:
+            return found, self.planning_report().status
+        except (rospy.ROSException, rospy.ServiceException):
+            return found, "" if found else "no plan found"
 
     def dispatch(self):
         try:
@@ -79,7 +130,15 @@ class MissionNode:
             r = self.dispatch_proxy()
         except (rospy.ROSException, rospy.ServiceException) as e:
             return False, False, "dispatch_plan: %s" % e
-        detail = "" if r.success else "an action failed, timed out or found a false precondition"
+        detail = ""
+        try:
+            report = self.report_proxy()
+            detail = report.reason
+            self.lost_robots.update(report.lost_robots)
+        except (rospy.ROSException, rospy.ServiceException) as e:
+            rospy.logwarn("mission: no dispatch report: %s", e)
+        if not r.success and not detail:
+            detail = "an action failed, timed out or found a false precondition"
         return r.success, r.goal_achieved, detail
 
     def on_dispatch(self, msg):
@@ -90,9 +149,17 @@ class MissionNode:
         with self.ledger_lock:
             self.ledger.on_feedback(msg.plan_id, msg.action_id, msg.status)
 
+    def exclude(self, robots):
+        rospy.set_param(self.problem_node + "/excluded_objects", sorted(robots))
+
     def settle(self):
-        """Before replanning: wait up to ~cancel_wait for every action of the failed (latest)
-        plan to end; older plans' leftovers (a dead robot's action) do not count."""
+        """Before replanning: leave robots whose interfaces died out of the problem, and wait up
+        to ~cancel_wait for every action of the failed (latest) plan to end; older plans'
+        leftovers (a dead robot's action) do not count."""
+        if self.lost_robots:
+            rospy.logwarn("mission: replanning without %s (their action interfaces are dead)",
+                          ", ".join(sorted(self.lost_robots)))
+            self.exclude(self.lost_robots)
         end = time.time() + self.cancel_wait
         while not rospy.is_shutdown():
             with self.ledger_lock:
@@ -117,9 +184,12 @@ class MissionNode:
         if not self.busy.acquire(blocking=False):
             return RunMissionResponse(False, False, 0, "a mission is already running")
         try:
+            self.lost_robots = set()
+            self.exclude([])
             loop = MissionLoop(self.generate, self.plan, self.parse, self.dispatch,
                                max_replans=self.max_replans, report=self.report,
-                               cancelled=rospy.is_shutdown, settle=self.settle)
+                               cancelled=rospy.is_shutdown, settle=self.settle,
+                               goal_holds=self.goal_holds)
             result = loop.run()
             detail = result.last.detail if result.last else "not started"
             return RunMissionResponse(result.succeeded, result.goal_achieved, result.replans, detail)

@@ -2,11 +2,16 @@
 
 Waits for ~wait_for (services), calls /rosplan_mission/run_mission, waits ~settle seconds of ROS
 time so the recorder gets the last messages, logs the outcome and, with ~result_file, writes it
-as JSON. Marked required in the scenario launch files, its exit ends the whole run."""
+as JSON: success, goal_achieved, replans, detail (the last attempt's reason: the dispatcher's or
+the planner's), mission_time and every attempt as the mission published it on its status topic.
+Marked required in the scenario launch files, its exit ends the whole run."""
 import json
+import threading
+import time
 
 import rospy
 
+from rosplan_multirobot.msg import MissionStatus
 from rosplan_multirobot.srv import RunMission
 
 
@@ -28,8 +33,18 @@ def main():
             raise SystemExit(1) from err
     rospy.sleep(delay)     # ROS time: lets the robots' odometry and the recorder start
     if wall_delay > 0:
-        import time
         time.sleep(wall_delay)
+    attempts, lock, started = [], threading.Lock(), threading.Event()
+
+    def on_status(msg):
+        if started.is_set():         # not a latched status of an earlier mission
+            with lock:
+                attempts.append({"attempt": msg.attempt, "stage": msg.stage, "ok": msg.ok,
+                                 "goal_achieved": msg.goal_achieved, "detail": msg.detail})
+    rospy.Subscriber(rospy.get_param("~status_topic", "/rosplan_mission/status"), MissionStatus,
+                     on_status, queue_size=50)
+    time.sleep(0.5)                  # a latched earlier status arrives (and is left out)
+    started.set()
     start = rospy.get_time()
     try:
         res = rospy.ServiceProxy(service, RunMission)()
@@ -39,6 +54,9 @@ def main():
         result = {"success": False, "goal_achieved": False, "replans": 0,
                   "detail": "run_mission failed: %s" % e}
     result["mission_time"] = rospy.get_time() - start
+    rospy.sleep(0.2)       # the last status message reaches the subscriber
+    with lock:
+        result["attempts"] = list(attempts)
     rospy.loginfo("mission_runner: %s", json.dumps(result))
     if result_file:
         with open(result_file, "w") as f:

@@ -1,0 +1,96 @@
+"""Is a ROS node still there? A bounded check, and a background watch over a set of nodes.
+
+A node is alive when the master knows it and its XML-RPC server answers getPid within the ping
+timeout; a node killed with SIGKILL stays registered at the master, so only the second check
+finds it gone. Times are wall seconds: a dead node is dead whatever the simulator's clock does.
+"""
+import concurrent.futures
+import socket
+import threading
+import time
+import xmlrpc.client
+from typing import Dict, Iterable, Tuple
+
+import rosgraph
+import rospy
+
+
+class _TimeoutTransport(xmlrpc.client.Transport):
+    def __init__(self, timeout: float):
+        super().__init__()
+        self.timeout = timeout
+
+    def make_connection(self, host):
+        connection = super().make_connection(host)
+        connection.timeout = self.timeout
+        return connection
+
+
+def ping(node: str, timeout: float = 1.0) -> Tuple[bool, str]:
+    """(True, '') when node answers within timeout seconds, else (False, why)."""
+    try:
+        uri = rosgraph.Master(rospy.get_name()).lookupNode(node)
+    except rosgraph.MasterError as e:
+        return False, "unknown to the master (%s)" % e
+    except (OSError, socket.error) as e:
+        return False, "the master cannot be asked (%s)" % e
+    try:
+        proxy = xmlrpc.client.ServerProxy(uri, transport=_TimeoutTransport(timeout))
+        code, _, _ = proxy.getPid(rospy.get_name())
+    except (OSError, socket.error, xmlrpc.client.Error) as e:
+        return False, "no answer at %s (%s)" % (uri, e)
+    return (code == 1), ("" if code == 1 else "getPid answered code %s" % code)
+
+
+class NodeWatch:
+    """Pings the watched nodes every `period` s from a daemon thread; a node that has not
+    answered for `timeout` s (two pings at least) is reported dead with the last reason."""
+
+    def __init__(self, period: float = 1.0, timeout: float = 3.0, ping_timeout: float = 1.0):
+        self.period, self.timeout, self.ping_timeout = period, timeout, ping_timeout
+        self._lock = threading.Lock()
+        self._nodes: Dict[str, Tuple[float, str, int]] = {}   # name -> (first failure, why, fails)
+        self._thread = threading.Thread(target=self._run, daemon=True, name="node-watch")
+        self._thread.start()
+
+    def watch(self, names: Iterable[str]) -> None:
+        """Watch exactly these nodes from now on (a node no longer listed is forgotten)."""
+        names = set(names)
+        with self._lock:
+            self._nodes = {n: self._nodes.get(n, (0.0, "", 0)) for n in names}
+
+    def dead(self) -> Dict[str, str]:
+        now = time.monotonic()
+        with self._lock:
+            return {n: why for n, (first, why, fails) in self._nodes.items()
+                    if fails >= 2 and now - first >= self.timeout}
+
+    def _run(self) -> None:
+        while not rospy.is_shutdown():
+            with self._lock:
+                names = sorted(self._nodes)
+            for name in names:
+                ok, why = ping(name, self.ping_timeout)
+                now = time.monotonic()
+                with self._lock:
+                    if name not in self._nodes:
+                        continue
+                    first, _, fails = self._nodes[name]
+                    self._nodes[name] = (0.0, "", 0) if ok else (first if fails else now, why,
+                                                                  fails + 1)
+            time.sleep(self.period)
+
+
+_CALLS = concurrent.futures.ThreadPoolExecutor(max_workers=4, thread_name_prefix="bounded-call")
+
+
+def bounded_call(proxy, timeout: float, *args):
+    """proxy(*args), or rospy.ServiceException when it has not answered within timeout wall
+    seconds (rospy's service calls have no deadline: a stopped node would block forever; the
+    call left behind finishes or fails on its own thread)."""
+    future = _CALLS.submit(proxy, *args)
+    try:
+        return future.result(timeout)
+    except concurrent.futures.TimeoutError:
+        raise rospy.ServiceException("%s: no answer within %.1f s"
+                                     % (getattr(proxy, "resolved_name", "service"), timeout)) from None
