@@ -34,7 +34,7 @@ foreach(src ${CPP_NODES})
   get_filename_component(node ${src} NAME_WE)
   add_executable(${node} src_cpp/${src})
   add_dependencies(${node} ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
-  target_link_libraries(${node} ${catkin_LIBRARIES})
+  target_link_libraries(${node} ${catkin_LIBRARIES} ${CMAKE_DL_LIBS})
   install(TARGETS ${node} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 endforeach()
 

@@ -8,6 +8,16 @@
 // match; at-start effects go to the knowledge base before ACTION_ENABLED, at-end effects before
 // ACTION_SUCCEEDED_TO_GOAL_STATE. open_door opens at its start, close_door closes at its end,
 // so no robot meets a door closing mid-way. Each action runs in its own thread.
+//
+// Sockets bind as rospy's do: roscpp listens on every interface (0.0.0.0) whatever
+// ROS_HOSTNAME / ROS_IP say, rospy only on the loopback when they name it. The bind() below
+// interposes libc's for this process (roscpp's XML-RPC and TCPROS servers call it through the
+// PLT) and turns a wildcard address into the loopback when the node's host is local.
+#include <dlfcn.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+
+#include <ros/network.h>
 #include <ros/ros.h>
 #include <diagnostic_msgs/KeyValue.h>
 #include <rosplan_multirobot/ActionDispatch.h>
@@ -304,6 +314,41 @@ class DoorInterface {
 };
 
 }  // namespace
+
+namespace {
+
+// The host roscpp advertises (from __hostname, __ip, ROS_HOSTNAME or ROS_IP) is local: bind
+// the loopback only, as rospy's get_bind_address does.
+bool local_host_only() {
+  static const bool local = [] {
+    const std::string& host = ros::network::getHost();
+    return host == "localhost" || host.rfind("127.", 0) == 0 || host == "::1";
+  }();
+  return local;
+}
+
+}  // namespace
+
+extern "C" int bind(int fd, const struct sockaddr* address, socklen_t length) {
+  using Bind = int (*)(int, const struct sockaddr*, socklen_t);
+  static const Bind real_bind = reinterpret_cast<Bind>(dlsym(RTLD_NEXT, "bind"));
+  if (address != nullptr && local_host_only()) {
+    if (address->sa_family == AF_INET && length >= sizeof(sockaddr_in)) {
+      sockaddr_in local = *reinterpret_cast<const sockaddr_in*>(address);
+      if (local.sin_addr.s_addr == htonl(INADDR_ANY)) {
+        local.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+        return real_bind(fd, reinterpret_cast<const sockaddr*>(&local), sizeof(local));
+      }
+    } else if (address->sa_family == AF_INET6 && length >= sizeof(sockaddr_in6)) {
+      sockaddr_in6 local = *reinterpret_cast<const sockaddr_in6*>(address);
+      if (IN6_IS_ADDR_UNSPECIFIED(&local.sin6_addr)) {
+        local.sin6_addr = in6addr_loopback;
+        return real_bind(fd, reinterpret_cast<const sockaddr*>(&local), sizeof(local));
+      }
+    }
+  }
+  return real_bind(fd, address, length);
+}
 
 int main(int argc, char** argv) {
   ros::init(argc, argv, "door_interface_cpp");

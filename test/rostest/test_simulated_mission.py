@@ -8,7 +8,8 @@ actions have been dispatched: the dispatcher must time out and the mission must 
 addressed to one robot must be executed by that robot only. Always: when a plan is given up,
 every action of it still running gets a cancel_action, and every cancelled action of a live robot
 answers ACTION_FAILED (or a late success) before the next plan is dispatched; ~min_cancels: how
-many cancel_action messages at least."""
+many cancel_action messages at least; ~expect_excluded: a robot (the killed node's) the mission
+must leave out of the replanned problems, and that no later plan gives work to."""
 import subprocess
 import threading
 import unittest
@@ -112,6 +113,18 @@ class SimulatedMission(unittest.TestCase):
             self.assertEqual(set(robot_of) - ended - cancelled, set(), "plan %d" % old)
             live = {a for a in cancelled if robot_of.get(a) != dead}
             self.assertEqual(live - ended, set(), "plan %d: cancelled, no answer" % old)
+
+    def test_the_robot_of_a_dead_interface_gets_no_more_work(self):
+        robot = rospy.get_param("~expect_excluded", "")
+        if not robot:
+            return
+        excluded = rospy.get_param("/rosplan_problem_interface/excluded_objects", [])
+        self.assertIn(robot, excluded)
+        with self.lock:
+            first_plan = min(m.plan_id for m in self.dispatches)
+            later = [m for m in self.dispatches if m.plan_id > first_plan
+                     and robot in [kv.value for kv in m.parameters]]
+        self.assertEqual(later, [])
 
     def test_zz_an_action_for_one_robot_is_ignored_by_the_others(self):
         name = rospy.get_param("~foreign_action", "")

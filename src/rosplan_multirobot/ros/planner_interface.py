@@ -3,20 +3,39 @@
 Services as ROSPlan master: ~planning_server (std_srvs/Empty) plans with the parameters
 ~domain_path, ~problem_path, ~data_path, ~planner_command, ~use_problem_topic (no plan is an error
 answer); ~planning_server_params (PlanningService) takes them from the request, empty fields
-falling back to the parameters. ~planner_output (std_msgs/String, latched) carries the raw planner
-text of the last accepted plan, which is also written to <data_path>/plan.pddl as ROSPlan does.
+falling back to the parameters; the actionlib server ~start_planning (Plan) does the same, its
+result_status saying how the plan was found or why there is none; ~planning_report
+(PlanningReport) says the same of the last run, whichever way it was asked for. ~planner_output
+(std_msgs/String, latched; ~planner_topic) carries the raw planner text of the last accepted
+plan, which is also written to <data_path>/plan.pddl as ROSPlan does.
+
+A request may name a planner_command, problem_path or data_path only within what the node was
+configured with: a command that is a template name or one of ~planner_command /
+~fallback_planner_command, paths under the data directory (~data_path) or beside the configured
+~problem_path. ~trust_requests true accepts any command and path, as ROSPlan does (unsafe: any
+client can then run any command as this node's user and write anywhere it may).
 """
 import os
 import threading
 
+import actionlib
 import rospkg
 import rospy
 from std_msgs.msg import String
 from std_srvs.srv import Empty, EmptyResponse
 
+from rosplan_multirobot.msg import PlanAction, PlanResult
 from rosplan_multirobot.pddl import PddlError, load_domain, load_problem
 from rosplan_multirobot.planning import DEFAULT_COMMAND, FORMATS, plan_problem
-from rosplan_multirobot.srv import PlanningService, PlanningServiceRequest, PlanningServiceResponse
+from rosplan_multirobot.planning.trust import request_refusal
+from rosplan_multirobot.ros.topics import private_name
+from rosplan_multirobot.srv import (
+    PlanningReport,
+    PlanningReportResponse,
+    PlanningService,
+    PlanningServiceRequest,
+    PlanningServiceResponse,
+)
 
 PROBLEM_TOPIC = "/rosplan_problem_interface/problem_instance"
 
@@ -31,18 +50,28 @@ class PlannerInterface:
         self.timeout = float(rospy.get_param("~planner_timeout", 60.0))
         # '' disables the second try; the default retries LPG -quality with LPG's first plan
         self.fallback_command = rospy.get_param("~fallback_planner_command", "lpg_first")
+        self.trust_requests = bool(rospy.get_param("~trust_requests", False))
         self.plan_format = rospy.get_param("~plan_format", "auto")
         if self.plan_format not in FORMATS:
             rospy.logwarn("~plan_format %r unknown (expected %s); using auto", self.plan_format, FORMATS)
             self.plan_format = "auto"
         self.last_problem_text = ""
+        self.report = PlanningReportResponse()
         self.lock = threading.Lock()     # one planner run at a time: they share data_path
-        self.output_pub = rospy.Publisher("~planner_output", String, queue_size=1, latch=True)
-        rospy.Subscriber(rospy.get_param("~problem_topic", PROBLEM_TOPIC), String, self._on_problem)
+        self.problem_topic = private_name("problem_topic", PROBLEM_TOPIC)
+        self.output_pub = rospy.Publisher(private_name("planner_topic", "planner_output"), String,
+                                          queue_size=1, latch=True)
+        rospy.Subscriber(self.problem_topic, String, self._on_problem)
         rospy.Service("~planning_server", Empty, self.plan_default)
         rospy.Service("~planning_server_params", PlanningService, self.plan)
-        rospy.loginfo("planner interface ready: command %r, timeout %g s, data in %s",
-                      self.planner_command, self.timeout, self.data_path)
+        rospy.Service("~planning_report", PlanningReport, lambda _req: self.report)
+        self.action_server = actionlib.SimpleActionServer(
+            rospy.get_name() + "/start_planning", PlanAction, execute_cb=self.plan_action,
+            auto_start=False)
+        self.action_server.start()
+        rospy.loginfo("planner interface ready: command %r, timeout %g s, data in %s%s",
+                      self.planner_command, self.timeout, self.data_path,
+                      " (trusting any request: unsafe)" if self.trust_requests else "")
 
     def _on_problem(self, message):
         self.last_problem_text = message.data
@@ -56,53 +85,90 @@ class PlannerInterface:
             data_path=rospy.get_param("~data_path", self.data_path),
             planner_command=rospy.get_param("~planner_command", self.planner_command),
             use_problem_topic=bool(rospy.get_param("~use_problem_topic", self.use_problem_topic)))
-        if not self.plan(request).plan_found:
-            raise rospy.ServiceException("no plan found (see the planner interface's log)")
+        ok, status = self.run(request, trusted=True)
+        if not ok:
+            raise rospy.ServiceException(status)
         return EmptyResponse()
 
     def plan(self, request) -> PlanningServiceResponse:
-        with self.lock:
-            try:
-                return PlanningServiceResponse(plan_found=self._plan(request))
-            except Exception as error:   # a service must answer, never die
-                rospy.logerr("planning failed unexpectedly: %s", error)
-                return PlanningServiceResponse(plan_found=False)
+        return PlanningServiceResponse(plan_found=self.run(request)[0])
 
-    def _plan(self, request) -> bool:
+    def plan_action(self, goal) -> None:
+        request = PlanningServiceRequest(domain_path=goal.domain_path, problem_path=goal.problem_path,
+                                         data_path=goal.data_path,
+                                         planner_command=goal.planner_command,
+                                         use_problem_topic=goal.use_problem_topic)
+        ok, status = self.run(request)
+        result = PlanResult(result_status=status)
+        if ok:
+            self.action_server.set_succeeded(result, status)
+        else:
+            self.action_server.set_aborted(result, status)
+
+    def run(self, request, trusted: bool = False):
+        """(plan found, one line saying how or why not), one planner run at a time."""
+        with self.lock:
+            self.report = PlanningReportResponse()
+            try:
+                ok, status = self._plan(request, trusted or self.trust_requests)
+            except Exception as error:   # a service must answer, never die
+                ok, status = False, "planning failed unexpectedly: %s" % error
+            (rospy.loginfo if ok else rospy.logerr)("%s", status)
+            self.report.plan_found, self.report.status = ok, status
+            return ok, status
+
+    def refused(self, request) -> str:
+        """Why an untrusted request may not run (a command or path it may not choose), or ''."""
+        roots = [self.data_path, os.path.dirname(self.problem_path)]
+        return request_refusal(
+            request.planner_command, {"data_path": request.data_path,
+                                      "problem_path": request.problem_path,
+                                      "domain_path": request.domain_path},
+            [self.planner_command, self.fallback_command],
+            {"data_path": roots, "problem_path": roots,
+             "domain_path": roots + [os.path.dirname(self.domain_path)]})
+
+    def _plan(self, request, trusted: bool):
+        if not trusted:
+            why = self.refused(request)
+            if why:
+                return False, "planning refused: " + why
         domain_path = request.domain_path or self.domain_path
         data_path = request.data_path or self.data_path
         command = request.planner_command or self.planner_command
         os.makedirs(data_path, exist_ok=True)
         if request.use_problem_topic:
             if not self.last_problem_text:
-                rospy.logerr("planning refused: use_problem_topic is set but nothing was received on %s",
-                             rospy.get_param("~problem_topic", PROBLEM_TOPIC))
-                return False
+                return False, ("planning refused: use_problem_topic is set but nothing was "
+                               "received on %s" % self.problem_topic)
             problem_path = os.path.join(data_path, "problem.pddl")
             with open(problem_path, "w") as stream:
                 stream.write(self.last_problem_text)
         else:
             problem_path = request.problem_path or self.problem_path
         if not domain_path or not problem_path:
-            rospy.logerr("planning refused: no domain_path or problem_path (request or ~params)")
-            return False
+            return False, "planning refused: no domain_path or problem_path (request or ~params)"
         try:
             domain = load_domain(domain_path)
             problem = load_problem(problem_path, domain)
         except (PddlError, OSError) as error:
-            rospy.logerr("planning refused: %s", error)
-            return False
+            return False, "planning refused: %s" % error
         result = plan_problem(domain, problem, domain_path, problem_path, command, self.timeout,
                               data_path, self.plan_format, fallback_command=self.fallback_command)
+        self.report.planner_command = result.command
+        self.report.fallback_reason = result.fallback_reason
         if not result.ok:
-            rospy.logerr("no plan for %s: %s", problem_path, result.reason)
-            return False
+            return False, "no plan for %s: %s" % (problem_path, result.reason)
+        if result.note:
+            rospy.logwarn("planning %s: %s", problem_path, result.note)
         with open(os.path.join(data_path, "plan.pddl"), "w") as stream:
             stream.write(result.output)
         self.output_pub.publish(String(data=result.output))
-        rospy.loginfo("plan found for %s: %d actions, makespan %.3f s, planner took %.3f s",
-                      problem_path, len(result.steps), result.makespan, result.planning_time)
-        return True
+        if not result.steps:
+            return True, "the goal already holds in %s: the empty plan" % problem_path
+        return True, ("plan found for %s: %d actions, makespan %.3f s, planner took %.3f s%s"
+                      % (problem_path, len(result.steps), result.makespan, result.planning_time,
+                         "; " + result.note if result.note else ""))
 
 
 def main():

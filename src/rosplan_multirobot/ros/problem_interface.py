@@ -1,9 +1,15 @@
 """rosplan_problem_interface: the knowledge base's current knowledge as a PDDL problem.
 
 Reads everything through the knowledge base's services (as upstream does), writes the problem with
-the one PDDL writer, and publishes it on ~problem_instance (latched). Services as ROSPlan master:
-~problem_generation_server (std_srvs/Empty: writes ~problem_path; a failure is an error answer) and
-~problem_generation_server_params (ProblemService: the request's path, or the text back).
+the one PDDL writer, and publishes it on ~problem_topic (default ~problem_instance, latched).
+Services as ROSPlan master: ~problem_generation_server (std_srvs/Empty: writes ~problem_path; a
+failure is an error answer) and ~problem_generation_server_params (ProblemService: the request's
+path, or the text back). A request's problem_path must lie in the directory of ~problem_path or
+under ~data_path unless ~trust_requests is true (ROSPlan writes anywhere: unsafe).
+
+~excluded_objects (a list, read at every generation; the mission sets it for robots whose
+interfaces are gone): those objects are left out of the problem with every fact and value that
+names them; a goal that names one makes the generation fail with the reason.
 """
 import os
 
@@ -12,7 +18,9 @@ from std_msgs.msg import String
 from std_srvs.srv import Empty, EmptyResponse
 
 from rosplan_multirobot.pddl import Domain, State, write_problem
+from rosplan_multirobot.planning.trust import under
 from rosplan_multirobot.ros.knowledge_base import tokens_text
+from rosplan_multirobot.ros.topics import private_name
 from rosplan_multirobot.srv import (
     GetAttributeService,
     GetDomainAttributeService,
@@ -81,12 +89,31 @@ def _atom(item, signatures):
     return (item.attribute_name,) + tuple(by_key.get(p, "") for p in params)
 
 
+def without_objects(objects, state, goals, excluded):
+    """The snapshot minus the excluded objects and whatever names them; ValueError when a goal
+    names one (the planner could not reach it without that object)."""
+    excluded = set(excluded) & set(objects)
+    if not excluded:
+        return objects, state, goals
+    needed = sorted({a for _, atom in goals for a in atom[1:] if a in excluded})
+    if needed:
+        raise ValueError("the goal needs %s, excluded from the problem (~excluded_objects)"
+                         % ", ".join(needed))
+    kept = State({f for f in state.facts if excluded.isdisjoint(f[1:])},
+                 {k: v for k, v in state.fluents.items() if excluded.isdisjoint(k[1:])})
+    return {o: t for o, t in objects.items() if o not in excluded}, kept, goals
+
+
 class ProblemInterfaceNode:
     def __init__(self, reader, problem_path, problem_name):
         self.reader = reader
         self.problem_path = problem_path
         self.problem_name = problem_name
-        self.pub = rospy.Publisher("~problem_instance", String, queue_size=1, latch=True)
+        self.trust_requests = bool(rospy.get_param("~trust_requests", False))
+        self.roots = [os.path.dirname(os.path.abspath(problem_path)),
+                      rospy.get_param("~data_path", "")]
+        self.pub = rospy.Publisher(private_name("problem_topic", "problem_instance"), String,
+                                   queue_size=1, latch=True)
         rospy.Service("~problem_generation_server", Empty, self.generate_default)
         rospy.Service("~problem_generation_server_params", ProblemService, self.generate_params)
 
@@ -99,6 +126,12 @@ class ProblemInterfaceNode:
 
     def generate_params(self, req) -> ProblemServiceResponse:
         path = req.problem_path or self.problem_path
+        if req.problem_path and not req.problem_string_response and not self.trust_requests \
+                and not under(req.problem_path, self.roots):
+            rospy.logerr("problem generation refused: problem_path %r is outside %s; "
+                         "~trust_requests true accepts any path (unsafe)", req.problem_path[:200],
+                         " and ".join(r for r in self.roots if r))
+            return ProblemServiceResponse(problem_generated=False)
         text, _ = self.generate(path, write=not req.problem_string_response)
         if text is None:
             return ProblemServiceResponse(problem_generated=False)
@@ -109,10 +142,16 @@ class ProblemInterfaceNode:
         """(problem text, '') after publishing it (and writing it to path), or (None, why)."""
         try:
             domain, objects, state, goals, metric = self.reader.snapshot()
-            text = write_problem(domain, self.problem_name, objects, state, goals, metric)
         except (rospy.ROSException, rospy.ServiceException, ValueError) as e:
             rospy.logerr("problem generation: cannot read the knowledge base: %s", e)
             return None, "cannot read the knowledge base: %s" % e
+        try:
+            excluded = rospy.get_param("~excluded_objects", [])
+            objects, state, goals = without_objects(objects, state, goals, excluded)
+            text = write_problem(domain, self.problem_name, objects, state, goals, metric)
+        except ValueError as e:
+            rospy.logerr("problem generation: %s", e)
+            return None, str(e)
         if write:
             try:
                 if os.path.dirname(path):

@@ -1,0 +1,57 @@
+#!/usr/bin/env python3
+"""A ROSPlan dispatch mode live on the rover domain with duration noise: record the run's
+dispatches and feedback to a bag with rosbag record, then replay the bag on the PDDL semantics
+(rosplan_multirobot.dispatch.replay): no action may ever start while one of its conditions is
+false, and a mission that reports the goal achieved must have reached it in the replayed state.
+
+Params: ~domain, ~problem (the initial state the knowledge base was loaded with), ~bag (where to
+record), ~min_starts (actions that must have started)."""
+import os
+import signal
+import subprocess
+import time
+import unittest
+
+import rospy
+
+import rostest
+from rosplan_multirobot.analysis.bag import read_bag
+from rosplan_multirobot.dispatch.replay import events_of, replay
+from rosplan_multirobot.pddl import load_domain, load_problem
+from rosplan_multirobot.srv import RunMission
+
+TOPICS = ["/kcl_rosplan/action_dispatch", "/kcl_rosplan/action_feedback"]
+
+
+class ModeReplay(unittest.TestCase):
+    def test_no_action_starts_with_a_false_condition(self):
+        rospy.init_node("test_mode_replay")
+        bag = rospy.get_param("~bag")
+        if os.path.exists(bag):
+            os.remove(bag)
+        recorder = subprocess.Popen(["rosbag", "record", "-O", bag, "__name:=mode_recorder"] + TOPICS,
+                                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        try:
+            for s in rospy.get_param("~wait_for", "").split() + ["/rosplan_mission/run_mission"]:
+                rospy.wait_for_service(s, timeout=60)
+            time.sleep(2.0)            # the recorder subscribes (it polls the master)
+            result = rospy.ServiceProxy("/rosplan_mission/run_mission", RunMission)()
+            time.sleep(1.0)            # the last feedback reaches the recorder
+        finally:
+            recorder.send_signal(signal.SIGINT)
+            recorder.wait(timeout=20)
+        run = read_bag(bag)
+        domain = load_domain(rospy.get_param("~domain"))
+        problem = load_problem(rospy.get_param("~problem"), domain)
+        replayed = replay(domain, problem, events_of(run.dispatches, run.feedback))
+        self.assertEqual(replayed.violations, [], "actions started with false conditions")
+        self.assertGreaterEqual(replayed.starts, int(rospy.get_param("~min_starts", 1)))
+        if result.goal_achieved:
+            self.assertTrue(problem.goal.holds(replayed.state), result.detail)
+        rospy.loginfo("mode replay: %d starts, %d successes, mission %s (%s)", replayed.starts,
+                      replayed.successes, "achieved" if result.goal_achieved else "not achieved",
+                      result.detail)
+
+
+if __name__ == "__main__":
+    rostest.rosrun("rosplan_multirobot", "test_mode_replay", ModeReplay)
