@@ -12,6 +12,8 @@
   <arg name="cancel_wait" default="5.0"/>
   <arg name="data_path" default="$(env ROS_HOME)/rosplan_data"/>
   <arg name="action_timeout_factor" default="2.0"/>
+  <!-- nodes whose death ends a running plan at once (space-separated, e.g. /nav_multirobot) -->
+  <arg name="required_nodes" default=""/>
   <arg name="robot_param_key" default="v"/>
   <include file="$(find rosplan_multirobot)/launch/knowledge_base.launch">
     <arg name="domain_path" value="$(arg domain_path)"/>
@@ -30,6 +32,7 @@
     <arg name="apply_effects" value="$(arg apply_effects)"/>
     <arg name="action_timeout_factor" value="$(arg action_timeout_factor)"/>
     <arg name="robot_param_key" value="$(arg robot_param_key)"/>
+    <arg name="required_nodes" value="$(arg required_nodes)"/>
   </include>
   <node pkg="rosplan_multirobot" type="rosplan_mission" name="rosplan_mission" output="screen">
     <param name="max_replans" value="$(arg max_replans)"/>

@@ -423,7 +423,7 @@ class GroundActionModel(ActionModel):
         out: List[str] = []
         for when in whens:
             out.extend(self.action.unsatisfied(when, state))
-        return out
+        return list(dict.fromkeys(out))
 
     def change(self, when: str, store: KnowledgeStore) -> Change:
         literals = self.action.effect_literals(when)

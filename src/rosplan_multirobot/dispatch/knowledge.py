@@ -43,4 +43,6 @@ def start_conditions_hold(action, state):
 
 
 def start_conditions_unsatisfied(action, state):
-    return action.unsatisfied("at_start", state) + action.unsatisfied("over_all", state)
+    """The false at-start and over-all conditions, each once (a domain may state one in both)."""
+    missing = action.unsatisfied("at_start", state) + action.unsatisfied("over_all", state)
+    return list(dict.fromkeys(missing))

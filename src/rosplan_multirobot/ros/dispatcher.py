@@ -219,7 +219,8 @@ class DispatcherNode:
         self.accept_warning = float(rospy.get_param("~accept_warning", 3.0))
         self.required_nodes = [absolute_name(n) for n in _names(rospy.get_param("~required_nodes", []))]
         self.watch = NodeWatch(float(rospy.get_param("~liveness_period", 1.0)),
-                               float(rospy.get_param("~liveness_timeout", 3.0)))
+                               float(rospy.get_param("~liveness_timeout", 5.0)),
+                               float(rospy.get_param("~liveness_ping_timeout", 2.0)))
         self.plan_seq = 0                   # CompletePlans received
         self.last_dispatched_seq = None
         # ~apply_effects: (plan_id, action_id) -> (item, state before, state after) of the
