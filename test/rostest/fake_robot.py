@@ -7,12 +7,14 @@ through update_array before ENABLED and at-end effects before SUCCEEDED; false: 
 dispatcher's ~apply_effects must then do it). ~fail_once: "name arg..." prefix of an action to
 fail once with ACTION_FAILED (no effect applied, so the KB still says where every robot is); the
 param is cleared when used, and read at every dispatch so a test can arm it between missions.
+~refuse_robot: the actions of that robot (key ~robot_param_key, default v) are not taken; an
+ActionRefusal says so, as the action interfaces do.
 """
 import threading
 
 import rospy
 
-from rosplan_multirobot.msg import ActionDispatch, ActionFeedback
+from rosplan_multirobot.msg import ActionDispatch, ActionFeedback, ActionRefusal
 from rosplan_multirobot.pddl import PlanStep, ground_action, load_domain
 from rosplan_multirobot.ros.dispatcher import KnowledgeBaseView, PlanObjects, effect_updates
 from rosplan_multirobot.srv import KnowledgeUpdateServiceArray
@@ -27,6 +29,9 @@ class FakeRobot:
         self.update = rospy.ServiceProxy(kb + "/update_array", KnowledgeUpdateServiceArray)
         self.lock = threading.Lock()
         self.pub = rospy.Publisher("/kcl_rosplan/action_feedback", ActionFeedback, queue_size=100)
+        self.refusals = rospy.Publisher("/kcl_rosplan/action_refusals", ActionRefusal, queue_size=100)
+        self.refuse_robot = rospy.get_param("~refuse_robot", "")
+        self.robot_key = rospy.get_param("~robot_param_key", "v")
         rospy.Subscriber("/kcl_rosplan/action_dispatch", ActionDispatch, self.on_dispatch, queue_size=100)
 
     def effects(self, action, when, duration):
@@ -48,6 +53,15 @@ class FakeRobot:
         return False
 
     def on_dispatch(self, msg):
+        robot = {kv.key: kv.value for kv in msg.parameters}.get(self.robot_key)
+        if self.refuse_robot and robot == self.refuse_robot and msg.name != "cancel_action":
+            self.refusals.publish(ActionRefusal(
+                plan_id=msg.plan_id, action_id=msg.action_id, action_name=msg.name,
+                interface=rospy.get_name(), robot="fleet", verdict="other robot",
+                reason="addressed to robot '%s', this node does not serve it" % robot))
+            return
+        if msg.name == "cancel_action":
+            return
         step = PlanStep(msg.dispatch_time, msg.name, tuple(kv.value for kv in msg.parameters), msg.duration)
         text = " ".join((step.name,) + step.args)
         if self.should_fail(text):

@@ -16,8 +16,9 @@ the knowledge base). Topic parameters resolve as upstream's (a relative name is 
 
 Liveness (every wait has a deadline): a knowledge base that does not answer for ~kb_timeout
 seconds aborts the plan; the node that accepted a running action (the publisher of its
-ACTION_ENABLED) is pinged every ~liveness_period wall seconds and, dead for ~liveness_timeout,
-its action fails (the failure policy of dispatch/dispatcher.py applies); a node of
+ACTION_ENABLED) is pinged every ~liveness_period wall seconds and, dead (gone from the master or
+refusing connections, not merely unreachable across a network cut) for ~liveness_timeout, its
+action fails (the failure policy of dispatch/dispatcher.py applies); a node of
 ~required_nodes found dead aborts the plan. A dispatched action no interface has accepted
 after ~accept_warning seconds is logged with what every interface serving it said.
 """
@@ -53,7 +54,7 @@ from rosplan_multirobot.msg import (
 from rosplan_multirobot.pddl import And, Atom, Not, PddlError, State, ground_action, load_domain
 from rosplan_multirobot.planning.graph import build_plan_graph
 from rosplan_multirobot.ros.knowledge_base import fact_item, function_item
-from rosplan_multirobot.ros.liveness import NodeWatch, bounded_call, ping
+from rosplan_multirobot.ros.liveness import NodeState, NodeWatch, bounded_call, ping
 from rosplan_multirobot.ros.plan_conversion import (
     PlanMessageError,
     action_dispatch,
@@ -476,7 +477,7 @@ class DispatcherNode:
             node = self.enabled_by.get(item.action_id)
             nodes = {node} if node else set(self.interfaces_of.get(robot, ()))
             answers = [ping(n) for n in sorted(nodes)]
-            if answers and not any(alive for alive, _ in answers):
+            if answers and all(state == NodeState.DEAD for state, _ in answers):
                 rospy.logwarn("plan %d: the interface(s) %s of %s (action %d) are gone: %s",
                               core.plan_id, ", ".join(sorted(nodes)), robot, item.action_id,
                               answers[0][1])

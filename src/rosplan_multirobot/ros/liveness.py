@@ -1,14 +1,18 @@
 """Is a ROS node still there? A bounded check, and a background watch over a set of nodes.
 
 A node is alive when the master knows it and its XML-RPC server answers getPid within the ping
-timeout; a node killed with SIGKILL stays registered at the master, so only the second check
-finds it gone. Times are wall seconds: a dead node is dead whatever the simulator's clock does.
+timeout. It is dead when the master no longer knows it (it shut down) or its host refuses the
+connection (the process is gone: a node killed with SIGKILL stays registered at the master, so
+only this finds it). A ping that times out or finds no route is only unreachable: a network cut
+between hosts heals, and the node's action goes on when it does, so that is never taken for
+death. Times are wall seconds: a dead node is dead whatever the simulator's clock does.
 """
 import concurrent.futures
 import socket
 import threading
 import time
 import xmlrpc.client
+from enum import Enum
 from typing import Dict, Iterable, Tuple
 
 import rosgraph
@@ -26,25 +30,36 @@ class _TimeoutTransport(xmlrpc.client.Transport):
         return connection
 
 
-def ping(node: str, timeout: float = 1.0) -> Tuple[bool, str]:
-    """(True, '') when node answers within timeout seconds, else (False, why)."""
+class NodeState(Enum):
+    ALIVE = "alive"
+    DEAD = "dead"                  # unknown to the master, or its port refuses connections
+    UNREACHABLE = "unreachable"    # no answer in time, no route: it may come back
+
+
+def ping(node: str, timeout: float = 1.0) -> Tuple[NodeState, str]:
+    """The node's state, asked within timeout seconds, and why when it is not alive."""
     try:
         uri = rosgraph.Master(rospy.get_name()).lookupNode(node)
     except rosgraph.MasterError as e:
-        return False, "unknown to the master (%s)" % e
+        return NodeState.DEAD, "unknown to the master (%s)" % e
     except (OSError, socket.error) as e:
-        return False, "the master cannot be asked (%s)" % e
+        return NodeState.UNREACHABLE, "the master cannot be asked (%s)" % e
     try:
         proxy = xmlrpc.client.ServerProxy(uri, transport=_TimeoutTransport(timeout))
         code, _, _ = proxy.getPid(rospy.get_name())
+    except (ConnectionRefusedError, ConnectionResetError) as e:
+        return NodeState.DEAD, "%s refuses connections (%s)" % (uri, e)
     except (OSError, socket.error, xmlrpc.client.Error) as e:
-        return False, "no answer at %s (%s)" % (uri, e)
-    return (code == 1), ("" if code == 1 else "getPid answered code %s" % code)
+        return NodeState.UNREACHABLE, "no answer at %s (%s)" % (uri, e)
+    if code != 1:
+        return NodeState.UNREACHABLE, "getPid answered code %s" % code
+    return NodeState.ALIVE, ""
 
 
 class NodeWatch:
-    """Pings the watched nodes every `period` s from a daemon thread; a node that has not
-    answered for `timeout` s (two pings at least) is reported dead with the last reason."""
+    """Pings the watched nodes every `period` s from a daemon thread; a node found dead by every
+    ping for `timeout` s (two at least) is reported dead with the last reason (an unreachable one
+    is not: it restarts the count)."""
 
     def __init__(self, period: float = 1.0, timeout: float = 3.0, ping_timeout: float = 1.0):
         self.period, self.timeout, self.ping_timeout = period, timeout, ping_timeout
@@ -70,14 +85,15 @@ class NodeWatch:
             with self._lock:
                 names = sorted(self._nodes)
             for name in names:
-                ok, why = ping(name, self.ping_timeout)
+                state, why = ping(name, self.ping_timeout)
                 now = time.monotonic()
                 with self._lock:
                     if name not in self._nodes:
                         continue
                     first, _, fails = self._nodes[name]
-                    self._nodes[name] = (0.0, "", 0) if ok else (first if fails else now, why,
-                                                                  fails + 1)
+                    dead = state == NodeState.DEAD
+                    self._nodes[name] = (first if fails else now, why, fails + 1) if dead \
+                        else (0.0, "", 0)
             time.sleep(self.period)
 
 
