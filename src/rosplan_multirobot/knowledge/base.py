@@ -24,7 +24,7 @@ from typing import Callable, Dict, FrozenSet, Iterable, List, Optional, Set, Tup
 
 from ..pddl import PddlError, State, atom_text, write_problem
 from ..pddl.errors import clip, did_you_mean
-from ..pddl.model import And, Atom, BinOp, Compare, Equals, FluentExpr, Imply, Neg, Not
+from ..pddl.model import And, Atom, BinOp, Compare, Equals, FluentExpr, Imply, Junction, Neg, Not
 from ..pddl.parser import NAME_RE, parse_expression
 
 # The longest instance name accepted: longer ones are refused, not copied into problems and logs.
@@ -155,7 +155,7 @@ def mentioned_objects(node: object) -> Set[str]:
             out.update((n.a, n.b))
         elif isinstance(n, Not):
             stack.append(n.part)
-        elif isinstance(n, And):          # Or too
+        elif isinstance(n, Junction):     # And, Or
             stack.extend(n.parts)
         elif isinstance(n, (Imply, BinOp)):
             stack.extend((n.a, n.b))
@@ -195,7 +195,7 @@ class KnowledgeBase:
         parts = [goal]
         while parts:
             p = parts.pop(0)
-            if isinstance(p, And) and type(p) is And:
+            if isinstance(p, And):
                 parts[:0] = p.parts
             elif isinstance(p, Atom):
                 self.goals.append((True, p.atom))

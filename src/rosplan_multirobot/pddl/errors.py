@@ -1,8 +1,10 @@
 """The one error type for bad PDDL input: it names the file, line and column."""
+import difflib
+from typing import Iterable
 
 
 class PddlError(ValueError):
-    def __init__(self, message, file="<string>", line=0, column=0):
+    def __init__(self, message: str, file: str = "<string>", line: int = 0, column: int = 0) -> None:
         self.file = file
         self.line = line
         self.column = column
@@ -14,7 +16,7 @@ class PddlError(ValueError):
 CLIP_LENGTH = 80
 
 
-def clip(text: str, limit: int = CLIP_LENGTH) -> str:
+def clip(text: object, limit: int = CLIP_LENGTH) -> str:
     """text, or its first `limit` characters and how long it was: input copied into an error
     message or a log line stays short whatever its size."""
     text = str(text)
@@ -23,9 +25,8 @@ def clip(text: str, limit: int = CLIP_LENGTH) -> str:
     return "%s... (%d characters)" % (text[:limit], len(text))
 
 
-def did_you_mean(name: str, candidates) -> str:
+def did_you_mean(name: str, candidates: Iterable[str]) -> str:
     """' (did you mean 'x'?)' for the closest known name, or '' when nothing is close."""
-    import difflib
     if len(name) > CLIP_LENGTH:
         return ""   # no name that long is close to a known one; comparing would only cost time
     close = difflib.get_close_matches(name, list(candidates), n=1, cutoff=0.6)

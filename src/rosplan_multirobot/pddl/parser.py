@@ -7,6 +7,7 @@ Sections may come in any order PDDL allows. Quantifiers, conditional effects, de
 predicates and timed initial literals are rejected with a specific error.
 """
 import re
+from typing import Container, Dict, List, Mapping, NoReturn, Optional, Sequence, Tuple, Union
 
 from .errors import PddlError, did_you_mean
 from .model import (
@@ -18,21 +19,27 @@ from .model import (
     Atom,
     BinOp,
     Compare,
+    Condition,
     Delete,
     Domain,
+    Effect,
     Equals,
+    Expr,
     FluentExpr,
     Imply,
     Neg,
     Not,
     Num,
     NumericEffect,
+    Optimization,
     Or,
     Problem,
+    Signature,
     Special,
     UndefinedFluent,
+    When,
 )
-from .sexpr import SList, Sym, read_sexpr
+from .sexpr import Node, SList, Sym, read_sexpr
 from .state import State
 
 REQUIREMENTS = {
@@ -55,64 +62,89 @@ NAME_RE = re.compile(r"^[a-z][a-z0-9_\-]*$")
 NUMBER_START_RE = re.compile(r"^[-+]?\.?[0-9]")
 COMPARISONS = ("<", "<=", ">", ">=", "=")
 
+# Variables in scope ('?x') and their types.
+Scope = Mapping[str, str]
+# The sections of a domain or problem by keyword (':action' may repeat).
+Sections = Dict[str, List[SList]]
+
+
+def _position(node: object) -> Tuple[int, int]:
+    """(line, column) where a node starts, (0, 0) for anything that does not know."""
+    return getattr(node, "line", 0), getattr(node, "column", 0)
+
 
 class _Reader:
     """Shared checks for domain and problem parsing; `objects` maps known object names to types."""
 
-    def __init__(self, filename, domain=None):
+    def __init__(self, filename: str, domain: Optional[Domain] = None) -> None:
         self.filename = filename
-        self.domain = domain
-        self.objects = dict(domain.constants) if domain else {}
+        self._domain = domain
+        self.objects: Dict[str, str] = dict(domain.constants) if domain else {}
 
-    def fail(self, node, message):
-        raise PddlError(message, self.filename, getattr(node, "line", 0), getattr(node, "column", 0))
+    @property
+    def domain(self) -> Domain:
+        """The domain names are checked against (set before any atom is read)."""
+        if self._domain is None:
+            raise RuntimeError("no domain to check names against yet")
+        return self._domain
+
+    @domain.setter
+    def domain(self, domain: Domain) -> None:
+        self._domain = domain
+
+    def fail(self, node: object, message: str) -> NoReturn:
+        raise PddlError(message, self.filename, *_position(node))
 
     # --- basic shapes
-    def sym(self, node, what):
+    def sym(self, node: Node, what: str) -> Sym:
         if not isinstance(node, Sym):
             self.fail(node, "expected %s, got a list" % what)
         return node
 
-    def name(self, node, what):
+    def name(self, node: Node, what: str) -> Sym:
         s = self.sym(node, what)
         if not NAME_RE.match(s):
             self.fail(s, "expected %s, got '%s' (names start with a letter)" % (what, s))
         return s
 
-    def slist(self, node, what):
+    def slist(self, node: Node, what: str) -> SList:
         if not isinstance(node, SList):
             self.fail(node, "expected %s in parentheses, got '%s'" % (what, node))
         return node
 
-    def head(self, node, what):
-        node = self.slist(node, what)
-        if not node:
-            self.fail(node, "expected %s, got '()'" % what)
-        if not isinstance(node[0], Sym):
-            self.fail(node[0], "expected %s to start with a name, got a list" % what)
-        return node[0]
+    def head(self, node: Node, what: str) -> Sym:
+        lst = self.slist(node, what)
+        if not lst:
+            self.fail(lst, "expected %s, got '()'" % what)
+        first = lst[0]
+        if not isinstance(first, Sym):
+            self.fail(first, "expected %s to start with a name, got a list" % what)
+        return first
 
-    def number(self, node):
+    def number(self, node: Node) -> float:
         s = self.sym(node, "a number")
         try:
             value = float(s)
-        except ValueError:
-            self.fail(s, "bad number '%s'" % s)
+        except ValueError as e:
+            raise PddlError("bad number '%s'" % s, self.filename, s.line, s.column) from e
         if value != value or value in (float("inf"), float("-inf")):
             self.fail(s, "bad number '%s' (must be finite)" % s)
         return value
 
-    def is_number(self, node):
+    def is_number(self, node: Node) -> bool:
         return isinstance(node, Sym) and bool(NUMBER_START_RE.match(node))
 
-    def known_type(self, node, types):
+    def known_type(self, node: Sym, types: Container[str]) -> str:
         if node != "object" and node not in types:
-            self.fail(node, "undefined type '%s'%s" % (node, did_you_mean(node, list(types) + ["object"])))
+            self.fail(node, "undefined type '%s'%s" % (node, did_you_mean(node, [*_names(types), "object"])))
         return str(node)
 
-    def typed_list(self, items, what, variables, types):
+    def typed_list(self, items: Sequence[Node], what: str, variables: bool,
+                   types: Container[str]) -> List[Tuple[Sym, str]]:
         """[(name, type)] from 'a b - t c' ('object' when untyped)."""
-        out, pending, i = [], [], 0
+        out: List[Tuple[Sym, str]] = []
+        pending: List[Sym] = []
+        i = 0
         while i < len(items):
             item = items[i]
             if isinstance(item, Sym) and item == "-":
@@ -125,8 +157,8 @@ class _Reader:
                     self.fail(t, "expected a type name after '-', got a list")
                 if not pending:
                     self.fail(item, "'-' with no %s before it" % what)
-                t = self.known_type(t, types)
-                out.extend((p, t) for p in pending)
+                tname = self.known_type(t, types)
+                out.extend((p, tname) for p in pending)
                 pending = []
                 i += 2
                 continue
@@ -142,7 +174,7 @@ class _Reader:
         return out
 
     # --- terms and atoms
-    def term(self, node, scope, owner, param, ptype):
+    def term(self, node: Node, scope: Scope, owner: str, param: str, ptype: str) -> str:
         s = self.sym(node, "a variable or object name")
         if s.startswith("?"):
             if s not in scope:
@@ -154,37 +186,37 @@ class _Reader:
                 self.fail(s, "unknown object '%s'%s" % (s, did_you_mean(s, self.objects)))
             t = self.objects[s]
             kind = "object"
-        if not self.domain_types().is_subtype(t, ptype):
+        if not self.domain.is_subtype(t, ptype):
             self.fail(s, "type mismatch: %s '%s' is a %s, but parameter ?%s of '%s' needs a %s"
                       % (kind, s, t, param, owner, ptype))
         return str(s)
 
-    def domain_types(self):
-        return self.domain
-
-    def args(self, node, signature, scope, owner, what):
+    def args(self, node: SList, signature: Signature, scope: Scope, owner: str, what: str) -> List[str]:
         actual = node[1:]
         if len(actual) != len(signature):
             self.fail(node[0], "%s '%s' takes %d argument%s, got %d"
                       % (what, owner, len(signature), "" if len(signature) == 1 else "s", len(actual)))
         return [self.term(a, scope, owner, p, t) for a, (p, t) in zip(actual, signature, strict=True)]
 
-    def atom(self, node, scope):
+    def atom(self, node: Node, scope: Scope) -> Atom:
         head = self.head(node, "an atom")
+        assert isinstance(node, SList)
         preds = self.domain.predicates
         if head not in preds:
             self.fail(head, "unknown predicate '%s'%s" % (head, did_you_mean(head, preds)))
         return Atom(str(head), self.args(node, preds[head], scope, head, "predicate"))
 
-    def fluent(self, node, scope):
+    def fluent(self, node: Node, scope: Scope) -> FluentExpr:
         head = self.head(node, "a function")
+        assert isinstance(node, SList)
         funcs = self.domain.functions
         if head not in funcs:
             self.fail(head, "unknown function '%s'%s" % (head, did_you_mean(head, funcs)))
         return FluentExpr(str(head), self.args(node, funcs[head], scope, head, "function"))
 
     # --- expressions, conditions, effects
-    def expr(self, node, scope, allow_duration=False, allow_total_time=False):
+    def expr(self, node: Node, scope: Scope, allow_duration: bool = False,
+             allow_total_time: bool = False) -> Expr:
         if isinstance(node, Sym):
             if node == "?duration" and allow_duration:
                 return Special("?duration")
@@ -194,6 +226,7 @@ class _Reader:
                 self.fail(node, "?duration is only allowed inside a durative action")
             self.fail(node, "expected a number or a numeric expression, got '%s'" % node)
         head = self.head(node, "a numeric expression")
+        assert isinstance(node, SList)
         if head in ("+", "-", "*", "/"):
             parts = [self.expr(a, scope, allow_duration, allow_total_time) for a in node[1:]]
             if head == "-" and len(parts) == 1:
@@ -212,7 +245,7 @@ class _Reader:
             return Special("total-time")
         return self.fluent(node, scope)
 
-    def condition(self, node, scope, allow_duration=False):
+    def condition(self, node: Node, scope: Scope, allow_duration: bool = False) -> Condition:
         if isinstance(node, Sym):
             self.fail(node, "expected a condition in parentheses, got '%s'" % node)
         if not node:
@@ -249,7 +282,7 @@ class _Reader:
                            self.expr(rest[1], scope, allow_duration))
         return self.atom(node, scope)
 
-    def effect(self, node, scope, allow_duration=False):
+    def effect(self, node: Node, scope: Scope, allow_duration: bool = False) -> List[Effect]:
         if isinstance(node, Sym):
             self.fail(node, "expected an effect in parentheses, got '%s'" % node)
         if not node:
@@ -257,7 +290,7 @@ class _Reader:
         head = self.head(node, "an effect")
         rest = node[1:]
         if head == "and":
-            out = []
+            out: List[Effect] = []
             for e in rest:
                 out.extend(self.effect(e, scope, allow_duration))
             return out
@@ -281,12 +314,12 @@ class _Reader:
         return [Add(self.atom(node, scope))]
 
 
-def _balanced(op, parts):
+def _balanced(op: str, parts: Sequence[Expr]) -> Expr:
     """An associative n-ary sum or product as a balanced tree of binary nodes: a long operand list
     gives a shallow tree, which evaluates and prints without deep recursion."""
-    level = list(parts)
+    level: List[Expr] = list(parts)
     while len(level) > 1:
-        nxt = [BinOp(op, level[i], level[i + 1]) for i in range(0, len(level) - 1, 2)]
+        nxt: List[Expr] = [BinOp(op, level[i], level[i + 1]) for i in range(0, len(level) - 1, 2)]
         if len(level) % 2:
             nxt.append(level[-1])
         level = nxt
@@ -294,15 +327,15 @@ def _balanced(op, parts):
 
 
 # ---------------------------------------------------------------- domain
-def load_domain(path):
+def load_domain(path: str) -> Domain:
     return parse_domain(_read(path), path)
 
 
-def load_problem(path, domain):
+def load_problem(path: str, domain: Domain) -> Problem:
     return parse_problem(_read(path), domain, path)
 
 
-def _read(path):
+def _read(path: str) -> str:
     try:
         with open(path) as f:
             return f.read()
@@ -312,13 +345,14 @@ def _read(path):
         raise PddlError("not a text file: %s" % e, path, 0, 0) from e
 
 
-def _sections(r, top, kind, allowed):
+def _sections(r: _Reader, top: SList, kind: str, allowed: Sequence[str]) -> Tuple[str, Sections]:
     if not isinstance(top, SList) or not top or top[0] != "define":
         r.fail(top, "expected '(define (%s NAME) ...)'" % kind)
-    if len(top) < 2 or not isinstance(top[1], SList) or len(top[1]) != 2 or top[1][0] != kind:
-        r.fail(top[1] if len(top) > 1 else top, "expected '(%s NAME)' after 'define'" % kind)
-    name = r.name(top[1][1], "a %s name" % kind)
-    sections = {}
+    header = top[1] if len(top) > 1 else None
+    if not isinstance(header, SList) or len(header) != 2 or header[0] != kind:
+        r.fail(header if header is not None else top, "expected '(%s NAME)' after 'define'" % kind)
+    name = r.name(header[1], "a %s name" % kind)
+    sections: Sections = {}
     for sec in top[2:]:
         key = r.head(sec, "a section like '(:%s ...)'" % allowed[0][1:])
         if key in UNSUPPORTED:
@@ -327,11 +361,11 @@ def _sections(r, top, kind, allowed):
             r.fail(key, "unknown section '%s' in a %s%s" % (key, kind, did_you_mean(key, allowed)))
         if key in sections and key not in (":action", ":durative-action"):
             r.fail(key, "duplicate section '%s'" % key)
-        sections.setdefault(key, []).append(sec)
+        sections.setdefault(key, []).append(r.slist(sec, "a section"))
     return str(name), sections
 
 
-def parse_domain(text, filename="<string>"):
+def parse_domain(text: str, filename: str = "<string>") -> Domain:
     r = _Reader(filename)
     name, sections = _sections(r, read_sexpr(text, filename), "domain", DOMAIN_SECTIONS)
     dom = Domain(name, [], {}, {}, {}, {}, {}, filename)
@@ -361,13 +395,13 @@ def parse_domain(text, filename="<string>"):
                                     % (filename, node.line, node.column, parent,
                                        did_you_mean(parent, [t for t, _ in raw if t != parent])))
         for tname, _ in raw:
-            seen, t = set(), tname
+            seen: set[str] = set()
+            t: Optional[str] = tname
             while t is not None and t != "object":
                 if t in seen:
                     r.fail(tname, "type '%s' is its own ancestor (cycle in :types)" % tname)
                 seen.add(t)
                 t = dom.types.get(t)
-        dom.types = {t: (p if p != "object" else "object") for t, p in dom.types.items()}
 
     for sec in sections.get(":constants", []):
         for cname, ctype in r.typed_list(sec[1:], "a constant name", False, dom.types):
@@ -379,6 +413,7 @@ def parse_domain(text, filename="<string>"):
     for sec in sections.get(":predicates", []):
         for p in sec[1:]:
             head = r.head(p, "a predicate declaration like '(name ?x - type)'")
+            assert isinstance(p, SList)
             r.name(head, "a predicate name")
             if head in dom.predicates:
                 r.fail(head, "predicate '%s' is declared twice" % head)
@@ -395,6 +430,7 @@ def parse_domain(text, filename="<string>"):
                 i += 2
                 continue
             head = r.head(f, "a function declaration like '(name ?x - type)'")
+            assert isinstance(f, SList)
             r.name(head, "a function name")
             if head in dom.functions:
                 r.fail(head, "function '%s' is declared twice" % head)
@@ -412,14 +448,19 @@ def parse_domain(text, filename="<string>"):
     return dom
 
 
-class _Anything(dict):
+class _Anything:
     """Type table that accepts any name, for :types itself (parents are checked afterwards)."""
 
-    def __contains__(self, key):
+    def __contains__(self, key: object) -> bool:
         return True
 
 
-def _type_node(sec, name):
+def _names(types: Container[str]) -> List[str]:
+    """The names a type table lists (none for _Anything), for 'did you mean' hints."""
+    return list(types) if isinstance(types, dict) else []
+
+
+def _type_node(sec: SList, name: str) -> Union[Sym, SList]:
     """The symbol naming type `name` after a '-' in a :types section (for its position)."""
     for a, b in zip(sec[1:], sec[2:], strict=False):
         if isinstance(a, Sym) and a == "-" and isinstance(b, Sym) and b == name:
@@ -427,16 +468,9 @@ def _type_node(sec, name):
     return sec
 
 
-def _find(sec, name):
-    for item in sec[1:]:
-        if isinstance(item, Sym) and item == name:
-            return item
-    return sec
-
-
-def _params(r, items, dom):
-    out = []
-    seen = set()
+def _params(r: _Reader, items: Sequence[Node], dom: Domain) -> Signature:
+    out: Signature = []
+    seen: set[str] = set()
     for var, t in r.typed_list(items, "a parameter", True, dom.types):
         if var in seen:
             r.fail(var, "parameter '%s' is declared twice" % var)
@@ -445,8 +479,8 @@ def _params(r, items, dom):
     return out
 
 
-def _keywords(r, sec, allowed):
-    out = {}
+def _keywords(r: _Reader, sec: SList, allowed: Sequence[str]) -> Dict[str, Node]:
+    out: Dict[str, Node] = {}
     i = 2
     while i < len(sec):
         key = r.sym(sec[i], "a keyword like ':parameters'")
@@ -462,7 +496,7 @@ def _keywords(r, sec, allowed):
     return out
 
 
-def _action(r, sec, durative):
+def _action(r: _Reader, sec: SList, durative: bool) -> Action:
     if len(sec) < 2:
         r.fail(sec, "action without a name")
     name = str(r.name(sec[1], "an action name"))
@@ -472,51 +506,53 @@ def _action(r, sec, durative):
             r.fail(sec[1], "durative action '%s' has no :duration" % name)
     else:
         kw = _keywords(r, sec, (":parameters", ":precondition", ":effect"))
-    params_node = kw.get(":parameters", SList())
+    params_node: Node = kw.get(":parameters", SList())
     params = _params(r, r.slist(params_node, "a parameter list"), r.domain)
     scope = {"?" + p: t for p, t in params}
     action = Action(name, params, durative)
     if not durative:
-        action.conditions = {"at_start": r.condition(kw.get(":precondition", SList()), scope)}
-        action.effects = {"at_start": r.effect(kw.get(":effect", SList()), scope)}
+        action.conditions = {When.AT_START: r.condition(kw.get(":precondition", SList()), scope)}
+        action.effects = {When.AT_START: r.effect(kw.get(":effect", SList()), scope)}
         return action
     action.duration_constraints = _duration(r, kw[":duration"], scope)
-    buckets = {"at_start": [], "over_all": [], "at_end": []}
+    buckets: Dict[When, List[Condition]] = {When.AT_START: [], When.OVER_ALL: [], When.AT_END: []}
     for when, node in _timed(r, kw.get(":condition", SList()), "condition"):
         buckets[when].append(r.condition(node, scope, allow_duration=True))
     action.conditions = {w: (And(c) if len(c) != 1 else c[0]) for w, c in buckets.items()}
-    effects = {"at_start": [], "at_end": []}
+    effects: Dict[When, List[Effect]] = {When.AT_START: [], When.AT_END: []}
     for when, node in _timed(r, kw.get(":effect", SList()), "effect"):
-        if when == "over_all":
+        if when is When.OVER_ALL:
             r.fail(node, "'over all' is not allowed in an effect (continuous effects are not supported)")
         effects[when].extend(r.effect(node, scope, allow_duration=True))
     action.effects = effects
     return action
 
 
-def _timed(r, node, what):
+def _timed(r: _Reader, node: Node, what: str) -> List[Tuple[When, Node]]:
     """[(when, inner node)] from '(and (at start c) (over all c) ...)' or a single timed item."""
-    node = r.slist(node, "a durative action %s" % what)
-    if not node:
+    lst = r.slist(node, "a durative action %s" % what)
+    if not lst:
         return []
-    items = node[1:] if node[0] == "and" else [node]
-    out = []
+    items = lst[1:] if lst[0] == "and" else [lst]
+    out: List[Tuple[When, Node]] = []
     for item in items:
         head = r.head(item, "'(at start ...)', '(over all ...)' or '(at end ...)'")
+        assert isinstance(item, SList)
         if len(item) != 3 or not isinstance(item[1], Sym) or \
                 (str(head), str(item[1])) not in (("at", "start"), ("at", "end"), ("over", "all")):
             r.fail(head, "expected '(at start ...)', '(over all ...)' or '(at end ...)' in a durative "
                          "action %s, got '(%s ...)'" % (what, head))
-        out.append(("%s_%s" % (head, item[1]), item[2]))
+        out.append((When("%s_%s" % (head, item[1])), item[2]))
     return out
 
 
-def _duration(r, node, scope):
-    node = r.slist(node, "a duration constraint like '(= ?duration 10)'")
-    items = node[1:] if node and node[0] == "and" else [node]
-    out = []
+def _duration(r: _Reader, node: Node, scope: Scope) -> List[Tuple[str, Expr]]:
+    lst = r.slist(node, "a duration constraint like '(= ?duration 10)'")
+    items = lst[1:] if lst and lst[0] == "and" else [lst]
+    out: List[Tuple[str, Expr]] = []
     for item in items:
         head = r.head(item, "a duration constraint like '(= ?duration 10)'")
+        assert isinstance(item, SList)
         if head not in ("=", "<=", ">=") or len(item) != 3 or item[1] != "?duration":
             r.fail(head, "expected a duration constraint '(= ?duration EXPR)', '(<= ?duration EXPR)' "
                          "or '(>= ?duration EXPR)'")
@@ -524,19 +560,20 @@ def _duration(r, node, scope):
         if str(head) in ("=", "<=") and not expr.fluents():
             try:
                 value = expr.value(State())
-            except UndefinedFluent:
-                r.fail(item[2], "duration %s divides by zero" % expr.to_pddl())
+            except UndefinedFluent as e:
+                raise PddlError("duration %s divides by zero" % expr.to_pddl(), r.filename,
+                                *_position(item[2])) from e
             if value < 0:
                 r.fail(item[2], "duration %s is negative: a durative action cannot take %g time units"
                        % (expr.to_pddl(), value))
         out.append((str(head), expr))
     if not out:
-        r.fail(node, "empty duration constraint")
+        r.fail(lst, "empty duration constraint")
     return out
 
 
 # ---------------------------------------------------------------- problem
-def parse_problem(text, domain, filename="<string>"):
+def parse_problem(text: str, domain: Domain, filename: str = "<string>") -> Problem:
     r = _Reader(filename, domain)
     name, sections = _sections(r, read_sexpr(text, filename), "problem", PROBLEM_SECTIONS)
     top_domain = sections.get(":domain")
@@ -550,8 +587,9 @@ def parse_problem(text, domain, filename="<string>"):
         r.fail(dsec[1], "problem is for domain '%s', but the loaded domain is '%s'" % (dname, domain.name))
     for sec in sections.get(":requirements", []):
         for req in sec[1:]:
-            if r.sym(req, "a requirement") not in REQUIREMENTS:
-                r.fail(req, "unknown requirement '%s'%s" % (req, did_you_mean(req, REQUIREMENTS)))
+            req_name = r.sym(req, "a requirement")
+            if req_name not in REQUIREMENTS:
+                r.fail(req, "unknown requirement '%s'%s" % (req, did_you_mean(req_name, REQUIREMENTS)))
 
     for sec in sections.get(":objects", []):
         for oname, otype in r.typed_list(sec[1:], "an object name", False, domain.types):
@@ -565,14 +603,16 @@ def parse_problem(text, domain, filename="<string>"):
     for sec in sections.get(":init", []):
         for item in sec[1:]:
             head = r.head(item, "an initial fact or '(= (f ...) value)'")
+            assert isinstance(item, SList)
             if head == "=":
                 if len(item) != 3:
                     r.fail(head, "'=' in :init takes a function and a number, got %d operands" % (len(item) - 1))
                 fl = r.fluent(r.slist(item[1], "a function"), {})
                 if fl.key in state.fluents:
                     r.fail(item[1], "function value %s is set twice" % fl.to_pddl())
-                state.fluents[fl.key] = r.number(item[2]) if not isinstance(item[2], SList) else \
+                if isinstance(item[2], SList):
                     r.fail(item[2], "expected a number, got a list")
+                state.fluents[fl.key] = r.number(item[2])
             elif head == "not":
                 r.fail(head, "negative literals are not allowed in :init (facts not listed are false)")
             elif head == "at" and len(item) == 3 and r.is_number(item[1]):
@@ -588,18 +628,19 @@ def parse_problem(text, domain, filename="<string>"):
         r.fail(gsec, "expected '(:goal CONDITION)'")
     goal = r.condition(gsec[1], {})
 
-    metric = None
+    metric: Optional[Tuple[Optimization, str]] = None
     for sec in sections.get(":metric", []):
         if len(sec) != 3:
             r.fail(sec, "expected '(:metric minimize|maximize EXPR)'")
         direction = r.sym(sec[1], "minimize or maximize")
-        if direction not in ("minimize", "maximize"):
+        if direction not in {o.value for o in Optimization}:
             r.fail(direction, "expected 'minimize' or 'maximize', got '%s'" % direction)
-        metric = (str(direction), r.expr(sec[2], {}, allow_total_time=True).to_pddl())
+        metric = (Optimization(direction), r.expr(sec[2], {}, allow_total_time=True).to_pddl())
     return Problem(name, str(dname), dict(r.objects), state, goal, metric, filename)
 
 
-def parse_expression(text, domain, objects, filename="<expression>"):
+def parse_expression(text: str, domain: Domain, objects: Mapping[str, str],
+                     filename: str = "<expression>") -> Expr:
     """A ground numeric expression (total-time allowed, as in a metric) over the given objects."""
     r = _Reader(filename, domain)
     r.objects = dict(objects)

@@ -1,4 +1,6 @@
 """S-expression reader for PDDL text; every symbol and list remembers where it started."""
+from typing import List, Optional, Union
+
 from .errors import PddlError
 
 # The deepest nesting of parentheses accepted. Real domains and problems stay far below it; the
@@ -13,21 +15,20 @@ class Sym(str):
     column = 0
 
 
-class SList(list):
+class SList(List[Union[Sym, "SList"]]):
     """A parenthesised list with the position of its opening parenthesis."""
     line = 0
     column = 0
 
 
-def at(node, filename):
-    """(line, column) of a node, for error messages."""
-    return getattr(node, "line", 0), getattr(node, "column", 0)
+# What the reader gives: a symbol or a list of nodes.
+Node = Union[Sym, SList]
 
 
-def read_sexpr(text, filename="<string>"):
+def read_sexpr(text: str, filename: str = "<string>") -> SList:
     """Parse text holding exactly one top-level list (comments start with ';')."""
-    stack = []
-    top = None
+    stack: List[SList] = []
+    top: Optional[SList] = None
     line, column = 1, 1
     i, n = 0, len(text)
     while i < n:

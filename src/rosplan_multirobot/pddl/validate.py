@@ -1,4 +1,4 @@
-"""Temporal plan validation (PDDL 2.1 semantics, VAL-compatible on the seed domains).
+"""Temporal plan validation (PDDL 2.1 semantics, VAL-compatible on the domains in domains/).
 
 A durative step is a start event and an end event. Events closer than epsilon / 10 form one
 happening (as VAL does with `-t epsilon`): all its conditions are read in the state before it, and
@@ -6,10 +6,12 @@ no two of its events may interfere (one's effects touch what the other reads or 
 every happening strictly inside a step's interval; the goal must hold at the end.
 """
 from dataclasses import dataclass
-from typing import Tuple
+from enum import Enum
+from typing import Dict, List, Sequence, Set, Tuple
 
-from .grounding import GroundActionError, ground_action
-from .state import State, atom_text, number_text
+from .grounding import GroundAction, GroundActionError, ground_action
+from .model import Domain, Problem, When
+from .state import AtomKey, State, atom_text, number_text
 
 SAME_TIME = 1e-9
 
@@ -21,7 +23,7 @@ class PlanStep:
     args: Tuple[str, ...]
     duration: float
 
-    def text(self):
+    def text(self) -> str:
         return "%s: %s [%s]" % (number_text(round(self.start, 6)), atom_text((self.name,) + tuple(self.args)),
                                 number_text(round(self.duration, 6)))
 
@@ -33,37 +35,46 @@ class ValidationResult:
     final_state: State
 
 
-class _Event:
-    __slots__ = ("time", "kind", "index", "step", "action")
+class EventKind(Enum):
+    """What a plan event is: a durative step's start or end, or an instantaneous step."""
+    START = "start of"
+    END = "end of"
+    INSTANT = ""
 
-    def __init__(self, time, kind, index, step, action):
-        self.time, self.kind, self.index, self.step, self.action = time, kind, index, step, action
+
+@dataclass
+class _Event:
+    time: float
+    kind: EventKind
+    index: int
+    step: PlanStep
+    action: GroundAction
 
     @property
-    def when(self):
-        return "at_end" if self.kind == "end" else "at_start"
+    def when(self) -> When:
+        return When.AT_END if self.kind is EventKind.END else When.AT_START
 
-    def describe(self):
-        label = {"start": "start of", "end": "end of", "instant": ""}[self.kind]
+    def describe(self) -> str:
+        label = self.kind.value
         return ("%s step %d (%s)" % (label, self.index + 1, self.step.text())).strip()
 
-    def reads(self):
+    def reads(self) -> Tuple[Set[AtomKey], Set[AtomKey]]:
         lits = {a for _, a in self.action.condition_literals(self.when)}
         return lits, self.action.condition_fluents(self.when) | self.action.effect_reads(self.when)
 
-    def writes(self):
+    def writes(self) -> Tuple[Set[AtomKey], Set[AtomKey], Set[AtomKey]]:
         """(atoms changed, fluents changed, fluents changed only by increase/decrease)."""
         return ({a for _, a in self.action.effect_literals(self.when)},
                 self.action.effect_fluents(self.when), self.action.additive_fluents(self.when))
 
-    def adds(self):
+    def adds(self) -> Set[AtomKey]:
         return {a for add, a in self.action.effect_literals(self.when) if add}
 
-    def deletes(self):
+    def deletes(self) -> Set[AtomKey]:
         return {a for add, a in self.action.effect_literals(self.when) if not add}
 
 
-def _interfere(e1, e2):
+def _interfere(e1: _Event, e2: _Event) -> str:
     """The first atom or fluent through which two simultaneous events interfere, or ''."""
     (r1, rf1), (w1, wf1, add1) = e1.reads(), e1.writes()
     (r2, rf2), (w2, wf2, add2) = e2.reads(), e2.writes()
@@ -77,13 +88,14 @@ def _interfere(e1, e2):
     return ""
 
 
-def validate_plan(domain, problem, steps, epsilon=0.001):
+def validate_plan(domain: Domain, problem: Problem, steps: Sequence[PlanStep],
+                  epsilon: float = 0.001) -> ValidationResult:
     state = problem.init.copy()
 
-    def fail(reason):
+    def fail(reason: str) -> ValidationResult:
         return ValidationResult(False, reason, state)
 
-    events = []
+    events: List[_Event] = []
     for i, step in enumerate(steps):
         try:
             action = ground_action(domain, problem, step.name, step.args)
@@ -94,13 +106,13 @@ def validate_plan(domain, problem, steps, epsilon=0.001):
         if action.durative:
             if step.duration <= 0:
                 return fail("step %d (%s): a durative action needs a positive duration" % (i + 1, step.text()))
-            events.append(_Event(step.start, "start", i, step, action))
-            events.append(_Event(step.start + step.duration, "end", i, step, action))
+            events.append(_Event(step.start, EventKind.START, i, step, action))
+            events.append(_Event(step.start + step.duration, EventKind.END, i, step, action))
         else:
-            events.append(_Event(step.start, "instant", i, step, action))
-    events.sort(key=lambda e: (e.time, 0 if e.kind == "end" else 1, e.index))
+            events.append(_Event(step.start, EventKind.INSTANT, i, step, action))
+    events.sort(key=lambda e: (e.time, 0 if e.kind is EventKind.END else 1, e.index))
 
-    active = {}
+    active: Dict[int, _Event] = {}
     merge = epsilon / 10.0
     i = 0
     while i < len(events):
@@ -111,14 +123,14 @@ def validate_plan(domain, problem, steps, epsilon=0.001):
         t = number_text(round(group[0].time, 6))
         # Simultaneous semantics: every condition is read in the state before the happening.
         for ev in group:
-            if ev.kind == "start":
+            if ev.kind is EventKind.START:
                 why = ev.action.duration_ok(state, ev.step.duration)
                 if why:
                     return fail("%s at t=%s: %s" % (ev.describe(), t, why))
             false = ev.action.unsatisfied(ev.when, state, ev.step.duration)
             if false:
                 return fail("%s at t=%s: %s condition false: %s"
-                            % (ev.describe(), t, ev.when.replace("_", " "), ", ".join(false)))
+                            % (ev.describe(), t, ev.when.value.replace("_", " "), ", ".join(false)))
         for a, e1 in enumerate(group):
             for e2 in group[a + 1:]:
                 what = _interfere(e1, e2) if e1.index != e2.index else ""
@@ -131,12 +143,12 @@ def validate_plan(domain, problem, steps, epsilon=0.001):
                 ev.action.apply(ev.when, state, ev.step.duration)
             except GroundActionError as e:
                 return fail("%s at t=%s: %s" % (ev.describe(), t, e))
-            if ev.kind == "start":
+            if ev.kind is EventKind.START:
                 active[ev.index] = ev
-            elif ev.kind == "end":
+            elif ev.kind is EventKind.END:
                 active.pop(ev.index, None)
         for ev in active.values():
-            false = ev.action.unsatisfied("over_all", state, ev.step.duration)
+            false = ev.action.unsatisfied(When.OVER_ALL, state, ev.step.duration)
             if false:
                 return fail("over all condition of step %d (%s) false after t=%s: %s"
                             % (ev.index + 1, ev.step.text(), t, ", ".join(false)))

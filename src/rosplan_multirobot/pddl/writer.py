@@ -1,25 +1,33 @@
 """PDDL problem text from objects, a state, goals and a metric (parses back to the same thing)."""
-from .model import And, Atom, Condition, Not
-from .state import atom_text, number_text
+from typing import Dict, Iterable, List, Mapping, Optional, Tuple, Union
+
+from .model import And, Atom, Condition, Domain, Not
+from .state import AtomKey, State, atom_text, number_text
+
+# A goal as callers give it: a Condition, or atoms and (positive, atom) literals.
+Goal = Union[Condition, Iterable[Union[AtomKey, Tuple[bool, AtomKey]]]]
 
 
-def goal_condition(goal):
+def goal_condition(goal: Goal) -> Condition:
     """A Condition from a Condition, or from an iterable of atoms / (positive, atom) literals."""
     if isinstance(goal, Condition):
         return goal
-    parts = []
+    parts: List[Condition] = []
     for item in goal:
+        positive: bool = True
+        atom: AtomKey
         if len(item) == 2 and isinstance(item[0], bool):
-            positive, atom = item
+            positive, atom = item[0], tuple(item[1])
         else:
-            positive, atom = True, item
+            atom = tuple(str(a) for a in item)
         a = Atom(atom[0], atom[1:])
         parts.append(a if positive else Not(a))
     return And(parts)
 
 
-def write_problem(domain, problem_name, objects, state, goal, metric=None):
-    by_type = {}
+def write_problem(domain: Domain, problem_name: str, objects: Mapping[str, str], state: State, goal: Goal,
+                  metric: Optional[Tuple[str, str]] = None) -> str:
+    by_type: Dict[str, List[str]] = {}
     for name in sorted(objects):
         if domain.constants.get(name) == objects[name]:
             continue  # constants belong to the domain
