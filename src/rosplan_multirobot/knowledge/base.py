@@ -20,18 +20,52 @@ import math
 import threading
 from dataclasses import dataclass, field
 from enum import Enum
-from typing import Callable, Dict, FrozenSet, Iterable, List, Optional, Set, Tuple, Type, TypeVar
+from typing import (
+    Any,
+    Callable,
+    Dict,
+    FrozenSet,
+    Iterable,
+    List,
+    Mapping,
+    MutableMapping,
+    Optional,
+    Set,
+    Tuple,
+    Type,
+    TypeVar,
+    Union,
+    cast,
+)
 
-from ..pddl import PddlError, State, atom_text, write_problem
+from ..pddl import Domain, PddlError, Problem, State, atom_text, write_problem
 from ..pddl.errors import clip, did_you_mean
-from ..pddl.model import And, Atom, BinOp, Compare, Equals, FluentExpr, Imply, Junction, Neg, Not
+from ..pddl.model import (
+    And,
+    AssignOp,
+    Atom,
+    BinOp,
+    Compare,
+    Condition,
+    Equals,
+    Expr,
+    FluentExpr,
+    Imply,
+    Junction,
+    Neg,
+    Not,
+    Optimization,
+    Signature,
+)
 from ..pddl.parser import NAME_RE, parse_expression
+from ..pddl.state import AtomKey
 
 # The longest instance name accepted: longer ones are refused, not copied into problems and logs.
 MAX_NAME_LENGTH = 200
 
 
 class UpdateOp(str, Enum):
+    """What an update does (ROSPlan's KnowledgeUpdateService update_type)."""
     ADD_KNOWLEDGE = "add_knowledge"
     ADD_GOAL = "add_goal"
     REMOVE_KNOWLEDGE = "remove_knowledge"
@@ -41,19 +75,12 @@ class UpdateOp(str, Enum):
 
 
 class KnowledgeKind(str, Enum):
+    """What an update or query is about (ROSPlan's KnowledgeItem knowledge_type)."""
     INSTANCE = "instance"
     FACT = "fact"
     FUNCTION = "function"
     EXPRESSION = "expression"
     INEQUALITY = "inequality"
-
-
-class AssignOp(str, Enum):
-    ASSIGN = "assign"
-    INCREASE = "increase"
-    DECREASE = "decrease"
-    SCALE_UP = "scale-up"
-    SCALE_DOWN = "scale-down"
 
 
 OPS = tuple(o.value for o in UpdateOp)
@@ -65,24 +92,34 @@ class KnowledgeError(ValueError):
     """An update or query the knowledge base cannot accept; nothing was changed."""
 
 
+# A ground atom with None for each argument left open: what REMOVE and queries match.
+Pattern = Tuple[Optional[str], ...]
+# A goal literal: (positive?, atom).
+GoalLiteral = Tuple[bool, AtomKey]
+
+
 @dataclass
 class Update:
-    op: str                      # an UpdateOp value
-    kind: str = "fact"           # a KnowledgeKind value
+    """One change to the knowledge base. The enum fields also accept their text ('add_knowledge'):
+    apply_all checks every field, as it does for a message's."""
+    op: Union[UpdateOp, str]
+    kind: Union[KnowledgeKind, str] = KnowledgeKind.FACT
     name: str = ""               # predicate or function (KnowledgeItem.attribute_name)
     values: List[Tuple[str, str]] = field(default_factory=list)
     instance_type: str = ""
     instance_name: str = ""
     is_negative: bool = False
     function_value: float = 0.0
-    assign_op: str = "assign"    # an AssignOp value
-    optimization: str = ""       # metric direction
+    assign_op: Union[AssignOp, str] = AssignOp.ASSIGN
+    optimization: Union[Optimization, str] = ""   # metric direction; "" unless op is ADD_METRIC
     expression: str = ""         # metric expression text
 
 
 @dataclass
 class Query:
-    kind: str = "fact"
+    """One question to the knowledge base: does a fact hold, has a function this value, is there
+    an instance."""
+    kind: Union[KnowledgeKind, str] = KnowledgeKind.FACT
     name: str = ""
     values: List[Tuple[str, str]] = field(default_factory=list)
     is_negative: bool = False
@@ -113,17 +150,17 @@ class _Journal:
         self.undo.append(lambda: setattr(obj, attr, old))
         setattr(obj, attr, value)
 
-    def add(self, items: set, item: tuple) -> None:
+    def add(self, items: Set[AtomKey], item: AtomKey) -> None:
         if item not in items:
             items.add(item)
             self.undo.append(lambda: items.discard(item))
 
-    def discard(self, items: set, item: tuple) -> None:
+    def discard(self, items: Set[AtomKey], item: AtomKey) -> None:
         if item in items:
             items.discard(item)
             self.undo.append(lambda: items.add(item))
 
-    def set_item(self, table: dict, key: object, value: object) -> None:
+    def set_item(self, table: MutableMapping[Any, Any], key: object, value: object) -> None:
         if key in table:
             old = table[key]
             self.undo.append(lambda: table.__setitem__(key, old))
@@ -131,7 +168,7 @@ class _Journal:
             self.undo.append(lambda: table.pop(key, None))
         table[key] = value
 
-    def pop_item(self, table: dict, key: object) -> None:
+    def pop_item(self, table: MutableMapping[Any, Any], key: object) -> None:
         old = table.pop(key)
         self.undo.append(lambda: table.__setitem__(key, old))
 
@@ -167,7 +204,17 @@ def mentioned_objects(node: object) -> Set[str]:
 
 
 class KnowledgeBase:
-    def __init__(self, domain, problem=None):
+    """Instances, facts, function values, goals and metric of one domain, checked and changed
+    atomically (see the module's docstring)."""
+    instances: Dict[str, str]
+    state: State
+    goals: List[GoalLiteral]
+    goal_extra: List[Condition]   # goal parts that are not literals (or, comparisons), kept as given
+    _goal_extra_objects: FrozenSet[str]
+    metric: Optional[Tuple[Optimization, str]]
+    _metric_objects: FrozenSet[str]
+
+    def __init__(self, domain: Domain, problem: Optional[Problem] = None) -> None:
         self.domain = domain
         self.problem_name = problem.name if problem else "%s_problem" % domain.name
         # Held by every update and query; the ROS node holds it around each service call.
@@ -185,14 +232,14 @@ class KnowledgeBase:
         with self.lock:
             self.instances = dict(self.domain.constants)
             self.state = State()
-            self.goals: List[Tuple[bool, tuple]] = []
-            self.goal_extra = []    # goal parts that are not literals (or, comparisons), kept as given
-            self._goal_extra_objects: FrozenSet[str] = frozenset()
-            self.metric: Optional[Tuple[str, str]] = None
-            self._metric_objects: FrozenSet[str] = frozenset()
+            self.goals = []
+            self.goal_extra = []
+            self._goal_extra_objects = frozenset()
+            self.metric = None
+            self._metric_objects = frozenset()
 
-    def _set_goal(self, goal) -> None:
-        parts = [goal]
+    def _set_goal(self, goal: Condition) -> None:
+        parts: List[Condition] = [goal]
         while parts:
             p = parts.pop(0)
             if isinstance(p, And):
@@ -211,23 +258,23 @@ class KnowledgeBase:
         return frozenset(mentioned_objects(parse_expression(metric[1], self.domain, self.instances)))
 
     # ------------------------------------------------------------ reading
-    def goal(self):
+    def goal(self) -> And:
         with self.lock:
-            parts = [Atom(a[0], a[1:]) if pos else Not(Atom(a[0], a[1:])) for pos, a in self.goals]
+            parts: List[Condition] = [Atom(a[0], a[1:]) if pos else Not(Atom(a[0], a[1:])) for pos, a in self.goals]
             return And(parts + list(self.goal_extra))
 
-    def goal_literals(self, predicate: str = "") -> List[Tuple[bool, tuple]]:
+    def goal_literals(self, predicate: str = "") -> List[GoalLiteral]:
         with self.lock:
             return [(p, a) for p, a in self.goals if not predicate or a[0] == predicate]
 
-    def facts(self, predicate: str = "") -> List[tuple]:
+    def facts(self, predicate: str = "") -> List[AtomKey]:
         with self.lock:
             if predicate and predicate not in self.domain.predicates:
                 raise KnowledgeError("unknown predicate '%s'%s"
                                      % (clip(predicate), did_you_mean(predicate, self.domain.predicates)))
             return sorted(f for f in self.state.facts if not predicate or f[0] == predicate)
 
-    def function_values(self, name: str = "") -> List[Tuple[tuple, float]]:
+    def function_values(self, name: str = "") -> List[Tuple[AtomKey, float]]:
         with self.lock:
             if name and name not in self.domain.functions:
                 raise KnowledgeError("unknown function '%s'%s"
@@ -242,7 +289,7 @@ class KnowledgeBase:
             return sorted(o for o, t in self.instances.items()
                           if not type_name or self.domain.is_subtype(t, type_name))
 
-    def metric_expression(self):
+    def metric_expression(self) -> Optional[Tuple[Optimization, Expr]]:
         """(direction, parsed expression) of the metric, or None."""
         with self.lock:
             if not self.metric:
@@ -306,10 +353,11 @@ class KnowledgeBase:
             journal.set_attr(self, "metric", None)
             journal.set_attr(self, "_metric_objects", frozenset())
             return
-        direction = str(u.optimization).strip().lower()
-        if direction not in ("minimize", "maximize"):
+        try:
+            direction = Optimization(str(u.optimization).strip().lower())
+        except ValueError as e:
             raise KnowledgeError("metric optimization must be 'minimize' or 'maximize', got %s"
-                                 % clip(repr(u.optimization)))
+                                 % clip(repr(u.optimization))) from e
         try:
             expr = parse_expression(u.expression, self.domain, self.instances, "<metric>")
         except PddlError as e:
@@ -342,7 +390,7 @@ class KnowledgeBase:
         else:
             raise KnowledgeError("removing an instance needs instance_name or instance_type")
         for o in doomed:
-            if o in self._metric_objects:
+            if o in self._metric_objects and self.metric is not None:
                 raise KnowledgeError("instance '%s' is used by the metric (%s %s): remove or change the "
                                      "metric first" % (o, self.metric[0], clip(self.metric[1])))
             if o in self._goal_extra_objects:
@@ -354,7 +402,7 @@ class KnowledgeBase:
 
     def _purge(self, doomed: Set[str], journal: _Journal) -> None:
         """Drop the facts, function values and goal literals that name a removed instance."""
-        def keep(atom: tuple) -> bool:
+        def keep(atom: Pattern) -> bool:
             return doomed.isdisjoint(atom[1:])
         if any(not keep(f) for f in self.state.facts):
             journal.set_attr(self.state, "facts", {f for f in self.state.facts if keep(f)})
@@ -363,10 +411,10 @@ class KnowledgeBase:
         if any(not keep(a) for _, a in self.goals):
             journal.set_attr(self, "goals", [(p, a) for p, a in self.goals if keep(a)])
 
-    def bind(self, name: str, signature: List[Tuple[str, str]], values: Iterable[Tuple[str, str]],
-             what: str, partial: bool) -> tuple:
+    def bind(self, name: str, signature: Signature, pairs: Iterable[Tuple[str, str]],
+             what: str, partial: bool) -> Pattern:
         """Ground arguments (None for a missing one when partial) from (key, value) pairs."""
-        values = [(str(k).strip().lower(), str(v).strip().lower()) for k, v in values]
+        values = [(str(k).strip().lower(), str(v).strip().lower()) for k, v in pairs]
         params = [p for p, _ in signature]
         keys = [k for k, _ in values]
         if values and all(k in params for k in keys):
@@ -393,25 +441,25 @@ class KnowledgeBase:
             by_key = dict(zip(params, (v for _, v in values), strict=False))  # partial: trailing ones missing
         else:
             by_key = {}
-        args = []
+        args: List[Optional[str]] = []
         for p, t in signature:
-            v = by_key.get(p)
-            if v is None:
+            given = by_key.get(p)
+            if given is None:
                 if not partial:
                     raise KnowledgeError("%s '%s' is missing parameter '%s' (needs %s)"
                                          % (what, name, p, ", ".join(params)))
                 args.append(None)
                 continue
-            if v not in self.instances:
+            if given not in self.instances:
                 raise KnowledgeError("unknown object '%s' for parameter '%s' of %s '%s'%s"
-                                     % (clip(v), p, what, name, did_you_mean(v, self.instances)))
-            if not self.domain.is_subtype(self.instances[v], t):
+                                     % (clip(given), p, what, name, did_you_mean(given, self.instances)))
+            if not self.domain.is_subtype(self.instances[given], t):
                 raise KnowledgeError("object '%s' is a %s, but parameter '%s' of %s '%s' needs a %s"
-                                     % (v, self.instances[v], p, what, name, t))
-            args.append(v)
+                                     % (given, self.instances[given], p, what, name, t))
+            args.append(given)
         return (name,) + tuple(args)
 
-    def _lookup(self, table: dict, name: str, what: str) -> Tuple[str, list]:
+    def _lookup(self, table: Mapping[str, Signature], name: str, what: str) -> Tuple[str, Signature]:
         name = str(name).strip().lower()
         if name not in table:
             raise KnowledgeError("unknown %s '%s'%s" % (what, clip(name), did_you_mean(name, table)))
@@ -422,17 +470,18 @@ class KnowledgeBase:
         removing = op in (UpdateOp.REMOVE_KNOWLEDGE, UpdateOp.REMOVE_GOAL)
         pattern = self.bind(name, sig, u.values, "predicate", partial=removing)
         if op is UpdateOp.ADD_KNOWLEDGE:
+            atom = _ground(pattern)
             if u.is_negative:
-                journal.discard(self.state.facts, pattern)
+                journal.discard(self.state.facts, atom)
             else:
-                journal.add(self.state.facts, pattern)
+                journal.add(self.state.facts, atom)
         elif op is UpdateOp.REMOVE_KNOWLEDGE:
             if None in pattern:
                 journal.set_attr(self.state, "facts", {f for f in self.state.facts if not _matches(pattern, f)})
             else:
-                journal.discard(self.state.facts, pattern)
+                journal.discard(self.state.facts, _ground(pattern))
         elif op is UpdateOp.ADD_GOAL:
-            lit = (not u.is_negative, pattern)
+            lit = (not u.is_negative, _ground(pattern))
             if lit not in self.goals:
                 journal.set_attr(self, "goals", self.goals + [lit])
         else:
@@ -447,7 +496,7 @@ class KnowledgeBase:
             journal.set_attr(self.state, "fluents",
                              {k: v for k, v in self.state.fluents.items() if not _matches(pattern, k)})
             return
-        key = self.bind(name, sig, u.values, "function", partial=False)
+        key = _ground(self.bind(name, sig, u.values, "function", partial=False))
         try:
             value = float(u.function_value)
         except (TypeError, ValueError) as err:
@@ -492,7 +541,7 @@ class KnowledgeBase:
             return ok, "" if ok else ("(not %s)" % text if q.is_negative else text)
         if kind is KnowledgeKind.FUNCTION:
             name, sig = self._lookup(self.domain.functions, q.name, "function")
-            key = self.bind(name, sig, q.values, "function", partial=False)
+            key = _ground(self.bind(name, sig, q.values, "function", partial=False))
             value = self.state.fluents.get(key)
             try:
                 wanted = float(q.function_value)
@@ -507,7 +556,7 @@ class KnowledgeBase:
             return ok, "" if ok else "no instance '%s'" % clip(name)
         raise KnowledgeError("%s queries are not supported (use FACT, FUNCTION or INSTANCE)" % kind.value)
 
-    def holds(self, condition) -> bool:
+    def holds(self, condition: Condition) -> bool:
         """Evaluate a ground pddl Condition (e.g. a GroundAction's) against the current state."""
         with self.lock:
             return condition.holds(self.state)
@@ -530,7 +579,12 @@ def _adds_instance(u: Update, names: Set[str]) -> bool:
             and str(u.instance_name).strip().lower() in names)
 
 
-def _matches(pattern: tuple, atom: tuple) -> bool:
+def _ground(pattern: Pattern) -> AtomKey:
+    """A pattern bound with partial=False: every argument is there."""
+    return cast(AtomKey, pattern)
+
+
+def _matches(pattern: Pattern, atom: AtomKey) -> bool:
     if len(pattern) != len(atom) or pattern[0] != atom[0]:
         return False
     return all(p is None or p == a for p, a in zip(pattern[1:], atom[1:], strict=True))

@@ -223,8 +223,8 @@ def operator_msg(domain, action):
     op.formula = formula(action.name, action.parameters)
     for when, prefix in (("at_start", "at_start"), ("at_end", "at_end")):
         effects = action.effects.get(when, [])
-        getattr(op, prefix + "_add_effects").extend(f(e.atom) for e in effects if type(e) is Add)
-        getattr(op, prefix + "_del_effects").extend(f(e.atom) for e in effects if type(e) is Delete)
+        getattr(op, prefix + "_add_effects").extend(f(e.atom) for e in effects if isinstance(e, Add))
+        getattr(op, prefix + "_del_effects").extend(f(e.atom) for e in effects if isinstance(e, Delete))
         for e in effects:
             if isinstance(e, NumericEffect):
                 getattr(op, prefix + "_assign_effects").append(DomainAssignment(
@@ -233,7 +233,7 @@ def operator_msg(domain, action):
                     RHS=expr_tokens(e.expr, types), grounded=False))
     for when in ("at_start", "over_all", "at_end"):
         cond = action.conditions.get(when)
-        parts = cond.parts if isinstance(cond, And) and type(cond) is And else [cond]
+        parts = cond.parts if isinstance(cond, And) else [cond]
         for p in parts:
             if isinstance(p, Atom):
                 getattr(op, when + "_simple_condition").append(f(p))
