@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# make demo: seed simulation 1 (2 robots, 2 doors) headless at a high real-time factor on a
+# make demo: simulation 1 (launch/sim1.launch: 2 robots, 2 doors) headless at a high real-time factor on a
 # private master, recorded to a rosbag, analysed by `python -m rosplan_multirobot.analysis`
 # (metrics.json, Gantt / trajectory / distance plots); prints the summary and where things are.
 set -euo pipefail
