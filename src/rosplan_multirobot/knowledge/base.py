@@ -556,11 +556,6 @@ class KnowledgeBase:
             return ok, "" if ok else "no instance '%s'" % clip(name)
         raise KnowledgeError("%s queries are not supported (use FACT, FUNCTION or INSTANCE)" % kind.value)
 
-    def holds(self, condition: Condition) -> bool:
-        """Evaluate a ground pddl Condition (e.g. a GroundAction's) against the current state."""
-        with self.lock:
-            return condition.holds(self.state)
-
 
 def check_name(name: str, what: str) -> None:
     """KnowledgeError unless name is a PDDL name (a letter, then letters, digits, '_' or '-')."""
