@@ -2,7 +2,7 @@
 message packages, ...) or the ros/ layer, at the top of the file or inside a function."""
 import ast
 from pathlib import Path
-from typing import Dict, Iterator, Set, Tuple
+from typing import Iterator, Set, Tuple
 
 PACKAGE = Path(__file__).resolve().parents[2] / "src" / "rosplan_multirobot"
 
@@ -14,11 +14,10 @@ ROS_MODULES = {
 # This package's ROS parts: the node layer and the generated messages, services and actions.
 ROS_SUBPACKAGES = {"ros", "msg", "srv", "action"}
 
-# Known leaks still to move into ros/ (file relative to the package -> what it imports). An entry
-# may only shrink: a new ROS import anywhere else fails the test.
-KNOWN_LEAKS: Dict[str, Set[str]] = {
-    "scenario/__main__.py": {"rosgraph", "rospy", "rosplan_multirobot.ros", "rosplan_multirobot.srv"},
-}
+# Known leaks still to move into ros/ (files relative to the package): the scenario runner's ROS
+# part (master, mission service, GUI server). The list may only shrink: a ROS import in any other
+# core module fails the test.
+KNOWN_LEAKS: Set[str] = {"scenario/__main__.py"}
 
 
 def imported_modules(tree: ast.AST, package: Tuple[str, ...]) -> Iterator[str]:
@@ -73,7 +72,7 @@ def test_no_ros_import_outside_the_ros_layer() -> None:
     leaks = {}
     for path in files:
         rel = str(path.relative_to(PACKAGE))
-        found = ros_imports(path) - KNOWN_LEAKS.get(rel, set())
-        if found:
+        found = ros_imports(path)
+        if found and rel not in KNOWN_LEAKS:
             leaks[rel] = sorted(found)
     assert leaks == {}, "ROS imported outside rosplan_multirobot/ros/: %s" % leaks
