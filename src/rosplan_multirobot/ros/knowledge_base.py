@@ -2,13 +2,14 @@
 
 This module only translates messages; every check lives in rosplan_multirobot.knowledge.
 """
-from typing import Callable, Optional
+from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple, TypeVar, Union
 
 import rospy
 from diagnostic_msgs.msg import KeyValue
 from std_srvs.srv import Empty, EmptyResponse
 
 from rosplan_multirobot.knowledge import KnowledgeBase, KnowledgeError, Query, Update
+from rosplan_multirobot.knowledge.base import KnowledgeKind, UpdateOp
 from rosplan_multirobot.msg import (
     DomainAssignment,
     DomainFormula,
@@ -19,21 +20,28 @@ from rosplan_multirobot.msg import (
     KnowledgeItem,
     StatusUpdate,
 )
-from rosplan_multirobot.pddl import PddlError, load_domain, load_problem
+from rosplan_multirobot.pddl import Action, Domain, PddlError, load_domain, load_problem
 from rosplan_multirobot.pddl.model import (
     Add,
     And,
+    AssignOp,
     Atom,
     BinOp,
     Compare,
+    Condition,
     Delete,
+    Expr,
     FluentExpr,
     Neg,
     Not,
     Num,
     NumericEffect,
+    Optimization,
     Special,
+    SpecialName,
+    When,
 )
+from rosplan_multirobot.pddl.state import AtomKey
 from rosplan_multirobot.ros.log_limit import WarningLimiter
 from rosplan_multirobot.srv import (
     GetAttributeService,
@@ -62,33 +70,46 @@ from rosplan_multirobot.srv import (
     KnowledgeUpdateServiceResponse,
 )
 
-UPDATE_OPS = {0: "add_knowledge", 1: "add_goal", 2: "remove_knowledge", 3: "remove_goal",
-              4: "add_metric", 5: "remove_metric"}
-KINDS = {0: "instance", 1: "fact", 2: "function", 3: "expression", 4: "inequality"}
-ASSIGN_OPS = {0: "assign", 1: "increase", 2: "decrease", 3: "scale-up", 4: "scale-down", 5: "assign_cts"}
-ARITH = {"+": ExprBase.ADD, "-": ExprBase.SUB, "*": ExprBase.MUL, "/": ExprBase.DIV}
-ARITH_TEXT = {v: k for k, v in ARITH.items()}
-COMPARISON = {">": DomainInequality.GREATER, ">=": DomainInequality.GREATEREQ,
+# ROS messages have no type information: they are Any here.
+Msg = Any
+# Message codes (KnowledgeUpdateService update_type, KnowledgeItem knowledge_type and assign_op,
+# DomainAssignment assign_type) and what they mean to the core.
+UPDATE_OPS: Dict[int, UpdateOp] = {
+    0: UpdateOp.ADD_KNOWLEDGE, 1: UpdateOp.ADD_GOAL, 2: UpdateOp.REMOVE_KNOWLEDGE, 3: UpdateOp.REMOVE_GOAL,
+    4: UpdateOp.ADD_METRIC, 5: UpdateOp.REMOVE_METRIC}
+KINDS: Dict[int, KnowledgeKind] = {
+    0: KnowledgeKind.INSTANCE, 1: KnowledgeKind.FACT, 2: KnowledgeKind.FUNCTION, 3: KnowledgeKind.EXPRESSION,
+    4: KnowledgeKind.INEQUALITY}
+ASSIGN_OPS: Dict[int, AssignOp] = {
+    0: AssignOp.ASSIGN, 1: AssignOp.INCREASE, 2: AssignOp.DECREASE, 3: AssignOp.SCALE_UP, 4: AssignOp.SCALE_DOWN}
+ASSIGN_CTS = 5    # continuous assignment: a code of the message this knowledge base does not support
+ASSIGN_CODES: Dict[AssignOp, int] = {op: code for code, op in ASSIGN_OPS.items()}
+ARITH: Dict[str, int] = {"+": ExprBase.ADD, "-": ExprBase.SUB, "*": ExprBase.MUL, "/": ExprBase.DIV}
+ARITH_TEXT: Dict[int, str] = {v: k for k, v in ARITH.items()}
+COMPARISON: Dict[str, int] = {">": DomainInequality.GREATER, ">=": DomainInequality.GREATEREQ,
               "<": DomainInequality.LESS, "<=": DomainInequality.LESSEQ, "=": DomainInequality.EQUALS}
 
 
+T = TypeVar("T")
+
+
 # ---------------------------------------------------------------- messages <-> plain data
-def formula(name, pairs):
+def formula(name: str, pairs: Iterable[Tuple[str, str]]) -> Msg:
     return DomainFormula(name=name, typed_parameters=[KeyValue(key=k, value=v) for k, v in pairs])
 
 
-def expr_tokens(expr, types=None):
+def expr_tokens(expr: Expr, types: Optional[Mapping[str, str]] = None) -> Msg:
     """ExprComposite in prefix order (as upstream) for a model expression."""
-    tokens = []
+    tokens: List[Msg] = []
 
-    def walk(e):
+    def walk(e: Expr) -> None:
         if isinstance(e, Num):
             tokens.append(ExprBase(expr_type=ExprBase.CONSTANT, constant=e.v))
         elif isinstance(e, FluentExpr):
             pairs = [(a.lstrip("?"), (types or {}).get(a, a)) for a in e.args]
             tokens.append(ExprBase(expr_type=ExprBase.FUNCTION, function=formula(e.name, pairs)))
         elif isinstance(e, Special):
-            kind = ExprBase.DURATION if e.name == "?duration" else ExprBase.TOTAL_TIME
+            kind = ExprBase.DURATION if e.name is SpecialName.DURATION else ExprBase.TOTAL_TIME
             tokens.append(ExprBase(expr_type=ExprBase.SPECIAL, special_type=kind))
         elif isinstance(e, Neg):
             tokens.append(ExprBase(expr_type=ExprBase.OPERATOR, op=ExprBase.UMINUS))
@@ -110,10 +131,11 @@ class _OpNode:
     __slots__ = ("op", "arity", "children")
 
     def __init__(self, op: str, arity: int) -> None:
-        self.op, self.arity, self.children = op, arity, []
+        self.op, self.arity = op, arity
+        self.children: List[Union["_OpNode", str]] = []
 
 
-def tokens_text(tokens) -> str:
+def tokens_text(tokens: Sequence[Msg]) -> str:
     """PDDL text of a ground prefix ExprComposite; ValueError if malformed.
 
     Read without recursion, so a long expression costs no stack; chains of one associative
@@ -122,9 +144,10 @@ def tokens_text(tokens) -> str:
         raise ValueError("empty expression")
     if len(tokens) > MAX_EXPR_TOKENS:
         raise ValueError("%d tokens (at most %d)" % (len(tokens), MAX_EXPR_TOKENS))
-    root = None
-    open_ops = []
+    root: Union[_OpNode, str, None] = None
+    open_ops: List[_OpNode] = []
     for i, t in enumerate(tokens):
+        node: Union[_OpNode, str]
         if root is not None and not open_ops:
             raise ValueError("%d tokens left after a complete expression" % (len(tokens) - i))
         if t.expr_type == ExprBase.OPERATOR:
@@ -154,13 +177,14 @@ def tokens_text(tokens) -> str:
             open_ops.pop()
     if open_ops:
         raise ValueError("expression ends early (an operator lacks operands)")
+    assert root is not None    # tokens is not empty
     return _op_text(root)
 
 
-def _op_text(root) -> str:
+def _op_text(root: Union[_OpNode, str]) -> str:
     """Text of a tree of _OpNode and leaf strings, post-order without recursion."""
-    done = {}
-    stack = [(root, False)]
+    done: Dict[int, Tuple[str, List[str]]] = {}
+    stack: List[Tuple[Union[_OpNode, str], bool]] = [(root, False)]
     while stack:
         node, expanded = stack.pop()
         if not isinstance(node, _OpNode):
@@ -169,7 +193,7 @@ def _op_text(root) -> str:
             stack.append((node, True))
             stack.extend((c, False) for c in node.children)
             continue
-        parts = []
+        parts: List[str] = []
         for c in node.children:
             if isinstance(c, _OpNode) and c.op == node.op and node.op in ASSOCIATIVE:
                 parts.extend(done.pop(id(c))[1])   # flatten the chain
@@ -179,16 +203,16 @@ def _op_text(root) -> str:
     return done[id(root)][0] if isinstance(root, _OpNode) else root
 
 
-def update_from_msg(update_type, item):
+def update_from_msg(update_type: int, item: Msg) -> Update:
     """Plain Update from a KnowledgeItem; KnowledgeError for out-of-range enums."""
     if update_type not in UPDATE_OPS:
         raise KnowledgeError("unknown update_type %d (0..5)" % update_type)
     if item.knowledge_type not in KINDS:
         raise KnowledgeError("unknown knowledge_type %d (0..4)" % item.knowledge_type)
-    if item.assign_op not in ASSIGN_OPS or ASSIGN_OPS[item.assign_op] == "assign_cts":
+    if item.assign_op not in ASSIGN_OPS:
         raise KnowledgeError("unsupported assign_op %d" % item.assign_op)
     expression = ""
-    if UPDATE_OPS[update_type] == "add_metric":
+    if UPDATE_OPS[update_type] is UpdateOp.ADD_METRIC:
         try:
             expression = tokens_text(item.expr.tokens)
         except ValueError as e:
@@ -200,47 +224,48 @@ def update_from_msg(update_type, item):
                   optimization=item.optimization, expression=expression)
 
 
-def fact_item(domain, atom, negative=False):
+def fact_item(domain: Domain, atom: AtomKey, negative: bool = False) -> Msg:
     params = domain.predicates[atom[0]]
     return KnowledgeItem(knowledge_type=KnowledgeItem.FACT, attribute_name=atom[0], is_negative=negative,
                          values=[KeyValue(key=p, value=a) for (p, _), a in zip(params, atom[1:], strict=True)])
 
 
-def function_item(domain, key, value):
+def function_item(domain: Domain, key: AtomKey, value: float) -> Msg:
     params = domain.functions[key[0]]
     return KnowledgeItem(knowledge_type=KnowledgeItem.FUNCTION, attribute_name=key[0], function_value=value,
                          values=[KeyValue(key=p, value=a) for (p, _), a in zip(params, key[1:], strict=True)])
 
 
-def operator_msg(domain, action):
+def operator_msg(domain: Domain, action: Action) -> Msg:
     types = {"?" + p: t for p, t in action.parameters}
 
-    def f(atom):
+    def f(atom: Atom) -> Msg:
         return formula(atom.pred, [(a.lstrip("?"), types.get(a, domain.constants.get(a, "object")))
                                    for a in atom.args])
 
     op = DomainOperator()
     op.formula = formula(action.name, action.parameters)
-    for when, prefix in (("at_start", "at_start"), ("at_end", "at_end")):
+    for when in (When.AT_START, When.AT_END):
+        prefix = when.value
         effects = action.effects.get(when, [])
         getattr(op, prefix + "_add_effects").extend(f(e.atom) for e in effects if isinstance(e, Add))
         getattr(op, prefix + "_del_effects").extend(f(e.atom) for e in effects if isinstance(e, Delete))
         for e in effects:
             if isinstance(e, NumericEffect):
                 getattr(op, prefix + "_assign_effects").append(DomainAssignment(
-                    assign_type=list(ASSIGN_OPS.values()).index(e.op), LHS=formula(
+                    assign_type=ASSIGN_CODES[e.op], LHS=formula(
                         e.fluent.name, [(a.lstrip("?"), types.get(a, "object")) for a in e.fluent.args]),
                     RHS=expr_tokens(e.expr, types), grounded=False))
-    for when in ("at_start", "over_all", "at_end"):
+    for when in (When.AT_START, When.OVER_ALL, When.AT_END):
         cond = action.conditions.get(when)
-        parts = cond.parts if isinstance(cond, And) else [cond]
+        parts: List[Optional[Condition]] = list(cond.parts) if isinstance(cond, And) else [cond]
         for p in parts:
             if isinstance(p, Atom):
                 getattr(op, when + "_simple_condition").append(f(p))
             elif isinstance(p, Not) and isinstance(p.part, Atom):
                 getattr(op, when + "_neg_condition").append(f(p.part))
             elif isinstance(p, Compare):
-                getattr(op, when.replace("over_all", "over_all") + "_comparison").append(DomainInequality(
+                getattr(op, when + "_comparison").append(DomainInequality(
                     comparison_type=COMPARISON[p.op], LHS=expr_tokens(p.lhs, types),
                     RHS=expr_tokens(p.rhs, types), grounded=False))
     return op
@@ -258,8 +283,8 @@ class KnowledgeBaseNode:
         self.status = rospy.Publisher("~status/update", StatusUpdate, queue_size=10, latch=True)
         d = kb.domain
 
-        def S(name, kind, handler):
-            return rospy.Service(name, kind, self._serialised(handler))
+        def S(name: str, kind: Any, handler: Callable[[Msg], Msg]) -> None:
+            rospy.Service(name, kind, self._serialised(handler))
         S("~domain/name", GetDomainNameService, lambda r: GetDomainNameServiceResponse(domain_name=d.name))
         S("~domain/types", GetDomainTypeService, self.types)
         S("~domain/predicates", GetDomainAttributeService, lambda r: GetDomainAttributeServiceResponse(
@@ -282,8 +307,8 @@ class KnowledgeBaseNode:
         S("~clear", Empty, self.clear)
         self.publish_status("initial state")
 
-    def _serialised(self, handler: Callable) -> Callable:
-        def call(req):
+    def _serialised(self, handler: Callable[[Msg], Msg]) -> Callable[[Msg], Msg]:
+        def call(req: Msg) -> Msg:
             with self.lock:
                 return handler(req)
         return call
@@ -291,19 +316,19 @@ class KnowledgeBaseNode:
     def publish_status(self, client: str) -> None:
         self.status.publish(StatusUpdate(last_update_client=client, last_update_time=rospy.Time.now()))
 
-    def types(self, req):
+    def types(self, req: Msg) -> Msg:
         names = sorted(self.kb.domain.types)
         return GetDomainTypeServiceResponse(types=names, super_types=[self.kb.domain.types[t] or "object"
                                                                       for t in names])
 
-    def operator_details(self, req):
+    def operator_details(self, req: Msg) -> Msg:
         name = req.name.strip().lower()
         if name not in self.kb.domain.actions:
             self.warnings.warn("domain/operator_details: unknown operator '%s'", req.name)
             return GetDomainOperatorDetailsServiceResponse()
         return GetDomainOperatorDetailsServiceResponse(op=operator_msg(self.kb.domain, self.kb.domain.actions[name]))
 
-    def predicate_details(self, req):
+    def predicate_details(self, req: Msg) -> Msg:
         name = req.name.strip().lower()
         if name not in self.kb.domain.predicates:
             self.warnings.warn("domain/predicate_details: unknown predicate '%s'", req.name)
@@ -311,40 +336,41 @@ class KnowledgeBaseNode:
         return GetDomainPredicateDetailsServiceResponse(
             predicate=formula(name, self.kb.domain.predicates[name]), is_sensed=False)
 
-    def _safe(self, what: str, fn: Callable, empty):
+    def _safe(self, what: str, fn: Callable[[], List[T]]) -> List[T]:
+        """fn's answer, or nothing (with a rate-limited warning) when the request is refused."""
         try:
             return fn()
         except KnowledgeError as e:
             self.warnings.warn("%s: %s", what, str(e))
-            return empty
+            return []
 
-    def instances(self, req):
+    def instances(self, req: Msg) -> Msg:
         """As master: the type's own instances; its subtypes' with include_subtypes, the domain's
         constants with include_constants (every type when type_name is empty)."""
         name = req.type_name.strip().lower()
 
-        def pick():
+        def pick() -> List[str]:
             constants = self.kb.domain.constants
             return [o for o in self.kb.instances_of(name)
                     if (req.include_constants or o not in constants)
                     and (not name or req.include_subtypes or self.kb.instances[o] == name)]
-        return GetInstanceServiceResponse(instances=self._safe("state/instances", pick, []))
+        return GetInstanceServiceResponse(instances=self._safe("state/instances", pick))
 
-    def propositions(self, req):
-        facts = self._safe("state/propositions", lambda: self.kb.facts(req.predicate_name.strip().lower()), [])
+    def propositions(self, req: Msg) -> Msg:
+        facts = self._safe("state/propositions", lambda: self.kb.facts(req.predicate_name.strip().lower()))
         return GetAttributeServiceResponse(attributes=[fact_item(self.kb.domain, f) for f in facts])
 
-    def functions(self, req):
+    def functions(self, req: Msg) -> Msg:
         values = self._safe("state/functions",
-                            lambda: self.kb.function_values(req.predicate_name.strip().lower()), [])
+                            lambda: self.kb.function_values(req.predicate_name.strip().lower()))
         return GetAttributeServiceResponse(attributes=[function_item(self.kb.domain, k, v) for k, v in values])
 
-    def goals(self, req):
+    def goals(self, req: Msg) -> Msg:
         name = req.predicate_name.strip().lower()
         return GetAttributeServiceResponse(attributes=[
             fact_item(self.kb.domain, atom, not positive) for positive, atom in self.kb.goal_literals(name)])
 
-    def metric(self, req):
+    def metric(self, req: Msg) -> Msg:
         res = GetMetricServiceResponse()
         try:
             metric = self.kb.metric_expression()
@@ -353,14 +379,14 @@ class KnowledgeBaseNode:
             return res
         if metric:
             direction, expr = metric
-            res.metric = KnowledgeItem(knowledge_type=KnowledgeItem.EXPRESSION, optimization=direction,
+            res.metric = KnowledgeItem(knowledge_type=KnowledgeItem.EXPRESSION, optimization=Optimization(direction).value,
                                        expr=expr_tokens(expr))
         return res
 
-    def query(self, req):
+    def query(self, req: Msg) -> Msg:
         res = KnowledgeQueryServiceResponse(all_true=True)
         try:
-            queries = []
+            queries: List[Query] = []
             for item in req.knowledge:
                 if item.knowledge_type not in KINDS:
                     raise KnowledgeError("unknown knowledge_type %d" % item.knowledge_type)
@@ -380,7 +406,7 @@ class KnowledgeBaseNode:
                 res.false_knowledge.append(item)
         return res
 
-    def _apply(self, what: str, pairs) -> bool:
+    def _apply(self, what: str, pairs: Sequence[Tuple[int, Msg]]) -> bool:
         try:
             updates = [update_from_msg(t, item) for t, item in pairs]
             self.kb.apply_all(updates)
@@ -390,10 +416,10 @@ class KnowledgeBaseNode:
         self.publish_status(what)
         return True
 
-    def update(self, req):
+    def update(self, req: Msg) -> Msg:
         return KnowledgeUpdateServiceResponse(success=self._apply("update", [(req.update_type, req.knowledge)]))
 
-    def update_array(self, req):
+    def update_array(self, req: Msg) -> Msg:
         if len(req.update_type) != len(req.knowledge):
             self.warnings.warn("update_array refused: %d update types for %d knowledge items",
                                len(req.update_type), len(req.knowledge))
@@ -401,13 +427,13 @@ class KnowledgeBaseNode:
         ok = self._apply("update_array", list(zip(req.update_type, req.knowledge, strict=True)))
         return KnowledgeUpdateServiceArrayResponse(success=ok)
 
-    def clear(self, req):
+    def clear(self, req: Msg) -> Msg:
         self.kb.clear()
         self.publish_status("clear")
         return EmptyResponse()
 
 
-def main():
+def main() -> None:
     rospy.init_node("rosplan_knowledge_base")
     domain_path = rospy.get_param("~domain_path", "")
     problem_path = rospy.get_param("~problem_path", "")
