@@ -53,6 +53,17 @@ class SimConfig:
 
 
 @dataclass(frozen=True)
+class RobotStates:
+    """Every robot's pose and body twist at one step, as arrays in the order of Simulator.names
+    (copies: the simulator goes on stepping while a publisher packs them)."""
+    x: np.ndarray
+    y: np.ndarray
+    yaw: np.ndarray
+    v: np.ndarray       # forward speed, m/s
+    w: np.ndarray       # turn rate, rad/s
+
+
+@dataclass(frozen=True)
 class OdomState:
     x: float
     y: float
@@ -313,6 +324,22 @@ class Simulator:
         i, o = self.index(name), self.odometry
         return OdomState(float(o.x[i]), float(o.y[i]), float(o.yaw[i]), float(o.v[i]),
                          float(o.w[i]))
+
+    def odometry_states(self) -> RobotStates:
+        """Every robot's odometry estimate (pose in its odom frame, estimated twist)."""
+        o = self.odometry
+        return RobotStates(np.array(o.x), np.array(o.y), np.array(o.yaw), np.array(o.v),
+                           np.array(o.w))
+
+    def truth_states(self) -> RobotStates:
+        """Every robot's true pose (map frame) and the drive's actual speeds."""
+        return RobotStates(np.array(self._x), np.array(self._y), np.array(self._yaw),
+                           self.drive.v.copy(), self.drive.w.copy())
+
+    @property
+    def time_ns(self) -> int:
+        """Sim time in integer nanoseconds (exact: no float accumulates over a long run)."""
+        return self.step_count * int(round(self.config.physics_step * 1e9))
 
     def current_min_robot_gap(self) -> Optional[float]:
         if not len(self._pair_i):
