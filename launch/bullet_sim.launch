@@ -8,11 +8,18 @@
   <arg name="real_time_factor" default="1.0"/>
   <arg name="gui" default="false"/>
   <arg name="physics_step" default="0.01"/>
+  <!-- rates in Hz of sim time; odom, tf, ground truth and clock default to publish_rate -->
   <arg name="publish_rate" default="50"/>
+  <arg name="odom_rate" default="$(arg publish_rate)"/>
+  <arg name="tf_rate" default="$(arg publish_rate)"/>
+  <arg name="ground_truth_rate" default="$(arg publish_rate)"/>
+  <arg name="clock_rate" default="$(arg publish_rate)"/>
+  <!-- sim s without cmd_vel before a robot brakes to a stop (0: a command holds forever) -->
+  <arg name="cmd_vel_timeout" default="0.5"/>
   <arg name="odom_noise" default="0.0"/>
   <arg name="odom_drift" default="0.0"/>
   <arg name="seed" default="0"/>
-  <!-- true: about twice as fast with many robots, but a subscriber that stops reading stalls it -->
+  <!-- no longer used (kept so that launch files passing it still work) -->
   <arg name="synchronous_publish" default="false"/>
   <param name="/use_sim_time" value="true"/>
   <node pkg="rosplan_multirobot" type="bullet_sim" name="bullet_sim" output="screen" required="true">
@@ -23,9 +30,13 @@
     <param name="gui" value="$(arg gui)"/>
     <param name="physics_step" value="$(arg physics_step)"/>
     <param name="publish_rate" value="$(arg publish_rate)"/>
+    <param name="odom_rate" value="$(arg odom_rate)"/>
+    <param name="tf_rate" value="$(arg tf_rate)"/>
+    <param name="ground_truth_rate" value="$(arg ground_truth_rate)"/>
+    <param name="clock_rate" value="$(arg clock_rate)"/>
+    <param name="cmd_vel_timeout" value="$(arg cmd_vel_timeout)"/>
     <param name="odom_noise" value="$(arg odom_noise)"/>
     <param name="odom_drift" value="$(arg odom_drift)"/>
     <param name="seed" value="$(arg seed)"/>
-    <param name="synchronous_publish" value="$(arg synchronous_publish)"/>
   </node>
 </launch>

@@ -126,6 +126,18 @@ class TestBulletSim(unittest.TestCase):
         self.assertTrue(rospy.ServiceProxy("/bullet_sim/set_door", SetDoor)("b", False).success)
         self.assertTrue(self.wait_until(lambda: self.doors == "a=closed,b=closed"))
 
+    def test_5_a_robot_whose_commands_stop_stops(self):
+        """The node's default ~cmd_vel_timeout (0.5 s of sim time): a robot whose controller
+        dies brakes to a stop instead of driving on with its last command."""
+        for _ in range(3):          # one command (repeated: the first after connecting can be lost)
+            self.cmd["robot1"].publish(Twist(linear=_vec(0.3)))
+            rospy.sleep(0.05)
+        last_command = rospy.Time.now()
+        self.assertTrue(self.wait_until(lambda: self.odom.twist.twist.linear.x > 0.2, 2.0))
+        self.assertTrue(self.wait_until(lambda: self.odom.twist.twist.linear.x == 0.0, 3.0),
+                        "robot1 still drives %.2f m/s" % self.odom.twist.twist.linear.x)
+        self.assertLess((rospy.Time.now() - last_command).to_sec(), 1.5)
+
 
 def _vec(x=0.0, y=0.0, z=0.0):
     from geometry_msgs.msg import Vector3

@@ -2,12 +2,19 @@
 factor and translates its state to ROS.
 
 Per robot <name>: subscribes <name>/cmd_vel; publishes <name>/odom (frame <prefix>/odom, child
-<prefix>/base_footprint), <name>/ground_truth (frame map) and tf <prefix>/odom -> base_footprint;
-tf_static map -> <prefix>/odom at the start pose. Global: /clock, /set_door (also ~set_door),
-/door_states (latched "a=closed,b=open"), /contacts (one ContactEvent per contact start),
-/min_robot_distance (gap between the two closest robots, m, at ~distance_rate),
-~contact_summary (latched JSON) and ~get_contact_summary (std_srvs/Trigger, JSON in message).
-Closing a door onto a robot is refused (success=false, "robot2 is in door b").
+<prefix>/base_footprint), <name>/ground_truth (frame map) and, for all robots in one TFMessage,
+tf <prefix>/odom -> base_footprint; tf_static map -> <prefix>/odom at the start pose. Global:
+/clock, /set_door (also ~set_door), /door_states (latched "a=closed,b=open"), /contacts (one
+ContactEvent per contact start), /min_robot_distance (gap between the two closest robots, m, at
+~distance_rate), ~contact_summary (latched JSON) and ~get_contact_summary (std_srvs/Trigger, JSON
+in message). Closing a door onto a robot is refused (success=false, "robot2 is in door b").
+~pause_physics and ~unpause_physics (std_srvs/Empty, as Gazebo's): sim time stands still, and
+nothing moves, between the two calls (the mission pauses it while the planner runs).
+
+Rates are in Hz of sim time, independent of the physics step and of the real-time factor:
+~odom_rate, ~tf_rate, ~ground_truth_rate (0 turns one off) and ~clock_rate all default to
+~publish_rate (50). A robot whose cmd_vel stops for ~cmd_vel_timeout sim seconds (0.5; 0 = never)
+brakes to a stop. Publishing runs in its own thread (ros/sim_publisher.py).
 """
 from __future__ import annotations
 
@@ -19,16 +26,28 @@ import time
 import rospy
 import tf2_ros
 from geometry_msgs.msg import Point, Quaternion, TransformStamped, Twist
-from nav_msgs.msg import Odometry
-from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64, String
-from std_srvs.srv import Trigger, TriggerResponse
-from tf2_msgs.msg import TFMessage
+from std_srvs.srv import Empty, EmptyResponse, Trigger, TriggerResponse
 
 from rosplan_multirobot.msg import ContactEvent
-from rosplan_multirobot.sim import DriveLimits, SimConfig, Simulator, SpawnError, parse_robots
+from rosplan_multirobot.sim import (
+    DriveLimits,
+    PublishSchedule,
+    SimConfig,
+    Simulator,
+    SpawnError,
+    Stream,
+    parse_robots,
+)
 from rosplan_multirobot.srv import SetDoor, SetDoorResponse
 from rosplan_multirobot.world import WorldError, load_world
+
+from .sim_publisher import RobotFrames, StatePublisher, StateSnapshot
+
+# sim s between two looks at the command and door queues when no stream is due sooner
+COMMAND_PERIOD = 0.02
+# wall s between looks at the command and door queues while paused
+PAUSED_POLL = 0.01
 
 
 def _quaternion(yaw: float) -> Quaternion:
@@ -36,7 +55,7 @@ def _quaternion(yaw: float) -> Quaternion:
 
 
 class BulletSimNode:
-    def __init__(self):
+    def __init__(self) -> None:
         if not rospy.has_param("~world"):
             raise ValueError("~world is required: the path of a world file (worlds/*.yaml)")
         world_path = rospy.get_param("~world")
@@ -47,20 +66,27 @@ class BulletSimNode:
             float(rospy.get_param("~max_angular_speed", defaults.max_angular_speed)),
             float(rospy.get_param("~max_linear_accel", defaults.max_linear_accel)),
             float(rospy.get_param("~max_angular_accel", defaults.max_angular_accel)))
+        command_timeout = float(rospy.get_param("~cmd_vel_timeout", 0.5))
+        if not math.isfinite(command_timeout) or command_timeout < 0:
+            raise ValueError("~cmd_vel_timeout must be >= 0 s (0: a command holds until the "
+                             "next), got %r" % command_timeout)
         config = SimConfig(
             physics_step=float(rospy.get_param("~physics_step", 0.01)), limits=limits,
             odom_noise=float(rospy.get_param("~odom_noise", 0.0)),
             odom_drift=float(rospy.get_param("~odom_drift", 0.0)),
             seed=int(rospy.get_param("~seed", 0)),
-            command_timeout=float(rospy.get_param("~cmd_vel_timeout", 0.0)))
+            command_timeout=command_timeout)
         specs = parse_robots(self.world, rospy.get_param("~robots", []), config.robot_radius)
         self.real_time_factor = float(rospy.get_param("~real_time_factor", 1.0))
-        publish_rate = float(rospy.get_param("~publish_rate", 50.0))
-        distance_rate = float(rospy.get_param("~distance_rate", 5.0))
+        if not self.real_time_factor >= 0:
+            raise ValueError("~real_time_factor must be >= 0 (0: as fast as possible), got %r"
+                             % self.real_time_factor)
+        self.schedule = self._make_schedule(config.physics_step)
         prefix_format = rospy.get_param("~tf_prefix_format", "{name}")
         self.map_frame = rospy.get_param("~map_frame", "map")
-        if self.real_time_factor < 0 or publish_rate <= 0 or distance_rate <= 0:
-            raise ValueError("~real_time_factor must be >= 0 and the rates > 0")
+        if rospy.get_param("~synchronous_publish", False):
+            rospy.logwarn("bullet_sim: ~synchronous_publish is no longer used: every stream is "
+                          "published from one thread that never waits for a subscriber")
 
         self.sim = Simulator(self.world, specs, config, gui=bool(rospy.get_param("~gui", False)))
         # Only the main loop touches the simulator. Callbacks leave their requests here; a lock
@@ -69,23 +95,11 @@ class BulletSimNode:
         self._commands = {}
         self._commands_lock = threading.Lock()
         self._door_requests = queue.Queue()
-        dt = config.physics_step
-        self.steps_per_publish = max(1, int(round(1.0 / (publish_rate * dt))))
-        self.steps_per_distance = max(1, int(round(1.0 / (distance_rate * dt))))
         self.prefixes = {s.name: prefix_format.format(name=s.name) for s in specs}
-
-        # ~synchronous_publish: rospy's queued publishers hand every message to a writer thread,
-        # and that GIL ping-pong costs about a third of the node's speed. Publishing in the loop
-        # (queue_size=None) is faster, but then a subscriber that stops reading (a callback that
-        # blocks, a stopped process) stalls the simulation, so it is opt-in.
-        queue_size = None if bool(rospy.get_param("~synchronous_publish", False)) else 10
-        self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=queue_size)
-        self.odom_pubs = {n: rospy.Publisher("/%s/odom" % n, Odometry, queue_size=queue_size)
-                          for n in self.sim.names}
-        self.truth_pubs = {n: rospy.Publisher("/%s/ground_truth" % n, Odometry,
-                                              queue_size=queue_size) for n in self.sim.names}
-        self.tf_pub = rospy.Publisher("/tf", TFMessage, queue_size=queue_size)
-        self._messages = {n: self._make_messages(n) for n in self.sim.names}
+        self.publisher = StatePublisher(
+            [RobotFrames(n, self.prefixes[n] + "/odom", self.prefixes[n] + "/base_footprint")
+             for n in self.sim.names], self.map_frame,
+            threaded=bool(rospy.get_param("~publish_thread", True)))
         self.static_tf = tf2_ros.StaticTransformBroadcaster()
         self.door_pub = rospy.Publisher("/door_states", String, queue_size=1, latch=True)
         self.contact_pub = rospy.Publisher("/contacts", ContactEvent, queue_size=100)
@@ -102,18 +116,55 @@ class BulletSimNode:
                               for name in ("/set_door", "~set_door")]
         self.summary_service = rospy.Service("~get_contact_summary", Trigger,
                                              lambda _: TriggerResponse(True, self._summary_json()))
+        self._paused = threading.Event()
+        self.pause_services = [rospy.Service("~pause_physics", Empty, self._on_pause),
+                               rospy.Service("~unpause_physics", Empty, self._on_unpause)]
         rospy.on_shutdown(self._on_shutdown)
         if not specs:
             rospy.loginfo("bullet_sim: no robots (~robots = %r): publishing the clock only",
                           rospy.get_param("~robots", None))
-        rospy.loginfo("bullet_sim: world '%s' (%s), %d robots [%s], step %g s, real-time factor %s",
-                      self.world.name, world_path, len(specs), ", ".join(self.sim.names), dt,
-                      self.real_time_factor or "as fast as possible")
+        rates = ", ".join("%s %g Hz" % (stream.value, self.schedule.rate(stream))
+                          for stream in Stream)
+        rospy.loginfo("bullet_sim: world '%s' (%s), %d robots [%s], step %g s, real-time factor "
+                      "%s; sim-time rates: %s; cmd_vel timeout %g s", self.world.name, world_path,
+                      len(specs), ", ".join(self.sim.names), config.physics_step,
+                      self.real_time_factor or "as fast as possible", rates, command_timeout)
+
+    @staticmethod
+    def _make_schedule(physics_step: float) -> PublishSchedule:
+        publish_rate = float(rospy.get_param("~publish_rate", 50.0))
+        rates = {Stream.CLOCK: float(rospy.get_param("~clock_rate", publish_rate)),
+                 Stream.ODOM: float(rospy.get_param("~odom_rate", publish_rate)),
+                 Stream.TF: float(rospy.get_param("~tf_rate", publish_rate)),
+                 Stream.GROUND_TRUTH: float(rospy.get_param("~ground_truth_rate", publish_rate)),
+                 Stream.DISTANCE: float(rospy.get_param("~distance_rate", 5.0))}
+        if not rates[Stream.CLOCK] > 0:
+            raise ValueError("~clock_rate (or ~publish_rate) must be > 0 Hz, got %r"
+                             % rates[Stream.CLOCK])
+        schedule = PublishSchedule(physics_step, rates, max_gap=COMMAND_PERIOD)
+        for stream, rate in rates.items():
+            if rate > 0 and abs(schedule.rate(stream) - rate) > 1e-6 * rate:
+                rospy.logwarn("bullet_sim: %s at %g Hz of sim time, not %g: a whole number of "
+                              "physics steps of %g s apart", stream.value, schedule.rate(stream),
+                              rate, physics_step)
+        return schedule
 
     # ---- callbacks ----------------------------------------------------------------------
     def _on_cmd_vel(self, msg: Twist, name: str):
         with self._commands_lock:
             self._commands[name] = (msg.linear.x, msg.angular.z)
+
+    def _on_pause(self, _req) -> EmptyResponse:
+        if not self._paused.is_set():
+            rospy.loginfo("bullet_sim: paused at t=%.2f s", self.sim.time)
+        self._paused.set()
+        return EmptyResponse()
+
+    def _on_unpause(self, _req) -> EmptyResponse:
+        if self._paused.is_set():
+            rospy.loginfo("bullet_sim: running again from t=%.2f s", self.sim.time)
+        self._paused.clear()
+        return EmptyResponse()
 
     def _on_set_door(self, req):
         done, result = threading.Event(), []
@@ -174,46 +225,18 @@ class BulletSimNode:
         if transforms:
             self.static_tf.sendTransform(transforms)
 
-    def _make_messages(self, name: str):
-        """Messages reused every cycle (rospy serialises in publish(), so refilling is safe):
-        building fresh nested messages for every robot at 50 Hz x the real-time factor would
-        cost more than the physics."""
-        prefix = self.prefixes[name]
-        odom, truth, tf = Odometry(), Odometry(), TransformStamped()
-        odom.header.frame_id = tf.header.frame_id = prefix + "/odom"
-        odom.child_frame_id = truth.child_frame_id = tf.child_frame_id = prefix + "/base_footprint"
-        truth.header.frame_id = self.map_frame
-        return odom, truth, tf
-
-    def _publish_state(self):
-        sim = self.sim
-        stamp = rospy.Time.from_sec(sim.time)
-        self.clock_pub.publish(Clock(clock=stamp))
-        send_tf = self.tf_pub.get_num_connections() > 0
-        transforms = []
-        for name in sim.names:
-            odom_msg, truth_msg, tf_msg = self._messages[name]
-            odom_pub, truth_pub = self.odom_pubs[name], self.truth_pubs[name]
-            if send_tf or odom_pub.get_num_connections():
-                odom = sim.odom(name)
-                q = _quaternion(odom.yaw)
-                odom_msg.header.stamp = tf_msg.header.stamp = stamp
-                odom_msg.pose.pose.position.x, odom_msg.pose.pose.position.y = odom.x, odom.y
-                odom_msg.pose.pose.orientation = tf_msg.transform.rotation = q
-                odom_msg.twist.twist.linear.x, odom_msg.twist.twist.angular.z = odom.v, odom.w
-                tf_msg.transform.translation.x, tf_msg.transform.translation.y = odom.x, odom.y
-                odom_pub.publish(odom_msg)
-                transforms.append(tf_msg)
-            if truth_pub.get_num_connections():
-                x, y, yaw = sim.pose(name)
-                v, w = sim.velocity(name)
-                truth_msg.header.stamp = stamp
-                truth_msg.pose.pose.position.x, truth_msg.pose.pose.position.y = x, y
-                truth_msg.pose.pose.orientation = _quaternion(yaw)
-                truth_msg.twist.twist.linear.x, truth_msg.twist.twist.angular.z = v, w
-                truth_pub.publish(truth_msg)
-        if send_tf and transforms:
-            self.tf_pub.publish(TFMessage(transforms))
+    def _offer_state(self, due) -> None:
+        """Hand the state of this step to the publishing thread (only what is due and wanted)."""
+        sim, wants = self.sim, self.publisher.wants()
+        send_odom = Stream.ODOM in due and wants["odom"]
+        send_tf = Stream.TF in due and wants["tf"]
+        send_truth = Stream.GROUND_TRUTH in due and wants["truth"]
+        clock = Stream.CLOCK in due
+        if not (clock or send_odom or send_tf or send_truth):
+            return
+        self.publisher.offer(StateSnapshot(
+            sim.time_ns, clock, sim.odometry_states() if send_odom or send_tf else None,
+            send_odom, send_tf, sim.truth_states() if send_truth else None))
 
     def _publish_contacts(self):
         started = self.sim.contacts.drain()
@@ -227,25 +250,35 @@ class BulletSimNode:
             self._publish_summary()
 
     # ---- main loop ----------------------------------------------------------------------
-    def spin(self):
-        sim, rtf = self.sim, self.real_time_factor
+    def spin(self) -> None:
+        sim, rtf, schedule = self.sim, self.real_time_factor, self.schedule
         wall_start, sim_start = time.monotonic(), sim.time
         self._spin_started = wall_start
         behind_warned = False
-        self._publish_state()
+        self._offer_state(schedule.due(sim.step_count))
         while not rospy.is_shutdown():
             self._apply_requests()
-            sim.step(self.steps_per_publish)
-            self._publish_state()
+            if self._paused.is_set():
+                time.sleep(PAUSED_POLL)
+                wall_start, sim_start = time.monotonic(), sim.time
+                continue
+            sim.step(schedule.next_step(sim.step_count) - sim.step_count)
+            due = schedule.due(sim.step_count)
+            self._offer_state(due)
+            self.publisher.poll()
             self._publish_contacts()
-            if sim.step_count % self.steps_per_distance < self.steps_per_publish:
+            if Stream.DISTANCE in due:
                 gap = sim.current_min_robot_gap()
                 if gap is not None:
                     self.distance_pub.publish(Float64(gap))
                 self._publish_summary()
-            lag = 0.0 if rtf == 0 else time.monotonic() - (wall_start + (sim.time - sim_start) / rtf)
-            # Even flat out, yield: rospy's threads (connections, callbacks) need the GIL.
-            time.sleep(max(0.0, -lag))
+            now = time.monotonic()
+            lag = 0.0 if rtf == 0 else now - (wall_start + (sim.time - sim_start) / rtf)
+            # Flat out (or behind), no sleep: rospy's threads still get the GIL, as Python hands
+            # it to a waiting thread within its switch interval (5 ms), and every send releases
+            # it. A sleep(0) per cycle would give the core away to other processes.
+            if lag < 0:
+                time.sleep(-lag)
             if lag > 1.0:
                 # Cannot keep up: run as fast as possible from here instead of bursting.
                 if not behind_warned:
@@ -253,7 +286,8 @@ class BulletSimNode:
                     behind_warned = True
                 wall_start, sim_start = time.monotonic(), sim.time
 
-    def close(self):
+    def close(self) -> None:
+        self.publisher.close()
         self.sim.close()
 
 
