@@ -6,12 +6,15 @@ a new cmd_vel every 0.1 s of sim time (as a 10 Hz controller would): full speed 
 slowly varying turn, so robots sweep the map, meet walls and each other.
 
     python bench/sim.py --out build/bench/sim.json [--seconds 20] [--repeat 3]
-                        [--node-seconds 6 | --no-node]
+                        [--node-seconds 5 | --no-node] [--publish-rate 50] [--profile]
 
 With ROS available (make bench-sim sources tools/env.sh) it also measures the bullet_sim node at
 real_time_factor 0 on a private master: the same robots, driving on one constant cmd_vel, while
-this process subscribes to every odom topic and /tf as the robots' own nodes would, once with
-the default queued publishers and once with ~synchronous_publish.
+this process subscribes to every odom topic and /tf as the robots' own nodes would. It reports
+the node's real-time factor next to the core's, the CPU of the node and of the subscribing
+process, and how many odom and tf messages reached the subscriber per sim second (rate x robots
+and rate when it keeps up; a subscriber that falls behind loses messages, the node never waits).
+--profile adds the top functions of a cProfile of the core and a py-spy profile of the node.
 """
 from __future__ import annotations
 
@@ -76,6 +79,47 @@ def free_port():
         return sock.getsockname()[1]
 
 
+def process_cpu_seconds(pid: int) -> float:
+    """User + system CPU seconds of a process so far (Linux /proc)."""
+    with open("/proc/%d/stat" % pid) as f:
+        fields = f.read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def py_spy_top(raw_path: str, count: int = 8, thread: str = "") -> list:
+    """The functions with the most samples of their own in a py-spy raw (collapsed) profile,
+    counting only the stacks that contain `thread` (the main thread: "<module> (script"); the
+    percentages are of that thread's wall time."""
+    own, total = {}, 0
+    with open(raw_path) as f:
+        for line in f:
+            stack, _, n = line.rstrip().rpartition(" ")
+            if not stack or thread not in stack:
+                continue
+            total += int(n)
+            frame = stack.split(";")[-1]
+            name = frame.split(" (")[0]
+            where = frame.split(" (")[1].split(":")[0].rsplit("/", 1)[-1] if " (" in frame else ""
+            key = "%s (%s)" % (name, where)
+            own[key] = own.get(key, 0) + int(n)
+    top = sorted(own.items(), key=lambda kv: -kv[1])[:count]
+    return [{"function": k, "own_percent": round(100.0 * n / max(total, 1), 1)} for k, n in top]
+
+
+def core_profile(world, robots, seconds, config, count: int = 8) -> list:
+    """cProfile of one core run: the functions with the most time of their own."""
+    import cProfile
+    import pstats
+    profiler = cProfile.Profile()
+    profiler.runcall(run_case, "profile", world, robots, seconds, config)
+    stats = pstats.Stats(profiler)
+    total = sum(v[2] for v in stats.stats.values())
+    rows = sorted(stats.stats.items(), key=lambda kv: -kv[1][2])[:count]
+    return [{"function": "%s (%s:%d)" % (fn, os.path.basename(path), line),
+             "own_percent": round(100.0 * v[2] / max(total, 1e-9), 1)}
+            for (path, line, fn), v in rows]
+
+
 class NodeBench:
     """A private rosmaster and one bullet_sim process per case; sim time read from /clock."""
 
@@ -96,7 +140,7 @@ class NodeBench:
         self.rospy = rospy
         rospy.init_node("bench_sim", anonymous=True, disable_signals=True)
 
-    def run(self, name, world, robots, seconds, synchronous=False):
+    def run(self, name, world, robots, seconds, rate=50.0, profile_dir=None, extra=()):
         import yaml
         from geometry_msgs.msg import Twist
         from nav_msgs.msg import Odometry
@@ -109,23 +153,28 @@ class NodeBench:
         save_world(world, world_file)
         robot_yaml = yaml.safe_dump([{"name": r.name, "x": r.x, "y": r.y, "yaw": r.yaw}
                                      for r in robots], default_flow_style=True, width=1 << 20).strip()
+        # One cmd_vel per robot drives it for the whole case: no command timeout (at 50x real
+        # time a 10 Hz controller would have to publish 500 times a wall second per robot).
         node = self.subprocess.Popen(
             ["rosrun", "rosplan_multirobot", "bullet_sim", "__name:=bullet_sim",
              "_world:=" + world_file, "_robots:=" + robot_yaml, "_real_time_factor:=0",
-             "_synchronous_publish:=%s" % str(synchronous).lower()],
+             "_publish_rate:=%g" % rate, "_cmd_vel_timeout:=0"] + list(extra),
             stdout=self.subprocess.DEVNULL, stderr=self.subprocess.DEVNULL)
         clock = []
-        counts = {"odom": 0}
+        counts = {"odom": 0, "tf": 0}
         driving = set()
 
         def on_odom(msg):
             counts["odom"] += 1
             if msg.twist.twist.linear.x > 0.4:
                 driving.add(msg.child_frame_id)
+
+        def on_tf(msg):
+            counts["tf"] += 1
         subs = [rospy.Subscriber("/clock", Clock, lambda m: clock.append(
             (time.perf_counter(), m.clock.to_sec())))]
         subs += [rospy.Subscriber("/%s/odom" % r.name, Odometry, on_odom) for r in robots]
-        subs.append(rospy.Subscriber("/tf", TFMessage, lambda _: None))
+        subs.append(rospy.Subscriber("/tf", TFMessage, on_tf))
         pubs = [rospy.Publisher("/%s/cmd_vel" % r.name, Twist, queue_size=1) for r in robots]
         deadline = time.perf_counter() + 30
         while not clock and time.perf_counter() < deadline:
@@ -141,10 +190,25 @@ class NodeBench:
                 pub.publish(msg)
                 time.sleep(0.02)
         time.sleep(1.0)
+        spy = None
+        if profile_dir:
+            # --nonblocking: py-spy must not stop the node for every sample (with a hundred
+            # threads that halves its speed); the figures of a profiled run are not reported
+            raw = os.path.join(profile_dir, "node_%d.raw" % len(robots))
+            spy = self.subprocess.Popen(
+                ["py-spy", "record", "--pid", str(node.pid), "--duration", str(int(seconds)),
+                 "--rate", "100", "--nonblocking", "--format", "raw", "--output", raw],
+                stdout=self.subprocess.DEVNULL, stderr=self.subprocess.DEVNULL)
         start = len(clock)
-        counts["odom"] = 0
+        counts["odom"] = counts["tf"] = 0
+        node_cpu0, own_cpu0 = process_cpu_seconds(node.pid), time.process_time()
         time.sleep(seconds)
+        node_cpu = process_cpu_seconds(node.pid) - node_cpu0
+        own_cpu = time.process_time() - own_cpu0
         end = len(clock)
+        received = dict(counts)
+        if spy is not None:
+            spy.wait(timeout=30)
         node.send_signal(2)
         try:
             node.wait(timeout=20)
@@ -157,11 +221,26 @@ class NodeBench:
         if end - start < 2:
             return {"case": name, "robots": len(robots), "real_time_factor": None}
         (w0, s0), (w1, s1) = clock[start], clock[end - 1]
-        return {"case": name, "robots": len(robots), "sim_seconds": round(s1 - s0, 3),
-                "wall_seconds": round(w1 - w0, 3),
-                "real_time_factor": round((s1 - s0) / (w1 - w0), 1),
-                "odom_msgs_per_wall_s": round(counts["odom"] / seconds),
-                "robots_driving": len(driving)}
+        sim_s = s1 - s0
+        result = {"case": name, "robots": len(robots), "sim_seconds": round(sim_s, 3),
+                  "wall_seconds": round(w1 - w0, 3),
+                  "real_time_factor": round(sim_s / (w1 - w0), 1),
+                  "node_cpu_percent": round(100.0 * node_cpu / seconds),
+                  # sim seconds per CPU second of the node: what it would reach on a free core
+                  "cpu_real_time_factor": round(sim_s / max(node_cpu * (w1 - w0) / seconds, 1e-9), 1),
+                  "subscriber_cpu_percent": round(100.0 * own_cpu / seconds),
+                  "publish_rate_hz": rate,
+                  # what the subscribing process got: rate x robots when it keeps up
+                  "odom_received_per_sim_s": round(received["odom"] / max(sim_s, 1e-9), 1),
+                  "tf_received_per_sim_s": round(received["tf"] / max(sim_s, 1e-9), 1),
+                  "robots_driving": len(driving)}
+        if spy is not None and os.path.exists(raw):
+            profiles = {"profile": py_spy_top(raw, thread="<module> (bullet_sim")}
+            publisher = py_spy_top(raw, thread="StatePublisher._run")
+            if publisher:
+                profiles["publisher_thread_profile"] = publisher
+            return profiles
+        return result
 
     def close(self):
         self.rospy.signal_shutdown("bench done")
@@ -174,10 +253,19 @@ def main(argv=None):
     parser.add_argument("--out", default=os.path.join(ROOT, "build", "bench", "sim.json"))
     parser.add_argument("--seconds", type=float, default=20.0, help="sim seconds per case")
     parser.add_argument("--physics-step", type=float, default=0.01)
-    parser.add_argument("--node-seconds", type=float, default=4.0,
+    parser.add_argument("--node-seconds", type=float, default=5.0,
                         help="wall seconds per case for the node measurement")
+    parser.add_argument("--publish-rate", type=float, default=50.0,
+                        help="the node's odom, tf, ground truth and clock rate (Hz of sim time)")
     parser.add_argument("--no-node", action="store_true", help="measure the core only")
+    parser.add_argument("--node-param", action="append", default=[],
+                        help="extra private parameter for the node, as _name:=value")
     parser.add_argument("--repeat", type=int, default=3, help="core runs per case (best kept)")
+    parser.add_argument("--robots", type=int, action="append",
+                        help="run only the case with this many robots (1, 8, 50; repeatable)")
+    parser.add_argument("--profile", action="store_true",
+                        help="also profile: the core with cProfile, the node with py-spy "
+                             "(pip install py-spy); top functions go into the JSON")
     args = parser.parse_args(argv)
     config = SimConfig(physics_step=args.physics_step)
     corridors = load_world(os.path.join(ROOT, "worlds", "corridors.yaml"))
@@ -185,7 +273,18 @@ def main(argv=None):
     cases = [("1 robot, corridors", corridors, corridor_robots(corridors, 1)),
              ("8 robots, corridors", corridors, corridor_robots(corridors, 8)),
              ("50 robots, open 20x20 m", big, grid_robots(big, 50))]
+    if args.robots:
+        cases = [c for c in cases if len(c[2]) in args.robots]
     targets = {1: None, 8: 50.0, 50: 10.0}
+    out_dir = os.path.dirname(os.path.abspath(args.out))
+    os.makedirs(out_dir, exist_ok=True)
+    profile_dir = None
+    if args.profile:
+        import shutil
+        profile_dir = os.path.join(out_dir, "sim_profiles")
+        os.makedirs(profile_dir, exist_ok=True)
+        if not shutil.which("py-spy"):
+            print("py-spy not on PATH: the node is not profiled (pip install py-spy)")
     results = []
     for name, world, robots in cases:
         # Best of N: on a shared machine the slower runs measure the neighbours, not the code.
@@ -195,10 +294,10 @@ def main(argv=None):
         r["repeats"] = args.repeat
         r["median_real_time_factor"] = runs[len(runs) // 2]["real_time_factor"]
         r["target"] = targets[r["robots"]]
-        r["meets_target"] = r["target"] is None or r["real_time_factor"] >= r["target"]
+        if args.profile:
+            r["profile"] = core_profile(world, robots, args.seconds, config)
         results.append(r)
 
-    os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
     node_results = []
     if not args.no_node:
         try:
@@ -206,39 +305,56 @@ def main(argv=None):
         except ImportError:
             print("rospy not importable: skipping the node measurement (source tools/env.sh)")
         else:
-            bench = NodeBench(os.path.dirname(os.path.abspath(args.out)))
+            import shutil
+            spy_dir = profile_dir if profile_dir and shutil.which("py-spy") else None
+            bench = NodeBench(out_dir)
             try:
                 for name, world, robots in cases:
-                    for synchronous in (False, True):
-                        result = bench.run(name, world, robots, args.node_seconds, synchronous)
-                        result["synchronous_publish"] = synchronous
-                        node_results.append(result)
+                    result = bench.run(name, world, robots, args.node_seconds, args.publish_rate,
+                                       None, args.node_param)
+                    if spy_dir:
+                        result.update(bench.run(name, world, robots, args.node_seconds,
+                                                args.publish_rate, spy_dir, args.node_param))
+                    node_results.append(result)
             finally:
                 bench.close()
     for r in results:
-        for key, synchronous in (("node_real_time_factor", False),
-                                 ("node_sync_real_time_factor", True)):
-            node = next((n for n in node_results if n["robots"] == r["robots"]
-                         and n["synchronous_publish"] == synchronous), None)
-            r[key] = node and node["real_time_factor"]
+        node = next((n for n in node_results if n["robots"] == r["robots"]), {})
+        r["node"] = node
+        rtf = node.get("real_time_factor")
+        r["node_real_time_factor"] = rtf
+        r["core_over_node"] = round(r["real_time_factor"] / rtf, 2) if rtf else None
+        r["meets_target"] = r["target"] is None or (rtf is not None and rtf >= r["target"])
     report = {"benchmark": "sim", "physics_step": args.physics_step,
-              "command_rate_hz": 10, "results": results, "node": node_results}
+              "publish_rate_hz": args.publish_rate, "results": results, "node": node_results}
     with open(args.out, "w") as f:
         json.dump(report, f, indent=2)
-    header = ["case", "robots", "sim s", "wall s", "core RTF", "median", "core RTF (cpu)",
-              "target", "us/step", "contacts", "node RTF", "node RTF (sync)"]
-    rows = [[r["case"], r["robots"], r["sim_seconds"], r["wall_seconds"], r["real_time_factor"],
-             r["median_real_time_factor"], r["cpu_real_time_factor"],
-             "-" if r["target"] is None else ">= %g" % r["target"], r["step_us"], r["contacts"],
-             "-" if r["node_real_time_factor"] is None else r["node_real_time_factor"],
-             "-" if r["node_sync_real_time_factor"] is None else r["node_sync_real_time_factor"]]
-            for r in results]
+
+    def cell(value):
+        return "-" if value is None else value
+    header = ["case", "robots", "core RTF", "median", "us/step", "contacts", "node RTF", "target",
+              "core/node", "node CPU %", "node RTF (cpu)", "subscriber CPU %", "odom recv/sim s",
+              "tf recv/sim s"]
+    rows = [[r["case"], r["robots"], r["real_time_factor"], r["median_real_time_factor"],
+             r["step_us"], r["contacts"], cell(r["node_real_time_factor"]),
+             "-" if r["target"] is None else ">= %g" % r["target"], cell(r["core_over_node"]),
+             cell(r["node"].get("node_cpu_percent")),
+             cell(r["node"].get("cpu_real_time_factor")),
+             cell(r["node"].get("subscriber_cpu_percent")),
+             cell(r["node"].get("odom_received_per_sim_s")),
+             cell(r["node"].get("tf_received_per_sim_s"))] for r in results]
     widths = [max(len(str(x)) for x in col) for col in zip(header, *rows, strict=True)]
-    print("Bullet simulator, headless, physics step %g s; core: best of %d runs of %g sim s; "
-          "node: real_time_factor 0, odom + tf subscribed, %g wall s"
-          % (args.physics_step, args.repeat, args.seconds, args.node_seconds))
+    print("Bullet simulator, headless, physics step %g s; core: best of %d runs of %g sim s; node: "
+          "real_time_factor 0, odom + tf at %g Hz sim time, all subscribed by one process, %g wall s"
+          % (args.physics_step, args.repeat, args.seconds, args.publish_rate, args.node_seconds))
     for row in [header] + rows:
         print("  ".join(str(x).ljust(w) for x, w in zip(row, widths, strict=True)))
+    if args.profile:
+        for r in results:
+            for who, top in (("core", r.get("profile")), ("node", r["node"].get("profile"))):
+                if top:
+                    print("%s, %d robots: %s" % (who, r["robots"], "; ".join(
+                        "%s %.1f%%" % (t["function"], t["own_percent"]) for t in top[:4])))
     md = os.path.splitext(args.out)[0] + ".md"
     with open(md, "w") as f:
         f.write("| " + " | ".join(header) + " |\n|" + "---|" * len(header) + "\n")

@@ -10,5 +10,6 @@ if [ ! -f "bench/$name.py" ]; then
   exit 2
 fi
 mkdir -p build/bench
-python "bench/$name.py" --out "build/bench/$name.json"
+# BENCH_ARGS: extra options for the benchmark (make bench-sim BENCH_ARGS=--profile)
+python "bench/$name.py" --out "build/bench/$name.json" ${BENCH_ARGS:-}
 echo "wrote build/bench/$name.json"
