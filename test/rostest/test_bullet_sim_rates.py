@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """rostest for bullet_sim's publication rates and command timeout (see bullet_sim_rates.test)."""
 import threading
+import time
 import unittest
 
 import rospy
@@ -96,6 +97,26 @@ class TestBulletSimRates(unittest.TestCase):
         x = self.odom.pose.pose.position.x
         rospy.sleep(1.0)
         self.assertEqual(self.odom.pose.pose.position.x, x)
+
+    def test_4_sim_time_stands_still_while_a_paused_stage_runs(self):
+        """What the mission does around its planner (ros/sim_pause.py)."""
+        from rosplan_multirobot.ros.sim_pause import SimulationPause
+        seen = {}
+
+        def stage():
+            seen["start"] = rospy.get_time()
+            time.sleep(1.0)             # wall: 5 s of sim time at the launch's real-time factor
+            seen["end"] = rospy.get_time()
+            return "planned"
+        self.assertEqual(SimulationPause("/bullet_sim").around(stage)(), "planned")
+        # (the clock of the step under way when the pause came may still arrive)
+        self.assertLess(seen["end"] - seen["start"], 0.1)
+        after = rospy.get_time()
+        time.sleep(0.5)
+        self.assertGreater(rospy.get_time(), after + 1.0)      # running again
+        # without a simulator the stage just runs
+        self.assertEqual(SimulationPause("/no_simulator", wait=0.2).around(stage)(), "planned")
+        self.assertGreater(seen["end"], seen["start"])
 
 
 if __name__ == "__main__":

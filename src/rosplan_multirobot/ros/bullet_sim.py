@@ -117,6 +117,7 @@ class BulletSimNode:
         self.summary_service = rospy.Service("~get_contact_summary", Trigger,
                                              lambda _: TriggerResponse(True, self._summary_json()))
         self._paused = threading.Event()
+        self._stepping_stopped = threading.Event()      # the loop has seen _paused
         self.pause_services = [rospy.Service("~pause_physics", Empty, self._on_pause),
                                rospy.Service("~unpause_physics", Empty, self._on_unpause)]
         rospy.on_shutdown(self._on_shutdown)
@@ -155,14 +156,16 @@ class BulletSimNode:
             self._commands[name] = (msg.linear.x, msg.angular.z)
 
     def _on_pause(self, _req) -> EmptyResponse:
-        if not self._paused.is_set():
-            rospy.loginfo("bullet_sim: paused at t=%.2f s", self.sim.time)
+        """Returns once the loop has stopped stepping (or after 1 s wall)."""
         self._paused.set()
+        if self._stepping_stopped.wait(1.0):
+            rospy.loginfo("bullet_sim: paused at t=%.2f s", self.sim.time)
         return EmptyResponse()
 
     def _on_unpause(self, _req) -> EmptyResponse:
         if self._paused.is_set():
             rospy.loginfo("bullet_sim: running again from t=%.2f s", self.sim.time)
+        self._stepping_stopped.clear()
         self._paused.clear()
         return EmptyResponse()
 
@@ -259,9 +262,11 @@ class BulletSimNode:
         while not rospy.is_shutdown():
             self._apply_requests()
             if self._paused.is_set():
+                self._stepping_stopped.set()
                 time.sleep(PAUSED_POLL)
                 wall_start, sim_start = time.monotonic(), sim.time
                 continue
+            self._stepping_stopped.clear()
             sim.step(schedule.next_step(sim.step_count) - sim.step_count)
             due = schedule.due(sim.step_count)
             self._offer_state(due)

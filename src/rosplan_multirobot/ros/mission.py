@@ -15,7 +15,8 @@ stage gave: the planner's result_status, the dispatcher's ~dispatch_report reaso
 Params: ~max_replans, ~plan_path (the planner's plan file, given to parse_plan_from_file), the
 typed services' names (~problem_service, ~planning_service, ~parsing_service), ~dispatcher, ~knowledge_base, ~cancel_wait: after a failed
 plan, wall seconds to wait for the feedback of the actions the dispatcher cancelled before the
-problem is regenerated (0: do not wait).
+problem is regenerated (0: do not wait), ~simulator: the simulator whose physics is paused while
+the planner runs (default /bullet_sim, '' never pauses; see ros/sim_pause.py).
 """
 import threading
 import time
@@ -27,6 +28,7 @@ from rosplan_multirobot.dispatch.ledger import ActionLedger
 from rosplan_multirobot.dispatch.mission_loop import MissionLoop
 from rosplan_multirobot.msg import ActionDispatch, ActionFeedback, MissionStatus
 from rosplan_multirobot.ros.liveness import bounded_call
+from rosplan_multirobot.ros.sim_pause import SimulationPause
 from rosplan_multirobot.ros.topics import absolute_name, private_name
 from rosplan_multirobot.srv import (
     DispatchReport,
@@ -71,6 +73,8 @@ class MissionNode:
         self.planning_proxy = rospy.ServiceProxy(planner, PlanningService)
         self.planning_report = rospy.ServiceProxy(
             rospy.names.namespace(planner).rstrip("/") + "/planning_report", PlanningReport)
+        # sim time stands still while the planner runs ('' for ~simulator: it never pauses)
+        self.sim_pause = SimulationPause(rospy.get_param("~simulator", "/bullet_sim"))
         # The plan file the planner writes (<data_path>/plan.pddl): parsing it, rather than the
         # last planner_output the parser happened to receive, cannot pick up the previous plan
         # when parse_plan is called right after planning returns. "" = upstream's way.
@@ -186,7 +190,7 @@ class MissionNode:
         try:
             self.lost_robots = set()
             self.exclude([])
-            loop = MissionLoop(self.generate, self.plan, self.parse, self.dispatch,
+            loop = MissionLoop(self.generate, self.sim_pause.around(self.plan), self.parse, self.dispatch,
                                max_replans=self.max_replans, report=self.report,
                                cancelled=rospy.is_shutdown, settle=self.settle,
                                goal_holds=self.goal_holds)
