@@ -1,13 +1,161 @@
-"""make bench-planning: planning time and makespan of every seed problem (LPG -n 1, LPG -quality, Kairos)."""
+"""make bench-planning: planning time and makespan of every seed problem (LPG -n 1, LPG -quality,
+Kairos), then of generated warehouse problems with 8, 16 and 32 robots for every planner
+template, plans validated.
+
+    python bench/planning.py [--out build/bench/planning.json] [--fleets 8 16 32]
+                             [--planners lpg_first lpg kairos kairos_first] [--no-seeds]
+
+Warehouse problems come from domains/warehouse/generate.py (written beside the JSON). Each run
+goes through plan_problem, so a figure is for a valid plan only; "CPU s" is the planner's own
+CPU time (less sensitive than wall time to other load on a shared machine). `lpg_first` and
+`kairos_first` are the first plans of the same searches that `lpg` and `kairos` go on improving:
+their times are the first-plan latencies. The mission's default planner has to plan 16 robots
+in at most 5 s wall with a makespan within 10 % of LPG -quality's (`lpg`).
+"""
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import json
 import os
 import sys
+import tempfile
+from typing import Dict, List
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 try:
     import rosplan_multirobot.planning  # noqa: F401
 except ImportError:
     sys.path.insert(0, os.path.join(ROOT, "src"))
-from rosplan_multirobot.planning.measure import main  # noqa: E402
+from rosplan_multirobot.pddl import load_domain, load_problem  # noqa: E402
+from rosplan_multirobot.planning import DEFAULT_COMMAND, TEMPLATES  # noqa: E402
+from rosplan_multirobot.planning.measure import POPF_ROVER_MAKESPAN, measure  # noqa: E402
+from rosplan_multirobot.planning.planner import plan_problem  # noqa: E402
+
+DOMAIN = os.path.join(ROOT, "domains", "doors", "domain.pddl")
+LATENCY_TARGET_S = 5.0          # wall seconds at 16 robots
+MAKESPAN_TOLERANCE = 0.10       # of LPG -quality's makespan
+
+
+def _generator():
+    spec = importlib.util.spec_from_file_location(
+        "warehouse_generate", os.path.join(ROOT, "domains", "warehouse", "generate.py"))
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def default_template() -> str:
+    """The name of the planner template the planner interface uses by default."""
+    return next((name for name, text in TEMPLATES.items() if text == DEFAULT_COMMAND),
+                DEFAULT_COMMAND)
+
+
+def plan_warehouses(fleets: List[int], planners: List[str], out_dir: str,
+                    timeout: float) -> List[Dict]:
+    generate = _generator()
+    domain = load_domain(DOMAIN)
+    rows = []
+    for robots in fleets:
+        path = os.path.join(out_dir, "warehouse_%d.pddl" % robots)
+        with open(path, "w") as f:
+            f.write(generate.warehouse_problem(robots))
+        problem = load_problem(path, domain)
+        for planner in planners:
+            with tempfile.TemporaryDirectory(prefix="bench_planning_") as data_path:
+                before = os.times()
+                result = plan_problem(domain, problem, DOMAIN, path, planner, timeout, data_path)
+                after = os.times()
+            cpu = (after.children_user + after.children_system
+                   - before.children_user - before.children_system)
+            rows.append({"problem": "warehouse_%d" % robots, "robots": robots,
+                         "stations": robots * generate.STATIONS_PER_ROBOT,
+                         "planner": planner, "ok": result.ok,
+                         "planning_time_s": round(result.planning_time, 3),
+                         "cpu_s": round(cpu, 3), "makespan_s": round(result.makespan, 3),
+                         "actions": len(result.steps), "reason": result.reason})
+            print("  warehouse %2d robots, %-12s %s" % (
+                robots, planner, "%.2f s wall, %.2f s CPU, makespan %.3f" % (
+                    result.planning_time, cpu, result.makespan) if result.ok
+                else "no plan: " + result.reason), flush=True)
+    for row in rows:
+        quality = next((r for r in rows if r["robots"] == row["robots"] and r["planner"] == "lpg"
+                        and r["ok"]), None)
+        row["makespan_vs_lpg_quality"] = (round(row["makespan_s"] / quality["makespan_s"], 3)
+                                          if quality and row["ok"] else None)
+    return rows
+
+
+def verdict(rows: List[Dict], planner: str) -> Dict:
+    """The latency target of the default planner at 16 robots."""
+    row = next((r for r in rows if r["robots"] == 16 and r["planner"] == planner), None)
+    if row is None:
+        return {"planner": planner, "measured": False}
+    ratio = row["makespan_vs_lpg_quality"]
+    return {"planner": planner, "measured": True, "wall_s": row["planning_time_s"],
+            "makespan_vs_lpg_quality": ratio,
+            "meets_target": bool(row["ok"] and row["planning_time_s"] <= LATENCY_TARGET_S
+                                 and ratio is not None and ratio <= 1 + MAKESPAN_TOLERANCE)}
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", default=os.path.join(ROOT, "build", "bench", "planning.json"))
+    parser.add_argument("--fleets", type=int, nargs="*", default=[8, 16, 32])
+    parser.add_argument("--planners", nargs="*",
+                        default=["lpg_first", "lpg", "kairos", "kairos_first"])
+    parser.add_argument("--seed-planners", nargs="*", default=["lpg_first", "lpg", "kairos"])
+    parser.add_argument("--timeout", type=float, default=60.0, help="wall s per planner run")
+    parser.add_argument("--no-seeds", action="store_true", help="only the warehouse problems")
+    args = parser.parse_args(argv)
+    out_dir = os.path.dirname(os.path.abspath(args.out))
+    warehouse_dir = os.path.join(out_dir, "warehouse")
+    os.makedirs(warehouse_dir, exist_ok=True)
+
+    seed_rows = [] if args.no_seeds else measure(args.seed_planners)
+    print("warehouse problems (domains/warehouse/generate.py, %s):" % warehouse_dir)
+    rows = plan_warehouses(args.fleets, args.planners, warehouse_dir, args.timeout)
+    default = default_template()
+    target = verdict(rows, default)
+    with open(args.out, "w") as stream:
+        json.dump({"popf_rover_makespan_s": POPF_ROVER_MAKESPAN, "runs": seed_rows,
+                   "warehouse": rows, "default_planner": default, "target": target},
+                  stream, indent=2)
+
+    if seed_rows:
+        print("| problem | planner | valid plan | planning time (s) | makespan (s) | actions |")
+        print("|---|---|---|---|---|---|")
+        for row in seed_rows:
+            status = "yes" if row["ok"] else "no: " + row["reason"]
+            print("| %s | %s | %s | %.3f | %.3f | %d |" % (
+                row["problem"], row["planner"], status, row["planning_time_s"],
+                row["makespan_s"], row["actions"]))
+        print("rover: POPF (seed) makespan %.3f s" % POPF_ROVER_MAKESPAN)
+        print()
+    lines = ["| robots | stations | planner | valid plan | wall s | CPU s | makespan (s) | "
+             "vs -quality | actions |", "|---|---|---|---|---|---|---|---|---|"]
+    for row in rows:
+        ok = "yes" if row["ok"] else "no: " + row["reason"]
+        ratio = "-" if row["makespan_vs_lpg_quality"] is None else "%.2f" % row[
+            "makespan_vs_lpg_quality"]
+        lines.append("| %d | %s | %s%s | %s | %.2f | %.2f | %s | %s | %d |" % (
+            row["robots"], row["stations"], row["planner"],
+            " (default)" if row["planner"] == default else "", ok, row["planning_time_s"],
+            row["cpu_s"], "%.3f" % row["makespan_s"] if row["ok"] else "-", ratio,
+            row["actions"]))
+    print("\n".join(lines))
+    if target["measured"]:
+        print("default planner %s at 16 robots: %.2f s wall, makespan %s x LPG -quality's: %s"
+              % (default, target["wall_s"], target["makespan_vs_lpg_quality"],
+                 "meets the target (<= %g s, <= %.2f x)" % (LATENCY_TARGET_S,
+                                                             1 + MAKESPAN_TOLERANCE)
+                 if target["meets_target"] else "MISSES the target"))
+    md = os.path.splitext(args.out)[0] + ".md"
+    with open(md, "w") as f:
+        f.write("\n".join(lines) + "\n")
+    print("wrote %s and %s" % (args.out, md))
+    return 0
+
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1:]))
+    sys.exit(main())

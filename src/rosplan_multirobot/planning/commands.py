@@ -20,10 +20,15 @@ from typing import List
 LPG_QUALITY = "LPG -o DOMAIN -f PROBLEM -quality -cputime 5 -seed 1 -out PLAN"
 LPG_FIRST = "LPG -o DOMAIN -f PROBLEM -n 1 -seed 1 -out PLAN"
 KAIROS = "KAIROS solve DOMAIN PROBLEM --timeout 10 --no-improvement 1 --format popf --threads 1"
+# Kairos's first plan on its makespan engine (snap actions): no anytime phase, one thread, so
+# the same problem gives the same plan however loaded the machine is.
+KAIROS_FIRST = ("KAIROS solve DOMAIN PROBLEM --engine m3 --no-anytime --timeout 30 --format popf "
+                "--threads 1")
 POPF = "popf DOMAIN PROBLEM"
 
 DEFAULT_COMMAND = LPG_QUALITY
-TEMPLATES = {"lpg": LPG_QUALITY, "lpg_first": LPG_FIRST, "kairos": KAIROS, "popf": POPF}
+TEMPLATES = {"lpg": LPG_QUALITY, "lpg_first": LPG_FIRST, "kairos": KAIROS,
+             "kairos_first": KAIROS_FIRST, "popf": POPF}
 
 
 class PlannerCommandError(ValueError):
