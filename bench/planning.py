@@ -20,7 +20,8 @@ import json
 import os
 import sys
 import tempfile
-from typing import Dict, List
+from types import ModuleType
+from typing import Dict, List, Optional, Sequence
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 try:
@@ -37,7 +38,7 @@ LATENCY_TARGET_S = 5.0          # wall seconds at 16 robots
 MAKESPAN_TOLERANCE = 0.10       # of LPG -quality's makespan
 
 
-def _generator():
+def _generator() -> ModuleType:
     spec = importlib.util.spec_from_file_location(
         "warehouse_generate", os.path.join(ROOT, "domains", "warehouse", "generate.py"))
     module = importlib.util.module_from_spec(spec)
@@ -98,7 +99,7 @@ def verdict(rows: List[Dict], planner: str) -> Dict:
                                  and ratio is not None and ratio <= 1 + MAKESPAN_TOLERANCE)}
 
 
-def main(argv=None) -> int:
+def main(argv: Optional[Sequence[str]] = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", default=os.path.join(ROOT, "build", "bench", "planning.json"))
     parser.add_argument("--fleets", type=int, nargs="*", default=[8, 16, 32])

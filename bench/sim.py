@@ -24,6 +24,7 @@ import math
 import os
 import sys
 import time
+from typing import Optional, Sequence
 
 import numpy as np
 
@@ -123,7 +124,7 @@ def core_profile(world, robots, seconds, config, count: int = 8) -> list:
 class NodeBench:
     """A private rosmaster and one bullet_sim process per case; sim time read from /clock."""
 
-    def __init__(self, work_dir):
+    def __init__(self, work_dir: str) -> None:
         import subprocess
         self.subprocess = subprocess
         self.work_dir = work_dir
@@ -140,7 +141,8 @@ class NodeBench:
         self.rospy = rospy
         rospy.init_node("bench_sim", anonymous=True, disable_signals=True)
 
-    def run(self, name, world, robots, seconds, rate=50.0, profile_dir=None, extra=()):
+    def run(self, name: str, world, robots: list, seconds: float, rate: float = 50.0,
+            profile_dir: Optional[str] = None, extra: Sequence[str] = ()) -> dict:
         import yaml
         from geometry_msgs.msg import Twist
         from nav_msgs.msg import Odometry
@@ -164,12 +166,12 @@ class NodeBench:
         counts = {"odom": 0, "tf": 0}
         driving = set()
 
-        def on_odom(msg):
+        def on_odom(msg: Odometry) -> None:
             counts["odom"] += 1
             if msg.twist.twist.linear.x > 0.4:
                 driving.add(msg.child_frame_id)
 
-        def on_tf(msg):
+        def on_tf(msg: TFMessage) -> None:
             counts["tf"] += 1
         subs = [rospy.Subscriber("/clock", Clock, lambda m: clock.append(
             (time.perf_counter(), m.clock.to_sec())))]
@@ -242,13 +244,13 @@ class NodeBench:
             return profiles
         return result
 
-    def close(self):
+    def close(self) -> None:
         self.rospy.signal_shutdown("bench done")
         self.master.terminate()
         self.master.wait(timeout=10)
 
 
-def main(argv=None):
+def main(argv: Optional[Sequence[str]] = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--out", default=os.path.join(ROOT, "build", "bench", "sim.json"))
     parser.add_argument("--seconds", type=float, default=20.0, help="sim seconds per case")
@@ -330,7 +332,7 @@ def main(argv=None):
     with open(args.out, "w") as f:
         json.dump(report, f, indent=2)
 
-    def cell(value):
+    def cell(value: object) -> object:
         return "-" if value is None else value
     header = ["case", "robots", "core RTF", "median", "us/step", "contacts", "node RTF", "target",
               "core/node", "node CPU %", "node RTF (cpu)", "subscriber CPU %", "odom recv/sim s",

@@ -169,14 +169,14 @@ class BulletSimNode:
         self._paused.clear()
         return EmptyResponse()
 
-    def _on_set_door(self, req):
+    def _on_set_door(self, req) -> SetDoorResponse:
         done, result = threading.Event(), []
         self._door_requests.put((req.door, bool(req.open), done, result))
         if not done.wait(timeout=10.0):
             return SetDoorResponse(False, "simulator did not answer within 10 s")
         return SetDoorResponse(*result)
 
-    def _apply_requests(self):
+    def _apply_requests(self) -> None:
         with self._commands_lock:
             commands, self._commands = self._commands, {}
         for name, (linear, angular) in commands.items():
@@ -194,7 +194,7 @@ class BulletSimNode:
             result.extend((ok, message))
             done.set()
 
-    def _on_shutdown(self):
+    def _on_shutdown(self) -> None:
         self._publish_summary()
         wall = time.monotonic() - self._spin_started if self._spin_started else 0.0
         rospy.loginfo("bullet_sim ran %.2f s of sim time in %.2f s wall (real-time factor %.1f)",
@@ -241,7 +241,7 @@ class BulletSimNode:
             sim.time_ns, clock, sim.odometry_states() if send_odom or send_tf else None,
             send_odom, send_tf, sim.truth_states() if send_truth else None))
 
-    def _publish_contacts(self):
+    def _publish_contacts(self) -> None:
         started = self.sim.contacts.drain()
         for c in started:
             rospy.logwarn("contact at t=%.2f s: %s - %s at (%.2f, %.2f), penetration %.4f m",

@@ -27,7 +27,7 @@ _WOULD_BLOCK = (errno.EAGAIN, errno.EWOULDBLOCK, errno.EINTR)
 class _Outbox:
     __slots__ = ("transport", "queue", "partial")
 
-    def __init__(self, transport):
+    def __init__(self, transport) -> None:
         self.transport = transport
         self.queue: Deque[Frame] = collections.deque()
         self.partial: Optional[memoryview] = None     # rest of a frame already started
@@ -40,7 +40,7 @@ class _Outbox:
 class FrameWriter:
     """Not thread-safe: one thread (the simulator's publishing thread) owns it."""
 
-    def __init__(self, max_pending: int = 10):
+    def __init__(self, max_pending: int = 10) -> None:
         if max_pending < 1:
             raise ValueError("max_pending must be >= 1, got %r" % max_pending)
         self.max_pending = max_pending

@@ -18,7 +18,7 @@ T = TypeVar("T")
 
 
 class SimulationPause:
-    def __init__(self, simulator: str, wait: float = 1.0):
+    def __init__(self, simulator: str, wait: float = 1.0) -> None:
         """simulator: the namespace of the pause services ('' never pauses)."""
         self.simulator = simulator.rstrip("/")
         self.wait = wait

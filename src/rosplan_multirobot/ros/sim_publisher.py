@@ -22,7 +22,7 @@ from tf2_msgs.msg import TFMessage
 
 from rosplan_multirobot.sim import RobotStates
 
-from .frame_writer import FrameWriter
+from .frame_writer import Frame, FrameWriter
 from .wire import FramePair, OdometryFrames, TransformFrames, clock_frame
 
 RETRY_PERIOD = 0.02     # wall s between retries of connections that had a full socket
@@ -54,7 +54,7 @@ def _publisher(topic: str, msg_type) -> rospy.Publisher:
 
 class StatePublisher:
     def __init__(self, robots: Sequence[RobotFrames], map_frame: str, backlog: int = 2,
-                 max_pending: int = 10, threaded: bool = True):
+                 max_pending: int = 10, threaded: bool = True) -> None:
         self.clock_pub = _publisher("/clock", Clock)
         self.tf_pub = _publisher("/tf", TFMessage)
         self.odom_pubs = [_publisher("/%s/odom" % r.name, Odometry) for r in robots]
@@ -143,7 +143,7 @@ class StatePublisher:
             self._write_each(self.truth_pubs, self._truth.pack(
                 self._seq["truth"], s.stamp_ns, truth.x, truth.y, truth.yaw, truth.v, truth.w))
 
-    def _write_each(self, publishers: List[rospy.Publisher], frames) -> None:
+    def _write_each(self, publishers: List[rospy.Publisher], frames: Sequence[Frame]) -> None:
         subscribed, write = self.writer.subscribed, self.writer.write
         for pub, frame in zip(publishers, frames, strict=True):
             if subscribed(pub):

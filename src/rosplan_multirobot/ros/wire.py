@@ -52,7 +52,7 @@ class ScatterFrames:
     """A byte buffer holding one or more frames, and where the changing fields of each of its n
     records lie: F float64 and U uint32 slots per record, at any (unaligned) byte offsets."""
 
-    def __init__(self, data: bytes, float_offsets: np.ndarray, uint_offsets: np.ndarray):
+    def __init__(self, data: bytes, float_offsets: np.ndarray, uint_offsets: np.ndarray) -> None:
         self.buffer = np.frombuffer(bytearray(data), dtype=np.uint8)
         self._float_index = self._byte_index(float_offsets, 8)
         self._uint_index = self._byte_index(uint_offsets, 4)
@@ -89,7 +89,7 @@ class FramePair:
 class OdometryFrames:
     """nav_msgs/Odometry frames for n robots (one message each), all packed in one call."""
 
-    def __init__(self, frames: Sequence[FramePair]):
+    def __init__(self, frames: Sequence[FramePair]) -> None:
         data, floats, uints, self._bounds = bytearray(), [], [], []
         for pair in frames:
             start = len(data)
@@ -120,7 +120,7 @@ class OdometryFrames:
 class TransformFrames:
     """One tf2_msgs/TFMessage frame holding a planar transform for each of n frame pairs."""
 
-    def __init__(self, frames: Sequence[FramePair]):
+    def __init__(self, frames: Sequence[FramePair]) -> None:
         body, floats, uints = bytearray(struct.pack("<I", len(frames))), [], []
         for pair in frames:
             start = 4 + len(body)               # offsets count the frame's length prefix
