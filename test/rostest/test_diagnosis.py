@@ -27,7 +27,8 @@ class Diagnosis(unittest.TestCase):
             steps = to_plan_steps(domain, problem, read_plan_output(f.read()))
         pub = rospy.Publisher("/rosplan_parsing_interface/complete_plan", CompletePlan,
                               queue_size=1, latch=True)
-        rospy.wait_for_service("/rosplan_plan_dispatcher/dispatch_plan", 20)
+        for name in ("dispatch_plan", "dispatch_report"):   # registered one after the other
+            rospy.wait_for_service("/rosplan_plan_dispatcher/" + name, 30)
         pub.publish(complete_plan(domain, steps, plan_id=3))
         rospy.sleep(1.0)
         result = rospy.ServiceProxy("/rosplan_plan_dispatcher/dispatch_plan", DispatchService)()

@@ -23,6 +23,8 @@ from rosplan_multirobot.srv import DispatchService, GetAttributeService
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 SCALE = 0.1   # the fake robot's time_scale: a 10 s goto takes 1 s
+PROPOSITIONS = "/rosplan_knowledge_base/state/propositions"
+SERVICE_DEADLINE = 30.0   # the nodes start in any order; under load a node may take long to serve
 
 
 def sim1_plan():
@@ -34,7 +36,7 @@ def sim1_plan():
 
 
 def kb_facts():
-    props = rospy.ServiceProxy("/rosplan_knowledge_base/state/propositions", GetAttributeService)
+    props = rospy.ServiceProxy(PROPOSITIONS, GetAttributeService)
     return {(k.attribute_name,) + tuple(v.value for v in k.values) for k in props("").attributes}
 
 
@@ -48,7 +50,8 @@ class DispatchPipeline(unittest.TestCase):
                          if m.status == ActionFeedback.ACTION_ENABLED else None)
         pub = rospy.Publisher("/rosplan_parsing_interface/complete_plan", CompletePlan,
                               queue_size=1, latch=True)
-        rospy.wait_for_service("/rosplan_plan_dispatcher/dispatch_plan", 20)
+        for name in ("/rosplan_plan_dispatcher/dispatch_plan", PROPOSITIONS):
+            rospy.wait_for_service(name, SERVICE_DEADLINE)
         before = kb_facts()
         self.assertIn(("robot_at", "robot1", "wp1"), before)
         pub.publish(sim1_plan())

@@ -366,7 +366,8 @@ class DispatcherNode:
             item.action.apply(when, after, item.step.duration)
             self.update(state_change_request(self.domain, before, after),
                         "the %s effects of action %d" % (when, item.action_id))
-        except (rospy.ServiceException, ValueError) as e:
+        except (rospy.ServiceException, KnowledgeUnavailable, ValueError) as e:
+            # the feedback still counts: a dead knowledge base is the core's to judge
             rospy.logerr("cannot apply the %s effects of action %d: %s", when, item.action_id, e)
         finally:
             self.knowledge.invalidate()

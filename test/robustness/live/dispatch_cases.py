@@ -1,0 +1,181 @@
+"""Live cases for the planning nodes (doors domain, seed simulation 1 in the knowledge base):
+requests that name a planner command, a problem, a domain or a data directory outside what the
+node was configured with are refused with the reason and write nothing (unless the node trusts
+requests), and plans over the parser's bounds are refused before anything is built from them.
+
+The state compared before and after each case is what the nodes could have written or
+published: every file under the run's directory (configured and outside ones) and the last
+CompletePlan the parser published."""
+import os
+import shutil
+import threading
+from typing import List, Tuple
+
+import rospy
+from probe import Case, Target, serialised
+from std_msgs.msg import String
+
+from rosplan_multirobot.msg import CompletePlan
+from rosplan_multirobot.srv import (
+    ParsingService,
+    PlanningReport,
+    PlanningService,
+    ProblemService,
+)
+
+PLANNER = "/rosplan_planner_interface/"
+TRUSTING = "/trusting_planner_interface/"
+PROBLEM = "/rosplan_problem_interface/"
+PARSER = "/rosplan_parsing_interface/"
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
+SEED_PLAN = os.path.join(ROOT, "test", "unit", "data", "plans", "doors_sim1_popf.plan")
+DOORS = os.path.join(ROOT, "domains", "doors")
+
+
+def listing(top: str) -> List[Tuple[str, int, int]]:
+    """Every file under top with its size and modification time (what a request could write)."""
+    found = []
+    for folder, _, files in os.walk(top):
+        for name in files:
+            path = os.path.join(folder, name)
+            st = os.stat(path)
+            found.append((os.path.relpath(path, top), st.st_size, st.st_mtime_ns))
+    return sorted(found)
+
+
+class PlanningClient:
+    """The planning nodes of dispatch.test and the directories of the run (~run_dir: the
+    configured data/ and problem/ directories and an outside/ one no request may use)."""
+
+    def __init__(self, run_dir: str) -> None:
+        self.run_dir = run_dir
+        self.outside = os.path.join(run_dir, "outside")
+        shutil.rmtree(self.outside, ignore_errors=True)   # nothing left from an earlier run
+        os.makedirs(self.outside)
+
+        def proxy(name, kind):
+            rospy.wait_for_service(name, timeout=30)
+            return rospy.ServiceProxy(name, kind)
+        self.plan = proxy(PLANNER + "planning_server_params", PlanningService)
+        self.report = proxy(PLANNER + "planning_report", PlanningReport)
+        self.trusting_plan = proxy(TRUSTING + "planning_server_params", PlanningService)
+        self.trusting_report = proxy(TRUSTING + "planning_report", PlanningReport)
+        self.problem = proxy(PROBLEM + "problem_generation_server_params", ProblemService)
+        self.parse = proxy(PARSER + "parse_plan_from_file", ParsingService)
+        self.lock = threading.Lock()
+        self.plans: List[CompletePlan] = []
+        rospy.Subscriber(PARSER + "complete_plan", CompletePlan, self._on_plan, queue_size=10)
+
+    def _on_plan(self, msg: CompletePlan) -> None:
+        with self.lock:
+            self.plans.append(msg)
+
+    def published(self) -> bytes:
+        with self.lock:
+            last = self.plans[-1:]
+            count = len(self.plans)
+        return serialised(String(data=str(count)), *last)
+
+    def files(self) -> bytes:
+        return repr(listing(self.run_dir)).encode()
+
+    def outside_file(self, name: str, text: str) -> str:
+        path = os.path.join(self.outside, name)
+        with open(path, "w") as stream:
+            stream.write(text)
+        return path
+
+
+def copy_of(name: str) -> str:
+    with open(os.path.join(DOORS, name)) as stream:
+        return stream.read()
+
+
+def goto_plan(actions: int) -> str:
+    """A plan text of `actions` goto lines in LPG's format (a plan that is never dispatched)."""
+    return "".join("%d.000: (goto_waypoint robot1 wp1 wp3) [10.000]\n" % (10 * i) for i in range(actions))
+
+
+def planner_target(c: PlanningClient) -> Target:
+    """rosplan_planner_interface (untrusting) and trusting_planner_interface (~trust_requests)."""
+    t = Target(node="rosplan_planner_interface", snapshot=c.files,
+               alive=lambda: c.report() is not None)
+    problem = c.outside_file("problem.pddl", copy_of("sim1.pddl"))
+    domain = c.outside_file("domain.pddl", copy_of("domain.pddl"))
+    canary = os.path.join(c.outside, "written_by_a_request")
+
+    def refused(name, reason, **request):
+        t.cases.append(Case(
+            "planner: " + name, "planner", lambda: (c.plan(**request), c.report()),
+            lambda a: not a[0].plan_found, reason, reason_in=lambda a: a[1].status))
+
+    refused("a command that is not a configured planner", "is not a configured planner",
+            planner_command="touch %s DOMAIN PROBLEM" % canary)
+    refused("a shell line as the command", "is not a configured planner",
+            planner_command="sh -c 'touch %s' DOMAIN PROBLEM" % canary)
+    refused("a problem_path outside the configured directories", "problem_path %r is outside" % problem,
+            problem_path=problem, planner_command="lpg_first")
+    refused("a domain_path outside the configured directories", "domain_path %r is outside" % domain,
+            domain_path=domain, planner_command="lpg_first")
+    refused("a data_path outside the configured directories", "data_path %r is outside" % c.outside,
+            data_path=c.outside, planner_command="lpg_first")
+    refused("a data_path climbing out with ..",
+            "is outside", data_path=os.path.join(c.run_dir, "data", "..", "outside"),
+            planner_command="lpg_first")
+    # the same outside paths, to a node that trusts requests (ROSPlan's behaviour): planned
+    trusted = os.path.join(c.outside, "trusted")
+
+    def planned_there(answer) -> str:
+        if not os.path.exists(os.path.join(trusted, "plan.pddl")):
+            return "no plan written under the request's data_path"
+        return "" if "plan found" in answer[1].status else answer[1].status
+    t.cases.append(Case(
+        "planner: ~trust_requests true accepts the outside paths", "planner",
+        lambda: (c.trusting_plan(problem_path=problem, domain_path=domain, data_path=trusted,
+                                 planner_command="lpg_first"), c.trusting_report()),
+        lambda a: not a[0].plan_found, accept=True, check=planned_there, timeout=60.0))
+    return t
+
+
+def problem_target(c: PlanningClient) -> Target:
+    t = Target(node="rosplan_problem_interface", snapshot=c.files,
+               alive=lambda: c.problem(problem_path="", problem_string_response=True).problem_generated)
+    outside = os.path.join(c.outside, "problem_written_by_a_request.pddl")
+    t.cases.append(Case(
+        "problem: a problem_path outside the configured directories", "problem",
+        lambda: c.problem(problem_path=outside, problem_string_response=False),
+        lambda r: not r.problem_generated, "problem_path %r is outside" % outside))
+    t.cases.append(Case(
+        "problem: the text back, nothing written", "problem",
+        lambda: c.problem(problem_path=outside, problem_string_response=True),
+        lambda r: not r.problem_generated, accept=True,
+        check=lambda r: "" if "(:goal" in r.problem_string and not os.path.exists(outside)
+        else "no problem text, or a file written"))
+    return t
+
+
+def parser_target(c: PlanningClient) -> Target:
+    """Plans over the default bounds (~max_plan_bytes 4 MB, ~max_plan_actions 10,000)."""
+    missing = os.path.join(c.outside, "no_such.plan")
+    t = Target(node="rosplan_parsing_interface", snapshot=c.published,
+               alive=lambda: c.parse(plan_path=missing) is not None)
+    huge = c.outside_file("five_megabytes.plan", goto_plan(110_000))
+    many = c.outside_file("ten_thousand_and_one.plan", goto_plan(10_001))
+    t.cases.append(Case("parser: a plan file over ~max_plan_bytes", "parser",
+                        lambda: c.parse(plan_path=huge), lambda r: not r.plan_parsed,
+                        "more than ~max_plan_bytes 4000000"))
+    t.cases.append(Case("parser: a plan of more than ~max_plan_actions actions", "parser",
+                        lambda: c.parse(plan_path=many), lambda r: not r.plan_parsed,
+                        "the plan has 10001 actions, more than the limit of 10000"))
+
+    def seven_actions(_answer) -> str:
+        deadline = rospy.get_time() + 5.0
+        while rospy.get_time() < deadline:
+            with c.lock:
+                if c.plans and len(c.plans[-1].plan) == 7:
+                    return ""
+            rospy.sleep(0.05)
+        return "no CompletePlan of the seed's 7 actions"
+    t.cases.append(Case("parser: the seed plan", "parser", lambda: c.parse(plan_path=SEED_PLAN),
+                        lambda r: not r.plan_parsed, accept=True, check=seven_actions))
+    return t
