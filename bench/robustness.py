@@ -3,8 +3,9 @@ against a running stack and tallied by outcome (clear error, accepted, traceback
 wrong answer, corruption, hang, dead).
 
 By default it starts its own stack on a private master (a free port): the knowledge base on seed
-simulation 1, the world server and nav_multirobot on the doors world (campaign.launch), and the
-scenario GUI's server in-process. With --attach it runs against the master of ROS_MASTER_URI
+simulation 1, the problem, planner (and a trusting planner) and parsing interfaces, the world
+server and nav_multirobot on the doors world (campaign.launch), and the scenario GUI's server
+in-process. The dispatcher's trouble cases (nodes killed mid-plan) run only in dispatch.test. With --attach it runs against the master of ROS_MASTER_URI
 (the same node names must be up). Writes build/bench/robustness.json and prints the table.
 """
 import argparse
@@ -99,6 +100,7 @@ def main() -> int:
         proc, _ = start_stack()
     try:
         import rospy
+        from dispatch_cases import PlanningClient, planning_targets
         from kb_cases import KnowledgeBaseClient, query_cases, target
         from nav_cases import PENDING as NAV_PENDING
         from nav_cases import NavClient, nav_target
@@ -116,6 +118,10 @@ def main() -> int:
         kb_target = target(kb)
         kb_target.cases += query_cases(kb)
         targets = [kb_target, world, nav_target(nav)]
+        # the planning nodes' requests (commands and paths, plan bounds); --attach needs the
+        # nodes of campaign.launch and its run_dir
+        targets += planning_targets(PlanningClient(
+            os.path.join(os.environ.get("ROS_HOME", "/tmp"), "robustness_campaign")))
         results = []
         for t in targets:
             results += [run_case(t, c, watch) for c in t.cases]

@@ -167,6 +167,8 @@ class MissionPipeline(unittest.TestCase):
         rospy.sleep(0.3)
         attempts = [(s.attempt, s.stage, s.ok, s.goal_achieved, s.final) for s in self.statuses]
         self.assertEqual(attempts, [(0, "dispatch", False, False, False), (1, "dispatch", True, True, True)])
+        # the failed attempt's status carries the dispatcher's reason (its ~dispatch_report)
+        self.assertIn("(goto_waypoint robot2 wp5 wp8): ACTION_FAILED", self.statuses[0].detail)
         # the replan starts where the failure left the robots: robot2 at wp5, door b open
         second = self.latest_plan()
         self.assertEqual({(a.name,) + tuple(kv.value for kv in a.parameters) for a in second.plan}, {

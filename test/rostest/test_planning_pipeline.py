@@ -2,13 +2,21 @@
 """planner interface -> parsing interface on sim1, plus the failure answers of both services."""
 import unittest
 
+import actionlib
 import rospy
 import rosservice
 from std_msgs.msg import String
 from std_srvs.srv import Empty
 
 import rostest
-from rosplan_multirobot.msg import CompletePlan, EsterelPlan, EsterelPlanEdge, EsterelPlanNode
+from rosplan_multirobot.msg import (
+    CompletePlan,
+    EsterelPlan,
+    EsterelPlanEdge,
+    EsterelPlanNode,
+    PlanAction,
+    PlanGoal,
+)
 from rosplan_multirobot.pddl import load_domain
 from rosplan_multirobot.ros.plan_conversion import graph_from_esterel
 from rosplan_multirobot.srv import ParsingService, PlanningService
@@ -118,6 +126,19 @@ class PlanningPipelineTest(unittest.TestCase):
                 rospy.ServiceProxy(PLANNER + "/planning_server", Empty)()
         finally:
             rospy.set_param(PLANNER + "/planner_command", "lpg")
+
+    def test_8_start_planning_is_the_planning_service_as_an_action(self):
+        client = actionlib.SimpleActionClient(PLANNER + "/start_planning", PlanAction)
+        self.assertTrue(client.wait_for_server(rospy.Duration(20)))
+        client.send_goal(PlanGoal())
+        self.assertTrue(client.wait_for_result(rospy.Duration(60)))
+        self.assertEqual(client.get_state(), actionlib.GoalStatus.SUCCEEDED)
+        self.assertIn("plan found for", client.get_result().result_status)
+        # a goal is a request like any other: a command that is not a configured planner is refused
+        client.send_goal(PlanGoal(planner_command="touch /tmp/never DOMAIN PROBLEM"))
+        self.assertTrue(client.wait_for_result(rospy.Duration(30)))
+        self.assertEqual(client.get_state(), actionlib.GoalStatus.ABORTED)
+        self.assertIn("is not a configured planner", client.get_result().result_status)
 
 
 if __name__ == "__main__":

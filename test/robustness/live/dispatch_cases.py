@@ -14,6 +14,7 @@ from typing import List, Tuple
 import rospy
 from probe import Case, Target, serialised
 from std_msgs.msg import String
+from std_srvs.srv import Empty
 
 from rosplan_multirobot.msg import CompletePlan
 from rosplan_multirobot.srv import (
@@ -62,6 +63,8 @@ class PlanningClient:
         self.trusting_report = proxy(TRUSTING + "planning_report", PlanningReport)
         self.problem = proxy(PROBLEM + "problem_generation_server_params", ProblemService)
         self.parse = proxy(PARSER + "parse_plan_from_file", ParsingService)
+        # the problem file the parser reads (its ~problem_path), as problem_generation_server writes it
+        proxy(PROBLEM + "problem_generation_server", Empty)()
         self.lock = threading.Lock()
         self.plans: List[CompletePlan] = []
         rospy.Subscriber(PARSER + "complete_plan", CompletePlan, self._on_plan, queue_size=10)
@@ -179,3 +182,7 @@ def parser_target(c: PlanningClient) -> Target:
     t.cases.append(Case("parser: the seed plan", "parser", lambda: c.parse(plan_path=SEED_PLAN),
                         lambda r: not r.plan_parsed, accept=True, check=seven_actions))
     return t
+
+
+def planning_targets(c: PlanningClient) -> List[Target]:
+    return [planner_target(c), problem_target(c), parser_target(c)]

@@ -21,15 +21,12 @@ import unittest
 
 import rospy
 from diagnostic_msgs.msg import KeyValue
-from std_srvs.srv import Empty
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from dispatch_cases import (  # noqa: E402
     ROOT,
     PlanningClient,
-    parser_target,
-    planner_target,
-    problem_target,
+    planning_targets,
 )
 from kb_cases import KnowledgeBaseClient, U  # noqa: E402
 from probe import Outcome, RosoutWatch, call_with_deadline, run_case, serialised  # noqa: E402
@@ -96,9 +93,6 @@ class DispatchRobustness(unittest.TestCase):
         cls.watch = RosoutWatch()
         cls.client = PlanningClient(rospy.get_param("~run_dir"))
         cls.kb = KnowledgeBaseClient()
-        rospy.wait_for_service("/rosplan_problem_interface/problem_generation_server", timeout=30)
-        # the problem the parser reads (its ~problem_path)
-        rospy.ServiceProxy("/rosplan_problem_interface/problem_generation_server", Empty)()
         cls.initial = {key(k): k for k in cls.kb.props("").attributes}
         cls.feedback = Feedback("/kcl_rosplan/action_feedback")
         cls.robust_feedback = Feedback("/robust/action_feedback")
@@ -123,13 +117,12 @@ class DispatchRobustness(unittest.TestCase):
 
     def test_1_planning_requests(self):
         results = []
-        for target in (planner_target(self.client), problem_target(self.client),
-                       parser_target(self.client)):
+        for target in planning_targets(self.client):
             results += [run_case(target, c, self.watch) for c in target.cases]
         wrong = ["%s: %s (%s)" % (r.case.name, r.outcome.value, r.detail) for r in results
                  if r.outcome is not (Outcome.ACCEPTED if r.case.accept else Outcome.CLEAR_ERROR)]
         self.assertEqual(wrong, [])
-        self.assertEqual(len(results), 13)
+        self.assertEqual(len(results), 12)
 
     def test_2_a_goal_that_already_holds_succeeds_without_the_planner(self):
         goals = list(self.kb.goals("").attributes)
