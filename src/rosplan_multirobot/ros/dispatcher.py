@@ -19,11 +19,13 @@ seconds aborts the plan; the node that accepted a running action (the publisher 
 ACTION_ENABLED) is pinged every ~liveness_period wall seconds and, dead (gone from the master or
 refusing connections, not merely unreachable across a network cut) for ~liveness_timeout, its
 action fails (the failure policy of dispatch/dispatcher.py applies); a node of
-~required_nodes found dead aborts the plan. A dispatched action no interface has accepted
+~required_nodes found dead aborts the plan, and while one is dead no plan is dispatched (the
+report says which node and why). A dispatched action no interface has accepted
 after ~accept_warning seconds is logged with what every interface serving it said.
 """
 import threading
 import time
+from typing import List, Tuple
 
 import actionlib
 import rospy
@@ -222,6 +224,7 @@ class DispatcherNode:
         self.watch = NodeWatch(float(rospy.get_param("~liveness_period", 1.0)),
                                float(rospy.get_param("~liveness_timeout", 5.0)),
                                float(rospy.get_param("~liveness_ping_timeout", 2.0)))
+        self.watch.watch(self.required_nodes)   # known before the first plan
         self.plan_seq = 0                   # CompletePlans received
         self.last_dispatched_seq = None
         # ~apply_effects: (plan_id, action_id) -> (item, state before, state after) of the
@@ -444,13 +447,17 @@ class DispatcherNode:
                 rospy.logwarn("plan %d: %s not accepted after %.1f s: %s", core.plan_id,
                               core.describe(item), now - sent, self.unaccepted(item))
 
+    def dead_required_nodes(self) -> List[Tuple[str, str]]:
+        """(node, why) for each node of ~required_nodes the watch has found dead."""
+        dead = self.watch.dead()
+        return [(node, dead[node]) for node in self.required_nodes if node in dead]
+
     def check_liveness(self, core):
         """Dead interfaces fail their actions; a dead required node aborts the plan."""
+        for node, why in self.dead_required_nodes():
+            core.abort(FailureKind.NODE_LOST, "required node %s is dead: %s" % (node, why))
+            return
         dead = self.watch.dead()
-        for node in self.required_nodes:
-            if node in dead:
-                core.abort(FailureKind.NODE_LOST, "required node %s is dead: %s" % (node, dead[node]))
-                return
         for action_id, node in list(self.enabled_by.items()):
             if node in dead and core.interface_lost(
                     action_id, "its interface %s is dead: %s" % (node, dead[node])):
@@ -603,6 +610,14 @@ class DispatcherNode:
             if core is None:
                 rospy.logerr("dispatch_plan: %s", why)
                 self.report = DispatchReportResponse(outcome="failed", failure_kind="configuration",
+                                                     reason=why)
+                return False, False
+            gone = self.dead_required_nodes()
+            if gone:   # nothing is dispatched: no robot starts a plan that would be aborted at once
+                why = "; ".join("required node %s is dead: %s" % kv for kv in gone)
+                rospy.logerr("dispatch_plan: plan %d not dispatched: %s", core.plan_id, why)
+                self.report = DispatchReportResponse(plan_id=core.plan_id, outcome="failed",
+                                                     failure_kind=FailureKind.NODE_LOST.value,
                                                      reason=why)
                 return False, False
             self.core = core

@@ -7,12 +7,14 @@
 2. a mission whose goal already holds succeeds without the planner being asked;
 3. an action interface supersedes its running action only for a newer plan's dispatch that is
    its own (its action name and its robot), never for another robot's or another action's;
-4. a node of the dispatcher's ~required_nodes killed mid-plan ends the plan with the reason;
+4. a node of the dispatcher's ~required_nodes killed mid-plan ends the plan with the reason, and
+   while it is dead no plan is dispatched;
 5. the knowledge base killed mid-plan ends the plan with the reason, no traceback.
 
 The knowledge base is restored to seed simulation 1 between the cases that change it; the last
 case kills it."""
 import os
+import signal
 import subprocess
 import sys
 import threading
@@ -87,6 +89,8 @@ class Feedback:
 
 
 class DispatchRobustness(unittest.TestCase):
+    revived = None      # the required node started again by this test (it stops it)
+
     @classmethod
     def setUpClass(cls):
         rospy.init_node("robust_dispatch_live")
@@ -107,6 +111,12 @@ class DispatchRobustness(unittest.TestCase):
         cls.report = rospy.ServiceProxy(DISPATCHER + "dispatch_report", DispatchReport)
         rospy.sleep(0.5)
 
+    @classmethod
+    def tearDownClass(cls):
+        if cls.revived is not None:
+            os.killpg(cls.revived.pid, signal.SIGTERM)
+            cls.revived.wait(10)
+
     def restore_seed_state(self):
         now = {key(k): k for k in self.kb.props("").attributes}
         remove = [k for n, k in now.items() if n not in self.initial]
@@ -121,7 +131,7 @@ class DispatchRobustness(unittest.TestCase):
             results += [run_case(target, c, self.watch) for c in target.cases]
         wrong = ["%s: %s (%s)" % (r.case.name, r.outcome.value, r.detail) for r in results
                  if r.outcome is not (Outcome.ACCEPTED if r.case.accept else Outcome.CLEAR_ERROR)]
-        self.assertEqual(wrong, [])
+        self.assertEqual(wrong, [], "\n".join(wrong))
         self.assertEqual(len(results), 12)
 
     def test_2_a_goal_that_already_holds_succeeds_without_the_planner(self):
@@ -196,6 +206,24 @@ class DispatchRobustness(unittest.TestCase):
         enabled = lambda: self.feedback.statuses(41).count(F.ACTION_ENABLED)  # noqa: E731
         ended = lambda: sum(self.feedback.statuses(41).count(s) for s in ENDS)  # noqa: E731
         self.feedback.wait(lambda: ended() >= enabled(), 15.0)
+        # while it is dead no plan is dispatched at all
+        self.restore_seed_state()
+        self.plan_pub.publish(sim1_plan(43))
+        rospy.sleep(0.5)
+        answer, error, hung = call_with_deadline(
+            rospy.ServiceProxy(DISPATCHER + "dispatch_plan", DispatchService), 20.0)
+        self.assertFalse(hung or error or answer.success)
+        report = self.report()
+        self.assertEqual((report.plan_id, report.outcome, report.failure_kind), (43, "failed", "node_lost"))
+        self.assertIn("required node /doomed_node is dead", report.reason)
+        self.assertEqual([d.action_id for d in self.dispatches if d.plan_id == 43], [])
+        # back up, plans dispatch again (the next case needs it)
+        self.__class__.revived = subprocess.Popen(
+            ["rosrun", "rosplan_multirobot", "world_server", "__name:=doomed_node",
+             "_world:=" + os.path.join(ROOT, "worlds", "doors.yaml")],
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+        rospy.wait_for_service("/doomed_node/get_waypoints", timeout=30)
+        rospy.sleep(3.0)    # the dispatcher's watch pings it alive (every ~liveness_period)
 
     def test_5_a_dead_knowledge_base_ends_the_plan_with_the_reason(self):
         mark = self.watch.mark()
