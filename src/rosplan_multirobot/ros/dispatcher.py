@@ -224,7 +224,6 @@ class DispatcherNode:
         self.watch = NodeWatch(float(rospy.get_param("~liveness_period", 1.0)),
                                float(rospy.get_param("~liveness_timeout", 5.0)),
                                float(rospy.get_param("~liveness_ping_timeout", 2.0)))
-        self.watch.watch(self.required_nodes)   # known before the first plan
         self.plan_seq = 0                   # CompletePlans received
         self.last_dispatched_seq = None
         # ~apply_effects: (plan_id, action_id) -> (item, state before, state after) of the
