@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The multi-host test's observer, run as a ROS node on the server host: waits for the stack,
 runs the mission (optionally pulling one robot host's cable for a while once that robot drives),
-then writes a JSON report of what it saw:
+waits for the link to be back, then writes a JSON report of what it saw:
 
 - the mission's answer and how long it took (wall s), or that it did not answer in time;
 - every action feedback: its publisher (callerid), the address the TCP connection it came over
@@ -31,7 +31,13 @@ from rospy.impl.registration import get_topic_manager
 from std_msgs.msg import Float64, String
 from std_srvs.srv import Trigger
 
-from rosplan_multirobot.msg import ActionDispatch, ActionFeedback, ContactEvent, MissionStatus
+from rosplan_multirobot.msg import (
+    ActionDispatch,
+    ActionFeedback,
+    ContactEvent,
+    MissionStatus,
+    SubGoalAchieved,
+)
 from rosplan_multirobot.srv import GetAttributeService, RunMission
 
 FEEDBACK = "/kcl_rosplan/action_feedback"
@@ -77,8 +83,10 @@ class Probe:
         self.doors = ""
         self.poses: Dict[str, List[float]] = {}
         self.sim_time: Optional[float] = None
+        self.progress: Dict[str, List[float]] = {}     # /sub_goal_achieved publisher -> walls
         self.cut: Dict[str, Any] = {}
         self.cut_armed = threading.Event()
+        self.cutter: Optional[threading.Thread] = None
         self.report: Dict[str, Any] = {"robots": self.robots, "errors": []}
 
     def wall(self) -> float:
@@ -99,6 +107,7 @@ class Probe:
         rospy.Subscriber("/min_robot_distance", Float64, self._on_distance, queue_size=10)
         rospy.Subscriber("/rosplan_mission/status", MissionStatus, self._on_status, queue_size=20)
         rospy.Subscriber("/door_states", String, self._on_doors, queue_size=5)
+        rospy.Subscriber("/sub_goal_achieved", SubGoalAchieved, self._on_progress, queue_size=200)
         for robot in self.robots:
             rospy.Subscriber("/%s/ground_truth" % robot, Odometry, self._on_pose, robot,
                              queue_size=1)
@@ -137,6 +146,11 @@ class Probe:
             self.status.append({"wall": self.wall(), "attempt": m.attempt, "stage": m.stage,
                                 "ok": m.ok, "goal_achieved": m.goal_achieved, "final": m.final,
                                 "replans": m.replans, "detail": m.detail})
+
+    def _on_progress(self, m: SubGoalAchieved) -> None:
+        caller = m._connection_header.get("callerid", "?")
+        with self.lock:
+            self.progress.setdefault(caller, []).append(self.wall())
 
     def _on_doors(self, m: String) -> None:
         self.doors = m.data
@@ -205,7 +219,8 @@ class Probe:
                               detail="run_mission failed: %s" % e)
 
         if self.args.cut:
-            threading.Thread(target=self._guard(self.cut_link), daemon=True).start()
+            self.cutter = threading.Thread(target=self._guard(self.cut_link), daemon=True)
+            self.cutter.start()
         start = self.wall()
         self.report["mission_start"] = start
         caller = threading.Thread(target=call, daemon=True)
@@ -215,6 +230,32 @@ class Probe:
         result["answered"] = not caller.is_alive()
         result["wall_s"] = round(self.wall() - start, 3)
         self.report["mission"] = result
+
+    def settle(self) -> None:
+        """After the mission: when a link was cut, until it is back and the cut robot has sent
+        action feedback again (what it was sent while cut off reaches it when the server's TCP
+        connections resend, after their back-off: up to ~20 s after a 30 s cut), at most 45 s;
+        then 2 s for the last messages (feedback, contacts, a cut-off robot's recovery) before
+        the state is read. Also notes when the robot's host was first heard from at all (its
+        executor's 2 Hz progress heartbeat)."""
+        if self.cutter is not None:
+            self.cutter.join(self.args.cut_delay + self.args.cut_seconds + 15.0)
+            up = self.cut.get("up")
+            deadline = time.monotonic() + 45.0
+            prefix = "/%s/" % self.args.cut
+            while up is not None and time.monotonic() < deadline:
+                with self.lock:
+                    heard = [t for c, ts in self.progress.items() if c.startswith(prefix)
+                             for t in ts if t >= up]
+                    fed = [f["wall"] for f in self.feedback
+                           if f["callerid"].startswith(prefix) and f["wall"] >= up]
+                if heard or fed:
+                    self.cut.setdefault("heard_again", min(heard + fed))
+                if fed:
+                    break
+                time.sleep(0.1)
+        time.sleep(2.0)
+        self.report["state_read"] = self.wall()
 
     def _guard(self, fn):
         def run():
@@ -283,7 +324,8 @@ def main() -> int:
     probe = Probe(args)
     probe.subscribe()
     ok = True
-    for step in (probe.wait_ready, probe.run_mission, probe.read_state, probe.read_graph):
+    for step in (probe.wait_ready, probe.run_mission, probe.settle, probe.read_state,
+                 probe.read_graph):
         try:
             step()
         except Exception:  # noqa: BLE001 - into the report, the test decides
@@ -291,8 +333,6 @@ def main() -> int:
             ok = False
             if step == probe.wait_ready:
                 break
-        if step == probe.run_mission:
-            time.sleep(1.0)     # the last feedback and contacts
     probe.finish()
     with open(args.out, "w") as f:
         json.dump(probe.report, f, indent=1, sort_keys=True)

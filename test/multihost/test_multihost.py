@@ -41,10 +41,14 @@ import hosts  # noqa: E402 - next to this file
 MASTER_PORT = 11662     # inside the server's namespace: no other run can hold it
 
 CASES: Dict[str, Dict[str, Any]] = {
-    # sim1: robot1 and robot2 on hosts of their own
+    # sim1: robot1 and robot2 on hosts of their own; robot1's host runs robot.launch alone,
+    # with the arguments sim1.launch gives it (docs/deployment.md)
     "sim1": {"launch": "sim1.launch", "groups": {"robot1": ["robot1"], "robot2": ["robot2"]},
              "args": ["real_time_factor:=5"], "interfaces": ["goto_waypoint", "open_door",
                                                              "close_door"],
+             "alone": {"robot1": ["robot.launch", "robot_name:=robot1", "initial_waypoint:=wp1",
+                                  "doors:=true", "nav_door_service:=/nav_multirobot/set_door",
+                                  "path_timeout:=30.0", "seed:=1", "use_sim_time:=true"]},
              "world": "doors.yaml", "mission_deadline": 90.0},
     # sim2: eight robots on four robot hosts, two each
     "sim2": {"launch": "sim2.launch",
@@ -132,9 +136,10 @@ def run_case(name: str) -> Dict[str, Any]:
             host_env(master, net.address("server")), server_log)
         robots = {}
         for host, group in case["groups"].items():
+            launch = case.get("alone", {}).get(host) or (
+                [case["launch"], "server:=false", "robots:=" + " ".join(group)] + case["args"])
             robots[host] = net.spawn(host, via_loader(
-                ["roslaunch", "--wait", "rosplan_multirobot", case["launch"], "server:=false",
-                 "robots:=" + " ".join(group)] + case["args"]),
+                ["roslaunch", "--wait", "rosplan_multirobot"] + launch),
                 host_env(master), os.path.join(log_dir, host + ".log"))
         report_path = os.path.join(log_dir, "report.json")
         waits = ["/%s/%s_interface/get_loggers" % (r, i) for r in robot_hosts
@@ -190,6 +195,11 @@ def figures(out: Dict[str, Any]) -> Dict[str, Any]:
     detected = [t for t in (first_fail and first_fail["wall"],
                             first_not_ok and first_not_ok["wall"]) if t is not None]
     silent = [f["wall"] for f in fb if down is not None and f["wall"] < down]
+    robot_ids = {(d["plan"], d["id"]) for d in rep.get("dispatches", [])
+                 if d["name"] != "cancel_action" and robot in d["params"].values()}
+    cancel = next((d["wall"] for d in rep.get("dispatches", []) if d["name"] == "cancel_action"
+                   and (d["plan"], d["id"]) in robot_ids and down is not None
+                   and d["wall"] >= down), None)
     resumed = next((f["wall"] for f in fb if up is not None and f["wall"] >= up), None)
     mission = rep.get("mission", {})
     return {
@@ -199,11 +209,14 @@ def figures(out: Dict[str, Any]) -> Dict[str, Any]:
                       else round(cut["up_sim"] - cut["down_sim"], 3)),
         "last_feedback_before_cut_s": silent[-1] if silent else None,
         "first_feedback_after_link_up_s": None if resumed is None else round(resumed - up, 3),
+        "heard_again_after_link_up_s": (None if cut.get("heard_again") is None
+                                        else round(cut["heard_again"] - up, 3)),
         "time_to_detect_s": None if not detected else round(min(detected) - down, 3),
         "detected_by": (None if not detected else
                         ("action feedback failed: %s" % first_fail["info"]
                          if first_fail and first_fail["wall"] == min(detected)
                          else "mission status: %s" % first_not_ok["detail"])),
+        "cancel_of_its_action_s": None if cancel is None else round(cancel - down, 3),
         "mission_answered": mission.get("answered"),
         "mission_wall_s": mission.get("wall_s"),
         "goal_achieved": mission.get("goal_achieved"),
