@@ -277,6 +277,9 @@ class Probe:
         self.report["kb"] = kb
         self.report["goals"] = [[g.attribute_name] + [p.value for p in g.values] for g in goals]
         self.report["poses"] = dict(self.poses)
+        # how long the simulator drives a robot on its last cmd_vel (0: until the next one)
+        self.report["cmd_vel_timeout"] = float(rospy.get_param("/bullet_sim/cmd_vel_timeout",
+                                                               0.0))
         self.report["doors"] = self.doors
         try:
             summary = rospy.ServiceProxy("/bullet_sim/get_contact_summary", Trigger)()

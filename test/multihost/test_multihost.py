@@ -266,7 +266,7 @@ class MultiHost(unittest.TestCase):
                           if c["b"] != "wall" and not c["b"].startswith("door_")], [])
 
     def test_zero_contacts(self):
-        if CASES[self.case].get("cut"):
+        if CASES[self.case].get("cut") and not self.rep.get("cmd_vel_timeout"):
             self.skipTest("link cut: the cut robot's body drives on with its last command (the "
                           "simulator's ~cmd_vel_timeout is 0), its wall contacts are a figure")
         self.assertEqual(self.rep["contacts"], [])
@@ -319,11 +319,16 @@ class MultiHost(unittest.TestCase):
         for robot in self.out["robot_address"]:
             at = [f[2] for f in kb["robot_at"] if f[1] == robot]
             self.assertEqual(len(at), 1, "%s robot_at %s" % (robot, at))
-            x, y = world.waypoint_position(at[0])
             px, py = self.rep["poses"][robot]
-            self.assertLess(math.hypot(px - x, py - y), 0.35,
-                            "%s at (%.2f, %.2f), the knowledge base says %s" % (robot, px, py,
-                                                                                at[0]))
+            # a robot stopped between waypoints (a drive that failed) is at the nearest one
+            nearest = min(sorted(world.waypoints), key=lambda w: math.hypot(
+                px - world.waypoint_position(w)[0], py - world.waypoint_position(w)[1]))
+            self.assertEqual(at[0], nearest, "%s at (%.2f, %.2f), the knowledge base says %s"
+                             % (robot, px, py, at[0]))
+            if self.rep["mission"].get("goal_achieved"):
+                x, y = world.waypoint_position(at[0])
+                self.assertLess(math.hypot(px - x, py - y), 0.35,
+                                "%s at (%.2f, %.2f), not on %s" % (robot, px, py, at[0]))
         sim_doors = dict(kv.split("=") for kv in self.rep["doors"].split(",") if kv)
         self.assertEqual(set(sim_doors), set(world.doors))
         connected = {tuple(f[1:3]) for f in kb["connected"]}
