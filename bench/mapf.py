@@ -24,6 +24,7 @@ from rosplan_multirobot.nav.checker import check_result_paths, find_conflicts  #
 from rosplan_multirobot.nav.cli import run_instance  # noqa: E402
 from rosplan_multirobot.nav.grid import Grid  # noqa: E402
 from rosplan_multirobot.nav.movingai import read_map, read_scen  # noqa: E402
+from rosplan_multirobot.nav.navigator import PlanRequest  # noqa: E402
 from rosplan_multirobot.nav.online import OnlinePlanner  # noqa: E402
 from rosplan_multirobot.world import load_world  # noqa: E402
 
@@ -117,7 +118,7 @@ def bench_heading_corridors(repeats=20, clock=time.perf_counter):
         outcomes = {}
         for robot, start, goal in SIM2:
             began = clock()
-            outcomes[robot] = planner.plan(robot, start, 0 if start[0] < 5 else 2, goal, 0)
+            outcomes[robot] = planner.plan(PlanRequest(robot, start, 0 if start[0] < 5 else 2, goal, 0))
             elapsed = clock() - began
             if rep == 0:
                 cold = (cold or 0.0) + elapsed
@@ -143,7 +144,7 @@ def bench_online_retry(mapf_dir, n=250):
     out = {"agents": n}
     for label, retries in (("without_retry", ()), ("with_retry", (2, 4, 8, 16, 32))):
         planner = OnlinePlanner(grid, motion_model="four_connected", wait_retries=retries)
-        results = [planner.plan("a%d" % i, a.start, 0, a.goal, 0) for i, a in enumerate(scen)]
+        results = [planner.plan(PlanRequest("a%d" % i, a.start, 0, a.goal, 0)) for i, a in enumerate(scen)]
         out[label] = sum(r.success for r in results)
         out[label + "_recovered"] = sum(1 for r in results if r.success and r.waited)
     return out

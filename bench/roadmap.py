@@ -150,7 +150,7 @@ def run_roadmap(world, name, reqs, cache_dir):
     times, failures, paths = [], [], {}
     for robot, s, g, heading in reqs:
         began = time.perf_counter()
-        answer = nav.plan(robot, s, heading, g)
+        answer = nav.plan(PlanRequest(robot, s, heading, g))
         times.append(time.perf_counter() - began)
         if not answer.success:
             failures.append(answer.message)
@@ -176,7 +176,7 @@ def run_grid(world, name, reqs):
     times, failures, trajectories, paths = [], [], {}, {}
     for robot, s, g, heading in reqs:
         began = time.perf_counter()
-        out = planner.plan(robot, s, heading, g)
+        out = planner.plan(PlanRequest(robot, s, heading, g))
         times.append(time.perf_counter() - began)
         if out.success:
             trajectories[robot] = grid_trajectory(world, out.steps, step_duration)
@@ -200,12 +200,12 @@ def arrival_orders(world, reqs, cache_dir, orders=20, seed=0):
             nav = RoadmapNavigator(world, RoadmapParams(), LIMITS, SAFETY,
                                    cache=RoadmapCache(cache_dir))
             for robot, s, _, heading in reqs:
-                nav.park(robot, s, heading)
+                nav.park_on(robot, s, heading)
             began = time.perf_counter()
             if mode == "batch":
                 answers = nav.plan_batch([PlanRequest(r, s, h, g) for r, s, g, h in order])
             else:
-                answers = [nav.plan(r, s, h, g) for r, s, g, h in order]
+                answers = [nav.plan(PlanRequest(r, s, h, g)) for r, s, g, h in order]
             row[mode] = {"planned": sum(a.success for a in answers),
                          "seconds": time.perf_counter() - began}
         rows.append(row)

@@ -56,6 +56,9 @@ class World:
     waypoints: Dict[str, Cell]
     doors: Dict[str, Door] = field(default_factory=dict)
     path: str = "<memory>"
+    # waypoint -> the cells robots sent there may stop on (explicit `slots` of the world file;
+    # a waypoint without an entry uses its cell and free neighbours, nav/slots.py)
+    slots: Dict[str, Tuple[Cell, ...]] = field(default_factory=dict)
 
     def in_bounds(self, cell: Cell) -> bool:
         x, y = cell
@@ -194,7 +197,7 @@ def parse_world(data, path: str = "<memory>") -> World:
     for key in ("resolution", "grid", "waypoints"):
         if key not in data:
             fail("missing key '%s'" % key)
-    unknown = set(data) - {"name", "resolution", "origin", "grid", "waypoints", "doors"}
+    unknown = set(data) - {"name", "resolution", "origin", "grid", "waypoints", "doors", "slots"}
     if unknown:
         fail("unknown key(s): %s" % ", ".join(sorted(unknown)))
 
@@ -297,10 +300,28 @@ def parse_world(data, path: str = "<memory>") -> World:
     if stray:
         fail("grid: door cell(s) %s belong to no door in 'doors'" % sorted(list(c) for c in stray))
 
+    slots: Dict[str, Tuple[Cell, ...]] = {}
+    raw_slots = data.get("slots") or {}
+    if not isinstance(raw_slots, dict):
+        fail("key 'slots': expected a mapping waypoint: [[x, y], ...]")
+    for name, cells in raw_slots.items():
+        what = "slots.%s" % name
+        if name not in waypoints:
+            fail("%s: unknown waypoint '%s'" % (what, name))
+        if not isinstance(cells, list) or not cells:
+            fail("%s: expected a non-empty list of cells" % what)
+        parsed = tuple(parse_cell(c, what) for c in cells)
+        for c in parsed:
+            if c in walls or c in door_cells:
+                fail("%s: cell %s is a wall or a door cell" % (what, list(c)))
+        if waypoints[name] not in parsed:
+            parsed = (waypoints[name],) + parsed
+        slots[str(name)] = parsed
+
     world = World(name=str(data.get("name", os.path.splitext(os.path.basename(path))[0])),
                   resolution=float(resolution), origin=(float(origin[0]), float(origin[1])),
                   width=width, height=height, walls=frozenset(walls), waypoints=waypoints,
-                  doors=doors, path=path)
+                  doors=doors, path=path, slots=slots)
     _check_door_sides(world, fail)
     return world
 
@@ -390,6 +411,8 @@ def world_to_data(world: World) -> dict:
                            "operated_from": list(d.operated_from),
                            "initially": "open" if d.initially_open else "closed"}
                   for d in world.doors.values()},
+        **({"slots": {n: [list(c) for c in cells] for n, cells in world.slots.items()}}
+           if world.slots else {}),
     }
 
 

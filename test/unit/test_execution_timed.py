@@ -174,7 +174,7 @@ def test_sim2_batch_plan_with_a_slow_loop_and_late_reports_keeps_robots_apart(tm
     nav = RoadmapNavigator(world, cache=RoadmapCache(str(tmp_path)), safety_distance=0.46)
     heading = {r: 0 if s[0] == 1 else 2 for r, (s, _) in SIM2.items()}
     for r, (s, _) in SIM2.items():
-        nav.park(r, s, heading[r])
+        nav.park_on(r, s, heading[r])
     robots = sorted(SIM2)
     answers = nav.plan_batch([PlanRequest(r, SIM2[r][0], heading[r], SIM2[r][1]) for r in robots])
     paths = {r: [Step(s.step, s.x, s.y, s.heading, s.move, s.time, s.pose) for s in a.steps]

@@ -90,7 +90,7 @@ def test_goal_is_reached_only_after_the_last_crossing():
     assert find_conflicts({"a": a_path, "b": cells(grid, model, found.states)}) == []
 
 
-def test_reservation_table_release_cancel_and_base_time():
+def test_reservation_table_release_arrival_and_base_time():
     grid = corridor(5)
     table = ReservationTable(grid.num_cells)
     table.reserve("a", 0, [0, 1, 2, 3])
@@ -99,11 +99,15 @@ def test_reservation_table_release_cancel_and_base_time():
     assert table.owner_at(3, 99) == "a"              # parked
     table.release_before("a", 2)
     assert table.owner_at(1, 1) is None and table.owner_at(2, 2) == "a"
+    assert table.owner_at(2, 0) == "a"               # it is there now: held from the base time
     assert table.base_time == 0                      # b still holds step 0
-    table.release_before("b", 3)
-    assert table.base_time == 2
-    assert table.cancel("a") and table.owner_at(3, 99) is None
-    assert table.base_time == 3                      # b's earliest kept step
+    table.release_before("b", 3)                     # b has arrived: it stands on its goal
+    assert table.standing_robots == ["b"] and table.owner_at(4, 0) == "b"
+    assert table.base_time == 2                      # a standing does not pin the base
+    table.release_before("a", 3)
+    assert table.standing_robots == ["a", "b"] and table.owner_at(3, 2) == "a"
+    assert table.base_time == 3
+    assert table.remove("a") and table.owner_at(3, 99) is None
     table.reserve("c", 3, [0])
     assert table.base_time == 3
 

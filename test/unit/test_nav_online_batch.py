@@ -6,6 +6,7 @@ from rosplan_multirobot.nav.checker import check_result_paths
 from rosplan_multirobot.nav.grid import Grid
 from rosplan_multirobot.nav.motion import make_model
 from rosplan_multirobot.nav.movingai import read_map, read_scen
+from rosplan_multirobot.nav.navigator import PlanRequest
 from rosplan_multirobot.nav.online import OnlinePlanner
 from rosplan_multirobot.world import load_world
 
@@ -14,18 +15,18 @@ WORLDS = os.path.join(os.path.dirname(__file__), "..", "..", "worlds")
 
 def test_unknown_robot_and_unreachable_goal_leave_state_unchanged():
     planner = OnlinePlanner(Grid(5, 1, [(2, 0)]), "four_connected", robots=["r1"])
-    assert "unknown robot" in planner.plan("r9", (0, 0), 0, (1, 0)).message
-    first = planner.plan("r1", (0, 0), 0, (1, 0))
+    assert "unknown robot" in planner.plan(PlanRequest("r9", (0, 0), 0, (1, 0))).message
+    first = planner.plan(PlanRequest("r1", (0, 0), 0, (1, 0)))
     assert first.success
-    out = planner.plan("r1", (1, 0), 0, (4, 0))
+    out = planner.plan(PlanRequest("r1", (1, 0), 0, (4, 0)))
     assert not out.success and "cannot be reached" in out.message
     assert planner.reservations()["r1"][-1][:2] == (1, 0)   # previous path still held
 
 
 def test_replanning_replaces_previous_reservations():
     planner = OnlinePlanner(Grid(4, 1, []), "four_connected")
-    planner.plan("r1", (0, 0), 0, (3, 0))
-    planner.plan("r1", (0, 0), 0, (1, 0))
+    planner.plan(PlanRequest("r1", (0, 0), 0, (3, 0)))
+    planner.plan(PlanRequest("r1", (0, 0), 0, (1, 0)))
     assert [c[:2] for c in planner.reservations()["r1"]] == [(0, 0), (1, 0)]
 
 
@@ -33,9 +34,9 @@ def test_door_b_opens_a_route_for_simulation1():
     world = load_world(os.path.join(WORLDS, "doors.yaml"))
     wp5, wp8 = world.waypoints["wp5"], world.waypoints["wp8"]
     closed = OnlinePlanner(Grid.from_world(world), "heading")
-    assert "cannot be reached" in closed.plan("robot2", wp5, 0, wp8).message
+    assert "cannot be reached" in closed.plan(PlanRequest("robot2", wp5, 0, wp8)).message
     opened = OnlinePlanner(Grid.from_world(world, ["b"]), "heading")
-    out = opened.plan("robot2", wp5, 0, wp8)
+    out = opened.plan(PlanRequest("robot2", wp5, 0, wp8))
     assert out.success and (9, 2) in [(s.x, s.y) for s in out.steps]
 
 

@@ -9,6 +9,7 @@ from seed_sims import SIM2
 
 from rosplan_multirobot.nav.checker import find_conflicts
 from rosplan_multirobot.nav.grid import Grid
+from rosplan_multirobot.nav.navigator import Outcome, PlanRequest
 from rosplan_multirobot.nav.online import OnlinePlanner
 from rosplan_multirobot.world import load_world
 
@@ -24,27 +25,34 @@ def heading(start):
 def parked_planner(model="heading"):
     planner = OnlinePlanner(Grid.from_world(load_world(WORLD)), motion_model=model)
     for robot, (start, _) in SIM2.items():
-        ok, msg = planner.park(robot, start, heading(start))
-        assert ok, msg
+        parked = planner.park_on(robot, start, heading(start))
+        assert parked.success, parked.message
     return planner
 
 
 def plan_in_order(planner, order):
-    outcomes, crossed = {}, set()
+    """Plan in `order`; the (planned, waiting) pairs where a path crosses the start of a robot
+    that has not asked yet and was given no yield move to get out of the way."""
+    outcomes, crossed, yielded = {}, set(), set()
     for i, robot in enumerate(order):
         start, goal = SIM2[robot]
-        out = planner.plan(robot, start, heading(start), goal)
+        out = planner.plan(PlanRequest(robot, start, heading(start), goal))
         assert out.success, out.message
         outcomes[robot] = out
-        waiting = {SIM2[r][0]: r for r in order[i + 1:]}
+        yielded |= set(out.yields)
+        waiting = {SIM2[r][0]: r for r in order[i + 1:] if r not in yielded}
         crossed |= {(robot, waiting[(s.x, s.y)]) for s in out.steps if (s.x, s.y) in waiting}
     return outcomes, crossed
 
 
 def assert_conflict_free(planner, outcomes):
-    paths = {r: [(s.x, s.y) for s in o.steps] for r, o in outcomes.items()}
-    starts = {r: o.steps[0].step for r, o in outcomes.items()}
+    """Every reservation held now (the paths, the yield moves, the standings) is conflict-free."""
+    held = planner.reservations()
+    paths = {r: [(x, y) for x, y, _ in cells] for r, cells in held.items()}
+    starts = {r: cells[0][2] for r, cells in held.items()}
     assert find_conflicts(paths, starts, is_free=planner.grid.is_free) == []
+    for robot in outcomes:
+        assert held[robot][-1][:2] == SIM2[robot][1]
 
 
 ROBOT1_FIRST = ["robot1", "robot2", "robot3", "robot4", "robot5", "robot6", "robot7", "robot8"]
@@ -66,7 +74,7 @@ def test_without_parking_the_robot1_first_order_crosses_waiting_starts():
     assert crossed - CUTS_THE_GOAL_OFF
 
 
-def test_random_orders_all_succeed_crossing_only_starts_that_cut_the_goal_off():
+def test_random_orders_all_succeed_crossing_only_starts_that_cut_the_goal_off_or_yield():
     rng = random.Random(7)
     for _ in range(20):
         order = sorted(SIM2)
@@ -79,21 +87,21 @@ def test_random_orders_all_succeed_crossing_only_starts_that_cut_the_goal_off():
 
 def test_a_parked_robot_holds_its_cell_and_does_not_pin_the_base_time():
     planner = OnlinePlanner(Grid.from_world(load_world(WORLD)))
-    assert planner.park("robot2", (3, 1))[0]
-    out = planner.plan("robot1", (1, 1), 0, (5, 1))
+    assert planner.park_on("robot2", (3, 1)).success
+    out = planner.plan(PlanRequest("robot1", (1, 1), 0, (5, 1)))
     assert out.success and (3, 1) not in [(s.x, s.y) for s in out.steps]
     s = out.steps[3]
-    assert planner.sub_goal_achieved("robot1", (s.x, s.y), s.step)[0]
+    assert planner.progress("robot1", (s.x, s.y), s.step)[0]
     assert planner.base_time == 3
-    ok, text = planner.sub_goal_achieved("robot2", (3, 1), 0)
-    assert not ok and "no path yet" in text
+    ok, text = planner.progress("robot2", (3, 1), 0)
+    assert not ok and "has no path" in text
     assert planner.reservations()["robot2"] == [(3, 1, 0)]
 
 
 def test_a_request_from_elsewhere_replaces_the_parking():
     planner = OnlinePlanner(Grid.from_world(load_world(WORLD)))
-    assert planner.park("robot2", (3, 1))[0]
-    out = planner.plan("robot2", (2, 2), 0, (6, 2))
+    assert planner.park_on("robot2", (3, 1)).success
+    out = planner.plan(PlanRequest("robot2", (2, 2), 0, (6, 2)))
     assert out.success, out.message
     assert (out.steps[0].x, out.steps[0].y) == (2, 2)
     # (3, 1) is free again: robot1 may drive through it
@@ -102,18 +110,22 @@ def test_a_request_from_elsewhere_replaces_the_parking():
 
 def test_a_failed_request_keeps_the_parking():
     planner = OnlinePlanner(Grid.from_world(load_world(WORLD)))
-    assert planner.park("robot2", (3, 1))[0]
-    assert not planner.plan("robot2", (3, 1), 0, (4, 3)).success     # (4, 3) is a wall
+    assert planner.park_on("robot2", (3, 1)).success
+    assert not planner.plan(PlanRequest("robot2", (3, 1), 0, (4, 3))).success     # (4, 3) is a wall
     assert planner.reservations()["robot2"] == [(3, 1, 0)]
 
 
-def test_park_refuses_bad_places_and_robots_with_a_path():
+def test_park_refuses_bad_places_and_replaces_a_path_at_once():
     planner = OnlinePlanner(Grid.from_world(load_world(WORLD)), robots=["robot1", "robot2"])
-    assert "unknown robot" in planner.park("ghost", (1, 1))[1]
-    assert "wall" in planner.park("robot1", (4, 3))[1]
-    assert planner.park("robot1", (1, 1))[0]
-    ok, text = planner.park("robot2", (1, 1))
-    assert not ok and "robot1" in text
-    assert planner.plan("robot1", (1, 1), 0, (5, 1)).success
-    ok, text = planner.park("robot1", (1, 1))
-    assert not ok and "already holds a path" in text
+    assert "unknown robot" in planner.park_on("ghost", (1, 1)).message
+    assert planner.park_on("robot1", (4, 3)).outcome is Outcome.BAD_REQUEST     # a wall
+    assert planner.park_on("robot1", (1, 1)).success
+    out = planner.plan(PlanRequest("robot1", (1, 1), 0, (5, 1)))
+    assert out.success
+    # a robot stops on its way: its path is replaced by a standing where it is, in one step
+    s = out.steps[3]
+    assert planner.progress("robot1", (s.x, s.y), s.step).ok
+    parked = planner.park_on("robot1", (s.x, s.y), 0)
+    assert parked.success, parked.message
+    assert planner.standing_robots == ["robot1"]
+    assert planner.reservations()["robot1"] == [(s.x, s.y, planner.base_time)]

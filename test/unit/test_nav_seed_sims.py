@@ -6,6 +6,7 @@ from seed_sims import SIM2, SIM2_ORDER
 
 from rosplan_multirobot.nav.checker import find_conflicts
 from rosplan_multirobot.nav.grid import Grid
+from rosplan_multirobot.nav.navigator import PlanRequest
 from rosplan_multirobot.nav.online import OnlinePlanner
 from rosplan_multirobot.world import load_world
 
@@ -31,7 +32,7 @@ def test_simulation2_all_eight_arrive_without_conflicts(model):
     outcomes = {}
     for robot in SIM2_ORDER:
         start, goal = SIM2[robot]
-        outcomes[robot] = planner.plan(robot, start, facing_inward(start), goal, 0)
+        outcomes[robot] = planner.plan(PlanRequest(robot, start, facing_inward(start), goal, 0))
         assert outcomes[robot].success, outcomes[robot].message
     for robot, o in outcomes.items():
         assert (o.steps[0].x, o.steps[0].y) == SIM2[robot][0]
@@ -45,24 +46,24 @@ def test_simulation2_all_eight_arrive_without_conflicts(model):
 def test_simulation3_later_requests_start_at_base_time():
     planner = corridor_planner()
     out = {}
-    out["robot1"] = planner.plan("robot1", (1, 1), 0, (8, 3))
-    out["robot2"] = planner.plan("robot2", (8, 1), 2, (3, 5))
+    out["robot1"] = planner.plan(PlanRequest("robot1", (1, 1), 0, (8, 3)))
+    out["robot2"] = planner.plan(PlanRequest("robot2", (8, 1), 2, (3, 5)))
     assert out["robot1"].steps[0].step == 0 and out["robot2"].steps[0].step == 0
 
     def advance_to(step):
         for robot, o in out.items():
             s = o.steps[min(step - o.steps[0].step, len(o.steps) - 1)]
-            ok, msg = planner.sub_goal_achieved(robot, (s.x, s.y), s.step)
+            ok, msg = planner.progress(robot, (s.x, s.y), s.step)
             assert ok, msg
 
     advance_to(5)
     assert planner.base_time == 5
-    out["robot3"] = planner.plan("robot3", (1, 5), 0, (8, 4))
+    out["robot3"] = planner.plan(PlanRequest("robot3", (1, 5), 0, (8, 4)))
     assert out["robot3"].success and out["robot3"].steps[0].step == 5
     advance_to(7)
     assert planner.base_time == 7
-    out["robot4"] = planner.plan("robot4", (5, 7), 2, (2, 1))
-    out["robot5"] = planner.plan("robot5", (9, 2), 2, (2, 2))
+    out["robot4"] = planner.plan(PlanRequest("robot4", (5, 7), 2, (2, 1)))
+    out["robot5"] = planner.plan(PlanRequest("robot5", (9, 2), 2, (2, 2)))
     for robot in ("robot4", "robot5"):
         assert out[robot].success, out[robot].message
         assert out[robot].steps[0].step == 7

@@ -7,6 +7,7 @@ from itertools import pairwise
 import pytest
 from seed_sims import SIM2, SIM2_ORDER
 
+from rosplan_multirobot.nav.navigator import Outcome, PlanRequest
 from rosplan_multirobot.nav.roadmap import (
     MotionLimits,
     ReservationConflict,
@@ -69,8 +70,9 @@ def test_trajectory_interpolates_and_parks_for_good():
     assert t.length() == pytest.approx(2.0)
     # a robot standing at (2, 0.5) from t = 50 meets the parked robot at 0.5 m
     assert t.min_distance_after(50.0, (2.0, 0.5)) == pytest.approx(0.5)
-    # a motion before the trajectory starts does not count
-    assert math.isinf(t.min_distance_to_motion(0.0, 0.5, (0.0, 0.0), (0.1, 0.0)))
+    # before its first pose the robot stands on it (it holds its start until then)
+    assert t.min_distance_to_motion(0.0, 0.5, (0.0, 1.0), (0.1, 1.0)) == pytest.approx(1.0)
+    assert t.position(0.0) == pytest.approx((0.0, 0.0))
 
 
 def test_closed_form_distance_matches_dense_sampling():
@@ -144,20 +146,24 @@ def test_reserving_a_conflicting_trajectory_raises_and_keeps_the_table():
         table.reserve("d", Trajectory([TimedPose(0, 3, 3, 0), TimedPose(1, 3, 0.3, 0)]))
 
 
-def test_release_moves_the_base_time_and_cancel_frees_the_robot():
+def test_release_moves_the_base_time_and_an_arrival_becomes_a_standing():
     table = TrajectoryTable(0.5)
     table.reserve("a", Trajectory([TimedPose(0, 0, 0, 0), TimedPose(4, 4, 0, 0)]))
     table.reserve("b", Trajectory([TimedPose(0, 0, 2, 0), TimedPose(2, 2, 2, 0)]))
     assert table.release_before("a", 3.0)
     assert table.trajectory("a").start_time == 3.0
     assert table.trajectory("a").position(3.0) == pytest.approx((3.0, 0.0))
+    assert table.trajectory("a").position(0.0) == pytest.approx((3.0, 0.0))   # it is there now
     assert table.base_time == 0.0            # b still holds t = 0
-    table.release_before("b", 2.5)           # b parked at t = 2: it holds its goal from then on
-    assert table.base_time == 2.0
-    table.release_before("b", 1.0)           # never backwards
-    assert table.base_time == 2.0
-    assert table.cancel("a") and table.robots == ["b"]
-    assert not table.cancel("a")
+    table.release_before("b", 2.5)           # b arrived: it stands on its goal for good
+    assert table.standing_robots == ["b"] and table.arrived_at("b") == 2.0
+    assert table.base_time == 3.0            # a standing does not pin the base
+    table.release_before("a", 1.0)           # never backwards
+    assert table.base_time == 3.0
+    taken = table.take("a")
+    assert table.robots == ["b"] and table.take("a") is None
+    table.restore("a", taken)
+    assert sorted(table.robots) == ["a", "b"]
 
 
 # --- planning ------------------------------------------------------------------------------
@@ -184,7 +190,7 @@ def plan_sim2(navigator, world):
     for robot in SIM2_ORDER:
         start, goal = SIM2[robot]
         heading = 0 if start[0] == 1 else 2   # facing the far side
-        answers[robot] = navigator.plan(robot, start, heading, goal)
+        answers[robot] = navigator.plan(PlanRequest(robot, start, heading, goal))
     return answers
 
 
@@ -204,21 +210,21 @@ def test_simulation_3_later_robots_start_at_the_base_time(navigator, world):
     nav = navigator
     first = {"robot1": ((1, 1), (8, 3)), "robot2": ((8, 1), (3, 5))}
     for robot, (s, g) in first.items():
-        assert nav.plan(robot, s, 0, g).success
-    answers = {robot: nav.plan(robot, s, 0, g) for robot, (s, g) in first.items()}
+        assert nav.plan(PlanRequest(robot, s, 0, g)).success
+    answers = {robot: nav.plan(PlanRequest(robot, s, 0, g)) for robot, (s, g) in first.items()}
     tick = nav.tick
     # at t = 5 s both robots report the last pose they have reached by then
     for robot, answer in answers.items():
         reached = [s for s in answer.steps if s.step * tick <= 5.0][-1]
-        ok, text = nav.sub_goal_achieved(robot, (reached.x, reached.y), reached.step)
+        ok, text = nav.progress(robot, (reached.x, reached.y), reached.step)
         assert ok, text
     base = nav.base_time
     assert 0 < base <= 5.0 / tick
-    a3 = nav.plan("robot3", (1, 5), 0, (8, 4))
+    a3 = nav.plan(PlanRequest("robot3", (1, 5), 0, (8, 4)))
     assert a3.success, a3.message
     assert a3.steps[0].step == base and a3.steps[0].time == 0.0
     for robot, s, g in (("robot4", (5, 7), (2, 1)), ("robot5", (9, 2), (2, 2))):
-        answer = nav.plan(robot, s, 2, g, earliest_start_step=int(7.0 / tick))
+        answer = nav.plan(PlanRequest(robot, s, 2, g, earliest_start_step=int(7.0 / tick)))
         assert answer.success, answer.message
         assert answer.steps[0].step == 35
     report = check_trajectories(nav.trajectories(), SAFETY, free=nav.roadmap.free)
@@ -226,23 +232,23 @@ def test_simulation_3_later_robots_start_at_the_base_time(navigator, world):
 
 
 def test_sub_goal_off_the_path_is_refused_and_changes_nothing(navigator):
-    answer = navigator.plan("robot1", (1, 1), 0, (9, 1))
+    answer = navigator.plan(PlanRequest("robot1", (1, 1), 0, (9, 1)))
     mid = answer.steps[len(answer.steps) // 2]
-    ok, text = navigator.sub_goal_achieved("robot1", (5, 5), mid.step)
+    ok, text = navigator.progress("robot1", (5, 5), mid.step)
     assert not ok and "not on its reserved path" in text
-    ok, text = navigator.sub_goal_achieved("robot1", None, answer.arrival_step + 100)
+    ok, text = navigator.progress("robot1", (9, 1), answer.arrival_step + 100)
     assert not ok and "outside its reserved path" in text
-    assert not navigator.sub_goal_achieved("ghost", None, 0)[0]
+    assert not navigator.progress("ghost", (1, 1), 0).ok
     assert navigator.base_time == 0
-    ok, _ = navigator.sub_goal_achieved("robot1", (mid.x, mid.y), mid.step)
+    ok, _ = navigator.progress("robot1", (mid.x, mid.y), mid.step)
     assert ok and navigator.base_time == mid.step
     held = navigator.reservations()["robot1"]
     assert held[0][2] == mid.step and held[-1][:2] == (9, 1)
 
 
 def test_goal_next_to_a_parked_robot_is_refused(navigator):
-    assert navigator.plan("robot1", (1, 1), 0, (5, 1)).success
-    answer = navigator.plan("robot2", (1, 4), 0, (5, 1))
+    assert navigator.plan(PlanRequest("robot1", (1, 1), 0, (5, 1))).success
+    answer = navigator.plan(PlanRequest("robot2", (1, 4), 0, (5, 1)))
     assert not answer.success
     assert "where robot1 parks for good" in answer.message
 
@@ -250,20 +256,20 @@ def test_goal_next_to_a_parked_robot_is_refused(navigator):
 def test_a_robot_parked_in_a_dead_end_blocks_it_until_cancelled(world, cache):
     nav = RoadmapNavigator(world, cache=cache, safety_distance=SAFETY)
     nav.planner.max_expansions = 3000
-    assert nav.plan("robot1", (1, 7), 0, (4, 7)).success
-    blocked = nav.plan("robot2", (1, 5), 1, (5, 7))
+    assert nav.plan(PlanRequest("robot1", (1, 7), 0, (4, 7))).success
+    blocked = nav.plan(PlanRequest("robot2", (1, 5), 1, (5, 7)))
     assert not blocked.success and "robot2" in blocked.message
     assert nav.cancel("robot1")
-    assert nav.plan("robot2", (1, 5), 1, (5, 7)).success
+    assert nav.plan(PlanRequest("robot2", (1, 5), 1, (5, 7))).success
 
 
 def test_bad_requests_get_specific_messages(navigator):
-    assert "off the 11x10 map" in navigator.plan("r", (20, 1), 0, (1, 1)).message
-    assert "wall or a closed door" in navigator.plan("r", (1, 1), 0, (4, 3)).message
-    assert "start_heading 7" in navigator.plan("r", (1, 1), 7, (2, 1)).message
-    assert navigator.plan("a", (1, 1), 0, (9, 1)).success
-    clash = navigator.plan("b", (1, 1), 0, (9, 8))   # where a stands at t = 0
-    assert not clash.success and "the start is within" in clash.message
+    assert "off the 11x10 map" in navigator.plan(PlanRequest("r", (20, 1), 0, (1, 1))).message
+    assert "wall or a closed door" in navigator.plan(PlanRequest("r", (1, 1), 0, (4, 3))).message
+    assert "start heading 7" in navigator.plan(PlanRequest("r", (1, 1), 7, (2, 1))).message
+    assert navigator.plan(PlanRequest("a", (1, 1), 0, (9, 1))).success
+    clash = navigator.plan(PlanRequest("b", (1, 1), 0, (9, 8)))   # where a stands at t = 0
+    assert clash.outcome is Outcome.BLOCKED and clash.blocking == ("a",)
     assert navigator.table.robots == ["a"]               # the failed request changed nothing
 
 
@@ -298,9 +304,9 @@ def test_doors_are_passable_only_when_opened(tmp_path):
     cache = RoadmapCache(str(tmp_path))
     closed = RoadmapNavigator(doors, cache=cache, safety_distance=SAFETY)
     # wp5 (8, 2) -> wp8 (10, 2) goes through door b at (9, 2), closed initially
-    answer = closed.plan("robot2", (8, 2), 0, (10, 2))
+    answer = closed.plan(PlanRequest("robot2", (8, 2), 0, (10, 2)))
     assert not answer.success and "cannot be reached" in answer.message
     opened = RoadmapNavigator(doors, cache=cache, safety_distance=SAFETY, open_doors=["a", "b"])
-    answer = opened.plan("robot2", (8, 2), 0, (10, 2))
+    answer = opened.plan(PlanRequest("robot2", (8, 2), 0, (10, 2)))
     assert answer.success, answer.message
-    assert closed.plan("robot1", (9, 2), 0, (8, 2)).message.endswith("is a wall or a closed door")
+    assert closed.plan(PlanRequest("robot1", (9, 2), 0, (8, 2))).message.endswith("is a wall or a closed door")

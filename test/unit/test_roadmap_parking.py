@@ -6,6 +6,7 @@ import os
 import pytest
 from seed_sims import SIM2
 
+from rosplan_multirobot.nav.navigator import Outcome, PlanRequest
 from rosplan_multirobot.nav.roadmap import (
     RoadmapCache,
     RoadmapNavigator,
@@ -39,24 +40,27 @@ def navigator(world, cache, park=True):
     nav = RoadmapNavigator(world, cache=cache, safety_distance=SAFETY)
     if park:
         for robot, (start, _) in SIM2.items():
-            ok, msg = nav.park(robot, start, heading(start))
-            assert ok, msg
+            parked = nav.park_on(robot, start, heading(start))
+            assert parked.success, parked.message
     return nav
 
 
-def test_robot1_robot2_robot3_first_all_eight_arrive_without_conflict(world, cache):
+def test_robot1_alone_first_gives_the_standing_robots_in_its_way_yield_moves(world, cache):
     nav = navigator(world, cache)
-    for i, robot in enumerate(ROBOT1_FIRST):
-        start, goal = SIM2[robot]
-        answer = nav.plan(robot, start, heading(start), goal)
-        assert answer.success, answer.message
-        assert (answer.steps[-1].x, answer.steps[-1].y) == goal
-        # a path near the start of a robot still waiting says so: that robot must leave first
-        for later in ROBOT1_FIRST[i + 1:]:
-            p = world.cell_center(SIM2[later][0])
-            traj = answer.trajectory
-            near = traj.min_distance_to_motion(traj.start_time, traj.end_time, p, p) < SAFETY
-            assert near == (later in answer.message), (robot, later, answer.message)
+    start, goal = SIM2["robot1"]
+    answer = nav.plan(PlanRequest("robot1", start, heading(start), goal))
+    assert answer.success, answer.message
+    assert answer.yields, answer.message
+    traj = nav.table.trajectory("robot1")
+    for robot in ROBOT1_FIRST[1:]:
+        p = world.cell_center(SIM2[robot][0])
+        near = traj.min_distance_to_motion(traj.start_time, traj.end_time, p, p) < SAFETY
+        # a robot robot1 passes was given a yield move; the others still stand
+        assert near == (robot in answer.yields), (robot, answer.message)
+        assert nav.table.is_standing(robot) == (robot not in answer.yields)
+    for robot, steps in answer.yields.items():
+        assert (steps[0].x, steps[0].y) == SIM2[robot][0]
+    # every reservation held now, the yield moves and the standings included, is conflict-free
     report = check_trajectories(nav.trajectories(), SAFETY, free=nav.roadmap.free)
     assert report.conflicts == [] and report.wall_violations == []
 
@@ -65,59 +69,55 @@ def test_without_parking_robot3_fails_fast_in_the_robot1_first_order(world, cach
     nav = navigator(world, cache, park=False)
     for robot in ROBOT1_FIRST[:2]:
         start, goal = SIM2[robot]
-        assert nav.plan(robot, start, heading(start), goal).success
+        assert nav.plan(PlanRequest(robot, start, heading(start), goal)).success
     start, goal = SIM2["robot3"]
-    answer = nav.plan("robot3", start, heading(start), goal)
-    assert not answer.success
-    assert "no collision-free path" in answer.message and "robot1, robot2" in answer.message
+    answer = nav.plan(PlanRequest("robot3", start, heading(start), goal))
+    assert answer.outcome is Outcome.BLOCKED and "robot2" in answer.blocking
     # bounded by the reserved time window, not by the 200,000 expansions limit
-    assert answer.planning_expansions < 1000
+    assert answer.expansions < 1000
 
 
 def test_nobody_is_planned_through_a_parked_robot_that_can_be_avoided(world, cache):
     nav = RoadmapNavigator(world, cache=cache, safety_distance=SAFETY)
-    assert nav.park("robot2", (5, 1), 0)[0]
-    answer = nav.plan("robot1", (1, 1), 0, (9, 1))       # row 1 and 2 are open side by side
+    assert nav.park_on("robot2", (5, 1), 0).success
+    answer = nav.plan(PlanRequest("robot1", (1, 1), 0, (9, 1)))       # row 1 and 2 are open side by side
     assert answer.success, answer.message
     p = world.cell_center((5, 1))
-    traj = answer.trajectory
+    traj = nav.table.trajectory("robot1")
     assert traj.min_distance_to_motion(traj.start_time, traj.end_time, p, p) >= SAFETY - 1e-6
     assert "robot2" not in answer.message
 
 
-def test_a_parked_robot_on_the_goal_yields_and_its_own_plan_replaces_the_parking(world, cache):
-    nav = RoadmapNavigator(world, cache=cache, safety_distance=SAFETY)
-    assert nav.park("robot3", (1, 4), 0)[0]
-    a7 = nav.plan("robot7", (9, 5), 2, (1, 4))
-    assert a7.success and "robot3" in a7.message
-    ok, text = nav.sub_goal_achieved("robot3", (1, 4), 0)
-    assert not ok and "no path yet" in text
-    a3 = nav.plan("robot3", (1, 5), 0, (9, 4))             # starts elsewhere: parking replaced
-    assert a3.success, a3.message
-    assert not nav.table.is_standing("robot3")
+def test_a_standing_robot_on_the_goal_is_given_a_yield_move(world, cache):
+    nav = RoadmapNavigator(world, cache=cache, safety_distance=SAFETY, slots={})
+    assert nav.park_on("robot3", (1, 4), 0).success
+    a7 = nav.plan(PlanRequest("robot7", (9, 5), 2, (1, 4)))
+    assert a7.success and list(a7.yields) == ["robot3"], a7.message
+    moved = a7.yields["robot3"]
+    assert (moved[0].x, moved[0].y) == (1, 4) and (moved[-1].x, moved[-1].y) != (1, 4)
+    assert not nav.table.is_standing("robot3")         # its yield move is its path now
     report = check_trajectories(nav.trajectories(), SAFETY, free=nav.roadmap.free)
     assert report.conflicts == []
 
 
 def test_parking_does_not_hold_back_the_base_time(world, cache):
     nav = RoadmapNavigator(world, cache=cache, safety_distance=SAFETY)
-    assert nav.park("robot2", (1, 8), 0)[0]
-    answer = nav.plan("robot1", (1, 1), 0, (9, 1))
+    assert nav.park_on("robot2", (1, 8), 0).success
+    answer = nav.plan(PlanRequest("robot1", (1, 1), 0, (9, 1)))
     mid = answer.steps[len(answer.steps) // 2]
-    assert nav.sub_goal_achieved("robot1", (mid.x, mid.y), mid.step)[0]
+    assert nav.progress("robot1", (mid.x, mid.y), mid.step).ok
     assert nav.base_time == mid.step
 
 
-def test_park_refuses_bad_places_and_robots_with_a_path(world, cache):
+def test_park_refuses_bad_places_and_replaces_a_path_at_once(world, cache):
     nav = RoadmapNavigator(world, cache=cache, safety_distance=SAFETY, robots=["r1", "r2"])
-    assert "unknown robot" in nav.park("ghost", (1, 1))[1]
-    assert "wall" in nav.park("r1", (4, 3))[1]
-    assert nav.park("r1", (1, 1))[0]
-    ok, text = nav.park("r2", (1, 1))
-    assert not ok and "r1" in text
-    assert nav.plan("r1", (1, 1), 0, (5, 1)).success
-    ok, text = nav.park("r1", (1, 1))
-    assert not ok and "already holds a path" in text
+    assert "unknown robot" in nav.park_on("ghost", (1, 1)).message
+    assert nav.park_on("r1", (4, 3)).outcome is Outcome.BAD_REQUEST       # a wall
+    assert nav.park_on("r1", (1, 1)).success
+    assert nav.plan(PlanRequest("r1", (1, 1), 0, (5, 1))).success
+    parked = nav.park("r1", (1.2, 0.75, 0.0))         # stopped between cells on its way
+    assert parked.success, parked.message
+    assert nav.table.is_standing("r1") and nav.table.trajectory("r1").goal == (1.2, 0.75)
 
 
 def test_a_report_of_a_planned_pose_on_a_cell_border_is_accepted(world, cache):
@@ -132,9 +132,9 @@ def test_a_report_of_a_planned_pose_on_a_cell_border_is_accepted(world, cache):
     nav.table.reserve("robot1", traj)
     reported = world.cell_of(border_x, y)            # the cell steps_of gives that pose
     assert world.cell_of(*traj.position(3 * nav.tick)) != reported
-    ok, text = nav.sub_goal_achieved("robot1", reported, 3)
+    ok, text = nav.progress("robot1", reported, 3)
     assert ok, text
-    ok, text = nav.sub_goal_achieved("robot1", (5, 5), 4)
+    ok, text = nav.progress("robot1", (5, 5), 4)
     assert not ok and "not on its reserved path" in text
 
 
@@ -144,15 +144,14 @@ UNLUCKY = ["robot2", "robot1", "robot5", "robot6", "robot4", "robot3", "robot8",
 
 
 def requests(order):
-    from rosplan_multirobot.nav.roadmap import PlanRequest
     return [PlanRequest(r, SIM2[r][0], heading(SIM2[r][0]), SIM2[r][1]) for r in order]
 
 
 def test_planned_one_by_one_an_unlucky_order_leaves_a_robot_without_a_path(world, cache):
     nav = navigator(world, cache)
-    answers = {r.robot: nav.plan(*nav._args(r)) for r in requests(UNLUCKY)}
-    assert [r for r, a in answers.items() if not a.success] == ["robot3"]
-    assert "no collision-free path" in answers["robot3"].message
+    answers = {r.robot: nav.plan(r) for r in requests(UNLUCKY)}
+    failed = [r for r, a in answers.items() if not a.success]
+    assert failed and all(answers[r].outcome is Outcome.BLOCKED for r in failed)
 
 
 def test_planned_as_a_batch_the_same_order_gives_every_robot_a_path(world, cache):
@@ -163,14 +162,14 @@ def test_planned_as_a_batch_the_same_order_gives_every_robot_a_path(world, cache
     assert [a.steps[0].pose[:2] == world.cell_center(SIM2[r][0]) for r, a in
             zip(UNLUCKY, answers, strict=True)] == [True] * 8
     trajectories = {r: nav.table.trajectory(r) for r in UNLUCKY}
-    assert all(trajectories[r] is a.trajectory for r, a in zip(UNLUCKY, answers, strict=True))
+    assert all(trajectories[r].end_time / nav.tick == pytest.approx(a.arrival_step, abs=0.5)
+               for r, a in zip(UNLUCKY, answers, strict=True))
     assert check_trajectories(trajectories, SAFETY).ok
 
 
 def test_a_batch_keeps_a_bad_request_failing_and_plans_the_rest(world, cache):
     nav = navigator(world, cache)
     batch = requests(["robot1", "robot2"])
-    from rosplan_multirobot.nav.roadmap import PlanRequest
     batch.insert(1, PlanRequest("robot3", SIM2["robot3"][0], 0, (0, 0)))   # a wall
     answers = nav.plan_batch(batch)
     assert [a.success for a in answers] == [True, False, True]

@@ -1,56 +1,85 @@
-"""OnlinePlanner: the request-by-request core behind the nav_multirobot service.
+"""OnlinePlanner: the grid backend of nav_multirobot (a Navigator, nav/navigator.py).
 
-Priority is request order: each request is planned against everything reserved before it,
-from the base time of the reservations (or a later requested step), and its path is then
-reserved, replacing the robot's previous reservations. Sub-goal reports release the past.
-Online recovery: when the reservations block every way now, the robot is planned to wait
-at its start for a few steps and the search is retried from that later step.
+Each request is planned with SpaceTimeAStar against everything reserved before it, from the base
+time of the reservations (or a later requested step), and its path then replaces the robot's
+previous reservation; the rules every backend shares (validation, batches, shared waypoints,
+yields) are NavigatorCore's (nav/core.py). Online recovery: when the reservations block every way
+now, the robot is planned to wait at its start for a few steps and the search is retried from
+that later step.
 
-Robots known to the planner are obstacles where they stand: park() puts a robot that has no
-path yet on its start cell from the base time on, for good, until its own first plan replaces
-that standing (from wherever the request starts). Nobody is planned through it; a robot whose
-goal is that cell may still be planned there (the standing robot asked later: it has to get
-out of the way before the arrival, which its own search then enforces).
+Progress reports release the past, and are refused when the robot cannot have got there: to
+enter a cell of its path, every robot the plan puts there earlier must have reported leaving it
+(the executor's rule, execution/sync.py), so a report is accepted only when no other robot still
+holds a cell the robot entered since its last report at a step before its entry.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Collection, Dict, Iterable, List, Optional, Sequence, Set, Tuple
+import math
+from collections import deque
+from dataclasses import dataclass
+from typing import Dict, Iterable, List, Optional, Sequence, Set, Tuple
 
+from .core import Found, NavigatorCore
 from .grid import Cell, Grid
 from .motion import UNREACHABLE, WAIT, make_model
-from .planner import SearchResult, SpaceTimeAStar
-from .reservations import ReservationConflict, ReservationTable
+from .navigator import Ack, Outcome, PathKind, PathStep, PlanRequest, Pose, clip, yaw_of_heading
+from .planner import SpaceTimeAStar
+from .reservations import ReservationTable
+from .slots import goal_slots
 
 
 @dataclass(frozen=True)
-class PlannedStep:
-    step: int
-    x: int
-    y: int
-    heading: int
-    move: int
+class CellGeometry:
+    """Where cells are in the world: square cells of `resolution` m from `origin`."""
+    width: int
+    height: int
+    resolution: float = 1.0
+    origin: Tuple[float, float] = (0.0, 0.0)
+
+    def cell_center(self, cell: Cell) -> Tuple[float, float]:
+        return (self.origin[0] + (cell[0] + 0.5) * self.resolution,
+                self.origin[1] + (cell[1] + 0.5) * self.resolution)
+
+    def cell_of(self, x: float, y: float) -> Cell:
+        return (int((x - self.origin[0]) // self.resolution),
+                int((y - self.origin[1]) // self.resolution))
 
 
-@dataclass
-class PlanOutcome:
-    success: bool
-    message: str
-    steps: List[PlannedStep] = field(default_factory=list)
-    arrival_step: int = -1
-    waited: int = 0          # steps of online recovery wait at the start
+class OnlinePlanner(NavigatorCore):
+    path_kind = PathKind.CELLS
 
-
-class OnlinePlanner:
     def __init__(self, grid: Grid, motion_model: str = "heading",
                  robots: Optional[Iterable[str]] = None,
-                 wait_retries: Sequence[int] = (2, 4, 8, 16, 32)):
+                 wait_retries: Sequence[int] = (2, 4, 8, 16, 32), world=None,
+                 step_duration: float = 1.0, slots=None, robot_radius: float = 0.18,
+                 doors_passable: bool = True, open_doors: Optional[Iterable[str]] = None):
+        """world: the World the grid was made from (cell geometry and doors); without it cells
+        are 1 m squares from the origin and there are no doors. step_duration: planned seconds
+        per step (PathStep.time)."""
+        geometry = world if world is not None else CellGeometry(grid.width, grid.height)
+        super().__init__(geometry, robots, slots, robot_radius)
         self.motion_model = motion_model
-        self.robots = set(robots or [])
         self.wait_retries = tuple(wait_retries)
+        self.step_duration = float(step_duration)
+        self.doors_passable = doors_passable
+        self._world = world
+        if world is not None and open_doors is None:
+            open_doors = [d.name for d in world.doors.values() if d.initially_open]
+        self._open = set(open_doors or ())
         self.table = ReservationTable(grid.num_cells)
         self.set_grid(grid)
-        self.headings: Dict[str, int] = {}
+
+    @classmethod
+    def from_world(cls, world, motion_model: str = "heading", robots=None,
+                   step_duration: float = 1.0, doors_passable: bool = True,
+                   open_doors: Optional[Iterable[str]] = None, **kwargs) -> "OnlinePlanner":
+        """The planner for a World: its walls and closed doors, its waypoints' slots."""
+        if open_doors is None:
+            open_doors = [d.name for d in world.doors.values() if d.initially_open]
+        grid = Grid.from_world(world, list(open_doors), doors_passable=doors_passable)
+        return cls(grid, motion_model, robots, world=world, step_duration=step_duration,
+                   slots=goal_slots(world), doors_passable=doors_passable,
+                   open_doors=open_doors, **kwargs)
 
     def set_grid(self, grid: Grid) -> None:
         """Swap the static map (e.g. a door opened); reservations are kept."""
@@ -61,93 +90,97 @@ class OnlinePlanner:
         self.model = make_model(self.motion_model, grid)
         self.search = SpaceTimeAStar(self.model)
 
+    # --- Navigator -------------------------------------------------------------------------
     @property
     def base_time(self) -> int:
         return self.table.base_time
 
-    def park(self, robot: str, cell: Cell, heading: int = 0) -> Tuple[bool, str]:
-        """`robot`, which has no path yet, stands on `cell` (facing `heading`): hold the cell
-        from the base time on until its first plan. A robot that holds a path is left as is."""
-        if not robot:
-            return False, "empty robot name"
-        if self.robots and robot not in self.robots:
-            return False, "robot %s: unknown robot (known: %s)" % (robot, ", ".join(sorted(self.robots)))
-        if not self.grid.in_bounds(cell) or not self.grid.is_free(cell):
-            return False, "robot %s: start cell %s is off the map, a wall or a closed door" % (
-                robot, list(cell))
-        held = self.table.reservation(robot)
-        if held is not None and not held.standing:
-            return False, "robot %s already holds a path: not parked at %s" % (robot, list(cell))
-        try:
-            self.table.stand(robot, self.grid.cell_id(cell), self.table.base_time)
-        except ReservationConflict as e:
-            return False, str(e)
-        self.headings[robot] = heading
-        return True, "robot %s stands at %s from step %d until it plans" % (
-            robot, list(cell), self.table.base_time)
+    @property
+    def standing_robots(self) -> List[str]:
+        with self._lock:
+            return self.table.standing_robots
 
-    def plan(self, robot: str, start: Cell, heading: int, goal: Cell,
-             earliest_start_step: int = -1) -> PlanOutcome:
-        def fail(msg):
-            return PlanOutcome(False, "robot %s: %s" % (robot, msg))
+    @property
+    def open_doors(self) -> List[str]:
+        return sorted(self._open)
 
-        if not robot:
-            return fail("empty robot name")
-        if self.robots and robot not in self.robots:
-            return fail("unknown robot (known: %s)" % ", ".join(sorted(self.robots)))
-        for what, cell in (("start", start), ("goal", goal)):
-            if not self.grid.in_bounds(cell):
-                return fail("%s cell %s is off the %dx%d map" % (what, list(cell), self.grid.width,
-                                                                  self.grid.height))
-            if not self.grid.is_free(cell):
-                return fail("%s cell %s is a wall or a closed door" % (what, list(cell)))
-        if heading not in (0, 1, 2, 3):
-            return fail("start heading %d: expected 0 (east), 1 (north), 2 (west), 3 (south)"
-                        % heading)
-        base = self.table.base_time
-        start_step = base if earliest_start_step < 0 else max(earliest_start_step, base)
-        sid, gid = self.grid.cell_id(start), self.grid.cell_id(goal)
-        holder = self.table.owner_at(sid, start_step)
-        if holder is not None and holder != robot:
-            return fail("start cell %s is reserved by %s at step %d" % (list(start), holder, start_step))
+    def set_door(self, door: str, is_open: bool) -> Ack:
+        with self._lock:
+            doors = self._world.doors if self._world is not None else {}
+            if door not in doors:
+                return Ack(False, "unknown door '%s' (known: %s)"
+                           % (clip(door), ", ".join(sorted(doors)) or "none"))
+            if not is_open and not self.doors_passable:
+                cells = [self.grid.cell_id(c) for c in doors[door].cells]
+                users = self.table.users_of(cells, self.table.base_time)
+                if users:
+                    return Ack(False, "door %s cannot close: %s planned through it or standing "
+                               "in it" % (door, ", ".join(sorted(users))))
+            (self._open.add if is_open else self._open.discard)(door)
+            self.set_grid(Grid.from_world(self._world, sorted(self._open),
+                                          doors_passable=self.doors_passable))
+            return Ack(True, "door %s %s" % (door, "open" if is_open else "closed"))
 
-        previous = self.table.take(robot)      # its path or its standing
-        start_state = self.model.state(start, heading)
-        # Robots standing without a path that cut the goal off (on it, or in the only way to
-        # it) yield at once: they asked later. The others yield only when the search finds no
-        # way around them.
-        overruled = self._cutting_standings(start_state, gid)
-        found, waited = self._search_with_waits(start_state, sid, gid, start_step, overruled)
-        blocked_by_standing = set(self.table.standing_robots) - overruled
-        if found.states is None and blocked_by_standing and \
-                found.reason.startswith("no collision-free path"):
-            overruled |= blocked_by_standing
-            found, waited = self._search_with_waits(start_state, sid, gid, start_step, overruled)
-        if found.states is None:
-            if previous is not None:
-                self.table.restore(robot, previous)
-            return fail("no path from %s to %s from step %d: %s"
-                        % (list(start), list(goal), start_step, found.reason))
-        cells = [self.model.cell_of[s] for s in found.states]
-        self.table.reserve(robot, start_step, cells, overruled)
-        crossed = sorted(r for r in overruled
-                         if self.grid.cell_id(self._standing_cell(r)) in cells)
-        steps = self._steps(found.states, start_step, heading)
-        self.headings[robot] = steps[-1].heading
-        msg = "planned %d steps, arrival at step %d" % (len(steps) - 1, steps[-1].step)
-        if waited:
-            msg += " (waits %d steps at the start: online recovery)" % waited
-        if crossed:
-            msg += " (through where %s stand%s without a path: they must leave first)" % (
-                ", ".join(crossed), "" if len(crossed) > 1 else "s")
-        return PlanOutcome(True, msg, steps, steps[-1].step, waited)
+    def reservations(self) -> Dict[str, List[Tuple[int, int, int]]]:
+        """robot -> reserved (x, y, step) still held, the last one the parking cell (a standing
+        robot: each of its cells at the step it holds them from)."""
+        with self._lock:
+            out = {}
+            for robot in self.table.robots:
+                res = self.table.reservation(robot)
+                if res.standing:
+                    out[robot] = [self.grid.cell_of(c) + (res.start_step,) for c in res.cells]
+                else:
+                    out[robot] = [self.grid.cell_of(res.cells[i]) + (res.start_step + i,)
+                                  for i in range(res.first_kept, len(res.cells))]
+            return out
+
+    # --- hooks -----------------------------------------------------------------------------
+    def _blocked_cell(self, cell: Cell) -> bool:
+        return not self.grid.is_free(cell)
+
+    def _snapshot(self):
+        return self.table.copy(), dict(self._headings)
+
+    def _restore(self, snapshot) -> None:
+        table, headings = snapshot
+        self.table = table.copy()
+        self._headings = dict(headings)
+        self._taken = {}
+
+    def _take(self, robot: str):
+        return self.table.take(robot)
+
+    def _put_back(self, robot: str, taken) -> None:
+        if taken is not None:
+            self.table.take(robot)
+            self.table.restore(robot, taken)
+
+    def _start_holders(self, robot: str, start: Cell, start_step: int) -> Set[str]:
+        return self.table.holders_between(self.grid.cell_id(start), self.table.base_time,
+                                          start_step, robot)
+
+    def _search(self, r: PlanRequest, goal: Cell, start_step: int, overruled: Set[str],
+                delay: int = 0) -> Found:
+        start_state = self.model.state(tuple(r.start), r.heading)
+        sid, gid = self.grid.cell_id(tuple(r.start)), self.grid.cell_id(goal)
+        if delay and self.table.holders_between(sid, start_step, start_step + delay, r.robot):
+            return Found(Outcome.BLOCKED, "somebody passes the start while it waits",
+                         self.table.holders_between(sid, start_step, start_step + delay, r.robot))
+        found, waited = self._search_with_waits(start_state, sid, gid, start_step + delay,
+                                                overruled)
+        states = found.states
+        if states is not None and delay:
+            states = [start_state] * delay + states
+        return Found(found.outcome, found.reason, set(found.blocking) - {r.robot},
+                     found.expansions, (start_step, states), waited + delay if states else 0)
 
     def _search_with_waits(self, start_state: int, sid: int, gid: int, start_step: int,
-                           overruled: Collection[str]) -> Tuple[SearchResult, int]:
+                           overruled):
         """The search from start_step; when the reservations block every way now, online
         recovery: wait at the start for a few steps and search again from that later step."""
         found = self.search.plan(self.table, start_state, gid, start_step, overruled)
-        if found.states is None and found.reason.startswith("no collision-free path"):
+        if found.states is None and found.outcome is Outcome.BLOCKED:
             for delay in self.wait_retries:
                 if any(self.table.owner_at(sid, start_step + k) for k in range(delay + 1)):
                     break      # somebody comes through the start cell: waiting cannot work
@@ -156,59 +189,19 @@ class OnlinePlanner:
                 if retry.states is not None:
                     retry.states = [start_state] * delay + retry.states
                     retry.start_step = start_step
+                    retry.expansions += found.expansions
                     return retry, delay
         return found, 0
 
-    def _cutting_standings(self, start_state: int, gid: int) -> Set[str]:
-        """Standing robots without which the goal cannot be reached from the start on the
-        static map: one that alone cuts it off, else all of them."""
-        standing = dict(self.table.standing_owner)      # cell -> robot
-        on_goal = standing.pop(gid, None)
-        overruled = {on_goal} if on_goal else set()
+    def _reserve(self, robot: str, found: Found, overruled: Set[str]) -> None:
+        start_step, states = found.path
+        self.table.reserve(robot, start_step, [self.model.cell_of[s] for s in states], overruled)
 
-        def reachable(walls) -> bool:
-            return self.model.backward_distances(gid, walls)[0][start_state] < UNREACHABLE
-
-        if not standing or reachable(standing):
-            return overruled
-        for cell, robot in standing.items():
-            if reachable({c for c in standing if c != cell}):
-                return overruled | {robot}
-        return overruled | set(standing.values())
-
-    def _standing_cell(self, robot: str) -> Cell:
-        return self.grid.cell_of(self.table.reservation(robot).cells[0])
-
-    def sub_goal_achieved(self, robot: str, cell: Cell, step: int) -> Tuple[bool, str]:
-        res = self.table.reservation(robot)
-        if res is None:
-            return False, "robot %s holds no reservations" % robot
-        if res.standing:
-            return False, "robot %s has no path yet (it stands at its start)" % robot
-        i = step - res.start_step
-        if not 0 <= i < len(res.cells) or self.grid.cell_of(res.cells[i]) != tuple(cell):
-            return False, ("robot %s: cell %s at step %d is not on its reserved path"
-                           % (robot, list(cell), step))
-        self.table.release_before(robot, step)
-        return True, "robot %s released steps before %d; base time %d" % (
-            robot, step, self.table.base_time)
-
-    def cancel(self, robot: str) -> bool:
-        return self.table.cancel(robot)
-
-    def reservations(self) -> Dict[str, List[Tuple[int, int, int]]]:
-        """robot -> reserved (x, y, step) still held, the last one the parking cell."""
-        out = {}
-        for robot in self.table.robots:
-            res = self.table.reservation(robot)
-            out[robot] = [self.grid.cell_of(res.cells[i]) + (res.start_step + i,)
-                          for i in range(res.first_kept, len(res.cells))]
-        return out
-
-    def _steps(self, states: List[int], start_step: int, start_heading: int) -> List[PlannedStep]:
+    def _steps(self, robot: str, found: Found, start_step: int, heading: int) -> List[PathStep]:
+        _, states = found.path
         model, grid = self.model, self.grid
-        steps = []
-        heading = start_heading
+        steps: List[PathStep] = []
+        h_travel = heading
         for i, s in enumerate(states):
             x, y = grid.cell_of(model.cell_of[s])
             h = model.heading_of(s)
@@ -216,8 +209,157 @@ class OnlinePlanner:
                 if i:
                     px, py = steps[-1].x, steps[-1].y
                     if (x, y) != (px, py):
-                        heading = {(1, 0): 0, (0, 1): 1, (-1, 0): 2, (0, -1): 3}[(x - px, y - py)]
-                h = heading
+                        h_travel = {(1, 0): 0, (0, 1): 1, (-1, 0): 2, (0, -1): 3}[(x - px, y - py)]
+                h = h_travel
             move = WAIT if i == 0 else model.move_kind(states[i - 1], s)
-            steps.append(PlannedStep(start_step + i, x, y, h, move))
+            cx, cy = self.world.cell_center((x, y))
+            steps.append(PathStep(start_step + i, x, y, h, move, (cx, cy, yaw_of_heading(h)),
+                                  i * self.step_duration))
         return steps
+
+    def _standing_places(self, robot: str) -> Dict[str, Tuple[int, ...]]:
+        t = self.table
+        return {r: tuple(t.standing_cells(r)) for r in t.standing_robots if r != robot}
+
+    def _place_cell(self, place) -> Cell:
+        return self.grid.cell_of(place[0])
+
+    def _place_covers(self, place, goal: Cell) -> bool:
+        return self.grid.cell_id(goal) in place
+
+    def _parked_cells(self, robot: str) -> Set[int]:
+        t = self.table
+        return {c for c, owner in t.park_owner.items() if owner != robot}
+
+    def _reachable(self, r: PlanRequest, goal: Cell, still) -> bool:
+        walls = set(self._parked_cells(r.robot))
+        for place in still:
+            walls.update(place)
+        walls.discard(self.grid.cell_id(goal))
+        start_state = self.model.state(tuple(r.start), r.heading)
+        dist, _ = self.model.backward_distances(self.grid.cell_id(goal), walls)
+        return dist[start_state] < UNREACHABLE
+
+    def _near_static_path(self, r: PlanRequest, goal: Cell, standing) -> Set[str]:
+        """Standing robots on the shortest static path that keeps clear of the parked robots."""
+        walls = self._parked_cells(r.robot)
+        path = self._static_path(tuple(r.start), goal, walls)
+        on = set(path)
+        return {robot for robot, place in standing.items() if on & set(place)}
+
+    def _static_path(self, start: Cell, goal: Cell, walls: Set[int]) -> List[int]:
+        g = self.grid
+        sid, gid = g.cell_id(start), g.cell_id(goal)
+        parent = {sid: -1}
+        queue = deque([sid])
+        while queue:
+            c = queue.popleft()
+            if c == gid:
+                break
+            x, y = g.cell_of(c)
+            for n in ((x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)):
+                if not g.is_free(n):
+                    continue
+                nid = g.cell_id(n)
+                if nid in parent or (nid in walls and nid != gid):
+                    continue
+                parent[nid] = c
+                queue.append(nid)
+        if gid not in parent:
+            return []
+        path, c = [], gid
+        while c != -1:
+            path.append(c)
+            c = parent[c]
+        return path
+
+    def _crosses(self, found: Found, robot: str) -> bool:
+        cells = set(self.table.standing_cells(robot))
+        _, states = found.path
+        return any(self.model.cell_of[s] in cells for s in states)
+
+    def _held_by_other(self, cell: Cell, robot: str) -> bool:
+        who = self.table.holder_for_good(self.grid.cell_id(cell))
+        return who is not None and who != robot
+
+    def _used_by_other(self, cell: Cell, robot: str) -> bool:
+        return bool(self.table.users_of([self.grid.cell_id(cell)], self.table.base_time, robot))
+
+    def _users_of_place(self, robot: str) -> Set[str]:
+        return self.table.users_of(self.table.standing_cells(robot), self.table.base_time, robot)
+
+    def _free_distance(self, r: PlanRequest) -> float:
+        dist, _ = self.model.distances_to(tuple(r.goal))
+        d = dist[self.model.state(tuple(r.start), r.heading)]
+        return math.inf if d >= UNREACHABLE else float(d)
+
+    def overlapped_cells(self, x: float, y: float) -> List[Cell]:
+        """The free cells a disc of the robot's radius at (x, y) overlaps, its own first."""
+        w = self.world
+        own = w.cell_of(x, y)
+        out = [own]
+        r, res = self.robot_radius, w.resolution
+        for cx in range(own[0] - 1, own[0] + 2):
+            for cy in range(own[1] - 1, own[1] + 2):
+                if (cx, cy) == own or not self.grid.is_free((cx, cy)):
+                    continue
+                x0, y0 = w.origin[0] + cx * res, w.origin[1] + cy * res
+                dx = max(x0 - x, 0.0, x - (x0 + res))
+                dy = max(y0 - y, 0.0, y - (y0 + res))
+                if math.hypot(dx, dy) < r - 1e-9:
+                    out.append((cx, cy))
+        return out
+
+    def _stand(self, robot: str, pose: Pose) -> Set[str]:
+        cells = [self.grid.cell_id(c) for c in self.overlapped_cells(pose[0], pose[1])]
+        return self.table.stand(robot, cells, self.table.base_time)
+
+    def _standing_step(self, robot: str, cell: Cell) -> PathStep:
+        h = self._headings.get(robot, 0)
+        cx, cy = self.world.cell_center(cell)
+        return PathStep(self.table.base_time, cell[0], cell[1], h, WAIT,
+                        (cx, cy, yaw_of_heading(h)), 0.0)
+
+    def _progress(self, robot: str, cell: Cell, step: int) -> Ack:
+        t = self.table
+        res = t.reservation(robot)
+        if res is None:
+            return Ack(False, "robot %s holds no reservations" % robot)
+        if not self.grid.in_bounds(cell):
+            return Ack(False, "robot %s: cell %s is off the map" % (robot, list(cell)))
+        cid = self.grid.cell_id(cell)
+        if res.standing:
+            if res.arrived == step and cid in res.cells:
+                return Ack(True, "robot %s stands on its goal since step %d" % (robot, step))
+            return Ack(False, "robot %s has no path (it stands at %s)"
+                       % (robot, [list(self.grid.cell_of(c)) for c in res.cells]))
+        i = step - res.start_step
+        if not 0 <= i < len(res.cells) or res.cells[i] != cid:
+            return Ack(False, "robot %s: cell %s at step %d is not on its reserved path"
+                       % (robot, list(cell), step))
+        if step <= res.first_kept_step:
+            return Ack(True, "robot %s: step %d already reported" % (robot, step))
+        base = t.base_time
+        for j in range(res.first_kept + 1, i + 1):
+            if res.cells[j] == res.cells[j - 1]:
+                continue
+            entry = res.start_step + j
+            holders = t.holders_between(res.cells[j], base, entry - 1, robot)
+            if holders:
+                return Ack(False, "robot %s cannot have reached step %d: %s, planned in cell %s "
+                           "before its step %d, has not reported leaving it"
+                           % (robot, step, ", ".join(sorted(holders)),
+                              list(self.grid.cell_of(res.cells[j])), entry))
+        t.release_before(robot, step)
+        return Ack(True, "robot %s released steps before %d; base time %d" % (
+            robot, step, t.base_time))
+
+    def _cancel(self, robot: str) -> Ack:
+        res = self.table.reservation(robot)
+        if res is None:
+            return Ack(False, "robot %s holds no reservations" % robot)
+        if res.standing:
+            return Ack(True, "robot %s has no path (it stands where it stood)" % robot)
+        self.table.stand(robot, [res.current_cell], self.table.base_time)
+        return Ack(True, "robot %s gave up its path and stands at %s"
+                   % (robot, list(self.grid.cell_of(res.current_cell))))

@@ -16,14 +16,15 @@ parked ones, except those the caller overrules (they must get out of the way whe
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from heapq import heappop, heappush
-from typing import Collection, List, Optional
+from typing import Collection, List, Optional, Set
 
 from .motion import UNREACHABLE, MotionModel
+from .navigator import Outcome
 from .reservations import ReservationTable
 
-_TIE = 1 << 22  # larger than any step: f * _TIE - step orders by f, then deepest first
+_TIE = 1 << 32  # larger than any step (int32): f * _TIE - step orders by f, then deepest first
 
 
 @dataclass
@@ -32,6 +33,8 @@ class SearchResult:
     start_step: int
     reason: str = ""
     expansions: int = 0
+    outcome: Outcome = Outcome.PLANNED
+    blocking: Set[str] = field(default_factory=set)   # robots whose reservations were in the way
 
     @property
     def arrival_step(self) -> int:
@@ -49,13 +52,16 @@ class SpaceTimeAStar:
         hd, _ = model.distances_to(model.grid.cell_of(goal_cell))
         if hd[start_state] >= UNREACHABLE:
             return SearchResult(None, start_step, "the goal cannot be reached from the start "
-                                "on the static map (walls, closed doors)")
+                                "on the static map (walls, closed doors)",
+                                outcome=Outcome.DISCONNECTED)
         parked = table.held_for_good(overruled)
         if goal_cell in parked:
             holder = table.park_owner.get(goal_cell)
+            who = holder or table.standing_owner.get(goal_cell)
             return SearchResult(None, start_step, "the goal cell is held for good by %s" % (
                 "parked robot %s" % holder if holder else
-                "robot %s, standing there without a path" % table.standing_robot_at(goal_cell)))
+                "robot %s, standing there without a path" % who),
+                outcome=Outcome.BLOCKED, blocking={who})
         settle = table.last_vertex_step(goal_cell) + 1
         static_from = max(table.last_step, start_step)
         parked_dist = None  # cost-to-go with parked cells as walls, built on first need
@@ -72,6 +78,8 @@ class SpaceTimeAStar:
             h0 = hd[start_state]
         heap = [((start_step + h0) * _TIE - start_step, start_code)] if h0 < UNREACHABLE else []
         expansions = 0
+        blockers: Set[int] = set()     # vertex keys * 2, parked cells * 2 + 1 refused
+        swapped: Set[str] = set()      # robots a move would have swapped with
         while heap:
             code = heappop(heap)[1]
             if code in closed:
@@ -104,17 +112,32 @@ class SpaceTimeAStar:
                     continue
                 m = cell_of[n]
                 if vbase + m in vertex:
+                    blockers.add((vbase + m) * 2)
                     continue
                 p = parked.get(m)
                 if p is not None and nt >= p:
+                    blockers.add(m * 2 + 1)
                     continue
                 if m != c and (vbase + m) * nc + c in moves:
+                    swapped.add(moves[(vbase + m) * nc + c])
                     continue
                 parent[ncode] = code
                 heappush(heap, ((nt + h) * _TIE - nt, ncode))
+        names = set(swapped)
+        for key in blockers:
+            if key & 1:
+                cell = key >> 1
+                who = table.park_owner.get(cell) or table.standing_owner.get(cell)
+            else:
+                who = vertex.get(key >> 1)
+            if who is not None:
+                names.add(who)
+        if not names and parked_dist is not None and parked_dist[start_state] >= UNREACHABLE:
+            names = {table.holder_for_good(c) for c in parked} - {None}
         return SearchResult(None, start_step, "no collision-free path: the reservations of "
-                            "%d robots block every way to the goal" % len(table.robots),
-                            expansions)
+                            "%s block every way to the goal" % (", ".join(sorted(names)) or
+                                                                 "other robots"),
+                            expansions, Outcome.BLOCKED, names)
 
     def _descend(self, state: int, dist: List[int]) -> List[int]:
         """The rest of a shortest static path from `state` (exclusive) to the goal."""

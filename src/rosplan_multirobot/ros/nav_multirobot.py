@@ -1,28 +1,29 @@
-"""ROS glue of nav_multirobot: translates PlanPath / SubGoalAchieved / inspection requests to
-the pure OnlinePlanner (rosplan_multirobot.nav.online) or, with ~backend roadmap, the
-RoadmapNavigator (rosplan_multirobot.nav.roadmap.online). One lock serialises every request;
-with the roadmap, requests arriving together are planned as a batch.
+"""ROS glue of nav_multirobot: translates PlanPath / ParkRobot / SubGoalAchieved / inspection
+requests to a Navigator (rosplan_multirobot.nav.navigator): the grid's OnlinePlanner or, with
+~backend roadmap, the RoadmapNavigator. Requests that arrive together are planned as one batch;
+one lock serialises everything else.
 
 Parameters (private):
   ~world (required), ~backend grid|roadmap (default grid), ~motion_model (grid: heading or
-  four_connected), ~step_duration (s per grid step, default 2.0), ~frame_id (default map),
-  ~doors_passable (default true), ~robots (names; empty: any), ~sub_goal_topic,
-  ~roadmap/... (see rosplan_multirobot.ros.nav_roadmap),
-  ~batch_window (roadmap only; s of wall time, default 0.3): requests that arrive within this
-      window of the first are planned as one batch, which may change their priorities
-      (rosplan_multirobot.nav.request_batch); 0: each request on its own, in arrival order. The
-      window closes early once every robot still standing without a path has asked.
-  ~batch_attempts (roadmap only; default 8): priority orders a batch may try.
+  four_connected), ~step_duration (grid: s per step, default 2.0), ~frame_id (default map),
+  ~doors_passable (default true: doors never block; false: closed doors block until ~set_door
+  opens them), ~sub_goal_topic, ~roadmap/... (see rosplan_multirobot.ros.nav_roadmap),
+  ~robots: the robot names served (with the keys of ~robot_starts); a request for any other
+      name is refused. Neither given: every request is refused with a message saying so.
   ~robot_starts: dict robot name -> where it stands at start-up, a waypoint name of the world
-      or an [x, y] cell (default {}). Robots known to the planner are obstacles where they
-      stand: each is parked on its start from the base time on until its own first plan
-      replaces that parking (from wherever that request starts), so earlier robots are not
-      planned through it. Empty: nobody is parked before asking (the old behaviour).
+      or an [x, y] cell (default {}). Each robot stands there until its first plan.
+  ~batch_window (s of wall time, default 0.3): requests that arrive within this window of the
+      first are planned as one batch, which may change their priorities
+      (rosplan_multirobot.nav.request_batch); 0: each request on its own. The window closes
+      early once every robot still standing without a path has asked.
+  ~batch_attempts (default 8): priority orders a batch may try.
+Sets ~path_kind (cells or timed_poses): how the robots' executors follow the answers.
+Publishes ~yields (RobotPath, action_id -1): yield moves given to robots standing in the way;
+~reserved_paths (markers).
 """
 from __future__ import annotations
 
 import colorsys
-import math
 import threading
 import time
 
@@ -31,15 +32,18 @@ from geometry_msgs.msg import Point, Pose2D
 from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import Marker, MarkerArray
 
-from rosplan_multirobot.msg import PathStep, SubGoalAchieved
-from rosplan_multirobot.nav.grid import Grid
+from rosplan_multirobot.msg import PathStep, RobotPath, SubGoalAchieved
+from rosplan_multirobot.nav.navigator import Navigator, Outcome, PlanRequest
 from rosplan_multirobot.nav.online import OnlinePlanner
 from rosplan_multirobot.nav.request_batch import RequestBatcher
+from rosplan_multirobot.ros.nav_roadmap import navigator_from_params as roadmap_from_params
 from rosplan_multirobot.srv import (
     CancelPath,
     CancelPathResponse,
     GetReservations,
     GetReservationsResponse,
+    ParkRobot,
+    ParkRobotResponse,
     PlanPath,
     PlanPathResponse,
     SetDoor,
@@ -47,57 +51,78 @@ from rosplan_multirobot.srv import (
 )
 from rosplan_multirobot.world import WorldError, load_world
 
+OUTCOME_CODES = {Outcome.PLANNED: PlanPathResponse.PLANNED,
+                 Outcome.BAD_REQUEST: PlanPathResponse.BAD_REQUEST,
+                 Outcome.DISCONNECTED: PlanPathResponse.DISCONNECTED,
+                 Outcome.BLOCKED: PlanPathResponse.BLOCKED,
+                 Outcome.SEARCH_LIMIT: PlanPathResponse.SEARCH_LIMIT}
+
+
+def grid_from_params(world, robots) -> OnlinePlanner:
+    return OnlinePlanner.from_world(
+        world, motion_model=rospy.get_param("~motion_model", "heading"), robots=robots,
+        step_duration=float(rospy.get_param("~step_duration", 2.0)),
+        doors_passable=bool(rospy.get_param("~doors_passable", True)))
+
+
+BACKENDS = {"grid": grid_from_params, "roadmap": roadmap_from_params}
+
+
+def path_step_msg(step) -> PathStep:
+    x, y, yaw = step.pose
+    return PathStep(move=step.move, step=step.step, x=step.x, y=step.y, heading=step.heading,
+                    pose=Pose2D(x, y, yaw), time=step.time)
+
+
+def known_robots(robots, starts) -> list:
+    names = [str(r) for r in (robots or [])]
+    if isinstance(starts, dict):
+        names += [str(r) for r in starts]
+    return sorted(set(names))
+
 
 class NavMultirobotNode:
     def __init__(self):
-        world_path = rospy.get_param("~world")
-        self.world = load_world(world_path)
-        self.step_duration = float(rospy.get_param("~step_duration", 2.0))
+        self.world = load_world(rospy.get_param("~world"))
         self.frame_id = rospy.get_param("~frame_id", "map")
-        # Doors: passable by default (the task planner only sends a robot through an open
-        # door); with ~doors_passable false, closed doors block until ~set_door opens them.
-        self.doors_passable = bool(rospy.get_param("~doors_passable", True))
-        self.open_doors = {d.name for d in self.world.doors.values() if d.initially_open}
-        model = rospy.get_param("~motion_model", "heading")
-        robots = rospy.get_param("~robots", []) or []
+        starts = rospy.get_param("~robot_starts", {}) or {}
+        robots = known_robots(rospy.get_param("~robots", []), starts)
+        backend = rospy.get_param("~backend", "grid")
+        if backend not in BACKENDS:
+            raise ValueError("~backend %r: expected one of %s" % (backend, ", ".join(BACKENDS)))
         self.lock = threading.Lock()
-        # ~backend: grid (cells, one step per move) or roadmap (OMPL roadmap, timed poses;
-        # its parameters under ~roadmap/, see rosplan_multirobot.ros.nav_roadmap)
-        self.backend = rospy.get_param("~backend", "grid")
-        self.batcher = None
-        if self.backend == "roadmap":
-            from rosplan_multirobot.ros.nav_roadmap import navigator_from_params
-            self.planner = navigator_from_params(self.world, robots)
-            model = "roadmap"
-            window = float(rospy.get_param("~batch_window", 0.3))
-            self.batch_attempts = int(rospy.get_param("~batch_attempts", 8))
-            if window > 0:
-                # the window is about requests sent at the same moment reaching us one after
-                # the other: message transport, hence wall time
-                self.batcher = RequestBatcher(self._plan_batch, window, time.sleep,
-                                              self._everybody_asked)
-        elif self.backend == "grid":
-            self.planner = OnlinePlanner(self._grid(), motion_model=model, robots=robots)
-        else:
-            raise ValueError("~backend %r: expected grid or roadmap" % self.backend)
-        self._park_robot_starts(rospy.get_param("~robot_starts", {}) or {})
+        self.nav: Navigator = BACKENDS[backend](self.world, robots)
+        self.serves_nobody = not robots
+        rospy.set_param("~path_kind", self.nav.path_kind.value)
+        self.batch_attempts = int(rospy.get_param("~batch_attempts", 8))
+        window = float(rospy.get_param("~batch_window", 0.3))
+        # the window is about requests sent at the same moment reaching us one after the other:
+        # message transport, hence wall time
+        self.batcher = (RequestBatcher(self._plan_batch, window, time.sleep, self._everybody_asked)
+                        if window > 0 else None)
         self.markers = rospy.Publisher("~reserved_paths", MarkerArray, queue_size=1, latch=True)
+        self.yields = rospy.Publisher("~yields", RobotPath, queue_size=50)
+        self._park_robot_starts(starts)
         self.services = [
             rospy.Service("~plan_path", PlanPath, self.on_plan_path),
+            rospy.Service("~park", ParkRobot, self.on_park),
             rospy.Service("~reservations", GetReservations, self.on_reservations),
             rospy.Service("~cancel", CancelPath, self.on_cancel),
             rospy.Service("~set_door", SetDoor, self.on_set_door),
         ]
         topic = rospy.get_param("~sub_goal_topic", "/sub_goal_achieved")
-        self.sub = rospy.Subscriber(topic, SubGoalAchieved, self.on_sub_goal, queue_size=100)
+        self.sub = rospy.Subscriber(topic, SubGoalAchieved, self.on_sub_goal, queue_size=200)
         self._publish_markers()
-        rospy.loginfo("nav_multirobot: world %s (%dx%d), model %s, step %.2f s, robots %s",
-                      self.world.name, self.world.width, self.world.height, model,
-                      self.step_duration, ", ".join(robots) if robots else "any")
+        if self.serves_nobody:
+            rospy.logwarn("nav_multirobot: no robots configured (~robots, ~robot_starts): every "
+                          "request will be refused")
+        rospy.loginfo("nav_multirobot: world %s (%dx%d), backend %s, robots %s",
+                      self.world.name, self.world.width, self.world.height, backend,
+                      ", ".join(robots) or "none")
 
     def _park_robot_starts(self, starts) -> None:
-        """Park every robot of ~robot_starts on its start cell; a bad entry is logged and
-        skipped (the robot is then planned as before: nobody avoids it until it asks)."""
+        """Each robot of ~robot_starts stands on its start cell; a bad entry is logged and
+        skipped."""
         if not isinstance(starts, dict):
             rospy.logerr("nav_multirobot: ~robot_starts must be a dict robot -> waypoint or "
                          "[x, y], got %r: nobody parked", starts)
@@ -108,8 +133,9 @@ class NavMultirobotNode:
             except (KeyError, TypeError, ValueError) as e:
                 rospy.logerr("nav_multirobot: ~robot_starts[%s] = %r: %s", robot, where, e)
                 continue
-            ok, msg = self.planner.park(str(robot), cell)
-            (rospy.loginfo if ok else rospy.logerr)("nav_multirobot: %s", msg)
+            answer = self.nav.park_on(str(robot), cell)
+            (rospy.loginfo if answer.success else rospy.logerr)("nav_multirobot: %s",
+                                                                answer.message)
 
     def _start_cell(self, where):
         if isinstance(where, str):
@@ -121,63 +147,71 @@ class NavMultirobotNode:
             return int(where[0]), int(where[1])
         raise ValueError("expected a waypoint name or an [x, y] cell")
 
-    def _grid(self) -> Grid:
-        return Grid.from_world(self.world, self.open_doors, doors_passable=self.doors_passable)
-
     # --- services --------------------------------------------------------------------------
     def on_plan_path(self, req):
-        args = (req.robot_name, (req.start_x, req.start_y), req.start_heading,
-                (req.goal_x, req.goal_y), req.earliest_start_step)
+        request = PlanRequest(req.robot_name, (req.start_x, req.start_y), req.start_heading,
+                              (req.goal_x, req.goal_y), req.earliest_start_step)
         try:
             if self.batcher is not None:
-                from rosplan_multirobot.nav.roadmap import PlanRequest
-                out = self.batcher.submit(PlanRequest(*args))
+                answer = self.batcher.submit(request)
             else:
                 with self.lock:
-                    out = self.planner.plan(*args)
+                    answer = self.nav.plan(request)
+                    self._publish_yields(answer)
         except Exception as e:  # a planner bug must not take the service down
-            rospy.logerr("nav_multirobot: plan_path for %s failed: %s", req.robot_name, e)
-            return PlanPathResponse(False, "internal error: %s" % e, [], -1)
+            rospy.logerr("nav_multirobot: plan_path for %s failed: %s", req.robot_name[:40], e)
+            return PlanPathResponse(False, "internal error: %s" % e, [], -1,
+                                    PlanPathResponse.SEARCH_LIMIT, [])
+        if not answer.success:
+            rospy.logwarn("nav_multirobot: %s", answer.message)
+            return PlanPathResponse(False, answer.message, [], -1, OUTCOME_CODES[answer.outcome],
+                                    list(answer.blocking))
+        rospy.loginfo("nav_multirobot: %s", answer.message)
         with self.lock:
-            if not out.success:
-                rospy.logwarn("nav_multirobot: %s: %s", req.robot_name, out.message)
-                return PlanPathResponse(False, out.message, [], -1)
-            rospy.loginfo("nav_multirobot: %s: %s", req.robot_name, out.message)
-            if self.backend == "roadmap":
-                from rosplan_multirobot.ros.nav_roadmap import path_step_msg
-                steps = [path_step_msg(s) for s in out.steps]
-            else:
-                steps = [self._path_step(s, out.steps[0].step) for s in out.steps]
             self._publish_markers()
-            return PlanPathResponse(True, out.message, steps, out.arrival_step)
+        return PlanPathResponse(True, answer.message, [path_step_msg(s) for s in answer.steps],
+                                answer.arrival_step, PlanPathResponse.PLANNED, [])
 
     def _everybody_asked(self, requests) -> bool:
-        """No robot that stands without a path (a ~robot_starts robot that never asked) is
-        missing from the batch: nobody else is expected, the window may close."""
+        """No robot that stands without a path is missing from the batch: nobody else is
+        expected, the window may close."""
         with self.lock:
-            waiting = set(self.planner.table.standing_robots)
+            waiting = set(self.nav.standing_robots)
         return waiting <= {r.robot for r in requests}
 
     def _plan_batch(self, requests):
         with self.lock:
             began = time.monotonic()
-            answers = self.planner.plan_batch(requests, self.batch_attempts)
+            answers = self.nav.plan_batch(requests, self.batch_attempts)
+            for answer in answers:
+                self._publish_yields(answer)
             if len(requests) > 1:
                 rospy.loginfo("nav_multirobot: planned %d requests together (%s) in %.2f s: "
-                              "%d paths", len(requests), ", ".join(r.robot for r in requests),
+                              "%d paths", len(requests), ", ".join(r.robot[:40] for r in requests),
                               time.monotonic() - began, sum(a.success for a in answers))
             return answers
 
-    def _path_step(self, s, first_step):
-        x, y = self.world.cell_center((s.x, s.y))
-        return PathStep(move=s.move, step=s.step, x=s.x, y=s.y, heading=s.heading,
-                        pose=Pose2D(x, y, s.heading * math.pi / 2),
-                        time=(s.step - first_step) * self.step_duration)
+    def _publish_yields(self, answer) -> None:
+        for robot, steps in sorted(answer.yields.items()):
+            rospy.loginfo("nav_multirobot: %s given a yield move of %d steps", robot, len(steps))
+            self.yields.publish(RobotPath(stamp=rospy.Time.now(), robot_name=robot, action_id=-1,
+                                          steps=[path_step_msg(s) for s in steps]))
+
+    def on_park(self, req):
+        with self.lock:
+            answer = self.nav.park(req.robot_name, (req.x, req.y, req.yaw))
+            if answer.outcome is not Outcome.BAD_REQUEST:
+                self._publish_markers()
+        (rospy.loginfo if answer.success else rospy.logwarn)("nav_multirobot: park: %s",
+                                                              answer.message)
+        standing = path_step_msg(answer.steps[0]) if answer.steps else PathStep()
+        return ParkRobotResponse(answer.success, answer.message, OUTCOME_CODES[answer.outcome],
+                                 list(answer.blocking), standing)
 
     def on_reservations(self, _req):
         with self.lock:
-            res = GetReservationsResponse(base_time=self.planner.base_time)
-            for i, (robot, cells) in enumerate(sorted(self.planner.reservations().items())):
+            res = GetReservationsResponse(base_time=self.nav.base_time)
+            for i, (robot, cells) in enumerate(sorted(self.nav.reservations().items())):
                 res.robots.append(robot)
                 for x, y, step in cells:
                     res.robot_index.append(i)
@@ -188,47 +222,36 @@ class NavMultirobotNode:
 
     def on_cancel(self, req):
         with self.lock:
-            if not self.planner.cancel(req.robot_name):
-                msg = "robot %s holds no reservations" % req.robot_name
-                rospy.logwarn("nav_multirobot: cancel: %s", msg)
-                return CancelPathResponse(False, msg)
-            self._publish_markers()
-            rospy.loginfo("nav_multirobot: cancelled the reservations of %s", req.robot_name)
-            return CancelPathResponse(True, "cancelled the reservations of %s" % req.robot_name)
+            ack = self.nav.cancel(req.robot_name)
+            if ack.ok:
+                self._publish_markers()
+        (rospy.loginfo if ack.ok else rospy.logwarn)("nav_multirobot: cancel: %s", ack.message)
+        return CancelPathResponse(ack.ok, ack.message)
 
     def on_set_door(self, req):
         with self.lock:
-            if req.door not in self.world.doors:
-                msg = "unknown door '%s' (known: %s)" % (req.door, ", ".join(sorted(self.world.doors)))
-                rospy.logwarn("nav_multirobot: set_door: %s", msg)
-                return SetDoorResponse(False, msg)
-            if self.backend == "roadmap":
-                msg = ("set_door is not supported by the roadmap backend (its roadmap is built "
-                       "for the doors' initial states)")
-                rospy.logwarn("nav_multirobot: %s", msg)
-                return SetDoorResponse(False, msg)
-            (self.open_doors.add if req.open else self.open_doors.discard)(req.door)
-            self.planner.set_grid(self._grid())
-            msg = "door %s %s" % (req.door, "open" if req.open else "closed")
-            rospy.loginfo("nav_multirobot: %s", msg)
-            return SetDoorResponse(True, msg)
+            ack = self.nav.set_door(req.door, bool(req.open))
+        (rospy.loginfo if ack.ok else rospy.logwarn)("nav_multirobot: set_door: %s", ack.message)
+        return SetDoorResponse(ack.ok, ack.message)
 
     # --- topics ----------------------------------------------------------------------------
     def on_sub_goal(self, msg):
         with self.lock:
             try:
-                ok, text = self.planner.sub_goal_achieved(msg.robot_name, (msg.x, msg.y), msg.step)
-            except Exception as e:
-                ok, text = False, "bad sub_goal_achieved message: %s" % e
-            if ok:
-                rospy.logdebug("nav_multirobot: %s", text)
+                ack = self.nav.progress(msg.robot_name, (msg.x, msg.y), msg.step)
+            except Exception as e:   # a bad message must not take the node down
+                rospy.logerr("nav_multirobot: sub_goal_achieved: %s", e)
+                return
+            if ack.ok:
+                rospy.logdebug("nav_multirobot: %s", ack.message)
                 self._publish_markers()
             else:
-                rospy.logwarn("nav_multirobot: %s", text)
+                rospy.logwarn_throttle(1.0, "nav_multirobot: %s" % ack.message)
 
     def _publish_markers(self):
         arr = MarkerArray(markers=[Marker(action=Marker.DELETEALL)])
-        reservations = sorted(self.planner.reservations().items())
+        reservations = sorted(self.nav.reservations().items())
+        base = self.nav.base_time
         for i, (robot, cells) in enumerate(reservations):
             r, g, b = colorsys.hsv_to_rgb(i / max(1, len(reservations)), 0.9, 0.9)
             m = Marker(type=Marker.LINE_STRIP, action=Marker.ADD, ns=robot, id=i)
@@ -240,7 +263,7 @@ class NavMultirobotNode:
             for x, y, step in cells:
                 cx, cy = self.world.cell_center((x, y))
                 # height grows with the step so crossing paths show when they cross
-                m.points.append(Point(cx, cy, 0.05 * (step - self.planner.base_time)))
+                m.points.append(Point(cx, cy, 0.05 * max(0, step - base)))
             if len(m.points) == 1:
                 m.points.append(m.points[0])
             arr.markers.append(m)
@@ -255,3 +278,4 @@ def main():
         rospy.logfatal("nav_multirobot: cannot start: %s", e)
         raise SystemExit(1) from e
     rospy.spin()
+

@@ -1,18 +1,15 @@
-"""ROS glue of the roadmap backend (rosplan_multirobot.nav.roadmap) for nav_multirobot with
-~backend roadmap: builds the RoadmapNavigator from parameters and turns its answers into
-PathStep messages (timed poses).
+"""ROS parameters of the roadmap backend (rosplan_multirobot.nav.roadmap) for nav_multirobot
+with ~backend roadmap: builds the RoadmapNavigator.
 
 Parameters (private, of nav_multirobot):
-  ~doors_passable (default true), ~roadmap/milestones, ~roadmap/neighbours, ~roadmap/seed, ~roadmap/robot_radius,
-  ~roadmap/margin, ~roadmap/cache_dir (default build/cache/roadmap of the source tree),
-  ~roadmap/speed, ~roadmap/turn_speed, ~roadmap/tick, ~roadmap/safety_distance.
+  ~doors_passable (default true), ~roadmap/milestones, ~roadmap/neighbours, ~roadmap/seed,
+  ~roadmap/robot_radius, ~roadmap/margin, ~roadmap/cache_dir (default build/cache/roadmap of the
+  source tree), ~roadmap/speed, ~roadmap/turn_speed, ~roadmap/tick, ~roadmap/safety_distance.
 """
 from __future__ import annotations
 
 import rospy
-from geometry_msgs.msg import Pose2D
 
-from rosplan_multirobot.msg import PathStep
 from rosplan_multirobot.nav.roadmap import (
     MotionLimits,
     RoadmapCache,
@@ -36,16 +33,7 @@ def navigator_from_params(world, robots=None, prefix="~roadmap/") -> RoadmapNavi
     safety = rospy.get_param(prefix + "safety_distance", None)
     cache = RoadmapCache(rospy.get_param(prefix + "cache_dir", default_cache_dir()))
     # as nav_multirobot's grid: doors passable by default (the task planner only sends a robot
-    # through an open door); with ~doors_passable false, doors keep their initial states
+    # through an open door); with ~doors_passable false, closed doors block until set_door
     passable = bool(rospy.get_param("~doors_passable", True))
     return RoadmapNavigator(world, params, motion, None if safety is None else float(safety),
-                            cache=cache, robots=robots,
-                            open_doors=list(world.doors) if passable else None)
-
-
-def path_step_msg(step) -> PathStep:
-    """A roadmap answer's step (nav.roadmap.online.PathStepData) as a message: the timed pose in
-    pose/time, its cell and nearest grid heading in x/y/heading, the tick count in step."""
-    x, y, yaw = step.pose
-    return PathStep(move=step.move, step=step.step, x=step.x, y=step.y, heading=step.heading,
-                    pose=Pose2D(x, y, yaw), time=step.time)
+                            cache=cache, robots=robots, doors_passable=passable)

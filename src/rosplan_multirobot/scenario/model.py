@@ -153,7 +153,8 @@ def parse_scenario(data, path: str, base_dir: str) -> Scenario:
     world = World(name=base_world.name, resolution=base_world.resolution,
                   origin=base_world.origin, width=base_world.width, height=base_world.height,
                   walls=base_world.walls, waypoints=dict(base_world.waypoints),
-                  doors=dict(base_world.doors), path=base_world.path)
+                  doors=dict(base_world.doors), path=base_world.path,
+                  slots=dict(base_world.slots))
     extra = _parse_extra_waypoints(data.get("waypoints") or {}, world, fail)
     world.waypoints.update(extra)
 

@@ -6,9 +6,10 @@ Roadmap (roadmap.py: OMPL PRM over a disc robot's free space, waypoints linked, 
 -> RoadmapNavigator (online.py: the request core behind the plan_path service)
 -> check_trajectories (checker.py: an independent, sampled conflict checker).
 """
+from ..navigator import NavAnswer, PlanRequest
 from .checker import CheckReport, check_trajectories
 from .geometry import FreeSpace
-from .online import NavAnswer, PlanRequest, RoadmapNavigator
+from .online import RoadmapNavigator
 from .planner import MotionLimits, RoadmapPlan, RoadmapPlanner
 from .reservations import ReservationConflict, TrajectoryTable
 from .roadmap import Roadmap, RoadmapCache, RoadmapParams, build_roadmap, default_cache_dir

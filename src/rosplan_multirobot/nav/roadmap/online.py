@@ -1,94 +1,67 @@
-"""RoadmapNavigator: the request core behind nav_multirobot's plan_path service when the backend is
-`roadmap` (no rospy; the ROS glue only translates messages).
+"""RoadmapNavigator: the roadmap backend of nav_multirobot (a Navigator, nav/navigator.py; no
+rospy). The rules every backend shares (validation, batches, shared waypoints, yields) are
+NavigatorCore's (nav/core.py); this module gives them the continuous geometry.
 
-Its interface mirrors the grid backend's OnlinePlanner (nav/online.py) so the node can hold
-either: plan(robot, start cell, heading, goal cell, earliest_start_step), sub_goal_achieved(robot,
-cell, step), cancel(robot), reservations(), base_time. Requests speak the grid's language (cells,
-a heading 0..3) because PlanPath does; the answer is timed poses. A `step` is a time in planner
-ticks (MotionLimits.tick, 0.2 s) on the reservations' time axis: each pose's step is its time in
-ticks, earliest_start_step is in ticks (-1: the base time of the reservations), and a
-sub_goal_achieved step releases everything before that time. A pose's `time` counts seconds from
-the path's first pose, as the grid node's PathStep.time does. Priority is request order.
-All public methods are serialised by one lock, so concurrent service calls are safe.
+Requests speak the grid's language (cells, a heading 0..3) because PlanPath does; the answer is
+timed poses. A `step` is a time in planner ticks (MotionLimits.tick, 0.2 s) on the reservations'
+time axis: each pose's step is its time in ticks, earliest_start_step is in ticks (-1: the base
+time of the reservations), and a progress report releases everything before that time. A pose's
+`time` counts seconds from the path's first pose, as the grid's PathStep.time does.
 
-Robots known to the planner are obstacles where they stand (the grid backend's rule):
-park(robot, cell, heading) puts a robot without a path at its start from the base time on,
-until its own first plan replaces that standing. Standing robots that cut a request's goal off
-(on it, or in the only way to it) yield at once, the others only when no path avoids them: a
-robot that asked later has to get out of the way.
+Doors: the roadmap is built with every door open; the edges (and attached links) that pass
+within the robot's clearance of a closed door's cells are left out of every search, so opening
+or closing a door (set_door) changes which edges are valid without rebuilding the roadmap.
+
+Progress reports are refused when the robot cannot have got there: a robot the plan puts near a
+place of this robot's path earlier, and that has not passed that time yet, would have held it
+back (the executor's rule, execution/timed_sync.py).
 """
 from __future__ import annotations
 
-import copy
 import math
-import random
-import threading
-from dataclasses import dataclass, field
-from typing import Dict, List, Optional, Tuple
+from typing import Dict, List, Optional, Set, Tuple
 
-from ..priorities import next_order
-from .geometry import point_segment_distance
+from ..core import Found, NavigatorCore
+from ..navigator import (
+    FORWARD,
+    TURN_LEFT,
+    TURN_RIGHT,
+    WAIT,
+    Ack,
+    Cell,
+    PathKind,
+    PathStep,
+    PlanRequest,
+    Pose,
+    clip,
+    heading_of_yaw,
+)
+from ..slots import goal_slots
+from .geometry import point_segment_distance, segment_rect_distance
 from .planner import MotionLimits, RoadmapPlanner
-from .reservations import ReservationConflict, TrajectoryTable
+from .reservations import TrajectoryTable
 from .roadmap import Roadmap, RoadmapCache, RoadmapParams
-from .trajectory import Trajectory, wrap_angle
+from .trajectory import TimedPose, Trajectory, wrap_angle
 
-# Move kinds and headings as in msg/PathStep.msg.
-FORWARD, TURN_LEFT, TURN_RIGHT, WAIT = 0, 1, 2, 3
-
-
-@dataclass(frozen=True)
-class PathStepData:
-    move: int
-    step: int
-    x: int            # cell of the pose
-    y: int
-    heading: int      # nearest grid heading, 0 east .. 3 south
-    pose: Tuple[float, float, float]
-    time: float
-
-
-@dataclass
-class NavAnswer:
-    success: bool
-    message: str
-    steps: List[PathStepData] = field(default_factory=list)
-    arrival_step: int = -1
-    planning_expansions: int = 0
-    trajectory: Optional[Trajectory] = None
-
-
-@dataclass(frozen=True)
-class PlanRequest:
-    """One plan_path request, as RoadmapNavigator.plan's arguments."""
-    robot: str
-    start_cell: Tuple[int, int]
-    start_heading: int
-    goal_cell: Tuple[int, int]
-    earliest_start_step: int = -1
-
-
-NO_PATH = "no collision-free path"   # the planner's reason when others are in the way
-
-
-def heading_of(yaw: float) -> int:
-    return int(round(yaw / (math.pi / 2))) % 4
+# the progress check keeps this much below the safety distance: the executor's own rule keeps
+# robots the sync distance apart, which is a little below it
+REPORT_SLACK = 0.05
 
 
 def steps_of(trajectory: Trajectory, world, tick: float,
-             every_tick: bool = True) -> List[PathStepData]:
+             every_tick: bool = True) -> List[PathStep]:
     """The trajectory's timed poses as path steps. every_tick: a drive longer than a tick also
     gets a pose at every tick on the way. Robots report each pose they reach and wait for each
     other pose by pose (execution/timed_sync.py); one pose per roadmap edge made that
     coarse enough for three robots to wait on each other in a ring, each for a time the others
     reach only at the end of their long edges."""
-    out = []
+    out: List[PathStep] = []
     origin = trajectory.start_time
 
     def add(move, x, y, yaw, time):
         cx, cy = world.cell_of(x, y)
-        out.append(PathStepData(move, int(round(time / tick)), cx, cy, heading_of(yaw),
-                                (x, y, yaw), time - origin))
+        out.append(PathStep(int(round(time / tick)), cx, cy, heading_of_yaw(yaw), move,
+                            (x, y, yaw), time - origin))
 
     prev = None
     for p in trajectory.poses:
@@ -113,256 +86,67 @@ def steps_of(trajectory: Trajectory, world, tick: float,
     return out
 
 
-class RoadmapNavigator:
+class RoadmapNavigator(NavigatorCore):
+    path_kind = PathKind.TIMED_POSES
+
     def __init__(self, world, params: RoadmapParams = RoadmapParams(),
                  limits: MotionLimits = MotionLimits(), safety_distance: Optional[float] = None,
                  cache: Optional[RoadmapCache] = None, roadmap: Optional[Roadmap] = None,
                  heading_bins: int = 1, robots: Optional[List[str]] = None,
-                 open_doors: Optional[List[str]] = None):
-        """open_doors: doors the roadmap may pass (None = the doors' initial states)."""
-        self.world = world
-        self.robots = set(robots or [])
-        self.open_doors = None if open_doors is None else list(open_doors)
-        self._blocked = world.blocked(self.open_doors)
+                 open_doors: Optional[List[str]] = None, slots=None,
+                 doors_passable: bool = False):
+        """open_doors: the doors open now (None = the doors' initial states); doors_passable:
+        doors never block, whatever set_door says. slots: goal cell -> cells a robot asking for
+        it may end on (default: the world's waypoints' slots)."""
+        super().__init__(world, robots, goal_slots(world) if slots is None else slots,
+                         params.robot_radius)
+        if open_doors is None:
+            open_doors = [d.name for d in world.doors.values() if d.initially_open]
+        self._open = set(open_doors)
+        self.doors_passable = doors_passable
         self.params = params
         # Two discs plus a margin each side for tracking error.
         self.safety_distance = (2 * params.robot_radius + 0.1 if safety_distance is None
                                 else safety_distance)
         self.roadmap = (roadmap if roadmap is not None else
-                        (cache or RoadmapCache()).get(world, params, self.open_doors))
+                        (cache or RoadmapCache()).get(world, params, list(world.doors)))
         self.planner = RoadmapPlanner(self.roadmap, limits, heading_bins=heading_bins)
         self.tick = limits.tick
         self.table = TrajectoryTable(self.safety_distance)
-        self._lock = threading.Lock()
+        self._disabled: Set[Tuple[int, int]] = set()
+        self._disabled_for = (-1, -1, frozenset())   # (vertices, edges, closed doors) it was made for
 
+    # --- Navigator -------------------------------------------------------------------------
     @property
     def base_time(self) -> int:
         """The base time of the reservations in ticks (rounded down)."""
         return int(math.floor(self.table.base_time / self.tick + 1e-9))
 
-    def plan(self, robot: str, start_cell: Tuple[int, int], start_heading: int,
-             goal_cell: Tuple[int, int], earliest_start_step: int = -1) -> NavAnswer:
+    @property
+    def standing_robots(self) -> List[str]:
         with self._lock:
-            return self._plan(robot, start_cell, start_heading, goal_cell, earliest_start_step)
+            return self.table.standing_robots
 
-    def plan_batch(self, requests: List[PlanRequest], attempts: int = 8,
-                   seed: int = 1) -> List[NavAnswer]:
-        """Requests that arrived together, before any of them moves: planned as one batch.
-        Prioritized planning fails for the last robots of some orders (those planned before
-        fill every way out); in a batch nobody has moved yet and the priorities can change.
-        The first order is by shortest roadmap distance to the goal (ties by name), so the
-        same requests plan the same whatever order they arrived in: robots that are done
-        soon stand aside soon. When a robot finds no path, the batch is planned again from
-        the same reservations with that robot first (nav/priorities.py), up to `attempts`
-        orders. Answers come in request order; the reservations of the order with the most
-        paths are kept."""
+    @property
+    def open_doors(self) -> List[str]:
+        return sorted(self._open)
+
+    def set_door(self, door: str, is_open: bool) -> Ack:
         with self._lock:
-            if len(requests) <= 1:
-                return [self._plan(*self._args(r)) for r in requests]
-            before = copy.deepcopy(self.table)
-            order = sorted(range(len(requests)),
-                           key=lambda i: (self._free_distance(requests[i]), requests[i].robot))
-            best = None
-            rng = random.Random(seed)
-            for attempt in range(max(1, attempts)):
-                self.table = copy.deepcopy(before)
-                answers = {i: self._plan(*self._args(requests[i])) for i in order}
-                solved = sum(a.success for a in answers.values())
-                if best is None or solved > best[0]:
-                    best = (solved, answers, self.table)
-                stuck = [i for i in order if NO_PATH in answers[i].message]
-                if not stuck:
-                    break
-                order = next_order(order, stuck[0], attempt, rng)
-            _, answers, self.table = best
-            return [answers[i] for i in range(len(requests))]
-
-    def _free_distance(self, r: PlanRequest) -> float:
-        """Roadmap distance from the request's start to its goal, nobody else around (inf when
-        either is off the roadmap: the request fails anyway)."""
-        try:
-            start = self.roadmap.attach(self.world.cell_center(r.start_cell))
-            goal = self.roadmap.attach(self.world.cell_center(r.goal_cell))
-        except ValueError:
-            return math.inf
-        return self.roadmap.distances_to(goal, [], 0.0)[start]
-
-    @staticmethod
-    def _args(r: PlanRequest):
-        return r.robot, r.start_cell, r.start_heading, r.goal_cell, r.earliest_start_step
-
-    def _plan(self, robot: str, start_cell: Tuple[int, int], start_heading: int,
-              goal_cell: Tuple[int, int], earliest_start_step: int = -1) -> NavAnswer:
-        w = self.world
-        if not robot:
-            return NavAnswer(False, "empty robot_name")
-        if self.robots and robot not in self.robots:
-            return NavAnswer(False, "robot %s: unknown robot (known: %s)"
-                             % (robot, ", ".join(sorted(self.robots))))
-        def fail(why: str) -> NavAnswer:
-            return NavAnswer(False, "robot %s: %s" % (robot, why))
-
-        if start_heading not in (0, 1, 2, 3):
-            return fail("start_heading %r: expected 0 (east), 1 (north), 2 (west) or 3 "
-                        "(south)" % (start_heading,))
-        for what, cell in (("start", start_cell), ("goal", goal_cell)):
-            if not w.in_bounds(cell):
-                return fail("%s cell %s is off the %dx%d map"
-                            % (what, list(cell), w.width, w.height))
-            if cell in self._blocked:
-                return fail("%s cell %s is a wall or a closed door" % (what, list(cell)))
-        start = w.cell_center(start_cell)
-        goal = w.cell_center(goal_cell)
-        base = self.table.base_time
-        t0 = base if earliest_start_step < 0 else max(earliest_start_step * self.tick, base)
-        # A robot that asks again gives up its previous path or standing (as on the grid):
-        # plan against the others only.
-        yaw = start_heading * math.pi / 2
-        # standing robots yield step by step: the one on the goal at once; then, if no
-        # path avoids them, the one whose place alone cuts the goal off once everybody
-        # stands still; then those in the way of the shortest path around the parked
-        # robots; then all of them
-        overruled = {r for r, p in self._standing_points(robot).items()
-                     if math.dist(p, goal) < self.safety_distance}
-        result = self.planner.plan(self.table, robot, start, yaw, goal, t0, overruled)
-        expansions = result.expansions
-        for more in (self._cutting_standing, self._standing_in_the_way, self._all_standing):
-            if result.success or not result.reason.startswith("no collision-free path"):
-                break
-            extra = more(robot, start, goal, overruled)
-            if not extra:
-                continue
-            overruled |= extra
-            result = self.planner.plan(self.table, robot, start, yaw, goal, t0, overruled)
-            expansions += result.expansions
-        if not result.success:
-            return NavAnswer(False, "robot %s: %s" % (robot, result.reason),
-                             planning_expansions=expansions)
-        try:
-            self.table.reserve(robot, result.trajectory, overruled)
-        except ReservationConflict as e:   # the planner and the table disagree: a bug
-            return NavAnswer(False, str(e), planning_expansions=expansions)
-        steps = steps_of(result.trajectory, w, self.tick)
-        msg = "planned %d timed poses, arrival at t=%.2f s (step %d)" % (
-            len(steps), result.trajectory.end_time, steps[-1].step)
-        crossed = [r for r in sorted(overruled) if self._passes_near(result.trajectory, r)]
-        if crossed:
-            msg += " (through where %s stand%s without a path: they must leave first)" % (
-                ", ".join(crossed), "" if len(crossed) > 1 else "s")
-        return NavAnswer(True, msg, steps, steps[-1].step, expansions, result.trajectory)
-
-    def park(self, robot: str, cell: Tuple[int, int], heading: int = 0) -> Tuple[bool, str]:
-        """`robot`, which has no path yet, stands on `cell` (facing `heading`): hold its place
-        from the base time on until its first plan. A robot that holds a path is left as is."""
-        with self._lock:
-            if not robot:
-                return False, "empty robot name"
-            if self.robots and robot not in self.robots:
-                return False, "robot %s: unknown robot (known: %s)" % (
-                    robot, ", ".join(sorted(self.robots)))
-            if not self.world.in_bounds(cell) or cell in self._blocked:
-                return False, "robot %s: start cell %s is off the map, a wall or a closed door" % (
-                    robot, list(cell))
-            if self.table.trajectory(robot) is not None and not self.table.is_standing(robot):
-                return False, "robot %s already holds a path: not parked at %s" % (robot, list(cell))
-            x, y = self.world.cell_center(cell)
-            try:
-                self.table.stand(robot, x, y, heading * math.pi / 2, self.table.base_time)
-            except ReservationConflict as e:
-                return False, str(e)
-            return True, "robot %s stands at %s from t=%.2f s until it plans" % (
-                robot, list(cell), self.table.base_time)
-
-    def _standing_points(self, robot: str) -> Dict[str, Tuple[float, float]]:
-        return {r: self.table.trajectory(r).goal for r in self.table.standing_robots if r != robot}
-
-    def _cutting_standing(self, robot: str, start, goal, overruled) -> set:
-        """The one robot standing without a path whose place alone cuts the goal off from the
-        start once every other robot stands still (parked or standing); empty if none."""
-        standing = {r: p for r, p in self._standing_points(robot).items() if r not in overruled}
-        parked = [t.goal for r, t in self.table.others(robot, overruled) if r not in standing]
-        try:
-            s, g = self.roadmap.attach(start), self.roadmap.attach(goal)
-        except ValueError:
-            return set()
-        clearance = self.safety_distance - 1e-9
-
-        def reachable(still) -> bool:
-            return not math.isinf(self.roadmap.distances_to(g, parked + still, clearance)[s])
-
-        if reachable(list(standing.values())):
-            return set()
-        for r in sorted(standing):
-            if reachable([p for q, p in standing.items() if q != r]):
-                return {r}
-        return set()
-
-    def _standing_in_the_way(self, robot: str, start, goal, overruled) -> set:
-        """Robots standing without a path near the shortest roadmap path that keeps clear of
-        the parked robots (where a robot that cannot avoid them all would naturally go)."""
-        standing = {r: p for r, p in self._standing_points(robot).items() if r not in overruled}
-        parked = [t.goal for r, t in self.table.others(robot, overruled) if r not in standing]
-        try:
-            v, g = self.roadmap.attach(start), self.roadmap.attach(goal)
-        except ValueError:
-            return set()
-        dist = self.roadmap.distances_to(g, parked, self.safety_distance - 1e-9)
-        if math.isinf(dist[v]):
-            return set()
-        points, near = self.roadmap.points, set()
-        while dist[v] > 0:
-            w = next(w for w, length in self.roadmap.adjacency[v].items()
-                     if abs(dist[w] + length - dist[v]) < 1e-9)
-            (ax, ay), (bx, by) = points[v], points[w]
-            near |= {r for r, (px, py) in standing.items()
-                     if point_segment_distance(px, py, ax, ay, bx, by) < self.safety_distance}
-            v = w
-        return near
-
-    def _all_standing(self, robot: str, start, goal, overruled) -> set:
-        return set(self.table.standing_robots) - overruled - {robot}
-
-    def _passes_near(self, trajectory: Trajectory, robot: str) -> bool:
-        p = self.table.trajectory(robot).goal
-        return trajectory.min_distance_to_motion(trajectory.start_time, trajectory.end_time,
-                                                 p, p) < self.safety_distance
-
-    def sub_goal_achieved(self, robot: str, cell: Optional[Tuple[int, int]],
-                          step: int) -> Tuple[bool, str]:
-        """`robot` reached `cell` at `step` (ticks) of its current path: release the time before.
-        With a cell, it must be where the trajectory is at that step."""
-        with self._lock:
-            traj = self.table.trajectory(robot)
-            if traj is None:
-                return False, "robot %s holds no reservations" % robot
-            if self.table.is_standing(robot):
-                return False, "robot %s has no path yet (it stands at its start)" % robot
-            t = step * self.tick
-            # a step is a pose's time rounded to ticks: allow half a tick either way
-            slack = self.tick / 2 + 1e-6
-            if not traj.start_time - slack <= t <= traj.end_time + slack:
-                return False, ("robot %s: step %d (t=%.2f s) is outside its reserved path "
-                               "(t=%.2f..%.2f s)" % (robot, step, t, traj.start_time, traj.end_time))
-            if cell is not None and not self._on_path_at(traj, tuple(cell), step):
-                return False, ("robot %s: cell %s at step %d is not on its reserved path"
-                               % (robot, list(cell), step))
-            t = min(max(t, traj.start_time), traj.end_time)
-            self.table.release_before(robot, t)
-            return True, "robot %s released the time before step %d; base time %d" % (
-                robot, step, self.base_time)
-
-    def _on_path_at(self, traj: Trajectory, cell: Tuple[int, int], step: int) -> bool:
-        """`cell` is where the trajectory is at `step`, or the cell of a planned pose whose
-        step (its time rounded to ticks, as steps_of reports it) is `step`: near a cell border
-        the position at exactly step * tick may lie in the neighbouring cell."""
-        if self.world.cell_of(*traj.position(step * self.tick)) == cell:
-            return True
-        return any(int(round(p.time / self.tick)) == step and self.world.cell_of(p.x, p.y) == cell
-                   for p in traj.poses)
-
-    def cancel(self, robot: str) -> bool:
-        with self._lock:
-            return self.table.cancel(robot)
+            if door not in self.world.doors:
+                return Ack(False, "unknown door '%s' (known: %s)"
+                           % (clip(door), ", ".join(sorted(self.world.doors)) or "none"))
+            if not is_open and not self.doors_passable:
+                users = set()
+                for cell in self.world.doors[door].cells:
+                    users |= self.table.users_near(self.world.cell_center(cell), "",
+                                                   self.world.resolution / 2
+                                                   + self.params.clearance)
+                if users:
+                    return Ack(False, "door %s cannot close: %s planned through it or standing "
+                               "in it" % (door, ", ".join(sorted(users))))
+            (self._open.add if is_open else self._open.discard)(door)
+            return Ack(True, "door %s %s" % (door, "open" if is_open else "closed"))
 
     def reservations(self) -> Dict[str, List[Tuple[int, int, int]]]:
         """robot -> (x, y, step) of every timed pose still held, the last one its parking cell
@@ -378,3 +162,225 @@ class RoadmapNavigator:
     def trajectories(self) -> Dict[str, Trajectory]:
         with self._lock:
             return {r: self.table.trajectory(r) for r in self.table.robots}
+
+    # --- doors -----------------------------------------------------------------------------
+    def disabled_edges(self) -> Set[Tuple[int, int]]:
+        """Roadmap edges (both directions) within the clearance of a closed door's cells."""
+        closed = frozenset(d for d in self.world.doors
+                           if d not in self._open and not self.doors_passable)
+        rm = self.roadmap
+        key = (rm.num_vertices, rm.num_edges, closed)
+        if key == self._disabled_for:
+            return self._disabled
+        res, (ox, oy) = self.world.resolution, self.world.origin
+        rects = [(ox + cx * res, oy + cy * res, ox + (cx + 1) * res, oy + (cy + 1) * res)
+                 for d in closed for cx, cy in self.world.doors[d].cells]
+        clearance = self.params.clearance
+        disabled = set()
+        if rects:
+            for a, b in rm.edges():
+                pa, pb = rm.points[a], rm.points[b]
+                if any(segment_rect_distance(pa, pb, *r) < clearance for r in rects):
+                    disabled.add((a, b))
+                    disabled.add((b, a))
+        self._disabled, self._disabled_for = disabled, key
+        return disabled
+
+    # --- hooks -----------------------------------------------------------------------------
+    def _blocked_cell(self, cell: Cell) -> bool:
+        if cell in self.world.walls:
+            return True
+        return not self.doors_passable and any(
+            cell in d.cells for name, d in self.world.doors.items() if name not in self._open)
+
+    def _snapshot(self):
+        return self.table.copy(), dict(self._headings)
+
+    def _restore(self, snapshot) -> None:
+        table, headings = snapshot
+        self.table = table.copy()
+        self._headings = dict(headings)
+        self._taken = {}
+
+    def _take(self, robot: str):
+        return self.table.take(robot)
+
+    def _put_back(self, robot: str, taken) -> None:
+        if taken is not None:
+            self.table.take(robot)
+            self.table.restore(robot, taken)
+
+    def _start_holders(self, robot: str, start: Cell, start_step: int) -> Set[str]:
+        p = self.world.cell_center(start)
+        t0, t1 = self.table.base_time, max(self.table.base_time, start_step * self.tick)
+        return {r for r, t in self.table.others(robot)
+                if t.min_distance_to_motion(t0, t1, p, p) < self.safety_distance - 1e-9}
+
+    def _search(self, r: PlanRequest, goal: Cell, start_step: int, overruled: Set[str],
+                delay: int = 0) -> Found:
+        t0 = max(start_step * self.tick, self.table.base_time)
+        start = self.world.cell_center(tuple(r.start))
+        yaw = wrap_angle(r.heading * math.pi / 2)
+        result = self.planner.plan(self.table, r.robot, start, yaw, self.world.cell_center(goal),
+                                   t0 + delay * self.tick, overruled, self.disabled_edges())
+        trajectory = result.trajectory
+        if trajectory is not None and delay:
+            trajectory = Trajectory([TimedPose(t0, start[0], start[1], yaw)] + trajectory.poses)
+        return Found(result.outcome, result.reason, set(result.blocking) - {r.robot},
+                     result.expansions, trajectory, delay if trajectory is not None else 0)
+
+    def _reserve(self, robot: str, found: Found, overruled: Set[str]) -> None:
+        self.table.reserve(robot, found.path, overruled)
+
+    def _steps(self, robot: str, found: Found, start_step: int, heading: int) -> List[PathStep]:
+        return steps_of(found.path, self.world, self.tick)
+
+    def _standing_places(self, robot: str) -> Dict[str, Tuple[float, float]]:
+        return {r: self.table.trajectory(r).goal for r in self.table.standing_robots if r != robot}
+
+    def _place_cell(self, place) -> Cell:
+        return self.world.cell_of(*place)
+
+    def _place_covers(self, place, goal: Cell) -> bool:
+        return math.dist(place, self.world.cell_center(goal)) < self.safety_distance
+
+    def _parked_points(self, robot: str, skip: Set[str]) -> List[Tuple[float, float]]:
+        return [t.goal for r, t in self.table.others(robot) if r not in skip]
+
+    def _reachable(self, r: PlanRequest, goal: Cell, still) -> bool:
+        standing = set(self.table.standing_robots)
+        try:
+            s = self.roadmap.attach(self.world.cell_center(tuple(r.start)))
+            g = self.roadmap.attach(self.world.cell_center(goal))
+        except ValueError:
+            return False
+        obstacles = self._parked_points(r.robot, standing) + list(still)
+        dist = self.roadmap.distances_to(g, obstacles, self.safety_distance - 1e-9,
+                                         self.disabled_edges())
+        return not math.isinf(dist[s])
+
+    def _near_static_path(self, r: PlanRequest, goal: Cell, standing) -> Set[str]:
+        """Standing robots near the shortest roadmap path that keeps clear of the parked robots
+        (where a robot that cannot avoid them all would naturally go)."""
+        try:
+            v = self.roadmap.attach(self.world.cell_center(tuple(r.start)))
+            g = self.roadmap.attach(self.world.cell_center(goal))
+        except ValueError:
+            return set()
+        disabled = self.disabled_edges()
+        parked = self._parked_points(r.robot, set(self.table.standing_robots))
+        dist = self.roadmap.distances_to(g, parked, self.safety_distance - 1e-9, disabled)
+        if math.isinf(dist[v]):
+            return set()
+        points, near = self.roadmap.points, set()
+        while dist[v] > 0:
+            w = next(w for w, length in self.roadmap.adjacency[v].items()
+                     if (v, w) not in disabled and abs(dist[w] + length - dist[v]) < 1e-9)
+            (ax, ay), (bx, by) = points[v], points[w]
+            near |= {robot for robot, (px, py) in standing.items()
+                     if point_segment_distance(px, py, ax, ay, bx, by) < self.safety_distance}
+            v = w
+        return near
+
+    def _crosses(self, found: Found, robot: str) -> bool:
+        p = self.table.trajectory(robot).goal
+        traj = found.path
+        return traj.min_distance_to_motion(traj.start_time, traj.end_time + 1.0,
+                                           p, p) < self.safety_distance
+
+    def _held_by_other(self, cell: Cell, robot: str) -> bool:
+        p = self.world.cell_center(cell)
+        return any(math.dist(t.goal, p) < self.safety_distance for r, t in self.table.others(robot))
+
+    def _used_by_other(self, cell: Cell, robot: str) -> bool:
+        return bool(self.table.users_near(self.world.cell_center(cell), robot))
+
+    def _users_of_place(self, robot: str) -> Set[str]:
+        return self.table.users_near(self.table.trajectory(robot).goal, robot)
+
+    def _free_distance(self, r: PlanRequest) -> float:
+        try:
+            start = self.roadmap.attach(self.world.cell_center(tuple(r.start)))
+            goal = self.roadmap.attach(self.world.cell_center(tuple(r.goal)))
+        except ValueError:
+            return math.inf
+        return self.roadmap.distances_to(goal, [], 0.0, self.disabled_edges())[start]
+
+    def _stand(self, robot: str, pose: Pose) -> Set[str]:
+        x, y, yaw = pose
+        return self.table.stand(robot, x, y, yaw, self.table.base_time)
+
+    def _standing_step(self, robot: str, cell: Cell) -> PathStep:
+        p = self.table.trajectory(robot).poses[0]
+        return PathStep(self.base_time, cell[0], cell[1], heading_of_yaw(p.yaw), WAIT,
+                        (p.x, p.y, p.yaw), 0.0)
+
+    def _progress(self, robot: str, cell: Cell, step: int) -> Ack:
+        traj = self.table.trajectory(robot)
+        if traj is None:
+            return Ack(False, "robot %s holds no reservations" % robot)
+        t = step * self.tick
+        if self.table.is_standing(robot):
+            arrived = self.table.arrived_at(robot)
+            if arrived is not None and abs(arrived - t) <= self.tick / 2 + 1e-6 \
+                    and self.world.cell_of(*traj.goal) == tuple(cell):
+                return Ack(True, "robot %s stands on its goal since step %d" % (robot, step))
+            return Ack(False, "robot %s has no path (it stands at (%.2f, %.2f))"
+                       % ((robot,) + traj.goal))
+        # a step is a pose's time rounded to ticks: allow half a tick either way
+        slack = self.tick / 2 + 1e-6
+        if not traj.start_time - slack <= t <= traj.end_time + slack:
+            return Ack(False, "robot %s: step %d (t=%.2f s) is outside its reserved path "
+                       "(t=%.2f..%.2f s)" % (robot, step, t, traj.start_time, traj.end_time))
+        if not self._on_path_at(traj, tuple(cell), step):
+            return Ack(False, "robot %s: cell %s at step %d is not on its reserved path"
+                       % (robot, list(cell), step))
+        t = min(max(t, traj.start_time), traj.end_time)
+        held = self._held_back_by(robot, traj, t)
+        if held:
+            return Ack(False, "robot %s cannot have reached step %d: %s, planned near its way "
+                       "earlier, has not passed there yet" % (robot, step, ", ".join(held)))
+        self.table.release_before(robot, t)
+        return Ack(True, "robot %s released the time before step %d; base time %d" % (
+            robot, step, self.base_time))
+
+    def _held_back_by(self, robot: str, traj: Trajectory, t: float) -> List[str]:
+        """Other robots the plan puts near a place this robot passes between its last report
+        and `t`, at a time before this robot does, that have not been there yet."""
+        first = traj.start_time
+        if t <= first + 1e-9:
+            return []
+        n = max(1, int(math.ceil((t - first) / self.tick)))
+        samples = [first + (t - first) * k / n for k in range(1, n + 1)]
+        limit = self.safety_distance - REPORT_SLACK
+        base = self.table.base_time
+        held = set()
+        for other, theirs in self.table.others(robot):
+            if self.table.is_standing(other):
+                continue
+            for tau in samples:
+                p = traj.position(tau)
+                if theirs.min_distance_to_motion(base, tau - 1e-6, p, p) < limit:
+                    held.add(other)
+                    break
+        return sorted(held)
+
+    def _on_path_at(self, traj: Trajectory, cell: Tuple[int, int], step: int) -> bool:
+        """`cell` is where the trajectory is at `step`, or the cell of a planned pose whose
+        step (its time rounded to ticks, as steps_of reports it) is `step`: near a cell border
+        the position at exactly step * tick may lie in the neighbouring cell."""
+        if self.world.cell_of(*traj.position(step * self.tick)) == cell:
+            return True
+        return any(int(round(p.time / self.tick)) == step and self.world.cell_of(p.x, p.y) == cell
+                   for p in traj.poses)
+
+    def _cancel(self, robot: str) -> Ack:
+        traj = self.table.trajectory(robot)
+        if traj is None:
+            return Ack(False, "robot %s holds no reservations" % robot)
+        if self.table.is_standing(robot):
+            return Ack(True, "robot %s has no path (it stands where it stood)" % robot)
+        p = traj.poses[0]
+        self.table.stand(robot, p.x, p.y, p.yaw, self.table.base_time)
+        return Ack(True, "robot %s gave up its path and stands at (%.2f, %.2f)" % (robot, p.x, p.y))
+

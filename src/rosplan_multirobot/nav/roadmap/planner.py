@@ -26,8 +26,9 @@ import math
 from dataclasses import dataclass, field
 from heapq import heappop, heappush
 from itertools import pairwise
-from typing import Collection, List, Optional, Tuple
+from typing import Collection, List, Optional, Set, Tuple
 
+from ..navigator import Outcome
 from .geometry import Point, point_segment_distance
 from .reservations import TrajectoryTable
 from .roadmap import Roadmap
@@ -49,6 +50,8 @@ class RoadmapPlan:
     reason: str = ""
     expansions: int = 0
     vertices: List[int] = field(default_factory=list)
+    outcome: Outcome = Outcome.PLANNED
+    blocking: Set[str] = field(default_factory=set)
 
     @property
     def success(self) -> bool:
@@ -75,36 +78,41 @@ class RoadmapPlanner:
         return int(math.ceil(seconds / self.limits.tick - 1e-6))
 
     def plan(self, table: TrajectoryTable, robot: str, start: Point, start_yaw: float,
-             goal: Point, start_time: float, overruled: Collection[str] = ()) -> RoadmapPlan:
-        """overruled: robots standing without a path that this plan may ignore (they must get
-        out of the way when they plan)."""
+             goal: Point, start_time: float, overruled: Collection[str] = (),
+             disabled: Collection[Tuple[int, int]] = ()) -> RoadmapPlan:
+        """overruled: robots standing without a path that this plan may ignore (they are given
+        yield moves). disabled: roadmap edges (both directions) that may not be used (through
+        closed doors)."""
         rm, lim = self.roadmap, self.limits
         safety = table.safety_distance
+        start_yaw = wrap_angle(start_yaw)
         try:
             s = rm.attach(start)
         except ValueError as e:
-            return RoadmapPlan(None, "start: %s" % e)
+            return RoadmapPlan(None, "start: %s" % e, outcome=Outcome.BAD_REQUEST)
         try:
             g = rm.attach(goal)
         except ValueError as e:
-            return RoadmapPlan(None, "goal: %s" % e)
-        dist = rm.distances_to(g)
+            return RoadmapPlan(None, "goal: %s" % e, outcome=Outcome.BAD_REQUEST)
+        dist = rm.distances_to(g, disabled=disabled)
         if math.isinf(dist[s]):
             return RoadmapPlan(None, "the goal cannot be reached from the start on the roadmap "
-                               "(walls, closed doors, or too narrow for the robot)")
+                               "(walls, closed doors, or too narrow for the robot)",
+                               outcome=Outcome.DISCONNECTED)
         others = [t for _, t in table.others(robot, overruled)]
         names = [r for r, _ in table.others(robot, overruled)]
+        others_all = list(others)
         for name, other in zip(names, others, strict=True):
             d = math.dist(other.goal, goal)
             if d < safety:
                 return RoadmapPlan(None, "the goal is within %.2f m of where %s parks for good"
-                                   % (d, name))
+                                   % (d, name), outcome=Outcome.BLOCKED, blocking={name})
         t0 = start_time
         for name, other in zip(names, others, strict=True):
             d = other.min_distance_to_motion(t0, t0, start, start)
             if d < safety:
                 return RoadmapPlan(None, "the start is within %.2f m of %s at t=%.2f s"
-                                   % (d, name, t0))
+                                   % (d, name, t0), outcome=Outcome.BLOCKED, blocking={name})
 
         tick = lim.tick
 
@@ -115,14 +123,17 @@ class RoadmapPlanner:
         h = in_ticks(dist)
         # from static_tick on, everybody stands still: the distance around where they stand
         static_tick = self._ticks(max(max((o.end_time for o in others), default=t0) - t0, 0.0))
-        still_dist = rm.distances_to(g, [o.goal for o in others], safety - EPS)
+        still_dist = rm.distances_to(g, [o.goal for o in others], safety - EPS, disabled)
         h_still = in_ticks(still_dist)
         points, adjacency = rm.points, rm.adjacency
         # Robots already standing still at t0 for good (standing without a path, or parked)
         # are static obstacles: the edges too close to them are left out when met, instead of
         # being pushed and refused at every tick.
         still_points = [o.goal for o in others if o.end_time <= t0]
-        others = [o for o in others if o.end_time > t0]
+        moving = [(n, o) for n, o in zip(names, others, strict=True) if o.end_time > t0]
+        others = [o for _, o in moving]
+        moving_names = [n for n, _ in moving]
+        in_the_way: Set[str] = set()
         edge_clear = {}      # (v, w) -> keeps the safety distance from the still robots
 
         def clear_of_still(v: int, w: int) -> bool:
@@ -140,16 +151,18 @@ class RoadmapPlanner:
         def free_motion(ta: float, tb: float, a: Point, b: Point) -> bool:
             xmin, xmax = (a[0], b[0]) if a[0] <= b[0] else (b[0], a[0])
             ymin, ymax = (a[1], b[1]) if a[1] <= b[1] else (b[1], a[1])
-            for other in others:
+            for k, other in enumerate(others):
                 if other.far_from(ta, tb, xmin, ymin, xmax, ymax, safety):
                     continue
                 if other.min_distance_to_motion(ta, tb, a, b) < safety - EPS:
+                    in_the_way.add(moving_names[k])
                     return False
             return True
 
         def parks_safely(t: float) -> bool:
-            for other in others:
+            for k, other in enumerate(others):
                 if other.min_distance_after(t, goal) < safety - EPS:
+                    in_the_way.add(moving_names[k])
                     return False
             return True
 
@@ -163,7 +176,8 @@ class RoadmapPlanner:
         nodes: List[Tuple[int, int, int, float, int]] = [(s, -1, 0, start_yaw, -1)]
         if static_tick == 0 and math.isinf(h_still[s]):
             return RoadmapPlan(None, "no collision-free path: robots standing still (%s) cut "
-                               "the goal off" % ", ".join(names))
+                               "the goal off" % ", ".join(names), outcome=Outcome.BLOCKED,
+                               blocking=set(names))
         heap = [(h[s] if static_tick else h_still[s], 0, 0)]   # (f, -tick, node index)
         closed = set()
         expansions = 0
@@ -191,8 +205,8 @@ class RoadmapPlanner:
             if v == g and parks_safely(t0 + k * tick):
                 return self._result(nodes, idx, t0, expansions)
             if k >= static_tick:   # nobody moves any more: the rest is a static path
-                return self._result(nodes, self._still_tail(nodes, idx, still_dist), t0,
-                                    expansions)
+                return self._result(nodes, self._still_tail(nodes, idx, still_dist, disabled),
+                                    t0, expansions)
             # wait one tick
             hv = h[v] if k + 1 < static_tick else h_still[v]
             if not math.isinf(hv):
@@ -200,13 +214,11 @@ class RoadmapPlanner:
                 heappush(heap, (k + 1 + hv, -(k + 1), len(nodes) - 1))
             px, py = points[v]
             for w, length in adjacency[v].items():
-                if math.isinf(h[w]) or not clear_of_still(v, w):
+                if math.isinf(h[w]) or (v, w) in disabled or not clear_of_still(v, w):
                     continue
                 qx, qy = points[w]
                 new_yaw = math.atan2(qy - py, qx - px)
-                turn = abs(new_yaw - yaw)
-                if turn > math.pi:
-                    turn = 2 * math.pi - turn
+                turn = abs(wrap_angle(new_yaw - yaw))
                 d = drive_ticks.get((v, w))
                 if d is None:
                     d = drive_ticks[v, w] = self._ticks(length / lim.speed)
@@ -216,14 +228,20 @@ class RoadmapPlanner:
                     continue
                 nodes.append((w, v, nk, new_yaw, idx))
                 heappush(heap, (nk + hw, -nk, len(nodes) - 1))
-        why = ("search limit of %d expansions reached" % self.max_expansions
-               if expansions > self.max_expansions else
-               "no collision-free path: the trajectories of %d robots (%s) block every way to "
-               "the goal until t=%.1f s, and then where they stand cuts it off"
-               % (len(names), ", ".join(names), t0 + static_tick * tick))
-        return RoadmapPlan(None, why, expansions)
+        if expansions > self.max_expansions:
+            return RoadmapPlan(None, "search limit of %d expansions reached" % self.max_expansions,
+                               expansions, outcome=Outcome.SEARCH_LIMIT)
+        blocking = in_the_way or set(names)
+        if math.isinf(h_still[s]):
+            blocking = blocking | {n for n, o in zip(names, others_all, strict=True)
+                                   if o.end_time <= t0}
+        return RoadmapPlan(None, "no collision-free path: the trajectories of %s block every way "
+                           "to the goal until t=%.1f s, and then where they stand cuts it off"
+                           % (", ".join(sorted(blocking)), t0 + static_tick * tick), expansions,
+                           outcome=Outcome.BLOCKED, blocking=blocking)
 
-    def _still_tail(self, nodes, idx: int, still_dist: List[float]) -> int:
+    def _still_tail(self, nodes, idx: int, still_dist: List[float],
+                    disabled: Collection[Tuple[int, int]] = ()) -> int:
         """Extend the node chain ending at `idx` along the shortest roadmap path of `still_dist`
         (turn, then drive each edge) to the goal; the index of the last node."""
         rm, lim = self.roadmap, self.limits
@@ -231,7 +249,8 @@ class RoadmapPlanner:
         v, _, k, yaw, _ = nodes[idx]
         while still_dist[v] > 0:
             w, length = min(((w, length) for w, length in rm.adjacency[v].items()
-                             if abs(still_dist[w] + length - still_dist[v]) < 1e-9),
+                             if (v, w) not in disabled
+                             and abs(still_dist[w] + length - still_dist[v]) < 1e-9),
                             key=lambda e: still_dist[e[0]])
             (px, py), (qx, qy) = rm.points[v], rm.points[w]
             new_yaw = math.atan2(qy - py, qx - px)

@@ -18,7 +18,7 @@ import json
 import math
 import os
 from dataclasses import asdict, dataclass
-from typing import Dict, List, Optional, Sequence, Tuple
+from typing import Collection, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -120,10 +120,11 @@ class Roadmap:
         return label
 
     def distances_to(self, goal: int, obstacles: Sequence[Point] = (),
-                     clearance: float = 0.0) -> List[float]:
+                     clearance: float = 0.0,
+                     disabled: Collection[Tuple[int, int]] = ()) -> List[float]:
         """Shortest roadmap length (m) from every vertex to `goal` (Dijkstra; inf if cut off),
         never along an edge that passes closer than `clearance` to one of the `obstacles`
-        (robots standing still)."""
+        (robots standing still) nor along a `disabled` edge (closed doors)."""
         dist = [math.inf] * self.num_vertices
         dist[goal] = 0.0
         heap = [(0.0, goal)]
@@ -134,6 +135,8 @@ class Roadmap:
                 continue
             ux, uy = points[u]
             for w, length in self.adjacency[u].items():
+                if disabled and (u, w) in disabled:
+                    continue
                 if obstacles:
                     wx, wy = points[w]
                     if any(point_segment_distance(ox, oy, ux, uy, wx, wy) < clearance

@@ -1,9 +1,10 @@
 """Timed poses: a robot's planned motion as a piecewise-linear function of time.
 
 Between two consecutive poses the robot moves at constant velocity (straight line) or turns in
-place (same position, new yaw). Before its first pose a trajectory is undefined (the robot is not
-in the table yet); after its last pose the robot stands there for good (parking), so a
-trajectory's position is defined on [start_time, +inf).
+place (same position, new yaw). Before its first pose the robot stands on it (it is there now,
+whatever the plan time of the others: a path that starts later holds its start until then), and
+after its last pose it stands there for good (parking), so a trajectory's position is defined at
+every time.
 """
 from __future__ import annotations
 
@@ -72,8 +73,13 @@ class Trajectory:
                  ymax: float, distance: float) -> bool:
         """True if, during [t0, t1], this robot stays more than `distance` outside the box
         (a cheap test: False means "maybe close", not "close")."""
-        if t1 < self.times[0]:
-            return True
+        if t0 < self.times[0]:
+            x, y = self.poses[0].x, self.poses[0].y
+            if not (x < xmin - distance or x > xmax + distance
+                    or y < ymin - distance or y > ymax + distance):
+                return False
+            if t1 < self.times[0]:
+                return True
         boxes = self._bucket_boxes()
         start, b = self.times[0], self.BUCKET
         if t1 >= self.times[-1]:
@@ -146,15 +152,18 @@ class Trajectory:
     def min_distance_to_motion(self, t0: float, t1: float, a: Tuple[float, float],
                                b: Tuple[float, float]) -> float:
         """Smallest distance between this trajectory and a robot going from a (at t0) to b (at
-        t1) at constant velocity; only times >= start_time count (before it, this robot is not
-        in the table). Closed form per pair of constant-velocity pieces."""
-        lo = max(t0, self.times[0])
-        if t1 < lo:
-            return math.inf
+        t1) at constant velocity (before its first pose, this robot stands on it). Closed form
+        per pair of constant-velocity pieces."""
         span = t1 - t0
         vx, vy = ((b[0] - a[0]) / span, (b[1] - a[1]) / span) if span > 0 else (0.0, 0.0)
         times, poses = self.times, self.poses
         best = math.inf
+        if t0 < times[0]:
+            end = min(t1, times[0])
+            best = closest_approach(a, (vx, vy), (poses[0].x, poses[0].y), (0.0, 0.0), end - t0)
+        lo = max(t0, times[0])
+        if t1 < lo:
+            return best
         i = max(0, bisect.bisect_right(times, lo) - 1)
         n = len(times)
         t = lo
