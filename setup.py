@@ -1,6 +1,6 @@
 # Used by catkin_python_setup(): never run `python setup.py install` yourself.
-from setuptools import find_packages, setup
 from catkin_pkg.python_setup import generate_distutils_setup
+from setuptools import find_packages, setup
 
 setup(**generate_distutils_setup(
     packages=find_packages("src"),

@@ -31,7 +31,12 @@ import time
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, "src"))
 
-from rosplan_multirobot.execution.controller import HEADING_YAW, ControllerGains, PathFollower  # noqa: E402
+from rosplan_multirobot.execution.controller import (  # noqa: E402
+    HEADING_YAW,
+    SUCCEEDED,
+    ControllerGains,
+    PathFollower,
+)
 from rosplan_multirobot.execution.simulated import run_followers  # noqa: E402
 from rosplan_multirobot.execution.sync import PlanBoard, Step  # noqa: E402
 from rosplan_multirobot.execution.timed import TimedPathFollower  # noqa: E402
@@ -89,7 +94,7 @@ def execute(world, paths, timed):
             starts[robot] = world.cell_center(steps[0].cell) + (HEADING_YAW[steps[0].heading],)
     report = run_followers(world, followers, board, starts)
     return {
-        "exec_arrived": "%d/%d" % (sum(s == "succeeded" for s in report.statuses.values()),
+        "exec_arrived": "%d/%d" % (sum(s is SUCCEEDED for s in report.statuses.values()),
                                    len(paths)),
         "exec_failures": {r: why for r, why in report.reasons.items() if why},
         "exec_makespan_s": report.makespan if report.all_arrived else None,

@@ -6,8 +6,10 @@
   <arg name="doors_passable" default="true"/>
   <!-- grid (cells) or roadmap (OMPL roadmap, timed poses) -->
   <arg name="backend" default="grid"/>
-  <!-- robot name -> start waypoint or [x, y]: parked there until their first plan -->
+  <!-- robot name -> start waypoint or [x, y]: standing there until their first plan -->
   <arg name="robot_starts" default="{}"/>
+  <!-- the robots served besides those of robot_starts (a YAML list); others are refused -->
+  <arg name="robots" default="[]"/>
   <node pkg="rosplan_multirobot" type="nav_multirobot" name="nav_multirobot" output="screen">
     <param name="world" value="$(arg world)"/>
     <param name="motion_model" value="$(arg motion_model)"/>
@@ -16,6 +18,6 @@
     <param name="backend" value="$(arg backend)"/>
     <rosparam param="robot_starts" subst_value="true">$(arg robot_starts)</rosparam>
     <param name="frame_id" value="map"/>
-    <rosparam param="robots">[]</rosparam>
+    <rosparam param="robots" subst_value="true">$(arg robots)</rosparam>
   </node>
 </launch>

@@ -35,9 +35,17 @@
   <arg name="duration_noise" default="0.0"/>
   <arg name="seed" default="0"/>
   <arg name="block_timeout" default="30.0"/>
-  <!-- sim seconds after which a drive fails by itself (0: never); keep it below the
-       dispatcher's action timeout so the robot, not the timeout, ends a stuck drive -->
+  <!-- sim seconds after which a drive fails by itself; 0: from the plan, the planned duration
+       x path_timeout_factor + path_timeout_margin -->
   <arg name="path_timeout" default="0.0"/>
+  <arg name="path_timeout_factor" default="3.0"/>
+  <arg name="path_timeout_margin" default="20.0"/>
+  <!-- the dispatcher's action_timeout_factor: goto repairs a failed drive locally within that
+       budget (0: no budget, at most max_attempts drives) -->
+  <arg name="action_timeout_factor" default="0.0"/>
+  <arg name="max_attempts" default="6"/>
+  <!-- N > 0: the robot stops half-way on its N-th drive (a failure injected for tests) -->
+  <arg name="fail_drive" default="0"/>
   <!-- also tell nav_multirobot about doors (its ~doors_passable false) -->
   <arg name="nav_door_service" default=""/>
   <arg name="max_linear_speed" default="0.5"/>
@@ -59,6 +67,11 @@
       <param name="initial_yaw" value="$(arg initial_yaw)"/>
       <param name="block_timeout" value="$(arg block_timeout)"/>
       <param name="path_timeout" value="$(arg path_timeout)"/>
+      <param name="path_timeout_factor" value="$(arg path_timeout_factor)"/>
+      <param name="path_timeout_margin" value="$(arg path_timeout_margin)"/>
+      <param name="action_timeout_factor" value="$(arg action_timeout_factor)"/>
+      <param name="max_attempts" value="$(arg max_attempts)"/>
+      <param name="fail_drive" value="$(arg fail_drive)"/>
       <param name="max_linear_speed" value="$(arg max_linear_speed)"/>
     </node>
     <node if="$(arg doors)" pkg="rosplan_multirobot" type="$(arg door_interface_type)"

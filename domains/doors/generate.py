@@ -10,7 +10,7 @@ import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 sys.path.insert(0, os.path.join(ROOT, "src"))
-from rosplan_multirobot.world import load_world, _natural_key  # noqa: E402
+from rosplan_multirobot.world import _natural_key, load_world  # noqa: E402
 
 
 def distance(world, a, b):

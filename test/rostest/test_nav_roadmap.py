@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The roadmap backend through ROS: simulation 2's eight requests answered with timed poses that
 the independent checker finds conflict-free and that drive through the simulator core without a
-contact; bad requests are refused and the node keeps serving; cancel and sub-goal release."""
+contact; bad requests are refused and the node keeps serving; sub-goal release, and cancel (the robot then stands where it last reported)."""
 import sys
 import unittest
 
@@ -71,7 +71,7 @@ class NavRoadmapTest(unittest.TestCase):
         self.assertIn("wall", res.message)
         self.assertTrue(self.reservations().robots)
 
-    def test_3_sub_goal_releases_and_cancel_frees(self):
+    def test_3_sub_goal_releases_and_cancel_keeps_the_robot_standing(self):
         held = self.reservations()
         i = held.robots.index("robot3")
         steps = [s for k, s in zip(held.robot_index, held.step, strict=True) if k == i]
@@ -88,8 +88,11 @@ class NavRoadmapTest(unittest.TestCase):
                 break
         self.assertEqual([s for k, s in zip(held.robot_index, held.step, strict=True) if k == i][0], steps[2])
         self.assertTrue(self.cancel(robot_name="robot3").success)
-        self.assertNotIn("robot3", self.reservations().robots)
-        self.assertFalse(self.cancel(robot_name="robot3").success)
+        held = self.reservations()
+        i = held.robots.index("robot3")
+        kept = [(x, y) for k, x, y in zip(held.robot_index, held.x, held.y, strict=True) if k == i]
+        self.assertEqual(kept, [cells[2]])           # it stands where it last reported
+        self.assertFalse(self.cancel(robot_name="robot9").success)
 
 
 if __name__ == "__main__":

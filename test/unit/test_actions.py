@@ -92,18 +92,34 @@ def test_duration_noise_out_of_range_is_refused():
 
 
 # --- recovery after a failed goto ---------------------------------------------------------------
-from rosplan_multirobot.actions.recovery import location_facts, nearest_waypoint  # noqa: E402
+from rosplan_multirobot.actions.recovery import (  # noqa: E402
+    location_facts,
+    moved_location_facts,
+    recovered_waypoint,
+)
+from rosplan_multirobot.world import open_world  # noqa: E402
 
 
-def _centre(cell):
-    return cell[0] + 0.5, cell[1] + 0.5
+def test_robot_at_is_recovered_only_within_half_a_cell_of_a_slot():
+    world = open_world(12, 8, waypoints={"wp1": (3, 3), "wp2": (8, 3)})
+    x, y = world.cell_center((8, 3))
+    assert recovered_waypoint(world, x - 0.2, y) == "wp2"
+    # 0.47 m short of wp2's centre: on the slot (7, 3) next to it, within a quarter metre
+    assert recovered_waypoint(world, x - 0.47, y) == "wp2"
+    # 0.8 m short: 0.3 m from the nearest slot centre, more than half a cell (0.25 m)
+    assert recovered_waypoint(world, x - 0.8, y) is None
+    assert recovered_waypoint(world, x - 0.8, y, tolerance=0.4) == "wp2"
+    # a robot on a slot shared by no other waypoint: the preferred waypoint wins a tie
+    assert recovered_waypoint(world, *world.cell_center((3, 3)), prefer=["wp2"]) == "wp1"
 
 
-def test_nearest_waypoint_is_the_one_whose_centre_is_closest():
-    wps = {"wp0": (1, 2), "wp1": (4, 5), "wp3": (4, 1)}
-    assert nearest_waypoint(wps, _centre, 4.4, 5.6) == "wp1"      # on wp1's cell
-    assert nearest_waypoint(wps, _centre, 4.5, 2.2) == "wp3"      # between, nearer wp3
-    assert nearest_waypoint({}, _centre, 0.0, 0.0) is None
+def test_a_move_deletes_the_old_robot_at_first():
+    deletes = [("robot_at", ["?v", "?from"])]
+    facts = moved_location_facts(deletes, {"v": "r1"}, "from", "wp1", "wp2",
+                                 {"robot_at": ["v", "wp"]})
+    assert [(f.add, f.values[1][1]) for f in facts] == [(False, "wp1"), (True, "wp2")]
+    assert [f.add for f in moved_location_facts(deletes, {"v": "r1"}, "from", None, "wp2")] \
+        == [True]
 
 
 def test_location_facts_rebinds_the_from_waypoint_of_the_robot_at_delete():

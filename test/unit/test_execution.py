@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from rosplan_multirobot.execution.controller import FAILED, HEADING_YAW, SUCCEEDED, PathFollower
+from rosplan_multirobot.execution.controller import FAILED, HEADING_YAW, RUNNING, SUCCEEDED, PathFollower
 from rosplan_multirobot.execution.sync import PlanBoard, Step
 
 RES = 0.5
@@ -60,7 +60,7 @@ def run(paths, factors, until=120.0, dt=0.02, block_timeout=30.0):
             for b in names[i + 1:]:
                 gap = min(gap, math.hypot(bodies[a].x - bodies[b].x, bodies[a].y - bodies[b].y))
         t += dt
-        if all(f.status != "running" for f in followers.values()):
+        if all(f.status is not RUNNING for f in followers.values()):
             break
     return followers, bodies, gap, t
 
@@ -129,7 +129,7 @@ def test_blocked_robot_fails_after_timeout_with_reason():
     body = Unicycle((1, 1), 0)
     f = PathFollower("r1", board_paths["r1"], centre, board, block_timeout=5.0)
     t = 0.0
-    while t < 20 and f.status == "running":
+    while t < 20 and f.status is RUNNING:
         tick = f.tick(body.pose, t)
         body.step(tick.linear, tick.angular, 0.02)
         t += 0.02

@@ -7,7 +7,7 @@ import os
 import pytest
 from test_execution import RADIUS, Unicycle
 
-from rosplan_multirobot.execution.controller import SUCCEEDED
+from rosplan_multirobot.execution.controller import RUNNING, SUCCEEDED
 from rosplan_multirobot.execution.sync import PlanBoard, Step
 from rosplan_multirobot.execution.timed import TimedPathFollower
 from rosplan_multirobot.execution.timed_sync import mid_segment_step, timed_blockers, without_mutual_waits
@@ -113,7 +113,7 @@ def run(paths, factors, until=200.0, dt=0.02, sync_distance=D, block_timeout=60.
                 gap = min(gap, math.hypot(bodies[a].x - bodies[b].x, bodies[a].y - bodies[b].y))
         t += dt
         k += 1
-        if all(f.status != "running" for f in followers.values()):
+        if all(f.status is not RUNNING for f in followers.values()):
             break
     return followers, bodies, gap, reached
 
@@ -229,7 +229,7 @@ def furthest_x_while_held(deceleration):
             furthest["x"] = max(furthest["x"], body.x)
     followers, _, _, _ = run({"a": A_DENSE, "b": B_EARLY}, {"a": 1.3, "b": 0.0}, until=15.0,
                              watch=watch, deceleration=deceleration)
-    assert followers["a"].status == "running" and furthest["held_at"] is not None
+    assert followers["a"].status is RUNNING and furthest["held_at"] is not None
     return furthest["x"] - furthest["held_at"]
 
 

@@ -1,41 +1,57 @@
-"""What a failed goto puts back into the knowledge base.
+"""What a goto puts into the knowledge base when it ends elsewhere than planned.
 
-goto_waypoint's at-start effect deletes robot_at(v, from); when the drive fails or is
-cancelled the at-end effects never come, and without a robot_at for the robot every replan
-finds no plan. The truthful fact is robot_at(v, w) for the waypoint the robot stands on, or
-the nearest one when it stopped between waypoints (the next path is planned from its real
-cell anyway).
+goto_waypoint's at-start effect deletes robot_at(v, from); when the drive fails or is cancelled
+the at-end effects never come, and without a robot_at for the robot every replan finds no plan.
+The truthful fact is robot_at(v, w) for the waypoint w the robot is at -- within a tolerance of
+one of w's slots (nav/slots.py; default half a cell) -- and nothing when it is at no waypoint:
+recovery then drives it to the nearest waypoint it can reach first (ros/goto_waypoint.py). A yield
+move that ends at another waypoint moves robot_at there the same way.
 """
 from __future__ import annotations
 
-import math
-from typing import Callable, Dict, Optional, Sequence, Tuple
+from typing import Dict, List, Optional, Sequence, Tuple
 
+from ..nav.slots import waypoint_at_pose, waypoints_near
 from .matching import GroundFact, ground_effects
 
 Cell = Tuple[int, int]
 
 
-def nearest_waypoint(waypoints: Dict[str, Cell], cell_center: Callable[[Cell], Tuple[float, float]],
-                     x: float, y: float) -> Optional[str]:
-    """The waypoint whose cell centre is closest to (x, y); ties by name; None if no waypoint."""
-    best = None
-    for name in sorted(waypoints):
-        cx, cy = cell_center(waypoints[name])
-        d = math.hypot(cx - x, cy - y)
-        if best is None or d < best[0] - 1e-9:
-            best = (d, name)
-    return best[1] if best else None
+def recovered_waypoint(world, x: float, y: float, tolerance: Optional[float] = None,
+                       prefer: Sequence[str] = ()) -> Optional[str]:
+    """The waypoint a robot at rest at (x, y) may be recorded at (one of `prefer` first: the
+    goto's `from` and `to`), or None when it is farther than `tolerance` from every slot."""
+    return waypoint_at_pose(world, x, y, tolerance, prefer)
+
+
+def waypoints_by_distance(world, x: float, y: float) -> List[str]:
+    """Every waypoint, the nearest (by its nearest slot) first: where recovery drives a robot
+    that is at none."""
+    return waypoints_near(world, x, y, tolerance=float("inf"))
 
 
 def location_facts(start_deletes: Sequence[Tuple[str, Sequence[str]]], bindings: Dict[str, str],
                    from_key: str, waypoint: str,
                    predicate_parameters: Optional[Dict[str, Sequence[str]]] = None,
-                   location_predicate: str = "robot_at") -> list:
-    """The at-start deletes of `location_predicate` re-added with `from_key` bound to
-    `waypoint` (robot_at(v, from) becomes robot_at(v, waypoint))."""
+                   location_predicate: str = "robot_at", add: bool = True) -> List[GroundFact]:
+    """The at-start deletes of `location_predicate` with `from_key` bound to `waypoint`, as adds
+    (robot_at(v, from) becomes robot_at(v, waypoint)) or, with add=False, as deletes."""
     chosen = [(p, args) for p, args in start_deletes if p == location_predicate]
     where = dict(bindings)
     where[from_key] = waypoint
-    return [GroundFact(True, f.predicate, f.values)
+    return [GroundFact(add, f.predicate, f.values)
             for f in ground_effects(chosen, [], where, predicate_parameters)]
+
+
+def moved_location_facts(start_deletes: Sequence[Tuple[str, Sequence[str]]],
+                         bindings: Dict[str, str], from_key: str, old: Optional[str], new: str,
+                         predicate_parameters: Optional[Dict[str, Sequence[str]]] = None,
+                         location_predicate: str = "robot_at") -> List[GroundFact]:
+    """robot_at moved from `old` (None: unknown, nothing deleted) to `new`: deletes first."""
+    facts = []
+    if old is not None and old != new:
+        facts += location_facts(start_deletes, bindings, from_key, old, predicate_parameters,
+                                location_predicate, add=False)
+    facts += location_facts(start_deletes, bindings, from_key, new, predicate_parameters,
+                            location_predicate)
+    return facts

@@ -9,13 +9,22 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from enum import Enum
 from typing import Callable, List, Optional, Sequence, Tuple
 
+from .repair import DriveFailure
 from .sync import PlanBoard, Step
 
 HEADING_YAW = (0.0, math.pi / 2, math.pi, -math.pi / 2)
 
-RUNNING, SUCCEEDED, FAILED = "running", "succeeded", "failed"
+
+class FollowerStatus(Enum):
+    RUNNING = "running"
+    SUCCEEDED = "succeeded"
+    FAILED = "failed"
+
+
+RUNNING, SUCCEEDED, FAILED = FollowerStatus.RUNNING, FollowerStatus.SUCCEEDED, FollowerStatus.FAILED
 
 
 def wrap(a: float) -> float:
@@ -41,8 +50,8 @@ class Tick:
     linear: float = 0.0
     angular: float = 0.0
     reached: List[Step] = field(default_factory=list)   # cells reached this tick (sub-goals)
-    blocked_by: List[Tuple[str, int]] = field(default_factory=list)
-    status: str = RUNNING
+    blocked_by: List[Tuple[str, float]] = field(default_factory=list)
+    status: FollowerStatus = RUNNING
     reason: str = ""
 
 
@@ -59,7 +68,11 @@ class FollowerBase:
     LOOP_MARGIN = 0.5
 
     def __init__(self, robot: str, steps: Sequence[Step], board: PlanBoard,
-                 gains: ControllerGains, block_timeout: float):
+                 gains: ControllerGains, block_timeout: float,
+                 parked_timeout: Optional[float] = None):
+        """block_timeout: s a robot may be held by the plan order before the drive fails;
+        parked_timeout (default 5 s, at most block_timeout): s it may be held by robots that
+        stand where it has to go (waiting will not help: nav plans again around them)."""
         if not steps:
             raise ValueError("robot %s: empty path" % robot)
         self.robot = robot
@@ -67,6 +80,8 @@ class FollowerBase:
         self.board = board
         self.gains = gains
         self.block_timeout = block_timeout
+        self.parked_timeout = min(block_timeout, 5.0 if parked_timeout is None else parked_timeout)
+        self.failure: Optional[DriveFailure] = None
         self.index = 0               # the last step (pose) reached
         self.blocked_since: Optional[float] = None
         self.total_blocked = 0.0
@@ -78,11 +93,16 @@ class FollowerBase:
 
     def _held(self, out: Tick, now: float, blockers) -> bool:
         """This tick the sync rule holds the robot for `blockers`; True once that has lasted
-        longer than the block timeout (the caller fails)."""
+        longer than the block timeout, or the parked timeout when every blocker stands where
+        this robot has to go for good (the caller fails)."""
         if self.blocked_since is None:
             self.blocked_since = now
         out.blocked_by = blockers
-        return now - self.blocked_since > self.block_timeout
+        parked = all(math.isinf(b[1]) for b in blockers)
+        if now - self.blocked_since > (self.parked_timeout if parked else self.block_timeout):
+            self.failure = DriveFailure.PARKED_IN_THE_WAY if parked else DriveFailure.BLOCKED
+            return True
+        return False
 
     def _released(self, now: float) -> None:
         if self.blocked_since is not None:
@@ -101,9 +121,11 @@ class FollowerBase:
         self._last_now = now
         return dt
 
-    def cancel(self, reason: str = "cancelled") -> None:
+    def cancel(self, reason: str = "cancelled",
+               failure: DriveFailure = DriveFailure.CANCELLED) -> None:
+        """Stop following (the caller stops the robot): failed with `reason` and `failure`."""
         if self.status == RUNNING:
-            self.status, self.reason = FAILED, reason
+            self.status, self.reason, self.failure = FAILED, reason, failure
 
     def _begin_tick(self) -> Tick:
         """This tick's answer so far: the status, and the first step reported on the first tick."""
@@ -114,13 +136,21 @@ class FollowerBase:
         return out
 
 
+def describe_blocker(blocker: Tuple[str, float], what: str) -> str:
+    robot, step = blocker
+    if math.isinf(step):
+        return "%s, which stands there" % robot
+    return "%s to %s %s" % (robot, what, ("%d" % step) if float(step).is_integer() else
+                            ("%.1f" % step))
+
+
 class PathFollower(FollowerBase):
     """Follows one robot's planned steps. cell_center maps a cell to world (x, y)."""
 
     def __init__(self, robot: str, steps: Sequence[Step], cell_center: Callable,
                  board: PlanBoard, gains: ControllerGains = ControllerGains(),
-                 block_timeout: float = 30.0):
-        super().__init__(robot, steps, board, gains, block_timeout)
+                 block_timeout: float = 30.0, parked_timeout: Optional[float] = None):
+        super().__init__(robot, steps, board, gains, block_timeout, parked_timeout)
         self.cell_center = cell_center   # index: the step whose cell and heading were reached
 
     @property
@@ -164,7 +194,7 @@ class PathFollower(FollowerBase):
                 self.reason = out.reason = (
                     "blocked for %.1f s before cell (%d, %d) step %d waiting for %s" % (
                         now - self.blocked_since, nxt.x, nxt.y, nxt.step,
-                        ", ".join("%s to reach step %d" % b for b in blockers)))
+                        ", ".join(describe_blocker(b, "reach step") for b in blockers)))
             return out
         self._released(now)
         tx, ty = self.cell_center(nxt.cell)

@@ -9,6 +9,7 @@ Then the order of occupation of every cell is the planned one, whatever the spee
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Dict, List, Optional, Sequence, Tuple
 
@@ -79,12 +80,17 @@ class PlanBoard:
             self.progress[robot] = step
         return True
 
-    def blockers(self, robot: str, cell: Cell, step: int) -> List[Tuple[str, int]]:
+    def blockers(self, robot: str, cell: Cell, step: int) -> List[Tuple[str, float]]:
         """(other robot, step it must reach) for every robot planned in `cell` before `step`
-        that has not left it yet. Empty: `robot` may enter `cell` for its step `step`."""
-        waiting: List[Tuple[str, int]] = []
+        that has not left it yet, and (other robot, inf) for a robot standing on `cell` at the
+        end of its path (it will not leave: waiting does not help). Empty: `robot` may enter
+        `cell` for its step `step`."""
+        waiting: List[Tuple[str, float]] = []
         for other, path in self.paths.items():
             if other == robot or not path:
+                continue
+            if path[-1].cell == tuple(cell) and self.progress.get(other, -1) >= path[-1].step:
+                waiting.append((other, math.inf))
                 continue
             last = _last_step_in(path, cell, step)
             if last is None:

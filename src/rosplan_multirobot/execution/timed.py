@@ -12,7 +12,15 @@ from __future__ import annotations
 import math
 from typing import Optional, Sequence, Tuple
 
-from .controller import FAILED, RUNNING, SUCCEEDED, ControllerGains, FollowerBase, Tick
+from .controller import (
+    FAILED,
+    RUNNING,
+    SUCCEEDED,
+    ControllerGains,
+    FollowerBase,
+    Tick,
+    describe_blocker,
+)
 from .sync import PlanBoard, Step
 from .timed_sync import mid_segment_step, timed_blockers, without_mutual_waits
 from .tracking import TrackingGains, reference_velocity, tracking_command, wrap_angle
@@ -33,8 +41,8 @@ class TimedPathFollower(FollowerBase):
                  sync_distance: float = 0.44, tracking: TrackingGains = TrackingGains(),
                  lag_limit: float = 0.12, arrive_tolerance: float = 0.08,
                  check_every_tick: bool = True, deceleration: float = 0.7,
-                 angular_deceleration: float = 2.8):
-        super().__init__(robot, steps, board, gains, block_timeout)
+                 angular_deceleration: float = 2.8, parked_timeout: Optional[float] = None):
+        super().__init__(robot, steps, board, gains, block_timeout, parked_timeout)
         missing = [s.step for s in steps if s.pose is None]
         if missing:
             raise ValueError("robot %s: steps %s have no pose (not a timed-pose path)"
@@ -198,7 +206,7 @@ class TimedPathFollower(FollowerBase):
         self.reason = out.reason = (
             "blocked for %.1f s %s pose %d (step %d) waiting for %s" % (
                 now - self.blocked_since, where, self.index, cur.step,
-                ", ".join("%s to pass step %.1f" % b for b in blockers)))
+                ", ".join(describe_blocker(b, "pass step") for b in blockers)))
         return out
 
     def _settle(self, out: Tick, pose, target) -> Tick:

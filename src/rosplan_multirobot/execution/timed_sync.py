@@ -11,7 +11,8 @@ times, so they cannot form a cycle in the plan itself (long segments make the ch
 the follower's block timeout ends what is left).
 
 Times are in ticks (PathStep.step, the shared time axis), interpolated linearly between poses. A
-robot that reported its last pose is parked for good: nothing more can be asked of it.
+robot that reported its last pose stands there for good: a segment that comes within `distance`
+of it is held with a blocker at an infinite tick (waiting does not help; nav plans around it).
 """
 from __future__ import annotations
 
@@ -91,7 +92,11 @@ def timed_blockers(board: PlanBoard, robot: str, start: Step, end: Step,
             continue
         progress = board.progress.get(other, -math.inf)
         if progress >= path[-1].step:
-            continue                  # parked at its goal for good
+            # standing at its goal for good
+            p = path[-1].pose[:2]
+            if point_segment_distance(p, start.pose[:2], end.pose[:2]) < distance:
+                waiting.append((other, math.inf))
+            continue
         visit = latest_earlier_visit(path, start, end, distance, progress)
         if visit >= progress:
             waiting.append((other, visit))

@@ -273,7 +273,8 @@ class NavigatorCore:
         return None
 
     # --- planning --------------------------------------------------------------------------
-    YIELD_DELAYS = (2, 4, 8)     # steps a path waits at its start so that yielders get away
+    # s a path may wait at its start so that the robots it overrules get out of its way
+    YIELD_DELAYS = (2.0, 4.0, 8.0, 16.0)
 
     def _save(self):
         return self._snapshot(), dict(self._soft), dict(self._yield_steps), set(self._batch), \
@@ -382,7 +383,8 @@ class NavigatorCore:
         stuck = None
         answer_reason = ""
         expansions = 0
-        for delay in (0,) + self.YIELD_DELAYS:
+        delays = sorted({int(math.ceil(d / self.step_seconds - 1e-9)) for d in self.YIELD_DELAYS})
+        for delay in [0] + delays:
             if delay:
                 found = self._search(r, goal, start_step, overruled, delay)
                 expansions += found.expansions
@@ -547,6 +549,11 @@ class NavigatorCore:
     # --- hooks of a backend ----------------------------------------------------------------
     @property
     def base_time(self) -> int:
+        raise NotImplementedError
+
+    @property
+    def step_seconds(self) -> float:
+        """Planned seconds per step."""
         raise NotImplementedError
 
     def _blocked_cell(self, cell: Cell) -> bool:

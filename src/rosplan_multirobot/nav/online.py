@@ -77,9 +77,10 @@ class OnlinePlanner(NavigatorCore):
         if open_doors is None:
             open_doors = [d.name for d in world.doors.values() if d.initially_open]
         grid = Grid.from_world(world, list(open_doors), doors_passable=doors_passable)
+        slots = kwargs.pop("slots", None)
         return cls(grid, motion_model, robots, world=world, step_duration=step_duration,
-                   slots=goal_slots(world), doors_passable=doors_passable,
-                   open_doors=open_doors, **kwargs)
+                   slots=goal_slots(world) if slots is None else slots,
+                   doors_passable=doors_passable, open_doors=open_doors, **kwargs)
 
     def set_grid(self, grid: Grid) -> None:
         """Swap the static map (e.g. a door opened); reservations are kept."""
@@ -94,6 +95,10 @@ class OnlinePlanner(NavigatorCore):
     @property
     def base_time(self) -> int:
         return self.table.base_time
+
+    @property
+    def step_seconds(self) -> float:
+        return self.step_duration
 
     @property
     def standing_robots(self) -> List[str]:

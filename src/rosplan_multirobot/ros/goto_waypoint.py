@@ -3,9 +3,29 @@ with the odometry-only path follower (rosplan_multirobot.execution), in plan ord
 other robot.
 
 Every robot's interface publishes the path it got on /robot_paths (RobotPath) and listens to
-everyone's; with /sub_goal_achieved (each robot's progress) this is the board the follower
-consults before entering a cell. Odometry starts at zero at the robot's initial pose, so the
-world pose is the initial pose composed with /<robot>/odom.
+everyone's (and to nav's yield moves); with /sub_goal_achieved (each robot's progress) this is the
+board the follower consults before entering a cell. Odometry starts at zero at the robot's
+initial pose, so the world pose is the initial pose composed with /<robot>/odom.
+
+A dispatch is checked first: its `to` must be a waypoint (a dispatch without one is answered
+with a failure), and the robot must be at its `from` (within ~at_waypoint_tolerance of one of the
+waypoint's slots). A refused path or a failed drive is repaired locally (execution/repair.py):
+the robot stands where it stopped (nav's ~park: never unreserved) and asks again from there,
+within the action's time budget (~action_timeout_factor x the dispatched duration, as the
+dispatcher counts it). When it gives up, recovery records robot_at only for a waypoint the robot
+is at, else drives it to the nearest waypoint it can reach first. Between actions the interface
+drives the yield moves nav gives its robot (it stands in somebody's way) and keeps robot_at
+consistent when a yield move ends at another waypoint.
+
+Parameters (private, besides ActionInterface's): ~world, ~initial_waypoint or ~initial_x/_y,
+~initial_yaw, ~to_param_key, ~from_param_key, ~location_predicate, ~plan_path_service,
+~park_service, ~reservations_service, ~yields_topic, ~control_rate, ~block_timeout,
+~parked_timeout, ~max_linear_speed, ~max_angular_speed, ~path_settle_wall_time,
+~path_timeout (s, fixed; 0 = from the plan), ~path_timeout_factor / ~path_timeout_margin (the
+time a drive may take: planned duration x factor + margin), ~action_timeout_factor (0: no
+budget, only ~max_attempts), ~max_attempts, ~at_waypoint_tolerance (m, default half a cell),
+~fail_drive (N > 0: the robot stops half-way on its N-th drive, a failure injected for tests),
+~heartbeat_period, ~path_mode (cells or timed_poses; default nav's ~path_kind), ~sync_distance.
 """
 import math
 import threading
@@ -15,15 +35,27 @@ import rospy
 from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
 
-from rosplan_multirobot.actions.recovery import location_facts, nearest_waypoint
+from rosplan_multirobot.actions.recovery import (
+    moved_location_facts,
+    recovered_waypoint,
+    waypoints_by_distance,
+)
 from rosplan_multirobot.execution.controller import RUNNING, SUCCEEDED, ControllerGains, PathFollower
-from rosplan_multirobot.execution.parking import earliest_start_step
+from rosplan_multirobot.execution.repair import DriveFailure, RepairPolicy, path_timeout
 from rosplan_multirobot.execution.sync import PlanBoard, Step
 from rosplan_multirobot.execution.timed import TimedPathFollower
 from rosplan_multirobot.msg import RobotPath, SubGoalAchieved
+from rosplan_multirobot.nav.navigator import Outcome, PathKind
+from rosplan_multirobot.nav.slots import at_waypoint
 from rosplan_multirobot.ros.action_interface import ActionInterface, run_interface
-from rosplan_multirobot.srv import CancelPath, GetReservations, PlanPath, PlanPathRequest
+from rosplan_multirobot.srv import GetReservations, ParkRobot, PlanPath, PlanPathRequest, PlanPathResponse
 from rosplan_multirobot.world import load_world
+
+OUTCOMES = {PlanPathResponse.PLANNED: Outcome.PLANNED,
+            PlanPathResponse.BAD_REQUEST: Outcome.BAD_REQUEST,
+            PlanPathResponse.DISCONNECTED: Outcome.DISCONNECTED,
+            PlanPathResponse.BLOCKED: Outcome.BLOCKED,
+            PlanPathResponse.SEARCH_LIMIT: Outcome.SEARCH_LIMIT}
 
 
 def yaw_of(q):
@@ -35,37 +67,45 @@ def steps_from_msg(steps):
             for s in steps]
 
 
-GRID, TIMED_POSES = "grid", "timed_poses"
-
-
 class GotoWaypoint(ActionInterface):
     def __init__(self):
         super().__init__("goto_waypoint")
-        self.rollback_on_failure = False     # _recover puts robot_at where the robot really is
-        world_path = rospy.get_param("~world")
-        self.world = load_world(world_path)
+        self.rollback_on_failure = False     # recovery puts robot_at where the robot really is
+        self.answer_incomplete = True        # a dispatch without its `to` is answered
+        self.world = load_world(rospy.get_param("~world"))
         self.to_key = rospy.get_param("~to_param_key", "to")
+        self.from_key = rospy.get_param("~from_param_key", "from")
         wp = rospy.get_param("~initial_waypoint", "")
         if wp:
             ix, iy = self.world.waypoint_position(wp)
         else:
             ix, iy = float(rospy.get_param("~initial_x")), float(rospy.get_param("~initial_y"))
         self.initial = (ix, iy, float(rospy.get_param("~initial_yaw", 0.0)))
+        self.tolerance = float(rospy.get_param("~at_waypoint_tolerance",
+                                               self.world.resolution / 2))
+        # the waypoint the knowledge base has this robot at (what recovery and yields move)
+        self.location = wp or recovered_waypoint(self.world, ix, iy, self.tolerance)
         self.plan_path_service = rospy.get_param("~plan_path_service", "/nav_multirobot/plan_path")
+        nav_ns = rospy.names.namespace(self.plan_path_service)
+        self.park_service = rospy.get_param("~park_service", rospy.names.ns_join(nav_ns, "park"))
         self.reservations_service = rospy.get_param("~reservations_service",
-                                                    "/nav_multirobot/reservations")
+                                                    rospy.names.ns_join(nav_ns, "reservations"))
+        self.yields_topic = rospy.get_param("~yields_topic", rospy.names.ns_join(nav_ns, "yields"))
         self.rate = float(rospy.get_param("~control_rate", 20.0))
         self.block_timeout = float(rospy.get_param("~block_timeout", 30.0))
+        self.parked_timeout = float(rospy.get_param("~parked_timeout", 5.0))
         self.gains = ControllerGains(max_linear=float(rospy.get_param("~max_linear_speed", 0.5)),
                                      max_angular=float(rospy.get_param("~max_angular_speed", 2.5)))
         self.settle = float(rospy.get_param("~path_settle_wall_time", 0.2))
-        # A drive that takes longer than this (sim seconds, 0 = no limit) fails by itself, so
-        # the robot puts its robot_at back before the dispatcher's action timeout gives up.
         self.path_timeout = float(rospy.get_param("~path_timeout", 0.0))
-        self.from_key = rospy.get_param("~from_param_key", "from")
+        self.path_timeout_factor = float(rospy.get_param("~path_timeout_factor", 3.0))
+        self.path_timeout_margin = float(rospy.get_param("~path_timeout_margin", 20.0))
+        self.action_timeout_factor = float(rospy.get_param("~action_timeout_factor", 0.0))
+        self.policy = RepairPolicy(max_attempts=int(rospy.get_param("~max_attempts", 6)))
+        self.fail_drive = int(rospy.get_param("~fail_drive", 0))
+        self.drives = 0
         self.location_predicate = rospy.get_param("~location_predicate", "robot_at")
-        self.cancel_service = rospy.get_param("~cancel_service", "/nav_multirobot/cancel")
-        # Progress reports are not latched and a subscriber may connect late (8 robots start
+        # Progress reports are not latched and a subscriber may connect late (many robots start
         # at once on 2 cores) or a message may be dropped: the latest report is repeated every
         # ~heartbeat_period wall seconds, driving or idle, so nobody waits on a lost message.
         self.heartbeat_period = float(rospy.get_param("~heartbeat_period", 0.5))
@@ -75,16 +115,13 @@ class GotoWaypoint(ActionInterface):
         self.pose = None
         self.pose_lock = threading.Lock()
         self.busy = threading.Lock()    # one robot drives one path at a time
-        # ~path_mode: grid (cell by cell, turn then drive) or timed_poses (track the poses on
-        # their planned times: nav_multirobot's roadmap backend). Default: from the path
-        # service's node, timed_poses when its ~backend is roadmap.
-        nav_ns = rospy.names.namespace(self.plan_path_service)
-        backend = rospy.get_param(rospy.names.ns_join(nav_ns, "backend"), "grid")
-        self.path_mode = rospy.get_param("~path_mode",
-                                         TIMED_POSES if backend == "roadmap" else GRID)
-        if self.path_mode not in (GRID, TIMED_POSES):
-            raise ValueError("~path_mode %r: expected %s or %s" % (self.path_mode, GRID,
-                                                                   TIMED_POSES))
+        self.pending_yield = None       # the latest yield move nav gave this robot
+        self.yield_lock = threading.Lock()
+        # how paths are followed: ~path_mode, else nav's ~path_kind (read at the first drive:
+        # nav sets it when it has started)
+        self.path_kind_param = rospy.names.ns_join(nav_ns, "path_kind")
+        mode = rospy.get_param("~path_mode", "")
+        self.path_mode = PathKind("cells" if mode == "grid" else mode) if mode else None
         # closer than this (m, centre to centre) at different plan times: keep the plan's order
         self.sync_distance = float(rospy.get_param("~sync_distance", 0.44))
 
@@ -96,8 +133,10 @@ class GotoWaypoint(ActionInterface):
         rospy.Subscriber(rospy.get_param("~odom_topic", "odom"), Odometry, self._on_odom,
                          queue_size=1)
         rospy.Subscriber("/robot_paths", RobotPath, self._on_path, queue_size=50)
+        rospy.Subscriber(self.yields_topic, RobotPath, self._on_yield, queue_size=50)
         rospy.Subscriber("/sub_goal_achieved", SubGoalAchieved, self._on_subgoal, queue_size=200)
         threading.Thread(target=self._heartbeat, daemon=True).start()
+        threading.Thread(target=self._yield_worker, daemon=True).start()
 
     def _heartbeat(self):
         while not rospy.is_shutdown():
@@ -129,6 +168,16 @@ class GotoWaypoint(ActionInterface):
         if msg.robot_name != self.robot_name:
             with self.board_lock:
                 self.board.set_path(msg.robot_name, steps_from_msg(msg.steps))
+
+    def _on_yield(self, msg):
+        """nav gave a robot a yield move: every board learns it at once (the yielder's own
+        RobotPath follows when it starts); ours is driven between actions."""
+        if msg.robot_name != self.robot_name:
+            with self.board_lock:
+                self.board.set_path(msg.robot_name, steps_from_msg(msg.steps))
+            return
+        with self.yield_lock:
+            self.pending_yield = msg
 
     def _on_subgoal(self, msg):
         with self.board_lock:
@@ -184,62 +233,140 @@ class GotoWaypoint(ActionInterface):
     def execute(self, goal):
         target = goal.bindings.get(self.to_key)
         if target not in self.world.waypoints:
-            return False, "unknown waypoint '%s' in world '%s'" % (target, self.world.name)
+            return False, "unknown waypoint %r in world '%s' (parameter %s)" % (
+                target, self.world.name, self.to_key)
+        accepted = rospy.get_time()
         if not self.busy.acquire(timeout=1.0):
-            return False, "robot %s is already driving a path" % self.robot_name
+            # a yield move may be under way: it ends soon, the action then plans from there
+            if not self._acquire_busy(goal, 60.0):
+                return False, "robot %s is still driving another path" % self.robot_name
         try:
-            ok, reason = self._drive(goal, self.world.waypoints[target])
-            if not ok:
-                self.cmd_pub.publish(Twist())
-                self._recover(goal, reason)
-            return ok, reason
+            with self.yield_lock:
+                self.pending_yield = None     # the action's own path replaces it at nav
+            source = goal.bindings.get(self.from_key)
+            if source is not None:
+                pose = self.current_pose()
+                if pose is None:
+                    return False, "no odometry on %s" % rospy.resolve_name("odom")
+                if not at_waypoint(self.world, source, pose[0], pose[1], self.tolerance):
+                    where = recovered_waypoint(self.world, pose[0], pose[1], self.tolerance)
+                    reason = ("robot %s is not at %s (the dispatch's %s): it is at %s"
+                              % (self.robot_name, source, self.from_key,
+                                 where or "(%.2f, %.2f), no waypoint" % pose[:2]))
+                    self._recover(goal, reason, None)
+                    return False, reason
+            deadline = None
+            if self.action_timeout_factor > 0 and goal.duration > 0:
+                deadline = accepted + goal.duration * self.action_timeout_factor
+            ok, reason = self._drive_with_repair(goal, target, deadline)
+            if ok:
+                self.location = target
+                return True, ""
+            self._recover(goal, reason, target)
+            return False, reason
         finally:
             self.cmd_pub.publish(Twist())
             self.busy.release()
 
-    def _drive(self, goal, goal_cell):
+    def _acquire_busy(self, goal, seconds):
+        end = time.monotonic() + seconds
+        while time.monotonic() < end and not rospy.is_shutdown() and not goal.cancelled.is_set():
+            if self.busy.acquire(timeout=0.2):
+                return True
+        return False
+
+    def _drive_with_repair(self, goal, target, deadline):
+        """Drive to `target`; after a refused path or a failed drive, stand where the robot is
+        and ask again (local repair) until the policy gives up."""
+        attempt = 0
+        while True:
+            attempt += 1
+            ok, failure, outcome, reason = self._drive(self.world.waypoints[target], goal,
+                                                       goal.action_id)
+            if ok:
+                if attempt > 1:
+                    rospy.loginfo("%s: action %d reached %s after %d local repairs",
+                                  self.log_prefix, goal.action_id, target, attempt - 1)
+                return True, ""
+            self.cmd_pub.publish(Twist())
+            self._park_here()
+            decision = self.policy.decide(failure, outcome, attempt, rospy.get_time(), deadline)
+            if not decision.retry:
+                return False, "%s (%s)" % (reason, decision.reason)
+            rospy.logwarn("%s: action %d: %s; local repair, %s in %.1f s", self.log_prefix,
+                          goal.action_id, reason, decision.reason, decision.delay)
+            if not goal.wait(decision.delay):
+                return False, "cancelled"
+            self._drive_pending_yield()
+
+    def _plan(self, goal_cell):
+        """One PlanPath request from where the robot stands: (response or None, failure, why)."""
         pose = self.current_pose()
         if pose is None:
-            return False, "no odometry on %s" % rospy.resolve_name("odom")
+            return None, DriveFailure.NO_ODOMETRY, "no odometry on %s" % rospy.resolve_name("odom")
         cell = self.world.cell_of(pose[0], pose[1])
         heading = int(round(pose[2] / (math.pi / 2))) % 4
-        with self.board_lock:
-            start_step = earliest_start_step(self.board, self.robot_name)
         req = PlanPathRequest(robot_name=self.robot_name, start_x=cell[0], start_y=cell[1],
                               start_heading=heading, goal_x=goal_cell[0], goal_y=goal_cell[1],
-                              earliest_start_step=-1 if start_step is None else start_step)
+                              earliest_start_step=-1)
         try:
             rospy.wait_for_service(self.plan_path_service, timeout=10.0)
             res = rospy.ServiceProxy(self.plan_path_service, PlanPath)(req)
         except (rospy.ROSException, rospy.ServiceException) as e:
-            return False, "path service %s unavailable: %s" % (self.plan_path_service, e)
+            return None, DriveFailure.NAV_UNAVAILABLE, "path service %s unavailable: %s" % (
+                self.plan_path_service, e)
         if not res.success or not res.steps:
-            return False, "no path from %s to %s: %s" % (cell, goal_cell, res.message)
-        steps = steps_from_msg(res.steps)
+            return res, DriveFailure.NO_PATH, "no path from %s to %s: %s" % (
+                cell, goal_cell, res.message)
+        return res, None, ""
+
+    def _drive(self, goal_cell, goal, action_id):
+        """Plan and follow one path (`goal`: the action whose cancel stops it, or None):
+        (ok, failure, nav outcome, reason)."""
+        res, failure, why = self._plan(goal_cell)
+        if failure is not None:
+            outcome = OUTCOMES.get(res.outcome) if res is not None else None
+            return False, failure, outcome, why
+        return self._follow(steps_from_msg(res.steps), res.steps, goal, action_id)
+
+    def _follow(self, steps, step_msgs, goal, action_id):
         self.latest_report = None
         self.path_pub.publish(RobotPath(stamp=rospy.Time.now(), robot_name=self.robot_name,
-                                        action_id=goal.action_id, steps=res.steps))
+                                        action_id=action_id, steps=step_msgs))
         rospy.loginfo("%s: path of %d steps from %s to %s (steps %d..%d)", self.log_prefix,
-                      len(steps), cell, goal_cell, steps[0].step, steps[-1].step)
+                      len(steps), steps[0].cell, steps[-1].cell, steps[0].step, steps[-1].step)
         # Paths planned just before ours travel on another connection; give them a moment to
         # arrive (in wall time: sim time may run many times faster) so the board is complete.
         time.sleep(self.settle)
         self._merge_reservations()
+        if self.path_mode is None:
+            self.path_mode = PathKind(rospy.get_param(self.path_kind_param, PathKind.CELLS.value))
         with self.board_lock:
-            if self.path_mode == TIMED_POSES:
+            if self.path_mode is PathKind.TIMED_POSES:
                 follower = TimedPathFollower(self.robot_name, steps, self.board, self.gains,
-                                             self.block_timeout, self.sync_distance)
+                                             self.block_timeout, self.sync_distance,
+                                             parked_timeout=self.parked_timeout)
             else:
                 follower = PathFollower(self.robot_name, steps, self.world.cell_center,
-                                        self.board, self.gains, self.block_timeout)
+                                        self.board, self.gains, self.block_timeout,
+                                        self.parked_timeout)
+        self.drives += 1
+        stop_at = len(steps) // 2 if self.drives == self.fail_drive else None
+        limit = self.path_timeout or path_timeout(steps[-1].time, self.path_timeout_factor,
+                                                  self.path_timeout_margin)
         rate = rospy.Rate(self.rate)
         last_blocked = None
         started = rospy.get_time()
         while not rospy.is_shutdown():
-            if goal.cancelled.is_set():
+            if goal is not None and goal.cancelled.is_set():
                 follower.cancel("cancelled")
-            if self.path_timeout > 0 and rospy.get_time() - started > self.path_timeout:
-                follower.cancel("path not done after %.1f s (~path_timeout)" % self.path_timeout)
+            if limit > 0 and rospy.get_time() - started > limit:
+                follower.cancel("path not done after %.1f s (planned %.1f s)"
+                                % (limit, steps[-1].time), DriveFailure.PATH_TIMEOUT)
+            if stop_at is not None and follower.index >= stop_at:
+                follower.cancel("stopped on its way at step %d of %d (~fail_drive %d)"
+                                % (follower.index, len(steps), self.fail_drive),
+                                DriveFailure.STOPPED)
             with self.pose_lock:
                 pose = self.pose
             with self.board_lock:
@@ -249,63 +376,124 @@ class GotoWaypoint(ActionInterface):
             if tick.blocked_by != last_blocked and tick.blocked_by:
                 rospy.loginfo("%s: waiting for %s", self.log_prefix, tick.blocked_by)
             last_blocked = tick.blocked_by
-            if tick.status != RUNNING:
+            if tick.status is not RUNNING:
                 break
             cmd = Twist()
             cmd.linear.x, cmd.angular.z = tick.linear, tick.angular
             self.cmd_pub.publish(cmd)
             rate.sleep()
-        if follower.status == SUCCEEDED:
-            return True, ""
-        return False, follower.reason or "path following stopped"
+        if follower.status is SUCCEEDED:
+            return True, None, None, ""
+        return False, follower.failure or DriveFailure.CANCELLED, None, (
+            follower.reason or "path following stopped")
 
+    def _park_here(self):
+        """Stand where the robot came to rest: nav replaces its path by a standing there in one
+        step, and every board learns it."""
+        pose = self.pose_at_rest()
+        if pose is None:
+            rospy.logerr("%s: no odometry: cannot tell nav where the robot stands", self.log_prefix)
+            return
+        try:
+            rospy.wait_for_service(self.park_service, timeout=10.0)
+            res = rospy.ServiceProxy(self.park_service, ParkRobot)(
+                robot_name=self.robot_name, x=pose[0], y=pose[1], yaw=pose[2])
+        except (rospy.ROSException, rospy.ServiceException) as e:
+            rospy.logerr("%s: cannot park at (%.2f, %.2f): %s", self.log_prefix, pose[0],
+                         pose[1], e)
+            return
+        if not res.success:
+            rospy.logwarn("%s: %s", self.log_prefix, res.message)
+        if res.outcome != PlanPathResponse.BAD_REQUEST:
+            # the standing is this robot's path now: others' boards learn it (parked at once)
+            self.latest_report = None
+            self.path_pub.publish(RobotPath(stamp=rospy.Time.now(), robot_name=self.robot_name,
+                                            action_id=-1, steps=[res.standing]))
 
-    def _recover(self, goal, reason):
-        """After a failed drive: robot_at back for the waypoint the robot is at (or nearest),
-        and its reservations replaced by a parking on its real cell, so the replan finds a
-        plan and nobody is planned through a robot that stopped."""
+    # ------------------------------------------------------------ yields
+    def _yield_worker(self):
+        while not rospy.is_shutdown():
+            time.sleep(0.1)
+            with self.yield_lock:
+                pending = self.pending_yield is not None
+            if pending and self.busy.acquire(blocking=False):
+                try:
+                    self._drive_pending_yield()
+                finally:
+                    self.cmd_pub.publish(Twist())
+                    self.busy.release()
+
+    def _drive_pending_yield(self):
+        """Drive the yield move nav gave this robot (the caller holds `busy`)."""
+        with self.yield_lock:
+            msg, self.pending_yield = self.pending_yield, None
+        if msg is None or not msg.steps:
+            return
+        rospy.loginfo("%s: yield move of %d steps to %s", self.log_prefix, len(msg.steps),
+                      (msg.steps[-1].x, msg.steps[-1].y))
+        ok, _, _, reason = self._follow(steps_from_msg(msg.steps), msg.steps, None, -1)
+        if not ok:
+            rospy.logwarn("%s: yield move failed: %s", self.log_prefix, reason)
+            self.cmd_pub.publish(Twist())
+            self._park_here()
+        pose = self.pose_at_rest()
+        if pose is None:
+            return
+        where = recovered_waypoint(self.world, pose[0], pose[1], self.tolerance,
+                                   [self.location] if self.location else [])
+        if where is not None and where != self.location:
+            self._move_location(where, "yield move")
+
+    def _move_location(self, where, why, goal=None):
+        op = self.operator
+        if op is None or not self.apply_effects:
+            self.location = where
+            return
+        bindings = dict(goal.bindings) if goal is not None else {self.robot_param_key:
+                                                                  self.robot_name}
+        old = self.location if goal is None else None    # a goto's at-start deleted its from
+        facts = moved_location_facts(op.start_del, bindings, self.from_key, old, where,
+                                     self.predicate_keys, self.location_predicate)
+        if self.apply_facts(facts, goal or _NoGoal(), why):
+            rospy.logwarn("%s: %s: %s(%s, %s)", self.log_prefix, why, self.location_predicate,
+                          self.robot_name, where)
+        self.location = where
+
+    # ------------------------------------------------------------ recovery
+    def _recover(self, goal, reason, target):
+        """After the action gave up: robot_at for the waypoint the robot is at, or, when it is
+        at none, for the nearest one it can drive to first; it stands where it ends up."""
         pose = self.pose_at_rest()
         if pose is None:
             rospy.logerr("%s: action %d failed (%s) and there is no odometry: robot_at not "
                          "restored", self.log_prefix, goal.action_id, reason)
             return
-        wp = nearest_waypoint(self.world.waypoints, self.world.cell_center, pose[0], pose[1])
-        op = self.operator
-        if wp is not None and op is not None and self.apply_effects:
-            facts = location_facts(op.start_del, goal.bindings, self.from_key, wp,
-                                   self.predicate_keys, self.location_predicate)
-            if self.apply_facts(facts, goal, "recovery"):
-                rospy.logwarn("%s: action %d failed (%s): %s(%s, %s) restored", self.log_prefix,
-                              goal.action_id, reason, self.location_predicate, self.robot_name,
-                              wp)
-        try:
-            rospy.ServiceProxy(self.cancel_service, CancelPath)(robot_name=self.robot_name)
-        except (rospy.ROSException, rospy.ServiceException) as e:
-            rospy.logwarn("%s: cannot cancel reservations at %s: %s", self.log_prefix,
-                          self.cancel_service, e)
-        # the old path is gone at nav_multirobot: repeating its last report would be logged
-        # there as outside its reserved path every heartbeat
-        self.latest_report = None
-        cell = self.world.cell_of(pose[0], pose[1])
-        heading = int(round(pose[2] / (math.pi / 2))) % 4
-        req = PlanPathRequest(robot_name=self.robot_name, start_x=cell[0], start_y=cell[1],
-                              start_heading=heading, goal_x=cell[0], goal_y=cell[1],
-                              earliest_start_step=-1)
-        try:
-            res = rospy.ServiceProxy(self.plan_path_service, PlanPath)(req)
-        except (rospy.ROSException, rospy.ServiceException) as e:
-            res = None
-            rospy.logwarn("%s: cannot park at %s: %s", self.log_prefix, cell, e)
-        if res is not None and res.success and res.steps:
-            # the parking is this robot's path now: others' boards and nav both learn it
-            self.path_pub.publish(RobotPath(stamp=rospy.Time.now(), robot_name=self.robot_name,
-                                            action_id=goal.action_id, steps=res.steps[:1]))
-            self._report(steps_from_msg(res.steps[:1])[0])
-        else:
-            self.latest_report = None
-            if res is not None:
-                rospy.logwarn("%s: no parking reservation at %s: %s", self.log_prefix, cell,
-                              res.message)
+        prefer = [goal.bindings.get(self.from_key), target]
+        where = recovered_waypoint(self.world, pose[0], pose[1], self.tolerance,
+                                   [p for p in prefer if p])
+        if where is None:
+            # even after a cancel: a robot recorded nowhere cannot be replanned
+            for name in waypoints_by_distance(self.world, pose[0], pose[1])[:3]:
+                rospy.logwarn("%s: action %d failed at (%.2f, %.2f), at no waypoint: driving to "
+                              "%s", self.log_prefix, goal.action_id, pose[0], pose[1], name)
+                ok, _, _, why = self._drive(self.world.waypoints[name], None, goal.action_id)
+                if ok:
+                    where = name
+                    break
+                self.cmd_pub.publish(Twist())
+                self._park_here()
+                rospy.logwarn("%s: cannot reach %s: %s", self.log_prefix, name, why)
+        if where is None:
+            rospy.logerr("%s: action %d failed (%s); the robot is at no waypoint: robot_at not "
+                         "restored", self.log_prefix, goal.action_id, reason)
+            self.location = None
+            return
+        self._move_location(where, "recovery of action %d (%s)" % (goal.action_id, reason), goal)
+
+
+class _NoGoal:
+    """The action id apply_facts logs for updates that belong to no action (yield moves)."""
+    action_id = -1
 
 
 def main():

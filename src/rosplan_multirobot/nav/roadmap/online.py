@@ -123,6 +123,10 @@ class RoadmapNavigator(NavigatorCore):
         return int(math.floor(self.table.base_time / self.tick + 1e-9))
 
     @property
+    def step_seconds(self) -> float:
+        return self.tick
+
+    @property
     def standing_robots(self) -> List[str]:
         with self._lock:
             return self.table.standing_robots
