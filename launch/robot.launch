@@ -43,7 +43,7 @@
   <!-- the dispatcher's action_timeout_factor: goto repairs a failed drive locally within that
        budget (0: no budget, at most max_attempts drives) -->
   <arg name="action_timeout_factor" default="0.0"/>
-  <arg name="max_attempts" default="6"/>
+  <arg name="max_attempts" default="12"/>
   <!-- N > 0: the robot stops half-way on its N-th drive (a failure injected for tests) -->
   <arg name="fail_drive" default="0"/>
   <!-- also tell nav_multirobot about doors (its ~doors_passable false) -->

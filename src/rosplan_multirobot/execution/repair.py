@@ -39,7 +39,7 @@ class RepairDecision:
 
 @dataclass(frozen=True)
 class RepairPolicy:
-    max_attempts: int = 6                     # drives of one action, the first included
+    max_attempts: int = 12                    # drives of one action, the first included
     refused_delays: Tuple[float, ...] = (1.0, 2.0, 4.0, 8.0, 8.0)   # s after a refused path
     drive_delay: float = 0.2                  # s after a failed drive (it came to rest already)
     margin: float = 10.0                      # s of the budget kept for the recovery

@@ -81,3 +81,26 @@ def run_followers(world, followers: Dict[str, FollowerBase], board: PlanBoard,
                                {n: followers[n].reason for n in names}, arrivals,
                                s["robot_robot"], s["robot_wall"], s["min_robot_distance"],
                                sim.time)
+
+
+def run_fleet(world, navigator, mission, options=None, clock=None):
+    """Execute `mission` (execution/fleet.Mission: start cells and goal cells per robot) with
+    `navigator` in the simulator core; an execution/fleet.FleetReport."""
+    import time as _time
+
+    from ..sim import DriveLimits, RobotSpec, SimConfig, Simulator  # pybullet only when used
+    from .fleet import FleetOptions, FleetRun
+    options = options or FleetOptions()
+    specs = []
+    for robot in sorted(mission.starts):
+        cell, heading = mission.starts[robot]
+        x, y = world.cell_center(cell)
+        specs.append(RobotSpec(robot, x, y, math.atan2(math.sin(heading * math.pi / 2),
+                                                        math.cos(heading * math.pi / 2))))
+    config = SimConfig(physics_step=options.physics_step, robot_radius=options.robot_radius,
+                       limits=DriveLimits(max_linear_speed=2.0, max_angular_speed=6.0))
+    with Simulator(world, specs, config) as sim:
+        for door in world.doors:          # the doors stand as the navigator has them
+            sim.set_door(door, door in navigator.open_doors)
+        return FleetRun(sim, world, navigator, mission.goals, options,
+                        clock or _time.perf_counter).run()

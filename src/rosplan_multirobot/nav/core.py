@@ -110,8 +110,10 @@ class NavigatorCore:
     def plan_batch(self, requests: Sequence[PlanRequest], attempts: int = 8,
                    seed: int = 1) -> List[NavAnswer]:
         """Requests that arrived together, planned as one batch; answers in request order; the
-        reservations of the order with the most paths are kept. A request that cannot be
-        planned (bad, blocked, or a planner error) never fails the others."""
+        reservations of the order with the most paths are kept (orders are tried until every
+        robot has a path, `attempts` orders, or STALE_ATTEMPTS orders in a row gave no more
+        paths). A request that cannot be planned (bad, blocked, or a planner error) never fails
+        the others."""
         with self._lock:
             requests = list(requests)
             answers: Dict[int, NavAnswer] = {}
@@ -132,6 +134,7 @@ class NavigatorCore:
                                                  requests[i].robot))
             best = None
             rng = random.Random(seed)
+            stale = 0
             for attempt in range(max(1, attempts)):
                 self._load(before)
                 self._begin_batch()
@@ -139,9 +142,15 @@ class NavigatorCore:
                 self._finish_batch(requests, planned)
                 solved = sum(a.success for a in planned.values())
                 if best is None or solved > best[0]:
-                    best = (solved, planned, self._save())
-                stuck = [i for i in order if planned[i].outcome is Outcome.BLOCKED]
-                if not stuck or len(order) < 2:
+                    best, stale = (solved, planned, self._save()), 0
+                else:
+                    stale += 1
+                    if stale >= self.STALE_ATTEMPTS:
+                        break
+                # a robot planned first and still blocked is not helped by another order
+                stuck = [i for i in order if planned[i].outcome is Outcome.BLOCKED
+                         and i != order[0]]
+                if not stuck:
                     break
                 order = next_order(order, stuck[0], attempt, rng)
             _, planned, state = best
@@ -275,6 +284,8 @@ class NavigatorCore:
     # --- planning --------------------------------------------------------------------------
     # s a path may wait at its start so that the robots it overrules get out of its way
     YIELD_DELAYS = (2.0, 4.0, 8.0, 16.0)
+    FIXED_TRIES = 3              # searches around standing robots that have no yield move
+    STALE_ATTEMPTS = 2           # batch orders tried in a row without more paths, at most
 
     def _save(self):
         return self._snapshot(), dict(self._soft), dict(self._yield_steps), set(self._batch), \
@@ -304,19 +315,25 @@ class NavigatorCore:
         failure: Optional[NavAnswer] = None
         expansions = 0
         for goal in self._goal_order(r):
-            found, overruled = self._search_yielding(r, goal, start_step)
-            expansions += found.expansions
-            if not found.success:
-                answer = NavAnswer(found.outcome, "robot %s: no path from %s to %s from step %d: "
-                                   "%s" % (r.robot, list(r.start), list(goal), start_step,
-                                           found.reason), blocking=tuple(sorted(found.blocking)))
-            else:
+            fixed: Set[str] = set()        # standing robots found to have no yield move
+            for _ in range(self.FIXED_TRIES):
+                found, overruled = self._search_yielding(r, goal, start_step, fixed)
+                expansions += found.expansions
+                if not found.success:
+                    answer = NavAnswer(found.outcome, "robot %s: no path from %s to %s from step "
+                                       "%d: %s" % (r.robot, list(r.start), list(goal), start_step,
+                                                   found.reason),
+                                       blocking=tuple(sorted(found.blocking)))
+                    break
                 answer = self._commit(r, goal, found, overruled, asking, start_step)
                 expansions += answer.expansions
                 if answer.success:
                     answer.expansions = expansions
                     self._taken[r.robot] = taken
                     return answer
+                if not answer.blocking or answer.blocking[0] in fixed:
+                    break
+                fixed.add(answer.blocking[0])   # find a way around it instead
             if failure is None or (failure.outcome is not Outcome.BLOCKED
                                    and answer.outcome is Outcome.BLOCKED):
                 failure = answer
@@ -342,9 +359,12 @@ class NavigatorCore:
             order.append(tuple(r.goal))
         return order
 
-    def _search_yielding(self, r: PlanRequest, goal: Cell, start_step: int):
-        """The search, with robots standing without a path yielding by the rules (module doc)."""
-        standing = self._standing_places(r.robot)
+    def _search_yielding(self, r: PlanRequest, goal: Cell, start_step: int,
+                         fixed: Set[str] = frozenset()):
+        """The search, with robots standing without a path yielding by the rules (module doc),
+        but for the `fixed` ones."""
+        standing = {robot: place for robot, place in self._standing_places(r.robot).items()
+                    if robot not in fixed}
         overruled = {robot for robot, place in standing.items() if self._place_covers(place, goal)}
         found = self._search(r, goal, start_step, overruled)
         for rule in (self._cutting_standing, self._standing_in_the_way, self._all_standing):
@@ -424,7 +444,7 @@ class NavigatorCore:
         if tuple(goal) != tuple(r.goal):
             msg += " on slot %s of the waypoint at %s" % (list(goal), list(r.goal))
         if found.waited:
-            msg += " (waits %d steps at the start: online recovery)" % found.waited
+            msg += " (waits %d steps at its start so that others get away)" % found.waited
         waiting = sorted(robot for robot in overruled if robot in asking and robot != r.robot
                          and self._crosses(found, robot))
         if waiting:

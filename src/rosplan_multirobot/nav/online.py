@@ -3,9 +3,8 @@
 Each request is planned with SpaceTimeAStar against everything reserved before it, from the base
 time of the reservations (or a later requested step), and its path then replaces the robot's
 previous reservation; the rules every backend shares (validation, batches, shared waypoints,
-yields) are NavigatorCore's (nav/core.py). Online recovery: when the reservations block every way
-now, the robot is planned to wait at its start for a few steps and the search is retried from
-that later step.
+yields, a start a little later so that yielders get away) are NavigatorCore's (nav/core.py).
+The search waits wherever waiting helps (a wait is one of its moves).
 
 Progress reports release the past, and are refused when the robot cannot have got there: to
 enter a cell of its path, every robot the plan puts there earlier must have reported leaving it
@@ -17,7 +16,7 @@ from __future__ import annotations
 import math
 from collections import deque
 from dataclasses import dataclass
-from typing import Dict, Iterable, List, Optional, Sequence, Set, Tuple
+from typing import Dict, Iterable, List, Optional, Set, Tuple
 
 from .core import Found, NavigatorCore
 from .grid import Cell, Grid
@@ -49,8 +48,7 @@ class OnlinePlanner(NavigatorCore):
     path_kind = PathKind.CELLS
 
     def __init__(self, grid: Grid, motion_model: str = "heading",
-                 robots: Optional[Iterable[str]] = None,
-                 wait_retries: Sequence[int] = (2, 4, 8, 16, 32), world=None,
+                 robots: Optional[Iterable[str]] = None, world=None,
                  step_duration: float = 1.0, slots=None, robot_radius: float = 0.18,
                  doors_passable: bool = True, open_doors: Optional[Iterable[str]] = None):
         """world: the World the grid was made from (cell geometry and doors); without it cells
@@ -59,7 +57,6 @@ class OnlinePlanner(NavigatorCore):
         geometry = world if world is not None else CellGeometry(grid.width, grid.height)
         super().__init__(geometry, robots, slots, robot_radius)
         self.motion_model = motion_model
-        self.wait_retries = tuple(wait_retries)
         self.step_duration = float(step_duration)
         self.doors_passable = doors_passable
         self._world = world
@@ -169,34 +166,16 @@ class OnlinePlanner(NavigatorCore):
                 delay: int = 0) -> Found:
         start_state = self.model.state(tuple(r.start), r.heading)
         sid, gid = self.grid.cell_id(tuple(r.start)), self.grid.cell_id(goal)
-        if delay and self.table.holders_between(sid, start_step, start_step + delay, r.robot):
-            return Found(Outcome.BLOCKED, "somebody passes the start while it waits",
-                         self.table.holders_between(sid, start_step, start_step + delay, r.robot))
-        found, waited = self._search_with_waits(start_state, sid, gid, start_step + delay,
-                                                overruled)
+        if delay:
+            holders = self.table.holders_between(sid, start_step, start_step + delay, r.robot)
+            if holders:
+                return Found(Outcome.BLOCKED, "somebody passes the start while it waits", holders)
+        found = self.search.plan(self.table, start_state, gid, start_step + delay, overruled)
         states = found.states
         if states is not None and delay:
             states = [start_state] * delay + states
         return Found(found.outcome, found.reason, set(found.blocking) - {r.robot},
-                     found.expansions, (start_step, states), waited + delay if states else 0)
-
-    def _search_with_waits(self, start_state: int, sid: int, gid: int, start_step: int,
-                           overruled):
-        """The search from start_step; when the reservations block every way now, online
-        recovery: wait at the start for a few steps and search again from that later step."""
-        found = self.search.plan(self.table, start_state, gid, start_step, overruled)
-        if found.states is None and found.outcome is Outcome.BLOCKED:
-            for delay in self.wait_retries:
-                if any(self.table.owner_at(sid, start_step + k) for k in range(delay + 1)):
-                    break      # somebody comes through the start cell: waiting cannot work
-                retry = self.search.plan(self.table, start_state, gid, start_step + delay,
-                                         overruled)
-                if retry.states is not None:
-                    retry.states = [start_state] * delay + retry.states
-                    retry.start_step = start_step
-                    retry.expansions += found.expansions
-                    return retry, delay
-        return found, 0
+                     found.expansions, (start_step, states), delay if states else 0)
 
     def _reserve(self, robot: str, found: Found, overruled: Set[str]) -> None:
         start_step, states = found.path
@@ -343,6 +322,8 @@ class OnlinePlanner(NavigatorCore):
             return Ack(False, "robot %s: cell %s at step %d is not on its reserved path"
                        % (robot, list(cell), step))
         if step <= res.first_kept_step:
+            if not res.started:
+                t.release_before(robot, step)     # the robot is on its way: it holds more
             return Ack(True, "robot %s: step %d already reported" % (robot, step))
         base = t.base_time
         for j in range(res.first_kept + 1, i + 1):

@@ -68,6 +68,7 @@ class SpaceTimeAStar:
 
         nc, ns = table.num_cells, model.num_states
         vertex, moves = table.vertex, table.moves
+        soft = table.soft_claims
         start_code = start_step * ns + start_state
         parent = {start_code: -1}
         closed = set()
@@ -118,6 +119,12 @@ class SpaceTimeAStar:
                 if p is not None and nt >= p:
                     blockers.add(m * 2 + 1)
                     continue
+                claims = soft.get(m)
+                if claims is not None:
+                    who = next((r for r, (f, u) in claims.items() if f <= nt < u), None)
+                    if who is not None:
+                        swapped.add(who)
+                        continue
                 if m != c and (vbase + m) * nc + c in moves:
                     swapped.add(moves[(vbase + m) * nc + c])
                     continue

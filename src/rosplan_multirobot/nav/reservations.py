@@ -4,7 +4,12 @@ Every robot in the table holds, at every step from the base time on, the cells w
 - a robot with a path holds its cell at every step from its start step to its arrival step
   (vertex), every move between two cells (so nobody swaps with it), its goal cell from the
   arrival on (parking), and the cell of its latest report (or its start) from the base time up
-  to that step: it stands there now, whatever the plan time of the others;
+  to that step: it stands there now, whatever the plan time of the others. Its next cell is
+  held softly from the base time until its planned entry once the robot has reported a step of
+  the path (it may be driving): the executor lets a robot skip its
+  planned waits and enter as soon as the robots planned there before it have left, so a later
+  plan must not squeeze in ahead of it (a soft hold only keeps new searches out: it is no
+  conflict for what is reserved already, nor for progress reports);
 - a standing robot (no path: before its first plan, after its arrival, after park or cancel)
   holds its cells -- one, or every cell its disc overlaps when it stopped between cells -- from
   the given step on, for good. A standing does not hold back the base time (the robot reports no
@@ -16,7 +21,7 @@ vertex step * num_cells + cell, move (step * num_cells + from) * num_cells + to 
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import Collection, Dict, Iterable, List, Optional, Set
+from typing import Collection, Dict, Iterable, List, Optional, Set, Tuple
 
 
 class ReservationConflict(ValueError):
@@ -32,6 +37,7 @@ class RobotReservation:
     standing: bool = False    # holds `cells` from start_step on, for good, without a path
     hold_from: int = 0        # path: its current cell is held from this step to first_kept_step
     arrived: int = -1         # standing after arriving: the arrival step it reported
+    started: bool = False     # path: the robot has reported a step of it (it may be moving)
 
     @property
     def arrival_step(self) -> int:
@@ -50,6 +56,8 @@ class ReservationTable:
     def __init__(self, num_cells: int):
         self.num_cells = num_cells
         self.vertex: Dict[int, str] = {}
+        # cell -> robot -> [from, until) steps it holds that cell softly (its next cell)
+        self.soft_claims: Dict[int, Dict[str, Tuple[int, int]]] = {}
         self.moves: Dict[int, str] = {}
         self.park_step: Dict[int, int] = {}     # cell -> step from which it is held for good
         self.park_owner: Dict[int, str] = {}
@@ -64,6 +72,7 @@ class ReservationTable:
         out = ReservationTable.__new__(ReservationTable)
         out.num_cells = self.num_cells
         out.vertex, out.moves = dict(self.vertex), dict(self.moves)
+        out.soft_claims = {c: dict(claims) for c, claims in self.soft_claims.items()}
         out.park_step, out.park_owner = dict(self.park_step), dict(self.park_owner)
         out.standing_step, out.standing_owner = dict(self.standing_step), dict(self.standing_owner)
         out._times_at = {c: set(t) for c, t in self._times_at.items()}
@@ -87,7 +96,8 @@ class ReservationTable:
 
     def holders_between(self, cell: int, first: int, last: int,
                         robot: str = "") -> Set[str]:
-        """The robots other than `robot` holding `cell` at some step in [first, last]."""
+        """The robots other than `robot` holding `cell` at some step in [first, last] (soft
+        holds not counted)."""
         found = set()
         for t in range(first, last + 1):
             who = self.owner_at(cell, t)
@@ -206,6 +216,7 @@ class ReservationTable:
         res.first_kept = min(max(step - res.start_step, res.first_kept), len(res.cells) - 1)
         res.released_to = max(res.released_to, step)
         res.hold_from = self._base
+        res.started = True
         self._add(robot, res)
         self._advance_base(step)
         return True
@@ -266,10 +277,25 @@ class ReservationTable:
                 goal, arrival, last)
         return None
 
+    def soft_holder(self, cell: int, step: int) -> Optional[str]:
+        """A robot holding `cell` softly at `step` (its next cell), or None."""
+        for robot, (first, until) in self.soft_claims.get(cell, {}).items():
+            if first <= step < until:
+                return robot
+        return None
+
     def _set_vertex(self, cell: int, step: int, robot: str) -> None:
         key = step * self.num_cells + cell
         if self.vertex.setdefault(key, robot) == robot:
             self._times_at.setdefault(cell, set()).add(step)
+
+    def _next_cell(self, res: RobotReservation) -> Optional[int]:
+        """Index of the first cell after the robot's current one that differs from it."""
+        cells, here = res.cells, res.cells[res.first_kept]
+        for j in range(res.first_kept + 1, len(cells)):
+            if cells[j] != here:
+                return j
+        return None
 
     def _add(self, robot: str, res: RobotReservation) -> None:
         self._robots[robot] = res
@@ -289,6 +315,9 @@ class ReservationTable:
             t = res.start_step + i
             self._set_vertex(cells[i], t, robot)
             self.moves[((t + 1) * nc + cells[i]) * nc + cells[i + 1]] = robot
+        j = self._next_cell(res) if res.started else None
+        if j is not None:
+            self.soft_claims.setdefault(cells[j], {})[robot] = (res.hold_from, res.start_step + j)
         goal = cells[-1]
         self.park_step[goal] = res.arrival_step
         self.park_owner[goal] = robot
@@ -306,6 +335,12 @@ class ReservationTable:
         nc = self.num_cells
         cells = res.cells
         first = res.first_kept
+        j = self._next_cell(res) if res.started else None
+        if j is not None:
+            claims = self.soft_claims.get(cells[j], {})
+            claims.pop(robot, None)
+            if not claims:
+                self.soft_claims.pop(cells[j], None)
         for t in range(res.hold_from, res.start_step + first):
             self._del_vertex(cells[first], t, robot)
         for i in range(first, len(cells) - 1):

@@ -71,7 +71,6 @@ class GotoWaypoint(ActionInterface):
     def __init__(self):
         super().__init__("goto_waypoint")
         self.rollback_on_failure = False     # recovery puts robot_at where the robot really is
-        self.answer_incomplete = True        # a dispatch without its `to` is answered
         self.world = load_world(rospy.get_param("~world"))
         self.to_key = rospy.get_param("~to_param_key", "to")
         self.from_key = rospy.get_param("~from_param_key", "from")
@@ -101,7 +100,7 @@ class GotoWaypoint(ActionInterface):
         self.path_timeout_factor = float(rospy.get_param("~path_timeout_factor", 3.0))
         self.path_timeout_margin = float(rospy.get_param("~path_timeout_margin", 20.0))
         self.action_timeout_factor = float(rospy.get_param("~action_timeout_factor", 0.0))
-        self.policy = RepairPolicy(max_attempts=int(rospy.get_param("~max_attempts", 6)))
+        self.policy = RepairPolicy(max_attempts=int(rospy.get_param("~max_attempts", 12)))
         self.fail_drive = int(rospy.get_param("~fail_drive", 0))
         self.drives = 0
         self.location_predicate = rospy.get_param("~location_predicate", "robot_at")
@@ -241,8 +240,8 @@ class GotoWaypoint(ActionInterface):
             if not self._acquire_busy(goal, 60.0):
                 return False, "robot %s is still driving another path" % self.robot_name
         try:
-            with self.yield_lock:
-                self.pending_yield = None     # the action's own path replaces it at nav
+            # a yield move nav gave this robot comes first: nav has it as the robot's path
+            self._drive_pending_yield()
             source = goal.bindings.get(self.from_key)
             if source is not None:
                 pose = self.current_pose()

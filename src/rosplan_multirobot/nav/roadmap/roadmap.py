@@ -17,14 +17,14 @@ import heapq
 import json
 import math
 import os
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from typing import Collection, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
 from .geometry import FreeSpace, Point, point_segment_distance
 
-CACHE_FORMAT = 1   # bump when sampling or linking changes: old cache files then miss
+CACHE_FORMAT = 2   # bump when sampling or linking changes: old cache files then miss
 
 
 @dataclass(frozen=True)
@@ -183,8 +183,37 @@ def world_key(world, params: RoadmapParams, open_doors: Optional[Sequence[str]] 
     return hashlib.sha256(json.dumps(content, sort_keys=True).encode()).hexdigest()[:20]
 
 
+GROWTHS = 4      # times a roadmap that leaves waypoints apart is grown again (x 1.5 milestones)
+
+
 def build_roadmap(world, params: RoadmapParams = RoadmapParams(),
                   open_doors: Optional[Sequence[str]] = None) -> Roadmap:
+    """A PRM over the world's free space that joins every two waypoints the grid joins: with
+    params.milestones, else grown again with half as many more, up to GROWTHS times (sampling
+    may miss a narrow aisle). Deterministic: the same world and parameters give the same
+    roadmap."""
+    milestones = params.milestones
+    for _ in range(GROWTHS + 1):
+        roadmap = _build_roadmap(world, replace(params, milestones=milestones), open_doors)
+        if _joins_the_waypoints(roadmap, world, open_doors):
+            break
+        milestones = int(milestones * 1.5)
+    roadmap.params = params
+    roadmap.key = world_key(world, params, open_doors)
+    return roadmap
+
+
+def _joins_the_waypoints(roadmap: "Roadmap", world, open_doors) -> bool:
+    label = roadmap.components()
+    for region in world.regions(open_doors):
+        found = {label[roadmap.waypoints[w]] for w in region if w in roadmap.waypoints}
+        if len(found) > 1:
+            return False
+    return True
+
+
+def _build_roadmap(world, params: RoadmapParams,
+                   open_doors: Optional[Sequence[str]] = None) -> Roadmap:
     """Grow a PRM over the world's free space with OMPL, then link the waypoints to it."""
     from ompl import base as ob  # heavy import, only when building
     from ompl import geometric as og
