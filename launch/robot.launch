@@ -44,8 +44,9 @@
        budget (0: no budget, at most max_attempts drives) -->
   <arg name="action_timeout_factor" default="0.0"/>
   <arg name="max_attempts" default="12"/>
-  <!-- N > 0: the robot stops half-way on its N-th drive (a failure injected for tests) -->
-  <arg name="fail_drive" default="0"/>
+  <!-- "robot3:2 robot9:1": the robot named stops half-way on its N-th drive (failures
+       injected for tests) -->
+  <arg name="fail_drives" default=""/>
   <!-- also tell nav_multirobot about doors (its ~doors_passable false) -->
   <arg name="nav_door_service" default=""/>
   <arg name="max_linear_speed" default="0.5"/>
@@ -71,7 +72,7 @@
       <param name="path_timeout_margin" value="$(arg path_timeout_margin)"/>
       <param name="action_timeout_factor" value="$(arg action_timeout_factor)"/>
       <param name="max_attempts" value="$(arg max_attempts)"/>
-      <param name="fail_drive" value="$(arg fail_drive)"/>
+      <param name="fail_drives" value="$(arg fail_drives)"/>
       <param name="max_linear_speed" value="$(arg max_linear_speed)"/>
     </node>
     <node if="$(arg doors)" pkg="rosplan_multirobot" type="$(arg door_interface_type)"

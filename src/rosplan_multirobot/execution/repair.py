@@ -74,3 +74,13 @@ def path_timeout(planned_duration: float, factor: float, margin: float) -> float
     if factor <= 0:
         return 0.0
     return planned_duration * factor + max(0.0, margin)
+
+
+def fail_drive_for(spec: str, robot: str) -> int:
+    """The drive on which `robot` stops half-way, from a "robot3:1 robot9:2" list of injected
+    failures (0: none; malformed entries are ignored)."""
+    for part in (spec or "").split():
+        name, _, count = part.partition(":")
+        if name == robot and count.isdigit():
+            return int(count)
+    return 0

@@ -9,6 +9,7 @@ Then the order of occupation of every cell is the planned one, whatever the spee
 """
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import dataclass
 from typing import Dict, List, Optional, Sequence, Tuple
@@ -54,6 +55,7 @@ class PlanBoard:
         self.paths: Dict[str, List[Step]] = {}
         self.progress: Dict[str, int] = {}
         self._cells: Dict[str, Dict[int, Cell]] = {}
+        self._visits: Dict[str, Dict[Cell, List[int]]] = {}   # robot -> cell -> sorted steps
 
     def set_path(self, robot: str, steps: Sequence[Step]) -> None:
         path = sorted(steps, key=lambda s: s.step)
@@ -61,6 +63,10 @@ class PlanBoard:
             return              # the same path again (a latched message re-sent): keep progress
         self.paths[robot] = path
         self._cells[robot] = {s.step: s.cell for s in path}
+        visits: Dict[Cell, List[int]] = {}
+        for s in path:
+            visits.setdefault((s.x, s.y), []).append(s.step)
+        self._visits[robot] = visits
         self.progress.pop(robot, None)
         if not path:
             return
@@ -69,6 +75,7 @@ class PlanBoard:
     def clear_path(self, robot: str) -> None:
         self.paths.pop(robot, None)
         self._cells.pop(robot, None)
+        self._visits.pop(robot, None)
 
     def report(self, robot: str, step: int, cell: Optional[Cell] = None) -> bool:
         """robot reached `cell` at `step` (sub_goal_achieved); progress never goes back within
@@ -86,26 +93,22 @@ class PlanBoard:
         end of its path (it will not leave: waiting does not help). Empty: `robot` may enter
         `cell` for its step `step`."""
         waiting: List[Tuple[str, float]] = []
+        cell = (cell[0], cell[1])
         for other, path in self.paths.items():
             if other == robot or not path:
                 continue
-            if path[-1].cell == tuple(cell) and self.progress.get(other, -1) >= path[-1].step:
+            visits = self._visits[other].get(cell)
+            if visits is None:
+                continue
+            progress = self.progress.get(other, -1)
+            last_step = path[-1]
+            if (last_step.x, last_step.y) == cell and progress >= last_step.step:
                 waiting.append((other, math.inf))
                 continue
-            last = _last_step_in(path, cell, step)
-            if last is None:
+            k = bisect.bisect_left(visits, step)
+            if k == 0:
                 continue
-            needed = last + 1
-            if self.progress.get(other, -1) < needed:
+            needed = visits[k - 1] + 1
+            if progress < needed:
                 waiting.append((other, needed))
         return waiting
-
-
-def _last_step_in(path: Sequence[Step], cell: Cell, before: int) -> Optional[int]:
-    last = None
-    for s in path:
-        if s.step >= before:
-            break
-        if s.cell == cell:
-            last = s.step
-    return last

@@ -15,8 +15,8 @@ Robots standing without a path yield, in this order, until a path is found:
   4. all of them.
 A robot that yields and is not itself asking in this request or batch is given a yield move
 (reserved at once, reported in NavAnswer.yields): back to its own place once the path has passed
-when it only stands in the way, otherwise to the nearest free slot of a waypoint (its own
-waypoint's first) that no other reservation uses. When no yield move exists, the request is
+when it only stands in the way, otherwise to the nearest free cell no other reservation uses --
+a slot of its own waypoint first, then a cell of no waypoint. When no yield move exists, the request is
 BLOCKED by that robot and nothing changes.
 
 Shared waypoints (nav/slots.py): a request whose goal is a waypoint's cell may end on any free
@@ -368,7 +368,9 @@ class NavigatorCore:
         overruled = {robot for robot, place in standing.items() if self._place_covers(place, goal)}
         found = self._search(r, goal, start_step, overruled)
         for rule in (self._cutting_standing, self._standing_in_the_way, self._all_standing):
-            if found.outcome is not Outcome.BLOCKED:
+            # only robots standing in the way of the failed search can make room
+            if found.outcome is not Outcome.BLOCKED or not (found.blocking & (
+                    set(standing) - overruled)):
                 break
             extra = rule(r, goal, standing, overruled)
             if not extra:
@@ -534,15 +536,15 @@ class NavigatorCore:
 
     def _yield_goals(self, robot: str, start: Cell) -> List[Cell]:
         """Where a yielding robot may go: back to its own cell, else the nearest cells that no
-        other reservation uses -- slots of its own waypoint first, then slots of other
-        waypoints (its location in the knowledge base stays a waypoint), then any."""
+        other reservation uses -- slots of its own waypoint first (it stays at its waypoint),
+        then cells of no waypoint (it keeps other robots' goals free), then any."""
         own = [c for cells in self.slots.values() if start in cells for c in cells]
         slot_cells = {c for cells in self.slots.values() for c in cells}
         near = self._cells_by_distance(start, 12)
         rank = {c: i for i, c in enumerate(near)}
         mine = sorted((c for c in set(own) if c in rank), key=rank.get)
         goals = [start] + mine
-        goals += [c for c in near if c in slot_cells and c not in goals]
+        goals += [c for c in near if c not in slot_cells and c not in goals]
         goals += [c for c in near if c not in goals]
         ok = [g for g in goals if g == start or not self._used_by_other(g, robot)]
         return ok[:self.YIELD_CANDIDATES]

@@ -14,8 +14,9 @@ the robot stands where it stopped (nav's ~park: never unreserved) and asks again
 within the action's time budget (~action_timeout_factor x the dispatched duration, as the
 dispatcher counts it). When it gives up, recovery records robot_at only for a waypoint the robot
 is at, else drives it to the nearest waypoint it can reach first. Between actions the interface
-drives the yield moves nav gives its robot (it stands in somebody's way) and keeps robot_at
-consistent when a yield move ends at another waypoint.
+drives the yield moves nav gives its robot (it stands in somebody's way); robot_at stays the
+waypoint it left (the task plan may send it on from there: the next goto from that waypoint
+starts where the robot stands).
 
 Parameters (private, besides ActionInterface's): ~world, ~initial_waypoint or ~initial_x/_y,
 ~initial_yaw, ~to_param_key, ~from_param_key, ~location_predicate, ~plan_path_service,
@@ -24,7 +25,8 @@ Parameters (private, besides ActionInterface's): ~world, ~initial_waypoint or ~i
 ~path_timeout (s, fixed; 0 = from the plan), ~path_timeout_factor / ~path_timeout_margin (the
 time a drive may take: planned duration x factor + margin), ~action_timeout_factor (0: no
 budget, only ~max_attempts), ~max_attempts, ~at_waypoint_tolerance (m, default half a cell),
-~fail_drive (N > 0: the robot stops half-way on its N-th drive, a failure injected for tests),
+~fail_drives ("robot3:2 robot9:1": the robot named stops half-way on its N-th drive, a failure
+injected for tests),
 ~heartbeat_period, ~path_mode (cells or timed_poses; default nav's ~path_kind), ~sync_distance.
 """
 import math
@@ -41,7 +43,12 @@ from rosplan_multirobot.actions.recovery import (
     waypoints_by_distance,
 )
 from rosplan_multirobot.execution.controller import RUNNING, SUCCEEDED, ControllerGains, PathFollower
-from rosplan_multirobot.execution.repair import DriveFailure, RepairPolicy, path_timeout
+from rosplan_multirobot.execution.repair import (
+    DriveFailure,
+    RepairPolicy,
+    fail_drive_for,
+    path_timeout,
+)
 from rosplan_multirobot.execution.sync import PlanBoard, Step
 from rosplan_multirobot.execution.timed import TimedPathFollower
 from rosplan_multirobot.msg import RobotPath, SubGoalAchieved
@@ -82,8 +89,10 @@ class GotoWaypoint(ActionInterface):
         self.initial = (ix, iy, float(rospy.get_param("~initial_yaw", 0.0)))
         self.tolerance = float(rospy.get_param("~at_waypoint_tolerance",
                                                self.world.resolution / 2))
-        # the waypoint the knowledge base has this robot at (what recovery and yields move)
+        # the waypoint the knowledge base has this robot at (what recovery moves), and the one
+        # it left for a yield move (its robot_at is kept: the next goto from it is fine)
         self.location = wp or recovered_waypoint(self.world, ix, iy, self.tolerance)
+        self.displaced_from = None
         self.plan_path_service = rospy.get_param("~plan_path_service", "/nav_multirobot/plan_path")
         nav_ns = rospy.names.namespace(self.plan_path_service)
         self.park_service = rospy.get_param("~park_service", rospy.names.ns_join(nav_ns, "park"))
@@ -101,7 +110,7 @@ class GotoWaypoint(ActionInterface):
         self.path_timeout_margin = float(rospy.get_param("~path_timeout_margin", 20.0))
         self.action_timeout_factor = float(rospy.get_param("~action_timeout_factor", 0.0))
         self.policy = RepairPolicy(max_attempts=int(rospy.get_param("~max_attempts", 12)))
-        self.fail_drive = int(rospy.get_param("~fail_drive", 0))
+        self.fail_drive = fail_drive_for(str(rospy.get_param("~fail_drives", "")), self.robot_name)
         self.drives = 0
         self.location_predicate = rospy.get_param("~location_predicate", "robot_at")
         # Progress reports are not latched and a subscriber may connect late (many robots start
@@ -247,7 +256,12 @@ class GotoWaypoint(ActionInterface):
                 pose = self.current_pose()
                 if pose is None:
                     return False, "no odometry on %s" % rospy.resolve_name("odom")
-                if not at_waypoint(self.world, source, pose[0], pose[1], self.tolerance):
+                displaced = source == self.displaced_from == self.location
+                if displaced:
+                    rospy.loginfo("%s: action %d from %s: the robot left %s for a yield move and "
+                                  "drives from where it stands", self.log_prefix, goal.action_id,
+                                  source, source)
+                elif not at_waypoint(self.world, source, pose[0], pose[1], self.tolerance):
                     where = recovered_waypoint(self.world, pose[0], pose[1], self.tolerance)
                     reason = ("robot %s is not at %s (the dispatch's %s): it is at %s"
                               % (self.robot_name, source, self.from_key,
@@ -259,7 +273,7 @@ class GotoWaypoint(ActionInterface):
                 deadline = accepted + goal.duration * self.action_timeout_factor
             ok, reason = self._drive_with_repair(goal, target, deadline)
             if ok:
-                self.location = target
+                self.location, self.displaced_from = target, None
                 return True, ""
             self._recover(goal, reason, target)
             return False, reason
@@ -363,7 +377,7 @@ class GotoWaypoint(ActionInterface):
                 follower.cancel("path not done after %.1f s (planned %.1f s)"
                                 % (limit, steps[-1].time), DriveFailure.PATH_TIMEOUT)
             if stop_at is not None and follower.index >= stop_at:
-                follower.cancel("stopped on its way at step %d of %d (~fail_drive %d)"
+                follower.cancel("stopped on its way at step %d of %d (~fail_drives: drive %d)"
                                 % (follower.index, len(steps), self.fail_drive),
                                 DriveFailure.STOPPED)
             with self.pose_lock:
@@ -436,27 +450,27 @@ class GotoWaypoint(ActionInterface):
             self.cmd_pub.publish(Twist())
             self._park_here()
         pose = self.pose_at_rest()
-        if pose is None:
+        if pose is None or self.location is None:
             return
-        where = recovered_waypoint(self.world, pose[0], pose[1], self.tolerance,
-                                   [self.location] if self.location else [])
-        if where is not None and where != self.location:
-            self._move_location(where, "yield move")
+        if not at_waypoint(self.world, self.location, pose[0], pose[1], self.tolerance):
+            # robot_at stays its waypoint (the plan may still send it on from there): the next
+            # goto from it starts where the robot stands
+            self.displaced_from = self.location
+            rospy.loginfo("%s: moved away from %s to let others pass; robot_at kept",
+                          self.log_prefix, self.location)
+        else:
+            self.displaced_from = None
 
-    def _move_location(self, where, why, goal=None):
+    def _move_location(self, where, why, goal):
+        """robot_at(robot, where) after a failed goto (whose at-start deleted its from)."""
         op = self.operator
-        if op is None or not self.apply_effects:
-            self.location = where
-            return
-        bindings = dict(goal.bindings) if goal is not None else {self.robot_param_key:
-                                                                  self.robot_name}
-        old = self.location if goal is None else None    # a goto's at-start deleted its from
-        facts = moved_location_facts(op.start_del, bindings, self.from_key, old, where,
-                                     self.predicate_keys, self.location_predicate)
-        if self.apply_facts(facts, goal or _NoGoal(), why):
-            rospy.logwarn("%s: %s: %s(%s, %s)", self.log_prefix, why, self.location_predicate,
-                          self.robot_name, where)
-        self.location = where
+        if op is not None and self.apply_effects:
+            facts = moved_location_facts(op.start_del, dict(goal.bindings), self.from_key, None,
+                                         where, self.predicate_keys, self.location_predicate)
+            if self.apply_facts(facts, goal, why):
+                rospy.logwarn("%s: %s: %s(%s, %s)", self.log_prefix, why,
+                              self.location_predicate, self.robot_name, where)
+        self.location, self.displaced_from = where, None
 
     # ------------------------------------------------------------ recovery
     def _recover(self, goal, reason, target):
@@ -488,11 +502,6 @@ class GotoWaypoint(ActionInterface):
             self.location = None
             return
         self._move_location(where, "recovery of action %d (%s)" % (goal.action_id, reason), goal)
-
-
-class _NoGoal:
-    """The action id apply_facts logs for updates that belong to no action (yield moves)."""
-    action_id = -1
 
 
 def main():

@@ -18,6 +18,7 @@ import subprocess
 import sys
 import threading
 import time
+from typing import List
 
 from .generate import generate
 from .model import ScenarioError, load_scenario
@@ -65,9 +66,36 @@ def _stop(proc: subprocess.Popen, grace: float = 15.0):
         proc.wait()
 
 
+def launch_arguments(launch_path: str) -> List[str]:
+    """The top-level <arg> names of a generated launch file (what NAME:=VALUE may set)."""
+    import xml.etree.ElementTree as ET
+    return [a.get("name") for a in ET.parse(launch_path).getroot().findall("arg")]
+
+
+def check_cli_launch_args(pairs: List[str], known: List[str]) -> List[str]:
+    """NAME:=VALUE pairs checked: the name must be one of the generated launch's arguments and a
+    value of a scenario launch argument must fit its type and bounds (scenario/launch_args.py);
+    ScenarioError naming the known arguments otherwise. The pairs, values normalised."""
+    from .launch_args import LAUNCH_ARGS, LaunchArgError, launch_text
+    out = []
+    for pair in pairs:
+        name, _, value = pair.partition(":=")
+        if name not in known:
+            raise ScenarioError("unknown launch argument %r (known: %s)"
+                                % (name, ", ".join(sorted(known))))
+        if name in LAUNCH_ARGS:
+            try:
+                value = launch_text(LAUNCH_ARGS[name].check(value))
+            except LaunchArgError as e:
+                raise ScenarioError("launch argument %s" % e) from e
+        out.append("%s:=%s" % (name, value))
+    return out
+
+
 def cmd_run(args) -> int:
     scenario = load_scenario(args.scenario)
     paths = generate(scenario, args.out)
+    args.launch_args = check_cli_launch_args(args.launch_args, launch_arguments(paths["launch"]))
     port = args.port or _free_port()
     os.environ["ROS_MASTER_URI"] = "http://127.0.0.1:%d/" % port
     os.environ.setdefault("ROS_HOSTNAME", "127.0.0.1")
@@ -93,6 +121,7 @@ def _watch(scenario, proc, args) -> int:
     from rosplan_multirobot.srv import RunMission
     rospy.init_node("scenario_run", anonymous=True, disable_signals=True)
     monitor = MissionMonitor(list(scenario.robots), scenario.goals.robots)
+    contacts = ContactCount(rospy)
     if args.trigger:
         # Only with autostart:=false: mission_runner (autostart) calls the service itself.
         def trigger():
@@ -123,8 +152,11 @@ def _watch(scenario, proc, args) -> int:
     print("[%6.1fs] %s" % (time.monotonic() - start, monitor.line()))
     snap = monitor.snapshot()
     monitor.close()
+    counted = contacts.close()
     rospy.signal_shutdown("mission over")
     result = _result_file(os.path.join(args.out, "result.json"))
+    _write_summary(os.path.join(args.out, "summary.json"), snap, result, counted,
+                   time.monotonic() - start)
     if snap["finished"]:
         achieved, detail = snap["goal_achieved"], snap["detail"]
     elif result:
@@ -138,6 +170,61 @@ def _watch(scenario, proc, args) -> int:
         return 1
     print("mission %s: %s" % ("succeeded, goal achieved" if achieved else "failed", detail))
     return 0 if achieved else 1
+
+
+class ContactCount:
+    """Robot-robot and robot-wall contacts as the simulator reports them (/contacts), and its
+    latest contact summary (~contact_summary, latched)."""
+
+    def __init__(self, rospy_module):
+        import json
+
+        from std_msgs.msg import String
+
+        from rosplan_multirobot.msg import ContactEvent
+        self.lock = threading.Lock()
+        self.robot_robot = self.robot_wall = 0
+        self.summary = {}
+
+        def on_contact(msg):
+            wall = msg.body_b == "wall" or msg.body_b.startswith("door")
+            with self.lock:
+                if wall:
+                    self.robot_wall += 1
+                else:
+                    self.robot_robot += 1
+
+        def on_summary(msg):
+            try:
+                data = json.loads(msg.data)
+            except ValueError:
+                return
+            with self.lock:
+                self.summary = data
+
+        self.subs = [rospy_module.Subscriber("/contacts", ContactEvent, on_contact, queue_size=100),
+                     rospy_module.Subscriber("/bullet_sim/contact_summary", String, on_summary)]
+
+    def close(self) -> dict:
+        for sub in self.subs:
+            sub.unregister()
+        with self.lock:
+            return {"robot_robot": self.robot_robot, "robot_wall": self.robot_wall,
+                    "simulator": dict(self.summary)}
+
+
+def _write_summary(path, snap, result, contacts, seconds) -> None:
+    """summary.json: the outcome, the replans and the contacts of a run (what tests read)."""
+    import json
+    summary = {"finished": bool(snap.get("finished")),
+               "goal_achieved": bool(snap.get("goal_achieved") or (result or {}).get(
+                   "goal_achieved")),
+               "replans": (result or {}).get("replans"), "detail": snap.get("detail", ""),
+               "contacts": contacts, "wall_seconds": round(seconds, 1)}
+    with open(path, "w") as f:
+        json.dump(summary, f, indent=2)
+    print("contacts: robot-robot %d, robot-wall %d; replans %s" % (
+        contacts["robot_robot"], contacts["robot_wall"], summary["replans"]))
 
 
 def _result_file(path):

@@ -8,6 +8,7 @@ typed value), so no free text from a file or a request reaches roslaunch.
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 from enum import Enum
 from typing import Dict, Mapping, Optional, Tuple, Union
@@ -22,6 +23,10 @@ class ArgKind(Enum):
     CHOICE = "choice"
     NUMBER = "number"
     BOOL = "bool"
+    ROBOT_COUNTS = "robot counts"     # "robot3:1 robot9:2": a whole number per robot name
+
+
+ROBOT_COUNT = re.compile(r"^[a-z][a-z0-9_-]{0,63}:[0-9]{1,6}$")
 
 
 class LaunchArgError(ValueError):
@@ -47,6 +52,12 @@ class LaunchArg:
             if isinstance(value, str) and value.lower() in ("true", "false"):
                 return value.lower() == "true"
             raise LaunchArgError("%s: expected true or false, got %r" % (self.name, value))
+        if self.kind is ArgKind.ROBOT_COUNTS:
+            parts = value.split() if isinstance(value, str) else None
+            if parts is None or len(parts) > 100 or not all(ROBOT_COUNT.match(p) for p in parts):
+                raise LaunchArgError("%s: expected space-separated robot:count pairs like "
+                                     "'robot3:1 robot9:2', got %r" % (self.name, value))
+            return " ".join(parts)
         if self.kind is ArgKind.CHOICE:
             if not isinstance(value, str) or value not in self.choices:
                 raise LaunchArgError("%s: expected one of %s, got %r"
@@ -99,12 +110,27 @@ LAUNCH_ARGS: Dict[str, LaunchArg] = {a.name: a for a in (
     LaunchArg("record", ArgKind.BOOL, False, "record a rosbag of the run"),
     LaunchArg("nav_backend", ArgKind.CHOICE, "grid", "nav_multirobot's path planner",
               choices=("grid", "roadmap")),
-    LaunchArg("action_timeout_factor", ArgKind.NUMBER, 4.0,
-              "an action times out after planned duration x this factor",
-              minimum=0.0, maximum=1000.0, exclusive_minimum=True),
-    LaunchArg("path_timeout", ArgKind.NUMBER, 30.0,
-              "simulated seconds after which a drive fails by itself (0: never)",
+    LaunchArg("action_timeout_factor", ArgKind.NUMBER, 0.0,
+              "an action times out after planned duration x this factor (0: from the world, "
+              "long enough for the longest path between two waypoints, driven slowly, with "
+              "local repairs)", minimum=0.0, maximum=1000.0),
+    LaunchArg("path_timeout", ArgKind.NUMBER, 0.0,
+              "simulated seconds after which a drive fails by itself (0: from the plan, "
+              "planned duration x path_timeout_factor + path_timeout_margin)",
               minimum=0.0, maximum=86400.0),
+    LaunchArg("path_timeout_factor", ArgKind.NUMBER, 3.0,
+              "a drive may take its planned duration x this factor (+ the margin)",
+              minimum=0.0, maximum=100.0),
+    LaunchArg("path_timeout_margin", ArgKind.NUMBER, 20.0,
+              "simulated seconds a drive may take beyond planned duration x factor",
+              minimum=0.0, maximum=3600.0),
+    LaunchArg("speed_perturbation", ArgKind.NUMBER, 0.0,
+              "each robot's maximum speed is 0.5 m/s x (1 + this x k), k in [-1, 1] fixed per "
+              "robot (0.3: +-30 %)", minimum=0.0, maximum=0.9),
+    LaunchArg("max_replans", ArgKind.NUMBER, 3.0, "replans of the mission at most",
+              minimum=0.0, maximum=20.0),
+    LaunchArg("fail_drives", ArgKind.ROBOT_COUNTS, "",
+              "injected failures for tests: 'robot3:2' stops robot3 half-way on its 2nd drive"),
     LaunchArg("planner", ArgKind.CHOICE, "lpg", "planner command template",
               choices=tuple(TEMPLATES)),
 )}
