@@ -136,20 +136,6 @@ def bench_heading_corridors(repeats=20, clock=time.perf_counter):
             "arrival_steps": arrivals, "makespan": max(arrivals.values()), "conflicts": problems}
 
 
-def bench_online_retry(mapf_dir, n=250):
-    """Agents of random-32-32-10 asking one by one at step 0, with and without the online
-    wait-at-start retry: how many get a path."""
-    grid = read_map(os.path.join(mapf_dir, "random-32-32-10.map"))
-    scen = read_scen(os.path.join(mapf_dir, "random-32-32-10-random-1.scen"))[:n]
-    out = {"agents": n}
-    for label, retries in (("without_retry", ()), ("with_retry", (2, 4, 8, 16, 32))):
-        planner = OnlinePlanner(grid, motion_model="four_connected", wait_retries=retries)
-        results = [planner.plan(PlanRequest("a%d" % i, a.start, 0, a.goal, 0)) for i, a in enumerate(scen)]
-        out[label] = sum(r.success for r in results)
-        out[label + "_recovered"] = sum(1 for r in results if r.success and r.waited)
-    return out
-
-
 def markdown(data):
     lines = ["| map | N | ours ok | ours s | attempts | SoC/LB | makespan | pymapf ok | pymapf s | speed-up |",
              "| --- | ---: | --- | ---: | ---: | ---: | ---: | --- | ---: | ---: |"]
@@ -169,11 +155,8 @@ def markdown(data):
                   h["mean_ms_per_request"], h["max_ms_per_request"], h["cold_ms_per_request"],
                   h["makespan"], len(h["conflicts"]))]
     rec = data["recovery"]
-    lines += ["", "Batch recovery: %d of %d solved runs needed it (first attempt failed); "
-              "online wait-at-start retry: %d vs %d of %d agents planned." % (
-                  rec["batch_runs_rescued"], rec["batch_runs_solved"],
-                  data["online_retry"]["with_retry"], data["online_retry"]["without_retry"],
-                  data["online_retry"]["agents"])]
+    lines += ["", "Batch recovery: %d of %d solved runs needed it (first attempt failed)." % (
+        rec["batch_runs_rescued"], rec["batch_runs_solved"])]
     return "\n".join(lines) + "\n"
 
 
@@ -192,7 +175,6 @@ def main():
     data = {
         "budget_s": args.budget, "instances": instances,
         "heading_corridors": bench_heading_corridors(),
-        "online_retry": bench_online_retry(args.mapf_dir, 100 if args.quick else 250),
         "recovery": {"batch_runs_solved": len(solved),
                      "batch_runs_rescued": sum(1 for r in solved if not r["ours"]["first_attempt_success"])},
     }
@@ -201,7 +183,6 @@ def main():
           "conflicts %d" % (h["mean_ms_per_request"], h["max_ms_per_request"],
                             h["cold_ms_per_request"], h["makespan"], len(h["conflicts"])))
     print("recovery: %(batch_runs_rescued)d of %(batch_runs_solved)d solved batch runs needed it" % data["recovery"])
-    print("online retry: %s" % data["online_retry"])
     os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
     with open(args.out, "w") as f:
         json.dump(data, f, indent=1)

@@ -56,6 +56,8 @@ class PlanBoard:
         self.progress: Dict[str, int] = {}
         self._cells: Dict[str, Dict[int, Cell]] = {}
         self._visits: Dict[str, Dict[Cell, List[int]]] = {}   # robot -> cell -> sorted steps
+        # timed paths: robot -> (steps, bounding box of the poses from each index on)
+        self._boxes: Dict[str, Tuple[List[float], List[Tuple[float, float, float, float]]]] = {}
 
     def set_path(self, robot: str, steps: Sequence[Step]) -> None:
         path = sorted(steps, key=lambda s: s.step)
@@ -67,6 +69,17 @@ class PlanBoard:
         for s in path:
             visits.setdefault((s.x, s.y), []).append(s.step)
         self._visits[robot] = visits
+        self._boxes.pop(robot, None)
+        if path and all(s.pose is not None for s in path):
+            boxes = []
+            xmin = ymin = math.inf
+            xmax = ymax = -math.inf
+            for s in reversed(path):
+                x, y = s.pose[0], s.pose[1]
+                xmin, xmax, ymin, ymax = min(xmin, x), max(xmax, x), min(ymin, y), max(ymax, y)
+                boxes.append((xmin, ymin, xmax, ymax))
+            boxes.reverse()
+            self._boxes[robot] = ([s.step for s in path], boxes)
         self.progress.pop(robot, None)
         if not path:
             return
@@ -76,6 +89,17 @@ class PlanBoard:
         self.paths.pop(robot, None)
         self._cells.pop(robot, None)
         self._visits.pop(robot, None)
+        self._boxes.pop(robot, None)
+
+    def box_from(self, robot: str, progress: float) -> Optional[Tuple[float, float, float, float]]:
+        """Bounding box of the poses of `robot`'s timed path from the pose before `progress`
+        on (its rest of the way), or None without a timed path."""
+        entry = self._boxes.get(robot)
+        if entry is None:
+            return None
+        steps, boxes = entry
+        k = max(0, bisect.bisect_right(steps, progress) - 1)
+        return boxes[k]
 
     def report(self, robot: str, step: int, cell: Optional[Cell] = None) -> bool:
         """robot reached `cell` at `step` (sub_goal_achieved); progress never goes back within

@@ -54,14 +54,21 @@ def latest_earlier_visit(path: Sequence[Step], start: Step, end: Step, distance:
     lo = max(after, path[0].step)
     last = path[-1]
     # the other robot's segments, the latest first; after its last pose it stands there
-    pieces = [(last, last, last.step, math.inf)]
-    pieces += [(p, q, p.step, q.step) for p, q in pairwise(path)][::-1]
-    for p, q, tp, tq in pieces:
+    for k in range(len(path) - 1, -1, -1):
+        if k == len(path) - 1:
+            p, q, tp, tq = last, last, last.step, math.inf
+        else:
+            p, q = path[k], path[k + 1]
+            tp, tq = p.step, q.step
         hi = min(tq, s1)
         if hi <= lo or tp >= s1:
+            if tp <= lo:
+                break
             continue
         pp, qp = p.pose[:2], q.pose[:2]
         if segment_distance(pp, qp, a, b) >= distance:
+            if tp <= lo:
+                break
             continue
         span = tq - tp
         t = hi
@@ -87,6 +94,8 @@ def timed_blockers(board: PlanBoard, robot: str, start: Step, end: Step,
     """(other robot, tick it must pass) for every robot that keeps `robot` from driving from
     `start` to `end` now. Empty: go. Steps need poses (timed-pose paths)."""
     waiting: List[Tuple[str, float]] = []
+    (ax, ay), (bx, by) = start.pose[:2], end.pose[:2]
+    xmin, xmax, ymin, ymax = min(ax, bx), max(ax, bx), min(ay, by), max(ay, by)
     for other, path in board.paths.items():
         if other == robot or not path:
             continue
@@ -97,6 +106,10 @@ def timed_blockers(board: PlanBoard, robot: str, start: Step, end: Step,
             if point_segment_distance(p, start.pose[:2], end.pose[:2]) < distance:
                 waiting.append((other, math.inf))
             continue
+        box = board.box_from(other, progress)
+        if box is not None and (box[2] < xmin - distance or box[0] > xmax + distance
+                                or box[3] < ymin - distance or box[1] > ymax + distance):
+            continue                  # its whole remaining path is far from this segment
         visit = latest_earlier_visit(path, start, end, distance, progress)
         if visit >= progress:
             waiting.append((other, visit))

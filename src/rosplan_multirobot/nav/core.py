@@ -509,10 +509,9 @@ class NavigatorCore:
             hit = [i for i in done if any(s.cell == place for s in planned[i].steps)]
             for i in hit or done[:1]:
                 planned[i].yields[robot] = steps
-                if "given yield moves" not in planned[i].message:
-                    planned[i].message += " (given yield moves: %s)" % robot
-                else:
-                    planned[i].message = planned[i].message[:-1] + ", %s)" % robot
+        for i in done:
+            if planned[i].yields:
+                planned[i].message += " (yield moves for %s)" % ", ".join(sorted(planned[i].yields))
 
     def _plan_yield(self, robot: str) -> Optional[Tuple[List[PathStep], Any]]:
         """A yield move for standing `robot`, reserved, with what it replaced (the standing and

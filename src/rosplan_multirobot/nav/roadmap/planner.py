@@ -32,7 +32,7 @@ from ..navigator import Outcome
 from .geometry import Point, point_segment_distance
 from .reservations import TrajectoryTable
 from .roadmap import Roadmap
-from .trajectory import TimedPose, Trajectory, wrap_angle
+from .trajectory import MotionIndex, TimedPose, Trajectory, wrap_angle
 
 EPS = 1e-9
 
@@ -148,13 +148,13 @@ class RoadmapPlanner:
         drive_ticks = {}     # (v, w) -> ticks to drive the edge, filled as edges are met
         turn_rate = lim.turn_speed * tick
 
+        motion_index = MotionIndex(others)
+
         def free_motion(ta: float, tb: float, a: Point, b: Point) -> bool:
             xmin, xmax = (a[0], b[0]) if a[0] <= b[0] else (b[0], a[0])
             ymin, ymax = (a[1], b[1]) if a[1] <= b[1] else (b[1], a[1])
-            for k, other in enumerate(others):
-                if other.far_from(ta, tb, xmin, ymin, xmax, ymax, safety):
-                    continue
-                if other.min_distance_to_motion(ta, tb, a, b) < safety - EPS:
+            for k in motion_index.near(ta, tb, xmin, ymin, xmax, ymax, safety):
+                if others[k].min_distance_to_motion(ta, tb, a, b) < safety - EPS:
                     in_the_way.add(moving_names[k])
                     return False
             return True

@@ -138,6 +138,17 @@ class Trajectory:
         return (a.x + s * (b.x - a.x), a.y + s * (b.y - a.y),
                 wrap_angle(a.yaw + s * wrap_angle(b.yaw - a.yaw)))
 
+    def box_during(self, t0: float, t1: float) -> Tuple[float, float, float, float]:
+        """Bounding box (xmin, ymin, xmax, ymax) of the positions during [t0, t1]."""
+        (xa, ya), (xb, yb) = self.position(t0), self.position(t1)
+        xs, ys = [xa, xb], [ya, yb]
+        lo = bisect.bisect_right(self.times, t0)
+        hi = bisect.bisect_left(self.times, t1)
+        for p in self.poses[lo:hi]:
+            xs.append(p.x)
+            ys.append(p.y)
+        return min(xs), min(ys), max(xs), max(ys)
+
     def trimmed_before(self, t: float) -> "Trajectory":
         """The part of the trajectory from time t on (t clamped into [start, end])."""
         if t <= self.start_time:
@@ -195,3 +206,53 @@ class Trajectory:
         for good (the parking test)."""
         horizon = max(t0, self.end_time) + 1.0
         return self.min_distance_to_motion(t0, horizon, point, point)
+
+
+class MotionIndex:
+    """Which of a set of trajectories may come within some distance of a motion: their
+    positions bucketed by BUCKET seconds of absolute time, plus their standing before their first
+    pose and after their last. A cheap filter ("maybe near"), never "near" for sure."""
+
+    BUCKET = 1.0
+
+    def __init__(self, trajectories: Sequence["Trajectory"]):
+        b = self.BUCKET
+        self.trajectories = list(trajectories)
+        self._buckets: dict = {}
+        for k, t in enumerate(self.trajectories):
+            k0, k1 = int(math.floor(t.start_time / b)), int(math.floor(t.end_time / b))
+            for kb in range(k0, k1 + 1):
+                lo, hi = max(kb * b, t.start_time), min((kb + 1) * b, t.end_time)
+                self._buckets.setdefault(kb, []).append((k,) + t.box_during(lo, hi))
+        self._by_start = sorted(range(len(self.trajectories)),
+                                key=lambda k: -self.trajectories[k].start_time)
+        self._by_end = sorted(range(len(self.trajectories)),
+                              key=lambda k: self.trajectories[k].end_time)
+
+    def near(self, ta: float, tb: float, xmin: float, ymin: float, xmax: float, ymax: float,
+             distance: float) -> List[int]:
+        """Indices of the trajectories that may come within `distance` of the box during
+        [ta, tb], in index order."""
+        found = set()
+        lo_x, lo_y, hi_x, hi_y = xmin - distance, ymin - distance, xmax + distance, ymax + distance
+        b = self.BUCKET
+        for kb in range(int(math.floor(ta / b)), int(math.floor(tb / b)) + 1):
+            for k, x0, y0, x1, y1 in self._buckets.get(kb, ()):
+                if not (x1 < lo_x or x0 > hi_x or y1 < lo_y or y0 > hi_y):
+                    found.add(k)
+        trajs = self.trajectories
+        for k in self._by_start:              # standing on its first pose before it starts
+            t = trajs[k]
+            if t.start_time <= ta:
+                break
+            p = t.poses[0]
+            if lo_x <= p.x <= hi_x and lo_y <= p.y <= hi_y:
+                found.add(k)
+        for k in self._by_end:                # parked on its last pose after it ends
+            t = trajs[k]
+            if t.end_time >= tb:
+                break
+            p = t.poses[-1]
+            if lo_x <= p.x <= hi_x and lo_y <= p.y <= hi_y:
+                found.add(k)
+        return sorted(found)

@@ -1,0 +1,181 @@
+"""Fleet benchmark: random missions on the warehouse (worlds/warehouse.yaml) with 8, 16 and 32
+robots, both nav backends, driven through the robots' executor in the simulator core without ROS
+(execution/simulated.run_fleet: path followers with speeds +-30 %, a 20 Hz loop, progress
+reports 0.1 s late, local repair, yield moves, contacts counted by the physics).
+
+Per backend and fleet size, over the seeded missions: success rate (every robot reached every
+goal), makespan against the lower bound (the slowest robot's single-robot time: its shortest
+path on the grid, alone, at its own speed), the sum of arrival times against the sum of those
+single-robot times, local repairs, replans (a goal handed out again after its goto gave up),
+yield moves, robot-robot and robot-wall contacts, and wall-clock planning time per request.
+
+  python bench/fleet.py --out build/bench/fleet.json [--sizes 8,16,32] [--missions 20]
+      [--backends grid,roadmap]
+
+Also writes the table as Markdown next to the JSON (fleet.md).
+"""
+import argparse
+import json
+import math
+import os
+import random
+import statistics
+import sys
+import time
+from collections import deque
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(ROOT, "src"))
+
+from rosplan_multirobot.execution.fleet import FleetOptions, random_mission  # noqa: E402
+from rosplan_multirobot.execution.simulated import run_fleet  # noqa: E402
+from rosplan_multirobot.nav.online import OnlinePlanner  # noqa: E402
+from rosplan_multirobot.nav.roadmap import RoadmapCache, RoadmapNavigator  # noqa: E402
+from rosplan_multirobot.world import load_world  # noqa: E402
+
+SAFETY = 0.46     # m between robot centres for the roadmap: two 0.18 m discs and 5 cm each
+SPEED = 0.5       # m/s, nominal maximum speed of the robots
+
+
+def navigator(backend, world, robots, cache):
+    if backend == "grid":
+        return OnlinePlanner.from_world(world, robots=robots, doors_passable=False,
+                                        open_doors=list(world.doors))
+    return RoadmapNavigator(world, cache=cache, safety_distance=SAFETY, robots=robots,
+                            open_doors=list(world.doors))
+
+
+def grid_distances(world, start):
+    free = {(x, y) for x in range(world.width) for y in range(world.height)
+            if (x, y) not in world.walls}
+    dist = {start: 0}
+    queue = deque([start])
+    while queue:
+        x, y = queue.popleft()
+        for n in ((x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)):
+            if n in free and n not in dist:
+                dist[n] = dist[(x, y)] + 1
+                queue.append(n)
+    return dist
+
+
+def single_robot_time(world, start, goals, speed):
+    """Seconds a robot alone needs for its goals: the cells of the shortest grid paths at its
+    maximum speed (a lower bound: no turns, no acceleration)."""
+    cells, here = 0, start
+    for goal in goals:
+        cells += grid_distances(world, here)[goal]
+        here = goal
+    return cells * world.resolution / speed
+
+
+def run_one(backend, world, size, seed, cache):
+    rng = random.Random(seed)
+    mission = random_mission(world, size, rng)
+    factors = {r: 1.0 + 0.3 * rng.uniform(-1, 1) for r in mission.starts}
+    nav = navigator(backend, world, list(mission.starts), cache)
+    options = FleetOptions(speed=SPEED, speed_factors=factors, physics_step=0.01,
+                           control_period=0.05, report_delay=0.1, until=600.0)
+    began = time.perf_counter()
+    report = run_fleet(world, nav, mission, options)
+    wall = time.perf_counter() - began
+    alone = {r: single_robot_time(world, mission.starts[r][0], mission.goals[r],
+                                  SPEED * factors[r]) for r in mission.starts}
+    row = {"backend": backend, "robots": size, "seed": seed, "success": report.all_arrived,
+           "arrived": sum(report.arrived.values()), "robot_robot": report.robot_robot,
+           "robot_wall": report.robot_wall, "repairs": report.repairs, "replans": report.replans,
+           "yields": report.yields, "requests": report.requests,
+           "planning_ms_per_request": 1000 * statistics.mean(report.planning_seconds)
+           if report.planning_seconds else 0.0,
+           "planning_ms_max": 1000 * max(report.planning_seconds, default=0.0),
+           "lower_bound_s": max(alone.values()), "sum_lower_bounds_s": sum(alone.values()),
+           "makespan_s": report.makespan if report.all_arrived else None,
+           "sum_arrivals_s": sum(report.arrivals.values()) if report.all_arrived else None,
+           "wall_s": wall, "failures": dict(list(report.failures.items())[:3])}
+    return row
+
+
+def summarise(rows):
+    ok = [r for r in rows if r["success"]]
+    ratio = [r["makespan_s"] / r["lower_bound_s"] for r in ok if r["lower_bound_s"] > 0]
+    sum_ratio = [r["sum_arrivals_s"] / r["sum_lower_bounds_s"] for r in ok
+                 if r["sum_lower_bounds_s"] > 0]
+    times = [r["planning_ms_per_request"] for r in rows]
+    return {
+        "backend": rows[0]["backend"], "robots": rows[0]["robots"], "missions": len(rows),
+        "success_rate": len(ok) / len(rows),
+        "makespan_s": statistics.mean([r["makespan_s"] for r in ok]) if ok else math.nan,
+        "makespan_over_lb": statistics.mean(ratio) if ratio else math.nan,
+        "sum_over_lb": statistics.mean(sum_ratio) if sum_ratio else math.nan,
+        "repairs": statistics.mean(r["repairs"] for r in rows),
+        "replans": statistics.mean(r["replans"] for r in rows),
+        "yields": statistics.mean(r["yields"] for r in rows),
+        "robot_robot": sum(r["robot_robot"] for r in rows),
+        "robot_wall": sum(r["robot_wall"] for r in rows),
+        "planning_ms_per_request": statistics.mean(times),
+        "planning_ms_max": max(r["planning_ms_max"] for r in rows),
+        "wall_s": sum(r["wall_s"] for r in rows),
+    }
+
+
+COLUMNS = [("backend", "backend", "%s"), ("robots", "robots", "%d"),
+           ("missions", "missions", "%d"), ("success_rate", "success", "%.0f %%"),
+           ("makespan_s", "makespan s", "%.1f"), ("makespan_over_lb", "makespan / LB", "%.2f"),
+           ("sum_over_lb", "sum arrivals / sum LB", "%.2f"),
+           ("repairs", "local repairs", "%.1f"), ("replans", "replans", "%.2f"),
+           ("yields", "yield moves", "%.1f"), ("robot_robot", "contacts r-r", "%d"),
+           ("robot_wall", "r-wall", "%d"), ("planning_ms_per_request", "plan ms/req", "%.1f"),
+           ("planning_ms_max", "max ms", "%.0f"), ("wall_s", "wall s", "%.0f")]
+
+
+def fmt(row, key, f):
+    v = row[key]
+    if key == "success_rate":
+        return f % (100 * v)
+    return "-" if isinstance(v, float) and math.isnan(v) else f % v
+
+
+def table(summaries):
+    lines = ["| " + " | ".join(c[1] for c in COLUMNS) + " |",
+             "|" + "---|" * len(COLUMNS)]
+    for s in summaries:
+        lines.append("| " + " | ".join(fmt(s, k, f) for k, _, f in COLUMNS) + " |")
+    return "\n".join(lines)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--out", default=os.path.join(ROOT, "build", "bench", "fleet.json"))
+    ap.add_argument("--sizes", default="8,16,32")
+    ap.add_argument("--missions", type=int, default=20)
+    ap.add_argument("--backends", default="grid,roadmap")
+    args = ap.parse_args()
+    world = load_world(os.path.join(ROOT, "worlds", "warehouse.yaml"))
+    cache = RoadmapCache(os.path.join(ROOT, "build", "cache", "roadmap"))
+    rows, summaries = [], []
+    for backend in args.backends.split(","):
+        for size in (int(s) for s in args.sizes.split(",")):
+            batch = []
+            for seed in range(args.missions):
+                row = run_one(backend, world, size, 1000 * size + seed, cache)
+                batch.append(row)
+                print("%s %2d robots mission %2d: %s, %d/%d arrived, contacts %d, repairs %d, "
+                      "replans %d, %.1f ms/request, %.0f s wall"
+                      % (backend, size, seed, "ok" if row["success"] else "FAILED",
+                         row["arrived"], size, row["robot_robot"], row["repairs"],
+                         row["replans"], row["planning_ms_per_request"], row["wall_s"]),
+                      flush=True)
+            rows += batch
+            summaries.append(summarise(batch))
+    text = table(summaries)
+    print()
+    print(text)
+    os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
+    with open(args.out, "w") as f:
+        json.dump({"summary": summaries, "missions": rows}, f, indent=1)
+    with open(os.path.splitext(args.out)[0] + ".md", "w") as f:
+        f.write(text + "\n")
+
+
+if __name__ == "__main__":
+    main()
