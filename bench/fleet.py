@@ -23,6 +23,7 @@ import statistics
 import sys
 import time
 from collections import deque
+from typing import Any, Dict, List, Tuple
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, "src"))
@@ -31,13 +32,13 @@ from rosplan_multirobot.execution.fleet import FleetOptions, random_mission  # n
 from rosplan_multirobot.execution.simulated import run_fleet  # noqa: E402
 from rosplan_multirobot.nav.online import OnlinePlanner  # noqa: E402
 from rosplan_multirobot.nav.roadmap import RoadmapCache, RoadmapNavigator  # noqa: E402
-from rosplan_multirobot.world import load_world  # noqa: E402
+from rosplan_multirobot.world import World, load_world  # noqa: E402
 
 SAFETY = 0.46     # m between robot centres for the roadmap: two 0.18 m discs and 5 cm each
 SPEED = 0.5       # m/s, nominal maximum speed of the robots
 
 
-def navigator(backend, world, robots, cache):
+def navigator(backend: str, world: World, robots: List[str], cache: RoadmapCache) -> Any:
     if backend == "grid":
         return OnlinePlanner.from_world(world, robots=robots, doors_passable=False,
                                         open_doors=list(world.doors))
@@ -45,7 +46,7 @@ def navigator(backend, world, robots, cache):
                             open_doors=list(world.doors))
 
 
-def grid_distances(world, start):
+def grid_distances(world: World, start: Tuple[int, int]) -> Dict[Tuple[int, int], int]:
     free = {(x, y) for x in range(world.width) for y in range(world.height)
             if (x, y) not in world.walls}
     dist = {start: 0}
@@ -59,7 +60,8 @@ def grid_distances(world, start):
     return dist
 
 
-def single_robot_time(world, start, goals, speed):
+def single_robot_time(world: World, start: Tuple[int, int], goals: List[Tuple[int, int]],
+                      speed: float) -> float:
     """Seconds a robot alone needs for its goals: the cells of the shortest grid paths at its
     maximum speed (a lower bound: no turns, no acceleration)."""
     cells, here = 0, start
@@ -69,7 +71,7 @@ def single_robot_time(world, start, goals, speed):
     return cells * world.resolution / speed
 
 
-def run_one(backend, world, size, seed, cache):
+def run_one(backend: str, world: World, size: int, seed: int, cache: RoadmapCache) -> dict:
     rng = random.Random(seed)
     mission = random_mission(world, size, rng)
     factors = {r: 1.0 + 0.3 * rng.uniform(-1, 1) for r in mission.starts}
@@ -95,7 +97,7 @@ def run_one(backend, world, size, seed, cache):
     return row
 
 
-def summarise(rows):
+def summarise(rows: List[dict]) -> dict:
     ok = [r for r in rows if r["success"]]
     ratio = [r["makespan_s"] / r["lower_bound_s"] for r in ok if r["lower_bound_s"] > 0]
     sum_ratio = [r["sum_arrivals_s"] / r["sum_lower_bounds_s"] for r in ok
@@ -128,14 +130,14 @@ COLUMNS = [("backend", "backend", "%s"), ("robots", "robots", "%d"),
            ("planning_ms_max", "max ms", "%.0f"), ("wall_s", "wall s", "%.0f")]
 
 
-def fmt(row, key, f):
+def fmt(row: dict, key: str, f: str) -> str:
     v = row[key]
     if key == "success_rate":
         return f % (100 * v)
     return "-" if isinstance(v, float) and math.isnan(v) else f % v
 
 
-def table(summaries):
+def table(summaries: List[dict]) -> str:
     lines = ["| " + " | ".join(c[1] for c in COLUMNS) + " |",
              "|" + "---|" * len(COLUMNS)]
     for s in summaries:
@@ -143,7 +145,7 @@ def table(summaries):
     return "\n".join(lines)
 
 
-def main():
+def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--out", default=os.path.join(ROOT, "build", "bench", "fleet.json"))
     ap.add_argument("--sizes", default="8,16,32")

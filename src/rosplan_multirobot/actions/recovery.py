@@ -9,7 +9,7 @@ move that ends at another waypoint moves robot_at there the same way.
 """
 from __future__ import annotations
 
-from typing import Dict, List, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 from ..nav.slots import waypoint_at_pose, waypoints_near
 from .matching import GroundFact, ground_effects
@@ -17,14 +17,14 @@ from .matching import GroundFact, ground_effects
 Cell = Tuple[int, int]
 
 
-def recovered_waypoint(world, x: float, y: float, tolerance: Optional[float] = None,
+def recovered_waypoint(world: Any, x: float, y: float, tolerance: Optional[float] = None,
                        prefer: Sequence[str] = ()) -> Optional[str]:
     """The waypoint a robot at rest at (x, y) may be recorded at (one of `prefer` first: the
     goto's `from` and `to`), or None when it is farther than `tolerance` from every slot."""
     return waypoint_at_pose(world, x, y, tolerance, prefer)
 
 
-def waypoints_by_distance(world, x: float, y: float) -> List[str]:
+def waypoints_by_distance(world: Any, x: float, y: float) -> List[str]:
     """Every waypoint, the nearest (by its nearest slot) first: where recovery drives a robot
     that is at none."""
     return waypoints_near(world, x, y, tolerance=float("inf"))

@@ -91,7 +91,7 @@ class FollowerBase:
         self._last_now: Optional[float] = None
         self._period = 0.0           # smoothed time between ticks (the loop's delay)
 
-    def _held(self, out: Tick, now: float, blockers) -> bool:
+    def _held(self, out: Tick, now: float, blockers: List[Tuple[str, float]]) -> bool:
         """This tick the sync rule holds the robot for `blockers`; True once that has lasted
         longer than the block timeout, or the parked timeout when every blocker stands where
         this robot has to go for good (the caller fails)."""

@@ -16,10 +16,11 @@ robot half-way on its N-th drive (the goto's injected failure).
 from __future__ import annotations
 
 import math
+import random
 import time
 from dataclasses import dataclass, field
 from enum import Enum
-from typing import Callable, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 from ..nav.navigator import Cell, NavAnswer, Navigator, PathKind, PlanRequest
 from .controller import RUNNING, SUCCEEDED, ControllerGains, FollowerBase, PathFollower
@@ -105,14 +106,14 @@ class _Agent:
         self.stopping_yield = False
 
 
-def to_steps(answer_steps) -> List[Step]:
+def to_steps(answer_steps: Sequence[Any]) -> List[Step]:
     return [Step(s.step, s.x, s.y, s.heading, s.move, s.time, s.pose) for s in answer_steps]
 
 
 class FleetRun:
     """The loop's state; run_fleet creates one and runs it to the end."""
 
-    def __init__(self, sim, world, navigator: Navigator, goals: Dict[str, Sequence[Cell]],
+    def __init__(self, sim: Any, world: Any, navigator: Navigator, goals: Dict[str, Sequence[Cell]],
                  options: FleetOptions, clock: Callable[[], float] = time.perf_counter):
         self.sim, self.world, self.nav, self.options, self.clock = (sim, world, navigator,
                                                                     options, clock)
@@ -315,7 +316,7 @@ class Mission:
     goals: Dict[str, List[Cell]]             # robot -> the cells of its goals, in order
 
 
-def random_mission(world, robots: int, rng, goals_per_robot: int = 1,
+def random_mission(world: Any, robots: int, rng: random.Random, goals_per_robot: int = 1,
                    swap_share: float = 0.3) -> Mission:
     """`robots` robots on distinct cells of waypoint slots, each sent to `goals_per_robot`
     waypoints: about `swap_share` of them to where another robot starts (swaps, rotations), the

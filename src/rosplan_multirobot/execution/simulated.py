@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Dict, Optional, Tuple
+from typing import Any, Callable, Dict, Optional, Tuple
 
 from .controller import RUNNING, SUCCEEDED, FollowerBase
 from .sync import PlanBoard
@@ -83,7 +83,8 @@ def run_followers(world, followers: Dict[str, FollowerBase], board: PlanBoard,
                                sim.time)
 
 
-def run_fleet(world, navigator, mission, options=None, clock=None):
+def run_fleet(world: Any, navigator: Any, mission: Any, options: Optional[Any] = None,
+              clock: Optional[Callable[[], float]] = None) -> Any:
     """Execute `mission` (execution/fleet.Mission: start cells and goal cells per robot) with
     `navigator` in the simulator core; an execution/fleet.FleetReport."""
     import time as _time

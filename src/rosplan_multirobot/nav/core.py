@@ -73,7 +73,7 @@ class NavigatorCore:
     path_kind: PathKind = PathKind.CELLS
     YIELD_CANDIDATES = 10        # goals tried for one yield move
 
-    def __init__(self, world, robots: Optional[Iterable[str]] = None,
+    def __init__(self, world: Any, robots: Optional[Iterable[str]] = None,
                  slots: Optional[Dict[Cell, Tuple[Cell, ...]]] = None,
                  robot_radius: float = 0.18):
         """world: anything with width, height, resolution, origin, cell_center, cell_of (a World).
@@ -234,7 +234,7 @@ class NavigatorCore:
             return self._cancel(robot)
 
     # --- validation ------------------------------------------------------------------------
-    def _check_robot(self, robot) -> Optional[NavAnswer]:
+    def _check_robot(self, robot: object) -> Optional[NavAnswer]:
         if not isinstance(robot, str) or not robot:
             return bad_request("empty robot name")
         if len(robot) > MAX_NAME:
@@ -287,11 +287,11 @@ class NavigatorCore:
     FIXED_TRIES = 3              # searches around standing robots that have no yield move
     STALE_ATTEMPTS = 2           # batch orders tried in a row without more paths, at most
 
-    def _save(self):
+    def _save(self) -> Tuple[Any, ...]:
         return self._snapshot(), dict(self._soft), dict(self._yield_steps), set(self._batch), \
             dict(self._taken)
 
-    def _load(self, saved) -> None:
+    def _load(self, saved: Tuple[Any, ...]) -> None:
         backend, soft, steps, batch, taken = saved
         self._restore(backend)
         self._soft, self._yield_steps = dict(soft), dict(steps)
@@ -360,7 +360,7 @@ class NavigatorCore:
         return order
 
     def _search_yielding(self, r: PlanRequest, goal: Cell, start_step: int,
-                         fixed: Set[str] = frozenset()):
+                         fixed: Set[str] = frozenset()) -> Tuple[Found, Set[str]]:
         """The search, with robots standing without a path yielding by the rules (module doc),
         but for the `fixed` ones."""
         standing = {robot: place for robot, place in self._standing_places(r.robot).items()
@@ -381,7 +381,8 @@ class NavigatorCore:
             found = again
         return found, overruled
 
-    def _cutting_standing(self, r, goal, standing, overruled) -> Set[str]:
+    def _cutting_standing(self, r: PlanRequest, goal: Cell, standing: Dict[str, Any],
+                          overruled: Set[str]) -> Set[str]:
         rest = {robot: p for robot, p in standing.items() if robot not in overruled}
         if not rest or self._reachable(r, goal, list(rest.values())):
             return set()
@@ -390,11 +391,13 @@ class NavigatorCore:
                 return {robot}
         return set()
 
-    def _standing_in_the_way(self, r, goal, standing, overruled) -> Set[str]:
+    def _standing_in_the_way(self, r: PlanRequest, goal: Cell, standing: Dict[str, Any],
+                             overruled: Set[str]) -> Set[str]:
         rest = {robot: p for robot, p in standing.items() if robot not in overruled}
         return self._near_static_path(r, goal, rest) if rest else set()
 
-    def _all_standing(self, r, goal, standing, overruled) -> Set[str]:
+    def _all_standing(self, r: PlanRequest, goal: Cell, standing: Dict[str, Any],
+                      overruled: Set[str]) -> Set[str]:
         return set(standing) - set(overruled)
 
     def _commit(self, r: PlanRequest, goal: Cell, found: Found, overruled: Set[str],
@@ -581,19 +584,19 @@ class NavigatorCore:
         """A wall or a closed door."""
         raise NotImplementedError
 
-    def _snapshot(self):
+    def _snapshot(self) -> Any:
         """A copy of everything a batch attempt changes."""
         raise NotImplementedError
 
-    def _restore(self, snapshot) -> None:
+    def _restore(self, snapshot: Any) -> None:
         """Go back to a snapshot (which stays usable for another restore)."""
         raise NotImplementedError
 
-    def _take(self, robot: str):
+    def _take(self, robot: str) -> Any:
         """Remove the robot's reservation and return it (None when it held none)."""
         raise NotImplementedError
 
-    def _put_back(self, robot: str, taken) -> None:
+    def _put_back(self, robot: str, taken: Any) -> None:
         raise NotImplementedError
 
     def _start_holders(self, robot: str, start: Cell, start_step: int) -> Set[str]:
@@ -616,10 +619,10 @@ class NavigatorCore:
         """Standing robot (other than `robot`) -> its place in the backend's form."""
         raise NotImplementedError
 
-    def _place_cell(self, place) -> Cell:
+    def _place_cell(self, place: Any) -> Cell:
         raise NotImplementedError
 
-    def _place_covers(self, place, goal: Cell) -> bool:
+    def _place_covers(self, place: Any, goal: Cell) -> bool:
         """A robot standing at `place` is in the way of a robot parking on `goal`."""
         raise NotImplementedError
 

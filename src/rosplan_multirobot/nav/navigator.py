@@ -150,7 +150,7 @@ def yaw_of_heading(heading: int) -> float:
     return math.atan2(math.sin(heading * math.pi / 2), math.cos(heading * math.pi / 2))
 
 
-def is_int(value) -> bool:
+def is_int(value: object) -> bool:
     return isinstance(value, int) and not isinstance(value, bool)
 
 
@@ -158,7 +158,7 @@ def bad_request(message: str) -> NavAnswer:
     return NavAnswer(Outcome.BAD_REQUEST, message)
 
 
-def validate_int32(what: str, value) -> Optional[str]:
+def validate_int32(what: str, value: object) -> Optional[str]:
     if not is_int(value) or not -INT32_MAX - 1 <= value <= INT32_MAX:
         return "%s %r is not an int32" % (what, value)
     return None

@@ -16,7 +16,7 @@ from __future__ import annotations
 import math
 from collections import deque
 from dataclasses import dataclass
-from typing import Dict, Iterable, List, Optional, Set, Tuple
+from typing import Any, Dict, Iterable, List, Optional, Set, Tuple
 
 from .core import Found, NavigatorCore
 from .grid import Cell, Grid
@@ -48,8 +48,9 @@ class OnlinePlanner(NavigatorCore):
     path_kind = PathKind.CELLS
 
     def __init__(self, grid: Grid, motion_model: str = "heading",
-                 robots: Optional[Iterable[str]] = None, world=None,
-                 step_duration: float = 1.0, slots=None, robot_radius: float = 0.18,
+                 robots: Optional[Iterable[str]] = None, world: Any = None,
+                 step_duration: float = 1.0,
+                 slots: Optional[Dict[Cell, Tuple[Cell, ...]]] = None, robot_radius: float = 0.18,
                  doors_passable: bool = True, open_doors: Optional[Iterable[str]] = None):
         """world: the World the grid was made from (cell geometry and doors); without it cells
         are 1 m squares from the origin and there are no doors. step_duration: planned seconds
@@ -67,9 +68,10 @@ class OnlinePlanner(NavigatorCore):
         self.set_grid(grid)
 
     @classmethod
-    def from_world(cls, world, motion_model: str = "heading", robots=None,
+    def from_world(cls, world: Any, motion_model: str = "heading",
+                   robots: Optional[Iterable[str]] = None,
                    step_duration: float = 1.0, doors_passable: bool = True,
-                   open_doors: Optional[Iterable[str]] = None, **kwargs) -> "OnlinePlanner":
+                   open_doors: Optional[Iterable[str]] = None, **kwargs: Any) -> "OnlinePlanner":
         """The planner for a World: its walls and closed doors, its waypoints' slots."""
         if open_doors is None:
             open_doors = [d.name for d in world.doors.values() if d.initially_open]
@@ -141,19 +143,19 @@ class OnlinePlanner(NavigatorCore):
     def _blocked_cell(self, cell: Cell) -> bool:
         return not self.grid.is_free(cell)
 
-    def _snapshot(self):
+    def _snapshot(self) -> Any:
         return self.table.copy(), dict(self._headings)
 
-    def _restore(self, snapshot) -> None:
+    def _restore(self, snapshot: Any) -> None:
         table, headings = snapshot
         self.table = table.copy()
         self._headings = dict(headings)
         self._taken = {}
 
-    def _take(self, robot: str):
+    def _take(self, robot: str) -> Any:
         return self.table.take(robot)
 
-    def _put_back(self, robot: str, taken) -> None:
+    def _put_back(self, robot: str, taken: Any) -> None:
         if taken is not None:
             self.table.take(robot)
             self.table.restore(robot, taken)
@@ -205,17 +207,17 @@ class OnlinePlanner(NavigatorCore):
         t = self.table
         return {r: tuple(t.standing_cells(r)) for r in t.standing_robots if r != robot}
 
-    def _place_cell(self, place) -> Cell:
+    def _place_cell(self, place: Any) -> Cell:
         return self.grid.cell_of(place[0])
 
-    def _place_covers(self, place, goal: Cell) -> bool:
+    def _place_covers(self, place: Any, goal: Cell) -> bool:
         return self.grid.cell_id(goal) in place
 
     def _parked_cells(self, robot: str) -> Set[int]:
         t = self.table
         return {c for c, owner in t.park_owner.items() if owner != robot}
 
-    def _reachable(self, r: PlanRequest, goal: Cell, still) -> bool:
+    def _reachable(self, r: PlanRequest, goal: Cell, still: List[Any]) -> bool:
         walls = set(self._parked_cells(r.robot))
         for place in still:
             walls.update(place)
@@ -224,7 +226,7 @@ class OnlinePlanner(NavigatorCore):
         dist, _ = self.model.backward_distances(self.grid.cell_id(goal), walls)
         return dist[start_state] < UNREACHABLE
 
-    def _near_static_path(self, r: PlanRequest, goal: Cell, standing) -> Set[str]:
+    def _near_static_path(self, r: PlanRequest, goal: Cell, standing: Dict[str, Any]) -> Set[str]:
         """Standing robots on the shortest static path that keeps clear of the parked robots."""
         walls = self._parked_cells(r.robot)
         path = self._static_path(tuple(r.start), goal, walls)

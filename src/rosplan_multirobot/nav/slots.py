@@ -14,14 +14,14 @@ of the waypoint's slots: the one test behind recovery's robot_at and the check o
 from __future__ import annotations
 
 import math
-from typing import Dict, List, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 Cell = Tuple[int, int]
 
 NEIGHBOURS = ((1, 0), (0, 1), (-1, 0), (0, -1))
 
 
-def waypoint_slots(world, name: str) -> Tuple[Cell, ...]:
+def waypoint_slots(world: Any, name: str) -> Tuple[Cell, ...]:
     """The slots of waypoint `name`, its own cell first."""
     explicit = getattr(world, "slots", {}).get(name)
     if explicit:
@@ -43,7 +43,7 @@ def goal_slots(world) -> Dict[Cell, Tuple[Cell, ...]]:
     return {cell: waypoint_slots(world, name) for name, cell in world.waypoints.items()}
 
 
-def slot_distance(world, name: str, x: float, y: float) -> float:
+def slot_distance(world: Any, name: str, x: float, y: float) -> float:
     """Metres from (x, y) to the nearest slot centre of waypoint `name`."""
     best = math.inf
     for cell in waypoint_slots(world, name):
@@ -52,7 +52,7 @@ def slot_distance(world, name: str, x: float, y: float) -> float:
     return best
 
 
-def at_waypoint(world, name: str, x: float, y: float, tolerance: Optional[float] = None) -> bool:
+def at_waypoint(world: Any, name: str, x: float, y: float, tolerance: Optional[float] = None) -> bool:
     """Whether a robot at (x, y) is at waypoint `name` (within `tolerance` m of a slot centre;
     default half a cell)."""
     if name not in world.waypoints:
@@ -61,7 +61,7 @@ def at_waypoint(world, name: str, x: float, y: float, tolerance: Optional[float]
     return slot_distance(world, name, x, y) <= tol + 1e-9
 
 
-def waypoints_near(world, x: float, y: float, tolerance: Optional[float] = None) -> List[str]:
+def waypoints_near(world: Any, x: float, y: float, tolerance: Optional[float] = None) -> List[str]:
     """The waypoints a robot at (x, y) is at, nearest slot first (ties: the waypoint whose own
     cell is nearer, then by name); empty when it is farther than `tolerance` from every slot."""
     tol = world.resolution / 2 if tolerance is None else tolerance
@@ -74,7 +74,7 @@ def waypoints_near(world, x: float, y: float, tolerance: Optional[float] = None)
     return [name for _, _, name in sorted(found)]
 
 
-def waypoint_at_pose(world, x: float, y: float, tolerance: Optional[float] = None,
+def waypoint_at_pose(world: Any, x: float, y: float, tolerance: Optional[float] = None,
                      prefer: Sequence[str] = ()) -> Optional[str]:
     """The waypoint a robot at (x, y) is at (one of `prefer` first, e.g. the robot_at the
     knowledge base already has), or None when it is at none."""

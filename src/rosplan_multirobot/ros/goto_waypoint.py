@@ -32,6 +32,7 @@ injected for tests),
 import math
 import threading
 import time
+from typing import Any, List, Optional, Sequence, Tuple
 
 import rospy
 from geometry_msgs.msg import Twist
@@ -52,9 +53,9 @@ from rosplan_multirobot.execution.repair import (
 from rosplan_multirobot.execution.sync import PlanBoard, Step
 from rosplan_multirobot.execution.timed import TimedPathFollower
 from rosplan_multirobot.msg import RobotPath, SubGoalAchieved
-from rosplan_multirobot.nav.navigator import Outcome, PathKind
+from rosplan_multirobot.nav.navigator import Cell, Outcome, PathKind, Pose
 from rosplan_multirobot.nav.slots import at_waypoint
-from rosplan_multirobot.ros.action_interface import ActionInterface, run_interface
+from rosplan_multirobot.ros.action_interface import ActionGoal, ActionInterface, run_interface
 from rosplan_multirobot.srv import GetReservations, ParkRobot, PlanPath, PlanPathRequest, PlanPathResponse
 from rosplan_multirobot.world import load_world
 
@@ -65,11 +66,11 @@ OUTCOMES = {PlanPathResponse.PLANNED: Outcome.PLANNED,
             PlanPathResponse.SEARCH_LIMIT: Outcome.SEARCH_LIMIT}
 
 
-def yaw_of(q):
+def yaw_of(q: Any) -> float:
     return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
 
 
-def steps_from_msg(steps):
+def steps_from_msg(steps: Sequence[Any]) -> List[Step]:
     return [Step(s.step, s.x, s.y, s.heading, s.move, s.time, (s.pose.x, s.pose.y, s.pose.theta))
             for s in steps]
 
@@ -133,7 +134,7 @@ class GotoWaypoint(ActionInterface):
         # closer than this (m, centre to centre) at different plan times: keep the plan's order
         self.sync_distance = float(rospy.get_param("~sync_distance", 0.44))
 
-    def setup(self):
+    def setup(self) -> None:
         self.cmd_pub = rospy.Publisher(rospy.get_param("~cmd_vel_topic", "cmd_vel"), Twist,
                                        queue_size=1)
         self.path_pub = rospy.Publisher("/robot_paths", RobotPath, queue_size=20, latch=True)
@@ -146,7 +147,7 @@ class GotoWaypoint(ActionInterface):
         threading.Thread(target=self._heartbeat, daemon=True).start()
         threading.Thread(target=self._yield_worker, daemon=True).start()
 
-    def _heartbeat(self):
+    def _heartbeat(self) -> None:
         while not rospy.is_shutdown():
             time.sleep(self.heartbeat_period)
             msg = self.latest_report
@@ -156,13 +157,13 @@ class GotoWaypoint(ActionInterface):
                 except rospy.ROSException:
                     return
 
-    def _report(self, step):
+    def _report(self, step: Step) -> None:
         msg = SubGoalAchieved(robot_name=self.robot_name, x=step.x, y=step.y, step=step.step)
         self.latest_report = msg
         self.subgoal_pub.publish(msg)
 
     # ------------------------------------------------------------ inputs
-    def _on_odom(self, msg):
+    def _on_odom(self, msg: Odometry) -> None:
         ox, oy = msg.pose.pose.position.x, msg.pose.pose.position.y
         oyaw = yaw_of(msg.pose.pose.orientation)
         ix, iy, iyaw = self.initial
@@ -172,12 +173,12 @@ class GotoWaypoint(ActionInterface):
         with self.pose_lock:
             self.pose = pose
 
-    def _on_path(self, msg):
+    def _on_path(self, msg: RobotPath) -> None:
         if msg.robot_name != self.robot_name:
             with self.board_lock:
                 self.board.set_path(msg.robot_name, steps_from_msg(msg.steps))
 
-    def _on_yield(self, msg):
+    def _on_yield(self, msg: RobotPath) -> None:
         """nav gave a robot a yield move: every board learns it at once (the yielder's own
         RobotPath follows when it starts); ours is driven between actions."""
         if msg.robot_name != self.robot_name:
@@ -187,11 +188,11 @@ class GotoWaypoint(ActionInterface):
         with self.yield_lock:
             self.pending_yield = msg
 
-    def _on_subgoal(self, msg):
+    def _on_subgoal(self, msg: SubGoalAchieved) -> None:
         with self.board_lock:
             self.board.report(msg.robot_name, msg.step, (msg.x, msg.y))
 
-    def _merge_reservations(self):
+    def _merge_reservations(self) -> None:
         """Fill the board with nav_multirobot's reservation table for robots whose RobotPath has
         not arrived (robots driven by other tools, or a message still in flight)."""
         try:
@@ -210,7 +211,7 @@ class GotoWaypoint(ActionInterface):
                 if robot != self.robot_name and robot not in self.board.paths:
                     self.board.set_path(robot, steps)
 
-    def current_pose(self, timeout=5.0):
+    def current_pose(self, timeout: float = 5.0) -> Optional[Pose]:
         end = rospy.get_time() + timeout
         while not rospy.is_shutdown():
             with self.pose_lock:
@@ -221,7 +222,7 @@ class GotoWaypoint(ActionInterface):
             rospy.sleep(0.05)
         return None
 
-    def pose_at_rest(self, timeout=3.0):
+    def pose_at_rest(self, timeout: float = 3.0) -> Optional[Pose]:
         """The pose once the robot has come to rest after the stop command (it decelerates for
         a while: parked on the cell it was in at the stop command, it may coast into the next
         one, where nobody expects it), or the latest pose after `timeout` sim seconds."""
@@ -238,7 +239,7 @@ class GotoWaypoint(ActionInterface):
         return pose
 
     # ------------------------------------------------------------ behaviour
-    def execute(self, goal):
+    def execute(self, goal: ActionGoal) -> Tuple[bool, str]:
         target = goal.bindings.get(self.to_key)
         if target not in self.world.waypoints:
             return False, "unknown waypoint %r in world '%s' (parameter %s)" % (
@@ -281,14 +282,15 @@ class GotoWaypoint(ActionInterface):
             self.cmd_pub.publish(Twist())
             self.busy.release()
 
-    def _acquire_busy(self, goal, seconds):
+    def _acquire_busy(self, goal: ActionGoal, seconds: float) -> bool:
         end = time.monotonic() + seconds
         while time.monotonic() < end and not rospy.is_shutdown() and not goal.cancelled.is_set():
             if self.busy.acquire(timeout=0.2):
                 return True
         return False
 
-    def _drive_with_repair(self, goal, target, deadline):
+    def _drive_with_repair(self, goal: ActionGoal, target: str,
+                           deadline: Optional[float]) -> Tuple[bool, str]:
         """Drive to `target`; after a refused path or a failed drive, stand where the robot is
         and ask again (local repair) until the policy gives up."""
         attempt = 0
@@ -312,7 +314,7 @@ class GotoWaypoint(ActionInterface):
                 return False, "cancelled"
             self._drive_pending_yield()
 
-    def _plan(self, goal_cell):
+    def _plan(self, goal_cell: Cell) -> Tuple[Any, Optional[DriveFailure], str]:
         """One PlanPath request from where the robot stands: (response or None, failure, why)."""
         pose = self.current_pose()
         if pose is None:
@@ -333,7 +335,8 @@ class GotoWaypoint(ActionInterface):
                 cell, goal_cell, res.message)
         return res, None, ""
 
-    def _drive(self, goal_cell, goal, action_id):
+    def _drive(self, goal_cell: Cell, goal: Optional[ActionGoal], action_id: int) -> Tuple[
+            bool, Optional[DriveFailure], Optional[Outcome], str]:
         """Plan and follow one path (`goal`: the action whose cancel stops it, or None):
         (ok, failure, nav outcome, reason)."""
         res, failure, why = self._plan(goal_cell)
@@ -342,7 +345,8 @@ class GotoWaypoint(ActionInterface):
             return False, failure, outcome, why
         return self._follow(steps_from_msg(res.steps), res.steps, goal, action_id)
 
-    def _follow(self, steps, step_msgs, goal, action_id):
+    def _follow(self, steps: List[Step], step_msgs: Sequence[Any], goal: Optional[ActionGoal],
+                action_id: int) -> Tuple[bool, Optional[DriveFailure], Optional[Outcome], str]:
         self.latest_report = None
         self.path_pub.publish(RobotPath(stamp=rospy.Time.now(), robot_name=self.robot_name,
                                         action_id=action_id, steps=step_msgs))
@@ -400,7 +404,7 @@ class GotoWaypoint(ActionInterface):
         return False, follower.failure or DriveFailure.CANCELLED, None, (
             follower.reason or "path following stopped")
 
-    def _park_here(self):
+    def _park_here(self) -> None:
         """Stand where the robot came to rest: nav replaces its path by a standing there in one
         step, and every board learns it."""
         pose = self.pose_at_rest()
@@ -424,7 +428,7 @@ class GotoWaypoint(ActionInterface):
                                             action_id=-1, steps=[res.standing]))
 
     # ------------------------------------------------------------ yields
-    def _yield_worker(self):
+    def _yield_worker(self) -> None:
         while not rospy.is_shutdown():
             time.sleep(0.1)
             with self.yield_lock:
@@ -436,7 +440,7 @@ class GotoWaypoint(ActionInterface):
                     self.cmd_pub.publish(Twist())
                     self.busy.release()
 
-    def _drive_pending_yield(self):
+    def _drive_pending_yield(self) -> None:
         """Drive the yield move nav gave this robot (the caller holds `busy`)."""
         with self.yield_lock:
             msg, self.pending_yield = self.pending_yield, None
@@ -461,7 +465,7 @@ class GotoWaypoint(ActionInterface):
         else:
             self.displaced_from = None
 
-    def _move_location(self, where, why, goal):
+    def _move_location(self, where: str, why: str, goal: ActionGoal) -> None:
         """robot_at(robot, where) after a failed goto (whose at-start deleted its from)."""
         op = self.operator
         if op is not None and self.apply_effects:
@@ -473,7 +477,7 @@ class GotoWaypoint(ActionInterface):
         self.location, self.displaced_from = where, None
 
     # ------------------------------------------------------------ recovery
-    def _recover(self, goal, reason, target):
+    def _recover(self, goal: ActionGoal, reason: str, target: Optional[str]) -> None:
         """After the action gave up: robot_at for the waypoint the robot is at, or, when it is
         at none, for the nearest one it can drive to first; it stands where it ends up."""
         pose = self.pose_at_rest()
@@ -504,5 +508,5 @@ class GotoWaypoint(ActionInterface):
         self._move_location(where, "recovery of action %d (%s)" % (goal.action_id, reason), goal)
 
 
-def main():
+def main() -> None:
     run_interface(GotoWaypoint, "goto_waypoint_interface")

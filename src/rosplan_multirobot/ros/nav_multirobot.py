@@ -26,6 +26,7 @@ from __future__ import annotations
 import colorsys
 import threading
 import time
+from typing import Any, List, Tuple
 
 import rospy
 from geometry_msgs.msg import Point, Pose2D
@@ -33,7 +34,8 @@ from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import Marker, MarkerArray
 
 from rosplan_multirobot.msg import PathStep, RobotPath, SubGoalAchieved
-from rosplan_multirobot.nav.navigator import Navigator, Outcome, PlanRequest
+from rosplan_multirobot.nav.navigator import NavAnswer, Navigator, Outcome, PlanRequest
+from rosplan_multirobot.nav.navigator import PathStep as NavPathStep
 from rosplan_multirobot.nav.online import OnlinePlanner
 from rosplan_multirobot.nav.request_batch import RequestBatcher
 from rosplan_multirobot.ros.nav_roadmap import navigator_from_params as roadmap_from_params
@@ -49,7 +51,7 @@ from rosplan_multirobot.srv import (
     SetDoor,
     SetDoorResponse,
 )
-from rosplan_multirobot.world import WorldError, load_world
+from rosplan_multirobot.world import World, WorldError, load_world
 
 OUTCOME_CODES = {Outcome.PLANNED: PlanPathResponse.PLANNED,
                  Outcome.BAD_REQUEST: PlanPathResponse.BAD_REQUEST,
@@ -58,7 +60,7 @@ OUTCOME_CODES = {Outcome.PLANNED: PlanPathResponse.PLANNED,
                  Outcome.SEARCH_LIMIT: PlanPathResponse.SEARCH_LIMIT}
 
 
-def grid_from_params(world, robots) -> OnlinePlanner:
+def grid_from_params(world: World, robots: List[str]) -> OnlinePlanner:
     return OnlinePlanner.from_world(
         world, motion_model=rospy.get_param("~motion_model", "heading"), robots=robots,
         step_duration=float(rospy.get_param("~step_duration", 2.0)),
@@ -68,13 +70,13 @@ def grid_from_params(world, robots) -> OnlinePlanner:
 BACKENDS = {"grid": grid_from_params, "roadmap": roadmap_from_params}
 
 
-def path_step_msg(step) -> PathStep:
+def path_step_msg(step: NavPathStep) -> PathStep:
     x, y, yaw = step.pose
     return PathStep(move=step.move, step=step.step, x=step.x, y=step.y, heading=step.heading,
                     pose=Pose2D(x, y, yaw), time=step.time)
 
 
-def known_robots(robots, starts) -> list:
+def known_robots(robots: Any, starts: Any) -> List[str]:
     names = [str(r) for r in (robots or [])]
     if isinstance(starts, dict):
         names += [str(r) for r in starts]
@@ -120,7 +122,7 @@ class NavMultirobotNode:
                       self.world.name, self.world.width, self.world.height, backend,
                       ", ".join(robots) or "none")
 
-    def _park_robot_starts(self, starts) -> None:
+    def _park_robot_starts(self, starts: Any) -> None:
         """Each robot of ~robot_starts stands on its start cell; a bad entry is logged and
         skipped."""
         if not isinstance(starts, dict):
@@ -137,7 +139,7 @@ class NavMultirobotNode:
             (rospy.loginfo if answer.success else rospy.logerr)("nav_multirobot: %s",
                                                                 answer.message)
 
-    def _start_cell(self, where):
+    def _start_cell(self, where: Any) -> Tuple[int, int]:
         if isinstance(where, str):
             if where not in self.world.waypoints:
                 raise KeyError("unknown waypoint '%s' of world '%s'" % (where, self.world.name))
@@ -148,7 +150,7 @@ class NavMultirobotNode:
         raise ValueError("expected a waypoint name or an [x, y] cell")
 
     # --- services --------------------------------------------------------------------------
-    def on_plan_path(self, req):
+    def on_plan_path(self, req: Any) -> PlanPathResponse:
         request = PlanRequest(req.robot_name, (req.start_x, req.start_y), req.start_heading,
                               (req.goal_x, req.goal_y), req.earliest_start_step)
         try:
@@ -172,14 +174,14 @@ class NavMultirobotNode:
         return PlanPathResponse(True, answer.message, [path_step_msg(s) for s in answer.steps],
                                 answer.arrival_step, PlanPathResponse.PLANNED, [])
 
-    def _everybody_asked(self, requests) -> bool:
+    def _everybody_asked(self, requests: List[PlanRequest]) -> bool:
         """No robot that stands without a path is missing from the batch: nobody else is
         expected, the window may close."""
         with self.lock:
             waiting = set(self.nav.standing_robots)
         return waiting <= {r.robot for r in requests}
 
-    def _plan_batch(self, requests):
+    def _plan_batch(self, requests: List[PlanRequest]) -> List[NavAnswer]:
         with self.lock:
             began = time.monotonic()
             answers = self.nav.plan_batch(requests, self.batch_attempts)
@@ -191,13 +193,13 @@ class NavMultirobotNode:
                               time.monotonic() - began, sum(a.success for a in answers))
             return answers
 
-    def _publish_yields(self, answer) -> None:
+    def _publish_yields(self, answer: NavAnswer) -> None:
         for robot, steps in sorted(answer.yields.items()):
             rospy.loginfo("nav_multirobot: %s given a yield move of %d steps", robot, len(steps))
             self.yields.publish(RobotPath(stamp=rospy.Time.now(), robot_name=robot, action_id=-1,
                                           steps=[path_step_msg(s) for s in steps]))
 
-    def on_park(self, req):
+    def on_park(self, req: Any) -> ParkRobotResponse:
         with self.lock:
             answer = self.nav.park(req.robot_name, (req.x, req.y, req.yaw))
             if answer.outcome is not Outcome.BAD_REQUEST:
@@ -208,7 +210,7 @@ class NavMultirobotNode:
         return ParkRobotResponse(answer.success, answer.message, OUTCOME_CODES[answer.outcome],
                                  list(answer.blocking), standing)
 
-    def on_reservations(self, _req):
+    def on_reservations(self, _req: Any) -> GetReservationsResponse:
         with self.lock:
             res = GetReservationsResponse(base_time=self.nav.base_time)
             for i, (robot, cells) in enumerate(sorted(self.nav.reservations().items())):
@@ -220,7 +222,7 @@ class NavMultirobotNode:
                     res.step.append(step)
             return res
 
-    def on_cancel(self, req):
+    def on_cancel(self, req: Any) -> CancelPathResponse:
         with self.lock:
             ack = self.nav.cancel(req.robot_name)
             if ack.ok:
@@ -228,14 +230,14 @@ class NavMultirobotNode:
         (rospy.loginfo if ack.ok else rospy.logwarn)("nav_multirobot: cancel: %s", ack.message)
         return CancelPathResponse(ack.ok, ack.message)
 
-    def on_set_door(self, req):
+    def on_set_door(self, req: Any) -> SetDoorResponse:
         with self.lock:
             ack = self.nav.set_door(req.door, bool(req.open))
         (rospy.loginfo if ack.ok else rospy.logwarn)("nav_multirobot: set_door: %s", ack.message)
         return SetDoorResponse(ack.ok, ack.message)
 
     # --- topics ----------------------------------------------------------------------------
-    def on_sub_goal(self, msg):
+    def on_sub_goal(self, msg: SubGoalAchieved) -> None:
         with self.lock:
             try:
                 ack = self.nav.progress(msg.robot_name, (msg.x, msg.y), msg.step)
@@ -248,7 +250,7 @@ class NavMultirobotNode:
             else:
                 rospy.logwarn_throttle(1.0, "nav_multirobot: %s" % ack.message)
 
-    def _publish_markers(self):
+    def _publish_markers(self) -> None:
         arr = MarkerArray(markers=[Marker(action=Marker.DELETEALL)])
         reservations = sorted(self.nav.reservations().items())
         base = self.nav.base_time
@@ -270,7 +272,7 @@ class NavMultirobotNode:
         self.markers.publish(arr)
 
 
-def main():
+def main() -> None:
     rospy.init_node("nav_multirobot")
     try:
         NavMultirobotNode()

@@ -8,6 +8,8 @@ Parameters (private, of nav_multirobot):
 """
 from __future__ import annotations
 
+from typing import Any, List, Optional
+
 import rospy
 
 from rosplan_multirobot.nav.roadmap import (
@@ -19,7 +21,8 @@ from rosplan_multirobot.nav.roadmap import (
 )
 
 
-def navigator_from_params(world, robots=None, prefix="~roadmap/") -> RoadmapNavigator:
+def navigator_from_params(world: Any, robots: Optional[List[str]] = None,
+                          prefix: str = "~roadmap/") -> RoadmapNavigator:
     defaults, limits = RoadmapParams(), MotionLimits()
     params = RoadmapParams(
         robot_radius=float(rospy.get_param(prefix + "robot_radius", defaults.robot_radius)),

@@ -18,7 +18,7 @@ import subprocess
 import sys
 import threading
 import time
-from typing import List
+from typing import Any, List, Optional
 
 from .generate import generate
 from .model import ScenarioError, load_scenario
@@ -176,7 +176,7 @@ class ContactCount:
     """Robot-robot and robot-wall contacts as the simulator reports them (/contacts), and its
     latest contact summary (~contact_summary, latched)."""
 
-    def __init__(self, rospy_module):
+    def __init__(self, rospy_module: Any) -> None:
         import json
 
         from std_msgs.msg import String
@@ -186,7 +186,7 @@ class ContactCount:
         self.robot_robot = self.robot_wall = 0
         self.summary = {}
 
-        def on_contact(msg):
+        def on_contact(msg: ContactEvent) -> None:
             wall = msg.body_b == "wall" or msg.body_b.startswith("door")
             with self.lock:
                 if wall:
@@ -194,7 +194,7 @@ class ContactCount:
                 else:
                     self.robot_robot += 1
 
-        def on_summary(msg):
+        def on_summary(msg: String) -> None:
             try:
                 data = json.loads(msg.data)
             except ValueError:
@@ -213,7 +213,8 @@ class ContactCount:
                     "simulator": dict(self.summary)}
 
 
-def _write_summary(path, snap, result, contacts, seconds) -> None:
+def _write_summary(path: str, snap: dict, result: Optional[dict], contacts: dict,
+                   seconds: float) -> None:
     """summary.json: the outcome, the replans and the contacts of a run (what tests read)."""
     import json
     summary = {"finished": bool(snap.get("finished")),

@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 import os
 from collections import deque
-from typing import Dict, List, Set, Tuple
+from typing import Any, Dict, List, Set, Tuple
 from xml.sax.saxutils import quoteattr
 
 import yaml
@@ -162,7 +162,7 @@ def longest_waypoint_path(world: World) -> int:
     return longest
 
 
-def goto_duration(domain) -> float:
+def goto_duration(domain: Any) -> float:
     """goto_waypoint's PDDL duration when it is a constant, else 10 s."""
     action = domain.actions.get("goto_waypoint") if hasattr(domain, "actions") else None
     for op, expr in getattr(action, "duration_constraints", []) or []:

@@ -19,7 +19,7 @@ back (the executor's rule, execution/timed_sync.py).
 from __future__ import annotations
 
 import math
-from typing import Dict, List, Optional, Set, Tuple
+from typing import Any, Dict, List, Optional, Set, Tuple
 
 from ..core import Found, NavigatorCore
 from ..navigator import (
@@ -48,7 +48,7 @@ from .trajectory import TimedPose, Trajectory, wrap_angle
 REPORT_SLACK = 0.05
 
 
-def steps_of(trajectory: Trajectory, world, tick: float,
+def steps_of(trajectory: Trajectory, world: Any, tick: float,
              every_tick: bool = True) -> List[PathStep]:
     """The trajectory's timed poses as path steps. every_tick: a drive longer than a tick also
     gets a pose at every tick on the way. Robots report each pose they reach and wait for each
@@ -58,7 +58,7 @@ def steps_of(trajectory: Trajectory, world, tick: float,
     out: List[PathStep] = []
     origin = trajectory.start_time
 
-    def add(move, x, y, yaw, time):
+    def add(move: int, x: float, y: float, yaw: float, time: float) -> None:
         cx, cy = world.cell_of(x, y)
         out.append(PathStep(int(round(time / tick)), cx, cy, heading_of_yaw(yaw), move,
                             (x, y, yaw), time - origin))
@@ -89,11 +89,12 @@ def steps_of(trajectory: Trajectory, world, tick: float,
 class RoadmapNavigator(NavigatorCore):
     path_kind = PathKind.TIMED_POSES
 
-    def __init__(self, world, params: RoadmapParams = RoadmapParams(),
+    def __init__(self, world: Any, params: RoadmapParams = RoadmapParams(),
                  limits: MotionLimits = MotionLimits(), safety_distance: Optional[float] = None,
                  cache: Optional[RoadmapCache] = None, roadmap: Optional[Roadmap] = None,
                  heading_bins: int = 1, robots: Optional[List[str]] = None,
-                 open_doors: Optional[List[str]] = None, slots=None,
+                 open_doors: Optional[List[str]] = None,
+                 slots: Optional[Dict[Cell, Tuple[Cell, ...]]] = None,
                  doors_passable: bool = False):
         """open_doors: the doors open now (None = the doors' initial states); doors_passable:
         doors never block, whatever set_door says. slots: goal cell -> cells a robot asking for
@@ -197,19 +198,19 @@ class RoadmapNavigator(NavigatorCore):
         return not self.doors_passable and any(
             cell in d.cells for name, d in self.world.doors.items() if name not in self._open)
 
-    def _snapshot(self):
+    def _snapshot(self) -> Any:
         return self.table.copy(), dict(self._headings)
 
-    def _restore(self, snapshot) -> None:
+    def _restore(self, snapshot: Any) -> None:
         table, headings = snapshot
         self.table = table.copy()
         self._headings = dict(headings)
         self._taken = {}
 
-    def _take(self, robot: str):
+    def _take(self, robot: str) -> Any:
         return self.table.take(robot)
 
-    def _put_back(self, robot: str, taken) -> None:
+    def _put_back(self, robot: str, taken: Any) -> None:
         if taken is not None:
             self.table.take(robot)
             self.table.restore(robot, taken)
@@ -242,16 +243,16 @@ class RoadmapNavigator(NavigatorCore):
     def _standing_places(self, robot: str) -> Dict[str, Tuple[float, float]]:
         return {r: self.table.trajectory(r).goal for r in self.table.standing_robots if r != robot}
 
-    def _place_cell(self, place) -> Cell:
+    def _place_cell(self, place: Any) -> Cell:
         return self.world.cell_of(*place)
 
-    def _place_covers(self, place, goal: Cell) -> bool:
+    def _place_covers(self, place: Any, goal: Cell) -> bool:
         return math.dist(place, self.world.cell_center(goal)) < self.safety_distance
 
     def _parked_points(self, robot: str, skip: Set[str]) -> List[Tuple[float, float]]:
         return [t.goal for r, t in self.table.others(robot) if r not in skip]
 
-    def _reachable(self, r: PlanRequest, goal: Cell, still) -> bool:
+    def _reachable(self, r: PlanRequest, goal: Cell, still: List[Any]) -> bool:
         standing = set(self.table.standing_robots)
         try:
             s = self.roadmap.attach(self.world.cell_center(tuple(r.start)))
@@ -263,7 +264,7 @@ class RoadmapNavigator(NavigatorCore):
                                          self.disabled_edges())
         return not math.isinf(dist[s])
 
-    def _near_static_path(self, r: PlanRequest, goal: Cell, standing) -> Set[str]:
+    def _near_static_path(self, r: PlanRequest, goal: Cell, standing: Dict[str, Any]) -> Set[str]:
         """Standing robots near the shortest roadmap path that keeps clear of the parked robots
         (where a robot that cannot avoid them all would naturally go)."""
         try:

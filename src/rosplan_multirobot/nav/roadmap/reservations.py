@@ -145,7 +145,7 @@ class TrajectoryTable:
         self._advance_base(time)
         return True
 
-    def take(self, robot: str):
+    def take(self, robot: str) -> Optional[Tuple[Trajectory, bool, Optional[float]]]:
         """Remove and return what `robot` holds (None if nothing)."""
         traj = self._trajectories.pop(robot, None)
         if traj is None:
@@ -154,7 +154,7 @@ class TrajectoryTable:
         self._standing.discard(robot)
         return taken
 
-    def restore(self, robot: str, taken) -> None:
+    def restore(self, robot: str, taken: Tuple[Trajectory, bool, Optional[float]]) -> None:
         traj, standing, arrived = taken
         self._trajectories[robot] = traj
         (self._standing.add if standing else self._standing.discard)(robot)
