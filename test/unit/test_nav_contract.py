@@ -318,3 +318,20 @@ def test_the_grid_batch_does_not_depend_on_the_arrival_order(corridors, cache):
         results.append({r.robot: a.steps for r, a in zip(order, answers, strict=True)})
         assert conflict_free(nav)
     assert results[0] == results[1] == results[2]
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_a_report_faster_than_the_robot_can_drive_is_refused(backend, cache):
+    nav = make(backend, corridor_world(), cache)
+    now = [0.0]
+    nav.clock = lambda: now[0]
+    answer = nav.plan(PlanRequest("robot1", (1, 1), 0, (9, 1)))
+    assert answer.success
+    far = next(s for s in answer.steps if s.cell == (7, 1))     # 3 m along the row
+    now[0] = 0.5
+    before = nav.reservations()
+    ok, text = nav.progress("robot1", far.cell, far.step)
+    assert not ok and "cannot have reached step" in text
+    assert nav.reservations() == before                           # nothing released
+    now[0] = 4.0                                                   # 3 m in 4 s: possible
+    assert nav.progress("robot1", far.cell, far.step).ok

@@ -103,5 +103,6 @@ def run_fleet(world: Any, navigator: Any, mission: Any, options: Optional[Any] =
     with Simulator(world, specs, config) as sim:
         for door in world.doors:          # the doors stand as the navigator has them
             sim.set_door(door, door in navigator.open_doors)
+        navigator.clock = lambda: sim.time
         return FleetRun(sim, world, navigator, mission.goals, options,
                         clock or _time.perf_counter).run()

@@ -30,7 +30,7 @@ import random
 import threading
 from collections import deque
 from dataclasses import dataclass, field
-from typing import Any, Dict, FrozenSet, Iterable, List, Optional, Sequence, Set, Tuple
+from typing import Any, Callable, Dict, FrozenSet, Iterable, List, Optional, Sequence, Set, Tuple
 
 from .navigator import (
     INT32_MAX,
@@ -91,6 +91,11 @@ class NavigatorCore:
         self._soft: Dict[str, Any] = {}
         self._yield_steps: Dict[str, List[PathStep]] = {}
         self._batch: Set[str] = set()
+        # progress reports are checked against time too when a clock is given (ROS time, the
+        # simulator's): a robot cannot have driven its path faster than max_speed m/s
+        self.clock: Optional[Callable[[], float]] = None
+        self.max_speed = 1.0
+        self._since: Dict[str, Tuple[float, int]] = {}   # robot -> (time, step) of its path or report
 
     # --- the Navigator interface -----------------------------------------------------------
     @property
@@ -105,6 +110,7 @@ class NavigatorCore:
             self._begin_batch()
             answers = {0: self._plan(request, frozenset([request.robot]))}
             self._finish_batch([request], answers)
+            self._paths_answered([(request.robot, answers[0])])
             return answers[0]
 
     def plan_batch(self, requests: Sequence[PlanRequest], attempts: int = 8,
@@ -156,6 +162,7 @@ class NavigatorCore:
             _, planned, state = best
             self._load(state)
             answers.update(planned)
+            self._paths_answered([(requests[i].robot, a) for i, a in planned.items()])
             return [answers[i] for i in range(len(requests))]
 
     def _plan_guarded(self, r: PlanRequest, asking: FrozenSet[str]) -> NavAnswer:
@@ -223,7 +230,43 @@ class NavigatorCore:
                     and all(map(is_int, cell))) or not is_int(step):
                 return Ack(False, "robot %s: progress needs a cell [x, y] and a step, got %r, %r"
                            % (clip(robot), cell, step))
-            return self._progress(robot, (int(cell[0]), int(cell[1])), int(step))
+            too_fast = self._too_fast(robot, int(step))
+            if too_fast:
+                return Ack(False, too_fast)
+            ack = self._progress(robot, (int(cell[0]), int(cell[1])), int(step))
+            if ack.ok and self.clock is not None and robot in self._since \
+                    and step > self._since[robot][1]:
+                self._since[robot] = (self.clock(), int(step))
+            return ack
+
+    def _too_fast(self, robot: str, step: int) -> str:
+        """Why a report of `step` is ahead of what the robot can have driven since its path was
+        answered or its last accepted report ('' when it is not)."""
+        if self.clock is None or robot not in self._since:
+            return ""
+        then, last = self._since[robot]
+        if step <= last:
+            return ""
+        metres = self._travel(robot, last, step)
+        elapsed = max(0.0, self.clock() - then)
+        if metres <= self.max_speed * elapsed + self.world.resolution / 2:
+            return ""
+        return ("robot %s cannot have reached step %d yet: its path covers %.2f m from step %d, "
+                "%.2f s ago (at most %.2f m/s)" % (robot, step, metres, last, elapsed,
+                                                     self.max_speed))
+
+    def _paths_answered(self, answered: Sequence[Tuple[str, NavAnswer]]) -> None:
+        """Remember when each new path (and yield move) was answered: the time origin of the
+        robots' progress."""
+        if self.clock is None:
+            return
+        now = self.clock()
+        for robot, a in answered:
+            if not a.success:
+                continue
+            self._since[robot] = (now, a.steps[0].step)
+            for yielder, steps in a.yields.items():
+                self._since[yielder] = (now, steps[0].step)
 
     def cancel(self, robot: str) -> Ack:
         """`robot` gives up its path: it stands where it last reported, for good."""
@@ -269,7 +312,8 @@ class NavigatorCore:
             return fail("earliest_start_step %r: expected -1 (the base time) or a step >= 0"
                         % (e,))
         if e > self.base_time + MAX_START_DELAY:
-            return fail("earliest_start_step %d is more than %d steps after the base time %d"
+            return fail("earliest_start_step %d is more than %d steps after the base time %d "
+                        "(a path's steps must stay far within int32)"
                         % (e, MAX_START_DELAY, self.base_time))
         return None
 
@@ -663,4 +707,8 @@ class NavigatorCore:
         raise NotImplementedError
 
     def _cancel(self, robot: str) -> Ack:
+        raise NotImplementedError
+
+    def _travel(self, robot: str, from_step: int, to_step: int) -> float:
+        """Metres the robot's reserved path covers between two of its steps."""
         raise NotImplementedError

@@ -342,6 +342,15 @@ class OnlinePlanner(NavigatorCore):
         return Ack(True, "robot %s released steps before %d; base time %d" % (
             robot, step, t.base_time))
 
+    def _travel(self, robot: str, from_step: int, to_step: int) -> float:
+        res = self.table.reservation(robot)
+        if res is None or res.standing:
+            return 0.0
+        lo = max(0, from_step - res.start_step)
+        hi = min(len(res.cells) - 1, to_step - res.start_step)
+        moves = sum(1 for i in range(lo + 1, hi + 1) if res.cells[i] != res.cells[i - 1])
+        return moves * self.world.resolution
+
     def _cancel(self, robot: str) -> Ack:
         res = self.table.reservation(robot)
         if res is None:

@@ -17,6 +17,8 @@ Parameters (private):
       (rosplan_multirobot.nav.request_batch); 0: each request on its own. The window closes
       early once every robot still standing without a path has asked.
   ~batch_attempts (default 8): priority orders a batch may try.
+  ~max_speed (m/s, default 1.0): a progress report of a step the robot cannot have reached at
+      this speed since its path was answered (or its last report) is refused.
 Sets ~path_kind (cells or timed_poses): how the robots' executors follow the answers.
 Publishes ~yields (RobotPath, action_id -1): yield moves given to robots standing in the way;
 ~reserved_paths (markers).
@@ -94,6 +96,10 @@ class NavMultirobotNode:
             raise ValueError("~backend %r: expected one of %s" % (backend, ", ".join(BACKENDS)))
         self.lock = threading.Lock()
         self.nav: Navigator = BACKENDS[backend](self.world, robots)
+        # progress reports faster than ~max_speed m/s since the path (or the last report) are
+        # refused: a report from the future must not release reservations
+        self.nav.clock = rospy.get_time
+        self.nav.max_speed = float(rospy.get_param("~max_speed", 1.0))
         self.serves_nobody = not robots
         rospy.set_param("~path_kind", self.nav.path_kind.value)
         self.batch_attempts = int(rospy.get_param("~batch_attempts", 8))
@@ -248,7 +254,9 @@ class NavMultirobotNode:
                 rospy.logdebug("nav_multirobot: %s", ack.message)
                 self._publish_markers()
             else:
-                rospy.logwarn_throttle(1.0, "nav_multirobot: %s" % ack.message)
+                # a refused report is repeated by the robot's heartbeat: identical lines once
+                # every 5 s
+                rospy.logwarn_throttle_identical(5.0, "nav_multirobot: %s" % ack.message)
 
     def _publish_markers(self) -> None:
         arr = MarkerArray(markers=[Marker(action=Marker.DELETEALL)])

@@ -13,6 +13,7 @@ from kb_fixtures import DOORS, SIM1, doors_kb, snapshot
 
 from rosplan_multirobot.knowledge import KnowledgeError, Update
 from rosplan_multirobot.knowledge.base import ASSIGN, KINDS, OPS
+from rosplan_multirobot.nav.navigator import PlanRequest
 from rosplan_multirobot.pddl import PddlError, load_domain, parse_domain, parse_expression, parse_problem
 
 FUZZ = settings(derandomize=True, database=None, deadline=None, max_examples=150,
@@ -210,7 +211,7 @@ FREE = [(1, 1), (1, 2), (4, 5), (8, 8), (13, 3), (10, 2), (5, 8)]
 def plan_all(requests):
     planner, grid = doors_planner()
     for robot, sx, sy, heading, gx, gy, earliest in requests:
-        out = planner.plan(robot, (sx, sy), heading, (gx, gy), earliest)
+        out = planner.plan(PlanRequest(robot, (sx, sy), heading, (gx, gy), earliest))
         assert isinstance(out.message, str) and len(out.message) < 2000
         if out.success:
             assert all(-2**31 <= s.step < 2**31 for s in out.steps), "steps must fit the int32 reply"

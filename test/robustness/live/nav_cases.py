@@ -58,8 +58,8 @@ def nav_target(nav: NavClient) -> Target:
     bad("cells at the int32 limit", plan("robot1", (INT32_MAX, INT32_MAX), 0, (4, 5)), "off the")
     # in room B, away from what the cases below plan
     bad("an unknown robot name", plan("robot99", (13, 3), 0, (10, 2)), "unknown robot")
-    bad("cancel an unknown robot", lambda: nav.cancel("robot98"), "holds no reservations")
-    bad("cancel a megabyte name", lambda: nav.cancel("r" * 1_000_000), "holds no reservations")
+    bad("cancel an unknown robot", lambda: nav.cancel("robot98"), "unknown robot")
+    bad("cancel a megabyte name", lambda: nav.cancel("r" * 1_000_000), "characters")
     bad("open an unknown door", lambda: nav.set_door("zz", True), "unknown door 'zz'")
     good("robot1 plans wp0 -> wp1", plan("robot1", (1, 2), 0, (4, 5)),
          lambda r: "" if (r.steps[0].x, r.steps[0].y, r.steps[-1].x, r.steps[-1].y) == (1, 2, 4, 5) else "wrong path")

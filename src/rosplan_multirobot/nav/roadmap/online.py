@@ -379,6 +379,12 @@ class RoadmapNavigator(NavigatorCore):
         return any(int(round(p.time / self.tick)) == step and self.world.cell_of(p.x, p.y) == cell
                    for p in traj.poses)
 
+    def _travel(self, robot: str, from_step: int, to_step: int) -> float:
+        traj = self.table.trajectory(robot)
+        if traj is None or self.table.is_standing(robot):
+            return 0.0
+        return traj.length_between(from_step * self.tick, to_step * self.tick)
+
     def _cancel(self, robot: str) -> Ack:
         traj = self.table.trajectory(robot)
         if traj is None:

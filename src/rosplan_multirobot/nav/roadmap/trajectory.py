@@ -111,6 +111,17 @@ class Trajectory:
     def length(self) -> float:
         return sum(math.hypot(b.x - a.x, b.y - a.y) for a, b in pairwise(self.poses))
 
+    def length_between(self, t0: float, t1: float) -> float:
+        """Metres driven between times t0 and t1."""
+        if t1 <= t0:
+            return 0.0
+        points = [self.position(t0)]
+        lo = bisect.bisect_right(self.times, t0)
+        hi = bisect.bisect_left(self.times, t1)
+        points += [(p.x, p.y) for p in self.poses[lo:hi]]
+        points.append(self.position(t1))
+        return sum(math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in pairwise(points))
+
     def position(self, t: float) -> Tuple[float, float]:
         """Where the robot is at time t (its first pose before start_time, parked after the end)."""
         p = self.poses
