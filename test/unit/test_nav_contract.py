@@ -186,6 +186,23 @@ def test_a_robot_stopped_between_cells_holds_both(corridors, cache):
     assert conflict_free(nav)
 
 
+def test_a_timed_robot_parked_off_centre_starts_its_next_path_where_it_stands(corridors, cache):
+    """Planned from the cell's centre, the others would be let up to the safety distance from
+    a point the robot is not at (two robots touched in the warehouse after a stopped drive)."""
+    nav = make("roadmap", corridors, cache)
+    x, y = corridors.cell_center((4, 1))
+    assert nav.park("robot1", (x + 0.2, y, math.pi - 0.05)).success
+    answer = nav.plan(PlanRequest("robot1", (4, 1), 2, (1, 1)))
+    assert answer.success, answer.message
+    first = answer.steps[0].pose
+    assert math.hypot(first[0] - (x + 0.2), first[1] - y) < 1e-6
+    assert abs(first[2] - (math.pi - 0.05)) < 1e-6
+    # a robot following from the east keeps the safety distance from where robot1 really is
+    behind = nav.plan(PlanRequest("robot2", (8, 1), 2, (5, 1)))
+    assert behind.success, behind.message
+    assert conflict_free(nav)
+
+
 @pytest.mark.parametrize("backend", BACKENDS)
 def test_a_refused_parking_still_holds_the_robot(backend, corridors, cache):
     nav = make(backend, corridors, cache)

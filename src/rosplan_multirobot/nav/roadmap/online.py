@@ -37,7 +37,7 @@ from ..navigator import (
     heading_of_yaw,
 )
 from ..slots import goal_slots
-from .geometry import point_segment_distance, segment_rect_distance
+from .geometry import Point, point_segment_distance, segment_rect_distance
 from .planner import MotionLimits, RoadmapPlanner
 from .reservations import TrajectoryTable
 from .roadmap import Roadmap, RoadmapCache, RoadmapParams
@@ -116,6 +116,7 @@ class RoadmapNavigator(NavigatorCore):
         self.table = TrajectoryTable(self.safety_distance)
         self._disabled: Set[Tuple[int, int]] = set()
         self._disabled_for = (-1, -1, frozenset())   # (vertices, edges, closed doors) it was made for
+        self._held_from: Dict[str, TimedPose] = {}   # first pose of what a robot last gave up
 
     # --- Navigator -------------------------------------------------------------------------
     @property
@@ -208,7 +209,25 @@ class RoadmapNavigator(NavigatorCore):
         self._taken = {}
 
     def _take(self, robot: str) -> Any:
-        return self.table.take(robot)
+        taken = self.table.take(robot)
+        if taken is not None:
+            self._held_from[robot] = taken[0].poses[0]
+        return taken
+
+    def _start_pose(self, robot: str, start: Cell, heading: int) -> Tuple[Point, float]:
+        """Where a path of `robot` from `start` begins: where the table has it (where it
+        stands, or its pose at its last report) when that is in `start`, else the cell's
+        centre. A robot parked off-centre (after a stopped drive) starts from where it is:
+        planned from the centre, the others would be let up to the safety distance from a
+        point the robot is not at."""
+        traj = self.table.trajectory(robot)
+        p = traj.poses[0] if traj is not None else self._held_from.get(robot)
+        yaw = wrap_angle(heading * math.pi / 2)
+        if p is None or self.world.cell_of(p.x, p.y) != tuple(start):
+            return self.world.cell_center(tuple(start)), yaw
+        if abs(wrap_angle(p.yaw - yaw)) <= math.pi / 4:
+            yaw = p.yaw
+        return (p.x, p.y), yaw
 
     def _put_back(self, robot: str, taken: Any) -> None:
         if taken is not None:
@@ -216,7 +235,7 @@ class RoadmapNavigator(NavigatorCore):
             self.table.restore(robot, taken)
 
     def _start_holders(self, robot: str, start: Cell, start_step: int) -> Set[str]:
-        p = self.world.cell_center(start)
+        p, _ = self._start_pose(robot, start, 0)
         t0, t1 = self.table.base_time, max(self.table.base_time, start_step * self.tick)
         return {r for r, t in self.table.others(robot)
                 if t.min_distance_to_motion(t0, t1, p, p) < self.safety_distance - 1e-9}
@@ -224,8 +243,7 @@ class RoadmapNavigator(NavigatorCore):
     def _search(self, r: PlanRequest, goal: Cell, start_step: int, overruled: Set[str],
                 delay: int = 0) -> Found:
         t0 = max(start_step * self.tick, self.table.base_time)
-        start = self.world.cell_center(tuple(r.start))
-        yaw = wrap_angle(r.heading * math.pi / 2)
+        start, yaw = self._start_pose(r.robot, tuple(r.start), r.heading)
         result = self.planner.plan(self.table, r.robot, start, yaw, self.world.cell_center(goal),
                                    t0 + delay * self.tick, overruled, self.disabled_edges())
         trajectory = result.trajectory
