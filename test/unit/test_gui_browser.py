@@ -124,7 +124,9 @@ class DevTools:
             self.call("Input.dispatchMouseEvent", type=kind, x=x, y=y, button="left", clickCount=1)
 
     def click_element(self, element_id):
-        rect = self.js("(() => { const r = document.getElementById('%s').getBoundingClientRect();"
+        # scrolled into view first: a click outside the viewport hits nothing
+        rect = self.js("(() => { const e = document.getElementById('%s'); e.scrollIntoView({block: 'center'});"
+                       " const r = e.getBoundingClientRect();"
                        " return [r.left + r.width / 2, r.top + r.height / 2]; })()" % element_id)
         self.click(*rect)
 

@@ -201,6 +201,14 @@ def test_a_timed_robot_parked_off_centre_starts_its_next_path_where_it_stands(co
     behind = nav.plan(PlanRequest("robot2", (8, 1), 2, (5, 1)))
     assert behind.success, behind.message
     assert conflict_free(nav)
+    # parked closer to a wall than the roadmap's margin: from the nearest point it can use
+    x, y = corridors.cell_center((6, 2))
+    assert nav.park("robot3", (x, y + 0.05, 0.0)).success
+    answer = nav.plan(PlanRequest("robot3", (6, 2), 0, (7, 2)))
+    assert answer.success, answer.message
+    first = answer.steps[0].pose
+    assert nav.roadmap.free.point_free(first[0], first[1])
+    assert 0.0 < math.hypot(first[0] - x, first[1] - y - 0.05) < 0.05
 
 
 @pytest.mark.parametrize("backend", BACKENDS)

@@ -83,6 +83,17 @@ def test_the_action_timeout_follows_the_world_unless_given(tmp_path):
     assert factor == (2 * (60 * 2.0 * 3 + 20)) / 10
 
 
+def test_the_mission_waits_for_cancelled_actions_to_record_their_robots(tmp_path):
+    """Replanning before a cancelled goto answered leaves its robot out of the problem (no
+    robot_at while it drives to a waypoint): the mission waits ~cancel_wait wall seconds."""
+    out = generate(load_scenario(scenario_file("warehouse16")), str(tmp_path))
+    assert float(defaults(out["launch"])["cancel_wait"]) >= 30.0
+    mission = [inc for inc in ET.parse(out["launch"]).getroot().findall("include")
+               if inc.get("file").endswith("/mission.launch")]
+    args = {a.get("name"): a.get("value") for a in mission[0].findall("arg")}
+    assert args["cancel_wait"] == "$(arg cancel_wait)"
+
+
 def test_path_timeouts_follow_the_planned_duration():
     assert path_timeout(40.0, 3.0, 20.0) == 140.0
     assert path_timeout(40.0, 0.0, 20.0) == 0.0                 # no limit

@@ -244,6 +244,9 @@ def launch_text(scenario: Scenario, out_dir: str) -> str:
         # goto_waypoint's real duration is its path's, not the PDDL's
         '    <arg name="action_timeout_factor" value="$(arg action_timeout_factor)"/>',
         '    <arg name="max_replans" value="$(eval int(max_replans))"/>',
+        # a cancelled goto answers once its robot is recorded at a waypoint: replanning before
+        # would leave the robot out of the problem
+        '    <arg name="cancel_wait" value="$(arg cancel_wait)"/>',
         '  </include>']
     for i, robot in enumerate(scenario.robots.values()):
         caps = robot.capabilities

@@ -129,6 +129,10 @@ LAUNCH_ARGS: Dict[str, LaunchArg] = {a.name: a for a in (
               "robot (0.3: +-30 %)", minimum=0.0, maximum=0.9),
     LaunchArg("max_replans", ArgKind.NUMBER, 3.0, "replans of the mission at most",
               minimum=0.0, maximum=20.0),
+    LaunchArg("cancel_wait", ArgKind.NUMBER, 60.0,
+              "wall seconds the mission waits after a failed plan for the actions still "
+              "running to answer (their robots stop and record where they are, driving to a "
+              "waypoint when at none) before it replans", minimum=0.0, maximum=3600.0),
     LaunchArg("fail_drives", ArgKind.ROBOT_COUNTS, "",
               "injected failures for tests: 'robot3:2' stops robot3 half-way on its 2nd drive"),
     LaunchArg("planner", ArgKind.CHOICE, "lpg", "planner command template",

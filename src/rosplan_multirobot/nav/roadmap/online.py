@@ -227,7 +227,15 @@ class RoadmapNavigator(NavigatorCore):
             return self.world.cell_center(tuple(start)), yaw
         if abs(wrap_angle(p.yaw - yaw)) <= math.pi / 4:
             yaw = p.yaw
-        return (p.x, p.y), yaw
+        centre = self.world.cell_center(tuple(start))
+        for k in range(11):
+            # closer to a wall than the roadmap's margin: the nearest free point towards the
+            # centre (a few centimetres away; the roadmap cannot start from the pose itself)
+            f = k / 10.0
+            x, y = p.x + f * (centre[0] - p.x), p.y + f * (centre[1] - p.y)
+            if self.roadmap.free.point_free(x, y):
+                return (x, y), yaw
+        return centre, yaw
 
     def _put_back(self, robot: str, taken: Any) -> None:
         if taken is not None:
