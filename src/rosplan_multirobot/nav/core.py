@@ -251,7 +251,7 @@ class NavigatorCore:
         elapsed = max(0.0, self.clock() - then)
         if metres <= self.max_speed * elapsed + self.world.resolution / 2:
             return ""
-        return ("robot %s cannot have reached step %d yet: its path covers %.2f m from step %d, "
+        return ("robot %s cannot have reached step %d yet (the report is in the future): its path covers %.2f m from step %d, "
                 "%.2f s ago (at most %.2f m/s)" % (robot, step, metres, last, elapsed,
                                                      self.max_speed))
 

@@ -334,7 +334,7 @@ class OnlinePlanner(NavigatorCore):
             entry = res.start_step + j
             holders = t.holders_between(res.cells[j], base, entry - 1, robot)
             if holders:
-                return Ack(False, "robot %s cannot have reached step %d: %s, planned in cell %s "
+                return Ack(False, "robot %s cannot have reached step %d (the report is in the future): %s, planned in cell %s "
                            "before its step %d, has not reported leaving it"
                            % (robot, step, ", ".join(sorted(holders)),
                               list(self.grid.cell_of(res.cells[j])), entry))
