@@ -230,7 +230,6 @@ def test_plan_path_requests_answer_or_refuse_and_never_conflict(requests):
     assert find_conflicts(paths, starts, lambda c: grid.is_free(c)) == []
 
 
-@pytest.mark.xfail(reason="nav: a step past int32 is reserved and answered (fleet's fix pending)", strict=False)
 @settings(FUZZ, max_examples=40)
 @given(st.lists(st.tuples(st.sampled_from(["robot1", "robot2"]), st.sampled_from(FREE), st.integers(0, 3),
                           st.sampled_from(FREE), st.sampled_from([2**31 - 1, 2**31 - 100, -2**31, 10**9])),

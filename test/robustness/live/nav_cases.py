@@ -11,12 +11,7 @@ NODE = "nav_multirobot"
 INT32_MAX = 2**31 - 1
 
 # Cases whose fix is not on main yet: run and reported, not asserted.
-PENDING = {
-    "earliest_start_step at the int32 limit",
-    "earliest_start_step near the int32 limit",
-    "a future sub_goal_achieved",
-    "an unknown robot name",
-}
+PENDING: set = set()
 
 
 class NavClient:
