@@ -95,6 +95,9 @@ class NavMultirobotTest(unittest.TestCase):
         return self.sim3.reservations().base_time
 
     def advance(self, paths, step):
+        # nav refuses a report the robot cannot have driven at ~max_speed (1000 m/s on this
+        # node) since its path was answered: let a moment pass first
+        rospy.sleep(0.2)
         for robot, p in paths.items():
             x, y, s = p[min(step - p[0][2], len(p) - 1)]
             self.sub_goal.publish(SubGoalAchieved(robot, x, y, s))
