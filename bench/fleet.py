@@ -22,8 +22,7 @@ import random
 import statistics
 import sys
 import time
-from collections import deque
-from typing import Any, Dict, List, Tuple
+from typing import Any, List, Tuple
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, "src"))
@@ -46,27 +45,13 @@ def navigator(backend: str, world: World, robots: List[str], cache: RoadmapCache
                             open_doors=list(world.doors))
 
 
-def grid_distances(world: World, start: Tuple[int, int]) -> Dict[Tuple[int, int], int]:
-    free = {(x, y) for x in range(world.width) for y in range(world.height)
-            if (x, y) not in world.walls}
-    dist = {start: 0}
-    queue = deque([start])
-    while queue:
-        x, y = queue.popleft()
-        for n in ((x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)):
-            if n in free and n not in dist:
-                dist[n] = dist[(x, y)] + 1
-                queue.append(n)
-    return dist
-
-
 def single_robot_time(world: World, start: Tuple[int, int], goals: List[Tuple[int, int]],
                       speed: float) -> float:
     """Seconds a robot alone needs for its goals: the cells of the shortest grid paths at its
     maximum speed (a lower bound: no turns, no acceleration)."""
     cells, here = 0, start
     for goal in goals:
-        cells += grid_distances(world, here)[goal]
+        cells += world.move_distances(here)[goal]
         here = goal
     return cells * world.resolution / speed
 

@@ -152,6 +152,18 @@ class World:
                         queue.append(n)
         return groups
 
+    def move_distances(self, start: Cell) -> Dict[Cell, int]:
+        """Fewest 4-connected moves from start to every cell it reaches, every door open."""
+        dist = {start: 0}
+        queue = deque([start])
+        while queue:
+            x, y = queue.popleft()
+            for n in ((x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)):
+                if n not in dist and self.in_bounds(n) and n not in self.walls:
+                    dist[n] = dist[(x, y)] + 1
+                    queue.append(n)
+        return dist
+
     def connections(self, open_doors: Optional[Iterable[str]] = None) -> Set[Tuple[str, str]]:
         """Ordered waypoint pairs (a, b), a != b, joined by free space: the PDDL `connected` facts.
         Doors are closed unless in open_doors (None = their initial states)."""

@@ -124,3 +124,13 @@ def test_unknown_launch_arguments_on_the_command_line_are_errors(tmp_path, capsy
     assert cli(["run", scenario_file("warehouse12"), "--out", str(tmp_path / "run"),
                 "nav_bakend:=roadmap"]) == 2
     assert "unknown launch argument 'nav_bakend'" in capsys.readouterr().err
+
+
+def test_move_distances_go_around_walls():
+    from rosplan_multirobot.world import parse_world
+    world = parse_world({"resolution": 1.0, "grid": ["...", ".#.", ".#."],
+                         "waypoints": {"a": [0, 0], "b": [2, 0]}})
+    dist = world.move_distances((0, 0))
+    assert dist[(2, 0)] == 6            # up the left column, across the top row, down again
+    assert (1, 0) not in dist and (1, 1) not in dist   # walls are never reached
+    assert dist[(0, 0)] == 0 and len(dist) == 7

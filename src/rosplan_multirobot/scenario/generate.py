@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import math
 import os
-from collections import deque
 from typing import Any, Dict, List, Set, Tuple
 from xml.sax.saxutils import quoteattr
 
@@ -146,18 +145,9 @@ def speed_factor(index: int) -> float:
 
 def longest_waypoint_path(world: World) -> int:
     """Moves of the longest shortest path between two waypoints, every door open."""
-    free = {(x, y) for x in range(world.width) for y in range(world.height)
-            if (x, y) not in world.walls}
     longest = 0
     for start in set(world.waypoints.values()):
-        dist = {start: 0}
-        queue = deque([start])
-        while queue:
-            x, y = queue.popleft()
-            for n in ((x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)):
-                if n in free and n not in dist:
-                    dist[n] = dist[(x, y)] + 1
-                    queue.append(n)
+        dist = world.move_distances(start)
         longest = max([longest] + [dist[c] for c in world.waypoints.values() if c in dist])
     return longest
 
