@@ -36,5 +36,7 @@
   </node>
   <include file="$(find rosplan_multirobot)/launch/nav_multirobot.launch">
     <arg name="world" value="$(find rosplan_multirobot)/worlds/doors.yaml"/>
+    <!-- the robots nav.test's nav serves: the nav cases name them (robot98/99 are unknown) -->
+    <arg name="robots" value="[robot1, robot77]"/>
   </include>
 </launch>
