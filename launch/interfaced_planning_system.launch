@@ -64,6 +64,7 @@
     <param name="knowledge_base" value="rosplan_knowledge_base"/>
     <param name="planner_topic" value="/rosplan_planner_interface/planner_output"/>
     <param name="plan_topic" value="complete_plan"/>
+    <param name="data_path" value="$(arg data_path)"/>
   </node>
 
   <!-- plan dispatch -->

@@ -7,6 +7,9 @@
   <arg name="planner_timeout" default="60"/>
   <arg name="data_path" default="$(env ROS_HOME)/rosplan_data"/>
   <arg name="use_problem_topic" default="false"/>
+  <!-- directories (':'-separated) parse_plan_from_file may read besides data_path and the
+       problem's and domain's directories -->
+  <arg name="plan_roots" default=""/>
   <node pkg="rosplan_multirobot" type="rosplan_planner_interface" name="rosplan_planner_interface" output="screen">
     <param name="domain_path" value="$(arg domain_path)"/>
     <param name="problem_path" value="$(arg problem_path)"/>
@@ -18,6 +21,8 @@
     <param name="domain_path" value="$(arg domain_path)"/>
     <param name="problem_path" value="$(arg problem_path)"/>
     <param name="use_problem_topic" value="$(arg use_problem_topic)"/>
+    <param name="data_path" value="$(arg data_path)"/>
+    <param name="plan_roots" value="$(arg plan_roots)"/>
     <param name="planner_topic" value="/rosplan_planner_interface/planner_output"/>
   </node>
 </launch>

@@ -1,5 +1,7 @@
 #!/usr/bin/env python3
 """planner interface -> parsing interface on sim1, plus the failure answers of both services."""
+import os
+import tempfile
 import unittest
 
 import actionlib
@@ -95,6 +97,16 @@ class PlanningPipelineTest(unittest.TestCase):
 
     def test_4_unreadable_plan_path_answers_false(self):
         self.assertFalse(self.parse(plan_path="/no/such/plan.txt").plan_parsed)
+
+    def test_4b_a_plan_file_outside_the_plan_roots_is_not_read(self):
+        with open(rospy.get_param("/popf_seed_output")) as stream:
+            text = stream.read()
+        with tempfile.TemporaryDirectory() as outside:   # not a plan root of planning.launch
+            path = os.path.join(outside, "plan.txt")
+            with open(path, "w") as stream:
+                stream.write(text)
+            self.assertFalse(self.parse(plan_path=path).plan_parsed)
+        self.assertTrue(self.parse(plan_path=rospy.get_param("/popf_seed_output")).plan_parsed)
 
     def test_5_problem_from_the_problem_topic(self):
         with open(rospy.get_param("/sim1_problem")) as stream:

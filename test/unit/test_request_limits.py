@@ -6,7 +6,7 @@ import pytest
 
 from rosplan_multirobot.pddl import State, load_domain, load_problem
 from rosplan_multirobot.planning import PlanReadError, read_plan_steps
-from rosplan_multirobot.planning.trust import request_refusal, under
+from rosplan_multirobot.planning.trust import plan_roots, request_refusal, split_roots, under
 from rosplan_multirobot.ros.problem_interface import without_objects
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -75,3 +75,16 @@ def test_an_untrusted_request_may_write_only_under_the_data_directory(tmp_path):
     why = request_refusal("", {"data_path": "/etc/cron.d"}, [], roots)
     assert why.startswith("data_path '/etc/cron.d' is outside")
     assert "problem_path" in request_refusal("", {"problem_path": "/root/p.pddl"}, [], roots)
+
+
+def test_plan_roots_are_the_listed_ones_the_data_path_and_the_problem_directory(tmp_path):
+    assert split_roots("/a:/b") == ["/a", "/b"] and split_roots(["/a", ""]) == ["/a"]
+    assert split_roots(None) == [] and split_roots("") == []
+    problem = str(tmp_path / "problems" / "p.pddl")
+    roots = plan_roots("/srv/plans", str(tmp_path / "data"), problem)
+    assert roots == ["/srv/plans", str(tmp_path / "data"), str(tmp_path / "problems")]
+    assert plan_roots([], "", "") == []
+    assert request_refusal("", {"plan_path": str(tmp_path / "data" / "plan.pddl")}, [],
+                           {"plan_path": roots}) == ""
+    why = request_refusal("", {"plan_path": "/etc/shadow"}, [], {"plan_path": roots})
+    assert why.startswith("plan_path '/etc/shadow' is outside")

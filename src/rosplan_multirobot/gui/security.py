@@ -18,6 +18,8 @@ from http import HTTPStatus
 from typing import Iterable, List, Optional, Sequence, Tuple
 from urllib.parse import urlparse
 
+from rosplan_multirobot.planning.trust import split_roots
+
 
 class ErrorKind(Enum):
     """Why a request was refused (the `kind` of every error answer)."""
@@ -99,14 +101,7 @@ class AllowedRoots:
         return real
 
 
-def parse_roots(value: object) -> List[str]:
-    """Extra roots from a command line or ROS parameter: a list, or one string of directories
-    separated by os.pathsep (':'), as PATH is."""
-    if value is None or value == "":
-        return []
-    if isinstance(value, (list, tuple)):
-        return [str(v) for v in value if str(v)]
-    return [p for p in str(value).split(os.pathsep) if p]
+parse_roots = split_roots   # the GUI's --allow / ~allowed_roots use the planners' rule
 
 
 def _is_wildcard(host: str) -> bool:

@@ -2,7 +2,7 @@
 configured directories (ROSPlan runs whatever command a request names and writes wherever it
 says; here that takes ~trust_requests)."""
 import os
-from typing import Iterable, Mapping
+from typing import Iterable, List, Mapping
 
 from .commands import TEMPLATES
 
@@ -18,6 +18,26 @@ def under(path: str, roots: Iterable[str]) -> bool:
         if real == top or real.startswith(top.rstrip(os.sep) + os.sep):
             return True
     return False
+
+
+def split_roots(value: object) -> List[str]:
+    """Directories from a command line or ROS parameter: a list, or one string of directories
+    separated by os.pathsep (':'), as PATH is."""
+    if value is None or value == "":
+        return []
+    if isinstance(value, (list, tuple)):
+        return [str(v) for v in value if str(v)]
+    return [p for p in str(value).split(os.pathsep) if p]
+
+
+def plan_roots(extra: object, data_path: str, problem_path: str) -> List[str]:
+    """The directories a parsing request's plan_path may lie in (the domain's directory is added
+    per request, since the domain may come from the knowledge base): the extra ones, data_path
+    and the directory of problem_path."""
+    roots = split_roots(extra) + [data_path]
+    if problem_path:
+        roots.append(os.path.dirname(os.path.abspath(problem_path)))
+    return [r for r in roots if r]
 
 
 def request_refusal(planner_command: str, paths: Mapping[str, str], configured_commands: Iterable[str],

@@ -14,6 +14,11 @@ reads the domain from the knowledge base) and the problem (~problem_path, or the
 request because replanning regenerates the problem. A planner text without plan lines is the
 empty plan when the goal already holds. Plans are bounded: ~max_plan_bytes (default 4 MB) and
 ~max_plan_actions (default 10,000) refuse a larger one with the reason.
+
+A request's plan_path must lie under one of the plan roots: ~plan_roots (a list, or directories
+separated by ':'), ~data_path (where the planner interface writes its plans), the directory of
+~problem_path and the directory of the domain; ~trust_requests true reads any file (ROSPlan's
+behaviour: any file the node can read, whose first lines its error answers then quote).
 """
 import os
 import threading
@@ -26,6 +31,7 @@ from rosplan_multirobot.msg import CompletePlan, EsterelPlan
 from rosplan_multirobot.pddl import PddlError, load_domain, load_problem, parse_problem
 from rosplan_multirobot.planning import FORMATS, PlanReadError, build_plan_graph, read_plan_steps
 from rosplan_multirobot.planning.steps import MAX_PLAN_ACTIONS, MAX_PLAN_BYTES
+from rosplan_multirobot.planning.trust import plan_roots, request_refusal
 from rosplan_multirobot.ros.topics import absolute_name, private_name
 from rosplan_multirobot.srv import ParsingService, ParsingServiceResponse
 
@@ -46,6 +52,9 @@ class ParsingInterface:
         if self.plan_format not in FORMATS:
             rospy.logwarn("~plan_format %r unknown (expected %s); using auto", self.plan_format, FORMATS)
             self.plan_format = "auto"
+        self.trust_requests = bool(rospy.get_param("~trust_requests", False))
+        self.plan_roots = plan_roots(rospy.get_param("~plan_roots", []),
+                                     rospy.get_param("~data_path", ""), self.problem_path)
         self.max_bytes = int(rospy.get_param("~max_plan_bytes", MAX_PLAN_BYTES))
         self.max_actions = int(rospy.get_param("~max_plan_actions", MAX_PLAN_ACTIONS))
         self.last_output = ""
@@ -127,7 +136,8 @@ class ParsingInterface:
         return True, ""
 
     def _plan_text(self, plan_path: str):
-        """(text, '') or (None, why)."""
+        """(text, '') or (None, why): the latest planner output for an empty plan_path, else the
+        file, when it lies under the plan roots (or the node trusts requests)."""
         if not plan_path:
             with self.output_arrived:
                 if self.output_seq == self.parsed_seq:
@@ -139,6 +149,12 @@ class ParsingInterface:
                     rospy.logwarn("parse_plan: no planner output since the last parse; parsing the same plan again")
                 self.parsed_seq = self.output_seq
                 return self.last_output, ""
+        if not self.trust_requests:
+            domain = self.domain_file()
+            roots = self.plan_roots + ([os.path.dirname(os.path.abspath(domain))] if domain else [])
+            refusal = request_refusal("", {"plan_path": plan_path}, (), {"plan_path": roots})
+            if refusal:
+                return None, refusal + " (or list its directory in ~plan_roots)"
         try:
             size = os.stat(plan_path).st_size
             if size > self.max_bytes:

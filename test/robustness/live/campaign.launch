@@ -33,6 +33,7 @@
   <node pkg="rosplan_multirobot" type="rosplan_parsing_interface" name="rosplan_parsing_interface" output="log">
     <param name="domain_path" value="$(arg domain)"/>
     <param name="problem_path" value="$(arg run_dir)/problem/problem.pddl"/>
+    <param name="plan_roots" value="$(arg run_dir)/plans:$(find rosplan_multirobot)/test/unit/data/plans"/>
   </node>
   <include file="$(find rosplan_multirobot)/launch/nav_multirobot.launch">
     <arg name="world" value="$(find rosplan_multirobot)/worlds/doors.yaml"/>

@@ -82,11 +82,25 @@ class PlanningClient:
     def files(self) -> bytes:
         return repr(listing(self.run_dir)).encode()
 
+    def plan_file(self, name: str, text: str) -> str:
+        """A file in plans/, a directory the parser's ~plan_roots lists."""
+        return self._write(os.path.join(self.run_dir, "plans"), name, text)
+
     def outside_file(self, name: str, text: str) -> str:
-        path = os.path.join(self.outside, name)
+        return self._write(self.outside, name, text)
+
+    @staticmethod
+    def _write(folder: str, name: str, text: str) -> str:
+        os.makedirs(folder, exist_ok=True)
+        path = os.path.join(folder, name)
         with open(path, "w") as stream:
             stream.write(text)
         return path
+
+
+def copy_of_plan() -> str:
+    with open(SEED_PLAN) as stream:
+        return stream.read()
 
 
 def copy_of(name: str) -> str:
@@ -162,8 +176,12 @@ def parser_target(c: PlanningClient) -> Target:
     missing = os.path.join(c.outside, "no_such.plan")
     t = Target(node="rosplan_parsing_interface", snapshot=c.published,
                alive=lambda: c.parse(plan_path=missing) is not None)
-    huge = c.outside_file("five_megabytes.plan", goto_plan(110_000))
-    many = c.outside_file("ten_thousand_and_one.plan", goto_plan(10_001))
+    huge = c.plan_file("five_megabytes.plan", goto_plan(110_000))
+    many = c.plan_file("ten_thousand_and_one.plan", goto_plan(10_001))
+    stolen = c.outside_file("doors_sim1_popf.plan", copy_of_plan())
+    t.cases.append(Case("parser: a plan file outside the plan roots", "parser",
+                        lambda: c.parse(plan_path=stolen), lambda r: not r.plan_parsed,
+                        "plan_path %r is outside" % stolen))
     t.cases.append(Case("parser: a plan file over ~max_plan_bytes", "parser",
                         lambda: c.parse(plan_path=huge), lambda r: not r.plan_parsed,
                         "more than ~max_plan_bytes 4000000"))
