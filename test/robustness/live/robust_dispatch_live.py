@@ -132,7 +132,7 @@ class DispatchRobustness(unittest.TestCase):
         wrong = ["%s: %s (%s)" % (r.case.name, r.outcome.value, r.detail) for r in results
                  if r.outcome is not (Outcome.ACCEPTED if r.case.accept else Outcome.CLEAR_ERROR)]
         self.assertEqual(wrong, [], "\n".join(wrong))
-        self.assertEqual(len(results), 12)
+        self.assertEqual(len(results), 13)
 
     def test_2_a_goal_that_already_holds_succeeds_without_the_planner(self):
         goals = list(self.kb.goals("").attributes)
