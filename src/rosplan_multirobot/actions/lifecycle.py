@@ -40,7 +40,8 @@ from typing import (
 )
 
 from rosplan_multirobot.dispatch.feedback import Feedback
-from rosplan_multirobot.pddl.model import NumericEffect, UndefinedFluent
+from rosplan_multirobot.pddl import GroundAction, State
+from rosplan_multirobot.pddl.model import NumericEffect, UndefinedFluent, When
 
 from .matching import match_dispatch
 
@@ -129,7 +130,7 @@ class KnowledgeStore(ABC):
 class StateStore(KnowledgeStore):
     """A State object (the offline executor's world)."""
 
-    def __init__(self, state):
+    def __init__(self, state: State) -> None:
         self.state = state
 
     def false_literals(self, literals: Iterable[Literal]) -> List[Literal]:
@@ -352,6 +353,7 @@ class ActionLifecycle:
             return Outcome(Feedback.FAILED, "the operator's conditions and effects are unknown")
         try:
             if self.check_conditions:
+                assert model is not None
                 missing = model.unsatisfied(START_CONDITIONS, self.store)
                 if missing:
                     self.forget(goal)
@@ -361,6 +363,7 @@ class ActionLifecycle:
                 self.forget(goal)
                 return Outcome(Feedback.FAILED, "cancelled before it started")
             if self.owns_effects:
+                assert model is not None
                 goal.applied_start = self.store.apply(model.change("at_start", self.store))
         except StoreError as e:
             self.forget(goal)
@@ -414,12 +417,12 @@ class GroundActionModel(ActionModel):
     """A PDDL GroundAction on a StateStore, numeric conditions and effects included (the
     offline executor, which owns a State)."""
 
-    def __init__(self, action, duration: Optional[float] = None):
+    def __init__(self, action: GroundAction, duration: Optional[float] = None) -> None:
         self.action = action
         self.duration = duration
 
     def unsatisfied(self, whens: Sequence[str], store: KnowledgeStore) -> List[str]:
-        state = store.state
+        state = _state_of(store)
         out: List[str] = []
         for when in whens:
             out.extend(self.action.unsatisfied(when, state))
@@ -428,12 +431,19 @@ class GroundActionModel(ActionModel):
     def change(self, when: str, store: KnowledgeStore) -> Change:
         literals = self.action.effect_literals(when)
         fluents = {}
-        for effect in self.action.effects[when]:
+        for effect in self.action.effects[When(when)]:
             if isinstance(effect, NumericEffect):
                 try:
-                    fluents[effect.fluent.key] = effect.new_value(store.state, self.duration)
+                    fluents[effect.fluent.key] = effect.new_value(_state_of(store), self.duration)
                 except UndefinedFluent as e:
                     raise StoreError("%s of %r reads %s, which is undefined"
                                      % (effect.to_pddl(), self.action, e)) from e
         return Change(adds=frozenset(a for add, a in literals if add),
                       deletes=frozenset(a for add, a in literals if not add), fluents=fluents)
+
+
+def _state_of(store: KnowledgeStore) -> State:
+    """The State behind a StateStore (a GroundActionModel is evaluated on one only)."""
+    if not isinstance(store, StateStore):
+        raise TypeError("a GroundActionModel needs a StateStore, got %s" % type(store).__name__)
+    return store.state

@@ -20,7 +20,7 @@ class Match:
     reason: str = ""
     bindings: Dict[str, str] = field(default_factory=dict)   # operator parameter -> object
 
-    def __bool__(self):
+    def __bool__(self) -> bool:
         return self.accepted
 
 

@@ -11,7 +11,7 @@ one deterministic run) and noisy (factor uniform[1 - noise, 1 + noise], `runs` r
 0..runs-1; every mode sees the same factors in a run). The lower bound is the longest path
 through the plan's partial order with the realised durations. The robot of each action is its
 parameter named --robot-key (idle time is counted per robot). `make bench-dispatch` is this
-comparison on the seed plans.
+comparison on the shipped simulations' plans.
 """
 from __future__ import annotations
 
@@ -25,16 +25,28 @@ import sys
 import tempfile
 import time
 from dataclasses import dataclass
-from typing import Callable, Iterable, List, Optional, Sequence
+from typing import Any, Callable, Dict, Iterable, Iterator, List, Optional, Sequence, Tuple
 
-from ..pddl import PddlError, ground_action, load_domain, load_problem
+from ..pddl import (
+    Domain,
+    GroundAction,
+    PddlError,
+    PlanStep,
+    Problem,
+    ground_action,
+    load_domain,
+    load_problem,
+)
+from ..pddl.grounding import HasObjects
 from ..planning.graph import build_plan_graph
 from ..planning.readers import PlanReadError, read_plan_output
 from ..planning.steps import to_plan_steps
 from .graph_order import precedences_from_plan_graph
 from .modes import MODES
-from .plan import DEFAULT_ROBOT_KEY, robot_of_args
-from .simulation import DispatchSimulation
+from .plan import DEFAULT_ROBOT_KEY, Precedence, robot_of_args
+from .simulation import DispatchSimulation, RunResult
+
+Row = Dict[str, Any]     # one line of the table: column name -> value (also its JSON)
 
 MODE_ORDER = ["concurrent_on_completion", "sequential_on_completion", "sequential_timed",
               "concurrent_timed", "multirobot", "graph"]
@@ -49,13 +61,13 @@ class CompareError(ValueError):
 class Case:
     """One plan to compare: what the table calls it and what the simulator needs."""
     label: str
-    domain: object
-    problem: object
-    steps: list
+    domain: Domain
+    problem: Problem
+    steps: List[PlanStep]
     robot_key: str = DEFAULT_ROBOT_KEY
 
 
-def read_steps(domain, problem, plan_path: str) -> list:
+def read_steps(domain: Domain, problem: Problem, plan_path: str) -> List[PlanStep]:
     try:
         with open(plan_path) as f:
             text = f.read()
@@ -70,8 +82,8 @@ def read_steps(domain, problem, plan_path: str) -> list:
     return steps
 
 
-def plan_with_planner(domain, problem, domain_path: str, problem_path: str, planner: str,
-                      timeout: float) -> list:
+def plan_with_planner(domain: Domain, problem: Problem, domain_path: str, problem_path: str, planner: str,
+                      timeout: float) -> List[PlanStep]:
     from ..planning.planner import plan_problem
     with tempfile.TemporaryDirectory(prefix="dispatch-compare-") as data:
         # LPG -quality now and then prints an empty plan: its first-solution mode is the fallback
@@ -109,11 +121,11 @@ def robots_of(case: Case) -> List[str]:
 class GraphCache:
     """The plan graph of the original plan is the same in every run: build it once."""
 
-    def __init__(self, problem, steps):
+    def __init__(self, problem: Problem, steps: Sequence[PlanStep]) -> None:
         self.problem, self.steps = problem, steps
-        self.first = None
+        self.first: Optional[List[Precedence]] = None
 
-    def __call__(self, domain, problem, steps):
+    def __call__(self, domain: Domain, problem: Problem, steps: Sequence[PlanStep]) -> List[Precedence]:
         if problem is self.problem and list(steps) == list(self.steps):
             if self.first is None:
                 self.first = precedences_from_plan_graph(build_plan_graph(domain, problem, steps))
@@ -125,10 +137,10 @@ class GroundingCache:
     """Ground actions depend on the operator and the objects only, never on the state, and every
     run (replans included) grounds the same steps: build each once for all runs."""
 
-    def __init__(self):
-        self.actions = {}
+    def __init__(self) -> None:
+        self.actions: Dict[Tuple[int, str, Tuple[str, ...]], GroundAction] = {}
 
-    def __call__(self, domain, problem, name, args):
+    def __call__(self, domain: Domain, problem: HasObjects, name: str, args: Sequence[str]) -> GroundAction:
         key = (id(domain), name, tuple(args))
         action = self.actions.get(key)
         if action is None:
@@ -150,7 +162,7 @@ def p95(values: Sequence[float]) -> float:
     return ordered[min(len(ordered) - 1, int(round(0.95 * (len(ordered) - 1))))]
 
 
-def summarise(runs, bounds) -> dict:
+def summarise(runs: Sequence[RunResult], bounds: Sequence[float]) -> Row:
     """Makespans over the runs that reached the goal (a failed run's end time means nothing)."""
     makespans = [r.makespan for r in runs if r.succeeded and r.goal_achieved]
     return {
@@ -171,7 +183,7 @@ def compare(case: Case, noises: Iterable[float] = (0.0, 0.5), runs: int = 200,
             modes: Sequence[str] = MODE_ORDER, late_tolerance: float = 1.0,
             timeout_factor: float = 2.0, max_replans: int = 10, replan_time: float = 0.0,
             log: Optional[logging.Logger] = None,
-            progress: Optional[Callable[[dict], None]] = None) -> List[dict]:
+            progress: Optional[Callable[[Row], None]] = None) -> List[Row]:
     """One row per (noise, mode): the summary of its runs (noise 0: one exact run)."""
     unknown = [m for m in modes if m not in MODES]
     if unknown:
@@ -185,7 +197,7 @@ def compare(case: Case, noises: Iterable[float] = (0.0, 0.5), runs: int = 200,
     steps = case.steps
     graph = build_plan_graph(case.domain, case.problem, steps)
     cache, grounding = GraphCache(case.problem, steps), GroundingCache()
-    rows = []
+    rows: List[Row] = []
     for noise in noises:
         if not 0.0 <= noise < 1.0:
             raise CompareError("noise must be in [0, 1), got %g" % noise)
@@ -220,7 +232,7 @@ def _number(value: Optional[float]) -> str:
     return "-" if value is None else "%.2f" % value
 
 
-def table_rows(results: Iterable[dict]):
+def table_rows(results: Iterable[Row]) -> Iterator[List[str]]:
     for r in results:
         yield [r["scenario"], r["noise"], r["mode"], "%.0f" % (100 * r["success_rate"]),
                _number(r["makespan_mean"]), _number(r["makespan_p95"]),
@@ -228,13 +240,13 @@ def table_rows(results: Iterable[dict]):
                "%.2f" % r["replans_mean"], "%.2f" % r["violations_mean"], "%.1f" % r["idle_mean"]]
 
 
-def text_table(results: Sequence[dict]) -> str:
+def text_table(results: Sequence[Row]) -> str:
     rows = [HEADER] + list(table_rows(results))
     widths = [max(len(row[i]) for row in rows) for i in range(len(HEADER))]
     return "\n".join("  ".join(c.ljust(w) for c, w in zip(row, widths, strict=True)) for row in rows)
 
 
-def markdown_table(results: Sequence[dict]) -> str:
+def markdown_table(results: Sequence[Row]) -> str:
     lines = ["| " + " | ".join(HEADER) + " |", "|" + "---|" * len(HEADER)]
     lines += ["| " + " | ".join(row) + " |" for row in table_rows(results)]
     return "\n".join(lines) + "\n"

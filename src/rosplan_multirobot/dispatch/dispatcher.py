@@ -25,16 +25,21 @@ unreadable for knowledge_timeout seconds, it aborts the plan with the reason.
 """
 import logging
 from enum import Enum
-from typing import Callable, List, Optional
+from typing import Callable, Dict, List, Optional, Protocol, Sequence, Union
+
+from rosplan_multirobot.pddl import Condition, State
+from rosplan_multirobot.planning.graph import PlanGraph
 
 from . import feedback as fb
+from .clock import Clock
 from .interference import negated_condition
-from .knowledge import KnowledgeUnavailable, start_conditions_unsatisfied
+from .knowledge import KnowledgeUnavailable, KnowledgeView, start_conditions_unsatisfied
 from .modes import make_policy
-from .plan import ActionRecord, ActionStatus
+from .plan import ActionRecord, ActionStatus, PlanItem, Precedence
 
 
 class PlanOutcome(str, Enum):
+    """How the dispatch of one plan ended (RUNNING while it has not)."""
     RUNNING = "running"
     SUCCEEDED = "succeeded"
     FAILED = "failed"
@@ -42,6 +47,7 @@ class PlanOutcome(str, Enum):
 
 
 class FailureKind(str, Enum):
+    """Why a plan failed: the first cause, which decides how the mission goes on."""
     ACTION_FAILED = "action_failed"
     PRECONDITION_FALSE = "precondition_false"
     TIMEOUT = "timeout"
@@ -58,13 +64,26 @@ RUNNING, SUCCEEDED, FAILED, CANCELLED = (PlanOutcome.RUNNING, PlanOutcome.SUCCEE
                                          PlanOutcome.FAILED, PlanOutcome.CANCELLED)
 ACTIVE = (ActionStatus.DISPATCHED, ActionStatus.EXECUTING)
 
+ItemSink = Callable[[PlanItem], None]
+
+
+class DispatchLog(Protocol):
+    """What the core logs through: a logging.Logger, or the ROS node's rospy wrapper."""
+
+    def info(self, text: str, /, *args: object) -> None: ...
+
+    def warning(self, text: str, /, *args: object) -> None: ...
+
 
 class PlanDispatcher:
-    def __init__(self, items, mode, knowledge, sink, clock, precedences=None, goal=None,
-                 late_tolerance=1.0, action_timeout_factor=2.0, min_timeout=1.0, plan_id=0,
-                 log=None, cancel_sink=None, graph=None,
-                 describe_unaccepted: Optional[Callable[[object], str]] = None,
-                 knowledge_timeout: float = 5.0):
+    def __init__(self, items: Sequence[PlanItem], mode: str, knowledge: KnowledgeView, sink: ItemSink,
+                 clock: Clock, precedences: Optional[Sequence[Precedence]] = None,
+                 goal: Optional[Condition] = None, late_tolerance: float = 1.0,
+                 action_timeout_factor: Optional[float] = 2.0, min_timeout: float = 1.0,
+                 plan_id: int = 0, log: Optional[DispatchLog] = None,
+                 cancel_sink: Optional[ItemSink] = None, graph: Optional[PlanGraph] = None,
+                 describe_unaccepted: Optional[Callable[[PlanItem], str]] = None,
+                 knowledge_timeout: float = 5.0) -> None:
         """graph: the plan's PlanGraph (its dependencies decide what a failure cancels);
         describe_unaccepted(item): why nobody has accepted a dispatched action, for the
         failure text of one that times out without an ACTION_ENABLED."""
@@ -74,67 +93,72 @@ class PlanDispatcher:
         self.knowledge = knowledge
         self.sink = sink
         self.cancel_sink = cancel_sink
-        self.cancelled_ids = []     # actions cancel_sink was called for, in order
+        self.cancelled_ids: List[int] = []     # actions cancel_sink was called for, in order
         self.clock = clock
         self.goal = goal
         self.late_tolerance = late_tolerance
         self.action_timeout_factor = action_timeout_factor
         self.min_timeout = min_timeout
         self.plan_id = plan_id
-        self.log = log or logging.getLogger(__name__)
+        self.log: DispatchLog = log or logging.getLogger(__name__)
         self.graph = graph
         self.describe_unaccepted = describe_unaccepted or (lambda item: "")
         self.records = [ActionRecord() for _ in self.items]
         self.outcome = RUNNING
         self.failure = ""           # why the plan failed: 'action_failed: ...', 'timeout: ...'
-        self.failure_kind = None    # a FailureKind once the plan fails
+        self.failure_kind: Optional[FailureKind] = None    # set once the plan fails
         self.stopping = False       # failed: dispatch nothing more, wait for active actions
-        self.start_time = None
+        self.start_time: Optional[float] = None
         self.goal_achieved = False
-        self.lost_interfaces = {}   # action_id -> why its interface is considered dead
+        self.lost_interfaces: Dict[int, str] = {}   # action_id -> why its interface is considered dead
         self.knowledge_timeout = knowledge_timeout
-        self.knowledge_down_since = None
-        self._state = None
+        self.knowledge_down_since: Optional[float] = None
+        self._state: Optional[State] = None
 
     # ------------------------------------------------------------ queries used by the policies
-    def state(self):
+    def state(self) -> State:
         if self._state is None:
             self._state = self.knowledge.state()
         return self._state
 
-    def planned_start(self, item):
+    def planned_start(self, item: PlanItem) -> float:
+        assert self.start_time is not None, "planned_start before start()"
         return self.start_time + item.step.start
 
-    def late_deadline(self, item):
-        rec = self.records[item.action_id]
-        return rec.dispatch_time + item.step.duration + self.late_tolerance
+    def _dispatched_at(self, item: PlanItem) -> float:
+        dispatch_time = self.records[item.action_id].dispatch_time
+        assert dispatch_time is not None, "action %d is not dispatched" % item.action_id
+        return dispatch_time
 
-    def timeout_deadline(self, item):
+    def late_deadline(self, item: PlanItem) -> float:
+        return self._dispatched_at(item) + item.step.duration + self.late_tolerance
+
+    def timeout_deadline(self, item: PlanItem) -> Optional[float]:
         """When an active item times out; None when timeouts are off (factor None)."""
         if self.action_timeout_factor is None:
             return None
-        rec = self.records[item.action_id]
-        return rec.dispatch_time + max(item.step.duration * self.action_timeout_factor,
-                                       self.min_timeout)
+        return self._dispatched_at(item) + max(item.step.duration * self.action_timeout_factor,
+                                               self.min_timeout)
 
-    def earliest_timeout(self):
+    def earliest_timeout(self) -> Optional[float]:
         times = [t for t in map(self.timeout_deadline, self.active_items()) if t is not None]
         return min(times) if times else None
 
-    def waiting_items(self):
+    def waiting_items(self) -> List[PlanItem]:
         return [i for i in self.items if self.records[i.action_id].status == ActionStatus.WAITING]
 
-    def first_waiting(self):
+    def first_waiting(self) -> Optional[PlanItem]:
         for item in self.items:
             if self.records[item.action_id].status == ActionStatus.WAITING:
                 return item
         return None
 
-    def active_items(self):
+    def active_items(self) -> List[PlanItem]:
         return [i for i in self.items if self.records[i.action_id].status in ACTIVE]
 
-    def conflict(self, candidate):
-        """Why candidate may not start now because of an active action (seed check (b)), or ''."""
+    def conflict(self, candidate: PlanItem) -> str:
+        """Why candidate may not start now, or '': one of its effects would negate a condition an
+        active action still needs (the multirobot mode's interference check)."""
         for item in self.active_items():
             started = self.records[item.action_id].enable_time is not None
             broken = negated_condition(candidate.action, item.action, started)
@@ -142,7 +166,7 @@ class PlanDispatcher:
                 return "%s: would break action %d (%s)" % (broken, item.action_id, item.step.name)
         return ""
 
-    def why_not(self, item):
+    def why_not(self, item: PlanItem) -> str:
         missing = start_conditions_unsatisfied(item.action, self.state())
         if missing:
             return "action %d: false condition %s" % (item.action_id, ", ".join(missing))
@@ -155,17 +179,17 @@ class PlanDispatcher:
             return [i.action_id for i in self.items if i.action_id != action_id]
         return sorted(self.graph.descendant_actions(action_id))
 
-    def describe(self, item) -> str:
+    def describe(self, item: PlanItem) -> str:
         return "action %d (%s)" % (item.action_id, " ".join((item.step.name,) + tuple(item.step.args)))
 
     # ------------------------------------------------------------ calls in
-    def start(self):
+    def start(self) -> None:
         self.start_time = self.clock.now()
         self.log.info("dispatching plan %d: %d actions, mode %s",
                       self.plan_id, len(self.items), self.mode)
         self._safe_step()
 
-    def cancel(self):
+    def cancel(self) -> None:
         if self.outcome == RUNNING:
             self.log.info("plan %d: dispatch cancelled", self.plan_id)
             self._end_now(FailureKind.CANCELLED, "cancelled", CANCELLED)
@@ -193,10 +217,11 @@ class PlanDispatcher:
         return True
 
     @property
-    def finished(self):
+    def finished(self) -> bool:
         return self.outcome != RUNNING
 
-    def feedback(self, action_id, status, plan_id=None, reason=""):
+    def feedback(self, action_id: int, status: Union[int, str], plan_id: Optional[int] = None,
+                 reason: str = "") -> bool:
         """Handle one ActionFeedback; returns False (and logs why) when it is ignored.
 
         plan_id 0 is upstream's interfaces' (they do not set it): it counts as this plan's."""
@@ -236,7 +261,7 @@ class PlanDispatcher:
         self._safe_step()
         return True
 
-    def tick(self):
+    def tick(self) -> None:
         """Let time pass: planned starts, lateness and timeouts; re-read the knowledge."""
         if self.finished:
             return
@@ -250,7 +275,7 @@ class PlanDispatcher:
             if deadline is not None and now >= deadline - 1e-9:
                 never = rec.enable_time is None
                 rec.status, rec.end_time, rec.reason = ActionStatus.TIMED_OUT, now, "timeout"
-                why = "%s still running after %.1f s" % (self.describe(item), now - rec.dispatch_time)
+                why = "%s still running after %.1f s" % (self.describe(item), now - self._dispatched_at(item))
                 if never:
                     unaccepted = self.describe_unaccepted(item)
                     why = "%s: no interface accepted it%s" % (
@@ -259,14 +284,14 @@ class PlanDispatcher:
             elif (self.policy.fails_when_late and not self.stopping
                   and now >= self.late_deadline(item) - 1e-9):
                 self._fail(FailureKind.LATE, "%s late: planned %.3f s, running %.3f s"
-                           % (self.describe(item), item.step.duration, now - rec.dispatch_time))
+                           % (self.describe(item), item.step.duration, now - self._dispatched_at(item)))
         self._safe_step()
 
-    def next_wakeup(self):
+    def next_wakeup(self) -> Optional[float]:
         """When tick() should next be called if no feedback arrives (None: only on feedback)."""
         if self.finished:
             return None
-        times = []
+        times: List[float] = []
         if self.policy.uses_timeouts:
             t = self.earliest_timeout()
             if t is not None:
@@ -288,7 +313,7 @@ class PlanDispatcher:
             self.failure = "%s: %s" % (kind.value, why)
             self.log.warning("plan %d failed: %s", self.plan_id, self.failure)
 
-    def _action_failed(self, item, kind: FailureKind, why: str, at_robot: bool) -> None:
+    def _action_failed(self, item: PlanItem, kind: FailureKind, why: str, at_robot: bool) -> None:
         """One action failed: the plan fails, and the running actions that depend on it are
         cancelled (with the failed one itself when it may still run at the robot)."""
         self._fail(kind, why)
@@ -309,7 +334,7 @@ class PlanDispatcher:
                 self._cancel(item)
         self.outcome = outcome
 
-    def _cancel(self, item) -> None:
+    def _cancel(self, item: PlanItem) -> None:
         """cancel_sink for an action still running at the robots (once); an active one is
         recorded cancelled, a timed-out one keeps its status."""
         rec = self.records[item.action_id]
@@ -323,7 +348,7 @@ class PlanDispatcher:
         self.log.info("plan %d: cancel %s", self.plan_id, self.describe(item))
         self.cancel_sink(item)
 
-    def _safe_step(self):
+    def _safe_step(self) -> None:
         """_step, with knowledge that cannot be read retried until knowledge_timeout."""
         try:
             self._step()
@@ -339,13 +364,13 @@ class PlanDispatcher:
             return
         self.knowledge_down_since = None
 
-    def next_knowledge_retry(self):
+    def next_knowledge_retry(self) -> Optional[float]:
         """When to tick again while the knowledge cannot be read (None when it can)."""
         if self.knowledge_down_since is None or self.finished:
             return None
         return self.clock.now() + min(0.5, self.knowledge_timeout)
 
-    def _step(self):
+    def _step(self) -> None:
         if self.finished:
             return
         now = self.clock.now()
@@ -383,10 +408,10 @@ class PlanDispatcher:
             self._fail(FailureKind.DEAD_END, self.policy.blocked_reason(self) or "no action can start")
             self.outcome = FAILED
 
-    def _dispatch(self, item, now):
+    def _dispatch(self, item: PlanItem, now: float) -> None:
         rec = self.records[item.action_id]
         rec.status, rec.dispatch_time = ActionStatus.DISPATCHED, now
         self.log.info("plan %d: dispatch action %d %s %s at %.3f", self.plan_id, item.action_id,
-                      item.step.name, " ".join(item.step.args), now - self.start_time)
+                      item.step.name, " ".join(item.step.args), now - (self.start_time or 0.0))
         self._state = None
         self.sink(item)

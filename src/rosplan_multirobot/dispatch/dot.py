@@ -6,9 +6,11 @@ upstream's dispatcher: dispatched darkgoldenrod2, started or done darkolivegreen
 out or cancelled actions are red (upstream has no such state). Edges come from the plan graph
 (none without one).
 """
-from typing import Dict, List
+from typing import Dict, List, Optional, Sequence
 
-from .plan import ActionStatus
+from rosplan_multirobot.planning.graph import PlanGraph
+
+from .plan import ActionRecord, ActionStatus, PlanItem
 
 _RUNNING = (ActionStatus.DISPATCHED, ActionStatus.EXECUTING)
 _ENDED_BADLY = (ActionStatus.FAILED, ActionStatus.TIMED_OUT, ActionStatus.CANCELLED)
@@ -29,7 +31,8 @@ def _label(text: str) -> str:
     return text.replace("\\", "\\\\").replace('"', "'")
 
 
-def plan_dot(items, records, graph=None) -> str:
+def plan_dot(items: Sequence[PlanItem], records: Sequence[ActionRecord],
+             graph: Optional[PlanGraph] = None) -> str:
     """DOT text of items with their records (a PlanDispatcher's) and the PlanGraph's edges."""
     lines = ["digraph plan {", '0[ label="plan_start",style=filled,fillcolor=black,fontcolor=white];']
     node_ids: Dict[int, List[int]] = {}

@@ -1,9 +1,15 @@
-"""The seed's safety check (b): does a candidate's effect negate a condition of an active action?"""
+"""The multirobot mode's interference check: does a candidate's effect negate a condition of an
+action still running? (A candidate that would break one waits until that action has ended.)"""
+from typing import Optional, Set, Tuple
+
+from rosplan_multirobot.pddl import GroundAction
+from rosplan_multirobot.pddl.model import Literal
+from rosplan_multirobot.pddl.state import AtomKey
 
 WHENS = ("at_start", "over_all", "at_end")
 
 
-def protected_whens(started):
+def protected_whens(started: bool) -> Tuple[str, ...]:
     """Conditions of an active action that later actions must not break.
 
     An action that has been dispatched but not yet accepted (no ACTION_ENABLED) still needs its
@@ -14,23 +20,25 @@ def protected_whens(started):
     return ("over_all", "at_end") if started else WHENS
 
 
-def effects_of(action):
-    lits, fluents = set(), set()
+def effects_of(action: GroundAction) -> Tuple[Set[Literal], Set[AtomKey]]:
+    lits: Set[Literal] = set()
+    fluents: Set[AtomKey] = set()
     for when in ("at_start", "at_end"):
         lits |= action.effect_literals(when)
         fluents |= action.effect_fluents(when)
     return lits, fluents
 
 
-def conditions_of(action, whens):
-    lits, fluents = set(), set()
+def conditions_of(action: GroundAction, whens: Tuple[str, ...]) -> Tuple[Set[Literal], Set[AtomKey]]:
+    lits: Set[Literal] = set()
+    fluents: Set[AtomKey] = set()
     for when in whens:
         lits |= action.condition_literals(when)
         fluents |= action.condition_fluents(when)
     return lits, fluents
 
 
-def negated_condition(candidate, active, started):
+def negated_condition(candidate: GroundAction, active: GroundAction, started: bool) -> Optional[str]:
     """Text of the first condition of `active` that an effect of `candidate` negates, or None.
 
     A delete negates a positive condition, an add negates a negative one, and any numeric effect

@@ -3,6 +3,9 @@
 The same dispatcher core runs against the ROS knowledge base (ros/dispatcher.py fetches the state
 through the KB services) and against an offline State (the simulator), so both implement this.
 """
+from typing import List
+
+from rosplan_multirobot.pddl import GroundAction, State
 
 
 class KnowledgeUnavailable(RuntimeError):
@@ -10,30 +13,23 @@ class KnowledgeUnavailable(RuntimeError):
 
 
 class KnowledgeView:
-    """Interface: `state()` returns the current State (or raises KnowledgeUnavailable);
-    `holds(action, when)` evaluates conditions."""
+    """Interface: `state()` returns the current State (or raises KnowledgeUnavailable)."""
 
-    def state(self):
+    def state(self) -> State:
         raise NotImplementedError
-
-    def holds(self, action, when):
-        return action.holds(when, self.state())
-
-    def unsatisfied(self, action, when):
-        return action.unsatisfied(when, self.state())
 
 
 class StateKnowledge(KnowledgeView):
     """A knowledge view over a State object that someone else (the simulator's executor) updates."""
 
-    def __init__(self, state):
+    def __init__(self, state: State) -> None:
         self._state = state
 
-    def state(self):
+    def state(self) -> State:
         return self._state
 
 
-def start_conditions_hold(action, state):
+def start_conditions_hold(action: GroundAction, state: State) -> bool:
     """At-start and over-all conditions, as ROSPlan checks them before starting an action.
 
     Over-all conditions must hold from the instant after the start, so an action whose over-all
@@ -42,7 +38,7 @@ def start_conditions_hold(action, state):
     return action.holds("at_start", state) and action.holds("over_all", state)
 
 
-def start_conditions_unsatisfied(action, state):
+def start_conditions_unsatisfied(action: GroundAction, state: State) -> List[str]:
     """The false at-start and over-all conditions, each once (a domain may state one in both)."""
     missing = action.unsatisfied("at_start", state) + action.unsatisfied("over_all", state)
     return list(dict.fromkeys(missing))

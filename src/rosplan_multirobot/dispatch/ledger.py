@@ -5,20 +5,23 @@ every action still running, and the problem is regenerated only once each of the
 (ACTION_FAILED after undoing or restoring its effects, or a late success) or a wait has expired,
 so the replan starts from a knowledge base that shows what the robots really did.
 """
+from typing import List, Optional, Set, Tuple, Union
+
 from . import feedback as fb
 
 CANCEL_ACTION = "cancel_action"
-ENDED = (fb.SUCCEEDED, fb.FAILED, fb.PRECONDITION_FALSE)
+
+_Key = Tuple[int, int]      # (plan_id, action_id)
 
 
 class ActionLedger:
-    def __init__(self, keep_plans=4):
+    def __init__(self, keep_plans: int = 4) -> None:
         self.keep_plans = keep_plans
-        self._running = set()       # (plan_id, action_id)
-        self._ended = set()         # ended before their dispatch was seen (other publisher)
-        self._plans = []            # plan ids seen, oldest first
+        self._running: Set[_Key] = set()
+        self._ended: Set[_Key] = set()      # ended before their dispatch was seen (other publisher)
+        self._plans: List[int] = []         # plan ids seen, oldest first
 
-    def on_dispatch(self, plan_id, action_id, name):
+    def on_dispatch(self, plan_id: int, action_id: int, name: str) -> None:
         if name == CANCEL_ACTION:
             return
         key = (plan_id, action_id)
@@ -26,8 +29,8 @@ class ActionLedger:
         if key not in self._ended:
             self._running.add(key)
 
-    def on_feedback(self, plan_id, action_id, status):
-        if fb.status_code(status) not in ENDED:
+    def on_feedback(self, plan_id: int, action_id: int, status: Union[int, str]) -> None:
+        if fb.status_code(status) not in fb.ENDS:
             return
         key = (plan_id, action_id)
         self._note_plan(plan_id)
@@ -35,15 +38,15 @@ class ActionLedger:
         self._ended.add(key)
 
     @property
-    def latest_plan(self):
+    def latest_plan(self) -> Optional[int]:
         """The plan id seen last (None before any)."""
         return self._plans[-1] if self._plans else None
 
-    def unfinished(self, plan_id=None):
+    def unfinished(self, plan_id: Optional[int] = None) -> List[_Key]:
         """(plan_id, action_id) dispatched and not ended, of plan_id or of every plan."""
         return sorted(k for k in self._running if plan_id is None or k[0] == plan_id)
 
-    def _note_plan(self, plan_id):
+    def _note_plan(self, plan_id: int) -> None:
         if plan_id in self._plans:
             return
         self._plans.append(plan_id)

@@ -9,9 +9,11 @@ attempt generates its problem (the ROS node waits there for the cancelled action
 successfully without calling the planner (an empty plan is not "no plan").
 """
 from dataclasses import dataclass, field
-from typing import Callable, Optional, Tuple
+from typing import Callable, List, Optional, Tuple
 
 STAGES = ("goal", "problem", "planning", "parsing", "dispatch")
+
+Stage = Callable[[], Tuple[bool, str]]     # one stage's call: (ok, detail)
 
 
 @dataclass
@@ -28,29 +30,31 @@ class MissionResult:
     succeeded: bool
     goal_achieved: bool
     replans: int
-    attempts: list = field(default_factory=list)
+    attempts: List[Attempt] = field(default_factory=list)
 
     @property
-    def last(self):
+    def last(self) -> Optional[Attempt]:
         return self.attempts[-1] if self.attempts else None
 
 
 class MissionLoop:
-    def __init__(self, generate_problem, plan, parse, dispatch, max_replans=3, report=None,
-                 cancelled=lambda: False, settle=lambda: None,
-                 goal_holds: Callable[[], Tuple[Optional[bool], str]] = lambda: (False, "")):
+    def __init__(self, generate_problem: Stage, plan: Stage, parse: Stage,
+                 dispatch: Callable[[], Tuple[bool, bool, str]], max_replans: int = 3,
+                 report: Optional[Callable[[Attempt, bool], None]] = None,
+                 cancelled: Callable[[], bool] = lambda: False, settle: Callable[[], None] = lambda: None,
+                 goal_holds: Callable[[], Tuple[Optional[bool], str]] = lambda: (False, "")) -> None:
         """dispatch() -> (success, goal_achieved, detail); the others -> (ok, detail);
         goal_holds() -> (True when the goal already holds, None when unknown, detail)."""
-        self.stages = [("problem", generate_problem), ("planning", plan), ("parsing", parse)]
+        self.stages: List[Tuple[str, Stage]] = [("problem", generate_problem), ("planning", plan), ("parsing", parse)]
         self.dispatch = dispatch
         self.max_replans = max_replans
-        self.report = report or (lambda attempt, final: None)
+        self.report: Callable[[Attempt, bool], None] = report or (lambda attempt, final: None)
         self.cancelled = cancelled
         self.settle = settle
         self.goal_holds = goal_holds
 
-    def run(self):
-        attempts = []
+    def run(self) -> MissionResult:
+        attempts: List[Attempt] = []
         for number in range(self.max_replans + 1):
             if self.cancelled():
                 break
@@ -68,7 +72,7 @@ class MissionLoop:
         done = bool(attempts) and attempts[-1].ok and attempts[-1].goal_achieved
         return MissionResult(done, done, max(0, len(attempts) - 1), attempts)
 
-    def _attempt(self, number):
+    def _attempt(self, number: int) -> Attempt:
         attempt = Attempt(number)
         holds, detail = self.goal_holds()
         if holds:

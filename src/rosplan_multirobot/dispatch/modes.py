@@ -3,8 +3,15 @@
 Each policy answers `next_ready(d, now)` — one item to dispatch now, or None — and is asked again
 after every dispatch; `wakeup(d)` is the next time at which time alone could change its answer.
 """
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Dict, List, Optional, Sequence, Type
+
 from .knowledge import start_conditions_hold
-from .plan import ActionStatus
+from .plan import ActionEvent, ActionStatus, PlanItem, Precedence
+
+if TYPE_CHECKING:
+    from .dispatcher import PlanDispatcher
 
 
 class Policy:
@@ -12,43 +19,48 @@ class Policy:
     uses_timeouts = False       # per-action timeout = planned duration x action_timeout_factor
     fails_when_late = False
 
-    def next_ready(self, d, now):
+    def next_ready(self, d: PlanDispatcher, now: float) -> Optional[PlanItem]:
         raise NotImplementedError
 
-    def wakeup(self, d):
+    def wakeup(self, d: PlanDispatcher) -> Optional[float]:
         return None
 
-    def blocked_reason(self, d):
+    def blocked_reason(self, d: PlanDispatcher) -> str:
         return ""
 
 
 class ConcurrentOnCompletion(Policy):
     """ROSPlan dispatch_concurrent && dispatch_on_completion: everything is sent at once."""
 
-    def next_ready(self, d, now):
+    def next_ready(self, d: PlanDispatcher, now: float) -> Optional[PlanItem]:
         return d.first_waiting()
 
 
 class SequentialOnCompletion(Policy):
     """!concurrent && on_completion: one at a time, the next when the previous has completed."""
 
-    def next_ready(self, d, now):
-        item = d.first_waiting()
-        if item is None or d.active_items():
-            return None
-        return item
+    def next_ready(self, d: PlanDispatcher, now: float) -> Optional[PlanItem]:
+        return _one_at_a_time(d)
+
+
+def _one_at_a_time(d: PlanDispatcher) -> Optional[PlanItem]:
+    """The first waiting item when no action is active, else None."""
+    item = d.first_waiting()
+    if item is None or d.active_items():
+        return None
+    return item
 
 
 class SequentialTimed(Policy):
     """!concurrent && !on_completion: one at a time, and never before its planned start."""
 
-    def next_ready(self, d, now):
-        item = SequentialOnCompletion.next_ready(self, d, now)
+    def next_ready(self, d: PlanDispatcher, now: float) -> Optional[PlanItem]:
+        item = _one_at_a_time(d)
         if item is None or now + 1e-9 < d.planned_start(item):
             return None
         return item
 
-    def wakeup(self, d):
+    def wakeup(self, d: PlanDispatcher) -> Optional[float]:
         item = d.first_waiting()
         if item is None or d.active_items():
             return None
@@ -63,14 +75,14 @@ class ConcurrentTimed(Policy):
     """
     fails_when_late = True
 
-    def next_ready(self, d, now):
+    def next_ready(self, d: PlanDispatcher, now: float) -> Optional[PlanItem]:
         item = d.first_waiting()
         if item is None or now + 1e-9 < d.planned_start(item):
             return None
         return item
 
-    def wakeup(self, d):
-        times = []
+    def wakeup(self, d: PlanDispatcher) -> Optional[float]:
+        times: List[float] = []
         item = d.first_waiting()
         if item is not None:
             times.append(d.planned_start(item))
@@ -79,7 +91,7 @@ class ConcurrentTimed(Policy):
 
 
 class MultiRobot(Policy):
-    """The seed's supervisor: walk the list in order, never skip ahead, never wait for a clock.
+    """The multirobot supervisor: walk the list in order, never skip ahead, never wait for a clock.
 
     The next action goes when (a) its at-start (and over-all) conditions hold in the knowledge
     base and (b) none of its effects negates a condition of an action still executing; (c) holds
@@ -88,7 +100,7 @@ class MultiRobot(Policy):
     checks_conditions = True
     uses_timeouts = True
 
-    def next_ready(self, d, now):
+    def next_ready(self, d: PlanDispatcher, now: float) -> Optional[PlanItem]:
         item = d.first_waiting()
         if item is None:
             return None
@@ -98,11 +110,11 @@ class MultiRobot(Policy):
             return None
         return item
 
-    def blocked_reason(self, d):
+    def blocked_reason(self, d: PlanDispatcher) -> str:
         item = d.first_waiting()
         return d.why_not(item) if item is not None else ""
 
-    def wakeup(self, d):
+    def wakeup(self, d: PlanDispatcher) -> Optional[float]:
         return d.earliest_timeout()
 
 
@@ -116,39 +128,39 @@ class GraphPolicy(Policy):
     checks_conditions = True
     uses_timeouts = True
 
-    def __init__(self, precedences):
-        self.incoming = {}
+    def __init__(self, precedences: Sequence[Precedence]) -> None:
+        self.incoming: Dict[int, List[Precedence]] = {}
         for p in precedences:
             self.incoming.setdefault(p.sink, []).append(p)
 
-    def edges_satisfied(self, d, item):
+    def edges_satisfied(self, d: PlanDispatcher, item: PlanItem) -> bool:
         for p in self.incoming.get(item.action_id, ()):
             rec = d.records[p.source]
-            if p.source_event == "end" and rec.status != ActionStatus.DONE:
+            if p.source_event == ActionEvent.END and rec.status != ActionStatus.DONE:
                 return False
-            if p.source_event == "start" and rec.enable_time is None:
+            if p.source_event == ActionEvent.START and rec.enable_time is None:
                 return False
         return True
 
-    def next_ready(self, d, now):
+    def next_ready(self, d: PlanDispatcher, now: float) -> Optional[PlanItem]:
         state = d.state()
         for item in d.waiting_items():
             if self.edges_satisfied(d, item) and start_conditions_hold(item.action, state):
                 return item
         return None
 
-    def blocked_reason(self, d):
+    def blocked_reason(self, d: PlanDispatcher) -> str:
         for item in d.waiting_items():
             if not self.edges_satisfied(d, item):
                 continue
             return d.why_not(item)
         return "waiting for plan-graph edges"
 
-    def wakeup(self, d):
+    def wakeup(self, d: PlanDispatcher) -> Optional[float]:
         return d.earliest_timeout()
 
 
-MODES = {
+MODES: Dict[str, Type[Policy]] = {
     "concurrent_on_completion": ConcurrentOnCompletion,
     "sequential_on_completion": SequentialOnCompletion,
     "sequential_timed": SequentialTimed,
@@ -158,7 +170,7 @@ MODES = {
 }
 
 
-def make_policy(mode, precedences=None):
+def make_policy(mode: str, precedences: Optional[Sequence[Precedence]] = None) -> Policy:
     if mode not in MODES:
         raise ValueError("unknown dispatch mode %r (one of: %s)" % (mode, ", ".join(MODES)))
     if mode == "graph":

@@ -12,7 +12,7 @@ launch files (pure: the ROS node passes the parameters it found as a dict).
   for it; the dispatcher still fails a plan whose next action can never start.
 """
 from dataclasses import dataclass, field
-from typing import List, Optional
+from typing import List, Mapping, Optional
 
 DEFAULT_MODE = "multirobot"
 DEFAULT_TIMEOUT_FACTOR = 2.0
@@ -32,7 +32,7 @@ class DispatchParams:
     notes: List[str] = field(default_factory=list)   # how aliases were understood, for the log
 
 
-def _flag(value, name):
+def _flag(value: object, name: str) -> bool:
     if isinstance(value, bool):
         return value
     if isinstance(value, str) and value.strip().lower() in ("true", "false"):
@@ -42,9 +42,9 @@ def _flag(value, name):
     raise ValueError("parameter %s must be true or false, got %r" % (name, value))
 
 
-def _number(value, name):
+def _number(value: object, name: str) -> float:
     try:
-        number = float(value)
+        number = float(value)  # type: ignore[arg-type]  # anything float() takes; others refused
     except (TypeError, ValueError):
         raise ValueError("parameter %s must be a number, got %r" % (name, value)) from None
     if number != number or number < 0:
@@ -52,7 +52,7 @@ def _number(value, name):
     return number
 
 
-def resolve_dispatch_params(given):
+def resolve_dispatch_params(given: Mapping[str, object]) -> DispatchParams:
     """DispatchParams from the parameters present in `given` (name -> value); ValueError with
     the parameter's name on a value of the wrong kind."""
     out = DispatchParams()

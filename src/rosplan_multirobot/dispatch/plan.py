@@ -2,8 +2,12 @@
 rule: the robot of an action is the value of its parameter named by the robot parameter key
 (ROSPlan's ~robot_param_key, `v` by default), never a guess from the parameter order."""
 from dataclasses import dataclass, field
-from enum import Enum
-from typing import List, Mapping, Optional, Sequence, Tuple
+from enum import Enum, StrEnum
+from typing import Callable, List, Mapping, Optional, Sequence, Tuple
+
+from rosplan_multirobot.pddl import Domain, GroundAction, PlanStep
+from rosplan_multirobot.pddl.grounding import HasObjects
+from rosplan_multirobot.planning.graph import EdgeKind
 
 DEFAULT_ROBOT_KEY = "v"
 
@@ -23,10 +27,10 @@ def robot_of_args(operator_parameters: Sequence[Tuple[str, str]], args: Sequence
     return None
 
 
-def operators_for_robot(domain, robot_type: str, robot_key: str = DEFAULT_ROBOT_KEY) -> List[str]:
+def operators_for_robot(domain: Domain, robot_type: str, robot_key: str = DEFAULT_ROBOT_KEY) -> List[str]:
     """Operators a robot of PDDL type robot_type can execute: those with a parameter named
     robot_key whose type robot_type is (a subtype of), in the domain's order."""
-    names = []
+    names: List[str] = []
     for name, action in domain.actions.items():
         for pname, ptype in action.parameters:
             if pname.lstrip("?") == robot_key and domain.is_subtype(robot_type, ptype):
@@ -43,8 +47,8 @@ class PlanItem:
     caller's key that survives replanning (the simulator uses the index in the original plan).
     """
     action_id: int
-    step: object            # PlanStep: start, name, args, duration
-    action: object          # GroundAction
+    step: PlanStep
+    action: GroundAction
     origin: object = None
     robot_key: str = DEFAULT_ROBOT_KEY
 
@@ -54,17 +58,27 @@ class PlanItem:
         return robot_of_args(self.action.action.parameters, self.step.args, self.robot_key)
 
 
+class ActionEvent(StrEnum):
+    """The happenings of a dispatched action another one can wait for."""
+    START = "start"         # accepted (ACTION_ENABLED)
+    END = "end"             # succeeded
+
+
 @dataclass
 class Precedence:
     """The start of `sink` waits for the start or the end of `source` (a plan-graph edge)."""
     source: int
-    source_event: str       # 'start' | 'end'
+    source_event: ActionEvent
     sink: int
-    kind: str = "condition"  # 'condition' | 'interference'
+    kind: EdgeKind = EdgeKind.CONDITION     # CONDITION or INTERFERENCE
 
 
-def make_items(domain, problem, steps, ground_action, origins=None,
-               robot_key: str = DEFAULT_ROBOT_KEY):
+GroundingFunction = Callable[[Domain, HasObjects, str, Sequence[str]], GroundAction]
+
+
+def make_items(domain: Domain, problem: HasObjects, steps: Sequence[PlanStep],
+               ground_action: GroundingFunction, origins: Optional[Sequence[object]] = None,
+               robot_key: str = DEFAULT_ROBOT_KEY) -> List[PlanItem]:
     """PlanItems for steps (sorted by start), grounding each with the PDDL core's ground_action."""
     items = []
     for i, step in enumerate(steps):
@@ -75,6 +89,7 @@ def make_items(domain, problem, steps, ground_action, origins=None,
 
 
 class ActionStatus(str, Enum):
+    """Where one action of the plan being dispatched is in its life."""
     WAITING = "waiting"
     DISPATCHED = "dispatched"     # sent, no ACTION_ENABLED yet
     EXECUTING = "executing"       # ACTION_ENABLED received
@@ -92,4 +107,4 @@ class ActionRecord:
     enable_time: Optional[float] = None
     end_time: Optional[float] = None
     reason: str = ""
-    log: list = field(default_factory=list)
+    log: List[str] = field(default_factory=list)

@@ -9,9 +9,9 @@ evaluated in the state just before its effects: each false one is a violation. F
 plan_id 0 (upstream's interfaces) belongs to the latest plan that dispatched that action id.
 """
 from dataclasses import dataclass, field
-from typing import Dict, Iterable, List, Optional, Tuple
+from typing import Any, Dict, Iterable, List, Optional, Sequence, Tuple
 
-from rosplan_multirobot.pddl import ground_action
+from rosplan_multirobot.pddl import Domain, GroundAction, Problem, State, ground_action
 
 from . import feedback as fb
 from .ledger import CANCEL_ACTION
@@ -32,21 +32,25 @@ class ReplayResult:
     successes: int = 0
     violations: List[Violation] = field(default_factory=list)
     unknown: List[str] = field(default_factory=list)    # feedback that matched no dispatch
-    state: object = None             # the state at the end of the run
+    state: Optional[State] = None    # the state at the end of the run
 
 
 @dataclass
 class _Running:
-    action: object
+    action: GroundAction
     duration: float
     text: str
-    before: Optional[object] = None      # state copies around the at-start effects
-    after: Optional[object] = None
+    before: Optional[State] = None      # state copies around the at-start effects
+    after: Optional[State] = None
 
 
-def replay(domain, problem, events: Iterable[Tuple[float, str, object]]) -> ReplayResult:
-    """events: (time, 'dispatch' | 'feedback', message) in the order they happened; messages
-    with ActionDispatch / ActionFeedback fields."""
+# (time, 'dispatch' | 'feedback', message with ActionDispatch / ActionFeedback fields: a ROS
+# message or a bag reader's record, so not typed here)
+RecordedEvent = Tuple[float, str, Any]
+
+
+def replay(domain: Domain, problem: Problem, events: Iterable[RecordedEvent]) -> ReplayResult:
+    """events: (time, 'dispatch' | 'feedback', message) in the order they happened."""
     state = problem.init.copy()
     result = ReplayResult()
     dispatched: Dict[Tuple[int, int], _Running] = {}
@@ -93,14 +97,14 @@ def replay(domain, problem, events: Iterable[Tuple[float, str, object]]) -> Repl
             result.successes += 1
             dispatched.pop((plan_id, msg.action_id))
         elif code in (fb.FAILED, fb.PRECONDITION_FALSE):
-            if run.before is not None:
+            if run.before is not None and run.after is not None:   # set together at ENABLED
                 _undo(state, run.before, run.after)
             dispatched.pop((plan_id, msg.action_id))
     result.state = state
     return result
 
 
-def _undo(state, before, after) -> None:
+def _undo(state: State, before: State, after: State) -> None:
     """Put back what the start changed (before -> after), nothing else."""
     for atom in after.facts - before.facts:
         state.facts.discard(atom)
@@ -111,7 +115,8 @@ def _undo(state, before, after) -> None:
             state.fluents[key] = value
 
 
-def events_of(dispatches, feedback) -> List[Tuple[float, str, object]]:
+def events_of(dispatches: Sequence[Tuple[float, Any]],
+              feedback: Sequence[Tuple[float, Any]]) -> List[RecordedEvent]:
     """(time, kind, message) of recorded dispatches and feedback, in record order (a dispatch
     before feedback recorded at the same instant)."""
     merged = [(t, 0, i, "dispatch", m) for i, (t, m) in enumerate(dispatches)]

@@ -7,7 +7,7 @@ Pure: parsing and scheduling only; the node (rosplan_multirobot.ros.path_request
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Iterable, List, Mapping, Sequence
+from typing import Iterable, List, Mapping, Sequence, Tuple
 
 
 class RequestError(ValueError):
@@ -21,12 +21,13 @@ class GotoRequest:
     start: str          # waypoint names of the world file
     goal: str
 
-    def parameters(self, robot_key: str = "v", from_key: str = "from", to_key: str = "to"):
+    def parameters(self, robot_key: str = "v", from_key: str = "from",
+                   to_key: str = "to") -> List[Tuple[str, str]]:
         """The dispatch's (key, value) pairs, in the goto_waypoint operator's order."""
         return [(robot_key, self.robot), (from_key, self.start), (to_key, self.goal)]
 
 
-def parse_requests(items: Sequence[Mapping], waypoints: Iterable[str]) -> List[GotoRequest]:
+def parse_requests(items: Sequence[Mapping[str, object]], waypoints: Iterable[str]) -> List[GotoRequest]:
     """items: [{t, robot, from, to}, ...] (YAML); waypoints: the world's waypoint names.
     Returns the requests sorted by time (stable), or raises RequestError naming the item."""
     known = set(waypoints)

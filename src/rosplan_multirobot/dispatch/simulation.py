@@ -12,15 +12,20 @@ generation + planning do on the robots.
 import copy
 import dataclasses
 from dataclasses import dataclass, field
+from typing import Callable, Dict, Iterable, List, Optional, Sequence, Set, Tuple
 
+from rosplan_multirobot.pddl import Domain, PlanStep, Problem, State
 from rosplan_multirobot.planning.graph import build_plan_graph
 
+from . import feedback as fb
 from .clock import ManualClock
-from .dispatcher import SUCCEEDED, PlanDispatcher
-from .executor import EventQueue, SimulatedRobots, same_instant_or_before
+from .dispatcher import SUCCEEDED, DispatchLog, PlanDispatcher
+from .executor import EventQueue, Interval, SimulatedRobots, same_instant_or_before
 from .graph_order import precedences_from_plan_graph
 from .knowledge import StateKnowledge
-from .plan import DEFAULT_ROBOT_KEY, ActionStatus, PlanItem, robot_of_args
+from .plan import DEFAULT_ROBOT_KEY, ActionStatus, GroundingFunction, PlanItem, Precedence, robot_of_args
+
+PrecedencesFor = Callable[[Domain, Problem, Sequence[PlanStep]], List[Precedence]]
 
 
 @dataclass
@@ -32,19 +37,19 @@ class RunResult:
     violations: int
     idle_time: float
     goal_achieved: bool
-    failures: list = field(default_factory=list)       # failure text of every failed attempt
-    dispatch_times: dict = field(default_factory=dict)  # origin -> last dispatch time
-    enable_times: dict = field(default_factory=dict)    # origin -> start of its successful run
-    end_times: dict = field(default_factory=dict)       # origin -> time it succeeded
-    violation_log: list = field(default_factory=list)   # (time, text) of every violation
+    failures: List[str] = field(default_factory=list)       # failure text of every failed attempt
+    dispatch_times: Dict[object, float] = field(default_factory=dict)  # origin -> last dispatch time
+    enable_times: Dict[object, Optional[float]] = field(default_factory=dict)  # origin -> its successful start
+    end_times: Dict[object, Optional[float]] = field(default_factory=dict)     # origin -> time it succeeded
+    violation_log: List[Tuple[float, str]] = field(default_factory=list)   # every violation
 
 
-def rebased(steps):
+def rebased(steps: Sequence[PlanStep]) -> List[PlanStep]:
     t0 = min(s.start for s in steps)
     return [dataclasses.replace(s, start=s.start - t0) for s in steps]
 
 
-def idle_time(intervals, robots, makespan):
+def idle_time(intervals: Sequence[Interval], robots: Iterable[Optional[str]], makespan: float) -> float:
     """Sum over robots of the time in [0, makespan] during which the robot runs no action."""
     total = 0.0
     for robot in robots:
@@ -62,9 +67,12 @@ def idle_time(intervals, robots, makespan):
 class DispatchSimulation:
     """One simulated execution of a plan in one mode."""
 
-    def __init__(self, domain, problem, steps, mode, ground_action, factors=None,
-                 precedences_for=None, late_tolerance=1.0, action_timeout_factor=2.0,
-                 max_replans=10, replan_time=0.0, log=None, robot_key: str = DEFAULT_ROBOT_KEY):
+    def __init__(self, domain: Domain, problem: Problem, steps: Sequence[PlanStep], mode: str,
+                 ground_action: GroundingFunction, factors: Optional[Sequence[float]] = None,
+                 precedences_for: Optional[PrecedencesFor] = None, late_tolerance: float = 1.0,
+                 action_timeout_factor: Optional[float] = 2.0, max_replans: int = 10,
+                 replan_time: float = 0.0, log: Optional[DispatchLog] = None,
+                 robot_key: str = DEFAULT_ROBOT_KEY) -> None:
         """ground_action: the PDDL core's; precedences_for(problem, steps) -> [Precedence]
         (graph mode only); factors[i]: realised / planned duration of steps[i]; robot_key: the
         operator parameter naming the robot (the robots' idle time is counted per robot)."""
@@ -72,16 +80,15 @@ class DispatchSimulation:
         self.ground_action = ground_action
         self.factors = list(factors) if factors is not None else [1.0] * len(self.steps)
         self.precedences_for = precedences_for
-        self.options = dict(late_tolerance=late_tolerance,
-                            action_timeout_factor=action_timeout_factor)
+        self.late_tolerance, self.action_timeout_factor = late_tolerance, action_timeout_factor
         self.max_replans, self.replan_time = max_replans, replan_time
         self.log = log
         self.robot_key = robot_key
 
-    def run(self):
+    def run(self) -> RunResult:
         clock, events = ManualClock(0.0), EventQueue()
         state = self.problem.init.copy()
-        current = {}
+        current: Dict[str, PlanDispatcher] = {}
         robots = SimulatedRobots(state, clock, events, self._realised,
                                  lambda plan_id, action_id, status:
                                  self._report(current, plan_id, action_id, status))
@@ -114,9 +121,11 @@ class DispatchSimulation:
             attempt += 1
             clock.t += self.replan_time
         # let actions still running after a final failure finish, so the state is consistent
-        while events.next_time() is not None:
-            clock.t = max(clock.t, events.next_time())
+        next_time = events.next_time()
+        while next_time is not None:
+            clock.t = max(clock.t, next_time)
             events.pop()()
+            next_time = events.next_time()
         result.replans = attempt
         result.violations = len(robots.violations)
         result.violation_log = list(robots.violations)
@@ -124,9 +133,9 @@ class DispatchSimulation:
         result.idle_time = idle_time(robots.intervals, self.robots(), result.makespan)
         return result
 
-    def robots(self) -> set:
+    def robots(self) -> Set[str]:
         """The robots of the plan's actions (by the robot rule of dispatch/plan.py)."""
-        found = set()
+        found: Set[str] = set()
         for step in self.steps:
             action = self.domain.actions.get(step.name.lower())
             robot = robot_of_args(action.parameters, step.args, self.robot_key) if action else None
@@ -135,10 +144,12 @@ class DispatchSimulation:
         return found
 
     # ------------------------------------------------------------ internals
-    def _realised(self, item):
+    def _realised(self, item: PlanItem) -> float:
+        assert isinstance(item.origin, int)     # the index in self.steps
         return item.step.duration * self.factors[item.origin]
 
-    def _dispatcher(self, attempt, remaining, state, clock, robots):
+    def _dispatcher(self, attempt: int, remaining: Sequence[int], state: State, clock: ManualClock,
+                    robots: SimulatedRobots) -> PlanDispatcher:
         steps = [self.steps[k] for k in remaining]
         if attempt:
             steps = rebased(steps)
@@ -161,14 +172,16 @@ class DispatchSimulation:
                               precedences=precedences, goal=self.problem.goal, plan_id=attempt,
                               log=self.log, graph=graph,
                               cancel_sink=lambda item: robots.cancel(item, attempt),
-                              **self.options)
+                              late_tolerance=self.late_tolerance,
+                              action_timeout_factor=self.action_timeout_factor)
 
     @staticmethod
-    def _report(current, plan_id, action_id, status):
+    def _report(current: Dict[str, PlanDispatcher], plan_id: int, action_id: int,
+                status: fb.Feedback) -> None:
         current["dispatcher"].feedback(action_id, status, plan_id=plan_id)
 
     @staticmethod
-    def _run_until_finished(dispatcher, clock, events):
+    def _run_until_finished(dispatcher: PlanDispatcher, clock: ManualClock, events: EventQueue) -> None:
         while not dispatcher.finished:
             t_event, t_wake = events.next_time(), dispatcher.next_wakeup()
             if t_event is None and t_wake is None:
@@ -178,6 +191,7 @@ class DispatchSimulation:
                 clock.t = max(clock.t, t_event)
                 events.pop()()
             else:
+                assert t_wake is not None   # no event: the wakeup is what is left
                 clock.t = max(clock.t, t_wake)
                 dispatcher.tick()
 

@@ -26,12 +26,30 @@ Node ids follow ROSPlan: 0 plan start, then 2i+1 / 2i+2 for the start / end of a
 """
 import math
 from dataclasses import dataclass, field
+from enum import StrEnum
 from typing import Dict, Iterable, List, Optional, Sequence, Set, Tuple
 
-from rosplan_multirobot.pddl import ground_action
+from rosplan_multirobot.pddl import Domain, GroundAction, PlanStep, Problem, State, ground_action
+from rosplan_multirobot.pddl.model import Literal
+from rosplan_multirobot.pddl.state import AtomKey
 
-PLAN_START, ACTION_START, ACTION_END = "plan_start", "action_start", "action_end"
-CONDITION, START_END, INTERFERENCE = "condition", "start_end", "interference"
+
+class NodeKind(StrEnum):
+    """What a node of the plan graph stands for (EsterelPlanNode.node_type)."""
+    PLAN_START = "plan_start"
+    ACTION_START = "action_start"
+    ACTION_END = "action_end"
+
+
+class EdgeKind(StrEnum):
+    """Why an edge orders two nodes (EsterelPlanEdge.edge_type)."""
+    CONDITION = "condition"          # the source achieves what the sink needs
+    START_END = "start_end"          # an action's start to its end, bounded by its duration
+    INTERFERENCE = "interference"    # the source must stay before the sink that would undo it
+
+
+PLAN_START, ACTION_START, ACTION_END = NodeKind.PLAN_START, NodeKind.ACTION_START, NodeKind.ACTION_END
+CONDITION, START_END, INTERFERENCE = EdgeKind.CONDITION, EdgeKind.START_END, EdgeKind.INTERFERENCE
 PLAN_START_ID = 0
 _TIME_DIGITS = 6   # planners print 3-4 decimals; rounding absorbs float noise of start + duration
 
@@ -39,7 +57,7 @@ _TIME_DIGITS = 6   # planners print 3-4 decimals; rounding absorbs float noise o
 @dataclass(frozen=True)
 class PlanNode:
     node_id: int
-    kind: str                 # PLAN_START, ACTION_START or ACTION_END
+    kind: NodeKind
     action_index: int         # index into the plan's steps, -1 for the plan start
     time: float               # planned time of the happening
     name: str
@@ -48,7 +66,7 @@ class PlanNode:
 @dataclass
 class PlanEdge:
     edge_id: int
-    kind: str                 # CONDITION, START_END or INTERFERENCE
+    kind: EdgeKind
     source: int
     sink: int
     lower: float = 0.0
@@ -70,11 +88,11 @@ def end_node_id(action_index: int) -> int:
 
 @dataclass
 class PlanGraph:
-    steps: list
+    steps: List[PlanStep]
     nodes: List[PlanNode]
     edges: List[PlanEdge]
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         # the graph is built once and then only read: index the edges by their ends
         self._in: Dict[int, List[PlanEdge]] = {node.node_id: [] for node in self.nodes}
         self._out: Dict[int, List[PlanEdge]] = {node.node_id: [] for node in self.nodes}
@@ -170,7 +188,7 @@ class PlanGraph:
         return "\n".join(lines) + "\n"
 
 
-def _order_key(node: PlanNode):
+def _order_key(node: PlanNode) -> Tuple[float, int, int]:
     kind_rank = {PLAN_START: 0, ACTION_END: 1, ACTION_START: 2}[node.kind]
     return (round(node.time, _TIME_DIGITS), kind_rank, node.action_index)
 
@@ -178,15 +196,15 @@ def _order_key(node: PlanNode):
 @dataclass
 class _Happening:
     node: PlanNode
-    supported: Set[Tuple[bool, tuple]]      # literals that need a supporter here
-    supported_fluents: Set[tuple]           # fluents read here that need a supporter
-    needs: Set[Tuple[bool, tuple]]          # literals that must hold here (incl. over all)
-    reads: Set[tuple]                       # fluents read here (incl. over all)
-    effects: Set[Tuple[bool, tuple]]
-    changes: Set[tuple]
+    supported: Set[Literal]         # literals that need a supporter here
+    supported_fluents: Set[AtomKey]  # fluents read here that need a supporter
+    needs: Set[Literal]             # literals that must hold here (incl. over all)
+    reads: Set[AtomKey]             # fluents read here (incl. over all)
+    effects: Set[Literal]
+    changes: Set[AtomKey]
 
 
-def build_plan_graph(domain, problem, steps: Sequence) -> PlanGraph:
+def build_plan_graph(domain: Domain, problem: Problem, steps: Sequence[PlanStep]) -> PlanGraph:
     """The partial order of ``steps`` (PlanSteps sorted by start, as from a validated plan)."""
     grounded = [ground_action(domain, problem, step.name, step.args) for step in steps]
     nodes = [PlanNode(PLAN_START_ID, PLAN_START, -1, 0.0, "plan_start")]
@@ -219,11 +237,11 @@ def build_plan_graph(domain, problem, steps: Sequence) -> PlanGraph:
 class _Supporters:
     """The latest happening that achieved each literal / changed each fluent so far."""
 
-    def __init__(self):
-        self.literal: Dict[Tuple[bool, tuple], _Happening] = {}
-        self.fluent: Dict[tuple, _Happening] = {}
+    def __init__(self) -> None:
+        self.literal: Dict[Literal, _Happening] = {}
+        self.fluent: Dict[AtomKey, _Happening] = {}
 
-    def link(self, builder, happening: _Happening) -> None:
+    def link(self, builder: "_EdgeBuilder", happening: _Happening) -> None:
         own = happening.node.action_index
         for positive, atom in happening.supported:
             _support(builder, self.literal.get((positive, atom)), happening, own,
@@ -243,27 +261,27 @@ class _AtomRuns:
     polarity since that polarity's run began."""
     __slots__ = ("current", "writers", "readers")
 
-    def __init__(self):
-        self.current = None                       # polarity of the latest write, None: no write
-        self.writers = {True: [], False: []}
-        self.readers = {True: [], False: []}
+    def __init__(self) -> None:
+        self.current: Optional[bool] = None      # polarity of the latest write, None: no write
+        self.writers: Dict[bool, List[_Happening]] = {True: [], False: []}
+        self.readers: Dict[bool, List[_Happening]] = {True: [], False: []}
 
 
 class _FluentRuns:
     __slots__ = ("writer", "readers")
 
-    def __init__(self):
-        self.writer = None
-        self.readers = []
+    def __init__(self) -> None:
+        self.writer: Optional[_Happening] = None
+        self.readers: List[_Happening] = []
 
 
 class _Conflicts:
     """Interference edges from the runs of every atom and fluent a happening touches."""
 
-    def __init__(self, builder):
+    def __init__(self, builder: "_EdgeBuilder") -> None:
         self.builder = builder
-        self.atoms: Dict[tuple, _AtomRuns] = {}
-        self.fluents: Dict[tuple, _FluentRuns] = {}
+        self.atoms: Dict[AtomKey, _AtomRuns] = {}
+        self.fluents: Dict[AtomKey, _FluentRuns] = {}
 
     def _edge(self, first: _Happening, later: _Happening, reason: str) -> None:
         if first.node.action_index != later.node.action_index:
@@ -287,20 +305,20 @@ class _Conflicts:
             else:                                 # a new run of this polarity begins
                 runs.current, runs.writers[add], runs.readers[add] = add, [later], []
         for fluent in sorted(later.reads | later.changes):
-            runs = self.fluents.setdefault(fluent, _FluentRuns())
-            if runs.writer is not None:
-                self._edge(runs.writer, later, _atom_text(fluent))
+            chain = self.fluents.setdefault(fluent, _FluentRuns())
+            if chain.writer is not None:
+                self._edge(chain.writer, later, _atom_text(fluent))
             if fluent in later.changes:
-                for first in runs.readers:
-                    self._edge(first, later, _atom_text(fluent))
+                for reader in chain.readers:
+                    self._edge(reader, later, _atom_text(fluent))
         for fluent in later.reads - later.changes:
             self.fluents[fluent].readers.append(later)
         for fluent in later.changes:
-            runs = self.fluents[fluent]
-            runs.writer, runs.readers = later, []
+            chain = self.fluents[fluent]
+            chain.writer, chain.readers = later, []
 
 
-def _happenings(action, start: PlanNode, end: PlanNode) -> List[_Happening]:
+def _happenings(action: GroundAction, start: PlanNode, end: PlanNode) -> List[_Happening]:
     if not action.durative:   # instantaneous: everything happens at the start node
         literals = set(action.condition_literals("at_start"))
         reads = set(action.condition_fluents("at_start")) | action.effect_reads("at_start")
@@ -309,7 +327,7 @@ def _happenings(action, start: PlanNode, end: PlanNode) -> List[_Happening]:
                 _Happening(end, set(), set(), set(), set(), set(), set())]
     over_all = set(action.condition_literals("over_all"))
     over_all_reads = set(action.condition_fluents("over_all"))
-    duration_reads = set()
+    duration_reads: Set[AtomKey] = set()
     for _, expression in action.duration_constraints:
         duration_reads |= expression.fluents()
     at_start = set(action.condition_literals("at_start")) | over_all
@@ -326,14 +344,15 @@ def _happenings(action, start: PlanNode, end: PlanNode) -> List[_Happening]:
     ]
 
 
-def _support(builder, supporter: Optional[_Happening], happening: _Happening, own: int, reason: str):
+def _support(builder: "_EdgeBuilder", supporter: Optional[_Happening], happening: _Happening, own: int,
+             reason: str) -> None:
     if supporter is None:
         builder.add(CONDITION, PLAN_START_ID, happening.node.node_id, reason)
     elif supporter.node.action_index != own:   # an action's own start is linked by start_end
         builder.add(CONDITION, supporter.node.node_id, happening.node.node_id, reason)
 
 
-def _duration_bounds(state, action, step) -> Tuple[float, float]:
+def _duration_bounds(state: State, action: GroundAction, step: PlanStep) -> Tuple[float, float]:
     """[lower, upper] of the action's duration in the state its start sees; a fixed duration
     (or one whose bound cannot be evaluated) is bounded by the planned value."""
     if not action.durative:
@@ -342,7 +361,7 @@ def _duration_bounds(state, action, step) -> Tuple[float, float]:
     if "=" in constraints or not constraints:
         return step.duration, step.duration
 
-    def bound(op, missing):
+    def bound(op: str, missing: float) -> float:
         if op not in constraints:
             return missing
         try:
@@ -353,11 +372,12 @@ def _duration_bounds(state, action, step) -> Tuple[float, float]:
     return bound(">=", 0.0), bound("<=", math.inf)
 
 
-def _duration_bounds_along(happenings, grounded, steps, problem) -> Dict[int, Tuple[float, float]]:
+def _duration_bounds_along(happenings: Sequence[_Happening], grounded: Sequence[GroundAction],
+                           steps: Sequence[PlanStep], problem: Problem) -> Dict[int, Tuple[float, float]]:
     """Walk the happenings in order on a copy of the initial state, reading each action's
     duration bounds at its start."""
     state = problem.init.copy()
-    bounds = {}
+    bounds: Dict[int, Tuple[float, float]] = {}
     for happening in happenings:
         index = happening.node.action_index
         action, step = grounded[index], steps[index]
@@ -376,10 +396,11 @@ def _duration_bounds_along(happenings, grounded, steps, problem) -> Dict[int, Tu
 class _EdgeBuilder:
     """One edge per (source, sink): a condition edge also carries the interference reasons."""
 
-    def __init__(self):
+    def __init__(self) -> None:
         self.edges: Dict[Tuple[int, int], PlanEdge] = {}
 
-    def add(self, kind, source, sink, reason, lower=0.0, upper=math.inf):
+    def add(self, kind: EdgeKind, source: int, sink: int, reason: str, lower: float = 0.0,
+            upper: float = math.inf) -> None:
         edge = self.edges.get((source, sink))
         if edge is None:
             edge = self.edges[(source, sink)] = PlanEdge(0, kind, source, sink, lower, upper)
@@ -399,5 +420,5 @@ def _atom_text(atom: Iterable[str]) -> str:
     return "(%s)" % " ".join(atom)
 
 
-def _literal_text(positive: bool, atom) -> str:
+def _literal_text(positive: bool, atom: AtomKey) -> str:
     return _atom_text(atom) if positive else "(not %s)" % _atom_text(atom)

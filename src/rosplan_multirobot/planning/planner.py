@@ -4,7 +4,7 @@ import time
 from dataclasses import dataclass, field
 from typing import Callable, List, Optional
 
-from rosplan_multirobot.pddl import PddlError, PlanStep, validate_plan
+from rosplan_multirobot.pddl import Domain, PddlError, PlanStep, Problem, validate_plan
 
 from .commands import PlannerCommandError, build_argv, resolve_template, uses_plan_file
 from .readers import PlanReadError, detect_format, read_plan_output
@@ -47,7 +47,7 @@ class PlanningResult:
         return self.run.elapsed if self.run else 0.0
 
 
-def plan_problem(domain, problem, domain_path: str, problem_path: str, command: str,
+def plan_problem(domain: Domain, problem: Problem, domain_path: str, problem_path: str, command: str,
                  timeout: float, data_path: str, plan_format: str = "auto",
                  epsilon: Optional[float] = None, clock: Callable[[], float] = time.monotonic,
                  fallback_command: str = "") -> PlanningResult:
@@ -81,8 +81,9 @@ def plan_problem(domain, problem, domain_path: str, problem_path: str, command: 
     return retry
 
 
-def _plan_once(domain, problem, domain_path, problem_path, command, timeout, data_path,
-               plan_format, epsilon, clock) -> PlanningResult:
+def _plan_once(domain: Domain, problem: Problem, domain_path: str, problem_path: str, command: str,
+               timeout: float, data_path: str, plan_format: str, epsilon: Optional[float],
+               clock: Callable[[], float]) -> PlanningResult:
     # the planner runs inside data_path, so relative paths must not reach it
     domain_path, problem_path = os.path.abspath(domain_path), os.path.abspath(problem_path)
     data_path = os.path.abspath(data_path or ".")

@@ -86,7 +86,7 @@ def run_planner(argv: List[str], timeout: float, cwd: Optional[str] = None,
     return PlannerRun(argv, process.returncode, stdout, stderr, clock() - began)
 
 
-def _kill_group(process: subprocess.Popen) -> None:
+def _kill_group(process: "subprocess.Popen[str]") -> None:
     try:
         os.killpg(process.pid, signal.SIGKILL)
     except ProcessLookupError:

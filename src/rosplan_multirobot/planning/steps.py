@@ -1,12 +1,12 @@
 """Turn read plan lines into PlanSteps in the domain's spelling, sorted by start time."""
 from typing import List, Sequence
 
-from rosplan_multirobot.pddl import PlanStep
+from rosplan_multirobot.pddl import Domain, PlanStep, Problem
 
 from .readers import PlanLine, PlanReadError, parse_plan_line, read_plan_output
 
 
-def to_plan_steps(domain, problem, lines: Sequence[PlanLine]) -> List[PlanStep]:
+def to_plan_steps(domain: Domain, problem: Problem, lines: Sequence[PlanLine]) -> List[PlanStep]:
     """Match each line to an operator and objects (case-insensitively); raise PlanReadError."""
     actions = {name.lower(): action for name, action in domain.actions.items()}
     objects = {name.lower(): name for name in problem.objects}
@@ -42,7 +42,7 @@ MAX_PLAN_BYTES = 4_000_000
 MAX_PLAN_ACTIONS = 10_000
 
 
-def read_plan_steps(domain, problem, text: str, plan_format: str = "auto",
+def read_plan_steps(domain: Domain, problem: Problem, text: str, plan_format: str = "auto",
                     max_bytes: int = MAX_PLAN_BYTES,
                     max_actions: int = MAX_PLAN_ACTIONS) -> List[PlanStep]:
     """The plan in a planner's text as PlanSteps. A text without plan lines is the empty plan

@@ -32,7 +32,7 @@ import rospy
 from std_msgs.msg import String
 from std_srvs.srv import Empty, EmptyResponse
 
-from rosplan_multirobot.dispatch import SUCCEEDED, FailureKind, PlanDispatcher, PlanItem
+from rosplan_multirobot.dispatch import SUCCEEDED, FailureKind, PlanDispatcher, PlanItem, PlanOutcome
 from rosplan_multirobot.dispatch import feedback as fb
 from rosplan_multirobot.dispatch.dispatcher import ACTIVE
 from rosplan_multirobot.dispatch.dot import plan_dot
@@ -346,7 +346,7 @@ class DispatcherNode:
             return
         rec, item = core.records[msg.action_id], core.items[msg.action_id]
         started = rec.enable_time is not None
-        if code == fb.ENABLED and rec.status == "dispatched" and not started:
+        if code == fb.ENABLED and rec.status == ActionStatus.DISPATCHED and not started:
             self.started[key] = (item,) + self.apply(item, "at_start")
         elif code == fb.SUCCEEDED and rec.status in ACTIVE:
             self.started.pop(key, None)
@@ -608,19 +608,20 @@ class DispatcherNode:
             self.dispatched_at = {}
             if core is None:
                 rospy.logerr("dispatch_plan: %s", why)
-                self.report = DispatchReportResponse(outcome="failed", failure_kind="configuration",
+                self.report = DispatchReportResponse(outcome=PlanOutcome.FAILED.value,
+                                                     failure_kind=FailureKind.CONFIGURATION.value,
                                                      reason=why)
                 return False, False
             gone = self.dead_required_nodes()
             if gone:   # nothing is dispatched: no robot starts a plan that would be aborted at once
                 why = "; ".join("required node %s is dead: %s" % kv for kv in gone)
                 rospy.logerr("dispatch_plan: plan %d not dispatched: %s", core.plan_id, why)
-                self.report = DispatchReportResponse(plan_id=core.plan_id, outcome="failed",
+                self.report = DispatchReportResponse(plan_id=core.plan_id, outcome=PlanOutcome.FAILED.value,
                                                      failure_kind=FailureKind.NODE_LOST.value,
                                                      reason=why)
                 return False, False
             self.core = core
-            self.report = DispatchReportResponse(plan_id=core.plan_id, outcome="running")
+            self.report = DispatchReportResponse(plan_id=core.plan_id, outcome=PlanOutcome.RUNNING.value)
             self.last_dispatched_seq = self.plan_seq
             self.started = {}
             self.step(core.start)
