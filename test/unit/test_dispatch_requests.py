@@ -1,7 +1,14 @@
 """Staggered goto requests (seed simulation 3): parsing, validation and the schedule."""
 import pytest
 
-from rosplan_multirobot.dispatch.requests import GotoRequest, RequestError, due, parse_requests
+from rosplan_multirobot.dispatch.requests import (
+    GotoRequest,
+    RequestEnd,
+    RequestError,
+    RequestOutcome,
+    due,
+    parse_requests,
+)
 
 WAYPOINTS = ["wp1_1", "wp8_3", "wp8_1", "wp3_5", "wp1_5", "wp8_4"]
 SIM3 = [{"t": 5, "robot": "robot3", "from": "wp1_5", "to": "wp8_4"},
@@ -41,3 +48,9 @@ def test_due_returns_the_next_requests_whose_time_has_come():
 def test_bad_requests_are_refused_with_the_reason(items, message):
     with pytest.raises(RequestError, match=message):
         parse_requests(items, WAYPOINTS)
+
+
+def test_a_request_end_is_logged_as_its_outcome_and_reason():
+    assert RequestEnd(RequestOutcome.SUCCEEDED).text() == "succeeded"
+    assert RequestEnd(RequestOutcome.FAILED, "blocked").text() == "failed: blocked"
+    assert RequestOutcome("failed") is RequestOutcome.FAILED

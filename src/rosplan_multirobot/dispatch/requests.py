@@ -1,4 +1,4 @@
-"""Staggered goto requests (seed simulation 3): robots that join a running system, each asking
+"""Staggered goto requests (launch/sim3.launch): robots that join a running system, each asking
 for a path at its own time. A request becomes one goto_waypoint dispatch, so the robots drive
 with the same interface, path executor and plan-order synchronisation as under a task plan.
 
@@ -7,11 +7,30 @@ Pure: parsing and scheduling only; the node (rosplan_multirobot.ros.path_request
 from __future__ import annotations
 
 from dataclasses import dataclass
+from enum import StrEnum
 from typing import Iterable, List, Mapping, Sequence, Tuple
 
 
 class RequestError(ValueError):
     pass
+
+
+class RequestOutcome(StrEnum):
+    """How a request's goto_waypoint ended (its final ActionFeedback)."""
+    SUCCEEDED = "succeeded"
+    FAILED = "failed"
+
+
+@dataclass(frozen=True)
+class RequestEnd:
+    outcome: RequestOutcome
+    reason: str = ""        # why it failed (the feedback's "reason" information)
+
+    def text(self) -> str:
+        """'succeeded', or 'failed: <reason>' (for the log)."""
+        if self.outcome is RequestOutcome.SUCCEEDED:
+            return self.outcome.value
+        return "%s: %s" % (self.outcome.value, self.reason)
 
 
 @dataclass(frozen=True)

@@ -1,4 +1,4 @@
-"""Node sim3_requests: staggered goto requests (seed simulation 3, no task planner).
+"""Node sim3_requests: staggered goto requests (launch/sim3.launch, no task planner).
 
 Each request {t, robot, from, to} of ~requests is published at t sim seconds after the start as
 a goto_waypoint ActionDispatch (plan ~plan_id, action ids 0..n-1 in time order), so the robot's
@@ -11,19 +11,26 @@ after every request has ended.
 """
 import threading
 import time
+from typing import Dict
 
 import rosgraph
 import rospy
 import yaml
 from diagnostic_msgs.msg import KeyValue
 
-from rosplan_multirobot.dispatch.requests import RequestError, due, parse_requests
+from rosplan_multirobot.dispatch.requests import (
+    RequestEnd,
+    RequestError,
+    RequestOutcome,
+    due,
+    parse_requests,
+)
 from rosplan_multirobot.msg import ActionDispatch, ActionFeedback
 from rosplan_multirobot.world import WorldError, load_world
 
 
 class PathRequests:
-    def __init__(self):
+    def __init__(self) -> None:
         world = load_world(rospy.get_param("~world"))
         raw = rospy.get_param("~requests")
         if isinstance(raw, str):
@@ -42,28 +49,28 @@ class PathRequests:
             rospy.get_param("~action_dispatch_topic", "/kcl_rosplan/action_dispatch"),
             ActionDispatch, queue_size=50)
         self.lock = threading.Lock()
-        self.outcome = {}                # action id -> "succeeded" / "failed: reason"
+        self.outcome: Dict[int, RequestEnd] = {}     # action id -> how its goto ended
         rospy.Subscriber(rospy.get_param("~action_feedback_topic", "/kcl_rosplan/action_feedback"),
                          ActionFeedback, self._on_feedback, queue_size=100)
 
-    def _on_feedback(self, msg):
+    def _on_feedback(self, msg: ActionFeedback) -> None:
         if msg.plan_id != self.plan_id or not 0 <= msg.action_id < len(self.requests):
             return
         r = self.requests[msg.action_id]
         if msg.status == ActionFeedback.ACTION_SUCCEEDED_TO_GOAL_STATE:
-            text = "succeeded"
+            end = RequestEnd(RequestOutcome.SUCCEEDED)
         elif msg.status == ActionFeedback.ACTION_FAILED:
             reason = [kv.value for kv in msg.information if kv.key == "reason"]
-            text = "failed: %s" % (reason[0] if reason else "no reason given")
+            end = RequestEnd(RequestOutcome.FAILED, reason[0] if reason else "no reason given")
         else:
             return
         with self.lock:
-            self.outcome[msg.action_id] = text
+            self.outcome[msg.action_id] = end
             left = len(self.requests) - len(self.outcome)
         rospy.loginfo("sim3_requests: %s %s -> %s %s at t=%.2f (%d left)", r.robot, r.start,
-                      r.goal, text, rospy.get_time() - self.t0, left)
+                      r.goal, end.text(), rospy.get_time() - self.t0, left)
 
-    def _wait_ready(self):
+    def _wait_ready(self) -> None:
         for s in self.wait_for:
             rospy.loginfo("sim3_requests: waiting for %s", s)
             rospy.wait_for_service(s)
@@ -83,7 +90,7 @@ class PathRequests:
             time.sleep(0.1)
         time.sleep(self.start_delay)
 
-    def run(self):
+    def run(self) -> None:
         self._wait_ready()
         self.t0 = rospy.get_time()
         rospy.loginfo("sim3_requests: %d requests from sim time %.2f", len(self.requests), self.t0)
@@ -110,13 +117,14 @@ class PathRequests:
                     break
             rospy.sleep(0.1)
         with self.lock:
-            failed = sorted(a for a, text in self.outcome.items() if text != "succeeded")
+            failed = sorted(a for a, end in self.outcome.items()
+                            if end.outcome is not RequestOutcome.SUCCEEDED)
         rospy.loginfo("sim3_requests: all %d requests ended, %d failed%s", len(self.requests),
                       len(failed), (" (actions %s)" % failed) if failed else "")
         rospy.sleep(self.settle)
 
 
-def main():
+def main() -> None:
     rospy.init_node("sim3_requests")
     try:
         node = PathRequests()
