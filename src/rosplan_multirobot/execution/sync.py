@@ -1,7 +1,7 @@
 """Keeping execution in the planned order (an action-dependency graph over path steps).
 
 nav_multirobot's paths are collision-free only if every robot moves exactly one cell per time
-unit; real robots do not (the seed's stated weakness). The fix: a robot never enters a cell
+unit; real robots do not. The fix: a robot never enters a cell
 before every robot that the plan put in that cell earlier has left it. "Left" is read from that
 robot's progress, the highest step it reported in sub_goal_achieved: robot r, last in cell c at
 step L before my step s, has left c once its progress reaches L + 1 (it arrived in its next cell).
@@ -32,9 +32,6 @@ class Step:
     @property
     def cell(self) -> Cell:
         return (self.x, self.y)
-
-
-FORWARD, TURN_LEFT, TURN_RIGHT, WAIT = 0, 1, 2, 3
 
 
 class PlanBoard:
@@ -84,12 +81,6 @@ class PlanBoard:
         if not path:
             return
         self.progress[robot] = path[0].step
-
-    def clear_path(self, robot: str) -> None:
-        self.paths.pop(robot, None)
-        self._cells.pop(robot, None)
-        self._visits.pop(robot, None)
-        self._boxes.pop(robot, None)
 
     def box_from(self, robot: str, progress: float) -> Optional[Tuple[float, float, float, float]]:
         """Bounding box of the poses of `robot`'s timed path from the pose before `progress`

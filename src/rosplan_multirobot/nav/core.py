@@ -32,6 +32,7 @@ from collections import deque
 from dataclasses import dataclass, field
 from typing import Any, Callable, Dict, FrozenSet, Iterable, List, Optional, Sequence, Set, Tuple
 
+from .grid import NEIGHBOURS
 from .navigator import (
     INT32_MAX,
     MAX_NAME,
@@ -50,8 +51,6 @@ from .navigator import (
     is_int,
 )
 from .priorities import next_order
-
-NEIGHBOURS = ((1, 0), (0, 1), (-1, 0), (0, -1))
 
 
 @dataclass

@@ -5,6 +5,9 @@ from typing import Iterable, Optional, Tuple
 
 Cell = Tuple[int, int]
 
+# The four moves between cells, indexed by heading: 0 east, 1 north, 2 west, 3 south.
+NEIGHBOURS: Tuple[Cell, ...] = ((1, 0), (0, 1), (-1, 0), (0, -1))
+
 
 class Grid:
     """A static grid; `free` is a bytearray over cell ids (1 = a robot may stand there)."""
@@ -31,10 +34,6 @@ class Grid:
     @property
     def num_cells(self) -> int:
         return self.width * self.height
-
-    @property
-    def num_free(self) -> int:
-        return sum(self.free)
 
     def in_bounds(self, cell: Cell) -> bool:
         return 0 <= cell[0] < self.width and 0 <= cell[1] < self.height

@@ -9,14 +9,10 @@ from __future__ import annotations
 from collections import OrderedDict
 from typing import List, Optional, Tuple
 
-from .grid import Cell, Grid
+from .grid import NEIGHBOURS, Cell, Grid
+from .navigator import FORWARD, TURN_LEFT, TURN_RIGHT, WAIT, Move
 
 UNREACHABLE = 1 << 30
-
-# Move kinds, numbered as in msg/PathStep.msg.
-FORWARD, TURN_LEFT, TURN_RIGHT, WAIT = 0, 1, 2, 3
-
-HEADING_DELTAS = ((1, 0), (0, 1), (-1, 0), (0, -1))
 
 
 class MotionModel:
@@ -45,7 +41,7 @@ class MotionModel:
     def goal_states(self, goal_cell_id: int) -> Tuple[int, ...]:
         raise NotImplementedError
 
-    def move_kind(self, a: int, b: int) -> int:
+    def move_kind(self, a: int, b: int) -> Move:
         if self.cell_of[a] != self.cell_of[b]:
             return FORWARD
         if a == b:
@@ -117,7 +113,7 @@ class FourConnected(MotionModel):
                 continue
             x, y = c % w, c // w
             nexts = [c]
-            for dx, dy in HEADING_DELTAS:
+            for dx, dy in NEIGHBOURS:
                 nx, ny = x + dx, y + dy
                 if 0 <= nx < w and 0 <= ny < h and free[ny * w + nx]:
                     nexts.append(ny * w + nx)
@@ -132,7 +128,7 @@ class FourConnected(MotionModel):
 
 
 class HeadingModel(MotionModel):
-    """The seed's model: forward one cell, turn left 90 deg, turn right 90 deg, or wait."""
+    """The grid robot with a heading: forward one cell, turn left 90 deg, turn right 90 deg, or wait."""
     name = "heading"
 
     def _build(self):
@@ -147,7 +143,7 @@ class HeadingModel(MotionModel):
                 succ.append(())
                 continue
             x, y = c % w, c // w
-            dx, dy = HEADING_DELTAS[hd]
+            dx, dy = NEIGHBOURS[hd]
             nexts = [s, (c << 2) | ((hd + 1) & 3), (c << 2) | ((hd - 1) & 3)]
             nx, ny = x + dx, y + dy
             if 0 <= nx < w and 0 <= ny < h and free[ny * w + nx]:

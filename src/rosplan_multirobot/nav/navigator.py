@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from enum import Enum
+from enum import Enum, IntEnum
 from typing import Dict, List, NamedTuple, Optional, Protocol, Sequence, Tuple
 
 Cell = Tuple[int, int]
@@ -31,8 +31,16 @@ INT32_MAX = 2 ** 31 - 1
 MAX_START_DELAY = 100_000
 MAX_NAME = 128
 
-# Move kinds, numbered as in msg/PathStep.msg.
-FORWARD, TURN_LEFT, TURN_RIGHT, WAIT = 0, 1, 2, 3
+
+class Move(IntEnum):
+    """How a robot gets into a path step, numbered as in msg/PathStep.msg."""
+    FORWARD = 0
+    TURN_LEFT = 1
+    TURN_RIGHT = 2
+    WAIT = 3
+
+
+FORWARD, TURN_LEFT, TURN_RIGHT, WAIT = Move.FORWARD, Move.TURN_LEFT, Move.TURN_RIGHT, Move.WAIT
 
 
 class Outcome(Enum):
@@ -55,7 +63,7 @@ class PathStep:
     x: int                    # cell of the step
     y: int
     heading: int              # 0 east, 1 north, 2 west, 3 south (nearest, for timed poses)
-    move: int                 # FORWARD, TURN_LEFT, TURN_RIGHT or WAIT into this step
+    move: Move                # how the robot gets into this step
     pose: Pose                # world pose (m, m, rad)
     time: float               # s from the path's first step
 

@@ -16,9 +16,7 @@ from __future__ import annotations
 import math
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
-Cell = Tuple[int, int]
-
-NEIGHBOURS = ((1, 0), (0, 1), (-1, 0), (0, -1))
+from .grid import NEIGHBOURS, Cell
 
 
 def waypoint_slots(world: Any, name: str) -> Tuple[Cell, ...]:
