@@ -1,6 +1,7 @@
 <launch>
-  <!-- D2 blocks world: two manipulators, simulated actions (4 s each) applied by the robots.
-       The lesson of the seed: never dispatch an action before every earlier one has started.
+  <!-- Blocks world (domains/blocks2): two manipulators, simulated actions (4 s each) applied by
+       the robots. What it shows: no action may be dispatched before every earlier one has
+       started.
        No simulator bodies: bullet_sim with no robots is only the clock (real_time_factor). -->
   <!-- server: this host runs the server side (launch/server.launch, the mission runner);
        robots: the robot groups it runs, all, none or a list ("r1").

@@ -3,7 +3,7 @@
        action. goto_waypoint follows nav_multirobot's paths; open_door/close_door use the
        simulator's /set_door (door_interface_type: door_interface, or door_interface_cpp for the
        roscpp one); simulated_actions: space-separated action names served by one
-       simulated_action_interface node (D2 manipulators, D3 rovers).
+       simulated_action_interface node (the blocks2 manipulators, the rovers).
        Alone on a robot's own host (docs/deployment.md): ROS_MASTER_URI names the server's
        master, ROS_IP (or ROS_HOSTNAME) this host's address, and
          roslaunch rosplan_multirobot robot.launch robot_name:=robot1 initial_waypoint:=wp1 use_sim_time:=true

@@ -1,5 +1,5 @@
 <launch>
-  <!-- D3 rovers (seed simulation 4): 3 rovers, simulated actions. The operators have numeric
+  <!-- Rovers (domains/rover): 3 rovers, simulated actions. The operators have numeric
        effects (battery, samples), which only the dispatcher applies (~apply_effects): the robots
        report feedback only.
        No simulator bodies: bullet_sim with no robots is only the clock (real_time_factor). -->

@@ -1,5 +1,5 @@
 <launch>
-  <!-- Seed simulation 1: two robots, two doors. The server side (launch/server.launch: KB,
+  <!-- Simulation 1: two robots, two doors. The server side (launch/server.launch: KB,
        planning, dispatcher, mission loop, nav_multirobot, world server, the Bullet simulator)
        and one launch group per robot (launch/robot.launch). autostart runs the mission at once
        and ends the launch when it is over (record:=true keeps a bag). -->

@@ -1,5 +1,5 @@
 <launch>
-  <!-- Seed simulation 2: 8 robots cross the four-corridor map, one goto_waypoint each at t=0.
+  <!-- Simulation 2: 8 robots cross the four-corridor map, one goto_waypoint each at t=0.
        speed_perturbation p gives the robots maximum speeds of max_linear_speed * (1 + p * k),
        k in [-1, 1] fixed per robot (p = 0.3: +-30 %). -->
   <!-- server: this host runs the server side (launch/server.launch, the mission runner);

@@ -1,5 +1,5 @@
 <launch>
-  <!-- Seed simulation 3: staggered path requests, path planner only (no task planner).
+  <!-- Simulation 3: staggered path requests, path planner only (no task planner).
        5 robots on the four-corridor map; sim3_requests sends each robot's goto_waypoint at its
        time (sim seconds after every node is up), so robots 3..5 join while 1 and 2 drive and
        are planned from the base time of nav_multirobot's reservation table. The knowledge base

@@ -397,7 +397,7 @@ def _check_name(name, what: str, fail) -> None:
 def open_world(width: int, height: int, resolution: float = 0.5, name: str = "open",
                waypoints: Optional[Dict[str, Cell]] = None) -> World:
     """A rectangular room of width x height cells with a one-cell wall all round (built in code
-    for tests and benchmarks that need more room than the seed worlds)."""
+    for tests and benchmarks that need more room than the worlds in worlds/)."""
     if width < 3 or height < 3:
         raise WorldError("%s: an open world needs at least 3x3 cells, got %dx%d"
                          % (name, width, height))

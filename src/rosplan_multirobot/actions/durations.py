@@ -1,5 +1,6 @@
-"""Durations of simulated actions (D2 manipulators, D3 rovers): the planned duration times a
-random factor, so the dispatch modes can be compared under variable durations (seed, D3).
+"""Durations of simulated actions (the blocks2 manipulators, the rover domain's rovers): the
+planned duration times a random factor, so the dispatch modes can be compared under variable
+durations.
 
 noise = 0.2 draws the factor uniformly from [0.8, 1.2]; the generator is seeded per node so a run
 is reproducible.

@@ -1,4 +1,4 @@
-"""The per-robot check of the seed (method step 3), as a pure function.
+"""Which dispatches a per-robot action interface executes, as a pure function.
 
 A node serving one PDDL action for one robot executes a dispatched message only if
 (1) the action name is its own, (2) the robot parameter (key `v` by default) names its robot and

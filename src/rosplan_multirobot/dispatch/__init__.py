@@ -1,4 +1,5 @@
-"""Plan dispatch: ROSPlan's four modes, the seed's multi-robot supervisor and a plan-graph mode.
+"""Plan dispatch: ROSPlan's four modes, the multirobot supervisor (in plan order, as soon as
+it is safe) and a plan-graph mode.
 
 Pure Python (no rospy): the ROS node (ros/dispatcher.py) and the offline simulator
 (simulation.py) drive the same PlanDispatcher.

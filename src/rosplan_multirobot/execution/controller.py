@@ -1,5 +1,5 @@
 """Odometry-only controller for one grid path: turn to the planned heading, drive to the cell
-centre (the seed's path executor), with the synchronisation rule of sync.PlanBoard in front of
+centre, with the synchronisation rule of sync.PlanBoard in front of
 every cell entry.
 
 Pure and clock-injected: tick(pose, now) returns the velocity command and what happened, so the

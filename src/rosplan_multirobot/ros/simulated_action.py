@@ -1,4 +1,4 @@
-"""Simulated actions (D2 manipulators, D3 rovers): succeed after the planned duration times a
+"""Simulated actions (the blocks2 manipulators, the rover domain's rovers): succeed after the planned duration times a
 random factor (~duration_noise), in ROS time, so dispatch modes meet late and early actions.
 
 ~fail_count makes the first N accepted actions fail halfway (the failure-and-replan tests)."""

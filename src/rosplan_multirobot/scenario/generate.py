@@ -24,7 +24,7 @@ PROBLEM_FILE, WAYPOINT_FILE, WORLD_FILE, LAUNCH_FILE, SCENARIO_FILE = (
 
 # The launch arguments a scenario may set (scenario/launch_args.py), with their defaults.
 LAUNCH_DEFAULTS = launch_defaults()
-# What the generated launch includes, as launch/sim1.launch does (issue 7): the simulator,
+# What the generated launch includes, as launch/sim1.launch does: the simulator,
 # nav_multirobot, the planning system, then launch/robot.launch per robot (it opens the robot's
 # <group ns>, sets tf_prefix and starts one node per action), recording, and the mission runner.
 SIM_LAUNCH = "$(find rosplan_multirobot)/launch/bullet_sim.launch"
@@ -37,7 +37,7 @@ RVIZ_LAUNCH = "$(find rosplan_multirobot)/launch/rviz.launch"
 DOOR_ACTIONS = ("open_door", "close_door")
 
 def distance(world: World, a: str, b: str) -> float:
-    """Euclidean metres between the cell centres, rounded to 3 decimals as in the seed problems."""
+    """Euclidean metres between the cell centres, rounded to 3 decimals as in domains/doors/."""
     (xa, ya), (xb, yb) = world.waypoint_position(a), world.waypoint_position(b)
     return round(math.hypot(xa - xb, ya - yb), 3)
 

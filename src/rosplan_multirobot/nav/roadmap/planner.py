@@ -5,8 +5,8 @@ planned speed; it may also wait at a vertex. Time is counted in ticks of `tick` 
 waiting has a finite set of choices: an edge takes ceil(length / speed / tick) ticks, a turn
 ceil(angle / turn_speed / tick) ticks, a wait one tick. The robot's heading depends on the edge it
 came along, so a search state is (vertex, heading, tick); the closed set tells headings apart
-by sector (heading_bins; 1 by default, which plans 3-4x faster than 4 sectors on the seed's
-corridors for arrival times within one tick).
+by sector (heading_bins; 1 by default, which plans 3-4x faster than 4 sectors on
+worlds/corridors.yaml for arrival times within one tick).
 
 A* with the static roadmap distance as heuristic (admissible: turns and rounding only add time).
 Conflicts are checked lazily, when a state is taken off the open list: most generated states are
