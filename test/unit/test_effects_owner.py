@@ -2,15 +2,17 @@
 from types import SimpleNamespace
 
 import pytest
-import rospy
 
 from rosplan_multirobot.ros.action_interface import ActionInterface
+from rosplan_multirobot.ros.node_context import DictParams, NodeContext
 
 
 def owner(monkeypatch, params):
-    monkeypatch.setattr(rospy, "get_param", lambda name, default=None: params.get(name, default))
-    monkeypatch.setattr(rospy, "has_param", lambda name: name in params)
-    return ActionInterface._effects_owner(SimpleNamespace(dispatcher="/rosplan_plan_dispatcher"))
+    # the interface's own parameters are those of its node (here /robot1/interface)
+    params = {k.replace("~", "/robot1/interface/"): v for k, v in params.items()}
+    node = NodeContext("/robot1/interface", DictParams(params))
+    return ActionInterface._effects_owner(SimpleNamespace(dispatcher="/rosplan_plan_dispatcher",
+                                                          node=node))
 
 
 def test_an_interface_applies_the_effects_unless_the_dispatcher_does(monkeypatch):

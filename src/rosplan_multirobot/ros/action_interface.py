@@ -42,7 +42,8 @@ from rosplan_multirobot.actions.lifecycle import (
 from rosplan_multirobot.actions.matching import GroundFact
 from rosplan_multirobot.dispatch.feedback import Feedback
 from rosplan_multirobot.msg import ActionDispatch, ActionFeedback, ActionRefusal, KnowledgeItem
-from rosplan_multirobot.ros.topics import absolute_name, private_name, sibling
+from rosplan_multirobot.ros.node_context import NodeContext
+from rosplan_multirobot.ros.topics import absolute_name, sibling
 from rosplan_multirobot.srv import (
     GetDomainOperatorDetailsService,
     GetDomainPredicateDetailsService,
@@ -170,18 +171,22 @@ class KnowledgeBaseStore(KnowledgeStore):
 class ActionInterface:
     """Base class; subclasses implement execute(goal) and may override setup()."""
 
-    def __init__(self, pddl_action_name: Optional[str] = None, fixed_name: bool = False):
+    def __init__(self, pddl_action_name: Optional[str] = None, fixed_name: bool = False,
+                 node: Optional[NodeContext] = None) -> None:
         """pddl_action_name: the default of ~pddl_action_name, or with fixed_name the name
-        itself (one node serving several actions builds one interface per name)."""
-        self.robot_name = rospy.get_param("~robot_name", "")
+        itself (one node serving several actions builds one interface per name). node: the
+        per-robot node whose `~` parameters and relative names this interface uses (default:
+        this process's node; the fleet host passes each robot's)."""
+        self.node = node if node is not None else NodeContext.of_this_process()
+        self.robot_name = self.node.get_param("robot_name", "")
         self.pddl_action_name = (pddl_action_name if fixed_name else
-                                 rospy.get_param("~pddl_action_name", pddl_action_name or ""))
-        self.robot_param_key = rospy.get_param("~robot_param_key", "v")
+                                 self.node.get_param("pddl_action_name", pddl_action_name or ""))
+        self.robot_param_key = self.node.get_param("robot_param_key", "v")
         if not self.robot_name or not self.pddl_action_name:
             raise ValueError("params ~robot_name and ~pddl_action_name are required (got %r, %r)"
                              % (self.robot_name, self.pddl_action_name))
-        self.kb = absolute_name(rospy.get_param("~knowledge_base", "rosplan_knowledge_base"))
-        self.dispatcher = absolute_name(rospy.get_param("~dispatcher", "rosplan_plan_dispatcher"))
+        self.kb = absolute_name(self.node.get_param("knowledge_base", "rosplan_knowledge_base"))
+        self.dispatcher = absolute_name(self.node.get_param("dispatcher", "rosplan_plan_dispatcher"))
         self.apply_effects = self._effects_owner()
         self.log_prefix = "%s/%s" % (self.robot_name, self.pddl_action_name)
         self._lock = threading.Lock()
@@ -191,25 +196,25 @@ class ActionInterface:
         self.lifecycle = ActionLifecycle(
             self.store, robot_name=self.robot_name, action_names=[self.pddl_action_name],
             robot_param_key=self.robot_param_key, owns_effects=self.apply_effects,
-            check_conditions=bool(rospy.get_param("~check_conditions", True)),
-            rollback_on_failure=bool(rospy.get_param("~rollback_on_failure", True)),
+            check_conditions=bool(self.node.get_param("check_conditions", True)),
+            rollback_on_failure=bool(self.node.get_param("rollback_on_failure", True)),
             goal_factory=ActionGoal)
         self._update = self.store._update
-        self.dispatch_topic = private_name("action_dispatch_topic", DEFAULT_DISPATCH_TOPIC)
+        self.dispatch_topic = self.node.private_name("action_dispatch_topic", DEFAULT_DISPATCH_TOPIC)
         self.feedback_pub = rospy.Publisher(
-            private_name("action_feedback_topic", DEFAULT_FEEDBACK_TOPIC), ActionFeedback,
+            self.node.private_name("action_feedback_topic", DEFAULT_FEEDBACK_TOPIC), ActionFeedback,
             queue_size=50)
         self.refusal_pub = rospy.Publisher(
-            private_name("action_refusal_topic", sibling(self.dispatch_topic, REFUSALS)),
+            self.node.private_name("action_refusal_topic", sibling(self.dispatch_topic, REFUSALS)),
             ActionRefusal, queue_size=50)
 
     def _effects_owner(self) -> bool:
         """Whether this node writes the effects: ~apply_effects, by default the opposite of the
         dispatcher's; ValueError when both would."""
-        dispatcher_applies = bool(rospy.get_param(self.dispatcher + "/apply_effects", False))
-        if not rospy.has_param("~apply_effects"):
+        dispatcher_applies = bool(self.node.params.get(self.dispatcher + "/apply_effects", False))
+        if not self.node.has_param("apply_effects"):
             return not dispatcher_applies
-        mine = bool(rospy.get_param("~apply_effects"))
+        mine = bool(self.node.get_param("apply_effects"))
         if mine and dispatcher_applies:
             raise ValueError("both this interface (~apply_effects true) and the dispatcher %s "
                              "(apply_effects true) would write the effects: set one of them "

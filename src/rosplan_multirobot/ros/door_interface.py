@@ -2,26 +2,30 @@
 the planned duration (times ~duration_noise). The door opens at the start of open_door (the
 robot pushes it open, then the action's time passes) and closes at the end of close_door, so no
 robot meets a closing door mid-way. ~nav_door_service, when set, tells nav_multirobot too."""
+from typing import Optional
+
 import rospy
 
 from rosplan_multirobot.actions.durations import DurationModel
 from rosplan_multirobot.ros.action_interface import ActionInterface, run_interface
+from rosplan_multirobot.ros.node_context import NodeContext
 from rosplan_multirobot.srv import SetDoor
 
 
 class DoorInterface(ActionInterface):
-    def __init__(self):
-        super().__init__()
+    def __init__(self, node: Optional[NodeContext] = None) -> None:
+        super().__init__(node=node)
         if self.pddl_action_name not in ("open_door", "close_door"):
             raise ValueError("~pddl_action_name must be open_door or close_door, got '%s'"
                              % self.pddl_action_name)
         self.opens = self.pddl_action_name == "open_door"
-        self.door_key = rospy.get_param("~door_param_key", "d")
-        self.services = [s for s in (rospy.get_param("~door_service", "/set_door"),
-                                     rospy.get_param("~nav_door_service", "")) if s]
-        self.durations = DurationModel(float(rospy.get_param("~duration_noise", 0.0)),
-                                       seed=int(rospy.get_param("~seed", 0)))
-        self.simulate_duration = bool(rospy.get_param("~simulate_duration", True))
+        self.door_key = self.node.get_param("door_param_key", "d")
+        self.services = [self.node.resolve(s) for s in (
+            self.node.get_param("door_service", "/set_door"),
+            self.node.get_param("nav_door_service", "")) if s]
+        self.durations = DurationModel(float(self.node.get_param("duration_noise", 0.0)),
+                                       seed=int(self.node.get_param("seed", 0)))
+        self.simulate_duration = bool(self.node.get_param("simulate_duration", True))
 
     def _set(self, door):
         for name in self.services:

@@ -56,6 +56,7 @@ from rosplan_multirobot.msg import RobotPath, SubGoalAchieved
 from rosplan_multirobot.nav.navigator import Cell, Outcome, PathKind, Pose
 from rosplan_multirobot.nav.slots import at_waypoint
 from rosplan_multirobot.ros.action_interface import ActionGoal, ActionInterface, run_interface
+from rosplan_multirobot.ros.node_context import NodeContext
 from rosplan_multirobot.srv import GetReservations, ParkRobot, PlanPath, PlanPathRequest, PlanPathResponse
 from rosplan_multirobot.world import load_world
 
@@ -76,48 +77,55 @@ def steps_from_msg(steps: Sequence[Any]) -> List[Step]:
 
 
 class GotoWaypoint(ActionInterface):
-    def __init__(self):
-        super().__init__("goto_waypoint")
+    def __init__(self, node: Optional[NodeContext] = None) -> None:
+        super().__init__("goto_waypoint", node=node)
         self.rollback_on_failure = False     # recovery puts robot_at where the robot really is
-        self.world = load_world(rospy.get_param("~world"))
-        self.to_key = rospy.get_param("~to_param_key", "to")
-        self.from_key = rospy.get_param("~from_param_key", "from")
-        wp = rospy.get_param("~initial_waypoint", "")
+        self.world = load_world(self.node.get_param("world"))
+        self.to_key = self.node.get_param("to_param_key", "to")
+        self.from_key = self.node.get_param("from_param_key", "from")
+        wp = self.node.get_param("initial_waypoint", "")
         if wp:
             ix, iy = self.world.waypoint_position(wp)
         else:
-            ix, iy = float(rospy.get_param("~initial_x")), float(rospy.get_param("~initial_y"))
-        self.initial = (ix, iy, float(rospy.get_param("~initial_yaw", 0.0)))
-        self.tolerance = float(rospy.get_param("~at_waypoint_tolerance",
+            ix = float(self.node.get_param("initial_x"))
+            iy = float(self.node.get_param("initial_y"))
+        self.initial = (ix, iy, float(self.node.get_param("initial_yaw", 0.0)))
+        self.tolerance = float(self.node.get_param("at_waypoint_tolerance",
                                                self.world.resolution / 2))
         # the waypoint the knowledge base has this robot at (what recovery moves), and the one
         # it left for a yield move (its robot_at is kept: the next goto from it is fine)
         self.location = wp or recovered_waypoint(self.world, ix, iy, self.tolerance)
         self.displaced_from = None
-        self.plan_path_service = rospy.get_param("~plan_path_service", "/nav_multirobot/plan_path")
+        node = self.node
+        self.plan_path_service = node.resolve(node.get_param("plan_path_service",
+                                                             "/nav_multirobot/plan_path"))
         nav_ns = rospy.names.namespace(self.plan_path_service)
-        self.park_service = rospy.get_param("~park_service", rospy.names.ns_join(nav_ns, "park"))
-        self.reservations_service = rospy.get_param("~reservations_service",
-                                                    rospy.names.ns_join(nav_ns, "reservations"))
-        self.yields_topic = rospy.get_param("~yields_topic", rospy.names.ns_join(nav_ns, "yields"))
-        self.rate = float(rospy.get_param("~control_rate", 20.0))
-        self.block_timeout = float(rospy.get_param("~block_timeout", 30.0))
-        self.parked_timeout = float(rospy.get_param("~parked_timeout", 5.0))
-        self.gains = ControllerGains(max_linear=float(rospy.get_param("~max_linear_speed", 0.5)),
-                                     max_angular=float(rospy.get_param("~max_angular_speed", 2.5)))
-        self.settle = float(rospy.get_param("~path_settle_wall_time", 0.2))
-        self.path_timeout = float(rospy.get_param("~path_timeout", 0.0))
-        self.path_timeout_factor = float(rospy.get_param("~path_timeout_factor", 3.0))
-        self.path_timeout_margin = float(rospy.get_param("~path_timeout_margin", 20.0))
-        self.action_timeout_factor = float(rospy.get_param("~action_timeout_factor", 0.0))
-        self.policy = RepairPolicy(max_attempts=int(rospy.get_param("~max_attempts", 12)))
-        self.fail_drive = fail_drive_for(str(rospy.get_param("~fail_drives", "")), self.robot_name)
+        self.park_service = node.resolve(node.get_param("park_service",
+                                                        rospy.names.ns_join(nav_ns, "park")))
+        self.reservations_service = node.resolve(node.get_param(
+            "reservations_service", rospy.names.ns_join(nav_ns, "reservations")))
+        self.yields_topic = node.resolve(node.get_param("yields_topic",
+                                                        rospy.names.ns_join(nav_ns, "yields")))
+        self.rate = float(self.node.get_param("control_rate", 20.0))
+        self.block_timeout = float(self.node.get_param("block_timeout", 30.0))
+        self.parked_timeout = float(self.node.get_param("parked_timeout", 5.0))
+        self.gains = ControllerGains(
+            max_linear=float(self.node.get_param("max_linear_speed", 0.5)),
+            max_angular=float(self.node.get_param("max_angular_speed", 2.5)))
+        self.settle = float(self.node.get_param("path_settle_wall_time", 0.2))
+        self.path_timeout = float(self.node.get_param("path_timeout", 0.0))
+        self.path_timeout_factor = float(self.node.get_param("path_timeout_factor", 3.0))
+        self.path_timeout_margin = float(self.node.get_param("path_timeout_margin", 20.0))
+        self.action_timeout_factor = float(self.node.get_param("action_timeout_factor", 0.0))
+        self.policy = RepairPolicy(max_attempts=int(self.node.get_param("max_attempts", 12)))
+        self.fail_drive = fail_drive_for(str(self.node.get_param("fail_drives", "")),
+                                         self.robot_name)
         self.drives = 0
-        self.location_predicate = rospy.get_param("~location_predicate", "robot_at")
+        self.location_predicate = self.node.get_param("location_predicate", "robot_at")
         # Progress reports are not latched and a subscriber may connect late (many robots start
         # at once on 2 cores) or a message may be dropped: the latest report is repeated every
         # ~heartbeat_period wall seconds, driving or idle, so nobody waits on a lost message.
-        self.heartbeat_period = float(rospy.get_param("~heartbeat_period", 0.5))
+        self.heartbeat_period = float(self.node.get_param("heartbeat_period", 0.5))
         self.latest_report = None           # SubGoalAchieved of the current path, or None
         self.board = PlanBoard()
         self.board_lock = threading.Lock()
@@ -129,18 +137,18 @@ class GotoWaypoint(ActionInterface):
         # how paths are followed: ~path_mode, else nav's ~path_kind (read at the first drive:
         # nav sets it when it has started)
         self.path_kind_param = rospy.names.ns_join(nav_ns, "path_kind")
-        mode = rospy.get_param("~path_mode", "")
+        mode = self.node.get_param("path_mode", "")
         self.path_mode = PathKind("cells" if mode == "grid" else mode) if mode else None
         # closer than this (m, centre to centre) at different plan times: keep the plan's order
-        self.sync_distance = float(rospy.get_param("~sync_distance", 0.44))
+        self.sync_distance = float(self.node.get_param("sync_distance", 0.44))
 
     def setup(self) -> None:
-        self.cmd_pub = rospy.Publisher(rospy.get_param("~cmd_vel_topic", "cmd_vel"), Twist,
-                                       queue_size=1)
+        self.cmd_pub = rospy.Publisher(
+            self.node.resolve(self.node.get_param("cmd_vel_topic", "cmd_vel")), Twist, queue_size=1)
         self.path_pub = rospy.Publisher("/robot_paths", RobotPath, queue_size=20, latch=True)
         self.subgoal_pub = rospy.Publisher("/sub_goal_achieved", SubGoalAchieved, queue_size=50)
-        rospy.Subscriber(rospy.get_param("~odom_topic", "odom"), Odometry, self._on_odom,
-                         queue_size=1)
+        rospy.Subscriber(self.node.resolve(self.node.get_param("odom_topic", "odom")), Odometry,
+                         self._on_odom, queue_size=1)
         rospy.Subscriber("/robot_paths", RobotPath, self._on_path, queue_size=50)
         rospy.Subscriber(self.yields_topic, RobotPath, self._on_yield, queue_size=50)
         rospy.Subscriber("/sub_goal_achieved", SubGoalAchieved, self._on_subgoal, queue_size=200)
@@ -256,7 +264,7 @@ class GotoWaypoint(ActionInterface):
             if source is not None:
                 pose = self.current_pose()
                 if pose is None:
-                    return False, "no odometry on %s" % rospy.resolve_name("odom")
+                    return False, "no odometry on %s" % self.node.resolve("odom")
                 displaced = source == self.displaced_from == self.location
                 if displaced:
                     rospy.loginfo("%s: action %d from %s: the robot left %s for a yield move and "
@@ -318,7 +326,7 @@ class GotoWaypoint(ActionInterface):
         """One PlanPath request from where the robot stands: (response or None, failure, why)."""
         pose = self.current_pose()
         if pose is None:
-            return None, DriveFailure.NO_ODOMETRY, "no odometry on %s" % rospy.resolve_name("odom")
+            return None, DriveFailure.NO_ODOMETRY, "no odometry on %s" % self.node.resolve("odom")
         cell = self.world.cell_of(pose[0], pose[1])
         heading = int(round(pose[2] / (math.pi / 2))) % 4
         req = PlanPathRequest(robot_name=self.robot_name, start_x=cell[0], start_y=cell[1],
@@ -357,7 +365,7 @@ class GotoWaypoint(ActionInterface):
         time.sleep(self.settle)
         self._merge_reservations()
         if self.path_mode is None:
-            self.path_mode = PathKind(rospy.get_param(self.path_kind_param, PathKind.CELLS.value))
+            self.path_mode = PathKind(self.node.params.get(self.path_kind_param, PathKind.CELLS.value))
         with self.board_lock:
             if self.path_mode is PathKind.TIMED_POSES:
                 follower = TimedPathFollower(self.robot_name, steps, self.board, self.gains,

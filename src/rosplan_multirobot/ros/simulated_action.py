@@ -3,11 +3,13 @@ random factor (~duration_noise), in ROS time, so dispatch modes meet late and ea
 
 ~fail_count makes the first N accepted actions fail halfway (the failure-and-replan tests)."""
 import threading
+from typing import List, Optional, Tuple
 
 import rospy
 
 from rosplan_multirobot.actions.durations import DurationModel
-from rosplan_multirobot.ros.action_interface import ActionInterface
+from rosplan_multirobot.ros.action_interface import ActionGoal, ActionInterface
+from rosplan_multirobot.ros.node_context import NodeContext
 
 
 class FailureBudget:
@@ -26,13 +28,14 @@ class FailureBudget:
 
 
 class SimulatedAction(ActionInterface):
-    def __init__(self, name=None, failures=None):
-        super().__init__(name, fixed_name=name is not None)
-        seed = int(rospy.get_param("~seed", 0)) + sum(map(ord, self.robot_name + self.pddl_action_name))
-        self.durations = DurationModel(float(rospy.get_param("~duration_noise", 0.0)), seed=seed)
-        self.failures = failures or FailureBudget(int(rospy.get_param("~fail_count", 0)))
+    def __init__(self, name: Optional[str] = None, failures: Optional[FailureBudget] = None,
+                 node: Optional[NodeContext] = None) -> None:
+        super().__init__(name, fixed_name=name is not None, node=node)
+        seed = int(self.node.get_param("seed", 0)) + sum(map(ord, self.robot_name + self.pddl_action_name))
+        self.durations = DurationModel(float(self.node.get_param("duration_noise", 0.0)), seed=seed)
+        self.failures = failures or FailureBudget(int(self.node.get_param("fail_count", 0)))
 
-    def execute(self, goal):
+    def execute(self, goal: ActionGoal) -> Tuple[bool, str]:
         duration = self.durations.sample(goal.duration)
         if self.failures.take():
             if not goal.wait(duration / 2):
@@ -43,19 +46,20 @@ class SimulatedAction(ActionInterface):
         return True, ""
 
 
-def actions_from_domain() -> list:
+def actions_from_domain(node: Optional[NodeContext] = None) -> List[str]:
     """~actions auto: the operators of ~domain_path whose robot parameter (~robot_param_key) a
     robot of PDDL type ~robot_type may fill, less ~exclude_actions (served by other nodes)."""
     from rosplan_multirobot.dispatch.plan import operators_for_robot
     from rosplan_multirobot.pddl import PddlError, load_domain
-    path = rospy.get_param("~domain_path", "")
-    robot_type = rospy.get_param("~robot_type", "robot")
-    key = rospy.get_param("~robot_param_key", "v")
+    node = node if node is not None else NodeContext.of_this_process()
+    path = node.get_param("domain_path", "")
+    robot_type = node.get_param("robot_type", "robot")
+    key = node.get_param("robot_param_key", "v")
     try:
         domain = load_domain(path)
     except (OSError, PddlError) as e:
         raise ValueError("~actions auto needs a readable ~domain_path: %s" % e) from e
-    excluded = set(str(rospy.get_param("~exclude_actions", "")).split())
+    excluded = set(str(node.get_param("exclude_actions", "")).split())
     names = [n for n in operators_for_robot(domain, robot_type, key) if n not in excluded]
     if not names:
         raise ValueError("~actions auto: no operator of %s has a parameter ?%s a %s may fill "
@@ -63,25 +67,33 @@ def actions_from_domain() -> list:
     return names
 
 
-def main():
-    """~actions: space-separated action names served by this one node (one interface each,
-    sharing the process: a rover's five actions need not be five processes); `auto` = every
-    operator of the domain this robot's type can run (actions_from_domain); empty = the single
-    ~pddl_action_name. The names served are set as ~served_actions."""
+def simulated_interfaces(node: Optional[NodeContext] = None) -> List[SimulatedAction]:
+    """The interfaces one simulated_action_interface node serves. ~actions: space-separated
+    action names (one interface each, sharing the node: a rover's five actions need not be five
+    processes); `auto` = every operator of the domain this robot's type can run
+    (actions_from_domain); empty = the single ~pddl_action_name. The names served are set as
+    ~served_actions. ValueError on a configuration error."""
+    node = node if node is not None else NodeContext.of_this_process()
+    names = str(node.get_param("actions", "")).split()
+    if names == ["auto"]:
+        names = actions_from_domain(node)
+        rospy.loginfo("%s: %s serves %s (from the domain)", node.name,
+                      node.get_param("robot_name", ""), " ".join(names))
+    failures = FailureBudget(int(node.get_param("fail_count", 0)))
+    interfaces = ([SimulatedAction(n, failures, node) for n in names] if names
+                  else [SimulatedAction(None, failures, node)])
+    node.set_param("served_actions", " ".join(i.pddl_action_name for i in interfaces))
+    return interfaces
+
+
+def main() -> None:
+    """Node simulated_action_interface: simulated_interfaces() of this node, started."""
     rospy.init_node("simulated_action_interface")
-    names = rospy.get_param("~actions", "").split()
     try:
-        if names == ["auto"]:
-            names = actions_from_domain()
-            rospy.loginfo("simulated_action_interface: %s serves %s (from the domain)",
-                          rospy.get_param("~robot_name", ""), " ".join(names))
-        failures = FailureBudget(int(rospy.get_param("~fail_count", 0)))
-        nodes = ([SimulatedAction(n, failures) for n in names] if names
-                 else [SimulatedAction(None, failures)])
+        interfaces = simulated_interfaces()
     except ValueError as e:
         rospy.logfatal("simulated_action_interface: %s", e)
         raise SystemExit(1) from e
-    rospy.set_param("~served_actions", " ".join(n.pddl_action_name for n in nodes))
-    for n in nodes:
-        n.start()
+    for i in interfaces:
+        i.start()
     rospy.spin()
