@@ -8,6 +8,9 @@
        Defaults: one host runs everything; docs/deployment.md splits a run across hosts. -->
   <arg name="server" default="true"/>
   <arg name="robots" default="all"/>
+  <!-- robot_host: per_robot, one group of nodes per robot; fleet, one fleet_host process runs
+       the nodes of every robot this host runs (launch/fleet_host.launch) -->
+  <arg name="robot_host" default="per_robot"/>
   <arg name="dispatch_mode" default="multirobot"/>
   <arg name="real_time_factor" default="1.0"/>
   <arg name="duration_noise" default="0.0"/>
@@ -46,6 +49,7 @@
   </include>
   <include if="$(eval robots == 'all' or 'r1' in robots.split())"
            file="$(find rosplan_multirobot)/launch/robot.launch">
+    <arg name="robot_host" value="$(arg robot_host)"/>
     <arg name="robot_name" value="r1"/>
     <arg name="use_sim_time" value="$(eval '' if server else 'true')"/>
     <arg name="goto" value="false"/>
@@ -58,6 +62,7 @@
   </include>
   <include if="$(eval robots == 'all' or 'r2' in robots.split())"
            file="$(find rosplan_multirobot)/launch/robot.launch">
+    <arg name="robot_host" value="$(arg robot_host)"/>
     <arg name="robot_name" value="r2"/>
     <arg name="use_sim_time" value="$(eval '' if server else 'true')"/>
     <arg name="goto" value="false"/>
@@ -67,6 +72,10 @@
     <arg name="duration_noise" value="$(arg duration_noise)"/>
     <arg name="seed" value="2"/>
     <arg name="fail_count" value="0"/>
+  </include>
+  <include if="$(eval robot_host == 'fleet' and robots != 'none')"
+           file="$(find rosplan_multirobot)/launch/fleet_host.launch">
+    <arg name="robots" value="$(eval 'r1 r2' if robots == 'all' else robots)"/>
   </include>
   <node if="$(eval autostart and server)" pkg="rosplan_multirobot" type="mission_runner" name="mission_runner"
         output="screen" required="true">

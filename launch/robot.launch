@@ -14,7 +14,12 @@
        robot_name is the robot's PDDL object (what dispatches address, what nav plans for);
        namespace its ROS namespace and tf_prefix (the simulator's robot name), by default the
        same. simulated_actions:=auto serves the operators of domain whose robot parameter
-       (robot_param_key) robot_type satisfies, less those the goto and door nodes serve. -->
+       (robot_param_key) robot_type satisfies, less those the goto and door nodes serve.
+       robot_host: per_robot (default) starts the robot's nodes here; fleet sets the same
+       parameters (/<namespace>/<node>/<param>, what each node reads as ~param) and the list
+       /<namespace>/hosted_nodes, and starts nothing: one fleet_host node (launch/fleet_host.launch)
+       runs the nodes of every robot listed, under the same names. The roscpp door interface
+       always runs as its own node. -->
   <arg name="robot_name"/>
   <arg name="namespace" default="$(arg robot_name)"/>
   <arg name="robot_type" default="robot"/>
@@ -52,11 +57,15 @@
   <arg name="max_linear_speed" default="0.5"/>
   <arg name="fail_count" default="0"/>
   <arg name="knowledge_base" default="rosplan_knowledge_base"/>
+  <arg name="robot_host" default="per_robot"/>
+  <arg name="own_nodes" value="$(eval robot_host == 'per_robot')"/>
+  <arg name="hosted_doors" value="$(eval doors and door_interface_type == 'door_interface')"/>
   <param if="$(eval use_sim_time != '')" name="/use_sim_time" value="$(arg use_sim_time)"/>
   <group ns="$(arg namespace)">
     <param name="tf_prefix" value="$(arg namespace)"/>
-    <node if="$(arg goto)" pkg="rosplan_multirobot" type="goto_waypoint_interface"
-          name="goto_waypoint_interface" output="log">
+    <node if="$(eval goto and own_nodes)" pkg="rosplan_multirobot" type="goto_waypoint_interface"
+          name="goto_waypoint_interface" output="log"/>
+    <group if="$(arg goto)" ns="goto_waypoint_interface">
       <param name="robot_name" value="$(arg robot_name)"/>
       <param name="pddl_action_name" value="goto_waypoint"/>
       <param name="robot_param_key" value="$(arg robot_param_key)"/>
@@ -74,9 +83,10 @@
       <param name="max_attempts" value="$(arg max_attempts)"/>
       <param name="fail_drives" value="$(arg fail_drives)"/>
       <param name="max_linear_speed" value="$(arg max_linear_speed)"/>
-    </node>
-    <node if="$(arg doors)" pkg="rosplan_multirobot" type="$(arg door_interface_type)"
-          name="open_door_interface" output="log">
+    </group>
+    <node if="$(eval doors and (own_nodes or not hosted_doors))" pkg="rosplan_multirobot"
+          type="$(arg door_interface_type)" name="open_door_interface" output="log"/>
+    <group if="$(arg doors)" ns="open_door_interface">
       <param name="robot_name" value="$(arg robot_name)"/>
       <param name="pddl_action_name" value="open_door"/>
       <param name="robot_param_key" value="$(arg robot_param_key)"/>
@@ -86,9 +96,10 @@
       <param name="duration_noise" value="$(arg duration_noise)"/>
       <param name="seed" value="$(arg seed)"/>
       <param name="nav_door_service" value="$(arg nav_door_service)"/>
-    </node>
-    <node if="$(arg doors)" pkg="rosplan_multirobot" type="$(arg door_interface_type)"
-          name="close_door_interface" output="log">
+    </group>
+    <node if="$(eval doors and (own_nodes or not hosted_doors))" pkg="rosplan_multirobot"
+          type="$(arg door_interface_type)" name="close_door_interface" output="log"/>
+    <group if="$(arg doors)" ns="close_door_interface">
       <param name="robot_name" value="$(arg robot_name)"/>
       <param name="pddl_action_name" value="close_door"/>
       <param name="robot_param_key" value="$(arg robot_param_key)"/>
@@ -98,9 +109,10 @@
       <param name="duration_noise" value="$(arg duration_noise)"/>
       <param name="seed" value="$(arg seed)"/>
       <param name="nav_door_service" value="$(arg nav_door_service)"/>
-    </node>
-    <node if="$(eval simulated_actions != '')" pkg="rosplan_multirobot"
-          type="simulated_action_interface" name="simulated_action_interface" output="log">
+    </group>
+    <node if="$(eval simulated_actions != '' and own_nodes)" pkg="rosplan_multirobot"
+          type="simulated_action_interface" name="simulated_action_interface" output="log"/>
+    <group if="$(eval simulated_actions != '')" ns="simulated_action_interface">
       <param name="robot_name" value="$(arg robot_name)"/>
       <param name="actions" value="$(arg simulated_actions)"/>
       <param name="domain_path" value="$(arg domain)"/>
@@ -114,6 +126,10 @@
       <param name="duration_noise" value="$(arg duration_noise)"/>
       <param name="seed" value="$(arg seed)"/>
       <param name="fail_count" value="$(arg fail_count)"/>
-    </node>
+    </group>
+    <param unless="$(arg own_nodes)" name="hosted_nodes"
+           value="$(eval ' '.join((['goto_waypoint_interface:goto_waypoint_interface'] if goto else [])
+                  + (['open_door_interface:door_interface', 'close_door_interface:door_interface'] if hosted_doors else [])
+                  + (['simulated_action_interface:simulated_action_interface'] if simulated_actions != '' else [])))"/>
   </group>
 </launch>

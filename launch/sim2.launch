@@ -7,6 +7,9 @@
        Defaults: one host runs everything; docs/deployment.md splits a run across hosts. -->
   <arg name="server" default="true"/>
   <arg name="robots" default="all"/>
+  <!-- robot_host: per_robot, one group of nodes per robot; fleet, one fleet_host process runs
+       the nodes of every robot this host runs (launch/fleet_host.launch) -->
+  <arg name="robot_host" default="per_robot"/>
   <arg name="dispatch_mode" default="multirobot"/>
   <!-- nav_multirobot's ~backend: grid (cells) or roadmap (OMPL roadmap, timed poses; the
        robots' goto_waypoint then follows timed poses, see its ~path_mode) -->
@@ -55,6 +58,7 @@
   </include>
   <include if="$(eval robots == 'all' or 'robot1' in robots.split())"
            file="$(find rosplan_multirobot)/launch/robot.launch">
+    <arg name="robot_host" value="$(arg robot_host)"/>
     <arg name="robot_name" value="robot1"/>
     <arg name="use_sim_time" value="$(eval '' if server else 'true')"/>
     <arg name="world" value="$(arg world)"/>
@@ -66,6 +70,7 @@
   </include>
   <include if="$(eval robots == 'all' or 'robot2' in robots.split())"
            file="$(find rosplan_multirobot)/launch/robot.launch">
+    <arg name="robot_host" value="$(arg robot_host)"/>
     <arg name="robot_name" value="robot2"/>
     <arg name="use_sim_time" value="$(eval '' if server else 'true')"/>
     <arg name="world" value="$(arg world)"/>
@@ -77,6 +82,7 @@
   </include>
   <include if="$(eval robots == 'all' or 'robot3' in robots.split())"
            file="$(find rosplan_multirobot)/launch/robot.launch">
+    <arg name="robot_host" value="$(arg robot_host)"/>
     <arg name="robot_name" value="robot3"/>
     <arg name="use_sim_time" value="$(eval '' if server else 'true')"/>
     <arg name="world" value="$(arg world)"/>
@@ -88,6 +94,7 @@
   </include>
   <include if="$(eval robots == 'all' or 'robot4' in robots.split())"
            file="$(find rosplan_multirobot)/launch/robot.launch">
+    <arg name="robot_host" value="$(arg robot_host)"/>
     <arg name="robot_name" value="robot4"/>
     <arg name="use_sim_time" value="$(eval '' if server else 'true')"/>
     <arg name="world" value="$(arg world)"/>
@@ -99,6 +106,7 @@
   </include>
   <include if="$(eval robots == 'all' or 'robot5' in robots.split())"
            file="$(find rosplan_multirobot)/launch/robot.launch">
+    <arg name="robot_host" value="$(arg robot_host)"/>
     <arg name="robot_name" value="robot5"/>
     <arg name="use_sim_time" value="$(eval '' if server else 'true')"/>
     <arg name="world" value="$(arg world)"/>
@@ -110,6 +118,7 @@
   </include>
   <include if="$(eval robots == 'all' or 'robot6' in robots.split())"
            file="$(find rosplan_multirobot)/launch/robot.launch">
+    <arg name="robot_host" value="$(arg robot_host)"/>
     <arg name="robot_name" value="robot6"/>
     <arg name="use_sim_time" value="$(eval '' if server else 'true')"/>
     <arg name="world" value="$(arg world)"/>
@@ -121,6 +130,7 @@
   </include>
   <include if="$(eval robots == 'all' or 'robot7' in robots.split())"
            file="$(find rosplan_multirobot)/launch/robot.launch">
+    <arg name="robot_host" value="$(arg robot_host)"/>
     <arg name="robot_name" value="robot7"/>
     <arg name="use_sim_time" value="$(eval '' if server else 'true')"/>
     <arg name="world" value="$(arg world)"/>
@@ -132,6 +142,7 @@
   </include>
   <include if="$(eval robots == 'all' or 'robot8' in robots.split())"
            file="$(find rosplan_multirobot)/launch/robot.launch">
+    <arg name="robot_host" value="$(arg robot_host)"/>
     <arg name="robot_name" value="robot8"/>
     <arg name="use_sim_time" value="$(eval '' if server else 'true')"/>
     <arg name="world" value="$(arg world)"/>
@@ -140,6 +151,10 @@
     <arg name="max_linear_speed" value="$(eval max_linear_speed * (1.0 + speed_perturbation * 0.75))"/>
     <arg name="block_timeout" value="60.0"/>
     <arg name="path_timeout" value="$(arg path_timeout)"/>
+  </include>
+  <include if="$(eval robot_host == 'fleet' and robots != 'none')"
+           file="$(find rosplan_multirobot)/launch/fleet_host.launch">
+    <arg name="robots" value="$(eval 'robot1 robot2 robot3 robot4 robot5 robot6 robot7 robot8' if robots == 'all' else robots)"/>
   </include>
   <node if="$(eval autostart and server)" pkg="rosplan_multirobot" type="mission_runner" name="mission_runner"
         output="screen" required="true">

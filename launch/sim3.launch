@@ -9,6 +9,9 @@
        Defaults: one host runs everything; docs/deployment.md splits a run across hosts. -->
   <arg name="server" default="true"/>
   <arg name="robots" default="all"/>
+  <!-- robot_host: per_robot, one group of nodes per robot; fleet, one fleet_host process runs
+       the nodes of every robot this host runs (launch/fleet_host.launch) -->
+  <arg name="robot_host" default="per_robot"/>
   <arg name="real_time_factor" default="1.0"/>
   <!-- nav_multirobot's ~backend: grid (cells) or roadmap (OMPL roadmap, timed poses) -->
   <arg name="nav_backend" default="grid"/>
@@ -42,6 +45,7 @@
   </include>
   <include if="$(eval robots == 'all' or 'robot1' in robots.split())"
            file="$(find rosplan_multirobot)/launch/robot.launch">
+    <arg name="robot_host" value="$(arg robot_host)"/>
     <arg name="robot_name" value="robot1"/>
     <arg name="use_sim_time" value="$(eval '' if server else 'true')"/>
     <arg name="world" value="$(arg world)"/>
@@ -55,6 +59,7 @@
   </include>
   <include if="$(eval robots == 'all' or 'robot2' in robots.split())"
            file="$(find rosplan_multirobot)/launch/robot.launch">
+    <arg name="robot_host" value="$(arg robot_host)"/>
     <arg name="robot_name" value="robot2"/>
     <arg name="use_sim_time" value="$(eval '' if server else 'true')"/>
     <arg name="world" value="$(arg world)"/>
@@ -68,6 +73,7 @@
   </include>
   <include if="$(eval robots == 'all' or 'robot3' in robots.split())"
            file="$(find rosplan_multirobot)/launch/robot.launch">
+    <arg name="robot_host" value="$(arg robot_host)"/>
     <arg name="robot_name" value="robot3"/>
     <arg name="use_sim_time" value="$(eval '' if server else 'true')"/>
     <arg name="world" value="$(arg world)"/>
@@ -81,6 +87,7 @@
   </include>
   <include if="$(eval robots == 'all' or 'robot4' in robots.split())"
            file="$(find rosplan_multirobot)/launch/robot.launch">
+    <arg name="robot_host" value="$(arg robot_host)"/>
     <arg name="robot_name" value="robot4"/>
     <arg name="use_sim_time" value="$(eval '' if server else 'true')"/>
     <arg name="world" value="$(arg world)"/>
@@ -94,6 +101,7 @@
   </include>
   <include if="$(eval robots == 'all' or 'robot5' in robots.split())"
            file="$(find rosplan_multirobot)/launch/robot.launch">
+    <arg name="robot_host" value="$(arg robot_host)"/>
     <arg name="robot_name" value="robot5"/>
     <arg name="use_sim_time" value="$(eval '' if server else 'true')"/>
     <arg name="world" value="$(arg world)"/>
@@ -104,6 +112,10 @@
     <arg name="max_linear_speed" value="$(arg max_linear_speed)"/>
     <arg name="block_timeout" value="60.0"/>
     <arg name="path_timeout" value="$(arg path_timeout)"/>
+  </include>
+  <include if="$(eval robot_host == 'fleet' and robots != 'none')"
+           file="$(find rosplan_multirobot)/launch/fleet_host.launch">
+    <arg name="robots" value="$(eval 'robot1 robot2 robot3 robot4 robot5' if robots == 'all' else robots)"/>
   </include>
   <node if="$(eval autostart and server)" pkg="rosplan_multirobot" type="sim3_requests" name="sim3_requests"
         output="screen" required="$(arg exit_when_done)">

@@ -34,6 +34,7 @@ ROBOT_LAUNCH = "$(find rosplan_multirobot)/launch/robot.launch"
 RECORD_LAUNCH = "$(find rosplan_multirobot)/launch/record.launch"
 WORLD_SERVER_LAUNCH = "$(find rosplan_multirobot)/launch/world_server.launch"
 RVIZ_LAUNCH = "$(find rosplan_multirobot)/launch/rviz.launch"
+FLEET_HOST_LAUNCH = "$(find rosplan_multirobot)/launch/fleet_host.launch"
 DOOR_ACTIONS = ("open_door", "close_door")
 
 def distance(world: World, a: str, b: str) -> float:
@@ -262,8 +263,13 @@ def launch_text(scenario: Scenario, out_dir: str) -> str:
                   '    <arg name="fail_drives" value="$(arg fail_drives)"/>',
                   '    <arg name="nav_door_service" value="/nav_multirobot/set_door"/>',
                   '    <arg name="seed" value="%d"/>' % (i + 1),
+                  '    <arg name="robot_host" value="$(arg robot_host)"/>',
                   '  </include>']
     lines += ['',
+              # robot_host fleet: one process runs every robot's nodes
+              '  <include if="$(eval robot_host == \'fleet\')" file=%s>' % q(FLEET_HOST_LAUNCH),
+              '    <arg name="robots" value=%s/>' % q(" ".join(r.name for r in scenario.robots.values())),
+              '  </include>',
               # the map and waypoints for RViz (and anyone else)
               '  <include file=%s>' % q(WORLD_SERVER_LAUNCH),
               '    <arg name="world" value="$(arg world)"/>',

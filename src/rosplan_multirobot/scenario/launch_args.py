@@ -137,6 +137,10 @@ LAUNCH_ARGS: Dict[str, LaunchArg] = {a.name: a for a in (
               "injected failures for tests: 'robot3:2' stops robot3 half-way on its 2nd drive"),
     LaunchArg("planner", ArgKind.CHOICE, "lpg", "planner command template",
               choices=tuple(TEMPLATES)),
+    LaunchArg("robot_host", ArgKind.CHOICE, "per_robot",
+              "per_robot: a group of nodes per robot; fleet: one fleet_host process runs every "
+              "robot's action interfaces and path executor, under the same names",
+              choices=("per_robot", "fleet")),
 )}
 
 

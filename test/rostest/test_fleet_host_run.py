@@ -1,0 +1,56 @@
+#!/usr/bin/env python3
+"""A scenario run with robot_host:=fleet: the checks of test_scenario_run (goal, every action
+succeeded, no robot-robot contact), and that one fleet_host process serves each robot's nodes
+under the names they have alone: their parameters, their get_loggers services, the robot's
+cmd_vel and odom topics, and no per-robot node process. Params: those of test_scenario_run and
+~robots (space-separated robot names)."""
+import rosgraph
+import rospy
+from test_scenario_run import ScenarioRun
+
+import rostest
+from rosplan_multirobot.msg import ActionFeedback
+
+HOST = "/fleet_host"
+
+
+class FleetHostRun(ScenarioRun):
+    @classmethod
+    def setUpClass(cls):
+        super().setUpClass()
+        cls.robots = rospy.get_param("~robots").split()
+        master = rosgraph.Master(rospy.get_name())
+        cls.publishers, cls.subscribers, cls.services = master.getSystemState()
+        cls.nodes = set(rosgraph.names.ns_join("/", n) for n in
+                        sum((nodes for _, nodes in cls.publishers + cls.subscribers), []))
+        cls.service_nodes = {name: nodes for name, nodes in cls.services}
+
+    def test_each_robots_nodes_are_served_by_the_host_under_their_own_names(self):
+        for robot in self.robots:
+            node = "/%s/goto_waypoint_interface" % robot
+            self.assertEqual(rospy.get_param(node + "/robot_name"), robot)
+            self.assertEqual(self.service_nodes.get(node + "/get_loggers"), [HOST], node)
+            self.assertEqual(self.service_nodes.get(node + "/set_logger_level"), [HOST], node)
+            self.assertNotIn(node, self.nodes)
+        publishers = {t: n for t, n in self.publishers}
+        subscribers = {t: n for t, n in self.subscribers}
+        for robot in self.robots:
+            self.assertIn(HOST, publishers.get("/%s/cmd_vel" % robot, []), robot)
+            self.assertIn(HOST, subscribers.get("/%s/odom" % robot, []), robot)
+        self.assertIn(HOST, publishers.get("/kcl_rosplan/action_feedback", []))
+        self.assertIn(HOST, subscribers.get("/kcl_rosplan/action_dispatch", []))
+        self.assertEqual(sorted(rospy.get_param(HOST + "/served")),
+                         sorted("/%s/goto_waypoint_interface" % r for r in self.robots))
+        self.assertEqual(rospy.get_param(HOST + "/failed"), {})
+
+    def test_every_robot_executed_its_actions_in_the_host(self):
+        enabled = [f for f in self.feedback if f.status == ActionFeedback.ACTION_ENABLED]
+        robots = {kv.value for f in enabled for kv in f.information if kv.key == "robot"}
+        interfaces = {kv.value for f in enabled for kv in f.information if kv.key == "interface"}
+        self.assertEqual(robots, set(self.robots))
+        self.assertEqual(interfaces, {HOST})
+
+
+if __name__ == "__main__":
+    rospy.init_node("test_fleet_host_run")
+    rostest.rosrun("rosplan_multirobot", "fleet_host_run", FleetHostRun)
