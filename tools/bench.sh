@@ -2,7 +2,7 @@
 # make bench-<name>: runs bench/<name>.py, which writes build/bench/<name>.json and prints a table.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-name="$1"
+name="${1//-/_}"   # make bench-fleet-live runs bench/fleet_live.py
 # shellcheck disable=SC1091
 source tools/env.sh
 if [ ! -f "bench/$name.py" ]; then

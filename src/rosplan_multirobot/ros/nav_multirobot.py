@@ -193,10 +193,10 @@ class NavMultirobotNode:
             answers = self.nav.plan_batch(requests, self.batch_attempts)
             for answer in answers:
                 self._publish_yields(answer)
-            if len(requests) > 1:
-                rospy.loginfo("nav_multirobot: planned %d requests together (%s) in %.2f s: "
-                              "%d paths", len(requests), ", ".join(r.robot[:40] for r in requests),
-                              time.monotonic() - began, sum(a.success for a in answers))
+            # every batch, also of one request: its planning time is what fleet benchmarks read
+            rospy.loginfo("nav_multirobot: planned %d requests together (%s) in %.3f s: "
+                          "%d paths", len(requests), ", ".join(r.robot[:40] for r in requests),
+                          time.monotonic() - began, sum(a.success for a in answers))
             return answers
 
     def _publish_yields(self, answer: NavAnswer) -> None:

@@ -1,0 +1,476 @@
+"""The whole stack live with 8, 16, 32 and 50 robots: a station mission on the plaza
+(worlds/plaza50.yaml) run through the knowledge base, the planner, the dispatcher,
+nav_multirobot, the Bullet simulator, the robots' interfaces in one fleet_host process and the
+bag recorder.
+
+    python bench/fleet_live.py --out build/bench/fleet_live.json [--sizes 8,16,32,50]
+                               [--real-time-factor 1] [--planner kairos_first]
+                               [--robot-host fleet] [--timeout 540] [--profile]
+
+Mission: robot k starts on its depot bay, visits its station across the plaza and comes back
+(goal: `visited` the station and `robot_at` the bay; the robot in column c drives to the
+station of the neighbouring column, so neighbouring lanes cross). The problem connects each
+bay with its station only: the plan is forced, task planning stays small for any fleet.
+
+Per size it reports: the achieved real-time factor (sim seconds per wall second from the first
+dispatch to the last feedback, the clock sampled live), wall time of the run and of the mission,
+the task planning time (wall, the mission pauses sim time meanwhile), nav_multirobot's planning
+time per request (from its log: each batch's time over its requests), the dispatcher's latency
+from an action's success feedback to the dispatch of the same robot's next action, robot-robot
+contacts (simulator events, from the bag), and peak memory and CPU per node. --profile adds a
+py-spy profile (own time per function) of the main processes at the largest size. Results go
+to --out (merged with earlier sizes in it: the sizes may be run in pieces) and a table.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from typing import Any, Dict, List, Optional, Tuple
+
+ROOT = os.path.abspath(os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+sys.path.insert(0, os.path.join(ROOT, "src"))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+
+WORLD = os.path.join(ROOT, "worlds", "plaza50.yaml")
+DOMAIN = os.path.join(ROOT, "domains", "doors", "domain.pddl")
+COLUMNS, ROWS = 10, 5
+SIZES = (8, 16, 32, 50)
+MAIN_NODES = ("fleet_host", "nav_multirobot", "bullet_sim", "rosplan_plan_dispatcher",
+              "rosplan_knowledge_base", "rosplan_mission")
+
+
+# ------------------------------------------------------------------ the mission
+def robot_places(count: int) -> List[Tuple[str, str, str]]:
+    """(robot, bay, station) of the first `count` robots: the depot's front row first."""
+    if not 1 <= count <= COLUMNS * ROWS:
+        raise ValueError("the plaza has %d bays, asked for %d robots" % (COLUMNS * ROWS, count))
+    out = []
+    for k in range(count):
+        row, column = divmod(k, COLUMNS)
+        out.append(("robot%d" % (k + 1), "d%d_%d" % (column, row), "s%d_%d" % (column ^ 1, row)))
+    return out
+
+
+def scenario_data(count: int, args: argparse.Namespace) -> Dict[str, Any]:
+    places = robot_places(count)
+    return {
+        "name": "plaza%d" % count,
+        "world": WORLD,
+        "domain": DOMAIN,
+        "robots": {r: {"start": bay, "yaw": "north", "capabilities": ["goto_waypoint"]}
+                   for r, bay, _ in places},
+        "goals": {"robots": {r: bay for r, bay, _ in places},
+                  "visit": [station for _, _, station in places]},
+        "launch": {"robot_host": args.robot_host, "planner": args.planner,
+                   "real_time_factor": args.real_time_factor, "record": True,
+                   "max_replans": 1.0},
+    }
+
+
+def sparse_problem(scenario: Any, count: int) -> str:
+    """The mission's problem with each bay connected to its station only (both ways)."""
+    from rosplan_multirobot.pddl import State, load_domain, parse_problem, write_problem
+    from rosplan_multirobot.scenario.generate import distance, goal_atoms
+    domain = load_domain(DOMAIN)
+    places = robot_places(count)
+    objects = {r: "robot" for r, _, _ in places}
+    facts, fluents = set(), {}
+    for robot, bay, station in places:
+        objects[bay] = objects[station] = "waypoint"
+        facts.add(("robot_at", robot, bay))
+        for a, b in ((bay, station), (station, bay)):
+            facts.add(("connected", a, b))
+            fluents[("distance", a, b)] = distance(scenario.world, a, b)
+    text = write_problem(domain, scenario.name, objects, State(facts, fluents),
+                         goal_atoms(scenario))
+    parse_problem(text, domain, "%s (bench problem)" % scenario.name)
+    return text
+
+
+# ------------------------------------------------------------------ processes
+def children_of(root: int) -> List[int]:
+    """Every descendant of `root` (by the parent field of /proc/<pid>/stat)."""
+    parents: Dict[int, int] = {}
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                with open("/proc/%s/stat" % entry) as f:
+                    parents[int(entry)] = int(f.read().rsplit(")", 1)[1].split()[1])
+            except (OSError, IndexError, ValueError):
+                continue
+    out, frontier = [], [root]
+    while frontier:
+        pid = frontier.pop()
+        kids = [p for p, parent in parents.items() if parent == pid]
+        out += kids
+        frontier += kids
+    return out
+
+
+def node_name(pid: int) -> Optional[str]:
+    try:
+        with open("/proc/%d/cmdline" % pid, "rb") as f:
+            argv = f.read().decode(errors="replace").split("\0")
+    except OSError:
+        return None
+    for a in argv:
+        if a.startswith("__name:="):
+            return a[len("__name:="):]
+    if any(a.endswith("rosmaster") for a in argv):
+        return "rosmaster"
+    return None
+
+
+def process_sample(pid: int) -> Optional[Tuple[float, int]]:
+    """(CPU seconds so far, peak resident kB) of a process, None when it is gone."""
+    try:
+        with open("/proc/%d/stat" % pid) as f:
+            fields = f.read().rsplit(")", 1)[1].split()
+        cpu = (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+        peak = 0
+        with open("/proc/%d/status" % pid) as f:
+            for line in f:
+                if line.startswith("VmHWM:"):
+                    peak = int(line.split()[1])
+        return cpu, peak
+    except (OSError, IndexError, ValueError):
+        return None
+
+
+class Sampler:
+    """CPU seconds and peak memory of every node process under a roslaunch."""
+
+    def __init__(self, root: int) -> None:
+        self.root = root
+        self.names: Dict[int, str] = {}
+        self.first: Dict[int, Tuple[float, float]] = {}    # pid -> (wall, cpu) first seen
+        self.last: Dict[int, Tuple[float, float, int]] = {}  # pid -> (wall, cpu, peak kB)
+
+    def sample(self) -> None:
+        now = time.monotonic()
+        for pid in [self.root] + children_of(self.root):
+            if pid not in self.names:
+                name = node_name(pid) if pid != self.root else "roslaunch"
+                if name is None:
+                    continue
+                self.names[pid] = name
+            got = process_sample(pid)
+            if got is None:
+                continue
+            self.first.setdefault(pid, (now, got[0]))
+            self.last[pid] = (now, got[0], got[1])
+
+    def table(self) -> Dict[str, Dict[str, float]]:
+        out: Dict[str, Dict[str, float]] = {}
+        for pid, name in self.names.items():
+            if pid not in self.last:
+                continue
+            (w0, c0), (w1, c1, peak) = self.first[pid], self.last[pid]
+            row = out.setdefault(name, {"processes": 0, "cpu_s": 0.0, "cpu_percent": 0.0,
+                                        "peak_mb": 0.0})
+            row["processes"] += 1
+            row["cpu_s"] = round(row["cpu_s"] + c1, 2)
+            row["cpu_percent"] = round(row["cpu_percent"]
+                                       + 100.0 * (c1 - c0) / max(w1 - w0, 1e-6), 1)
+            row["peak_mb"] = round(max(row["peak_mb"], peak / 1024.0), 1)
+        return out
+
+
+def py_spy(pid: int, seconds: float, path: str) -> subprocess.Popen:
+    return subprocess.Popen(["py-spy", "record", "--nonblocking", "--rate", "50", "-d",
+                             str(int(seconds)), "-f", "raw", "-o", path, "--pid", str(pid)],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+
+
+def profile_top(raw_path: str, count: int = 6) -> List[Dict[str, Any]]:
+    """The functions with the most samples of their own in a py-spy raw profile, in percent of
+    all samples (every thread)."""
+    own: Dict[str, int] = {}
+    total = 0
+    try:
+        with open(raw_path) as f:
+            for line in f:
+                stack, _, n = line.rstrip().rpartition(" ")
+                if not stack:
+                    continue
+                frame = stack.split(";")[-1]
+                name, _, where = frame.partition(" (")
+                key = "%s (%s)" % (name, where.split(":")[0].rsplit("/", 1)[-1])
+                own[key] = own.get(key, 0) + int(n)
+                total += int(n)
+    except OSError:
+        return []
+    top = sorted(own.items(), key=lambda kv: -kv[1])[:count]
+    return [{"function": k, "own_percent": round(100.0 * n / max(total, 1), 1)} for k, n in top]
+
+
+# ------------------------------------------------------------------ the probe (a ROS node)
+def probe_main(out_path: str) -> None:
+    """Subscribes the clock, dispatch, feedback and mission status with wall times; writes them
+    to `out_path` at shutdown."""
+    import rospy
+    from rosgraph_msgs.msg import Clock
+
+    from rosplan_multirobot.msg import ActionDispatch, ActionFeedback, MissionStatus
+    rospy.init_node("fleet_live_probe", disable_signals=True)
+    data: Dict[str, List[Any]] = {"clock": [], "dispatch": [], "feedback": [], "status": []}
+    last_clock = [0.0]
+
+    def on_clock(msg: Any) -> None:
+        now = time.monotonic()
+        if now - last_clock[0] >= 0.2:
+            last_clock[0] = now
+            data["clock"].append((now, msg.clock.to_sec()))
+
+    def on_dispatch(msg: Any) -> None:
+        robot = {kv.key: kv.value for kv in msg.parameters}.get("v", "")
+        data["dispatch"].append((time.monotonic(), msg.plan_id, msg.action_id, msg.name, robot))
+
+    def on_feedback(msg: Any) -> None:
+        data["feedback"].append((time.monotonic(), msg.plan_id, msg.action_id, msg.status))
+
+    def on_status(msg: Any) -> None:
+        data["status"].append((time.monotonic(), msg.attempt, msg.stage, msg.ok, msg.final))
+
+    rospy.Subscriber("/clock", Clock, on_clock, queue_size=10)
+    rospy.Subscriber("/kcl_rosplan/action_dispatch", ActionDispatch, on_dispatch, queue_size=500)
+    rospy.Subscriber("/kcl_rosplan/action_feedback", ActionFeedback, on_feedback, queue_size=500)
+    rospy.Subscriber("/rosplan_mission/status", MissionStatus, on_status, queue_size=50)
+    stop = [False]
+
+    def on_term(*_: Any) -> None:
+        stop[0] = True
+    signal.signal(signal.SIGTERM, on_term)
+    signal.signal(signal.SIGINT, on_term)
+    while not stop[0]:
+        time.sleep(0.2)
+    with open(out_path, "w") as f:
+        json.dump(data, f)
+    rospy.signal_shutdown("done")
+
+
+# ------------------------------------------------------------------ one run
+def nav_planning(log_dir: str) -> Dict[str, Any]:
+    """nav_multirobot's planning time from its log: batches, requests, ms per request, max."""
+    import re
+    batch = re.compile(r"planned (\d+) requests? (?:together )?\(.*?\) in ([0-9.]+) s")
+    requests, seconds, worst, batches = 0, 0.0, 0.0, 0
+    for root, _, files in os.walk(log_dir):
+        for name in files:
+            if name.startswith("nav_multirobot") and name.endswith(".log"):
+                with open(os.path.join(root, name), errors="replace") as f:
+                    for line in f:
+                        m = batch.search(line)
+                        if m:
+                            batches += 1
+                            requests += int(m.group(1))
+                            seconds += float(m.group(2))
+                            worst = max(worst, float(m.group(2)))
+    return {"batches": batches, "requests": requests,
+            "ms_per_request": round(1000.0 * seconds / requests, 1) if requests else None,
+            "max_batch_ms": round(1000.0 * worst, 1)}
+
+
+def timing(probe: Dict[str, Any]) -> Dict[str, Any]:
+    """Real-time factor, planning time and dispatcher latency from the probe's records."""
+    out: Dict[str, Any] = {}
+    dispatches, feedback = probe["dispatch"], probe["feedback"]
+    if dispatches and feedback:
+        t0, t1 = dispatches[0][0], max(f[0] for f in feedback)
+        clock = [(w, s) for w, s in probe["clock"] if t0 <= w <= t1]
+        if len(clock) >= 2 and clock[-1][0] > clock[0][0]:
+            out["real_time_factor"] = round((clock[-1][1] - clock[0][1])
+                                            / (clock[-1][0] - clock[0][0]), 3)
+            out["dispatch_wall_s"] = round(clock[-1][0] - clock[0][0], 1)
+            out["dispatch_sim_s"] = round(clock[-1][1] - clock[0][1], 1)
+    # planning: from the status of the problem stage to that of the planning stage
+    stages = [(w, stage) for w, _, stage, _, _ in probe["status"]]
+    plan_ends = [w for w, s in stages if s == "planning"]
+    problem_ends = [w for w, s in stages if s == "problem"]
+    if plan_ends and problem_ends:
+        out["task_planning_wall_s"] = round(plan_ends[0] - problem_ends[0], 2)
+    # dispatcher latency: a robot's success feedback -> the dispatch of its next action
+    succeeded = {(p, a): w for w, p, a, status in feedback if status == 3}   # SUCCEEDED
+    by_robot: Dict[str, List[Tuple[float, int, int]]] = {}
+    for w, p, a, _, robot in dispatches:
+        by_robot.setdefault(robot, []).append((w, p, a))
+    latencies = []
+    for seq in by_robot.values():
+        seq.sort()
+        for (_, p, a), (w_next, p_next, _) in zip(seq, seq[1:], strict=False):
+            done = succeeded.get((p, a))
+            if p_next == p and done is not None and w_next >= done:
+                latencies.append(w_next - done)
+    if latencies:
+        latencies.sort()
+        out["dispatch_latency_ms"] = {
+            "count": len(latencies),
+            "mean": round(1000.0 * sum(latencies) / len(latencies), 1),
+            "p95": round(1000.0 * latencies[int(0.95 * (len(latencies) - 1))], 1),
+            "max": round(1000.0 * latencies[-1], 1)}
+    return out
+
+
+def run_size(count: int, args: argparse.Namespace, port: int) -> Dict[str, Any]:
+    from rosplan_multirobot.analysis.bag import read_bag
+    from rosplan_multirobot.analysis.metrics import compute_metrics
+    from rosplan_multirobot.scenario.generate import PROBLEM_FILE, generate
+    from rosplan_multirobot.scenario.model import scenario_from_dict
+    out_dir = os.path.abspath(os.path.join(args.work_dir, "plaza%d" % count))
+    subprocess.run(["rm", "-rf", out_dir], check=True)
+    scenario = scenario_from_dict(scenario_data(count, args), path="<fleet_live %d>" % count,
+                                  base_dir=ROOT)
+    paths = generate(scenario, out_dir)
+    with open(os.path.join(out_dir, PROBLEM_FILE), "w") as f:
+        f.write(sparse_problem(scenario, count))
+    env = dict(os.environ)
+    env["ROS_MASTER_URI"] = "http://127.0.0.1:%d/" % port
+    env["ROS_LOG_DIR"] = os.path.join(out_dir, "log")
+    began = time.monotonic()
+    launch = subprocess.Popen(["roslaunch", "-p", str(port), paths["launch"]], env=env, cwd=out_dir,
+                              stdout=open(os.path.join(out_dir, "roslaunch.out"), "w"),
+                              stderr=subprocess.STDOUT, start_new_session=True)
+    probe_path = os.path.join(out_dir, "probe.json")
+    probe = None
+    sampler = Sampler(launch.pid)
+    profiles: Dict[str, Tuple[subprocess.Popen, str]] = {}
+    deadline = began + args.timeout
+    timed_out = False
+    while launch.poll() is None:
+        if probe is None and time.monotonic() - began > 2.0:
+            probe = subprocess.Popen([sys.executable, os.path.abspath(__file__), "--probe",
+                                      probe_path], env=env, start_new_session=True)
+        sampler.sample()
+        if args.profile and not profiles and count == max(args.sizes) and \
+                time.monotonic() - began > args.profile_after:
+            for pid, name in sampler.names.items():
+                if name in MAIN_NODES:
+                    raw = os.path.join(out_dir, "profile_%s.raw" % name)
+                    profiles[name] = (py_spy(pid, args.profile_seconds, raw), raw)
+        if time.monotonic() > deadline:
+            timed_out = True
+            break
+        time.sleep(1.0)
+    wall = time.monotonic() - began
+    if launch.poll() is None:
+        os.killpg(launch.pid, signal.SIGINT)
+        try:
+            launch.wait(timeout=30)
+        except subprocess.TimeoutExpired:
+            os.killpg(launch.pid, signal.SIGKILL)
+    if probe is not None:
+        probe.send_signal(signal.SIGTERM)
+        try:
+            probe.wait(timeout=20)
+        except subprocess.TimeoutExpired:
+            probe.kill()
+    for proc, _ in profiles.values():
+        try:
+            proc.wait(timeout=5)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+    row: Dict[str, Any] = {"robots": count, "robot_host": args.robot_host,
+                           "planner": args.planner, "requested_rtf": args.real_time_factor,
+                           "wall_s": round(wall, 1), "timed_out": timed_out}
+    try:
+        with open(os.path.join(out_dir, "result.json")) as f:
+            result = json.load(f)
+        row.update(goal_achieved=result.get("goal_achieved"), replans=result.get("replans"),
+                   mission_sim_s=round(float(result.get("mission_time", 0.0)), 1))
+    except (OSError, ValueError):
+        row.update(goal_achieved=False, detail="no result.json (the mission did not end)")
+    try:
+        with open(probe_path) as f:
+            row.update(timing(json.load(f)))
+    except (OSError, ValueError):
+        pass
+    bag = os.path.join(out_dir, scenario.name + ".bag")
+    if os.path.exists(bag):
+        metrics = compute_metrics(read_bag(bag))
+        row.update(contacts_robot_robot=metrics["robot_robot_contacts"],
+                   contacts_robot_wall=metrics["robot_wall_contacts"],
+                   min_robot_gap=metrics["min_robot_gap"],
+                   actions_succeeded=metrics["actions_succeeded"],
+                   actions_failed=metrics["actions_failed"],
+                   robots_arrived=metrics["robots_arrived"])
+    else:
+        row["contacts_robot_robot"] = None
+    row["nav"] = nav_planning(os.path.join(out_dir, "log"))
+    row["nodes"] = sampler.table()
+    if profiles:
+        row["profile"] = {name: profile_top(raw) for name, (_, raw) in profiles.items()}
+    return row
+
+
+# ------------------------------------------------------------------ report
+def table(rows: List[Dict[str, Any]]) -> str:
+    head = ("| robots | host | goal | RTF achieved | wall s | mission sim s | task planning s | "
+            "nav ms/req | nav max batch ms | dispatch latency ms (mean / p95) | r-r contacts | "
+            "min gap m | top CPU % (node) | peak MB (node) |")
+    lines = [head, "|" + "---|" * (head.count("|") - 1)]
+    for r in rows:
+        nodes = r.get("nodes", {})
+        top = sorted(nodes.items(), key=lambda kv: -kv[1]["cpu_percent"])[:3]
+        peak = sorted(nodes.items(), key=lambda kv: -kv[1]["peak_mb"])[:2]
+        lat = r.get("dispatch_latency_ms") or {}
+        nav = r.get("nav") or {}
+        lines.append("| %s |" % " | ".join(str(v) for v in (
+            r["robots"], r["robot_host"], r.get("goal_achieved"), r.get("real_time_factor", "-"),
+            r["wall_s"], r.get("mission_sim_s", "-"), r.get("task_planning_wall_s", "-"),
+            nav.get("ms_per_request", "-"), nav.get("max_batch_ms", "-"),
+            "%s / %s" % (lat.get("mean", "-"), lat.get("p95", "-")),
+            r.get("contacts_robot_robot", "-"), r.get("min_robot_gap", "-"),
+            ", ".join("%s %s" % (v["cpu_percent"], k) for k, v in top),
+            ", ".join("%s %s" % (v["peak_mb"], k) for k, v in peak))))
+    return "\n".join(lines)
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--out", default=os.path.join(ROOT, "build", "bench", "fleet_live.json"))
+    parser.add_argument("--sizes", default=",".join(map(str, SIZES)))
+    parser.add_argument("--real-time-factor", type=float, default=1.0)
+    parser.add_argument("--planner", default="kairos_first")
+    parser.add_argument("--robot-host", default="fleet", choices=("fleet", "per_robot"))
+    parser.add_argument("--timeout", type=float, default=540.0,
+                        help="wall seconds one size may take")
+    parser.add_argument("--work-dir", default=os.path.join(ROOT, "build", "bench", "fleet_live"))
+    parser.add_argument("--profile", action="store_true")
+    parser.add_argument("--profile-after", type=float, default=45.0)
+    parser.add_argument("--profile-seconds", type=float, default=30.0)
+    parser.add_argument("--port", type=int, default=int(os.environ.get("ROS_PORT", "11611")) + 7)
+    parser.add_argument("--probe", help=argparse.SUPPRESS)
+    args = parser.parse_args(argv)
+    if args.probe:
+        probe_main(args.probe)
+        return 0
+    args.sizes = [int(s) for s in args.sizes.split(",") if s]
+    os.makedirs(args.work_dir, exist_ok=True)
+    try:
+        with open(args.out) as f:
+            previous = {(r["robots"], r["robot_host"]): r for r in json.load(f).get("rows", [])}
+    except (OSError, ValueError):
+        previous = {}
+    for count in args.sizes:
+        print("fleet_live: %d robots (%s) ..." % (count, args.robot_host), flush=True)
+        row = run_size(count, args, args.port)
+        previous[(count, args.robot_host)] = row
+        print(table([row]), flush=True)
+        rows = sorted(previous.values(), key=lambda r: (r["robot_host"], r["robots"]))
+        os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
+        with open(args.out, "w") as f:
+            json.dump({"rows": rows}, f, indent=1)
+    rows = sorted(previous.values(), key=lambda r: (r["robot_host"], r["robots"]))
+    print(table(rows))
+    with open(os.path.splitext(args.out)[0] + ".md", "w") as f:
+        f.write(table(rows) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
