@@ -20,6 +20,7 @@ import math
 from itertools import pairwise
 from typing import List, Sequence, Tuple
 
+from ..nav.roadmap.geometry import allowed_distance
 from .sync import PlanBoard, Step
 
 SAMPLE = 0.25    # ticks between samples of the other robot's trajectory (0.05 s at 0.2 s/tick)
@@ -103,7 +104,9 @@ def timed_blockers(board: PlanBoard, robot: str, start: Step, end: Step,
         if progress >= path[-1].step:
             # standing at its goal for good
             p = path[-1].pose[:2]
-            if point_segment_distance(p, start.pose[:2], end.pose[:2]) < distance:
+            # a robot already nearer than `distance` (both stopped too close) may leave it
+            limit = allowed_distance(distance, math.dist(p, start.pose[:2]))
+            if point_segment_distance(p, start.pose[:2], end.pose[:2]) < limit:
                 waiting.append((other, math.inf))
             continue
         box = board.box_from(other, progress)

@@ -14,6 +14,23 @@ from typing import Iterable, Optional, Sequence, Tuple
 Point = Tuple[float, float]
 
 
+SEPARATION_SLACK = 1e-6   # m; "no nearer than now" allows for rounding in the distance tests
+# below this share of the safety distance a start is not beside another robot but on it
+SEPARATION_MIN_SHARE = 0.25
+
+
+def allowed_distance(safety: float, gap: float) -> float:
+    """How near a robot may come to another that stands still, when `gap` separates them now:
+    the safety distance, or, for robots already closer (stopped too near each other after a
+    failed drive), the gap itself -- the robot may move away or along, never nearer. Without
+    this, two robots stopped within the safety distance would each hold the other's start for
+    good and neither could ever be planned again. A gap under a quarter of the safety distance
+    (a start on top of the other robot) keeps the safety distance: such a start is refused."""
+    if gap >= safety or gap < SEPARATION_MIN_SHARE * safety:
+        return safety
+    return gap - SEPARATION_SLACK
+
+
 def point_rect_distance(px: float, py: float, x0: float, y0: float, x1: float, y1: float) -> float:
     dx = max(x0 - px, 0.0, px - x1)
     dy = max(y0 - py, 0.0, py - y1)

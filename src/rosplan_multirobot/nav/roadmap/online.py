@@ -37,12 +37,20 @@ from ..navigator import (
     heading_of_yaw,
 )
 from ..slots import goal_slots
-from .geometry import Point, point_segment_distance, segment_rect_distance
+from .geometry import (
+    Point,
+    allowed_distance,
+    point_rect_distance,
+    point_segment_distance,
+    segment_rect_distance,
+)
 from .planner import MotionLimits, RoadmapPlanner
 from .reservations import TrajectoryTable
 from .roadmap import Roadmap, RoadmapCache, RoadmapParams
 from .trajectory import TimedPose, Trajectory, wrap_angle
 
+# m kept from a closed door on top of the roadmap's clearance (see disabled_edges)
+DOOR_MARGIN = 0.06
 # the progress check keeps this much below the safety distance: the executor's own rule keeps
 # robots the sync distance apart, which is a little below it
 REPORT_SLACK = 0.05
@@ -171,7 +179,11 @@ class RoadmapNavigator(NavigatorCore):
 
     # --- doors -----------------------------------------------------------------------------
     def disabled_edges(self) -> Set[Tuple[int, int]]:
-        """Roadmap edges (both directions) within the clearance of a closed door's cells."""
+        """Roadmap edges (a, b: no driving from a to b) along which a robot would come near a
+        closed door: within the clearance, both ways; within the clearance plus DOOR_MARGIN,
+        the way towards the door only. A robot stands off a closed door by more than the
+        margin it keeps from walls: a door is where robots queue, and a tracking error of a
+        few centimetres there touched the door; one that is nearer anyway may leave."""
         closed = frozenset(d for d in self.world.doors
                            if d not in self._open and not self.doors_passable)
         rm = self.roadmap
@@ -186,9 +198,17 @@ class RoadmapNavigator(NavigatorCore):
         if rects:
             for a, b in rm.edges():
                 pa, pb = rm.points[a], rm.points[b]
-                if any(segment_rect_distance(pa, pb, *r) < clearance for r in rects):
+                near = min(segment_rect_distance(pa, pb, *r) for r in rects)
+                if near < clearance:
                     disabled.add((a, b))
                     disabled.add((b, a))
+                elif near < clearance + DOOR_MARGIN:
+                    da = min(point_rect_distance(pa[0], pa[1], *r) for r in rects)
+                    db = min(point_rect_distance(pb[0], pb[1], *r) for r in rects)
+                    if db <= da:
+                        disabled.add((a, b))
+                    if da <= db:
+                        disabled.add((b, a))
         self._disabled, self._disabled_for = disabled, key
         return disabled
 
@@ -244,13 +264,24 @@ class RoadmapNavigator(NavigatorCore):
 
     def _start_holders(self, robot: str, start: Cell, start_step: int) -> Set[str]:
         p, _ = self._start_pose(robot, start, 0)
-        t0, t1 = self.table.base_time, max(self.table.base_time, start_step * self.tick)
-        return {r for r, t in self.table.others(robot)
-                if t.min_distance_to_motion(t0, t1, p, p) < self.safety_distance - 1e-9}
+        t0 = self.table.base_time
+        t1 = max(t0, start_step * self.tick, self.table.reported_time)
+        holders = set()
+        for r, t in self.table.others(robot):
+            # one standing still holds the start only by coming nearer than it is now: two
+            # robots stopped too close to each other may still leave
+            limit = (allowed_distance(self.safety_distance, math.dist(t.goal, p))
+                     if t.end_time <= t0 else self.safety_distance)
+            if t.min_distance_to_motion(t0, t1, p, p) < limit - 1e-9:
+                holders.add(r)
+        return holders
 
     def _search(self, r: PlanRequest, goal: Cell, start_step: int, overruled: Set[str],
                 delay: int = 0) -> Found:
-        t0 = max(start_step * self.tick, self.table.base_time)
+        # Not before the latest time a robot has reported: planned from the base time (where
+        # the slowest robot is), a path would put this robot ahead of robots that are already
+        # past that time, and they would have to wait for it at places they have reached.
+        t0 = max(start_step * self.tick, self.table.reported_time)
         start, yaw = self._start_pose(r.robot, tuple(r.start), r.heading)
         result = self.planner.plan(self.table, r.robot, start, yaw, self.world.cell_center(goal),
                                    t0 + delay * self.tick, overruled, self.disabled_edges())
@@ -327,7 +358,21 @@ class RoadmapNavigator(NavigatorCore):
         return bool(self.table.users_near(self.world.cell_center(cell), robot))
 
     def _users_of_place(self, robot: str) -> Set[str]:
-        return self.table.users_near(self.table.trajectory(robot).goal, robot)
+        """The others whose reservations come within the safety distance of where `robot`
+        stands, but for paths that start nearer and only move off (robots stopped too close
+        to each other): those do not need it to move aside."""
+        place = self.table.trajectory(robot).goal
+        users = set()
+        for other in self.table.users_near(place, robot):
+            traj = self.table.trajectory(other)
+            first = traj.poses[0]
+            gap = math.dist((first.x, first.y), place)
+            if gap < self.safety_distance and traj.min_distance_after(
+                    self.table.base_time, place) >= allowed_distance(self.safety_distance,
+                                                                    gap) - 1e-9:
+                continue
+            users.add(other)
+        return users
 
     def _free_distance(self, r: PlanRequest) -> float:
         try:

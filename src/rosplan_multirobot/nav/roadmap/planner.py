@@ -29,7 +29,7 @@ from itertools import pairwise
 from typing import Collection, List, Optional, Set, Tuple
 
 from ..navigator import Outcome
-from .geometry import Point, point_segment_distance
+from .geometry import Point, allowed_distance, point_segment_distance
 from .reservations import TrajectoryTable
 from .roadmap import Roadmap
 from .trajectory import MotionIndex, TimedPose, Trajectory, wrap_angle
@@ -108,9 +108,13 @@ class RoadmapPlanner:
                 return RoadmapPlan(None, "the goal is within %.2f m of where %s parks for good"
                                    % (d, name), outcome=Outcome.BLOCKED, blocking={name})
         t0 = start_time
-        for name, other in zip(names, others, strict=True):
+        # A robot standing still from t0 on and already nearer than the safety distance (both
+        # stopped too close) only has to be kept from coming nearer than it is now.
+        keep = [allowed_distance(safety, math.dist(o.goal, start)) if o.end_time <= t0
+                else safety for o in others]
+        for name, other, limit in zip(names, others, keep, strict=True):
             d = other.min_distance_to_motion(t0, t0, start, start)
-            if d < safety:
+            if d < limit:
                 return RoadmapPlan(None, "the start is within %.2f m of %s at t=%.2f s"
                                    % (d, name, t0), outcome=Outcome.BLOCKED, blocking={name})
 
@@ -123,13 +127,14 @@ class RoadmapPlanner:
         h = in_ticks(dist)
         # from static_tick on, everybody stands still: the distance around where they stand
         static_tick = self._ticks(max(max((o.end_time for o in others), default=t0) - t0, 0.0))
-        still_dist = rm.distances_to(g, [o.goal for o in others], safety - EPS, disabled)
+        still_dist = rm.distances_to(g, [o.goal for o in others], [k - EPS for k in keep],
+                                     disabled)
         h_still = in_ticks(still_dist)
         points, adjacency = rm.points, rm.adjacency
         # Robots already standing still at t0 for good (standing without a path, or parked)
         # are static obstacles: the edges too close to them are left out when met, instead of
         # being pushed and refused at every tick.
-        still_points = [o.goal for o in others if o.end_time <= t0]
+        still_points = [(o.goal, k) for o, k in zip(others, keep, strict=True) if o.end_time <= t0]
         moving = [(n, o) for n, o in zip(names, others, strict=True) if o.end_time > t0]
         others = [o for _, o in moving]
         moving_names = [n for n, _ in moving]
@@ -141,8 +146,8 @@ class RoadmapPlanner:
             if ok is None:
                 (ax, ay), (bx, by) = points[v], points[w]
                 ok = edge_clear[v, w] = edge_clear[w, v] = all(
-                    point_segment_distance(px, py, ax, ay, bx, by) >= safety - EPS
-                    for px, py in still_points)
+                    point_segment_distance(px, py, ax, ay, bx, by) >= limit - EPS
+                    for (px, py), limit in still_points)
             return ok
 
         drive_ticks = {}     # (v, w) -> ticks to drive the edge, filled as edges are met

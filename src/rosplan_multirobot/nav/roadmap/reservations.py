@@ -14,6 +14,7 @@ import math
 from itertools import pairwise
 from typing import Collection, Dict, List, Optional, Set, Tuple
 
+from .geometry import allowed_distance
 from .trajectory import TimedPose, Trajectory
 
 
@@ -30,6 +31,7 @@ class TrajectoryTable:
         self._standing: Set[str] = set()    # robots whose trajectory is a standing
         self._arrived: Dict[str, float] = {}   # standing after arriving: the arrival time
         self._base = 0.0
+        self._reported = 0.0
 
     def copy(self) -> "TrajectoryTable":
         out = TrajectoryTable(self.safety_distance)
@@ -37,6 +39,7 @@ class TrajectoryTable:
         out._standing = set(self._standing)
         out._arrived = dict(self._arrived)
         out._base = self._base
+        out._reported = self._reported
         return out
 
     # --- queries ---------------------------------------------------------------------------
@@ -48,6 +51,14 @@ class TrajectoryTable:
     def base_time(self) -> float:
         """The earliest time still reserved, never moving backwards (0 for a fresh table)."""
         return self._base
+
+    @property
+    def reported_time(self) -> float:
+        """The latest time a robot has reported reaching on its path (never below the base
+        time). A robot's plan time never runs ahead of the clock, so this is the best lower
+        bound of "now" on the table's time axis: the base time lags behind it by as much as
+        the slowest robot lags."""
+        return max(self._reported, self._base)
 
     @property
     def last_time(self) -> float:
@@ -85,21 +96,25 @@ class TrajectoryTable:
         """Why `trajectory` may not be reserved for `robot` (None if it may): another robot's
         disc comes closer than the safety distance while both move or one is parked. The
         standings of the `overruled` robots do not count (they are given yield moves)."""
+        first = trajectory.poses[0]
         for other, theirs in self.others(robot, overruled):
-            first = trajectory.poses[0]
+            safety = self.safety_distance
+            if theirs.end_time <= trajectory.start_time:
+                # standing still already: a robot stopped too near it may leave, not come nearer
+                safety = allowed_distance(safety, math.dist(theirs.goal, (first.x, first.y)))
             if trajectory.start_time > self._base:
                 d = theirs.min_distance_to_motion(self._base, trajectory.start_time,
                                                   (first.x, first.y), (first.x, first.y))
-                if d < self.safety_distance - 1e-9:
+                if d < safety - 1e-9:
                     return ("holds its start (%.2f, %.2f) from t=%.2f s but %s comes within "
                             "%.3f m" % (first.x, first.y, self._base, other, d))
             for a, b in pairwise(trajectory.poses):
                 d = theirs.min_distance_to_motion(a.time, b.time, (a.x, a.y), (b.x, b.y))
-                if d < self.safety_distance - 1e-9:
+                if d < safety - 1e-9:
                     return ("comes within %.3f m of %s between t=%.2f and t=%.2f s (safety "
                             "distance %.2f m)" % (d, other, a.time, b.time, self.safety_distance))
             d = theirs.min_distance_after(trajectory.end_time, trajectory.goal)
-            if d < self.safety_distance - 1e-9:
+            if d < safety - 1e-9:
                 return ("parks at (%.2f, %.2f) from t=%.2f s but %s passes within %.3f m"
                         % (trajectory.goal[0], trajectory.goal[1], trajectory.end_time, other, d))
         return None
@@ -136,6 +151,7 @@ class TrajectoryTable:
         traj = self._trajectories.get(robot)
         if traj is None or robot in self._standing:
             return False
+        self._reported = max(self._reported, min(time, traj.end_time))
         if time >= traj.end_time - 1e-9:
             last = traj.poses[-1]
             self.stand(robot, last.x, last.y, last.yaw, self._base, arrived=traj.end_time)

@@ -18,7 +18,7 @@ import json
 import math
 import os
 from dataclasses import asdict, dataclass, replace
-from typing import Collection, Dict, List, Optional, Sequence, Tuple
+from typing import Collection, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -120,11 +120,17 @@ class Roadmap:
         return label
 
     def distances_to(self, goal: int, obstacles: Sequence[Point] = (),
-                     clearance: float = 0.0,
+                     clearance: Union[float, Sequence[float]] = 0.0,
                      disabled: Collection[Tuple[int, int]] = ()) -> List[float]:
         """Shortest roadmap length (m) from every vertex to `goal` (Dijkstra; inf if cut off),
-        never along an edge that passes closer than `clearance` to one of the `obstacles`
-        (robots standing still) nor along a `disabled` edge (closed doors)."""
+        never along an edge that passes closer than `clearance` (one for all, or one per
+        obstacle) to one of the `obstacles` (robots standing still) nor along a `disabled`
+        edge (closed doors; (a, b) forbids driving from a to b)."""
+        clearances = ([float(clearance)] * len(obstacles) if isinstance(clearance, (int, float))
+                      else [float(c) for c in clearance])
+        if len(clearances) != len(obstacles):
+            raise ValueError("%d clearances for %d obstacles" % (len(clearances), len(obstacles)))
+        near = list(zip(obstacles, clearances, strict=True))
         dist = [math.inf] * self.num_vertices
         dist[goal] = 0.0
         heap = [(0.0, goal)]
@@ -135,12 +141,12 @@ class Roadmap:
                 continue
             ux, uy = points[u]
             for w, length in self.adjacency[u].items():
-                if disabled and (u, w) in disabled:
+                if disabled and (w, u) in disabled:   # the robot drives from w to u
                     continue
                 if obstacles:
                     wx, wy = points[w]
-                    if any(point_segment_distance(ox, oy, ux, uy, wx, wy) < clearance
-                           for ox, oy in obstacles):
+                    if any(point_segment_distance(ox, oy, ux, uy, wx, wy) < c
+                           for (ox, oy), c in near):
                         continue
                 nd = d + length
                 if nd < dist[w]:
