@@ -12,7 +12,9 @@ yield moves, robot-robot and robot-wall contacts, and wall-clock planning time p
   python bench/fleet.py --out build/bench/fleet.json [--sizes 8,16,32] [--missions 20]
       [--backends grid,roadmap]
 
-Also writes the table as Markdown next to the JSON (fleet.md).
+Also writes the table as Markdown next to the JSON (fleet.md). Both files are rewritten after
+every mission, so a run stopped part-way keeps the rows it finished (the row of a size still
+running has "complete": false and counts the missions it has).
 """
 import argparse
 import json
@@ -139,10 +141,11 @@ def main() -> None:
     args = ap.parse_args()
     world = load_world(os.path.join(ROOT, "worlds", "warehouse.yaml"))
     cache = RoadmapCache(os.path.join(ROOT, "build", "cache", "roadmap"))
-    rows, summaries = [], []
+    rows: List[dict] = []
+    summaries: List[dict] = []
     for backend in args.backends.split(","):
         for size in (int(s) for s in args.sizes.split(",")):
-            batch = []
+            batch: List[dict] = []
             for seed in range(args.missions):
                 row = run_one(backend, world, size, 1000 * size + seed, cache)
                 batch.append(row)
@@ -152,16 +155,26 @@ def main() -> None:
                          row["arrived"], size, row["robot_robot"], row["repairs"],
                          row["replans"], row["planning_ms_per_request"], row["wall_s"]),
                       flush=True)
+                # after every mission: a run stopped part-way keeps what it measured
+                partial = dict(summarise(batch), complete=len(batch) == args.missions)
+                write(args.out, summaries + [partial], rows + batch)
             rows += batch
-            summaries.append(summarise(batch))
-    text = table(summaries)
+            summaries.append(dict(summarise(batch), complete=True))
+            print(table(summaries[-1:]), flush=True)
     print()
-    print(text)
-    os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
-    with open(args.out, "w") as f:
-        json.dump({"summary": summaries, "missions": rows}, f, indent=1)
-    with open(os.path.splitext(args.out)[0] + ".md", "w") as f:
-        f.write(text + "\n")
+    print(table(summaries))
+
+
+def write(out: str, summaries: List[dict], rows: List[dict]) -> None:
+    """The JSON (summaries and missions) and the Markdown table, each replaced atomically; a
+    row of a size still running says how many of its missions are in."""
+    os.makedirs(os.path.dirname(os.path.abspath(out)), exist_ok=True)
+    for path, text in ((out, json.dumps({"summary": summaries, "missions": rows}, indent=1)),
+                       (os.path.splitext(out)[0] + ".md", table(summaries) + "\n")):
+        tmp = "%s.tmp%d" % (path, os.getpid())
+        with open(tmp, "w") as f:
+            f.write(text)
+        os.replace(tmp, path)
 
 
 if __name__ == "__main__":
