@@ -66,10 +66,12 @@ def test_the_robot_behind_is_planned_away_from_the_front_one(world, cache):
 
 def test_a_path_through_the_robot_stopped_too_close_is_still_refused(world, cache):
     nav = stopped_too_close(world, cache)
-    # robot15's only way to the dock is through robot14, which stands in the corridor
-    answer = nav.plan(PlanRequest("robot15", (9, 6), 3, DOOR_S))
-    assert not answer.success, answer.message
-    assert nav.table.is_standing("robot15")
+    # robot15's only way to the dock is through robot14, which stands in the corridor (and
+    # is not asked to move aside here)
+    plan = nav.planner.plan(nav.table, "robot15", AT_MOUTH[:2], AT_MOUTH[2],
+                            world.cell_center(DOOR_S), nav.table.base_time, (),
+                            nav.disabled_edges())
+    assert plan.outcome is Outcome.BLOCKED and plan.blocking == {"robot14"}, plan.reason
 
 
 def step(k, x, y):
@@ -120,3 +122,13 @@ def test_a_closed_door_is_kept_further_off_than_a_wall_but_may_be_left(world, ca
     assert nav.park_on("robot2", (9, 5), 1).success
     away = nav.plan(PlanRequest("robot2", (9, 5), 1, (13, 6)))
     assert away.outcome is Outcome.PLANNED, away.message
+
+
+def test_a_new_goal_behind_the_closed_door_is_not_reached_through_it(world, tmp_path):
+    """A point new to the roadmap is linked to what it sees with every door open; its links
+    through a closed door count as closed too, from the first request on."""
+    nav = RoadmapNavigator(world, cache=RoadmapCache(str(tmp_path)), safety_distance=SAFETY,
+                           robots=["robot1"])
+    assert nav.park_on("robot1", (9, 6), 3).success
+    answer = nav.plan(PlanRequest("robot1", (9, 6), 3, (9, 3)))   # just behind the door
+    assert answer.outcome is Outcome.DISCONNECTED, answer.message

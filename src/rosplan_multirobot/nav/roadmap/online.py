@@ -283,7 +283,15 @@ class RoadmapNavigator(NavigatorCore):
         # past that time, and they would have to wait for it at places they have reached.
         t0 = max(start_step * self.tick, self.table.reported_time)
         start, yaw = self._start_pose(r.robot, tuple(r.start), r.heading)
-        result = self.planner.plan(self.table, r.robot, start, yaw, self.world.cell_center(goal),
+        end = self.world.cell_center(goal)
+        for point in (start, end):
+            # attached before the closed doors' edges are listed: the links of a start or goal
+            # new to the roadmap may pass by (or through) a closed door too
+            try:
+                self.roadmap.attach(point)
+            except ValueError:
+                pass           # the planner says why
+        result = self.planner.plan(self.table, r.robot, start, yaw, end,
                                    t0 + delay * self.tick, overruled, self.disabled_edges())
         trajectory = result.trajectory
         if trajectory is not None and delay:
