@@ -70,6 +70,7 @@ class Found:
 
 class NavigatorCore:
     path_kind: PathKind = PathKind.CELLS
+    table: Any                   # the backend's reservation table (copy(), standing_robots)
     YIELD_CANDIDATES = 10        # goals tried for one yield move
 
     def __init__(self, world: Any, robots: Optional[Iterable[str]] = None,
@@ -100,6 +101,42 @@ class NavigatorCore:
     @property
     def robots(self) -> List[str]:
         return sorted(self._robots or ())
+
+    @property
+    def standing_robots(self) -> List[str]:
+        with self._lock:
+            return list(self.table.standing_robots)
+
+    @property
+    def open_doors(self) -> List[str]:
+        return sorted(self._open)
+
+    def set_door(self, door: str, is_open: bool) -> Ack:
+        """Open or close a door of the world. Closing is refused (nothing changes) while a
+        robot is planned through the door or stands in it, unless doors never block
+        (doors_passable)."""
+        with self._lock:
+            if door not in self._doors:
+                return Ack(False, "unknown door '%s' (known: %s)"
+                           % (clip(door), ", ".join(sorted(self._doors)) or "none"))
+            if not is_open and not self.doors_passable:
+                users = self._door_users(door)
+                if users:
+                    return Ack(False, "door %s cannot close: %s planned through it or standing "
+                               "in it" % (door, ", ".join(sorted(users))))
+            (self._open.add if is_open else self._open.discard)(door)
+            self._doors_changed()
+            return Ack(True, "door %s %s" % (door, "open" if is_open else "closed"))
+
+    def _init_doors(self, doors: Dict[str, Any], open_doors: Optional[Iterable[str]],
+                    doors_passable: bool) -> None:
+        """The world's doors (name -> Door); open_doors: those open now (None: each door's
+        initial state); doors_passable: doors never block, whatever set_door says."""
+        self._doors = dict(doors)
+        if open_doors is None:
+            open_doors = [d.name for d in self._doors.values() if d.initially_open]
+        self._open: Set[str] = set(open_doors)
+        self.doors_passable = doors_passable
 
     def plan(self, request: PlanRequest) -> NavAnswer:
         with self._lock:
@@ -627,13 +664,24 @@ class NavigatorCore:
         """A wall or a closed door."""
         raise NotImplementedError
 
-    def _snapshot(self) -> Any:
-        """A copy of everything a batch attempt changes."""
+    def _door_users(self, door: str) -> Set[str]:
+        """The robots planned through the door's cells or standing in them."""
         raise NotImplementedError
+
+    def _doors_changed(self) -> None:
+        """A door opened or closed (self._open changed): update what the search uses."""
+
+    def _snapshot(self) -> Any:
+        """A copy of everything a batch attempt changes: the backend's reservation table (its
+        `table`, which has copy()) and the headings."""
+        return self.table.copy(), dict(self._headings)
 
     def _restore(self, snapshot: Any) -> None:
         """Go back to a snapshot (which stays usable for another restore)."""
-        raise NotImplementedError
+        table, headings = snapshot
+        self.table = table.copy()
+        self._headings = dict(headings)
+        self._taken = {}
 
     def _take(self, robot: str) -> Any:
         """Remove the robot's reservation and return it (None when it held none)."""

@@ -21,7 +21,7 @@ from typing import Any, Dict, Iterable, List, Optional, Set, Tuple
 from .core import Found, NavigatorCore
 from .grid import Cell, Grid
 from .motion import UNREACHABLE, WAIT, make_model
-from .navigator import Ack, Outcome, PathKind, PathStep, PlanRequest, Pose, clip, yaw_of_heading
+from .navigator import Ack, Outcome, PathKind, PathStep, PlanRequest, Pose, yaw_of_heading
 from .planner import SpaceTimeAStar
 from .reservations import ReservationTable
 from .slots import goal_slots
@@ -59,11 +59,8 @@ class OnlinePlanner(NavigatorCore):
         super().__init__(geometry, robots, slots, robot_radius)
         self.motion_model = motion_model
         self.step_duration = float(step_duration)
-        self.doors_passable = doors_passable
         self._world = world
-        if world is not None and open_doors is None:
-            open_doors = [d.name for d in world.doors.values() if d.initially_open]
-        self._open = set(open_doors or ())
+        self._init_doors(world.doors if world is not None else {}, open_doors, doors_passable)
         self.table = ReservationTable(grid.num_cells)
         self.set_grid(grid)
 
@@ -99,31 +96,13 @@ class OnlinePlanner(NavigatorCore):
     def step_seconds(self) -> float:
         return self.step_duration
 
-    @property
-    def standing_robots(self) -> List[str]:
-        with self._lock:
-            return self.table.standing_robots
+    def _door_users(self, door: str) -> Set[str]:
+        cells = [self.grid.cell_id(c) for c in self._doors[door].cells]
+        return set(self.table.users_of(cells, self.table.base_time))
 
-    @property
-    def open_doors(self) -> List[str]:
-        return sorted(self._open)
-
-    def set_door(self, door: str, is_open: bool) -> Ack:
-        with self._lock:
-            doors = self._world.doors if self._world is not None else {}
-            if door not in doors:
-                return Ack(False, "unknown door '%s' (known: %s)"
-                           % (clip(door), ", ".join(sorted(doors)) or "none"))
-            if not is_open and not self.doors_passable:
-                cells = [self.grid.cell_id(c) for c in doors[door].cells]
-                users = self.table.users_of(cells, self.table.base_time)
-                if users:
-                    return Ack(False, "door %s cannot close: %s planned through it or standing "
-                               "in it" % (door, ", ".join(sorted(users))))
-            (self._open.add if is_open else self._open.discard)(door)
-            self.set_grid(Grid.from_world(self._world, sorted(self._open),
-                                          doors_passable=self.doors_passable))
-            return Ack(True, "door %s %s" % (door, "open" if is_open else "closed"))
+    def _doors_changed(self) -> None:
+        self.set_grid(Grid.from_world(self._world, sorted(self._open),
+                                      doors_passable=self.doors_passable))
 
     def reservations(self) -> Dict[str, List[Tuple[int, int, int]]]:
         """robot -> reserved (x, y, step) still held, the last one the parking cell (a standing
@@ -142,15 +121,6 @@ class OnlinePlanner(NavigatorCore):
     # --- hooks -----------------------------------------------------------------------------
     def _blocked_cell(self, cell: Cell) -> bool:
         return not self.grid.is_free(cell)
-
-    def _snapshot(self) -> Any:
-        return self.table.copy(), dict(self._headings)
-
-    def _restore(self, snapshot: Any) -> None:
-        table, headings = snapshot
-        self.table = table.copy()
-        self._headings = dict(headings)
-        self._taken = {}
 
     def _take(self, robot: str) -> Any:
         return self.table.take(robot)

@@ -33,7 +33,6 @@ from ..navigator import (
     PathStep,
     PlanRequest,
     Pose,
-    clip,
     heading_of_yaw,
 )
 from ..slots import goal_slots
@@ -109,10 +108,7 @@ class RoadmapNavigator(NavigatorCore):
         it may end on (default: the world's waypoints' slots)."""
         super().__init__(world, robots, goal_slots(world) if slots is None else slots,
                          params.robot_radius)
-        if open_doors is None:
-            open_doors = [d.name for d in world.doors.values() if d.initially_open]
-        self._open = set(open_doors)
-        self.doors_passable = doors_passable
+        self._init_doors(world.doors, open_doors, doors_passable)
         self.params = params
         # Two discs plus a margin each side for tracking error.
         self.safety_distance = (2 * params.robot_radius + 0.1 if safety_distance is None
@@ -136,31 +132,12 @@ class RoadmapNavigator(NavigatorCore):
     def step_seconds(self) -> float:
         return self.tick
 
-    @property
-    def standing_robots(self) -> List[str]:
-        with self._lock:
-            return self.table.standing_robots
-
-    @property
-    def open_doors(self) -> List[str]:
-        return sorted(self._open)
-
-    def set_door(self, door: str, is_open: bool) -> Ack:
-        with self._lock:
-            if door not in self.world.doors:
-                return Ack(False, "unknown door '%s' (known: %s)"
-                           % (clip(door), ", ".join(sorted(self.world.doors)) or "none"))
-            if not is_open and not self.doors_passable:
-                users = set()
-                for cell in self.world.doors[door].cells:
-                    users |= self.table.users_near(self.world.cell_center(cell), "",
-                                                   self.world.resolution / 2
-                                                   + self.params.clearance)
-                if users:
-                    return Ack(False, "door %s cannot close: %s planned through it or standing "
-                               "in it" % (door, ", ".join(sorted(users))))
-            (self._open.add if is_open else self._open.discard)(door)
-            return Ack(True, "door %s %s" % (door, "open" if is_open else "closed"))
+    def _door_users(self, door: str) -> Set[str]:
+        users: Set[str] = set()
+        for cell in self._doors[door].cells:
+            users |= self.table.users_near(self.world.cell_center(cell), "",
+                                           self.world.resolution / 2 + self.params.clearance)
+        return users
 
     def reservations(self) -> Dict[str, List[Tuple[int, int, int]]]:
         """robot -> (x, y, step) of every timed pose still held, the last one its parking cell
@@ -218,15 +195,6 @@ class RoadmapNavigator(NavigatorCore):
             return True
         return not self.doors_passable and any(
             cell in d.cells for name, d in self.world.doors.items() if name not in self._open)
-
-    def _snapshot(self) -> Any:
-        return self.table.copy(), dict(self._headings)
-
-    def _restore(self, snapshot: Any) -> None:
-        table, headings = snapshot
-        self.table = table.copy()
-        self._headings = dict(headings)
-        self._taken = {}
 
     def _take(self, robot: str) -> Any:
         taken = self.table.take(robot)
