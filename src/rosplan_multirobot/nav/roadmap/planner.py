@@ -175,7 +175,31 @@ class RoadmapPlanner:
         width = 2 * math.pi / bins
 
         def sector(yaw: float) -> int:
-            return int((yaw + math.pi) / width) % bins
+            return 0 if bins == 1 else int((yaw + math.pi) / width) % bins
+
+        # The moves out of a vertex depend only on the edge the robot came along (its yaw):
+        # (previous vertex, vertex) -> [(next vertex, ticks of turn + drive, yaw after, its
+        # sector)], filtered once per search (disabled edges, edges too near robots standing
+        # still, vertices the goal cannot be reached from).
+        successors: dict = {}
+
+        def moves_from(v: int, prev: int, yaw: float) -> list:
+            found = successors.get((prev, v))
+            if found is None:
+                found = successors[prev, v] = []
+                px, py = points[v]
+                for w, length in adjacency[v].items():
+                    if math.isinf(h[w]) or (v, w) in disabled or not clear_of_still(v, w):
+                        continue
+                    qx, qy = points[w]
+                    new_yaw = math.atan2(qy - py, qx - px)
+                    turn = abs(wrap_angle(new_yaw - yaw))
+                    d = drive_ticks.get((v, w))
+                    if d is None:
+                        d = drive_ticks[v, w] = self._ticks(length / lim.speed)
+                    found.append((w, int(math.ceil(turn / turn_rate - 1e-6)) + d, new_yaw,
+                                  sector(new_yaw)))
+            return found
 
         # node: (vertex, previous vertex or -1, tick, yaw); parent links index into `nodes`
         nodes: List[Tuple[int, int, int, float, int]] = [(s, -1, 0, start_yaw, -1)]
@@ -189,7 +213,7 @@ class RoadmapPlanner:
         while heap:
             _, _, idx = heappop(heap)
             v, prev, k, yaw, parent = nodes[idx]
-            key = (v, sector(yaw), k)
+            key = (v, 0 if bins == 1 else sector(yaw), k)
             if key in closed:
                 continue
             if parent >= 0:
@@ -217,19 +241,10 @@ class RoadmapPlanner:
             if not math.isinf(hv):
                 nodes.append((v, prev, k + 1, yaw, idx))
                 heappush(heap, (k + 1 + hv, -(k + 1), len(nodes) - 1))
-            px, py = points[v]
-            for w, length in adjacency[v].items():
-                if math.isinf(h[w]) or (v, w) in disabled or not clear_of_still(v, w):
-                    continue
-                qx, qy = points[w]
-                new_yaw = math.atan2(qy - py, qx - px)
-                turn = abs(wrap_angle(new_yaw - yaw))
-                d = drive_ticks.get((v, w))
-                if d is None:
-                    d = drive_ticks[v, w] = self._ticks(length / lim.speed)
-                nk = k + int(math.ceil(turn / turn_rate - 1e-6)) + d
+            for w, dk, new_yaw, new_sector in moves_from(v, prev, yaw):
+                nk = k + dk
                 hw = h[w] if nk < static_tick else h_still[w]
-                if math.isinf(hw) or (w, sector(new_yaw), nk) in closed:
+                if math.isinf(hw) or (w, new_sector, nk) in closed:
                     continue
                 nodes.append((w, v, nk, new_yaw, idx))
                 heappush(heap, (nk + hw, -nk, len(nodes) - 1))

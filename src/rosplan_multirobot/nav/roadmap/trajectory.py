@@ -266,4 +266,4 @@ class MotionIndex:
             p = t.poses[-1]
             if lo_x <= p.x <= hi_x and lo_y <= p.y <= hi_y:
                 found.add(k)
-        return sorted(found)
+        return sorted(found) if len(found) > 1 else list(found)
