@@ -10,7 +10,8 @@ single-robot times, local repairs, replans (a goal handed out again after its go
 yield moves, robot-robot and robot-wall contacts, and wall-clock planning time per request.
 
   python bench/fleet.py --out build/bench/fleet.json [--sizes 8,16,32] [--missions 20]
-      [--backends grid,roadmap]
+      [--backends grid,roadmap] [--first 0]
+  python bench/fleet.py --out build/bench/fleet.json --merge part1.json part2.json
 
 Also writes the table as Markdown next to the JSON (fleet.md). Both files are rewritten after
 every mission, so a run stopped part-way keeps the rows it finished (the row of a size still
@@ -138,7 +139,14 @@ def main() -> None:
     ap.add_argument("--sizes", default="8,16,32")
     ap.add_argument("--missions", type=int, default=20)
     ap.add_argument("--backends", default="grid,roadmap")
+    ap.add_argument("--first", type=int, default=0,
+                    help="index of the first mission (to split one size over several runs)")
+    ap.add_argument("--merge", nargs="+", metavar="JSON",
+                    help="only summarise the missions of these earlier outputs into --out")
     args = ap.parse_args()
+    if args.merge:
+        merge(args.merge, args.out)
+        return
     world = load_world(os.path.join(ROOT, "worlds", "warehouse.yaml"))
     cache = RoadmapCache(os.path.join(ROOT, "build", "cache", "roadmap"))
     rows: List[dict] = []
@@ -146,7 +154,7 @@ def main() -> None:
     for backend in args.backends.split(","):
         for size in (int(s) for s in args.sizes.split(",")):
             batch: List[dict] = []
-            for seed in range(args.missions):
+            for seed in range(args.first, args.first + args.missions):
                 row = run_one(backend, world, size, 1000 * size + seed, cache)
                 batch.append(row)
                 print("%s %2d robots mission %2d: %s, %d/%d arrived, contacts %d, repairs %d, "
@@ -162,6 +170,23 @@ def main() -> None:
             summaries.append(dict(summarise(batch), complete=True))
             print(table(summaries[-1:]), flush=True)
     print()
+    print(table(summaries))
+
+
+def merge(paths: List[str], out: str) -> None:
+    """One summary per backend and size over the missions of several outputs (a size split
+    over runs with --first), each mission (backend, size, seed) counted once."""
+    missions: dict = {}
+    for path in paths:
+        with open(path) as f:
+            for row in json.load(f)["missions"]:
+                missions[row["backend"], row["robots"], row["seed"]] = row
+    rows = [missions[k] for k in sorted(missions)]
+    groups: dict = {}
+    for row in rows:
+        groups.setdefault((row["backend"], row["robots"]), []).append(row)
+    summaries = [dict(summarise(g), complete=True) for g in groups.values()]
+    write(out, summaries, rows)
     print(table(summaries))
 
 
