@@ -255,3 +255,20 @@ def test_a_turn_on_the_spot_ends_on_the_planned_heading_and_the_drive_after_it_s
     assert followers["a"].status == SUCCEEDED
     assert worst["yaw"] < math.pi / 2 + 0.1        # the turn does not swing past the heading
     assert worst["off_line"] < 0.06                # so the drive north stays near its line
+
+
+@pytest.mark.parametrize("factor", [0.7, 1.0, 1.3])
+def test_a_robot_turns_on_the_planned_corner_so_the_drive_after_it_keeps_to_its_line(factor):
+    """Where the plan turns on the spot the robot first comes within 2 cm of the pose: reached
+    8 cm short, it turned there and drove the next edge 7 cm beside its line (the plan keeps
+    3 cm from a rack corner)."""
+    path = timed([(0, 0.0, 1.0, 0.0), (20, 2.0, 1.0, 0.0), (24, 2.0, 1.0, math.pi / 2),
+                  (34, 2.0, 2.0, math.pi / 2)])
+    worst = {"off_line": 0.0}
+
+    def watch(name, body, follower):
+        if follower.index >= 2:
+            worst["off_line"] = max(worst["off_line"], abs(body.x - 2.0))
+    followers, _, _, _ = run({"a": path}, {"a": factor}, watch=watch, period=0.05, delay=0.1)
+    assert followers["a"].status == SUCCEEDED
+    assert worst["off_line"] < 0.03

@@ -40,6 +40,7 @@ class TimedPathFollower(FollowerBase):
                  gains: ControllerGains = ControllerGains(), block_timeout: float = 30.0,
                  sync_distance: float = 0.44, tracking: TrackingGains = TrackingGains(),
                  lag_limit: float = 0.12, arrive_tolerance: float = 0.08,
+                 turn_tolerance: float = 0.02,
                  check_every_tick: bool = True, deceleration: float = 0.7,
                  angular_deceleration: float = 2.8, parked_timeout: Optional[float] = None):
         super().__init__(robot, steps, board, gains, block_timeout, parked_timeout)
@@ -51,6 +52,10 @@ class TimedPathFollower(FollowerBase):
         self.tracking = tracking
         self.lag_limit = lag_limit                # m behind the reference: plan time stops
         self.arrive_tolerance = arrive_tolerance  # m from a pose: reached (and reported)
+        # m from a pose where the plan turns on the spot: the turn is made there, so the drive
+        # after it starts on its line (reached 8 cm short, a robot drove 7 cm beside it and
+        # grazed the rack corners of one-cell aisles, which the plan clears by 3 cm)
+        self.turn_tolerance = turn_tolerance
         # The rule again on every tick from the current plan pose: a robot released onto a
         # segment behind a slower one must stop when that one stops mid-segment (it waits for a
         # third robot), not drive into it. False: checked at segment starts only.
@@ -123,13 +128,14 @@ class TimedPathFollower(FollowerBase):
                 dist = math.hypot(nxt.pose[0] - pose[0], nxt.pose[1] - pose[1])
                 turned = (drives(cur, nxt)
                           or abs(wrap_angle(nxt.pose[2] - pose[2])) < g.heading_tolerance)
+                tolerance = self._tolerance_at(self.index + 1)
                 # a turn on the spot ends facing the next drive: starting it askew drifts sideways
-                if dist < self.arrive_tolerance and turned:
+                if dist < tolerance and turned:
                     self.index += 1
                     self.moving = False
                     out.reached.append(nxt)
                     continue          # the next segment may start in this same tick
-                return self._settle(out, pose, nxt.pose)
+                return self._settle(out, pose, nxt.pose, tolerance)
             ref = self.reference(self.plan_time)
             if not drives(cur, nxt):
                 # a turn on the spot: straight to the planned heading, braking in time (the
@@ -209,13 +215,26 @@ class TimedPathFollower(FollowerBase):
                 ", ".join(describe_blocker(b, "pass step") for b in blockers)))
         return out
 
-    def _settle(self, out: Tick, pose, target) -> Tick:
-        """Come to rest on a pose that does not move. The tracking law cannot: a purely
-        sideways error gives no speed, and its turn term balances the heading term (a stall seen
-        a few centimetres beside a pose). Drive to the point first, then turn on the spot."""
+    def _tolerance_at(self, i: int) -> float:
+        """How near the robot must come to pose i to have reached it: turn_tolerance where
+        the plan turns on the spot next (drives into pose i, then only turns), else
+        arrive_tolerance."""
+        steps = self.steps
+        if 0 < i < len(steps) - 1 and drives(steps[i - 1], steps[i]) \
+                and not drives(steps[i], steps[i + 1]) \
+                and abs(wrap_angle(steps[i + 1].pose[2] - steps[i].pose[2])) \
+                >= self.gains.heading_tolerance:
+            return min(self.turn_tolerance, self.arrive_tolerance)
+        return self.arrive_tolerance
+
+    def _settle(self, out: Tick, pose, target, tolerance: Optional[float] = None) -> Tick:
+        """Come to rest on a pose that does not move (within `tolerance`, default
+        arrive_tolerance). The tracking law cannot: a purely sideways error gives no speed,
+        and its turn term balances the heading term (a stall seen a few centimetres beside a
+        pose). Drive to the point first, then turn on the spot."""
         dx, dy = target[0] - pose[0], target[1] - pose[1]
         dist = math.hypot(dx, dy)
-        if dist < self.arrive_tolerance:
+        if dist < (self.arrive_tolerance if tolerance is None else tolerance):
             return self._command(out, pose, (pose[0], pose[1], target[2]), 0.0, 0.0)
         err = wrap_angle(math.atan2(dy, dx) - pose[2])
         g, k = self.gains, self.tracking
