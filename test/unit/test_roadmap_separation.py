@@ -132,3 +132,23 @@ def test_a_new_goal_behind_the_closed_door_is_not_reached_through_it(world, tmp_
     assert nav.park_on("robot1", (9, 6), 3).success
     answer = nav.plan(PlanRequest("robot1", (9, 6), 3, (9, 3)))   # just behind the door
     assert answer.outcome is Outcome.DISCONNECTED, answer.message
+
+
+def test_a_new_path_starts_where_plan_time_is_now_by_the_clock(world, cache):
+    """robot1 reported half its path, then 10 s went by (its later reports are still on the
+    way while the planner works): a path planned now starts 10 s after that report, not at
+    it, or robot1 would have to wait for it at places it has passed meanwhile."""
+    now = [0.0]
+    nav = RoadmapNavigator(world, cache=cache, safety_distance=SAFETY,
+                           robots=["robot1", "robot3"], open_doors=["dock_door"])
+    nav.clock = lambda: now[0]
+    assert nav.park_on("robot1", (1, 14), 0).success
+    assert nav.park_on("robot3", (18, 14), 2).success
+    first = nav.plan(PlanRequest("robot1", (1, 14), 0, (14, 14)))
+    half = first.steps[len(first.steps) // 2]
+    now[0] = half.time + 0.05
+    assert nav.progress("robot1", half.cell, half.step).ok
+    now[0] += 10.0
+    answer = nav.plan(PlanRequest("robot3", (18, 14), 2, (18, 10)))
+    assert answer.success, answer.message
+    assert answer.steps[0].step >= half.step + round(10.0 / nav.tick)

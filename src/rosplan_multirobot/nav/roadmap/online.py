@@ -19,7 +19,7 @@ back (the executor's rule, execution/timed_sync.py).
 from __future__ import annotations
 
 import math
-from typing import Any, Dict, List, Optional, Set, Tuple
+from typing import Any, Callable, Dict, List, Optional, Sequence, Set, Tuple
 
 from ..core import Found, NavigatorCore
 from ..navigator import (
@@ -29,6 +29,7 @@ from ..navigator import (
     WAIT,
     Ack,
     Cell,
+    NavAnswer,
     PathKind,
     PathStep,
     PlanRequest,
@@ -48,6 +49,8 @@ from .reservations import TrajectoryTable
 from .roadmap import Roadmap, RoadmapCache, RoadmapParams
 from .trajectory import TimedPose, Trajectory, wrap_angle
 
+# s: the most a batch's planning time counts in where new paths start (see _plan_floor)
+MAX_BATCH_DELAY = 60.0
 # m kept from a closed door on top of the roadmap's clearance (see disabled_edges)
 DOOR_MARGIN = 0.06
 # the progress check keeps this much below the safety distance: the executor's own rule keeps
@@ -121,8 +124,56 @@ class RoadmapNavigator(NavigatorCore):
         self._disabled: Set[Tuple[int, int]] = set()
         self._disabled_for = (-1, -1, frozenset())   # (vertices, edges, closed doors) it was made for
         self._held_from: Dict[str, TimedPose] = {}   # first pose of what a robot last gave up
+        # where plan time is now, for the start of new paths (see _plan_floor)
+        self._reported_seen = 0.0                 # the table's reported time last seen...
+        self._reported_at: Optional[float] = None  # ...and the clock then
+        self._batch_delay = 0.0                   # clock s the latest batches took (smoothed)
+        self._floor: Optional[float] = None       # the floor of the batch being planned
 
     # --- Navigator -------------------------------------------------------------------------
+    def plan(self, request: PlanRequest) -> NavAnswer:
+        with self._lock:
+            return self._timed(lambda: super(RoadmapNavigator, self).plan(request))
+
+    def plan_batch(self, requests: Sequence[PlanRequest], attempts: int = 8,
+                   seed: int = 1) -> List[NavAnswer]:
+        with self._lock:
+            return self._timed(lambda: super(RoadmapNavigator, self).plan_batch(
+                requests, attempts, seed))
+
+    def _timed(self, run: Callable[[], Any]) -> Any:
+        """Plan with every new path starting at _plan_floor(), and learn how long that took."""
+        began = self.clock() if self.clock is not None else None
+        self._floor = self._plan_floor()
+        try:
+            return run()
+        finally:
+            self._floor = None
+            if began is not None and self.clock is not None:
+                spent = min(max(0.0, self.clock() - began), MAX_BATCH_DELAY)
+                self._batch_delay = 0.5 * self._batch_delay + 0.5 * spent
+
+    def _plan_floor(self) -> float:
+        """The earliest time a new path may start: where plan time will be when its answer
+        goes out. Robots that have a path keep driving while a batch is planned (seconds of
+        wall time, more of simulated time at a real-time factor above 1), and their reports
+        wait for the planner. A path starting earlier would be planned ahead of them at places
+        they have already passed by then: they would have to wait for it there, and drive into
+        it when they learn of it too late. So: the latest reported time, plus the clock since
+        that report (a robot that keeps up advances plan time with the clock), plus what the
+        latest batches took. Without a clock: the latest reported time."""
+        reported = self.table.reported_time
+        if self.clock is None or self._reported_at is None:
+            return reported          # nobody has reported yet: nobody moves before its answer
+        return (max(reported, self._reported_seen) + max(0.0, self.clock() - self._reported_at)
+                + self._batch_delay)
+
+    def _note_report(self) -> None:
+        """Remember when the reported time last moved on (the clock then)."""
+        reported = self.table.reported_time
+        if self.clock is not None and reported > self._reported_seen + 1e-9:
+            self._reported_seen, self._reported_at = reported, self.clock()
+
     @property
     def base_time(self) -> int:
         """The base time of the reservations in ticks (rounded down)."""
@@ -202,6 +253,9 @@ class RoadmapNavigator(NavigatorCore):
             self._held_from[robot] = taken[0].poses[0]
         return taken
 
+    def _start_floor(self) -> float:
+        return max(self.table.reported_time, self._floor if self._floor is not None else 0.0)
+
     def _start_pose(self, robot: str, start: Cell, heading: int) -> Tuple[Point, float]:
         """Where a path of `robot` from `start` begins: where the table has it (where it
         stands, or its pose at its last report) when that is in `start`, else the cell's
@@ -233,7 +287,7 @@ class RoadmapNavigator(NavigatorCore):
     def _start_holders(self, robot: str, start: Cell, start_step: int) -> Set[str]:
         p, _ = self._start_pose(robot, start, 0)
         t0 = self.table.base_time
-        t1 = max(t0, start_step * self.tick, self.table.reported_time)
+        t1 = max(t0, start_step * self.tick, self._start_floor())
         holders = set()
         for r, t in self.table.others(robot):
             # one standing still holds the start only by coming nearer than it is now: two
@@ -246,10 +300,11 @@ class RoadmapNavigator(NavigatorCore):
 
     def _search(self, r: PlanRequest, goal: Cell, start_step: int, overruled: Set[str],
                 delay: int = 0) -> Found:
-        # Not before the latest time a robot has reported: planned from the base time (where
-        # the slowest robot is), a path would put this robot ahead of robots that are already
-        # past that time, and they would have to wait for it at places they have reached.
-        t0 = max(start_step * self.tick, self.table.reported_time)
+        # Not before the latest time a robot has reported (or where plan time is by the
+        # answer, _plan_floor): planned from the base time (where the slowest robot is), a path
+        # would put this robot ahead of robots that are already past that time, and they would
+        # have to wait for it at places they have reached.
+        t0 = max(start_step * self.tick, self._start_floor())
         start, yaw = self._start_pose(r.robot, tuple(r.start), r.heading)
         end = self.world.cell_center(goal)
         for point in (start, end):
@@ -393,6 +448,7 @@ class RoadmapNavigator(NavigatorCore):
             return Ack(False, "robot %s cannot have reached step %d (the report is in the future): %s, planned near its way "
                        "earlier, has not passed there yet" % (robot, step, ", ".join(held)))
         self.table.release_before(robot, t)
+        self._note_report()
         return Ack(True, "robot %s released the time before step %d; base time %d" % (
             robot, step, self.base_time))
 
