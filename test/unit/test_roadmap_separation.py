@@ -89,66 +89,14 @@ def test_the_executor_lets_a_robot_leave_one_standing_too_close_but_not_approach
     assert towards == [("robot15", math.inf)]
 
 
-def test_a_new_path_starts_no_earlier_than_the_latest_reported_time(world, cache):
-    """robot2 has not moved since it was planned (the base time stays at its start); robot1
-    has reported half its path. A path planned now starts at robot1's report: from the base
-    time it would be planned ahead of robot1 at places robot1 has already passed."""
-    nav = RoadmapNavigator(world, cache=cache, safety_distance=SAFETY,
-                           robots=["robot1", "robot2", "robot3"], open_doors=["dock_door"])
-    assert nav.park_on("robot1", (1, 14), 0).success
-    assert nav.park_on("robot2", (19, 2), 2).success
-    assert nav.park_on("robot3", (18, 14), 2).success
-    first = nav.plan(PlanRequest("robot1", (1, 14), 0, (14, 14)))
-    lagging = nav.plan(PlanRequest("robot2", (19, 2), 2, (2, 2)))
-    assert first.success and lagging.success, (first.message, lagging.message)
-    half = first.steps[len(first.steps) // 2]
-    assert nav.progress("robot1", half.cell, half.step).ok
-    assert nav.base_time == lagging.steps[0].step < half.step
-    answer = nav.plan(PlanRequest("robot3", (18, 14), 2, (18, 10)))
-    assert answer.success, answer.message
-    assert answer.steps[0].step >= half.step
-
-
-def test_a_closed_door_is_kept_further_off_than_a_wall_but_may_be_left(world, cache):
-    """With the dock door closed, the corridor cell in front of it (its centre 0.25 m from the
-    door, farther than the 0.21 m kept from walls) is not driven to; a robot already there
-    may drive away."""
-    nav = RoadmapNavigator(world, cache=cache, safety_distance=SAFETY,
-                           robots=["robot1", "robot2"])
-    assert "dock_door" not in nav.open_doors
-    assert nav.park_on("robot1", (9, 6), 3).success
-    towards = nav.plan(PlanRequest("robot1", (9, 6), 3, (9, 5)))
-    assert towards.outcome is Outcome.DISCONNECTED, towards.message
-    assert nav.park_on("robot2", (9, 5), 1).success
-    away = nav.plan(PlanRequest("robot2", (9, 5), 1, (13, 6)))
-    assert away.outcome is Outcome.PLANNED, away.message
-
-
 def test_a_new_goal_behind_the_closed_door_is_not_reached_through_it(world, tmp_path):
     """A point new to the roadmap is linked to what it sees with every door open; its links
     through a closed door count as closed too, from the first request on."""
     nav = RoadmapNavigator(world, cache=RoadmapCache(str(tmp_path)), safety_distance=SAFETY,
                            robots=["robot1"])
-    assert nav.park_on("robot1", (9, 6), 3).success
-    answer = nav.plan(PlanRequest("robot1", (9, 6), 3, (9, 3)))   # just behind the door
+    # in front of the door and just behind it, both new to the roadmap: 1 m apart, linked
+    # straight through the door
+    assert nav.park_on("robot1", (9, 5), 3).success
+    answer = nav.plan(PlanRequest("robot1", (9, 5), 3, (9, 3)))
     assert answer.outcome is Outcome.DISCONNECTED, answer.message
 
-
-def test_a_new_path_starts_where_plan_time_is_now_by_the_clock(world, cache):
-    """robot1 reported half its path, then 10 s went by (its later reports are still on the
-    way while the planner works): a path planned now starts 10 s after that report, not at
-    it, or robot1 would have to wait for it at places it has passed meanwhile."""
-    now = [0.0]
-    nav = RoadmapNavigator(world, cache=cache, safety_distance=SAFETY,
-                           robots=["robot1", "robot3"], open_doors=["dock_door"])
-    nav.clock = lambda: now[0]
-    assert nav.park_on("robot1", (1, 14), 0).success
-    assert nav.park_on("robot3", (18, 14), 2).success
-    first = nav.plan(PlanRequest("robot1", (1, 14), 0, (14, 14)))
-    half = first.steps[len(first.steps) // 2]
-    now[0] = half.time + 0.05
-    assert nav.progress("robot1", half.cell, half.step).ok
-    now[0] += 10.0
-    answer = nav.plan(PlanRequest("robot3", (18, 14), 2, (18, 10)))
-    assert answer.success, answer.message
-    assert answer.steps[0].step >= half.step + round(10.0 / nav.tick)

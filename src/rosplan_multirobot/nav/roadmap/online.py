@@ -19,7 +19,7 @@ back (the executor's rule, execution/timed_sync.py).
 from __future__ import annotations
 
 import math
-from typing import Any, Callable, Dict, List, Optional, Sequence, Set, Tuple
+from typing import Any, Dict, List, Optional, Set, Tuple
 
 from ..core import Found, NavigatorCore
 from ..navigator import (
@@ -29,7 +29,6 @@ from ..navigator import (
     WAIT,
     Ack,
     Cell,
-    NavAnswer,
     PathKind,
     PathStep,
     PlanRequest,
@@ -40,7 +39,6 @@ from ..slots import goal_slots
 from .geometry import (
     Point,
     allowed_distance,
-    point_rect_distance,
     point_segment_distance,
     segment_rect_distance,
 )
@@ -49,10 +47,6 @@ from .reservations import TrajectoryTable
 from .roadmap import Roadmap, RoadmapCache, RoadmapParams
 from .trajectory import TimedPose, Trajectory, wrap_angle
 
-# s: the most a batch's planning time counts in where new paths start (see _plan_floor)
-MAX_BATCH_DELAY = 60.0
-# m kept from a closed door on top of the roadmap's clearance (see disabled_edges)
-DOOR_MARGIN = 0.06
 # the progress check keeps this much below the safety distance: the executor's own rule keeps
 # robots the sync distance apart, which is a little below it
 REPORT_SLACK = 0.05
@@ -124,56 +118,8 @@ class RoadmapNavigator(NavigatorCore):
         self._disabled: Set[Tuple[int, int]] = set()
         self._disabled_for = (-1, -1, frozenset())   # (vertices, edges, closed doors) it was made for
         self._held_from: Dict[str, TimedPose] = {}   # first pose of what a robot last gave up
-        # where plan time is now, for the start of new paths (see _plan_floor)
-        self._reported_seen = 0.0                 # the table's reported time last seen...
-        self._reported_at: Optional[float] = None  # ...and the clock then
-        self._batch_delay = 0.0                   # clock s the latest batches took (smoothed)
-        self._floor: Optional[float] = None       # the floor of the batch being planned
 
     # --- Navigator -------------------------------------------------------------------------
-    def plan(self, request: PlanRequest) -> NavAnswer:
-        with self._lock:
-            return self._timed(lambda: super(RoadmapNavigator, self).plan(request))
-
-    def plan_batch(self, requests: Sequence[PlanRequest], attempts: int = 8,
-                   seed: int = 1) -> List[NavAnswer]:
-        with self._lock:
-            return self._timed(lambda: super(RoadmapNavigator, self).plan_batch(
-                requests, attempts, seed))
-
-    def _timed(self, run: Callable[[], Any]) -> Any:
-        """Plan with every new path starting at _plan_floor(), and learn how long that took."""
-        began = self.clock() if self.clock is not None else None
-        self._floor = self._plan_floor()
-        try:
-            return run()
-        finally:
-            self._floor = None
-            if began is not None and self.clock is not None:
-                spent = min(max(0.0, self.clock() - began), MAX_BATCH_DELAY)
-                self._batch_delay = 0.5 * self._batch_delay + 0.5 * spent
-
-    def _plan_floor(self) -> float:
-        """The earliest time a new path may start: where plan time will be when its answer
-        goes out. Robots that have a path keep driving while a batch is planned (seconds of
-        wall time, more of simulated time at a real-time factor above 1), and their reports
-        wait for the planner. A path starting earlier would be planned ahead of them at places
-        they have already passed by then: they would have to wait for it there, and drive into
-        it when they learn of it too late. So: the latest reported time, plus the clock since
-        that report (a robot that keeps up advances plan time with the clock), plus what the
-        latest batches took. Without a clock: the latest reported time."""
-        reported = self.table.reported_time
-        if self.clock is None or self._reported_at is None:
-            return reported          # nobody has reported yet: nobody moves before its answer
-        return (max(reported, self._reported_seen) + max(0.0, self.clock() - self._reported_at)
-                + self._batch_delay)
-
-    def _note_report(self) -> None:
-        """Remember when the reported time last moved on (the clock then)."""
-        reported = self.table.reported_time
-        if self.clock is not None and reported > self._reported_seen + 1e-9:
-            self._reported_seen, self._reported_at = reported, self.clock()
-
     @property
     def base_time(self) -> int:
         """The base time of the reservations in ticks (rounded down)."""
@@ -207,11 +153,8 @@ class RoadmapNavigator(NavigatorCore):
 
     # --- doors -----------------------------------------------------------------------------
     def disabled_edges(self) -> Set[Tuple[int, int]]:
-        """Roadmap edges (a, b: no driving from a to b) along which a robot would come near a
-        closed door: within the clearance, both ways; within the clearance plus DOOR_MARGIN,
-        the way towards the door only. A robot stands off a closed door by more than the
-        margin it keeps from walls: a door is where robots queue, and a tracking error of a
-        few centimetres there touched the door; one that is nearer anyway may leave."""
+        """Roadmap edges (a, b: no driving from a to b; both ways here) that pass within the
+        clearance of a closed door's cells."""
         closed = frozenset(d for d in self.world.doors
                            if d not in self._open and not self.doors_passable)
         rm = self.roadmap
@@ -226,17 +169,9 @@ class RoadmapNavigator(NavigatorCore):
         if rects:
             for a, b in rm.edges():
                 pa, pb = rm.points[a], rm.points[b]
-                near = min(segment_rect_distance(pa, pb, *r) for r in rects)
-                if near < clearance:
+                if any(segment_rect_distance(pa, pb, *r) < clearance for r in rects):
                     disabled.add((a, b))
                     disabled.add((b, a))
-                elif near < clearance + DOOR_MARGIN:
-                    da = min(point_rect_distance(pa[0], pa[1], *r) for r in rects)
-                    db = min(point_rect_distance(pb[0], pb[1], *r) for r in rects)
-                    if db <= da:
-                        disabled.add((a, b))
-                    if da <= db:
-                        disabled.add((b, a))
         self._disabled, self._disabled_for = disabled, key
         return disabled
 
@@ -252,9 +187,6 @@ class RoadmapNavigator(NavigatorCore):
         if taken is not None:
             self._held_from[robot] = taken[0].poses[0]
         return taken
-
-    def _start_floor(self) -> float:
-        return max(self.table.reported_time, self._floor if self._floor is not None else 0.0)
 
     def _start_pose(self, robot: str, start: Cell, heading: int) -> Tuple[Point, float]:
         """Where a path of `robot` from `start` begins: where the table has it (where it
@@ -287,7 +219,7 @@ class RoadmapNavigator(NavigatorCore):
     def _start_holders(self, robot: str, start: Cell, start_step: int) -> Set[str]:
         p, _ = self._start_pose(robot, start, 0)
         t0 = self.table.base_time
-        t1 = max(t0, start_step * self.tick, self._start_floor())
+        t1 = max(t0, start_step * self.tick)
         holders = set()
         for r, t in self.table.others(robot):
             # one standing still holds the start only by coming nearer than it is now: two
@@ -300,11 +232,7 @@ class RoadmapNavigator(NavigatorCore):
 
     def _search(self, r: PlanRequest, goal: Cell, start_step: int, overruled: Set[str],
                 delay: int = 0) -> Found:
-        # Not before the latest time a robot has reported (or where plan time is by the
-        # answer, _plan_floor): planned from the base time (where the slowest robot is), a path
-        # would put this robot ahead of robots that are already past that time, and they would
-        # have to wait for it at places they have reached.
-        t0 = max(start_step * self.tick, self._start_floor())
+        t0 = max(start_step * self.tick, self.table.base_time)
         start, yaw = self._start_pose(r.robot, tuple(r.start), r.heading)
         end = self.world.cell_center(goal)
         for point in (start, end):
@@ -448,7 +376,6 @@ class RoadmapNavigator(NavigatorCore):
             return Ack(False, "robot %s cannot have reached step %d (the report is in the future): %s, planned near its way "
                        "earlier, has not passed there yet" % (robot, step, ", ".join(held)))
         self.table.release_before(robot, t)
-        self._note_report()
         return Ack(True, "robot %s released the time before step %d; base time %d" % (
             robot, step, self.base_time))
 

@@ -31,7 +31,6 @@ class TrajectoryTable:
         self._standing: Set[str] = set()    # robots whose trajectory is a standing
         self._arrived: Dict[str, float] = {}   # standing after arriving: the arrival time
         self._base = 0.0
-        self._reported = 0.0
 
     def copy(self) -> "TrajectoryTable":
         out = TrajectoryTable(self.safety_distance)
@@ -39,7 +38,6 @@ class TrajectoryTable:
         out._standing = set(self._standing)
         out._arrived = dict(self._arrived)
         out._base = self._base
-        out._reported = self._reported
         return out
 
     # --- queries ---------------------------------------------------------------------------
@@ -51,14 +49,6 @@ class TrajectoryTable:
     def base_time(self) -> float:
         """The earliest time still reserved, never moving backwards (0 for a fresh table)."""
         return self._base
-
-    @property
-    def reported_time(self) -> float:
-        """The latest time a robot has reported reaching on its path (never below the base
-        time). A robot's plan time never runs ahead of the clock, so this is the best lower
-        bound of "now" on the table's time axis: the base time lags behind it by as much as
-        the slowest robot lags."""
-        return max(self._reported, self._base)
 
     @property
     def last_time(self) -> float:
@@ -151,7 +141,6 @@ class TrajectoryTable:
         traj = self._trajectories.get(robot)
         if traj is None or robot in self._standing:
             return False
-        self._reported = max(self._reported, min(time, traj.end_time))
         if time >= traj.end_time - 1e-9:
             last = traj.poses[-1]
             self.stand(robot, last.x, last.y, last.yaw, self._base, arrived=traj.end_time)
