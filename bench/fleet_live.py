@@ -14,10 +14,12 @@ bay with its station only: the plan is forced, task planning stays small for any
 
 Per size it reports: the achieved real-time factor (sim seconds per wall second from the first
 dispatch to the last feedback, the clock sampled live), wall time of the run and of the mission,
-the task planning time (wall, the mission pauses sim time meanwhile), nav_multirobot's planning
+the task planning time (wall, from the planner interface's log; the mission pauses sim time
+meanwhile), nav_multirobot's planning
 time per request (from its log: each batch's time over its requests), the dispatcher's latency
 from an action's success feedback to the dispatch of the same robot's next action, robot-robot
-contacts (simulator events, from the bag), and peak memory and CPU per node. --profile adds a
+contacts (simulator events, from the bag), and peak memory and CPU per node. The simulator
+publishes at --publish-rate (20 Hz of sim time, as simulation 2). --profile adds a
 py-spy profile (own time per function) of the main processes at the largest size. Results go
 to --out (merged with earlier sizes in it: the sizes may be run in pieces) and a table.
 """
@@ -25,6 +27,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import signal
 import subprocess
@@ -276,6 +279,25 @@ def nav_planning(log_dir: str) -> Dict[str, Any]:
             "max_batch_ms": round(1000.0 * worst, 1)}
 
 
+def task_planning(log_dir: str) -> Dict[str, Any]:
+    """The planner interface's own account of each plan (its log): wall seconds per plan."""
+    import re
+    found = re.compile(r"plan found for .*?: (\d+) actions, makespan ([0-9.]+) s, planner took "
+                       r"([0-9.]+) s")
+    plans = []
+    for root, _, files in os.walk(log_dir):
+        for name in files:
+            if name.startswith("rosplan_planner_interface") and name.endswith(".log"):
+                with open(os.path.join(root, name), errors="replace") as f:
+                    for line in f:
+                        m = found.search(line)
+                        if m:
+                            plans.append({"actions": int(m.group(1)),
+                                          "makespan": float(m.group(2)),
+                                          "wall_s": float(m.group(3))})
+    return {"plans": plans, "wall_s": round(sum(p["wall_s"] for p in plans), 2)}
+
+
 def timing(probe: Dict[str, Any]) -> Dict[str, Any]:
     """Real-time factor, planning time and dispatcher latency from the probe's records."""
     out: Dict[str, Any] = {}
@@ -288,14 +310,9 @@ def timing(probe: Dict[str, Any]) -> Dict[str, Any]:
                                             / (clock[-1][0] - clock[0][0]), 3)
             out["dispatch_wall_s"] = round(clock[-1][0] - clock[0][0], 1)
             out["dispatch_sim_s"] = round(clock[-1][1] - clock[0][1], 1)
-    # planning: from the status of the problem stage to that of the planning stage
-    stages = [(w, stage) for w, _, stage, _, _ in probe["status"]]
-    plan_ends = [w for w, s in stages if s == "planning"]
-    problem_ends = [w for w, s in stages if s == "problem"]
-    if plan_ends and problem_ends:
-        out["task_planning_wall_s"] = round(plan_ends[0] - problem_ends[0], 2)
     # dispatcher latency: a robot's success feedback -> the dispatch of its next action
-    succeeded = {(p, a): w for w, p, a, status in feedback if status == 3}   # SUCCEEDED
+    succeeded = {(p, a): w for w, p, a, status in feedback
+                 if status == 2}            # ACTION_SUCCEEDED_TO_GOAL_STATE
     by_robot: Dict[str, List[Tuple[float, int, int]]] = {}
     for w, p, a, _, robot in dispatches:
         by_robot.setdefault(robot, []).append((w, p, a))
@@ -311,7 +328,7 @@ def timing(probe: Dict[str, Any]) -> Dict[str, Any]:
         out["dispatch_latency_ms"] = {
             "count": len(latencies),
             "mean": round(1000.0 * sum(latencies) / len(latencies), 1),
-            "p95": round(1000.0 * latencies[int(0.95 * (len(latencies) - 1))], 1),
+            "p95": round(1000.0 * latencies[max(0, math.ceil(0.95 * len(latencies)) - 1)], 1),
             "max": round(1000.0 * latencies[-1], 1)}
     return out
 
@@ -328,6 +345,17 @@ def run_size(count: int, args: argparse.Namespace, port: int) -> Dict[str, Any]:
     paths = generate(scenario, out_dir)
     with open(os.path.join(out_dir, PROBLEM_FILE), "w") as f:
         f.write(sparse_problem(scenario, count))
+    with open(paths["launch"]) as f:
+        text = f.read()
+    # the simulator's streams at --publish-rate Hz of sim time (the generated launch keeps
+    # bullet_sim.launch's default): the controllers run at 20 Hz, the bag records every stream
+    sim = '    <arg name="gui" value="$(arg gui)"/>\n'
+    if sim not in text:
+        raise RuntimeError("the generated launch has no simulator include to set rates in")
+    text = text.replace(sim, sim + '    <arg name="publish_rate" value="%g"/>\n'
+                        % args.publish_rate, 1)
+    with open(paths["launch"], "w") as f:
+        f.write(text)
     env = dict(os.environ)
     env["ROS_MASTER_URI"] = "http://127.0.0.1:%d/" % port
     env["ROS_LOG_DIR"] = os.path.join(out_dir, "log")
@@ -401,6 +429,7 @@ def run_size(count: int, args: argparse.Namespace, port: int) -> Dict[str, Any]:
     else:
         row["contacts_robot_robot"] = None
     row["nav"] = nav_planning(os.path.join(out_dir, "log"))
+    row["task_planning"] = task_planning(os.path.join(out_dir, "log"))
     row["nodes"] = sampler.table()
     if profiles:
         row["profile"] = {name: profile_top(raw) for name, (_, raw) in profiles.items()}
@@ -421,7 +450,7 @@ def table(rows: List[Dict[str, Any]]) -> str:
         nav = r.get("nav") or {}
         lines.append("| %s |" % " | ".join(str(v) for v in (
             r["robots"], r["robot_host"], r.get("goal_achieved"), r.get("real_time_factor", "-"),
-            r["wall_s"], r.get("mission_sim_s", "-"), r.get("task_planning_wall_s", "-"),
+            r["wall_s"], r.get("mission_sim_s", "-"), (r.get("task_planning") or {}).get("wall_s", "-"),
             nav.get("ms_per_request", "-"), nav.get("max_batch_ms", "-"),
             "%s / %s" % (lat.get("mean", "-"), lat.get("p95", "-")),
             r.get("contacts_robot_robot", "-"), r.get("min_robot_gap", "-"),
@@ -437,9 +466,13 @@ def main(argv: Optional[List[str]] = None) -> int:
     parser.add_argument("--real-time-factor", type=float, default=1.0)
     parser.add_argument("--planner", default="kairos_first")
     parser.add_argument("--robot-host", default="fleet", choices=("fleet", "per_robot"))
+    parser.add_argument("--publish-rate", type=float, default=20.0,
+                        help="Hz of sim time of the simulator's odom, tf, ground truth, clock")
     parser.add_argument("--timeout", type=float, default=540.0,
                         help="wall seconds one size may take")
     parser.add_argument("--work-dir", default=os.path.join(ROOT, "build", "bench", "fleet_live"))
+    parser.add_argument("--keep-going", action="store_true",
+                        help="run the larger sizes also after a size missed its goal")
     parser.add_argument("--profile", action="store_true")
     parser.add_argument("--profile-after", type=float, default=45.0)
     parser.add_argument("--profile-seconds", type=float, default=30.0)
@@ -461,10 +494,15 @@ def main(argv: Optional[List[str]] = None) -> int:
         row = run_size(count, args, args.port)
         previous[(count, args.robot_host)] = row
         print(table([row]), flush=True)
+        failed = not row.get("goal_achieved")
         rows = sorted(previous.values(), key=lambda r: (r["robot_host"], r["robots"]))
         os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
         with open(args.out, "w") as f:
             json.dump({"rows": rows}, f, indent=1)
+        if failed and not args.keep_going:
+            print("fleet_live: %d robots did not reach the goal (see %s): larger sizes not run"
+                  % (count, os.path.join(args.work_dir, "plaza%d" % count)), flush=True)
+            break
     rows = sorted(previous.values(), key=lambda r: (r["robot_host"], r["robots"]))
     print(table(rows))
     with open(os.path.splitext(args.out)[0] + ".md", "w") as f:
