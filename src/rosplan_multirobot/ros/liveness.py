@@ -8,12 +8,13 @@ between hosts heals, and the node's action goes on when it does, so that is neve
 death. Times are wall seconds: a dead node is dead whatever the simulator's clock does.
 """
 import concurrent.futures
+import http.client
 import socket
 import threading
 import time
 import xmlrpc.client
 from enum import Enum
-from typing import Dict, Iterable, Tuple
+from typing import Any, Callable, Dict, Iterable, Tuple, TypeVar
 
 import rosgraph
 import rospy
@@ -24,7 +25,7 @@ class _TimeoutTransport(xmlrpc.client.Transport):
         super().__init__()
         self.timeout = timeout
 
-    def make_connection(self, host):
+    def make_connection(self, host: Any) -> http.client.HTTPConnection:
         connection = super().make_connection(host)
         connection.timeout = self.timeout
         return connection
@@ -46,7 +47,8 @@ def ping(node: str, timeout: float = 1.0) -> Tuple[NodeState, str]:
         return NodeState.UNREACHABLE, "the master cannot be asked (%s)" % e
     try:
         proxy = xmlrpc.client.ServerProxy(uri, transport=_TimeoutTransport(timeout))
-        code, _, _ = proxy.getPid(rospy.get_name())
+        answer: Any = proxy.getPid(rospy.get_name())
+        code = answer[0]
     except (ConnectionRefusedError, ConnectionResetError) as e:
         return NodeState.DEAD, "%s refuses connections (%s)" % (uri, e)
     except (OSError, socket.error, xmlrpc.client.Error) as e:
@@ -97,10 +99,11 @@ class NodeWatch:
             time.sleep(self.period)
 
 
+R = TypeVar("R")
 _CALLS = concurrent.futures.ThreadPoolExecutor(max_workers=4, thread_name_prefix="bounded-call")
 
 
-def bounded_call(proxy, timeout: float, *args):
+def bounded_call(proxy: Callable[..., R], timeout: float, *args: Any) -> R:
     """proxy(*args), or rospy.ServiceException when it has not answered within timeout wall
     seconds (rospy's service calls have no deadline: a stopped node would block forever; the
     call left behind finishes or fails on its own thread)."""
