@@ -16,8 +16,8 @@ import rospy
 
 from rosplan_multirobot.msg import ActionDispatch, ActionFeedback, ActionRefusal
 from rosplan_multirobot.pddl import PlanStep, ground_action, load_domain
-from rosplan_multirobot.ros.dispatcher import KnowledgeBaseView, PlanObjects, effect_updates
-from rosplan_multirobot.srv import KnowledgeUpdateServiceArray
+from rosplan_multirobot.ros.dispatcher import PlanObjects, state_change
+from rosplan_multirobot.ros.kb_client import KnowledgeBaseClient, KnowledgeBaseRefused
 
 
 class FakeRobot:
@@ -25,8 +25,7 @@ class FakeRobot:
         self.domain = load_domain(rospy.get_param("~domain_path"))
         self.scale = float(rospy.get_param("~time_scale", 0.05))
         kb = "/" + rospy.get_param("~knowledge_base", "rosplan_knowledge_base").strip("/")
-        self.kb = KnowledgeBaseView(kb)
-        self.update = rospy.ServiceProxy(kb + "/update_array", KnowledgeUpdateServiceArray)
+        self.kb = KnowledgeBaseClient(kb)
         self.lock = threading.Lock()
         self.pub = rospy.Publisher("/kcl_rosplan/action_feedback", ActionFeedback, queue_size=100)
         self.refusals = rospy.Publisher("/kcl_rosplan/action_refusals", ActionRefusal, queue_size=100)
@@ -36,9 +35,12 @@ class FakeRobot:
 
     def effects(self, action, when, duration):
         with self.lock:
-            self.kb.invalidate()
-            req = effect_updates(self.domain, action, when, self.kb.state(), duration)
-            if req.knowledge and not self.update(req).success:
+            before = self.kb.state()
+            after = before.copy()
+            action.apply(when, after, duration)
+            try:
+                self.kb.apply_all(state_change(self.domain, before, after))
+            except KnowledgeBaseRefused:
                 rospy.logerr("fake robot: KB refused %s effects of %s", when, action)
 
     def feedback(self, msg, status):

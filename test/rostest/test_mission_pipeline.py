@@ -14,7 +14,7 @@ import rospy
 import rostest
 from rosplan_multirobot.msg import ActionDispatch, ActionFeedback, CompletePlan, MissionStatus
 from rosplan_multirobot.pddl import load_domain, load_problem
-from rosplan_multirobot.ros.knowledge_base import fact_item
+from rosplan_multirobot.ros.knowledge_msgs import fact_item, parameter_names
 from rosplan_multirobot.srv import (
     DispatchService,
     GetAttributeService,
@@ -93,7 +93,7 @@ class MissionPipeline(unittest.TestCase):
     def change(self, pairs):
         req = KnowledgeUpdateServiceArrayRequest()
         req.update_type = [t for t, _ in pairs]
-        req.knowledge = [fact_item(self.domain, a) for _, a in pairs]
+        req.knowledge = [fact_item(a, parameter_names(self.domain.predicates[a[0]])) for _, a in pairs]
         if pairs:
             self.assertTrue(self.update(req).success)
 

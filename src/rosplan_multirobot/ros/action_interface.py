@@ -22,8 +22,8 @@ the offline executor uses; this class translates messages and knowledge-base cal
 - Topic parameters resolve as upstream: a relative name is in this node's private namespace.
 """
 import threading
-from dataclasses import dataclass, field
-from typing import Dict, List, Optional, Sequence, Tuple
+from dataclasses import dataclass
+from typing import Callable, Dict, Iterable, List, Mapping, Optional, Sequence, Set, Tuple
 
 import rospy
 from diagnostic_msgs.msg import KeyValue
@@ -33,29 +33,28 @@ from rosplan_multirobot.actions.lifecycle import (
     ActionLifecycle,
     Applied,
     Dispatch,
+    FluentKey,
     Goal,
     KnowledgeStore,
+    Literal,
     OperatorModel,
     StoreError,
     Verdict,
 )
+from rosplan_multirobot.actions.lifecycle import Atom as LifecycleAtom
 from rosplan_multirobot.actions.matching import GroundFact
 from rosplan_multirobot.dispatch.feedback import Feedback
-from rosplan_multirobot.msg import ActionDispatch, ActionFeedback, ActionRefusal, KnowledgeItem
+from rosplan_multirobot.knowledge import Update
+from rosplan_multirobot.knowledge.base import KnowledgeKind, UpdateOp
+from rosplan_multirobot.msg import ActionDispatch, ActionFeedback, ActionRefusal
+from rosplan_multirobot.ros.kb_client import KnowledgeBaseClient, KnowledgeBaseError, KnowledgeBaseRefused
+from rosplan_multirobot.ros.knowledge_msgs import OperatorEffects, fact_query, fact_update
 from rosplan_multirobot.ros.node_context import NodeContext
 from rosplan_multirobot.ros.topics import absolute_name, sibling
-from rosplan_multirobot.srv import (
-    GetDomainOperatorDetailsService,
-    GetDomainPredicateDetailsService,
-    KnowledgeQueryService,
-    KnowledgeUpdateServiceArray,
-    KnowledgeUpdateServiceArrayRequest,
-)
 
 DEFAULT_DISPATCH_TOPIC = "/kcl_rosplan/action_dispatch"
 DEFAULT_FEEDBACK_TOPIC = "/kcl_rosplan/action_feedback"
 REFUSALS = "action_refusals"
-WHENS = ("at_start", "over_all", "at_end")
 
 
 @dataclass
@@ -73,99 +72,59 @@ class ActionGoal(Goal):
         return False
 
 
-Formula = Tuple[str, List[str]]      # predicate, operator parameter names (or constants)
-
-
-@dataclass
-class OperatorEffects:
-    """An operator as the knowledge base's domain/operator_details describes it."""
-    parameters: List[str]
-    start_add: List[Formula]
-    start_del: List[Formula]
-    end_add: List[Formula]
-    end_del: List[Formula]
-    numeric: bool
-    # when -> [(positive, predicate, parameter names)]
-    conditions: Dict[str, List[Tuple[bool, str, List[str]]]] = field(default_factory=dict)
-
-    def model(self, bindings: Dict[str, str]) -> OperatorModel:
-        def atom(name: str, params: Sequence[str]) -> Tuple[str, ...]:
-            # an unbound name in a formula is a domain constant written in the operator
-            return (name,) + tuple(bindings.get(p.lstrip("?"), p.lstrip("?")) for p in params)
-        conditions = {w: {(pos, atom(n, ps)) for pos, n, ps in self.conditions.get(w, [])}
-                      for w in WHENS}
-        effects = {"at_start": ({atom(n, ps) for n, ps in self.start_add},
-                                {atom(n, ps) for n, ps in self.start_del}),
-                   "at_end": ({atom(n, ps) for n, ps in self.end_add},
-                              {atom(n, ps) for n, ps in self.end_del})}
-        return OperatorModel(conditions, effects)
-
-
-def _formulas(items) -> List[Formula]:
-    return [(f.name, [kv.key for kv in f.typed_parameters]) for f in items]
-
-
-def _fact_item(predicate: str, args: Sequence[str], keys: Sequence[str],
-               negative: bool = False) -> KnowledgeItem:
-    """A FACT item keyed by the predicate's parameter names (positionally when unknown)."""
-    names = list(keys) if len(keys) == len(args) else [""] * len(args)
-    return KnowledgeItem(knowledge_type=KnowledgeItem.FACT, attribute_name=predicate,
-                         is_negative=negative,
-                         values=[KeyValue(k, v) for k, v in zip(names, args, strict=True)])
+def operator_model(op: OperatorEffects, bindings: Mapping[str, str]) -> OperatorModel:
+    """The lifecycle's model of an operator ground with a dispatch's bindings."""
+    conditions, effects = op.ground(bindings)
+    return OperatorModel(conditions, effects)
 
 
 class KnowledgeBaseStore(KnowledgeStore):
-    """The knowledge base node, through query_state and update_array."""
+    """The knowledge base node, through query_state and update_array; facts keyed by the
+    predicates' parameter names (`predicate_keys`: () -> {predicate: [parameter names]})."""
 
-    def __init__(self, kb: str, predicate_keys):
+    def __init__(self, kb: KnowledgeBaseClient,
+                 predicate_keys: Callable[[], Mapping[str, Sequence[str]]]) -> None:
         self.kb = kb
-        self.predicate_keys = predicate_keys          # () -> {predicate: [parameter names]}
-        self._query = rospy.ServiceProxy(kb + "/query_state", KnowledgeQueryService)
-        self._update = rospy.ServiceProxy(kb + "/update_array", KnowledgeUpdateServiceArray)
+        self.predicate_keys = predicate_keys
 
-    def _ask(self, literals):
+    def _ask(self, literals: Sequence[Literal]) -> List[bool]:
         keys = self.predicate_keys()
-        items = [_fact_item(atom[0], atom[1:], keys.get(atom[0], ()), negative=not positive)
-                 for positive, atom in literals]
         try:
-            return self._query(items).results
-        except (rospy.ServiceException, rospy.ROSException) as e:
-            raise StoreError("%s/query_state: %s" % (self.kb, e)) from e
+            return self.kb.query([fact_query(lit, keys.get(lit[1][0], ())) for lit in literals])
+        except KnowledgeBaseError as e:
+            raise StoreError(str(e)) from e
 
-    def false_literals(self, literals):
+    def false_literals(self, literals: Iterable[Literal]) -> List[Literal]:
         literals = list(literals)
         if not literals:
             return []
         results = self._ask(literals)
         return [lit for lit, ok in zip(literals, results, strict=True) if not ok]
 
-    def true_atoms(self, atoms):
+    def true_atoms(self, atoms: Iterable[LifecycleAtom]) -> Set[LifecycleAtom]:
         atoms = sorted(set(atoms))
         if not atoms:
             return set()
         results = self._ask([(True, a) for a in atoms])
         return {a for a, ok in zip(atoms, results, strict=True) if ok}
 
-    def fluent_values(self, keys):
+    def fluent_values(self, keys: Iterable[FluentKey]) -> Dict[FluentKey, Optional[float]]:
         if list(keys):
             raise StoreError("numeric effects are not applied by action interfaces")
         return {}
 
-    def write(self, applied: Applied, fluents) -> None:
+    def write(self, applied: Applied, fluents: Mapping[FluentKey, float]) -> None:
         if fluents:
             raise StoreError("numeric effects are not applied by action interfaces")
         keys = self.predicate_keys()
-        req = KnowledgeUpdateServiceArrayRequest()
-        removed, added = sorted(applied.removed), sorted(applied.added)
-        # uint8[] is bytes in rospy: build the list, then assign
-        req.update_type = [req.REMOVE_KNOWLEDGE] * len(removed) + [req.ADD_KNOWLEDGE] * len(added)
-        req.knowledge = [_fact_item(a[0], a[1:], keys.get(a[0], ())) for a in removed + added]
+        updates = [fact_update(UpdateOp.REMOVE_KNOWLEDGE, a, keys.get(a[0], ())) for a in sorted(applied.removed)]
+        updates += [fact_update(UpdateOp.ADD_KNOWLEDGE, a, keys.get(a[0], ())) for a in sorted(applied.added)]
         try:
-            ok = self._update(req).success
-        except (rospy.ServiceException, rospy.ROSException) as e:
-            raise StoreError("%s/update_array: %s" % (self.kb, e)) from e
-        if not ok:
-            raise StoreError("%s refused the update (see its log)" % self.kb)
+            self.kb.apply_all(updates)
+        except KnowledgeBaseRefused as e:
+            raise StoreError("%s refused the update (see its log)" % self.kb.kb) from e
+        except KnowledgeBaseError as e:
+            raise StoreError(str(e)) from e
 
 
 class ActionInterface:
@@ -192,14 +151,14 @@ class ActionInterface:
         self._lock = threading.Lock()
         self._operator: Optional[OperatorEffects] = None
         self._predicate_keys: Dict[str, List[str]] = {}
-        self.store = KnowledgeBaseStore(self.kb, lambda: self._predicate_keys)
+        self.kb_client = KnowledgeBaseClient(self.kb, timeout=float(self.node.get_param("kb_timeout", 10.0)))
+        self.store = KnowledgeBaseStore(self.kb_client, lambda: self._predicate_keys)
         self.lifecycle = ActionLifecycle(
             self.store, robot_name=self.robot_name, action_names=[self.pddl_action_name],
             robot_param_key=self.robot_param_key, owns_effects=self.apply_effects,
             check_conditions=bool(self.node.get_param("check_conditions", True)),
             rollback_on_failure=bool(self.node.get_param("rollback_on_failure", True)),
             goal_factory=ActionGoal)
-        self._update = self.store._update
         self.dispatch_topic = self.node.private_name("action_dispatch_topic", DEFAULT_DISPATCH_TOPIC)
         self.feedback_pub = rospy.Publisher(
             self.node.private_name("action_feedback_topic", DEFAULT_FEEDBACK_TOPIC), ActionFeedback,
@@ -264,15 +223,15 @@ class ActionInterface:
         """Send ground facts to the knowledge base; False (and an error line) if refused."""
         if not facts:
             return True
-        req = KnowledgeUpdateServiceArrayRequest()
-        req.update_type = [req.ADD_KNOWLEDGE if f.add else req.REMOVE_KNOWLEDGE for f in facts]
-        req.knowledge = [fact_item(f) for f in facts]
+        updates = [Update(op=UpdateOp.ADD_KNOWLEDGE if f.add else UpdateOp.REMOVE_KNOWLEDGE,
+                          kind=KnowledgeKind.FACT, name=f.predicate, values=list(f.values)) for f in facts]
         try:
-            if not self._update(req).success:
-                rospy.logerr("%s: knowledge base refused the %s effects of action %d",
-                             self.log_prefix, when, goal.action_id)
-                return False
-        except rospy.ServiceException as e:
+            self.kb_client.apply_all(updates)
+        except KnowledgeBaseRefused:
+            rospy.logerr("%s: knowledge base refused the %s effects of action %d",
+                         self.log_prefix, when, goal.action_id)
+            return False
+        except KnowledgeBaseError as e:
             rospy.logerr("%s: cannot apply the %s effects of action %d: %s", self.log_prefix,
                          when, goal.action_id, e)
             return False
@@ -284,34 +243,14 @@ class ActionInterface:
             if self._operator is not None:
                 return self._operator
         try:
-            rospy.wait_for_service(self.kb + "/domain/operator_details", timeout=30.0)
-            op = rospy.ServiceProxy(self.kb + "/domain/operator_details",
-                                    GetDomainOperatorDetailsService)(self.pddl_action_name).op
-            if not op.formula.name:
+            self.kb_client.wait_for("domain/operator_details", 30.0)
+            effects = self.kb_client.operator(self.pddl_action_name)
+            if effects is None:
                 rospy.logerr("%s: the knowledge base has no operator '%s'", self.log_prefix,
                              self.pddl_action_name)
                 return None
-            details = rospy.ServiceProxy(self.kb + "/domain/predicate_details",
-                                         GetDomainPredicateDetailsService)
-            conditions = {}
-            for when in WHENS:
-                conditions[when] = (
-                    [(True, f.name, [kv.key for kv in f.typed_parameters])
-                     for f in getattr(op, when + "_simple_condition")]
-                    + [(False, f.name, [kv.key for kv in f.typed_parameters])
-                       for f in getattr(op, when + "_neg_condition")])
-            effects = OperatorEffects(
-                [kv.key for kv in op.formula.typed_parameters],
-                _formulas(op.at_start_add_effects), _formulas(op.at_start_del_effects),
-                _formulas(op.at_end_add_effects), _formulas(op.at_end_del_effects),
-                bool(op.at_start_assign_effects or op.at_end_assign_effects), conditions)
-            keys = {}
-            names = [n for n, _ in effects.start_add + effects.start_del + effects.end_add
-                     + effects.end_del] + [n for c in conditions.values() for _, n, _ in c]
-            for name in names:
-                if name not in keys:
-                    keys[name] = [kv.key for kv in details(name).predicate.typed_parameters]
-        except (rospy.ROSException, rospy.ServiceException) as e:
+            keys = {name: self.kb_client.predicate_parameters(name) for name in effects.predicates()}
+        except KnowledgeBaseError as e:
             rospy.logwarn("%s: cannot read operator '%s' from %s: %s", self.log_prefix,
                           self.pddl_action_name, self.kb, e)
             return None
@@ -369,7 +308,7 @@ class ActionInterface:
     def _run_goal(self, goal: ActionGoal, op: Optional[OperatorEffects]) -> None:
         rospy.loginfo("%s: action %d accepted (%s)", self.log_prefix, goal.action_id,
                       " ".join("%s=%s" % kv for kv in sorted(goal.bindings.items())))
-        model = op.model(goal.bindings) if op is not None else None
+        model = operator_model(op, goal.bindings) if op is not None else None
         try:
             outcome = self.lifecycle.start(goal, model)
             if outcome.status != Feedback.ENABLED:
@@ -407,11 +346,6 @@ class ActionInterface:
             info.append(KeyValue("reason", reason))
         self.feedback_pub.publish(ActionFeedback(action_id=action_id, plan_id=plan_id,
                                                  status=int(status), information=info))
-
-
-def fact_item(fact: GroundFact) -> KnowledgeItem:
-    return KnowledgeItem(knowledge_type=KnowledgeItem.FACT, attribute_name=fact.predicate,
-                         values=[KeyValue(k, v) for k, v in fact.values])
 
 
 def run_interface(cls, node_name: str) -> None:

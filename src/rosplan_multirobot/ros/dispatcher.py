@@ -25,7 +25,7 @@ after ~accept_warning seconds is logged with what every interface serving it sai
 """
 import threading
 import time
-from typing import List, Tuple
+from typing import List, Mapping, Optional, Tuple
 
 import actionlib
 import rospy
@@ -41,22 +41,25 @@ from rosplan_multirobot.dispatch.knowledge import KnowledgeUnavailable, Knowledg
 from rosplan_multirobot.dispatch.ledger import CANCEL_ACTION
 from rosplan_multirobot.dispatch.params import resolve_dispatch_params
 from rosplan_multirobot.dispatch.plan import DEFAULT_ROBOT_KEY, ActionStatus
+from rosplan_multirobot.knowledge import Update
+from rosplan_multirobot.knowledge.base import UpdateOp
 from rosplan_multirobot.msg import (
     ActionDispatch,
     ActionFeedback,
     ActionRefusal,
     CompletePlan,
     EsterelPlan,
-    KnowledgeItem,
     NonBlockingDispatchAction,
     NonBlockingDispatchFeedback,
     NonBlockingDispatchResult,
     StatusUpdate,
 )
-from rosplan_multirobot.pddl import And, Atom, Not, PddlError, State, ground_action, load_domain
+from rosplan_multirobot.pddl import And, Domain, PddlError, State, ground_action, load_domain
+from rosplan_multirobot.pddl.model import Signature
 from rosplan_multirobot.planning.graph import build_plan_graph
-from rosplan_multirobot.ros.knowledge_base import fact_item, function_item
-from rosplan_multirobot.ros.liveness import NodeState, NodeWatch, bounded_call, ping
+from rosplan_multirobot.ros.kb_client import KnowledgeBaseClient, KnowledgeBaseError, KnowledgeBaseRefused
+from rosplan_multirobot.ros.knowledge_msgs import fact_update, function_update, parameter_names
+from rosplan_multirobot.ros.liveness import NodeState, NodeWatch, ping
 from rosplan_multirobot.ros.plan_conversion import (
     PlanMessageError,
     action_dispatch,
@@ -69,9 +72,6 @@ from rosplan_multirobot.srv import (
     DispatchReportResponse,
     DispatchService,
     DispatchServiceResponse,
-    GetAttributeService,
-    KnowledgeUpdateServiceArray,
-    KnowledgeUpdateServiceArrayRequest,
 )
 
 # Parameters whose presence matters (aliases of upstream ROSPlan; see dispatch/params.py).
@@ -95,49 +95,31 @@ class RosLog:
         rospy.logwarn(text, *args)
 
 
-def item_atom(item):
-    return (item.attribute_name,) + tuple(kv.value for kv in item.values)
-
-
 class KnowledgeBaseView(KnowledgeView):
-    """The KB's state, fetched through state/propositions and state/functions when it changed;
-    every call answers within `timeout` wall seconds or raises rospy.ServiceException."""
+    """The knowledge base's state for the dispatcher core, read through the client when it
+    changed (the knowledge base's status/update says when); KnowledgeUnavailable when the
+    knowledge base does not answer within the client's deadline."""
 
-    def __init__(self, kb, timeout=5.0):
-        self.kb = kb
-        self.timeout = timeout
-        self.propositions = rospy.ServiceProxy(kb + "/state/propositions", GetAttributeService)
-        self.functions = rospy.ServiceProxy(kb + "/state/functions", GetAttributeService)
-        self.goals = rospy.ServiceProxy(kb + "/state/goals", GetAttributeService)
-        self._state = None
-        rospy.Subscriber(kb + "/status/update", StatusUpdate, lambda _: self.invalidate())
+    def __init__(self, client: KnowledgeBaseClient) -> None:
+        self.client = client
+        self._state: Optional[State] = None
+        rospy.Subscriber(client.service("status/update"), StatusUpdate, lambda _: self.invalidate())
 
-    def invalidate(self):
+    def invalidate(self) -> None:
         self._state = None
 
-    def state(self):
+    def state(self) -> State:
         state = self._state
         if state is None:
             try:
-                facts = {item_atom(k) for k in
-                         bounded_call(self.propositions, self.timeout, "").attributes
-                         if k.knowledge_type == KnowledgeItem.FACT and not k.is_negative}
-                fluents = {item_atom(k): k.function_value
-                           for k in bounded_call(self.functions, self.timeout, "").attributes
-                           if k.knowledge_type == KnowledgeItem.FUNCTION}
-            except (rospy.ServiceException, rospy.ROSException) as e:
-                raise KnowledgeUnavailable("%s: %s" % (self.kb, e)) from e
-            state = self._state = State(facts, fluents)
+                state = self._state = self.client.state()
+            except KnowledgeBaseError as e:
+                raise KnowledgeUnavailable(str(e)) from e
         return state
 
-    def goal(self):
-        parts = []
-        for k in bounded_call(self.goals, self.timeout, "").attributes:
-            if k.knowledge_type == KnowledgeItem.FACT:
-                atom = item_atom(k)
-                cond = Atom(atom[0], atom[1:])
-                parts.append(Not(cond) if k.is_negative else cond)
-        return And(parts)
+    def goal(self) -> And:
+        """The goal's literals; KnowledgeBaseError when they cannot be read."""
+        return self.client.goal()
 
 
 class PlanObjects:
@@ -158,29 +140,18 @@ class PlanObjects:
                     self.objects[arg] = ptype
 
 
-def effect_updates(domain, action, when, state, duration):
-    """KB update_array request for what `action`'s `when` effects change in state."""
-    after = state.copy()
-    action.apply(when, after, duration)
-    return state_change_request(domain, state, after)
-
-
-def state_change_request(domain, state, after):
-    """KB update_array request that turns `state` into `after` (facts and fluents that differ)."""
-    req = KnowledgeUpdateServiceArrayRequest()
-    types, items = [], []   # uint8[] is bytes in rospy: build lists, assign at the end
-    for atom in sorted(state.facts - after.facts):
-        types.append(req.REMOVE_KNOWLEDGE)
-        items.append(fact_item(domain, atom))
-    for atom in sorted(after.facts - state.facts):
-        types.append(req.ADD_KNOWLEDGE)
-        items.append(fact_item(domain, atom))
-    for key, value in sorted(after.fluents.items()):
-        if state.fluents.get(key) != value:
-            types.append(req.ADD_KNOWLEDGE)
-            items.append(function_item(domain, key, value))
-    req.update_type, req.knowledge = types, items
-    return req
+def state_change(domain: Domain, state: State, after: State) -> List[Update]:
+    """The knowledge-base updates that turn `state` into `after` (facts and fluents that differ):
+    removals first, then additions, then the changed values."""
+    def keys(table: Mapping[str, Signature], name: str) -> List[str]:
+        return parameter_names(table[name])
+    updates = [fact_update(UpdateOp.REMOVE_KNOWLEDGE, atom, keys(domain.predicates, atom[0]))
+               for atom in sorted(state.facts - after.facts)]
+    updates += [fact_update(UpdateOp.ADD_KNOWLEDGE, atom, keys(domain.predicates, atom[0]))
+                for atom in sorted(after.facts - state.facts)]
+    updates += [function_update(key, value, keys(domain.functions, key[0]))
+                for key, value in sorted(after.fluents.items()) if state.fluents.get(key) != value]
+    return updates
 
 
 def dispatch_params_from_server():
@@ -241,8 +212,8 @@ class DispatcherNode:
         self.interfaces_of = {}             # robot -> interface nodes seen for it (all plans)
         self.warned = set()
         self.last_dot, self.last_dot_time = None, 0.0
-        self.knowledge = KnowledgeBaseView(self.kb, timeout=min(self.kb_timeout, 5.0))
-        self.update_array = rospy.ServiceProxy(self.kb + "/update_array", KnowledgeUpdateServiceArray)
+        self.kb_client = KnowledgeBaseClient(self.kb, timeout=min(self.kb_timeout, 5.0))
+        self.knowledge = KnowledgeBaseView(self.kb_client)
         self.dispatch_topic = private_name("action_dispatch_topic", "/kcl_rosplan/action_dispatch")
         self.pub = rospy.Publisher(self.dispatch_topic, ActionDispatch, queue_size=100)
         self.dot_pub = rospy.Publisher(private_name("plan_graph_topic", "plan_graph"), String,
@@ -366,9 +337,9 @@ class DispatcherNode:
             before = self.knowledge.state()
             after = before.copy()
             item.action.apply(when, after, item.step.duration)
-            self.update(state_change_request(self.domain, before, after),
+            self.update(state_change(self.domain, before, after),
                         "the %s effects of action %d" % (when, item.action_id))
-        except (rospy.ServiceException, KnowledgeUnavailable, ValueError) as e:
+        except (KnowledgeBaseError, KnowledgeUnavailable, ValueError) as e:
             # the feedback still counts: a dead knowledge base is the core's to judge
             rospy.logerr("cannot apply the %s effects of action %d: %s", when, item.action_id, e)
         finally:
@@ -380,16 +351,20 @@ class DispatcherNode:
         if before is None or after is None:
             return
         try:
-            self.update(state_change_request(self.domain, after, before),
+            self.update(state_change(self.domain, after, before),
                         "the rollback of action %d's at-start effects" % item.action_id)
             rospy.loginfo("action %d failed: its at-start effects are rolled back", item.action_id)
-        except (rospy.ServiceException, ValueError) as e:
+        except (KnowledgeBaseError, ValueError) as e:
             rospy.logerr("cannot roll back action %d: %s", item.action_id, e)
         finally:
             self.knowledge.invalidate()
 
-    def update(self, req, what):
-        if req.knowledge and not bounded_call(self.update_array, self.kb_timeout, req).success:
+    def update(self, updates: List[Update], what: str) -> None:
+        """Apply updates within ~kb_timeout; a refusal is logged, an unreachable knowledge base
+        raises KnowledgeBaseUnavailable."""
+        try:
+            self.kb_client.apply_all(updates, timeout=self.kb_timeout)
+        except KnowledgeBaseRefused:
             rospy.logerr("knowledge base refused %s", what)
 
     def publish(self, item, plan_id):
@@ -547,7 +522,7 @@ class DispatcherNode:
         precedences = precedences_from_plan_graph(graph) if self.mode == "graph" else None
         try:
             goal = self.knowledge.goal()
-        except (rospy.ServiceException, rospy.ROSException) as e:
+        except KnowledgeBaseError as e:
             return None, "cannot read the goals: %s" % e
         try:
             core = PlanDispatcher(items, self.mode, self.knowledge,

@@ -27,14 +27,12 @@ from std_srvs.srv import Empty
 from rosplan_multirobot.dispatch.ledger import ActionLedger
 from rosplan_multirobot.dispatch.mission_loop import MissionLoop
 from rosplan_multirobot.msg import ActionDispatch, ActionFeedback, MissionStatus
-from rosplan_multirobot.ros.liveness import bounded_call
+from rosplan_multirobot.ros.kb_client import KnowledgeBaseClient, KnowledgeBaseError
 from rosplan_multirobot.ros.sim_pause import SimulationPause
 from rosplan_multirobot.ros.topics import absolute_name, private_name
 from rosplan_multirobot.srv import (
     DispatchReport,
     DispatchService,
-    GetAttributeService,
-    KnowledgeQueryService,
     ParsingService,
     PlanningReport,
     PlanningService,
@@ -85,8 +83,7 @@ class MissionNode:
         self.dispatch_proxy = rospy.ServiceProxy(dispatcher + "/dispatch_plan", DispatchService)
         self.report_proxy = rospy.ServiceProxy(dispatcher + "/dispatch_report", DispatchReport)
         self.cancel_proxy = rospy.ServiceProxy(dispatcher + "/cancel_dispatch", Empty)
-        self.goals_proxy = rospy.ServiceProxy(self.kb + "/state/goals", GetAttributeService)
-        self.query_proxy = rospy.ServiceProxy(self.kb + "/query_state", KnowledgeQueryService)
+        self.knowledge = KnowledgeBaseClient(self.kb, timeout=10.0)
         self.status = rospy.Publisher("~status", MissionStatus, queue_size=10, latch=True)
         self.busy = threading.Lock()
         self.replans = 0
@@ -107,12 +104,12 @@ class MissionNode:
         """(True, why) when every goal of the knowledge base holds now; (False, '') otherwise or
         when the knowledge base cannot tell (the planner is asked then)."""
         try:
-            goals = bounded_call(self.goals_proxy, 10.0, "").attributes
+            goals = self.knowledge.goal_literals()
             if not goals:
                 return True, "the knowledge base has no goal: nothing to plan"
-            if bounded_call(self.query_proxy, 10.0, goals).all_true:
+            if all(self.knowledge.literals_hold(goals)):
                 return True, "the goal already holds in the knowledge base: nothing to plan"
-        except (rospy.ROSException, rospy.ServiceException) as e:
+        except KnowledgeBaseError as e:
             rospy.logwarn("mission: cannot check the goal in %s: %s", self.kb, e)
         return False, ""
 

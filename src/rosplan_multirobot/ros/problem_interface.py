@@ -12,81 +12,41 @@ interfaces are gone): those objects are left out of the problem with every fact 
 names them; a goal that names one makes the generation fail with the reason.
 """
 import os
+from typing import Dict, List, Optional, Tuple
 
 import rospy
 from std_msgs.msg import String
 from std_srvs.srv import Empty, EmptyResponse
 
+from rosplan_multirobot.knowledge.base import GoalLiteral
 from rosplan_multirobot.pddl import Domain, State, write_problem
 from rosplan_multirobot.planning.trust import under
-from rosplan_multirobot.ros.knowledge_base import tokens_text
+from rosplan_multirobot.ros.kb_client import KnowledgeBaseClient, KnowledgeBaseError
 from rosplan_multirobot.ros.topics import private_name
-from rosplan_multirobot.srv import (
-    GetAttributeService,
-    GetDomainAttributeService,
-    GetDomainNameService,
-    GetDomainTypeService,
-    GetInstanceService,
-    GetMetricService,
-    ProblemService,
-    ProblemServiceResponse,
-)
+from rosplan_multirobot.srv import ProblemService, ProblemServiceResponse
+
+Snapshot = Tuple[Domain, Dict[str, str], State, List[GoalLiteral], Optional[Tuple[str, str]]]
 
 
-class KnowledgeReader:
-    """Fetches a snapshot of a knowledge base node: (domain stub, objects, state, goal literals, metric)."""
-
-    def __init__(self, kb_name, timeout=10.0):
-        self.prefix = "/" + kb_name.strip("/") + "/"
-        self.timeout = timeout
-        self.proxies = {}
-
-    def call(self, name, srv, *args):
-        if name not in self.proxies:
-            rospy.wait_for_service(self.prefix + name, timeout=self.timeout)
-            self.proxies[name] = rospy.ServiceProxy(self.prefix + name, srv, persistent=False)
-        return self.proxies[name](*args)
-
-    def snapshot(self):
-        name = self.call("domain/name", GetDomainNameService).domain_name
-        types = self.call("domain/types", GetDomainTypeService)
-        parents = {t: (s or "object") for t, s in zip(types.types, types.super_types, strict=True)}
-        preds = {f.name: [(kv.key, kv.value) for kv in f.typed_parameters]
-                 for f in self.call("domain/predicates", GetDomainAttributeService).items}
-        funcs = {f.name: [(kv.key, kv.value) for kv in f.typed_parameters]
-                 for f in self.call("domain/functions", GetDomainAttributeService).items}
-        domain = Domain(name, [], parents, {}, preds, funcs, {})
-        objects = {}
-        # Most specific type wins: ask from the root down, deeper types overwrite.
-        for t in sorted(["object"] + list(parents), key=lambda t: _depth(parents, t)):
-            for o in self.call("state/instances", GetInstanceService, t, False, False).instances:
-                objects[o] = t
-        state = State()
-        for item in self.call("state/propositions", GetAttributeService, "").attributes:
-            state.facts.add(_atom(item, preds))
-        for item in self.call("state/functions", GetAttributeService, "").attributes:
-            state.fluents[_atom(item, funcs)] = item.function_value
-        goals = [(not item.is_negative, _atom(item, preds))
-                 for item in self.call("state/goals", GetAttributeService, "").attributes]
-        metric_item = self.call("state/metric", GetMetricService).metric
-        metric = None
-        if metric_item.optimization and metric_item.expr.tokens:
-            metric = (metric_item.optimization, tokens_text(metric_item.expr.tokens))
-        return domain, objects, state, goals, metric
+def snapshot(kb: KnowledgeBaseClient) -> Snapshot:
+    """What a problem needs of the knowledge base now: (domain stub, objects and their most
+    specific types, state, goal literals, metric); KnowledgeBaseError when it cannot be read."""
+    domain = kb.domain()
+    parents = {t: s or "object" for t, s in domain.types.items()}
+    objects: Dict[str, str] = {}
+    # Most specific type wins: ask from the root down, deeper types overwrite.
+    for t in sorted(["object"] + list(parents), key=lambda t: _depth(parents, t)):
+        for o in kb.instances_of(t, include_subtypes=False, include_constants=False):
+            objects[o] = t
+    return domain, objects, kb.state(), kb.goal_literals(), kb.metric()
 
 
-def _depth(parents, t):
+def _depth(parents: Dict[str, str], t: str) -> int:
     d = 0
     while t in parents and d < 100:
         t = parents[t]
         d += 1
     return d
-
-
-def _atom(item, signatures):
-    by_key = {kv.key: kv.value for kv in item.values}
-    params = [p for p, _ in signatures.get(item.attribute_name, [])]
-    return (item.attribute_name,) + tuple(by_key.get(p, "") for p in params)
 
 
 def without_objects(objects, state, goals, excluded):
@@ -105,8 +65,8 @@ def without_objects(objects, state, goals, excluded):
 
 
 class ProblemInterfaceNode:
-    def __init__(self, reader, problem_path, problem_name):
-        self.reader = reader
+    def __init__(self, kb: KnowledgeBaseClient, problem_path: str, problem_name: str) -> None:
+        self.kb = kb
         self.problem_path = problem_path
         self.problem_name = problem_name
         self.trust_requests = bool(rospy.get_param("~trust_requests", False))
@@ -141,8 +101,8 @@ class ProblemInterfaceNode:
     def generate(self, path: str, write: bool):
         """(problem text, '') after publishing it (and writing it to path), or (None, why)."""
         try:
-            domain, objects, state, goals, metric = self.reader.snapshot()
-        except (rospy.ROSException, rospy.ServiceException, ValueError) as e:
+            domain, objects, state, goals, metric = snapshot(self.kb)
+        except (KnowledgeBaseError, ValueError) as e:
             rospy.logerr("problem generation: cannot read the knowledge base: %s", e)
             return None, "cannot read the knowledge base: %s" % e
         try:
@@ -171,6 +131,7 @@ def main():
     kb = rospy.get_param("~knowledge_base", "rosplan_knowledge_base")
     path = rospy.get_param("~problem_path", os.path.join(os.environ.get("ROS_HOME", "/tmp"), "problem.pddl"))
     name = rospy.get_param("~problem_name", "task")
-    ProblemInterfaceNode(KnowledgeReader(kb), path, name)
-    rospy.loginfo("rosplan_problem_interface: reading /%s, default problem_path %s", kb, path)
+    client = KnowledgeBaseClient(kb, timeout=10.0, wait=True)
+    ProblemInterfaceNode(client, path, name)
+    rospy.loginfo("rosplan_problem_interface: reading %s, default problem_path %s", client.kb, path)
     rospy.spin()
