@@ -57,6 +57,7 @@ from rosplan_multirobot.nav.navigator import Cell, Outcome, PathKind, Pose
 from rosplan_multirobot.nav.slots import at_waypoint
 from rosplan_multirobot.ros.action_interface import ActionGoal, ActionInterface, run_interface
 from rosplan_multirobot.ros.node_context import NodeContext
+from rosplan_multirobot.ros.path_msgs import steps_from_msg
 from rosplan_multirobot.srv import GetReservations, ParkRobot, PlanPath, PlanPathRequest, PlanPathResponse
 from rosplan_multirobot.world import load_world
 
@@ -69,11 +70,6 @@ OUTCOMES = {PlanPathResponse.PLANNED: Outcome.PLANNED,
 
 def yaw_of(q: Any) -> float:
     return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
-
-
-def steps_from_msg(steps: Sequence[Any]) -> List[Step]:
-    return [Step(s.step, s.x, s.y, s.heading, s.move, s.time, (s.pose.x, s.pose.y, s.pose.theta))
-            for s in steps]
 
 
 class GotoWaypoint(ActionInterface):

@@ -31,16 +31,16 @@ import time
 from typing import Any, List, Tuple
 
 import rospy
-from geometry_msgs.msg import Point, Pose2D
+from geometry_msgs.msg import Point
 from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import Marker, MarkerArray
 
 from rosplan_multirobot.msg import PathStep, RobotPath, SubGoalAchieved
 from rosplan_multirobot.nav.navigator import NavAnswer, Navigator, Outcome, PlanRequest
-from rosplan_multirobot.nav.navigator import PathStep as NavPathStep
 from rosplan_multirobot.nav.online import OnlinePlanner
 from rosplan_multirobot.nav.request_batch import RequestBatcher
 from rosplan_multirobot.ros.nav_roadmap import navigator_from_params as roadmap_from_params
+from rosplan_multirobot.ros.path_msgs import path_step_msg
 from rosplan_multirobot.srv import (
     CancelPath,
     CancelPathResponse,
@@ -70,12 +70,6 @@ def grid_from_params(world: World, robots: List[str]) -> OnlinePlanner:
 
 
 BACKENDS = {"grid": grid_from_params, "roadmap": roadmap_from_params}
-
-
-def path_step_msg(step: NavPathStep) -> PathStep:
-    x, y, yaw = step.pose
-    return PathStep(move=step.move, step=step.step, x=step.x, y=step.y, heading=step.heading,
-                    pose=Pose2D(x, y, yaw), time=step.time)
 
 
 def known_robots(robots: Any, starts: Any) -> List[str]:
