@@ -14,10 +14,9 @@ ROS_MODULES = {
 # This package's ROS parts: the node layer and the generated messages, services and actions.
 ROS_SUBPACKAGES = {"ros", "msg", "srv", "action"}
 
-# Known leaks still to move into ros/ (files relative to the package): the scenario runner's ROS
-# part (master, mission service, GUI server). The list may only shrink: a ROS import in any other
-# core module fails the test.
-KNOWN_LEAKS: Set[str] = {"scenario/__main__.py"}
+# Known leaks still to move into ros/ (files relative to the package). The list may only shrink:
+# a ROS import in any other core module fails the test.
+KNOWN_LEAKS: Set[str] = set()
 
 
 def imported_modules(tree: ast.AST, package: Tuple[str, ...]) -> Iterator[str]:

@@ -134,3 +134,18 @@ def test_move_distances_go_around_walls():
     assert dist[(2, 0)] == 6            # up the left column, across the top row, down again
     assert (1, 0) not in dist and (1, 1) not in dist   # walls are never reached
     assert dist[(0, 0)] == 0 and len(dist) == 7
+
+
+def test_run_hands_the_checked_files_over_to_the_ros_runner(tmp_path, monkeypatch):
+    import os
+    import sys
+
+    from rosplan_multirobot.scenario.__main__ import ROS_RUNNER
+    handed = []
+    monkeypatch.setattr(os, "execv", lambda exe, argv: handed.append((exe, argv)))
+    out = str(tmp_path / "run")
+    cli(["run", scenario_file("warehouse12"), "--out", out, "--timeout", "42", "nav_backend:=roadmap"])
+    assert handed == [(sys.executable, [
+        sys.executable, "-m", ROS_RUNNER, scenario_file("warehouse12"), "--launch",
+        os.path.join(out, "mission.launch"), "--out", out, "--port", "0", "--timeout", "42.0",
+        "nav_backend:=roadmap"])]
