@@ -20,10 +20,10 @@ import time
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, "src"))
 
+from rosplan_multirobot.bench.mapf_batch import run_instance  # noqa: E402
+from rosplan_multirobot.bench.movingai import read_map, read_scen  # noqa: E402
 from rosplan_multirobot.nav.checker import check_result_paths, find_conflicts  # noqa: E402
-from rosplan_multirobot.nav.cli import run_instance  # noqa: E402
 from rosplan_multirobot.nav.grid import Grid  # noqa: E402
-from rosplan_multirobot.nav.movingai import read_map, read_scen  # noqa: E402
 from rosplan_multirobot.nav.navigator import PlanRequest  # noqa: E402
 from rosplan_multirobot.nav.online import OnlinePlanner  # noqa: E402
 from rosplan_multirobot.world import load_world  # noqa: E402

@@ -11,7 +11,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 from pymapf.algorithms import PrioritizedPlanning  # noqa: E402
 from pymapf.core import Agent, GridMap, MAPFProblem  # noqa: E402
 
-from rosplan_multirobot.nav.movingai import read_map, read_scen  # noqa: E402
+from rosplan_multirobot.bench.movingai import read_map, read_scen  # noqa: E402
 
 
 def main(map_path, scen_path, n):

@@ -28,9 +28,9 @@ try:
     import rosplan_multirobot.planning  # noqa: F401
 except ImportError:
     sys.path.insert(0, os.path.join(ROOT, "src"))
+from rosplan_multirobot.bench.planner_runs import POPF_ROVER_MAKESPAN, measure  # noqa: E402
 from rosplan_multirobot.pddl import load_domain, load_problem  # noqa: E402
 from rosplan_multirobot.planning import DEFAULT_COMMAND, TEMPLATES  # noqa: E402
-from rosplan_multirobot.planning.measure import POPF_ROVER_MAKESPAN, measure  # noqa: E402
 from rosplan_multirobot.planning.planner import plan_problem  # noqa: E402
 
 DOMAIN = os.path.join(ROOT, "domains", "doors", "domain.pddl")

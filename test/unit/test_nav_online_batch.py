@@ -1,11 +1,11 @@
 """Online planner requests (bad input, replacement, doors) and batch planning with recovery."""
 import os
 
+from rosplan_multirobot.bench.movingai import read_map, read_scen
 from rosplan_multirobot.nav.batch import BatchAgent, plan_batch
 from rosplan_multirobot.nav.checker import check_result_paths
 from rosplan_multirobot.nav.grid import Grid
 from rosplan_multirobot.nav.motion import make_model
-from rosplan_multirobot.nav.movingai import read_map, read_scen
 from rosplan_multirobot.nav.navigator import PlanRequest
 from rosplan_multirobot.nav.online import OnlinePlanner
 from rosplan_multirobot.world import load_world

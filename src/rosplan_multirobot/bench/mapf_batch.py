@@ -1,6 +1,6 @@
 """Batch runs on MovingAI instances:
 
-  python -m rosplan_multirobot.nav.cli --map M.map --scen M.scen -n 100 [--model four_connected]
+  python -m rosplan_multirobot.bench.mapf_batch --map M.map --scen M.scen -n 100 [--model four_connected]
       [--restarts 50] [--seed 0] [--budget 30] [--json out.json]
 
 Plans the first N agents of the scenario, checks the result with the independent conflict
@@ -13,9 +13,10 @@ import json
 import sys
 import time
 
-from .batch import BatchAgent, plan_batch
-from .checker import check_result_paths
-from .motion import make_model
+from rosplan_multirobot.nav.batch import BatchAgent, plan_batch
+from rosplan_multirobot.nav.checker import check_result_paths
+from rosplan_multirobot.nav.motion import make_model
+
 from .movingai import read_map, read_scen
 
 

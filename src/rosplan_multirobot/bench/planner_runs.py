@@ -1,6 +1,6 @@
-"""Planning time and makespan of every seed problem, per planner command.
+"""Planning time and makespan of every shipped problem (domains/), per planner command.
 
-    python -m rosplan_multirobot.planning.measure [--out build/bench/planning.json] [lpg_first lpg kairos]
+    python -m rosplan_multirobot.bench.planner_runs [--out build/bench/planning.json] [lpg_first lpg kairos]
 
 Each run goes through plan_problem, so the figures are for validated plans only.
 """
@@ -11,19 +11,18 @@ import sys
 import tempfile
 
 from rosplan_multirobot.pddl import load_domain, load_problem
-
-from .planner import plan_problem
+from rosplan_multirobot.planning.planner import plan_problem
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
-SEED_PROBLEMS = [("travel", "problem_min.pddl"), ("travel", "problem_max.pddl"), ("doors", "sim1.pddl"),
+SHIPPED_PROBLEMS = [("travel", "problem_min.pddl"), ("travel", "problem_max.pddl"), ("doors", "sim1.pddl"),
                  ("doors", "sim2.pddl"), ("blocks2", "problem.pddl"), ("rover", "problem.pddl")]
-POPF_ROVER_MAKESPAN = 98.916   # the seed's POPF plan
+POPF_ROVER_MAKESPAN = 98.916   # POPF's plan of the rover problem, the reference makespan
 
 
 def measure(commands, timeout=60.0):
     rows = []
     with tempfile.TemporaryDirectory(prefix="planning_measure_") as data_path:
-        for folder, name in SEED_PROBLEMS:
+        for folder, name in SHIPPED_PROBLEMS:
             domain_path = os.path.join(ROOT, "domains", folder, "domain.pddl")
             problem_path = os.path.join(ROOT, "domains", folder, name)
             domain = load_domain(domain_path)
@@ -52,7 +51,7 @@ def main(argv=None):
         status = "yes" if row["ok"] else "no: " + row["reason"]
         print("| %s | %s | %s | %.3f | %.3f | %d |" % (row["problem"], row["planner"], status,
                                                      row["planning_time_s"], row["makespan_s"], row["actions"]))
-    print("rover: POPF (seed) makespan %.3f s" % POPF_ROVER_MAKESPAN)
+    print("rover: POPF (reference) makespan %.3f s" % POPF_ROVER_MAKESPAN)
     return 0
 
 
