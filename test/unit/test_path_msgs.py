@@ -11,3 +11,10 @@ def test_a_planned_step_reaches_the_executor_unchanged():
     assert msgs[0].pose.theta == 1.25 and msgs[1].time == 8.0
     assert steps_from_msg(msgs) == [Step(7, 3, 4, 1, 2, 6.0, (3.5, 4.5, 1.25)),
                                     Step(8, 3, 5, 1, 0, 8.0, (3.5, 5.5, 1.5))]
+
+
+def test_every_outcome_has_its_own_code_and_reads_back():
+    from rosplan_multirobot.nav.navigator import Outcome
+    from rosplan_multirobot.ros.path_msgs import OUTCOME_CODES, OUTCOMES
+    assert set(OUTCOME_CODES) == set(Outcome)
+    assert {OUTCOMES[code] for code in OUTCOME_CODES.values()} == set(Outcome)

@@ -57,15 +57,9 @@ from rosplan_multirobot.nav.navigator import Cell, Outcome, PathKind, Pose
 from rosplan_multirobot.nav.slots import at_waypoint
 from rosplan_multirobot.ros.action_interface import ActionGoal, ActionInterface, run_interface
 from rosplan_multirobot.ros.node_context import NodeContext
-from rosplan_multirobot.ros.path_msgs import steps_from_msg
+from rosplan_multirobot.ros.path_msgs import OUTCOMES, steps_from_msg
 from rosplan_multirobot.srv import GetReservations, ParkRobot, PlanPath, PlanPathRequest, PlanPathResponse
 from rosplan_multirobot.world import load_world
-
-OUTCOMES = {PlanPathResponse.PLANNED: Outcome.PLANNED,
-            PlanPathResponse.BAD_REQUEST: Outcome.BAD_REQUEST,
-            PlanPathResponse.DISCONNECTED: Outcome.DISCONNECTED,
-            PlanPathResponse.BLOCKED: Outcome.BLOCKED,
-            PlanPathResponse.SEARCH_LIMIT: Outcome.SEARCH_LIMIT}
 
 
 def yaw_of(q: Any) -> float:

@@ -40,7 +40,7 @@ from rosplan_multirobot.nav.navigator import NavAnswer, Navigator, Outcome, Plan
 from rosplan_multirobot.nav.online import OnlinePlanner
 from rosplan_multirobot.nav.request_batch import RequestBatcher
 from rosplan_multirobot.ros.nav_roadmap import navigator_from_params as roadmap_from_params
-from rosplan_multirobot.ros.path_msgs import path_step_msg
+from rosplan_multirobot.ros.path_msgs import OUTCOME_CODES, path_step_msg
 from rosplan_multirobot.srv import (
     CancelPath,
     CancelPathResponse,
@@ -54,12 +54,6 @@ from rosplan_multirobot.srv import (
     SetDoorResponse,
 )
 from rosplan_multirobot.world import World, WorldError, load_world
-
-OUTCOME_CODES = {Outcome.PLANNED: PlanPathResponse.PLANNED,
-                 Outcome.BAD_REQUEST: PlanPathResponse.BAD_REQUEST,
-                 Outcome.DISCONNECTED: PlanPathResponse.DISCONNECTED,
-                 Outcome.BLOCKED: PlanPathResponse.BLOCKED,
-                 Outcome.SEARCH_LIMIT: PlanPathResponse.SEARCH_LIMIT}
 
 
 def grid_from_params(world: World, robots: List[str]) -> OnlinePlanner:
