@@ -20,6 +20,7 @@ the planner runs (default /bullet_sim, '' never pauses; see ros/sim_pause.py).
 """
 import threading
 import time
+from typing import Tuple
 
 import rospy
 from std_srvs.srv import Empty
@@ -100,7 +101,7 @@ class MissionNode:
         rospy.Service("~run_mission", RunMission, self.run_mission)
 
     # ------------------------------------------------------------ stages
-    def goal_holds(self):
+    def goal_holds(self) -> Tuple[bool, str]:
         """(True, why) when every goal of the knowledge base holds now; (False, '') otherwise or
         when the knowledge base cannot tell (the planner is asked then)."""
         try:

@@ -64,7 +64,7 @@ def check_cli_launch_args(pairs: List[str], known: List[str]) -> List[str]:
     return out
 
 
-def cmd_run(args) -> int:
+def cmd_run(args: argparse.Namespace) -> int:
     """Generate and check everything, then hand the process over to the ROS runner
     (rosplan_multirobot.ros.scenario_run: the roslaunch, the master, the progress); its exit
     status is this command's."""
