@@ -212,3 +212,23 @@ def test_a_malformed_answer_is_an_error_naming_the_service():
     fake.handlers["state/propositions"] = lacking
     with pytest.raises(KnowledgeBaseError, match="state/propositions: bad answer: fact 'robot_at' lacks"):
         client.facts()
+
+
+def test_one_client_left_waiting_does_not_hold_up_another():
+    release = threading.Event()
+
+    def hanging(name, srv_type):
+        def hang(*args):
+            release.wait(5.0)
+        return hang
+    kb, fake, healthy = client_for()
+    stuck = KnowledgeBaseClient("/kb", timeout=0.1, proxy_factory=hanging)
+    try:
+        for _ in range(6):          # more calls left behind than a client has threads
+            with pytest.raises(KnowledgeBaseUnavailable):
+                stuck.metric()
+        started = time.monotonic()
+        assert healthy.goal_literals() == kb.goal_literals()
+        assert time.monotonic() - started < 1.0
+    finally:
+        release.set()

@@ -8,6 +8,7 @@ that does not convert raises KnowledgeBaseError. Items become atoms by parameter
 knowledge_msgs): the client reads the predicates' and functions' signatures once from the
 domain services and again when an item names one it does not know.
 """
+import concurrent.futures
 import threading
 from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
@@ -99,6 +100,9 @@ class KnowledgeBaseClient:
         self._proxies: Dict[str, Callable[..., Msg]] = {}
         self._predicates: Dict[str, List[str]] = {}
         self._functions: Dict[str, List[str]] = {}
+        # the client's own threads: clients in one process (a fleet host's robots) do not wait
+        # for each other's calls, and a call left behind by its deadline holds only this client's
+        self._executor = concurrent.futures.ThreadPoolExecutor(max_workers=4, thread_name_prefix="kb-client")
 
     # ------------------------------------------------------------ calls
     def service(self, name: str) -> str:
@@ -119,7 +123,7 @@ class KnowledgeBaseClient:
                 proxy = self._make_proxy(full, srv_type)
                 with self._lock:
                     self._proxies[name] = proxy
-            return bounded_call(proxy, deadline, *args)
+            return bounded_call(proxy, deadline, *args, executor=self._executor)
         except (rospy.ServiceException, rospy.ROSException) as e:
             raise KnowledgeBaseUnavailable(full, str(e) or type(e).__name__) from e
 

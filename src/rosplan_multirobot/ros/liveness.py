@@ -14,7 +14,7 @@ import threading
 import time
 import xmlrpc.client
 from enum import Enum
-from typing import Any, Callable, Dict, Iterable, Tuple, TypeVar
+from typing import Any, Callable, Dict, Iterable, Optional, Tuple, TypeVar
 
 import rosgraph
 import rospy
@@ -103,11 +103,13 @@ R = TypeVar("R")
 _CALLS = concurrent.futures.ThreadPoolExecutor(max_workers=4, thread_name_prefix="bounded-call")
 
 
-def bounded_call(proxy: Callable[..., R], timeout: float, *args: Any) -> R:
+def bounded_call(proxy: Callable[..., R], timeout: float, *args: Any,
+                 executor: Optional[concurrent.futures.Executor] = None) -> R:
     """proxy(*args), or rospy.ServiceException when it has not answered within timeout wall
     seconds (rospy's service calls have no deadline: a stopped node would block forever; the
-    call left behind finishes or fails on its own thread)."""
-    future = _CALLS.submit(proxy, *args)
+    call left behind finishes or fails on its own thread). The call runs on `executor`'s threads
+    (default: four shared by the process)."""
+    future = (executor or _CALLS).submit(proxy, *args)
     try:
         return future.result(timeout)
     except concurrent.futures.TimeoutError:
