@@ -31,8 +31,8 @@ import time
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, "src"))
 
+from rosplan_multirobot.angles import HEADING_YAW  # noqa: E402
 from rosplan_multirobot.execution.controller import (  # noqa: E402
-    HEADING_YAW,
     SUCCEEDED,
     ControllerGains,
     PathFollower,

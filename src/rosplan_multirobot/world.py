@@ -11,7 +11,7 @@ import os
 import re
 from collections import deque
 from dataclasses import dataclass, field
-from typing import Dict, FrozenSet, Iterable, List, Optional, Set, Tuple
+from typing import Any, Callable, Dict, FrozenSet, Iterable, List, NoReturn, Optional, Set, Tuple, Union
 
 import yaml
 
@@ -100,7 +100,7 @@ class World:
         return (int(max(-far, min(far, (x - self.origin[0]) // self.resolution))),
                 int(max(-far, min(far, (y - self.origin[1]) // self.resolution))))
 
-    def check_pose(self, pose, what: str) -> Cell:
+    def check_pose(self, pose: object, what: str) -> Cell:
         """The free cell of a pose [x, y] or [x, y, yaw] (metres, radians) given under key `what`;
         WorldError naming this world and the key when it is malformed, not finite, off the map
         or on a wall."""
@@ -176,11 +176,11 @@ class World:
         return pairs
 
 
-def _finite_number(v) -> bool:
+def _finite_number(v: object) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 
 
-def _natural_key(name: str):
+def _natural_key(name: str) -> List[Union[int, str]]:
     import re
     return [int(t) if t.isdigit() else t for t in re.split(r"(\d+)", name)]
 
@@ -200,8 +200,11 @@ def load_world(path: str) -> World:
     return parse_world(data, path)
 
 
-def parse_world(data, path: str = "<memory>") -> World:
-    def fail(msg):
+Fail = Callable[[str], NoReturn]     # raises WorldError naming the file
+
+
+def parse_world(data: Any, path: str = "<memory>") -> World:
+    def fail(msg: str) -> NoReturn:
         raise WorldError("%s: %s" % (path, msg))
 
     if not isinstance(data, dict):
@@ -249,7 +252,7 @@ def parse_world(data, path: str = "<memory>") -> World:
                 fail("grid row %d (from the top), column %d: unknown cell '%s' "
                      "(use '#' wall, '.' free, 'D' door)" % (i + 1, x + 1, ch))
 
-    def parse_cell(value, what) -> Cell:
+    def parse_cell(value: object, what: str) -> Cell:
         if (not isinstance(value, (list, tuple)) or len(value) != 2
                 or not all(isinstance(v, int) and not isinstance(v, bool) for v in value)):
             fail("%s: expected a cell [x, y] of integers, got %r" % (what, value))
@@ -338,7 +341,7 @@ def parse_world(data, path: str = "<memory>") -> World:
     return world
 
 
-def _check_door_sides(world: World, fail) -> None:
+def _check_door_sides(world: World, fail: Fail) -> None:
     """Each waypoint a door names (between, operated_from) lies in a free region, all doors
     closed, that borders one of the door's cells: a door cannot join or be worked from
     waypoints that are nowhere near it."""
@@ -382,12 +385,12 @@ def _region_at(world: World, start: Cell, blocked: Set[Cell], cell_region: Dict[
     return -1
 
 
-def _shown(name) -> str:
+def _shown(name: object) -> str:
     text = str(name)
     return text if len(text) <= 40 else "%s... (%d characters)" % (text[:40], len(text))
 
 
-def _check_name(name, what: str, fail) -> None:
+def _check_name(name: object, what: str, fail: Fail) -> None:
     if not isinstance(name, str) or len(name) > MAX_NAME_LENGTH or not NAME_RE.fullmatch(name):
         fail("%s: %r is not a usable name: it becomes a PDDL object, so a lower-case letter, then "
              "lower-case letters, digits, '_' or '-' (at most %d characters)"
@@ -407,7 +410,7 @@ def open_world(width: int, height: int, resolution: float = 0.5, name: str = "op
                  height=height, walls=walls, waypoints=dict(waypoints or {}))
 
 
-def world_to_data(world: World) -> dict:
+def world_to_data(world: World) -> Dict[str, Any]:
     """The YAML mapping of a world (parse_world(world_to_data(w)) rebuilds w)."""
     door_cells = {c for d in world.doors.values() for c in d.cells}
     rows = []

@@ -4,7 +4,8 @@ import math
 
 import pytest
 
-from rosplan_multirobot.execution.controller import FAILED, HEADING_YAW, RUNNING, SUCCEEDED, PathFollower
+from rosplan_multirobot.angles import HEADING_YAW
+from rosplan_multirobot.execution.controller import FAILED, RUNNING, SUCCEEDED, PathFollower
 from rosplan_multirobot.execution.sync import PlanBoard, Step
 
 RES = 0.5

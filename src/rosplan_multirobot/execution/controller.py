@@ -12,10 +12,10 @@ from dataclasses import dataclass, field
 from enum import Enum
 from typing import Callable, List, Optional, Sequence, Tuple
 
+from ..angles import HEADING_YAW, wrap_angle
+from ..geometry import clamp
 from .repair import DriveFailure
-from .sync import PlanBoard, Step
-
-HEADING_YAW = (0.0, math.pi / 2, math.pi, -math.pi / 2)
+from .sync import Cell, PlanBoard, Pose, Step
 
 
 class FollowerStatus(Enum):
@@ -25,10 +25,6 @@ class FollowerStatus(Enum):
 
 
 RUNNING, SUCCEEDED, FAILED = FollowerStatus.RUNNING, FollowerStatus.SUCCEEDED, FollowerStatus.FAILED
-
-
-def wrap(a: float) -> float:
-    return math.atan2(math.sin(a), math.cos(a))
 
 
 @dataclass(frozen=True)
@@ -104,10 +100,20 @@ class FollowerBase:
             return True
         return False
 
+    def _blocked_since(self) -> float:
+        """When the current hold began (only asked while the robot is held)."""
+        assert self.blocked_since is not None, "the robot is not held"
+        return self.blocked_since
+
     def _released(self, now: float) -> None:
         if self.blocked_since is not None:
             self.total_blocked += now - self.blocked_since
             self.blocked_since = None
+
+    def gain_cap(self) -> float:
+        """The highest feedback gain (1/s) the loop's delay allows: LOOP_MARGIN / period
+        (no cap before the period is known)."""
+        return self.LOOP_MARGIN / self._period if self._period > 0.0 else math.inf
 
     def _track_period(self, now: float) -> float:
         """Smooth the time between ticks (the loop's delay, which caps the gains) and return
@@ -120,6 +126,10 @@ class FollowerBase:
             dt = max(0.0, min(dt, 0.5))
         self._last_now = now
         return dt
+
+    def tick(self, pose: Pose, now: float) -> Tick:
+        """One control step: the velocity command for the robot at `pose` at time `now`."""
+        raise NotImplementedError
 
     def cancel(self, reason: str = "cancelled",
                failure: DriveFailure = DriveFailure.CANCELLED) -> None:
@@ -147,9 +157,10 @@ def describe_blocker(blocker: Tuple[str, float], what: str) -> str:
 class PathFollower(FollowerBase):
     """Follows one robot's planned steps. cell_center maps a cell to world (x, y)."""
 
-    def __init__(self, robot: str, steps: Sequence[Step], cell_center: Callable,
-                 board: PlanBoard, gains: ControllerGains = ControllerGains(),
-                 block_timeout: float = 30.0, parked_timeout: Optional[float] = None):
+    def __init__(self, robot: str, steps: Sequence[Step],
+                 cell_center: Callable[[Cell], Tuple[float, float]], board: PlanBoard,
+                 gains: ControllerGains = ControllerGains(), block_timeout: float = 30.0,
+                 parked_timeout: Optional[float] = None) -> None:
         super().__init__(robot, steps, board, gains, block_timeout, parked_timeout)
         self.cell_center = cell_center   # index: the step whose cell and heading were reached
 
@@ -170,12 +181,12 @@ class PathFollower(FollowerBase):
             nxt = self.steps[self.index + 1]
             if nxt.cell != self.current.cell:
                 break
-            if abs(wrap(HEADING_YAW[nxt.heading % 4] - yaw)) > g.heading_tolerance:
+            if abs(wrap_angle(HEADING_YAW[nxt.heading % 4] - yaw)) > g.heading_tolerance:
                 break
             self.index += 1
         if self.index + 1 >= len(self.steps):
             # Arrived: settle on the final heading, then done.
-            err = wrap(HEADING_YAW[self.current.heading % 4] - yaw)
+            err = wrap_angle(HEADING_YAW[self.current.heading % 4] - yaw)
             if abs(err) > g.heading_tolerance:
                 out.angular = self._turn_rate(err)
                 return out
@@ -183,7 +194,7 @@ class PathFollower(FollowerBase):
             return out
         nxt = self.steps[self.index + 1]
         if nxt.cell == self.current.cell:            # a turn in place
-            out.angular = self._turn_rate(wrap(HEADING_YAW[nxt.heading % 4] - yaw))
+            out.angular = self._turn_rate(wrap_angle(HEADING_YAW[nxt.heading % 4] - yaw))
             return out
         # Entering a new cell: only once everyone planned there earlier has left it.
         blockers = self.board.blockers(self.robot, nxt.cell, nxt.step)
@@ -193,7 +204,7 @@ class PathFollower(FollowerBase):
                 self.status = out.status = FAILED
                 self.reason = out.reason = (
                     "blocked for %.1f s before cell (%d, %d) step %d waiting for %s" % (
-                        now - self.blocked_since, nxt.x, nxt.y, nxt.step,
+                        now - self._blocked_since(), nxt.x, nxt.y, nxt.step,
                         ", ".join(describe_blocker(b, "reach step") for b in blockers)))
             return out
         self._released(now)
@@ -210,21 +221,21 @@ class PathFollower(FollowerBase):
             self.index += 1
             out.reached.append(nxt)
             return out
-        if abs(wrap(planned - yaw)) > g.drive_heading_limit:
-            out.angular = self._turn_rate(wrap(planned - yaw))   # turn to the planned heading
+        if abs(wrap_angle(planned - yaw)) > g.drive_heading_limit:
+            out.angular = self._turn_rate(wrap_angle(planned - yaw))   # turn to the planned heading
             return out
         k_lin, k_ang, _ = self._effective_gains()
         speed = g.max_linear if through else k_lin * along
         out.linear = max(g.min_linear, min(g.max_linear, speed))
         bearing = math.atan2(dy, dx) if dist > 0.1 else planned
-        out.angular = max(-g.max_angular, min(g.max_angular, k_ang * wrap(bearing - yaw)))
+        out.angular = clamp(k_ang * wrap_angle(bearing - yaw), g.max_angular)
         return out
 
-    def _effective_gains(self):
+    def _effective_gains(self) -> Tuple[float, float, float]:
         g = self.gains
         if self._period <= 0.0:
             return g.k_linear, g.k_angular, 0.3
-        cap = self.LOOP_MARGIN / self._period
+        cap = self.gain_cap()
         floor = min(0.3, 0.8 * g.heading_tolerance / self._period)
         return min(g.k_linear, cap), min(g.k_angular, cap), floor
 
@@ -244,4 +255,4 @@ class PathFollower(FollowerBase):
         # A floor on the rate so the last hundredths of a radian do not crawl.
         if abs(rate) < floor:
             rate = math.copysign(floor, err)
-        return max(-g.max_angular, min(g.max_angular, rate))
+        return clamp(rate, g.max_angular)

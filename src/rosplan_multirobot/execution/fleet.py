@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 from enum import Enum
 from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
+from ..angles import heading_of_yaw
 from ..nav.navigator import Cell, NavAnswer, Navigator, PathKind, PlanRequest
 from .controller import RUNNING, SUCCEEDED, ControllerGains, FollowerBase, PathFollower
 from .repair import DriveFailure, RepairPolicy, path_timeout
@@ -119,7 +120,7 @@ class FleetRun:
                                                                     options, clock)
         self.board = PlanBoard()
         self.agents = {name: _Agent(name, g) for name, g in goals.items()}
-        self.pending: List[Tuple[float, str, int, Cell]] = []    # (due, robot, step, cell)
+        self.pending: List[Tuple[float, str, float, Cell]] = []    # (due, robot, step, cell)
         self.repairs = self.replans = self.yields = self.requests = 0
         self.replans_left = options.replans
         self.planning: List[float] = []
@@ -167,7 +168,7 @@ class FleetRun:
         self.pending = [p for p in self.pending if p[0] > now]
         for _, robot, step, cell in due:
             self.board.report(robot, step, cell)
-            self.nav.progress(robot, cell, step)
+            self.nav.progress(robot, cell, int(step))   # a reached step: a whole tick
 
     def _tick(self, now: float) -> None:
         for a in self.agents.values():
@@ -190,7 +191,7 @@ class FleetRun:
     # --- planning ------------------------------------------------------------------------
     def _request(self, a: _Agent) -> PlanRequest:
         x, y, yaw = self.sim.pose(a.name)
-        heading = int(round(yaw / (math.pi / 2))) % 4
+        heading = heading_of_yaw(yaw)
         return PlanRequest(a.name, self.world.cell_of(x, y), heading, a.goals[0])
 
     def _plan(self, asking: List[_Agent], now: float) -> None:
@@ -223,6 +224,7 @@ class FleetRun:
 
     def _start_yield(self, a: _Agent, now: float) -> None:
         path, a.pending_yield = a.pending_yield, None
+        assert path is not None, "a yield starts only when one is pending"
         a.after_yield = a.state
         self.yields += 1
         self._start(a, path, AgentState.YIELDING, now)
@@ -249,6 +251,7 @@ class FleetRun:
     # --- driving -------------------------------------------------------------------------
     def _drive(self, a: _Agent, now: float) -> None:
         f = a.follower
+        assert f is not None, "a driving agent has a follower"
         if a.limit > 0 and now - a.started > a.limit:
             f.cancel("path not done after %.1f s" % a.limit, DriveFailure.PATH_TIMEOUT)
         if a.stop_at is not None and f.index >= a.stop_at:
@@ -291,6 +294,7 @@ class FleetRun:
 
     def _repair(self, a: _Agent, now: float, answer: Optional[NavAnswer]) -> None:
         a.attempt += 1
+        assert a.last_failure is not None, "repair follows a failure"
         deadline = None if self.options.budget is None else a.since + self.options.budget
         decision = self.options.policy.decide(a.last_failure,
                                               answer.outcome if answer is not None else None,

@@ -12,15 +12,17 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any, Callable, Dict, Optional, Tuple
+from typing import Any, Callable, Dict, List, Optional, Tuple
 
-from .controller import RUNNING, SUCCEEDED, FollowerBase
-from .sync import PlanBoard
+from ..angles import yaw_of_heading
+from ..world import World
+from .controller import RUNNING, SUCCEEDED, FollowerBase, FollowerStatus
+from .sync import Cell, PlanBoard
 
 
 @dataclass
 class ExecutionReport:
-    statuses: Dict[str, str]
+    statuses: Dict[str, FollowerStatus]
     reasons: Dict[str, str]
     arrivals: Dict[str, float]          # s of simulated time at which a robot succeeded
     robot_robot: int
@@ -37,7 +39,7 @@ class ExecutionReport:
         return max(self.arrivals.values(), default=math.nan)
 
 
-def run_followers(world, followers: Dict[str, FollowerBase], board: PlanBoard,
+def run_followers(world: World, followers: Dict[str, FollowerBase], board: PlanBoard,
                   starts: Dict[str, Tuple[float, float, float]], robot_radius: float = 0.18,
                   control_period: float = 0.05, report_delay: float = 0.1,
                   physics_step: float = 0.01, until: float = 300.0) -> ExecutionReport:
@@ -48,7 +50,7 @@ def run_followers(world, followers: Dict[str, FollowerBase], board: PlanBoard,
     # the followers' own gains carry each robot's speed; the drive only limits acceleration
     config = SimConfig(physics_step=physics_step, robot_radius=robot_radius,
                        limits=DriveLimits(max_linear_speed=2.0, max_angular_speed=6.0))
-    pending = []                          # (time due, robot, step, cell)
+    pending: List[Tuple[float, str, float, Cell]] = []     # (time due, robot, step, cell)
     arrivals: Dict[str, float] = {}
     every = max(1, int(round(control_period / physics_step)))
     with Simulator(world, specs, config) as sim:
@@ -96,8 +98,7 @@ def run_fleet(world: Any, navigator: Any, mission: Any, options: Optional[Any] =
     for robot in sorted(mission.starts):
         cell, heading = mission.starts[robot]
         x, y = world.cell_center(cell)
-        specs.append(RobotSpec(robot, x, y, math.atan2(math.sin(heading * math.pi / 2),
-                                                        math.cos(heading * math.pi / 2))))
+        specs.append(RobotSpec(robot, x, y, yaw_of_heading(heading)))
     config = SimConfig(physics_step=options.physics_step, robot_radius=options.robot_radius,
                        limits=DriveLimits(max_linear_speed=2.0, max_angular_speed=6.0))
     with Simulator(world, specs, config) as sim:

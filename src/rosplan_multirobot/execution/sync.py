@@ -15,24 +15,32 @@ from dataclasses import dataclass
 from typing import Dict, List, Optional, Sequence, Tuple
 
 Cell = Tuple[int, int]
+Pose = Tuple[float, float, float]
 
 
 @dataclass(frozen=True)
 class Step:
     """One step of a planned path, as PathStep: absolute step number, cell, heading, move."""
-    step: int
+    step: float             # absolute step (tick); fractional between two poses (timed_sync)
     x: int
     y: int
     heading: int
     move: int = 0
     time: float = 0.0
     # world pose (x, y, yaw) of a timed-pose path (roadmap backend); None on grid paths
-    pose: Optional[Tuple[float, float, float]] = None
+    pose: Optional[Pose] = None
 
     @property
     def cell(self) -> Cell:
         return (self.x, self.y)
 
+
+
+def pose_of(step: Step) -> Pose:
+    """The world pose of a timed-pose path's step (every step of such a path has one)."""
+    if step.pose is None:
+        raise ValueError("step %d has no pose (a step of a grid path)" % step.step)
+    return step.pose
 
 class PlanBoard:
     """Every robot's latest planned path and its progress, as seen by one robot.
@@ -48,11 +56,11 @@ class PlanBoard:
     of its latest report (goto_waypoint's heartbeat) brings the progress back.
     """
 
-    def __init__(self):
+    def __init__(self) -> None:
         self.paths: Dict[str, List[Step]] = {}
-        self.progress: Dict[str, int] = {}
-        self._cells: Dict[str, Dict[int, Cell]] = {}
-        self._visits: Dict[str, Dict[Cell, List[int]]] = {}   # robot -> cell -> sorted steps
+        self.progress: Dict[str, float] = {}
+        self._cells: Dict[str, Dict[float, Cell]] = {}
+        self._visits: Dict[str, Dict[Cell, List[float]]] = {}   # robot -> cell -> sorted steps
         # timed paths: robot -> (steps, bounding box of the poses from each index on)
         self._boxes: Dict[str, Tuple[List[float], List[Tuple[float, float, float, float]]]] = {}
 
@@ -62,7 +70,7 @@ class PlanBoard:
             return              # the same path again (a latched message re-sent): keep progress
         self.paths[robot] = path
         self._cells[robot] = {s.step: s.cell for s in path}
-        visits: Dict[Cell, List[int]] = {}
+        visits: Dict[Cell, List[float]] = {}
         for s in path:
             visits.setdefault((s.x, s.y), []).append(s.step)
         self._visits[robot] = visits
@@ -72,7 +80,7 @@ class PlanBoard:
             xmin = ymin = math.inf
             xmax = ymax = -math.inf
             for s in reversed(path):
-                x, y = s.pose[0], s.pose[1]
+                x, y = pose_of(s)[:2]
                 xmin, xmax, ymin, ymax = min(xmin, x), max(xmax, x), min(ymin, y), max(ymax, y)
                 boxes.append((xmin, ymin, xmax, ymax))
             boxes.reverse()
@@ -92,7 +100,7 @@ class PlanBoard:
         k = max(0, bisect.bisect_right(steps, progress) - 1)
         return boxes[k]
 
-    def report(self, robot: str, step: int, cell: Optional[Cell] = None) -> bool:
+    def report(self, robot: str, step: float, cell: Optional[Cell] = None) -> bool:
         """robot reached `cell` at `step` (sub_goal_achieved); progress never goes back within
         a path. False when the report is not on the robot's current path (ignored)."""
         cells = self._cells.get(robot)
@@ -102,7 +110,7 @@ class PlanBoard:
             self.progress[robot] = step
         return True
 
-    def blockers(self, robot: str, cell: Cell, step: int) -> List[Tuple[str, float]]:
+    def blockers(self, robot: str, cell: Cell, step: float) -> List[Tuple[str, float]]:
         """(other robot, step it must reach) for every robot planned in `cell` before `step`
         that has not left it yet, and (other robot, inf) for a robot standing on `cell` at the
         end of its path (it will not leave: waiting does not help). Empty: `robot` may enter

@@ -9,11 +9,9 @@ import math
 from dataclasses import dataclass
 from typing import Tuple
 
+from ..angles import wrap_angle
+
 Pose = Tuple[float, float, float]
-
-
-def wrap_angle(a: float) -> float:
-    return math.atan2(math.sin(a), math.cos(a))
 
 
 @dataclass(frozen=True)

@@ -63,7 +63,7 @@ def plan_batch(model: MotionModel, agents: Sequence[BatchAgent], order: Optional
     result = None
     for attempt in range(1 + max(0, restarts)):
         table = ReservationTable(grid.num_cells)
-        paths: List[Optional[list]] = [None] * len(agents)
+        paths: List[Optional[List[Tuple[int, int, Optional[int]]]]] = [None] * len(agents)
         failed, reason, timed_out = None, "", False
         for i in current:
             if clock and budget is not None and clock() - began > budget:
@@ -86,5 +86,6 @@ def plan_batch(model: MotionModel, agents: Sequence[BatchAgent], order: Optional
         if failed is None or timed_out:
             break
         current = next_order(current, failed, attempt, rng)
+    assert result is not None      # the loop runs at least once
     result.planning_time = (clock() - began) if clock else 0.0
     return result

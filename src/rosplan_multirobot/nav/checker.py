@@ -7,13 +7,13 @@ swapping cells between two steps.
 """
 from __future__ import annotations
 
-from typing import Dict, Iterable, List, Optional, Sequence, Tuple
+from typing import Callable, Dict, Iterable, List, Optional, Sequence, Tuple
 
 Cell = Tuple[int, int]
 
 
 def find_conflicts(paths: Dict[str, Sequence[Cell]], start_steps: Optional[Dict[str, int]] = None,
-                   is_free=None, limit: int = 20) -> List[str]:
+                   is_free: Optional[Callable[[Cell], bool]] = None, limit: int = 20) -> List[str]:
     """Return up to `limit` human-readable violations (empty list = the paths are safe)."""
     start_steps = start_steps or {}
     problems: List[str] = []
@@ -47,13 +47,13 @@ def find_conflicts(paths: Dict[str, Sequence[Cell]], start_steps: Optional[Dict[
     for step in range(first, last + 1):
         occupied: Dict[Cell, str] = {}
         for name in spans:
-            cell = where(name, step)
-            if cell is None:
+            here = where(name, step)
+            if here is None:
                 continue
-            other = occupied.get(cell)
+            other = occupied.get(here)
             if other is not None:
-                problems.append("vertex conflict: %s and %s on %s at step %d" % (other, name, cell, step))
-            occupied[cell] = name
+                problems.append("vertex conflict: %s and %s on %s at step %d" % (other, name, here, step))
+            occupied[here] = name
         if step > first:
             moved: Dict[Tuple[Cell, Cell], str] = {}
             for name in spans:
@@ -70,7 +70,8 @@ def find_conflicts(paths: Dict[str, Sequence[Cell]], start_steps: Optional[Dict[
     return problems[:limit]
 
 
-def check_result_paths(paths: Iterable[Optional[Sequence[Cell]]], is_free=None) -> List[str]:
+def check_result_paths(paths: Iterable[Optional[Sequence[Cell]]],
+                       is_free: Optional[Callable[[Cell], bool]] = None) -> List[str]:
     """Convenience for batch results: paths indexed by agent, all starting at step 0."""
     named = {str(i): p for i, p in enumerate(paths) if p is not None}
     return find_conflicts(named, is_free=is_free)

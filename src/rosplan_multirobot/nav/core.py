@@ -30,7 +30,7 @@ import random
 import threading
 from collections import deque
 from dataclasses import dataclass, field
-from typing import Any, Callable, Dict, FrozenSet, Iterable, List, Optional, Sequence, Set, Tuple
+from typing import AbstractSet, Any, Callable, Dict, FrozenSet, Iterable, List, Optional, Sequence, Set, Tuple
 
 from .grid import NEIGHBOURS
 from .navigator import (
@@ -45,6 +45,7 @@ from .navigator import (
     PathStep,
     PlanRequest,
     Pose,
+    as_cell,
     bad_request,
     clip,
     heading_of_yaw,
@@ -195,6 +196,7 @@ class NavigatorCore:
                 if not stuck:
                     break
                 order = next_order(order, stuck[0], attempt, rng)
+            assert best is not None      # at least one attempt
             _, planned, state = best
             self._load(state)
             answers.update(planned)
@@ -248,7 +250,7 @@ class NavigatorCore:
         if heading not in (0, 1, 2, 3):
             return bad_request("robot %s: heading %r: expected 0 (east), 1 (north), 2 (west) "
                                "or 3 (south)" % (clip(robot), heading))
-        why = self._cell_problem(tuple(cell))
+        why = self._cell_problem(as_cell(cell))
         if why is not None:
             return bad_request("robot %s: cell %s is %s" % (clip(robot), list(cell), why))
         x, y = self.world.cell_center(tuple(cell))
@@ -337,7 +339,7 @@ class NavigatorCore:
         for what, cell in (("start", r.start), ("goal", r.goal)):
             if not (isinstance(cell, (tuple, list)) and len(cell) == 2 and all(map(is_int, cell))):
                 return fail("%s cell %r is not two integers" % (what, cell))
-            why = self._cell_problem(tuple(cell))
+            why = self._cell_problem(as_cell(cell))
             if why is not None:
                 return fail("%s cell %s is %s" % (what, list(cell), why))
         if r.heading not in (0, 1, 2, 3) or not is_int(r.heading):
@@ -385,7 +387,7 @@ class NavigatorCore:
         self._unyield_soft()          # this batch's yielders stand again while r is planned
         start_step = self.base_time if r.earliest_start_step < 0 else max(
             r.earliest_start_step, self.base_time)
-        holders = self._start_holders(r.robot, tuple(r.start), start_step)
+        holders = self._start_holders(r.robot, as_cell(r.start), start_step)
         if holders:
             self._load(saved)
             return NavAnswer(Outcome.BLOCKED, "robot %s: start cell %s is held by %s before step "
@@ -420,6 +422,7 @@ class NavigatorCore:
             if answer.outcome in (Outcome.BAD_REQUEST, Outcome.DISCONNECTED):
                 break
         self._load(saved)
+        assert failure is not None      # every goal ended in an answer that failed
         failure.expansions = expansions
         return failure
 
@@ -427,20 +430,20 @@ class NavigatorCore:
         """Where the request may end: the goal, or for a waypoint's cell its free slots (the
         waypoint's cell first, then nearest the start), then the waypoint's cell whatever
         stands there."""
-        slots = self.slots.get(tuple(r.goal))
+        slots = self.slots.get(as_cell(r.goal))
         if not slots:
-            return [tuple(r.goal)]
+            return [as_cell(r.goal)]
         free = [c for c in slots if not self._blocked_cell(c) and not self._held_by_other(c, r.robot)]
-        head = [c for c in free if c == tuple(r.goal)]
-        rest = sorted((c for c in free if c != tuple(r.goal)),
+        head = [c for c in free if c == as_cell(r.goal)]
+        rest = sorted((c for c in free if c != as_cell(r.goal)),
                       key=lambda c: (abs(c[0] - r.start[0]) + abs(c[1] - r.start[1]), c))
         order = (head + rest)[:2]
-        if tuple(r.goal) not in order:
-            order.append(tuple(r.goal))
+        if as_cell(r.goal) not in order:
+            order.append(as_cell(r.goal))
         return order
 
     def _search_yielding(self, r: PlanRequest, goal: Cell, start_step: int,
-                         fixed: Set[str] = frozenset()) -> Tuple[Found, Set[str]]:
+                         fixed: AbstractSet[str] = frozenset()) -> Tuple[Found, Set[str]]:
         """The search, with robots standing without a path yielding by the rules (module doc),
         but for the `fixed` ones."""
         standing = {robot: place for robot, place in self._standing_places(r.robot).items()
@@ -526,7 +529,7 @@ class NavigatorCore:
                  overruled: Set[str], asking: FrozenSet[str], expansions: int) -> NavAnswer:
         self._headings[r.robot] = steps[-1].heading
         msg = "planned %d steps, arrival at step %d" % (len(steps) - 1, steps[-1].step)
-        if tuple(goal) != tuple(r.goal):
+        if tuple(goal) != as_cell(r.goal):
             msg += " on slot %s of the waypoint at %s" % (list(goal), list(r.goal))
         if found.waited:
             msg += " (waits %d steps at its start so that others get away)" % found.waited
@@ -624,7 +627,7 @@ class NavigatorCore:
         slot_cells = {c for cells in self.slots.values() for c in cells}
         near = self._cells_by_distance(start, 12)
         rank = {c: i for i, c in enumerate(near)}
-        mine = sorted((c for c in set(own) if c in rank), key=rank.get)
+        mine = sorted((c for c in set(own) if c in rank), key=lambda c: rank[c])
         goals = [start] + mine
         goals += [c for c in near if c not in slot_cells and c not in goals]
         goals += [c for c in near if c not in goals]

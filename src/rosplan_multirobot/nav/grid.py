@@ -1,7 +1,10 @@
 """Occupancy grid for path planning: cells (x, y), flat cell ids y * width + x."""
 from __future__ import annotations
 
-from typing import Iterable, Optional, Tuple
+from typing import TYPE_CHECKING, Iterable, Optional, Tuple
+
+if TYPE_CHECKING:
+    from ..world import World
 
 Cell = Tuple[int, int]
 
@@ -24,7 +27,7 @@ class Grid:
                 self.free[y * width + x] = 0
 
     @classmethod
-    def from_world(cls, world, open_doors: Optional[Iterable[str]] = None,
+    def from_world(cls, world: World, open_doors: Optional[Iterable[str]] = None,
                    doors_passable: bool = False) -> "Grid":
         """Walls plus closed doors are blocked; doors_passable=True treats every door as open."""
         if doors_passable:

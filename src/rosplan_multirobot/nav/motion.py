@@ -7,7 +7,7 @@ Successor lists are precomputed once per grid so the search loop only indexes li
 from __future__ import annotations
 
 from collections import OrderedDict
-from typing import List, Optional, Tuple
+from typing import Collection, List, Optional, Tuple
 
 from .grid import NEIGHBOURS, Cell, Grid
 from .navigator import FORWARD, TURN_LEFT, TURN_RIGHT, WAIT, Move
@@ -18,18 +18,18 @@ UNREACHABLE = 1 << 30
 class MotionModel:
     name = "abstract"
 
-    def __init__(self, grid: Grid, heuristic_cache_states: int = 8_000_000):
+    def __init__(self, grid: Grid, heuristic_cache_states: int = 8_000_000) -> None:
         self.grid = grid
         self.num_states = 0
         self.cell_of: List[int] = []          # state -> cell id
         self.succ: List[Tuple[int, ...]] = []  # state -> successor states (wait included)
         self._build()
-        self._pred = None
+        self._pred: Optional[List[List[int]]] = None
         # Bounded so den520d-sized maps do not keep a distance table for every goal.
         self._cache: "OrderedDict[int, Tuple[List[int], int]]" = OrderedDict()
         self._cache_cap = max(16, heuristic_cache_states // max(1, self.num_states))
 
-    def _build(self):
+    def _build(self) -> None:
         raise NotImplementedError
 
     def state(self, cell: Cell, heading: Optional[int] = 0) -> int:
@@ -47,12 +47,13 @@ class MotionModel:
         if a == b:
             return WAIT
         ha, hb = self.heading_of(a), self.heading_of(b)
+        assert ha is not None      # two states of one cell: a model with headings
         return TURN_LEFT if (ha + 1) % 4 == hb else TURN_RIGHT
 
     def predecessors(self) -> List[List[int]]:
         """state -> states with a move (not a wait) into it; built once, on first use."""
         if self._pred is None:
-            pred = [[] for _ in range(self.num_states)]
+            pred: List[List[int]] = [[] for _ in range(self.num_states)]
             for s, nexts in enumerate(self.succ):
                 for n in nexts:
                     if n != s:
@@ -60,7 +61,8 @@ class MotionModel:
             self._pred = pred
         return self._pred
 
-    def backward_distances(self, goal_cell: int, blocked_cells=()) -> Tuple[List[int], int]:
+    def backward_distances(self, goal_cell: int,
+                           blocked_cells: Collection[int] = ()) -> Tuple[List[int], int]:
         """Breadth-first cost-to-go of every state to any state at cell id `goal_cell`, never
         stepping through a cell id in `blocked_cells`; and the largest finite value."""
         pred = self.predecessors()
@@ -101,18 +103,18 @@ class FourConnected(MotionModel):
     """Move to one of the four neighbour cells, or wait (the MAPF literature's model)."""
     name = "four_connected"
 
-    def _build(self):
+    def _build(self) -> None:
         g = self.grid
         w, h, free = g.width, g.height, g.free
         self.num_states = w * h
         self.cell_of = list(range(w * h))
-        succ = []
+        succ: List[Tuple[int, ...]] = []
         for c in range(w * h):
             if not free[c]:
                 succ.append(())
                 continue
             x, y = c % w, c // w
-            nexts = [c]
+            nexts: List[int] = [c]
             for dx, dy in NEIGHBOURS:
                 nx, ny = x + dx, y + dy
                 if 0 <= nx < w and 0 <= ny < h and free[ny * w + nx]:
@@ -131,12 +133,12 @@ class HeadingModel(MotionModel):
     """The grid robot with a heading: forward one cell, turn left 90 deg, turn right 90 deg, or wait."""
     name = "heading"
 
-    def _build(self):
+    def _build(self) -> None:
         g = self.grid
         w, h, free = g.width, g.height, g.free
         self.num_states = 4 * w * h
         self.cell_of = [s >> 2 for s in range(self.num_states)]
-        succ = []
+        succ: List[Tuple[int, ...]] = []
         for s in range(self.num_states):
             c, hd = s >> 2, s & 3
             if not free[c]:

@@ -17,10 +17,12 @@ Guarantees every backend keeps (the rules live in NavigatorCore, nav/core.py):
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from enum import Enum, IntEnum
-from typing import Dict, List, NamedTuple, Optional, Protocol, Sequence, Tuple
+from typing import Dict, List, NamedTuple, Optional, Protocol, Sequence, Tuple, TypeGuard
+
+from ..angles import heading_of_yaw as heading_of_yaw
+from ..angles import yaw_of_heading as yaw_of_heading
 
 Cell = Tuple[int, int]
 Pose = Tuple[float, float, float]
@@ -150,20 +152,17 @@ def clip(text: str, limit: int = 40) -> str:
     return text if len(text) <= limit else text[:limit] + "...(%d chars)" % len(text)
 
 
-def heading_of_yaw(yaw: float) -> int:
-    return int(round(yaw / (math.pi / 2))) % 4
-
-
-def yaw_of_heading(heading: int) -> float:
-    return math.atan2(math.sin(heading * math.pi / 2), math.cos(heading * math.pi / 2))
-
-
-def is_int(value: object) -> bool:
+def is_int(value: object) -> TypeGuard[int]:
     return isinstance(value, int) and not isinstance(value, bool)
 
 
 def bad_request(message: str) -> NavAnswer:
     return NavAnswer(Outcome.BAD_REQUEST, message)
+
+
+def as_cell(cell: Sequence[int]) -> Cell:
+    """A cell given as any pair of ints (a list, from a message or YAML) as a tuple."""
+    return (cell[0], cell[1])
 
 
 def validate_int32(what: str, value: object) -> Optional[str]:

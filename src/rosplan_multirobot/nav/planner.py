@@ -61,7 +61,7 @@ class SpaceTimeAStar:
             return SearchResult(None, start_step, "the goal cell is held for good by %s" % (
                 "parked robot %s" % holder if holder else
                 "robot %s, standing there without a path" % who),
-                outcome=Outcome.BLOCKED, blocking={who})
+                outcome=Outcome.BLOCKED, blocking={w for w in (who,) if w is not None})
         settle = table.last_vertex_step(goal_cell) + 1
         static_from = max(table.last_step, start_step)
         parked_dist = None  # cost-to-go with parked cells as walls, built on first need
@@ -96,14 +96,18 @@ class SpaceTimeAStar:
                     code = parent[code]
                 states.reverse()
                 if c != goal_cell or t < settle:
+                    assert parked_dist is not None      # t >= static_from: built on the way here
                     states.extend(self._descend(s, parked_dist))
                 return SearchResult(states, start_step, "", expansions)
             nt = t + 1
             vbase = nt * nc
             cbase = nt * ns
-            if nt >= static_from and parked_dist is None:
-                parked_dist = self.model.backward_distances(goal_cell, parked)[0]
-            hn = parked_dist if nt >= static_from else hd
+            if nt >= static_from:
+                if parked_dist is None:
+                    parked_dist = self.model.backward_distances(goal_cell, parked)[0]
+                hn = parked_dist
+            else:
+                hn = hd
             for n in succ[s]:
                 ncode = cbase + n
                 if ncode in parent:
@@ -140,7 +144,7 @@ class SpaceTimeAStar:
             if who is not None:
                 names.add(who)
         if not names and parked_dist is not None and parked_dist[start_state] >= UNREACHABLE:
-            names = {table.holder_for_good(c) for c in parked} - {None}
+            names = {h for h in (table.holder_for_good(c) for c in parked) if h is not None}
         return SearchResult(None, start_step, "no collision-free path: the reservations of "
                             "%s block every way to the goal" % (", ".join(sorted(names)) or
                                                                  "other robots"),

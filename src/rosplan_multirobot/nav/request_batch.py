@@ -19,10 +19,10 @@ Request = TypeVar("Request")
 Answer = TypeVar("Answer")
 
 
-class _Batch:
-    def __init__(self):
-        self.requests: list = []
-        self.answers: Optional[list] = None
+class _Batch(Generic[Request, Answer]):
+    def __init__(self) -> None:
+        self.requests: List[Request] = []
+        self.answers: Optional[List[Answer]] = None
         self.error: Optional[BaseException] = None
         self.done = threading.Event()
 
@@ -41,7 +41,7 @@ class RequestBatcher(Generic[Request, Answer]):
         self.sleep = sleep
         self.complete = complete
         self._lock = threading.Lock()
-        self._open: Optional[_Batch] = None
+        self._open: Optional[_Batch[Request, Answer]] = None
 
     def submit(self, request: Request) -> Answer:
         """Plan `request` with whatever else arrives within the window; blocks until planned.
@@ -51,6 +51,7 @@ class RequestBatcher(Generic[Request, Answer]):
             if leader:
                 self._open = _Batch()
             batch = self._open
+            assert batch is not None
             index = len(batch.requests)
             batch.requests.append(request)
         if not leader:
@@ -77,9 +78,10 @@ class RequestBatcher(Generic[Request, Answer]):
                 batch.done.set()
         if batch.error is not None:
             raise batch.error
+        assert batch.answers is not None     # set when there is no error
         return batch.answers[index]
 
-    def _complete(self, batch: _Batch) -> bool:
+    def _complete(self, batch: _Batch[Request, Answer]) -> bool:
         if self.complete is None:
             return False
         with self._lock:

@@ -16,6 +16,7 @@ from __future__ import annotations
 import math
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
+from ..world import World
 from .grid import NEIGHBOURS, Cell
 
 
@@ -35,7 +36,7 @@ def waypoint_slots(world: Any, name: str) -> Tuple[Cell, ...]:
     return tuple(slots)
 
 
-def goal_slots(world) -> Dict[Cell, Tuple[Cell, ...]]:
+def goal_slots(world: World) -> Dict[Cell, Tuple[Cell, ...]]:
     """Waypoint cell -> the slots of that waypoint (what nav_multirobot may give a robot asking
     for that cell)."""
     return {cell: waypoint_slots(world, name) for name, cell in world.waypoints.items()}

@@ -43,6 +43,7 @@ from rosplan_multirobot.actions.recovery import (
     recovered_waypoint,
     waypoints_by_distance,
 )
+from rosplan_multirobot.angles import heading_of_yaw, wrap_angle
 from rosplan_multirobot.execution.controller import RUNNING, SUCCEEDED, ControllerGains, PathFollower
 from rosplan_multirobot.execution.repair import (
     DriveFailure,
@@ -167,7 +168,7 @@ class GotoWaypoint(ActionInterface):
         ix, iy, iyaw = self.initial
         c, s = math.cos(iyaw), math.sin(iyaw)
         pose = (ix + c * ox - s * oy, iy + s * ox + c * oy,
-                math.atan2(math.sin(iyaw + oyaw), math.cos(iyaw + oyaw)))
+                wrap_angle(iyaw + oyaw))
         with self.pose_lock:
             self.pose = pose
 
@@ -318,7 +319,7 @@ class GotoWaypoint(ActionInterface):
         if pose is None:
             return None, DriveFailure.NO_ODOMETRY, "no odometry on %s" % self.node.resolve("odom")
         cell = self.world.cell_of(pose[0], pose[1])
-        heading = int(round(pose[2] / (math.pi / 2))) % 4
+        heading = heading_of_yaw(pose[2])
         req = PlanPathRequest(robot_name=self.robot_name, start_x=cell[0], start_y=cell[1],
                               start_heading=heading, goal_x=goal_cell[0], goal_y=goal_cell[1],
                               earliest_start_step=-1)

@@ -55,7 +55,3 @@ class Odometry:
             self.yaw[i] = yaw
             self.v[i] = ds / dt
             self.w[i] = dth / dt
-
-
-def wrap_angle(a: float) -> float:
-    return math.atan2(math.sin(a), math.cos(a))

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from typing import Dict, Optional
 
 from ...execution.tracking import TrackingGains, reference_velocity, tracking_command
+from ...world import World
 from .trajectory import Trajectory
 
 
@@ -26,7 +27,7 @@ class DriveReport:
     sim_time: float
 
 
-def drive_in_simulator(world, trajectories: Dict[str, Trajectory], robot_radius: float = 0.18,
+def drive_in_simulator(world: World, trajectories: Dict[str, Trajectory], robot_radius: float = 0.18,
                        physics_step: float = 0.01, tail: float = 1.0, gain_x: float = 2.0,
                        gain_y: float = 8.0, gain_yaw: float = 3.0) -> DriveReport:
     from ...sim import DriveLimits, RobotSpec, SimConfig, Simulator  # pybullet only when used

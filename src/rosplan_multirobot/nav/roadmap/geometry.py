@@ -11,7 +11,9 @@ from __future__ import annotations
 import math
 from typing import Iterable, Optional, Sequence, Tuple
 
-Point = Tuple[float, float]
+from ...geometry import Point as Point
+from ...geometry import cross
+from ...geometry import point_segment_distance as point_segment_distance
 
 
 SEPARATION_SLACK = 1e-6   # m; "no nearer than now" allows for rounding in the distance tests
@@ -37,19 +39,9 @@ def point_rect_distance(px: float, py: float, x0: float, y0: float, x1: float, y
     return math.hypot(dx, dy)
 
 
-def point_segment_distance(px: float, py: float, ax: float, ay: float,
-                           bx: float, by: float) -> float:
-    vx, vy = bx - ax, by - ay
-    vv = vx * vx + vy * vy
-    s = 0.0 if vv == 0.0 else max(0.0, min(1.0, ((px - ax) * vx + (py - ay) * vy) / vv))
-    return math.hypot(ax + s * vx - px, ay + s * vy - py)
-
-
 def _segments_cross(a: Point, b: Point, c: Point, d: Point) -> bool:
-    def orient(p, q, r):
-        return (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0])
-    d1, d2 = orient(c, d, a), orient(c, d, b)
-    d3, d4 = orient(a, b, c), orient(a, b, d)
+    d1, d2 = cross(c, d, a), cross(c, d, b)
+    d3, d4 = cross(a, b, c), cross(a, b, d)
     return d1 * d2 < 0 and d3 * d4 < 0   # proper crossing; touching is distance 0 below
 
 

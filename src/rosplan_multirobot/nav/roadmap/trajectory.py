@@ -12,8 +12,9 @@ import bisect
 import math
 from dataclasses import dataclass
 from itertools import pairwise
-from typing import List, Sequence, Tuple
+from typing import Dict, List, Optional, Sequence, Tuple
 
+from ...angles import wrap_angle as wrap_angle
 from .geometry import closest_approach
 
 
@@ -25,10 +26,6 @@ class TimedPose:
     yaw: float      # rad, heading while (or after) reaching this pose
 
 
-def wrap_angle(a: float) -> float:
-    return math.atan2(math.sin(a), math.cos(a))
-
-
 class Trajectory:
     def __init__(self, poses: Sequence[TimedPose]):
         if not poses:
@@ -38,7 +35,7 @@ class Trajectory:
                 raise ValueError("timed poses go back in time: %.3f after %.3f" % (b.time, a.time))
         self.poses: List[TimedPose] = list(poses)
         self.times: List[float] = [p.time for p in self.poses]
-        self._boxes = None
+        self._boxes: Optional[List[Tuple[float, float, float, float]]] = None
 
     BUCKET = 1.0   # s; time span of one bounding box of the coarse filter
 
@@ -50,7 +47,7 @@ class Trajectory:
             n = int(math.floor((self.times[-1] - t0) / b)) + 1
             boxes = [[math.inf, math.inf, -math.inf, -math.inf] for _ in range(n)]
 
-            def add(k, x, y):
+            def add(k: int, x: float, y: float) -> None:
                 box = boxes[min(max(k, 0), n - 1)]
                 box[0], box[1] = min(box[0], x), min(box[1], y)
                 box[2], box[3] = max(box[2], x), max(box[3], y)
@@ -66,7 +63,7 @@ class Trajectory:
                         add(k - 1, x, y)
                         add(k, x, y)
                         k += 1
-            self._boxes = [tuple(box) for box in boxes]
+            self._boxes = [(box[0], box[1], box[2], box[3]) for box in boxes]
         return self._boxes
 
     def far_from(self, t0: float, t1: float, xmin: float, ymin: float, xmax: float,
@@ -229,7 +226,7 @@ class MotionIndex:
     def __init__(self, trajectories: Sequence["Trajectory"]):
         b = self.BUCKET
         self.trajectories = list(trajectories)
-        self._buckets: dict = {}
+        self._buckets: Dict[int, List[Tuple[int, float, float, float, float]]] = {}
         for k, t in enumerate(self.trajectories):
             k0, k1 = int(math.floor(t.start_time / b)), int(math.floor(t.end_time / b))
             for kb in range(k0, k1 + 1):
