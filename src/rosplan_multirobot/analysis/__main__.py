@@ -10,7 +10,7 @@ import argparse
 import json
 import os
 import sys
-from typing import List, Optional
+from typing import Dict, List, Optional
 
 from .bag import read_bag
 from .metrics import ARRIVAL_TOLERANCE, KeySource, compute_metrics
@@ -49,7 +49,7 @@ def summary(m: dict) -> str:
         for robot, a in m["arrivals"].items():
             lines.append("  %-10s %s %s: %.3f m from it" % (
                 robot, "arrived at" if a["arrived"] else "NOT at", a["goal"], a["distance"]))
-    per_robot = {}
+    per_robot: Dict[str, int] = {}
     for r in m["actions"]:
         per_robot[r["robot"]] = per_robot.get(r["robot"], 0) + 1
     lines.append("actions per robot: " + ", ".join(

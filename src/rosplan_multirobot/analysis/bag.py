@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Dict, List, Optional, Tuple
+from typing import Any, Dict, List, Optional, Tuple
 
 from rosbags.highlevel import AnyReader
 
@@ -56,7 +56,7 @@ def read_bag(path) -> Run:
             topic = conn.topic
             msgtype = conn.msgtype
             try:
-                msg = reader.deserialize(raw, msgtype)
+                msg: Any = reader.deserialize(raw, msgtype)   # a message of any recorded type
             except Exception:       # a type we cannot decode: skip it, keep the rest
                 continue
             if topic.endswith("action_dispatch"):

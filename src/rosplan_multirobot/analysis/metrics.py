@@ -160,10 +160,15 @@ def robot_distances(tracks: Dict[str, list], dt: float = 0.1):
         return [], {}
     start = max(tracks[n][0][0] for n in names)
     end = min(tracks[n][-1][0] for n in names)
-    times, pairs = [], {p: [] for p in combinations(names, 2)}
+    times: List[float] = []
+    pairs: Dict[Tuple[str, str], List[float]] = {p: [] for p in combinations(names, 2)}
     t = start
     while t <= end:
-        pos = {n: interpolate(tracks[n], t) for n in names}
+        pos: Dict[str, Tuple[float, float]] = {}
+        for n in names:
+            at = interpolate(tracks[n], t)
+            assert at is not None       # start..end lies within every track
+            pos[n] = at
         times.append(t)
         for a, b in pairs:
             pairs[(a, b)].append(math.hypot(pos[a][0] - pos[b][0], pos[a][1] - pos[b][1]))

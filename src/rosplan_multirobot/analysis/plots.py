@@ -10,7 +10,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-from matplotlib.patches import Patch  # noqa: E402
+from matplotlib.patches import Patch, Rectangle  # noqa: E402
 
 from ..dispatch.plan import DEFAULT_ROBOT_KEY  # noqa: E402
 from .metrics import NO_ROBOT, Outcome, action_table, first_dispatch, plan_spans, robot_distances  # noqa: E402
@@ -73,12 +73,12 @@ def gantt(run, path: str, robot_key: str = DEFAULT_ROBOT_KEY) -> None:
 def _draw_world(ax, world) -> None:
     r = world.resolution
     for (x, y) in world.walls:
-        ax.add_patch(plt.Rectangle((world.origin[0] + x * r, world.origin[1] + y * r), r, r,
-                                   color="0.3"))
+        ax.add_patch(Rectangle((world.origin[0] + x * r, world.origin[1] + y * r), r, r,
+                               color="0.3"))
     for door in world.doors.values():
         for (x, y) in door.cells:
-            ax.add_patch(plt.Rectangle((world.origin[0] + x * r, world.origin[1] + y * r), r,
-                                       r, color="peru", alpha=0.6))
+            ax.add_patch(Rectangle((world.origin[0] + x * r, world.origin[1] + y * r), r,
+                                   r, color="peru", alpha=0.6))
     for name, cell in world.waypoints.items():
         cx, cy = world.cell_center(cell)
         ax.plot(cx, cy, "o", color="0.6", ms=3)

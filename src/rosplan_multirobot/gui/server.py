@@ -186,6 +186,8 @@ class GuiServer:
     @property
     def url(self) -> str:
         host, port = self.httpd.server_address[:2]
+        if isinstance(host, bytes):
+            host = host.decode()
         if ":" in host:
             host = "[%s]" % host
         return "http://%s:%d/" % (host, port)
