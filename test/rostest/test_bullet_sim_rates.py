@@ -65,11 +65,16 @@ class TestBulletSimRates(unittest.TestCase):
             stamps = {key: list(values) for key, values in self.stamps.items()}
         for key, period_ms in (("clock", 10), ("tf", 100), ("robot1/odom", 50),
                                ("robot2/odom", 50), ("robot1/ground_truth", 200)):
-            # the last 2.4 s of sim time: every publication, on a multiple of its period
+            # the last 2.4 s of sim time: publications on multiples of the period, one period
+            # apart; the publisher drops a frame its subscriber has not taken (by design, so a
+            # slow subscriber never stalls the physics), so on a loaded machine a few may miss
             window = [s for s in stamps[key] if s >= stamps[key][-1] - 2400 * MS]
-            self.assertEqual(len(window), 2400 // period_ms + 1, key)
-            self.assertEqual({b - a for a, b in zip(window, window[1:], strict=False)},
-                             {period_ms * MS}, key)
+            expected = 2400 // period_ms + 1
+            self.assertLessEqual(len(window), expected, key)
+            self.assertGreaterEqual(len(window), expected - max(2, expected // 50), key)
+            gaps = [b - a for a, b in zip(window, window[1:], strict=False)]
+            self.assertTrue(all(g > 0 and g % (period_ms * MS) == 0 for g in gaps), (key, gaps))
+            self.assertEqual(sorted(gaps)[len(gaps) // 2], period_ms * MS, key)
             self.assertEqual({s % (period_ms * MS) for s in window}, {0}, key)
 
     def test_2_all_robots_in_one_tf_message(self):

@@ -12,6 +12,7 @@ import subprocess
 import time
 import unittest
 
+import rosgraph
 import rospy
 
 import rostest
@@ -21,6 +22,20 @@ from rosplan_multirobot.pddl import load_domain, load_problem
 from rosplan_multirobot.srv import RunMission
 
 TOPICS = ["/kcl_rosplan/action_dispatch", "/kcl_rosplan/action_feedback"]
+
+
+def recorder_subscribed(seconds: float) -> bool:
+    """Whether /mode_recorder subscribes to every topic of TOPICS within seconds (wall time: a
+    loaded machine may take several seconds to start rosbag record)."""
+    master = rosgraph.Master("/test_mode_replay")
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline:
+        _, subscribers, _ = master.getSystemState()
+        subscribed = {topic for topic, nodes in subscribers if "/mode_recorder" in nodes}
+        if subscribed.issuperset(TOPICS):
+            return True
+        time.sleep(0.1)
+    return False
 
 
 class ModeReplay(unittest.TestCase):
@@ -34,7 +49,8 @@ class ModeReplay(unittest.TestCase):
         try:
             for s in rospy.get_param("~wait_for", "").split() + ["/rosplan_mission/run_mission"]:
                 rospy.wait_for_service(s, timeout=60)
-            time.sleep(2.0)            # the recorder subscribes (it polls the master)
+            self.assertTrue(recorder_subscribed(30.0), "rosbag record did not subscribe")
+            time.sleep(0.5)            # the publishers connect to the new subscriber
             result = rospy.ServiceProxy("/rosplan_mission/run_mission", RunMission)()
             time.sleep(1.0)            # the last feedback reaches the recorder
         finally:
