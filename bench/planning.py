@@ -1,16 +1,18 @@
-"""make bench-planning: planning time and makespan of every seed problem (LPG -n 1, LPG -quality,
-Kairos), then of generated warehouse problems with 8, 16 and 32 robots for every planner
-template, plans validated.
+"""make bench-planning: planning time and makespan of every seed problem, then of generated
+warehouse problems with 8, 16 and 32 robots, for every planner template and the default
+portfolio, plans validated.
 
     python bench/planning.py [--out build/bench/planning.json] [--fleets 8 16 32]
-                             [--planners lpg_first lpg kairos kairos_first] [--no-seeds]
+                             [--planners lpg_first lpg lpg_bounded kairos kairos_first portfolio]
+                             [--seed-planners ...] [--no-seeds]
 
 Warehouse problems come from domains/warehouse/generate.py (written beside the JSON). Each run
 goes through plan_problem, so a figure is for a valid plan only; "CPU s" is the planner's own
 CPU time (less sensitive than wall time to other load on a shared machine). `lpg_first` and
 `kairos_first` are the first plans of the same searches that `lpg` and `kairos` go on improving:
 their times are the first-plan latencies. The mission's default planner has to plan 16 robots
-in at most 5 s wall with a makespan within 10 % of LPG -quality's (`lpg`).
+in at most 5 s wall with a makespan within 10 % of LPG -quality's (`lpg`), and plan no seed
+problem worse than `lpg` does.
 """
 from __future__ import annotations
 
@@ -32,6 +34,7 @@ from rosplan_multirobot.bench.planner_runs import POPF_ROVER_MAKESPAN, measure  
 from rosplan_multirobot.pddl import load_domain, load_problem  # noqa: E402
 from rosplan_multirobot.planning import DEFAULT_COMMAND, TEMPLATES  # noqa: E402
 from rosplan_multirobot.planning.planner import plan_problem  # noqa: E402
+from rosplan_multirobot.planning.portfolio import PORTFOLIOS  # noqa: E402
 
 DOMAIN = os.path.join(ROOT, "domains", "doors", "domain.pddl")
 LATENCY_TARGET_S = 5.0          # wall seconds at 16 robots
@@ -47,7 +50,9 @@ def _generator() -> ModuleType:
 
 
 def default_template() -> str:
-    """The name of the planner template the planner interface uses by default."""
+    """The name of the planner template or portfolio the planner interface uses by default."""
+    if DEFAULT_COMMAND in PORTFOLIOS or DEFAULT_COMMAND in TEMPLATES:
+        return DEFAULT_COMMAND
     return next((name for name, text in TEMPLATES.items() if text == DEFAULT_COMMAND),
                 DEFAULT_COMMAND)
 
@@ -99,13 +104,33 @@ def verdict(rows: List[Dict], planner: str) -> Dict:
                                  and ratio is not None and ratio <= 1 + MAKESPAN_TOLERANCE)}
 
 
+def seed_verdict(rows: List[Dict], planner: str) -> Dict:
+    """Whether `planner` plans every seed problem at least as well as LPG -quality (`lpg`)."""
+    worse = []
+    for row in rows:
+        if row["planner"] != planner:
+            continue
+        quality = next((r for r in rows if r["problem"] == row["problem"]
+                        and r["planner"] == "lpg" and r["ok"]), None)
+        if quality is None:
+            continue
+        if not row["ok"] or row["makespan_s"] > quality["makespan_s"] + 0.01:
+            worse.append(row["problem"])
+    measured = any(r["planner"] == planner for r in rows)
+    return {"planner": planner, "measured": measured, "worse_than_lpg": worse,
+            "no_worse_plans": measured and not worse}
+
+
 def main(argv: Optional[Sequence[str]] = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", default=os.path.join(ROOT, "build", "bench", "planning.json"))
     parser.add_argument("--fleets", type=int, nargs="*", default=[8, 16, 32])
     parser.add_argument("--planners", nargs="*",
-                        default=["lpg_first", "lpg", "kairos", "kairos_first"])
-    parser.add_argument("--seed-planners", nargs="*", default=["lpg_first", "lpg", "kairos"])
+                        default=["lpg_first", "lpg", "lpg_bounded", "kairos", "kairos_first",
+                                 "portfolio"])
+    parser.add_argument("--seed-planners", nargs="*",
+                        default=["lpg_first", "lpg", "lpg_bounded", "kairos", "kairos_first",
+                                 "portfolio"])
     parser.add_argument("--timeout", type=float, default=60.0, help="wall s per planner run")
     parser.add_argument("--no-seeds", action="store_true", help="only the warehouse problems")
     args = parser.parse_args(argv)
@@ -118,10 +143,11 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     rows = plan_warehouses(args.fleets, args.planners, warehouse_dir, args.timeout)
     default = default_template()
     target = verdict(rows, default)
+    seeds = seed_verdict(seed_rows, default)
     with open(args.out, "w") as stream:
         json.dump({"popf_rover_makespan_s": POPF_ROVER_MAKESPAN, "runs": seed_rows,
-                   "warehouse": rows, "default_planner": default, "target": target},
-                  stream, indent=2)
+                   "warehouse": rows, "default_planner": default, "target": target,
+                   "seed_problems": seeds}, stream, indent=2)
 
     if seed_rows:
         print("| problem | planner | valid plan | planning time (s) | makespan (s) | actions |")
@@ -151,6 +177,10 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                  "meets the target (<= %g s, <= %.2f x)" % (LATENCY_TARGET_S,
                                                              1 + MAKESPAN_TOLERANCE)
                  if target["meets_target"] else "MISSES the target"))
+    if seeds["measured"]:
+        print("default planner %s on the seed problems: %s" % (
+            default, "no plan worse than LPG -quality's" if seeds["no_worse_plans"]
+            else "worse than LPG -quality on " + ", ".join(seeds["worse_than_lpg"])))
     md = os.path.splitext(args.out)[0] + ".md"
     with open(md, "w") as f:
         f.write("\n".join(lines) + "\n")

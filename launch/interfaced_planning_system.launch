@@ -6,7 +6,7 @@
        the dispatcher publishes /rosplan_plan_dispatcher/action_dispatch and listens to
        /rosplan_plan_dispatcher/action_feedback, as upstream's action interfaces expect).
        Deliberate differences: the defaults point into this package (the doors domain, files
-       under ROS_HOME), the default planner is LPG-td (upstream's points to a POPF binary of its
+       under ROS_HOME), the default planner is the portfolio of Kairos and LPG-td (upstream's points to a POPF binary of its
        own package), and planner_interface is accepted but has no effect (one planner interface
        runs any planner_command). The parser and the dispatcher read the domain from the
        knowledge base (its domain_path), as upstream's do. -->
@@ -21,9 +21,10 @@
   <arg name="data_path" default="$(env ROS_HOME)/interfaced_planning_system/"/>
   <!-- use problem.pddl or receive the problem from the problem interface's topic -->
   <arg name="use_problem_topic" default="true"/>
-  <!-- the command line that runs the planner: a template (lpg, lpg_first, kairos, popf) or any
-       command with DOMAIN and PROBLEM, e.g. "timeout 10 /path/to/popf DOMAIN PROBLEM" -->
-  <arg name="planner_command" default="lpg"/>
+  <!-- the command line that runs the planner: portfolio (the default), a template (lpg,
+       lpg_first, lpg_bounded, kairos, kairos_first, popf) or any command with DOMAIN and
+       PROBLEM, e.g. "timeout 10 /path/to/popf DOMAIN PROBLEM" -->
+  <arg name="planner_command" default="portfolio"/>
   <!-- accepted for upstream's launch files; this package has one planner interface -->
   <arg name="planner_interface" default="popf_planner_interface"/>
   <!-- the dispatcher: upstream's default is its Esterel (plan graph) dispatcher, here "graph";

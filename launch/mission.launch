@@ -4,7 +4,7 @@
   <arg name="domain_path" default="$(find rosplan_multirobot)/domains/doors/domain.pddl"/>
   <arg name="problem_path" default="$(find rosplan_multirobot)/domains/doors/sim1.pddl"/>
   <arg name="generated_problem_path" default="$(env ROS_HOME)/problem.pddl"/>
-  <arg name="planner" default="lpg"/>
+  <arg name="planner" default="portfolio"/>
   <arg name="dispatch_mode" default="multirobot"/>
   <arg name="apply_effects" default="false"/>
   <arg name="max_replans" default="3"/>

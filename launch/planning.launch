@@ -1,9 +1,11 @@
 <launch>
-  <!-- ROSPlan's planner and parsing interfaces. planner: lpg (LPG-td -quality, default),
-       lpg_first (LPG-td -n 1), kairos, popf, or a full command line with DOMAIN and PROBLEM. -->
+  <!-- ROSPlan's planner and parsing interfaces. planner: portfolio (default: Kairos's first
+       plan and LPG-td's bounded quality search side by side, the shorter valid plan wins),
+       lpg (LPG-td -quality), lpg_first (LPG-td -n 1), lpg_bounded, kairos, kairos_first, popf,
+       or a full command line with DOMAIN and PROBLEM. -->
   <arg name="domain_path" default="$(find rosplan_multirobot)/domains/doors/domain.pddl"/>
   <arg name="problem_path" default="$(find rosplan_multirobot)/domains/doors/sim1.pddl"/>
-  <arg name="planner" default="lpg"/>
+  <arg name="planner" default="portfolio"/>
   <arg name="planner_timeout" default="60"/>
   <arg name="data_path" default="$(env ROS_HOME)/rosplan_data"/>
   <arg name="use_problem_topic" default="false"/>

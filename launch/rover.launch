@@ -20,7 +20,7 @@
   <arg name="bag" default="$(env ROS_HOME)/rover_$(anon p).bag"/>
   <arg name="autostart" default="true"/>
   <arg name="result_file" default=""/>
-  <arg name="planner" default="lpg"/>
+  <arg name="planner" default="portfolio"/>
   <arg name="fail_count" default="0"/>
   <arg name="action_timeout_factor" default="3.0"/>
   <arg name="max_replans" default="3"/>

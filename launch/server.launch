@@ -11,7 +11,7 @@
   <!-- planning, dispatch and the mission loop; false: the knowledge base only (no problem
        interface), for runs driven without the task planner -->
   <arg name="mission" default="true"/>
-  <arg name="planner" default="lpg"/>
+  <arg name="planner" default="portfolio"/>
   <arg name="dispatch_mode" default="multirobot"/>
   <arg name="apply_effects" default="false"/>
   <arg name="max_replans" default="3"/>

@@ -20,7 +20,7 @@
   <arg name="bag" default="$(env ROS_HOME)/sim1.bag"/>
   <arg name="autostart" default="true"/>
   <arg name="result_file" default=""/>
-  <arg name="planner" default="lpg"/>
+  <arg name="planner" default="portfolio"/>
   <arg name="door_interface_type" default="door_interface"/>
   <arg name="max_linear_speed" default="0.5"/>
   <arg name="robot2_max_linear_speed" default="$(arg max_linear_speed)"/>

@@ -22,7 +22,7 @@
   <arg name="bag" default="$(env ROS_HOME)/sim2.bag"/>
   <arg name="autostart" default="true"/>
   <arg name="result_file" default=""/>
-  <arg name="planner" default="lpg"/>
+  <arg name="planner" default="portfolio"/>
   <arg name="max_linear_speed" default="0.5"/>
   <arg name="speed_perturbation" default="0.0"/>
   <arg name="gui" default="false"/>

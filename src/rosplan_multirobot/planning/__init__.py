@@ -5,6 +5,7 @@ from .commands import (
                        PlannerCommandError,
                        build_argv,
                        lpg_binary,
+                       planner_names,
                        resolve_template,
 )
 from .graph import (
@@ -37,7 +38,7 @@ from .steps import makespan, read_plan_steps, to_plan_steps
 
 __all__ = [
     "DEFAULT_COMMAND", "TEMPLATES", "PlannerCommandError", "build_argv", "lpg_binary",
-    "resolve_template", "ACTION_END", "ACTION_START", "CONDITION", "INTERFERENCE", "PLAN_START",
+    "planner_names", "resolve_template", "ACTION_END", "ACTION_START", "CONDITION", "INTERFERENCE", "PLAN_START",
     "PLAN_START_ID", "START_END", "PlanEdge", "PlanGraph", "PlanNode", "build_plan_graph",
     "end_node_id", "start_node_id", "EMPTY_PLAN_OUTPUT", "PlanningResult", "plan_problem", "FORMATS", "PlanLine",
     "PlanReadError", "read_kairos_output", "read_lpg_output", "read_plan_output",

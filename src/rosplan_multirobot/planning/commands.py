@@ -16,6 +16,8 @@ import shutil
 import sys
 from typing import List
 
+from .portfolio import PORTFOLIOS
+
 # -seed fixes LPG's random restarts: the same problem gives the same plan on every run.
 LPG_QUALITY = "LPG -o DOMAIN -f PROBLEM -quality -cputime 5 -seed 1 -out PLAN"
 LPG_FIRST = "LPG -o DOMAIN -f PROBLEM -n 1 -seed 1 -out PLAN"
@@ -25,10 +27,23 @@ KAIROS = "KAIROS solve DOMAIN PROBLEM --timeout 10 --no-improvement 1 --format p
 KAIROS_FIRST = ("KAIROS solve DOMAIN PROBLEM --engine m3 --no-anytime --timeout 30 --format popf "
                 "--threads 1")
 POPF = "popf DOMAIN PROBLEM"
+# LPG's quality search with a budget of search steps instead of CPU seconds: at most
+# LPG_RESTARTS restarts of local search (500 steps the first, LPG's default), one repeat and no
+# best-first search afterwards, so it ends on its own, with or without a plan, and the same
+# problem gets the same answer however loaded the machine is.
+LPG_RESTARTS = 2
+LPG_BOUNDED = ("LPG -o DOMAIN -f PROBLEM -quality -restarts %d -repeats 1 -nobestfirst -seed 1 "
+               "-out PLAN" % LPG_RESTARTS)
 
-DEFAULT_COMMAND = LPG_QUALITY
-TEMPLATES = {"lpg": LPG_QUALITY, "lpg_first": LPG_FIRST, "kairos": KAIROS,
-             "kairos_first": KAIROS_FIRST, "popf": POPF}
+TEMPLATES = {"lpg": LPG_QUALITY, "lpg_first": LPG_FIRST, "lpg_bounded": LPG_BOUNDED,
+             "kairos": KAIROS, "kairos_first": KAIROS_FIRST, "popf": POPF}
+# The planner interface's default: a portfolio name (planning/portfolio.py), not a template.
+DEFAULT_COMMAND = "portfolio"
+
+
+def planner_names() -> List[str]:
+    """Every name ~planner_command accepts besides a command line: templates and portfolios."""
+    return list(TEMPLATES) + [name for name in PORTFOLIOS if name not in TEMPLATES]
 
 
 class PlannerCommandError(ValueError):
@@ -44,6 +59,7 @@ def lpg_binary() -> str:
 
 
 def kairos_binary() -> str:
+    """The kairos executable beside the running interpreter, else on PATH."""
     beside_python = os.path.join(os.path.dirname(sys.executable), "kairos")
     if os.access(beside_python, os.X_OK):
         return beside_python
@@ -54,12 +70,13 @@ _PROGRAM_NAMES = {"LPG": lpg_binary, "KAIROS": kairos_binary}
 
 
 def resolve_template(template: str) -> str:
-    """A template as given, or the named template for 'lpg', 'lpg_first', 'kairos', 'popf'."""
+    """A template as given, or the named template for a name of TEMPLATES."""
     template = (template or "").strip()
     return TEMPLATES.get(template, template)
 
 
 def uses_plan_file(template: str) -> bool:
+    """Whether the template writes its plan to a PLAN file."""
     return "PLAN" in _split(resolve_template(template))
 
 

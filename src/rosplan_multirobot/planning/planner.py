@@ -1,12 +1,14 @@
 """Plan a problem with an external temporal planner and accept only a valid plan."""
 import os
 import time
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from typing import Callable, List, Optional
 
 from rosplan_multirobot.pddl import Domain, PddlError, PlanStep, Problem, validate_plan
 
 from .commands import PlannerCommandError, build_argv, resolve_template, uses_plan_file
+from .portfolio import Candidate, Portfolio, best_candidate, portfolio_named, summary
 from .readers import PlanReadError, detect_format, read_plan_output
 from .runner import PlannerRun, run_planner
 from .steps import makespan, to_plan_steps
@@ -30,6 +32,17 @@ class PlanningResult:
     run: Optional[PlannerRun] = None
     command: str = ""                      # the command (or template) whose plan this is
     fallback_reason: str = ""              # why the first command gave no plan, when a fallback did
+    chosen: str = ""                       # a portfolio's member whose plan this is ('' otherwise)
+    candidates: List[Candidate] = field(default_factory=list)   # what each portfolio member returned
+    wall_time: Optional[float] = None      # a portfolio's whole wall time (its members ran at once)
+
+    @property
+    def portfolio_summary(self) -> str:
+        """Which portfolio member was chosen and what each returned ('' without a portfolio)."""
+        if not self.candidates:
+            return ""
+        chosen = next((i for i, c in enumerate(self.candidates) if c.command == self.chosen), None)
+        return summary(self.candidates, chosen)
 
     @property
     def note(self) -> str:
@@ -44,6 +57,9 @@ class PlanningResult:
 
     @property
     def planning_time(self) -> float:
+        """Wall seconds the planner (or the whole portfolio) took."""
+        if self.wall_time is not None:
+            return self.wall_time
         return self.run.elapsed if self.run else 0.0
 
 
@@ -59,12 +75,21 @@ def plan_problem(domain: Domain, problem: Problem, domain_path: str, problem_pat
     planner is missing (also behind ``timeout``) or the template is bad: those are errors. A
     plan found by the fallback says so (``fallback_reason``, ``note``).
 
+    ``command`` may name a portfolio (planning/portfolio.py): its members run side by side,
+    each plan validated, and the valid plan with the shortest makespan is the result
+    (``chosen``, ``candidates``).
+
     A goal that already holds in the problem's initial state gets the empty plan without
     running the planner (LPG crashes on such problems; an empty plan is not "no plan")."""
     if problem.goal.holds(problem.init):
         return PlanningResult(True, output=EMPTY_PLAN_OUTPUT, command=command)
-    result = _plan_once(domain, problem, domain_path, problem_path, command, timeout, data_path,
-                        plan_format, epsilon, clock)
+    portfolio = portfolio_named(command)
+    if portfolio is not None:
+        result = _plan_portfolio(portfolio, domain, problem, domain_path, problem_path, timeout,
+                                 data_path, plan_format, epsilon, clock)
+    else:
+        result = _plan_once(domain, problem, domain_path, problem_path, command, timeout,
+                            data_path, plan_format, epsilon, clock)
     result.command = command
     started = result.run is not None and (result.run.returncode is not None
                                           or result.run.failure.startswith("planner timed out"))
@@ -81,13 +106,42 @@ def plan_problem(domain: Domain, problem: Problem, domain_path: str, problem_pat
     return retry
 
 
+def _plan_portfolio(portfolio: Portfolio, domain: Domain, problem: Problem, domain_path: str,
+                    problem_path: str, timeout: float, data_path: str, plan_format: str,
+                    epsilon: Optional[float], clock: Callable[[], float]) -> PlanningResult:
+    """Every member at once (one thread each waiting on its planner process; each writes its
+    own plan file); the best valid plan by makespan, whatever order they finished in."""
+    began = clock()
+    members = portfolio.members
+    with ThreadPoolExecutor(max_workers=len(members)) as pool:
+        futures = [pool.submit(_plan_once, domain, problem, domain_path, problem_path, member,
+                               timeout, data_path, plan_format, epsilon, clock,
+                               "planner_plan_%d.txt" % index)
+                   for index, member in enumerate(members)]
+        results = [future.result() for future in futures]
+    candidates = [Candidate(member, r.ok, r.makespan if r.ok else 0.0, r.planning_time, r.reason)
+                  for member, r in zip(members, results, strict=True)]
+    chosen = best_candidate(candidates)
+    if chosen is None:
+        started = [r for r in results if r.run is not None and r.run.returncode is not None]
+        result = PlanningResult(False, "; ".join("%s: %s" % (c.command, c.reason)
+                                                  for c in candidates),
+                                run=(started or results)[-1].run)
+    else:
+        result = results[chosen]
+        result.chosen = members[chosen]
+    result.candidates = candidates
+    result.wall_time = clock() - began
+    return result
+
+
 def _plan_once(domain: Domain, problem: Problem, domain_path: str, problem_path: str, command: str,
                timeout: float, data_path: str, plan_format: str, epsilon: Optional[float],
-               clock: Callable[[], float]) -> PlanningResult:
+               clock: Callable[[], float], plan_file: str = PLAN_FILE_NAME) -> PlanningResult:
     # the planner runs inside data_path, so relative paths must not reach it
     domain_path, problem_path = os.path.abspath(domain_path), os.path.abspath(problem_path)
     data_path = os.path.abspath(data_path or ".")
-    plan_path = os.path.join(data_path, PLAN_FILE_NAME) if uses_plan_file(command) else ""
+    plan_path = os.path.join(data_path, plan_file) if uses_plan_file(command) else ""
     try:
         argv = build_argv(command, domain_path, problem_path, plan_path)
     except PlannerCommandError as error:

@@ -4,7 +4,7 @@ says; here that takes ~trust_requests)."""
 import os
 from typing import Iterable, List, Mapping
 
-from .commands import TEMPLATES
+from .commands import planner_names
 
 
 def under(path: str, roots: Iterable[str]) -> bool:
@@ -45,11 +45,11 @@ def request_refusal(planner_command: str, paths: Mapping[str, str], configured_c
     """Why a request may not run ('' when it may): planner_command must be empty, a template
     name or one of configured_commands; each non-empty paths[field] must lie under roots[field]."""
     if planner_command:
-        allowed = set(TEMPLATES) | {c for c in configured_commands if c}
+        allowed = set(planner_names()) | {c for c in configured_commands if c}
         if planner_command.strip() not in allowed:
             return ("planner_command %r is not a configured planner (%s or the node's "
                     "~planner_command); ~trust_requests true accepts any command (unsafe)"
-                    % (planner_command[:200], ", ".join(sorted(TEMPLATES))))
+                    % (planner_command[:200], ", ".join(sorted(planner_names()))))
     for field, value in paths.items():
         if value and not under(value, roots.get(field, ())):
             return ("%s %r is outside %s; ~trust_requests true accepts any path (unsafe)"

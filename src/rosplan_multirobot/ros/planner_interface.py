@@ -161,14 +161,18 @@ class PlannerInterface:
             return False, "no plan for %s: %s" % (problem_path, result.reason)
         if result.note:
             rospy.logwarn("planning %s: %s", problem_path, result.note)
+        if result.portfolio_summary:
+            rospy.loginfo("planning %s with %s: %s", problem_path, result.command,
+                          result.portfolio_summary)
         with open(os.path.join(data_path, "plan.pddl"), "w") as stream:
             stream.write(result.output)
         self.output_pub.publish(String(data=result.output))
         if not result.steps:
             return True, "the goal already holds in %s: the empty plan" % problem_path
-        return True, ("plan found for %s: %d actions, makespan %.3f s, planner took %.3f s%s"
+        chosen = " (%s's plan)" % result.chosen if result.chosen else ""
+        return True, ("plan found for %s: %d actions, makespan %.3f s, planner took %.3f s%s%s"
                       % (problem_path, len(result.steps), result.makespan, result.planning_time,
-                         "; " + result.note if result.note else ""))
+                         chosen, "; " + result.note if result.note else ""))
 
 
 def main():

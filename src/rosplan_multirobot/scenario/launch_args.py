@@ -14,7 +14,7 @@ from enum import Enum
 from typing import Dict, Mapping, Optional, Tuple, Union
 
 from ..dispatch.modes import MODES
-from ..planning.commands import TEMPLATES
+from ..planning.commands import DEFAULT_COMMAND, planner_names
 
 Value = Union[str, float, bool]
 
@@ -135,8 +135,8 @@ LAUNCH_ARGS: Dict[str, LaunchArg] = {a.name: a for a in (
               "waypoint when at none) before it replans", minimum=0.0, maximum=3600.0),
     LaunchArg("fail_drives", ArgKind.ROBOT_COUNTS, "",
               "injected failures for tests: 'robot3:2' stops robot3 half-way on its 2nd drive"),
-    LaunchArg("planner", ArgKind.CHOICE, "lpg", "planner command template",
-              choices=tuple(TEMPLATES)),
+    LaunchArg("planner", ArgKind.CHOICE, DEFAULT_COMMAND, "planner command template or portfolio",
+              choices=tuple(planner_names())),
     LaunchArg("robot_host", ArgKind.CHOICE, "per_robot",
               "per_robot: a group of nodes per robot; fleet: one fleet_host process runs every "
               "robot's action interfaces and path executor, under the same names",
