@@ -27,13 +27,15 @@ KAIROS = "KAIROS solve DOMAIN PROBLEM --timeout 10 --no-improvement 1 --format p
 KAIROS_FIRST = ("KAIROS solve DOMAIN PROBLEM --engine m3 --no-anytime --timeout 30 --format popf "
                 "--threads 1")
 POPF = "popf DOMAIN PROBLEM"
-# LPG's quality search with a budget of search steps instead of CPU seconds: at most
-# LPG_RESTARTS restarts of local search (500 steps the first, LPG's default), one repeat and no
-# best-first search afterwards, so it ends on its own, with or without a plan, and the same
-# problem gets the same answer however loaded the machine is.
-LPG_RESTARTS = 2
-LPG_BOUNDED = ("LPG -o DOMAIN -f PROBLEM -quality -restarts %d -repeats 1 -nobestfirst -seed 1 "
-               "-out PLAN" % LPG_RESTARTS)
+# LPG's quality search with a budget of search steps instead of CPU seconds: LPG_SEARCH_STEPS
+# steps for the first restart of local search (LPG's default is 500), at most two restarts per
+# repeat, one repeat and no best-first search afterwards, so it ends on its own, with or without
+# a plan, and the same problem gets the same answer however loaded the machine is. 150 steps
+# are the fewest with which it still finds the rover's 80.2 s plan; 500 take 13 CPU s on the
+# 16-robot warehouse.
+LPG_SEARCH_STEPS = 200
+LPG_BOUNDED = ("LPG -o DOMAIN -f PROBLEM -quality -search_steps %d -restarts 2 -repeats 1 "
+               "-nobestfirst -seed 1 -out PLAN" % LPG_SEARCH_STEPS)
 
 TEMPLATES = {"lpg": LPG_QUALITY, "lpg_first": LPG_FIRST, "lpg_bounded": LPG_BOUNDED,
              "kairos": KAIROS, "kairos_first": KAIROS_FIRST, "popf": POPF}
