@@ -1,4 +1,4 @@
-"""make bench-planning: planning time and makespan of every seed problem, then of generated
+"""make bench-planning: planning time and makespan of every shipped problem, then of generated
 warehouse problems with 8, 16 and 32 robots, for every planner template and the default
 portfolio, plans validated.
 
@@ -11,8 +11,8 @@ goes through plan_problem, so a figure is for a valid plan only; "CPU s" is the 
 CPU time (less sensitive than wall time to other load on a shared machine). `lpg_first` and
 `kairos_first` are the first plans of the same searches that `lpg` and `kairos` go on improving:
 their times are the first-plan latencies. The mission's default planner has to plan 16 robots
-in at most 5 s wall with a makespan within 10 % of LPG -quality's (`lpg`), and plan no seed
-problem worse than `lpg` does.
+in at most 5 s wall with a makespan within 10 % of LPG -quality's (`lpg`), and plan no shipped
+problem (travel, doors sim1/sim2, blocks2, rover) worse than `lpg` does.
 """
 from __future__ import annotations
 
@@ -104,8 +104,8 @@ def verdict(rows: List[Dict], planner: str) -> Dict:
                                  and ratio is not None and ratio <= 1 + MAKESPAN_TOLERANCE)}
 
 
-def seed_verdict(rows: List[Dict], planner: str) -> Dict:
-    """Whether `planner` plans every seed problem at least as well as LPG -quality (`lpg`)."""
+def shipped_verdict(rows: List[Dict], planner: str) -> Dict:
+    """Whether `planner` plans every shipped problem at least as well as LPG -quality (`lpg`)."""
     worse = []
     for row in rows:
         if row["planner"] != planner:
@@ -143,11 +143,11 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     rows = plan_warehouses(args.fleets, args.planners, warehouse_dir, args.timeout)
     default = default_template()
     target = verdict(rows, default)
-    seeds = seed_verdict(seed_rows, default)
+    shipped = shipped_verdict(seed_rows, default)
     with open(args.out, "w") as stream:
         json.dump({"popf_rover_makespan_s": POPF_ROVER_MAKESPAN, "runs": seed_rows,
                    "warehouse": rows, "default_planner": default, "target": target,
-                   "seed_problems": seeds}, stream, indent=2)
+                   "shipped_problems": shipped}, stream, indent=2)
 
     if seed_rows:
         print("| problem | planner | valid plan | planning time (s) | makespan (s) | actions |")
@@ -177,10 +177,10 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                  "meets the target (<= %g s, <= %.2f x)" % (LATENCY_TARGET_S,
                                                              1 + MAKESPAN_TOLERANCE)
                  if target["meets_target"] else "MISSES the target"))
-    if seeds["measured"]:
-        print("default planner %s on the seed problems: %s" % (
-            default, "no plan worse than LPG -quality's" if seeds["no_worse_plans"]
-            else "worse than LPG -quality on " + ", ".join(seeds["worse_than_lpg"])))
+    if shipped["measured"]:
+        print("default planner %s on the shipped problems: %s" % (
+            default, "no plan worse than LPG -quality's" if shipped["no_worse_plans"]
+            else "worse than LPG -quality on " + ", ".join(shipped["worse_than_lpg"])))
     md = os.path.splitext(args.out)[0] + ".md"
     with open(md, "w") as f:
         f.write("\n".join(lines) + "\n")

@@ -27,7 +27,7 @@ from rosplan_multirobot.scenario.launch_args import LAUNCH_ARGS
 ROOT = Path(__file__).resolve().parents[2]
 DOORS = str(ROOT / "domains" / "doors" / "domain.pddl")
 SIM1 = str(ROOT / "domains" / "doors" / "sim1.pddl")
-POPF_SEED = ROOT / "test" / "unit" / "data" / "planner_outputs" / "popf_sim1_seed.txt"
+POPF_SIM1 = ROOT / "test" / "unit" / "data" / "planner_outputs" / "popf_sim1_seed.txt"
 
 
 @pytest.fixture(scope="module")
@@ -43,12 +43,12 @@ def fake_planner(tmp_path: Path, name: str, body: str) -> str:
     return "%s %s DOMAIN PROBLEM" % (sys.executable, script)
 
 
-def seed_plan(delay: float = 0.0) -> str:
-    """The seed's valid POPF plan of sim1 (makespan 35.003), every action started later by
-    ``delay`` (still valid, makespan 35.003 + delay)."""
+def sim1_plan(delay: float = 0.0) -> str:
+    """POPF's valid plan of sim1 in the test data (makespan 35.003), every action started later
+    by ``delay`` (still valid, makespan 35.003 + delay)."""
     def later(match: re.Match) -> str:
         return "%.3f:" % (float(match.group(1)) + delay)
-    return re.sub(r"^(\d+\.\d+):", later, POPF_SEED.read_text(), flags=re.MULTILINE)
+    return re.sub(r"^(\d+\.\d+):", later, POPF_SIM1.read_text(), flags=re.MULTILINE)
 
 
 def printing(tmp_path: Path, name: str, text: str, wait_for: str = "") -> str:
@@ -95,8 +95,8 @@ def test_a_portfolio_name_is_not_a_template() -> None:
 
 def test_the_shorter_plan_is_chosen_though_it_finished_last(sim1, tmp_path, monkeypatch) -> None:
     domain, problem = sim1
-    slow_short = printing(tmp_path, "short", seed_plan(), wait_for="long")
-    fast_long = printing(tmp_path, "long", seed_plan(delay=5.0))
+    slow_short = printing(tmp_path, "short", sim1_plan(), wait_for="long")
+    fast_long = printing(tmp_path, "long", sim1_plan(delay=5.0))
     monkeypatch.setitem(PORTFOLIOS, "test_pair", Portfolio((fast_long, slow_short)))
     result = plan_problem(domain, problem, DOORS, SIM1, "test_pair", 20, str(tmp_path))
     assert result.ok, result.reason
@@ -110,8 +110,8 @@ def test_the_shorter_plan_is_chosen_though_it_finished_last(sim1, tmp_path, monk
 def test_members_run_side_by_side(sim1, tmp_path, monkeypatch) -> None:
     domain, problem = sim1
     # each member waits for the other to have started: run one after the other, both fail
-    first = printing(tmp_path, "first", seed_plan(), wait_for="second")
-    second = printing(tmp_path, "second", seed_plan(delay=1.0), wait_for="first")
+    first = printing(tmp_path, "first", sim1_plan(), wait_for="second")
+    second = printing(tmp_path, "second", sim1_plan(delay=1.0), wait_for="first")
     monkeypatch.setitem(PORTFOLIOS, "test_pair", Portfolio((first, second)))
     result = plan_problem(domain, problem, DOORS, SIM1, "test_pair", 20, str(tmp_path))
     assert result.ok, result.reason
@@ -121,7 +121,7 @@ def test_members_run_side_by_side(sim1, tmp_path, monkeypatch) -> None:
 def test_an_invalid_plan_is_never_chosen(sim1, tmp_path, monkeypatch) -> None:
     domain, problem = sim1
     invalid = printing(tmp_path, "invalid", "0.000: (goto_waypoint robot2 wp5 wp8)  [1.000]\n")
-    valid = printing(tmp_path, "valid", seed_plan(delay=5.0))
+    valid = printing(tmp_path, "valid", sim1_plan(delay=5.0))
     monkeypatch.setitem(PORTFOLIOS, "test_pair", Portfolio((invalid, valid)))
     result = plan_problem(domain, problem, DOORS, SIM1, "test_pair", 20, str(tmp_path))
     assert result.ok and result.chosen == valid
@@ -156,7 +156,7 @@ def test_the_default_portfolio_plans_sim1_with_a_validated_plan(sim1, tmp_path) 
 
 @pytest.mark.parametrize("folder, lpg_quality_makespan", [("blocks2", 28.002), ("rover", 80.207)])
 def test_the_default_plans_no_worse_than_lpg_quality(folder, lpg_quality_makespan, tmp_path) -> None:
-    """LPG -quality's makespans on these seed problems (the former default, `lpg`); both
+    """LPG -quality's makespans on these shipped problems (the former default, `lpg`); both
     members of the default end their searches by themselves, so the plan is the same on every
     run and machine load."""
     domain_path = str(ROOT / "domains" / folder / "domain.pddl")
