@@ -34,7 +34,6 @@ from rosplan_multirobot.bench.planner_runs import POPF_ROVER_MAKESPAN, measure  
 from rosplan_multirobot.pddl import load_domain, load_problem  # noqa: E402
 from rosplan_multirobot.planning import DEFAULT_COMMAND, TEMPLATES  # noqa: E402
 from rosplan_multirobot.planning.planner import plan_problem  # noqa: E402
-from rosplan_multirobot.planning.portfolio import PORTFOLIOS  # noqa: E402
 
 DOMAIN = os.path.join(ROOT, "domains", "doors", "domain.pddl")
 LATENCY_TARGET_S = 5.0          # wall seconds at 16 robots
@@ -51,6 +50,7 @@ def _generator() -> ModuleType:
 
 def default_template() -> str:
     """The name of the planner template or portfolio the planner interface uses by default."""
+    from rosplan_multirobot.planning.portfolio import PORTFOLIOS
     if DEFAULT_COMMAND in PORTFOLIOS or DEFAULT_COMMAND in TEMPLATES:
         return DEFAULT_COMMAND
     return next((name for name, text in TEMPLATES.items() if text == DEFAULT_COMMAND),
