@@ -15,7 +15,6 @@ from ...geometry import Point as Point
 from ...geometry import cross
 from ...geometry import point_segment_distance as point_segment_distance
 
-
 SEPARATION_SLACK = 1e-6   # m; "no nearer than now" allows for rounding in the distance tests
 # below this share of the safety distance a start is not beside another robot but on it
 SEPARATION_MIN_SHARE = 0.25
