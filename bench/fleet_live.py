@@ -36,7 +36,8 @@ import time
 from typing import Any, Dict, List, Optional, Tuple
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
-sys.path.insert(0, os.path.join(ROOT, "src"))
+SRC = os.path.join(ROOT, "src")
+sys.path.insert(0, SRC)
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 WORLD = os.path.join(ROOT, "worlds", "plaza50.yaml")
@@ -216,6 +217,8 @@ def profile_top(raw_path: str, count: int = 6) -> List[Dict[str, Any]]:
 def probe_main(out_path: str) -> None:
     """Subscribes the clock, dispatch, feedback and mission status with wall times; writes them
     to `out_path` at shutdown."""
+    # the package's messages are generated into the catkin workspace (tools/env.sh), not src/
+    sys.path[:] = [p for p in sys.path if os.path.abspath(p) != SRC]
     import rospy
     from rosgraph_msgs.msg import Clock
 
