@@ -33,7 +33,7 @@ import signal
 import subprocess
 import sys
 import time
-from typing import Any, Dict, List, Optional, Tuple
+from typing import Any, Dict, Iterator, List, Optional, Tuple
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 SRC = os.path.join(ROOT, "src")
@@ -261,22 +261,27 @@ def probe_main(out_path: str) -> None:
 
 
 # ------------------------------------------------------------------ one run
+def log_lines(log_dir: str, node_prefix: str) -> Iterator[str]:
+    """Every line of the run's log files of the nodes whose name starts with node_prefix."""
+    for root, _, files in os.walk(log_dir):
+        for name in files:
+            if name.startswith(node_prefix) and name.endswith(".log"):
+                with open(os.path.join(root, name), errors="replace") as f:
+                    yield from f
+
+
 def nav_planning(log_dir: str) -> Dict[str, Any]:
     """nav_multirobot's planning time from its log: batches, requests, ms per request, max."""
     import re
     batch = re.compile(r"planned (\d+) requests? (?:together )?\(.*?\) in ([0-9.]+) s")
     requests, seconds, worst, batches = 0, 0.0, 0.0, 0
-    for root, _, files in os.walk(log_dir):
-        for name in files:
-            if name.startswith("nav_multirobot") and name.endswith(".log"):
-                with open(os.path.join(root, name), errors="replace") as f:
-                    for line in f:
-                        m = batch.search(line)
-                        if m:
-                            batches += 1
-                            requests += int(m.group(1))
-                            seconds += float(m.group(2))
-                            worst = max(worst, float(m.group(2)))
+    for line in log_lines(log_dir, "nav_multirobot"):
+        m = batch.search(line)
+        if m:
+            batches += 1
+            requests += int(m.group(1))
+            seconds += float(m.group(2))
+            worst = max(worst, float(m.group(2)))
     return {"batches": batches, "requests": requests,
             "ms_per_request": round(1000.0 * seconds / requests, 1) if requests else None,
             "max_batch_ms": round(1000.0 * worst, 1)}
@@ -288,16 +293,11 @@ def task_planning(log_dir: str) -> Dict[str, Any]:
     found = re.compile(r"plan found for .*?: (\d+) actions, makespan ([0-9.]+) s, planner took "
                        r"([0-9.]+) s")
     plans = []
-    for root, _, files in os.walk(log_dir):
-        for name in files:
-            if name.startswith("rosplan_planner_interface") and name.endswith(".log"):
-                with open(os.path.join(root, name), errors="replace") as f:
-                    for line in f:
-                        m = found.search(line)
-                        if m:
-                            plans.append({"actions": int(m.group(1)),
-                                          "makespan": float(m.group(2)),
-                                          "wall_s": float(m.group(3))})
+    for line in log_lines(log_dir, "rosplan_planner_interface"):
+        m = found.search(line)
+        if m:
+            plans.append({"actions": int(m.group(1)), "makespan": float(m.group(2)),
+                          "wall_s": float(m.group(3))})
     return {"plans": plans, "wall_s": round(sum(p["wall_s"] for p in plans), 2)}
 
 
@@ -388,12 +388,8 @@ def run_size(count: int, args: argparse.Namespace, port: int) -> Dict[str, Any]:
             break
         time.sleep(1.0)
     wall = time.monotonic() - began
-    if launch.poll() is None:
-        os.killpg(launch.pid, signal.SIGINT)
-        try:
-            launch.wait(timeout=30)
-        except subprocess.TimeoutExpired:
-            os.killpg(launch.pid, signal.SIGKILL)
+    from rosplan_multirobot.scenario.runner import stop_launch
+    stop_launch(launch, grace=30.0)
     if probe is not None:
         probe.send_signal(signal.SIGTERM)
         try:
