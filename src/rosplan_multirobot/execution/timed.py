@@ -10,8 +10,10 @@ Same tick(pose, now) interface as controller.PathFollower: pure and clock-inject
 from __future__ import annotations
 
 import math
-from typing import Optional, Sequence, Tuple
+from typing import List, Optional, Sequence, Tuple
 
+from ..angles import wrap_angle
+from ..geometry import clamp
 from .controller import (
     FAILED,
     RUNNING,
@@ -21,14 +23,15 @@ from .controller import (
     Tick,
     describe_blocker,
 )
-from .sync import PlanBoard, Step
+from .sync import PlanBoard, Pose, Step, pose_of
 from .timed_sync import mid_segment_step, timed_blockers, without_mutual_waits
-from .tracking import TrackingGains, reference_velocity, tracking_command, wrap_angle
+from .tracking import TrackingGains, reference_velocity, tracking_command
 
 
 def drives(a: Step, b: Step) -> bool:
     """Whether the segment from pose a to pose b moves the robot (not a turn or a wait)."""
-    return math.hypot(b.pose[0] - a.pose[0], b.pose[1] - a.pose[1]) > 1e-6
+    (ax, ay, _), (bx, by, _) = pose_of(a), pose_of(b)
+    return math.hypot(bx - ax, by - ay) > 1e-6
 
 
 class TimedPathFollower(FollowerBase):
@@ -73,12 +76,13 @@ class TimedPathFollower(FollowerBase):
         """The planned pose at plan_time on the current segment (or the last pose)."""
         a = self.steps[self.index]
         if self.index + 1 >= len(self.steps) or plan_time <= a.time:
-            return a.pose
+            return pose_of(a)
         b = self.steps[self.index + 1]
         span = b.time - a.time
         f = 1.0 if span <= 0 else min(1.0, (plan_time - a.time) / span)
-        return (a.pose[0] + f * (b.pose[0] - a.pose[0]), a.pose[1] + f * (b.pose[1] - a.pose[1]),
-                wrap_angle(a.pose[2] + f * wrap_angle(b.pose[2] - a.pose[2])))
+        pa, pb = pose_of(a), pose_of(b)
+        return (pa[0] + f * (pb[0] - pa[0]), pa[1] + f * (pb[1] - pa[1]),
+                wrap_angle(pa[2] + f * wrap_angle(pb[2] - pa[2])))
 
     def tick(self, pose: Tuple[float, float, float], now: float) -> Tick:
         out = self._begin_tick()
@@ -94,12 +98,12 @@ class TimedPathFollower(FollowerBase):
             cur = self.steps[self.index]
             if self.index + 1 >= len(self.steps):
                 # Arrived: settle on the final pose, then done.
-                dist = math.hypot(cur.pose[0] - pose[0], cur.pose[1] - pose[1])
+                dist = math.hypot(pose_of(cur)[0] - pose[0], pose_of(cur)[1] - pose[1])
                 if (dist < self.arrive_tolerance
-                        and abs(wrap_angle(cur.pose[2] - pose[2])) < g.heading_tolerance):
+                        and abs(wrap_angle(pose_of(cur)[2] - pose[2])) < g.heading_tolerance):
                     self.status = out.status = SUCCEEDED
                     return out
-                return self._settle(out, pose, cur.pose)
+                return self._settle(out, pose, pose_of(cur))
             nxt = self.steps[self.index + 1]
             if not self.moving:
                 blockers = (timed_blockers(self.board, self.robot, cur, nxt, self.sync_distance)
@@ -107,7 +111,7 @@ class TimedPathFollower(FollowerBase):
                 if blockers:
                     if self._held(out, now, blockers):
                         return self._fail_blocked(out, now, cur, blockers, "at")
-                    return self._settle(out, pose, cur.pose)   # hold here
+                    return self._settle(out, pose, pose_of(cur))   # hold here
                 self._released(now)
                 self.moving = True
                 self.plan_time = max(self.plan_time, cur.time)
@@ -125,9 +129,9 @@ class TimedPathFollower(FollowerBase):
             rate = max(0.0, min(1.0, 2.0 * (1.0 - lag / self.lag_limit)))
             self.plan_time = min(nxt.time, self.plan_time + rate * dt)
             if self.plan_time >= nxt.time:
-                dist = math.hypot(nxt.pose[0] - pose[0], nxt.pose[1] - pose[1])
+                dist = math.hypot(pose_of(nxt)[0] - pose[0], pose_of(nxt)[1] - pose[1])
                 turned = (drives(cur, nxt)
-                          or abs(wrap_angle(nxt.pose[2] - pose[2])) < g.heading_tolerance)
+                          or abs(wrap_angle(pose_of(nxt)[2] - pose[2])) < g.heading_tolerance)
                 tolerance = self._tolerance_at(self.index + 1)
                 # a turn on the spot ends facing the next drive: starting it askew drifts sideways
                 if dist < tolerance and turned:
@@ -135,14 +139,14 @@ class TimedPathFollower(FollowerBase):
                     self.moving = False
                     out.reached.append(nxt)
                     continue          # the next segment may start in this same tick
-                return self._settle(out, pose, nxt.pose, tolerance)
+                return self._settle(out, pose, pose_of(nxt), tolerance)
             ref = self.reference(self.plan_time)
             if not drives(cur, nxt):
                 # a turn on the spot: straight to the planned heading, braking in time (the
                 # turn rate lags the command; turning on, the robot would start its next drive
                 # askew and drift sideways)
                 out.linear = 0.0
-                out.angular = self._turn_rate(wrap_angle(nxt.pose[2] - pose[2]))
+                out.angular = self._turn_rate(wrap_angle(pose_of(nxt)[2] - pose[2]))
                 return out
             if rate == 0.0:
                 # Plan time stands still: the reference is a fixed point, and the tracking law
@@ -153,13 +157,14 @@ class TimedPathFollower(FollowerBase):
             self._command(out, pose, ref, rate * v_ref, rate * w_ref)
             return self._brake_for_next(out, pose, nxt)
 
-    def _lag(self, pose, cur: Step, nxt: Step) -> float:
+    def _lag(self, pose: Pose, cur: Step, nxt: Step) -> float:
         """How far the robot is behind its reference. Ahead of it (it coasted on after a stop)
         counts only sideways: plan time then runs on until the reference has caught up, rather
         than stopping and pulling the robot back."""
         ref = self.reference(self.plan_time)
         dx, dy = ref[0] - pose[0], ref[1] - pose[1]
-        ux, uy = nxt.pose[0] - cur.pose[0], nxt.pose[1] - cur.pose[1]
+        (cx, cy, _), (nx, ny, _) = pose_of(cur), pose_of(nxt)
+        ux, uy = nx - cx, ny - cy
         length = math.hypot(ux, uy)
         if length > 1e-6:
             along = (dx * ux + dy * uy) / length
@@ -167,7 +172,7 @@ class TimedPathFollower(FollowerBase):
                 return abs(dx * uy - dy * ux) / length
         return math.hypot(dx, dy)
 
-    def _brake_for_next(self, out: Tick, pose, nxt: Step) -> Tick:
+    def _brake_for_next(self, out: Tick, pose: Pose, nxt: Step) -> Tick:
         """Cap the speed so that the robot can stop on the next pose where it has to stop:
         where the plan stops (a turn on the spot, a wait, the goal) or where the rule will hold
         it. The plan stops instantly and the rule is checked at the pose; arriving at full
@@ -176,7 +181,7 @@ class TimedPathFollower(FollowerBase):
         speed = max(self._speed, abs(out.linear))
         reach = (speed * speed / (2.0 * self.deceleration) + speed * self._period
                  + self.arrive_tolerance)
-        to_go = math.hypot(nxt.pose[0] - pose[0], nxt.pose[1] - pose[1])
+        to_go = math.hypot(pose_of(nxt)[0] - pose[0], pose_of(nxt)[1] - pose[1])
         j = self.index + 1
         while to_go <= reach:
             if j + 1 >= len(self.steps):
@@ -188,16 +193,17 @@ class TimedPathFollower(FollowerBase):
             if held:
                 out.blocked_by = held
                 break
-            to_go += math.hypot(b.pose[0] - a.pose[0], b.pose[1] - a.pose[1])
+            (ax, ay, _), (bx, by, _) = pose_of(a), pose_of(b)
+            to_go += math.hypot(bx - ax, by - ay)
             j += 1
         else:
             return out                                 # nowhere to stop within reach
         room = max(0.0, to_go - speed * self._period)
         cap = math.sqrt(2.0 * self.deceleration * room)
-        out.linear = max(-cap, min(cap, out.linear))
+        out.linear = clamp(out.linear, cap)
         return out
 
-    def _blockers_ahead(self, cur: Step, nxt: Step):
+    def _blockers_ahead(self, cur: Step, nxt: Step) -> List[Tuple[str, float]]:
         """timed_sync's rule from the current plan pose to the segment end, without robots
         that are themselves held by this one (no waits-for cycle)."""
         if not drives(cur, nxt):
@@ -207,11 +213,12 @@ class TimedPathFollower(FollowerBase):
         return without_mutual_waits(self.board, self.robot, self.steps, cur.step, blockers,
                                     self.sync_distance)
 
-    def _fail_blocked(self, out: Tick, now: float, cur: Step, blockers, where: str) -> Tick:
+    def _fail_blocked(self, out: Tick, now: float, cur: Step, blockers: Sequence[Tuple[str, float]],
+                      where: str) -> Tick:
         self.status = out.status = FAILED
         self.reason = out.reason = (
             "blocked for %.1f s %s pose %d (step %d) waiting for %s" % (
-                now - self.blocked_since, where, self.index, cur.step,
+                now - self._blocked_since(), where, self.index, cur.step,
                 ", ".join(describe_blocker(b, "pass step") for b in blockers)))
         return out
 
@@ -222,12 +229,12 @@ class TimedPathFollower(FollowerBase):
         steps = self.steps
         if 0 < i < len(steps) - 1 and drives(steps[i - 1], steps[i]) \
                 and not drives(steps[i], steps[i + 1]) \
-                and abs(wrap_angle(steps[i + 1].pose[2] - steps[i].pose[2])) \
+                and abs(wrap_angle(pose_of(steps[i + 1])[2] - pose_of(steps[i])[2])) \
                 >= self.gains.heading_tolerance:
             return min(self.turn_tolerance, self.arrive_tolerance)
         return self.arrive_tolerance
 
-    def _settle(self, out: Tick, pose, target, tolerance: Optional[float] = None) -> Tick:
+    def _settle(self, out: Tick, pose: Pose, target: Pose, tolerance: Optional[float] = None) -> Tick:
         """Come to rest on a pose that does not move (within `tolerance`, default
         arrive_tolerance). The tracking law cannot: a purely sideways error gives no speed,
         and its turn term balances the heading term (a stall seen a few centimetres beside a
@@ -238,13 +245,12 @@ class TimedPathFollower(FollowerBase):
             return self._command(out, pose, (pose[0], pose[1], target[2]), 0.0, 0.0)
         err = wrap_angle(math.atan2(dy, dx) - pose[2])
         g, k = self.gains, self.tracking
-        cap = self.LOOP_MARGIN / self._period if self._period > 0.0 else math.inf
+        cap = self.gain_cap()
         # a point just behind (an overshoot) backwards; anything else facing it: driving on
         # backwards, the tracking law would keep the robot reversed along its path
         if dist < self.REVERSE_WITHIN and abs(math.cos(err)) > 1e-9:
             err = math.atan(math.tan(err))
-        out.linear = max(-g.max_linear, min(g.max_linear,
-                                            min(k.gain_x, cap) * dist * math.cos(err)))
+        out.linear = clamp(min(k.gain_x, cap) * dist * math.cos(err), g.max_linear)
         out.angular = self._turn_rate(err)
         if abs(err) > 0.3:
             out.linear = 0.0              # turn first: a wide arc could hit a wall
@@ -255,12 +261,11 @@ class TimedPathFollower(FollowerBase):
         and low enough near the end to stop there within the angular deceleration."""
         g = self.gains
         k = self.tracking.gain_yaw
-        if self._period > 0.0:
-            k = min(k, self.LOOP_MARGIN / self._period)
+        k = min(k, self.gain_cap())
         brake = math.sqrt(2.0 * self.angular_deceleration * abs(err))
-        return max(-g.max_angular, min(g.max_angular, max(-brake, min(brake, k * err))))
+        return clamp(clamp(k * err, brake), g.max_angular)
 
-    def _command(self, out: Tick, pose, ref, v_ref: float, w_ref: float) -> Tick:
+    def _command(self, out: Tick, pose: Pose, ref: Pose, v_ref: float, w_ref: float) -> Tick:
         g, k = self.gains, self.tracking
         err = wrap_angle(ref[2] - pose[2])
         if abs(err) > self.TURN_FIRST:
@@ -269,13 +274,13 @@ class TimedPathFollower(FollowerBase):
             out.linear, out.angular = 0.0, self._turn_rate(err)
             return out
         if self._period > 0.0:
-            # The loop is a delay (PathFollower.LOOP_MARGIN): cap every feedback gain.
-            cap = self.LOOP_MARGIN / self._period
+            # The loop is a delay (FollowerBase.gain_cap): cap every feedback gain.
+            cap = self.gain_cap()
             k = TrackingGains(min(k.gain_x, cap),
                               min(k.gain_y, cap / max(v_ref, k.min_lateral_speed)),
                               min(k.gain_yaw, cap), k.min_lateral_speed)
         v, w = tracking_command(pose, ref, v_ref, w_ref, k)
-        out.linear = max(-g.max_linear, min(g.max_linear, v))
-        out.angular = max(-g.max_angular, min(g.max_angular, w))
+        out.linear = clamp(v, g.max_linear)
+        out.angular = clamp(w, g.max_angular)
         return out
 

@@ -20,29 +20,11 @@ import math
 from itertools import pairwise
 from typing import List, Sequence, Tuple
 
+from ..geometry import point_segment_distance, segment_distance
 from ..nav.roadmap.geometry import allowed_distance
-from .sync import PlanBoard, Step
+from .sync import PlanBoard, Pose, Step, pose_of
 
 SAMPLE = 0.25    # ticks between samples of the other robot's trajectory (0.05 s at 0.2 s/tick)
-
-
-def point_segment_distance(p, a, b) -> float:
-    vx, vy = b[0] - a[0], b[1] - a[1]
-    vv = vx * vx + vy * vy
-    s = 0.0 if vv == 0.0 else max(0.0, min(1.0, ((p[0] - a[0]) * vx + (p[1] - a[1]) * vy) / vv))
-    return math.hypot(a[0] + s * vx - p[0], a[1] + s * vy - p[1])
-
-
-def segment_distance(p, q, a, b) -> float:
-    """Smallest distance between the segments p-q and a-b."""
-    def cross(o, u, v):
-        return (u[0] - o[0]) * (v[1] - o[1]) - (u[1] - o[1]) * (v[0] - o[0])
-    d1, d2 = cross(a, b, p), cross(a, b, q)
-    d3, d4 = cross(p, q, a), cross(p, q, b)
-    if ((d1 > 0) != (d2 > 0)) and ((d3 > 0) != (d4 > 0)) and d1 and d2 and d3 and d4:
-        return 0.0                    # they cross
-    return min(point_segment_distance(p, a, b), point_segment_distance(q, a, b),
-               point_segment_distance(a, p, q), point_segment_distance(b, p, q))
 
 
 def latest_earlier_visit(path: Sequence[Step], start: Step, end: Step, distance: float,
@@ -51,7 +33,8 @@ def latest_earlier_visit(path: Sequence[Step], start: Step, end: Step, distance:
     start -> end occupies at a later tick, or -inf if there is none. The other path is sampled
     every SAMPLE ticks, only on its segments that come within `distance` of this one at all."""
     s0, s1 = start.step, end.step
-    a, b = start.pose[:2], end.pose[:2]
+    (ax, ay, _), (bx, by, _) = pose_of(start), pose_of(end)
+    a, b = (ax, ay), (bx, by)
     lo = max(after, path[0].step)
     last = path[-1]
     # the other robot's segments, the latest first; after its last pose it stands there
@@ -66,7 +49,8 @@ def latest_earlier_visit(path: Sequence[Step], start: Step, end: Step, distance:
             if tp <= lo:
                 break
             continue
-        pp, qp = p.pose[:2], q.pose[:2]
+        (px, py, _), (qx, qy, _) = pose_of(p), pose_of(q)
+        pp, qp = (px, py), (qx, qy)
         if segment_distance(pp, qp, a, b) >= distance:
             if tp <= lo:
                 break
@@ -81,7 +65,7 @@ def latest_earlier_visit(path: Sequence[Step], start: Step, end: Step, distance:
             tau = max(t, s0)
             g = 0.0 if s1 <= s0 else (tau - s0) / (s1 - s0)
             here = (a[0] + g * (b[0] - a[0]), a[1] + g * (b[1] - a[1]))
-            if point_segment_distance(where, here, b) < distance:
+            if point_segment_distance(where[0], where[1], here[0], here[1], bx, by) < distance:
                 return t
             if t <= max(tp, lo):
                 break
@@ -95,7 +79,7 @@ def timed_blockers(board: PlanBoard, robot: str, start: Step, end: Step,
     """(other robot, tick it must pass) for every robot that keeps `robot` from driving from
     `start` to `end` now. Empty: go. Steps need poses (timed-pose paths)."""
     waiting: List[Tuple[str, float]] = []
-    (ax, ay), (bx, by) = start.pose[:2], end.pose[:2]
+    (ax, ay, _), (bx, by, _) = pose_of(start), pose_of(end)
     xmin, xmax, ymin, ymax = min(ax, bx), max(ax, bx), min(ay, by), max(ay, by)
     for other, path in board.paths.items():
         if other == robot or not path:
@@ -103,10 +87,10 @@ def timed_blockers(board: PlanBoard, robot: str, start: Step, end: Step,
         progress = board.progress.get(other, -math.inf)
         if progress >= path[-1].step:
             # standing at its goal for good
-            p = path[-1].pose[:2]
+            px, py, _ = pose_of(path[-1])
             # a robot already nearer than `distance` (both stopped too close) may leave it
-            limit = allowed_distance(distance, math.dist(p, start.pose[:2]))
-            if point_segment_distance(p, start.pose[:2], end.pose[:2]) < limit:
+            limit = allowed_distance(distance, math.dist((px, py), (ax, ay)))
+            if point_segment_distance(px, py, ax, ay, bx, by) < limit:
                 waiting.append((other, math.inf))
             continue
         box = board.box_from(other, progress)
@@ -120,7 +104,7 @@ def timed_blockers(board: PlanBoard, robot: str, start: Step, end: Step,
 
 
 def mid_segment_step(start: Step, end: Step, time: float,
-                     pose: Tuple[float, float, float]) -> Step:
+                     pose: Pose) -> Step:
     """A Step for a robot between two poses of its path: its plan time `time` (seconds on the
     path's clock, as Step.time) turned into a fractional tick on the shared axis, at `pose`. The
     per-tick check asks timed_blockers about the part of the segment still ahead from here."""

@@ -20,8 +20,8 @@ from typing import Any, Dict, Iterable, List, Optional, Set, Tuple
 
 from .core import Found, NavigatorCore
 from .grid import Cell, Grid
-from .motion import UNREACHABLE, WAIT, make_model
-from .navigator import Ack, Outcome, PathKind, PathStep, PlanRequest, Pose, yaw_of_heading
+from .motion import UNREACHABLE, make_model
+from .navigator import WAIT, Ack, Outcome, PathKind, PathStep, PlanRequest, Pose, as_cell, yaw_of_heading
 from .planner import SpaceTimeAStar
 from .reservations import ReservationTable
 from .slots import goal_slots
@@ -61,7 +61,7 @@ class OnlinePlanner(NavigatorCore):
         self.step_duration = float(step_duration)
         self._world = world
         self._init_doors(world.doors if world is not None else {}, open_doors, doors_passable)
-        self.table = ReservationTable(grid.num_cells)
+        self.table: ReservationTable = ReservationTable(grid.num_cells)
         self.set_grid(grid)
 
     @classmethod
@@ -111,6 +111,7 @@ class OnlinePlanner(NavigatorCore):
             out = {}
             for robot in self.table.robots:
                 res = self.table.reservation(robot)
+                assert res is not None      # one of the table's robots
                 if res.standing:
                     out[robot] = [self.grid.cell_of(c) + (res.start_step,) for c in res.cells]
                 else:
@@ -136,8 +137,8 @@ class OnlinePlanner(NavigatorCore):
 
     def _search(self, r: PlanRequest, goal: Cell, start_step: int, overruled: Set[str],
                 delay: int = 0) -> Found:
-        start_state = self.model.state(tuple(r.start), r.heading)
-        sid, gid = self.grid.cell_id(tuple(r.start)), self.grid.cell_id(goal)
+        start_state = self.model.state(as_cell(r.start), r.heading)
+        sid, gid = self.grid.cell_id(as_cell(r.start)), self.grid.cell_id(goal)
         if delay:
             holders = self.table.holders_between(sid, start_step, start_step + delay, r.robot)
             if holders:
@@ -192,14 +193,14 @@ class OnlinePlanner(NavigatorCore):
         for place in still:
             walls.update(place)
         walls.discard(self.grid.cell_id(goal))
-        start_state = self.model.state(tuple(r.start), r.heading)
+        start_state = self.model.state(as_cell(r.start), r.heading)
         dist, _ = self.model.backward_distances(self.grid.cell_id(goal), walls)
         return dist[start_state] < UNREACHABLE
 
     def _near_static_path(self, r: PlanRequest, goal: Cell, standing: Dict[str, Any]) -> Set[str]:
         """Standing robots on the shortest static path that keeps clear of the parked robots."""
         walls = self._parked_cells(r.robot)
-        path = self._static_path(tuple(r.start), goal, walls)
+        path = self._static_path(as_cell(r.start), goal, walls)
         on = set(path)
         return {robot for robot, place in standing.items() if on & set(place)}
 
@@ -245,8 +246,8 @@ class OnlinePlanner(NavigatorCore):
         return self.table.users_of(self.table.standing_cells(robot), self.table.base_time, robot)
 
     def _free_distance(self, r: PlanRequest) -> float:
-        dist, _ = self.model.distances_to(tuple(r.goal))
-        d = dist[self.model.state(tuple(r.start), r.heading)]
+        dist, _ = self.model.distances_to(as_cell(r.goal))
+        d = dist[self.model.state(as_cell(r.start), r.heading)]
         return math.inf if d >= UNREACHABLE else float(d)
 
     def overlapped_cells(self, x: float, y: float) -> List[Cell]:
@@ -319,7 +320,7 @@ class OnlinePlanner(NavigatorCore):
         lo = max(0, from_step - res.start_step)
         hi = min(len(res.cells) - 1, to_step - res.start_step)
         moves = sum(1 for i in range(lo + 1, hi + 1) if res.cells[i] != res.cells[i - 1])
-        return moves * self.world.resolution
+        return float(moves * self.world.resolution)
 
     def _cancel(self, robot: str) -> Ack:
         res = self.table.reservation(robot)

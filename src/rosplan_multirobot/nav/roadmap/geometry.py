@@ -9,11 +9,12 @@ closed rectangles, so a robot exactly `clearance` from a wall is free.
 from __future__ import annotations
 
 import math
-from typing import Iterable, Optional, Sequence, Tuple
+from typing import Iterable, Iterator, Optional, Sequence, Tuple
 
 from ...geometry import Point as Point
 from ...geometry import cross
 from ...geometry import point_segment_distance as point_segment_distance
+from ...world import World
 
 SEPARATION_SLACK = 1e-6   # m; "no nearer than now" allows for rounding in the distance tests
 # below this share of the safety distance a start is not beside another robot but on it
@@ -73,7 +74,8 @@ class FreeSpace:
         self.clearance = clearance
 
     @classmethod
-    def from_world(cls, world, clearance: float, open_doors: Optional[Sequence[str]] = None):
+    def from_world(cls, world: World, clearance: float,
+                   open_doors: Optional[Sequence[str]] = None) -> "FreeSpace":
         """Walls and closed doors are blocked (None = the doors' initial states); the grid's
         outside counts as wall, so the robot stays inside the map."""
         return cls(world.blocked(open_doors), world.width, world.height, world.resolution,
@@ -84,7 +86,8 @@ class FreeSpace:
         ox, oy = self.origin
         return ox, oy, ox + self.width * self.resolution, oy + self.height * self.resolution
 
-    def _cells_near(self, xmin: float, ymin: float, xmax: float, ymax: float):
+    def _cells_near(self, xmin: float, ymin: float, xmax: float,
+                    ymax: float) -> Iterator[Tuple[float, float, float, float]]:
         r, (ox, oy) = self.resolution, self.origin
         c = self.clearance
         for cx in range(int(math.floor((xmin - c - ox) / r)), int(math.floor((xmax + c - ox) / r)) + 1):

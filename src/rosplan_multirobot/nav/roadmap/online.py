@@ -19,8 +19,9 @@ back (the executor's rule, execution/timed_sync.py).
 from __future__ import annotations
 
 import math
-from typing import Any, Dict, List, Optional, Set, Tuple
+from typing import Any, Dict, FrozenSet, List, Optional, Set, Tuple
 
+from ...world import World
 from ..core import Found, NavigatorCore
 from ..navigator import (
     FORWARD,
@@ -29,10 +30,12 @@ from ..navigator import (
     WAIT,
     Ack,
     Cell,
+    Move,
     PathKind,
     PathStep,
     PlanRequest,
     Pose,
+    as_cell,
     heading_of_yaw,
 )
 from ..slots import goal_slots
@@ -52,7 +55,7 @@ from .trajectory import TimedPose, Trajectory, wrap_angle
 REPORT_SLACK = 0.05
 
 
-def steps_of(trajectory: Trajectory, world: Any, tick: float,
+def steps_of(trajectory: Trajectory, world: World, tick: float,
              every_tick: bool = True) -> List[PathStep]:
     """The trajectory's timed poses as path steps. every_tick: a drive longer than a tick also
     gets a pose at every tick on the way. Robots report each pose they reach and wait for each
@@ -62,7 +65,7 @@ def steps_of(trajectory: Trajectory, world: Any, tick: float,
     out: List[PathStep] = []
     origin = trajectory.start_time
 
-    def add(move: int, x: float, y: float, yaw: float, time: float) -> None:
+    def add(move: Move, x: float, y: float, yaw: float, time: float) -> None:
         cx, cy = world.cell_of(x, y)
         out.append(PathStep(int(round(time / tick)), cx, cy, heading_of_yaw(yaw), move,
                             (x, y, yaw), time - origin))
@@ -92,8 +95,10 @@ def steps_of(trajectory: Trajectory, world: Any, tick: float,
 
 class RoadmapNavigator(NavigatorCore):
     path_kind = PathKind.TIMED_POSES
+    world: World
+    table: TrajectoryTable
 
-    def __init__(self, world: Any, params: RoadmapParams = RoadmapParams(),
+    def __init__(self, world: World, params: RoadmapParams = RoadmapParams(),
                  limits: MotionLimits = MotionLimits(), safety_distance: Optional[float] = None,
                  cache: Optional[RoadmapCache] = None, roadmap: Optional[Roadmap] = None,
                  heading_bins: int = 1, robots: Optional[List[str]] = None,
@@ -116,8 +121,15 @@ class RoadmapNavigator(NavigatorCore):
         self.tick = limits.tick
         self.table = TrajectoryTable(self.safety_distance)
         self._disabled: Set[Tuple[int, int]] = set()
-        self._disabled_for = (-1, -1, frozenset())   # (vertices, edges, closed doors) it was made for
+        # (vertices, edges, closed doors) the disabled edges were made for
+        self._disabled_for: Tuple[int, int, FrozenSet[str]] = (-1, -1, frozenset())
         self._held_from: Dict[str, TimedPose] = {}   # first pose of what a robot last gave up
+
+    def _trajectory(self, robot: str) -> Trajectory:
+        """The trajectory `robot` holds (every robot of the table holds one)."""
+        traj = self.table.trajectory(robot)
+        assert traj is not None, "robot %s holds no trajectory" % robot
+        return traj
 
     # --- Navigator -------------------------------------------------------------------------
     @property
@@ -142,14 +154,14 @@ class RoadmapNavigator(NavigatorCore):
         with self._lock:
             out = {}
             for robot in self.table.robots:
-                traj = self.table.trajectory(robot)
+                traj = self._trajectory(robot)
                 out[robot] = [self.world.cell_of(p.x, p.y) + (int(round(p.time / self.tick)),)
                               for p in traj.poses]
             return out
 
     def trajectories(self) -> Dict[str, Trajectory]:
         with self._lock:
-            return {r: self.table.trajectory(r) for r in self.table.robots}
+            return {r: self._trajectory(r) for r in self.table.robots}
 
     # --- doors -----------------------------------------------------------------------------
     def disabled_edges(self) -> Set[Tuple[int, int]]:
@@ -198,10 +210,10 @@ class RoadmapNavigator(NavigatorCore):
         p = traj.poses[0] if traj is not None else self._held_from.get(robot)
         yaw = wrap_angle(heading * math.pi / 2)
         if p is None or self.world.cell_of(p.x, p.y) != tuple(start):
-            return self.world.cell_center(tuple(start)), yaw
+            return self.world.cell_center(as_cell(start)), yaw
         if abs(wrap_angle(p.yaw - yaw)) <= math.pi / 4:
             yaw = p.yaw
-        centre = self.world.cell_center(tuple(start))
+        centre = self.world.cell_center(as_cell(start))
         for k in range(11):
             # closer to a wall than the roadmap's margin: the nearest free point towards the
             # centre (a few centimetres away; the roadmap cannot start from the pose itself)
@@ -233,7 +245,7 @@ class RoadmapNavigator(NavigatorCore):
     def _search(self, r: PlanRequest, goal: Cell, start_step: int, overruled: Set[str],
                 delay: int = 0) -> Found:
         t0 = max(start_step * self.tick, self.table.base_time)
-        start, yaw = self._start_pose(r.robot, tuple(r.start), r.heading)
+        start, yaw = self._start_pose(r.robot, as_cell(r.start), r.heading)
         end = self.world.cell_center(goal)
         for point in (start, end):
             # attached before the closed doors' edges are listed: the links of a start or goal
@@ -257,7 +269,7 @@ class RoadmapNavigator(NavigatorCore):
         return steps_of(found.path, self.world, self.tick)
 
     def _standing_places(self, robot: str) -> Dict[str, Tuple[float, float]]:
-        return {r: self.table.trajectory(r).goal for r in self.table.standing_robots if r != robot}
+        return {r: self._trajectory(r).goal for r in self.table.standing_robots if r != robot}
 
     def _place_cell(self, place: Any) -> Cell:
         return self.world.cell_of(*place)
@@ -271,7 +283,7 @@ class RoadmapNavigator(NavigatorCore):
     def _reachable(self, r: PlanRequest, goal: Cell, still: List[Any]) -> bool:
         standing = set(self.table.standing_robots)
         try:
-            s = self.roadmap.attach(self.world.cell_center(tuple(r.start)))
+            s = self.roadmap.attach(self.world.cell_center(as_cell(r.start)))
             g = self.roadmap.attach(self.world.cell_center(goal))
         except ValueError:
             return False
@@ -284,7 +296,7 @@ class RoadmapNavigator(NavigatorCore):
         """Standing robots near the shortest roadmap path that keeps clear of the parked robots
         (where a robot that cannot avoid them all would naturally go)."""
         try:
-            v = self.roadmap.attach(self.world.cell_center(tuple(r.start)))
+            v = self.roadmap.attach(self.world.cell_center(as_cell(r.start)))
             g = self.roadmap.attach(self.world.cell_center(goal))
         except ValueError:
             return set()
@@ -304,8 +316,8 @@ class RoadmapNavigator(NavigatorCore):
         return near
 
     def _crosses(self, found: Found, robot: str) -> bool:
-        p = self.table.trajectory(robot).goal
-        traj = found.path
+        p = self._trajectory(robot).goal
+        traj: Trajectory = found.path
         return traj.min_distance_to_motion(traj.start_time, traj.end_time + 1.0,
                                            p, p) < self.safety_distance
 
@@ -320,10 +332,10 @@ class RoadmapNavigator(NavigatorCore):
         """The others whose reservations come within the safety distance of where `robot`
         stands, but for paths that start nearer and only move off (robots stopped too close
         to each other): those do not need it to move aside."""
-        place = self.table.trajectory(robot).goal
+        place = self._trajectory(robot).goal
         users = set()
         for other in self.table.users_near(place, robot):
-            traj = self.table.trajectory(other)
+            traj = self._trajectory(other)
             first = traj.poses[0]
             gap = math.dist((first.x, first.y), place)
             if gap < self.safety_distance and traj.min_distance_after(
@@ -335,8 +347,8 @@ class RoadmapNavigator(NavigatorCore):
 
     def _free_distance(self, r: PlanRequest) -> float:
         try:
-            start = self.roadmap.attach(self.world.cell_center(tuple(r.start)))
-            goal = self.roadmap.attach(self.world.cell_center(tuple(r.goal)))
+            start = self.roadmap.attach(self.world.cell_center(as_cell(r.start)))
+            goal = self.roadmap.attach(self.world.cell_center(as_cell(r.goal)))
         except ValueError:
             return math.inf
         return self.roadmap.distances_to(goal, [], 0.0, self.disabled_edges())[start]
@@ -346,7 +358,7 @@ class RoadmapNavigator(NavigatorCore):
         return self.table.stand(robot, x, y, yaw, self.table.base_time)
 
     def _standing_step(self, robot: str, cell: Cell) -> PathStep:
-        p = self.table.trajectory(robot).poses[0]
+        p = self._trajectory(robot).poses[0]
         return PathStep(self.base_time, cell[0], cell[1], heading_of_yaw(p.yaw), WAIT,
                         (p.x, p.y, p.yaw), 0.0)
 
@@ -367,7 +379,7 @@ class RoadmapNavigator(NavigatorCore):
         if not traj.start_time - slack <= t <= traj.end_time + slack:
             return Ack(False, "robot %s: step %d (t=%.2f s) is outside its reserved path "
                        "(t=%.2f..%.2f s)" % (robot, step, t, traj.start_time, traj.end_time))
-        if not self._on_path_at(traj, tuple(cell), step):
+        if not self._on_path_at(traj, as_cell(cell), step):
             return Ack(False, "robot %s: cell %s at step %d is not on its reserved path"
                        % (robot, list(cell), step))
         t = min(max(t, traj.start_time), traj.end_time)

@@ -26,7 +26,7 @@ import math
 from dataclasses import dataclass, field
 from heapq import heappop, heappush
 from itertools import pairwise
-from typing import Collection, List, Optional, Set, Tuple
+from typing import Collection, Dict, List, Optional, Sequence, Set, Tuple
 
 from ..navigator import Outcome
 from .geometry import Point, allowed_distance, point_segment_distance
@@ -42,6 +42,12 @@ class MotionLimits:
     speed: float = 0.5          # m/s planned along edges (the simulated TurtleBot does 0.7)
     turn_speed: float = 1.5     # rad/s planned for turns in place (the simulated one does 3.14)
     tick: float = 0.2           # s; time resolution of waits and of edge durations
+
+
+# a search node: (vertex, previous vertex or -1, tick, yaw, parent node index or -1)
+_Node = Tuple[int, int, int, float, int]
+# a move out of a vertex: (next vertex, ticks of turn + drive, yaw after, its heading sector)
+_Move = Tuple[int, int, float, int]
 
 
 @dataclass
@@ -120,7 +126,7 @@ class RoadmapPlanner:
 
         tick = lim.tick
 
-        def in_ticks(lengths):
+        def in_ticks(lengths: Sequence[float]) -> List[float]:
             return [math.inf if math.isinf(d) else int(math.floor(d / lim.speed / tick + 1e-9))
                     for d in lengths]
 
@@ -139,7 +145,8 @@ class RoadmapPlanner:
         others = [o for _, o in moving]
         moving_names = [n for n, _ in moving]
         in_the_way: Set[str] = set()
-        edge_clear = {}      # (v, w) -> keeps the safety distance from the still robots
+        # (v, w) -> keeps the safety distance from the still robots
+        edge_clear: Dict[Tuple[int, int], bool] = {}
 
         def clear_of_still(v: int, w: int) -> bool:
             ok = edge_clear.get((v, w))
@@ -150,7 +157,8 @@ class RoadmapPlanner:
                     for (px, py), limit in still_points)
             return ok
 
-        drive_ticks = {}     # (v, w) -> ticks to drive the edge, filled as edges are met
+        # (v, w) -> ticks to drive the edge, filled as edges are met
+        drive_ticks: Dict[Tuple[int, int], int] = {}
         turn_rate = lim.turn_speed * tick
 
         motion_index = MotionIndex(others)
@@ -181,9 +189,9 @@ class RoadmapPlanner:
         # (previous vertex, vertex) -> [(next vertex, ticks of turn + drive, yaw after, its
         # sector)], filtered once per search (disabled edges, edges too near robots standing
         # still, vertices the goal cannot be reached from).
-        successors: dict = {}
+        successors: Dict[Tuple[int, int], List[_Move]] = {}
 
-        def moves_from(v: int, prev: int, yaw: float) -> list:
+        def moves_from(v: int, prev: int, yaw: float) -> List[_Move]:
             found = successors.get((prev, v))
             if found is None:
                 found = successors[prev, v] = []
@@ -202,7 +210,7 @@ class RoadmapPlanner:
             return found
 
         # node: (vertex, previous vertex or -1, tick, yaw); parent links index into `nodes`
-        nodes: List[Tuple[int, int, int, float, int]] = [(s, -1, 0, start_yaw, -1)]
+        nodes: List[_Node] = [(s, -1, 0, start_yaw, -1)]
         if static_tick == 0 and math.isinf(h_still[s]):
             return RoadmapPlan(None, "no collision-free path: robots standing still (%s) cut "
                                "the goal off" % ", ".join(names), outcome=Outcome.BLOCKED,
@@ -260,7 +268,7 @@ class RoadmapPlanner:
                            % (", ".join(sorted(blocking)), t0 + static_tick * tick), expansions,
                            outcome=Outcome.BLOCKED, blocking=blocking)
 
-    def _still_tail(self, nodes, idx: int, still_dist: List[float],
+    def _still_tail(self, nodes: List[_Node], idx: int, still_dist: List[float],
                     disabled: Collection[Tuple[int, int]] = ()) -> int:
         """Extend the node chain ending at `idx` along the shortest roadmap path of `still_dist`
         (turn, then drive each edge) to the goal; the index of the last node."""
@@ -280,8 +288,8 @@ class RoadmapPlanner:
             idx, v, yaw = len(nodes) - 1, w, new_yaw
         return idx
 
-    def _result(self, nodes, idx, t0: float, expansions: int) -> RoadmapPlan:
-        chain = []
+    def _result(self, nodes: Sequence[_Node], idx: int, t0: float, expansions: int) -> RoadmapPlan:
+        chain: List[_Node] = []
         while idx >= 0:
             chain.append(nodes[idx])
             idx = nodes[idx][4]

@@ -50,11 +50,6 @@ class TrajectoryTable:
         """The earliest time still reserved, never moving backwards (0 for a fresh table)."""
         return self._base
 
-    @property
-    def last_time(self) -> float:
-        """No robot moves after this time (they all stand parked from then on)."""
-        return max((t.end_time for t in self._trajectories.values()), default=self._base)
-
     def trajectory(self, robot: str) -> Optional[Trajectory]:
         return self._trajectories.get(robot)
 

@@ -18,10 +18,11 @@ import json
 import math
 import os
 from dataclasses import asdict, dataclass, replace
-from typing import Collection, Dict, List, Optional, Sequence, Tuple, Union
+from typing import Any, Collection, Dict, List, Optional, Sequence, Set, Tuple, Union
 
 import numpy as np
 
+from ...world import World
 from .geometry import FreeSpace, Point, point_segment_distance
 
 CACHE_FORMAT = 2   # bump when sampling or linking changes: old cache files then miss
@@ -154,7 +155,7 @@ class Roadmap:
                     heapq.heappush(heap, (nd, w))
         return dist
 
-    def to_json(self) -> dict:
+    def to_json(self) -> Dict[str, Any]:
         return {"format": CACHE_FORMAT, "key": self.key, "params": asdict(self.params),
                 "points": self.points, "edges": self.edges(), "waypoints": self.waypoints}
 
@@ -162,7 +163,7 @@ class Roadmap:
 def _visible_neighbours(points: Sequence[Point], p: Point, free: FreeSpace, radius: float,
                         limit: int) -> List[int]:
     order = sorted(range(len(points)), key=lambda i: math.dist(points[i], p))
-    within = []
+    within: List[int] = []
     for i in order:
         if math.dist(points[i], p) > radius or len(within) >= limit:
             break
@@ -176,7 +177,7 @@ def _visible_neighbours(points: Sequence[Point], p: Point, free: FreeSpace, radi
     return []
 
 
-def world_key(world, params: RoadmapParams, open_doors: Optional[Sequence[str]] = None) -> str:
+def world_key(world: World, params: RoadmapParams, open_doors: Optional[Sequence[str]] = None) -> str:
     """Hash of what the roadmap depends on: blocked cells, size, resolution, origin, waypoints,
     parameters (not the world's file name, so renaming a file keeps its cache)."""
     content = {
@@ -192,7 +193,7 @@ def world_key(world, params: RoadmapParams, open_doors: Optional[Sequence[str]] 
 GROWTHS = 4      # times a roadmap that leaves waypoints apart is grown again (x 1.5 milestones)
 
 
-def build_roadmap(world, params: RoadmapParams = RoadmapParams(),
+def build_roadmap(world: World, params: RoadmapParams = RoadmapParams(),
                   open_doors: Optional[Sequence[str]] = None) -> Roadmap:
     """A PRM over the world's free space that joins every two waypoints the grid joins: with
     params.milestones, else grown again with half as many more, up to GROWTHS times (sampling
@@ -209,7 +210,7 @@ def build_roadmap(world, params: RoadmapParams = RoadmapParams(),
     return roadmap
 
 
-def _joins_the_waypoints(roadmap: "Roadmap", world, open_doors) -> bool:
+def _joins_the_waypoints(roadmap: "Roadmap", world: World, open_doors: Optional[Sequence[str]]) -> bool:
     label = roadmap.components()
     for region in world.regions(open_doors):
         found = {label[roadmap.waypoints[w]] for w in region if w in roadmap.waypoints}
@@ -218,7 +219,7 @@ def _joins_the_waypoints(roadmap: "Roadmap", world, open_doors) -> bool:
     return True
 
 
-def _build_roadmap(world, params: RoadmapParams,
+def _build_roadmap(world: World, params: RoadmapParams,
                    open_doors: Optional[Sequence[str]] = None) -> Roadmap:
     """Grow a PRM over the world's free space with OMPL, then link the waypoints to it."""
     from ompl import base as ob  # heavy import, only when building
@@ -261,20 +262,20 @@ def _build_roadmap(world, params: RoadmapParams,
                 return mx, my
         return None
 
-    class SeededSampler(ob.ValidStateSampler):
-        def sample(self, state) -> bool:
+    class SeededSampler(ob.ValidStateSampler):  # type: ignore[misc]  # OMPL has no type information
+        def sample(self, state: Any) -> bool:
             p = bridge() if rng.random() < params.bridge_fraction else None
             if p is None:
                 p = uniform()
             state[0], state[1] = p
             return True
 
-        def sampleNear(self, state, near, distance) -> bool:
+        def sampleNear(self, state: Any, near: Any, distance: float) -> bool:
             return False   # used only by PRM's expansion phase, which we do not run
 
-    samplers = []
+    samplers: List[SeededSampler] = []
 
-    def allocate(space_information):
+    def allocate(space_information: Any) -> SeededSampler:
         sampler = SeededSampler(space_information)
         samplers.append(sampler)   # keep the Python object alive while OMPL holds it
         return sampler
@@ -293,11 +294,11 @@ def _build_roadmap(world, params: RoadmapParams,
     for i in range(data.numVertices()):
         s = data.getVertex(i).getState()
         points.append((s[0], s[1]))
-    edges = set()
+    found: Set[Tuple[int, int]] = set()
     for i in range(data.numVertices()):
         for j in data.getEdges(i):
             if i != j:
-                edges.add((min(i, j), max(i, j)))
+                found.add((min(i, j), max(i, j)))
     # Break the Python <-> C++ reference cycle (OMPL holds the allocator, which holds the
     # sampler, which holds OMPL's space information) so everything is freed now, not leaked.
     data.clear()
@@ -305,7 +306,7 @@ def _build_roadmap(world, params: RoadmapParams,
     si.clearValidStateSamplerAllocator()
     samplers.clear()
     # Our exact segment test has the last word over OMPL's sampled motion check.
-    edges = sorted(e for e in edges if free.segment_free(points[e[0]], points[e[1]]))
+    edges = sorted(e for e in found if free.segment_free(points[e[0]], points[e[1]]))
 
     waypoint_vertex: Dict[str, int] = {}
     for name in sorted(world.waypoints):
@@ -324,12 +325,12 @@ def _build_roadmap(world, params: RoadmapParams,
 class RoadmapCache:
     """Roadmaps per (world content, parameters): in memory, and as JSON under `directory`."""
 
-    def __init__(self, directory: Optional[str] = None):
+    def __init__(self, directory: Optional[str] = None) -> None:
         self.directory = directory
         self._memory: Dict[str, Roadmap] = {}
         self.hits = {"memory": 0, "file": 0, "built": 0}
 
-    def get(self, world, params: RoadmapParams = RoadmapParams(),
+    def get(self, world: World, params: RoadmapParams = RoadmapParams(),
             open_doors: Optional[Sequence[str]] = None) -> Roadmap:
         key = world_key(world, params, open_doors)
         if key in self._memory:
@@ -348,7 +349,8 @@ class RoadmapCache:
     def _path(self, key: str) -> Optional[str]:
         return None if self.directory is None else os.path.join(self.directory, key + ".json")
 
-    def _load(self, key, world, params, open_doors) -> Optional[Roadmap]:
+    def _load(self, key: str, world: World, params: RoadmapParams,
+              open_doors: Optional[Sequence[str]]) -> Optional[Roadmap]:
         path = self._path(key)
         if path is None or not os.path.exists(path):
             return None
@@ -365,7 +367,7 @@ class RoadmapCache:
 
     def _save(self, roadmap: Roadmap) -> None:
         path = self._path(roadmap.key)
-        if path is None:
+        if path is None or self.directory is None:
             return
         os.makedirs(self.directory, exist_ok=True)
         tmp = path + ".tmp%d" % os.getpid()
