@@ -9,7 +9,7 @@ here every refusal carries the reason so the node can log it.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Dict, Iterable, List, Optional, Sequence, Tuple
+from typing import Dict, Iterable, List, Mapping, Optional, Sequence, Tuple
 
 KeyValues = Iterable[Tuple[str, str]]
 
@@ -67,7 +67,7 @@ class GroundFact:
 def ground_effects(adds: Sequence[Tuple[str, Sequence[str]]],
                    deletes: Sequence[Tuple[str, Sequence[str]]],
                    bindings: Dict[str, str],
-                   predicate_parameters: Optional[Dict[str, Sequence[str]]] = None
+                   predicate_parameters: Optional[Mapping[str, Sequence[str]]] = None
                    ) -> List[GroundFact]:
     """Ground an operator's add and delete effects (each a predicate and the operator parameter
     names it takes) with the dispatch's bindings.

@@ -30,7 +30,8 @@ def run_instance(map_path, scen_path, n, model_name="four_connected", restarts=5
     agents = [BatchAgent(a.start, a.goal) for a in scen[:n]]
     result = plan_batch(model, agents, restarts=restarts, seed=seed, clock=clock, budget=budget)
     lower = sum(model.distances_to(a.goal)[0][model.state(a.start, a.heading)] for a in agents)
-    problems = check_result_paths(result.paths, grid.is_free) if result.success else []
+    cells = [None if p is None else [(x, y) for x, y, _ in p] for p in result.paths]
+    problems = check_result_paths(cells, grid.is_free) if result.success else []
     return {
         "map": grid.name, "agents": n, "model": model_name,
         "success": result.success and not problems, "time_s": result.planning_time,

@@ -27,9 +27,10 @@ Node ids follow ROSPlan: 0 plan start, then 2i+1 / 2i+2 for the start / end of a
 import math
 from dataclasses import dataclass, field
 from enum import StrEnum
-from typing import Dict, Iterable, List, Optional, Sequence, Set, Tuple
+from typing import Dict, Iterable, List, Optional, Protocol, Sequence, Set, Tuple
 
-from rosplan_multirobot.pddl import Domain, GroundAction, PlanStep, Problem, State, ground_action
+from rosplan_multirobot.pddl import Domain, GroundAction, PlanStep, State, ground_action
+from rosplan_multirobot.pddl.grounding import HasObjects
 from rosplan_multirobot.pddl.model import Literal
 from rosplan_multirobot.pddl.state import AtomKey
 
@@ -188,6 +189,15 @@ class PlanGraph:
         return "\n".join(lines) + "\n"
 
 
+class PlanProblem(HasObjects, Protocol):
+    """What the plan graph needs of a problem: its objects and their types (to ground the steps)
+    and its initial state (for the duration bounds). A Problem, or the dispatcher's view of a
+    parsed plan's objects and the knowledge base's state."""
+
+    @property
+    def init(self) -> State: ...
+
+
 def _order_key(node: PlanNode) -> Tuple[float, int, int]:
     kind_rank = {PLAN_START: 0, ACTION_END: 1, ACTION_START: 2}[node.kind]
     return (round(node.time, _TIME_DIGITS), kind_rank, node.action_index)
@@ -204,7 +214,7 @@ class _Happening:
     changes: Set[AtomKey]
 
 
-def build_plan_graph(domain: Domain, problem: Problem, steps: Sequence[PlanStep]) -> PlanGraph:
+def build_plan_graph(domain: Domain, problem: PlanProblem, steps: Sequence[PlanStep]) -> PlanGraph:
     """The partial order of ``steps`` (PlanSteps sorted by start, as from a validated plan)."""
     grounded = [ground_action(domain, problem, step.name, step.args) for step in steps]
     nodes = [PlanNode(PLAN_START_ID, PLAN_START, -1, 0.0, "plan_start")]
@@ -373,7 +383,7 @@ def _duration_bounds(state: State, action: GroundAction, step: PlanStep) -> Tupl
 
 
 def _duration_bounds_along(happenings: Sequence[_Happening], grounded: Sequence[GroundAction],
-                           steps: Sequence[PlanStep], problem: Problem) -> Dict[int, Tuple[float, float]]:
+                           steps: Sequence[PlanStep], problem: PlanProblem) -> Dict[int, Tuple[float, float]]:
     """Walk the happenings in order on a copy of the initial state, reading each action's
     duration bounds at its start."""
     state = problem.init.copy()

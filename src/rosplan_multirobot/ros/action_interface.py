@@ -138,12 +138,13 @@ class ActionInterface:
         this process's node; the fleet host passes each robot's)."""
         self.node = node if node is not None else NodeContext.of_this_process()
         self.robot_name = self.node.get_param("robot_name", "")
-        self.pddl_action_name = (pddl_action_name if fixed_name else
-                                 self.node.get_param("pddl_action_name", pddl_action_name or ""))
+        action_name = (pddl_action_name if fixed_name else
+                       self.node.get_param("pddl_action_name", pddl_action_name or ""))
         self.robot_param_key = self.node.get_param("robot_param_key", "v")
-        if not self.robot_name or not self.pddl_action_name:
+        if not self.robot_name or not action_name:
             raise ValueError("params ~robot_name and ~pddl_action_name are required (got %r, %r)"
-                             % (self.robot_name, self.pddl_action_name))
+                             % (self.robot_name, action_name))
+        self.pddl_action_name: str = action_name
         self.kb = absolute_name(self.node.get_param("knowledge_base", "rosplan_knowledge_base"))
         self.dispatcher = absolute_name(self.node.get_param("dispatcher", "rosplan_plan_dispatcher"))
         self.apply_effects = self._effects_owner()

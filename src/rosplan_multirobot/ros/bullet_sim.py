@@ -22,6 +22,7 @@ import math
 import queue
 import threading
 import time
+from typing import Any, Dict, List, Optional, Tuple
 
 import rospy
 import tf2_ros
@@ -92,9 +93,10 @@ class BulletSimNode:
         # Only the main loop touches the simulator. Callbacks leave their requests here; a lock
         # around the stepping instead would starve them at real_time_factor 0 (Python locks are
         # not fair and the loop re-takes it at once).
-        self._commands = {}
+        self._commands: Dict[str, Tuple[float, float]] = {}    # robot -> (linear, angular)
         self._commands_lock = threading.Lock()
-        self._door_requests = queue.Queue()
+        # (door, open, answered, [ok, message] once answered)
+        self._door_requests: queue.Queue[Tuple[str, bool, threading.Event, List[Any]]] = queue.Queue()
         self.prefixes = {s.name: prefix_format.format(name=s.name) for s in specs}
         self.publisher = StatePublisher(
             [RobotFrames(n, self.prefixes[n] + "/odom", self.prefixes[n] + "/base_footprint")
@@ -105,8 +107,8 @@ class BulletSimNode:
         self.contact_pub = rospy.Publisher("/contacts", ContactEvent, queue_size=100)
         self.distance_pub = rospy.Publisher("/min_robot_distance", Float64, queue_size=10)
         self.summary_pub = rospy.Publisher("~contact_summary", String, queue_size=1, latch=True)
-        self._last_summary = None
-        self._spin_started = None
+        self._last_summary: Optional[str] = None
+        self._spin_started: Optional[float] = None
         self._publish_static_tf(specs)
         self._publish_doors()
         self._publish_summary()
@@ -170,7 +172,8 @@ class BulletSimNode:
         return EmptyResponse()
 
     def _on_set_door(self, req) -> SetDoorResponse:
-        done, result = threading.Event(), []
+        done = threading.Event()
+        result: List[Any] = []
         self._door_requests.put((req.door, bool(req.open), done, result))
         if not done.wait(timeout=10.0):
             return SetDoorResponse(False, "simulator did not answer within 10 s")

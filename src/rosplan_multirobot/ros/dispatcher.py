@@ -25,7 +25,7 @@ after ~accept_warning seconds is logged with what every interface serving it sai
 """
 import threading
 import time
-from typing import List, Mapping, Optional, Tuple
+from typing import Dict, List, Mapping, Optional, Tuple
 
 import actionlib
 import rospy
@@ -128,8 +128,8 @@ class PlanObjects:
     an initial state (the knowledge base's, for the plan graph's duration bounds)."""
 
     def __init__(self, domain, steps, init=None):
-        self.objects = {}
-        self.init = init if init is not None else State()
+        self.objects: Dict[str, str] = {}
+        self.init: State = init if init is not None else State()
         for step in steps:
             action = domain.actions.get(step.name.lower())
             if action is None:
@@ -304,7 +304,7 @@ class DispatcherNode:
         key = (plan_id, msg.action_id)
         if key in self.started and code in fb.ENDS:
             rec = core.records[msg.action_id] if plan_id == core.plan_id else None
-            if core.finished or plan_id != core.plan_id or rec.status not in ACTIVE:
+            if core.finished or rec is None or rec.status not in ACTIVE:   # None: another plan's
                 # the answer of an action the dispatcher cancelled or gave up on: what the
                 # robot did still goes to the knowledge base the replan reads
                 item, before, after = self.started.pop(key)
@@ -337,6 +337,7 @@ class DispatcherNode:
             before = self.knowledge.state()
             after = before.copy()
             item.action.apply(when, after, item.step.duration)
+            assert self.domain is not None, "a plan runs, so its domain is loaded"
             self.update(state_change(self.domain, before, after),
                         "the %s effects of action %d" % (when, item.action_id))
         except (KnowledgeBaseError, KnowledgeUnavailable, ValueError) as e:
@@ -350,6 +351,7 @@ class DispatcherNode:
         """Put back what item's at-start effects changed (before -> after), nothing else."""
         if before is None or after is None:
             return
+        assert self.domain is not None, "a plan runs, so its domain is loaded"
         try:
             self.update(state_change(self.domain, after, before),
                         "the rollback of action %d's at-start effects" % item.action_id)
@@ -399,6 +401,7 @@ class DispatcherNode:
     def unaccepted(self, item):
         """Who saw a dispatched action that nobody accepted, and why they refused it."""
         core = self.core
+        assert core is not None, "only asked while a plan runs"
         params = " ".join("%s=%s" % (kv.key, kv.value) for kv in
                           action_dispatch(self.domain, item.step, item.action_id).parameters)
         seen = self.refusals.get((core.plan_id, item.action_id), [])

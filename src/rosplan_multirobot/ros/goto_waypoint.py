@@ -32,7 +32,7 @@ injected for tests),
 import math
 import threading
 import time
-from typing import Any, List, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import rospy
 from geometry_msgs.msg import Twist
@@ -44,7 +44,13 @@ from rosplan_multirobot.actions.recovery import (
     waypoints_by_distance,
 )
 from rosplan_multirobot.angles import heading_of_yaw, wrap_angle
-from rosplan_multirobot.execution.controller import RUNNING, SUCCEEDED, ControllerGains, PathFollower
+from rosplan_multirobot.execution.controller import (
+    RUNNING,
+    SUCCEEDED,
+    ControllerGains,
+    FollowerBase,
+    PathFollower,
+)
 from rosplan_multirobot.execution.repair import (
     DriveFailure,
     RepairPolicy,
@@ -86,7 +92,7 @@ class GotoWaypoint(ActionInterface):
         # the waypoint the knowledge base has this robot at (what recovery moves), and the one
         # it left for a yield move (its robot_at is kept: the next goto from it is fine)
         self.location = wp or recovered_waypoint(self.world, ix, iy, self.tolerance)
-        self.displaced_from = None
+        self.displaced_from: Optional[str] = None
         node = self.node
         self.plan_path_service = node.resolve(node.get_param("plan_path_service",
                                                              "/nav_multirobot/plan_path"))
@@ -117,13 +123,13 @@ class GotoWaypoint(ActionInterface):
         # at once on 2 cores) or a message may be dropped: the latest report is repeated every
         # ~heartbeat_period wall seconds, driving or idle, so nobody waits on a lost message.
         self.heartbeat_period = float(self.node.get_param("heartbeat_period", 0.5))
-        self.latest_report = None           # SubGoalAchieved of the current path, or None
+        self.latest_report: Optional[Any] = None   # SubGoalAchieved of the current path, or None
         self.board = PlanBoard()
         self.board_lock = threading.Lock()
-        self.pose = None
+        self.pose: Optional[Pose] = None
         self.pose_lock = threading.Lock()
         self.busy = threading.Lock()    # one robot drives one path at a time
-        self.pending_yield = None       # the latest yield move nav gave this robot
+        self.pending_yield: Optional[Any] = None   # the latest yield move (RobotPath) nav gave this robot
         self.yield_lock = threading.Lock()
         # how paths are followed: ~path_mode, else nav's ~path_kind (read at the first drive:
         # nav sets it when it has started)
@@ -200,7 +206,7 @@ class GotoWaypoint(ActionInterface):
             rospy.logdebug("%s: no reservations from %s: %s", self.log_prefix,
                            self.reservations_service, e)
             return
-        cells = {}
+        cells: Dict[str, List[Step]] = {}
         for i, x, y, step in zip(res.robot_index, res.x, res.y, res.step, strict=True):
             # the table gives cells only: their centres stand in for a timed path's poses
             cells.setdefault(res.robots[i], []).append(
@@ -231,6 +237,7 @@ class GotoWaypoint(ActionInterface):
             rospy.sleep(0.1)
             with self.pose_lock:
                 now = self.pose
+            assert now is not None, "a pose once received is never cleared"
             if math.hypot(now[0] - pose[0], now[1] - pose[1]) < 1e-3 and \
                     abs(math.remainder(now[2] - pose[2], 2 * math.pi)) < 1e-3:
                 return now
@@ -304,6 +311,7 @@ class GotoWaypoint(ActionInterface):
                 return True, ""
             self.cmd_pub.publish(Twist())
             self._park_here()
+            assert failure is not None, "a failed drive says why"
             decision = self.policy.decide(failure, outcome, attempt, rospy.get_time(), deadline)
             if not decision.retry:
                 return False, "%s (%s)" % (reason, decision.reason)
@@ -357,6 +365,7 @@ class GotoWaypoint(ActionInterface):
         self._merge_reservations()
         if self.path_mode is None:
             self.path_mode = PathKind(self.node.params.get(self.path_kind_param, PathKind.CELLS.value))
+        follower: FollowerBase
         with self.board_lock:
             if self.path_mode is PathKind.TIMED_POSES:
                 follower = TimedPathFollower(self.robot_name, steps, self.board, self.gains,
@@ -385,6 +394,7 @@ class GotoWaypoint(ActionInterface):
                                 DriveFailure.STOPPED)
             with self.pose_lock:
                 pose = self.pose
+            assert pose is not None, "a path is followed once odometry has arrived"
             with self.board_lock:
                 tick = follower.tick(pose, rospy.get_time())
             for s in tick.reached:

@@ -28,7 +28,7 @@ from __future__ import annotations
 import colorsys
 import threading
 import time
-from typing import Any, List, Tuple
+from typing import Any, Callable, Dict, List, Optional, Protocol, Tuple
 
 import rospy
 from geometry_msgs.msg import Point
@@ -36,7 +36,7 @@ from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import Marker, MarkerArray
 
 from rosplan_multirobot.msg import PathStep, RobotPath, SubGoalAchieved
-from rosplan_multirobot.nav.navigator import NavAnswer, Navigator, Outcome, PlanRequest
+from rosplan_multirobot.nav.navigator import Cell, NavAnswer, Navigator, Outcome, PlanRequest
 from rosplan_multirobot.nav.online import OnlinePlanner
 from rosplan_multirobot.nav.request_batch import RequestBatcher
 from rosplan_multirobot.ros.nav_roadmap import navigator_from_params as roadmap_from_params
@@ -63,7 +63,18 @@ def grid_from_params(world: World, robots: List[str]) -> OnlinePlanner:
         doors_passable=bool(rospy.get_param("~doors_passable", True)))
 
 
-BACKENDS = {"grid": grid_from_params, "roadmap": roadmap_from_params}
+class StartingNavigator(Navigator, Protocol):
+    """A backend as the node uses it: the Navigator contract, a clock and speed limit for the
+    progress reports, and parking a robot on its start cell."""
+
+    clock: Optional[Callable[[], float]]
+    max_speed: float
+
+    def park_on(self, robot: str, cell: Cell, heading: int = 0) -> NavAnswer: ...
+
+
+BACKENDS: Dict[str, Callable[[World, List[str]], StartingNavigator]] = {
+    "grid": grid_from_params, "roadmap": roadmap_from_params}
 
 
 def known_robots(robots: Any, starts: Any) -> List[str]:
@@ -83,7 +94,7 @@ class NavMultirobotNode:
         if backend not in BACKENDS:
             raise ValueError("~backend %r: expected one of %s" % (backend, ", ".join(BACKENDS)))
         self.lock = threading.Lock()
-        self.nav: Navigator = BACKENDS[backend](self.world, robots)
+        self.nav: StartingNavigator = BACKENDS[backend](self.world, robots)
         # progress reports faster than ~max_speed m/s since the path (or the last report) are
         # refused: a report from the future must not release reservations
         self.nav.clock = rospy.get_time
@@ -137,7 +148,8 @@ class NavMultirobotNode:
         if isinstance(where, str):
             if where not in self.world.waypoints:
                 raise KeyError("unknown waypoint '%s' of world '%s'" % (where, self.world.name))
-            return tuple(self.world.waypoints[where])
+            x, y = self.world.waypoints[where]
+            return (x, y)
         if isinstance(where, (list, tuple)) and len(where) == 2 and \
                 all(isinstance(v, int) for v in where):
             return int(where[0]), int(where[1])

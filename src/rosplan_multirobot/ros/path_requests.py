@@ -11,7 +11,7 @@ after every request has ended.
 """
 import threading
 import time
-from typing import Dict
+from typing import Dict, List
 
 import rosgraph
 import rospy
@@ -78,6 +78,7 @@ class PathRequests:
         # until the master lists every interface as a subscriber and we are connected to all
         # the master's subscribers (the test node and a recorder listen too)
         master, topic = rosgraph.Master(rospy.get_name()), self.pub.resolved_name
+        subs: List[str]
         while not rospy.is_shutdown():
             try:
                 subs = next((nodes for t, nodes in master.getSystemState()[1] if t == topic), [])

@@ -112,10 +112,10 @@ def graph_from_esterel(domain, message: EsterelPlan) -> PlanGraph:
         raise PlanMessageError("action ids of the start nodes are not 0..%d" % (len(steps) - 1))
     edges = []
     for edge in message.edges:
-        kind = _EDGE_KINDS.get(edge.edge_type)
-        if kind is None or len(edge.source_ids) != 1 or len(edge.sink_ids) != 1:
+        edge_kind = _EDGE_KINDS.get(edge.edge_type)
+        if edge_kind is None or len(edge.source_ids) != 1 or len(edge.sink_ids) != 1:
             raise PlanMessageError("edge %d: unsupported type or arity" % edge.edge_id)
         reasons = edge.edge_name.split(" ", 2)[2:] if edge.edge_name.count(" ") >= 2 else []
-        edges.append(PlanEdge(edge.edge_id, kind, edge.source_ids[0], edge.sink_ids[0],
+        edges.append(PlanEdge(edge.edge_id, edge_kind, edge.source_ids[0], edge.sink_ids[0],
                               edge.duration_lower_bound, edge.duration_upper_bound, reasons))
     return PlanGraph([steps[i] for i in range(len(steps))], nodes, edges)

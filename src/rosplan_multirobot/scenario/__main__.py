@@ -41,7 +41,8 @@ def cmd_generate(args) -> int:
 def launch_arguments(launch_path: str) -> List[str]:
     """The top-level <arg> names of a generated launch file (what NAME:=VALUE may set)."""
     import xml.etree.ElementTree as ET
-    return [a.get("name") for a in ET.parse(launch_path).getroot().findall("arg")]
+    names = (a.get("name") for a in ET.parse(launch_path).getroot().findall("arg"))
+    return [n for n in names if n is not None]
 
 
 def check_cli_launch_args(pairs: List[str], known: List[str]) -> List[str]:
@@ -76,8 +77,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     argv += (["--trigger"] if args.trigger else []) + launch_args
     sys.stdout.flush()
     sys.stderr.flush()
-    os.execv(sys.executable, argv)
-    return 1    # not reached: execv does not return
+    os.execv(sys.executable, argv)   # replaces this process: does not return
 
 
 def main(argv=None) -> int:

@@ -14,6 +14,7 @@ from xml.sax.saxutils import quoteattr
 import yaml
 
 from ..pddl import State, load_domain, parse_problem, write_problem
+from ..pddl.state import AtomKey
 from ..world import World, world_to_data
 from .launch_args import launch_defaults
 from .launch_args import launch_text as _launch_arg_text
@@ -55,7 +56,8 @@ def connected_pairs(scenario: Scenario) -> Set[Tuple[str, str]]:
 
 
 def initial_state(scenario: Scenario) -> State:
-    facts, fluents = set(), {}
+    facts: Set[AtomKey] = set()
+    fluents: Dict[AtomKey, float] = {}
     for robot in scenario.robots.values():
         facts.add(("robot_at", robot.name, robot.start))
     for door in scenario.world.doors.values():
@@ -72,7 +74,7 @@ def initial_state(scenario: Scenario) -> State:
 
 def goal_atoms(scenario: Scenario) -> List[tuple]:
     goals = scenario.goals
-    atoms = [("robot_at", r, wp) for r, wp in goals.robots.items()]
+    atoms: List[tuple] = [("robot_at", r, wp) for r, wp in goals.robots.items()]
     atoms += [("open" if is_open else "close", d) for d, is_open in goals.doors.items()]
     atoms += [("visited", wp) for wp in goals.visit]
     return atoms

@@ -67,14 +67,16 @@ class LaunchArg:
         low_ok = (self.minimum is None or number > self.minimum if self.exclusive_minimum
                   else self.minimum is None or number >= self.minimum)
         if not low_ok or (self.maximum is not None and number > self.maximum):
+            low = -math.inf if self.minimum is None else self.minimum
+            high = math.inf if self.maximum is None else self.maximum
             raise LaunchArgError("%s: %g is out of range %s%g, %g]"
                                  % (self.name, number, "(" if self.exclusive_minimum else "[",
-                                    self.minimum, self.maximum))
+                                    low, high))
         return number
 
     def spec(self) -> dict:
         """JSON-ready description (the GUI builds its launch form from it)."""
-        data = {"name": self.name, "kind": self.kind.value, "default": self.default,
+        data: Dict[str, object] = {"name": self.name, "kind": self.kind.value, "default": self.default,
                 "help": self.help}
         if self.choices:
             data["choices"] = list(self.choices)

@@ -25,12 +25,12 @@ import math
 import os
 import re
 from dataclasses import dataclass, field
-from typing import Dict, List, Optional, Tuple
+from typing import Callable, Dict, List, NoReturn, Optional, Tuple
 
 import yaml
 
 from ..world import Cell, World, WorldError, _natural_key, load_world
-from .launch_args import LAUNCH_ARGS, LaunchArgError, check_launch_args
+from .launch_args import LAUNCH_ARGS, LaunchArgError, Value, check_launch_args
 
 PACKAGE_ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(
     os.path.abspath(__file__)))))
@@ -76,7 +76,7 @@ class Scenario:
     extra_waypoints: Dict[str, Cell]
     doors_open: Dict[str, bool]     # every door of the world -> open initially?
     goals: Goals
-    launch: Dict[str, object] = field(default_factory=dict)
+    launch: Dict[str, Value] = field(default_factory=dict)
     path: str = "<memory>"
 
     @property
@@ -120,7 +120,7 @@ def scenario_from_dict(data, path: str = "<memory>", base_dir: Optional[str] = N
 
 
 def parse_scenario(data, path: str, base_dir: str) -> Scenario:
-    def fail(msg):
+    def fail(msg: str) -> NoReturn:
         raise ScenarioError("%s: %s" % (path, msg))
 
     if not isinstance(data, dict):
@@ -175,13 +175,13 @@ def parse_scenario(data, path: str, base_dir: str) -> Scenario:
     if not isinstance(launch, dict):
         fail("key 'launch': expected a mapping of launch arguments (%s)" % ", ".join(LAUNCH_KEYS))
     try:
-        launch = check_launch_args(launch)
+        checked = check_launch_args(launch)
     except LaunchArgError as e:
         fail(str(e))
 
     return Scenario(name=name, world=world, world_path=world_path, domain_path=domain_path,
                     robots=robots, extra_waypoints=extra, doors_open=doors_open, goals=goals,
-                    launch=dict(launch), path=path)
+                    launch=dict(checked), path=path)
 
 
 def _number(value, what, fail) -> float:
@@ -208,8 +208,9 @@ def _check_cell(world: World, cell: Cell, what, fail):
         fail("%s: cell %s is off the %dx%d grid" % (what, list(cell), world.width, world.height))
     if cell in world.walls:
         fail("%s: cell %s is a wall" % (what, list(cell)))
-    if world.door_at(cell):
-        fail("%s: cell %s is a cell of door %s" % (what, list(cell), world.door_at(cell).name))
+    door = world.door_at(cell)
+    if door:
+        fail("%s: cell %s is a cell of door %s" % (what, list(cell), door.name))
 
 
 def _parse_extra_waypoints(raw, world: World, fail) -> Dict[str, Cell]:
@@ -304,7 +305,7 @@ def _parse_robots(raw, world: World, fail) -> Dict[str, Robot]:
     return robots
 
 
-def _door_state(value, what, fail) -> bool:
+def _door_state(value: object, what: str, fail: Callable[[str], NoReturn]) -> bool:
     if value in ("open", "closed"):
         return value == "open"
     fail("%s: expected 'open' or 'closed', got %r" % (what, value))
@@ -353,9 +354,9 @@ def scenario_to_dict(scenario: Scenario) -> dict:
     def rel(p):
         r = os.path.relpath(p, PACKAGE_ROOT)
         return p if r.startswith("..") else r
-    robots = {}
+    robots: Dict[str, Dict[str, object]] = {}
     for r in scenario.robots.values():
-        entry = ({"pose": [round(r.x, 3), round(r.y, 3), round(r.yaw, 4)]} if r.placed_by_pose
+        entry: Dict[str, object] = ({"pose": [round(r.x, 3), round(r.y, 3), round(r.yaw, 4)]} if r.placed_by_pose
                  else {"start": r.start})
         if r.yaw and "start" in entry:
             entry["yaw"] = round(r.yaw, 4)
@@ -364,7 +365,7 @@ def scenario_to_dict(scenario: Scenario) -> dict:
         if r.type != "robot":
             entry["type"] = r.type
         robots[r.name] = entry
-    data = {"name": scenario.name, "world": rel(scenario.world_path),
+    data: Dict[str, object] = {"name": scenario.name, "world": rel(scenario.world_path),
             "domain": rel(scenario.domain_path), "robots": robots}
     if scenario.extra_waypoints:
         data["waypoints"] = {n: {"cell": list(c)} for n, c in scenario.extra_waypoints.items()}
@@ -373,7 +374,7 @@ def scenario_to_dict(scenario: Scenario) -> dict:
                if initial.get(d) != o}
     if changed:
         data["doors"] = changed
-    goals = {}
+    goals: Dict[str, object] = {}
     if scenario.goals.robots:
         goals["robots"] = dict(scenario.goals.robots)
     if scenario.goals.doors:

@@ -2,10 +2,14 @@
 from __future__ import annotations
 
 import math
-from typing import Iterable, List, Tuple
+from typing import Dict, Iterable, List, Tuple
 
 Cell = Tuple[int, int]
 CellRect = Tuple[int, int, int, int]   # x0, y0, x1, y1: inclusive cell range
+
+
+def _rect(r: List[int]) -> CellRect:
+    return (r[0], r[1], r[2], r[3])
 
 
 def merge_cells(cells: Iterable[Cell]) -> List[CellRect]:
@@ -24,7 +28,8 @@ def merge_cells(cells: Iterable[Cell]) -> List[CellRect]:
             prev = x
         runs.append((start, prev))
         runs_by_row[y] = runs
-    open_rects = {}   # (x0, x1) -> [x0, y0, x1, y1] still growing upwards
+    # (x0, x1) -> [x0, y0, x1, y1] still growing upwards
+    open_rects: Dict[Tuple[int, int], List[int]] = {}
     done: List[CellRect] = []
     for y in sorted(runs_by_row):
         still_open = {}
@@ -34,12 +39,12 @@ def merge_cells(cells: Iterable[Cell]) -> List[CellRect]:
                 rect[3] = y
             else:
                 if rect is not None:
-                    done.append(tuple(rect))
+                    done.append(_rect(rect))
                 rect = [run[0], y, run[1], y]
             still_open[run] = rect
-        done.extend(tuple(r) for r in open_rects.values())
+        done.extend(_rect(r) for r in open_rects.values())
         open_rects = still_open
-    done.extend(tuple(r) for r in open_rects.values())
+    done.extend(_rect(r) for r in open_rects.values())
     return sorted(done, key=lambda r: (r[1], r[0]))
 
 

@@ -10,19 +10,21 @@ import argparse
 import math
 import os
 import sys
-from typing import Dict, Iterable, Optional, Sequence, Tuple
+from typing import Dict, Iterable, List, Optional, Sequence, Tuple
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.colors import TABLEAU_COLORS, to_hex  # noqa: E402
 from matplotlib.patches import Circle, Rectangle  # noqa: E402
 
 from ..world import World, load_world  # noqa: E402
 from .geometry import merge_cells, rect_extent  # noqa: E402
 
 Pose = Tuple[float, float, float]
-COLOURS = plt.get_cmap("tab10").colors
+# matplotlib's tab10 colours, in order, as hex text
+COLOURS: List[str] = [to_hex(c) for c in TABLEAU_COLORS.values()]
 
 
 def draw_world(ax, world: World, open_doors: Optional[Iterable[str]] = None,
@@ -92,7 +94,7 @@ def render(world: World, out_path: str, robots: Optional[Dict[str, Pose]] = None
 def render_frames(world: World, names: Sequence[str], history, out_dir: str,
                   every: int = 1, open_doors=None, radius: float = 0.18) -> list:
     """One PNG per recorded instant of Simulator.record() (every `every`-th), with trails."""
-    paths = []
+    paths: List[str] = []
     for k, (stamp, poses) in enumerate(history):
         if k % every:
             continue

@@ -115,7 +115,8 @@ class Simulator:
         top = max(self._body_names) + 1 if self._body_names else 0
         self._names_by_body = [self._body_names.get(i, "?") for i in range(top)]
         order = {name: k for k, name in enumerate(sorted(self.names))}
-        self._robot_rank_by_body = [order.get(self._body_names.get(i), -1) for i in range(top)]
+        self._robot_rank_by_body = [order.get(self._body_names[i], -1) if i in self._body_names else -1
+                                    for i in range(top)]
         self._next_gap_check = 0
         self.history: Optional[List[Tuple[float, np.ndarray]]] = None
         self._record_every = 0
