@@ -4,10 +4,10 @@ import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 try:
-    import rosplan_multirobot.planning  # noqa: F401
+    import rosplan_multirobot.bench  # noqa: F401
 except ImportError:
     sys.path.insert(0, os.path.join(ROOT, "src"))
-from rosplan_multirobot.planning.graph_bench import main  # noqa: E402
+from rosplan_multirobot.bench.plan_graph import main  # noqa: E402
 
 if __name__ == "__main__":
     sys.exit(main(sys.argv[1:]))

@@ -150,14 +150,14 @@ def test_topological_order_puts_every_source_before_its_sink(seed_sim1):
 
 def test_a_thousand_interfering_actions_give_a_graph_linear_in_the_plan():
     # every move increases one shared counter: pairwise, every pair of moves is an edge
-    from rosplan_multirobot.planning.graph_bench import ring_plan
+    from rosplan_multirobot.bench.plan_graph import ring_plan
     domain, problem, steps = ring_plan(1000)
     graph = build_plan_graph(domain, problem, steps)
     assert len(graph.edges) < 6 * len(steps)
 
 
 def test_the_edges_left_out_are_implied_by_the_others():
-    from rosplan_multirobot.planning.graph_bench import pairwise_pairs, ring_plan
+    from rosplan_multirobot.bench.plan_graph import pairwise_pairs, ring_plan
     domain, problem, steps = ring_plan(40)
     graph = build_plan_graph(domain, problem, steps)
     kept = {(e.source, e.sink) for e in graph.edges}
@@ -171,8 +171,8 @@ def test_a_graph_dispatcher_still_waits_for_every_interfering_happening(seed):
     # precedences, each precedence's own start, and transitively theirs
     from dispatch_helpers import load_seed
 
+    from rosplan_multirobot.bench.plan_graph import pairwise_pairs
     from rosplan_multirobot.dispatch.graph_order import precedences_from_plan_graph
-    from rosplan_multirobot.planning.graph_bench import pairwise_pairs
     domain, problem, steps = load_seed(seed)
     graph = build_plan_graph(domain, problem, steps)
     waits = {}

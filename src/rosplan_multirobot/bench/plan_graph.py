@@ -2,7 +2,7 @@
 the pairwise baseline (every pair of happenings checked, every interference an edge: how the
 graph was built before) for the sizes it can do in reasonable time.
 
-    python -m rosplan_multirobot.planning.graph_bench [--out build/bench/plan_graph.json]
+    python -m rosplan_multirobot.bench.plan_graph [--out build/bench/plan_graph.json]
 
 The plans: robots walking a ring of places, every move increasing one shared counter, so every
 pair of moves interferes on it (the worst case for the pairwise build).
@@ -15,8 +15,7 @@ import time
 from typing import Dict, List
 
 from rosplan_multirobot.pddl import PlanStep, ground_action, parse_domain, parse_problem
-
-from .graph import (
+from rosplan_multirobot.planning.graph import (
     ACTION_END,
     ACTION_START,
     PlanNode,
