@@ -38,6 +38,18 @@ def recorder_subscribed(seconds: float) -> bool:
     return False
 
 
+def bag_closed(path: str, seconds: float) -> bool:
+    """Whether the bag at path is closed (written, no `.active` left) within seconds: `rosbag
+    record` forwards SIGINT to its recorder process and exits at once, so the recorder may still
+    be closing the bag (renaming path.active to path) when the wrapper has ended."""
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline:
+        if os.path.exists(path) and not os.path.exists(path + ".active"):
+            return True
+        time.sleep(0.1)
+    return False
+
+
 class ModeReplay(unittest.TestCase):
     def test_no_action_starts_with_a_false_condition(self):
         rospy.init_node("test_mode_replay")
@@ -56,6 +68,7 @@ class ModeReplay(unittest.TestCase):
         finally:
             recorder.send_signal(signal.SIGINT)
             recorder.wait(timeout=20)
+        self.assertTrue(bag_closed(bag, 20.0), "rosbag record left no closed bag at %s" % bag)
         run = read_bag(bag)
         domain = load_domain(rospy.get_param("~domain"))
         problem = load_problem(rospy.get_param("~problem"), domain)
