@@ -79,11 +79,16 @@ def plan_warehouses(fleets: List[int], planners: List[str], out_dir: str,
                          "planner": planner, "ok": result.ok,
                          "planning_time_s": round(result.planning_time, 3),
                          "cpu_s": round(cpu, 3), "makespan_s": round(result.makespan, 3),
-                         "actions": len(result.steps), "reason": result.reason})
+                         "actions": len(result.steps), "reason": result.reason,
+                         "chosen": result.chosen,
+                         "lower_bound_s": (result.lower_bound.value
+                                           if result.lower_bound is not None else None)})
             print("  warehouse %2d robots, %-12s %s" % (
                 robots, planner, "%.2f s wall, %.2f s CPU, makespan %.3f" % (
                     result.planning_time, cpu, result.makespan) if result.ok
                 else "no plan: " + result.reason), flush=True)
+            if result.portfolio_summary:
+                print("    " + result.portfolio_summary, flush=True)
     for row in rows:
         quality = next((r for r in rows if r["robots"] == row["robots"] and r["planner"] == "lpg"
                         and r["ok"]), None)

@@ -1,14 +1,16 @@
 """Plan a problem with an external temporal planner and accept only a valid plan."""
 import os
+import threading
 import time
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import FIRST_COMPLETED, Future, ThreadPoolExecutor, wait
 from dataclasses import dataclass, field
-from typing import Callable, List, Optional
+from typing import Callable, List, Optional, Tuple
 
 from rosplan_multirobot.pddl import Domain, PddlError, PlanStep, Problem, validate_plan
 
+from .bounds import MakespanBound, makespan_lower_bound
 from .commands import PlannerCommandError, build_argv, resolve_template, uses_plan_file
-from .portfolio import Candidate, Portfolio, best_candidate, portfolio_named, summary
+from .portfolio import Candidate, Portfolio, best_candidate, portfolio_named, settled, summary
 from .readers import PlanReadError, detect_format, read_plan_output
 from .runner import PlannerRun, run_planner
 from .steps import makespan, to_plan_steps
@@ -19,6 +21,9 @@ PLAN_FILE_NAME = "planner_plan.txt"
 VALIDATION_EPSILON = {"lpg": 0.0001}
 DEFAULT_EPSILON = 0.001
 
+
+# what LPG-td prints once its search has a plan, before it prints the plan
+LPG_SOLUTION_FOUND = "Solution found:"
 
 EMPTY_PLAN_OUTPUT = "; the goal holds in the initial state: the empty plan\n"
 
@@ -35,6 +40,7 @@ class PlanningResult:
     chosen: str = ""                       # a portfolio's member whose plan this is ('' otherwise)
     candidates: List[Candidate] = field(default_factory=list)   # what each portfolio member returned
     wall_time: Optional[float] = None      # a portfolio's whole wall time (its members ran at once)
+    lower_bound: Optional[MakespanBound] = None   # the makespan bound a portfolio stopped on
 
     @property
     def portfolio_summary(self) -> str:
@@ -42,7 +48,10 @@ class PlanningResult:
         if not self.candidates:
             return ""
         chosen = next((i for i, c in enumerate(self.candidates) if c.command == self.chosen), None)
-        return summary(self.candidates, chosen)
+        text = summary(self.candidates, chosen)
+        if self.lower_bound is not None and self.lower_bound.value > 0:
+            text += "; no plan is shorter than %.3f s" % self.lower_bound.value
+        return text
 
     @property
     def note(self) -> str:
@@ -110,18 +119,28 @@ def _plan_portfolio(portfolio: Portfolio, domain: Domain, problem: Problem, doma
                     problem_path: str, timeout: float, data_path: str, plan_format: str,
                     epsilon: Optional[float], clock: Callable[[], float]) -> PlanningResult:
     """Every member at once (one thread each waiting on its planner process; each writes its
-    own plan file); the best valid plan by makespan, whatever order they finished in."""
+    own plan file); the best valid plan by makespan, whatever order they finished in. Members
+    still running when the choice is settled by a plan at the problem's makespan lower bound
+    are stopped."""
     began = clock()
     members = portfolio.members
+    bound = makespan_lower_bound(domain, problem)
+    stop = threading.Event()
     with ThreadPoolExecutor(max_workers=len(members)) as pool:
         futures = [pool.submit(_plan_once, domain, problem, domain_path, problem_path, member,
                                timeout, data_path, plan_format, epsilon, clock,
-                               "planner_plan_%d.txt" % index)
+                               "planner_plan_%d.txt" % index, stop)
                    for index, member in enumerate(members)]
+        pending = set(futures)
+        while pending:
+            _done, pending = wait(pending, return_when=FIRST_COMPLETED)
+            ended = [_candidate(member, future) if future.done() else None
+                     for member, future in zip(members, futures, strict=True)]
+            if pending and settled(ended, bound) is not None:
+                stop.set()          # the members still running cannot change the choice
         results = [future.result() for future in futures]
-    candidates = [Candidate(member, r.ok, r.makespan if r.ok else 0.0, r.planning_time, r.reason)
-                  for member, r in zip(members, results, strict=True)]
-    chosen = best_candidate(candidates)
+    candidates = [_candidate(member, future) for member, future in zip(members, futures, strict=True)]
+    chosen = best_candidate(candidates, bound)
     if chosen is None:
         started = [r for r in results if r.run is not None and r.run.returncode is not None]
         result = PlanningResult(False, "; ".join("%s: %s" % (c.command, c.reason)
@@ -131,13 +150,44 @@ def _plan_portfolio(portfolio: Portfolio, domain: Domain, problem: Problem, doma
         result = results[chosen]
         result.chosen = members[chosen]
     result.candidates = candidates
+    result.lower_bound = bound
     result.wall_time = clock() - began
     return result
 
 
+def _candidate(member: str, future: "Future[PlanningResult]") -> Candidate:
+    result = future.result()
+    return Candidate(member, result.ok, result.makespan if result.ok else 0.0,
+                     result.planning_time, result.reason)
+
+
 def _plan_once(domain: Domain, problem: Problem, domain_path: str, problem_path: str, command: str,
                timeout: float, data_path: str, plan_format: str, epsilon: Optional[float],
-               clock: Callable[[], float], plan_file: str = PLAN_FILE_NAME) -> PlanningResult:
+               clock: Callable[[], float], plan_file: str = PLAN_FILE_NAME,
+               stop: Optional[threading.Event] = None) -> PlanningResult:
+    """One planner command on the problem, its plan validated. An LPG-td run that reports a
+    solution but prints no plan line anywhere (it happens to a few runs in a hundred on small
+    problems, the same command then finding the plan again) is run once more."""
+    result = _run_and_read(domain, problem, domain_path, problem_path, command, timeout,
+                           data_path, plan_format, epsilon, clock, plan_file, stop)
+    if not result.ok and _lost_lpg_plan(command, result):
+        result = _run_and_read(domain, problem, domain_path, problem_path, command, timeout,
+                               data_path, plan_format, epsilon, clock, plan_file, stop)
+    return result
+
+
+def _lost_lpg_plan(command: str, result: PlanningResult) -> bool:
+    """Whether LPG-td ended normally saying it found a solution, and no text held a plan."""
+    run = result.run
+    return (run is not None and run.returncode == 0 and not result.steps
+            and _format_for(command, "auto", run.stdout) == "lpg"
+            and LPG_SOLUTION_FOUND in run.stdout)
+
+
+def _run_and_read(domain: Domain, problem: Problem, domain_path: str, problem_path: str,
+                  command: str, timeout: float, data_path: str, plan_format: str,
+                  epsilon: Optional[float], clock: Callable[[], float], plan_file: str,
+                  stop: Optional[threading.Event]) -> PlanningResult:
     # the planner runs inside data_path, so relative paths must not reach it
     domain_path, problem_path = os.path.abspath(domain_path), os.path.abspath(problem_path)
     data_path = os.path.abspath(data_path or ".")
@@ -148,34 +198,46 @@ def _plan_once(domain: Domain, problem: Problem, domain_path: str, problem_path:
         return PlanningResult(False, str(error))
     if plan_path:
         _remove_stale(plan_path)
-    run = run_planner(argv, timeout, cwd=data_path, clock=clock)
+        _remove_stale(plan_path + ".SOL")
+    run = run_planner(argv, timeout, cwd=data_path, clock=clock, stop=stop)
     if run.failure:
         return PlanningResult(False, run.failure, run=run)
-    output = _read_text(plan_path) or run.stdout
+    # LPG-td now and then leaves its -out file without the plan, or cut short (an empty file
+    # with maximize metrics, a truncated one at random), while the same plan is complete in
+    # <out>.SOL or on stdout: each text is tried in turn and the first valid plan is taken.
+    texts = [text for text in (_read_text(plan_path), _read_text(plan_path + ".SOL")
+                               if plan_path else "", run.stdout) if text]
+    failures: List[Tuple[PlanningResult, bool]] = []
+    for output in dict.fromkeys(texts or [run.stdout]):
+        result, read = _judge(domain, problem, command, output, plan_format, epsilon, run)
+        if result.ok:
+            return result
+        failures.append((result, read))
+    # a plan that was read but is wrong says more than a text without a plan
+    return next((f for f, read in failures if read), failures[-1][0])
+
+
+def _judge(domain: Domain, problem: Problem, command: str, output: str, plan_format: str,
+           epsilon: Optional[float], run: PlannerRun) -> Tuple[PlanningResult, bool]:
+    """The plan in one planner text, read and validated, and whether the text held plan
+    lines at all."""
     plan_format = _format_for(command, plan_format, output)
     if epsilon is None:
         epsilon = VALIDATION_EPSILON.get(plan_format, DEFAULT_EPSILON)
     try:
         lines = read_plan_output(output, plan_format)
     except PlanReadError as error:
-        if output is run.stdout or not run.stdout:
-            return PlanningResult(False, _no_plan_reason(run, error), output=output, run=run)
-        # LPG sometimes writes an empty plan file (seen with maximize metrics): try its stdout
-        try:
-            output = run.stdout
-            lines = read_plan_output(output, plan_format)
-        except PlanReadError as stdout_error:
-            return PlanningResult(False, _no_plan_reason(run, stdout_error), output=output, run=run)
+        return PlanningResult(False, _no_plan_reason(run, error), output=output, run=run), False
     try:
         steps = to_plan_steps(domain, problem, lines)
         verdict = validate_plan(domain, problem, steps, epsilon=epsilon)
     except (PlanReadError, PddlError, ValueError) as error:   # ValueError: GroundActionError
         return PlanningResult(False, f"the planner's plan does not fit the domain: {error}",
-                              output=output, run=run)
+                              output=output, run=run), True
     if not verdict.ok:
         return PlanningResult(False, f"the planner's plan is invalid: {verdict.reason}",
-                              steps=steps, output=output, run=run)
-    return PlanningResult(True, steps=steps, output=output, run=run)
+                              steps=steps, output=output, run=run), True
+    return PlanningResult(True, steps=steps, output=output, run=run), True
 
 
 def _format_for(command: str, plan_format: str, output: str) -> str:

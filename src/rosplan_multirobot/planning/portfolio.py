@@ -7,9 +7,18 @@ and search steps), never by a CPU-time or wall-time budget, so the plan a proble
 depend on how loaded the machine is: the members' wall-clock ``timeout`` is only a safety net.
 Which member wins is decided on the plans alone (shortest makespan, ties to the member listed
 first), not on which one finished first.
+
+When the problem has a makespan lower bound (planning/bounds.py) and a member's valid plan
+reaches it, no other member can return a shorter plan: the plans that reach the bound count as
+equally short (the member listed first among them wins), and once every member listed before the
+first one at the bound has ended, the members still running are stopped. The plan chosen is the
+one the portfolio would choose if every member ran to its end, so stopping early depends on the
+plans alone, never on time.
 """
 from dataclasses import dataclass
 from typing import Dict, Optional, Sequence, Tuple
+
+from .bounds import NO_BOUND, MakespanBound
 
 # Two plans whose makespans differ by less than this are equally good (planners separate
 # happenings by 0.0001 to 0.001 s, which must not decide between two otherwise equal plans).
@@ -43,16 +52,34 @@ def portfolio_named(command: str) -> Optional[Portfolio]:
     return PORTFOLIOS.get((command or "").strip())
 
 
-def best_candidate(candidates: Sequence[Candidate]) -> Optional[int]:
+def best_candidate(candidates: Sequence[Candidate],
+                   bound: MakespanBound = NO_BOUND) -> Optional[int]:
     """Index of the valid plan with the shortest makespan (ties: the earliest listed), or None
-    when no member found a valid plan."""
+    when no member found a valid plan. Plans that reach ``bound`` are equally short."""
     best: Optional[int] = None
     for index, candidate in enumerate(candidates):
         if not candidate.ok:
             continue
-        if best is None or candidate.makespan < candidates[best].makespan - MAKESPAN_TIE:
+        if best is None or (_score(candidate, bound)
+                            < _score(candidates[best], bound) - MAKESPAN_TIE):
             best = index
     return best
+
+
+def settled(candidates: Sequence[Optional[Candidate]], bound: MakespanBound) -> Optional[int]:
+    """Index of the member whose plan the portfolio takes whatever the members still running
+    (None in ``candidates``) would return: the first listed with a valid plan at ``bound``,
+    once every member listed before it has ended. None while that is not yet known."""
+    for index, candidate in enumerate(candidates):
+        if candidate is None:
+            return None
+        if candidate.ok and bound.reached(candidate.makespan):
+            return index
+    return None
+
+
+def _score(candidate: Candidate, bound: MakespanBound) -> float:
+    return bound.value if bound.reached(candidate.makespan) else candidate.makespan
 
 
 def summary(candidates: Sequence[Candidate], chosen: Optional[int]) -> str:

@@ -3,6 +3,7 @@ import os
 import shutil
 import signal
 import subprocess
+import threading
 import time
 from dataclasses import dataclass
 from typing import Callable, List, Optional
@@ -10,6 +11,8 @@ from typing import Callable, List, Optional
 # Programs that run the next word of the command line (ROSPlan's default form is
 # "timeout 10 /path/popf DOMAIN PROBLEM"); the planner is the program they wrap.
 _WRAPPERS = {"timeout": 1, "nice": 0, "env": 0, "nohup": 0, "stdbuf": 0}
+STOP_POLL = 0.05       # wall s between looks at a stop event
+STOPPED = "planner stopped: the plan taken cannot be improved on"
 # exit codes with which a wrapper says it could not run its program
 _CANNOT_RUN = {126: "planner not executable", 127: "planner not found"}
 
@@ -55,10 +58,11 @@ def missing_program(argv: List[str]) -> str:
 
 
 def run_planner(argv: List[str], timeout: float, cwd: Optional[str] = None,
-                clock: Callable[[], float] = time.monotonic) -> PlannerRun:
-    """Run ``argv``; on timeout the planner and any children it spawned are killed. A planner
-    that cannot be found or executed (also behind a wrapper such as ``timeout``) is a failure,
-    not a run."""
+                clock: Callable[[], float] = time.monotonic,
+                stop: Optional[threading.Event] = None) -> PlannerRun:
+    """Run ``argv``; on timeout, or as soon as ``stop`` is set, the planner and any children it
+    spawned are killed. A planner that cannot be found or executed (also behind a wrapper such
+    as ``timeout``) is a failure, not a run."""
     missing = missing_program(argv)
     if missing:
         return PlannerRun(argv, None, "", "", 0.0, missing)
@@ -73,13 +77,20 @@ def run_planner(argv: List[str], timeout: float, cwd: Optional[str] = None,
         return PlannerRun(argv, None, "", "", 0.0, f"planner not executable: {argv[0]}")
     except OSError as error:
         return PlannerRun(argv, None, "", "", 0.0, f"planner {argv[0]} could not start: {error}")
-    try:
-        stdout, stderr = process.communicate(timeout=timeout)
-    except subprocess.TimeoutExpired:
-        _kill_group(process)
-        stdout, stderr = process.communicate()
-        return PlannerRun(argv, None, stdout, stderr, clock() - began,
-                          f"planner timed out after {timeout:g} s")
+    ends = began + timeout
+    while True:
+        # without a stop event one wait; with one, short waits that look at it in between
+        wait = timeout if stop is None else max(0.0, min(STOP_POLL, ends - clock()))
+        try:
+            stdout, stderr = process.communicate(timeout=wait)
+            break
+        except subprocess.TimeoutExpired:
+            stopped = stop is not None and stop.is_set()
+            if stopped or stop is None or clock() >= ends:
+                _kill_group(process)
+                stdout, stderr = process.communicate()
+                return PlannerRun(argv, None, stdout, stderr, clock() - began,
+                                  STOPPED if stopped else f"planner timed out after {timeout:g} s")
     if process.returncode in _CANNOT_RUN and wrapped_program(argv) != argv[0]:
         return PlannerRun(argv, None, stdout, stderr, clock() - began,
                           f"{_CANNOT_RUN[process.returncode]}: {wrapped_program(argv)}")
