@@ -31,8 +31,9 @@ POPF = "popf DOMAIN PROBLEM"
 # steps for the first restart of local search (LPG's default is 500), at most two restarts per
 # repeat, one repeat and no best-first search afterwards, so it ends on its own, with or without
 # a plan, and the same problem gets the same answer however loaded the machine is. 150 steps
-# are the fewest with which it still finds the rover's 80.2 s plan; 500 take 13 CPU s on the
-# 16-robot warehouse.
+# are the fewest with which it still finds the rover's 80.2 s plan. On the generated warehouses
+# the steps hardly bound it (15 CPU s at 16 robots with 200 steps, 13 with 500): there the
+# default portfolio stops it once Kairos's plan reaches the makespan lower bound.
 LPG_SEARCH_STEPS = 200
 LPG_BOUNDED = ("LPG -o DOMAIN -f PROBLEM -quality -search_steps %d -restarts 2 -repeats 1 "
                "-nobestfirst -seed 1 -out PLAN" % LPG_SEARCH_STEPS)
