@@ -16,8 +16,8 @@ from nav_msgs.msg import Odometry
 from std_srvs.srv import Trigger
 
 import rostest
-from rosplan_multirobot.dispatch.requests import parse_requests
 from rosplan_multirobot.msg import ActionDispatch, ActionFeedback, RobotPath
+from rosplan_multirobot.scenario.path_requests import parse_requests
 from rosplan_multirobot.srv import GetReservations
 from rosplan_multirobot.world import load_world
 

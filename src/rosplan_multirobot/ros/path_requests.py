@@ -18,14 +18,14 @@ import rospy
 import yaml
 from diagnostic_msgs.msg import KeyValue
 
-from rosplan_multirobot.dispatch.requests import (
+from rosplan_multirobot.msg import ActionDispatch, ActionFeedback
+from rosplan_multirobot.scenario.path_requests import (
     RequestEnd,
     RequestError,
     RequestOutcome,
     due,
     parse_requests,
 )
-from rosplan_multirobot.msg import ActionDispatch, ActionFeedback
 from rosplan_multirobot.world import WorldError, load_world
 
 

@@ -15,11 +15,14 @@ from typing import List
 
 import yaml
 
+from ..angles import HEADING_YAW
 from ..world import World
 from .geometry import circle_overlaps_rect
 
-HEADINGS = {"east": 0.0, "north": math.pi / 2, "west": math.pi, "south": -math.pi / 2,
-            "e": 0.0, "n": math.pi / 2, "w": math.pi, "s": -math.pi / 2}
+# heading names in world files and robot lists: the yaws of angles.HEADING_YAW (0 east .. 3 south)
+HEADINGS = {name: HEADING_YAW[i] for i, names in enumerate((("east", "e"), ("north", "n"),
+                                                            ("west", "w"), ("south", "s")))
+            for name in names}
 _NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
 
 

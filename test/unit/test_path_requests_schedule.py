@@ -1,7 +1,7 @@
 """Staggered goto requests (seed simulation 3): parsing, validation and the schedule."""
 import pytest
 
-from rosplan_multirobot.dispatch.requests import (
+from rosplan_multirobot.scenario.path_requests import (
     GotoRequest,
     RequestEnd,
     RequestError,
