@@ -21,15 +21,16 @@ def steps_of(cells_headings, start=0):
 
 
 class Unicycle:
-    def __init__(self, cell, heading, speed_factor=1.0):
+    def __init__(self, cell, heading, speed_factor=1.0, accel=1.0):
         self.x, self.y = centre(cell)
         self.yaw = HEADING_YAW[heading]
         self.v = self.w = 0.0
         self.k = speed_factor
+        self.accel = accel
 
     def step(self, v, w, dt):
         v, w = v * self.k, w * self.k
-        self.v += max(-1.0 * dt, min(1.0 * dt, v - self.v))
+        self.v += max(-self.accel * dt, min(self.accel * dt, v - self.v))
         self.w += max(-4.0 * dt, min(4.0 * dt, w - self.w))
         self.yaw = math.atan2(math.sin(self.yaw + self.w * dt), math.cos(self.yaw + self.w * dt))
         self.x += self.v * math.cos(self.yaw) * dt
@@ -219,3 +220,78 @@ def test_a_slow_control_loop_still_settles_its_turns():
         t += period
     assert f.status == SUCCEEDED, f.reason
     assert math.hypot(body.x - centre((1, 2))[0], body.y - centre((1, 2))[1]) < 0.15
+
+
+def _drive_until(follower, body, board, until, stop, dt=0.02, t=0.0):
+    """Tick one follower on `body` until stop(follower) or `until`; returns the time and the
+    position of the body at each step the follower reported."""
+    at_report = {}
+    while t < until and not stop(follower):
+        tick = follower.tick(body.pose, t)
+        for s in tick.reached:
+            board.report(follower.robot, s.step)
+            at_report[s.step] = (body.x, body.y)
+        body.step(tick.linear, tick.angular, dt)
+        t += dt
+    return t, at_report
+
+
+def test_a_robot_that_reports_a_cell_driving_straight_on_has_left_the_cell_behind():
+    # The report of a cell lets the next robot into the cell behind: by then the reporting
+    # robot's disc must lie wholly in its new cell (it may still be short of the centre).
+    board = PlanBoard()
+    path = steps_of([(1, 1, 0), (2, 1, 0), (3, 1, 0), (4, 1, 0), (5, 1, 0)])
+    board.set_path("r1", path)
+    follower = PathFollower("r1", path, centre, board)
+    _, at_report = _drive_until(follower, Unicycle((1, 1), 0, accel=4.0), board, 30.0,
+                                lambda f: f.status is not RUNNING)
+    assert follower.status == SUCCEEDED
+    for step in (1, 2, 3):
+        x, _ = at_report[step]
+        cell_behind_edge = (path[step].x) * RES          # west edge of the reported cell
+        assert x - RADIUS >= cell_behind_edge, (step, x)
+
+
+def test_a_robot_held_after_driving_into_a_cell_settles_on_its_centre():
+    # r1 drives straight on along a row; once it has reached (3, 1) a new path of "z" takes
+    # (4, 1) first, and z never moves: r1 is held in (3, 1). It must not stand where the hold
+    # began, short of the centre and near the robots around (3, 1), but drive on to the centre.
+    board = PlanBoard()
+    path = steps_of([(1, 1, 0), (2, 1, 0), (3, 1, 0), (4, 1, 0), (5, 1, 0)])
+    board.set_path("r1", path)
+    follower = PathFollower("r1", path, centre, board, block_timeout=100.0)
+    body = Unicycle((1, 1), 0, accel=8.0)
+    t, _ = _drive_until(follower, body, board, 30.0, lambda f: f.index >= 2)
+    board.set_path("z", steps_of([(4, 1, 2), (4, 1, 2)]))
+    _drive_until(follower, body, board, t + 5.0, lambda f: False, t=t)
+    assert follower.status == RUNNING
+    cx, _ = centre((3, 1))
+    assert abs(body.x - cx) < 0.045, body.x
+
+
+def test_a_stale_pose_is_not_driven_on():
+    # A command holds until the next one: a follower fed the same old pose would keep the
+    # robot at full speed through the cell where it has to stop. Older than max_pose_age, the
+    # pose holds the robot; fresh again, it drives on.
+    board = PlanBoard()
+    path = steps_of([(1, 1, 0), (2, 1, 0), (3, 1, 0)])
+    board.set_path("r1", path)
+    follower = PathFollower("r1", path, centre, board)
+    pose = Unicycle((1, 1), 0).pose
+    assert follower.tick(pose, 0.0, 0.0).linear > 0.0
+    stale = follower.tick(pose, 1.0, 1.0 - follower.max_pose_age - 0.05)
+    assert stale.linear == 0.0 and stale.angular == 0.0 and stale.status is RUNNING
+    assert follower.tick(pose, 1.1, 1.1).linear > 0.0
+
+
+def test_the_age_of_the_pose_adds_to_the_loop_delay_that_caps_the_gains():
+    board = PlanBoard()
+    path = steps_of([(1, 1, 0), (2, 1, 0)])
+    board.set_path("r1", path)
+    fresh, aged = (PathFollower(n, path, centre, board) for n in ("r1", "r2"))
+    pose = Unicycle((1, 1), 0).pose
+    for k in range(5):
+        fresh.tick(pose, 0.1 * k, 0.1 * k)
+        aged.tick(pose, 0.1 * k, 0.1 * k - 0.2)
+    assert fresh.gain_cap() == pytest.approx(0.5 / 0.1)
+    assert aged.gain_cap() == pytest.approx(0.5 / 0.3)

@@ -38,7 +38,12 @@ class ControllerGains:
     drive_heading_limit: float = 0.12  # rad: stop and turn in place beyond this error (narrow
                                      # corridors leave 7 cm a side: no arcs at corners)
     position_tolerance: float = 0.04  # m: reached a cell centre
-    pass_tolerance: float = 0.12     # m before the centre: reached, when driving straight on
+    # m before the centre: reached, when driving straight on. Reaching a cell is the report that
+    # lets the next robot into the cell behind, so a robot that reports it must not reach back
+    # into that cell: pass_tolerance + radius stays under half a cell (0.05 + 0.18 < 0.25; at
+    # 0.12 a robot held right after the report stood 5 cm inside the cell it had left, and the
+    # robot let in there touched it)
+    pass_tolerance: float = 0.05
 
 
 @dataclass
@@ -62,6 +67,12 @@ class FollowerBase:
     # failure). The gains are capped to keep k * period <= LOOP_MARGIN, and the floor on the
     # turn rate to less than one tolerance per period.
     LOOP_MARGIN = 0.5
+    # s (the clock of tick's `now`): a pose older than this is not driven on; the robot is held
+    # until odometry is fresh again. A command holds until the next one, so a follower that
+    # keeps commanding the speed for a pose the robot has long left drives it through the cell
+    # it should stop in (on a loaded machine a robot ran 0.3 m past its turn into an aisle
+    # another robot was coming down). Below that age, the age adds to the loop's delay.
+    max_pose_age = 0.25
 
     def __init__(self, robot: str, steps: Sequence[Step], board: PlanBoard,
                  gains: ControllerGains, block_timeout: float,
@@ -86,6 +97,7 @@ class FollowerBase:
         self._started = False
         self._last_now: Optional[float] = None
         self._period = 0.0           # smoothed time between ticks (the loop's delay)
+        self._pose_age = 0.0         # age of the pose of the latest tick
 
     def _held(self, out: Tick, now: float, blockers: List[Tuple[str, float]]) -> bool:
         """This tick the sync rule holds the robot for `blockers`; True once that has lasted
@@ -111,9 +123,16 @@ class FollowerBase:
             self.blocked_since = None
 
     def gain_cap(self) -> float:
-        """The highest feedback gain (1/s) the loop's delay allows: LOOP_MARGIN / period
-        (no cap before the period is known)."""
-        return self.LOOP_MARGIN / self._period if self._period > 0.0 else math.inf
+        """The highest feedback gain (1/s) the loop's delay allows: LOOP_MARGIN / (period +
+        age of the pose) (no cap before the period is known)."""
+        delay = self._period + self._pose_age
+        return self.LOOP_MARGIN / delay if self._period > 0.0 else math.inf
+
+    def _pose_is_stale(self, now: float, pose_time: Optional[float]) -> bool:
+        """Record the age of this tick's pose (taken at `pose_time`; None: now); True when it
+        is older than max_pose_age (the caller holds the robot)."""
+        self._pose_age = 0.0 if pose_time is None else max(0.0, now - pose_time)
+        return self._pose_age > self.max_pose_age
 
     def _track_period(self, now: float) -> float:
         """Smooth the time between ticks (the loop's delay, which caps the gains) and return
@@ -127,8 +146,9 @@ class FollowerBase:
         self._last_now = now
         return dt
 
-    def tick(self, pose: Pose, now: float) -> Tick:
-        """One control step: the velocity command for the robot at `pose` at time `now`."""
+    def tick(self, pose: Pose, now: float, pose_time: Optional[float] = None) -> Tick:
+        """One control step: the velocity command at time `now` for the robot at `pose`, as
+        measured at `pose_time` (None: now)."""
         raise NotImplementedError
 
     def cancel(self, reason: str = "cancelled",
@@ -168,11 +188,14 @@ class PathFollower(FollowerBase):
     def current(self) -> Step:
         return self.steps[self.index]
 
-    def tick(self, pose: Tuple[float, float, float], now: float) -> Tick:
+    def tick(self, pose: Tuple[float, float, float], now: float,
+             pose_time: Optional[float] = None) -> Tick:
         out = self._begin_tick()
         if out.status != RUNNING:
             return out
         self._track_period(now)
+        if self._pose_is_stale(now, pose_time):
+            return out
         g = self.gains
         x, y, yaw = pose
         # Skip steps that need no motion: waits (the dependency rule replaces the planned
@@ -199,13 +222,14 @@ class PathFollower(FollowerBase):
         # Entering a new cell: only once everyone planned there earlier has left it.
         blockers = self.board.blockers(self.robot, nxt.cell, nxt.step)
         if blockers:
-            # Hold position at the current cell centre instead of coasting.
             if self._held(out, now, blockers):
                 self.status = out.status = FAILED
                 self.reason = out.reason = (
                     "blocked for %.1f s before cell (%d, %d) step %d waiting for %s" % (
                         now - self._blocked_since(), nxt.x, nxt.y, nxt.step,
                         ", ".join(describe_blocker(b, "reach step") for b in blockers)))
+                return out
+            self._settle_on_centre(out, x, y, yaw)
             return out
         self._released(now)
         tx, ty = self.cell_center(nxt.cell)
@@ -230,6 +254,20 @@ class PathFollower(FollowerBase):
         bearing = math.atan2(dy, dx) if dist > 0.1 else planned
         out.angular = clamp(k_ang * wrap_angle(bearing - yaw), g.max_angular)
         return out
+
+    def _settle_on_centre(self, out: Tick, x: float, y: float, yaw: float) -> None:
+        """Held before the next cell: drive on to the centre of the current one rather than
+        stand where the hold began. A robot that reached its cell driving straight on is up to
+        pass_tolerance short of the centre, nearer than planned to the robots that wait for or
+        pass the cells around it; what is left ahead of it lies in its own cell."""
+        g = self.gains
+        cx, cy = self.cell_center(self.current.cell)
+        heading = HEADING_YAW[self.current.heading % 4]
+        along = (cx - x) * math.cos(heading) + (cy - y) * math.sin(heading)
+        if along <= g.position_tolerance or abs(wrap_angle(heading - yaw)) > g.drive_heading_limit:
+            return
+        k_lin, _, _ = self._effective_gains()
+        out.linear = max(g.min_linear, min(g.max_linear, k_lin * along))
 
     def _effective_gains(self) -> Tuple[float, float, float]:
         g = self.gains

@@ -84,11 +84,14 @@ class TimedPathFollower(FollowerBase):
         return (pa[0] + f * (pb[0] - pa[0]), pa[1] + f * (pb[1] - pa[1]),
                 wrap_angle(pa[2] + f * wrap_angle(pb[2] - pa[2])))
 
-    def tick(self, pose: Tuple[float, float, float], now: float) -> Tick:
+    def tick(self, pose: Tuple[float, float, float], now: float,
+             pose_time: Optional[float] = None) -> Tick:
         out = self._begin_tick()
         if out.status != RUNNING:
             return out
         dt = self._track_period(now)
+        if self._pose_is_stale(now, pose_time):
+            return out
         if self._last_pose is not None and dt > 0.0:
             moved = math.hypot(pose[0] - self._last_pose[0], pose[1] - self._last_pose[1])
             self._speed = 0.5 * self._speed + 0.5 * moved / dt

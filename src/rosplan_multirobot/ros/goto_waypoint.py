@@ -27,7 +27,8 @@ time a drive may take: planned duration x factor + margin), ~action_timeout_fact
 budget, only ~max_attempts), ~max_attempts, ~at_waypoint_tolerance (m, default half a cell),
 ~fail_drives ("robot3:2 robot9:1": the robot named stops half-way on its N-th drive, a failure
 injected for tests),
-~heartbeat_period, ~path_mode (cells or timed_poses; default nav's ~path_kind), ~sync_distance.
+~heartbeat_period, ~path_mode (cells or timed_poses; default nav's ~path_kind), ~sync_distance,
+~max_pose_age (s of sim time: older odometry is not driven on; the robot is held).
 """
 import math
 import threading
@@ -127,7 +128,12 @@ class GotoWaypoint(ActionInterface):
         self.board = PlanBoard()
         self.board_lock = threading.Lock()
         self.pose: Optional[Pose] = None
+        self.pose_time: Optional[float] = None   # sim time the pose was measured (odom stamp)
         self.pose_lock = threading.Lock()
+        # s: the follower holds the robot rather than drive on a pose this old
+        self.max_pose_age = float(self.node.get_param("max_pose_age", FollowerBase.max_pose_age))
+        if self.max_pose_age <= 0.0:
+            raise ValueError("~max_pose_age must be > 0 s, got %r" % self.max_pose_age)
         self.busy = threading.Lock()    # one robot drives one path at a time
         self.pending_yield: Optional[Any] = None   # the latest yield move (RobotPath) nav gave this robot
         self.yield_lock = threading.Lock()
@@ -175,8 +181,11 @@ class GotoWaypoint(ActionInterface):
         c, s = math.cos(iyaw), math.sin(iyaw)
         pose = (ix + c * ox - s * oy, iy + s * ox + c * oy,
                 wrap_angle(iyaw + oyaw))
+        stamp = msg.header.stamp.to_sec()
         with self.pose_lock:
             self.pose = pose
+            # an unstamped odometry is taken as measured when it arrives
+            self.pose_time = stamp if stamp > 0.0 else rospy.get_time()
 
     def _on_path(self, msg: RobotPath) -> None:
         if msg.robot_name != self.robot_name:
@@ -375,6 +384,7 @@ class GotoWaypoint(ActionInterface):
                 follower = PathFollower(self.robot_name, steps, self.world.cell_center,
                                         self.board, self.gains, self.block_timeout,
                                         self.parked_timeout)
+            follower.max_pose_age = self.max_pose_age
         self.drives += 1
         stop_at = len(steps) // 2 if self.drives == self.fail_drive else None
         limit = self.path_timeout or path_timeout(steps[-1].time, self.path_timeout_factor,
@@ -393,10 +403,10 @@ class GotoWaypoint(ActionInterface):
                                 % (follower.index, len(steps), self.fail_drive),
                                 DriveFailure.STOPPED)
             with self.pose_lock:
-                pose = self.pose
+                pose, pose_time = self.pose, self.pose_time
             assert pose is not None, "a path is followed once odometry has arrived"
             with self.board_lock:
-                tick = follower.tick(pose, rospy.get_time())
+                tick = follower.tick(pose, rospy.get_time(), pose_time)
             for s in tick.reached:
                 self._report(s)
             if tick.blocked_by != last_blocked and tick.blocked_by:
