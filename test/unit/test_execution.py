@@ -295,3 +295,26 @@ def test_the_age_of_the_pose_adds_to_the_loop_delay_that_caps_the_gains():
         aged.tick(pose, 0.1 * k, 0.1 * k - 0.2)
     assert fresh.gain_cap() == pytest.approx(0.5 / 0.1)
     assert aged.gain_cap() == pytest.approx(0.5 / 0.3)
+
+
+def test_a_turn_brakes_for_its_heading_even_when_the_loop_is_slower_than_it_knows():
+    # The loop runs every 0.15 s but sees a pose one period old without knowing it (a starved
+    # node: twice the delay it measures); the drive brakes turns at 4 rad/s^2. Commanded
+    # proportionally up to 2.5 rad/s, a 90-degree turn reached its heading still turning fast
+    # and swung 39 degrees past it; slowed in time to stop within the braking and the delay it
+    # knows, it swings past by less than 15 degrees.
+    board = PlanBoard()
+    path = [Step(0, 1, 1, 0), Step(1, 1, 1, 1), Step(2, 1, 2, 1)]
+    board.set_path("r", path)
+    body = Unicycle((1, 1), 0)
+    f = PathFollower("r", path, centre, board)
+    t, period, seen, swing = 0.0, 0.15, body.pose, 0.0
+    while t < 20.0 and f.status is RUNNING:
+        tick = f.tick(seen, t)
+        seen = body.pose
+        for _ in range(10):
+            body.step(tick.linear, tick.angular, period / 10)
+            swing = max(swing, body.yaw - math.pi / 2)
+        t += period
+    assert f.status == SUCCEEDED, f.reason
+    assert swing < math.radians(15), math.degrees(swing)

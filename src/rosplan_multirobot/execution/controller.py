@@ -37,6 +37,9 @@ class ControllerGains:
     heading_tolerance: float = 0.08  # rad: turned enough
     drive_heading_limit: float = 0.12  # rad: stop and turn in place beyond this error (narrow
                                      # corridors leave 7 cm a side: no arcs at corners)
+    # rad/s^2 a turn is planned to stop with (the simulated drive brakes at 4: some left for
+    # the loop's delay and the speed perturbation)
+    angular_deceleration: float = 2.8
     position_tolerance: float = 0.04  # m: reached a cell centre
     # m before the centre: reached, when driving straight on. Reaching a cell is the report that
     # lets the next robot into the cell behind, so a robot that reports it must not reach back
@@ -127,6 +130,16 @@ class FollowerBase:
         age of the pose) (no cap before the period is known)."""
         delay = self._period + self._pose_age
         return self.LOOP_MARGIN / delay if self._period > 0.0 else math.inf
+
+    def braking_rate(self, distance: float, deceleration: float) -> float:
+        """The highest speed from which the robot still stops within `distance` (m or rad):
+        it keeps that speed for the loop's delay (period + pose age) before a new command
+        takes effect, then brakes with `deceleration`. A turn commanded at full rate until the
+        heading is reached overshoots by rate x delay + rate^2 / (2 deceleration): 45 degrees
+        at 2.4 rad/s on a loaded machine, and the robot then drove off across its cell."""
+        delay = self._period + self._pose_age
+        return deceleration * (math.sqrt(delay * delay + 2.0 * max(0.0, distance) / deceleration)
+                               - delay)
 
     def _pose_is_stale(self, now: float, pose_time: Optional[float]) -> bool:
         """Record the age of this tick's pose (taken at `pose_time`; None: now); True when it
@@ -293,4 +306,5 @@ class PathFollower(FollowerBase):
         # A floor on the rate so the last hundredths of a radian do not crawl.
         if abs(rate) < floor:
             rate = math.copysign(floor, err)
-        return clamp(rate, g.max_angular)
+        brake = self.braking_rate(abs(err), g.angular_deceleration)
+        return clamp(rate, min(g.max_angular, max(brake, min(floor, abs(rate)))))
