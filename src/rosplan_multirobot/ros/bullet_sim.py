@@ -15,6 +15,8 @@ Rates are in Hz of sim time, independent of the physics step and of the real-tim
 ~odom_rate, ~tf_rate, ~ground_truth_rate (0 turns one off) and ~clock_rate all default to
 ~publish_rate (50). A robot whose cmd_vel stops for ~cmd_vel_timeout sim seconds (0.5; 0 = never)
 brakes to a stop. Publishing runs in its own thread (ros/sim_publisher.py).
+Sim time runs at ~real_time_factor x wall time; time lost while the process did not get the CPU
+is made up only up to ~max_catch_up wall seconds (0.1; see sim/pacing.py).
 """
 from __future__ import annotations
 
@@ -33,6 +35,7 @@ from std_srvs.srv import Empty, EmptyResponse, Trigger, TriggerResponse
 from rosplan_multirobot.msg import ContactEvent
 from rosplan_multirobot.sim import (
     DriveLimits,
+    Pacer,
     PublishSchedule,
     SimConfig,
     Simulator,
@@ -82,6 +85,7 @@ class BulletSimNode:
         if not self.real_time_factor >= 0:
             raise ValueError("~real_time_factor must be >= 0 (0: as fast as possible), got %r"
                              % self.real_time_factor)
+        self.pacer = Pacer(self.real_time_factor, float(rospy.get_param("~max_catch_up", 0.1)))
         self.schedule = self._make_schedule(config.physics_step)
         prefix_format = rospy.get_param("~tf_prefix_format", "{name}")
         self.map_frame = rospy.get_param("~map_frame", "map")
@@ -257,9 +261,9 @@ class BulletSimNode:
 
     # ---- main loop ----------------------------------------------------------------------
     def spin(self) -> None:
-        sim, rtf, schedule = self.sim, self.real_time_factor, self.schedule
-        wall_start, sim_start = time.monotonic(), sim.time
-        self._spin_started = wall_start
+        sim, rtf, schedule, pacer = self.sim, self.real_time_factor, self.schedule, self.pacer
+        self._spin_started = time.monotonic()
+        pacer.restart(sim.time, self._spin_started)
         behind_warned = False
         self._offer_state(schedule.due(sim.step_count))
         while not rospy.is_shutdown():
@@ -267,7 +271,7 @@ class BulletSimNode:
             if self._paused.is_set():
                 self._stepping_stopped.set()
                 time.sleep(PAUSED_POLL)
-                wall_start, sim_start = time.monotonic(), sim.time
+                pacer.restart(sim.time, time.monotonic())
                 continue
             self._stepping_stopped.clear()
             sim.step(schedule.next_step(sim.step_count) - sim.step_count)
@@ -280,19 +284,17 @@ class BulletSimNode:
                 if gap is not None:
                     self.distance_pub.publish(Float64(gap))
                 self._publish_summary()
-            now = time.monotonic()
-            lag = 0.0 if rtf == 0 else now - (wall_start + (sim.time - sim_start) / rtf)
-            # Flat out (or behind), no sleep: rospy's threads still get the GIL, as Python hands
-            # it to a waiting thread within its switch interval (5 ms), and every send releases
-            # it. A sleep(0) per cycle would give the core away to other processes.
-            if lag < 0:
-                time.sleep(-lag)
-            if lag > 1.0:
-                # Cannot keep up: run as fast as possible from here instead of bursting.
-                if not behind_warned:
-                    rospy.logwarn("bullet_sim cannot reach real-time factor %g", rtf)
-                    behind_warned = True
-                wall_start, sim_start = time.monotonic(), sim.time
+            # Ahead: sleep. Flat out (or behind), no sleep: rospy's threads still get the GIL,
+            # as Python hands it to a waiting thread within its switch interval (5 ms), and every
+            # send releases it. A sleep(0) per cycle would give the core away to other processes.
+            wait = pacer.after_step(sim.time, time.monotonic())
+            if wait > 0:
+                time.sleep(wait)
+            elif wait < 0 and not behind_warned:
+                rospy.logwarn("bullet_sim fell %.2f wall s behind real-time factor %g; time lost "
+                              "beyond %g s is not made up (~max_catch_up)", -wait, rtf,
+                              pacer.max_catch_up)
+                behind_warned = True
 
     def close(self) -> None:
         self.publisher.close()
