@@ -16,6 +16,8 @@
   <arg name="clock_rate" default="$(arg publish_rate)"/>
   <!-- sim s without cmd_vel before a robot brakes to a stop (0: a command holds forever) -->
   <arg name="cmd_vel_timeout" default="0.5"/>
+  <!-- wall s of time lost to a starved process that is made up (beyond: not made up) -->
+  <arg name="max_catch_up" default="0.1"/>
   <arg name="odom_noise" default="0.0"/>
   <arg name="odom_drift" default="0.0"/>
   <arg name="seed" default="0"/>
@@ -35,6 +37,7 @@
     <param name="ground_truth_rate" value="$(arg ground_truth_rate)"/>
     <param name="clock_rate" value="$(arg clock_rate)"/>
     <param name="cmd_vel_timeout" value="$(arg cmd_vel_timeout)"/>
+    <param name="max_catch_up" value="$(arg max_catch_up)"/>
     <param name="odom_noise" value="$(arg odom_noise)"/>
     <param name="odom_drift" value="$(arg odom_drift)"/>
     <param name="seed" value="$(arg seed)"/>
