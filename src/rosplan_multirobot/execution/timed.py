@@ -236,7 +236,7 @@ class TimedPathFollower(FollowerBase):
     @staticmethod
     def _waits(a: Step, b: Step) -> bool:
         """Whether the segment from pose a to pose b only waits (no drive, no turn)."""
-        return not drives(a, b) and abs(wrap_angle(b.pose[2] - a.pose[2])) < 1e-9
+        return not drives(a, b) and abs(wrap_angle(pose_of(b)[2] - pose_of(a)[2])) < 1e-9
 
     def _tolerance_at(self, i: int) -> float:
         """How near the robot must come to pose i to have reached it: turn_tolerance where

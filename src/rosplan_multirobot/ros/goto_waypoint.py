@@ -405,8 +405,15 @@ class GotoWaypoint(ActionInterface):
             with self.pose_lock:
                 pose, pose_time = self.pose, self.pose_time
             assert pose is not None, "a path is followed once odometry has arrived"
+            now = rospy.get_time()
+            if pose_time is not None and now - pose_time > self.max_pose_age:
+                # the follower holds the robot; say why (a clock skew between the odometry's
+                # stamps and this node's clock holds it for good)
+                rospy.logwarn_throttle(5.0, "%s: odometry is %.2f s old (~max_pose_age %.2f s): "
+                                       "holding the robot" % (self.log_prefix, now - pose_time,
+                                                              self.max_pose_age))
             with self.board_lock:
-                tick = follower.tick(pose, rospy.get_time(), pose_time)
+                tick = follower.tick(pose, now, pose_time)
             for s in tick.reached:
                 self._report(s)
             if tick.blocked_by != last_blocked and tick.blocked_by:

@@ -19,7 +19,7 @@ back (the executor's rule, execution/timed_sync.py).
 from __future__ import annotations
 
 import math
-from typing import Any, Callable, Dict, FrozenSet, List, Optional, Sequence, Set, Tuple
+from typing import Any, Callable, Dict, FrozenSet, List, Optional, Sequence, Set, Tuple, TypeVar
 
 from ...world import World
 from ..core import Found, NavigatorCore
@@ -51,6 +51,7 @@ from .reservations import TrajectoryTable
 from .roadmap import Roadmap, RoadmapCache, RoadmapParams
 from .trajectory import TimedPose, Trajectory, wrap_angle
 
+T = TypeVar("T")
 # s: the most a batch's planning time counts in the floor of new paths (see _plan_floor)
 MAX_BATCH_DELAY = 60.0
 # the progress check keeps this much below the safety distance: the executor's own rule keeps
@@ -151,7 +152,7 @@ class RoadmapNavigator(NavigatorCore):
             return self._timed(lambda: super(RoadmapNavigator, self).plan_batch(
                 requests, attempts, seed))
 
-    def _timed(self, run: Callable[[], Any]) -> Any:
+    def _timed(self, run: Callable[[], T]) -> T:
         """Plan with the floor of _plan_floor(), and learn how long planning took."""
         began = self.clock() if self.clock is not None else None
         self._floor = self._plan_floor()
