@@ -150,7 +150,25 @@ class Sim3Run(unittest.TestCase):
         res = self.reservations()
         mine = [(x, y) for i, x, y in zip(res.robot_index, res.x, res.y, strict=True)
                 if res.robots[i] == first.robot]
-        self.assertEqual(mine, [self.world.cell_of(*now)])
+        # its parking: the cell it stands in, and the cells beside it that its disc reaches into
+        # when it stopped between two (nav's rule); nothing of the path it gave up
+        own = self.world.cell_of(*now)
+        self.assertEqual(mine[0], own, mine)
+        radius = 0.18        # the grid navigator's robot radius (the simulated TurtleBot's)
+        self.assertLessEqual(set(mine[1:]), self.cells_reached(now, own, radius), (mine, now))
+
+    def cells_reached(self, pose, own, radius):
+        """The cells beside `own` that a disc of `radius` at `pose` reaches into."""
+        res, (ox, oy) = self.world.resolution, self.world.origin[:2]
+        reached = set()
+        for cx in range(own[0] - 1, own[0] + 2):
+            for cy in range(own[1] - 1, own[1] + 2):
+                x0, y0 = ox + cx * res, oy + cy * res
+                dx = max(x0 - pose[0], 0.0, pose[0] - (x0 + res))
+                dy = max(y0 - pose[1], 0.0, pose[1] - (y0 + res))
+                if (cx, cy) != own and (dx * dx + dy * dy) ** 0.5 < radius:
+                    reached.add((cx, cy))
+        return reached
 
     def wait_for_status(self, plan, status, wall_seconds):
         end = time.time() + wall_seconds
