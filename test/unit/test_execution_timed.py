@@ -272,15 +272,3 @@ def test_a_robot_turns_on_the_planned_corner_so_the_drive_after_it_keeps_to_its_
     followers, _, _, _ = run({"a": path}, {"a": factor}, watch=watch, period=0.05, delay=0.1)
     assert followers["a"].status == SUCCEEDED
     assert worst["off_line"] < 0.03
-
-
-def test_a_path_that_stands_on_its_start_first_is_driven_at_once():
-    """A path that begins standing on its start for 6 s (nav has it stand until plan time is
-    where the robots already driving are) is driven at once, its later poses reached about
-    6 s ahead of their planned times."""
-    path = timed([(0, 0.0, 1.0, 0.0), (30, 0.0, 1.0, 0.0), (50, 2.0, 1.0, 0.0)])
-    followers, _, _, reached = run({"a": path}, {})
-    assert followers["a"].status == SUCCEEDED
-    steps = dict(reached["a"])
-    assert steps[30] < 0.5                      # the standing is not waited out
-    assert steps[50] < 0.5 + 4.0 + 1.5          # 2 m at 0.5 m/s after it, not after 6 s more

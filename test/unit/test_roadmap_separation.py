@@ -100,33 +100,3 @@ def test_a_new_goal_behind_the_closed_door_is_not_reached_through_it(world, tmp_
     answer = nav.plan(PlanRequest("robot1", (9, 5), 3, (9, 3)))
     assert answer.outcome is Outcome.DISCONNECTED, answer.message
 
-
-
-def test_a_path_planned_later_stands_on_its_start_until_plan_time_is_where_the_others_are(
-        world, cache):
-    """robot1 reported half its path, then 10 s went by (its next reports wait while the
-    planner works). A path planned now still starts at the base time, as every path planned
-    later does, but stands on its start until 10 s after that report: moving off earlier it would be
-    ahead of robot1 at places robot1 has passed meanwhile."""
-    now = [0.0]
-    nav = RoadmapNavigator(world, cache=cache, safety_distance=SAFETY,
-                           robots=["robot1", "robot2", "robot3"], open_doors=["dock_door"])
-    nav.clock = lambda: now[0]
-    assert nav.park_on("robot1", (1, 14), 0).success
-    assert nav.park_on("robot2", (19, 2), 2).success
-    assert nav.park_on("robot3", (18, 14), 2).success
-    first = nav.plan(PlanRequest("robot1", (1, 14), 0, (14, 14)))
-    lagging = nav.plan(PlanRequest("robot2", (19, 2), 2, (2, 2)))    # never reports: the base
-    assert first.success and lagging.success
-    half = first.steps[len(first.steps) // 2]
-    now[0] = half.time + 0.05
-    assert nav.progress("robot1", half.cell, half.step).ok
-    now[0] += 10.0
-    answer = nav.plan(PlanRequest("robot3", (18, 14), 2, (18, 10)))
-    assert answer.success, answer.message
-    assert answer.steps[0].step == nav.base_time == lagging.steps[0].step
-    moving = next(s for s in answer.steps if s.move != answer.steps[0].move or
-                  (s.x, s.y) != (answer.steps[0].x, answer.steps[0].y))
-    assert moving.step >= half.step + round(10.0 / nav.tick)
-    assert all(s.pose[:2] == answer.steps[0].pose[:2]
-               for s in answer.steps if s.step < half.step + round(10.0 / nav.tick))

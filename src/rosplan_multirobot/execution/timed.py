@@ -43,7 +43,7 @@ class TimedPathFollower(FollowerBase):
                  gains: ControllerGains = ControllerGains(), block_timeout: float = 30.0,
                  sync_distance: float = 0.44, tracking: TrackingGains = TrackingGains(),
                  lag_limit: float = 0.12, arrive_tolerance: float = 0.08,
-                 turn_tolerance: float = 0.02, skip_leading_wait: bool = True,
+                 turn_tolerance: float = 0.02,
                  check_every_tick: bool = True, deceleration: float = 0.7,
                  angular_deceleration: float = 2.8, parked_timeout: Optional[float] = None):
         super().__init__(robot, steps, board, gains, block_timeout, parked_timeout)
@@ -59,7 +59,6 @@ class TimedPathFollower(FollowerBase):
         # after it starts on its line (reached 8 cm short, a robot drove 7 cm beside it and
         # grazed the rack corners of one-cell aisles, which the plan clears by 3 cm)
         self.turn_tolerance = turn_tolerance
-        self.skip_leading_wait = skip_leading_wait   # see tick
         # The rule again on every tick from the current plan pose: a robot released onto a
         # segment behind a slower one must stop when that one stops mid-segment (it waits for a
         # third robot), not drive into it. False: checked at segment starts only.
@@ -132,13 +131,6 @@ class TimedPathFollower(FollowerBase):
             # plan time runs at full rate up to half the lag limit, stops at the limit
             rate = max(0.0, min(1.0, 2.0 * (1.0 - lag / self.lag_limit)))
             self.plan_time = min(nxt.time, self.plan_time + rate * dt)
-            if self.index == 0 and self.skip_leading_wait and self._waits(cur, nxt):
-                # The path stands on its start first: nav starts a path at its base time and
-                # has it stand until plan time is where the robots driving already are (or
-                # until others have got away). The robot is there; waiting out the span would
-                # put it behind the others' plan time for nothing, and the order at shared
-                # places is kept by the rule above, segment by segment.
-                self.plan_time = nxt.time
             if self.plan_time >= nxt.time:
                 dist = math.hypot(pose_of(nxt)[0] - pose[0], pose_of(nxt)[1] - pose[1])
                 turned = (drives(cur, nxt)
@@ -232,11 +224,6 @@ class TimedPathFollower(FollowerBase):
                 now - self._blocked_since(), where, self.index, cur.step,
                 ", ".join(describe_blocker(b, "pass step") for b in blockers)))
         return out
-
-    @staticmethod
-    def _waits(a: Step, b: Step) -> bool:
-        """Whether the segment from pose a to pose b only waits (no drive, no turn)."""
-        return not drives(a, b) and abs(wrap_angle(pose_of(b)[2] - pose_of(a)[2])) < 1e-9
 
     def _tolerance_at(self, i: int) -> float:
         """How near the robot must come to pose i to have reached it: turn_tolerance where

@@ -19,7 +19,7 @@ back (the executor's rule, execution/timed_sync.py).
 from __future__ import annotations
 
 import math
-from typing import Any, Callable, Dict, FrozenSet, List, Optional, Sequence, Set, Tuple, TypeVar
+from typing import Any, Dict, FrozenSet, List, Optional, Set, Tuple
 
 from ...world import World
 from ..core import Found, NavigatorCore
@@ -31,7 +31,6 @@ from ..navigator import (
     Ack,
     Cell,
     Move,
-    NavAnswer,
     PathKind,
     PathStep,
     PlanRequest,
@@ -51,9 +50,6 @@ from .reservations import TrajectoryTable
 from .roadmap import Roadmap, RoadmapCache, RoadmapParams
 from .trajectory import TimedPose, Trajectory, wrap_angle
 
-T = TypeVar("T")
-# s: the most a batch's planning time counts in the floor of new paths (see _plan_floor)
-MAX_BATCH_DELAY = 60.0
 # the progress check keeps this much below the safety distance: the executor's own rule keeps
 # robots the sync distance apart, which is a little below it
 REPORT_SLACK = 0.05
@@ -128,12 +124,6 @@ class RoadmapNavigator(NavigatorCore):
         # (vertices, edges, closed doors) the disabled edges were made for
         self._disabled_for: Tuple[int, int, FrozenSet[str]] = (-1, -1, frozenset())
         self._held_from: Dict[str, TimedPose] = {}   # first pose of what a robot last gave up
-        # where plan time is now (see _plan_floor): the latest reported time, the clock then,
-        # the smoothed clock time the latest batches took, the floor of the batch being planned
-        self._latest_report = 0.0
-        self._latest_report_at: Optional[float] = None
-        self._batch_delay = 0.0
-        self._floor: Optional[float] = None
 
     def _trajectory(self, robot: str) -> Trajectory:
         """The trajectory `robot` holds (every robot of the table holds one)."""
@@ -142,43 +132,6 @@ class RoadmapNavigator(NavigatorCore):
         return traj
 
     # --- Navigator -------------------------------------------------------------------------
-    def plan(self, request: PlanRequest) -> NavAnswer:
-        with self._lock:
-            return self._timed(lambda: super(RoadmapNavigator, self).plan(request))
-
-    def plan_batch(self, requests: Sequence[PlanRequest], attempts: int = 8,
-                   seed: int = 1) -> List[NavAnswer]:
-        with self._lock:
-            return self._timed(lambda: super(RoadmapNavigator, self).plan_batch(
-                requests, attempts, seed))
-
-    def _timed(self, run: Callable[[], T]) -> T:
-        """Plan with the floor of _plan_floor(), and learn how long planning took."""
-        began = self.clock() if self.clock is not None else None
-        self._floor = self._plan_floor()
-        try:
-            return run()
-        finally:
-            self._floor = None
-            if began is not None and self.clock is not None:
-                spent = min(max(0.0, self.clock() - began), MAX_BATCH_DELAY)
-                self._batch_delay = 0.5 * self._batch_delay + 0.5 * spent
-
-    def _plan_floor(self) -> Optional[float]:
-        """Where plan time will be when the answers of this batch go out: the latest time a
-        robot has reported, plus the clock since that report (a robot that keeps up advances
-        plan time with the clock), plus what the latest batches took. None without a clock
-        or before any report (nobody moves before its first answer). A new path starts at the
-        base time (a robot that joins later plans from the earliest time still reserved) but
-        stands on its start until the floor: while a batch is planned (seconds of wall time; more of simulated time at a real-time factor
-        above 1) the robots with paths keep driving, and a path moving off earlier would be
-        ahead of them at places they have already passed; they would have to wait for it
-        there, and drive into it when they learn of it too late."""
-        if self.clock is None or self._latest_report_at is None:
-            return None
-        return (self._latest_report + max(0.0, self.clock() - self._latest_report_at)
-                + self._batch_delay)
-
     @property
     def base_time(self) -> int:
         """The base time of the reservations in ticks (rounded down)."""
@@ -294,9 +247,6 @@ class RoadmapNavigator(NavigatorCore):
         t0 = max(start_step * self.tick, self.table.base_time)
         start, yaw = self._start_pose(r.robot, as_cell(r.start), r.heading)
         end = self.world.cell_center(goal)
-        stand = delay     # ticks the path stands on its start first
-        if self._floor is not None and self._floor > t0:
-            stand = max(stand, int(math.ceil((self._floor - t0) / self.tick - 1e-9)))
         for point in (start, end):
             # attached before the closed doors' edges are listed: the links of a start or goal
             # new to the roadmap may pass by (or through) a closed door too
@@ -305,9 +255,9 @@ class RoadmapNavigator(NavigatorCore):
             except ValueError:
                 pass           # the planner says why
         result = self.planner.plan(self.table, r.robot, start, yaw, end,
-                                   t0 + stand * self.tick, overruled, self.disabled_edges())
+                                   t0 + delay * self.tick, overruled, self.disabled_edges())
         trajectory = result.trajectory
-        if trajectory is not None and stand:
+        if trajectory is not None and delay:
             trajectory = Trajectory([TimedPose(t0, start[0], start[1], yaw)] + trajectory.poses)
         return Found(result.outcome, result.reason, set(result.blocking) - {r.robot},
                      result.expansions, trajectory, delay if trajectory is not None else 0)
@@ -438,9 +388,6 @@ class RoadmapNavigator(NavigatorCore):
             return Ack(False, "robot %s cannot have reached step %d (the report is in the future): %s, planned near its way "
                        "earlier, has not passed there yet" % (robot, step, ", ".join(held)))
         self.table.release_before(robot, t)
-        if t > self._latest_report + 1e-9:
-            self._latest_report = t
-            self._latest_report_at = self.clock() if self.clock is not None else None
         return Ack(True, "robot %s released the time before step %d; base time %d" % (
             robot, step, self.base_time))
 
