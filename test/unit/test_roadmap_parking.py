@@ -182,3 +182,43 @@ def test_a_batch_plans_the_same_whatever_order_its_requests_arrived_in(world, ca
     second = navigator(world, cache).plan_batch(requests(sorted(UNLUCKY)))
     by_robot = {r: a.steps for r, a in zip(UNLUCKY, first, strict=True)}
     assert {r: a.steps for r, a in zip(sorted(UNLUCKY), second, strict=True)} == by_robot
+
+
+WAREHOUSE = os.path.join(ROOT, "worlds", "warehouse.yaml")
+
+
+def cut_off_later(cache, parks_at):
+    """warehouse.yaml, dock door closed: robot a parks at the mouth of the door corridor (9, 6)
+    at `parks_at` s (from (12, 6), or standing beside it from the start), so the corridor's
+    dead end (9, 5) is cut off from then on; robot c stands far away until 60 s and then moves
+    (the reserved time window is long); robot b, in the staging area, asks for (9, 5)."""
+    world = load_world(WAREHOUSE)
+    nav = RoadmapNavigator(world, cache=cache, robots=["a", "b", "c"], doors_passable=False)
+    assert nav.park_on("b", (19, 12), 2).success
+    west = 3.14159
+    start = 1.0 if parks_at <= 1.0 else parks_at - 5.0
+    x0 = 5.25 if parks_at <= 1.0 else 6.25
+    nav.table.reserve("a", Trajectory([TimedPose(0.0, x0, 3.25, west),
+                                       TimedPose(start, x0, 3.25, west),
+                                       TimedPose(parks_at, 4.75, 3.25, west)]))
+    nav.table.reserve("c", Trajectory([TimedPose(0.0, 0.75, 7.25, 0.0),
+                                       TimedPose(60.0, 0.75, 7.25, 0.0),
+                                       TimedPose(61.0, 1.25, 7.25, 0.0)]))
+    return nav, nav.plan(PlanRequest("b", (19, 12), 2, (9, 5)))
+
+
+def test_a_goal_cut_off_before_the_robot_can_get_there_is_refused_without_a_search(cache):
+    # a parks at the corridor's mouth after 1 s; b needs ~20 s to get there. Searched, every
+    # vertex at every tick up to 61 s was expanded (80 000 expansions) before the refusal
+    _, answer = cut_off_later(cache, 1.0)
+    assert answer.outcome is Outcome.BLOCKED, answer.message
+    assert answer.expansions < 1000, answer.expansions
+
+
+def test_a_goal_cut_off_only_after_the_robot_gets_there_is_planned(cache):
+    # the same, a parking at 30 s: b gets into the corridor first (through the rack aisle at
+    # x = 9) and parks at its end
+    nav, answer = cut_off_later(cache, 30.0)
+    assert answer.success, answer.message
+    traj = nav.table.trajectory("b")
+    assert traj.end_time < 30.0 and nav.world.cell_of(*traj.goal) == (9, 5)

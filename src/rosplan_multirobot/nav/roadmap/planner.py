@@ -136,6 +136,7 @@ class RoadmapPlanner:
         still_dist = rm.distances_to(g, [o.goal for o in others], [k - EPS for k in keep],
                                      disabled)
         h_still = in_ticks(still_dist)
+        latest = self._latest_ticks(g, others, keep, t0, disabled)
         points, adjacency = rm.points, rm.adjacency
         # Robots already standing still at t0 for good (standing without a path, or parked)
         # are static obstacles: the edges too close to them are left out when met, instead of
@@ -211,6 +212,10 @@ class RoadmapPlanner:
 
         # node: (vertex, previous vertex or -1, tick, yaw); parent links index into `nodes`
         nodes: List[_Node] = [(s, -1, 0, start_yaw, -1)]
+        if latest[s] < 0 and not (static_tick == 0 and math.isinf(h_still[s])):
+            return RoadmapPlan(None, "no collision-free path: where %s park cut the goal off "
+                               "before the robot can get there" % ", ".join(names),
+                               outcome=Outcome.BLOCKED, blocking=set(names))
         if static_tick == 0 and math.isinf(h_still[s]):
             return RoadmapPlan(None, "no collision-free path: robots standing still (%s) cut "
                                "the goal off" % ", ".join(names), outcome=Outcome.BLOCKED,
@@ -246,13 +251,13 @@ class RoadmapPlanner:
                                     t0, expansions)
             # wait one tick
             hv = h[v] if k + 1 < static_tick else h_still[v]
-            if not math.isinf(hv):
+            if not math.isinf(hv) and k + 1 <= latest[v]:
                 nodes.append((v, prev, k + 1, yaw, idx))
                 heappush(heap, (k + 1 + hv, -(k + 1), len(nodes) - 1))
             for w, dk, new_yaw, new_sector in moves_from(v, prev, yaw):
                 nk = k + dk
                 hw = h[w] if nk < static_tick else h_still[w]
-                if math.isinf(hw) or (w, new_sector, nk) in closed:
+                if math.isinf(hw) or nk > latest[w] or (w, new_sector, nk) in closed:
                     continue
                 nodes.append((w, v, nk, new_yaw, idx))
                 heappush(heap, (nk + hw, -nk, len(nodes) - 1))
@@ -267,6 +272,49 @@ class RoadmapPlanner:
                            "to the goal until t=%.1f s, and then where they stand cuts it off"
                            % (", ".join(sorted(blocking)), t0 + static_tick * tick), expansions,
                            outcome=Outcome.BLOCKED, blocking=blocking)
+
+    def _latest_ticks(self, goal: int, others: Sequence[Trajectory], keep: Sequence[float],
+                      t0: float, disabled: Collection[Tuple[int, int]]) -> List[float]:
+        """For every vertex, the latest tick (from t0) at which the robot may be there and still
+        reach the goal, counting only where the others park for good, each from its last pose's
+        time (inf: any time; negative: never). A relaxation of the search -- the others' motion
+        is left out, a drive takes its length at full speed without turns, and an edge need only
+        be entered before a robot parks beside it -- so a state later than this cannot lead to
+        the goal: the search drops it. Without it, a goal that the others' parkings cut off
+        later (a corridor's end behind a robot that parks in it) costs a search of every vertex
+        at every tick up to the others' last arrival before the request is refused."""
+        rm, lim = self.roadmap, self.limits
+        tick = lim.tick
+        n = rm.num_vertices
+        vertex_from = [math.inf] * n             # the tick from which a vertex is parked beside
+        edge_from: Dict[Tuple[int, int], float] = {}   # (a < b) -> the tick from which it is
+        for other, limit in zip(others, keep, strict=True):
+            since = (other.end_time - t0) / tick
+            px, py = other.goal
+            for a, b in rm.edges_near(other.goal, limit - EPS):
+                if since < edge_from.get((a, b), math.inf):
+                    edge_from[a, b] = since
+            for v, (x, y) in enumerate(rm.points):
+                if since < vertex_from[v] and math.hypot(x - px, y - py) < limit - EPS:
+                    vertex_from[v] = since
+        latest = [-math.inf] * n
+        latest[goal] = vertex_from[goal]
+        heap = [(-latest[goal], goal)]
+        while heap:
+            negative, w = heappop(heap)
+            lw = -negative
+            if lw < latest[w]:
+                continue
+            for v, length in rm.adjacency[w].items():
+                if (v, w) in disabled:              # no driving from v to w
+                    continue
+                drive = int(math.floor(length / lim.speed / tick + 1e-9))
+                candidate = min(lw - drive, edge_from.get((v, w) if v < w else (w, v), math.inf),
+                                vertex_from[v])
+                if candidate > latest[v] + EPS:
+                    latest[v] = candidate
+                    heappush(heap, (-candidate, v))
+        return latest
 
     def _still_tail(self, nodes: List[_Node], idx: int, still_dist: List[float],
                     disabled: Collection[Tuple[int, int]] = ()) -> int:

@@ -18,7 +18,7 @@ import json
 import math
 import os
 from dataclasses import asdict, dataclass, replace
-from typing import Any, Collection, Dict, List, Optional, Sequence, Set, Tuple, Union
+from typing import Any, Collection, Dict, FrozenSet, List, Optional, Sequence, Set, Tuple, Union
 
 import numpy as np
 
@@ -51,6 +51,9 @@ class Roadmap:
                  key: str = ""):
         self.points = [(float(x), float(y)) for x, y in points]
         self.adjacency: List[Dict[int, float]] = [dict() for _ in self.points]
+        # (x, y, distance) -> the edges (a < b) passing closer than distance to (x, y): robots
+        # standing still recur in every search of a batch (cleared when an edge is added)
+        self._near_edges: Dict[Tuple[float, float, float], FrozenSet[Tuple[int, int]]] = {}
         for a, b in edges:
             self._link(a, b)
         self.waypoints = dict(waypoints)
@@ -58,9 +61,35 @@ class Roadmap:
         self.params = params
         self.key = key
 
+    NEAR_EDGES_CACHED = 4096      # points whose near edges are kept at most
+
+    def edges_near(self, point: Point, distance: float) -> FrozenSet[Tuple[int, int]]:
+        """The edges (a, b), a < b, that pass closer than `distance` to `point`."""
+        key = (float(point[0]), float(point[1]), float(distance))
+        found = self._near_edges.get(key)
+        if found is None:
+            px, py = key[0], key[1]
+            points, near = self.points, []
+            for a, nb in enumerate(self.adjacency):
+                ax, ay = points[a]
+                for b in nb:
+                    if a < b:
+                        bx, by = points[b]
+                        # the segment's bounding box first: most edges are far away
+                        if (min(ax, bx) - distance < px < max(ax, bx) + distance
+                                and min(ay, by) - distance < py < max(ay, by) + distance
+                                and point_segment_distance(px, py, ax, ay, bx, by) < distance):
+                            near.append((a, b))
+            if len(self._near_edges) >= self.NEAR_EDGES_CACHED:
+                self._near_edges.clear()
+            found = self._near_edges[key] = frozenset(near)
+        return found
+
     def _link(self, a: int, b: int) -> None:
         if a == b:
             return
+        if b not in self.adjacency[a]:
+            self._near_edges.clear()
         d = math.dist(self.points[a], self.points[b])
         self.adjacency[a][b] = d
         self.adjacency[b][a] = d
@@ -131,24 +160,21 @@ class Roadmap:
                       else [float(c) for c in clearance])
         if len(clearances) != len(obstacles):
             raise ValueError("%d clearances for %d obstacles" % (len(clearances), len(obstacles)))
-        near = list(zip(obstacles, clearances, strict=True))
+        blocked: Set[Tuple[int, int]] = set()
+        for point, c in zip(obstacles, clearances, strict=True):
+            blocked |= self.edges_near(point, c)
         dist = [math.inf] * self.num_vertices
         dist[goal] = 0.0
         heap = [(0.0, goal)]
-        points = self.points
         while heap:
             d, u = heapq.heappop(heap)
             if d > dist[u]:
                 continue
-            ux, uy = points[u]
             for w, length in self.adjacency[u].items():
                 if disabled and (w, u) in disabled:   # the robot drives from w to u
                     continue
-                if obstacles:
-                    wx, wy = points[w]
-                    if any(point_segment_distance(ox, oy, ux, uy, wx, wy) < c
-                           for (ox, oy), c in near):
-                        continue
+                if blocked and ((u, w) if u < w else (w, u)) in blocked:
+                    continue
                 nd = d + length
                 if nd < dist[w]:
                     dist[w] = nd
