@@ -272,3 +272,20 @@ def test_a_robot_turns_on_the_planned_corner_so_the_drive_after_it_keeps_to_its_
     followers, _, _, _ = run({"a": path}, {"a": factor}, watch=watch, period=0.05, delay=0.1)
     assert followers["a"].status == SUCCEEDED
     assert worst["off_line"] < 0.03
+
+
+def test_a_path_that_starts_away_from_the_robot_is_not_driven():
+    # a yield move planned when the robot stood at (0, 1), driven after it went on to (3, 1):
+    # tracking it would drive the robot straight back across whatever stands between
+    from rosplan_multirobot.execution.controller import FAILED
+    from rosplan_multirobot.execution.repair import DriveFailure
+    stale = timed([(0, 0.0, 1.0, 0.0), (10, 1.0, 1.0, 0.0)])
+    follower = TimedPathFollower("a", stale, board_with(a=stale))
+    tick = follower.tick((3.0, 1.0, 0.0), 0.0)
+    assert tick.status == FAILED and (tick.linear, tick.angular) == (0.0, 0.0)
+    assert follower.failure is DriveFailure.OFF_START
+    assert tick.reached == []           # nothing reported: the robot is not on this path
+    # from where it starts (within the robot's cell), the same path is driven
+    follower = TimedPathFollower("a", stale, board_with(a=stale))
+    tick = follower.tick((0.2, 1.1, 0.0), 0.0)
+    assert tick.status == RUNNING and [s.step for s in tick.reached] == [0]

@@ -25,6 +25,7 @@ class DriveFailure(Enum):
     PARKED_IN_THE_WAY = "parked in the way"   # held by a robot that stands where it goes
     PATH_TIMEOUT = "path timeout"        # the drive took longer than its path allows
     STOPPED = "stopped"                  # the robot stopped on its way (an injected failure)
+    OFF_START = "not at the path's start"   # the path begins away from where the robot stands
     CANCELLED = "cancelled"
     NAV_UNAVAILABLE = "nav unavailable"  # the path service did not answer
     NO_ODOMETRY = "no odometry"

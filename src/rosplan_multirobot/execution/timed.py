@@ -23,6 +23,7 @@ from .controller import (
     Tick,
     describe_blocker,
 )
+from .repair import DriveFailure
 from .sync import PlanBoard, Pose, Step, pose_of
 from .timed_sync import mid_segment_step, timed_blockers, without_mutual_waits
 from .tracking import TrackingGains, reference_velocity, tracking_command
@@ -45,7 +46,8 @@ class TimedPathFollower(FollowerBase):
                  lag_limit: float = 0.12, arrive_tolerance: float = 0.08,
                  turn_tolerance: float = 0.02,
                  check_every_tick: bool = True, deceleration: float = 0.7,
-                 angular_deceleration: float = 2.8, parked_timeout: Optional[float] = None):
+                 angular_deceleration: float = 2.8, parked_timeout: Optional[float] = None,
+                 start_tolerance: float = 0.5):
         super().__init__(robot, steps, board, gains, block_timeout, parked_timeout)
         missing = [s.step for s in steps if s.pose is None]
         if missing:
@@ -67,6 +69,11 @@ class TimedPathFollower(FollowerBase):
         # the estimate of the speed take the rest)
         self.deceleration = deceleration
         self.angular_deceleration = angular_deceleration   # rad/s^2, the same for turns
+        # m: a path whose first pose is farther than this from the robot at its first tick is
+        # not driven (a path planned for where the robot no longer is, such as a yield move
+        # given before the robot drove on: tracking it would drive straight across whatever
+        # stands between); nav starts a path within the robot's cell
+        self.start_tolerance = start_tolerance
         self.plan_time = self.steps[0].time
         self.moving = False            # released onto the segment index -> index + 1
         self._last_pose: Optional[Tuple[float, float]] = None
@@ -86,6 +93,16 @@ class TimedPathFollower(FollowerBase):
 
     def tick(self, pose: Tuple[float, float, float], now: float,
              pose_time: Optional[float] = None) -> Tick:
+        if self.status == RUNNING and not self._started:
+            first = pose_of(self.steps[0])
+            off = math.hypot(first[0] - pose[0], first[1] - pose[1])
+            if off > self.start_tolerance:
+                self.status, self.failure = FAILED, DriveFailure.OFF_START
+                self.reason = ("the path starts at (%.2f, %.2f), %.2f m from the robot at "
+                               "(%.2f, %.2f) (more than %.2f m): not driven"
+                               % (first[0], first[1], off, pose[0], pose[1],
+                                  self.start_tolerance))
+                return Tick(status=FAILED, reason=self.reason)
         out = self._begin_tick()
         if out.status != RUNNING:
             return out

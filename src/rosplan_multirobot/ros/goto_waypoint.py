@@ -136,6 +136,9 @@ class GotoWaypoint(ActionInterface):
             raise ValueError("~max_pose_age must be > 0 s, got %r" % self.max_pose_age)
         self.busy = threading.Lock()    # one robot drives one path at a time
         self.pending_yield: Optional[Any] = None   # the latest yield move (RobotPath) nav gave this robot
+        # sim time this robot's latest path or parking was answered: nav replaced any yield move
+        # it gave the robot before (a yield stamped earlier is not driven)
+        self.reserved_at = rospy.Time(0)
         self.yield_lock = threading.Lock()
         # how paths are followed: ~path_mode, else nav's ~path_kind (read at the first drive:
         # nav sets it when it has started)
@@ -343,6 +346,7 @@ class GotoWaypoint(ActionInterface):
         try:
             rospy.wait_for_service(self.plan_path_service, timeout=10.0)
             res = rospy.ServiceProxy(self.plan_path_service, PlanPath)(req)
+            self.reserved_at = rospy.Time.now()
         except (rospy.ROSException, rospy.ServiceException) as e:
             return None, DriveFailure.NAV_UNAVAILABLE, "path service %s unavailable: %s" % (
                 self.plan_path_service, e)
@@ -441,6 +445,7 @@ class GotoWaypoint(ActionInterface):
             rospy.wait_for_service(self.park_service, timeout=10.0)
             res = rospy.ServiceProxy(self.park_service, ParkRobot)(
                 robot_name=self.robot_name, x=pose[0], y=pose[1], yaw=pose[2])
+            self.reserved_at = rospy.Time.now()
         except (rospy.ROSException, rospy.ServiceException) as e:
             rospy.logerr("%s: cannot park at (%.2f, %.2f): %s", self.log_prefix, pose[0],
                          pose[1], e)
@@ -471,6 +476,14 @@ class GotoWaypoint(ActionInterface):
         with self.yield_lock:
             msg, self.pending_yield = self.pending_yield, None
         if msg is None or not msg.steps:
+            return
+        if msg.stamp <= self.reserved_at:
+            # given before nav answered this robot's own path or parking, which replaced it
+            # (nav serves one request at a time and publishes a batch's yields before its
+            # answers): driven now, it would start where the robot no longer is
+            rospy.loginfo("%s: yield move of %d steps from %.2f s dropped: nav has given this "
+                          "robot a path or parking since", self.log_prefix, len(msg.steps),
+                          msg.stamp.to_sec())
             return
         rospy.loginfo("%s: yield move of %d steps to %s", self.log_prefix, len(msg.steps),
                       (msg.steps[-1].x, msg.steps[-1].y))
