@@ -10,7 +10,10 @@
   <arg name="robot_starts" default="{}"/>
   <!-- the robots served besides those of robot_starts (a YAML list); others are refused -->
   <arg name="robots" default="[]"/>
+  <!-- a simulator's namespace (e.g. /bullet_sim): sim time stands still while nav plans -->
+  <arg name="pause_simulator" default=""/>
   <node pkg="rosplan_multirobot" type="nav_multirobot" name="nav_multirobot" output="screen">
+    <param name="pause_simulator" value="$(arg pause_simulator)"/>
     <param name="world" value="$(arg world)"/>
     <param name="motion_model" value="$(arg motion_model)"/>
     <param name="step_duration" value="$(arg step_duration)"/>

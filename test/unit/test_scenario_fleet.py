@@ -149,3 +149,20 @@ def test_run_hands_the_checked_files_over_to_the_ros_runner(tmp_path, monkeypatc
         sys.executable, "-m", ROS_RUNNER, scenario_file("warehouse12"), "--launch",
         os.path.join(out, "mission.launch"), "--out", out, "--port", "0", "--timeout", "42.0",
         "nav_backend:=roadmap"])]
+
+
+def test_nav_pauses_the_simulation_only_when_the_scenario_says_so(tmp_path):
+    import xml.etree.ElementTree as ET
+    with open(scenario_file("warehouse12")) as f:
+        data = yaml.safe_load(f)
+    for value, text in ((None, "false"), (True, "true")):
+        if value is not None:
+            data["launch"] = {"nav_pauses_simulation": value}
+        path = tmp_path / ("w%s.yaml" % text)
+        path.write_text(yaml.safe_dump(data))
+        out = generate(load_scenario(str(path)), str(tmp_path / text))
+        assert defaults(out["launch"])["nav_pauses_simulation"] == text
+        nav = [inc for inc in ET.parse(out["launch"]).getroot().iter("include")
+               if inc.get("file", "").endswith("nav_multirobot.launch")]
+        pause = {a.get("name"): a.get("value") for a in nav[0].iter("arg")}["pause_simulator"]
+        assert pause == "$(eval '/bullet_sim' if arg('nav_pauses_simulation') else '')"

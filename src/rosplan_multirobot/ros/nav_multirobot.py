@@ -19,6 +19,15 @@ Parameters (private):
   ~batch_attempts (default 8): priority orders a batch may try.
   ~max_speed (m/s, default 1.0): a progress report of a step the robot cannot have reached at
       this speed since its path was answered (or its last report) is refused.
+  ~pause_simulator (default '': never): the namespace of a simulator's pause_physics /
+      unpause_physics services (e.g. /bullet_sim) to call around the planning of every batch,
+      so sim time stands still while nav plans. A path is planned from the reports nav has;
+      while it plans in running time the other robots drive on, and a path that takes seconds
+      of wall time to plan (the roadmap backend's batches on a loaded machine, times the
+      real-time factor) reaches them after they have passed the places where it expects
+      them. Paused, they are where the reports say when the answer arrives. The simulator's
+      pause is not counted: a batch planned while the mission has paused the simulator for
+      its task planner lets sim time run again when it is done.
 Sets ~path_kind (cells or timed_poses): how the robots' executors follow the answers.
 Publishes ~yields (RobotPath, action_id -1): yield moves given to robots standing in the way;
 ~reserved_paths (markers).
@@ -41,6 +50,7 @@ from rosplan_multirobot.nav.online import OnlinePlanner
 from rosplan_multirobot.nav.request_batch import RequestBatcher
 from rosplan_multirobot.ros.nav_roadmap import navigator_from_params as roadmap_from_params
 from rosplan_multirobot.ros.path_msgs import OUTCOME_CODES, path_step_msg
+from rosplan_multirobot.ros.sim_pause import SimulationPause
 from rosplan_multirobot.srv import (
     CancelPath,
     CancelPathResponse,
@@ -102,6 +112,7 @@ class NavMultirobotNode:
         self.serves_nobody = not robots
         rospy.set_param("~path_kind", self.nav.path_kind.value)
         self.batch_attempts = int(rospy.get_param("~batch_attempts", 8))
+        self.sim_pause = SimulationPause(str(rospy.get_param("~pause_simulator", "") or ""))
         window = float(rospy.get_param("~batch_window", 0.3))
         # the window is about requests sent at the same moment reaching us one after the other:
         # message transport, hence wall time
@@ -190,7 +201,8 @@ class NavMultirobotNode:
     def _plan_batch(self, requests: List[PlanRequest]) -> List[NavAnswer]:
         with self.lock:
             began = time.monotonic()
-            answers = self.nav.plan_batch(requests, self.batch_attempts)
+            answers = self.sim_pause.around(
+                lambda: self.nav.plan_batch(requests, self.batch_attempts))()
             for answer in answers:
                 self._publish_yields(answer)
             # every batch, also of one request: its planning time is what fleet benchmarks read

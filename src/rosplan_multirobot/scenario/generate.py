@@ -226,6 +226,7 @@ def launch_text(scenario: Scenario, out_dir: str) -> str:
         '    <arg name="robot_starts" value=%s/>' % q(robot_starts),
         '    <arg name="doors_passable" value="false"/>',
         '    <arg name="backend" value="$(arg nav_backend)"/>',
+        '    <arg name="pause_simulator" value="$(eval \'/bullet_sim\' if arg(\'nav_pauses_simulation\') else \'\')"/>',
         '  </include>',
         '  <include file=%s>' % q(MISSION_LAUNCH),
         '    <arg name="domain_path" value="$(arg domain)"/>',

@@ -112,6 +112,9 @@ LAUNCH_ARGS: Dict[str, LaunchArg] = {a.name: a for a in (
     LaunchArg("record", ArgKind.BOOL, False, "record a rosbag of the run"),
     LaunchArg("nav_backend", ArgKind.CHOICE, "grid", "nav_multirobot's path planner",
               choices=("grid", "roadmap")),
+    LaunchArg("nav_pauses_simulation", ArgKind.BOOL, False,
+              "sim time stands still while nav_multirobot plans a batch of paths (the "
+              "others would drive on past where the plan expects them)"),
     LaunchArg("action_timeout_factor", ArgKind.NUMBER, 0.0,
               "an action times out after planned duration x this factor (0: from the world, "
               "long enough for the longest path between two waypoints, driven slowly, with "
