@@ -289,3 +289,24 @@ def test_a_path_that_starts_away_from_the_robot_is_not_driven():
     follower = TimedPathFollower("a", stale, board_with(a=stale))
     tick = follower.tick((0.2, 1.1, 0.0), 0.0)
     assert tick.status == RUNNING and [s.step for s in tick.reached] == [0]
+
+
+def test_a_pose_just_behind_the_robot_is_reached_backwards_not_driven_away_from():
+    # the drive ends where the plan turns on the spot (reached within turn_tolerance); the robot
+    # coasted 6 cm past it, facing on: it settles back onto it (before, the speed took the sign
+    # of the turn's angle: the robot turned its back to the pose and drove away from it)
+    path = timed([(0, 1.0, 1.0, 0.0), (10, 2.0, 1.0, 0.0), (15, 2.0, 1.0, -math.pi / 2),
+                  (25, 2.0, 0.5, -math.pi / 2)])
+    follower = TimedPathFollower("a", path, board_with(a=path))
+    follower._started, follower.moving, follower.plan_time = True, True, path[1].time
+    body = Unicycle((0, 0), 0)
+    body.x, body.y, body.yaw = 2.06, 1.0, 0.0
+    farthest = 0.0
+    for k in range(100):
+        tick = follower.tick(body.pose, k * 0.05)
+        if follower.index >= 1:
+            break
+        body.step(tick.linear, tick.angular, 0.05)
+        farthest = max(farthest, math.hypot(body.x - 2.0, body.y - 1.0))
+    assert follower.index >= 1, "the pose where the plan turns is never reached"
+    assert farthest < 0.065 and math.hypot(body.x - 2.0, body.y - 1.0) < 0.02

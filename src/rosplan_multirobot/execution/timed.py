@@ -263,14 +263,18 @@ class TimedPathFollower(FollowerBase):
         dist = math.hypot(dx, dy)
         if dist < (self.arrive_tolerance if tolerance is None else tolerance):
             return self._command(out, pose, (pose[0], pose[1], target[2]), 0.0, 0.0)
-        err = wrap_angle(math.atan2(dy, dx) - pose[2])
+        bearing = wrap_angle(math.atan2(dy, dx) - pose[2])
+        err = bearing
         g, k = self.gains, self.tracking
         cap = self.gain_cap()
         # a point just behind (an overshoot) backwards; anything else facing it: driving on
-        # backwards, the tracking law would keep the robot reversed along its path
+        # backwards, the tracking law would keep the robot reversed along its path. The speed
+        # keeps the bearing's sign (backwards to a point behind): with the turn's angle it
+        # would always be forwards, away from the point (a robot turned its back to a pose
+        # 8 cm behind it, then drove 7 cm away from it, into a robot standing there)
         if dist < self.REVERSE_WITHIN and abs(math.cos(err)) > 1e-9:
             err = math.atan(math.tan(err))
-        out.linear = clamp(min(k.gain_x, cap) * dist * math.cos(err), g.max_linear)
+        out.linear = clamp(min(k.gain_x, cap) * dist * math.cos(bearing), g.max_linear)
         out.angular = self._turn_rate(err)
         if abs(err) > 0.3:
             out.linear = 0.0              # turn first: a wide arc could hit a wall
