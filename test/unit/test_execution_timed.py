@@ -310,3 +310,22 @@ def test_a_pose_just_behind_the_robot_is_reached_backwards_not_driven_away_from(
         farthest = max(farthest, math.hypot(body.x - 2.0, body.y - 1.0))
     assert follower.index >= 1, "the pose where the plan turns is never reached"
     assert farthest < 0.065 and math.hypot(body.x - 2.0, body.y - 1.0) < 0.02
+
+
+def test_a_robot_is_done_only_within_a_few_centimetres_of_its_last_pose():
+    # 6 cm short of its goal: reached (reported), but settled on before the path is done --
+    # robots on neighbouring slots are planned 0.5 m apart, 0.14 m more than two discs
+    path = timed([(0, 1.0, 1.0, 0.0), (10, 2.0, 1.0, 0.0)])
+    follower = TimedPathFollower("a", path, board_with(a=path))
+    follower._started, follower.index = True, 1
+    body = Unicycle((0, 0), 0)
+    body.x, body.y, body.yaw = 1.94, 1.0, 0.0
+    tick = follower.tick(body.pose, 0.0)
+    assert tick.status == RUNNING and tick.linear > 0.0
+    for k in range(1, 200):
+        body.step(tick.linear, tick.angular, 0.05)
+        tick = follower.tick(body.pose, k * 0.05)
+        if tick.status != RUNNING:
+            break
+    assert follower.status == SUCCEEDED
+    assert math.hypot(body.x - 2.0, body.y - 1.0) < 0.03

@@ -47,7 +47,7 @@ class TimedPathFollower(FollowerBase):
                  turn_tolerance: float = 0.02,
                  check_every_tick: bool = True, deceleration: float = 0.7,
                  angular_deceleration: float = 2.8, parked_timeout: Optional[float] = None,
-                 start_tolerance: float = 0.5):
+                 start_tolerance: float = 0.5, goal_tolerance: float = 0.03):
         super().__init__(robot, steps, board, gains, block_timeout, parked_timeout)
         missing = [s.step for s in steps if s.pose is None]
         if missing:
@@ -74,6 +74,11 @@ class TimedPathFollower(FollowerBase):
         # given before the robot drove on: tracking it would drive straight across whatever
         # stands between); nav starts a path within the robot's cell
         self.start_tolerance = start_tolerance
+        # m from the last pose: done. Tighter than arrive_tolerance: robots parked on
+        # neighbouring cells (a waypoint's slots) are planned 0.5 m apart, 0.14 m more than two
+        # discs; each 7.5 cm short or past its pose towards the other (within 0.08 m), two
+        # touched
+        self.goal_tolerance = goal_tolerance
         self.plan_time = self.steps[0].time
         self.moving = False            # released onto the segment index -> index + 1
         self._last_pose: Optional[Tuple[float, float]] = None
@@ -119,11 +124,12 @@ class TimedPathFollower(FollowerBase):
             if self.index + 1 >= len(self.steps):
                 # Arrived: settle on the final pose, then done.
                 dist = math.hypot(pose_of(cur)[0] - pose[0], pose_of(cur)[1] - pose[1])
-                if (dist < self.arrive_tolerance
+                goal = min(self.goal_tolerance, self.arrive_tolerance)
+                if (dist < goal
                         and abs(wrap_angle(pose_of(cur)[2] - pose[2])) < g.heading_tolerance):
                     self.status = out.status = SUCCEEDED
                     return out
-                return self._settle(out, pose, pose_of(cur))
+                return self._settle(out, pose, pose_of(cur), goal)
             nxt = self.steps[self.index + 1]
             if not self.moving:
                 blockers = (timed_blockers(self.board, self.robot, cur, nxt, self.sync_distance)
