@@ -18,7 +18,9 @@ After the table's last time nothing moves any more: the other robots stand where
 stand without a path). A state reached at or after that time is not expanded: it is completed
 along the roadmap distance that keeps clear of those standing robots, or dropped when they cut
 the goal off. So the search is bounded by the reserved time window, and a request without a
-collision-free path fails after exploring that window only (like the grid backend's search).
+collision-free path fails after exploring that window only (like the grid backend's search),
+and within it only the states from which the goal can still be reached before the places where
+the others park for good cut it off (_latest_ticks).
 """
 from __future__ import annotations
 
