@@ -5,7 +5,7 @@ import math
 import pytest
 
 from rosplan_multirobot.angles import HEADING_YAW
-from rosplan_multirobot.execution.controller import FAILED, RUNNING, SUCCEEDED, PathFollower
+from rosplan_multirobot.execution.controller import FAILED, RUNNING, SUCCEEDED, ControllerGains, PathFollower
 from rosplan_multirobot.execution.sync import PlanBoard, Step
 
 RES = 0.5
@@ -318,3 +318,69 @@ def test_a_turn_brakes_for_its_heading_even_when_the_loop_is_slower_than_it_know
         t += period
     assert f.status == SUCCEEDED, f.reason
     assert swing < math.radians(15), math.degrees(swing)
+
+
+def _delayed_run(follower, body, board, period, until=30.0, on_step=None, age_known=True):
+    """Tick `follower` every `period` s on the pose of one period before (a loaded loop; the
+    odometry stamps say so when age_known), the command held in between; on_step(body) after
+    every integration step."""
+    t, seen = 0.0, body.pose
+    while t < until and follower.status is RUNNING:
+        tick = follower.tick(seen, t, max(0.0, t - period) if age_known else None)
+        for s in tick.reached:
+            board.report(follower.robot, s.step, s.cell)
+        seen = body.pose
+        for _ in range(10):
+            body.step(tick.linear, tick.angular, period / 10)
+            if on_step is not None:
+                on_step(body)
+        t += period
+    return t
+
+
+def test_a_stop_before_a_turn_brakes_within_what_the_drive_can_do():
+    # A robot 30 % faster than nominal drives two cells east and turns north in the third.
+    # The drive brakes at 1 m/s^2; the loop runs every 0.2 s and sees a pose one period old
+    # without knowing it (a starved node). Slowing only in proportion to the distance left
+    # (2/s x 0.3 m still asks for full speed), the robot stopped 9 cm past the centre, its
+    # disc 4 cm from a robot in the next cell east.
+    board = PlanBoard()
+    path = steps_of([(1, 1, 0), (2, 1, 0), (3, 1, 0), (3, 1, 1), (3, 2, 1)])
+    board.set_path("r", path)
+    gains = ControllerGains(max_linear=0.65)
+    follower = PathFollower("r", path, centre, board, gains=gains)
+    body = Unicycle((1, 1), 0, accel=1.0)
+    cx = centre((3, 1))[0]
+    past = [0.0]
+
+    def watch(b):
+        if abs(b.yaw) < 0.2:                           # before the turn north
+            past[0] = max(past[0], b.x - cx)
+
+    _delayed_run(follower, body, board, 0.2, on_step=watch, age_known=False)
+    assert follower.status is SUCCEEDED, follower.reason
+    assert past[0] < 0.05, past[0]
+
+
+def test_a_robot_past_the_centre_of_its_turn_cell_backs_onto_it_before_turning():
+    # Stopped 12 cm past the centre of (2, 1) heading east, with a turn north next: turning
+    # there sends the robot diagonally at the walls of (2, 2); it must first back onto the
+    # centre, and never reach on towards (3, 1).
+    board = PlanBoard()
+    path = [Step(0, 2, 1, 0), Step(1, 2, 1, 1), Step(2, 2, 2, 1)]
+    board.set_path("r", path)
+    follower = PathFollower("r", path, centre, board)
+    body = Unicycle((2, 1), 0)
+    body.x += 0.12
+    cx = centre((2, 1))[0]
+    at_turn, furthest = [], [body.x]
+
+    def watch(b):
+        furthest[0] = max(furthest[0], b.x)
+        if not at_turn and abs(b.yaw) > 0.2:
+            at_turn.append(b.x)
+
+    _delayed_run(follower, body, board, 0.05, on_step=watch)
+    assert follower.status is SUCCEEDED, follower.reason
+    assert at_turn and abs(at_turn[0] - cx) < 0.045, at_turn
+    assert furthest[0] < cx + 0.125, furthest[0]

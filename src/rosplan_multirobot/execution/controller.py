@@ -40,6 +40,12 @@ class ControllerGains:
     # rad/s^2 a turn is planned to stop with (the simulated drive brakes at 4: some left for
     # the loop's delay and the speed perturbation)
     angular_deceleration: float = 2.8
+    # m/s^2 a stop at a cell centre is planned with. The drive (a Kobuki) brakes at 1: the
+    # proportional approach alone (k_linear x distance) asks for k_linear x speed, 1.2 m/s^2
+    # at 0.6 m/s, and kept full speed until 0.3 m before the centre, so one late command on a
+    # loaded machine left the robot 10 cm past the cell it turns in, towards the robot in the
+    # next. Half the drive's braking leaves the rest for such delays.
+    linear_deceleration: float = 0.5
     position_tolerance: float = 0.04  # m: reached a cell centre
     # m before the centre: reached, when driving straight on. Reaching a cell is the report that
     # lets the next robot into the cell behind, so a robot that reports it must not reach back
@@ -221,7 +227,9 @@ class PathFollower(FollowerBase):
                 break
             self.index += 1
         if self.index + 1 >= len(self.steps):
-            # Arrived: settle on the final heading, then done.
+            # Arrived: settle on the centre and the final heading, then done.
+            if self._settle_on_centre(out, x, y, yaw):
+                return out
             err = wrap_angle(HEADING_YAW[self.current.heading % 4] - yaw)
             if abs(err) > g.heading_tolerance:
                 out.angular = self._turn_rate(err)
@@ -229,8 +237,9 @@ class PathFollower(FollowerBase):
             self.status = out.status = SUCCEEDED
             return out
         nxt = self.steps[self.index + 1]
-        if nxt.cell == self.current.cell:            # a turn in place
-            out.angular = self._turn_rate(wrap_angle(HEADING_YAW[nxt.heading % 4] - yaw))
+        if nxt.cell == self.current.cell:            # a turn in place, from the cell's centre
+            if not self._settle_on_centre(out, x, y, yaw):
+                out.angular = self._turn_rate(wrap_angle(HEADING_YAW[nxt.heading % 4] - yaw))
             return out
         # Entering a new cell: only once everyone planned there earlier has left it.
         blockers = self.board.blockers(self.robot, nxt.cell, nxt.step)
@@ -262,25 +271,35 @@ class PathFollower(FollowerBase):
             out.angular = self._turn_rate(wrap_angle(planned - yaw))   # turn to the planned heading
             return out
         k_lin, k_ang, _ = self._effective_gains()
-        speed = g.max_linear if through else k_lin * along
+        speed = g.max_linear if through else self._stopping_speed(along, k_lin)
         out.linear = max(g.min_linear, min(g.max_linear, speed))
         bearing = math.atan2(dy, dx) if dist > 0.1 else planned
         out.angular = clamp(k_ang * wrap_angle(bearing - yaw), g.max_angular)
         return out
 
-    def _settle_on_centre(self, out: Tick, x: float, y: float, yaw: float) -> None:
-        """Held before the next cell: drive on to the centre of the current one rather than
-        stand where the hold began. A robot that reached its cell driving straight on is up to
-        pass_tolerance short of the centre, nearer than planned to the robots that wait for or
-        pass the cells around it; what is left ahead of it lies in its own cell."""
+    def _settle_on_centre(self, out: Tick, x: float, y: float, yaw: float) -> bool:
+        """Stopped in the current cell (held before the next, about to turn, or arrived):
+        drive forwards or backwards along the heading to its centre first; True when that
+        sets this tick's command. A robot that reached its cell driving straight on is up to
+        pass_tolerance short of the centre, and one that braked late stands past it; both are
+        nearer than planned to the robots in the cells around, and a turn from past the
+        centre sends it diagonally towards the next cell's walls. Only the cell's own length
+        is driven: the robot never reaches back into the cell it has left."""
         g = self.gains
         cx, cy = self.cell_center(self.current.cell)
         heading = HEADING_YAW[self.current.heading % 4]
         along = (cx - x) * math.cos(heading) + (cy - y) * math.sin(heading)
-        if along <= g.position_tolerance or abs(wrap_angle(heading - yaw)) > g.drive_heading_limit:
-            return
+        if abs(along) <= g.position_tolerance or abs(wrap_angle(heading - yaw)) > g.drive_heading_limit:
+            return False
         k_lin, _, _ = self._effective_gains()
-        out.linear = max(g.min_linear, min(g.max_linear, k_lin * along))
+        speed = max(g.min_linear, min(g.max_linear, self._stopping_speed(abs(along), k_lin)))
+        out.linear = math.copysign(speed, along)
+        return True
+
+    def _stopping_speed(self, distance: float, k_lin: float) -> float:
+        """The speed to stop at `distance` m ahead: proportional to it, and no more than the
+        drive can brake from within it (braking_rate at linear_deceleration)."""
+        return min(k_lin * distance, self.braking_rate(distance, self.gains.linear_deceleration))
 
     def _effective_gains(self) -> Tuple[float, float, float]:
         g = self.gains
