@@ -22,7 +22,6 @@ Args: --case NAME (a key of CASES); --outcome FILE checks the outcome.json a run
 log directory again, without running anything. Needs root (ip netns), as make test runs in CI."""
 import argparse
 import json
-import math
 import os
 import signal
 import subprocess
@@ -313,6 +312,7 @@ class MultiHost(unittest.TestCase):
     # ------------------------------------------------------------------ state
     def test_knowledge_base_agrees_with_the_simulator(self):
         sys.path.insert(0, os.path.join(repo_root(), "src"))
+        from rosplan_multirobot.nav.slots import slot_distance
         from rosplan_multirobot.world import load_world
         world = load_world(os.path.join(repo_root(), "worlds", CASES[self.case]["world"]))
         kb = self.rep["kb"]
@@ -320,15 +320,16 @@ class MultiHost(unittest.TestCase):
             at = [f[2] for f in kb["robot_at"] if f[1] == robot]
             self.assertEqual(len(at), 1, "%s robot_at %s" % (robot, at))
             px, py = self.rep["poses"][robot]
-            # a robot stopped between waypoints (a drive that failed) is at the nearest one
-            nearest = min(sorted(world.waypoints), key=lambda w: math.hypot(
-                px - world.waypoint_position(w)[0], py - world.waypoint_position(w)[1]))
+            # A waypoint is its slots (its cell and free neighbours: robots sent to one
+            # waypoint stop on different cells of it); a robot stopped between waypoints (a
+            # drive that failed) is at the nearest one.
+            nearest = min(sorted(world.waypoints),
+                          key=lambda w: slot_distance(world, w, px, py))
             self.assertEqual(at[0], nearest, "%s at (%.2f, %.2f), the knowledge base says %s"
                              % (robot, px, py, at[0]))
             if self.rep["mission"].get("goal_achieved"):
-                x, y = world.waypoint_position(at[0])
-                self.assertLess(math.hypot(px - x, py - y), 0.35,
-                                "%s at (%.2f, %.2f), not on %s" % (robot, px, py, at[0]))
+                self.assertLess(slot_distance(world, at[0], px, py), 0.35,
+                                "%s at (%.2f, %.2f), on no slot of %s" % (robot, px, py, at[0]))
         sim_doors = dict(kv.split("=") for kv in self.rep["doors"].split(",") if kv)
         self.assertEqual(set(sim_doors), set(world.doors))
         connected = {tuple(f[1:3]) for f in kb["connected"]}
