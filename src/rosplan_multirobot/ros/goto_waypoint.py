@@ -322,11 +322,13 @@ class GotoWaypoint(ActionInterface):
                                   self.log_prefix, goal.action_id, target, attempt - 1)
                 return True, ""
             self.cmd_pub.publish(Twist())
-            self._park_here()
+            parked = self._park_here()
             assert failure is not None, "a failed drive says why"
             decision = self.policy.decide(failure, outcome, attempt, rospy.get_time(), deadline)
             if not decision.retry:
                 return False, "%s (%s)" % (reason, decision.reason)
+            if parked is not None and self._settle_on_standing(*parked):
+                self._park_here()           # nav lets go of the cell it no longer reaches into
             rospy.logwarn("%s: action %d: %s; local repair, %s in %.1f s", self.log_prefix,
                           goal.action_id, reason, decision.reason, decision.delay)
             if not goal.wait(decision.delay):
@@ -366,7 +368,10 @@ class GotoWaypoint(ActionInterface):
         return self._follow(steps_from_msg(res.steps), res.steps, goal, action_id)
 
     def _follow(self, steps: List[Step], step_msgs: Sequence[Any], goal: Optional[ActionGoal],
-                action_id: int) -> Tuple[bool, Optional[DriveFailure], Optional[Outcome], str]:
+                action_id: int, settle: bool = False
+                ) -> Tuple[bool, Optional[DriveFailure], Optional[Outcome], str]:
+        """Publish and follow one path. `settle`: the robot's standing, driven onto its centre
+        (no drive ~fail_drives counts, and nothing to report: nav has it standing there)."""
         self.latest_report = None
         self.path_pub.publish(RobotPath(stamp=rospy.Time.now(), robot_name=self.robot_name,
                                         action_id=action_id, steps=step_msgs))
@@ -376,11 +381,9 @@ class GotoWaypoint(ActionInterface):
         # arrive (in wall time: sim time may run many times faster) so the board is complete.
         time.sleep(self.settle)
         self._merge_reservations()
-        if self.path_mode is None:
-            self.path_mode = PathKind(self.node.params.get(self.path_kind_param, PathKind.CELLS.value))
         follower: FollowerBase
         with self.board_lock:
-            if self.path_mode is PathKind.TIMED_POSES:
+            if self._path_kind() is PathKind.TIMED_POSES:
                 follower = TimedPathFollower(self.robot_name, steps, self.board, self.gains,
                                              self.block_timeout, self.sync_distance,
                                              parked_timeout=self.parked_timeout)
@@ -389,8 +392,10 @@ class GotoWaypoint(ActionInterface):
                                         self.board, self.gains, self.block_timeout,
                                         self.parked_timeout)
             follower.max_pose_age = self.max_pose_age
-        self.drives += 1
-        stop_at = len(steps) // 2 if self.drives == self.fail_drive else None
+        stop_at = None
+        if not settle:
+            self.drives += 1
+            stop_at = len(steps) // 2 if self.drives == self.fail_drive else None
         limit = self.path_timeout or path_timeout(steps[-1].time, self.path_timeout_factor,
                                                   self.path_timeout_margin)
         rate = rospy.Rate(self.rate)
@@ -419,7 +424,8 @@ class GotoWaypoint(ActionInterface):
             with self.board_lock:
                 tick = follower.tick(pose, now, pose_time)
             for s in tick.reached:
-                self._report(s)
+                if not settle:
+                    self._report(s)
             if tick.blocked_by != last_blocked and tick.blocked_by:
                 rospy.loginfo("%s: waiting for %s", self.log_prefix, tick.blocked_by)
             last_blocked = tick.blocked_by
@@ -434,13 +440,13 @@ class GotoWaypoint(ActionInterface):
         return False, follower.failure or DriveFailure.CANCELLED, None, (
             follower.reason or "path following stopped")
 
-    def _park_here(self) -> None:
+    def _park_here(self) -> Optional[Tuple[Any, Tuple[float, float, float]]]:
         """Stand where the robot came to rest: nav replaces its path by a standing there in one
-        step, and every board learns it."""
+        step, and every board learns it. (standing, pose parked at), or None."""
         pose = self.pose_at_rest()
         if pose is None:
             rospy.logerr("%s: no odometry: cannot tell nav where the robot stands", self.log_prefix)
-            return
+            return None
         try:
             rospy.wait_for_service(self.park_service, timeout=10.0)
             res = rospy.ServiceProxy(self.park_service, ParkRobot)(
@@ -449,14 +455,42 @@ class GotoWaypoint(ActionInterface):
         except (rospy.ROSException, rospy.ServiceException) as e:
             rospy.logerr("%s: cannot park at (%.2f, %.2f): %s", self.log_prefix, pose[0],
                          pose[1], e)
-            return
+            return None
         if not res.success:
             rospy.logwarn("%s: %s", self.log_prefix, res.message)
-        if res.outcome != PlanPathResponse.BAD_REQUEST:
-            # the standing is this robot's path now: others' boards learn it (parked at once)
-            self.latest_report = None
-            self.path_pub.publish(RobotPath(stamp=rospy.Time.now(), robot_name=self.robot_name,
-                                            action_id=-1, steps=[res.standing]))
+        if res.outcome == PlanPathResponse.BAD_REQUEST:
+            return None
+        # the standing is this robot's path now: others' boards learn it (parked at once)
+        self.latest_report = None
+        self.path_pub.publish(RobotPath(stamp=rospy.Time.now(), robot_name=self.robot_name,
+                                        action_id=-1, steps=[res.standing]))
+        return res.standing, pose
+
+    def _path_kind(self) -> PathKind:
+        """How paths are followed: ~path_mode, else nav's ~path_kind (read once)."""
+        if self.path_mode is None:
+            self.path_mode = PathKind(self.node.params.get(self.path_kind_param, PathKind.CELLS.value))
+        return self.path_mode
+
+    def _settle_on_standing(self, standing: Any, pose: Tuple[float, float, float]) -> bool:
+        """A robot that stopped between two cells stands on the cell its centre is in, but its
+        disc reaches into the next: nav holds both, the others' boards only the standing's
+        cell, so a robot planned into the other one earlier drives in beside it (3.6 cm off
+        in a warehouse run). Drive it onto its cell's centre at once (grid paths: a roadmap
+        standing is where the robot stands), when the robot is to drive on anyway (a local
+        repair; a cancelled robot stays where it stopped). True when it drove."""
+        if self._path_kind() is PathKind.TIMED_POSES:
+            return False
+        cx, cy = self.world.cell_center((standing.x, standing.y))
+        if math.hypot(cx - pose[0], cy - pose[1]) <= self.gains.position_tolerance:
+            return False
+        ok, _, _, reason = self._follow(steps_from_msg([standing]), [standing], None, -1,
+                                        settle=True)
+        if not ok:
+            rospy.logwarn("%s: could not settle on cell %s: %s", self.log_prefix,
+                          (standing.x, standing.y), reason)
+        self.cmd_pub.publish(Twist())
+        return True
 
     # ------------------------------------------------------------ yields
     def _yield_worker(self) -> None:
