@@ -327,10 +327,10 @@ class GotoWaypoint(ActionInterface):
             decision = self.policy.decide(failure, outcome, attempt, rospy.get_time(), deadline)
             if not decision.retry:
                 return False, "%s (%s)" % (reason, decision.reason)
-            if parked is not None and self._settle_on_standing(*parked):
-                self._park_here()           # nav lets go of the cell it no longer reaches into
             rospy.logwarn("%s: action %d: %s; local repair, %s in %.1f s", self.log_prefix,
                           goal.action_id, reason, decision.reason, decision.delay)
+            if parked is not None and self._settle_on_standing(*parked):
+                self._park_here()           # nav lets go of the cell it no longer reaches into
             if not goal.wait(decision.delay):
                 return False, "cancelled"
             self._drive_pending_yield()
