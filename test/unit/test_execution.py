@@ -384,3 +384,22 @@ def test_a_robot_past_the_centre_of_its_turn_cell_backs_onto_it_before_turning()
     assert follower.status is SUCCEEDED, follower.reason
     assert at_turn and abs(at_turn[0] - cx) < 0.045, at_turn
     assert furthest[0] < cx + 0.125, furthest[0]
+
+
+def test_a_grid_path_that_starts_away_from_the_robot_is_not_driven():
+    # a yield move planned for (1, 1), driven after the robot went on to (4, 1): following it
+    # would drive the robot straight back across the cells between
+    from rosplan_multirobot.execution.repair import DriveFailure
+    board = PlanBoard()
+    path = steps_of([(1, 1, 0), (1, 1, 1), (1, 2, 1)])
+    board.set_path("r", path)
+    follower = PathFollower("r", path, centre, board)
+    tick = follower.tick(Unicycle((4, 1), 0).pose, 0.0)
+    assert tick.status is FAILED and (tick.linear, tick.angular) == (0.0, 0.0)
+    assert follower.failure is DriveFailure.OFF_START and tick.reached == []
+    # a robot stopped between two cells stands within its start cell's reach: driven
+    follower = PathFollower("r", path, centre, board)
+    body = Unicycle((1, 1), 0)
+    body.x += 0.2
+    tick = follower.tick(body.pose, 0.0)
+    assert tick.status is RUNNING and [s.step for s in tick.reached] == [0]

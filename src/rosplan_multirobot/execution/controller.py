@@ -82,6 +82,11 @@ class FollowerBase:
     # it should stop in (on a loaded machine a robot ran 0.3 m past its turn into an aisle
     # another robot was coming down). Below that age, the age adds to the loop's delay.
     max_pose_age = 0.25
+    # m: a path whose first step is farther than this from the robot at its first tick is not
+    # driven (a path planned for where the robot no longer is, such as a yield move given
+    # before the robot drove on: following it drives straight across whatever stands
+    # between); nav starts a path within the robot's cell
+    start_tolerance = 0.5
 
     def __init__(self, robot: str, steps: Sequence[Step], board: PlanBoard,
                  gains: ControllerGains, block_timeout: float,
@@ -176,8 +181,22 @@ class FollowerBase:
         if self.status == RUNNING:
             self.status, self.reason, self.failure = FAILED, reason, failure
 
-    def _begin_tick(self) -> Tick:
-        """This tick's answer so far: the status, and the first step reported on the first tick."""
+    def start_position(self) -> Tuple[float, float]:
+        """World (x, y) of the path's first step."""
+        raise NotImplementedError
+
+    def _begin_tick(self, pose: Pose) -> Tick:
+        """This tick's answer so far: the status, and the first step reported on the first
+        tick; on the first tick, FAILED (DriveFailure.OFF_START) when the robot at `pose` is
+        more than start_tolerance from the path's start (nothing is reported or driven)."""
+        if self.status == RUNNING and not self._started:
+            fx, fy = self.start_position()
+            off = math.hypot(fx - pose[0], fy - pose[1])
+            if off > self.start_tolerance:
+                self.status, self.failure = FAILED, DriveFailure.OFF_START
+                self.reason = ("the path starts at (%.2f, %.2f), %.2f m from the robot at "
+                               "(%.2f, %.2f) (more than %.2f m): not driven"
+                               % (fx, fy, off, pose[0], pose[1], self.start_tolerance))
         out = Tick(status=self.status, reason=self.reason)
         if self.status == RUNNING and not self._started:
             self._started = True
@@ -207,9 +226,12 @@ class PathFollower(FollowerBase):
     def current(self) -> Step:
         return self.steps[self.index]
 
+    def start_position(self) -> Tuple[float, float]:
+        return self.cell_center(self.steps[0].cell)
+
     def tick(self, pose: Tuple[float, float, float], now: float,
              pose_time: Optional[float] = None) -> Tick:
-        out = self._begin_tick()
+        out = self._begin_tick(pose)
         if out.status != RUNNING:
             return out
         self._track_period(now)

@@ -23,7 +23,6 @@ from .controller import (
     Tick,
     describe_blocker,
 )
-from .repair import DriveFailure
 from .sync import PlanBoard, Pose, Step, pose_of
 from .timed_sync import mid_segment_step, timed_blockers, without_mutual_waits
 from .tracking import TrackingGains, reference_velocity, tracking_command
@@ -69,10 +68,6 @@ class TimedPathFollower(FollowerBase):
         # the estimate of the speed take the rest)
         self.deceleration = deceleration
         self.angular_deceleration = angular_deceleration   # rad/s^2, the same for turns
-        # m: a path whose first pose is farther than this from the robot at its first tick is
-        # not driven (a path planned for where the robot no longer is, such as a yield move
-        # given before the robot drove on: tracking it would drive straight across whatever
-        # stands between); nav starts a path within the robot's cell
         self.start_tolerance = start_tolerance
         # m from the last pose: done. Tighter than arrive_tolerance: robots parked on
         # neighbouring cells (a waypoint's slots) are planned 0.5 m apart, 0.14 m more than two
@@ -96,19 +91,13 @@ class TimedPathFollower(FollowerBase):
         return (pa[0] + f * (pb[0] - pa[0]), pa[1] + f * (pb[1] - pa[1]),
                 wrap_angle(pa[2] + f * wrap_angle(pb[2] - pa[2])))
 
+    def start_position(self) -> Tuple[float, float]:
+        first = pose_of(self.steps[0])
+        return first[0], first[1]
+
     def tick(self, pose: Tuple[float, float, float], now: float,
              pose_time: Optional[float] = None) -> Tick:
-        if self.status == RUNNING and not self._started:
-            first = pose_of(self.steps[0])
-            off = math.hypot(first[0] - pose[0], first[1] - pose[1])
-            if off > self.start_tolerance:
-                self.status, self.failure = FAILED, DriveFailure.OFF_START
-                self.reason = ("the path starts at (%.2f, %.2f), %.2f m from the robot at "
-                               "(%.2f, %.2f) (more than %.2f m): not driven"
-                               % (first[0], first[1], off, pose[0], pose[1],
-                                  self.start_tolerance))
-                return Tick(status=FAILED, reason=self.reason)
-        out = self._begin_tick()
+        out = self._begin_tick(pose)
         if out.status != RUNNING:
             return out
         dt = self._track_period(now)
