@@ -211,13 +211,7 @@ def test_a_slow_control_loop_still_settles_its_turns():
     board.set_path("r", path)
     body = Unicycle((1, 1), 0)
     f = PathFollower("r", path, centre, board)
-    t, period, seen = 0.0, 0.4, body.pose
-    while t < 60.0 and f.status not in (SUCCEEDED, FAILED):
-        tick = f.tick(seen, t)
-        seen = body.pose                                   # the next tick sees this (delay)
-        for _ in range(20):                                # command held for one period
-            body.step(tick.linear, tick.angular, period / 20)
-        t += period
+    _delayed_run(f, body, board, 0.4, until=60.0, age_known=False)
     assert f.status == SUCCEEDED, f.reason
     assert math.hypot(body.x - centre((1, 2))[0], body.y - centre((1, 2))[1]) < 0.15
 
@@ -308,16 +302,14 @@ def test_a_turn_brakes_for_its_heading_even_when_the_loop_is_slower_than_it_know
     board.set_path("r", path)
     body = Unicycle((1, 1), 0)
     f = PathFollower("r", path, centre, board)
-    t, period, seen, swing = 0.0, 0.15, body.pose, 0.0
-    while t < 20.0 and f.status is RUNNING:
-        tick = f.tick(seen, t)
-        seen = body.pose
-        for _ in range(10):
-            body.step(tick.linear, tick.angular, period / 10)
-            swing = max(swing, body.yaw - math.pi / 2)
-        t += period
+    swing = [0.0]
+
+    def watch(b):
+        swing[0] = max(swing[0], b.yaw - math.pi / 2)
+
+    _delayed_run(f, body, board, 0.15, until=20.0, on_step=watch, age_known=False)
     assert f.status == SUCCEEDED, f.reason
-    assert swing < math.radians(15), math.degrees(swing)
+    assert swing[0] < math.radians(15), math.degrees(swing[0])
 
 
 def _delayed_run(follower, body, board, period, until=30.0, on_step=None, age_known=True):
