@@ -265,6 +265,28 @@ def test_a_robot_standing_idle_on_a_goal_moves_aside(backend, corridors, cache):
     assert conflict_free(nav)
 
 
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_two_robots_meeting_head_on_in_an_aisle_both_get_a_path(backend, cache):
+    """The roadmap warehouse rostest's deadlock: robot9 and robot10 face each other in the
+    cross aisle, each asking to pass the other, every way round blocked by standing robots. Each
+    was planned through the other, and the other then had no yield move (it cannot turn and leave
+    before a path that starts at once reaches it): both refused, batch after batch."""
+    world = load_world(os.path.join(ROOT, "worlds", "warehouse.yaml"))
+    walls = {"robot1": (4, 10), "robot2": (8, 10), "robot3": (7, 9), "robot4": (5, 13),
+             "robot5": (7, 13)}
+    nav = make(backend, world, cache, robots=["robot9", "robot10"] + sorted(walls), slots={})
+    for robot, cell in walls.items():
+        assert nav.park_on(robot, cell).success
+    assert nav.park_on("robot9", (5, 10), 0).success and nav.park_on("robot10", (6, 10), 2).success
+    answers = nav.plan_batch([PlanRequest("robot9", (5, 10), 0, (7, 12)),
+                              PlanRequest("robot10", (6, 10), 2, (5, 12))])
+    assert all(a.success for a in answers), [a.message for a in answers]
+    assert [a.steps[-1].cell for a in answers] == [(7, 12), (5, 12)]
+    assert (5, 9) in {s.cell for s in answers[0].steps}       # robot9 dodged into aisle b3
+    assert answers[1].waited > 0                              # robot10 waited for it
+    assert conflict_free(nav)
+
+
 def test_a_rotation_of_three_robots_in_a_ring_succeeds(cache):
     world = open_world(6, 5, waypoints={"a": (1, 1), "b": (4, 1), "c": (4, 3)})
     for backend in BACKENDS:

@@ -569,7 +569,8 @@ class NavigatorCore:
         pass where the yielders stood. Robots of the batch that got no path stand idle: they
         yield too, or the paths through them are taken back."""
         by_robot = {requests[i].robot: i for i in planned}
-        for _ in range(len(planned) + 1):
+        retried: Set[Tuple[str, str]] = set()
+        for _ in range(2 * len(planned) + 1):
             keep = frozenset(requests[i].robot for i, a in planned.items() if a.success)
             stuck = self._replan_yields(keep)
             if stuck is None:
@@ -585,6 +586,8 @@ class NavigatorCore:
                 if i is not None:
                     planned[i] = NavAnswer(Outcome.BLOCKED, "robot %s: %s stands in the way and "
                                            "has no yield move" % (o, stuck), blocking=(stuck,))
+            if stuck in by_robot:
+                self._retry_around(stuck, users, requests, planned, by_robot, retried)
         moves = dict(self._yield_steps)
         self._soft, self._yield_steps = {}, {}
         if not moves:
@@ -598,6 +601,32 @@ class NavigatorCore:
         for i in done:
             if planned[i].yields:
                 planned[i].message += " (yield moves for %s)" % ", ".join(sorted(planned[i].yields))
+
+    def _retry_around(self, stuck: str, users: Sequence[str], requests: Sequence[PlanRequest],
+                      planned: Dict[int, NavAnswer], by_robot: Dict[str, int],
+                      retried: Set[Tuple[str, str]]) -> None:
+        """`stuck` asked in this batch, got no path and has no yield move from the paths just
+        taken back: two robots meeting head-on in an aisle, each planned through the other.
+        While it was asking, nobody's path waited for it; now it yields like any standing
+        robot, so the users' paths are planned again and may wait at their starts while it
+        turns and gets out of the way (_commit's delays). Then `stuck` asks once more around
+        them: a path that first dodges replaces its yield move."""
+        again = False
+        for o in users:
+            i = by_robot.get(o)
+            if i is None or (o, stuck) in retried:
+                continue
+            retried.add((o, stuck))
+            asking = frozenset(requests[k].robot for k, a in planned.items() if a.success) | {o}
+            answer = self._plan_guarded(requests[i], asking)
+            if answer.success:
+                planned[i], again = answer, True
+        j = by_robot[stuck]
+        if again and not planned[j].success:
+            asking = frozenset(requests[k].robot for k, a in planned.items() if a.success)
+            answer = self._plan_guarded(requests[j], asking | {stuck})
+            if answer.success:
+                planned[j] = answer
 
     def _plan_yield(self, robot: str) -> Optional[Tuple[List[PathStep], Any]]:
         """A yield move for standing `robot`, reserved, with what it replaced (the standing and
