@@ -322,8 +322,11 @@ class GotoWaypoint(ActionInterface):
                                   self.log_prefix, goal.action_id, target, attempt - 1)
                 return True, ""
             self.cmd_pub.publish(Twist())
-            parked = self._park_here()
             assert failure is not None, "a failed drive says why"
+            # after a refused path the robot has not moved: nav holds it where it asked from,
+            # or has just given it a yield move (a head-on meeting), which a parking would undo
+            drove = failure not in (DriveFailure.NO_PATH, DriveFailure.NAV_UNAVAILABLE)
+            parked = self._park_here() if drove else None
             decision = self.policy.decide(failure, outcome, attempt, rospy.get_time(), deadline)
             if not decision.retry:
                 return False, "%s (%s)" % (reason, decision.reason)
@@ -331,6 +334,7 @@ class GotoWaypoint(ActionInterface):
                           goal.action_id, reason, decision.reason, decision.delay)
             if parked is not None and self._settle_on_standing(*parked):
                 self._park_here()           # nav lets go of the cell it no longer reaches into
+            self._drive_pending_yield()     # the others' paths wait for it to get out of the way
             if not goal.wait(decision.delay):
                 return False, "cancelled"
             self._drive_pending_yield()
@@ -348,7 +352,10 @@ class GotoWaypoint(ActionInterface):
         try:
             rospy.wait_for_service(self.plan_path_service, timeout=10.0)
             res = rospy.ServiceProxy(self.plan_path_service, PlanPath)(req)
-            self.reserved_at = rospy.Time.now()
+            if res.success:
+                # a refused request leaves nav's reservation of the robot as it was: its
+                # standing, or a yield move nav gave it in the same batch (to be driven)
+                self.reserved_at = rospy.Time.now()
         except (rospy.ROSException, rospy.ServiceException) as e:
             return None, DriveFailure.NAV_UNAVAILABLE, "path service %s unavailable: %s" % (
                 self.plan_path_service, e)
