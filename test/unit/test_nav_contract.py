@@ -201,6 +201,17 @@ def test_a_timed_robot_parked_off_centre_starts_its_next_path_where_it_stands(co
     behind = nav.plan(PlanRequest("robot2", (8, 1), 2, (5, 1)))
     assert behind.success, behind.message
     assert conflict_free(nav)
+    # parked on the line to the next cell, asking from the cell its odometry gives: where it
+    # stands too (in the warehouse, a path from the centre started 0.2 m from the robot and
+    # another robot was let past that point into it)
+    x, y = corridors.cell_center((2, 1))
+    edge = x + corridors.resolution / 2 + 0.01
+    assert corridors.cell_of(edge, y) == (3, 1)
+    alone = make("roadmap", corridors, cache)
+    assert alone.park("robot4", (edge, y, math.pi)).success
+    answer = alone.plan(PlanRequest("robot4", (2, 1), 2, (1, 1)))
+    assert answer.success, answer.message
+    assert math.hypot(answer.steps[0].pose[0] - edge, answer.steps[0].pose[1] - y) < 1e-6
     # parked closer to a wall than the roadmap's margin: from the nearest point it can use
     x, y = corridors.cell_center((6, 2))
     assert nav.park("robot3", (x, y + 0.05, 0.0)).success

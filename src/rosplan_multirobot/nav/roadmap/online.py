@@ -123,7 +123,8 @@ class RoadmapNavigator(NavigatorCore):
         self._disabled: Set[Tuple[int, int]] = set()
         # (vertices, edges, closed doors) the disabled edges were made for
         self._disabled_for: Tuple[int, int, FrozenSet[str]] = (-1, -1, frozenset())
-        self._held_from: Dict[str, TimedPose] = {}   # first pose of what a robot last gave up
+        # first pose of what a robot last gave up, and whether it was a standing
+        self._held_from: Dict[str, Tuple[TimedPose, bool]] = {}
 
     def _trajectory(self, robot: str) -> Trajectory:
         """The trajectory `robot` holds (every robot of the table holds one)."""
@@ -197,7 +198,7 @@ class RoadmapNavigator(NavigatorCore):
     def _take(self, robot: str) -> Any:
         taken = self.table.take(robot)
         if taken is not None:
-            self._held_from[robot] = taken[0].poses[0]
+            self._held_from[robot] = (taken[0].poses[0], taken[1])
         return taken
 
     def _start_pose(self, robot: str, start: Cell, heading: int) -> Tuple[Point, float]:
@@ -205,11 +206,20 @@ class RoadmapNavigator(NavigatorCore):
         stands, or its pose at its last report) when that is in `start`, else the cell's
         centre. A robot parked off-centre (after a stopped drive) starts from where it is:
         planned from the centre, the others would be let up to the safety distance from a
-        point the robot is not at."""
+        point the robot is not at. A standing just over the start cell's edge (the robot
+        stopped on the line between two cells, and its odometry puts it on the other side) is
+        where it stands too: from the centre, a warehouse path started 0.2 m from the robot and
+        another robot planned past that point touched it."""
         traj = self.table.trajectory(robot)
-        p = traj.poses[0] if traj is not None else self._held_from.get(robot)
+        p: Optional[TimedPose] = None
+        standing = False
+        if traj is not None:
+            p, standing = traj.poses[0], self.table.is_standing(robot)
+        elif robot in self._held_from:
+            p, standing = self._held_from[robot]
         yaw = wrap_angle(heading * math.pi / 2)
-        if p is None or self.world.cell_of(p.x, p.y) != tuple(start):
+        if p is None or not (self.world.cell_of(p.x, p.y) == tuple(start) or standing and
+                             self._off_cell(p.x, p.y, as_cell(start)) <= self.EDGE_SLACK):
             return self.world.cell_center(as_cell(start)), yaw
         if abs(wrap_angle(p.yaw - yaw)) <= math.pi / 4:
             yaw = p.yaw
@@ -222,6 +232,14 @@ class RoadmapNavigator(NavigatorCore):
             if self.roadmap.free.point_free(x, y):
                 return (x, y), yaw
         return centre, yaw
+
+    EDGE_SLACK = 0.1             # m: a standing this far outside the start cell is in it
+
+    def _off_cell(self, x: float, y: float, cell: Cell) -> float:
+        """How far (m) the point is outside the cell's square (0 inside)."""
+        cx, cy = self.world.cell_center(cell)
+        half = self.world.resolution / 2
+        return math.hypot(max(0.0, abs(x - cx) - half), max(0.0, abs(y - cy) - half))
 
     def _put_back(self, robot: str, taken: Any) -> None:
         if taken is not None:
