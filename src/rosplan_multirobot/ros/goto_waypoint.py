@@ -244,16 +244,22 @@ class GotoWaypoint(ActionInterface):
         a while: parked on the cell it was in at the stop command, it may coast into the next
         one, where nobody expects it), or the latest pose after `timeout` sim seconds."""
         pose = self.current_pose(timeout=1.0)
+        with self.pose_lock:
+            stamp = self.pose_time
         end = rospy.get_time() + timeout
         while pose is not None and not rospy.is_shutdown() and rospy.get_time() < end:
             rospy.sleep(0.1)
             with self.pose_lock:
-                now = self.pose
+                now, now_stamp = self.pose, self.pose_time
             assert now is not None, "a pose once received is never cleared"
+            if now_stamp == stamp:
+                # the same odometry message again (it comes slower than this loop): that says
+                # nothing about rest; a robot parked on it stood 5 cm from its parking
+                continue
             if math.hypot(now[0] - pose[0], now[1] - pose[1]) < 1e-3 and \
                     abs(math.remainder(now[2] - pose[2], 2 * math.pi)) < 1e-3:
                 return now
-            pose = now
+            pose, stamp = now, now_stamp
         return pose
 
     # ------------------------------------------------------------ behaviour
