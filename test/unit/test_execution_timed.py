@@ -70,11 +70,12 @@ def test_a_robot_far_away_is_no_blocker():
 
 
 def run(paths, factors, until=200.0, dt=0.02, sync_distance=D, block_timeout=60.0,
-        watch=None, period=None, delay=0.0, **follower_options):
+        watch=None, period=None, delay=0.0, pose_delay=0.0, **follower_options):
     """Every robot follows its path on one board; `watch(name, body, follower)` sees every
     tick. With `period`, the followers tick only that often (the command holds in between)
-    and what they reach reaches the board `delay` s later: the ROS loop and topic. Returns
-    followers, bodies, the smallest centre distance and (step, t) reached."""
+    and what they reach reaches the board `delay` s later: the ROS loop and topic. With
+    `pose_delay`, each tick sees the pose of that many s before, stamped then (odometry late).
+    Returns followers, bodies, the smallest centre distance and (step, t) reached."""
     board = board_with(**paths)
     bodies = {}
     for n, s in paths.items():
@@ -87,6 +88,7 @@ def run(paths, factors, until=200.0, dt=0.02, sync_distance=D, block_timeout=60.
     reached = {n: [] for n in paths}
     commands = {n: (0.0, 0.0) for n in paths}
     pending = []                       # (due, robot, step, cell)
+    history = {n: [] for n in paths}   # (t, pose) of each body, for late odometry
     every = 1 if period is None else max(1, int(round(period / dt)))
     t, gap, k = 0.0, float("inf"), 0
     while t < until:
@@ -94,8 +96,14 @@ def run(paths, factors, until=200.0, dt=0.02, sync_distance=D, block_timeout=60.
             board.report(n, step, cell)
         pending = [p for p in pending if p[0] > t]
         for n, f in followers.items():
+            history[n].append((t, bodies[n].pose))
             if k % every == 0:
-                tick = f.tick(bodies[n].pose, t)
+                if pose_delay > 0.0:
+                    seen = [h for h in history[n] if h[0] <= t - pose_delay + 1e-9]
+                    stamp, pose = seen[-1] if seen else history[n][0]
+                    tick = f.tick(pose, t, stamp)
+                else:
+                    tick = f.tick(bodies[n].pose, t)
                 for s in tick.reached:
                     pending.append((t + delay, n, s.step, s.cell))
                     reached[n].append((s.step, t))
@@ -329,3 +337,22 @@ def test_a_robot_is_done_only_within_a_few_centimetres_of_its_last_pose():
             break
     assert follower.status == SUCCEEDED
     assert math.hypot(body.x - 2.0, body.y - 1.0) < 0.03
+
+
+@pytest.mark.parametrize("factor", [1.0, 1.3])
+def test_a_robot_whose_odometry_comes_late_still_turns_on_the_planned_corner(factor):
+    """Odometry 0.2 s old (the loaded machine): a robot reaching a turn at 0.45 m/s is 9 cm
+    further than its pose says. It started the turn 12 cm past the corner of the north aisle,
+    6 mm from a robot kept 0.46 m from the corner. The follower counts the pose's age."""
+    path = timed([(0, 0.0, 1.0, 0.0), (20, 2.0, 1.0, 0.0), (24, 2.0, 1.0, math.pi / 2),
+                  (34, 2.0, 2.0, math.pi / 2)])
+    worst = {"past": 0.0, "off_line": 0.0}
+
+    def watch(name, body, follower):
+        worst["past"] = max(worst["past"], body.x - 2.0)
+        if follower.index >= 2:
+            worst["off_line"] = max(worst["off_line"], abs(body.x - 2.0))
+    followers, _, _, _ = run({"a": path}, {"a": factor}, watch=watch, period=0.05, delay=0.1,
+                             pose_delay=0.2)
+    assert followers["a"].status == SUCCEEDED
+    assert worst["past"] < 0.03 and worst["off_line"] < 0.03, worst

@@ -78,6 +78,8 @@ class TimedPathFollower(FollowerBase):
         self.moving = False            # released onto the segment index -> index + 1
         self._last_pose: Optional[Tuple[float, float]] = None
         self._speed = 0.0              # m/s, estimated from the poses between ticks
+        self._stamped: Optional[Tuple[float, Pose]] = None   # the latest new pose and its stamp
+        self._velocity = (0.0, 0.0, 0.0)   # m/s, m/s, rad/s between the two latest new poses
 
     def reference(self, plan_time: float) -> Tuple[float, float, float]:
         """The planned pose at plan_time on the current segment (or the last pose)."""
@@ -107,6 +109,7 @@ class TimedPathFollower(FollowerBase):
             moved = math.hypot(pose[0] - self._last_pose[0], pose[1] - self._last_pose[1])
             self._speed = 0.5 * self._speed + 0.5 * moved / dt
         self._last_pose = (pose[0], pose[1])
+        pose = self._predicted(pose, now if pose_time is None else pose_time)
         g = self.gains
         while True:
             cur = self.steps[self.index]
@@ -171,6 +174,25 @@ class TimedPathFollower(FollowerBase):
             v_ref, w_ref = reference_velocity(ref, ahead, self.LOOK_AHEAD)
             self._command(out, pose, ref, rate * v_ref, rate * w_ref)
             return self._brake_for_next(out, pose, nxt)
+
+    def _predicted(self, pose: Pose, stamp: float) -> Pose:
+        """Where the robot is now: its pose (measured at `stamp`) carried on for the pose's age
+        at the velocity between the two latest poses. On the loaded machine odometry is 0.1 to
+        0.25 s old; at 0.45 m/s the robot is up to 11 cm further than it says, and one began a
+        turn 12 cm past the corner where the plan turns, 6 mm from a robot waiting there."""
+        last = self._stamped
+        if last is None or stamp > last[0] + 1e-6:
+            if last is not None:
+                span = stamp - last[0]
+                (x0, y0, yaw0) = last[1]
+                self._velocity = ((pose[0] - x0) / span, (pose[1] - y0) / span,
+                                  wrap_angle(pose[2] - yaw0) / span)
+            self._stamped = (stamp, pose)
+        age = self._pose_age
+        if age <= 0.0:
+            return pose
+        vx, vy, w = self._velocity
+        return (pose[0] + vx * age, pose[1] + vy * age, wrap_angle(pose[2] + w * age))
 
     def _lag(self, pose: Pose, cur: Step, nxt: Step) -> float:
         """How far the robot is behind its reference. Ahead of it (it coasted on after a stop)
