@@ -70,7 +70,7 @@ def test_a_robot_far_away_is_no_blocker():
 
 
 def run(paths, factors, until=200.0, dt=0.02, sync_distance=D, block_timeout=60.0,
-        watch=None, period=None, delay=0.0, pose_delay=0.0, **follower_options):
+        watch=None, period=None, delay=0.0, pose_delay=0.0, starts=None, **follower_options):
     """Every robot follows its path on one board; `watch(name, body, follower)` sees every
     tick. With `period`, the followers tick only that often (the command holds in between)
     and what they reach reaches the board `delay` s later: the ROS loop and topic. With
@@ -80,7 +80,7 @@ def run(paths, factors, until=200.0, dt=0.02, sync_distance=D, block_timeout=60.
     bodies = {}
     for n, s in paths.items():
         u = Unicycle((0, 0), 0, factors.get(n, 1.0))
-        u.x, u.y, u.yaw = s[0].pose
+        u.x, u.y, u.yaw = (starts or {}).get(n, s[0].pose)
         bodies[n] = u
     followers = {n: TimedPathFollower(n, s, board, block_timeout=block_timeout,
                                       sync_distance=sync_distance, **follower_options)
@@ -356,3 +356,18 @@ def test_a_robot_whose_odometry_comes_late_still_turns_on_the_planned_corner(fac
                              pose_delay=0.2)
     assert followers["a"].status == SUCCEEDED
     assert worst["past"] < 0.03 and worst["off_line"] < 0.03, worst
+
+
+def test_a_robot_ahead_of_its_poses_on_a_straight_run_does_not_drive_back_to_them():
+    """A robot stopped 0.2 m past its pose (its odometry had been held) turned round to settle
+    on it and drove back into the robot following it."""
+    path = timed([(k, 0.1 * k, 1.0, 0.0) for k in range(31)])
+    worst = {"furthest": 0.25, "back": 0.0}
+
+    def watch(name, body, follower):
+        worst["furthest"] = max(worst["furthest"], body.x)
+        worst["back"] = max(worst["back"], worst["furthest"] - body.x)
+    followers, bodies, _, _ = run({"a": path}, {}, watch=watch, period=0.05, delay=0.1,
+                                  starts={"a": (0.25, 1.0, 0.0)})
+    assert followers["a"].status == SUCCEEDED
+    assert worst["back"] < 0.02, worst

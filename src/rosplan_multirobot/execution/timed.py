@@ -38,6 +38,7 @@ class TimedPathFollower(FollowerBase):
     LOOK_AHEAD = 0.05      # s of plan time for the reference's feedforward velocity
     TURN_FIRST = 0.5       # rad of heading error beyond which the robot turns on the spot
     REVERSE_WITHIN = 0.1   # m: a pose behind the robot closer than this is reached backwards
+    STRAIGHT_RUN = 0.3     # rad: drives into and out of a pose this close in direction run on
 
     def __init__(self, robot: str, steps: Sequence[Step], board: PlanBoard,
                  gains: ControllerGains = ControllerGains(), block_timeout: float = 30.0,
@@ -152,7 +153,7 @@ class TimedPathFollower(FollowerBase):
                           or abs(wrap_angle(pose_of(nxt)[2] - pose[2])) < g.heading_tolerance)
                 tolerance = self._tolerance_at(self.index + 1)
                 # a turn on the spot ends facing the next drive: starting it askew drifts sideways
-                if dist < tolerance and turned:
+                if (dist < tolerance or self._passed(pose, self.index + 1)) and turned:
                     self.index += 1
                     self.moving = False
                     out.reached.append(nxt)
@@ -193,6 +194,25 @@ class TimedPathFollower(FollowerBase):
             return pose
         vx, vy, w = self._velocity
         return (pose[0] + vx * age, pose[1] + vy * age, wrap_angle(pose[2] + w * age))
+
+    def _passed(self, pose: Pose, i: int) -> bool:
+        """Pose i is behind the robot on a straight run: the drives into and out of it point the
+        same way and the robot is past it along them, within arrive_tolerance sideways. Settling
+        on it would turn the robot round and drive it back: a robot that came to rest 0.2 m past
+        its pose (odometry held it) drove back into the robot following it."""
+        steps = self.steps
+        if not 0 < i < len(steps) - 1 or not (drives(steps[i - 1], steps[i])
+                                              and drives(steps[i], steps[i + 1])):
+            return False
+        (ax, ay, _), (bx, by, _), (cx, cy, _) = (pose_of(steps[i - 1]), pose_of(steps[i]),
+                                                 pose_of(steps[i + 1]))
+        ux, uy = bx - ax, by - ay
+        wx, wy = cx - bx, cy - by
+        nu, nw = math.hypot(ux, uy), math.hypot(wx, wy)
+        if (ux * wx + uy * wy) < math.cos(self.STRAIGHT_RUN) * nu * nw:
+            return False
+        dx, dy = pose[0] - bx, pose[1] - by
+        return (dx * ux + dy * uy) / nu > 0.0 and abs(dx * uy - dy * ux) / nu < self.arrive_tolerance
 
     def _lag(self, pose: Pose, cur: Step, nxt: Step) -> float:
         """How far the robot is behind its reference. Ahead of it (it coasted on after a stop)
