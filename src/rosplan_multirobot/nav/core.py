@@ -17,7 +17,10 @@ A robot that yields and is not itself asking in this request or batch is given a
 (reserved at once, reported in NavAnswer.yields): back to its own place once the path has passed
 when it only stands in the way, otherwise to the nearest free cell no other reservation uses --
 a slot of its own waypoint first, then a cell of no waypoint. When no yield move exists, the request is
-BLOCKED by that robot and nothing changes.
+BLOCKED by that robot and nothing changes. A robot of the batch that got no path is such a yielder
+too (two robots meeting head-on in an aisle, each planned through the other): the paths through
+it are planned again, waiting at their starts while it gets out of the way, and then it asks
+once more around them (_retry_around).
 
 Shared waypoints (nav/slots.py): a request whose goal is a waypoint's cell may end on any free
 slot of that waypoint: the waypoint's cell when nobody holds it for good, else the free slot
