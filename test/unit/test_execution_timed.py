@@ -46,8 +46,11 @@ def test_a_robot_crossing_earlier_must_pass_first():
     blockers = timed_blockers(board, "a", A[0], A[1], D)
     assert [name for name, _ in blockers] == ["b"]
     assert 18.5 < blockers[0][1] < 19.5
-    # b at its pose of step 20 (1.5 m north of a's line): past the crossing, a may go
+    # b reports its pose of step 20 (0.5 m north of a's line) but may still be a tick short of
+    # it (within D of the line): a waits; one report later b is surely past, a may go
     board.report("b", 20)
+    assert [name for name, _ in timed_blockers(board, "a", A[0], A[1], D)] == ["b"]
+    board.report("b", 21)
     assert timed_blockers(board, "a", A[0], A[1], D) == []
 
 
@@ -371,3 +374,17 @@ def test_a_robot_ahead_of_its_poses_on_a_straight_run_does_not_drive_back_to_the
                                   starts={"a": (0.25, 1.0, 0.0)})
     assert followers["a"].status == SUCCEEDED
     assert worst["back"] < 0.02, worst
+
+
+def test_a_robot_behind_a_moving_one_waits_until_that_one_is_surely_past():
+    """b reported pose 20 (x = 2.0) but may still be up to its arrive tolerance short of it.
+    a's drive to x = 1.54, 0.46 m behind the reported pose, waits for b to report one more pose
+    (robot1 followed robot2 down an aisle 0.44 m behind the poses robot2 reported, touching it)."""
+    b = timed([(k, 0.1 * k, 1.0, 0.0) for k in range(41)])
+    a = timed([(30, 1.44, 1.0, 0.0), (31, 1.54, 1.0, 0.0)])
+    board = board_with(a=a, b=b)
+    board.report("b", 20)
+    waits = timed_blockers(board, "a", a[0], a[1], D)
+    assert [name for name, _ in waits] == ["b"] and 19.0 < waits[0][1] < 21.0
+    board.report("b", 22)                                                # b has moved on
+    assert timed_blockers(board, "a", a[0], a[1], D) == []

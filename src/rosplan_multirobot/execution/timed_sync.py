@@ -13,6 +13,12 @@ the follower's block timeout ends what is left).
 Times are in ticks (PathStep.step, the shared time axis), interpolated linearly between poses. A
 robot that reported its last pose stands there for good: a segment that comes within `distance`
 of it is held with a blocker at an infinite tick (waiting does not help; nav plans around it).
+
+A robot reports a pose once it is within its follower's arrive tolerance (8 cm) of it: in the
+warehouse the robots were 5-7 cm short of the poses they had reported, 10 cm and more at times.
+So a moving robot's progress counts REPORT_LAG ticks (0.1 m at full speed) less: with the plain
+progress robot1 followed robot2 down a one-cell aisle 0.44 m behind the poses robot2 reported,
+and touched it. A robot at its last pose is not moving; its progress counts in full.
 """
 from __future__ import annotations
 
@@ -25,6 +31,7 @@ from ..nav.roadmap.geometry import allowed_distance
 from .sync import PlanBoard, Pose, Step, pose_of
 
 SAMPLE = 0.25    # ticks between samples of the other robot's trajectory (0.05 s at 0.2 s/tick)
+REPORT_LAG = 1.0  # ticks a moving robot may still be behind the pose it reported (module doc)
 
 
 def latest_earlier_visit(path: Sequence[Step], start: Step, end: Step, distance: float,
@@ -93,10 +100,13 @@ def timed_blockers(board: PlanBoard, robot: str, start: Step, end: Step,
             if point_segment_distance(px, py, ax, ay, bx, by) < limit:
                 waiting.append((other, math.inf))
             continue
+        progress -= REPORT_LAG
         box = board.box_from(other, progress)
         if box is not None and (box[2] < xmin - distance or box[0] > xmax + distance
                                 or box[3] < ymin - distance or box[1] > ymax + distance):
             continue                  # its whole remaining path is far from this segment
+        # a robot reports a pose up to its arrive tolerance before it is there: its progress
+        # counts REPORT_LAG ticks less
         visit = latest_earlier_visit(path, start, end, distance, progress)
         if visit >= progress:
             waiting.append((other, visit))
