@@ -100,13 +100,13 @@ def timed_blockers(board: PlanBoard, robot: str, start: Step, end: Step,
             if point_segment_distance(px, py, ax, ay, bx, by) < limit:
                 waiting.append((other, math.inf))
             continue
+        # a robot reports a pose up to its arrive tolerance before it is there: its progress
+        # counts REPORT_LAG ticks less
         progress -= REPORT_LAG
         box = board.box_from(other, progress)
         if box is not None and (box[2] < xmin - distance or box[0] > xmax + distance
                                 or box[3] < ymin - distance or box[1] > ymax + distance):
             continue                  # its whole remaining path is far from this segment
-        # a robot reports a pose up to its arrive tolerance before it is there: its progress
-        # counts REPORT_LAG ticks less
         visit = latest_earlier_visit(path, start, end, distance, progress)
         if visit >= progress:
             waiting.append((other, visit))

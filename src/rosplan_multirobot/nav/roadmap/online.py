@@ -42,6 +42,7 @@ from ..slots import goal_slots
 from .geometry import (
     Point,
     allowed_distance,
+    point_rect_distance,
     point_segment_distance,
     segment_rect_distance,
 )
@@ -239,7 +240,7 @@ class RoadmapNavigator(NavigatorCore):
         """How far (m) the point is outside the cell's square (0 inside)."""
         cx, cy = self.world.cell_center(cell)
         half = self.world.resolution / 2
-        return math.hypot(max(0.0, abs(x - cx) - half), max(0.0, abs(y - cy) - half))
+        return point_rect_distance(x, y, cx - half, cy - half, cx + half, cy + half)
 
     def _put_back(self, robot: str, taken: Any) -> None:
         if taken is not None:
