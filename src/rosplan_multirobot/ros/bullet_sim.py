@@ -9,7 +9,10 @@ ContactEvent per contact start), /min_robot_distance (gap between the two closes
 ~distance_rate), ~contact_summary (latched JSON) and ~get_contact_summary (std_srvs/Trigger, JSON
 in message). Closing a door onto a robot is refused (success=false, "robot2 is in door b").
 ~pause_physics and ~unpause_physics (std_srvs/Empty, as Gazebo's): sim time stands still, and
-nothing moves, between the two calls (the mission pauses it while the planner runs).
+nothing moves, between the two calls (the mission pauses it while the planner runs). A pause is a
+lease of ~pause_lease wall seconds (5) per calling node, renewed by calling pause_physics again
+(ros/sim_pause.py does, every second): a holder that dies or stops renewing cannot freeze the
+simulator, which resumes by itself with a warning when no lease is left (sim/pause_lease.py).
 
 Rates are in Hz of sim time, independent of the physics step and of the real-time factor:
 ~odom_rate, ~tf_rate, ~ground_truth_rate (0 turns one off) and ~clock_rate all default to
@@ -33,6 +36,7 @@ from std_msgs.msg import Float64, String
 from std_srvs.srv import Empty, EmptyResponse, Trigger, TriggerResponse
 
 from rosplan_multirobot.msg import ContactEvent
+from rosplan_multirobot.pddl.errors import clip
 from rosplan_multirobot.sim import (
     DriveLimits,
     Pacer,
@@ -43,6 +47,7 @@ from rosplan_multirobot.sim import (
     Stream,
     parse_robots,
 )
+from rosplan_multirobot.sim.pause_lease import PauseLeases
 from rosplan_multirobot.srv import SetDoor, SetDoorResponse
 from rosplan_multirobot.world import WorldError, load_world
 
@@ -123,6 +128,9 @@ class BulletSimNode:
         self.summary_service = rospy.Service("~get_contact_summary", Trigger,
                                              lambda _: TriggerResponse(True, self._summary_json()))
         self._paused = threading.Event()
+        # who paused, until when (wall s): a pause must be renewed or it lapses
+        self.leases = PauseLeases(float(rospy.get_param("~pause_lease", 5.0)))
+        self._leases_lock = threading.Lock()
         self._stepping_stopped = threading.Event()      # the loop has seen _paused
         self.pause_services = [rospy.Service("~pause_physics", Empty, self._on_pause),
                                rospy.Service("~unpause_physics", Empty, self._on_unpause)]
@@ -161,19 +169,52 @@ class BulletSimNode:
         with self._commands_lock:
             self._commands[name] = (msg.linear.x, msg.angular.z)
 
-    def _on_pause(self, _req) -> EmptyResponse:
-        """Returns once the loop has stopped stepping (or after 1 s wall)."""
-        self._paused.set()
-        if self._stepping_stopped.wait(1.0):
-            rospy.loginfo("bullet_sim: paused at t=%.2f s", self.sim.time)
+    @staticmethod
+    def _caller(req) -> str:
+        header = getattr(req, "_connection_header", None) or {}
+        return str(header.get("callerid", "?"))
+
+    def _on_pause(self, req) -> EmptyResponse:
+        """Take or renew the caller's lease; returns once the loop has stopped stepping (or
+        after 1 s wall)."""
+        holder = self._caller(req)
+        with self._leases_lock:
+            starts = self.leases.hold(holder, time.monotonic())
+            self._paused.set()
+        if self._stepping_stopped.wait(1.0) and starts:
+            rospy.loginfo("bullet_sim: paused at t=%.2f s by %s (a lease of %g s, renewed by "
+                          "calling pause_physics again)", self.sim.time, clip(holder, 100),
+                          self.leases.lease)
         return EmptyResponse()
 
-    def _on_unpause(self, _req) -> EmptyResponse:
-        if self._paused.is_set():
+    def _on_unpause(self, req) -> EmptyResponse:
+        holder = self._caller(req)
+        with self._leases_lock:
+            was_paused = self.leases.paused
+            self.leases.release(holder)
+            resumes = was_paused and not self.leases.paused
+            if resumes:
+                self._stepping_stopped.clear()
+                self._paused.clear()
+            left = self.leases.holders
+        if resumes:
             rospy.loginfo("bullet_sim: running again from t=%.2f s", self.sim.time)
-        self._stepping_stopped.clear()
-        self._paused.clear()
+        elif left:
+            rospy.loginfo("bullet_sim: %s let go of its pause; still paused by %s",
+                          clip(holder, 100), clip(", ".join(left), 300))
         return EmptyResponse()
+
+    def _expire_leases(self) -> None:
+        """Resume when every pause's holder stopped renewing it (it died, or hangs)."""
+        with self._leases_lock:
+            lapsed = self.leases.expire(time.monotonic())
+            resumes = bool(lapsed) and not self.leases.paused
+            if resumes:
+                self._paused.clear()
+        if lapsed:
+            rospy.logwarn("bullet_sim: the pause of %s was not renewed within ~pause_lease "
+                          "%g s (is it dead?)%s", clip(", ".join(lapsed), 300), self.leases.lease,
+                          ": running again from t=%.2f s" % self.sim.time if resumes else "")
 
     def _on_set_door(self, req) -> SetDoorResponse:
         done = threading.Event()
@@ -194,8 +235,9 @@ class BulletSimNode:
             except queue.Empty:
                 break
             ok, message = self.sim.set_door(door, open_)
-            (rospy.loginfo if ok else rospy.logwarn)("set_door %s %s: %s", door,
-                                                     "open" if open_ else "close", message)
+            # a request's name is echoed clipped: a 1 MB name costs one short line
+            (rospy.loginfo if ok else rospy.logwarn)("set_door %s %s: %s", clip(door, 100),
+                                                     "open" if open_ else "close", clip(message, 300))
             if ok:
                 self._publish_doors()
             result.extend((ok, message))
@@ -269,6 +311,7 @@ class BulletSimNode:
         while not rospy.is_shutdown():
             self._apply_requests()
             if self._paused.is_set():
+                self._expire_leases()
                 self._stepping_stopped.set()
                 time.sleep(PAUSED_POLL)
                 pacer.restart(sim.time, time.monotonic())

@@ -20,6 +20,7 @@ import numpy as np
 import pybullet
 from pybullet_utils import bullet_client
 
+from ..pddl.errors import clip
 from ..world import World
 from .contacts import ContactMonitor
 from .drive import DiffDrive, DriveLimits
@@ -197,8 +198,9 @@ class Simulator:
         """Open or close a door. Closing onto a robot is refused (never pushes a robot out of the
         doorway), so the caller gets success=False naming the robot and can retry once clear."""
         if name not in self.door_open:
+            # the name is clipped: the answer and every log of it stay one short line
             return False, "unknown door '%s' (known: %s)" % (
-                name, ", ".join(sorted(self.door_open)) or "none")
+                clip(name, 100), ", ".join(sorted(self.door_open)) or "none")
         if self.door_open[name] == open_:
             return True, "door %s already %s" % (name, "open" if open_ else "closed")
         if not open_:
