@@ -120,8 +120,10 @@ def main() -> int:
         targets = [kb_target, world, nav_target(nav)]
         # the planning nodes' requests (commands and paths, plan bounds); --attach needs the
         # nodes of campaign.launch and its run_dir
-        targets += planning_targets(PlanningClient(
-            os.path.join(os.environ.get("ROS_HOME", "/tmp"), "robustness_campaign")))
+        planning = PlanningClient(os.path.join(os.environ.get("ROS_HOME", "/tmp"), "robustness_campaign"))
+        targets += planning_targets(planning)
+        from param_cases import param_target, problem_file_target
+        targets += [param_target(planning), problem_file_target(planning)]
         results = []
         for t in targets:
             results += [run_case(t, c, watch) for c in t.cases]

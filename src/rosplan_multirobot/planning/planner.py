@@ -10,12 +10,20 @@ from rosplan_multirobot.pddl import Domain, PddlError, PlanStep, Problem, valida
 
 from .bounds import MakespanBound, makespan_lower_bound
 from .commands import PlannerCommandError, build_argv, resolve_template, uses_plan_file
-from .portfolio import Candidate, Portfolio, best_candidate, portfolio_named, settled, summary
+from .portfolio import PORTFOLIOS, Candidate, Portfolio, best_candidate, portfolio_named, settled, summary
 from .readers import PlanReadError, detect_format, read_plan_output
 from .runner import PlannerRun, run_planner
 from .steps import makespan, to_plan_steps
 
 PLAN_FILE_NAME = "planner_plan.txt"
+MEMBER_PLAN_FILE = "planner_plan_%d.txt"   # a portfolio member's, by its index
+
+
+def planner_files(data_path: str) -> List[str]:
+    """Every file a planner run may write in data_path (LPG adds .SOL to its plan file)."""
+    most = max(len(p.members) for p in PORTFOLIOS.values())
+    names = [PLAN_FILE_NAME] + [MEMBER_PLAN_FILE % i for i in range(most)]
+    return [os.path.join(data_path, name + suffix) for name in names for suffix in ("", ".SOL")]
 # PDDL 2.1 lets each planner pick its separation of interfering happenings: LPG-td leaves
 # 0.0002 s, POPF and Kairos 0.001 s; validating LPG's plans with 0.001 would reject them all.
 VALIDATION_EPSILON = {"lpg": 0.0001}
@@ -129,7 +137,7 @@ def _plan_portfolio(portfolio: Portfolio, domain: Domain, problem: Problem, doma
     with ThreadPoolExecutor(max_workers=len(members)) as pool:
         futures = [pool.submit(_plan_once, domain, problem, domain_path, problem_path, member,
                                timeout, data_path, plan_format, epsilon, clock,
-                               "planner_plan_%d.txt" % index, stop)
+                               MEMBER_PLAN_FILE % index, stop)
                    for index, member in enumerate(members)]
         pending = set(futures)
         while pending:

@@ -13,7 +13,11 @@ A request may name a planner_command, problem_path or data_path only within what
 configured with: a command that is a template name or one of ~planner_command /
 ~fallback_planner_command, paths under the data directory (~data_path) or beside the configured
 ~problem_path. ~trust_requests true accepts any command and path, as ROSPlan does (unsafe: any
-client can then run any command as this node's user and write anywhere it may).
+client can then run any command as this node's user and write anywhere it may). Commands, paths
+and ~trust_requests are read at start-up; ~planning_server reads the ~parameters again at each
+call, as upstream does, but a value changed since start-up is checked as a request's would be
+(rosparam cannot make this node run a command or write where a request may not). A file that
+exists and that this node did not write is never overwritten (planning/trust.WrittenFiles).
 """
 import os
 import threading
@@ -27,7 +31,8 @@ from std_srvs.srv import Empty, EmptyResponse
 from rosplan_multirobot.msg import PlanAction, PlanResult
 from rosplan_multirobot.pddl import PddlError, load_domain, load_problem
 from rosplan_multirobot.planning import DEFAULT_COMMAND, FORMATS, plan_problem
-from rosplan_multirobot.planning.trust import request_refusal
+from rosplan_multirobot.planning.planner import planner_files
+from rosplan_multirobot.planning.trust import WrittenFiles, changed_settings, request_refusal
 from rosplan_multirobot.ros.topics import private_name
 from rosplan_multirobot.srv import (
     PlanningReport,
@@ -55,6 +60,10 @@ class PlannerInterface:
         if self.plan_format not in FORMATS:
             rospy.logwarn("~plan_format %r unknown (expected %s); using auto", self.plan_format, FORMATS)
             self.plan_format = "auto"
+        # what ~planning_server's parameters may differ from without being checked as a request
+        self.configured = {"domain_path": self.domain_path, "problem_path": self.problem_path,
+                           "data_path": self.data_path, "planner_command": self.planner_command}
+        self.files = WrittenFiles(configured_dirs=[self.data_path])
         self.last_problem_text = ""
         self.report = PlanningReportResponse()
         self.lock = threading.Lock()     # one planner run at a time: they share data_path
@@ -78,14 +87,17 @@ class PlannerInterface:
 
     def plan_default(self, _request) -> EmptyResponse:
         """Upstream's parameterless call: every setting from the ~parameters, read at each call
-        as upstream does."""
+        as upstream does; one changed since start-up is checked as a request field."""
+        current = {key: str(rospy.get_param("~" + key, value))
+                   for key, value in self.configured.items()}
+        changed = changed_settings(current, self.configured)
+        if changed:
+            rospy.logwarn("planning_server: %s changed since start-up; checked as a request's",
+                          ", ".join("~%s" % key for key in sorted(changed)))
         request = PlanningServiceRequest(
-            domain_path=rospy.get_param("~domain_path", self.domain_path),
-            problem_path=rospy.get_param("~problem_path", self.problem_path),
-            data_path=rospy.get_param("~data_path", self.data_path),
-            planner_command=rospy.get_param("~planner_command", self.planner_command),
-            use_problem_topic=bool(rospy.get_param("~use_problem_topic", self.use_problem_topic)))
-        ok, status = self.run(request, trusted=True)
+            use_problem_topic=bool(rospy.get_param("~use_problem_topic", self.use_problem_topic)),
+            **{key: str(value) for key, value in changed.items()})
+        ok, status = self.run(request)
         if not ok:
             raise rospy.ServiceException(status)
         return EmptyResponse()
@@ -105,12 +117,12 @@ class PlannerInterface:
         else:
             self.action_server.set_aborted(result, status)
 
-    def run(self, request, trusted: bool = False):
+    def run(self, request):
         """(plan found, one line saying how or why not), one planner run at a time."""
         with self.lock:
             self.report = PlanningReportResponse()
             try:
-                ok, status = self._plan(request, trusted or self.trust_requests)
+                ok, status = self._plan(request, self.trust_requests)
             except Exception as error:   # a service must answer, never die
                 ok, status = False, "planning failed unexpectedly: %s" % error
             (rospy.loginfo if ok else rospy.logerr)("%s", status)
@@ -136,14 +148,16 @@ class PlannerInterface:
         domain_path = request.domain_path or self.domain_path
         data_path = request.data_path or self.data_path
         command = request.planner_command or self.planner_command
+        refusal = "" if trusted else self._unwritable(data_path, bool(request.use_problem_topic))
+        if refusal:
+            return False, "planning refused: " + refusal
         os.makedirs(data_path, exist_ok=True)
         if request.use_problem_topic:
             if not self.last_problem_text:
                 return False, ("planning refused: use_problem_topic is set but nothing was "
                                "received on %s" % self.problem_topic)
             problem_path = os.path.join(data_path, "problem.pddl")
-            with open(problem_path, "w") as stream:
-                stream.write(self.last_problem_text)
+            self.files.write(problem_path, self.last_problem_text, trusted)
         else:
             problem_path = request.problem_path or self.problem_path
         if not domain_path or not problem_path:
@@ -155,6 +169,8 @@ class PlannerInterface:
             return False, "planning refused: %s" % error
         result = plan_problem(domain, problem, domain_path, problem_path, command, self.timeout,
                               data_path, self.plan_format, fallback_command=self.fallback_command)
+        for path in planner_files(data_path):
+            self.files.claim(path)
         self.report.planner_command = result.command
         self.report.fallback_reason = result.fallback_reason
         if not result.ok:
@@ -164,8 +180,7 @@ class PlannerInterface:
         if result.portfolio_summary:
             rospy.loginfo("planning %s with %s: %s", problem_path, result.command,
                           result.portfolio_summary)
-        with open(os.path.join(data_path, "plan.pddl"), "w") as stream:
-            stream.write(result.output)
+        self.files.write(os.path.join(data_path, "plan.pddl"), result.output, trusted)
         self.output_pub.publish(String(data=result.output))
         if not result.steps:
             return True, "the goal already holds in %s: the empty plan" % problem_path
@@ -173,6 +188,16 @@ class PlannerInterface:
         return True, ("plan found for %s: %d actions, makespan %.3f s, planner took %.3f s%s%s"
                       % (problem_path, len(result.steps), result.makespan, result.planning_time,
                          chosen, "; " + result.note if result.note else ""))
+
+
+    def _unwritable(self, data_path: str, writes_problem: bool) -> str:
+        """Why a run may not write its files in data_path ('' when it may)."""
+        files = planner_files(data_path) + [os.path.join(data_path, "plan.pddl")]
+        if writes_problem:
+            files.append(os.path.join(data_path, "problem.pddl"))
+        if os.path.lexists(data_path) and not os.path.isdir(data_path):
+            return "data_path %r is not a directory" % data_path[:200]
+        return next((why for why in map(self.files.refusal, files) if why), "")
 
 
 def main():

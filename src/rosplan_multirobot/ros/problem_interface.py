@@ -5,7 +5,9 @@ the one PDDL writer, and publishes it on ~problem_topic (default ~problem_instan
 Services as ROSPlan master: ~problem_generation_server (std_srvs/Empty: writes ~problem_path; a
 failure is an error answer) and ~problem_generation_server_params (ProblemService: the request's
 path, or the text back). A request's problem_path must lie in the directory of ~problem_path or
-under ~data_path unless ~trust_requests is true (ROSPlan writes anywhere: unsafe).
+under ~data_path unless ~trust_requests is true (ROSPlan writes anywhere: unsafe), and a file
+there that exists is overwritten only if it is ~problem_path, lies in ~data_path or was written by
+this node (a bag or a log beside the problem is never replaced; planning/trust.WrittenFiles).
 
 ~excluded_objects (a list, read at every generation; the mission sets it for robots whose
 interfaces are gone): those objects are left out of the problem with every fact and value that
@@ -20,7 +22,7 @@ from std_srvs.srv import Empty, EmptyResponse
 
 from rosplan_multirobot.knowledge.base import GoalLiteral
 from rosplan_multirobot.pddl import Domain, State, write_problem
-from rosplan_multirobot.planning.trust import under
+from rosplan_multirobot.planning.trust import WrittenFiles, under
 from rosplan_multirobot.ros.kb_client import KnowledgeBaseClient, KnowledgeBaseError
 from rosplan_multirobot.ros.topics import private_name
 from rosplan_multirobot.srv import ProblemService, ProblemServiceResponse
@@ -70,8 +72,9 @@ class ProblemInterfaceNode:
         self.problem_path = problem_path
         self.problem_name = problem_name
         self.trust_requests = bool(rospy.get_param("~trust_requests", False))
-        self.roots = [os.path.dirname(os.path.abspath(problem_path)),
-                      rospy.get_param("~data_path", "")]
+        data_path = rospy.get_param("~data_path", "")
+        self.roots = [os.path.dirname(os.path.abspath(problem_path)), data_path]
+        self.files = WrittenFiles(configured_files=[problem_path], configured_dirs=[data_path])
         self.pub = rospy.Publisher(private_name("problem_topic", "problem_instance"), String,
                                    queue_size=1, latch=True)
         rospy.Service("~problem_generation_server", Empty, self.generate_default)
@@ -91,6 +94,10 @@ class ProblemInterfaceNode:
             rospy.logerr("problem generation refused: problem_path %r is outside %s; "
                          "~trust_requests true accepts any path (unsafe)", req.problem_path[:200],
                          " and ".join(r for r in self.roots if r))
+            return ProblemServiceResponse(problem_generated=False)
+        why = "" if req.problem_string_response or self.trust_requests else self.files.refusal(path)
+        if why:
+            rospy.logerr("problem generation refused: %s", why)
             return ProblemServiceResponse(problem_generated=False)
         text, _ = self.generate(path, write=not req.problem_string_response)
         if text is None:
@@ -116,8 +123,10 @@ class ProblemInterfaceNode:
             try:
                 if os.path.dirname(path):
                     os.makedirs(os.path.dirname(path), exist_ok=True)
-                with open(path, "w") as f:
-                    f.write(text)
+                self.files.write(path, text, trusted=self.trust_requests)
+            except ValueError as e:
+                rospy.logerr("problem generation refused: %s", e)
+                return None, str(e)
             except OSError as e:
                 rospy.logerr("problem generation: cannot write %s: %s", path, e.strerror or e)
                 return None, "cannot write %s: %s" % (path, e.strerror or e)

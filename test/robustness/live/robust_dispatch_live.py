@@ -31,6 +31,7 @@ from dispatch_cases import (  # noqa: E402
     planning_targets,
 )
 from kb_cases import KnowledgeBaseClient, U  # noqa: E402
+from param_cases import param_target, problem_file_target  # noqa: E402
 from probe import Outcome, RosoutWatch, call_with_deadline, run_case, serialised  # noqa: E402
 
 import rostest  # noqa: E402
@@ -133,6 +134,16 @@ class DispatchRobustness(unittest.TestCase):
                  if r.outcome is not (Outcome.ACCEPTED if r.case.accept else Outcome.CLEAR_ERROR)]
         self.assertEqual(wrong, [], "\n".join(wrong))
         self.assertEqual(len(results), 13)
+
+    def test_1b_planner_parameters_and_foreign_files(self):
+        results = []
+        for target in (param_target(self.client), problem_file_target(self.client)):
+            results += [run_case(target, c, self.watch) for c in target.cases]
+        wrong = ["%s: %s (%s)" % (r.case.name, r.outcome.value, r.detail) for r in results
+                 if r.outcome is not (Outcome.ACCEPTED if r.case.accept else Outcome.CLEAR_ERROR)]
+        self.assertEqual(wrong, [], "\n".join(wrong))
+        self.assertEqual(len(results), 13)
+        self.assertFalse(os.path.exists(os.path.join(self.client.outside, "written_by_a_parameter")))
 
     def test_2_a_goal_that_already_holds_succeeds_without_the_planner(self):
         goals = list(self.kb.goals("").attributes)
