@@ -1,0 +1,192 @@
+"""PIBT (Okumura et al., "Priority inheritance with backtracking for iterative multi-agent path
+finding", IJCAI 2019 / AIJ 2022) as LaCAM's configuration generator.
+
+One call plans one timestep for every agent. Agents choose in priority order; each takes its
+best free next vertex by distance to its goal (ties broken by a seeded RNG). An agent that
+wants a vertex held by an undecided agent makes that agent plan first with the inherited
+priority (it is pushed, recursively); if the pushed agent finds no vertex, the pusher
+backtracks and tries its next candidate. Agents fixed by LaCAM's low-level constraints are
+planned before the rest and never pushed.
+
+The swap emulation of LaCAM* (Okumura, "Improving LaCAM for scalable eventually optimal
+multi-agent pathfinding", IJCAI 2023) is included: when two agents must pass each other
+through a corridor, the pusher takes its worst candidate and drags the other agent behind it,
+which PIBT alone cannot do.
+"""
+from __future__ import annotations
+
+import random
+import sys
+from typing import Callable, List, Optional, Sequence, Tuple
+
+from .distances import DistanceTable
+from .graph import MapfGraph
+
+NO_AGENT = -1
+
+Config = Tuple[int, ...]
+# (configuration now, constrained agents, their vertices, agent order) -> next configuration
+StepFunction = Callable[[Config, Sequence[int], Sequence[int], Sequence[int]], Optional[Config]]
+
+
+def make_pibt(graph: MapfGraph, goals: Sequence[int], tables: Sequence[DistanceTable],
+              rng: random.Random, swap: bool = True) -> StepFunction:
+    """A PIBT step function over `graph` for agents with these goals and distance tables.
+
+    The state (occupancy lists over vertices) lives in the closure and is cleared after
+    every call; closures keep the hot path on fast local and cell variables.
+    """
+    neighbours = graph.neighbours
+    degree = [len(row) for row in neighbours]
+    n_agents = len(goals)
+    goal_of = list(goals)
+    occ_now = [NO_AGENT] * graph.size
+    occ_next = [NO_AGENT] * graph.size
+    rand = rng.random
+    tabs = list(tables)
+
+    def swap_required(pusher: int, puller: int, v_pusher: int, v_puller: int) -> bool:
+        # Walk the corridor the puller stands in, seen from the pusher: the swap is needed
+        # only if the corridor offers no side vertex (a branch of degree >= 2 once the
+        # pusher's own vertex and finished dead-end agents are discounted).
+        tp, tl = tabs[pusher], tabs[puller]
+        tmp = NO_AGENT
+        while tp.get(v_puller) < tp.get(v_pusher):
+            n = degree[v_puller]
+            for u in neighbours[v_puller]:
+                a = occ_now[u]
+                if u == v_pusher or (degree[u] == 1 and a != NO_AGENT and goal_of[a] == u):
+                    n -= 1
+                else:
+                    tmp = u
+            if n >= 2:
+                return False
+            if n <= 0:
+                break
+            v_pusher, v_puller = v_puller, tmp
+        return (tl.get(v_pusher) < tl.get(v_puller)
+                and (tp.get(v_pusher) == 0 or tp.get(v_puller) < tp.get(v_pusher)))
+
+    def swap_possible(v_pusher: int, v_puller: int) -> bool:
+        # Can the pair, pulled along the corridor, reach a vertex where they can pass?
+        origin = v_pusher
+        tmp = NO_AGENT
+        while v_puller != origin:
+            n = degree[v_puller]
+            for u in neighbours[v_puller]:
+                a = occ_now[u]
+                if u == v_pusher or (degree[u] == 1 and a != NO_AGENT and goal_of[a] == u):
+                    n -= 1
+                else:
+                    tmp = u
+            if n >= 2:
+                return True
+            if n <= 0:
+                return False
+            v_pusher, v_puller = v_puller, tmp
+        return False
+
+    def swap_partner(i: int, best: int, q_from: List[int], q_to: List[int]) -> int:
+        here = q_from[i]
+        j = occ_now[best]
+        if (j != NO_AGENT and j != i and q_to[j] == NO_AGENT
+                and swap_required(i, j, here, q_from[j]) and swap_possible(q_from[j], here)):
+            return j
+        # clearing: an agent behind i that i would otherwise have to push through the corridor
+        if best != here:
+            for u in neighbours[here]:
+                k = occ_now[u]
+                if (k != NO_AGENT and best != q_from[k]
+                        and swap_required(k, i, here, best) and swap_possible(best, here)):
+                    return k
+        return NO_AGENT
+
+    def plan(i: int, q_from: List[int], q_to: List[int]) -> bool:
+        here = q_from[i]
+        tab = tabs[i]
+        dist = tab.dist
+        if dist[here] + 1 >= tab.radius:
+            tab.ensure_around(here)
+        cands = [(dist[u] + rand(), u) for u in neighbours[here]]
+        cands.append((dist[here] + rand(), here))
+        cands.sort()
+        partner = NO_AGENT
+        if swap:
+            partner = swap_partner(i, cands[0][1], q_from, q_to)
+            if partner != NO_AGENT:
+                cands.reverse()
+        first = True
+        for _, u in cands:
+            if occ_next[u] != NO_AGENT:
+                first = False
+                continue
+            j = occ_now[u]
+            if j != NO_AGENT and q_to[j] == here:
+                first = False
+                continue
+            occ_next[u] = i
+            q_to[i] = u
+            if j != NO_AGENT and u != here and q_to[j] == NO_AGENT and not plan(j, q_from, q_to):
+                first = False
+                continue
+            if first and partner != NO_AGENT and q_to[partner] == NO_AGENT and occ_next[here] == NO_AGENT:
+                occ_next[here] = partner
+                q_to[partner] = here
+            return True
+        occ_next[here] = i
+        q_to[i] = here
+        return False
+
+    def step(config: Config, who: Sequence[int], where: Sequence[int],
+             order: Sequence[int]) -> Optional[Config]:
+        q_from = list(config)
+        q_to = [NO_AGENT] * n_agents
+        for a in range(n_agents):
+            occ_now[q_from[a]] = a
+        ok = True
+        for a, u in zip(who, where, strict=True):
+            q_to[a] = u
+        for a in who:
+            u = q_to[a]
+            if occ_next[u] != NO_AGENT:
+                ok = False
+                break
+            j = occ_now[u]
+            if j != NO_AGENT and j != a and q_to[j] == q_from[a]:
+                ok = False
+                break
+            occ_next[u] = a
+        if ok:
+            for a in order:
+                if q_to[a] == NO_AGENT and not plan(a, q_from, q_to):
+                    ok = False
+                    break
+        for a in range(n_agents):
+            occ_now[q_from[a]] = NO_AGENT
+            u = q_to[a]
+            if u != NO_AGENT:
+                occ_next[u] = NO_AGENT
+        return tuple(q_to) if ok else None
+
+    return step
+
+
+class RecursionRoom:
+    """Context that lets priority inheritance recurse once per agent (chains can be N long).
+
+    CPython 3.11 runs Python-to-Python calls without growing the C stack, so raising the
+    limit for the search is safe; the old limit is restored on exit.
+    """
+
+    def __init__(self, agents: int):
+        self.needed = agents + 200
+        self.saved = 0
+
+    def __enter__(self) -> "RecursionRoom":
+        self.saved = sys.getrecursionlimit()
+        if self.saved < self.needed + self.saved // 2:
+            sys.setrecursionlimit(self.needed + self.saved)
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        sys.setrecursionlimit(self.saved)
