@@ -406,6 +406,25 @@ class ActionLifecycle:
         return ""
 
 
+def orphaned_start(start: Change, held_at_start: Iterable[Literal],
+                   store: KnowledgeStore) -> Applied:
+    """What is still visible in the store of the at-start effects of an action whose interface
+    died before the action ended (kill -9 mid-drive): the interface cannot roll them back any
+    more, and a goto's deleted robot_at(v, from) would leave the robot nowhere for good (every
+    later problem fails). ``store.revert()`` of the result puts the robot back at its last known
+    place.
+
+    Exactly what the action's own start conditions prove it changed, nothing else: a delete of
+    an atom they required true (robot_at(v, from)) that is false now, and an add of an atom
+    they required false that is true now. An effect on an atom the conditions do not mention is
+    left as it is (whether it held before the start is unknown). Fluents are not undone."""
+    held = set(held_at_start)
+    deleted = frozenset(a for a in start.deletes if (True, a) in held and a not in start.adds)
+    added = frozenset(a for a in start.adds if (False, a) in held and a not in start.deletes)
+    true = store.true_atoms(deleted | added)
+    return Applied(added=frozenset(added & true), removed=frozenset(deleted - true))
+
+
 def _bind(parameters: Sequence[Tuple[str, str]],
           operator_parameters: Optional[Sequence[str]]) -> Tuple[Dict[str, str], List[str]]:
     bindings = {key.lstrip("?"): value for key, value in parameters}

@@ -32,10 +32,12 @@ import rospy
 from std_msgs.msg import String
 from std_srvs.srv import Empty, EmptyResponse
 
+from rosplan_multirobot.actions.lifecycle import Change, StateStore, orphaned_start
 from rosplan_multirobot.dispatch import SUCCEEDED, FailureKind, PlanDispatcher, PlanItem, PlanOutcome
 from rosplan_multirobot.dispatch import feedback as fb
 from rosplan_multirobot.dispatch.dispatcher import ACTIVE
 from rosplan_multirobot.dispatch.dot import plan_dot
+from rosplan_multirobot.dispatch.feedback_source import FeedbackSources
 from rosplan_multirobot.dispatch.graph_order import precedences_from_plan_graph
 from rosplan_multirobot.dispatch.knowledge import KnowledgeUnavailable, KnowledgeView
 from rosplan_multirobot.dispatch.ledger import CANCEL_ACTION
@@ -60,6 +62,7 @@ from rosplan_multirobot.planning.graph import build_plan_graph
 from rosplan_multirobot.ros.kb_client import KnowledgeBaseClient, KnowledgeBaseError, KnowledgeBaseRefused
 from rosplan_multirobot.ros.knowledge_msgs import fact_update, function_update, parameter_names
 from rosplan_multirobot.ros.liveness import NodeState, NodeWatch, ping
+from rosplan_multirobot.ros.log_limit import WarningLimiter
 from rosplan_multirobot.ros.plan_conversion import (
     PlanMessageError,
     action_dispatch,
@@ -210,6 +213,9 @@ class DispatcherNode:
         self.robot_of = {}                  # action_id -> robot named in that feedback
         self.refusals = {}                  # (plan_id, action_id) -> [(interface, verdict, reason)]
         self.interfaces_of = {}             # robot -> interface nodes seen for it (all plans)
+        # whose feedback counts for which action (the plan it was built for)
+        self.sources, self.sources_plan = FeedbackSources(), None
+        self.feedback_warnings = WarningLimiter()
         self.warned = set()
         self.last_dot, self.last_dot_time = None, 0.0
         self.kb_client = KnowledgeBaseClient(self.kb, timeout=min(self.kb_timeout, 5.0))
@@ -255,6 +261,7 @@ class DispatcherNode:
         nodes = self.interfaces_of.setdefault(robot, set())
         if len(nodes) < 16:
             nodes.add(node)
+        self.sources.note_interface(robot, node)
 
     def on_refusal(self, msg):
         with self.lock:
@@ -264,22 +271,52 @@ class DispatcherNode:
             if len(seen) < 64:      # bounded: a fleet's interfaces, not a flood
                 seen.append((msg.interface, msg.verdict, msg.reason[:200]))
 
+    def refused_feedback(self, core, msg, code, sender):
+        """Why this feedback must not reach the core ('' when it may): garbage (an unknown
+        status, an action the plan does not have) or a sender that is not the action's
+        interface (dispatch/feedback_source.py). Refusals are logged, rate limited."""
+        if code is None:
+            why = fb.status_text(msg.status)
+        elif msg.plan_id in (0, core.plan_id) and not 0 <= msg.action_id < len(core.items):
+            why = "plan %d has no action %d" % (core.plan_id, msg.action_id)
+        elif msg.plan_id in (0, core.plan_id):
+            if self.sources_plan != core.plan_id:
+                self.sources.new_plan()
+                self.sources_plan = core.plan_id
+            why = self.sources.refusal(msg.action_id, code, sender,
+                                       core.items[msg.action_id].robot)
+        else:
+            return ""   # another plan's: the core and the effects' bookkeeping judge it
+        if why:
+            self.feedback_warnings.warn("refused feedback %s for action %s of plan %s from %s: %s",
+                                        fb.status_text(msg.status), msg.action_id, msg.plan_id,
+                                        sender or "?", why)
+        return why
+
     def on_feedback(self, msg):
         with self.lock:
             core = self.core
+            header = getattr(msg, "_connection_header", None) or {}
+            sender = header.get("callerid")
             if core is None:
-                rospy.loginfo_throttle(5.0, "feedback for action %d while no plan is dispatched: "
-                                       "ignored" % msg.action_id)
+                self.feedback_warnings.warn("feedback %s for action %s from %s while no plan is "
+                                            "dispatched: ignored", fb.status_text(msg.status),
+                                            msg.action_id, sender or "?")
                 return
+            code = fb.status_code(msg.status)
+            if self.refused_feedback(core, msg, code, sender):
+                return
+            if msg.plan_id in (0, core.plan_id):
+                self.sources.accept(msg.action_id, code, sender, core.items[msg.action_id].robot)
             info = {kv.key: kv.value for kv in msg.information}
             if self.apply_effects and info.get("effects") == EFFECTS_APPLIED_HERE:
                 core.abort(FailureKind.CONFIGURATION,
                            "both this dispatcher (~apply_effects) and the interface %s write the "
                            "effects: set one of them false" % info.get("interface", "?"))
                 return
-            if msg.plan_id in (0, core.plan_id) and fb.status_code(msg.status) == fb.ENABLED:
-                header = getattr(msg, "_connection_header", None) or {}
-                node = info.get("interface") or header.get("callerid")
+            if msg.plan_id in (0, core.plan_id) and code == fb.ENABLED:
+                # the transport's word for who sent it, not the message's own
+                node = sender or info.get("interface")
                 if node:
                     self.enabled_by[msg.action_id] = node
                 if info.get("robot"):
@@ -438,12 +475,50 @@ class DispatcherNode:
         for action_id, node in list(self.enabled_by.items()):
             if node in dead and core.interface_lost(
                     action_id, "its interface %s is dead: %s" % (node, dead[node])):
+                self.restore_orphaned(core, action_id, node)
                 robot = self.robot_of.get(action_id) or core.items[action_id].robot
                 if robot and robot not in self.report.lost_robots:
                     self.report.lost_robots.append(robot)
         running = {self.enabled_by[i.action_id] for i in core.active_items()
                    if i.action_id in self.enabled_by}
         self.watch.watch(running | set(self.required_nodes))
+
+    def restore_orphaned(self, core, action_id, node):
+        """The interface of a started action died before the action ended: nobody will undo its
+        at-start effects, so the dispatcher does (a goto's deleted robot_at goes back to the
+        waypoint it left: the robot's last known place; actions/lifecycle.orphaned_start)."""
+        item = core.items[action_id]
+        key = (core.plan_id, action_id)
+        if self.apply_effects:
+            if key in self.started:     # this dispatcher applied them: it knows what it did
+                self.undo_start(*self.started.pop(key))
+            return
+        start = item.action.effect_literals("at_start")
+        change = Change(adds=frozenset(a for add, a in start if add),
+                        deletes=frozenset(a for add, a in start if not add))
+        held = item.action.condition_literals("at_start") | item.action.condition_literals("over_all")
+        try:
+            self.knowledge.invalidate()
+            before = self.knowledge.state()
+            store = StateStore(before.copy())
+            stale = orphaned_start(change, held, store)
+            if not stale:
+                return
+            store.revert(stale)
+            assert self.domain is not None, "a plan runs, so its domain is loaded"
+            self.update(state_change(self.domain, before, store.state),
+                        "the rollback of action %d's at-start effects" % action_id)
+            rospy.logwarn("plan %d: %s: its interface %s died before it ended; its at-start "
+                          "effects are undone: %s put back%s", core.plan_id, core.describe(item),
+                          node, ", ".join("(%s)" % " ".join(a) for a in sorted(stale.removed)) or
+                          "nothing",
+                          "; %s removed" % ", ".join("(%s)" % " ".join(a) for a in
+                                                     sorted(stale.added)) if stale.added else "")
+        except (KnowledgeBaseError, KnowledgeUnavailable, ValueError) as e:
+            rospy.logerr("plan %d: cannot undo the at-start effects of %s (its interface %s is "
+                         "dead): %s", core.plan_id, core.describe(item), node, e)
+        finally:
+            self.knowledge.invalidate()
 
     def note_lost_robots(self, core):
         """At the end of a failed plan: the robots of actions that did not succeed whose

@@ -19,6 +19,9 @@ Parameters (private):
   ~batch_attempts (default 8): priority orders a batch may try.
   ~max_speed (m/s, default 1.0): a progress report of a step the robot cannot have reached at
       this speed since its path was answered (or its last report) is refused.
+  A progress report for a robot counts only from the node that asked for the robot's latest
+      path or parking (the transport's callerid): anyone else's is refused and logged (rate
+      limited), so a spoofed report cannot release a robot's cells.
   ~pause_simulator (default '': never): the namespace of a simulator's pause_physics /
       unpause_physics services (e.g. /bullet_sim) to call around the planning of every batch,
       so sim time stands still while nav plans. A path is planned from the reports nav has;
@@ -48,6 +51,7 @@ from rosplan_multirobot.msg import PathStep, RobotPath, SubGoalAchieved
 from rosplan_multirobot.nav.navigator import Cell, NavAnswer, Navigator, Outcome, PlanRequest
 from rosplan_multirobot.nav.online import OnlinePlanner
 from rosplan_multirobot.nav.request_batch import RequestBatcher
+from rosplan_multirobot.ros.log_limit import WarningLimiter
 from rosplan_multirobot.ros.nav_roadmap import navigator_from_params as roadmap_from_params
 from rosplan_multirobot.ros.path_msgs import OUTCOME_CODES, path_step_msg
 from rosplan_multirobot.ros.sim_pause import SimulationPause
@@ -110,6 +114,9 @@ class NavMultirobotNode:
         self.nav.clock = rospy.get_time
         self.nav.max_speed = float(rospy.get_param("~max_speed", 1.0))
         self.serves_nobody = not robots
+        # robot -> the node that asked for its latest path or parking: its progress reporter
+        self.reporters: Dict[str, str] = {}
+        self.report_warnings = WarningLimiter()
         rospy.set_param("~path_kind", self.nav.path_kind.value)
         self.batch_attempts = int(rospy.get_param("~batch_attempts", 8))
         self.sim_pause = SimulationPause(str(rospy.get_param("~pause_simulator", "") or ""))
@@ -187,6 +194,7 @@ class NavMultirobotNode:
                                     list(answer.blocking))
         rospy.loginfo("nav_multirobot: %s", answer.message)
         with self.lock:
+            self._note_reporter(req)
             self._publish_markers()
         return PlanPathResponse(True, answer.message, [path_step_msg(s) for s in answer.steps],
                                 answer.arrival_step, PlanPathResponse.PLANNED, [])
@@ -221,6 +229,7 @@ class NavMultirobotNode:
         with self.lock:
             answer = self.nav.park(req.robot_name, (req.x, req.y, req.yaw))
             if answer.outcome is not Outcome.BAD_REQUEST:
+                self._note_reporter(req)
                 self._publish_markers()
         (rospy.loginfo if answer.success else rospy.logwarn)("nav_multirobot: park: %s",
                                                               answer.message)
@@ -254,9 +263,26 @@ class NavMultirobotNode:
         (rospy.loginfo if ack.ok else rospy.logwarn)("nav_multirobot: set_door: %s", ack.message)
         return SetDoorResponse(ack.ok, ack.message)
 
+    @staticmethod
+    def _sender(msg: Any) -> Optional[str]:
+        header = getattr(msg, "_connection_header", None) or {}
+        sender = header.get("callerid")
+        return str(sender) if sender else None
+
+    def _note_reporter(self, req: Any) -> None:
+        sender = self._sender(req)
+        if sender and (req.robot_name in self.reporters or len(self.reporters) < 10_000):
+            self.reporters[req.robot_name] = sender
+
     # --- topics ----------------------------------------------------------------------------
     def on_sub_goal(self, msg: SubGoalAchieved) -> None:
         with self.lock:
+            sender, reporter = self._sender(msg), self.reporters.get(msg.robot_name)
+            if sender and reporter and sender != reporter:
+                self.report_warnings.warn(
+                    "nav_multirobot: refused sub_goal_achieved for %s (step %s) from %s: its "
+                    "path was asked for by %s", msg.robot_name, msg.step, sender, reporter)
+                return
             try:
                 ack = self.nav.progress(msg.robot_name, (msg.x, msg.y), msg.step)
             except Exception as e:   # a bad message must not take the node down
