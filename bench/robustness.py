@@ -115,7 +115,7 @@ def main() -> int:
         nav = NavClient()
         watch = RosoutWatch()
         time.sleep(1.0)
-        kb_target = target(kb)
+        kb_target = target(kb, watch)
         kb_target.cases += query_cases(kb)
         targets = [kb_target, world, nav_target(nav)]
         # the planning nodes' requests (commands and paths, plan bounds); --attach needs the

@@ -9,7 +9,9 @@ serialised and a refused call leaves nothing behind.
 Arguments come as (key, value) pairs (ROSPlan's KnowledgeItem.values). When every key names a
 parameter of the predicate or function they bind by name, in any order; otherwise (all-empty
 keys, or keys that are not parameter names, as upstream's action interfaces write) they bind by
-position, the count and each object's type still checked. REMOVE with trailing parameters
+position, the count and each object's type still checked; when no key at all names a parameter
+(a likely typo or another domain's labels; upstream's "TODO THE LABEL" aside) the knowledge
+base's `warn` hook is told (the node logs it, rate limited). REMOVE with trailing parameters
 missing removes every match.
 
 Removing an instance removes the facts, function values and goal literals that name it; an
@@ -62,6 +64,9 @@ from ..pddl.state import AtomKey
 
 # The longest instance name accepted: longer ones are refused, not copied into problems and logs.
 MAX_NAME_LENGTH = 200
+# The key upstream's ActionInterfaceManager writes for every value ("TODO THE LABEL", lowered):
+# a known convention for positional values, so it is read by position without a warning.
+UPSTREAM_LABEL = "todo the label"
 
 
 class UpdateOp(str, Enum):
@@ -216,6 +221,9 @@ class KnowledgeBase:
 
     def __init__(self, domain: Domain, problem: Optional[Problem] = None) -> None:
         self.domain = domain
+        # told (text) when values are read on a guess: keys of which none names a parameter
+        # (upstream's placeholder label aside); the node logs it, rate limited
+        self.warn: Callable[[str], None] = lambda text: None
         self.problem_name = problem.name if problem else "%s_problem" % domain.name
         # Held by every update and query; the ROS node holds it around each service call.
         self.lock = threading.RLock()
@@ -433,6 +441,11 @@ class KnowledgeBase:
                 raise KnowledgeError("%s '%s' takes %d argument%s, got %d%s"
                                      % (what, name, len(params), "" if len(params) == 1 else "s",
                                         len(values), why))
+            if all(keys) and not any(k in params for k in keys) and set(keys) != {UPSTREAM_LABEL}:
+                self.warn("%s '%s': no key of %s names a parameter of it (%s): the values are "
+                          "read by position" % (what, name, ", ".join("'%s'" % clip(k, 40)
+                                                                     for k in keys[:4]),
+                                                ", ".join(params)))
             for i, k in enumerate(keys):
                 if k in params and params.index(k) != i:
                     raise KnowledgeError("value %d of %s '%s' is keyed '%s', which is parameter %d: read by "

@@ -1,6 +1,10 @@
 """rosplan_knowledge_base: ROSPlan's knowledge base services over the pure KnowledgeBase core.
 
 This module only translates messages; every check lives in rosplan_multirobot.knowledge.
+
+~max_update_array (default 10000): an update_array of more items is refused before anything is
+read (150,000 items held every query 6.9 s, past the dispatcher's 5 s deadline). The items of an
+update are converted before the knowledge base's lock is taken: only applying them holds it.
 """
 from typing import Any, Callable, List, Optional, Sequence, Tuple, TypeVar
 
@@ -52,6 +56,8 @@ from rosplan_multirobot.srv import (
 # ROS messages have no type information: they are Any here.
 Msg = Any
 T = TypeVar("T")
+# 150,000 items held every query 6.9 s; 10,000 (the default) are applied in about 0.2 s
+MAX_UPDATE_ARRAY = 10_000
 
 
 def _predicate_keys(domain: Domain, name: str) -> List[str]:
@@ -61,12 +67,19 @@ def _predicate_keys(domain: Domain, name: str) -> List[str]:
 # ---------------------------------------------------------------- the node
 class KnowledgeBaseNode:
     """Every service call runs under the knowledge base's lock: rospy serves each call on its own
-    thread, and an update must never interleave with another update or a query."""
+    thread, and an update must never interleave with another update or a query. An update's
+    items are converted from messages before the lock is taken (they touch no shared state)."""
 
-    def __init__(self, kb: KnowledgeBase, warnings: Optional[WarningLimiter] = None) -> None:
+    # the most knowledge items one update_array may carry (~max_update_array)
+    max_update_array: int = MAX_UPDATE_ARRAY
+
+    def __init__(self, kb: KnowledgeBase, warnings: Optional[WarningLimiter] = None,
+                 max_update_array: int = MAX_UPDATE_ARRAY) -> None:
         self.kb = kb
         self.lock = kb.lock
         self.warnings = warnings or WarningLimiter()
+        self.max_update_array = max_update_array
+        kb.warn = self._warn_text
         self.status = rospy.Publisher("~status/update", StatusUpdate, queue_size=10, latch=True)
         d = kb.domain
 
@@ -89,10 +102,14 @@ class KnowledgeBaseNode:
         S("~state/goals", GetAttributeService, self.goals)
         S("~state/metric", GetMetricService, self.metric)
         S("~query_state", KnowledgeQueryService, self.query)
-        S("~update", KnowledgeUpdateService, self.update)
-        S("~update_array", KnowledgeUpdateServiceArray, self.update_array)
+        # converted outside the lock (a large array must not hold every query), applied under it
+        rospy.Service("~update", KnowledgeUpdateService, self.update)
+        rospy.Service("~update_array", KnowledgeUpdateServiceArray, self.update_array)
         S("~clear", Empty, self.clear)
         self.publish_status("initial state")
+
+    def _warn_text(self, text: str) -> None:
+        self.warnings.warn("%s", text)
 
     def _serialised(self, handler: Callable[[Msg], Msg]) -> Callable[[Msg], Msg]:
         def call(req: Msg) -> Msg:
@@ -191,17 +208,23 @@ class KnowledgeBaseNode:
     def _apply(self, what: str, pairs: Sequence[Tuple[int, Msg]]) -> bool:
         try:
             updates = [update_from_msg(t, item) for t, item in pairs]
-            self.kb.apply_all(updates)
+            with self.lock:
+                self.kb.apply_all(updates)
+                self.publish_status(what)
         except KnowledgeError as e:
             self.warnings.warn("%s refused: %s", what, str(e))
             return False
-        self.publish_status(what)
         return True
 
     def update(self, req: Msg) -> Msg:
         return KnowledgeUpdateServiceResponse(success=self._apply("update", [(req.update_type, req.knowledge)]))
 
     def update_array(self, req: Msg) -> Msg:
+        if len(req.knowledge) > self.max_update_array:
+            self.warnings.warn("update_array refused: %d knowledge items, more than "
+                               "~max_update_array %d (send them in several calls)",
+                               len(req.knowledge), self.max_update_array)
+            return KnowledgeUpdateServiceArrayResponse(success=False)
         if len(req.update_type) != len(req.knowledge):
             self.warnings.warn("update_array refused: %d update types for %d knowledge items",
                                len(req.update_type), len(req.knowledge))
@@ -232,7 +255,12 @@ def main() -> None:
         rospy.logwarn("rosplan_knowledge_base: %s", warning)
     warnings = WarningLimiter(burst=int(rospy.get_param("~warning_burst", 10)),
                               period=float(rospy.get_param("~warning_period", 5.0)))
-    KnowledgeBaseNode(KnowledgeBase(domain, problem), warnings)
+    raw = rospy.get_param("~max_update_array", MAX_UPDATE_ARRAY)
+    limit = raw if isinstance(raw, int) and not isinstance(raw, bool) else 0
+    if limit < 1:
+        rospy.logfatal("rosplan_knowledge_base: ~max_update_array must be an integer >= 1, got %r", raw)
+        raise SystemExit(1)
+    KnowledgeBaseNode(KnowledgeBase(domain, problem), warnings, limit)
     rospy.loginfo("rosplan_knowledge_base: domain '%s' from %s%s", domain.name, domain_path,
                   ", initial state from %s" % problem_path if problem_path else "")
     rospy.spin()

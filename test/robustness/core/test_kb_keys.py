@@ -61,3 +61,53 @@ def test_removal_by_position_with_trailing_values_missing_removes_every_match():
     kb.apply(Update(op="remove_knowledge", kind="fact", name="connected", values=[(LABEL, "wp0")]))
     assert not [f for f in kb.facts("connected") if f[1] == "wp0"]
     assert [f for f in kb.facts("connected") if f[2] == "wp0"]
+
+
+def warned_kb():
+    kb = doors_kb()
+    told = []
+    kb.warn = told.append
+    return kb, told
+
+
+def test_keys_of_which_none_names_a_parameter_are_read_by_position_and_warned():
+    """Issue 31: keys that match no parameter at all (a typo, another domain's labels) used to
+    be read by position in silence; they still are, and the node is told which keys and which
+    parameters."""
+    kb, told = warned_kb()
+    kb.apply(fact("add_knowledge", "robot_at", "robot1", "wp5", keys=["robot", "place"]))
+    assert ("robot_at", "robot1", "wp5") in kb.state.facts
+    assert len(told) == 1
+    assert ("predicate 'robot_at': no key of 'robot', 'place' names a parameter of it (v, wp): "
+            "the values are read by position") == told[0]
+
+
+def test_a_function_or_query_with_no_matching_key_warns_too():
+    kb, told = warned_kb()
+    kb.apply(Update(op="add_knowledge", kind="function", name="distance", values=[("a", "wp0"), ("b", "wp1")],
+                    function_value=3.0))
+    assert kb.state.fluents[("distance", "wp0", "wp1")] == 3.0
+    assert kb.query([Query(name="robot_at", values=[("robot", "robot1"), ("place", "wp1")])]) == [(True, "")]
+    assert len(told) == 2
+    assert "'distance': no key of 'a', 'b' names a parameter of it (from, to)" in told[0]
+    assert "'robot_at': no key of 'robot', 'place' names a parameter of it (v, wp)" in told[1]
+
+
+def test_a_refused_update_with_no_matching_key_is_warned_and_changes_nothing():
+    kb, told = warned_kb()
+    before = snapshot(kb)
+    with pytest.raises(KnowledgeError, match="object 'wp1' is a waypoint"):
+        kb.apply(fact("add_knowledge", "robot_at", "wp1", "robot1", keys=["robot", "place"]))
+    assert snapshot(kb) == before
+    assert len(told) == 1 and "no key of 'robot', 'place'" in told[0]
+
+
+@pytest.mark.parametrize("keys", [[LABEL, LABEL], ["", ""], ["v", "wp"], ["wp", "v"], ["v", "place"],
+                                  ["", "place"]],
+                         ids=["upstream-label", "empty", "names", "names-swapped", "one-name", "one-empty"])
+def test_no_warning_when_a_key_names_a_parameter_is_empty_or_is_upstreams_label(keys):
+    kb, told = warned_kb()
+    values = ["wp5", "robot1"] if keys == ["wp", "v"] else ["robot1", "wp5"]
+    kb.apply(fact("add_knowledge", "robot_at", *values, keys=keys))
+    assert ("robot_at", "robot1", "wp5") in kb.state.facts
+    assert told == []

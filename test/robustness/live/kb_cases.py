@@ -1,11 +1,11 @@
 """Live cases for rosplan_knowledge_base (doors domain, seed simulation 1 loaded): bad updates
 and queries that must be refused with their reason and leave the state byte-identical, and the
 good requests around them that must still work."""
-from typing import List
+from typing import List, Optional
 
 import rospy
 from diagnostic_msgs.msg import KeyValue
-from probe import Case, Target, serialised
+from probe import Case, RosoutWatch, Target, serialised
 
 from rosplan_multirobot.msg import ExprBase, KnowledgeItem
 from rosplan_multirobot.srv import (
@@ -90,7 +90,8 @@ class KnowledgeBaseClient:
         return bool(self.query(list(items)).all_true)
 
 
-def target(kb: KnowledgeBaseClient) -> Target:
+def target(kb: KnowledgeBaseClient, watch: Optional[RosoutWatch] = None) -> Target:
+    """The corpus; with `watch` (the node's /rosout) the warnings of accepted requests are checked too."""
     t = Target(node=NODE, snapshot=kb.snapshot, alive=kb.alive)
 
     def bad(name, send, reason):
@@ -141,6 +142,15 @@ def target(kb: KnowledgeBaseClient) -> Target:
         "update 3 of 3")
     many = [instance("x%d" % i) for i in range(300)]
     bad("array of 301, bad last", array([A] * 301, many + [instance("bad name")]), "update 301 of 301")
+    # issue 31: 150,000 items held every query 6.9 s (the dispatcher gives up after 5 s)
+    over = [instance("y%d" % i) for i in range(10_001)]
+    bad("array of 10,001 (over ~max_update_array)", array([A] * len(over), over),
+        "10001 knowledge items, more than ~max_update_array 10000")
+    half = ["z%d" % i for i in range(5_000)]
+    good("array of 10,000 (the limit)", array([A] * 10_000, [instance(z) for z in half] + [fact("visited", z) for z in half]),
+         lambda r: "" if len(kb.props("visited").attributes) >= 5_000 else "the 5,000 visited facts are missing")
+    good("remove the 5,000 again", array([R] * 5_000, [instance(z) for z in half]),
+         lambda r: "" if not any(n.startswith("z") for n in kb.all_instances("waypoint").instances) else "z* left")
     # --- instances
     bad("instance of an unknown type", one(A, instance("d1", "drone")), "unknown type 'drone'")
     bad("instance retyped", one(A, instance("robot1", "waypoint")), "already exists as a robot")
@@ -175,6 +185,22 @@ def target(kb: KnowledgeBaseClient) -> Target:
                                                        fact("robot_at", "robot1", "wp2", keys=[LABEL, LABEL])]),
          lambda r: "" if kb.holds(fact("robot_at", "robot1", "wp2")) and not kb.holds(
              fact("robot_at", "robot1", "wp1")) else "robot1 is not at wp2 alone")
+    # issue 31: keys of which none names a parameter are still read by position, but logged
+    marks = []
+
+    def mistyped():
+        marks.append(watch.mark() if watch else 0)
+        return kb.update(A, fact("robot_at", "robot1", "wp4", keys=["robot", "place"]))
+
+    def stored_and_warned(r):
+        if not kb.holds(fact("robot_at", "robot1", "wp4")):
+            return "robot1 is not at wp4"
+        if watch and watch.wait_for(marks[-1], "no key of 'robot', 'place' names a parameter", NODE) is None:
+            return "no warning naming the keys 'robot', 'place'"
+        return ""
+    good("keys naming no parameter: read by position, warned", mistyped, stored_and_warned)
+    good("remove that robot_at again", one(R, fact("robot_at", "robot1", "wp4")),
+         lambda r: "" if not kb.holds(fact("robot_at", "robot1", "wp4")) else "robot1 still at wp4")
     sum_tokens = [op(ExprBase.ADD)] * 1999 + [dist_token()] * 2000
     good("a 3,999-token sum metric", one(M, metric(sum_tokens)),
          lambda r: "" if kb.metric().metric.optimization == "minimize" else "metric not stored")
