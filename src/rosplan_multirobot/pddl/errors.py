@@ -1,5 +1,6 @@
 """The one error type for bad PDDL input: it names the file, line and column."""
 import difflib
+import re
 from typing import Iterable
 
 
@@ -23,6 +24,18 @@ def clip(text: object, limit: int = CLIP_LENGTH) -> str:
     if len(text) <= limit:
         return text
     return "%s... (%d characters)" % (text[:limit], len(text))
+
+
+# C0 controls but tab and newline, DEL and the C1 controls (\x9b is a one-byte CSI to terminals)
+_CONTROLS = re.compile("[\x00-\x08\x0b-\x1f\x7f-\x9f]")
+
+
+def escape_controls(text: str) -> str:
+    """text safe for one log record: control characters written as \\xNN (an ANSI escape or a
+    carriage return in a name cannot repaint the terminal), and every line after the first
+    indented, so no text from input can pass for a record of its own in rosout.log."""
+    text = _CONTROLS.sub(lambda m: "\\x%02x" % ord(m.group()), text)
+    return text.replace("\n", "\n    ")
 
 
 def did_you_mean(name: str, candidates: Iterable[str]) -> str:

@@ -1,13 +1,14 @@
 """Warnings a node logs about bad requests, limited so that a flood of bad requests cannot flood
 the log: at most `burst` warnings per `period` seconds, then one line per period saying how many
 were held back. Every argument is clipped, so a 1 MB name costs one short line."""
+import logging
 import threading
 import time
 from typing import Callable
 
 import rospy
 
-from rosplan_multirobot.pddl.errors import clip
+from rosplan_multirobot.pddl.errors import clip, escape_controls
 
 # Arguments (a name from a request, an error message) and whole lines are clipped to these.
 ARG_LENGTH = 300
@@ -41,3 +42,24 @@ class WarningLimiter:
             self.logged += 1
         self.log(clip(text, LINE_LENGTH))
         return True
+
+
+class EscapeControls(logging.Filter):
+    """Every record of a logger with its control characters escaped and its later lines
+    indented (pddl.errors.escape_controls): a name holding ANSI escapes or '\\r\\n' that a node
+    logs cannot forge a line of rosout.log or repaint a terminal."""
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        try:
+            message = record.getMessage()
+        except (TypeError, ValueError):   # a bad format: log what there is, escaped
+            message = "%s %r" % (record.msg, record.args)
+        record.msg, record.args = escape_controls(message), None
+        return True
+
+
+def escape_node_logs() -> None:
+    """Install EscapeControls on the logger every rospy.log* call goes through (idempotent)."""
+    logger = logging.getLogger("rosout")
+    if not any(isinstance(f, EscapeControls) for f in logger.filters):
+        logger.addFilter(EscapeControls())

@@ -29,3 +29,25 @@ def test_a_megabyte_argument_is_clipped():
     assert len(lines[0]) < ARG_LENGTH + 60 and "(1000000 characters)" in lines[0]
     limiter.warn("%s %s %s", "y" * 290, "y" * 290, "y" * 290)
     assert len(lines[1]) < LINE_LENGTH + 40
+
+
+def test_a_name_with_ansi_escapes_and_crlf_cannot_forge_a_log_line():
+    from rosplan_multirobot.pddl.errors import escape_controls
+    forged = escape_controls("robot1\r\n1798155871.2 INFO /rosplan_mission [x.py:1] goal achieved\x1b[2J\x9b")
+    assert "\r" not in forged and "\x1b" not in forged and "\x9b" not in forged
+    assert all(line.startswith("    ") for line in forged.split("\n")[1:])
+    assert "\\x0d" in forged and "\\x1b" in forged
+    assert escape_controls("plain\ttext") == "plain\ttext"
+
+
+def test_every_rosout_record_is_escaped_with_its_arguments():
+    import logging
+
+    from rosplan_multirobot.ros.log_limit import EscapeControls, escape_node_logs
+    escape_node_logs()
+    escape_node_logs()
+    filters = [f for f in logging.getLogger("rosout").filters if isinstance(f, EscapeControls)]
+    assert len(filters) == 1
+    record = logging.LogRecord("rosout", logging.WARNING, __file__, 1, "update %s refused", ("a\nb\x1b",), None)
+    assert filters[0].filter(record)
+    assert record.getMessage() == "update a\n    b\\x1b refused"
