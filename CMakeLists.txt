@@ -38,6 +38,11 @@ foreach(src ${CPP_NODES})
   install(TARGETS ${node} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 endforeach()
 
+# LD_PRELOAD shim that keeps roscpp programs of other packages (rosout) on the loopback
+# when the host is local (src_c/loopback_bind.c; tools/build.sh starts rosout with it)
+add_library(loopback_bind SHARED src_c/loopback_bind.c)
+target_link_libraries(loopback_bind ${CMAKE_DL_LIBS})
+
 file(GLOB NODE_SCRIPTS ${CMAKE_CURRENT_SOURCE_DIR}/scripts/*)
 catkin_install_python(PROGRAMS ${NODE_SCRIPTS} DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 

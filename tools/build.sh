@@ -13,7 +13,7 @@ source tools/env.sh
 # one build at a time; re-run cmake when the set of messages, services or scripts changed
 exec 9>build/.build.lock
 flock 9
-listing=$( (ls msg srv action scripts src_cpp test/rostest launch 2>/dev/null; cat CMakeLists.txt package.xml setup.py) | sha1sum | cut -d' ' -f1)
+listing=$( (ls msg srv action scripts src_cpp src_c test/rostest launch 2>/dev/null; cat CMakeLists.txt package.xml setup.py) | sha1sum | cut -d' ' -f1)
 force=()
 if [ "$(cat build/.cmake-inputs 2>/dev/null)" != "$listing" ]; then force=(--force-cmake); fi
 cd build/ws
@@ -21,4 +21,12 @@ catkin_make --source .src "${force[@]}" -DPYTHON_EXECUTABLE="$root/.venv/bin/pyt
   -DCMAKE_BUILD_TYPE=Release -j2 > "$root/build/catkin_make.log" 2>&1 || {
   tail -40 "$root/build/catkin_make.log"; echo "build: catkin_make failed (full log: build/catkin_make.log)"; exit 1; }
 echo "$listing" > "$root/build/.cmake-inputs"
+# ROS_ETC_DIR (tools/env.sh): Debian's /etc/ros, with a roscore.xml whose rosout binds as rospy
+# does (the loopback when the host is local) through the shim built above
+shim="$root/build/ws/devel/lib/libloopback_bind.so"
+mkdir -p "$root/build/ros_etc"
+cp -r /etc/ros/. "$root/build/ros_etc/"
+sed "s#<node pkg=\"rosout\" type=\"rosout\" name=\"rosout\" respawn=\"true\"/>#<node pkg=\"rosout\" type=\"rosout\" name=\"rosout\" respawn=\"true\" launch-prefix=\"env LD_PRELOAD=$shim\"/>#" \
+  /etc/ros/roscore.xml > "$root/build/ros_etc/roscore.xml"
+grep -q loopback_bind "$root/build/ros_etc/roscore.xml" || { echo "build: could not write build/ros_etc/roscore.xml"; exit 1; }
 echo "build: ok (workspace build/ws)"

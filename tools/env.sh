@@ -50,6 +50,9 @@ if [ -f "$_rmr_root/build/ws/devel/setup.bash" ]; then
   export ROS_MASTER_URI="$_rmr_uri"
   unset _rmr_uri
 fi
+# after devel/setup.bash, whose ros_environment hook sets ROS_ETC_DIR to /etc/ros: a roscore.xml
+# with rosout on the loopback (tools/build.sh writes it)
+if [ -f "$_rmr_root/build/ros_etc/roscore.xml" ]; then export ROS_ETC_DIR="$_rmr_root/build/ros_etc"; fi
 unset _rmr_root
 [ -n "$_rmr_nounset" ] && set -u
 unset _rmr_nounset
