@@ -38,7 +38,9 @@ for t in "${tests[@]}"; do
   timeout --kill-after=10 300 rostest --text --results-base-dir "$results" "$t" > "$log" 2>&1
   rc=$?
   n=$(grep -a -E '^ \* TESTS: [0-9]+' "$log" | tail -1 | grep -oE '[0-9]+' || echo 0)
-  if [ $rc -eq 0 ] && grep -aq 'RESULT: SUCCESS' "$log" && [ "${n:-0}" -gt 0 ]; then
+  # --text prints a RESULT per test node and a SUCCESS summary even when one of them failed
+  if [ $rc -eq 0 ] && grep -aq 'RESULT: SUCCESS' "$log" && ! grep -aq 'RESULT: FAIL' "$log" \
+      && [ "${n:-0}" -gt 0 ]; then
     echo "rostest $name: ok ($n tests, $(( $(date +%s) - t0 )) s)"
     passed=$((passed + 1))
   else
