@@ -24,7 +24,9 @@
   <!-- no longer used (kept so that launch files passing it still work) -->
   <arg name="synchronous_publish" default="false"/>
   <param name="/use_sim_time" value="true"/>
-  <node pkg="rosplan_multirobot" type="bullet_sim" name="bullet_sim" output="screen" required="true">
+  <!-- not required: its death must not take the knowledge base and the dispatcher down with it;
+       the dispatcher names it as a dead required node and fails the plan (server.launch) -->
+  <node pkg="rosplan_multirobot" type="bullet_sim" name="bullet_sim" output="screen">
     <param name="world" value="$(arg world)"/>
     <param name="robots" value="$(arg robots)" unless="$(eval robots_file != '')"/>
     <rosparam command="load" file="$(arg robots_file)" param="robots" if="$(eval robots_file != '')"/>

@@ -68,8 +68,9 @@
     <arg name="data_path" value="$(arg data_path)"/>
     <arg name="action_timeout_factor" value="$(arg action_timeout_factor)"/>
     <arg name="robot_param_key" value="$(arg robot_param_key)"/>
-    <!-- the dispatcher ends a plan at once when nav_multirobot dies -->
-    <arg name="required_nodes" value="$(eval '/nav_multirobot' if nav else '')"/>
+    <!-- the dispatcher ends a plan at once when nav_multirobot or the simulator dies (the
+         simulator's death stops /clock: nothing timed in ROS time would end the plan) -->
+    <arg name="required_nodes" value="$(eval ('/nav_multirobot ' if nav else '') + ('/bullet_sim' if sim else ''))"/>
   </include>
   <include unless="$(arg mission)" file="$(find rosplan_multirobot)/launch/knowledge_base.launch">
     <arg name="domain_path" value="$(arg domain)"/>

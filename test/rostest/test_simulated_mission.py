@@ -3,18 +3,24 @@
 
 Params: ~min_replans / ~max_replans (bounds on the mission's replans), ~expect_goal (false: a
 clean reported failure is the expected outcome), ~kill_node (a node killed once ~kill_after
-actions have been dispatched: the dispatcher must time out and the mission must end, not hang),
+actions have been dispatched, with SIGKILL when ~kill_signal is KILL: the dispatcher must time
+out and the mission must end, not hang; ~expect_detail: text the mission's detail must hold;
+~alive_after: services that must still be up after the mission),
 ~foreign_action / ~foreign_params / ~served_by / ~ignored_by: after the mission, an ActionDispatch
 addressed to one robot must be executed by that robot only. Always: when a plan is given up,
 every action of it still running gets a cancel_action, and every cancelled action of a live robot
 answers ACTION_FAILED (or a late success) before the next plan is dispatched; ~min_cancels: how
 many cancel_action messages at least; ~expect_excluded: a robot (the killed node's) the mission
 must leave out of the replanned problems, and that no later plan gives work to."""
+import os
+import signal
 import subprocess
 import threading
 import unittest
+import xmlrpc.client
 from itertools import pairwise
 
+import rosgraph
 import rospy
 from diagnostic_msgs.msg import KeyValue
 
@@ -56,7 +62,12 @@ class SimulatedMission(unittest.TestCase):
         node = rospy.get_param("~kill_node", "")
         if node and not cls.killed and n >= rospy.get_param("~kill_after", 1):
             cls.killed = True
-            subprocess.Popen(["rosnode", "kill", node])
+            if rospy.get_param("~kill_signal", "") == "KILL":
+                # a crash, not a shutdown: the node stays registered at the master
+                uri = rosgraph.Master(rospy.get_name()).lookupNode(node)
+                os.kill(int(xmlrpc.client.ServerProxy(uri).getPid(rospy.get_name())[2]), signal.SIGKILL)
+            else:
+                subprocess.Popen(["rosnode", "kill", node])
 
     def test_outcome(self):
         expect = str(rospy.get_param("~expect_goal", "true")).lower()
@@ -76,6 +87,12 @@ class SimulatedMission(unittest.TestCase):
         self.assertLessEqual(self.result.replans, rospy.get_param("~max_replans", 0))
         if rospy.get_param("~kill_node", ""):
             self.assertTrue(self.killed)
+        expect_detail = rospy.get_param("~expect_detail", "")
+        if expect_detail:
+            self.assertIn(expect_detail, self.result.detail)
+        # nodes that must have outlived the killed one: each answers a service call
+        for service in rospy.get_param("~alive_after", "").split():
+            rospy.wait_for_service(service, timeout=5.0)
 
     def test_every_action_of_the_final_plan_succeeded(self):
         if str(rospy.get_param("~expect_goal", "true")).lower() != "true":

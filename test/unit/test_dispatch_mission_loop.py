@@ -88,3 +88,32 @@ def test_the_goal_is_asked_again_before_a_replan():
     ok = lambda: (True, "")
     result = MissionLoop(ok, ok, ok, dispatch, max_replans=3, goal_holds=lambda: next(holds)).run()
     assert result.succeeded and len(calls) == 1 and result.replans == 1
+
+
+def test_stop_ends_the_mission_after_a_failed_dispatch_with_its_reason():
+    """Issue 31: with the simulator dead the dispatcher dispatches no plan; replanning only
+    replaced the dispatcher's reason with an unrelated planning failure."""
+    reports, asked = [], []
+    dispatch, calls = scripted([(False, False, "node_lost: required node /bullet_sim is dead: refused")])
+    ok = lambda: (True, "")
+
+    def stop(attempt):
+        asked.append(attempt.number)
+        return "required node /bullet_sim is dead"
+    result = MissionLoop(ok, ok, ok, dispatch, max_replans=3, stop=stop,
+                         report=lambda a, final: reports.append((a.number, final))).run()
+    assert not result.succeeded and len(calls) == 1 and result.replans == 0
+    assert asked == [0] and reports == [(0, True)]
+    assert result.last.detail == ("node_lost: required node /bullet_sim is dead: refused; not replanning: "
+                                  "required node /bullet_sim is dead")
+
+
+def test_stop_is_not_asked_after_success_a_planning_failure_or_the_last_attempt():
+    asked = []
+    ok = lambda: (True, "")
+    stop = lambda a: asked.append(a.number) or ""   # noqa: E731
+    MissionLoop(ok, ok, ok, lambda: (True, True, ""), stop=stop).run()
+    MissionLoop(ok, lambda: (False, "no plan"), ok, lambda: (True, True, ""), stop=stop).run()
+    dispatch, calls = scripted([(False, False, "action failed")])
+    result = MissionLoop(ok, ok, ok, dispatch, max_replans=1, stop=stop).run()
+    assert asked == [0] and len(calls) == 2 and result.replans == 1      # '' goes on replanning

@@ -6,7 +6,9 @@ Upstream ROSPlan users chain these four services by hand. The stages are injecte
 every attempt's status; `settle` is called after a dispatched plan failed and before the next
 attempt generates its problem (the ROS node waits there for the cancelled actions' feedback).
 `goal_holds` is asked before each attempt: a goal the knowledge already holds ends the mission
-successfully without calling the planner (an empty plan is not "no plan").
+successfully without calling the planner (an empty plan is not "no plan"). `stop` is asked
+after a failed attempt that would be replanned: a reason ends the mission there (a node every
+plan needs is dead: no replan can run), the reason added to the attempt's detail.
 """
 from dataclasses import dataclass, field
 from typing import Callable, List, Optional, Tuple
@@ -42,9 +44,11 @@ class MissionLoop:
                  dispatch: Callable[[], Tuple[bool, bool, str]], max_replans: int = 3,
                  report: Optional[Callable[[Attempt, bool], None]] = None,
                  cancelled: Callable[[], bool] = lambda: False, settle: Callable[[], None] = lambda: None,
-                 goal_holds: Callable[[], Tuple[Optional[bool], str]] = lambda: (False, "")) -> None:
+                 goal_holds: Callable[[], Tuple[Optional[bool], str]] = lambda: (False, ""),
+                 stop: Callable[[Attempt], str] = lambda attempt: "") -> None:
         """dispatch() -> (success, goal_achieved, detail); the others -> (ok, detail);
-        goal_holds() -> (True when the goal already holds, None when unknown, detail)."""
+        goal_holds() -> (True when the goal already holds, None when unknown, detail);
+        stop(attempt) -> why not to replan after it ('' to replan)."""
         self.stages: List[Tuple[str, Stage]] = [("problem", generate_problem), ("planning", plan), ("parsing", parse)]
         self.dispatch = dispatch
         self.max_replans = max_replans
@@ -52,6 +56,7 @@ class MissionLoop:
         self.cancelled = cancelled
         self.settle = settle
         self.goal_holds = goal_holds
+        self.stop = stop
 
     def run(self) -> MissionResult:
         attempts: List[Attempt] = []
@@ -63,6 +68,11 @@ class MissionLoop:
             finished = attempt.ok and attempt.goal_achieved
             # A planner that finds no plan will not find one from the same knowledge either.
             hopeless = attempt.stage in ("problem", "planning", "parsing") and not attempt.ok
+            if not (finished or hopeless) and number < self.max_replans:
+                why = self.stop(attempt)
+                if why:
+                    attempt.detail = "%s; not replanning: %s" % (attempt.detail, why)
+                    hopeless = True
             final = finished or hopeless or number == self.max_replans
             self.report(attempt, final)
             if final:

@@ -20,7 +20,9 @@ ACTION_ENABLED) is pinged every ~liveness_period wall seconds and, dead (gone fr
 refusing connections, not merely unreachable across a network cut) for ~liveness_timeout, its
 action fails (the failure policy of dispatch/dispatcher.py applies); a node of
 ~required_nodes found dead aborts the plan, and while one is dead no plan is dispatched (the
-report says which node and why). A dispatched action no interface has accepted
+report says which node and why). The dispatch loop ticks every 1/~rate seconds of ROS time and at
+least every 0.5 wall seconds: a dead simulator stops /clock, and its death must still be seen
+(server.launch makes /bullet_sim a required node). A dispatched action no interface has accepted
 after ~accept_warning seconds is logged with what every interface serving it said.
 """
 import threading
@@ -59,6 +61,7 @@ from rosplan_multirobot.msg import (
 from rosplan_multirobot.pddl import And, Domain, PddlError, State, ground_action, load_domain
 from rosplan_multirobot.pddl.model import Signature
 from rosplan_multirobot.planning.graph import build_plan_graph
+from rosplan_multirobot.ros.clock import bounded_sleep
 from rosplan_multirobot.ros.kb_client import KnowledgeBaseClient, KnowledgeBaseError, KnowledgeBaseRefused
 from rosplan_multirobot.ros.knowledge_msgs import fact_update, function_update, parameter_names
 from rosplan_multirobot.ros.liveness import NodeState, NodeWatch, ping
@@ -81,6 +84,8 @@ from rosplan_multirobot.srv import (
 DISPATCH_PARAMS = ("dispatch_mode", "dispatch_concurrent", "dispatch_on_completion",
                    "action_timeout_factor", "action_timeout_fraction", "timeout_actions")
 EFFECTS_APPLIED_HERE = "applied by this interface"
+# the dispatch loop runs at least this often in wall seconds, whatever the ROS clock does
+LOOP_WALL_BOUND = 0.5
 
 
 class RosClock:
@@ -678,7 +683,7 @@ class DispatcherNode:
             self.last_dispatched_seq = self.plan_seq
             self.started = {}
             self.step(core.start)
-        rate = rospy.Rate(self.rate)
+        period = 1.0 / self.rate
         while not rospy.is_shutdown():
             with self.lock:
                 if core.finished:
@@ -692,7 +697,9 @@ class DispatcherNode:
                     self.check_liveness(core)
                 self.publish_dot()
             try:
-                rate.sleep()
+                # a tick per period of ROS time, and at least every LOOP_WALL_BOUND wall seconds:
+                # a dead simulator stops /clock, and the liveness checks must still run
+                bounded_sleep(period, max(period, LOOP_WALL_BOUND))
             except rospy.ROSInterruptException:
                 break
         with self.lock:

@@ -11,6 +11,9 @@ stage gave: the planner's result_status, the dispatcher's ~dispatch_report reaso
   and why) or why there is none.
 - A robot whose action interface the dispatcher found dead is left out of the next problems
   (the problem interface's ~excluded_objects); a goal that needs it fails with that reason.
+- After a failed dispatch, a dead node of the dispatcher's ~required_nodes (the simulator, nav)
+  ends the mission with the dispatcher's reason: the dispatcher dispatches no plan while it is
+  dead, so a replan could only bury that reason under another.
 
 Params: ~max_replans, ~plan_path (the planner's plan file, given to parse_plan_from_file), the
 typed services' names (~problem_service, ~planning_service, ~parsing_service), ~dispatcher, ~knowledge_base, ~cancel_wait: after a failed
@@ -29,6 +32,7 @@ from rosplan_multirobot.dispatch.ledger import ActionLedger
 from rosplan_multirobot.dispatch.mission_loop import MissionLoop
 from rosplan_multirobot.msg import ActionDispatch, ActionFeedback, MissionStatus
 from rosplan_multirobot.ros.kb_client import KnowledgeBaseClient, KnowledgeBaseError
+from rosplan_multirobot.ros.liveness import NodeState, ping
 from rosplan_multirobot.ros.sim_pause import SimulationPause
 from rosplan_multirobot.ros.topics import absolute_name, private_name
 from rosplan_multirobot.srv import (
@@ -64,6 +68,7 @@ class MissionNode:
         self.problem_node = rospy.names.namespace(problem).rstrip("/") or "/"
         parser = rospy.get_param("~parsing_service", "/rosplan_parsing_interface/parse_plan_from_file")
         dispatcher = rospy.get_param("~dispatcher", "/rosplan_plan_dispatcher")
+        self.dispatcher = dispatcher
         self.kb = absolute_name(rospy.get_param("~knowledge_base", "rosplan_knowledge_base"))
         self.generate = calling(problem, ProblemService, lambda: ProblemService._request_class(),
                                 lambda r: (r.problem_generated, "" if r.problem_generated else
@@ -143,6 +148,19 @@ class MissionNode:
             detail = "an action failed, timed out or found a false precondition"
         return r.success, r.goal_achieved, detail
 
+    def dead_required_nodes(self, attempt):
+        """Why not to replan after `attempt`: the dispatcher's required nodes found dead."""
+        if attempt.stage != "dispatch":
+            return ""
+        names = rospy.get_param(self.dispatcher + "/required_nodes", "")
+        names = names.split() if isinstance(names, str) else [str(n) for n in names or []]
+        dead = [absolute_name(n) for n in names if ping(absolute_name(n))[0] is NodeState.DEAD]
+        if not dead:
+            return ""
+        many = len(dead) > 1
+        return "required node%s %s %s still dead: no plan is dispatched while %s" % (
+            "s" if many else "", ", ".join(dead), "are" if many else "is", "they are" if many else "it is")
+
     def on_dispatch(self, msg):
         with self.ledger_lock:
             self.ledger.on_dispatch(msg.plan_id, msg.action_id, msg.name)
@@ -191,7 +209,7 @@ class MissionNode:
             loop = MissionLoop(self.generate, self.sim_pause.around(self.plan), self.parse, self.dispatch,
                                max_replans=self.max_replans, report=self.report,
                                cancelled=rospy.is_shutdown, settle=self.settle,
-                               goal_holds=self.goal_holds)
+                               goal_holds=self.goal_holds, stop=self.dead_required_nodes)
             result = loop.run()
             detail = result.last.detail if result.last else "not started"
             return RunMissionResponse(result.succeeded, result.goal_achieved, result.replans, detail)

@@ -12,6 +12,7 @@ import time
 import rospy
 
 from rosplan_multirobot.msg import MissionStatus
+from rosplan_multirobot.ros.clock import bounded_sleep
 from rosplan_multirobot.srv import RunMission
 
 
@@ -54,11 +55,15 @@ def main():
         result = {"success": False, "goal_achieved": False, "replans": 0,
                   "detail": "run_mission failed: %s" % e}
     result["mission_time"] = rospy.get_time() - start
-    rospy.sleep(0.2)       # the last status message reaches the subscriber
+    # the last status message reaches the subscriber; bounded in wall seconds, as the settle
+    # below: a dead simulator stops the ROS clock, and the runner must still exit
+    bounded_sleep(0.2, 1.0)
     with lock:
         result["attempts"] = list(attempts)
     rospy.loginfo("mission_runner: %s", json.dumps(result))
     if result_file:
         with open(result_file, "w") as f:
             json.dump(result, f, indent=2)
-    rospy.sleep(settle)
+    if not bounded_sleep(settle, settle + 5.0):
+        rospy.logwarn("mission_runner: the ROS clock did not advance %.1f s in %.1f wall seconds "
+                      "(is the simulator dead?): exiting", settle, settle + 5.0)
