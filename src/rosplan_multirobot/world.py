@@ -15,6 +15,9 @@ from typing import Any, Callable, Dict, FrozenSet, Iterable, List, NoReturn, Opt
 
 import yaml
 
+from .safe_yaml import load_yaml_file
+from .textfile import TextFileError, clip_message
+
 Cell = Tuple[int, int]
 
 WALL, FREE, DOOR = "#", ".", "D"
@@ -25,8 +28,6 @@ MAX_CELLS = 4_194_304            # 2048 x 2048
 RESOLUTION_RANGE = (1e-3, 1e3)
 MAX_ORIGIN = 1e7
 MAX_FILE_BYTES = 64 * 1024 * 1024
-# libyaml's safe loader when PyYAML has it (large grids read ten times faster), else PyYAML's
-_YAML_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 # Waypoint and door names become PDDL objects: lower-case PDDL names.
 NAME_RE = re.compile(r"[a-z][a-z0-9_\-]*")
 MAX_NAME_LENGTH = 100
@@ -188,15 +189,9 @@ def _natural_key(name: str) -> List[Union[int, str]]:
 def load_world(path: str) -> World:
     """Read and check a world file; raises WorldError naming the file and the key or row."""
     try:
-        size = os.path.getsize(path)
-        if size > MAX_FILE_BYTES:
-            raise WorldError("%s: %d bytes: a world file may have at most %d" % (path, size, MAX_FILE_BYTES))
-        with open(path) as f:
-            data = yaml.load(f, Loader=_YAML_LOADER)
-    except OSError as e:
-        raise WorldError("%s: cannot read world file: %s" % (path, e.strerror)) from e
-    except yaml.YAMLError as e:
-        raise WorldError("%s: not valid YAML: %s" % (path, e)) from e
+        data = load_yaml_file(path, MAX_FILE_BYTES, "world file")
+    except TextFileError as e:    # the cause tells callers (the GUI) which problem it was
+        raise WorldError(str(e)) from e
     return parse_world(data, path)
 
 
@@ -204,8 +199,8 @@ Fail = Callable[[str], NoReturn]     # raises WorldError naming the file
 
 
 def parse_world(data: Any, path: str = "<memory>") -> World:
-    def fail(msg: str) -> NoReturn:
-        raise WorldError("%s: %s" % (path, msg))
+    def fail(msg: str) -> NoReturn:   # clipped: a message may repeat a value of any size
+        raise WorldError(clip_message("%s: %s" % (path, msg), 2000))
 
     if not isinstance(data, dict):
         fail("expected a mapping with keys name, resolution, origin, grid, waypoints, doors")

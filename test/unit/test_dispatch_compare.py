@@ -72,6 +72,15 @@ def test_the_v_variant_needs_no_key(tmp_path, capsys):
     assert "robots (?v) c3, o1, c1, c2" in capsys.readouterr().out
 
 
+def test_a_plan_that_is_not_utf8_names_its_line(tmp_path, capsys):
+    plan = tmp_path / "p.plan"
+    plan.write_bytes(open(PLAN, "rb").read() + b"; caf\xe9\n")
+    lines = open(PLAN, "rb").read().count(b"\n") + 1
+    assert main([DOMAIN, PROBLEM, "--plan", str(plan), "--runs", "1"]) != 0
+    err = capsys.readouterr().err
+    assert "cannot read plan %s:%d:6: not valid UTF-8 (byte 0xe9)" % (plan, lines) in err and "Traceback" not in err
+
+
 @pytest.mark.parametrize("args, message", [
     (["--plan", "/nonexistent.plan"], "cannot read plan /nonexistent.plan"),
     (["--plan", PLAN, "--modes", "fastest"], "unknown dispatch mode(s) fastest"),

@@ -38,8 +38,17 @@ def test_malformed_input_gives_its_error(name, expected):
 
 
 def test_missing_file_is_a_pddl_error():
-    with pytest.raises(PddlError, match="cannot read file"):
+    with pytest.raises(PddlError, match="cannot read PDDL file: No such file"):
         load_domain(os.path.join(CORPUS, "no_such_file.pddl"))
+
+
+def test_a_fifo_or_a_directory_is_refused_without_blocking(tmp_path):
+    fifo = str(tmp_path / "domain.pddl")
+    os.mkfifo(fifo)                     # no writer: a plain open() would wait for ever
+    with pytest.raises(PddlError, match="PDDL file is not a regular file"):
+        load_domain(fifo)
+    with pytest.raises(PddlError, match="PDDL file is not a regular file"):
+        load_domain(str(tmp_path))
 
 
 def test_error_is_a_value_error_with_default_filename():

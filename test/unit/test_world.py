@@ -125,7 +125,7 @@ def test_unreadable_and_invalid_yaml(tmp_path):
     missing = str(tmp_path / "none.yaml")
     with pytest.raises(WorldError, match="none.yaml: cannot read world file: No such file"):
         load_world(missing)
-    with pytest.raises(WorldError, match="bad.yaml: not valid YAML"):
+    with pytest.raises(WorldError, match=r"bad.yaml:2:1: not valid YAML"):
         load_world(write(tmp_path, "grid: [unclosed\n"))
 
 

@@ -41,6 +41,7 @@ from ..pddl.grounding import HasObjects
 from ..planning.graph import build_plan_graph
 from ..planning.readers import PlanReadError, read_plan_output
 from ..planning.steps import to_plan_steps
+from ..textfile import TextFileError, read_text
 from .graph_order import precedences_from_plan_graph
 from .modes import MODES
 from .plan import DEFAULT_ROBOT_KEY, Precedence, robot_of_args
@@ -69,10 +70,9 @@ class Case:
 
 def read_steps(domain: Domain, problem: Problem, plan_path: str) -> List[PlanStep]:
     try:
-        with open(plan_path) as f:
-            text = f.read()
-    except OSError as e:
-        raise CompareError("cannot read plan %s: %s" % (plan_path, e.strerror)) from e
+        text = read_text(plan_path)
+    except TextFileError as e:     # missing, not a regular file, not UTF-8 (with its line)
+        raise CompareError("cannot read plan %s" % e) from e
     try:
         steps = to_plan_steps(domain, problem, read_plan_output(text))
     except (PlanReadError, ValueError) as e:

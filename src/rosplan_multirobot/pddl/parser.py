@@ -9,6 +9,7 @@ predicates and timed initial literals are rejected with a specific error.
 import re
 from typing import Container, Dict, List, Mapping, NoReturn, Optional, Sequence, Tuple, Union
 
+from ..textfile import TextFileError, read_text
 from .errors import PddlError, did_you_mean
 from .model import (
     ASSIGN_OPS,
@@ -337,12 +338,9 @@ def load_problem(path: str, domain: Domain) -> Problem:
 
 def _read(path: str) -> str:
     try:
-        with open(path) as f:
-            return f.read()
-    except OSError as e:
-        raise PddlError("cannot read file: %s" % (e.strerror or e), path, 0, 0) from e
-    except UnicodeDecodeError as e:
-        raise PddlError("not a text file: %s" % e, path, 0, 0) from e
+        return read_text(path, what="PDDL file")
+    except TextFileError as e:
+        raise PddlError(e.reason, path, e.line, e.column) from e
 
 
 def _sections(r: _Reader, top: SList, kind: str, allowed: Sequence[str]) -> Tuple[str, Sections]:
@@ -385,15 +383,13 @@ def parse_domain(text: str, filename: str = "<string>") -> Domain:
                 r.fail(tname, "type '%s' is declared twice" % tname)
             dom.types[str(tname)] = parent
         for _, parent in raw:
-            # 'a b - thing' declares thing too (as VAL and the planners read it), with a warning:
-            # a misspelt parent would otherwise make a new type silently.
+            # VAL and the planners would take 'a - thing' as declaring thing too: a misspelt
+            # parent would make a new type silently, so it is refused here.
             if parent != "object" and parent not in dom.types:
-                dom.types[parent] = "object"
-                node = _type_node(sec, parent)
-                dom.warnings.append("%s:%d:%d: type '%s' is used as a parent but never declared; it is "
-                                    "taken as a subtype of object%s"
-                                    % (filename, node.line, node.column, parent,
-                                       did_you_mean(parent, [t for t, _ in raw if t != parent])))
+                r.fail(_type_node(sec, parent),
+                       "type '%s' is used as a parent but never declared%s; declare it in :types "
+                       "(e.g. '%s - object')"
+                       % (parent, did_you_mean(parent, [t for t, _ in raw if t != parent]), parent))
         for tname, _ in raw:
             seen: set[str] = set()
             t: Optional[str] = tname

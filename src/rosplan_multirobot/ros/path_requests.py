@@ -15,10 +15,10 @@ from typing import Dict, List
 
 import rosgraph
 import rospy
-import yaml
 from diagnostic_msgs.msg import KeyValue
 
 from rosplan_multirobot.msg import ActionDispatch, ActionFeedback
+from rosplan_multirobot.safe_yaml import load_yaml
 from rosplan_multirobot.scenario.path_requests import (
     RequestEnd,
     RequestError,
@@ -26,6 +26,7 @@ from rosplan_multirobot.scenario.path_requests import (
     due,
     parse_requests,
 )
+from rosplan_multirobot.textfile import TextFileError
 from rosplan_multirobot.world import WorldError, load_world
 
 
@@ -34,7 +35,7 @@ class PathRequests:
         world = load_world(rospy.get_param("~world"))
         raw = rospy.get_param("~requests")
         if isinstance(raw, str):
-            raw = yaml.safe_load(raw)
+            raw = load_yaml(raw, "~requests")
         self.requests = parse_requests(raw, world.waypoints)
         self.plan_id = int(rospy.get_param("~plan_id", 1))
         self.duration = float(rospy.get_param("~duration", 10.0))
@@ -129,7 +130,7 @@ def main() -> None:
     rospy.init_node("sim3_requests")
     try:
         node = PathRequests()
-    except (RequestError, WorldError, KeyError, yaml.YAMLError) as e:
+    except (RequestError, WorldError, KeyError, TextFileError) as e:
         rospy.logfatal("sim3_requests: %s", e)
         raise SystemExit(1) from e
     node.run()

@@ -27,8 +27,8 @@ import re
 from dataclasses import dataclass, field
 from typing import Callable, Dict, List, NoReturn, Optional, Tuple
 
-import yaml
-
+from ..safe_yaml import load_yaml_file
+from ..textfile import TextFileError, clip_message, shown_path
 from ..world import Cell, World, WorldError, _natural_key, load_world
 from .launch_args import LAUNCH_ARGS, LaunchArgError, Value, check_launch_args
 
@@ -41,10 +41,18 @@ HEADINGS = {"east": 0.0, "north": math.pi / 2, "west": math.pi, "south": -math.p
 _NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
 TOP_KEYS = ("name", "world", "domain", "robots", "waypoints", "doors", "goals", "launch")
 LAUNCH_KEYS = tuple(LAUNCH_ARGS)
+MAX_SCENARIO_BYTES = 4 * 1024 * 1024
+MESSAGE_LIMIT = 2000
+# Names become file, ROS and PDDL names (OUT/<name>/, /robot1/cmd_vel): the world's bound.
+MAX_NAME_LENGTH = 100
 
 
 class ScenarioError(ValueError):
-    """A scenario is invalid; the message names the file and the key at fault."""
+    """A scenario is invalid; the message names the file and the key at fault. It is clipped to
+    MESSAGE_LIMIT characters: it may repeat a value (a name, a path) of any size."""
+
+    def __init__(self, message: str) -> None:
+        super().__init__(clip_message(message, MESSAGE_LIMIT))
 
 
 @dataclass
@@ -87,6 +95,12 @@ class Scenario:
         return sorted(self.world.waypoints, key=_natural_key)
 
 
+def _name_ok(name: object) -> bool:
+    """Whether name can be a scenario, robot, waypoint or type name: _NAME in full (not before
+    a trailing newline, as '$' would allow), at most MAX_NAME_LENGTH characters."""
+    return isinstance(name, str) and len(name) <= MAX_NAME_LENGTH and _NAME.fullmatch(name) is not None
+
+
 def resolve_path(value: str, base_dir: str) -> str:
     """A relative path is looked up next to the scenario file first, then in the package root,
     so scenarios in scenarios/ can say `worlds/doors.yaml`."""
@@ -102,12 +116,9 @@ def resolve_path(value: str, base_dir: str) -> str:
 def load_scenario(path: str) -> Scenario:
     """Read, parse and validate a scenario file; raises ScenarioError naming the file and key."""
     try:
-        with open(path) as f:
-            data = yaml.safe_load(f)
-    except OSError as e:
-        raise ScenarioError("%s: cannot read scenario file: %s" % (path, e.strerror)) from e
-    except yaml.YAMLError as e:
-        raise ScenarioError("%s: not valid YAML: %s" % (path, e)) from e
+        data = load_yaml_file(path, MAX_SCENARIO_BYTES, "scenario file")
+    except TextFileError as e:    # the cause tells callers which problem it was
+        raise ScenarioError(str(e)) from e
     return scenario_from_dict(data, path, os.path.dirname(os.path.abspath(path)))
 
 
@@ -120,8 +131,8 @@ def scenario_from_dict(data, path: str = "<memory>", base_dir: Optional[str] = N
 
 
 def parse_scenario(data, path: str, base_dir: str) -> Scenario:
-    def fail(msg: str) -> NoReturn:
-        raise ScenarioError("%s: %s" % (path, msg))
+    def fail(msg: str) -> NoReturn:   # (ScenarioError clips the message)
+        raise ScenarioError("%s: %s" % (shown_path(path), msg))
 
     if not isinstance(data, dict):
         fail("expected a mapping with keys %s" % ", ".join(TOP_KEYS))
@@ -133,7 +144,7 @@ def parse_scenario(data, path: str, base_dir: str) -> Scenario:
         if key not in data:
             fail("missing key '%s'" % key)
     name = data.get("name", os.path.splitext(os.path.basename(path))[0])
-    if not isinstance(name, str) or not _NAME.match(name):
+    if not _name_ok(name):
         fail("key 'name': expected a PDDL-safe name like sim1, got %r" % (name,))
 
     if not isinstance(data["world"], str):
@@ -219,7 +230,7 @@ def _parse_extra_waypoints(raw, world: World, fail) -> Dict[str, Cell]:
     extra: Dict[str, Cell] = {}
     for name, spec in raw.items():
         what = "waypoints.%s" % name
-        if not isinstance(name, str) or not _NAME.match(name):
+        if not _name_ok(name):
             fail("%s: expected a PDDL-safe waypoint name like wp11" % what)
         if name in world.waypoints:
             fail("%s: the world already has a waypoint %s" % (what, name))
@@ -253,7 +264,7 @@ def _parse_robots(raw, world: World, fail) -> Dict[str, Robot]:
     robots: Dict[str, Robot] = {}
     for name, spec in raw.items():
         what = "robots.%s" % name
-        if not isinstance(name, str) or not _NAME.match(name):
+        if not _name_ok(name):
             fail("%s: expected a ROS/PDDL-safe robot name like robot1" % what)
         if name in world.waypoints or name in world.doors:
             fail("%s: name clashes with a waypoint or door of the world" % what)
@@ -299,7 +310,7 @@ def _parse_robots(raw, world: World, fail) -> Dict[str, Robot]:
         if not isinstance(caps, list) or not all(isinstance(c, str) for c in caps):
             fail("%s.capabilities: expected a list of action names, got %r" % (what, caps))
         rtype = spec.get("type", "robot")
-        if not isinstance(rtype, str) or not _NAME.match(rtype):
+        if not _name_ok(rtype):
             fail("%s.type: expected a PDDL type name, got %r" % (what, rtype))
         robots[name] = Robot(name, start, x, y, yaw, tuple(caps), rtype, "start" not in spec)
     return robots

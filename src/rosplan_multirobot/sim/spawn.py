@@ -13,9 +13,9 @@ import re
 from dataclasses import dataclass
 from typing import List
 
-import yaml
-
 from ..angles import HEADING_YAW
+from ..safe_yaml import load_yaml
+from ..textfile import TextFileError
 from ..world import World
 from .geometry import circle_overlaps_rect
 
@@ -79,9 +79,9 @@ def _check_clear(world: World, x: float, y: float, radius: float, what: str) -> 
 def parse_robots(world: World, robots, radius: float = 0.18) -> List[RobotSpec]:
     if isinstance(robots, str):
         try:
-            robots = yaml.safe_load(robots) if robots.strip() else []
-        except yaml.YAMLError as e:
-            raise SpawnError("robots: not valid YAML: %s" % e) from e
+            robots = load_yaml(robots, "robots") if robots.strip() else []
+        except TextFileError as e:
+            raise SpawnError(str(e)) from e
     if robots is None:
         robots = []
     if not isinstance(robots, list):

@@ -1,10 +1,17 @@
 """What used to load silently: negative durations are refused (at load when constant, when the
-action is grounded otherwise); a parent type never declared is still taken as a subtype of object
-(as VAL and the planners read it) but the domain now carries a warning naming it."""
+action is grounded otherwise); a parent type never declared (VAL and the planners would take it as a
+subtype of object) is refused naming the file, line and type."""
 import pytest
 from kb_fixtures import DOORS
 
-from rosplan_multirobot.pddl import GroundActionError, PddlError, State, parse_domain, parse_problem
+from rosplan_multirobot.pddl import (
+    GroundActionError,
+    PddlError,
+    State,
+    load_domain,
+    parse_domain,
+    parse_problem,
+)
 from rosplan_multirobot.pddl.grounding import ground_action
 
 
@@ -45,12 +52,17 @@ def test_a_duration_read_from_a_negative_fluent_is_refused_when_grounded():
     assert step.duration_ok(State(), -1.0) == "duration -1 is negative"
 
 
-def test_an_undeclared_parent_type_loads_with_a_warning_naming_it():
+def test_an_undeclared_parent_type_is_refused_naming_file_line_and_type(tmp_path):
     text = doors_text().replace("(:types waypoint robot door)", "(:types waypoint door robot - object\n    turtlebot - robt)")
-    domain = parse_domain(text, "parent.pddl")
-    assert domain.types["robt"] == "object"
-    assert domain.warnings == ["parent.pddl:5:17: type 'robt' is used as a parent but never declared; "
-                               "it is taken as a subtype of object (did you mean 'robot'?)"]
+    with pytest.raises(PddlError) as info:
+        parse_domain(text, "parent.pddl")
+    assert (info.value.file, info.value.line, info.value.column) == ("parent.pddl", 5, 17)
+    assert "'robt'" in info.value.message
+    path = tmp_path / "parent.pddl"       # the knowledge base's loader: the same error, its file
+    path.write_text(text)
+    with pytest.raises(PddlError) as info:
+        load_domain(str(path))
+    assert (info.value.file, info.value.line) == (str(path), 5)
 
 
 def test_declared_parents_give_no_warning():

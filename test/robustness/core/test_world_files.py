@@ -2,11 +2,14 @@
 PDDL objects, doors far from their waypoints and bad poses are refused with the file and the key,
 in world.py, so every node that loads a world (simulator, nav, world_server, scenario tool) gets
 the same clear error."""
+import importlib
 import os
 import textwrap
+import time
 
 import pytest
 
+from rosplan_multirobot import world as world_module
 from rosplan_multirobot.world import MAX_CELLS, WorldError, load_world, parse_world
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
@@ -127,3 +130,100 @@ def test_every_shipped_world_passes_the_checks():
     for name in sorted(os.listdir(worlds)):
         if name.endswith(".yaml"):
             load_world(os.path.join(worlds, name))
+
+
+# ---- issue 31: the file itself (encoding, YAML aliases, odd files), in every reader ------------
+DATA = os.path.join(ROOT, "test", "robustness", "data")
+
+
+def refused_file(path, where, message):
+    """The WorldError of load_world(path): '<path>:<line>:<column>: ...', short, no traceback text."""
+    with pytest.raises(WorldError) as err:
+        load_world(path)
+    text = str(err.value)
+    assert text.startswith(path + where), text
+    assert message in text and len(text) < 400, text
+    return text
+
+
+@pytest.mark.parametrize("name,where,message", [
+    ("alias_bomb_world.yaml", ":7:8: ", "YAML alias *a refused"),
+    ("not_utf8_world.yaml", ":1:41: ", "not valid UTF-8 (byte 0xe9); save the file as UTF-8"),
+])
+def test_a_hostile_world_file_is_refused_naming_file_and_line(name, where, message):
+    refused_file(os.path.join(DATA, name), where, message)
+
+
+@pytest.mark.parametrize("old,new,where,message", [
+    ('  - "#...#...#"\n  - "#...D', '  - "#...#...#"\n  - "#.\x00.D', ":6:8: ", "character #x0000 is not allowed in YAML"),
+    ("name: rooms", "name: ro\x1b[2Joms", ":1:9: ", "character #x001b is not allowed in YAML"),
+    ("resolution: 0.5", "resolution: &r 0.5", "", ""),   # an anchor nothing refers to is harmless
+    ("operated_from: [w2], initially: closed}", "operated_from: [w2], <<: *b}", ":13:68: ", "YAML alias *b refused"),
+    ("waypoints: {w1: [1, 3]", "waypoints: {w1: " + "[" * 100 + "1" + "]" * 100, ":10:79: ",
+     "nested deeper than 64 levels"),
+])
+def test_characters_aliases_and_nesting_yaml_must_not_have_name_the_line(tmp_path, old, new, where, message):
+    assert old in ROOMS
+    text = ROOMS.replace(old, new)
+    if "<<" in new:       # the anchor (refused is the alias, before any key is looked at)
+        text = "base: &b {initially: closed}\n" + text
+    path = tmp_path / "world.yaml"
+    path.write_bytes(text.encode("utf-8"))
+    if not message:
+        load_world(str(path))
+        return
+    refused_file(str(path), where, message)
+
+
+@pytest.mark.parametrize("data,where", [
+    (b"name: rooms\ngrid: ['#\xff#']\n", ":2:10: "),
+    (b"\xef\xbb\xbfname: r\xc3\xa9\xc3\xa9\xc3\n", ":1:11: "),      # a BOM, then a cut-off sequence
+])
+def test_invalid_utf8_names_line_and_column(tmp_path, data, where):
+    path = tmp_path / "world.yaml"
+    path.write_bytes(data)
+    refused_file(str(path), where, "not valid UTF-8")
+
+
+def test_a_fifo_a_directory_and_a_device_are_refused_without_blocking(tmp_path):
+    fifo = str(tmp_path / "fifo.yaml")
+    os.mkfifo(fifo)       # no writer: open() would wait for one
+    start = time.monotonic()
+    for path in (fifo, str(tmp_path), "/dev/zero"):
+        assert refused_file(path, ": ", "world file is not a regular file")
+    assert time.monotonic() - start < 5.0
+
+
+def test_a_world_file_past_the_size_bound_is_refused_unread(tmp_path, monkeypatch):
+    monkeypatch.setattr(world_module, "MAX_FILE_BYTES", len(ROOMS) - 1)
+    refused_file(load_text(tmp_path, ROOMS), ": ", "%d bytes: a world file may have at most %d"
+                 % (len(ROOMS), len(ROOMS) - 1))
+
+
+NODES = [   # (module, parameters beyond ~world)
+    ("rosplan_multirobot.ros.world_server", {}),
+    ("rosplan_multirobot.ros.nav_multirobot", {}),
+    ("rosplan_multirobot.ros.bullet_sim", {"~robots": "[]"}),
+]
+
+
+@pytest.mark.parametrize("module,params", NODES, ids=[n[0].rsplit(".", 1)[1] for n in NODES])
+@pytest.mark.parametrize("name,where", [("not_utf8_world.yaml", ":1:41: not valid UTF-8"),
+                                        ("alias_bomb_world.yaml", ":7:8: YAML alias *a refused")])
+def test_nodes_given_a_hostile_world_exit_with_a_fatal_naming_file_and_line(monkeypatch, module, params, name, where):
+    rospy = pytest.importorskip("rospy")
+    try:
+        node = importlib.import_module(module)
+    except ImportError as e:              # no devel space (generated messages) or no pybullet
+        pytest.skip("cannot import %s: %s" % (module, e))
+    path = os.path.join(DATA, name)
+    values = dict(params, **{"~world": path})
+    fatal = []
+    monkeypatch.setattr(rospy, "init_node", lambda *a, **k: None)
+    monkeypatch.setattr(rospy, "has_param", lambda key: key in values)
+    monkeypatch.setattr(rospy, "get_param", lambda key, *default: values[key] if key in values else default[0])
+    monkeypatch.setattr(rospy, "logfatal", lambda fmt, *args: fatal.append(fmt % args if args else fmt))
+    with pytest.raises(SystemExit) as info:
+        node.main()
+    assert info.value.code == 1
+    assert len(fatal) == 1 and path + where in fatal[0] and len(fatal[0]) < 400, fatal

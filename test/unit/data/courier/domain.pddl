@@ -3,7 +3,7 @@
 (define (domain courier)
   (:requirements :strips :typing :durative-actions)
   (:types carrier opener - robot
-          package waypoint door)
+          robot package waypoint door)
   (:predicates (at ?r - robot ?w - waypoint)
                (pkg_at ?p - package ?w - waypoint)
                (holding ?c - carrier ?p - package)
