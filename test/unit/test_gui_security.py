@@ -125,7 +125,7 @@ def test_missing_directory_non_yaml_and_wrong_shapes_get_a_status(gui):
              ("/api/scenario?path=%s" % allowed, 400, "not_a_file"),
              ("/api/world?path=worlds", 400, "not_a_file"),
              ("/api/scenario?path=%s" % (allowed / "broken.yaml"), 422, "not_yaml"),
-             ("/api/scenario?path=%s" % (allowed / "binary.yaml"), 422, "not_yaml"),
+             ("/api/scenario?path=%s" % (allowed / "binary.yaml"), 422, "not_utf8"),
              ("/api/scenario?path=%s" % (allowed / "list.yaml"), 422, "invalid_scenario"),
              ("/api/scenario?path=worlds/doors.yaml", 422, "wrong_kind"),
              ("/api/world?path=scenarios/sim1.yaml", 422, "invalid_world"),

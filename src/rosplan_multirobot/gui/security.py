@@ -10,6 +10,7 @@ from __future__ import annotations
 import hmac
 import ipaddress
 import os
+import re
 import secrets
 import socket
 from dataclasses import dataclass, field
@@ -19,6 +20,7 @@ from typing import Iterable, List, Optional, Sequence, Tuple
 from urllib.parse import urlparse
 
 from rosplan_multirobot.planning.trust import split_roots
+from rosplan_multirobot.textfile import clip_message, shown_path
 
 
 class ErrorKind(Enum):
@@ -45,7 +47,39 @@ class ErrorKind(Enum):
     INVALID_WORLD = "invalid_world"
     BAD_LAUNCH_ARG = "bad_launch_argument"
     LAUNCH_FAILED = "launch_failed"
+    BAD_PATH = "bad_path"                # a NUL or control character, too long, not encodable
+    UNSAFE_YAML = "unsafe_yaml"          # YAML aliases or nesting past safe_yaml.MAX_DEPTH
+    NOT_UTF8 = "not_utf8"
+    RESERVED_NAME = "reserved_name"      # a scenario named like one of the server's own folders
+    UPLOAD_QUOTA = "upload_quota"
+    UPLOAD_FAILED = "upload_failed"
     INTERNAL = "internal_error"
+
+
+# Scenario names the GUI refuses: generated files go to OUT/<name>/, and these folders of OUT
+# are the server's own (OUT/uploads/ holds the user's uploaded files).
+RESERVED_NAMES = frozenset({"uploads"})
+MAX_PATH = 4096                          # characters of a path in a request (Linux PATH_MAX)
+_BAD_PATH_CHARS = re.compile(r"[\x00-\x1f\x7f]")
+
+
+def check_path_text(path: str, what: str = "path") -> str:
+    """path, when it can name a file at all; HttpError 400 (bad_path) for a NUL byte or another
+    control character, a path longer than MAX_PATH, or one the file system cannot encode."""
+    bad = _BAD_PATH_CHARS.search(path)
+    if bad:
+        raise HttpError(HTTPStatus.BAD_REQUEST, ErrorKind.BAD_PATH,
+                        "%s %s holds the control character \\x%02x at position %d"
+                        % (what, shown_path(path), ord(bad.group()), bad.start()))
+    if len(path) > MAX_PATH:
+        raise HttpError(HTTPStatus.BAD_REQUEST, ErrorKind.BAD_PATH, "%s of %d characters: at most "
+                        "%d" % (what, len(path), MAX_PATH))
+    try:
+        os.fsencode(path)
+    except UnicodeEncodeError as e:     # a lone surrogate, which JSON and %-escapes can carry
+        raise HttpError(HTTPStatus.BAD_REQUEST, ErrorKind.BAD_PATH, "%s %s cannot be a file name: "
+                        "%s" % (what, shown_path(path), e.reason)) from e
+    return path
 
 
 class HttpError(Exception):
@@ -53,6 +87,7 @@ class HttpError(Exception):
 
     def __init__(self, status: HTTPStatus, kind: ErrorKind, message: str,
                  extra: Optional[dict] = None):
+        message = clip_message(message, 2000)   # the text may repeat input of any size
         super().__init__(message)
         self.status, self.kind, self.message = status, kind, message
         self.extra = dict(extra or {})
@@ -81,13 +116,14 @@ class AllowedRoots:
         return any(real == r or real.startswith(r.rstrip(os.sep) + os.sep) for r in self.roots)
 
     def check(self, path: str, what: str = "path") -> str:
-        """The real path of `path`; HttpError 403 when it lies outside every root."""
-        real = _real(path)
+        """The real path of `path`; HttpError 400 for a path that cannot name a file
+        (check_path_text), 403 when it lies outside every root."""
+        real = _real(check_path_text(path, what))
         if not self.contains(real):
             raise HttpError(HTTPStatus.FORBIDDEN, ErrorKind.OUTSIDE_ROOTS,
                             "%s %s is outside the GUI's allowed roots (%s); start the GUI with "
                             "--allow DIR (or ~allowed_roots) to open files there"
-                            % (what, path, ", ".join(self.roots)))
+                            % (what, shown_path(path), ", ".join(self.roots)))
         return real
 
     def readable_file(self, path: str, what: str = "file") -> str:

@@ -24,6 +24,7 @@ JSON body {ok: false, kind, error}.
 """
 from __future__ import annotations
 
+import errno
 import glob
 import json
 import logging
@@ -33,21 +34,31 @@ import re
 import signal
 import socket
 import subprocess
+import tempfile
 import threading
 import time
+from collections import deque
 from http import HTTPStatus
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from typing import Callable, Dict, List, Optional, Sequence, Tuple
 from urllib.parse import parse_qs, urlparse
 
-import yaml
-
 from ..analysis.palette import ROBOT_COLOURS
+from ..safe_yaml import MAX_YAML_BYTES, load_yaml, load_yaml_file
 from ..scenario.generate import generate
 from ..scenario.launch_args import LAUNCH_ARGS, LaunchArgError, check_launch_args, launch_text
 from ..scenario.model import PACKAGE_ROOT, Scenario, ScenarioError, resolve_path, scenario_from_dict
+from ..textfile import TextFileError, TextProblem, read_bytes
 from ..world import WorldError, _natural_key, load_world
-from .security import AllowedRoots, ErrorKind, HttpError, RequestPolicy, host_names
+from .security import (
+    RESERVED_NAMES,
+    AllowedRoots,
+    ErrorKind,
+    HttpError,
+    RequestPolicy,
+    check_path_text,
+    host_names,
+)
 
 STATIC_DIR = os.path.join(os.path.dirname(os.path.realpath(__file__)), "static")
 # relative paths are read from the package's real folder: '..' then means what it says on disk
@@ -58,6 +69,15 @@ DEFAULT_WORLD = "worlds/doors.yaml"
 MAX_BODY = 4 * 1024 * 1024          # bytes of a POST body (a scenario or an uploaded file)
 READ_TIMEOUT = 10.0                 # seconds to receive a request's headers or its whole body
 CATALOG_LIMIT = 300                 # YAML files listed per extra root
+# The catalog's walk of a root: directory entries looked at, folder depth, seconds, bytes read of
+# a file to tell a world from a scenario (a root may hold a link to / or a huge tree).
+WALK_ENTRIES = 5000
+WALK_DEPTH = 8
+WALK_SECONDS = 2.0
+CLASSIFY_BYTES = 256 * 1024
+# What OUT/uploads/ may hold in all (a parameter of the server and the node).
+UPLOAD_QUOTA_BYTES = 32 * 1024 * 1024
+UPLOAD_QUOTA_FILES = 100
 _UPLOAD_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,100}\.ya?ml$")
 SECURITY_HEADERS = (
     ("X-Content-Type-Options", "nosniff"),
@@ -95,19 +115,29 @@ def yaml_kind(data: object) -> Optional[str]:
     return None
 
 
+# How each refusal of textfile/safe_yaml is answered.
+_TEXT_ANSWERS = {
+    TextProblem.UNREADABLE: (ErrorKind.NOT_FOUND, HTTPStatus.NOT_FOUND),
+    TextProblem.NOT_REGULAR: (ErrorKind.NOT_A_FILE, HTTPStatus.BAD_REQUEST),
+    TextProblem.TOO_LARGE: (ErrorKind.TOO_LARGE, HTTPStatus.REQUEST_ENTITY_TOO_LARGE),
+    TextProblem.NOT_UTF8: (ErrorKind.NOT_UTF8, HTTPStatus.UNPROCESSABLE_ENTITY),
+    TextProblem.NOT_PRINTABLE: (ErrorKind.NOT_YAML, HTTPStatus.UNPROCESSABLE_ENTITY),
+    TextProblem.SYNTAX: (ErrorKind.NOT_YAML, HTTPStatus.UNPROCESSABLE_ENTITY),
+    TextProblem.ALIAS: (ErrorKind.UNSAFE_YAML, HTTPStatus.UNPROCESSABLE_ENTITY),
+    TextProblem.TOO_DEEP: (ErrorKind.UNSAFE_YAML, HTTPStatus.UNPROCESSABLE_ENTITY),
+}
+
+
+def text_error(e: TextFileError, what: str) -> HttpError:
+    kind, status = _TEXT_ANSWERS[e.problem]
+    return HttpError(status, kind, "%s %s" % (what, e), {"line": e.line, "column": e.column})
+
+
 def read_yaml(path: str, what: str):
     try:
-        with open(path) as f:
-            return yaml.safe_load(f)
-    except yaml.YAMLError as e:
-        raise _bad(ErrorKind.NOT_YAML, "%s %s is not valid YAML: %s" % (what, path, e),
-                   HTTPStatus.UNPROCESSABLE_ENTITY) from e
-    except UnicodeDecodeError as e:
-        raise _bad(ErrorKind.NOT_YAML, "%s %s is not a text file" % (what, path),
-                   HTTPStatus.UNPROCESSABLE_ENTITY) from e
-    except OSError as e:
-        raise _bad(ErrorKind.NOT_FOUND, "cannot read %s %s: %s" % (what, path, e.strerror),
-                   HTTPStatus.NOT_FOUND) from e
+        return load_yaml_file(path, MAX_YAML_BYTES, what)
+    except TextFileError as e:
+        raise text_error(e, what) from e
 
 
 class Launcher:
@@ -154,9 +184,20 @@ class GuiServer:
     def __init__(self, host: str, port: int, out_root: str, live=None, launch_env=None,
                  launcher=None, allowed_roots: Sequence[str] = (),
                  allowed_hosts: Sequence[str] = (), max_body: int = MAX_BODY,
-                 read_timeout: float = READ_TIMEOUT):
+                 read_timeout: float = READ_TIMEOUT, upload_quota_bytes: int = UPLOAD_QUOTA_BYTES,
+                 upload_quota_files: int = UPLOAD_QUOTA_FILES,
+                 clock: Callable[[], float] = time.monotonic):
         self.out_root = os.path.abspath(out_root)
         self.upload_dir = os.path.join(self.out_root, "uploads")
+        self.upload_quota_bytes, self.upload_quota_files = int(upload_quota_bytes), int(upload_quota_files)
+        if self.upload_quota_bytes < 0 or self.upload_quota_files < 0:
+            raise ValueError("upload quotas must be >= 0 (bytes %d, files %d)"
+                             % (self.upload_quota_bytes, self.upload_quota_files))
+        # one upload at a time: each writes its own temporary file, and the quota is counted
+        # with nothing half-written
+        self.upload_lock = threading.Lock()
+        self.clock = clock
+        self.walk_entries, self.walk_depth, self.walk_seconds = WALK_ENTRIES, WALK_DEPTH, WALK_SECONDS
         self.live = live
         self.launcher = launcher or Launcher(launch_env)
         self.extra_roots = [os.path.abspath(os.path.expanduser(r)) for r in allowed_roots]
@@ -281,6 +322,8 @@ class GuiServer:
             body = json.loads(raw.decode("utf-8")) if raw.strip() else {}
         except (UnicodeDecodeError, ValueError) as e:
             raise _bad(ErrorKind.BAD_JSON, "body is not JSON: %s" % e) from e
+        except RecursionError as e:   # '[[[[...' a million deep fits in the body limit
+            raise _bad(ErrorKind.BAD_JSON, "body is not usable JSON: nested too deep") from e
         if not isinstance(body, dict):
             raise _bad(ErrorKind.BODY_NOT_OBJECT, "body must be a JSON object, got a %s"
                        % type(body).__name__)
@@ -337,10 +380,13 @@ class GuiServer:
         return path if os.path.isabs(path) else os.path.join(PACKAGE, path)
 
     def _load_world(self, path: str, base_dir: str):
+        check_path_text(path, "world file")
         real = self.roots.readable_file(resolve_path(os.path.expanduser(path), base_dir), "world file")
         try:
             return load_world(real), real
         except WorldError as e:
+            if isinstance(e.__cause__, TextFileError):   # unreadable, not UTF-8, unsafe YAML
+                raise text_error(e.__cause__, "world file") from e
             raise _bad(ErrorKind.INVALID_WORLD, str(e), HTTPStatus.UNPROCESSABLE_ENTITY) from e
 
     def _scenario(self, body: dict) -> Scenario:
@@ -353,6 +399,7 @@ class GuiServer:
         for key in ("world", "domain"):
             value = data.get(key)
             if isinstance(value, str) and value:
+                check_path_text(value, "%s file" % key)
                 self.roots.readable_file(resolve_path(os.path.expanduser(value), base_dir),
                                          "%s file" % key)
         where = base if isinstance(base, str) and base else "scenario '%s'" % data.get("name", "?")
@@ -369,27 +416,80 @@ class GuiServer:
             return sorted(os.path.relpath(p, PACKAGE)
                           for p in glob.glob(os.path.join(PACKAGE, pattern)))
         worlds, scenarios = rel("worlds/*.yaml"), rel("scenarios/*.yaml")
+        truncated = []
         for root in self.extra_roots + [self.upload_dir]:
-            for kind, path in self._yaml_files(root):
+            files, complete = self._yaml_files(root)
+            for kind, path in files:
                 (worlds if kind == "world" else scenarios).append(path)
-        return {"ok": True, "worlds": worlds, "scenarios": scenarios,
+            if not complete:
+                truncated.append(root)
+        return {"ok": True, "worlds": worlds, "scenarios": scenarios, "truncated": truncated,
                 "domains": rel("domains/*/domain.pddl"), "roots": list(self.roots.roots),
                 "launch_args": [a.spec() for a in LAUNCH_ARGS.values()],
                 "colours": list(ROBOT_COLOURS)}
 
-    @staticmethod
-    def _yaml_files(root: str) -> List[Tuple[str, str]]:
-        found = []
-        paths = sorted(glob.glob(os.path.join(root, "**", "*.yaml"), recursive=True))[:CATALOG_LIMIT]
-        for path in paths:
+    def _yaml_files(self, root: str) -> Tuple[List[Tuple[str, str]], bool]:
+        """(kind, path) of the world and scenario files under root, and whether the listing is
+        complete. The walk is breadth-first and bounded (walk_entries directory entries,
+        walk_depth folders down, walk_seconds, CATALOG_LIMIT files); a symbolic link is
+        followed only when its target lies inside the allowed roots, and each real folder is
+        walked once (a link to / or back to a parent folder cannot make it endless)."""
+        deadline = self.clock() + self.walk_seconds
+        paths: List[str] = []
+        complete = self._walk(root, paths, deadline)
+        found: List[Tuple[str, str]] = []
+        for path in sorted(paths):
+            if self.clock() > deadline:
+                return found, False
             try:
-                with open(path) as f:
-                    kind = yaml_kind(yaml.safe_load(f.read(256 * 1024)))
-            except (OSError, yaml.YAMLError, UnicodeDecodeError):
+                text = read_bytes(path, CLASSIFY_BYTES, "YAML file").decode("utf-8")
+                kind = yaml_kind(load_yaml(text, path))
+            except (TextFileError, UnicodeDecodeError):
                 continue
             if kind:
                 found.append((kind, path))
-        return found
+        return found, complete
+
+    def _walk(self, root: str, paths: List[str], deadline: float) -> bool:
+        real_root = os.path.realpath(root)
+        if not os.path.isdir(real_root) or not self.roots.contains(real_root):
+            return True
+        queue = deque([(root, real_root, 0)])
+        seen = set()
+        entries, complete = 0, True
+        while queue:
+            shown, real, depth = queue.popleft()
+            if real in seen:
+                continue
+            seen.add(real)
+            try:
+                listing = os.scandir(real)
+            except OSError:
+                continue
+            with listing:
+                for entry in listing:
+                    entries += 1
+                    if (entries > self.walk_entries or len(paths) >= CATALOG_LIMIT
+                            or self.clock() > deadline):
+                        return False
+                    path = os.path.join(shown, entry.name)
+                    try:
+                        if entry.is_symlink():
+                            target = os.path.realpath(entry.path)
+                            if not self.roots.contains(target):
+                                continue          # never leave the allowed roots
+                        else:
+                            target = entry.path
+                        if entry.is_dir() and not entry.name.startswith("."):
+                            if depth >= self.walk_depth:
+                                complete = False      # a folder too deep: listed as cut short
+                            else:
+                                queue.append((path, target, depth + 1))
+                        elif entry.name.endswith(".yaml") and entry.is_file():
+                            paths.append(path)
+                    except OSError:
+                        continue
+        return complete
 
     def get_world(self, query: dict, body: dict) -> dict:
         path = self._field(query, "path")
@@ -419,6 +519,11 @@ class GuiServer:
 
     def _generate(self, body: dict) -> Tuple[Scenario, dict]:
         scenario = self._scenario(body)
+        if scenario.name.lower() in RESERVED_NAMES:
+            raise _bad(ErrorKind.RESERVED_NAME, "scenario name '%s' is reserved: OUT/%s/ is the "
+                       "server's own folder (reserved: %s); rename the scenario"
+                       % (scenario.name, scenario.name, ", ".join(sorted(RESERVED_NAMES))),
+                       HTTPStatus.UNPROCESSABLE_ENTITY)
         out_dir = os.path.join(self.out_root, scenario.name)
         files = generate(scenario, out_dir)
         texts = {}
@@ -450,27 +555,77 @@ class GuiServer:
 
     def upload(self, query: dict, body: dict) -> dict:
         name = os.path.basename(self._field(body, "name", "field"))
-        if not _UPLOAD_NAME.match(name):
+        if not _UPLOAD_NAME.fullmatch(name):   # (match would take "x.yaml\n")
             raise _bad(ErrorKind.BAD_FIELD, "upload name %r: expected a .yaml file name of "
                        "letters, digits, '_', '-' and '.'" % name)
         text = body.get("text")
         if not isinstance(text, str):
             raise _bad(ErrorKind.MISSING_FIELD, "missing field 'text' (the file's content)")
         try:
-            kind = yaml_kind(yaml.safe_load(text))
-        except yaml.YAMLError as e:
-            raise _bad(ErrorKind.NOT_YAML, "upload %s is not valid YAML: %s" % (name, e),
-                       HTTPStatus.UNPROCESSABLE_ENTITY) from e
+            data = text.encode("utf-8")
+        except UnicodeEncodeError as e:   # a lone surrogate, which JSON can carry
+            raise _bad(ErrorKind.NOT_UTF8, "upload %s: the text is not valid Unicode (%s)"
+                       % (name, e.reason), HTTPStatus.UNPROCESSABLE_ENTITY) from e
+        try:
+            kind = yaml_kind(load_yaml(text, name))
+        except TextFileError as e:
+            raise text_error(e, "upload") from e
         if kind is None:
             raise _bad(ErrorKind.INVALID_SCENARIO, "upload %s is neither a world (key grid) nor "
                        "a scenario (keys world, robots)" % name, HTTPStatus.UNPROCESSABLE_ENTITY)
-        os.makedirs(self.upload_dir, exist_ok=True)
         path = os.path.join(self.upload_dir, name)
-        tmp = path + ".part"
-        with open(tmp, "w") as f:
-            f.write(text)
-        os.replace(tmp, path)
+        with self.upload_lock:
+            try:
+                os.makedirs(self.upload_dir, exist_ok=True)
+                self._check_quota(name, len(data))
+                self._store(path, data)
+            except OSError as e:
+                if e.errno in (errno.ENOSPC, errno.EDQUOT):
+                    raise _bad(ErrorKind.UPLOAD_QUOTA, "upload %s: no space left for it (%s)"
+                               % (name, e.strerror), HTTPStatus.REQUEST_ENTITY_TOO_LARGE) from e
+                raise _bad(ErrorKind.UPLOAD_FAILED, "upload %s cannot be stored in %s: %s"
+                           % (name, self.upload_dir, e.strerror), HTTPStatus.CONFLICT) from e
         return {"ok": True, "path": path, "kind": kind}
+
+    def _check_quota(self, name: str, size: int) -> None:
+        """HttpError 413 (upload_quota) when storing `size` bytes as `name` would take the
+        uploads folder past its quota of bytes or files (a file replaced gives its room back)."""
+        used, count, old = 0, 0, None
+        with os.scandir(self.upload_dir) as listing:
+            for entry in listing:
+                try:
+                    info = entry.stat(follow_symlinks=False)
+                except OSError:
+                    continue
+                used += info.st_size
+                if not entry.name.startswith("."):   # '.NAME.*.part': a write cut short
+                    count += 1
+                if entry.name == name:
+                    old = info.st_size
+        after_bytes = used - (old or 0) + size
+        after_files = count + (old is None)
+        if after_bytes > self.upload_quota_bytes or after_files > self.upload_quota_files:
+            raise _bad(ErrorKind.UPLOAD_QUOTA, "upload %s (%d bytes) refused: the uploads folder "
+                       "would hold %d files and %d bytes, past its quota of %d files and %d bytes "
+                       "(remove uploads or raise the quota)"
+                       % (name, size, after_files, after_bytes, self.upload_quota_files,
+                          self.upload_quota_bytes), HTTPStatus.REQUEST_ENTITY_TOO_LARGE)
+
+    def _store(self, path: str, data: bytes) -> None:
+        """data as the file at path, all or nothing: written to a temporary file of its own in
+        the same folder, then renamed over path."""
+        fd, tmp = tempfile.mkstemp(dir=os.path.dirname(path),
+                                   prefix=".%s." % os.path.basename(path), suffix=".part")
+        try:
+            with os.fdopen(fd, "wb") as f:
+                f.write(data)
+            os.replace(tmp, path)
+        except BaseException:
+            try:
+                os.unlink(tmp)
+            except OSError:
+                pass
+            raise
 
     def live_view(self, query: dict, body: dict) -> dict:
         snap = self.live.snapshot() if self.live is not None else None
