@@ -6,7 +6,12 @@ By default it starts its own stack on a private master (a free port): the knowle
 simulation 1, the problem, planner (and a trusting planner) and parsing interfaces, the world
 server and nav_multirobot on the doors world (campaign.launch), and the scenario GUI's server
 in-process. The dispatcher's trouble cases (nodes killed mid-plan) run only in dispatch.test. With --attach it runs against the master of ROS_MASTER_URI
-(the same node names must be up). Writes build/bench/robustness.json and prints the table.
+(the same node names must be up). The core corpus (test/robustness/core, each case a pytest
+test asserting its outcome without a ROS master) runs too and joins the tally: a passing case is
+as expected, a failed assertion a wrong answer, any other exception a traceback. Besides the
+outcomes the table counts two classes across both: silently accepted (a bad request accepted) and
+security (a case on the planning nodes' commands and paths or the GUI's files not as expected).
+Writes build/bench/robustness.json and prints the table.
 """
 import argparse
 import json
@@ -15,6 +20,7 @@ import socket
 import subprocess
 import sys
 import time
+import xml.etree.ElementTree as ElementTree
 from collections import Counter
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -89,6 +95,35 @@ def gui_results(Outcome, Result, Case):
     return results
 
 
+# Groups whose cases are about commands run, files read or written and paths chosen.
+SECURITY_GROUPS = ("planner", "problem", "parser", "gui")
+
+
+def core_results():
+    """(name, outcome, detail) of every case of test/robustness/core, from one pytest run."""
+    xml = os.path.join(ROOT, "build", "bench", "robustness-core.xml")
+    subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "--junitxml", xml,
+                    os.path.join(ROOT, "test", "robustness", "core")],
+                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=ROOT, timeout=900)
+    out = []
+    for case in ElementTree.parse(xml).getroot().iter("testcase"):
+        name = "%s::%s" % (case.get("classname", ""), case.get("name", ""))
+        bad = case.find("failure")
+        if bad is None:
+            bad = case.find("error")
+        if case.find("skipped") is not None:
+            out.append((name, "skipped", ""))
+        elif bad is None:
+            out.append((name, "as asserted", ""))
+        else:
+            message = bad.get("message", "")
+            # an assertion (or pytest.raises seeing nothing raised) is a wrong answer; any other
+            # exception escaped the code under test
+            asserted = bad.tag == "failure" and message.startswith(("assert", "AssertionError", "Failed:"))
+            out.append((name, "wrong answer" if asserted else "traceback", message[:200]))
+    return out
+
+
 def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--out", default=os.path.join(ROOT, "build", "bench", "robustness.json"))
@@ -132,8 +167,13 @@ def main() -> int:
         if proc is not None:
             stop_stack(proc)
 
+    core = core_results()
+
     def expected(r):
         return Outcome.ACCEPTED if r.case.accept else Outcome.CLEAR_ERROR
+    silent = [r.case.name for r in results if not r.case.accept and r.outcome is Outcome.ACCEPTED]
+    security = [r.case.name for r in results
+                if r.case.group in SECURITY_GROUPS and r.outcome is not expected(r)]
     tally = Counter(r.outcome.value for r in results)
     by_group = {}
     for r in results:
@@ -141,15 +181,28 @@ def main() -> int:
     pending = sorted(r.case.name for r in results if r.case.name in NAV_PENDING)
     unexpected = ["%s [%s]: %s (%s)" % (r.case.name, r.case.group, r.outcome.value, r.detail)
                   for r in results if r.outcome is not expected(r)]
-    report = {"cases": len(results), "outcomes": dict(tally), "by_group": {g: dict(c) for g, c in by_group.items()},
+    core_tally = Counter(outcome for _, outcome, _ in core)
+    unexpected += ["%s [core]: %s (%s)" % (name, outcome, detail) for name, outcome, detail in core
+                   if outcome not in ("as asserted", "skipped")]
+    totals = Counter(tally)
+    totals["traceback"] += core_tally["traceback"]
+    totals["wrong answer"] += core_tally["wrong answer"]
+    report = {"cases": len(results) + len(core), "live_cases": len(results), "core_cases": len(core),
+              "outcomes": dict(tally), "core_outcomes": dict(core_tally), "totals": dict(totals),
+              "silently_accepted": silent, "security": security,
+              "by_group": {g: dict(c) for g, c in by_group.items()},
               "not_as_expected": unexpected, "pending_fixes": pending,
               "seconds": sum(r.seconds for r in results)}
     with open(args.out, "w") as f:
         json.dump(report, f, indent=2)
-    print("%-16s %6s" % ("outcome", "cases"))
+    print("%-18s %6s %6s" % ("outcome", "live", "core"))
     for outcome in Outcome:
-        print("%-16s %6d" % (outcome.value, tally.get(outcome.value, 0)))
-    print("%-16s %6d" % ("total", len(results)))
+        print("%-18s %6d %6d" % (outcome.value, tally.get(outcome.value, 0), core_tally.get(outcome.value, 0)))
+    print("%-18s %6s %6d" % ("as asserted", "", core_tally.get("as asserted", 0)))
+    print("%-18s %6s %6d" % ("skipped", "", core_tally.get("skipped", 0)))
+    print("%-18s %6d %6d   (corpus %d)" % ("total", len(results), len(core), len(results) + len(core)))
+    print("%-18s %6d" % ("silently accepted", len(silent)))
+    print("%-18s %6d" % ("security", len(security)))
     for g, c in sorted(by_group.items()):
         print("  %-10s %s" % (g, ", ".join("%s %d" % kv for kv in sorted(c.items()))))
     for line in unexpected:
