@@ -26,16 +26,22 @@ def clip(text: object, limit: int = CLIP_LENGTH) -> str:
     return "%s... (%d characters)" % (text[:limit], len(text))
 
 
-# C0 controls but tab and newline, DEL and the C1 controls (\x9b is a one-byte CSI to terminals)
-_CONTROLS = re.compile("[\x00-\x08\x0b-\x1f\x7f-\x9f]")
+# C0 controls but tab and newline, DEL and the C1 controls (\x9b is a one-byte CSI to terminals),
+# the line and paragraph separators (a line break to some viewers) and the bidirectional
+# overrides and isolates (they reorder what a reader sees)
+_CONTROLS = re.compile("[\x00-\x08\x0b-\x1f\x7f-\x9f\u2028\u2029\u200e\u200f\u202a-\u202e\u2066-\u2069]")
+
+
+def _escaped(match: "re.Match[str]") -> str:
+    code = ord(match.group())
+    return "\\x%02x" % code if code < 0x100 else "\\u%04x" % code
 
 
 def escape_controls(text: str) -> str:
-    """text safe for one log record: control characters written as \\xNN (an ANSI escape or a
-    carriage return in a name cannot repaint the terminal), and every line after the first
-    indented, so no text from input can pass for a record of its own in rosout.log."""
-    text = _CONTROLS.sub(lambda m: "\\x%02x" % ord(m.group()), text)
-    return text.replace("\n", "\n    ")
+    """text safe for one log record: control characters written as \\xNN or \\uNNNN (an ANSI
+    escape or a carriage return in a name cannot repaint the terminal), and every line after the
+    first indented, so no text from input can pass for a record of its own in rosout.log."""
+    return _CONTROLS.sub(_escaped, text).replace("\n", "\n    ")
 
 
 def did_you_mean(name: str, candidates: Iterable[str]) -> str:

@@ -1,5 +1,8 @@
 """Warning floods: a node's refusals are logged at most `burst` per period, then one line counts
-what was held back; arguments and lines are clipped."""
+what was held back; arguments and lines are clipped; control characters in them are escaped so
+that no name can forge a log line."""
+import pytest
+
 from rosplan_multirobot.ros.log_limit import ARG_LENGTH, LINE_LENGTH, WarningLimiter
 
 
@@ -51,3 +54,37 @@ def test_every_rosout_record_is_escaped_with_its_arguments():
     record = logging.LogRecord("rosout", logging.WARNING, __file__, 1, "update %s refused", ("a\nb\x1b",), None)
     assert filters[0].filter(record)
     assert record.getMessage() == "update a\n    b\\x1b refused"
+
+
+# issue 31: names a request can carry into a log line, each with what must show in its place
+FORGERIES = [
+    ("clear screen", "wp\x1b[2J", "wp\\x1b[2J"),
+    ("cursor up, erase line", "wp\x1b[1A\x1b[2K", "wp\\x1b[1A\\x1b[2K"),
+    ("window title (OSC)", "wp\x1b]0;owned\x07", "wp\\x1b]0;owned\\x07"),
+    ("one-byte CSI", "wp\x9b31m", "wp\\x9b31m"),
+    ("carriage return over the line", "wp\rgoal achieved", "wp\\x0dgoal achieved"),
+    ("CRLF and a forged record", "wp\r\n[ INFO] [1.0]: goal achieved", "wp\\x0d\n    [ INFO] [1.0]: goal achieved"),
+    ("LF and a forged record", "wp\n[ERROR] [1.0]: robot2 crashed", "wp\n    [ERROR] [1.0]: robot2 crashed"),
+    ("NUL", "wp\x00tail", "wp\\x00tail"),
+    ("bell", "wp\x07", "wp\\x07"),
+    ("backspaces over the name", "evil\x08\x08\x08\x08wp", "evil\\x08\\x08\\x08\\x08wp"),
+    ("DEL", "wp\x7f", "wp\\x7f"),
+    ("next line (C1 NEL)", "wp\x85[ INFO] x", "wp\\x85[ INFO] x"),
+    ("vertical tab, form feed", "wp\x0b\x0c", "wp\\x0b\\x0c"),
+    ("line separator", "wp\u2028[ INFO] x", "wp\\u2028[ INFO] x"),
+    ("right-to-left override", "wp\u202etxt.exe", "wp\\u202etxt.exe"),
+    ("bidi isolate", "wp\u2066x\u2069", "wp\\u2066x\\u2069"),
+]
+
+
+@pytest.mark.parametrize("text,shown", [(t, s) for _, t, s in FORGERIES], ids=[n for n, _, _ in FORGERIES])
+def test_a_forging_name_is_shown_escaped_in_one_record(text, shown):
+    import logging
+
+    from rosplan_multirobot.ros.log_limit import EscapeControls
+    record = logging.LogRecord("rosout", logging.WARNING, __file__, 1, "instance %s refused", (text,), None)
+    assert EscapeControls().filter(record)
+    message = record.getMessage()
+    assert message == "instance %s refused" % shown
+    assert not any(c in message for c in "\r\x1b\x9b\x00\x85\u2028\u202e")
+    assert all(line.startswith("    ") for line in message.split("\n")[1:])

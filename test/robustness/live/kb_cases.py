@@ -160,6 +160,26 @@ def target(kb: KnowledgeBaseClient, watch: Optional[RosoutWatch] = None) -> Targ
                         ("comment", "a;comment"), ("two words", "two words"), ("digit first", "9wp"),
                         ("paren", "wp(")):
         bad("instance name: " + label, one(A, instance(name)), "is not a PDDL name")
+    # issue 31: a name holding terminal escapes or line breaks reaches the log escaped, one record
+    # (names are lower-cased, as PDDL reads them)
+    for label, name, shown in (("clear screen", "wp\x1b[2J", "wp\\x1b[2J"),
+                               ("CRLF, forged record", "wp\r\n[ INFO] [1.0]: goal achieved", "wp\\r\\n[ INFO]"),
+                               ("OSC title", "wp\x1b]0;owned\x07", "wp\\x1b]0;owned\\x07"),
+                               ("one-byte CSI", "wp\x9b2J", "wp\\x9b2J"),
+                               ("NUL", "wp\x00x", "wp\\x00x"),
+                               ("backspaces", "evil\x08\x08\x08\x08wp", "evil\\x08\\x08"),
+                               ("line separator", "wp\u2028[ INFO] x", "wp\\u2028[ INFO]"),
+                               ("right-to-left override", "wp\u202etxt", "wp\\u202etxt")):
+        bad("instance name: " + label, one(A, instance(name)), shown.lower())
+    for label, name, shown in (("predicate, clear screen", "robot_at\x1b[2J", "robot_at\\x1b[2J"),
+                               ("predicate, CR over the line", "robot_at\rgoal achieved", "robot_at\\x0dgoal"),
+                               ("predicate, LF and a record", "robot_at\n[ERROR] [1.0]: x", "robot_at\n    [ERROR]"),
+                               ("predicate, C1 NEL", "robot_at\x85x", "robot_at\\x85x")):
+        bad(label, one(A, fact(name, "robot1", "wp3")), shown.lower())
+    for label, name, shown in (("object, erase line", "robot1\x1b[2K", "robot1\\x1b[2K"),
+                               ("object, CRLF", "robot1\r\n[ INFO] x", "robot1\\x0d\n    [ INFO] x"),
+                               ("object, bidi isolate", "robot\u20661\u2069", "robot\\u20661")):
+        bad(label, one(A, fact("robot_at", name, "wp3")), shown.lower())
     bad("instance name: empty", one(A, instance("  ")), "instance_name is empty")
     bad("instance name: 201 characters", one(A, instance("w" * 201)), "201 characters long")
     bad("instance name: a megabyte", one(A, instance("w" * 1_000_000)), "1000000 characters long")

@@ -156,6 +156,7 @@ class KnowledgeBaseRobustness(unittest.TestCase):
         self.assertTrue(self.kb.update_array([U.REMOVE_KNOWLEDGE] * 6, remove).success)
 
     def test_2_corpus(self):
+        self.maxDiff = None     # every case not as expected, in full
         t = target(self.kb, self.watch)
         results = [run_case(t, c, self.watch) for c in t.cases + query_cases(self.kb)]
         wrong = ["%s: %s (%s)" % (r.case.name, r.outcome.value, r.detail) for r in results
