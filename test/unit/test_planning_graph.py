@@ -3,7 +3,7 @@ import os
 
 import pytest
 
-from rosplan_multirobot.pddl import load_domain, load_problem
+from rosplan_multirobot.pddl import PlanStep, load_domain, load_problem
 from rosplan_multirobot.planning import (
     CONDITION,
     INTERFERENCE,
@@ -193,3 +193,80 @@ def test_a_graph_dispatcher_still_waits_for_every_interfering_happening(seed):
     for source, sink in pairwise_pairs(domain, problem, steps):
         if kinds[sink][1] == "start":
             assert kinds[source] in guaranteed(kinds[sink][0]), (kinds[source], kinds[sink])
+
+
+def _closure(graph, edges):
+    """node id -> the node ids reachable from it over edges (pairs going forward in time)."""
+    from rosplan_multirobot.planning.graph import _order_key
+    order = [n.node_id for n in sorted(graph.nodes, key=_order_key)]
+    out = {}
+    for source, sink in edges:
+        out.setdefault(source, set()).add(sink)
+    reach = {}
+    for node_id in reversed(order):
+        found = set()
+        for sink in out.get(node_id, ()):
+            found |= {sink} | reach[sink]
+        reach[node_id] = found
+    return reach
+
+
+def _same_order_as_every_pair(domain, problem, steps):
+    """(missing, extra): orderings the graph lacks / adds against the graph with an edge for
+    every interfering pair of happenings (plus the graph's support and start_end edges)."""
+    from rosplan_multirobot.bench.plan_graph import pairwise_pairs
+    graph = build_plan_graph(domain, problem, steps)
+    kept = {(e.source, e.sink) for e in graph.edges}
+    every = pairwise_pairs(domain, problem, steps) | {
+        (e.source, e.sink) for e in graph.edges if e.kind in (START_END, CONDITION)}
+    ours, theirs = _closure(graph, kept), _closure(graph, every)
+    missing = [(a, b) for a in theirs for b in theirs[a] - ours[a]]
+    extra = [(a, b) for a in ours for b in ours[a] - theirs[a]]
+    return missing, extra
+
+
+def _random_doors_plan(rng, waypoints):
+    # any actions in any order: plans a parser receives need not be valid
+    steps = []
+    for i in range(rng.randint(2, 40)):
+        robot, kind = rng.choice(["robot1", "robot2"]), rng.random()
+        at = round(rng.choice([rng.uniform(0, 30), (i // 3) * 5.0]), 1)
+        if kind < 0.6:
+            steps.append(PlanStep(at, "goto_waypoint", (robot, rng.choice(waypoints), rng.choice(waypoints)),
+                                  rng.choice([10.0, 5.0, 0.5])))
+        else:
+            action = "open_door" if kind < 0.8 else "close_door"
+            steps.append(PlanStep(at, action, (robot, "b", rng.choice(["wp3", "wp6"]), "wp5", "wp8"), 5.0))
+    return sorted(steps, key=lambda s: s.start)
+
+
+@pytest.mark.parametrize("waypoints", [("wp0", "wp1", "wp2", "wp3", "wp4", "wp5"), ("wp5", "wp8", "wp3", "wp6")])
+def test_the_reduced_graph_orders_exactly_what_every_pair_orders(waypoints):
+    # random (mostly invalid) doors plans: the second set crosses door b while it is opened
+    # and closed, so over-all conditions are destroyed and restored mid-action. The earlier
+    # per-run builder lost orderings on 47 of 400 such plans.
+    import random
+    domain, problem = _load("doors", "sim1.pddl")
+    for seed in range(150):
+        steps = _random_doors_plan(random.Random(seed), list(waypoints))
+        missing, extra = _same_order_as_every_pair(domain, problem, steps)
+        assert (missing, extra) == ([], []), (seed, missing[:5], extra[:5])
+
+
+@pytest.mark.parametrize("shape", ["repeat", "pingpong"])
+def test_a_plan_of_one_robot_s_moves_gives_a_chain(shape):
+    # issue 31: one move repeated 10,000 times never answered (every pair of starts interferes,
+    # each a separate edge: 670k edges at 2,000 actions); a chain implies them all
+    from rosplan_multirobot.bench.plan_graph import doors_plan
+    domain, problem, steps = doors_plan(10000, shape)
+    graph = build_plan_graph(domain, problem, steps)
+    assert len(graph.edges) <= 4 * len(steps)
+    assert _same_order_as_every_pair(*doors_plan(60, shape)) == ([], [])
+
+
+def test_the_bench_flags_a_10000_action_parse_over_its_limits():
+    from rosplan_multirobot.bench.plan_graph import over_limit
+    row = {"shape": "ring", "actions": 10000, "parse_s": 2.0, "peak_rss_mb": 120.0}
+    assert over_limit([row]) == []
+    assert len(over_limit([dict(row, parse_s=10.5)])) == 1
+    assert len(over_limit([dict(row, peak_rss_mb=501.0)])) == 1

@@ -1,20 +1,35 @@
-"""How the plan graph grows with the plan: build time and edges for 250 .. 4,000 actions, beside
-the pairwise baseline (every pair of happenings checked, every interference an edge: how the
-graph was built before) for the sizes it can do in reasonable time.
+"""How the plan graph grows with the plan: parse time (plan text to steps to graph to dot, and
+with a built workspace to the serialised CompletePlan and EsterelPlan), edges and peak RSS for 250 .. 10,000 actions (10,000 is ~max_plan_actions, what a parser must answer
+in bounded time and memory), beside the pairwise baseline (every pair of happenings checked,
+every interference an edge: how the graph was once built) for the sizes it can do.
 
     python -m rosplan_multirobot.bench.plan_graph [--out build/bench/plan_graph.json]
 
-The plans: robots walking a ring of places, every move increasing one shared counter, so every
-pair of moves interferes on it (the worst case for the pairwise build).
+Every row is measured in a child process of its own, so its peak RSS is that parse's. Plans:
+
+* ring: robots walking a ring of places, every move increasing one shared counter, so every
+  pair of moves interferes on it (the worst case for the pairwise build);
+* repeat: one move line repeated (each start needs what the one before deleted: every pair
+  interferes), the shape of issue 31's plan that never answered;
+* pingpong: one robot of the doors domain going back and forth between two waypoints.
 """
 import argparse
 import json
 import os
+import resource
+import subprocess
 import sys
 import time
-from typing import Dict, List
+from typing import Any, Callable, Dict, List, Optional, Tuple
 
-from rosplan_multirobot.pddl import PlanStep, ground_action, parse_domain, parse_problem
+from rosplan_multirobot.pddl import (
+    PlanStep,
+    ground_action,
+    load_domain,
+    load_problem,
+    parse_domain,
+    parse_problem,
+)
 from rosplan_multirobot.planning.graph import (
     ACTION_END,
     ACTION_START,
@@ -25,6 +40,7 @@ from rosplan_multirobot.planning.graph import (
     end_node_id,
     start_node_id,
 )
+from rosplan_multirobot.planning.steps import read_plan_steps
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
 DOMAIN = """
@@ -40,8 +56,10 @@ DOMAIN = """
     :effect (and (at start (not (at ?r ?a))) (at end (at ?r ?b)) (at end (increase (moves) 1)))))
 """
 ROBOTS, PLACES = 8, 12
-SIZES = (250, 500, 1000, 2000, 4000)
-BASELINE_SIZES = (250, 500, 1000)
+SHAPES = ("ring", "repeat", "pingpong")
+SIZES = (250, 500, 1000, 2000, 4000, 10000)
+BASELINE_MAX = 1000        # the pairwise baseline takes ~5 s at 1,000 actions, ~20 at 2,000
+LIMIT_ACTIONS, LIMIT_S, LIMIT_MB = 10000, 10.0, 500.0   # issue 31: what a 10,000-action parse may take
 
 
 def ring_plan(actions: int):
@@ -95,39 +113,128 @@ def pairwise_pairs(domain, problem, steps) -> set:
     return pairs
 
 
-def measure() -> List[Dict]:
-    rows = []
-    for size in SIZES:
-        domain, problem, steps = ring_plan(size)
+def doors_plan(actions: int, shape: str):
+    """(domain, problem, steps) on the doors domain's seed simulation 1."""
+    domain = load_domain(os.path.join(ROOT, "domains", "doors", "domain.pddl"))
+    problem = load_problem(os.path.join(ROOT, "domains", "doors", "sim1.pddl"), domain)
+    if shape == "repeat":
+        steps = [PlanStep(k * 10.001, "goto_waypoint", ("robot1", "wp1", "wp2"), 10.0)
+                 for k in range(actions)]
+    else:
+        ends = ("wp1", "wp2")
+        steps = [PlanStep(k * 10.001, "goto_waypoint", ("robot1", ends[k % 2], ends[1 - k % 2]), 10.0)
+                 for k in range(actions)]
+    return domain, problem, steps
+
+
+def shape_plan(shape: str, actions: int):
+    return ring_plan(actions) if shape == "ring" else doors_plan(actions, shape)
+
+
+def plan_text(steps) -> str:
+    return "".join("%.3f: (%s) [%.3f]\n" % (s.start, " ".join((s.name,) + tuple(s.args)), s.duration)
+                   for s in steps)
+
+
+def _message_writer() -> Optional[Callable[..., None]]:
+    """What the parsing interface does after the graph, when the built messages are at hand:
+    the CompletePlan and EsterelPlan built and serialised (None without a built workspace)."""
+    try:
+        from io import BytesIO
+
+        from rosplan_multirobot.ros.plan_conversion import complete_plan, esterel_plan
+    except ImportError:
+        return None
+
+    def write(domain: Any, steps: Any, graph: Any) -> None:
+        for message in (complete_plan(domain, steps, 1), esterel_plan(domain, graph, 1)):
+            message.serialize(BytesIO())
+    return write
+
+
+def measure_one(shape: str, size: int, baseline: bool) -> Dict[str, Any]:
+    """One row: the parse of a plan text of `size` actions (read, graph, dot) and, when
+    asked, the pairwise baseline's edges and time. Peak RSS is this process's."""
+    domain, problem, steps = shape_plan(shape, size)
+    text = plan_text(steps)
+    messages = _message_writer()
+    began = time.perf_counter()
+    parsed = read_plan_steps(domain, problem, text, max_actions=max(size, LIMIT_ACTIONS))
+    graph = build_plan_graph(domain, problem, parsed)
+    graph.to_dot()
+    if messages is not None:
+        messages(domain, parsed, graph)
+    elapsed = time.perf_counter() - began
+    row: Dict[str, Any] = {"shape": shape, "actions": size, "edges": len(graph.edges),
+                           "parse_s": round(elapsed, 3), "messages": messages is not None,
+                           "pairwise_edges": None, "pairwise_s": None}
+    if baseline:
         began = time.perf_counter()
-        graph = build_plan_graph(domain, problem, steps)
-        elapsed = time.perf_counter() - began
-        row = {"actions": size, "edges": len(graph.edges), "build_s": round(elapsed, 3),
-               "pairwise_edges": None, "pairwise_s": None}
-        if size in BASELINE_SIZES:
-            began = time.perf_counter()
-            row["pairwise_edges"] = pairwise_edges(domain, problem, steps)
-            row["pairwise_s"] = round(time.perf_counter() - began, 3)
-        rows.append(row)
+        row["pairwise_edges"] = pairwise_edges(domain, problem, steps)
+        row["pairwise_s"] = round(time.perf_counter() - began, 3)
+    row["peak_rss_mb"] = round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0, 1)
+    return row
+
+
+def _child(shape: str, size: int, baseline: bool) -> Dict[str, Any]:
+    """measure_one in a fresh interpreter (its own peak RSS); the graph alone when the
+    baseline would share the parse's RSS figure."""
+    src = os.path.join(ROOT, "src")
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(filter(None, [src, os.environ.get("PYTHONPATH")])))
+    out = subprocess.run([sys.executable, "-m", "rosplan_multirobot.bench.plan_graph", "--one",
+                          shape, str(size)] + (["--baseline"] if baseline else []),
+                         env=env, check=True, capture_output=True, text=True).stdout
+    return dict(json.loads(out.strip().splitlines()[-1]))
+
+
+def measure(sizes: Tuple[int, ...] = SIZES, shapes: Tuple[str, ...] = SHAPES) -> List[Dict[str, Any]]:
+    rows = []
+    for shape in shapes:
+        for size in sizes:
+            row = _child(shape, size, False)        # the parse alone: its peak RSS
+            if size <= BASELINE_MAX:
+                base = _child(shape, size, True)
+                row["pairwise_edges"], row["pairwise_s"] = base["pairwise_edges"], base["pairwise_s"]
+            rows.append(row)
     return rows
 
 
-def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def over_limit(rows: List[Dict[str, Any]]) -> List[str]:
+    """Rows of LIMIT_ACTIONS or more actions that took longer or more memory than allowed."""
+    return ["%s %d actions: %.1f s, %.0f MB (limits %.0f s, %.0f MB)"
+            % (r["shape"], r["actions"], r["parse_s"], r["peak_rss_mb"], LIMIT_S, LIMIT_MB)
+            for r in rows if r["actions"] >= LIMIT_ACTIONS
+            and (r["parse_s"] > LIMIT_S or r["peak_rss_mb"] > LIMIT_MB)]
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    parser = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
     parser.add_argument("--out", default=os.path.join(ROOT, "build", "bench", "plan_graph.json"))
+    parser.add_argument("--one", nargs=2, metavar=("SHAPE", "ACTIONS"), help=argparse.SUPPRESS)
+    parser.add_argument("--baseline", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
+    if args.one:
+        print(json.dumps(measure_one(args.one[0], int(args.one[1]), args.baseline)))
+        return 0
     rows = measure()
+    failures = over_limit(rows)
     os.makedirs(os.path.dirname(args.out), exist_ok=True)
     with open(args.out, "w") as stream:
-        json.dump({"robots": ROBOTS, "places": PLACES, "rows": rows}, stream, indent=2)
-    print("| actions | edges | build s | pairwise edges | pairwise s |")
-    print("|---|---|---|---|---|")
+        json.dump({"robots": ROBOTS, "places": PLACES, "limits": {"actions": LIMIT_ACTIONS,
+                   "parse_s": LIMIT_S, "peak_rss_mb": LIMIT_MB}, "rows": rows,
+                   "over_limit": failures}, stream, indent=2)
+    if rows and not rows[0].get("messages"):
+        print("(no built workspace: parse s leaves out building and serialising the messages)")
+    print("| plan | actions | edges | parse s | peak RSS MB | pairwise edges | pairwise s |")
+    print("|---|---|---|---|---|---|---|")
     for r in rows:
-        print("| %d | %d | %.3f | %s | %s |" % (
-            r["actions"], r["edges"], r["build_s"],
+        print("| %s | %d | %d | %.3f | %.0f | %s | %s |" % (
+            r["shape"], r["actions"], r["edges"], r["parse_s"], r["peak_rss_mb"],
             "-" if r["pairwise_edges"] is None else r["pairwise_edges"],
             "-" if r["pairwise_s"] is None else "%.3f" % r["pairwise_s"]))
-    return 0
+    for failure in failures:
+        print("OVER LIMIT: " + failure)
+    return 1 if failures else 0
 
 
 if __name__ == "__main__":

@@ -15,19 +15,21 @@ every edge goes forward in it, so the graph is acyclic by construction.  Edges:
   destroys one is ordered after the action's end.
 
 Interference edges implied by others are left out, so that the edges grow with the plan, not
-with its square: per atom (and per fluent) the writers and readers are kept in runs as the
-happenings are walked in order, and a happening is linked only to the latest run it conflicts
-with (writes of a fluent form a chain; a read follows the last write; a write follows the reads
-and the write since the one before). Which nodes reach which is exactly as with every pairwise
-edge; a dispatcher that cannot delay the end of an action inherits the edges into an end node
-(dispatch/graph_order.py).
+with its square (issue 31: one move repeated 10,000 times, every pair of starts interfering,
+never answered): per atom the happenings it must still order are kept as the happenings are
+walked in order, and one that follows a later happening playing the same part is dropped
+(_AtomSides); per fluent the writes form a chain, a read follows the last write and a write
+the reads since. Which nodes reach which is exactly as with an edge for every interfering pair,
+valid plan or not (tested against that graph on random plans); a dispatcher that cannot delay
+the end of an action inherits the edges into an end node (dispatch/graph_order.py).
 
 Node ids follow ROSPlan: 0 plan start, then 2i+1 / 2i+2 for the start / end of action i.
 """
 import math
+from collections import OrderedDict
 from dataclasses import dataclass, field
 from enum import StrEnum
-from typing import Dict, Iterable, List, Optional, Protocol, Sequence, Set, Tuple
+from typing import Dict, Iterable, List, Optional, Protocol, Sequence, Set, Tuple, TypeAlias
 
 from rosplan_multirobot.pddl import Domain, GroundAction, PlanStep, State, ground_action
 from rosplan_multirobot.pddl.grounding import HasObjects
@@ -266,15 +268,49 @@ class _Supporters:
             self.fluent[fluent] = happening
 
 
-class _AtomRuns:
-    """One atom's history: the latest run of writers of each polarity and who needed each
-    polarity since that polarity's run began."""
-    __slots__ = ("current", "writers", "readers")
+# node id -> (insertion number, happening), oldest first
+_Members: TypeAlias = "OrderedDict[int, Tuple[int, _Happening]]"
+
+
+class _AtomSides:
+    """One atom's open conflicts, per side (True: the atom holds, False: it does not). A write
+    of one side conflicts with every later happening of the other side, a need of one side with
+    every later write of the other (two needs, or two writes of one side, never conflict):
+
+    * ``writers[p]``: writers of p a later writer of not-p must follow;
+    * ``unsupported[p]``: writers of p a later need of not-p must follow. A need that the latest
+      writer of not-p supports follows that writer, which followed every earlier writer of p, so
+      a write of not-p empties it (a need only protected, an over-all condition at an action's
+      end, has no supporter: it follows ``writers``);
+    * ``needs[p]``: happenings needing p a later writer of not-p must follow.
+
+    A member is dropped once a happening that joins the same list (or, for ``needs``, that
+    writes p) is known to follow it, directly or through a writer of the other side that
+    followed it (``cover``): every later conflict with the member is one with that happening
+    too, so the edge to it implies the edge left out. A transitive reduction by construction:
+    alternating writes form a chain, and so does one action repeated (each start needs what it
+    deletes)."""
+    __slots__ = ("writers", "unsupported", "needs", "cover", "seq")
 
     def __init__(self) -> None:
-        self.current: Optional[bool] = None      # polarity of the latest write, None: no write
-        self.writers: Dict[bool, List[_Happening]] = {True: [], False: []}
-        self.readers: Dict[bool, List[_Happening]] = {True: [], False: []}
+        self.writers: Dict[bool, _Members] = {True: OrderedDict(), False: OrderedDict()}
+        self.unsupported: Dict[bool, _Members] = {True: OrderedDict(), False: OrderedDict()}
+        self.needs: Dict[bool, _Members] = {True: OrderedDict(), False: OrderedDict()}
+        # cover[p]: writer of p's node id -> the insertion number up to which it followed every
+        # writer and need of not-p
+        self.cover: Dict[bool, Dict[int, int]] = {True: {}, False: {}}
+        self.seq = 0
+
+    def covered(self, side: bool, before: Set[int]) -> int:
+        """The insertion number up to which the writers of `side` among before followed every
+        writer and need of the other side (-1: none)."""
+        cover = self.cover[side]
+        if len(before) > len(cover):
+            return max((seq for n, seq in cover.items() if n in before), default=-1)
+        return max((cover[n] for n in before if n in cover), default=-1)
+
+    def add(self, members: _Members, happening: _Happening) -> None:
+        members[happening.node.node_id] = (self.seq, happening)
 
 
 class _FluentRuns:
@@ -286,34 +322,55 @@ class _FluentRuns:
 
 
 class _Conflicts:
-    """Interference edges from the runs of every atom and fluent a happening touches."""
+    """Interference edges from the open conflicts of every atom and fluent a happening touches."""
 
     def __init__(self, builder: "_EdgeBuilder") -> None:
         self.builder = builder
-        self.atoms: Dict[AtomKey, _AtomRuns] = {}
+        self.atoms: Dict[AtomKey, _AtomSides] = {}
         self.fluents: Dict[AtomKey, _FluentRuns] = {}
 
     def _edge(self, first: _Happening, later: _Happening, reason: str) -> None:
         if first.node.action_index != later.node.action_index:
             self.builder.add(INTERFERENCE, first.node.node_id, later.node.node_id, reason)
 
+    def _link_all(self, members: _Members, later: _Happening, reason: str) -> None:
+        for _, first in members.values():
+            self._edge(first, later, reason)
+
     def link(self, later: _Happening) -> None:
+        touched: Dict[AtomKey, _AtomSides] = {}
         for positive, atom in sorted(later.needs):
-            runs = self.atoms.setdefault(atom, _AtomRuns())
-            if runs.current is (not positive):    # its negation was written last
-                for first in runs.writers[not positive]:
-                    self._edge(first, later, _atom_text(atom))
-            runs.readers[positive].append(later)
+            sides = touched[atom] = self.atoms.setdefault(atom, _AtomSides())
+            opposite = (sides.unsupported if (positive, atom) in later.supported
+                        else sides.writers)[not positive]
+            self._link_all(opposite, later, _atom_text(atom))
         for add, atom in sorted(later.effects):
-            runs = self.atoms.setdefault(atom, _AtomRuns())
-            for first in runs.writers[not add] + runs.readers[not add]:
-                self._edge(first, later, _atom_text(atom))
-        for add, atom in sorted(later.effects):
-            runs = self.atoms[atom]
-            if runs.current is add:
-                runs.writers[add].append(later)
-            else:                                 # a new run of this polarity begins
-                runs.current, runs.writers[add], runs.readers[add] = add, [later], []
+            sides = touched[atom] = self.atoms.setdefault(atom, _AtomSides())
+            self._link_all(sides.writers[not add], later, _atom_text(atom))
+            self._link_all(sides.needs[not add], later, _atom_text(atom))
+        # every edge into `later` is known now: drop what it stands in for, then add it
+        node_id = later.node.node_id
+        before = self.builder.sources_of(node_id)
+        if later.node.kind == ACTION_END:
+            before = before | {start_node_id(later.node.action_index)}
+        for atom, sides in sorted(touched.items()):
+            writes = [add for add in (True, False) if (add, atom) in later.effects]
+            needs = [positive for positive in (True, False) if (positive, atom) in later.needs]
+            for add in writes:
+                sides.unsupported[not add].clear()
+                cover = sides.covered(not add, before)
+                for members in (sides.writers[add], sides.unsupported[add], sides.needs[add]):
+                    _drop(members, before, cover)
+            for positive in needs:
+                _drop(sides.needs[positive], before, sides.covered(not positive, before))
+            for add in writes:
+                sides.cover[add][node_id] = sides.seq
+            sides.seq += 1
+            for add in writes:
+                sides.add(sides.writers[add], later)
+                sides.add(sides.unsupported[add], later)
+            for positive in needs:
+                sides.add(sides.needs[positive], later)
         for fluent in sorted(later.reads | later.changes):
             chain = self.fluents.setdefault(fluent, _FluentRuns())
             if chain.writer is not None:
@@ -326,6 +383,18 @@ class _Conflicts:
         for fluent in later.changes:
             chain = self.fluents[fluent]
             chain.writer, chain.readers = later, []
+
+
+def _drop(members: _Members, node_ids: Set[int], cover: int) -> None:
+    """Remove the members inserted up to number cover and those whose node is in node_ids."""
+    while members and next(iter(members.values()))[0] <= cover:
+        members.popitem(last=False)
+    if len(members) <= len(node_ids):
+        for node_id in [n for n in members if n in node_ids]:
+            del members[node_id]
+    else:
+        for node_id in node_ids:
+            members.pop(node_id, None)
 
 
 def _happenings(action: GroundAction, start: PlanNode, end: PlanNode) -> List[_Happening]:
@@ -408,12 +477,17 @@ class _EdgeBuilder:
 
     def __init__(self) -> None:
         self.edges: Dict[Tuple[int, int], PlanEdge] = {}
+        self.sources: Dict[int, Set[int]] = {}    # sink -> the sources of its edges
+
+    def sources_of(self, sink: int) -> Set[int]:
+        return self.sources.get(sink, set())
 
     def add(self, kind: EdgeKind, source: int, sink: int, reason: str, lower: float = 0.0,
             upper: float = math.inf) -> None:
         edge = self.edges.get((source, sink))
         if edge is None:
             edge = self.edges[(source, sink)] = PlanEdge(0, kind, source, sink, lower, upper)
+            self.sources.setdefault(sink, set()).add(source)
         elif kind == CONDITION and edge.kind == INTERFERENCE:
             edge.kind = CONDITION
         if reason and reason not in edge.reasons:

@@ -79,8 +79,10 @@ def esterel_plan(domain, graph: PlanGraph, plan_id: int = 0) -> EsterelPlan:
         out.name = node.name
         if node.action_index >= 0:
             out.action = action_dispatch(domain, graph.steps[node.action_index], node.action_index, plan_id)
-        out.edges_out = [edge.edge_id for edge in graph.edges if edge.source == node.node_id]
-        out.edges_in = [edge.edge_id for edge in graph.edges if edge.sink == node.node_id]
+        # the graph's index, not a scan of every edge per node (quadratic: 10,000 actions'
+        # 20,000 nodes times 50,000 edges)
+        out.edges_out = [edge.edge_id for edge in graph.edges_out(node.node_id)]
+        out.edges_in = [edge.edge_id for edge in graph.edges_in(node.node_id)]
         message.nodes.append(out)
     for edge in graph.edges:
         out = EsterelPlanEdge()
