@@ -100,3 +100,32 @@ def test_bad_duration_names_the_line():
 def test_unknown_format_is_rejected():
     with pytest.raises(PlanReadError, match="unknown plan format 'fd'"):
         read_plan_output("0.0: (a) [1]", "fd")
+
+
+# issue 31: a duration the float32 of ActionDispatch cannot hold broke rospy's latched
+# publisher, and every plan after it was lost: every number is checked where it is read
+@pytest.mark.parametrize("duration, why", [
+    ("nan", "is not a number"), ("inf", "is infinite"), ("-inf", "is infinite"),
+    ("1e999", "is infinite"), ("-5.0", "is negative"),
+    ("1e39", "larger than the float32"), ("3.5e38", "larger than the float32"),
+])
+def test_a_duration_the_plan_messages_cannot_carry_names_the_line(duration, why):
+    text = "; plan\n0.000: (move rover1 waypoint6 waypoint7) [%s]\n" % duration
+    with pytest.raises(PlanReadError, match=r"line 2: duration .*%s.*move rover1" % why):
+        read_popf_output(text)
+
+
+def test_a_start_time_beyond_float32_names_the_line():
+    with pytest.raises(PlanReadError, match=r"line 1: start time 1e\+40 is larger than the float32"):
+        read_popf_output("1e40: (move rover1 waypoint6 waypoint7) [5.0]\n")
+
+
+def test_an_lpg_duration_beyond_float32_is_refused():
+    with pytest.raises(PlanReadError, match="line 1: duration 1e\\+39"):
+        read_lpg_output("0.0003: (MOVE ROVER1 WAYPOINT6 WAYPOINT7) [D:1e39; C:0.1000]\n")
+
+
+def test_the_largest_float32_and_zero_are_read():
+    line = parse_plan_line("0.0: (wait r1) [3.4028234e38]", 1)
+    assert line is not None and line.duration == pytest.approx(3.4028234e38)
+    assert parse_plan_line("0.0: (wait r1) [0]", 1).duration == 0.0

@@ -12,11 +12,15 @@ details a reader must not trip over:
 Readers return :class:`PlanLine` records (lower-cased, in file order); matching names to the
 domain and sorting happen later, once a domain is at hand.
 """
+import math
 import re
 from dataclasses import dataclass
 from typing import List, Optional, Tuple
 
 FORMATS = ("auto", "lpg", "popf", "kairos")
+# ActionDispatch carries duration and dispatch_time as float32: a larger number cannot be packed
+# (rospy's publisher fails half way and stays broken), so a plan holding one is refused here
+WIRE_FLOAT_MAX = 3.4028234663852886e38
 
 _NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
 _PLAN_LINE = re.compile(
@@ -49,18 +53,33 @@ def parse_plan_line(line: str, line_number: int) -> Optional[PlanLine]:
     words = match.group("body").lower().split()
     if not words:
         raise PlanReadError(f"line {line_number}: empty action in {line.strip()!r}")
-    return PlanLine(float(match.group("start")), words[0], tuple(words[1:]),
-                    _duration(match.group("duration"), line_number), line_number)
+    start = _wire_number(float(match.group("start")), "start time", line, line_number)
+    return PlanLine(start, words[0], tuple(words[1:]),
+                    _duration(match.group("duration"), line, line_number), line_number)
 
 
-def _duration(text: Optional[str], line_number: int) -> Optional[float]:
+def _duration(text: Optional[str], line: str, line_number: int) -> Optional[float]:
     if text is None:
         return None
     lpg = _LPG_DURATION.search(text)
     try:
-        return float(lpg.group(1) if lpg else text.strip())
+        value = float(lpg.group(1) if lpg else text.strip())
     except ValueError:
         raise PlanReadError(f"line {line_number}: unreadable duration [{text}]") from None
+    return _wire_number(value, "duration", line, line_number)
+
+
+def _wire_number(value: float, what: str, line: str, line_number: int) -> float:
+    """value when it is a time the plan messages can carry: finite, not negative, within float32."""
+    if math.isnan(value) or math.isinf(value):
+        why = "is not a number" if math.isnan(value) else "is infinite"
+    elif value < 0:
+        why = "is negative"
+    elif value > WIRE_FLOAT_MAX:
+        why = "is larger than the float32 the plan messages carry (%.7g)" % WIRE_FLOAT_MAX
+    else:
+        return value
+    raise PlanReadError(f"line {line_number}: {what} {value!r} {why} in {line.strip()[:200]!r}")
 
 
 def _plan_blocks(lines: List[str], first_line_number: int = 1) -> List[List[PlanLine]]:

@@ -18,11 +18,22 @@ empty plan when the goal already holds. Plans are bounded: ~max_plan_bytes (defa
 A request's plan_path must lie under one of the plan roots: ~plan_roots (a list, or directories
 separated by ':'), ~data_path (where the planner interface writes its plans), the directory of
 ~problem_path and the directory of the domain; ~trust_requests true reads any file (ROSPlan's
-behaviour: any file the node can read, whose first lines its error answers then quote).
+behaviour: any file the node can read, whose first lines its error answers then quote). Only
+regular files are read (a FIFO, a device or a directory is refused before it is opened), and the
+file is read before the parse lock is taken, so a slow read holds back no other request.
+
+Every plan gets an id (ActionDispatch.plan_id of every action, in both messages) larger than the
+last one, kept across restarts of this node in the parameter ``last_plan_id`` beside the plan
+topic (/rosplan_parsing_interface/last_plan_id): the dispatcher reads it and refuses to dispatch
+a plan older than the last one parsed. Both messages are converted and serialised before the id
+is taken or anything published: a plan the wire cannot carry is an error answer, never a
+publisher left serving the plan before it.
 """
 import os
 import threading
+from io import BytesIO
 
+import genpy
 import rospy
 from std_msgs.msg import String
 from std_srvs.srv import Empty, EmptyResponse
@@ -30,15 +41,32 @@ from std_srvs.srv import Empty, EmptyResponse
 from rosplan_multirobot.msg import CompletePlan, EsterelPlan
 from rosplan_multirobot.pddl import PddlError, load_domain, load_problem, parse_problem
 from rosplan_multirobot.planning import FORMATS, PlanReadError, build_plan_graph, read_plan_steps
+from rosplan_multirobot.planning.plan_file import read_plan_file
 from rosplan_multirobot.planning.steps import MAX_PLAN_ACTIONS, MAX_PLAN_BYTES
 from rosplan_multirobot.planning.trust import plan_roots, request_refusal
-from rosplan_multirobot.ros.topics import absolute_name, private_name
+from rosplan_multirobot.ros.topics import absolute_name, private_name, sibling
 from rosplan_multirobot.srv import ParsingService, ParsingServiceResponse
 
 from .plan_conversion import complete_plan, esterel_plan
 
 PLANNER_TOPIC = "/rosplan_planner_interface/planner_output"
 PROBLEM_TOPIC = "/rosplan_problem_interface/problem_instance"
+LAST_PLAN_ID = "last_plan_id"    # the parameter beside the plan topic
+
+
+def plan_id_param(plan_topic: str) -> str:
+    """The parameter holding the id of the last plan parsed onto plan_topic."""
+    return sibling(plan_topic, LAST_PLAN_ID)
+
+
+def serialised(message) -> bytes:
+    """The message's bytes; PlanReadError when a field does not fit its wire type."""
+    buffer = BytesIO()
+    try:
+        message.serialize(buffer)
+    except (genpy.SerializationError, TypeError, ValueError, OverflowError) as e:
+        raise PlanReadError("the %s message cannot be sent: %s" % (type(message).__name__, e)) from e
+    return buffer.getvalue()
 
 
 class ParsingInterface:
@@ -63,12 +91,19 @@ class ParsingInterface:
         self.fresh_output_wait = float(rospy.get_param("~fresh_output_wait", 2.0))
         self.output_arrived = threading.Condition()
         self.last_problem_text = ""
-        self.plan_id = 0
         self.lock = threading.Lock()
         self.planner_topic = private_name("planner_topic", PLANNER_TOPIC)
         self.problem_topic = private_name("problem_topic", PROBLEM_TOPIC)
-        self.plan_pub = rospy.Publisher(private_name("plan_topic", "complete_plan"), CompletePlan,
-                                        queue_size=1, latch=True)
+        plan_topic = private_name("plan_topic", "complete_plan")
+        self.plan_id_param = plan_id_param(plan_topic)
+        # ids go on from the last run's: a restarted parser's plan 1 is not older than the last one
+        try:
+            self.plan_id = int(rospy.get_param(self.plan_id_param, 0))
+        except (TypeError, ValueError):
+            self.plan_id = 0
+        if not 0 <= self.plan_id < 2**31 - 1:    # ActionDispatch.plan_id is an int32
+            self.plan_id = 0
+        self.plan_pub = rospy.Publisher(plan_topic, CompletePlan, queue_size=1, latch=True)
         self.graph_pub = rospy.Publisher("~plan_graph", EsterelPlan, queue_size=1, latch=True)
         self.dot_pub = rospy.Publisher("~plan_graph_dot", String, queue_size=1, latch=True)
         rospy.Subscriber(self.planner_topic, String, self._on_output)
@@ -95,22 +130,25 @@ class ParsingInterface:
         return ParsingServiceResponse(plan_parsed=self.run(request.plan_path)[0])
 
     def run(self, plan_path: str):
-        with self.lock:
-            try:
-                ok, why = self._parse(plan_path)
-            except Exception as error:   # a service must answer, never die
-                ok, why = False, "plan parsing failed unexpectedly: %s" % error
-            if not ok:
-                rospy.logerr("plan not parsed: %s", why)
-            return ok, why
+        try:
+            # outside the lock: a slow file (or the wait for planner output) holds back no
+            # other request
+            text, why = self._plan_text(plan_path)
+            if text is None:
+                ok = False
+            else:
+                with self.lock:
+                    ok, why = self._parse(text)
+        except Exception as error:   # a service must answer, never die
+            ok, why = False, "plan parsing failed unexpectedly: %s" % error
+        if not ok:
+            rospy.logerr("plan not parsed: %s", why)
+        return ok, why
 
     def domain_file(self) -> str:
         return self.domain_path or rospy.get_param(self.kb + "/domain_path", "")
 
-    def _parse(self, plan_path: str):
-        text, why = self._plan_text(plan_path)
-        if text is None:
-            return False, why
+    def _parse(self, text: str):
         domain_path = self.domain_file()
         if not domain_path:
             return False, ("no domain: ~domain_path is unset and the knowledge base %s has no "
@@ -126,13 +164,25 @@ class ParsingInterface:
             steps = read_plan_steps(domain, problem, text, self.plan_format, self.max_bytes,
                                     self.max_actions)
             graph = build_plan_graph(domain, problem, steps)
+            plan_id = self.plan_id + 1
+            plan, plan_graph = complete_plan(domain, steps, plan_id), esterel_plan(domain, graph, plan_id)
+            # rospy serialises inside publish(): a field that does not fit fails half way,
+            # after the message is latched, and leaves the publisher's buffer dirty for good
+            serialised(plan)
+            serialised(plan_graph)
         except (PddlError, PlanReadError, OSError, ValueError) as error:
             return False, str(error)
-        self.plan_id += 1
-        self.plan_pub.publish(complete_plan(domain, steps, self.plan_id))
-        self.graph_pub.publish(esterel_plan(domain, graph, self.plan_id))
-        self.dot_pub.publish(String(data=graph.to_dot()))
-        rospy.loginfo("plan %d parsed: %d actions, %d edges", self.plan_id, len(steps), len(graph.edges))
+        # the id is known as parsed before the plan goes out: a dispatcher that misses the
+        # message refuses the older plan it holds instead of running it
+        self.plan_id = plan_id
+        rospy.set_param(self.plan_id_param, plan_id)
+        try:
+            self.plan_pub.publish(plan)
+            self.graph_pub.publish(plan_graph)
+            self.dot_pub.publish(String(data=graph.to_dot()))
+        except (rospy.ROSException, genpy.SerializationError, OSError) as error:
+            return False, "plan %d parsed but not published: %s" % (plan_id, error)
+        rospy.loginfo("plan %d parsed: %d actions, %d edges", plan_id, len(steps), len(graph.edges))
         return True, ""
 
     def _plan_text(self, plan_path: str):
@@ -149,6 +199,8 @@ class ParsingInterface:
                     rospy.logwarn("parse_plan: no planner output since the last parse; parsing the same plan again")
                 self.parsed_seq = self.output_seq
                 return self.last_output, ""
+        if "\0" in plan_path:   # before any path function: they raise on it
+            return None, "plan_path %r holds a NUL byte" % plan_path[:200]
         if not self.trust_requests:
             domain = self.domain_file()
             roots = self.plan_roots + ([os.path.dirname(os.path.abspath(domain))] if domain else [])
@@ -156,14 +208,9 @@ class ParsingInterface:
             if refusal:
                 return None, refusal + " (or list its directory in ~plan_roots)"
         try:
-            size = os.stat(plan_path).st_size
-            if size > self.max_bytes:
-                return None, "%s has %d bytes, more than ~max_plan_bytes %d" % (plan_path, size,
-                                                                                self.max_bytes)
-            with open(plan_path, encoding="utf-8", errors="replace") as stream:
-                return stream.read(self.max_bytes + 1), ""
-        except OSError as error:
-            return None, "cannot read %s: %s" % (plan_path, error.strerror or error)
+            return read_plan_file(plan_path, self.max_bytes), ""
+        except PlanReadError as error:
+            return None, str(error)
 
 
 def main():
