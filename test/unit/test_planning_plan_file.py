@@ -69,6 +69,8 @@ def test_a_file_over_the_limit_is_refused_before_it_is_read(tmp_path):
     path.write_text("x" * 101)
     with pytest.raises(PlanReadError, match="has 101 bytes, more than the limit of 100"):
         read_plan_file(str(path), 100)
+    with pytest.raises(PlanReadError, match="more than ~max_plan_bytes 100"):
+        read_plan_file(str(path), 100, "~max_plan_bytes")
 
 
 def test_a_missing_file_names_the_file(tmp_path):

@@ -9,9 +9,9 @@ from rosplan_multirobot.textfile import TextFileError, read_text, shown_path
 from .readers import PlanReadError
 
 
-def read_plan_file(path: str, max_bytes: int) -> str:
+def read_plan_file(path: str, max_bytes: int, limit_name: str = "the limit of") -> str:
     """The UTF-8 text of the regular file at path, at most max_bytes long; PlanReadError naming
-    the file and why otherwise."""
+    the file and why otherwise (limit_name: how the size limit is named, e.g. a parameter)."""
     if "\0" in path:
         raise PlanReadError("plan path %s holds a NUL byte" % shown_path(path))
     try:
@@ -24,8 +24,8 @@ def read_plan_file(path: str, max_bytes: int) -> str:
             "a FIFO" if stat.S_ISFIFO(info.st_mode) else "not a regular file")
         raise PlanReadError("plan path %s is %s: only regular files are read" % (shown_path(path), kind))
     if info.st_size > max_bytes:
-        raise PlanReadError("%s has %d bytes, more than the limit of %d"
-                            % (shown_path(path), info.st_size, max_bytes))
+        raise PlanReadError("%s has %d bytes, more than %s %d"
+                            % (shown_path(path), info.st_size, limit_name, max_bytes))
     try:
         # read_text opens with O_NONBLOCK and checks the open file again (it may have been
         # swapped for a FIFO since the stat)

@@ -10,7 +10,9 @@ It publishes ActionDispatch (and, for every action it cancels, a "cancel_action"
 with that plan_id and action_id, as upstream does), listens to ActionFeedback (plan_id 0, as
 upstream's interfaces send it, counts for the running plan) and to the interfaces'
 ActionRefusals, keeps the latest CompletePlan and EsterelPlan of the parsing interface, and reads
-the knowledge base through its state services. The domain is ~domain_path, or the knowledge
+the knowledge base through its state services. A plan older than the last one the parser parsed
+(its id below the parser's last_plan_id parameter, beside the plan topic) or than one already
+received is refused with a configuration failure saying so (dispatch/freshness.py). The domain is ~domain_path, or the knowledge
 base's own domain_path parameter when ~domain_path is not given (upstream reads the domain from
 the knowledge base). Topic parameters resolve as upstream's (a relative name is private).
 
@@ -40,6 +42,7 @@ from rosplan_multirobot.dispatch import feedback as fb
 from rosplan_multirobot.dispatch.dispatcher import ACTIVE
 from rosplan_multirobot.dispatch.dot import plan_dot
 from rosplan_multirobot.dispatch.feedback_source import FeedbackSources
+from rosplan_multirobot.dispatch.freshness import held_plan_id, parsed_plan_id, stale_plan
 from rosplan_multirobot.dispatch.graph_order import precedences_from_plan_graph
 from rosplan_multirobot.dispatch.knowledge import KnowledgeUnavailable, KnowledgeView
 from rosplan_multirobot.dispatch.ledger import CANCEL_ACTION
@@ -66,6 +69,7 @@ from rosplan_multirobot.ros.kb_client import KnowledgeBaseClient, KnowledgeBaseE
 from rosplan_multirobot.ros.knowledge_msgs import fact_update, function_update, parameter_names
 from rosplan_multirobot.ros.liveness import NodeState, NodeWatch, ping
 from rosplan_multirobot.ros.log_limit import WarningLimiter
+from rosplan_multirobot.ros.parsing_interface import plan_id_param
 from rosplan_multirobot.ros.plan_conversion import (
     PlanMessageError,
     action_dispatch,
@@ -234,8 +238,12 @@ class DispatcherNode:
         rospy.Subscriber(private_name("action_refusal_topic", sibling(self.dispatch_topic,
                                                                       "action_refusals")),
                          ActionRefusal, self.on_refusal, queue_size=200)
-        rospy.Subscriber(private_name("plan_topic", "/rosplan_parsing_interface/complete_plan"),
-                         CompletePlan, self.on_plan)
+        plan_topic = private_name("plan_topic", "/rosplan_parsing_interface/complete_plan")
+        # the parser's id of the last plan it parsed (issue 31: a plan it could not publish
+        # left the one before on the topic, and that one was dispatched)
+        self.plan_id_param = plan_id_param(plan_topic)
+        self.newest_plan_id = None          # the largest plan id received
+        rospy.Subscriber(plan_topic, CompletePlan, self.on_plan)
         rospy.Subscriber(private_name("esterel_plan_topic", "/rosplan_parsing_interface/plan_graph"),
                          EsterelPlan, self.on_graph)
         rospy.Service("~dispatch_plan", DispatchService, self.dispatch_plan)
@@ -253,10 +261,21 @@ class DispatcherNode:
 
     # ------------------------------------------------------------ callbacks
     def on_plan(self, msg):
+        try:
+            plan_id = held_plan_id(action.plan_id for action in msg.plan)
+        except ValueError:
+            plan_id = None      # dispatch_plan refuses it, saying why
         with self.lock:
             self.plan = msg
             self.plan_seq += 1
-        rospy.loginfo("received a plan of %d actions", len(msg.plan))
+            newest = self.newest_plan_id
+            if plan_id is not None and (newest is None or plan_id > newest):
+                self.newest_plan_id = plan_id
+        if plan_id is not None and newest is not None and plan_id < newest:
+            rospy.logwarn("received plan %d after plan %d: a stale plan message, it will not be "
+                          "dispatched", plan_id, newest)
+        rospy.loginfo("received a plan of %d actions%s", len(msg.plan),
+                      "" if plan_id is None else " (plan %d)" % plan_id)
 
     def on_graph(self, msg):
         with self.lock:
@@ -564,10 +583,32 @@ class DispatcherNode:
         self.domain_loaded_from = path
         return domain, ""
 
-    def build_core(self):
+    def last_parsed_plan_id(self):
+        """The parser's last_plan_id parameter (a call to the master: never under self.lock)."""
+        try:
+            return parsed_plan_id(rospy.get_param(self.plan_id_param, None))
+        except (OSError, rospy.ROSException) as e:
+            rospy.logwarn_throttle(10.0, "cannot read %s: %s", self.plan_id_param, e)
+            return None
+
+    def plan_staleness(self, last_parsed):
+        """'' or why the plan held must not be dispatched: older than the last one parsed or
+        than one received before it, or its actions disagree on its id."""
+        if self.plan is None:
+            return ""
+        try:
+            held = held_plan_id(action.plan_id for action in self.plan.plan)
+        except ValueError as e:
+            return str(e)
+        return stale_plan(held, last_parsed, self.newest_plan_id)
+
+    def build_core(self, last_parsed=None):
         """The PlanDispatcher for the latest plan, or a reason why there is none."""
         if self.plan is None:
             return None, "no plan received on the plan topic"
+        stale = self.plan_staleness(last_parsed)
+        if stale:
+            return None, stale
         self.domain, why = self.load_domain()
         if self.domain is None:
             return None, why
@@ -648,11 +689,15 @@ class DispatcherNode:
 
     def wait_for_new_plan(self):
         """dispatch_plan usually follows parse_plan at once, and the new CompletePlan may still
-        be on its way: give it ~new_plan_wait seconds before dispatching the one already run."""
+        be on its way: give it ~new_plan_wait seconds before dispatching the one already run
+        (which is refused when it is older than the last plan parsed)."""
+        last_parsed = self.last_parsed_plan_id()
         deadline = time.monotonic() + self.new_plan_wait
         while not rospy.is_shutdown() and time.monotonic() < deadline:
             with self.lock:
-                if self.plan is not None and self.plan_seq != self.last_dispatched_seq:
+                # a new plan older than the last one parsed is not the one awaited
+                if (self.plan is not None and self.plan_seq != self.last_dispatched_seq
+                        and not self.plan_staleness(last_parsed)):
                     return
             time.sleep(0.02)
         rospy.loginfo("dispatch_plan: no plan newer than the last one arrived within %.1f s: "
@@ -660,8 +705,9 @@ class DispatcherNode:
 
     def _dispatch_plan(self, preempted):
         self.wait_for_new_plan()
+        last_parsed = self.last_parsed_plan_id()
         with self.lock:
-            core, why = self.build_core()
+            core, why = self.build_core(last_parsed)
             self.enabled_by, self.robot_of, self.refusals, self.warned = {}, {}, {}, set()
             self.dispatched_at = {}
             if core is None:

@@ -208,7 +208,7 @@ class ParsingInterface:
             if refusal:
                 return None, refusal + " (or list its directory in ~plan_roots)"
         try:
-            return read_plan_file(plan_path, self.max_bytes), ""
+            return read_plan_file(plan_path, self.max_bytes, "~max_plan_bytes"), ""
         except PlanReadError as error:
             return None, str(error)
 

@@ -1,7 +1,8 @@
 """Live cases for the planning nodes (doors domain, seed simulation 1 in the knowledge base):
 requests that name a planner command, a problem, a domain or a data directory outside what the
 node was configured with are refused with the reason and write nothing (unless the node trusts
-requests), and plans over the parser's bounds are refused before anything is built from them.
+requests), and plans over the parser's bounds, with numbers the plan messages cannot carry or
+at paths that are not regular files are refused before anything is built from them.
 
 The state compared before and after each case is what the nodes could have written or
 published: every file under the run's directory (configured and outside ones) and the last
@@ -188,6 +189,32 @@ def parser_target(c: PlanningClient) -> Target:
     t.cases.append(Case("parser: a plan of more than ~max_plan_actions actions", "parser",
                         lambda: c.parse(plan_path=many), lambda r: not r.plan_parsed,
                         "the plan has 10001 actions, more than the limit of 10000"))
+
+    # issue 31: numbers the plan messages cannot carry (float32, finite, not negative) refused
+    # before any publisher sees them, each naming the line; paths that are not regular files
+    # refused at once (a FIFO blocked the parser's open() for good)
+    for duration, why in (("nan", "duration nan is not a number"),
+                          ("-5.0", "duration -5.0 is negative"),
+                          ("inf", "duration inf is infinite"),
+                          ("1e999", "duration inf is infinite"),
+                          ("1e39", "duration 1e+39 is larger than the float32")):
+        path = c.plan_file("duration_%s.plan" % duration,
+                           "0.000: (goto_waypoint robot1 wp1 wp3) [%s]\n" % duration)
+        t.cases.append(Case("parser: a plan duration [%s]" % duration, "parser",
+                            lambda path=path: c.parse(plan_path=path), lambda r: not r.plan_parsed,
+                            "line 1: " + why))
+    plans = os.path.join(c.run_dir, "plans")
+    fifo = os.path.join(plans, "plan.fifo")
+    if not os.path.exists(fifo):
+        os.mkfifo(fifo)
+    t.cases.append(Case("parser: a NUL byte in plan_path", "parser",
+                        lambda: c.parse(plan_path=os.path.join(plans, "plan\0.pddl")),
+                        lambda r: not r.plan_parsed, "holds a NUL byte"))
+    t.cases.append(Case("parser: a FIFO as plan_path", "parser", lambda: c.parse(plan_path=fifo),
+                        lambda r: not r.plan_parsed, "is a FIFO: only regular files are read",
+                        timeout=5.0))
+    t.cases.append(Case("parser: a directory as plan_path", "parser", lambda: c.parse(plan_path=plans),
+                        lambda r: not r.plan_parsed, "is a directory: only regular files are read"))
 
     def seven_actions(_answer) -> str:
         deadline = rospy.get_time() + 5.0

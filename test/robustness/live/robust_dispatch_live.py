@@ -7,6 +7,9 @@
 2. a mission whose goal already holds succeeds without the planner being asked;
 3. an action interface supersedes its running action only for a newer plan's dispatch that is
    its own (its action name and its robot), never for another robot's or another action's;
+   3b. a plan whose duration overflows the float32 of the messages is refused, the next valid
+   plan is the one a new subscriber gets and the one dispatched, and the plan before it,
+   published again, is refused by the dispatcher as older than the last one parsed;
 4. a node of the dispatcher's ~required_nodes killed mid-plan ends the plan with the reason, and
    while it is dead no plan is dispatched;
 5. the knowledge base killed mid-plan ends the plan with the reason, no traceback.
@@ -23,10 +26,15 @@ import unittest
 
 import rospy
 from diagnostic_msgs.msg import KeyValue
+from std_msgs.msg import String
+from std_srvs.srv import Empty
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from dispatch_cases import (  # noqa: E402
+    PARSER,
+    PLANNER,
     ROOT,
+    SEED_PLAN,
     PlanningClient,
     planning_targets,
 )
@@ -62,6 +70,15 @@ def sim1_plan(plan_id: int) -> CompletePlan:
 def goto(plan_id: int, action_id: int, robot: str, origin: str, to: str) -> ActionDispatch:
     return ActionDispatch(plan_id=plan_id, action_id=action_id, name="goto_waypoint", duration=30.0,
                           parameters=[KeyValue("v", robot), KeyValue("from", origin), KeyValue("to", to)])
+
+
+def wait_until(test, timeout: float) -> bool:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if test():
+            return True
+        time.sleep(0.05)
+    return test()
 
 
 class Feedback:
@@ -133,7 +150,7 @@ class DispatchRobustness(unittest.TestCase):
         wrong = ["%s: %s (%s)" % (r.case.name, r.outcome.value, r.detail) for r in results
                  if r.outcome is not (Outcome.ACCEPTED if r.case.accept else Outcome.CLEAR_ERROR)]
         self.assertEqual(wrong, [], "\n".join(wrong))
-        self.assertEqual(len(results), 13)
+        self.assertEqual(len(results), 21)
 
     def test_1b_planner_parameters_and_foreign_files(self):
         results = []
@@ -186,6 +203,60 @@ class DispatchRobustness(unittest.TestCase):
         cancel = goto(7, 0, "robot1", "wp3", "wp4")
         cancel.name = "cancel_action"
         self.robust_pub.publish(cancel)
+
+    def test_3b_a_plan_the_wire_cannot_carry_is_refused_and_the_next_one_dispatched(self):
+        # issue 31: after plan A, a plan with duration [1e308] failed inside rospy's publish and
+        # left the latched publisher broken: plan B was "parsed" but never sent, and
+        # dispatch_plan ran A. Now the bad plans are error answers, B is the plan on the topic
+        # and the one dispatched, and A (published again by hand) is refused as older than B.
+        c, last_id = self.client, PARSER + "last_plan_id"
+        self.assertTrue(c.parse(plan_path=SEED_PLAN).plan_parsed)
+        a_id = rospy.get_param(last_id)
+        for name, duration in (("float32_overflow.plan", "1e308"), ("float32_just_over.plan", "1e39")):
+            bad = c.plan_file(name, "0.000: (goto_waypoint robot1 wp1 wp3) [%s]\n" % duration)
+            self.assertFalse(c.parse(plan_path=bad).plan_parsed, name)
+        # the issue's reproduction: the line as planner output, then ~parse_plan
+        output = rospy.Publisher(PLANNER + "planner_output", String, queue_size=1)
+        self.assertTrue(wait_until(lambda: output.get_num_connections() > 0, 10.0))
+        output.publish(String(data="0.000: (move rover1 waypoint6 waypoint7) [1e39]\n"
+                                   "0.000: (goto_waypoint robot1 wp1 wp3) [1e39]\n"))
+        with self.assertRaises(rospy.ServiceException):
+            rospy.ServiceProxy(PARSER + "parse_plan", Empty)()
+        self.assertEqual(rospy.get_param(last_id), a_id, "a refused plan took an id")
+        good = c.plan_file("after_the_overflow.plan", "0.000: (goto_waypoint robot1 wp1 wp3) [10.000]\n")
+        self.assertTrue(c.parse(plan_path=good).plan_parsed)
+        b_id = rospy.get_param(last_id)
+        self.assertGreater(b_id, a_id)
+        # a subscriber arriving now gets B from the latched publisher
+        fresh = []
+        sub = rospy.Subscriber(PARSER + "complete_plan", CompletePlan, fresh.append)
+        self.assertTrue(wait_until(lambda: bool(fresh), 10.0), "no plan for a new subscriber")
+        sub.unregister()
+        self.assertEqual([(d.plan_id, d.name) for d in fresh[-1].plan], [(b_id, "goto_waypoint")])
+        self.restore_seed_state()
+        try:
+            answer, error, hung = call_with_deadline(
+                rospy.ServiceProxy(DISPATCHER + "dispatch_plan", DispatchService), 40.0)
+            self.assertFalse(hung or error, error)
+            report = self.report()
+            self.assertEqual((report.plan_id, report.outcome), (b_id, "succeeded"), report)
+            self.assertTrue(answer.success)
+            self.assertEqual([(d.action_id, d.name) for d in self.dispatches if d.plan_id == b_id],
+                             [(0, "goto_waypoint")])
+            self.assertEqual([d for d in self.dispatches if d.plan_id == a_id], [])
+            # the dispatcher side: plan A again on the topic is older than B, the last parsed
+            self.restore_seed_state()
+            self.plan_pub.publish(sim1_plan(a_id))
+            rospy.sleep(0.5)
+            answer, error, hung = call_with_deadline(
+                rospy.ServiceProxy(DISPATCHER + "dispatch_plan", DispatchService), 20.0)
+            self.assertFalse(hung or error or answer.success)
+            report = self.report()
+            self.assertEqual((report.outcome, report.failure_kind), ("failed", "configuration"))
+            self.assertIn("id %d) is older than plan %d, the last one" % (a_id, b_id), report.reason)
+            self.assertEqual([d for d in self.dispatches if d.plan_id == a_id], [])
+        finally:
+            self.restore_seed_state()
 
     def dispatch_and_kill(self, plan_id: int, node: str):
         """Dispatch sim1's plan, kill `node` once an action runs: (answer, seconds from the kill,
