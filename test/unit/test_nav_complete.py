@@ -218,3 +218,24 @@ def test_bad_graphs_and_cells_raise_graph_errors():
         graph.vertex((9, 9))                    # off the grid
     with pytest.raises(GraphError):
         MapfGraph([[1], [0]]).cell(0)           # not a grid graph
+
+
+def test_distance_matrix_matches_bfs_on_grids_and_general_graphs():
+    # grid graphs take the direction-column BFS; a general adjacency (here a star, where one
+    # vertex is the first neighbour of many) takes the de-duplicating one
+    grid = read_map(os.path.join(MAPF, "room-32-32-4.map"))
+    graph = MapfGraph.from_grid(grid)
+    star = MapfGraph([[1, 2, 3, 4], [0, 5], [0], [0], [0], [1]], name="star")
+    for g, goals in ((graph, [0, graph.size // 2, graph.size - 1, 0]), (star, [5, 0, 2])):
+        tables = DistanceTables(g)
+        matrix = tables.matrix(goals)
+        assert matrix.shape == (len(goals), g.size + 1)
+        for k, goal in enumerate(goals):
+            table = DistanceTables(g).table(goal)
+            assert [int(d) for d in matrix[k, :g.size]] == [table.get(v) for v in range(g.size)]
+            assert matrix[k, g.size] == g.size + 1         # the sentinel column
+        assert (tables.matrix(goals[:1]) == matrix[:1]).all()   # rows kept and reused
+    split = MapfGraph.from_grid(Grid(3, 1, [(1, 0)], name="split"))
+    assert DistanceTables(split).matrix([0])[0, 1] == split.size       # unreachable
+    with pytest.raises(ValueError):
+        DistanceTables(split).matrix([split.size])

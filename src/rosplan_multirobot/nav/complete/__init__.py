@@ -2,7 +2,8 @@
 configurations driven by PIBT, so a solution is found whenever one exists.
 
 graph.py (MapfGraph: grid cells or any undirected adjacency as integer vertices) ->
-distances.py (lazily grown BFS tables per goal, shared) -> pibt.py (one-step planning with
+distances.py (per-goal BFS: lazily grown tables, and full rows made in numpy batches on a
+goal's first use, both shared) -> pibt.py (one-step planning with
 priority inheritance and swap emulation) -> lacam.py (`solve`: the search, SearchResult).
 """
 from .distances import DistanceTable, DistanceTables

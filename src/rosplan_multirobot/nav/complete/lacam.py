@@ -23,7 +23,9 @@ from dataclasses import dataclass, field
 from enum import Enum
 from typing import Callable, Deque, Dict, List, Optional, Sequence, Set, Tuple
 
-from .distances import DistanceTable, DistanceTables
+import numpy as np
+
+from .distances import DistanceTables
 from .graph import MapfGraph
 from .pibt import Config, RecursionRoom, make_pibt
 
@@ -146,32 +148,31 @@ class _Search:
         self.clock = clock
         self.began = began
         self.rng = random.Random(params.seed)
-        self.tabs: List[DistanceTable] = [tables.table(g) for g in goals]
-        self.dists = [t.dist for t in self.tabs]
-        self.step = make_pibt(graph, goals, self.tabs, self.rng, swap=params.swap)
+        self.dist = tables.matrix(goals)
+        self.agents = np.arange(len(goals))
+        self.step = make_pibt(graph, goals, self.dist, tables.neighbours, params.seed,
+                              swap=params.swap)
         self.explored: Dict[Config, _Node] = {}
 
     # -- costs ---------------------------------------------------------------------------
     def heuristic(self, config: Config) -> int:
-        dists = self.dists
-        return sum(dists[a][v] for a, v in enumerate(config))
+        return int(self.dist[self.agents, np.asarray(config)].sum(dtype=np.int64))
 
     def edge_cost(self, c1: Config, c2: Config) -> int:
         goals = self.goals
         return sum(1 for a, g in enumerate(goals) if c1[a] != g or c2[a] != g)
 
     def new_node(self, config: Config, parent: Optional[_Node]) -> _Node:
-        dists = self.dists
         if parent is None:
             scale = 1.0 / (self.graph.size + 1)   # keep start priorities below 1
-            priorities = [dists[a][v] * scale for a, v in enumerate(config)]
+            start_dist: List[int] = self.dist[self.agents, np.asarray(config)].tolist()
+            priorities = [d * scale for d in start_dist]
             g = 0
         else:
             # PIBT's dynamic priorities: grow while away from the goal, reset to the
             # fractional tie-breaker once there
-            pp = parent.priorities
-            priorities = [pp[a] + 1.0 if dists[a][v] else pp[a] - int(pp[a])
-                          for a, v in enumerate(config)]
+            priorities = [p + 1.0 if v != t else p - int(p)
+                          for p, v, t in zip(parent.priorities, config, self.goals, strict=True)]
             g = parent.g + self.edge_cost(parent.config, config) if self.params.refine else 0
         h = self.heuristic(config) if self.params.refine else 0
         node = _Node(config, parent, priorities, g, h)
@@ -216,21 +217,15 @@ class _Search:
 
     # -- the search ----------------------------------------------------------------------
     def run(self) -> SearchResult:
-        tabs, starts, goals = self.tabs, self.starts, self.goals
-        lower = 0
-        unreachable = []
-        for a, (s, t) in enumerate(zip(starts, tabs, strict=True)):
-            d = t.get(s)
-            lower += d
-            if d >= t.unknown:
-                unreachable.append(a)
+        starts, goals = self.starts, self.goals
+        start_dist: List[int] = self.dist[self.agents, np.asarray(starts)].tolist()
+        lower = sum(start_dist)
+        unreachable = [a for a, d in enumerate(start_dist) if d >= self.graph.size]
         if unreachable:
             return SearchResult(SearchStatus.NO_SOLUTION, None, None, None, lower, 0, 0,
                                 reason="goal unreachable from start for agents %s"
                                 % ", ".join(map(str, unreachable[:10])),
                                 unreachable=unreachable)
-        for a, s in enumerate(starts):
-            tabs[a].ensure_around(s)
         params, rng, clock = self.params, self.rng, self.clock
         deadline = (self.began + params.time_limit if params.time_limit is not None and clock
                     else None)

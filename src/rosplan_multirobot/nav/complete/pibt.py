@@ -15,11 +15,12 @@ which PIBT alone cannot do.
 """
 from __future__ import annotations
 
-import random
 import sys
 from typing import Callable, List, Optional, Sequence, Tuple
 
-from .distances import DistanceTable
+import numpy as np
+import numpy.typing as npt
+
 from .graph import MapfGraph
 
 NO_AGENT = -1
@@ -29,31 +30,39 @@ Config = Tuple[int, ...]
 StepFunction = Callable[[Config, Sequence[int], Sequence[int], Sequence[int]], Optional[Config]]
 
 
-def make_pibt(graph: MapfGraph, goals: Sequence[int], tables: Sequence[DistanceTable],
-              rng: random.Random, swap: bool = True) -> StepFunction:
-    """A PIBT step function over `graph` for agents with these goals and distance tables.
+def make_pibt(graph: MapfGraph, goals: Sequence[int], dist: npt.NDArray[np.signedinteger],
+              neighbours: npt.NDArray[np.int64], seed: int, swap: bool = True) -> StepFunction:
+    """A PIBT step function over `graph` for agents with these goals.
 
-    The state (occupancy lists over vertices) lives in the closure and is cleared after
-    every call; closures keep the hot path on fast local and cell variables.
+    `dist` is the agents' distance matrix (row a: distances to goals[a], see
+    DistanceTables.matrix) and `neighbours` the padded neighbour table, whose sentinel vertex
+    graph.size has a distance above any real one. The state (occupancy lists over vertices)
+    lives in the closure and is cleared after every call; closures keep the hot path on fast
+    local and cell variables.
     """
-    neighbours = graph.neighbours
-    degree = [len(row) for row in neighbours]
+    adjacency = graph.neighbours
+    degree = [len(row) for row in adjacency]
     n_agents = len(goals)
+    sentinel = graph.size
     goal_of = list(goals)
     occ_now = [NO_AGENT] * graph.size
     occ_next = [NO_AGENT] * graph.size
-    rand = rng.random
-    tabs = list(tables)
+    noise = np.random.default_rng(seed)
+    # each vertex's moves: its neighbours, then itself (waiting), sentinel-padded to one width
+    moves = np.concatenate((neighbours, np.arange(graph.size + 1, dtype=np.int64)[:, None]), axis=1)
+    agent_rows = np.arange(n_agents, dtype=np.int64)[:, None]
+    # per agent, this step's moves best first (set by `step` before any `plan`)
+    ranked: List[List[int]] = []
 
     def swap_required(pusher: int, puller: int, v_pusher: int, v_puller: int) -> bool:
         # Walk the corridor the puller stands in, seen from the pusher: the swap is needed
         # only if the corridor offers no side vertex (a branch of degree >= 2 once the
         # pusher's own vertex and finished dead-end agents are discounted).
-        tp, tl = tabs[pusher], tabs[puller]
+        tp, tl = dist[pusher], dist[puller]
         tmp = NO_AGENT
-        while tp.get(v_puller) < tp.get(v_pusher):
+        while tp[v_puller] < tp[v_pusher]:
             n = degree[v_puller]
-            for u in neighbours[v_puller]:
+            for u in adjacency[v_puller]:
                 a = occ_now[u]
                 if u == v_pusher or (degree[u] == 1 and a != NO_AGENT and goal_of[a] == u):
                     n -= 1
@@ -64,8 +73,8 @@ def make_pibt(graph: MapfGraph, goals: Sequence[int], tables: Sequence[DistanceT
             if n <= 0:
                 break
             v_pusher, v_puller = v_puller, tmp
-        return (tl.get(v_pusher) < tl.get(v_puller)
-                and (tp.get(v_pusher) == 0 or tp.get(v_puller) < tp.get(v_pusher)))
+        return bool(tl[v_pusher] < tl[v_puller]
+                    and (tp[v_pusher] == 0 or tp[v_puller] < tp[v_pusher]))
 
     def swap_possible(v_pusher: int, v_puller: int) -> bool:
         # Can the pair, pulled along the corridor, reach a vertex where they can pass?
@@ -73,7 +82,7 @@ def make_pibt(graph: MapfGraph, goals: Sequence[int], tables: Sequence[DistanceT
         tmp = NO_AGENT
         while v_puller != origin:
             n = degree[v_puller]
-            for u in neighbours[v_puller]:
+            for u in adjacency[v_puller]:
                 a = occ_now[u]
                 if u == v_pusher or (degree[u] == 1 and a != NO_AGENT and goal_of[a] == u):
                     n -= 1
@@ -94,7 +103,7 @@ def make_pibt(graph: MapfGraph, goals: Sequence[int], tables: Sequence[DistanceT
             return j
         # clearing: an agent behind i that i would otherwise have to push through the corridor
         if best != here:
-            for u in neighbours[here]:
+            for u in adjacency[here]:
                 k = occ_now[u]
                 if (k != NO_AGENT and best != q_from[k]
                         and swap_required(k, i, here, best) and swap_possible(best, here)):
@@ -103,20 +112,18 @@ def make_pibt(graph: MapfGraph, goals: Sequence[int], tables: Sequence[DistanceT
 
     def plan(i: int, q_from: List[int], q_to: List[int]) -> bool:
         here = q_from[i]
-        tab = tabs[i]
-        dist = tab.dist
-        if dist[here] + 1 >= tab.radius:
-            tab.ensure_around(here)
-        cands = [(dist[u] + rand(), u) for u in neighbours[here]]
-        cands.append((dist[here] + rand(), here))
-        cands.sort()
+        cands = ranked[i]
         partner = NO_AGENT
         if swap:
-            partner = swap_partner(i, cands[0][1], q_from, q_to)
+            partner = swap_partner(i, cands[0], q_from, q_to)
             if partner != NO_AGENT:
-                cands.reverse()
+                cands = cands[::-1]
         first = True
-        for _, u in cands:
+        for u in cands:
+            if u == sentinel:          # padding: last in rank order, first when reversed
+                if partner == NO_AGENT:
+                    break
+                continue
             if occ_next[u] != NO_AGENT:
                 first = False
                 continue
@@ -136,6 +143,15 @@ def make_pibt(graph: MapfGraph, goals: Sequence[int], tables: Sequence[DistanceT
         occ_next[here] = i
         q_to[i] = here
         return False
+
+    def rank(config: Config) -> List[List[int]]:
+        # all agents' moves at once: distance to the goal plus a random tie-breaker in [0, 1),
+        # sorted per agent (the sentinel's distance, size + 1, puts it after every real move)
+        cols = moves[np.asarray(config, dtype=np.int64)]
+        keys = dist[agent_rows, cols] + noise.random(cols.shape)
+        order = np.argsort(keys, axis=1)
+        ranked_moves: List[List[int]] = np.take_along_axis(cols, order, axis=1).tolist()
+        return ranked_moves
 
     def step(config: Config, who: Sequence[int], where: Sequence[int],
              order: Sequence[int]) -> Optional[Config]:
@@ -157,6 +173,7 @@ def make_pibt(graph: MapfGraph, goals: Sequence[int], tables: Sequence[DistanceT
                 break
             occ_next[u] = a
         if ok:
+            ranked[:] = rank(config)
             for a in order:
                 if q_to[a] == NO_AGENT and not plan(a, q_from, q_to):
                     ok = False
