@@ -180,7 +180,8 @@ def _child(shape: str, size: int, baseline: bool) -> Dict[str, Any]:
     """measure_one in a fresh interpreter (its own peak RSS); the graph alone when the
     baseline would share the parse's RSS figure."""
     src = os.path.join(ROOT, "src")
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join(filter(None, [src, os.environ.get("PYTHONPATH")])))
+    # src last: before a built workspace's devel space it would hide the generated messages
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(filter(None, [os.environ.get("PYTHONPATH"), src])))
     out = subprocess.run([sys.executable, "-m", "rosplan_multirobot.bench.plan_graph", "--one",
                           shape, str(size)] + (["--baseline"] if baseline else []),
                          env=env, check=True, capture_output=True, text=True).stdout
