@@ -216,6 +216,22 @@ def parser_target(c: PlanningClient) -> Target:
     t.cases.append(Case("parser: a directory as plan_path", "parser", lambda: c.parse(plan_path=plans),
                         lambda r: not r.plan_parsed, "is a directory: only regular files are read"))
 
+    # issue 31: 10,000 actions (the documented ~max_plan_actions) of one repeated move, every
+    # pair interfering, never answered (7.4 GB); the plan graph is a chain now
+    most = c.plan_file("ten_thousand.plan", goto_plan(10_000))
+
+    def ten_thousand_actions(_answer) -> str:
+        deadline = rospy.get_time() + 20.0
+        while rospy.get_time() < deadline:
+            with c.lock:
+                if c.plans and len(c.plans[-1].plan) == 10_000:
+                    return ""
+            rospy.sleep(0.1)
+        return "no CompletePlan of 10,000 actions"
+    t.cases.append(Case("parser: a plan of ~max_plan_actions (10,000) actions", "parser",
+                        lambda: c.parse(plan_path=most), lambda r: not r.plan_parsed, accept=True,
+                        check=ten_thousand_actions, timeout=30.0))
+
     def seven_actions(_answer) -> str:
         deadline = rospy.get_time() + 5.0
         while rospy.get_time() < deadline:

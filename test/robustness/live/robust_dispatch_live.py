@@ -150,7 +150,7 @@ class DispatchRobustness(unittest.TestCase):
         wrong = ["%s: %s (%s)" % (r.case.name, r.outcome.value, r.detail) for r in results
                  if r.outcome is not (Outcome.ACCEPTED if r.case.accept else Outcome.CLEAR_ERROR)]
         self.assertEqual(wrong, [], "\n".join(wrong))
-        self.assertEqual(len(results), 21)
+        self.assertEqual(len(results), 22)
 
     def test_1b_planner_parameters_and_foreign_files(self):
         results = []
