@@ -136,28 +136,19 @@ def plan_text(steps) -> str:
                    for s in steps)
 
 
-def _message_writer() -> Optional[Callable[..., None]]:
-    """What the parsing interface does after the graph, when the built messages are at hand:
-    the CompletePlan and EsterelPlan built and serialised (None without a built workspace)."""
-    try:
-        from io import BytesIO
-
-        from rosplan_multirobot.ros.plan_conversion import complete_plan, esterel_plan
-    except ImportError:
-        return None
-
-    def write(domain: Any, steps: Any, graph: Any) -> None:
-        for message in (complete_plan(domain, steps, 1), esterel_plan(domain, graph, 1)):
-            message.serialize(BytesIO())
-    return write
+# What the parsing interface does after the graph: build and serialise the CompletePlan and
+# EsterelPlan messages, (domain, steps, graph) -> None. The ROS layer has it; bench/plan_graph.py
+# passes it in (this module stays free of ROS imports).
+MessageWriter = Callable[[Any, Any, Any], None]
 
 
-def measure_one(shape: str, size: int, baseline: bool) -> Dict[str, Any]:
-    """One row: the parse of a plan text of `size` actions (read, graph, dot) and, when
-    asked, the pairwise baseline's edges and time. Peak RSS is this process's."""
+def measure_one(shape: str, size: int, baseline: bool,
+                messages: Optional[MessageWriter] = None) -> Dict[str, Any]:
+    """One row: the parse of a plan text of `size` actions (read, graph, dot, and the
+    messages when a writer is given) and, when asked, the pairwise baseline's edges and time.
+    Peak RSS is this process's."""
     domain, problem, steps = shape_plan(shape, size)
     text = plan_text(steps)
-    messages = _message_writer()
     began = time.perf_counter()
     parsed = read_plan_steps(domain, problem, text, max_actions=max(size, LIMIT_ACTIONS))
     graph = build_plan_graph(domain, problem, parsed)
@@ -176,25 +167,30 @@ def measure_one(shape: str, size: int, baseline: bool) -> Dict[str, Any]:
     return row
 
 
-def _child(shape: str, size: int, baseline: bool) -> Dict[str, Any]:
-    """measure_one in a fresh interpreter (its own peak RSS); the graph alone when the
-    baseline would share the parse's RSS figure."""
+def _child(command: List[str], shape: str, size: int, baseline: bool) -> Dict[str, Any]:
+    """measure_one in a fresh interpreter started as `command` (its own peak RSS); the graph
+    alone when the baseline would share the parse's RSS figure."""
     src = os.path.join(ROOT, "src")
     # src last: before a built workspace's devel space it would hide the generated messages
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(filter(None, [os.environ.get("PYTHONPATH"), src])))
-    out = subprocess.run([sys.executable, "-m", "rosplan_multirobot.bench.plan_graph", "--one",
-                          shape, str(size)] + (["--baseline"] if baseline else []),
+    out = subprocess.run(command + ["--one", shape, str(size)] + (["--baseline"] if baseline else []),
                          env=env, check=True, capture_output=True, text=True).stdout
     return dict(json.loads(out.strip().splitlines()[-1]))
 
 
-def measure(sizes: Tuple[int, ...] = SIZES, shapes: Tuple[str, ...] = SHAPES) -> List[Dict[str, Any]]:
+SELF = [sys.executable, "-m", "rosplan_multirobot.bench.plan_graph"]
+
+
+def measure(sizes: Tuple[int, ...] = SIZES, shapes: Tuple[str, ...] = SHAPES,
+            command: Optional[List[str]] = None) -> List[Dict[str, Any]]:
+    """Every row, each in a child process started as `command` (default: this module)."""
+    command = command or SELF
     rows = []
     for shape in shapes:
         for size in sizes:
-            row = _child(shape, size, False)        # the parse alone: its peak RSS
+            row = _child(command, shape, size, False)        # the parse alone: its peak RSS
             if size <= BASELINE_MAX:
-                base = _child(shape, size, True)
+                base = _child(command, shape, size, True)
                 row["pairwise_edges"], row["pairwise_s"] = base["pairwise_edges"], base["pairwise_s"]
             rows.append(row)
     return rows
@@ -208,16 +204,19 @@ def over_limit(rows: List[Dict[str, Any]]) -> List[str]:
             and (r["parse_s"] > LIMIT_S or r["peak_rss_mb"] > LIMIT_MB)]
 
 
-def main(argv: Optional[List[str]] = None) -> int:
+def main(argv: Optional[List[str]] = None, messages: Optional[MessageWriter] = None,
+         command: Optional[List[str]] = None) -> int:
+    """The benchmark; `messages` (with `command`, how a child gets it too) adds the ROS
+    messages to each parse."""
     parser = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
     parser.add_argument("--out", default=os.path.join(ROOT, "build", "bench", "plan_graph.json"))
     parser.add_argument("--one", nargs=2, metavar=("SHAPE", "ACTIONS"), help=argparse.SUPPRESS)
     parser.add_argument("--baseline", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     if args.one:
-        print(json.dumps(measure_one(args.one[0], int(args.one[1]), args.baseline)))
+        print(json.dumps(measure_one(args.one[0], int(args.one[1]), args.baseline, messages)))
         return 0
-    rows = measure()
+    rows = measure(command=command)
     failures = over_limit(rows)
     os.makedirs(os.path.dirname(args.out), exist_ok=True)
     with open(args.out, "w") as stream:
