@@ -25,6 +25,12 @@ once more around them (_retry_around).
 Shared waypoints (nav/slots.py): a request whose goal is a waypoint's cell may end on any free
 slot of that waypoint: the waypoint's cell when nobody holds it for good, else the free slot
 nearest the start; only when none is free does the robot standing on the waypoint's cell yield.
+
+Prioritized planning is incomplete (issue 26): when it leaves a request of the batch BLOCKED,
+the backend may plan the batch again by a complete search (_complete_batch; the grid's is
+nav/complete/grid_bridge.py), every robot standing without a path being an agent it may move
+(reported as yield moves). Its answers replace the prioritized ones only when they give more
+paths (_rescue).
 """
 from __future__ import annotations
 
@@ -33,7 +39,20 @@ import random
 import threading
 from collections import deque
 from dataclasses import dataclass, field
-from typing import AbstractSet, Any, Callable, Dict, FrozenSet, Iterable, List, Optional, Sequence, Set, Tuple
+from typing import (
+    AbstractSet,
+    Any,
+    Callable,
+    Dict,
+    FrozenSet,
+    Iterable,
+    List,
+    Optional,
+    Sequence,
+    Set,
+    Tuple,
+    Union,
+)
 
 from .grid import NEIGHBOURS
 from .navigator import (
@@ -147,9 +166,11 @@ class NavigatorCore:
             bad = self._validate(request)
             if bad is not None:
                 return bad
+            before = self._save()
             self._begin_batch()
             answers = {0: self._plan(request, frozenset([request.robot]))}
             self._finish_batch([request], answers)
+            answers = self._rescue([request], answers, before)
             self._paths_answered([(request.robot, answers[0])])
             return answers[0]
 
@@ -202,6 +223,7 @@ class NavigatorCore:
             assert best is not None      # at least one attempt
             _, planned, state = best
             self._load(state)
+            planned = self._rescue(requests, planned, before)
             answers.update(planned)
             self._paths_answered([(requests[i].robot, a) for i, a in planned.items()])
             return [answers[i] for i in range(len(requests))]
@@ -593,6 +615,12 @@ class NavigatorCore:
                 self._retry_around(stuck, users, requests, planned, by_robot, retried)
         moves = dict(self._yield_steps)
         self._soft, self._yield_steps = {}, {}
+        self._attach_yields(planned, moves)
+
+    @staticmethod
+    def _attach_yields(planned: Dict[int, NavAnswer], moves: Dict[str, List[PathStep]]) -> None:
+        """Report each yield move with the answers whose paths pass where the yielder stood (the
+        first answer with a path when none does)."""
         if not moves:
             return
         done = [i for i, a in planned.items() if a.success]
@@ -604,6 +632,42 @@ class NavigatorCore:
         for i in done:
             if planned[i].yields:
                 planned[i].message += " (yield moves for %s)" % ", ".join(sorted(planned[i].yields))
+
+    # answers of prioritized planning the complete search may improve on
+    RESCUED = (Outcome.BLOCKED, Outcome.SEARCH_LIMIT)
+
+    def _rescue(self, requests: Sequence[PlanRequest], planned: Dict[int, NavAnswer],
+                before: Tuple[Any, ...]) -> Dict[int, NavAnswer]:
+        """Prioritized planning left requests of the batch BLOCKED (or its search failed on
+        them): the backend's complete search (_complete_batch) plans the batch again from the
+        state `before` it, standing robots included. Its answers replace the prioritized ones
+        when they give more paths; otherwise the prioritized state and answers stay, the failed
+        ones saying why the complete search did not help."""
+        failed = [i for i, a in planned.items() if a.outcome in self.RESCUED]
+        if not failed or not self._has_complete_search():
+            return planned
+        after = self._save()
+        self._load(before)
+        self._begin_batch()
+        todo = {i: requests[i] for i, a in planned.items()
+                if a.outcome not in (Outcome.BAD_REQUEST, Outcome.DISCONNECTED)}
+        try:
+            rescued = self._complete_batch(todo)
+        except Exception as e:     # a bug of the fallback must not lose the prioritized answers
+            rescued = "it failed: %s: %s" % (type(e).__name__, e)
+        if isinstance(rescued, dict):
+            found = sum(a.success for a in rescued.values())
+            had = sum(a.success for a in planned.values())
+            if found > had:
+                out = dict(planned)
+                out.update(rescued)
+                return out
+            rescued = "%d paths, not more than prioritized planning's %d" % (found, had)
+        self._load(after)
+        if isinstance(rescued, str) and rescued:
+            for i in failed:
+                planned[i].message += " (complete search: %s)" % rescued
+        return planned
 
     def _retry_around(self, stuck: str, users: Sequence[str], requests: Sequence[PlanRequest],
                       planned: Dict[int, NavAnswer], by_robot: Dict[str, int],
@@ -686,6 +750,17 @@ class NavigatorCore:
         return out
 
     # --- hooks of a backend ----------------------------------------------------------------
+    def _has_complete_search(self) -> bool:
+        """Whether _complete_batch may help (default: the backend has none)."""
+        return False
+
+    def _complete_batch(self, requests: Dict[int, PlanRequest]) -> Union[Dict[int, NavAnswer], str]:
+        """The batch planned by a complete search, from the current state: answers by request
+        index (the state then holds their paths and the yield moves they report), or why there
+        are none (the state may be left changed: the caller goes back). Default: no complete
+        search."""
+        return ""
+
     @property
     def base_time(self) -> int:
         raise NotImplementedError

@@ -14,14 +14,27 @@ holds a cell the robot entered since its last report at a step before its entry.
 from __future__ import annotations
 
 import math
+import time
 from collections import deque
 from dataclasses import dataclass
-from typing import Any, Dict, Iterable, List, Optional, Set, Tuple
+from typing import Any, Callable, Dict, Iterable, List, Optional, Set, Tuple, Union
 
+from .complete.grid_bridge import CompleteParams, CompletePlan, Mover, plan_complete
 from .core import Found, NavigatorCore
 from .grid import Cell, Grid
 from .motion import UNREACHABLE, make_model
-from .navigator import WAIT, Ack, Outcome, PathKind, PathStep, PlanRequest, Pose, as_cell, yaw_of_heading
+from .navigator import (
+    WAIT,
+    Ack,
+    NavAnswer,
+    Outcome,
+    PathKind,
+    PathStep,
+    PlanRequest,
+    Pose,
+    as_cell,
+    yaw_of_heading,
+)
 from .planner import SpaceTimeAStar
 from .reservations import ReservationTable
 from .slots import goal_slots
@@ -51,12 +64,19 @@ class OnlinePlanner(NavigatorCore):
                  robots: Optional[Iterable[str]] = None, world: Any = None,
                  step_duration: float = 1.0,
                  slots: Optional[Dict[Cell, Tuple[Cell, ...]]] = None, robot_radius: float = 0.18,
-                 doors_passable: bool = True, open_doors: Optional[Iterable[str]] = None):
+                 doors_passable: bool = True, open_doors: Optional[Iterable[str]] = None,
+                 complete: Optional[CompleteParams] = None):
         """world: the World the grid was made from (cell geometry and doors); without it cells
         are 1 m squares from the origin and there are no doors. step_duration: planned seconds
-        per step (PathStep.time)."""
+        per step (PathStep.time). complete: the budget of the complete search a batch falls
+        back to when prioritized planning leaves requests without a path (None: the defaults;
+        enabled=False: no fallback)."""
         geometry = world if world is not None else CellGeometry(grid.width, grid.height)
         super().__init__(geometry, robots, slots, robot_radius)
+        self.complete = complete if complete is not None else CompleteParams()
+        # the complete search's budget is planning time, not the robots' (sim) time
+        self.complete_clock: Callable[[], float] = time.monotonic
+        self.last_complete: Optional[CompletePlan] = None     # the latest fallback, for logs
         self.motion_model = motion_model
         self.step_duration = float(step_duration)
         self._world = world
@@ -118,6 +138,98 @@ class OnlinePlanner(NavigatorCore):
                     out[robot] = [self.grid.cell_of(res.cells[i]) + (res.start_step + i,)
                                   for i in range(res.first_kept, len(res.cells))]
             return out
+
+    # --- the complete search (nav/complete/grid_bridge.py) ----------------------------------
+    def _has_complete_search(self) -> bool:
+        return self.complete.enabled
+
+    def _complete_batch(self, requests: Dict[int, PlanRequest]) -> Union[Dict[int, NavAnswer], str]:
+        """The requests and every robot standing on one cell planned by the complete search
+        from the current state; its paths reserved, the moves of standing robots reported as
+        yield moves (NavigatorCore._attach_yields)."""
+        if not requests:
+            return ""
+        t = self.table
+        asking = {r.robot for r in requests.values()}
+        movers = []
+        for r in requests.values():
+            first = -1 if r.earliest_start_step < 0 else max(r.earliest_start_step, t.base_time)
+            movers.append(Mover(r.robot, as_cell(r.start), r.heading,
+                                tuple(self._complete_goals(r)), first))
+        for robot in t.standing_robots:
+            cells = t.standing_cells(robot)
+            # a robot stopped between cells holds them all: it stays, an obstacle
+            if robot not in asking and len(cells) == 1:
+                movers.append(Mover(robot, self.grid.cell_of(cells[0]),
+                                    self._headings.get(robot, 0)))
+        rest = t.copy()
+        previous = {m.robot: rest.take(m.robot) for m in movers}
+        plan = plan_complete(self.grid, self.model, rest, movers, self.slots, self.complete,
+                             self.complete_clock)
+        self.last_complete = plan
+        if not plan.ok:
+            return plan.reason
+        for m in movers:
+            if m.robot in plan.paths:
+                continue
+            held = previous[m.robot]      # it stays: it must stand where the search had it
+            if held is None or not held.standing or held.cells[0] != self.grid.cell_id(m.start):
+                return ("robot %s stays at %s in the complete search's plan but holds a path"
+                        % (m.robot, list(m.start)))
+        for m in movers:
+            t.take(m.robot)
+        for m in movers:
+            if m.robot not in plan.paths:
+                self._put_back(m.robot, previous[m.robot])
+        steps: Dict[str, List[PathStep]] = {}
+        waited: Dict[str, int] = {}
+        for m in movers:
+            if m.robot not in plan.paths:
+                continue
+            first, states = plan.paths[m.robot]
+            t.reserve(m.robot, first, [self.model.cell_of[s] for s in states])
+            found = Found(Outcome.PLANNED, path=(first, states))
+            steps[m.robot] = self._steps(m.robot, found, first, m.heading)
+            self._headings[m.robot] = steps[m.robot][-1].heading
+            waited[m.robot] = next((i for i, s in enumerate(states) if s != states[0]),
+                                   len(states) - 1)
+        answers: Dict[int, NavAnswer] = {}
+        note = ("by the complete search over %d robots, prioritized planning having left "
+                "requests without a path: %d configurations, %.3f s"
+                % (plan.agents, plan.explored, plan.seconds))
+        for i, r in requests.items():
+            if r.robot in plan.unplaced:
+                holders = sorted({h for h in (t.holder_for_good(self.grid.cell_id(c))
+                                              for c in self._complete_goals(r)) if h})
+                answers[i] = NavAnswer(Outcome.BLOCKED, "robot %s: no path to %s: %s (%s)" % (
+                    r.robot, list(r.goal), plan.unplaced[r.robot], note),
+                    blocking=tuple(holders))
+                continue
+            if r.robot not in steps:
+                continue
+            path = steps[r.robot]
+            msg = "robot %s: planned %d steps, arrival at step %d" % (r.robot, len(path) - 1,
+                                                                     path[-1].step)
+            goal = plan.goals[r.robot]
+            if goal != as_cell(r.goal):
+                msg += " on slot %s of the waypoint at %s" % (list(goal), list(r.goal))
+            if waited[r.robot]:
+                msg += " (waits %d steps at its start)" % waited[r.robot]
+            answers[i] = NavAnswer(Outcome.PLANNED, "%s (%s)" % (msg, note), path,
+                                   waited=waited[r.robot], expansions=plan.explored)
+            self._taken[r.robot] = previous[r.robot]
+        moves = {robot: s for robot, s in steps.items()
+                 if robot not in asking or robot in plan.unplaced}
+        self._attach_yields(answers, moves)
+        return answers
+
+    def _complete_goals(self, r: PlanRequest) -> List[Cell]:
+        """Where a request may end in the complete search: its goal, then the other slots of
+        the goal's waypoint, nearest the start first."""
+        goal = as_cell(r.goal)
+        rest = sorted((c for c in self.slots.get(goal, ()) if c != goal),
+                      key=lambda c: (abs(c[0] - r.start[0]) + abs(c[1] - r.start[1]), c))
+        return [goal] + rest
 
     # --- hooks -----------------------------------------------------------------------------
     def _blocked_cell(self, cell: Cell) -> bool:
