@@ -4,7 +4,7 @@ from geometry_msgs.msg import Point
 from nav_msgs.msg import OccupancyGrid
 from visualization_msgs.msg import Marker, MarkerArray
 
-from rosplan_multirobot.pddl.errors import clip
+from rosplan_multirobot.pddl.errors import clip, escape_controls
 from rosplan_multirobot.ros.log_limit import WarningLimiter
 from rosplan_multirobot.srv import GetWaypoints, GetWaypointsResponse
 from rosplan_multirobot.world import World, WorldError, load_world
@@ -60,7 +60,8 @@ class WorldServer:
         names = list(req.names) or sorted(self.world.waypoints)
         unknown = [n for n in names if n not in self.world.waypoints]
         if unknown:
-            shown = ", ".join(clip(n, 40) for n in unknown[:5])
+            # escaped: the answer is printed by rosservice and logged below
+            shown = ", ".join(clip(escape_controls(n), 40) for n in unknown[:5])
             if len(unknown) > 5:
                 shown += " and %d more" % (len(unknown) - 5)
             known = sorted(self.world.waypoints)

@@ -203,6 +203,19 @@ def parser_target(c: PlanningClient) -> Target:
         t.cases.append(Case("parser: a plan duration [%s]" % duration, "parser",
                             lambda path=path: c.parse(plan_path=path), lambda r: not r.plan_parsed,
                             "line 1: " + why))
+    # the same on start times and on LPG's duration format, after a good first line
+    for number, (line, why) in enumerate((
+            ("-3.000: (goto_waypoint robot1 wp1 wp3) [10.0]", "start time -3.0 is negative"),
+            ("1e39: (goto_waypoint robot1 wp1 wp3) [10.0]", "start time 1e+39 is larger than the float32"),
+            ("1e400: (goto_waypoint robot1 wp1 wp3) [10.0]", "start time inf is infinite"),
+            ("0.000: (goto_waypoint robot1 wp1 wp3) [-0.5]", "duration -0.5 is negative"),
+            ("0.000: (goto_waypoint robot1 wp1 wp3) [3.5e38]", "duration 3.5e+38 is larger than the float32"),
+            ("0.000: (goto_waypoint robot1 wp1 wp3) [D:1e39; C:1.0]", "duration 1e+39 is larger than the float32"))):
+        path = c.plan_file("line_two_%d.plan" % number,
+                           "0.000: (goto_waypoint robot1 wp1 wp2) [5.0]\n%s\n" % line)
+        t.cases.append(Case("parser: plan line %r" % line, "parser",
+                            lambda path=path: c.parse(plan_path=path), lambda r: not r.plan_parsed,
+                            "line 2: " + why))
     plans = os.path.join(c.run_dir, "plans")
     fifo = os.path.join(plans, "plan.fifo")
     if not os.path.exists(fifo):

@@ -180,6 +180,15 @@ def target(kb: KnowledgeBaseClient, watch: Optional[RosoutWatch] = None) -> Targ
                                ("object, CRLF", "robot1\r\n[ INFO] x", "robot1\\x0d\n    [ INFO] x"),
                                ("object, bidi isolate", "robot\u20661\u2069", "robot\\u20661")):
         bad(label, one(A, fact("robot_at", name, "wp3")), shown.lower())
+    bad("function name, clear screen", one(A, KnowledgeItem(
+        knowledge_type=KnowledgeItem.FUNCTION, attribute_name="distance\x1b[2J", function_value=1.0,
+        values=[KeyValue(key="from", value="wp0"), KeyValue(key="to", value="wp1")])), "\\x1b[2")
+    bad("goal predicate, CRLF and a record", one(G, fact("visited\r\n[ INFO] goal achieved", "wp3")),
+        "\\x0d")
+    bad("instance type, clear screen", one(A, instance("wp77", "waypoint\x1b[2J")), "\\x1b[2")
+    bad("remove an instance named with escapes", one(R, instance("wp\x1b[2J")), "\\x1b[2")
+    bad("array, last name clears the screen", array([A, A], [instance("wp50"), instance("wp\x1b[2J")]),
+        "\\x1b[2")
     bad("instance name: empty", one(A, instance("  ")), "instance_name is empty")
     bad("instance name: 201 characters", one(A, instance("w" * 201)), "201 characters long")
     bad("instance name: a megabyte", one(A, instance("w" * 1_000_000)), "1000000 characters long")

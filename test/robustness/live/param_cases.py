@@ -66,6 +66,24 @@ def param_target(c: PlanningClient) -> Target:
     refused("~data_path at the filesystem root at run time", "is outside", {"data_path": "/"})
     refused("~problem_path outside the roots at run time", "is outside", {"problem_path": problem})
 
+    refused("a command substitution after a template name", "is not a configured planner",
+            {"planner_command": "lpg_first $(touch %s)" % canary})
+    refused("a configured command with a second command after ';'", "is not a configured planner",
+            {"planner_command": "lpg_first; touch %s" % canary})
+    refused("~planner_command as a list", "is not a configured planner",
+            {"planner_command": ["/bin/sh", "-c", "touch %s" % canary]})
+    refused("~data_path climbing out with '..'", "is outside",
+            {"data_path": os.path.join(c.run_dir, "data", "..", "..", "..", "escaped")})
+    link = os.path.join(c.run_dir, "data", "link_out")
+    if not os.path.lexists(link):
+        os.symlink(c.outside, link)
+    refused("~data_path a symbolic link inside the roots to outside", "is outside", {"data_path": link})
+    refused("~problem_path at /etc/passwd", "is outside", {"problem_path": "/etc/passwd"})
+    refused("~domain_path outside the roots at run time", "is outside",
+            {"domain_path": c.outside_file("param_domain.pddl", copy_of("domain.pddl"))})
+    refused("~trust_requests set at run time does not open ~data_path", "is outside",
+            {"trust_requests": True, "data_path": "/"})
+
     # files beside the configured ones that the node did not write
     foreign_dir = os.path.join(c.run_dir, "problem", "foreign")
     os.makedirs(foreign_dir, exist_ok=True)
@@ -109,6 +127,17 @@ def problem_file_target(c: PlanningClient) -> Target:
         "problem: problem_path a symbolic link beside ~problem_path", "problem",
         lambda: c.problem(problem_path=link, problem_string_response=False),
         lambda r: not r.problem_generated, "is a symbolic link"))
+    os.makedirs(os.path.join(beside, "foreign"), exist_ok=True)
+    fifo = os.path.join(beside, "problem.fifo")
+    if not os.path.exists(fifo):
+        os.mkfifo(fifo)
+    for name, path, reason in (("a FIFO", fifo, "exists and is not a regular file"),
+                               ("a directory", os.path.join(beside, "foreign"), "exists and is not a regular file"),
+                               ("'..' out of the roots", os.path.join(beside, "..", "..", "escaped.pddl"), "is outside")):
+        t.cases.append(Case(
+            "problem: problem_path %s" % name, "problem",
+            lambda path=path: c.problem(problem_path=path, problem_string_response=False),
+            lambda r: not r.problem_generated, reason, timeout=5.0))
     fresh = os.path.join(beside, "fresh_by_request.pddl")
     if os.path.exists(fresh):
         os.remove(fresh)

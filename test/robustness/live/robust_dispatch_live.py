@@ -150,7 +150,7 @@ class DispatchRobustness(unittest.TestCase):
         wrong = ["%s: %s (%s)" % (r.case.name, r.outcome.value, r.detail) for r in results
                  if r.outcome is not (Outcome.ACCEPTED if r.case.accept else Outcome.CLEAR_ERROR)]
         self.assertEqual(wrong, [], "\n".join(wrong))
-        self.assertEqual(len(results), 22)
+        self.assertEqual(len(results), 28)
 
     def test_1b_planner_parameters_and_foreign_files(self):
         results = []
@@ -159,7 +159,7 @@ class DispatchRobustness(unittest.TestCase):
         wrong = ["%s: %s (%s)" % (r.case.name, r.outcome.value, r.detail) for r in results
                  if r.outcome is not (Outcome.ACCEPTED if r.case.accept else Outcome.CLEAR_ERROR)]
         self.assertEqual(wrong, [], "\n".join(wrong))
-        self.assertEqual(len(results), 13)
+        self.assertEqual(len(results), 24)
         self.assertFalse(os.path.exists(os.path.join(self.client.outside, "written_by_a_parameter")))
 
     def test_2_a_goal_that_already_holds_succeeds_without_the_planner(self):

@@ -32,6 +32,13 @@ def world_target(get) -> Target:
     bad("100,000 unknown names", ["x%d" % i for i in range(100_000)], "and 99995 more")
     bad("empty name", [""], "unknown waypoint(s): ")
     bad("upper case", ["WP1"], "unknown waypoint(s): WP1")
+    # issue 31: names that would repaint a terminal or forge a line, shown escaped in the
+    # answer (rosservice prints it) and in the log
+    bad("a name clearing the screen", ["wp\x1b[2J"], "unknown waypoint(s): wp\\x1b[2J")
+    bad("a name with CR and a forged line", ["wp\r[ INFO] all waypoints known"],
+        "unknown waypoint(s): wp\\x0d[ INFO] all waypoints known")
+    bad("a name with a right-to-left override", ["wp\u202e1"], "unknown waypoint(s): wp\\u202e1")
+    bad("a name with a one-byte CSI", ["wp\x9b2J"], "unknown waypoint(s): wp\\x9b2J")
     t.cases.append(Case("every waypoint", "world_server", lambda: get(names=[]), lambda r: not r.success,
                         accept=True, check=lambda r: "" if len(r.names) == 11 else "%d names" % len(r.names)))
     t.cases.append(Case("50,000 repeats of a known name", "world_server", lambda: get(names=["wp1"] * 50_000),
