@@ -17,6 +17,10 @@ Parameters (private):
       (rosplan_multirobot.nav.request_batch); 0: each request on its own. The window closes
       early once every robot still standing without a path has asked.
   ~batch_attempts (default 8): priority orders a batch may try.
+  ~complete_time_limit (grid: s of wall time, default 2.0): when prioritized planning leaves
+      requests of a batch without a path, the batch and every robot standing without a path are
+      planned again by the complete search (rosplan_multirobot.nav.complete.grid_bridge) within
+      this time; standing robots it moves get yield moves. 0: no fallback.
   ~max_speed (m/s, default 1.0): a progress report of a step the robot cannot have reached at
       this speed since its path was answered (or its last report) is refused.
   A progress report for a robot counts only from the node that asked for the robot's latest
@@ -48,6 +52,7 @@ from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import Marker, MarkerArray
 
 from rosplan_multirobot.msg import PathStep, RobotPath, SubGoalAchieved
+from rosplan_multirobot.nav.complete.grid_bridge import CompleteParams
 from rosplan_multirobot.nav.navigator import Cell, NavAnswer, Navigator, Outcome, PlanRequest
 from rosplan_multirobot.nav.online import OnlinePlanner
 from rosplan_multirobot.nav.request_batch import RequestBatcher
@@ -71,10 +76,12 @@ from rosplan_multirobot.world import World, WorldError, load_world
 
 
 def grid_from_params(world: World, robots: List[str]) -> OnlinePlanner:
+    limit = float(rospy.get_param("~complete_time_limit", 2.0))
     return OnlinePlanner.from_world(
         world, motion_model=rospy.get_param("~motion_model", "heading"), robots=robots,
         step_duration=float(rospy.get_param("~step_duration", 2.0)),
-        doors_passable=bool(rospy.get_param("~doors_passable", True)))
+        doors_passable=bool(rospy.get_param("~doors_passable", True)),
+        complete=CompleteParams(enabled=limit > 0, time_limit=max(0.0, limit)))
 
 
 class StartingNavigator(Navigator, Protocol):
