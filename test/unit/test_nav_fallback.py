@@ -254,3 +254,13 @@ def test_requesters_share_out_the_slots_and_one_without_any_stays_an_agent():
     # c, without a goal of its own, stood on b's slot: it moves to the nearest free cell
     assert plan.paths["c"][1][-1] == model.state((3, 1))
     assert set(plan.paths) == {"a", "b", "c"}
+
+
+def test_no_search_when_no_requester_has_a_cell_to_end_on():
+    model = make_model("four_connected", Grid(5, 2, []))
+    table = ReservationTable(10)
+    table.stand("z", [4], 0)
+    plan = plan_complete(model.grid, model, table, [Mover("c", (3, 0), 0, ((4, 0),))], {},
+                         CompleteParams(), lambda: 0.0)
+    assert not plan.ok and plan.explored == 0
+    assert plan.reason == "robot c: every cell it may end on is held for good by z"

@@ -222,6 +222,9 @@ def plan_complete(grid: Grid, model: MotionModel, table: ReservationTable,
             continue
         goals[m.robot] = pick
         taken.add(pick)
+    if not any(m.asking and m.robot in goals for m in movers):
+        return CompletePlan(False, "; ".join("robot %s: %s" % kv for kv in sorted(unplaced.items())),
+                            unplaced=unplaced, agents=len(movers))
     # a requester without a goal stays an agent: it stands where it is (and may be moved)
     for m in movers:
         if m.robot not in goals and m.start not in taken:
