@@ -53,6 +53,9 @@ class BindLoopback(unittest.TestCase):
                     rospy.sleep(0.5)
             _, _, pid = xmlrpc.client.ServerProxy(uri).getPid(rospy.get_name())
             sockets = listening(pid)
+            while len(sockets) < 2 and rospy.get_time() < deadline:   # TCPROS may open later
+                rospy.sleep(0.2)
+                sockets = listening(pid)
             self.assertGreaterEqual(len(sockets), 2, node)      # XML-RPC and TCPROS at least
             self.assertEqual([s for s in sockets if s[0] not in LOOPBACK], [], node)
 
