@@ -20,7 +20,10 @@ a slot of its own waypoint first, then a cell of no waypoint. When no yield move
 BLOCKED by that robot and nothing changes. A robot of the batch that got no path is such a yielder
 too (two robots meeting head-on in an aisle, each planned through the other): the paths through
 it are planned again, waiting at their starts while it gets out of the way, and then it asks
-once more around them (_retry_around).
+once more around them (_retry_around). A robot whose path is taken back holds again what it
+held before the batch (BLOCKED: nothing changed for it); when that is a path not yet driven, the
+paths planned since around its new one that would cross it are taken back first (_withdraw), so
+the reservations never hold two paths in conflict.
 
 Shared waypoints (nav/slots.py): a request whose goal is a waypoint's cell may end on any free
 slot of that waypoint: the waypoint's cell when nobody holds it for good, else the free slot
@@ -603,19 +606,46 @@ class NavigatorCore:
             users = sorted(self._users_of_place(stuck) & self._batch)
             if not users:
                 break
+            self._unyield_soft()     # planned again around what comes back (next round)
             for o in users:
-                i = by_robot.get(o)
-                self._take(o)
-                self._put_back(o, self._taken.pop(o, None))
-                self._batch.discard(o)
-                if i is not None:
-                    planned[i] = NavAnswer(Outcome.BLOCKED, "robot %s: %s stands in the way and "
-                                           "has no yield move" % (o, stuck), blocking=(stuck,))
+                self._withdraw(o, "%s stands in the way and has no yield move" % stuck,
+                               (stuck,), planned, by_robot)
             if stuck in by_robot:
                 self._retry_around(stuck, users, requests, planned, by_robot, retried)
+        else:
+            # never settled: every path of the batch is taken back, which leaves the
+            # reservations as they were before it (conflict-free)
+            self._unyield_soft()
+            for o in sorted(self._batch):
+                self._withdraw(o, "the batch's yield moves did not settle", (), planned,
+                               by_robot)
         moves = dict(self._yield_steps)
         self._soft, self._yield_steps = {}, {}
         self._attach_yields(planned, moves)
+
+    def _withdraw(self, robot: str, why: str, blocking: Tuple[str, ...],
+                  planned: Dict[int, NavAnswer], by_robot: Dict[str, int]) -> None:
+        """Take back `robot`'s path of this batch: it is answered BLOCKED and, as that answer
+        promises, holds again what it held before the batch. A path it held before (answered
+        earlier, not yet driven to its end) may collide with paths planned since for other
+        robots of the batch -- they were planned around its new path, not its old one (issue
+        26): those are taken back first, the same way, and only then does the old path come
+        back. What each of them holds again is from before the batch too, and reservations
+        from before the batch were conflict-free with one another, so nothing comes back in
+        conflict; each call takes one robot out of the batch, so the recursion ends."""
+        if robot not in self._batch:
+            return
+        self._take(robot)
+        self._batch.discard(robot)
+        previous = self._taken.pop(robot, None)
+        for other in sorted(self._put_back_conflicts(robot, previous) & self._batch):
+            self._withdraw(other, "its path crossed the one %s holds from before, which %s "
+                           "keeps (%s)" % (robot, robot, why), (robot,), planned, by_robot)
+        self._put_back(robot, previous)
+        i = by_robot.get(robot)
+        if i is not None:
+            planned[i] = NavAnswer(Outcome.BLOCKED, "robot %s: %s" % (robot, why),
+                                   blocking=blocking)
 
     @staticmethod
     def _attach_yields(planned: Dict[int, NavAnswer], moves: Dict[str, List[PathStep]]) -> None:
@@ -798,6 +828,11 @@ class NavigatorCore:
         raise NotImplementedError
 
     def _put_back(self, robot: str, taken: Any) -> None:
+        raise NotImplementedError
+
+    def _put_back_conflicts(self, robot: str, taken: Any) -> Set[str]:
+        """The other robots whose paths or parkings `taken` (what _take returned for `robot`)
+        would collide with were it put back now; standings are not counted (they yield)."""
         raise NotImplementedError
 
     def _start_holders(self, robot: str, start: Cell, start_step: int) -> Set[str]:

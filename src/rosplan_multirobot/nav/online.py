@@ -243,6 +243,9 @@ class OnlinePlanner(NavigatorCore):
             self.table.take(robot)
             self.table.restore(robot, taken)
 
+    def _put_back_conflicts(self, robot: str, taken: Any) -> Set[str]:
+        return set() if taken is None else self.table.conflicts_of(robot, taken)
+
     def _start_holders(self, robot: str, start: Cell, start_step: int) -> Set[str]:
         return self.table.holders_between(self.grid.cell_id(start), self.table.base_time,
                                           start_step, robot)

@@ -275,7 +275,47 @@ class ReservationTable:
         if last >= arrival:
             return "parks on cell %d at step %d but another robot passes there at step %d" % (
                 goal, arrival, last)
+        other = self.park_owner.get(goal)
+        if other is not None and other != robot:
+            # both would hold it for good (and the table keeps one parking per cell)
+            return "parks on cell %d, where %s parks from step %d" % (
+                goal, other, self.park_step[goal])
         return None
+
+    def conflicts_of(self, robot: str, res: RobotReservation) -> Set[str]:
+        """The other robots whose paths or parkings collide with `res`, a path of `robot` as
+        take() returned it, were it restored now: the cells, holds, swaps and parking reserve()
+        checks, from the first step it still holds. Standings are not counted (a standing in a
+        path's way is overruled and given a yield move, nav/core.py), nor are soft holds."""
+        if res.standing:
+            return set()
+        nc = self.num_cells
+        cells, first, start = res.cells, res.first_kept, res.start_step
+        found: Set[str] = set()
+
+        def note(who: Optional[str]) -> None:
+            if who is not None and who != robot:
+                found.add(who)
+
+        def path_holder(c: int, t: int) -> Optional[str]:
+            who = self.vertex.get(t * nc + c)
+            if who is None and self.park_step.get(c, t + 1) <= t:
+                who = self.park_owner[c]
+            return who
+
+        for t in range(res.hold_from, start + first):
+            note(path_holder(cells[first], t))
+        for i in range(first, len(cells)):
+            t = start + i
+            note(path_holder(cells[i], t))
+            if i > first and cells[i - 1] != cells[i]:
+                note(self.moves.get((t * nc + cells[i]) * nc + cells[i - 1]))
+        goal, arrival = cells[-1], res.arrival_step
+        for t in self._times_at.get(goal, ()):
+            if t >= arrival:
+                note(self.vertex.get(t * nc + goal))
+        note(self.park_owner.get(goal))      # both would hold it for good
+        return found
 
     def soft_holder(self, cell: int, step: int) -> Optional[str]:
         """A robot holding `cell` softly at `step` (its next cell), or None."""

@@ -247,6 +247,11 @@ class RoadmapNavigator(NavigatorCore):
             self.table.take(robot)
             self.table.restore(robot, taken)
 
+    def _put_back_conflicts(self, robot: str, taken: Any) -> Set[str]:
+        if taken is None or taken[1]:       # nothing, or a standing: overruled, not a conflict
+            return set()
+        return self.table.conflicting(robot, taken[0])
+
     def _start_holders(self, robot: str, start: Cell, start_step: int) -> Set[str]:
         p, _ = self._start_pose(robot, start, 0)
         t0 = self.table.base_time

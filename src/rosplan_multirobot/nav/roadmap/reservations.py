@@ -81,27 +81,40 @@ class TrajectoryTable:
         """Why `trajectory` may not be reserved for `robot` (None if it may): another robot's
         disc comes closer than the safety distance while both move or one is parked. The
         standings of the `overruled` robots do not count (they are given yield moves)."""
-        first = trajectory.poses[0]
         for other, theirs in self.others(robot, overruled):
-            safety = self.safety_distance
-            if theirs.end_time <= trajectory.start_time:
-                # standing still already: a robot stopped too near it may leave, not come nearer
-                safety = allowed_distance(safety, math.dist(theirs.goal, (first.x, first.y)))
-            if trajectory.start_time > self._base:
-                d = theirs.min_distance_to_motion(self._base, trajectory.start_time,
-                                                  (first.x, first.y), (first.x, first.y))
-                if d < safety - 1e-9:
-                    return ("holds its start (%.2f, %.2f) from t=%.2f s but %s comes within "
-                            "%.3f m" % (first.x, first.y, self._base, other, d))
-            for a, b in pairwise(trajectory.poses):
-                d = theirs.min_distance_to_motion(a.time, b.time, (a.x, a.y), (b.x, b.y))
-                if d < safety - 1e-9:
-                    return ("comes within %.3f m of %s between t=%.2f and t=%.2f s (safety "
-                            "distance %.2f m)" % (d, other, a.time, b.time, self.safety_distance))
-            d = theirs.min_distance_after(trajectory.end_time, trajectory.goal)
+            reason = self._conflict_with(trajectory, other, theirs)
+            if reason is not None:
+                return reason
+        return None
+
+    def conflicting(self, robot: str, trajectory: Trajectory) -> Set[str]:
+        """The other robots, standings not counted (those are overruled and given yield moves,
+        nav/core.py), that `trajectory` of `robot` would conflict with were it restored now."""
+        return {other for other, theirs in self.others(robot, self._standing)
+                if self._conflict_with(trajectory, other, theirs) is not None}
+
+    def _conflict_with(self, trajectory: Trajectory, other: str,
+                       theirs: Trajectory) -> Optional[str]:
+        first = trajectory.poses[0]
+        safety = self.safety_distance
+        if theirs.end_time <= trajectory.start_time:
+            # standing still already: a robot stopped too near it may leave, not come nearer
+            safety = allowed_distance(safety, math.dist(theirs.goal, (first.x, first.y)))
+        if trajectory.start_time > self._base:
+            d = theirs.min_distance_to_motion(self._base, trajectory.start_time,
+                                              (first.x, first.y), (first.x, first.y))
             if d < safety - 1e-9:
-                return ("parks at (%.2f, %.2f) from t=%.2f s but %s passes within %.3f m"
-                        % (trajectory.goal[0], trajectory.goal[1], trajectory.end_time, other, d))
+                return ("holds its start (%.2f, %.2f) from t=%.2f s but %s comes within "
+                        "%.3f m" % (first.x, first.y, self._base, other, d))
+        for a, b in pairwise(trajectory.poses):
+            d = theirs.min_distance_to_motion(a.time, b.time, (a.x, a.y), (b.x, b.y))
+            if d < safety - 1e-9:
+                return ("comes within %.3f m of %s between t=%.2f and t=%.2f s (safety "
+                        "distance %.2f m)" % (d, other, a.time, b.time, self.safety_distance))
+        d = theirs.min_distance_after(trajectory.end_time, trajectory.goal)
+        if d < safety - 1e-9:
+            return ("parks at (%.2f, %.2f) from t=%.2f s but %s passes within %.3f m"
+                    % (trajectory.goal[0], trajectory.goal[1], trajectory.end_time, other, d))
         return None
 
     # --- updates ---------------------------------------------------------------------------
