@@ -75,6 +75,7 @@ def param_target(c: PlanningClient) -> Target:
     refused("~data_path climbing out with '..'", "is outside",
             {"data_path": os.path.join(c.run_dir, "data", "..", "..", "..", "escaped")})
     link = os.path.join(c.run_dir, "data", "link_out")
+    os.makedirs(os.path.dirname(link), exist_ok=True)    # a fresh run_dir has no data/ yet
     if not os.path.lexists(link):
         os.symlink(c.outside, link)
     refused("~data_path a symbolic link inside the roots to outside", "is outside", {"data_path": link})
