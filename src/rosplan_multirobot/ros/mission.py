@@ -20,17 +20,29 @@ typed services' names (~problem_service, ~planning_service, ~parsing_service), ~
 plan, wall seconds to wait for the feedback of the actions the dispatcher cancelled before the
 problem is regenerated (0: do not wait), ~simulator: the simulator whose physics is paused while
 the planner runs (default /bullet_sim, '' never pauses; see ros/sim_pause.py).
+
+Replans learn (issue 26, dispatch/repeats.py): after a plan failed on an action at the robots, a
+plan (read from ~plan_path) that holds that ground action again while the facts its cause names
+are unchanged is not dispatched: the failed operator's static conditions grounded with its
+arguments (e.g. connected pick_5_12 corr_w) are left out of the next problem (the problem
+interface's ~excluded_facts, for that planning call only) and it is planned again, at most
+~max_avoid (default 2) times; then the mission ends naming the repeat. ~avoid_repeats false (or
+~plan_path '') keeps the former behaviour. The changes are in the attempts' details and the
+mission's answer.
 """
 import threading
 import time
-from typing import Tuple
+from typing import List, Optional, Set, Tuple
 
 import rospy
 from std_srvs.srv import Empty
 
 from rosplan_multirobot.dispatch.ledger import ActionLedger
 from rosplan_multirobot.dispatch.mission_loop import MissionLoop
+from rosplan_multirobot.dispatch.repeats import Remembered, blocking_facts
 from rosplan_multirobot.msg import ActionDispatch, ActionFeedback, MissionStatus
+from rosplan_multirobot.planning.plan_file import read_plan_file
+from rosplan_multirobot.planning.readers import PlanReadError, read_plan_output
 from rosplan_multirobot.ros.kb_client import KnowledgeBaseClient, KnowledgeBaseError
 from rosplan_multirobot.ros.liveness import NodeState, ping
 from rosplan_multirobot.ros.sim_pause import SimulationPause
@@ -38,6 +50,7 @@ from rosplan_multirobot.ros.topics import absolute_name, private_name
 from rosplan_multirobot.srv import (
     DispatchReport,
     DispatchService,
+    GetDomainOperatorService,
     ParsingService,
     PlanningReport,
     PlanningService,
@@ -83,6 +96,11 @@ class MissionNode:
         # last planner_output the parser happened to receive, cannot pick up the previous plan
         # when parse_plan is called right after planning returns. "" = upstream's way.
         plan_path = rospy.get_param("~plan_path", "")
+        self.plan_path = plan_path
+        self.avoid_repeats = bool(rospy.get_param("~avoid_repeats", True)) and bool(plan_path)
+        self.max_avoid = int(rospy.get_param("~max_avoid", 2))
+        self.excluded_facts: List[str] = []
+        self.changed_predicates: Optional[Set[str]] = None   # read once per mission
         self.parse = calling(parser, ParsingService, lambda: ParsingService._request_class(plan_path),
                              lambda r: (r.plan_parsed, "" if r.plan_parsed else
                                         "plan not parsed (see the parsing interface's log)"))
@@ -172,6 +190,66 @@ class MissionNode:
     def exclude(self, robots):
         rospy.set_param(self.problem_node + "/excluded_objects", sorted(robots))
 
+    # ------------------------------------------------------------ repeats (issue 26)
+    def plan_actions(self):
+        """The ground actions of the plan just parsed (None when the file cannot be read: the
+        plan is then not checked, as before)."""
+        try:
+            text = read_plan_file(self.plan_path, 16 * 1024 * 1024)
+            return [(line.name,) + line.args for line in read_plan_output(text)]
+        except PlanReadError as e:
+            rospy.logwarn("mission: cannot read the plan to check it for repeats: %s", e)
+            return None
+
+    def facts(self):
+        try:
+            return frozenset(tuple(w.lower() for w in f) for f in self.knowledge.state().facts)
+        except KnowledgeBaseError as e:
+            rospy.logwarn("mission: cannot read the state to judge a repeated failure: %s", e)
+            return None
+
+    def _changed(self):
+        """Every predicate some operator's effects name (the others are static)."""
+        if self.changed_predicates is None:
+            names = [f.name for f in self.knowledge.call("domain/operators",
+                                                         GetDomainOperatorService).operators]
+            changed: Set[str] = set()
+            for name in names:
+                op = self.knowledge.operator(name)
+                if op is not None:
+                    changed.update(n for n, _ in op.start_add + op.start_del + op.end_add + op.end_del)
+            self.changed_predicates = {n.lower() for n in changed}
+        return self.changed_predicates
+
+    def avoid(self, repeat: Remembered, n: int) -> str:
+        """Leave one more static condition of the repeated action out of the next problem:
+        generic (any domain whose operator has one), it forbids exactly what failed, and the
+        knowledge base keeps the fact. A planner seed was not chosen: the default portfolio's
+        deterministic member usually wins, and a request may not change the command line."""
+        action = repeat.failure.action
+        try:
+            op = self.knowledge.operator(action[0])
+            facts = self.facts()
+            if op is None or facts is None:
+                return ""
+            conditions = [c for when in op.conditions.values() for c in when]
+            candidates = blocking_facts(op.parameters, conditions, self._changed(), action, facts)
+        except (KnowledgeBaseError, rospy.ROSException, rospy.ServiceException) as e:
+            rospy.logwarn("mission: no change to avoid repeating %s: %s", " ".join(action), e)
+            return ""
+        fresh = [" ".join(f) for f in candidates if " ".join(f) not in self.excluded_facts]
+        if not fresh:
+            return ""
+        self.excluded_facts.append(fresh[0])
+        rospy.set_param(self.problem_node + "/excluded_facts", list(self.excluded_facts))
+        rospy.logwarn("mission: plan repeats %s, which failed (%s): planning again without (%s)",
+                      " ".join(action), repeat.failure.cause, fresh[0])
+        return "without (%s) in the problem" % fresh[0]
+
+    def restore(self):
+        self.excluded_facts = []
+        rospy.set_param(self.problem_node + "/excluded_facts", [])
+
     def settle(self):
         """Before replanning: leave robots whose interfaces died out of the problem, and wait up
         to ~cancel_wait for every action of the failed (latest) plan to end; older plans'
@@ -206,12 +284,20 @@ class MissionNode:
         try:
             self.lost_robots = set()
             self.exclude([])
+            self.restore()
+            self.changed_predicates = None
             loop = MissionLoop(self.generate, self.sim_pause.around(self.plan), self.parse, self.dispatch,
                                max_replans=self.max_replans, report=self.report,
                                cancelled=rospy.is_shutdown, settle=self.settle,
-                               goal_holds=self.goal_holds, stop=self.dead_required_nodes)
+                               goal_holds=self.goal_holds, stop=self.dead_required_nodes,
+                               plan_actions=self.plan_actions if self.avoid_repeats else None,
+                               state=self.facts, avoid=self.avoid, restore=self.restore,
+                               max_avoid=self.max_avoid)
             result = loop.run()
             detail = result.last.detail if result.last else "not started"
+            earlier = [c for a in result.attempts[:-1] for c in a.changes]
+            if earlier:   # the last attempt's detail names its own changes
+                detail = "%s (replans changed: %s)" % (detail, "; ".join(earlier))
             return RunMissionResponse(result.succeeded, result.goal_achieved, result.replans, detail)
         finally:
             self.busy.release()

@@ -12,6 +12,10 @@ this node (a bag or a log beside the problem is never replaced; planning/trust.W
 ~excluded_objects (a list, read at every generation; the mission sets it for robots whose
 interfaces are gone): those objects are left out of the problem with every fact and value that
 names them; a goal that names one makes the generation fail with the reason.
+
+~excluded_facts (a list of "predicate arg ..." strings, read at every generation; the mission
+sets it for one planning call when a plan would repeat an action that failed, issue 26): those
+facts are left out of the problem's initial state, never out of the knowledge base.
 """
 import os
 from typing import Dict, List, Optional, Tuple
@@ -66,6 +70,19 @@ def without_objects(objects, state, goals, excluded):
     return {o: t for o, t in objects.items() if o not in excluded}, kept, goals
 
 
+def without_facts(state, excluded):
+    """The state minus the excluded facts ("predicate arg ..." strings, matched ignoring case);
+    ValueError for an entry that is not a list of words."""
+    if not excluded:
+        return state
+    if isinstance(excluded, str) or not all(isinstance(e, str) for e in excluded):
+        raise ValueError("~excluded_facts must be a list of 'predicate arg ...' strings, not %r"
+                         % (excluded,))
+    gone = {tuple(e.lower().split()) for e in excluded}
+    return State({f for f in state.facts if tuple(w.lower() for w in f) not in gone},
+                 dict(state.fluents))
+
+
 class ProblemInterfaceNode:
     def __init__(self, kb: KnowledgeBaseClient, problem_path: str, problem_name: str) -> None:
         self.kb = kb
@@ -115,6 +132,7 @@ class ProblemInterfaceNode:
         try:
             excluded = rospy.get_param("~excluded_objects", [])
             objects, state, goals = without_objects(objects, state, goals, excluded)
+            state = without_facts(state, rospy.get_param("~excluded_facts", []))
             text = write_problem(domain, self.problem_name, objects, state, goals, metric)
         except ValueError as e:
             rospy.logerr("problem generation: %s", e)
