@@ -112,6 +112,22 @@ def test_the_same_action_is_dispatched_again_once_its_cause_changed():
     assert memory.repeated([A], STATE | {("item_at", "item2", "dock")}) is not None
 
 
+def test_a_failure_naming_nothing_in_the_way_may_be_retried():
+    # ACTION_FAILED alone, a simulated failure, a timeout: the cause names no object but the
+    # action's own arguments, so the same action is dispatched again (it may be transient)
+    for cause in ("ACTION_FAILED", "ACTION_FAILED (simulated failure (~fail_count))",
+                  "no result within 310 s: robot15 did not reach corr_w"):
+        detail = "action_failed: action 4 (goto_waypoint robot15 pick_5_12 corr_w): %s" % cause
+        script = Script([[A]], [(False, False, detail), (True, True, "")])
+        result = script.loop(max_replans=3).run()
+        assert result.succeeded and script.dispatched == [[A], [A]] and not script.changes, cause
+    memory = RepeatMemory()
+    memory.remember(failure_of("timeout: action 1 (goto_waypoint robot15 pick_5_12 corr_w): "
+                               "blocked by robot9"), 0)
+    memory.observe(STATE)
+    assert memory.repeated([A], STATE) is not None      # robot9 is named: something in the way
+
+
 def test_other_failures_keep_the_former_replanning():
     for detail in ("precondition_false: action 2 (goto_waypoint robot15 pick_5_12 corr_w) not "
                    "dispatched: false condition(s): (free corr_w)",

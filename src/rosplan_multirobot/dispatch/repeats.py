@@ -11,7 +11,9 @@ behaviour.
 with the facts that name the action's arguments or an object its cause names (``held for good
 by parked robot robot9`` names robot9), as they stood when the replan started. Once one of
 those facts changed (robot9 moved, robot15 stands elsewhere) the same action may succeed and a
-plan may hold it again.
+plan may hold it again. A failure whose cause names no object but the action's own arguments
+(``ACTION_FAILED``, a simulated failure, a drive that timed out) names nothing in the way: it
+may be transient, and retrying the same action stays allowed, as a replan always did.
 
 The change that makes a different plan possible is the caller's (MissionLoop's `avoid`); the
 generic one the ROS mission uses is blocking_facts(): the failed operator's conditions on
@@ -50,6 +52,8 @@ class Remembered:
     failure: Failure
     attempt: int                        # the attempt it failed in
     facts: Optional[FrozenSet[Fact]] = None   # the facts it depends on (None: not yet seen)
+    # whether its cause names an object other than the action's arguments (known once seen)
+    external: bool = True
 
 
 def failure_of(detail: str) -> Optional[Failure]:
@@ -90,9 +94,12 @@ class RepeatMemory:
         """The state a replan starts from: failures not seen yet take their facts from it."""
         if facts is None:
             return
+        objects = {a for f in facts for a in f[1:]}
         for r in self.remembered:
             if r.facts is None:
                 r.facts = relevant_facts(r.failure, facts)
+                named = {w.lower() for w in _WORD.findall(r.failure.cause)} & objects
+                r.external = bool(named - set(r.failure.action[1:]))
 
     def repeated(self, plan: Sequence[GroundAction],
                  facts: Optional[AbstractSet[Fact]]) -> Optional[Remembered]:
@@ -102,7 +109,7 @@ class RepeatMemory:
         the defect this prevents."""
         actions = {tuple(a) for a in plan}
         for r in reversed(self.remembered):
-            if r.failure.action not in actions:
+            if r.failure.action not in actions or not r.external:
                 continue
             if r.facts is None or facts is None or relevant_facts(r.failure, facts) == r.facts:
                 return r
