@@ -233,28 +233,23 @@ def parser_target(c: PlanningClient) -> Target:
     # pair interfering, never answered (7.4 GB); the plan graph is a chain now
     most = c.plan_file("ten_thousand.plan", goto_plan(10_000))
 
-    def ten_thousand_actions(_answer) -> str:
-        deadline = rospy.get_time() + 20.0
-        while rospy.get_time() < deadline:
-            with c.lock:
-                if c.plans and len(c.plans[-1].plan) == 10_000:
-                    return ""
-            rospy.sleep(0.1)
-        return "no CompletePlan of 10,000 actions"
+    def published(actions: int, seconds: float, what: str):
+        """A check: within `seconds`, the last CompletePlan published has `actions` actions."""
+        def check(_answer) -> str:
+            deadline = rospy.get_time() + seconds
+            while rospy.get_time() < deadline:
+                with c.lock:
+                    if c.plans and len(c.plans[-1].plan) == actions:
+                        return ""
+                rospy.sleep(0.05)
+            return "no CompletePlan of %s" % what
+        return check
     t.cases.append(Case("parser: a plan of ~max_plan_actions (10,000) actions", "parser",
                         lambda: c.parse(plan_path=most), lambda r: not r.plan_parsed, accept=True,
-                        check=ten_thousand_actions, timeout=30.0))
-
-    def seven_actions(_answer) -> str:
-        deadline = rospy.get_time() + 5.0
-        while rospy.get_time() < deadline:
-            with c.lock:
-                if c.plans and len(c.plans[-1].plan) == 7:
-                    return ""
-            rospy.sleep(0.05)
-        return "no CompletePlan of the seed's 7 actions"
+                        check=published(10_000, 20.0, "10,000 actions"), timeout=30.0))
     t.cases.append(Case("parser: the seed plan", "parser", lambda: c.parse(plan_path=SEED_PLAN),
-                        lambda r: not r.plan_parsed, accept=True, check=seven_actions))
+                        lambda r: not r.plan_parsed, accept=True,
+                        check=published(7, 5.0, "the seed's 7 actions")))
     return t
 
 

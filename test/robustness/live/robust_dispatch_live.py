@@ -98,12 +98,7 @@ class Feedback:
             return [s for p, a, s in self.got if p == plan_id and action_id in (None, a)]
 
     def wait(self, test, timeout: float) -> bool:
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            if test():
-                return True
-            time.sleep(0.05)
-        return test()
+        return wait_until(test, timeout)
 
 
 class DispatchRobustness(unittest.TestCase):

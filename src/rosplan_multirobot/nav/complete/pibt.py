@@ -54,20 +54,25 @@ def make_pibt(graph: MapfGraph, goals: Sequence[int], dist: npt.NDArray[np.signe
     # per agent, this step's moves best first (set by `step` before any `plan`)
     ranked: List[List[int]] = []
 
+    def side_vertices(v_pusher: int, v_puller: int) -> Tuple[int, int]:
+        # (how many neighbours of the puller's vertex are ways on, one of them): the pusher's
+        # vertex and dead ends held by agents at their goals are no way on
+        n, way = degree[v_puller], NO_AGENT
+        for u in adjacency[v_puller]:
+            a = occ_now[u]
+            if u == v_pusher or (degree[u] == 1 and a != NO_AGENT and goal_of[a] == u):
+                n -= 1
+            else:
+                way = u
+        return n, way
+
     def swap_required(pusher: int, puller: int, v_pusher: int, v_puller: int) -> bool:
         # Walk the corridor the puller stands in, seen from the pusher: the swap is needed
         # only if the corridor offers no side vertex (a branch of degree >= 2 once the
         # pusher's own vertex and finished dead-end agents are discounted).
         tp, tl = dist[pusher], dist[puller]
-        tmp = NO_AGENT
         while tp[v_puller] < tp[v_pusher]:
-            n = degree[v_puller]
-            for u in adjacency[v_puller]:
-                a = occ_now[u]
-                if u == v_pusher or (degree[u] == 1 and a != NO_AGENT and goal_of[a] == u):
-                    n -= 1
-                else:
-                    tmp = u
+            n, tmp = side_vertices(v_pusher, v_puller)
             if n >= 2:
                 return False
             if n <= 0:
@@ -79,15 +84,8 @@ def make_pibt(graph: MapfGraph, goals: Sequence[int], dist: npt.NDArray[np.signe
     def swap_possible(v_pusher: int, v_puller: int) -> bool:
         # Can the pair, pulled along the corridor, reach a vertex where they can pass?
         origin = v_pusher
-        tmp = NO_AGENT
         while v_puller != origin:
-            n = degree[v_puller]
-            for u in adjacency[v_puller]:
-                a = occ_now[u]
-                if u == v_pusher or (degree[u] == 1 and a != NO_AGENT and goal_of[a] == u):
-                    n -= 1
-                else:
-                    tmp = u
+            n, tmp = side_vertices(v_pusher, v_puller)
             if n >= 2:
                 return True
             if n <= 0:
