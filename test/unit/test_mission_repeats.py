@@ -64,7 +64,7 @@ def test_a_plan_repeating_the_failed_action_is_planned_again_and_the_change_name
 def test_a_planner_that_only_repeats_it_ends_the_mission_naming_the_repeat():
     script = Script([[A, PICK]], [(False, False, FAILED_ON_A), (True, True, "")])
     reports = []
-    result = script.loop(max_replans=5, max_avoid=2,
+    result = script.loop(max_replans=5, max_avoid=2, max_repeats=0,
                          report=lambda a, final: reports.append((a.stage, final))).run()
     assert not result.succeeded
     assert script.dispatched == [[A, PICK]]           # A is never dispatched a second time
@@ -79,9 +79,31 @@ def test_a_planner_that_only_repeats_it_ends_the_mission_naming_the_repeat():
 def test_no_change_available_ends_at_once_without_a_second_dispatch():
     script = Script([[A]], [(False, False, FAILED_ON_A)])
     script.avoid = lambda repeat, n: ""
-    result = script.loop(max_replans=3).run()
+    result = script.loop(max_replans=3, max_repeats=0).run()
     assert script.dispatched == [[A]] and script.restored == 0
     assert result.last.detail.endswith("no different plan, not dispatched again")
+
+
+def test_with_no_different_plan_a_repeat_is_dispatched_again_max_repeats_times():
+    """The robot in the way may move on: without a change, A goes out once more (the
+    default), and the mission ends naming it when that fails too."""
+    script = Script([[A]], [(False, False, FAILED_ON_A)])
+    script.avoid = lambda repeat, n: ""
+    result = script.loop(max_replans=5).run()
+    assert script.dispatched == [[A], [A]]
+    assert result.attempts[1].changes == [
+        "plan 2 repeated goto_waypoint robot15 pick_5_12 corr_w, which failed in attempt 0 "
+        "(action failed (%s)): no different plan, dispatched again (repeat 1 of at most 1)" % CAUSE]
+    assert not result.succeeded and result.replans == 2
+    assert result.last.detail.endswith("no different plan, not dispatched again")
+    assert "which failed in attempt 1" in result.last.detail
+
+
+def test_a_repeat_dispatched_again_may_succeed():
+    script = Script([[A]], [(False, False, FAILED_ON_A), (True, True, "")])
+    script.avoid = lambda repeat, n: ""
+    result = script.loop(max_replans=5, max_repeats=2).run()
+    assert result.succeeded and script.dispatched == [[A], [A]]
 
 
 def run_with_states(second_state):
@@ -91,7 +113,7 @@ def run_with_states(second_state):
                                  (False, False, "timeout: action 9 (load robot3 item1)"),
                                  (True, True, "")])
     script.avoid = lambda repeat, n: ""
-    loop = script.loop(max_replans=3)
+    loop = script.loop(max_replans=3, max_repeats=0)
     states = iter([STATE, second_state])
     loop.state = lambda: next(states)
     return script, loop.run()

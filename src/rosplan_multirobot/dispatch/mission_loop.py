@@ -17,7 +17,9 @@ holds a remembered failed action while those facts are unchanged is not dispatch
 asked for a change that makes a different plan possible (the n-th for this attempt, at most
 `max_avoid`) and the problem is generated and planned again; `restore` undoes the changes once
 the attempt's plan is chosen (they hold for that planning call only). When `avoid` has no
-change left the mission ends with the repeated action named, instead of dispatching it again.
+change left, the repeat is dispatched again, at most `max_repeats` times per ground action (what
+it failed on may pass: a robot parked in the way moves on with its next action, which the plan
+does not order before it); after that the mission ends with the repeated action named.
 Every change made is in the attempt's detail and in MissionResult.changes.
 """
 from dataclasses import dataclass, field
@@ -67,7 +69,8 @@ class MissionLoop:
                  plan_actions: Optional[Callable[[], Optional[Sequence[GroundAction]]]] = None,
                  state: Callable[[], Optional[AbstractSet[Fact]]] = lambda: None,
                  avoid: Callable[[Remembered, int], str] = lambda repeat, n: "",
-                 restore: Callable[[], None] = lambda: None, max_avoid: int = 2) -> None:
+                 restore: Callable[[], None] = lambda: None, max_avoid: int = 2,
+                 max_repeats: int = 1) -> None:
         """dispatch() -> (success, goal_achieved, detail); the others -> (ok, detail);
         goal_holds() -> (True when the goal already holds, None when unknown, detail);
         stop(attempt) -> why not to replan after it ('' to replan);
@@ -87,6 +90,7 @@ class MissionLoop:
         self.avoid = avoid
         self.restore = restore
         self.max_avoid = max(0, int(max_avoid))
+        self.max_repeats = max(0, int(max_repeats))
         self.memory = RepeatMemory()
         self.plans = 0          # plans parsed in this mission, for the details
 
@@ -165,8 +169,13 @@ class MissionLoop:
             what = "plan %d repeated %s, which failed in attempt %d (%s)" % (
                 self.plans, repeat.failure.text(), repeat.attempt, repeat.failure.cause or "no cause given")
             change = self.avoid(repeat, tries + 1) if tries < self.max_avoid else ""
+            if not change and self.memory.redispatch(repeat.failure.action, self.max_repeats):
+                attempt.changes.append("%s: no different plan, dispatched again (repeat %d of "
+                                       "at most %d)" % (what, self.memory.redispatched[
+                                           repeat.failure.action], self.max_repeats))
+                return True
             if not change:
-                # dispatching it again would fail for the same cause: end the mission here
+                # it was given its repeats: once more would fail for the same cause
                 attempt.stage, attempt.ok = "planning", False
                 attempt.detail = "; ".join(attempt.changes + [
                     "%s: no different plan%s, not dispatched again" % (

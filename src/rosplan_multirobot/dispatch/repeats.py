@@ -25,7 +25,7 @@ default portfolio's winning member (Kairos's first plan) is deterministic whatev
 """
 import re
 from dataclasses import dataclass, field
-from typing import AbstractSet, FrozenSet, Iterable, List, Optional, Sequence, Tuple
+from typing import AbstractSet, Dict, FrozenSet, Iterable, List, Optional, Sequence, Tuple
 
 GroundAction = Tuple[str, ...]      # (operator, arg, ...), lower case as planners print them
 Fact = Tuple[str, ...]              # (predicate, arg, ...)
@@ -86,6 +86,15 @@ def relevant_facts(failure: Failure, facts: Iterable[Fact]) -> FrozenSet[Fact]:
 class RepeatMemory:
     """The failed ground actions of a mission, each with the facts its cause depended on."""
     remembered: List[Remembered] = field(default_factory=list)
+    # ground action -> how often a repeat of it was dispatched for want of a different plan
+    redispatched: Dict[GroundAction, int] = field(default_factory=dict)
+
+    def redispatch(self, action: GroundAction, limit: int) -> bool:
+        """Count one more dispatch of a repeat of `action`, if fewer than `limit` were."""
+        if self.redispatched.get(action, 0) >= limit:
+            return False
+        self.redispatched[action] = self.redispatched.get(action, 0) + 1
+        return True
 
     def remember(self, failure: Failure, attempt: int) -> None:
         self.remembered.append(Remembered(failure, attempt))

@@ -26,7 +26,9 @@ plan (read from ~plan_path) that holds that ground action again while the facts 
 are unchanged is not dispatched: the failed operator's static conditions grounded with its
 arguments (e.g. connected pick_5_12 corr_w) are left out of the next problem (the problem
 interface's ~excluded_facts, for that planning call only) and it is planned again, at most
-~max_avoid (default 2) times; then the mission ends naming the repeat. ~avoid_repeats false (or
+~max_avoid (default 2) times; with no change left the repeat is dispatched again at most
+~max_repeats (default 1) times per action (the robot in the way may move on), then the mission
+ends naming the repeat. ~avoid_repeats false (or
 ~plan_path '') keeps the former behaviour. The changes are in the attempts' details and the
 mission's answer.
 """
@@ -99,6 +101,7 @@ class MissionNode:
         self.plan_path = plan_path
         self.avoid_repeats = bool(rospy.get_param("~avoid_repeats", True)) and bool(plan_path)
         self.max_avoid = int(rospy.get_param("~max_avoid", 2))
+        self.max_repeats = int(rospy.get_param("~max_repeats", 1))
         self.excluded_facts: List[str] = []
         self.changed_predicates: Optional[Set[str]] = None   # read once per mission
         self.parse = calling(parser, ParsingService, lambda: ParsingService._request_class(plan_path),
@@ -292,7 +295,7 @@ class MissionNode:
                                goal_holds=self.goal_holds, stop=self.dead_required_nodes,
                                plan_actions=self.plan_actions if self.avoid_repeats else None,
                                state=self.facts, avoid=self.avoid, restore=self.restore,
-                               max_avoid=self.max_avoid)
+                               max_avoid=self.max_avoid, max_repeats=self.max_repeats)
             result = loop.run()
             detail = result.last.detail if result.last else "not started"
             earlier = [c for a in result.attempts[:-1] for c in a.changes]
