@@ -337,12 +337,26 @@ def test_one_failing_request_never_fails_the_batch(corridors, cache, monkeypatch
         return real(r, *args, **kwargs)
 
     monkeypatch.setattr(nav, "_search", broken)
-    answers = nav.plan_batch([PlanRequest("robot1", (1, 1), 0, (9, 1)),
-                              PlanRequest("robot2", (1, 3), 0, (9, 4)),
-                              PlanRequest("robot3", (1, 5), 0, (9, 5))])
+    batch = [PlanRequest("robot1", (1, 1), 0, (9, 1)), PlanRequest("robot2", (1, 3), 0, (9, 4)),
+             PlanRequest("robot3", (1, 5), 0, (9, 5))]
+    nav.complete.enabled = False
+    answers = nav.plan_batch(batch)
     assert [a.outcome for a in answers] == [Outcome.PLANNED, Outcome.SEARCH_LIMIT,
                                             Outcome.PLANNED]
     assert "planner failed" in answers[1].message
+    # the complete search, which does not use the broken planner, gives robot2 its path
+    rescued = make("roadmap", corridors, cache)
+    sound = rescued._search
+
+    def broken_again(r, *args, **kwargs):
+        if r.robot == "robot2":
+            raise ValueError("a planner bug")
+        return sound(r, *args, **kwargs)
+
+    monkeypatch.setattr(rescued, "_search", broken_again)
+    answers = rescued.plan_batch(batch)
+    assert [a.outcome for a in answers] == [Outcome.PLANNED] * 3, [a.message for a in answers]
+    assert "complete search" in answers[1].message
 
 
 def test_closing_and_opening_a_door_changes_the_roadmap_edges(cache):

@@ -149,9 +149,15 @@ def requests(order):
 
 def test_planned_one_by_one_an_unlucky_order_leaves_a_robot_without_a_path(world, cache):
     nav = navigator(world, cache)
+    nav.complete.enabled = False        # prioritized planning alone
     answers = {r.robot: nav.plan(r) for r in requests(UNLUCKY)}
     failed = [r for r, a in answers.items() if not a.success]
     assert failed and all(answers[r].outcome is Outcome.BLOCKED for r in failed)
+    # with the complete search to fall back to, the same order leaves nobody without a path
+    nav = navigator(world, cache)
+    answers = {r.robot: nav.plan(r) for r in requests(UNLUCKY)}
+    assert all(a.success for a in answers.values()), [a.message for a in answers.values()]
+    assert check_trajectories(nav.trajectories(), SAFETY).ok
 
 
 def test_planned_as_a_batch_the_same_order_gives_every_robot_a_path(world, cache):

@@ -30,8 +30,8 @@ slot of that waypoint: the waypoint's cell when nobody holds it for good, else t
 nearest the start; only when none is free does the robot standing on the waypoint's cell yield.
 
 Prioritized planning is incomplete (issue 26): when it leaves a request of the batch BLOCKED,
-the backend may plan the batch again by a complete search (_complete_batch; the grid's is
-nav/complete/grid_bridge.py), every robot standing without a path being an agent it may move
+the backend may plan the batch again by a complete search (_complete_batch: the grid's is
+nav/complete/grid_bridge.py, the roadmap's nav/roadmap/complete_bridge.py), every robot standing without a path being an agent it may move
 (reported as yield moves). Its answers replace the prioritized ones only when they give more
 paths (_rescue).
 """
@@ -698,6 +698,14 @@ class NavigatorCore:
             for i in failed:
                 planned[i].message += " (complete search: %s)" % rescued
         return planned
+
+    def _complete_goals(self, r: PlanRequest) -> List[Cell]:
+        """Where a request may end in the complete search: its goal, then the other slots of
+        the goal's waypoint, nearest the start first."""
+        goal = as_cell(r.goal)
+        rest = sorted((c for c in self.slots.get(goal, ()) if c != goal),
+                      key=lambda c: (abs(c[0] - r.start[0]) + abs(c[1] - r.start[1]), c))
+        return [goal] + rest
 
     def _retry_around(self, stuck: str, users: Sequence[str], requests: Sequence[PlanRequest],
                       planned: Dict[int, NavAnswer], by_robot: Dict[str, int],

@@ -223,14 +223,6 @@ class OnlinePlanner(NavigatorCore):
         self._attach_yields(answers, moves)
         return answers
 
-    def _complete_goals(self, r: PlanRequest) -> List[Cell]:
-        """Where a request may end in the complete search: its goal, then the other slots of
-        the goal's waypoint, nearest the start first."""
-        goal = as_cell(r.goal)
-        rest = sorted((c for c in self.slots.get(goal, ()) if c != goal),
-                      key=lambda c: (abs(c[0] - r.start[0]) + abs(c[1] - r.start[1]), c))
-        return [goal] + rest
-
     # --- hooks -----------------------------------------------------------------------------
     def _blocked_cell(self, cell: Cell) -> bool:
         return not self.grid.is_free(cell)

@@ -17,10 +17,11 @@ Parameters (private):
       (rosplan_multirobot.nav.request_batch); 0: each request on its own. The window closes
       early once every robot still standing without a path has asked.
   ~batch_attempts (default 8): priority orders a batch may try.
-  ~complete_time_limit (grid: s of wall time, default 2.0): when prioritized planning leaves
+  ~complete_time_limit (s of wall time, default 2.0): when prioritized planning leaves
       requests of a batch without a path, the batch and every robot standing without a path are
-      planned again by the complete search (rosplan_multirobot.nav.complete.grid_bridge) within
-      this time; standing robots it moves get yield moves. 0: no fallback.
+      planned again by the complete search (rosplan_multirobot.nav.complete: grid_bridge,
+      roadmap.complete_bridge) within this time; standing robots it moves get yield moves. 0: no
+      fallback.
   ~max_speed (m/s, default 1.0): a progress report of a step the robot cannot have reached at
       this speed since its path was answered (or its last report) is refused.
   A progress report for a robot counts only from the node that asked for the robot's latest

@@ -12,6 +12,7 @@ from typing import Any, List, Optional
 
 import rospy
 
+from rosplan_multirobot.nav.complete.grid_bridge import CompleteParams
 from rosplan_multirobot.nav.roadmap import (
     MotionLimits,
     RoadmapCache,
@@ -38,5 +39,7 @@ def navigator_from_params(world: Any, robots: Optional[List[str]] = None,
     # as nav_multirobot's grid: doors passable by default (the task planner only sends a robot
     # through an open door); with ~doors_passable false, closed doors block until set_door
     passable = bool(rospy.get_param("~doors_passable", True))
+    limit = float(rospy.get_param("~complete_time_limit", 2.0))
     return RoadmapNavigator(world, params, motion, None if safety is None else float(safety),
-                            cache=cache, robots=robots, doors_passable=passable)
+                            cache=cache, robots=robots, doors_passable=passable,
+                            complete=CompleteParams(enabled=limit > 0, time_limit=max(0.0, limit)))

@@ -32,14 +32,14 @@ table holds pass nav.checker.find_conflicts. Pure: no ROS, the clock is injected
 """
 from __future__ import annotations
 
-from collections import deque
 from dataclasses import dataclass, field
-from typing import Callable, Dict, List, Optional, Sequence, Set, Tuple
+from typing import Callable, Dict, List, Sequence, Tuple
 
 from ..checker import find_conflicts
 from ..grid import NEIGHBOURS, Cell, Grid
 from ..motion import MotionModel
 from ..reservations import ReservationTable
+from .goals import assign_goals
 from .graph import MapfGraph
 from .lacam import SearchParams, solve
 
@@ -150,30 +150,6 @@ def table_paths(table: ReservationTable,
     return paths, starts
 
 
-def _nearest_free(graph_grid: Grid, start: Cell, taken: Set[Cell],
-                  prefer: Sequence[Cell], avoid: Set[Cell]) -> Optional[Cell]:
-    """Where a standing robot that must leave its cell goes: a cell of `prefer` (its waypoint's
-    slots) it can reach, else the nearest reachable cell not in `avoid` (other waypoints' slots),
-    else the nearest; never one of `taken`."""
-    seen = {start}
-    queue = deque([start])
-    order: List[Cell] = []
-    while queue:
-        cell = queue.popleft()
-        order.append(cell)
-        for dx, dy in NEIGHBOURS:
-            n = (cell[0] + dx, cell[1] + dy)
-            if n not in seen and graph_grid.is_free(n):
-                seen.add(n)
-                queue.append(n)
-    free = [c for c in order if c not in taken]
-    for group in ([c for c in prefer if c in seen], [c for c in free if c not in avoid], free):
-        for c in group:
-            if c not in taken:
-                return c
-    return None
-
-
 def plan_complete(grid: Grid, model: MotionModel, table: ReservationTable,
                   movers: Sequence[Mover], slots: Dict[Cell, Tuple[Cell, ...]],
                   params: CompleteParams, clock: Callable[[], float]) -> CompletePlan:
@@ -201,46 +177,10 @@ def plan_complete(grid: Grid, model: MotionModel, table: ReservationTable,
     search_grid.free = bytearray(grid.free)
     for c in obstacles:
         search_grid.free[grid.cell_id(c)] = 0
-    # goals: requesters first (their goal, then the goal's free slots), standing robots keep
-    # their cell unless a requester needs it
-    standing_at = {m.start: m.robot for m in movers if not m.asking}
-    goals: Dict[str, Cell] = {}
-    unplaced: Dict[str, str] = {}
-    taken: Set[Cell] = set()
-    for m in movers:
-        if not m.asking:
-            continue
-        usable = [c for c in m.goals if search_grid.is_free(c)]
-        pick = next((c for c in usable if c not in taken and c not in standing_at), None)
-        if pick is None:
-            pick = next((c for c in usable if c not in taken), None)
-        if pick is None:
-            holders = sorted({table.holder_for_good(grid.cell_id(c)) or "another request"
-                              for c in m.goals if grid.in_bounds(c)})
-            unplaced[m.robot] = ("every cell it may end on is held for good by %s"
-                                 % ", ".join(h for h in holders))
-            continue
-        goals[m.robot] = pick
-        taken.add(pick)
-    if not any(m.asking and m.robot in goals for m in movers):
-        return CompletePlan(False, "; ".join("robot %s: %s" % kv for kv in sorted(unplaced.items())),
-                            unplaced=unplaced, agents=len(movers))
-    # a requester without a goal stays an agent: it stands where it is (and may be moved)
-    for m in movers:
-        if m.robot not in goals and m.start not in taken:
-            goals[m.robot] = m.start
-            taken.add(m.start)
-    slot_cells = {c for cells in slots.values() for c in cells}
-    for m in movers:
-        if m.robot in goals:
-            continue
-        own = [c for cells in slots.values() if m.start in cells for c in cells]
-        cell = _nearest_free(search_grid, m.start, taken, own, slot_cells)
-        if cell is None:
-            return CompletePlan(False, "robot %s must leave %s and has no free cell to go to"
-                                % (m.robot, list(m.start)), unplaced=unplaced)
-        goals[m.robot] = cell
-        taken.add(cell)
+    goals, unplaced, why = assign_goals(
+        search_grid, movers, slots, lambda c: table.holder_for_good(grid.cell_id(c)) or "")
+    if why:
+        return CompletePlan(False, why, unplaced=unplaced, agents=len(movers))
     graph = MapfGraph.from_grid(search_grid)
     left = max(0.0, params.time_limit - (clock() - began))
     result = solve(graph, [graph.vertex(m.start) for m in movers],

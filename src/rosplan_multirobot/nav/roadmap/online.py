@@ -19,10 +19,14 @@ back (the executor's rule, execution/timed_sync.py).
 from __future__ import annotations
 
 import math
-from typing import Any, Dict, FrozenSet, List, Optional, Set, Tuple
+import time
+from typing import Any, Callable, Dict, FrozenSet, List, Optional, Set, Tuple, Union
 
 from ...world import World
+from ..complete.grid_bridge import CompleteParams
+from .complete_bridge import PoseMover, RoadmapCompletePlan, plan_complete_roadmap
 from ..core import Found, NavigatorCore
+from ..grid import Grid
 from ..navigator import (
     FORWARD,
     TURN_LEFT,
@@ -31,6 +35,8 @@ from ..navigator import (
     Ack,
     Cell,
     Move,
+    NavAnswer,
+    Outcome,
     PathKind,
     PathStep,
     PlanRequest,
@@ -105,10 +111,11 @@ class RoadmapNavigator(NavigatorCore):
                  heading_bins: int = 1, robots: Optional[List[str]] = None,
                  open_doors: Optional[List[str]] = None,
                  slots: Optional[Dict[Cell, Tuple[Cell, ...]]] = None,
-                 doors_passable: bool = False):
+                 doors_passable: bool = False, complete: Optional[CompleteParams] = None):
         """open_doors: the doors open now (None = the doors' initial states); doors_passable:
         doors never block, whatever set_door says. slots: goal cell -> cells a robot asking for
-        it may end on (default: the world's waypoints' slots)."""
+        it may end on (default: the world's waypoints' slots). complete: the budget of the
+        complete search a batch falls back to (nav/roadmap/complete_bridge.py)."""
         super().__init__(world, robots, goal_slots(world) if slots is None else slots,
                          params.robot_radius)
         self._init_doors(world.doors, open_doors, doors_passable)
@@ -126,6 +133,10 @@ class RoadmapNavigator(NavigatorCore):
         self._disabled_for: Tuple[int, int, FrozenSet[str]] = (-1, -1, frozenset())
         # first pose of what a robot last gave up, and whether it was a standing
         self._held_from: Dict[str, Tuple[TimedPose, bool]] = {}
+        self.complete = complete if complete is not None else CompleteParams()
+        # the complete search's budget is planning time, not the robots' (sim) time
+        self.complete_clock: Callable[[], float] = time.monotonic
+        self.last_complete: Optional[RoadmapCompletePlan] = None   # the latest fallback
 
     def _trajectory(self, robot: str) -> Trajectory:
         """The trajectory `robot` holds (every robot of the table holds one)."""
@@ -188,6 +199,93 @@ class RoadmapNavigator(NavigatorCore):
                     disabled.add((b, a))
         self._disabled, self._disabled_for = disabled, key
         return disabled
+
+    # --- the complete search (nav/roadmap/complete_bridge.py) -------------------------------
+    def _has_complete_search(self) -> bool:
+        return self.complete.enabled
+
+    def _complete_batch(self, requests: Dict[int, PlanRequest]) -> Union[Dict[int, NavAnswer], str]:
+        """The requests and every robot standing without a path planned by the complete search
+        from the current state; its trajectories reserved, the moves of standing robots
+        reported as yield moves (NavigatorCore._attach_yields)."""
+        if not requests:
+            return ""
+        t = self.table
+        asking = {r.robot for r in requests.values()}
+        movers = []
+        for r in requests.values():
+            (x, y), yaw = self._start_pose(r.robot, as_cell(r.start), r.heading)
+            first = (-1.0 if r.earliest_start_step < 0
+                     else max(r.earliest_start_step * self.tick, t.base_time))
+            movers.append(PoseMover(r.robot, as_cell(r.start), (x, y, yaw),
+                                    tuple(self._complete_goals(r)), first))
+        starts = {m.start for m in movers}
+        for robot in t.standing_robots:
+            p = self._trajectory(robot).poses[0]
+            cell = self.world.cell_of(p.x, p.y)
+            # one in a blocked cell or in a requester's start cell stays: an obstacle
+            if robot not in asking and not self._blocked_cell(cell) and cell not in starts:
+                movers.append(PoseMover(robot, cell, (p.x, p.y, p.yaw)))
+                starts.add(cell)
+        rest = t.copy()
+        previous = {m.robot: rest.take(m.robot) for m in movers}
+        blocked = [c for c in ((x, y) for y in range(self.world.height)
+                               for x in range(self.world.width)) if self._blocked_cell(c)]
+        grid = Grid(self.world.width, self.world.height, blocked, name=self.world.name)
+        plan = plan_complete_roadmap(grid, self.world.cell_center, self.world.resolution, rest,
+                                     movers, self.slots, self.planner.limits, self.complete,
+                                     self.complete_clock)
+        self.last_complete = plan
+        if not plan.ok:
+            return plan.reason
+        for m in movers:
+            self._take(m.robot)
+        for m in movers:
+            if m.robot not in plan.trajectories:
+                self._put_back(m.robot, previous[m.robot])
+        steps: Dict[str, List[PathStep]] = {}
+        waited: Dict[str, int] = {}
+        for m in movers:
+            traj = plan.trajectories.get(m.robot)
+            if traj is None:
+                continue
+            t.reserve(m.robot, traj)     # checked beside all of them (check_roadmap_plan)
+            steps[m.robot] = steps_of(traj, self.world, self.tick)
+            self._headings[m.robot] = steps[m.robot][-1].heading
+            origin = traj.poses[0]
+            moved = next((p.time for p in traj.poses
+                          if (p.x, p.y, p.yaw) != (origin.x, origin.y, origin.yaw)), traj.end_time)
+            waited[m.robot] = int(round((moved - origin.time) / self.tick))
+        note = ("by the complete search over %d robots, prioritized planning having left "
+                "requests without a path: %d configurations, %.3f s"
+                % (plan.agents, plan.explored, plan.seconds))
+        answers: Dict[int, NavAnswer] = {}
+        for i, r in requests.items():
+            if r.robot in plan.unplaced:
+                holders = sorted({o for c in self._complete_goals(r)
+                                  for o, traj in t.others(r.robot)
+                                  if math.dist(traj.goal, self.world.cell_center(c))
+                                  < self.safety_distance})
+                answers[i] = NavAnswer(Outcome.BLOCKED, "robot %s: no path to %s: %s (%s)" % (
+                    r.robot, list(r.goal), plan.unplaced[r.robot], note), blocking=tuple(holders))
+                continue
+            if r.robot not in steps:
+                continue
+            path = steps[r.robot]
+            msg = "robot %s: planned %d poses, arrival at step %d" % (r.robot, len(path) - 1,
+                                                                     path[-1].step)
+            goal = plan.goals[r.robot]
+            if goal != as_cell(r.goal):
+                msg += " on slot %s of the waypoint at %s" % (list(goal), list(r.goal))
+            if waited[r.robot]:
+                msg += " (waits %d ticks at its start)" % waited[r.robot]
+            answers[i] = NavAnswer(Outcome.PLANNED, "%s (%s)" % (msg, note), path,
+                                   waited=waited[r.robot], expansions=plan.explored)
+            self._taken[r.robot] = previous[r.robot]
+        moves = {robot: s for robot, s in steps.items()
+                 if robot not in asking or robot in plan.unplaced}
+        self._attach_yields(answers, moves)
+        return answers
 
     # --- hooks -----------------------------------------------------------------------------
     def _blocked_cell(self, cell: Cell) -> bool:
