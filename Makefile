@@ -32,5 +32,10 @@ demo: build
 bench-%: build
 	@tools/bench.sh $*
 
+# docs/benchmarks.md from build/bench/ (stdlib only: no setup or build needed)
+.PHONY: bench-doc
+bench-doc:
+	@/usr/bin/python3 tools/benchmarks_doc.py
+
 clean:
 	rm -rf build
