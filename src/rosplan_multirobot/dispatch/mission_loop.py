@@ -4,7 +4,9 @@ from the current knowledge after a failure, up to max_replans times.
 Upstream ROSPlan users chain these four services by hand. The stages are injected callables
 (the ROS node wires them to service proxies), each returning (ok, detail); `report` receives
 every attempt's status; `settle` is called after a dispatched plan failed and before the next
-attempt generates its problem (the ROS node waits there for the cancelled actions' feedback).
+attempt generates its problem (the ROS node waits there for the cancelled actions' feedback,
+and leaves out of the problem the robots it cannot plan for); what it returns, when not empty,
+is named among the next attempt's changes.
 `goal_holds` is asked before each attempt: a goal the knowledge already holds ends the mission
 successfully without calling the planner (an empty plan is not "no plan"). `stop` is asked
 after a failed attempt that would be replanned: a reason ends the mission there (a node every
@@ -63,7 +65,7 @@ class MissionLoop:
     def __init__(self, generate_problem: Stage, plan: Stage, parse: Stage,
                  dispatch: Callable[[], Tuple[bool, bool, str]], max_replans: int = 3,
                  report: Optional[Callable[[Attempt, bool], None]] = None,
-                 cancelled: Callable[[], bool] = lambda: False, settle: Callable[[], None] = lambda: None,
+                 cancelled: Callable[[], bool] = lambda: False, settle: Callable[[], Optional[str]] = lambda: None,
                  goal_holds: Callable[[], Tuple[Optional[bool], str]] = lambda: (False, ""),
                  stop: Callable[[Attempt], str] = lambda attempt: "",
                  plan_actions: Optional[Callable[[], Optional[Sequence[GroundAction]]]] = None,
@@ -91,6 +93,7 @@ class MissionLoop:
         self.restore = restore
         self.max_avoid = max(0, int(max_avoid))
         self.max_repeats = max(0, int(max_repeats))
+        self._settled = ""     # what settle() changed before the next attempt
         self.memory = RepeatMemory()
         self.plans = 0          # plans parsed in this mission, for the details
 
@@ -115,12 +118,15 @@ class MissionLoop:
             if final:
                 break
             if attempt.stage == "dispatch":
-                self.settle()
+                self._settled = self.settle() or ""
         done = bool(attempts) and attempts[-1].ok and attempts[-1].goal_achieved
         return MissionResult(done, done, max(0, len(attempts) - 1), attempts)
 
     def _attempt(self, number: int) -> Attempt:
         attempt = Attempt(number)
+        if self._settled:
+            attempt.changes.append(self._settled)
+            self._settled = ""
         holds, detail = self.goal_holds()
         if holds:
             attempt.stage, attempt.ok, attempt.goal_achieved = "goal", True, True

@@ -102,6 +102,9 @@ class MissionNode:
         self.avoid_repeats = bool(rospy.get_param("~avoid_repeats", True)) and bool(plan_path)
         self.max_avoid = int(rospy.get_param("~max_avoid", 2))
         self.max_repeats = int(rospy.get_param("~max_repeats", 1))
+        # what "a robot at a waypoint" is in the domain (robots at none are left out of replans)
+        self.robot_type = str(rospy.get_param("~robot_type", "robot"))
+        self.location_predicate = str(rospy.get_param("~location_predicate", "robot_at"))
         self.excluded_facts: List[str] = []
         self.changed_predicates: Optional[Set[str]] = None   # read once per mission
         self.parse = calling(parser, ParsingService, lambda: ParsingService._request_class(plan_path),
@@ -254,24 +257,51 @@ class MissionNode:
         rospy.set_param(self.problem_node + "/excluded_facts", [])
 
     def settle(self):
-        """Before replanning: leave robots whose interfaces died out of the problem, and wait up
-        to ~cancel_wait for every action of the failed (latest) plan to end; older plans'
-        leftovers (a dead robot's action) do not count."""
-        if self.lost_robots:
-            rospy.logwarn("mission: replanning without %s (their action interfaces are dead)",
-                          ", ".join(sorted(self.lost_robots)))
-            self.exclude(self.lost_robots)
+        """Before replanning: wait up to ~cancel_wait for every action of the failed (latest)
+        plan to end (older plans' leftovers, a dead robot's action, do not count), then leave
+        out of the problem the robots whose interfaces died and the robots at no waypoint (a
+        failed goto's recovery could not drive them to one: without a location the planner
+        cannot use them, and LPG refuses the whole problem). Returns what it left out ('' for
+        nothing), named in the next attempt."""
         end = time.time() + self.cancel_wait
         while not rospy.is_shutdown():
             with self.ledger_lock:
                 left = self.ledger.unfinished(self.ledger.latest_plan)
             if not left:
-                return
+                break
             if time.time() >= end:
                 rospy.logwarn("mission: replanning while %s (plan, action) still run: no "
                               "feedback within %.1f s of the cancel", left, self.cancel_wait)
-                return
+                break
             time.sleep(0.05)
+        notes = []
+        if self.lost_robots:
+            notes.append("planned without %s (their action interfaces are dead)"
+                         % ", ".join(sorted(self.lost_robots)))
+        nowhere = sorted(self.unlocated_robots() - self.lost_robots)
+        if nowhere:
+            notes.append("planned without %s: at no waypoint (no %s fact; the failed goto could "
+                         "not drive %s to one)" % (", ".join(nowhere), self.location_predicate,
+                                                   "them" if len(nowhere) > 1 else "it"))
+        if notes:
+            rospy.logwarn("mission: %s", "; ".join(notes))
+        self.exclude(self.lost_robots | set(nowhere))
+        return "; ".join(notes)
+
+    def unlocated_robots(self):
+        """The robots (instances of ~robot_type) that no ~location_predicate fact places; none
+        when the knowledge base cannot tell or the domain has no such predicate."""
+        try:
+            robots = set(self.knowledge.instances_of(self.robot_type))
+            if not robots:
+                return set()
+            placed = {f[1] for f in self.knowledge.facts(self.location_predicate) if len(f) > 1}
+        except KnowledgeBaseError as e:
+            rospy.logwarn("mission: cannot tell which robots are at a waypoint: %s", e)
+            return set()
+        if not placed:
+            return set()        # no location facts at all: not this domain's vocabulary
+        return robots - placed
 
     def report(self, attempt, final):
         self.status.publish(MissionStatus(attempt=attempt.number, stage=attempt.stage,
