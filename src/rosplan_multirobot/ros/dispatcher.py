@@ -26,12 +26,21 @@ report says which node and why). The dispatch loop ticks every 1/~rate seconds o
 least every 0.5 wall seconds: a dead simulator stops /clock, and its death must still be seen
 (server.launch makes /bullet_sim a required node). A dispatched action no interface has accepted
 after ~accept_warning seconds is logged with what every interface serving it said.
+
+Before the first dispatch of a plan (~check_interfaces, default true) every action must have a
+live action interface serving its robot and operator (dispatch/interfaces.py: the nodes that
+subscribe the dispatch topic and publish feedback, read through their parameters); the check
+looks again for up to ~interface_wait (2) wall seconds, for nodes still starting, then refuses
+the plan as a configuration failure naming the missing (robot, operator) pairs. An interface
+whose parameters do not say what it serves (ROSPlan's own, a hand-written one) may serve
+anything: the check then refuses nothing.
 """
 import threading
 import time
 from typing import Dict, List, Mapping, Optional, Tuple
 
 import actionlib
+import rosgraph
 import rospy
 from std_msgs.msg import String
 from std_srvs.srv import Empty, EmptyResponse
@@ -44,6 +53,7 @@ from rosplan_multirobot.dispatch.dot import plan_dot
 from rosplan_multirobot.dispatch.feedback_source import FeedbackSources
 from rosplan_multirobot.dispatch.freshness import held_plan_id, parsed_plan_id, stale_plan
 from rosplan_multirobot.dispatch.graph_order import precedences_from_plan_graph
+from rosplan_multirobot.dispatch.interfaces import Offer, missing_text, offers_from_graph, unserved
 from rosplan_multirobot.dispatch.knowledge import KnowledgeUnavailable, KnowledgeView
 from rosplan_multirobot.dispatch.ledger import CANCEL_ACTION
 from rosplan_multirobot.dispatch.params import resolve_dispatch_params
@@ -203,6 +213,9 @@ class DispatcherNode:
         self.robot_key_pub.publish(String(self.robot_key))
         self.kb_timeout = float(rospy.get_param("~kb_timeout", 5.0))
         self.accept_warning = float(rospy.get_param("~accept_warning", 3.0))
+        # before the first dispatch: a live interface for every action's robot and operator
+        self.check_interfaces = bool(rospy.get_param("~check_interfaces", True))
+        self.interface_wait = max(0.0, float(rospy.get_param("~interface_wait", 2.0)))
         self.required_nodes = [absolute_name(n) for n in _names(rospy.get_param("~required_nodes", []))]
         self.watch = NodeWatch(float(rospy.get_param("~liveness_period", 1.0)),
                                float(rospy.get_param("~liveness_timeout", 5.0)),
@@ -233,8 +246,8 @@ class DispatcherNode:
         self.pub = rospy.Publisher(self.dispatch_topic, ActionDispatch, queue_size=100)
         self.dot_pub = rospy.Publisher(private_name("plan_graph_topic", "plan_graph"), String,
                                        queue_size=1, latch=True)
-        rospy.Subscriber(private_name("action_feedback_topic", "/kcl_rosplan/action_feedback"),
-                         ActionFeedback, self.on_feedback, queue_size=100)
+        self.feedback_topic = private_name("action_feedback_topic", "/kcl_rosplan/action_feedback")
+        rospy.Subscriber(self.feedback_topic, ActionFeedback, self.on_feedback, queue_size=100)
         rospy.Subscriber(private_name("action_refusal_topic", sibling(self.dispatch_topic,
                                                                       "action_refusals")),
                          ActionRefusal, self.on_refusal, queue_size=200)
@@ -485,6 +498,54 @@ class DispatcherNode:
                 rospy.logwarn("plan %d: %s not accepted after %.1f s: %s", core.plan_id,
                               core.describe(item), now - sent, self.unaccepted(item))
 
+    def interface_offers(self) -> List[Offer]:
+        """What the live action interfaces serve: the nodes the master lists as subscribers of
+        the dispatch topic and publishers of the feedback topic, read through their private
+        parameters (calls to the master: never under self.lock)."""
+        publishers, subscribers, _ = rosgraph.Master(rospy.get_name()).getSystemState()
+
+        def nodes(table, topic):
+            return next((n for t, n in table if t == topic), [])
+
+        def params_of(node):
+            try:
+                value = rospy.get_param(node, {})
+            except (KeyError, rospy.ROSException):
+                return {}
+            return value if isinstance(value, dict) else {}
+        return offers_from_graph(nodes(subscribers, self.dispatch_topic),
+                                 nodes(publishers, self.feedback_topic), params_of,
+                                 exclude=[rospy.get_name()])
+
+    def missing_interfaces(self, core) -> str:
+        """'' when every action of the plan has a live interface serving its robot and operator
+        (or the check is off, or cannot be made), else why the plan is not dispatched. Nodes
+        still starting get ~interface_wait wall seconds. Not under self.lock (master calls)."""
+        if not self.check_interfaces or not core.items:
+            return ""
+        start = time.monotonic()
+        while True:
+            try:
+                offers = self.interface_offers()
+            except (OSError, rosgraph.MasterError, rospy.ROSException) as e:
+                rospy.logwarn("dispatch_plan: cannot check the action interfaces: %s", e)
+                return ""
+            missing = unserved(core.items, offers)
+            waited = time.monotonic() - start
+            if not missing:
+                unknown = sorted({o.node for o in offers if not o.known})
+                if unknown:
+                    rospy.loginfo("plan %d: interfaces not checked: %s do(es) not say what it "
+                                  "serves (~robot_name with ~pddl_action_name or ~served_actions)",
+                                  core.plan_id, ", ".join(unknown[:8]))
+                else:
+                    rospy.loginfo("plan %d: every action has a live interface (%d nodes)",
+                                  core.plan_id, len({o.node for o in offers}))
+                return ""
+            if waited >= self.interface_wait or rospy.is_shutdown():
+                return missing_text(missing, offers, waited)
+            time.sleep(min(0.25, max(0.01, self.interface_wait - waited)))
+
     def dead_required_nodes(self) -> List[Tuple[str, str]]:
         """(node, why) for each node of ~required_nodes the watch has found dead."""
         dead = self.watch.dead()
@@ -724,6 +785,18 @@ class DispatcherNode:
                                                      failure_kind=FailureKind.NODE_LOST.value,
                                                      reason=why)
                 return False, False
+        # before anything is dispatched: an action no live interface serves would wait out its
+        # timeout (every interface answering "other robot"), plan after plan
+        why = self.missing_interfaces(core)
+        with self.lock:
+            if why:
+                rospy.logerr("dispatch_plan: plan %d not dispatched: %s", core.plan_id, why)
+                self.report = DispatchReportResponse(plan_id=core.plan_id, outcome=PlanOutcome.FAILED.value,
+                                                     failure_kind=FailureKind.CONFIGURATION.value,
+                                                     reason=why)
+                return False, False
+            # what arrived for the previous plan while the master was asked is not this plan's
+            self.enabled_by, self.robot_of, self.refusals, self.warned = {}, {}, {}, set()
             self.core = core
             self.report = DispatchReportResponse(plan_id=core.plan_id, outcome=PlanOutcome.RUNNING.value)
             self.last_dispatched_seq = self.plan_seq

@@ -16,7 +16,7 @@ import os
 import sys
 from typing import List
 
-from .generate import generate
+from .generate import capabilities, generate
 from .model import ScenarioError, load_scenario
 
 # The module that runs a generated launch file on its own master (a ROS node).
@@ -28,6 +28,10 @@ def cmd_validate(args) -> int:
     print("%s: valid (%d robots, %d waypoints, %d doors)"
           % (args.scenario, len(scenario.robots), len(scenario.world.waypoints),
              len(scenario.world.doors)))
+    # capabilities are a planning fact: say which operators the generated domain restricts
+    for rule in capabilities(scenario).restrictions.values():
+        print("  %s: planned only for robots listing it in capabilities (not %s)"
+              % (rule.operator, " ".join(rule.lacking)))
     return 0
 
 
