@@ -37,10 +37,10 @@ from dataclasses import dataclass, field
 from typing import Callable, Dict, FrozenSet, Iterable, List, Optional, Sequence, Tuple
 
 from ..dispatch.plan import DEFAULT_ROBOT_KEY
-from ..pddl import Domain, parse_domain
-from ..pddl.parser import _read as read_pddl
+from ..pddl import Domain, load_domain, parse_domain
 from ..pddl.sexpr import Node, SList, Sym, read_sexpr
 from ..pddl.state import AtomKey
+from ..textfile import read_text
 from .model import Robot
 
 PREFIX = "can_"
@@ -229,8 +229,8 @@ def scenario_capabilities(domain_path: str, robots: Iterable[Robot],
                           robot_key: str = DEFAULT_ROBOT_KEY, source: str = "") -> Capabilities:
     """What the robots' capabilities make of the domain at domain_path (see the module doc);
     PddlError when the domain does not load (or, never expected, its copy does not)."""
-    text = read_pddl(domain_path)
-    domain = parse_domain(text, domain_path)
+    domain = load_domain(domain_path)       # PddlError for an unreadable file, too
+    text = read_text(domain_path, what="PDDL file")
     robots = list(robots)
     restricted = restrictions(domain, robots, robot_key)
     if not restricted:
