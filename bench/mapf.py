@@ -12,7 +12,7 @@ pure-Python PIBT and LaCAM, all in the same run.
 Maps are read from bench/mapf (copied from the MAPF benchmark, see its README; override with
 --mapf-dir or NAV_MAPF_DIR). N grows 10, 50, 100, 200, 300, 400, ... per instance until a
 run fails or exceeds the budget; pymapf runs in a subprocess stopped at the budget.
-Every solution (ours, pymapf's and LaCAM3's) is checked by nav.checker; one that fails the
+Every solution (ours, pymapf's and LaCAM3's) is checked by nav.grid.checker; one that fails the
 check counts as a failure. LaCAM3's time is its own comp_time (solver only; ours likewise
 excludes reading the files), the time ratio is a solver's time over LaCAM3's at equal N.
 """
@@ -29,10 +29,10 @@ sys.path.insert(0, os.path.join(ROOT, "src"))
 from rosplan_multirobot.bench.mapf_batch import run_instance  # noqa: E402
 from rosplan_multirobot.bench.mapf_complete import LACAM3_VARIANTS, judge, run_lacam3, run_ours  # noqa: E402
 from rosplan_multirobot.bench.movingai import read_map, read_scen  # noqa: E402
-from rosplan_multirobot.nav.checker import check_result_paths, find_conflicts  # noqa: E402
-from rosplan_multirobot.nav.grid import Grid  # noqa: E402
+from rosplan_multirobot.nav.cells import Grid  # noqa: E402
+from rosplan_multirobot.nav.grid.checker import check_result_paths, find_conflicts  # noqa: E402
+from rosplan_multirobot.nav.grid.navigator import GridNavigator  # noqa: E402
 from rosplan_multirobot.nav.navigator import PlanRequest  # noqa: E402
-from rosplan_multirobot.nav.online import OnlinePlanner  # noqa: E402
 from rosplan_multirobot.world import load_world  # noqa: E402
 
 INSTANCES = [
@@ -200,7 +200,7 @@ def bench_heading_corridors(repeats=20, clock=time.perf_counter):
     world = load_world(os.path.join(ROOT, "worlds", "corridors.yaml"))
     times, cold, arrivals, problems = [], None, None, []
     for rep in range(repeats):
-        planner = OnlinePlanner(Grid.from_world(world), motion_model="heading")
+        planner = GridNavigator(Grid.from_world(world), motion_model="heading")
         outcomes = {}
         for robot, start, goal in SIM2:
             began = clock()

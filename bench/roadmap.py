@@ -1,5 +1,5 @@
 """Roadmap backend benchmark: nav_multirobot's roadmap backend (OMPL PRM + prioritized
-space-time A* with timed poses) side by side with the grid backend (nav.online.OnlinePlanner,
+space-time A* with timed poses) side by side with the grid backend (nav.grid.navigator.GridNavigator,
 heading model) on the seed's four-corridor world (simulation 2) and an open world
 (worlds/open_plaza.yaml, 8 robots crossing). Per backend: success, planning time per request,
 total path length, makespan, the closest two robots came in the plan, and the contacts when the
@@ -40,8 +40,8 @@ from rosplan_multirobot.execution.controller import (  # noqa: E402
 from rosplan_multirobot.execution.simulated import run_followers  # noqa: E402
 from rosplan_multirobot.execution.sync import PlanBoard, Step  # noqa: E402
 from rosplan_multirobot.execution.timed import TimedPathFollower  # noqa: E402
-from rosplan_multirobot.nav.grid import Grid  # noqa: E402
-from rosplan_multirobot.nav.online import OnlinePlanner  # noqa: E402
+from rosplan_multirobot.nav.cells import Grid  # noqa: E402
+from rosplan_multirobot.nav.grid.navigator import GridNavigator  # noqa: E402
 from rosplan_multirobot.nav.roadmap import (  # noqa: E402
     MotionLimits,
     PlanRequest,
@@ -177,7 +177,7 @@ def grid_trajectory(world, steps, step_duration):
 
 def run_grid(world, name, reqs):
     step_duration = max(world.resolution / LIMITS.speed, (math.pi / 2) / LIMITS.turn_speed)
-    planner = OnlinePlanner(Grid.from_world(world), motion_model="heading")
+    planner = GridNavigator(Grid.from_world(world), motion_model="heading")
     times, failures, trajectories, paths = [], [], {}, {}
     for robot, s, g, heading in reqs:
         began = time.perf_counter()

@@ -8,7 +8,7 @@ import sys
 import textwrap
 
 from rosplan_multirobot.bench.mapf_complete import judge, parse_lacam3_result, run_lacam3, run_ours
-from rosplan_multirobot.nav.grid import Grid
+from rosplan_multirobot.nav.cells import Grid
 
 MAPF = os.path.join(os.path.dirname(__file__), "..", "..", "bench", "mapf")
 MAP = os.path.join(MAPF, "random-32-32-10.map")

@@ -143,12 +143,12 @@ def test_blocked_robot_fails_after_timeout_with_reason():
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_sim2_paths_with_speeds_perturbed_30_percent_keep_robots_apart(seed):
-    nav = pytest.importorskip("rosplan_multirobot.nav.batch")
+    nav = pytest.importorskip("rosplan_multirobot.nav.grid.batch")
     import os
     import random
 
-    from rosplan_multirobot.nav.grid import Grid
-    from rosplan_multirobot.nav.motion import HeadingModel
+    from rosplan_multirobot.nav.cells import Grid
+    from rosplan_multirobot.nav.grid.motion import HeadingModel
     from rosplan_multirobot.world import load_world
     world = load_world(os.path.join(os.path.dirname(__file__), "..", "..", "worlds",
                                     "corridors.yaml"))

@@ -9,7 +9,7 @@ import pytest
 
 from rosplan_multirobot.execution.fleet import FleetOptions, random_mission
 from rosplan_multirobot.execution.simulated import run_fleet
-from rosplan_multirobot.nav.online import OnlinePlanner
+from rosplan_multirobot.nav.grid.navigator import GridNavigator
 from rosplan_multirobot.world import load_world
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -28,7 +28,7 @@ def test_a_random_warehouse_mission_every_robot_arrives_without_contact(seed):
     rng = random.Random(seed)
     robots = rng.randint(20, 30)
     mission = random_mission(WAREHOUSE, robots, rng)
-    nav = OnlinePlanner.from_world(WAREHOUSE, robots=list(mission.starts), doors_passable=False,
+    nav = GridNavigator.from_world(WAREHOUSE, robots=list(mission.starts), doors_passable=False,
                                    open_doors=list(WAREHOUSE.doors))
     options = FleetOptions(speed_factors=speed_factors(mission.starts, rng), **OPTIONS)
     report = run_fleet(WAREHOUSE, nav, mission, options)

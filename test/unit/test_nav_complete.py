@@ -1,6 +1,6 @@
 """The complete MAPF search (nav/complete): LaCAM over PIBT on grids and general graphs.
 
-Every solution is checked by the project's independent checker (nav/checker.py)."""
+Every solution is checked by the project's independent checker (nav/grid/checker.py)."""
 import itertools
 import os
 from collections import deque
@@ -8,8 +8,7 @@ from collections import deque
 import pytest
 
 from rosplan_multirobot.bench.movingai import read_map, read_scen
-from rosplan_multirobot.nav.batch import BatchAgent, plan_batch
-from rosplan_multirobot.nav.checker import check_result_paths, find_conflicts
+from rosplan_multirobot.nav.cells import Grid
 from rosplan_multirobot.nav.complete import (
     CompleteSearchError,
     DistanceTables,
@@ -19,8 +18,9 @@ from rosplan_multirobot.nav.complete import (
     SearchStatus,
     solve,
 )
-from rosplan_multirobot.nav.grid import Grid
-from rosplan_multirobot.nav.motion import make_model
+from rosplan_multirobot.nav.grid.batch import BatchAgent, plan_batch
+from rosplan_multirobot.nav.grid.checker import check_result_paths, find_conflicts
+from rosplan_multirobot.nav.grid.motion import make_model
 
 MAPF = os.path.join(os.path.dirname(__file__), "..", "..", "bench", "mapf")
 

@@ -6,9 +6,9 @@ import os
 
 import pytest
 
-from rosplan_multirobot.nav.checker import find_conflicts
+from rosplan_multirobot.nav.grid.checker import find_conflicts
+from rosplan_multirobot.nav.grid.navigator import GridNavigator
 from rosplan_multirobot.nav.navigator import INT32_MAX, Ack, NavAnswer, Outcome, PlanRequest
-from rosplan_multirobot.nav.online import OnlinePlanner
 from rosplan_multirobot.nav.roadmap import RoadmapCache, RoadmapNavigator, check_trajectories
 from rosplan_multirobot.world import load_world, open_world
 
@@ -30,7 +30,7 @@ def cache(tmp_path_factory):
 
 def make(backend, world, cache, robots=ROBOTS, **kwargs):
     if backend == "grid":
-        return OnlinePlanner.from_world(world, robots=robots, **kwargs)
+        return GridNavigator.from_world(world, robots=robots, **kwargs)
     return RoadmapNavigator(world, cache=cache, safety_distance=SAFETY, robots=robots, **kwargs)
 
 

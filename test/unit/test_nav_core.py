@@ -1,11 +1,11 @@
 """Grid, motion models, heuristics, reservation table, space-time A*, conflict checker."""
 import pytest
 
-from rosplan_multirobot.nav.checker import find_conflicts
-from rosplan_multirobot.nav.grid import Grid
-from rosplan_multirobot.nav.motion import FORWARD, TURN_LEFT, TURN_RIGHT, UNREACHABLE, WAIT, make_model
-from rosplan_multirobot.nav.planner import SpaceTimeAStar
-from rosplan_multirobot.nav.reservations import ReservationConflict, ReservationTable
+from rosplan_multirobot.nav.cells import Grid
+from rosplan_multirobot.nav.grid.astar import SpaceTimeAStar
+from rosplan_multirobot.nav.grid.checker import find_conflicts
+from rosplan_multirobot.nav.grid.motion import FORWARD, TURN_LEFT, TURN_RIGHT, UNREACHABLE, WAIT, make_model
+from rosplan_multirobot.nav.grid.reservations import ReservationConflict, ReservationTable
 
 
 def corridor(length=5):

@@ -1,24 +1,24 @@
-"""The grid backend's fallback to the complete search (nav/complete/grid_bridge.py, issue 26):
+"""The grid backend's fallback to the complete search (nav/grid/complete_bridge.py, issue 26):
 batches prioritized planning leaves without paths are planned again by LaCAM, standing robots
 included as agents, and the answers pass the independent checker."""
 import os
 
 import pytest
 
-from rosplan_multirobot.nav.checker import find_conflicts
-from rosplan_multirobot.nav.complete import grid_bridge
-from rosplan_multirobot.nav.complete.grid_bridge import (
+from rosplan_multirobot.nav.cells import Grid
+from rosplan_multirobot.nav.grid import complete_bridge as grid_bridge
+from rosplan_multirobot.nav.grid.checker import find_conflicts
+from rosplan_multirobot.nav.grid.complete_bridge import (
     CompleteParams,
     Mover,
     plan_complete,
     timed_states,
     turns_towards,
 )
-from rosplan_multirobot.nav.grid import Grid
-from rosplan_multirobot.nav.motion import make_model
+from rosplan_multirobot.nav.grid.motion import make_model
+from rosplan_multirobot.nav.grid.navigator import GridNavigator
+from rosplan_multirobot.nav.grid.reservations import ReservationTable
 from rosplan_multirobot.nav.navigator import Move, Outcome, PlanRequest
-from rosplan_multirobot.nav.online import OnlinePlanner
-from rosplan_multirobot.nav.reservations import ReservationTable
 from rosplan_multirobot.world import load_world
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -42,7 +42,7 @@ def conflict_free(nav):
 
 
 def navigator(grid, model, standing, enabled=True):
-    nav = OnlinePlanner(grid, model, robots=sorted(standing))
+    nav = GridNavigator(grid, model, robots=sorted(standing))
     nav.complete.enabled = enabled
     for robot, (cell, heading) in standing.items():
         assert nav.park_on(robot, cell, heading).success
@@ -171,7 +171,7 @@ def test_when_prioritized_planning_succeeds_the_complete_search_is_not_asked(mon
     requests = [PlanRequest(r, s, 0 if s[0] < 5 else 2, g) for r, (s, g) in SIM2.items()]
 
     def make(enabled):
-        nav = OnlinePlanner.from_world(world, robots=sorted(SIM2))
+        nav = GridNavigator.from_world(world, robots=sorted(SIM2))
         nav.complete.enabled = enabled
         for r in requests:
             assert nav.park_on(r.robot, r.start, r.heading).success
@@ -184,7 +184,7 @@ def test_when_prioritized_planning_succeeds_the_complete_search_is_not_asked(mon
     def refuse(*args, **kwargs):
         raise AssertionError("the complete search ran for a batch prioritized planning solved")
 
-    monkeypatch.setattr("rosplan_multirobot.nav.online.plan_complete", refuse)
+    monkeypatch.setattr("rosplan_multirobot.nav.grid.navigator.plan_complete", refuse)
     nav = make(True)
     answers = nav.plan_batch(requests)
     assert [(a.message, a.steps, a.yields) for a in answers] == \
@@ -215,7 +215,7 @@ def test_a_failing_complete_search_never_fails_the_batch(monkeypatch):
     def broken(*args, **kwargs):
         raise RuntimeError("a fallback bug")
 
-    monkeypatch.setattr("rosplan_multirobot.nav.online.plan_complete", broken)
+    monkeypatch.setattr("rosplan_multirobot.nav.grid.navigator.plan_complete", broken)
     nav = navigator(grid, "heading", standing)
     answers = nav.plan_batch(requests)
     assert [a.outcome for a in answers] == [a.outcome for a in expected]

@@ -2,19 +2,19 @@
 import os
 
 from rosplan_multirobot.bench.movingai import read_map, read_scen
-from rosplan_multirobot.nav.batch import BatchAgent, plan_batch
-from rosplan_multirobot.nav.checker import check_result_paths
-from rosplan_multirobot.nav.grid import Grid
-from rosplan_multirobot.nav.motion import make_model
+from rosplan_multirobot.nav.cells import Grid
+from rosplan_multirobot.nav.grid.batch import BatchAgent, plan_batch
+from rosplan_multirobot.nav.grid.checker import check_result_paths
+from rosplan_multirobot.nav.grid.motion import make_model
+from rosplan_multirobot.nav.grid.navigator import GridNavigator
 from rosplan_multirobot.nav.navigator import PlanRequest
-from rosplan_multirobot.nav.online import OnlinePlanner
 from rosplan_multirobot.world import load_world
 
 WORLDS = os.path.join(os.path.dirname(__file__), "..", "..", "worlds")
 
 
 def test_unknown_robot_and_unreachable_goal_leave_state_unchanged():
-    planner = OnlinePlanner(Grid(5, 1, [(2, 0)]), "four_connected", robots=["r1"])
+    planner = GridNavigator(Grid(5, 1, [(2, 0)]), "four_connected", robots=["r1"])
     assert "unknown robot" in planner.plan(PlanRequest("r9", (0, 0), 0, (1, 0))).message
     first = planner.plan(PlanRequest("r1", (0, 0), 0, (1, 0)))
     assert first.success
@@ -24,7 +24,7 @@ def test_unknown_robot_and_unreachable_goal_leave_state_unchanged():
 
 
 def test_replanning_replaces_previous_reservations():
-    planner = OnlinePlanner(Grid(4, 1, []), "four_connected")
+    planner = GridNavigator(Grid(4, 1, []), "four_connected")
     planner.plan(PlanRequest("r1", (0, 0), 0, (3, 0)))
     planner.plan(PlanRequest("r1", (0, 0), 0, (1, 0)))
     assert [c[:2] for c in planner.reservations()["r1"]] == [(0, 0), (1, 0)]
@@ -33,9 +33,9 @@ def test_replanning_replaces_previous_reservations():
 def test_door_b_opens_a_route_for_simulation1():
     world = load_world(os.path.join(WORLDS, "doors.yaml"))
     wp5, wp8 = world.waypoints["wp5"], world.waypoints["wp8"]
-    closed = OnlinePlanner(Grid.from_world(world), "heading")
+    closed = GridNavigator(Grid.from_world(world), "heading")
     assert "cannot be reached" in closed.plan(PlanRequest("robot2", wp5, 0, wp8)).message
-    opened = OnlinePlanner(Grid.from_world(world, ["b"]), "heading")
+    opened = GridNavigator(Grid.from_world(world, ["b"]), "heading")
     out = opened.plan(PlanRequest("robot2", wp5, 0, wp8))
     assert out.success and (9, 2) in [(s.x, s.y) for s in out.steps]
 

@@ -1,4 +1,4 @@
-"""Robots known to the grid planner are obstacles where they stand (OnlinePlanner.park): on the
+"""Robots known to the grid planner are obstacles where they stand (GridNavigator.park): on the
 seed's simulation 2, request orders that used to fail now succeed, and no path passes through
 the start of a robot that has not asked yet unless that start cuts the goal off."""
 import os
@@ -7,10 +7,10 @@ import random
 import pytest
 from seed_sims import SIM2
 
-from rosplan_multirobot.nav.checker import find_conflicts
-from rosplan_multirobot.nav.grid import Grid
+from rosplan_multirobot.nav.cells import Grid
+from rosplan_multirobot.nav.grid.checker import find_conflicts
+from rosplan_multirobot.nav.grid.navigator import GridNavigator
 from rosplan_multirobot.nav.navigator import Outcome, PlanRequest
-from rosplan_multirobot.nav.online import OnlinePlanner
 from rosplan_multirobot.world import load_world
 
 WORLD = os.path.join(os.path.dirname(__file__), "..", "..", "worlds", "corridors.yaml")
@@ -23,7 +23,7 @@ def heading(start):
 
 
 def parked_planner(model="heading"):
-    planner = OnlinePlanner(Grid.from_world(load_world(WORLD)), motion_model=model)
+    planner = GridNavigator(Grid.from_world(load_world(WORLD)), motion_model=model)
     for robot, (start, _) in SIM2.items():
         parked = planner.park_on(robot, start, heading(start))
         assert parked.success, parked.message
@@ -69,7 +69,7 @@ def test_robot1_robot2_robot3_first_all_arrive_and_nobody_crosses_a_waiting_star
 
 
 def test_without_parking_the_robot1_first_order_crosses_waiting_starts():
-    planner = OnlinePlanner(Grid.from_world(load_world(WORLD)))
+    planner = GridNavigator(Grid.from_world(load_world(WORLD)))
     _, crossed = plan_in_order(planner, ROBOT1_FIRST)
     assert crossed - CUTS_THE_GOAL_OFF
 
@@ -86,7 +86,7 @@ def test_random_orders_all_succeed_crossing_only_starts_that_cut_the_goal_off_or
 
 
 def test_a_parked_robot_holds_its_cell_and_does_not_pin_the_base_time():
-    planner = OnlinePlanner(Grid.from_world(load_world(WORLD)))
+    planner = GridNavigator(Grid.from_world(load_world(WORLD)))
     assert planner.park_on("robot2", (3, 1)).success
     out = planner.plan(PlanRequest("robot1", (1, 1), 0, (5, 1)))
     assert out.success and (3, 1) not in [(s.x, s.y) for s in out.steps]
@@ -99,7 +99,7 @@ def test_a_parked_robot_holds_its_cell_and_does_not_pin_the_base_time():
 
 
 def test_a_request_from_elsewhere_replaces_the_parking():
-    planner = OnlinePlanner(Grid.from_world(load_world(WORLD)))
+    planner = GridNavigator(Grid.from_world(load_world(WORLD)))
     assert planner.park_on("robot2", (3, 1)).success
     out = planner.plan(PlanRequest("robot2", (2, 2), 0, (6, 2)))
     assert out.success, out.message
@@ -109,14 +109,14 @@ def test_a_request_from_elsewhere_replaces_the_parking():
 
 
 def test_a_failed_request_keeps_the_parking():
-    planner = OnlinePlanner(Grid.from_world(load_world(WORLD)))
+    planner = GridNavigator(Grid.from_world(load_world(WORLD)))
     assert planner.park_on("robot2", (3, 1)).success
     assert not planner.plan(PlanRequest("robot2", (3, 1), 0, (4, 3))).success     # (4, 3) is a wall
     assert planner.reservations()["robot2"] == [(3, 1, 0)]
 
 
 def test_park_refuses_bad_places_and_replaces_a_path_at_once():
-    planner = OnlinePlanner(Grid.from_world(load_world(WORLD)), robots=["robot1", "robot2"])
+    planner = GridNavigator(Grid.from_world(load_world(WORLD)), robots=["robot1", "robot2"])
     assert "unknown robot" in planner.park_on("ghost", (1, 1)).message
     assert planner.park_on("robot1", (4, 3)).outcome is Outcome.BAD_REQUEST     # a wall
     assert planner.park_on("robot1", (1, 1)).success

@@ -7,11 +7,11 @@ import random
 
 import pytest
 
-from rosplan_multirobot.nav.checker import find_conflicts
-from rosplan_multirobot.nav.grid import Grid
+from rosplan_multirobot.nav.cells import Grid
+from rosplan_multirobot.nav.grid.checker import find_conflicts
+from rosplan_multirobot.nav.grid.navigator import GridNavigator
+from rosplan_multirobot.nav.grid.reservations import ReservationConflict, ReservationTable
 from rosplan_multirobot.nav.navigator import Outcome, PlanRequest
-from rosplan_multirobot.nav.online import OnlinePlanner
-from rosplan_multirobot.nav.reservations import ReservationConflict, ReservationTable
 from rosplan_multirobot.nav.roadmap.reservations import TrajectoryTable
 from rosplan_multirobot.nav.roadmap.trajectory import TimedPose, Trajectory
 
@@ -39,7 +39,7 @@ def test_a_previous_path_comes_back_only_when_nothing_planned_since_crosses_it()
     # found by a randomized probe with the complete search off: in the second batch r3 gets a
     # new path, r1 is planned around it through (2,0), then r3's new path is taken back (r2
     # has no yield move) and its first path, parking on (2,0) at step 4, came back over r1's
-    nav = OnlinePlanner(Grid(4, 3, [(0, 1), (0, 2), (3, 0), (3, 1)]), "heading",
+    nav = GridNavigator(Grid(4, 3, [(0, 1), (0, 2), (3, 0), (3, 1)]), "heading",
                         robots=["r0", "r1", "r2", "r3", "r4"])
     nav.complete.enabled = False
     for robot, cell, heading in [("r0", (1, 2), 2), ("r1", (2, 1), 0), ("r2", (3, 2), 2),
@@ -131,7 +131,7 @@ def test_no_batch_leaves_conflicting_reservations(fallback):
         rng = random.Random(seed)
         grid, start = random_case(rng)
         robots = sorted(start)
-        nav = OnlinePlanner(grid, "heading" if seed % 2 else "four_connected", robots=robots)
+        nav = GridNavigator(grid, "heading" if seed % 2 else "four_connected", robots=robots)
         nav.complete.enabled = fallback
         nav.complete.max_nodes = 300      # a budget in configurations: the same on any machine
         for robot, (cell, heading) in start.items():

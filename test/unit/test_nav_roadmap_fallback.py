@@ -6,17 +6,17 @@ import math
 
 import pytest
 
-from rosplan_multirobot.nav.complete.grid_bridge import CompleteParams
+from rosplan_multirobot.nav.cells import Grid
+from rosplan_multirobot.nav.complete.params import CompleteParams
+from rosplan_multirobot.nav.navigator import Outcome, PlanRequest
+from rosplan_multirobot.nav.roadmap import MotionLimits, RoadmapCache, RoadmapNavigator
+from rosplan_multirobot.nav.roadmap.checker import check_trajectories
 from rosplan_multirobot.nav.roadmap.complete_bridge import (
     PoseMover,
     follow_lag,
     plan_complete_roadmap,
     timed_poses,
 )
-from rosplan_multirobot.nav.grid import Grid
-from rosplan_multirobot.nav.navigator import Outcome, PlanRequest
-from rosplan_multirobot.nav.roadmap import MotionLimits, RoadmapCache, RoadmapNavigator
-from rosplan_multirobot.nav.roadmap.checker import check_trajectories
 from rosplan_multirobot.nav.roadmap.reservations import TrajectoryTable
 from rosplan_multirobot.nav.roadmap.trajectory import TimedPose, Trajectory
 from rosplan_multirobot.world import parse_world
@@ -92,7 +92,7 @@ def test_a_follower_round_a_corner_starts_once_its_leader_has_driven_the_lag():
     # the leader leaves (1, 0) north; the follower enters it from the west; a third robot
     # follows straight behind the follower
     paths = [[(1, 0), (1, 1)], [(0, 0), (1, 0)], [(-1, 0), (0, 0)]]
-    poses = [centre(p[0]) + (a,) for p, a in zip(paths, (math.pi / 2, 0.0, 0.0))]
+    poses = [centre(p[0]) + (a,) for p, a in zip(paths, (math.pi / 2, 0.0, 0.0), strict=True)]
     timed = timed_poses(centre, paths, poses, 10.0, limits, follow_lag(0.5, SAFETY))
     drives = [next(p.time for p in seq if (p.x, p.y) != (seq[0].x, seq[0].y)) for seq in timed]
     drive = math.ceil(0.5 / limits.speed / limits.tick - 1e-9) * limits.tick

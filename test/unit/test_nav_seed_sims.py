@@ -4,17 +4,17 @@ import os
 import pytest
 from seed_sims import SIM2, SIM2_ORDER
 
-from rosplan_multirobot.nav.checker import find_conflicts
-from rosplan_multirobot.nav.grid import Grid
+from rosplan_multirobot.nav.cells import Grid
+from rosplan_multirobot.nav.grid.checker import find_conflicts
+from rosplan_multirobot.nav.grid.navigator import GridNavigator
 from rosplan_multirobot.nav.navigator import PlanRequest
-from rosplan_multirobot.nav.online import OnlinePlanner
 from rosplan_multirobot.world import load_world
 
 WORLD = os.path.join(os.path.dirname(__file__), "..", "..", "worlds", "corridors.yaml")
 
 
 def corridor_planner(model="heading"):
-    return OnlinePlanner(Grid.from_world(load_world(WORLD)), motion_model=model)
+    return GridNavigator(Grid.from_world(load_world(WORLD)), motion_model=model)
 
 
 def facing_inward(start):

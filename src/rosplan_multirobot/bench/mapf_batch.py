@@ -13,9 +13,9 @@ import json
 import sys
 import time
 
-from rosplan_multirobot.nav.batch import BatchAgent, plan_batch
-from rosplan_multirobot.nav.checker import check_result_paths
-from rosplan_multirobot.nav.motion import make_model
+from rosplan_multirobot.nav.grid.batch import BatchAgent, plan_batch
+from rosplan_multirobot.nav.grid.checker import check_result_paths
+from rosplan_multirobot.nav.grid.motion import make_model
 
 from .movingai import read_map, read_scen
 

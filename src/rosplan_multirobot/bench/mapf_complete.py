@@ -2,7 +2,7 @@
 (Okumura, AAMAS 2024; C++, built outside the project) on the same instances for comparison.
 
 Every solution, ours and the peer's, goes through the same independent checker
-(nav/checker.py) plus a start/goal check, and its sum of costs and makespan are computed here
+(nav/grid/checker.py) plus a start/goal check, and its sum of costs and makespan are computed here
 from the paths, so the rows compare like with like: a solution that fails the check is a
 failure whatever the solver says.
 
@@ -20,8 +20,8 @@ import sys
 import tempfile
 import time
 
-from rosplan_multirobot.nav.checker import check_result_paths
 from rosplan_multirobot.nav.complete import MapfGraph, SearchParams, solve
+from rosplan_multirobot.nav.grid.checker import check_result_paths
 
 from .movingai import read_map, read_scen
 

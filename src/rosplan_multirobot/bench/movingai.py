@@ -8,7 +8,7 @@ import os
 from dataclasses import dataclass
 from typing import List
 
-from rosplan_multirobot.nav.grid import Cell, Grid
+from rosplan_multirobot.nav.cells import Cell, Grid
 
 FREE_CHARS = set(".GS")
 BLOCKED_CHARS = set("@OTW")

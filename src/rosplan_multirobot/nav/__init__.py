@@ -1,7 +1,10 @@
-"""nav: prioritized space-time path planning for many robots on a grid (pure Python).
+"""nav: central multi-robot path planning in space and time (pure Python, no rospy).
 
-Grid (grid.py) -> motion model (motion.py, states and moves) -> per-goal exact heuristic
-(motion.py) -> ReservationTable (reservations.py) -> SpaceTimeAStar (planner.py).
-Batch planning with recovery (batch.py), the online request core used by the ROS node
-(online.py), an independent conflict checker (checker.py), MovingAI readers (movingai.py).
+navigator.py is the contract every backend answers (PlanRequest -> NavAnswer), cells.py the
+world's cells both plan on, and core.py the rules they share (NavigatorCore: validation, batches, shared-waypoint slots, yield moves,
+parking); the backends supply the geometry:
+- grid/: a heading or four-connected motion model on the cells, ReservationTable and SpaceTimeAStar;
+- roadmap/: an OMPL PRM roadmap, timed trajectories and a roadmap A*.
+When prioritized planning leaves a batch without paths, both fall back to complete/ (LaCAM with
+PIBT over configurations) through their complete_bridge.py.
 """

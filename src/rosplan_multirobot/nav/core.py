@@ -1,6 +1,6 @@
 """NavigatorCore: what both navigation backends share -- request validation, batches, shared
 waypoints, the rules by which robots standing without a path yield, and yield moves. A backend
-(nav/online.py for the grid, nav/roadmap/online.py for the roadmap) supplies the geometry and the
+(nav/grid/navigator.py for the grid, nav/roadmap/navigator.py for the roadmap) supplies the geometry and the
 search through the hooks at the end of the class.
 
 Priority is request order; requests that arrive together are planned as a batch (plan_batch):
@@ -31,7 +31,7 @@ nearest the start; only when none is free does the robot standing on the waypoin
 
 Prioritized planning is incomplete (issue 26): when it leaves a request of the batch BLOCKED,
 the backend may plan the batch again by a complete search (_complete_batch: the grid's is
-nav/complete/grid_bridge.py, the roadmap's nav/roadmap/complete_bridge.py), every robot standing without a path being an agent it may move
+nav/grid/complete_bridge.py, the roadmap's nav/roadmap/complete_bridge.py), every robot standing without a path being an agent it may move
 (reported as yield moves). Its answers replace the prioritized ones only when they give more
 paths (_rescue).
 """
@@ -57,7 +57,7 @@ from typing import (
     Union,
 )
 
-from .grid import NEIGHBOURS
+from .cells import NEIGHBOURS
 from .navigator import (
     INT32_MAX,
     MAX_NAME,

@@ -1,7 +1,7 @@
 """The navigation contract: what nav_multirobot asks of a path-planning backend.
 
-Both backends (the grid's OnlinePlanner, nav/online.py; the roadmap's RoadmapNavigator,
-nav/roadmap/online.py) implement `Navigator`: they answer every request with one `NavAnswer`
+Both backends (the grid's GridNavigator, nav/grid/navigator.py; the roadmap's RoadmapNavigator,
+nav/roadmap/navigator.py) implement `Navigator`: they answer every request with one `NavAnswer`
 whose `outcome` says what happened (an `Outcome`, never a message to be parsed) and, when other
 robots are in the way, which ones (`blocking`). A path is a list of `PathStep`: cell, heading and
 move for the grid's language, timed pose for the continuous one, both filled by both backends.

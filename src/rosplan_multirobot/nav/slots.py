@@ -17,7 +17,7 @@ import math
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 from ..world import World
-from .grid import NEIGHBOURS, Cell
+from .cells import NEIGHBOURS, Cell
 
 
 def waypoint_slots(world: Any, name: str) -> Tuple[Cell, ...]:

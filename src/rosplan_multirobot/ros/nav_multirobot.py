@@ -1,5 +1,5 @@
 """ROS glue of nav_multirobot: translates PlanPath / ParkRobot / SubGoalAchieved / inspection
-requests to a Navigator (rosplan_multirobot.nav.navigator): the grid's OnlinePlanner or, with
+requests to a Navigator (rosplan_multirobot.nav.navigator): the grid's GridNavigator or, with
 ~backend roadmap, the RoadmapNavigator. Requests that arrive together are planned as one batch;
 one lock serialises everything else.
 
@@ -53,9 +53,9 @@ from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import Marker, MarkerArray
 
 from rosplan_multirobot.msg import PathStep, RobotPath, SubGoalAchieved
-from rosplan_multirobot.nav.complete.grid_bridge import CompleteParams
+from rosplan_multirobot.nav.complete.params import CompleteParams
+from rosplan_multirobot.nav.grid.navigator import GridNavigator
 from rosplan_multirobot.nav.navigator import Cell, NavAnswer, Navigator, Outcome, PlanRequest
-from rosplan_multirobot.nav.online import OnlinePlanner
 from rosplan_multirobot.nav.request_batch import RequestBatcher
 from rosplan_multirobot.ros.log_limit import WarningLimiter
 from rosplan_multirobot.ros.nav_roadmap import navigator_from_params as roadmap_from_params
@@ -76,9 +76,9 @@ from rosplan_multirobot.srv import (
 from rosplan_multirobot.world import World, WorldError, load_world
 
 
-def grid_from_params(world: World, robots: List[str]) -> OnlinePlanner:
+def grid_from_params(world: World, robots: List[str]) -> GridNavigator:
     limit = float(rospy.get_param("~complete_time_limit", 2.0))
-    return OnlinePlanner.from_world(
+    return GridNavigator.from_world(
         world, motion_model=rospy.get_param("~motion_model", "heading"), robots=robots,
         step_duration=float(rospy.get_param("~step_duration", 2.0)),
         doors_passable=bool(rospy.get_param("~doors_passable", True)),

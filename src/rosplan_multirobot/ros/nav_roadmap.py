@@ -12,7 +12,7 @@ from typing import Any, List, Optional
 
 import rospy
 
-from rosplan_multirobot.nav.complete.grid_bridge import CompleteParams
+from rosplan_multirobot.nav.complete.params import CompleteParams
 from rosplan_multirobot.nav.roadmap import (
     MotionLimits,
     RoadmapCache,

@@ -197,12 +197,12 @@ CELL_X, CELL_Y, HEADING = st.integers(-2, 17), st.integers(-2, 12), st.integers(
 
 
 def doors_planner():
-    from rosplan_multirobot.nav.grid import Grid
-    from rosplan_multirobot.nav.online import OnlinePlanner
+    from rosplan_multirobot.nav.cells import Grid
+    from rosplan_multirobot.nav.grid.navigator import GridNavigator
     from rosplan_multirobot.world import load_world
     world = load_world(DOORS.replace("domains/doors/domain.pddl", "worlds/doors.yaml"))
     grid = Grid.from_world(world, open_doors=list(world.doors))
-    return OnlinePlanner(grid), grid
+    return GridNavigator(grid), grid
 
 
 FREE = [(1, 1), (1, 2), (4, 5), (8, 8), (13, 3), (10, 2), (5, 8)]
@@ -222,7 +222,7 @@ def plan_all(requests):
 @settings(FUZZ, max_examples=80)
 @given(st.lists(st.tuples(ROBOTS, CELL_X, CELL_Y, HEADING, CELL_X, CELL_Y, st.integers(-3, 60)), max_size=6))
 def test_plan_path_requests_answer_or_refuse_and_never_conflict(requests):
-    from rosplan_multirobot.nav.checker import find_conflicts
+    from rosplan_multirobot.nav.grid.checker import find_conflicts
     planner, grid = plan_all(requests)
     held = planner.reservations()
     paths = {r: [(x, y) for x, y, _ in cells] for r, cells in held.items() if cells}

@@ -10,8 +10,8 @@ import pytest
 import rospy
 
 from rosplan_multirobot.msg import SubGoalAchieved
-from rosplan_multirobot.nav.checker import find_conflicts
-from rosplan_multirobot.nav.online import OnlinePlanner
+from rosplan_multirobot.nav.grid.checker import find_conflicts
+from rosplan_multirobot.nav.grid.navigator import GridNavigator
 from rosplan_multirobot.ros.log_limit import WarningLimiter
 from rosplan_multirobot.ros.nav_multirobot import NavMultirobotNode
 from rosplan_multirobot.srv import PlanPathRequest
@@ -30,7 +30,7 @@ def node():
     """(node, logged warnings) on two rows of free cells (1, 1) .. (10, 2), no speed check."""
     n = NavMultirobotNode.__new__(NavMultirobotNode)
     n.lock = threading.Lock()
-    n.nav = OnlinePlanner.from_world(open_world(12, 4, name="two_rows"), robots=["robot1", "robot2"])
+    n.nav = GridNavigator.from_world(open_world(12, 4, name="two_rows"), robots=["robot1", "robot2"])
     n.reporters = {}
     lines = []
     n.report_warnings = WarningLimiter(burst=100, log=lambda fmt, *a: lines.append(fmt % a if a else fmt))

@@ -18,7 +18,7 @@ from typing import Dict, List, Sequence
 import numpy as np
 import numpy.typing as npt
 
-from ..grid import NEIGHBOURS
+from ..cells import NEIGHBOURS
 from .graph import MapfGraph
 
 # Elements per BFS batch (goals x vertices): bounds the claim array to 16 MB on any graph

@@ -7,7 +7,7 @@ from __future__ import annotations
 from collections import deque
 from typing import Callable, Dict, List, Optional, Protocol, Sequence, Set, Tuple
 
-from ..grid import NEIGHBOURS, Cell, Grid
+from ..cells import NEIGHBOURS, Cell, Grid
 
 
 class InstanceRobot(Protocol):

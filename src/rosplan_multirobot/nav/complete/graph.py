@@ -10,7 +10,7 @@ from __future__ import annotations
 from array import array
 from typing import List, Optional, Sequence, Tuple
 
-from ..grid import NEIGHBOURS, Cell, Grid
+from ..cells import NEIGHBOURS, Cell, Grid
 
 
 class GraphError(ValueError):

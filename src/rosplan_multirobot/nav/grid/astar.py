@@ -20,8 +20,8 @@ from dataclasses import dataclass, field
 from heapq import heappop, heappush
 from typing import Collection, List, Optional, Set
 
+from ..navigator import Outcome
 from .motion import UNREACHABLE, MotionModel
-from .navigator import Outcome
 from .reservations import ReservationTable
 
 _TIE = 1 << 32  # larger than any step (int32): f * _TIE - step orders by f, then deepest first

@@ -7,10 +7,10 @@ import random
 from dataclasses import dataclass, field
 from typing import Callable, List, Optional, Sequence, Tuple
 
-from .grid import Cell
+from ..cells import Cell
+from ..priorities import next_order
+from .astar import SpaceTimeAStar
 from .motion import MotionModel
-from .planner import SpaceTimeAStar
-from .priorities import next_order
 from .reservations import ReservationTable
 
 

@@ -35,13 +35,14 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Callable, Dict, List, Sequence, Tuple
 
-from ..checker import find_conflicts
-from ..grid import NEIGHBOURS, Cell, Grid
-from ..motion import MotionModel
-from ..reservations import ReservationTable
-from .goals import assign_goals
-from .graph import MapfGraph
-from .lacam import SearchParams, solve
+from ..cells import NEIGHBOURS, Cell, Grid
+from ..complete.goals import assign_goals
+from ..complete.graph import MapfGraph
+from ..complete.lacam import SearchParams, solve
+from ..complete.params import CompleteParams
+from .checker import find_conflicts
+from .motion import MotionModel
+from .reservations import ReservationTable
 
 
 @dataclass(frozen=True)
@@ -58,15 +59,6 @@ class Mover:
     @property
     def asking(self) -> bool:
         return bool(self.goals)
-
-
-@dataclass
-class CompleteParams:
-    """The fallback's budget: seconds of the injected clock and configurations explored."""
-    enabled: bool = True
-    time_limit: float = 2.0
-    max_nodes: int = 200_000
-    seed: int = 0
 
 
 @dataclass

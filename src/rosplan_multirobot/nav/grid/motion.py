@@ -9,8 +9,8 @@ from __future__ import annotations
 from collections import OrderedDict
 from typing import Collection, List, Optional, Tuple
 
-from .grid import NEIGHBOURS, Cell, Grid
-from .navigator import FORWARD, TURN_LEFT, TURN_RIGHT, WAIT, Move
+from ..cells import NEIGHBOURS, Cell, Grid
+from ..navigator import FORWARD, TURN_LEFT, TURN_RIGHT, WAIT, Move
 
 UNREACHABLE = 1 << 30
 

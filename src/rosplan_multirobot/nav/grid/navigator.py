@@ -1,4 +1,4 @@
-"""OnlinePlanner: the grid backend of nav_multirobot (a Navigator, nav/navigator.py).
+"""GridNavigator: the grid backend of nav_multirobot (a Navigator, nav/navigator.py).
 
 Each request is planned with SpaceTimeAStar against everything reserved before it, from the base
 time of the reservations (or a later requested step), and its path then replaces the robot's
@@ -19,11 +19,10 @@ from collections import deque
 from dataclasses import dataclass
 from typing import Any, Callable, Dict, Iterable, List, Optional, Set, Tuple, Union
 
-from .complete.grid_bridge import CompleteParams, CompletePlan, Mover, plan_complete
-from .core import Found, NavigatorCore
-from .grid import Cell, Grid
-from .motion import UNREACHABLE, make_model
-from .navigator import (
+from ..cells import Cell, Grid
+from ..complete.params import CompleteParams
+from ..core import Found, NavigatorCore
+from ..navigator import (
     WAIT,
     Ack,
     NavAnswer,
@@ -35,9 +34,11 @@ from .navigator import (
     as_cell,
     yaw_of_heading,
 )
-from .planner import SpaceTimeAStar
+from ..slots import goal_slots
+from .astar import SpaceTimeAStar
+from .complete_bridge import CompletePlan, Mover, plan_complete
+from .motion import UNREACHABLE, make_model
 from .reservations import ReservationTable
-from .slots import goal_slots
 
 
 @dataclass(frozen=True)
@@ -57,7 +58,7 @@ class CellGeometry:
                 int((y - self.origin[1]) // self.resolution))
 
 
-class OnlinePlanner(NavigatorCore):
+class GridNavigator(NavigatorCore):
     path_kind = PathKind.CELLS
 
     def __init__(self, grid: Grid, motion_model: str = "heading",
@@ -88,7 +89,7 @@ class OnlinePlanner(NavigatorCore):
     def from_world(cls, world: Any, motion_model: str = "heading",
                    robots: Optional[Iterable[str]] = None,
                    step_duration: float = 1.0, doors_passable: bool = True,
-                   open_doors: Optional[Iterable[str]] = None, **kwargs: Any) -> "OnlinePlanner":
+                   open_doors: Optional[Iterable[str]] = None, **kwargs: Any) -> "GridNavigator":
         """The planner for a World: its walls and closed doors, its waypoints' slots."""
         if open_doors is None:
             open_doors = [d.name for d in world.doors.values() if d.initially_open]
@@ -139,7 +140,7 @@ class OnlinePlanner(NavigatorCore):
                                   for i in range(res.first_kept, len(res.cells))]
             return out
 
-    # --- the complete search (nav/complete/grid_bridge.py) ----------------------------------
+    # --- the complete search (nav/grid/complete_bridge.py) ----------------------------------
     def _has_complete_search(self) -> bool:
         return self.complete.enabled
 

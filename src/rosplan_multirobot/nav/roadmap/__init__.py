@@ -2,17 +2,18 @@
 
 Roadmap (roadmap.py: OMPL PRM over a disc robot's free space, waypoints linked, cached per world)
 -> TrajectoryTable (reservations.py: timed trajectories, parking, release, cancel)
--> RoadmapPlanner (planner.py: prioritized space-time A* over the roadmap with turns and waits)
--> RoadmapNavigator (online.py: the request core behind the plan_path service)
+-> RoadmapPlanner (search.py: prioritized space-time A* over the roadmap with turns and waits)
+-> RoadmapNavigator (navigator.py: the request core behind the plan_path service, with the
+   complete search's bridge, complete_bridge.py)
 -> check_trajectories (checker.py: an independent, sampled conflict checker).
 """
 from ..navigator import NavAnswer, PlanRequest
 from .checker import CheckReport, check_trajectories
 from .geometry import FreeSpace
-from .online import RoadmapNavigator
-from .planner import MotionLimits, RoadmapPlan, RoadmapPlanner
+from .navigator import RoadmapNavigator
 from .reservations import ReservationConflict, TrajectoryTable
 from .roadmap import Roadmap, RoadmapCache, RoadmapParams, build_roadmap, default_cache_dir
+from .search import MotionLimits, RoadmapPlan, RoadmapPlanner
 from .trajectory import TimedPose, Trajectory
 
 __all__ = ["FreeSpace", "MotionLimits", "RoadmapPlan", "RoadmapPlanner", "ReservationConflict",

@@ -2,7 +2,7 @@
 leaves requests of a batch without a trajectory, the batch is planned again by LaCAM on the
 world's cells, and its unit-step configurations become timed poses between cell centres.
 
-The instance (`plan_complete_roadmap`) is the grid bridge's (nav/complete/grid_bridge.py): agents are the
+The instance (`plan_complete_roadmap`) is the grid bridge's (nav/grid/complete_bridge.py): agents are the
 requesters and every robot standing without a path; obstacles are walls, closed doors and the
 cells within the safety distance of where the robots outside the instance park or stand for
 good; everybody starts at one time T0, the earliest (of the base time and each arrival of the
@@ -29,16 +29,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Callable, Dict, List, Sequence, Set, Tuple
+from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 from ...angles import wrap_angle
+from ..cells import Cell, Grid
 from ..complete.goals import assign_goals
 from ..complete.graph import MapfGraph
-from ..complete.grid_bridge import CompleteParams
 from ..complete.lacam import SearchParams, solve
-from ..grid import Cell, Grid
-from .planner import MotionLimits
+from ..complete.params import CompleteParams
 from .reservations import ReservationConflict, TrajectoryTable
+from .search import MotionLimits
 from .trajectory import TimedPose, Trajectory
 
 Pose3 = Tuple[float, float, float]     # x, y (m), yaw (rad)
@@ -86,6 +86,34 @@ def _ticks(seconds: float, tick: float) -> int:
     return max(0, int(math.ceil(seconds / tick - 1e-9)))
 
 
+def _follow_delays(leader: Dict[int, Optional[int]], heading: Dict[int, float],
+                   drive: Dict[int, int], lag: float) -> Dict[int, int]:
+    """Ticks each robot of a phase waits after the turns: its leader's (the robot leaving the
+    cell it enters), plus the lag of a cell when it follows round a corner; a robot in a
+    rotation (its chain of leaders comes back to it) cannot wait for anybody: 0."""
+    delay: Dict[int, int] = {}
+    for a in leader:
+        chain = [a]
+        while True:
+            b = leader[chain[-1]]
+            if b is None or b in delay:
+                break
+            if b in chain:
+                for c in chain[chain.index(b):]:
+                    delay[c] = 0
+                break
+            chain.append(b)
+        for c in reversed(chain):
+            if c in delay:
+                continue
+            b = leader[c]
+            lead = 0 if b is None else delay[b]
+            corner = b is not None and abs(wrap_angle(heading[c] - heading[b])) > 1e-6
+            delay[c] = lead + (int(math.ceil(lag * drive[b] - 1e-9)) if corner and b is not None
+                               else 0)
+    return delay
+
+
 def timed_poses(centre: Centre, cell_paths: Sequence[Sequence[Cell]], poses: Sequence[Pose3],
                 t0: float, limits: MotionLimits, lag: float) -> List[List[TimedPose]]:
     """The search's cell paths (one cell per configuration) as timed poses from t0 (module
@@ -110,20 +138,8 @@ def timed_poses(centre: Centre, cell_paths: Sequence[Sequence[Cell]], poses: Seq
             turn[a] = _ticks(abs(wrap_angle(heading[a] - yaw[a])) / limits.turn_speed, tick)
             drive[a] = max(1, _ticks(math.dist((x, y), (tx, ty)) / limits.speed, tick))
         leaving = {cell_paths[a][k]: a for a in moving}
-        delay: Dict[int, int] = {}
-
-        def delay_of(a: int, chain: Set[int]) -> int:
-            if a in delay:
-                return delay[a]
-            leader = leaving.get(cell_paths[a][k + 1])
-            if leader is None or leader in chain:
-                delay[a] = 0            # no leader, or a rotation: nobody can go first
-                return 0
-            lead = delay_of(leader, chain | {a})
-            corner = abs(wrap_angle(heading[a] - heading[leader])) > 1e-6
-            delay[a] = lead + (int(math.ceil(lag * drive[leader] - 1e-9)) if corner else 0)
-            return delay[a]
-
+        leader = {a: leaving.get(cell_paths[a][k + 1]) for a in moving}
+        delay = _follow_delays(leader, heading, drive, lag)
         turned = max(turn.values())
         end = 0
         for a in moving:
@@ -131,7 +147,7 @@ def timed_poses(centre: Centre, cell_paths: Sequence[Sequence[Cell]], poses: Seq
             x, y = where[a]
             if turn[a]:
                 seq.append(TimedPose(now + turn[a] * tick, x, y, heading[a]))
-            go = turned + delay_of(a, set())
+            go = turned + delay[a]
             if go > turn[a]:
                 seq.append(TimedPose(now + go * tick, x, y, heading[a]))
             tx, ty = centre(cell_paths[a][k + 1])

@@ -23,10 +23,9 @@ import time
 from typing import Any, Callable, Dict, FrozenSet, List, Optional, Set, Tuple, Union
 
 from ...world import World
-from ..complete.grid_bridge import CompleteParams
-from .complete_bridge import PoseMover, RoadmapCompletePlan, plan_complete_roadmap
+from ..cells import Grid
+from ..complete.params import CompleteParams
 from ..core import Found, NavigatorCore
-from ..grid import Grid
 from ..navigator import (
     FORWARD,
     TURN_LEFT,
@@ -45,6 +44,7 @@ from ..navigator import (
     heading_of_yaw,
 )
 from ..slots import goal_slots
+from .complete_bridge import PoseMover, RoadmapCompletePlan, plan_complete_roadmap
 from .geometry import (
     Point,
     allowed_distance,
@@ -52,9 +52,9 @@ from .geometry import (
     point_segment_distance,
     segment_rect_distance,
 )
-from .planner import MotionLimits, RoadmapPlanner
 from .reservations import TrajectoryTable
 from .roadmap import Roadmap, RoadmapCache, RoadmapParams
+from .search import MotionLimits, RoadmapPlanner
 from .trajectory import TimedPose, Trajectory, wrap_angle
 
 # the progress check keeps this much below the safety distance: the executor's own rule keeps
