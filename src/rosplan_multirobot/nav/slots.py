@@ -5,7 +5,8 @@ occupancy), so a waypoint is a small area, not a cell. Its slots are the world f
 `slots: {waypoint: [[x, y], ...]}` list (the waypoint's cell always included), or else the
 waypoint's cell and those of its four neighbours that are free, no door cell and no other
 waypoint's cell. nav_multirobot gives a robot sent to the waypoint's cell its cell when nobody
-stands there, else the nearest free slot; the knowledge base keeps robot_at for the waypoint.
+stands there, else the nearest free slot; only when none is free does the robot standing on the
+waypoint's cell yield (SlotRules, below). The knowledge base keeps robot_at for the waypoint.
 
 A robot is at a waypoint when it is within `tolerance` (default half a cell) of the centre of one
 of the waypoint's slots: the one test behind recovery's robot_at and the check of a dispatch's
@@ -17,7 +18,9 @@ import math
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 from ..world import World
+from .backend import Backend
 from .cells import NEIGHBOURS, Cell
+from .navigator import PlanRequest, as_cell
 
 
 def waypoint_slots(world: Any, name: str) -> Tuple[Cell, ...]:
@@ -82,3 +85,30 @@ def waypoint_at_pose(world: Any, x: float, y: float, tolerance: Optional[float] 
         if name in near:
             return name
     return near[0] if near else None
+
+
+class SlotRules(Backend):
+    """Where a request for a waypoint's cell may end (the rule of the module doc)."""
+    def _goal_order(self, r: PlanRequest) -> List[Cell]:
+        """Where the request may end: the goal, or for a waypoint's cell its free slots (the
+        waypoint's cell first, then nearest the start), then the waypoint's cell whatever
+        stands there."""
+        slots = self.slots.get(as_cell(r.goal))
+        if not slots:
+            return [as_cell(r.goal)]
+        free = [c for c in slots if not self._blocked_cell(c) and not self._held_by_other(c, r.robot)]
+        head = [c for c in free if c == as_cell(r.goal)]
+        rest = sorted((c for c in free if c != as_cell(r.goal)),
+                      key=lambda c: (abs(c[0] - r.start[0]) + abs(c[1] - r.start[1]), c))
+        order = (head + rest)[:2]
+        if as_cell(r.goal) not in order:
+            order.append(as_cell(r.goal))
+        return order
+
+    def _complete_goals(self, r: PlanRequest) -> List[Cell]:
+        """Where a request may end in the complete search: its goal, then the other slots of
+        the goal's waypoint, nearest the start first."""
+        goal = as_cell(r.goal)
+        rest = sorted((c for c in self.slots.get(goal, ()) if c != goal),
+                      key=lambda c: (abs(c[0] - r.start[0]) + abs(c[1] - r.start[1]), c))
+        return [goal] + rest

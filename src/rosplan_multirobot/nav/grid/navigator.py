@@ -19,9 +19,10 @@ from collections import deque
 from dataclasses import dataclass
 from typing import Any, Callable, Dict, Iterable, List, Optional, Set, Tuple, Union
 
+from ..backend import Found
 from ..cells import Cell, Grid
 from ..complete.params import CompleteParams
-from ..core import Found, NavigatorCore
+from ..core import NavigatorCore
 from ..navigator import (
     WAIT,
     Ack,

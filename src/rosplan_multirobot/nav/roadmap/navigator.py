@@ -23,9 +23,10 @@ import time
 from typing import Any, Callable, Dict, FrozenSet, List, Optional, Set, Tuple, Union
 
 from ...world import World
+from ..backend import Found
 from ..cells import Grid
 from ..complete.params import CompleteParams
-from ..core import Found, NavigatorCore
+from ..core import NavigatorCore
 from ..navigator import (
     FORWARD,
     TURN_LEFT,
