@@ -15,6 +15,10 @@
   <!-- nodes whose death ends a running plan at once (space-separated, e.g. /nav_multirobot) -->
   <arg name="required_nodes" default=""/>
   <arg name="robot_param_key" default="v"/>
+  <!-- the mission's robots (instances of robot_type) and where they are (location_predicate
+       facts): robots at no waypoint are left out of a replan -->
+  <arg name="robot_type" default="robot"/>
+  <arg name="location_predicate" default="robot_at"/>
   <include file="$(find rosplan_multirobot)/launch/knowledge_base.launch">
     <arg name="domain_path" value="$(arg domain_path)"/>
     <arg name="problem_path" value="$(arg problem_path)"/>
@@ -38,5 +42,7 @@
     <param name="max_replans" value="$(arg max_replans)"/>
     <param name="cancel_wait" value="$(arg cancel_wait)"/>
     <param name="plan_path" value="$(arg data_path)/plan.pddl"/>
+    <param name="robot_type" value="$(arg robot_type)"/>
+    <param name="location_predicate" value="$(arg location_predicate)"/>
   </node>
 </launch>

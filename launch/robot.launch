@@ -19,7 +19,12 @@
        parameters (/<namespace>/<node>/<param>, what each node reads as ~param) and the list
        /<namespace>/hosted_nodes, and starts nothing: one fleet_host node (launch/fleet_host.launch)
        runs the nodes of every robot listed, under the same names. The roscpp door interface
-       always runs as its own node. -->
+       always runs as its own node.
+       A domain of its own (the scenario's vocabulary, pddl/vocabulary.py): drive_action is the
+       operator goto_waypoint_interface serves (from_param_key/to_param_key its waypoint
+       parameters, location_predicate the fact recovery writes), open_door_action /
+       close_door_action those the door interfaces serve (door_param_key their door parameter);
+       the node names stay. -->
   <arg name="robot_name"/>
   <arg name="namespace" default="$(arg robot_name)"/>
   <arg name="robot_type" default="robot"/>
@@ -33,6 +38,13 @@
   <arg name="door_interface_type" default="door_interface"/>
   <arg name="simulated_actions" default=""/>
   <arg name="robot_param_key" default="v"/>
+  <arg name="drive_action" default="goto_waypoint"/>
+  <arg name="location_predicate" default="robot_at"/>
+  <arg name="from_param_key" default="from"/>
+  <arg name="to_param_key" default="to"/>
+  <arg name="open_door_action" default="open_door"/>
+  <arg name="close_door_action" default="close_door"/>
+  <arg name="door_param_key" default="d"/>
   <arg name="apply_effects" default="true"/>
   <!-- check an action's conditions against the knowledge base before starting it and before
        ending it (false: the knowledge base holds no state, e.g. sim3's path requests) -->
@@ -67,8 +79,11 @@
           name="goto_waypoint_interface" output="log"/>
     <group if="$(arg goto)" ns="goto_waypoint_interface">
       <param name="robot_name" value="$(arg robot_name)"/>
-      <param name="pddl_action_name" value="goto_waypoint"/>
+      <param name="pddl_action_name" value="$(arg drive_action)"/>
       <param name="robot_param_key" value="$(arg robot_param_key)"/>
+      <param name="location_predicate" value="$(arg location_predicate)"/>
+      <param name="from_param_key" value="$(arg from_param_key)"/>
+      <param name="to_param_key" value="$(arg to_param_key)"/>
       <param name="knowledge_base" value="$(arg knowledge_base)"/>
       <param name="apply_effects" value="$(arg apply_effects)"/>
       <param name="check_conditions" value="$(arg check_conditions)"/>
@@ -88,7 +103,9 @@
           type="$(arg door_interface_type)" name="open_door_interface" output="log"/>
     <group if="$(arg doors)" ns="open_door_interface">
       <param name="robot_name" value="$(arg robot_name)"/>
-      <param name="pddl_action_name" value="open_door"/>
+      <param name="pddl_action_name" value="$(arg open_door_action)"/>
+      <param name="opens" value="true"/>
+      <param name="door_param_key" value="$(arg door_param_key)"/>
       <param name="robot_param_key" value="$(arg robot_param_key)"/>
       <param name="knowledge_base" value="$(arg knowledge_base)"/>
       <param name="apply_effects" value="$(arg apply_effects)"/>
@@ -101,7 +118,9 @@
           type="$(arg door_interface_type)" name="close_door_interface" output="log"/>
     <group if="$(arg doors)" ns="close_door_interface">
       <param name="robot_name" value="$(arg robot_name)"/>
-      <param name="pddl_action_name" value="close_door"/>
+      <param name="pddl_action_name" value="$(arg close_door_action)"/>
+      <param name="opens" value="false"/>
+      <param name="door_param_key" value="$(arg door_param_key)"/>
       <param name="robot_param_key" value="$(arg robot_param_key)"/>
       <param name="knowledge_base" value="$(arg knowledge_base)"/>
       <param name="apply_effects" value="$(arg apply_effects)"/>
@@ -118,7 +137,7 @@
       <param name="domain_path" value="$(arg domain)"/>
       <param name="robot_type" value="$(arg robot_type)"/>
       <param name="exclude_actions"
-             value="$(eval ('goto_waypoint ' if goto else '') + ('open_door close_door' if doors else ''))"/>
+             value="$(eval ((drive_action + ' ') if goto else '') + ((open_door_action + ' ' + close_door_action) if doors else ''))"/>
       <param name="robot_param_key" value="$(arg robot_param_key)"/>
       <param name="knowledge_base" value="$(arg knowledge_base)"/>
       <param name="apply_effects" value="$(arg apply_effects)"/>

@@ -2,7 +2,8 @@
 
 Run from the repository root: .venv/bin/python domains/doors/generate.py
 connected = World.connections() with the doors closed; distance = Euclidean metres between cell
-centres, rounded to 3 decimals.
+centres, rounded to 3 decimals, for those pairs and both directions across every door (a drive
+through a door the plan opens needs it defined too: what the scenario tool writes).
 """
 import math
 import os
@@ -32,6 +33,10 @@ def problem_text(name, comment, world, robots, extra_objects, extra_init, goals)
     lines += ["    " + x for x in extra_init]
     for a, b in pairs:
         lines.append("    (connected %s %s) (= (distance %s %s) %s)" % (a, b, a, b, distance(world, a, b)))
+    across = sorted({p for d in world.doors.values() for p in (tuple(d.between), tuple(reversed(d.between)))},
+                    key=lambda p: (_natural_key(p[0]), _natural_key(p[1])))
+    for a, b in across:
+        lines.append("    (= (distance %s %s) %s)" % (a, b, distance(world, a, b)))
     lines[-1] += ")"
     lines.append("  (:goal (and")
     lines += ["    " + g for g in goals]

@@ -62,7 +62,11 @@
     (connected wp7 wp9) (= (distance wp7 wp9) 1.581)
     (connected wp8 wp10) (= (distance wp8 wp10) 1.581)
     (connected wp9 wp7) (= (distance wp9 wp7) 1.581)
-    (connected wp10 wp8) (= (distance wp10 wp8) 1.581))
+    (connected wp10 wp8) (= (distance wp10 wp8) 1.581)
+    (= (distance wp4 wp7) 1.0)
+    (= (distance wp5 wp8) 1.0)
+    (= (distance wp7 wp4) 1.0)
+    (= (distance wp8 wp5) 1.0))
   (:goal (and
     (robot_at robot2 wp10)
     (close b)))

@@ -93,7 +93,7 @@ class KnowledgeBaseTest(unittest.TestCase):
         self.assertEqual(self.robot_at(), [("robot1", "wp1"), ("robot2", "wp0")])
         self.assertEqual(len(self.props("").attributes), 56)
         funcs = srv("state/functions", GetAttributeService)("distance").attributes
-        self.assertEqual(len(funcs), 46)
+        self.assertEqual(len(funcs), 50)      # 46 connected pairs + both ways across doors a, b
         self.assertEqual(srv("state/timed_knowledge", GetAttributeService)("").attributes, [])
         goals = srv("state/goals", GetAttributeService)("").attributes
         self.assertEqual(sorted(g.attribute_name for g in goals), ["close", "robot_at"])

@@ -76,7 +76,7 @@ def test_a_plan_that_is_not_utf8_names_its_line(tmp_path, capsys):
     plan = tmp_path / "p.plan"
     plan.write_bytes(open(PLAN, "rb").read() + b"; caf\xe9\n")
     lines = open(PLAN, "rb").read().count(b"\n") + 1
-    assert main([DOMAIN, PROBLEM, "--plan", str(plan), "--runs", "1"]) != 0
+    assert main([DOMAIN, PROBLEM, "--plan", str(plan), "--runs", "1", "--robot-key", "agent"]) != 0
     err = capsys.readouterr().err
     assert "cannot read plan %s:%d:6: not valid UTF-8 (byte 0xe9)" % (plan, lines) in err and "Traceback" not in err
 
@@ -87,5 +87,29 @@ def test_a_plan_that_is_not_utf8_names_its_line(tmp_path, capsys):
     (["--plan", PLAN, "--noise", "1.5"], "noise must be in [0, 1)"),
 ])
 def test_cli_errors_are_clear(args, message, capsys):
-    assert main([DOMAIN, PROBLEM] + args) == 2
+    assert main([DOMAIN, PROBLEM, "--robot-key", "agent"] + args) == 2
     assert message in capsys.readouterr().err
+
+
+def test_a_robot_key_no_operator_has_is_an_error_before_planning(capsys):
+    # courier's operators name their robot ?agent: with the default key nothing would be
+    # attributed to a robot; the CLI says so and runs nothing
+    assert main([DOMAIN, PROBLEM, "--plan", PLAN, "--runs", "1", "--robot-key", "rr"]) == 2
+    err = capsys.readouterr().err
+    assert "no operator of domain courier has a parameter ?rr (the robot key)" in err
+    assert "?agent - robot" in err and "give --robot-key" in err
+
+
+def test_an_operator_misspelling_the_robot_key_is_named(tmp_path, capsys):
+    domain = tmp_path / "domain.pddl"
+    text = open(DOMAIN).read()
+    # one operator (the first with ?agent) misspells it as ?agnt
+    head, sep, rest = text.partition("(:action")
+    if not sep:
+        head, sep, rest = text.partition("(:durative-action")
+    first, sep2, others = rest.partition("(:")
+    domain.write_text(head + sep + first.replace("?agent", "?agnt") + sep2 + others)
+    main([str(domain), PROBLEM, "--plan", PLAN, "--runs", "1", "--modes", "graph",
+          "--robot-key", "agent"])
+    err = capsys.readouterr().err
+    assert "operator move has no parameter ?agent but ?agnt is of a robot type (carrier/opener)" in err

@@ -43,6 +43,7 @@ from rosplan_multirobot.dispatch.feedback import Feedback
 from rosplan_multirobot.pddl import GroundAction, State
 from rosplan_multirobot.pddl.model import NumericEffect, UndefinedFluent, When
 
+from ..pddl.vocabulary import DEFAULT as DEFAULT_VOCABULARY
 from .matching import match_dispatch
 
 Atom = Tuple[str, ...]
@@ -254,7 +255,7 @@ class ActionLifecycle:
     """
 
     def __init__(self, store: KnowledgeStore, *, robot_name: Optional[str] = None,
-                 action_names: Optional[Iterable[str]] = None, robot_param_key: str = "v",
+                 action_names: Optional[Iterable[str]] = None, robot_param_key: str = DEFAULT_VOCABULARY.robot_key,
                  owns_effects: bool = True, check_conditions: bool = True,
                  rollback_on_failure: bool = True,
                  goal_factory: Callable[..., Goal] = Goal):

@@ -11,6 +11,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Dict, Iterable, List, Mapping, Optional, Sequence, Tuple
 
+from ..pddl.vocabulary import DEFAULT as DEFAULT_VOCABULARY
+
 KeyValues = Iterable[Tuple[str, str]]
 
 
@@ -26,7 +28,7 @@ class Match:
 
 def match_dispatch(action_name: str, parameters: KeyValues, *, robot_name: str,
                    pddl_action_name: str, operator_parameters: Optional[Sequence[str]],
-                   robot_param_key: str = "v") -> Match:
+                   robot_param_key: str = DEFAULT_VOCABULARY.robot_key) -> Match:
     """Decide whether the node (robot_name, pddl_action_name) executes this dispatch.
 
     operator_parameters: the operator's parameter names without '?', in order, from the

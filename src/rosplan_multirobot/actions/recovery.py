@@ -12,6 +12,7 @@ from __future__ import annotations
 from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
 from ..nav.slots import waypoint_at_pose, waypoints_near
+from ..pddl.vocabulary import DEFAULT as DEFAULT_VOCABULARY
 from .matching import GroundFact, ground_effects
 
 Cell = Tuple[int, int]
@@ -33,7 +34,7 @@ def waypoints_by_distance(world: Any, x: float, y: float) -> List[str]:
 def location_facts(start_deletes: Sequence[Tuple[str, Sequence[str]]], bindings: Dict[str, str],
                    from_key: str, waypoint: str,
                    predicate_parameters: Optional[Mapping[str, Sequence[str]]] = None,
-                   location_predicate: str = "robot_at", add: bool = True) -> List[GroundFact]:
+                   location_predicate: str = DEFAULT_VOCABULARY.at, add: bool = True) -> List[GroundFact]:
     """The at-start deletes of `location_predicate` with `from_key` bound to `waypoint`, as adds
     (robot_at(v, from) becomes robot_at(v, waypoint)) or, with add=False, as deletes."""
     chosen = [(p, args) for p, args in start_deletes if p == location_predicate]
@@ -46,7 +47,7 @@ def location_facts(start_deletes: Sequence[Tuple[str, Sequence[str]]], bindings:
 def moved_location_facts(start_deletes: Sequence[Tuple[str, Sequence[str]]],
                          bindings: Dict[str, str], from_key: str, old: Optional[str], new: str,
                          predicate_parameters: Optional[Mapping[str, Sequence[str]]] = None,
-                         location_predicate: str = "robot_at") -> List[GroundFact]:
+                         location_predicate: str = DEFAULT_VOCABULARY.at) -> List[GroundFact]:
     """robot_at moved from `old` (None: unknown, nothing deleted) to `new`: deletes first."""
     facts = []
     if old is not None and old != new:

@@ -10,8 +10,10 @@ simulator (dispatch/simulation.py), with realised duration = planned x factor: e
 one deterministic run) and noisy (factor uniform[1 - noise, 1 + noise], `runs` runs with seeds
 0..runs-1; every mode sees the same factors in a run). The lower bound is the longest path
 through the plan's partial order with the realised durations. The robot of each action is its
-parameter named --robot-key (idle time is counted per robot). `make bench-dispatch` is this
-comparison on the shipped simulations' plans.
+parameter named --robot-key (idle time is counted per robot): a key no operator of the domain
+has is an error, and an operator without it that has a parameter of a robot type (a misspelt
+key: its actions would belong to no robot) is named in a warning before anything runs.
+`make bench-dispatch` is this comparison on the shipped simulations' plans.
 """
 from __future__ import annotations
 
@@ -38,6 +40,7 @@ from ..pddl import (
     load_problem,
 )
 from ..pddl.grounding import HasObjects
+from ..pddl.vocabulary import robot_key_problems
 from ..planning.graph import build_plan_graph
 from ..planning.readers import PlanReadError, read_plan_output
 from ..planning.steps import to_plan_steps
@@ -66,6 +69,7 @@ class Case:
     problem: Problem
     steps: List[PlanStep]
     robot_key: str = DEFAULT_ROBOT_KEY
+    warnings: Tuple[str, ...] = ()      # operators that seem to misspell the robot key
 
 
 def read_steps(domain: Domain, problem: Problem, plan_path: str) -> List[PlanStep]:
@@ -103,9 +107,13 @@ def load_case(domain_path: str, problem_path: str, plan_path: Optional[str] = No
         problem = load_problem(problem_path, domain)
     except (OSError, PddlError) as e:
         raise CompareError(str(e)) from e
+    errors, warnings = robot_key_problems(domain, robot_key)
+    if errors:     # before planning: a wrong key would make every robot's idle time nobody's
+        raise CompareError("%s: %s (give --robot-key)" % (domain_path, errors[0]))
     steps = (read_steps(domain, problem, plan_path) if plan_path else
              plan_with_planner(domain, problem, domain_path, problem_path, planner, planner_timeout))
-    return Case(label or "%s/%s" % (domain.name, problem.name), domain, problem, steps, robot_key)
+    return Case(label or "%s/%s" % (domain.name, problem.name), domain, problem, steps, robot_key,
+                tuple(warnings))
 
 
 def robots_of(case: Case) -> List[str]:
@@ -283,6 +291,8 @@ def main(argv: Optional[List[str]] = None) -> int:
         case = load_case(args.domain, args.problem, args.plan, args.robot_key, args.label,
                          args.planner, args.planner_timeout)
         robots = robots_of(case)
+        for warning in case.warnings:
+            print("warning: %s: %s" % (args.domain, warning), file=sys.stderr)
         if not robots:
             print("warning: no action of the plan has a parameter ?%s: idle time counts no "
                   "robot (give --robot-key)" % args.robot_key, file=sys.stderr)

@@ -7,9 +7,11 @@ from typing import Callable, List, Mapping, Optional, Sequence, Tuple
 
 from rosplan_multirobot.pddl import Domain, GroundAction, PlanStep
 from rosplan_multirobot.pddl.grounding import HasObjects
+from rosplan_multirobot.pddl.vocabulary import DEFAULT as DEFAULT_VOCABULARY
 from rosplan_multirobot.planning.graph import EdgeKind
 
-DEFAULT_ROBOT_KEY = "v"
+# the vocabulary's (pddl/vocabulary.py): the one place that knows the names
+DEFAULT_ROBOT_KEY = DEFAULT_VOCABULARY.robot_key
 
 
 def robot_of(parameters: Mapping[str, str], robot_key: str = DEFAULT_ROBOT_KEY) -> Optional[str]:

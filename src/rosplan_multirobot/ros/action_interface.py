@@ -47,6 +47,7 @@ from rosplan_multirobot.dispatch.feedback import Feedback
 from rosplan_multirobot.knowledge import Update
 from rosplan_multirobot.knowledge.base import KnowledgeKind, UpdateOp
 from rosplan_multirobot.msg import ActionDispatch, ActionFeedback, ActionRefusal
+from rosplan_multirobot.pddl.vocabulary import DEFAULT as DEFAULT_VOCABULARY
 from rosplan_multirobot.ros.kb_client import KnowledgeBaseClient, KnowledgeBaseError, KnowledgeBaseRefused
 from rosplan_multirobot.ros.knowledge_msgs import OperatorEffects, fact_query, fact_update
 from rosplan_multirobot.ros.node_context import NodeContext
@@ -140,7 +141,7 @@ class ActionInterface:
         self.robot_name = self.node.get_param("robot_name", "")
         action_name = (pddl_action_name if fixed_name else
                        self.node.get_param("pddl_action_name", pddl_action_name or ""))
-        self.robot_param_key = self.node.get_param("robot_param_key", "v")
+        self.robot_param_key = self.node.get_param("robot_param_key", DEFAULT_VOCABULARY.robot_key)
         if not self.robot_name or not action_name:
             raise ValueError("params ~robot_name and ~pddl_action_name are required (got %r, %r)"
                              % (self.robot_name, action_name))

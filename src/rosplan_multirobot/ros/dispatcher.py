@@ -73,6 +73,7 @@ from rosplan_multirobot.msg import (
 )
 from rosplan_multirobot.pddl import And, Domain, PddlError, State, ground_action, load_domain
 from rosplan_multirobot.pddl.model import Signature
+from rosplan_multirobot.pddl.vocabulary import robot_key_problems
 from rosplan_multirobot.planning.graph import build_plan_graph
 from rosplan_multirobot.ros.clock import bounded_sleep
 from rosplan_multirobot.ros.kb_client import KnowledgeBaseClient, KnowledgeBaseError, KnowledgeBaseRefused
@@ -642,6 +643,11 @@ class DispatcherNode:
         except (OSError, PddlError, ValueError) as e:
             return None, "cannot load the domain %s: %s" % (path, e)
         self.domain_loaded_from = path
+        # a robot key that no operator has (or one operator misspells) attributes actions to
+        # no robot: say so once per domain (the scenario tool sets it from its vocabulary)
+        errors, warnings = robot_key_problems(domain, self.robot_key)
+        for problem in errors + warnings:
+            rospy.logwarn("~robot_param_key %s: %s (%s)", self.robot_key, problem, path)
         return domain, ""
 
     def last_parsed_plan_id(self):

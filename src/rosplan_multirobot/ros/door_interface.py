@@ -1,12 +1,16 @@
 """open_door / close_door: operate a door through the simulator's /set_door (SetDoor) and take
 the planned duration (times ~duration_noise). The door opens at the start of open_door (the
 robot pushes it open, then the action's time passes) and closes at the end of close_door, so no
-robot meets a closing door mid-way. ~nav_door_service, when set, tells nav_multirobot too."""
+robot meets a closing door mid-way. ~nav_door_service, when set, tells nav_multirobot too.
+A domain of its own names its door operators otherwise (the scenario's vocabulary): ~opens (true
+for the opening operator) then says which one ~pddl_action_name is, ~door_param_key its door
+parameter."""
 from typing import Optional
 
 import rospy
 
 from rosplan_multirobot.actions.durations import DurationModel
+from rosplan_multirobot.pddl.vocabulary import DEFAULT
 from rosplan_multirobot.ros.action_interface import ActionInterface, run_interface
 from rosplan_multirobot.ros.node_context import NodeContext
 from rosplan_multirobot.srv import SetDoor
@@ -15,11 +19,15 @@ from rosplan_multirobot.srv import SetDoor
 class DoorInterface(ActionInterface):
     def __init__(self, node: Optional[NodeContext] = None) -> None:
         super().__init__(node=node)
-        if self.pddl_action_name not in ("open_door", "close_door"):
-            raise ValueError("~pddl_action_name must be open_door or close_door, got '%s'"
-                             % self.pddl_action_name)
-        self.opens = self.pddl_action_name == "open_door"
-        self.door_key = self.node.get_param("door_param_key", "d")
+        if self.node.has_param("opens"):
+            self.opens = bool(self.node.get_param("opens"))
+        elif self.pddl_action_name in (DEFAULT.open_door, DEFAULT.close_door):
+            self.opens = self.pddl_action_name == DEFAULT.open_door
+        else:
+            raise ValueError("~pddl_action_name %r is neither %s nor %s: set ~opens (true for the "
+                             "operator that opens the door)" % (self.pddl_action_name,
+                                                                DEFAULT.open_door, DEFAULT.close_door))
+        self.door_key = self.node.get_param("door_param_key", DEFAULT.door_key)
         self.services = [self.node.resolve(s) for s in (
             self.node.get_param("door_service", "/set_door"),
             self.node.get_param("nav_door_service", "")) if s]

@@ -63,6 +63,7 @@ from rosplan_multirobot.execution.timed import TimedPathFollower
 from rosplan_multirobot.msg import RobotPath, SubGoalAchieved
 from rosplan_multirobot.nav.navigator import Cell, Outcome, PathKind, Pose
 from rosplan_multirobot.nav.slots import at_waypoint
+from rosplan_multirobot.pddl.vocabulary import DEFAULT as DEFAULT_VOCABULARY
 from rosplan_multirobot.ros.action_interface import ActionGoal, ActionInterface, run_interface
 from rosplan_multirobot.ros.node_context import NodeContext
 from rosplan_multirobot.ros.path_msgs import OUTCOMES, steps_from_msg
@@ -76,11 +77,11 @@ def yaw_of(q: Any) -> float:
 
 class GotoWaypoint(ActionInterface):
     def __init__(self, node: Optional[NodeContext] = None) -> None:
-        super().__init__("goto_waypoint", node=node)
+        super().__init__(DEFAULT_VOCABULARY.drive, node=node)   # ~pddl_action_name overrides it
         self.rollback_on_failure = False     # recovery puts robot_at where the robot really is
         self.world = load_world(self.node.get_param("world"))
-        self.to_key = self.node.get_param("to_param_key", "to")
-        self.from_key = self.node.get_param("from_param_key", "from")
+        self.to_key = self.node.get_param("to_param_key", DEFAULT_VOCABULARY.to_key)
+        self.from_key = self.node.get_param("from_param_key", DEFAULT_VOCABULARY.from_key)
         wp = self.node.get_param("initial_waypoint", "")
         if wp:
             ix, iy = self.world.waypoint_position(wp)
@@ -119,7 +120,7 @@ class GotoWaypoint(ActionInterface):
         self.fail_drive = fail_drive_for(str(self.node.get_param("fail_drives", "")),
                                          self.robot_name)
         self.drives = 0
-        self.location_predicate = self.node.get_param("location_predicate", "robot_at")
+        self.location_predicate = self.node.get_param("location_predicate", DEFAULT_VOCABULARY.at)
         # Progress reports are not latched and a subscriber may connect late (many robots start
         # at once on 2 cores) or a message may be dropped: the latest report is repeated every
         # ~heartbeat_period wall seconds, driving or idle, so nobody waits on a lost message.

@@ -43,6 +43,7 @@ from rosplan_multirobot.dispatch.ledger import ActionLedger
 from rosplan_multirobot.dispatch.mission_loop import MissionLoop
 from rosplan_multirobot.dispatch.repeats import Remembered, blocking_facts
 from rosplan_multirobot.msg import ActionDispatch, ActionFeedback, MissionStatus
+from rosplan_multirobot.pddl.vocabulary import DEFAULT as DEFAULT_VOCABULARY
 from rosplan_multirobot.planning.plan_file import read_plan_file
 from rosplan_multirobot.planning.readers import PlanReadError, read_plan_output
 from rosplan_multirobot.ros.kb_client import KnowledgeBaseClient, KnowledgeBaseError
@@ -103,8 +104,8 @@ class MissionNode:
         self.max_avoid = int(rospy.get_param("~max_avoid", 2))
         self.max_repeats = int(rospy.get_param("~max_repeats", 1))
         # what "a robot at a waypoint" is in the domain (robots at none are left out of replans)
-        self.robot_type = str(rospy.get_param("~robot_type", "robot"))
-        self.location_predicate = str(rospy.get_param("~location_predicate", "robot_at"))
+        self.robot_type = str(rospy.get_param("~robot_type", DEFAULT_VOCABULARY.robot_type))
+        self.location_predicate = str(rospy.get_param("~location_predicate", DEFAULT_VOCABULARY.at))
         self.excluded_facts: List[str] = []
         self.changed_predicates: Optional[Set[str]] = None   # read once per mission
         self.parse = calling(parser, ParsingService, lambda: ParsingService._request_class(plan_path),

@@ -18,6 +18,7 @@ import rospy
 from diagnostic_msgs.msg import KeyValue
 
 from rosplan_multirobot.msg import ActionDispatch, ActionFeedback
+from rosplan_multirobot.pddl.vocabulary import DEFAULT as DEFAULT_VOCABULARY
 from rosplan_multirobot.safe_yaml import load_yaml
 from rosplan_multirobot.scenario.path_requests import (
     RequestEnd,
@@ -39,7 +40,7 @@ class PathRequests:
         self.requests = parse_requests(raw, world.waypoints)
         self.plan_id = int(rospy.get_param("~plan_id", 1))
         self.duration = float(rospy.get_param("~duration", 10.0))
-        self.action_name = rospy.get_param("~pddl_action_name", "goto_waypoint")
+        self.action_name = rospy.get_param("~pddl_action_name", DEFAULT_VOCABULARY.drive)
         self.wait_for = rospy.get_param("~wait_for", "").split()
         pattern = rospy.get_param("~interface_node", "/%s/goto_waypoint_interface")
         self.interfaces = sorted({pattern % r.robot for r in self.requests})

@@ -42,9 +42,12 @@ def _pose_of(msg):
 class MissionMonitor:
     """Subscribes the plan, dispatch, feedback and mission-status topics and each robot's pose."""
 
-    def __init__(self, robots, goal_ends, pose_topic="ground_truth"):
+    def __init__(self, robots, goal_ends, pose_topic="ground_truth", vocabulary=None):
         self.lock = threading.Lock()
         self.progress = MissionProgress(dict(goal_ends))
+        if vocabulary is not None:     # the scenario's names (its robot key also comes recorded)
+            self.progress.robot_key = vocabulary.robot_key
+            self.progress.drive, self.progress.to_key = vocabulary.drive, vocabulary.to_key
         self.poses = {}
         self.paths = {}
         self.subscribers = [
@@ -139,7 +142,8 @@ class RosLiveSource:
     def start(self, scenario):
         if self.monitor:
             self.monitor.close()
-        self.monitor = MissionMonitor(list(scenario.robots), scenario.goals.robots)
+        self.monitor = MissionMonitor(list(scenario.robots), scenario.goals.robots,
+                                      vocabulary=scenario.vocabulary)
 
     def snapshot(self):
         return self.monitor.snapshot() if self.monitor else None

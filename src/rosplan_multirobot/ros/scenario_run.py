@@ -106,7 +106,8 @@ def watch(scenario: Scenario, proc: "subprocess.Popen[Any]", out: str, timeout: 
         print("error: the master did not come up; see %s/roslaunch.log" % out)
         return 1
     rospy.init_node("scenario_run", anonymous=True, disable_signals=True)
-    monitor = MissionMonitor(list(scenario.robots), scenario.goals.robots)
+    monitor = MissionMonitor(list(scenario.robots), scenario.goals.robots,
+                             vocabulary=scenario.vocabulary)
     contacts = ContactCount()
     if trigger:
         # Only with autostart:=false: mission_runner (autostart) calls the service itself.

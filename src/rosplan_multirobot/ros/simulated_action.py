@@ -8,6 +8,7 @@ from typing import List, Optional, Tuple
 import rospy
 
 from rosplan_multirobot.actions.durations import DurationModel
+from rosplan_multirobot.pddl.vocabulary import DEFAULT as DEFAULT_VOCABULARY
 from rosplan_multirobot.ros.action_interface import ActionGoal, ActionInterface
 from rosplan_multirobot.ros.node_context import NodeContext
 
@@ -53,8 +54,8 @@ def actions_from_domain(node: Optional[NodeContext] = None) -> List[str]:
     from rosplan_multirobot.pddl import PddlError, load_domain
     node = node if node is not None else NodeContext.of_this_process()
     path = node.get_param("domain_path", "")
-    robot_type = node.get_param("robot_type", "robot")
-    key = node.get_param("robot_param_key", "v")
+    robot_type = node.get_param("robot_type", DEFAULT_VOCABULARY.robot_type)
+    key = node.get_param("robot_param_key", DEFAULT_VOCABULARY.robot_key)
     try:
         domain = load_domain(path)
     except (OSError, PddlError) as e:

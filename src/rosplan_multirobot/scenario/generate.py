@@ -4,19 +4,22 @@ and, when some robot lacks an operator its type could be planned for, a copy of 
 which it cannot be (scenario/capabilities.py), which the launch then names.
 
 The problem is built as a State and written by the PDDL core's writer, then parsed back against
-the domain, so a generated file is always one the knowledge base will load.
+the domain, so a generated file is always one the knowledge base will load. Every name of the
+domain's parts (predicates, operators, the robot key) is the scenario's vocabulary's
+(pddl/vocabulary.py, resolved by validation.py), never spelt here.
 """
 from __future__ import annotations
 
 import math
 import os
-from typing import Any, Dict, List, Set, Tuple
+from typing import Any, Dict, List, Optional, Sequence, Set, Tuple
 from xml.sax.saxutils import quoteattr
 
 import yaml
 
-from ..pddl import State, load_domain, parse_problem, write_problem
+from ..pddl import State, UndefinedFluent, load_domain, parse_problem, write_problem
 from ..pddl.state import AtomKey
+from ..pddl.vocabulary import DEFAULT as DEFAULT_VOCABULARY
 from ..world import World, world_to_data
 from .capabilities import Capabilities, scenario_capabilities
 from .launch_args import launch_defaults
@@ -39,7 +42,6 @@ RECORD_LAUNCH = "$(find rosplan_multirobot)/launch/record.launch"
 WORLD_SERVER_LAUNCH = "$(find rosplan_multirobot)/launch/world_server.launch"
 RVIZ_LAUNCH = "$(find rosplan_multirobot)/launch/rviz.launch"
 FLEET_HOST_LAUNCH = "$(find rosplan_multirobot)/launch/fleet_host.launch"
-DOOR_ACTIONS = ("open_door", "close_door")
 
 def distance(world: World, a: str, b: str) -> float:
     """Euclidean metres between the cell centres, rounded to 3 decimals as in domains/doors/."""
@@ -58,35 +60,50 @@ def connected_pairs(scenario: Scenario) -> Set[Tuple[str, str]]:
     return pairs
 
 
+def drivable_pairs(scenario: Scenario) -> Set[Tuple[str, str]]:
+    """Every (from, to) a plan can drive between: the initial connections plus both directions
+    across every door, open or closed -- a door the plan opens connects its `between` pair, and
+    a drive's duration (distance ?from ?to) over it must be defined too."""
+    pairs = connected_pairs(scenario)
+    for door in scenario.world.doors.values():
+        a, b = door.between
+        pairs.update({(a, b), (b, a)})
+    return pairs
+
+
 def initial_state(scenario: Scenario) -> State:
+    vocab = scenario.vocabulary
     facts: Set[AtomKey] = set()
     fluents: Dict[AtomKey, float] = {}
     for robot in scenario.robots.values():
-        facts.add(("robot_at", robot.name, robot.start))
+        facts.add((vocab.at, robot.name, robot.start))
     for door in scenario.world.doors.values():
-        facts.add(("open" if scenario.doors_open[door.name] else "close", door.name))
-        # One unlock/lock fact per switch waypoint: open_door and close_door work from any of them.
+        facts.add((vocab.door_open if scenario.doors_open[door.name] else vocab.door_closed, door.name))
+        # One unlock/lock fact per switch waypoint: the door operators work from any of them.
         for switch in door.operated_from:
-            facts.add(("unlock", door.name, switch) + tuple(door.between))
-            facts.add(("lock", door.name, switch) + tuple(door.between))
+            facts.add((vocab.unlock, door.name, switch) + tuple(door.between))
+            facts.add((vocab.lock, door.name, switch) + tuple(door.between))
     for a, b in connected_pairs(scenario):
-        facts.add(("connected", a, b))
-        fluents[("distance", a, b)] = distance(scenario.world, a, b)
+        facts.add((vocab.connected, a, b))
+    if vocab.distance:
+        for a, b in drivable_pairs(scenario):
+            fluents[(vocab.distance, a, b)] = distance(scenario.world, a, b)
     return State(facts, fluents)
 
 
 def goal_atoms(scenario: Scenario) -> List[tuple]:
-    goals = scenario.goals
-    atoms: List[tuple] = [("robot_at", r, wp) for r, wp in goals.robots.items()]
-    atoms += [("open" if is_open else "close", d) for d, is_open in goals.doors.items()]
-    atoms += [("visited", wp) for wp in goals.visit]
+    goals, vocab = scenario.goals, scenario.vocabulary
+    atoms: List[tuple] = [(vocab.at, r, wp) for r, wp in goals.robots.items()]
+    atoms += [(vocab.door_open if is_open else vocab.door_closed, d) for d, is_open in goals.doors.items()]
+    atoms += [(vocab.visited, wp) for wp in goals.visit]
     return atoms
 
 
 def problem_objects(scenario: Scenario) -> Dict[str, str]:
-    objects = {wp: "waypoint" for wp in scenario.world.waypoints}
+    vocab = scenario.vocabulary
+    objects = {wp: vocab.waypoint_type for wp in scenario.world.waypoints}
     objects.update({r.name: r.type for r in scenario.robots.values()})
-    objects.update({d: "door" for d in scenario.world.doors})
+    objects.update({d: vocab.door_type for d in scenario.world.doors})
     return objects
 
 
@@ -94,7 +111,7 @@ def capabilities(scenario: Scenario) -> Capabilities:
     """The capability predicates and facts of the scenario's robots (empty when every robot may
     run every operator its type admits: the user's domain is then used as it is)."""
     return scenario_capabilities(scenario.domain_path, scenario.robots.values(),
-                                 source=scenario.name)
+                                 robot_key=scenario.vocabulary.robot_key, source=scenario.name)
 
 
 def problem_text(scenario: Scenario) -> str:
@@ -105,9 +122,13 @@ def problem_text(scenario: Scenario) -> str:
     state.facts |= caps.facts
     body = write_problem(caps.domain, scenario.name, problem_objects(scenario),
                          state, goal_atoms(scenario))
+    vocab = scenario.vocabulary
     text = ("; Scenario %s: generated by `python -m rosplan_multirobot.scenario` from %s.\n"
-            "; connected = waypoints sharing a free region with the doors closed (plus open doors);\n"
-            "; distance = metres between cell centres.\n" % (scenario.name, scenario.path))
+            "; %s = waypoints sharing a free region with the doors closed (plus open doors);\n"
+            % (scenario.name, scenario.path, vocab.connected))
+    if vocab.distance:
+        text += ("; %s = metres between cell centres, for every pair a drive can take (through\n"
+                 "; doors too, open or closed).\n" % vocab.distance)
     if caps.generated:
         text += ("; can_<operator> = the robot has that operator's interface (for the domain\n"
                  "; generated beside this file, %s).\n" % DOMAIN_FILE)
@@ -173,26 +194,41 @@ def longest_waypoint_path(world: World) -> int:
     return longest
 
 
-def goto_duration(domain: Any) -> float:
-    """goto_waypoint's PDDL duration when it is a constant, else 10 s."""
-    action = domain.actions.get("goto_waypoint") if hasattr(domain, "actions") else None
+def goto_duration(domain: Any, drive: str = DEFAULT_VOCABULARY.drive,
+                  bindings: Sequence[Dict[str, str]] = (), fluents: Optional[Dict[AtomKey, float]] = None
+                  ) -> float:
+    """The drive operator's PDDL duration when it is a constant; when it depends on functions
+    (e.g. (* 2 (distance ?from ?to))), the shortest it is for the given parameter bindings
+    ('?from' -> waypoint) on `fluents`, the initial values; else 10 s."""
+    action = domain.actions.get(drive) if hasattr(domain, "actions") else None
+    state = State(set(), dict(fluents or {}))
     for op, expr in getattr(action, "duration_constraints", []) or []:
-        try:
-            value = float(expr.value(State(set(), {})))
-        except (AttributeError, KeyError, TypeError, ValueError):
+        if op != "=":
             continue
-        if op == "=" and value > 0:
-            return value
+        values = []
+        every: List[Dict[str, str]] = [{}]
+        for binding in every + list(bindings):
+            try:
+                values.append(float(expr.ground(binding).value(state)))
+            except (AttributeError, KeyError, TypeError, ValueError, UndefinedFluent):
+                continue
+        positive = [v for v in values if v > 0]
+        if positive:
+            return min(positive)
     return 10.0
 
 
 def world_action_timeout_factor(scenario: Scenario, path_factor: float, margin: float) -> float:
     """An action timeout factor long enough for the world's longest path between two
     waypoints, planned with turns at every step, times the path factor plus margin, twice over
-    (room for local repairs), in units of goto_waypoint's PDDL duration."""
+    (room for local repairs), in units of the drive's shortest PDDL duration (the timeout is
+    that factor times an action's planned duration)."""
+    vocab = scenario.vocabulary
     steps = 2 * longest_waypoint_path(scenario.world)    # a move and a turn per cell at worst
     budget = 2.0 * (steps * STEP_SECONDS * max(path_factor, 1.0) + margin)
-    return float(math.ceil(budget / goto_duration(load_domain(scenario.domain_path))))
+    bindings = [{"?" + vocab.from_key: a, "?" + vocab.to_key: b} for a, b in drivable_pairs(scenario)]
+    return float(math.ceil(budget / goto_duration(load_domain(scenario.domain_path), vocab.drive,
+                                                  bindings, initial_state(scenario).fluents)))
 
 
 def _launch_value(value) -> str:
@@ -220,9 +256,11 @@ def launch_text(scenario: Scenario, out_dir: str) -> str:
         lines.append('  <arg name="%s" default=%s/>' % (key, q(_launch_arg_text(args[key]))))
     robot_starts = "{%s}" % ", ".join("%s: %s" % (r.name, r.start) for r in scenario.robots.values())
     robots_yaml = yaml.safe_dump(robots_param(scenario), default_flow_style=True, width=10 ** 6).strip()
+    vocab = scenario.vocabulary
+    # the node names stay the doors domain's (users rely on them); what they serve is the vocabulary's
     waits = " ".join(["/nav_multirobot/plan_path"] + ["/%s/goto_waypoint_interface/get_loggers" % r.name
                                                      for r in scenario.robots.values()
-                                                     if "goto_waypoint" in r.capabilities])
+                                                     if vocab.drive in r.capabilities])
     lines += [
         '  <arg name="autostart" default="true"/>',
         '  <arg name="gui" default="false"/>',
@@ -261,10 +299,14 @@ def launch_text(scenario: Scenario, out_dir: str) -> str:
         # a cancelled goto answers once its robot is recorded at a waypoint: replanning before
         # would leave the robot out of the problem
         '    <arg name="cancel_wait" value="$(arg cancel_wait)"/>',
+        # the vocabulary's robot key, for the dispatcher (and, recorded, the analysis)
+        '    <arg name="robot_param_key" value="%s"/>' % vocab.robot_key,
+        '    <arg name="robot_type" value="%s"/>' % vocab.robot_type,
+        '    <arg name="location_predicate" value="%s"/>' % vocab.at,
         '  </include>']
     for i, robot in enumerate(scenario.robots.values()):
         caps = robot.capabilities
-        simulated = [c for c in caps if c != "goto_waypoint" and c not in DOOR_ACTIONS]
+        simulated = [c for c in caps if vocab.role(c) == "act"]
         lines += ['',
                   '  <!-- %s: group ns="%s" (tf_prefix, initial pose, one node per action) -->'
                   % (robot.name, robot.name),
@@ -273,9 +315,19 @@ def launch_text(scenario: Scenario, out_dir: str) -> str:
                   '    <arg name="world" value="$(arg world)"/>',
                   '    <arg name="initial_waypoint" value="%s"/>' % robot.start,
                   '    <arg name="initial_yaw" value="%s"/>' % round(robot.yaw, 4),
-                  '    <arg name="goto" value="%s"/>' % _launch_value("goto_waypoint" in caps),
-                  '    <arg name="doors" value="%s"/>' % _launch_value(any(c in caps for c in DOOR_ACTIONS)),
+                  '    <arg name="goto" value="%s"/>' % _launch_value(vocab.drive in caps),
+                  '    <arg name="doors" value="%s"/>' % _launch_value(any(c in caps for c in vocab.door_operators)),
                   '    <arg name="simulated_actions" value="%s"/>' % " ".join(simulated),
+                  '    <arg name="domain" value="$(arg domain)"/>',
+                  '    <arg name="robot_type" value="%s"/>' % robot.type,
+                  '    <arg name="robot_param_key" value="%s"/>' % vocab.robot_key,
+                  '    <arg name="drive_action" value="%s"/>' % vocab.drive,
+                  '    <arg name="location_predicate" value="%s"/>' % vocab.at,
+                  '    <arg name="from_param_key" value="%s"/>' % vocab.from_key,
+                  '    <arg name="to_param_key" value="%s"/>' % vocab.to_key,
+                  '    <arg name="open_door_action" value="%s"/>' % (vocab.open_door or DEFAULT_VOCABULARY.open_door),
+                  '    <arg name="close_door_action" value="%s"/>' % (vocab.close_door or DEFAULT_VOCABULARY.close_door),
+                  '    <arg name="door_param_key" value="%s"/>' % vocab.door_key,
                   '    <arg name="duration_noise" value="$(arg duration_noise)"/>',
                   '    <arg name="path_timeout" value="$(arg path_timeout)"/>',
                   '    <arg name="path_timeout_factor" value="$(arg path_timeout_factor)"/>',

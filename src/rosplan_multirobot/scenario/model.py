@@ -15,6 +15,8 @@ initial door states and goals -- everything the generators need to write a missi
       robots: {robot2: wp10}              # robot end points
       doors: {b: closed}                  # door end states
       visit: [wp9]                        # waypoints some robot must have visited
+    vocabulary: {robot_key: r, drive: move, at: at_bot}   # the domain's own names (optional;
+                                          # pddl/vocabulary.py infers what is not given)
 
 Parsing checks the structure and names (every message names the file and the key at fault);
 map checks (walls, shared cells, reachability) live in validation.py and run in load_scenario.
@@ -27,6 +29,9 @@ import re
 from dataclasses import dataclass, field
 from typing import Callable, Dict, List, NoReturn, Optional, Tuple
 
+from ..pddl.vocabulary import DEFAULT as DEFAULT_VOCABULARY
+from ..pddl.vocabulary import SCENARIO_KEYS as VOCABULARY_KEYS
+from ..pddl.vocabulary import Vocabulary
 from ..safe_yaml import load_yaml_file
 from ..textfile import TextFileError, clip_message, shown_path
 from ..world import Cell, World, WorldError, _natural_key, load_world
@@ -35,11 +40,13 @@ from .launch_args import LAUNCH_ARGS, LaunchArgError, Value, check_launch_args
 PACKAGE_ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(
     os.path.abspath(__file__)))))
 
-# Actions of domain D1 a robot runs unless its `capabilities` say otherwise.
-DEFAULT_CAPABILITIES = ("goto_waypoint", "open_door", "close_door")
+# The doors domain's operators; a robot without `capabilities` runs every operator its type
+# admits (validation.py sets them once the domain is read): these for the doors domain.
+DEFAULT_CAPABILITIES = DEFAULT_VOCABULARY.default_operators
 HEADINGS = {"east": 0.0, "north": math.pi / 2, "west": math.pi, "south": -math.pi / 2}
 _NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
-TOP_KEYS = ("name", "world", "domain", "robots", "waypoints", "doors", "goals", "launch")
+TOP_KEYS = ("name", "world", "domain", "robots", "waypoints", "doors", "goals", "launch",
+            "vocabulary")
 LAUNCH_KEYS = tuple(LAUNCH_ARGS)
 MAX_SCENARIO_BYTES = 4 * 1024 * 1024
 MESSAGE_LIMIT = 2000
@@ -65,6 +72,7 @@ class Robot:
     capabilities: Tuple[str, ...] = DEFAULT_CAPABILITIES
     type: str = "robot"
     placed_by_pose: bool = False    # given as pose/cell rather than a start waypoint
+    capabilities_given: bool = False   # the scenario listed them (else: all its type admits)
 
 
 @dataclass
@@ -86,6 +94,9 @@ class Scenario:
     goals: Goals
     launch: Dict[str, Value] = field(default_factory=dict)
     path: str = "<memory>"
+    vocabulary_given: Dict[str, str] = field(default_factory=dict)   # the `vocabulary:` section
+    # the domain's names, resolved by validation.py from the domain and vocabulary_given
+    vocabulary: Vocabulary = DEFAULT_VOCABULARY
 
     @property
     def open_doors(self) -> List[str]:
@@ -190,9 +201,27 @@ def parse_scenario(data, path: str, base_dir: str) -> Scenario:
     except LaunchArgError as e:
         fail(str(e))
 
+    vocabulary = _parse_vocabulary(data.get("vocabulary") or {}, fail)
     return Scenario(name=name, world=world, world_path=world_path, domain_path=domain_path,
                     robots=robots, extra_waypoints=extra, doors_open=doors_open, goals=goals,
-                    launch=dict(checked), path=path)
+                    launch=dict(checked), path=path, vocabulary_given=vocabulary)
+
+
+def _parse_vocabulary(raw, fail) -> Dict[str, str]:
+    """The `vocabulary:` section's structure: known keys, PDDL names (checked against the
+    domain in validation.py)."""
+    if not isinstance(raw, dict):
+        fail("key 'vocabulary': expected a mapping (keys: %s)" % ", ".join(VOCABULARY_KEYS))
+    out: Dict[str, str] = {}
+    for key, value in raw.items():
+        if key not in VOCABULARY_KEYS:
+            fail("vocabulary: unknown key %r (known: %s)" % (key, ", ".join(VOCABULARY_KEYS)))
+        if key == "robot_key" and isinstance(value, str):
+            value = value.lstrip("?")
+        if not isinstance(value, str) or not re.fullmatch(r"[A-Za-z][A-Za-z0-9_-]*", value):
+            fail("vocabulary.%s: expected a PDDL name, got %r" % (key, value))
+        out[key] = value.lower()
+    return out
 
 
 def _number(value, what, fail) -> float:
@@ -306,13 +335,14 @@ def _parse_robots(raw, world: World, fail) -> Dict[str, Robot]:
             # A robot placed off the named waypoints still needs one for robot_at.
             start = world.waypoint_at(cell) or "%s_start" % name
             world.waypoints.setdefault(start, cell)
-        caps = spec.get("capabilities", list(DEFAULT_CAPABILITIES))
+        caps = spec.get("capabilities", list(DEFAULT_CAPABILITIES))   # replaced once the domain is read
         if not isinstance(caps, list) or not all(isinstance(c, str) for c in caps):
             fail("%s.capabilities: expected a list of action names, got %r" % (what, caps))
         rtype = spec.get("type", "robot")
         if not _name_ok(rtype):
             fail("%s.type: expected a PDDL type name, got %r" % (what, rtype))
-        robots[name] = Robot(name, start, x, y, yaw, tuple(caps), rtype, "start" not in spec)
+        robots[name] = Robot(name, start, x, y, yaw, tuple(caps), rtype, "start" not in spec,
+                             "capabilities" in spec)
     return robots
 
 
@@ -371,7 +401,7 @@ def scenario_to_dict(scenario: Scenario) -> dict:
                  else {"start": r.start})
         if r.yaw and "start" in entry:
             entry["yaw"] = round(r.yaw, 4)
-        if tuple(r.capabilities) != DEFAULT_CAPABILITIES:
+        if r.capabilities_given:
             entry["capabilities"] = list(r.capabilities)
         if r.type != "robot":
             entry["type"] = r.type
@@ -395,4 +425,6 @@ def scenario_to_dict(scenario: Scenario) -> dict:
     data["goals"] = goals
     if scenario.launch:
         data["launch"] = dict(scenario.launch)
+    if scenario.vocabulary_given:
+        data["vocabulary"] = dict(scenario.vocabulary_given)
     return data

@@ -10,6 +10,8 @@ from dataclasses import dataclass
 from enum import StrEnum
 from typing import Iterable, List, Mapping, Sequence, Tuple
 
+from ..pddl.vocabulary import DEFAULT as DEFAULT_VOCABULARY
+
 
 class RequestError(ValueError):
     pass
@@ -40,9 +42,10 @@ class GotoRequest:
     start: str          # waypoint names of the world file
     goal: str
 
-    def parameters(self, robot_key: str = "v", from_key: str = "from",
-                   to_key: str = "to") -> List[Tuple[str, str]]:
-        """The dispatch's (key, value) pairs, in the goto_waypoint operator's order."""
+    def parameters(self, robot_key: str = DEFAULT_VOCABULARY.robot_key,
+                   from_key: str = DEFAULT_VOCABULARY.from_key,
+                   to_key: str = DEFAULT_VOCABULARY.to_key) -> List[Tuple[str, str]]:
+        """The dispatch's (key, value) pairs, in the drive operator's order."""
         return [(robot_key, self.robot), (from_key, self.start), (to_key, self.goal)]
 
 

@@ -14,6 +14,7 @@ from typing import Dict, List, Optional
 
 from ..dispatch.ledger import CANCEL_ACTION
 from ..dispatch.plan import DEFAULT_ROBOT_KEY, robot_of
+from ..pddl.vocabulary import DEFAULT as DEFAULT_VOCABULARY
 
 # ActionFeedback status codes (msg/ActionFeedback.msg).
 ACTION_PRECONDITION_FALSE = 0
@@ -75,6 +76,10 @@ class MissionProgress:
     goal_ends: Dict[str, str]                       # robot -> end waypoint of the scenario
     robot_key: str = DEFAULT_ROBOT_KEY
     plan_id: Optional[int] = None
+    # the scenario's drive operator and its destination parameter (its vocabulary's): a
+    # robot has arrived when a drive to its end point succeeded
+    drive: str = DEFAULT_VOCABULARY.drive
+    to_key: str = DEFAULT_VOCABULARY.to_key
     history: List[PlanRecord] = field(default_factory=list)
     arrived: Dict[str, float] = field(default_factory=dict)
     doors: Dict[str, bool] = field(default_factory=dict)   # door -> open, as the simulator says
@@ -139,8 +144,8 @@ class MissionProgress:
             rec.ended, rec.state = now, ActionState.DONE
             if plan is not self.history[-1]:
                 return  # a late success of an earlier plan says nothing about the goal now
-            robot, to = rec.robot(self.robot_key), rec.params.get("to")
-            if rec.name == "goto_waypoint" and robot in self.goal_ends:
+            robot, to = rec.robot(self.robot_key), rec.params.get(self.to_key)
+            if rec.name == self.drive and robot in self.goal_ends:
                 if self.goal_ends[robot] == to:
                     self.arrived[robot] = now
                 else:

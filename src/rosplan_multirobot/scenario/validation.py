@@ -3,20 +3,23 @@ domain knows, names that are distinct lower-case PDDL objects, every goal reacha
 a robot able to do it, and a generated problem that loads (what validate accepts, generate writes).
 
 Reachability follows the domain's door rule: a closed door opens only when a robot able to run
-open_door can reach one of its operated_from waypoints; opened doors widen every robot's region,
-so the open set grows to a fixpoint before the goals are checked.
+the door-opening operator can reach one of its operated_from waypoints; opened doors widen every
+robot's region, so the open set grows to a fixpoint before the goals are checked.
+
+The names of the domain's parts (the drive, the location and connectivity predicates, the door
+operators and predicates, the robot key) are the scenario's vocabulary (pddl/vocabulary.py),
+resolved here from the domain and the scenario's `vocabulary:` section; everything after
+validation reads them from scenario.vocabulary.
 """
 from __future__ import annotations
 
 from typing import Dict, Set
 
+from ..dispatch.plan import operators_for_robot
 from ..pddl import PddlError, load_domain
+from ..pddl.vocabulary import VocabularyError, resolve
 from ..world import NAME_RE
 from .model import Scenario, ScenarioError
-
-# What the problem generator writes: it needs these predicates and functions in the domain.
-REQUIRED_PREDICATES = ("robot_at", "connected")
-DOOR_PREDICATES = ("unlock", "lock", "open", "close")
 
 
 def validate(scenario: Scenario) -> None:
@@ -58,21 +61,38 @@ def _check_domain(scenario: Scenario, fail):
         domain = load_domain(scenario.domain_path)
     except PddlError as e:
         fail("key 'domain': %s" % e)
-    needed = list(REQUIRED_PREDICATES) + (list(DOOR_PREDICATES) if scenario.world.doors else [])
-    if scenario.goals.visit:
-        needed.append("visited")
+    # A robot's type is any type of the domain (not only a subtype of `robot`): the drive's
+    # robot parameter must admit it, which resolving the vocabulary checks.
+    declared = sorted(t for t in domain.types if t != "object")
+    for robot in scenario.robots.values():
+        if robot.type not in domain.types:
+            fail("robots.%s.type: %r is not a type of domain %s (its types: %s); declare it in "
+                 "the domain's (:types ...) or give the robot one of those with `type:`"
+                 % (robot.name, robot.type, domain.name, ", ".join(declared) or "none"))
+    robot_types = sorted({r.type for r in scenario.robots.values()})
+    try:
+        vocab = resolve(domain, scenario.vocabulary_given, robot_types,
+                        doors=bool(scenario.world.doors))
+    except VocabularyError as e:
+        fail("%s (domain %s)" % (e, scenario.domain_path))
+    needed = [vocab.at, vocab.connected] + ([vocab.visited] if scenario.goals.visit else [])
     missing = [p for p in needed if p not in domain.predicates]
     if missing:
-        fail("key 'domain': %s lacks predicate(s) %s that this world's problem needs"
-             % (scenario.domain_path, ", ".join(missing)))
+        fail("key 'domain': %s lacks predicate(s) %s that this world's problem needs (name the "
+             "domain's own in `vocabulary:`)" % (scenario.domain_path, ", ".join(missing)))
     for robot in scenario.robots.values():
+        admitted = operators_for_robot(domain, robot.type, vocab.robot_key)
+        if not admitted:
+            fail("robots.%s.type: no operator of domain %s has a robot parameter ?%s that a %s "
+                 "may fill (the drive %s's is a %s)" % (robot.name, domain.name, vocab.robot_key,
+                                                       robot.type, vocab.drive, vocab.robot_type))
+        if not robot.capabilities_given:
+            robot.capabilities = tuple(admitted)     # by default: all its type admits
         for cap in robot.capabilities:
             if cap not in domain.actions:
                 fail("robots.%s.capabilities: unknown action %r (domain %s has %s)"
                      % (robot.name, cap, domain.name, ", ".join(sorted(domain.actions))))
-        if robot.type not in domain.types or not domain.is_subtype(robot.type, "robot"):
-            fail("robots.%s.type: %r is not a robot type of domain %s"
-                 % (robot.name, robot.type, domain.name))
+    scenario.vocabulary = vocab
     return domain
 
 
@@ -108,17 +128,18 @@ def _check_problem(scenario: Scenario, fail):
 def reachable_waypoints(scenario: Scenario) -> Dict[str, Set[str]]:
     """For each robot, the waypoints it can get to, opening every door the team can open."""
     world = scenario.world
+    vocab = scenario.vocabulary
     opened = set(scenario.open_doors)
     while True:
         regions = world.regions(opened)
         reach = {}
         for robot in scenario.robots.values():
-            if "goto_waypoint" not in robot.capabilities:
+            if vocab.drive not in robot.capabilities:
                 reach[robot.name] = {robot.start}
                 continue
             reach[robot.name] = next(g for g in regions if robot.start in g)
         openable = {d.name for d in world.doors.values() if d.name not in opened and any(
-            "open_door" in r.capabilities and set(d.operated_from) & reach[r.name]
+            vocab.open_door in r.capabilities and set(d.operated_from) & reach[r.name]
             for r in scenario.robots.values())}
         if not openable:
             return reach
@@ -131,8 +152,9 @@ def _check_reachability(scenario: Scenario, fail):
 
     def why():
         closed = [d for d in sorted(world.doors) if not scenario.doors_open[d]]
-        return (" (closed doors: %s; a door opens only if a robot with open_door reaches one of "
-                "its operated_from waypoints)" % ", ".join(closed)) if closed else ""
+        return (" (closed doors: %s; a door opens only if a robot with %s reaches one of "
+                "its operated_from waypoints)" % (", ".join(closed), scenario.vocabulary.open_door
+                                                  or "a door-opening operator")) if closed else ""
 
     for robot, wp in scenario.goals.robots.items():
         if wp not in reach[robot]:
@@ -145,9 +167,9 @@ def _check_reachability(scenario: Scenario, fail):
     for door_name, want_open in scenario.goals.doors.items():
         if scenario.doors_open[door_name] == want_open:
             continue
-        action = "open_door" if want_open else "close_door"
+        action = scenario.vocabulary.open_door if want_open else scenario.vocabulary.close_door
         door = world.doors[door_name]
-        if not any(action in r.capabilities and set(door.operated_from) & reach[r.name]
+        if not action or not any(action in r.capabilities and set(door.operated_from) & reach[r.name]
                    for r in scenario.robots.values()):
             fail("goals.doors.%s: no robot able to run %s can reach its switch (%s)"
-                 % (door_name, action, ", ".join(door.operated_from)))
+                 % (door_name, action or "a door operator", ", ".join(door.operated_from)))
