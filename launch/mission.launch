@@ -19,6 +19,8 @@
        facts): robots at no waypoint are left out of a replan -->
   <arg name="robot_type" default="robot"/>
   <arg name="location_predicate" default="robot_at"/>
+  <!-- the robots by name (space-separated; empty: the instances of robot_type) -->
+  <arg name="robots" default=""/>
   <include file="$(find rosplan_multirobot)/launch/knowledge_base.launch">
     <arg name="domain_path" value="$(arg domain_path)"/>
     <arg name="problem_path" value="$(arg problem_path)"/>
@@ -44,5 +46,6 @@
     <param name="plan_path" value="$(arg data_path)/plan.pddl"/>
     <param name="robot_type" value="$(arg robot_type)"/>
     <param name="location_predicate" value="$(arg location_predicate)"/>
+    <param name="robots" value="$(arg robots)"/>
   </node>
 </launch>

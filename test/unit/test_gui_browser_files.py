@@ -46,6 +46,7 @@ goals:
   visit: [extra1]
 launch: {dispatch_mode: graph, real_time_factor: 4.0, duration_noise: 0.2, record: true,
          nav_backend: grid, action_timeout_factor: 6.0, path_timeout: 45.0, planner: lpg_first}
+vocabulary: {robot_key: v, drive: goto_waypoint}
 """
 
 

@@ -48,7 +48,7 @@ def node(monkeypatch):
     monkeypatch.setattr(rospy, "is_shutdown", lambda: False)
     n = mission.MissionNode.__new__(mission.MissionNode)
     n.problem_node, n.cancel_wait, n.lost_robots = "/rosplan_problem_interface", 0.0, set()
-    n.robot_type, n.location_predicate = "robot", "robot_at"
+    n.robot_type, n.location_predicate, n.robot_names = "robot", "robot_at", []
     n.ledger = ActionLedger()
     import threading
     n.ledger_lock = threading.Lock()
@@ -75,3 +75,12 @@ def test_every_robot_placed_or_a_knowledge_base_that_cannot_tell_leaves_nobody_o
     # a domain without location facts at all is not this vocabulary: nobody is left out
     node.knowledge = Knowledge(["r1", "r2"], [])
     assert node.settle() == ""
+
+
+def test_robots_named_by_the_scenario_are_the_ones_checked(node):
+    # an untyped domain's robot type is `object`: its instances include the waypoints, which no
+    # location fact places; ~robots (the scenario's robot names) keeps them out of the check
+    node.knowledge = Knowledge(["robot1", "robot2", "wp1", "wp2"], [("robot1", "wp1")])
+    node.robot_names = ["robot1", "robot2"]
+    node.settle()
+    assert node.params["/rosplan_problem_interface/excluded_objects"] == ["robot2"]

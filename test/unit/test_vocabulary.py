@@ -127,6 +127,7 @@ def test_the_clinic_launch_has_robot_key_r_and_interfaces_serving_move(tmp_path)
     mission = [args_of(i) for i in includes if i.get("file").endswith("/mission.launch")]
     assert mission[0]["robot_param_key"] == "r"
     assert (mission[0]["robot_type"], mission[0]["location_predicate"]) == ("bot", "at_bot")
+    assert mission[0]["robots"] == "porter bot2 bot3"
     robots = {a["robot_name"]: a for a in map(args_of, includes) if "robot_name" in a}
     assert sorted(robots) == ["bot2", "bot3", "porter"]
     for args in robots.values():

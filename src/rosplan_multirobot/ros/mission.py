@@ -106,6 +106,9 @@ class MissionNode:
         # what "a robot at a waypoint" is in the domain (robots at none are left out of replans)
         self.robot_type = str(rospy.get_param("~robot_type", DEFAULT_VOCABULARY.robot_type))
         self.location_predicate = str(rospy.get_param("~location_predicate", DEFAULT_VOCABULARY.at))
+        # the mission's robots by name (the scenario tool lists them): an untyped domain's robot
+        # type is `object`, whose instances are not all robots
+        self.robot_names = str(rospy.get_param("~robots", "")).split()
         self.excluded_facts: List[str] = []
         self.changed_predicates: Optional[Set[str]] = None   # read once per mission
         self.parse = calling(parser, ParsingService, lambda: ParsingService._request_class(plan_path),
@@ -290,10 +293,10 @@ class MissionNode:
         return "; ".join(notes)
 
     def unlocated_robots(self):
-        """The robots (instances of ~robot_type) that no ~location_predicate fact places; none
-        when the knowledge base cannot tell or the domain has no such predicate."""
+        """The robots (~robots, else the instances of ~robot_type) that no ~location_predicate
+        fact places; none when the knowledge base cannot tell or the domain has no such predicate."""
         try:
-            robots = set(self.knowledge.instances_of(self.robot_type))
+            robots = set(self.robot_names) or set(self.knowledge.instances_of(self.robot_type))
             if not robots:
                 return set()
             placed = {f[1] for f in self.knowledge.facts(self.location_predicate) if len(f) > 1}

@@ -303,6 +303,7 @@ def launch_text(scenario: Scenario, out_dir: str) -> str:
         '    <arg name="robot_param_key" value="%s"/>' % vocab.robot_key,
         '    <arg name="robot_type" value="%s"/>' % vocab.robot_type,
         '    <arg name="location_predicate" value="%s"/>' % vocab.at,
+        '    <arg name="robots" value=%s/>' % q(" ".join(scenario.robots)),
         '  </include>']
     for i, robot in enumerate(scenario.robots.values()):
         caps = robot.capabilities

@@ -70,7 +70,7 @@ class Robot:
     y: float
     yaw: float
     capabilities: Tuple[str, ...] = DEFAULT_CAPABILITIES
-    type: str = "robot"
+    type: str = DEFAULT_VOCABULARY.robot_type
     placed_by_pose: bool = False    # given as pose/cell rather than a start waypoint
     capabilities_given: bool = False   # the scenario listed them (else: all its type admits)
 
@@ -338,7 +338,7 @@ def _parse_robots(raw, world: World, fail) -> Dict[str, Robot]:
         caps = spec.get("capabilities", list(DEFAULT_CAPABILITIES))   # replaced once the domain is read
         if not isinstance(caps, list) or not all(isinstance(c, str) for c in caps):
             fail("%s.capabilities: expected a list of action names, got %r" % (what, caps))
-        rtype = spec.get("type", "robot")
+        rtype = spec.get("type", DEFAULT_VOCABULARY.robot_type)
         if not _name_ok(rtype):
             fail("%s.type: expected a PDDL type name, got %r" % (what, rtype))
         robots[name] = Robot(name, start, x, y, yaw, tuple(caps), rtype, "start" not in spec,
@@ -403,7 +403,7 @@ def scenario_to_dict(scenario: Scenario) -> dict:
             entry["yaw"] = round(r.yaw, 4)
         if r.capabilities_given:
             entry["capabilities"] = list(r.capabilities)
-        if r.type != "robot":
+        if r.type != DEFAULT_VOCABULARY.robot_type:
             entry["type"] = r.type
         robots[r.name] = entry
     data: Dict[str, object] = {"name": scenario.name, "world": rel(scenario.world_path),

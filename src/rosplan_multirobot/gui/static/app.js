@@ -89,7 +89,7 @@ function applyWorld(world, ref) {
 function newScenarioOn(world, ref) {
   applyWorld(world, ref);
   Object.assign(S, {base: "", source: "", domain: null, robots: [], extras: {}, goalEnds: {}, doorGoal: {},
-                    visit: [], launch: {}, doorsInFile: new Set(), live: null});
+                    visit: [], launch: {}, vocabulary: {}, doorsInFile: new Set(), live: null});
   showSource(world.real_path || ref);
 }
 
@@ -102,6 +102,8 @@ function applyScenario(sc, path, world, source) {
   }
   Object.assign(S, {base: path, source: source || path, domain: sc.domain === undefined ? null : sc.domain, extras,
                     goalEnds: {}, doorGoal: {}, visit: [], launch: Object.assign({}, sc.launch || {}),
+                    // the domain's own names (no editor yet): kept as the file had them
+                    vocabulary: Object.assign({}, sc.vocabulary || {}),
                     doorsInFile: new Set(Object.keys(sc.doors || {})), live: null});
   for (const e of Object.values(extras)) e.cell = specCell(e.spec);
   for (const [n, spec] of Object.entries(sc.robots || {})) robots.push({name: n, spec: Object.assign({}, spec)});
@@ -506,6 +508,7 @@ function scenario() {
   if (Object.keys(S.doorGoal).length) data.goals.doors = Object.assign({}, S.doorGoal);
   if (S.visit.length) data.goals.visit = [...S.visit];
   if (Object.keys(S.launch).length) data.launch = Object.assign({}, S.launch);
+  if (S.vocabulary && Object.keys(S.vocabulary).length) data.vocabulary = Object.assign({}, S.vocabulary);
   return data;
 }
 function request() { return S.base ? {scenario: scenario(), base: S.base} : {scenario: scenario()}; }
