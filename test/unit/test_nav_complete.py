@@ -71,6 +71,44 @@ def test_full_ring_rotates():
     assert result.sum_of_costs == 16 == result.lower_bound
 
 
+def rotations(cells):
+    """The steps at which three or more agents move round a cycle, each into the cell the next
+    one leaves."""
+    found = []
+    length = max(len(p) for p in cells)
+    at = lambda p, t: p[min(t, len(p) - 1)]
+    for t in range(length - 1):
+        now = {at(p, t): a for a, p in enumerate(cells)}
+        follows = {a: now.get(at(p, t + 1)) for a, p in enumerate(cells) if at(p, t + 1) != at(p, t)}
+        for a in follows:
+            seen, b = [], a
+            while b is not None and b not in seen:
+                seen.append(b)
+                b = follows.get(b)
+            if b == a and len(seen) >= 3:
+                found.append(t)
+                break
+    return found
+
+
+def test_full_ring_without_rotations_has_no_solution_and_a_roomier_one_is_solved_without():
+    grid = Grid(3, 3, [(1, 1)], name="ring")
+    ring = [(0, 0), (1, 0), (2, 0), (2, 1), (2, 2), (1, 2), (0, 2), (0, 1)]
+    result, _ = solve_cells(grid, ring, ring[2:] + ring[:2], SearchParams(rotations=False))
+    assert result.status is SearchStatus.NO_SOLUTION
+    # four agents round a 2x2 block, each to the next cell: PIBT rotates them in one step,
+    # and without rotations they still get there through the free row
+    grid = Grid(2, 3, [], name="block")
+    starts = [(0, 0), (1, 0), (1, 1), (0, 1)]
+    goals = starts[1:] + starts[:1]
+    result, cells = solve_cells(grid, starts, goals)
+    assert result.status is SearchStatus.SOLVED and rotations(cells)
+    result, cells = solve_cells(grid, starts, goals, SearchParams(rotations=False))
+    assert result.status is SearchStatus.SOLVED
+    assert_valid(grid, cells, starts, goals)
+    assert rotations(cells) == [] and result.makespan > 1
+
+
 def test_general_adjacency_graph_ring_and_branch():
     # a ring of six vertices with a spur 6 off vertex 0, laid out on cells so the checker applies
     cells_of = [(0, 0), (1, 0), (2, 0), (2, 1), (1, 1), (0, 1), (0, 2)]

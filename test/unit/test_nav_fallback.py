@@ -264,3 +264,25 @@ def test_no_search_when_no_requester_has_a_cell_to_end_on():
                          CompleteParams(), lambda: 0.0)
     assert not plan.ok and plan.explored == 0
     assert plan.reason == "robot c: every cell it may end on is held for good by z"
+
+
+def test_a_batch_past_its_prioritized_budget_goes_to_the_complete_search():
+    """Prioritized planning may spend prioritized_time_limit seconds of the planning clock on a
+    batch: what it has not planned by then is answered at once and the complete search plans
+    the batch (32 robots on a roadmap took minutes of prioritized planning)."""
+    from seed_sims import SIM2
+    world = load_world(os.path.join(ROOT, "worlds", "corridors.yaml"))
+    requests = [PlanRequest(r, s, 0 if s[0] < 5 else 2, g) for r, (s, g) in SIM2.items()]
+    nav = GridNavigator.from_world(world, robots=sorted(SIM2))
+    for r in requests:
+        assert nav.park_on(r.robot, r.start, r.heading).success
+    ticks = iter(range(1000))
+    # one second per look at the clock, until it stops at 5 s (the complete search's own
+    # 2 s are then never spent)
+    nav.planning_clock = lambda: float(min(next(ticks), 5))
+    nav.prioritized_time_limit = 2.5
+    answers = nav.plan_batch(requests)
+    assert all(a.success for a in answers), [a.message for a in answers]
+    assert all("by the complete search over 8 robots" in a.message for a in answers)
+    assert nav.last_complete is not None and nav.last_complete.ok
+    assert conflict_free(nav) == []

@@ -10,8 +10,10 @@ soon stand aside soon; the outcome does not depend on the arrival order) and, wh
 no path, planned again from the same reservations with that robot first (nav/priorities.py).
 Robots standing without a path yield to a request by the rules of yields.py.
 
-Prioritized planning is incomplete (issue 26): when it leaves a request of the batch BLOCKED,
-the backend may plan the batch again by a complete search (_complete_batch: the grid's is
+Prioritized planning is incomplete (issue 26) and, at 32 robots on a roadmap, slow: when it
+leaves a request of the batch BLOCKED, or spends more than `prioritized_time_limit` seconds
+(wall time; the requests it has not planned by then are answered SEARCH_LIMIT at once), the
+backend may plan the batch again by a complete search (_complete_batch: the grid's is
 nav/grid/complete_bridge.py, the roadmap's nav/roadmap/complete_bridge.py), every robot
 standing without a path being an agent it may move (reported as yield moves). Its answers replace the prioritized ones only when they give more
 paths (_rescue).
@@ -21,6 +23,7 @@ from __future__ import annotations
 import math
 import random
 import threading
+import time
 from typing import (
     AbstractSet,
     Any,
@@ -79,6 +82,12 @@ class NavigatorCore(DoorRules, ParkingRules, YieldRules, SlotRules):
         self.clock: Optional[Callable[[], float]] = None
         self.max_speed = 1.0
         self._since: Dict[str, Tuple[float, int]] = {}   # robot -> (time, step) of its path or report
+        # wall seconds prioritized planning may spend on one batch before what it has not
+        # planned yet goes to the complete search (0: no limit); a budget of planning time,
+        # not of the robots' (sim) time, so its clock is the machine's
+        self.prioritized_time_limit = 10.0
+        self.planning_clock: Callable[[], float] = time.monotonic
+        self._deadline: Optional[float] = None
 
     # --- the Navigator interface -----------------------------------------------------------
     @property
@@ -90,9 +99,6 @@ class NavigatorCore(DoorRules, ParkingRules, YieldRules, SlotRules):
         with self._lock:
             return list(self.table.standing_robots)
 
-
-
-
     def plan(self, request: PlanRequest) -> NavAnswer:
         with self._lock:
             bad = self._validate(request)
@@ -100,6 +106,7 @@ class NavigatorCore(DoorRules, ParkingRules, YieldRules, SlotRules):
                 return bad
             before = self._save()
             self._begin_batch()
+            self._start_budget()
             answers = {0: self._plan(request, frozenset([request.robot]))}
             self._finish_batch([request], answers)
             answers = self._rescue([request], answers, before)
@@ -129,6 +136,7 @@ class NavigatorCore(DoorRules, ParkingRules, YieldRules, SlotRules):
                 valid.append(i)
             asking = frozenset(requests[i].robot for i in valid)
             before = self._save()
+            self._start_budget()
             order = sorted(valid, key=lambda i: (self._free_distance(requests[i]),
                                                  requests[i].robot))
             best = None
@@ -149,7 +157,7 @@ class NavigatorCore(DoorRules, ParkingRules, YieldRules, SlotRules):
                 # a robot planned first and still blocked is not helped by another order
                 stuck = [i for i in order if planned[i].outcome is Outcome.BLOCKED
                          and i != order[0]]
-                if not stuck:
+                if not stuck or self._budget_spent():
                     break
                 order = next_order(order, stuck[0], attempt, rng)
             assert best is not None      # at least one attempt
@@ -160,8 +168,20 @@ class NavigatorCore(DoorRules, ParkingRules, YieldRules, SlotRules):
             self._paths_answered([(requests[i].robot, a) for i, a in planned.items()])
             return [answers[i] for i in range(len(requests))]
 
+    def _start_budget(self) -> None:
+        limit = self.prioritized_time_limit
+        self._deadline = self.planning_clock() + limit if limit > 0 else None
+
+    def _budget_spent(self) -> bool:
+        return self._deadline is not None and self.planning_clock() > self._deadline
+
     def _plan_guarded(self, r: PlanRequest, asking: FrozenSet[str]) -> NavAnswer:
-        """_plan, with a planner error answered for this request alone (state rolled back)."""
+        """_plan, with a planner error answered for this request alone (state rolled back);
+        once the batch's prioritized budget is spent, SEARCH_LIMIT without a search (the
+        complete search, _rescue, plans what is left)."""
+        if self._budget_spent():
+            return NavAnswer(Outcome.SEARCH_LIMIT, "robot %s: prioritized planning spent its "
+                             "%.1f s for this batch" % (r.robot, self.prioritized_time_limit))
         saved = self._save()
         try:
             return self._plan(r, asking)

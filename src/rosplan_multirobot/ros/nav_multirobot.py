@@ -22,6 +22,8 @@ Parameters (private):
       planned again by the complete search (rosplan_multirobot.nav.complete: grid_bridge,
       roadmap.complete_bridge) within this time; standing robots it moves get yield moves. 0: no
       fallback.
+  ~prioritized_time_limit (s of wall time, default 10.0; 0: no limit): what prioritized planning
+      of one batch has not planned after this long is left to the complete search at once.
   ~max_speed (m/s, default 1.0): a progress report of a step the robot cannot have reached at
       this speed since its path was answered (or its last report) is refused.
   A progress report for a robot counts only from the node that asked for the robot's latest
@@ -91,6 +93,7 @@ class StartingNavigator(Navigator, Protocol):
 
     clock: Optional[Callable[[], float]]
     max_speed: float
+    prioritized_time_limit: float
 
     def park_on(self, robot: str, cell: Cell, heading: int = 0) -> NavAnswer: ...
 
@@ -121,6 +124,8 @@ class NavMultirobotNode:
         # refused: a report from the future must not release reservations
         self.nav.clock = rospy.get_time
         self.nav.max_speed = float(rospy.get_param("~max_speed", 1.0))
+        self.nav.prioritized_time_limit = max(0.0, float(rospy.get_param(
+            "~prioritized_time_limit", 10.0)))
         self.serves_nobody = not robots
         # robot -> the node that asked for its latest path or parking: its progress reporter
         self.reporters: Dict[str, str] = {}

@@ -55,6 +55,9 @@ class SearchParams:
     """Knobs of the search; the defaults are the ones the benchmark uses."""
     seed: int = 0
     swap: bool = True                  # LaCAM*'s swap emulation inside PIBT
+    # agents moving round a cycle in one step (each into the vertex the next one leaves):
+    # allowed on unit-step graphs; robots of a size cannot rotate in a 2x2 block of cells
+    rotations: bool = True
     refine: bool = False               # keep improving after the first solution (needs a limit)
     time_limit: Optional[float] = None  # seconds of `clock`; None = no limit
     max_nodes: Optional[int] = None    # explored configurations; None = no limit
@@ -151,7 +154,7 @@ class _Search:
         self.dist = tables.matrix(goals)
         self.agents = np.arange(len(goals))
         self.step = make_pibt(graph, goals, self.dist, tables.neighbours, params.seed,
-                              swap=params.swap)
+                              swap=params.swap, rotations=params.rotations)
         self.explored: Dict[Config, _Node] = {}
 
     # -- costs ---------------------------------------------------------------------------

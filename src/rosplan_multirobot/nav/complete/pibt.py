@@ -12,6 +12,11 @@ The swap emulation of LaCAM* (Okumura, "Improving LaCAM for scalable eventually 
 multi-agent pathfinding", IJCAI 2023) is included: when two agents must pass each other
 through a corridor, the pusher takes its worst candidate and drags the other agent behind it,
 which PIBT alone cannot do.
+
+With rotations=False a step that moves agents round a cycle (each into the vertex the next
+leaves, three or more: two would be a swap, never allowed) is refused as a whole, as a step
+whose agents found no vertex is: LaCAM's constraints then generate the other configurations,
+so a solution without rotations is still found whenever one exists.
 """
 from __future__ import annotations
 
@@ -31,7 +36,8 @@ StepFunction = Callable[[Config, Sequence[int], Sequence[int], Sequence[int]], O
 
 
 def make_pibt(graph: MapfGraph, goals: Sequence[int], dist: npt.NDArray[np.signedinteger],
-              neighbours: npt.NDArray[np.int64], seed: int, swap: bool = True) -> StepFunction:
+              neighbours: npt.NDArray[np.int64], seed: int, swap: bool = True,
+              rotations: bool = True) -> StepFunction:
     """A PIBT step function over `graph` for agents with these goals.
 
     `dist` is the agents' distance matrix (row a: distances to goals[a], see
@@ -151,6 +157,23 @@ def make_pibt(graph: MapfGraph, goals: Sequence[int], dist: npt.NDArray[np.signe
         ranked_moves: List[List[int]] = np.take_along_axis(cols, order, axis=1).tolist()
         return ranked_moves
 
+    def rotates(q_from: List[int], q_to: List[int]) -> bool:
+        # a cycle of agents each entering the vertex the next one leaves (occ_now is set)
+        state = [0] * n_agents          # 0 unseen, 1 on the current walk, 2 done
+        for a in range(n_agents):
+            walk = []
+            b = a
+            while b != NO_AGENT and state[b] == 0:
+                state[b] = 1
+                walk.append(b)
+                nxt = occ_now[q_to[b]] if q_to[b] != q_from[b] else NO_AGENT
+                b = nxt if nxt != b else NO_AGENT
+            if b != NO_AGENT and state[b] == 1:
+                return True
+            for c in walk:
+                state[c] = 2
+        return False
+
     def step(config: Config, who: Sequence[int], where: Sequence[int],
              order: Sequence[int]) -> Optional[Config]:
         q_from = list(config)
@@ -176,6 +199,8 @@ def make_pibt(graph: MapfGraph, goals: Sequence[int], dist: npt.NDArray[np.signe
                 if q_to[a] == NO_AGENT and not plan(a, q_from, q_to):
                     ok = False
                     break
+        if ok and not rotations and rotates(q_from, q_to):
+            ok = False
         for a in range(n_agents):
             occ_now[q_from[a]] = NO_AGENT
             u = q_to[a]

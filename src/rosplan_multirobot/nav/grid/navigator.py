@@ -14,10 +14,9 @@ holds a cell the robot entered since its last report at a step before its entry.
 from __future__ import annotations
 
 import math
-import time
 from collections import deque
 from dataclasses import dataclass
-from typing import Any, Callable, Dict, Iterable, List, Optional, Set, Tuple, Union
+from typing import Any, Dict, Iterable, List, Optional, Set, Tuple, Union
 
 from ..backend import Found
 from ..cells import Cell, Grid
@@ -76,8 +75,6 @@ class GridNavigator(NavigatorCore):
         geometry = world if world is not None else CellGeometry(grid.width, grid.height)
         super().__init__(geometry, robots, slots, robot_radius)
         self.complete = complete if complete is not None else CompleteParams()
-        # the complete search's budget is planning time, not the robots' (sim) time
-        self.complete_clock: Callable[[], float] = time.monotonic
         self.last_complete: Optional[CompletePlan] = None     # the latest fallback, for logs
         self.motion_model = motion_model
         self.step_duration = float(step_duration)
@@ -167,7 +164,7 @@ class GridNavigator(NavigatorCore):
         rest = t.copy()
         previous = {m.robot: rest.take(m.robot) for m in movers}
         plan = plan_complete(self.grid, self.model, rest, movers, self.slots, self.complete,
-                             self.complete_clock)
+                             self.planning_clock)
         self.last_complete = plan
         if not plan.ok:
             return plan.reason

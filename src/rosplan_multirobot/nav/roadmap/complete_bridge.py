@@ -1,12 +1,13 @@
 """The roadmap backend's fallback to the complete search (issue 26): when prioritized planning
-leaves requests of a batch without a trajectory, the batch is planned again by LaCAM on the
-world's cells, and its unit-step configurations become timed poses between cell centres.
+leaves requests of a batch without a trajectory (or spends its time budget, nav/core.py), the
+batch is planned again by LaCAM on the world's cells, and its unit-step configurations become
+timed poses between cell centres.
 
-The instance (`plan_complete_roadmap`) is the grid bridge's (nav/grid/complete_bridge.py): agents are the
-requesters and every robot standing without a path; obstacles are walls, closed doors and the
-cells within the safety distance of where the robots outside the instance park or stand for
-good; everybody starts at one time T0, the earliest (of the base time and each arrival of the
-robots outside still on their way) at which the trajectories pass the table's own check.
+The instance (`plan_complete_roadmap`) is the grid bridge's (nav/grid/complete_bridge.py):
+agents are the requesters and every robot standing without a path; obstacles are walls, closed
+doors and the cells within the safety distance of where the robots outside the instance park or
+stand for good; everybody starts at one time T0, the earliest (of the base time and each arrival
+of the robots outside still on their way) at which the trajectories pass the table's own check.
 
 Timing (`timed_poses`): each configuration change is one phase. Every robot that moves first
 turns in place towards its next cell; when all have turned they drive one cell at the planned
@@ -15,11 +16,12 @@ and two unit grid segments that share no endpoint are at least one cell apart to
 that drive at once keep a cell's width between them whatever their timing, but for a robot
 entering the cell another is leaving (it follows it). Straight behind, at the same speed and
 start, the gap stays one cell; round a corner it shrinks to 0.71 cells midway, so such a
-follower starts once its leader has driven the fraction FOLLOW_LAG of the cell (with cell
+follower starts once its leader has driven the fraction follow_lag() of the cell (with cell
 width c and safety distance s the gap is (1 + f) c / sqrt(2) for a lag f: f = sqrt(2) s / c - 1
-plus a margin). Followers of followers add up their lags; robots rotating in a cycle cannot
-lag each other and fail the check. A world whose cells are narrower than the safety distance
-cannot hold robots in neighbouring cells: the fallback is not tried there.
+plus a margin). Followers of followers add up their lags; robots rotating in a cycle cannot lag
+each other, so the search is told to make no rotations (SearchParams.rotations). A world whose
+cells are narrower than the safety distance cannot hold robots in neighbouring cells: the
+fallback is not tried there.
 
 Durations are whole ticks (MotionLimits.tick), rounded up. Every result is checked by
 TrajectoryTable's exact check (reserve, on a copy) beside everything the table holds, before it
@@ -202,7 +204,8 @@ def plan_complete_roadmap(grid: Grid, centre: Centre, cell_size: float, table: T
     left = max(0.0, params.time_limit - (clock() - began))
     result = solve(graph, [graph.vertex(m.start) for m in movers],
                    [graph.vertex(goals[m.robot]) for m in movers],
-                   SearchParams(seed=params.seed, time_limit=left, max_nodes=params.max_nodes),
+                   SearchParams(seed=params.seed, time_limit=left, max_nodes=params.max_nodes,
+                                rotations=False),
                    clock=clock)
     spent = clock() - began
     if not result.success or result.paths is None:

@@ -19,8 +19,7 @@ back (the executor's rule, execution/timed_sync.py).
 from __future__ import annotations
 
 import math
-import time
-from typing import Any, Callable, Dict, FrozenSet, List, Optional, Set, Tuple, Union
+from typing import Any, Dict, FrozenSet, List, Optional, Set, Tuple, Union
 
 from ...world import World
 from ..backend import Found
@@ -135,8 +134,6 @@ class RoadmapNavigator(NavigatorCore):
         # first pose of what a robot last gave up, and whether it was a standing
         self._held_from: Dict[str, Tuple[TimedPose, bool]] = {}
         self.complete = complete if complete is not None else CompleteParams()
-        # the complete search's budget is planning time, not the robots' (sim) time
-        self.complete_clock: Callable[[], float] = time.monotonic
         self.last_complete: Optional[RoadmapCompletePlan] = None   # the latest fallback
 
     def _trajectory(self, robot: str) -> Trajectory:
@@ -235,7 +232,7 @@ class RoadmapNavigator(NavigatorCore):
         grid = Grid(self.world.width, self.world.height, blocked, name=self.world.name)
         plan = plan_complete_roadmap(grid, self.world.cell_center, self.world.resolution, rest,
                                      movers, self.slots, self.planner.limits, self.complete,
-                                     self.complete_clock)
+                                     self.planning_clock)
         self.last_complete = plan
         if not plan.ok:
             return plan.reason
