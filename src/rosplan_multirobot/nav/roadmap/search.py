@@ -9,6 +9,10 @@ by sector (heading_bins; 1 by default, which plans 3-4x faster than 4 sectors on
 worlds/corridors.yaml for arrival times within one tick).
 
 A* with the static roadmap distance as heuristic (admissible: turns and rounding only add time).
+By default the states are safe intervals (_by_intervals): a vertex and a span of ticks in which
+a robot may stand there, reached at its earliest tick, so a wait of many ticks is one move and
+not one state per tick; safe_intervals=False keeps the tick-by-tick search (the baseline of
+bench/roadmap_search.py).
 Conflicts are checked lazily, when a state is taken off the open list: most generated states are
 never expanded, and the closed form against every other robot's trajectory is the costly part.
 The robot may stop at the goal only when no other robot passes within the safety distance of it
@@ -28,7 +32,7 @@ import math
 from dataclasses import dataclass, field
 from heapq import heappop, heappush
 from itertools import pairwise
-from typing import Collection, Dict, List, Optional, Sequence, Set, Tuple
+from typing import Callable, Collection, Dict, List, Optional, Sequence, Set, Tuple
 
 from ..navigator import Outcome
 from .geometry import Point, allowed_distance, point_segment_distance
@@ -68,10 +72,13 @@ class RoadmapPlan:
 
 class RoadmapPlanner:
     def __init__(self, roadmap: Roadmap, limits: MotionLimits = MotionLimits(),
-                 max_expansions: int = 200_000, heading_bins: int = 1):
+                 max_expansions: int = 200_000, heading_bins: int = 1,
+                 safe_intervals: bool = True):
         """heading_bins: the closed set tells states at the same vertex and tick apart by heading
         in this many sectors (1 = by vertex and tick only: fewer states, slightly longer turns;
-        a large number approaches the exact (vertex, previous vertex) state)."""
+        a large number approaches the exact (vertex, previous vertex) state). safe_intervals:
+        search by safe intervals (module doc) rather than tick by tick; heading_bins > 1 uses
+        the tick search."""
         for name in ("speed", "turn_speed", "tick"):
             if not getattr(limits, name) > 0:
                 raise ValueError("motion limit %s must be positive" % name)
@@ -81,6 +88,7 @@ class RoadmapPlanner:
         if heading_bins < 1:
             raise ValueError("heading_bins must be at least 1")
         self.heading_bins = heading_bins
+        self.safe_intervals = safe_intervals and heading_bins == 1
 
     def _ticks(self, seconds: float) -> int:
         return int(math.ceil(seconds / self.limits.tick - 1e-6))
@@ -225,6 +233,10 @@ class RoadmapPlanner:
         heap = [(h[s] if static_tick else h_still[s], 0, 0)]   # (f, -tick, node index)
         closed = set()
         expansions = 0
+        if self.safe_intervals:
+            return self._by_intervals(
+                nodes, heap, g, t0, static_tick, h, h_still, latest, drive_ticks, moves_from,
+                free_motion, parks_safely, still_dist, disabled, in_the_way, names, others_all)
         while heap:
             _, _, idx = heappop(heap)
             v, prev, k, yaw, parent = nodes[idx]
@@ -268,6 +280,113 @@ class RoadmapPlanner:
                                expansions, outcome=Outcome.SEARCH_LIMIT)
         blocking = in_the_way or set(names)
         if math.isinf(h_still[s]):
+            blocking = blocking | {n for n, o in zip(names, others_all, strict=True)
+                                   if o.end_time <= t0}
+        return RoadmapPlan(None, "no collision-free path: the trajectories of %s block every way "
+                           "to the goal until t=%.1f s, and then where they stand cuts it off"
+                           % (", ".join(sorted(blocking)), t0 + static_tick * tick), expansions,
+                           outcome=Outcome.BLOCKED, blocking=blocking)
+
+    def _by_intervals(self, nodes: List[_Node], heap: List[Tuple[float, int, int]], g: int,
+                      t0: float, static_tick: int, h: List[float], h_still: List[float],
+                      latest: List[float], drive_ticks: Dict[Tuple[int, int], int],
+                      moves_from: Callable[[int, int, float], List[_Move]],
+                      free_motion: Callable[[float, float, Point, Point], bool],
+                      parks_safely: Callable[[float], bool], still_dist: List[float],
+                      disabled: Collection[Tuple[int, int]], in_the_way: Set[str],
+                      names: Sequence[str], others_all: Sequence[Trajectory]) -> RoadmapPlan:
+        """The search by safe intervals (SIPP, Phillips and Likhachev 2011, on ticks): a state is
+        a vertex and one of its safe intervals -- the ticks it may stand there with nobody
+        within the safety distance -- reached at its earliest tick. Its moves leave at the
+        earliest tick from which the turn and the drive are free, and again after each arrival
+        interval of the next vertex, instead of one state per tick of waiting. The moves,
+        checks and bounds are the tick search's (plan), so it finds the same paths' arrivals,
+        with far fewer states and no heap entry per wait."""
+        points, tick = self.roadmap.points, self.limits.tick
+        closed: Set[Tuple[int, int]] = set()
+        expansions = 0
+
+        def bound(v: int) -> int:
+            # the last tick a wait at v may end: its latest tick, and the still time
+            lv = latest[v]
+            return static_tick if lv >= static_tick else int(math.floor(lv + EPS))
+
+        ends: Dict[Tuple[int, int], int] = {}
+
+        def interval_end(v: int, k: int, limit: int) -> int:
+            # the last tick K <= limit with standing at v free over [k, K] (k when it is not)
+            if limit <= k:
+                return k
+            known = ends.get((v, k))
+            if known is None:
+                known = ends[v, k] = scan_end(v, k, limit)
+            return known
+
+        def scan_end(v: int, k: int, limit: int) -> int:
+            p = points[v]
+            lo, step = k, 1
+            while True:
+                nxt = min(lo + step, limit)
+                if not free_motion(t0 + lo * tick, t0 + nxt * tick, p, p):
+                    hi = nxt
+                    break
+                lo = nxt
+                if lo >= limit:
+                    return lo
+                step *= 2
+            while hi - lo > 1:
+                mid = (lo + hi) // 2
+                if free_motion(t0 + lo * tick, t0 + mid * tick, p, p):
+                    lo = mid
+                else:
+                    hi = mid
+            return lo
+
+        while heap:
+            _, _, idx = heappop(heap)
+            v, prev, k, yaw, _ = nodes[idx]
+            end = interval_end(v, k, bound(v))
+            if (v, end) in closed:
+                continue
+            closed.add((v, end))
+            expansions += 1
+            if expansions > self.max_expansions:
+                return RoadmapPlan(None, "search limit of %d expansions reached"
+                                   % self.max_expansions, expansions,
+                                   outcome=Outcome.SEARCH_LIMIT)
+            if v == g and parks_safely(t0 + k * tick):
+                return self._result(nodes, idx, t0, expansions)
+            if k >= static_tick:   # nobody moves any more: the rest is a static path
+                return self._result(nodes, self._still_tail(nodes, idx, still_dist, disabled),
+                                    t0, expansions)
+            if end >= static_tick and not math.isinf(h_still[v]):
+                # wait here until everybody stands still, then the static path
+                nodes.append((v, prev, static_tick, yaw, idx))
+                heappush(heap, (static_tick + h_still[v], -static_tick, len(nodes) - 1))
+            for w, dk, new_yaw, _sector in moves_from(v, prev, yaw):
+                turn = dk - drive_ticks[v, w]
+                depart = k
+                while depart + turn <= end:
+                    nk = depart + dk
+                    hw = h[w] if nk < static_tick else h_still[w]
+                    if math.isinf(hw) or nk > latest[w]:
+                        break              # leaving later only arrives later
+                    if not free_motion(t0 + (depart + turn) * tick, t0 + nk * tick,
+                                       points[v], points[w]):
+                        depart += 1
+                        continue
+                    parent = idx
+                    if depart > k:         # the wait before the move
+                        nodes.append((v, prev, depart, yaw, idx))
+                        parent = len(nodes) - 1
+                    arrived = interval_end(w, nk, bound(w))
+                    if (w, arrived) not in closed:
+                        nodes.append((w, v, nk, new_yaw, parent))
+                        heappush(heap, (nk + hw, -nk, len(nodes) - 1))
+                    # arrivals within that interval of w are no better: leave after it ends
+                    depart = max(depart + 1, arrived + 1 - dk)
+        blocking = in_the_way or set(names)
+        if math.isinf(h_still[nodes[0][0]]):
             blocking = blocking | {n for n, o in zip(names, others_all, strict=True)
                                    if o.end_time <= t0}
         return RoadmapPlan(None, "no collision-free path: the trajectories of %s block every way "
