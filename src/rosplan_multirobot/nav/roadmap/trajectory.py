@@ -232,10 +232,12 @@ class MotionIndex:
             for kb in range(k0, k1 + 1):
                 lo, hi = max(kb * b, t.start_time), min((kb + 1) * b, t.end_time)
                 self._buckets.setdefault(kb, []).append((k,) + t.box_during(lo, hi))
-        self._by_start = sorted(range(len(self.trajectories)),
-                                key=lambda k: -self.trajectories[k].start_time)
-        self._by_end = sorted(range(len(self.trajectories)),
-                              key=lambda k: self.trajectories[k].end_time)
+        # (start time, x, y, index) latest start first, (end time, x, y, index) earliest first:
+        # where each stands before its first pose and after its last
+        self._by_start = sorted(((t.start_time, t.poses[0].x, t.poses[0].y, k)
+                                 for k, t in enumerate(self.trajectories)), reverse=True)
+        self._by_end = sorted((t.end_time, t.poses[-1].x, t.poses[-1].y, k)
+                              for k, t in enumerate(self.trajectories))
 
     def near(self, ta: float, tb: float, xmin: float, ymin: float, xmax: float, ymax: float,
              distance: float) -> List[int]:
@@ -248,19 +250,14 @@ class MotionIndex:
             for k, x0, y0, x1, y1 in self._buckets.get(kb, ()):
                 if not (x1 < lo_x or x0 > hi_x or y1 < lo_y or y0 > hi_y):
                     found.add(k)
-        trajs = self.trajectories
-        for k in self._by_start:              # standing on its first pose before it starts
-            t = trajs[k]
-            if t.start_time <= ta:
+        for start, x, y, k in self._by_start:   # standing on its first pose before it starts
+            if start <= ta:
                 break
-            p = t.poses[0]
-            if lo_x <= p.x <= hi_x and lo_y <= p.y <= hi_y:
+            if lo_x <= x <= hi_x and lo_y <= y <= hi_y:
                 found.add(k)
-        for k in self._by_end:                # parked on its last pose after it ends
-            t = trajs[k]
-            if t.end_time >= tb:
+        for end, x, y, k in self._by_end:       # parked on its last pose after it ends
+            if end >= tb:
                 break
-            p = t.poses[-1]
-            if lo_x <= p.x <= hi_x and lo_y <= p.y <= hi_y:
+            if lo_x <= x <= hi_x and lo_y <= y <= hi_y:
                 found.add(k)
         return sorted(found) if len(found) > 1 else list(found)
