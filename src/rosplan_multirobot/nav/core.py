@@ -459,6 +459,43 @@ class NavigatorCore(DoorRules, ParkingRules, YieldRules, SlotRules):
         return planned
 
 
+    def _complete_answers(self, requests: Dict[int, PlanRequest], steps: Dict[str, List[PathStep]],
+                          waited: Dict[str, int], previous: Dict[str, Any], goals: Dict[str, Cell],
+                          unplaced: Dict[str, str], search: Tuple[int, int, float],
+                          holders: Callable[[PlanRequest], List[str]],
+                          units: Tuple[str, str]) -> Dict[int, NavAnswer]:
+        """The answers of a batch the backend's complete search planned (_complete_batch):
+        `steps`/`waited` per robot that moves, `goals`/`unplaced` the search's, `search` its
+        (agents, configurations, seconds), `holders(r)` who holds r's goals for good, `units`
+        the backend's words for a path's parts and its waits ("steps", "steps"). The moves of
+        robots that did not ask are reported as yield moves."""
+        agents, explored, seconds = search
+        note = ("by the complete search over %d robots, prioritized planning having left "
+                "requests without a path: %d configurations, %.3f s" % (agents, explored, seconds))
+        answers: Dict[int, NavAnswer] = {}
+        for i, r in requests.items():
+            if r.robot in unplaced:
+                answers[i] = NavAnswer(Outcome.BLOCKED, "robot %s: no path to %s: %s (%s)" % (
+                    r.robot, list(r.goal), unplaced[r.robot], note), blocking=tuple(holders(r)))
+                continue
+            if r.robot not in steps:
+                continue
+            path = steps[r.robot]
+            msg = "robot %s: planned %d %s, arrival at step %d" % (
+                r.robot, len(path) - 1, units[0], path[-1].step)
+            goal = goals[r.robot]
+            if goal != as_cell(r.goal):
+                msg += " on slot %s of the waypoint at %s" % (list(goal), list(r.goal))
+            if waited[r.robot]:
+                msg += " (waits %d %s at its start)" % (waited[r.robot], units[1])
+            answers[i] = NavAnswer(Outcome.PLANNED, "%s (%s)" % (msg, note), path,
+                                   waited=waited[r.robot], expansions=explored)
+            self._taken[r.robot] = previous[r.robot]
+        asking = {r.robot for r in requests.values()}
+        moves = {robot: s for robot, s in steps.items() if robot not in asking or robot in unplaced}
+        self._attach_yields(answers, moves)
+        return answers
+
     def _retry_around(self, stuck: str, users: Sequence[str], requests: Sequence[PlanRequest],
                       planned: Dict[int, NavAnswer], by_robot: Dict[str, int],
                       retried: Set[Tuple[str, str]]) -> None:

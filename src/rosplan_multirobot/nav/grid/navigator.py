@@ -192,35 +192,12 @@ class GridNavigator(NavigatorCore):
             self._headings[m.robot] = steps[m.robot][-1].heading
             waited[m.robot] = next((i for i, s in enumerate(states) if s != states[0]),
                                    len(states) - 1)
-        answers: Dict[int, NavAnswer] = {}
-        note = ("by the complete search over %d robots, prioritized planning having left "
-                "requests without a path: %d configurations, %.3f s"
-                % (plan.agents, plan.explored, plan.seconds))
-        for i, r in requests.items():
-            if r.robot in plan.unplaced:
-                holders = sorted({h for h in (t.holder_for_good(self.grid.cell_id(c))
-                                              for c in self._complete_goals(r)) if h})
-                answers[i] = NavAnswer(Outcome.BLOCKED, "robot %s: no path to %s: %s (%s)" % (
-                    r.robot, list(r.goal), plan.unplaced[r.robot], note),
-                    blocking=tuple(holders))
-                continue
-            if r.robot not in steps:
-                continue
-            path = steps[r.robot]
-            msg = "robot %s: planned %d steps, arrival at step %d" % (r.robot, len(path) - 1,
-                                                                     path[-1].step)
-            goal = plan.goals[r.robot]
-            if goal != as_cell(r.goal):
-                msg += " on slot %s of the waypoint at %s" % (list(goal), list(r.goal))
-            if waited[r.robot]:
-                msg += " (waits %d steps at its start)" % waited[r.robot]
-            answers[i] = NavAnswer(Outcome.PLANNED, "%s (%s)" % (msg, note), path,
-                                   waited=waited[r.robot], expansions=plan.explored)
-            self._taken[r.robot] = previous[r.robot]
-        moves = {robot: s for robot, s in steps.items()
-                 if robot not in asking or robot in plan.unplaced}
-        self._attach_yields(answers, moves)
-        return answers
+        return self._complete_answers(
+            requests, steps, waited, previous, plan.goals, plan.unplaced,
+            (plan.agents, plan.explored, plan.seconds),
+            lambda r: sorted({h for h in (t.holder_for_good(self.grid.cell_id(c))
+                                          for c in self._complete_goals(r)) if h}),
+            ("steps", "steps"))
 
     # --- hooks -----------------------------------------------------------------------------
     def _blocked_cell(self, cell: Cell) -> bool:

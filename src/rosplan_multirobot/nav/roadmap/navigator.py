@@ -35,7 +35,6 @@ from ..navigator import (
     Cell,
     Move,
     NavAnswer,
-    Outcome,
     PathKind,
     PathStep,
     PlanRequest,
@@ -254,36 +253,13 @@ class RoadmapNavigator(NavigatorCore):
             moved = next((p.time for p in traj.poses
                           if (p.x, p.y, p.yaw) != (origin.x, origin.y, origin.yaw)), traj.end_time)
             waited[m.robot] = int(round((moved - origin.time) / self.tick))
-        note = ("by the complete search over %d robots, prioritized planning having left "
-                "requests without a path: %d configurations, %.3f s"
-                % (plan.agents, plan.explored, plan.seconds))
-        answers: Dict[int, NavAnswer] = {}
-        for i, r in requests.items():
-            if r.robot in plan.unplaced:
-                holders = sorted({o for c in self._complete_goals(r)
-                                  for o, traj in t.others(r.robot)
-                                  if math.dist(traj.goal, self.world.cell_center(c))
-                                  < self.safety_distance})
-                answers[i] = NavAnswer(Outcome.BLOCKED, "robot %s: no path to %s: %s (%s)" % (
-                    r.robot, list(r.goal), plan.unplaced[r.robot], note), blocking=tuple(holders))
-                continue
-            if r.robot not in steps:
-                continue
-            path = steps[r.robot]
-            msg = "robot %s: planned %d poses, arrival at step %d" % (r.robot, len(path) - 1,
-                                                                     path[-1].step)
-            goal = plan.goals[r.robot]
-            if goal != as_cell(r.goal):
-                msg += " on slot %s of the waypoint at %s" % (list(goal), list(r.goal))
-            if waited[r.robot]:
-                msg += " (waits %d ticks at its start)" % waited[r.robot]
-            answers[i] = NavAnswer(Outcome.PLANNED, "%s (%s)" % (msg, note), path,
-                                   waited=waited[r.robot], expansions=plan.explored)
-            self._taken[r.robot] = previous[r.robot]
-        moves = {robot: s for robot, s in steps.items()
-                 if robot not in asking or robot in plan.unplaced}
-        self._attach_yields(answers, moves)
-        return answers
+        return self._complete_answers(
+            requests, steps, waited, previous, plan.goals, plan.unplaced,
+            (plan.agents, plan.explored, plan.seconds),
+            lambda r: sorted({o for c in self._complete_goals(r) for o, traj in t.others(r.robot)
+                              if math.dist(traj.goal, self.world.cell_center(c))
+                              < self.safety_distance}),
+            ("poses", "ticks"))
 
     # --- hooks -----------------------------------------------------------------------------
     def _blocked_cell(self, cell: Cell) -> bool:

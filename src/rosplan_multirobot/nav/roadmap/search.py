@@ -278,14 +278,8 @@ class RoadmapPlanner:
         if expansions > self.max_expansions:
             return RoadmapPlan(None, "search limit of %d expansions reached" % self.max_expansions,
                                expansions, outcome=Outcome.SEARCH_LIMIT)
-        blocking = in_the_way or set(names)
-        if math.isinf(h_still[s]):
-            blocking = blocking | {n for n, o in zip(names, others_all, strict=True)
-                                   if o.end_time <= t0}
-        return RoadmapPlan(None, "no collision-free path: the trajectories of %s block every way "
-                           "to the goal until t=%.1f s, and then where they stand cuts it off"
-                           % (", ".join(sorted(blocking)), t0 + static_tick * tick), expansions,
-                           outcome=Outcome.BLOCKED, blocking=blocking)
+        return self._no_path(in_the_way, names, others_all, math.isinf(h_still[s]), t0,
+                             t0 + static_tick * tick, expansions)
 
     def _by_intervals(self, nodes: List[_Node], heap: List[Tuple[float, int, int]], g: int,
                       t0: float, static_tick: int, h: List[float], h_still: List[float],
@@ -385,13 +379,21 @@ class RoadmapPlanner:
                         heappush(heap, (nk + hw, -nk, len(nodes) - 1))
                     # arrivals within that interval of w are no better: leave after it ends
                     depart = max(depart + 1, arrived + 1 - dk)
+        return self._no_path(in_the_way, names, others_all, math.isinf(h_still[nodes[0][0]]),
+                             t0, t0 + static_tick * tick, expansions)
+
+    @staticmethod
+    def _no_path(in_the_way: Set[str], names: Sequence[str], others_all: Sequence[Trajectory],
+                 cut_off: bool, t0: float, still_from: float, expansions: int) -> RoadmapPlan:
+        """BLOCKED, naming the robots whose trajectories were in the way (all of them when none
+        was met), and the ones standing still when where they stand cuts the start off."""
         blocking = in_the_way or set(names)
-        if math.isinf(h_still[nodes[0][0]]):
+        if cut_off:
             blocking = blocking | {n for n, o in zip(names, others_all, strict=True)
                                    if o.end_time <= t0}
         return RoadmapPlan(None, "no collision-free path: the trajectories of %s block every way "
                            "to the goal until t=%.1f s, and then where they stand cuts it off"
-                           % (", ".join(sorted(blocking)), t0 + static_tick * tick), expansions,
+                           % (", ".join(sorted(blocking)), still_from), expansions,
                            outcome=Outcome.BLOCKED, blocking=blocking)
 
     def _latest_ticks(self, goal: int, others: Sequence[Trajectory], keep: Sequence[float],
