@@ -94,6 +94,16 @@ def test_the_client_reads_what_the_in_process_knowledge_base_holds(domain, probl
     assert (client.metric() is None) == (kb.metric is None)
 
 
+def test_state_goals_answers_every_goal_whatever_predicate_name_says():
+    """As upstream's KnowledgeBase::getGoals: the name is not a filter."""
+    kb, fake, _ = client_for("doors", "sim1")
+    every = fake.handlers["state/goals"](srv.GetAttributeServiceRequest(predicate_name="")).attributes
+    named = fake.handlers["state/goals"](srv.GetAttributeServiceRequest(
+        predicate_name="robot_at")).attributes
+    assert len(every) == len(kb.goal_literals()) > 0 and named == every
+    assert {i.attribute_name for i in named} != {"robot_at"}
+
+
 def test_the_problem_snapshot_has_every_object_with_its_most_specific_type():
     kb, _, client = client_for("doors", "sim1")
     domain, objects, state, goals, metric = snapshot(client)

@@ -171,10 +171,11 @@ class KnowledgeBaseNode:
             function_item(k, v, parameter_names(self.kb.domain.functions[k[0]])) for k, v in values])
 
     def goals(self, req: Msg) -> Msg:
-        name = req.predicate_name.strip().lower()
+        # every goal literal whatever predicate_name says, as upstream's getGoals answers
+        # (its KnowledgeBaseTests ask with a name and expect them all)
         return GetAttributeServiceResponse(attributes=[
             fact_item(atom, _predicate_keys(self.kb.domain, atom[0]), not positive)
-            for positive, atom in self.kb.goal_literals(name)])
+            for positive, atom in self.kb.goal_literals()])
 
     def metric(self, req: Msg) -> Msg:
         res = GetMetricServiceResponse()
