@@ -58,6 +58,17 @@ class UpstreamConventions(unittest.TestCase):
             rospy.ServiceProxy(name, Empty)()
             rospy.sleep(0.8)
 
+    def test_0_parse_plan_before_any_plan_answers_success_and_publishes_nothing(self):
+        """Upstream's ParsingInterfaceTests call parse_plan before any planner output: success,
+        nothing parsed (upstream: "No new planner output received; nothing to parse")."""
+        plans = []
+        sub = rospy.Subscriber("/rosplan_parsing_interface/complete_plan", CompletePlan,
+                               plans.append)
+        rospy.ServiceProxy(PARSING, Empty)()      # raises on an error answer
+        rospy.sleep(0.5)
+        sub.unregister()
+        self.assertEqual(plans, [])
+
     def test_1_upstream_clients_and_robot_run_the_plan_to_the_goal(self):
         self.plan_by_hand()
         res = rospy.ServiceProxy(DISPATCHER, DispatchService)()

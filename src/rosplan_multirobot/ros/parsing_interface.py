@@ -122,9 +122,17 @@ class ParsingInterface:
 
     def parse_default(self, _request) -> EmptyResponse:
         ok, why = self.run("")
+        if not ok and why == self._no_output():
+            # upstream's parse_plan answers success when there is nothing to parse yet (its
+            # ParsingInterfaceTests call it first); only a plan that does not parse is an error
+            rospy.loginfo("parse_plan: %s: nothing to parse", why)
+            return EmptyResponse()
         if not ok:
             raise rospy.ServiceException("plan not parsed: %s" % why)
         return EmptyResponse()
+
+    def _no_output(self) -> str:
+        return "no plan_path and no planner output received yet on %s" % self.planner_topic
 
     def parse(self, request) -> ParsingServiceResponse:
         return ParsingServiceResponse(plan_parsed=self.run(request.plan_path)[0])
@@ -141,7 +149,7 @@ class ParsingInterface:
                     ok, why = self._parse(text)
         except Exception as error:   # a service must answer, never die
             ok, why = False, "plan parsing failed unexpectedly: %s" % error
-        if not ok:
+        if not ok and why != self._no_output():
             rospy.logerr("plan not parsed: %s", why)
         return ok, why
 
@@ -194,7 +202,7 @@ class ParsingInterface:
                     self.output_arrived.wait_for(lambda: self.output_seq != self.parsed_seq,
                                                  timeout=self.fresh_output_wait)
                 if not self.last_output:
-                    return None, "no plan_path and no planner output received yet on %s" % self.planner_topic
+                    return None, self._no_output()
                 if self.output_seq == self.parsed_seq:
                     rospy.logwarn("parse_plan: no planner output since the last parse; parsing the same plan again")
                 self.parsed_seq = self.output_seq
