@@ -340,7 +340,7 @@ def run_size(count: int, args: argparse.Namespace, port: int) -> Dict[str, Any]:
     from rosplan_multirobot.analysis.bag import read_bag
     from rosplan_multirobot.analysis.metrics import compute_metrics
     from rosplan_multirobot.scenario.generate import PROBLEM_FILE, generate
-    from rosplan_multirobot.scenario.model import scenario_from_dict
+    from rosplan_multirobot.scenario.load import scenario_from_dict
     out_dir = os.path.abspath(os.path.join(args.work_dir, "plaza%d" % count))
     subprocess.run(["rm", "-rf", out_dir], check=True)
     scenario = scenario_from_dict(scenario_data(count, args), path="<fleet_live %d>" % count,

@@ -32,6 +32,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, "src"))
 
 from rosplan_multirobot.angles import HEADING_YAW  # noqa: E402
+from rosplan_multirobot.bench.trajectory_drive import drive_in_simulator  # noqa: E402
 from rosplan_multirobot.execution.controller import (  # noqa: E402
     SUCCEEDED,
     ControllerGains,
@@ -52,7 +53,6 @@ from rosplan_multirobot.nav.roadmap import (  # noqa: E402
     Trajectory,
     check_trajectories,
 )
-from rosplan_multirobot.nav.roadmap.execution import drive_in_simulator  # noqa: E402
 from rosplan_multirobot.world import load_world  # noqa: E402
 
 SAFETY = 0.46   # m between robot centres: two 0.18 m discs and 5 cm each

@@ -54,7 +54,7 @@ class NavRoadmapTest(unittest.TestCase):
         report = check_trajectories(trajectories, SAFETY)
         self.assertEqual(report.conflicts, [])
         self.assertGreaterEqual(report.min_distance, SAFETY - 1e-6)
-        from rosplan_multirobot.nav.roadmap.execution import drive_in_simulator
+        from rosplan_multirobot.bench.trajectory_drive import drive_in_simulator
         drive = drive_in_simulator(self.world, trajectories)
         self.assertEqual(drive.contacts, 0, drive)
         held = self.reservations()

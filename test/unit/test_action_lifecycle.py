@@ -1,6 +1,7 @@
 """The action lifecycle core: what an interface takes, checks, applies and undoes."""
 import pytest
 
+from rosplan_multirobot.actions.feedback import Feedback
 from rosplan_multirobot.actions.lifecycle import (
     ActionLifecycle,
     Applied,
@@ -12,7 +13,6 @@ from rosplan_multirobot.actions.lifecycle import (
     StoreError,
     Verdict,
 )
-from rosplan_multirobot.dispatch.feedback import Feedback
 from rosplan_multirobot.pddl import State
 
 GOTO = ["v", "from", "to"]

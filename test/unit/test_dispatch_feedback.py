@@ -4,6 +4,7 @@ import logging
 import pytest
 from dispatch_helpers import load_seed, precedences_for
 
+from rosplan_multirobot.actions import feedback as fb
 from rosplan_multirobot.dispatch import (
     CANCELLED,
     FAILED,
@@ -15,7 +16,6 @@ from rosplan_multirobot.dispatch import (
     StateKnowledge,
     make_items,
 )
-from rosplan_multirobot.dispatch import feedback as fb
 from rosplan_multirobot.dispatch.knowledge import KnowledgeUnavailable
 from rosplan_multirobot.pddl import ground_action
 from rosplan_multirobot.planning.graph import build_plan_graph

@@ -1,5 +1,5 @@
 """ActionLedger: which dispatched actions have not ended, from dispatch and feedback alone."""
-from rosplan_multirobot.dispatch import feedback as fb
+from rosplan_multirobot.actions import feedback as fb
 from rosplan_multirobot.dispatch.ledger import ActionLedger
 
 

@@ -4,7 +4,7 @@ from types import SimpleNamespace
 
 from dispatch_helpers import load_seed
 
-from rosplan_multirobot.dispatch import feedback as fb
+from rosplan_multirobot.actions import feedback as fb
 from rosplan_multirobot.dispatch.replay import events_of, replay
 
 

@@ -1,6 +1,6 @@
 """Whose feedback counts (dispatch/feedback_source.py): an action's end only from the node that
 accepted it; spoofed ends refused."""
-from rosplan_multirobot.dispatch.feedback import ENABLED, FAILED, PRECONDITION_FALSE, SUCCEEDED
+from rosplan_multirobot.actions.feedback import ENABLED, FAILED, PRECONDITION_FALSE, SUCCEEDED
 from rosplan_multirobot.dispatch.feedback_source import FeedbackSources
 
 GOTO2 = "/robot2/goto_waypoint_interface"

@@ -178,7 +178,7 @@ def test_a_generated_scenario_launch_passes_robot_host_to_every_robot_and_the_ho
 
     from rosplan_multirobot.scenario.generate import launch_text
     from rosplan_multirobot.scenario.launch_args import check_launch_args
-    from rosplan_multirobot.scenario.model import load_scenario
+    from rosplan_multirobot.scenario.load import load_scenario
     scenario = load_scenario(os.path.join(ROOT, "scenarios", "sim2.yaml"))
     root = ET.fromstring(launch_text(scenario, "/tmp/sim2"))
     args = {a.get("name"): a.get("default") for a in root.findall("arg")}

@@ -8,8 +8,8 @@ pytest.importorskip("pybullet")
 
 from test_roadmap import SAFETY, SIM2, plan_sim2  # noqa: E402
 
+from rosplan_multirobot.bench.trajectory_drive import drive_in_simulator  # noqa: E402
 from rosplan_multirobot.nav.roadmap import RoadmapCache, RoadmapNavigator  # noqa: E402
-from rosplan_multirobot.nav.roadmap.execution import drive_in_simulator  # noqa: E402
 from rosplan_multirobot.world import load_world  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))

@@ -39,11 +39,11 @@ from typing import (
     Tuple,
 )
 
-from rosplan_multirobot.dispatch.feedback import Feedback
 from rosplan_multirobot.pddl import GroundAction, State
 from rosplan_multirobot.pddl.model import NumericEffect, UndefinedFluent, When
 
 from ..pddl.vocabulary import DEFAULT as DEFAULT_VOCABULARY
+from .feedback import Feedback
 from .matching import match_dispatch
 
 Atom = Tuple[str, ...]

@@ -27,10 +27,10 @@ import logging
 from enum import Enum
 from typing import Callable, Dict, List, Optional, Protocol, Sequence, Union
 
+from rosplan_multirobot.actions import feedback as fb
 from rosplan_multirobot.pddl import Condition, State
 from rosplan_multirobot.planning.graph import PlanGraph
 
-from . import feedback as fb
 from .clock import Clock
 from .interference import negated_condition
 from .knowledge import KnowledgeUnavailable, KnowledgeView, start_conditions_unsatisfied

@@ -17,6 +17,7 @@ import heapq
 import itertools
 from typing import Callable, List, Optional, Set, Tuple
 
+from rosplan_multirobot.actions import feedback as fb
 from rosplan_multirobot.actions.lifecycle import (
     ActionLifecycle,
     Dispatch,
@@ -27,7 +28,6 @@ from rosplan_multirobot.actions.lifecycle import (
 )
 from rosplan_multirobot.pddl import State
 
-from . import feedback as fb
 from .clock import Clock
 from .plan import PlanItem
 

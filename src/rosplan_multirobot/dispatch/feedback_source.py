@@ -23,7 +23,7 @@ from __future__ import annotations
 
 from typing import Dict, Optional, Set
 
-from .feedback import ENABLED, ENDS, Feedback
+from ..actions.feedback import ENABLED, ENDS, Feedback
 
 MAX_NODES_PER_ROBOT = 16   # a robot's interfaces, not a flood of names
 

@@ -7,7 +7,7 @@ so the replan starts from a knowledge base that shows what the robots really did
 """
 from typing import List, Optional, Set, Tuple, Union
 
-from . import feedback as fb
+from rosplan_multirobot.actions import feedback as fb
 
 CANCEL_ACTION = "cancel_action"
 

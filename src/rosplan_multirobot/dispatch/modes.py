@@ -2,16 +2,41 @@
 
 Each policy answers `next_ready(d, now)` — one item to dispatch now, or None — and is asked again
 after every dispatch; `wakeup(d)` is the next time at which time alone could change its answer.
+`d` is what a policy may read of the dispatcher running it (DispatchView): the policies sit below
+dispatcher.py, which builds one by mode and implements the view.
 """
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Dict, List, Optional, Sequence, Type
+from typing import Dict, List, Optional, Protocol, Sequence, Type
 
+from ..pddl import State
 from .knowledge import start_conditions_hold
-from .plan import ActionEvent, ActionStatus, PlanItem, Precedence
+from .plan import ActionEvent, ActionRecord, ActionStatus, PlanItem, Precedence
 
-if TYPE_CHECKING:
-    from .dispatcher import PlanDispatcher
+
+class DispatchView(Protocol):
+    """The dispatcher's books as a policy reads them (dispatcher.PlanDispatcher implements it)."""
+
+    @property
+    def records(self) -> Sequence[ActionRecord]: ...    # by action id
+
+    def state(self) -> State: ...                       # the knowledge base's, cached per step
+
+    def waiting_items(self) -> List[PlanItem]: ...
+
+    def first_waiting(self) -> Optional[PlanItem]: ...
+
+    def active_items(self) -> List[PlanItem]: ...
+
+    def planned_start(self, item: PlanItem) -> float: ...
+
+    def late_deadline(self, item: PlanItem) -> float: ...
+
+    def earliest_timeout(self) -> Optional[float]: ...
+
+    def conflict(self, candidate: PlanItem) -> str: ...
+
+    def why_not(self, item: PlanItem) -> str: ...
 
 
 class Policy:
@@ -19,31 +44,31 @@ class Policy:
     uses_timeouts = False       # per-action timeout = planned duration x action_timeout_factor
     fails_when_late = False
 
-    def next_ready(self, d: PlanDispatcher, now: float) -> Optional[PlanItem]:
+    def next_ready(self, d: DispatchView, now: float) -> Optional[PlanItem]:
         raise NotImplementedError
 
-    def wakeup(self, d: PlanDispatcher) -> Optional[float]:
+    def wakeup(self, d: DispatchView) -> Optional[float]:
         return None
 
-    def blocked_reason(self, d: PlanDispatcher) -> str:
+    def blocked_reason(self, d: DispatchView) -> str:
         return ""
 
 
 class ConcurrentOnCompletion(Policy):
     """ROSPlan dispatch_concurrent && dispatch_on_completion: everything is sent at once."""
 
-    def next_ready(self, d: PlanDispatcher, now: float) -> Optional[PlanItem]:
+    def next_ready(self, d: DispatchView, now: float) -> Optional[PlanItem]:
         return d.first_waiting()
 
 
 class SequentialOnCompletion(Policy):
     """!concurrent && on_completion: one at a time, the next when the previous has completed."""
 
-    def next_ready(self, d: PlanDispatcher, now: float) -> Optional[PlanItem]:
+    def next_ready(self, d: DispatchView, now: float) -> Optional[PlanItem]:
         return _one_at_a_time(d)
 
 
-def _one_at_a_time(d: PlanDispatcher) -> Optional[PlanItem]:
+def _one_at_a_time(d: DispatchView) -> Optional[PlanItem]:
     """The first waiting item when no action is active, else None."""
     item = d.first_waiting()
     if item is None or d.active_items():
@@ -54,13 +79,13 @@ def _one_at_a_time(d: PlanDispatcher) -> Optional[PlanItem]:
 class SequentialTimed(Policy):
     """!concurrent && !on_completion: one at a time, and never before its planned start."""
 
-    def next_ready(self, d: PlanDispatcher, now: float) -> Optional[PlanItem]:
+    def next_ready(self, d: DispatchView, now: float) -> Optional[PlanItem]:
         item = _one_at_a_time(d)
         if item is None or now + 1e-9 < d.planned_start(item):
             return None
         return item
 
-    def wakeup(self, d: PlanDispatcher) -> Optional[float]:
+    def wakeup(self, d: DispatchView) -> Optional[float]:
         item = d.first_waiting()
         if item is None or d.active_items():
             return None
@@ -75,13 +100,13 @@ class ConcurrentTimed(Policy):
     """
     fails_when_late = True
 
-    def next_ready(self, d: PlanDispatcher, now: float) -> Optional[PlanItem]:
+    def next_ready(self, d: DispatchView, now: float) -> Optional[PlanItem]:
         item = d.first_waiting()
         if item is None or now + 1e-9 < d.planned_start(item):
             return None
         return item
 
-    def wakeup(self, d: PlanDispatcher) -> Optional[float]:
+    def wakeup(self, d: DispatchView) -> Optional[float]:
         times: List[float] = []
         item = d.first_waiting()
         if item is not None:
@@ -100,7 +125,7 @@ class MultiRobot(Policy):
     checks_conditions = True
     uses_timeouts = True
 
-    def next_ready(self, d: PlanDispatcher, now: float) -> Optional[PlanItem]:
+    def next_ready(self, d: DispatchView, now: float) -> Optional[PlanItem]:
         item = d.first_waiting()
         if item is None:
             return None
@@ -110,11 +135,11 @@ class MultiRobot(Policy):
             return None
         return item
 
-    def blocked_reason(self, d: PlanDispatcher) -> str:
+    def blocked_reason(self, d: DispatchView) -> str:
         item = d.first_waiting()
         return d.why_not(item) if item is not None else ""
 
-    def wakeup(self, d: PlanDispatcher) -> Optional[float]:
+    def wakeup(self, d: DispatchView) -> Optional[float]:
         return d.earliest_timeout()
 
 
@@ -133,7 +158,7 @@ class GraphPolicy(Policy):
         for p in precedences:
             self.incoming.setdefault(p.sink, []).append(p)
 
-    def edges_satisfied(self, d: PlanDispatcher, item: PlanItem) -> bool:
+    def edges_satisfied(self, d: DispatchView, item: PlanItem) -> bool:
         for p in self.incoming.get(item.action_id, ()):
             rec = d.records[p.source]
             if p.source_event == ActionEvent.END and rec.status != ActionStatus.DONE:
@@ -142,21 +167,21 @@ class GraphPolicy(Policy):
                 return False
         return True
 
-    def next_ready(self, d: PlanDispatcher, now: float) -> Optional[PlanItem]:
+    def next_ready(self, d: DispatchView, now: float) -> Optional[PlanItem]:
         state = d.state()
         for item in d.waiting_items():
             if self.edges_satisfied(d, item) and start_conditions_hold(item.action, state):
                 return item
         return None
 
-    def blocked_reason(self, d: PlanDispatcher) -> str:
+    def blocked_reason(self, d: DispatchView) -> str:
         for item in d.waiting_items():
             if not self.edges_satisfied(d, item):
                 continue
             return d.why_not(item)
         return "waiting for plan-graph edges"
 
-    def wakeup(self, d: PlanDispatcher) -> Optional[float]:
+    def wakeup(self, d: DispatchView) -> Optional[float]:
         return d.earliest_timeout()
 
 

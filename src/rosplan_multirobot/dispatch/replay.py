@@ -11,9 +11,9 @@ plan_id 0 (upstream's interfaces) belongs to the latest plan that dispatched tha
 from dataclasses import dataclass, field
 from typing import Any, Dict, Iterable, List, Optional, Sequence, Tuple
 
+from rosplan_multirobot.actions import feedback as fb
 from rosplan_multirobot.pddl import Domain, GroundAction, Problem, State, ground_action
 
-from . import feedback as fb
 from .ledger import CANCEL_ACTION
 
 

@@ -14,10 +14,10 @@ import dataclasses
 from dataclasses import dataclass, field
 from typing import Callable, Dict, Iterable, List, Optional, Sequence, Set, Tuple
 
+from rosplan_multirobot.actions import feedback as fb
 from rosplan_multirobot.pddl import Domain, PlanStep, Problem, State
 from rosplan_multirobot.planning.graph import build_plan_graph
 
-from . import feedback as fb
 from .clock import ManualClock
 from .dispatcher import SUCCEEDED, DispatchLog, PlanDispatcher
 from .executor import EventQueue, Interval, SimulatedRobots, same_instant_or_before

@@ -1,7 +1,7 @@
 """The unicycle tracking law for timed poses: feedforward velocities from the reference's
 derivative plus feedback on the error in the robot's frame (the standard Kanayama law), so small
 lags do not accumulate. One place for it: the ROS path executor (execution/timed.py) and the
-benchmark's open-loop driving of planned trajectories (nav/roadmap/execution.py) both call it.
+benchmark's open-loop driving of planned trajectories (bench/trajectory_drive.py) both call it.
 """
 from __future__ import annotations
 

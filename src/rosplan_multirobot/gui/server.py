@@ -47,7 +47,8 @@ from ..analysis.palette import ROBOT_COLOURS
 from ..safe_yaml import MAX_YAML_BYTES, load_yaml, load_yaml_file
 from ..scenario.generate import generate
 from ..scenario.launch_args import LAUNCH_ARGS, LaunchArgError, check_launch_args, launch_text
-from ..scenario.model import PACKAGE_ROOT, Scenario, ScenarioError, resolve_path, scenario_from_dict
+from ..scenario.load import scenario_from_dict
+from ..scenario.model import PACKAGE_ROOT, Scenario, ScenarioError, resolve_path
 from ..textfile import TextFileError, TextProblem, read_bytes
 from ..world import WorldError, _natural_key, load_world
 from .security import (

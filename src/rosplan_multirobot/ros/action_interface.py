@@ -28,6 +28,7 @@ from typing import Callable, Dict, Iterable, List, Mapping, Optional, Sequence, 
 import rospy
 from diagnostic_msgs.msg import KeyValue
 
+from rosplan_multirobot.actions.feedback import Feedback
 from rosplan_multirobot.actions.lifecycle import (
     CANCEL_ACTION,
     ActionLifecycle,
@@ -43,7 +44,6 @@ from rosplan_multirobot.actions.lifecycle import (
 )
 from rosplan_multirobot.actions.lifecycle import Atom as LifecycleAtom
 from rosplan_multirobot.actions.matching import GroundFact
-from rosplan_multirobot.dispatch.feedback import Feedback
 from rosplan_multirobot.knowledge import Update
 from rosplan_multirobot.knowledge.base import KnowledgeKind, UpdateOp
 from rosplan_multirobot.msg import ActionDispatch, ActionFeedback, ActionRefusal

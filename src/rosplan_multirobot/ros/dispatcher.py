@@ -45,9 +45,9 @@ import rospy
 from std_msgs.msg import String
 from std_srvs.srv import Empty, EmptyResponse
 
+from rosplan_multirobot.actions import feedback as fb
 from rosplan_multirobot.actions.lifecycle import Change, StateStore, orphaned_start
 from rosplan_multirobot.dispatch import SUCCEEDED, FailureKind, PlanDispatcher, PlanItem, PlanOutcome
-from rosplan_multirobot.dispatch import feedback as fb
 from rosplan_multirobot.dispatch.dispatcher import ACTIVE
 from rosplan_multirobot.dispatch.dot import plan_dot
 from rosplan_multirobot.dispatch.feedback_source import FeedbackSources

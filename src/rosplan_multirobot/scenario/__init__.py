@@ -10,7 +10,8 @@ from .generate import (
                        waypoint_file_data,
                        world_file_data,
 )
-from .model import Goals, Robot, Scenario, ScenarioError, load_scenario, scenario_from_dict, scenario_to_dict
+from .load import load_scenario, scenario_from_dict
+from .model import Goals, Robot, Scenario, ScenarioError, scenario_to_dict
 from .validation import reachable_waypoints
 
 __all__ = ["Scenario", "Robot", "Goals", "ScenarioError", "load_scenario", "scenario_from_dict",

@@ -24,7 +24,7 @@ from ..world import World, world_to_data
 from .capabilities import Capabilities, scenario_capabilities
 from .launch_args import launch_defaults
 from .launch_args import launch_text as _launch_arg_text
-from .model import PACKAGE_ROOT, Scenario
+from .model import PACKAGE_ROOT, Scenario, scenario_to_dict
 
 PROBLEM_FILE, WAYPOINT_FILE, WORLD_FILE, LAUNCH_FILE, SCENARIO_FILE, DOMAIN_FILE = (
     "problem.pddl", "waypoints.yaml", "world.yaml", "mission.launch", "scenario.yaml", "domain.pddl")
@@ -370,7 +370,6 @@ def launch_text(scenario: Scenario, out_dir: str) -> str:
 def generate(scenario: Scenario, out_dir: str) -> Dict[str, str]:
     """Write every generated file into out_dir; returns {kind: path}. Texts are produced first,
     so a failure leaves out_dir untouched."""
-    from .model import scenario_to_dict
     caps = capabilities(scenario)
     texts = {
         "problem": (PROBLEM_FILE, problem_text(scenario)),

@@ -19,7 +19,8 @@ initial door states and goals -- everything the generators need to write a missi
                                           # pddl/vocabulary.py infers what is not given)
 
 Parsing checks the structure and names (every message names the file and the key at fault);
-map checks (walls, shared cells, reachability) live in validation.py and run in load_scenario.
+map and domain checks (walls, shared cells, reachability) live in validation.py; load.py reads a
+file and runs all of them (load_scenario, scenario_from_dict).
 """
 from __future__ import annotations
 
@@ -27,13 +28,12 @@ import math
 import os
 import re
 from dataclasses import dataclass, field
-from typing import Callable, Dict, List, NoReturn, Optional, Tuple
+from typing import Callable, Dict, List, NoReturn, Tuple
 
 from ..pddl.vocabulary import DEFAULT as DEFAULT_VOCABULARY
 from ..pddl.vocabulary import SCENARIO_KEYS as VOCABULARY_KEYS
 from ..pddl.vocabulary import Vocabulary
-from ..safe_yaml import load_yaml_file
-from ..textfile import TextFileError, clip_message, shown_path
+from ..textfile import clip_message, shown_path
 from ..world import Cell, World, WorldError, _natural_key, load_world
 from .launch_args import LAUNCH_ARGS, LaunchArgError, Value, check_launch_args
 
@@ -122,23 +122,6 @@ def resolve_path(value: str, base_dir: str) -> str:
         if os.path.exists(candidate):
             return candidate
     return os.path.normpath(os.path.join(base_dir, value))
-
-
-def load_scenario(path: str) -> Scenario:
-    """Read, parse and validate a scenario file; raises ScenarioError naming the file and key."""
-    try:
-        data = load_yaml_file(path, MAX_SCENARIO_BYTES, "scenario file")
-    except TextFileError as e:    # the cause tells callers which problem it was
-        raise ScenarioError(str(e)) from e
-    return scenario_from_dict(data, path, os.path.dirname(os.path.abspath(path)))
-
-
-def scenario_from_dict(data, path: str = "<memory>", base_dir: Optional[str] = None) -> Scenario:
-    """Parse and validate a scenario given as plain data (the GUI posts JSON of this shape)."""
-    from .validation import validate  # map checks; imported here to keep the modules acyclic
-    scenario = parse_scenario(data, path, base_dir or os.getcwd())
-    validate(scenario)
-    return scenario
 
 
 def parse_scenario(data, path: str, base_dir: str) -> Scenario:

@@ -1,6 +1,7 @@
 """Map and domain checks of a parsed scenario: robots on distinct free cells, capabilities the
 domain knows, names that are distinct lower-case PDDL objects, every goal reachable on the map by
-a robot able to do it, and a generated problem that loads (what validate accepts, generate writes).
+a robot able to do it. That the problem generate writes loads is checked after these, by load.py
+(the generator reads a validated scenario, so it sits above this module).
 
 Reachability follows the domain's door rule: a closed door opens only when a robot able to run
 the door-opening operator can reach one of its operated_from waypoints; opened doors widen every
@@ -28,7 +29,6 @@ def validate(scenario: Scenario) -> None:
     domain = _check_domain(scenario, fail)
     _check_names(scenario, domain, fail)
     _check_reachability(scenario, fail)
-    _check_problem(scenario, fail)
 
 
 def _failer(path):
@@ -115,14 +115,6 @@ def _check_names(scenario: Scenario, domain, fail):
             if name in domain.constants:
                 fail("%s: %s is a constant of domain %s" % (what, name, domain.name))
             taken[name] = what
-
-
-def _check_problem(scenario: Scenario, fail):
-    from .generate import problem_text  # the generator imports the model; imported here to stay acyclic
-    try:
-        problem_text(scenario)
-    except PddlError as e:
-        fail("the problem this scenario generates does not load: %s" % e)
 
 
 def reachable_waypoints(scenario: Scenario) -> Dict[str, Set[str]]:

@@ -360,7 +360,7 @@ def crossing_robots(house: Warehouse, scenario: Dict[str, Any]) -> Dict[str, str
 def write_warehouse(seed: int, robots: int, out_dir: str, crossing: Optional[int] = None) -> Dict[str, str]:
     """Generate the warehouse and its scenario, check the scenario with the scenario tool's own
     validation, write DIR/world.yaml and DIR/scenario.yaml; the two paths."""
-    from .model import scenario_from_dict
+    from .load import scenario_from_dict
     house = generate_warehouse(seed, robots)
     scenario = warehouse_scenario(house, crossing=crossing)
     os.makedirs(out_dir, exist_ok=True)

@@ -8,7 +8,8 @@ import pytest
 import yaml
 
 from rosplan_multirobot.scenario.__main__ import main
-from rosplan_multirobot.scenario.model import ScenarioError, load_scenario
+from rosplan_multirobot.scenario.load import load_scenario
+from rosplan_multirobot.scenario.model import ScenarioError
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
 WORLD = os.path.join(ROOT, "worlds", "doors.yaml")

@@ -1,5 +1,7 @@
 """Drive timed trajectories in the Bullet simulator core and count contacts: the collision metric
-of the benchmark and the scenario tests, for any backend whose answer is timed poses.
+of the roadmap benchmark (bench/roadmap.py) and its tests, for any backend whose answer is timed
+poses. It sits above the planner (it drives the simulator and the executor's tracking law), not
+inside nav/.
 
 Each robot tracks its reference pose with the tracking law of execution/tracking.py (the one
 the robots' path executor uses): feedforward from the trajectory's derivative plus feedback.
@@ -12,9 +14,9 @@ import math
 from dataclasses import dataclass
 from typing import Dict, Optional
 
-from ...execution.tracking import TrackingGains, reference_velocity, tracking_command
-from ...world import World
-from .trajectory import Trajectory
+from rosplan_multirobot.execution.tracking import TrackingGains, reference_velocity, tracking_command
+from rosplan_multirobot.nav.roadmap.trajectory import Trajectory
+from rosplan_multirobot.world import World
 
 
 @dataclass
@@ -30,7 +32,7 @@ class DriveReport:
 def drive_in_simulator(world: World, trajectories: Dict[str, Trajectory], robot_radius: float = 0.18,
                        physics_step: float = 0.01, tail: float = 1.0, gain_x: float = 2.0,
                        gain_y: float = 8.0, gain_yaw: float = 3.0) -> DriveReport:
-    from ...sim import DriveLimits, RobotSpec, SimConfig, Simulator  # pybullet only when used
+    from rosplan_multirobot.sim import DriveLimits, RobotSpec, SimConfig, Simulator  # pybullet only when used
 
     names = sorted(trajectories)
     specs = []
