@@ -37,6 +37,10 @@ class WarehouseRun(unittest.TestCase):
         command = [sys.executable, "-m", "rosplan_multirobot.scenario", "run",
                    os.path.join(ROOT, scenario), "--out", cls.out, "--timeout", str(timeout)]
         command += shlex.split(rospy.get_param("~args", ""))
+        # `run` records a bag and analyses it by default; a 16-robot bag is still hundreds of MB
+        # (issue 27 item 7), beyond this test's time limit to read: these runs check the summary
+        if not any(a.startswith("record:=") for a in command):
+            command.append("record:=false")
         proc = subprocess.run(command, cwd=ROOT, env=env, stdout=subprocess.PIPE,
                               stderr=subprocess.STDOUT, text=True, timeout=timeout + 60)
         cls.returncode, cls.output = proc.returncode, proc.stdout

@@ -171,7 +171,7 @@ def test_no_robot_poses_draws_no_empty_plots_and_says_why(tmp_path, capsys):
 
 def sim1_bag(path):
     """robot1 reaches wp6 and then opens door b from there (the door's `to` side is no goal of
-    it: nav planned no path for open_door), robot2 stops 1.2 m short of wp10; one robot-wall,
+    it: open_door is no drive), robot2 stops 1.2 m short of wp10; one robot-wall,
     one robot-door and one robot-robot contact."""
     b = Bag(path)
     b.robot_key(99.0, "v")
@@ -206,7 +206,9 @@ def test_contacts_by_kind_and_arrival_by_ground_truth(tmp_path, capsys):
     assert (m["robot_robot_contacts"], m["robot_wall_contacts"], m["robot_door_contacts"]) == (1, 1, 1)
     assert (m["arrivals"]["robot1"]["goal"], m["arrivals"]["robot1"]["arrived"]) == ("wp6", True)
     assert m["arrivals"]["robot2"]["arrived"] is False           # a succeeded goto, not there
-    assert m["arrivals"]["robot2"]["distance"] == pytest.approx(0.2 * (6.0 ** 2 + 0.5 ** 2) ** 0.5, abs=0.01)
+    # 1.20 m short of wp10's cell: 0.71 m from the nearest of its slots, the neighbour cell
+    # on its way
+    assert m["arrivals"]["robot2"]["distance"] == pytest.approx(0.707, abs=0.01)
     assert m["robots_arrived"] == 1
     assert main([bag, "--out", str(tmp_path / "out"), "--world", str(ROOT / "worlds" / "doors.yaml")]) == 0
     text = capsys.readouterr().out

@@ -148,7 +148,7 @@ def test_run_hands_the_checked_files_over_to_the_ros_runner(tmp_path, monkeypatc
     assert handed == [(sys.executable, [
         sys.executable, "-m", ROS_RUNNER, scenario_file("warehouse12"), "--launch",
         os.path.join(out, "mission.launch"), "--out", out, "--port", "0", "--timeout", "42.0",
-        "nav_backend:=roadmap"])]
+        "nav_backend:=roadmap", "record:=true"])]
 
 
 def test_nav_pauses_the_simulation_only_when_the_scenario_says_so(tmp_path):

@@ -3,6 +3,13 @@
 The robot of an action is its parameter named by the dispatcher's robot parameter key (recorded
 in the bag by the dispatcher, or given), by the rule of dispatch/plan.py; an action without that
 parameter belongs to no robot (NO_ROBOT).
+
+What an action is comes from the plan, never from the motion recorded during it: its operator's
+role in the domain's vocabulary (pddl/vocabulary.py: drive, door or act). A robot's last goal is
+the destination (the vocabulary's to_key) of its last drive action, so a door action during which
+the robot shuffled aside is not a drive and its door-side parameters are no goal. A robot has
+arrived when its last pose is on a slot of that waypoint (nav/slots.py waypoint_at_pose: the test
+the scenario tool and recovery use).
 """
 from __future__ import annotations
 
@@ -14,12 +21,16 @@ from typing import Dict, List, Optional, Set, Tuple
 
 from ..dispatch.ledger import CANCEL_ACTION
 from ..dispatch.plan import DEFAULT_ROBOT_KEY, robot_of
+from ..nav.slots import slot_distance, waypoint_at_pose
+from ..pddl.vocabulary import DEFAULT as DEFAULT_VOCABULARY
+from ..pddl.vocabulary import Vocabulary
 from .palette import natural_sorted
 
 ENABLED, SUCCEEDED, FAILED, PRECONDITION_FALSE = 1, 2, 10, 0
 NO_ROBOT = "(no robot)"
-ARRIVAL_TOLERANCE = 0.25     # metres between a robot's last pose and its last goal
-TO_KEY = "to"                # the goal waypoint parameter of a navigation action
+# metres between a robot's last pose and the end of its last planned path when there is no world
+# to place its goal on (with a world: half a cell from one of the goal waypoint's slots)
+ARRIVAL_TOLERANCE = 0.25
 
 
 class Outcome(str, Enum):
@@ -32,7 +43,8 @@ class Outcome(str, Enum):
 class KeySource(str, Enum):
     GIVEN = "given"           # --robot-key
     RECORDED = "recorded"     # the dispatcher's latched topic in the bag
-    DEFAULT = "default"       # neither: ROSPlan's default key v
+    VOCABULARY = "vocabulary"  # not recorded: the domain's vocabulary (a scenario's, --domain)
+    DEFAULT = "default"       # none of these: ROSPlan's default key v
 
 
 class ContactKind(str, Enum):
@@ -66,11 +78,21 @@ def _params(msg) -> Dict[str, str]:
     return {kv.key: kv.value for kv in msg.parameters}
 
 
-def action_table(run, robot_key: str = DEFAULT_ROBOT_KEY) -> List[dict]:
-    """One row per dispatched action (plan_id, action_id): robot, name, parameters, dispatch,
-    start (ACTION_ENABLED), end (success or failure) and outcome, times relative to the first
-    dispatch. A failure after a cancel_action for the action, or after a newer plan's first
-    dispatch, is a cancellation."""
+def _reason(feedback) -> str:
+    """The `reason` an action interface gives with its feedback (ros/action_interface.py)."""
+    for kv in getattr(feedback, "information", None) or []:
+        if kv.key == "reason":
+            return str(kv.value)
+    return ""
+
+
+def action_table(run, robot_key: str = DEFAULT_ROBOT_KEY,
+                 vocabulary: Vocabulary = DEFAULT_VOCABULARY) -> List[dict]:
+    """One row per dispatched action (plan_id, action_id): robot, name, role (the operator's in
+    the vocabulary: drive, door or act), parameters, dispatch, start (ACTION_ENABLED), end
+    (success or failure), outcome and the interface's reason for a failure, times relative to
+    the first dispatch. A failure after a cancel_action for the action, or after a newer plan's
+    first dispatch, is a cancellation."""
     rows: Dict[Tuple[int, int], dict] = {}
     cancelled_at: Dict[Tuple[int, int], float] = {}
     plan_first: Dict[int, float] = {}
@@ -84,9 +106,9 @@ def action_table(run, robot_key: str = DEFAULT_ROBOT_KEY) -> List[dict]:
         params = _params(m)
         rows.setdefault(key, {
             "plan_id": m.plan_id, "action_id": m.action_id, "name": m.name,
-            "robot": action_robot(params, robot_key), "parameters": params,
-            "planned_duration": float(m.duration), "dispatch": t - t0, "start": None,
-            "end": None, "outcome": Outcome.UNFINISHED.value})
+            "role": vocabulary.role(m.name), "robot": action_robot(params, robot_key),
+            "parameters": params, "planned_duration": float(m.duration), "dispatch": t - t0,
+            "start": None, "end": None, "outcome": Outcome.UNFINISHED.value, "reason": ""})
     later_plan = {}
     for pid, t in plan_first.items():
         later = [u for q, u in plan_first.items() if q != pid and u > t]
@@ -102,7 +124,9 @@ def action_table(run, robot_key: str = DEFAULT_ROBOT_KEY) -> List[dict]:
             row["end"] = t - t0
             if f.status == SUCCEEDED:
                 row["outcome"] = Outcome.SUCCEEDED.value
-            elif (key in cancelled_at and cancelled_at[key] <= t) or (
+                continue
+            row["reason"] = _reason(f)
+            if (key in cancelled_at and cancelled_at[key] <= t) or (
                     later_plan[f.plan_id] is not None and later_plan[f.plan_id] <= t):
                 row["outcome"] = Outcome.CANCELLED.value
             else:
@@ -212,58 +236,68 @@ def _body(name: str) -> str:
     return name.split("/")[0].split(":")[0]
 
 
-def navigation_actions(run, rows: List[dict]) -> Set[str]:
-    """Names of the actions that drive a robot: those during which nav planned a path for the
-    robot executing them (a RobotPath of that robot between the action's dispatch and end)."""
-    t0 = first_dispatch(run)
-    names = set()
-    for t, p in run.paths:
-        for r in rows:
-            end = r["end"] if r["end"] is not None else float("inf")
-            if r["robot"] == p.robot_name and r["dispatch"] - 1e-6 <= t - t0 <= end + 1e-6:
-                names.add(r["name"])
-    return names
+def tolerance_for(world=None, tolerance: Optional[float] = None) -> float:
+    """Metres within which a robot has arrived: the given one, else half a cell of the world
+    (nav/slots.py's default), else ARRIVAL_TOLERANCE."""
+    if tolerance is not None:
+        return tolerance
+    return world.resolution / 2 if world is not None else ARRIVAL_TOLERANCE
 
 
 def arrivals(run, rows: List[dict], tracks: Dict[str, list], world=None,
-             tolerance: float = ARRIVAL_TOLERANCE) -> Dict[str, dict]:
-    """Per robot with a recorded pose that was sent somewhere: its last goal (the `to` waypoint
-    of its last navigation action, placed by the world file; without one, the end of the last
-    path planned for it), its last pose, the distance between them and whether it is within
-    tolerance. A goto that failed before nav planned it still counts as the robot's goal."""
+             tolerance: Optional[float] = None,
+             vocabulary: Vocabulary = DEFAULT_VOCABULARY) -> Dict[str, dict]:
+    """Per robot with a recorded pose that the plan drove: its last goal (the destination, the
+    vocabulary's to_key, of its last drive action, whatever its outcome), its last pose, the
+    distance between them and whether it arrived. With a world placing the goal: the distance
+    is to the nearest of the waypoint's slots and the robot has arrived when waypoint_at_pose
+    puts it at the goal (within `tolerance`, default half a cell); `at` is the waypoint it is
+    at, if any. Without a world: the goal is the end of the last path planned for the robot
+    since that drive's dispatch. Door and other actions are never goals."""
     t0 = first_dispatch(run)
-    nav = navigation_actions(run, rows)
+    tol = tolerance_for(world, tolerance)
     out = {}
     for robot in natural_sorted(tracks):
         if not tracks[robot]:
             continue
-        last = next((r for r in reversed(rows) if r["robot"] == robot and r["name"] in nav), None)
+        last = next((r for r in reversed(rows) if r["robot"] == robot and r["name"] == vocabulary.drive),
+                    None)
         if last is None:
             continue
-        goal, where = None, None
-        to = last["parameters"].get(TO_KEY)
+        to = last["parameters"].get(vocabulary.to_key)
+        _, x, y = tracks[robot][-1]
+        entry: dict = {"goal": to, "action": "(%s %s)" % (last["name"], " ".join(last["parameters"].values())),
+                       "final_xy": [round(x, 3), round(y, 3)]}
         if world is not None and to in world.waypoints:
-            goal, where = world.waypoint_position(to), to
+            gx, gy = world.waypoint_position(to)
+            at = waypoint_at_pose(world, x, y, tol, prefer=[to])
+            entry.update(goal_xy=[round(gx, 3), round(gy, 3)],
+                         distance=round(slot_distance(world, to, x, y), 3), at=at, arrived=at == to)
         else:
             ends = [(t, p) for t, p in run.paths if p.robot_name == robot and p.steps
                     and t - t0 >= last["dispatch"] - 1e-6]
-            if ends:
-                step = ends[-1][1].steps[-1]
-                goal, where = (step.pose.x, step.pose.y), to or "end of its last planned path"
-        if goal is None:
-            continue
-        _, x, y = tracks[robot][-1]
-        distance = math.hypot(x - goal[0], y - goal[1])
-        out[robot] = {"goal": where, "goal_xy": [round(goal[0], 3), round(goal[1], 3)],
-                      "final_xy": [round(x, 3), round(y, 3)], "distance": round(distance, 3),
-                      "arrived": distance <= tolerance}
+            if not ends:
+                continue
+            step = ends[-1][1].steps[-1]
+            distance = math.hypot(x - step.pose.x, y - step.pose.y)
+            entry.update(goal=to or "end of its last planned path",
+                         goal_xy=[round(step.pose.x, 3), round(step.pose.y, 3)],
+                         distance=round(distance, 3), at=None, arrived=distance <= tol)
+        out[robot] = entry
     return out
 
 
 def compute_metrics(run, robot_radius: float = 0.18, robot_key: Optional[str] = None,
-                    world=None, arrival_tolerance: float = ARRIVAL_TOLERANCE) -> dict:
+                    world=None, arrival_tolerance: Optional[float] = None,
+                    vocabulary: Optional[Vocabulary] = None) -> dict:
+    """The run's metrics; vocabulary: the domain's names (which operator drives, its destination
+    parameter; default: the doors domain's); its robot key is used unless robot_key is given or
+    the bag recorded one."""
+    vocab = vocabulary or DEFAULT_VOCABULARY
     key, source = resolve_robot_key(run, robot_key)
-    rows = action_table(run, key)
+    if source == KeySource.DEFAULT and vocabulary is not None:
+        key, source = vocabulary.robot_key, KeySource.VOCABULARY
+    rows = action_table(run, key, vocab)
     ends = [r["end"] for r in rows if r["end"] is not None]
     makespan = max(ends) if ends else 0.0
     final = [m for _, m in run.mission if m.final]
@@ -290,7 +324,8 @@ def compute_metrics(run, robot_radius: float = 0.18, robot_key: Optional[str] = 
     planned: Dict[str, float] = {}
     for _, p in run.paths:
         planned[p.robot_name] = planned.get(p.robot_name, 0.0) + planned_length(p.steps)
-    arrived = arrivals(run, rows, tracks, world, arrival_tolerance)
+    tol = tolerance_for(world, arrival_tolerance)
+    arrived = arrivals(run, rows, tracks, world, tol, vocab)
     count = {o: sum(r["outcome"] == o.value for r in rows) for o in Outcome}
     return {
         "goal_achieved": goal,
@@ -319,7 +354,9 @@ def compute_metrics(run, robot_radius: float = 0.18, robot_key: Optional[str] = 
         "path_length_planned": {n: round(planned[n], 3) for n in natural_sorted(planned)},
         "idle_time": {n: round(idle_time(rows, n, makespan), 3) for n in robots
                       if any(r["robot"] == n for r in rows)},
-        "arrival_tolerance": arrival_tolerance,
+        "drive": vocab.drive,
+        "drive_in_plan": any(r["role"] == "drive" for r in rows),
+        "arrival_tolerance": tol,
         "arrivals": arrived,
         "robots_arrived": sum(a["arrived"] for a in arrived.values()),
         "duration_recorded": round(run.end - run.start, 3),

@@ -4,7 +4,7 @@ were held back. Every argument is clipped, so a 1 MB name costs one short line."
 import logging
 import threading
 import time
-from typing import Callable
+from typing import Callable, Dict, Hashable
 
 import rospy
 
@@ -40,6 +40,42 @@ class WarningLimiter:
                 self.held_back += 1
                 return False
             self.logged += 1
+        self.log(clip(text, LINE_LENGTH))
+        return True
+
+
+class KeyedThrottle:
+    """At most one warning per key per `period` seconds. A robot's heartbeat repeats a refused
+    report with a new step number each time, so throttling identical lines lets every one
+    through (1,376 of one run's 1,400 warnings were one robot's "cannot have reached step N");
+    keyed by robot and kind of refusal, one line per period remains, and the next says how
+    many like it were held back. Keys beyond max_keys share one (a flood of names cannot grow
+    the table)."""
+
+    OVERFLOW = ("(other keys)",)
+
+    def __init__(self, period: float = 5.0, clock: Callable[[], float] = time.monotonic,
+                 log: Callable[..., None] = rospy.logwarn, max_keys: int = 10_000) -> None:
+        self.period, self.clock, self.log, self.max_keys = period, clock, log, max_keys
+        self.lock = threading.Lock()
+        self.last: Dict[Hashable, float] = {}
+        self.held: Dict[Hashable, int] = {}
+
+    def warn(self, key: Hashable, fmt: str, *args: object) -> bool:
+        """Log fmt % args (arguments clipped) unless `key` was logged less than a period ago;
+        True when it was logged."""
+        with self.lock:
+            if key not in self.last and len(self.last) >= self.max_keys:
+                key = self.OVERFLOW
+            now = self.clock()
+            if now - self.last.get(key, -float("inf")) < self.period:
+                self.held[key] = self.held.get(key, 0) + 1
+                return False
+            self.last[key] = now
+            held = self.held.pop(key, 0)
+        text = fmt % tuple(clip(a, ARG_LENGTH) if isinstance(a, str) else a for a in args)
+        if held:
+            text += " (and %d more like it in the last %.0f s)" % (held, self.period)
         self.log(clip(text, LINE_LENGTH))
         return True
 

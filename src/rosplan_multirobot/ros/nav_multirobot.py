@@ -45,6 +45,7 @@ Publishes ~yields (RobotPath, action_id -1): yield moves given to robots standin
 from __future__ import annotations
 
 import colorsys
+import re
 import threading
 import time
 from typing import Any, Callable, Dict, List, Optional, Protocol, Tuple
@@ -59,7 +60,7 @@ from rosplan_multirobot.nav.complete.params import CompleteParams
 from rosplan_multirobot.nav.grid.navigator import GridNavigator
 from rosplan_multirobot.nav.navigator import Cell, NavAnswer, Navigator, Outcome, PlanRequest
 from rosplan_multirobot.nav.request_batch import RequestBatcher
-from rosplan_multirobot.ros.log_limit import WarningLimiter
+from rosplan_multirobot.ros.log_limit import KeyedThrottle, WarningLimiter
 from rosplan_multirobot.ros.nav_roadmap import navigator_from_params as roadmap_from_params
 from rosplan_multirobot.ros.path_msgs import OUTCOME_CODES, path_step_msg
 from rosplan_multirobot.ros.sim_pause import SimulationPause
@@ -130,6 +131,7 @@ class NavMultirobotNode:
         # robot -> the node that asked for its latest path or parking: its progress reporter
         self.reporters: Dict[str, str] = {}
         self.report_warnings = WarningLimiter()
+        self.refusal_warnings = KeyedThrottle(5.0)
         rospy.set_param("~path_kind", self.nav.path_kind.value)
         self.batch_attempts = int(rospy.get_param("~batch_attempts", 8))
         self.sim_pause = SimulationPause(str(rospy.get_param("~pause_simulator", "") or ""))
@@ -305,9 +307,10 @@ class NavMultirobotNode:
                 rospy.logdebug("nav_multirobot: %s", ack.message)
                 self._publish_markers()
             else:
-                # a refused report is repeated by the robot's heartbeat: identical lines once
-                # every 5 s
-                rospy.logwarn_throttle_identical(5.0, "nav_multirobot: %s" % ack.message)
+                # a refused report is repeated by the robot's heartbeat, each time with its
+                # latest step: one line per robot and kind of refusal every 5 s
+                kind = re.sub(r"-?\d+(\.\d+)?", "#", ack.message)[:80]
+                self.refusal_warnings.warn((msg.robot_name, kind), "nav_multirobot: %s", ack.message)
 
     def _publish_markers(self) -> None:
         arr = MarkerArray(markers=[Marker(action=Marker.DELETEALL)])

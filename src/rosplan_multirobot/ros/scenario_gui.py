@@ -86,8 +86,9 @@ class MissionMonitor:
             self.progress.on_dispatch(msg.plan_id, msg.action_id, msg.name, _params(msg), self._now())
 
     def _on_feedback(self, msg):
+        reason = next((kv.value for kv in msg.information if kv.key == "reason"), "")
         with self.lock:
-            self.progress.on_feedback(msg.plan_id, msg.action_id, msg.status, self._now())
+            self.progress.on_feedback(msg.plan_id, msg.action_id, msg.status, self._now(), reason)
 
     def _on_status(self, msg):
         with self.lock:

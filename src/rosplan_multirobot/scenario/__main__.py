@@ -7,9 +7,11 @@
 `run` generates and checks the files here, then hands over to the ROS runner (ros/scenario_run.py),
 which starts the launch file with roslaunch on a private master (a free port, never 11311) and
 prints progress (actions done / total, robots arrived) until the mission ends (the generated
-launch file's mission_runner starts the mission; with autostart:=false pass --trigger). Exit
-status 0 when the goal was achieved, 1 when the mission failed or timed out, 2 for an invalid
-scenario or launch argument.
+launch file's mission_runner starts the mission; with autostart:=false pass --trigger), then the
+analysis of the run's bag (recorded unless record:=false: goal, arrivals, contacts, makespan,
+plots in DIR/analysis). Without --timeout the run may take as long as its plans allow
+(scenario/outcome.py). Exit status 0 when the goal was achieved, 1 when the mission failed or
+timed out, 2 for an invalid scenario or launch argument.
 """
 import argparse
 import os
@@ -17,7 +19,9 @@ import sys
 from typing import List
 
 from .generate import capabilities, generate
-from .model import ScenarioError, load_scenario
+from .load import load_scenario
+from .model import ScenarioError
+from .outcome import with_recording
 
 # The module that runs a generated launch file on its own master (a ROS node).
 ROS_RUNNER = "rosplan_multirobot.ros.scenario_run"
@@ -76,8 +80,10 @@ def cmd_run(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario)
     paths = generate(scenario, args.out)
     launch_args = check_cli_launch_args(args.launch_args, launch_arguments(paths["launch"]))
+    launch_args = with_recording(launch_args, scenario.launch)   # the analysis reads the bag
     argv = [sys.executable, "-m", ROS_RUNNER, args.scenario, "--launch", paths["launch"],
-            "--out", args.out, "--port", str(args.port), "--timeout", repr(args.timeout)]
+            "--out", args.out, "--port", str(args.port)]
+    argv += ["--timeout", repr(args.timeout)] if args.timeout is not None else []
     argv += (["--trigger"] if args.trigger else []) + launch_args
     sys.stdout.flush()
     sys.stderr.flush()
@@ -99,7 +105,9 @@ def main(argv=None) -> int:
     p.add_argument("scenario")
     p.add_argument("--out", required=True, help="output directory")
     p.add_argument("--port", type=int, default=0, help="master port (default: a free one)")
-    p.add_argument("--timeout", type=float, default=300.0, help="seconds before giving up")
+    p.add_argument("--timeout", type=float, default=None,
+                   help="wall seconds before giving up (default: as long as the plans allow, "
+                        "by their makespans and the drives' path timeouts, 300 s to plan)")
     p.add_argument("--trigger", action="store_true",
                    help="call /rosplan_mission/run_mission yourself (with autostart:=false)")
     p.set_defaults(launch_args=[])

@@ -55,6 +55,7 @@ class ActionRecord:
     ended: Optional[float] = None
     state: ActionState = ActionState.PLANNED
     cancel_requested: bool = False
+    reason: str = ""          # the interface's reason for a failure (its feedback's `reason`)
 
     def robot(self, robot_key: str = DEFAULT_ROBOT_KEY) -> str:
         return robot_of(self.params, robot_key) or ""
@@ -132,7 +133,9 @@ class MissionProgress:
             plan.first_dispatch = now
         rec.dispatched, rec.state = now, ActionState.DISPATCHED
 
-    def on_feedback(self, plan_id: int, action_id: int, status: int, now: float) -> None:
+    def on_feedback(self, plan_id: int, action_id: int, status: int, now: float,
+                    reason: str = "") -> None:
+        """An action's feedback; reason: the interface's for a failure."""
         plan = self._plan(plan_id)
         rec = plan.actions.get(action_id) if plan else None
         if rec is None:
@@ -152,7 +155,7 @@ class MissionProgress:
                     self.arrived.pop(robot, None)  # left its end point again
         elif status in (ACTION_FAILED, ACTION_PRECONDITION_FALSE):
             superseded = plan is not self.history[-1]
-            rec.ended = now
+            rec.ended, rec.reason = now, reason
             rec.state = (ActionState.CANCELLED if rec.cancel_requested or superseded
                          else ActionState.FAILED)
 
@@ -202,7 +205,7 @@ class MissionProgress:
                     "name": r.name, "text": r.text(), "robot": r.robot(self.robot_key),
                     "planned_start": r.planned_start, "planned_duration": r.planned_duration,
                     "dispatched": r.dispatched, "started": r.started, "ended": r.ended,
-                    "state": r.state.value})
+                    "state": r.state.value, "reason": r.reason})
         return {
             "counts": self.counts(), "arrived": sorted(self.arrived), "robots": sorted(self.goal_ends),
             "stage": self.stage, "finished": self.finished, "goal_achieved": self.goal_achieved,

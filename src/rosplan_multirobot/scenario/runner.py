@@ -5,7 +5,7 @@ import os
 import signal
 import socket
 import subprocess
-from typing import Any, Dict, Optional
+from typing import Any, Dict, Optional, Sequence
 
 
 def free_port() -> int:
@@ -40,11 +40,19 @@ def read_result(path: str) -> Optional[Dict[str, Any]]:
 
 
 def write_summary(path: str, snap: Dict[str, Any], result: Optional[Dict[str, Any]],
-                  contacts: Dict[str, Any], seconds: float) -> Dict[str, Any]:
-    """summary.json: the outcome, the replans and the contacts of a run (what tests read)."""
+                  contacts: Dict[str, Any], seconds: float, timed_out: Optional[str] = None,
+                  explanation: Sequence[str] = ()) -> Dict[str, Any]:
+    """summary.json: the outcome, the replans and the contacts of a run (what tests read); a
+    timed-out run says why (timed_out) and every run what went wrong (explanation: failed
+    actions with their reasons, actions still running). Without the mission runner's result
+    (a timeout) the replans are the plans the monitor saw, less one."""
+    replans = (result or {}).get("replans")
+    if replans is None:
+        replans = max(0, len(snap.get("plans") or []) - 1)
     summary = {"finished": bool(snap.get("finished")),
                "goal_achieved": bool(snap.get("goal_achieved") or (result or {}).get("goal_achieved")),
-               "replans": (result or {}).get("replans"), "detail": snap.get("detail", ""),
+               "replans": replans, "detail": snap.get("detail", ""),
+               "timed_out": timed_out, "explanation": list(explanation),
                "contacts": contacts, "wall_seconds": round(seconds, 1)}
     with open(path, "w") as f:
         json.dump(summary, f, indent=2)
