@@ -7,12 +7,11 @@ the messages' connection headers (the callerid the transport sets)."""
 import threading
 
 import pytest
-import rospy
 
 from rosplan_multirobot.msg import SubGoalAchieved
 from rosplan_multirobot.nav.grid.checker import find_conflicts
 from rosplan_multirobot.nav.grid.navigator import GridNavigator
-from rosplan_multirobot.ros.log_limit import WarningLimiter
+from rosplan_multirobot.ros.log_limit import KeyedThrottle, WarningLimiter
 from rosplan_multirobot.ros.nav_multirobot import NavMultirobotNode
 from rosplan_multirobot.srv import PlanPathRequest
 from rosplan_multirobot.world import open_world
@@ -34,6 +33,10 @@ def node():
     n.reporters = {}
     lines = []
     n.report_warnings = WarningLimiter(burst=100, log=lambda fmt, *a: lines.append(fmt % a if a else fmt))
+    # what the navigator itself refuses: one line per robot and kind of refusal
+    n.navigator_said = []
+    n.refusal_warnings = KeyedThrottle(5.0, log=lambda fmt, *a: n.navigator_said.append(
+        fmt % a if a else fmt))
     n.batcher = None
     n._publish_markers = lambda: None
     n._publish_yields = lambda answer: None
@@ -92,11 +95,9 @@ def test_the_requester_of_the_latest_path_is_the_reporter(node):
     assert len(lines) == 1 and "from %s" % INTERFACE in lines[0] and "goto_waypoint_interface_2" in lines[0]
 
 
-def test_a_report_for_a_robot_nobody_asked_a_path_for_goes_to_the_navigator(node, monkeypatch):
+def test_a_report_for_a_robot_nobody_asked_a_path_for_goes_to_the_navigator(node):
     """No requester known (a robot only parked at start): the navigator's own checks decide."""
     n, lines = node
-    navigator_said = []
-    monkeypatch.setattr(rospy, "logwarn_throttle_identical", lambda period, text: navigator_said.append(text))
     n.on_sub_goal(sent_by(SubGoalAchieved(robot_name="robot2", x=1, y=1, step=0), "/anyone"))
     assert lines == []
-    assert len(navigator_said) == 1 and "robot2" in navigator_said[0]
+    assert len(n.navigator_said) == 1 and "robot2" in n.navigator_said[0]
