@@ -1,13 +1,17 @@
-"""Where each robot of a complete-search instance ends (both backends' bridges): a requester on
-its goal or a free slot of the goal's waypoint, a standing robot on its own cell unless a
-requester needs that one, then on the nearest free cell (its waypoint's slots first, cells of no
-waypoint next: it keeps other robots' goals free)."""
+"""What both backends' bridges to the complete search share: where each robot of an instance
+ends (assign_goals: a requester on its goal or a free slot of the goal's waypoint, a standing
+robot on its own cell unless a requester needs that one, then on the nearest free cell, its
+waypoint's slots first, cells of no waypoint next: it keeps other robots' goals free), and the
+search itself on the instance's cells (solve_cells)."""
 from __future__ import annotations
 
 from collections import deque
 from typing import Callable, Dict, List, Optional, Protocol, Sequence, Set, Tuple
 
 from ..cells import NEIGHBOURS, Cell, Grid
+from .graph import MapfGraph
+from .lacam import SearchParams, SearchResult, solve
+from .params import CompleteParams
 
 
 class InstanceRobot(Protocol):
@@ -89,3 +93,22 @@ def assign_goals(grid: Grid, movers: Sequence[InstanceRobot],
         goals[m.robot] = cell
         taken.add(cell)
     return goals, unplaced, ""
+
+
+def solve_cells(grid: Grid, movers: Sequence[InstanceRobot], goals: Dict[str, Cell],
+                params: CompleteParams, began: float, clock: Callable[[], float],
+                rotations: bool = True) -> Tuple[SearchResult, Optional[List[List[Cell]]], str]:
+    """LaCAM on `grid`'s free cells from the movers' starts to their goals, within what is left
+    of params.time_limit since `began`: (result, each mover's cells per configuration or None,
+    '' or why there is no solution)."""
+    graph = MapfGraph.from_grid(grid)
+    left = max(0.0, params.time_limit - (clock() - began))
+    result = solve(graph, [graph.vertex(m.start) for m in movers],
+                   [graph.vertex(goals[m.robot]) for m in movers],
+                   SearchParams(seed=params.seed, time_limit=left, max_nodes=params.max_nodes,
+                                rotations=rotations),
+                   clock=clock)
+    if not result.success or result.paths is None:
+        return result, None, "complete search over %d robots: %s" % (
+            len(movers), result.reason or result.status.value)
+    return result, [graph.cells(p) for p in result.paths], ""

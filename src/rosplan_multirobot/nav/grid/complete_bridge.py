@@ -36,9 +36,7 @@ from dataclasses import dataclass, field
 from typing import Callable, Dict, List, Sequence, Tuple
 
 from ..cells import NEIGHBOURS, Cell, Grid
-from ..complete.goals import assign_goals
-from ..complete.graph import MapfGraph
-from ..complete.lacam import SearchParams, solve
+from ..complete.goals import assign_goals, solve_cells
 from ..complete.params import CompleteParams
 from .checker import find_conflicts
 from .motion import MotionModel
@@ -173,18 +171,11 @@ def plan_complete(grid: Grid, model: MotionModel, table: ReservationTable,
         search_grid, movers, slots, lambda c: table.holder_for_good(grid.cell_id(c)) or "")
     if why:
         return CompletePlan(False, why, unplaced=unplaced, agents=len(movers))
-    graph = MapfGraph.from_grid(search_grid)
-    left = max(0.0, params.time_limit - (clock() - began))
-    result = solve(graph, [graph.vertex(m.start) for m in movers],
-                   [graph.vertex(goals[m.robot]) for m in movers],
-                   SearchParams(seed=params.seed, time_limit=left, max_nodes=params.max_nodes),
-                   clock=clock)
+    result, cell_paths, why = solve_cells(search_grid, movers, goals, params, began, clock)
     spent = clock() - began
-    if not result.success or result.paths is None:
-        return CompletePlan(False, "complete search over %d robots: %s" % (
-            len(movers), result.reason or result.status.value), goals=goals, unplaced=unplaced,
-            agents=len(movers), explored=result.explored, seconds=spent)
-    cell_paths = [graph.cells(p) for p in result.paths]
+    if cell_paths is None:
+        return CompletePlan(False, why, goals=goals, unplaced=unplaced, agents=len(movers),
+                            explored=result.explored, seconds=spent)
     states = timed_states(model, cell_paths, [m.heading for m in movers])
     # T0, the step of the first move: as early as the checker allows beside the robots still
     # on their way (their paths, and the next cells they hold softly, are not in the search),

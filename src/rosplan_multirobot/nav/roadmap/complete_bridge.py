@@ -35,9 +35,7 @@ from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 from ...angles import wrap_angle
 from ..cells import Cell, Grid
-from ..complete.goals import assign_goals
-from ..complete.graph import MapfGraph
-from ..complete.lacam import SearchParams, solve
+from ..complete.goals import assign_goals, solve_cells
 from ..complete.params import CompleteParams
 from .reservations import ReservationConflict, TrajectoryTable
 from .search import MotionLimits
@@ -200,19 +198,13 @@ def plan_complete_roadmap(grid: Grid, centre: Centre, cell_size: float, table: T
     goals, unplaced, why = assign_goals(search, movers, slots, lambda c: holder_of.get(c, ""))
     if why:
         return RoadmapCompletePlan(False, why, unplaced=unplaced, agents=len(movers))
-    graph = MapfGraph.from_grid(search)
-    left = max(0.0, params.time_limit - (clock() - began))
-    result = solve(graph, [graph.vertex(m.start) for m in movers],
-                   [graph.vertex(goals[m.robot]) for m in movers],
-                   SearchParams(seed=params.seed, time_limit=left, max_nodes=params.max_nodes,
-                                rotations=False),
-                   clock=clock)
+    # robots of a size cannot rotate round a 2x2 block (module doc)
+    result, cell_paths, why = solve_cells(search, movers, goals, params, began, clock,
+                                          rotations=False)
     spent = clock() - began
-    if not result.success or result.paths is None:
-        return RoadmapCompletePlan(False, "complete search over %d robots: %s" % (
-            len(movers), result.reason or result.status.value), goals=goals, unplaced=unplaced,
-            agents=len(movers), explored=result.explored, seconds=spent)
-    cell_paths = [graph.cells(p) for p in result.paths]
+    if cell_paths is None:
+        return RoadmapCompletePlan(False, why, goals=goals, unplaced=unplaced, agents=len(movers),
+                                   explored=result.explored, seconds=spent)
     lag = follow_lag(cell_size, safety)
     base = table.base_time
     early = max([base] + [m.start_time for m in movers])
