@@ -18,13 +18,13 @@ from .model import (
                     Problem,
                     UndefinedFluent,
 )
-from .parser import load_domain, load_problem, parse_domain, parse_expression, parse_problem
+from .parser import Fact, load_domain, load_problem, parse_domain, parse_expression, parse_fact, parse_problem
 from .state import State, atom_text, number_text
 from .validate import PlanStep, ValidationResult, validate_plan
 from .writer import goal_condition, write_problem
 
 __all__ = [
-    "PddlError", "load_domain", "parse_domain", "load_problem", "parse_problem", "State",
+    "PddlError", "Fact", "parse_fact", "load_domain", "parse_domain", "load_problem", "parse_problem", "State",
     "ground_action", "GroundAction", "GroundActionError", "PlanStep", "validate_plan",
     "ValidationResult", "write_problem", "parse_expression", "goal_condition", "Domain", "Problem", "Action",
     "Condition", "Atom", "Not", "And", "Or", "Imply", "Equals", "Compare", "UndefinedFluent",

@@ -41,7 +41,7 @@ from .model import (
     When,
 )
 from .sexpr import Node, SList, Sym, read_sexpr
-from .state import State
+from .state import AtomKey, State
 
 REQUIREMENTS = {
     ":strips", ":typing", ":negative-preconditions", ":disjunctive-preconditions", ":equality",
@@ -646,3 +646,28 @@ def parse_expression(text: str, domain: Domain, objects: Mapping[str, str],
         tok.line, tok.column = 1, 1
         return r.expr(tok, {}, allow_total_time=True)
     return r.expr(node, {}, allow_total_time=True)
+
+
+# A ground fact as a scenario states it: an atom, or a function's value ('(= (f a) 3)').
+Fact = Union[Atom, Tuple[AtomKey, float]]
+
+
+def parse_fact(text: str, domain: Domain, objects: Mapping[str, str], numeric: bool = True,
+               filename: str = "<fact>") -> Fact:
+    """One ground literal of an :init (or, numeric=False, a positive goal atom) over the given
+    objects and the domain's constants, checked as a problem's would be: a known predicate or
+    function, its number of arguments, known objects of fitting types. PddlError otherwise."""
+    r = _Reader(filename, domain)
+    r.objects.update(objects)
+    node = read_sexpr(text, filename)
+    head = r.head(node, "a fact like '(p a b)'%s" % (" or '(= (f a) 3)'" if numeric else ""))
+    if head == "=" and numeric:
+        if len(node) != 3:
+            r.fail(head, "'=' takes a function and a number, got %d operands" % (len(node) - 1))
+        fluent = r.fluent(r.slist(node[1], "a function"), {})
+        if isinstance(node[2], SList):
+            r.fail(node[2], "expected a number, got a list")
+        return fluent.key, r.number(node[2])
+    if head in ("not", "and", "or", "imply", "=") or head in COMPARISONS or head in UNSUPPORTED:
+        r.fail(head, "expected one atom like '(p a b)', got '(%s ...)'" % head)
+    return r.atom(node, {})

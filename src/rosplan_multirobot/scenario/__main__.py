@@ -32,6 +32,11 @@ def cmd_validate(args) -> int:
     print("%s: valid (%d robots, %d waypoints, %d doors)"
           % (args.scenario, len(scenario.robots), len(scenario.world.waypoints),
              len(scenario.world.doors)))
+    if scenario.objects or scenario.init or scenario.goals.facts:
+        types = sorted(set(scenario.objects.values()))
+        print("  of its own: %d objects%s, %d init facts and values, %d goal facts"
+              % (len(scenario.objects), " (%s)" % ", ".join(types) if types else "",
+                 len(scenario.init), len(scenario.goals.facts)))
     # capabilities are a planning fact: say which operators the generated domain restricts
     for rule in capabilities(scenario).restrictions.values():
         print("  %s: planned only for robots listing it in capabilities (not %s)"

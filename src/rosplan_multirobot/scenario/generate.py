@@ -88,6 +88,9 @@ def initial_state(scenario: Scenario) -> State:
     if vocab.distance:
         for a, b in drivable_pairs(scenario):
             fluents[(vocab.distance, a, b)] = distance(scenario.world, a, b)
+    # the user's own (validation.py refuses any of the predicates and the function above)
+    facts |= scenario.init_state.facts
+    fluents.update(scenario.init_state.fluents)
     return State(facts, fluents)
 
 
@@ -96,6 +99,7 @@ def goal_atoms(scenario: Scenario) -> List[tuple]:
     atoms: List[tuple] = [(vocab.at, r, wp) for r, wp in goals.robots.items()]
     atoms += [(vocab.door_open if is_open else vocab.door_closed, d) for d, is_open in goals.doors.items()]
     atoms += [(vocab.visited, wp) for wp in goals.visit]
+    atoms += [a for a in goals.fact_atoms if a not in atoms]
     return atoms
 
 
@@ -104,6 +108,7 @@ def problem_objects(scenario: Scenario) -> Dict[str, str]:
     objects = {wp: vocab.waypoint_type for wp in scenario.world.waypoints}
     objects.update({r.name: r.type for r in scenario.robots.values()})
     objects.update({d: vocab.door_type for d in scenario.world.doors})
+    objects.update(scenario.objects)
     return objects
 
 

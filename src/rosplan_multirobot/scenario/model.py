@@ -15,12 +15,17 @@ initial door states and goals -- everything the generators need to write a missi
       robots: {robot2: wp10}              # robot end points
       doors: {b: closed}                  # door end states
       visit: [wp9]                        # waypoints some robot must have visited
+      facts: ["(at box1 ward)"]           # atoms of the domain's own that must hold
+    objects: {item: [box1, box2]}         # objects of the user's own: type: [names]
+    init: ["(at box1 lab)", "(= (load robot1) 0)"]   # their initial facts and function values
     vocabulary: {robot_key: r, drive: move, at: at_bot}   # the domain's own names (optional;
                                           # pddl/vocabulary.py infers what is not given)
 
 Parsing checks the structure and names (every message names the file and the key at fault);
 map and domain checks (walls, shared cells, reachability) live in validation.py; load.py reads a
-file and runs all of them (load_scenario, scenario_from_dict).
+file and runs all of them (load_scenario, scenario_from_dict). `init` and `goals.facts` are
+PDDL literals in strings; here only their shape is checked, validation.py reads them against the
+domain (predicates, arities, objects and their types).
 """
 from __future__ import annotations
 
@@ -30,6 +35,7 @@ import re
 from dataclasses import dataclass, field
 from typing import Callable, Dict, List, NoReturn, Tuple
 
+from ..pddl.state import AtomKey, State
 from ..pddl.vocabulary import DEFAULT as DEFAULT_VOCABULARY
 from ..pddl.vocabulary import SCENARIO_KEYS as VOCABULARY_KEYS
 from ..pddl.vocabulary import Vocabulary
@@ -45,8 +51,9 @@ PACKAGE_ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(
 DEFAULT_CAPABILITIES = DEFAULT_VOCABULARY.default_operators
 HEADINGS = {"east": 0.0, "north": math.pi / 2, "west": math.pi, "south": -math.pi / 2}
 _NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
-TOP_KEYS = ("name", "world", "domain", "robots", "waypoints", "doors", "goals", "launch",
-            "vocabulary")
+TOP_KEYS = ("name", "world", "domain", "robots", "waypoints", "doors", "objects", "init", "goals",
+            "launch", "vocabulary")
+GOAL_KEYS = ("robots", "doors", "visit", "facts")
 LAUNCH_KEYS = tuple(LAUNCH_ARGS)
 MAX_SCENARIO_BYTES = 4 * 1024 * 1024
 MESSAGE_LIMIT = 2000
@@ -80,6 +87,9 @@ class Goals:
     robots: Dict[str, str] = field(default_factory=dict)    # robot -> end waypoint
     doors: Dict[str, bool] = field(default_factory=dict)    # door -> open at the end?
     visit: List[str] = field(default_factory=list)
+    facts: List[str] = field(default_factory=list)           # PDDL atoms as the file gives them
+    # facts read against the domain (validation.py): what the problem's goal holds
+    fact_atoms: List[AtomKey] = field(default_factory=list)
 
 
 @dataclass
@@ -97,6 +107,10 @@ class Scenario:
     vocabulary_given: Dict[str, str] = field(default_factory=dict)   # the `vocabulary:` section
     # the domain's names, resolved by validation.py from the domain and vocabulary_given
     vocabulary: Vocabulary = DEFAULT_VOCABULARY
+    objects: Dict[str, str] = field(default_factory=dict)   # the user's objects: name -> type
+    init: List[str] = field(default_factory=list)           # PDDL literals as the file gives them
+    # init read against the domain (validation.py): facts and function values the problem adds
+    init_state: State = field(default_factory=State)
 
     @property
     def open_doors(self) -> List[str]:
@@ -174,6 +188,8 @@ def parse_scenario(data, path: str, base_dir: str) -> Scenario:
         doors_open[door] = _door_state(state, "doors.%s" % door, fail)
 
     robots = _parse_robots(data["robots"], world, fail)
+    objects = _parse_objects(data.get("objects") or {}, fail)
+    init = _literal_texts(data.get("init") or [], "init", fail)
     goals = _parse_goals(data.get("goals") or {}, world, robots, fail)
 
     launch = data.get("launch") or {}
@@ -187,7 +203,41 @@ def parse_scenario(data, path: str, base_dir: str) -> Scenario:
     vocabulary = _parse_vocabulary(data.get("vocabulary") or {}, fail)
     return Scenario(name=name, world=world, world_path=world_path, domain_path=domain_path,
                     robots=robots, extra_waypoints=extra, doors_open=doors_open, goals=goals,
-                    launch=dict(checked), path=path, vocabulary_given=vocabulary)
+                    launch=dict(checked), path=path, vocabulary_given=vocabulary,
+                    objects=objects, init=init)
+
+
+def _parse_objects(raw, fail) -> Dict[str, str]:
+    """The `objects:` section's structure, type: [names] -> {name: type}; the types, and the
+    names against the map's and the domain's, are checked in validation.py."""
+    if not isinstance(raw, dict):
+        fail("key 'objects': expected a mapping type: [names], e.g. {item: [box1, box2]}")
+    objects: Dict[str, str] = {}
+    for otype, names in raw.items():
+        what = "objects.%s" % otype
+        if not _name_ok(otype):
+            fail("%s: expected a PDDL type name, got %r" % (what, otype))
+        if not isinstance(names, list) or not names:
+            fail("%s: expected a non-empty list of object names, got %r" % (what, names))
+        for i, name in enumerate(names):
+            if not _name_ok(name):
+                fail("%s[%d]: expected a PDDL object name like box1, got %r" % (what, i, name))
+            if name in objects:
+                fail("%s[%d]: %s is declared twice (also a %s)" % (what, i, name, objects[name]))
+            objects[name] = otype
+    return objects
+
+
+def _literal_texts(raw, key: str, fail) -> List[str]:
+    """A list of PDDL literals in strings ('(at box1 lab)'); their content is read against
+    the domain in validation.py."""
+    if not isinstance(raw, list):
+        fail("key '%s': expected a list of PDDL literals in strings, e.g. [\"(at box1 lab)\"]" % key)
+    for i, text in enumerate(raw):
+        if not isinstance(text, str) or not text.strip().startswith("("):
+            fail("%s[%d]: expected a PDDL literal in a string, e.g. \"(at box1 lab)\", got %r"
+                 % (key, i, text))
+    return [t.strip() for t in raw]
 
 
 def _parse_vocabulary(raw, fail) -> Dict[str, str]:
@@ -337,10 +387,11 @@ def _door_state(value: object, what: str, fail: Callable[[str], NoReturn]) -> bo
 
 def _parse_goals(raw, world: World, robots: Dict[str, Robot], fail) -> Goals:
     if not isinstance(raw, dict):
-        fail("key 'goals': expected a mapping with robots, doors, visit")
-    unknown = set(raw) - {"robots", "doors", "visit"}
+        fail("key 'goals': expected a mapping with %s" % ", ".join(GOAL_KEYS))
+    unknown = set(raw) - set(GOAL_KEYS)
     if unknown:
-        fail("goals: unknown key(s) %s (known: robots, doors, visit)" % ", ".join(sorted(unknown)))
+        fail("goals: unknown key(s) %s (known: %s)" % (", ".join(sorted(map(str, unknown))),
+                                                      ", ".join(GOAL_KEYS)))
     goals = Goals()
     ends = raw.get("robots") or {}
     if not isinstance(ends, dict):
@@ -367,8 +418,9 @@ def _parse_goals(raw, world: World, robots: Dict[str, Robot], fail) -> Goals:
         if not isinstance(wp, str) or wp not in world.waypoints:
             fail("goals.visit[%d]: unknown waypoint %r" % (i, wp))
         goals.visit.append(wp)
-    if not (goals.robots or goals.doors or goals.visit):
-        fail("goals: empty; give at least one robot end point, door state or waypoint to visit")
+    goals.facts = _literal_texts(raw.get("facts") or [], "goals.facts", fail)
+    if not (goals.robots or goals.doors or goals.visit or goals.facts):
+        fail("goals: empty; give at least one robot end point, door state, waypoint to visit or fact")
     return goals
 
 
@@ -405,6 +457,15 @@ def scenario_to_dict(scenario: Scenario) -> dict:
         goals["doors"] = {d: ("open" if o else "closed") for d, o in scenario.goals.doors.items()}
     if scenario.goals.visit:
         goals["visit"] = list(scenario.goals.visit)
+    if scenario.goals.facts:
+        goals["facts"] = list(scenario.goals.facts)
+    if scenario.objects:
+        by_type: Dict[str, List[str]] = {}
+        for name, otype in scenario.objects.items():
+            by_type.setdefault(otype, []).append(name)
+        data["objects"] = by_type
+    if scenario.init:
+        data["init"] = list(scenario.init)
     data["goals"] = goals
     if scenario.launch:
         data["launch"] = dict(scenario.launch)

@@ -11,14 +11,22 @@ The names of the domain's parts (the drive, the location and connectivity predic
 operators and predicates, the robot key) are the scenario's vocabulary (pddl/vocabulary.py),
 resolved here from the domain and the scenario's `vocabulary:` section; everything after
 validation reads them from scenario.vocabulary.
+
+The user's own objects, initial facts and goal facts (`objects`, `init`, `goals.facts`) are read
+here against the domain as a problem's would be (pddl.parse_fact): known predicates and
+functions, their arities, known objects of fitting types. What the tool writes from the map and
+the robots (the vocabulary's location, connectivity and door facts, the distance function) is
+not theirs to state: it is refused with the key that sets it.
 """
 from __future__ import annotations
 
-from typing import Dict, Set
+from typing import Dict, List, Set
 
 from ..dispatch.plan import operators_for_robot
-from ..pddl import PddlError, load_domain
-from ..pddl.vocabulary import VocabularyError, resolve
+from ..pddl import Atom, Domain, PddlError, State, load_domain, parse_fact
+from ..pddl.errors import clip
+from ..pddl.state import AtomKey
+from ..pddl.vocabulary import Vocabulary, VocabularyError, resolve
 from ..world import NAME_RE
 from .model import Scenario, ScenarioError
 
@@ -28,6 +36,8 @@ def validate(scenario: Scenario) -> None:
     _check_robot_cells(scenario, fail)
     domain = _check_domain(scenario, fail)
     _check_names(scenario, domain, fail)
+    _check_objects(scenario, domain, fail)
+    _check_facts(scenario, domain, fail)
     _check_reachability(scenario, fail)
 
 
@@ -115,6 +125,94 @@ def _check_names(scenario: Scenario, domain, fail):
             if name in domain.constants:
                 fail("%s: %s is a constant of domain %s" % (what, name, domain.name))
             taken[name] = what
+    for name, what in _object_keys(scenario).items():
+        if not NAME_RE.fullmatch(name):
+            fail("%s: %r is not a lower-case PDDL name (a letter, then letters, digits, '_' or '-')"
+                 % (what, name))
+        if name in taken:
+            fail("%s: %s clashes with %s (objects share one namespace with the waypoints, robots "
+                 "and doors)" % (what, name, taken[name]))
+        if name in domain.constants:
+            fail("%s: %s is a constant of domain %s" % (what, name, domain.name))
+
+
+def _object_keys(scenario: Scenario) -> Dict[str, str]:
+    """The user's objects -> their scenario key, objects.<type>[i]."""
+    index: Dict[str, int] = {}
+    keys = {}
+    for name, otype in scenario.objects.items():
+        keys[name] = "objects.%s[%d]" % (otype, index.get(otype, 0))
+        index[otype] = index.get(otype, 0) + 1
+    return keys
+
+
+def _check_objects(scenario: Scenario, domain: Domain, fail):
+    """Each object's type is one of the domain's, and none of the types the tool makes objects
+    of from the map and the robots (an extra robot would have no interfaces, an extra waypoint
+    no place on the map)."""
+    vocab = scenario.vocabulary
+    declared = sorted(t for t in domain.types if t != "object")
+    reserved = [(vocab.robot_type, "robots", "robots:"), (vocab.waypoint_type, "waypoints", "waypoints:"),
+                (vocab.door_type, "doors", "the world's doors")]
+    for name, what in _object_keys(scenario).items():
+        otype = scenario.objects[name]
+        if otype != "object" and otype not in domain.types:
+            fail("%s: type %r of %s is not a type of domain %s (its types: %s)"
+                 % (what, otype, name, domain.name, ", ".join(declared) or "none"))
+        for rtype, kind, where in reserved:
+            # an untyped domain's parts are all objects: nothing to tell them apart by
+            if rtype != "object" and domain.is_subtype(otype, rtype):
+                fail("%s: %s would be one of the %s (type %s is a %s); declare it under %s"
+                     % (what, name, kind, otype, rtype, where))
+
+
+def _generated_names(vocab: Vocabulary) -> Dict[str, str]:
+    """The predicates and the function the tool writes from the map and the robots -> the key
+    of the scenario that sets their facts."""
+    names = {vocab.at: "robots.<name>.start", vocab.connected: "the world's map",
+             vocab.door_open: "doors", vocab.door_closed: "doors",
+             vocab.unlock: "the world's doors (operated_from)", vocab.lock: "the world's doors (operated_from)",
+             vocab.distance: "the world's map"}
+    return {n: where for n, where in names.items() if n}
+
+
+def _check_facts(scenario: Scenario, domain: Domain, fail):
+    """`init` and `goals.facts` read against the domain over every object of the problem; sets
+    scenario.init_state and scenario.goals.fact_atoms."""
+    vocab = scenario.vocabulary
+    objects = {wp: vocab.waypoint_type for wp in scenario.world.waypoints}
+    objects.update({r.name: r.type for r in scenario.robots.values()})
+    objects.update({d: vocab.door_type for d in scenario.world.doors})
+    objects.update(scenario.objects)
+    generated = _generated_names(vocab)
+    state = State()
+    for i, text in enumerate(scenario.init):
+        what = "init[%d]" % i
+        try:
+            fact = parse_fact(text, domain, objects, numeric=True, filename=what)
+        except PddlError as e:
+            fail("%s: %s (in %s)" % (what, e.message, clip(text)))
+        key: AtomKey = fact.atom if isinstance(fact, Atom) else fact[0]
+        if key[0] in generated:
+            fail("%s: %s facts are written by the scenario tool (from %s), not given in init: %s"
+                 % (what, key[0], generated[key[0]], clip(text)))
+        if isinstance(fact, Atom):
+            state.facts.add(fact.atom)
+        else:
+            if key in state.fluents:
+                fail("%s: the value of %s is set twice" % (what, " ".join(key)))
+            state.fluents[key] = fact[1]
+    goals: List[AtomKey] = []
+    for i, text in enumerate(scenario.goals.facts):
+        what = "goals.facts[%d]" % i
+        try:
+            fact = parse_fact(text, domain, objects, numeric=False, filename=what)
+        except PddlError as e:
+            fail("%s: %s (in %s)" % (what, e.message, clip(text)))
+        assert isinstance(fact, Atom)
+        goals.append(fact.atom)
+    scenario.init_state = state
+    scenario.goals.fact_atoms = goals
 
 
 def reachable_waypoints(scenario: Scenario) -> Dict[str, Set[str]]:

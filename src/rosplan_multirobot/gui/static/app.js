@@ -11,6 +11,7 @@ const S = {
   world: null, worldRef: "", base: "", source: "", domain: null,
   robots: [], extras: {}, goalEnds: {}, doorInit: {}, doorsInFile: new Set(), doorGoal: {},
   visit: [], launch: {}, launchSpecs: [], colours: ["#1f77b4"],
+  objects: {}, init: [], goalFacts: [],   // the scenario's objects, init and goals.facts (PDDL)
   cell: 40, live: null, polling: null, generated: null, shownFile: "problem",
 };
 const $ = (id) => document.getElementById(id);
@@ -89,7 +90,8 @@ function applyWorld(world, ref) {
 function newScenarioOn(world, ref) {
   applyWorld(world, ref);
   Object.assign(S, {base: "", source: "", domain: null, robots: [], extras: {}, goalEnds: {}, doorGoal: {},
-                    visit: [], launch: {}, vocabulary: {}, doorsInFile: new Set(), live: null});
+                    visit: [], launch: {}, vocabulary: {}, doorsInFile: new Set(), live: null,
+                    objects: {}, init: [], goalFacts: []});
   showSource(world.real_path || ref);
 }
 
@@ -113,6 +115,9 @@ function applyScenario(sc, path, world, source) {
   Object.assign(S.goalEnds, goals.robots || {});
   Object.assign(S.doorGoal, goals.doors || {});
   S.visit = [...(goals.visit || [])];
+  S.objects = Object.assign({}, sc.objects || {});
+  S.init = [...(sc.init || [])];
+  S.goalFacts = [...(goals.facts || [])];
   $("name").value = sc.name || "";
   showSource(path);
 }
@@ -428,7 +433,38 @@ function renderLaunchArgs() {
   }
 }
 
-function refresh() { drawMap(); renderRobots(); renderDoors(); renderVisit(); renderLaunchArgs(); drawTimeline(); }
+function refresh() { drawMap(); renderRobots(); renderDoors(); renderVisit(); renderFacts(); renderLaunchArgs(); drawTimeline(); }
+
+// ---- objects, initial facts and goal facts as text ----------------------------------------------
+// Objects one PDDL typed list a line ("box1 box2 - item"), facts one literal a line; the server
+// reads them against the domain when the scenario is validated, generated or launched.
+function objectLines(objects) {
+  return Object.entries(objects).map(([t, names]) => names.join(" ") + " - " + t).join("\n");
+}
+function parseObjectLines(text) {
+  const objects = {};
+  const lines = text.split("\n").map((l) => l.trim()).filter((l) => l);
+  for (const [i, line] of lines.entries()) {
+    const m = /^(.+?)\s+-\s+(\S+)$/.exec(line);
+    if (!m) throw new Error(`objects line ${i + 1}: expected "name name - type", got "${line}"`);
+    (objects[m[2]] = objects[m[2]] || []).push(...m[1].split(/\s+/));
+  }
+  return objects;
+}
+function factLines(text) { return text.split("\n").map((l) => l.trim()).filter((l) => l); }
+function renderFacts() {
+  const boxes = [["objects-text", objectLines(S.objects)], ["init-text", S.init.join("\n")],
+                 ["goal-facts-text", S.goalFacts.join("\n")]];
+  // a box being typed in keeps its text (and its caret)
+  for (const [id, text] of boxes) if (document.activeElement !== $(id)) $(id).value = text;
+}
+function onFactsEdited() {
+  try {
+    S.objects = parseObjectLines($("objects-text").value);
+  } catch (e) { status(e.message, "error"); return; }
+  S.init = factLines($("init-text").value);
+  S.goalFacts = factLines($("goal-facts-text").value);
+}
 
 function removeRobot(name) {
   S.robots = S.robots.filter((r) => r.name !== name);
@@ -507,6 +543,9 @@ function scenario() {
   if (Object.keys(S.goalEnds).length) data.goals.robots = Object.assign({}, S.goalEnds);
   if (Object.keys(S.doorGoal).length) data.goals.doors = Object.assign({}, S.doorGoal);
   if (S.visit.length) data.goals.visit = [...S.visit];
+  if (S.goalFacts.length) data.goals.facts = [...S.goalFacts];
+  if (Object.keys(S.objects).length) data.objects = Object.assign({}, S.objects);
+  if (S.init.length) data.init = [...S.init];
   if (Object.keys(S.launch).length) data.launch = Object.assign({}, S.launch);
   if (S.vocabulary && Object.keys(S.vocabulary).length) data.vocabulary = Object.assign({}, S.vocabulary);
   return data;
@@ -594,6 +633,7 @@ function init() {
   $("upload").onchange = () => uploadFiles([...$("upload").files]);
   $("map").addEventListener("click", onMapClick);
   $("map").addEventListener("mousemove", onMapMove);
+  for (const id of ["objects-text", "init-text", "goal-facts-text"]) $(id).onchange = onFactsEdited;
   $("validate").onclick = validateScenario;
   $("generate").onclick = generateScenario;
   $("launch").onclick = launchScenario;
