@@ -132,8 +132,8 @@ def problem_text(scenario: Scenario) -> str:
             "; %s = waypoints sharing a free region with the doors closed (plus open doors);\n"
             % (scenario.name, scenario.path, vocab.connected))
     if vocab.distance:
-        text += ("; %s = metres between cell centres, for every pair a drive can take (through\n"
-                 "; doors too, open or closed).\n" % vocab.distance)
+        text += ("; %s = metres between cell centres, for every pair a drive can take%s.\n"
+                 % (vocab.distance, " (through\n; doors too, open or closed)" if scenario.world.doors else ""))
     if caps.generated:
         text += ("; can_<operator> = the robot has that operator's interface (for the domain\n"
                  "; generated beside this file, %s).\n" % DOMAIN_FILE)
