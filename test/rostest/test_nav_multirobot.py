@@ -155,6 +155,28 @@ class NavMultirobotTest(unittest.TestCase):
         self.assertEqual([c[:2] for c in self.nav.held("robotB")], [(5, 7)])
         self.assertFalse(self.nav.cancel("ghost").success)
 
+    def test_5_a_busy_waypoint_queues_robots_in_the_order_they_came(self):
+        nav = Nav("/nav_queue")
+        for robot, (x, y) in [("q1", (1, 4)), ("q2", (1, 1)), ("q3", (2, 1))]:
+            parked = nav.park(robot, (x + 0.5) * 0.5, (y + 0.5) * 0.5, 0.0)
+            self.assertTrue(parked.success, parked.message)
+        first = nav.request("q1", (1, 4), (9, 4))      # wp9_4 has one slot: q1 parks there
+        self.assertTrue(first.success, first.message)
+        second = nav.request("q2", (1, 1), (9, 4))
+        self.assertEqual(second.outcome, PlanPathResponse.QUEUED, second.message)
+        self.assertFalse(second.success)
+        self.assertEqual(list(second.blocking), ["q1"])
+        self.assertIn("place 1", second.message)
+        # the path to the waiting place is reserved and ends off the waypoint
+        self.assertTrue(second.steps)
+        end = (second.steps[-1].x, second.steps[-1].y)
+        self.assertNotEqual(end, (9, 4))
+        self.assertEqual(nav.held("q2")[-1][:2], end)
+        third = nav.request("q3", (2, 1), (9, 4))
+        self.assertEqual(third.outcome, PlanPathResponse.QUEUED, third.message)
+        self.assertIn("place 2", third.message)
+        self.assertIn("promised to q2 first", third.message)
+
 
 if __name__ == "__main__":
     rostest.rosrun("rosplan_multirobot", "nav_multirobot_service", NavMultirobotTest, sys.argv)

@@ -23,7 +23,7 @@ from enum import Enum
 from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 from ..angles import heading_of_yaw
-from ..nav.navigator import Cell, NavAnswer, Navigator, PathKind, PlanRequest
+from ..nav.navigator import Cell, NavAnswer, Navigator, Outcome, PathKind, PlanRequest
 from .controller import RUNNING, SUCCEEDED, ControllerGains, FollowerBase, PathFollower
 from .repair import DriveFailure, RepairPolicy, path_timeout
 from .sync import PlanBoard, Step
@@ -34,6 +34,7 @@ class AgentState(Enum):
     ASKING = "asking"            # wants a path for its current goal
     DRIVING = "driving"          # follows a path to its goal
     YIELDING = "yielding"        # follows a yield move
+    QUEUEING = "queueing"        # drives to its waiting place at a busy goal (nav/queues.py)
     STOPPING = "stopping"        # a drive failed: coming to rest before it parks
     WAITING = "waiting"          # a repair pause before asking again
     IDLE = "idle"                # no goal left
@@ -77,6 +78,7 @@ class FleetReport:
     planning_seconds: List[float]        # wall s per request (a batch's time shared out)
     sim_time: float
     contacts: List[Tuple[float, str, str]] = field(default_factory=list)   # robot-robot ones
+    queued: int = 0                      # answers that queued a robot at a busy goal
 
     @property
     def all_arrived(self) -> bool:
@@ -105,6 +107,7 @@ class _Agent:
         self.last_reason = ""
         self.pending_yield: Optional[List[Step]] = None
         self.stopping_yield = False
+        self.queued_since: Optional[float] = None   # when nav first queued it for this goal
 
 
 def to_steps(answer_steps: Sequence[Any]) -> List[Step]:
@@ -121,7 +124,7 @@ class FleetRun:
         self.board = PlanBoard()
         self.agents = {name: _Agent(name, g) for name, g in goals.items()}
         self.pending: List[Tuple[float, str, float, Cell]] = []    # (due, robot, step, cell)
-        self.repairs = self.replans = self.yields = self.requests = 0
+        self.repairs = self.replans = self.yields = self.requests = self.queued = 0
         self.replans_left = options.replans
         self.planning: List[float] = []
         self.arrivals: Dict[str, float] = {}
@@ -157,7 +160,7 @@ class FleetRun:
                            s["min_robot_distance"], self.repairs, self.replans, self.yields,
                            self.requests, self.planning, sim.time,
                            [(c.stamp, c.body_a, c.body_b) for c in sim.contacts.events
-                            if c.robot_robot])
+                            if c.robot_robot], self.queued)
 
     def _deliver(self, now: float) -> None:
         if not self.pending:
@@ -181,7 +184,7 @@ class FleetRun:
         if asking:
             self._plan(asking, now)
         for a in self.agents.values():
-            if a.state in (AgentState.DRIVING, AgentState.YIELDING):
+            if a.state in (AgentState.DRIVING, AgentState.YIELDING, AgentState.QUEUEING):
                 self._drive(a, now)
             elif a.state is AgentState.STOPPING and now >= a.wake:
                 self._stopped(a, now)
@@ -203,12 +206,18 @@ class FleetRun:
         self.planning.extend([spent] * len(requests))
         self.requests += len(requests)
         for a, answer in zip(asking, answers, strict=True):
-            if answer.success:
+            if answer.success or (answer.outcome is Outcome.QUEUED and answer.steps):
                 a.pending_yield = None        # its own path replaced a yield move at nav
         for a, answer in zip(asking, answers, strict=True):
             self._yields(answer)
+            self.queued += answer.outcome is Outcome.QUEUED
             if answer.success:
+                a.queued_since = None
                 self._start(a, to_steps(answer.steps), AgentState.DRIVING, now)
+            elif answer.outcome is Outcome.QUEUED and answer.steps:
+                a.queued_since = now if a.queued_since is None else a.queued_since
+                a.last_failure, a.last_reason = DriveFailure.NO_PATH, answer.message
+                self._start(a, to_steps(answer.steps), AgentState.QUEUEING, now)
             else:
                 a.last_failure, a.last_reason = DriveFailure.NO_PATH, answer.message
                 self._repair(a, now, answer)
@@ -267,6 +276,9 @@ class FleetRun:
             if a.state is AgentState.YIELDING:
                 a.state = a.after_yield
                 return
+            if a.state is AgentState.QUEUEING:     # at its waiting place: ask again later
+                a.state, a.wake = AgentState.WAITING, now + self.options.policy.queued_delay
+                return
             a.goals.pop(0)
             a.attempt = 0
             if a.goals:
@@ -293,12 +305,16 @@ class FleetRun:
             self.board.set_path(robot, to_steps(answer.steps[:1]))
 
     def _repair(self, a: _Agent, now: float, answer: Optional[NavAnswer]) -> None:
-        a.attempt += 1
+        queued = answer is not None and answer.outcome is Outcome.QUEUED
+        if queued:
+            a.queued_since = now if a.queued_since is None else a.queued_since
+        else:
+            a.attempt += 1                 # a turn to wait for is no failed attempt
         assert a.last_failure is not None, "repair follows a failure"
         deadline = None if self.options.budget is None else a.since + self.options.budget
-        decision = self.options.policy.decide(a.last_failure,
-                                              answer.outcome if answer is not None else None,
-                                              a.attempt, now, deadline)
+        decision = self.options.policy.decide(
+            a.last_failure, answer.outcome if answer is not None else None, a.attempt, now,
+            deadline, now - a.queued_since if a.queued_since is not None else 0.0)
         if decision.retry:
             self.repairs += 1
             a.state, a.wake = AgentState.WAITING, now + decision.delay
@@ -306,7 +322,7 @@ class FleetRun:
         if self.replans_left > 0:
             self.replans_left -= 1
             self.replans += 1
-            a.attempt = 0
+            a.attempt, a.queued_since = 0, None
             a.since = now + self.options.replan_pause
             a.state, a.wake = AgentState.WAITING, now + self.options.replan_pause
             return

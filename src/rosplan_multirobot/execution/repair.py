@@ -7,8 +7,10 @@ path time), after a growing pause when nav refused the path because others were 
 (they move on, standing robots get yield moves). It gives up when the request itself is wrong
 (bad request, goal unreachable on the map), when the action was cancelled, after
 `max_attempts` drives, or when what is left of the action's time budget would not cover another
-try. The ROS interface (ros/goto_waypoint.py) and the simulator-core executor
-(execution/simulated.py) both ask this policy.
+try. A robot nav queued at a busy waypoint (nav/queues.py) drives to its waiting place and asks
+again every few seconds while the budget lasts, without using up attempts. The ROS interface
+(ros/goto_waypoint.py) and the simulator-core executor (execution/fleet.py) both ask this
+policy.
 """
 from __future__ import annotations
 
@@ -44,12 +46,27 @@ class RepairPolicy:
     refused_delays: Tuple[float, ...] = (1.0, 2.0, 4.0, 8.0, 8.0)   # s after a refused path
     drive_delay: float = 0.2                  # s after a failed drive (it came to rest already)
     margin: float = 10.0                      # s of the budget kept for the recovery
+    queued_delay: float = 2.0                 # s between two requests of a queued robot
+    max_queue_wait: float = 300.0             # s a robot waits in a waypoint's queue at most
 
     def decide(self, failure: DriveFailure, outcome: Optional[Outcome], attempt: int,
-               now: float, deadline: Optional[float]) -> RepairDecision:
+               now: float, deadline: Optional[float], queued_for: float = 0.0
+               ) -> RepairDecision:
         """After attempt number `attempt` (1 = the first drive) failed with `failure` (and
         nav's `outcome` for NO_PATH), at time `now`; `deadline`: when the action's time budget
-        ends (None: no budget)."""
+        ends (None: no budget). A QUEUED answer is a turn to wait for, not a failed attempt:
+        the robot asks again every `queued_delay` s while the budget lasts, `queued_for` s
+        (since it joined the queue) at most `max_queue_wait`; callers do not count it as an
+        attempt."""
+        if failure is DriveFailure.NO_PATH and outcome is Outcome.QUEUED:
+            if queued_for > self.max_queue_wait:
+                return RepairDecision(False, reason="gave up after %.0f s in the waypoint's "
+                                      "queue" % queued_for)
+            if deadline is not None and now + self.queued_delay + self.margin > deadline:
+                return RepairDecision(False, reason="gave up in the waypoint's queue: %.1f s "
+                                      "of the action's time budget left"
+                                      % max(0.0, deadline - now))
+            return RepairDecision(True, self.queued_delay, "queued, asks again")
         if failure in (DriveFailure.CANCELLED, DriveFailure.NO_ODOMETRY):
             return RepairDecision(False, reason="not repaired: %s" % failure.value)
         if failure is DriveFailure.NO_PATH and outcome in (Outcome.BAD_REQUEST,

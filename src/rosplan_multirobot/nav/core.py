@@ -8,7 +8,9 @@ Priority is request order; requests that arrive together are planned as a batch 
 nobody has moved yet, so the batch is ordered by each robot's distance to its goal (robots done
 soon stand aside soon; the outcome does not depend on the arrival order) and, when a robot finds
 no path, planned again from the same reservations with that robot first (nav/priorities.py).
-Robots standing without a path yield to a request by the rules of yields.py.
+Robots standing without a path yield to a request by the rules of yields.py. A request for a
+waypoint whose every slot others hold for good, or that robots who came first wait for, is
+answered QUEUED by the rules of queues.py.
 
 Prioritized planning is incomplete (issue 26) and, at 32 robots on a roadmap, slow: when it
 leaves a request of the batch BLOCKED, or spends more than `prioritized_time_limit` seconds
@@ -42,22 +44,25 @@ from .backend import Found
 from .doors import DoorRules
 from .navigator import (
     INT32_MAX,
+    Ack,
     Cell,
     NavAnswer,
     Outcome,
     PathStep,
     PlanRequest,
+    Pose,
     as_cell,
     bad_request,
     clip,
 )
 from .parking import ParkingRules
 from .priorities import next_order
+from .queues import QueueRules, WaypointQueues
 from .slots import SlotRules
 from .yields import YieldRules
 
 
-class NavigatorCore(DoorRules, ParkingRules, YieldRules, SlotRules):
+class NavigatorCore(DoorRules, ParkingRules, YieldRules, SlotRules, QueueRules):
 
     def __init__(self, world: Any, robots: Optional[Iterable[str]] = None,
                  slots: Optional[Dict[Cell, Tuple[Cell, ...]]] = None,
@@ -88,6 +93,7 @@ class NavigatorCore(DoorRules, ParkingRules, YieldRules, SlotRules):
         self.prioritized_time_limit = 10.0
         self.planning_clock: Callable[[], float] = time.monotonic
         self._deadline: Optional[float] = None
+        self.queues = WaypointQueues()
 
     # --- the Navigator interface -----------------------------------------------------------
     @property
@@ -104,14 +110,20 @@ class NavigatorCore(DoorRules, ParkingRules, YieldRules, SlotRules):
             bad = self._validate(request)
             if bad is not None:
                 return bad
-            before = self._save()
-            self._begin_batch()
-            self._start_budget()
-            answers = {0: self._plan(request, frozenset([request.robot]))}
-            self._finish_batch([request], answers)
-            answers = self._rescue([request], answers, before)
-            self._paths_answered([(request.robot, answers[0])])
-            return answers[0]
+            now = self.planning_clock()
+            ahead = self.queues.ahead(request.robot, as_cell(request.goal), now)
+            if ahead:
+                answer = self._queue_answer(request, (), ahead, now)
+            else:
+                before = self._save()
+                self._begin_batch()
+                self._start_budget()
+                answers = {0: self._plan(request, frozenset([request.robot]))}
+                self._finish_batch([request], answers)
+                answers = self._rescue([request], answers, before)
+                answer = self._queue_if_held(request, answers[0], now)
+            self._paths_answered([(request.robot, answer)])
+            return answer
 
     def plan_batch(self, requests: Sequence[PlanRequest], attempts: int = 8,
                    seed: int = 1) -> List[NavAnswer]:
@@ -134,6 +146,10 @@ class NavigatorCore(DoorRules, ParkingRules, YieldRules, SlotRules):
                     continue
                 seen.add(r.robot)
                 valid.append(i)
+            now = self.planning_clock()
+            behind = {i: ahead for i in valid for ahead in [self.queues.ahead(
+                requests[i].robot, as_cell(requests[i].goal), now)] if ahead}
+            valid = [i for i in valid if i not in behind]
             asking = frozenset(requests[i].robot for i in valid)
             before = self._save()
             self._start_budget()
@@ -164,9 +180,50 @@ class NavigatorCore(DoorRules, ParkingRules, YieldRules, SlotRules):
             _, planned, state = best
             self._load(state)
             planned = self._rescue(requests, planned, before)
+            for i in sorted(planned):
+                planned[i] = self._queue_if_held(requests[i], planned[i], now)
+            for i, ahead in sorted(behind.items()):
+                planned[i] = self._queue_answer(requests[i], (), ahead, now)
             answers.update(planned)
             self._paths_answered([(requests[i].robot, a) for i, a in planned.items()])
             return [answers[i] for i in range(len(requests))]
+
+    def _queue_if_held(self, r: PlanRequest, answer: NavAnswer, now: float) -> NavAnswer:
+        """The final answer to `r`: a path gives up any place in a queue; a refusal because
+        others hold the goal for good becomes a place in its queue (queues.py)."""
+        if answer.success:
+            self.queues.leave(r.robot)
+            return answer
+        if answer.outcome is Outcome.BLOCKED:
+            holders = self._goal_holders(r)
+            if holders:
+                return self._queue_answer(r, holders, [], now, answer.message)
+        return answer
+
+    def _plan_alone(self, r: PlanRequest) -> NavAnswer:
+        """`r` planned as a batch of its own, without the complete search; the state as it was
+        when no path is found."""
+        before = self._save()
+        self._begin_batch()
+        planned = {0: self._plan(r, frozenset([r.robot]))}
+        self._finish_batch([r], planned)
+        if not planned[0].success:
+            self._load(before)
+        return planned[0]
+
+    def park(self, robot: str, pose: Pose) -> NavAnswer:
+        with self._lock:
+            answer = super().park(robot, pose)
+            if answer.outcome is not Outcome.BAD_REQUEST:
+                self.queues.leave(robot)
+            return answer
+
+    def cancel(self, robot: str) -> Ack:
+        with self._lock:
+            ack = super().cancel(robot)
+            if ack.ok:
+                self.queues.leave(robot)
+            return ack
 
     def _start_budget(self) -> None:
         limit = self.prioritized_time_limit

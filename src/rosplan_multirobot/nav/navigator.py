@@ -51,6 +51,10 @@ class Outcome(Enum):
     DISCONNECTED = "disconnected"      # no way from start to goal on the static map
     BLOCKED = "blocked"                # other robots (NavAnswer.blocking) are in every way
     SEARCH_LIMIT = "search limit"      # the search gave up before deciding
+    # the goal is held for good by others (NavAnswer.blocking) or promised to robots that came
+    # first: the robot waits its turn, at the end of the answer's steps if it has any
+    # (nav/queues.py), and asks again
+    QUEUED = "queued"
 
 
 class PathKind(Enum):

@@ -110,7 +110,8 @@ class ParkingRules(RequestChecks):
             return
         now = self.clock()
         for robot, a in answered:
-            if not a.success:
+            # a queued robot may have been given a path to its waiting place
+            if not (a.success or a.outcome is Outcome.QUEUED) or not a.steps:
                 continue
             self._since[robot] = (now, a.steps[0].step)
             for yielder, steps in a.yields.items():

@@ -24,7 +24,9 @@ Parameters (private, besides ActionInterface's): ~world, ~initial_waypoint or ~i
 ~parked_timeout, ~max_linear_speed, ~max_angular_speed, ~path_settle_wall_time,
 ~path_timeout (s, fixed; 0 = from the plan), ~path_timeout_factor / ~path_timeout_margin (the
 time a drive may take: planned duration x factor + margin), ~action_timeout_factor (0: no
-budget, only ~max_attempts), ~max_attempts, ~at_waypoint_tolerance (m, default half a cell),
+budget, only ~max_attempts), ~max_attempts, ~max_queue_wait (s a robot waits in a busy
+waypoint's queue at most, default 300; nav/queues.py), ~at_waypoint_tolerance (m, default half
+a cell),
 ~fail_drives ("robot3:2 robot9:1": the robot named stops half-way on its N-th drive, a failure
 injected for tests),
 ~heartbeat_period, ~path_mode (cells or timed_poses; default nav's ~path_kind), ~sync_distance,
@@ -116,7 +118,9 @@ class GotoWaypoint(ActionInterface):
         self.path_timeout_factor = float(self.node.get_param("path_timeout_factor", 3.0))
         self.path_timeout_margin = float(self.node.get_param("path_timeout_margin", 20.0))
         self.action_timeout_factor = float(self.node.get_param("action_timeout_factor", 0.0))
-        self.policy = RepairPolicy(max_attempts=int(self.node.get_param("max_attempts", 12)))
+        self.policy = RepairPolicy(max_attempts=int(self.node.get_param("max_attempts", 12)),
+                                   max_queue_wait=float(self.node.get_param("max_queue_wait",
+                                                                            300.0)))
         self.fail_drive = fail_drive_for(str(self.node.get_param("fail_drives", "")),
                                          self.robot_name)
         self.drives = 0
@@ -319,10 +323,14 @@ class GotoWaypoint(ActionInterface):
         """Drive to `target`; after a refused path or a failed drive, stand where the robot is
         and ask again (local repair) until the policy gives up."""
         attempt = 0
+        queued_since: Optional[float] = None
         while True:
             attempt += 1
             ok, failure, outcome, reason = self._drive(self.world.waypoints[target], goal,
                                                        goal.action_id)
+            if outcome is Outcome.QUEUED:
+                attempt -= 1           # a turn to wait for is no failed attempt
+                queued_since = rospy.get_time() if queued_since is None else queued_since
             if ok:
                 if attempt > 1:
                     rospy.loginfo("%s: action %d reached %s after %d local repairs",
@@ -334,7 +342,9 @@ class GotoWaypoint(ActionInterface):
             # or has just given it a yield move (a head-on meeting), which a parking would undo
             drove = failure not in (DriveFailure.NO_PATH, DriveFailure.NAV_UNAVAILABLE)
             parked = self._park_here() if drove else None
-            decision = self.policy.decide(failure, outcome, attempt, rospy.get_time(), deadline)
+            decision = self.policy.decide(
+                failure, outcome, attempt, rospy.get_time(), deadline,
+                rospy.get_time() - queued_since if queued_since is not None else 0.0)
             if not decision.retry:
                 return False, "%s (%s)" % (reason, decision.reason)
             rospy.logwarn("%s: action %d: %s; local repair, %s in %.1f s", self.log_prefix,
@@ -359,7 +369,7 @@ class GotoWaypoint(ActionInterface):
         try:
             rospy.wait_for_service(self.plan_path_service, timeout=10.0)
             res = rospy.ServiceProxy(self.plan_path_service, PlanPath)(req)
-            if res.success:
+            if res.success or (res.outcome == PlanPathResponse.QUEUED and res.steps):
                 # a refused request leaves nav's reservation of the robot as it was: its
                 # standing, or a yield move nav gave it in the same batch (to be driven)
                 self.reserved_at = rospy.Time.now()
@@ -378,6 +388,13 @@ class GotoWaypoint(ActionInterface):
         res, failure, why = self._plan(goal_cell)
         if failure is not None:
             outcome = OUTCOMES.get(res.outcome) if res is not None else None
+            if outcome is Outcome.QUEUED and res.steps:
+                # nav queued the robot at a busy goal: drive to the waiting place it reserved,
+                # then ask again from there (a failed drive there is repaired as any other)
+                rospy.loginfo("%s: %s", self.log_prefix, res.message)
+                drove = self._follow(steps_from_msg(res.steps), res.steps, goal, action_id)
+                if not drove[0]:
+                    return drove
             return False, failure, outcome, why
         return self._follow(steps_from_msg(res.steps), res.steps, goal, action_id)
 

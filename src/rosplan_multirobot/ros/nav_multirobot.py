@@ -203,6 +203,15 @@ class NavMultirobotNode:
             rospy.logerr("nav_multirobot: plan_path for %s failed: %s", req.robot_name[:40], e)
             return PlanPathResponse(False, "internal error: %s" % e, [], -1,
                                     PlanPathResponse.SEARCH_LIMIT, [])
+        if answer.outcome is Outcome.QUEUED:
+            # the path to the waiting place is reserved: the robot drives it, then asks again
+            rospy.loginfo("nav_multirobot: %s", answer.message)
+            with self.lock:
+                self._note_reporter(req)
+                self._publish_markers()
+            return PlanPathResponse(False, answer.message, [path_step_msg(s) for s in answer.steps],
+                                    answer.arrival_step, PlanPathResponse.QUEUED,
+                                    list(answer.blocking))
         if not answer.success:
             rospy.logwarn("nav_multirobot: %s", answer.message)
             return PlanPathResponse(False, answer.message, [], -1, OUTCOME_CODES[answer.outcome],

@@ -22,7 +22,8 @@ OUTCOME_CODES: Dict[Outcome, int] = {Outcome.PLANNED: PlanPathResponse.PLANNED,
                                      Outcome.BAD_REQUEST: PlanPathResponse.BAD_REQUEST,
                                      Outcome.DISCONNECTED: PlanPathResponse.DISCONNECTED,
                                      Outcome.BLOCKED: PlanPathResponse.BLOCKED,
-                                     Outcome.SEARCH_LIMIT: PlanPathResponse.SEARCH_LIMIT}
+                                     Outcome.SEARCH_LIMIT: PlanPathResponse.SEARCH_LIMIT,
+                                     Outcome.QUEUED: PlanPathResponse.QUEUED}
 OUTCOMES: Dict[int, Outcome] = {code: outcome for outcome, code in OUTCOME_CODES.items()}
 
 

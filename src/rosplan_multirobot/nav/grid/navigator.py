@@ -322,6 +322,10 @@ class GridNavigator(NavigatorCore):
         who = self.table.holder_for_good(self.grid.cell_id(cell))
         return who is not None and who != robot
 
+    def _holder_of(self, cell: Cell, robot: str) -> Optional[str]:
+        who = self.table.holder_for_good(self.grid.cell_id(cell))
+        return who if who is not None and who != robot else None
+
     def _used_by_other(self, cell: Cell, robot: str) -> bool:
         return bool(self.table.users_of([self.grid.cell_id(cell)], self.table.base_time, robot))
 

@@ -421,6 +421,11 @@ class RoadmapNavigator(NavigatorCore):
         p = self.world.cell_center(cell)
         return any(math.dist(t.goal, p) < self.safety_distance for r, t in self.table.others(robot))
 
+    def _holder_of(self, cell: Cell, robot: str) -> Optional[str]:
+        p = self.world.cell_center(cell)
+        return next((r for r, t in sorted(self.table.others(robot), key=lambda rt: rt[0])
+                     if math.dist(t.goal, p) < self.safety_distance), None)
+
     def _used_by_other(self, cell: Cell, robot: str) -> bool:
         return bool(self.table.users_near(self.world.cell_center(cell), robot))
 
