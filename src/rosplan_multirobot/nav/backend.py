@@ -47,6 +47,7 @@ class Backend:
     clock: Optional[Callable[[], float]]
     max_speed: float
     _since: Dict[str, Tuple[float, int]]
+    _report_blockers: Tuple[str, ...]
     _doors: Dict[str, Any]
     _open: Set[str]
     doors_passable: bool

@@ -22,6 +22,7 @@ paths (_rescue).
 """
 from __future__ import annotations
 
+import copy
 import math
 import random
 import threading
@@ -94,6 +95,9 @@ class NavigatorCore(DoorRules, ParkingRules, YieldRules, SlotRules, QueueRules):
         self.planning_clock: Callable[[], float] = time.monotonic
         self._deadline: Optional[float] = None
         self.queues = WaypointQueues()
+        self.late_replans = 0
+        # the robots a refused progress report named as planned first (the last report's)
+        self._report_blockers: Tuple[str, ...] = ()
 
     # --- the Navigator interface -----------------------------------------------------------
     @property
@@ -187,6 +191,48 @@ class NavigatorCore(DoorRules, ParkingRules, YieldRules, SlotRules, QueueRules):
             answers.update(planned)
             self._paths_answered([(requests[i].robot, a) for i, a in planned.items()])
             return [answers[i] for i in range(len(requests))]
+
+    # times a batch is planned again because progress reports it missed contradict it
+    LATE_REPLANS = 2
+
+    def plan_batch_current(self, requests: Sequence[PlanRequest],
+                           late_reports: Callable[[], Sequence[Tuple[str, Cell, int]]],
+                           attempts: int = 8) -> List[NavAnswer]:
+        """plan_batch, never handed out stale. Robots drive on while a batch is planned, and
+        their progress reports wait (`late_reports()`: the (robot, cell, step) reports that
+        arrived meanwhile, in order; the node queues them). They are applied after the batch;
+        when one is refused because a path of the batch now comes first where that robot has
+        already driven (the batch was planned from a base time that has passed), the batch is
+        undone, the reports are applied to the state before it, and it is planned again from
+        there -- at most LATE_REPLANS times, after which the last plan stands and the robot's
+        heartbeat repeats the refused report. `late_replans` counts the batches planned again."""
+        with self._lock:
+            asking = {r.robot for r in requests}
+            for attempt in range(self.LATE_REPLANS + 1):
+                before = self._checkpoint()
+                answers = self.plan_batch(requests, attempts)
+                reports = list(late_reports())
+                stale = False
+                for robot, cell, step in reports:
+                    if not self.progress(robot, cell, step).ok and robot not in asking \
+                            and asking & set(self._report_blockers):
+                        stale = True
+                if not stale or attempt == self.LATE_REPLANS:
+                    return answers
+                self.late_replans += 1
+                self._rollback(before)
+                for robot, cell, step in reports:
+                    self.progress(robot, cell, step)
+            raise AssertionError("unreachable: the last attempt returns")
+
+    def _checkpoint(self) -> Tuple[Any, ...]:
+        return (self._save(), dict(self._headings), dict(self._since),
+                copy.deepcopy(self.queues))
+
+    def _rollback(self, saved: Tuple[Any, ...]) -> None:
+        state, headings, since, queues = saved
+        self._load(state)
+        self._headings, self._since, self.queues = dict(headings), dict(since), queues
 
     def _queue_if_held(self, r: PlanRequest, answer: NavAnswer, now: float) -> NavAnswer:
         """The final answer to `r`: a path gives up any place in a queue; a refusal because

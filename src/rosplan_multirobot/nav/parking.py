@@ -78,6 +78,7 @@ class ParkingRules(RequestChecks):
                     and all(map(is_int, cell))) or not is_int(step):
                 return Ack(False, "robot %s: progress needs a cell [x, y] and a step, got %r, %r"
                            % (clip(robot), cell, step))
+            self._report_blockers = ()
             too_fast = self._too_fast(robot, int(step))
             if too_fast:
                 return Ack(False, too_fast)

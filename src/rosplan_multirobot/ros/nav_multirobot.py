@@ -48,7 +48,8 @@ import colorsys
 import re
 import threading
 import time
-from typing import Any, Callable, Dict, List, Optional, Protocol, Tuple
+from collections import deque
+from typing import Any, Callable, Deque, Dict, List, Optional, Protocol, Sequence, Tuple
 
 import rospy
 from geometry_msgs.msg import Point
@@ -95,8 +96,13 @@ class StartingNavigator(Navigator, Protocol):
     clock: Optional[Callable[[], float]]
     max_speed: float
     prioritized_time_limit: float
+    late_replans: int
 
     def park_on(self, robot: str, cell: Cell, heading: int = 0) -> NavAnswer: ...
+
+    def plan_batch_current(self, requests: Sequence[PlanRequest],
+                           late_reports: Callable[[], Sequence[Tuple[str, Cell, int]]],
+                           attempts: int = 8) -> List[NavAnswer]: ...
 
 
 BACKENDS: Dict[str, Callable[[World, List[str]], StartingNavigator]] = {
@@ -151,6 +157,7 @@ class NavMultirobotNode:
             rospy.Service("~set_door", SetDoor, self.on_set_door),
         ]
         topic = rospy.get_param("~sub_goal_topic", "/sub_goal_achieved")
+        self.arrived: Deque[SubGoalAchieved] = deque()
         self.sub = rospy.Subscriber(topic, SubGoalAchieved, self.on_sub_goal, queue_size=200)
         self._publish_markers()
         if self.serves_nobody:
@@ -232,9 +239,15 @@ class NavMultirobotNode:
 
     def _plan_batch(self, requests: List[PlanRequest]) -> List[NavAnswer]:
         with self.lock:
-            began = time.monotonic()
+            began, replans = time.monotonic(), self.nav.late_replans
+            # reports that arrive while the batch is planned wait for the lock; the batch is
+            # checked against them before anyone is answered (NavigatorCore.plan_batch_current)
             answers = self.sim_pause.around(
-                lambda: self.nav.plan_batch(requests, self.batch_attempts))()
+                lambda: self.nav.plan_batch_current(requests, self._late_reports,
+                                                    self.batch_attempts))()
+            if self.nav.late_replans > replans:
+                rospy.loginfo("nav_multirobot: batch planned again %d time(s): robots had driven "
+                              "on while it was planned", self.nav.late_replans - replans)
             for answer in answers:
                 self._publish_yields(answer)
             # every batch, also of one request: its planning time is what fleet benchmarks read
@@ -300,26 +313,52 @@ class NavMultirobotNode:
 
     # --- topics ----------------------------------------------------------------------------
     def on_sub_goal(self, msg: SubGoalAchieved) -> None:
+        # queued first: a batch being planned takes it before its answers go out
+        self.arrived.append(msg)
         with self.lock:
-            sender, reporter = self._sender(msg), self.reporters.get(msg.robot_name)
-            if sender and reporter and sender != reporter:
-                self.report_warnings.warn(
-                    "nav_multirobot: refused sub_goal_achieved for %s (step %s) from %s: its "
-                    "path was asked for by %s", msg.robot_name, msg.step, sender, reporter)
-                return
-            try:
-                ack = self.nav.progress(msg.robot_name, (msg.x, msg.y), msg.step)
-            except Exception as e:   # a bad message must not take the node down
-                rospy.logerr("nav_multirobot: sub_goal_achieved: %s", e)
-                return
-            if ack.ok:
-                rospy.logdebug("nav_multirobot: %s", ack.message)
-                self._publish_markers()
-            else:
-                # a refused report is repeated by the robot's heartbeat, each time with its
-                # latest step: one line per robot and kind of refusal every 5 s
-                kind = re.sub(r"-?\d+(\.\d+)?", "#", ack.message)[:80]
-                self.refusal_warnings.warn((msg.robot_name, kind), "nav_multirobot: %s", ack.message)
+            for report in self._take_arrived():
+                self._apply_report(report)
+
+    def _take_arrived(self) -> List[SubGoalAchieved]:
+        taken = []
+        while self.arrived:
+            taken.append(self.arrived.popleft())
+        return taken
+
+    def _late_reports(self) -> List[Tuple[str, Cell, int]]:
+        """The reports that arrived while a batch was planned, from their robots' reporters
+        (called by the core with the lock held)."""
+        late = []
+        for msg in self._take_arrived():
+            if self._from_reporter(msg):
+                late.append((msg.robot_name, (msg.x, msg.y), msg.step))
+        return late
+
+    def _from_reporter(self, msg: SubGoalAchieved) -> bool:
+        sender, reporter = self._sender(msg), self.reporters.get(msg.robot_name)
+        if sender and reporter and sender != reporter:
+            self.report_warnings.warn(
+                "nav_multirobot: refused sub_goal_achieved for %s (step %s) from %s: its "
+                "path was asked for by %s", msg.robot_name, msg.step, sender, reporter)
+            return False
+        return True
+
+    def _apply_report(self, msg: SubGoalAchieved) -> None:
+        if not self._from_reporter(msg):
+            return
+        try:
+            ack = self.nav.progress(msg.robot_name, (msg.x, msg.y), msg.step)
+        except Exception as e:   # a bad message must not take the node down
+            rospy.logerr("nav_multirobot: sub_goal_achieved: %s", e)
+            return
+        if ack.ok:
+            rospy.logdebug("nav_multirobot: %s", ack.message)
+            self._publish_markers()
+        else:
+            # a refused report is repeated by the robot's heartbeat, each time with its
+            # latest step: one line per robot and kind of refusal every 5 s
+            kind = re.sub(r"-?\d+(\.\d+)?", "#", ack.message)[:80]
+            self.refusal_warnings.warn((msg.robot_name, kind), "nav_multirobot: %s", ack.message)
 
     def _publish_markers(self) -> None:
         arr = MarkerArray(markers=[Marker(action=Marker.DELETEALL)])

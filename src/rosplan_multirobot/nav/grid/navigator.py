@@ -392,6 +392,7 @@ class GridNavigator(NavigatorCore):
             entry = res.start_step + j
             holders = t.holders_between(res.cells[j], base, entry - 1, robot)
             if holders:
+                self._report_blockers = tuple(sorted(holders))
                 return Ack(False, "robot %s cannot have reached step %d (the report is in the future): %s, planned in cell %s "
                            "before its step %d, has not reported leaving it"
                            % (robot, step, ", ".join(sorted(holders)),

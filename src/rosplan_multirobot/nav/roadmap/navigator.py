@@ -486,6 +486,7 @@ class RoadmapNavigator(NavigatorCore):
         t = min(max(t, traj.start_time), traj.end_time)
         held = self._held_back_by(robot, traj, t)
         if held:
+            self._report_blockers = tuple(held)
             return Ack(False, "robot %s cannot have reached step %d (the report is in the future): %s, planned near its way "
                        "earlier, has not passed there yet" % (robot, step, ", ".join(held)))
         self.table.release_before(robot, t)
