@@ -45,6 +45,7 @@ class ErrorKind(Enum):
     INVALID_SCENARIO = "invalid_scenario"
     WRONG_KIND = "wrong_kind"            # a world where a scenario was asked for, or back
     INVALID_WORLD = "invalid_world"
+    INVALID_DOMAIN = "invalid_domain"
     BAD_LAUNCH_ARG = "bad_launch_argument"
     LAUNCH_FAILED = "launch_failed"
     BAD_PATH = "bad_path"                # a NUL or control character, too long, not encodable

@@ -4,16 +4,20 @@ No rospy here: the ROS node (ros/scenario_gui.py) passes in a live-data source a
 environment to launch with, so the server and page are tested without a master.
 
     GET  /                     the page (static/index.html, app.js, style.css)
-    GET  /api/catalog          worlds, scenarios, domains (package, allowed roots, uploads) and
-                               the launch arguments with their bounds
+    GET  /api/catalog          worlds, scenarios, domains (package, allowed roots, uploads), the
+                               real path of each, and the launch arguments with their bounds
     GET  /api/world?path=P[&base=S]     a world as JSON (P relative to S's folder, then the package)
+    GET  /api/domain?path=P[&base=S][&types=T,..][&robot_key=K]
+                               a domain's name, operators and each type's default capabilities
     GET  /api/scenario?path=P  a scenario file's data, as written, to load into the editor
     POST /api/validate         {scenario, base?}         -> {ok, summary}
     POST /api/generate         {scenario, base?}         -> {ok, dir, files {kind: path}, texts}
     POST /api/launch           {scenario, base?, args?}  -> {ok, command, pid}; starts roslaunch
     POST /api/stop                                       -> {ok}; stops what /api/launch started
     POST /api/upload           {name, text}              -> {ok, path, kind}; into OUT/uploads/
-    GET  /api/live             robot poses, planned paths, door states, action timeline, progress
+    GET  /api/live             robot poses, planned paths, door states, action timeline, progress,
+                               and the scenario that was launched (a page opened during the run
+                               loads it and follows the run)
 
 Security (see docs/scenario_tool.md): files are read only under the allowed roots (the package,
 the output directory with its uploads, and the directories given with --allow / ~allowed_roots);
@@ -44,6 +48,10 @@ from typing import Callable, Dict, List, Optional, Sequence, Tuple
 from urllib.parse import parse_qs, urlparse
 
 from ..analysis.palette import ROBOT_COLOURS
+from ..dispatch.plan import operators_for_robot
+from ..pddl import PddlError, load_domain
+from ..pddl.vocabulary import DEFAULT as DEFAULT_VOCABULARY
+from ..pddl.vocabulary import VocabularyError, resolve
 from ..safe_yaml import MAX_YAML_BYTES, load_yaml, load_yaml_file
 from ..scenario.generate import generate
 from ..scenario.launch_args import LAUNCH_ARGS, LaunchArgError, check_launch_args, launch_text
@@ -67,9 +75,10 @@ PACKAGE = os.path.realpath(PACKAGE_ROOT)
 TOKEN_PLACEHOLDER = "{{GUI_TOKEN}}"
 INITIAL_PLACEHOLDER = "{{GUI_INITIAL}}"
 DEFAULT_WORLD = "worlds/doors.yaml"
+DEFAULT_DOMAIN = "domains/doors/domain.pddl"    # a scenario without `domain:` (scenario/model.py)
 MAX_BODY = 4 * 1024 * 1024          # bytes of a POST body (a scenario or an uploaded file)
 READ_TIMEOUT = 10.0                 # seconds to receive a request's headers or its whole body
-CATALOG_LIMIT = 300                 # YAML files listed per extra root
+CATALOG_LIMIT = 300                 # YAML and PDDL files listed per extra root
 # The catalog's walk of a root: directory entries looked at, folder depth, seconds, bytes read of
 # a file to tell a world from a scenario (a root may hold a link to / or a huge tree).
 WALK_ENTRIES = 5000
@@ -87,6 +96,8 @@ SECURITY_HEADERS = (
                                 "img-src 'self' data:; frame-ancestors 'none'"),
     ("Cache-Control", "no-store"),
 )
+# A PDDL file is listed as a domain when its first CLASSIFY_BYTES hold "(define (domain".
+_DOMAIN_HEAD = re.compile(rb"\(\s*define\s*\(\s*domain[\s)]", re.IGNORECASE)
 log = logging.getLogger(__name__)
 
 
@@ -200,6 +211,8 @@ class GuiServer:
         self.clock = clock
         self.walk_entries, self.walk_depth, self.walk_seconds = WALK_ENTRIES, WALK_DEPTH, WALK_SECONDS
         self.live = live
+        # what /api/launch started: {scenario, base, dir}; a page opened during the run loads it
+        self.launched: Optional[dict] = None
         self.launcher = launcher or Launcher(launch_env)
         self.extra_roots = [os.path.abspath(os.path.expanduser(r)) for r in allowed_roots]
         self.roots = AllowedRoots([PACKAGE, self.out_root] + self.extra_roots)
@@ -262,6 +275,7 @@ class GuiServer:
     def routes(self) -> Dict[Tuple[str, str], Callable[[dict, dict], dict]]:
         return {("GET", "/api/catalog"): self.catalog,
                 ("GET", "/api/world"): self.get_world,
+                ("GET", "/api/domain"): self.get_domain,
                 ("GET", "/api/scenario"): self.get_scenario,
                 ("GET", "/api/live"): self.live_view,
                 ("POST", "/api/validate"): self.validate,
@@ -413,25 +427,36 @@ class GuiServer:
 
     # -- endpoints --------------------------------------------------------------------------
     def catalog(self, query: dict, body: dict) -> dict:
+        """The package's worlds, scenarios and domains (paths relative to it), then those found
+        under each other allowed root and the uploads (absolute paths); `real` maps every listed
+        path to its real path, so a page matches a scenario's relative `world:` or `domain:` to
+        its entry."""
         def rel(pattern):
             return sorted(os.path.relpath(p, PACKAGE)
                           for p in glob.glob(os.path.join(PACKAGE, pattern)))
-        worlds, scenarios = rel("worlds/*.yaml"), rel("scenarios/*.yaml")
+        listed = {"world": rel("worlds/*.yaml"), "scenario": rel("scenarios/*.yaml"),
+                  "domain": rel("domains/*/domain.pddl")}
+        for path in rel("docs/examples/*/*.yaml") + rel("docs/examples/*/*.pddl"):
+            kind = self._classify(os.path.join(PACKAGE, path))    # the shipped examples
+            if kind:
+                listed[kind].append(path)
         truncated = []
         for root in self.extra_roots + [self.upload_dir]:
             files, complete = self._yaml_files(root)
             for kind, path in files:
-                (worlds if kind == "world" else scenarios).append(path)
+                listed[kind].append(path)
             if not complete:
                 truncated.append(root)
-        return {"ok": True, "worlds": worlds, "scenarios": scenarios, "truncated": truncated,
-                "domains": rel("domains/*/domain.pddl"), "roots": list(self.roots.roots),
+        real = {p: os.path.realpath(self._package_path(p)) for paths in listed.values() for p in paths}
+        return {"ok": True, "worlds": listed["world"], "scenarios": listed["scenario"],
+                "domains": listed["domain"], "real": real, "truncated": truncated,
+                "roots": list(self.roots.roots), "default_domain": DEFAULT_DOMAIN,
                 "launch_args": [a.spec() for a in LAUNCH_ARGS.values()],
                 "colours": list(ROBOT_COLOURS)}
 
     def _yaml_files(self, root: str) -> Tuple[List[Tuple[str, str]], bool]:
-        """(kind, path) of the world and scenario files under root, and whether the listing is
-        complete. The walk is breadth-first and bounded (walk_entries directory entries,
+        """(kind, path) of the world and scenario files (.yaml) and PDDL domains (.pddl) under
+        root, and whether the listing is complete. The walk is breadth-first and bounded (walk_entries directory entries,
         walk_depth folders down, walk_seconds, CATALOG_LIMIT files); a symbolic link is
         followed only when its target lies inside the allowed roots, and each real folder is
         walked once (a link to / or back to a parent folder cannot make it endless)."""
@@ -442,14 +467,23 @@ class GuiServer:
         for path in sorted(paths):
             if self.clock() > deadline:
                 return found, False
-            try:
-                text = read_bytes(path, CLASSIFY_BYTES, "YAML file").decode("utf-8")
-                kind = yaml_kind(load_yaml(text, path))
-            except (TextFileError, UnicodeDecodeError):
-                continue
+            kind = self._classify(path)
             if kind:
                 found.append((kind, path))
         return found, complete
+
+    @staticmethod
+    def _classify(path: str) -> Optional[str]:
+        """'world', 'scenario' or 'domain' for a file of that kind (read at most CLASSIFY_BYTES),
+        None for any other file or one that cannot be read."""
+        try:
+            if path.endswith(".pddl"):
+                head = read_bytes(path, CLASSIFY_BYTES, "PDDL file")
+                return "domain" if _DOMAIN_HEAD.search(head) else None
+            text = read_bytes(path, CLASSIFY_BYTES, "YAML file").decode("utf-8")
+            return yaml_kind(load_yaml(text, path))
+        except (TextFileError, UnicodeDecodeError):
+            return None
 
     def _walk(self, root: str, paths: List[str], deadline: float) -> bool:
         real_root = os.path.realpath(root)
@@ -486,7 +520,7 @@ class GuiServer:
                                 complete = False      # a folder too deep: listed as cut short
                             else:
                                 queue.append((path, target, depth + 1))
-                        elif entry.name.endswith(".yaml") and entry.is_file():
+                        elif entry.name.endswith((".yaml", ".pddl")) and entry.is_file():
                             paths.append(path)
                     except OSError:
                         continue
@@ -498,6 +532,36 @@ class GuiServer:
         data = world_json(world, path)
         data.update(ok=True, real_path=real)
         return data
+
+    def get_domain(self, query: dict, body: dict) -> dict:
+        """A domain (path P relative to scenario S's folder, then the package) for the editor:
+        its name, its operators and, for each of its types, the operators a robot of that type
+        runs when the scenario lists no capabilities (validation.py's default). The robot key
+        is `robot_key`, else the one the vocabulary reads from the domain for robots of `types`
+        (comma-separated; default: the vocabulary's robot type), else the default key."""
+        path = self._field(query, "path")
+        check_path_text(path, "domain file")
+        base_dir = self._base_dir(query.get("base"))
+        real = self.roots.readable_file(resolve_path(os.path.expanduser(path), base_dir),
+                                        "domain file")
+        try:
+            domain = load_domain(real)
+        except (PddlError, TextFileError) as e:
+            raise _bad(ErrorKind.INVALID_DOMAIN, "domain file %s: %s" % (path, e),
+                       HTTPStatus.UNPROCESSABLE_ENTITY) from e
+        types = [t for t in (query.get("types") or "").split(",") if t in domain.types]
+        given = {"robot_key": query["robot_key"]} if query.get("robot_key") else {}
+        try:
+            vocab = resolve(domain, given, types or [DEFAULT_VOCABULARY.robot_type], doors=False)
+            key, robot_type = vocab.robot_key, vocab.robot_type
+        except VocabularyError:     # the editor still lists the operators; validate names the fix
+            key = (query.get("robot_key") or DEFAULT_VOCABULARY.robot_key).lstrip("?")
+            robot_type = DEFAULT_VOCABULARY.robot_type
+        by_type = {t: operators_for_robot(domain, t, key)
+                   for t in sorted(domain.types) if t != "object"}
+        return {"ok": True, "name": domain.name, "path": path, "real_path": real,
+                "operators": list(domain.actions), "robot_key": key, "robot_type": robot_type,
+                "by_type": by_type}
 
     def get_scenario(self, query: dict, body: dict) -> dict:
         path = self._field(query, "path")
@@ -545,13 +609,17 @@ class GuiServer:
         argv = ["%s:=%s" % (name, launch_text(value)) for name, value in args.items()]
         started = self.launcher.start(result["files"]["launch"], argv,
                                       os.path.join(result["dir"], "roslaunch.log"))
-        if started.get("ok") and self.live is not None:
-            self.live.start(scenario)
+        if started.get("ok"):
+            self.launched = {"scenario": body["scenario"], "base": body.get("base") or "",
+                             "dir": result["dir"]}
+            if self.live is not None:
+                self.live.start(scenario)
         started["dir"] = result["dir"]
         return started
 
     def stop(self, query: dict, body: dict) -> dict:
         self.launcher.stop()
+        self.launched = None
         return {"ok": True}
 
     def upload(self, query: dict, body: dict) -> dict:
@@ -629,9 +697,11 @@ class GuiServer:
             raise
 
     def live_view(self, query: dict, body: dict) -> dict:
+        """The live data, whether roslaunch still runs, and the launched scenario (None before a
+        launch and after a stop)."""
         snap = self.live.snapshot() if self.live is not None else None
         return {"ok": True, "available": snap is not None, "running": self.launcher.running(),
-                "live": snap}
+                "live": snap, "launched": self.launched}
 
     # -- answers ----------------------------------------------------------------------------
     def initial(self, query: dict) -> dict:
@@ -639,6 +709,18 @@ class GuiServer:
         to open, ?scenario=P or ?world=P or the default world; a failure is reported, not
         raised, and the default world opened instead."""
         data: dict = {"catalog": self.catalog({}, {})}
+        live = self.live_view({}, {})
+        if live["launched"] and (live["running"] or live["available"]):
+            # a page opened or reloaded during a run follows that run: its scenario, its world
+            data["live"] = live
+            try:
+                launched = live["launched"]
+                data["world"] = self.get_world({"path": launched["scenario"].get("world", ""),
+                                                "base": launched["base"]}, {})
+                data["running_scenario"] = launched
+                return data
+            except HttpError as e:
+                data["error"] = "the running scenario's world: %s" % e.message
         try:
             if query.get("scenario"):
                 sc = self.get_scenario({"path": query["scenario"]}, {})

@@ -13,6 +13,9 @@ const S = {
   visit: [], launch: {}, launchSpecs: [], colours: ["#1f77b4"],
   objects: {}, init: [], goalFacts: [],   // the scenario's objects, init and goals.facts (PDDL)
   cell: 40, live: null, polling: null, generated: null, shownFile: "problem",
+  // real paths of the open world and domain, and of each catalog entry: a scenario's relative
+  // world: or domain: is matched to its list entry by the file it names
+  worldReal: "", domainReal: "", catalogReal: {}, defaultDomain: "", domainInfo: null,
 };
 const $ = (id) => document.getElementById(id);
 
@@ -78,6 +81,7 @@ function colourOf(name) {
 function applyWorld(world, ref) {
   S.world = world;
   S.worldRef = ref;
+  S.worldReal = world.real_path || "";
   S.walls = new Set(world.walls.map((c) => c[0] + "," + c[1]));
   S.doorInit = {};
   for (const [n, d] of Object.entries(world.doors)) S.doorInit[n] = d.initially;
@@ -93,6 +97,7 @@ function newScenarioOn(world, ref) {
                     visit: [], launch: {}, vocabulary: {}, doorsInFile: new Set(), live: null,
                     objects: {}, init: [], goalFacts: []});
   showSource(world.real_path || ref);
+  loadDomainInfo();
 }
 
 function applyScenario(sc, path, world, source) {
@@ -120,6 +125,32 @@ function applyScenario(sc, path, world, source) {
   S.goalFacts = [...(goals.facts || [])];
   $("name").value = sc.name || "";
   showSource(path);
+  loadDomainInfo();
+}
+
+// ---- the domain: its name, operators and each type's default capabilities ----------------------
+async function loadDomainInfo() {
+  const path = S.domain === null ? S.defaultDomain : S.domain;
+  const types = [...new Set(S.robots.map((r) => r.spec.type).filter(Boolean))].join(",");
+  let query = "path=" + encodeURIComponent(path) + "&types=" + encodeURIComponent(types);
+  if (S.base) query += "&base=" + encodeURIComponent(S.base);
+  if (S.vocabulary && S.vocabulary.robot_key) query += "&robot_key=" + encodeURIComponent(S.vocabulary.robot_key);
+  const asked = path;
+  const r = await api("GET", "/api/domain?" + query);
+  if (asked !== (S.domain === null ? S.defaultDomain : S.domain)) return;   // another was chosen since
+  S.domainInfo = r.ok ? r : null;
+  S.domainReal = r.ok ? r.real_path : "";
+  if (!r.ok) status("domain " + path + ": " + r.error, "error");
+  renderRobots();
+  syncSelects();
+}
+function defaultCapabilities(spec) {   // what validation gives a robot without `capabilities`
+  const info = S.domainInfo;
+  if (!info) return "default: every operator its type may run";
+  const type = spec.type || info.robot_type;
+  const ops = info.by_type[type];
+  if (!ops) return `default: none (${type} is not a type of ${info.name})`;
+  return "default: " + (ops.length ? ops.join(" ") : "none") + ` (${info.name})`;
 }
 
 function showSource(text) { $("source").textContent = text ? "from " + text : ""; }
@@ -152,9 +183,20 @@ async function openScenario(path) {
   return true;
 }
 
+function listed(select, ref, real) {   // the entry naming ref, or the same file as real
+  const values = [...$(select).options].map((o) => o.value).filter(Boolean);
+  if (values.includes(ref)) return ref;
+  const same = real && values.find((v) => v === real || S.catalogReal[v] === real);
+  if (same) return same;
+  if (!real) return "";
+  // a file of the open scenario that no list holds: listed by its real path, which opens it
+  $(select).appendChild(option(real, ref + " (" + real + ")", false));
+  return real;
+}
 function syncSelects() {   // the lists show what is open, also after a failed load
-  $("world").value = [...$("world").options].some((o) => o.value === S.worldRef) ? S.worldRef : "";
-  $("load").value = [...$("load").options].some((o) => o.value === S.source) ? S.source : "";
+  $("world").value = listed("world", S.worldRef, S.worldReal);
+  $("load").value = listed("load", S.source, S.base);
+  $("domain").value = listed("domain", S.domain === null ? S.defaultDomain : S.domain, S.domainReal);
 }
 
 async function uploadFiles(files) {
@@ -348,12 +390,15 @@ function renderRobots() {
       if (v === "") delete s.yaw; else s.yaw = isNaN(Number(v)) ? v : Number(v);
     });
     yaw.placeholder = "0 / north";
-    const type = input("type-" + r.name, s.type || "", 6, (v) => { if (v) s.type = v; else delete s.type; });
-    type.placeholder = "robot";
+    const type = input("type-" + r.name, s.type || "", 6, (v) => {
+      if (v) s.type = v; else delete s.type;
+      loadDomainInfo();   // the robot key may be read for robots of this type
+    });
+    type.placeholder = S.domainInfo ? S.domainInfo.robot_type : "robot";
     const caps = input("caps-" + r.name, (s.capabilities || []).join(" "), 18, (v) => {
       if (v) s.capabilities = v.split(/[\s,]+/).filter(Boolean); else delete s.capabilities;
     });
-    caps.placeholder = "default: all of D1";
+    caps.placeholder = defaultCapabilities(s);
     const sel = document.createElement("select");
     sel.id = "end-" + r.name;
     sel.appendChild(option("", "—", !S.goalEnds[r.name]));
@@ -591,6 +636,10 @@ function startPolling() { if (!S.polling) S.polling = setInterval(pollLive, 500)
 async function pollLive() {
   const answer = await api("GET", "/api/live");
   if (!answer.ok) return;
+  showLive(answer);
+  if (answer.live && answer.live.finished && !answer.running) { clearInterval(S.polling); S.polling = null; }
+}
+function showLive(answer) {   // an /api/live answer: progress line, map, doors, timeline
   S.live = answer;
   const live = answer.live;
   if (live) {
@@ -601,17 +650,19 @@ async function pollLive() {
       (live.finished ? (live.goal_achieved ? " | GOAL ACHIEVED" : " | mission failed: " + live.detail) : "");
   }
   drawMap(); renderDoors(); drawTimeline();
-  if (live && live.finished && !answer.running) { clearInterval(S.polling); S.polling = null; }
 }
 
 function fillCatalog(cat) {
   S.launchSpecs = cat.launch_args; S.colours = cat.colours;
-  const world = $("world"), load = $("load");
-  world.innerHTML = ""; load.innerHTML = "";
+  S.catalogReal = cat.real || {}; S.defaultDomain = cat.default_domain;
+  const world = $("world"), load = $("load"), domain = $("domain");
+  world.innerHTML = ""; load.innerHTML = ""; domain.innerHTML = "";
   world.appendChild(option("", "—", false));
   load.appendChild(option("", "—", false));
+  domain.appendChild(option("", "—", false));
   cat.worlds.forEach((w) => world.appendChild(option(w, w, false)));
   cat.scenarios.forEach((s) => load.appendChild(option(s, s, false)));
+  cat.domains.forEach((d) => domain.appendChild(option(d, d, false)));
 }
 async function refreshCatalog() {
   const cat = await api("GET", "/api/catalog");
@@ -621,13 +672,26 @@ async function refreshCatalog() {
 function init() {
   // everything for the first paint came with the page: the map is drawn before any request
   fillCatalog(INITIAL.catalog);
-  if (INITIAL.scenario) applyScenario(INITIAL.scenario.scenario, INITIAL.scenario.path, INITIAL.world, INITIAL.source);
+  const running = INITIAL.running_scenario;   // opened or reloaded during a run: follow it
+  if (running) applyScenario(running.scenario, running.base, INITIAL.world, running.base);
+  else if (INITIAL.scenario) applyScenario(INITIAL.scenario.scenario, INITIAL.scenario.path, INITIAL.world, INITIAL.source);
   else newScenarioOn(INITIAL.world, INITIAL.world.path);
   refresh();
   syncSelects();
+  if (running) {
+    showLive(INITIAL.live);
+    status("following the run of " + (running.scenario.name || "the launched scenario") + " (" + running.dir + ")", "ok");
+    startPolling();
+  }
   if (INITIAL.error) status(INITIAL.error, "error");
   $("world").onchange = () => { if ($("world").value) openWorld($("world").value); };
   $("load").onchange = () => { if ($("load").value) openScenario($("load").value); };
+  $("domain").onchange = () => {   // relative to the scenario's folder when one is open
+    const chosen = $("domain").value;
+    if (!chosen) { syncSelects(); return; }
+    S.domain = chosen === S.defaultDomain && S.domain === null ? null : chosen;
+    loadDomainInfo();
+  };
   $("open").onclick = () => { const p = $("open-path").value.trim(); if (p) openScenario(p); };
   $("open-path").addEventListener("keydown", (ev) => { if (ev.key === "Enter") $("open").click(); });
   $("upload").onchange = () => uploadFiles([...$("upload").files]);
@@ -641,5 +705,5 @@ function init() {
   document.body.dataset.ready = "1";  // for the headless-browser test
 }
 
-window.gui = {S, scenario, cellCentre, pollLive, startPolling, openScenario, openWorld};
+window.gui = {S, scenario, cellCentre, pollLive, startPolling, openScenario, openWorld, loadDomainInfo};
 init();
