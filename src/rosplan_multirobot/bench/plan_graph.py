@@ -30,6 +30,7 @@ from rosplan_multirobot.pddl import (
     parse_domain,
     parse_problem,
 )
+from rosplan_multirobot.pddl.vocabulary import DEFAULT as DEFAULT_VOCABULARY
 from rosplan_multirobot.planning.graph import (
     ACTION_END,
     ACTION_START,
@@ -118,11 +119,11 @@ def doors_plan(actions: int, shape: str):
     domain = load_domain(os.path.join(ROOT, "domains", "doors", "domain.pddl"))
     problem = load_problem(os.path.join(ROOT, "domains", "doors", "sim1.pddl"), domain)
     if shape == "repeat":
-        steps = [PlanStep(k * 10.001, "goto_waypoint", ("robot1", "wp1", "wp2"), 10.0)
+        steps = [PlanStep(k * 10.001, DEFAULT_VOCABULARY.drive, ("robot1", "wp1", "wp2"), 10.0)
                  for k in range(actions)]
     else:
         ends = ("wp1", "wp2")
-        steps = [PlanStep(k * 10.001, "goto_waypoint", ("robot1", ends[k % 2], ends[1 - k % 2]), 10.0)
+        steps = [PlanStep(k * 10.001, DEFAULT_VOCABULARY.drive, ("robot1", ends[k % 2], ends[1 - k % 2]), 10.0)
                  for k in range(actions)]
     return domain, problem, steps
 

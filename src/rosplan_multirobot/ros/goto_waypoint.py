@@ -564,8 +564,8 @@ class GotoWaypoint(ActionInterface):
             # robot_at stays its waypoint (the plan may still send it on from there): the next
             # goto from it starts where the robot stands
             self.displaced_from = self.location
-            rospy.loginfo("%s: moved away from %s to let others pass; robot_at kept",
-                          self.log_prefix, self.location)
+            rospy.loginfo("%s: moved away from %s to let others pass; %s kept",
+                          self.log_prefix, self.location, self.location_predicate)
         else:
             self.displaced_from = None
 
@@ -586,8 +586,8 @@ class GotoWaypoint(ActionInterface):
         at none, for the nearest one it can drive to first; it stands where it ends up."""
         pose = self.pose_at_rest()
         if pose is None:
-            rospy.logerr("%s: action %d failed (%s) and there is no odometry: robot_at not "
-                         "restored", self.log_prefix, goal.action_id, reason)
+            rospy.logerr("%s: action %d failed (%s) and there is no odometry: %s not "
+                         "restored", self.log_prefix, goal.action_id, reason, self.location_predicate)
             return
         prefer = [goal.bindings.get(self.from_key), target]
         where = recovered_waypoint(self.world, pose[0], pose[1], self.tolerance,
@@ -605,8 +605,8 @@ class GotoWaypoint(ActionInterface):
                 self._park_here()
                 rospy.logwarn("%s: cannot reach %s: %s", self.log_prefix, name, why)
         if where is None:
-            rospy.logerr("%s: action %d failed (%s); the robot is at no waypoint: robot_at not "
-                         "restored", self.log_prefix, goal.action_id, reason)
+            rospy.logerr("%s: action %d failed (%s); the robot is at no waypoint: %s not "
+                         "restored", self.log_prefix, goal.action_id, reason, self.location_predicate)
             self.location = None
             return
         self._move_location(where, "recovery of action %d (%s)" % (goal.action_id, reason), goal)

@@ -18,6 +18,7 @@ import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from typing import Dict, List, Mapping, Optional, Sequence
 
+from ..pddl.vocabulary import DEFAULT as DEFAULT_VOCABULARY
 from .progress import ActionRecord, ActionState, MissionProgress, PlanRecord
 
 PLAN_WAIT = 300.0        # wall seconds for a plan to come (start-up and planning)
@@ -72,7 +73,7 @@ class RunDeadline:
     path_timeout: float = 0.0              # a drive's fixed timeout (0: from its duration)
     fixed: Optional[float] = None          # wall seconds, when given
     cancel_wait: float = 0.0               # wall seconds the mission waits after a failed plan
-    robot_key: str = "v"
+    robot_key: str = DEFAULT_VOCABULARY.robot_key   # the scenario's (scenario_run passes it)
     plan_wait: float = PLAN_WAIT
     margin: float = PLAN_MARGIN
     stall: float = STALL

@@ -30,6 +30,7 @@ from typing import Any, Dict, List, Optional, Sequence, Set, Tuple
 
 import yaml
 
+from ..pddl.vocabulary import DEFAULT as DEFAULT_VOCABULARY
 from ..world import World, _natural_key, parse_world, save_world, world_to_data
 
 Cell = Tuple[int, int]
@@ -325,11 +326,11 @@ def warehouse_scenario(house: Warehouse, world_file: str = "world.yaml",
     for robot, start in zip(hall_robots, hall_starts, strict=True):
         spec: Dict[str, Any] = {"start": start}
         if hall_robots.index(robot) >= door_robots:
-            spec["capabilities"] = ["goto_waypoint"]
+            spec["capabilities"] = [DEFAULT_VOCABULARY.drive]   # the doors domain's drive only
         robots[robot] = spec
         goals[robot] = room_goals.pop() if robot in in_robots else hall_goals.pop()
     for k, (robot, start) in enumerate(zip(room_robots, room_starts, strict=True)):
-        robots[robot] = {"start": start, "capabilities": ["goto_waypoint"]}
+        robots[robot] = {"start": start, "capabilities": [DEFAULT_VOCABULARY.drive]}
         goals[robot] = hall_goals.pop() if k < going_out else room_goals.pop()
     return {
         "name": house.world.name,
