@@ -287,3 +287,34 @@ def test_a_batch_past_its_prioritized_budget_goes_to_the_complete_search():
     assert all("by the complete search over 8 robots" in a.message for a in answers)
     assert nav.last_complete is not None and nav.last_complete.ok
     assert conflict_free(nav) == []
+
+
+def test_the_prioritized_budget_is_shared_out_by_request_with_a_floor():
+    grid, standing, _ = pocket_with_a_robot_in_it()
+    nav = navigator(grid, "heading", standing)
+    nav.planning_clock = lambda: 0.0
+    budgets = {}
+    for limit, per_request, n in [(10.0, 0.1, 32), (10.0, 0.1, 5), (1.0, 0.1, 32),
+                                  (10.0, 0.0, 32), (0.0, 0.1, 64)]:
+        nav.prioritized_time_limit, nav.prioritized_time_per_request = limit, per_request
+        nav._start_budget(n)
+        budgets[(limit, per_request, n)] = nav._deadline
+    assert budgets == {(10.0, 0.1, 32): pytest.approx(3.2), (10.0, 0.1, 5): 2.0,
+                       (1.0, 0.1, 32): 1.0, (10.0, 0.0, 32): 10.0,
+                       (0.0, 0.1, 64): pytest.approx(6.4)}
+
+
+def test_a_spent_budget_goes_to_the_complete_search_without_finishing_the_batch(monkeypatch):
+    grid, standing, requests = pocket_with_a_robot_in_it()
+    nav = navigator(grid, "heading", standing)
+    # the planning clock jumps 3 s once the budget (the 2 s floor) is set: spent at once
+    nav.planning_clock = lambda: 0.0 if nav._deadline is None else 3.0
+    finished = []
+    real = type(nav)._finish_batch
+    monkeypatch.setattr(type(nav), "_finish_batch",
+                        lambda self, *a: (finished.append(1), real(self, *a))[1])
+    answers = nav.plan_batch(requests)
+    assert [a.outcome for a in answers] == [Outcome.PLANNED] * 2, [a.message for a in answers]
+    assert all("complete search over 3 robots" in a.message for a in answers)
+    assert finished == []          # the unfinished prioritized order was dropped, not completed
+    assert conflict_free(nav) == []

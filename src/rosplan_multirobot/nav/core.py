@@ -13,8 +13,9 @@ waypoint whose every slot others hold for good, or that robots who came first wa
 answered QUEUED by the rules of queues.py.
 
 Prioritized planning is incomplete (issue 26) and, at 32 robots on a roadmap, slow: when it
-leaves a request of the batch BLOCKED, or spends more than `prioritized_time_limit` seconds
-(wall time; the requests it has not planned by then are answered SEARCH_LIMIT at once), the
+leaves a request of the batch BLOCKED, or spends more than its budget -- `prioritized_time_limit`
+seconds of wall time, and no more than `prioritized_time_per_request` per request but at least
+PRIORITIZED_FLOOR (the requests it has not planned by then are answered SEARCH_LIMIT), the
 backend may plan the batch again by a complete search (_complete_batch: the grid's is
 nav/grid/complete_bridge.py, the roadmap's nav/roadmap/complete_bridge.py), every robot
 standing without a path being an agent it may move (reported as yield moves). Its answers replace the prioritized ones only when they give more
@@ -92,6 +93,10 @@ class NavigatorCore(DoorRules, ParkingRules, YieldRules, SlotRules, QueueRules):
         # planned yet goes to the complete search (0: no limit); a budget of planning time,
         # not of the robots' (sim) time, so its clock is the machine's
         self.prioritized_time_limit = 10.0
+        # ... and at most this many per request of the batch: on a roadmap prioritized planning
+        # of 32 robots spends its whole 10 s and still leaves robots without paths, which the
+        # complete search then plans in 0.1-0.5 s (0: only the batch's limit)
+        self.prioritized_time_per_request = 0.1
         self.planning_clock: Callable[[], float] = time.monotonic
         self._deadline: Optional[float] = None
         self.queues = WaypointQueues()
@@ -121,7 +126,7 @@ class NavigatorCore(DoorRules, ParkingRules, YieldRules, SlotRules, QueueRules):
             else:
                 before = self._save()
                 self._begin_batch()
-                self._start_budget()
+                self._start_budget(1)
                 answers = {0: self._plan(request, frozenset([request.robot]))}
                 self._finish_batch([request], answers)
                 answers = self._rescue([request], answers, before)
@@ -138,52 +143,17 @@ class NavigatorCore(DoorRules, ParkingRules, YieldRules, SlotRules, QueueRules):
         the others."""
         with self._lock:
             requests = list(requests)
-            answers: Dict[int, NavAnswer] = {}
-            seen: Set[str] = set()
-            valid = []
-            for i, r in enumerate(requests):
-                bad = self._validate(r)
-                if bad is None and r.robot in seen:
-                    bad = bad_request("robot %s asks twice in one batch" % clip(r.robot))
-                if bad is not None:
-                    answers[i] = bad
-                    continue
-                seen.add(r.robot)
-                valid.append(i)
+            answers = self._invalid(requests)
+            valid = [i for i in range(len(requests)) if i not in answers]
             now = self.planning_clock()
             behind = {i: ahead for i in valid for ahead in [self.queues.ahead(
                 requests[i].robot, as_cell(requests[i].goal), now)] if ahead}
             valid = [i for i in valid if i not in behind]
-            asking = frozenset(requests[i].robot for i in valid)
             before = self._save()
-            self._start_budget()
-            order = sorted(valid, key=lambda i: (self._free_distance(requests[i]),
-                                                 requests[i].robot))
-            best = None
-            rng = random.Random(seed)
-            stale = 0
-            for attempt in range(max(1, attempts)):
-                self._load(before)
-                self._begin_batch()
-                planned = {i: self._plan_guarded(requests[i], asking) for i in order}
-                self._finish_batch(requests, planned)
-                solved = sum(a.success for a in planned.values())
-                if best is None or solved > best[0]:
-                    best, stale = (solved, planned, self._save()), 0
-                else:
-                    stale += 1
-                    if stale >= self.STALE_ATTEMPTS:
-                        break
-                # a robot planned first and still blocked is not helped by another order
-                stuck = [i for i in order if planned[i].outcome is Outcome.BLOCKED
-                         and i != order[0]]
-                if not stuck or self._budget_spent():
-                    break
-                order = next_order(order, stuck[0], attempt, rng)
-            assert best is not None      # at least one attempt
-            _, planned, state = best
-            self._load(state)
-            planned = self._rescue(requests, planned, before)
+            self._start_budget(len(valid))
+            planned, complete = self._prioritized(requests, valid, before, attempts, seed)
+            if not complete:
+                planned = self._rescue(requests, planned, before)
             for i in sorted(planned):
                 planned[i] = self._queue_if_held(requests[i], planned[i], now)
             for i, ahead in sorted(behind.items()):
@@ -192,6 +162,7 @@ class NavigatorCore(DoorRules, ParkingRules, YieldRules, SlotRules, QueueRules):
             self._paths_answered([(requests[i].robot, a) for i, a in planned.items()])
             return [answers[i] for i in range(len(requests))]
 
+    PRIORITIZED_FLOOR = 2.0      # s any batch may spend on prioritized planning (the limit allowing)
     # times a batch is planned again because progress reports it missed contradict it
     LATE_REPLANS = 2
 
@@ -234,6 +205,81 @@ class NavigatorCore(DoorRules, ParkingRules, YieldRules, SlotRules, QueueRules):
         self._load(state)
         self._headings, self._since, self.queues = dict(headings), dict(since), queues
 
+    def _invalid(self, requests: Sequence[PlanRequest]) -> Dict[int, NavAnswer]:
+        """The answers to the requests of a batch that are refused as they stand."""
+        answers: Dict[int, NavAnswer] = {}
+        seen: Set[str] = set()
+        for i, r in enumerate(requests):
+            bad = self._validate(r)
+            if bad is None and r.robot in seen:
+                bad = bad_request("robot %s asks twice in one batch" % clip(r.robot))
+            if bad is not None:
+                answers[i] = bad
+            else:
+                seen.add(r.robot)
+        return answers
+
+    def _prioritized(self, requests: Sequence[PlanRequest], valid: List[int],
+                     before: Tuple[Any, ...], attempts: int, seed: int
+                     ) -> Tuple[Dict[int, NavAnswer], bool]:
+        """Prioritized planning of the batch's `valid` requests from the state `before`, in
+        the orders plan_batch's doc says; the state then holds the best order's paths. When the
+        budget runs out with requests left, the complete search plans the batch at once (the
+        unfinished order is not completed first); (answers, whether the complete search did)."""
+        asking = frozenset(requests[i].robot for i in valid)
+        order = sorted(valid, key=lambda i: (self._free_distance(requests[i]),
+                                             requests[i].robot))
+        best = None
+        rng = random.Random(seed)
+        stale = 0
+        for attempt in range(max(1, attempts)):
+            self._load(before)
+            self._begin_batch()
+            planned = {i: self._plan_guarded(requests[i], asking) for i in order}
+            if self._budget_spent() and any(a.outcome in self.RESCUED for a in planned.values()):
+                complete = self._complete_first(requests, planned, before)
+                if complete is not None:
+                    return complete, True
+            self._finish_batch(requests, planned)
+            solved = sum(a.success for a in planned.values())
+            if best is None or solved > best[0]:
+                best, stale = (solved, planned, self._save()), 0
+            else:
+                stale += 1
+                if stale >= self.STALE_ATTEMPTS:
+                    break
+            # a robot planned first and still blocked is not helped by another order
+            stuck = [i for i in order if planned[i].outcome is Outcome.BLOCKED
+                     and i != order[0]]
+            if not stuck or self._budget_spent():
+                break
+            order = next_order(order, stuck[0], attempt, rng)
+        assert best is not None      # at least one attempt
+        _, planned, state = best
+        self._load(state)
+        return planned, False
+
+    def _complete_first(self, requests: Sequence[PlanRequest], planned: Dict[int, NavAnswer],
+                        before: Tuple[Any, ...]) -> Optional[Dict[int, NavAnswer]]:
+        """The complete search's answers when it plans every request of the batch from
+        `before` (the state then holds them); else None and the state as it was."""
+        if not self._has_complete_search():
+            return None
+        during = self._save()
+        self._load(before)
+        self._begin_batch()
+        todo = {i: requests[i] for i, a in planned.items()
+                if a.outcome not in (Outcome.BAD_REQUEST, Outcome.DISCONNECTED)}
+        try:
+            rescued = self._complete_batch(todo)
+        except Exception:       # _rescue tries again and reports it
+            rescued = ""
+        if isinstance(rescued, dict) and len(todo) == len(planned) \
+                and all(a.success for a in rescued.values()):
+            return rescued
+        self._load(during)
+        return None
+
     def _queue_if_held(self, r: PlanRequest, answer: NavAnswer, now: float) -> NavAnswer:
         """The final answer to `r`: a path gives up any place in a queue; a refusal because
         others hold the goal for good becomes a place in its queue (queues.py)."""
@@ -271,8 +317,11 @@ class NavigatorCore(DoorRules, ParkingRules, YieldRules, SlotRules, QueueRules):
                 self.queues.leave(robot)
             return ack
 
-    def _start_budget(self) -> None:
+    def _start_budget(self, requests: int) -> None:
         limit = self.prioritized_time_limit
+        if self.prioritized_time_per_request > 0:
+            share = max(self.PRIORITIZED_FLOOR, self.prioritized_time_per_request * requests)
+            limit = share if limit <= 0 else min(limit, share)
         self._deadline = self.planning_clock() + limit if limit > 0 else None
 
     def _budget_spent(self) -> bool:
@@ -284,7 +333,7 @@ class NavigatorCore(DoorRules, ParkingRules, YieldRules, SlotRules, QueueRules):
         complete search, _rescue, plans what is left)."""
         if self._budget_spent():
             return NavAnswer(Outcome.SEARCH_LIMIT, "robot %s: prioritized planning spent its "
-                             "%.1f s for this batch" % (r.robot, self.prioritized_time_limit))
+                             "time for this batch" % r.robot)
         saved = self._save()
         try:
             return self._plan(r, asking)

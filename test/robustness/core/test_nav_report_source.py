@@ -4,6 +4,7 @@ the cells it still stood on, and the next robot was planned onto them.
 
 The node's own handlers run on a real grid navigator, with rospy's transport stood in for by
 the messages' connection headers (the callerid the transport sets)."""
+import collections
 import threading
 
 import pytest
@@ -31,6 +32,7 @@ def node():
     n.lock = threading.Lock()
     n.nav = GridNavigator.from_world(open_world(12, 4, name="two_rows"), robots=["robot1", "robot2"])
     n.reporters = {}
+    n.arrived = collections.deque()
     lines = []
     n.report_warnings = WarningLimiter(burst=100, log=lambda fmt, *a: lines.append(fmt % a if a else fmt))
     # what the navigator itself refuses: one line per robot and kind of refusal
