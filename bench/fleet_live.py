@@ -17,7 +17,8 @@ dispatch to the last feedback, the clock sampled live), wall time of the run and
 the task planning time (wall, from the planner interface's log; the mission pauses sim time
 meanwhile), nav_multirobot's planning
 time per request (from its log: each batch's time over its requests), the dispatcher's latency
-from an action's success feedback to the dispatch of the same robot's next action, robot-robot
+from an action's success feedback to the dispatch of the same robot's next action (its own
+figure from its log, and the probe's from the two messages' arrival), robot-robot
 contacts (simulator events, from the bag), and peak memory and CPU per node. The simulator
 publishes at --publish-rate (20 Hz of sim time, as simulation 2). --profile adds a
 py-spy profile (own time per function) of the main processes at the largest size. Results go
@@ -313,7 +314,12 @@ def timing(probe: Dict[str, Any]) -> Dict[str, Any]:
                                             / (clock[-1][0] - clock[0][0]), 3)
             out["dispatch_wall_s"] = round(clock[-1][0] - clock[0][0], 1)
             out["dispatch_sim_s"] = round(clock[-1][1] - clock[0][1], 1)
-    # dispatcher latency: a robot's success feedback -> the dispatch of its next action
+    # dispatcher latency as the probe sees it: a robot's success feedback -> the dispatch of
+    # its next action. The two arrive from different publishers (the robot's host, the
+    # dispatcher), each late by its own delivery: a loaded robot host delivers the success to
+    # the probe after the dispatcher has answered it, so a pair may come out negative. Those
+    # count too (leaving them out biases the figures up); dispatcher_latency (from the
+    # dispatcher's log) is the dispatcher's own.
     succeeded = {(p, a): w for w, p, a, status in feedback
                  if status == 2}            # ACTION_SUCCEEDED_TO_GOAL_STATE
     by_robot: Dict[str, List[Tuple[float, int, int]]] = {}
@@ -324,7 +330,7 @@ def timing(probe: Dict[str, Any]) -> Dict[str, Any]:
         seq.sort()
         for (_, p, a), (w_next, p_next, _) in zip(seq, seq[1:], strict=False):
             done = succeeded.get((p, a))
-            if p_next == p and done is not None and w_next >= done:
+            if p_next == p and done is not None:
                 latencies.append(w_next - done)
     if latencies:
         latencies.sort()
@@ -332,7 +338,25 @@ def timing(probe: Dict[str, Any]) -> Dict[str, Any]:
             "count": len(latencies),
             "mean": round(1000.0 * sum(latencies) / len(latencies), 1),
             "p95": round(1000.0 * latencies[max(0, math.ceil(0.95 * len(latencies)) - 1)], 1),
-            "max": round(1000.0 * latencies[-1], 1)}
+            "max": round(1000.0 * latencies[-1], 1),
+            "min": round(1000.0 * latencies[0], 1)}
+    return out
+
+
+def dispatcher_latency(log_dir: str) -> Optional[Dict[str, Any]]:
+    """The dispatcher's own account of the latency from the arrival of a robot's success to
+    the dispatch of its next action (its log's line at the end of each plan), the last plan's."""
+    import re
+    found = re.compile(r"(\d+) dispatches after their robot's success, latency from its arrival "
+                       r"(-?[0-9.]+) ms mean, (-?[0-9.]+) ms p95, (-?[0-9.]+) ms max "
+                       r"\((\d+) dispatched before the success arrived\)")
+    out = None
+    for line in log_lines(log_dir, "rosplan_plan_dispatcher"):
+        m = found.search(line)
+        if m:
+            out = {"count": int(m.group(1)), "mean": float(m.group(2)),
+                   "p95": float(m.group(3)), "max": float(m.group(4)),
+                   "before_success": int(m.group(5))}
     return out
 
 
@@ -428,6 +452,7 @@ def run_size(count: int, args: argparse.Namespace, port: int) -> Dict[str, Any]:
     else:
         row["contacts_robot_robot"] = None
     row["nav"] = nav_planning(os.path.join(out_dir, "log"))
+    row["dispatcher_latency_ms"] = dispatcher_latency(os.path.join(out_dir, "log"))
     row["task_planning"] = task_planning(os.path.join(out_dir, "log"))
     row["nodes"] = sampler.table()
     if profiles:
@@ -438,7 +463,8 @@ def run_size(count: int, args: argparse.Namespace, port: int) -> Dict[str, Any]:
 # ------------------------------------------------------------------ report
 def table(rows: List[Dict[str, Any]]) -> str:
     head = ("| robots | host | goal | RTF achieved | wall s | mission sim s | task planning s | "
-            "nav ms/req | nav max batch ms | dispatch latency ms (mean / p95) | r-r contacts | "
+            "nav ms/req | nav max batch ms | dispatch latency ms, dispatcher (mean / p95) | "
+            "probe (mean / p95 / min) | r-r contacts | "
             "min gap m | top CPU % (node) | peak MB (node) |")
     lines = [head, "|" + "---|" * (head.count("|") - 1)]
     for r in rows:
@@ -446,12 +472,14 @@ def table(rows: List[Dict[str, Any]]) -> str:
         top = sorted(nodes.items(), key=lambda kv: -kv[1]["cpu_percent"])[:3]
         peak = sorted(nodes.items(), key=lambda kv: -kv[1]["peak_mb"])[:2]
         lat = r.get("dispatch_latency_ms") or {}
+        own = r.get("dispatcher_latency_ms") or {}
         nav = r.get("nav") or {}
         lines.append("| %s |" % " | ".join(str(v) for v in (
             r["robots"], r["robot_host"], r.get("goal_achieved"), r.get("real_time_factor", "-"),
             r["wall_s"], r.get("mission_sim_s", "-"), (r.get("task_planning") or {}).get("wall_s", "-"),
             nav.get("ms_per_request", "-"), nav.get("max_batch_ms", "-"),
-            "%s / %s" % (lat.get("mean", "-"), lat.get("p95", "-")),
+            "%s / %s" % (own.get("mean", "-"), own.get("p95", "-")),
+            "%s / %s / %s" % (lat.get("mean", "-"), lat.get("p95", "-"), lat.get("min", "-")),
             r.get("contacts_robot_robot", "-"), r.get("min_robot_gap", "-"),
             ", ".join("%s %s" % (v["cpu_percent"], k) for k, v in top),
             ", ".join("%s %s" % (v["peak_mb"], k) for k, v in peak))))

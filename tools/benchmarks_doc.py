@@ -110,7 +110,10 @@ so the plan is forced and task planning stays small). For 8, 16, 32 and 50 robot
 real-time factor (sim seconds per wall second while dispatching, the clock sampled live), wall
 time, task planning time (the mission pauses sim time meanwhile), nav_multirobot's planning
 time per request, the dispatcher's latency from a robot's success feedback to the dispatch of
-its next action, robot-robot contacts and the closest gap (from the bag), and CPU and peak
+its next action (the dispatcher's own figure from its log, on its clock, negative when the
+knowledge base showed the success first; and the probe's, from the two messages' arrival there,
+which a loaded robot host skews by its late delivery), robot-robot contacts and the closest gap
+(from the bag), and CPU and peak
 memory per node. `--sizes 8,16` runs some sizes (rows merge into the same file),
 `--robot-host per_robot` the same with one group of nodes per robot, `--profile` adds a py-spy
 profile of the main processes at the largest size."""),

@@ -187,6 +187,31 @@ def test_a_failing_service_call_is_unavailable_with_the_cause_chained():
     assert isinstance(info.value.__cause__, rospy.ServiceException)
 
 
+def test_a_proxy_whose_call_failed_is_closed_and_the_next_call_connects_anew():
+    made, closed = [], []
+
+    class Connection:
+        """A persistent proxy's stand-in: the first one breaks (a restarted knowledge base)."""
+
+        def __init__(self, name, srv_type):
+            self.broken = not made
+            made.append(self)
+
+        def __call__(self, *args):
+            if self.broken:
+                raise rospy.ServiceException("transport error completing service call")
+            return srv.GetMetricServiceResponse()
+
+        def close(self):
+            closed.append(self)
+    client = KnowledgeBaseClient("/kb", proxy_factory=Connection)
+    with pytest.raises(KnowledgeBaseUnavailable, match="transport error"):
+        client.metric()
+    assert closed == made and len(made) == 1
+    assert client.metric() is None and client.metric() is None
+    assert len(made) == 2 and closed == made[:1]     # the new connection is kept
+
+
 def test_with_wait_the_first_call_of_each_service_waits_for_it_once():
     kb, fake, _ = client_for()
     waited = []

@@ -25,14 +25,14 @@ unreadable for knowledge_timeout seconds, it aborts the plan with the reason.
 """
 import logging
 from enum import Enum
-from typing import Callable, Dict, List, Optional, Protocol, Sequence, Union
+from typing import Callable, Dict, List, Optional, Protocol, Sequence, Tuple, Union
 
 from rosplan_multirobot.actions import feedback as fb
 from rosplan_multirobot.pddl import Condition, State
 from rosplan_multirobot.planning.graph import PlanGraph
 
 from .clock import Clock
-from .interference import negated_condition
+from .interference import Conditions, Effects, conditions_of, effects_of, first_negation, protected_whens
 from .knowledge import KnowledgeUnavailable, KnowledgeView, start_conditions_unsatisfied
 from .modes import make_policy
 from .plan import ActionRecord, ActionStatus, PlanItem, Precedence
@@ -89,7 +89,7 @@ class PlanDispatcher:
         failure text of one that times out without an ACTION_ENABLED."""
         self.items = list(items)
         self.mode = mode
-        self.policy = make_policy(mode, precedences)
+        self.policy = make_policy(mode, precedences, graph)
         self.knowledge = knowledge
         self.sink = sink
         self.cancel_sink = cancel_sink
@@ -114,6 +114,9 @@ class PlanDispatcher:
         self.knowledge_timeout = knowledge_timeout
         self.knowledge_down_since: Optional[float] = None
         self._state: Optional[State] = None
+        # the interference check's sets, per action (and for conditions, started or not)
+        self._effects: Dict[int, Effects] = {}
+        self._protected: Dict[Tuple[int, bool], Conditions] = {}
 
     # ------------------------------------------------------------ queries used by the policies
     def state(self) -> State:
@@ -159,9 +162,17 @@ class PlanDispatcher:
     def conflict(self, candidate: PlanItem) -> str:
         """Why candidate may not start now, or '': one of its effects would negate a condition an
         active action still needs (the multirobot mode's interference check)."""
+        effects = self._effects.get(candidate.action_id)
+        if effects is None:
+            effects = self._effects[candidate.action_id] = effects_of(candidate.action)
         for item in self.active_items():
             started = self.records[item.action_id].enable_time is not None
-            broken = negated_condition(candidate.action, item.action, started)
+            key = (item.action_id, started)
+            conditions = self._protected.get(key)
+            if conditions is None:
+                conditions = self._protected[key] = conditions_of(item.action,
+                                                                  protected_whens(started))
+            broken = first_negation(effects, conditions)
             if broken:
                 return "%s: would break action %d (%s)" % (broken, item.action_id, item.step.name)
         return ""

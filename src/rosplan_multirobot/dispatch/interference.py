@@ -38,6 +38,10 @@ def conditions_of(action: GroundAction, whens: Tuple[str, ...]) -> Tuple[Set[Lit
     return lits, fluents
 
 
+Effects = Tuple[Set[Literal], Set[AtomKey]]       # literals (add, atom) and fluents changed
+Conditions = Tuple[Set[Literal], Set[AtomKey]]    # literals needed and fluents read
+
+
 def negated_condition(candidate: GroundAction, active: GroundAction, started: bool) -> Optional[str]:
     """Text of the first condition of `active` that an effect of `candidate` negates, or None.
 
@@ -45,14 +49,20 @@ def negated_condition(candidate: GroundAction, active: GroundAction, started: bo
     on a fluent the condition reads counts as a possible negation (checked conservatively: the
     value that would result depends on timing we do not know).
     """
-    eff_lits, eff_fluents = effects_of(candidate)
-    cond_lits, cond_fluents = conditions_of(active, protected_whens(started))
-    for add, atom in sorted(eff_lits):
-        if (not add, atom) in cond_lits:
-            effect = "(%s)" % " ".join(atom)
-            return "effect %s breaks condition %s" % (
-                effect if add else "(not %s)" % effect, effect if add is False else "(not %s)" % effect)
-    shared = sorted(eff_fluents & cond_fluents)
-    if shared:
-        return "effect on (%s) may break a condition on it" % " ".join(shared[0])
-    return None
+    return first_negation(effects_of(candidate), conditions_of(active, protected_whens(started)))
+
+
+def first_negation(effects: Effects, conditions: Conditions) -> Optional[str]:
+    """negated_condition on effects and conditions already collected (the dispatcher keeps
+    them per action: a fleet's every dispatch checks against every running action)."""
+    eff_lits, eff_fluents = effects
+    cond_lits, cond_fluents = conditions
+    broken = [(add, atom) for add, atom in eff_lits if (not add, atom) in cond_lits]
+    if broken:
+        add, atom = min(broken)
+        effect = "(%s)" % " ".join(atom)
+        return "effect %s breaks condition %s" % (
+            effect if add else "(not %s)" % effect, effect if add is False else "(not %s)" % effect)
+    if eff_fluents.isdisjoint(cond_fluents):
+        return None
+    return "effect on (%s) may break a condition on it" % " ".join(min(eff_fluents & cond_fluents))

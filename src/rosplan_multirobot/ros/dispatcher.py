@@ -55,6 +55,7 @@ from rosplan_multirobot.dispatch.freshness import held_plan_id, parsed_plan_id, 
 from rosplan_multirobot.dispatch.graph_order import precedences_from_plan_graph
 from rosplan_multirobot.dispatch.interfaces import Offer, missing_text, offers_from_graph, unserved
 from rosplan_multirobot.dispatch.knowledge import KnowledgeUnavailable, KnowledgeView
+from rosplan_multirobot.dispatch.latency import NextDispatchLatency
 from rosplan_multirobot.dispatch.ledger import CANCEL_ACTION
 from rosplan_multirobot.dispatch.params import resolve_dispatch_params
 from rosplan_multirobot.dispatch.plan import DEFAULT_ROBOT_KEY, ActionStatus
@@ -76,7 +77,12 @@ from rosplan_multirobot.pddl.model import Signature
 from rosplan_multirobot.pddl.vocabulary import robot_key_problems
 from rosplan_multirobot.planning.graph import build_plan_graph
 from rosplan_multirobot.ros.clock import bounded_sleep
-from rosplan_multirobot.ros.kb_client import KnowledgeBaseClient, KnowledgeBaseError, KnowledgeBaseRefused
+from rosplan_multirobot.ros.kb_client import (
+    KnowledgeBaseClient,
+    KnowledgeBaseError,
+    KnowledgeBaseRefused,
+    PersistentProxy,
+)
 from rosplan_multirobot.ros.knowledge_msgs import fact_update, function_update, parameter_names
 from rosplan_multirobot.ros.liveness import NodeState, NodeWatch, ping
 from rosplan_multirobot.ros.log_limit import WarningLimiter
@@ -228,6 +234,7 @@ class DispatcherNode:
         self.started = {}
         self.domain, self.domain_loaded_from = None, ""
         self.dispatched_at = {}             # action_id -> wall time of its dispatch
+        self.latency = NextDispatchLatency([])    # the running plan's, logged at its end
         self.lock = threading.RLock()
         self.busy = threading.Lock()        # one dispatch at a time (service or action)
         self.plan, self.graph, self.core = None, None, None
@@ -241,7 +248,9 @@ class DispatcherNode:
         self.feedback_warnings = WarningLimiter()
         self.warned = set()
         self.last_dot, self.last_dot_time = None, 0.0
-        self.kb_client = KnowledgeBaseClient(self.kb, timeout=min(self.kb_timeout, 5.0))
+        # persistent connections: the state is read again after every feedback
+        self.kb_client = KnowledgeBaseClient(self.kb, timeout=min(self.kb_timeout, 5.0),
+                                             proxy_factory=PersistentProxy)
         self.knowledge = KnowledgeBaseView(self.kb_client)
         self.dispatch_topic = private_name("action_dispatch_topic", "/kcl_rosplan/action_dispatch")
         self.pub = rospy.Publisher(self.dispatch_topic, ActionDispatch, queue_size=100)
@@ -332,6 +341,7 @@ class DispatcherNode:
         return why
 
     def on_feedback(self, msg):
+        arrived = time.monotonic()    # before the lock: the wait for it counts as latency
         with self.lock:
             core = self.core
             header = getattr(msg, "_connection_header", None) or {}
@@ -364,6 +374,8 @@ class DispatcherNode:
             if self.apply_effects:
                 self.apply_feedback_effects(core, msg)
             self.knowledge.invalidate()
+            if code == fb.SUCCEEDED and msg.plan_id in (0, core.plan_id):
+                self.latency.success(msg.action_id, arrived)
             core.feedback(msg.action_id, msg.status, plan_id=msg.plan_id,
                           reason=info.get("reason", ""))
             self.publish_dot()
@@ -447,6 +459,7 @@ class DispatcherNode:
     def publish(self, item, plan_id):
         self.dispatched_at[item.action_id] = time.monotonic()
         self.pub.publish(action_dispatch(self.domain, item.step, item.action_id, plan_id))
+        self.latency.dispatch(item.action_id, time.monotonic())
 
     def publish_cancel(self, item, plan_id):
         msg = action_dispatch(self.domain, item.step, item.action_id, plan_id)
@@ -807,6 +820,7 @@ class DispatcherNode:
             self.report = DispatchReportResponse(plan_id=core.plan_id, outcome=PlanOutcome.RUNNING.value)
             self.last_dispatched_seq = self.plan_seq
             self.started = {}
+            self.latency = NextDispatchLatency(core.items)
             self.step(core.start)
         period = 1.0 / self.rate
         while not rospy.is_shutdown():
@@ -836,6 +850,9 @@ class DispatcherNode:
             ok = core.outcome == SUCCEEDED
             rospy.loginfo("dispatch_plan: %s%s", core.outcome.value,
                           (" (%s)" % core.failure) if core.failure else "")
+            latency = self.latency.text()
+            if latency:
+                rospy.loginfo("plan %d: %s", core.plan_id, latency)
             self.report.outcome = core.outcome.value
             self.report.goal_achieved = bool(ok and core.goal_achieved)
             self.report.failure_kind = core.failure_kind.value if core.failure_kind else ""

@@ -78,6 +78,29 @@ def _ros_proxy(name: str, srv_type: Any) -> Callable[..., Msg]:
     return proxy
 
 
+class PersistentProxy:
+    """A service proxy that keeps its connection (rospy's persistent=True), for a client that
+    calls often: a call costs its request and answer, where each call of a plain proxy first
+    asks the master where the service is, connects and exchanges headers (the dispatcher reads
+    the state, two calls, at every feedback; with 50 robots those reads were most of its
+    latency). Calls on one proxy take turns; the client drops a proxy whose call failed or ran
+    out of time, and the next call connects again (to a restarted knowledge base too)."""
+
+    def __init__(self, name: str, srv_type: Any) -> None:
+        self.resolved_name = name       # bounded_call names the service by it
+        self._proxy = rospy.ServiceProxy(name, srv_type, persistent=True)
+        self._lock = threading.Lock()
+
+    def __call__(self, *args: Any) -> Msg:
+        with self._lock:
+            answer: Msg = self._proxy(*args)
+            return answer
+
+    def close(self) -> None:
+        """Close the connection (a call still running on it fails)."""
+        self._proxy.close()
+
+
 def _ros_wait(name: str, timeout: float) -> None:
     rospy.wait_for_service(name, timeout=timeout)
 
@@ -125,7 +148,19 @@ class KnowledgeBaseClient:
                     self._proxies[name] = proxy
             return bounded_call(proxy, deadline, *args, executor=self._executor)
         except (rospy.ServiceException, rospy.ROSException) as e:
+            if proxy is not None:
+                self._forget(name, proxy)
             raise KnowledgeBaseUnavailable(full, str(e) or type(e).__name__) from e
+
+    def _forget(self, name: str, proxy: Callable[..., Msg]) -> None:
+        """Drop a proxy whose call failed or is still running past its deadline, so that no
+        later call shares its connection; the next call makes a new one."""
+        with self._lock:
+            if self._proxies.get(name) is proxy:
+                del self._proxies[name]
+        close = getattr(proxy, "close", None)
+        if close is not None:
+            close()
 
     def wait_for(self, name: str, timeout: float) -> None:
         """Return once service `name` is advertised; KnowledgeBaseUnavailable after `timeout`."""
