@@ -12,19 +12,24 @@ find_package(catkin REQUIRED COMPONENTS
   visualization_msgs
   actionlib_msgs
   roscpp
+  rosplan_dispatch_msgs
+  rosplan_knowledge_msgs
 )
 
 catkin_python_setup()
 
-# every .msg/.srv/.action in the folders: adding a type needs no CMake edit
+# this project's own types, every .msg/.srv in the folders: adding a type needs no CMake edit.
+# ROSPlan's types live in upstream/rosplan_dispatch_msgs and upstream/rosplan_knowledge_msgs
+# (packages of their own, so they travel under ROSPlan's names; tools/build.sh links them into
+# the workspace's source space beside this package)
 add_message_files(DIRECTORY msg)
 add_service_files(DIRECTORY srv)
-add_action_files(DIRECTORY action)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs nav_msgs diagnostic_msgs visualization_msgs
   actionlib_msgs)
 
 catkin_package(CATKIN_DEPENDS message_runtime std_msgs std_srvs geometry_msgs nav_msgs
-  sensor_msgs diagnostic_msgs visualization_msgs actionlib_msgs roscpp)
+  sensor_msgs diagnostic_msgs visualization_msgs actionlib_msgs roscpp rosplan_dispatch_msgs
+  rosplan_knowledge_msgs)
 
 include_directories(${catkin_INCLUDE_DIRS})
 

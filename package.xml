@@ -23,6 +23,9 @@
   <depend>visualization_msgs</depend>
   <depend>actionlib_msgs</depend>
   <depend>roscpp</depend>
+  <!-- ROSPlan's message packages, in this repository under upstream/ -->
+  <depend>rosplan_dispatch_msgs</depend>
+  <depend>rosplan_knowledge_msgs</depend>
   <build_export_depend>message_runtime</build_export_depend>
   <exec_depend>message_runtime</exec_depend>
 

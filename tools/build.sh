@@ -8,12 +8,23 @@ root=$(pwd)
 # symlinks and skip only dot-folders, so a visible link back to the root would loop forever
 mkdir -p build/ws/.src
 [ -L build/ws/.src/rosplan_multirobot ] || ln -sfn "$root" build/ws/.src/rosplan_multirobot
+# ROSPlan's packages (upstream/<name>, the message packages and the node-name packages) each get
+# a link of their own beside the root's: catkin and rospack stop descending at the root's
+# package.xml, so packages nested in it are found only through these links (a user's workspace
+# does the same: docs/rosplan-compatibility.md). Links left by a package since removed go.
+for link in build/ws/.src/*; do if [ -L "$link" ] && [ ! -e "$link" ]; then rm -f "$link"; fi; done
+for pkg in upstream/*/package.xml; do
+  name=$(basename "$(dirname "$pkg")")
+  ln -sfn "$root/upstream/$name" "build/ws/.src/$name"
+done
 # shellcheck disable=SC1091
 source tools/env.sh
 # one build at a time; re-run cmake when the set of messages, services or scripts changed
 exec 9>build/.build.lock
 flock 9
-listing=$( (ls msg srv action scripts src_cpp src_c test/rostest launch 2>/dev/null; cat CMakeLists.txt package.xml setup.py) | sha1sum | cut -d' ' -f1)
+listing=$( (ls msg srv action scripts src_cpp src_c test/rostest launch 2>/dev/null
+  find upstream -type f -not -name '*.md' 2>/dev/null | sort
+  cat CMakeLists.txt package.xml setup.py upstream/*/CMakeLists.txt upstream/*/package.xml) | sha1sum | cut -d' ' -f1)
 force=()
 if [ "$(cat build/.cmake-inputs 2>/dev/null)" != "$listing" ]; then force=(--force-cmake); fi
 cd build/ws
