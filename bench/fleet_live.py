@@ -222,8 +222,9 @@ def probe_main(out_path: str) -> None:
     sys.path[:] = [p for p in sys.path if os.path.abspath(p) != SRC]
     import rospy
     from rosgraph_msgs.msg import Clock
+    from rosplan_dispatch_msgs.msg import ActionDispatch, ActionFeedback
 
-    from rosplan_multirobot.msg import ActionDispatch, ActionFeedback, MissionStatus
+    from rosplan_multirobot.msg import MissionStatus
     rospy.init_node("fleet_live_probe", disable_signals=True)
     data: Dict[str, List[Any]] = {"clock": [], "dispatch": [], "feedback": [], "status": []}
     last_clock = [0.0]

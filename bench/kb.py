@@ -59,9 +59,8 @@ def ros_bench(problem_path, seconds):
     try:
         import rospy
         from diagnostic_msgs.msg import KeyValue
-
-        from rosplan_multirobot.msg import KnowledgeItem
-        from rosplan_multirobot.srv import KnowledgeQueryService, KnowledgeUpdateServiceArray
+        from rosplan_knowledge_msgs.msg import KnowledgeItem
+        from rosplan_knowledge_msgs.srv import KnowledgeQueryService, KnowledgeUpdateServiceArray
         time.sleep(2.0)
         procs.append(subprocess.Popen(["rosrun", "rosplan_multirobot", "rosplan_knowledge_base",
                                        "_domain_path:=" + DOMAIN, "_problem_path:=" + problem_path],
@@ -132,8 +131,7 @@ def baseline_remove(dom, prob, n):
 
 def ros_remove(update, n):
     from diagnostic_msgs.msg import KeyValue
-
-    from rosplan_multirobot.msg import KnowledgeItem
+    from rosplan_knowledge_msgs.msg import KnowledgeItem
     names = ["x%d" % i for i in range(n)]
     add = ([KnowledgeItem(knowledge_type=KnowledgeItem.INSTANCE, instance_type="waypoint", instance_name=x)
             for x in names]

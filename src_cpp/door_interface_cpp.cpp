@@ -20,12 +20,12 @@
 #include <ros/network.h>
 #include <ros/ros.h>
 #include <diagnostic_msgs/KeyValue.h>
-#include <rosplan_multirobot/ActionDispatch.h>
-#include <rosplan_multirobot/ActionFeedback.h>
-#include <rosplan_multirobot/GetDomainOperatorDetailsService.h>
-#include <rosplan_multirobot/GetDomainPredicateDetailsService.h>
-#include <rosplan_multirobot/KnowledgeItem.h>
-#include <rosplan_multirobot/KnowledgeUpdateServiceArray.h>
+#include <rosplan_dispatch_msgs/ActionDispatch.h>
+#include <rosplan_dispatch_msgs/ActionFeedback.h>
+#include <rosplan_knowledge_msgs/GetDomainOperatorDetailsService.h>
+#include <rosplan_knowledge_msgs/GetDomainPredicateDetailsService.h>
+#include <rosplan_knowledge_msgs/KnowledgeItem.h>
+#include <rosplan_knowledge_msgs/KnowledgeUpdateServiceArray.h>
 #include <rosplan_multirobot/SetDoor.h>
 
 #include <atomic>
@@ -50,7 +50,7 @@ struct Formula {
   std::vector<std::string> params;  // operator parameter names
 };
 
-std::vector<Formula> formulas(const std::vector<rm::DomainFormula>& in) {
+std::vector<Formula> formulas(const std::vector<rosplan_knowledge_msgs::DomainFormula>& in) {
   std::vector<Formula> out;
   for (const auto& f : in) {
     Formula g{f.name, {}};
@@ -88,7 +88,7 @@ class DoorInterface {
                                "or close_door (got '" + robot_ + "', '" + action_ + "')");
     opens_ = action_ == "open_door";
     prefix_ = robot_ + "/" + action_ + "(cpp)";
-    feedback_pub_ = nh_.advertise<rm::ActionFeedback>("/kcl_rosplan/action_feedback", 50);
+    feedback_pub_ = nh_.advertise<rosplan_dispatch_msgs::ActionFeedback>("/kcl_rosplan/action_feedback", 50);
     dispatch_sub_ = nh_.subscribe("/kcl_rosplan/action_dispatch", 100,
                                   &DoorInterface::onDispatch, this);
     ROS_INFO("%s: ready (robot key '%s', knowledge base %s)", prefix_.c_str(), robot_key_.c_str(),
@@ -108,7 +108,7 @@ class DoorInterface {
     if (have_op_) return true;
     if (!ros::service::waitForService(kb_ + "/domain/operator_details", ros::Duration(10.0)))
       return false;
-    rm::GetDomainOperatorDetailsService od;
+    rosplan_knowledge_msgs::GetDomainOperatorDetailsService od;
     od.request.name = action_;
     if (!ros::service::call(kb_ + "/domain/operator_details", od) ||
         od.response.op.formula.name.empty()) {
@@ -124,7 +124,7 @@ class DoorInterface {
     for (const auto* group : {&start_add_, &start_del_, &end_add_, &end_del_}) {
       for (const auto& f : *group) {
         if (predicate_keys_.count(f.predicate)) continue;
-        rm::GetDomainPredicateDetailsService pd;
+        rosplan_knowledge_msgs::GetDomainPredicateDetailsService pd;
         pd.request.name = f.predicate;
         std::vector<std::string> keys;
         if (ros::service::call(kb_ + "/domain/predicate_details", pd))
@@ -136,7 +136,7 @@ class DoorInterface {
     return true;
   }
 
-  void onDispatch(const rm::ActionDispatch::ConstPtr& msg) {
+  void onDispatch(const rosplan_dispatch_msgs::ActionDispatch::ConstPtr& msg) {
     try {
       if (msg->name == kCancel) {
         std::lock_guard<std::mutex> l(run_mutex_);
@@ -196,11 +196,11 @@ class DoorInterface {
   }
 
   bool apply(const Goal& g, const std::vector<Formula>& adds, const std::vector<Formula>& dels) {
-    rm::KnowledgeUpdateServiceArray srv;
+    rosplan_knowledge_msgs::KnowledgeUpdateServiceArray srv;
     auto add_items = [&](const std::vector<Formula>& fs, uint8_t type) {
       for (const auto& f : fs) {
-        rm::KnowledgeItem item;
-        item.knowledge_type = rm::KnowledgeItem::FACT;
+        rosplan_knowledge_msgs::KnowledgeItem item;
+        item.knowledge_type = rosplan_knowledge_msgs::KnowledgeItem::FACT;
         item.attribute_name = f.predicate;
         const auto& keys = predicate_keys_[f.predicate];
         for (size_t i = 0; i < f.params.size(); ++i) {
@@ -216,8 +216,8 @@ class DoorInterface {
       }
     };
     // deletes first: delete-and-add of one fact at one instant leaves it true (PDDL 2.1)
-    add_items(dels, rm::KnowledgeUpdateServiceArray::Request::REMOVE_KNOWLEDGE);
-    add_items(adds, rm::KnowledgeUpdateServiceArray::Request::ADD_KNOWLEDGE);
+    add_items(dels, rosplan_knowledge_msgs::KnowledgeUpdateServiceArray::Request::REMOVE_KNOWLEDGE);
+    add_items(adds, rosplan_knowledge_msgs::KnowledgeUpdateServiceArray::Request::ADD_KNOWLEDGE);
     if (srv.request.knowledge.empty()) return true;
     if (!ros::service::call(kb_ + "/update_array", srv) || !srv.response.success) {
       ROS_ERROR("%s: knowledge base refused the effects of action %d", prefix_.c_str(),
@@ -228,7 +228,7 @@ class DoorInterface {
   }
 
   void feedback(const Goal& g, int status, const std::string& reason = "") {
-    rm::ActionFeedback fb;
+    rosplan_dispatch_msgs::ActionFeedback fb;
     fb.action_id = g.action_id;
     fb.plan_id = g.plan_id;
     fb.status = status;
@@ -270,7 +270,7 @@ class DoorInterface {
   void run(Goal& g) {
     ROS_INFO("%s: action %d accepted", prefix_.c_str(), g.action_id);
     if (apply_effects_) apply(g, start_add_, start_del_);
-    feedback(g, rm::ActionFeedback::ACTION_ENABLED);
+    feedback(g, rosplan_dispatch_msgs::ActionFeedback::ACTION_ENABLED);
     std::string why;
     auto door = g.bindings.find(door_key_);
     if (door == g.bindings.end() || door->second.empty()) {
@@ -288,11 +288,11 @@ class DoorInterface {
     if (why.empty() && g.cancelled) why = "cancelled";
     if (why.empty()) {
       if (apply_effects_) apply(g, end_add_, end_del_);
-      feedback(g, rm::ActionFeedback::ACTION_SUCCEEDED_TO_GOAL_STATE);
+      feedback(g, rosplan_dispatch_msgs::ActionFeedback::ACTION_SUCCEEDED_TO_GOAL_STATE);
       ROS_INFO("%s: action %d succeeded", prefix_.c_str(), g.action_id);
     } else {
       if (apply_effects_) apply(g, start_del_, start_add_);  // roll back: nothing happened
-      feedback(g, rm::ActionFeedback::ACTION_FAILED, why);
+      feedback(g, rosplan_dispatch_msgs::ActionFeedback::ACTION_FAILED, why);
       ROS_WARN("%s: action %d failed: %s", prefix_.c_str(), g.action_id, why.c_str());
     }
   }

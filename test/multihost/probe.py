@@ -27,18 +27,14 @@ import rosgraph
 import rospy
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
+from rosplan_dispatch_msgs.msg import ActionDispatch, ActionFeedback
+from rosplan_knowledge_msgs.srv import GetAttributeService
 from rospy.impl.registration import get_topic_manager
 from std_msgs.msg import Float64, String
 from std_srvs.srv import Trigger
 
-from rosplan_multirobot.msg import (
-    ActionDispatch,
-    ActionFeedback,
-    ContactEvent,
-    MissionStatus,
-    SubGoalAchieved,
-)
-from rosplan_multirobot.srv import GetAttributeService, RunMission
+from rosplan_multirobot.msg import ContactEvent, MissionStatus, SubGoalAchieved
+from rosplan_multirobot.srv import RunMission
 
 FEEDBACK = "/kcl_rosplan/action_feedback"
 KB = "/rosplan_knowledge_base"

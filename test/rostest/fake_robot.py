@@ -13,8 +13,9 @@ ActionRefusal says so, as the action interfaces do.
 import threading
 
 import rospy
+from rosplan_dispatch_msgs.msg import ActionDispatch, ActionFeedback
 
-from rosplan_multirobot.msg import ActionDispatch, ActionFeedback, ActionRefusal
+from rosplan_multirobot.msg import ActionRefusal
 from rosplan_multirobot.pddl import PlanStep, ground_action, load_domain
 from rosplan_multirobot.ros.dispatcher import PlanObjects, state_change
 from rosplan_multirobot.ros.kb_client import KnowledgeBaseClient, KnowledgeBaseRefused

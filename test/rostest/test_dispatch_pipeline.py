@@ -12,14 +12,15 @@ import threading
 import unittest
 
 import rospy
+from rosplan_dispatch_msgs.msg import ActionDispatch, ActionFeedback, CompletePlan
+from rosplan_dispatch_msgs.srv import DispatchService
+from rosplan_knowledge_msgs.srv import GetAttributeService
 
 import rostest
-from rosplan_multirobot.msg import ActionDispatch, ActionFeedback, CompletePlan
 from rosplan_multirobot.pddl import load_domain, load_problem
 from rosplan_multirobot.planning.readers import read_plan_output
 from rosplan_multirobot.planning.steps import to_plan_steps
 from rosplan_multirobot.ros.plan_conversion import complete_plan
-from rosplan_multirobot.srv import DispatchService, GetAttributeService
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 SCALE = 0.1   # the fake robot's time_scale: a 10 s goto takes 1 s

@@ -6,10 +6,10 @@ cmd_vel and odom topics, and no per-robot node process. Params: those of test_sc
 ~robots (space-separated robot names)."""
 import rosgraph
 import rospy
+from rosplan_dispatch_msgs.msg import ActionFeedback
 from test_scenario_run import ScenarioRun
 
 import rostest
-from rosplan_multirobot.msg import ActionFeedback
 
 HOST = "/fleet_host"
 

@@ -5,13 +5,9 @@ import unittest
 
 import rospy
 from diagnostic_msgs.msg import KeyValue
-from std_msgs.msg import String
-from std_srvs.srv import Empty
-
-import rostest
-from rosplan_multirobot.msg import ExprBase, KnowledgeItem, StatusUpdate
-from rosplan_multirobot.pddl import load_domain, parse_problem
-from rosplan_multirobot.srv import (
+from rosplan_dispatch_msgs.srv import ProblemService
+from rosplan_knowledge_msgs.msg import ExprBase, KnowledgeItem, StatusUpdate
+from rosplan_knowledge_msgs.srv import (
     GetAttributeService,
     GetDomainAttributeService,
     GetDomainNameService,
@@ -24,8 +20,12 @@ from rosplan_multirobot.srv import (
     KnowledgeQueryService,
     KnowledgeUpdateService,
     KnowledgeUpdateServiceArray,
-    ProblemService,
 )
+from std_msgs.msg import String
+from std_srvs.srv import Empty
+
+import rostest
+from rosplan_multirobot.pddl import load_domain, parse_problem
 
 KB = "/rosplan_knowledge_base/"
 U = KnowledgeUpdateService._request_class

@@ -10,21 +10,19 @@ import threading
 import unittest
 
 import rospy
-
-import rostest
-from rosplan_multirobot.msg import ActionDispatch, ActionFeedback, CompletePlan, MissionStatus
-from rosplan_multirobot.pddl import load_domain, load_problem
-from rosplan_multirobot.ros.knowledge_msgs import fact_item, parameter_names
-from rosplan_multirobot.srv import (
-    DispatchService,
+from rosplan_dispatch_msgs.msg import ActionDispatch, ActionFeedback, CompletePlan
+from rosplan_dispatch_msgs.srv import DispatchService, ParsingService, PlanningService, ProblemService
+from rosplan_knowledge_msgs.srv import (
     GetAttributeService,
     KnowledgeUpdateServiceArray,
     KnowledgeUpdateServiceArrayRequest,
-    ParsingService,
-    PlanningService,
-    ProblemService,
-    RunMission,
 )
+
+import rostest
+from rosplan_multirobot.msg import MissionStatus
+from rosplan_multirobot.pddl import load_domain, load_problem
+from rosplan_multirobot.ros.knowledge_msgs import fact_item, parameter_names
+from rosplan_multirobot.srv import RunMission
 
 KB = "/rosplan_knowledge_base"
 SCALE = 0.1          # fake robot time_scale: a 10 s goto takes 1 s

@@ -7,11 +7,7 @@ import unittest
 import actionlib
 import rospy
 import rosservice
-from std_msgs.msg import String
-from std_srvs.srv import Empty
-
-import rostest
-from rosplan_multirobot.msg import (
+from rosplan_dispatch_msgs.msg import (
     CompletePlan,
     EsterelPlan,
     EsterelPlanEdge,
@@ -19,9 +15,13 @@ from rosplan_multirobot.msg import (
     PlanAction,
     PlanGoal,
 )
+from rosplan_dispatch_msgs.srv import ParsingService, PlanningService
+from std_msgs.msg import String
+from std_srvs.srv import Empty
+
+import rostest
 from rosplan_multirobot.pddl import load_domain
 from rosplan_multirobot.ros.plan_conversion import graph_from_esterel
-from rosplan_multirobot.srv import ParsingService, PlanningService
 
 PLANNER = "/rosplan_planner_interface"
 PARSER = "/rosplan_parsing_interface"
@@ -119,9 +119,9 @@ class PlanningPipelineTest(unittest.TestCase):
 
     def test_6_bare_service_names_are_empty_services_as_on_master(self):
         names = {PLANNER + "/planning_server": "std_srvs/Empty",
-                 PLANNER + "/planning_server_params": "rosplan_multirobot/PlanningService",
+                 PLANNER + "/planning_server_params": "rosplan_dispatch_msgs/PlanningService",
                  PARSER + "/parse_plan": "std_srvs/Empty",
-                 PARSER + "/parse_plan_from_file": "rosplan_multirobot/ParsingService"}
+                 PARSER + "/parse_plan_from_file": "rosplan_dispatch_msgs/ParsingService"}
         self.assertEqual({n: rosservice.get_service_type(n) for n in names}, names)
         rospy.ServiceProxy(PLANNER + "/planning_server", Empty)()
         output = rospy.wait_for_message(PLANNER + "/planner_output", String, timeout=10)

@@ -8,9 +8,9 @@ import unittest
 import rosnode
 import rospy
 from diagnostic_msgs.msg import KeyValue
+from rosplan_dispatch_msgs.msg import ActionDispatch, ActionFeedback
 
 import rostest
-from rosplan_multirobot.msg import ActionDispatch, ActionFeedback
 
 
 class RobotIdentityTest(unittest.TestCase):

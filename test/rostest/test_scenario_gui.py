@@ -15,10 +15,10 @@ import rosgraph
 import rospkg
 import rospy
 from diagnostic_msgs.msg import KeyValue
+from rosplan_dispatch_msgs.msg import ActionDispatch, ActionFeedback
 from std_msgs.msg import String
 
 import rostest
-from rosplan_multirobot.msg import ActionDispatch, ActionFeedback
 
 
 def node_pid(name):

@@ -9,10 +9,11 @@ import threading
 import unittest
 
 import rospy
+from rosplan_dispatch_msgs.msg import ActionDispatch, ActionFeedback
 from std_srvs.srv import Trigger
 
 import rostest
-from rosplan_multirobot.msg import ActionDispatch, ActionFeedback, ContactEvent
+from rosplan_multirobot.msg import ContactEvent
 from rosplan_multirobot.srv import RunMission
 
 

@@ -13,10 +13,11 @@ import rospy
 import yaml
 from diagnostic_msgs.msg import KeyValue
 from nav_msgs.msg import Odometry
+from rosplan_dispatch_msgs.msg import ActionDispatch, ActionFeedback
 from std_srvs.srv import Trigger
 
 import rostest
-from rosplan_multirobot.msg import ActionDispatch, ActionFeedback, RobotPath
+from rosplan_multirobot.msg import RobotPath
 from rosplan_multirobot.scenario.path_requests import parse_requests
 from rosplan_multirobot.srv import GetReservations
 from rosplan_multirobot.world import load_world

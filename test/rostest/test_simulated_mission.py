@@ -23,9 +23,9 @@ from itertools import pairwise
 import rosgraph
 import rospy
 from diagnostic_msgs.msg import KeyValue
+from rosplan_dispatch_msgs.msg import ActionDispatch, ActionFeedback
 
 import rostest
-from rosplan_multirobot.msg import ActionDispatch, ActionFeedback
 from rosplan_multirobot.srv import RunMission
 
 

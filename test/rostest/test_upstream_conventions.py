@@ -12,18 +12,18 @@ import unittest
 
 import actionlib
 import rospy
-from std_msgs.msg import String
-from std_srvs.srv import Empty
-
-import rostest
-from rosplan_multirobot.msg import (
+from rosplan_dispatch_msgs.msg import (
     ActionDispatch,
     ActionFeedback,
     CompletePlan,
     NonBlockingDispatchAction,
     NonBlockingDispatchGoal,
 )
-from rosplan_multirobot.srv import DispatchService
+from rosplan_dispatch_msgs.srv import DispatchService
+from std_msgs.msg import String
+from std_srvs.srv import Empty
+
+import rostest
 
 DISPATCH = "/rosplan_plan_dispatcher/action_dispatch"
 FEEDBACK = "/rosplan_plan_dispatcher/action_feedback"

@@ -11,9 +11,9 @@ import threading
 
 import rospy
 from diagnostic_msgs.msg import KeyValue
-
-from rosplan_multirobot.msg import ActionDispatch, ActionFeedback, KnowledgeItem
-from rosplan_multirobot.srv import (
+from rosplan_dispatch_msgs.msg import ActionDispatch, ActionFeedback
+from rosplan_knowledge_msgs.msg import KnowledgeItem
+from rosplan_knowledge_msgs.srv import (
     GetDomainOperatorDetailsService,
     KnowledgeUpdateServiceArray,
     KnowledgeUpdateServiceArrayRequest,

@@ -21,8 +21,8 @@ CLINIC = ROOT / "docs" / "examples" / "clinic"
 class ReasonBag(Bag):
     def failed(self, t, plan, action, reason):
         KV = self.t["diagnostic_msgs/msg/KeyValue"]
-        self.put("/kcl_rosplan/action_feedback", "rosplan_multirobot/msg/ActionFeedback", t,
-                 self.t["rosplan_multirobot/msg/ActionFeedback"](
+        self.put("/kcl_rosplan/action_feedback", "rosplan_dispatch_msgs/msg/ActionFeedback", t,
+                 self.t["rosplan_dispatch_msgs/msg/ActionFeedback"](
                      action, plan, 10, [KV("robot", "x"), KV("reason", reason)]))
 
 

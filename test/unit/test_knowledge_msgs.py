@@ -3,10 +3,10 @@ parameter name."""
 import pytest
 from diagnostic_msgs.msg import KeyValue
 from pddl_plans import SEED_PROBLEMS, load
+from rosplan_knowledge_msgs.msg import KnowledgeItem
 
 from rosplan_multirobot.knowledge import KnowledgeError, Query, Update
 from rosplan_multirobot.knowledge.base import KnowledgeKind, UpdateOp
-from rosplan_multirobot.msg import KnowledgeItem
 from rosplan_multirobot.pddl.model import Add, AssignOp, Delete, NumericEffect, When
 from rosplan_multirobot.pddl.parser import parse_expression
 from rosplan_multirobot.ros import knowledge_msgs as km
@@ -122,5 +122,5 @@ def test_a_ground_operator_binds_parameters_and_keeps_constants():
 
 
 def test_the_empty_answer_for_an_unknown_operator_is_none():
-    from rosplan_multirobot.msg import DomainOperator
+    from rosplan_knowledge_msgs.msg import DomainOperator
     assert km.operator_from_msg(DomainOperator()) is None

@@ -27,6 +27,7 @@ from typing import Callable, Dict, Iterable, List, Mapping, Optional, Sequence, 
 
 import rospy
 from diagnostic_msgs.msg import KeyValue
+from rosplan_dispatch_msgs.msg import ActionDispatch, ActionFeedback
 
 from rosplan_multirobot.actions.feedback import Feedback
 from rosplan_multirobot.actions.lifecycle import (
@@ -46,7 +47,7 @@ from rosplan_multirobot.actions.lifecycle import Atom as LifecycleAtom
 from rosplan_multirobot.actions.matching import GroundFact
 from rosplan_multirobot.knowledge import Update
 from rosplan_multirobot.knowledge.base import KnowledgeKind, UpdateOp
-from rosplan_multirobot.msg import ActionDispatch, ActionFeedback, ActionRefusal
+from rosplan_multirobot.msg import ActionRefusal
 from rosplan_multirobot.pddl.vocabulary import DEFAULT as DEFAULT_VOCABULARY
 from rosplan_multirobot.ros.kb_client import KnowledgeBaseClient, KnowledgeBaseError, KnowledgeBaseRefused
 from rosplan_multirobot.ros.knowledge_msgs import OperatorEffects, fact_query, fact_update

@@ -42,6 +42,17 @@ from typing import Dict, List, Mapping, Optional, Tuple
 import actionlib
 import rosgraph
 import rospy
+from rosplan_dispatch_msgs.msg import (
+    ActionDispatch,
+    ActionFeedback,
+    CompletePlan,
+    EsterelPlan,
+    NonBlockingDispatchAction,
+    NonBlockingDispatchFeedback,
+    NonBlockingDispatchResult,
+)
+from rosplan_dispatch_msgs.srv import DispatchService, DispatchServiceResponse
+from rosplan_knowledge_msgs.msg import StatusUpdate
 from std_msgs.msg import String
 from std_srvs.srv import Empty, EmptyResponse
 
@@ -61,17 +72,7 @@ from rosplan_multirobot.dispatch.params import resolve_dispatch_params
 from rosplan_multirobot.dispatch.plan import DEFAULT_ROBOT_KEY, ActionStatus
 from rosplan_multirobot.knowledge import Update
 from rosplan_multirobot.knowledge.base import UpdateOp
-from rosplan_multirobot.msg import (
-    ActionDispatch,
-    ActionFeedback,
-    ActionRefusal,
-    CompletePlan,
-    EsterelPlan,
-    NonBlockingDispatchAction,
-    NonBlockingDispatchFeedback,
-    NonBlockingDispatchResult,
-    StatusUpdate,
-)
+from rosplan_multirobot.msg import ActionRefusal
 from rosplan_multirobot.pddl import And, Domain, PddlError, State, ground_action, load_domain
 from rosplan_multirobot.pddl.model import Signature
 from rosplan_multirobot.pddl.vocabulary import robot_key_problems
@@ -94,12 +95,7 @@ from rosplan_multirobot.ros.plan_conversion import (
     graph_from_esterel,
 )
 from rosplan_multirobot.ros.topics import absolute_name, private_name, sibling
-from rosplan_multirobot.srv import (
-    DispatchReport,
-    DispatchReportResponse,
-    DispatchService,
-    DispatchServiceResponse,
-)
+from rosplan_multirobot.srv import DispatchReport, DispatchReportResponse
 
 # Parameters whose presence matters (aliases of upstream ROSPlan; see dispatch/params.py).
 DISPATCH_PARAMS = ("dispatch_mode", "dispatch_concurrent", "dispatch_on_completion",

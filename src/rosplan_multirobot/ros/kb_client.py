@@ -13,10 +13,23 @@ import threading
 from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 import rospy
+from rosplan_knowledge_msgs.msg import KnowledgeItem
+from rosplan_knowledge_msgs.srv import (
+    GetAttributeService,
+    GetDomainAttributeService,
+    GetDomainNameService,
+    GetDomainOperatorDetailsService,
+    GetDomainPredicateDetailsService,
+    GetDomainTypeService,
+    GetInstanceService,
+    GetMetricService,
+    KnowledgeQueryService,
+    KnowledgeUpdateServiceArray,
+    KnowledgeUpdateServiceArrayRequest,
+)
 
 from rosplan_multirobot.knowledge import Query, Update
 from rosplan_multirobot.knowledge.base import GoalLiteral
-from rosplan_multirobot.msg import KnowledgeItem
 from rosplan_multirobot.pddl import And, Domain, State
 from rosplan_multirobot.pddl.model import Signature
 from rosplan_multirobot.pddl.state import AtomKey
@@ -35,19 +48,6 @@ from rosplan_multirobot.ros.knowledge_msgs import (
     update_msg,
 )
 from rosplan_multirobot.ros.liveness import bounded_call
-from rosplan_multirobot.srv import (
-    GetAttributeService,
-    GetDomainAttributeService,
-    GetDomainNameService,
-    GetDomainOperatorDetailsService,
-    GetDomainPredicateDetailsService,
-    GetDomainTypeService,
-    GetInstanceService,
-    GetMetricService,
-    KnowledgeQueryService,
-    KnowledgeUpdateServiceArray,
-    KnowledgeUpdateServiceArrayRequest,
-)
 
 # (service name, service type) -> a callable that calls it (rospy.ServiceProxy, or a fake)
 ProxyFactory = Callable[[str, Any], Callable[..., Msg]]

@@ -9,24 +9,8 @@ update are converted before the knowledge base's lock is taken: only applying th
 from typing import Any, Callable, List, Optional, Sequence, Tuple, TypeVar
 
 import rospy
-from std_srvs.srv import Empty, EmptyResponse
-
-from rosplan_multirobot.knowledge import KnowledgeBase, KnowledgeError, Query
-from rosplan_multirobot.msg import KnowledgeItem, StatusUpdate
-from rosplan_multirobot.pddl import Domain, PddlError, load_domain, load_problem
-from rosplan_multirobot.pddl.model import Optimization
-from rosplan_multirobot.ros.knowledge_msgs import (
-    expr_tokens,
-    fact_item,
-    formula,
-    function_item,
-    operator_msg,
-    parameter_names,
-    query_from_item,
-    update_from_msg,
-)
-from rosplan_multirobot.ros.log_limit import WarningLimiter
-from rosplan_multirobot.srv import (
+from rosplan_knowledge_msgs.msg import KnowledgeItem, StatusUpdate
+from rosplan_knowledge_msgs.srv import (
     GetAttributeService,
     GetAttributeServiceResponse,
     GetDomainAttributeService,
@@ -52,6 +36,22 @@ from rosplan_multirobot.srv import (
     KnowledgeUpdateServiceArrayResponse,
     KnowledgeUpdateServiceResponse,
 )
+from std_srvs.srv import Empty, EmptyResponse
+
+from rosplan_multirobot.knowledge import KnowledgeBase, KnowledgeError, Query
+from rosplan_multirobot.pddl import Domain, PddlError, load_domain, load_problem
+from rosplan_multirobot.pddl.model import Optimization
+from rosplan_multirobot.ros.knowledge_msgs import (
+    expr_tokens,
+    fact_item,
+    formula,
+    function_item,
+    operator_msg,
+    parameter_names,
+    query_from_item,
+    update_from_msg,
+)
+from rosplan_multirobot.ros.log_limit import WarningLimiter
 
 # ROS messages have no type information: they are Any here.
 Msg = Any

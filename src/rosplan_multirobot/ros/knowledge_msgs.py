@@ -15,10 +15,7 @@ from dataclasses import dataclass, field
 from typing import Any, Dict, List, Mapping, Optional, Sequence, Set, Tuple, Union
 
 from diagnostic_msgs.msg import KeyValue
-
-from rosplan_multirobot.knowledge import KnowledgeError, Query, Update
-from rosplan_multirobot.knowledge.base import GoalLiteral, KnowledgeKind, UpdateOp
-from rosplan_multirobot.msg import (
+from rosplan_knowledge_msgs.msg import (
     DomainAssignment,
     DomainFormula,
     DomainInequality,
@@ -27,6 +24,9 @@ from rosplan_multirobot.msg import (
     ExprComposite,
     KnowledgeItem,
 )
+
+from rosplan_multirobot.knowledge import KnowledgeError, Query, Update
+from rosplan_multirobot.knowledge.base import GoalLiteral, KnowledgeKind, UpdateOp
 from rosplan_multirobot.pddl import Action, Domain
 from rosplan_multirobot.pddl.model import (
     Add,

@@ -37,12 +37,15 @@ import time
 from typing import List, Optional, Set, Tuple
 
 import rospy
+from rosplan_dispatch_msgs.msg import ActionDispatch, ActionFeedback
+from rosplan_dispatch_msgs.srv import DispatchService, ParsingService, PlanningService, ProblemService
+from rosplan_knowledge_msgs.srv import GetDomainOperatorService
 from std_srvs.srv import Empty
 
 from rosplan_multirobot.dispatch.ledger import ActionLedger
 from rosplan_multirobot.dispatch.mission_loop import MissionLoop
 from rosplan_multirobot.dispatch.repeats import Remembered, blocking_facts
-from rosplan_multirobot.msg import ActionDispatch, ActionFeedback, MissionStatus
+from rosplan_multirobot.msg import MissionStatus
 from rosplan_multirobot.pddl.vocabulary import DEFAULT as DEFAULT_VOCABULARY
 from rosplan_multirobot.planning.plan_file import read_plan_file
 from rosplan_multirobot.planning.readers import PlanReadError, read_plan_output
@@ -50,17 +53,7 @@ from rosplan_multirobot.ros.kb_client import KnowledgeBaseClient, KnowledgeBaseE
 from rosplan_multirobot.ros.liveness import NodeState, ping
 from rosplan_multirobot.ros.sim_pause import SimulationPause
 from rosplan_multirobot.ros.topics import absolute_name, private_name
-from rosplan_multirobot.srv import (
-    DispatchReport,
-    DispatchService,
-    GetDomainOperatorService,
-    ParsingService,
-    PlanningReport,
-    PlanningService,
-    ProblemService,
-    RunMission,
-    RunMissionResponse,
-)
+from rosplan_multirobot.srv import DispatchReport, PlanningReport, RunMission, RunMissionResponse
 
 
 def calling(name, srv_type, make_request, judge, wait=5.0):

@@ -35,17 +35,17 @@ from io import BytesIO
 
 import genpy
 import rospy
+from rosplan_dispatch_msgs.msg import CompletePlan, EsterelPlan
+from rosplan_dispatch_msgs.srv import ParsingService, ParsingServiceResponse
 from std_msgs.msg import String
 from std_srvs.srv import Empty, EmptyResponse
 
-from rosplan_multirobot.msg import CompletePlan, EsterelPlan
 from rosplan_multirobot.pddl import PddlError, load_domain, load_problem, parse_problem
 from rosplan_multirobot.planning import FORMATS, PlanReadError, build_plan_graph, read_plan_steps
 from rosplan_multirobot.planning.plan_file import read_plan_file
 from rosplan_multirobot.planning.steps import MAX_PLAN_ACTIONS, MAX_PLAN_BYTES
 from rosplan_multirobot.planning.trust import plan_roots, request_refusal
 from rosplan_multirobot.ros.topics import absolute_name, private_name, sibling
-from rosplan_multirobot.srv import ParsingService, ParsingServiceResponse
 
 from .plan_conversion import complete_plan, esterel_plan
 

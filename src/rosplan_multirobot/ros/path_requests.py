@@ -16,8 +16,8 @@ from typing import Dict, List
 import rosgraph
 import rospy
 from diagnostic_msgs.msg import KeyValue
+from rosplan_dispatch_msgs.msg import ActionDispatch, ActionFeedback
 
-from rosplan_multirobot.msg import ActionDispatch, ActionFeedback
 from rosplan_multirobot.pddl.vocabulary import DEFAULT as DEFAULT_VOCABULARY
 from rosplan_multirobot.safe_yaml import load_yaml
 from rosplan_multirobot.scenario.path_requests import (

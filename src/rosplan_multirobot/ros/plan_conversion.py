@@ -6,8 +6,14 @@ Parameter keys are the operator's parameter names without ``?`` (ROSPlan's conve
 from typing import List, Sequence
 
 from diagnostic_msgs.msg import KeyValue
+from rosplan_dispatch_msgs.msg import (
+    ActionDispatch,
+    CompletePlan,
+    EsterelPlan,
+    EsterelPlanEdge,
+    EsterelPlanNode,
+)
 
-from rosplan_multirobot.msg import ActionDispatch, CompletePlan, EsterelPlan, EsterelPlanEdge, EsterelPlanNode
 from rosplan_multirobot.pddl import PlanStep
 from rosplan_multirobot.planning import (
     ACTION_END,

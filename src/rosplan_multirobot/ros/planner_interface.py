@@ -25,22 +25,17 @@ import threading
 import actionlib
 import rospkg
 import rospy
+from rosplan_dispatch_msgs.msg import PlanAction, PlanResult
+from rosplan_dispatch_msgs.srv import PlanningService, PlanningServiceRequest, PlanningServiceResponse
 from std_msgs.msg import String
 from std_srvs.srv import Empty, EmptyResponse
 
-from rosplan_multirobot.msg import PlanAction, PlanResult
 from rosplan_multirobot.pddl import PddlError, load_domain, load_problem
 from rosplan_multirobot.planning import DEFAULT_COMMAND, FORMATS, plan_problem
 from rosplan_multirobot.planning.planner import planner_files
 from rosplan_multirobot.planning.trust import WrittenFiles, changed_settings, request_refusal
 from rosplan_multirobot.ros.topics import private_name
-from rosplan_multirobot.srv import (
-    PlanningReport,
-    PlanningReportResponse,
-    PlanningService,
-    PlanningServiceRequest,
-    PlanningServiceResponse,
-)
+from rosplan_multirobot.srv import PlanningReport, PlanningReportResponse
 
 PROBLEM_TOPIC = "/rosplan_problem_interface/problem_instance"
 

@@ -21,6 +21,7 @@ import os
 from typing import Dict, List, Optional, Tuple
 
 import rospy
+from rosplan_dispatch_msgs.srv import ProblemService, ProblemServiceResponse
 from std_msgs.msg import String
 from std_srvs.srv import Empty, EmptyResponse
 
@@ -29,7 +30,6 @@ from rosplan_multirobot.pddl import Domain, State, write_problem
 from rosplan_multirobot.planning.trust import WrittenFiles, under
 from rosplan_multirobot.ros.kb_client import KnowledgeBaseClient, KnowledgeBaseError
 from rosplan_multirobot.ros.topics import private_name
-from rosplan_multirobot.srv import ProblemService, ProblemServiceResponse
 
 Snapshot = Tuple[Domain, Dict[str, str], State, List[GoalLiteral], Optional[Tuple[str, str]]]
 

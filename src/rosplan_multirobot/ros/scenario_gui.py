@@ -9,9 +9,10 @@ import threading
 
 import rospy
 from roslib.message import get_message_class
+from rosplan_dispatch_msgs.msg import ActionDispatch, ActionFeedback, CompletePlan
 from std_msgs.msg import String
 
-from rosplan_multirobot.msg import ActionDispatch, ActionFeedback, CompletePlan, MissionStatus, RobotPath
+from rosplan_multirobot.msg import MissionStatus, RobotPath
 from rosplan_multirobot.scenario.progress import MissionProgress
 
 DISPATCH_TOPIC = "/kcl_rosplan/action_dispatch"

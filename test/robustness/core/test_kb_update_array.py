@@ -12,15 +12,12 @@ import pytest
 import rospy
 from diagnostic_msgs.msg import KeyValue
 from kb_fixtures import doors_kb, snapshot
+from rosplan_knowledge_msgs.msg import KnowledgeItem
+from rosplan_knowledge_msgs.srv import KnowledgeUpdateServiceArrayRequest, KnowledgeUpdateServiceRequest
 
-from rosplan_multirobot.msg import KnowledgeItem
 from rosplan_multirobot.ros import knowledge_base as node_module
 from rosplan_multirobot.ros.knowledge_base import MAX_UPDATE_ARRAY, KnowledgeBaseNode
 from rosplan_multirobot.ros.log_limit import WarningLimiter
-from rosplan_multirobot.srv import (
-    KnowledgeUpdateServiceArrayRequest,
-    KnowledgeUpdateServiceRequest,
-)
 
 ADD, REMOVE = KnowledgeUpdateServiceRequest.ADD_KNOWLEDGE, KnowledgeUpdateServiceRequest.REMOVE_KNOWLEDGE
 

@@ -14,16 +14,12 @@ from typing import List, Tuple
 
 import rospy
 from probe import Case, Target, serialised
+from rosplan_dispatch_msgs.msg import CompletePlan
+from rosplan_dispatch_msgs.srv import ParsingService, PlanningService, ProblemService
 from std_msgs.msg import String
 from std_srvs.srv import Empty
 
-from rosplan_multirobot.msg import CompletePlan
-from rosplan_multirobot.srv import (
-    ParsingService,
-    PlanningReport,
-    PlanningService,
-    ProblemService,
-)
+from rosplan_multirobot.srv import PlanningReport
 
 PLANNER = "/rosplan_planner_interface/"
 TRUSTING = "/trusting_planner_interface/"

@@ -6,9 +6,8 @@ from typing import List, Optional
 import rospy
 from diagnostic_msgs.msg import KeyValue
 from probe import Case, RosoutWatch, Target, serialised
-
-from rosplan_multirobot.msg import ExprBase, KnowledgeItem
-from rosplan_multirobot.srv import (
+from rosplan_knowledge_msgs.msg import ExprBase, KnowledgeItem
+from rosplan_knowledge_msgs.srv import (
     GetAttributeService,
     GetInstanceService,
     GetMetricService,

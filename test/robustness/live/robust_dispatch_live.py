@@ -41,14 +41,15 @@ from dispatch_cases import (  # noqa: E402
 from kb_cases import KnowledgeBaseClient, U  # noqa: E402
 from param_cases import param_target, problem_file_target  # noqa: E402
 from probe import Outcome, RosoutWatch, call_with_deadline, run_case, serialised  # noqa: E402
+from rosplan_dispatch_msgs.msg import ActionDispatch, ActionFeedback, CompletePlan  # noqa: E402
+from rosplan_dispatch_msgs.srv import DispatchService  # noqa: E402
 
 import rostest  # noqa: E402
-from rosplan_multirobot.msg import ActionDispatch, ActionFeedback, CompletePlan  # noqa: E402
 from rosplan_multirobot.pddl import load_domain, load_problem  # noqa: E402
 from rosplan_multirobot.planning.readers import read_plan_output  # noqa: E402
 from rosplan_multirobot.planning.steps import to_plan_steps  # noqa: E402
 from rosplan_multirobot.ros.plan_conversion import complete_plan  # noqa: E402
-from rosplan_multirobot.srv import DispatchReport, DispatchService, RunMission  # noqa: E402
+from rosplan_multirobot.srv import DispatchReport, RunMission  # noqa: E402
 
 DISPATCHER = "/rosplan_plan_dispatcher/"
 F = ActionFeedback

@@ -14,13 +14,9 @@ import rospy
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from kb_cases import KnowledgeBaseClient, U, fact, instance, query_cases, target  # noqa: E402
 from probe import Outcome, RosoutWatch, run_case  # noqa: E402
+from rosplan_knowledge_msgs.srv import GetAttributeService, KnowledgeQueryService, KnowledgeUpdateServiceArray  # noqa: E402
 
 import rostest  # noqa: E402
-from rosplan_multirobot.srv import (  # noqa: E402
-    GetAttributeService,
-    KnowledgeQueryService,
-    KnowledgeUpdateServiceArray,
-)
 
 KB = "/rosplan_knowledge_base/"
 HAMMER_SECONDS = 6.0
