@@ -8,8 +8,8 @@ import pytest
 import rospy
 from diagnostic_msgs.msg import KeyValue
 from pddl_plans import load
+from rosplan_knowledge_msgs import srv
 
-from rosplan_multirobot import srv
 from rosplan_multirobot.knowledge import KnowledgeBase, Update
 from rosplan_multirobot.knowledge.base import KnowledgeKind, UpdateOp
 from rosplan_multirobot.ros.kb_client import (
