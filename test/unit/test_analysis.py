@@ -15,14 +15,17 @@ from rosplan_multirobot.analysis.metrics import compute_metrics, idle_time  # no
 
 ROOT = Path(__file__).resolve().parents[2]
 PKG = "rosplan_multirobot/msg/"
+# ROSPlan's types come from its message package (upstream/), the project's from msg/
+DISPATCH = "rosplan_dispatch_msgs/msg/"
+MSG_DIRS = {PKG: ROOT / "msg", DISPATCH: ROOT / "upstream" / "rosplan_dispatch_msgs" / "msg"}
 
 
 def typestore():
     ts = get_typestore(Stores.ROS1_NOETIC)
     types = {}
-    for name in ("ActionDispatch", "ActionFeedback", "PathStep", "RobotPath", "ContactEvent",
-                 "MissionStatus"):
-        types.update(get_types_from_msg((ROOT / "msg" / (name + ".msg")).read_text(), PKG + name))
+    for pkg, name in ((DISPATCH, "ActionDispatch"), (DISPATCH, "ActionFeedback"), (PKG, "PathStep"),
+                      (PKG, "RobotPath"), (PKG, "ContactEvent"), (PKG, "MissionStatus")):
+        types.update(get_types_from_msg((MSG_DIRS[pkg] / (name + ".msg")).read_text(), pkg + name))
     ts.register(types)
     return ts
 
@@ -31,7 +34,7 @@ def write_run(path):
     ts = typestore()
     KV = ts.types["diagnostic_msgs/msg/KeyValue"]
     Time = ts.types["builtin_interfaces/msg/Time"]
-    AD, AF = ts.types[PKG + "ActionDispatch"], ts.types[PKG + "ActionFeedback"]
+    AD, AF = ts.types[DISPATCH + "ActionDispatch"], ts.types[DISPATCH + "ActionFeedback"]
     Odom = ts.types["nav_msgs/msg/Odometry"]
     Header = ts.types["std_msgs/msg/Header"]
     Pose, PoseCov = ts.types["geometry_msgs/msg/Pose"], ts.types["geometry_msgs/msg/PoseWithCovariance"]
@@ -51,8 +54,8 @@ def write_run(path):
 
     with Writer(path) as w:
         c = {}
-        for topic, t in (("/kcl_rosplan/action_dispatch", PKG + "ActionDispatch"),
-                         ("/kcl_rosplan/action_feedback", PKG + "ActionFeedback"),
+        for topic, t in (("/kcl_rosplan/action_dispatch", DISPATCH + "ActionDispatch"),
+                         ("/kcl_rosplan/action_feedback", DISPATCH + "ActionFeedback"),
                          ("/robot1/ground_truth", "nav_msgs/msg/Odometry"),
                          ("/robot2/ground_truth", "nav_msgs/msg/Odometry"),
                          ("/robot_paths", PKG + "RobotPath"), ("/contacts", PKG + "ContactEvent"),

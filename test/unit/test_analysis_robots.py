@@ -19,6 +19,9 @@ from rosplan_multirobot.world import load_world  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 PKG = "rosplan_multirobot/msg/"
+# ROSPlan's types come from its message package (upstream/), the project's from msg/
+DISPATCH = "rosplan_dispatch_msgs/msg/"
+MSG_DIRS = {PKG: ROOT / "msg", DISPATCH: ROOT / "upstream" / "rosplan_dispatch_msgs" / "msg"}
 
 
 class Bag:
@@ -27,9 +30,9 @@ class Bag:
     def __init__(self, path):
         self.ts = get_typestore(Stores.ROS1_NOETIC)
         types = {}
-        for name in ("ActionDispatch", "ActionFeedback", "PathStep", "RobotPath", "ContactEvent",
-                     "MissionStatus"):
-            types.update(get_types_from_msg((ROOT / "msg" / (name + ".msg")).read_text(), PKG + name))
+        for pkg, name in ((DISPATCH, "ActionDispatch"), (DISPATCH, "ActionFeedback"), (PKG, "PathStep"),
+                          (PKG, "RobotPath"), (PKG, "ContactEvent"), (PKG, "MissionStatus")):
+            types.update(get_types_from_msg((MSG_DIRS[pkg] / (name + ".msg")).read_text(), pkg + name))
         self.ts.register(types)
         self.t = self.ts.types
         self.writer = Writer(path)
@@ -47,12 +50,12 @@ class Bag:
 
     def dispatch(self, t, plan, action, name, params, duration=5.0):
         KV = self.t["diagnostic_msgs/msg/KeyValue"]
-        self.put("/kcl_rosplan/action_dispatch", PKG + "ActionDispatch", t, self.t[PKG + "ActionDispatch"](
+        self.put("/kcl_rosplan/action_dispatch", DISPATCH + "ActionDispatch", t, self.t[DISPATCH + "ActionDispatch"](
             action, plan, name, [KV(k, v) for k, v in params.items()], duration, 0.0))
 
     def feedback(self, t, plan, action, status):
-        self.put("/kcl_rosplan/action_feedback", PKG + "ActionFeedback", t,
-                 self.t[PKG + "ActionFeedback"](action, plan, status, []))
+        self.put("/kcl_rosplan/action_feedback", DISPATCH + "ActionFeedback", t,
+                 self.t[DISPATCH + "ActionFeedback"](action, plan, status, []))
 
     def pose(self, robot, t, x, y):
         T = self.t

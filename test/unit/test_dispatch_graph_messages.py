@@ -1,7 +1,7 @@
 """The graph mode's precedences as the ROS dispatcher gets them: from an EsterelPlan message."""
 import pytest
 
-pytest.importorskip("rosplan_multirobot.msg", reason="generated messages need `make build`")
+pytest.importorskip("rosplan_dispatch_msgs.msg", reason="generated messages need `make build`")
 
 from dispatch_helpers import load_seed  # noqa: E402
 

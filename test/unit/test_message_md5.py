@@ -1,9 +1,11 @@
 """Every type of ROSPlan master's rosplan_dispatch_msgs and rosplan_knowledge_msgs (RDDL services
 left out) exists here and hashes exactly like upstream's, or upstream nodes cannot talk to ours.
 
-Two checks per type: the md5sum genmsg computes from this package's definition files (msg/, srv/;
-action/ through the generated action messages) and the md5sum of the generated Python class that
-rospy puts on the wire.
+Each type lives in master's package of the same name (upstream/rosplan_dispatch_msgs,
+upstream/rosplan_knowledge_msgs), so it travels as rosplan_dispatch_msgs/ActionDispatch, not under
+this project's name. Two checks per type: the md5sum genmsg computes from the definition files
+(msg/, srv/; action/ through the generated action messages) and the md5sum of the generated
+Python class that rospy puts on the wire.
 """
 import importlib
 import os
@@ -13,7 +15,12 @@ import genmsg.msg_loader
 import pytest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-PKG = "rosplan_multirobot"
+DISPATCH, KNOWLEDGE = "rosplan_dispatch_msgs", "rosplan_knowledge_msgs"
+# master's split of the types between its two packages; the rest are rosplan_knowledge_msgs'
+DISPATCH_TYPES = {
+    "ActionDispatch", "ActionFeedback", "CompletePlan", "EsterelPlan", "EsterelPlanEdge", "EsterelPlanNode",
+    "DispatchService", "GetPlanningParams", "ParsingService", "PlanningService", "ProblemService",
+}
 
 # master's md5sums, computed with genpy from upstream's definitions: (kind, name) -> md5
 UPSTREAM_MD5 = {
@@ -73,10 +80,20 @@ UPSTREAM_MD5 = {
 ACTIONS = ("NonBlockingDispatch", "Plan")
 
 
+def package_of(name):
+    """Master's package of a type (a generated action message goes with its action)."""
+    base = next((a for a in ACTIONS if name.startswith(a)), name)
+    return DISPATCH if base in DISPATCH_TYPES or base in ACTIONS else KNOWLEDGE
+
+
+def _pkg_dir(pkg):
+    return os.path.join(ROOT, "upstream", pkg)
+
+
 def _search_path():
     import rospkg
     rp = rospkg.RosPack()
-    path = {PKG: [os.path.join(ROOT, "msg")]}
+    path = {pkg: [os.path.join(_pkg_dir(pkg), "msg")] for pkg in (DISPATCH, KNOWLEDGE)}
     for dep in ("std_msgs", "diagnostic_msgs", "geometry_msgs", "actionlib_msgs"):
         path[dep] = [os.path.join(rp.get_path(dep), "msg")]
     return path
@@ -86,15 +103,16 @@ def _from_source(kind, name):
     """md5sum computed by genmsg from msg/ or srv/, or None for a generated action message."""
     context = genmsg.MsgContext.create_default()
     search_path = _search_path()
+    pkg = package_of(name)
     if kind == "msg":
-        path = os.path.join(ROOT, "msg", name + ".msg")
+        path = os.path.join(_pkg_dir(pkg), "msg", name + ".msg")
         if not os.path.exists(path):
             return None
-        spec = genmsg.msg_loader.load_msg_from_file(context, path, "%s/%s" % (PKG, name))
+        spec = genmsg.msg_loader.load_msg_from_file(context, path, "%s/%s" % (pkg, name))
         genmsg.msg_loader.load_depends(context, spec, search_path)
     else:
-        path = os.path.join(ROOT, "srv", name + ".srv")
-        spec = genmsg.msg_loader.load_srv_from_file(context, path, "%s/%s" % (PKG, name))
+        path = os.path.join(_pkg_dir(pkg), "srv", name + ".srv")
+        spec = genmsg.msg_loader.load_srv_from_file(context, path, "%s/%s" % (pkg, name))
         genmsg.msg_loader.load_depends(context, spec.request, search_path)
         genmsg.msg_loader.load_depends(context, spec.response, search_path)
     return genmsg.compute_md5(context, spec)
@@ -102,10 +120,12 @@ def _from_source(kind, name):
 
 @pytest.mark.parametrize("kind,name", sorted(UPSTREAM_MD5))
 def test_generated_class_hashes_as_upstream(kind, name):
-    module = importlib.import_module("%s.%s" % (PKG, kind))
+    module = importlib.import_module("%s.%s" % (package_of(name), kind))
     cls = getattr(module, name)
     assert cls._md5sum == UPSTREAM_MD5[(kind, name)], "%s/%s hashes as %s, master as %s" % (
         kind, name, cls._md5sum, UPSTREAM_MD5[(kind, name)])
+    # the name on the wire (rostopic type, a connection header's type) is master's
+    assert cls._type == "%s/%s" % (package_of(name), name)
 
 
 @pytest.mark.parametrize("kind,name", sorted(UPSTREAM_MD5))
@@ -113,7 +133,7 @@ def test_definition_file_hashes_as_upstream(kind, name):
     md5 = _from_source(kind, name)
     if md5 is None:
         base = next(a for a in ACTIONS if name.startswith(a))
-        assert os.path.exists(os.path.join(ROOT, "action", base + ".action"))
+        assert os.path.exists(os.path.join(_pkg_dir(DISPATCH), "action", base + ".action"))
         pytest.skip("generated from action/%s.action: checked through its generated class" % base)
     assert md5 == UPSTREAM_MD5[(kind, name)], "%s/%s hashes as %s, master as %s" % (
         kind, name, md5, UPSTREAM_MD5[(kind, name)])
@@ -127,3 +147,16 @@ def test_every_master_type_is_listed():
     generated = {a + suffix for a in ACTIONS for suffix in (
         "Action", "ActionGoal", "ActionResult", "ActionFeedback", "Goal", "Result", "Feedback")}
     assert generated <= {name for kind, name in UPSTREAM_MD5 if kind == "msg"}
+
+
+def test_the_types_live_only_in_upstream_packages():
+    """Every definition file under upstream/ is one of master's types, and rosplan_multirobot's own
+    msg/ and srv/ hold none of them (a copy there would travel under the project's name)."""
+    for pkg in (DISPATCH, KNOWLEDGE):
+        for kind, ext in (("msg", ".msg"), ("srv", ".srv")):
+            for f in os.listdir(os.path.join(_pkg_dir(pkg), kind)):
+                name = f[: -len(ext)]
+                assert (kind, name) in UPSTREAM_MD5 and package_of(name) == pkg, "%s/%s/%s" % (pkg, kind, f)
+    own = {f.rsplit(".", 1)[0] for kind in ("msg", "srv") for f in os.listdir(os.path.join(ROOT, kind))}
+    assert not own & {name for _, name in UPSTREAM_MD5}, "upstream types in msg/ or srv/: %s" % sorted(
+        own & {name for _, name in UPSTREAM_MD5})

@@ -2,7 +2,7 @@
 serialises inside publish(), and a field that did not fit left the latched publisher broken)."""
 import pytest
 
-pytest.importorskip("rosplan_multirobot.msg", reason="generated messages need `make build`")
+pytest.importorskip("rosplan_dispatch_msgs.msg", reason="generated messages need `make build`")
 
 from dispatch_helpers import ROOT  # noqa: E402
 

@@ -3,7 +3,7 @@ import os
 
 import pytest
 
-msg = pytest.importorskip("rosplan_multirobot.msg", reason="generated messages need `make build`")
+msg = pytest.importorskip("rosplan_dispatch_msgs.msg", reason="generated messages need `make build`")
 
 from rosplan_multirobot.pddl import load_domain, load_problem  # noqa: E402
 from rosplan_multirobot.planning import build_plan_graph, read_plan_output, to_plan_steps  # noqa: E402

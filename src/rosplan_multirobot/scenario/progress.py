@@ -16,7 +16,7 @@ from ..dispatch.ledger import CANCEL_ACTION
 from ..dispatch.plan import DEFAULT_ROBOT_KEY, robot_of
 from ..pddl.vocabulary import DEFAULT as DEFAULT_VOCABULARY
 
-# ActionFeedback status codes (msg/ActionFeedback.msg).
+# ActionFeedback status codes (rosplan_dispatch_msgs/msg/ActionFeedback.msg).
 ACTION_PRECONDITION_FALSE = 0
 ACTION_ENABLED = 1
 ACTION_SUCCEEDED = 2

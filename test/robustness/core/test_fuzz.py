@@ -152,7 +152,7 @@ def test_random_update_arrays_are_all_or_nothing_and_leave_a_loadable_state(arra
         consistent(kb)
 
 
-msg = pytest.importorskip("rosplan_multirobot.msg", reason="generated messages need `make build`")
+msg = pytest.importorskip("rosplan_knowledge_msgs.msg", reason="generated messages need `make build`")
 
 
 @FUZZ

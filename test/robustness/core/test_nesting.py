@@ -81,7 +81,7 @@ def test_a_long_metric_through_the_knowledge_base():
     assert snapshot(kb) == before
 
 
-msg = pytest.importorskip("rosplan_multirobot.msg", reason="generated messages need `make build`")
+msg = pytest.importorskip("rosplan_knowledge_msgs.msg", reason="generated messages need `make build`")
 
 
 def constant(v):
