@@ -31,10 +31,13 @@ MASTER_ARGS = {
     "rosplan_planning_system/launch/includes/dispatch_interface.launch": {
         "node_name", "knowledge_base", "plan_topic", "action_dispatch_topic", "action_feedback_topic",
         "display_edge_type", "timeout_actions", "action_timeout_fraction"},
+    "rosplan_planning_system/launch/includes/simulated_action.launch": {
+        "pddl_action_name", "action_duration", "action_duration_stddev", "action_probability",
+        "knowledge_base", "action_dispatch_topic", "action_feedback_topic"},
 }
-# node types master's launch files and tests start (besides simulatedAction and the chimp interface)
+# node types master's launch files and tests start (besides the chimp planner interface)
 MASTER_LAUNCHED = {"knowledgeBase", "problemInterface", "popf_planner_interface",
-                   "pddl_esterel_plan_parser", "pddl_esterel_plan_dispatcher"}
+                   "pddl_esterel_plan_parser", "pddl_esterel_plan_dispatcher", "simulatedAction"}
 
 
 def wrappers():
@@ -81,7 +84,7 @@ def test_the_launch_files_declare_masters_arguments_and_start_known_types(launch
     root = ET.parse(os.path.join(UPSTREAM, launch)).getroot()
     declared = {a.get("name") for a in root.iter("arg")}
     assert MASTER_ARGS[launch] <= declared, "%s lacks %s" % (launch, sorted(MASTER_ARGS[launch] - declared))
-    defaults = {a.get("name"): a.get("default") for a in root.iter("arg")}
+    defaults = {a.get("name"): a.get("default", "") for a in root.iter("arg")}
     for node in root.iter("node"):
         kind = re.sub(r"\$\(arg (\w+)\)", lambda m: defaults[m.group(1)], node.get("type"))
         assert node.get("pkg") in NODE_PACKAGES and kind in NODE_TYPES, (launch, node.get("type"))

@@ -10,8 +10,8 @@ A mode parameter is given on the command line (`_dispatch_mode:=graph`), which w
 of the launch file reaches the project's node unchanged.
 
 Upstream node types not listed (panda, rddlsim, chimp, pprp, upm and online planner interfaces:
-HTN, RDDL, hierarchical and probabilistic planning; simulatedAction) have no wrapper; roslaunch
-then names the missing type.
+HTN, RDDL, hierarchical, probabilistic and online planning) have no wrapper; roslaunch then names
+the missing type.
 """
 import os
 import sys
@@ -57,6 +57,8 @@ NODE_TYPES: Dict[str, UpstreamNode] = {
         "rosplan_planning_system", "rosplan_plan_dispatcher", (("dispatch_mode", "sequential_on_completion"),)),
     "pddl_esterel_plan_dispatcher": UpstreamNode(
         "rosplan_planning_system", "rosplan_plan_dispatcher", (("dispatch_mode", "graph"),)),
+    # upstream's simulated action interface: every dispatch of its action, whatever the robot
+    "simulatedAction": UpstreamNode("rosplan_planning_system", "upstream_simulated_action"),
     "online_plan_dispatcher": UpstreamNode(
         "rosplan_planning_system", "rosplan_plan_dispatcher", (("dispatch_mode", "sequential_on_completion"),),
         "dispatches a whole plan one action at a time; no online planner feeds it actions"),
