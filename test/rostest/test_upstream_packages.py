@@ -95,6 +95,12 @@ class UpstreamPackages(unittest.TestCase):
                 argv = f.read().decode().split("\0")
             self.assertTrue(any(a.endswith("/scripts/" + script) for a in argv), (node, argv))
             self.assertTrue(all(a in argv for a in mode_args), (node, argv))
+        # upstream's simulatedAction nodes (upstream_plan_dispatch.test) are the project's too
+        for node in rospy.get_param("~simulated_action_nodes", []):
+            code, _, pid = ServerProxy(master.lookupNode(node)).getPid("/test_upstream_packages")
+            with open("/proc/%d/cmdline" % pid, "rb") as f:
+                argv = f.read().decode().split("\0")
+            self.assertTrue(any(a.endswith("/scripts/upstream_simulated_action") for a in argv), (node, argv))
         # the dispatcher's mode comes from its executable (pddl_esterel_plan_dispatcher), as upstream's
         self.assertEqual(rospy.get_param("/rosplan_plan_dispatcher/dispatch_mode"), "graph")
 
