@@ -13,6 +13,7 @@ import rosgraph
 import rospkg
 import rospy
 import rosservice
+import rostopic
 from rosplan_dispatch_msgs.msg import ActionDispatch, ActionFeedback
 from rosplan_dispatch_msgs.srv import DispatchService
 from std_srvs.srv import Empty
@@ -114,6 +115,15 @@ class UpstreamPackages(unittest.TestCase):
             rospy.sleep(0.2)
         self.assertEqual({t: published.get(t) for t in TOPIC_TYPES}, TOPIC_TYPES)
         self.assertEqual({s: rosservice.get_service_type(s) for s in SERVICE_TYPES}, SERVICE_TYPES)
+        # what `rostopic echo` and `rosservice call` do: load the class by the name on the wire
+        for topic, name in TOPIC_TYPES.items():
+            cls, _, _ = rostopic.get_topic_class(topic)
+            self.assertEqual(cls._type, name)
+        for service, name in SERVICE_TYPES.items():
+            self.assertEqual(rosservice.get_service_class_by_name(service)._type, name)
+        answer = rosservice.get_service_class_by_name("/rosplan_knowledge_base/domain/name")
+        self.assertEqual(rospy.ServiceProxy("/rosplan_knowledge_base/domain/name", answer)().domain_name,
+                         "turtlebot_doors")
 
     def test_3_upstreams_service_sequence_runs_the_plan_to_the_goal(self):
         for name in (PROBLEM, PLANNING, PARSING):      # PlanDispatchTests' sequence
