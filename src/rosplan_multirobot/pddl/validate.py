@@ -7,6 +7,7 @@ every happening strictly inside a step's interval; the goal must hold at the end
 """
 from dataclasses import dataclass
 from enum import Enum
+from functools import cached_property
 from typing import Dict, List, Sequence, Set, Tuple
 
 from .grounding import GroundAction, GroundActionError, ground_action
@@ -73,12 +74,22 @@ class _Event:
     def deletes(self) -> Set[AtomKey]:
         return {a for add, a in self.action.effect_literals(self.when) if not add}
 
+    @cached_property
+    def footprint(self) -> Tuple[Set[AtomKey], Set[AtomKey], Set[AtomKey], Set[AtomKey],
+                                 Set[AtomKey], Set[AtomKey], Set[AtomKey]]:
+        """(reads, fluents read, writes, fluents written, additive fluents, adds, deletes),
+        computed once: a happening of n events compares n * (n - 1) / 2 pairs (100 robots
+        ending their drives at the same time)."""
+        (reads, fluents_read), (writes, fluents_written, additive) = self.reads(), self.writes()
+        return (reads, fluents_read, writes, fluents_written, additive, self.adds(),
+                self.deletes())
+
 
 def _interfere(e1: _Event, e2: _Event) -> str:
     """The first atom or fluent through which two simultaneous events interfere, or ''."""
-    (r1, rf1), (w1, wf1, add1) = e1.reads(), e1.writes()
-    (r2, rf2), (w2, wf2, add2) = e2.reads(), e2.writes()
-    clash = (w1 & r2) | (w2 & r1) | (e1.adds() & e2.deletes()) | (e2.adds() & e1.deletes())
+    r1, rf1, w1, wf1, add1, adds1, deletes1 = e1.footprint
+    r2, rf2, w2, wf2, add2, adds2, deletes2 = e2.footprint
+    clash = (w1 & r2) | (w2 & r1) | (adds1 & deletes2) | (adds2 & deletes1)
     if clash:
         return atom_text(sorted(clash)[0])
     # Two increase/decrease effects on one fluent commute; anything else on a shared fluent clashes.

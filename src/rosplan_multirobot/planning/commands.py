@@ -16,6 +16,7 @@ import shutil
 import sys
 from typing import List
 
+from .decompose import DECOMPOSE
 from .portfolio import PORTFOLIOS
 
 # -seed fixes LPG's random restarts: the same problem gives the same plan on every run.
@@ -45,8 +46,9 @@ DEFAULT_COMMAND = "portfolio"
 
 
 def planner_names() -> List[str]:
-    """Every name ~planner_command accepts besides a command line: templates and portfolios."""
-    return list(TEMPLATES) + [name for name in PORTFOLIOS if name not in TEMPLATES]
+    """Every name ~planner_command accepts besides a command line: templates, portfolios and
+    `decompose` (planning/decompose.py)."""
+    return list(TEMPLATES) + [name for name in PORTFOLIOS if name not in TEMPLATES] + [DECOMPOSE]
 
 
 class PlannerCommandError(ValueError):

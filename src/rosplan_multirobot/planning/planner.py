@@ -1,5 +1,6 @@
 """Plan a problem with an external temporal planner and accept only a valid plan."""
 import os
+import tempfile
 import threading
 import time
 from concurrent.futures import FIRST_COMPLETED, Future, ThreadPoolExecutor, wait
@@ -10,6 +11,7 @@ from rosplan_multirobot.pddl import Domain, PddlError, PlanStep, Problem, valida
 
 from .bounds import MakespanBound, makespan_lower_bound
 from .commands import PlannerCommandError, build_argv, resolve_template, uses_plan_file
+from .decompose import DECOMPOSE, GROUP_TEMPLATES, GroupPlan, Subproblem, plan_decomposed, plan_text
 from .portfolio import PORTFOLIOS, Candidate, Portfolio, best_candidate, portfolio_named, settled, summary
 from .readers import PlanReadError, detect_format, read_plan_output
 from .runner import PlannerRun, run_planner
@@ -27,6 +29,7 @@ def planner_files(data_path: str) -> List[str]:
 # PDDL 2.1 lets each planner pick its separation of interfering happenings: LPG-td leaves
 # 0.0002 s, POPF and Kairos 0.001 s; validating LPG's plans with 0.001 would reject them all.
 VALIDATION_EPSILON = {"lpg": 0.0001}
+DEFAULT_PORTFOLIO = "portfolio"     # what `decompose` plans with when the problem does not split
 DEFAULT_EPSILON = 0.001
 
 
@@ -49,23 +52,40 @@ class PlanningResult:
     candidates: List[Candidate] = field(default_factory=list)   # what each portfolio member returned
     wall_time: Optional[float] = None      # a portfolio's whole wall time (its members ran at once)
     lower_bound: Optional[MakespanBound] = None   # the makespan bound a portfolio stopped on
+    decomposition: str = ""                # what `decompose` did (planning/decompose.py)
+    decomposed: bool = False               # whether the plan is decomposition's merged plan
+    decomposition_failed: str = ""         # why a split problem's merged plan was not taken
+
+    @property
+    def path(self) -> str:
+        """Which path produced the plan: the decomposition, a portfolio member or the command."""
+        if self.decomposed:
+            return self.decomposition
+        if self.chosen:
+            return "portfolio member %s" % self.chosen
+        return self.command
 
     @property
     def portfolio_summary(self) -> str:
-        """Which portfolio member was chosen and what each returned ('' without a portfolio)."""
-        if not self.candidates:
-            return ""
-        chosen = next((i for i, c in enumerate(self.candidates) if c.command == self.chosen), None)
-        text = summary(self.candidates, chosen)
-        if self.lower_bound is not None and self.lower_bound.value > 0:
-            text += "; no plan is shorter than %.3f s" % self.lower_bound.value
-        return text
+        """What `decompose` did, which portfolio member was chosen and what each returned ('' for
+        a single template)."""
+        parts = [self.decomposition] if self.decomposition else []
+        if self.candidates:
+            chosen = next((i for i, c in enumerate(self.candidates) if c.command == self.chosen),
+                          None)
+            parts.append(summary(self.candidates, chosen))
+        if parts and self.lower_bound is not None and self.lower_bound.value > 0:
+            parts.append("no plan is shorter than %.3f s" % self.lower_bound.value)
+        return "; ".join(parts)
 
     @property
     def note(self) -> str:
         """One line on how the plan was found: '' normally, the fallback and its cause."""
         if self.fallback_reason:
             return "planned by the fallback %r after: %s" % (self.command, self.fallback_reason)
+        if self.decomposition_failed and self.ok:
+            return "planned by the portfolio after decomposition failed: %s" % (
+                self.decomposition_failed)
         return ""
 
     @property
@@ -101,7 +121,10 @@ def plan_problem(domain: Domain, problem: Problem, domain_path: str, problem_pat
     if problem.goal.holds(problem.init):
         return PlanningResult(True, output=EMPTY_PLAN_OUTPUT, command=command)
     portfolio = portfolio_named(command)
-    if portfolio is not None:
+    if (command or "").strip() == DECOMPOSE:
+        result = _plan_decomposed(domain, problem, domain_path, problem_path, timeout, data_path,
+                                  plan_format, epsilon, clock)
+    elif portfolio is not None:
         result = _plan_portfolio(portfolio, domain, problem, domain_path, problem_path, timeout,
                                  data_path, plan_format, epsilon, clock)
     else:
@@ -158,6 +181,58 @@ def _plan_portfolio(portfolio: Portfolio, domain: Domain, problem: Problem, doma
         result = results[chosen]
         result.chosen = members[chosen]
     result.candidates = candidates
+    result.lower_bound = bound
+    result.wall_time = clock() - began
+    return result
+
+
+def _plan_decomposed(domain: Domain, problem: Problem, domain_path: str, problem_path: str,
+                     timeout: float, data_path: str, plan_format: str, epsilon: Optional[float],
+                     clock: Callable[[], float]) -> PlanningResult:
+    """planning/decompose.py's merged plan when the problem splits and the merge is valid;
+    otherwise the default portfolio on the whole problem, saying why (``decomposition``,
+    ``note``). A robot's part is planned by GROUP_TEMPLATES in turn (the first plan valid for
+    it), a coupled part of several robots (doors) by the portfolio."""
+    began = clock()
+    bound = makespan_lower_bound(domain, problem)
+    base = os.path.abspath(data_path or ".")
+    with tempfile.TemporaryDirectory(prefix="decompose_", dir=base) as work:
+
+        def plan_group(part: Subproblem, sub: Problem, path: str, plan_file: str) -> GroupPlan:
+            if sub.goal.holds(sub.init):
+                return GroupPlan(True, command="the empty plan")
+            tried = []
+            if len(part.robots) > 1:
+                found = _plan_portfolio(PORTFOLIOS[DEFAULT_PORTFOLIO], domain, sub, domain_path,
+                                        path, timeout, work, plan_format, epsilon, clock)
+                tried.append((found.chosen, found))
+            else:
+                for template in GROUP_TEMPLATES:
+                    found = _plan_once(domain, sub, domain_path, path, template, timeout, work,
+                                       plan_format, epsilon, clock, plan_file)
+                    tried.append((template, found))
+                    if found.ok:
+                        break
+            name, found = tried[-1]
+            if not found.ok:
+                return GroupPlan(False, reason="; ".join("%s: %s" % (n or DEFAULT_PORTFOLIO,
+                                                                    f.reason) for n, f in tried))
+            separation = epsilon if epsilon is not None else VALIDATION_EPSILON.get(
+                _format_for(name, plan_format, found.output), DEFAULT_EPSILON)
+            label = "%s (%s)" % (DEFAULT_PORTFOLIO, name) if found.candidates else name
+            return GroupPlan(True, found.steps, command=label, epsilon=separation)
+
+        outcome = plan_decomposed(domain, problem, plan_group, work, epsilon=epsilon)
+        if outcome.ok:
+            result = PlanningResult(True, steps=outcome.steps,
+                                    output=plan_text(outcome.steps, outcome.summary),
+                                    decomposition=outcome.summary, decomposed=True)
+        else:
+            result = _plan_portfolio(PORTFOLIOS[DEFAULT_PORTFOLIO], domain, problem, domain_path,
+                                     problem_path, timeout, data_path, plan_format, epsilon, clock)
+            result.decomposition = outcome.summary + "; planned by the portfolio"
+            if outcome.groups:
+                result.decomposition_failed = outcome.reason
     result.lower_bound = bound
     result.wall_time = clock() - began
     return result
