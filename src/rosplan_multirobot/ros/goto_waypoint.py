@@ -141,6 +141,7 @@ class GotoWaypoint(ActionInterface):
             raise ValueError("~max_pose_age must be > 0 s, got %r" % self.max_pose_age)
         self.busy = threading.Lock()    # one robot drives one path at a time
         self.pending_yield: Optional[Any] = None   # the latest yield move (RobotPath) nav gave this robot
+        self.driving_yield: Optional[Any] = None   # the yield move being driven now
         # sim time this robot's latest path or parking was answered: nav replaced any yield move
         # it gave the robot before (a yield stamped earlier is not driven)
         self.reserved_at = rospy.Time(0)
@@ -208,7 +209,13 @@ class GotoWaypoint(ActionInterface):
                 self.board.set_path(msg.robot_name, steps_from_msg(msg.steps))
             return
         with self.yield_lock:
+            if self.driving_yield is not None and self._same_steps(msg, self.driving_yield):
+                return          # the move it is driving, told again: not to be driven twice
             self.pending_yield = msg
+
+    @staticmethod
+    def _same_steps(a: RobotPath, b: RobotPath) -> bool:
+        return [(s.step, s.x, s.y) for s in a.steps] == [(s.step, s.x, s.y) for s in b.steps]
 
     def _on_subgoal(self, msg: SubGoalAchieved) -> None:
         with self.board_lock:
@@ -542,6 +549,15 @@ class GotoWaypoint(ActionInterface):
             msg, self.pending_yield = self.pending_yield, None
         if msg is None or not msg.steps:
             return
+        try:
+            with self.yield_lock:
+                self.driving_yield = msg
+            self._drive_yield(msg)
+        finally:
+            with self.yield_lock:
+                self.driving_yield = None
+
+    def _drive_yield(self, msg: RobotPath) -> None:
         if msg.stamp <= self.reserved_at:
             # given before nav answered this robot's own path or parking, which replaced it
             # (nav serves one request at a time and publishes a batch's yields before its

@@ -51,7 +51,7 @@ import re
 import threading
 import time
 from collections import deque
-from typing import Any, Callable, Deque, Dict, List, Optional, Protocol, Sequence, Tuple
+from typing import Any, Callable, Deque, Dict, List, Optional, Protocol, Sequence, Set, Tuple
 
 import rospy
 from geometry_msgs.msg import Point
@@ -253,16 +253,23 @@ class NavMultirobotNode:
             if self.nav.late_replans > replans:
                 rospy.loginfo("nav_multirobot: batch planned again %d time(s): robots had driven "
                               "on while it was planned", self.nav.late_replans - replans)
+            # a yield move is reported with every answer whose path passes the yielder's place:
+            # published once, or its robot would drive it a second time from its end
+            told: Set[str] = set()
             for answer in answers:
-                self._publish_yields(answer)
+                self._publish_yields(answer, told)
             # every batch, also of one request: its planning time is what fleet benchmarks read
             rospy.loginfo("nav_multirobot: planned %d requests together (%s) in %.3f s: "
                           "%d paths", len(requests), ", ".join(r.robot[:40] for r in requests),
                           time.monotonic() - began, sum(a.success for a in answers))
             return answers
 
-    def _publish_yields(self, answer: NavAnswer) -> None:
+    def _publish_yields(self, answer: NavAnswer, told: Optional[Set[str]] = None) -> None:
         for robot, steps in sorted(answer.yields.items()):
+            if told is not None:
+                if robot in told:
+                    continue
+                told.add(robot)
             rospy.loginfo("nav_multirobot: %s given a yield move of %d steps", robot, len(steps))
             self.yields.publish(RobotPath(stamp=rospy.Time.now(), robot_name=robot, action_id=-1,
                                           steps=[path_step_msg(s) for s in steps]))

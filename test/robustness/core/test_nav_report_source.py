@@ -41,7 +41,7 @@ def node():
         fmt % a if a else fmt))
     n.batcher = None
     n._publish_markers = lambda: None
-    n._publish_yields = lambda answer: None
+    n._publish_yields = lambda answer, told=None: None
     return n, lines
 
 
