@@ -20,6 +20,7 @@ from rosplan_knowledge_msgs.srv import (
     KnowledgeQueryService,
     KnowledgeUpdateService,
     KnowledgeUpdateServiceArray,
+    SetNamedBool,
 )
 from std_msgs.msg import String
 from std_srvs.srv import Empty
@@ -179,9 +180,24 @@ class KnowledgeBaseTest(unittest.TestCase):
         published = rospy.wait_for_message("/rosplan_problem_interface/problem_instance", String, timeout=10)
         self.assertEqual(published.data, res.problem_string)
         path = os.path.join(os.environ["ROS_HOME"], "test_generated_problem_file.pddl")
+        if os.path.exists(path):     # an earlier run's: the node overwrites only files it wrote
+            os.remove(path)
         self.assertTrue(gen(path, False).problem_generated)
         with open(path) as f:
             self.assertEqual(parse_problem(f.read(), domain).init, problem.init)
+
+    def test_07b_sensed_predicates_and_one_of_constraints(self):
+        sensed = srv("update_sensed_predicates", SetNamedBool)
+        details = srv("domain/predicate_details", GetDomainPredicateDetailsService)
+        self.assertFalse(details("robot_at").is_sensed)
+        self.assertTrue(sensed("robot_at", True).success)
+        self.assertTrue(details("robot_at").is_sensed)
+        self.assertFalse(sensed("no_such_predicate", True).success)
+        one_of = srv("update_constraints_oneof", KnowledgeUpdateServiceArray)
+        at = [fact("robot_at", v="robot1", wp=w) for w in ("wp1", "wp2")]
+        self.assertTrue(one_of([0, 0], at).success)
+        self.assertFalse(one_of([0], [fact("robot_at", v="robot1")]).success)   # not ground
+        self.assertTrue(sensed("robot_at", False).success)
 
     def test_08_remove_instance_and_clear(self):
         inst = KnowledgeItem(knowledge_type=KnowledgeItem.INSTANCE, instance_name="robot2")

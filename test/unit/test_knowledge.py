@@ -131,3 +131,29 @@ def test_a_failed_array_undoes_every_kind_of_change():
     with pytest.raises(KnowledgeError, match="update 9 of 9"):
         k.apply_all(changes + [fact("add_knowledge", "at", nowhere="x")])   # ... but the last is not
     assert (k.instances, k.state, k.goals, k.metric) == before
+
+
+def test_sensed_predicates_are_kept_per_predicate_of_the_domain_and_survive_clear():
+    k = kb()
+    assert not k.is_sensed("robot_at")
+    k.set_sensed("ROBOT_AT", True)
+    assert k.is_sensed("robot_at")
+    with pytest.raises(KnowledgeError, match="unknown predicate 'robot-at'"):
+        k.set_sensed("robot-at", True)
+    k.clear()
+    assert k.is_sensed("robot_at")
+
+
+def test_a_one_of_constraint_holds_ground_facts_and_counts_those_true():
+    k = kb()
+    at = [Query(name="robot_at", values=[("v", "robot1"), ("wp", w)]) for w in ("wp1", "wp2")]
+    assert k.add_one_of(at) == 1                      # robot1 is at wp1
+    assert k.one_of == [(("robot_at", "robot1", "wp1"), ("robot_at", "robot1", "wp2"))]
+    for bad, why in [([Query(name="robot_at", values=[("v", "robot1")])], "missing parameter"),
+                     ([Query(kind="function", name="distance")], "facts only"),
+                     ([], "at least one fact")]:
+        with pytest.raises(KnowledgeError, match=why):
+            k.add_one_of(bad)
+    assert len(k.one_of) == 1                         # nothing recorded by a refused one
+    k.clear()
+    assert k.one_of == []

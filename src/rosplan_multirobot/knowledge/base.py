@@ -227,6 +227,9 @@ class KnowledgeBase:
         self.problem_name = problem.name if problem else "%s_problem" % domain.name
         # Held by every update and query; the ROS node holds it around each service call.
         self.lock = threading.RLock()
+        # predicate -> whether a sensing action establishes it (upstream's is_sensed): about the
+        # domain, so kept by clear()
+        self.sensed: Dict[str, bool] = {}
         self.clear()
         if problem is not None:
             self.instances = dict(problem.objects)
@@ -245,6 +248,36 @@ class KnowledgeBase:
             self._goal_extra_objects = frozenset()
             self.metric = None
             self._metric_objects = frozenset()
+            # groups of ground facts of which exactly one holds (upstream's one-of constraints,
+            # for contingent planners; the PDDL problem this base writes does not use them)
+            self.one_of: List[Tuple[AtomKey, ...]] = []
+
+    def set_sensed(self, predicate: str, value: bool) -> None:
+        """Mark `predicate` as sensed or not; KnowledgeError for one the domain lacks."""
+        with self.lock:
+            name, _ = self._lookup(self.domain.predicates, predicate, "predicate")
+            self.sensed[name] = bool(value)
+
+    def is_sensed(self, predicate: str) -> bool:
+        return self.sensed.get(str(predicate).strip().lower(), False)
+
+    def add_one_of(self, items: List[Query]) -> int:
+        """Record that exactly one of these ground facts holds; how many hold now (more than
+        one: the caller warns, as upstream does). Nothing is recorded when an item is not a
+        ground fact of the domain (KnowledgeError)."""
+        with self.lock:
+            atoms = []
+            for q in items:
+                kind = _enum(KnowledgeKind, q.kind, "knowledge type")
+                if kind is not KnowledgeKind.FACT:
+                    raise KnowledgeError("a one-of constraint holds facts only, got %s"
+                                         % kind.value)
+                name, sig = self._lookup(self.domain.predicates, q.name, "predicate")
+                atoms.append(_ground(self.bind(name, sig, q.values, "predicate", partial=False)))
+            if not atoms:
+                raise KnowledgeError("a one-of constraint needs at least one fact")
+            self.one_of.append(tuple(atoms))
+            return sum(a in self.state.facts for a in atoms)
 
     def _set_goal(self, goal: Condition) -> None:
         parts: List[Condition] = [goal]

@@ -35,6 +35,8 @@ from rosplan_knowledge_msgs.srv import (
     KnowledgeUpdateServiceArray,
     KnowledgeUpdateServiceArrayResponse,
     KnowledgeUpdateServiceResponse,
+    SetNamedBool,
+    SetNamedBoolResponse,
 )
 from std_srvs.srv import Empty, EmptyResponse
 
@@ -106,6 +108,8 @@ class KnowledgeBaseNode:
         rospy.Service("~update", KnowledgeUpdateService, self.update)
         rospy.Service("~update_array", KnowledgeUpdateServiceArray, self.update_array)
         S("~clear", Empty, self.clear)
+        S("~update_sensed_predicates", SetNamedBool, self.set_sensed)
+        S("~update_constraints_oneof", KnowledgeUpdateServiceArray, self.add_one_of)
         self.publish_status("initial state")
 
     def _warn_text(self, text: str) -> None:
@@ -138,7 +142,29 @@ class KnowledgeBaseNode:
             self.warnings.warn("domain/predicate_details: unknown predicate '%s'", req.name)
             return GetDomainPredicateDetailsServiceResponse()
         return GetDomainPredicateDetailsServiceResponse(
-            predicate=formula(name, self.kb.domain.predicates[name]), is_sensed=False)
+            predicate=formula(name, self.kb.domain.predicates[name]),
+            is_sensed=self.kb.is_sensed(name))
+
+    def set_sensed(self, req: Msg) -> Msg:
+        try:
+            self.kb.set_sensed(req.name, req.value)
+        except KnowledgeError as e:
+            self.warnings.warn("update_sensed_predicates refused: %s", str(e))
+            return SetNamedBoolResponse(success=False)
+        return SetNamedBoolResponse(success=True)
+
+    def add_one_of(self, req: Msg) -> Msg:
+        """Upstream's update_constraints_oneof: the items are ground facts of which one holds
+        (their update_type is not read, as upstream does not read it)."""
+        try:
+            holding = self.kb.add_one_of([query_from_item(item) for item in req.knowledge])
+        except KnowledgeError as e:
+            self.warnings.warn("update_constraints_oneof refused: %s", str(e))
+            return KnowledgeUpdateServiceArrayResponse(success=False)
+        if holding > 1:
+            self.warnings.warn("update_constraints_oneof: %d of the constraint's %d facts hold "
+                               "already", holding, len(req.knowledge))
+        return KnowledgeUpdateServiceArrayResponse(success=True)
 
     def _safe(self, what: str, fn: Callable[[], List[T]]) -> List[T]:
         """fn's answer, or nothing (with a rate-limited warning) when the request is refused."""
