@@ -12,6 +12,7 @@ import unittest
 
 import actionlib
 import rospy
+from diagnostic_msgs.msg import KeyValue
 from rosplan_dispatch_msgs.msg import (
     ActionDispatch,
     ActionFeedback,
@@ -20,6 +21,8 @@ from rosplan_dispatch_msgs.msg import (
     NonBlockingDispatchGoal,
 )
 from rosplan_dispatch_msgs.srv import DispatchService
+from rosplan_knowledge_msgs.msg import KnowledgeItem
+from rosplan_knowledge_msgs.srv import KnowledgeUpdateService
 from std_msgs.msg import String
 from std_srvs.srv import Empty
 
@@ -106,6 +109,34 @@ class UpstreamConventions(unittest.TestCase):
         self.assertTrue(result.success and result.goal_achieved)
         with self.lock:
             self.assertEqual(len(self.dispatches), before)
+
+    def test_3_a_cancelled_actionlib_dispatch_ends_preempted(self):
+        """As upstream's PlanDispatcher::cancelDispatch: the goal is cancelled at the plan's
+        first dispatch, the dispatch stops and the goal ends PREEMPTED (not SUCCEEDED)."""
+        goal = KnowledgeItem(knowledge_type=KnowledgeItem.FACT, attribute_name="robot_at",
+                             values=[KeyValue(key="v", value="robot1"),
+                                     KeyValue(key="wp", value="wp9")])
+        update = rospy.ServiceProxy("/rosplan_knowledge_base/update", KnowledgeUpdateService)
+        self.assertTrue(update(KnowledgeUpdateService._request_class.ADD_GOAL, goal).success)
+        self.plan_by_hand()
+        client = actionlib.SimpleActionClient("/rosplan_plan_dispatcher/dispatch_plan_action",
+                                              NonBlockingDispatchAction)
+        self.assertTrue(client.wait_for_server(rospy.Duration(10)))
+        first = threading.Event()
+
+        def cancel_at_first(msg):
+            if msg.name != "cancel_action" and not first.is_set():
+                first.set()
+                client.cancel_goal()
+        sub = rospy.Subscriber(DISPATCH, ActionDispatch, cancel_at_first, queue_size=10)
+        try:
+            client.send_goal(NonBlockingDispatchGoal())
+            self.assertTrue(client.wait_for_result(rospy.Duration(60)))
+        finally:
+            sub.unregister()
+        self.assertTrue(first.is_set())
+        self.assertEqual(client.get_state(), actionlib.GoalStatus.PREEMPTED)
+        self.assertFalse(client.get_result().goal_achieved)
 
 
 if __name__ == "__main__":

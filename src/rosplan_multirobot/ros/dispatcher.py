@@ -744,8 +744,13 @@ class DispatcherNode:
 
     def dispatch_action(self, _goal):
         success, goal = self.run_dispatch(preempted=self.action_server.is_preempt_requested)
-        self.action_server.set_succeeded(NonBlockingDispatchResult(success=success,
-                                                                   goal_achieved=goal))
+        result = NonBlockingDispatchResult(success=success, goal_achieved=goal)
+        # a goal cancelled by its client or by ~cancel_dispatch ends PREEMPTED, as upstream's
+        if self.action_server.is_preempt_requested() or \
+                self.report.outcome == PlanOutcome.CANCELLED.value:
+            self.action_server.set_preempted(result, "the dispatch was cancelled")
+        else:
+            self.action_server.set_succeeded(result)
 
     def run_dispatch(self, preempted=lambda: False):
         if not self.busy.acquire(blocking=False):
