@@ -59,7 +59,7 @@ class KnowledgeBaseTest(unittest.TestCase):
     def test_01_domain_services(self):
         self.assertEqual(srv("domain/name", GetDomainNameService)().domain_name, "turtlebot_doors")
         types = srv("domain/types", GetDomainTypeService)()
-        self.assertEqual(sorted(types.types), ["door", "robot", "waypoint"])
+        self.assertEqual(types.types, ["waypoint", "robot", "door"])       # declaration order
         self.assertEqual(set(types.super_types), {"object"})
         preds = {f.name: [(kv.key, kv.value) for kv in f.typed_parameters]
                  for f in srv("domain/predicates", GetDomainAttributeService)().items}
@@ -67,7 +67,9 @@ class KnowledgeBaseTest(unittest.TestCase):
         funcs = srv("domain/functions", GetDomainAttributeService)().items
         self.assertEqual([f.name for f in funcs], ["distance"])
         ops = srv("domain/operators", GetDomainOperatorService)().operators
-        self.assertEqual(sorted(o.name for o in ops), ["close_door", "goto_waypoint", "open_door"])
+        self.assertEqual([o.name for o in ops], ["goto_waypoint", "open_door", "close_door"])
+        names = [f.name for f in srv("domain/predicates", GetDomainAttributeService)().items]
+        self.assertEqual(names, sorted(names))                        # by name, as upstream's map
         op = srv("domain/operator_details", GetDomainOperatorDetailsService)("close_door").op
         self.assertEqual(op.formula.name, "close_door")
         self.assertEqual([kv.key for kv in op.formula.typed_parameters], ["v", "d", "w", "from", "to"])
@@ -87,6 +89,8 @@ class KnowledgeBaseTest(unittest.TestCase):
         def inst(type_name, include_constants=False, include_subtypes=False):
             return proxy(type_name, include_constants, include_subtypes)
         self.assertEqual(inst("robot").instances, ["robot1", "robot2"])
+        # declaration order (wp10 after wp9), as upstream's
+        self.assertEqual(inst("waypoint").instances, ["wp%d" % i for i in range(11)])
         self.assertEqual(len(inst("").instances), 15)
         self.assertEqual(inst("no_such_type").instances, [])
         self.assertEqual(inst("object").instances, [])           # master: the type itself only

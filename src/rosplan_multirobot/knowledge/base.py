@@ -327,8 +327,9 @@ class KnowledgeBase:
             if type_name and type_name != "object" and type_name not in self.domain.types:
                 raise KnowledgeError("unknown type '%s'%s"
                                      % (clip(type_name), did_you_mean(type_name, self.domain.types)))
-            return sorted(o for o, t in self.instances.items()
-                          if not type_name or self.domain.is_subtype(t, type_name))
+            # in the order they were declared or added, as upstream's state/instances answers
+            return [o for o, t in self.instances.items()
+                    if not type_name or self.domain.is_subtype(t, type_name)]
 
     def metric_expression(self) -> Optional[Tuple[Optimization, Expr]]:
         """(direction, parsed expression) of the metric, or None."""

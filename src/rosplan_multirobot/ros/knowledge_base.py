@@ -93,8 +93,10 @@ class KnowledgeBaseNode:
             items=[formula(n, ps) for n, ps in sorted(d.predicates.items())]))
         S("~domain/functions", GetDomainAttributeService, lambda r: GetDomainAttributeServiceResponse(
             items=[formula(n, ps) for n, ps in sorted(d.functions.items())]))
+        # operators in declaration order, predicates and functions by name: as upstream's (a
+        # vector and two maps), which its KnowledgeBaseTests check
         S("~domain/operators", GetDomainOperatorService, lambda r: GetDomainOperatorServiceResponse(
-            operators=[formula(a.name, a.parameters) for _, a in sorted(d.actions.items())]))
+            operators=[formula(a.name, a.parameters) for a in d.actions.values()]))
         S("~domain/operator_details", GetDomainOperatorDetailsService, self.operator_details)
         S("~domain/predicate_details", GetDomainPredicateDetailsService, self.predicate_details)
         S("~state/instances", GetInstanceService, self.instances)
@@ -125,7 +127,7 @@ class KnowledgeBaseNode:
         self.status.publish(StatusUpdate(last_update_client=client, last_update_time=rospy.Time.now()))
 
     def types(self, req: Msg) -> Msg:
-        names = sorted(self.kb.domain.types)
+        names = list(self.kb.domain.types)      # declaration order, as upstream's
         return GetDomainTypeServiceResponse(types=names, super_types=[self.kb.domain.types[t] or "object"
                                                                       for t in names])
 
