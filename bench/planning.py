@@ -13,7 +13,9 @@ a minute), so running them would only add their timeouts. Every row gives the ma
 bound (planning/bounds.py), the makespan's ratio to it, and whether the plan is valid for the
 whole problem by the project's validator (pddl/validate.py), checked again here. The fleet
 target (issue 32): `decompose` plans 32, 50 and 100 robots in at most 5 s wall each with a
-makespan within 1.25 x the bound.
+makespan within 1.25 x the bound. --door-fleets (32 50 100) adds rows of the same fleets with a
+closed dock door per 10 robots, each leading to a loading bay to visit (the coupled part of
+the decomposition), planned by the --large-planners.
 
 Warehouse problems come from domains/warehouse/generate.py (written beside the JSON). Each run
 goes through plan_problem, so a figure is for a valid plan only; "CPU s" is the planner's own
@@ -54,6 +56,7 @@ MONOLITHIC_FLEET = 32           # the largest fleet every planner is run on
 FLEET_TARGET = (32, 50, 100)    # issue 32: these fleets planned by `decompose` ...
 FLEET_WALL_S = 5.0              # ... in at most this many wall seconds each
 FLEET_BOUND_RATIO = 1.25        # ... with a makespan at most this many times the lower bound
+DOOR_ROBOTS = 10                # a door row has one dock door (and loading bay) per 10 robots
 
 
 def _generator() -> ModuleType:
@@ -83,21 +86,31 @@ def valid_for_problem(domain, problem, steps) -> str:
     return "yes (0.0001 s)" if fine.ok else "no: " + verdict.reason
 
 
+def door_count(robots: int) -> int:
+    """The dock doors of a fleet's door row: one per DOOR_ROBOTS robots, at least one."""
+    return max(1, robots // DOOR_ROBOTS)
+
+
 def plan_warehouses(fleets: List[int], planners: List[str], out_dir: str,
-                    timeout: float, large_planners: Optional[List[str]] = None) -> List[Dict]:
+                    timeout: float, large_planners: Optional[List[str]] = None,
+                    door_fleets: Sequence[int] = ()) -> List[Dict]:
     generate = _generator()
     domain = load_domain(DOMAIN)
     rows = []
-    for robots in fleets:
-        path = os.path.join(out_dir, "warehouse_%d.pddl" % robots)
+    runs = [(robots, 0) for robots in fleets] + [(robots, door_count(robots))
+                                                 for robots in door_fleets]
+    for robots, doors in runs:
+        name = "warehouse_%d" % robots + ("_doors%d" % doors if doors else "")
+        path = os.path.join(out_dir, name + ".pddl")
         began = time.monotonic()
         with open(path, "w") as f:
-            f.write(generate.warehouse_problem(robots))
+            f.write(generate.warehouse_problem(robots, doors=doors))
         problem = load_problem(path, domain)
         bound = makespan_lower_bound(domain, problem).value
-        print("  warehouse %d robots: written and parsed in %.1f s (%d facts), bound %.3f s"
-              % (robots, time.monotonic() - began, len(problem.init.facts), bound), flush=True)
-        chosen_planners = (planners if robots <= MONOLITHIC_FLEET or large_planners is None
+        print("  %s: written and parsed in %.1f s (%d facts), bound %.3f s"
+              % (name, time.monotonic() - began, len(problem.init.facts), bound), flush=True)
+        chosen_planners = (planners if robots <= MONOLITHIC_FLEET and not doors
+                           or large_planners is None
                            else [p for p in planners if p in large_planners])
         for planner in chosen_planners:
             with tempfile.TemporaryDirectory(prefix="bench_planning_") as data_path:
@@ -107,7 +120,7 @@ def plan_warehouses(fleets: List[int], planners: List[str], out_dir: str,
             cpu = (after.children_user + after.children_system
                    - before.children_user - before.children_system)
             valid = valid_for_problem(domain, problem, result.steps) if result.ok else "no plan"
-            rows.append({"problem": "warehouse_%d" % robots, "robots": robots,
+            rows.append({"problem": name, "robots": robots, "doors": doors,
                          "stations": robots * generate.STATIONS_PER_ROBOT,
                          "planner": planner, "ok": result.ok,
                          "planning_time_s": round(result.planning_time, 3),
@@ -117,8 +130,8 @@ def plan_warehouses(fleets: List[int], planners: List[str], out_dir: str,
                          "note": result.note, "valid": valid, "lower_bound_s": bound,
                          "bound_ratio": (round(result.makespan / bound, 4)
                                          if result.ok and bound > 0 else None)})
-            print("  warehouse %2d robots, %-12s %s" % (
-                robots, planner, "%.2f s wall, %.2f s CPU, makespan %.3f" % (
+            print("  %-22s %-12s %s" % (
+                name, planner, "%.2f s wall, %.2f s CPU, makespan %.3f" % (
                     result.planning_time, cpu, result.makespan) if result.ok
                 else "no plan: " + result.reason), flush=True)
             if result.portfolio_summary:
@@ -126,8 +139,8 @@ def plan_warehouses(fleets: List[int], planners: List[str], out_dir: str,
             if result.note:
                 print("    " + result.note, flush=True)
     for row in rows:
-        quality = next((r for r in rows if r["robots"] == row["robots"] and r["planner"] == "lpg"
-                        and r["ok"]), None)
+        quality = next((r for r in rows if r["problem"] == row["problem"]
+                        and r["planner"] == "lpg" and r["ok"]), None)
         row["makespan_vs_lpg_quality"] = (round(row["makespan_s"] / quality["makespan_s"], 3)
                                           if quality and row["ok"] else None)
     return rows
@@ -135,7 +148,8 @@ def plan_warehouses(fleets: List[int], planners: List[str], out_dir: str,
 
 def verdict(rows: List[Dict], planner: str) -> Dict:
     """The latency target of the default planner at 16 robots."""
-    row = next((r for r in rows if r["robots"] == 16 and r["planner"] == planner), None)
+    row = next((r for r in rows if r["robots"] == 16 and not r["doors"]
+                and r["planner"] == planner), None)
     if row is None:
         return {"planner": planner, "measured": False}
     ratio = row["makespan_vs_lpg_quality"]
@@ -149,17 +163,17 @@ def fleet_verdict(rows: List[Dict], planner: str = DECOMPOSE) -> Dict:
     """The fleet target of issue 32: FLEET_TARGET robots planned by `planner` within
     FLEET_WALL_S, makespan within FLEET_BOUND_RATIO x the bound, valid for the whole problem."""
     fleets = {}
-    for robots in FLEET_TARGET:
-        row = next((r for r in rows if r["robots"] == robots and r["planner"] == planner), None)
-        if row is None:
+    for row in rows:
+        if row["robots"] not in FLEET_TARGET or row["planner"] != planner:
             continue
-        fleets[str(robots)] = bool(
+        fleets[row["problem"]] = bool(
             row["ok"] and row["valid"].startswith("yes")
             and row["planning_time_s"] <= FLEET_WALL_S
             and row["bound_ratio"] is not None and row["bound_ratio"] <= FLEET_BOUND_RATIO)
-    return {"planner": planner, "measured": sorted(int(k) for k in fleets),
-            "meets_target": fleets, "all_met": len(fleets) == len(FLEET_TARGET)
-            and all(fleets.values())}
+    measured = sorted({r["robots"] for r in rows if r["robots"] in FLEET_TARGET
+                       and r["planner"] == planner})
+    return {"planner": planner, "measured": measured, "meets_target": fleets,
+            "all_met": measured == sorted(FLEET_TARGET) and all(fleets.values())}
 
 
 def shipped_verdict(rows: List[Dict], planner: str) -> Dict:
@@ -189,6 +203,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     parser.add_argument("--large-planners", nargs="*", default=[DECOMPOSE],
                         help="the planners (of --planners) run on fleets over %d robots"
                         % MONOLITHIC_FLEET)
+    parser.add_argument("--door-fleets", type=int, nargs="*", default=list(FLEET_TARGET),
+                        help="fleets also planned with dock doors (one per %d robots) by the "
+                        "--large-planners" % DOOR_ROBOTS)
     parser.add_argument("--seed-planners", nargs="*",
                         default=["lpg_first", "lpg", "lpg_bounded", "kairos", "kairos_first",
                                  "portfolio", DECOMPOSE])
@@ -202,7 +219,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     seed_rows = [] if args.no_seeds else measure(args.seed_planners)
     print("warehouse problems (domains/warehouse/generate.py, %s):" % warehouse_dir)
     rows = plan_warehouses(args.fleets, args.planners, warehouse_dir, args.timeout,
-                           args.large_planners)
+                           args.large_planners, args.door_fleets)
     default = default_template()
     target = verdict(rows, default)
     shipped = shipped_verdict(seed_rows, default)
@@ -224,15 +241,15 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                 row["makespan_s"], row["actions"]))
         print("rover: POPF (seed) makespan %.3f s" % POPF_ROVER_MAKESPAN)
         print()
-    lines = ["| robots | stations | planner | valid plan | wall s | CPU s | makespan (s) | "
+    lines = ["| robots | stations | doors | planner | valid plan | wall s | CPU s | makespan (s) | "
              "bound (s) | / bound | vs -quality | actions | path |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for row in rows:
         ok = row["valid"] if row["ok"] else "no: " + row["reason"]
         ratio = "-" if row["makespan_vs_lpg_quality"] is None else "%.2f" % row[
             "makespan_vs_lpg_quality"]
-        lines.append("| %d | %s | %s%s | %s | %.2f | %.2f | %s | %.3f | %s | %s | %d | %s |" % (
-            row["robots"], row["stations"], row["planner"],
+        lines.append("| %d | %s | %d | %s%s | %s | %.2f | %.2f | %s | %.3f | %s | %s | %d | %s |" % (
+            row["robots"], row["stations"], row["doors"], row["planner"],
             " (default)" if row["planner"] == default else "", ok, row["planning_time_s"],
             row["cpu_s"], "%.3f" % row["makespan_s"] if row["ok"] else "-",
             row["lower_bound_s"], "-" if row["bound_ratio"] is None else "%.3f" % row[
@@ -241,7 +258,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     if fleet["measured"]:
         print("%s on %s robots (<= %g s wall, <= %.2f x bound, valid): %s" % (
             DECOMPOSE, ", ".join(map(str, FLEET_TARGET)), FLEET_WALL_S, FLEET_BOUND_RATIO,
-            ", ".join("%s robots %s" % (k, "met" if v else "MISSED")
+            ", ".join("%s %s" % (k, "met" if v else "MISSED")
                       for k, v in fleet["meets_target"].items())))
     if shipped_decomposed["measured"]:
         print("%s on the shipped problems: %s" % (

@@ -368,3 +368,23 @@ def test_an_item_to_carry_is_one_group_from_where_it_lies_to_where_it_goes(tmp_p
     assert validate_plan(domain, problem, result.steps).ok
     carried = {(s.args[0], s.args[1]) for s in result.steps if s.name == "pick"}
     assert len(carried) == 2 and {box for _robot, box in carried} == {"box1", "box2"}
+
+
+def test_a_warehouse_with_a_dock_door_plans_the_bay_in_the_coupled_part(tmp_path: Path) -> None:
+    domain, _problem, module = warehouse(8)
+    assert module.warehouse_problem(8, doors=0) == module.warehouse_problem(8)
+    assert module.dock_doors(8, 1) == [("dockdoor1", "dock1", "bay1")]
+    text = module.warehouse_problem(8, doors=1)
+    problem = parse_problem(text, domain)
+    path = tmp_path / "warehouse_8_doors1.pddl"
+    path.write_text(text)
+    result = plan_problem(domain, problem, DOORS, str(path), DECOMPOSE, 60, str(tmp_path))
+    assert result.ok and result.decomposed, result.reason
+    # the robot at the door's dock opens it and drives to the bay; 17 visits for 8 robots
+    assert result.path.startswith("decomposed: 8 groups for 8 robots (one coupled group of 1 "
+                                  "robot)")
+    opened = [s for s in result.steps if s.name == "open_door"]
+    assert [(s.args[0], s.args[1]) for s in opened] == [("robot1", "dockdoor1")]
+    assert result.lower_bound is not None and result.lower_bound.value == 30.0
+    assert result.lower_bound.reached(result.makespan)
+    assert validate_plan(domain, problem, result.steps).ok

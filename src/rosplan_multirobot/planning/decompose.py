@@ -9,9 +9,10 @@ robots in 2.5 s and no 32); a robot's own part of a warehouse mission is tiny. S
    pinned to it; atoms sharing an object that is neither a robot nor a waypoint (an item to
    carry) form one group; an atom naming a door, two robots, no place at all, or a place no
    robot can reach over the initial connections (it needs a door opened) is *coupled*: the
-   coupled atoms are planned together, by the robots nearest to them, with every object and
-   fact but the other robots (the central door subproblem). Robots are otherwise independent:
-   the other robots' parts hold no door, so nobody else opens or closes one.
+   coupled atoms are planned together, by the robots nearest to them (the central door
+   subproblem: the doors, the places behind them and the places their facts and goals name).
+   Robots are otherwise independent: the other robots' parts hold no door, so nobody else opens
+   or closes one.
 2. **Allocate** (``allocate``): list scheduling on estimated finish times: the robot that is
    free earliest takes the group nearest to it, the estimate being the drive's duration in the
    problem (its distance function values) over the initial connections; then groups move from
@@ -70,6 +71,7 @@ class Split:
     coupled: Tuple[AtomKey, ...] = ()           # planned together (doors, unreachable places)
     coupled_places: Tuple[str, ...] = ()        # where the coupled goals' work is
     graph: Mapping[str, Set[str]] = field(default_factory=dict)   # the initial connections
+    reachable: FrozenSet[str] = frozenset()     # what the robots reach over them
 
 
 @dataclass(frozen=True)
@@ -120,7 +122,9 @@ class Decomposition:
         used = ", ".join("%s %d" % (c, n) for c, n in sorted(self.commands.items()))
         text = "decomposed: %d groups for %d robots%s, planned by %s" % (
             self.groups, self.robots,
-            " (one coupled group of %d robots)" % self.coupled_robots if self.coupled_robots
+            " (one coupled group of %d robot%s)" % (self.coupled_robots,
+                                                     "" if self.coupled_robots == 1 else "s")
+            if self.coupled_robots
             else "", used or "no planner")
         return text if self.ok else text + "; merged plan refused: %s" % self.reason
 
@@ -182,18 +186,22 @@ def find_split(domain: Domain, problem: Problem) -> Tuple[Optional[Split], str]:
             loose.append(atom)
     if not pinned and not loose:
         return None, "every goal is coupled (doors, two robots or unreachable places)"
-    groups = [GoalGroup(tuple(goals), _places(goals, robots, problem, domain, vocab), robot=robot)
+    things = _thing_facts(domain, problem, vocab, robots)
+    groups = [GoalGroup(tuple(goals), _places(goals, robots, problem, domain, vocab, things),
+                        robot=robot)
               for robot, goals in sorted(pinned.items())]
-    groups += _item_groups(loose, domain, problem, vocab, robots)
-    work = [p for atom in coupled for p in _work_places(atom, problem, domain, vocab, robots)]
+    groups += _item_groups(loose, domain, problem, vocab, robots, things)
+    work = [p for atom in coupled
+            for p in _work_places(atom, problem, domain, vocab, robots, things)]
     if any(p not in reachable for atom in coupled for p in atom[1:]
            if _kind(domain, problem, vocab, p, robots, waypoint) == "place"):
         # a place behind a door: the work starts where a door is opened
-        work += [p for fact in sorted(problem.init.facts)
-                 if any(_kind(domain, problem, vocab, a, robots, waypoint) == "door" for a in fact[1:])
-                 for p in fact[1:] if p in reachable]
+        work += [p for thing, facts in sorted(things.items())
+                 if _kind(domain, problem, vocab, thing, robots, waypoint) == "door"
+                 for fact in facts for p in fact[1:] if p in reachable]
     coupled_places = tuple(dict.fromkeys(p for p in work if p in reachable))
-    return Split(vocab, robots, start, tuple(groups), tuple(coupled), coupled_places, graph), ""
+    return Split(vocab, robots, start, tuple(groups), tuple(coupled), coupled_places, graph,
+                 frozenset(reachable)), ""
 
 
 def _robot_types(domain: Domain, problem: Problem) -> Tuple[str, ...]:
@@ -260,31 +268,41 @@ def _reachable(graph: Mapping[str, Set[str]], sources: Iterable[str]) -> Set[str
     return seen
 
 
+def _thing_facts(domain: Domain, problem: Problem, vocab: Vocabulary,
+                 robots: Sequence[str]) -> Dict[str, List[AtomKey]]:
+    """The initial facts naming each item or door (one pass over the state), sorted."""
+    things = {o for o in problem.objects
+              if _kind(domain, problem, vocab, o, robots, vocab.waypoint_type) in ("item", "door")}
+    out: Dict[str, List[AtomKey]] = {}
+    if things:
+        for fact in problem.init.facts:
+            for arg in set(fact[1:]) & things:
+                out.setdefault(arg, []).append(fact)
+    return {thing: sorted(facts) for thing, facts in out.items()}
+
+
 def _places(goals: Sequence[AtomKey], robots: Sequence[str], problem: Problem, domain: Domain,
-            vocab: Vocabulary) -> Tuple[str, ...]:
+            vocab: Vocabulary, things: Mapping[str, List[AtomKey]]) -> Tuple[str, ...]:
     return tuple(dict.fromkeys(p for atom in goals
-                               for p in _work_places(atom, problem, domain, vocab, robots)))
+                               for p in _work_places(atom, problem, domain, vocab, robots, things)))
 
 
 def _work_places(atom: AtomKey, problem: Problem, domain: Domain, vocab: Vocabulary,
-                 robots: Sequence[str]) -> List[str]:
+                 robots: Sequence[str], things: Mapping[str, List[AtomKey]]) -> List[str]:
     """Where a robot works for the atom: where its items (or doors) are in the initial state,
     then the places the atom names."""
     places: List[str] = []
-    things = {arg for arg in atom[1:]
-              if _kind(domain, problem, vocab, arg, robots, vocab.waypoint_type) in ("item", "door")}
-    if things:
-        for fact in sorted(problem.init.facts):
-            if things.intersection(fact[1:]):
-                places += [p for p in fact[1:] if _kind(domain, problem, vocab, p, robots,
-                                                        vocab.waypoint_type) == "place"]
+    for arg in dict.fromkeys(atom[1:]):
+        for fact in things.get(arg, ()):
+            places += [p for p in fact[1:] if _kind(domain, problem, vocab, p, robots,
+                                                    vocab.waypoint_type) == "place"]
     places += [arg for arg in atom[1:]
                if _kind(domain, problem, vocab, arg, robots, vocab.waypoint_type) == "place"]
     return list(dict.fromkeys(places))
 
 
 def _item_groups(atoms: Sequence[AtomKey], domain: Domain, problem: Problem, vocab: Vocabulary,
-                 robots: Sequence[str]) -> List[GoalGroup]:
+                 robots: Sequence[str], things: Mapping[str, List[AtomKey]]) -> List[GoalGroup]:
     """One group per set of atoms that share an item (a union of atoms over their items); an
     atom without items is a group of its own."""
     parent = list(range(len(atoms)))
@@ -312,7 +330,8 @@ def _item_groups(atoms: Sequence[AtomKey], domain: Domain, problem: Problem, voc
     groups = []
     for indices in members.values():
         goals = [atoms[i] for i in indices]
-        groups.append(GoalGroup(tuple(goals), _places(goals, robots, problem, domain, vocab),
+        groups.append(GoalGroup(tuple(goals), _places(goals, robots, problem, domain, vocab,
+                                                      things),
                                 frozenset(set().union(*(items[i] for i in indices)))))
     return groups
 
@@ -536,12 +555,48 @@ def subproblems(domain: Domain, problem: Problem, split: Split, allocation: Allo
         out.append(_subproblem(domain, problem, index, "%s_%s" % (problem.name, robot), (robot,),
                                keep, goals))
     if allocation.coupled_robots:
-        team = set(allocation.coupled_robots)
-        keep = {o for o in problem.objects if o not in robots or o in team}
+        team = tuple(r for r in split.robots if r in allocation.coupled_robots)
         goals = split.coupled + tuple(a for g in allocation.coupled_groups for a in g.goals)
-        out.append(_subproblem(domain, problem, index, "%s_coupled" % problem.name,
-                               tuple(r for r in split.robots if r in team), keep, goals))
+        keep = _coupled_objects(domain, problem, split, allocation, travel, team, goals)
+        out.append(_subproblem(domain, problem, index, "%s_coupled" % problem.name, team, keep,
+                               goals))
     return out
+
+
+# Over this many places the coupled part keeps every object (the paths between each pair of
+# places would be as many as the whole problem's connections).
+MAX_COUPLED_PLACES = 40
+
+
+def _coupled_objects(domain: Domain, problem: Problem, split: Split, allocation: Allocation,
+                     travel: Travel, team: Sequence[str], goals: Sequence[AtomKey]) -> Set[str]:
+    """What the coupled part plans with: its robots and their starts, every door and the places
+    its facts name, every place behind a door (not reachable initially), the places and items
+    of its goals, and the waypoints on the quickest initial chains between all of those; every
+    object but the other robots when that is too many places."""
+    vocab = split.vocabulary
+    robots = set(split.robots)
+    everything = {o for o in problem.objects if o not in robots or o in team}
+
+    def kind(name: str) -> str:
+        return _kind(domain, problem, vocab, name, split.robots, vocab.waypoint_type)
+
+    doors = {o for o in problem.objects if kind(o) == "door"}
+    behind = {o for o in problem.objects if kind(o) == "place" and o not in split.reachable}
+    door_places = {a for fact in problem.init.facts if doors.intersection(fact[1:])
+                   for a in fact[1:] if kind(a) == "place"}
+    goal_places = {a for atom in goals for a in atom[1:] if kind(a) == "place"}
+    items = {a for atom in goals for a in atom[1:] if kind(a) == "item"}
+    items |= {o for g in allocation.coupled_groups for o in g.objects}
+    places = sorted((door_places | goal_places | {split.start[r] for r in team}
+                     | set(_with_item_places(items, problem, robots))) & split.reachable)
+    if len(places) > MAX_COUPLED_PLACES:
+        return everything
+    keep = set(team) | doors | behind | set(places) | _with_item_places(items, problem, robots)
+    for a in places:
+        for b in places:
+            keep.update(travel.path(a, b))
+    return keep & everything
 
 
 def _with_item_places(items: Iterable[str], problem: Problem, robots: Set[str]) -> Set[str]:
@@ -559,30 +614,48 @@ class _FactIndex:
     """The initial facts and fluents among a set of objects. A robot's part has a handful of
     objects: its facts are looked up by every argument tuple of each predicate (a few hundred
     lookups), not found by a scan of the whole state (90,000 connections at 100 robots); a
-    large part (the coupled one) scans."""
+    predicate with too many tuples over a larger part (the coupled one) is read from an index of
+    the state by first argument, built once."""
 
     def __init__(self, domain: Domain, problem: Problem) -> None:
         self.problem = problem
         self.predicates = [(name, len(sig)) for name, sig in domain.predicates.items()]
         self.functions = [(name, len(sig)) for name, sig in domain.functions.items()]
         self.constants = set(domain.constants)
+        self.by_first: Optional[Dict[Tuple[str, str], List[AtomKey]]] = None
+
+    def _first(self, name: str, argument: str) -> List[AtomKey]:
+        if self.by_first is None:
+            self.by_first = {}
+            init = self.problem.init
+            for key in list(init.facts) + list(init.fluents):
+                if len(key) > 1:
+                    self.by_first.setdefault((key[0], key[1]), []).append(key)
+        return self.by_first.get((name, argument), [])
 
     def within(self, names: Set[str]) -> Tuple[Set[AtomKey], Set[AtomKey]]:
         """(facts, fluent keys) whose arguments are all among names and the constants."""
         allowed = names | self.constants
-        init = self.problem.init
-        lookups = sum(len(allowed) ** arity for _n, arity in self.predicates + self.functions)
-        if lookups > len(init.facts) + len(init.fluents):
-            return ({f for f in init.facts if all(a in allowed for a in f[1:])},
-                    {k for k in init.fluents if all(a in allowed for a in k[1:])})
         ordered = sorted(allowed)
-        facts = {key for name, arity in self.predicates
-                 for key in ((name,) + args for args in product(ordered, repeat=arity))
-                 if key in init.facts}
-        fluents = {key for name, arity in self.functions
-                   for key in ((name,) + args for args in product(ordered, repeat=arity))
-                   if key in init.fluents}
-        return facts, fluents
+        init = self.problem.init
+        found: List[Set[AtomKey]] = []
+        for signatures, table in ((self.predicates, init.facts), (self.functions, init.fluents)):
+            keys: Set[AtomKey] = set()
+            for name, arity in signatures:
+                if len(ordered) ** arity <= ENUMERATED_TUPLES:
+                    keys.update(key for key in ((name,) + args
+                                                for args in product(ordered, repeat=arity))
+                                if key in table)
+                else:
+                    keys.update(key for first in ordered for key in self._first(name, first)
+                                if key in table and all(a in allowed for a in key[2:]))
+            found.append(keys)
+        return found[0], found[1]
+
+
+# A predicate whose argument tuples over a part's objects are more than this many is read from
+# the index by first argument instead of looked up tuple by tuple.
+ENUMERATED_TUPLES = 20000
 
 
 def _subproblem(domain: Domain, problem: Problem, index: _FactIndex, name: str,

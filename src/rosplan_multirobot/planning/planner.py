@@ -9,7 +9,7 @@ from typing import Callable, List, Optional, Tuple
 
 from rosplan_multirobot.pddl import Domain, PddlError, PlanStep, Problem, validate_plan
 
-from .bounds import MakespanBound, makespan_lower_bound
+from .bounds import SEPARATION, MakespanBound, makespan_lower_bound
 from .commands import PlannerCommandError, build_argv, resolve_template, uses_plan_file
 from .decompose import DECOMPOSE, GROUP_TEMPLATES, GroupPlan, Subproblem, plan_decomposed, plan_text
 from .portfolio import PORTFOLIOS, Candidate, Portfolio, best_candidate, portfolio_named, settled, summary
@@ -191,8 +191,9 @@ def _plan_decomposed(domain: Domain, problem: Problem, domain_path: str, problem
                      clock: Callable[[], float]) -> PlanningResult:
     """planning/decompose.py's merged plan when the problem splits and the merge is valid;
     otherwise the default portfolio on the whole problem, saying why (``decomposition``,
-    ``note``). A robot's part is planned by GROUP_TEMPLATES in turn (the first plan valid for
-    it), a coupled part of several robots (doors) by the portfolio."""
+    ``note``). A part is planned by GROUP_TEMPLATES in turn (the first plan valid for it); a
+    coupled part of several robots (doors) also by the portfolio when that plan is longer than
+    the whole problem's makespan bound."""
     began = clock()
     bound = makespan_lower_bound(domain, problem)
     base = os.path.abspath(data_path or ".")
@@ -202,17 +203,20 @@ def _plan_decomposed(domain: Domain, problem: Problem, domain_path: str, problem
             if sub.goal.holds(sub.init):
                 return GroupPlan(True, command="the empty plan")
             tried = []
-            if len(part.robots) > 1:
+            for template in GROUP_TEMPLATES:
+                found = _plan_once(domain, sub, domain_path, path, template, timeout, work,
+                                   plan_format, epsilon, clock, plan_file)
+                tried.append((template, found))
+                if found.ok:
+                    break
+            # A part of several robots (doors) is planned by the portfolio too, unless its first
+            # plan ends within the whole problem's bound: then no better plan of the part could
+            # shorten the merged plan.
+            if len(part.robots) > 1 and not (found.ok and found.makespan <= bound.value
+                                             + SEPARATION * bound.in_a_row):
                 found = _plan_portfolio(PORTFOLIOS[DEFAULT_PORTFOLIO], domain, sub, domain_path,
                                         path, timeout, work, plan_format, epsilon, clock)
                 tried.append((found.chosen, found))
-            else:
-                for template in GROUP_TEMPLATES:
-                    found = _plan_once(domain, sub, domain_path, path, template, timeout, work,
-                                       plan_format, epsilon, clock, plan_file)
-                    tried.append((template, found))
-                    if found.ok:
-                        break
             name, found = tried[-1]
             if not found.ok:
                 return GroupPlan(False, reason="; ".join("%s: %s" % (n or DEFAULT_PORTFOLIO,
