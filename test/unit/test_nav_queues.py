@@ -143,3 +143,36 @@ def test_two_robots_sent_to_a_one_slot_waypoint_both_get_there_in_turn():
     assert report.all_arrived, report.failures
     assert report.queued >= 1 and report.replans == 0
     assert report.robot_robot == 0 and report.robot_wall == 0
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_a_freed_waypoint_is_promised_to_the_queue_for_a_few_seconds_only(backend, cache):
+    nav = make(backend, cache)
+    assert nav.park_on("robot1", GOAL, 0).success
+    assert nav.plan(PlanRequest("robot1", GOAL, 0, GOAL)).success
+    assert nav.plan(PlanRequest("robot2", (1, 1), 0, GOAL)).outcome is Outcome.QUEUED
+    assert nav.plan(PlanRequest("robot1", GOAL, 0, (1, 8))).success      # robot1 leaves
+    third = nav.plan(PlanRequest("robot3", (2, 1), 0, GOAL))
+    assert third.outcome is Outcome.QUEUED and "promised to robot2 first" in third.message
+    nav.planning_clock.now += nav.queues.promise + 1        # robot2 did not come to take it
+    start = third.steps[-1].cell if third.steps else (2, 1)
+    taken = nav.plan(PlanRequest("robot3", start, 0, GOAL))
+    assert taken.success and taken.steps[-1].cell == GOAL
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_no_robot_queues_behind_holders_that_are_refused_a_path_themselves(backend, cache):
+    """robot1 stands on the one-slot waypoint and its own request is refused (it asks from
+    where robot3 stands): robot2 sent to the waypoint is refused, not queued; once robot1's
+    refusal is STUCK_SECONDS old, robot2 queues again."""
+    nav = make(backend, cache)
+    assert nav.park_on("robot1", GOAL, 0).success
+    assert nav.plan(PlanRequest("robot1", GOAL, 0, GOAL)).success
+    refused = nav.plan(PlanRequest("robot1", (2, 1), 0, (1, 8)))
+    assert refused.outcome is Outcome.BLOCKED and refused.blocking == ("robot3",)
+    answer = nav.plan(PlanRequest("robot2", (1, 1), 0, GOAL))
+    assert answer.outcome is Outcome.BLOCKED, answer.message
+    assert "not queued: robot1 was refused a path too" in answer.message
+    assert nav.queues.waiting() == {}
+    nav.planning_clock.now += nav.STUCK_SECONDS + 1
+    assert nav.plan(PlanRequest("robot2", (1, 1), 0, GOAL)).outcome is Outcome.QUEUED

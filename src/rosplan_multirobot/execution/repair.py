@@ -47,7 +47,7 @@ class RepairPolicy:
     drive_delay: float = 0.2                  # s after a failed drive (it came to rest already)
     margin: float = 10.0                      # s of the budget kept for the recovery
     queued_delay: float = 2.0                 # s between two requests of a queued robot
-    max_queue_wait: float = 300.0             # s a robot waits in a waypoint's queue at most
+    max_queue_wait: float = 120.0             # s a robot waits in a waypoint's queue at most
 
     def decide(self, failure: DriveFailure, outcome: Optional[Outcome], attempt: int,
                now: float, deadline: Optional[float], queued_for: float = 0.0

@@ -101,6 +101,7 @@ class NavigatorCore(DoorRules, ParkingRules, YieldRules, SlotRules, QueueRules):
         self._deadline: Optional[float] = None
         self.queues = WaypointQueues()
         self.late_replans = 0
+        self._refused: Dict[str, float] = {}   # robot -> when its latest request was refused
         # the robots a refused progress report named as planned first (the last report's)
         self._report_blockers: Tuple[str, ...] = ()
 
@@ -120,7 +121,7 @@ class NavigatorCore(DoorRules, ParkingRules, YieldRules, SlotRules, QueueRules):
             if bad is not None:
                 return bad
             now = self.planning_clock()
-            ahead = self.queues.ahead(request.robot, as_cell(request.goal), now)
+            ahead = self._queued_ahead(request, now)
             if ahead:
                 answer = self._queue_answer(request, (), ahead, now)
             else:
@@ -132,6 +133,7 @@ class NavigatorCore(DoorRules, ParkingRules, YieldRules, SlotRules, QueueRules):
                 answers = self._rescue([request], answers, before)
                 answer = self._queue_if_held(request, answers[0], now)
             self._paths_answered([(request.robot, answer)])
+            self._note_refusals([(request.robot, answer)], now)
             return answer
 
     def plan_batch(self, requests: Sequence[PlanRequest], attempts: int = 8,
@@ -146,8 +148,8 @@ class NavigatorCore(DoorRules, ParkingRules, YieldRules, SlotRules, QueueRules):
             answers = self._invalid(requests)
             valid = [i for i in range(len(requests)) if i not in answers]
             now = self.planning_clock()
-            behind = {i: ahead for i in valid for ahead in [self.queues.ahead(
-                requests[i].robot, as_cell(requests[i].goal), now)] if ahead}
+            behind = {i: ahead for i in valid
+                      for ahead in [self._queued_ahead(requests[i], now)] if ahead}
             valid = [i for i in valid if i not in behind]
             before = self._save()
             self._start_budget(len(valid))
@@ -160,8 +162,10 @@ class NavigatorCore(DoorRules, ParkingRules, YieldRules, SlotRules, QueueRules):
                 planned[i] = self._queue_answer(requests[i], (), ahead, now)
             answers.update(planned)
             self._paths_answered([(requests[i].robot, a) for i, a in planned.items()])
+            self._note_refusals([(requests[i].robot, a) for i, a in planned.items()], now)
             return [answers[i] for i in range(len(requests))]
 
+    STUCK_SECONDS = 30.0         # planning-clock s a refused robot counts as waiting itself
     PRIORITIZED_FLOOR = 2.0      # s any batch may spend on prioritized planning (the limit allowing)
     # times a batch is planned again because progress reports it missed contradict it
     LATE_REPLANS = 2
@@ -280,17 +284,35 @@ class NavigatorCore(DoorRules, ParkingRules, YieldRules, SlotRules, QueueRules):
         self._load(during)
         return None
 
+    def _queued_ahead(self, r: PlanRequest, now: float) -> List[str]:
+        return self.queues.ahead(r.robot, as_cell(r.goal), now, free=not self._goal_holders(r))
+
     def _queue_if_held(self, r: PlanRequest, answer: NavAnswer, now: float) -> NavAnswer:
         """The final answer to `r`: a path gives up any place in a queue; a refusal because
-        others hold the goal for good becomes a place in its queue (queues.py)."""
+        others hold the goal for good becomes a place in its queue (queues.py) -- unless each
+        of them is refused a path itself: they wait too, maybe for this robot, and a queue would
+        only wait longer for what a replan must solve."""
         if answer.success:
             self.queues.leave(r.robot)
             return answer
         if answer.outcome is Outcome.BLOCKED:
             holders = self._goal_holders(r)
+            stuck = [h for h in holders if now - self._refused.get(h, -math.inf)
+                     <= self.STUCK_SECONDS]
+            if holders and len(stuck) == len(holders):
+                answer.message += " (not queued: %s %s refused a path too)" % (
+                    ", ".join(stuck), "was" if len(stuck) == 1 else "were")
+                return answer
             if holders:
                 return self._queue_answer(r, holders, [], now, answer.message)
         return answer
+
+    def _note_refusals(self, answered: Sequence[Tuple[str, NavAnswer]], now: float) -> None:
+        for robot, answer in answered:
+            if answer.success:
+                self._refused.pop(robot, None)
+            elif answer.outcome is not Outcome.BAD_REQUEST:
+                self._refused[robot] = now
 
     def _plan_alone(self, r: PlanRequest) -> NavAnswer:
         """`r` planned as a batch of its own, without the complete search; the state as it was

@@ -31,18 +31,28 @@ from .navigator import NavAnswer, Outcome, PlanRequest, as_cell
 class WaypointQueues:
     """Per goal cell, the robots waiting for it in the order they came (pure bookkeeping)."""
     stale: float = 60.0
+    # s a freed goal stays promised to the robots ahead in its queue: they ask every 2 s, and a
+    # robot that does not come must not hold the others back
+    promise: float = 5.0
     _order: Dict[Cell, List[str]] = field(default_factory=dict)
     _asked: Dict[str, Tuple[Cell, float]] = field(default_factory=dict)  # robot -> goal, when
+    _free_since: Dict[Cell, float] = field(default_factory=dict)
 
     def expire(self, now: float) -> None:
         for robot, (_, when) in list(self._asked.items()):
             if now - when > self.stale:
                 self.leave(robot)
 
-    def ahead(self, robot: str, goal: Cell, now: float) -> List[str]:
-        """The robots before `robot` in `goal`'s queue (all of it when `robot` is not in it)."""
+    def ahead(self, robot: str, goal: Cell, now: float, free: bool = False) -> List[str]:
+        """The robots before `robot` in `goal`'s queue (all of it when `robot` is not in it)
+        that it must let go first; `free`: whether a slot of the goal is free now (then only
+        for `promise` s from when it was first found free)."""
         self.expire(now)
         order = self._order.get(goal, [])
+        if not free:
+            self._free_since.pop(goal, None)
+        elif now - self._free_since.setdefault(goal, now) > self.promise:
+            return []
         return order[:order.index(robot)] if robot in order else list(order)
 
     def join(self, robot: str, goal: Cell, now: float) -> int:
@@ -66,6 +76,7 @@ class WaypointQueues:
             order.remove(robot)
         if not order:
             self._order.pop(held[0], None)
+            self._free_since.pop(held[0], None)
 
     def waiting(self) -> Dict[Cell, List[str]]:
         """goal cell -> the robots waiting for it, first come first."""

@@ -25,7 +25,7 @@ Parameters (private, besides ActionInterface's): ~world, ~initial_waypoint or ~i
 ~path_timeout (s, fixed; 0 = from the plan), ~path_timeout_factor / ~path_timeout_margin (the
 time a drive may take: planned duration x factor + margin), ~action_timeout_factor (0: no
 budget, only ~max_attempts), ~max_attempts, ~max_queue_wait (s a robot waits in a busy
-waypoint's queue at most, default 300; nav/queues.py), ~at_waypoint_tolerance (m, default half
+waypoint's queue at most, default 120; nav/queues.py), ~at_waypoint_tolerance (m, default half
 a cell),
 ~fail_drives ("robot3:2 robot9:1": the robot named stops half-way on its N-th drive, a failure
 injected for tests),
@@ -120,7 +120,7 @@ class GotoWaypoint(ActionInterface):
         self.action_timeout_factor = float(self.node.get_param("action_timeout_factor", 0.0))
         self.policy = RepairPolicy(max_attempts=int(self.node.get_param("max_attempts", 12)),
                                    max_queue_wait=float(self.node.get_param("max_queue_wait",
-                                                                            300.0)))
+                                                                            120.0)))
         self.fail_drive = fail_drive_for(str(self.node.get_param("fail_drives", "")),
                                          self.robot_name)
         self.drives = 0
