@@ -12,8 +12,11 @@
   <arg name="robots" default="[]"/>
   <!-- a simulator's namespace (e.g. /bullet_sim): sim time stands still while nav plans -->
   <arg name="pause_simulator" default=""/>
+  <!-- a robot whose goal others hold for good waits in the waypoint's queue (default: refused) -->
+  <arg name="queue_at_busy_waypoints" default="false"/>
   <node pkg="rosplan_multirobot" type="nav_multirobot" name="nav_multirobot" output="screen">
     <param name="pause_simulator" value="$(arg pause_simulator)"/>
+    <param name="queue_at_busy_waypoints" value="$(arg queue_at_busy_waypoints)"/>
     <param name="world" value="$(arg world)"/>
     <param name="motion_model" value="$(arg motion_model)"/>
     <param name="step_duration" value="$(arg step_duration)"/>

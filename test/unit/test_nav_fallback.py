@@ -120,8 +120,7 @@ def test_a_robot_standing_on_the_goal_in_a_dead_end_behind_the_requester_moves_o
     standing = {"r0": ((2, 1), 2), "r1": ((1, 1), 0)}
     request = PlanRequest("r0", (2, 1), 2, (1, 1))
     before = navigator(grid, model, standing, enabled=False).plan(request)
-    # without the complete search r0 can only wait for r1's cell (nav/queues.py)
-    assert before.outcome is Outcome.QUEUED and "held for good" in before.message
+    assert before.outcome is Outcome.BLOCKED and "held for good" in before.message
     nav = navigator(grid, model, standing)
     answer = nav.plan(request)
     assert answer.success, answer.message

@@ -43,6 +43,7 @@ def make(backend, cache):
     else:
         nav = RoadmapNavigator(CORRIDORS, cache=cache, safety_distance=0.46, robots=ROBOTS)
     nav.planning_clock = Clock()
+    nav.queueing = True
     for robot, cell in zip(ROBOTS, [(1, 4), (1, 1), (2, 1)], strict=True):
         assert nav.park_on(robot, cell, 0).success
     return nav
@@ -110,6 +111,7 @@ def test_a_place_is_given_up_by_a_park_a_cancel_another_goal_or_silence():
     assert q.ahead("c", GOAL, 11.5) == []                 # b has not asked since t = 1
     assert q.waiting() == {(1, 1): ["a"]}
     nav = GridNavigator.from_world(CORRIDORS, robots=ROBOTS)
+    nav.queueing = True
     nav.park_on("robot1", (1, 4), 0)
     nav.park_on("robot2", (1, 1), 0)
     assert nav.plan(PlanRequest("robot1", (1, 4), 0, GOAL)).success
@@ -135,6 +137,7 @@ def test_two_robots_sent_to_a_one_slot_waypoint_both_get_there_in_turn():
     """robot1 drives to the waypoint and on; robot2, sent there at the same time, waits its
     turn near it (no failed attempt, no replan) and gets there after robot1 left."""
     nav = GridNavigator.from_world(CORRIDORS, robots=["robot1", "robot2"])
+    nav.queueing = True
     mission = Mission(starts={"robot1": ((1, 4), 0), "robot2": ((1, 1), 0)},
                       goals={"robot1": [GOAL, (1, 8)], "robot2": [GOAL]})
     options = FleetOptions(physics_step=0.04, control_period=0.1, until=300.0, replans=0,
@@ -176,3 +179,13 @@ def test_no_robot_queues_behind_holders_that_are_refused_a_path_themselves(backe
     assert nav.queues.waiting() == {}
     nav.planning_clock.now += nav.STUCK_SECONDS + 1
     assert nav.plan(PlanRequest("robot2", (1, 1), 0, GOAL)).outcome is Outcome.QUEUED
+
+
+def test_queues_are_off_unless_asked_for():
+    nav = GridNavigator.from_world(CORRIDORS, robots=ROBOTS)
+    nav.park_on("robot1", (1, 4), 0)
+    nav.park_on("robot2", (1, 1), 0)
+    assert nav.plan(PlanRequest("robot1", (1, 4), 0, GOAL)).success
+    answer = nav.plan(PlanRequest("robot2", (1, 1), 0, GOAL))
+    assert answer.outcome is Outcome.BLOCKED and "held for good" in answer.message
+    assert nav.queues.waiting() == {}

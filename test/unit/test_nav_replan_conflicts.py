@@ -58,8 +58,8 @@ def test_a_previous_path_comes_back_only_when_nothing_planned_since_crosses_it()
                              PlanRequest("r4", (0, 0), 3, (1, 1))])
     assert table_conflicts(nav) == []
     for answer in second:
-        assert answer.outcome in (Outcome.PLANNED, Outcome.BLOCKED, Outcome.QUEUED)
-    if second[0].outcome is Outcome.BLOCKED:
+        assert answer.outcome in (Outcome.PLANNED, Outcome.BLOCKED)
+    if not second[0].success:
         # BLOCKED means nothing changed for r3: it keeps the path it was answered before
         assert nav.reservations()["r3"] == held_r3
 

@@ -75,7 +75,7 @@ def test_a_robot_standing_on_the_goal_in_a_dead_end_moves_out(cache):
     standing = {"r0": ((2, 1), 2), "r1": ((1, 1), 0)}
     request = PlanRequest("r0", (2, 1), 2, (1, 1))
     before = navigator(DEAD_END, cache, standing, enabled=False).plan(request)
-    assert before.outcome is Outcome.QUEUED, before.message      # it waits for r1's cell
+    assert before.outcome is Outcome.BLOCKED, before.message
     nav = navigator(DEAD_END, cache, standing)
     answer = nav.plan(request)
     assert answer.success, answer.message
@@ -139,6 +139,6 @@ def test_a_goal_only_a_parked_robot_outside_the_instance_holds_is_named(cache):
     # r1 drives into the dead end and parks there for good: r0 cannot end there
     assert nav.plan(PlanRequest("r1", (4, 2), 2, (1, 1))).success
     answer = nav.plan(PlanRequest("r0", (2, 1), 2, (1, 1)))
-    assert answer.outcome is Outcome.QUEUED and answer.blocking == ("r1",)
+    assert answer.outcome is Outcome.BLOCKED
     assert "r1" in answer.message
     assert_safe(nav)

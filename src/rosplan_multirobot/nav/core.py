@@ -100,6 +100,9 @@ class NavigatorCore(DoorRules, ParkingRules, YieldRules, SlotRules, QueueRules):
         self.planning_clock: Callable[[], float] = time.monotonic
         self._deadline: Optional[float] = None
         self.queues = WaypointQueues()
+        # queues at busy waypoints (queues.py), off by default: on a live 32-robot warehouse the
+        # robots waiting near a busy door waypoint crowded its corridor (docs/fleets.md)
+        self.queueing = False
         self.late_replans = 0
         self._refused: Dict[str, float] = {}   # robot -> when its latest request was refused
         # the robots a refused progress report named as planned first (the last report's)
@@ -285,6 +288,8 @@ class NavigatorCore(DoorRules, ParkingRules, YieldRules, SlotRules, QueueRules):
         return None
 
     def _queued_ahead(self, r: PlanRequest, now: float) -> List[str]:
+        if not self.queueing:
+            return []
         return self.queues.ahead(r.robot, as_cell(r.goal), now, free=not self._goal_holders(r))
 
     def _queue_if_held(self, r: PlanRequest, answer: NavAnswer, now: float) -> NavAnswer:
@@ -295,7 +300,7 @@ class NavigatorCore(DoorRules, ParkingRules, YieldRules, SlotRules, QueueRules):
         if answer.success:
             self.queues.leave(r.robot)
             return answer
-        if answer.outcome is Outcome.BLOCKED:
+        if answer.outcome is Outcome.BLOCKED and self.queueing:
             holders = self._goal_holders(r)
             stuck = [h for h in holders if now - self._refused.get(h, -math.inf)
                      <= self.STUCK_SECONDS]

@@ -24,6 +24,8 @@ Parameters (private):
       fallback.
   ~prioritized_time_limit (s of wall time, default 10.0; 0: no limit): what prioritized planning
       of one batch has not planned after this long is left to the complete search at once.
+  ~queue_at_busy_waypoints (default false): a robot whose goal others hold for good waits in
+      the waypoint's queue (PlanPath QUEUED, nav/queues.py); false: it is refused (BLOCKED).
   ~prioritized_time_per_request (s, default 0.1; 0: none): ... and after this long per request
       of the batch, but never less than 2 s (a batch of 32: 3.2 s).
   ~max_speed (m/s, default 1.0): a progress report of a step the robot cannot have reached at
@@ -99,6 +101,7 @@ class StartingNavigator(Navigator, Protocol):
     max_speed: float
     prioritized_time_limit: float
     prioritized_time_per_request: float
+    queueing: bool
     late_replans: int
 
     def park_on(self, robot: str, cell: Cell, heading: int = 0) -> NavAnswer: ...
@@ -138,6 +141,7 @@ class NavMultirobotNode:
             "~prioritized_time_limit", 10.0)))
         self.nav.prioritized_time_per_request = max(0.0, float(rospy.get_param(
             "~prioritized_time_per_request", 0.1)))
+        self.nav.queueing = bool(rospy.get_param("~queue_at_busy_waypoints", False))
         self.serves_nobody = not robots
         # robot -> the node that asked for its latest path or parking: its progress reporter
         self.reporters: Dict[str, str] = {}

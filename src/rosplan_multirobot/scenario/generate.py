@@ -290,6 +290,7 @@ def launch_text(scenario: Scenario, out_dir: str) -> str:
         '    <arg name="doors_passable" value="false"/>',
         '    <arg name="backend" value="$(arg nav_backend)"/>',
         '    <arg name="pause_simulator" value="$(eval \'/bullet_sim\' if arg(\'nav_pauses_simulation\') else \'\')"/>',
+        '    <arg name="queue_at_busy_waypoints" value="$(arg nav_queues)"/>',
         '  </include>',
         '  <include file=%s>' % q(MISSION_LAUNCH),
         '    <arg name="domain_path" value="$(arg domain)"/>',

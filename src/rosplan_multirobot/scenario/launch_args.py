@@ -115,6 +115,9 @@ LAUNCH_ARGS: Dict[str, LaunchArg] = {a.name: a for a in (
     LaunchArg("nav_pauses_simulation", ArgKind.BOOL, False,
               "sim time stands still while nav_multirobot plans a batch of paths (the "
               "others would drive on past where the plan expects them)"),
+    LaunchArg("nav_queues", ArgKind.BOOL, False,
+              "a robot sent to a waypoint others hold for good waits in its queue (false: its "
+              "path is refused and the goto retries, then fails)"),
     LaunchArg("action_timeout_factor", ArgKind.NUMBER, 0.0,
               "an action times out after planned duration x this factor (0: from the world, "
               "long enough for the longest path between two waypoints, driven slowly, with "
