@@ -40,6 +40,7 @@ from typing import (
     Sequence,
     Set,
     Tuple,
+    Union,
 )
 
 from .backend import Found
@@ -156,9 +157,9 @@ class NavigatorCore(DoorRules, ParkingRules, YieldRules, SlotRules, QueueRules):
             valid = [i for i in valid if i not in behind]
             before = self._save()
             self._start_budget(len(valid))
-            planned, complete = self._prioritized(requests, valid, before, attempts, seed)
+            planned, complete, tried = self._prioritized(requests, valid, before, attempts, seed)
             if not complete:
-                planned = self._rescue(requests, planned, before)
+                planned = self._rescue(requests, planned, before, tried)
             for i in sorted(planned):
                 planned[i] = self._queue_if_held(requests[i], planned[i], now)
             for i, ahead in sorted(behind.items()):
@@ -228,25 +229,32 @@ class NavigatorCore(DoorRules, ParkingRules, YieldRules, SlotRules, QueueRules):
 
     def _prioritized(self, requests: Sequence[PlanRequest], valid: List[int],
                      before: Tuple[Any, ...], attempts: int, seed: int
-                     ) -> Tuple[Dict[int, NavAnswer], bool]:
+                     ) -> Tuple[Dict[int, NavAnswer], bool, str]:
         """Prioritized planning of the batch's `valid` requests from the state `before`, in
         the orders plan_batch's doc says; the state then holds the best order's paths. When the
         budget runs out with requests left, the complete search plans the batch at once (the
-        unfinished order is not completed first); (answers, whether the complete search did)."""
+        unfinished order is not completed first). (answers, whether the complete search planned
+        them, why it could not when it was tried and failed: _rescue need not try again)."""
         asking = frozenset(requests[i].robot for i in valid)
         order = sorted(valid, key=lambda i: (self._free_distance(requests[i]),
                                              requests[i].robot))
         best = None
         rng = random.Random(seed)
         stale = 0
+        tried = ""
         for attempt in range(max(1, attempts)):
             self._load(before)
             self._begin_batch()
             planned = {i: self._plan_guarded(requests[i], asking) for i in order}
-            if self._budget_spent() and any(a.outcome in self.RESCUED for a in planned.values()):
-                complete = self._complete_first(requests, planned, before)
-                if complete is not None:
-                    return complete, True
+            if not tried and self._budget_spent() and any(a.outcome in self.RESCUED for a in planned.values()) \
+                    and self._has_complete_search():
+                during = self._save()
+                rescued = self._complete_from(requests, planned, before)
+                if isinstance(rescued, dict) and set(rescued) == set(planned) \
+                        and all(a.success for a in rescued.values()):
+                    return rescued, True, ""
+                self._load(during)
+                tried = rescued if isinstance(rescued, str) else ""
             self._finish_batch(requests, planned)
             solved = sum(a.success for a in planned.values())
             if best is None or solved > best[0]:
@@ -264,28 +272,21 @@ class NavigatorCore(DoorRules, ParkingRules, YieldRules, SlotRules, QueueRules):
         assert best is not None      # at least one attempt
         _, planned, state = best
         self._load(state)
-        return planned, False
+        return planned, False, tried
 
-    def _complete_first(self, requests: Sequence[PlanRequest], planned: Dict[int, NavAnswer],
-                        before: Tuple[Any, ...]) -> Optional[Dict[int, NavAnswer]]:
-        """The complete search's answers when it plans every request of the batch from
-        `before` (the state then holds them); else None and the state as it was."""
-        if not self._has_complete_search():
-            return None
-        during = self._save()
+    def _complete_from(self, requests: Sequence[PlanRequest], planned: Dict[int, NavAnswer],
+                       before: Tuple[Any, ...]) -> Union[Dict[int, NavAnswer], str]:
+        """The backend's complete search over the batch's plannable requests from the state
+        `before`: its answers (the state then holds them), or why there are none (the state
+        may be left changed: the caller goes back)."""
         self._load(before)
         self._begin_batch()
         todo = {i: requests[i] for i, a in planned.items()
                 if a.outcome not in (Outcome.BAD_REQUEST, Outcome.DISCONNECTED)}
         try:
-            rescued = self._complete_batch(todo)
-        except Exception:       # _rescue tries again and reports it
-            rescued = ""
-        if isinstance(rescued, dict) and len(todo) == len(planned) \
-                and all(a.success for a in rescued.values()):
-            return rescued
-        self._load(during)
-        return None
+            return self._complete_batch(todo)
+        except Exception as e:     # a bug of the fallback must not lose the prioritized answers
+            return "it failed: %s: %s" % (type(e).__name__, e)
 
     def _queued_ahead(self, r: PlanRequest, now: float) -> List[str]:
         if not self.queueing:
@@ -605,24 +606,18 @@ class NavigatorCore(DoorRules, ParkingRules, YieldRules, SlotRules, QueueRules):
     RESCUED = (Outcome.BLOCKED, Outcome.SEARCH_LIMIT)
 
     def _rescue(self, requests: Sequence[PlanRequest], planned: Dict[int, NavAnswer],
-                before: Tuple[Any, ...]) -> Dict[int, NavAnswer]:
+                before: Tuple[Any, ...], failed_already: str = "") -> Dict[int, NavAnswer]:
         """Prioritized planning left requests of the batch BLOCKED (or its search failed on
         them): the backend's complete search (_complete_batch) plans the batch again from the
         state `before` it, standing robots included. Its answers replace the prioritized ones
         when they give more paths; otherwise the prioritized state and answers stay, the failed
-        ones saying why the complete search did not help."""
+        ones saying why the complete search did not help. `failed_already`: why the complete
+        search, already run from `before` for this batch, found nothing (it is not run again)."""
         failed = [i for i, a in planned.items() if a.outcome in self.RESCUED]
         if not failed or not self._has_complete_search():
             return planned
         after = self._save()
-        self._load(before)
-        self._begin_batch()
-        todo = {i: requests[i] for i, a in planned.items()
-                if a.outcome not in (Outcome.BAD_REQUEST, Outcome.DISCONNECTED)}
-        try:
-            rescued = self._complete_batch(todo)
-        except Exception as e:     # a bug of the fallback must not lose the prioritized answers
-            rescued = "it failed: %s: %s" % (type(e).__name__, e)
+        rescued = failed_already or self._complete_from(requests, planned, before)
         if isinstance(rescued, dict):
             found = sum(a.success for a in rescued.values())
             had = sum(a.success for a in planned.values())
