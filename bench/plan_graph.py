@@ -17,7 +17,7 @@ def message_writer():
     """(domain, steps, graph) -> None building and serialising CompletePlan and EsterelPlan;
     None without a built workspace (no generated messages)."""
     try:
-        from rosplan_multirobot.ros.plan_conversion import complete_plan, esterel_plan
+        from rosplan_multirobot.ros.convert.plan_conversion import complete_plan, esterel_plan
     except ImportError:
         return None
 

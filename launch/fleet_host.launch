@@ -1,6 +1,6 @@
 <launch>
   <!-- One fleet_host process serving the per-robot nodes of every robot listed, under the names
-       they would have alone (src/rosplan_multirobot/ros/fleet_host.py). Each robot's parameters
+       they would have alone (src/rosplan_multirobot/ros/nodes/fleet_host.py). Each robot's parameters
        come from launch/robot.launch with robot_host:=fleet. robots: the robots' namespaces,
        space-separated; empty: every namespace that has a hosted_nodes parameter. For
        simulations: real robots keep one group of nodes per robot. -->

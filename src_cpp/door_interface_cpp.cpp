@@ -1,5 +1,5 @@
 // open_door / close_door in roscpp: the same contract as the Python door interface
-// (rosplan_multirobot.ros.door_interface), to show the messages are language-neutral.
+// (rosplan_multirobot.ros.nodes.door_interface), to show the messages are language-neutral.
 //
 // Params: ~robot_name, ~pddl_action_name (open_door | close_door), ~robot_param_key (v),
 // ~door_param_key (d), ~knowledge_base, ~apply_effects, ~duration_noise, ~seed,

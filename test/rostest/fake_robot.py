@@ -17,8 +17,8 @@ from rosplan_dispatch_msgs.msg import ActionDispatch, ActionFeedback
 
 from rosplan_multirobot.msg import ActionRefusal
 from rosplan_multirobot.pddl import PlanStep, ground_action, load_domain
-from rosplan_multirobot.ros.dispatcher import PlanObjects, state_change
-from rosplan_multirobot.ros.kb_client import KnowledgeBaseClient, KnowledgeBaseRefused
+from rosplan_multirobot.ros.adapters.kb_client import KnowledgeBaseClient, KnowledgeBaseRefused
+from rosplan_multirobot.ros.nodes.dispatcher import PlanObjects, state_change
 
 
 class FakeRobot:

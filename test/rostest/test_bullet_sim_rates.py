@@ -105,8 +105,8 @@ class TestBulletSimRates(unittest.TestCase):
         self.assertEqual(self.odom.pose.pose.position.x, x)
 
     def test_4_sim_time_stands_still_while_a_paused_stage_runs(self):
-        """What the mission does around its planner (ros/sim_pause.py)."""
-        from rosplan_multirobot.ros.sim_pause import SimulationPause
+        """What the mission does around its planner (ros/adapters/sim_pause.py)."""
+        from rosplan_multirobot.ros.adapters.sim_pause import SimulationPause
         seen = {}
 
         def stage():

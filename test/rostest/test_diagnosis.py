@@ -14,7 +14,7 @@ import rostest
 from rosplan_multirobot.pddl import load_domain, load_problem
 from rosplan_multirobot.planning.readers import read_plan_output
 from rosplan_multirobot.planning.steps import to_plan_steps
-from rosplan_multirobot.ros.plan_conversion import complete_plan
+from rosplan_multirobot.ros.convert.plan_conversion import complete_plan
 from rosplan_multirobot.srv import DispatchReport
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))

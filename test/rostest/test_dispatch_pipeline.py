@@ -20,7 +20,7 @@ import rostest
 from rosplan_multirobot.pddl import load_domain, load_problem
 from rosplan_multirobot.planning.readers import read_plan_output
 from rosplan_multirobot.planning.steps import to_plan_steps
-from rosplan_multirobot.ros.plan_conversion import complete_plan
+from rosplan_multirobot.ros.convert.plan_conversion import complete_plan
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 SCALE = 0.1   # the fake robot's time_scale: a 10 s goto takes 1 s

@@ -21,7 +21,7 @@ from rosplan_knowledge_msgs.srv import (
 import rostest
 from rosplan_multirobot.msg import MissionStatus
 from rosplan_multirobot.pddl import load_domain, load_problem
-from rosplan_multirobot.ros.knowledge_msgs import fact_item, parameter_names
+from rosplan_multirobot.ros.convert.knowledge_msgs import fact_item, parameter_names
 from rosplan_multirobot.srv import RunMission
 
 KB = "/rosplan_knowledge_base"

@@ -21,7 +21,7 @@ from std_srvs.srv import Empty
 
 import rostest
 from rosplan_multirobot.pddl import load_domain
-from rosplan_multirobot.ros.plan_conversion import graph_from_esterel
+from rosplan_multirobot.ros.convert.plan_conversion import graph_from_esterel
 
 PLANNER = "/rosplan_planner_interface"
 PARSER = "/rosplan_parsing_interface"

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""rviz/fleet.rviz loaded by RViz under Xvfb (rosplan_multirobot.ros.rviz_check): every display
+"""rviz/fleet.rviz loaded by RViz under Xvfb (rosplan_multirobot.ros.nodes.rviz_check): every display
 (map, waypoints, fleet markers, reserved paths, TF) comes up with status Ok once the nodes it
 shows run; fleet_markers draws both robots, a planned path and the doors. The screenshot goes to
 build/screenshots/rviz_fleet.png (docs/images/ with RMR_UPDATE_SCREENSHOTS=1)."""
@@ -50,7 +50,7 @@ class RvizFleetTest(unittest.TestCase):
                 os.remove(f)
         run = subprocess.run(
             ["xvfb-run", "-a", "-s", "-screen 0 1280x900x24", sys.executable, "-m",
-             "rosplan_multirobot.ros.rviz_check", os.path.join(PKG, "rviz", "fleet.rviz"),
+             "rosplan_multirobot.ros.nodes.rviz_check", os.path.join(PKG, "rviz", "fleet.rviz"),
              "--wait", "5", "--screenshot", shot, "--json", report],
             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=90)
         self.assertTrue(os.path.exists(report), run.stdout[-3000:])

@@ -1,9 +1,9 @@
-"""ros/clock.bounded_sleep: a sleep in ROS time that a stopped ROS clock (a dead simulator's
+"""ros/adapters/clock.bounded_sleep: a sleep in ROS time that a stopped ROS clock (a dead simulator's
 /clock) cannot hold for ever; on injected clocks."""
 import pytest
 import rospy
 
-from rosplan_multirobot.ros.clock import bounded_sleep
+from rosplan_multirobot.ros.adapters.clock import bounded_sleep
 
 
 class Clocks:

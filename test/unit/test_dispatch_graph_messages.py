@@ -7,7 +7,7 @@ from dispatch_helpers import load_seed  # noqa: E402
 
 from rosplan_multirobot.dispatch.graph_order import precedences_from_plan_graph  # noqa: E402
 from rosplan_multirobot.planning.graph import build_plan_graph  # noqa: E402
-from rosplan_multirobot.ros.plan_conversion import esterel_plan, graph_from_esterel  # noqa: E402
+from rosplan_multirobot.ros.convert.plan_conversion import esterel_plan, graph_from_esterel  # noqa: E402
 
 
 def as_tuples(precedences):

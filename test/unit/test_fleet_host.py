@@ -8,8 +8,9 @@ from typing import Any, Dict, List, Tuple
 import pytest
 import roslaunch.config
 
-from rosplan_multirobot.ros import action_interface, goto_waypoint
-from rosplan_multirobot.ros.fleet_host import (
+from rosplan_multirobot.ros.adapters.node_context import DictParams, NodeContext
+from rosplan_multirobot.ros.nodes import action_interface, goto_waypoint
+from rosplan_multirobot.ros.nodes.fleet_host import (
     BuiltFleet,
     HostedNode,
     HostError,
@@ -20,8 +21,7 @@ from rosplan_multirobot.ros.fleet_host import (
     parse_hosted,
     robot_namespaces,
 )
-from rosplan_multirobot.ros.goto_waypoint import GotoWaypoint
-from rosplan_multirobot.ros.node_context import DictParams, NodeContext
+from rosplan_multirobot.ros.nodes.goto_waypoint import GotoWaypoint
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 ROBOT_LAUNCH = os.path.join(ROOT, "launch", "robot.launch")

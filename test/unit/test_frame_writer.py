@@ -5,7 +5,7 @@ import struct
 
 import pytest
 
-from rosplan_multirobot.ros.frame_writer import FrameWriter
+from rosplan_multirobot.ros.adapters.frame_writer import FrameWriter
 
 
 class FakeTransport:

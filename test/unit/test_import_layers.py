@@ -266,3 +266,87 @@ def test_no_ros_import_outside_the_ros_layer() -> None:
         if found:
             leaks[name] = found
     assert leaks == {}, "ROS imported outside %s/ros/: %s" % (ROOT, leaks)
+
+
+# The ROS layer, bottom up: conversions between messages and core types, the adapters nodes
+# share (knowledge-base client, node context, liveness, publishers), the executables.
+ROS_LAYERS = ("convert", "adapters", "nodes")
+ROS_PACKAGE = "%s.ros" % ROOT
+# A node module is read params, build the core, wire topics and services: past this many lines
+# it carries policy that belongs in the core.
+NODE_LINES = 250
+# Node modules not yet under NODE_LINES (lines today): each may only shrink.
+NODE_LINES_PENDING = {"dispatcher": 875, "goto_waypoint": 632, "nav_multirobot": 409,
+                      "action_interface": 367, "bullet_sim": 359, "mission": 339,
+                      "knowledge_base": 295}
+
+
+def ros_layer(module: str) -> Optional[str]:
+    """convert, adapters or nodes for a module of ros/ (None outside them, or ros/__init__)."""
+    parts = module.split(".")
+    if parts[:2] != [ROOT, "ros"] or len(parts) < 3:
+        return None
+    return parts[2] if parts[2] in ROS_LAYERS else ""
+
+
+def test_the_ros_layer_is_three_packages() -> None:
+    ros = PACKAGE / "ros"
+    loose = sorted(p.name for p in ros.glob("*.py") if p.name != "__init__.py")
+    assert loose == [], "modules of ros/ outside nodes/, convert/, adapters/: %s" % loose
+    subpackages = sorted(p.name for p in ros.iterdir() if p.is_dir() and p.name != "__pycache__")
+    assert subpackages == sorted(ROS_LAYERS)
+
+
+def test_ros_layers_import_only_downwards() -> None:
+    graph = import_graph()
+    upward = []
+    for module, targets in sorted(graph.items()):
+        layer = ros_layer(module)
+        if not layer:
+            continue
+        for target, line in sorted(targets.items()):
+            other = ros_layer(target)
+            if other and ROS_LAYERS.index(other) > ROS_LAYERS.index(layer):
+                upward.append("%s (line %d) imports %s" % (module, line, target))
+    assert upward == [], "ros/ imports up its layers (%s):\n  %s" % (" < ".join(ROS_LAYERS),
+                                                                      "\n  ".join(upward))
+
+
+def defines_a_node(tree: ast.AST) -> List[str]:
+    """What in the module makes it a node: a call of init_node, a top-level main()."""
+    found = ["init_node (line %d)" % n.lineno for n in ast.walk(tree) if isinstance(n, ast.Call)
+             and (getattr(n.func, "attr", None) or getattr(n.func, "id", None)) == "init_node"]
+    if isinstance(tree, ast.Module):
+        found += ["main (line %d)" % n.lineno for n in tree.body
+                  if isinstance(n, ast.FunctionDef) and n.name == "main"]
+    return found
+
+
+def test_the_check_sees_a_node_definition() -> None:
+    assert defines_a_node(ast.parse("import rospy\ndef main():\n    rospy.init_node('x')\n")) == \
+        ["init_node (line 3)", "main (line 2)"]
+    assert defines_a_node(ast.parse("from rospy import init_node\ninit_node('x')\n")) == \
+        ["init_node (line 2)"]
+    assert defines_a_node(ast.parse("def run():\n    return rospy.get_name()\n")) == []
+
+
+def test_only_ros_nodes_define_nodes() -> None:
+    found = {}
+    for path in sorted((PACKAGE / "ros").rglob("*.py")):
+        if path.relative_to(PACKAGE / "ros").parts[0] == "nodes":
+            continue
+        what = defines_a_node(ast.parse(path.read_text(), str(path)))
+        if what:
+            found[module_name(path)] = what
+    assert found == {}, "nodes defined outside ros/nodes/: %s" % found
+
+
+def test_node_modules_stay_small() -> None:
+    sizes = {p.stem: len(p.read_text().splitlines()) for p in (PACKAGE / "ros" / "nodes").glob("*.py")}
+    over = {name: n for name, n in sizes.items()
+            if n > max(NODE_LINES, NODE_LINES_PENDING.get(name, 0))}
+    assert over == {}, ("ros/nodes/ modules over %d lines (move the policy into the core, the "
+                        "message handling into convert/ or adapters/): %s" % (NODE_LINES, over))
+    # a pending one that shrank under the limit leaves the list
+    done = sorted(name for name in NODE_LINES_PENDING if sizes.get(name, 0) <= NODE_LINES)
+    assert done == [], "under %d lines now, remove from NODE_LINES_PENDING: %s" % (NODE_LINES, done)

@@ -12,15 +12,15 @@ from rosplan_knowledge_msgs import srv
 
 from rosplan_multirobot.knowledge import KnowledgeBase, Update
 from rosplan_multirobot.knowledge.base import KnowledgeKind, UpdateOp
-from rosplan_multirobot.ros.kb_client import (
+from rosplan_multirobot.ros.adapters.kb_client import (
     KnowledgeBaseClient,
     KnowledgeBaseError,
     KnowledgeBaseRefused,
     KnowledgeBaseUnavailable,
 )
-from rosplan_multirobot.ros.knowledge_base import KnowledgeBaseNode
-from rosplan_multirobot.ros.log_limit import WarningLimiter
-from rosplan_multirobot.ros.problem_interface import snapshot
+from rosplan_multirobot.ros.adapters.log_limit import WarningLimiter
+from rosplan_multirobot.ros.nodes.knowledge_base import KnowledgeBaseNode
+from rosplan_multirobot.ros.nodes.problem_interface import snapshot
 
 SERVICES = {
     "domain/name": "name", "domain/types": "types", "domain/predicates": "predicates",
@@ -71,7 +71,7 @@ class FakeServices:
 
 
 def _formula(name, pairs):
-    from rosplan_multirobot.ros.knowledge_msgs import formula
+    from rosplan_multirobot.ros.convert.knowledge_msgs import formula
     return formula(name, pairs)
 
 

@@ -9,7 +9,7 @@ from rosplan_multirobot.knowledge import KnowledgeError, Query, Update
 from rosplan_multirobot.knowledge.base import KnowledgeKind, UpdateOp
 from rosplan_multirobot.pddl.model import Add, AssignOp, Delete, NumericEffect, When
 from rosplan_multirobot.pddl.parser import parse_expression
-from rosplan_multirobot.ros import knowledge_msgs as km
+from rosplan_multirobot.ros.convert import knowledge_msgs as km
 
 
 def test_a_fact_item_reads_back_as_its_atom():

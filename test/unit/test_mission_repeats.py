@@ -195,7 +195,7 @@ def test_the_problem_interface_leaves_excluded_facts_out_of_the_initial_state():
     import pytest
 
     from rosplan_multirobot.pddl import State
-    from rosplan_multirobot.ros.problem_interface import without_facts
+    from rosplan_multirobot.ros.nodes.problem_interface import without_facts
     state = State({("connected", "pick_5_12", "corr_w"), ("connected", "corr_w", "pick_5_12")},
                   {("charge", "robot15"): 3.0})
     kept = without_facts(state, ["Connected pick_5_12 corr_w"])
@@ -216,8 +216,8 @@ def test_the_mission_node_excludes_the_repeated_actions_static_condition(monkeyp
 
     from rosplan_multirobot.dispatch.repeats import Remembered
     from rosplan_multirobot.pddl import State
-    from rosplan_multirobot.ros import mission
-    from rosplan_multirobot.ros.knowledge_msgs import OperatorEffects
+    from rosplan_multirobot.ros.convert.knowledge_msgs import OperatorEffects
+    from rosplan_multirobot.ros.nodes import mission
     goto = OperatorEffects(["v", "from", "to"], [], [("robot_at", ["v", "from"])],
                            [("robot_at", ["v", "to"]), ("visited", ["to"])], [], False,
                            {"at_start": [(True, "robot_at", ["v", "from"])],

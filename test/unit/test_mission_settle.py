@@ -27,7 +27,7 @@ class Knowledge:
     def instances_of(self, type_name):
         assert type_name == "robot"
         if self.broken:
-            from rosplan_multirobot.ros.kb_client import KnowledgeBaseError
+            from rosplan_multirobot.ros.adapters.kb_client import KnowledgeBaseError
             raise KnowledgeBaseError("/kb/state/instances", "no answer")
         return list(self.robots)
 
@@ -41,7 +41,7 @@ def node(monkeypatch):
     import rospy
 
     from rosplan_multirobot.dispatch.ledger import ActionLedger
-    from rosplan_multirobot.ros import mission
+    from rosplan_multirobot.ros.nodes import mission
     params = {}
     monkeypatch.setattr(rospy, "set_param", lambda k, v: params.__setitem__(k, v))
     monkeypatch.setattr(rospy, "logwarn", lambda *a: None)

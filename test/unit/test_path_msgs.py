@@ -1,7 +1,7 @@
 """Path steps keep every field from the navigator through the message to the path executor."""
 from rosplan_multirobot.execution.sync import Step
 from rosplan_multirobot.nav.navigator import PathStep
-from rosplan_multirobot.ros.path_msgs import path_step_msg, steps_from_msg
+from rosplan_multirobot.ros.convert.path_msgs import path_step_msg, steps_from_msg
 
 
 def test_a_planned_step_reaches_the_executor_unchanged():
@@ -15,6 +15,6 @@ def test_a_planned_step_reaches_the_executor_unchanged():
 
 def test_every_outcome_has_its_own_code_and_reads_back():
     from rosplan_multirobot.nav.navigator import Outcome
-    from rosplan_multirobot.ros.path_msgs import OUTCOME_CODES, OUTCOMES
+    from rosplan_multirobot.ros.convert.path_msgs import OUTCOME_CODES, OUTCOMES
     assert set(OUTCOME_CODES) == set(Outcome)
     assert {OUTCOMES[code] for code in OUTCOME_CODES.values()} == set(Outcome)

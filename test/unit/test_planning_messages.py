@@ -7,7 +7,7 @@ msg = pytest.importorskip("rosplan_dispatch_msgs.msg", reason="generated message
 
 from rosplan_multirobot.pddl import load_domain, load_problem  # noqa: E402
 from rosplan_multirobot.planning import build_plan_graph, read_plan_output, to_plan_steps  # noqa: E402
-from rosplan_multirobot.ros.plan_conversion import (  # noqa: E402
+from rosplan_multirobot.ros.convert.plan_conversion import (  # noqa: E402
     PlanMessageError,
     complete_plan,
     dispatch_to_step,

@@ -7,7 +7,7 @@ import pytest
 from rosplan_multirobot.pddl import State, load_domain, load_problem
 from rosplan_multirobot.planning import PlanReadError, read_plan_steps
 from rosplan_multirobot.planning.trust import plan_roots, request_refusal, split_roots, under
-from rosplan_multirobot.ros.problem_interface import without_objects
+from rosplan_multirobot.ros.nodes.problem_interface import without_objects
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 

@@ -12,7 +12,7 @@ from nav_msgs.msg import Odometry  # noqa: E402
 from rosgraph_msgs.msg import Clock  # noqa: E402
 from tf2_msgs.msg import TFMessage  # noqa: E402
 
-from rosplan_multirobot.ros.wire import (  # noqa: E402
+from rosplan_multirobot.ros.convert.wire import (  # noqa: E402
     FramePair,
     OdometryFrames,
     TransformFrames,

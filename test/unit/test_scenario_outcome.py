@@ -154,7 +154,7 @@ def test_a_timed_out_summary_counts_replans_from_the_plans_seen(tmp_path):
 
 def test_a_refusal_repeated_with_a_new_step_each_time_is_one_line_per_period():
     pytest.importorskip("rospy")                    # log_limit logs through rospy
-    from rosplan_multirobot.ros.log_limit import KeyedThrottle
+    from rosplan_multirobot.ros.adapters.log_limit import KeyedThrottle
     now, lines = [0.0], []
     throttle = KeyedThrottle(5.0, clock=lambda: now[0], log=lines.append, max_keys=3)
     for step in range(100):                         # a heartbeat every 0.1 s

@@ -1,6 +1,6 @@
 """ROSPlan's node types and launch files (upstream/rosplan_knowledge_base,
 upstream/rosplan_planning_system) run this project's nodes: every wrapper is in the table of
-rosplan_multirobot.ros.upstream_nodes and names itself, every node it runs exists in scripts/,
+rosplan_multirobot.ros.adapters.upstream_nodes and names itself, every node it runs exists in scripts/,
 the launch files declare master's arguments and start only node types that exist."""
 import os
 import re
@@ -8,7 +8,7 @@ import xml.etree.ElementTree as ET
 
 import pytest
 
-from rosplan_multirobot.ros.upstream_nodes import NODE_TYPES, command_line, run_as
+from rosplan_multirobot.ros.adapters.upstream_nodes import NODE_TYPES, command_line, run_as
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 UPSTREAM = os.path.join(ROOT, "upstream")

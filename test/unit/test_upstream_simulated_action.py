@@ -1,9 +1,9 @@
-"""ROSPlan's simulatedAction as this project runs it (ros/upstream_simulated_action.py): upstream's
+"""ROSPlan's simulatedAction as this project runs it (ros/nodes/upstream_simulated_action.py): upstream's
 choice of wait and the effects it writes for a dispatch."""
 import random
 
 from rosplan_multirobot.knowledge.base import KnowledgeKind, UpdateOp
-from rosplan_multirobot.ros.upstream_simulated_action import effect_updates, simulated_duration
+from rosplan_multirobot.ros.nodes.upstream_simulated_action import effect_updates, simulated_duration
 
 
 def test_a_fixed_duration_wins_over_the_planned_one_and_a_negative_one_means_planned():

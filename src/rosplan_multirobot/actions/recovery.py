@@ -4,7 +4,7 @@ goto_waypoint's at-start effect deletes robot_at(v, from); when the drive fails 
 the at-end effects never come, and without a robot_at for the robot every replan finds no plan.
 The truthful fact is robot_at(v, w) for the waypoint w the robot is at -- within a tolerance of
 one of w's slots (nav/slots.py; default half a cell) -- and nothing when it is at no waypoint:
-recovery then drives it to the nearest waypoint it can reach first (ros/goto_waypoint.py). A yield
+recovery then drives it to the nearest waypoint it can reach first (ros/nodes/goto_waypoint.py). A yield
 move that ends at another waypoint moves robot_at there the same way.
 """
 from __future__ import annotations

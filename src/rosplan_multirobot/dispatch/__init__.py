@@ -1,7 +1,7 @@
 """Plan dispatch: ROSPlan's four modes, the multirobot supervisor (in plan order, as soon as
 it is safe) and a plan-graph mode.
 
-Pure Python (no rospy): the ROS node (ros/dispatcher.py) and the offline simulator
+Pure Python (no rospy): the ROS node (ros/nodes/dispatcher.py) and the offline simulator
 (simulation.py) drive the same PlanDispatcher.
 """
 from .clock import ManualClock

@@ -8,7 +8,7 @@ naming the missing (robot, operator) pairs.
 
 The interfaces announce nothing of their own (no message says "I serve robot1's goto"). What is
 known is the ROS graph and the parameters each node already has, and the ROS layer
-(ros/dispatcher.py) feeds them here:
+(ros/nodes/dispatcher.py) feeds them here:
 - an *action interface* is a node that subscribes the dispatch topic and publishes on the feedback
   topic (a recorder, the GUI or a monitor only subscribes, the dispatcher does the opposite); a
   node that is gone from the master is no interface, which is what "live" means here;

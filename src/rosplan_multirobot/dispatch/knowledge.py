@@ -1,6 +1,6 @@
 """What the dispatcher knows about the world: a view it can ask whether conditions hold.
 
-The same dispatcher core runs against the ROS knowledge base (ros/dispatcher.py fetches the state
+The same dispatcher core runs against the ROS knowledge base (ros/nodes/dispatcher.py fetches the state
 through the KB services) and against an offline State (the simulator), so both implement this.
 """
 from typing import List

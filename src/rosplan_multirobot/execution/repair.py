@@ -9,7 +9,7 @@ path time), after a growing pause when nav refused the path because others were 
 `max_attempts` drives, or when what is left of the action's time budget would not cover another
 try. A robot nav queued at a busy waypoint (nav/queues.py) drives to its waiting place and asks
 again every few seconds while the budget lasts, without using up attempts. The ROS interface
-(ros/goto_waypoint.py) and the simulator-core executor (execution/fleet.py) both ask this
+(ros/nodes/goto_waypoint.py) and the simulator-core executor (execution/fleet.py) both ask this
 policy.
 """
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """The scenario GUI's web server: static page files plus JSON endpoints, on Python's http.server.
 
-No rospy here: the ROS node (ros/scenario_gui.py) passes in a live-data source and the
+No rospy here: the ROS node (ros/nodes/scenario_gui.py) passes in a live-data source and the
 environment to launch with, so the server and page are tested without a master.
 
     GET  /                     the page (static/index.html, app.js, style.css)

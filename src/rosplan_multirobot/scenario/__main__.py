@@ -4,7 +4,7 @@
     python -m rosplan_multirobot.scenario generate SCENARIO.yaml --out DIR
     python -m rosplan_multirobot.scenario run SCENARIO.yaml --out DIR [--timeout S] [NAME:=VALUE ...]
 
-`run` generates and checks the files here, then hands over to the ROS runner (ros/scenario_run.py),
+`run` generates and checks the files here, then hands over to the ROS runner (ros/nodes/scenario_run.py),
 which starts the launch file with roslaunch on a private master (a free port, never 11311) and
 prints progress (actions done / total, robots arrived) until the mission ends (the generated
 launch file's mission_runner starts the mission; with autostart:=false pass --trigger), then the
@@ -24,7 +24,7 @@ from .model import ScenarioError
 from .outcome import with_recording
 
 # The module that runs a generated launch file on its own master (a ROS node).
-ROS_RUNNER = "rosplan_multirobot.ros.scenario_run"
+ROS_RUNNER = "rosplan_multirobot.ros.nodes.scenario_run"
 
 
 def cmd_validate(args) -> int:
@@ -80,7 +80,7 @@ def check_cli_launch_args(pairs: List[str], known: List[str]) -> List[str]:
 
 def cmd_run(args: argparse.Namespace) -> int:
     """Generate and check everything, then hand the process over to the ROS runner
-    (rosplan_multirobot.ros.scenario_run: the roslaunch, the master, the progress); its exit
+    (rosplan_multirobot.ros.nodes.scenario_run: the roslaunch, the master, the progress); its exit
     status is this command's."""
     scenario = load_scenario(args.scenario)
     paths = generate(scenario, args.out)

@@ -1,4 +1,4 @@
-"""What `scenario run` decides and says about a run, without ROS (ros/scenario_run.py feeds it):
+"""What `scenario run` decides and says about a run, without ROS (ros/nodes/scenario_run.py feeds it):
 the launch arguments in force, whether a bag is recorded, when the run has taken too long, and
 which actions failed and why.
 

@@ -2,7 +2,7 @@
 for a path at its own time. A request becomes one goto_waypoint dispatch, so the robots drive
 with the same interface, path executor and plan-order synchronisation as under a task plan.
 
-Pure: parsing and scheduling only; the node (rosplan_multirobot.ros.path_requests) publishes.
+Pure: parsing and scheduling only; the node (rosplan_multirobot.ros.nodes.path_requests) publishes.
 """
 from __future__ import annotations
 

@@ -1,5 +1,5 @@
 """Mission progress from the plan, dispatch, feedback and mission-status messages, without ROS:
-the ROS monitor (ros/scenario_gui.py) feeds plain values in, the CLI prints `line()`, the GUI
+the ROS monitor (ros/nodes/scenario_gui.py) feeds plain values in, the CLI prints `line()`, the GUI
 shows `snapshot()`. Time comes in as an argument (the ROS clock), never read here.
 
 The counts are the current plan's; every plan of the mission stays in the snapshot (the GUI's

@@ -1,5 +1,5 @@
 """What running a generated scenario needs without ROS: a free port for its own master, stopping
-roslaunch, the result and summary files of a run (ros/scenario_run.py runs it)."""
+roslaunch, the result and summary files of a run (ros/nodes/scenario_run.py runs it)."""
 import json
 import os
 import signal

@@ -163,7 +163,7 @@ def test_knowledge_items_from_the_wire_translate_or_raise_knowledge_error(update
                                                                           name, values, instance, value):
     from diagnostic_msgs.msg import KeyValue
 
-    from rosplan_multirobot.ros.knowledge_msgs import update_from_msg
+    from rosplan_multirobot.ros.convert.knowledge_msgs import update_from_msg
     item = msg.KnowledgeItem(knowledge_type=knowledge_type, attribute_name=name, instance_name=instance,
                              assign_op=assign_op, function_value=value,
                              values=[KeyValue(key=k, value=v) for k, v in values])
@@ -179,7 +179,7 @@ def test_knowledge_items_from_the_wire_translate_or_raise_knowledge_error(update
 @FUZZ
 @given(st.lists(st.tuples(st.integers(0, 6), st.floats(-1e300, 1e300), st.integers(0, 6)), max_size=40))
 def test_random_prefix_tokens_are_text_or_a_value_error(raw):
-    from rosplan_multirobot.ros.knowledge_msgs import tokens_text
+    from rosplan_multirobot.ros.convert.knowledge_msgs import tokens_text
     tokens = [msg.ExprBase(expr_type=t % 5, constant=c, op=o, special_type=o % 3) for t, c, o in raw]
     try:
         text = tokens_text(tokens)

@@ -15,9 +15,9 @@ from kb_fixtures import doors_kb, snapshot
 from rosplan_knowledge_msgs.msg import KnowledgeItem
 from rosplan_knowledge_msgs.srv import KnowledgeUpdateServiceArrayRequest, KnowledgeUpdateServiceRequest
 
-from rosplan_multirobot.ros import knowledge_base as node_module
-from rosplan_multirobot.ros.knowledge_base import MAX_UPDATE_ARRAY, KnowledgeBaseNode
-from rosplan_multirobot.ros.log_limit import WarningLimiter
+from rosplan_multirobot.ros.adapters.log_limit import WarningLimiter
+from rosplan_multirobot.ros.nodes import knowledge_base as node_module
+from rosplan_multirobot.ros.nodes.knowledge_base import MAX_UPDATE_ARRAY, KnowledgeBaseNode
 
 ADD, REMOVE = KnowledgeUpdateServiceRequest.ADD_KNOWLEDGE, KnowledgeUpdateServiceRequest.REMOVE_KNOWLEDGE
 

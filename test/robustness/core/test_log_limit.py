@@ -3,7 +3,7 @@ what was held back; arguments and lines are clipped; control characters in them 
 that no name can forge a log line."""
 import pytest
 
-from rosplan_multirobot.ros.log_limit import ARG_LENGTH, LINE_LENGTH, WarningLimiter
+from rosplan_multirobot.ros.adapters.log_limit import ARG_LENGTH, LINE_LENGTH, WarningLimiter
 
 
 class Clock:
@@ -46,7 +46,7 @@ def test_a_name_with_ansi_escapes_and_crlf_cannot_forge_a_log_line():
 def test_every_rosout_record_is_escaped_with_its_arguments():
     import logging
 
-    from rosplan_multirobot.ros.log_limit import EscapeControls, escape_node_logs
+    from rosplan_multirobot.ros.adapters.log_limit import EscapeControls, escape_node_logs
     escape_node_logs()
     escape_node_logs()
     filters = [f for f in logging.getLogger("rosout").filters if isinstance(f, EscapeControls)]
@@ -81,7 +81,7 @@ FORGERIES = [
 def test_a_forging_name_is_shown_escaped_in_one_record(text, shown):
     import logging
 
-    from rosplan_multirobot.ros.log_limit import EscapeControls
+    from rosplan_multirobot.ros.adapters.log_limit import EscapeControls
     record = logging.LogRecord("rosout", logging.WARNING, __file__, 1, "instance %s refused", (text,), None)
     assert EscapeControls().filter(record)
     message = record.getMessage()

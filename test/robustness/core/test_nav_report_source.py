@@ -12,8 +12,8 @@ import pytest
 from rosplan_multirobot.msg import SubGoalAchieved
 from rosplan_multirobot.nav.grid.checker import find_conflicts
 from rosplan_multirobot.nav.grid.navigator import GridNavigator
-from rosplan_multirobot.ros.log_limit import KeyedThrottle, WarningLimiter
-from rosplan_multirobot.ros.nav_multirobot import NavMultirobotNode
+from rosplan_multirobot.ros.adapters.log_limit import KeyedThrottle, WarningLimiter
+from rosplan_multirobot.ros.nodes.nav_multirobot import NavMultirobotNode
 from rosplan_multirobot.srv import PlanPathRequest
 from rosplan_multirobot.world import open_world
 

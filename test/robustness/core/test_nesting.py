@@ -93,7 +93,7 @@ def operator(op):
 
 
 def test_a_two_thousand_token_prefix_sum_is_read_without_recursion():
-    from rosplan_multirobot.ros.knowledge_msgs import tokens_text
+    from rosplan_multirobot.ros.convert.knowledge_msgs import tokens_text
     n = 1000
     left_deep = [operator(msg.ExprBase.ADD)] * (n - 1) + [constant(1.0)] * n
     right_deep = [t for _ in range(n - 1) for t in (operator(msg.ExprBase.ADD), constant(1.0))] + [constant(1.0)]
@@ -106,7 +106,7 @@ def test_a_two_thousand_token_prefix_sum_is_read_without_recursion():
 
 
 def test_deep_mixed_prefix_tokens_are_a_clear_error_in_the_knowledge_base():
-    from rosplan_multirobot.ros.knowledge_msgs import tokens_text
+    from rosplan_multirobot.ros.convert.knowledge_msgs import tokens_text
     tokens = [t for _ in range(DEPTH) for t in (operator(msg.ExprBase.SUB), constant(1.0))] + [constant(2.0)]
     text = tokens_text(tokens)            # text is fine; the parser then refuses the nesting
     kb = doors_kb()
@@ -124,7 +124,7 @@ def test_deep_mixed_prefix_tokens_are_a_clear_error_in_the_knowledge_base():
     ([msg.ExprBase(expr_type=msg.ExprBase.SPECIAL, special_type=msg.ExprBase.DURATION)], "not allowed in a metric"),
 ], ids=["empty", "too-many", "ends-early", "left-over", "bad-operator", "bad-type", "duration"])
 def test_malformed_prefix_tokens(tokens, message):
-    from rosplan_multirobot.ros.knowledge_msgs import tokens_text
+    from rosplan_multirobot.ros.convert.knowledge_msgs import tokens_text
     with pytest.raises(ValueError, match=message):
         tokens_text(tokens)
 

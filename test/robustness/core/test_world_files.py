@@ -201,9 +201,9 @@ def test_a_world_file_past_the_size_bound_is_refused_unread(tmp_path, monkeypatc
 
 
 NODES = [   # (module, parameters beyond ~world)
-    ("rosplan_multirobot.ros.world_server", {}),
-    ("rosplan_multirobot.ros.nav_multirobot", {}),
-    ("rosplan_multirobot.ros.bullet_sim", {"~robots": "[]"}),
+    ("rosplan_multirobot.ros.nodes.world_server", {}),
+    ("rosplan_multirobot.ros.nodes.nav_multirobot", {}),
+    ("rosplan_multirobot.ros.nodes.bullet_sim", {"~robots": "[]"}),
 ]
 
 

@@ -48,7 +48,7 @@ import rostest  # noqa: E402
 from rosplan_multirobot.pddl import load_domain, load_problem  # noqa: E402
 from rosplan_multirobot.planning.readers import read_plan_output  # noqa: E402
 from rosplan_multirobot.planning.steps import to_plan_steps  # noqa: E402
-from rosplan_multirobot.ros.plan_conversion import complete_plan  # noqa: E402
+from rosplan_multirobot.ros.convert.plan_conversion import complete_plan  # noqa: E402
 from rosplan_multirobot.srv import DispatchReport, RunMission  # noqa: E402
 
 DISPATCHER = "/rosplan_plan_dispatcher/"

@@ -3,7 +3,7 @@
   <!-- ROSPlan master's interfaced_planning_system.launch: the same arguments, node names,
        includes and node types (knowledgeBase, problemInterface, the planner interface named by
        planner_interface, pddl_esterel_plan_parser, pddl_esterel_plan_dispatcher), each run by this
-       project's node (rosplan_multirobot.ros.upstream_nodes). Differences: the defaults point into
+       project's node (rosplan_multirobot.ros.adapters.upstream_nodes). Differences: the defaults point into
        rosplan_multirobot (the doors domain, files under ROS_HOME) because master's point into
        rosplan_planning_system/test and its own POPF binary; the default planner_command is this
        project's portfolio (any command with DOMAIN and PROBLEM works, e.g.

@@ -66,9 +66,9 @@ from rosplan_multirobot.msg import RobotPath, SubGoalAchieved
 from rosplan_multirobot.nav.navigator import Cell, Outcome, PathKind, Pose
 from rosplan_multirobot.nav.slots import at_waypoint
 from rosplan_multirobot.pddl.vocabulary import DEFAULT as DEFAULT_VOCABULARY
-from rosplan_multirobot.ros.action_interface import ActionGoal, ActionInterface, run_interface
-from rosplan_multirobot.ros.node_context import NodeContext
-from rosplan_multirobot.ros.path_msgs import OUTCOMES, steps_from_msg
+from rosplan_multirobot.ros.adapters.node_context import NodeContext
+from rosplan_multirobot.ros.convert.path_msgs import OUTCOMES, steps_from_msg
+from rosplan_multirobot.ros.nodes.action_interface import ActionGoal, ActionInterface, run_interface
 from rosplan_multirobot.srv import GetReservations, ParkRobot, PlanPath, PlanPathRequest, PlanPathResponse
 from rosplan_multirobot.world import load_world
 

@@ -49,10 +49,14 @@ from rosplan_multirobot.knowledge import Update
 from rosplan_multirobot.knowledge.base import KnowledgeKind, UpdateOp
 from rosplan_multirobot.msg import ActionRefusal
 from rosplan_multirobot.pddl.vocabulary import DEFAULT as DEFAULT_VOCABULARY
-from rosplan_multirobot.ros.kb_client import KnowledgeBaseClient, KnowledgeBaseError, KnowledgeBaseRefused
-from rosplan_multirobot.ros.knowledge_msgs import OperatorEffects, fact_query, fact_update
-from rosplan_multirobot.ros.node_context import NodeContext
-from rosplan_multirobot.ros.topics import absolute_name, sibling
+from rosplan_multirobot.ros.adapters.kb_client import (
+    KnowledgeBaseClient,
+    KnowledgeBaseError,
+    KnowledgeBaseRefused,
+)
+from rosplan_multirobot.ros.adapters.node_context import NodeContext
+from rosplan_multirobot.ros.adapters.topics import absolute_name, sibling
+from rosplan_multirobot.ros.convert.knowledge_msgs import OperatorEffects, fact_query, fact_update
 
 DEFAULT_DISPATCH_TOPIC = "/kcl_rosplan/action_dispatch"
 DEFAULT_FEEDBACK_TOPIC = "/kcl_rosplan/action_feedback"

@@ -28,8 +28,8 @@ from std_srvs.srv import Empty, EmptyResponse
 from rosplan_multirobot.knowledge.base import GoalLiteral
 from rosplan_multirobot.pddl import Domain, State, write_problem
 from rosplan_multirobot.planning.trust import WrittenFiles, under
-from rosplan_multirobot.ros.kb_client import KnowledgeBaseClient, KnowledgeBaseError
-from rosplan_multirobot.ros.topics import private_name
+from rosplan_multirobot.ros.adapters.kb_client import KnowledgeBaseClient, KnowledgeBaseError
+from rosplan_multirobot.ros.adapters.topics import private_name
 
 Snapshot = Tuple[Domain, Dict[str, str], State, List[GoalLiteral], Optional[Tuple[str, str]]]
 

@@ -34,7 +34,7 @@ from rosplan_multirobot.pddl import PddlError, load_domain, load_problem
 from rosplan_multirobot.planning import DEFAULT_COMMAND, FORMATS, plan_problem
 from rosplan_multirobot.planning.planner import planner_files
 from rosplan_multirobot.planning.trust import WrittenFiles, changed_settings, request_refusal
-from rosplan_multirobot.ros.topics import private_name
+from rosplan_multirobot.ros.adapters.topics import private_name
 from rosplan_multirobot.srv import PlanningReport, PlanningReportResponse
 
 PROBLEM_TOPIC = "/rosplan_problem_interface/problem_instance"

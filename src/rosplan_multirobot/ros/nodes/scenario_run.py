@@ -3,7 +3,7 @@ master, follow the mission (the scenario GUI's MissionMonitor) and the simulator
 print progress until the mission ends, write summary.json, then stop the launch and analyse the
 run's bag (rosplan_multirobot.analysis: goal, arrivals, contacts, makespan, plots into DIR).
 
-    python -m rosplan_multirobot.ros.scenario_run SCENARIO.yaml --launch LAUNCH --out DIR
+    python -m rosplan_multirobot.ros.nodes.scenario_run SCENARIO.yaml --launch LAUNCH --out DIR
         [--port P] [--timeout S] [--trigger] [NAME:=VALUE ...]
 
 `python -m rosplan_multirobot.scenario run` generates and checks the files, then runs this. The
@@ -26,7 +26,7 @@ import rospy
 from std_msgs.msg import String
 
 from rosplan_multirobot.msg import ContactEvent
-from rosplan_multirobot.ros.scenario_gui import MissionMonitor
+from rosplan_multirobot.ros.nodes.scenario_gui import MissionMonitor
 from rosplan_multirobot.scenario.load import load_scenario
 from rosplan_multirobot.scenario.model import Scenario
 from rosplan_multirobot.scenario.outcome import RunDeadline, arrival_check, explain, launch_values
@@ -222,7 +222,7 @@ def watch(scenario: Scenario, proc: "subprocess.Popen[Any]", out: str, deadline:
 
 
 def main(argv: Optional[List[str]] = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m rosplan_multirobot.ros.scenario_run",
+    parser = argparse.ArgumentParser(prog="python -m rosplan_multirobot.ros.nodes.scenario_run",
                                      description="Run a generated scenario launch file on a private master.")
     parser.add_argument("scenario")
     parser.add_argument("--launch", required=True, help="the generated launch file")

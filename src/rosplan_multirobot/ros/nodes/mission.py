@@ -19,7 +19,7 @@ Params: ~max_replans, ~plan_path (the planner's plan file, given to parse_plan_f
 typed services' names (~problem_service, ~planning_service, ~parsing_service), ~dispatcher, ~knowledge_base, ~cancel_wait: after a failed
 plan, wall seconds to wait for the feedback of the actions the dispatcher cancelled before the
 problem is regenerated (0: do not wait), ~simulator: the simulator whose physics is paused while
-the planner runs (default /bullet_sim, '' never pauses; see ros/sim_pause.py).
+the planner runs (default /bullet_sim, '' never pauses; see ros/adapters/sim_pause.py).
 
 Replans learn (issue 26, dispatch/repeats.py): after a plan failed on an action at the robots, a
 plan (read from ~plan_path) that holds that ground action again while the facts its cause names
@@ -49,10 +49,10 @@ from rosplan_multirobot.msg import MissionStatus
 from rosplan_multirobot.pddl.vocabulary import DEFAULT as DEFAULT_VOCABULARY
 from rosplan_multirobot.planning.plan_file import read_plan_file
 from rosplan_multirobot.planning.readers import PlanReadError, read_plan_output
-from rosplan_multirobot.ros.kb_client import KnowledgeBaseClient, KnowledgeBaseError
-from rosplan_multirobot.ros.liveness import NodeState, ping
-from rosplan_multirobot.ros.sim_pause import SimulationPause
-from rosplan_multirobot.ros.topics import absolute_name, private_name
+from rosplan_multirobot.ros.adapters.kb_client import KnowledgeBaseClient, KnowledgeBaseError
+from rosplan_multirobot.ros.adapters.liveness import NodeState, ping
+from rosplan_multirobot.ros.adapters.sim_pause import SimulationPause
+from rosplan_multirobot.ros.adapters.topics import absolute_name, private_name
 from rosplan_multirobot.srv import DispatchReport, PlanningReport, RunMission, RunMissionResponse
 
 

@@ -1,5 +1,5 @@
 """bullet_sim's publishing thread: /clock, every robot's odom, one /tf message for all robots and
-every robot's ground truth, packed (ros/wire.py) and written (ros/frame_writer.py) off the
+every robot's ground truth, packed (ros/convert/wire.py) and written (ros/adapters/frame_writer.py) off the
 physics loop.
 
 The stepping loop hands over a StateSnapshot (a few arrays) whenever a stream is due and goes on
@@ -20,10 +20,9 @@ from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from tf2_msgs.msg import TFMessage
 
+from rosplan_multirobot.ros.adapters.frame_writer import Frame, FrameWriter
+from rosplan_multirobot.ros.convert.wire import FramePair, OdometryFrames, TransformFrames, clock_frame
 from rosplan_multirobot.sim import RobotStates
-
-from .frame_writer import Frame, FrameWriter
-from .wire import FramePair, OdometryFrames, TransformFrames, clock_frame
 
 RETRY_PERIOD = 0.02     # wall s between retries of connections that had a full socket
 

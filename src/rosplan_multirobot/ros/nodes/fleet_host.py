@@ -3,7 +3,7 @@
 Alone, every robot runs one process per node (goto_waypoint_interface, its door interfaces, a
 simulated_action_interface). For a simulation of many robots on one machine the fleet host runs
 them all in one process instead, each built from the same class with the name it would have had
-alone (ros/node_context.py): it reads the same parameters (/<robot>/<node>/<param>), publishes
+alone (ros/adapters/node_context.py): it reads the same parameters (/<robot>/<node>/<param>), publishes
 and subscribes the same topics and calls the same services, and serves each hosted node's
 `get_loggers` / `set_logger_level`, so whoever waits for a robot's node finds it. Feedback and
 refusals name the host as the interface (the node the dispatcher pings for liveness).
@@ -27,8 +27,8 @@ import rospy
 import rospy.client
 from roscpp.srv import GetLoggers, SetLoggerLevel
 
-from rosplan_multirobot.ros.action_interface import ActionInterface
-from rosplan_multirobot.ros.node_context import NodeContext, ParameterServer, ParamSource
+from rosplan_multirobot.ros.adapters.node_context import NodeContext, ParameterServer, ParamSource
+from rosplan_multirobot.ros.nodes.action_interface import ActionInterface
 
 HOSTED_NODES = "hosted_nodes"
 
@@ -128,17 +128,17 @@ Factory = Callable[[NodeContext], List[ActionInterface]]
 
 
 def _goto(node: NodeContext) -> List[ActionInterface]:
-    from rosplan_multirobot.ros.goto_waypoint import GotoWaypoint
+    from rosplan_multirobot.ros.nodes.goto_waypoint import GotoWaypoint
     return [GotoWaypoint(node)]
 
 
 def _door(node: NodeContext) -> List[ActionInterface]:
-    from rosplan_multirobot.ros.door_interface import DoorInterface
+    from rosplan_multirobot.ros.nodes.door_interface import DoorInterface
     return [DoorInterface(node)]
 
 
 def _simulated(node: NodeContext) -> List[ActionInterface]:
-    from rosplan_multirobot.ros.simulated_action import simulated_interfaces
+    from rosplan_multirobot.ros.nodes.simulated_action import simulated_interfaces
     return list(simulated_interfaces(node))
 
 

@@ -43,7 +43,8 @@ from std_srvs.srv import Empty, EmptyResponse
 from rosplan_multirobot.knowledge import KnowledgeBase, KnowledgeError, Query
 from rosplan_multirobot.pddl import Domain, PddlError, load_domain, load_problem
 from rosplan_multirobot.pddl.model import Optimization
-from rosplan_multirobot.ros.knowledge_msgs import (
+from rosplan_multirobot.ros.adapters.log_limit import WarningLimiter
+from rosplan_multirobot.ros.convert.knowledge_msgs import (
     expr_tokens,
     fact_item,
     formula,
@@ -53,7 +54,6 @@ from rosplan_multirobot.ros.knowledge_msgs import (
     query_from_item,
     update_from_msg,
 )
-from rosplan_multirobot.ros.log_limit import WarningLimiter
 
 # ROS messages have no type information: they are Any here.
 Msg = Any

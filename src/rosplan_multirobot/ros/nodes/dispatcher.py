@@ -77,24 +77,24 @@ from rosplan_multirobot.pddl import And, Domain, PddlError, State, ground_action
 from rosplan_multirobot.pddl.model import Signature
 from rosplan_multirobot.pddl.vocabulary import robot_key_problems
 from rosplan_multirobot.planning.graph import build_plan_graph
-from rosplan_multirobot.ros.clock import bounded_sleep
-from rosplan_multirobot.ros.kb_client import (
+from rosplan_multirobot.ros.adapters.clock import bounded_sleep
+from rosplan_multirobot.ros.adapters.kb_client import (
     KnowledgeBaseClient,
     KnowledgeBaseError,
     KnowledgeBaseRefused,
     PersistentProxy,
 )
-from rosplan_multirobot.ros.knowledge_msgs import fact_update, function_update, parameter_names
-from rosplan_multirobot.ros.liveness import NodeState, NodeWatch, ping
-from rosplan_multirobot.ros.log_limit import WarningLimiter
-from rosplan_multirobot.ros.parsing_interface import plan_id_param
-from rosplan_multirobot.ros.plan_conversion import (
+from rosplan_multirobot.ros.adapters.liveness import NodeState, NodeWatch, ping
+from rosplan_multirobot.ros.adapters.log_limit import WarningLimiter
+from rosplan_multirobot.ros.adapters.topics import absolute_name, private_name, sibling
+from rosplan_multirobot.ros.convert.knowledge_msgs import fact_update, function_update, parameter_names
+from rosplan_multirobot.ros.convert.plan_conversion import (
     PlanMessageError,
     action_dispatch,
     complete_plan_to_steps,
     graph_from_esterel,
 )
-from rosplan_multirobot.ros.topics import absolute_name, private_name, sibling
+from rosplan_multirobot.ros.nodes.parsing_interface import plan_id_param
 from rosplan_multirobot.srv import DispatchReport, DispatchReportResponse
 
 # Parameters whose presence matters (aliases of upstream ROSPlan; see dispatch/params.py).

@@ -1,4 +1,4 @@
-"""Writes prebuilt TCPROS frames (ros/wire.py) to the subscribers of rospy publishers without
+"""Writes prebuilt TCPROS frames (ros/convert/wire.py) to the subscribers of rospy publishers without
 ever blocking the writer.
 
 rospy's own publish() serialises the message and then either writes every connection with a

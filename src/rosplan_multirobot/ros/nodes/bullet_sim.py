@@ -11,13 +11,13 @@ in message). Closing a door onto a robot is refused (success=false, "robot2 is i
 ~pause_physics and ~unpause_physics (std_srvs/Empty, as Gazebo's): sim time stands still, and
 nothing moves, between the two calls (the mission pauses it while the planner runs). A pause is a
 lease of ~pause_lease wall seconds (5) per calling node, renewed by calling pause_physics again
-(ros/sim_pause.py does, every second): a holder that dies or stops renewing cannot freeze the
+(ros/adapters/sim_pause.py does, every second): a holder that dies or stops renewing cannot freeze the
 simulator, which resumes by itself with a warning when no lease is left (sim/pause_lease.py).
 
 Rates are in Hz of sim time, independent of the physics step and of the real-time factor:
 ~odom_rate, ~tf_rate, ~ground_truth_rate (0 turns one off) and ~clock_rate all default to
 ~publish_rate (50). A robot whose cmd_vel stops for ~cmd_vel_timeout sim seconds (0.5; 0 = never)
-brakes to a stop. Publishing runs in its own thread (ros/sim_publisher.py).
+brakes to a stop. Publishing runs in its own thread (ros/adapters/sim_publisher.py).
 Sim time runs at ~real_time_factor x wall time; time lost while the process did not get the CPU
 is made up only up to ~max_catch_up wall seconds (0.1; see sim/pacing.py).
 """
@@ -37,6 +37,7 @@ from std_srvs.srv import Empty, EmptyResponse, Trigger, TriggerResponse
 
 from rosplan_multirobot.msg import ContactEvent
 from rosplan_multirobot.pddl.errors import clip
+from rosplan_multirobot.ros.adapters.sim_publisher import RobotFrames, StatePublisher, StateSnapshot
 from rosplan_multirobot.sim import (
     DriveLimits,
     Pacer,
@@ -50,8 +51,6 @@ from rosplan_multirobot.sim import (
 from rosplan_multirobot.sim.pause_lease import PauseLeases
 from rosplan_multirobot.srv import SetDoor, SetDoorResponse
 from rosplan_multirobot.world import WorldError, load_world
-
-from .sim_publisher import RobotFrames, StatePublisher, StateSnapshot
 
 # sim s between two looks at the command and door queues when no stream is due sooner
 COMMAND_PERIOD = 0.02

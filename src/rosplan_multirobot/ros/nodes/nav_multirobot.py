@@ -7,7 +7,7 @@ Parameters (private):
   ~world (required), ~backend grid|roadmap (default grid), ~motion_model (grid: heading or
   four_connected), ~step_duration (grid: s per step, default 2.0), ~frame_id (default map),
   ~doors_passable (default true: doors never block; false: closed doors block until ~set_door
-  opens them), ~sub_goal_topic, ~roadmap/... (see rosplan_multirobot.ros.nav_roadmap),
+  opens them), ~sub_goal_topic, ~roadmap/... (see rosplan_multirobot.ros.adapters.nav_roadmap),
   ~robots: the robot names served (with the keys of ~robot_starts); a request for any other
       name is refused. Neither given: every request is refused with a message saying so.
   ~robot_starts: dict robot name -> where it stands at start-up, a waypoint name of the world
@@ -65,10 +65,10 @@ from rosplan_multirobot.nav.complete.params import CompleteParams
 from rosplan_multirobot.nav.grid.navigator import GridNavigator
 from rosplan_multirobot.nav.navigator import Cell, NavAnswer, Navigator, Outcome, PlanRequest
 from rosplan_multirobot.nav.request_batch import RequestBatcher
-from rosplan_multirobot.ros.log_limit import KeyedThrottle, WarningLimiter
-from rosplan_multirobot.ros.nav_roadmap import navigator_from_params as roadmap_from_params
-from rosplan_multirobot.ros.path_msgs import OUTCOME_CODES, path_step_msg
-from rosplan_multirobot.ros.sim_pause import SimulationPause
+from rosplan_multirobot.ros.adapters.log_limit import KeyedThrottle, WarningLimiter
+from rosplan_multirobot.ros.adapters.nav_roadmap import navigator_from_params as roadmap_from_params
+from rosplan_multirobot.ros.adapters.sim_pause import SimulationPause
+from rosplan_multirobot.ros.convert.path_msgs import OUTCOME_CODES, path_step_msg
 from rosplan_multirobot.srv import (
     CancelPath,
     CancelPathResponse,

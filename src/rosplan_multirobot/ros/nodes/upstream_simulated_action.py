@@ -23,9 +23,9 @@ from rosplan_dispatch_msgs.msg import ActionDispatch, ActionFeedback
 
 from rosplan_multirobot.knowledge import Update
 from rosplan_multirobot.knowledge.base import KnowledgeKind, UpdateOp
-from rosplan_multirobot.ros.kb_client import KnowledgeBaseClient, KnowledgeBaseError
-from rosplan_multirobot.ros.knowledge_msgs import Formula, OperatorEffects
-from rosplan_multirobot.ros.topics import absolute_name, private_name
+from rosplan_multirobot.ros.adapters.kb_client import KnowledgeBaseClient, KnowledgeBaseError
+from rosplan_multirobot.ros.adapters.topics import absolute_name, private_name
+from rosplan_multirobot.ros.convert.knowledge_msgs import Formula, OperatorEffects
 
 DISPATCH_TOPIC = "/rosplan_plan_dispatcher/action_dispatch"     # simulated_action.launch's defaults
 FEEDBACK_TOPIC = "/rosplan_plan_dispatcher/action_feedback"

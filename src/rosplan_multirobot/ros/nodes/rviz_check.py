@@ -1,7 +1,7 @@
 """Load an RViz config in RViz itself and report each display's status (needs a display: run it
 under Xvfb, `xvfb-run -a`), optionally saving a screenshot:
 
-    python -m rosplan_multirobot.ros.rviz_check rviz/fleet.rviz [--wait 4] [--screenshot F.png]
+    python -m rosplan_multirobot.ros.nodes.rviz_check rviz/fleet.rviz [--wait 4] [--screenshot F.png]
         [--json F.json] [--allow-warnings]
 
 RViz's Python bindings (Debian's python3-rviz) build the same window `rviz -d` does; after --wait
@@ -35,7 +35,7 @@ def display_report(display) -> dict:
 
 
 def main(argv: Optional[List[str]] = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m rosplan_multirobot.ros.rviz_check")
+    parser = argparse.ArgumentParser(prog="python -m rosplan_multirobot.ros.nodes.rviz_check")
     parser.add_argument("config")
     parser.add_argument("--wait", type=float, default=4.0, help="seconds before the report")
     parser.add_argument("--screenshot", help="save the RViz window as this PNG")

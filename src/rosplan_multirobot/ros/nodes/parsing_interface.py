@@ -45,9 +45,8 @@ from rosplan_multirobot.planning import FORMATS, PlanReadError, build_plan_graph
 from rosplan_multirobot.planning.plan_file import read_plan_file
 from rosplan_multirobot.planning.steps import MAX_PLAN_ACTIONS, MAX_PLAN_BYTES
 from rosplan_multirobot.planning.trust import plan_roots, request_refusal
-from rosplan_multirobot.ros.topics import absolute_name, private_name, sibling
-
-from .plan_conversion import complete_plan, esterel_plan
+from rosplan_multirobot.ros.adapters.topics import absolute_name, private_name, sibling
+from rosplan_multirobot.ros.convert.plan_conversion import complete_plan, esterel_plan
 
 PLANNER_TOPIC = "/rosplan_planner_interface/planner_output"
 PROBLEM_TOPIC = "/rosplan_problem_interface/problem_instance"

@@ -11,8 +11,8 @@ import rospy
 
 from rosplan_multirobot.actions.durations import DurationModel
 from rosplan_multirobot.pddl.vocabulary import DEFAULT
-from rosplan_multirobot.ros.action_interface import ActionInterface, run_interface
-from rosplan_multirobot.ros.node_context import NodeContext
+from rosplan_multirobot.ros.adapters.node_context import NodeContext
+from rosplan_multirobot.ros.nodes.action_interface import ActionInterface, run_interface
 from rosplan_multirobot.srv import SetDoor
 
 

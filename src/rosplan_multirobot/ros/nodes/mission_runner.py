@@ -12,7 +12,7 @@ import time
 import rospy
 
 from rosplan_multirobot.msg import MissionStatus
-from rosplan_multirobot.ros.clock import bounded_sleep
+from rosplan_multirobot.ros.adapters.clock import bounded_sleep
 from rosplan_multirobot.srv import RunMission
 
 

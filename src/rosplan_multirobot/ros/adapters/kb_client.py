@@ -33,7 +33,8 @@ from rosplan_multirobot.knowledge.base import GoalLiteral
 from rosplan_multirobot.pddl import And, Domain, State
 from rosplan_multirobot.pddl.model import Signature
 from rosplan_multirobot.pddl.state import AtomKey
-from rosplan_multirobot.ros.knowledge_msgs import (
+from rosplan_multirobot.ros.adapters.liveness import bounded_call
+from rosplan_multirobot.ros.convert.knowledge_msgs import (
     Msg,
     OperatorEffects,
     atom_from_item,
@@ -47,7 +48,6 @@ from rosplan_multirobot.ros.knowledge_msgs import (
     tokens_text,
     update_msg,
 )
-from rosplan_multirobot.ros.liveness import bounded_call
 
 # (service name, service type) -> a callable that calls it (rospy.ServiceProxy, or a fake)
 ProxyFactory = Callable[[str, Any], Callable[..., Msg]]

@@ -5,7 +5,7 @@ from nav_msgs.msg import OccupancyGrid
 from visualization_msgs.msg import Marker, MarkerArray
 
 from rosplan_multirobot.pddl.errors import clip, escape_controls
-from rosplan_multirobot.ros.log_limit import WarningLimiter
+from rosplan_multirobot.ros.adapters.log_limit import WarningLimiter
 from rosplan_multirobot.srv import GetWaypoints, GetWaypointsResponse
 from rosplan_multirobot.world import World, WorldError, load_world
 
