@@ -119,7 +119,7 @@ def baseline_remove(dom, prob, n):
     kb = KnowledgeBase(dom, prob)
     add, remove = removal_arrays(n)
     kb.apply_all(add)
-    facts, fluents, instances = set(kb.state.facts), dict(kb.state.fluents), dict(kb.instances)
+    facts, fluents, instances = set(kb.current.facts), dict(kb.current.fluents), dict(kb.instances)
     start = time.perf_counter()
     for u in remove:
         doomed = {u.instance_name}
@@ -155,7 +155,7 @@ def main():
     kb = KnowledgeBase(dom, prob)
     g = ground_action(dom, prob, "goto_waypoint", ["robot1", "wp0", "wp7"])
     loops = 20000
-    core_eval = timeit.timeit(lambda: g.holds("at_start", kb.state) and g.holds("over_all", kb.state),
+    core_eval = timeit.timeit(lambda: g.holds("at_start", kb.current) and g.holds("over_all", kb.current),
                               number=loops) / loops * 1e6
     core_query = timeit.timeit(lambda: kb.query([Query(name="robot_at", values=[("v", "robot1"), ("wp", "wp0")])]),
                                number=loops) / loops * 1e6

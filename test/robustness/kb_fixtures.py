@@ -17,8 +17,8 @@ def doors_kb(problem: str = SIM1) -> KnowledgeBase:
 
 def snapshot(kb: KnowledgeBase) -> tuple:
     """Everything an update may change, as comparable plain data."""
-    return (sorted(kb.instances.items()), sorted(kb.state.facts), sorted(kb.state.fluents.items()),
-            list(kb.goals), kb.metric, kb.problem_text())
+    return (sorted(kb.instances.items()), sorted(kb.current.facts), sorted(kb.current.fluents.items()),
+            list(kb.goals), kb.metric(), kb.problem_text())
 
 
 def fact(op: str, name: str, *args: str, negative: bool = False, keys=None) -> Update:

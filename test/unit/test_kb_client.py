@@ -87,11 +87,11 @@ def test_the_client_reads_what_the_in_process_knowledge_base_holds(domain, probl
     kb, _, client = client_for(domain, problem)
     assert client.facts() == kb.facts()
     assert client.function_values() == kb.function_values()
-    assert client.state().facts == kb.state.facts and client.state().fluents == kb.state.fluents
+    assert client.state().facts == kb.current.facts and client.state().fluents == kb.current.fluents
     assert client.goal_literals() == kb.goal_literals()
     assert client.goal().literals() == kb.goal().literals() and client.goal().literals()
     assert client.instances_of() == kb.instances_of()
-    assert (client.metric() is None) == (kb.metric is None)
+    assert (client.metric() is None) == (kb.metric() is None)
 
 
 def test_state_goals_answers_every_goal_whatever_predicate_name_says():
@@ -110,7 +110,7 @@ def test_the_problem_snapshot_has_every_object_with_its_most_specific_type():
     constants = kb.domain.constants
     assert objects == {o: t for o, t in kb.instances.items() if o not in constants}
     assert domain.predicates == kb.domain.predicates and domain.name == kb.domain.name
-    assert state.facts == kb.state.facts and goals == kb.goal_literals()
+    assert state.facts == kb.current.facts and goals == kb.goal_literals()
 
 
 def test_apply_all_changes_the_knowledge_base_and_a_refusal_changes_nothing():
@@ -119,15 +119,15 @@ def test_apply_all_changes_the_knowledge_base_and_a_refusal_changes_nothing():
                              values=[("v", "robot1"), ("wp", "wp1")]),
                       Update(op=UpdateOp.ADD_KNOWLEDGE, kind=KnowledgeKind.FACT, name="robot_at",
                              values=[("wp", "wp2"), ("v", "robot1")])])
-    assert ("robot_at", "robot1", "wp2") in kb.state.facts
-    assert ("robot_at", "robot1", "wp1") not in kb.state.facts
-    before = set(kb.state.facts)
+    assert ("robot_at", "robot1", "wp2") in kb.current.facts
+    assert ("robot_at", "robot1", "wp1") not in kb.current.facts
+    before = set(kb.current.facts)
     with pytest.raises(KnowledgeBaseRefused, match="/rosplan_knowledge_base/update_array"):
         client.apply_all([Update(op=UpdateOp.REMOVE_KNOWLEDGE, kind=KnowledgeKind.FACT, name="robot_at",
                                  values=[("v", "robot1"), ("wp", "wp2")]),
                           Update(op=UpdateOp.ADD_KNOWLEDGE, kind=KnowledgeKind.FACT, name="robot_at",
                                  values=[("v", "nobody"), ("wp", "wp2")])])
-    assert kb.state.facts == before
+    assert kb.current.facts == before
 
 
 def test_literals_hold_and_queries_answer_per_literal():

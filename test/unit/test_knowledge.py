@@ -20,7 +20,7 @@ def test_initial_state_goals_and_metric_come_from_the_problem():
     assert k.facts("robot_at") == [("robot_at", "robot1", "wp1"), ("robot_at", "robot2", "wp0")]
     assert k.goals == [(True, ("robot_at", "robot2", "wp10")), (True, ("close", "b"))]
     assert k.instances_of("door") == ["a", "b"]
-    assert kb("rover", "problem").metric == ("minimize", "(total-time)")
+    assert kb("rover", "problem").metric() == ("minimize", "(total-time)")
 
 
 @pytest.mark.parametrize("update,message", [
@@ -40,11 +40,11 @@ def test_initial_state_goals_and_metric_come_from_the_problem():
 ])
 def test_invalid_updates_are_refused_and_change_nothing(update, message):
     k = kb()
-    before = (dict(k.instances), k.state.copy(), list(k.goals), k.metric)
+    before = (dict(k.instances), k.current.copy(), list(k.goals), k.metric())
     with pytest.raises(KnowledgeError) as info:
         k.apply(update)
     assert message in str(info.value)
-    assert (k.instances, k.state, k.goals, k.metric) == before
+    assert (k.instances, k.current, k.goals, k.metric()) == before
 
 
 def test_update_array_is_all_or_nothing():
@@ -53,8 +53,8 @@ def test_update_array_is_all_or_nothing():
             fact("add_knowledge", "robot_at", v="robot1", wp="wp3")]
     with pytest.raises(KnowledgeError, match="update 3 of 3"):
         k.apply_all(move + [fact("add_knowledge", "visited", wp="nowhere")])
-    assert ("robot_at", "robot1", "wp1") in k.state.facts
-    assert ("robot_at", "robot1", "wp3") not in k.state.facts
+    assert ("robot_at", "robot1", "wp1") in k.current.facts
+    assert ("robot_at", "robot1", "wp3") not in k.current.facts
     k.apply_all(move)
     assert k.facts("robot_at") == [("robot_at", "robot1", "wp3"), ("robot_at", "robot2", "wp0")]
 
@@ -65,27 +65,27 @@ def test_remove_with_missing_values_removes_every_match_and_positional_values():
     assert not [f for f in k.facts("connected") if f[1] == "wp0"]
     assert [f for f in k.facts("connected") if f[2] == "wp0"]
     k.apply(Update(op="add_knowledge", name="visited", values=[("", "wp9")]))
-    assert ("visited", "wp9") in k.state.facts
+    assert ("visited", "wp9") in k.current.facts
     k.apply(fact("add_knowledge", "visited", True, wp="wp9"))   # a negative fact makes it false
-    assert ("visited", "wp9") not in k.state.facts
+    assert ("visited", "wp9") not in k.current.facts
 
 
 def test_functions_instances_goals_metric():
     k = kb()
     key = [("from", "wp0"), ("to", "wp1")]
     k.apply(Update(op="add_knowledge", kind="function", name="distance", values=key, function_value=2, assign_op="scale-up"))
-    assert k.state.fluents[("distance", "wp0", "wp1")] == pytest.approx(4.242)
+    assert k.current.fluents[("distance", "wp0", "wp1")] == pytest.approx(4.242)
     k.apply(Update(op="add_knowledge", kind="instance", instance_name="robot3", instance_type="robot"))
     k.apply(fact("add_knowledge", "robot_at", v="robot3", wp="wp9"))
     k.apply(fact("add_goal", "visited", wp="wp9"))
     k.apply(Update(op="add_metric", optimization="Minimize", expression="(total-time)"))
-    assert k.metric == ("minimize", "(total-time)")
+    assert k.metric() == ("minimize", "(total-time)")
     k.apply(Update(op="remove_knowledge", kind="instance", instance_name="robot1"))
-    assert "robot1" not in k.instances and not [f for f in k.state.facts if "robot1" in f]
+    assert "robot1" not in k.instances and not [f for f in k.current.facts if "robot1" in f]
     k.apply(fact("remove_goal", "robot_at"))
     assert k.goals == [(True, ("close", "b")), (True, ("visited", "wp9"))]
     k.clear()
-    assert k.state.facts == set() and k.instances == {} and k.goals == [] and k.metric is None
+    assert k.current.facts == set() and k.instances == {} and k.goals == [] and k.metric() is None
 
 
 def test_queries():
@@ -105,14 +105,14 @@ def test_queries():
 def test_problem_text_round_trips(domain, problem):
     k = kb(domain, problem)
     again = parse_problem(k.problem_text(), k.domain)
-    assert again.init == k.state
+    assert again.init == k.current
     assert KnowledgeBase(k.domain, again).goals == k.goals
-    assert again.metric == k.metric
+    assert again.metric == k.metric()
 
 
 def test_a_failed_array_undoes_every_kind_of_change():
     k = kb("rover", "problem")
-    before = (dict(k.instances), k.state.copy(), list(k.goals), k.metric)
+    before = (dict(k.instances), k.current.copy(), list(k.goals), k.metric())
     changes = [
         Update(op="add_knowledge", kind="instance", instance_name="rover9", instance_type="object"),
         Update(op="add_knowledge", kind="function", name="battery-amount", values=[("", "rover1")],
@@ -126,11 +126,11 @@ def test_a_failed_array_undoes_every_kind_of_change():
         Update(op="remove_metric"),
     ]
     k.apply_all(changes)      # every one of them is valid ...
-    assert k.state.fluents[("battery-amount", "rover1")] == 45.0 and "rover2" not in k.instances
+    assert k.current.fluents[("battery-amount", "rover1")] == 45.0 and "rover2" not in k.instances
     k = kb("rover", "problem")
     with pytest.raises(KnowledgeError, match="update 9 of 9"):
         k.apply_all(changes + [fact("add_knowledge", "at", nowhere="x")])   # ... but the last is not
-    assert (k.instances, k.state, k.goals, k.metric) == before
+    assert (k.instances, k.current, k.goals, k.metric()) == before
 
 
 def test_sensed_predicates_are_kept_per_predicate_of_the_domain_and_survive_clear():

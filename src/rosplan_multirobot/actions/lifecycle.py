@@ -26,6 +26,7 @@ import threading
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
 from enum import Enum
+from functools import partial
 from typing import (
     Callable,
     Dict,
@@ -37,8 +38,11 @@ from typing import (
     Sequence,
     Set,
     Tuple,
+    TypeVar,
 )
 
+from rosplan_multirobot.knowledge.base import KnowledgeError, UpdateOp, fact_update, function_update
+from rosplan_multirobot.knowledge.protocol import KnowledgeBase, KnowledgeUnavailable, StateKnowledge
 from rosplan_multirobot.pddl import GroundAction, State
 from rosplan_multirobot.pddl.model import NumericEffect, UndefinedFluent, When
 
@@ -51,6 +55,7 @@ Literal = Tuple[bool, Atom]          # (positive, atom)
 FluentKey = Tuple[str, ...]
 CANCEL_ACTION = "cancel_action"      # ROSPlan's name for "stop this action"
 START_CONDITIONS = ("at_start", "over_all")
+T = TypeVar("T")
 END_CONDITIONS = ("at_end", "over_all")
 
 
@@ -86,25 +91,56 @@ class Applied:
         return bool(self.added or self.removed or self.fluents_before)
 
 
-class KnowledgeStore(ABC):
-    """Where facts live: the knowledge base node (live) or a State (offline)."""
+class KnowledgeStore:
+    """Where facts live, as the lifecycle reads and writes them: any KnowledgeBase
+    (knowledge/protocol.py): the knowledge-base node through its client (live interfaces and the
+    dispatcher), a State (offline: StateStore). `keys` names a predicate's or function's
+    parameters, the keys of the updates written (empty: bound by position)."""
 
-    @abstractmethod
+    def __init__(self, knowledge: KnowledgeBase,
+                 keys: Callable[[str], Sequence[str]] = lambda name: ()) -> None:
+        self.knowledge = knowledge
+        self.keys = keys
+
     def false_literals(self, literals: Iterable[Literal]) -> List[Literal]:
         """The literals that do not hold now; StoreError when the store cannot be read."""
+        literals = list(literals)
+        if not literals:
+            return []
+        results = self._read(lambda: self.knowledge.literals_hold(literals))
+        return [lit for lit, ok in zip(literals, results, strict=True) if not ok]
 
-    @abstractmethod
     def true_atoms(self, atoms: Iterable[Atom]) -> Set[Atom]:
         """Which of the atoms are true now; StoreError when the store cannot be read."""
+        ordered = sorted(set(atoms))
+        if not ordered:
+            return set()
+        results = self._read(lambda: self.knowledge.literals_hold([(True, a) for a in ordered]))
+        return {a for a, ok in zip(ordered, results, strict=True) if ok}
 
-    @abstractmethod
     def fluent_values(self, keys: Iterable[FluentKey]) -> Dict[FluentKey, Optional[float]]:
         """Current values (None: undefined); StoreError when the store cannot be read."""
+        wanted = list(keys)
+        values: Dict[FluentKey, float] = {}
+        for name in sorted({k[0] for k in wanted}):
+            values.update(self._read(partial(self.knowledge.function_values, name)))
+        return {k: values.get(k) for k in wanted}
 
-    @abstractmethod
     def write(self, applied: Applied, fluents: Mapping[FluentKey, float]) -> None:
         """Add applied.added, remove applied.removed and set the fluents, all or nothing;
         StoreError when refused."""
+        updates = [fact_update(UpdateOp.REMOVE_KNOWLEDGE, a, self.keys(a[0])) for a in sorted(applied.removed)]
+        updates += [fact_update(UpdateOp.ADD_KNOWLEDGE, a, self.keys(a[0])) for a in sorted(applied.added)]
+        updates += [function_update(k, v, self.keys(k[0])) for k, v in sorted(fluents.items())]
+        if updates:
+            self._read(lambda: self.knowledge.apply_all(updates))
+
+    @staticmethod
+    def _read(call: Callable[[], T]) -> T:
+        try:
+            return call()
+        except (KnowledgeUnavailable, KnowledgeError) as e:
+            raise StoreError(str(e)) from e
 
     def apply(self, change: Change) -> Applied:
         """Apply change and return exactly what it changed."""
@@ -129,9 +165,10 @@ class KnowledgeStore(ABC):
 
 
 class StateStore(KnowledgeStore):
-    """A State object (the offline executor's world)."""
+    """A State object (the offline executor's world), read and changed in place."""
 
     def __init__(self, state: State) -> None:
+        super().__init__(StateKnowledge(state))
         self.state = state
 
     def false_literals(self, literals: Iterable[Literal]) -> List[Literal]:
@@ -463,7 +500,5 @@ class GroundActionModel(ActionModel):
 
 
 def _state_of(store: KnowledgeStore) -> State:
-    """The State behind a StateStore (a GroundActionModel is evaluated on one only)."""
-    if not isinstance(store, StateStore):
-        raise TypeError("a GroundActionModel needs a StateStore, got %s" % type(store).__name__)
-    return store.state
+    """The State behind a store (read whole: a GroundActionModel is for the offline executor)."""
+    return store.state if isinstance(store, StateStore) else store._read(store.knowledge.state)

@@ -6,10 +6,10 @@ Pure Python (no rospy): the ROS node (ros/nodes/dispatcher.py) and the offline s
 """
 from .clock import ManualClock
 from .dispatcher import CANCELLED, FAILED, RUNNING, SUCCEEDED, FailureKind, PlanDispatcher, PlanOutcome
-from .knowledge import KnowledgeView, StateKnowledge
+from .knowledge import StateKnowledge
 from .modes import MODES, make_policy
 from .plan import PlanItem, Precedence, make_items
 
-__all__ = ["PlanDispatcher", "PlanOutcome", "FailureKind", "PlanItem", "Precedence", "make_items", "KnowledgeView",
+__all__ = ["PlanDispatcher", "PlanOutcome", "FailureKind", "PlanItem", "Precedence", "make_items",
            "StateKnowledge", "ManualClock", "MODES", "make_policy", "RUNNING", "SUCCEEDED",
            "FAILED", "CANCELLED"]

@@ -33,7 +33,7 @@ from rosplan_multirobot.planning.graph import PlanGraph
 
 from .clock import Clock
 from .interference import Conditions, Effects, conditions_of, effects_of, first_negation, protected_whens
-from .knowledge import KnowledgeUnavailable, KnowledgeView, start_conditions_unsatisfied
+from .knowledge import KnowledgeBase, KnowledgeUnavailable, start_conditions_unsatisfied
 from .modes import make_policy
 from .plan import ActionRecord, ActionStatus, PlanItem, Precedence
 
@@ -76,7 +76,7 @@ class DispatchLog(Protocol):
 
 
 class PlanDispatcher:
-    def __init__(self, items: Sequence[PlanItem], mode: str, knowledge: KnowledgeView, sink: ItemSink,
+    def __init__(self, items: Sequence[PlanItem], mode: str, knowledge: KnowledgeBase, sink: ItemSink,
                  clock: Clock, precedences: Optional[Sequence[Precedence]] = None,
                  goal: Optional[Condition] = None, late_tolerance: float = 1.0,
                  action_timeout_factor: Optional[float] = 2.0, min_timeout: float = 1.0,

@@ -1,32 +1,16 @@
-"""What the dispatcher knows about the world: a view it can ask whether conditions hold.
+"""What the dispatcher asks of the world: whether an action's conditions hold.
 
-The same dispatcher core runs against the ROS knowledge base (ros/nodes/dispatcher.py fetches the state
-through the KB services) and against an offline State (the simulator), so both implement this.
+The dispatcher core reads any KnowledgeBase (knowledge/protocol.py): the ROS knowledge base
+through its client (ros/nodes/dispatcher.py) or an offline State (StateKnowledge, the simulator).
 """
 from typing import List
 
+from rosplan_multirobot.knowledge.protocol import KnowledgeBase, KnowledgeUnavailable, StateKnowledge
 from rosplan_multirobot.pddl import GroundAction, State
 
-
-class KnowledgeUnavailable(RuntimeError):
-    """The knowledge cannot be read now (the knowledge base does not answer)."""
-
-
-class KnowledgeView:
-    """Interface: `state()` returns the current State (or raises KnowledgeUnavailable)."""
-
-    def state(self) -> State:
-        raise NotImplementedError
-
-
-class StateKnowledge(KnowledgeView):
-    """A knowledge view over a State object that someone else (the simulator's executor) updates."""
-
-    def __init__(self, state: State) -> None:
-        self._state = state
-
-    def state(self) -> State:
-        return self._state
+# the dispatcher's names for them (its callers import them from here)
+__all__ = ["KnowledgeBase", "KnowledgeUnavailable", "StateKnowledge", "start_conditions_hold",
+           "start_conditions_unsatisfied"]
 
 
 def start_conditions_hold(action: GroundAction, state: State) -> bool:

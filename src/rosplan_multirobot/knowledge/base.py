@@ -32,6 +32,7 @@ from typing import (
     Mapping,
     MutableMapping,
     Optional,
+    Sequence,
     Set,
     Tuple,
     Type,
@@ -133,6 +134,25 @@ class Query:
     instance_type: str = ""
 
 
+def fact_update(op: UpdateOp, atom: AtomKey, keys: Sequence[str] = ()) -> Update:
+    """Update of one ground fact, its values keyed by the predicate's parameter names (by
+    position when `keys` does not name every argument)."""
+    return Update(op=op, kind=KnowledgeKind.FACT, name=atom[0], values=keyed_values(atom[1:], keys))
+
+
+def function_update(key: AtomKey, value: float, keys: Sequence[str] = ()) -> Update:
+    """Update that assigns `value` to one ground function."""
+    return Update(op=UpdateOp.ADD_KNOWLEDGE, kind=KnowledgeKind.FUNCTION, name=key[0],
+                  values=keyed_values(key[1:], keys), function_value=value)
+
+
+def keyed_values(args: Sequence[str], keys: Sequence[str]) -> List[Tuple[str, str]]:
+    """(key, value) pairs of a ground atom's arguments: the parameter names when there is one
+    per argument, else empty keys (bound by position)."""
+    names = list(keys) if len(keys) == len(args) else [""] * len(args)
+    return list(zip(names, args, strict=True))
+
+
 E = TypeVar("E", bound=Enum)
 
 
@@ -212,11 +232,11 @@ class KnowledgeBase:
     """Instances, facts, function values, goals and metric of one domain, checked and changed
     atomically (see the module's docstring)."""
     instances: Dict[str, str]
-    state: State
+    current: State                # the facts and values now (change them through apply_all only)
     goals: List[GoalLiteral]
     goal_extra: List[Condition]   # goal parts that are not literals (or, comparisons), kept as given
     _goal_extra_objects: FrozenSet[str]
-    metric: Optional[Tuple[Optimization, str]]
+    _metric_spec: Optional[Tuple[Optimization, str]]
     _metric_objects: FrozenSet[str]
 
     def __init__(self, domain: Domain, problem: Optional[Problem] = None) -> None:
@@ -233,20 +253,20 @@ class KnowledgeBase:
         self.clear()
         if problem is not None:
             self.instances = dict(problem.objects)
-            self.state = problem.init.copy()
+            self.current = problem.init.copy()
             self._set_goal(problem.goal)
-            self.metric = problem.metric
+            self._metric_spec = problem.metric
             self._metric_objects = self._objects_of_metric(problem.metric)
 
     def clear(self) -> None:
         """Forget everything but the domain (its constants stay)."""
         with self.lock:
             self.instances = dict(self.domain.constants)
-            self.state = State()
+            self.current = State()
             self.goals = []
             self.goal_extra = []
             self._goal_extra_objects = frozenset()
-            self.metric = None
+            self._metric_spec = None
             self._metric_objects = frozenset()
             # groups of ground facts of which exactly one holds (upstream's one-of constraints,
             # for contingent planners; the PDDL problem this base writes does not use them)
@@ -277,7 +297,7 @@ class KnowledgeBase:
             if not atoms:
                 raise KnowledgeError("a one-of constraint needs at least one fact")
             self.one_of.append(tuple(atoms))
-            return sum(a in self.state.facts for a in atoms)
+            return sum(a in self.current.facts for a in atoms)
 
     def _set_goal(self, goal: Condition) -> None:
         parts: List[Condition] = [goal]
@@ -299,6 +319,21 @@ class KnowledgeBase:
         return frozenset(mentioned_objects(parse_expression(metric[1], self.domain, self.instances)))
 
     # ------------------------------------------------------------ reading
+    def state(self) -> State:
+        """A copy of the facts and function values now."""
+        with self.lock:
+            return self.current.copy()
+
+    def literals_hold(self, literals: Sequence[GoalLiteral]) -> List[bool]:
+        """Whether each (positive, atom) literal holds now, in order."""
+        with self.lock:
+            return [(atom in self.current.facts) == positive for positive, atom in literals]
+
+    def metric(self) -> Optional[Tuple[str, str]]:
+        """(direction, expression text) of the metric, or None."""
+        with self.lock:
+            return self._metric_spec
+
     def goal(self) -> And:
         with self.lock:
             parts: List[Condition] = [Atom(a[0], a[1:]) if pos else Not(Atom(a[0], a[1:])) for pos, a in self.goals]
@@ -313,14 +348,14 @@ class KnowledgeBase:
             if predicate and predicate not in self.domain.predicates:
                 raise KnowledgeError("unknown predicate '%s'%s"
                                      % (clip(predicate), did_you_mean(predicate, self.domain.predicates)))
-            return sorted(f for f in self.state.facts if not predicate or f[0] == predicate)
+            return sorted(f for f in self.current.facts if not predicate or f[0] == predicate)
 
     def function_values(self, name: str = "") -> List[Tuple[AtomKey, float]]:
         with self.lock:
             if name and name not in self.domain.functions:
                 raise KnowledgeError("unknown function '%s'%s"
                                      % (clip(name), did_you_mean(name, self.domain.functions)))
-            return sorted((k, v) for k, v in self.state.fluents.items() if not name or k[0] == name)
+            return sorted((k, v) for k, v in self.current.fluents.items() if not name or k[0] == name)
 
     def instances_of(self, type_name: str = "") -> List[str]:
         with self.lock:
@@ -334,21 +369,21 @@ class KnowledgeBase:
     def metric_expression(self) -> Optional[Tuple[Optimization, Expr]]:
         """(direction, parsed expression) of the metric, or None."""
         with self.lock:
-            if not self.metric:
+            if not self._metric_spec:
                 return None
-            return self.metric[0], parse_expression(self.metric[1], self.domain, self.instances)
+            return self._metric_spec[0], parse_expression(self._metric_spec[1], self.domain, self.instances)
 
     def problem_text(self, name: Optional[str] = None) -> str:
         with self.lock:
-            return write_problem(self.domain, name or self.problem_name, self.instances, self.state,
-                                 self.goal(), self.metric)
+            return write_problem(self.domain, name or self.problem_name, self.instances, self.current,
+                                 self.goal(), self._metric_spec)
 
     # ------------------------------------------------------------ updates
     def apply(self, update: Update) -> None:
         """Apply one update, or raise KnowledgeError and change nothing."""
         self.apply_all([update])
 
-    def apply_all(self, updates: List[Update]) -> None:
+    def apply_all(self, updates: Sequence[Update]) -> None:
         """Apply every update in order, or none of them (KnowledgeError names the failing one)."""
         with self.lock:
             # an undo journal instead of a copy of the state: a small update to a large knowledge
@@ -392,7 +427,7 @@ class KnowledgeBase:
 
     def _metric(self, u: Update, op: UpdateOp, journal: _Journal) -> None:
         if op is UpdateOp.REMOVE_METRIC:
-            journal.set_attr(self, "metric", None)
+            journal.set_attr(self, "_metric_spec", None)
             journal.set_attr(self, "_metric_objects", frozenset())
             return
         try:
@@ -404,7 +439,7 @@ class KnowledgeBase:
             expr = parse_expression(u.expression, self.domain, self.instances, "<metric>")
         except PddlError as e:
             raise KnowledgeError("bad metric expression %s: %s" % (clip(repr(u.expression)), e.message)) from e
-        journal.set_attr(self, "metric", (direction, expr.to_pddl()))
+        journal.set_attr(self, "_metric_spec", (direction, expr.to_pddl()))
         journal.set_attr(self, "_metric_objects", frozenset(mentioned_objects(expr)))
 
     def _instance(self, u: Update, op: UpdateOp, journal: _Journal, removed: Set[str]) -> None:
@@ -432,9 +467,9 @@ class KnowledgeBase:
         else:
             raise KnowledgeError("removing an instance needs instance_name or instance_type")
         for o in doomed:
-            if o in self._metric_objects and self.metric is not None:
+            if o in self._metric_objects and self._metric_spec is not None:
                 raise KnowledgeError("instance '%s' is used by the metric (%s %s): remove or change the "
-                                     "metric first" % (o, self.metric[0], clip(self.metric[1])))
+                                     "metric first" % (o, self._metric_spec[0], clip(self._metric_spec[1])))
             if o in self._goal_extra_objects:
                 raise KnowledgeError("instance '%s' is used by a goal condition that is not a literal: "
                                      "it cannot be removed while that goal stands" % o)
@@ -446,10 +481,10 @@ class KnowledgeBase:
         """Drop the facts, function values and goal literals that name a removed instance."""
         def keep(atom: Pattern) -> bool:
             return doomed.isdisjoint(atom[1:])
-        if any(not keep(f) for f in self.state.facts):
-            journal.set_attr(self.state, "facts", {f for f in self.state.facts if keep(f)})
-        if any(not keep(k) for k in self.state.fluents):
-            journal.set_attr(self.state, "fluents", {k: v for k, v in self.state.fluents.items() if keep(k)})
+        if any(not keep(f) for f in self.current.facts):
+            journal.set_attr(self.current, "facts", {f for f in self.current.facts if keep(f)})
+        if any(not keep(k) for k in self.current.fluents):
+            journal.set_attr(self.current, "fluents", {k: v for k, v in self.current.fluents.items() if keep(k)})
         if any(not keep(a) for _, a in self.goals):
             journal.set_attr(self, "goals", [(p, a) for p, a in self.goals if keep(a)])
 
@@ -519,14 +554,14 @@ class KnowledgeBase:
         if op is UpdateOp.ADD_KNOWLEDGE:
             atom = _ground(pattern)
             if u.is_negative:
-                journal.discard(self.state.facts, atom)
+                journal.discard(self.current.facts, atom)
             else:
-                journal.add(self.state.facts, atom)
+                journal.add(self.current.facts, atom)
         elif op is UpdateOp.REMOVE_KNOWLEDGE:
             if None in pattern:
-                journal.set_attr(self.state, "facts", {f for f in self.state.facts if not _matches(pattern, f)})
+                journal.set_attr(self.current, "facts", {f for f in self.current.facts if not _matches(pattern, f)})
             else:
-                journal.discard(self.state.facts, _ground(pattern))
+                journal.discard(self.current.facts, _ground(pattern))
         elif op is UpdateOp.ADD_GOAL:
             lit = (not u.is_negative, _ground(pattern))
             if lit not in self.goals:
@@ -540,8 +575,8 @@ class KnowledgeBase:
             raise KnowledgeError("function values cannot be goals here (only facts)")
         if op is UpdateOp.REMOVE_KNOWLEDGE:
             pattern = self.bind(name, sig, u.values, "function", partial=True)
-            journal.set_attr(self.state, "fluents",
-                             {k: v for k, v in self.state.fluents.items() if not _matches(pattern, k)})
+            journal.set_attr(self.current, "fluents",
+                             {k: v for k, v in self.current.fluents.items() if not _matches(pattern, k)})
             return
         key = _ground(self.bind(name, sig, u.values, "function", partial=False))
         try:
@@ -552,9 +587,9 @@ class KnowledgeBase:
             raise KnowledgeError("function_value must be finite, got %r" % value)
         assign = _enum(AssignOp, u.assign_op, "assign operation")
         if assign is not AssignOp.ASSIGN:
-            if key not in self.state.fluents:
+            if key not in self.current.fluents:
                 raise KnowledgeError("cannot %s %s: it has no value yet" % (assign.value, atom_text(key)))
-            old = self.state.fluents[key]
+            old = self.current.fluents[key]
             if assign is AssignOp.SCALE_DOWN and value == 0:
                 raise KnowledgeError("cannot scale-down %s by 0" % atom_text(key))
             try:
@@ -566,7 +601,7 @@ class KnowledgeBase:
                 raise KnowledgeError("%s %s = %r by %r overflows (the result must be a finite number)"
                                      % (assign.value, atom_text(key), old, value))
             value = new
-        journal.set_item(self.state.fluents, key, value)
+        journal.set_item(self.current.fluents, key, value)
 
     # ------------------------------------------------------------ queries
     def query(self, items: List[Query]) -> List[Tuple[bool, str]]:
@@ -580,16 +615,16 @@ class KnowledgeBase:
             name, sig = self._lookup(self.domain.predicates, q.name, "predicate")
             pattern = self.bind(name, sig, q.values, "predicate", partial=True)
             if None in pattern:
-                present = any(_matches(pattern, f) for f in self.state.facts if f[0] == name)
+                present = any(_matches(pattern, f) for f in self.current.facts if f[0] == name)
             else:
-                present = pattern in self.state.facts
+                present = pattern in self.current.facts
             ok = present != bool(q.is_negative)
             text = atom_text(tuple(a or "?" for a in pattern))
             return ok, "" if ok else ("(not %s)" % text if q.is_negative else text)
         if kind is KnowledgeKind.FUNCTION:
             name, sig = self._lookup(self.domain.functions, q.name, "function")
             key = _ground(self.bind(name, sig, q.values, "function", partial=False))
-            value = self.state.fluents.get(key)
+            value = self.current.fluents.get(key)
             try:
                 wanted = float(q.function_value)
             except (TypeError, ValueError) as err:

@@ -126,16 +126,16 @@ def updates(draw):
 def consistent(kb) -> None:
     """Every stored fact, value and goal names known objects of the right types, every value is
     finite, and the problem text loads back into the same state."""
-    for atom in kb.state.facts:
+    for atom in kb.current.facts:
         kb.bind(atom[0], kb.domain.predicates[atom[0]], [("", a) for a in atom[1:]], "predicate", False)
-    for key, value in kb.state.fluents.items():
+    for key, value in kb.current.fluents.items():
         kb.bind(key[0], kb.domain.functions[key[0]], [("", a) for a in key[1:]], "function", False)
         assert math.isfinite(value)
     for _, atom in kb.goals:
         kb.bind(atom[0], kb.domain.predicates[atom[0]], [("", a) for a in atom[1:]], "predicate", False)
     again = parse_problem(kb.problem_text(), kb.domain)
-    assert again.init == kb.state
-    if kb.metric:
+    assert again.init == kb.current
+    if kb.metric():
         kb.metric_expression()
 
 

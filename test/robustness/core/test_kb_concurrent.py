@@ -44,8 +44,8 @@ def test_a_large_refused_array_overlapping_small_updates_leaves_only_the_small_o
     assert small_failures == []
     assert len(errors) == 3 and all("update %d of %d" % (n + 1, n + 1) in e for e in errors)
     assert all(("x%d" % i) in kb.instances for i in range(n))          # no removal left applied
-    assert len([f for f in kb.state.facts if f[0] == "visited" and f[1].startswith("x")]) == n
-    assert {("visited", "wp%d" % i) for i in range(11)} <= kb.state.facts
+    assert len([f for f in kb.current.facts if f[0] == "visited" and f[1].startswith("x")]) == n
+    assert {("visited", "wp%d" % i) for i in range(11)} <= kb.current.facts
 
 
 def test_eight_threads_of_all_or_nothing_moves_keep_one_robot_at_per_robot():
@@ -95,7 +95,7 @@ def test_an_unexpected_exception_inside_an_array_rolls_it_back_too():
         kb.apply_all(updates)
     assert snapshot(kb) == before
     kb.apply(fact("add_knowledge", "visited", "wp3"))     # and the next call works
-    assert ("visited", "wp3") in kb.state.facts
+    assert ("visited", "wp3") in kb.current.facts
 
 
 class _BreaksWhenRead:

@@ -15,26 +15,26 @@ def test_upstream_labels_bind_by_position():
                   fact("add_knowledge", "robot_at", "robot1", "wp3", keys=[LABEL, LABEL]),
                   fact("add_knowledge", "visited", "wp3", keys=[LABEL])])
     assert kb.facts("robot_at") == [("robot_at", "robot1", "wp3"), ("robot_at", "robot2", "wp0")]
-    assert ("visited", "wp3") in kb.state.facts
+    assert ("visited", "wp3") in kb.current.facts
 
 
 def test_names_in_any_order_bind_by_name():
     kb = doors_kb()
     kb.apply(fact("add_knowledge", "robot_at", "wp5", "robot1", keys=["wp", "v"]))
-    assert ("robot_at", "robot1", "wp5") in kb.state.facts
+    assert ("robot_at", "robot1", "wp5") in kb.current.facts
 
 
 def test_a_key_that_names_its_own_position_mixes_with_labels():
     kb = doors_kb()
     kb.apply(fact("add_knowledge", "robot_at", "robot2", "wp6", keys=["v", "location"]))
-    assert ("robot_at", "robot2", "wp6") in kb.state.facts
+    assert ("robot_at", "robot2", "wp6") in kb.current.facts
 
 
 def test_functions_and_queries_read_labels_by_position_too():
     kb = doors_kb()
     kb.apply(Update(op="add_knowledge", kind="function", name="distance", values=[(LABEL, "wp0"), (LABEL, "wp1")],
                     function_value=7.0))
-    assert kb.state.fluents[("distance", "wp0", "wp1")] == 7.0
+    assert kb.current.fluents[("distance", "wp0", "wp1")] == 7.0
     assert kb.query([Query(name="robot_at", values=[(LABEL, "robot1"), (LABEL, "wp1")])]) == [(True, "")]
     assert kb.query([Query(name="robot_at", values=[(LABEL, "robot1")])]) == [(True, "")]
 
@@ -76,7 +76,7 @@ def test_keys_of_which_none_names_a_parameter_are_read_by_position_and_warned():
     parameters."""
     kb, told = warned_kb()
     kb.apply(fact("add_knowledge", "robot_at", "robot1", "wp5", keys=["robot", "place"]))
-    assert ("robot_at", "robot1", "wp5") in kb.state.facts
+    assert ("robot_at", "robot1", "wp5") in kb.current.facts
     assert len(told) == 1
     assert ("predicate 'robot_at': no key of 'robot', 'place' names a parameter of it (v, wp): "
             "the values are read by position") == told[0]
@@ -86,7 +86,7 @@ def test_a_function_or_query_with_no_matching_key_warns_too():
     kb, told = warned_kb()
     kb.apply(Update(op="add_knowledge", kind="function", name="distance", values=[("a", "wp0"), ("b", "wp1")],
                     function_value=3.0))
-    assert kb.state.fluents[("distance", "wp0", "wp1")] == 3.0
+    assert kb.current.fluents[("distance", "wp0", "wp1")] == 3.0
     assert kb.query([Query(name="robot_at", values=[("robot", "robot1"), ("place", "wp1")])]) == [(True, "")]
     assert len(told) == 2
     assert "'distance': no key of 'a', 'b' names a parameter of it (from, to)" in told[0]
@@ -109,5 +109,5 @@ def test_no_warning_when_a_key_names_a_parameter_is_empty_or_is_upstreams_label(
     kb, told = warned_kb()
     values = ["wp5", "robot1"] if keys == ["wp", "v"] else ["robot1", "wp5"]
     kb.apply(fact("add_knowledge", "robot_at", *values, keys=keys))
-    assert ("robot_at", "robot1", "wp5") in kb.state.facts
+    assert ("robot_at", "robot1", "wp5") in kb.current.facts
     assert told == []

@@ -31,8 +31,8 @@ def refused(kb, updates, message):
 
 def still_works(kb):
     kb.apply(fact("add_knowledge", "visited", "wp2"))
-    assert ("visited", "wp2") in kb.state.facts
-    assert parse_problem(kb.problem_text(), kb.domain).init == kb.state
+    assert ("visited", "wp2") in kb.current.facts
+    assert parse_problem(kb.problem_text(), kb.domain).init == kb.current
 
 
 @pytest.mark.parametrize("updates", [
@@ -51,7 +51,7 @@ def test_an_instance_the_metric_names_cannot_be_removed(updates):
 def test_after_the_metric_is_removed_the_instance_can_go_and_nothing_names_it():
     kb = with_metric()
     kb.apply_all([Update(op="remove_metric"), instance("remove_knowledge", "wp0")])
-    assert "wp0" not in kb.instances and kb.metric is None
+    assert "wp0" not in kb.instances and kb.metric() is None
     text = kb.problem_text()
     assert "wp0" not in text
     parse_problem(text, kb.domain)
@@ -70,7 +70,7 @@ def test_removing_an_instance_removes_its_facts_values_and_goal_literals():
     text = kb.problem_text()
     assert "wp9" not in text
     again = parse_problem(text, kb.domain)
-    assert again.init == kb.state and KnowledgeBase(kb.domain, again).goals == kb.goals
+    assert again.init == kb.current and KnowledgeBase(kb.domain, again).goals == kb.goals
 
 
 def test_an_instance_a_non_literal_goal_names_cannot_be_removed():
@@ -126,7 +126,7 @@ def test_good_names_with_dashes_digits_and_capitals_are_accepted():
     kb = doors_kb()
     kb.apply_all([instance("add_knowledge", "wp-11"), instance("add_knowledge", "Dock_2"),
                   fact("add_knowledge", "visited", "dock_2")])
-    assert kb.instances["dock_2"] == "waypoint" and ("visited", "dock_2") in kb.state.facts
+    assert kb.instances["dock_2"] == "waypoint" and ("visited", "dock_2") in kb.current.facts
     parse_problem(kb.problem_text(), kb.domain)
 
 
@@ -135,8 +135,8 @@ def test_an_instance_removed_and_added_again_in_one_array_starts_with_no_facts()
     kb.apply_all([instance("add_knowledge", "wp20"), fact("add_knowledge", "visited", "wp20")])
     kb.apply_all([instance("remove_knowledge", "wp20"), fact("add_knowledge", "visited", "wp3"),
                   instance("add_knowledge", "wp20"), fact("add_knowledge", "connected", "wp20", "wp3")])
-    assert ("visited", "wp20") not in kb.state.facts
-    assert ("connected", "wp20", "wp3") in kb.state.facts and ("visited", "wp3") in kb.state.facts
+    assert ("visited", "wp20") not in kb.current.facts
+    assert ("connected", "wp20", "wp3") in kb.current.facts and ("visited", "wp3") in kb.current.facts
 
 
 def test_ten_thousand_instances_removed_in_one_array_take_their_facts_and_goals():
@@ -148,6 +148,6 @@ def test_ten_thousand_instances_removed_in_one_array_take_their_facts_and_goals(
     kb.apply_all([u for i in range(n) for u in (instance("remove_knowledge", "x%d" % i),
                                                   fact("add_knowledge", "visited", "wp%d" % (i % 11)))])
     assert not [o for o in kb.instances if o.startswith("x")]
-    assert not [f for f in kb.state.facts if f[1].startswith("x")]
+    assert not [f for f in kb.current.facts if f[1].startswith("x")]
     assert not [a for _, a in kb.goals if a[1].startswith("x")]
     assert snapshot(kb)[0] == snapshot(doors_kb())[0]

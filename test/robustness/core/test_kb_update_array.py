@@ -78,7 +78,7 @@ def test_an_array_at_the_limit_is_applied(node):
     start = time.monotonic()
     assert handlers["~update_array"](array([ADD] * len(items), items)).success is True
     took = time.monotonic() - start
-    assert all(("visited", x) in kb.state.facts for x in names)
+    assert all(("visited", x) in kb.current.facts for x in names)
     assert lines == []
     assert took < 5.0, "10,000 items took %.1f s, past the dispatcher's knowledge base deadline" % took
 
@@ -117,7 +117,7 @@ def test_items_are_converted_outside_the_lock_a_query_is_answered_meanwhile(node
         ok = handlers[service](KnowledgeUpdateServiceRequest(update_type=ADD, knowledge=visited("wp4"))).success
     else:
         ok = handlers[service](array([ADD, ADD], [visited("wp4"), visited("wp5")])).success
-    assert ok is True and ("visited", "wp4") in kb.state.facts
+    assert ok is True and ("visited", "wp4") in kb.current.facts
     assert others_got_the_lock == [True]
 
 
@@ -133,6 +133,6 @@ def test_keys_that_name_no_parameter_are_logged_by_the_node(node):
     n, kb, handlers, lines = node
     assert handlers["~update"](KnowledgeUpdateServiceRequest(update_type=ADD,
                                                              knowledge=visited("wp6", key="place"))).success
-    assert ("visited", "wp6") in kb.state.facts
+    assert ("visited", "wp6") in kb.current.facts
     assert lines == ["predicate 'visited': no key of 'place' names a parameter of it (wp): the values are "
                      "read by position"]

@@ -74,7 +74,7 @@ def test_a_long_metric_through_the_knowledge_base():
     kb = doors_kb()
     kb.apply(Update(op="add_metric", optimization="minimize",
                     expression="(+ %s)" % " ".join(["(distance wp0 wp1)"] * 2000)))
-    assert kb.metric_expression()[1].value(kb.state) == pytest.approx(2000 * 2.121)
+    assert kb.metric_expression()[1].value(kb.current) == pytest.approx(2000 * 2.121)
     before = snapshot(kb)
     with pytest.raises(KnowledgeError, match="nested deeper"):
         kb.apply(Update(op="add_metric", optimization="minimize", expression=nested("- 1", DEPTH, "1")))
@@ -102,7 +102,7 @@ def test_a_two_thousand_token_prefix_sum_is_read_without_recursion():
         assert text.count("(") == 1 and text.count("1.0") == n
         kb = doors_kb()
         kb.apply(Update(op="add_metric", optimization="minimize", expression=text))
-        assert kb.metric_expression()[1].value(kb.state) == n
+        assert kb.metric_expression()[1].value(kb.current) == n
 
 
 def test_deep_mixed_prefix_tokens_are_a_clear_error_in_the_knowledge_base():

@@ -1,5 +1,6 @@
-"""A client of the knowledge base node with the in-process KnowledgeBase's reading and update
-methods: state, facts, function values, goals, instances, metric, operators, query, apply_all.
+"""A client of the knowledge base node: a KnowledgeBase (knowledge/protocol.py: state, facts,
+function values, goals, instances, metric, literals_hold, apply_all, as the in-process core
+knowledge base has them) over its services, plus the domain's operators and query_state.
 
 Every call answers within the client's deadline or raises KnowledgeBaseUnavailable naming the
 service and why (rospy's own service calls have no deadline: a stopped node would block the
@@ -30,6 +31,7 @@ from rosplan_knowledge_msgs.srv import (
 
 from rosplan_multirobot.knowledge import Query, Update
 from rosplan_multirobot.knowledge.base import GoalLiteral
+from rosplan_multirobot.knowledge.protocol import KnowledgeUnavailable
 from rosplan_multirobot.pddl import And, Domain, State
 from rosplan_multirobot.pddl.model import Signature
 from rosplan_multirobot.pddl.state import AtomKey
@@ -55,9 +57,10 @@ ProxyFactory = Callable[[str, Any], Callable[..., Msg]]
 Waiter = Callable[[str, float], None]
 
 
-class KnowledgeBaseError(RuntimeError):
+class KnowledgeBaseError(KnowledgeUnavailable):
     """A call to the knowledge base node did not give a usable answer: `service` says which
-    call, `why` what went wrong."""
+    call, `why` what went wrong. A KnowledgeUnavailable (knowledge/protocol.py), as the
+    dispatcher and the action lifecycle expect of any KnowledgeBase."""
 
     def __init__(self, service: str, why: str) -> None:
         super().__init__("%s: %s" % (service, why))

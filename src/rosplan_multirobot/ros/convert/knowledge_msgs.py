@@ -26,7 +26,7 @@ from rosplan_knowledge_msgs.msg import (
 )
 
 from rosplan_multirobot.knowledge import KnowledgeError, Query, Update
-from rosplan_multirobot.knowledge.base import GoalLiteral, KnowledgeKind, UpdateOp
+from rosplan_multirobot.knowledge.base import GoalLiteral, KnowledgeKind, UpdateOp, keyed_values
 from rosplan_multirobot.pddl import Action, Domain
 from rosplan_multirobot.pddl.model import (
     Add,
@@ -189,22 +189,6 @@ def update_msg(update: Update) -> Tuple[int, Msg]:
     return UPDATE_CODES[op], item
 
 
-def fact_update(op: UpdateOp, atom: AtomKey, keys: Sequence[str] = ()) -> Update:
-    """Update of one ground fact, its values keyed by the predicate's parameter names."""
-    return Update(op=op, kind=KnowledgeKind.FACT, name=atom[0], values=_pairs(atom[1:], keys))
-
-
-def function_update(key: AtomKey, value: float, keys: Sequence[str] = ()) -> Update:
-    """Update that assigns `value` to one ground function."""
-    return Update(op=UpdateOp.ADD_KNOWLEDGE, kind=KnowledgeKind.FUNCTION, name=key[0],
-                  values=_pairs(key[1:], keys), function_value=value)
-
-
-def _pairs(args: Sequence[str], keys: Sequence[str]) -> List[Tuple[str, str]]:
-    names = list(keys) if len(keys) == len(args) else [""] * len(args)
-    return list(zip(names, args, strict=True))
-
-
 def query_from_item(item: Msg) -> Query:
     """Plain Query of a KnowledgeItem; KnowledgeError for an out-of-range knowledge_type."""
     if item.knowledge_type not in KINDS:
@@ -230,7 +214,7 @@ def query_item(query: Query) -> Msg:
 def fact_query(literal: GoalLiteral, keys: Sequence[str] = ()) -> Query:
     """Query whether a (positive, atom) literal holds, keyed by the predicate's parameter names."""
     positive, atom = literal
-    return Query(kind=KnowledgeKind.FACT, name=atom[0], values=_pairs(atom[1:], keys), is_negative=not positive)
+    return Query(kind=KnowledgeKind.FACT, name=atom[0], values=keyed_values(atom[1:], keys), is_negative=not positive)
 
 
 # ---------------------------------------------------------------- expressions

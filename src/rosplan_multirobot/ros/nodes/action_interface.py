@@ -23,7 +23,7 @@ the offline executor uses; this class translates messages and knowledge-base cal
 """
 import threading
 from dataclasses import dataclass
-from typing import Callable, Dict, Iterable, List, Mapping, Optional, Sequence, Set, Tuple
+from typing import Dict, List, Mapping, Optional, Sequence, Tuple
 
 import rospy
 from diagnostic_msgs.msg import KeyValue
@@ -33,17 +33,12 @@ from rosplan_multirobot.actions.feedback import Feedback
 from rosplan_multirobot.actions.lifecycle import (
     CANCEL_ACTION,
     ActionLifecycle,
-    Applied,
     Dispatch,
-    FluentKey,
     Goal,
     KnowledgeStore,
-    Literal,
     OperatorModel,
-    StoreError,
     Verdict,
 )
-from rosplan_multirobot.actions.lifecycle import Atom as LifecycleAtom
 from rosplan_multirobot.actions.matching import GroundFact
 from rosplan_multirobot.knowledge import Update
 from rosplan_multirobot.knowledge.base import KnowledgeKind, UpdateOp
@@ -56,7 +51,7 @@ from rosplan_multirobot.ros.adapters.kb_client import (
 )
 from rosplan_multirobot.ros.adapters.node_context import NodeContext
 from rosplan_multirobot.ros.adapters.topics import absolute_name, sibling
-from rosplan_multirobot.ros.convert.knowledge_msgs import OperatorEffects, fact_query, fact_update
+from rosplan_multirobot.ros.convert.knowledge_msgs import OperatorEffects
 
 DEFAULT_DISPATCH_TOPIC = "/kcl_rosplan/action_dispatch"
 DEFAULT_FEEDBACK_TOPIC = "/kcl_rosplan/action_feedback"
@@ -82,55 +77,6 @@ def operator_model(op: OperatorEffects, bindings: Mapping[str, str]) -> Operator
     """The lifecycle's model of an operator ground with a dispatch's bindings."""
     conditions, effects = op.ground(bindings)
     return OperatorModel(conditions, effects)
-
-
-class KnowledgeBaseStore(KnowledgeStore):
-    """The knowledge base node, through query_state and update_array; facts keyed by the
-    predicates' parameter names (`predicate_keys`: () -> {predicate: [parameter names]})."""
-
-    def __init__(self, kb: KnowledgeBaseClient,
-                 predicate_keys: Callable[[], Mapping[str, Sequence[str]]]) -> None:
-        self.kb = kb
-        self.predicate_keys = predicate_keys
-
-    def _ask(self, literals: Sequence[Literal]) -> List[bool]:
-        keys = self.predicate_keys()
-        try:
-            return self.kb.query([fact_query(lit, keys.get(lit[1][0], ())) for lit in literals])
-        except KnowledgeBaseError as e:
-            raise StoreError(str(e)) from e
-
-    def false_literals(self, literals: Iterable[Literal]) -> List[Literal]:
-        literals = list(literals)
-        if not literals:
-            return []
-        results = self._ask(literals)
-        return [lit for lit, ok in zip(literals, results, strict=True) if not ok]
-
-    def true_atoms(self, atoms: Iterable[LifecycleAtom]) -> Set[LifecycleAtom]:
-        atoms = sorted(set(atoms))
-        if not atoms:
-            return set()
-        results = self._ask([(True, a) for a in atoms])
-        return {a for a, ok in zip(atoms, results, strict=True) if ok}
-
-    def fluent_values(self, keys: Iterable[FluentKey]) -> Dict[FluentKey, Optional[float]]:
-        if list(keys):
-            raise StoreError("numeric effects are not applied by action interfaces")
-        return {}
-
-    def write(self, applied: Applied, fluents: Mapping[FluentKey, float]) -> None:
-        if fluents:
-            raise StoreError("numeric effects are not applied by action interfaces")
-        keys = self.predicate_keys()
-        updates = [fact_update(UpdateOp.REMOVE_KNOWLEDGE, a, keys.get(a[0], ())) for a in sorted(applied.removed)]
-        updates += [fact_update(UpdateOp.ADD_KNOWLEDGE, a, keys.get(a[0], ())) for a in sorted(applied.added)]
-        try:
-            self.kb.apply_all(updates)
-        except KnowledgeBaseRefused as e:
-            raise StoreError("%s refused the update (see its log)" % self.kb.kb) from e
-        except KnowledgeBaseError as e:
-            raise StoreError(str(e)) from e
 
 
 class ActionInterface:
@@ -159,7 +105,8 @@ class ActionInterface:
         self._operator: Optional[OperatorEffects] = None
         self._predicate_keys: Dict[str, List[str]] = {}
         self.kb_client = KnowledgeBaseClient(self.kb, timeout=float(self.node.get_param("kb_timeout", 10.0)))
-        self.store = KnowledgeBaseStore(self.kb_client, lambda: self._predicate_keys)
+        # facts keyed by the predicates' parameter names, read with the operator
+        self.store = KnowledgeStore(self.kb_client, lambda name: self._predicate_keys.get(name, ()))
         self.lifecycle = ActionLifecycle(
             self.store, robot_name=self.robot_name, action_names=[self.pddl_action_name],
             robot_param_key=self.robot_param_key, owns_effects=self.apply_effects,

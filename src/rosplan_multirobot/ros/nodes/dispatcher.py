@@ -37,7 +37,7 @@ anything: the check then refuses nothing.
 """
 import threading
 import time
-from typing import Dict, List, Mapping, Optional, Tuple
+from typing import Dict, List, Mapping, Tuple
 
 import actionlib
 import rosgraph
@@ -52,7 +52,6 @@ from rosplan_dispatch_msgs.msg import (
     NonBlockingDispatchResult,
 )
 from rosplan_dispatch_msgs.srv import DispatchService, DispatchServiceResponse
-from rosplan_knowledge_msgs.msg import StatusUpdate
 from std_msgs.msg import String
 from std_srvs.srv import Empty, EmptyResponse
 
@@ -65,19 +64,20 @@ from rosplan_multirobot.dispatch.feedback_source import FeedbackSources
 from rosplan_multirobot.dispatch.freshness import held_plan_id, parsed_plan_id, stale_plan
 from rosplan_multirobot.dispatch.graph_order import precedences_from_plan_graph
 from rosplan_multirobot.dispatch.interfaces import Offer, missing_text, offers_from_graph, unserved
-from rosplan_multirobot.dispatch.knowledge import KnowledgeUnavailable, KnowledgeView
+from rosplan_multirobot.dispatch.knowledge import KnowledgeUnavailable
 from rosplan_multirobot.dispatch.latency import NextDispatchLatency
 from rosplan_multirobot.dispatch.ledger import CANCEL_ACTION
 from rosplan_multirobot.dispatch.params import resolve_dispatch_params
 from rosplan_multirobot.dispatch.plan import DEFAULT_ROBOT_KEY, ActionStatus
 from rosplan_multirobot.knowledge import Update
-from rosplan_multirobot.knowledge.base import UpdateOp
+from rosplan_multirobot.knowledge.base import UpdateOp, fact_update, function_update
 from rosplan_multirobot.msg import ActionRefusal
-from rosplan_multirobot.pddl import And, Domain, PddlError, State, ground_action, load_domain
+from rosplan_multirobot.pddl import Domain, PddlError, State, ground_action, load_domain
 from rosplan_multirobot.pddl.model import Signature
 from rosplan_multirobot.pddl.vocabulary import robot_key_problems
 from rosplan_multirobot.planning.graph import build_plan_graph
 from rosplan_multirobot.ros.adapters.clock import bounded_sleep
+from rosplan_multirobot.ros.adapters.kb_cache import CachedKnowledgeBase
 from rosplan_multirobot.ros.adapters.kb_client import (
     KnowledgeBaseClient,
     KnowledgeBaseError,
@@ -87,7 +87,7 @@ from rosplan_multirobot.ros.adapters.kb_client import (
 from rosplan_multirobot.ros.adapters.liveness import NodeState, NodeWatch, ping
 from rosplan_multirobot.ros.adapters.log_limit import WarningLimiter
 from rosplan_multirobot.ros.adapters.topics import absolute_name, private_name, sibling
-from rosplan_multirobot.ros.convert.knowledge_msgs import fact_update, function_update, parameter_names
+from rosplan_multirobot.ros.convert.knowledge_msgs import parameter_names
 from rosplan_multirobot.ros.convert.plan_conversion import (
     PlanMessageError,
     action_dispatch,
@@ -118,33 +118,6 @@ class RosLog:
 
     def warning(self, text, *args):
         rospy.logwarn(text, *args)
-
-
-class KnowledgeBaseView(KnowledgeView):
-    """The knowledge base's state for the dispatcher core, read through the client when it
-    changed (the knowledge base's status/update says when); KnowledgeUnavailable when the
-    knowledge base does not answer within the client's deadline."""
-
-    def __init__(self, client: KnowledgeBaseClient) -> None:
-        self.client = client
-        self._state: Optional[State] = None
-        rospy.Subscriber(client.service("status/update"), StatusUpdate, lambda _: self.invalidate())
-
-    def invalidate(self) -> None:
-        self._state = None
-
-    def state(self) -> State:
-        state = self._state
-        if state is None:
-            try:
-                state = self._state = self.client.state()
-            except KnowledgeBaseError as e:
-                raise KnowledgeUnavailable(str(e)) from e
-        return state
-
-    def goal(self) -> And:
-        """The goal's literals; KnowledgeBaseError when they cannot be read."""
-        return self.client.goal()
 
 
 class PlanObjects:
@@ -247,7 +220,7 @@ class DispatcherNode:
         # persistent connections: the state is read again after every feedback
         self.kb_client = KnowledgeBaseClient(self.kb, timeout=min(self.kb_timeout, 5.0),
                                              proxy_factory=PersistentProxy)
-        self.knowledge = KnowledgeBaseView(self.kb_client)
+        self.knowledge = CachedKnowledgeBase(self.kb_client)
         self.dispatch_topic = private_name("action_dispatch_topic", "/kcl_rosplan/action_dispatch")
         self.pub = rospy.Publisher(self.dispatch_topic, ActionDispatch, queue_size=100)
         self.dot_pub = rospy.Publisher(private_name("plan_graph_topic", "plan_graph"), String,
