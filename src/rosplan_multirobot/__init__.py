@@ -1,0 +1,1 @@
+"""ROSPlan-compatible multirobot planning, dispatch and navigation; rospy only in ros/."""

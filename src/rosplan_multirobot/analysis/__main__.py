@@ -1,4 +1,6 @@
-"""python -m rosplan_multirobot.analysis BAG --out DIR [--scenario S.yaml | --domain D.pddl]
+"""Metrics and plots of a recorded run.
+
+    python -m rosplan_multirobot.analysis BAG --out DIR [--scenario S.yaml | --domain D.pddl]
         [--world WORLD.yaml] [--robot-key KEY]
 
 Writes DIR/metrics.json and the plots that have data (gantt.png; trajectories.png with poses,

@@ -1,4 +1,4 @@
-"""Batch runs on MovingAI instances:
+"""Batch runs on MovingAI instances.
 
   python -m rosplan_multirobot.bench.mapf_batch --map M.map --scen M.scen -n 100 [--model four_connected]
       [--restarts 50] [--seed 0] [--budget 30] [--json out.json]

@@ -1,5 +1,5 @@
 """Is the plan the dispatcher holds the last one parsed? (issue 31: a plan the parser could not
-publish left the one before it on the plan topic, and dispatch_plan ran that one.)
+publish left the one before it on the plan topic, and dispatch_plan ran that one).
 
 The parsing interface gives every plan an id larger than the last (ActionDispatch.plan_id of
 each action) and keeps the latest in a parameter beside its plan topic; the dispatcher refuses a

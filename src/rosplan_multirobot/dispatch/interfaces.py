@@ -1,5 +1,5 @@
 """Before the first dispatch: does a live action interface serve every action of the plan, its
-robot and its operator? (issue 27, item 4)
+robot and its operator (issue 27, item 4)?
 
 Without this check an action no interface takes (open_door for a robot that has only a goto
 interface) is refused by every interface as "other robot" and then waits out the action timeout,

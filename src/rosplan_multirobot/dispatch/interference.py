@@ -1,5 +1,5 @@
 """The multirobot mode's interference check: does a candidate's effect negate a condition of an
-action still running? (A candidate that would break one waits until that action has ended.)"""
+action still running? A candidate that would break one waits until that action has ended."""
 from typing import Optional, Set, Tuple
 
 from rosplan_multirobot.pddl import GroundAction

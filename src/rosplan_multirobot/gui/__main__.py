@@ -1,4 +1,5 @@
-"""Serve the scenario GUI without ROS (editing and generating only; no live view):
+"""Serve the scenario GUI without ROS (editing and generating only; no live view).
+
     python -m rosplan_multirobot.gui [--host 127.0.0.1] [--port 8085] [--out DIR] [--allow DIR ...]
 
 Files are opened only under the package, OUT and the --allow directories. SIGINT and SIGTERM

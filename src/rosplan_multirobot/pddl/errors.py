@@ -38,7 +38,7 @@ def _escaped(match: "re.Match[str]") -> str:
 
 
 def escape_controls(text: str) -> str:
-    """text safe for one log record: control characters written as \\xNN or \\uNNNN (an ANSI
+    r"""text safe for one log record: control characters written as \xNN or \uNNNN (an ANSI
     escape or a carriage return in a name cannot repaint the terminal), and every line after the
     first indented, so no text from input can pass for a record of its own in rosout.log."""
     return _CONTROLS.sub(_escaped, text).replace("\n", "\n    ")

@@ -275,7 +275,7 @@ _Members: TypeAlias = "OrderedDict[int, Tuple[int, _Happening]]"
 class _AtomSides:
     """One atom's open conflicts, per side (True: the atom holds, False: it does not). A write
     of one side conflicts with every later happening of the other side, a need of one side with
-    every later write of the other (two needs, or two writes of one side, never conflict):
+    every later write of the other (two needs, or two writes of one side, never conflict).
 
     * ``writers[p]``: writers of p a later writer of not-p must follow;
     * ``unsupported[p]``: writers of p a later need of not-p must follow. A need that the latest

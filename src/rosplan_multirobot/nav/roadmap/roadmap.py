@@ -296,7 +296,7 @@ def _build_roadmap(world: World, params: RoadmapParams,
             state[0], state[1] = p
             return True
 
-        def sampleNear(self, state: Any, near: Any, distance: float) -> bool:
+        def sampleNear(self, state: Any, near: Any, distance: float) -> bool:  # noqa: N802  OMPL's name
             return False   # used only by PRM's expansion phase, which we do not run
 
     samplers: List[SeededSampler] = []
