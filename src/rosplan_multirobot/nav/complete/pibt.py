@@ -43,22 +43,87 @@ def make_pibt(graph: MapfGraph, goals: Sequence[int], dist: npt.NDArray[np.signe
     `dist` is the agents' distance matrix (row a: distances to goals[a], see
     DistanceTables.matrix) and `neighbours` the padded neighbour table, whose sentinel vertex
     graph.size has a distance above any real one. The state (occupancy lists over vertices)
-    lives in the closure and is cleared after every call; closures keep the hot path on fast
-    local and cell variables.
+    lives in the closures and is cleared after every call; closures keep the hot path on fast
+    local and cell variables, so the parts below share the state by closing over the same lists.
     """
-    adjacency = graph.neighbours
-    degree = [len(row) for row in adjacency]
     n_agents = len(goals)
-    sentinel = graph.size
-    goal_of = list(goals)
     occ_now = [NO_AGENT] * graph.size
     occ_next = [NO_AGENT] * graph.size
+    rank = _ranker(graph, dist, neighbours, n_agents, seed)
+    # per agent, this step's moves best first (set by `step` before any `plan`)
+    ranked: List[List[int]] = []
+    swap_partner = _swap_partner_finder(graph, goals, dist, occ_now) if swap else None
+    plan = _planner(ranked, occ_now, occ_next, graph.size, swap_partner)
+    rotates = _rotation_finder(n_agents, occ_now)
+
+    def step(config: Config, who: Sequence[int], where: Sequence[int],
+             order: Sequence[int]) -> Optional[Config]:
+        q_from = list(config)
+        q_to = [NO_AGENT] * n_agents
+        for a in range(n_agents):
+            occ_now[q_from[a]] = a
+        ok = True
+        for a, u in zip(who, where, strict=True):
+            q_to[a] = u
+        for a in who:
+            u = q_to[a]
+            if occ_next[u] != NO_AGENT:
+                ok = False
+                break
+            j = occ_now[u]
+            if j != NO_AGENT and j != a and q_to[j] == q_from[a]:
+                ok = False
+                break
+            occ_next[u] = a
+        if ok:
+            ranked[:] = rank(config)
+            for a in order:
+                if q_to[a] == NO_AGENT and not plan(a, q_from, q_to):
+                    ok = False
+                    break
+        if ok and not rotations and rotates(q_from, q_to):
+            ok = False
+        for a in range(n_agents):
+            occ_now[q_from[a]] = NO_AGENT
+            u = q_to[a]
+            if u != NO_AGENT:
+                occ_next[u] = NO_AGENT
+        return tuple(q_to) if ok else None
+
+    return step
+
+
+# swap_partner(agent, its best move, q_from, q_to) -> the agent to drag along, or NO_AGENT
+SwapPartner = Callable[[int, int, List[int], List[int]], int]
+
+
+def _ranker(graph: MapfGraph, dist: npt.NDArray[np.signedinteger], neighbours: npt.NDArray[np.int64],
+            n_agents: int, seed: int) -> Callable[[Config], List[List[int]]]:
+    """rank(config): every agent's moves from its vertex, best first."""
     noise = np.random.default_rng(seed)
     # each vertex's moves: its neighbours, then itself (waiting), sentinel-padded to one width
     moves = np.concatenate((neighbours, np.arange(graph.size + 1, dtype=np.int64)[:, None]), axis=1)
     agent_rows = np.arange(n_agents, dtype=np.int64)[:, None]
-    # per agent, this step's moves best first (set by `step` before any `plan`)
-    ranked: List[List[int]] = []
+
+    def rank(config: Config) -> List[List[int]]:
+        # all agents' moves at once: distance to the goal plus a random tie-breaker in [0, 1),
+        # sorted per agent (the sentinel's distance, size + 1, puts it after every real move)
+        cols = moves[np.asarray(config, dtype=np.int64)]
+        keys = dist[agent_rows, cols] + noise.random(cols.shape)
+        order = np.argsort(keys, axis=1)
+        ranked_moves: List[List[int]] = np.take_along_axis(cols, order, axis=1).tolist()
+        return ranked_moves
+
+    return rank
+
+
+def _corridor_checks(graph: MapfGraph, goals: Sequence[int], dist: npt.NDArray[np.signedinteger],
+                     occ_now: List[int]) -> Tuple[Callable[[int, int, int, int], bool],
+                                                  Callable[[int, int], bool]]:
+    """(swap_required, swap_possible): the two walks along a corridor of LaCAM*'s swap."""
+    adjacency = graph.neighbours
+    degree = [len(row) for row in adjacency]
+    goal_of = list(goals)
 
     def side_vertices(v_pusher: int, v_puller: int) -> Tuple[int, int]:
         # (how many neighbours of the puller's vertex are ways on, one of them): the pusher's
@@ -99,6 +164,14 @@ def make_pibt(graph: MapfGraph, goals: Sequence[int], dist: npt.NDArray[np.signe
             v_pusher, v_puller = v_puller, tmp
         return False
 
+    return swap_required, swap_possible
+
+
+def _swap_partner_finder(graph: MapfGraph, goals: Sequence[int], dist: npt.NDArray[np.signedinteger],
+                         occ_now: List[int]) -> SwapPartner:
+    adjacency = graph.neighbours
+    swap_required, swap_possible = _corridor_checks(graph, goals, dist, occ_now)
+
     def swap_partner(i: int, best: int, q_from: List[int], q_to: List[int]) -> int:
         here = q_from[i]
         j = occ_now[best]
@@ -114,11 +187,18 @@ def make_pibt(graph: MapfGraph, goals: Sequence[int], dist: npt.NDArray[np.signe
                     return k
         return NO_AGENT
 
+    return swap_partner
+
+
+def _planner(ranked: List[List[int]], occ_now: List[int], occ_next: List[int], sentinel: int,
+             swap_partner: Optional[SwapPartner]) -> Callable[[int, List[int], List[int]], bool]:
+    """plan(agent, q_from, q_to): PIBT's recursive choice of one agent's next vertex."""
+
     def plan(i: int, q_from: List[int], q_to: List[int]) -> bool:
         here = q_from[i]
         cands = ranked[i]
         partner = NO_AGENT
-        if swap:
+        if swap_partner is not None:
             partner = swap_partner(i, cands[0], q_from, q_to)
             if partner != NO_AGENT:
                 cands = cands[::-1]
@@ -148,17 +228,14 @@ def make_pibt(graph: MapfGraph, goals: Sequence[int], dist: npt.NDArray[np.signe
         q_to[i] = here
         return False
 
-    def rank(config: Config) -> List[List[int]]:
-        # all agents' moves at once: distance to the goal plus a random tie-breaker in [0, 1),
-        # sorted per agent (the sentinel's distance, size + 1, puts it after every real move)
-        cols = moves[np.asarray(config, dtype=np.int64)]
-        keys = dist[agent_rows, cols] + noise.random(cols.shape)
-        order = np.argsort(keys, axis=1)
-        ranked_moves: List[List[int]] = np.take_along_axis(cols, order, axis=1).tolist()
-        return ranked_moves
+    return plan
+
+
+def _rotation_finder(n_agents: int, occ_now: List[int]) -> Callable[[List[int], List[int]], bool]:
+    """rotates(q_from, q_to): does a cycle of agents each enter the vertex the next one leaves?"""
 
     def rotates(q_from: List[int], q_to: List[int]) -> bool:
-        # a cycle of agents each entering the vertex the next one leaves (occ_now is set)
+        # occ_now is set by the caller
         state = [0] * n_agents          # 0 unseen, 1 on the current walk, 2 done
         for a in range(n_agents):
             walk = []
@@ -174,41 +251,7 @@ def make_pibt(graph: MapfGraph, goals: Sequence[int], dist: npt.NDArray[np.signe
                 state[c] = 2
         return False
 
-    def step(config: Config, who: Sequence[int], where: Sequence[int],
-             order: Sequence[int]) -> Optional[Config]:
-        q_from = list(config)
-        q_to = [NO_AGENT] * n_agents
-        for a in range(n_agents):
-            occ_now[q_from[a]] = a
-        ok = True
-        for a, u in zip(who, where, strict=True):
-            q_to[a] = u
-        for a in who:
-            u = q_to[a]
-            if occ_next[u] != NO_AGENT:
-                ok = False
-                break
-            j = occ_now[u]
-            if j != NO_AGENT and j != a and q_to[j] == q_from[a]:
-                ok = False
-                break
-            occ_next[u] = a
-        if ok:
-            ranked[:] = rank(config)
-            for a in order:
-                if q_to[a] == NO_AGENT and not plan(a, q_from, q_to):
-                    ok = False
-                    break
-        if ok and not rotations and rotates(q_from, q_to):
-            ok = False
-        for a in range(n_agents):
-            occ_now[q_from[a]] = NO_AGENT
-            u = q_to[a]
-            if u != NO_AGENT:
-                occ_next[u] = NO_AGENT
-        return tuple(q_to) if ok else None
-
-    return step
+    return rotates
 
 
 class RecursionRoom:
