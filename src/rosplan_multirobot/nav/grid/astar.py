@@ -18,7 +18,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from heapq import heappop, heappush
-from typing import Collection, List, Optional, Set
+from typing import Collection, Dict, List, Mapping, Optional, Set, Tuple
 
 from ..navigator import Outcome
 from .motion import UNREACHABLE, MotionModel
@@ -50,18 +50,10 @@ class SpaceTimeAStar:
         model = self.model
         cell_of, succ = model.cell_of, model.succ
         hd, _ = model.distances_to(model.grid.cell_of(goal_cell))
-        if hd[start_state] >= UNREACHABLE:
-            return SearchResult(None, start_step, "the goal cannot be reached from the start "
-                                "on the static map (walls, closed doors)",
-                                outcome=Outcome.DISCONNECTED)
         parked = table.held_for_good(overruled)
-        if goal_cell in parked:
-            holder = table.park_owner.get(goal_cell)
-            who = holder or table.standing_owner.get(goal_cell)
-            return SearchResult(None, start_step, "the goal cell is held for good by %s" % (
-                "parked robot %s" % holder if holder else
-                "robot %s, standing there without a path" % who),
-                outcome=Outcome.BLOCKED, blocking={w for w in (who,) if w is not None})
+        refused = _refusal(table, hd, parked, start_state, goal_cell, start_step)
+        if refused is not None:
+            return refused
         settle = table.last_vertex_step(goal_cell) + 1
         static_from = max(table.last_step, start_step)
         parked_dist = None  # cost-to-go with parked cells as walls, built on first need
@@ -74,9 +66,7 @@ class SpaceTimeAStar:
         closed = set()
         if start_step >= static_from:
             parked_dist = self.model.backward_distances(goal_cell, parked)[0]
-            h0 = parked_dist[start_state]
-        else:
-            h0 = hd[start_state]
+        h0 = (hd if parked_dist is None else parked_dist)[start_state]
         heap = [((start_step + h0) * _TIE - start_step, start_code)] if h0 < UNREACHABLE else []
         expansions = 0
         blockers: Set[int] = set()     # vertex keys * 2, parked cells * 2 + 1 refused
@@ -90,24 +80,16 @@ class SpaceTimeAStar:
             t, s = divmod(code, ns)
             c = cell_of[s]
             if (c == goal_cell and t >= settle) or t >= static_from:
-                states = []
-                while code != -1:
-                    states.append(code % ns)
-                    code = parent[code]
-                states.reverse()
-                if c != goal_cell or t < settle:
-                    assert parked_dist is not None      # t >= static_from: built on the way here
-                    states.extend(self._descend(s, parked_dist))
-                return SearchResult(states, start_step, "", expansions)
+                # settled at the goal, or past the reservations: on along parked_dist, built by now
+                rest = None if c == goal_cell and t >= settle else parked_dist
+                return SearchResult(self._path(code, parent, ns, rest), start_step, "", expansions)
             nt = t + 1
             vbase = nt * nc
             cbase = nt * ns
-            if nt >= static_from:
-                if parked_dist is None:
-                    parked_dist = self.model.backward_distances(goal_cell, parked)[0]
-                hn = parked_dist
-            else:
+            if nt < static_from:
                 hn = hd
+            else:   # built on first need (a distance per state: never empty)
+                hn = parked_dist = parked_dist or self.model.backward_distances(goal_cell, parked)[0]
             for n in succ[s]:
                 ncode = cbase + n
                 if ncode in parent:
@@ -124,31 +106,28 @@ class SpaceTimeAStar:
                     blockers.add(m * 2 + 1)
                     continue
                 claims = soft.get(m)
-                if claims is not None:
-                    who = next((r for r, (f, u) in claims.items() if f <= nt < u), None)
-                    if who is not None:
-                        swapped.add(who)
-                        continue
+                if claims is not None and (who := _claimant(claims, nt)) is not None:
+                    swapped.add(who)
+                    continue
                 if m != c and (vbase + m) * nc + c in moves:
                     swapped.add(moves[(vbase + m) * nc + c])
                     continue
                 parent[ncode] = code
                 heappush(heap, ((nt + h) * _TIE - nt, ncode))
-        names = set(swapped)
-        for key in blockers:
-            if key & 1:
-                cell = key >> 1
-                who = table.park_owner.get(cell) or table.standing_owner.get(cell)
-            else:
-                who = vertex.get(key >> 1)
-            if who is not None:
-                names.add(who)
+        names = _blocking_names(table, blockers, swapped)
         if not names and parked_dist is not None and parked_dist[start_state] >= UNREACHABLE:
-            names = {h for h in (table.holder_for_good(c) for c in parked) if h is not None}
+            names = _holders_for_good(table, parked)
         return SearchResult(None, start_step, "no collision-free path: the reservations of "
                             "%s block every way to the goal" % (", ".join(sorted(names)) or
                                                                  "other robots"),
                             expansions, Outcome.BLOCKED, names)
+
+    def _path(self, code: int, parent: Dict[int, int], ns: int, rest: Optional[List[int]]) -> List[int]:
+        """The states from the start to node `code`, then on down the distance field `rest`."""
+        states = _states_to(code, parent, ns)
+        if rest is not None:
+            states.extend(self._descend(code % ns, rest))
+        return states
 
     def _descend(self, state: int, dist: List[int]) -> List[int]:
         """The rest of a shortest static path from `state` (exclusive) to the goal."""
@@ -159,3 +138,53 @@ class SpaceTimeAStar:
             state = next(n for n in succ[state] if dist[n] == want)
             tail.append(state)
         return tail
+
+
+def _refusal(table: ReservationTable, hd: List[int], parked: Mapping[int, int], start_state: int,
+             goal_cell: int, start_step: int) -> Optional[SearchResult]:
+    """The failure known before any search (goal cut off on the static map or held for good)."""
+    if hd[start_state] >= UNREACHABLE:
+        return SearchResult(None, start_step, "the goal cannot be reached from the start "
+                            "on the static map (walls, closed doors)",
+                            outcome=Outcome.DISCONNECTED)
+    if goal_cell in parked:
+        holder = table.park_owner.get(goal_cell)
+        who = holder or table.standing_owner.get(goal_cell)
+        return SearchResult(None, start_step, "the goal cell is held for good by %s" % (
+            "parked robot %s" % holder if holder else
+            "robot %s, standing there without a path" % who),
+            outcome=Outcome.BLOCKED, blocking={w for w in (who,) if w is not None})
+    return None
+
+
+def _states_to(code: int, parent: Dict[int, int], ns: int) -> List[int]:
+    """The motion-model states from the start to the node `code`, along `parent`."""
+    states = []
+    while code != -1:
+        states.append(code % ns)
+        code = parent[code]
+    states.reverse()
+    return states
+
+
+def _claimant(claims: Mapping[str, Tuple[int, int]], step: int) -> Optional[str]:
+    """The robot whose soft claim [from, until) covers `step`, if any."""
+    return next((r for r, (f, u) in claims.items() if f <= step < u), None)
+
+
+def _holders_for_good(table: ReservationTable, parked: Mapping[int, int]) -> Set[str]:
+    return {h for h in (table.holder_for_good(c) for c in parked) if h is not None}
+
+
+def _blocking_names(table: ReservationTable, blockers: Set[int], swapped: Set[str]) -> Set[str]:
+    """The robots behind the refused moves: vertex keys * 2, parked cells * 2 + 1, swaps."""
+    names = set(swapped)
+    for key in blockers:
+        if key & 1:
+            cell = key >> 1
+            who = table.park_owner.get(cell) or table.standing_owner.get(cell)
+        else:
+            who = table.vertex.get(key >> 1)
+        if who is not None:
+            names.add(who)
+    return names
