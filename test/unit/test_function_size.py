@@ -14,7 +14,7 @@ MAX_LINES = 80
 EXEMPT = ("ros",)
 # Functions over the bound still to be split (issue 29 item 4); remove each once it passes.
 NOT_YET = {
-    ("nav/roadmap/roadmap.py", "_build_roadmap"), ("nav/roadmap/search.py", "plan"),
+    ("nav/roadmap/search.py", "plan"),
     ("nav/roadmap/search.py", "_by_intervals"), ("pddl/vocabulary.py", "resolve"),
     ("scenario/generate.py", "launch_text"), ("scenario/warehouses.py", "_layout"),
     ("world.py", "parse_world"),

@@ -253,9 +253,41 @@ def _build_roadmap(world: World, params: RoadmapParams,
     from ompl import util as ou
     ou.setLogLevel(ou.LOG_WARN)
     free = FreeSpace.from_world(world, params.clearance, open_doors)
-    xmin, ymin, xmax, ymax = free.bounds
-    rng = np.random.default_rng(params.seed)
+    si = _space_information(ob, free)
+    sampler_class = _seeded_sampler_class(ob, free, params)
+    samplers: List[Any] = []
 
+    def allocate(space_information: Any) -> Any:
+        sampler = sampler_class(space_information)
+        samplers.append(sampler)   # keep the Python object alive while OMPL holds it
+        return sampler
+
+    si.setValidStateSamplerAllocator(allocate)
+    si.setup()
+    prm = og.PRM(si)
+    prm.setMaxNearestNeighbors(params.neighbours)
+    prm.setProblemDefinition(ob.ProblemDefinition(si))
+    prm.setup()
+    prm.growRoadmapPtc(ob.PlannerTerminationCondition(
+        lambda: prm.milestoneCount() >= params.milestones))
+    data = ob.PlannerData(si)
+    prm.getPlannerData(data)
+    points, found = _planner_graph(data)
+    # Break the Python <-> C++ reference cycle (OMPL holds the allocator, which holds the
+    # sampler, which holds OMPL's space information) so everything is freed now, not leaked.
+    data.clear()
+    prm.clear()
+    si.clearValidStateSamplerAllocator()
+    samplers.clear()
+    # Our exact segment test has the last word over OMPL's sampled motion check.
+    edges = sorted(e for e in found if free.segment_free(points[e[0]], points[e[1]]))
+    waypoint_vertex = _link_waypoints(world, params, free, points, edges)
+    return Roadmap(points, edges, waypoint_vertex, free, params, world_key(world, params, open_doors))
+
+
+def _space_information(ob: Any, free: FreeSpace) -> Any:
+    """OMPL's plane over the free space's bounds, its states valid where the free space is."""
+    xmin, ymin, xmax, ymax = free.bounds
     space = ob.RealVectorStateSpace(2)
     bounds = ob.RealVectorBounds(2)
     bounds.setLow(0, xmin)
@@ -268,6 +300,15 @@ def _build_roadmap(world: World, params: RoadmapParams,
     # OMPL's motion check samples at this fraction of the map's extent: about 1 cm, finer than
     # the few centimetres of slack a robot has in a one-cell corridor.
     si.setStateValidityCheckingResolution(0.01 / max(xmax - xmin, ymax - ymin))
+    return si
+
+
+def _seeded_sampler_class(ob: Any, free: FreeSpace, params: RoadmapParams) -> Any:
+    """An OMPL valid-state sampler drawing from one RNG seeded with params.seed: uniform free
+    points, and a params.bridge_fraction of bridge points (the middle of two nearby points in
+    walls, which finds narrow passages)."""
+    xmin, ymin, xmax, ymax = free.bounds
+    rng = np.random.default_rng(params.seed)
 
     def uniform() -> Point:
         while True:
@@ -299,23 +340,11 @@ def _build_roadmap(world: World, params: RoadmapParams,
         def sampleNear(self, state: Any, near: Any, distance: float) -> bool:  # noqa: N802  OMPL's name
             return False   # used only by PRM's expansion phase, which we do not run
 
-    samplers: List[SeededSampler] = []
+    return SeededSampler
 
-    def allocate(space_information: Any) -> SeededSampler:
-        sampler = SeededSampler(space_information)
-        samplers.append(sampler)   # keep the Python object alive while OMPL holds it
-        return sampler
 
-    si.setValidStateSamplerAllocator(allocate)
-    si.setup()
-    prm = og.PRM(si)
-    prm.setMaxNearestNeighbors(params.neighbours)
-    prm.setProblemDefinition(ob.ProblemDefinition(si))
-    prm.setup()
-    prm.growRoadmapPtc(ob.PlannerTerminationCondition(
-        lambda: prm.milestoneCount() >= params.milestones))
-    data = ob.PlannerData(si)
-    prm.getPlannerData(data)
+def _planner_graph(data: Any) -> Tuple[List[Point], Set[Tuple[int, int]]]:
+    """OMPL's planner data as points and edges (a, b), a < b, without self-loops."""
     points: List[Point] = []
     for i in range(data.numVertices()):
         s = data.getVertex(i).getState()
@@ -325,15 +354,13 @@ def _build_roadmap(world: World, params: RoadmapParams,
         for j in data.getEdges(i):
             if i != j:
                 found.add((min(i, j), max(i, j)))
-    # Break the Python <-> C++ reference cycle (OMPL holds the allocator, which holds the
-    # sampler, which holds OMPL's space information) so everything is freed now, not leaked.
-    data.clear()
-    prm.clear()
-    si.clearValidStateSamplerAllocator()
-    samplers.clear()
-    # Our exact segment test has the last word over OMPL's sampled motion check.
-    edges = sorted(e for e in found if free.segment_free(points[e[0]], points[e[1]]))
+    return points, found
 
+
+def _link_waypoints(world: World, params: RoadmapParams, free: FreeSpace, points: List[Point],
+                    edges: List[Tuple[int, int]]) -> Dict[str, int]:
+    """Add each waypoint as a vertex linked to the vertices it sees (to `points` and `edges`);
+    waypoint -> its vertex. Raises ValueError for a waypoint too near a wall."""
     waypoint_vertex: Dict[str, int] = {}
     for name in sorted(world.waypoints):
         p = world.cell_center(world.waypoints[name])
@@ -345,7 +372,7 @@ def _build_roadmap(world: World, params: RoadmapParams,
         v = len(points) - 1
         edges.extend((u, v) for u in links)
         waypoint_vertex[name] = v
-    return Roadmap(points, edges, waypoint_vertex, free, params, world_key(world, params, open_doors))
+    return waypoint_vertex
 
 
 class RoadmapCache:
