@@ -202,6 +202,25 @@ def parse_world(data: Any, path: str = "<memory>") -> World:
     def fail(msg: str) -> NoReturn:   # clipped: a message may repeat a value of any size
         raise WorldError(clip_message("%s: %s" % (path, msg), 2000))
 
+    resolution, origin = _parse_header(data, fail)
+    width, height, walls, door_cells = _parse_grid(data["grid"], fail)
+    parse_cell = _cell_parser(width, height, fail)
+    waypoints = _parse_waypoints(data["waypoints"], walls, door_cells, parse_cell, fail)
+    doors = _parse_doors(data.get("doors") or {}, waypoints, door_cells, parse_cell, fail)
+    slots = _parse_slots(data.get("slots") or {}, waypoints, walls | door_cells, parse_cell, fail)
+    world = World(name=str(data.get("name", os.path.splitext(os.path.basename(path))[0])),
+                  resolution=float(resolution), origin=(float(origin[0]), float(origin[1])),
+                  width=width, height=height, walls=frozenset(walls), waypoints=waypoints,
+                  doors=doors, path=path, slots=slots)
+    _check_door_sides(world, fail)
+    return world
+
+
+CellParser = Callable[[object, str], Cell]     # (value, what it is) -> the cell, or fail
+
+
+def _parse_header(data: Any, fail: Fail) -> Tuple[float, Any]:
+    """The checks of the mapping's keys, name, resolution and origin: (resolution, origin)."""
     if not isinstance(data, dict):
         fail("expected a mapping with keys name, resolution, origin, grid, waypoints, doors")
     for key in ("resolution", "grid", "waypoints"):
@@ -222,8 +241,11 @@ def parse_world(data: Any, path: str = "<memory>") -> World:
         fail("key 'origin': expected [x, y] in metres, finite and within %g, got %r" % (MAX_ORIGIN, origin))
     if "name" in data and not isinstance(data["name"], str):
         fail("key 'name': expected a string, got %r" % (data["name"],))
+    return resolution, origin
 
-    rows = data["grid"]
+
+def _parse_grid(rows: Any, fail: Fail) -> Tuple[int, int, Set[Cell], Set[Cell]]:
+    """(width, height, wall cells, door cells) of the rows, given from the top."""
     if not isinstance(rows, list) or not rows or not all(isinstance(r, str) for r in rows):
         fail("key 'grid': expected a list of strings (rows from the top)")
     width = len(rows[0])
@@ -246,7 +268,10 @@ def parse_world(data: Any, path: str = "<memory>") -> World:
             elif ch != FREE:
                 fail("grid row %d (from the top), column %d: unknown cell '%s' "
                      "(use '#' wall, '.' free, 'D' door)" % (i + 1, x + 1, ch))
+    return width, height, walls, door_cells
 
+
+def _cell_parser(width: int, height: int, fail: Fail) -> CellParser:
     def parse_cell(value: object, what: str) -> Cell:
         if (not isinstance(value, (list, tuple)) or len(value) != 2
                 or not all(isinstance(v, int) and not isinstance(v, bool) for v in value)):
@@ -256,8 +281,12 @@ def parse_world(data: Any, path: str = "<memory>") -> World:
             fail("%s: cell %s is off the %dx%d grid" % (what, list(cell), width, height))
         return cell
 
+    return parse_cell
+
+
+def _parse_waypoints(wps: Any, walls: Set[Cell], door_cells: Set[Cell], parse_cell: CellParser,
+                     fail: Fail) -> Dict[str, Cell]:
     waypoints: Dict[str, Cell] = {}
-    wps = data["waypoints"]
     if not isinstance(wps, dict):
         fail("key 'waypoints': expected a mapping name: [x, y]")
     for name, value in wps.items():
@@ -269,49 +298,62 @@ def parse_world(data: Any, path: str = "<memory>") -> World:
         if cell in door_cells:
             fail("%s: cell %s is a door cell" % (what, list(cell)))
         waypoints[str(name)] = cell
+    return waypoints
 
+
+def _parse_doors(raw_doors: Any, waypoints: Dict[str, Cell], door_cells: Set[Cell],
+                 parse_cell: CellParser, fail: Fail) -> Dict[str, Door]:
+    """The doors, which between them claim every door cell of the grid."""
     doors: Dict[str, Door] = {}
-    raw_doors = data.get("doors") or {}
     if not isinstance(raw_doors, dict):
         fail("key 'doors': expected a mapping name: {cells, between, operated_from, initially}")
     claimed: Set[Cell] = set()
     for name, spec in raw_doors.items():
-        what = "doors.%s" % _shown(name)
-        _check_name(name, what, fail)
-        if name in waypoints:
-            fail("%s: a waypoint has this name too (waypoints and doors share one namespace)" % what)
-        if not isinstance(spec, dict):
-            fail("%s: expected a mapping with cells, between, operated_from, initially" % what)
-        for key in ("cells", "between"):
-            if key not in spec:
-                fail("%s: missing key '%s'" % (what, key))
-        if not isinstance(spec["cells"], list) or not spec["cells"]:
-            fail("%s.cells: expected a non-empty list of cells" % what)
-        cells = tuple(parse_cell(c, "%s.cells" % what) for c in spec["cells"])
-        for c in cells:
-            if c not in door_cells:
-                fail("%s.cells: cell %s is not marked 'D' in the grid" % (what, list(c)))
-        claimed.update(cells)
-        between = spec["between"]
-        if not isinstance(between, list) or len(between) != 2 or between[0] == between[1]:
-            fail("%s.between: expected two different waypoint names" % what)
-        operated = spec.get("operated_from", list(between))
-        if not isinstance(operated, list) or not operated:
-            fail("%s.operated_from: expected a non-empty list of waypoint names" % what)
-        for wp in list(between) + list(operated):
-            if not isinstance(wp, str) or wp not in waypoints:
-                fail("%s: unknown waypoint %r" % (what, wp))
-        state = spec.get("initially", "closed")
-        if state not in ("open", "closed"):
-            fail("%s.initially: expected 'open' or 'closed', got %r" % (what, state))
-        doors[str(name)] = Door(str(name), cells, (between[0], between[1]),
-                                tuple(operated), state == "open")
+        door = _parse_door(name, spec, waypoints, door_cells, parse_cell, fail)
+        claimed.update(door.cells)
+        doors[door.name] = door
     stray = door_cells - claimed
     if stray:
         fail("grid: door cell(s) %s belong to no door in 'doors'" % sorted(list(c) for c in stray))
+    return doors
 
+
+def _parse_door(name: Any, spec: Any, waypoints: Dict[str, Cell], door_cells: Set[Cell],
+                parse_cell: CellParser, fail: Fail) -> Door:
+    what = "doors.%s" % _shown(name)
+    _check_name(name, what, fail)
+    if name in waypoints:
+        fail("%s: a waypoint has this name too (waypoints and doors share one namespace)" % what)
+    if not isinstance(spec, dict):
+        fail("%s: expected a mapping with cells, between, operated_from, initially" % what)
+    for key in ("cells", "between"):
+        if key not in spec:
+            fail("%s: missing key '%s'" % (what, key))
+    if not isinstance(spec["cells"], list) or not spec["cells"]:
+        fail("%s.cells: expected a non-empty list of cells" % what)
+    cells = tuple(parse_cell(c, "%s.cells" % what) for c in spec["cells"])
+    for c in cells:
+        if c not in door_cells:
+            fail("%s.cells: cell %s is not marked 'D' in the grid" % (what, list(c)))
+    between = spec["between"]
+    if not isinstance(between, list) or len(between) != 2 or between[0] == between[1]:
+        fail("%s.between: expected two different waypoint names" % what)
+    operated = spec.get("operated_from", list(between))
+    if not isinstance(operated, list) or not operated:
+        fail("%s.operated_from: expected a non-empty list of waypoint names" % what)
+    for wp in list(between) + list(operated):
+        if not isinstance(wp, str) or wp not in waypoints:
+            fail("%s: unknown waypoint %r" % (what, wp))
+    state = spec.get("initially", "closed")
+    if state not in ("open", "closed"):
+        fail("%s.initially: expected 'open' or 'closed', got %r" % (what, state))
+    return Door(str(name), cells, (between[0], between[1]), tuple(operated), state == "open")
+
+
+def _parse_slots(raw_slots: Any, waypoints: Dict[str, Cell], blocked: Set[Cell],
+                 parse_cell: CellParser, fail: Fail) -> Dict[str, Tuple[Cell, ...]]:
+    """waypoint -> its slot cells, the waypoint's own first (`blocked`: walls and door cells)."""
     slots: Dict[str, Tuple[Cell, ...]] = {}
-    raw_slots = data.get("slots") or {}
     if not isinstance(raw_slots, dict):
         fail("key 'slots': expected a mapping waypoint: [[x, y], ...]")
     for name, cells in raw_slots.items():
@@ -322,18 +364,12 @@ def parse_world(data: Any, path: str = "<memory>") -> World:
             fail("%s: expected a non-empty list of cells" % what)
         parsed = tuple(parse_cell(c, what) for c in cells)
         for c in parsed:
-            if c in walls or c in door_cells:
+            if c in blocked:
                 fail("%s: cell %s is a wall or a door cell" % (what, list(c)))
         if waypoints[name] not in parsed:
             parsed = (waypoints[name],) + parsed
         slots[str(name)] = parsed
-
-    world = World(name=str(data.get("name", os.path.splitext(os.path.basename(path))[0])),
-                  resolution=float(resolution), origin=(float(origin[0]), float(origin[1])),
-                  width=width, height=height, walls=frozenset(walls), waypoints=waypoints,
-                  doors=doors, path=path, slots=slots)
-    _check_door_sides(world, fail)
-    return world
+    return slots
 
 
 def _check_door_sides(world: World, fail: Fail) -> None:
