@@ -47,10 +47,21 @@ class Backend:
     clock: Optional[Callable[[], float]]
     max_speed: float
     _since: Dict[str, Tuple[float, int]]
+    _reported: Dict[str, int]
     _report_blockers: Tuple[str, ...]
     _doors: Dict[str, Any]
     _open: Set[str]
     doors_passable: bool
+
+    def report_floor(self, robot: str) -> int:
+        """The first step at which a new path may move `robot`: after the latest step it
+        reported. The robot's heartbeat re-sends that report (cell, step) while it stands; were
+        the new path, having left the cell, back on it at that step (a yield move that goes and
+        comes back is), every board would take the old report as progress on the new path and
+        let the robots behind drive into the cell the robot still stands on. Waiting at its
+        start until then, the new path has the robot on that cell at that step: the old report
+        says where it is."""
+        return self._reported.get(robot, -1) + 1
 
     def _has_complete_search(self) -> bool:
         """Whether _complete_batch may help (default: the backend has none)."""

@@ -90,6 +90,8 @@ class NavigatorCore(DoorRules, ParkingRules, YieldRules, SlotRules, QueueRules):
         self.clock: Optional[Callable[[], float]] = None
         self.max_speed = 1.0
         self._since: Dict[str, Tuple[float, int]] = {}   # robot -> (time, step) of its path or report
+        # robot -> the latest step of its paths it reported (Backend.report_floor)
+        self._reported: Dict[str, int] = {}
         # wall seconds prioritized planning may spend on one batch before what it has not
         # planned yet goes to the complete search (0: no limit); a budget of planning time,
         # not of the robots' (sim) time, so its clock is the machine's
@@ -532,8 +534,11 @@ class NavigatorCore(DoorRules, ParkingRules, YieldRules, SlotRules, QueueRules):
         msg = "planned %d steps, arrival at step %d" % (len(steps) - 1, steps[-1].step)
         if tuple(goal) != as_cell(r.goal):
             msg += " on slot %s of the waypoint at %s" % (list(goal), list(r.goal))
-        if found.waited:
+        floor = self.report_floor(r.robot) - steps[0].step
+        if found.waited > max(0, floor):
             msg += " (waits %d steps at its start so that others get away)" % found.waited
+        elif found.waited:
+            msg += " (waits %d steps at its start, past the step it last reported)" % found.waited
         waiting = sorted(robot for robot in overruled if robot in asking and robot != r.robot
                          and self._crosses(found, robot))
         if waiting:

@@ -83,6 +83,8 @@ class ParkingRules(RequestChecks):
             if too_fast:
                 return Ack(False, too_fast)
             ack = self._progress(robot, (int(cell[0]), int(cell[1])), int(step))
+            if ack.ok:
+                self._reported[robot] = max(self._reported.get(robot, -1), int(step))
             if ack.ok and self.clock is not None and robot in self._since \
                     and step > self._since[robot][1]:
                 self._since[robot] = (self.clock(), int(step))

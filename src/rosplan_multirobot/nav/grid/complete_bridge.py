@@ -53,6 +53,7 @@ class Mover:
     heading: int
     goals: Tuple[Cell, ...] = ()
     start_step: int = -1       # the first step of its path (-1: the base time)
+    not_before: int = -1       # no move before this step (Backend.report_floor)
 
     @property
     def asking(self) -> bool:
@@ -180,7 +181,8 @@ def plan_complete(grid: Grid, model: MotionModel, table: ReservationTable,
     # T0, the step of the first move: as early as the checker allows beside the robots still
     # on their way (their paths, and the next cells they hold softly, are not in the search),
     # at the latest once all of them have arrived (from there only obstacles remain)
-    early = max([base] + [m.start_step for m in movers])
+    # (and never before a mover's older paths are over: Backend.report_floor)
+    early = max([base] + [max(m.start_step, m.not_before) for m in movers])
     arrivals = set()
     for robot in table.robots:
         res = table.reservation(robot)

@@ -154,13 +154,14 @@ class GridNavigator(NavigatorCore):
         for r in requests.values():
             first = -1 if r.earliest_start_step < 0 else max(r.earliest_start_step, t.base_time)
             movers.append(Mover(r.robot, as_cell(r.start), r.heading,
-                                tuple(self._complete_goals(r)), first))
+                                tuple(self._complete_goals(r)), first, self.report_floor(r.robot)))
         for robot in t.standing_robots:
             cells = t.standing_cells(robot)
             # a robot stopped between cells holds them all: it stays, an obstacle
             if robot not in asking and len(cells) == 1:
                 movers.append(Mover(robot, self.grid.cell_of(cells[0]),
-                                    self._headings.get(robot, 0)))
+                                    self._headings.get(robot, 0),
+                                    not_before=self.report_floor(robot)))
         rest = t.copy()
         previous = {m.robot: rest.take(m.robot) for m in movers}
         plan = plan_complete(self.grid, self.model, rest, movers, self.slots, self.complete,
@@ -222,6 +223,8 @@ class GridNavigator(NavigatorCore):
                 delay: int = 0) -> Found:
         start_state = self.model.state(as_cell(r.start), r.heading)
         sid, gid = self.grid.cell_id(as_cell(r.start)), self.grid.cell_id(goal)
+        # it waits at its start until the steps of its older paths are over (report_floor)
+        delay = max(delay, self.report_floor(r.robot) - start_step)
         if delay:
             holders = self.table.holders_between(sid, start_step, start_step + delay, r.robot)
             if holders:
