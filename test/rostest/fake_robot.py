@@ -15,10 +15,12 @@ import threading
 import rospy
 from rosplan_dispatch_msgs.msg import ActionDispatch, ActionFeedback
 
+from rosplan_multirobot.actions.effects import domain_keys, effect_change
+from rosplan_multirobot.actions.lifecycle import KnowledgeStore, StoreError
+from rosplan_multirobot.dispatch.plan_objects import PlanObjects
 from rosplan_multirobot.msg import ActionRefusal
 from rosplan_multirobot.pddl import PlanStep, ground_action, load_domain
-from rosplan_multirobot.ros.adapters.kb_client import KnowledgeBaseClient, KnowledgeBaseRefused
-from rosplan_multirobot.ros.nodes.dispatcher import PlanObjects, state_change
+from rosplan_multirobot.ros.adapters.kb_client import KnowledgeBaseClient
 
 
 class FakeRobot:
@@ -27,6 +29,7 @@ class FakeRobot:
         self.scale = float(rospy.get_param("~time_scale", 0.05))
         kb = "/" + rospy.get_param("~knowledge_base", "rosplan_knowledge_base").strip("/")
         self.kb = KnowledgeBaseClient(kb)
+        self.store = KnowledgeStore(self.kb, domain_keys(self.domain))
         self.lock = threading.Lock()
         self.pub = rospy.Publisher("/kcl_rosplan/action_feedback", ActionFeedback, queue_size=100)
         self.refusals = rospy.Publisher("/kcl_rosplan/action_refusals", ActionRefusal, queue_size=100)
@@ -36,13 +39,10 @@ class FakeRobot:
 
     def effects(self, action, when, duration):
         with self.lock:
-            before = self.kb.state()
-            after = before.copy()
-            action.apply(when, after, duration)
             try:
-                self.kb.apply_all(state_change(self.domain, before, after))
-            except KnowledgeBaseRefused:
-                rospy.logerr("fake robot: KB refused %s effects of %s", when, action)
+                self.store.apply(effect_change(action, when, self.kb.state(), duration))
+            except StoreError as e:
+                rospy.logerr("fake robot: KB refused %s effects of %s: %s", when, action, e)
 
     def feedback(self, msg, status):
         self.pub.publish(ActionFeedback(action_id=msg.action_id, plan_id=msg.plan_id, status=status))

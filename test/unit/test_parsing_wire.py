@@ -8,8 +8,9 @@ from dispatch_helpers import ROOT  # noqa: E402
 
 from rosplan_multirobot.pddl import PlanStep, load_domain  # noqa: E402
 from rosplan_multirobot.planning import PlanReadError  # noqa: E402
+from rosplan_multirobot.ros.adapters.topics import plan_id_param  # noqa: E402
 from rosplan_multirobot.ros.convert.plan_conversion import complete_plan  # noqa: E402
-from rosplan_multirobot.ros.nodes.parsing_interface import plan_id_param, serialised  # noqa: E402
+from rosplan_multirobot.ros.nodes.parsing_interface import serialised  # noqa: E402
 
 
 def _plan(duration, plan_id=1):

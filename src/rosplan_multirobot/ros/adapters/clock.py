@@ -33,3 +33,23 @@ def bounded_sleep(duration: float, wall_limit: float,
         if left <= 0:
             return False
         wait(min(POLL, left))
+
+
+class RosClock:
+    """The pure cores' clock (now() in seconds) on the ROS clock: sim time under /use_sim_time."""
+
+    def now(self) -> float:
+        return float(rospy.get_time())
+
+
+class RosLog:
+    """The pure cores' logger interface (info, warning, error) on rospy's log functions."""
+
+    def info(self, text: str, /, *args: object) -> None:
+        rospy.loginfo(text, *args)
+
+    def warning(self, text: str, /, *args: object) -> None:
+        rospy.logwarn(text, *args)
+
+    def error(self, text: str, /, *args: object) -> None:
+        rospy.logerr(text, *args)

@@ -18,8 +18,11 @@ class CachedKnowledgeBase:
     """client's knowledge, its state kept until the knowledge base announces a change; every
     error is the client's (a KnowledgeUnavailable when the knowledge base does not answer)."""
 
-    def __init__(self, client: KnowledgeBaseClient, subscribe: bool = True) -> None:
+    def __init__(self, client: KnowledgeBaseClient, subscribe: bool = True,
+                 write_timeout: Optional[float] = None) -> None:
+        """write_timeout: wall seconds an update may take (the client's deadline by default)."""
         self.client = client
+        self.write_timeout = write_timeout
         self._state: Optional[State] = None
         if subscribe:
             rospy.Subscriber(client.service("status/update"), StatusUpdate, lambda _: self.invalidate())
@@ -56,6 +59,6 @@ class CachedKnowledgeBase:
 
     def apply_all(self, updates: Sequence[Update], timeout: Optional[float] = None) -> None:
         try:
-            self.client.apply_all(updates, timeout=timeout)
+            self.client.apply_all(updates, timeout=self.write_timeout if timeout is None else timeout)
         finally:
             self.invalidate()

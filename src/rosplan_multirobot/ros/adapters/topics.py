@@ -23,3 +23,12 @@ def absolute_name(name: str) -> str:
     """A node name parameter as an absolute name (rosplan_knowledge_base -> /rosplan_knowledge_base)."""
     name = str(name).strip().rstrip("/")
     return name if name.startswith("/") else "/" + name
+
+
+LAST_PLAN_ID = "last_plan_id"    # the parsing interface's parameter beside its plan topic
+
+
+def plan_id_param(plan_topic: str) -> str:
+    """The parameter holding the id of the last plan parsed onto plan_topic (the parsing
+    interface sets it, the dispatcher reads it)."""
+    return sibling(plan_topic, LAST_PLAN_ID)

@@ -45,19 +45,11 @@ from rosplan_multirobot.planning import FORMATS, PlanReadError, build_plan_graph
 from rosplan_multirobot.planning.plan_file import read_plan_file
 from rosplan_multirobot.planning.steps import MAX_PLAN_ACTIONS, MAX_PLAN_BYTES
 from rosplan_multirobot.planning.trust import plan_roots, request_refusal
-from rosplan_multirobot.ros.adapters.topics import absolute_name, private_name, sibling
+from rosplan_multirobot.ros.adapters.topics import absolute_name, plan_id_param, private_name
 from rosplan_multirobot.ros.convert.plan_conversion import complete_plan, esterel_plan
 
 PLANNER_TOPIC = "/rosplan_planner_interface/planner_output"
 PROBLEM_TOPIC = "/rosplan_problem_interface/problem_instance"
-LAST_PLAN_ID = "last_plan_id"    # the parameter beside the plan topic
-
-
-def plan_id_param(plan_topic: str) -> str:
-    """The parameter holding the id of the last plan parsed onto plan_topic."""
-    return sibling(plan_topic, LAST_PLAN_ID)
-
-
 def serialised(message) -> bytes:
     """The message's bytes; PlanReadError when a field does not fit its wire type."""
     buffer = BytesIO()
