@@ -3,8 +3,8 @@ from types import SimpleNamespace
 
 import pytest
 
+from rosplan_multirobot.ros.adapters.action_interface import ActionInterface
 from rosplan_multirobot.ros.adapters.node_context import DictParams, NodeContext
-from rosplan_multirobot.ros.nodes.action_interface import ActionInterface
 
 
 def owner(monkeypatch, params):

@@ -8,8 +8,9 @@ from typing import Any, Dict, List, Tuple
 import pytest
 import roslaunch.config
 
+from rosplan_multirobot.ros.adapters import action_interface, goto_ports
 from rosplan_multirobot.ros.adapters.node_context import DictParams, NodeContext
-from rosplan_multirobot.ros.nodes import action_interface, goto_waypoint
+from rosplan_multirobot.ros.nodes import goto_waypoint
 from rosplan_multirobot.ros.nodes.fleet_host import (
     BuiltFleet,
     HostedNode,
@@ -112,7 +113,7 @@ def test_each_hosted_goto_reads_its_own_robot_parameters(monkeypatch: pytest.Mon
         launched, _ = robot_launch(robot, "fleet", max_linear_speed=speed,
                                    initial_waypoint="wp1" if robot == "robot1" else "wp2")
         params.update(launched)
-    for module in (action_interface, goto_waypoint):
+    for module in (action_interface, goto_waypoint, goto_ports):
         monkeypatch.setattr(module.rospy, "Publisher", FakePublisher)
         monkeypatch.setattr(module.rospy, "Subscriber", FakeSubscriber)
     monkeypatch.setattr(threading, "Thread", NoThread)

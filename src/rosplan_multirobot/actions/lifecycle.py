@@ -1,6 +1,6 @@
 """The lifecycle of a dispatched action at the robot, without ROS: one place for the rules.
 
-Both the live action interface base (ros/nodes/action_interface.py, on the knowledge base through its
+Both the live action interface base (ros/adapters/action_interface.py, on the knowledge base through its
 services) and the offline executor (dispatch/executor.py, on a State) run their actions through
 ActionLifecycle, so the offline benchmark and a live run accept, check, apply and roll back alike:
 

@@ -79,7 +79,7 @@ def _params(msg) -> Dict[str, str]:
 
 
 def _reason(feedback) -> str:
-    """The `reason` an action interface gives with its feedback (ros/nodes/action_interface.py)."""
+    """The `reason` an action interface gives with its feedback (ros/adapters/action_interface.py)."""
     for kv in getattr(feedback, "information", None) or []:
         if kv.key == "reason":
             return str(kv.value)

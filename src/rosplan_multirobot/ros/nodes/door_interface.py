@@ -11,8 +11,8 @@ import rospy
 
 from rosplan_multirobot.actions.durations import DurationModel
 from rosplan_multirobot.pddl.vocabulary import DEFAULT
+from rosplan_multirobot.ros.adapters.action_interface import ActionInterface, serve
 from rosplan_multirobot.ros.adapters.node_context import NodeContext
-from rosplan_multirobot.ros.nodes.action_interface import ActionInterface, run_interface
 from rosplan_multirobot.srv import SetDoor
 
 
@@ -62,4 +62,5 @@ class DoorInterface(ActionInterface):
 
 
 def main():
-    run_interface(DoorInterface, "door_interface")
+    rospy.init_node("door_interface")
+    serve(DoorInterface, "door_interface")

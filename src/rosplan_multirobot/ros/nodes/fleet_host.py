@@ -27,8 +27,8 @@ import rospy
 import rospy.client
 from roscpp.srv import GetLoggers, SetLoggerLevel
 
+from rosplan_multirobot.ros.adapters.action_interface import ActionInterface
 from rosplan_multirobot.ros.adapters.node_context import NodeContext, ParameterServer, ParamSource
-from rosplan_multirobot.ros.nodes.action_interface import ActionInterface
 
 HOSTED_NODES = "hosted_nodes"
 

@@ -9,8 +9,8 @@ import rospy
 
 from rosplan_multirobot.actions.durations import DurationModel
 from rosplan_multirobot.pddl.vocabulary import DEFAULT as DEFAULT_VOCABULARY
+from rosplan_multirobot.ros.adapters.action_interface import ActionGoal, ActionInterface
 from rosplan_multirobot.ros.adapters.node_context import NodeContext
-from rosplan_multirobot.ros.nodes.action_interface import ActionGoal, ActionInterface
 
 
 class FailureBudget:

@@ -1,6 +1,7 @@
 """The per-robot action interface base class (ROSPlan's RPActionInterface, fixed for many robots).
 
-Subclass ActionInterface, implement execute(goal) -> (ok, reason), and call run(). The rules —
+Subclass ActionInterface, implement execute(goal) -> (ok, reason), and call run() (a node's
+main(): rospy.init_node, then serve(cls, name)). The rules —
 which dispatches are this node's, superseding, cancelling, condition checks, effects and their
 exact rollback — are the pure ActionLifecycle's (rosplan_multirobot.actions.lifecycle), the same
 the offline executor uses; this class translates messages and knowledge-base calls.
@@ -23,7 +24,7 @@ the offline executor uses; this class translates messages and knowledge-base cal
 """
 import threading
 from dataclasses import dataclass
-from typing import Dict, List, Mapping, Optional, Sequence, Tuple
+from typing import Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import rospy
 from diagnostic_msgs.msg import KeyValue
@@ -302,10 +303,10 @@ class ActionInterface:
                                                  status=int(status), information=info))
 
 
-def run_interface(cls, node_name: str) -> None:
-    """Entry point for scripts/: init the node, build the interface, spin; config errors are
-    fatal with a clear message, everything later is logged and survived."""
-    rospy.init_node(node_name)
+def serve(cls: Callable[[], "ActionInterface"], node_name: str) -> None:
+    """What an interface node's main() does once it has called rospy.init_node(node_name):
+    build the interface and spin; configuration errors are fatal with a clear message,
+    everything later is logged and survived."""
     try:
         node = cls()
     except (ValueError, KeyError) as e:
