@@ -4,7 +4,6 @@ the cells it still stood on, and the next robot was planned onto them.
 
 The node's own handlers run on a real grid navigator, with rospy's transport stood in for by
 the messages' connection headers (the callerid the transport sets)."""
-import collections
 import threading
 
 import pytest
@@ -13,6 +12,7 @@ from rosplan_multirobot.msg import SubGoalAchieved
 from rosplan_multirobot.nav.grid.checker import find_conflicts
 from rosplan_multirobot.nav.grid.navigator import GridNavigator
 from rosplan_multirobot.ros.adapters.log_limit import KeyedThrottle, WarningLimiter
+from rosplan_multirobot.ros.adapters.nav_reports import ProgressReports
 from rosplan_multirobot.ros.nodes.nav_multirobot import NavMultirobotNode
 from rosplan_multirobot.srv import PlanPathRequest
 from rosplan_multirobot.world import open_world
@@ -31,13 +31,12 @@ def node():
     n = NavMultirobotNode.__new__(NavMultirobotNode)
     n.lock = threading.Lock()
     n.nav = GridNavigator.from_world(open_world(12, 4, name="two_rows"), robots=["robot1", "robot2"])
-    n.reporters = {}
-    n.arrived = collections.deque()
+    n.reports = ProgressReports(n.nav.progress, lambda: None)
     lines = []
-    n.report_warnings = WarningLimiter(burst=100, log=lambda fmt, *a: lines.append(fmt % a if a else fmt))
+    n.reports.report_warnings = WarningLimiter(burst=100, log=lambda fmt, *a: lines.append(fmt % a if a else fmt))
     # what the navigator itself refuses: one line per robot and kind of refusal
     n.navigator_said = []
-    n.refusal_warnings = KeyedThrottle(5.0, log=lambda fmt, *a: n.navigator_said.append(
+    n.reports.refusal_warnings = KeyedThrottle(5.0, log=lambda fmt, *a: n.navigator_said.append(
         fmt % a if a else fmt))
     n.batcher = None
     n._publish_markers = lambda: None
