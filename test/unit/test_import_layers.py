@@ -276,7 +276,7 @@ ROS_PACKAGE = "%s.ros" % ROOT
 # it carries policy that belongs in the core.
 NODE_LINES = 250
 # Node modules not yet under NODE_LINES (lines today): each may only shrink.
-NODE_LINES_PENDING = {"bullet_sim": 359, "mission": 339, "knowledge_base": 295}
+NODE_LINES_PENDING = {"bullet_sim": 359}
 
 
 def ros_layer(module: str) -> Optional[str]:

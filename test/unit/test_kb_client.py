@@ -19,6 +19,7 @@ from rosplan_multirobot.ros.adapters.kb_client import (
     KnowledgeBaseUnavailable,
 )
 from rosplan_multirobot.ros.adapters.log_limit import WarningLimiter
+from rosplan_multirobot.ros.convert.knowledge_answers import formulas_response, types_response
 from rosplan_multirobot.ros.nodes.knowledge_base import KnowledgeBaseNode
 from rosplan_multirobot.ros.nodes.problem_interface import snapshot
 
@@ -41,11 +42,9 @@ class FakeServices:
         d = kb.domain
         self.handlers = {
             "domain/name": lambda r: srv.GetDomainNameServiceResponse(domain_name=d.name),
-            "domain/types": node.types,
-            "domain/predicates": lambda r: srv.GetDomainAttributeServiceResponse(items=[
-                _formula(n, ps) for n, ps in sorted(d.predicates.items())]),
-            "domain/functions": lambda r: srv.GetDomainAttributeServiceResponse(items=[
-                _formula(n, ps) for n, ps in sorted(d.functions.items())]),
+            "domain/types": lambda r: types_response(d),
+            "domain/predicates": lambda r: formulas_response(list(d.predicates.items())),
+            "domain/functions": lambda r: formulas_response(list(d.functions.items())),
             "domain/operator_details": node.operator_details,
             "domain/predicate_details": node.predicate_details,
             "state/instances": node.instances, "state/propositions": node.propositions,

@@ -82,7 +82,8 @@ def test_the_check_names_what_differs() -> None:
         def goal_literals(self, predicate: str = "x") -> List[Tuple[bool, Tuple[str, ...]]]:
             return []
 
-        def instances_of(self, type_name: str = "") -> Tuple[str, ...]:   # type: ignore[override]
+        def instances_of(self, type_name: str = "", include_subtypes: bool = True,   # type: ignore[override]
+                         include_constants: bool = True) -> Tuple[str, ...]:
             return ()
     Drifted.metric = None   # type: ignore[assignment]
     assert sorted(mismatches(Drifted)) == sorted([

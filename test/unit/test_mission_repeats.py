@@ -207,7 +207,7 @@ def test_the_problem_interface_leaves_excluded_facts_out_of_the_initial_state():
 
 
 def test_the_mission_node_excludes_the_repeated_actions_static_condition(monkeypatch):
-    """MissionNode.avoid on the doors domain's goto_waypoint, with the knowledge base stubbed:
+    """The mission's ReplanChanges.avoid on the doors domain's goto_waypoint, with the knowledge base stubbed:
     the static condition (connected) grounded with the failed arguments is excluded, robot_at
     (changed by effects) never is; restore clears it."""
     from types import SimpleNamespace
@@ -216,8 +216,8 @@ def test_the_mission_node_excludes_the_repeated_actions_static_condition(monkeyp
 
     from rosplan_multirobot.dispatch.repeats import Remembered
     from rosplan_multirobot.pddl import State
+    from rosplan_multirobot.ros.adapters.mission_replan import ReplanChanges
     from rosplan_multirobot.ros.convert.knowledge_msgs import OperatorEffects
-    from rosplan_multirobot.ros.nodes import mission
     goto = OperatorEffects(["v", "from", "to"], [], [("robot_at", ["v", "from"])],
                            [("robot_at", ["v", "to"]), ("visited", ["to"])], [], False,
                            {"at_start": [(True, "robot_at", ["v", "from"])],
@@ -236,9 +236,7 @@ def test_the_mission_node_excludes_the_repeated_actions_static_condition(monkeyp
     params = {}
     monkeypatch.setattr(rospy, "set_param", lambda k, v: params.__setitem__(k, v))
     monkeypatch.setattr(rospy, "logwarn", lambda *a: None)
-    node = mission.MissionNode.__new__(mission.MissionNode)
-    node.knowledge, node.problem_node = Knowledge(), "/rosplan_problem_interface"
-    node.excluded_facts, node.changed_predicates = [], None
+    node = ReplanChanges(Knowledge(), "/rosplan_problem_interface")
     repeat = Remembered(failure_of(FAILED_ON_A), 0)
     assert node.avoid(repeat, 1) == "without (connected pick_5_12 corr_w) in the problem"
     assert params["/rosplan_problem_interface/excluded_facts"] == ["connected pick_5_12 corr_w"]

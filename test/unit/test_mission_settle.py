@@ -40,26 +40,19 @@ class Knowledge:
 def node(monkeypatch):
     import rospy
 
-    from rosplan_multirobot.dispatch.ledger import ActionLedger
-    from rosplan_multirobot.ros.nodes import mission
+    from rosplan_multirobot.ros.adapters.mission_replan import ReplanChanges
     params = {}
     monkeypatch.setattr(rospy, "set_param", lambda k, v: params.__setitem__(k, v))
     monkeypatch.setattr(rospy, "logwarn", lambda *a: None)
     monkeypatch.setattr(rospy, "is_shutdown", lambda: False)
-    n = mission.MissionNode.__new__(mission.MissionNode)
-    n.problem_node, n.cancel_wait, n.lost_robots = "/rosplan_problem_interface", 0.0, set()
-    n.robot_type, n.location_predicate, n.robot_names = "robot", "robot_at", []
-    n.ledger = ActionLedger()
-    import threading
-    n.ledger_lock = threading.Lock()
+    n = ReplanChanges(None, "/rosplan_problem_interface", cancel_wait=0.0)
     n.params = params
     return n
 
 
 def test_robots_at_no_waypoint_and_dead_ones_are_left_out_of_the_problem(node):
     node.knowledge = Knowledge(["robot1", "robot15", "robot16"], [("robot1", "a1")])
-    node.lost_robots = {"robot15"}
-    note = node.settle()
+    note = node.settle({"robot15"})
     assert node.params["/rosplan_problem_interface/excluded_objects"] == ["robot15", "robot16"]
     assert note == ("planned without robot15 (their action interfaces are dead); planned "
                     "without robot16: at no waypoint (no robot_at fact; the failed goto could "
@@ -68,13 +61,13 @@ def test_robots_at_no_waypoint_and_dead_ones_are_left_out_of_the_problem(node):
 
 def test_every_robot_placed_or_a_knowledge_base_that_cannot_tell_leaves_nobody_out(node):
     node.knowledge = Knowledge(["robot1", "robot2"], [("robot1", "a1"), ("robot2", "b")])
-    assert node.settle() == ""
+    assert node.settle(set()) == ""
     assert node.params["/rosplan_problem_interface/excluded_objects"] == []
     node.knowledge = Knowledge(["robot1"], [], broken=True)
-    assert node.settle() == ""
+    assert node.settle(set()) == ""
     # a domain without location facts at all is not this vocabulary: nobody is left out
     node.knowledge = Knowledge(["r1", "r2"], [])
-    assert node.settle() == ""
+    assert node.settle(set()) == ""
 
 
 def test_robots_named_by_the_scenario_are_the_ones_checked(node):
@@ -82,5 +75,5 @@ def test_robots_named_by_the_scenario_are_the_ones_checked(node):
     # location fact places; ~robots (the scenario's robot names) keeps them out of the check
     node.knowledge = Knowledge(["robot1", "robot2", "wp1", "wp2"], [("robot1", "wp1")])
     node.robot_names = ["robot1", "robot2"]
-    node.settle()
+    node.settle(set())
     assert node.params["/rosplan_problem_interface/excluded_objects"] == ["robot2"]

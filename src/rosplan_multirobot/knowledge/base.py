@@ -357,14 +357,19 @@ class KnowledgeBase:
                                      % (clip(name), did_you_mean(name, self.domain.functions)))
             return sorted((k, v) for k, v in self.current.fluents.items() if not name or k[0] == name)
 
-    def instances_of(self, type_name: str = "") -> List[str]:
+    def instances_of(self, type_name: str = "", include_subtypes: bool = True,
+                     include_constants: bool = True) -> List[str]:
+        """The instances of a type (every one when empty), as upstream's state/instances answers:
+        its subtypes' too with include_subtypes, the domain's constants with include_constants."""
         with self.lock:
             if type_name and type_name != "object" and type_name not in self.domain.types:
                 raise KnowledgeError("unknown type '%s'%s"
                                      % (clip(type_name), did_you_mean(type_name, self.domain.types)))
-            # in the order they were declared or added, as upstream's state/instances answers
+            # in the order they were declared or added
             return [o for o, t in self.instances.items()
-                    if not type_name or self.domain.is_subtype(t, type_name)]
+                    if (not type_name or self.domain.is_subtype(t, type_name))
+                    and (include_constants or o not in self.domain.constants)
+                    and (not type_name or include_subtypes or t == type_name)]
 
     def metric_expression(self) -> Optional[Tuple[Optimization, Expr]]:
         """(direction, parsed expression) of the metric, or None."""

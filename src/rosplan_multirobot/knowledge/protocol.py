@@ -50,8 +50,10 @@ class KnowledgeBase(Protocol):
         """The goal as a conjunction."""
         ...
 
-    def instances_of(self, type_name: str = "") -> List[str]:
-        """The instances of a type and its subtypes (every one when empty), in declaration order."""
+    def instances_of(self, type_name: str = "", include_subtypes: bool = True,
+                     include_constants: bool = True) -> List[str]:
+        """The instances of a type (every one when empty), in declaration order: its subtypes'
+        too with include_subtypes, the domain's constants with include_constants."""
         ...
 
     def metric(self) -> Optional[Tuple[str, str]]:
@@ -96,8 +98,10 @@ class StateKnowledge:
         parts: List[Condition] = [Atom(a[0], a[1:]) if p else Not(Atom(a[0], a[1:])) for p, a in self._goal]
         return And(parts)
 
-    def instances_of(self, type_name: str = "") -> List[str]:
-        """Instances given with exactly this type (no type hierarchy without a domain)."""
+    def instances_of(self, type_name: str = "", include_subtypes: bool = True,
+                     include_constants: bool = True) -> List[str]:
+        """Instances given with exactly this type: without a domain there is no type hierarchy
+        and no constants, so the two flags change nothing."""
         return [o for o, t in self._instances.items() if not type_name or t == type_name]
 
     def metric(self) -> Optional[Tuple[str, str]]:

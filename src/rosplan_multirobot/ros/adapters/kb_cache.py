@@ -48,8 +48,9 @@ class CachedKnowledgeBase:
     def goal(self) -> And:
         return self.client.goal()
 
-    def instances_of(self, type_name: str = "") -> List[str]:
-        return self.client.instances_of(type_name)
+    def instances_of(self, type_name: str = "", include_subtypes: bool = True,
+                     include_constants: bool = True) -> List[str]:
+        return self.client.instances_of(type_name, include_subtypes, include_constants)
 
     def metric(self) -> Optional[Tuple[str, str]]:
         return self.client.metric()

@@ -9,28 +9,24 @@ update are converted before the knowledge base's lock is taken: only applying th
 from typing import Any, Callable, List, Optional, Sequence, Tuple, TypeVar
 
 import rospy
-from rosplan_knowledge_msgs.msg import KnowledgeItem, StatusUpdate
+from rosplan_knowledge_msgs.msg import StatusUpdate
 from rosplan_knowledge_msgs.srv import (
     GetAttributeService,
     GetAttributeServiceResponse,
     GetDomainAttributeService,
-    GetDomainAttributeServiceResponse,
     GetDomainNameService,
     GetDomainNameServiceResponse,
     GetDomainOperatorDetailsService,
     GetDomainOperatorDetailsServiceResponse,
     GetDomainOperatorService,
-    GetDomainOperatorServiceResponse,
     GetDomainPredicateDetailsService,
     GetDomainPredicateDetailsServiceResponse,
     GetDomainTypeService,
-    GetDomainTypeServiceResponse,
     GetInstanceService,
     GetInstanceServiceResponse,
     GetMetricService,
     GetMetricServiceResponse,
     KnowledgeQueryService,
-    KnowledgeQueryServiceResponse,
     KnowledgeUpdateService,
     KnowledgeUpdateServiceArray,
     KnowledgeUpdateServiceArrayResponse,
@@ -41,29 +37,16 @@ from rosplan_knowledge_msgs.srv import (
 from std_srvs.srv import Empty, EmptyResponse
 
 from rosplan_multirobot.knowledge import KnowledgeBase, KnowledgeError, Query
-from rosplan_multirobot.pddl import Domain, PddlError, load_domain, load_problem
-from rosplan_multirobot.pddl.model import Optimization
+from rosplan_multirobot.pddl import PddlError, load_domain, load_problem
 from rosplan_multirobot.ros.adapters.log_limit import WarningLimiter
-from rosplan_multirobot.ros.convert.knowledge_msgs import (
-    expr_tokens,
-    fact_item,
-    formula,
-    function_item,
-    operator_msg,
-    parameter_names,
-    query_from_item,
-    update_from_msg,
-)
+from rosplan_multirobot.ros.convert import knowledge_answers as replies
+from rosplan_multirobot.ros.convert.knowledge_msgs import query_from_item, update_from_msg
 
 # ROS messages have no type information: they are Any here.
 Msg = Any
 T = TypeVar("T")
 # 150,000 items held every query 6.9 s; 10,000 (the default) are applied in about 0.2 s
 MAX_UPDATE_ARRAY = 10_000
-
-
-def _predicate_keys(domain: Domain, name: str) -> List[str]:
-    return parameter_names(domain.predicates[name])
 
 
 # ---------------------------------------------------------------- the node
@@ -88,15 +71,10 @@ class KnowledgeBaseNode:
         def S(name: str, kind: Any, handler: Callable[[Msg], Msg]) -> None:
             rospy.Service(name, kind, self._serialised(handler))
         S("~domain/name", GetDomainNameService, lambda r: GetDomainNameServiceResponse(domain_name=d.name))
-        S("~domain/types", GetDomainTypeService, self.types)
-        S("~domain/predicates", GetDomainAttributeService, lambda r: GetDomainAttributeServiceResponse(
-            items=[formula(n, ps) for n, ps in sorted(d.predicates.items())]))
-        S("~domain/functions", GetDomainAttributeService, lambda r: GetDomainAttributeServiceResponse(
-            items=[formula(n, ps) for n, ps in sorted(d.functions.items())]))
-        # operators in declaration order, predicates and functions by name: as upstream's (a
-        # vector and two maps), which its KnowledgeBaseTests check
-        S("~domain/operators", GetDomainOperatorService, lambda r: GetDomainOperatorServiceResponse(
-            operators=[formula(a.name, a.parameters) for a in d.actions.values()]))
+        S("~domain/types", GetDomainTypeService, lambda r: replies.types_response(d))
+        S("~domain/predicates", GetDomainAttributeService, lambda r: replies.formulas_response(list(d.predicates.items())))
+        S("~domain/functions", GetDomainAttributeService, lambda r: replies.formulas_response(list(d.functions.items())))
+        S("~domain/operators", GetDomainOperatorService, lambda r: replies.operators_response(d))
         S("~domain/operator_details", GetDomainOperatorDetailsService, self.operator_details)
         S("~domain/predicate_details", GetDomainPredicateDetailsService, self.predicate_details)
         S("~state/instances", GetInstanceService, self.instances)
@@ -126,26 +104,20 @@ class KnowledgeBaseNode:
     def publish_status(self, client: str) -> None:
         self.status.publish(StatusUpdate(last_update_client=client, last_update_time=rospy.Time.now()))
 
-    def types(self, req: Msg) -> Msg:
-        names = list(self.kb.domain.types)      # declaration order, as upstream's
-        return GetDomainTypeServiceResponse(types=names, super_types=[self.kb.domain.types[t] or "object"
-                                                                      for t in names])
-
     def operator_details(self, req: Msg) -> Msg:
-        name = req.name.strip().lower()
-        if name not in self.kb.domain.actions:
+        res = replies.operator_details_response(self.kb.domain, req.name.strip().lower())
+        if res is None:
             self.warnings.warn("domain/operator_details: unknown operator '%s'", req.name)
             return GetDomainOperatorDetailsServiceResponse()
-        return GetDomainOperatorDetailsServiceResponse(op=operator_msg(self.kb.domain, self.kb.domain.actions[name]))
+        return res
 
     def predicate_details(self, req: Msg) -> Msg:
         name = req.name.strip().lower()
-        if name not in self.kb.domain.predicates:
+        res = replies.predicate_details_response(self.kb.domain, name, self.kb.is_sensed(name))
+        if res is None:
             self.warnings.warn("domain/predicate_details: unknown predicate '%s'", req.name)
             return GetDomainPredicateDetailsServiceResponse()
-        return GetDomainPredicateDetailsServiceResponse(
-            predicate=formula(name, self.kb.domain.predicates[name]),
-            is_sensed=self.kb.is_sensed(name))
+        return res
 
     def set_sensed(self, req: Msg) -> Msg:
         try:
@@ -179,60 +151,38 @@ class KnowledgeBaseNode:
     def instances(self, req: Msg) -> Msg:
         """As master: the type's own instances; its subtypes' with include_subtypes, the domain's
         constants with include_constants (every type when type_name is empty)."""
-        name = req.type_name.strip().lower()
-
-        def pick() -> List[str]:
-            constants = self.kb.domain.constants
-            return [o for o in self.kb.instances_of(name)
-                    if (req.include_constants or o not in constants)
-                    and (not name or req.include_subtypes or self.kb.instances[o] == name)]
-        return GetInstanceServiceResponse(instances=self._safe("state/instances", pick))
+        return GetInstanceServiceResponse(instances=self._safe("state/instances", lambda: self.kb.instances_of(
+            req.type_name.strip().lower(), bool(req.include_subtypes), bool(req.include_constants))))
 
     def propositions(self, req: Msg) -> Msg:
         facts = self._safe("state/propositions", lambda: self.kb.facts(req.predicate_name.strip().lower()))
-        return GetAttributeServiceResponse(attributes=[fact_item(f, _predicate_keys(self.kb.domain, f[0])) for f in facts])
+        return replies.facts_response(self.kb.domain, facts)
 
     def functions(self, req: Msg) -> Msg:
         values = self._safe("state/functions",
                             lambda: self.kb.function_values(req.predicate_name.strip().lower()))
-        return GetAttributeServiceResponse(attributes=[
-            function_item(k, v, parameter_names(self.kb.domain.functions[k[0]])) for k, v in values])
+        return replies.functions_response(self.kb.domain, values)
 
     def goals(self, req: Msg) -> Msg:
         # every goal literal whatever predicate_name says, as upstream's getGoals answers
         # (its KnowledgeBaseTests ask with a name and expect them all)
-        return GetAttributeServiceResponse(attributes=[
-            fact_item(atom, _predicate_keys(self.kb.domain, atom[0]), not positive)
-            for positive, atom in self.kb.goal_literals()])
+        return replies.goals_response(self.kb.domain, self.kb.goal_literals())
 
     def metric(self, req: Msg) -> Msg:
-        res = GetMetricServiceResponse()
         try:
-            metric = self.kb.metric_expression()
+            return replies.metric_response(self.kb.metric_expression())
         except PddlError as e:   # the checks on every update keep this from happening
             self.warnings.warn("state/metric: the stored metric does not parse: %s", str(e))
-            return res
-        if metric:
-            direction, expr = metric
-            res.metric = KnowledgeItem(knowledge_type=KnowledgeItem.EXPRESSION, optimization=Optimization(direction).value,
-                                       expr=expr_tokens(expr))
-        return res
+            return GetMetricServiceResponse()
 
     def query(self, req: Msg) -> Msg:
-        res = KnowledgeQueryServiceResponse(all_true=True)
         try:
             queries: List[Query] = [query_from_item(item) for item in req.knowledge]
             answers = self.kb.query(queries)
         except KnowledgeError as e:
             self.warnings.warn("query_state: %s", str(e))
-            return KnowledgeQueryServiceResponse(all_true=False, results=[False] * len(req.knowledge),
-                                                 false_knowledge=list(req.knowledge))
-        for item, (ok, _) in zip(req.knowledge, answers, strict=True):
-            res.results.append(ok)
-            if not ok:
-                res.all_true = False
-                res.false_knowledge.append(item)
-        return res
+            return replies.query_refused_response(req.knowledge)
+        return replies.query_response(req.knowledge, answers)
 
     def _apply(self, what: str, pairs: Sequence[Tuple[int, Msg]]) -> bool:
         try:

@@ -21,36 +21,24 @@ plan, wall seconds to wait for the feedback of the actions the dispatcher cancel
 problem is regenerated (0: do not wait), ~simulator: the simulator whose physics is paused while
 the planner runs (default /bullet_sim, '' never pauses; see ros/adapters/sim_pause.py).
 
-Replans learn (issue 26, dispatch/repeats.py): after a plan failed on an action at the robots, a
-plan (read from ~plan_path) that holds that ground action again while the facts its cause names
-are unchanged is not dispatched: the failed operator's static conditions grounded with its
-arguments (e.g. connected pick_5_12 corr_w) are left out of the next problem (the problem
-interface's ~excluded_facts, for that planning call only) and it is planned again, at most
-~max_avoid (default 2) times; with no change left the repeat is dispatched again at most
-~max_repeats (default 1) times per action (the robot in the way may move on), then the mission
-ends naming the repeat. ~avoid_repeats false (or
-~plan_path '') keeps the former behaviour. The changes are in the attempts' details and the
-mission's answer.
+Between attempts (ros/adapters/mission_replan.py): the robots it cannot plan for and, after a
+repeated failure (issue 26, dispatch/repeats.py), static facts are left out of the next problem;
+~max_avoid, ~max_repeats, ~avoid_repeats (false, or ~plan_path '': the former behaviour).
 """
 import threading
-import time
-from typing import List, Optional, Set, Tuple
+from typing import Set, Tuple
 
 import rospy
 from rosplan_dispatch_msgs.msg import ActionDispatch, ActionFeedback
 from rosplan_dispatch_msgs.srv import DispatchService, ParsingService, PlanningService, ProblemService
-from rosplan_knowledge_msgs.srv import GetDomainOperatorService
 from std_srvs.srv import Empty
 
-from rosplan_multirobot.dispatch.ledger import ActionLedger
 from rosplan_multirobot.dispatch.mission_loop import MissionLoop
-from rosplan_multirobot.dispatch.repeats import Remembered, blocking_facts
 from rosplan_multirobot.msg import MissionStatus
 from rosplan_multirobot.pddl.vocabulary import DEFAULT as DEFAULT_VOCABULARY
-from rosplan_multirobot.planning.plan_file import read_plan_file
-from rosplan_multirobot.planning.readers import PlanReadError, read_plan_output
 from rosplan_multirobot.ros.adapters.kb_client import KnowledgeBaseClient, KnowledgeBaseError
 from rosplan_multirobot.ros.adapters.liveness import NodeState, ping
+from rosplan_multirobot.ros.adapters.mission_replan import ReplanChanges
 from rosplan_multirobot.ros.adapters.sim_pause import SimulationPause
 from rosplan_multirobot.ros.adapters.topics import absolute_name, private_name
 from rosplan_multirobot.srv import DispatchReport, PlanningReport, RunMission, RunMissionResponse
@@ -97,13 +85,9 @@ class MissionNode:
         self.max_avoid = int(rospy.get_param("~max_avoid", 2))
         self.max_repeats = int(rospy.get_param("~max_repeats", 1))
         # what "a robot at a waypoint" is in the domain (robots at none are left out of replans)
-        self.robot_type = str(rospy.get_param("~robot_type", DEFAULT_VOCABULARY.robot_type))
-        self.location_predicate = str(rospy.get_param("~location_predicate", DEFAULT_VOCABULARY.at))
-        # the mission's robots by name (the scenario tool lists them): an untyped domain's robot
-        # type is `object`, whose instances are not all robots
-        self.robot_names = str(rospy.get_param("~robots", "")).split()
-        self.excluded_facts: List[str] = []
-        self.changed_predicates: Optional[Set[str]] = None   # read once per mission
+        robot_type = str(rospy.get_param("~robot_type", DEFAULT_VOCABULARY.robot_type))
+        location_predicate = str(rospy.get_param("~location_predicate", DEFAULT_VOCABULARY.at))
+        robot_names = str(rospy.get_param("~robots", "")).split()
         self.parse = calling(parser, ParsingService, lambda: ParsingService._request_class(plan_path),
                              lambda r: (r.plan_parsed, "" if r.plan_parsed else
                                         "plan not parsed (see the parsing interface's log)"))
@@ -114,12 +98,10 @@ class MissionNode:
         self.status = rospy.Publisher("~status", MissionStatus, queue_size=10, latch=True)
         self.busy = threading.Lock()
         self.replans = 0
-        self.lost_robots = set()
-        # wall seconds: a cancelled goto restores robot_at and its reservations through
-        # service calls, which take wall time whatever the simulator's speed
-        self.cancel_wait = float(rospy.get_param("~cancel_wait", 5.0))
-        self.ledger = ActionLedger()
-        self.ledger_lock = threading.Lock()
+        self.lost_robots: Set[str] = set()
+        self.changes = ReplanChanges(self.knowledge, self.problem_node, plan_path,
+                                     float(rospy.get_param("~cancel_wait", 5.0)), robot_names,
+                                     robot_type, location_predicate)
         rospy.Subscriber(private_name("action_dispatch_topic", "/kcl_rosplan/action_dispatch"),
                          ActionDispatch, self.on_dispatch, queue_size=200)
         rospy.Subscriber(private_name("action_feedback_topic", "/kcl_rosplan/action_feedback"),
@@ -183,122 +165,12 @@ class MissionNode:
             "s" if many else "", ", ".join(dead), "are" if many else "is", "they are" if many else "it is")
 
     def on_dispatch(self, msg):
-        with self.ledger_lock:
-            self.ledger.on_dispatch(msg.plan_id, msg.action_id, msg.name)
+        with self.changes.ledger_lock:
+            self.changes.ledger.on_dispatch(msg.plan_id, msg.action_id, msg.name)
 
     def on_feedback(self, msg):
-        with self.ledger_lock:
-            self.ledger.on_feedback(msg.plan_id, msg.action_id, msg.status)
-
-    def exclude(self, robots):
-        rospy.set_param(self.problem_node + "/excluded_objects", sorted(robots))
-
-    # ------------------------------------------------------------ repeats (issue 26)
-    def plan_actions(self):
-        """The ground actions of the plan just parsed (None when the file cannot be read: the
-        plan is then not checked, as before)."""
-        try:
-            text = read_plan_file(self.plan_path, 16 * 1024 * 1024)
-            return [(line.name,) + line.args for line in read_plan_output(text)]
-        except PlanReadError as e:
-            rospy.logwarn("mission: cannot read the plan to check it for repeats: %s", e)
-            return None
-
-    def facts(self):
-        try:
-            return frozenset(tuple(w.lower() for w in f) for f in self.knowledge.state().facts)
-        except KnowledgeBaseError as e:
-            rospy.logwarn("mission: cannot read the state to judge a repeated failure: %s", e)
-            return None
-
-    def _changed(self):
-        """Every predicate some operator's effects name (the others are static)."""
-        if self.changed_predicates is None:
-            names = [f.name for f in self.knowledge.call("domain/operators",
-                                                         GetDomainOperatorService).operators]
-            changed: Set[str] = set()
-            for name in names:
-                op = self.knowledge.operator(name)
-                if op is not None:
-                    changed.update(n for n, _ in op.start_add + op.start_del + op.end_add + op.end_del)
-            self.changed_predicates = {n.lower() for n in changed}
-        return self.changed_predicates
-
-    def avoid(self, repeat: Remembered, n: int) -> str:
-        """Leave one more static condition of the repeated action out of the next problem:
-        generic (any domain whose operator has one), it forbids exactly what failed, and the
-        knowledge base keeps the fact. A planner seed was not chosen: the default portfolio's
-        deterministic member usually wins, and a request may not change the command line."""
-        action = repeat.failure.action
-        try:
-            op = self.knowledge.operator(action[0])
-            facts = self.facts()
-            if op is None or facts is None:
-                return ""
-            conditions = [c for when in op.conditions.values() for c in when]
-            candidates = blocking_facts(op.parameters, conditions, self._changed(), action, facts)
-        except (KnowledgeBaseError, rospy.ROSException, rospy.ServiceException) as e:
-            rospy.logwarn("mission: no change to avoid repeating %s: %s", " ".join(action), e)
-            return ""
-        fresh = [" ".join(f) for f in candidates if " ".join(f) not in self.excluded_facts]
-        if not fresh:
-            return ""
-        self.excluded_facts.append(fresh[0])
-        rospy.set_param(self.problem_node + "/excluded_facts", list(self.excluded_facts))
-        rospy.logwarn("mission: plan repeats %s, which failed (%s): planning again without (%s)",
-                      " ".join(action), repeat.failure.cause, fresh[0])
-        return "without (%s) in the problem" % fresh[0]
-
-    def restore(self):
-        self.excluded_facts = []
-        rospy.set_param(self.problem_node + "/excluded_facts", [])
-
-    def settle(self):
-        """Before replanning: wait up to ~cancel_wait for every action of the failed (latest)
-        plan to end (older plans' leftovers, a dead robot's action, do not count), then leave
-        out of the problem the robots whose interfaces died and the robots at no waypoint (a
-        failed goto's recovery could not drive them to one: without a location the planner
-        cannot use them, and LPG refuses the whole problem). Returns what it left out ('' for
-        nothing), named in the next attempt."""
-        end = time.time() + self.cancel_wait
-        while not rospy.is_shutdown():
-            with self.ledger_lock:
-                left = self.ledger.unfinished(self.ledger.latest_plan)
-            if not left:
-                break
-            if time.time() >= end:
-                rospy.logwarn("mission: replanning while %s (plan, action) still run: no "
-                              "feedback within %.1f s of the cancel", left, self.cancel_wait)
-                break
-            time.sleep(0.05)
-        notes = []
-        if self.lost_robots:
-            notes.append("planned without %s (their action interfaces are dead)"
-                         % ", ".join(sorted(self.lost_robots)))
-        nowhere = sorted(self.unlocated_robots() - self.lost_robots)
-        if nowhere:
-            notes.append("planned without %s: at no waypoint (no %s fact; the failed goto could "
-                         "not drive %s to one)" % (", ".join(nowhere), self.location_predicate,
-                                                   "them" if len(nowhere) > 1 else "it"))
-        if notes:
-            rospy.logwarn("mission: %s", "; ".join(notes))
-        self.exclude(self.lost_robots | set(nowhere))
-        return "; ".join(notes)
-
-    def unlocated_robots(self):
-        """The robots (~robots, else the instances of ~robot_type) that no ~location_predicate
-        fact places; none when the knowledge base cannot tell or the domain has no such predicate."""
-        try:
-            robots = set(self.robot_names) or set(self.knowledge.instances_of(self.robot_type))
-            if not robots:
-                return set()
-            placed = {f[1] for f in self.knowledge.facts(self.location_predicate) if len(f) > 1}
-        except KnowledgeBaseError as e:
-            rospy.logwarn("mission: cannot tell which robots are at a waypoint: %s", e)
-            return set()
-        if not placed:
-            return set()        # no location facts at all: not this domain's vocabulary
-        return robots - placed
+        with self.changes.ledger_lock:
+            self.changes.ledger.on_feedback(msg.plan_id, msg.action_id, msg.status)
 
     def report(self, attempt, final):
         self.status.publish(MissionStatus(attempt=attempt.number, stage=attempt.stage,
@@ -313,15 +185,15 @@ class MissionNode:
             return RunMissionResponse(False, False, 0, "a mission is already running")
         try:
             self.lost_robots = set()
-            self.exclude([])
-            self.restore()
-            self.changed_predicates = None
+            self.changes.new_mission()
             loop = MissionLoop(self.generate, self.sim_pause.around(self.plan), self.parse, self.dispatch,
                                max_replans=self.max_replans, report=self.report,
-                               cancelled=rospy.is_shutdown, settle=self.settle,
+                               cancelled=rospy.is_shutdown,
+                               settle=lambda: self.changes.settle(self.lost_robots),
                                goal_holds=self.goal_holds, stop=self.dead_required_nodes,
-                               plan_actions=self.plan_actions if self.avoid_repeats else None,
-                               state=self.facts, avoid=self.avoid, restore=self.restore,
+                               plan_actions=self.changes.plan_actions if self.avoid_repeats else None,
+                               state=self.changes.facts, avoid=self.changes.avoid,
+                               restore=self.changes.restore,
                                max_avoid=self.max_avoid, max_repeats=self.max_repeats)
             result = loop.run()
             detail = result.last.detail if result.last else "not started"
