@@ -25,7 +25,7 @@ import os
 import random
 import sys
 from collections import deque
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Dict, List, Optional, Sequence, Set, Tuple
 
 import yaml
@@ -86,36 +86,83 @@ def generate_warehouse(seed: int, robots: int = 16) -> Warehouse:
     raise WarehouseError("no warehouse for %d robots fits %d x %d cells" % (robots, width, height))
 
 
+@dataclass
+class _Draft:
+    """A layout being drawn, the rooms at the bottom: grid[y][x], y = 0 at the bottom."""
+    width: int
+    height: int
+    big: bool                                   # a fleet of more than 20 robots
+    grid: List[List[str]]
+    room_h: int = 3
+    corridor_len: int = 2
+    hall_y0: int = 0                            # the hall's bottom aisle row
+    top: int = 0                                # the hall's top row
+    stage_x: List[int] = field(default_factory=list)     # the staging strip's columns
+    stage_east: bool = False
+    rack_x0: int = 0                            # the rack area's columns
+    rack_x1: int = 0
+    cx: int = 0                                 # the door corridor's column
+    corridor: List[Cell] = field(default_factory=list)   # its cells, hall end first
+    door_cell: Cell = (0, 0)
+    walls_x: List[int] = field(default_factory=list)     # the rooms' interior walls
+
+    def free(self, x: int, y: int) -> None:
+        self.grid[y][x] = "."
+
+
+@dataclass
+class _Waypoints:
+    cells: Dict[str, Cell]
+    slots: Dict[str, List[Cell]]
+    racks: List[str]
+    staging: List[str]
+    rooms: List[Tuple[str, ...]]
+
+
 def _layout(rng: random.Random, seed: int, robots: int, width: int,
             height: int) -> Optional[Warehouse]:
     """One draw of the layout, built with the rooms at the bottom and then mirrored at random;
-    None when it has too few waypoints for `robots` robots and their goals."""
-    big = robots > 20
-    grid = [["#"] * width for _ in range(height)]       # grid[y][x], y = 0 at the bottom
+    None when it has too few waypoints for `robots` robots and their goals. Each step draws
+    from `rng` in turn, so the steps' order is the layout's."""
+    draft = _Draft(width, height, robots > 20, [["#"] * width for _ in range(height)])
+    _draw_hall(rng, draft)
+    faces = _draw_racks(rng, draft, _rack_blocks(rng, draft.hall_y0, draft.top))
+    room_bounds = _draw_rooms(rng, draft)
+    wps = _place_waypoints(rng, draft, faces, room_bounds)
+    # Starts and goals are distinct waypoints: each side needs a waypoint for every robot
+    # starting there and for every robot ending there.
+    going_in, going_out, room_stay, hall_n = _counts(robots, default_crossing(robots))
+    if (sum(len(n) for n in wps.rooms) < going_out + going_in + 2 * room_stay
+            or len(wps.racks) + len(wps.staging) < 2 * hall_n - going_in + going_out):
+        return None
+    return _mirrored(rng, draft, wps, seed, robots)
 
-    def free(x: int, y: int) -> None:
-        grid[y][x] = "."
 
-    room_h = rng.choice((3, 4)) if big else 3
-    corridor_len = rng.choice((2, 3))
-    hall_y0 = 1 + room_h + corridor_len                   # the hall's bottom aisle row
-    top = height - 2
+def _draw_hall(rng: random.Random, d: _Draft) -> None:
+    """The rows of the rooms and the corridor, and the hall above them with its staging strip."""
+    d.room_h = rng.choice((3, 4)) if d.big else 3
+    d.corridor_len = rng.choice((2, 3))
+    d.hall_y0 = 1 + d.room_h + d.corridor_len
+    d.top = d.height - 2
     # Staging area: a strip along one side of the hall, the rest holds the rack blocks.
-    stage_w = 4 if big else 3
-    stage_east = rng.random() < 0.5
-    if stage_east:
-        stage_x = list(range(width - 1 - stage_w, width - 1))
-        rack_x0, rack_x1 = 1, width - 2 - stage_w
+    stage_w = 4 if d.big else 3
+    d.stage_east = rng.random() < 0.5
+    if d.stage_east:
+        d.stage_x = list(range(d.width - 1 - stage_w, d.width - 1))
+        d.rack_x0, d.rack_x1 = 1, d.width - 2 - stage_w
     else:
-        stage_x = list(range(1, 1 + stage_w))
-        rack_x0, rack_x1 = 1 + stage_w, width - 2
-    for y in range(hall_y0, top + 1):
-        for x in range(1, width - 1):
-            free(x, y)
+        d.stage_x = list(range(1, 1 + stage_w))
+        d.rack_x0, d.rack_x1 = 1 + stage_w, d.width - 2
+    for y in range(d.hall_y0, d.top + 1):
+        for x in range(1, d.width - 1):
+            d.free(x, y)
 
-    # Rack blocks: rows above the bottom aisle, each block 2..4 rows of racks then a cross aisle;
-    # a block that reaches the top wall leaves its aisles open at the bottom only (dead ends).
-    blocks: List[Tuple[int, int]] = []                    # (first row, last row) of racks
+
+def _rack_blocks(rng: random.Random, hall_y0: int, top: int) -> List[Tuple[int, int]]:
+    """Rack blocks: rows above the bottom aisle, each block 2..4 rows of racks then a cross
+    aisle; a block that reaches the top wall leaves its aisles open at the bottom only (dead
+    ends). (first row, last row) of each."""
+    blocks: List[Tuple[int, int]] = []
     y = hall_y0 + 1
     while y <= top:
         left = top - y + 1
@@ -124,50 +171,68 @@ def _layout(rng: random.Random, seed: int, robots: int, width: int,
         length = rng.choice([n for n in (2, 3, 4) if n <= left])
         blocks.append((y, y + length - 1))
         y += length + 1                                   # the cross aisle above it
+    return blocks
+
+
+def _draw_racks(rng: random.Random, d: _Draft, blocks: List[Tuple[int, int]]) -> List[Cell]:
+    """The racks of every block into the grid; the rack faces drawn (aisle cells beside them)."""
     # A wide rack area gets a vertical cross aisle between two halves.
     split: Optional[int] = None
-    if rack_x1 - rack_x0 >= 13 and rng.random() < 0.7:
-        split = rng.randint(rack_x0 + 5, rack_x1 - 5)
+    if d.rack_x1 - d.rack_x0 >= 13 and rng.random() < 0.7:
+        split = rng.randint(d.rack_x0 + 5, d.rack_x1 - 5)
     phase = rng.randint(0, 1)
     racks: Set[Cell] = set()
-    rack_columns = [x for x in range(rack_x0 + phase, rack_x1 + 1, 2) if x != split]
+    rack_columns = [x for x in range(d.rack_x0 + phase, d.rack_x1 + 1, 2) if x != split]
     faces: List[Cell] = []
     for b0, b1 in blocks:
-        columns = [x for x in rack_columns if rng.random() > 0.12]     # a missing rack: a wider gap
-        for x in columns:
-            for yy in range(b0, b1 + 1):
-                racks.add((x, yy))
-        reaches_top = b1 == top
-        # Dead ends: some aisles between two racks get a rack cap at their top end.
-        for x in range(rack_x0, rack_x1 + 1):
-            if (x - 1 in columns and x + 1 in columns and not reaches_top and b1 - b0 >= 2
-                    and rng.random() < 0.3):
-                racks.add((x, b1))
-        for x in range(rack_x0, rack_x1 + 1):
-            if x in columns or x == split:
-                continue
-            aisle = [(x, yy) for yy in range(b0, b1 + 1) if (x, yy) not in racks
-                     and ((x - 1, yy) in racks or (x + 1, yy) in racks)]
-            # one face per aisle, two in an aisle of three cells or more (not side by side)
-            picks = rng.sample(aisle, 2) if len(aisle) >= 3 else aisle[:1]
-            if len(picks) == 2 and abs(picks[0][1] - picks[1][1]) == 1:
-                picks = picks[:1]
-            faces.extend(picks)
+        _draw_block(rng, d, b0, b1, rack_columns, split, racks, faces)
     for (x, yy) in racks:
-        grid[yy][x] = "#"
+        d.grid[yy][x] = "#"
+    return faces
 
-    # The wall band with the one-cell corridor and its door, then the rooms behind it.
-    cx = rng.randint(rack_x0 + 1, rack_x1 - 1) if rng.random() < 0.7 else rng.choice(stage_x)
-    corridor = [(cx, hall_y0 - 1 - i) for i in range(corridor_len)]     # hall end first
-    door_cell = corridor[len(corridor) // 2] if corridor_len == 3 else corridor[rng.randint(0, 1)]
-    for (x, yy) in corridor:
-        grid[yy][x] = "D" if (x, yy) == door_cell else "."
-    for yy in range(1, room_h + 1):
-        for x in range(1, width - 1):
-            free(x, yy)
-    rooms_n = rng.randint(3, 4) if big else rng.randint(2, 3)
+
+def _draw_block(rng: random.Random, d: _Draft, b0: int, b1: int, rack_columns: List[int],
+                split: Optional[int], racks: Set[Cell], faces: List[Cell]) -> None:
+    """One block's racks (to `racks`) and faces (to `faces`)."""
+    columns = [x for x in rack_columns if rng.random() > 0.12]     # a missing rack: a wider gap
+    for x in columns:
+        for yy in range(b0, b1 + 1):
+            racks.add((x, yy))
+    reaches_top = b1 == d.top
+    # Dead ends: some aisles between two racks get a rack cap at their top end.
+    for x in range(d.rack_x0, d.rack_x1 + 1):
+        if (x - 1 in columns and x + 1 in columns and not reaches_top and b1 - b0 >= 2
+                and rng.random() < 0.3):
+            racks.add((x, b1))
+    for x in range(d.rack_x0, d.rack_x1 + 1):
+        if x in columns or x == split:
+            continue
+        aisle = [(x, yy) for yy in range(b0, b1 + 1) if (x, yy) not in racks
+                 and ((x - 1, yy) in racks or (x + 1, yy) in racks)]
+        # one face per aisle, two in an aisle of three cells or more (not side by side)
+        picks = rng.sample(aisle, 2) if len(aisle) >= 3 else aisle[:1]
+        if len(picks) == 2 and abs(picks[0][1] - picks[1][1]) == 1:
+            picks = picks[:1]
+        faces.extend(picks)
+
+
+def _draw_rooms(rng: random.Random, d: _Draft) -> List[Tuple[int, int]]:
+    """The wall band with the one-cell corridor and its door, then the rooms behind it; the
+    rooms' (west wall, east wall) columns."""
+    grid = d.grid
+    d.cx = cx = (rng.randint(d.rack_x0 + 1, d.rack_x1 - 1) if rng.random() < 0.7
+                 else rng.choice(d.stage_x))
+    d.corridor = [(cx, d.hall_y0 - 1 - i) for i in range(d.corridor_len)]     # hall end first
+    d.door_cell = (d.corridor[len(d.corridor) // 2] if d.corridor_len == 3
+                   else d.corridor[rng.randint(0, 1)])
+    for (x, yy) in d.corridor:
+        grid[yy][x] = "D" if (x, yy) == d.door_cell else "."
+    for yy in range(1, d.room_h + 1):
+        for x in range(1, d.width - 1):
+            d.free(x, yy)
+    rooms_n = rng.randint(3, 4) if d.big else rng.randint(2, 3)
     walls_x: List[int] = []
-    candidates = [x for x in range(3, width - 3) if abs(x - cx) > 1]
+    candidates = [x for x in range(3, d.width - 3) if abs(x - cx) > 1]
     for _ in range(rooms_n - 1):
         options = [x for x in candidates if all(abs(x - w) >= 4 for w in walls_x)]
         if not options:
@@ -175,20 +240,26 @@ def _layout(rng: random.Random, seed: int, robots: int, width: int,
         walls_x.append(rng.choice(options))
     walls_x.sort()
     for wx in walls_x:
-        gap = rng.randint(1, room_h)
-        for yy in range(1, room_h + 1):
+        gap = rng.randint(1, d.room_h)
+        for yy in range(1, d.room_h + 1):
             if yy != gap:
                 grid[yy][wx] = "#"
-    room_bounds = list(zip([0] + walls_x, walls_x + [width - 1], strict=True))
+    d.walls_x = walls_x
+    return list(zip([0] + walls_x, walls_x + [d.width - 1], strict=True))
 
-    # Waypoints.
-    mouth_hall, mouth_room = (cx, hall_y0), (cx, corridor[-1][1] - 1)
+
+def _place_waypoints(rng: random.Random, d: _Draft, faces: List[Cell],
+                     room_bounds: List[Tuple[int, int]]) -> _Waypoints:
+    """The corridor's mouths (with their slots), the rack faces, the staging cells and the
+    rooms' waypoints."""
+    grid, cx, hall_y0 = d.grid, d.cx, d.hall_y0
+    mouth_hall, mouth_room = (cx, hall_y0), (cx, d.corridor[-1][1] - 1)
     waypoints: Dict[str, Cell] = {DOOR_HALL: mouth_hall, DOOR_ROOM: mouth_room}
     slots = {DOOR_HALL: [mouth_hall] + [(x, hall_y0) for x in (cx - 1, cx + 1)
                                         if grid[hall_y0][x] == "."],
              DOOR_ROOM: [mouth_room] + [(x, mouth_room[1]) for x in (cx - 1, cx + 1)
                                         if grid[mouth_room[1]][x] == "."]}
-    reserved = {c for cs in slots.values() for c in cs} | set(corridor)
+    reserved = {c for cs in slots.values() for c in cs} | set(d.corridor)
     rack_names: List[str] = []
     for i, cell in enumerate(sorted(set(faces), key=lambda c: (c[1], c[0]))):
         if cell in reserved:
@@ -199,35 +270,38 @@ def _layout(rng: random.Random, seed: int, robots: int, width: int,
     stage_names: List[str] = []
     # Staging cells: the strip's columns alternate staging and lane from the wall in, so every
     # robot standing there has a lane beside it; none on the bottom aisle row (the thoroughfare).
-    from_wall = sorted(stage_x, reverse=stage_east)
-    for yy in range(top, hall_y0, -1):
+    from_wall = sorted(d.stage_x, reverse=d.stage_east)
+    for yy in range(d.top, hall_y0, -1):
         for x in from_wall[::2]:
             if (x, yy) not in reserved:
                 name = "stage%d" % (len(stage_names) + 1)
                 waypoints[name] = (x, yy)
                 stage_names.append(name)
-    room_names: List[Tuple[str, ...]] = []
-    for r, (x0, x1) in enumerate(room_bounds):
-        # half the free cells of the room, none in or beside an interior wall's opening
-        cells = [(x, yy) for x in range(x0 + 1, x1) for yy in range(1, room_h + 1)
-                 if grid[yy][x] == "." and (x, yy) not in reserved
-                 and not _beside_opening(grid, (x, yy), walls_x)]
-        rng.shuffle(cells)
-        cells = sorted(cells[:max(2, len(cells) // 2)], key=lambda c: (c[0], -c[1]))
-        names = []
-        for k, cell in enumerate(cells):
-            name = "room%d_%d" % (r + 1, k + 1)
-            waypoints[name] = cell
-            names.append(name)
-        room_names.append(tuple(names))
+    room_names = [_room_waypoints(rng, d, r, x0, x1, reserved, waypoints)
+                  for r, (x0, x1) in enumerate(room_bounds)]
+    return _Waypoints(waypoints, slots, rack_names, stage_names, room_names)
 
-    # Starts and goals are distinct waypoints: each side needs a waypoint for every robot
-    # starting there and for every robot ending there.
-    going_in, going_out, room_stay, hall_n = _counts(robots, default_crossing(robots))
-    if (sum(len(n) for n in room_names) < going_out + going_in + 2 * room_stay
-            or len(rack_names) + len(stage_names) < 2 * hall_n - going_in + going_out):
-        return None
 
+def _room_waypoints(rng: random.Random, d: _Draft, r: int, x0: int, x1: int, reserved: Set[Cell],
+                    waypoints: Dict[str, Cell]) -> Tuple[str, ...]:
+    """Room r's waypoints (added to `waypoints`): half the free cells of the room, none in or
+    beside an interior wall's opening."""
+    cells = [(x, yy) for x in range(x0 + 1, x1) for yy in range(1, d.room_h + 1)
+             if d.grid[yy][x] == "." and (x, yy) not in reserved
+             and not _beside_opening(d.grid, (x, yy), d.walls_x)]
+    rng.shuffle(cells)
+    cells = sorted(cells[:max(2, len(cells) // 2)], key=lambda c: (c[0], -c[1]))
+    names = []
+    for k, cell in enumerate(cells):
+        name = "room%d_%d" % (r + 1, k + 1)
+        waypoints[name] = cell
+        names.append(name)
+    return tuple(names)
+
+
+def _mirrored(rng: random.Random, d: _Draft, wps: _Waypoints, seed: int, robots: int) -> Warehouse:
+    """The draft mirrored at random (east-west, north-south), as a checked world."""
+    width, height = d.width, d.height
     flip_x, flip_y = rng.random() < 0.5, rng.random() < 0.5
 
     def place(c: Cell) -> Cell:
@@ -236,19 +310,19 @@ def _layout(rng: random.Random, seed: int, robots: int, width: int,
     rows = []
     for yy in range(height - 1, -1, -1):
         src = height - 1 - yy if flip_y else yy
-        row = grid[src]
+        row = d.grid[src]
         rows.append("".join(reversed(row)) if flip_x else "".join(row))
     data: Dict[str, Any] = {
         "name": "warehouse_s%d_r%d" % (seed, robots), "resolution": RESOLUTION,
         "origin": [0.0, 0.0], "grid": rows,
-        "waypoints": {n: list(place(c)) for n, c in waypoints.items()},
-        "slots": {n: [list(place(c)) for c in cs] for n, cs in slots.items()},
-        "doors": {DOOR: {"cells": [list(place(door_cell))], "between": [DOOR_HALL, DOOR_ROOM],
+        "waypoints": {n: list(place(c)) for n, c in wps.cells.items()},
+        "slots": {n: [list(place(c)) for c in cs] for n, cs in wps.slots.items()},
+        "doors": {DOOR: {"cells": [list(place(d.door_cell))], "between": [DOOR_HALL, DOOR_ROOM],
                          "operated_from": [DOOR_HALL, DOOR_ROOM], "initially": "closed"}},
     }
     world = parse_world(data, "<generated %s>" % data["name"])
-    return Warehouse(world, seed, robots, tuple(rack_names), tuple(stage_names),
-                     tuple(room_names), tuple(place(c) for c in corridor), place(door_cell))
+    return Warehouse(world, seed, robots, tuple(wps.racks), tuple(wps.staging),
+                     tuple(wps.rooms), tuple(place(c) for c in d.corridor), place(d.door_cell))
 
 
 def _counts(robots: int, crossing: int) -> Tuple[int, int, int, int]:
