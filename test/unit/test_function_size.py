@@ -16,7 +16,6 @@ EXEMPT = ("ros",)
 NOT_YET = {
     ("nav/roadmap/search.py", "plan"),
     ("nav/roadmap/search.py", "_by_intervals"), ("pddl/vocabulary.py", "resolve"),
-    ("scenario/generate.py", "launch_text"), 
 }
 
 Long = Tuple[str, str, int, int]    # (file, function, line of its def, length in lines)

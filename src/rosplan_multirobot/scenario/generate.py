@@ -20,11 +20,12 @@ import yaml
 from ..pddl import State, UndefinedFluent, load_domain, parse_problem, write_problem
 from ..pddl.state import AtomKey
 from ..pddl.vocabulary import DEFAULT as DEFAULT_VOCABULARY
+from ..pddl.vocabulary import Vocabulary
 from ..world import World, world_to_data
 from .capabilities import Capabilities, scenario_capabilities
 from .launch_args import launch_defaults
 from .launch_args import launch_text as _launch_arg_text
-from .model import PACKAGE_ROOT, Scenario, scenario_to_dict
+from .model import PACKAGE_ROOT, Robot, Scenario, scenario_to_dict
 
 PROBLEM_FILE, WAYPOINT_FILE, WORLD_FILE, LAUNCH_FILE, SCENARIO_FILE, DOMAIN_FILE = (
     "problem.pddl", "waypoints.yaml", "world.yaml", "mission.launch", "scenario.yaml", "domain.pddl")
@@ -259,14 +260,20 @@ def launch_text(scenario: Scenario, out_dir: str) -> str:
              % (scenario.name, scenario.path)]
     for key in LAUNCH_DEFAULTS:
         lines.append('  <arg name="%s" default=%s/>' % (key, q(_launch_arg_text(args[key]))))
+    lines += _system_includes(scenario, out_dir, domain_path)
+    for i, robot in enumerate(scenario.robots.values()):
+        lines += _robot_include(scenario.vocabulary, robot, i)
+    lines += _closing_lines(scenario)
+    return "\n".join(lines) + "\n"
+
+
+def _system_includes(scenario: Scenario, out_dir: str, domain_path: str) -> List[str]:
+    """launch_text's arguments of the run and its simulator, nav_multirobot and planning system."""
+    q = quoteattr
     robot_starts = "{%s}" % ", ".join("%s: %s" % (r.name, r.start) for r in scenario.robots.values())
     robots_yaml = yaml.safe_dump(robots_param(scenario), default_flow_style=True, width=10 ** 6).strip()
     vocab = scenario.vocabulary
-    # the node names stay the doors domain's (users rely on them); what they serve is the vocabulary's
-    waits = " ".join(["/nav_multirobot/plan_path"] + ["/%s/goto_waypoint_interface/get_loggers" % r.name
-                                                     for r in scenario.robots.values()
-                                                     if vocab.drive in r.capabilities])
-    lines += [
+    return [
         '  <arg name="autostart" default="true"/>',
         '  <arg name="gui" default="false"/>',
         '  <arg name="rviz" default="false"/>',
@@ -311,66 +318,79 @@ def launch_text(scenario: Scenario, out_dir: str) -> str:
         '    <arg name="location_predicate" value="%s"/>' % vocab.at,
         '    <arg name="robots" value=%s/>' % q(" ".join(scenario.robots)),
         '  </include>']
-    for i, robot in enumerate(scenario.robots.values()):
-        caps = robot.capabilities
-        simulated = [c for c in caps if vocab.role(c) == "act"]
-        lines += ['',
-                  '  <!-- %s: group ns="%s" (tf_prefix, initial pose, one node per action) -->'
-                  % (robot.name, robot.name),
-                  '  <include file=%s>' % q(ROBOT_LAUNCH),
-                  '    <arg name="robot_name" value="%s"/>' % robot.name,
-                  '    <arg name="world" value="$(arg world)"/>',
-                  '    <arg name="initial_waypoint" value="%s"/>' % robot.start,
-                  '    <arg name="initial_yaw" value="%s"/>' % round(robot.yaw, 4),
-                  '    <arg name="goto" value="%s"/>' % _launch_value(vocab.drive in caps),
-                  '    <arg name="doors" value="%s"/>' % _launch_value(any(c in caps for c in vocab.door_operators)),
-                  '    <arg name="simulated_actions" value="%s"/>' % " ".join(simulated),
-                  '    <arg name="domain" value="$(arg domain)"/>',
-                  '    <arg name="robot_type" value="%s"/>' % robot.type,
-                  '    <arg name="robot_param_key" value="%s"/>' % vocab.robot_key,
-                  '    <arg name="drive_action" value="%s"/>' % vocab.drive,
-                  '    <arg name="location_predicate" value="%s"/>' % vocab.at,
-                  '    <arg name="from_param_key" value="%s"/>' % vocab.from_key,
-                  '    <arg name="to_param_key" value="%s"/>' % vocab.to_key,
-                  '    <arg name="open_door_action" value="%s"/>' % (vocab.open_door or DEFAULT_VOCABULARY.open_door),
-                  '    <arg name="close_door_action" value="%s"/>' % (vocab.close_door or DEFAULT_VOCABULARY.close_door),
-                  '    <arg name="door_param_key" value="%s"/>' % vocab.door_key,
-                  '    <arg name="duration_noise" value="$(arg duration_noise)"/>',
-                  '    <arg name="path_timeout" value="$(arg path_timeout)"/>',
-                  '    <arg name="path_timeout_factor" value="$(arg path_timeout_factor)"/>',
-                  '    <arg name="path_timeout_margin" value="$(arg path_timeout_margin)"/>',
-                  '    <arg name="action_timeout_factor" value="$(arg action_timeout_factor)"/>',
-                  '    <arg name="max_linear_speed" value="$(eval 0.5 * (1.0 + speed_perturbation'
-                  ' * %s))"/>' % speed_factor(i),
-                  '    <arg name="fail_drives" value="$(arg fail_drives)"/>',
-                  '    <arg name="nav_door_service" value="/nav_multirobot/set_door"/>',
-                  '    <arg name="seed" value="%d"/>' % (i + 1),
-                  '    <arg name="robot_host" value="$(arg robot_host)"/>',
-                  '  </include>']
-    lines += ['',
-              # robot_host fleet: one process runs every robot's nodes
-              '  <include if="$(eval robot_host == \'fleet\')" file=%s>' % q(FLEET_HOST_LAUNCH),
-              '    <arg name="robots" value=%s/>' % q(" ".join(r.name for r in scenario.robots.values())),
-              '  </include>',
-              # the map and waypoints for RViz (and anyone else)
-              '  <include file=%s>' % q(WORLD_SERVER_LAUNCH),
-              '    <arg name="world" value="$(arg world)"/>',
-              '  </include>',
-              '  <include if="$(arg rviz)" file=%s>' % q(RVIZ_LAUNCH),
-              '    <arg name="world" value="$(arg world)"/>',
-              '  </include>',
-              '  <include if="$(arg record)" file=%s>' % q(RECORD_LAUNCH),
-              '    <arg name="bag" value="$(arg bag)"/>',
-              '  </include>',
-              '  <node if="$(arg autostart)" pkg="rosplan_multirobot" type="mission_runner" '
-              'name="mission_runner" output="screen" required="true">',
-              '    <param name="wait_for" value=%s/>' % q(waits),
-              '    <param name="result_file" value="$(arg result_file)"/>',
-              # rosbag subscribes about once a second: give it a head start when recording
-              '    <param name="start_wall_delay" value="$(eval 2.0 if record else 0.0)"/>',
-              '  </node>',
-              '</launch>']
-    return "\n".join(lines) + "\n"
+
+
+def _robot_include(vocab: Vocabulary, robot: Robot, i: int) -> List[str]:
+    """launch_text's robot.launch group of the i-th robot."""
+    q = quoteattr
+    caps = robot.capabilities
+    simulated = [c for c in caps if vocab.role(c) == "act"]
+    return ['',
+            '  <!-- %s: group ns="%s" (tf_prefix, initial pose, one node per action) -->'
+            % (robot.name, robot.name),
+            '  <include file=%s>' % q(ROBOT_LAUNCH),
+            '    <arg name="robot_name" value="%s"/>' % robot.name,
+            '    <arg name="world" value="$(arg world)"/>',
+            '    <arg name="initial_waypoint" value="%s"/>' % robot.start,
+            '    <arg name="initial_yaw" value="%s"/>' % round(robot.yaw, 4),
+            '    <arg name="goto" value="%s"/>' % _launch_value(vocab.drive in caps),
+            '    <arg name="doors" value="%s"/>' % _launch_value(any(c in caps for c in vocab.door_operators)),
+            '    <arg name="simulated_actions" value="%s"/>' % " ".join(simulated),
+            '    <arg name="domain" value="$(arg domain)"/>',
+            '    <arg name="robot_type" value="%s"/>' % robot.type,
+            '    <arg name="robot_param_key" value="%s"/>' % vocab.robot_key,
+            '    <arg name="drive_action" value="%s"/>' % vocab.drive,
+            '    <arg name="location_predicate" value="%s"/>' % vocab.at,
+            '    <arg name="from_param_key" value="%s"/>' % vocab.from_key,
+            '    <arg name="to_param_key" value="%s"/>' % vocab.to_key,
+            '    <arg name="open_door_action" value="%s"/>' % (vocab.open_door or DEFAULT_VOCABULARY.open_door),
+            '    <arg name="close_door_action" value="%s"/>' % (vocab.close_door or DEFAULT_VOCABULARY.close_door),
+            '    <arg name="door_param_key" value="%s"/>' % vocab.door_key,
+            '    <arg name="duration_noise" value="$(arg duration_noise)"/>',
+            '    <arg name="path_timeout" value="$(arg path_timeout)"/>',
+            '    <arg name="path_timeout_factor" value="$(arg path_timeout_factor)"/>',
+            '    <arg name="path_timeout_margin" value="$(arg path_timeout_margin)"/>',
+            '    <arg name="action_timeout_factor" value="$(arg action_timeout_factor)"/>',
+            '    <arg name="max_linear_speed" value="$(eval 0.5 * (1.0 + speed_perturbation'
+            ' * %s))"/>' % speed_factor(i),
+            '    <arg name="fail_drives" value="$(arg fail_drives)"/>',
+            '    <arg name="nav_door_service" value="/nav_multirobot/set_door"/>',
+            '    <arg name="seed" value="%d"/>' % (i + 1),
+            '    <arg name="robot_host" value="$(arg robot_host)"/>',
+            '  </include>']
+
+
+def _closing_lines(scenario: Scenario) -> List[str]:
+    """launch_text's fleet host, world server, RViz, recording and mission_runner."""
+    q = quoteattr
+    vocab = scenario.vocabulary
+    # the node names stay the doors domain's (users rely on them); what they serve is the vocabulary's
+    waits = " ".join(["/nav_multirobot/plan_path"] + ["/%s/goto_waypoint_interface/get_loggers" % r.name
+                                                   for r in scenario.robots.values()
+                                                   if vocab.drive in r.capabilities])
+    return ['',
+            # robot_host fleet: one process runs every robot's nodes
+            '  <include if="$(eval robot_host == \'fleet\')" file=%s>' % q(FLEET_HOST_LAUNCH),
+            '    <arg name="robots" value=%s/>' % q(" ".join(r.name for r in scenario.robots.values())),
+            '  </include>',
+            # the map and waypoints for RViz (and anyone else)
+            '  <include file=%s>' % q(WORLD_SERVER_LAUNCH),
+            '    <arg name="world" value="$(arg world)"/>',
+            '  </include>',
+            '  <include if="$(arg rviz)" file=%s>' % q(RVIZ_LAUNCH),
+            '    <arg name="world" value="$(arg world)"/>',
+            '  </include>',
+            '  <include if="$(arg record)" file=%s>' % q(RECORD_LAUNCH),
+            '    <arg name="bag" value="$(arg bag)"/>',
+            '  </include>',
+            '  <node if="$(arg autostart)" pkg="rosplan_multirobot" type="mission_runner" '
+            'name="mission_runner" output="screen" required="true">',
+            '    <param name="wait_for" value=%s/>' % q(waits),
+            '    <param name="result_file" value="$(arg result_file)"/>',
+            # rosbag subscribes about once a second: give it a head start when recording
+            '    <param name="start_wall_delay" value="$(eval 2.0 if record else 0.0)"/>',
+            '  </node>',
+            '</launch>']
 
 
 def generate(scenario: Scenario, out_dir: str) -> Dict[str, str]:
