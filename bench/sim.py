@@ -1,7 +1,8 @@
-"""Real-time factor of the Bullet simulator core with 1, 8 and 50 robots driving, headless.
+"""Real-time factor of the Bullet simulator core with 1, 8, 50 and 100 robots driving, headless.
 
 1 and 8 robots drive in the corridors world (the 8 start where simulation 2 starts them); 50
-robots need more room, so they drive in a 20 m x 20 m open world built in code. Every robot gets
+and 100 robots need more room, so they drive in 20 m x 20 m and 30 m x 30 m open worlds built
+in code. Every robot gets
 a new cmd_vel every 0.1 s of sim time (as a 10 Hz controller would): full speed ahead with a
 slowly varying turn, so robots sweep the map, meet walls and each other.
 
@@ -70,7 +71,9 @@ def run_case(name, world, robots, seconds, config):
             # CPU seconds are less sensitive than wall seconds to other load on a shared machine
             "cpu_real_time_factor": round(steps * config.physics_step / max(cpu, 1e-9), 1),
             "step_us": round(wall / steps * 1e6, 1), "contacts": summary["contacts"],
-            "min_robot_distance": summary["min_robot_distance"]}
+            "min_robot_distance": summary["min_robot_distance"],
+            # the 1-minute load average as the case ended: how busy the machine was
+            "load_average": round(os.getloadavg()[0], 2)}
 
 
 def free_port():
@@ -235,12 +238,9 @@ class NodeBench:
                   # what the subscribing process got: rate x robots when it keeps up
                   "odom_received_per_sim_s": round(received["odom"] / max(sim_s, 1e-9), 1),
                   "tf_received_per_sim_s": round(received["tf"] / max(sim_s, 1e-9), 1),
-                  "robots_driving": len(driving)}
+                  "robots_driving": len(driving), "load_average": round(os.getloadavg()[0], 2)}
         if spy is not None and os.path.exists(raw):
             profiles = {"profile": py_spy_top(raw, thread="<module> (bullet_sim")}
-            publisher = py_spy_top(raw, thread="StatePublisher._run")
-            if publisher:
-                profiles["publisher_thread_profile"] = publisher
             return profiles
         return result
 
@@ -264,7 +264,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                         help="extra private parameter for the node, as _name:=value")
     parser.add_argument("--repeat", type=int, default=3, help="core runs per case (best kept)")
     parser.add_argument("--robots", type=int, action="append",
-                        help="run only the case with this many robots (1, 8, 50; repeatable)")
+                        help="run only the case with this many robots (1, 8, 50, 100; repeatable)")
     parser.add_argument("--profile", action="store_true",
                         help="also profile: the core with cProfile, the node with py-spy "
                              "(pip install py-spy); top functions go into the JSON")
@@ -272,12 +272,15 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     config = SimConfig(physics_step=args.physics_step)
     corridors = load_world(os.path.join(ROOT, "worlds", "corridors.yaml"))
     big = open_world(40, 40, name="open40x40")
+    bigger = open_world(60, 60, name="open60x60")
     cases = [("1 robot, corridors", corridors, corridor_robots(corridors, 1)),
              ("8 robots, corridors", corridors, corridor_robots(corridors, 8)),
-             ("50 robots, open 20x20 m", big, grid_robots(big, 50))]
+             ("50 robots, open 20x20 m", big, grid_robots(big, 50)),
+             ("100 robots, open 30x30 m", bigger, grid_robots(bigger, 100))]
     if args.robots:
         cases = [c for c in cases if len(c[2]) in args.robots]
-    targets = {1: None, 8: 50.0, 50: 10.0}
+    # issue 32: the node within 2x of its core, at least these real-time factors
+    targets = {1: None, 8: 120.0, 50: 30.0, 100: 10.0}
     out_dir = os.path.dirname(os.path.abspath(args.out))
     os.makedirs(out_dir, exist_ok=True)
     profile_dir = None
@@ -336,7 +339,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         return "-" if value is None else value
     header = ["case", "robots", "core RTF", "median", "us/step", "contacts", "node RTF", "target",
               "core/node", "node CPU %", "node RTF (cpu)", "subscriber CPU %", "odom recv/sim s",
-              "tf recv/sim s"]
+              "tf recv/sim s", "load core/node"]
     rows = [[r["case"], r["robots"], r["real_time_factor"], r["median_real_time_factor"],
              r["step_us"], r["contacts"], cell(r["node_real_time_factor"]),
              "-" if r["target"] is None else ">= %g" % r["target"], cell(r["core_over_node"]),
@@ -344,7 +347,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
              cell(r["node"].get("cpu_real_time_factor")),
              cell(r["node"].get("subscriber_cpu_percent")),
              cell(r["node"].get("odom_received_per_sim_s")),
-             cell(r["node"].get("tf_received_per_sim_s"))] for r in results]
+             cell(r["node"].get("tf_received_per_sim_s")),
+             "%s/%s" % (r["load_average"], cell(r["node"].get("load_average")))] for r in results]
     widths = [max(len(str(x)) for x in col) for col in zip(header, *rows, strict=True)]
     print("Bullet simulator, headless, physics step %g s; core: best of %d runs of %g sim s; node: "
           "real_time_factor 0, odom + tf at %g Hz sim time, all subscribed by one process, %g wall s"

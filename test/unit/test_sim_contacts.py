@@ -125,3 +125,16 @@ def test_gui_without_a_display_falls_back_to_headless(monkeypatch):
     s.step(10)
     assert s.time == pytest.approx(0.1)
     s.close()
+
+
+def test_contact_summary_counts_and_pending_contacts():
+    m = ContactMonitor(release_time=0.2)
+    assert not m.has_pending
+    m.observe(0.0, [("robot1", "robot2", (1.0, 2.0, 0.2), 0.002), ("robot1", "wall", (0, 0, 0), 0.0)])
+    m.observe(1.0, [("robot1", "door_d", (0, 0, 0), 0.0)])
+    assert m.has_pending
+    summary = m.summary()
+    assert (summary["contacts"], summary["robot_robot"], summary["robot_wall"]) == (3, 1, 2)
+    assert m.drain()[0].describe() == ("contact at t=0.00 s: robot1 - robot2 at (1.00, 2.00), "
+                                       "penetration 0.0020 m")
+    assert not m.has_pending

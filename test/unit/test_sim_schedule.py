@@ -58,3 +58,17 @@ def test_a_bad_rate_is_refused_by_name(rate):
 def test_a_bad_physics_step_is_refused():
     with pytest.raises(ValueError, match="physics_step"):
         PublishSchedule(0.0, {Stream.ODOM: 50})
+
+
+def test_the_due_streams_repeat_and_the_cached_answers_match_the_rates():
+    schedule = PublishSchedule(0.01, {Stream.CLOCK: 50, Stream.TF: 10, Stream.DISTANCE: 3})
+    for step in (0, 2, 10, 30, 34, 990, 123456):
+        expected = {s for s, p in schedule.periods.items() if step % p == 0}
+        assert schedule.due(step) == expected
+        assert schedule.due(step) == expected       # the second answer comes from the cache
+
+
+def test_mismatches_name_the_streams_that_get_another_rate():
+    rates = {Stream.ODOM: 50, Stream.TF: 30, Stream.GROUND_TRUTH: 0}
+    schedule = PublishSchedule(0.01, rates)
+    assert schedule.mismatches(rates) == {Stream.TF: pytest.approx(33.333, abs=1e-3)}

@@ -25,6 +25,11 @@ class Contact:
     def robot_robot(self) -> bool:
         return not (self.body_b == "wall" or self.body_b.startswith("door_"))
 
+    def describe(self) -> str:
+        return "contact at t=%.2f s: %s - %s at (%.2f, %.2f), penetration %.4f m" % (
+            self.stamp, self.body_a, self.body_b, self.position[0], self.position[1],
+            self.penetration)
+
 
 class ContactMonitor:
     def __init__(self, release_time: float = 0.2):
@@ -32,6 +37,8 @@ class ContactMonitor:
         self._last_seen: Dict[Tuple[str, str], float] = {}
         self._pending: List[Contact] = []
         self.events: List[Contact] = []
+        # kept as contacts start: a node summarises several times a second, however long it ran
+        self._robot_robot = 0
         self.worst_penetration = 0.0
         self.min_robot_gap = math.inf           # centre distance minus both radii, m
         self.min_robot_gap_pair: Optional[Tuple[str, str]] = None
@@ -48,6 +55,7 @@ class ContactMonitor:
                 contact = Contact(now, a, b, tuple(position), max(0.0, penetration))
                 self._pending.append(contact)
                 self.events.append(contact)
+                self._robot_robot += contact.robot_robot
             self._last_seen[key] = now
             if penetration > self.worst_penetration:
                 self.worst_penetration = penetration
@@ -58,18 +66,22 @@ class ContactMonitor:
             self.min_robot_gap_pair = pair
             self.min_robot_gap_time = now
 
+    @property
+    def has_pending(self) -> bool:
+        """Contacts started since the last drain (a look that costs nothing when none did)."""
+        return bool(self._pending)
+
     def drain(self) -> List[Contact]:
         """Contacts started since the last drain (for publishing as they happen)."""
         out, self._pending = self._pending, []
         return out
 
     def summary(self) -> dict:
-        robot_robot = [c for c in self.events if c.robot_robot]
         finite = math.isfinite(self.min_robot_gap)
         return {
             "contacts": len(self.events),
-            "robot_robot": len(robot_robot),
-            "robot_wall": len(self.events) - len(robot_robot),
+            "robot_robot": self._robot_robot,
+            "robot_wall": len(self.events) - self._robot_robot,
             "worst_penetration": round(self.worst_penetration, 6),
             "min_robot_distance": round(self.min_robot_gap, 6) if finite else None,
             "min_robot_distance_pair": list(self.min_robot_gap_pair or []),

@@ -38,6 +38,19 @@ class PublishSchedule:
             if rate > 0:
                 self.periods[stream] = max(1, int(round(1.0 / (rate * physics_step))))
         self.max_gap_steps = max(1, int(round(max_gap / physics_step)))
+        # The pattern repeats every `_cycle` steps; the loop asks about every cycle, so the
+        # answers within one are kept (a frozenset per cycle costs as much as a send).
+        cycle = self.max_gap_steps
+        for period in self.periods.values():
+            cycle = cycle * period // math.gcd(cycle, period)
+        self._cycle = cycle if cycle <= 100_000 else 0
+        self._due: Dict[int, FrozenSet[Stream]] = {}
+
+    def mismatches(self, rates: Mapping[Stream, float]) -> Dict[Stream, float]:
+        """The streams of `rates` that get another rate than asked (a whole number of physics
+        steps apart): stream -> the rate it gets."""
+        return {stream: self.rate(stream) for stream, rate in rates.items()
+                if rate > 0 and abs(self.rate(stream) - rate) > 1e-6 * rate}
 
     def rate(self, stream: Stream) -> float:
         """The rate the stream really gets (Hz of sim time; 0 when off)."""
@@ -52,4 +65,10 @@ class PublishSchedule:
         return nearest
 
     def due(self, step: int) -> FrozenSet[Stream]:
-        return frozenset(s for s, period in self.periods.items() if step % period == 0)
+        phase = step % self._cycle if self._cycle else step
+        due = self._due.get(phase)
+        if due is None:
+            due = frozenset(s for s, period in self.periods.items() if step % period == 0)
+            if self._cycle:
+                self._due[phase] = due
+        return due
