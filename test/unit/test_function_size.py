@@ -15,7 +15,7 @@ EXEMPT = ("ros",)
 # Functions over the bound still to be split (issue 29 item 4); remove each once it passes.
 NOT_YET = {
     ("nav/roadmap/search.py", "plan"),
-    ("nav/roadmap/search.py", "_by_intervals"), ("pddl/vocabulary.py", "resolve"),
+    ("nav/roadmap/search.py", "_by_intervals"),
 }
 
 Long = Tuple[str, str, int, int]    # (file, function, line of its def, length in lines)

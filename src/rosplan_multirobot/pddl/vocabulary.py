@@ -153,6 +153,34 @@ def resolve(domain: Domain, given: Optional[Mapping[str, str]] = None,
     names in `given` (scenario keys, see SCENARIO_KEYS); doors: whether the world has doors (the
     door names are then required). VocabularyError names the scenario key to set."""
     given = dict(given or {})
+    _check_given(domain, given)
+    # -- the drive, its robot parameter and the location predicate
+    drive = _resolve_drive(domain, given, robot_types)
+    action = domain.actions[drive]
+    types = _param_types(action)
+    moves = _moves(domain, action, robot_types)
+    key = _resolve_robot_key(domain, given, drive, robot_types, moves)
+    mine = [m for m in moves if m[0] == key]
+    at = _resolve_at(domain, given, drive, key, mine)
+    steps = [m for m in mine if m[1] == at]
+    if not steps:
+        raise VocabularyError("vocabulary.at: %s never deletes (%s ?%s ?from) and adds (%s ?%s ?to): "
+                              "it is not the location predicate the drive %s changes"
+                              % (drive, at, key, at, key, drive))
+    from_key, to_key = steps[0][2], steps[0][3]
+    waypoint_type = types.get(to_key, DEFAULT.waypoint_type)
+    # -- connections and distances
+    connected = _resolve_connected(domain, given, drive, from_key, to_key)
+    vocab = Vocabulary(robot_key=key, drive=drive, at=at, connected=connected,
+                       distance=_resolve_distance(domain, given, action),
+                       visited=given.get("visited", DEFAULT.visited), from_key=from_key,
+                       to_key=to_key, waypoint_type=waypoint_type, robot_type=types[key],
+                       given=tuple(sorted(given)))
+    return _resolve_doors(domain, vocab, given, robot_types, doors)
+
+
+def _check_given(domain: Domain, given: Mapping[str, str]) -> None:
+    """Every given key is a scenario key, and every name it gives is the domain's."""
     unknown = set(given) - set(SCENARIO_KEYS)
     if unknown:
         raise VocabularyError("vocabulary: unknown key(s) %s (known: %s)"
@@ -169,20 +197,24 @@ def resolve(domain: Domain, given: Optional[Mapping[str, str]] = None,
         raise VocabularyError("vocabulary.distance: domain %s has no function %r (its functions: %s)"
                               % (domain.name, given["distance"], _names(domain.functions)))
 
-    # -- the drive, its robot parameter and the location predicate
-    fix_drive = "name it: vocabulary: {drive: OPERATOR}"
+
+def _resolve_drive(domain: Domain, given: Mapping[str, str], robot_types: Sequence[str]) -> str:
     if "drive" in given:
-        drive = given["drive"]
-    elif DEFAULT.drive in domain.actions:
-        drive = DEFAULT.drive
-    else:
-        drive = _pick("drive", [n for n, a in domain.actions.items() if _moves(domain, a, robot_types)],
-                      "no operator of domain %s moves a robot of type %s (deletes (P ?r ?from), "
-                      "adds (P ?r ?to))" % (domain.name, "/".join(robot_types)), fix_drive)
+        return given["drive"]
+    if DEFAULT.drive in domain.actions:
+        return DEFAULT.drive
+    return _pick("drive", [n for n, a in domain.actions.items() if _moves(domain, a, robot_types)],
+                 "no operator of domain %s moves a robot of type %s (deletes (P ?r ?from), "
+                 "adds (P ?r ?to))" % (domain.name, "/".join(robot_types)),
+                 "name it: vocabulary: {drive: OPERATOR}")
+
+
+def _resolve_robot_key(domain: Domain, given: Mapping[str, str], drive: str,
+                       robot_types: Sequence[str], moves: Sequence[Tuple[str, str, str, str]]) -> str:
+    """The drive's robot parameter (without '?')."""
     action = domain.actions[drive]
     types = _param_types(action)
     robots = _robot_params(domain, action, robot_types)
-    moves = _moves(domain, action, robot_types)
     if "robot_key" in given:
         key = _var(given["robot_key"])
         if key not in types:
@@ -191,59 +223,56 @@ def resolve(domain: Domain, given: Optional[Mapping[str, str]] = None,
         if key not in robots:
             raise VocabularyError("vocabulary.robot_key: ?%s of %s is a %s, which no robot of the "
                                   "scenario (%s) is" % (key, drive, types[key], "/".join(robot_types)))
-    elif DEFAULT.robot_key in robots:
-        key = DEFAULT.robot_key
-    else:
-        moved = [m[0] for m in moves]
-        key = _pick("robot_key", moved or robots,
-                    "the robot parameter of %s (a parameter of a robot type: %s)"
-                    % (drive, "/".join(robot_types)), "name it: vocabulary: {robot_key: r}")
-    mine = [m for m in moves if m[0] == key]
-    if "at" in given:
-        at = given["at"]
-    elif DEFAULT.at in domain.predicates and any(m[1] == DEFAULT.at for m in mine):
-        at = DEFAULT.at
-    else:
-        at = _pick("at", [m[1] for m in mine],
-                   "%s does not move ?%s (delete (P ?%s ?from), add (P ?%s ?to))"
-                   % (drive, key, key, key), "name the location predicate: vocabulary: {at: P}")
-    steps = [m for m in mine if m[1] == at]
-    if not steps:
-        raise VocabularyError("vocabulary.at: %s never deletes (%s ?%s ?from) and adds (%s ?%s ?to): "
-                              "it is not the location predicate the drive %s changes"
-                              % (drive, at, key, at, key, drive))
-    from_key, to_key = steps[0][2], steps[0][3]
-    waypoint_type = types.get(to_key, DEFAULT.waypoint_type)
+        return key
+    if DEFAULT.robot_key in robots:
+        return DEFAULT.robot_key
+    moved = [m[0] for m in moves]
+    return _pick("robot_key", moved or robots,
+                 "the robot parameter of %s (a parameter of a robot type: %s)"
+                 % (drive, "/".join(robot_types)), "name it: vocabulary: {robot_key: r}")
 
-    # -- connections and distances
+
+def _resolve_at(domain: Domain, given: Mapping[str, str], drive: str, key: str,
+                mine: Sequence[Tuple[str, str, str, str]]) -> str:
+    """The location predicate the drive changes for its robot ?key (`mine`: those moves)."""
+    if "at" in given:
+        return given["at"]
+    if DEFAULT.at in domain.predicates and any(m[1] == DEFAULT.at for m in mine):
+        return DEFAULT.at
+    return _pick("at", [m[1] for m in mine],
+                 "%s does not move ?%s (delete (P ?%s ?from), add (P ?%s ?to))"
+                 % (drive, key, key, key), "name the location predicate: vocabulary: {at: P}")
+
+
+def _resolve_connected(domain: Domain, given: Mapping[str, str], drive: str, from_key: str,
+                       to_key: str) -> str:
     if "connected" in given:
         connected = given["connected"]
     elif DEFAULT.connected in domain.predicates:
         connected = DEFAULT.connected
     else:
-        connected = _pick("connected", [c[0] for c in _conditions(action)
+        connected = _pick("connected", [c[0] for c in _conditions(domain.actions[drive])
                                         if c[1:] == (from_key, to_key)],
                           "%s has no condition (P ?%s ?%s)" % (drive, from_key, to_key),
                           "name the connectivity predicate: vocabulary: {connected: P}")
     if len(domain.predicates[connected]) != 2:
         raise VocabularyError("vocabulary.connected: %s takes %d arguments, the connectivity "
                               "predicate two (from, to)" % (connected, len(domain.predicates[connected])))
-    if "distance" in given:
-        distance = given["distance"]
-    elif DEFAULT.distance in domain.functions:
-        distance = DEFAULT.distance
-    else:
-        used: Set[str] = set()
-        for _, expr in action.duration_constraints:
-            used |= {f[0] for f in expr.fluents() if len(f) == 3}
-        two = sorted(n for n in used if len(domain.functions.get(n, [])) == 2)
-        distance = two[0] if len(two) == 1 else ""
+    return connected
 
-    vocab = Vocabulary(robot_key=key, drive=drive, at=at, connected=connected, distance=distance,
-                       visited=given.get("visited", DEFAULT.visited), from_key=from_key,
-                       to_key=to_key, waypoint_type=waypoint_type, robot_type=types[key],
-                       given=tuple(sorted(given)))
-    return _resolve_doors(domain, vocab, given, robot_types, doors)
+
+def _resolve_distance(domain: Domain, given: Mapping[str, str], action: Action) -> str:
+    """The distance function: given, the default, else the one two-argument function of the
+    drive's duration ('' when there is none or several)."""
+    if "distance" in given:
+        return given["distance"]
+    if DEFAULT.distance in domain.functions:
+        return DEFAULT.distance
+    used: Set[str] = set()
+    for _, expr in action.duration_constraints:
+        used |= {f[0] for f in expr.fluents() if len(f) == 3}
+    two = sorted(n for n in used if len(domain.functions.get(n, [])) == 2)
+    return two[0] if len(two) == 1 else ""
 
 
 def _door_operator(domain: Domain, key: str, given: Mapping[str, str], connected: str,
