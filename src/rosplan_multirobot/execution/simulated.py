@@ -78,11 +78,11 @@ def run_followers(world: World, followers: Dict[str, FollowerBase], board: PlanB
                     break
             sim.step()
             k += 1
-        s = sim.contacts.summary()
+        contacts = sim.contacts.summary()
         return ExecutionReport({n: followers[n].status for n in names},
                                {n: followers[n].reason for n in names}, arrivals,
-                               s["robot_robot"], s["robot_wall"], s["min_robot_distance"],
-                               sim.time)
+                               contacts["robot_robot"], contacts["robot_wall"],
+                               contacts["min_robot_distance"], sim.time)
 
 
 def run_fleet(world: Any, navigator: Any, mission: Any, options: Optional[Any] = None,

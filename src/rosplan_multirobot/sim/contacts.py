@@ -10,7 +10,9 @@ from __future__ import annotations
 import json
 import math
 from dataclasses import dataclass
-from typing import Dict, List, Optional, Tuple
+from typing import Any, Dict, Iterable, List, Optional, Sequence, Tuple, cast
+
+Point3 = Tuple[float, float, float]
 
 
 @dataclass(frozen=True)
@@ -44,7 +46,7 @@ class ContactMonitor:
         self.min_robot_gap_pair: Optional[Tuple[str, str]] = None
         self.min_robot_gap_time: Optional[float] = None
 
-    def observe(self, now: float, touching) -> None:
+    def observe(self, now: float, touching: Iterable[Tuple[str, str, Sequence[float], float]]) -> None:
         """touching: (body_a, body_b, position, penetration) for every pair touching this step,
         one entry per pair (its deepest point). Tuples, not Contacts: most entries continue a
         contact already reported, and this runs every physics step."""
@@ -52,7 +54,7 @@ class ContactMonitor:
             key = (a, b)
             last = self._last_seen.get(key)
             if last is None or now - last > self.release_time:
-                contact = Contact(now, a, b, tuple(position), max(0.0, penetration))
+                contact = Contact(now, a, b, cast(Point3, tuple(position)), max(0.0, penetration))
                 self._pending.append(contact)
                 self.events.append(contact)
                 self._robot_robot += contact.robot_robot
@@ -76,7 +78,7 @@ class ContactMonitor:
         out, self._pending = self._pending, []
         return out
 
-    def summary(self) -> dict:
+    def summary(self) -> Dict[str, Any]:
         finite = math.isfinite(self.min_robot_gap)
         return {
             "contacts": len(self.events),

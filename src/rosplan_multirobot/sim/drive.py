@@ -7,6 +7,7 @@ robot each physics step; a per-robot Python loop would dominate the step time at
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import List, Tuple
 
 import numpy as np
 
@@ -71,6 +72,6 @@ class DiffDrive:
         self._settled = bool((self.v == self.target_v).all() and (self.w == self.target_w).all())
         self._speeds = (self.v.tolist(), self.w.tolist())
 
-    def speeds(self):
+    def speeds(self) -> Tuple[List[float], List[float]]:
         """(v, w) as lists of floats, as of the last update()."""
         return self._speeds

@@ -2,7 +2,9 @@
 from __future__ import annotations
 
 import math
-from typing import Dict, Iterable, List, Tuple
+from typing import Dict, Iterable, List, Sequence, Tuple
+
+Point = Tuple[float, float]
 
 Cell = Tuple[int, int]
 CellRect = Tuple[int, int, int, int]   # x0, y0, x1, y1: inclusive cell range
@@ -48,7 +50,8 @@ def merge_cells(cells: Iterable[Cell]) -> List[CellRect]:
     return sorted(done, key=lambda r: (r[1], r[0]))
 
 
-def rect_extent(rect: CellRect, resolution: float, origin: Tuple[float, float]):
+def rect_extent(rect: CellRect, resolution: float,
+                origin: Tuple[float, float]) -> Tuple[Point, Point]:
     """Centre (x, y) and half sizes (hx, hy) in metres of a cell rectangle."""
     x0, y0, x1, y1 = rect
     hx = (x1 - x0 + 1) * resolution / 2.0
@@ -56,7 +59,8 @@ def rect_extent(rect: CellRect, resolution: float, origin: Tuple[float, float]):
     return (origin[0] + x0 * resolution + hx, origin[1] + y0 * resolution + hy), (hx, hy)
 
 
-def circle_overlaps_rect(cx: float, cy: float, radius: float, centre, half) -> bool:
+def circle_overlaps_rect(cx: float, cy: float, radius: float, centre: Sequence[float],
+                         half: Sequence[float]) -> bool:
     dx = max(abs(cx - centre[0]) - half[0], 0.0)
     dy = max(abs(cy - centre[1]) - half[1], 0.0)
     return math.hypot(dx, dy) < radius

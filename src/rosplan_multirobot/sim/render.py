@@ -10,7 +10,7 @@ import argparse
 import math
 import os
 import sys
-from typing import Dict, Iterable, List, Optional, Sequence, Tuple
+from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple
 
 import matplotlib
 
@@ -27,7 +27,7 @@ Pose = Tuple[float, float, float]
 COLOURS: List[str] = [to_hex(c) for c in TABLEAU_COLORS.values()]
 
 
-def draw_world(ax, world: World, open_doors: Optional[Iterable[str]] = None,
+def draw_world(ax: Any, world: World, open_doors: Optional[Iterable[str]] = None,
                waypoint_labels: bool = True) -> None:
     if open_doors is None:
         open_doors = [d.name for d in world.doors.values() if d.initially_open]
@@ -59,8 +59,8 @@ def draw_world(ax, world: World, open_doors: Optional[Iterable[str]] = None,
     ax.set_ylabel("y (m)")
 
 
-def draw_robots(ax, robots: Dict[str, Pose], radius: float = 0.18,
-                trails: Optional[Dict[str, Sequence[Tuple[float, float]]]] = None) -> None:
+def draw_robots(ax: Any, robots: Dict[str, Pose], radius: float = 0.18,
+                trails: Optional[Mapping[str, Sequence[Tuple[float, float]]]] = None) -> None:
     for k, (name, (x, y, yaw)) in enumerate(sorted(robots.items())):
         colour = COLOURS[k % len(COLOURS)]
         if trails and name in trails and len(trails[name]) > 1:
@@ -74,7 +74,8 @@ def draw_robots(ax, robots: Dict[str, Pose], radius: float = 0.18,
 
 
 def render(world: World, out_path: str, robots: Optional[Dict[str, Pose]] = None,
-           open_doors: Optional[Iterable[str]] = None, trails=None, title: Optional[str] = None,
+           open_doors: Optional[Iterable[str]] = None,
+           trails: Optional[Mapping[str, Sequence[Tuple[float, float]]]] = None, title: Optional[str] = None,
            radius: float = 0.18, dpi: int = 120) -> str:
     scale = 0.7
     fig, ax = plt.subplots(figsize=(max(4.0, world.width * world.resolution * scale + 1.5),
@@ -91,8 +92,9 @@ def render(world: World, out_path: str, robots: Optional[Dict[str, Pose]] = None
     return out_path
 
 
-def render_frames(world: World, names: Sequence[str], history, out_dir: str,
-                  every: int = 1, open_doors=None, radius: float = 0.18) -> list:
+def render_frames(world: World, names: Sequence[str], history: Sequence[Tuple[float, Any]], out_dir: str,
+                  every: int = 1, open_doors: Optional[Iterable[str]] = None,
+                  radius: float = 0.18) -> List[str]:
     """One PNG per recorded instant of Simulator.record() (every `every`-th), with trails."""
     paths: List[str] = []
     for k, (stamp, poses) in enumerate(history):
@@ -107,7 +109,7 @@ def render_frames(world: World, names: Sequence[str], history, out_dir: str,
     return paths
 
 
-def main(argv=None) -> int:
+def main(argv: Optional[Sequence[str]] = None) -> int:
     parser = argparse.ArgumentParser(description="Draw a world file as a top-down PNG.")
     parser.add_argument("world")
     parser.add_argument("out")

@@ -14,7 +14,7 @@ import logging
 import math
 import os
 from dataclasses import dataclass, field
-from typing import Dict, List, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 import pybullet
@@ -24,7 +24,7 @@ from ..pddl.errors import clip
 from ..world import World
 from .contacts import ContactMonitor
 from .drive import DiffDrive, DriveLimits
-from .geometry import circle_overlaps_rect, merge_cells, rect_extent
+from .geometry import Point, circle_overlaps_rect, merge_cells, rect_extent
 from .odometry import Odometry
 from .spawn import RobotSpec
 
@@ -123,26 +123,27 @@ class Simulator:
         self._record_every = 0
 
     # ---- construction -------------------------------------------------------------------
-    def _box(self, centre, half, z_half, name):
+    def _box(self, centre: Sequence[float], half: Sequence[float], z_half: float, name: str) -> int:
         b = self._bullet
         shape = b.createCollisionShape(b.GEOM_BOX, halfExtents=[half[0], half[1], z_half])
         visual = b.createVisualShape(b.GEOM_BOX, halfExtents=[half[0], half[1], z_half],
                                      rgbaColor=[0.3, 0.3, 0.3, 1]) if self.gui else -1
         body = b.createMultiBody(0, shape, visual, [centre[0], centre[1], z_half])
         self._body_names[body] = name
-        return body
+        return int(body)
 
-    def _build_walls(self):
+    def _build_walls(self) -> None:
         w = self.world
         self.wall_rects = merge_cells(w.walls) if w.walls else []
         for rect in self.wall_rects:
             centre, half = rect_extent(rect, w.resolution, w.origin)
             self._box(centre, half, self.config.wall_height / 2, "wall")
 
-    def _build_doors(self):
+    def _build_doors(self) -> None:
         w = self.world
         self.door_open: Dict[str, bool] = {}
-        self._door_boxes: Dict[str, List[Tuple[int, tuple, tuple]]] = {}
+        # per door: (body, centre, half sizes) of each box
+        self._door_boxes: Dict[str, List[Tuple[int, Point, Point]]] = {}
         for name, door in w.doors.items():
             boxes = []
             for rect in merge_cells(door.cells):
@@ -153,14 +154,14 @@ class Simulator:
             self.door_open[name] = False
             self._place_door(name, door.initially_open)
 
-    def _place_door(self, name: str, open_: bool):
+    def _place_door(self, name: str, open_: bool) -> None:
         z = HIDDEN_Z if open_ else self.config.wall_height / 2
         for body, centre, _ in self._door_boxes[name]:
             self._bullet.resetBasePositionAndOrientation(body, [centre[0], centre[1], z],
                                                          [0, 0, 0, 1])
         self.door_open[name] = open_
 
-    def _build_robots(self):
+    def _build_robots(self) -> None:
         b, c = self._bullet, self.config
         # A sphere of the robot's radius at mid height collides exactly like the cylinder in the
         # plane (every wall face, corner and other robot is met at the centre's height), and
@@ -226,7 +227,7 @@ class Simulator:
         for _ in range(steps):
             self._step()
 
-    def _step(self):
+    def _step(self) -> None:
         dt, cid = self.config.physics_step, self._cid
         drive = self.drive
         drive.update(dt, self.time)
@@ -271,12 +272,12 @@ class Simulator:
         if self.history is not None and self.step_count % self._record_every == 0:
             self.history.append((self.time, self.poses()))
 
-    def _observe_contacts(self):
+    def _observe_contacts(self) -> None:
         now = self.time
         # Per body id: its name, and for robots the rank of the name (so a robot-robot pair is
         # always reported in name order), -1 for walls and doors. Lists, as this runs every step.
         names, rank = self._names_by_body, self._robot_rank_by_body
-        deepest: Dict[Tuple[int, int], tuple] = {}
+        deepest: Dict[Tuple[int, int], Tuple[Any, ...]] = {}
         for point in pybullet.getContactPoints(physicsClientId=self._cid):
             distance = point[8]
             if distance > CONTACT_TOLERANCE:
@@ -357,8 +358,8 @@ class Simulator:
             self._bullet.disconnect()
             self._bullet = None
 
-    def __enter__(self):
+    def __enter__(self) -> "Simulator":
         return self
 
-    def __exit__(self, *exc):
+    def __exit__(self, *exc: object) -> None:
         self.close()

@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 import re
 from dataclasses import dataclass
-from typing import List
+from typing import Any, Dict, List
 
 from ..angles import HEADING_YAW
 from ..safe_yaml import load_yaml
@@ -38,13 +38,13 @@ class RobotSpec:
     yaw: float = 0.0
 
 
-def _number(value, what) -> float:
+def _number(value: object, what: str) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
         raise SpawnError("%s: expected a number, got %r" % (what, value))
     return float(value)
 
 
-def _heading(entry: dict, what: str) -> float:
+def _heading(entry: Dict[str, Any], what: str) -> float:
     keys = [k for k in ("yaw", "heading") if k in entry]
     if len(keys) > 1:
         raise SpawnError("%s: give yaw or heading, not both" % what)
@@ -76,7 +76,7 @@ def _check_clear(world: World, x: float, y: float, radius: float, what: str) -> 
                              % (what, radius, x, y, thing))
 
 
-def parse_robots(world: World, robots, radius: float = 0.18) -> List[RobotSpec]:
+def parse_robots(world: World, robots: Any, radius: float = 0.18) -> List[RobotSpec]:
     if isinstance(robots, str):
         try:
             robots = load_yaml(robots, "robots") if robots.strip() else []
