@@ -12,6 +12,7 @@ import argparse
 import json
 import sys
 import time
+from typing import Any, Callable, Dict, Optional, Sequence
 
 from rosplan_multirobot.nav.grid.batch import BatchAgent, plan_batch
 from rosplan_multirobot.nav.grid.checker import check_result_paths
@@ -20,8 +21,9 @@ from rosplan_multirobot.nav.grid.motion import make_model
 from .movingai import read_map, read_scen
 
 
-def run_instance(map_path, scen_path, n, model_name="four_connected", restarts=50, seed=0,
-                 budget=30.0, clock=time.perf_counter):
+def run_instance(map_path: str, scen_path: str, n: int, model_name: str = "four_connected",
+                 restarts: int = 50, seed: int = 0, budget: float = 30.0,
+                 clock: Callable[[], float] = time.perf_counter) -> Dict[str, Any]:
     grid = read_map(map_path)
     scen = read_scen(scen_path)
     if n > len(scen):
@@ -45,7 +47,7 @@ def run_instance(map_path, scen_path, n, model_name="four_connected", restarts=5
     }
 
 
-def main(argv=None):
+def main(argv: Optional[Sequence[str]] = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     ap.add_argument("--map", required=True)
     ap.add_argument("--scen", required=True)

@@ -19,7 +19,9 @@ import subprocess
 import sys
 import tempfile
 import time
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
+from rosplan_multirobot.nav.cells import Cell, Grid
 from rosplan_multirobot.nav.complete import MapfGraph, SearchParams, solve
 from rosplan_multirobot.nav.grid.checker import check_result_paths
 
@@ -30,9 +32,11 @@ from .movingai import read_map, read_scen
 # refiner), the same algorithm as ours
 LACAM3_VARIANTS = {"lacam3": ["--no-star"], "lacam3-vanilla": ["--no-all"]}
 _CELL = re.compile(r"\((\d+),(\d+)\)")
+Row = Dict[str, Any]    # one solver's row of the table
 
 
-def judge(paths, starts, goals, grid, lower_bound):
+def judge(paths: Optional[Sequence[Sequence[Cell]]], starts: Sequence[Cell], goals: Sequence[Cell],
+          grid: Grid, lower_bound: Optional[int]) -> Row:
     """Check `paths` (cells per agent, from step 0) and measure them. Returns success,
     conflicts (the checker's findings and wrong endpoints), sum of costs, SoC/LB, makespan."""
     problems = check_result_paths(paths, grid.is_free) if paths is not None else ["no paths"]
@@ -46,13 +50,17 @@ def judge(paths, starts, goals, grid, lower_bound):
                 if len(problems) >= 20:
                     break
     ok = not problems
-    soc = sum(len(trim(p, g)) - 1 for p, g in zip(paths, goals, strict=True)) if ok else None
-    makespan = max((len(trim(p, g)) - 1 for p, g in zip(paths, goals, strict=True)), default=0) if ok else None
+    soc: Optional[int] = None
+    makespan: Optional[int] = None
+    if ok and paths is not None:      # no problems: there are paths
+        lengths = [len(trim(p, g)) - 1 for p, g in zip(paths, goals, strict=True)]
+        soc, makespan = sum(lengths), max(lengths, default=0)
     return {"success": ok, "conflicts": problems[:20], "sum_of_costs": soc,
-            "soc_ratio": soc / lower_bound if ok and lower_bound else None, "makespan": makespan}
+            "soc_ratio": soc / lower_bound if soc is not None and lower_bound else None,
+            "makespan": makespan}
 
 
-def trim(path, goal):
+def trim(path: Sequence[Cell], goal: Cell) -> Sequence[Cell]:
     """The path without the waits at its goal at the end (they cost nothing)."""
     end = len(path)
     while end > 1 and tuple(path[end - 1]) == tuple(goal) and tuple(path[end - 2]) == tuple(goal):
@@ -60,7 +68,7 @@ def trim(path, goal):
     return path[:end]
 
 
-def load(map_path, scen_path, n):
+def load(map_path: str, scen_path: str, n: int) -> Tuple[Grid, List[Cell], List[Cell]]:
     grid = read_map(map_path)
     scen = read_scen(scen_path)
     if n > len(scen):
@@ -68,7 +76,8 @@ def load(map_path, scen_path, n):
     return grid, [a.start for a in scen[:n]], [a.goal for a in scen[:n]]
 
 
-def run_ours(map_path, scen_path, n, budget=30.0, seed=0, clock=time.perf_counter):
+def run_ours(map_path: str, scen_path: str, n: int, budget: float = 30.0, seed: int = 0,
+             clock: Callable[[], float] = time.perf_counter) -> Row:
     """Our complete search on the first n agents; time = graph, distance tables and search."""
     grid, starts, goals = load(map_path, scen_path, n)
     began = clock()
@@ -86,7 +95,7 @@ def run_ours(map_path, scen_path, n, budget=30.0, seed=0, clock=time.perf_counte
     return row
 
 
-def parse_lacam3_result(text, n):
+def parse_lacam3_result(text: str, n: int) -> Tuple[Dict[str, str], Optional[List[List[Cell]]]]:
     """LaCAM3's result file -> (fields, per-agent cell paths or None). The solution is one line
     per timestep, `t:(x,y),(x,y),...` with one cell per agent."""
     fields, configs, in_solution = {}, [], False
@@ -107,7 +116,8 @@ def parse_lacam3_result(text, n):
     return fields, [[c[a] for c in configs] for a in range(n)]
 
 
-def run_lacam3(binary, map_path, scen_path, n, budget=30.0, variant="lacam3", lower_bound=None):
+def run_lacam3(binary: str, map_path: str, scen_path: str, n: int, budget: float = 30.0,
+               variant: str = "lacam3", lower_bound: Optional[int] = None) -> Row:
     """Run the LaCAM3 binary on the first n agents; time = its own comp_time (solver only, as
     ours). The solution is read back from its output file and checked like ours."""
     grid, starts, goals = load(map_path, scen_path, n)
@@ -129,7 +139,7 @@ def run_lacam3(binary, map_path, scen_path, n, budget=30.0, variant="lacam3", lo
             with open(out) as f:
                 text = f.read()
     fields, paths = parse_lacam3_result(text, n)
-    row = {"solver": variant, "wall_s": wall, "returncode": done.returncode}
+    row: Row = {"solver": variant, "wall_s": wall, "returncode": done.returncode}
     try:
         row["time_s"] = float(fields["comp_time"]) / 1000.0
     except (KeyError, ValueError):
@@ -147,7 +157,7 @@ def run_lacam3(binary, map_path, scen_path, n, budget=30.0, variant="lacam3", lo
     return row
 
 
-def main(argv=None):
+def main(argv: Optional[Sequence[str]] = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     ap.add_argument("--map", required=True)
     ap.add_argument("--scen", required=True)

@@ -20,10 +20,12 @@ import resource
 import subprocess
 import sys
 import time
-from typing import Any, Callable, Dict, List, Optional, Tuple
+from typing import Any, Callable, Dict, List, Optional, Sequence, Set, Tuple
 
 from rosplan_multirobot.pddl import (
+    Domain,
     PlanStep,
+    Problem,
     ground_action,
     load_domain,
     load_problem,
@@ -63,7 +65,7 @@ BASELINE_MAX = 1000        # the pairwise baseline takes ~5 s at 1,000 actions, 
 LIMIT_ACTIONS, LIMIT_S, LIMIT_MB = 10000, 10.0, 500.0   # issue 31: what a 10,000-action parse may take
 
 
-def ring_plan(actions: int):
+def ring_plan(actions: int) -> Tuple[Domain, Problem, List[PlanStep]]:
     """(domain, problem, steps): ROBOTS robots, each walking the ring one place per second."""
     domain = parse_domain(DOMAIN)
     places = ["p%d" % i for i in range(PLACES)]
@@ -85,12 +87,12 @@ def ring_plan(actions: int):
     return domain, problem, steps
 
 
-def pairwise_edges(domain, problem, steps) -> int:
+def pairwise_edges(domain: Domain, problem: Problem, steps: Sequence[PlanStep]) -> int:
     """The baseline: every pair of happenings checked, every interference counted as an edge."""
     return len(pairwise_pairs(domain, problem, steps)) + len(steps)   # + the start_end edges
 
 
-def pairwise_pairs(domain, problem, steps) -> set:
+def pairwise_pairs(domain: Domain, problem: Problem, steps: Sequence[PlanStep]) -> Set[Tuple[int, int]]:
     """(source node, sink node) of every interfering pair of happenings."""
     grounded = [ground_action(domain, problem, s.name, s.args) for s in steps]
     happenings = []
@@ -114,7 +116,7 @@ def pairwise_pairs(domain, problem, steps) -> set:
     return pairs
 
 
-def doors_plan(actions: int, shape: str):
+def doors_plan(actions: int, shape: str) -> Tuple[Domain, Problem, List[PlanStep]]:
     """(domain, problem, steps) on the doors domain's seed simulation 1."""
     domain = load_domain(os.path.join(ROOT, "domains", "doors", "domain.pddl"))
     problem = load_problem(os.path.join(ROOT, "domains", "doors", "sim1.pddl"), domain)
@@ -128,11 +130,11 @@ def doors_plan(actions: int, shape: str):
     return domain, problem, steps
 
 
-def shape_plan(shape: str, actions: int):
+def shape_plan(shape: str, actions: int) -> Tuple[Domain, Problem, List[PlanStep]]:
     return ring_plan(actions) if shape == "ring" else doors_plan(actions, shape)
 
 
-def plan_text(steps) -> str:
+def plan_text(steps: Sequence[PlanStep]) -> str:
     return "".join("%.3f: (%s) [%.3f]\n" % (s.start, " ".join((s.name,) + tuple(s.args)), s.duration)
                    for s in steps)
 

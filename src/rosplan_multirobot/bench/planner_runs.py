@@ -9,6 +9,7 @@ import json
 import os
 import sys
 import tempfile
+from typing import Any, Dict, List, Optional, Sequence
 
 from rosplan_multirobot.pddl import load_domain, load_problem
 from rosplan_multirobot.planning.planner import plan_problem
@@ -19,7 +20,7 @@ SHIPPED_PROBLEMS = [("travel", "problem_min.pddl"), ("travel", "problem_max.pddl
 POPF_ROVER_MAKESPAN = 98.916   # POPF's plan of the rover problem, the reference makespan
 
 
-def measure(commands, timeout=60.0):
+def measure(commands: Sequence[str], timeout: float = 60.0) -> List[Dict[str, Any]]:
     rows = []
     with tempfile.TemporaryDirectory(prefix="planning_measure_") as data_path:
         for folder, name in SHIPPED_PROBLEMS:
@@ -36,7 +37,7 @@ def measure(commands, timeout=60.0):
     return rows
 
 
-def main(argv=None):
+def main(argv: Optional[Sequence[str]] = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("commands", nargs="*", default=["lpg_first", "lpg", "kairos"])
     parser.add_argument("--out", default=os.path.join(ROOT, "build", "bench", "planning.json"))
