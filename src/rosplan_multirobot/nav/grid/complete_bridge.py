@@ -23,7 +23,10 @@ that move enter their next cell at the last step of the expansion, together. The
 two expansions' ends are therefore turns and waits in a cell of one configuration, and the
 cells at the ends are exactly the search's configurations: no two robots share a cell or swap,
 as in the search, and the executor's rule (a robot enters a cell once the robots planned there
-before it have left, execution/sync.py) keeps them apart in continuous time. Letting a robot
+before it have left, execution/sync.py) keeps them apart in continuous time. The same rule
+cannot run a rotation (robots moving round a cycle of cells together, each into the cell the
+next leaves): each waits for the next to have left, for good. The search is told to make none
+(SearchParams.rotations), and the check refuses one. Letting a robot
 that needs no turn move first would put it into a cell whose robot is still turning to leave.
 
 Every result is checked before it is returned: each path's moves are moves of the motion model,
@@ -172,7 +175,8 @@ def plan_complete(grid: Grid, model: MotionModel, table: ReservationTable,
         search_grid, movers, slots, lambda c: table.holder_for_good(grid.cell_id(c)) or "")
     if why:
         return CompletePlan(False, why, unplaced=unplaced, agents=len(movers))
-    result, cell_paths, why = solve_cells(search_grid, movers, goals, params, began, clock)
+    result, cell_paths, why = solve_cells(search_grid, movers, goals, params, began, clock,
+                                          rotations=False)
     spent = clock() - began
     if cell_paths is None:
         return CompletePlan(False, why, goals=goals, unplaced=unplaced, agents=len(movers),
@@ -231,6 +235,9 @@ def check_plan(grid: Grid, model: MotionModel, table: ReservationTable, movers: 
     problems = find_conflicts(paths, starts, is_free=grid.is_free, limit=3)
     if problems:
         return "; ".join(problems)
+    rotation = find_rotation(paths, starts)
+    if rotation:
+        return rotation
     # a robot on its way may skip its planned waits: its next cell is its own until its
     # planned entry (ReservationTable.soft_claims), and no new path may enter it before
     for m in movers:
@@ -242,4 +249,32 @@ def check_plan(grid: Grid, model: MotionModel, table: ReservationTable, movers: 
                 if since <= first + i < until:
                     return "robot %s enters %s at step %d, which %s may reach before step %d" % (
                         m.robot, list(grid.cell_of(model.cell_of[s])), first + i, other, until)
+    return ""
+
+
+def find_rotation(paths: Dict[str, Sequence[Cell]], starts: Dict[str, int]) -> str:
+    """A rotation among the paths ('' when there is none): robots that enter, at one step, each
+    the cell another of them leaves at that step, round a cycle (the executor cannot run it:
+    module doc). A path holds its last cell for good after its end."""
+    def at(robot: str, step: int) -> Cell:
+        cells = paths[robot]
+        i = min(max(step - starts[robot], 0), len(cells) - 1)
+        return (cells[i][0], cells[i][1])
+    ends = [starts[r] + len(p) - 1 for r, p in paths.items() if p]
+    for step in range(min(starts.values(), default=0) + 1, max(ends, default=0) + 1):
+        leaving: Dict[Cell, str] = {}     # cell -> the robot that leaves it at this step
+        entering: Dict[str, Cell] = {}    # robot -> the cell it enters at this step
+        for robot, cells in paths.items():
+            if not cells or step <= starts[robot] or step > starts[robot] + len(cells) - 1:
+                continue
+            before, now = at(robot, step - 1), at(robot, step)
+            if before != now:
+                leaving[before], entering[robot] = robot, now
+        for first in entering:
+            robot, seen = first, []
+            while robot in entering and robot not in seen:
+                seen.append(robot)
+                robot = leaving.get(entering[robot], "")
+            if robot == first:
+                return "rotation at step %d: %s move round a cycle" % (step, ", ".join(seen))
     return ""
