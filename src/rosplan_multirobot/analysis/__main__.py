@@ -15,15 +15,18 @@ import argparse
 import json
 import os
 import sys
-from typing import Dict, List, Optional
+from typing import Any, Dict, List, Optional
 
 from ..pddl.vocabulary import Vocabulary
-from .bag import read_bag
+from ..world import World
+from .bag import Run, read_bag
 from .metrics import KeySource, Outcome, compute_metrics, resolve_robot_key
 from .palette import natural_sorted
 
+Metrics = Dict[str, Any]     # compute_metrics' answer
 
-def _distance_line(m: dict) -> str:
+
+def _distance_line(m: Metrics) -> str:
     if m["min_robot_distance"] is None:
         n = len(m["robots_with_poses"])
         why = "no robot poses recorded" if n == 0 else "only one robot's poses recorded"
@@ -33,7 +36,7 @@ def _distance_line(m: dict) -> str:
         m["min_robot_distance"], ", gap %.3f m" % gap if gap is not None else "")
 
 
-def _arrival_line(robot: str, a: dict) -> str:
+def _arrival_line(robot: str, a: Dict[str, Any]) -> str:
     if a["arrived"]:
         return "  %-10s arrived at %s: %.3f m from its nearest slot" % (robot, a["goal"], a["distance"])
     where = " (at %s)" % a["at"] if a.get("at") else ""
@@ -41,7 +44,7 @@ def _arrival_line(robot: str, a: dict) -> str:
         robot, a["goal"], a["distance"], where, a.get("action", ""))
 
 
-def failed_lines(m: dict) -> List[str]:
+def failed_lines(m: Metrics) -> List[str]:
     """One line per failed action: robot, plan, action, the interface's reason."""
     return ["  failed: %s p%d %d (%s %s)%s" % (
         r["robot"], r["plan_id"], r["action_id"], r["name"], " ".join(r["parameters"].values()),
@@ -49,7 +52,7 @@ def failed_lines(m: dict) -> List[str]:
         for r in m["actions"] if r["outcome"] == Outcome.FAILED.value]
 
 
-def headline(m: dict) -> List[str]:
+def headline(m: Metrics) -> List[str]:
     """The summary without the per-action table: goal, makespan, action counts and failures,
     contacts, distances, robot key, arrivals (what `scenario run` prints)."""
     lines = ["goal achieved: %s" % m["goal_achieved"],
@@ -78,7 +81,7 @@ def headline(m: dict) -> List[str]:
     return lines
 
 
-def summary(m: dict) -> str:
+def summary(m: Metrics) -> str:
     lines = headline(m)
     per_robot: Dict[str, int] = {}
     for r in m["actions"]:
@@ -162,9 +165,9 @@ def domain_vocabulary(domain_path: str, robot_key: str) -> Vocabulary:
     return resolve(domain, {"robot_key": robot_key}, types, doors=False)
 
 
-def report(run, out: str, world=None, vocabulary: Optional[Vocabulary] = None,
+def report(run: Run, out: str, world: Optional[World] = None, vocabulary: Optional[Vocabulary] = None,
            robot_key: Optional[str] = None, arrival_tolerance: Optional[float] = None,
-           plots: bool = True, full: bool = True) -> dict:
+           plots: bool = True, full: bool = True) -> Metrics:
     """Write out/metrics.json and the plots, print the summary (full: with every action, else
     the headline); the metrics."""
     m = compute_metrics(run, robot_key=robot_key, world=world,

@@ -20,22 +20,23 @@ ROBOT_KEY_TOPIC = "/rosplan_plan_dispatcher/robot_param_key"
 
 @dataclass
 class Run:
-    dispatches: List[Tuple[float, object]] = field(default_factory=list)
-    feedback: List[Tuple[float, object]] = field(default_factory=list)
+    # messages of the bag's own types (rosbags classes): Any
+    dispatches: List[Tuple[float, Any]] = field(default_factory=list)
+    feedback: List[Tuple[float, Any]] = field(default_factory=list)
     # robot -> [(t, x, y)]
     ground_truth: Dict[str, List[Tuple[float, float, float]]] = field(default_factory=dict)
     odometry: Dict[str, List[Tuple[float, float, float]]] = field(default_factory=dict)
-    paths: List[Tuple[float, object]] = field(default_factory=list)       # RobotPath
-    contacts: List[Tuple[float, object]] = field(default_factory=list)    # ContactEvent
+    paths: List[Tuple[float, Any]] = field(default_factory=list)       # RobotPath
+    contacts: List[Tuple[float, Any]] = field(default_factory=list)    # ContactEvent
     min_distance: List[Tuple[float, float]] = field(default_factory=list)
-    mission: List[Tuple[float, object]] = field(default_factory=list)     # MissionStatus
+    mission: List[Tuple[float, Any]] = field(default_factory=list)     # MissionStatus
     doors: List[Tuple[float, str]] = field(default_factory=list)          # "a=closed,b=open"
     robot_key: Optional[str] = None  # the dispatcher's robot parameter key, if it was recorded
     start: float = 0.0
     end: float = 0.0
 
 
-def _xy(msg):
+def _xy(msg: Any) -> Tuple[float, float]:
     """Position of an Odometry, PoseStamped, Pose or Pose2D message."""
     p = msg
     for attr in ("pose", "pose"):
@@ -46,7 +47,7 @@ def _xy(msg):
     return float(p.x), float(p.y)
 
 
-def read_bag(path) -> Run:
+def read_bag(path: str) -> Run:
     run = Run()
     times = []
     with AnyReader([Path(path)]) as reader:

@@ -17,7 +17,7 @@ import math
 from dataclasses import dataclass
 from enum import Enum
 from itertools import combinations, pairwise
-from typing import Dict, List, Optional, Set, Tuple
+from typing import TYPE_CHECKING, Any, Dict, Iterable, List, Optional, Sequence, Set, Tuple
 
 from ..dispatch.ledger import CANCEL_ACTION
 from ..dispatch.plan import DEFAULT_ROBOT_KEY, robot_of
@@ -25,6 +25,13 @@ from ..nav.slots import slot_distance, waypoint_at_pose
 from ..pddl.vocabulary import DEFAULT as DEFAULT_VOCABULARY
 from ..pddl.vocabulary import Vocabulary
 from .palette import natural_sorted
+
+if TYPE_CHECKING:     # bag.py needs the rosbags library; the metrics take any Run-like record
+    from ..world import World
+    from .bag import Run
+
+Row = Dict[str, Any]                    # one action of action_table
+Track = List[Tuple[float, float, float]]     # (t, x, y) poses of a robot
 
 ENABLED, SUCCEEDED, FAILED, PRECONDITION_FALSE = 1, 2, 10, 0
 NO_ROBOT = "(no robot)"
@@ -61,11 +68,11 @@ class PlanSpan:
     first_dispatch: float     # seconds since the run's first dispatch
 
 
-def resolve_robot_key(run, robot_key: Optional[str] = None) -> Tuple[str, KeySource]:
+def resolve_robot_key(run: Run, robot_key: Optional[str] = None) -> Tuple[str, KeySource]:
     if robot_key:
         return robot_key, KeySource.GIVEN
     if getattr(run, "robot_key", None):
-        return run.robot_key, KeySource.RECORDED
+        return str(run.robot_key), KeySource.RECORDED
     return DEFAULT_ROBOT_KEY, KeySource.DEFAULT
 
 
@@ -74,11 +81,11 @@ def action_robot(params: Dict[str, str], robot_key: str = DEFAULT_ROBOT_KEY) -> 
     return NO_ROBOT if robot is None else robot
 
 
-def _params(msg) -> Dict[str, str]:
+def _params(msg: Any) -> Dict[str, str]:
     return {kv.key: kv.value for kv in msg.parameters}
 
 
-def _reason(feedback) -> str:
+def _reason(feedback: Any) -> str:
     """The `reason` an action interface gives with its feedback (ros/action_interface.py)."""
     for kv in getattr(feedback, "information", None) or []:
         if kv.key == "reason":
@@ -86,14 +93,14 @@ def _reason(feedback) -> str:
     return ""
 
 
-def action_table(run, robot_key: str = DEFAULT_ROBOT_KEY,
-                 vocabulary: Vocabulary = DEFAULT_VOCABULARY) -> List[dict]:
+def action_table(run: Run, robot_key: str = DEFAULT_ROBOT_KEY,
+                 vocabulary: Vocabulary = DEFAULT_VOCABULARY) -> List[Row]:
     """One row per dispatched action (plan_id, action_id): robot, name, role (the operator's in
     the vocabulary: drive, door or act), parameters, dispatch, start (ACTION_ENABLED), end
     (success or failure), outcome and the interface's reason for a failure, times relative to
     the first dispatch. A failure after a cancel_action for the action, or after a newer plan's
     first dispatch, is a cancellation."""
-    rows: Dict[Tuple[int, int], dict] = {}
+    rows: Dict[Tuple[int, int], Row] = {}
     cancelled_at: Dict[Tuple[int, int], float] = {}
     plan_first: Dict[int, float] = {}
     t0 = first_dispatch(run)
@@ -109,7 +116,7 @@ def action_table(run, robot_key: str = DEFAULT_ROBOT_KEY,
             "role": vocabulary.role(m.name), "robot": action_robot(params, robot_key),
             "parameters": params, "planned_duration": float(m.duration), "dispatch": t - t0,
             "start": None, "end": None, "outcome": Outcome.UNFINISHED.value, "reason": ""})
-    later_plan = {}
+    later_plan: Dict[int, Optional[float]] = {}
     for pid, t in plan_first.items():
         later = [u for q, u in plan_first.items() if q != pid and u > t]
         later_plan[pid] = min(later) if later else None
@@ -126,15 +133,15 @@ def action_table(run, robot_key: str = DEFAULT_ROBOT_KEY,
                 row["outcome"] = Outcome.SUCCEEDED.value
                 continue
             row["reason"] = _reason(f)
-            if (key in cancelled_at and cancelled_at[key] <= t) or (
-                    later_plan[f.plan_id] is not None and later_plan[f.plan_id] <= t):
+            newer = later_plan[f.plan_id]
+            if (key in cancelled_at and cancelled_at[key] <= t) or (newer is not None and newer <= t):
                 row["outcome"] = Outcome.CANCELLED.value
             else:
                 row["outcome"] = Outcome.FAILED.value
     return sorted(rows.values(), key=lambda r: (r["dispatch"], r["plan_id"], r["action_id"]))
 
 
-def plan_spans(run) -> List[PlanSpan]:
+def plan_spans(run: Run) -> List[PlanSpan]:
     """Every dispatched plan in order of its first dispatch (plan ids may restart)."""
     t0 = first_dispatch(run)
     first: Dict[int, float] = {}
@@ -145,8 +152,8 @@ def plan_spans(run) -> List[PlanSpan]:
     return [PlanSpan(i + 1, pid, t - t0) for i, (pid, t) in enumerate(ordered)]
 
 
-def first_dispatch(run) -> float:
-    times = [t for t, m in run.dispatches if m.name != CANCEL_ACTION]
+def first_dispatch(run: Run) -> float:
+    times: List[float] = [t for t, m in run.dispatches if m.name != CANCEL_ACTION]
     return min(times) if times else run.start
 
 
@@ -154,12 +161,12 @@ def path_length(track: List[Tuple[float, float, float]]) -> float:
     return sum(math.hypot(b[1] - a[1], b[2] - a[2]) for a, b in pairwise(track))
 
 
-def planned_length(steps) -> float:
+def planned_length(steps: Iterable[Any]) -> float:
     pts = [(s.pose.x, s.pose.y) for s in steps]
     return sum(math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in pairwise(pts))
 
 
-def interpolate(track, t) -> Optional[Tuple[float, float]]:
+def interpolate(track: Sequence[Tuple[float, float, float]], t: float) -> Optional[Tuple[float, float]]:
     """Position on a (t, x, y) track at time t, None outside it."""
     if not track or t < track[0][0] or t > track[-1][0]:
         return None
@@ -177,7 +184,8 @@ def interpolate(track, t) -> Optional[Tuple[float, float]]:
     return a[1] + u * (b[1] - a[1]), a[2] + u * (b[2] - a[2])
 
 
-def robot_distances(tracks: Dict[str, list], dt: float = 0.1):
+def robot_distances(tracks: Dict[str, Track],
+                    dt: float = 0.1) -> Tuple[List[float], Dict[Tuple[str, str], List[float]]]:
     """Times and, per pair of robots, their centre distance (sampled every dt)."""
     names = natural_sorted(n for n in tracks if tracks[n])
     if len(names) < 2:
@@ -200,12 +208,13 @@ def robot_distances(tracks: Dict[str, list], dt: float = 0.1):
     return times, pairs
 
 
-def idle_time(rows, robot, horizon) -> float:
+def idle_time(rows: Iterable[Row], robot: str, horizon: float) -> float:
     """Time within [0, horizon] in which `robot` runs no action."""
     spans = sorted((r["start"] if r["start"] is not None else r["dispatch"],
                     r["end"] if r["end"] is not None else horizon)
                    for r in rows if r["robot"] == robot)
-    busy, cur_s, cur_e = 0.0, None, None
+    busy, cur_s = 0.0, 0.0
+    cur_e: Optional[float] = None      # the busy span being merged: [cur_s, cur_e]
     for s, e in spans:
         if cur_e is None or s > cur_e:
             if cur_e is not None:
@@ -215,10 +224,10 @@ def idle_time(rows, robot, horizon) -> float:
             cur_e = max(cur_e, e)
     if cur_e is not None:
         busy += cur_e - cur_s
-    return max(0.0, horizon - busy)
+    return float(max(0.0, horizon - busy))
 
 
-def contact_kind(contact, robots: Set[str]) -> ContactKind:
+def contact_kind(contact: Any, robots: Set[str]) -> ContactKind:
     a, b = _body(contact.body_a), _body(contact.body_b)
     if a in robots and b in robots:
         return ContactKind.ROBOT_ROBOT
@@ -236,7 +245,7 @@ def _body(name: str) -> str:
     return name.split("/")[0].split(":")[0]
 
 
-def tolerance_for(world=None, tolerance: Optional[float] = None) -> float:
+def tolerance_for(world: Optional[World] = None, tolerance: Optional[float] = None) -> float:
     """Metres within which a robot has arrived: the given one, else half a cell of the world
     (nav/slots.py's default), else ARRIVAL_TOLERANCE."""
     if tolerance is not None:
@@ -244,9 +253,9 @@ def tolerance_for(world=None, tolerance: Optional[float] = None) -> float:
     return world.resolution / 2 if world is not None else ARRIVAL_TOLERANCE
 
 
-def arrivals(run, rows: List[dict], tracks: Dict[str, list], world=None,
+def arrivals(run: Run, rows: List[Row], tracks: Dict[str, Track], world: Optional[World] = None,
              tolerance: Optional[float] = None,
-             vocabulary: Vocabulary = DEFAULT_VOCABULARY) -> Dict[str, dict]:
+             vocabulary: Vocabulary = DEFAULT_VOCABULARY) -> Dict[str, Dict[str, Any]]:
     """Per robot with a recorded pose that the plan drove: its last goal (the destination, the
     vocabulary's to_key, of its last drive action, whatever its outcome), its last pose, the
     distance between them and whether it arrived. With a world placing the goal: the distance
@@ -256,7 +265,7 @@ def arrivals(run, rows: List[dict], tracks: Dict[str, list], world=None,
     since that drive's dispatch. Door and other actions are never goals."""
     t0 = first_dispatch(run)
     tol = tolerance_for(world, tolerance)
-    out = {}
+    out: Dict[str, Dict[str, Any]] = {}
     for robot in natural_sorted(tracks):
         if not tracks[robot]:
             continue
@@ -266,7 +275,7 @@ def arrivals(run, rows: List[dict], tracks: Dict[str, list], world=None,
             continue
         to = last["parameters"].get(vocabulary.to_key)
         _, x, y = tracks[robot][-1]
-        entry: dict = {"goal": to, "action": "(%s %s)" % (last["name"], " ".join(last["parameters"].values())),
+        entry: Dict[str, Any] = {"goal": to, "action": "(%s %s)" % (last["name"], " ".join(last["parameters"].values())),
                        "final_xy": [round(x, 3), round(y, 3)]}
         if world is not None and to in world.waypoints:
             gx, gy = world.waypoint_position(to)
@@ -287,9 +296,9 @@ def arrivals(run, rows: List[dict], tracks: Dict[str, list], world=None,
     return out
 
 
-def compute_metrics(run, robot_radius: float = 0.18, robot_key: Optional[str] = None,
-                    world=None, arrival_tolerance: Optional[float] = None,
-                    vocabulary: Optional[Vocabulary] = None) -> dict:
+def compute_metrics(run: Run, robot_radius: float = 0.18, robot_key: Optional[str] = None,
+                    world: Optional[World] = None, arrival_tolerance: Optional[float] = None,
+                    vocabulary: Optional[Vocabulary] = None) -> Dict[str, Any]:
     """The run's metrics; vocabulary: the domain's names (which operator drives, its destination
     parameter; default: the doors domain's); its robot key is used unless robot_key is given or
     the bag recorded one."""

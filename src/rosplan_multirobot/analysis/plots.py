@@ -4,7 +4,7 @@ over time. A plot without data is not drawn (draw_all returns only the files it 
 from __future__ import annotations
 
 import os
-from typing import Dict, Optional
+from typing import TYPE_CHECKING, Any, Dict, Optional
 
 import matplotlib
 
@@ -16,6 +16,10 @@ from ..dispatch.plan import DEFAULT_ROBOT_KEY  # noqa: E402
 from .metrics import NO_ROBOT, Outcome, action_table, first_dispatch, plan_spans, robot_distances  # noqa: E402
 from .palette import ROBOT_COLOURS, natural_sorted, robot_colours  # noqa: E402
 
+if TYPE_CHECKING:
+    from ..world import World
+    from .bag import Run
+
 OUTCOME_STYLE = {  # edge colour, hatch
     Outcome.SUCCEEDED.value: ("black", None),
     Outcome.FAILED.value: ("red", "//"),
@@ -24,7 +28,7 @@ OUTCOME_STYLE = {  # edge colour, hatch
 }
 
 
-def gantt(run, path: str, robot_key: str = DEFAULT_ROBOT_KEY) -> None:
+def gantt(run: Run, path: str, robot_key: str = DEFAULT_ROBOT_KEY) -> None:
     rows = action_table(run, robot_key)
     robots = natural_sorted({r["robot"] for r in rows} - {NO_ROBOT})
     if any(r["robot"] == NO_ROBOT for r in rows):
@@ -70,7 +74,7 @@ def gantt(run, path: str, robot_key: str = DEFAULT_ROBOT_KEY) -> None:
     plt.close(fig)
 
 
-def _draw_world(ax, world) -> None:
+def _draw_world(ax: Any, world: World) -> None:
     r = world.resolution
     for (x, y) in world.walls:
         ax.add_patch(Rectangle((world.origin[0] + x * r, world.origin[1] + y * r), r, r,
@@ -87,7 +91,7 @@ def _draw_world(ax, world) -> None:
     ax.set_ylim(world.origin[1], world.origin[1] + world.height * r)
 
 
-def trajectories(run, path: str, world=None) -> None:
+def trajectories(run: Run, path: str, world: Optional[World] = None) -> None:
     fig, ax = plt.subplots(figsize=(8, 6))
     if world is not None:
         _draw_world(ax, world)
@@ -120,7 +124,7 @@ def trajectories(run, path: str, world=None) -> None:
     plt.close(fig)
 
 
-def distances(run, path: str, robot_radius: float = 0.18) -> None:
+def distances(run: Run, path: str, robot_radius: float = 0.18) -> None:
     tracks = run.ground_truth or run.odometry
     times, pairs = robot_distances(tracks)
     t0 = first_dispatch(run)
@@ -142,7 +146,7 @@ def distances(run, path: str, robot_radius: float = 0.18) -> None:
     plt.close(fig)
 
 
-def draw_all(run, out_dir: str, world=None, robot_key: Optional[str] = None) -> Dict[str, str]:
+def draw_all(run: Run, out_dir: str, world: Optional[World] = None, robot_key: Optional[str] = None) -> Dict[str, str]:
     """The plots that have data: the Gantt chart when an action was dispatched, trajectories when
     a pose or a planned path was recorded, distances when two robots' poses overlap in time."""
     os.makedirs(out_dir, exist_ok=True)
