@@ -6,7 +6,7 @@ SHELL := /bin/bash
 help:
 	@echo "make demo    install, build, run the default scenario headless"
 	@echo "make test    install, build, run every pytest and rostest"
-	@echo "make setup | build | unit | rostest | lint | bench-<name> | clean"
+	@echo "make setup | build | unit | rostest | lint | bench-<name> | upstream-gtests | clean"
 
 setup:
 	@tools/setup.sh
@@ -31,6 +31,12 @@ demo: build
 
 bench-%: build
 	@tools/bench.sh $*
+
+# ROSPlan master's own gtest suites against this stack (not part of make test: needs ROSPlan's
+# sources, libgtest-dev and libroslib-dev): build/bench/upstream-gtests.md
+.PHONY: upstream-gtests
+upstream-gtests: build
+	@tools/upstream-gtests.sh
 
 # docs/benchmarks.md from build/bench/ (stdlib only: no setup or build needed)
 .PHONY: bench-doc

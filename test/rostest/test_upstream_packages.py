@@ -3,7 +3,8 @@
 the four upstream packages are found, each node was started by its upstream node type and runs
 the project's node in the type's mode, every ROSPlan topic and service carries the upstream type
 name (rostopic type / rosservice type: rosplan_dispatch_msgs/ActionDispatch, not this project's
-name), and upstream's service sequence runs the plan to the goal on upstream-style interfaces."""
+name), upstream's service sequence runs the plan to the goal on upstream-style interfaces, and a
+subscriber joining after the plan gets its last dispatch (latched, as upstream's)."""
 import os
 import threading
 import unittest
@@ -32,14 +33,17 @@ NODE_PROCESSES = {
     "/rosplan_knowledge_base": ("rosplan_knowledge_base", ()),
     "/rosplan_problem_interface": ("rosplan_problem_interface", ()),
     "/rosplan_planner_interface": ("rosplan_planner_interface", ()),
-    "/rosplan_parsing_interface": ("rosplan_parsing_interface", ()),
-    "/rosplan_plan_dispatcher": ("rosplan_plan_dispatcher", ("_dispatch_mode:=graph",)),
+    "/rosplan_parsing_interface": ("rosplan_parsing_interface", ("_plan_topic_type:=esterel",)),
+    "/rosplan_plan_dispatcher": ("rosplan_plan_dispatcher", ("_dispatch_mode:=graph", "_plan_topic_type:=esterel",
+                                                      "_latch_action_dispatch:=true")),
 }
 # topic -> the type name ROSPlan master's nodes use for it
 TOPIC_TYPES = {
     DISPATCH: "rosplan_dispatch_msgs/ActionDispatch",
     FEEDBACK: "rosplan_dispatch_msgs/ActionFeedback",
-    "/rosplan_parsing_interface/complete_plan": "rosplan_dispatch_msgs/CompletePlan",
+    # pddl_esterel_plan_parser: the EsterelPlan on plan_topic, as upstream's (its ParsingInterfaceTests
+    # Test6 subscribes so), and the esterel dispatcher reads it there
+    "/rosplan_parsing_interface/complete_plan": "rosplan_dispatch_msgs/EsterelPlan",
     "/rosplan_knowledge_base/status/update": "rosplan_knowledge_msgs/StatusUpdate",
     "/rosplan_problem_interface/problem_instance": "std_msgs/String",
     "/rosplan_planner_interface/planner_output": "std_msgs/String",
@@ -138,6 +142,16 @@ class UpstreamPackages(unittest.TestCase):
         self.assertGreaterEqual(len(ids), 6)
         self.assertEqual(statuses.count(ActionFeedback.ACTION_SUCCEEDED_TO_GOAL_STATE), len(ids))
         self.assertNotIn(ActionFeedback.ACTION_FAILED, statuses)
+
+    def test_4_a_subscriber_joining_after_the_plan_gets_the_last_dispatch(self):
+        """action_dispatch is latched, as upstream's (its PlanDispatchTests Test2 subscribes
+        after a plan whose goal already held and expects the previous plan's last dispatch)."""
+        with self.lock:
+            last = self.dispatches[-1] if self.dispatches else None
+        self.assertIsNotNone(last, "test_3 dispatched nothing")
+        late = rospy.wait_for_message(DISPATCH, ActionDispatch, timeout=10)
+        self.assertEqual((late.plan_id, late.action_id, late.name), (last.plan_id, last.action_id, last.name))
+        self.assertEqual(late._connection_header.get("latching"), "1")
 
 
 if __name__ == "__main__":

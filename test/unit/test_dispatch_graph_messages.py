@@ -7,7 +7,12 @@ from dispatch_helpers import load_seed  # noqa: E402
 
 from rosplan_multirobot.dispatch.graph_order import precedences_from_plan_graph  # noqa: E402
 from rosplan_multirobot.planning.graph import build_plan_graph  # noqa: E402
-from rosplan_multirobot.ros.plan_conversion import esterel_plan, graph_from_esterel  # noqa: E402
+from rosplan_multirobot.ros.plan_conversion import (  # noqa: E402
+    complete_plan,
+    complete_plan_from_esterel,
+    esterel_plan,
+    graph_from_esterel,
+)
 
 
 def as_tuples(precedences):
@@ -35,3 +40,13 @@ def test_sim1_interference_from_a_message_with_other_node_ids():
     assert (4, "end", 5, "interference") in got      # close_door waits for the crossing's end
     assert (0, "end", 2, "condition") in got          # open_door after robot1 reached wp3
     assert all(sink != 0 and sink != 1 for _, _, sink, _ in got)   # the first gotos wait for nothing
+
+
+@pytest.mark.parametrize("seed", ["sim1", "rover_quality"])
+def test_the_complete_plan_read_from_an_esterel_plan_is_the_parsers(seed):
+    # upstream's esterel parser sends only the EsterelPlan on its plan topic: the esterel
+    # dispatcher (~plan_topic_type esterel) reads the plan back from its start nodes
+    domain, problem, steps = load_seed(seed)
+    message = esterel_plan(domain, build_plan_graph(domain, problem, steps), plan_id=7)
+    message.nodes.reverse()          # the order of the nodes does not matter, the action ids do
+    assert complete_plan_from_esterel(message) == complete_plan(domain, steps, plan_id=7)

@@ -85,7 +85,8 @@ def client_for(domain="doors", problem="sim1", **kw):
 @pytest.mark.parametrize("domain,problem", [("doors", "sim1"), ("rover", "problem"), ("travel", "problem_min")])
 def test_the_client_reads_what_the_in_process_knowledge_base_holds(domain, problem):
     kb, _, client = client_for(domain, problem)
-    assert client.facts() == kb.facts()
+    assert client.facts() == sorted(kb.facts())
+    assert client.facts(in_kb_order=True) == kb.facts()       # the order they were added
     assert client.function_values() == kb.function_values()
     assert client.state().facts == kb.state.facts and client.state().fluents == kb.state.fluents
     assert client.goal_literals() == kb.goal_literals()
@@ -106,11 +107,12 @@ def test_state_goals_answers_every_goal_whatever_predicate_name_says():
 
 def test_the_problem_snapshot_has_every_object_with_its_most_specific_type():
     kb, _, client = client_for("doors", "sim1")
-    domain, objects, state, goals, metric = snapshot(client)
+    domain, objects, state, goals, metric, fact_order = snapshot(client)
     constants = kb.domain.constants
     assert objects == {o: t for o, t in kb.instances.items() if o not in constants}
     assert domain.predicates == kb.domain.predicates and domain.name == kb.domain.name
     assert state.facts == kb.state.facts and goals == kb.goal_literals()
+    assert fact_order == kb.facts()
 
 
 def test_apply_all_changes_the_knowledge_base_and_a_refusal_changes_nothing():
@@ -147,7 +149,7 @@ def test_facts_are_read_by_parameter_name_even_when_the_answer_lists_values_in_a
             item.values = list(reversed(item.values))
         return answer
     fake.handlers["state/propositions"] = reversed_values
-    assert client.facts() == kb.facts()
+    assert client.facts() == sorted(kb.facts())
 
 
 def test_operators_and_predicate_parameters_come_from_the_domain_services():

@@ -56,7 +56,8 @@ def test_update_array_is_all_or_nothing():
     assert ("robot_at", "robot1", "wp1") in k.state.facts
     assert ("robot_at", "robot1", "wp3") not in k.state.facts
     k.apply_all(move)
-    assert k.facts("robot_at") == [("robot_at", "robot1", "wp3"), ("robot_at", "robot2", "wp0")]
+    # in the order added, as upstream's list of facts: robot1's new place after robot2's
+    assert k.facts("robot_at") == [("robot_at", "robot2", "wp0"), ("robot_at", "robot1", "wp3")]
 
 
 def test_remove_with_missing_values_removes_every_match_and_positional_values():

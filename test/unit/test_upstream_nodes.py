@@ -4,6 +4,7 @@ rosplan_multirobot.ros.upstream_nodes and names itself, every node it runs exist
 the launch files declare master's arguments and start only node types that exist."""
 import os
 import re
+import sys
 import xml.etree.ElementTree as ET
 
 import pytest
@@ -68,8 +69,16 @@ def test_the_mode_is_appended_after_the_launchers_arguments():
     argv = command_line("pddl_esterel_plan_dispatcher", "/x/scripts/rosplan_plan_dispatcher",
                         ["wrapper", "__name:=rosplan_plan_dispatcher", "__log:=/tmp/l.log"])
     assert argv[1:] == ["/x/scripts/rosplan_plan_dispatcher", "__name:=rosplan_plan_dispatcher",
-                        "__log:=/tmp/l.log", "_dispatch_mode:=graph"]
-    assert command_line("pddl_simple_plan_dispatcher", "d", ["w"])[-1] == "_dispatch_mode:=sequential_on_completion"
+                        "__log:=/tmp/l.log", "_dispatch_mode:=graph", "_plan_topic_type:=esterel",
+                        "_latch_action_dispatch:=true"]
+    # upstream's esterel parser publishes the EsterelPlan on its plan topic, its simple one a CompletePlan
+    assert command_line("pddl_esterel_plan_parser", "p", ["w"])[-1] == "_plan_topic_type:=esterel"
+    assert command_line("pddl_simple_plan_parser", "p", ["w"]) == [sys.executable, "p"]
+    assert command_line("pddl_simple_plan_dispatcher", "d", ["w"])[-2:] == [
+        "_dispatch_mode:=sequential_on_completion", "_latch_action_dispatch:=true"]
+    # every upstream dispatcher latches action_dispatch, as upstream's do
+    assert all("_latch_action_dispatch:=true" in command_line(t, "d", ["w"])
+               for t in ("pddl_simple_plan_dispatcher", "pddl_esterel_plan_dispatcher", "online_plan_dispatcher"))
     assert command_line("knowledgeBase", "kb", ["w", "a"])[1:] == ["kb", "a"]
 
 
@@ -102,3 +111,18 @@ def test_every_launch_file_of_the_node_packages_is_checked():
              for pkg in NODE_PACKAGES for d, _, fs in os.walk(os.path.join(UPSTREAM, pkg, "launch"))
              for f in fs if f.endswith(".launch")}
     assert found == set(MASTER_ARGS)
+
+
+def test_the_project_node_is_found_in_the_source_tree_without_the_package_crawl(monkeypatch):
+    # the wrapper's fast path: scripts/<node> beside this package's package.xml, no roslib
+    import builtins
+    real_import = builtins.__import__
+
+    def no_roslib(name, *args, **kwargs):
+        if name.startswith("roslib") or name.startswith("rospkg"):
+            raise AssertionError("the package path was crawled")
+        return real_import(name, *args, **kwargs)
+
+    monkeypatch.setattr(builtins, "__import__", no_roslib)
+    from rosplan_multirobot.ros.upstream_nodes import project_script
+    assert project_script("rosplan_knowledge_base") == os.path.join(ROOT, "scripts", "rosplan_knowledge_base")

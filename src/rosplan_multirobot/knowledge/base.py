@@ -234,6 +234,8 @@ class KnowledgeBase:
         if problem is not None:
             self.instances = dict(problem.objects)
             self.state = problem.init.copy()
+            for atom in problem.init_order:
+                self._note_fact(atom)
             self._set_goal(problem.goal)
             self.metric = problem.metric
             self._metric_objects = self._objects_of_metric(problem.metric)
@@ -243,6 +245,10 @@ class KnowledgeBase:
         with self.lock:
             self.instances = dict(self.domain.constants)
             self.state = State()
+            # fact -> when it was added: facts() answers in that order, as upstream's list of
+            # facts does (entries of facts since removed are dropped now and then: _note_fact)
+            self._fact_order: Dict[AtomKey, int] = {}
+            self._fact_seq = 0
             self.goals = []
             self.goal_extra = []
             self._goal_extra_objects = frozenset()
@@ -313,7 +319,20 @@ class KnowledgeBase:
             if predicate and predicate not in self.domain.predicates:
                 raise KnowledgeError("unknown predicate '%s'%s"
                                      % (clip(predicate), did_you_mean(predicate, self.domain.predicates)))
-            return sorted(f for f in self.state.facts if not predicate or f[0] == predicate)
+            # in the order added (facts of unknown age, if any, after them by name)
+            order, last = self._fact_order, self._fact_seq + 1
+            return sorted((f for f in self.state.facts if not predicate or f[0] == predicate),
+                          key=lambda f: (order.get(f, last), f))
+
+    def _note_fact(self, atom: AtomKey) -> None:
+        """Record that `atom` is added now (when it is not already true: a fact added again
+        keeps its place, as upstream's does)."""
+        if atom in self.state.facts and atom in self._fact_order:
+            return
+        self._fact_seq += 1
+        self._fact_order[atom] = self._fact_seq
+        if len(self._fact_order) > 2 * len(self.state.facts) + 1024:
+            self._fact_order = {f: n for f, n in self._fact_order.items() if f in self.state.facts}
 
     def function_values(self, name: str = "") -> List[Tuple[AtomKey, float]]:
         with self.lock:
@@ -521,6 +540,8 @@ class KnowledgeBase:
             if u.is_negative:
                 journal.discard(self.state.facts, atom)
             else:
+                if atom not in self.state.facts:
+                    self._note_fact(atom)
                 journal.add(self.state.facts, atom)
         elif op is UpdateOp.REMOVE_KNOWLEDGE:
             if None in pattern:

@@ -507,4 +507,7 @@ class Problem:
     goal: Condition
     metric: Optional[Tuple[Optimization, str]] = None
     filename: str = "<string>"
+    # the facts of :init in the order written (init.facts is a set): the knowledge base keeps
+    # it, as upstream's keeps its facts in a list, and its generated problem lists facts so
+    init_order: Tuple[AtomKey, ...] = ()
 

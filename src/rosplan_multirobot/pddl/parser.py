@@ -596,6 +596,7 @@ def parse_problem(text: str, domain: Domain, filename: str = "<string>") -> Prob
             r.objects[str(oname)] = otype
 
     state = State()
+    order: List[AtomKey] = []
     for sec in sections.get(":init", []):
         for item in sec[1:]:
             head = r.head(item, "an initial fact or '(= (f ...) value)'")
@@ -614,7 +615,10 @@ def parse_problem(text: str, domain: Domain, filename: str = "<string>") -> Prob
             elif head == "at" and len(item) == 3 and r.is_number(item[1]):
                 r.fail(head, "timed initial literals are not supported")
             else:
-                state.facts.add(r.atom(item, {}).atom)
+                atom = r.atom(item, {}).atom
+                if atom not in state.facts:
+                    order.append(atom)
+                state.facts.add(atom)
 
     goals = sections.get(":goal")
     if not goals:
@@ -632,7 +636,7 @@ def parse_problem(text: str, domain: Domain, filename: str = "<string>") -> Prob
         if direction not in {o.value for o in Optimization}:
             r.fail(direction, "expected 'minimize' or 'maximize', got '%s'" % direction)
         metric = (Optimization(direction), r.expr(sec[2], {}, allow_total_time=True).to_pddl())
-    return Problem(name, str(dname), dict(r.objects), state, goal, metric, filename)
+    return Problem(name, str(dname), dict(r.objects), state, goal, metric, filename, tuple(order))
 
 
 def parse_expression(text: str, domain: Domain, objects: Mapping[str, str],

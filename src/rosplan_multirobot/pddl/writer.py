@@ -47,3 +47,40 @@ def write_problem(domain: Domain, problem_name: str, objects: Mapping[str, str],
         lines.append("  (:metric %s %s)" % (metric[0], metric[1]))
     lines.append(")")
     return "\n".join(lines) + "\n"
+
+
+def write_problem_as_rosplan(domain: Domain, problem_name: str, objects: Mapping[str, str], state: State,
+                             goal: Iterable[Tuple[bool, AtomKey]], metric: Optional[Tuple[str, str]] = None,
+                             fact_order: Iterable[AtomKey] = ()) -> str:
+    """The problem in the layout of ROSPlan master's PDDLProblemGenerator (the problem interface
+    writes it, so a generated problem reads as upstream's and its ProblemInterfaceTests compare
+    it byte for byte): the objects by type in the domain's type order, each type's in the order
+    given; the facts by predicate in name order, each predicate's in `fact_order` (the order the
+    knowledge base added them; facts it does not list come after, by name), a blank line after
+    every predicate's and every function's group; the goal's literals one per line."""
+    lines = ["(define (problem %s)" % problem_name, "(:domain %s)" % domain.name, "(:objects"]
+    types = [t for t in domain.types if t != "object"] + ["object"]
+    for t in types:
+        names = [o for o, ot in objects.items() if ot == t and domain.constants.get(o) != t]
+        if names:
+            lines.append("    %s - %s" % (" ".join(names), t))
+    lines.append(")")
+    lines.append("(:init")
+    position = {atom: i for i, atom in enumerate(fact_order)}
+    last = len(position)
+    for predicate in sorted(domain.predicates):
+        facts = sorted((f for f in state.facts if f[0] == predicate), key=lambda f: (position.get(f, last), f))
+        lines.extend("    " + atom_text(f) for f in facts)
+        lines.append("")
+    for function in sorted(domain.functions):
+        lines.extend("    (= %s %s)" % (atom_text(k), number_text(v))
+                     for k, v in state.fluents.items() if k[0] == function)
+        lines.append("")
+    lines.append(")")
+    lines.append("(:goal (and")
+    lines.extend("    %s" % (atom_text(atom) if positive else "(not %s)" % atom_text(atom)) for positive, atom in goal)
+    lines.append("))")
+    if metric:
+        lines.append("(:metric %s %s)" % (metric[0], metric[1]))
+    lines.append(")")
+    return "\n".join(lines) + "\n"

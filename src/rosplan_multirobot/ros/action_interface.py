@@ -51,6 +51,7 @@ from rosplan_multirobot.msg import ActionRefusal
 from rosplan_multirobot.pddl.vocabulary import DEFAULT as DEFAULT_VOCABULARY
 from rosplan_multirobot.ros.kb_client import KnowledgeBaseClient, KnowledgeBaseError, KnowledgeBaseRefused
 from rosplan_multirobot.ros.knowledge_msgs import OperatorEffects, fact_query, fact_update
+from rosplan_multirobot.ros.latched_replay import LatchedReplayFilter
 from rosplan_multirobot.ros.node_context import NodeContext
 from rosplan_multirobot.ros.topics import absolute_name, sibling
 
@@ -132,6 +133,9 @@ class KnowledgeBaseStore(KnowledgeStore):
 class ActionInterface:
     """Base class; subclasses implement execute(goal) and may override setup()."""
 
+    # set when the dispatch topic is subscribed (start)
+    _replays: Optional[LatchedReplayFilter] = None
+
     def __init__(self, pddl_action_name: Optional[str] = None, fixed_name: bool = False,
                  node: Optional[NodeContext] = None) -> None:
         """pddl_action_name: the default of ~pddl_action_name, or with fixed_name the name
@@ -201,6 +205,7 @@ class ActionInterface:
     def start(self) -> None:
         """Subscribe the dispatch topic (without spinning)."""
         self.setup()
+        self._replays = LatchedReplayFilter()
         rospy.Subscriber(self.dispatch_topic, ActionDispatch, self._on_dispatch, queue_size=100)
         threading.Thread(target=self._fetch_operator, daemon=True).start()
         rospy.loginfo("%s: ready on %s (robot key '%s', knowledge base %s, effects %s)",
@@ -268,6 +273,10 @@ class ActionInterface:
 
     # ---------------------------------------------------------------- dispatch handling
     def _on_dispatch(self, msg: ActionDispatch) -> None:
+        if self._replays is not None and self._replays.is_replay(msg):
+            rospy.logwarn("%s: action %d of plan %d ignored: the dispatch topic's latched last "
+                          "message, sent before this node subscribed", self.log_prefix, msg.action_id, msg.plan_id)
+            return
         try:
             if msg.name == CANCEL_ACTION:
                 for g in self.lifecycle.on_cancel(msg.plan_id, msg.action_id):

@@ -91,6 +91,7 @@ from rosplan_multirobot.ros.parsing_interface import plan_id_param
 from rosplan_multirobot.ros.plan_conversion import (
     PlanMessageError,
     action_dispatch,
+    complete_plan_from_esterel,
     complete_plan_to_steps,
     graph_from_esterel,
 )
@@ -249,7 +250,11 @@ class DispatcherNode:
                                              proxy_factory=PersistentProxy)
         self.knowledge = KnowledgeBaseView(self.kb_client)
         self.dispatch_topic = private_name("action_dispatch_topic", "/kcl_rosplan/action_dispatch")
-        self.pub = rospy.Publisher(self.dispatch_topic, ActionDispatch, queue_size=100)
+        # ~latch_action_dispatch (set by upstream's node types, as their dispatchers latch it): a
+        # late subscriber gets the last dispatch; this project's interfaces ignore that replay
+        # (ros/latched_replay.py), so an interface started late does not run it twice
+        self.pub = rospy.Publisher(self.dispatch_topic, ActionDispatch, queue_size=100,
+                                   latch=bool(rospy.get_param("~latch_action_dispatch", False)))
         self.dot_pub = rospy.Publisher(private_name("plan_graph_topic", "plan_graph"), String,
                                        queue_size=1, latch=True)
         self.feedback_topic = private_name("action_feedback_topic", "/kcl_rosplan/action_feedback")
@@ -262,9 +267,14 @@ class DispatcherNode:
         # left the one before on the topic, and that one was dispatched)
         self.plan_id_param = plan_id_param(plan_topic)
         self.newest_plan_id = None          # the largest plan id received
-        rospy.Subscriber(plan_topic, CompletePlan, self.on_plan)
-        rospy.Subscriber(private_name("esterel_plan_topic", "/rosplan_parsing_interface/plan_graph"),
-                         EsterelPlan, self.on_graph)
+        # ~plan_topic_type esterel (upstream's pddl_esterel_plan_dispatcher): ~plan_topic carries
+        # the EsterelPlan, as upstream's esterel parser publishes it, and the plan is read from it
+        if rospy.get_param("~plan_topic_type", "complete") == "esterel":
+            rospy.Subscriber(plan_topic, EsterelPlan, self.on_esterel_plan)
+        else:
+            rospy.Subscriber(plan_topic, CompletePlan, self.on_plan)
+            rospy.Subscriber(private_name("esterel_plan_topic", "/rosplan_parsing_interface/plan_graph"),
+                             EsterelPlan, self.on_graph)
         rospy.Service("~dispatch_plan", DispatchService, self.dispatch_plan)
         rospy.Service("~cancel_dispatch", Empty, self.cancel_dispatch)
         rospy.Service("~dispatch_report", DispatchReport, lambda _req: self.report)
@@ -299,6 +309,11 @@ class DispatcherNode:
     def on_graph(self, msg):
         with self.lock:
             self.graph = msg
+
+    def on_esterel_plan(self, msg):
+        # the graph first: a dispatch_plan waiting for the new plan finds its graph with it
+        self.on_graph(msg)
+        self.on_plan(complete_plan_from_esterel(msg))
 
     def note_interface(self, robot, node):
         nodes = self.interfaces_of.setdefault(robot, set())

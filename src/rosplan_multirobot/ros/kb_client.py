@@ -222,11 +222,12 @@ class KnowledgeBaseClient:
         except ValueError as e:
             raise KnowledgeBaseError(self.service(service), "bad answer: %s" % e) from e
 
-    def facts(self, predicate: str = "") -> List[AtomKey]:
-        """The true facts (of one predicate, or all), sorted."""
+    def facts(self, predicate: str = "", in_kb_order: bool = False) -> List[AtomKey]:
+        """The true facts (of one predicate, or all), sorted, or with in_kb_order in the order
+        the knowledge base answers (the order they were added)."""
         items = self.call("state/propositions", GetAttributeService, predicate).attributes
-        return sorted(a for a, i in self._atoms("state/propositions", KnowledgeItem.FACT, items)
-                      if not i.is_negative)
+        facts = [a for a, i in self._atoms("state/propositions", KnowledgeItem.FACT, items) if not i.is_negative]
+        return facts if in_kb_order else sorted(facts)
 
     def function_values(self, name: str = "") -> List[Tuple[AtomKey, float]]:
         """The functions' values (of one function, or all), sorted."""

@@ -7,11 +7,13 @@ plan not parsed is an error answer); ~parse_plan_from_file (ParsingService) read
 the last planner text when plan_path is empty.
 
 Publishes (latched) the CompletePlan on ~plan_topic (default ~complete_plan), the EsterelPlan on
-~plan_graph and its DOT text on ~plan_graph_dot. The actions are grounded in the domain
+~plan_graph and its DOT text on ~plan_graph_dot; with ~plan_topic_type esterel (upstream's
+pddl_esterel_plan_parser) ~plan_topic carries the EsterelPlan instead, as upstream's does. The actions are grounded in the domain
 (~domain_path, or the knowledge base's own domain_path parameter when unset: upstream's parser
 reads the domain from the knowledge base) and the problem (~problem_path, or the latest text on
-~problem_topic when ~use_problem_topic is set or no ~problem_path is given), read again at every
-request because replanning regenerates the problem. A planner text without plan lines is the
+~problem_topic when ~use_problem_topic is set or no ~problem_path is given; before any problem
+arrived there, the knowledge base's current objects and state, as upstream's parser needs no
+problem), read again at every request because replanning regenerates the problem. A planner text without plan lines is the
 empty plan when the goal already holds. Plans are bounded: ~max_plan_bytes (default 4 MB) and
 ~max_plan_actions (default 10,000) refuse a larger one with the reason.
 
@@ -32,6 +34,7 @@ publisher left serving the plan before it.
 import os
 import threading
 from io import BytesIO
+from typing import Optional
 
 import genpy
 import rospy
@@ -40,11 +43,19 @@ from rosplan_dispatch_msgs.srv import ParsingService, ParsingServiceResponse
 from std_msgs.msg import String
 from std_srvs.srv import Empty, EmptyResponse
 
-from rosplan_multirobot.pddl import PddlError, load_domain, load_problem, parse_problem
+from rosplan_multirobot.pddl import (
+    PddlError,
+    load_domain,
+    load_problem,
+    parse_problem,
+    write_problem_as_rosplan,
+)
 from rosplan_multirobot.planning import FORMATS, PlanReadError, build_plan_graph, read_plan_steps
 from rosplan_multirobot.planning.plan_file import read_plan_file
 from rosplan_multirobot.planning.steps import MAX_PLAN_ACTIONS, MAX_PLAN_BYTES
 from rosplan_multirobot.planning.trust import plan_roots, request_refusal
+from rosplan_multirobot.ros.kb_client import KnowledgeBaseClient, KnowledgeBaseError
+from rosplan_multirobot.ros.problem_interface import snapshot
 from rosplan_multirobot.ros.topics import absolute_name, private_name, sibling
 
 from .plan_conversion import complete_plan, esterel_plan
@@ -91,6 +102,7 @@ class ParsingInterface:
         self.fresh_output_wait = float(rospy.get_param("~fresh_output_wait", 2.0))
         self.output_arrived = threading.Condition()
         self.last_problem_text = ""
+        self._kb_client: Optional[KnowledgeBaseClient] = None
         self.lock = threading.Lock()
         self.planner_topic = private_name("planner_topic", PLANNER_TOPIC)
         self.problem_topic = private_name("problem_topic", PROBLEM_TOPIC)
@@ -103,7 +115,11 @@ class ParsingInterface:
             self.plan_id = 0
         if not 0 <= self.plan_id < 2**31 - 1:    # ActionDispatch.plan_id is an int32
             self.plan_id = 0
-        self.plan_pub = rospy.Publisher(plan_topic, CompletePlan, queue_size=1, latch=True)
+        # ~plan_topic_type esterel (upstream's pddl_esterel_plan_parser): the EsterelPlan goes on
+        # ~plan_topic, as upstream's esterel parser sends it, and no CompletePlan is published
+        self.esterel_on_plan_topic = rospy.get_param("~plan_topic_type", "complete") == "esterel"
+        self.plan_pub = rospy.Publisher(plan_topic, EsterelPlan if self.esterel_on_plan_topic else CompletePlan,
+                                        queue_size=1, latch=True)
         self.graph_pub = rospy.Publisher("~plan_graph", EsterelPlan, queue_size=1, latch=True)
         self.dot_pub = rospy.Publisher("~plan_graph_dot", String, queue_size=1, latch=True)
         rospy.Subscriber(self.planner_topic, String, self._on_output)
@@ -163,10 +179,12 @@ class ParsingInterface:
                            "domain_path parameter" % self.kb)
         try:
             domain = load_domain(domain_path)
-            if self.use_problem_topic:
-                if not self.last_problem_text:
-                    return False, "no problem received on %s (and no ~problem_path)" % self.problem_topic
+            if self.use_problem_topic and self.last_problem_text:
                 problem = parse_problem(self.last_problem_text, domain)
+            elif self.use_problem_topic:
+                # no problem published yet (upstream's parser needs none: its ParsingInterfaceTests
+                # run without a problem interface): the knowledge base's objects and state now
+                problem = parse_problem(self._knowledge_base_problem(), domain)
             else:
                 problem = load_problem(self.problem_path, domain)
             steps = read_plan_steps(domain, problem, text, self.plan_format, self.max_bytes,
@@ -178,20 +196,35 @@ class ParsingInterface:
             # after the message is latched, and leaves the publisher's buffer dirty for good
             serialised(plan)
             serialised(plan_graph)
-        except (PddlError, PlanReadError, OSError, ValueError) as error:
+        except (PddlError, PlanReadError, OSError, ValueError, KnowledgeBaseError) as error:
             return False, str(error)
         # the id is known as parsed before the plan goes out: a dispatcher that misses the
         # message refuses the older plan it holds instead of running it
         self.plan_id = plan_id
         rospy.set_param(self.plan_id_param, plan_id)
         try:
-            self.plan_pub.publish(plan)
+            self.plan_pub.publish(plan_graph if self.esterel_on_plan_topic else plan)
             self.graph_pub.publish(plan_graph)
             self.dot_pub.publish(String(data=graph.to_dot()))
         except (rospy.ROSException, genpy.SerializationError, OSError) as error:
             return False, "plan %d parsed but not published: %s" % (plan_id, error)
         rospy.loginfo("plan %d parsed: %d actions, %d edges", plan_id, len(steps), len(graph.edges))
         return True, ""
+
+    def _knowledge_base_problem(self) -> str:
+        """The problem text of the knowledge base's current knowledge, as the problem interface
+        writes it; KnowledgeBaseError (naming what was missing) when it cannot be read."""
+        try:
+            domain, objects, state, goals, metric, fact_order = snapshot(self.kb_client())
+        except KnowledgeBaseError as error:
+            raise KnowledgeBaseError(error.service, "no problem received on %s and the knowledge base "
+                                     "cannot be read: %s" % (self.problem_topic, error.why)) from error
+        return write_problem_as_rosplan(domain, "task", objects, state, goals, metric, fact_order)
+
+    def kb_client(self) -> KnowledgeBaseClient:
+        if self._kb_client is None:
+            self._kb_client = KnowledgeBaseClient(self.kb, timeout=5.0, wait=True)
+        return self._kb_client
 
     def _plan_text(self, plan_path: str):
         """(text, '') or (None, why): the latest planner output for an empty plan_path, else the

@@ -104,6 +104,14 @@ def esterel_plan(domain, graph: PlanGraph, plan_id: int = 0) -> EsterelPlan:
     return message
 
 
+def complete_plan_from_esterel(message: EsterelPlan) -> CompletePlan:
+    """The CompletePlan an EsterelPlan carries: the action of each start node, by action id.
+    Upstream's esterel parser publishes only the EsterelPlan on its plan topic, and its esterel
+    dispatcher takes the plan from it."""
+    starts = [node.action for node in message.nodes if node.node_type == EsterelPlanNode.ACTION_START]
+    return CompletePlan(plan=sorted(starts, key=lambda action: action.action_id))
+
+
 def graph_from_esterel(domain, message: EsterelPlan) -> PlanGraph:
     """The PlanGraph an EsterelPlan of ours describes (a dispatcher receiving it on a topic)."""
     steps, nodes = {}, []

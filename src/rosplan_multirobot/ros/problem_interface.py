@@ -1,7 +1,9 @@
 """rosplan_problem_interface: the knowledge base's current knowledge as a PDDL problem.
 
-Reads everything through the knowledge base's services (as upstream does), writes the problem with
-the one PDDL writer, and publishes it on ~problem_topic (default ~problem_instance, latched).
+Reads everything through the knowledge base's services (as upstream does), writes the problem in
+the layout of upstream's generator (pddl.writer.write_problem_as_rosplan: objects in the domain's
+type order, facts by predicate in the order the knowledge base added them), and publishes it
+on ~problem_topic (default ~problem_instance, latched).
 Services as ROSPlan master: ~problem_generation_server (std_srvs/Empty: writes ~problem_path; a
 failure is an error answer) and ~problem_generation_server_params (ProblemService: the request's
 path, or the text back). A request's problem_path must lie in the directory of ~problem_path or
@@ -26,17 +28,19 @@ from std_msgs.msg import String
 from std_srvs.srv import Empty, EmptyResponse
 
 from rosplan_multirobot.knowledge.base import GoalLiteral
-from rosplan_multirobot.pddl import Domain, State, write_problem
+from rosplan_multirobot.pddl import Domain, State, write_problem_as_rosplan
+from rosplan_multirobot.pddl.state import AtomKey
 from rosplan_multirobot.planning.trust import WrittenFiles, under
 from rosplan_multirobot.ros.kb_client import KnowledgeBaseClient, KnowledgeBaseError
 from rosplan_multirobot.ros.topics import private_name
 
-Snapshot = Tuple[Domain, Dict[str, str], State, List[GoalLiteral], Optional[Tuple[str, str]]]
+Snapshot = Tuple[Domain, Dict[str, str], State, List[GoalLiteral], Optional[Tuple[str, str]], List[AtomKey]]
 
 
 def snapshot(kb: KnowledgeBaseClient) -> Snapshot:
     """What a problem needs of the knowledge base now: (domain stub, objects and their most
-    specific types, state, goal literals, metric); KnowledgeBaseError when it cannot be read."""
+    specific types, state, goal literals, metric, the facts in the order the knowledge base
+    added them); KnowledgeBaseError when it cannot be read."""
     domain = kb.domain()
     parents = {t: s or "object" for t, s in domain.types.items()}
     objects: Dict[str, str] = {}
@@ -44,7 +48,9 @@ def snapshot(kb: KnowledgeBaseClient) -> Snapshot:
     for t in sorted(["object"] + list(parents), key=lambda t: _depth(parents, t)):
         for o in kb.instances_of(t, include_subtypes=False, include_constants=False):
             objects[o] = t
-    return domain, objects, kb.state(), kb.goal_literals(), kb.metric()
+    facts = kb.facts(in_kb_order=True)
+    state = State(set(facts), dict(kb.function_values()))
+    return domain, objects, state, kb.goal_literals(), kb.metric(), facts
 
 
 def _depth(parents: Dict[str, str], t: str) -> int:
@@ -125,7 +131,7 @@ class ProblemInterfaceNode:
     def generate(self, path: str, write: bool):
         """(problem text, '') after publishing it (and writing it to path), or (None, why)."""
         try:
-            domain, objects, state, goals, metric = snapshot(self.kb)
+            domain, objects, state, goals, metric, fact_order = snapshot(self.kb)
         except (KnowledgeBaseError, ValueError) as e:
             rospy.logerr("problem generation: cannot read the knowledge base: %s", e)
             return None, "cannot read the knowledge base: %s" % e
@@ -133,7 +139,7 @@ class ProblemInterfaceNode:
             excluded = rospy.get_param("~excluded_objects", [])
             objects, state, goals = without_objects(objects, state, goals, excluded)
             state = without_facts(state, rospy.get_param("~excluded_facts", []))
-            text = write_problem(domain, self.problem_name, objects, state, goals, metric)
+            text = write_problem_as_rosplan(domain, self.problem_name, objects, state, goals, metric, fact_order)
         except ValueError as e:
             rospy.logerr("problem generation: %s", e)
             return None, str(e)

@@ -14,6 +14,7 @@ HTN, RDDL, hierarchical, probabilistic and online planning) have no wrapper; ros
 the missing type.
 """
 import os
+import pathlib
 import sys
 from dataclasses import dataclass, field
 from typing import Dict, List, Optional, Sequence, Tuple
@@ -35,6 +36,9 @@ def _planner(note: str = "") -> UpstreamNode:
     return UpstreamNode("rosplan_planning_system", "rosplan_planner_interface", (), note)
 
 
+# upstream's dispatchers latch action_dispatch; this project's interfaces ignore the replay
+LATCHED = ("latch_action_dispatch", "true")
+
 NODE_TYPES: Dict[str, UpstreamNode] = {
     "knowledgeBase": UpstreamNode("rosplan_knowledge_base", "rosplan_knowledge_base"),
     "problemInterface": UpstreamNode("rosplan_planning_system", "rosplan_problem_interface"),
@@ -45,22 +49,25 @@ NODE_TYPES: Dict[str, UpstreamNode] = {
     "fd_planner_interface": _planner(),
     "tfd_planner_interface": _planner(),
     "smt_planner_interface": _planner(),
-    # both parsers are one node: it publishes the CompletePlan on ~plan_topic and the
-    # EsterelPlan on ~plan_graph
+    # both parsers are one node: ~plan_topic carries the type upstream's parser of that name
+    # publishes there (CompletePlan / EsterelPlan); the EsterelPlan is on ~plan_graph too
     "pddl_simple_plan_parser": UpstreamNode("rosplan_planning_system", "rosplan_parsing_interface"),
     "pddl_esterel_plan_parser": UpstreamNode(
-        "rosplan_planning_system", "rosplan_parsing_interface", (),
-        "the EsterelPlan is on ~plan_graph; ~plan_topic carries the CompletePlan"),
+        "rosplan_planning_system", "rosplan_parsing_interface", (("plan_topic_type", "esterel"),),
+        "~plan_topic carries the EsterelPlan (no CompletePlan is published), also on ~plan_graph"),
     # upstream's simple dispatcher sends one action at a time, each when the previous one
     # completed, whatever its planned start time
     "pddl_simple_plan_dispatcher": UpstreamNode(
-        "rosplan_planning_system", "rosplan_plan_dispatcher", (("dispatch_mode", "sequential_on_completion"),)),
+        "rosplan_planning_system", "rosplan_plan_dispatcher",
+        (("dispatch_mode", "sequential_on_completion"), LATCHED)),
+    # upstream's esterel dispatcher takes the EsterelPlan on its plan topic
     "pddl_esterel_plan_dispatcher": UpstreamNode(
-        "rosplan_planning_system", "rosplan_plan_dispatcher", (("dispatch_mode", "graph"),)),
+        "rosplan_planning_system", "rosplan_plan_dispatcher",
+        (("dispatch_mode", "graph"), ("plan_topic_type", "esterel"), LATCHED)),
     # upstream's simulated action interface: every dispatch of its action, whatever the robot
     "simulatedAction": UpstreamNode("rosplan_planning_system", "upstream_simulated_action"),
     "online_plan_dispatcher": UpstreamNode(
-        "rosplan_planning_system", "rosplan_plan_dispatcher", (("dispatch_mode", "sequential_on_completion"),),
+        "rosplan_planning_system", "rosplan_plan_dispatcher", (("dispatch_mode", "sequential_on_completion"), LATCHED),
         "dispatches a whole plan one action at a time; no online planner feeds it actions"),
 }
 
@@ -75,6 +82,16 @@ def command_line(upstream_type: str, script: str, argv: Sequence[str]) -> List[s
 def project_script(node: str) -> str:
     """The path of this project's node executable: scripts/<node> of the rosplan_multirobot
     package (an install space's copy when there is no source tree). OSError naming the node."""
+    # in a source tree the package root is an ancestor of this module: found without importing
+    # roslib and crawling the package path (a quarter of the wrapper's start-up cost)
+    for parent in pathlib.Path(__file__).resolve().parents:
+        manifest = parent / "package.xml"
+        if manifest.is_file():
+            script = parent / "scripts" / node
+            if "<name>%s</name>" % PROJECT in manifest.read_text(errors="replace") and \
+                    script.is_file() and os.access(script, os.X_OK):
+                return str(script)
+            break
     import roslib.packages
     import rospkg
     try:

@@ -25,6 +25,7 @@ from rosplan_multirobot.knowledge import Update
 from rosplan_multirobot.knowledge.base import KnowledgeKind, UpdateOp
 from rosplan_multirobot.ros.kb_client import KnowledgeBaseClient, KnowledgeBaseError
 from rosplan_multirobot.ros.knowledge_msgs import Formula, OperatorEffects
+from rosplan_multirobot.ros.latched_replay import LatchedReplayFilter
 from rosplan_multirobot.ros.topics import absolute_name, private_name
 
 DISPATCH_TOPIC = "/rosplan_plan_dispatcher/action_dispatch"     # simulated_action.launch's defaults
@@ -73,8 +74,11 @@ class UpstreamSimulatedAction:
             raise ValueError("the domain of %s has no operator %s (~pddl_action_name)" % (kb, self.name))
         self.operator = operator
         self.keys: Dict[str, List[str]] = {p: self.kb.predicate_parameters(p) for p in operator.predicates()}
+        # latched as upstream's RPActionInterface's (its PlanDispatchTests count one feedback
+        # per interface after the plan ended)
         self.feedback_pub = rospy.Publisher(private_name("action_feedback_topic", FEEDBACK_TOPIC),
-                                            ActionFeedback, queue_size=100)
+                                            ActionFeedback, queue_size=100, latch=True)
+        self.replays = LatchedReplayFilter()
         rospy.Subscriber(private_name("action_dispatch_topic", DISPATCH_TOPIC), ActionDispatch,
                          self.on_dispatch, queue_size=100)
         rospy.loginfo("simulatedAction %s: ready (duration %s, probability %g)", self.name,
@@ -82,6 +86,10 @@ class UpstreamSimulatedAction:
 
     def on_dispatch(self, msg: ActionDispatch) -> None:
         if msg.name != self.name:
+            return
+        if self.replays.is_replay(msg):     # a late start must not run the last dispatch again
+            rospy.logwarn("simulatedAction %s: action %d of plan %d ignored: the dispatch topic's latched "
+                          "last message, sent before this node subscribed", self.name, msg.action_id, msg.plan_id)
             return
         bound = {kv.key: kv.value for kv in msg.parameters}
         missing = [p for p in self.operator.parameters if p not in bound]

@@ -14,7 +14,7 @@ def test_upstream_labels_bind_by_position():
     kb.apply_all([fact("remove_knowledge", "robot_at", "robot1", "wp1", keys=[LABEL, LABEL]),
                   fact("add_knowledge", "robot_at", "robot1", "wp3", keys=[LABEL, LABEL]),
                   fact("add_knowledge", "visited", "wp3", keys=[LABEL])])
-    assert kb.facts("robot_at") == [("robot_at", "robot1", "wp3"), ("robot_at", "robot2", "wp0")]
+    assert kb.facts("robot_at") == [("robot_at", "robot2", "wp0"), ("robot_at", "robot1", "wp3")]
     assert ("visited", "wp3") in kb.state.facts
 
 
