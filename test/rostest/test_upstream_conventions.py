@@ -7,6 +7,7 @@ the dispatcher get no domain_path (they read the knowledge base's). The plan com
 goal achieved; the DOT graph is on /rosplan_plan_dispatcher/plan_graph. A second round finds the
 goal already true: the empty plan, dispatched through the actionlib server dispatch_plan_action,
 succeeds at once."""
+import os
 import threading
 import unittest
 
@@ -20,7 +21,7 @@ from rosplan_dispatch_msgs.msg import (
     NonBlockingDispatchAction,
     NonBlockingDispatchGoal,
 )
-from rosplan_dispatch_msgs.srv import DispatchService
+from rosplan_dispatch_msgs.srv import DispatchService, ParsingService
 from rosplan_knowledge_msgs.msg import KnowledgeItem
 from rosplan_knowledge_msgs.srv import KnowledgeUpdateService
 from std_msgs.msg import String
@@ -71,6 +72,28 @@ class UpstreamConventions(unittest.TestCase):
         rospy.sleep(0.5)
         sub.unregister()
         self.assertEqual(plans, [])
+
+    def test_0b_a_plan_file_parses_before_any_problem_was_published(self):
+        """Upstream's parser needs no problem (its ParsingInterfaceTests run without a problem
+        interface): with none published yet, the plan is grounded in the knowledge base's
+        objects and state."""
+        data = os.path.join(os.environ["ROS_HOME"], "upstream_conventions")
+        os.makedirs(data, exist_ok=True)
+        path = os.path.join(data, "test_0b_plan.pddl")
+        with open(path, "w") as f:
+            f.write("0.000: (goto_waypoint robot1 wp1 wp2)  [10.000]\n")
+        plans = []
+        sub = rospy.Subscriber("/rosplan_parsing_interface/complete_plan", CompletePlan, plans.append)
+        res = rospy.ServiceProxy("/rosplan_parsing_interface/parse_plan_from_file", ParsingService)(plan_path=path)
+        self.assertTrue(res.plan_parsed)
+        deadline = rospy.get_time() + 5.0
+        while rospy.get_time() < deadline and not any(p.plan for p in plans):
+            rospy.sleep(0.1)
+        sub.unregister()
+        parsed = [p for p in plans if p.plan]
+        self.assertTrue(parsed, "no plan published")
+        self.assertEqual([(a.name, [kv.value for kv in a.parameters]) for a in parsed[-1].plan],
+                         [("goto_waypoint", ["robot1", "wp1", "wp2"])])
 
     def test_1_upstream_clients_and_robot_run_the_plan_to_the_goal(self):
         self.plan_by_hand()

@@ -153,6 +153,24 @@ class UpstreamPackages(unittest.TestCase):
         self.assertEqual((late.plan_id, late.action_id, late.name), (last.plan_id, last.action_id, last.name))
         self.assertEqual(late._connection_header.get("latching"), "1")
 
+    def test_5_each_simulated_action_latches_its_last_feedback(self):
+        """upstream's RPActionInterface latches its feedback: its PlanDispatchTests Test3 counts one
+        message per interface from a subscriber that joins after the plan."""
+        nodes = rospy.get_param("~simulated_action_nodes", [])
+        if not nodes:
+            self.skipTest("no simulatedAction node in this launch")
+        senders = {}
+
+        def first_of_each(msg):
+            senders.setdefault(msg._connection_header["callerid"], msg)
+        sub = rospy.Subscriber(FEEDBACK, ActionFeedback, first_of_each)
+        deadline = rospy.get_time() + 10.0
+        while rospy.get_time() < deadline and set(senders) != set(nodes):
+            rospy.sleep(0.1)
+        sub.unregister()
+        self.assertEqual(set(senders), set(nodes))
+        self.assertTrue(all(m.status == ActionFeedback.ACTION_SUCCEEDED_TO_GOAL_STATE for m in senders.values()))
+
 
 if __name__ == "__main__":
     rostest.rosrun("rosplan_multirobot", "test_upstream_packages", UpstreamPackages)
