@@ -11,7 +11,7 @@
 #   MODES="cold warm"   cold: master's .test files unchanged (the test starts with the nodes and
 #                       waits 1 s for a service, as upstream's do); warm: the same .test with the
 #                       test node started once the services its suite names are up (30 s at most)
-#   SUITES="KnowledgeBaseTests ..."   a subset
+#   SUITES="KnowledgeBaseTests ..."   a subset (the table keeps the other suites' last results)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
