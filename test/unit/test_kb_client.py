@@ -18,10 +18,10 @@ from rosplan_multirobot.ros.adapters.kb_client import (
     KnowledgeBaseRefused,
     KnowledgeBaseUnavailable,
 )
+from rosplan_multirobot.ros.adapters.kb_snapshot import snapshot
 from rosplan_multirobot.ros.adapters.log_limit import WarningLimiter
 from rosplan_multirobot.ros.convert.knowledge_answers import formulas_response, types_response
 from rosplan_multirobot.ros.nodes.knowledge_base import KnowledgeBaseNode
-from rosplan_multirobot.ros.nodes.problem_interface import snapshot
 
 SERVICES = {
     "domain/name": "name", "domain/types": "types", "domain/predicates": "predicates",
@@ -84,7 +84,8 @@ def client_for(domain="doors", problem="sim1", **kw):
 @pytest.mark.parametrize("domain,problem", [("doors", "sim1"), ("rover", "problem"), ("travel", "problem_min")])
 def test_the_client_reads_what_the_in_process_knowledge_base_holds(domain, problem):
     kb, _, client = client_for(domain, problem)
-    assert client.facts() == kb.facts()
+    assert client.facts() == sorted(kb.facts())
+    assert client.facts(in_kb_order=True) == kb.facts()       # the order they were added
     assert client.function_values() == kb.function_values()
     assert client.state().facts == kb.current.facts and client.state().fluents == kb.current.fluents
     assert client.goal_literals() == kb.goal_literals()
@@ -105,11 +106,12 @@ def test_state_goals_answers_every_goal_whatever_predicate_name_says():
 
 def test_the_problem_snapshot_has_every_object_with_its_most_specific_type():
     kb, _, client = client_for("doors", "sim1")
-    domain, objects, state, goals, metric = snapshot(client)
+    domain, objects, state, goals, metric, fact_order = snapshot(client)
     constants = kb.domain.constants
     assert objects == {o: t for o, t in kb.instances.items() if o not in constants}
     assert domain.predicates == kb.domain.predicates and domain.name == kb.domain.name
     assert state.facts == kb.current.facts and goals == kb.goal_literals()
+    assert fact_order == kb.facts()
 
 
 def test_apply_all_changes_the_knowledge_base_and_a_refusal_changes_nothing():
@@ -146,7 +148,7 @@ def test_facts_are_read_by_parameter_name_even_when_the_answer_lists_values_in_a
             item.values = list(reversed(item.values))
         return answer
     fake.handlers["state/propositions"] = reversed_values
-    assert client.facts() == kb.facts()
+    assert client.facts() == sorted(kb.facts())
 
 
 def test_operators_and_predicate_parameters_come_from_the_domain_services():

@@ -50,6 +50,7 @@ from rosplan_multirobot.ros.adapters.kb_client import (
     KnowledgeBaseError,
     KnowledgeBaseRefused,
 )
+from rosplan_multirobot.ros.adapters.latched_replay import LatchedReplayFilter
 from rosplan_multirobot.ros.adapters.node_context import NodeContext
 from rosplan_multirobot.ros.adapters.topics import absolute_name, sibling
 from rosplan_multirobot.ros.convert.knowledge_msgs import OperatorEffects
@@ -82,6 +83,9 @@ def operator_model(op: OperatorEffects, bindings: Mapping[str, str]) -> Operator
 
 class ActionInterface:
     """Base class; subclasses implement execute(goal) and may override setup()."""
+
+    # set when the dispatch topic is subscribed (start)
+    _replays: Optional[LatchedReplayFilter] = None
 
     def __init__(self, pddl_action_name: Optional[str] = None, fixed_name: bool = False,
                  node: Optional[NodeContext] = None) -> None:
@@ -153,6 +157,7 @@ class ActionInterface:
     def start(self) -> None:
         """Subscribe the dispatch topic (without spinning)."""
         self.setup()
+        self._replays = LatchedReplayFilter()
         rospy.Subscriber(self.dispatch_topic, ActionDispatch, self._on_dispatch, queue_size=100)
         threading.Thread(target=self._fetch_operator, daemon=True).start()
         rospy.loginfo("%s: ready on %s (robot key '%s', knowledge base %s, effects %s)",
@@ -220,6 +225,10 @@ class ActionInterface:
 
     # ---------------------------------------------------------------- dispatch handling
     def _on_dispatch(self, msg: ActionDispatch) -> None:
+        if self._replays is not None and self._replays.is_replay(msg):
+            rospy.logwarn("%s: action %d of plan %d ignored: the dispatch topic's latched last "
+                          "message, sent before this node subscribed", self.log_prefix, msg.action_id, msg.plan_id)
+            return
         try:
             if msg.name == CANCEL_ACTION:
                 for g in self.lifecycle.on_cancel(msg.plan_id, msg.action_id):

@@ -21,11 +21,12 @@ DOT_PERIOD = 0.2
 
 
 class DispatchOutput:
-    def __init__(self, dispatch_topic: str, robot_key: str, domain: Callable[[], Optional[Domain]]) -> None:
+    def __init__(self, dispatch_topic: str, robot_key: str, domain: Callable[[], Optional[Domain]],
+                 latch: bool = False) -> None:
         self.domain = domain      # the running plan's domain
         self.robot_key_pub = rospy.Publisher("~robot_param_key", String, queue_size=1, latch=True)
         self.robot_key_pub.publish(String(robot_key))
-        self.pub = rospy.Publisher(dispatch_topic, ActionDispatch, queue_size=100)
+        self.pub = rospy.Publisher(dispatch_topic, ActionDispatch, queue_size=100, latch=latch)
         self.dot_pub = rospy.Publisher(private_name("plan_graph_topic", "plan_graph"), String,
                                        queue_size=1, latch=True)
         self.last_dot: Optional[str] = None

@@ -39,6 +39,12 @@ class DispatcherParams:
     refusal_topic: str
     plan_topic: str
     esterel_plan_topic: str
+    # esterel (upstream's pddl_esterel_plan_dispatcher): ~plan_topic carries the EsterelPlan, as
+    # upstream's esterel parser publishes it, and the plan is read from it
+    plan_topic_type: str
+    # set by upstream's node types, as their dispatchers latch it: a late subscriber gets the
+    # last dispatch; this project's interfaces ignore that replay (ros/adapters/latched_replay.py)
+    latch_action_dispatch: bool
 
 
 def dispatch_params_from_server() -> Dict[str, Any]:
@@ -85,4 +91,6 @@ def read_dispatcher_params() -> DispatcherParams:
         feedback_topic=private_name("action_feedback_topic", "/kcl_rosplan/action_feedback"),
         refusal_topic=private_name("action_refusal_topic", sibling(dispatch_topic, "action_refusals")),
         plan_topic=private_name("plan_topic", "/rosplan_parsing_interface/complete_plan"),
-        esterel_plan_topic=private_name("esterel_plan_topic", "/rosplan_parsing_interface/plan_graph"))
+        esterel_plan_topic=private_name("esterel_plan_topic", "/rosplan_parsing_interface/plan_graph"),
+        plan_topic_type=str(rospy.get_param("~plan_topic_type", "complete")),
+        latch_action_dispatch=bool(rospy.get_param("~latch_action_dispatch", False)))

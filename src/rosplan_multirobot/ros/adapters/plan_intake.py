@@ -29,6 +29,7 @@ from rosplan_multirobot.ros.adapters.kb_client import KnowledgeBaseError
 from rosplan_multirobot.ros.adapters.topics import plan_id_param
 from rosplan_multirobot.ros.convert.plan_conversion import (
     PlanMessageError,
+    complete_plan_from_esterel,
     complete_plan_to_steps,
     graph_from_esterel,
 )
@@ -72,6 +73,12 @@ class PlanIntake:
     def on_graph(self, msg: Any) -> None:
         with self.lock:
             self.graph = msg
+
+    def on_esterel_plan(self, msg: Any) -> None:
+        """An EsterelPlan on the plan topic (~plan_topic_type esterel): the graph first, so a
+        dispatch_plan waiting for the new plan finds its graph with it."""
+        self.on_graph(msg)
+        self.on_plan(complete_plan_from_esterel(msg))
 
     # ------------------------------------------------------------ freshness
     def last_parsed_plan_id(self) -> Optional[int]:

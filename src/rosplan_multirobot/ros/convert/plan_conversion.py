@@ -3,8 +3,10 @@
 Parameter keys are the operator's parameter names without ``?`` (ROSPlan's convention), so
 ``goto_waypoint ?v ?from ?to`` goes out with keys ``v``, ``from``, ``to``.
 """
+from io import BytesIO
 from typing import List, Sequence
 
+import genpy
 from diagnostic_msgs.msg import KeyValue
 from rosplan_dispatch_msgs.msg import (
     ActionDispatch,
@@ -25,6 +27,7 @@ from rosplan_multirobot.planning import (
     PlanEdge,
     PlanGraph,
     PlanNode,
+    PlanReadError,
 )
 
 _NODE_TYPES = {PLAN_START: EsterelPlanNode.PLAN_START, ACTION_START: EsterelPlanNode.ACTION_START,
@@ -104,6 +107,14 @@ def esterel_plan(domain, graph: PlanGraph, plan_id: int = 0) -> EsterelPlan:
     return message
 
 
+def complete_plan_from_esterel(message: EsterelPlan) -> CompletePlan:
+    """The CompletePlan an EsterelPlan carries: the action of each start node, by action id.
+    Upstream's esterel parser publishes only the EsterelPlan on its plan topic, and its esterel
+    dispatcher takes the plan from it."""
+    starts = [node.action for node in message.nodes if node.node_type == EsterelPlanNode.ACTION_START]
+    return CompletePlan(plan=sorted(starts, key=lambda action: action.action_id))
+
+
 def graph_from_esterel(domain, message: EsterelPlan) -> PlanGraph:
     """The PlanGraph an EsterelPlan of ours describes (a dispatcher receiving it on a topic)."""
     steps, nodes = {}, []
@@ -127,3 +138,13 @@ def graph_from_esterel(domain, message: EsterelPlan) -> PlanGraph:
         edges.append(PlanEdge(edge.edge_id, edge_kind, edge.source_ids[0], edge.sink_ids[0],
                               edge.duration_lower_bound, edge.duration_upper_bound, reasons))
     return PlanGraph([steps[i] for i in range(len(steps))], nodes, edges)
+
+
+def serialised(message) -> bytes:
+    """The message's bytes; PlanReadError when a field does not fit its wire type."""
+    buffer = BytesIO()
+    try:
+        message.serialize(buffer)
+    except (genpy.SerializationError, TypeError, ValueError, OverflowError) as e:
+        raise PlanReadError("the %s message cannot be sent: %s" % (type(message).__name__, e)) from e
+    return buffer.getvalue()

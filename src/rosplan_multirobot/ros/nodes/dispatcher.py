@@ -71,12 +71,16 @@ class DispatcherNode:
         self.intake = PlanIntake(p, self.lock)
         self.effects = DispatcherEffects(KnowledgeStore(self.knowledge, self.intake.parameter_names),
                                          p.apply_effects, RosLog())
-        self.output = DispatchOutput(p.dispatch_topic, p.robot_key, lambda: self.intake.domain)
+        self.output = DispatchOutput(p.dispatch_topic, p.robot_key, lambda: self.intake.domain,
+                                     p.latch_action_dispatch)
         self.monitor = DispatchMonitor(p, self.output.parameters_text)
         rospy.Subscriber(p.feedback_topic, ActionFeedback, self.on_feedback, queue_size=100)
         rospy.Subscriber(p.refusal_topic, ActionRefusal, self.on_refusal, queue_size=200)
-        rospy.Subscriber(p.plan_topic, CompletePlan, self.intake.on_plan)
-        rospy.Subscriber(p.esterel_plan_topic, EsterelPlan, self.intake.on_graph)
+        if p.plan_topic_type == "esterel":
+            rospy.Subscriber(p.plan_topic, EsterelPlan, self.intake.on_esterel_plan)
+        else:
+            rospy.Subscriber(p.plan_topic, CompletePlan, self.intake.on_plan)
+            rospy.Subscriber(p.esterel_plan_topic, EsterelPlan, self.intake.on_graph)
         rospy.Service("~dispatch_plan", DispatchService, self.dispatch_plan)
         rospy.Service("~cancel_dispatch", Empty, self.cancel_dispatch)
         rospy.Service("~dispatch_report", DispatchReport, lambda _req: self.current_report())
