@@ -66,7 +66,7 @@ class ScenarioGuiNodeTest(unittest.TestCase):
         self.assertIn(os.path.realpath(data_dir), json.loads(data)["roots"])
 
     def test_2_monitor_reads_doors_robot_key_and_cancellations(self):
-        from rosplan_multirobot.ros.nodes.scenario_gui import MissionMonitor
+        from rosplan_multirobot.ros.adapters.mission_monitor import MissionMonitor
         monitor = MissionMonitor(["c1"], {"c1": "lab"})
         doors = rospy.Publisher("/door_states", String, queue_size=1, latch=True)
         key = rospy.Publisher("/rosplan_plan_dispatcher/robot_param_key", String, queue_size=1, latch=True)

@@ -24,7 +24,7 @@ the offline executor uses; this class translates messages and knowledge-base cal
 """
 import threading
 from dataclasses import dataclass
-from typing import Callable, Dict, List, Mapping, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import rospy
 from diagnostic_msgs.msg import KeyValue
@@ -254,7 +254,7 @@ class ActionInterface:
             rospy.logerr("%s: cannot handle dispatch of action %d: %s", self.log_prefix,
                          msg.action_id, e)
 
-    def _refuse(self, msg: ActionDispatch, decision) -> None:
+    def _refuse(self, msg: ActionDispatch, decision: Any) -> None:
         self.refusal_pub.publish(ActionRefusal(
             plan_id=msg.plan_id, action_id=msg.action_id, action_name=msg.name,
             interface=rospy.get_name(), robot=self.robot_name, verdict=decision.verdict.value,

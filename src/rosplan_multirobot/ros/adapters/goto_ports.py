@@ -62,7 +62,8 @@ class RosGotoPorts:
         time.sleep(self.settle_time)
 
     def ticker(self) -> Callable[[], None]:
-        return rospy.Rate(self.rate).sleep
+        sleep: Callable[[], None] = rospy.Rate(self.rate).sleep
+        return sleep
 
     def log(self, level: str, text: str) -> None:
         if level == "throttled":

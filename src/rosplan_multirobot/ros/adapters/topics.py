@@ -10,13 +10,13 @@ def private_name(param: str, default: str) -> str:
     name = str(rospy.get_param("~" + param, default)).strip() or default
     if not name.startswith(("/", "~")):
         name = "~" + name
-    return rospy.resolve_name(name)
+    return str(rospy.resolve_name(name))
 
 
 def sibling(topic: str, name: str) -> str:
     """The topic `name` in the namespace of `topic` (/kcl_rosplan/action_dispatch ->
     /kcl_rosplan/<name>)."""
-    return rospy.names.ns_join(rospy.names.namespace(topic), name)
+    return str(rospy.names.ns_join(rospy.names.namespace(topic), name))
 
 
 def absolute_name(name: str) -> str:

@@ -4,7 +4,7 @@ Parameter keys are the operator's parameter names without ``?`` (ROSPlan's conve
 ``goto_waypoint ?v ?from ?to`` goes out with keys ``v``, ``from``, ``to``.
 """
 from io import BytesIO
-from typing import List, Sequence
+from typing import Any, List, Sequence
 
 import genpy
 from diagnostic_msgs.msg import KeyValue
@@ -42,7 +42,7 @@ class PlanMessageError(ValueError):
     """A plan message that does not fit the domain (unknown action, missing parameter key)."""
 
 
-def action_dispatch(domain, step: PlanStep, action_id: int, plan_id: int = 0) -> ActionDispatch:
+def action_dispatch(domain: Any, step: PlanStep, action_id: int, plan_id: int = 0) -> ActionDispatch:
     operator = domain.actions[step.name]
     message = ActionDispatch()
     message.action_id = action_id
@@ -55,13 +55,13 @@ def action_dispatch(domain, step: PlanStep, action_id: int, plan_id: int = 0) ->
     return message
 
 
-def complete_plan(domain, steps: Sequence[PlanStep], plan_id: int = 0) -> CompletePlan:
+def complete_plan(domain: Any, steps: Sequence[PlanStep], plan_id: int = 0) -> CompletePlan:
     """Steps must already be sorted by start; action_id is the position in that order."""
     return CompletePlan(plan=[action_dispatch(domain, step, index, plan_id)
                               for index, step in enumerate(steps)])
 
 
-def dispatch_to_step(domain, message: ActionDispatch) -> PlanStep:
+def dispatch_to_step(domain: Any, message: ActionDispatch) -> PlanStep:
     """Back from a message: arguments in the operator's parameter order, keys checked."""
     operator = domain.actions.get(message.name.lower())
     if operator is None:
@@ -75,11 +75,11 @@ def dispatch_to_step(domain, message: ActionDispatch) -> PlanStep:
                     tuple(values[name] for name, _ in operator.parameters), float(message.duration))
 
 
-def complete_plan_to_steps(domain, message: CompletePlan) -> List[PlanStep]:
+def complete_plan_to_steps(domain: Any, message: CompletePlan) -> List[PlanStep]:
     return [dispatch_to_step(domain, action) for action in message.plan]
 
 
-def esterel_plan(domain, graph: PlanGraph, plan_id: int = 0) -> EsterelPlan:
+def esterel_plan(domain: Any, graph: PlanGraph, plan_id: int = 0) -> EsterelPlan:
     message = EsterelPlan()
     for node in graph.nodes:
         out = EsterelPlanNode()
@@ -115,7 +115,7 @@ def complete_plan_from_esterel(message: EsterelPlan) -> CompletePlan:
     return CompletePlan(plan=sorted(starts, key=lambda action: action.action_id))
 
 
-def graph_from_esterel(domain, message: EsterelPlan) -> PlanGraph:
+def graph_from_esterel(domain: Any, message: EsterelPlan) -> PlanGraph:
     """The PlanGraph an EsterelPlan of ours describes (a dispatcher receiving it on a topic)."""
     steps, nodes = {}, []
     for node in message.nodes:
@@ -140,7 +140,7 @@ def graph_from_esterel(domain, message: EsterelPlan) -> PlanGraph:
     return PlanGraph([steps[i] for i in range(len(steps))], nodes, edges)
 
 
-def serialised(message) -> bytes:
+def serialised(message: Any) -> bytes:
     """The message's bytes; PlanReadError when a field does not fit its wire type."""
     buffer = BytesIO()
     try:

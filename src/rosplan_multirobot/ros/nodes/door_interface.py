@@ -5,13 +5,13 @@ robot meets a closing door mid-way. ~nav_door_service, when set, tells nav_multi
 A domain of its own names its door operators otherwise (the scenario's vocabulary): ~opens (true
 for the opening operator) then says which one ~pddl_action_name is, ~door_param_key its door
 parameter."""
-from typing import Optional
+from typing import Optional, Tuple
 
 import rospy
 
 from rosplan_multirobot.actions.durations import DurationModel
 from rosplan_multirobot.pddl.vocabulary import DEFAULT
-from rosplan_multirobot.ros.adapters.action_interface import ActionInterface, serve
+from rosplan_multirobot.ros.adapters.action_interface import ActionGoal, ActionInterface, serve
 from rosplan_multirobot.ros.adapters.node_context import NodeContext
 from rosplan_multirobot.srv import SetDoor
 
@@ -35,7 +35,7 @@ class DoorInterface(ActionInterface):
                                        seed=int(self.node.get_param("seed", 0)))
         self.simulate_duration = bool(self.node.get_param("simulate_duration", True))
 
-    def _set(self, door):
+    def _set(self, door: str) -> Tuple[bool, str]:
         for name in self.services:
             try:
                 rospy.wait_for_service(name, timeout=10.0)
@@ -46,7 +46,7 @@ class DoorInterface(ActionInterface):
                 return False, "%s refused door '%s': %s" % (name, door, res.message)
         return True, ""
 
-    def execute(self, goal):
+    def execute(self, goal: ActionGoal) -> Tuple[bool, str]:
         door = goal.bindings.get(self.door_key)
         if not door:
             return False, "no door parameter '%s'" % self.door_key
@@ -61,6 +61,6 @@ class DoorInterface(ActionInterface):
         return self._set(door)
 
 
-def main():
+def main() -> None:
     rospy.init_node("door_interface")
     serve(DoorInterface, "door_interface")

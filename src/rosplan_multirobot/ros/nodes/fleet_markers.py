@@ -11,6 +11,7 @@ Params: ~world (world file; no doors drawn without it), ~rate, ~robot_radius (0.
 ~frame_id (map), ~discover_period (s between looks for new robots, default 2).
 """
 import threading
+from typing import Any, Dict, List, Optional, Tuple
 
 import rospy
 from geometry_msgs.msg import Point
@@ -31,10 +32,10 @@ def rgba(hex_colour: str, alpha: float = 1.0) -> ColorRGBA:
 
 
 class FleetMarkers:
-    def __init__(self):
+    def __init__(self) -> None:
         self.frame = rospy.get_param("~frame_id", "map")
         self.radius = float(rospy.get_param("~robot_radius", 0.18))
-        self.world = None
+        self.world: Optional[Any] = None
         world_path = rospy.get_param("~world", "")
         if world_path:
             from rosplan_multirobot.world import WorldError, load_world
@@ -43,10 +44,12 @@ class FleetMarkers:
             except WorldError as e:
                 rospy.logerr("fleet_markers: no doors drawn: %s", e)
         self.lock = threading.Lock()
-        self.poses, self.paths, self.doors = {}, {}, {}
+        self.poses: Dict[str, Tuple[float, float]] = {}
+        self.paths: Dict[str, List[Tuple[float, float]]] = {}
+        self.doors: Dict[str, bool] = {}
         if self.world is not None:
             self.doors = {d.name: d.initially_open for d in self.world.doors.values()}
-        self.subscribed = {}
+        self.subscribed: Dict[str, Any] = {}
         self.pub = rospy.Publisher("~markers", MarkerArray, queue_size=1, latch=True)
         rospy.Subscriber("/robot_paths", RobotPath, self._on_path, queue_size=50)
         rospy.Subscriber("/door_states", String, self._on_doors, queue_size=5)
@@ -56,7 +59,7 @@ class FleetMarkers:
         rospy.Timer(rospy.Duration(1.0 / float(rospy.get_param("~rate", 5.0))),
                     lambda _: self.publish())
 
-    def discover(self):
+    def discover(self) -> None:
         """Subscribe /<robot>/ground_truth of every robot that publishes one."""
         try:
             topics = rospy.get_published_topics()
@@ -70,19 +73,19 @@ class FleetMarkers:
                 self.subscribed[robot] = rospy.Subscriber(
                     topic, Odometry, lambda m, r=robot: self._on_pose(r, m), queue_size=1)
 
-    def _on_pose(self, robot, msg):
+    def _on_pose(self, robot: str, msg: Any) -> None:
         with self.lock:
             self.poses[robot] = (msg.pose.pose.position.x, msg.pose.pose.position.y)
 
-    def _on_path(self, msg):
+    def _on_path(self, msg: Any) -> None:
         with self.lock:
             self.paths[msg.robot_name] = [(s.pose.x, s.pose.y) for s in msg.steps]
 
-    def _on_doors(self, msg):
+    def _on_doors(self, msg: Any) -> None:
         with self.lock:
             self.doors.update(parse_door_states(msg.data))
 
-    def _marker(self, ns, i, kind):
+    def _marker(self, ns: str, i: int, kind: int) -> Any:
         m = Marker(type=kind, action=Marker.ADD, ns=ns, id=i)
         m.header.frame_id = self.frame
         m.header.stamp = rospy.Time(0)
@@ -125,11 +128,11 @@ class FleetMarkers:
                 out.markers.append(cells)
         return out
 
-    def publish(self):
+    def publish(self) -> None:
         self.pub.publish(self.markers())
 
 
-def main():
+def main() -> None:
     rospy.init_node("fleet_markers")
     FleetMarkers()
     rospy.spin()

@@ -26,7 +26,7 @@ repeated failure (issue 26, dispatch/repeats.py), static facts are left out of t
 ~max_avoid, ~max_repeats, ~avoid_repeats (false, or ~plan_path '': the former behaviour).
 """
 import threading
-from typing import Set, Tuple
+from typing import Any, Callable, Set, Tuple
 
 import rospy
 from rosplan_dispatch_msgs.msg import ActionDispatch, ActionFeedback
@@ -44,11 +44,12 @@ from rosplan_multirobot.ros.adapters.topics import absolute_name, private_name
 from rosplan_multirobot.srv import DispatchReport, PlanningReport, RunMission, RunMissionResponse
 
 
-def calling(name, srv_type, make_request, judge, wait=5.0):
+def calling(name: str, srv_type: Any, make_request: Callable[[], Any], judge: Callable[[Any], Tuple[bool, str]],
+            wait: float = 5.0) -> Callable[[], Tuple[bool, str]]:
     """A stage callable: call service `name`, (ok, detail) from the response; never raises."""
     proxy = rospy.ServiceProxy(name, srv_type)
 
-    def call():
+    def call() -> Tuple[bool, str]:
         try:
             proxy.wait_for_service(wait)
             return judge(proxy(make_request()))
@@ -58,7 +59,7 @@ def calling(name, srv_type, make_request, judge, wait=5.0):
 
 
 class MissionNode:
-    def __init__(self):
+    def __init__(self) -> None:
         self.max_replans = int(rospy.get_param("~max_replans", 3))
         problem = rospy.get_param("~problem_service",
                                   "/rosplan_problem_interface/problem_generation_server_params")
@@ -122,7 +123,7 @@ class MissionNode:
             rospy.logwarn("mission: cannot check the goal in %s: %s", self.kb, e)
         return False, ""
 
-    def plan(self):
+    def plan(self) -> Tuple[bool, str]:
         """(found, how or why not): planning_server_params, then the planner's report."""
         try:
             self.planning_proxy.wait_for_service(5.0)
@@ -134,7 +135,7 @@ class MissionNode:
         except (rospy.ROSException, rospy.ServiceException):
             return found, "" if found else "no plan found"
 
-    def dispatch(self):
+    def dispatch(self) -> Tuple[bool, bool, str]:
         try:
             self.dispatch_proxy.wait_for_service(5.0)
             r = self.dispatch_proxy()
@@ -151,7 +152,7 @@ class MissionNode:
             detail = "an action failed, timed out or found a false precondition"
         return r.success, r.goal_achieved, detail
 
-    def dead_required_nodes(self, attempt):
+    def dead_required_nodes(self, attempt: Any) -> str:
         """Why not to replan after `attempt`: the dispatcher's required nodes found dead."""
         if attempt.stage != "dispatch":
             return ""
@@ -164,15 +165,15 @@ class MissionNode:
         return "required node%s %s %s still dead: no plan is dispatched while %s" % (
             "s" if many else "", ", ".join(dead), "are" if many else "is", "they are" if many else "it is")
 
-    def on_dispatch(self, msg):
+    def on_dispatch(self, msg: Any) -> None:
         with self.changes.ledger_lock:
             self.changes.ledger.on_dispatch(msg.plan_id, msg.action_id, msg.name)
 
-    def on_feedback(self, msg):
+    def on_feedback(self, msg: Any) -> None:
         with self.changes.ledger_lock:
             self.changes.ledger.on_feedback(msg.plan_id, msg.action_id, msg.status)
 
-    def report(self, attempt, final):
+    def report(self, attempt: Any, final: Any) -> None:
         self.status.publish(MissionStatus(attempt=attempt.number, stage=attempt.stage,
                                           ok=attempt.ok, goal_achieved=attempt.goal_achieved,
                                           final=final, replans=attempt.number,
@@ -180,7 +181,7 @@ class MissionNode:
         log = rospy.loginfo if attempt.ok else rospy.logwarn
         log("mission attempt %d: %s (%s)", attempt.number, attempt.stage, attempt.detail)
 
-    def run_mission(self, _req):
+    def run_mission(self, _req: Any) -> Any:
         if not self.busy.acquire(blocking=False):
             return RunMissionResponse(False, False, 0, "a mission is already running")
         try:
@@ -205,7 +206,7 @@ class MissionNode:
             self.busy.release()
 
 
-def main():
+def main() -> None:
     rospy.init_node("rosplan_mission")
     MissionNode()
     rospy.spin()

@@ -8,6 +8,7 @@ Marked required in the scenario launch files, its exit ends the whole run."""
 import json
 import threading
 import time
+from typing import Any
 
 import rospy
 
@@ -16,7 +17,7 @@ from rosplan_multirobot.ros.adapters.clock import bounded_sleep
 from rosplan_multirobot.srv import RunMission
 
 
-def main():
+def main() -> None:
     rospy.init_node("mission_runner")
     service = rospy.get_param("~mission_service", "/rosplan_mission/run_mission")
     waits = rospy.get_param("~wait_for", "").split()
@@ -37,7 +38,7 @@ def main():
         time.sleep(wall_delay)
     attempts, lock, started = [], threading.Lock(), threading.Event()
 
-    def on_status(msg):
+    def on_status(msg: Any) -> None:
         if started.is_set():         # not a latched status of an earlier mission
             with lock:
                 attempts.append({"attempt": msg.attempt, "stage": msg.stage, "ok": msg.ok,

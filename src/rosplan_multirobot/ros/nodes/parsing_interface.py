@@ -33,7 +33,7 @@ publisher left serving the plan before it.
 """
 import os
 import threading
-from typing import Optional
+from typing import Any, Optional, Tuple
 
 import genpy
 import rospy
@@ -61,7 +61,7 @@ from rosplan_multirobot.ros.convert.plan_conversion import complete_plan, estere
 PLANNER_TOPIC = "/rosplan_planner_interface/planner_output"
 PROBLEM_TOPIC = "/rosplan_problem_interface/problem_instance"
 class ParsingInterface:
-    def __init__(self):
+    def __init__(self) -> None:
         self.domain_path = rospy.get_param("~domain_path", "")
         self.problem_path = rospy.get_param("~problem_path", "")
         self.kb = absolute_name(rospy.get_param("~knowledge_base", "rosplan_knowledge_base"))
@@ -107,16 +107,16 @@ class ParsingInterface:
         rospy.Service("~parse_plan", Empty, self.parse_default)
         rospy.Service("~parse_plan_from_file", ParsingService, self.parse)
 
-    def _on_output(self, message):
+    def _on_output(self, message: Any) -> None:
         with self.output_arrived:
             self.last_output = message.data
             self.output_seq += 1
             self.output_arrived.notify_all()
 
-    def _on_problem(self, message):
+    def _on_problem(self, message: Any) -> None:
         self.last_problem_text = message.data
 
-    def parse_default(self, _request) -> EmptyResponse:
+    def parse_default(self, _request: Any) -> EmptyResponse:
         ok, why = self.run("")
         if not ok and why == self._no_output():
             # upstream's parse_plan answers success when there is nothing to parse yet (its
@@ -130,10 +130,10 @@ class ParsingInterface:
     def _no_output(self) -> str:
         return "no plan_path and no planner output received yet on %s" % self.planner_topic
 
-    def parse(self, request) -> ParsingServiceResponse:
+    def parse(self, request: Any) -> ParsingServiceResponse:
         return ParsingServiceResponse(plan_parsed=self.run(request.plan_path)[0])
 
-    def run(self, plan_path: str):
+    def run(self, plan_path: str) -> Tuple[bool, str]:
         try:
             # outside the lock: a slow file (or the wait for planner output) holds back no
             # other request
@@ -150,9 +150,9 @@ class ParsingInterface:
         return ok, why
 
     def domain_file(self) -> str:
-        return self.domain_path or rospy.get_param(self.kb + "/domain_path", "")
+        return str(self.domain_path or rospy.get_param(self.kb + "/domain_path", ""))
 
-    def _parse(self, text: str):
+    def _parse(self, text: str) -> Tuple[bool, str]:
         domain_path = self.domain_file()
         if not domain_path:
             return False, ("no domain: ~domain_path is unset and the knowledge base %s has no "
@@ -206,7 +206,7 @@ class ParsingInterface:
             self._kb_client = KnowledgeBaseClient(self.kb, timeout=5.0, wait=True)
         return self._kb_client
 
-    def _plan_text(self, plan_path: str):
+    def _plan_text(self, plan_path: str) -> Tuple[Optional[str], str]:
         """(text, '') or (None, why): the latest planner output for an empty plan_path, else the
         file, when it lies under the plan roots (or the node trusts requests)."""
         if not plan_path:
@@ -234,7 +234,7 @@ class ParsingInterface:
             return None, str(error)
 
 
-def main():
+def main() -> None:
     rospy.init_node("rosplan_parsing_interface")
     ParsingInterface()
     rospy.spin()

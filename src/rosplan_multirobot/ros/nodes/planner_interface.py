@@ -21,6 +21,7 @@ exists and that this node did not write is never overwritten (planning/trust.Wri
 """
 import os
 import threading
+from typing import Any, Tuple
 
 import actionlib
 import rospkg
@@ -41,7 +42,7 @@ PROBLEM_TOPIC = "/rosplan_problem_interface/problem_instance"
 
 
 class PlannerInterface:
-    def __init__(self):
+    def __init__(self) -> None:
         self.domain_path = rospy.get_param("~domain_path", "")
         self.problem_path = rospy.get_param("~problem_path", "")
         self.data_path = rospy.get_param("~data_path", os.path.join(rospkg.get_ros_home(), "rosplan_data"))
@@ -77,10 +78,10 @@ class PlannerInterface:
                       self.planner_command, self.timeout, self.data_path,
                       " (trusting any request: unsafe)" if self.trust_requests else "")
 
-    def _on_problem(self, message):
+    def _on_problem(self, message: Any) -> None:
         self.last_problem_text = message.data
 
-    def plan_default(self, _request) -> EmptyResponse:
+    def plan_default(self, _request: Any) -> EmptyResponse:
         """Upstream's parameterless call: every setting from the ~parameters, read at each call
         as upstream does; one changed since start-up is checked as a request field."""
         current = {key: str(rospy.get_param("~" + key, value))
@@ -97,10 +98,10 @@ class PlannerInterface:
             raise rospy.ServiceException(status)
         return EmptyResponse()
 
-    def plan(self, request) -> PlanningServiceResponse:
+    def plan(self, request: Any) -> PlanningServiceResponse:
         return PlanningServiceResponse(plan_found=self.run(request)[0])
 
-    def plan_action(self, goal) -> None:
+    def plan_action(self, goal: Any) -> None:
         request = PlanningServiceRequest(domain_path=goal.domain_path, problem_path=goal.problem_path,
                                          data_path=goal.data_path,
                                          planner_command=goal.planner_command,
@@ -112,7 +113,7 @@ class PlannerInterface:
         else:
             self.action_server.set_aborted(result, status)
 
-    def run(self, request):
+    def run(self, request: Any) -> Tuple[bool, str]:
         """(plan found, one line saying how or why not), one planner run at a time."""
         with self.lock:
             self.report = PlanningReportResponse()
@@ -124,7 +125,7 @@ class PlannerInterface:
             self.report.plan_found, self.report.status = ok, status
             return ok, status
 
-    def refused(self, request) -> str:
+    def refused(self, request: Any) -> str:
         """Why an untrusted request may not run (a command or path it may not choose), or ''."""
         roots = [self.data_path, os.path.dirname(self.problem_path)]
         return request_refusal(
@@ -135,7 +136,7 @@ class PlannerInterface:
             {"data_path": roots, "problem_path": roots,
              "domain_path": roots + [os.path.dirname(self.domain_path)]})
 
-    def _plan(self, request, trusted: bool):
+    def _plan(self, request: Any, trusted: bool) -> Tuple[bool, str]:
         if not trusted:
             why = self.refused(request)
             if why:
@@ -195,7 +196,7 @@ class PlannerInterface:
         return next((why for why in map(self.files.refusal, files) if why), "")
 
 
-def main():
+def main() -> None:
     rospy.init_node("rosplan_planner_interface")
     PlannerInterface()
     rospy.spin()

@@ -20,6 +20,7 @@ sets it for one planning call when a plan would repeat an action that failed, is
 facts are left out of the problem's initial state, never out of the knowledge base.
 """
 import os
+from typing import Any
 
 import rospy
 from rosplan_dispatch_msgs.srv import ProblemService, ProblemServiceResponse
@@ -33,7 +34,7 @@ from rosplan_multirobot.ros.adapters.kb_snapshot import snapshot
 from rosplan_multirobot.ros.adapters.topics import private_name
 
 
-def without_objects(objects, state, goals, excluded):
+def without_objects(objects: Any, state: Any, goals: Any, excluded: Any) -> Any:
     """The snapshot minus the excluded objects and whatever names them; ValueError when a goal
     names one (the planner could not reach it without that object)."""
     excluded = set(excluded) & set(objects)
@@ -48,7 +49,7 @@ def without_objects(objects, state, goals, excluded):
     return {o: t for o, t in objects.items() if o not in excluded}, kept, goals
 
 
-def without_facts(state, excluded):
+def without_facts(state: Any, excluded: Any) -> Any:
     """The state minus the excluded facts ("predicate arg ..." strings, matched ignoring case);
     ValueError for an entry that is not a list of words."""
     if not excluded:
@@ -75,14 +76,14 @@ class ProblemInterfaceNode:
         rospy.Service("~problem_generation_server", Empty, self.generate_default)
         rospy.Service("~problem_generation_server_params", ProblemService, self.generate_params)
 
-    def generate_default(self, _req) -> EmptyResponse:
+    def generate_default(self, _req: Any) -> EmptyResponse:
         """Upstream's parameterless call: the problem goes to ~problem_path."""
         text, why = self.generate(self.problem_path, write=True)
         if text is None:
             raise rospy.ServiceException("problem not generated: %s" % why)
         return EmptyResponse()
 
-    def generate_params(self, req) -> ProblemServiceResponse:
+    def generate_params(self, req: Any) -> ProblemServiceResponse:
         path = req.problem_path or self.problem_path
         if req.problem_path and not req.problem_string_response and not self.trust_requests \
                 and not under(req.problem_path, self.roots):
@@ -100,7 +101,7 @@ class ProblemInterfaceNode:
         return ProblemServiceResponse(problem_generated=True,
                                       problem_string=text if req.problem_string_response else "")
 
-    def generate(self, path: str, write: bool):
+    def generate(self, path: str, write: bool) -> Any:
         """(problem text, '') after publishing it (and writing it to path), or (None, why)."""
         try:
             domain, objects, state, goals, metric, fact_order = snapshot(self.kb)
@@ -131,7 +132,7 @@ class ProblemInterfaceNode:
         return text, ""
 
 
-def main():
+def main() -> None:
     rospy.init_node("rosplan_problem_interface")
     kb = rospy.get_param("~knowledge_base", "rosplan_knowledge_base")
     path = rospy.get_param("~problem_path", os.path.join(os.environ.get("ROS_HOME", "/tmp"), "problem.pddl"))

@@ -15,12 +15,12 @@ import argparse
 import json
 import os
 import sys
-from typing import List, Optional
+from typing import Any, Dict, List, Optional
 
 LEVELS = ("Ok", "Warn", "Error")
 
 
-def display_report(display) -> dict:
+def display_report(display: Any) -> Dict[str, Any]:
     """Class, name, enabled, status level and the status messages of one display."""
     status, parts = None, []
     for i in range(display.numChildren()):
@@ -69,7 +69,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     frame.show()
     result = {"config": os.path.abspath(args.config), "displays": []}
 
-    def report():
+    def report() -> None:
         root = frame.getManager().getRootDisplayGroup()
         result["displays"] = [display_report(root.getDisplayAt(i)) for i in range(root.numDisplays())]
         if args.screenshot:

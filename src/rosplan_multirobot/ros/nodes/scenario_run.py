@@ -1,5 +1,5 @@
 """The ROS part of the scenario tool's `run`: roslaunch a generated launch file on a private
-master, follow the mission (the scenario GUI's MissionMonitor) and the simulator's contacts,
+master, follow the mission (ros/adapters/mission_monitor.py) and the simulator's contacts,
 print progress until the mission ends, write summary.json, then stop the launch and analyse the
 run's bag (rosplan_multirobot.analysis: goal, arrivals, contacts, makespan, plots into DIR).
 
@@ -26,7 +26,7 @@ import rospy
 from std_msgs.msg import String
 
 from rosplan_multirobot.msg import ContactEvent
-from rosplan_multirobot.ros.nodes.scenario_gui import MissionMonitor
+from rosplan_multirobot.ros.adapters.mission_monitor import MissionMonitor
 from rosplan_multirobot.scenario.load import load_scenario
 from rosplan_multirobot.scenario.model import Scenario
 from rosplan_multirobot.scenario.outcome import RunDeadline, arrival_check, explain, launch_values

@@ -1,4 +1,6 @@
 """world_server: publishes a world file for RViz and answers waypoint look-ups."""
+from typing import Any
+
 import rospy
 from geometry_msgs.msg import Point
 from nav_msgs.msg import OccupancyGrid
@@ -56,7 +58,7 @@ class WorldServer:
         self.marker_pub.publish(waypoint_markers(world, frame_id))
         self.service = rospy.Service("~get_waypoints", GetWaypoints, self.get_waypoints)
 
-    def get_waypoints(self, req):
+    def get_waypoints(self, req: Any) -> Any:
         names = list(req.names) or sorted(self.world.waypoints)
         unknown = [n for n in names if n not in self.world.waypoints]
         if unknown:
@@ -79,7 +81,7 @@ class WorldServer:
         return res
 
 
-def main():
+def main() -> None:
     rospy.init_node("world_server")
     path = rospy.get_param("~world")
     try:
