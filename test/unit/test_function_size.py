@@ -9,9 +9,8 @@ from typing import List, Tuple
 
 PACKAGE = Path(__file__).resolve().parents[2] / "src" / "rosplan_multirobot"
 MAX_LINES = 80
-# Folders of the package not held to the bound yet (ros/ is being split by role, issue 29 item 1);
-# remove a name once the folder passes.
-EXEMPT = ("ros",)
+# Folders of the package not held to the bound yet; remove a name once the folder passes.
+EXEMPT: Tuple[str, ...] = ()
 # Functions over the bound still to be split (issue 29 item 4); remove each once it passes.
 NOT_YET = {
     ("nav/roadmap/search.py", "plan"),

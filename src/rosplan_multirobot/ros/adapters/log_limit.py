@@ -81,8 +81,8 @@ class KeyedThrottle:
 
 
 class EscapeControls(logging.Filter):
-    """Every record of a logger with its control characters escaped and its later lines
-    indented (pddl.errors.escape_controls): a name holding ANSI escapes or '\\r\\n' that a node
+    r"""Every record of a logger with its control characters escaped and its later lines
+    indented (pddl.errors.escape_controls): a name holding ANSI escapes or '\r\n' that a node
     logs cannot forge a line of rosout.log or repaint a terminal."""
 
     def filter(self, record: logging.LogRecord) -> bool:

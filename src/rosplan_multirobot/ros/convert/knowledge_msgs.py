@@ -255,6 +255,26 @@ class _OpNode:
         self.children: List[Union["_OpNode", str]] = []
 
 
+def _token_node(t: Msg) -> Union[_OpNode, str]:
+    """One token of a prefix expression: an operator still to be given its operands, or the
+    text of a leaf; ValueError for a token a metric cannot hold."""
+    if t.expr_type == ExprBase.OPERATOR:
+        if t.op == ExprBase.UMINUS:
+            return _OpNode("-", 1)
+        if t.op in ARITH_TEXT:
+            return _OpNode(ARITH_TEXT[t.op], 2)
+        raise ValueError("unknown operator %d" % t.op)
+    if t.expr_type == ExprBase.CONSTANT:
+        return repr(float(t.constant))
+    if t.expr_type == ExprBase.FUNCTION:
+        return "(%s)" % " ".join([t.function.name] + [kv.value for kv in t.function.typed_parameters])
+    if t.expr_type == ExprBase.SPECIAL:
+        if t.special_type != ExprBase.TOTAL_TIME:
+            raise ValueError("special token %d is not allowed in a metric" % t.special_type)
+        return "(total-time)"
+    raise ValueError("unknown token type %d" % t.expr_type)
+
+
 def tokens_text(tokens: Sequence[Msg]) -> str:
     """PDDL text of a ground prefix ExprComposite; ValueError if malformed.
 
@@ -267,26 +287,9 @@ def tokens_text(tokens: Sequence[Msg]) -> str:
     root: Union[_OpNode, str, None] = None
     open_ops: List[_OpNode] = []
     for i, t in enumerate(tokens):
-        node: Union[_OpNode, str]
         if root is not None and not open_ops:
             raise ValueError("%d tokens left after a complete expression" % (len(tokens) - i))
-        if t.expr_type == ExprBase.OPERATOR:
-            if t.op == ExprBase.UMINUS:
-                node = _OpNode("-", 1)
-            elif t.op in ARITH_TEXT:
-                node = _OpNode(ARITH_TEXT[t.op], 2)
-            else:
-                raise ValueError("unknown operator %d" % t.op)
-        elif t.expr_type == ExprBase.CONSTANT:
-            node = repr(float(t.constant))
-        elif t.expr_type == ExprBase.FUNCTION:
-            node = "(%s)" % " ".join([t.function.name] + [kv.value for kv in t.function.typed_parameters])
-        elif t.expr_type == ExprBase.SPECIAL:
-            if t.special_type != ExprBase.TOTAL_TIME:
-                raise ValueError("special token %d is not allowed in a metric" % t.special_type)
-            node = "(total-time)"
-        else:
-            raise ValueError("unknown token type %d" % t.expr_type)
+        node = _token_node(t)
         if open_ops:
             open_ops[-1].children.append(node)
         else:

@@ -1,5 +1,6 @@
-"""Node fleet_markers: the fleet for RViz (rviz/fleet.rviz) as one latched MarkerArray, ~markers,
-refreshed at ~rate Hz (default 5):
+"""Node fleet_markers: the fleet for RViz (rviz/fleet.rviz) as one latched MarkerArray.
+
+The array is ~markers, refreshed at ~rate Hz (default 5):
 
 - each robot: a disc of its radius in its colour (analysis/palette.py, the plots' and the GUI's)
   and its name, at its /<robot>/ground_truth pose; robots are found by those topics, so any

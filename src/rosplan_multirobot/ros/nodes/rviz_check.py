@@ -1,5 +1,6 @@
-"""Load an RViz config in RViz itself and report each display's status (needs a display: run it
-under Xvfb, `xvfb-run -a`), optionally saving a screenshot:
+"""Load an RViz config in RViz itself and report each display's status.
+
+It needs a display (run it under Xvfb, `xvfb-run -a`) and may save a screenshot:
 
     python -m rosplan_multirobot.ros.nodes.rviz_check rviz/fleet.rviz [--wait 4] [--screenshot F.png]
         [--json F.json] [--allow-warnings]
