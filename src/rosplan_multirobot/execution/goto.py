@@ -27,6 +27,7 @@ from ..actions.recovery import recovered_waypoint, waypoints_by_distance
 from ..angles import heading_of_yaw
 from ..nav.navigator import Cell, Outcome, PathKind, Pose
 from ..nav.slots import at_waypoint
+from ..pddl.vocabulary import DEFAULT as DEFAULT_VOCABULARY
 from .controller import RUNNING, SUCCEEDED, ControllerGains, FollowerBase, PathFollower
 from .repair import DriveFailure, RepairPolicy, path_timeout
 from .sync import PlanBoard, Step
@@ -114,8 +115,8 @@ class GotoSettings:
     max_pose_age: float = FollowerBase.max_pose_age
     tolerance: float = 0.0               # m from a waypoint's slot that counts as at it
     fail_drive: int = 0                  # the drive that stops half-way (an injected failure)
-    from_key: str = "from"               # the dispatch's parameter naming where the robot starts
-    location_predicate: str = "robot_at"
+    from_key: str = DEFAULT_VOCABULARY.from_key   # the dispatch's parameter naming where it starts
+    location_predicate: str = DEFAULT_VOCABULARY.at
     odom_topic: str = "odom"             # for the messages: where odometry comes from
     policy: RepairPolicy = field(default_factory=RepairPolicy)
 

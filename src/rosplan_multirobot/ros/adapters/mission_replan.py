@@ -23,6 +23,7 @@ from rosplan_knowledge_msgs.srv import GetDomainOperatorService
 
 from rosplan_multirobot.dispatch.ledger import ActionLedger
 from rosplan_multirobot.dispatch.repeats import Remembered, blocking_facts
+from rosplan_multirobot.pddl.vocabulary import DEFAULT as DEFAULT_VOCABULARY
 from rosplan_multirobot.planning.plan_file import read_plan_file
 from rosplan_multirobot.planning.readers import PlanReadError, read_plan_output
 from rosplan_multirobot.ros.adapters.kb_client import KnowledgeBaseError
@@ -30,8 +31,8 @@ from rosplan_multirobot.ros.adapters.kb_client import KnowledgeBaseError
 
 class ReplanChanges:
     def __init__(self, knowledge: Any, problem_node: str, plan_path: str = "", cancel_wait: float = 0.0,
-                 robot_names: Optional[List[str]] = None, robot_type: str = "robot",
-                 location_predicate: str = "robot_at") -> None:
+                 robot_names: Optional[List[str]] = None, robot_type: str = DEFAULT_VOCABULARY.robot_type,
+                 location_predicate: str = DEFAULT_VOCABULARY.at) -> None:
         self.knowledge = knowledge          # the knowledge base's client
         self.problem_node = problem_node
         self.plan_path = plan_path
