@@ -16,7 +16,7 @@ timed out, 2 for an invalid scenario or launch argument.
 import argparse
 import os
 import sys
-from typing import List
+from typing import List, Optional, Sequence
 
 from .generate import capabilities, generate
 from .load import load_scenario
@@ -27,7 +27,7 @@ from .outcome import with_recording
 ROS_RUNNER = "rosplan_multirobot.ros.scenario_run"
 
 
-def cmd_validate(args) -> int:
+def cmd_validate(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario)
     print("%s: valid (%d robots, %d waypoints, %d doors)"
           % (args.scenario, len(scenario.robots), len(scenario.world.waypoints),
@@ -44,7 +44,7 @@ def cmd_validate(args) -> int:
     return 0
 
 
-def cmd_generate(args) -> int:
+def cmd_generate(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario)
     for kind, path in generate(scenario, args.out).items():
         print("%-9s %s" % (kind, path))
@@ -95,7 +95,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     os.execv(sys.executable, argv)   # replaces this process: does not return
 
 
-def main(argv=None) -> int:
+def main(argv: Optional[Sequence[str]] = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m rosplan_multirobot.scenario",
                                      description="Scenario files -> launch, waypoint and problem files; run them.")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -125,7 +125,8 @@ def main(argv=None) -> int:
     if extra:
         args.launch_args = list(args.launch_args) + extra
     try:
-        return args.func(args)
+        status: int = args.func(args)
+        return status
     except ScenarioError as e:
         print("error: %s" % e, file=sys.stderr)
         return 2

@@ -95,9 +95,9 @@ def initial_state(scenario: Scenario) -> State:
     return State(facts, fluents)
 
 
-def goal_atoms(scenario: Scenario) -> List[tuple]:
+def goal_atoms(scenario: Scenario) -> List[Tuple[str, ...]]:
     goals, vocab = scenario.goals, scenario.vocabulary
-    atoms: List[tuple] = [(vocab.at, r, wp) for r, wp in goals.robots.items()]
+    atoms: List[Tuple[str, ...]] = [(vocab.at, r, wp) for r, wp in goals.robots.items()]
     atoms += [(vocab.door_open if is_open else vocab.door_closed, d) for d, is_open in goals.doors.items()]
     atoms += [(vocab.visited, wp) for wp in goals.visit]
     atoms += [a for a in goals.fact_atoms if a not in atoms]
@@ -152,7 +152,7 @@ def waypoint_file_data(scenario: Scenario) -> Dict[str, List[float]]:
     return data
 
 
-def world_file_data(scenario: Scenario) -> dict:
+def world_file_data(scenario: Scenario) -> Dict[str, Any]:
     """The world file the robots, simulator and nav_multirobot read for this scenario: the
     scenario's world with the extra (and pose-start) waypoints and the initial door states."""
     data = world_to_data(scenario.world)
@@ -167,14 +167,15 @@ def world_file_text(scenario: Scenario) -> str:
     grid = data.pop("grid")
     head = {k: data.pop(k) for k in ("name", "resolution", "origin")}
     # Block style for the grid rows so the file reads as a map, flow style for cells.
-    return ("# World of scenario %s (from %s, with its waypoints and door states)\n"
-            % (scenario.name, os.path.relpath(scenario.world_path, PACKAGE_ROOT))
-            + yaml.safe_dump(head, default_flow_style=None, sort_keys=False)
-            + yaml.safe_dump({"grid": grid}, default_flow_style=False)
-            + yaml.safe_dump(data, default_flow_style=None, sort_keys=False, width=10 ** 6))
+    text: str = ("# World of scenario %s (from %s, with its waypoints and door states)\n"
+                 % (scenario.name, os.path.relpath(scenario.world_path, PACKAGE_ROOT))
+                 + yaml.safe_dump(head, default_flow_style=None, sort_keys=False)
+                 + yaml.safe_dump({"grid": grid}, default_flow_style=False)
+                 + yaml.safe_dump(data, default_flow_style=None, sort_keys=False, width=10 ** 6))
+    return text
 
 
-def robots_param(scenario: Scenario) -> List[dict]:
+def robots_param(scenario: Scenario) -> List[Dict[str, object]]:
     """The simulator's ~robots parameter: every robot's name and start pose."""
     return [{"name": r.name, "x": round(r.x, 4), "y": round(r.y, 4), "yaw": round(r.yaw, 4)}
             for r in scenario.robots.values()]
@@ -237,7 +238,7 @@ def world_action_timeout_factor(scenario: Scenario, path_factor: float, margin: 
                                                   bindings, initial_state(scenario).fluents)))
 
 
-def _launch_value(value) -> str:
+def _launch_value(value: object) -> str:
     return str(value).lower() if isinstance(value, bool) else str(value)
 
 

@@ -74,7 +74,7 @@ class LaunchArg:
                                     low, high))
         return number
 
-    def spec(self) -> dict:
+    def spec(self) -> Dict[str, object]:
         """JSON-ready description (the GUI builds its launch form from it)."""
         data: Dict[str, object] = {"name": self.name, "kind": self.kind.value, "default": self.default,
                 "help": self.help}

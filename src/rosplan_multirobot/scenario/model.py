@@ -33,7 +33,7 @@ import math
 import os
 import re
 from dataclasses import dataclass, field
-from typing import Callable, Dict, List, NoReturn, Tuple
+from typing import Any, Callable, Dict, List, NoReturn, Tuple
 
 from ..pddl.state import AtomKey, State
 from ..pddl.vocabulary import DEFAULT as DEFAULT_VOCABULARY
@@ -59,6 +59,8 @@ MAX_SCENARIO_BYTES = 4 * 1024 * 1024
 MESSAGE_LIMIT = 2000
 # Names become file, ROS and PDDL names (OUT/<name>/, /robot1/cmd_vel): the world's bound.
 MAX_NAME_LENGTH = 100
+
+Fail = Callable[[str], NoReturn]     # raises ScenarioError naming the file
 
 
 class ScenarioError(ValueError):
@@ -138,10 +140,34 @@ def resolve_path(value: str, base_dir: str) -> str:
     return os.path.normpath(os.path.join(base_dir, value))
 
 
-def parse_scenario(data, path: str, base_dir: str) -> Scenario:
+def parse_scenario(data: Any, path: str, base_dir: str) -> Scenario:
     def fail(msg: str) -> NoReturn:   # (ScenarioError clips the message)
         raise ScenarioError("%s: %s" % (shown_path(path), msg))
 
+    name = _parse_top(data, path, fail)
+    world_path, base_world, domain_path = _parse_files(data, base_dir, fail)
+    world = World(name=base_world.name, resolution=base_world.resolution,
+                  origin=base_world.origin, width=base_world.width, height=base_world.height,
+                  walls=base_world.walls, waypoints=dict(base_world.waypoints),
+                  doors=dict(base_world.doors), path=base_world.path,
+                  slots=dict(base_world.slots))
+    extra = _parse_extra_waypoints(data.get("waypoints") or {}, world, fail)
+    world.waypoints.update(extra)
+    doors_open = _parse_doors_open(data.get("doors") or {}, world, fail)
+    robots = _parse_robots(data["robots"], world, fail)
+    objects = _parse_objects(data.get("objects") or {}, fail)
+    init = _literal_texts(data.get("init") or [], "init", fail)
+    goals = _parse_goals(data.get("goals") or {}, world, robots, fail)
+    launch = _parse_launch(data.get("launch") or {}, fail)
+    vocabulary = _parse_vocabulary(data.get("vocabulary") or {}, fail)
+    return Scenario(name=name, world=world, world_path=world_path, domain_path=domain_path,
+                    robots=robots, extra_waypoints=extra, doors_open=doors_open, goals=goals,
+                    launch=launch, path=path, vocabulary_given=vocabulary,
+                    objects=objects, init=init)
+
+
+def _parse_top(data: Any, path: str, fail: Fail) -> str:
+    """The top-level keys' checks; the scenario's name."""
     if not isinstance(data, dict):
         fail("expected a mapping with keys %s" % ", ".join(TOP_KEYS))
     unknown = set(data) - set(TOP_KEYS)
@@ -154,7 +180,11 @@ def parse_scenario(data, path: str, base_dir: str) -> Scenario:
     name = data.get("name", os.path.splitext(os.path.basename(path))[0])
     if not _name_ok(name):
         fail("key 'name': expected a PDDL-safe name like sim1, got %r" % (name,))
+    return str(name)
 
+
+def _parse_files(data: Dict[str, Any], base_dir: str, fail: Fail) -> Tuple[str, World, str]:
+    """(world path, the world file's world, domain path)."""
     if not isinstance(data["world"], str):
         fail("key 'world': expected the path of a world file, got %r" % (data["world"],))
     world_path = resolve_path(data["world"], base_dir)
@@ -168,17 +198,12 @@ def parse_scenario(data, path: str, base_dir: str) -> Scenario:
     domain_path = resolve_path(domain, base_dir)
     if not os.path.isfile(domain_path):
         fail("key 'domain': no such file %s" % domain_path)
+    return world_path, base_world, domain_path
 
-    world = World(name=base_world.name, resolution=base_world.resolution,
-                  origin=base_world.origin, width=base_world.width, height=base_world.height,
-                  walls=base_world.walls, waypoints=dict(base_world.waypoints),
-                  doors=dict(base_world.doors), path=base_world.path,
-                  slots=dict(base_world.slots))
-    extra = _parse_extra_waypoints(data.get("waypoints") or {}, world, fail)
-    world.waypoints.update(extra)
 
+def _parse_doors_open(raw_doors: Any, world: World, fail: Fail) -> Dict[str, bool]:
+    """door -> initially open, the world's states with the scenario's `doors:` over them."""
     doors_open = {d.name: d.initially_open for d in world.doors.values()}
-    raw_doors = data.get("doors") or {}
     if not isinstance(raw_doors, dict):
         fail("key 'doors': expected a mapping door: open|closed")
     for door, state in raw_doors.items():
@@ -186,28 +211,20 @@ def parse_scenario(data, path: str, base_dir: str) -> Scenario:
             fail("doors.%s: unknown door (world %s has %s)"
                  % (door, world.name, ", ".join(sorted(world.doors)) or "no doors"))
         doors_open[door] = _door_state(state, "doors.%s" % door, fail)
+    return doors_open
 
-    robots = _parse_robots(data["robots"], world, fail)
-    objects = _parse_objects(data.get("objects") or {}, fail)
-    init = _literal_texts(data.get("init") or [], "init", fail)
-    goals = _parse_goals(data.get("goals") or {}, world, robots, fail)
 
-    launch = data.get("launch") or {}
+def _parse_launch(launch: Any, fail: Fail) -> Dict[str, Value]:
     if not isinstance(launch, dict):
         fail("key 'launch': expected a mapping of launch arguments (%s)" % ", ".join(LAUNCH_KEYS))
     try:
         checked = check_launch_args(launch)
     except LaunchArgError as e:
         fail(str(e))
-
-    vocabulary = _parse_vocabulary(data.get("vocabulary") or {}, fail)
-    return Scenario(name=name, world=world, world_path=world_path, domain_path=domain_path,
-                    robots=robots, extra_waypoints=extra, doors_open=doors_open, goals=goals,
-                    launch=dict(checked), path=path, vocabulary_given=vocabulary,
-                    objects=objects, init=init)
+    return dict(checked)
 
 
-def _parse_objects(raw, fail) -> Dict[str, str]:
+def _parse_objects(raw: Any, fail: Fail) -> Dict[str, str]:
     """The `objects:` section's structure, type: [names] -> {name: type}; the types, and the
     names against the map's and the domain's, are checked in validation.py."""
     if not isinstance(raw, dict):
@@ -228,7 +245,7 @@ def _parse_objects(raw, fail) -> Dict[str, str]:
     return objects
 
 
-def _literal_texts(raw, key: str, fail) -> List[str]:
+def _literal_texts(raw: Any, key: str, fail: Fail) -> List[str]:
     """A list of PDDL literals in strings ('(at box1 lab)'); their content is read against
     the domain in validation.py."""
     if not isinstance(raw, list):
@@ -240,7 +257,7 @@ def _literal_texts(raw, key: str, fail) -> List[str]:
     return [t.strip() for t in raw]
 
 
-def _parse_vocabulary(raw, fail) -> Dict[str, str]:
+def _parse_vocabulary(raw: Any, fail: Fail) -> Dict[str, str]:
     """The `vocabulary:` section's structure: known keys, PDDL names (checked against the
     domain in validation.py)."""
     if not isinstance(raw, dict):
@@ -257,26 +274,26 @@ def _parse_vocabulary(raw, fail) -> Dict[str, str]:
     return out
 
 
-def _number(value, what, fail) -> float:
+def _number(value: Any, what: str, fail: Fail) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
         fail("%s: expected a number, got %r" % (what, value))
     return float(value)
 
 
-def _cell(value, what, fail) -> Cell:
+def _cell(value: Any, what: str, fail: Fail) -> Cell:
     if (not isinstance(value, (list, tuple)) or len(value) != 2
             or not all(isinstance(v, int) and not isinstance(v, bool) for v in value)):
         fail("%s: expected a cell [x, y] of integers, got %r" % (what, value))
     return (value[0], value[1])
 
 
-def _position(value, what, fail) -> Tuple[float, float]:
+def _position(value: Any, what: str, fail: Fail) -> Tuple[float, float]:
     if not isinstance(value, (list, tuple)) or len(value) != 2:
         fail("%s: expected a position [x, y] in metres, got %r" % (what, value))
     return _number(value[0], what + "[0]", fail), _number(value[1], what + "[1]", fail)
 
 
-def _check_cell(world: World, cell: Cell, what, fail):
+def _check_cell(world: World, cell: Cell, what: str, fail: Fail) -> None:
     if not world.in_bounds(cell):
         fail("%s: cell %s is off the %dx%d grid" % (what, list(cell), world.width, world.height))
     if cell in world.walls:
@@ -286,7 +303,7 @@ def _check_cell(world: World, cell: Cell, what, fail):
         fail("%s: cell %s is a cell of door %s" % (what, list(cell), door.name))
 
 
-def _parse_extra_waypoints(raw, world: World, fail) -> Dict[str, Cell]:
+def _parse_extra_waypoints(raw: Any, world: World, fail: Fail) -> Dict[str, Cell]:
     if not isinstance(raw, dict):
         fail("key 'waypoints': expected a mapping name: {cell: [x, y]} or {position: [x, y]}")
     extra: Dict[str, Cell] = {}
@@ -312,7 +329,7 @@ def _parse_extra_waypoints(raw, world: World, fail) -> Dict[str, Cell]:
     return extra
 
 
-def _heading(value, what, fail) -> float:
+def _heading(value: Any, what: str, fail: Fail) -> float:
     if isinstance(value, str):
         if value.lower() not in HEADINGS:
             fail("%s: unknown heading %r (radians, or east/north/west/south)" % (what, value))
@@ -320,7 +337,7 @@ def _heading(value, what, fail) -> float:
     return _number(value, what, fail)
 
 
-def _parse_robots(raw, world: World, fail) -> Dict[str, Robot]:
+def _parse_robots(raw: Any, world: World, fail: Fail) -> Dict[str, Robot]:
     if not isinstance(raw, dict) or not raw:
         fail("key 'robots': expected a non-empty mapping name: {start: WAYPOINT} or {pose: [x, y, yaw]}")
     robots: Dict[str, Robot] = {}
@@ -340,34 +357,7 @@ def _parse_robots(raw, world: World, fail) -> Dict[str, Robot]:
         if len(forms) != 1:
             fail("%s: give exactly one of start (a waypoint), pose [x, y, yaw] or cell [x, y]" % what)
         yaw = _heading(spec["yaw"], what + ".yaw", fail) if "yaw" in spec else 0.0
-        if "start" in spec:
-            start = spec["start"]
-            if not isinstance(start, str) or start not in world.waypoints:
-                fail("%s.start: unknown waypoint %r (known: %s)"
-                     % (what, start, ", ".join(sorted(world.waypoints, key=_natural_key))))
-            cell = world.waypoints[start]
-            x, y = world.cell_center(cell)
-        else:
-            if "pose" in spec:
-                pose = spec["pose"]
-                if not isinstance(pose, (list, tuple)) or len(pose) not in (2, 3):
-                    fail("%s.pose: expected [x, y] or [x, y, yaw] in metres and radians, got %r"
-                         % (what, pose))
-                x, y = _position(pose[:2], what + ".pose", fail)
-                if len(pose) == 3:
-                    yaw = _heading(pose[2], what + ".pose[2]", fail)
-                cell = world.cell_of(x, y)
-                # Robots start on cell centres: the path planner and the executors' odometry
-                # assume the start pose is the centre of the start cell.
-                if world.in_bounds(cell):
-                    x, y = world.cell_center(cell)
-            else:
-                cell = _cell(spec["cell"], what + ".cell", fail)
-                x, y = world.cell_center(cell)
-            _check_cell(world, cell, what, fail)
-            # A robot placed off the named waypoints still needs one for robot_at.
-            start = world.waypoint_at(cell) or "%s_start" % name
-            world.waypoints.setdefault(start, cell)
+        start, x, y, yaw = _robot_place(name, spec, yaw, world, fail)
         caps = spec.get("capabilities", list(DEFAULT_CAPABILITIES))   # replaced once the domain is read
         if not isinstance(caps, list) or not all(isinstance(c, str) for c in caps):
             fail("%s.capabilities: expected a list of action names, got %r" % (what, caps))
@@ -379,13 +369,48 @@ def _parse_robots(raw, world: World, fail) -> Dict[str, Robot]:
     return robots
 
 
+def _robot_place(name: str, spec: Dict[str, Any], yaw: float, world: World,
+                 fail: Fail) -> Tuple[str, float, float, float]:
+    """(start waypoint, x, y, yaw) of a robot given by start, pose or cell; a robot placed off
+    the named waypoints gets a start waypoint of its own (added to the world)."""
+    what = "robots.%s" % name
+    if "start" in spec:
+        start = spec["start"]
+        if not isinstance(start, str) or start not in world.waypoints:
+            fail("%s.start: unknown waypoint %r (known: %s)"
+                 % (what, start, ", ".join(sorted(world.waypoints, key=_natural_key))))
+        x, y = world.cell_center(world.waypoints[start])
+        return start, x, y, yaw
+    if "pose" in spec:
+        pose = spec["pose"]
+        if not isinstance(pose, (list, tuple)) or len(pose) not in (2, 3):
+            fail("%s.pose: expected [x, y] or [x, y, yaw] in metres and radians, got %r"
+                 % (what, pose))
+        x, y = _position(pose[:2], what + ".pose", fail)
+        if len(pose) == 3:
+            yaw = _heading(pose[2], what + ".pose[2]", fail)
+        cell = world.cell_of(x, y)
+        # Robots start on cell centres: the path planner and the executors' odometry
+        # assume the start pose is the centre of the start cell.
+        if world.in_bounds(cell):
+            x, y = world.cell_center(cell)
+    else:
+        cell = _cell(spec["cell"], what + ".cell", fail)
+        x, y = world.cell_center(cell)
+    _check_cell(world, cell, what, fail)
+    # A robot placed off the named waypoints still needs one for robot_at.
+    start = world.waypoint_at(cell) or "%s_start" % name
+    world.waypoints.setdefault(start, cell)
+    return start, x, y, yaw
+
+
 def _door_state(value: object, what: str, fail: Callable[[str], NoReturn]) -> bool:
     if value in ("open", "closed"):
         return value == "open"
     fail("%s: expected 'open' or 'closed', got %r" % (what, value))
 
 
-def _parse_goals(raw, world: World, robots: Dict[str, Robot], fail) -> Goals:
+def _parse_goals(raw: Any, world: World, robots: Dict[str, Robot], fail: Fail) -> Goals:
     if not isinstance(raw, dict):
         fail("key 'goals': expected a mapping with %s" % ", ".join(GOAL_KEYS))
     unknown = set(raw) - set(GOAL_KEYS)
@@ -424,23 +449,13 @@ def _parse_goals(raw, world: World, robots: Dict[str, Robot], fail) -> Goals:
     return goals
 
 
-def scenario_to_dict(scenario: Scenario) -> dict:
+def scenario_to_dict(scenario: Scenario) -> Dict[str, object]:
     """The scenario as YAML-ready data (what the GUI saves), paths relative to the package root
     when they are inside it."""
-    def rel(p):
+    def rel(p: str) -> str:
         r = os.path.relpath(p, PACKAGE_ROOT)
         return p if r.startswith("..") else r
-    robots: Dict[str, Dict[str, object]] = {}
-    for r in scenario.robots.values():
-        entry: Dict[str, object] = ({"pose": [round(r.x, 3), round(r.y, 3), round(r.yaw, 4)]} if r.placed_by_pose
-                 else {"start": r.start})
-        if r.yaw and "start" in entry:
-            entry["yaw"] = round(r.yaw, 4)
-        if r.capabilities_given:
-            entry["capabilities"] = list(r.capabilities)
-        if r.type != DEFAULT_VOCABULARY.robot_type:
-            entry["type"] = r.type
-        robots[r.name] = entry
+    robots = {r.name: _robot_to_dict(r) for r in scenario.robots.values()}
     data: Dict[str, object] = {"name": scenario.name, "world": rel(scenario.world_path),
             "domain": rel(scenario.domain_path), "robots": robots}
     if scenario.extra_waypoints:
@@ -450,15 +465,6 @@ def scenario_to_dict(scenario: Scenario) -> dict:
                if initial.get(d) != o}
     if changed:
         data["doors"] = changed
-    goals: Dict[str, object] = {}
-    if scenario.goals.robots:
-        goals["robots"] = dict(scenario.goals.robots)
-    if scenario.goals.doors:
-        goals["doors"] = {d: ("open" if o else "closed") for d, o in scenario.goals.doors.items()}
-    if scenario.goals.visit:
-        goals["visit"] = list(scenario.goals.visit)
-    if scenario.goals.facts:
-        goals["facts"] = list(scenario.goals.facts)
     if scenario.objects:
         by_type: Dict[str, List[str]] = {}
         for name, otype in scenario.objects.items():
@@ -466,9 +472,34 @@ def scenario_to_dict(scenario: Scenario) -> dict:
         data["objects"] = by_type
     if scenario.init:
         data["init"] = list(scenario.init)
-    data["goals"] = goals
+    data["goals"] = _goals_to_dict(scenario.goals)
     if scenario.launch:
         data["launch"] = dict(scenario.launch)
     if scenario.vocabulary_given:
         data["vocabulary"] = dict(scenario.vocabulary_given)
     return data
+
+
+def _robot_to_dict(r: Robot) -> Dict[str, object]:
+    entry: Dict[str, object] = ({"pose": [round(r.x, 3), round(r.y, 3), round(r.yaw, 4)]} if r.placed_by_pose
+                                else {"start": r.start})
+    if r.yaw and "start" in entry:
+        entry["yaw"] = round(r.yaw, 4)
+    if r.capabilities_given:
+        entry["capabilities"] = list(r.capabilities)
+    if r.type != DEFAULT_VOCABULARY.robot_type:
+        entry["type"] = r.type
+    return entry
+
+
+def _goals_to_dict(g: Goals) -> Dict[str, object]:
+    goals: Dict[str, object] = {}
+    if g.robots:
+        goals["robots"] = dict(g.robots)
+    if g.doors:
+        goals["doors"] = {d: ("open" if o else "closed") for d, o in g.doors.items()}
+    if g.visit:
+        goals["visit"] = list(g.visit)
+    if g.facts:
+        goals["facts"] = list(g.facts)
+    return goals

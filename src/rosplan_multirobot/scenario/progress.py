@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from enum import Enum
-from typing import Dict, List, Optional
+from typing import Any, Dict, List, Optional
 
 from ..dispatch.ledger import CANCEL_ACTION
 from ..dispatch.plan import DEFAULT_ROBOT_KEY, robot_of
@@ -98,7 +98,7 @@ class MissionProgress:
         """The current plan's actions."""
         return self.history[-1].actions if self.history else {}
 
-    def on_plan(self, plan_id: int, actions: List[dict]) -> None:
+    def on_plan(self, plan_id: int, actions: List[Dict[str, Any]]) -> None:
         """A new plan (each action: action_id, name, params, dispatch_time, duration). A replan
         starts the count afresh; robots that already arrived stay arrived."""
         self.plan_id = plan_id
@@ -192,7 +192,7 @@ class MissionProgress:
             text += " | plan %d" % self.plans
         return text
 
-    def snapshot(self) -> dict:
+    def snapshot(self) -> Dict[str, Any]:
         """JSON-ready state for the GUI's live view: the current plan's counts, every plan's
         actions (the timeline), door states."""
         actions, plans = [], []

@@ -20,15 +20,17 @@ not theirs to state: it is refused with the key that sets it.
 """
 from __future__ import annotations
 
-from typing import Dict, List, Set
+from typing import Callable, Dict, List, NoReturn, Set
 
 from ..dispatch.plan import operators_for_robot
 from ..pddl import Atom, Domain, PddlError, State, load_domain, parse_fact
 from ..pddl.errors import clip
 from ..pddl.state import AtomKey
 from ..pddl.vocabulary import Vocabulary, VocabularyError, resolve
-from ..world import NAME_RE
+from ..world import NAME_RE, Cell
 from .model import Scenario, ScenarioError
+
+Fail = Callable[[str], NoReturn]     # raises ScenarioError naming the scenario file
 
 
 def validate(scenario: Scenario) -> None:
@@ -41,15 +43,15 @@ def validate(scenario: Scenario) -> None:
     _check_reachability(scenario, fail)
 
 
-def _failer(path):
-    def fail(msg):
+def _failer(path: str) -> Fail:
+    def fail(msg: str) -> NoReturn:
         raise ScenarioError("%s: %s" % (path, msg))
     return fail
 
 
-def _check_robot_cells(scenario: Scenario, fail):
+def _check_robot_cells(scenario: Scenario, fail: Fail) -> None:
     world = scenario.world
-    taken: Dict[tuple, str] = {}
+    taken: Dict[Cell, str] = {}
     for robot in scenario.robots.values():
         cell = world.cell_of(robot.x, robot.y)
         what = "robots.%s" % robot.name
@@ -66,7 +68,7 @@ def _check_robot_cells(scenario: Scenario, fail):
             fail("%s: starts in closed door %s" % (what, door.name))
 
 
-def _check_domain(scenario: Scenario, fail):
+def _check_domain(scenario: Scenario, fail: Fail) -> Domain:
     try:
         domain = load_domain(scenario.domain_path)
     except PddlError as e:
@@ -106,7 +108,7 @@ def _check_domain(scenario: Scenario, fail):
     return domain
 
 
-def _check_names(scenario: Scenario, domain, fail):
+def _check_names(scenario: Scenario, domain: Domain, fail: Fail) -> None:
     """Waypoints, robots and doors become PDDL objects of one problem: each a lower-case PDDL name
     (the knowledge base lower-cases names, so 'Robot1' would no longer match its ROS namespace),
     no two alike, none a constant of the domain."""
@@ -146,7 +148,7 @@ def _object_keys(scenario: Scenario) -> Dict[str, str]:
     return keys
 
 
-def _check_objects(scenario: Scenario, domain: Domain, fail):
+def _check_objects(scenario: Scenario, domain: Domain, fail: Fail) -> None:
     """Each object's type is one of the domain's, and none of the types the tool makes objects
     of from the map and the robots (an extra robot would have no interfaces, an extra waypoint
     no place on the map)."""
@@ -176,7 +178,7 @@ def _generated_names(vocab: Vocabulary) -> Dict[str, str]:
     return {n: where for n, where in names.items() if n}
 
 
-def _check_facts(scenario: Scenario, domain: Domain, fail):
+def _check_facts(scenario: Scenario, domain: Domain, fail: Fail) -> None:
     """`init` and `goals.facts` read against the domain over every object of the problem; sets
     scenario.init_state and scenario.goals.fact_atoms."""
     vocab = scenario.vocabulary
@@ -236,11 +238,11 @@ def reachable_waypoints(scenario: Scenario) -> Dict[str, Set[str]]:
         opened |= openable
 
 
-def _check_reachability(scenario: Scenario, fail):
+def _check_reachability(scenario: Scenario, fail: Fail) -> None:
     reach = reachable_waypoints(scenario)
     world = scenario.world
 
-    def why():
+    def why() -> str:
         closed = [d for d in sorted(world.doors) if not scenario.doors_open[d]]
         return (" (closed doors: %s; a door opens only if a robot with %s reaches one of "
                 "its operated_from waypoints)" % (", ".join(closed), scenario.vocabulary.open_door
