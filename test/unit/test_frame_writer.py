@@ -127,32 +127,3 @@ def test_max_pending_must_be_positive():
     with pytest.raises(ValueError):
         FrameWriter(max_pending=0)
 
-
-def test_frames_closer_than_max_delay_go_out_together_and_none_is_lost_or_late(pair):
-    a, b = pair
-    b.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 1 << 20)
-    a.setsockopt(socket.SOL_SOCKET, socket.SO_SNDBUF, 1 << 20)
-    now = [0.0]
-    pub = FakePublisher([FakeTransport(a)])
-    writer = FrameWriter(max_pending=2, max_delay=0.002, clock=lambda: now[0])
-    writer.write(pub, frame(0, 100))                # the first goes out at once
-    assert read_frames(b) == [0]
-    for k in range(1, 41):                          # 40 frames 0.1 ms apart
-        now[0] += 0.0001
-        writer.write(pub, frame(k, 100))
-        writer.poll(now[0])
-    got = read_frames(b)
-    writer.flush()
-    got += read_frames(b)
-    # every frame, in order (gathering is not a full socket: max_pending does not apply)...
-    assert got == list(range(1, 41)) and writer.frames_dropped == 0
-    # ...in one send per 2 ms instead of one per frame
-    assert writer.sends <= 1 + 3
-    now[0] += 1.0                                   # a frame long after the last: at once
-    writer.write(pub, frame(41, 100))
-    assert read_frames(b) == [41]
-
-
-def test_max_delay_must_be_a_finite_number_of_seconds():
-    with pytest.raises(ValueError, match="max_delay"):
-        FrameWriter(max_delay=-1.0)

@@ -17,28 +17,20 @@ from __future__ import annotations
 
 import collections
 import errno
-import math
 import socket
-import time
-from typing import Any, Callable, Deque, Dict, Optional, Sequence, Set, Union
+from typing import Any, Deque, Dict, Optional, Sequence, Set, Union
 
 Frame = Union[bytes, memoryview]
 _WOULD_BLOCK = (errno.EAGAIN, errno.EWOULDBLOCK, errno.EINTR)
-# frames one connection gathers before they go out whatever the delay (one send of ~200 kB)
-MAX_BATCH = 256
 
 
 class _Outbox:
-    __slots__ = ("transport", "queue", "partial", "blocked", "last_send")
+    __slots__ = ("transport", "queue", "partial")
 
     def __init__(self, transport) -> None:
         self.transport = transport
         self.queue: Deque[Frame] = collections.deque()
         self.partial: Optional[memoryview] = None     # rest of a frame already started
-        # the socket was full at the last try: the queue is the subscriber's backlog, at most
-        # max_pending frames; otherwise it holds frames gathered for one send (max_delay)
-        self.blocked = False
-        self.last_send = -math.inf
 
     @property
     def pending(self) -> bool:
@@ -46,27 +38,19 @@ class _Outbox:
 
 
 class FrameWriter:
-    """Not thread-safe: one thread (the simulator's stepping loop) owns it.
+    """Not thread-safe: one thread (the simulator's stepping loop) owns it. A frame may hold
+    several messages back to back (ros/sim_publisher.py gathers them): it is sent, queued and
+    dropped whole."""
 
-    max_delay (wall s): a connection sent to less than max_delay ago gathers its next frames
-    and sends them together, at most max_delay later (poll() sends them). Each send wakes the
-    subscriber's reading thread; at a high real-time factor thousands a second cost the two
-    processes more than the data. A connection that gets fewer than 1 / max_delay frames a
-    second sees every frame sent at once; 0 sends every frame at once."""
-
-    def __init__(self, max_pending: int = 10, max_delay: float = 0.0,
-                 clock: Callable[[], float] = time.monotonic) -> None:
+    def __init__(self, max_pending: int = 10) -> None:
         if max_pending < 1:
             raise ValueError("max_pending must be >= 1, got %r" % max_pending)
-        if not (math.isfinite(max_delay) and max_delay >= 0):
-            raise ValueError("max_delay must be >= 0 s, got %r" % max_delay)
-        self.max_pending, self.max_delay, self.clock = max_pending, max_delay, clock
+        self.max_pending = max_pending
         self._outboxes: Dict[int, _Outbox] = {}
         self.frames_sent = 0          # frames handed to the kernel whole
         self.frames_dropped = 0       # frames a subscriber lost because it did not read
         self.sends = 0                # send calls that handed over data
         self._waiting: Set[int] = set()   # outboxes with frames (or part of one) not yet sent
-        self._next_flush = math.inf       # when poll() sends what waits
         self._outboxes_checked = 16       # table size at which closed connections are swept
 
     @staticmethod
@@ -74,15 +58,12 @@ class FrameWriter:
         impl = publisher.impl
         return impl is not None and bool(impl.connections)
 
-    def write(self, publisher, frame: Frame, now: Optional[float] = None) -> None:
-        """Send frame to every current subscriber of publisher (queued where a socket is full,
-        or gathered for one send when the connection was sent to less than max_delay ago)."""
+    def write(self, publisher, frame: Frame) -> None:
+        """Send frame to every current subscriber of publisher (queued where a socket is full)."""
         impl = publisher.impl
         if impl is None:
             return
-        if now is None:
-            now = self.clock()
-        outboxes, waiting, delay = self._outboxes, self._waiting, self.max_delay
+        outboxes, waiting = self._outboxes, self._waiting
         for transport in impl.connections:     # rospy replaces the list, never mutates it
             key = id(transport)
             box = outboxes.get(key)
@@ -90,20 +71,12 @@ class FrameWriter:
                 box = outboxes[key] = _Outbox(transport)
             if key in waiting:
                 box.queue.append(frame)
-                if box.blocked:
-                    if len(box.queue) > self.max_pending:
-                        box.queue.popleft()
-                        self.frames_dropped += 1
-                    self._send(key, box, now)
-                elif len(box.queue) >= MAX_BATCH:
-                    self._send(key, box, now)
+                if len(box.queue) > self.max_pending:
+                    box.queue.popleft()
+                    self.frames_dropped += 1
+                self._send(key, box)
                 continue
-            if now - box.last_send < delay:
-                box.queue.append(frame)
-                waiting.add(key)
-                self._next_flush = min(self._next_flush, box.last_send + delay)
-                continue
-            # nothing queued and nothing gathered: one send, no queue
+            # the common case, nothing queued: one send, no queue
             sock = transport.socket
             if sock is None or transport.done:
                 continue
@@ -114,47 +87,31 @@ class FrameWriter:
                     self._close(box)
                     continue
                 sent = 0
-            box.last_send = now
             self.sends += 1
             transport.stat_bytes += sent
             transport.stat_num_msg += 1
             self.frames_sent += 1
             if sent < len(frame):
                 box.partial = memoryview(frame)[sent:]
-                box.blocked = True
                 waiting.add(key)
-                self._next_flush = min(self._next_flush, now + delay)
         impl.message_data_sent += len(frame)
 
-    def write_each(self, publishers: Sequence[Any], frames: Sequence[Frame],
-                   now: Optional[float] = None) -> None:
+    def write_each(self, publishers: Sequence[Any], frames: Sequence[Frame]) -> None:
         """frames[i] to the subscribers of publishers[i], for every publisher subscribed."""
         write = self.write
-        if now is None:
-            now = self.clock()
         for publisher, frame in zip(publishers, frames, strict=True):
             impl = publisher.impl
             if impl is not None and impl.connections:
-                write(publisher, frame, now)
+                write(publisher, frame)
 
     @property
     def pending(self) -> bool:
         return bool(self._waiting)
 
-    def poll(self, now: float) -> None:
-        """Send what waits once its time has come (call it often: every loop cycle)."""
-        if now >= self._next_flush:
-            self.flush(now)
-
-    def flush(self, now: Optional[float] = None) -> None:
-        """Send (or retry) every connection that has frames waiting; forget closed ones."""
-        if now is None:
-            now = self.clock()
-        self._next_flush = math.inf
+    def flush(self) -> None:
+        """Retry every connection that has frames waiting; forget closed connections."""
         for key in list(self._waiting):
-            self._send(key, self._outboxes[key], now)
-        if self._waiting:       # full sockets: retry after max_delay (or at the next poll)
-            self._next_flush = now + self.max_delay
+            self._send(key, self._outboxes[key])
         if len(self._outboxes) > self._outboxes_checked:
             # connections come and go rarely: sweep the closed ones once the table has grown
             for key, box in list(self._outboxes.items()):
@@ -163,7 +120,7 @@ class FrameWriter:
                     self._waiting.discard(key)
             self._outboxes_checked = 2 * max(len(self._outboxes), 16)
 
-    def _send(self, key: int, box: _Outbox, now: float) -> None:
+    def _send(self, key: int, box: _Outbox) -> None:
         transport = box.transport
         sock = getattr(transport, "socket", None)
         if transport.done or sock is None:
@@ -171,7 +128,6 @@ class FrameWriter:
             box.partial = None
             self._waiting.discard(key)
             return
-        box.last_send = now
         while box.pending:
             if box.partial is None:
                 if len(box.queue) > 1:
@@ -189,7 +145,6 @@ class FrameWriter:
                 sent = sock.send(box.partial, socket.MSG_DONTWAIT)
             except OSError as e:
                 if e.errno in _WOULD_BLOCK:
-                    box.blocked = True
                     self._waiting.add(key)
                     return
                 self._close(box)
@@ -198,7 +153,6 @@ class FrameWriter:
             self.sends += 1
             transport.stat_bytes += sent
             box.partial = box.partial[sent:] if sent < len(box.partial) else None
-        box.blocked = False
         self._waiting.discard(key)
 
     def _close(self, box: _Outbox) -> None:
