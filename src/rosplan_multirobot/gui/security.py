@@ -16,7 +16,7 @@ import socket
 from dataclasses import dataclass, field
 from enum import Enum
 from http import HTTPStatus
-from typing import Iterable, List, Optional, Sequence, Tuple
+from typing import Any, Dict, Iterable, List, Optional, Sequence, Tuple
 from urllib.parse import urlparse
 
 from rosplan_multirobot.planning.trust import split_roots
@@ -87,7 +87,7 @@ class HttpError(Exception):
     """An answer other than 200: status, kind and a message naming what was refused."""
 
     def __init__(self, status: HTTPStatus, kind: ErrorKind, message: str,
-                 extra: Optional[dict] = None):
+                 extra: Optional[Dict[str, Any]] = None):
         message = clip_message(message, 2000)   # the text may repeat input of any size
         super().__init__(message)
         self.status, self.kind, self.message = status, kind, message

@@ -44,7 +44,7 @@ import time
 from collections import deque
 from http import HTTPStatus
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
-from typing import Callable, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 from urllib.parse import parse_qs, urlparse
 
 from ..analysis.palette import ROBOT_COLOURS
@@ -58,7 +58,7 @@ from ..scenario.launch_args import LAUNCH_ARGS, LaunchArgError, check_launch_arg
 from ..scenario.load import scenario_from_dict
 from ..scenario.model import PACKAGE_ROOT, Scenario, ScenarioError, resolve_path
 from ..textfile import TextFileError, TextProblem, read_bytes
-from ..world import WorldError, _natural_key, load_world
+from ..world import World, WorldError, _natural_key, load_world
 from .security import (
     RESERVED_NAMES,
     AllowedRoots,
@@ -99,13 +99,14 @@ SECURITY_HEADERS = (
 # A PDDL file is listed as a domain when its first CLASSIFY_BYTES hold "(define (domain".
 _DOMAIN_HEAD = re.compile(rb"\(\s*define\s*\(\s*domain[\s)]", re.IGNORECASE)
 log = logging.getLogger(__name__)
+Json = Dict[str, Any]     # a request's query or body, or an answer, as JSON data
 
 
 def _bad(kind: ErrorKind, message: str, status: HTTPStatus = HTTPStatus.BAD_REQUEST) -> HttpError:
     return HttpError(status, kind, message)
 
 
-def world_json(world, path: str) -> dict:
+def world_json(world: World, path: str) -> Json:
     return {
         "name": world.name, "path": path, "width": world.width, "height": world.height,
         "resolution": world.resolution, "origin": list(world.origin),
@@ -145,7 +146,7 @@ def text_error(e: TextFileError, what: str) -> HttpError:
     return HttpError(status, kind, "%s %s" % (what, e), {"line": e.line, "column": e.column})
 
 
-def read_yaml(path: str, what: str):
+def read_yaml(path: str, what: str) -> Any:
     try:
         return load_yaml_file(path, MAX_YAML_BYTES, what)
     except TextFileError as e:
@@ -155,12 +156,12 @@ def read_yaml(path: str, what: str):
 class Launcher:
     """Starts the generated launch file with roslaunch (on the master of `env`) and stops it."""
 
-    def __init__(self, env: Optional[dict] = None):
+    def __init__(self, env: Optional[Dict[str, str]] = None):
         self.env = env
-        self.proc: Optional[subprocess.Popen] = None
+        self.proc: Optional[subprocess.Popen[bytes]] = None
         self.lock = threading.Lock()
 
-    def start(self, launch_path: str, args: Sequence[str], log_path: str) -> dict:
+    def start(self, launch_path: str, args: Sequence[str], log_path: str) -> Json:
         """args: `name:=value` texts built by the server from checked launch arguments."""
         with self.lock:
             self._stop()
@@ -193,8 +194,9 @@ class Launcher:
 
 
 class GuiServer:
-    def __init__(self, host: str, port: int, out_root: str, live=None, launch_env=None,
-                 launcher=None, allowed_roots: Sequence[str] = (),
+    def __init__(self, host: str, port: int, out_root: str, live: Any = None,
+                 launch_env: Optional[Dict[str, str]] = None, launcher: Optional[Launcher] = None,
+                 allowed_roots: Sequence[str] = (),
                  allowed_hosts: Sequence[str] = (), max_body: int = MAX_BODY,
                  read_timeout: float = READ_TIMEOUT, upload_quota_bytes: int = UPLOAD_QUOTA_BYTES,
                  upload_quota_files: int = UPLOAD_QUOTA_FILES,
@@ -212,7 +214,7 @@ class GuiServer:
         self.walk_entries, self.walk_depth, self.walk_seconds = WALK_ENTRIES, WALK_DEPTH, WALK_SECONDS
         self.live = live
         # what /api/launch started: {scenario, base, dir}; a page opened during the run loads it
-        self.launched: Optional[dict] = None
+        self.launched: Optional[Json] = None
         self.launcher = launcher or Launcher(launch_env)
         self.extra_roots = [os.path.abspath(os.path.expanduser(r)) for r in allowed_roots]
         self.roots = AllowedRoots([PACKAGE, self.out_root] + self.extra_roots)
@@ -223,13 +225,13 @@ class GuiServer:
             timeout = self.read_timeout          # socket timeout: headers and every body read
             server_version = "rosplan_multirobot-gui"
 
-            def log_message(self, fmt, *args):  # keep the node's console quiet
+            def log_message(self, fmt: str, *args: Any) -> None:  # keep the node's console quiet
                 pass
 
-            def do_GET(self):
+            def do_GET(self) -> None:  # noqa: N802  http.server's name
                 app.handle(self, "GET")
 
-            def do_POST(self):
+            def do_POST(self) -> None:  # noqa: N802  http.server's name
                 app.handle(self, "POST")
 
         self.httpd = ThreadingHTTPServer((host, port), Handler)
@@ -272,7 +274,7 @@ class GuiServer:
         self.httpd.server_close()
 
     # -- requests ---------------------------------------------------------------------------
-    def routes(self) -> Dict[Tuple[str, str], Callable[[dict, dict], dict]]:
+    def routes(self) -> Dict[Tuple[str, str], Callable[[Json, Json], Json]]:
         return {("GET", "/api/catalog"): self.catalog,
                 ("GET", "/api/world"): self.get_world,
                 ("GET", "/api/domain"): self.get_domain,
@@ -300,7 +302,7 @@ class GuiServer:
                                HTTPStatus.METHOD_NOT_ALLOWED)
                 raise _bad(ErrorKind.NO_ENDPOINT, "no such endpoint %s" % url.path,
                            HTTPStatus.NOT_FOUND)
-            body: dict = {}
+            body: Json = {}
             if method == "POST":
                 self.policy.check_token(request.headers.get("X-GUI-Token"))
                 body = self._body(request)
@@ -313,7 +315,7 @@ class GuiServer:
             self._error(request, HttpError(HTTPStatus.INTERNAL_SERVER_ERROR, ErrorKind.INTERNAL,
                                            "internal error: %s: %s" % (type(e).__name__, e)))
 
-    def _body(self, request: BaseHTTPRequestHandler) -> dict:
+    def _body(self, request: BaseHTTPRequestHandler) -> Json:
         ctype = (request.headers.get("Content-Type") or "").split(";")[0].strip().lower()
         if ctype != "application/json":
             raise _bad(ErrorKind.MEDIA_TYPE, "POST bodies must be application/json, got %r"
@@ -372,7 +374,7 @@ class GuiServer:
 
     # -- paths ------------------------------------------------------------------------------
     @staticmethod
-    def _field(data: dict, name: str, what: str = "query parameter") -> str:
+    def _field(data: Json, name: str, what: str = "query parameter") -> str:
         value = data.get(name)
         if value is None or value == "":
             raise _bad(ErrorKind.MISSING_FIELD, "missing %s '%s'" % (what, name))
@@ -394,7 +396,7 @@ class GuiServer:
         path = os.path.expanduser(path)
         return path if os.path.isabs(path) else os.path.join(PACKAGE, path)
 
-    def _load_world(self, path: str, base_dir: str):
+    def _load_world(self, path: str, base_dir: str) -> Tuple[World, str]:
         check_path_text(path, "world file")
         real = self.roots.readable_file(resolve_path(os.path.expanduser(path), base_dir), "world file")
         try:
@@ -404,7 +406,7 @@ class GuiServer:
                 raise text_error(e.__cause__, "world file") from e
             raise _bad(ErrorKind.INVALID_WORLD, str(e), HTTPStatus.UNPROCESSABLE_ENTITY) from e
 
-    def _scenario(self, body: dict) -> Scenario:
+    def _scenario(self, body: Json) -> Scenario:
         data = body.get("scenario")
         if not isinstance(data, dict):
             raise _bad(ErrorKind.MISSING_FIELD, "expected {\"scenario\": {...}}")
@@ -426,12 +428,12 @@ class GuiServer:
             raise _bad(ErrorKind.INVALID_WORLD, str(e), HTTPStatus.UNPROCESSABLE_ENTITY) from e
 
     # -- endpoints --------------------------------------------------------------------------
-    def catalog(self, query: dict, body: dict) -> dict:
+    def catalog(self, query: Json, body: Json) -> Json:
         """The package's worlds, scenarios and domains (paths relative to it), then those found
         under each other allowed root and the uploads (absolute paths); `real` maps every listed
         path to its real path, so a page matches a scenario's relative `world:` or `domain:` to
         its entry."""
-        def rel(pattern):
+        def rel(pattern: str) -> List[str]:
             return sorted(os.path.relpath(p, PACKAGE)
                           for p in glob.glob(os.path.join(PACKAGE, pattern)))
         listed = {"world": rel("worlds/*.yaml"), "scenario": rel("scenarios/*.yaml"),
@@ -526,14 +528,14 @@ class GuiServer:
                         continue
         return complete
 
-    def get_world(self, query: dict, body: dict) -> dict:
+    def get_world(self, query: Json, body: Json) -> Json:
         path = self._field(query, "path")
         world, real = self._load_world(path, self._base_dir(query.get("base")))
         data = world_json(world, path)
         data.update(ok=True, real_path=real)
         return data
 
-    def get_domain(self, query: dict, body: dict) -> dict:
+    def get_domain(self, query: Json, body: Json) -> Json:
         """A domain (path P relative to scenario S's folder, then the package) for the editor:
         its name, its operators and, for each of its types, the operators a robot of that type
         runs when the scenario lists no capabilities (validation.py's default). The robot key
@@ -563,7 +565,7 @@ class GuiServer:
                 "operators": list(domain.actions), "robot_key": key, "robot_type": robot_type,
                 "by_type": by_type}
 
-    def get_scenario(self, query: dict, body: dict) -> dict:
+    def get_scenario(self, query: Json, body: Json) -> Json:
         path = self._field(query, "path")
         real = self.roots.readable_file(self._package_path(path), "scenario file")
         data = read_yaml(real, "scenario file")
@@ -577,12 +579,12 @@ class GuiServer:
                        HTTPStatus.UNPROCESSABLE_ENTITY)
         return {"ok": True, "scenario": data, "path": real}
 
-    def validate(self, query: dict, body: dict) -> dict:
+    def validate(self, query: Json, body: Json) -> Json:
         s = self._scenario(body)
         return {"ok": True, "summary": "%d robots, %d waypoints, %d doors"
                 % (len(s.robots), len(s.world.waypoints), len(s.world.doors))}
 
-    def _generate(self, body: dict) -> Tuple[Scenario, dict]:
+    def _generate(self, body: Json) -> Tuple[Scenario, Json]:
         scenario = self._scenario(body)
         if scenario.name.lower() in RESERVED_NAMES:
             raise _bad(ErrorKind.RESERVED_NAME, "scenario name '%s' is reserved: OUT/%s/ is the "
@@ -597,10 +599,10 @@ class GuiServer:
                 texts[kind] = f.read()
         return scenario, {"ok": True, "dir": out_dir, "files": files, "texts": texts}
 
-    def generate(self, query: dict, body: dict) -> dict:
+    def generate(self, query: Json, body: Json) -> Json:
         return self._generate(body)[1]
 
-    def launch(self, query: dict, body: dict) -> dict:
+    def launch(self, query: Json, body: Json) -> Json:
         try:
             args = check_launch_args(body.get("args") or {}, "args")
         except LaunchArgError as e:
@@ -617,12 +619,12 @@ class GuiServer:
         started["dir"] = result["dir"]
         return started
 
-    def stop(self, query: dict, body: dict) -> dict:
+    def stop(self, query: Json, body: Json) -> Json:
         self.launcher.stop()
         self.launched = None
         return {"ok": True}
 
-    def upload(self, query: dict, body: dict) -> dict:
+    def upload(self, query: Json, body: Json) -> Json:
         name = os.path.basename(self._field(body, "name", "field"))
         if not _UPLOAD_NAME.fullmatch(name):   # (match would take "x.yaml\n")
             raise _bad(ErrorKind.BAD_FIELD, "upload name %r: expected a .yaml file name of "
@@ -696,7 +698,7 @@ class GuiServer:
                 pass
             raise
 
-    def live_view(self, query: dict, body: dict) -> dict:
+    def live_view(self, query: Json, body: Json) -> Json:
         """The live data, whether roslaunch still runs, and the launched scenario (None before a
         launch and after a stop)."""
         snap = self.live.snapshot() if self.live is not None else None
@@ -704,11 +706,11 @@ class GuiServer:
                 "live": snap, "launched": self.launched}
 
     # -- answers ----------------------------------------------------------------------------
-    def initial(self, query: dict) -> dict:
+    def initial(self, query: Json) -> Json:
         """What the page draws before its first paint: the catalog and the world (and scenario)
         to open, ?scenario=P or ?world=P or the default world; a failure is reported, not
         raised, and the default world opened instead."""
-        data: dict = {"catalog": self.catalog({}, {})}
+        data: Json = {"catalog": self.catalog({}, {})}
         live = self.live_view({}, {})
         if live["launched"] and (live["running"] or live["available"]):
             # a page opened or reloaded during a run follows that run: its scenario, its world
@@ -751,7 +753,7 @@ class GuiServer:
         self._send(request, HTTPStatus.OK,
                    mimetypes.guess_type(full)[0] or "application/octet-stream", data)
 
-    def _json(self, request: BaseHTTPRequestHandler, data: dict,
+    def _json(self, request: BaseHTTPRequestHandler, data: Json,
               status: HTTPStatus = HTTPStatus.OK) -> None:
         self._send(request, status, "application/json", json.dumps(data).encode("utf-8"))
 
