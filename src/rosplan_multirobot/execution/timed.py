@@ -124,25 +124,9 @@ class TimedPathFollower(FollowerBase):
                     return out
                 return self._settle(out, pose, pose_of(cur), goal)
             nxt = self.steps[self.index + 1]
-            if not self.moving:
-                blockers = (timed_blockers(self.board, self.robot, cur, nxt, self.sync_distance)
-                            if drives(cur, nxt) else [])
-                if blockers:
-                    if self._held(out, now, blockers):
-                        return self._fail_blocked(out, now, cur, blockers, "at")
-                    return self._settle(out, pose, pose_of(cur))   # hold here
-                self._released(now)
-                self.moving = True
-                self.plan_time = max(self.plan_time, cur.time)
-            elif self.check_every_tick:
-                blockers = self._blockers_ahead(cur, nxt)
-                if blockers:
-                    # hold plan time, stop where we are (the drive decelerates within its limits)
-                    if self._held(out, now, blockers):
-                        return self._fail_blocked(out, now, cur, blockers, "between poses")
-                    out.linear = out.angular = 0.0
-                    return out
-                self._released(now)
+            held = self._hold_or_go(out, pose, now, cur, nxt)
+            if held is not None:
+                return held
             lag = self._lag(pose, cur, nxt)
             # plan time runs at full rate up to half the lag limit, stops at the limit
             rate = max(0.0, min(1.0, 2.0 * (1.0 - lag / self.lag_limit)))
@@ -259,6 +243,30 @@ class TimedPathFollower(FollowerBase):
         cap = math.sqrt(2.0 * self.deceleration * room)
         out.linear = clamp(out.linear, cap)
         return out
+
+    def _hold_or_go(self, out: Tick, pose: Pose, now: float, cur: Step, nxt: Step) -> Optional[Tick]:
+        """The sync rule before and along the segment cur -> nxt: the tick's answer when it holds
+        the robot (or fails it), None when the robot goes on (the segment started if it stood)."""
+        if not self.moving:
+            blockers = (timed_blockers(self.board, self.robot, cur, nxt, self.sync_distance)
+                        if drives(cur, nxt) else [])
+            if blockers:
+                if self._held(out, now, blockers):
+                    return self._fail_blocked(out, now, cur, blockers, "at")
+                return self._settle(out, pose, pose_of(cur))   # hold here
+            self._released(now)
+            self.moving = True
+            self.plan_time = max(self.plan_time, cur.time)
+        elif self.check_every_tick:
+            blockers = self._blockers_ahead(cur, nxt)
+            if blockers:
+                # hold plan time, stop where we are (the drive decelerates within its limits)
+                if self._held(out, now, blockers):
+                    return self._fail_blocked(out, now, cur, blockers, "between poses")
+                out.linear = out.angular = 0.0
+                return out
+            self._released(now)
+        return None
 
     def _blockers_ahead(self, cur: Step, nxt: Step) -> List[Tuple[str, float]]:
         """timed_sync's rule from the current plan pose to the segment end, without robots
