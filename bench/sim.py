@@ -213,7 +213,11 @@ class NodeBench:
         end = len(clock)
         received = dict(counts)
         if spy is not None:
-            spy.wait(timeout=30)
+            try:        # on a loaded machine py-spy can take far longer than its duration
+                spy.wait(timeout=seconds + 60)
+            except self.subprocess.TimeoutExpired:
+                spy.kill()
+                spy.wait()
         node.send_signal(2)
         try:
             node.wait(timeout=20)
