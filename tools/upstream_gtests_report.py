@@ -37,10 +37,6 @@ EXPLAINED = {
         "deliberate: the test's plan_path has a typo (amaron) and master answers plan_parsed true for any "
         "file, publishing an empty plan; here a file that cannot be read (or lies outside the plan roots, "
         "unless ~trust_requests) is not parsed",
-    "ParsingInterfaceTests.Test6_esterel_plan_messages_published_on_plan_topic":
-        "the EsterelPlan arrives on plan_topic with master's 13 nodes; its edges are this project's plan "
-        "graph (18 on this plan), master's parser builds 21 (it keeps redundant interference edges, its "
-        "own TODO)",
     "PlanDispatchTests.Test2_published_action_dispatch":
         "needs POPF's exact plan: the latched last dispatch is checked against POPF's (action 11, "
         "duration 3); this stack's planner finds another plan",

@@ -3,8 +3,9 @@
 the four upstream packages are found, each node was started by its upstream node type and runs
 the project's node in the type's mode, every ROSPlan topic and service carries the upstream type
 name (rostopic type / rosservice type: rosplan_dispatch_msgs/ActionDispatch, not this project's
-name), upstream's service sequence runs the plan to the goal on upstream-style interfaces, and a
-subscriber joining after the plan gets its last dispatch (latched, as upstream's)."""
+name), upstream's service sequence runs the plan to the goal on upstream-style interfaces, the
+EsterelPlan on plan_topic is master's construction (its names and edges), and a subscriber joining
+after the plan gets its last dispatch (latched, as upstream's)."""
 import os
 import threading
 import unittest
@@ -15,7 +16,13 @@ import rospkg
 import rospy
 import rosservice
 import rostopic
-from rosplan_dispatch_msgs.msg import ActionDispatch, ActionFeedback
+from rosplan_dispatch_msgs.msg import (
+    ActionDispatch,
+    ActionFeedback,
+    EsterelPlan,
+    EsterelPlanEdge,
+    EsterelPlanNode,
+)
 from rosplan_dispatch_msgs.srv import DispatchService
 from std_srvs.srv import Empty
 
@@ -142,6 +149,26 @@ class UpstreamPackages(unittest.TestCase):
         self.assertGreaterEqual(len(ids), 6)
         self.assertEqual(statuses.count(ActionFeedback.ACTION_SUCCEEDED_TO_GOAL_STATE), len(ids))
         self.assertNotIn(ActionFeedback.ACTION_FAILED, statuses)
+
+    def test_3b_the_esterel_plan_on_plan_topic_is_built_by_masters_rules(self):
+        """pddl_esterel_plan_parser's EsterelPlan is master's construction (its ParsingInterfaceTests
+        Test6 counts master's edges): master's node and edge names, a start_end edge bounded by the
+        action's duration, an edge into every action node; ~plan_graph keeps this project's graph."""
+        plan = rospy.wait_for_message("/rosplan_parsing_interface/complete_plan", EsterelPlan, timeout=10)
+        own = rospy.wait_for_message("/rosplan_parsing_interface/plan_graph", EsterelPlan, timeout=10)
+        self.assertGreater(len(plan.nodes), 1, "test_3 parsed no plan")
+        self.assertEqual([n.node_id for n in plan.nodes], list(range(len(plan.nodes))))
+        self.assertEqual([n.node_id for n in own.nodes], [n.node_id for n in plan.nodes])
+        for node in plan.nodes[1:]:
+            suffix = "_start" if node.node_type == EsterelPlanNode.ACTION_START else "_end"
+            self.assertEqual(node.name, node.action.name + suffix)
+            self.assertTrue(node.edges_in, "node %d (%s) has no edge in" % (node.node_id, node.name))
+        self.assertEqual([e.edge_name for e in plan.edges], ["edge_%d" % i for i in range(len(plan.edges))])
+        for edge in plan.edges:
+            if edge.edge_type == EsterelPlanEdge.START_END_ACTION_EDGE:
+                duration = plan.nodes[edge.sink_ids[0]].action.duration or 0.001
+                self.assertAlmostEqual(edge.duration_upper_bound, duration, places=6)
+        self.assertNotEqual([e.edge_name for e in own.edges], [e.edge_name for e in plan.edges])
 
     def test_4_a_subscriber_joining_after_the_plan_gets_the_last_dispatch(self):
         """action_dispatch is latched, as upstream's (its PlanDispatchTests Test2 subscribes

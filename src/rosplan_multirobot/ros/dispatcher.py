@@ -269,7 +269,8 @@ class DispatcherNode:
         self.newest_plan_id = None          # the largest plan id received
         # ~plan_topic_type esterel (upstream's pddl_esterel_plan_dispatcher): ~plan_topic carries
         # the EsterelPlan, as upstream's esterel parser publishes it, and the plan is read from it
-        if rospy.get_param("~plan_topic_type", "complete") == "esterel":
+        self.plan_from_esterel = rospy.get_param("~plan_topic_type", "complete") == "esterel"
+        if self.plan_from_esterel:
             rospy.Subscriber(plan_topic, EsterelPlan, self.on_esterel_plan)
         else:
             rospy.Subscriber(plan_topic, CompletePlan, self.on_plan)
@@ -311,8 +312,8 @@ class DispatcherNode:
             self.graph = msg
 
     def on_esterel_plan(self, msg):
-        # the graph first: a dispatch_plan waiting for the new plan finds its graph with it
-        self.on_graph(msg)
+        # only the actions: the edges are master's construction (planning/upstream_graph.py),
+        # which orders no numeric fluent; build_core orders the actions by this project's graph
         self.on_plan(complete_plan_from_esterel(msg))
 
     def note_interface(self, robot, node):
@@ -727,7 +728,7 @@ class DispatcherNode:
                 if len(graph.steps) != len(steps):
                     return None, "the plan graph has %d actions, the plan %d" % (len(graph.steps),
                                                                                  len(steps))
-        if self.mode == "graph" and graph is None and steps:
+        if self.mode == "graph" and graph is None and steps and not self.plan_from_esterel:
             return None, "mode graph needs the plan graph of plan %d (no EsterelPlan of it)" % plan_id
         if graph is None:
             try:   # the failure policy needs the plan's dependencies in every mode

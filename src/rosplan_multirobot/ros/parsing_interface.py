@@ -8,7 +8,8 @@ the last planner text when plan_path is empty.
 
 Publishes (latched) the CompletePlan on ~plan_topic (default ~complete_plan), the EsterelPlan on
 ~plan_graph and its DOT text on ~plan_graph_dot; with ~plan_topic_type esterel (upstream's
-pddl_esterel_plan_parser) ~plan_topic carries the EsterelPlan instead, as upstream's does. The actions are grounded in the domain
+pddl_esterel_plan_parser) ~plan_topic carries instead the EsterelPlan master's parser builds
+(planning/upstream_graph.py: its edges, ids and names). The actions are grounded in the domain
 (~domain_path, or the knowledge base's own domain_path parameter when unset: upstream's parser
 reads the domain from the knowledge base) and the problem (~problem_path, or the latest text on
 ~problem_topic when ~use_problem_topic is set or no ~problem_path is given; before any problem
@@ -54,6 +55,7 @@ from rosplan_multirobot.planning import FORMATS, PlanReadError, build_plan_graph
 from rosplan_multirobot.planning.plan_file import read_plan_file
 from rosplan_multirobot.planning.steps import MAX_PLAN_ACTIONS, MAX_PLAN_BYTES
 from rosplan_multirobot.planning.trust import plan_roots, request_refusal
+from rosplan_multirobot.planning.upstream_graph import build_upstream_plan_graph
 from rosplan_multirobot.ros.kb_client import KnowledgeBaseClient, KnowledgeBaseError
 from rosplan_multirobot.ros.problem_interface import snapshot
 from rosplan_multirobot.ros.topics import absolute_name, private_name, sibling
@@ -192,10 +194,14 @@ class ParsingInterface:
             graph = build_plan_graph(domain, problem, steps)
             plan_id = self.plan_id + 1
             plan, plan_graph = complete_plan(domain, steps, plan_id), esterel_plan(domain, graph, plan_id)
+            # as upstream's pddl_esterel_plan_parser: ~plan_topic carries master's graph of the
+            # plan (its edges, ids and names); ~plan_graph keeps this project's
+            on_plan_topic = (esterel_plan(domain, build_upstream_plan_graph(domain, problem, steps), plan_id)
+                             if self.esterel_on_plan_topic else plan)
             # rospy serialises inside publish(): a field that does not fit fails half way,
             # after the message is latched, and leaves the publisher's buffer dirty for good
-            serialised(plan)
             serialised(plan_graph)
+            serialised(on_plan_topic)
         except (PddlError, PlanReadError, OSError, ValueError, KnowledgeBaseError) as error:
             return False, str(error)
         # the id is known as parsed before the plan goes out: a dispatcher that misses the
@@ -203,7 +209,7 @@ class ParsingInterface:
         self.plan_id = plan_id
         rospy.set_param(self.plan_id_param, plan_id)
         try:
-            self.plan_pub.publish(plan_graph if self.esterel_on_plan_topic else plan)
+            self.plan_pub.publish(on_plan_topic)
             self.graph_pub.publish(plan_graph)
             self.dot_pub.publish(String(data=graph.to_dot()))
         except (rospy.ROSException, genpy.SerializationError, OSError) as error:

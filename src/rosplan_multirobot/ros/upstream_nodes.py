@@ -54,13 +54,15 @@ NODE_TYPES: Dict[str, UpstreamNode] = {
     "pddl_simple_plan_parser": UpstreamNode("rosplan_planning_system", "rosplan_parsing_interface"),
     "pddl_esterel_plan_parser": UpstreamNode(
         "rosplan_planning_system", "rosplan_parsing_interface", (("plan_topic_type", "esterel"),),
-        "~plan_topic carries the EsterelPlan (no CompletePlan is published), also on ~plan_graph"),
+        "~plan_topic carries the EsterelPlan as master's parser builds it (no CompletePlan is "
+        "published); ~plan_graph carries this project's graph of the plan"),
     # upstream's simple dispatcher sends one action at a time, each when the previous one
     # completed, whatever its planned start time
     "pddl_simple_plan_dispatcher": UpstreamNode(
         "rosplan_planning_system", "rosplan_plan_dispatcher",
         (("dispatch_mode", "sequential_on_completion"), LATCHED)),
-    # upstream's esterel dispatcher takes the EsterelPlan on its plan topic
+    # upstream's esterel dispatcher takes the EsterelPlan on its plan topic (the actions of its
+    # start nodes; their order is this project's graph of them)
     "pddl_esterel_plan_dispatcher": UpstreamNode(
         "rosplan_planning_system", "rosplan_plan_dispatcher",
         (("dispatch_mode", "graph"), ("plan_topic_type", "esterel"), LATCHED)),
