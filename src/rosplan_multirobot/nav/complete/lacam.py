@@ -225,10 +225,7 @@ class _Search:
         lower = sum(start_dist)
         unreachable = [a for a, d in enumerate(start_dist) if d >= self.graph.size]
         if unreachable:
-            return SearchResult(SearchStatus.NO_SOLUTION, None, None, None, lower, 0, 0,
-                                reason="goal unreachable from start for agents %s"
-                                % ", ".join(map(str, unreachable[:10])),
-                                unreachable=unreachable)
+            return _unreachable(unreachable, lower)
         params, rng, clock = self.params, self.rng, self.clock
         deadline = (self.began + params.time_limit if params.time_limit is not None and clock
                     else None)
@@ -244,12 +241,10 @@ class _Search:
         exhausted = False
         while open_stack:
             iterations += 1
-            if deadline is not None and clock is not None and iterations % CHECK_CLOCK_EVERY == 0 \
-                    and clock() >= deadline:
-                exhausted = True
-                break
-            if max_nodes is not None and len(explored) >= max_nodes:
-                exhausted = True
+            if ((deadline is not None and clock is not None and iterations % CHECK_CLOCK_EVERY == 0
+                 and clock() >= deadline)
+                    or (max_nodes is not None and len(explored) >= max_nodes)):
+                exhausted = True        # the time or the configurations allowed
                 break
             node = open_stack[-1]
             if best is not None:
@@ -284,12 +279,7 @@ class _Search:
                 open_stack.append(self.new_node(config, node))
         elapsed = (clock() - self.began) if clock is not None else 0.0
         if best is None:
-            status = SearchStatus.BUDGET_EXHAUSTED if exhausted else SearchStatus.NO_SOLUTION
-            reason = ("stopped after %d configurations and %d iterations" % (len(explored), iterations)
-                      if exhausted else "no solution: all %d reachable configurations' constraints "
-                      "exhausted" % len(explored))
-            return SearchResult(status, None, None, None, lower, len(explored), iterations,
-                                solve_time=elapsed, reason=reason)
+            return _not_solved(exhausted, lower, len(explored), iterations, elapsed)
         paths = self._paths(best)
         soc = sum(len(p) - 1 for p in paths)
         return SearchResult(SearchStatus.SOLVED, paths, soc, max(len(p) for p in paths) - 1, lower,
@@ -318,3 +308,21 @@ class _Search:
                 end -= 1
             paths.append(path[:end])
         return paths
+
+
+def _unreachable(agents: List[int], lower: int) -> SearchResult:
+    return SearchResult(SearchStatus.NO_SOLUTION, None, None, None, lower, 0, 0,
+                        reason="goal unreachable from start for agents %s"
+                        % ", ".join(map(str, agents[:10])), unreachable=agents)
+
+
+def _not_solved(exhausted: bool, lower: int, explored: int, iterations: int,
+                elapsed: float) -> SearchResult:
+    """The answer of a search that found no solution: its budget ran out, or every reachable
+    configuration's constraints were tried."""
+    status = SearchStatus.BUDGET_EXHAUSTED if exhausted else SearchStatus.NO_SOLUTION
+    reason = ("stopped after %d configurations and %d iterations" % (explored, iterations)
+              if exhausted else "no solution: all %d reachable configurations' constraints "
+              "exhausted" % explored)
+    return SearchResult(status, None, None, None, lower, explored, iterations,
+                        solve_time=elapsed, reason=reason)
