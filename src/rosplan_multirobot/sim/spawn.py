@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 import re
 from dataclasses import dataclass
-from typing import Any, Dict, List
+from typing import Any, Dict, List, Tuple
 
 from ..angles import HEADING_YAW
 from ..safe_yaml import load_yaml
@@ -76,6 +76,30 @@ def _check_clear(world: World, x: float, y: float, radius: float, what: str) -> 
                              % (what, radius, x, y, thing))
 
 
+def _start_position(world: World, entry: Dict[str, Any], what: str) -> Tuple[float, float]:
+    """(x, y) of an entry given by x and y, a waypoint or a cell."""
+    forms: List[str] = [f for f in ("x", "waypoint", "cell") if f in entry]
+    if "y" in entry and "x" not in entry:
+        forms.append("y")
+    if len(forms) != 1 or forms == ["y"]:
+        raise SpawnError("%s: give exactly one of x and y, waypoint, or cell" % what)
+    if forms[0] == "x":
+        if "y" not in entry:
+            raise SpawnError("%s: missing key 'y'" % what)
+        return _number(entry["x"], what + ".x"), _number(entry["y"], what + ".y")
+    if forms[0] == "waypoint":
+        wp = entry["waypoint"]
+        if wp not in world.waypoints:
+            raise SpawnError("%s.waypoint: unknown waypoint %r in world %s"
+                             % (what, wp, world.name))
+        return world.waypoint_position(wp)
+    cell = entry["cell"]
+    if (not isinstance(cell, (list, tuple)) or len(cell) != 2
+            or not all(isinstance(v, int) and not isinstance(v, bool) for v in cell)):
+        raise SpawnError("%s.cell: expected [x, y] integers, got %r" % (what, cell))
+    return world.cell_center((cell[0], cell[1]))
+
+
 def parse_robots(world: World, robots: Any, radius: float = 0.18) -> List[RobotSpec]:
     if isinstance(robots, str):
         try:
@@ -99,27 +123,7 @@ def parse_robots(world: World, robots: Any, radius: float = 0.18) -> List[RobotS
         unknown = set(entry) - {"name", "x", "y", "yaw", "heading", "waypoint", "cell"}
         if unknown:
             raise SpawnError("%s: unknown key(s) %s" % (what, ", ".join(sorted(unknown))))
-        forms = [f for f in ("x", "waypoint", "cell") if f in entry]
-        if "y" in entry and "x" not in entry:
-            forms.append("y")
-        if len(forms) != 1 or forms == ["y"]:
-            raise SpawnError("%s: give exactly one of x and y, waypoint, or cell" % what)
-        if forms[0] == "x":
-            if "y" not in entry:
-                raise SpawnError("%s: missing key 'y'" % what)
-            x, y = _number(entry["x"], what + ".x"), _number(entry["y"], what + ".y")
-        elif forms[0] == "waypoint":
-            wp = entry["waypoint"]
-            if wp not in world.waypoints:
-                raise SpawnError("%s.waypoint: unknown waypoint %r in world %s"
-                                 % (what, wp, world.name))
-            x, y = world.waypoint_position(wp)
-        else:
-            cell = entry["cell"]
-            if (not isinstance(cell, (list, tuple)) or len(cell) != 2
-                    or not all(isinstance(v, int) and not isinstance(v, bool) for v in cell)):
-                raise SpawnError("%s.cell: expected [x, y] integers, got %r" % (what, cell))
-            x, y = world.cell_center((cell[0], cell[1]))
+        x, y = _start_position(world, entry, what)
         cell = world.cell_of(x, y)
         if not world.in_bounds(cell) or world.is_wall(cell):
             raise SpawnError("%s: start (%.2f, %.2f) is in cell %s, which is %s"
