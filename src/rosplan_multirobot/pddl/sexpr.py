@@ -25,6 +25,20 @@ class SList(List[Union[Sym, "SList"]]):
 Node = Union[Sym, SList]
 
 
+def _open_list(stack: List[SList], ended: bool, filename: str, line: int, column: int) -> None:
+    """A '(' at line:column: a new list inside the innermost open one (`ended`: the top-level
+    list is complete already)."""
+    if ended and not stack:
+        raise PddlError("unexpected text after the end of the definition", filename, line, column)
+    node = SList()
+    node.line, node.column = line, column
+    if len(stack) >= MAX_DEPTH:
+        raise PddlError("parentheses nested deeper than %d levels" % MAX_DEPTH, filename, line, column)
+    if stack:
+        stack[-1].append(node)
+    stack.append(node)
+
+
 def read_sexpr(text: str, filename: str = "<string>") -> SList:
     """Parse text holding exactly one top-level list (comments start with ';')."""
     stack: List[SList] = []
@@ -47,15 +61,7 @@ def read_sexpr(text: str, filename: str = "<string>") -> SList:
                 i += 1
             continue
         if ch == "(":
-            if top is not None and not stack:
-                raise PddlError("unexpected text after the end of the definition", filename, line, column)
-            node = SList()
-            node.line, node.column = line, column
-            if len(stack) >= MAX_DEPTH:
-                raise PddlError("parentheses nested deeper than %d levels" % MAX_DEPTH, filename, line, column)
-            if stack:
-                stack[-1].append(node)
-            stack.append(node)
+            _open_list(stack, top is not None, filename, line, column)
             i += 1
             column += 1
             continue
