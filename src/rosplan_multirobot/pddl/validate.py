@@ -8,7 +8,7 @@ every happening strictly inside a step's interval; the goal must hold at the end
 from dataclasses import dataclass
 from enum import Enum
 from functools import cached_property
-from typing import Dict, List, Sequence, Set, Tuple
+from typing import Dict, List, Sequence, Set, Tuple, Union
 
 from .grounding import GroundAction, GroundActionError, ground_action
 from .model import Domain, Problem, When
@@ -106,23 +106,9 @@ def validate_plan(domain: Domain, problem: Problem, steps: Sequence[PlanStep],
     def fail(reason: str) -> ValidationResult:
         return ValidationResult(False, reason, state)
 
-    events: List[_Event] = []
-    for i, step in enumerate(steps):
-        try:
-            action = ground_action(domain, problem, step.name, step.args)
-        except GroundActionError as e:
-            return fail("step %d (%s): %s" % (i + 1, step.text(), e))
-        if step.start < -SAME_TIME:
-            return fail("step %d (%s): negative start time" % (i + 1, step.text()))
-        if action.durative:
-            if step.duration <= 0:
-                return fail("step %d (%s): a durative action needs a positive duration" % (i + 1, step.text()))
-            events.append(_Event(step.start, EventKind.START, i, step, action))
-            events.append(_Event(step.start + step.duration, EventKind.END, i, step, action))
-        else:
-            events.append(_Event(step.start, EventKind.INSTANT, i, step, action))
-    events.sort(key=lambda e: (e.time, 0 if e.kind is EventKind.END else 1, e.index))
-
+    events = _events(domain, problem, steps)
+    if isinstance(events, str):
+        return fail(events)
     active: Dict[int, _Event] = {}
     merge = epsilon / 10.0
     i = 0
@@ -133,39 +119,81 @@ def validate_plan(domain: Domain, problem: Problem, steps: Sequence[PlanStep],
         group = events[i:j]
         t = number_text(round(group[0].time, 6))
         # Simultaneous semantics: every condition is read in the state before the happening.
-        for ev in group:
-            if ev.kind is EventKind.START:
-                why = ev.action.duration_ok(state, ev.step.duration)
-                if why:
-                    return fail("%s at t=%s: %s" % (ev.describe(), t, why))
-            false = ev.action.unsatisfied(ev.when, state, ev.step.duration)
-            if false:
-                return fail("%s at t=%s: %s condition false: %s"
-                            % (ev.describe(), t, ev.when.value.replace("_", " "), ", ".join(false)))
-        for a, e1 in enumerate(group):
-            for e2 in group[a + 1:]:
-                what = _interfere(e1, e2) if e1.index != e2.index else ""
-                if what:
-                    return fail("mutex at t=%s: %s and %s interfere on %s (separate them by at least "
-                                "epsilon=%s)" % (t, e1.describe(), e2.describe(), what, number_text(epsilon)))
-        # Non-interfering events commute, so applying them one by one is the simultaneous effect.
-        for ev in group:
-            try:
-                ev.action.apply(ev.when, state, ev.step.duration)
-            except GroundActionError as e:
-                return fail("%s at t=%s: %s" % (ev.describe(), t, e))
-            if ev.kind is EventKind.START:
-                active[ev.index] = ev
-            elif ev.kind is EventKind.END:
-                active.pop(ev.index, None)
-        for ev in active.values():
-            false = ev.action.unsatisfied(When.OVER_ALL, state, ev.step.duration)
-            if false:
-                return fail("over all condition of step %d (%s) false after t=%s: %s"
-                            % (ev.index + 1, ev.step.text(), t, ", ".join(false)))
+        why = (_false_condition(group, state, t) or _mutex(group, t, epsilon)
+               or _apply(group, state, active, t))
+        if why:
+            return fail(why)
         i = j
 
     missing = problem.goal.unsatisfied(state)
     if missing:
         return fail("goal not reached at the end of the plan: %s" % ", ".join(missing))
     return ValidationResult(True, "plan valid (%d steps)" % len(steps), state)
+
+
+def _events(domain: Domain, problem: Problem, steps: Sequence[PlanStep]) -> Union[List[_Event], str]:
+    """The plan's happenings in time order (ends before starts at one time), or why a step
+    cannot be one."""
+    events: List[_Event] = []
+    for i, step in enumerate(steps):
+        try:
+            action = ground_action(domain, problem, step.name, step.args)
+        except GroundActionError as e:
+            return "step %d (%s): %s" % (i + 1, step.text(), e)
+        if step.start < -SAME_TIME:
+            return "step %d (%s): negative start time" % (i + 1, step.text())
+        if action.durative:
+            if step.duration <= 0:
+                return "step %d (%s): a durative action needs a positive duration" % (i + 1, step.text())
+            events.append(_Event(step.start, EventKind.START, i, step, action))
+            events.append(_Event(step.start + step.duration, EventKind.END, i, step, action))
+        else:
+            events.append(_Event(step.start, EventKind.INSTANT, i, step, action))
+    events.sort(key=lambda e: (e.time, 0 if e.kind is EventKind.END else 1, e.index))
+    return events
+
+
+def _false_condition(group: Sequence[_Event], state: State, t: str) -> str:
+    """The first condition of the happening `group` (at time text t) false in `state`, or ""."""
+    for ev in group:
+        if ev.kind is EventKind.START:
+            why = ev.action.duration_ok(state, ev.step.duration)
+            if why:
+                return "%s at t=%s: %s" % (ev.describe(), t, why)
+        false = ev.action.unsatisfied(ev.when, state, ev.step.duration)
+        if false:
+            return ("%s at t=%s: %s condition false: %s"
+                    % (ev.describe(), t, ev.when.value.replace("_", " "), ", ".join(false)))
+    return ""
+
+
+def _mutex(group: Sequence[_Event], t: str, epsilon: float) -> str:
+    """Two events of different steps in the happening that interfere, or ""."""
+    for a, e1 in enumerate(group):
+        for e2 in group[a + 1:]:
+            what = _interfere(e1, e2) if e1.index != e2.index else ""
+            if what:
+                return ("mutex at t=%s: %s and %s interfere on %s (separate them by at least "
+                        "epsilon=%s)" % (t, e1.describe(), e2.describe(), what, number_text(epsilon)))
+    return ""
+
+
+def _apply(group: Sequence[_Event], state: State, active: Dict[int, _Event], t: str) -> str:
+    """Apply the happening to `state` and `active` (the durative steps running); an effect that
+    fails, or a running step's over-all condition false after it, or ""."""
+    # Non-interfering events commute, so applying them one by one is the simultaneous effect.
+    for ev in group:
+        try:
+            ev.action.apply(ev.when, state, ev.step.duration)
+        except GroundActionError as e:
+            return "%s at t=%s: %s" % (ev.describe(), t, e)
+        if ev.kind is EventKind.START:
+            active[ev.index] = ev
+        elif ev.kind is EventKind.END:
+            active.pop(ev.index, None)
+    for ev in active.values():
+        false = ev.action.unsatisfied(When.OVER_ALL, state, ev.step.duration)
+        if false:
+            return ("over all condition of step %d (%s) false after t=%s: %s"
+                    % (ev.index + 1, ev.step.text(), t, ", ".join(false)))
+    return ""
