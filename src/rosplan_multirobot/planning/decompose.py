@@ -34,7 +34,7 @@ import os
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from itertools import product
-from typing import Callable, Dict, FrozenSet, Iterable, List, Mapping, Optional, Sequence, Set, Tuple
+from typing import Callable, Dict, FrozenSet, Iterable, List, Mapping, Optional, Sequence, Set, Tuple, Union
 
 from rosplan_multirobot.pddl import Domain, PddlError, PlanStep, Problem, State, validate_plan
 from rosplan_multirobot.pddl.model import And, Atom, Condition, UndefinedFluent
@@ -130,6 +130,20 @@ class Decomposition:
 
 
 # ---------------------------------------------------------------- 1. split detection
+def _starts(problem: Problem, vocab: Vocabulary, robots: Sequence[str]) -> Union[Dict[str, str], str]:
+    """robot -> its one initial place, or why a robot has none or two."""
+    start: Dict[str, str] = {}
+    for fact in problem.init.facts:
+        if fact[0] == vocab.at and len(fact) == 3 and fact[1] in robots:
+            if fact[1] in start:
+                return "robot %s is at two places initially" % fact[1]
+            start[fact[1]] = fact[2]
+    missing = [r for r in robots if r not in start]
+    if missing:
+        return "robot(s) %s have no initial %s" % (", ".join(missing), vocab.at)
+    return start
+
+
 def find_split(domain: Domain, problem: Problem) -> Tuple[Optional[Split], str]:
     """(the split, '') or (None, why the problem does not split)."""
     robot_types = _robot_types(domain, problem)
@@ -147,15 +161,9 @@ def find_split(domain: Domain, problem: Problem) -> Tuple[Optional[Split], str]:
     if atoms is None:
         return None, "the goal is not a conjunction of atoms"
     waypoint = vocab.waypoint_type
-    start: Dict[str, str] = {}
-    for fact in problem.init.facts:
-        if fact[0] == vocab.at and len(fact) == 3 and fact[1] in robots:
-            if fact[1] in start:
-                return None, "robot %s is at two places initially" % fact[1]
-            start[fact[1]] = fact[2]
-    missing = [r for r in robots if r not in start]
-    if missing:
-        return None, "robot(s) %s have no initial %s" % (", ".join(missing), vocab.at)
+    start = _starts(problem, vocab, robots)
+    if isinstance(start, str):
+        return None, start
     graph = _connections(problem, vocab)
     reachable = _reachable(graph, start.values())
     # a goal that holds already is left alone, unless it names a robot (its robot must be back
