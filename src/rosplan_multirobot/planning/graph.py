@@ -338,6 +338,13 @@ class _Conflicts:
             self._edge(first, later, reason)
 
     def link(self, later: _Happening) -> None:
+        touched = self._link_atoms(later)
+        self._reduce(later, touched)
+        self._link_fluents(later)
+
+    def _link_atoms(self, later: _Happening) -> Dict[AtomKey, _AtomSides]:
+        """The edges into `later` for its conditions and effects; the sides of the atoms it
+        touches."""
         touched: Dict[AtomKey, _AtomSides] = {}
         for positive, atom in sorted(later.needs):
             sides = touched[atom] = self.atoms.setdefault(atom, _AtomSides())
@@ -348,7 +355,10 @@ class _Conflicts:
             sides = touched[atom] = self.atoms.setdefault(atom, _AtomSides())
             self._link_all(sides.writers[not add], later, _atom_text(atom))
             self._link_all(sides.needs[not add], later, _atom_text(atom))
-        # every edge into `later` is known now: drop what it stands in for, then add it
+        return touched
+
+    def _reduce(self, later: _Happening, touched: Dict[AtomKey, _AtomSides]) -> None:
+        """Every edge into `later` is known now: drop what it stands in for, then add it."""
         node_id = later.node.node_id
         before = self.builder.sources_of(node_id)
         if later.node.kind == ACTION_END:
@@ -371,6 +381,9 @@ class _Conflicts:
                 sides.add(sides.unsupported[add], later)
             for positive in needs:
                 sides.add(sides.needs[positive], later)
+
+    def _link_fluents(self, later: _Happening) -> None:
+        """The edges into `later` from the last writer and readers of the fluents it uses."""
         for fluent in sorted(later.reads | later.changes):
             chain = self.fluents.setdefault(fluent, _FluentRuns())
             if chain.writer is not None:
