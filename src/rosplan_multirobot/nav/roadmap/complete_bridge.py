@@ -158,6 +158,25 @@ def timed_poses(centre: Centre, cell_paths: Sequence[Sequence[Cell]], poses: Seq
     return out
 
 
+def _search_grid(grid: Grid, centre: Centre, table: TrajectoryTable) -> Tuple[Grid, Dict[Cell, str]]:
+    """The grid with, as obstacles, the cells within the safety distance of where the table's
+    robots stay for good; cell -> the robot that holds it."""
+    safety = table.safety_distance
+    search = Grid(grid.width, grid.height, [], name=grid.name)
+    search.free = bytearray(grid.free)
+    holder_of: Dict[Cell, str] = {}
+    for robot in table.robots:
+        traj = table.trajectory(robot)
+        assert traj is not None        # one of the table's robots
+        gx, gy = traj.goal
+        for cid in range(grid.num_cells):
+            cell = grid.cell_of(cid)
+            if search.free[cid] and math.dist(centre(cell), (gx, gy)) < safety - 1e-9:
+                search.free[cid] = 0
+                holder_of[cell] = robot
+    return search, holder_of
+
+
 def plan_complete_roadmap(grid: Grid, centre: Centre, cell_size: float, table: TrajectoryTable,
                           movers: Sequence[PoseMover], slots: Dict[Cell, Tuple[Cell, ...]],
                           limits: MotionLimits, params: CompleteParams,
@@ -173,19 +192,7 @@ def plan_complete_roadmap(grid: Grid, centre: Centre, cell_size: float, table: T
         return RoadmapCompletePlan(False, "cells of %.2f m are narrower than the safety distance "
                                    "%.2f m: robots in neighbouring cells would touch"
                                    % (cell_size, safety))
-    # obstacles: the cells within the safety distance of where the others stay for good
-    search = Grid(grid.width, grid.height, [], name=grid.name)
-    search.free = bytearray(grid.free)
-    holder_of: Dict[Cell, str] = {}
-    for robot in table.robots:
-        traj = table.trajectory(robot)
-        assert traj is not None        # one of the table's robots
-        gx, gy = traj.goal
-        for cid in range(grid.num_cells):
-            cell = grid.cell_of(cid)
-            if search.free[cid] and math.dist(centre(cell), (gx, gy)) < safety - 1e-9:
-                search.free[cid] = 0
-                holder_of[cell] = robot
+    search, holder_of = _search_grid(grid, centre, table)
     for m in movers:
         if not search.is_free(m.start):
             why = ("held for good by %s" % holder_of[m.start] if m.start in holder_of
