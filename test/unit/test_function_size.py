@@ -12,11 +12,6 @@ MAX_LINES = 80
 # Folders of the package not held to the bound yet (ros/ is being split by role, issue 29 item 1);
 # remove a name once the folder passes.
 EXEMPT = ("ros",)
-# Functions over the bound still to be split (issue 29 item 4); remove each once it passes.
-NOT_YET = {
-    ("nav/roadmap/search.py", "plan"),
-    ("nav/roadmap/search.py", "_by_intervals"),
-}
 
 Long = Tuple[str, str, int, int]    # (file, function, line of its def, length in lines)
 
@@ -43,7 +38,7 @@ def package_long_functions() -> List[Long]:
 
 
 def test_no_function_of_the_package_is_over_80_lines():
-    found = [f for f in package_long_functions() if (f[0], f[1]) not in NOT_YET]
+    found = package_long_functions()
     assert found == [], "functions over %d lines (split them into named helpers):\n%s" % (
         MAX_LINES, "\n".join("  %s:%d %s: %d lines" % (f, line, name, n) for f, name, line, n in found))
 

@@ -32,7 +32,7 @@ import math
 from dataclasses import dataclass, field
 from heapq import heappop, heappush
 from itertools import pairwise
-from typing import Callable, Collection, Dict, List, Optional, Sequence, Set, Tuple
+from typing import Callable, Collection, Dict, List, Optional, Sequence, Set, Tuple, Union
 
 from ..navigator import Outcome
 from .geometry import Point, allowed_distance, point_segment_distance
@@ -99,9 +99,51 @@ class RoadmapPlanner:
         """overruled: robots standing without a path that this plan may ignore (they are given
         yield moves). disabled: roadmap edges (both directions) that may not be used (through
         closed doors)."""
-        rm, lim = self.roadmap, self.limits
-        safety = table.safety_distance
-        start_yaw = wrap_angle(start_yaw)
+        request = self._admit(table, robot, start, goal, start_time, overruled, disabled)
+        if isinstance(request, RoadmapPlan):
+            return request
+        rm, t0 = self.roadmap, start_time
+        s, g, names, others, keep = request.s, request.g, request.names, request.others, request.keep
+        h = self._in_ticks(request.dist)
+        # from static_tick on, everybody stands still: the distance around where they stand
+        static_tick = self._ticks(max(max((o.end_time for o in others), default=t0) - t0, 0.0))
+        still_dist = rm.distances_to(g, [o.goal for o in others], [k - EPS for k in keep],
+                                     disabled)
+        h_still = self._in_ticks(still_dist)
+        latest = self._latest_ticks(g, others, keep, t0, disabled)
+        if latest[s] < 0 and not (static_tick == 0 and math.isinf(h_still[s])):
+            return RoadmapPlan(None, "no collision-free path: where %s park cut the goal off "
+                               "before the robot can get there" % ", ".join(names),
+                               outcome=Outcome.BLOCKED, blocking=set(names))
+        if static_tick == 0 and math.isinf(h_still[s]):
+            return RoadmapPlan(None, "no collision-free path: robots standing still (%s) cut "
+                               "the goal off" % ", ".join(names), outcome=Outcome.BLOCKED,
+                               blocking=set(names))
+        # Robots already standing still at t0 for good (standing without a path, or parked)
+        # are static obstacles: the edges too close to them are left out when met, instead of
+        # being pushed and refused at every tick.
+        still_points = [(o.goal, k) for o, k in zip(others, keep, strict=True) if o.end_time <= t0]
+        moving = [(n, o) for n, o in zip(names, others, strict=True) if o.end_time > t0]
+        in_the_way: Set[str] = set()
+        free_motion, parks_safely = _motion_checks([o for _, o in moving], [n for n, _ in moving],
+                                                   table.safety_distance, goal, in_the_way)
+        # (v, w) -> ticks to drive the edge, filled as edges are met
+        drive_ticks: Dict[Tuple[int, int], int] = {}
+        moves_from = self._moves(h, disabled, _still_checker(rm.points, still_points), drive_ticks)
+        # node: (vertex, previous vertex or -1, tick, yaw); parent links index into `nodes`
+        space = _Space(
+            [(s, -1, 0, wrap_angle(start_yaw), -1)],
+            [(h[s] if static_tick else h_still[s], 0, 0)],   # (f, -tick, node index)
+            g, t0, static_tick, h, h_still, latest, drive_ticks, moves_from, free_motion,
+            parks_safely, still_dist, disabled, in_the_way, names, others)
+        return self._by_intervals(space) if self.safe_intervals else self._by_ticks(space)
+
+    def _admit(self, table: TrajectoryTable, robot: str, start: Point, goal: Point,
+               t0: float, overruled: Collection[str],
+               disabled: Collection[Tuple[int, int]]) -> Union[RoadmapPlan, _Request]:
+        """The request's vertices and the other robots, or the refusal known before any search
+        (an end off the roadmap or cut off on it, a goal beside a parking, a start too near)."""
+        rm, safety = self.roadmap, table.safety_distance
         try:
             s = rm.attach(start)
         except ValueError as e:
@@ -117,13 +159,11 @@ class RoadmapPlanner:
                                outcome=Outcome.DISCONNECTED)
         others = [t for _, t in table.others(robot, overruled)]
         names = [r for r, _ in table.others(robot, overruled)]
-        others_all = list(others)
         for name, other in zip(names, others, strict=True):
             d = math.dist(other.goal, goal)
             if d < safety:
                 return RoadmapPlan(None, "the goal is within %.2f m of where %s parks for good"
                                    % (d, name), outcome=Outcome.BLOCKED, blocking={name})
-        t0 = start_time
         # A robot standing still from t0 on and already nearer than the safety distance (both
         # stopped too close) only has to be kept from coming nearer than it is now.
         keep = [allowed_distance(safety, math.dist(o.goal, start)) if o.end_time <= t0
@@ -133,69 +173,22 @@ class RoadmapPlanner:
             if d < limit:
                 return RoadmapPlan(None, "the start is within %.2f m of %s at t=%.2f s"
                                    % (d, name, t0), outcome=Outcome.BLOCKED, blocking={name})
+        return _Request(s, g, dist, names, others, keep)
 
-        tick = lim.tick
+    def _in_ticks(self, lengths: Sequence[float]) -> List[float]:
+        """Roadmap lengths as whole ticks of driving at full speed (rounded down: admissible)."""
+        speed, tick = self.limits.speed, self.limits.tick
+        return [math.inf if math.isinf(d) else int(math.floor(d / speed / tick + 1e-9))
+                for d in lengths]
 
-        def in_ticks(lengths: Sequence[float]) -> List[float]:
-            return [math.inf if math.isinf(d) else int(math.floor(d / lim.speed / tick + 1e-9))
-                    for d in lengths]
-
-        h = in_ticks(dist)
-        # from static_tick on, everybody stands still: the distance around where they stand
-        static_tick = self._ticks(max(max((o.end_time for o in others), default=t0) - t0, 0.0))
-        still_dist = rm.distances_to(g, [o.goal for o in others], [k - EPS for k in keep],
-                                     disabled)
-        h_still = in_ticks(still_dist)
-        latest = self._latest_ticks(g, others, keep, t0, disabled)
-        points, adjacency = rm.points, rm.adjacency
-        # Robots already standing still at t0 for good (standing without a path, or parked)
-        # are static obstacles: the edges too close to them are left out when met, instead of
-        # being pushed and refused at every tick.
-        still_points = [(o.goal, k) for o, k in zip(others, keep, strict=True) if o.end_time <= t0]
-        moving = [(n, o) for n, o in zip(names, others, strict=True) if o.end_time > t0]
-        others = [o for _, o in moving]
-        moving_names = [n for n, _ in moving]
-        in_the_way: Set[str] = set()
-        # (v, w) -> keeps the safety distance from the still robots
-        edge_clear: Dict[Tuple[int, int], bool] = {}
-
-        def clear_of_still(v: int, w: int) -> bool:
-            ok = edge_clear.get((v, w))
-            if ok is None:
-                (ax, ay), (bx, by) = points[v], points[w]
-                ok = edge_clear[v, w] = edge_clear[w, v] = all(
-                    point_segment_distance(px, py, ax, ay, bx, by) >= limit - EPS
-                    for (px, py), limit in still_points)
-            return ok
-
-        # (v, w) -> ticks to drive the edge, filled as edges are met
-        drive_ticks: Dict[Tuple[int, int], int] = {}
-        turn_rate = lim.turn_speed * tick
-
-        motion_index = MotionIndex(others)
-
-        def free_motion(ta: float, tb: float, a: Point, b: Point) -> bool:
-            xmin, xmax = (a[0], b[0]) if a[0] <= b[0] else (b[0], a[0])
-            ymin, ymax = (a[1], b[1]) if a[1] <= b[1] else (b[1], a[1])
-            for k in motion_index.near(ta, tb, xmin, ymin, xmax, ymax, safety):
-                if others[k].min_distance_to_motion(ta, tb, a, b) < safety - EPS:
-                    in_the_way.add(moving_names[k])
-                    return False
-            return True
-
-        def parks_safely(t: float) -> bool:
-            for k, other in enumerate(others):
-                if other.min_distance_after(t, goal) < safety - EPS:
-                    in_the_way.add(moving_names[k])
-                    return False
-            return True
-
-        bins = self.heading_bins
-        width = 2 * math.pi / bins
-
-        def sector(yaw: float) -> int:
-            return 0 if bins == 1 else int((yaw + math.pi) / width) % bins
-
+    def _moves(self, h: List[float], disabled: Collection[Tuple[int, int]],
+               clear_of_still: Callable[[int, int], bool],
+               drive_ticks: Dict[Tuple[int, int], int]) -> Callable[[int, int, float], List[_Move]]:
+        """moves_from(v, prev, yaw): the moves out of v for a robot that came along (prev, v)."""
+        lim = self.limits
+        points, adjacency = self.roadmap.points, self.roadmap.adjacency
+        turn_rate = lim.turn_speed * lim.tick
+        sector = _sectors(self.heading_bins)
         # The moves out of a vertex depend only on the edge the robot came along (its yaw):
         # (previous vertex, vertex) -> [(next vertex, ticks of turn + drive, yaw after, its
         # sector)], filtered once per search (disabled edges, edges too near robots standing
@@ -220,23 +213,18 @@ class RoadmapPlanner:
                                   sector(new_yaw)))
             return found
 
-        # node: (vertex, previous vertex or -1, tick, yaw); parent links index into `nodes`
-        nodes: List[_Node] = [(s, -1, 0, start_yaw, -1)]
-        if latest[s] < 0 and not (static_tick == 0 and math.isinf(h_still[s])):
-            return RoadmapPlan(None, "no collision-free path: where %s park cut the goal off "
-                               "before the robot can get there" % ", ".join(names),
-                               outcome=Outcome.BLOCKED, blocking=set(names))
-        if static_tick == 0 and math.isinf(h_still[s]):
-            return RoadmapPlan(None, "no collision-free path: robots standing still (%s) cut "
-                               "the goal off" % ", ".join(names), outcome=Outcome.BLOCKED,
-                               blocking=set(names))
-        heap = [(h[s] if static_tick else h_still[s], 0, 0)]   # (f, -tick, node index)
+        return moves_from
+
+    def _by_ticks(self, sp: _Space) -> RoadmapPlan:
+        """The search tick by tick (safe_intervals=False): a state per vertex, heading sector
+        and tick, a wait of one tick a move."""
+        nodes, heap, g, t0, static_tick = sp.nodes, sp.heap, sp.g, sp.t0, sp.static_tick
+        h, h_still, latest, drive_ticks = sp.h, sp.h_still, sp.latest, sp.drive_ticks
+        moves_from, free_motion, parks_safely = sp.moves_from, sp.free_motion, sp.parks_safely
+        points, tick, bins = self.roadmap.points, self.limits.tick, self.heading_bins
+        sector = _sectors(bins)
         closed = set()
         expansions = 0
-        if self.safe_intervals:
-            return self._by_intervals(
-                nodes, heap, g, t0, static_tick, h, h_still, latest, drive_ticks, moves_from,
-                free_motion, parks_safely, still_dist, disabled, in_the_way, names, others_all)
         while heap:
             _, _, idx = heappop(heap)
             v, prev, k, yaw, parent = nodes[idx]
@@ -261,7 +249,7 @@ class RoadmapPlanner:
             if v == g and parks_safely(t0 + k * tick):
                 return self._result(nodes, idx, t0, expansions)
             if k >= static_tick:   # nobody moves any more: the rest is a static path
-                return self._result(nodes, self._still_tail(nodes, idx, still_dist, disabled),
+                return self._result(nodes, self._still_tail(nodes, idx, sp.still_dist, sp.disabled),
                                     t0, expansions)
             # wait one tick
             hv = h[v] if k + 1 < static_tick else h_still[v]
@@ -278,63 +266,29 @@ class RoadmapPlanner:
         if expansions > self.max_expansions:
             return RoadmapPlan(None, "search limit of %d expansions reached" % self.max_expansions,
                                expansions, outcome=Outcome.SEARCH_LIMIT)
-        return self._no_path(in_the_way, names, others_all, math.isinf(h_still[s]), t0,
-                             t0 + static_tick * tick, expansions)
+        return self._no_path(sp.in_the_way, sp.names, sp.others_all, math.isinf(h_still[nodes[0][0]]),
+                             t0, t0 + static_tick * tick, expansions)
 
-    def _by_intervals(self, nodes: List[_Node], heap: List[Tuple[float, int, int]], g: int,
-                      t0: float, static_tick: int, h: List[float], h_still: List[float],
-                      latest: List[float], drive_ticks: Dict[Tuple[int, int], int],
-                      moves_from: Callable[[int, int, float], List[_Move]],
-                      free_motion: Callable[[float, float, Point, Point], bool],
-                      parks_safely: Callable[[float], bool], still_dist: List[float],
-                      disabled: Collection[Tuple[int, int]], in_the_way: Set[str],
-                      names: Sequence[str], others_all: Sequence[Trajectory]) -> RoadmapPlan:
+    def _by_intervals(self, sp: _Space) -> RoadmapPlan:
         """The search by safe intervals (SIPP, Phillips and Likhachev 2011, on ticks): a state is
         a vertex and one of its safe intervals -- the ticks it may stand there with nobody
         within the safety distance -- reached at its earliest tick. Its moves leave at the
         earliest tick from which the turn and the drive are free, and again after each arrival
         interval of the next vertex, instead of one state per tick of waiting. The moves,
-        checks and bounds are the tick search's (plan), so it finds the same paths' arrivals,
-        with far fewer states and no heap entry per wait."""
+        checks and bounds are the tick search's (_by_ticks), so it finds the same paths'
+        arrivals, with far fewer states and no heap entry per wait."""
+        nodes, heap, g, t0, static_tick = sp.nodes, sp.heap, sp.g, sp.t0, sp.static_tick
+        h, h_still, latest, drive_ticks = sp.h, sp.h_still, sp.latest, sp.drive_ticks
+        moves_from, free_motion, parks_safely = sp.moves_from, sp.free_motion, sp.parks_safely
         points, tick = self.roadmap.points, self.limits.tick
         closed: Set[Tuple[int, int]] = set()
         expansions = 0
+        interval_end = _interval_ends(points, free_motion, t0, tick)
 
         def bound(v: int) -> int:
             # the last tick a wait at v may end: its latest tick, and the still time
             lv = latest[v]
             return static_tick if lv >= static_tick else int(math.floor(lv + EPS))
-
-        ends: Dict[Tuple[int, int], int] = {}
-
-        def interval_end(v: int, k: int, limit: int) -> int:
-            # the last tick K <= limit with standing at v free over [k, K] (k when it is not)
-            if limit <= k:
-                return k
-            known = ends.get((v, k))
-            if known is None:
-                known = ends[v, k] = scan_end(v, k, limit)
-            return known
-
-        def scan_end(v: int, k: int, limit: int) -> int:
-            p = points[v]
-            lo, step = k, 1
-            while True:
-                nxt = min(lo + step, limit)
-                if not free_motion(t0 + lo * tick, t0 + nxt * tick, p, p):
-                    hi = nxt
-                    break
-                lo = nxt
-                if lo >= limit:
-                    return lo
-                step *= 2
-            while hi - lo > 1:
-                mid = (lo + hi) // 2
-                if free_motion(t0 + lo * tick, t0 + mid * tick, p, p):
-                    lo = mid
-                else:
-                    hi = mid
-            return lo
 
         while heap:
             _, _, idx = heappop(heap)
@@ -351,7 +305,7 @@ class RoadmapPlanner:
             if v == g and parks_safely(t0 + k * tick):
                 return self._result(nodes, idx, t0, expansions)
             if k >= static_tick:   # nobody moves any more: the rest is a static path
-                return self._result(nodes, self._still_tail(nodes, idx, still_dist, disabled),
+                return self._result(nodes, self._still_tail(nodes, idx, sp.still_dist, sp.disabled),
                                     t0, expansions)
             if end >= static_tick and not math.isinf(h_still[v]):
                 # wait here until everybody stands still, then the static path
@@ -379,7 +333,7 @@ class RoadmapPlanner:
                         heappush(heap, (nk + hw, -nk, len(nodes) - 1))
                     # arrivals within that interval of w are no better: leave after it ends
                     depart = max(depart + 1, arrived + 1 - dk)
-        return self._no_path(in_the_way, names, others_all, math.isinf(h_still[nodes[0][0]]),
+        return self._no_path(sp.in_the_way, sp.names, sp.others_all, math.isinf(h_still[nodes[0][0]]),
                              t0, t0 + static_tick * tick, expansions)
 
     @staticmethod
@@ -489,3 +443,128 @@ class RoadmapPlanner:
             poses.append(TimedPose(t0 + k * tick, qx, qy, yaw))
             vertices.append(v)
         return RoadmapPlan(Trajectory(poses), "", expansions, vertices)
+
+
+@dataclass
+class _Request:
+    """A request past the checks before the search: its vertices and the other robots."""
+    s: int
+    g: int
+    dist: List[float]               # roadmap distance to g, per vertex
+    names: List[str]                # the other robots ...
+    others: List[Trajectory]        # ... their trajectories ...
+    keep: List[float]               # ... and the distance to keep from each
+
+
+@dataclass
+class _Space:
+    """What both searches share, built once per request by plan: the open list, the bounds and
+    heuristics, and the closures over the other robots' trajectories."""
+    nodes: List[_Node]
+    heap: List[Tuple[float, int, int]]
+    g: int
+    t0: float
+    static_tick: int
+    h: List[float]
+    h_still: List[float]
+    latest: List[float]
+    drive_ticks: Dict[Tuple[int, int], int]
+    moves_from: Callable[[int, int, float], List[_Move]]
+    free_motion: Callable[[float, float, Point, Point], bool]
+    parks_safely: Callable[[float], bool]
+    still_dist: List[float]
+    disabled: Collection[Tuple[int, int]]
+    in_the_way: Set[str]            # filled by the checks: the robots met in the way
+    names: Sequence[str]
+    others_all: Sequence[Trajectory]
+
+
+def _sectors(bins: int) -> Callable[[float], int]:
+    """sector(yaw): which of `bins` heading sectors a yaw falls in."""
+    width = 2 * math.pi / bins
+
+    def sector(yaw: float) -> int:
+        return 0 if bins == 1 else int((yaw + math.pi) / width) % bins
+
+    return sector
+
+
+def _still_checker(points: Sequence[Point],
+                   still_points: Sequence[Tuple[Point, float]]) -> Callable[[int, int], bool]:
+    """clear_of_still(v, w): does edge (v, w) keep the distance from every robot standing still?"""
+    # (v, w) -> keeps the safety distance from the still robots
+    edge_clear: Dict[Tuple[int, int], bool] = {}
+
+    def clear_of_still(v: int, w: int) -> bool:
+        ok = edge_clear.get((v, w))
+        if ok is None:
+            (ax, ay), (bx, by) = points[v], points[w]
+            ok = edge_clear[v, w] = edge_clear[w, v] = all(
+                point_segment_distance(px, py, ax, ay, bx, by) >= limit - EPS
+                for (px, py), limit in still_points)
+        return ok
+
+    return clear_of_still
+
+
+def _motion_checks(others: List[Trajectory], names: Sequence[str], safety: float, goal: Point,
+                   in_the_way: Set[str]) -> Tuple[Callable[[float, float, Point, Point], bool],
+                                                  Callable[[float], bool]]:
+    """(free_motion, parks_safely) against the moving robots; each adds the robot that refused
+    a motion to `in_the_way`."""
+    motion_index = MotionIndex(others)
+
+    def free_motion(ta: float, tb: float, a: Point, b: Point) -> bool:
+        xmin, xmax = (a[0], b[0]) if a[0] <= b[0] else (b[0], a[0])
+        ymin, ymax = (a[1], b[1]) if a[1] <= b[1] else (b[1], a[1])
+        for k in motion_index.near(ta, tb, xmin, ymin, xmax, ymax, safety):
+            if others[k].min_distance_to_motion(ta, tb, a, b) < safety - EPS:
+                in_the_way.add(names[k])
+                return False
+        return True
+
+    def parks_safely(t: float) -> bool:
+        for k, other in enumerate(others):
+            if other.min_distance_after(t, goal) < safety - EPS:
+                in_the_way.add(names[k])
+                return False
+        return True
+
+    return free_motion, parks_safely
+
+
+def _interval_ends(points: Sequence[Point], free_motion: Callable[[float, float, Point, Point], bool],
+                   t0: float, tick: float) -> Callable[[int, int, int], int]:
+    """interval_end(v, k, limit): the last tick K <= limit with standing at v free over [k, K]
+    (k when it is not), memoized per (v, k)."""
+    ends: Dict[Tuple[int, int], int] = {}
+
+    def interval_end(v: int, k: int, limit: int) -> int:
+        if limit <= k:
+            return k
+        known = ends.get((v, k))
+        if known is None:
+            known = ends[v, k] = scan_end(v, k, limit)
+        return known
+
+    def scan_end(v: int, k: int, limit: int) -> int:
+        p = points[v]
+        lo, step = k, 1
+        while True:
+            nxt = min(lo + step, limit)
+            if not free_motion(t0 + lo * tick, t0 + nxt * tick, p, p):
+                hi = nxt
+                break
+            lo = nxt
+            if lo >= limit:
+                return lo
+            step *= 2
+        while hi - lo > 1:
+            mid = (lo + hi) // 2
+            if free_motion(t0 + lo * tick, t0 + mid * tick, p, p):
+                lo = mid
+            else:
+                hi = mid
+        return lo
+
+    return interval_end
