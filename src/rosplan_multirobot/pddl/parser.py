@@ -368,7 +368,17 @@ def parse_domain(text: str, filename: str = "<string>") -> Domain:
     name, sections = _sections(r, read_sexpr(text, filename), "domain", DOMAIN_SECTIONS)
     dom = Domain(name, [], {}, {}, {}, {}, {}, filename)
     r.domain = dom
+    _domain_requirements(r, dom, sections)
+    _domain_types(r, dom, sections)
+    _domain_constants(r, dom, sections)
+    _domain_predicates(r, dom, sections)
+    _domain_functions(r, dom, sections)
+    _domain_actions(r, dom, sections)
+    return dom
 
+
+def _domain_requirements(r: _Reader, dom: Domain, sections: Sections) -> None:
+    """The :requirements, each one this parser knows."""
     for sec in sections.get(":requirements", []):
         for req in sec[1:]:
             req = r.sym(req, "a requirement")
@@ -376,6 +386,9 @@ def parse_domain(text: str, filename: str = "<string>") -> Domain:
                 r.fail(req, "unknown requirement '%s'%s" % (req, did_you_mean(req, REQUIREMENTS)))
             dom.requirements.append(str(req))
 
+
+def _domain_types(r: _Reader, dom: Domain, sections: Sections) -> None:
+    """The :types, each declared once, every parent declared, no cycle."""
     for sec in sections.get(":types", []):
         raw = r.typed_list(sec[1:], "a type name", False, _Anything())
         for tname, parent in raw:
@@ -399,6 +412,9 @@ def parse_domain(text: str, filename: str = "<string>") -> Domain:
                 seen.add(t)
                 t = dom.types.get(t)
 
+
+def _domain_constants(r: _Reader, dom: Domain, sections: Sections) -> None:
+    """The :constants (also the objects the actions may name)."""
     for sec in sections.get(":constants", []):
         for cname, ctype in r.typed_list(sec[1:], "a constant name", False, dom.types):
             if cname in dom.constants:
@@ -406,6 +422,9 @@ def parse_domain(text: str, filename: str = "<string>") -> Domain:
             dom.constants[str(cname)] = ctype
     r.objects = dict(dom.constants)
 
+
+def _domain_predicates(r: _Reader, dom: Domain, sections: Sections) -> None:
+    """The :predicates, each declared once."""
     for sec in sections.get(":predicates", []):
         for p in sec[1:]:
             head = r.head(p, "a predicate declaration like '(name ?x - type)'")
@@ -415,6 +434,9 @@ def parse_domain(text: str, filename: str = "<string>") -> Domain:
                 r.fail(head, "predicate '%s' is declared twice" % head)
             dom.predicates[str(head)] = _params(r, p[1:], dom)
 
+
+def _domain_functions(r: _Reader, dom: Domain, sections: Sections) -> None:
+    """The :functions (typed '- number' at most), none also a predicate."""
     for sec in sections.get(":functions", []):
         items = list(sec[1:])
         i = 0
@@ -435,13 +457,15 @@ def parse_domain(text: str, filename: str = "<string>") -> Domain:
             dom.functions[str(head)] = _params(r, f[1:], dom)
             i += 1
 
+
+def _domain_actions(r: _Reader, dom: Domain, sections: Sections) -> None:
+    """The :action and :durative-action sections, each action declared once."""
     for key in (":action", ":durative-action"):
         for sec in sections.get(key, []):
             action = _action(r, sec, key == ":durative-action")
             if action.name in dom.actions:
                 r.fail(sec[1], "action '%s' is declared twice" % action.name)
             dom.actions[action.name] = action
-    return dom
 
 
 class _Anything:
@@ -572,6 +596,18 @@ def _duration(r: _Reader, node: Node, scope: Scope) -> List[Tuple[str, Expr]]:
 def parse_problem(text: str, domain: Domain, filename: str = "<string>") -> Problem:
     r = _Reader(filename, domain)
     name, sections = _sections(r, read_sexpr(text, filename), "problem", PROBLEM_SECTIONS)
+    dname = _problem_domain(r, sections, domain, text, name)
+    _problem_requirements(r, sections)
+    _problem_objects(r, sections, domain)
+    state, order = _problem_init(r, sections)
+    goal = _problem_goal(r, sections, text, name)
+    metric = _problem_metric(r, sections)
+    return Problem(name, str(dname), dict(r.objects), state, goal, metric, filename, tuple(order))
+
+
+def _problem_domain(r: _Reader, sections: Sections, domain: Domain, text: str, name: str) -> str:
+    """The (:domain NAME) section's name, which must be the loaded domain's."""
+    filename = r.filename
     top_domain = sections.get(":domain")
     if not top_domain:
         r.fail(read_sexpr(text, filename), "problem '%s' has no (:domain NAME)" % name)
@@ -581,12 +617,19 @@ def parse_problem(text: str, domain: Domain, filename: str = "<string>") -> Prob
     dname = r.name(dsec[1], "a domain name")
     if dname != domain.name:
         r.fail(dsec[1], "problem is for domain '%s', but the loaded domain is '%s'" % (dname, domain.name))
+    return str(dname)
+
+
+def _problem_requirements(r: _Reader, sections: Sections) -> None:
     for sec in sections.get(":requirements", []):
         for req in sec[1:]:
             req_name = r.sym(req, "a requirement")
             if req_name not in REQUIREMENTS:
                 r.fail(req, "unknown requirement '%s'%s" % (req, did_you_mean(req_name, REQUIREMENTS)))
 
+
+def _problem_objects(r: _Reader, sections: Sections, domain: Domain) -> None:
+    """The :objects, into r.objects (beside the domain's constants)."""
     for sec in sections.get(":objects", []):
         for oname, otype in r.typed_list(sec[1:], "an object name", False, domain.types):
             if oname in r.objects:
@@ -595,6 +638,9 @@ def parse_problem(text: str, domain: Domain, filename: str = "<string>") -> Prob
                 r.fail(oname, "object '%s' is declared twice" % oname)
             r.objects[str(oname)] = otype
 
+
+def _problem_init(r: _Reader, sections: Sections) -> Tuple[State, List[AtomKey]]:
+    """The :init's state, and its atoms in the order first given."""
     state = State()
     order: List[AtomKey] = []
     for sec in sections.get(":init", []):
@@ -619,15 +665,21 @@ def parse_problem(text: str, domain: Domain, filename: str = "<string>") -> Prob
                 if atom not in state.facts:
                     order.append(atom)
                 state.facts.add(atom)
+    return state, order
 
+
+def _problem_goal(r: _Reader, sections: Sections, text: str, name: str) -> Condition:
+    filename = r.filename
     goals = sections.get(":goal")
     if not goals:
         r.fail(read_sexpr(text, filename), "problem '%s' has no :goal" % name)
     gsec = goals[0]
     if len(gsec) != 2:
         r.fail(gsec, "expected '(:goal CONDITION)'")
-    goal = r.condition(gsec[1], {})
+    return r.condition(gsec[1], {})
 
+
+def _problem_metric(r: _Reader, sections: Sections) -> Optional[Tuple[Optimization, str]]:
     metric: Optional[Tuple[Optimization, str]] = None
     for sec in sections.get(":metric", []):
         if len(sec) != 3:
@@ -636,7 +688,7 @@ def parse_problem(text: str, domain: Domain, filename: str = "<string>") -> Prob
         if direction not in {o.value for o in Optimization}:
             r.fail(direction, "expected 'minimize' or 'maximize', got '%s'" % direction)
         metric = (Optimization(direction), r.expr(sec[2], {}, allow_total_time=True).to_pddl())
-    return Problem(name, str(dname), dict(r.objects), state, goal, metric, filename, tuple(order))
+    return metric
 
 
 def parse_expression(text: str, domain: Domain, objects: Mapping[str, str],
