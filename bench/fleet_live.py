@@ -5,7 +5,7 @@ bag recorder.
 
     python bench/fleet_live.py --out build/bench/fleet_live.json [--sizes 8,16,32,50]
                                [--real-time-factor 1] [--planner kairos_first]
-                               [--robot-host fleet] [--timeout 540] [--profile]
+                               [--robot-host fleet] [--timeout 540] [--profile] [--hog 4]
 
 Mission: robot k starts on its depot bay, visits its station across the plaza and comes back
 (goal: `visited` the station and `robot_at` the bay; the robot in column c drives to the
@@ -23,6 +23,11 @@ contacts (simulator events, from the bag), and peak memory and CPU per node. The
 publishes at --publish-rate (20 Hz of sim time, as simulation 2). --profile adds a
 py-spy profile (own time per function) of the main processes at the largest size. Results go
 to --out (merged with earlier sizes in it: the sizes may be run in pieces) and a table.
+
+--hog N is the overload mode (issue 32): N busy processes (one Python loop each) run beside the
+stack for the whole size, as other work on the robot's computer would; the row records N and the
+load average at its end. A starved stack may slow down; it must not collide or lose actions.
+A row is kept per robots, host, requested real-time factor and hog count.
 """
 from __future__ import annotations
 
@@ -361,6 +366,22 @@ def dispatcher_latency(log_dir: str) -> Optional[Dict[str, Any]]:
     return out
 
 
+def start_hogs(count: int) -> List["subprocess.Popen[bytes]"]:
+    """`count` busy processes (the overload mode): each spins a Python loop until killed."""
+    return [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(count)]
+
+
+def stop_hogs(hogs: List["subprocess.Popen[bytes]"]) -> None:
+    for hog in hogs:
+        hog.kill()
+    for hog in hogs:
+        hog.wait(timeout=10)
+
+
+def row_key(r: Dict[str, Any]) -> Tuple[Any, ...]:
+    return (r["robot_host"], r.get("requested_rtf", 1.0), r.get("hog", 0), r["robots"])
+
+
 def run_size(count: int, args: argparse.Namespace, port: int) -> Dict[str, Any]:
     from rosplan_multirobot.analysis.bag import read_bag
     from rosplan_multirobot.analysis.metrics import compute_metrics
@@ -462,6 +483,16 @@ def run_size(count: int, args: argparse.Namespace, port: int) -> Dict[str, Any]:
 
 
 # ------------------------------------------------------------------ report
+def host_label(r: Dict[str, Any]) -> str:
+    """The host column: the robot host, a requested real-time factor other than 1, the hogs."""
+    label = str(r["robot_host"])
+    if r.get("requested_rtf", 1.0) != 1.0:
+        label += ", rtf %g requested" % r["requested_rtf"]
+    if r.get("hog"):
+        label += ", %d hogs (load %.0f)" % (r["hog"], r.get("load_average", 0.0))
+    return label
+
+
 def table(rows: List[Dict[str, Any]]) -> str:
     head = ("| robots | host | goal | RTF achieved | wall s | mission sim s | task planning s | "
             "nav ms/req | nav max batch ms | dispatch latency ms, dispatcher (mean / p95) | "
@@ -476,7 +507,7 @@ def table(rows: List[Dict[str, Any]]) -> str:
         own = r.get("dispatcher_latency_ms") or {}
         nav = r.get("nav") or {}
         lines.append("| %s |" % " | ".join(str(v) for v in (
-            r["robots"], r["robot_host"], r.get("goal_achieved"), r.get("real_time_factor", "-"),
+            r["robots"], host_label(r), r.get("goal_achieved"), r.get("real_time_factor", "-"),
             r["wall_s"], r.get("mission_sim_s", "-"), (r.get("task_planning") or {}).get("wall_s", "-"),
             nav.get("ms_per_request", "-"), nav.get("max_batch_ms", "-"),
             "%s / %s" % (own.get("mean", "-"), own.get("p95", "-")),
@@ -504,6 +535,8 @@ def main(argv: Optional[List[str]] = None) -> int:
     parser.add_argument("--profile", action="store_true")
     parser.add_argument("--profile-after", type=float, default=45.0)
     parser.add_argument("--profile-seconds", type=float, default=30.0)
+    parser.add_argument("--hog", type=int, default=0,
+                        help="busy processes beside the stack (the overload mode)")
     parser.add_argument("--port", type=int, default=int(os.environ.get("ROS_PORT", "11611")) + 7)
     parser.add_argument("--probe", help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
@@ -514,16 +547,22 @@ def main(argv: Optional[List[str]] = None) -> int:
     os.makedirs(args.work_dir, exist_ok=True)
     try:
         with open(args.out) as f:
-            previous = {(r["robots"], r["robot_host"]): r for r in json.load(f).get("rows", [])}
+            previous = {row_key(r): r for r in json.load(f).get("rows", [])}
     except (OSError, ValueError):
         previous = {}
     for count in args.sizes:
         print("fleet_live: %d robots (%s) ..." % (count, args.robot_host), flush=True)
-        row = run_size(count, args, args.port)
-        previous[(count, args.robot_host)] = row
+        hogs = start_hogs(args.hog)
+        try:
+            row = run_size(count, args, args.port)
+        finally:
+            load = os.getloadavg()[0]
+            stop_hogs(hogs)
+        row["hog"], row["load_average"] = args.hog, round(load, 1)
+        previous[row_key(row)] = row
         print(table([row]), flush=True)
         failed = not row.get("goal_achieved")
-        rows = sorted(previous.values(), key=lambda r: (r["robot_host"], r["robots"]))
+        rows = sorted(previous.values(), key=row_key)
         os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
         with open(args.out, "w") as f:
             json.dump({"rows": rows}, f, indent=1)
@@ -531,7 +570,7 @@ def main(argv: Optional[List[str]] = None) -> int:
             print("fleet_live: %d robots did not reach the goal (see %s): larger sizes not run"
                   % (count, os.path.join(args.work_dir, "plaza%d" % count)), flush=True)
             break
-    rows = sorted(previous.values(), key=lambda r: (r["robot_host"], r["robots"]))
+    rows = sorted(previous.values(), key=row_key)
     print(table(rows))
     with open(os.path.splitext(args.out)[0] + ".md", "w") as f:
         f.write(table(rows) + "\n")
