@@ -75,9 +75,9 @@ class PlanIntake:
             self.graph = msg
 
     def on_esterel_plan(self, msg: Any) -> None:
-        """An EsterelPlan on the plan topic (~plan_topic_type esterel): the graph first, so a
-        dispatch_plan waiting for the new plan finds its graph with it."""
-        self.on_graph(msg)
+        """An EsterelPlan on the plan topic (~plan_topic_type esterel): only its actions; the
+        edges are master's construction (planning/upstream_graph.py), which orders no numeric
+        fluent, so build_core orders the actions by this project's graph."""
         self.on_plan(complete_plan_from_esterel(msg))
 
     # ------------------------------------------------------------ freshness
@@ -183,7 +183,7 @@ class PlanIntake:
         if why:
             return None, why
         mode = self.params.mode
-        if mode == "graph" and graph is None and steps:
+        if mode == "graph" and graph is None and steps and self.params.plan_topic_type != "esterel":
             return None, "mode graph needs the plan graph of plan %d (no EsterelPlan of it)" % plan_id
         if graph is None:
             try:   # the failure policy needs the plan's dependencies in every mode
