@@ -27,7 +27,7 @@ _WOULD_BLOCK = (errno.EAGAIN, errno.EWOULDBLOCK, errno.EINTR)
 class _Outbox:
     __slots__ = ("transport", "queue", "partial")
 
-    def __init__(self, transport) -> None:
+    def __init__(self, transport: Any) -> None:
         self.transport = transport
         self.queue: Deque[Frame] = collections.deque()
         self.partial: Optional[memoryview] = None     # rest of a frame already started
@@ -54,11 +54,11 @@ class FrameWriter:
         self._outboxes_checked = 16       # table size at which closed connections are swept
 
     @staticmethod
-    def subscribed(publisher) -> bool:
+    def subscribed(publisher: Any) -> bool:
         impl = publisher.impl
         return impl is not None and bool(impl.connections)
 
-    def write(self, publisher, frame: Frame) -> None:
+    def write(self, publisher: Any, frame: Frame) -> None:
         """Send frame to every current subscriber of publisher (queued where a socket is full)."""
         impl = publisher.impl
         if impl is None:

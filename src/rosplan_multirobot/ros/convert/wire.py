@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import struct
 from dataclasses import dataclass
-from typing import List, Sequence, Tuple
+from typing import Any, List, Sequence, Tuple
 
 import numpy as np
 
@@ -73,7 +73,7 @@ class ScatterFrames:
         return self.buffer.tobytes()
 
 
-def _columns(out: np.ndarray, *columns) -> np.ndarray:
+def _columns(out: np.ndarray, *columns: Any) -> np.ndarray:
     for k, column in enumerate(columns):
         out[:, k] = column
     return out
