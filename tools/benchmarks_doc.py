@@ -100,6 +100,11 @@ ROS; sim time, so only planning and wall times depend on the machine's load): su
 makespan against the sum-of-single-robot lower bound (LB), local repairs, replans, yield moves,
 contacts and planning time per request. `python bench/fleet.py --backends grid --sizes 8,16
 --missions 20 [--first N]` runs a part; `--merge` joins parts."""),
+    ("fleet_generated", "Fleets on generated warehouses", "make bench-fleet-generated", """\
+The same executor on 20 generated warehouses (`scenario/warehouses.py`, seeds 0 to 19: rack
+blocks, one-cell aisles, dead ends, a one-cell door corridor to rooms, at least five robots
+crossing it each way) at 16 and 32 robots on both backends, with no drive stopped and with two
+stopped half-way (`bench/fleet_generated.py`; `BENCH_ARGS="--backends grid"` runs one backend)."""),
     ("fleet_live", "The whole stack live", "make bench-fleet-live", """\
 The whole stack — knowledge base, planner, dispatcher, nav_multirobot, the Bullet simulator, the
 robots in one `fleet_host`, the bag recorder — on `worlds/plaza50.yaml`, a 17 m x 13 m plaza
