@@ -117,7 +117,7 @@ def pairwise_pairs(domain: Domain, problem: Problem, steps: Sequence[PlanStep]) 
 
 
 def doors_plan(actions: int, shape: str) -> Tuple[Domain, Problem, List[PlanStep]]:
-    """(domain, problem, steps) on the doors domain's seed simulation 1."""
+    """(domain, problem, steps) on the doors domain's simulation 1 (domains/doors/sim1.pddl)."""
     domain = load_domain(os.path.join(ROOT, "domains", "doors", "domain.pddl"))
     problem = load_problem(os.path.join(ROOT, "domains", "doors", "sim1.pddl"), domain)
     if shape == "repeat":
