@@ -34,8 +34,10 @@ from rosplan_multirobot.planning.graph import PlanGraph
 from .clock import Clock
 from .interference import Conditions, Effects, conditions_of, effects_of, first_negation, protected_whens
 from .knowledge import KnowledgeBase, KnowledgeUnavailable, start_conditions_unsatisfied
+from .graph_order import precedences_from_plan_graph
 from .modes import make_policy
 from .plan import ActionRecord, ActionStatus, PlanItem, Precedence
+from .splice import busy_robots, projected_state, splice
 
 
 class PlanOutcome(str, Enum):
@@ -199,6 +201,52 @@ class PlanDispatcher:
         self.log.info("dispatching plan %d: %d actions, mode %s",
                       self.plan_id, len(self.items), self.mode)
         self._safe_step()
+
+    # ------------------------------------------------------------ splicing (issue 30)
+    SPLICE_MODES = ("multirobot", "graph")
+
+    def splice_refusal(self) -> str:
+        """Why no plan can be spliced into this one now ('' when one can)."""
+        if self.start_time is None:
+            return "plan %d has not started" % self.plan_id
+        if self.finished:
+            return "plan %d has ended (%s)" % (self.plan_id, self.outcome.value)
+        if self.stopping:
+            return "plan %d is failing (%s)" % (self.plan_id, self.failure)
+        if self.mode not in self.SPLICE_MODES:
+            return ("dispatch mode %s runs actions at planned times: only %s take a spliced plan"
+                    % (self.mode, " and ".join(self.SPLICE_MODES)))
+        return ""
+
+    def projection(self) -> Tuple[State, State, List[str]]:
+        """(the knowledge's state now, the state once every unfinished action has ended, the
+        robots with an unfinished action)."""
+        now = self.state().copy()
+        return now, projected_state(self.items, self.records, now), sorted(busy_robots(self.items, self.records))
+
+    def extend(self, items: Sequence[PlanItem], graph: Optional[PlanGraph] = None,
+               goal: Optional[Condition] = None) -> List[PlanItem]:
+        """Append a plan planned from `projection()`'s state (its items numbered 0..n-1, its
+        graph or None) to this one while it runs; its goal replaces this plan's (the caller's
+        goal covers both). Returns the items as numbered here; ValueError (splice_refusal's
+        reason, or a malformed plan) with nothing changed."""
+        why = self.splice_refusal()
+        if why:
+            raise ValueError(why)
+        assert self.start_time is not None
+        added, merged = splice(self.items, self.records, self.graph, items, graph,
+                               self.clock.now() - self.start_time)
+        policy = make_policy(self.mode, precedences_from_plan_graph(merged)
+                             if self.mode == "graph" and merged is not None else None, merged)
+        self.items.extend(added)
+        self.records.extend(ActionRecord() for _ in added)
+        self.graph, self.policy = merged, policy
+        if goal is not None:
+            self.goal = goal
+        self.log.info("plan %d: %d actions spliced in (now %d)", self.plan_id, len(added), len(self.items))
+        self._state = None
+        self._safe_step()
+        return added
 
     def cancel(self) -> None:
         if self.outcome == RUNNING:

@@ -19,18 +19,22 @@ class NextDispatchLatency:
     def __init__(self, items: Sequence[PlanItem]) -> None:
         self.next_of: Dict[int, int] = {}
         self.previous_of: Dict[int, int] = {}
-        last: Dict[str, int] = {}
+        self._last: Dict[str, int] = {}     # robot -> its last action so far
+        self.add(items)
+        self.succeeded: Dict[int, float] = {}      # action id -> when its success arrived
+        self.dispatched: Dict[int, float] = {}     # action id -> when it was dispatched
+        self.seconds: List[float] = []
+
+    def add(self, items: Sequence[PlanItem]) -> None:
+        """More actions of the plan (a spliced plan's), after those already known."""
         for item in items:
             robot = item.robot
             if robot is None:
                 continue
-            if robot in last:
-                self.next_of[last[robot]] = item.action_id
-                self.previous_of[item.action_id] = last[robot]
-            last[robot] = item.action_id
-        self.succeeded: Dict[int, float] = {}      # action id -> when its success arrived
-        self.dispatched: Dict[int, float] = {}     # action id -> when it was dispatched
-        self.seconds: List[float] = []
+            if robot in self._last:
+                self.next_of[self._last[robot]] = item.action_id
+                self.previous_of[item.action_id] = self._last[robot]
+            self._last[robot] = item.action_id
 
     def success(self, action_id: int, now: float) -> None:
         if action_id in self.succeeded:

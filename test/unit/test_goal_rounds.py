@@ -1,0 +1,143 @@
+"""Planning rounds of goal orders (issue 30): spliced into a running plan from its projection,
+dispatched alone when none runs, an order with no plan fails alone, a refused splice is planned
+again from the state then."""
+import pytest
+
+from rosplan_multirobot.dispatch.goal_rounds import GoalRounds, Projection, RoundStages, Splice
+from rosplan_multirobot.dispatch.goal_stream import GoalState, GoalStream
+
+
+class FakeFleet:
+    """The mission's services: a planner that fails on any goal set holding an unplannable fact."""
+
+    def __init__(self, running=False, unplannable=(), splice_refusals=0):
+        self.running, self.unplannable = running, set(unplannable)
+        self.splice_refusals = splice_refusals
+        self.goals, self.assumed, self.calls = [], None, []
+
+    def stages(self):
+        return RoundStages(
+            project=lambda: Projection(self.running, 7, ["robot_at r1 b1"], ["robot_at r1 s1"], ["r1"])
+            if self.running else Projection(False),
+            set_goals=self.set_goals, assume=self.assume,
+            generate=lambda: self.stage("problem"), plan=self.plan, parse=lambda: self.stage("parse"),
+            splice=self.splice, dispatch=self.dispatch)
+
+    def set_goals(self, facts):
+        self.goals = list(facts)
+        return True, ""
+
+    def assume(self, added, deleted):
+        self.assumed = (list(added), list(deleted))
+
+    def stage(self, name):
+        self.calls.append(name)
+        return True, ""
+
+    def plan(self):
+        self.calls.append("plan %s" % " ".join(self.goals))
+        bad = self.unplannable & set(self.goals)
+        return (False, "no plan for %s" % sorted(bad)[0]) if bad else (True, "")
+
+    def splice(self):
+        self.calls.append("splice")
+        if self.splice_refusals:
+            self.splice_refusals -= 1
+            self.running = False          # the plan ended meanwhile
+            return Splice(False, 0, "plan 7 has ended (succeeded)")
+        return Splice(True, 7, "2 actions")
+
+    def dispatch(self):
+        self.calls.append("dispatch")
+        return True, 9, ""
+
+
+def stream():
+    return GoalStream(clock=lambda: 0.0, check=lambda f: f)
+
+
+def test_no_plan_running_dispatches_the_queued_orders_together():
+    s, fleet = stream(), FakeFleet()
+    a, b = s.add(["(robot_at r1 s1)"]), s.add(["(robot_at r2 s2)", "(visited s2)"], priority=5)
+    result = GoalRounds(s, fleet.stages()).run()
+    assert fleet.goals == ["(robot_at r2 s2)", "(visited s2)", "(robot_at r1 s1)"]   # priority first
+    assert fleet.assumed == ([], []) and fleet.calls[-1] == "dispatch"
+    assert result.planned == [b.id, a.id] and result.plan_id == 9 and not result.spliced
+    assert {s.get(a.id).state, s.get(b.id).state} == {GoalState.RUNNING}
+
+
+def test_a_running_plan_gets_the_new_one_spliced_in_from_its_projection():
+    s, fleet = stream(), FakeFleet(running=True)
+    a = s.add(["(robot_at r1 s2)"])
+    result = GoalRounds(s, fleet.stages()).run()
+    assert fleet.assumed == (["robot_at r1 b1"], ["robot_at r1 s1"])
+    assert fleet.calls[-1] == "splice" and "dispatch" not in fleet.calls
+    assert result.spliced and s.get(a.id).plan == 7 and s.get(a.id).state is GoalState.RUNNING
+
+
+def test_an_order_with_no_plan_fails_alone_and_the_others_go_on():
+    s, fleet = stream(), FakeFleet(unplannable=["(robot_at r1 nowhere)"])
+    bad = s.add(["(robot_at r1 nowhere)"], priority=9)
+    good = s.add(["(robot_at r2 s2)"])
+    result = GoalRounds(s, fleet.stages()).run()
+    assert s.get(bad.id).state is GoalState.FAILED
+    assert "no plan for it: planning failed: no plan for (robot_at r1 nowhere)" in s.get(bad.id).reason
+    assert s.get(good.id).state is GoalState.RUNNING and result.planned == [good.id]
+    assert result.failed == [bad.id]
+
+
+def test_orders_that_conflict_are_planned_one_by_one():
+    """Two orders with no plan together: the first goes alone, the other waits (queued)."""
+    s = stream()
+    first, second = s.add(["(robot_at r1 s1)"]), s.add(["(robot_at r1 s2)"])
+
+    class Conflicting(FakeFleet):
+        def plan(self):
+            self.calls.append("plan")
+            return (len(self.goals) == 1, "" if len(self.goals) == 1 else "contradictory goals")
+
+    fleet = Conflicting()
+    result = GoalRounds(s, fleet.stages()).run()
+    assert result.planned == [first.id] and "1 other order waits" in result.detail
+    assert s.get(second.id).state is GoalState.QUEUED and result.failed == []
+
+
+def test_a_refused_splice_is_planned_again_and_dispatched():
+    s, fleet = stream(), FakeFleet(running=True, splice_refusals=1)
+    a = s.add(["(robot_at r1 s2)"])
+    result = GoalRounds(s, fleet.stages()).run()
+    assert fleet.calls.count("splice") == 1 and fleet.calls[-1] == "dispatch"
+    assert fleet.assumed == ([], [])       # the second plan is from the state then, not projected
+    assert result.plan_id == 9 and s.get(a.id).state is GoalState.RUNNING
+
+
+def test_nothing_queued_plans_nothing():
+    s, fleet = stream(), FakeFleet()
+    assert GoalRounds(s, fleet.stages()).run().planned == [] and fleet.calls == []
+
+
+def test_a_dispatch_that_cannot_start_fails_the_order_with_the_reason():
+    s = stream()
+
+    class Dead(FakeFleet):
+        def dispatch(self):
+            return False, 0, "a plan is already being dispatched"
+
+    a = s.add(["(robot_at r1 s1)"])
+    GoalRounds(s, Dead().stages()).run()
+    assert s.get(a.id).state is GoalState.FAILED
+    assert s.get(a.id).reason == "no plan for it: dispatch: a plan is already being dispatched"
+
+
+@pytest.mark.parametrize("text", ["(robot_at robot1)", "(not (robot_at robot1 wp1))", "(flying robot1)"])
+def test_fact_checker_names_what_is_wrong(text):
+    import os
+
+    from rosplan_multirobot.dispatch.goal_rounds import fact_checker
+    from rosplan_multirobot.pddl import load_domain
+    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    check = fact_checker(load_domain(os.path.join(root, "domains", "doors", "domain.pddl")),
+                         {"robot1": "robot", "wp1": "waypoint"})
+    assert check("(ROBOT_AT robot1 wp1)") == "(robot_at robot1 wp1)"
+    with pytest.raises(ValueError, match="arguments|expected one atom|unknown predicate"):
+        check(text)
