@@ -24,6 +24,7 @@ catkin_python_setup()
 # the workspace's source space beside this package)
 add_message_files(DIRECTORY msg)
 add_service_files(DIRECTORY srv)
+add_action_files(DIRECTORY action)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs nav_msgs diagnostic_msgs visualization_msgs
   actionlib_msgs)
 

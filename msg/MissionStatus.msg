@@ -6,3 +6,4 @@ bool goal_achieved
 bool final            # no further attempt follows
 int32 replans
 string detail         # why it failed, or "plan executed"
+GoalOrder[] goals     # every goal order of ~add_goals and its state (empty without orders)

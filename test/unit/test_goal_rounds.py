@@ -141,3 +141,19 @@ def test_fact_checker_names_what_is_wrong(text):
     assert check("(ROBOT_AT robot1 wp1)") == "(robot_at robot1 wp1)"
     with pytest.raises(ValueError, match="arguments|expected one atom|unknown predicate"):
         check(text)
+
+
+def test_problem_interface_assumes_the_projected_facts():
+    from rosplan_multirobot.pddl import State
+    from rosplan_multirobot.ros.nodes.problem_interface import with_facts
+    state = State({("robot_at", "Robot1", "b1")}, {("charge", "Robot1"): 3.0})
+    objects, predicates = {"Robot1": "robot", "b1": "waypoint", "s1": "waypoint"}, {"robot_at", "visited"}
+    assumed = with_facts(state, ["VISITED s1", "robot_at robot1 s1"], objects, predicates)
+    assert assumed.facts == {("robot_at", "Robot1", "b1"), ("visited", "s1"), ("robot_at", "Robot1", "s1")}
+    assert len(state.facts) == 1 and with_facts(state, [], objects, predicates) is state
+    with pytest.raises(ValueError, match="unknown object nowhere"):
+        with_facts(state, ["robot_at robot1 nowhere"], objects, predicates)
+    with pytest.raises(ValueError, match="not a fact of a known predicate"):
+        with_facts(state, ["flying robot1"], objects, predicates)
+    with pytest.raises(ValueError, match="must be a list"):
+        with_facts(state, "visited s1", objects, predicates)

@@ -133,3 +133,22 @@ def test_transitions_are_checked_whole_before_any_change():
     assert a.state is GoalState.FAILED and a.reason.startswith("no plan")
     with pytest.raises(GoalRequestError, match="goal order 1 is failed"):
         s.fail([a.id], "again")
+
+
+def test_a_fact_reached_for_an_instant_counts_though_it_no_longer_holds():
+    """robot1 reached wp1 for order a and left it at once for order b: a is achieved."""
+    s, clock = stream()
+    a, b = s.add(["(robot_at robot1 wp1)", "(visited wp2)"]), s.add(["(robot_at robot1 wp2)"])
+    s.reach(["(robot_at robot1 wp1)"])
+    assert s.refresh(lambda fact: fact == "(visited wp2)") == [a]      # robot1 has left wp1
+    assert a.state is GoalState.ACHIEVED and b.state is GoalState.QUEUED
+    s.reach(["(robot_at robot1 wp2)"])
+    b_closed = s.refresh(lambda fact: False)
+    assert b_closed == [b] and b.state is GoalState.ACHIEVED
+
+
+def test_facts_reached_before_an_order_came_do_not_count_for_it():
+    s, clock = stream()
+    s.reach(["(visited wp1)"])
+    a = s.add(["(visited wp1)"])
+    assert s.refresh(lambda fact: False) == [] and a.state is GoalState.QUEUED

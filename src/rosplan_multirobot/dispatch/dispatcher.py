@@ -32,9 +32,9 @@ from rosplan_multirobot.pddl import Condition, State
 from rosplan_multirobot.planning.graph import PlanGraph
 
 from .clock import Clock
+from .graph_order import precedences_from_plan_graph
 from .interference import Conditions, Effects, conditions_of, effects_of, first_negation, protected_whens
 from .knowledge import KnowledgeBase, KnowledgeUnavailable, start_conditions_unsatisfied
-from .graph_order import precedences_from_plan_graph
 from .modes import make_policy
 from .plan import ActionRecord, ActionStatus, PlanItem, Precedence
 from .splice import busy_robots, projected_state, splice

@@ -19,7 +19,7 @@ import math
 import threading
 from dataclasses import dataclass, field
 from enum import Enum
-from typing import Callable, Dict, List, Optional, Sequence, Tuple
+from typing import Callable, Dict, Iterable, List, Optional, Sequence, Set, Tuple
 
 
 class GoalState(Enum):
@@ -49,6 +49,7 @@ class GoalOrder:
     plan: Optional[int] = None      # the plan it was last planned in
     attempts: int = 0               # plans it was part of
     finished: Optional[float] = None
+    reached: Set[str] = field(default_factory=set)   # its facts seen holding since it came
 
     def as_dict(self) -> Dict[str, object]:
         return {"id": self.id, "facts": list(self.facts), "priority": self.priority,
@@ -163,16 +164,27 @@ class GoalStream:
             for o in self._in_state(ids, OPEN):
                 self._finish(o, GoalState.FAILED, reason)
 
+    def reach(self, facts: Iterable[str]) -> None:
+        """`facts` (canonical atoms) hold at this instant, if only briefly: an action's effects
+        just made them true. An open order counts each of its facts among them as achieved,
+        whatever later actions do (a robot sent to a waypoint may leave it for its next order
+        before anyone looks)."""
+        now = set(facts)
+        with self._lock:
+            for o in self._orders.values():
+                if o.state in OPEN:
+                    o.reached.update(f for f in o.facts if f in now)
+
     def refresh(self, holds: Callable[[str], bool]) -> List[GoalOrder]:
-        """Close the open orders whose facts all hold (achieved) or whose deadline has passed
-        (failed); returns them."""
+        """Close the open orders whose facts all hold now or were reached (achieved) or whose
+        deadline has passed (failed); returns them."""
         now = self.clock()
         closed = []
         with self._lock:
             for o in self._orders.values():
                 if o.state not in OPEN:
                     continue
-                if all(holds(f) for f in o.facts):
+                if all(f in o.reached or holds(f) for f in o.facts):
                     self._finish(o, GoalState.ACHIEVED, "")
                 elif o.deadline is not None and now > o.deadline:
                     self._finish(o, GoalState.FAILED, "deadline passed (%.1f s after it came)"

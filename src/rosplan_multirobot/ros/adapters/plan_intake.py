@@ -9,7 +9,7 @@ own domain_path parameter when ~domain_path is not given (upstream reads the dom
 knowledge base)."""
 import threading
 import time
-from typing import Any, Callable, List, Optional, Tuple
+from typing import Any, Callable, List, NamedTuple, Optional, Tuple
 
 import rospy
 
@@ -19,7 +19,7 @@ from rosplan_multirobot.dispatch.freshness import held_plan_id, parsed_plan_id, 
 from rosplan_multirobot.dispatch.graph_order import precedences_from_plan_graph
 from rosplan_multirobot.dispatch.knowledge import KnowledgeUnavailable
 from rosplan_multirobot.dispatch.plan_objects import PlanObjects
-from rosplan_multirobot.pddl import Domain, PddlError, ground_action, load_domain
+from rosplan_multirobot.pddl import Condition, Domain, PddlError, ground_action, load_domain
 from rosplan_multirobot.pddl.vocabulary import robot_key_problems
 from rosplan_multirobot.planning.graph import PlanGraph, build_plan_graph
 from rosplan_multirobot.ros.adapters.clock import RosClock, RosLog
@@ -35,6 +35,14 @@ from rosplan_multirobot.ros.convert.plan_conversion import (
 )
 
 Built = Tuple[Optional[PlanDispatcher], str]    # the core, or None and why
+
+
+class Plan(NamedTuple):
+    """A parsed plan as the dispatcher runs it (or splices it into the running one)."""
+    items: List[PlanItem]
+    graph: PlanGraph
+    goal: Condition
+    plan_id: int
 
 
 class PlanIntake:
@@ -156,10 +164,8 @@ class PlanIntake:
             return None, "the plan graph has %d actions, the plan %d" % (len(graph.steps), len(steps))
         return graph, ""
 
-    def build_core(self, knowledge: CachedKnowledgeBase, last_parsed: Optional[int],
-                   publish: Callable[[PlanItem, int], None], cancel: Callable[[PlanItem, int], None],
-                   unaccepted: Callable[[PlanItem], str]) -> Built:
-        """The PlanDispatcher for the latest plan, or a reason why there is none."""
+    def build_plan(self, knowledge: CachedKnowledgeBase, last_parsed: Optional[int]) -> Tuple[Optional[Plan], str]:
+        """The latest plan's items, graph, goal and id, or None and why it cannot be dispatched."""
         if self.plan is None:
             return None, "no plan received on the plan topic"
         stale = self.staleness(last_parsed)
@@ -194,10 +200,20 @@ class PlanIntake:
             goal = knowledge.goal()
         except KnowledgeBaseError as e:
             return None, "cannot read the goals: %s" % e
+        return Plan(items, graph, goal, plan_id), ""
+
+    def build_core(self, knowledge: CachedKnowledgeBase, last_parsed: Optional[int],
+                   publish: Callable[[PlanItem, int], None], cancel: Callable[[PlanItem, int], None],
+                   unaccepted: Callable[[PlanItem], str]) -> Built:
+        """The PlanDispatcher for the latest plan, or a reason why there is none."""
+        plan, why = self.build_plan(knowledge, last_parsed)
+        if plan is None:
+            return None, why
+        plan_id, graph, mode = plan.plan_id, plan.graph, self.params.mode
         try:
-            return PlanDispatcher(items, mode, knowledge, lambda item: publish(item, plan_id), RosClock(),
+            return PlanDispatcher(plan.items, mode, knowledge, lambda item: publish(item, plan_id), RosClock(),
                                   precedences=precedences_from_plan_graph(graph) if mode == "graph" else None,
-                                  goal=goal, late_tolerance=self.params.late_tolerance,
+                                  goal=plan.goal, late_tolerance=self.params.late_tolerance,
                                   action_timeout_factor=self.params.timeout_factor, plan_id=plan_id,
                                   log=RosLog(), cancel_sink=lambda item: cancel(item, plan_id),
                                   graph=graph, describe_unaccepted=unaccepted,

@@ -4,7 +4,8 @@ Node `rosplan_plan_dispatcher`, as ROSPlan master's: service ~dispatch_plan (Dis
 returns when the plan has finished), actionlib server ~dispatch_plan_action (NonBlockingDispatch:
 its feedback relays every ActionFeedback, a cancel cancels the dispatch), ~cancel_dispatch
 (std_srvs/Empty), the DOT graph of the plan in progress on ~plan_graph (std_msgs/String, latched:
-ROSPlan's rqt plan viewer). Plus ~dispatch_report (DispatchReport): why the last plan ended.
+ROSPlan's rqt plan viewer). Plus ~dispatch_report (DispatchReport): why the last plan ended, and
+~projection / ~splice_plan: a new plan spliced into the running one (ros/adapters/dispatch_splice.py).
 
 It publishes ActionDispatch (and, for every action it cancels, a "cancel_action" ActionDispatch
 with that plan_id and action_id, as upstream does), listens to ActionFeedback (plan_id 0, as
@@ -18,7 +19,6 @@ a dead simulator stops /clock, and its death must still be seen. Who is watched 
 is not dispatched: ros/adapters/dispatch_monitor.py; the plan's intake and the core built for
 it: ros/adapters/plan_intake.py; the effects it writes with ~apply_effects: dispatch/effects.py.
 """
-
 import threading
 import time
 from typing import Any, Callable, Tuple
@@ -46,6 +46,7 @@ from rosplan_multirobot.ros.adapters.clock import RosLog, bounded_sleep
 from rosplan_multirobot.ros.adapters.dispatch_monitor import DispatchMonitor
 from rosplan_multirobot.ros.adapters.dispatch_output import DispatchOutput
 from rosplan_multirobot.ros.adapters.dispatch_report import ended_report, refused_report, running_report
+from rosplan_multirobot.ros.adapters.dispatch_splice import SpliceServices
 from rosplan_multirobot.ros.adapters.dispatcher_params import read_dispatcher_params
 from rosplan_multirobot.ros.adapters.kb_cache import CachedKnowledgeBase
 from rosplan_multirobot.ros.adapters.kb_client import KnowledgeBaseClient, PersistentProxy
@@ -84,14 +85,14 @@ class DispatcherNode:
         rospy.Service("~dispatch_plan", DispatchService, self.dispatch_plan)
         rospy.Service("~cancel_dispatch", Empty, self.cancel_dispatch)
         rospy.Service("~dispatch_report", DispatchReport, lambda _req: self.current_report())
+        self.splice = SpliceServices(self)     # ~projection, ~splice_plan
         self.action_server = actionlib.SimpleActionServer(
             rospy.get_name() + "/dispatch_plan_action", NonBlockingDispatchAction,
             execute_cb=self.dispatch_action, auto_start=False)
         self.action_server.start()
         rospy.loginfo("rosplan_plan_dispatcher: mode %s, knowledge base %s, apply_effects %s, "
                       "action timeout %s, dispatching on %s", p.mode, p.kb, p.apply_effects,
-                      "off" if p.timeout_factor is None else "x%g" % p.timeout_factor,
-                      p.dispatch_topic)
+                      "off" if p.timeout_factor is None else "x%g" % p.timeout_factor, p.dispatch_topic)
 
     # ------------------------------------------------------------ callbacks
     def on_refusal(self, msg: Any) -> None:

@@ -21,12 +21,15 @@ plan, wall seconds to wait for the feedback of the actions the dispatcher cancel
 problem is regenerated (0: do not wait), ~simulator: the simulator whose physics is paused while
 the planner runs (default /bullet_sim, '' never pauses; see ros/adapters/sim_pause.py).
 
+Goal orders that arrive while the fleet works: ~add_goals (ros/adapters/mission_goals.py).
+
 Between attempts (ros/adapters/mission_replan.py): the robots it cannot plan for and, after a
 repeated failure (issue 26, dispatch/repeats.py), static facts are left out of the next problem;
 ~max_avoid, ~max_repeats, ~avoid_repeats (false, or ~plan_path '': the former behaviour).
 """
 import threading
-from typing import Any, Callable, Set, Tuple
+from collections import Counter
+from typing import Any, Callable, List, Set, Tuple
 
 import rospy
 from rosplan_dispatch_msgs.msg import ActionDispatch, ActionFeedback
@@ -38,6 +41,7 @@ from rosplan_multirobot.msg import MissionStatus
 from rosplan_multirobot.pddl.vocabulary import DEFAULT as DEFAULT_VOCABULARY
 from rosplan_multirobot.ros.adapters.kb_client import KnowledgeBaseClient, KnowledgeBaseError
 from rosplan_multirobot.ros.adapters.liveness import NodeState, ping
+from rosplan_multirobot.ros.adapters.mission_goals import MissionGoals
 from rosplan_multirobot.ros.adapters.mission_replan import ReplanChanges
 from rosplan_multirobot.ros.adapters.sim_pause import SimulationPause
 from rosplan_multirobot.ros.adapters.topics import absolute_name, private_name
@@ -108,6 +112,8 @@ class MissionNode:
         rospy.Subscriber(private_name("action_feedback_topic", "/kcl_rosplan/action_feedback"),
                          ActionFeedback, self.on_feedback, queue_size=200)
         rospy.Service("~run_mission", RunMission, self.run_mission)
+        self.goal_msgs: List[Any] = []
+        self.goals = MissionGoals(self)      # ~add_goals (service and action)
 
     # ------------------------------------------------------------ stages
     def goal_holds(self) -> Tuple[bool, str]:
@@ -177,11 +183,24 @@ class MissionNode:
         self.status.publish(MissionStatus(attempt=attempt.number, stage=attempt.stage,
                                           ok=attempt.ok, goal_achieved=attempt.goal_achieved,
                                           final=final, replans=attempt.number,
-                                          detail=attempt.detail))
+                                          detail=attempt.detail, goals=self.goal_msgs))
         log = rospy.loginfo if attempt.ok else rospy.logwarn
         log("mission attempt %d: %s (%s)", attempt.number, attempt.stage, attempt.detail)
 
+    def publish_goals(self, goals: List[Any]) -> None:
+        """~status after a goal order changed: stage 'goals', its detail the orders by state."""
+        self.goal_msgs = goals
+        states = Counter(g.state for g in goals)
+        self.status.publish(MissionStatus(stage="goals", ok="failed" not in states,
+                                          goal_achieved=set(states) <= {"achieved"}, final=False,
+                                          detail="goal orders: " + ", ".join(
+                                              "%d %s" % (n, s) for s, n in sorted(states.items())),
+                                          goals=goals))
+
     def run_mission(self, _req: Any) -> Any:
+        why = self.goals.active()
+        if why:
+            return RunMissionResponse(False, False, 0, "not started: %s" % why)
         if not self.busy.acquire(blocking=False):
             return RunMissionResponse(False, False, 0, "a mission is already running")
         try:

@@ -18,6 +18,9 @@ names them; a goal that names one makes the generation fail with the reason.
 ~excluded_facts (a list of "predicate arg ..." strings, read at every generation; the mission
 sets it for one planning call when a plan would repeat an action that failed, issue 26): those
 facts are left out of the problem's initial state, never out of the knowledge base.
+~assumed_facts (same form, read at every generation, applied after ~excluded_facts): facts added
+to the initial state; the mission plans goal orders from the state the running plan leaves this
+way (issue 30), an entry naming an unknown predicate or object fails the generation.
 """
 import os
 from typing import Any
@@ -60,6 +63,29 @@ def without_facts(state: Any, excluded: Any) -> Any:
     gone = {tuple(e.lower().split()) for e in excluded}
     return State({f for f in state.facts if tuple(w.lower() for w in f) not in gone},
                  dict(state.fluents))
+
+
+def with_facts(state: Any, assumed: Any, objects: Any, predicates: Any) -> Any:
+    """The state plus the assumed facts ("predicate arg ..." strings, matched ignoring case to
+    the predicates and objects as named here); ValueError naming an entry that is not a fact of
+    these objects."""
+    if not assumed:
+        return state
+    if isinstance(assumed, str) or not all(isinstance(e, str) for e in assumed):
+        raise ValueError("~assumed_facts must be a list of 'predicate arg ...' strings, not %r" % (assumed,))
+    named = {n.lower(): n for n in objects}
+    predicate_names = {p.lower(): p for p in predicates}
+    facts = set(state.facts)
+    for entry in assumed:
+        words = entry.split()
+        if not words or words[0].lower() not in predicate_names:
+            raise ValueError("~assumed_facts: %r is not a fact of a known predicate" % entry)
+        unknown = [w for w in words[1:] if w.lower() not in named]
+        if unknown:
+            raise ValueError("~assumed_facts: %r names unknown object%s %s" % (
+                entry, "s" if len(unknown) > 1 else "", ", ".join(unknown)))
+        facts.add((predicate_names[words[0].lower()],) + tuple(named[w.lower()] for w in words[1:]))
+    return State(facts, dict(state.fluents))
 
 
 class ProblemInterfaceNode:
@@ -112,6 +138,7 @@ class ProblemInterfaceNode:
             excluded = rospy.get_param("~excluded_objects", [])
             objects, state, goals = without_objects(objects, state, goals, excluded)
             state = without_facts(state, rospy.get_param("~excluded_facts", []))
+            state = with_facts(state, rospy.get_param("~assumed_facts", []), objects, domain.predicates)
             text = write_problem_as_rosplan(domain, self.problem_name, objects, state, goals, metric, fact_order)
         except ValueError as e:
             rospy.logerr("problem generation: %s", e)
