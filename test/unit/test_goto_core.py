@@ -187,3 +187,44 @@ def test_no_odometry_at_the_from_check_refuses_without_recovering(tmp_path: Any)
     ok, why = core.goto(Goal(), "a", "b", 0.0, 0.0, lambda where, _: moved.append(where))
     assert (ok, why, moved) == (False, "no odometry on odom", [])
     assert ports.requests == []
+
+
+class FrozenOdometry(SimPorts):
+    """The robot moves with its commands, but its odometry stops coming between two sim times
+    (a starved odometry callback): pose() gives the last pose and its old stamp meanwhile."""
+
+    def __init__(self, world: Any, start: str, frozen: Tuple[float, float]) -> None:
+        super().__init__(world, start)
+        self.frozen = frozen
+        self.seen: Optional[Tuple[Tuple[float, float, float], float]] = None
+        self.while_stale: List[Tuple[float, Tuple[float, float], Tuple[float, float, float]]] = []
+
+    def pose(self) -> Tuple[Optional[Tuple[float, float, float]], Optional[float]]:
+        if self.seen is None or not self.frozen[0] <= self.t < self.frozen[1]:
+            self.seen = (self.pose_now, self.t)
+        return self.seen
+
+    def command(self, linear: float, angular: float) -> None:
+        super().command(linear, angular)
+        assert self.seen is not None
+        if self.t - self.seen[1] > 0.25:
+            self.while_stale.append((self.t, (linear, angular), self.pose_now))
+
+
+def test_a_robot_on_stale_odometry_stops_holds_and_drives_on_when_it_is_fresh(tmp_path: Any) -> None:
+    # odometry silent from 1 s to 4 s of a drive a -> c (4 s at 0.5 m/s): the robot stops once it
+    # is older than ~max_pose_age (0.25 s), stands still, says so once, and arrives afterwards
+    core, _, world = make(tmp_path)
+    ports = FrozenOdometry(world, "a", (1.0, 4.0))
+    core.ports = ports
+    ok, why = core.goto(Goal(), "a", "c", 0.0, 10.0, lambda where, _: None)
+    assert (ok, why) == (True, "")
+    assert world.cell_of(ports.pose_now[0], ports.pose_now[1]) == world.waypoints["c"]
+    held = ports.while_stale
+    assert held and held[0][0] < 1.35 and held[-1][0] > 3.9       # the whole episode
+    assert all(cmd == (0.0, 0.0) for _, cmd, _ in held)
+    assert held[-1][2] == held[0][2]                                # it stood where it stopped
+    stale = [text for level, text in ports.logs if "odometry on odom" in text]
+    assert len(stale) == 2, stale                                   # once when held, once freed
+    assert "s old (~max_pose_age 0.25 s): the robot stops" in stale[0] and "fresh again" in stale[1]
+    assert [level for level, text in ports.logs if "odometry on odom" in text] == ["warn", "info"]

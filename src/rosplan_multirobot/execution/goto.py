@@ -15,6 +15,8 @@ clock, the odometry, nav's services, the velocity command and the board's topics
   it to the nearest waypoint it can reach first.
 - Between actions the robot drives the yield moves nav gives it (it stands in somebody's way);
   robot_at stays the waypoint it left.
+- While its odometry is older than max_pose_age the robot is stopped and holds its place (the
+  drive goes on when the odometry is fresh again; each such episode is logged once).
 """
 from __future__ import annotations
 
@@ -335,6 +337,7 @@ class GotoCore:
         tick_sleep = self.ports.ticker()
         last_blocked = None
         started = self.ports.now()
+        stale_since: Optional[float] = None    # sim time the odometry went stale, while it is
         while not self.ports.shutdown():
             if goal is not None and goal.cancelled.is_set():
                 follower.cancel("cancelled")
@@ -348,11 +351,7 @@ class GotoCore:
             pose, pose_time = self.ports.pose()
             assert pose is not None, "a path is followed once odometry has arrived"
             now = self.ports.now()
-            if pose_time is not None and now - pose_time > self.settings.max_pose_age:
-                # the follower holds the robot; say why (a clock skew between the odometry's
-                # stamps and this node's clock holds it for good)
-                self.ports.log("throttled", "odometry is %.2f s old (~max_pose_age %.2f s): holding "
-                               "the robot" % (now - pose_time, self.settings.max_pose_age))
+            stale_since = self._odometry_episode(stale_since, now, pose_time)
             with self.board_lock:
                 tick = follower.tick(pose, now, pose_time)
             for reached in tick.reached:
@@ -363,8 +362,34 @@ class GotoCore:
             last_blocked = tick.blocked_by
             if tick.status is not RUNNING:
                 break
-            self.ports.command(tick.linear, tick.angular)
+            if stale_since is None:
+                self.ports.command(tick.linear, tick.angular)
+            else:
+                self.ports.command(0.0, 0.0)   # the follower holds too; no command on old data
             tick_sleep()
+
+    def _odometry_episode(self, stale_since: Optional[float], now: float,
+                          pose_time: Optional[float]) -> Optional[float]:
+        """When the odometry went stale (older than max_pose_age), None while it is fresh; the
+        start and the end of each stale episode are logged once. The robot stops and holds its
+        place meanwhile (the drive is not failed for it; its path time limit still runs): a
+        command held on a pose the robot has long left drives it on past where it must stop.
+        A clock skew between the odometry's stamps and this node's clock holds it for good,
+        which the message names."""
+        age = 0.0 if pose_time is None else now - pose_time
+        limit = self.settings.max_pose_age
+        if age > limit:
+            if stale_since is None:
+                self.ports.log("warn", "odometry on %s is %.2f s old (~max_pose_age %.2f s): the "
+                               "robot stops and holds until it is fresh (or the odometry's "
+                               "stamps and this node's clock disagree)"
+                               % (self.settings.odom_topic, age, limit))
+                return now
+            return stale_since
+        if stale_since is not None:
+            self.ports.log("info", "odometry on %s fresh again after %.1f s held: driving on"
+                           % (self.settings.odom_topic, now - stale_since))
+        return None
 
     def park_here(self) -> Optional[Tuple[Standing, Pose]]:
         """Stand where the robot came to rest: nav replaces its path by a standing there in one
