@@ -6,6 +6,7 @@ import pytest
 
 from rosplan_multirobot.angles import HEADING_YAW
 from rosplan_multirobot.execution.controller import FAILED, RUNNING, SUCCEEDED, ControllerGains, PathFollower
+from rosplan_multirobot.execution.repair import DriveFailure
 from rosplan_multirobot.execution.sync import PlanBoard, Step
 
 RES = 0.5
@@ -395,3 +396,35 @@ def test_a_grid_path_that_starts_away_from_the_robot_is_not_driven():
     body.x += 0.2
     tick = follower.tick(body.pose, 0.0)
     assert tick.status is RUNNING and [s.step for s in tick.reached] == [0]
+
+
+def test_a_robot_that_stands_in_the_next_cell_out_of_plan_order_holds_the_robot():
+    # nav planned "late" through the crossing (8, 4) at step 3, before its planning took in
+    # "early"'s report of standing there at step 4 (a base time that had passed): by the plan
+    # order late goes first and nothing held it, so it drove into early. It is held as by a
+    # robot parked in the way: released when early drives on, failed (for a repair) when not.
+    early = steps_of([(6, 4, 0), (7, 4, 0), (8, 4, 0), (9, 4, 0)], start=2)
+    late = steps_of([(8, 2, 1), (8, 3, 1), (8, 4, 1), (8, 5, 1)], start=1)
+    for early_leaves in (2.0, None):
+        board = PlanBoard()
+        board.set_path("early", early)
+        board.set_path("late", late)
+        assert board.report("early", 4, (8, 4))
+        assert board.blockers("late", (8, 4), 3) == [("early", math.inf)]
+        body = Unicycle((8, 2), 1)
+        follower = PathFollower("late", late, centre, board, block_timeout=30.0, parked_timeout=3.0)
+        t, nearest = 0.0, math.inf
+        while follower.status is RUNNING and t < 30.0:
+            if early_leaves is not None and t >= early_leaves:
+                board.report("early", 5, (9, 4))
+            tick = follower.tick(body.pose, t)
+            body.step(tick.linear, tick.angular, 0.02)
+            if early_leaves is None or t < early_leaves:
+                nearest = min(nearest, math.hypot(body.x - centre((8, 4))[0], body.y - centre((8, 4))[1]))
+            t += 0.02
+        assert nearest > 0.45               # never nearer the crossing than its own cell's centre
+        if early_leaves is None:
+            assert follower.status is FAILED and follower.failure is DriveFailure.PARKED_IN_THE_WAY
+            assert "early, which stands there" in follower.reason
+        else:
+            assert follower.status is SUCCEEDED

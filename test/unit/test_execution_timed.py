@@ -8,6 +8,7 @@ import pytest
 from test_execution import RADIUS, Unicycle
 
 from rosplan_multirobot.execution.controller import RUNNING, SUCCEEDED
+from rosplan_multirobot.execution.repair import DriveFailure
 from rosplan_multirobot.execution.sync import PlanBoard, Step
 from rosplan_multirobot.execution.timed import TimedPathFollower
 from rosplan_multirobot.execution.timed_sync import mid_segment_step, timed_blockers, without_mutual_waits
@@ -388,3 +389,31 @@ def test_a_robot_behind_a_moving_one_waits_until_that_one_is_surely_past():
     assert [name for name, _ in waits] == ["b"] and 19.0 < waits[0][1] < 21.0
     board.report("b", 22)                                                # b has moved on
     assert timed_blockers(board, "a", a[0], a[1], D) == []
+
+
+def test_a_robot_already_where_the_plan_has_me_first_holds_me_out_of_plan_order():
+    # b is planned across a's line at step 15, a there at step 30; but a's report says it
+    # already stands at the crossing (b's path was planned from a base time that had passed).
+    # The order lets b go first and would drive it into a: it is held as by a parked robot,
+    # and mid-segment too (a robot held by b would otherwise be dropped as a mutual wait).
+    b = B_EARLY[1:]
+    board = board_with(a=A, b=b)
+    assert board.report("a", 30, None)
+    assert timed_blockers(board, "b", b[0], b[1], D) == [("a", math.inf)]
+    here = mid_segment_step(b[0], b[1], 0.5, (2.0, 0.6, math.pi / 2))
+    assert without_mutual_waits(board, "b", b, 10, timed_blockers(board, "b", here, b[1], D), D) \
+        == [("a", math.inf)]
+    body = Unicycle((4, 1), 1)
+    body.x, body.y = 2.0, 0.5
+    follower = TimedPathFollower("b", b, board, parked_timeout=3.0)
+    t, nearest = 0.0, math.inf
+    while follower.status is RUNNING and t < 30.0:
+        tick = follower.tick(body.pose, t)
+        body.step(tick.linear, tick.angular, 0.02)
+        nearest = min(nearest, math.hypot(body.x - 2.0, body.y - 1.0))
+        t += 0.02
+    assert follower.failure is DriveFailure.PARKED_IN_THE_WAY and nearest > D
+    # a robot behind the crossing, reported before b's segment: no blocker of this kind
+    board = board_with(a=A, b=b)
+    assert board.report("a", 10, None)
+    assert all(not math.isinf(tick) for _, tick in timed_blockers(board, "b", b[0], b[1], D))

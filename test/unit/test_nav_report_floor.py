@@ -3,6 +3,7 @@ Backend.report_floor). The robot's heartbeat re-sends its latest report (cell, s
 stands; a yield move that leaves the cell and comes back to it at that step made every board take
 the old report as progress on the new move, so the robot behind drove into the cell the yielder
 had not left yet (two robots touching at the door of a generated 32-robot warehouse)."""
+import math
 import os
 from itertools import pairwise
 
@@ -60,10 +61,12 @@ def test_why_on_a_board_an_old_report_on_a_path_back_to_the_cell_lets_the_next_r
         return [Step(first + i, x, y, 0) for i, (x, y) in enumerate(cells)]
     board = PlanBoard()
     # out and back, then the old report (POCKET, step 3), which the move has there again: taken
-    # as progress, so robot2, planned into POCKET right after robot1 leaves it, may drive in
+    # as progress, so robot2, planned into POCKET right after robot1 leaves it, would drive in
+    # by the plan order alone; the board holds it only because that progress puts robot1 in
+    # POCKET after robot2's step (out of plan order), as long as the parked timeout
     board.set_path("robot1", steps([POCKET, (1, 6), (1, 6), POCKET, POCKET]))
     assert board.report("robot1", 3, POCKET)
-    assert board.blockers("robot2", POCKET, 1) == []
+    assert board.blockers("robot2", POCKET, 1) == [("robot1", math.inf)]
     # the same move after the report (it waits until step 3): robot2 waits for it
     board.set_path("robot1", steps([POCKET] * 4 + [(1, 6), (1, 6), POCKET]))
     assert board.report("robot1", 3, POCKET)

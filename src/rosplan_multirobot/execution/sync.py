@@ -100,6 +100,17 @@ class PlanBoard:
         k = max(0, bisect.bisect_right(steps, progress) - 1)
         return boxes[k]
 
+    def reported_step(self, robot: str) -> Optional[Step]:
+        """The step of `robot`'s path its progress has reached (the latest at or before it),
+        or None without a path."""
+        path = self.paths.get(robot)
+        if not path:
+            return None
+        entry = self._boxes.get(robot)
+        steps = entry[0] if entry is not None else [s.step for s in path]
+        k = bisect.bisect_right(steps, self.progress.get(robot, path[0].step)) - 1
+        return path[max(0, k)]
+
     def report(self, robot: str, step: float, cell: Optional[Cell] = None) -> bool:
         """robot reached `cell` at `step` (sub_goal_achieved); progress never goes back within
         a path. False when the report is not on the robot's current path (ignored)."""
@@ -113,8 +124,15 @@ class PlanBoard:
     def blockers(self, robot: str, cell: Cell, step: float) -> List[Tuple[str, float]]:
         """(other robot, step it must reach) for every robot planned in `cell` before `step`
         that has not left it yet, and (other robot, inf) for a robot standing on `cell` at the
-        end of its path (it will not leave: waiting does not help). Empty: `robot` may enter
-        `cell` for its step `step`."""
+        end of its path (it will not leave: waiting does not help) or standing on it out of
+        plan order. Empty: `robot` may enter `cell` for its step `step`.
+
+        Out of plan order: the robot's latest report puts it on `cell` at a step after `step`.
+        Then `robot`'s path was planned from a base time that has passed (nav planned it before
+        a report of the other robot reached it, and that robot drove on meanwhile): the order
+        says `robot` goes first, so nothing would hold it, yet the cell is taken. It is held
+        like a robot parked in the way (the parked timeout, then a repair plans again from where
+        the robots are), not driven into the other one."""
         waiting: List[Tuple[str, float]] = []
         cell = (cell[0], cell[1])
         for other, path in self.paths.items():
@@ -127,6 +145,9 @@ class PlanBoard:
             last_step = path[-1]
             if (last_step.x, last_step.y) == cell and progress >= last_step.step:
                 waiting.append((other, math.inf))
+                continue
+            if progress > step and self._cells[other].get(progress) == cell:
+                waiting.append((other, math.inf))     # there out of plan order (docstring)
                 continue
             k = bisect.bisect_left(visits, step)
             if k == 0:

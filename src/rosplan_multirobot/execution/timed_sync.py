@@ -14,6 +14,12 @@ Times are in ticks (PathStep.step, the shared time axis), interpolated linearly 
 robot that reported its last pose stands there for good: a segment that comes within `distance`
 of it is held with a blocker at an infinite tick (waiting does not help; nav plans around it).
 
+A robot the plan sends through a place after this robot, but whose reported pose is already
+there, is out of plan order: this robot's path was planned from a base time that has passed (nav
+planned it before that robot's report reached it). Nothing in the order would hold this robot,
+so such a robot is a blocker at an infinite tick too (the parked timeout, then a repair plans
+again from where the robots are).
+
 A robot reports a pose once it is within its follower's arrive tolerance (8 cm) of it: in the
 warehouse the robots were 5-7 cm short of the poses they had reported, 10 cm and more at times.
 So a moving robot's progress counts REPORT_LAG ticks (0.1 m at full speed) less: with the plain
@@ -100,6 +106,7 @@ def timed_blockers(board: PlanBoard, robot: str, start: Step, end: Step,
             if point_segment_distance(px, py, ax, ay, bx, by) < limit:
                 waiting.append((other, math.inf))
             continue
+        reported = progress
         # a robot reports a pose up to its arrive tolerance before it is there: its progress
         # counts REPORT_LAG ticks less
         progress -= REPORT_LAG
@@ -107,10 +114,29 @@ def timed_blockers(board: PlanBoard, robot: str, start: Step, end: Step,
         if box is not None and (box[2] < xmin - distance or box[0] > xmax + distance
                                 or box[3] < ymin - distance or box[1] > ymax + distance):
             continue                  # its whole remaining path is far from this segment
+        there = board.reported_step(other)
+        if there is not None and out_of_order(start, end, pose_of(there), reported, distance):
+            waiting.append((other, math.inf))
+            continue
         visit = latest_earlier_visit(path, start, end, distance, progress)
         if visit >= progress:
             waiting.append((other, visit))
     return waiting
+
+
+def out_of_order(start: Step, end: Step, there: Pose, tick: float, distance: float) -> bool:
+    """Whether a robot that reported `there` at `tick` of its path stands within `distance`
+    of a place the segment start -> end occupies before `tick`: the plan has this robot there
+    first, the other one is there already (the module's doc). The distance is the one a robot
+    already nearer may keep (allowed_distance): it may drive away, never nearer."""
+    if tick <= start.step:
+        return False
+    (ax, ay, _), (bx, by, _) = pose_of(start), pose_of(end)
+    span = end.step - start.step
+    f = 1.0 if span <= 0 else min(1.0, (tick - start.step) / span)
+    cx, cy = ax + f * (bx - ax), ay + f * (by - ay)
+    limit = allowed_distance(distance, math.dist(there[:2], (ax, ay)))
+    return point_segment_distance(there[0], there[1], ax, ay, cx, cy) < limit
 
 
 def mid_segment_step(start: Step, end: Step, time: float,
@@ -145,7 +171,8 @@ def without_mutual_waits(board: PlanBoard, robot: str, path: Sequence[Step], pro
     """The blockers `robot` (driving `path`, reported up to `progress`) may wait on mid-segment:
     not those that are themselves held by `robot`. A waits-for edge back to `robot` would close
     a cycle (both stand still until the block timeout); the other one holds at its pose, so
-    `robot` drives on and releases it."""
+    `robot` drives on and releases it. A blocker at an infinite tick stays: it stands where
+    `robot` goes (at its goal, or out of plan order), and driving on would drive into it."""
     if not blockers:
         return blockers
     view = PlanBoard()
@@ -154,4 +181,4 @@ def without_mutual_waits(board: PlanBoard, robot: str, path: Sequence[Step], pro
     view.paths[robot] = list(path)
     view.progress[robot] = progress
     return [(other, t) for other, t in blockers
-            if other != robot and not held_by(view, other, robot, distance)]
+            if other != robot and (math.isinf(t) or not held_by(view, other, robot, distance))]
