@@ -53,3 +53,14 @@ def test_as_fast_as_possible_never_sleeps():
 def test_bad_parameters_are_refused(rtf, catch_up):
     with pytest.raises(ValueError):
         Pacer(rtf, catch_up)
+
+
+def test_lost_time_beyond_the_caller_s_burst_is_not_made_up():
+    # 50 ms late at factor 4 is 0.2 sim s behind: within max_catch_up, but more than the
+    # 0.02 sim s the caller lets it run flat out, so the pace restarts (and no sleep is skipped)
+    pacer = Pacer(4.0, max_catch_up=0.1)
+    pacer.restart(0.0, 0.0)
+    assert pacer.after_step(0.02, 0.05, max_burst=0.02) == pytest.approx(-0.045)
+    assert pacer.after_step(0.04, 0.05, max_burst=0.02) == pytest.approx(0.005)
+    pacer.restart(0.0, 0.0)
+    assert pacer.after_step(0.02, 0.006, max_burst=0.02) == 0.0     # 1 ms behind: made up

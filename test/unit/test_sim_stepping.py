@@ -170,3 +170,38 @@ def test_a_bad_parameter_is_refused_by_name(name, value):
 def test_the_clock_cannot_be_turned_off():
     with pytest.raises(ValueError, match="~clock_rate"):
         node_settings(params(publish_rate=0))
+
+
+@pytest.mark.parametrize("factor", [1.0, 4.0])
+def test_a_late_cycle_is_not_made_up_by_a_burst_the_sim_slows_down(factor):
+    # The process is 0.06 wall s late (within the pacer's 0.1 s allowance). Made up, the next
+    # cycles would run without sleeping for 0.06 x factor sim s: the robots carrying out the
+    # commands of nodes starved with the simulator. Only the cycle that finds itself late runs
+    # without a sleep after it (the next one sleeps as in time); each cycle steps the physics
+    # by its fixed step, never more than max_gap (0.02 sim s).
+    sim = Simulator(WORLD, [RobotSpec("robot1", 0.75, 0.75, 0.0)])
+    clock = Clock()
+    schedule = PublishSchedule(0.01, {Stream.CLOCK: 50}, max_gap=0.02)
+    loop = SteppingLoop(sim, schedule, Pacer(factor, max_catch_up=0.1), Inbox(),
+                        PauseGate(lease=5.0, clock=clock), Events(), clock, clock.sleep)
+    try:
+        for _ in range(5):
+            loop.cycle()
+            loop.pace()
+        clock.now += 0.06                       # the process did not get the CPU
+        resumed_wall, resumed_sim = clock.now, sim.time
+        flat_out = None
+        for _ in range(50):
+            before, slept = sim.step_count, len(clock.slept)
+            loop.cycle()
+            assert sim.step_count - before <= schedule.max_gap_steps
+            loop.pace()
+            if flat_out is None and len(clock.slept) > slept:
+                flat_out = sim.time - resumed_sim   # up to and with the first cycle that slept
+        assert sim.config.physics_step == 0.01
+        assert flat_out is not None and flat_out <= 2 * 0.02 + 1e-9
+        # from there on the factor is kept, and the 0.06 s are not made up
+        assert sim.time - resumed_sim <= factor * (clock.now - resumed_wall) + 0.02 + 1e-9
+        assert sim.time - resumed_sim >= factor * (clock.now - resumed_wall) - 0.02 - 1e-9
+    finally:
+        sim.close()

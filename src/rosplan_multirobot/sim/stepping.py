@@ -130,7 +130,7 @@ class LoopEvents:
         pass
 
     def fell_behind(self, lag: float) -> None:
-        """Once per run: the first time wall time ran more than max_catch_up ahead."""
+        """Once per run: the first time wall time ran ahead by more than the loop makes up."""
 
 
 class SteppingLoop:
@@ -143,6 +143,10 @@ class SteppingLoop:
         self.events = events if events is not None else LoopEvents()
         self.clock, self.sleep = clock, sleep
         self._behind_reported = False
+        # sim s of lost time made up at most, flat out: one cycle. A late cycle is not followed
+        # by a burst of cycles without sleep (the nodes starved with this process would see
+        # the robots carry out their old commands for that long): sim time slows down instead
+        self.max_burst = schedule.max_gap_steps * schedule.physics_step
         self.start()
 
     def start(self) -> None:
@@ -170,10 +174,11 @@ class SteppingLoop:
         return self.schedule.due(sim.step_count)
 
     def pace(self) -> None:
-        """Sleep while ahead of the real-time factor. Flat out (or behind), no sleep: other
-        threads still get the GIL within Python's switch interval, and a sleep(0) per cycle
-        would give the core away to other processes."""
-        wait = self.pacer.after_step(self.sim.time, self.clock())
+        """Sleep while ahead of the real-time factor; behind by more than max_burst sim s (or
+        the pacer's max_catch_up), pace from here: lost time is not made up. Flat out (or
+        behind), no sleep: other threads still get the GIL within Python's switch interval,
+        and a sleep(0) per cycle would give the core away to other processes."""
+        wait = self.pacer.after_step(self.sim.time, self.clock(), self.max_burst)
         if wait > 0:
             self.sleep(wait)
         elif wait < 0 and not self._behind_reported:

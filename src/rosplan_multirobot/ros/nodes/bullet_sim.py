@@ -158,9 +158,12 @@ class BulletSimNode(LoopEvents):
                       ": running again from t=%.2f s" % self.sim.time if resumes else "")
 
     def fell_behind(self, lag: float) -> None:
+        pacer = self.loop.pacer
         rospy.logwarn("bullet_sim fell %.2f wall s behind real-time factor %g; time lost beyond "
-                      "%g s is not made up (~max_catch_up)", lag,
-                      self.loop.pacer.real_time_factor, self.loop.pacer.max_catch_up)
+                      "%g wall s is not made up (one cycle, %g sim s, or ~max_catch_up %g s): "
+                      "sim time slows down", lag, pacer.real_time_factor,
+                      min(pacer.max_catch_up, self.loop.max_burst / pacer.real_time_factor),
+                      self.loop.max_burst, pacer.max_catch_up)
 
     # ---- publishing ---------------------------------------------------------------------
     def _summary_json(self) -> str:
