@@ -11,6 +11,8 @@ their facts hold: achieved; the deadline passed: failed) at every action feedbac
 every ~goal_check_period wall seconds; the orders of a plan that ended without achieving them go
 back to the queue with the dispatcher's reason, at most ~max_goal_attempts plans each.
 The simulation is not paused while a round plans (~run_mission pauses it): the fleet works on.
+~splice_goals false (the baseline of `make bench-lifelong`): orders that arrive while a plan
+runs wait for it to end, then are planned together from the state it left.
 """
 import threading
 import time
@@ -51,6 +53,7 @@ class MissionGoals:
         self.stream = GoalStream(clock=rospy.get_time, check=self._check,
                                  max_attempts=int(rospy.get_param("~max_goal_attempts", 3)))
         self.period = float(rospy.get_param("~goal_check_period", 0.5))
+        self.splice_goals = bool(rospy.get_param("~splice_goals", True))
         self.plan_id_param = plan_id_param(rospy.get_param(
             "~plan_topic", "/rosplan_parsing_interface/complete_plan"))
         self.projection_proxy = rospy.ServiceProxy(node.dispatcher + "/projection", PlanProjection)
@@ -155,7 +158,8 @@ class MissionGoals:
             self.wake.clear()
             try:
                 self.refresh()
-                if self.stream.queued() and not self.node.busy.locked():
+                waiting = not self.splice_goals and self.dispatching is not None and self.dispatching.is_alive()
+                if self.stream.queued() and not waiting and not self.node.busy.locked():
                     with self.node.busy:
                         self.rounds.run()
                     self.assume([], [])
