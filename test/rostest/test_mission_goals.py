@@ -13,12 +13,13 @@ import threading
 import time
 import unittest
 
+import actionlib
 import rospy
 from rosplan_dispatch_msgs.msg import ActionDispatch, ActionFeedback
 
 import rostest
 from rosplan_multirobot.actions import feedback as fb
-from rosplan_multirobot.msg import ContactEvent, MissionStatus
+from rosplan_multirobot.msg import AddGoalsAction, AddGoalsGoal, ContactEvent, MissionStatus
 from rosplan_multirobot.srv import AddGoals
 
 
@@ -50,8 +51,17 @@ class MissionGoals(unittest.TestCase):
                 assert r.accepted, r.detail
                 cls.added.append((rospy.get_time(), r.id, facts))
             rospy.loginfo("test_mission_goals: round %d added: %s", n + 1, orders)
-        while time.monotonic() < end and not cls.all_closed():
+        # one more order through the actionlib action, while the others run: its result comes
+        # when it is achieved
+        client = actionlib.SimpleActionClient("/rosplan_mission/add_goals", AddGoalsAction)
+        assert client.wait_for_server(rospy.Duration(10.0)), "no add_goals action server"
+        sent_at = rospy.get_time()
+        client.send_goal(AddGoalsGoal(goals=list(rospy.get_param("~action_order")), priority=1))
+        cls.action_result = None
+        while time.monotonic() < end and not (cls.all_closed(extra=1) and client.get_result()):
             rospy.sleep(0.5)
+        cls.action_result = client.get_result()
+        cls.added.append((sent_at, cls.action_result.id if cls.action_result else -1, list(rospy.get_param("~action_order"))))
         rospy.sleep(1.0)
 
     @classmethod
@@ -72,9 +82,9 @@ class MissionGoals(unittest.TestCase):
             return list(cls.status[-1][1].goals) if cls.status else []
 
     @classmethod
-    def all_closed(cls):
+    def all_closed(cls, extra=0):
         goals = cls.last_goals()
-        return len(goals) == len(cls.added) and all(g.state in ("achieved", "failed") for g in goals)
+        return len(goals) == len(cls.added) + extra and all(g.state in ("achieved", "failed") for g in goals)
 
     def robot_actions(self):
         """robot -> [(dispatch time, (plan, action), success time or None)] in dispatch order."""
@@ -90,6 +100,11 @@ class MissionGoals(unittest.TestCase):
                 robot = {kv.key: kv.value for kv in d.parameters}.get("v")
                 out.setdefault(robot, []).append((t, (d.plan_id, d.action_id), done.get((d.plan_id, d.action_id))))
         return out
+
+    def test_an_order_through_the_action_gets_its_result(self):
+        self.assertIsNotNone(self.action_result, "no result from the add_goals action")
+        self.assertTrue(self.action_result.achieved, self.action_result)
+        self.assertEqual(self.action_result.state, "achieved")
 
     def test_a_bad_order_is_refused_with_the_reason(self):
         self.assertFalse(self.refusal.accepted)
