@@ -40,6 +40,7 @@ class MissionGoals(unittest.TestCase):
         cls.rounds = rospy.get_param("~rounds")
         cls.added = []        # (ROS time, order id, facts)
         cls.refusal = add(["(robot_at robot1 nowhere)"], 0, 0.0)
+        cls.impossible = rospy.get_param("~impossible_order", [])
         end = time.monotonic() + float(rospy.get_param("~timeout", 240.0))
         for n, orders in enumerate(cls.rounds):
             if n:   # the next round comes once the robots of the previous one drive
@@ -50,6 +51,11 @@ class MissionGoals(unittest.TestCase):
                 r = add(facts, 0, 0.0)
                 assert r.accepted, r.detail
                 cls.added.append((rospy.get_time(), r.id, facts))
+            if n == 1 and cls.impossible:    # beside round 2: planned with it, fails alone
+                r = add(cls.impossible, 5, 0.0)
+                assert r.accepted, r.detail
+                cls.impossible_id = r.id
+                cls.added.append((rospy.get_time(), r.id, cls.impossible))
             rospy.loginfo("test_mission_goals: round %d added: %s", n + 1, orders)
         # one more order through the actionlib action, while the others run: its result comes
         # when it is achieved
@@ -110,9 +116,13 @@ class MissionGoals(unittest.TestCase):
         self.assertFalse(self.refusal.accepted)
         self.assertIn("unknown object 'nowhere'", self.refusal.detail)
 
-    def test_every_order_is_achieved(self):
+    def test_every_order_is_achieved_but_the_impossible_one_which_fails_alone(self):
         goals = {g.id: g for g in self.last_goals()}
         self.assertEqual(sorted(goals), sorted(i for _, i, _ in self.added))
+        if self.impossible:
+            bad = goals.pop(self.impossible_id)
+            self.assertEqual(bad.state, "failed", bad)
+            self.assertIn("no plan for it", bad.reason)
         for g in goals.values():
             self.assertEqual(g.state, "achieved", "order %d %s: %s (%s)" % (g.id, g.goals, g.state, g.reason))
 
@@ -144,7 +154,10 @@ class MissionGoals(unittest.TestCase):
     def test_idle_robots_start_at_once(self):
         max_start = float(rospy.get_param("~max_start", 40.0))
         actions = self.robot_actions()
+        failed = {g.id for g in self.last_goals() if g.state == "failed"}
         for added, order_id, facts in self.added:
+            if order_id in failed:
+                continue
             for f in facts:
                 robot = f.strip("()").split()[1]
                 first = [t for t, _, _ in actions.get(robot, []) if t >= added - 1e-6]
