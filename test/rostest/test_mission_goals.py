@@ -15,7 +15,10 @@ import unittest
 
 import actionlib
 import rospy
+from diagnostic_msgs.msg import KeyValue
 from rosplan_dispatch_msgs.msg import ActionDispatch, ActionFeedback
+from rosplan_knowledge_msgs.msg import KnowledgeItem
+from rosplan_knowledge_msgs.srv import KnowledgeUpdateService, KnowledgeUpdateServiceRequest
 
 import rostest
 from rosplan_multirobot.actions import feedback as fb
@@ -57,6 +60,14 @@ class MissionGoals(unittest.TestCase):
                 cls.impossible_id = r.id
                 cls.added.append((rospy.get_time(), r.id, cls.impossible))
             rospy.loginfo("test_mission_goals: round %d added: %s", n + 1, orders)
+        # a goal added to the knowledge base by its own service becomes an order too
+        update = rospy.ServiceProxy("/rosplan_knowledge_base/update", KnowledgeUpdateService)
+        kb_goal = rospy.get_param("~kb_goal").split()
+        assert update(KnowledgeUpdateServiceRequest.ADD_GOAL, KnowledgeItem(
+            knowledge_type=KnowledgeItem.FACT, attribute_name=kb_goal[0],
+            values=[KeyValue("v", kb_goal[1]), KeyValue("wp", kb_goal[2])])).success
+        cls.kb_goal = "(%s)" % " ".join(kb_goal)
+        kb_goal_at = rospy.get_time()
         # one more order through the actionlib action, while the others run: its result comes
         # when it is achieved
         client = actionlib.SimpleActionClient("/rosplan_mission/add_goals", AddGoalsAction)
@@ -64,9 +75,11 @@ class MissionGoals(unittest.TestCase):
         sent_at = rospy.get_time()
         client.send_goal(AddGoalsGoal(goals=list(rospy.get_param("~action_order")), priority=1))
         cls.action_result = None
-        while time.monotonic() < end and not (cls.all_closed(extra=1) and client.get_result()):
+        while time.monotonic() < end and not (cls.all_closed(extra=2) and client.get_result()):
             rospy.sleep(0.5)
         cls.action_result = client.get_result()
+        kb_order = [g.id for g in cls.last_goals() if list(g.goals) == [cls.kb_goal]]
+        cls.added.append((kb_goal_at, kb_order[0] if kb_order else -2, [cls.kb_goal]))
         cls.added.append((sent_at, cls.action_result.id if cls.action_result else -1, list(rospy.get_param("~action_order"))))
         rospy.sleep(1.0)
 
@@ -111,6 +124,11 @@ class MissionGoals(unittest.TestCase):
         self.assertIsNotNone(self.action_result, "no result from the add_goals action")
         self.assertTrue(self.action_result.achieved, self.action_result)
         self.assertEqual(self.action_result.state, "achieved")
+
+    def test_a_goal_added_to_the_knowledge_base_became_an_order(self):
+        orders = [g for g in self.last_goals() if list(g.goals) == [self.kb_goal]]
+        self.assertEqual(len(orders), 1, self.last_goals())
+        self.assertEqual(orders[0].state, "achieved", orders[0])
 
     def test_a_bad_order_is_refused_with_the_reason(self):
         self.assertFalse(self.refusal.accepted)

@@ -8,7 +8,8 @@ A worker thread plans the queued orders, one round at a time, whenever no ~run_m
 dispatched through the dispatcher's ~projection and ~splice_plan, or as a plan of its own,
 dispatched on a thread of this node. Orders are closed from the knowledge base's state (all
 their facts hold: achieved; the deadline passed: failed) at every action feedback and at least
-every ~goal_check_period wall seconds; the orders of a plan that ended without achieving them go
+every ~goal_check_period wall seconds, when goals added to the knowledge base by anyone else
+(its update services) are also taken as one order; the orders of a plan that ended without achieving them go
 back to the queue with the dispatcher's reason, at most ~max_goal_attempts plans each.
 The simulation is not paused while a round plans (~run_mission pauses it): the fleet works on.
 ~splice_goals false (the baseline of `make bench-lifelong`): orders that arrive while a plan
@@ -16,7 +17,7 @@ runs wait for it to end, then are planned together from the state it left.
 """
 import threading
 import time
-from typing import Any, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Optional, Sequence, Set, Tuple
 
 import actionlib
 import rospy
@@ -28,6 +29,7 @@ from rosplan_multirobot.dispatch.goal_stream import OPEN, GoalOrder, GoalRequest
 from rosplan_multirobot.knowledge.base import UpdateOp, fact_update
 from rosplan_multirobot.msg import AddGoalsAction, AddGoalsFeedback, AddGoalsResult
 from rosplan_multirobot.msg import GoalOrder as GoalOrderMsg
+from rosplan_multirobot.pddl.state import atom_text
 from rosplan_multirobot.ros.adapters.kb_client import KnowledgeBaseError
 from rosplan_multirobot.ros.adapters.kb_snapshot import snapshot
 from rosplan_multirobot.ros.adapters.topics import plan_id_param, private_name
@@ -59,6 +61,9 @@ class MissionGoals:
         self.projection_proxy = rospy.ServiceProxy(node.dispatcher + "/projection", PlanProjection)
         self.splice_proxy = rospy.ServiceProxy(node.dispatcher + "/splice_plan", SplicePlan)
         self.wake = threading.Event()
+        # the knowledge base's goal facts as last seen or set here: a goal added to it by
+        # anyone else after that is adopted as an order (None: not read yet)
+        self.known_goals: Optional[Set[str]] = None
         self.dispatching: Optional[threading.Thread] = None
         self.handles: Dict[int, Any] = {}        # order id -> its actionlib goal handle
         self.reported: Dict[int, str] = {}       # order id -> the state last published
@@ -167,6 +172,27 @@ class MissionGoals:
             except Exception as e:   # the worker must outlive one bad round
                 rospy.logerr("goal orders: round failed: %s", e)
 
+    def adopt_kb_goals(self, literals: Optional[Sequence[Any]] = None) -> None:
+        """Goals added to the knowledge base since it was last read become one order (its
+        goal updates count as orders); those there when the node started are ~run_mission's."""
+        try:
+            current = {atom_text(atom) for positive, atom in (
+                self.node.knowledge.goal_literals() if literals is None else literals) if positive}
+        except KnowledgeBaseError as e:
+            rospy.logwarn_throttle(10.0, "goal orders: cannot read the goals: %s" % e)
+            return
+        if self.known_goals is None:
+            self.known_goals = current
+            return
+        new = sorted(current - self.known_goals - {f for o in self.orders() if o.state in OPEN for f in o.facts})
+        self.known_goals = current
+        if new:
+            try:
+                order = self._add(new, 0, 0.0)
+                rospy.loginfo("goal orders: goals added to the knowledge base became order %d", order.id)
+            except GoalRequestError as e:
+                rospy.logwarn("goal orders: goals added to the knowledge base not taken: %s", e)
+
     def refresh(self) -> None:
         open_orders = [o for o in self.stream.status() if o["state"] in [s.value for s in OPEN]]
         if not open_orders:
@@ -213,13 +239,16 @@ class MissionGoals:
     def set_goals(self, facts: Sequence[str]) -> Tuple[bool, str]:
         kb = self.node.knowledge
         try:
+            literals = kb.goal_literals()
+            self.adopt_kb_goals(literals)     # none added meanwhile is lost by the removal
             updates = [fact_update(UpdateOp.REMOVE_GOAL, atom, kb.predicate_parameters(atom[0]))
-                       for positive, atom in kb.goal_literals() if positive]
+                       for positive, atom in literals if positive]
             updates += [fact_update(UpdateOp.ADD_GOAL, atom_of(f), kb.predicate_parameters(atom_of(f)[0]))
                         for f in facts]
             kb.apply_all(updates)
         except (KnowledgeBaseError, ValueError) as e:
             return False, str(e)
+        self.known_goals = set(facts)
         return True, ""
 
     def assume(self, added: Sequence[str], deleted: Sequence[str]) -> None:
