@@ -116,17 +116,29 @@ def test_nothing_queued_plans_nothing():
     assert GoalRounds(s, fleet.stages()).run().planned == [] and fleet.calls == []
 
 
-def test_a_dispatch_that_cannot_start_fails_the_order_with_the_reason():
+def test_a_dispatch_that_cannot_start_leaves_the_orders_queued_with_the_reason():
     s = stream()
 
     class Dead(FakeFleet):
         def dispatch(self):
-            return False, 0, "a plan is already being dispatched"
+            return False, 0, "the dispatcher did not start plan 3 within 10 s"
 
+    a, b = s.add(["(robot_at r1 s1)"]), s.add(["(robot_at r2 s2)"])
+    result = GoalRounds(s, Dead().stages()).run()
+    assert [s.get(a.id).state, s.get(b.id).state] == [GoalState.QUEUED] * 2
+    assert s.get(a.id).reason == "waiting: the dispatch did not start: the dispatcher did not start plan 3 within 10 s"
+    assert result.planned == [] and result.failed == []
+
+
+def test_a_pipeline_that_is_not_up_plans_nothing_and_fails_nothing():
+    s, fleet = stream(), FakeFleet()
+    stages = fleet.stages()
+    stages.ready = lambda: "/rosplan_planner_interface/planning_server_params is not up"
     a = s.add(["(robot_at r1 s1)"])
-    GoalRounds(s, Dead().stages()).run()
-    assert s.get(a.id).state is GoalState.FAILED
-    assert s.get(a.id).reason == "no plan for it: dispatch: a plan is already being dispatched"
+    result = GoalRounds(s, stages).run()
+    assert fleet.calls == [] and s.get(a.id).state is GoalState.QUEUED
+    assert s.get(a.id).reason == "waiting: /rosplan_planner_interface/planning_server_params is not up"
+    assert result.detail.startswith("no round")
 
 
 @pytest.mark.parametrize("text", ["(robot_at robot1)", "(not (robot_at robot1 wp1))", "(flying robot1)"])

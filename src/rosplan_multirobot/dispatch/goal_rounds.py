@@ -10,7 +10,8 @@ order sending a robot elsewhere must not contradict an older one still in the kn
 
 When the queued orders have no plan together, the first (highest priority, then oldest) is
 planned alone: no plan for it alone fails that order with the planner's reason, and the others
-go on to the next round. A splice the dispatcher refuses (its plan ended between projection and
+go on to the next round. A pipeline that cannot run (`ready` names a service that is not up, or
+the dispatch does not start) fails no order: they stay queued with the reason noted. A splice the dispatcher refuses (its plan ended between projection and
 splice) is planned again from the state then.
 
 Pure: the stages are injected callables returning (ok, detail), as dispatch/mission_loop.py's.
@@ -26,6 +27,7 @@ from rosplan_multirobot.pddl.state import atom_text
 from .goal_stream import GoalOrder, GoalStream
 
 Stage = Callable[[], Tuple[bool, str]]
+NOT_STARTED = "the dispatch did not start"
 
 
 @dataclass
@@ -55,6 +57,8 @@ class RoundStages:
     parse: Stage
     splice: Callable[[], Splice]
     dispatch: Callable[[], Tuple[bool, int, str]]     # start a dispatch: (started, plan id, why not)
+    # why no round can run now ('' when one can): a service of the pipeline is not up
+    ready: Callable[[], str] = lambda: ""
 
 
 @dataclass
@@ -91,10 +95,15 @@ class GoalRounds:
         is planned, failed, or left queued for the next round with nothing else planned."""
         result = RoundResult()
         queued = self.stream.queued()
+        why = self.stages.ready() if queued else ""
+        if why:
+            return self._wait(queued, result, why)
         while queued:
             ok, detail = self._plan(queued, result)
             if ok:
                 return result
+            if detail.startswith(NOT_STARTED):      # nothing wrong with the orders
+                return self._wait(queued, result, detail)
             first = queued[0]
             if len(queued) > 1:
                 ok, alone = self._plan([first], result)
@@ -128,10 +137,17 @@ class GoalRounds:
                 continue
             started, plan_id, why = self.stages.dispatch()
             if not started:
-                return False, "dispatch: %s" % why
+                return False, "%s: %s" % (NOT_STARTED, why)
             self._planned(ids, plan_id, result, False, "dispatched as plan %d" % plan_id)
             return True, ""
         return False, "the dispatcher refused the splice twice"
+
+    def _wait(self, queued: Sequence[GoalOrder], result: RoundResult, why: str) -> RoundResult:
+        """The orders stay queued, `why` noted on them: the pipeline, not they, is at fault."""
+        self.stream.note([o.id for o in queued], "waiting: %s" % why)
+        result.detail = "no round: %s" % why
+        self.log(result.detail)
+        return result
 
     def _make_plan(self, orders: Sequence[GoalOrder], projection: Projection) -> Tuple[bool, str]:
         facts = [f for o in orders for f in o.facts]

@@ -158,6 +158,12 @@ class GoalStream:
                     o.state, o.reason = GoalState.QUEUED, reason
             return orders
 
+    def note(self, ids: Sequence[int], reason: str) -> None:
+        """Why the queued orders `ids` still wait (checked whole first); their state is kept."""
+        with self._lock:
+            for o in self._in_state(ids, (GoalState.QUEUED,)):
+                o.reason = reason
+
     def fail(self, ids: Sequence[int], reason: str) -> None:
         """The open orders `ids` cannot be achieved (checked whole first), for `reason`."""
         with self._lock:

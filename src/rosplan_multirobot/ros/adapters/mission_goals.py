@@ -20,6 +20,7 @@ import time
 from typing import Any, Dict, List, Optional, Sequence, Set, Tuple
 
 import actionlib
+import rosgraph
 import rospy
 from rosplan_dispatch_msgs.msg import ActionDispatch, ActionFeedback
 
@@ -70,7 +71,7 @@ class MissionGoals:
         self.rounds = GoalRounds(self.stream, RoundStages(
             project=self.project, set_goals=self.set_goals, assume=self.assume,
             generate=node.generate, plan=node.plan, parse=node.parse,
-            splice=self.splice, dispatch=self.dispatch), log=rospy.loginfo)
+            splice=self.splice, dispatch=self.dispatch, ready=self.ready), log=rospy.loginfo)
         self.dispatched: Dict[Tuple[int, int], Tuple[str, Dict[str, str]]] = {}
         self.operators: Dict[str, Any] = {}      # name -> OperatorEffects (None: unknown)
         rospy.Subscriber(private_name("action_dispatch_topic", "/kcl_rosplan/action_dispatch"),
@@ -227,6 +228,19 @@ class MissionGoals:
         (handle.set_succeeded if o.state is GoalState.ACHIEVED else handle.set_aborted)(result, o.reason)
 
     # ------------------------------------------------------------ the round's stages
+    def ready(self) -> str:
+        """Which service of the pipeline is not up ('' when all are): a round then waits."""
+        names = self.node.stage_services + [self.node.dispatch_proxy.resolved_name,
+                                            self.projection_proxy.resolved_name, self.splice_proxy.resolved_name]
+        master = rosgraph.Master(rospy.get_name())
+        down = []
+        for name in names:
+            try:
+                master.lookupService(name)
+            except (rosgraph.MasterError, OSError):
+                down.append(name)
+        return "%s not up" % ", ".join(down) if down else ""
+
     def project(self) -> Projection:
         try:
             self.projection_proxy.wait_for_service(5.0)

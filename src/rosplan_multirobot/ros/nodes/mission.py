@@ -97,6 +97,7 @@ class MissionNode:
                              lambda r: (r.plan_parsed, "" if r.plan_parsed else
                                         "plan not parsed (see the parsing interface's log)"))
         self.dispatch_proxy = rospy.ServiceProxy(dispatcher + "/dispatch_plan", DispatchService)
+        self.stage_services = [absolute_name(problem), absolute_name(planner), absolute_name(parser)]
         self.report_proxy = rospy.ServiceProxy(dispatcher + "/dispatch_report", DispatchReport)
         self.cancel_proxy = rospy.ServiceProxy(dispatcher + "/cancel_dispatch", Empty)
         self.knowledge = KnowledgeBaseClient(self.kb, timeout=10.0)
