@@ -71,3 +71,22 @@ def test_why_on_a_board_an_old_report_on_a_path_back_to_the_cell_lets_the_next_r
     board.set_path("robot1", steps([POCKET] * 4 + [(1, 6), (1, 6), POCKET]))
     assert board.report("robot1", 3, POCKET)
     assert board.blockers("robot2", POCKET, 4) == [("robot1", 4)]
+
+
+def test_roadmap_a_new_path_starts_after_the_robots_latest_report():
+    """The roadmap backend's steps are ticks of time: the same floor, in ticks."""
+    from rosplan_multirobot.nav.roadmap import RoadmapCache, RoadmapNavigator
+    nav = RoadmapNavigator(CORRIDORS, cache=RoadmapCache(), safety_distance=0.46,
+                           robots=["robot1", "robot3"])
+    assert nav.park_on("robot1", (4, 7), 2).success
+    assert nav.park_on("robot3", (8, 2), 1).success
+    assert nav.plan(PlanRequest("robot3", (8, 2), 1, (8, 6))).success
+    path = nav.plan(PlanRequest("robot1", (4, 7), 2, POCKET))
+    assert path.success, path.message
+    for s in path.steps[1:]:
+        assert nav.progress("robot1", s.cell, s.step).ok
+    last = path.steps[-1].step
+    assert nav.base_time * 1.0 < last * nav.tick       # reports ahead of the base time
+    answer = nav.plan(PlanRequest("robot1", POCKET, 2, (3, 7)))
+    assert answer.success, answer.message
+    assert first_move(answer.steps) > last, [(s.step, s.cell) for s in answer.steps[:4]]

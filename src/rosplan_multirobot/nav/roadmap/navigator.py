@@ -35,6 +35,7 @@ from ..navigator import (
     Cell,
     Move,
     NavAnswer,
+    Outcome,
     PathKind,
     PathStep,
     PlanRequest,
@@ -327,7 +328,10 @@ class RoadmapNavigator(NavigatorCore):
     def _start_holders(self, robot: str, start: Cell, start_step: int) -> Set[str]:
         p, _ = self._start_pose(robot, start, 0)
         t0 = self.table.base_time
-        t1 = max(t0, start_step * self.tick)
+        return self._holders_at(robot, p, t0, max(t0, start_step * self.tick))
+
+    def _holders_at(self, robot: str, p: Tuple[float, float], t0: float, t1: float) -> Set[str]:
+        """The others that come nearer than allowed to `p` between t0 and t1."""
         holders = set()
         for r, t in self.table.others(robot):
             # one standing still holds the start only by coming nearer than it is now: two
@@ -343,6 +347,14 @@ class RoadmapNavigator(NavigatorCore):
         t0 = max(start_step * self.tick, self.table.base_time)
         start, yaw = self._start_pose(r.robot, as_cell(r.start), r.heading)
         end = self.world.cell_center(goal)
+        # it waits at its start until the ticks of its older paths are over (report_floor): a
+        # heartbeat's old report must not read as progress on the new path
+        floor = math.ceil(round((self.report_floor(r.robot) * self.tick - t0) / self.tick, 6))
+        if floor > delay:
+            delay = floor
+            holders = self._holders_at(r.robot, start, t0, t0 + delay * self.tick)
+            if holders:
+                return Found(Outcome.BLOCKED, "somebody passes the start while it waits", holders)
         for point in (start, end):
             # attached before the closed doors' edges are listed: the links of a start or goal
             # new to the roadmap may pass by (or through) a closed door too
