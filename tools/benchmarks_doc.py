@@ -105,6 +105,19 @@ The same executor on 20 generated warehouses (`scenario/warehouses.py`, seeds 0 
 blocks, one-cell aisles, dead ends, a one-cell door corridor to rooms, at least five robots
 crossing it each way) at 16 and 32 robots on both backends, with no drive stopped and with two
 stopped half-way (`bench/fleet_generated.py`; `BENCH_ARGS="--backends grid"` runs one backend)."""),
+    ("lifelong", "Missions that never end", "make bench-lifelong", """\
+Transport orders (a pickup waypoint, then a drop waypoint; `scenario/orders.py`: Poisson
+arrivals, seeded, about a quarter of them through the door corridor) arriving for 600 s of sim
+time while 16 and 32 robots work, in the shipped warehouse and two generated ones, grid backend,
+through the same executor in the simulator core (`execution/lifelong.OrderFeed` feeding
+`execution/simulated.run_fleet`). Each fleet runs the same orders, starts and speeds under two
+policies: `splice` (an order goes at once to the nearest idle robot, else to the first robot to
+become idle: what `rosplan_mission` does) and `wait_for_plan` (orders arriving while a batch runs
+wait until every robot of it has finished, then go out together, one per robot, nearest first:
+`~splice_goals false`). Tasks per hour, time from an order's arrival to its completion (over
+the completed orders), utilisation (robot time with an order or driving), local repairs,
+replans, contacts, and splice's tasks per hour over wait_for_plan's. `--quick` is a smoke run
+(16 robots, shipped warehouse, 120 s)."""),
     ("fleet_live", "The whole stack live", "make bench-fleet-live", """\
 The whole stack — knowledge base, planner, dispatcher, nav_multirobot, the Bullet simulator, the
 robots in one `fleet_host`, the bag recorder — on `worlds/plaza50.yaml`, a 17 m x 13 m plaza

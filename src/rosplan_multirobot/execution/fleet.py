@@ -12,6 +12,10 @@ and asks again from there. When the policy gives up, the goal is handed out agai
 (what the mission does when it replans), up to `replans` times for the whole fleet. Robots given
 a yield move drive it when they stand (idle, or waiting to ask again). `fail_drives` stops a
 robot half-way on its N-th drive (the goto's injected failure).
+
+A GoalFeed (execution/lifelong.py's order allocator) makes the mission one that runs on: at every
+control tick it may hand robots more goals (FleetRun.add_goals), and the run does not end while
+the feed has goals to come.
 """
 from __future__ import annotations
 
@@ -20,7 +24,7 @@ import random
 import time
 from dataclasses import dataclass, field
 from enum import Enum
-from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, List, Optional, Protocol, Sequence, Tuple
 
 from ..angles import heading_of_yaw
 from ..nav.navigator import Cell, NavAnswer, Navigator, Outcome, PathKind, PlanRequest
@@ -89,6 +93,16 @@ class FleetReport:
         return max(self.arrivals.values(), default=math.nan) if self.all_arrived else math.nan
 
 
+class GoalFeed(Protocol):
+    """Goals that arrive while the fleet runs."""
+
+    def tick(self, run: "FleetRun", now: float) -> None:
+        """Called at every control tick before the robots are; may call run.add_goals."""
+
+    def done(self, now: float) -> bool:
+        """No goal is to come any more: the run may end once every robot is idle."""
+
+
 class _Agent:
     def __init__(self, name: str, goals: Sequence[Cell]):
         self.name = name
@@ -118,9 +132,11 @@ class FleetRun:
     """The loop's state; run_fleet creates one and runs it to the end."""
 
     def __init__(self, sim: Any, world: Any, navigator: Navigator, goals: Dict[str, Sequence[Cell]],
-                 options: FleetOptions, clock: Callable[[], float] = time.perf_counter):
+                 options: FleetOptions, clock: Callable[[], float] = time.perf_counter,
+                 feed: Optional[GoalFeed] = None):
         self.sim, self.world, self.nav, self.options, self.clock = (sim, world, navigator,
                                                                     options, clock)
+        self.feed = feed
         self.board = PlanBoard()
         self.agents = {name: _Agent(name, g) for name, g in goals.items()}
         self.pending: List[Tuple[float, str, float, Cell]] = []    # (due, robot, step, cell)
@@ -143,9 +159,12 @@ class FleetRun:
             now = sim.time
             self._deliver(now)
             if k % every == 0:
+                if self.feed is not None:
+                    self.feed.tick(self, now)
                 self._tick(now)
                 if all(a.state in (AgentState.IDLE, AgentState.FAILED)
-                       for a in self.agents.values()):
+                       for a in self.agents.values()) \
+                        and (self.feed is None or self.feed.done(now)):
                     break
             sim.step()
             k += 1
@@ -161,6 +180,44 @@ class FleetRun:
                            self.requests, self.planning, sim.time,
                            [(c.stamp, c.body_a, c.body_b) for c in sim.contacts.events
                             if c.robot_robot], self.queued)
+
+    # --- goals that arrive while it runs (a GoalFeed) --------------------------------------
+    def robots(self) -> List[str]:
+        return sorted(self.agents)
+
+    def state_of(self, robot: str) -> AgentState:
+        return self.agents[robot].state
+
+    def goals_left(self, robot: str) -> int:
+        return len(self.agents[robot].goals)
+
+    def add_goals(self, robot: str, cells: Sequence[Cell], now: float) -> None:
+        """Append goals to `robot`'s list; an idle robot asks for a path at this tick, one idle
+        but driving a yield move when that ends. ValueError (nothing changed) for an unknown or
+        failed robot, no goal or a goal off the map or on a wall."""
+        a = self.agents.get(robot)
+        if a is None:
+            raise ValueError("add_goals: unknown robot '%s' (fleet: %s)"
+                             % (robot, ", ".join(sorted(self.agents))))
+        if a.state is AgentState.FAILED:
+            raise ValueError("add_goals: %s has failed (%s) and takes no goal"
+                             % (robot, self.failures.get(robot, a.last_reason)))
+        if not cells:
+            raise ValueError("add_goals: no goal given for %s" % robot)
+        walls = [c for c in cells if self.world.is_wall(c)]
+        if walls:
+            raise ValueError("add_goals: goal cell(s) %s of %s are off the map or on a wall of %s"
+                             % (", ".join(map(str, walls)), robot, self.world.name))
+        a.goals.extend(cells)
+        yielding_idle = a.after_yield is AgentState.IDLE and (
+            a.state is AgentState.YIELDING or (a.state is AgentState.STOPPING and a.stopping_yield))
+        if a.state is AgentState.IDLE:
+            a.state, a.attempt = AgentState.ASKING, 0
+        elif yielding_idle:
+            a.after_yield, a.attempt = AgentState.ASKING, 0
+        else:
+            return                       # busy: the goals wait their turn in its list
+        a.since = now
 
     def _deliver(self, now: float) -> None:
         if not self.pending:

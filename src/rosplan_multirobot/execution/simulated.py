@@ -86,9 +86,10 @@ def run_followers(world: World, followers: Dict[str, FollowerBase], board: PlanB
 
 
 def run_fleet(world: Any, navigator: Any, mission: Any, options: Optional[Any] = None,
-              clock: Optional[Callable[[], float]] = None) -> Any:
+              clock: Optional[Callable[[], float]] = None, feed: Optional[Any] = None) -> Any:
     """Execute `mission` (execution/fleet.Mission: start cells and goal cells per robot) with
-    `navigator` in the simulator core; an execution/fleet.FleetReport."""
+    `navigator` in the simulator core; an execution/fleet.FleetReport. `feed` (an
+    execution/fleet.GoalFeed) hands robots goals while it runs."""
     import time as _time
 
     from ..sim import DriveLimits, RobotSpec, SimConfig, Simulator  # pybullet only when used
@@ -106,4 +107,4 @@ def run_fleet(world: Any, navigator: Any, mission: Any, options: Optional[Any] =
             sim.set_door(door, door in navigator.open_doors)
         navigator.clock = lambda: sim.time
         return FleetRun(sim, world, navigator, mission.goals, options,
-                        clock or _time.perf_counter).run()
+                        clock or _time.perf_counter, feed).run()
