@@ -21,6 +21,8 @@
   <arg name="location_predicate" default="robot_at"/>
   <!-- the robots by name (space-separated; empty: the instances of robot_type) -->
   <arg name="robots" default=""/>
+  <!-- goal orders (~add_goals) spliced into the running plan; false: they wait for it to end -->
+  <arg name="splice_goals" default="true"/>
   <include file="$(find rosplan_multirobot)/launch/knowledge_base.launch">
     <arg name="domain_path" value="$(arg domain_path)"/>
     <arg name="problem_path" value="$(arg problem_path)"/>
@@ -47,5 +49,6 @@
     <param name="robot_type" value="$(arg robot_type)"/>
     <param name="location_predicate" value="$(arg location_predicate)"/>
     <param name="robots" value="$(arg robots)"/>
+    <param name="splice_goals" value="$(arg splice_goals)"/>
   </node>
 </launch>

@@ -10,6 +10,7 @@ domain's parts (predicates, operators, the robot key) is the scenario's vocabula
 """
 from __future__ import annotations
 
+import json
 import math
 import os
 from typing import Any, Dict, List, Optional, Sequence, Set, Tuple
@@ -29,6 +30,7 @@ from .model import PACKAGE_ROOT, Robot, Scenario, scenario_to_dict
 
 PROBLEM_FILE, WAYPOINT_FILE, WORLD_FILE, LAUNCH_FILE, SCENARIO_FILE, DOMAIN_FILE = (
     "problem.pddl", "waypoints.yaml", "world.yaml", "mission.launch", "scenario.yaml", "domain.pddl")
+ORDERS_FILE = "orders.json"      # an order stream's orders, for order_feeder
 
 # The launch arguments a scenario may set (scenario/launch_args.py), with their defaults.
 LAUNCH_DEFAULTS = launch_defaults()
@@ -264,7 +266,7 @@ def launch_text(scenario: Scenario, out_dir: str) -> str:
     lines += _system_includes(scenario, out_dir, domain_path)
     for i, robot in enumerate(scenario.robots.values()):
         lines += _robot_include(scenario.vocabulary, robot, i)
-    lines += _closing_lines(scenario)
+    lines += _closing_lines(scenario, out_dir)
     return "\n".join(lines) + "\n"
 
 
@@ -276,6 +278,10 @@ def _system_includes(scenario: Scenario, out_dir: str, domain_path: str) -> List
     vocab = scenario.vocabulary
     return [
         '  <arg name="autostart" default="true"/>',
+        # an order stream's goal orders: spliced into the running plan, or (false) each round
+        # waits for it to end, the baseline
+        '  <arg name="splice_goals" default="%s"/>' % _launch_value(
+            scenario.orders.splice if scenario.orders is not None else True),
         '  <arg name="gui" default="false"/>',
         '  <arg name="rviz" default="false"/>',
         '  <arg name="bag" default=%s/>' % q(os.path.join(out_dir, scenario.name + ".bag")),
@@ -318,6 +324,7 @@ def _system_includes(scenario: Scenario, out_dir: str, domain_path: str) -> List
         '    <arg name="robot_type" value="%s"/>' % vocab.robot_type,
         '    <arg name="location_predicate" value="%s"/>' % vocab.at,
         '    <arg name="robots" value=%s/>' % q(" ".join(scenario.robots)),
+        '    <arg name="splice_goals" value="$(arg splice_goals)"/>',
         '  </include>']
 
 
@@ -361,7 +368,7 @@ def _robot_include(vocab: Vocabulary, robot: Robot, i: int) -> List[str]:
             '  </include>']
 
 
-def _closing_lines(scenario: Scenario) -> List[str]:
+def _closing_lines(scenario: Scenario, out_dir: str) -> List[str]:
     """launch_text's fleet host, world server, RViz, recording and mission_runner."""
     q = quoteattr
     vocab = scenario.vocabulary
@@ -384,14 +391,37 @@ def _closing_lines(scenario: Scenario) -> List[str]:
             '  <include if="$(arg record)" file=%s>' % q(RECORD_LAUNCH),
             '    <arg name="bag" value="$(arg bag)"/>',
             '  </include>',
-            '  <node if="$(arg autostart)" pkg="rosplan_multirobot" type="mission_runner" '
-            'name="mission_runner" output="screen" required="true">',
-            '    <param name="wait_for" value=%s/>' % q(waits),
-            '    <param name="result_file" value="$(arg result_file)"/>',
-            # rosbag subscribes about once a second: give it a head start when recording
-            '    <param name="start_wall_delay" value="$(eval 2.0 if record else 0.0)"/>',
-            '  </node>',
-            '</launch>']
+            ] + _starter_lines(scenario, waits, out_dir) + ['</launch>']
+
+
+def _starter_lines(scenario: Scenario, waits: str, out_dir: str) -> List[str]:
+    """mission_runner, which runs the mission and ends the launch; for an order stream the
+    order_feeder, which feeds the orders (ORDERS_FILE) and ends the launch once they are over."""
+    q = quoteattr
+    if scenario.orders is None:
+        node = ['  <node if="$(arg autostart)" pkg="rosplan_multirobot" type="mission_runner" '
+                'name="mission_runner" output="screen" required="true">']
+    else:
+        node = ['  <node if="$(arg autostart)" pkg="rosplan_multirobot" type="order_feeder" '
+                'name="order_feeder" output="screen" required="true">',
+                '    <param name="orders_file" value=%s/>' % q(os.path.join(out_dir, ORDERS_FILE)),
+                '    <param name="robot_key" value="%s"/>' % scenario.vocabulary.robot_key,
+                '    <param name="robots" value=%s/>' % q(" ".join(scenario.robots))]
+    return node + [
+        '    <param name="wait_for" value=%s/>' % q(waits),
+        '    <param name="result_file" value="$(arg result_file)"/>',
+        # rosbag subscribes about once a second: give it a head start when recording
+        '    <param name="start_wall_delay" value="$(eval 2.0 if record else 0.0)"/>',
+        '  </node>']
+
+
+def orders_file_text(scenario: Scenario) -> str:
+    """The order stream as order_feeder reads it: each order's item, arrival, pickup and drop."""
+    spec = scenario.orders
+    assert spec is not None
+    return json.dumps({"item_type": spec.item_type, "item_at": spec.item_at, "orders": [
+        {"item": spec.item_of(o), "arrival": round(o.arrival, 3), "pickup": o.pickup, "drop": o.drop,
+         "crosses_door": o.crosses_door} for o in spec.orders]}, indent=1) + "\n"
 
 
 def generate(scenario: Scenario, out_dir: str) -> Dict[str, str]:
@@ -410,6 +440,8 @@ def generate(scenario: Scenario, out_dir: str) -> Dict[str, str]:
     }
     if caps.generated:
         texts["domain"] = (DOMAIN_FILE, caps.domain_text)
+    if scenario.orders is not None:
+        texts["orders"] = (ORDERS_FILE, orders_file_text(scenario))
     os.makedirs(out_dir, exist_ok=True)
     paths = {}
     for kind, (fname, text) in texts.items():

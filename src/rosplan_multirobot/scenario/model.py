@@ -20,6 +20,9 @@ initial door states and goals -- everything the generators need to write a missi
     init: ["(at box1 lab)", "(= (load robot1) 0)"]   # their initial facts and function values
     vocabulary: {robot_key: r, drive: move, at: at_bot}   # the domain's own names (optional;
                                           # pddl/vocabulary.py infers what is not given)
+    orders: {rate_per_hour: 240, duration: 300, pickups: [..], drops: [..], item: {..}}
+                                          # goal orders arriving while the fleet works
+                                          # instead of one goal (order_spec.py)
 
 Parsing checks the structure and names (every message names the file and the key at fault);
 map and domain checks (walls, shared cells, reachability) live in validation.py; load.py reads a
@@ -33,7 +36,7 @@ import math
 import os
 import re
 from dataclasses import dataclass, field
-from typing import Any, Callable, Dict, List, NoReturn, Tuple
+from typing import Any, Callable, Dict, List, NoReturn, Optional, Tuple
 
 from ..pddl.state import AtomKey, State
 from ..pddl.vocabulary import DEFAULT as DEFAULT_VOCABULARY
@@ -42,6 +45,7 @@ from ..pddl.vocabulary import Vocabulary
 from ..textfile import clip_message, shown_path
 from ..world import Cell, World, WorldError, _natural_key, load_world
 from .launch_args import LAUNCH_ARGS, LaunchArgError, Value, check_launch_args
+from .order_spec import OrderSpec, parse_orders
 
 PACKAGE_ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(
     os.path.abspath(__file__)))))
@@ -52,7 +56,7 @@ DEFAULT_CAPABILITIES = DEFAULT_VOCABULARY.default_operators
 HEADINGS = {"east": 0.0, "north": math.pi / 2, "west": math.pi, "south": -math.pi / 2}
 _NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
 TOP_KEYS = ("name", "world", "domain", "robots", "waypoints", "doors", "objects", "init", "goals",
-            "launch", "vocabulary")
+            "launch", "vocabulary", "orders")
 GOAL_KEYS = ("robots", "doors", "visit", "facts")
 LAUNCH_KEYS = tuple(LAUNCH_ARGS)
 MAX_SCENARIO_BYTES = 4 * 1024 * 1024
@@ -113,6 +117,7 @@ class Scenario:
     init: List[str] = field(default_factory=list)           # PDDL literals as the file gives them
     # init read against the domain (validation.py): facts and function values the problem adds
     init_state: State = field(default_factory=State)
+    orders: Optional[OrderSpec] = None      # an order stream instead of one goal (order_spec.py)
 
     @property
     def open_doors(self) -> List[str]:
@@ -157,13 +162,15 @@ def parse_scenario(data: Any, path: str, base_dir: str) -> Scenario:
     robots = _parse_robots(data["robots"], world, fail)
     objects = _parse_objects(data.get("objects") or {}, fail)
     init = _literal_texts(data.get("init") or [], "init", fail)
-    goals = _parse_goals(data.get("goals") or {}, world, robots, fail)
+    goals = _parse_goals(data.get("goals") or {}, world, robots, fail,
+                         may_be_empty=data.get("orders") is not None)
     launch = _parse_launch(data.get("launch") or {}, fail)
     vocabulary = _parse_vocabulary(data.get("vocabulary") or {}, fail)
+    orders = parse_orders(data.get("orders"), world, fail)
     return Scenario(name=name, world=world, world_path=world_path, domain_path=domain_path,
                     robots=robots, extra_waypoints=extra, doors_open=doors_open, goals=goals,
                     launch=launch, path=path, vocabulary_given=vocabulary,
-                    objects=objects, init=init)
+                    objects=objects, init=init, orders=orders)
 
 
 def _parse_top(data: Any, path: str, fail: Fail) -> str:
@@ -410,7 +417,8 @@ def _door_state(value: object, what: str, fail: Callable[[str], NoReturn]) -> bo
     fail("%s: expected 'open' or 'closed', got %r" % (what, value))
 
 
-def _parse_goals(raw: Any, world: World, robots: Dict[str, Robot], fail: Fail) -> Goals:
+def _parse_goals(raw: Any, world: World, robots: Dict[str, Robot], fail: Fail,
+                 may_be_empty: bool = False) -> Goals:
     if not isinstance(raw, dict):
         fail("key 'goals': expected a mapping with %s" % ", ".join(GOAL_KEYS))
     unknown = set(raw) - set(GOAL_KEYS)
@@ -444,8 +452,8 @@ def _parse_goals(raw: Any, world: World, robots: Dict[str, Robot], fail: Fail) -
             fail("goals.visit[%d]: unknown waypoint %r" % (i, wp))
         goals.visit.append(wp)
     goals.facts = _literal_texts(raw.get("facts") or [], "goals.facts", fail)
-    if not (goals.robots or goals.doors or goals.visit or goals.facts):
-        fail("goals: empty; give at least one robot end point, door state, waypoint to visit or fact")
+    if not (goals.robots or goals.doors or goals.visit or goals.facts or may_be_empty):
+        fail("goals: empty (and no orders); give at least one robot end point, door state, waypoint to visit or fact")
     return goals
 
 
@@ -477,6 +485,8 @@ def scenario_to_dict(scenario: Scenario) -> Dict[str, object]:
         data["launch"] = dict(scenario.launch)
     if scenario.vocabulary_given:
         data["vocabulary"] = dict(scenario.vocabulary_given)
+    if scenario.orders is not None:
+        data["orders"] = scenario.orders.as_dict()
     return data
 
 

@@ -8,6 +8,7 @@ parameter key (dispatch/plan.py's rule).
 """
 from __future__ import annotations
 
+from collections import Counter
 from dataclasses import dataclass, field
 from enum import Enum
 from typing import Any, Dict, List, Optional
@@ -70,6 +71,7 @@ class PlanRecord:
     index: int                                      # 1, 2, ... in the order plans arrived
     actions: Dict[int, ActionRecord] = field(default_factory=dict)
     first_dispatch: Optional[float] = None
+    spliced: int = 0            # plans spliced into it
 
 
 @dataclass
@@ -85,6 +87,7 @@ class MissionProgress:
     arrived: Dict[str, float] = field(default_factory=dict)
     doors: Dict[str, bool] = field(default_factory=dict)   # door -> open, as the simulator says
     stage: str = "waiting for a plan"
+    orders: List[Dict[str, Any]] = field(default_factory=list)    # goal orders, as ~status has them
     finished: bool = False
     goal_achieved: bool = False
     detail: str = ""
@@ -126,12 +129,31 @@ class MissionProgress:
             # a new plan all the same
             self.on_plan(plan_id, [])
             plan = self.history[-1]
+        elif plan is not self.history[-1] and action_id not in plan.actions:
+            self._spliced(plan)
         rec = plan.actions.get(action_id)
         if rec is None:
             rec = plan.actions[action_id] = ActionRecord(action_id, name, dict(params))
         if plan.first_dispatch is None:
             plan.first_dispatch = now
         rec.dispatched, rec.state = now, ActionState.DISPATCHED
+
+    def _spliced(self, plan: PlanRecord) -> None:
+        """A new action of an earlier plan: the plans parsed since, never dispatched under their
+        own ids, were spliced into it (goal orders, docs/goal-orders.md); it is current again."""
+        later = self.history[self.history.index(plan) + 1:]
+        if any(p.first_dispatch is not None for p in later):
+            return
+        self.history = [p for p in self.history if p not in later and p is not plan] + [plan]
+        for i, p in enumerate(self.history):
+            p.index = i + 1
+        self.plan_id = plan.plan_id
+        self.stage = "dispatching plan %d (%d plans spliced in)" % (plan.plan_id, len(later) + plan.spliced)
+        plan.spliced += len(later)
+
+    def on_goals(self, goals: List[Dict[str, Any]]) -> None:
+        """Every goal order and its state (MissionStatus.goals)."""
+        self.orders = list(goals)
 
     def on_feedback(self, plan_id: int, action_id: int, status: int, now: float,
                     reason: str = "") -> None:
@@ -190,6 +212,10 @@ class MissionProgress:
                    self.stage))
         if self.plans > 1:
             text += " | plan %d" % self.plans
+        if self.orders:
+            states = Counter(str(o.get("state")) for o in self.orders)
+            text += " | orders %d/%d achieved%s" % (states.pop("achieved", 0), len(self.orders), "".join(
+                ", %d %s" % (n, state) for state, n in sorted(states.items())))
         return text
 
     def snapshot(self) -> Dict[str, Any]:
@@ -211,4 +237,5 @@ class MissionProgress:
             "stage": self.stage, "finished": self.finished, "goal_achieved": self.goal_achieved,
             "detail": self.detail, "plans": plans, "actions": actions, "robot_key": self.robot_key,
             "doors": {d: ("open" if o else "closed") for d, o in sorted(self.doors.items())},
+            "orders": [dict(o) for o in self.orders],
         }

@@ -54,6 +54,8 @@ def write_summary(path: str, snap: Dict[str, Any], result: Optional[Dict[str, An
                "replans": replans, "detail": snap.get("detail", ""),
                "timed_out": timed_out, "explanation": list(explanation),
                "contacts": contacts, "wall_seconds": round(seconds, 1)}
+    if (result or {}).get("orders") is not None:     # an order stream's figures (order_feeder)
+        summary["orders"] = (result or {})["orders"]
     with open(path, "w") as f:
         json.dump(summary, f, indent=2)
     return summary

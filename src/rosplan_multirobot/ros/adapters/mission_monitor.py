@@ -91,8 +91,15 @@ class MissionMonitor:
             self.progress.on_feedback(msg.plan_id, msg.action_id, msg.status, self._now(), reason)
 
     def _on_status(self, msg: Any) -> None:
+        goals = [{"id": g.id, "goals": list(g.goals), "state": g.state, "reason": g.reason,
+                  "plan": g.plan, "received": g.received, "finished": g.finished} for g in msg.goals]
         with self.lock:
+            if msg.stage == "goals":       # a goal order changed: the mission goes on
+                self.progress.on_goals(goals)
+                return
             self.progress.on_status(msg.stage, msg.ok, msg.goal_achieved, msg.final, msg.detail)
+            if goals:
+                self.progress.on_goals(goals)
 
     def _on_doors(self, msg: Any) -> None:
         with self.lock:
