@@ -89,9 +89,10 @@ def test_spliced_plans_fold_into_the_running_one_in_the_progress_line():
 def test_order_figures():
     records = [OrderRecord("a", 10.0, 10.0, 1, "achieved", 40.0), OrderRecord("b", 20.0, 20.0, 2, "achieved", 80.0),
                OrderRecord("c", 30.0, 30.0, 3, "failed", 50.0, "no plan for it"), OrderRecord("d", 90.0)]
-    m = order_metrics(records, 360.0, 2, {"r1": [(0.0, 90.0), (80.0, 180.0)], "r2": []})
+    m = order_metrics(records, 360.0, 2, {"r1": [(0.0, 90.0), (80.0, 180.0)], "r2": []}, window=60.0)
     assert (m["achieved"], m["failed"], m["open"]) == (2, 1, 1)
     assert m["tasks_per_hour"] == 20.0 and m["completion_mean_s"] == 45.0 and m["completion_p95_s"] == 60.0
     assert m["utilisation"] == 0.25          # r1 busy 180 of 360 s, r2 idle
     assert m["failures"] == [{"order": "c", "reason": "no plan for it"}]
+    assert m["tasks_per_hour_window"] == 60.0    # a finished by 60 s, b after
     assert busy_seconds({"r": [(-5.0, 5.0), (3.0, 4.0)]}, 0.0, 10.0) == 5.0

@@ -282,6 +282,8 @@ def _system_includes(scenario: Scenario, out_dir: str, domain_path: str) -> List
         # waits for it to end, the baseline
         '  <arg name="splice_goals" default="%s"/>' % _launch_value(
             scenario.orders.splice if scenario.orders is not None else True),
+        # sim s after the last order's arrival before the feeder stops waiting for the open ones
+        '  <arg name="order_drain" default="600"/>',
         '  <arg name="gui" default="false"/>',
         '  <arg name="rviz" default="false"/>',
         '  <arg name="bag" default=%s/>' % q(os.path.join(out_dir, scenario.name + ".bag")),
@@ -406,7 +408,8 @@ def _starter_lines(scenario: Scenario, waits: str, out_dir: str) -> List[str]:
                 'name="order_feeder" output="screen" required="true">',
                 '    <param name="orders_file" value=%s/>' % q(os.path.join(out_dir, ORDERS_FILE)),
                 '    <param name="robot_key" value="%s"/>' % scenario.vocabulary.robot_key,
-                '    <param name="robots" value=%s/>' % q(" ".join(scenario.robots))]
+                '    <param name="robots" value=%s/>' % q(" ".join(scenario.robots)),
+                '    <param name="drain" value="$(arg order_drain)"/>']
     return node + [
         '    <param name="wait_for" value=%s/>' % q(waits),
         '    <param name="result_file" value="$(arg result_file)"/>',
@@ -419,7 +422,7 @@ def orders_file_text(scenario: Scenario) -> str:
     """The order stream as order_feeder reads it: each order's item, arrival, pickup and drop."""
     spec = scenario.orders
     assert spec is not None
-    return json.dumps({"item_type": spec.item_type, "item_at": spec.item_at, "orders": [
+    return json.dumps({"item_type": spec.item_type, "item_at": spec.item_at, "duration": spec.duration, "orders": [
         {"item": spec.item_of(o), "arrival": round(o.arrival, 3), "pickup": o.pickup, "drop": o.drop,
          "crosses_door": o.crosses_door} for o in spec.orders]}, indent=1) + "\n"
 

@@ -40,8 +40,11 @@ def busy_seconds(intervals: Mapping[str, Sequence[Tuple[float, float]]], start: 
 
 
 def order_metrics(records: Sequence[OrderRecord], span: float, robots: int,
-                  intervals: Mapping[str, Sequence[Tuple[float, float]]]) -> Dict[str, object]:
-    """The run's figures over `span` sim seconds (the stream's start to the run's end)."""
+                  intervals: Mapping[str, Sequence[Tuple[float, float]]],
+                  window: Optional[float] = None) -> Dict[str, object]:
+    """The run's figures over `span` sim seconds (the stream's start to the run's end), and the
+    tasks per hour within `window` (the stream's duration: orders finished while orders still
+    arrive, the lifelong measure; the drain after it does not dilute it)."""
     achieved = [r for r in records if r.state == "achieved" and r.finished is not None]
     waits = [r.finished - r.arrival for r in achieved if r.finished is not None]
     hours = span / 3600.0 if span > 0 else math.nan
@@ -56,6 +59,9 @@ def order_metrics(records: Sequence[OrderRecord], span: float, robots: int,
         "utilisation": round(busy_seconds(intervals, 0.0, span) / (robots * span), 3)
         if robots and span > 0 else None,
         "failures": [{"order": r.name, "reason": r.reason[:300]} for r in failed[:5]],
+        "window_s": window,
+        "tasks_per_hour_window": round(sum(1 for r in achieved if r.finished is not None and r.finished <= window)
+                                       / (window / 3600.0), 1) if window else None,
     }
 
 

@@ -37,6 +37,7 @@ class OrderFeeder:
         with open(rospy.get_param("~orders_file")) as f:
             spec = json.load(f)
         self.item_type, self.item_at = spec["item_type"], spec["item_at"]
+        self.window = spec.get("duration")
         self.records = [OrderRecord(o["item"], float(o["arrival"])) for o in spec["orders"]]
         self.places = {o["item"]: (o["pickup"], o["drop"]) for o in spec["orders"]}
         self.robot_key = rospy.get_param("~robot_key", "v")
@@ -120,7 +121,7 @@ class OrderFeeder:
             time.sleep(0.05)
         span = rospy.get_time() - self.t0
         with self.lock:
-            metrics = order_metrics(self.records, span, len(self.robots), self.intervals)
+            metrics = order_metrics(self.records, span, len(self.robots), self.intervals, self.window)
         line = summary_line(metrics)
         rospy.loginfo("order_feeder: %s", line)
         return {"success": metrics["achieved"] == len(self.records),
