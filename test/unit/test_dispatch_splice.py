@@ -65,6 +65,23 @@ def test_projection_is_the_state_the_running_plan_leaves():
     assert deleted == [] and state == now      # the projection changed no state
 
 
+def test_a_dispatched_action_not_yet_accepted_is_projected_from_its_start():
+    """Dispatched, no ACTION_ENABLED yet: its at-start effects are not in the knowledge base, so
+    the projection applies them: r1 is at s1 then, not at b1 and s1 both."""
+    state = PROBLEM.init.copy()
+    one = RUNNING[:1]
+    d = PlanDispatcher(make_items(DOMAIN, PROBLEM, one, ground_action), "multirobot", StateKnowledge(state),
+                       [].append, ManualClock(), goal=PROBLEM.goal, graph=build_plan_graph(DOMAIN, PROBLEM, one))
+    d.start()
+    assert d.records[0].status is ActionStatus.DISPATCHED and d.records[0].enable_time is None
+    _, after, _ = d.projection()
+    assert sorted(f for f in after.facts if f[:2] == ("robot_at", "r1")) == [("robot_at", "r1", "s1")]
+    d.items[0].action.apply("at_start", state, 10.0)       # the interface starts it
+    assert d.feedback(0, fb.ENABLED)
+    _, after, _ = d.projection()
+    assert sorted(f for f in after.facts if f[:2] == ("robot_at", "r1")) == [("robot_at", "r1", "s1")]
+
+
 def test_idle_robot_starts_at_once_busy_one_after_its_own_actions():
     d, sent, clock, state = running()
     clock.t += 3.0

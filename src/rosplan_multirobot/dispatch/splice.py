@@ -1,8 +1,8 @@
 """A plan for new goals spliced into the plan being dispatched (issue 30), without stopping it.
 
 The new plan is planned from the state the running plan will leave: `projected_state` applies
-the effects of every action of it that has not ended (the at-start effects of those still
-waiting, then the at-end effects of all, in the order of their planned happenings). Its actions
+the effects of every action of it that has not ended (the at-start effects of those not yet
+accepted, then the at-end effects of all, in the order of their planned happenings). Its actions
 are appended to the running plan's (`splice`): numbered after them, their planned times moved to
 the moment of the splice, and ordered in the plan graph after every unfinished action they
 depend on: one of the same robot (a robot finishes what it was doing first), or one whose
@@ -48,7 +48,9 @@ def projected_state(items: Sequence[PlanItem], records: Sequence[ActionRecord], 
     happenings: List[Tuple[float, int, int, PlanItem, str]] = []
     for item in unfinished(items, records):
         end = item.step.start + item.step.duration
-        if records[item.action_id].status is ActionStatus.WAITING:
+        # an action not yet accepted (waiting, or dispatched without ACTION_ENABLED) has not
+        # written its at-start effects: a robot would otherwise stand at both ends of a drive
+        if records[item.action_id].enable_time is None:
             happenings.append((item.step.start, 1, item.action_id, item, "at_start"))
         happenings.append((end, 0, item.action_id, item, "at_end"))   # ends first at one time
     after = state.copy()
