@@ -10,8 +10,9 @@ from rosplan_multirobot.dispatch.goal_stream import GoalState, GoalStream
 class FakeFleet:
     """The mission's services: a planner that fails on any goal set holding an unplannable fact."""
 
-    def __init__(self, running=False, unplannable=(), splice_refusals=0):
+    def __init__(self, running=False, unplannable=(), splice_refusals=0, robots=(), idle_fail=False):
         self.running, self.unplannable = running, set(unplannable)
+        self.robots, self.idle_fail, self.excluded = list(robots), idle_fail, []
         self.splice_refusals = splice_refusals
         self.goals, self.assumed, self.calls = [], None, []
 
@@ -21,7 +22,8 @@ class FakeFleet:
             if self.running else Projection(False),
             set_goals=self.set_goals, assume=self.assume,
             generate=lambda: self.stage("problem"), plan=self.plan, parse=lambda: self.stage("parse"),
-            splice=self.splice, dispatch=self.dispatch)
+            splice=self.splice, dispatch=self.dispatch, robots=lambda: self.robots,
+            exclude=self.excluded.append)
 
     def set_goals(self, facts):
         self.goals = list(facts)
@@ -36,6 +38,8 @@ class FakeFleet:
 
     def plan(self):
         self.calls.append("plan %s" % " ".join(self.goals))
+        if self.idle_fail and self.excluded and self.excluded[-1]:
+            return False, "the idle robots cannot reach it"
         bad = self.unplannable & set(self.goals)
         return (False, "no plan for %s" % sorted(bad)[0]) if bad else (True, "")
 
@@ -73,6 +77,22 @@ def test_a_running_plan_gets_the_new_one_spliced_in_from_its_projection():
     assert fleet.assumed == (["robot_at r1 b1"], ["robot_at r1 s1"])
     assert fleet.calls[-1] == "splice" and "dispatch" not in fleet.calls
     assert result.spliced and s.get(a.id).plan == 7 and s.get(a.id).state is GoalState.RUNNING
+
+
+def test_the_idle_robots_plan_first_the_busy_ones_only_when_they_have_no_plan():
+    s, fleet = stream(), FakeFleet(running=True, robots=["r1", "r2", "r3"])
+    s.add(["(robot_at r2 s2)"])
+    GoalRounds(s, fleet.stages()).run()
+    assert fleet.excluded == [["r1"]]                 # r1 busy with the running plan: left out
+    s2, fleet2 = stream(), FakeFleet(running=True, robots=["r1", "r2"], idle_fail=True)
+    a = s2.add(["(robot_at r1 s2)"])
+    GoalRounds(s2, fleet2.stages()).run()
+    assert fleet2.excluded == [["r1"], []] and s2.get(a.id).state is GoalState.RUNNING
+    # nobody busy, or nobody idle: one try with everybody
+    s3, fleet3 = stream(), FakeFleet(running=True, robots=["r1"])
+    s3.add(["(robot_at r1 s2)"])
+    GoalRounds(s3, fleet3.stages()).run()
+    assert fleet3.excluded == [[]]
 
 
 def test_an_order_with_no_plan_fails_alone_and_the_others_go_on():

@@ -7,6 +7,8 @@ those they delete) and spliced into it: robots still driving finish their action
 start at once. With no plan running, the plan is dispatched on its own. The problem's goal is
 exactly the queued orders' facts: what the running plan achieves is its own business, and an
 order sending a robot elsewhere must not contradict an older one still in the knowledge base.
+The idle robots plan first (the busy ones left out of the problem): an order goes to a robot that
+can start at once when one can do it; only when they have no plan do the busy robots take part.
 
 When the queued orders have no plan together, the first (highest priority, then oldest) is
 planned alone: no plan for it alone fails that order with the planner's reason, and the others
@@ -59,6 +61,9 @@ class RoundStages:
     dispatch: Callable[[], Tuple[bool, int, str]]     # start a dispatch: (started, plan id, why not)
     # why no round can run now ('' when one can): a service of the pipeline is not up
     ready: Callable[[], str] = lambda: ""
+    # the mission's robots (empty: unknown), and the robots to leave out of the next problem
+    robots: Callable[[], Sequence[str]] = lambda: ()
+    exclude: Callable[[Sequence[str]], None] = lambda robots: None
 
 
 @dataclass
@@ -150,6 +155,9 @@ class GoalRounds:
         return result
 
     def _make_plan(self, orders: Sequence[GoalOrder], projection: Projection) -> Tuple[bool, str]:
+        """Problem, plan and parse for `orders`: by the idle robots first when some robots are
+        busy with the running plan (an idle robot starts at once; a busy one only after its
+        running actions), by every robot when the idle ones have no plan."""
         facts = [f for o in orders for f in o.facts]
         ok, detail = self.stages.set_goals(sorted(set(facts), key=facts.index))
         if not ok:
@@ -158,6 +166,19 @@ class GoalRounds:
             self.stages.assume(projection.added, projection.deleted)
         else:
             self.stages.assume([], [])
+        busy = set(projection.busy_robots) if projection.running else set()
+        idle = [r for r in self.stages.robots() if r not in busy]
+        tries = [sorted(busy), []] if busy and idle else [[]]
+        for excluded in tries:
+            self.stages.exclude(excluded)
+            ok, detail = self._stages()
+            if ok:
+                return True, ""
+            if excluded:
+                self.log("no plan by the idle robots alone (%s): planning with the busy ones too" % detail)
+        return False, detail
+
+    def _stages(self) -> Tuple[bool, str]:
         for name, stage in (("problem", self.stages.generate), ("planning", self.stages.plan),
                             ("parsing", self.stages.parse)):
             ok, detail = stage()

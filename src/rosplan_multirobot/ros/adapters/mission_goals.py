@@ -71,7 +71,8 @@ class MissionGoals:
         self.rounds = GoalRounds(self.stream, RoundStages(
             project=self.project, set_goals=self.set_goals, assume=self.assume,
             generate=node.generate, plan=node.plan, parse=node.parse,
-            splice=self.splice, dispatch=self.dispatch, ready=self.ready), log=rospy.loginfo)
+            splice=self.splice, dispatch=self.dispatch, ready=self.ready, robots=self.robots,
+            exclude=node.changes.exclude), log=rospy.loginfo)
         self.dispatched: Dict[Tuple[int, int], Tuple[str, Dict[str, str]]] = {}
         self.operators: Dict[str, Any] = {}      # name -> OperatorEffects (None: unknown)
         rospy.Subscriber(private_name("action_dispatch_topic", "/kcl_rosplan/action_dispatch"),
@@ -169,6 +170,7 @@ class MissionGoals:
                     with self.node.busy:
                         self.rounds.run()
                     self.assume([], [])
+                    self.node.changes.exclude([])
                     self.publish()
             except Exception as e:   # the worker must outlive one bad round
                 rospy.logerr("goal orders: round failed: %s", e)
@@ -249,6 +251,16 @@ class MissionGoals:
             rospy.logwarn("goal orders: no projection: %s", e)
             return Projection(False)
         return Projection(r.running, r.plan_id, list(r.added), list(r.deleted), list(r.busy_robots))
+
+    def robots(self) -> List[str]:
+        """The mission's robots: ~robots, else the instances of ~robot_type."""
+        names = list(self.node.changes.robot_names)
+        if names:
+            return names
+        try:
+            return list(self.node.knowledge.instances_of(self.node.changes.robot_type))
+        except KnowledgeBaseError:
+            return []
 
     def set_goals(self, facts: Sequence[str]) -> Tuple[bool, str]:
         kb = self.node.knowledge
