@@ -21,7 +21,7 @@ order or driving), replans (goals handed out again after a goto gave up), contac
 splice row the ratio of its tasks per hour to wait_for_plan's.
 
   python bench/lifelong.py --out build/bench/lifelong.json [--sizes 16,32] [--generated 2]
-      [--duration 600] [--rate-per-robot 72] [--quick]
+      [--duration 600] [--rate-per-robot 72] [--backends grid,roadmap] [--quick]
 
 Writes the JSON (rows per run and the table's rows) and the Markdown table (lifelong.md) after
 every run, so a run stopped part-way keeps what it measured.
@@ -66,12 +66,13 @@ def worlds(generated: int, size: int) -> List[Tuple[str, int, World, Mission]]:
 
 
 def run_one(label: str, seed: int, world: World, starts: Mission, size: int, policy: str,
-            rate: float, duration: float, cache: RoadmapCache) -> Dict[str, Any]:
+            rate: float, duration: float, cache: RoadmapCache,
+            backend: str = "grid") -> Dict[str, Any]:
     pickups, drops = warehouse_orders(world)
     orders = order_stream(world, rate, seed, pickups, drops, duration)
     rng = random.Random(seed)
     factors = {r: 1.0 + 0.3 * rng.uniform(-1, 1) for r in sorted(starts.starts)}
-    nav = fleet.navigator("grid", world, sorted(starts.starts), cache)
+    nav = fleet.navigator(backend, world, sorted(starts.starts), cache)
     options = FleetOptions(speed=fleet.SPEED, speed_factors=factors, physics_step=0.01,
                            control_period=0.05, report_delay=0.1, until=duration,
                            replans=REPLANS)
@@ -80,7 +81,8 @@ def run_one(label: str, seed: int, world: World, starts: Mission, size: int, pol
     report = run_fleet(world, nav, starts, options, feed=feed)
     wall = time.perf_counter() - began
     s = feed.summary(duration, size)
-    return {"world": label, "map": world.name, "seed": seed, "robots": size, "policy": policy,
+    return {"world": label, "map": world.name, "seed": seed, "backend": backend, "robots": size,
+            "policy": policy,
             "rate_per_hour": rate, "duration_s": duration, "orders": s.orders,
             "door_orders": sum(1 for o in orders if o.crosses_door),
             "completed": s.completed, "failed": s.failed, "waiting_at_end": s.waiting,
@@ -106,7 +108,8 @@ def summarise(runs: List[Dict[str, Any]]) -> Dict[str, Any]:
     hours = sum(r["duration_s"] for r in runs) / 3600.0
     times = [t for r in runs for t in r["order_to_completion_s"]]
     first = runs[0]
-    return {"world": first["world"], "robots": first["robots"], "policy": first["policy"],
+    return {"world": first["world"], "backend": first["backend"], "robots": first["robots"],
+            "policy": first["policy"],
             "worlds": len(runs), "rate_per_hour": first["rate_per_hour"],
             "orders": sum(r["orders"] for r in runs),
             "completed": sum(r["completed"] for r in runs),
@@ -124,17 +127,17 @@ def summarise(runs: List[Dict[str, Any]]) -> Dict[str, Any]:
 
 def with_ratios(rows: List[Dict[str, Any]]) -> List[Dict[str, Any]]:
     """The splice rows with the ratio of their tasks per hour to wait_for_plan's."""
-    base = {(r["world"], r["robots"]): r["tasks_per_hour"] for r in rows
+    base = {(r["world"], r["backend"], r["robots"]): r["tasks_per_hour"] for r in rows
             if r["policy"] == WAIT_FOR_PLAN}
     out = []
     for r in rows:
-        b = base.get((r["world"], r["robots"]))
+        b = base.get((r["world"], r["backend"], r["robots"]))
         ratio = r["tasks_per_hour"] / b if r["policy"] == SPLICE and b else math.nan
         out.append(dict(r, splice_over_wait=ratio))
     return out
 
 
-COLUMNS = [("world", "world", "%s"), ("robots", "robots", "%d"), ("policy", "policy", "%s"),
+COLUMNS = [("world", "world", "%s"), ("backend", "backend", "%s"), ("robots", "robots", "%d"), ("policy", "policy", "%s"),
            ("rate_per_hour", "orders/h offered", "%.0f"), ("orders", "orders", "%d"),
            ("completed", "done", "%d"), ("open_at_end", "open at end", "%d"),
            ("tasks_per_hour", "tasks/h", "%.0f"),
@@ -169,6 +172,29 @@ def write(out: str, rows: List[Dict[str, Any]], runs: List[Dict[str, Any]],
         os.replace(tmp, path)
 
 
+def run_size(args: argparse.Namespace, backend: str, size: int, policies: List[str],
+             cache: RoadmapCache, runs: List[Dict[str, Any]], rows: List[Dict[str, Any]],
+             setup: Dict[str, Any]) -> List[Dict[str, Any]]:
+    """Every world and policy at one backend and fleet size (runs appended to `runs`, the
+    output rewritten after each); the table rows of this size."""
+    rate = args.rate_per_robot * size
+    groups: Dict[Tuple[str, str], List[Dict[str, Any]]] = {}
+    for label, seed, world, starts in worlds(args.generated, size):
+        for policy in policies:
+            run = run_one(label, seed, world, starts, size, policy, rate, args.duration, cache,
+                          backend)
+            runs.append(run)
+            groups.setdefault((label, policy), []).append(run)
+            print("%s %s %s %2d robots %-13s: %d/%d orders done, %d waiting, %d under way, "
+                  "replans %d, contacts %d+%d, %.0f s wall"
+                  % (label, world.name, backend, size, policy, run["completed"], run["orders"],
+                     run["waiting_at_end"], run["in_progress_at_end"], run["replans"],
+                     run["robot_robot"], run["robot_wall"], run["wall_s"]), flush=True)
+            write(args.out, with_ratios(rows + [summarise(g) for g in groups.values()]), runs,
+                  setup)
+    return [summarise(g) for g in groups.values()]
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--out", default=os.path.join(ROOT, "build", "bench", "lifelong.json"))
@@ -179,37 +205,30 @@ def main() -> None:
     ap.add_argument("--rate-per-robot", type=float, default=72.0,
                     help="orders per hour offered per robot of the fleet")
     ap.add_argument("--policies", default=",".join(POLICIES))
+    ap.add_argument("--backends", default="grid",
+                    help="comma-separated nav backends: grid and/or roadmap (far slower)")
     ap.add_argument("--quick", action="store_true",
-                    help="a smoke run: 16 robots, the shipped warehouse only, 120 s of sim time")
+                    help="a smoke run: 16 robots, the shipped warehouse only, 300 s of sim time")
     args = ap.parse_args()
     if args.quick:
-        args.sizes, args.generated, args.duration = "16", 0, 120.0
+        args.sizes, args.generated, args.duration = "16", 0, 300.0
     policies = args.policies.split(",")
     for p in policies:
         if p not in POLICIES:
             raise SystemExit("--policies: expected some of %s, got %r" % (",".join(POLICIES), p))
+    backends = args.backends.split(",")
+    for backend in backends:
+        if backend not in ("grid", "roadmap"):
+            raise SystemExit("--backends: expected grid and/or roadmap, got %r" % backend)
     setup = {"duration_s": args.duration, "rate_per_robot_per_hour": args.rate_per_robot,
-             "generated": args.generated, "backend": "grid", "replans": REPLANS,
+             "generated": args.generated, "backends": backends, "replans": REPLANS,
              "physics_step": 0.01, "control_period": 0.05, "report_delay": 0.1}
     cache = RoadmapCache(os.path.join(ROOT, "build", "cache", "roadmap"))
     runs: List[Dict[str, Any]] = []
     rows: List[Dict[str, Any]] = []
-    for size in (int(s) for s in args.sizes.split(",")):
-        rate = args.rate_per_robot * size
-        groups: Dict[Tuple[str, str], List[Dict[str, Any]]] = {}
-        for label, seed, world, starts in worlds(args.generated, size):
-            for policy in policies:
-                run = run_one(label, seed, world, starts, size, policy, rate, args.duration, cache)
-                runs.append(run)
-                groups.setdefault((label, policy), []).append(run)
-                print("%s %s %2d robots %-13s: %d/%d orders done, %d waiting, %d under way, "
-                      "replans %d, contacts %d+%d, %.0f s wall"
-                      % (label, world.name, size, policy, run["completed"], run["orders"],
-                         run["waiting_at_end"], run["in_progress_at_end"], run["replans"],
-                         run["robot_robot"], run["robot_wall"], run["wall_s"]), flush=True)
-                partial = rows + [summarise(g) for g in groups.values()]
-                write(args.out, with_ratios(partial), runs, setup)
-        rows += [summarise(g) for g in groups.values()]
+    for backend in backends:
+        for size in (int(s) for s in args.sizes.split(",")):
+            rows += run_size(args, backend, size, policies, cache, runs, rows, setup)
     rows = with_ratios(rows)
     write(args.out, rows, runs, setup)
     print()

@@ -117,7 +117,7 @@ wait until every robot of it has finished, then go out together, one per robot, 
 `~splice_goals false`). Tasks per hour, time from an order's arrival to its completion (over
 the completed orders), utilisation (robot time with an order or driving), local repairs,
 replans, contacts, and splice's tasks per hour over wait_for_plan's. `--quick` is a smoke run
-(16 robots, shipped warehouse, 120 s)."""),
+(16 robots, shipped warehouse, 300 s)."""),
     ("fleet_live", "The whole stack live", "make bench-fleet-live", """\
 The whole stack — knowledge base, planner, dispatcher, nav_multirobot, the Bullet simulator, the
 robots in one `fleet_host`, the bag recorder — on `worlds/plaza50.yaml`, a 17 m x 13 m plaza

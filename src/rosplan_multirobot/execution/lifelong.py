@@ -91,12 +91,9 @@ class OrderFeed:
             self._next += 1
         self._finish(run, now)
         idle = self._idle(run)
-        if self.policy == SPLICE:
-            chosen = self._waiting[:len(idle)]
-        elif not self._batch:
-            chosen = self._waiting[:len(idle)]
-        else:
-            chosen = []
+        # the baseline gives nothing out while a robot of its running batch works
+        may_give = self.policy == SPLICE or not self._batch
+        chosen = self._waiting[:len(idle)] if may_give else []
         if chosen:
             self._give(run, now, chosen, idle)
         idle = self._idle(run)
