@@ -189,3 +189,6 @@ def test_problem_interface_assumes_the_projected_facts():
         with_facts(state, ["flying robot1"], objects, predicates)
     with pytest.raises(ValueError, match="must be a list"):
         with_facts(state, "visited s1", objects, predicates)
+    # a fact of a robot left out of the problem (busy with the running plan) goes with it
+    kept = with_facts(state, ["robot_at robot2 s1", "visited s1"], objects, predicates, excluded=["robot2"])
+    assert ("visited", "s1") in kept.facts and not any("robot2" in f for f in kept.facts)

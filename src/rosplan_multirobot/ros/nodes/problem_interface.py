@@ -65,21 +65,24 @@ def without_facts(state: Any, excluded: Any) -> Any:
                  dict(state.fluents))
 
 
-def with_facts(state: Any, assumed: Any, objects: Any, predicates: Any) -> Any:
+def with_facts(state: Any, assumed: Any, objects: Any, predicates: Any, excluded: Any = ()) -> Any:
     """The state plus the assumed facts ("predicate arg ..." strings, matched ignoring case to
-    the predicates and objects as named here); ValueError naming an entry that is not a fact of
-    these objects."""
+    the predicates and objects as named here); one naming an excluded object is left out with
+    it; ValueError naming an entry that is not a fact of these objects."""
     if not assumed:
         return state
     if isinstance(assumed, str) or not all(isinstance(e, str) for e in assumed):
         raise ValueError("~assumed_facts must be a list of 'predicate arg ...' strings, not %r" % (assumed,))
     named = {n.lower(): n for n in objects}
     predicate_names = {p.lower(): p for p in predicates}
+    gone = {str(o).lower() for o in excluded}
     facts = set(state.facts)
     for entry in assumed:
         words = entry.split()
         if not words or words[0].lower() not in predicate_names:
             raise ValueError("~assumed_facts: %r is not a fact of a known predicate" % entry)
+        if any(w.lower() in gone for w in words[1:]):
+            continue
         unknown = [w for w in words[1:] if w.lower() not in named]
         if unknown:
             raise ValueError("~assumed_facts: %r names unknown object%s %s" % (
@@ -138,7 +141,8 @@ class ProblemInterfaceNode:
             excluded = rospy.get_param("~excluded_objects", [])
             objects, state, goals = without_objects(objects, state, goals, excluded)
             state = without_facts(state, rospy.get_param("~excluded_facts", []))
-            state = with_facts(state, rospy.get_param("~assumed_facts", []), objects, domain.predicates)
+            state = with_facts(state, rospy.get_param("~assumed_facts", []), objects, domain.predicates,
+                               excluded)
             text = write_problem_as_rosplan(domain, self.problem_name, objects, state, goals, metric, fact_order)
         except ValueError as e:
             rospy.logerr("problem generation: %s", e)
