@@ -55,6 +55,9 @@ class StepLive:
                 p.on_feedback(0, i, ACTION_SUCCEEDED, s + d)
         if self.now >= 8.0:
             p.on_status("dispatch", True, True, True, "plan executed")
+        p.on_goals([{"id": 1, "goals": ["(at_bot bot3 desk)"], "state": "achieved", "reason": ""},
+                    {"id": 2, "goals": ["(at_bot bot2 bed1)"], "state": "running" if self.now < 8.0 else "achieved",
+                     "reason": "<b>not markup</b>"}])
         snap = p.snapshot()
         snap.update(time=self.now, poses={"bot3": [1.25, 3.75]}, paths={})
         return snap
@@ -121,6 +124,13 @@ def test_a_page_opened_or_reloaded_during_a_run_shows_its_live_state(gui):
             ("bot2", "running"), ("bot3", "done")]
         assert tools.js("document.getElementById('status').textContent").startswith(
             "following the run of ward_round")
+        # the goal orders' queue, live, as text
+        assert tools.js("document.getElementById('orders-note').textContent") == "(1 achieved, 1 running)"
+        rows = tools.js("[...document.querySelectorAll('#orders tbody tr')].map((r) => "
+                        "[...r.cells].map((c) => c.textContent))")
+        assert rows == [["1", "(at_bot bot3 desk)", "achieved", ""],
+                        ["2", "(at_bot bot2 bed1)", "running", "<b>not markup</b>"]]
+        assert tools.js("document.querySelectorAll('#orders b').length") == 0
         tools.js("window.beforeReload = true")
         tools.call("Page.reload")
         tools.wait_for("!window.beforeReload && document.body && document.body.dataset.ready === '1'")

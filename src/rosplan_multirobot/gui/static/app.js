@@ -95,7 +95,7 @@ function newScenarioOn(world, ref) {
   applyWorld(world, ref);
   Object.assign(S, {base: "", source: "", domain: null, robots: [], extras: {}, goalEnds: {}, doorGoal: {},
                     visit: [], launch: {}, vocabulary: {}, doorsInFile: new Set(), live: null,
-                    objects: {}, init: [], goalFacts: []});
+                    objects: {}, init: [], goalFacts: [], orders: null});
   showSource(world.real_path || ref);
   loadDomainInfo();
 }
@@ -111,6 +111,8 @@ function applyScenario(sc, path, world, source) {
                     goalEnds: {}, doorGoal: {}, visit: [], launch: Object.assign({}, sc.launch || {}),
                     // the domain's own names (no editor yet): kept as the file had them
                     vocabulary: Object.assign({}, sc.vocabulary || {}),
+                    // an order stream (no editor yet): kept as the file had it
+                    orders: sc.orders ? JSON.parse(JSON.stringify(sc.orders)) : null,
                     doorsInFile: new Set(Object.keys(sc.doors || {})), live: null});
   for (const e of Object.values(extras)) e.cell = specCell(e.spec);
   for (const [n, spec] of Object.entries(sc.robots || {})) robots.push({name: n, spec: Object.assign({}, spec)});
@@ -593,6 +595,7 @@ function scenario() {
   if (S.init.length) data.init = [...S.init];
   if (Object.keys(S.launch).length) data.launch = Object.assign({}, S.launch);
   if (S.vocabulary && Object.keys(S.vocabulary).length) data.vocabulary = Object.assign({}, S.vocabulary);
+  if (S.orders) data.orders = JSON.parse(JSON.stringify(S.orders));
   return data;
 }
 function request() { return S.base ? {scenario: scenario(), base: S.base} : {scenario: scenario()}; }
@@ -649,7 +652,23 @@ function showLive(answer) {   // an /api/live answer: progress line, map, doors,
       (live.plans.length > 1 ? ` | plan ${live.plans.length}` : "") +
       (live.finished ? (live.goal_achieved ? " | GOAL ACHIEVED" : " | mission failed: " + live.detail) : "");
   }
-  drawMap(); renderDoors(); drawTimeline();
+  drawMap(); renderDoors(); drawTimeline(); renderOrders(live ? live.orders || [] : []);
+}
+
+function renderOrders(orders) {   // the goal orders' queue, live (text only: no markup from the run)
+  const body = $("orders").querySelector("tbody");
+  body.textContent = "";
+  const counts = {};
+  for (const o of orders) {
+    counts[o.state] = (counts[o.state] || 0) + 1;
+    const tr = document.createElement("tr");
+    for (const text of [String(o.id), (o.goals || []).join(" "), o.state, o.reason || ""]) {
+      const td = document.createElement("td"); td.textContent = text; tr.appendChild(td);
+    }
+    body.appendChild(tr);
+  }
+  $("orders-note").textContent = orders.length
+    ? "(" + Object.entries(counts).map(([s, n]) => `${n} ${s}`).join(", ") + ")" : "(none)";
 }
 
 function fillCatalog(cat) {
