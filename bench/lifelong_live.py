@@ -84,7 +84,7 @@ def run_policy(path: str, out: str, splice: str, args: Any) -> Dict[str, Any]:
     proc = subprocess.run(
         [sys.executable, "-m", "rosplan_multirobot.scenario", "run", path, "--out", out,
          "--timeout", str(args.timeout), "splice_goals:=%s" % splice, "order_drain:=0",
-         "real_time_factor:=%g" % args.real_time_factor, "record:=false"],
+         "real_time_factor:=%g" % args.real_time_factor, "record:=false", "planner:=%s" % args.planner],
         cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
         timeout=args.timeout + 120)
     wall = time.monotonic() - began
@@ -126,6 +126,7 @@ def main() -> None:
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--real-time-factor", type=float, default=2.0)
     p.add_argument("--timeout", type=float, default=900.0, help="wall s per run")
+    p.add_argument("--planner", default="decompose", help="the task planner (launch argument planner)")
     args = p.parse_args()
     rows: List[Dict[str, Any]] = []
     for world_name in args.worlds.split(","):
@@ -144,6 +145,7 @@ def main() -> None:
                 pair[0]["ratio"] = round(pair[0]["tasks_per_hour"] / pair[1]["tasks_per_hour"], 2)
             with open(args.out, "w") as f:
                 json.dump({"duration_s": args.duration, "rate_per_hour": args.rate, "seed": args.seed,
+                           "planner": args.planner,
                            "real_time_factor": args.real_time_factor, "rows": rows}, f, indent=1)
     text = table(rows)
     with open(os.path.splitext(args.out)[0] + ".md", "w") as f:
