@@ -128,6 +128,7 @@ def main() -> None:
     p.add_argument("--timeout", type=float, default=900.0, help="wall s per run")
     p.add_argument("--planner", default="decompose", help="the task planner (launch argument planner)")
     args = p.parse_args()
+    load_start = os.getloadavg()[0]
     rows: List[Dict[str, Any]] = []
     for world_name in args.worlds.split(","):
         for size in (int(s) for s in args.sizes.split(",")):
@@ -147,9 +148,14 @@ def main() -> None:
                 json.dump({"duration_s": args.duration, "rate_per_hour": args.rate, "seed": args.seed,
                            "planner": args.planner,
                            "real_time_factor": args.real_time_factor, "rows": rows}, f, indent=1)
+    head = ("Orders for %g s of sim time at %g per hour, seed %d, real-time factor %g requested, planner %s; "
+            "load average %.1f when it started, %.1f at its end (%d cores)." % (
+                args.duration, args.rate, args.seed, args.real_time_factor, args.planner, load_start,
+                os.getloadavg()[0], os.cpu_count() or 0))
     text = table(rows)
     with open(os.path.splitext(args.out)[0] + ".md", "w") as f:
-        f.write(text + "\n")
+        f.write(head + "\n\n" + text + "\n")
+    print(head)
     print(text)
 
 

@@ -118,6 +118,16 @@ wait until every robot of it has finished, then go out together, one per robot, 
 the completed orders), utilisation (robot time with an order or driving), local repairs,
 replans, contacts, and splice's tasks per hour over wait_for_plan's. `--quick` is a smoke run
 (16 robots, shipped warehouse, 300 s)."""),
+    ("lifelong_live", "Missions that never end, live", "make bench-lifelong-live", """\
+An order stream on the shipped warehouse through the whole stack, run by the scenario tool
+(`bench/lifelong_live.py`): 16 carriers of `docs/examples/depot`'s domain (travel, lift,
+lower), each order a new crate at a rack face to be brought to the staging area or a dock, fed by
+`order_feeder` through `rosplan_mission ~add_goals` and planned by `decompose`. The same orders
+run twice, spliced into the running plan and with `splice_goals:=false` (each round waits for the
+running plan to end). Tasks per hour count the orders finished while orders still arrive; the
+time from order to completion is over those; utilisation is robot time with an action running.
+Planning rounds run in wall time while sim time goes on, so the figures depend on the machine's
+load, given with them."""),
     ("fleet_live", "The whole stack live", "make bench-fleet-live", """\
 The whole stack — knowledge base, planner, dispatcher, nav_multirobot, the Bullet simulator, the
 robots in one `fleet_host`, the bag recorder — on `worlds/plaza50.yaml`, a 17 m x 13 m plaza
