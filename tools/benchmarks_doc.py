@@ -108,16 +108,16 @@ stopped half-way (`bench/fleet_generated.py`; `BENCH_ARGS="--backends grid"` run
     ("lifelong", "Missions that never end", "make bench-lifelong", """\
 Transport orders (a pickup waypoint, then a drop waypoint; `scenario/orders.py`: Poisson
 arrivals, seeded, about a quarter of them through the door corridor) arriving for 600 s of sim
-time while 16 and 32 robots work, in the shipped warehouse and two generated ones, grid backend,
-through the same executor in the simulator core (`execution/lifelong.OrderFeed` feeding
-`execution/simulated.run_fleet`). Each fleet runs the same orders, starts and speeds under two
-policies: `splice` (an order goes at once to the nearest idle robot, else to the first robot to
-become idle: what `rosplan_mission` does) and `wait_for_plan` (orders arriving while a batch runs
-wait until every robot of it has finished, then go out together, one per robot, nearest first:
-`~splice_goals false`). Tasks per hour, time from an order's arrival to its completion (over
-the completed orders), utilisation (robot time with an order or driving), local repairs,
-replans, contacts, and splice's tasks per hour over wait_for_plan's. `--quick` is a smoke run
-(16 robots, shipped warehouse, 300 s)."""),
+time while 16 and 32 robots work, in the shipped warehouse and two generated ones, on the grid
+backend (`--backends grid,roadmap` adds the roadmap's rows), through the same executor in the
+simulator core (`execution/lifelong.OrderFeed` feeding `execution/simulated.run_fleet`). Each
+fleet runs the same orders, starts and speeds under two policies: `splice` (an order goes at
+once to the nearest idle robot, else to the first robot to become idle: what `rosplan_mission`
+does) and `wait_for_plan` (orders arriving while a batch runs wait until every robot of it has
+finished, then go out together, one per robot, nearest first: `~splice_goals false`). Tasks per
+hour, time from an order's arrival to its completion (over the completed orders), utilisation
+(robot time with an order or driving), local repairs, replans, contacts, and splice's tasks per
+hour over wait_for_plan's. `--quick` is a smoke run (16 robots, shipped warehouse, 300 s)."""),
     ("lifelong_live", "Missions that never end, live", "make bench-lifelong-live", """\
 An order stream on the shipped warehouse through the whole stack, run by the scenario tool
 (`bench/lifelong_live.py`): 16 carriers of `docs/examples/depot`'s domain (travel, lift,
