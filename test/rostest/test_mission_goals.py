@@ -7,7 +7,7 @@ or dispatched twice, no two robots touch.
 
 Params: ~rounds (a YAML list of rounds, each a list of orders, each a list of PDDL atoms),
 ~timeout (wall s for all orders), ~max_gap (s of ROS time between a robot's success and its next
-dispatch when that next action was already planned), ~max_start (s of ROS time from an order to
+dispatch when that next action's order was already handed to the dispatcher), ~max_start (s of ROS time from an order to
 the first dispatch of an idle robot it names)."""
 import threading
 import time
@@ -116,9 +116,19 @@ class MissionGoals(unittest.TestCase):
             for t, d in self.dispatches:
                 if d.name == "cancel_action":
                     continue
-                robot = {kv.key: kv.value for kv in d.parameters}.get("v")
-                out.setdefault(robot, []).append((t, (d.plan_id, d.action_id), done.get((d.plan_id, d.action_id))))
+                params = {kv.key: kv.value for kv in d.parameters}
+                out.setdefault(params.get("v"), []).append(
+                    (t, (d.plan_id, d.action_id), done.get((d.plan_id, d.action_id)), params.get("to")))
         return out
+
+    def spliced_at(self, fact):
+        """ROS time the order holding `fact` first showed as running (its plan handed out)."""
+        with self.lock:
+            for t, msg in self.status:
+                for g in msg.goals:
+                    if fact in g.goals and g.state in ("running", "achieved"):
+                        return t
+        return None
 
     def test_an_order_through_the_action_gets_its_result(self):
         self.assertIsNotNone(self.action_result, "no result from the add_goals action")
@@ -162,10 +172,12 @@ class MissionGoals(unittest.TestCase):
     def test_no_robot_waits_while_it_has_work(self):
         max_gap = float(rospy.get_param("~max_gap", 3.0))
         for robot, actions in self.robot_actions().items():
-            for (_, _, success), (dispatched, which, _) in zip(actions, actions[1:], strict=False):
-                planned_before = any(t <= success for t, _, facts in self.added
-                                     if any(" %s " % robot in f for f in facts))
-                if success is not None and planned_before:
+            for (_, _, success, _), (dispatched, which, _, to) in zip(actions, actions[1:], strict=False):
+                # the next action's order was in the dispatcher (spliced) before this success:
+                # the robot had work; planning it is not waiting for the dispatcher
+                handed_out = self.spliced_at("(robot_at %s %s)" % (robot, to))
+                planned_before = handed_out is not None and success is not None and handed_out <= success
+                if planned_before:
                     self.assertLessEqual(dispatched - success, max_gap,
                                          "%s waited %.1f s before action %s" % (robot, dispatched - success, which))
 
@@ -178,8 +190,8 @@ class MissionGoals(unittest.TestCase):
                 continue
             for f in facts:
                 robot = f.strip("()").split()[1]
-                first = [t for t, _, _ in actions.get(robot, []) if t >= added - 1e-6]
-                earlier = [s for t, _, s in actions.get(robot, []) if t < added]
+                first = [t for t, _, _, _ in actions.get(robot, []) if t >= added - 1e-6]
+                earlier = [s for t, _, s, _ in actions.get(robot, []) if t < added]
                 if earlier and (None in earlier or max(earlier) > added):
                     continue       # busy when the order came: test_no_robot_waits_while_it_has_work
                 self.assertTrue(first, "order %d: %s never started" % (order_id, robot))

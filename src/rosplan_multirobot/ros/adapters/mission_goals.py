@@ -17,7 +17,7 @@ runs wait for it to end, then are planned together from the state it left.
 """
 import threading
 import time
-from typing import Any, Dict, List, Optional, Sequence, Set, Tuple
+from typing import Any, Callable, Dict, List, Optional, Sequence, Set, Tuple
 
 import actionlib
 import rosgraph
@@ -62,6 +62,8 @@ class MissionGoals:
         self.projection_proxy = rospy.ServiceProxy(node.dispatcher + "/projection", PlanProjection)
         self.splice_proxy = rospy.ServiceProxy(node.dispatcher + "/splice_plan", SplicePlan)
         self.wake = threading.Event()
+        self.adding = threading.Lock()
+        self._checker: Optional[Callable[[str], str]] = None
         # the knowledge base's goal facts as last seen or set here: a goal added to it by
         # anyone else after that is adopted as an order (None: not read yet)
         self.known_goals: Optional[Set[str]] = None
@@ -87,16 +89,22 @@ class MissionGoals:
 
     # ------------------------------------------------------------ requests
     def _check(self, text: str) -> str:
-        try:
-            domain, objects = snapshot(self.node.knowledge)[:2]
-        except KnowledgeBaseError as e:
-            raise ValueError("cannot read the knowledge base to check it: %s" % e) from None
-        return fact_checker(domain, objects)(text)
+        """One fact of the request being added, against the knowledge base as it was read once
+        for that request (a 1,000-fact order reads it once, not 1,000 times)."""
+        if self._checker is None:
+            try:
+                domain, objects = snapshot(self.node.knowledge)[:2]
+            except KnowledgeBaseError as e:
+                raise ValueError("cannot read the knowledge base to check it: %s" % e) from None
+            self._checker = fact_checker(domain, objects)
+        return self._checker(text)
 
     def _add(self, goals: Sequence[str], priority: int, deadline: float) -> GoalOrder:
         if deadline < 0 or deadline != deadline:
             raise GoalRequestError("deadline: seconds from now, 0 for none, got %r" % deadline)
-        order = self.stream.add(list(goals), int(priority), float(deadline) if deadline else None)
+        with self.adding:     # requests come on threads of their own: one at a time, each checked whole
+            self._checker = None
+            order = self.stream.add(list(goals), int(priority), float(deadline) if deadline else None)
         rospy.loginfo("goal order %d: %s (priority %d%s)", order.id, " ".join(order.facts), order.priority,
                       ", deadline %.1f s" % deadline if deadline else "")
         self.publish()
