@@ -1,9 +1,8 @@
-"""The whole stack live with 8, 16, 32 and 50 robots: a station mission on the plaza
-(worlds/plaza50.yaml) run through the knowledge base, the planner, the dispatcher,
-nav_multirobot, the Bullet simulator, the robots' interfaces in one fleet_host process and the
-bag recorder.
+"""The whole stack live with 8, 16, 32, 50 and 100 robots: a station mission on a plaza run
+through the knowledge base, the planner, the dispatcher, nav_multirobot, the Bullet simulator,
+the robots' interfaces in one fleet_host process and the bag recorder.
 
-    python bench/fleet_live.py --out build/bench/fleet_live.json [--sizes 8,16,32,50]
+    python bench/fleet_live.py --out build/bench/fleet_live.json [--sizes 8,16,32,50,100]
                                [--real-time-factor 1] [--planner kairos_first]
                                [--robot-host fleet] [--timeout 540] [--profile] [--hog 4]
 
@@ -11,6 +10,13 @@ Mission: robot k starts on its depot bay, visits its station across the plaza an
 (goal: `visited` the station and `robot_at` the bay; the robot in column c drives to the
 station of the neighbouring column, so neighbouring lanes cross). The problem connects each
 bay with its station only: the plan is forced, task planning stays small for any fleet.
+
+World: each size runs on the smallest plaza with a bay per robot. Up to 50 robots that is
+worlds/plaza50.yaml (10 columns x 5 rows of bays, as every earlier run, so their rows stay
+comparable); 51 to 100 robots run on worlds/plaza100.yaml (10 x 10, the same lanes, gaps and
+pillars with a depot and a station field twice as deep: a bay is 11.5 m south of its
+station's row instead of 6.5 m).
+bench/plaza_world.py makes both files.
 
 Per size it reports: the achieved real-time factor (sim seconds per wall second from the first
 dispatch to the last feedback, the clock sampled live), wall time of the run and of the mission,
@@ -46,22 +52,33 @@ SRC = os.path.join(ROOT, "src")
 sys.path.insert(0, SRC)
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
-WORLD = os.path.join(ROOT, "worlds", "plaza50.yaml")
 DOMAIN = os.path.join(ROOT, "domains", "doors", "domain.pddl")
-COLUMNS, ROWS = 10, 5
-SIZES = (8, 16, 32, 50)
+# (world file, columns, rows of bays) smallest first: a size runs on the first plaza with a bay
+# per robot, so the sizes up to 50 stay on plaza50 (their results comparable with earlier runs)
+PLAZAS = ((os.path.join(ROOT, "worlds", "plaza50.yaml"), 10, 5),
+          (os.path.join(ROOT, "worlds", "plaza100.yaml"), 10, 10))
+SIZES = (8, 16, 32, 50, 100)
 MAIN_NODES = ("fleet_host", "nav_multirobot", "bullet_sim", "rosplan_plan_dispatcher",
               "rosplan_knowledge_base", "rosplan_mission")
 
 
 # ------------------------------------------------------------------ the mission
+def plaza_for(count: int) -> Tuple[str, int, int]:
+    """(world file, columns, rows) of the smallest plaza with a bay for each of `count` robots."""
+    for world, columns, rows in PLAZAS:
+        if 1 <= count <= columns * rows:
+            return world, columns, rows
+    largest = PLAZAS[-1][1] * PLAZAS[-1][2]
+    raise ValueError("the largest plaza (%s) has %d bays, asked for %d robots"
+                     % (os.path.relpath(PLAZAS[-1][0], ROOT), largest, count))
+
+
 def robot_places(count: int) -> List[Tuple[str, str, str]]:
     """(robot, bay, station) of the first `count` robots: the depot's front row first."""
-    if not 1 <= count <= COLUMNS * ROWS:
-        raise ValueError("the plaza has %d bays, asked for %d robots" % (COLUMNS * ROWS, count))
+    _, columns, _ = plaza_for(count)
     out = []
     for k in range(count):
-        row, column = divmod(k, COLUMNS)
+        row, column = divmod(k, columns)
         out.append(("robot%d" % (k + 1), "d%d_%d" % (column, row), "s%d_%d" % (column ^ 1, row)))
     return out
 
@@ -70,7 +87,7 @@ def scenario_data(count: int, args: argparse.Namespace) -> Dict[str, Any]:
     places = robot_places(count)
     return {
         "name": "plaza%d" % count,
-        "world": WORLD,
+        "world": plaza_for(count)[0],
         "domain": DOMAIN,
         "robots": {r: {"start": bay, "yaw": "north", "capabilities": ["goto_waypoint"]}
                    for r, bay, _ in places},
@@ -521,7 +538,10 @@ def table(rows: List[Dict[str, Any]]) -> str:
 def main(argv: Optional[List[str]] = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--out", default=os.path.join(ROOT, "build", "bench", "fleet_live.json"))
-    parser.add_argument("--sizes", default=",".join(map(str, SIZES)))
+    parser.add_argument("--sizes", default=",".join(map(str, SIZES)),
+                        help="robot counts, comma-separated; each runs on the smallest plaza "
+                        "with a bay per robot: worlds/plaza50.yaml up to 50 robots, "
+                        "worlds/plaza100.yaml (10 x 10 bays) up to 100")
     parser.add_argument("--real-time-factor", type=float, default=1.0)
     parser.add_argument("--planner", default="kairos_first")
     parser.add_argument("--robot-host", default="fleet", choices=("fleet", "per_robot"))

@@ -134,7 +134,9 @@ robots in one `fleet_host`, the bag recorder — on `worlds/plaza50.yaml`, a 17 
 with a depot of 50 bays (ten lanes, five rows) and 50 stations across it: robot k drives from its
 bay to the station of the neighbouring lane (neighbouring lanes cross) and back (goal: every
 station `visited`, every robot on its bay; the problem connects each bay with its station only,
-so the plan is forced and task planning stays small). For 8, 16, 32 and 50 robots: the achieved
+so the plan is forced and task planning stays small). More than 50 robots run on
+`worlds/plaza100.yaml`, 17 m x 23 m, the same lanes with ten rows of bays and of stations
+(`bench/plaza_world.py` makes both worlds). For 8, 16, 32, 50 and 100 robots: the achieved
 real-time factor (sim seconds per wall second while dispatching, the clock sampled live), wall
 time, task planning time (the mission pauses sim time meanwhile), nav_multirobot's planning
 time per request, the dispatcher's latency from a robot's success feedback to the dispatch of
@@ -142,7 +144,9 @@ its next action (the dispatcher's own figure from its log, on its clock, negativ
 knowledge base showed the success first; and the probe's, from the two messages' arrival there,
 which a loaded robot host skews by its late delivery), robot-robot contacts and the closest gap
 (from the bag), and CPU and peak
-memory per node. `--sizes 8,16` runs some sizes (rows merge into the same file),
+memory per node. `--sizes 8,16` runs some sizes (rows merge into the same file, one row per
+robots, host, requested real-time factor and hog count), `--real-time-factor 4` asks for 4x
+real time, `--hog 4` is the overload mode (four busy processes beside the stack),
 `--robot-host per_robot` the same with one group of nodes per robot, `--profile` adds a py-spy
 profile of the main processes at the largest size."""),
     ("robustness", "Robustness corpus", "make bench-robustness", """\
