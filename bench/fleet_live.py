@@ -24,7 +24,8 @@ the task planning time (wall, from the planner interface's log; the mission paus
 meanwhile), nav_multirobot's planning
 time per request (from its log: each batch's time over its requests), the dispatcher's latency
 from an action's success feedback to the dispatch of the same robot's next action (its own
-figure from its log, and the probe's from the two messages' arrival), robot-robot
+figure from its log, and the probe's from the two messages' arrival), the robot host's delay
+from a dispatch to the action's ACTION_ENABLED (the probe's), robot-robot
 contacts (simulator events, from the bag), and peak memory and CPU per node. The simulator
 publishes at --publish-rate (20 Hz of sim time, as simulation 2). --profile adds a
 py-spy profile (own time per function) of the main processes at the largest size. Results go
@@ -355,6 +356,19 @@ def timing(probe: Dict[str, Any]) -> Dict[str, Any]:
             done = succeeded.get((p, a))
             if p_next == p and done is not None:
                 latencies.append(w_next - done)
+    # a robot host's acceptance: the dispatch -> the action's first ACTION_ENABLED. The
+    # dispatcher's latency ends at the dispatch; a host that is slow to take it up delays the
+    # robot by this much more
+    enabled: Dict[Tuple[int, int], float] = {}
+    for w, p, a, status in feedback:
+        if status == 1:                     # ACTION_ENABLED
+            enabled.setdefault((p, a), w)
+    accepts = sorted(enabled[(p, a)] - w for w, p, a, _, _ in dispatches if (p, a) in enabled)
+    if accepts:
+        out["accept_delay_s"] = {
+            "count": len(accepts), "median": round(accepts[len(accepts) // 2], 2),
+            "p95": round(accepts[max(0, math.ceil(0.95 * len(accepts)) - 1)], 2),
+            "max": round(accepts[-1], 2)}
     if latencies:
         latencies.sort()
         out["dispatch_latency_ms"] = {
@@ -513,7 +527,8 @@ def host_label(r: Dict[str, Any]) -> str:
 def table(rows: List[Dict[str, Any]]) -> str:
     head = ("| robots | host | goal | RTF achieved | wall s | mission sim s | task planning s | "
             "nav ms/req | nav max batch ms | dispatch latency ms, dispatcher (mean / p95) | "
-            "probe (mean / p95 / min) | r-r contacts | "
+            "probe (mean / p95 / min) | accepted after dispatch s (median / max) | "
+            "r-r contacts | "
             "min gap m | top CPU % (node) | peak MB (node) |")
     lines = [head, "|" + "---|" * (head.count("|") - 1)]
     for r in rows:
@@ -523,12 +538,14 @@ def table(rows: List[Dict[str, Any]]) -> str:
         lat = r.get("dispatch_latency_ms") or {}
         own = r.get("dispatcher_latency_ms") or {}
         nav = r.get("nav") or {}
+        accept = r.get("accept_delay_s") or {}
         lines.append("| %s |" % " | ".join(str(v) for v in (
             r["robots"], host_label(r), r.get("goal_achieved"), r.get("real_time_factor", "-"),
             r["wall_s"], r.get("mission_sim_s", "-"), (r.get("task_planning") or {}).get("wall_s", "-"),
             nav.get("ms_per_request", "-"), nav.get("max_batch_ms", "-"),
             "%s / %s" % (own.get("mean", "-"), own.get("p95", "-")),
             "%s / %s / %s" % (lat.get("mean", "-"), lat.get("p95", "-"), lat.get("min", "-")),
+            "%s / %s" % (accept.get("median", "-"), accept.get("max", "-")),
             r.get("contacts_robot_robot", "-"), r.get("min_robot_gap", "-"),
             ", ".join("%s %s" % (v["cpu_percent"], k) for k, v in top),
             ", ".join("%s %s" % (v["peak_mb"], k) for k, v in peak))))

@@ -142,8 +142,9 @@ time, task planning time (the mission pauses sim time meanwhile), nav_multirobot
 time per request, the dispatcher's latency from a robot's success feedback to the dispatch of
 its next action (the dispatcher's own figure from its log, on its clock, negative when the
 knowledge base showed the success first; and the probe's, from the two messages' arrival there,
-which a loaded robot host skews by its late delivery), robot-robot contacts and the closest gap
-(from the bag), and CPU and peak
+which a loaded robot host skews by its late delivery), the robot host's delay from a dispatch to
+the action's ACTION_ENABLED (the probe's), robot-robot contacts and the closest gap (from the
+bag), and CPU and peak
 memory per node. `--sizes 8,16` runs some sizes (rows merge into the same file, one row per
 robots, host, requested real-time factor and hog count), `--real-time-factor 4` asks for 4x
 real time, `--hog 4` is the overload mode (four busy processes beside the stack),

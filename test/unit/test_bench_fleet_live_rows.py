@@ -28,3 +28,19 @@ def test_hogs_spin_until_stopped():
     finally:
         bench.stop_hogs(hogs)
     assert all(h.returncode is not None for h in hogs)
+
+
+def test_the_acceptance_delay_runs_from_a_dispatch_to_its_first_enabled_feedback():
+    # robot1's action 0 enabled 0.5 s after its dispatch (told twice: the first counts), its
+    # action 1 after 3 s; robot2's action 2 never enabled (left out)
+    probe = {"clock": [], "status": [],
+             "dispatch": [(10.0, 1, 0, "goto_waypoint", "robot1"),
+                          (10.1, 1, 2, "goto_waypoint", "robot2"),
+                          (20.0, 1, 1, "goto_waypoint", "robot1")],
+             "feedback": [(10.5, 1, 0, 1), (11.0, 1, 0, 1), (19.0, 1, 0, 2), (23.0, 1, 1, 1)]}
+    out = bench.timing(probe)
+    assert out["accept_delay_s"] == {"count": 2, "median": 3.0, "p95": 3.0, "max": 3.0}
+    assert out["dispatch_latency_ms"]["count"] == 1
+    assert out["dispatch_latency_ms"]["mean"] == 1000.0
+    row = {"robots": 100, "robot_host": "fleet", "wall_s": 1.0, **out}
+    assert "| 3.0 / 3.0 |" in bench.table([row])
