@@ -24,7 +24,7 @@ def typestore():
     ts = get_typestore(Stores.ROS1_NOETIC)
     types = {}
     for pkg, name in ((DISPATCH, "ActionDispatch"), (DISPATCH, "ActionFeedback"), (PKG, "PathStep"),
-                      (PKG, "RobotPath"), (PKG, "ContactEvent"), (PKG, "MissionStatus")):
+                      (PKG, "RobotPath"), (PKG, "ContactEvent"), (PKG, "GoalOrder"), (PKG, "MissionStatus")):
         types.update(get_types_from_msg((MSG_DIRS[pkg] / (name + ".msg")).read_text(), pkg + name))
     ts.register(types)
     return ts
@@ -82,7 +82,7 @@ def write_run(path):
         put("/contacts", 104.0, Contact(Time(104, 0), "robot1", "wall", Point(0.0, 0.0, 0.0), 0.01))
         put("/kcl_rosplan/action_feedback", 106.0, AF(0, 1, 2, []))
         put("/kcl_rosplan/action_feedback", 108.0, AF(1, 1, 10, [KV("reason", "blocked")]))
-        put("/rosplan_mission/status", 108.1, MS(1, "dispatch", False, False, True, 0, "failed"))
+        put("/rosplan_mission/status", 108.1, MS(1, "dispatch", False, False, True, 0, "failed", []))
 
 
 def test_metrics_from_bag(tmp_path):

@@ -31,7 +31,7 @@ class Bag:
         self.ts = get_typestore(Stores.ROS1_NOETIC)
         types = {}
         for pkg, name in ((DISPATCH, "ActionDispatch"), (DISPATCH, "ActionFeedback"), (PKG, "PathStep"),
-                          (PKG, "RobotPath"), (PKG, "ContactEvent"), (PKG, "MissionStatus")):
+                          (PKG, "RobotPath"), (PKG, "ContactEvent"), (PKG, "GoalOrder"), (PKG, "MissionStatus")):
             types.update(get_types_from_msg((MSG_DIRS[pkg] / (name + ".msg")).read_text(), pkg + name))
         self.ts.register(types)
         self.t = self.ts.types
@@ -85,7 +85,7 @@ class Bag:
 
     def mission(self, t, replans, final, achieved):
         self.put("/rosplan_mission/status", PKG + "MissionStatus", t, self.t[PKG + "MissionStatus"](
-            replans + 1, "dispatch", achieved, achieved, final, replans, "x"))
+            replans + 1, "dispatch", achieved, achieved, final, replans, "x", []))
 
     def close(self):
         self.writer.close()

@@ -25,6 +25,7 @@ from rosplan_dispatch_msgs.msg import ActionDispatch, ActionFeedback
 from rosplan_multirobot.actions import feedback as fb
 from rosplan_multirobot.knowledge.base import KnowledgeKind, Update, UpdateOp, fact_update
 from rosplan_multirobot.msg import MissionStatus
+from rosplan_multirobot.pddl.vocabulary import DEFAULT as DEFAULT_VOCABULARY
 from rosplan_multirobot.ros.adapters.kb_client import KnowledgeBaseClient, KnowledgeBaseError
 from rosplan_multirobot.scenario.order_feed import OrderRecord, due, order_metrics, summary_line
 from rosplan_multirobot.srv import AddGoals
@@ -40,7 +41,7 @@ class OrderFeeder:
         self.window = spec.get("duration")
         self.records = [OrderRecord(o["item"], float(o["arrival"])) for o in spec["orders"]]
         self.places = {o["item"]: (o["pickup"], o["drop"]) for o in spec["orders"]}
-        self.robot_key = rospy.get_param("~robot_key", "v")
+        self.robot_key = rospy.get_param("~robot_key", DEFAULT_VOCABULARY.robot_key)
         self.robots = str(rospy.get_param("~robots", "")).split()
         self.lock = threading.Lock()
         self.by_id: Dict[int, OrderRecord] = {}
