@@ -21,24 +21,26 @@ def first_move(steps):
     return next(s.step for prev, s in pairwise(steps) if s.cell != prev.cell)
 
 
-def reported_at_pocket():
+def reported_at_pocket(nav=None):
     """robot1 drove into the pocket and reported every step; robot3 drives on elsewhere without
-    reporting, so the base time stays 0, behind robot1's reports."""
-    nav = GridNavigator.from_world(CORRIDORS, robots=["robot1", "robot2", "robot3"])
+    reporting, so the base time stays 0, behind robot1's reports (robot2 waits beside robot1's
+    start on the grid)."""
+    if nav is None:
+        nav = GridNavigator.from_world(CORRIDORS, robots=["robot1", "robot2", "robot3"])
+        assert nav.park_on("robot2", (5, 7), 2).success
     assert nav.park_on("robot1", (4, 7), 2).success
-    assert nav.park_on("robot2", (5, 7), 2).success
     assert nav.park_on("robot3", (8, 2), 1).success
     assert nav.plan(PlanRequest("robot3", (8, 2), 1, (8, 6))).success
     path = nav.plan(PlanRequest("robot1", (4, 7), 2, POCKET))
     assert path.success, path.message
     for s in path.steps[1:]:
         assert nav.progress("robot1", s.cell, s.step).ok
-    assert nav.base_time < path.steps[-1].step
     return nav, path.steps[-1].step
 
 
 def test_a_yield_move_starts_after_the_yielders_latest_report():
     nav, last = reported_at_pocket()
+    assert nav.base_time < last
     answer = nav.plan(PlanRequest("robot2", (5, 7), 2, (1, 8)))     # through robot1's cell
     assert answer.success, answer.message
     move = answer.yields["robot1"]
@@ -48,6 +50,7 @@ def test_a_yield_move_starts_after_the_yielders_latest_report():
 
 def test_a_new_path_starts_after_the_robots_latest_report():
     nav, last = reported_at_pocket()
+    assert nav.base_time < last
     answer = nav.plan(PlanRequest("robot1", POCKET, 2, (3, 7)))
     assert answer.success, answer.message
     assert first_move(answer.steps) > last
@@ -76,17 +79,9 @@ def test_why_on_a_board_an_old_report_on_a_path_back_to_the_cell_lets_the_next_r
 def test_roadmap_a_new_path_starts_after_the_robots_latest_report():
     """The roadmap backend's steps are ticks of time: the same floor, in ticks."""
     from rosplan_multirobot.nav.roadmap import RoadmapCache, RoadmapNavigator
-    nav = RoadmapNavigator(CORRIDORS, cache=RoadmapCache(), safety_distance=0.46,
-                           robots=["robot1", "robot3"])
-    assert nav.park_on("robot1", (4, 7), 2).success
-    assert nav.park_on("robot3", (8, 2), 1).success
-    assert nav.plan(PlanRequest("robot3", (8, 2), 1, (8, 6))).success
-    path = nav.plan(PlanRequest("robot1", (4, 7), 2, POCKET))
-    assert path.success, path.message
-    for s in path.steps[1:]:
-        assert nav.progress("robot1", s.cell, s.step).ok
-    last = path.steps[-1].step
-    assert nav.base_time * 1.0 < last * nav.tick       # reports ahead of the base time
+    nav, last = reported_at_pocket(RoadmapNavigator(CORRIDORS, cache=RoadmapCache(), safety_distance=0.46,
+                                                    robots=["robot1", "robot3"]))
+    assert nav.base_time < last * nav.tick       # reports ahead of the base time
     answer = nav.plan(PlanRequest("robot1", POCKET, 2, (3, 7)))
     assert answer.success, answer.message
     assert first_move(answer.steps) > last, [(s.step, s.cell) for s in answer.steps[:4]]
