@@ -26,7 +26,7 @@ from ..world import World, world_to_data
 from .capabilities import Capabilities, scenario_capabilities
 from .launch_args import launch_defaults
 from .launch_args import launch_text as _launch_arg_text
-from .model import PACKAGE_ROOT, Robot, Scenario, scenario_to_dict
+from .model import PACKAGE_ROOT, Robot, Scenario, problem_objects, scenario_to_dict
 
 PROBLEM_FILE, WAYPOINT_FILE, WORLD_FILE, LAUNCH_FILE, SCENARIO_FILE, DOMAIN_FILE = (
     "problem.pddl", "waypoints.yaml", "world.yaml", "mission.launch", "scenario.yaml", "domain.pddl")
@@ -104,15 +104,6 @@ def goal_atoms(scenario: Scenario) -> List[Tuple[str, ...]]:
     atoms += [(vocab.visited, wp) for wp in goals.visit]
     atoms += [a for a in goals.fact_atoms if a not in atoms]
     return atoms
-
-
-def problem_objects(scenario: Scenario) -> Dict[str, str]:
-    vocab = scenario.vocabulary
-    objects = {wp: vocab.waypoint_type for wp in scenario.world.waypoints}
-    objects.update({r.name: r.type for r in scenario.robots.values()})
-    objects.update({d: vocab.door_type for d in scenario.world.doors})
-    objects.update(scenario.objects)
-    return objects
 
 
 def capabilities(scenario: Scenario) -> Capabilities:

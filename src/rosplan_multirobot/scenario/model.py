@@ -127,6 +127,17 @@ class Scenario:
         return sorted(self.world.waypoints, key=_natural_key)
 
 
+def problem_objects(scenario: Scenario) -> Dict[str, str]:
+    """Every object of the problem -> its type: the world's waypoints, the robots, the doors and
+    the user's objects (validation.py checks that no two of them share a name)."""
+    vocab = scenario.vocabulary
+    objects = {wp: vocab.waypoint_type for wp in scenario.world.waypoints}
+    objects.update({r.name: r.type for r in scenario.robots.values()})
+    objects.update({d: vocab.door_type for d in scenario.world.doors})
+    objects.update(scenario.objects)
+    return objects
+
+
 def _name_ok(name: object) -> bool:
     """Whether name can be a scenario, robot, waypoint or type name: _NAME in full (not before
     a trailing newline, as '$' would allow), at most MAX_NAME_LENGTH characters."""

@@ -28,7 +28,7 @@ from ..pddl.errors import clip
 from ..pddl.state import AtomKey
 from ..pddl.vocabulary import Vocabulary, VocabularyError, resolve
 from ..world import NAME_RE, Cell
-from .model import Scenario, ScenarioError
+from .model import Scenario, ScenarioError, problem_objects
 from .order_spec import check_items
 
 Fail = Callable[[str], NoReturn]     # raises ScenarioError naming the scenario file
@@ -42,7 +42,7 @@ def validate(scenario: Scenario) -> None:
     _check_objects(scenario, domain, fail)
     _check_facts(scenario, domain, fail)
     if scenario.orders is not None:
-        check_items(scenario.orders, domain, _problem_objects(scenario), fail)
+        check_items(scenario.orders, domain, problem_objects(scenario), fail)
     _check_reachability(scenario, fail)
 
 
@@ -181,21 +181,11 @@ def _generated_names(vocab: Vocabulary) -> Dict[str, str]:
     return {n: where for n, where in names.items() if n}
 
 
-def _problem_objects(scenario: Scenario) -> Dict[str, str]:
-    """Every object of the problem -> its type: waypoints, robots, doors, the user's."""
-    vocab = scenario.vocabulary
-    objects = {wp: vocab.waypoint_type for wp in scenario.world.waypoints}
-    objects.update({r.name: r.type for r in scenario.robots.values()})
-    objects.update({d: vocab.door_type for d in scenario.world.doors})
-    objects.update(scenario.objects)
-    return objects
-
-
 def _check_facts(scenario: Scenario, domain: Domain, fail: Fail) -> None:
     """`init` and `goals.facts` read against the domain over every object of the problem; sets
     scenario.init_state and scenario.goals.fact_atoms."""
     vocab = scenario.vocabulary
-    objects = _problem_objects(scenario)
+    objects = problem_objects(scenario)
     generated = _generated_names(vocab)
     state = State()
     for i, text in enumerate(scenario.init):
