@@ -40,7 +40,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
 import signal
 import subprocess
@@ -328,6 +327,7 @@ def task_planning(log_dir: str) -> Dict[str, Any]:
 
 def timing(probe: Dict[str, Any]) -> Dict[str, Any]:
     """Real-time factor, planning time and dispatcher latency from the probe's records."""
+    from rosplan_multirobot.stats import nearest_rank
     out: Dict[str, Any] = {}
     dispatches, feedback = probe["dispatch"], probe["feedback"]
     if dispatches and feedback:
@@ -367,14 +367,14 @@ def timing(probe: Dict[str, Any]) -> Dict[str, Any]:
     if accepts:
         out["accept_delay_s"] = {
             "count": len(accepts), "median": round(accepts[len(accepts) // 2], 2),
-            "p95": round(accepts[max(0, math.ceil(0.95 * len(accepts)) - 1)], 2),
+            "p95": round(nearest_rank(accepts, 0.95), 2),
             "max": round(accepts[-1], 2)}
     if latencies:
         latencies.sort()
         out["dispatch_latency_ms"] = {
             "count": len(latencies),
             "mean": round(1000.0 * sum(latencies) / len(latencies), 1),
-            "p95": round(1000.0 * latencies[max(0, math.ceil(0.95 * len(latencies)) - 1)], 1),
+            "p95": round(1000.0 * nearest_rank(latencies, 0.95), 1),
             "max": round(1000.0 * latencies[-1], 1),
             "min": round(1000.0 * latencies[0], 1)}
     return out

@@ -46,6 +46,7 @@ from rosplan_multirobot.execution.lifelong import POLICIES, SPLICE, WAIT_FOR_PLA
 from rosplan_multirobot.execution.simulated import run_fleet  # noqa: E402
 from rosplan_multirobot.nav.roadmap import RoadmapCache  # noqa: E402
 from rosplan_multirobot.scenario.orders import order_stream, warehouse_orders  # noqa: E402
+from rosplan_multirobot.stats import nearest_rank  # noqa: E402
 from rosplan_multirobot.world import World, load_world  # noqa: E402
 
 REPLANS = 20     # goals handed out again for the whole fleet over the run (a mission replans)
@@ -97,10 +98,7 @@ def run_one(label: str, seed: int, world: World, starts: Mission, size: int, pol
 
 
 def p95(values: List[float]) -> float:
-    if not values:
-        return math.nan
-    ordered = sorted(values)
-    return ordered[max(0, math.ceil(0.95 * len(ordered)) - 1)]
+    return nearest_rank(values, 0.95) if values else math.nan
 
 
 def summarise(runs: List[Dict[str, Any]]) -> Dict[str, Any]:

@@ -6,9 +6,9 @@ effects to the knowledge base before it answers, and the dispatcher may read the
 knowledge base's status/update, then a tick). Such a pair counts with a negative latency: the
 robot did not wait for the dispatcher.
 """
-import math
 from typing import Dict, List, Optional, Sequence
 
+from ..stats import nearest_rank
 from .plan import PlanItem
 
 
@@ -57,7 +57,7 @@ class NextDispatchLatency:
         if not self.seconds:
             return None
         ordered = sorted(self.seconds)
-        p95 = ordered[max(0, math.ceil(0.95 * len(ordered)) - 1)]
+        p95 = nearest_rank(ordered, 0.95)
         early = sum(1 for s in ordered if s < 0)
         return ("%d dispatches after their robot's success, latency from its arrival %.1f ms mean, "
                 "%.1f ms p95, %.1f ms max (%d dispatched before the success arrived)"

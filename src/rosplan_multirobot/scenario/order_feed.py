@@ -8,6 +8,8 @@ import statistics
 from dataclasses import dataclass
 from typing import Dict, List, Mapping, Optional, Sequence, Tuple
 
+from ..stats import nearest_rank
+
 
 @dataclass
 class OrderRecord:
@@ -18,11 +20,6 @@ class OrderRecord:
     state: str = "not added"       # the last state rosplan_mission gave it
     finished: Optional[float] = None   # sim s from the stream's start it was achieved or failed
     reason: str = ""
-
-
-def percentile(values: Sequence[float], share: float) -> float:
-    ordered = sorted(values)
-    return ordered[max(0, math.ceil(share * len(ordered)) - 1)] if ordered else 0.0
 
 
 def busy_seconds(intervals: Mapping[str, Sequence[Tuple[float, float]]], start: float, end: float) -> float:
@@ -55,7 +52,7 @@ def order_metrics(records: Sequence[OrderRecord], span: float, robots: int,
         "span_s": round(span, 1),
         "tasks_per_hour": round(len(achieved) / hours, 1) if span > 0 else 0.0,
         "completion_mean_s": round(statistics.mean(waits), 1) if waits else None,
-        "completion_p95_s": round(percentile(waits, 0.95), 1) if waits else None,
+        "completion_p95_s": round(nearest_rank(waits, 0.95), 1) if waits else None,
         "utilisation": round(busy_seconds(intervals, 0.0, span) / (robots * span), 3)
         if robots and span > 0 else None,
         "failures": [{"order": r.name, "reason": r.reason[:300]} for r in failed[:5]],
