@@ -10,6 +10,7 @@ from rosplan_multirobot.scenario.generate import launch_text, orders_file_text
 from rosplan_multirobot.scenario.load import scenario_from_dict
 from rosplan_multirobot.scenario.model import ScenarioError
 from rosplan_multirobot.scenario.order_feed import OrderRecord, busy_seconds, order_metrics
+from rosplan_multirobot.scenario.outcome import makespan
 from rosplan_multirobot.scenario.progress import MissionProgress
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -84,6 +85,25 @@ def test_spliced_plans_fold_into_the_running_one_in_the_progress_line():
     p.on_plan(3, [{"action_id": 0, "name": "travel", "params": {"bot": "c1"}}])
     p.on_dispatch(3, 0, "travel", {"bot": "c1"}, 3.0)
     assert p.plans == 2 and p.plan_id == 3
+
+
+def test_a_spliced_action_takes_its_shifted_planned_times_from_its_dispatch():
+    p = MissionProgress({})
+    p.on_plan(1, [{"action_id": 0, "name": "travel", "params": {"bot": "c1"},
+                   "dispatch_time": 0.0, "duration": 10.0}])
+    p.on_dispatch(1, 0, "travel", {"bot": "c1"}, 1.0, 0.0, 10.0)
+    # plan 2 from 0 s on its own; spliced at 12.5 s of plan 1 (its start moved there)
+    p.on_plan(2, [{"action_id": 0, "name": "travel", "params": {"bot": "c2"},
+                   "dispatch_time": 0.0, "duration": 5.0}])
+    p.on_dispatch(1, 1, "travel", {"bot": "c2"}, 13.5, 12.5, 5.0)
+    spliced = next(a for a in p.snapshot()["actions"] if a["id"] == 1)
+    assert (spliced["plan_id"], spliced["planned_start"], spliced["planned_duration"]) == (1, 12.5, 5.0)
+    assert makespan(p.history[-1]) == 17.5
+    # an action its plan message listed keeps that message's times
+    p.on_plan(3, [{"action_id": 0, "name": "travel", "params": {"bot": "c1"},
+                   "dispatch_time": 2.0, "duration": 4.0}])
+    p.on_dispatch(3, 0, "travel", {"bot": "c1"}, 20.0, 99.0, 99.0)
+    assert (p.actions[0].planned_start, p.actions[0].planned_duration) == (2.0, 4.0)
 
 
 def test_order_figures():

@@ -117,7 +117,11 @@ class MissionProgress:
         return None
 
     def on_dispatch(self, plan_id: int, action_id: int, name: str, params: Dict[str, str],
-                    now: float) -> None:
+                    now: float, planned_start: float = 0.0, planned_duration: float = 0.0) -> None:
+        """An action dispatched; planned_start and planned_duration: the dispatch message's
+        dispatch_time and duration, the planned times of an action no plan message listed (one
+        spliced into the running plan, dispatch/splice.py: its start moved to the splice's
+        moment; or one of a plan whose message was missed)."""
         plan = self._plan(plan_id)
         if name == CANCEL_ACTION:
             rec = plan.actions.get(action_id) if plan else None
@@ -133,7 +137,8 @@ class MissionProgress:
             self._spliced(plan)
         rec = plan.actions.get(action_id)
         if rec is None:
-            rec = plan.actions[action_id] = ActionRecord(action_id, name, dict(params))
+            rec = plan.actions[action_id] = ActionRecord(action_id, name, dict(params),
+                                                         planned_start, planned_duration)
         if plan.first_dispatch is None:
             plan.first_dispatch = now
         rec.dispatched, rec.state = now, ActionState.DISPATCHED

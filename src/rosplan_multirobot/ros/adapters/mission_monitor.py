@@ -83,7 +83,8 @@ class MissionMonitor:
 
     def _on_dispatch(self, msg: Any) -> None:
         with self.lock:
-            self.progress.on_dispatch(msg.plan_id, msg.action_id, msg.name, _params(msg), self._now())
+            self.progress.on_dispatch(msg.plan_id, msg.action_id, msg.name, _params(msg), self._now(),
+                                      float(msg.dispatch_time), float(msg.duration))
 
     def _on_feedback(self, msg: Any) -> None:
         reason = next((kv.value for kv in msg.information if kv.key == "reason"), "")
