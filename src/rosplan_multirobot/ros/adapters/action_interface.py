@@ -10,7 +10,8 @@ the offline executor uses; this class translates messages and knowledge-base cal
   (key ~robot_param_key) names ~robot_name. One addressed here but missing an operator
   parameter is answered ACTION_FAILED with the reason. For every dispatch of its action name
   that it does not take, the node publishes an ActionRefusal (beside the dispatch topic, on
-  <namespace>/action_refusals) saying why, for the dispatcher's diagnosis.
+  <namespace>/action_refusals) saying why, for the dispatcher's diagnosis (in a fleet host the
+  host routes dispatches to their robot's interfaces and answers the others once).
 - Each accepted action runs in its own thread, so one robot may run several actions at once.
 - Before ACTION_ENABLED the at-start and over-all conditions are checked against the knowledge
   base (ACTION_PRECONDITION_FALSE when one is false) and, when this node owns the effects, the
@@ -41,6 +42,7 @@ from rosplan_multirobot.actions.lifecycle import (
     Verdict,
 )
 from rosplan_multirobot.actions.matching import GroundFact
+from rosplan_multirobot.actions.routing import Addressee
 from rosplan_multirobot.knowledge import Update
 from rosplan_multirobot.knowledge.base import KnowledgeKind, UpdateOp
 from rosplan_multirobot.msg import ActionRefusal
@@ -154,11 +156,14 @@ class ActionInterface:
         self.start()
         rospy.spin()
 
-    def start(self) -> None:
-        """Subscribe the dispatch topic (without spinning)."""
+    def start(self, subscribe: bool = True) -> None:
+        """Subscribe the dispatch topic (without spinning). subscribe False: the caller hands
+        this interface the dispatches addressed to it (handle_dispatch), latched replays
+        already dropped (the fleet host's routes)."""
         self.setup()
-        self._replays = LatchedReplayFilter()
-        rospy.Subscriber(self.dispatch_topic, ActionDispatch, self._on_dispatch, queue_size=100)
+        self._replays = LatchedReplayFilter() if subscribe else None
+        if subscribe:
+            rospy.Subscriber(self.dispatch_topic, ActionDispatch, self._on_dispatch, queue_size=100)
         threading.Thread(target=self._fetch_operator, daemon=True).start()
         rospy.loginfo("%s: ready on %s (robot key '%s', knowledge base %s, effects %s)",
                       self.log_prefix, self.dispatch_topic, self.robot_param_key, self.kb,
@@ -224,6 +229,15 @@ class ActionInterface:
         return effects
 
     # ---------------------------------------------------------------- dispatch handling
+    @property
+    def addressee(self) -> Addressee:
+        """What dispatches this interface takes: its action name and robot."""
+        return Addressee(self.pddl_action_name, self.robot_param_key, self.robot_name)
+
+    def handle_dispatch(self, msg: ActionDispatch) -> None:
+        """One dispatch or cancel, as the subscription would deliver it."""
+        self._on_dispatch(msg)
+
     def _on_dispatch(self, msg: ActionDispatch) -> None:
         if self._replays is not None and self._replays.is_replay(msg):
             rospy.logwarn("%s: action %d of plan %d ignored: the dispatch topic's latched last "

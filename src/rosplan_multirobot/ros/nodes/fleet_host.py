@@ -14,6 +14,10 @@ namespace with a `hosted_nodes` parameter), and in each namespace `hosted_nodes`
 open_door_interface:door_interface" (launch/robot.launch with robot_host:=fleet sets it, and each
 node's parameters, without starting the nodes). Only Python node types can be hosted.
 
+The host subscribes each dispatch topic once and hands a dispatch only to the interfaces it
+names (actions/routing.py); one that names no hosted robot is answered with one ActionRefusal for
+the host, not one per robot.
+
 One robot cannot take down the others: a node whose construction fails (a bad parameter) is
 logged and left out while the rest are served (`~failed` lists them, `~served` the others); rospy
 traps an exception in one subscriber callback and goes on with the next, and every action runs
@@ -28,6 +32,7 @@ import rospy.client
 from roscpp.srv import GetLoggers, SetLoggerLevel
 
 from rosplan_multirobot.ros.adapters.action_interface import ActionInterface
+from rosplan_multirobot.ros.adapters.dispatch_router import DispatchRouter
 from rosplan_multirobot.ros.adapters.node_context import NodeContext, ParameterServer, ParamSource
 
 HOSTED_NODES = "hosted_nodes"
@@ -183,6 +188,7 @@ class FleetHost:
         self.nodes = hosted_nodes(namespaces, self.params)
         self.fleet: Optional[BuiltFleet] = None
         self._services: List[Any] = []
+        self.routers: List[DispatchRouter] = []
 
     def start(self) -> Tuple[int, int]:
         """Build and start every node; (served, failed). A node that fails to build is left
@@ -195,7 +201,7 @@ class FleetHost:
         for name, interfaces in list(fleet.served.items()):
             try:
                 for interface in interfaces:
-                    interface.start()
+                    interface.start(subscribe=False)
             except Exception as e:  # as in build_fleet: the others go on
                 fleet.failed[name] = "%s: %s" % (type(e).__name__, e)
                 del fleet.served[name]
@@ -207,6 +213,13 @@ class FleetHost:
                                                 rospy.client._get_loggers))
             self._services.append(rospy.Service(name + "/set_logger_level", SetLoggerLevel,
                                                 rospy.client._set_logger_level))
+        by_topic: Dict[Tuple[str, str], List[ActionInterface]] = {}
+        for interfaces in fleet.served.values():
+            for interface in interfaces:
+                key = (interface.dispatch_topic, interface.refusal_pub.resolved_name)
+                by_topic.setdefault(key, []).append(interface)
+        self.routers = [DispatchRouter(topic, refusals, members)
+                        for (topic, refusals), members in sorted(by_topic.items())]
         rospy.set_param("~served", sorted(fleet.served))
         rospy.set_param("~failed", dict(fleet.failed))
         rospy.loginfo("fleet_host: serving %d nodes of %d robots%s", len(fleet.served),
