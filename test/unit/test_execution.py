@@ -355,6 +355,39 @@ def test_a_stop_before_a_turn_brakes_within_what_the_drive_can_do():
     assert past[0] < 0.05, past[0]
 
 
+@pytest.mark.parametrize("lapse_at", [0.35, 0.3, 0.25, 0.2, 0.15, 0.1, 0.05])
+def test_a_command_that_lapses_before_a_stop_leaves_the_robot_within_its_overshoot(lapse_at):
+    # The loop goes quiet `lapse_at` m before the centre of the cell where the robot stops (its
+    # goal; a robot stands in the next): its last command holds 0.5 s, then the base brakes at
+    # 1 m/s^2. At 100 robots on two cores that coasted a robot 15 cm past its stop, into the
+    # robot standing in the next cell (their discs touch at 14.6 cm past the centre).
+    board = PlanBoard()
+    path = steps_of([(1, 1, 0), (2, 1, 0), (3, 1, 0)])
+    board.set_path("r", path)
+    follower = PathFollower("r", path, centre, board)
+    body = Unicycle((1, 1), 0, accel=1.0)
+    cx, t, dt = centre((3, 1))[0], 0.0, 0.01
+    command, last = (0.0, 0.0), False
+    while not last and t < 20.0:
+        if round(t / dt) % 5 == 0:                      # a 20 Hz loop
+            last = cx - body.x <= lapse_at              # its last tick: then it starves
+            tick = follower.tick(body.pose, t)
+            for st in tick.reached:
+                board.report("r", st.step)
+            command = (tick.linear, tick.angular)
+        body.step(*command, dt)
+        t += dt
+    assert last
+    lapsed = t - dt + 0.5
+    while t < lapsed:                                   # the last command holds 0.5 s
+        body.step(*command, dt)
+        t += dt
+    while body.v > 1e-6:                                # the watchdog: brake at 1 m/s^2
+        body.step(0.0, 0.0, dt)
+    past = body.x - cx
+    assert past <= follower.gains.lapse_overshoot + 0.01, past
+
+
 def test_a_robot_past_the_centre_of_its_turn_cell_backs_onto_it_before_turning():
     # Stopped 12 cm past the centre of (2, 1) heading east, with a turn north next: turning
     # there sends the robot diagonally at the walls of (2, 2); it must first back onto the

@@ -53,6 +53,15 @@ class ControllerGains:
     # 0.12 a robot held right after the report stood 5 cm inside the cell it had left, and the
     # robot let in there touched it)
     pass_tolerance: float = 0.05
+    # A starved loop sends no next command: the last one stays in force until the base's
+    # watchdog stops the robot (bullet_sim's ~cmd_vel_timeout, 0.5 s), braking at its own
+    # limit (1 m/s^2). At 100 robots on two cores a loop went quiet for 0.5 s at 0.45 m/s a
+    # quarter cell before its stop and coasted 15 cm past it into the robot standing in the
+    # next cell. So a stop is approached no faster than the robot can go and still stop within
+    # lapse_overshoot past it when its command lapses (0 lapse time: no such cap).
+    command_lapse: float = 0.5       # s a command stays in force without a next one
+    lapse_deceleration: float = 1.0  # m/s^2 the base brakes with when it lapses
+    lapse_overshoot: float = 0.05    # m past the stop a lapsed command may leave the robot
 
 
 @dataclass
@@ -151,6 +160,18 @@ class FollowerBase:
         delay = self._period + self._pose_age
         return deceleration * (math.sqrt(delay * delay + 2.0 * max(0.0, distance) / deceleration)
                                - delay)
+
+    def lapse_speed(self, distance: float) -> float:
+        """The highest speed from which a robot whose command now lapses (no next one: it
+        holds for the pose's age plus command_lapse, then the base brakes at
+        lapse_deceleration) stops within lapse_overshoot past `distance` m."""
+        g = self.gains
+        if g.command_lapse <= 0.0:
+            return math.inf
+        hold = g.command_lapse + self._pose_age
+        a = g.lapse_deceleration
+        room = max(0.0, distance) + g.lapse_overshoot
+        return a * (math.sqrt(hold * hold + 2.0 * room / a) - hold)
 
     def _pose_is_stale(self, now: float, pose_time: Optional[float]) -> bool:
         """Record the age of this tick's pose (taken at `pose_time`; None: now); True when it
@@ -320,8 +341,10 @@ class PathFollower(FollowerBase):
 
     def _stopping_speed(self, distance: float, k_lin: float) -> float:
         """The speed to stop at `distance` m ahead: proportional to it, and no more than the
-        drive can brake from within it (braking_rate at linear_deceleration)."""
-        return min(k_lin * distance, self.braking_rate(distance, self.gains.linear_deceleration))
+        drive can brake from within it (braking_rate at linear_deceleration), nor than a
+        lapsed command allows (lapse_speed)."""
+        return min(k_lin * distance, self.braking_rate(distance, self.gains.linear_deceleration),
+                   self.lapse_speed(distance))
 
     def _effective_gains(self) -> Tuple[float, float, float]:
         g = self.gains
