@@ -36,22 +36,25 @@ class Odometry:
         n = len(forward)
         draws = self.rng.standard_normal(2 * n).tolist() if self.noise > 0 else None
         noise, drift = self.noise, self.drift
+        xs, ys, yaws, vs, ws = self.x, self.y, self.yaw, self.v, self.w
+        cos, sin, sqrt, pi, two_pi = math.cos, math.sin, math.sqrt, math.pi, 2 * math.pi
         for i in range(n):
             ds, dth = forward[i], turn[i]
             if draws is not None:
                 travelled = abs(ds)
-                ds += draws[2 * i] * noise * math.sqrt(travelled)
-                dth += draws[2 * i + 1] * noise * math.sqrt(abs(dth) + travelled)
+                ds += draws[2 * i] * noise * sqrt(travelled)
+                dth += draws[2 * i + 1] * noise * sqrt(abs(dth) + travelled)
             if drift:
                 dth += drift * abs(ds)
-            mid = self.yaw[i] + 0.5 * dth
-            self.x[i] += ds * math.cos(mid)
-            self.y[i] += ds * math.sin(mid)
-            yaw = self.yaw[i] + dth
-            if yaw > math.pi:
-                yaw -= 2 * math.pi
-            elif yaw < -math.pi:
-                yaw += 2 * math.pi
-            self.yaw[i] = yaw
-            self.v[i] = ds / dt
-            self.w[i] = dth / dt
+            last_yaw = yaws[i]
+            mid = last_yaw + 0.5 * dth
+            xs[i] += ds * cos(mid)
+            ys[i] += ds * sin(mid)
+            yaw = last_yaw + dth
+            if yaw > pi:
+                yaw -= two_pi
+            elif yaw < -pi:
+                yaw += two_pi
+            yaws[i] = yaw
+            vs[i] = ds / dt
+            ws[i] = dth / dt

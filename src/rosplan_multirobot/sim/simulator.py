@@ -232,40 +232,42 @@ class Simulator:
         drive = self.drive
         drive.update(dt, self.time)
         v, w = drive.speeds()
-        xs, ys, yaws = self._x, self._y, self._yaw
+        bodies, xs, ys, yaws = self.bodies, self._x, self._y, self._yaw
         reset_velocity, cos, sin = pybullet.resetBaseVelocity, math.cos, math.sin
         half_dt = 0.5 * dt
-        for i, body in enumerate(self.bodies):
+        # pybullet's calls take physicsClientId positionally too; a keyword costs a dict per call,
+        # and at 50 robots these per-robot calls are most of a step's time
+        for body, yaw, vi, wi in zip(bodies, yaws, v, w, strict=True):
             # Along the mid-step heading: second-order accurate on arcs, what odometry assumes.
-            heading = yaws[i] + half_dt * w[i]
-            reset_velocity(body, (v[i] * cos(heading), v[i] * sin(heading), 0.0),
-                           (0.0, 0.0, w[i]), physicsClientId=cid)
-        pybullet.stepSimulation(physicsClientId=cid)
+            heading = yaw + half_dt * wi
+            reset_velocity(body, (vi * cos(heading), vi * sin(heading), 0.0), (0.0, 0.0, wi), cid)
+        pybullet.stepSimulation(cid)
         self.step_count += 1
 
-        get_pose, atan2, cos, sin, pi = (pybullet.getBasePositionAndOrientation, math.atan2,
-                                         math.cos, math.sin, math.pi)
+        get_pose, atan2, pi, two_pi = (pybullet.getBasePositionAndOrientation, math.atan2,
+                                       math.pi, 2 * math.pi)
         z_low, z_high = self._robot_z - 1e-3, self._robot_z + 1e-3
         tilt2 = LEVEL_TOLERANCE * LEVEL_TOLERANCE
-        forward, turn = [], []
-        for i, body in enumerate(self.bodies):
-            pos, (qx, qy, qz, qw) = get_pose(body, physicsClientId=cid)
+        forward: List[float] = []
+        turn: List[float] = []
+        add_forward, add_turn = forward.append, turn.append
+        for i, body in enumerate(bodies):
+            (px, py, pz), (qx, qy, qz, qw) = get_pose(body, cid)
             yaw = atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
-            if qx * qx + qy * qy > tilt2 or not z_low < pos[2] < z_high:
-                z = self._robot_z
+            if qx * qx + qy * qy > tilt2 or not z_low < pz < z_high:
                 pybullet.resetBasePositionAndOrientation(
-                    body, (pos[0], pos[1], z), (0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2)),
-                    physicsClientId=cid)
-            dth = yaw - yaws[i]
+                    body, (px, py, self._robot_z), (0.0, 0.0, sin(yaw / 2), cos(yaw / 2)), cid)
+            last_yaw = yaws[i]
+            dth = yaw - last_yaw
             if dth > pi:
-                dth -= 2 * pi
+                dth -= two_pi
             elif dth < -pi:
-                dth += 2 * pi
-            mid = yaws[i] + 0.5 * dth
+                dth += two_pi
+            mid = last_yaw + 0.5 * dth
             # Wheel odometry sees only motion along the heading, not a sideways push.
-            forward.append((pos[0] - xs[i]) * cos(mid) + (pos[1] - ys[i]) * sin(mid))
-            turn.append(dth)
-            xs[i], ys[i], yaws[i] = pos[0], pos[1], yaw
+            add_forward((px - xs[i]) * cos(mid) + (py - ys[i]) * sin(mid))
+            add_turn(dth)
+            xs[i], ys[i], yaws[i] = px, py, yaw
         self.odometry.update(forward, turn, dt)
 
         self._observe_contacts()
