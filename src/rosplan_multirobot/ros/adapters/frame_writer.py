@@ -22,6 +22,7 @@ from typing import Any, Deque, Dict, Optional, Sequence, Set, Union
 
 Frame = Union[bytes, memoryview]
 _WOULD_BLOCK = (errno.EAGAIN, errno.EWOULDBLOCK, errno.EINTR)
+_DONTWAIT = socket.MSG_DONTWAIT
 
 
 class _Outbox:
@@ -63,28 +64,26 @@ class FrameWriter:
         impl = publisher.impl
         if impl is None:
             return
-        outboxes, waiting = self._outboxes, self._waiting
+        waiting = self._waiting
         for transport in impl.connections:     # rospy replaces the list, never mutates it
             key = id(transport)
-            box = outboxes.get(key)
-            if box is None or box.transport is not transport:
-                box = outboxes[key] = _Outbox(transport)
             if key in waiting:
+                box = self._outbox(key, transport)
                 box.queue.append(frame)
                 if len(box.queue) > self.max_pending:
                     box.queue.popleft()
                     self.frames_dropped += 1
                 self._send(key, box)
                 continue
-            # the common case, nothing queued: one send, no queue
+            # the common case, nothing queued: one send, no queue (nor a look at the outbox)
             sock = transport.socket
             if sock is None or transport.done:
                 continue
             try:
-                sent = sock.send(frame, socket.MSG_DONTWAIT)
+                sent = sock.send(frame, _DONTWAIT)
             except OSError as e:
                 if e.errno not in _WOULD_BLOCK:
-                    self._close(box)
+                    self._close(self._outbox(key, transport))
                     continue
                 sent = 0
             self.sends += 1
@@ -92,7 +91,7 @@ class FrameWriter:
             transport.stat_num_msg += 1
             self.frames_sent += 1
             if sent < len(frame):
-                box.partial = memoryview(frame)[sent:]
+                self._outbox(key, transport).partial = memoryview(frame)[sent:]
                 waiting.add(key)
         impl.message_data_sent += len(frame)
 
@@ -103,6 +102,13 @@ class FrameWriter:
             impl = publisher.impl
             if impl is not None and impl.connections:
                 write(publisher, frame)
+
+    def _outbox(self, key: int, transport: Any) -> _Outbox:
+        """transport's outbox (a new one where a closed connection's id is reused)."""
+        box = self._outboxes.get(key)
+        if box is None or box.transport is not transport:
+            box = self._outboxes[key] = _Outbox(transport)
+        return box
 
     @property
     def pending(self) -> bool:
@@ -142,7 +148,7 @@ class FrameWriter:
                 transport.stat_num_msg += whole
                 self.frames_sent += whole
             try:
-                sent = sock.send(box.partial, socket.MSG_DONTWAIT)
+                sent = sock.send(box.partial, _DONTWAIT)
             except OSError as e:
                 if e.errno in _WOULD_BLOCK:
                     self._waiting.add(key)

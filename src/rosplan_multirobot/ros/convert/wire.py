@@ -50,33 +50,40 @@ def _framed(body: bytes) -> bytes:
 
 class ScatterFrames:
     """A byte buffer holding one or more frames, and where the changing fields of each of its n
-    records lie: F float64 and U uint32 slots per record, at any (unaligned) byte offsets."""
+    records lie: F float64 and U uint32 slots per record, at any (unaligned) byte offsets.
+
+    The packers write the new values into `floats` (n, F) and `uints` (n, U), views of one packed
+    record per message; fill() scatters all their bytes into the buffer with a single indexed
+    assignment (one per field kind cost half as much again at 50 robots)."""
 
     def __init__(self, data: bytes, float_offsets: np.ndarray, uint_offsets: np.ndarray) -> None:
         self.buffer = np.frombuffer(bytearray(data), dtype=np.uint8)
-        self._float_index = self._byte_index(float_offsets, 8)
-        self._uint_index = self._byte_index(uint_offsets, 4)
+        count, float_slots = float_offsets.shape
+        uint_slots = uint_offsets.shape[1]
+        record = np.dtype([("floats", "<f8", (float_slots,)), ("uints", "<u4", (uint_slots,))])
+        self._records = np.zeros(count, dtype=record)
+        self.floats: np.ndarray = self._records["floats"]
+        self.uints: np.ndarray = self._records["uints"]
+        index = np.concatenate([self._byte_index(float_offsets, 8),
+                                self._byte_index(uint_offsets, 4)], axis=1)
+        self._index = index.reshape(-1)
+        self._record_bytes = self._records.view(np.uint8).reshape(-1)
 
     @staticmethod
     def _byte_index(offsets: np.ndarray, width: int) -> np.ndarray:
         offsets = np.asarray(offsets, dtype=np.intp)
         return (offsets[:, :, None] + np.arange(width)).reshape(offsets.shape[0], -1)
 
-    def fill(self, floats: np.ndarray, uints: np.ndarray) -> bytes:
-        """The buffer with row i of floats (n, F) and uints (n, U) in record i, as bytes."""
-        if self._float_index.size:
-            values = np.ascontiguousarray(floats, dtype="<f8")
-            self.buffer[self._float_index] = values.view(np.uint8).reshape(values.shape[0], -1)
-        if self._uint_index.size:
-            values = np.ascontiguousarray(uints, dtype="<u4")
-            self.buffer[self._uint_index] = values.view(np.uint8).reshape(values.shape[0], -1)
+    def fill(self) -> bytes:
+        """The buffer with record i's floats and uints in message i, as bytes."""
+        if self._index.size:
+            self.buffer[self._index] = self._record_bytes
         return self.buffer.tobytes()
 
 
-def _columns(out: np.ndarray, *columns: Any) -> np.ndarray:
+def _columns(out: np.ndarray, *columns: Any) -> None:
     for k, column in enumerate(columns):
         out[:, k] = column
-    return out
 
 
 @dataclass(frozen=True)
@@ -103,17 +110,16 @@ class OdometryFrames:
         self._scatter = ScatterFrames(bytes(data), _offsets(floats, len(_ODOM_SLOTS)),
                                       _offsets(uints, 3))
         self.count = len(frames)
-        self._floats = np.empty((self.count, len(_ODOM_SLOTS)), dtype="<f8")
-        self._uints = np.empty((self.count, 3), dtype="<u4")
 
     def pack(self, seq: int, stamp_ns: int, x: np.ndarray, y: np.ndarray, yaw: np.ndarray,
              v: np.ndarray, w: np.ndarray) -> List[memoryview]:
         """One framed message per robot: pose (x, y, yaw) and body twist (v forward, w turn)."""
         half = 0.5 * np.asarray(yaw, dtype=float)
-        floats = _columns(self._floats, x, y, np.sin(half), np.cos(half), v, w)
+        scatter = self._scatter
+        _columns(scatter.floats, x, y, np.sin(half), np.cos(half), v, w)
         secs, nsecs = split_stamp(stamp_ns)
-        self._uints[:] = (seq & 0xFFFFFFFF, secs, nsecs)
-        data = memoryview(self._scatter.fill(floats, self._uints))
+        scatter.uints[:] = (seq & 0xFFFFFFFF, secs, nsecs)
+        data = memoryview(scatter.fill())
         return [data[a:b] for a, b in self._bounds]
 
 
@@ -132,14 +138,13 @@ class TransformFrames:
         self._scatter = ScatterFrames(_framed(bytes(body)), _offsets(floats, len(_TRANSFORM_SLOTS)),
                                       _offsets(uints, 2))
         self.count = len(frames)
-        self._floats = np.empty((self.count, len(_TRANSFORM_SLOTS)), dtype="<f8")
-        self._uints = np.empty((self.count, 2), dtype="<u4")
 
     def pack(self, stamp_ns: int, x: np.ndarray, y: np.ndarray, yaw: np.ndarray) -> bytes:
         half = 0.5 * np.asarray(yaw, dtype=float)
-        floats = _columns(self._floats, x, y, np.sin(half), np.cos(half))
-        self._uints[:] = split_stamp(stamp_ns)
-        return self._scatter.fill(floats, self._uints)
+        scatter = self._scatter
+        _columns(scatter.floats, x, y, np.sin(half), np.cos(half))
+        scatter.uints[:] = split_stamp(stamp_ns)
+        return scatter.fill()
 
 
 def clock_frame(stamp_ns: int) -> bytes:
