@@ -461,3 +461,17 @@ def test_a_robot_that_stands_in_the_next_cell_out_of_plan_order_holds_the_robot(
             assert "early, which stands there" in follower.reason
         else:
             assert follower.status is SUCCEEDED
+
+
+def test_a_replaced_path_no_longer_blocks_the_cells_only_its_old_path_visited():
+    board = PlanBoard()
+    board.set_path("a", steps_of([(1, 1, 0), (2, 1, 0), (3, 1, 0)]))
+    assert board.blockers("b", (2, 1), 5) == [("a", 2)]
+    assert board.blockers("b", (3, 1), 5) == [("a", 3)]
+    board.set_path("a", steps_of([(1, 1, 1), (1, 2, 1), (1, 3, 1), (2, 3, 0), (3, 3, 0)]))
+    assert board.blockers("b", (2, 1), 5) == []
+    assert board.blockers("b", (3, 1), 5) == []
+    assert board.blockers("b", (1, 2), 5) == [("a", 2)]
+    # the cell both paths visit is still held by the new path's visit
+    assert board.blockers("b", (1, 1), 5) == [("a", 1)]
+    assert board.blockers("a", (1, 2), 5) == []          # never by its own path

@@ -61,6 +61,10 @@ class PlanBoard:
         self.progress: Dict[str, float] = {}
         self._cells: Dict[str, Dict[float, Cell]] = {}
         self._visits: Dict[str, Dict[Cell, List[float]]] = {}   # robot -> cell -> sorted steps
+        # cell -> the robots whose path visits it: blockers() asks every robot's loop at every
+        # tick, and looking at every path made that quadratic in the fleet (100 robots at 20 Hz:
+        # 200,000 path lookups a second in one fleet host)
+        self._visitors: Dict[Cell, Dict[str, None]] = {}
         # timed paths: robot -> (steps, bounding box of the poses from each index on)
         self._boxes: Dict[str, Tuple[List[float], List[Tuple[float, float, float, float]]]] = {}
 
@@ -73,6 +77,11 @@ class PlanBoard:
         visits: Dict[Cell, List[float]] = {}
         for s in path:
             visits.setdefault((s.x, s.y), []).append(s.step)
+        for cell in self._visits.get(robot, {}):
+            if cell not in visits:
+                del self._visitors[cell][robot]
+        for cell in visits:
+            self._visitors.setdefault(cell, {})[robot] = None
         self._visits[robot] = visits
         self._boxes.pop(robot, None)
         if path and all(s.pose is not None for s in path):
@@ -135,12 +144,11 @@ class PlanBoard:
         the robots are), not driven into the other one."""
         waiting: List[Tuple[str, float]] = []
         cell = (cell[0], cell[1])
-        for other, path in self.paths.items():
+        for other in self._visitors.get(cell, ()):
+            path = self.paths[other]
             if other == robot or not path:
                 continue
-            visits = self._visits[other].get(cell)
-            if visits is None:
-                continue
+            visits = self._visits[other][cell]
             progress = self.progress.get(other, -1)
             last_step = path[-1]
             if (last_step.x, last_step.y) == cell and progress >= last_step.step:
