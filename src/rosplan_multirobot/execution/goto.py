@@ -134,10 +134,13 @@ class GotoCore:
     """One robot's drives (see the module's docstring); `busy` is held by whoever drives."""
 
     def __init__(self, robot: str, world: Any, settings: GotoSettings, ports: GotoPorts,
-                 location: Optional[str]) -> None:
+                 location: Optional[str], board: Optional[PlanBoard] = None,
+                 board_lock: Optional[threading.Lock] = None) -> None:
+        """board, board_lock: a board shared with the other robots of this process (kept up to
+        date by its owner, not by on_path / on_report); default: the robot's own."""
         self.robot, self.world, self.settings, self.ports = robot, world, settings, ports
-        self.board = PlanBoard()
-        self.board_lock = threading.Lock()
+        self.board = board if board is not None else PlanBoard()
+        self.board_lock = board_lock if board_lock is not None else threading.Lock()
         self.busy = threading.Lock()    # one robot drives one path at a time
         # the waypoint the knowledge base has this robot at (what recovery moves), and the one
         # it left for a yield move (its robot_at is kept: the next goto from it is fine)
@@ -167,6 +170,10 @@ class GotoCore:
         if robot != self.robot:
             self.on_path(robot, steps)
             return
+        self.take_yield(steps, wire, stamp)
+
+    def take_yield(self, steps: List[Step], wire: Sequence[Any], stamp: float) -> None:
+        """A yield move nav gave this robot, to be driven between actions."""
         with self.yield_lock:
             driving = self.driving_yield
             if driving is not None and _same_steps(steps, driving.steps):

@@ -4,7 +4,8 @@ other robot.
 
 Every robot's interface publishes the path it got on /robot_paths (RobotPath) and listens to
 everyone's (and to nav's yield moves); with /sub_goal_achieved (each robot's progress) this is the
-board the follower consults before entering a cell. What a goto does (the check of its `from`,
+board the follower consults before entering a cell (one board for the robots of a process:
+ros/adapters/board_feed.py). What a goto does (the check of its `from`,
 local repair within the action's time budget, ~action_timeout_factor x the dispatched duration as
 the dispatcher counts it, recovery, yield moves between actions) is execution/goto.py's; the
 odometry, nav's services and the topics it drives through are ros/adapters/goto_ports.py's.
@@ -35,13 +36,12 @@ from rosplan_multirobot.actions.recovery import moved_location_facts, recovered_
 from rosplan_multirobot.execution.controller import ControllerGains, FollowerBase
 from rosplan_multirobot.execution.goto import GotoCore, GotoSettings
 from rosplan_multirobot.execution.repair import RepairPolicy, fail_drive_for
-from rosplan_multirobot.msg import RobotPath, SubGoalAchieved
 from rosplan_multirobot.nav.navigator import PathKind
 from rosplan_multirobot.pddl.vocabulary import DEFAULT as DEFAULT_VOCABULARY
 from rosplan_multirobot.ros.adapters.action_interface import ActionGoal, ActionInterface, serve
+from rosplan_multirobot.ros.adapters.board_feed import BoardFeed
 from rosplan_multirobot.ros.adapters.goto_ports import RosGotoPorts
 from rosplan_multirobot.ros.adapters.node_context import NodeContext
-from rosplan_multirobot.ros.convert.path_msgs import steps_from_msg
 from rosplan_multirobot.world import load_world
 
 
@@ -95,8 +95,10 @@ class GotoWaypoint(ActionInterface):
                                   float(get("control_rate", 20.0)), float(get("path_settle_wall_time", 0.2)),
                                   self._path_kind, self.log_prefix)
         # the waypoint the knowledge base has this robot at (what recovery moves)
+        self.feed = BoardFeed.of_process(self.yields_topic)
         self.core = GotoCore(self.robot_name, self.world, settings, self.ports,
-                             wp or recovered_waypoint(self.world, ix, iy, tolerance))
+                             wp or recovered_waypoint(self.world, ix, iy, tolerance),
+                             board=self.feed.board, board_lock=self.feed.lock)
 
     @property
     def location(self) -> Optional[str]:
@@ -107,12 +109,7 @@ class GotoWaypoint(ActionInterface):
                            self.heartbeat_period)
         rospy.Subscriber(self.node.resolve(self.node.get_param("odom_topic", "odom")), Odometry,
                          self.ports.on_odom, queue_size=1)
-        rospy.Subscriber("/robot_paths", RobotPath,
-                         lambda m: self.core.on_path(m.robot_name, steps_from_msg(m.steps)), queue_size=50)
-        rospy.Subscriber(self.yields_topic, RobotPath, lambda m: self.core.on_yield(
-            m.robot_name, steps_from_msg(m.steps), m.steps, m.stamp.to_sec()), queue_size=50)
-        rospy.Subscriber("/sub_goal_achieved", SubGoalAchieved,
-                         lambda m: self.core.on_report(m.robot_name, m.step, (m.x, m.y)), queue_size=200)
+        self.feed.join(self.core)      # /robot_paths, nav's yields, /sub_goal_achieved
         threading.Thread(target=self._yield_worker, daemon=True).start()
 
     def _path_kind(self) -> PathKind:
