@@ -46,6 +46,33 @@ def test_robots_that_pass_each_other_make_no_contact_but_a_minimum_distance():
     s.close()
 
 
+def test_minimum_robot_distance_is_the_closest_any_pair_came_at_any_step():
+    # a crowd that keeps touching (the record is near, so the check runs on most steps) next to
+    # robots far from everyone: the record, its pair and its time are those of a check of
+    # every pair after every step
+    specs = [RobotSpec("robot%d" % (k + 1), 1.0 + 0.6 * (k % 4), 1.0 + 0.6 * (k // 4), 0.7 * k)
+             for k in range(12)]
+    specs += [RobotSpec("robot13", 11.0, 11.0, 0.0), RobotSpec("robot14", 11.0, 2.0, math.pi)]
+    s = Simulator(open_world(26, 26), specs)
+    best, pair, when = math.inf, None, None
+    for step in range(900):
+        if step % 10 == 0:
+            for k, name in enumerate(s.names):
+                s.set_command(name, 0.6, 1.5 * math.sin(0.02 * step + k))
+        s.step()
+        poses = s.poses()
+        for i in range(len(specs)):
+            for j in range(i + 1, len(specs)):
+                dx, dy = poses[i][0] - poses[j][0], poses[i][1] - poses[j][1]
+                gap = math.sqrt(dx * dx + dy * dy) - 2 * R
+                if gap < best:
+                    best, pair, when = gap, (s.names[i], s.names[j]), s.time
+    assert s.contacts.summary()["robot_robot"] > 3
+    assert (s.contacts.min_robot_gap, s.contacts.min_robot_gap_pair) == (best, pair)
+    assert s.contacts.min_robot_gap_time == when
+    s.close()
+
+
 def test_wall_stops_a_robot_and_counts_one_contact():
     world = open_world(10, 10)      # inner face of the east wall at x = 4.5
     s = Simulator(world, [RobotSpec("robot1", 2.0, 2.5, 0.0)])

@@ -35,6 +35,8 @@ CONTACT_TOLERANCE = 1e-3   # m; Bullet also reports pairs that are merely within
 # Wall contacts tilt a robot by ~1e-4 rad a step; re-level only once the tilt reaches ~0.2 degrees
 # (quaternion x/y components), since a reset also throws away Bullet's cached contacts.
 LEVEL_TOLERANCE = 2e-3
+# physics steps between two checks of every robot pair's distance (sim/simulator.py _check_gap)
+GAP_HORIZON = 25
 
 
 @dataclass(frozen=True)
@@ -119,6 +121,9 @@ class Simulator:
         self._robot_rank_by_body = [order.get(self._body_names[i], -1) if i in self._body_names else -1
                                     for i in range(top)]
         self._next_gap_check = 0
+        # pairs that may beat the minimum distance record before step _near_until
+        self._near_i, self._near_j = self._pair_i, self._pair_j
+        self._near_until = 0
         self.history: Optional[List[Tuple[float, np.ndarray]]] = None
         self._record_every = 0
 
@@ -296,21 +301,39 @@ class Simulator:
             touching = sorted((names[a], names[b], p, -d) for (a, b), (d, p) in deepest.items())
             self.contacts.observe(now, touching)
         if len(self._pair_i) and self.step_count >= self._next_gap_check:
+            self._check_gap(now)
+
+    def _check_gap(self, now: float) -> None:
+        """Lower the minimum robot distance record if a pair is closer now. The record can only
+        fall once the closest pair has closed the distance to it; two robots close in at most
+        2 x max speed, doubled for solver pushes. Until then the check is skipped, and between
+        full checks of all n(n-1)/2 pairs (every GAP_HORIZON steps) only the pairs that could
+        beat the record within the horizon are looked at: in a crowd the record is near and
+        the check runs nearly every step (43 % of them, 50 robots driving)."""
+        closing = 4.0 * self.config.limits.max_linear_speed * self.config.physics_step
+        full = self.step_count >= self._near_until
+        pair_i, pair_j = (self._pair_i, self._pair_j) if full else (self._near_i, self._near_j)
+        contacts, diameter = self.contacts, 2 * self.config.robot_radius
+        if len(pair_i):
             x, y = np.array(self._x), np.array(self._y)
-            dx = x[self._pair_i] - x[self._pair_j]
-            dy = y[self._pair_i] - y[self._pair_j]
+            dx = x[pair_i] - x[pair_j]
+            dy = y[pair_i] - y[pair_j]
             d2 = dx * dx + dy * dy
             k = int(np.argmin(d2))
-            gap = math.sqrt(d2[k]) - 2 * self.config.robot_radius
-            if gap < self.contacts.min_robot_gap:
-                self.contacts.observe_gap(now, gap, (self.names[self._pair_i[k]],
-                                                     self.names[self._pair_j[k]]))
-            # The record can only fall once the closest pair has closed the distance to it; two
-            # robots close in at most 2 x max speed, doubled for solver pushes. Until then the
-            # O(n^2) check is skipped.
-            closing = 4.0 * self.config.limits.max_linear_speed * self.config.physics_step
-            margin = gap - self.contacts.min_robot_gap
-            self._next_gap_check = self.step_count + max(1, int(margin / closing))
+            gap = math.sqrt(d2[k]) - diameter
+            if gap < contacts.min_robot_gap:
+                contacts.observe_gap(now, gap, (self.names[pair_i[k]], self.names[pair_j[k]]))
+            margin = gap - contacts.min_robot_gap
+        else:       # no pair near enough to matter before the next full check
+            margin = math.inf
+        if full:
+            # a pair further than this from the record cannot beat it within the horizon
+            reach = contacts.min_robot_gap + GAP_HORIZON * closing
+            near = np.flatnonzero(np.sqrt(d2) - diameter < reach)
+            self._near_i, self._near_j = pair_i[near], pair_j[near]
+            self._near_until = self.step_count + GAP_HORIZON
+        skip = int(margin / closing) if math.isfinite(margin) else GAP_HORIZON
+        self._next_gap_check = min(self.step_count + max(1, skip), self._near_until)
 
     # ---- outputs ------------------------------------------------------------------------
     def pose(self, name: str) -> Tuple[float, float, float]:
