@@ -228,3 +228,20 @@ def test_a_robot_on_stale_odometry_stops_holds_and_drives_on_when_it_is_fresh(tm
     assert len(stale) == 2, stale                                   # once when held, once freed
     assert "s old (~max_pose_age 0.25 s): the robot stops" in stale[0] and "fresh again" in stale[1]
     assert [level for level, text in ports.logs if "odometry on odom" in text] == ["warn", "info"]
+
+
+def test_a_yield_move_wakes_the_worker_and_an_action_ending_with_one_pending_wakes_it_again(tmp_path: Any) -> None:
+    core, ports, world = make(tmp_path)
+    assert not core.yield_ready.is_set()
+    tick = ports.ticker()
+
+    def yield_arrives_while_driving() -> None:
+        if not core.yield_pending() and core.yield_ready.is_set() is False and ports.t > 0.5:
+            core.take_yield([Step(0, 0, 0, 0)], [], 1.0)
+            assert core.yield_ready.is_set()
+            core.yield_ready.clear()    # the worker woke, found the robot busy and waits again
+        tick()
+    ports.ticker = lambda: yield_arrives_while_driving  # type: ignore[method-assign]
+    assert core.goto(Goal(), None, "b", 0.0, 0.0, lambda where, why: None)[0]
+    assert core.yield_pending()
+    assert core.yield_ready.is_set(), "the ended action must wake the worker for the pending yield"

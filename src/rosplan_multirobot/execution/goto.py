@@ -149,6 +149,10 @@ class GotoCore:
         self.drives = 0
         self.yield_lock = threading.Lock()
         self.pending_yield: Optional[_Yield] = None   # the latest yield move nav gave this robot
+        # set when a yield move may be driven now (one arrived, or an action ended with one
+        # pending): the worker that drives them between actions waits on it, where polling it
+        # woke a hundred threads ten times a second in a fleet host
+        self.yield_ready = threading.Event()
         self.driving_yield: Optional[_Yield] = None   # the yield move being driven now
         # sim time this robot's latest path or parking was answered: nav replaced any yield move
         # it gave the robot before (a yield stamped earlier is not driven)
@@ -179,6 +183,7 @@ class GotoCore:
             if driving is not None and _same_steps(steps, driving.steps):
                 return          # the move it is driving, told again: not to be driven twice
             self.pending_yield = _Yield(steps, wire, stamp)
+        self.yield_ready.set()
 
     # ------------------------------------------------------------ the action
     def goto(self, goal: CancellableGoal, source: Optional[str], target: str, accepted: float,
@@ -210,6 +215,8 @@ class GotoCore:
         finally:
             self.ports.command(0.0, 0.0)
             self.busy.release()
+            if self.yield_pending():
+                self.yield_ready.set()
 
     def _check_source(self, goal: CancellableGoal, source: str) -> Tuple[str, bool]:
         """('', False) when the robot is at `source` (or left it for a yield move), else (why

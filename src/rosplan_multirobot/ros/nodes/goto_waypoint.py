@@ -26,7 +26,6 @@ injected for tests),
 ~max_pose_age (s of sim time: older odometry is not driven on; the robot is held).
 """
 import threading
-import time
 from typing import Any, Optional, Tuple
 
 import rospy
@@ -130,7 +129,8 @@ class GotoWaypoint(ActionInterface):
     def _yield_worker(self) -> None:
         """Yield moves nav gives the robot between actions, driven when it is not busy."""
         while not rospy.is_shutdown():
-            time.sleep(0.1)
+            self.core.yield_ready.wait(1.0)
+            self.core.yield_ready.clear()
             if self.core.yield_pending() and self.core.busy.acquire(blocking=False):
                 try:
                     self.core.drive_pending_yield()
