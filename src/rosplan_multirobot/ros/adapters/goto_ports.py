@@ -9,6 +9,7 @@ wall seconds, driving or idle, so nobody waits on a lost message."""
 import math
 import threading
 import time
+import warnings
 from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 import rospy
@@ -43,7 +44,13 @@ class RosGotoPorts:
         self.latest_report: Optional[Any] = None   # SubGoalAchieved of the current path, or None
 
     def connect(self, cmd_topic: str, heartbeat_period: float) -> None:
-        self.cmd_pub = rospy.Publisher(cmd_topic, Twist, queue_size=1)
+        # written in the control loop's own thread: a queued publisher hands every command to
+        # a writer thread of its own (a wake-up and an interpreter-lock hand-over per command,
+        # 2,000 a second for 100 robots in a fleet host); a Twist to the simulator or the base
+        # driver on the same machine does not block
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", SyntaxWarning)
+            self.cmd_pub = rospy.Publisher(cmd_topic, Twist, queue_size=None)
         self.path_pub = rospy.Publisher("/robot_paths", RobotPath, queue_size=20, latch=True)
         self.subgoal_pub = rospy.Publisher("/sub_goal_achieved", SubGoalAchieved, queue_size=50)
         threading.Thread(target=self._heartbeat, args=(heartbeat_period,), daemon=True).start()
