@@ -112,9 +112,11 @@ class MissionNode:
                          ActionDispatch, self.on_dispatch, queue_size=200)
         rospy.Subscriber(private_name("action_feedback_topic", "/kcl_rosplan/action_feedback"),
                          ActionFeedback, self.on_feedback, queue_size=200)
-        rospy.Service("~run_mission", RunMission, self.run_mission)
         self.goal_msgs: List[Any] = []
         self.goals = MissionGoals(self)      # ~add_goals (service and action)
+        # last: a caller may find the service as soon as it is advertised, and run_mission
+        # reads self.goals
+        rospy.Service("~run_mission", RunMission, self.run_mission)
 
     # ------------------------------------------------------------ stages
     def goal_holds(self) -> Tuple[bool, str]:
